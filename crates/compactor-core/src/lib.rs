@@ -30,7 +30,9 @@
 //! println!("peak soil force {:.0} kN", c.peak_force_n / 1e3);
 //! ```
 
+pub mod compare;
 pub mod cone;
+pub mod fit;
 pub mod map;
 pub mod model;
 pub mod modes;

@@ -550,6 +550,37 @@ fn scaled_distance(
     s.sqrt()
 }
 
+/// The phase, as a fraction of a period, in the middle of the longest circular run of the
+/// least-populated bins of `hist`: as far as possible from the edges of any contact (cutting
+/// next to an impact would let the sampling jitter of its steep front into the neighbouring
+/// period's peak).
+fn quietest_phase(hist: &[usize]) -> f64 {
+    let n = hist.len();
+    let Some(&least) = hist.iter().min() else {
+        return 0.0;
+    };
+    if hist.iter().all(|&h| h == least) {
+        return 0.0;
+    }
+    // Start scanning after a bin above the minimum, so that no run wraps past the scan's end.
+    let start = (0..n).find(|&b| hist[b] > least).unwrap_or(0) + 1;
+    let (mut best, mut run, mut best_mid) = (0usize, 0usize, 0.0);
+    for j in 0..n {
+        let b = (start + j) % n;
+        if hist[b] == least {
+            run += 1;
+            if run > best {
+                best = run;
+                // The run covers bins b+1-run ..= b; its middle, as a phase:
+                best_mid = (b + 1) as f64 - run as f64 / 2.0;
+            }
+        } else {
+            run = 0;
+        }
+    }
+    (best_mid / n as f64).rem_euclid(1.0)
+}
+
 /// Period and touchdowns of a sampled soil-force signal (simulated or measured).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ForceSignalClass {
@@ -592,8 +623,8 @@ pub fn classify_force_signal(
             hist[((ph * BINS as f64) as usize).min(BINS - 1)] += 1;
         }
     }
-    let quiet = (0..BINS).min_by_key(|&b| (hist[b], b)).unwrap_or(0);
-    let t0_s = t0_s + quiet as f64 / BINS as f64 * period_s;
+    let quiet = quietest_phase(&hist);
+    let t0_s = t0_s + quiet * period_s;
     let n_periods = if time_s.is_empty() {
         0
     } else {

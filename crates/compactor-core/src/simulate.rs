@@ -498,6 +498,60 @@ impl Observer for Recorder {
     }
 }
 
+/// Samples the soil force `F_b` at given instants, from the dense output: for comparisons with a
+/// measurement whose sample times are not a uniform simulation grid.
+///
+/// The instants must be sorted ascending; those the run never reaches stay `NaN`. An instant on an
+/// event takes the force before the event (the force is continuous there on plastic soil).
+#[derive(Debug, Clone)]
+pub struct ForceSampler {
+    times_s: Vec<f64>,
+    force_n: Vec<f64>,
+    next: usize,
+}
+
+impl ForceSampler {
+    /// A sampler for `times_s` (sorted ascending; checked by a debug assertion only).
+    pub fn new(times_s: Vec<f64>) -> Self {
+        debug_assert!(times_s.windows(2).all(|w| w[0] <= w[1]));
+        let n = times_s.len();
+        Self {
+            times_s,
+            force_n: vec![f64::NAN; n],
+            next: 0,
+        }
+    }
+
+    /// The instants, s.
+    pub fn times_s(&self) -> &[f64] {
+        &self.times_s
+    }
+
+    /// `F_b` at each instant, N (`NaN` where not reached).
+    pub fn force_n(&self) -> &[f64] {
+        &self.force_n
+    }
+
+    /// True once every instant was sampled.
+    pub fn done(&self) -> bool {
+        self.next == self.times_s.len()
+    }
+}
+
+impl Observer for ForceSampler {
+    fn on_step(&mut self, step: &StepView<'_>) {
+        while let Some(&t) = self.times_s.get(self.next) {
+            if t > step.t_end_s {
+                break;
+            }
+            if t >= step.t_start_s {
+                self.force_n[self.next] = step.section_at(t).0[3];
+            }
+            self.next += 1;
+        }
+    }
+}
+
 /// Every event of the run, in order.
 #[derive(Debug, Clone, Default)]
 pub struct EventLog {

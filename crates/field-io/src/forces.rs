@@ -37,6 +37,7 @@
 //! filled by chance crossings, not by a flat flight phase, gives about 0.58), or when `hypot(p, q)`
 //! is outside 0.8..1.25.
 
+use compactor_core::compare::FieldWindow;
 use compactor_core::{TimeSeries, GRAVITY_M_S2};
 
 use crate::exciter::{track, AngleTrack, PulseEvent, Rotation};
@@ -184,6 +185,43 @@ pub struct Forces {
     pub series: TimeSeries,
     /// Exciter findings.
     pub exciter: ExciterReport,
+}
+
+impl Forces {
+    /// The stretch `[t0_s, t1_s]` as the core's [`FieldWindow`] for a comparison with the model:
+    /// angle, frequency, `F_ex`, `F_b` and the mean hold-down force `F_lc` (the load cell's, or
+    /// the layout's `m_a g` without one: the load `F_b` was computed with).
+    pub fn field_window(&self, t0_s: f64, t1_s: f64) -> Result<FieldWindow, Error> {
+        let s = self.series.window(t0_s, t1_s);
+        let no_data = |why: String| Error::NoData {
+            origin: format!("window {t0_s}..{t1_s} s"),
+            why,
+        };
+        if s.len() < 2 {
+            let (a, b) = match (self.series.time_s().first(), self.series.time_s().last()) {
+                (Some(a), Some(b)) => (*a, *b),
+                _ => (f64::NAN, f64::NAN),
+            };
+            return Err(no_data(format!(
+                "{} samples in it; expected a window inside the recording's {a:.3}..{b:.3} s",
+                s.len()
+            )));
+        }
+        let ch = |name: &str| {
+            s.values(name)
+                .map(<[f64]>::to_vec)
+                .ok_or_else(|| no_data(format!("no {name} channel")))
+        };
+        let f_lc = ch("F_lc")?;
+        Ok(FieldWindow {
+            time_s: s.time_s().to_vec(),
+            angle_rad: ch("angle")?,
+            freq_hz: ch("freq")?,
+            exciter_force_n: ch("F_ex")?,
+            soil_force_n: ch("F_b")?,
+            hold_down_n: finite_mean(&f_lc),
+        })
+    }
 }
 
 /// Plate and frame upward specific forces (m/s²), the plane slopes and the load cell (N).

@@ -1,0 +1,717 @@
+//! Model against measurement: simulate the steady state with the measured exciter frequency and
+//! load, align it to the measured exciter angle, and say how well the two soil forces agree.
+//!
+//! The measured side is a [`FieldWindow`]: samples of the exciter angle (in the model's
+//! convention, `F_ex = m_e e θ² sin(angle)`, so `π/2` is the unbalance at the top), the exciter
+//! force and the soil force over a stretch of a recording (`field-io` builds one from its
+//! reconstructed forces). [`compare`] then
+//!
+//! 1. sets the model's frequency to the window's mean measured frequency and, when the window
+//!    carries a measured hold-down force, `m_a` to that force over g ([`model_params`]);
+//! 2. classifies the steady state ([`crate::modes::classify_run`]) and continues the same run;
+//! 3. maps every measured sample to a simulated instant of equal exciter phase: with the unwrapped
+//!    measured angle `Ψ_i` (plus an optional offset δ) and `θ = 2π f`, `τ_i = τ_0 + (Ψ_i − Ψ_0)/θ
+//!    + k T`, where `θ τ_0 ≡ Ψ_0 + δ (mod 2π)`. Slow drifts of the measured speed inside the
+//!    window are thereby followed. A steady state of period `p` has `p` candidate alignments
+//!    (`k = 0 … p − 1`): the one with the smallest squared force error is kept
+//!    ([`CompareOptions::shifts`] of them are tried);
+//! 4. reports the [`Agreement`]: RMS error, correlation, peak error, impact-time offset, and the
+//!    mode of each side (the simulation's steady-state mode, the measurement's from
+//!    [`crate::modes::classify_force_signal`] with a tolerance for measured data).
+//!
+//! [`aligned_force`] is step 3 alone, from a fixed number of transient periods instead of a
+//! classification: the residual that [`crate::fit`] minimises.
+
+use serde::Serialize;
+use thiserror::Error;
+
+use crate::modes::{
+    classify_force_signal, classify_run, Classification, ClassifyOptions, ForceSignalClass, Mode,
+};
+use crate::ode::Tolerances;
+use crate::params::{ModelParams, GRAVITY_M_S2};
+use crate::simulate::{ForceSampler, SimError, Simulation};
+
+/// A stretch of a measurement, in SI units, on one time axis.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FieldWindow {
+    /// Sample times, s (strictly increasing).
+    pub time_s: Vec<f64>,
+    /// Exciter angle, rad, wrapped or not (model convention: `F_ex = A sin(angle)`).
+    pub angle_rad: Vec<f64>,
+    /// Instantaneous exciter frequency, Hz.
+    pub freq_hz: Vec<f64>,
+    /// Measured exciter force `F_ex`, N (upward positive).
+    pub exciter_force_n: Vec<f64>,
+    /// Measured soil force `F_b`, N (compression positive; `NaN` in gaps).
+    pub soil_force_n: Vec<f64>,
+    /// Mean measured hold-down force on the frame (load cell), N; `None` without a load cell.
+    pub hold_down_n: Option<f64>,
+}
+
+/// Why a comparison could not be made.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum CompareError {
+    /// The window is unusable; `why` says what was expected.
+    #[error("field window: {why}")]
+    Window {
+        /// What was wrong.
+        why: String,
+    },
+    /// The simulation failed.
+    #[error("simulation: {0}")]
+    Sim(#[from] SimError),
+    /// A fit could not start; `why` names the parameter and what was expected.
+    #[error("fit: {why}")]
+    Fit {
+        /// What was wrong.
+        why: String,
+    },
+}
+
+fn window_err(why: impl Into<String>) -> CompareError {
+    CompareError::Window { why: why.into() }
+}
+
+impl FieldWindow {
+    /// Checks lengths, order and finiteness; the error says which sample and what was expected.
+    pub fn validate(&self) -> Result<(), CompareError> {
+        let n = self.time_s.len();
+        for (name, len) in [
+            ("angle_rad", self.angle_rad.len()),
+            ("freq_hz", self.freq_hz.len()),
+            ("exciter_force_n", self.exciter_force_n.len()),
+            ("soil_force_n", self.soil_force_n.len()),
+        ] {
+            if len != n {
+                return Err(window_err(format!(
+                    "{name} has {len} samples, expected {n} (one per time sample)"
+                )));
+            }
+        }
+        if n < 16 {
+            return Err(window_err(format!(
+                "{n} samples; expected at least 16 (a window of several exciter periods)"
+            )));
+        }
+        for i in 0..n {
+            let t = self.time_s[i];
+            if !t.is_finite() || (i > 0 && t <= self.time_s[i - 1]) {
+                return Err(window_err(format!(
+                    "time {t} s at sample {i} does not increase; expected strictly increasing times"
+                )));
+            }
+            if !self.angle_rad[i].is_finite() {
+                return Err(window_err(format!(
+                    "no exciter angle at t = {t} s; expected the angle at every sample (a gap in the proximity pulses?)"
+                )));
+            }
+        }
+        let f = self.mean_freq_hz();
+        if !(f.is_finite() && f > 0.0) {
+            return Err(window_err(format!(
+                "mean exciter frequency {f} Hz; expected a positive frequency"
+            )));
+        }
+        let periods = self.duration_s() * f;
+        if periods < 2.0 {
+            return Err(window_err(format!(
+                "{periods:.2} exciter periods long; expected at least 2 (better 10 or more)"
+            )));
+        }
+        if self.soil_force_n.iter().filter(|v| v.is_finite()).count() < n / 2 {
+            return Err(window_err(
+                "more than half of the soil-force samples are missing; expected a measured F_b",
+            ));
+        }
+        if let Some(h) = self.hold_down_n {
+            if !(h.is_finite() && h >= 0.0) {
+                return Err(window_err(format!(
+                    "hold-down force {h} N; expected a finite force >= 0 N"
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// Mean of the finite frequency samples, Hz (`NaN` for none).
+    pub fn mean_freq_hz(&self) -> f64 {
+        let (s, n) = self
+            .freq_hz
+            .iter()
+            .filter(|f| f.is_finite())
+            .fold((0.0, 0usize), |(s, n), f| (s + f, n + 1));
+        s / n as f64
+    }
+
+    /// Time from the first to the last sample, s.
+    pub fn duration_s(&self) -> f64 {
+        match (self.time_s.first(), self.time_s.last()) {
+            (Some(a), Some(b)) => b - a,
+            _ => 0.0,
+        }
+    }
+
+    /// The angle unwrapped to a continuous phase, rad (jumps of more than π between samples are
+    /// taken as wraps).
+    pub fn unwrapped_angle_rad(&self) -> Vec<f64> {
+        let tau = std::f64::consts::TAU;
+        let mut out = Vec::with_capacity(self.angle_rad.len());
+        let mut turns = 0.0;
+        let mut prev = f64::NAN;
+        for &a in &self.angle_rad {
+            if prev.is_finite() {
+                let d = a + turns - prev;
+                turns -= (d / tau).round() * tau;
+            }
+            let u = a + turns;
+            out.push(u);
+            prev = u;
+        }
+        out
+    }
+
+    /// Every `stride`-th sample (for cheaper residuals); the hold-down force is kept.
+    pub fn decimated(&self, stride: usize) -> FieldWindow {
+        let s = stride.max(1);
+        let pick = |v: &[f64]| v.iter().step_by(s).copied().collect::<Vec<_>>();
+        FieldWindow {
+            time_s: pick(&self.time_s),
+            angle_rad: pick(&self.angle_rad),
+            freq_hz: pick(&self.freq_hz),
+            exciter_force_n: pick(&self.exciter_force_n),
+            soil_force_n: pick(&self.soil_force_n),
+            hold_down_n: self.hold_down_n,
+        }
+    }
+}
+
+/// Settings of [`compare`] and [`aligned_force`]. See [`Default`] for the values.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CompareOptions {
+    /// Integration tolerances.
+    pub tol: Tolerances,
+    /// Steady-state classification of the simulation ([`compare`]).
+    pub classify: ClassifyOptions,
+    /// Periods run before sampling in [`aligned_force`] (no classification there). Default 150.
+    pub transient_periods: u64,
+    /// Alignments tried, in whole exciter periods (covers steady states of period up to this).
+    /// Default 4.
+    pub shifts: usize,
+    /// Take `m_a` from the window's hold-down force when it has one. Default true.
+    pub measured_load: bool,
+    /// Take the frequency from the window. Default true.
+    pub measured_freq: bool,
+    /// Exciter-angle offset δ added to the measured angle, rad. Default 0.
+    pub phase_offset_rad: f64,
+    /// Period test on the measured force: tolerance (fraction of the force range). Default 0.08,
+    /// as the field mode timeline.
+    pub field_rel_tol: f64,
+    /// A touchdown is a rise of `F_b` through this fraction of the peak. Default 0.1.
+    pub contact_fraction: f64,
+    /// Largest period looked for in the measured force. Default 8.
+    pub field_p_max: usize,
+}
+
+impl Default for CompareOptions {
+    fn default() -> Self {
+        Self {
+            tol: Tolerances::default(),
+            classify: ClassifyOptions::default(),
+            transient_periods: 150,
+            shifts: 4,
+            measured_load: true,
+            measured_freq: true,
+            phase_offset_rad: 0.0,
+            field_rel_tol: 0.08,
+            contact_fraction: 0.1,
+            field_p_max: 8,
+        }
+    }
+}
+
+/// `base` with the window's measured frequency (mean) and, when present and asked for, `m_a`
+/// from the measured hold-down force (`F / g`); the exciter phase at t = 0 is set to 0 (the
+/// alignment takes the phase from the measured angle).
+pub fn model_params(base: &ModelParams, w: &FieldWindow, opts: &CompareOptions) -> ModelParams {
+    let mut p = *base;
+    if opts.measured_freq {
+        p.exciter.freq_hz = w.mean_freq_hz();
+    }
+    if let (true, Some(h)) = (opts.measured_load, w.hold_down_n) {
+        p.load.added_mass_kg = h / GRAVITY_M_S2;
+    }
+    p.exciter.phase_rad = 0.0;
+    p
+}
+
+/// The simulated soil force at the measured samples' instants of equal exciter phase.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Aligned {
+    /// Simulated instant of each measured sample, s.
+    pub sim_time_s: Vec<f64>,
+    /// Simulated `F_b` there, N.
+    pub soil_force_n: Vec<f64>,
+    /// Simulated `F_ex` there, N (`m_e e θ² sin(θ τ)`).
+    pub exciter_force_n: Vec<f64>,
+    /// The alignment kept, in exciter periods.
+    pub shift_periods: usize,
+    /// Sum of squared force errors of that alignment, N².
+    pub sse_n2: f64,
+}
+
+/// Aligns a run standing on a period boundary (`sim`) to `w` and samples it; `params` must have
+/// `exciter.phase_rad = 0`.
+fn sample_aligned(
+    sim: &mut Simulation,
+    w: &FieldWindow,
+    opts: &CompareOptions,
+) -> Result<Aligned, CompareError> {
+    let p = *sim.model().params();
+    let omega = p.exciter.omega_rad_s();
+    let period = p.exciter.period_s();
+    let tau = std::f64::consts::TAU;
+    let psi = w.unwrapped_angle_rad();
+    let t_now = sim.t_s();
+    // θ t_now ≡ 0 (mod 2π): the run stands on a period boundary.
+    let tau0 = t_now + (psi[0] + opts.phase_offset_rad).rem_euclid(tau) / omega;
+    let base: Vec<f64> = psi.iter().map(|x| tau0 + (x - psi[0]) / omega).collect();
+    let shifts = opts.shifts.max(1);
+    let n = base.len();
+    let mut times = Vec::with_capacity(n * shifts);
+    for k in 0..shifts {
+        times.extend(base.iter().map(|t| t + k as f64 * period));
+    }
+    // Shifted copies overlap in time: sort the instants, remember where each went.
+    let mut order: Vec<usize> = (0..times.len()).collect();
+    order.sort_by(|&a, &b| times[a].total_cmp(&times[b]));
+    let sorted: Vec<f64> = order.iter().map(|&i| times[i]).collect();
+    let t_end = sorted[sorted.len() - 1];
+    let mut sampler = ForceSampler::new(sorted);
+    sim.run_until(t_end, &mut sampler)?;
+    let mut force = vec![f64::NAN; times.len()];
+    for (j, &i) in order.iter().enumerate() {
+        force[i] = sampler.force_n()[j];
+    }
+    let mut best = (f64::INFINITY, 0usize);
+    for k in 0..shifts {
+        let sse = sse(&force[k * n..(k + 1) * n], &w.soil_force_n);
+        if sse < best.0 {
+            best = (sse, k);
+        }
+    }
+    let (sse_n2, k) = best;
+    let amp = p.exciter_amplitude_n();
+    let sim_time_s: Vec<f64> = times[k * n..(k + 1) * n].to_vec();
+    let exciter_force_n = sim_time_s.iter().map(|t| amp * (omega * t).sin()).collect();
+    Ok(Aligned {
+        soil_force_n: force[k * n..(k + 1) * n].to_vec(),
+        sim_time_s,
+        exciter_force_n,
+        shift_periods: k,
+        sse_n2,
+    })
+}
+
+/// Sum of squared differences over the samples where both are finite.
+fn sse(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+        .map(|(x, y)| (x - y) * (x - y))
+        .sum()
+}
+
+/// The simulated soil force of `params` (frequency and load as given: see [`model_params`])
+/// aligned to `w`, after [`CompareOptions::transient_periods`] periods from the static
+/// equilibrium. This is the residual of [`crate::fit`].
+pub fn aligned_force(
+    params: &ModelParams,
+    w: &FieldWindow,
+    opts: &CompareOptions,
+) -> Result<Aligned, CompareError> {
+    let mut p = *params;
+    p.exciter.phase_rad = 0.0;
+    let mut sim = Simulation::new(&p, opts.tol)?;
+    sim.run_periods(opts.transient_periods, &mut ())?;
+    sample_aligned(&mut sim, w, opts)
+}
+
+/// Figures of agreement between measured and simulated soil force over a window.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Agreement {
+    /// RMS of `F_b,sim − F_b,field`, N.
+    pub rms_error_n: f64,
+    /// The same over the measured peak force.
+    pub rms_error_rel: f64,
+    /// Pearson correlation of the two forces.
+    pub correlation: f64,
+    /// Largest measured `F_b`, N.
+    pub field_peak_n: f64,
+    /// Largest simulated `F_b`, N.
+    pub sim_peak_n: f64,
+    /// `(sim − field) / field` of the peaks.
+    pub peak_error_rel: f64,
+    /// Median of (simulated − measured) impact time over the matched impacts, ms; `None` when
+    /// no impact matched. An impact is a rise of the force through 20 % of its range.
+    pub impact_offset_ms: Option<f64>,
+    /// Measured impacts in the window.
+    pub field_impacts: usize,
+    /// Measured impacts with a simulated one within half a period.
+    pub matched_impacts: usize,
+    /// RMS of `F_ex,sim − F_ex,field` over the exciter amplitude: checks the frequency input and
+    /// the angle offset.
+    pub exciter_rms_delta_rel: f64,
+}
+
+/// Rising crossings of `lo + 0.2 (hi − lo)` with a hysteresis down to `lo + 0.1 (hi − lo)`,
+/// linearly interpolated.
+fn impacts(t: &[f64], f: &[f64]) -> Vec<f64> {
+    let (lo, hi) = finite_range(f);
+    if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
+        return Vec::new();
+    }
+    let up = lo + 0.2 * (hi - lo);
+    let down = lo + 0.1 * (hi - lo);
+    let mut armed = false;
+    let mut out = Vec::new();
+    for i in 1..f.len() {
+        let (a, b) = (f[i - 1], f[i]);
+        if !(a.is_finite() && b.is_finite()) {
+            continue;
+        }
+        if a < down {
+            armed = true;
+        }
+        if armed && a < up && b >= up {
+            out.push(t[i - 1] + (up - a) / (b - a) * (t[i] - t[i - 1]));
+            armed = false;
+        }
+    }
+    out
+}
+
+fn finite_range(f: &[f64]) -> (f64, f64) {
+    f.iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        })
+}
+
+fn median(v: &mut [f64]) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    Some(if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
+    })
+}
+
+/// The figures of agreement of `aligned` with `w`; `period_s` bounds the impact matching and
+/// `exciter_amplitude_n` scales the exciter delta.
+pub fn agreement(
+    w: &FieldWindow,
+    aligned: &Aligned,
+    period_s: f64,
+    exciter_amplitude_n: f64,
+) -> Agreement {
+    let pairs: Vec<(f64, f64)> = aligned
+        .soil_force_n
+        .iter()
+        .zip(&w.soil_force_n)
+        .filter(|(s, f)| s.is_finite() && f.is_finite())
+        .map(|(s, f)| (*s, *f))
+        .collect();
+    let n = pairs.len().max(1) as f64;
+    let rms = (pairs.iter().map(|(s, f)| (s - f) * (s - f)).sum::<f64>() / n).sqrt();
+    let (ms, mf) = (
+        pairs.iter().map(|p| p.0).sum::<f64>() / n,
+        pairs.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
+    for (s, f) in &pairs {
+        sxy += (s - ms) * (f - mf);
+        sxx += (s - ms) * (s - ms);
+        syy += (f - mf) * (f - mf);
+    }
+    let correlation = sxy / (sxx * syy).sqrt();
+    let field_peak = finite_range(&w.soil_force_n).1;
+    let sim_peak = finite_range(&aligned.soil_force_n).1;
+    // Impacts on the measured time axis: the simulated force is sampled there too.
+    let fi = impacts(&w.time_s, &w.soil_force_n);
+    let si = impacts(&w.time_s, &aligned.soil_force_n);
+    let mut offsets: Vec<f64> = fi
+        .iter()
+        .filter_map(|tf| {
+            si.iter()
+                .map(|ts| ts - tf)
+                .min_by(|a, b| a.abs().total_cmp(&b.abs()))
+                .filter(|d| d.abs() < 0.5 * period_s)
+        })
+        .collect();
+    let matched = offsets.len();
+    let ex: Vec<f64> = aligned
+        .exciter_force_n
+        .iter()
+        .zip(&w.exciter_force_n)
+        .filter(|(s, f)| s.is_finite() && f.is_finite())
+        .map(|(s, f)| (s - f) * (s - f))
+        .collect();
+    let ex_rms = (ex.iter().sum::<f64>() / ex.len().max(1) as f64).sqrt();
+    Agreement {
+        rms_error_n: rms,
+        rms_error_rel: rms / field_peak,
+        correlation,
+        field_peak_n: field_peak,
+        sim_peak_n: sim_peak,
+        peak_error_rel: (sim_peak - field_peak) / field_peak,
+        impact_offset_ms: median(&mut offsets).map(|d| d * 1e3),
+        field_impacts: fi.len(),
+        matched_impacts: matched,
+        exciter_rms_delta_rel: ex_rms / exciter_amplitude_n,
+    }
+}
+
+/// The mode of the measured soil force over `w`, with the period of frequency `freq_hz` cut at
+/// the first wrap of the exciter angle through zero (as the field mode timeline does).
+pub fn field_mode(w: &FieldWindow, freq_hz: f64, opts: &CompareOptions) -> ForceSignalClass {
+    let tau = std::f64::consts::TAU;
+    let psi = w.unwrapped_angle_rad();
+    // First instant where the phase passes a multiple of 2π.
+    let k0 = (psi[0] / tau).floor() + 1.0;
+    let t0 = psi
+        .windows(2)
+        .zip(w.time_s.windows(2))
+        .find(|(a, _)| a[0] < k0 * tau && a[1] >= k0 * tau)
+        .map(|(a, t)| t[0] + (k0 * tau - a[0]) / (a[1] - a[0]) * (t[1] - t[0]))
+        .unwrap_or(w.time_s[0]);
+    let peak = finite_range(&w.soil_force_n).1;
+    classify_force_signal(
+        &w.time_s,
+        &w.soil_force_n,
+        t0,
+        1.0 / freq_hz,
+        opts.contact_fraction * peak,
+        opts.field_rel_tol,
+        opts.field_p_max,
+    )
+}
+
+/// True when a simulated steady-state mode and a measured force-signal mode say the same: equal
+/// modes, or both without a period (a measurement is never "chaotic", only irregular).
+pub fn modes_agree(sim: Mode, field: Mode) -> bool {
+    let aperiodic = |m: Mode| matches!(m, Mode::Chaotic | Mode::Unresolved);
+    sim == field || (aperiodic(sim) && aperiodic(field))
+}
+
+/// The result of [`compare`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Comparison {
+    /// The parameters simulated (measured frequency and load applied).
+    pub params: ModelParams,
+    /// The simulation's steady state.
+    pub sim: Classification,
+    /// The measurement's mode over the window.
+    pub field: ForceSignalClass,
+    /// Whether the two modes say the same ([`modes_agree`]).
+    pub modes_equal: bool,
+    /// The aligned simulation.
+    pub aligned: Aligned,
+    /// Figures of agreement.
+    pub agreement: Agreement,
+}
+
+/// Simulates `base` with the window's measured frequency and load to its steady state, aligns it
+/// to the measured exciter angle and compares (see the module docs).
+pub fn compare(
+    base: &ModelParams,
+    w: &FieldWindow,
+    opts: &CompareOptions,
+) -> Result<Comparison, CompareError> {
+    w.validate()?;
+    let params = model_params(base, w, opts);
+    params.validate().map_err(SimError::from)?;
+    compare_params(&params, w, opts)
+}
+
+/// [`compare`] with the parameters as given (frequency, load and all): no measured inputs are
+/// applied. The fit's final comparison uses it.
+pub fn compare_params(
+    params: &ModelParams,
+    w: &FieldWindow,
+    opts: &CompareOptions,
+) -> Result<Comparison, CompareError> {
+    w.validate()?;
+    let mut params = *params;
+    params.exciter.phase_rad = 0.0;
+    let mut sim = Simulation::new(&params, opts.tol)?;
+    let class = classify_run(&mut sim, &opts.classify);
+    if let Some(e) = &class.error {
+        return Err(CompareError::Window {
+            why: format!("the simulation of the window's parameters failed: {e}"),
+        });
+    }
+    let aligned = sample_aligned(&mut sim, w, opts)?;
+    let agreement = agreement(
+        w,
+        &aligned,
+        params.exciter.period_s(),
+        params.exciter_amplitude_n(),
+    );
+    let field = field_mode(w, params.exciter.freq_hz, opts);
+    Ok(Comparison {
+        params,
+        modes_equal: modes_agree(class.mode, field.mode),
+        sim: class,
+        field,
+        aligned,
+        agreement,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::simulate::Recorder;
+    use crate::Scenario;
+
+    /// A "measurement" made by the model itself: sampled at `rate_hz` from `t0_s` on.
+    fn window_of(params: &ModelParams, t0_s: f64, seconds: f64, rate_hz: f64) -> FieldWindow {
+        let mut sim = Simulation::new(params, Tolerances::default()).unwrap();
+        let mut rec = Recorder::from_time(1.0 / rate_hz, t0_s);
+        sim.run_until(t0_s + seconds, &mut rec).unwrap();
+        // Keep the grid samples only (the recorder adds event instants).
+        let rows: Vec<_> = rec
+            .rows()
+            .iter()
+            .filter(|r| ((r.t_s * rate_hz) - (r.t_s * rate_hz).round()).abs() < 1e-6)
+            .copied()
+            .collect();
+        FieldWindow {
+            time_s: rows.iter().map(|r| r.t_s - t0_s + 100.0).collect(),
+            angle_rad: rows.iter().map(|r| r.exciter_angle_rad).collect(),
+            freq_hz: vec![params.exciter.freq_hz; rows.len()],
+            exciter_force_n: rows.iter().map(|r| r.exciter_force_n).collect(),
+            soil_force_n: rows.iter().map(|r| r.soil_force_n).collect(),
+            hold_down_n: Some(params.load.added_mass_kg * GRAVITY_M_S2),
+        }
+    }
+
+    fn frame3(m_a: f64) -> ModelParams {
+        Scenario::bundled_with_overrides("frame3", &[format!("m_a={m_a}")])
+            .unwrap()
+            .params
+    }
+
+    #[test]
+    fn the_model_agrees_with_itself_sampled_at_another_phase() {
+        // Measured from a run with φ0 = 1 rad and a 7.3 s offset in time: the alignment must
+        // find the same steady state from the angle alone.
+        let mut p = frame3(1000.0);
+        p.exciter.phase_rad = 1.0;
+        let w = window_of(&p, 7.3, 0.3, 3200.0);
+        let c = compare(&frame3(0.0), &w, &CompareOptions::default()).unwrap();
+        assert_eq!(
+            c.params.load.added_mass_kg, 1000.0,
+            "load from the hold-down"
+        );
+        assert_eq!(c.sim.mode, Mode::PeriodicLossOfContact);
+        assert_eq!(c.field.mode, Mode::PeriodicLossOfContact);
+        assert!(c.modes_equal);
+        let a = &c.agreement;
+        assert!(a.rms_error_rel < 1e-4, "{a:?}");
+        assert!(a.correlation > 0.999_999, "{a:?}");
+        assert!(a.peak_error_rel.abs() < 1e-3, "{a:?}");
+        assert!(a.exciter_rms_delta_rel < 1e-6, "{a:?}");
+        assert_eq!(a.matched_impacts, a.field_impacts);
+        assert!(a.field_impacts >= 9, "{a:?}");
+        assert!(a.impact_offset_ms.unwrap().abs() < 0.01, "{a:?}");
+    }
+
+    #[test]
+    fn a_time_shift_shows_as_the_impact_offset_and_a_period_two_picks_its_alignment() {
+        // Frame 1 at 51 Hz, 250 kg: double jump (period 2). Shift the measured angle by 0.1 rad
+        // (the simulation then lags the truth by 0.1/θ): the impact offset is that time, and of
+        // the two period alignments only one matches.
+        let p = Scenario::bundled_with_overrides("frame1", &["m_a=250".into()])
+            .unwrap()
+            .params;
+        let w = window_of(&p, 15.0, 0.4, 3200.0);
+        let c = compare(&p, &w, &CompareOptions::default()).unwrap();
+        assert_eq!(c.sim.mode, Mode::DoubleJump);
+        assert_eq!(c.field.mode, Mode::DoubleJump);
+        assert!(c.agreement.rms_error_rel < 1e-5, "{:?}", c.agreement);
+        let shift = c.aligned.shift_periods;
+        let opts = CompareOptions {
+            phase_offset_rad: -0.1,
+            ..Default::default()
+        };
+        let c = compare(&p, &w, &opts).unwrap();
+        let expect_ms = 0.1 / p.exciter.omega_rad_s() * 1e3;
+        let got = c.agreement.impact_offset_ms.unwrap();
+        assert!((got - expect_ms).abs() < 0.02, "{got} vs {expect_ms}");
+        assert!(c.agreement.rms_error_rel > 0.01, "{:?}", c.agreement);
+        assert_eq!(
+            c.aligned.shift_periods % 2,
+            shift % 2,
+            "the same of the two alignments"
+        );
+    }
+
+    #[test]
+    fn a_different_soil_is_a_mode_mismatch() {
+        // Measured on frame 1's soil at 51 Hz and 250 kg (double jump), simulated with frame 2's
+        // stiffer soil (the second pass): no double jump, and the figures say so.
+        let p = Scenario::bundled_with_overrides("frame1", &["m_a=250".into()])
+            .unwrap()
+            .params;
+        let w = window_of(&p, 5.0, 0.4, 3200.0);
+        let mut other = p;
+        other.soil = Scenario::bundled("frame2").unwrap().params.soil;
+        let c = compare(&other, &w, &CompareOptions::default()).unwrap();
+        assert_eq!(c.field.mode, Mode::DoubleJump);
+        assert_ne!(c.sim.mode, Mode::DoubleJump);
+        assert!(!c.modes_equal);
+        assert!(c.agreement.rms_error_rel > 0.1, "{:?}", c.agreement);
+    }
+
+    #[test]
+    fn bad_windows_say_what_was_expected() {
+        let p = frame3(1000.0);
+        let mut w = window_of(&p, 2.0, 0.2, 3200.0);
+        w.angle_rad[5] = f64::NAN;
+        let e = compare(&p, &w, &CompareOptions::default()).unwrap_err();
+        assert!(e.to_string().contains("no exciter angle at t ="), "{e}");
+        let mut w = window_of(&p, 2.0, 0.2, 3200.0);
+        w.freq_hz.pop();
+        let e = compare(&p, &w, &CompareOptions::default()).unwrap_err();
+        assert!(e.to_string().contains("freq_hz has"), "{e}");
+        let w = window_of(&p, 2.0, 0.02, 3200.0);
+        let e = compare(&p, &w, &CompareOptions::default()).unwrap_err();
+        assert!(e.to_string().contains("exciter periods long"), "{e}");
+    }
+
+    #[test]
+    fn unwrapping_follows_the_turns() {
+        let w = FieldWindow {
+            time_s: vec![0.0, 1.0, 2.0, 3.0],
+            angle_rad: vec![6.0, 0.2, 1.0, 6.2],
+            freq_hz: vec![1.0; 4],
+            exciter_force_n: vec![0.0; 4],
+            soil_force_n: vec![0.0; 4],
+            hold_down_n: None,
+        };
+        let u = w.unwrapped_angle_rad();
+        let tau = std::f64::consts::TAU;
+        assert!((u[1] - (0.2 + tau)).abs() < 1e-12);
+        assert!(
+            (u[3] - 6.2).abs() < 1e-12,
+            "a backward jump unwraps backwards"
+        );
+    }
+}

@@ -1,0 +1,756 @@
+//! Soil parameters from a measured window: bounded least squares on the soil force.
+//!
+//! [`fit`] finds the parameters ([`FitParam`]: `k_e`, `c_e`, `k_p`, optionally `m_a` and the
+//! exciter-angle offset) whose simulated steady state, aligned to the measured exciter angle
+//! ([`crate::compare::aligned_force`]), best matches the measured `F_b`:
+//!
+//! ```text
+//! minimise  ½ Σ_i r_i(x)²,   r_i = (F_b,sim(τ_i; x) − F_b,field(t_i)) / max F_b,field
+//! ```
+//!
+//! by a Levenberg–Marquardt iteration (Marquardt's diagonal scaling, forward-difference
+//! Jacobian, steps projected onto the bounds), from several starts. Stiffness and damping are
+//! fitted as logarithms (so a step is relative and they stay positive), `m_a` in units of 100 kg,
+//! the offset in rad. Bounds: a factor [`FitOptions::bound_factor`] either side of the start for
+//! the positive parameters, `[0, max(2 m_a, m_a + 500 kg)]` for `m_a`, ±[`FitOptions::phase_bound_rad`]
+//! for the offset.
+//!
+//! Uncertainties come from the Jacobian at the optimum: `cov = s² (JᵀJ)⁻¹`, `s² = Σr²/(n − p)`,
+//! inflated by `(1 + ρ₁)/(1 − ρ₁)` for the lag-one autocorrelation `ρ₁` of the residuals
+//! (measured forces are filtered, so neighbouring residuals are not independent, and the plain
+//! formula would be far too confident). They are standard errors of the fit for this window,
+//! not of the soil: a model error does not show in them. That is what [`FitResult::reproduced`]
+//! is for: the fitted model must also reach the measured mode, and its RMS error must stay below
+//! [`FitOptions::reproduced_rms_rel`]; otherwise the fit says the window is not reproduced
+//! rather than pass off the closest wrong motion as an identification.
+
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+
+use crate::compare::{
+    aligned_force, compare_params, model_params, CompareError, CompareOptions, Comparison,
+    FieldWindow,
+};
+use crate::params::ModelParams;
+
+/// A parameter [`fit`] can identify.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FitParam {
+    /// Soil stiffness `k_e`, N/m.
+    SoilStiffness,
+    /// Soil damping `c_e`, N s/m.
+    SoilDamping,
+    /// Plastic spring `k_p`, N/m (must be finite in the start).
+    PlasticStiffness,
+    /// Static load `m_a`, kg.
+    AddedMass,
+    /// Offset added to the measured exciter angle, rad.
+    PhaseOffset,
+}
+
+/// How a parameter is represented in the iteration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Scale {
+    Log,
+    Linear(f64),
+}
+
+impl FitParam {
+    /// The three soil parameters, the default.
+    pub const SOIL: [FitParam; 3] = [
+        FitParam::SoilStiffness,
+        FitParam::SoilDamping,
+        FitParam::PlasticStiffness,
+    ];
+
+    /// Short name (`k_e`, `c_e`, `k_p`, `m_a`, `phase_offset`).
+    pub fn name(self) -> &'static str {
+        match self {
+            FitParam::SoilStiffness => "k_e",
+            FitParam::SoilDamping => "c_e",
+            FitParam::PlasticStiffness => "k_p",
+            FitParam::AddedMass => "m_a",
+            FitParam::PhaseOffset => "phase_offset",
+        }
+    }
+
+    /// Unit of the value.
+    pub fn unit(self) -> &'static str {
+        match self {
+            FitParam::SoilStiffness | FitParam::PlasticStiffness => "N/m",
+            FitParam::SoilDamping => "N s/m",
+            FitParam::AddedMass => "kg",
+            FitParam::PhaseOffset => "rad",
+        }
+    }
+
+    /// The parameter of a short name (also `phase`), `None` for others.
+    pub fn from_name(s: &str) -> Option<FitParam> {
+        Some(match s {
+            "k_e" => FitParam::SoilStiffness,
+            "c_e" => FitParam::SoilDamping,
+            "k_p" => FitParam::PlasticStiffness,
+            "m_a" => FitParam::AddedMass,
+            "phase_offset" | "phase" => FitParam::PhaseOffset,
+            _ => return None,
+        })
+    }
+
+    fn scale(self) -> Scale {
+        match self {
+            FitParam::SoilStiffness | FitParam::SoilDamping | FitParam::PlasticStiffness => {
+                Scale::Log
+            }
+            FitParam::AddedMass => Scale::Linear(100.0),
+            FitParam::PhaseOffset => Scale::Linear(1.0),
+        }
+    }
+
+    fn get(self, p: &ModelParams, offset_rad: f64) -> f64 {
+        match self {
+            FitParam::SoilStiffness => p.soil.stiffness_n_per_m,
+            FitParam::SoilDamping => p.soil.damping_ns_per_m,
+            FitParam::PlasticStiffness => p.soil.plastic_stiffness_n_per_m.unwrap_or(f64::INFINITY),
+            FitParam::AddedMass => p.load.added_mass_kg,
+            FitParam::PhaseOffset => offset_rad,
+        }
+    }
+
+    fn set(self, p: &mut ModelParams, offset_rad: &mut f64, v: f64) {
+        match self {
+            FitParam::SoilStiffness => p.soil.stiffness_n_per_m = v,
+            FitParam::SoilDamping => p.soil.damping_ns_per_m = v,
+            FitParam::PlasticStiffness => p.soil.plastic_stiffness_n_per_m = Some(v),
+            FitParam::AddedMass => p.load.added_mass_kg = v,
+            FitParam::PhaseOffset => *offset_rad = v,
+        }
+    }
+
+    fn to_x(self, v: f64) -> f64 {
+        match self.scale() {
+            Scale::Log => v.ln(),
+            Scale::Linear(s) => v / s,
+        }
+    }
+
+    fn value_of(self, x: f64) -> f64 {
+        match self.scale() {
+            Scale::Log => x.exp(),
+            Scale::Linear(s) => x * s,
+        }
+    }
+}
+
+/// Settings of [`fit`]. See [`Default`] for the values.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FitOptions {
+    /// What to fit. Default `k_e`, `c_e`, `k_p`.
+    pub params: Vec<FitParam>,
+    /// Positive parameters stay within this factor of their start, either side. Default 5.
+    pub bound_factor: f64,
+    /// The angle offset stays within ± this, rad. Default 0.5 (29°).
+    pub phase_bound_rad: f64,
+    /// Starts: the given one and `starts − 1` spread around it. Default 4.
+    pub starts: usize,
+    /// Spread of the extra starts: factors up to this either side. Default 1.5.
+    pub start_spread: f64,
+    /// Levenberg–Marquardt iterations per start. Default 40.
+    pub max_iterations: usize,
+    /// The residual uses at most this many samples (the window is decimated). Default 1500.
+    pub max_samples: usize,
+    /// A fit reproduces the window when the modes agree and the RMS error is below this
+    /// fraction of the measured peak. Default 0.10.
+    pub reproduced_rms_rel: f64,
+    /// Simulation, alignment and comparison settings (measured frequency and load are applied
+    /// to the start as [`compare`](crate::compare::compare) does).
+    pub compare: CompareOptions,
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        Self {
+            params: FitParam::SOIL.to_vec(),
+            bound_factor: 5.0,
+            phase_bound_rad: 0.5,
+            starts: 4,
+            start_spread: 1.5,
+            max_iterations: 40,
+            max_samples: 1500,
+            reproduced_rms_rel: 0.10,
+            compare: CompareOptions::default(),
+        }
+    }
+}
+
+/// One fitted parameter.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Estimate {
+    /// Which.
+    pub param: FitParam,
+    /// Short name.
+    pub name: &'static str,
+    /// Unit.
+    pub unit: &'static str,
+    /// Value at the given start.
+    pub start: f64,
+    /// Fitted value.
+    pub value: f64,
+    /// Standard error (see the module docs), same unit.
+    pub std_error: f64,
+    /// True when the value sits on a bound (then the error is not meaningful: widen the bounds
+    /// or doubt the model).
+    pub at_bound: bool,
+}
+
+/// How one start went.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StartOutcome {
+    /// Start values, one per parameter.
+    pub start: Vec<f64>,
+    /// End values.
+    pub end: Vec<f64>,
+    /// RMS residual at the end, fraction of the measured peak.
+    pub rms_rel: f64,
+    /// Iterations taken.
+    pub iterations: usize,
+    /// Residual evaluations (simulations).
+    pub evaluations: usize,
+}
+
+/// The result of [`fit`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FitResult {
+    /// The fitted parameters (measured frequency and load applied).
+    pub params: ModelParams,
+    /// The fitted (or given) angle offset, rad.
+    pub phase_offset_rad: f64,
+    /// One per fitted parameter.
+    pub estimates: Vec<Estimate>,
+    /// Correlation matrix of the estimates (rows and columns in `estimates` order).
+    pub correlation: Vec<Vec<f64>>,
+    /// Factor applied to the covariance for correlated residuals.
+    pub noise_inflation: f64,
+    /// Every start, the best first.
+    pub starts: Vec<StartOutcome>,
+    /// Simulations run in all.
+    pub evaluations: usize,
+    /// Samples in the residual.
+    pub samples: usize,
+    /// The fitted model against the full window, from a classified steady state.
+    pub comparison: Comparison,
+    /// True when the modes agree and the RMS error is small (see [`FitOptions`]).
+    pub reproduced: bool,
+    /// One sentence on the outcome.
+    pub verdict: String,
+}
+
+/// The problem: residuals of a parameter vector, with bounds.
+struct Problem<'a> {
+    base: ModelParams,
+    base_offset: f64,
+    w: &'a FieldWindow,
+    which: &'a [FitParam],
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    peak_n: f64,
+    opts: &'a CompareOptions,
+}
+
+impl Problem<'_> {
+    fn apply(&self, x: &[f64]) -> (ModelParams, f64) {
+        let mut p = self.base;
+        let mut off = self.base_offset;
+        for (k, &fp) in self.which.iter().enumerate() {
+            fp.set(&mut p, &mut off, fp.value_of(x[k]));
+        }
+        (p, off)
+    }
+
+    /// Residuals (`None` when the simulation fails).
+    fn residuals(&self, x: &[f64]) -> Option<DVector<f64>> {
+        let (p, off) = self.apply(x);
+        p.validate().ok()?;
+        let opts = CompareOptions {
+            phase_offset_rad: off,
+            ..*self.opts
+        };
+        let a = aligned_force(&p, self.w, &opts).ok()?;
+        let r: Vec<f64> = a
+            .soil_force_n
+            .iter()
+            .zip(&self.w.soil_force_n)
+            .filter(|(_, f)| f.is_finite())
+            .map(|(s, f)| (s - f) / self.peak_n)
+            .collect();
+        r.iter()
+            .all(|v| v.is_finite())
+            .then(|| DVector::from_vec(r))
+    }
+
+    fn clamp(&self, x: &mut [f64]) {
+        for (k, v) in x.iter_mut().enumerate() {
+            *v = v.clamp(self.lo[k], self.hi[k]);
+        }
+    }
+
+    /// Forward differences, stepping inwards at an upper bound.
+    fn jacobian(&self, x: &[f64], r: &DVector<f64>, evals: &mut usize) -> Option<DMatrix<f64>> {
+        let mut j = DMatrix::zeros(r.len(), x.len());
+        for k in 0..x.len() {
+            let h = 1e-3 * if x[k] + 1e-3 > self.hi[k] { -1.0 } else { 1.0 };
+            let mut xh = x.to_vec();
+            xh[k] += h;
+            *evals += 1;
+            let rh = self.residuals(&xh)?;
+            if rh.len() != r.len() {
+                return None;
+            }
+            j.set_column(k, &((rh - r) / h));
+        }
+        Some(j)
+    }
+}
+
+/// Solves `(A + λ diag(A)) δ = −g` (a tiny ridge keeps it regular).
+fn lm_step(a: &DMatrix<f64>, g: &DVector<f64>, lambda: f64) -> Option<DVector<f64>> {
+    let mut m = a.clone();
+    let tr = (0..a.nrows()).map(|i| a[(i, i)]).sum::<f64>().max(1e-300);
+    for i in 0..a.nrows() {
+        m[(i, i)] += lambda * a[(i, i)] + 1e-12 * tr;
+    }
+    m.cholesky().map(|c| c.solve(&(-g)))
+}
+
+/// One Levenberg–Marquardt run from `x0`.
+fn run_lm(pb: &Problem<'_>, x0: &[f64], max_iter: usize) -> (Vec<f64>, f64, usize, usize) {
+    let mut x = x0.to_vec();
+    pb.clamp(&mut x);
+    let mut evals = 1;
+    let Some(mut r) = pb.residuals(&x) else {
+        return (x, f64::INFINITY, 0, evals);
+    };
+    let mut cost = 0.5 * r.norm_squared();
+    let mut lambda = 1e-2;
+    let mut iterations = 0;
+    'outer: while iterations < max_iter {
+        iterations += 1;
+        let Some(j) = pb.jacobian(&x, &r, &mut evals) else {
+            break;
+        };
+        let a = j.transpose() * &j;
+        let g = j.transpose() * &r;
+        for _ in 0..12 {
+            let Some(d) = lm_step(&a, &g, lambda) else {
+                lambda *= 4.0;
+                continue;
+            };
+            let mut xn: Vec<f64> = x.iter().zip(d.iter()).map(|(a, b)| a + b).collect();
+            pb.clamp(&mut xn);
+            let moved = xn
+                .iter()
+                .zip(&x)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            if moved < 1e-9 {
+                break 'outer;
+            }
+            evals += 1;
+            match pb.residuals(&xn) {
+                Some(rn) if 0.5 * rn.norm_squared() < cost => {
+                    let cn = 0.5 * rn.norm_squared();
+                    let gain = cost - cn;
+                    x = xn;
+                    r = rn;
+                    cost = cn;
+                    lambda = (lambda / 3.0).max(1e-9);
+                    if gain < 1e-10 * cost || moved < 1e-7 {
+                        break 'outer;
+                    }
+                    continue 'outer;
+                }
+                _ => lambda *= 4.0,
+            }
+        }
+        break;
+    }
+    (x, cost, iterations, evals)
+}
+
+/// A deterministic spread of start factors in `[1/spread, spread]`: start `s`, parameter `k`.
+fn start_factor(s: usize, k: usize, spread: f64) -> f64 {
+    if s == 0 {
+        return 1.0;
+    }
+    // Additive recurrence with irrational steps per parameter (a Kronecker sequence).
+    let alpha = [
+        0.618_033_988_7,
+        0.414_213_562_4,
+        0.732_050_807_6,
+        0.236_067_977_5,
+        0.645_751_311,
+    ];
+    let u = (0.5 + s as f64 * alpha[k % alpha.len()]).fract();
+    spread.powf(2.0 * u - 1.0)
+}
+
+/// Fits `opts.params` of `start` to the window (see the module docs).
+pub fn fit(
+    start: &ModelParams,
+    w: &FieldWindow,
+    opts: &FitOptions,
+) -> Result<FitResult, CompareError> {
+    w.validate()?;
+    let fit_err = |why: String| CompareError::Fit { why };
+    if opts.params.is_empty() {
+        return Err(fit_err(
+            "no parameters to fit; expected some of k_e, c_e, k_p, m_a, phase_offset".into(),
+        ));
+    }
+    for (i, p) in opts.params.iter().enumerate() {
+        if opts.params[..i].contains(p) {
+            return Err(fit_err(format!("{} is listed twice", p.name())));
+        }
+    }
+    if !(opts.bound_factor.is_finite() && opts.bound_factor > 1.0) {
+        return Err(fit_err(format!(
+            "bound factor {}; expected a number above 1",
+            opts.bound_factor
+        )));
+    }
+    let base = model_params(start, w, &opts.compare);
+    base.validate()
+        .map_err(|e| fit_err(format!("start: {e}")))?;
+    let base_offset = opts.compare.phase_offset_rad;
+    let which = &opts.params;
+    let mut x0 = Vec::new();
+    let (mut lo, mut hi) = (Vec::new(), Vec::new());
+    for &fp in which {
+        let v = fp.get(&base, base_offset);
+        match fp {
+            FitParam::PlasticStiffness if !v.is_finite() => {
+                return Err(fit_err(
+                    "k_p is infinite (elastic soil) in the start; give a finite start, e.g. --set k_p=2e8".into(),
+                ))
+            }
+            FitParam::AddedMass => {
+                lo.push(0.0);
+                hi.push(fp.to_x((2.0 * v).max(v + 500.0)));
+            }
+            FitParam::PhaseOffset => {
+                lo.push(v - opts.phase_bound_rad);
+                hi.push(v + opts.phase_bound_rad);
+            }
+            _ => {
+                lo.push(fp.to_x(v / opts.bound_factor));
+                hi.push(fp.to_x(v * opts.bound_factor));
+            }
+        }
+        x0.push(fp.to_x(v));
+    }
+    let stride = w.time_s.len().div_ceil(opts.max_samples.max(16));
+    let wd = w.decimated(stride);
+    let peak_n = wd
+        .soil_force_n
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite())
+        .fold(f64::NEG_INFINITY, f64::max);
+    if peak_n.is_nan() || peak_n <= 0.0 {
+        return Err(fit_err(
+            "the measured soil force never rises above 0 N in the window; expected contact".into(),
+        ));
+    }
+    let pb = Problem {
+        base,
+        base_offset,
+        w: &wd,
+        which,
+        lo,
+        hi,
+        peak_n,
+        opts: &opts.compare,
+    };
+    let starts: Vec<Vec<f64>> = (0..opts.starts.max(1))
+        .map(|s| {
+            let mut x: Vec<f64> = which
+                .iter()
+                .enumerate()
+                .map(|(k, &fp)| {
+                    let f = start_factor(s, k, opts.start_spread);
+                    match fp.scale() {
+                        Scale::Log => x0[k] + f.ln(),
+                        // m_a and the offset: the same spread as a share of the bound range.
+                        Scale::Linear(_) => {
+                            x0[k]
+                                + (f.ln() / opts.start_spread.ln().max(1e-12))
+                                    * 0.25
+                                    * (pb.hi[k] - pb.lo[k])
+                        }
+                    }
+                })
+                .collect();
+            pb.clamp(&mut x);
+            x
+        })
+        .collect();
+    let run = |x: &Vec<f64>| run_lm(&pb, x, opts.max_iterations);
+    #[cfg(feature = "parallel")]
+    let runs: Vec<_> = {
+        use rayon::prelude::*;
+        starts.par_iter().map(run).collect()
+    };
+    #[cfg(not(feature = "parallel"))]
+    let runs: Vec<_> = starts.iter().map(run).collect();
+    let n = pb.w.soil_force_n.iter().filter(|v| v.is_finite()).count();
+    let mut outcomes: Vec<(f64, StartOutcome)> = runs
+        .iter()
+        .zip(&starts)
+        .map(|((x, cost, it, ev), s0)| {
+            let vals = |x: &[f64]| {
+                which
+                    .iter()
+                    .zip(x)
+                    .map(|(fp, v)| fp.value_of(*v))
+                    .collect::<Vec<_>>()
+            };
+            (
+                *cost,
+                StartOutcome {
+                    start: vals(s0),
+                    end: vals(x),
+                    rms_rel: (2.0 * cost / n as f64).sqrt(),
+                    iterations: *it,
+                    evaluations: *ev,
+                },
+            )
+        })
+        .collect();
+    let mut evaluations: usize = runs.iter().map(|r| r.3).sum();
+    let best = (0..runs.len())
+        .min_by(|&a, &b| runs[a].1.total_cmp(&runs[b].1))
+        .expect("at least one start");
+    let (xb, cost_b, _, _) = &runs[best];
+    if !cost_b.is_finite() {
+        return Err(fit_err(
+            "the simulation failed from every start; check the start parameters".into(),
+        ));
+    }
+    // Uncertainties from the Jacobian at the optimum.
+    let rb = pb.residuals(xb).expect("the optimum evaluated before");
+    evaluations += 1;
+    let jac = pb.jacobian(xb, &rb, &mut evaluations);
+    let m = which.len();
+    let dof = (n as f64 - m as f64).max(1.0);
+    let s2 = rb.norm_squared() / dof;
+    let rho1 = {
+        let num: f64 = (1..rb.len()).map(|i| rb[i] * rb[i - 1]).sum();
+        (num / rb.norm_squared().max(1e-300)).clamp(-0.99, 0.99)
+    };
+    let inflation = ((1.0 + rho1) / (1.0 - rho1)).max(1.0);
+    let cov = jac
+        .map(|j| j.transpose() * j)
+        .and_then(|a| a.try_inverse())
+        .map(|inv| inv * (s2 * inflation));
+    let (fitted, offset) = pb.apply(xb);
+    let estimates: Vec<Estimate> = which
+        .iter()
+        .enumerate()
+        .map(|(k, &fp)| {
+            let value = fp.value_of(xb[k]);
+            let sd_x = cov
+                .as_ref()
+                .map(|c| c[(k, k)].max(0.0).sqrt())
+                .unwrap_or(f64::NAN);
+            let std_error = match fp.scale() {
+                Scale::Log => value * sd_x,
+                Scale::Linear(s) => s * sd_x,
+            };
+            let span = pb.hi[k] - pb.lo[k];
+            Estimate {
+                param: fp,
+                name: fp.name(),
+                unit: fp.unit(),
+                start: fp.get(&base, base_offset),
+                value,
+                std_error,
+                at_bound: (xb[k] - pb.lo[k]).abs() < 1e-6 * span
+                    || (pb.hi[k] - xb[k]).abs() < 1e-6 * span,
+            }
+        })
+        .collect();
+    let correlation = (0..m)
+        .map(|a| {
+            (0..m)
+                .map(|b| match &cov {
+                    Some(c) => c[(a, b)] / (c[(a, a)] * c[(b, b)]).sqrt(),
+                    None => f64::NAN,
+                })
+                .collect()
+        })
+        .collect();
+    let copts = CompareOptions {
+        phase_offset_rad: offset,
+        ..opts.compare
+    };
+    let comparison = compare_params(&fitted, w, &copts)?;
+    let rms = comparison.agreement.rms_error_rel;
+    let reproduced = comparison.modes_equal && rms <= opts.reproduced_rms_rel;
+    let verdict = if reproduced {
+        format!(
+            "reproduced: {} in model and measurement, RMS error {:.1} % of the peak",
+            comparison.sim.mode.label(),
+            100.0 * rms
+        )
+    } else if !comparison.modes_equal {
+        format!(
+            "NOT reproduced: the best fit settles in {} where the measurement shows {} (RMS error {:.1} % of the peak); the fitted values do not describe this window",
+            comparison.sim.mode.label(),
+            comparison.field.mode.label(),
+            100.0 * rms
+        )
+    } else {
+        format!(
+            "NOT reproduced: {} in both, but the RMS error stays at {:.1} % of the peak (limit {:.0} %); the model misses the force's shape",
+            comparison.sim.mode.label(),
+            100.0 * rms,
+            100.0 * opts.reproduced_rms_rel
+        )
+    };
+    outcomes.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(FitResult {
+        params: fitted,
+        phase_offset_rad: offset,
+        estimates,
+        correlation,
+        noise_inflation: inflation,
+        starts: outcomes.into_iter().map(|o| o.1).collect(),
+        evaluations,
+        samples: n,
+        comparison,
+        reproduced,
+        verdict,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::modes::Mode;
+    use crate::ode::Tolerances;
+    use crate::simulate::{Recorder, Simulation};
+    use crate::{Scenario, GRAVITY_M_S2};
+
+    /// The model's own force on a 3200 Hz grid from `t0_s`, with a deterministic ±`noise_n`
+    /// disturbance; `scale_odd` scales the force in every other exciter period.
+    fn window(
+        p: &ModelParams,
+        t0_s: f64,
+        seconds: f64,
+        noise_n: f64,
+        scale_odd: f64,
+    ) -> FieldWindow {
+        let rate = 3200.0;
+        let mut sim = Simulation::new(p, Tolerances::default()).unwrap();
+        let mut rec = Recorder::from_time(1.0 / rate, t0_s);
+        sim.run_until(t0_s + seconds, &mut rec).unwrap();
+        let rows: Vec<_> = rec
+            .rows()
+            .iter()
+            .filter(|r| (r.t_s * rate - (r.t_s * rate).round()).abs() < 1e-6)
+            .copied()
+            .collect();
+        let period = p.exciter.period_s();
+        FieldWindow {
+            time_s: rows.iter().map(|r| r.t_s).collect(),
+            angle_rad: rows.iter().map(|r| r.exciter_angle_rad).collect(),
+            freq_hz: vec![p.exciter.freq_hz; rows.len()],
+            exciter_force_n: rows.iter().map(|r| r.exciter_force_n).collect(),
+            soil_force_n: rows
+                .iter()
+                .enumerate()
+                .map(|(i, r)| {
+                    let odd = ((r.t_s / period).floor() as i64) % 2 == 1;
+                    let f = if odd { scale_odd } else { 1.0 } * r.soil_force_n;
+                    f + noise_n * ((i as f64 * 12.9898).sin() * 43_758.545).fract()
+                })
+                .collect(),
+            hold_down_n: Some(p.load.added_mass_kg * GRAVITY_M_S2),
+        }
+    }
+
+    fn frame3(m_a: f64) -> ModelParams {
+        Scenario::bundled_with_overrides("frame3", &[format!("m_a={m_a}")])
+            .unwrap()
+            .params
+    }
+
+    #[test]
+    fn soil_parameters_come_back_from_forty_per_cent_off() {
+        let truth = frame3(1000.0);
+        let w = window(&truth, 4.0, 0.3, 500.0, 1.0);
+        let mut start = truth;
+        start.soil.stiffness_n_per_m *= 1.4;
+        start.soil.damping_ns_per_m *= 0.6;
+        start.soil.plastic_stiffness_n_per_m =
+            Some(truth.soil.plastic_stiffness_n_per_m.unwrap() * 1.4);
+        let r = fit(&start, &w, &FitOptions::default()).unwrap();
+        let want = [
+            truth.soil.stiffness_n_per_m,
+            truth.soil.damping_ns_per_m,
+            truth.soil.plastic_stiffness_n_per_m.unwrap(),
+        ];
+        for (e, w) in r.estimates.iter().zip(want) {
+            let err = (e.value - w) / w;
+            assert!(
+                err.abs() < 0.01,
+                "{}: {} vs {w} ({err:+.4})",
+                e.name,
+                e.value
+            );
+            assert!(e.std_error > 0.0 && e.std_error < 0.05 * w, "{e:?}");
+            assert!(!e.at_bound);
+        }
+        assert!(r.reproduced, "{}", r.verdict);
+        assert_eq!(r.comparison.sim.mode, Mode::PeriodicLossOfContact);
+        assert!(r.comparison.agreement.rms_error_rel < 0.01);
+        assert_eq!(r.starts.len(), 4);
+    }
+
+    #[test]
+    fn a_motion_the_model_cannot_make_is_reported_not_fitted() {
+        // Every other impact at half the force: a period-2 alternation at 35 Hz that no soil
+        // within the bounds gives this machine (cf. the paper's frame 3).
+        let truth = frame3(1000.0);
+        let w = window(&truth, 4.0, 0.4, 0.0, 0.5);
+        let opts = FitOptions {
+            starts: 2,
+            ..Default::default()
+        };
+        let r = fit(&truth, &w, &opts).unwrap();
+        assert!(!r.reproduced, "{}", r.verdict);
+        assert!(r.verdict.starts_with("NOT reproduced"), "{}", r.verdict);
+        assert_eq!(r.comparison.field.mode, Mode::Period2Alternating);
+        assert!(r.comparison.agreement.rms_error_rel > 0.05);
+    }
+
+    #[test]
+    fn bad_requests_say_what_was_expected() {
+        let truth = frame3(1000.0);
+        let w = window(&truth, 2.0, 0.2, 0.0, 1.0);
+        let mut elastic = truth;
+        elastic.soil.plastic_stiffness_n_per_m = None;
+        let e = fit(&elastic, &w, &FitOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("k_p is infinite"), "{e}");
+        let opts = FitOptions {
+            params: vec![FitParam::SoilStiffness, FitParam::SoilStiffness],
+            ..Default::default()
+        };
+        let e = fit(&truth, &w, &opts).unwrap_err().to_string();
+        assert!(e.contains("k_e is listed twice"), "{e}");
+        assert_eq!(FitParam::from_name("phase"), Some(FitParam::PhaseOffset));
+        assert_eq!(FitParam::from_name("G"), None);
+    }
+}

@@ -1,0 +1,72 @@
+//! Parameter identification through the whole field chain (issue 5): a synthetic recording made
+//! with known soil parameters and the DAQ's realistic sensor errors (noise, offsets,
+//! sensitivities, quantisation, an unknown proximity-ring offset, load-cell noise), written as a
+//! CSV, read back, turned into forces, and fitted from a start 40 % off: `k_e`, `c_e` and `k_p`
+//! must come back within 5 %.
+
+use compactor_core::fit::{fit, FitOptions};
+use compactor_core::modes::Mode;
+use compactor_core::Scenario;
+use field_io::synth::{csv_layout_toml, synthesize_scenario, write_csv_to, SensorModel};
+use field_io::{csv::CsvReader, ForceOptions, Layout, Reader, Recording};
+
+fn fitted_within_five_per_cent(scenario: &str, m_a: f64, mode: Mode) {
+    let s = Scenario::bundled_with_overrides(scenario, &[format!("m_a={m_a}")]).unwrap();
+    let synth = synthesize_scenario(&s, 5.0, &SensorModel::daq()).unwrap();
+    let mut bytes = Vec::new();
+    write_csv_to(&synth, &mut bytes).unwrap();
+    let layout =
+        Layout::from_toml_str(&csv_layout_toml(&synth, "synth.csv"), "synth.toml").unwrap();
+    let raw = CsvReader::new(bytes.as_slice(), "synth.csv")
+        .read(&layout)
+        .unwrap();
+    let rec = Recording::assemble(raw, &layout, "synth.csv").unwrap();
+    let forces = rec.forces(&ForceOptions::default()).unwrap();
+    // Late in the recording: the synthetic run settles for 1 s before it, and a double jump
+    // takes a few seconds to reach its steady state.
+    let t0 = rec.series.time_s()[0] + 4.0;
+    let w = forces.field_window(t0, t0 + 0.4).unwrap();
+    let truth = s.params.soil;
+    let mut start = s.params;
+    start.soil.stiffness_n_per_m *= 1.4;
+    start.soil.damping_ns_per_m *= 0.6;
+    start.soil.plastic_stiffness_n_per_m = truth.plastic_stiffness_n_per_m.map(|k| k * 1.4);
+    let r = fit(&start, &w, &FitOptions::default()).unwrap();
+    let want = [
+        truth.stiffness_n_per_m,
+        truth.damping_ns_per_m,
+        truth.plastic_stiffness_n_per_m.unwrap(),
+    ];
+    eprintln!("{scenario} m_a={m_a}: {}", r.verdict);
+    for (e, w) in r.estimates.iter().zip(want) {
+        let err = (e.value - w) / w;
+        eprintln!(
+            "  {} = {:.4e} ± {:.2e} {} (truth {w:.4e}, {:+.2} %)",
+            e.name,
+            e.value,
+            e.std_error,
+            e.unit,
+            100.0 * err
+        );
+        assert!(
+            err.abs() < 0.05,
+            "{}: {} vs {w} ({err:+.4})",
+            e.name,
+            e.value
+        );
+    }
+    eprintln!("  evaluations {}, samples {}", r.evaluations, r.samples);
+    assert!(r.reproduced, "{}", r.verdict);
+    assert_eq!(r.comparison.sim.mode, mode);
+    assert_eq!(r.comparison.field.mode, mode);
+}
+
+#[test]
+fn fit_recovers_the_soil_of_a_periodic_loss_of_contact_recording() {
+    fitted_within_five_per_cent("frame3", 1000.0, Mode::PeriodicLossOfContact);
+}
+
+#[test]
+fn fit_recovers_the_soil_of_a_double_jump_recording() {
+    fitted_within_five_per_cent("frame1", 250.0, Mode::DoubleJump);
+}
