@@ -20,6 +20,8 @@ Examples:
   compactor simulate --scenario frame1 --m-a 250 --periods 200 --out runs/f1
   compactor field inspect lane2_pass1.csv --layout layouts/lane2_pass1.toml
   compactor field forces lane2_pass1.csv --layout layouts/lane2_pass1.toml --window 2.0..2.3 --out runs/p1
+  compactor compare rec.csv --layout rec.toml --window 5.0..5.3 --scenario frame1 --out runs/cmp
+  compactor fit rec.csv --layout rec.toml --window 5.0..5.4 --scenario frame1 --out runs/fit
 
 Exit status:
   0  success (also when stdout was closed early, e.g. piped into `head`)
@@ -73,6 +75,12 @@ pub enum Command {
     /// A synthetic field recording (CSV or MCAP) from the simulator through a sensor model.
     #[command(after_help = crate::commands::synth::AFTER_HELP)]
     Synth(crate::commands::synth::SynthArgs),
+    /// The model against a measured window: F_b and F_ex of both, modes, figures of agreement.
+    #[command(after_help = crate::commands::compare::AFTER_HELP)]
+    Compare(crate::commands::compare::CompareArgs),
+    /// Soil parameters (k_e, c_e, k_p; optionally m_a and the angle offset) from a measured window.
+    #[command(after_help = crate::commands::fit::AFTER_HELP)]
+    Fit(crate::commands::fit::FitArgs),
     // ---------------------------------------------------------------------------------------
 }
 

@@ -186,7 +186,7 @@ pub fn run(args: &FieldArgs, ctx: &mut Context) -> anyhow::Result<()> {
     }
 }
 
-fn load_layout(path: &Path) -> anyhow::Result<Layout> {
+pub(crate) fn load_layout(path: &Path) -> anyhow::Result<Layout> {
     Layout::from_file(path).with_context(|| {
         format!(
             "--layout {}: not a usable sensor layout (see docs/field-io.md and layouts/*.toml)",
@@ -195,7 +195,11 @@ fn load_layout(path: &Path) -> anyhow::Result<Layout> {
     })
 }
 
-fn open(rec: &Path, layout: &Layout, layout_path: &Path) -> anyhow::Result<Recording> {
+pub(crate) fn open_recording(
+    rec: &Path,
+    layout: &Layout,
+    layout_path: &Path,
+) -> anyhow::Result<Recording> {
     field_io::open(rec, layout).with_context(|| {
         format!(
             "reading `{}` with the layout `{}` (run `compactor field inspect {}` to see its \
@@ -736,7 +740,7 @@ fn forces(args: &ForcesArgs, ctx: &mut Context) -> anyhow::Result<()> {
     }
     let layout = load_layout(&args.layout)?;
     let out = OutputDir::create(&args.out)?;
-    let rec = open(&args.recording, &layout, &args.layout)?;
+    let rec = open_recording(&args.recording, &layout, &args.layout)?;
     let opts = ForceOptions {
         lowpass_hz: args.lowpass,
         offset_deg: args.offset_deg,
@@ -971,7 +975,7 @@ fn orbit(args: &OrbitArgs, ctx: &mut Context) -> anyhow::Result<()> {
     }
     let layout = load_layout(&args.layout)?;
     let out = OutputDir::create(&args.out)?;
-    let rec = open(&args.recording, &layout, &args.layout)?;
+    let rec = open_recording(&args.recording, &layout, &args.layout)?;
     let (a, b) = args.window;
     let t = rec.series.time_s();
     let (t0, t1) = (

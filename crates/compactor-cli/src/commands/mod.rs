@@ -4,7 +4,9 @@
 //! `ctx.out`, diagnostics through `ctx.note`/`ctx.warn` (a warning makes the exit status 3).
 
 pub mod bifurcation;
+pub mod compare;
 pub mod field;
+pub mod fit;
 pub mod map;
 pub mod merge;
 pub mod scenarios;
@@ -24,5 +26,7 @@ pub fn dispatch(command: &Command, ctx: &mut Context) -> anyhow::Result<()> {
         Command::Map(args) => map::run(args, ctx),
         Command::Merge(args) => merge::run(args, ctx),
         Command::Bifurcation(args) => bifurcation::run(args, ctx),
+        Command::Compare(args) => compare::run(args, ctx),
+        Command::Fit(args) => fit::run(args, ctx),
     }
 }

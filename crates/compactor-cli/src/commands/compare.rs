@@ -1,0 +1,454 @@
+//! `compactor compare REC --layout L --window A..B --scenario S --out DIR`: the model against a
+//! measured window (the paper's Figures 4–6 a).
+//!
+//! The measured side comes from field-io (forces of the recording, cut to the window as a
+//! [`FieldWindow`]); the simulation, the alignment and the figures of agreement are
+//! [`compactor_core::compare`]'s. This module reads the arguments, formats the report and draws
+//! the two-panel picture; [`fit`](super::fit) reuses [`MeasuredArgs`] and the renderers.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+use clap::Args;
+use compactor_core::compare::{compare, CompareOptions, Comparison, FieldWindow};
+use compactor_core::{ModelParams, Scenario, GRAVITY_M_S2};
+use field_io::{ForceOptions, Layout};
+use serde::Serialize;
+
+use crate::app::Context;
+use crate::commands::field::{load_layout, open_recording, parse_window};
+use crate::numfmt::num;
+use crate::output::OutputDir;
+use crate::plot::{Figure, Format, LinePlot, Panel, Series, PALETTE};
+use crate::scenario_arg::{finite_f64, ScenarioArgs};
+
+/// Examples shown under `compactor compare --help`.
+pub const AFTER_HELP: &str = "\
+Examples:
+  compactor synth --scenario frame1 --m-a 250 --seconds 6 --format csv --out runs/demo/rec.csv
+  compactor compare runs/demo/rec.csv --layout runs/demo/rec.toml --window 5.0..5.3 --scenario frame1 --out runs/demo/compare
+
+The model runs with the measured exciter frequency (the window's mean) and the measured load
+(the load cell's mean, as m_a = F / g; the layout's m_a without a load cell) to its steady state,
+and is aligned to the measured exciter angle. Writes compare.csv (t_s, angle_rad, sim_t_s,
+F_ex_field_N, F_ex_sim_N, F_ex_delta_N, F_b_field_N, F_b_sim_N, F_b_delta_N), compare.json (inputs,
+modes, figures of agreement) and compare.png/svg (above: F_b of both; below: F_ex of both and
+their delta, which checks the frequency input). The report gives: mode of each and whether they
+agree, peak F_b error, impact-time offset (ms), RMS error of F_b over the window, correlation.";
+
+/// The measured window: recording, layout, window and how to reconstruct the forces.
+#[derive(Debug, Clone, Args)]
+pub struct MeasuredArgs {
+    /// The recording (.csv or .mcap).
+    #[arg(value_name = "REC")]
+    pub recording: PathBuf,
+    /// The sensor layout (TOML).
+    #[arg(long, value_name = "L")]
+    pub layout: PathBuf,
+    /// Time window FROM..TO in s of the recording, e.g. 12.0..12.3 (10 or more exciter periods).
+    #[arg(long, value_name = "FROM..TO", value_parser = parse_window, allow_hyphen_values = true)]
+    pub window: (f64, f64),
+    /// Ring offset in deg, overriding the layout and the calibration.
+    #[arg(long = "offset-deg", value_name = "DEG", value_parser = finite_f64, allow_hyphen_values = true)]
+    pub offset_deg: Option<f64>,
+    /// Simulate with the scenario's m_a instead of the measured load.
+    #[arg(long = "scenario-load")]
+    pub scenario_load: bool,
+}
+
+/// Arguments of `compactor compare`.
+#[derive(Debug, Clone, Args)]
+pub struct CompareArgs {
+    /// The measurement.
+    #[command(flatten)]
+    pub measured: MeasuredArgs,
+    /// The model.
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Output directory (created if needed).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// A measured window with where it came from.
+pub struct Measured {
+    /// The window.
+    pub window: FieldWindow,
+    /// The layout.
+    pub layout: Layout,
+    /// The recording's file name, for titles.
+    pub name: String,
+    /// Ring offset used, deg.
+    pub offset_deg: f64,
+    /// True with a load cell.
+    pub has_load_cell: bool,
+}
+
+impl MeasuredArgs {
+    /// Reads the recording, reconstructs its forces and cuts the window.
+    pub fn load(&self) -> anyhow::Result<Measured> {
+        let layout = load_layout(&self.layout)?;
+        let rec = open_recording(&self.recording, &layout, &self.layout)?;
+        let opts = ForceOptions {
+            offset_deg: self.offset_deg,
+            ..ForceOptions::default()
+        };
+        let forces = rec.forces(&opts).with_context(|| {
+            format!(
+                "reconstructing the forces of `{}`",
+                self.recording.display()
+            )
+        })?;
+        let (a, b) = self.window;
+        let window = forces
+            .field_window(a, b)
+            .with_context(|| format!("--window {a}..{b}"))?;
+        window
+            .validate()
+            .with_context(|| format!("--window {a}..{b}"))?;
+        let name = self
+            .recording
+            .file_name()
+            .map_or(rec.origin.clone(), |n| n.to_string_lossy().into_owned());
+        Ok(Measured {
+            window,
+            has_load_cell: layout.load_cell.is_some(),
+            layout,
+            name,
+            offset_deg: forces.exciter.offset_deg,
+        })
+    }
+}
+
+/// Options from the arguments.
+pub fn compare_options(m: &MeasuredArgs) -> CompareOptions {
+    CompareOptions {
+        measured_load: !m.scenario_load,
+        ..CompareOptions::default()
+    }
+}
+
+/// Warns when the scenario's machine is not the layout's (the forces were reconstructed with
+/// the layout's masses and eccentric).
+pub fn check_machine(ctx: &mut Context, s: &Scenario, m: &Measured) {
+    if s.params.machine != m.layout.machine {
+        ctx.warn(format!(
+            "the scenario `{}` has another machine than the layout `{}` (masses, eccentric or \
+             buffers differ): the measured F_b was reconstructed with the layout's",
+            s.name, m.name
+        ));
+    }
+}
+
+/// Runs `compactor compare`.
+pub fn run(args: &CompareArgs, ctx: &mut Context) -> anyhow::Result<()> {
+    let m = args.measured.load()?;
+    let s = args.scenario.load()?;
+    check_machine(ctx, &s, &m);
+    let out = OutputDir::create(&args.out)?;
+    let opts = compare_options(&args.measured);
+    let c = compare(&s.params, &m.window, &opts).context("comparing model and measurement")?;
+    let title = format!(
+        "{}: measured vs model ({}), t = {}..{} s",
+        m.name,
+        s.name,
+        num(args.measured.window.0),
+        num(args.measured.window.1)
+    );
+    for (name, bytes) in render_comparison("compare", &m.window, &c, &title)? {
+        out.write_bytes(&name, &bytes)?;
+    }
+    out.write_json(
+        "compare.json",
+        &CompareJson::new(&args.measured, &s, &m, &c),
+    )?;
+    let report = comparison_report(&m, &c, args.measured.window);
+    ctx.out.write_all(report.as_bytes())?;
+    writeln!(
+        ctx.out,
+        "wrote {0}/compare.csv, {0}/compare.json, {0}/compare.png, {0}/compare.svg",
+        out.path().display()
+    )?;
+    Ok(())
+}
+
+/// compare.json.
+#[derive(Serialize)]
+struct CompareJson<'a> {
+    recording: String,
+    layout: String,
+    window_s: (f64, f64),
+    scenario: &'a str,
+    inputs: Inputs,
+    sim_mode: &'a compactor_core::modes::Classification,
+    field_mode: &'a compactor_core::modes::ForceSignalClass,
+    modes_equal: bool,
+    agreement: &'a compactor_core::compare::Agreement,
+    alignment_shift_periods: usize,
+    params: &'a ModelParams,
+}
+
+/// What the simulation took from the recording.
+#[derive(Serialize)]
+struct Inputs {
+    freq_hz: f64,
+    added_mass_kg: f64,
+    hold_down_n: Option<f64>,
+    load_from: &'static str,
+    ring_offset_deg: f64,
+}
+
+impl<'a> CompareJson<'a> {
+    fn new(a: &MeasuredArgs, s: &'a Scenario, m: &Measured, c: &'a Comparison) -> Self {
+        Self {
+            recording: a.recording.display().to_string(),
+            layout: a.layout.display().to_string(),
+            window_s: a.window,
+            scenario: &s.name,
+            inputs: inputs(a, m, &c.params),
+            sim_mode: &c.sim,
+            field_mode: &c.field,
+            modes_equal: c.modes_equal,
+            agreement: &c.agreement,
+            alignment_shift_periods: c.aligned.shift_periods,
+            params: &c.params,
+        }
+    }
+}
+
+fn inputs(a: &MeasuredArgs, m: &Measured, p: &ModelParams) -> Inputs {
+    Inputs {
+        freq_hz: p.exciter.freq_hz,
+        added_mass_kg: p.load.added_mass_kg,
+        hold_down_n: m.window.hold_down_n,
+        load_from: load_source(a, m),
+        ring_offset_deg: m.offset_deg,
+    }
+}
+
+fn load_source(a: &MeasuredArgs, m: &Measured) -> &'static str {
+    match (a.scenario_load, m.has_load_cell) {
+        (true, _) => "scenario",
+        (false, true) => "load cell",
+        (false, false) => "layout m_a (no load cell)",
+    }
+}
+
+/// `<stem>.csv`, `<stem>.png` and `<stem>.svg`: the overlay of model and measurement.
+pub fn render_comparison(
+    stem: &str,
+    w: &FieldWindow,
+    c: &Comparison,
+    title: &str,
+) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
+    let a = &c.aligned;
+    let mut csv = String::from(
+        "t_s,angle_rad,sim_t_s,F_ex_field_N,F_ex_sim_N,F_ex_delta_N,F_b_field_N,F_b_sim_N,F_b_delta_N\n",
+    );
+    let cell = |v: f64| {
+        if v.is_finite() {
+            format!("{v}")
+        } else {
+            String::new()
+        }
+    };
+    for i in 0..w.time_s.len() {
+        let (fe, se) = (w.exciter_force_n[i], a.exciter_force_n[i]);
+        let (fb, sb) = (w.soil_force_n[i], a.soil_force_n[i]);
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{},{},{},{},{}",
+            w.time_s[i],
+            w.angle_rad[i].rem_euclid(std::f64::consts::TAU),
+            a.sim_time_s[i],
+            cell(fe),
+            cell(se),
+            cell(se - fe),
+            cell(fb),
+            cell(sb),
+            cell(sb - fb)
+        );
+    }
+    let kn = |v: &[f64]| v.iter().map(|x| x / 1e3).collect::<Vec<f64>>();
+    let t = &w.time_s;
+    let (fb, sb) = (kn(&w.soil_force_n), kn(&a.soil_force_n));
+    let (fe, se) = (kn(&w.exciter_force_n), kn(&a.exciter_force_n));
+    let de: Vec<f64> = se.iter().zip(&fe).map(|(s, f)| s - f).collect();
+    let mode = |m: compactor_core::modes::Mode| m.label();
+    let fig = LinePlot::new("t [s]")
+        .title(title.to_string())
+        .panel(
+            Panel::new("F_b [kN]")
+                .series(
+                    Series::new(format!("field ({})", mode(c.field.mode)), t, &fb)
+                        .color(PALETTE[0]),
+                )
+                .series(
+                    Series::new(format!("model ({})", mode(c.sim.mode)), t, &sb).color(PALETTE[1]),
+                ),
+        )
+        .panel(
+            Panel::new("F_ex [kN]")
+                .series(Series::new("field", t, &fe).color(PALETTE[0]))
+                .series(Series::new("model", t, &se).color(PALETTE[1]))
+                .series(Series::new("model - field", t, &de).color(PALETTE[2])),
+        )
+        .size(1200, 800);
+    let mut files = vec![(format!("{stem}.csv"), csv.into_bytes())];
+    for format in [Format::Png, Format::Svg] {
+        let n = format!("{stem}.{}", format.extension());
+        let bytes = fig
+            .render(format)
+            .with_context(|| format!("drawing `{n}`"))?;
+        files.push((n, bytes));
+    }
+    Ok(files)
+}
+
+/// The human summary of a comparison.
+pub fn comparison_report(m: &Measured, c: &Comparison, window: (f64, f64)) -> String {
+    let mut s = String::new();
+    let p = &c.params;
+    let periods = m.window.duration_s() * p.exciter.freq_hz;
+    let _ = writeln!(
+        s,
+        "{}: window {}..{} s ({} exciter periods)",
+        m.name,
+        num(window.0),
+        num(window.1),
+        num((periods * 10.0).round() / 10.0)
+    );
+    let load = match m.window.hold_down_n {
+        Some(h) if m.has_load_cell => format!(
+            "m_a = {} kg (load cell {} kN)",
+            num(p.load.added_mass_kg.round()),
+            num((h / 1e2).round() / 10.0)
+        ),
+        _ => format!("m_a = {} kg", num(p.load.added_mass_kg.round())),
+    };
+    let _ = writeln!(
+        s,
+        "  inputs: f = {} Hz (measured mean), {load}, ring offset {} deg",
+        num((p.exciter.freq_hz * 100.0).round() / 100.0),
+        num((m.offset_deg * 10.0).round() / 10.0)
+    );
+    let desc = |mode: compactor_core::modes::Mode, period: Option<u32>, td: Option<u32>| {
+        let mut d = mode.label().to_string();
+        if let Some(p) = period {
+            let _ = write!(d, " (p = {p}");
+            if let Some(t) = td {
+                let _ = write!(d, ", {t} touchdown{}", if t == 1 { "" } else { "s" });
+            }
+            d.push(')');
+        }
+        d
+    };
+    let _ = writeln!(
+        s,
+        "  mode: model {}, field {} -> {}",
+        desc(c.sim.mode, c.sim.period, c.sim.touchdowns),
+        desc(c.field.mode, c.field.period, c.field.touchdowns),
+        if c.modes_equal { "equal" } else { "DIFFERENT" }
+    );
+    let a = &c.agreement;
+    let _ = writeln!(
+        s,
+        "  peak F_b: model {} kN, field {} kN ({:+.1} %)",
+        num((a.sim_peak_n / 1e2).round() / 10.0),
+        num((a.field_peak_n / 1e2).round() / 10.0),
+        100.0 * a.peak_error_rel
+    );
+    match a.impact_offset_ms {
+        Some(ms) => {
+            let _ = writeln!(
+                s,
+                "  impact-time offset (model - field): {ms:+.2} ms ({} of {} impacts matched)",
+                a.matched_impacts, a.field_impacts
+            );
+        }
+        None => {
+            let _ = writeln!(
+                s,
+                "  impact-time offset: none matched ({} measured impacts)",
+                a.field_impacts
+            );
+        }
+    }
+    let _ = writeln!(
+        s,
+        "  RMS error of F_b: {} kN ({:.1} % of the measured peak), correlation {:.3}",
+        num((a.rms_error_n / 1e2).round() / 10.0),
+        100.0 * a.rms_error_rel,
+        a.correlation
+    );
+    let _ = writeln!(
+        s,
+        "  F_ex delta: {:.2} % RMS of the exciter amplitude {} kN",
+        100.0 * a.exciter_rms_delta_rel,
+        num((p.exciter_amplitude_n() / 1e2).round() / 10.0)
+    );
+    s
+}
+
+/// The fitted scenario as TOML that `--scenario` reads back: the machine and load of `p`, the
+/// soil as direct values.
+pub fn scenario_toml(p: &ModelParams, name: &str, description: &str, source: &str) -> String {
+    let q = |v: &str| format!("{v:?}");
+    let m = &p.machine;
+    let kp = match p.soil.plastic_stiffness_n_per_m {
+        Some(k) => format!("{k:e}"),
+        None => "inf".into(),
+    };
+    let mode = match p.load.mode {
+        compactor_core::LoadMode::Mass => "mass",
+        compactor_core::LoadMode::Force => "force",
+    };
+    format!(
+        "name = {}\ndescription = {}\nsource = {}\n\n[machine]\nframe_mass_kg = {:?}\nplate_mass_kg = {:?}\neccentric_mass_kg = {:?}\neccentricity_m = {:?}\nbuffer_stiffness_n_per_m = {:?}\nbuffer_damping_ns_per_m = {:?}\n\n[exciter]\nfreq_hz = {:?}\nphase_deg = 0.0\n\n[load]\nadded_mass_kg = {:?}                # hold-down {:.0} N\nmode = \"{mode}\"\n\n[soil]\nstiffness_n_per_m = {:e}\ndamping_ns_per_m = {:e}\nplastic_stiffness_n_per_m = {kp}\n",
+        q(name),
+        q(description),
+        q(source),
+        m.frame_mass_kg,
+        m.plate_mass_kg,
+        m.eccentric_mass_kg,
+        m.eccentricity_m,
+        m.buffer_stiffness_n_per_m,
+        m.buffer_damping_ns_per_m,
+        p.exciter.freq_hz,
+        p.load.added_mass_kg,
+        p.load.added_mass_kg * GRAVITY_M_S2,
+        p.soil.stiffness_n_per_m,
+        p.soil.damping_ns_per_m,
+    )
+}
+
+/// The file name of a path, for messages.
+pub fn file_name(p: &Path) -> String {
+    p.file_name().map_or_else(
+        || p.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_fitted_scenario_reads_back_to_the_same_parameters() {
+        let mut p = Scenario::bundled("frame2").unwrap().params;
+        p.soil.stiffness_n_per_m = 6.123_456_789e7;
+        p.soil.damping_ns_per_m = 2.5e5 / 3.0;
+        p.load.added_mass_kg = 251.3;
+        p.exciter.freq_hz = 53.97;
+        let text = scenario_toml(&p, "frame2-fit", "fitted \"here\"", "compactor fit");
+        let s = Scenario::from_toml_str(&text, "fit.toml").unwrap();
+        assert_eq!(s.params, p);
+        assert_eq!(s.name, "frame2-fit");
+        assert_eq!(s.description, "fitted \"here\"");
+        p.soil.plastic_stiffness_n_per_m = None;
+        let s = Scenario::from_toml_str(&scenario_toml(&p, "e", "", ""), "fit.toml").unwrap();
+        assert_eq!(s.params.soil.plastic_stiffness_n_per_m, None);
+    }
+}

@@ -1,0 +1,239 @@
+//! `compactor fit REC --layout L --window A..B --scenario S --out DIR`: soil parameters that make
+//! the simulated `F_b` match a measured window ([`compactor_core::fit`]), the fitted scenario as
+//! TOML, and the overlay.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::{bail, Context as _};
+use clap::Args;
+use compactor_core::fit::{fit, FitOptions, FitParam, FitResult};
+use serde::Serialize;
+
+use crate::app::Context;
+use crate::commands::compare::{
+    check_machine, compare_options, comparison_report, file_name, render_comparison, scenario_toml,
+    Measured, MeasuredArgs,
+};
+use crate::numfmt::num;
+use crate::output::OutputDir;
+use crate::scenario_arg::{finite_f64, ScenarioArgs};
+
+/// Examples shown under `compactor fit --help`.
+pub const AFTER_HELP: &str = "\
+Examples:
+  compactor fit runs/demo/rec.csv --layout runs/demo/rec.toml --window 5.0..5.4 --scenario frame1 --out runs/demo/fit
+  compactor fit rec.csv --layout rec.toml --window 5.0..5.4 --scenario frame1 --params k_e,c_e,k_p,phase --set k_e=6e7 --out fit
+
+The start is the scenario (with --set overrides) at the measured frequency and load. Writes
+fitted.toml (a scenario: --scenario fitted.toml simulates it), fit.json (estimates with standard
+errors, their correlations, every start, the comparison of the fitted model), fit.csv and
+fit.png/svg (the overlay, as compare.png). Exit status 3 when the fitted model does not reproduce
+the window (other mode, or RMS error above --reproduced-rms): the report says which.";
+
+/// Arguments of `compactor fit`.
+#[derive(Debug, Clone, Args)]
+pub struct FitArgs {
+    /// The measurement.
+    #[command(flatten)]
+    pub measured: MeasuredArgs,
+    /// The start: a scenario and overrides.
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Output directory (created if needed).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Parameters to fit, comma separated: k_e, c_e, k_p, m_a, phase (the exciter-angle offset).
+    #[arg(long, value_name = "LIST", default_value = "k_e,c_e,k_p")]
+    pub params: String,
+    /// Starts: the scenario's values and this many minus one spread around them.
+    #[arg(long, value_name = "N", default_value_t = 4)]
+    pub starts: usize,
+    /// Stiffness and damping stay within this factor of their start, either side.
+    #[arg(long = "bound-factor", value_name = "X", default_value_t = 5.0, value_parser = finite_f64)]
+    pub bound_factor: f64,
+    /// The fit reproduces the window when the modes agree and the RMS error of F_b is below
+    /// this share of the measured peak.
+    #[arg(long = "reproduced-rms", value_name = "SHARE", default_value_t = 0.10, value_parser = finite_f64)]
+    pub reproduced_rms: f64,
+}
+
+/// Parses `--params`.
+pub fn parse_params(list: &str) -> anyhow::Result<Vec<FitParam>> {
+    let mut out = Vec::new();
+    for name in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let Some(p) = FitParam::from_name(name) else {
+            bail!(
+                "--params: unknown parameter `{name}`; expected a comma-separated list of \
+                 k_e, c_e, k_p, m_a, phase"
+            );
+        };
+        out.push(p);
+    }
+    if out.is_empty() {
+        bail!("--params: empty; expected e.g. --params k_e,c_e,k_p");
+    }
+    Ok(out)
+}
+
+/// Runs `compactor fit`.
+pub fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
+    let params = parse_params(&args.params)?;
+    if args.starts == 0 || args.starts > 64 {
+        bail!("--starts {}: expected 1 to 64", args.starts);
+    }
+    if args.bound_factor <= 1.0 {
+        bail!(
+            "--bound-factor {}: expected a factor above 1, e.g. 5",
+            args.bound_factor
+        );
+    }
+    if !(args.reproduced_rms > 0.0 && args.reproduced_rms < 1.0) {
+        bail!(
+            "--reproduced-rms {}: expected a share between 0 and 1, e.g. 0.1",
+            args.reproduced_rms
+        );
+    }
+    let m = args.measured.load()?;
+    let s = args.scenario.load()?;
+    check_machine(ctx, &s, &m);
+    let out = OutputDir::create(&args.out)?;
+    let opts = FitOptions {
+        params,
+        starts: args.starts,
+        bound_factor: args.bound_factor,
+        reproduced_rms_rel: args.reproduced_rms,
+        compare: compare_options(&args.measured),
+        ..FitOptions::default()
+    };
+    let r = fit(&s.params, &m.window, &opts).context("fitting the model to the window")?;
+    let (a, b) = args.measured.window;
+    let title = format!(
+        "{}: measured vs fitted model, t = {}..{} s",
+        m.name,
+        num(a),
+        num(b)
+    );
+    for (name, bytes) in render_comparison("fit", &m.window, &r.comparison, &title)? {
+        out.write_bytes(&name, &bytes)?;
+    }
+    let toml = scenario_toml(
+        &r.params,
+        &format!("{}-fit", s.name),
+        &format!("Fitted to {} over {a}..{b} s: {}", m.name, r.verdict),
+        &format!(
+            "compactor fit {} --layout {} --window {a}..{b} --scenario {} --params {}",
+            args.measured.recording.display(),
+            args.measured.layout.display(),
+            args.scenario.scenario,
+            args.params
+        ),
+    );
+    out.write_bytes("fitted.toml", toml.as_bytes())?;
+    out.write_json(
+        "fit.json",
+        &FitJson {
+            recording: args.measured.recording.display().to_string(),
+            window_s: args.measured.window,
+            start_scenario: &s.name,
+            result: &r,
+        },
+    )?;
+    ctx.out.write_all(fit_report(&m, &r).as_bytes())?;
+    ctx.out
+        .write_all(comparison_report(&m, &r.comparison, args.measured.window).as_bytes())?;
+    writeln!(
+        ctx.out,
+        "wrote {0}/fitted.toml, {0}/fit.json, {0}/fit.csv, {0}/fit.png, {0}/fit.svg",
+        out.path().display()
+    )?;
+    if !r.reproduced {
+        ctx.warn(format!(
+            "{}: {} (window {a}..{b} s of {})",
+            file_name(&args.measured.recording),
+            r.verdict,
+            m.name
+        ));
+    }
+    Ok(())
+}
+
+#[derive(Serialize)]
+struct FitJson<'a> {
+    recording: String,
+    window_s: (f64, f64),
+    start_scenario: &'a str,
+    result: &'a FitResult,
+}
+
+fn fit_report(m: &Measured, r: &FitResult) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "{}: {}", m.name, r.verdict);
+    let _ = writeln!(
+        s,
+        "  {:<13} {:>13} {:>13} {:>11} {:>13}",
+        "parameter", "start", "fitted", "std error", "unit"
+    );
+    for e in &r.estimates {
+        let _ = writeln!(
+            s,
+            "  {:<13} {:>13} {:>13} {:>10.2}% {:>13}{}",
+            e.name,
+            format!("{:.4e}", e.start),
+            format!("{:.4e}", e.value),
+            100.0 * e.std_error / e.value.abs().max(f64::MIN_POSITIVE),
+            e.unit,
+            if e.at_bound { "  AT BOUND" } else { "" }
+        );
+    }
+    if r.estimates.len() > 1 {
+        let worst = r
+            .correlation
+            .iter()
+            .enumerate()
+            .flat_map(|(i, row)| {
+                row.iter()
+                    .enumerate()
+                    .skip(i + 1)
+                    .map(move |(j, c)| (i, j, *c))
+            })
+            .max_by(|a, b| a.2.abs().total_cmp(&b.2.abs()));
+        if let Some((i, j, c)) = worst {
+            let _ = writeln!(
+                s,
+                "  strongest correlation: {} with {} ({c:+.2})",
+                r.estimates[i].name, r.estimates[j].name
+            );
+        }
+    }
+    let _ = writeln!(
+        s,
+        "  {} starts, {} simulations, {} samples; errors inflated x{:.1} for correlated residuals",
+        r.starts.len(),
+        r.evaluations,
+        r.samples,
+        r.noise_inflation
+    );
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn params_parse_and_errors_name_the_expected_list() {
+        assert_eq!(
+            parse_params("k_e, c_e,k_p,phase").unwrap(),
+            vec![
+                FitParam::SoilStiffness,
+                FitParam::SoilDamping,
+                FitParam::PlasticStiffness,
+                FitParam::PhaseOffset
+            ]
+        );
+        let e = parse_params("k_e,G").unwrap_err().to_string();
+        assert!(e.contains("unknown parameter `G`") && e.contains("k_e, c_e, k_p, m_a, phase"));
+        assert!(parse_params(" , ").is_err());
+    }
+}

@@ -1,0 +1,243 @@
+//! `compactor compare` and `compactor fit` on a synthetic recording (issue 5): the files, the
+//! figures they report, the fitted scenario that `--scenario` reads back, and the errors.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn compactor(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_compactor"))
+        .args(args)
+        .output()
+        .expect("runs")
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+/// A 3 s synthetic DAQ recording of frame 3 at 35 Hz with 1000 kg (periodic loss of contact).
+fn recording(dir: &Path) -> (PathBuf, PathBuf) {
+    let rec = dir.join("f3.csv");
+    let o = compactor(&[
+        "synth",
+        "--scenario",
+        "frame3",
+        "--m-a",
+        "1000",
+        "--seconds",
+        "3",
+        "--format",
+        "csv",
+        "--out",
+        rec.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    (rec, dir.join("f3.toml"))
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
+}
+
+#[test]
+fn compare_and_fit_on_a_synthetic_recording() {
+    let dir = std::env::temp_dir().join(format!("compactor-cmpfit-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let (rec, layout) = recording(&dir);
+    let (rec, layout) = (rec.to_str().unwrap(), layout.to_str().unwrap());
+
+    // The model that made the recording agrees with it.
+    let out = dir.join("cmp");
+    let o = compactor(&[
+        "compare",
+        rec,
+        "--layout",
+        layout,
+        "--window",
+        "2.0..2.3",
+        "--scenario",
+        "frame3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(t.contains("-> equal"), "{t}");
+    for f in ["compare.csv", "compare.json", "compare.png", "compare.svg"] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+    let j = json(&out.join("compare.json"));
+    assert_eq!(j["modes_equal"], true);
+    assert_eq!(j["field_mode"]["mode"], "periodic_loss_of_contact");
+    assert!(
+        j["agreement"]["rms_error_rel"].as_f64().unwrap() < 0.03,
+        "{j}"
+    );
+    assert!(
+        j["agreement"]["correlation"].as_f64().unwrap() > 0.99,
+        "{j}"
+    );
+    let f = j["inputs"]["freq_hz"].as_f64().unwrap();
+    assert!((f - 35.0).abs() < 0.05, "measured frequency {f}");
+    let m_a = j["inputs"]["added_mass_kg"].as_f64().unwrap();
+    assert!(
+        (m_a - 1000.0).abs() < 50.0,
+        "load from the load cell: {m_a}"
+    );
+    assert_eq!(j["inputs"]["load_from"], "load cell");
+    let csv = std::fs::read_to_string(out.join("compare.csv")).unwrap();
+    assert!(csv.starts_with("t_s,angle_rad,sim_t_s,F_ex_field_N,F_ex_sim_N,F_ex_delta_N,F_b_field_N,F_b_sim_N,F_b_delta_N\n"));
+    assert!(csv.lines().count() > 900, "0.3 s at 3200 Hz");
+
+    // A soil five times stiffer does not: the figures say so.
+    let o = compactor(&[
+        "compare",
+        rec,
+        "--layout",
+        layout,
+        "--window",
+        "2.0..2.3",
+        "--scenario",
+        "frame3",
+        "--set",
+        "k_e=2e8",
+        "--out",
+        dir.join("cmp2").to_str().unwrap(),
+    ]);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    let j = json(&dir.join("cmp2/compare.json"));
+    assert!(
+        j["agreement"]["rms_error_rel"].as_f64().unwrap() > 0.05,
+        "{j}"
+    );
+
+    // Fit from 40 % off; the fitted scenario simulates.
+    let out = dir.join("fit");
+    let o = compactor(&[
+        "fit",
+        rec,
+        "--layout",
+        layout,
+        "--window",
+        "2.0..2.4",
+        "--scenario",
+        "frame3",
+        "--set",
+        "k_e=5.7e7",
+        "--set",
+        "c_e=8.8e4",
+        "--set",
+        "k_p=1.68e8",
+        "--starts",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{t}");
+    assert!(t.contains("reproduced: periodic loss of contact"), "{t}");
+    let j = json(&out.join("fit.json"));
+    let est = j["result"]["estimates"].as_array().unwrap();
+    for (e, truth) in est.iter().zip([4.078e7, 1.4588e5, 1.2e8]) {
+        let v = e["value"].as_f64().unwrap();
+        assert!((v / truth - 1.0).abs() < 0.05, "{e}");
+    }
+    let fitted = out.join("fitted.toml");
+    let o = compactor(&[
+        "simulate",
+        "--scenario",
+        fitted.to_str().unwrap(),
+        "--periods",
+        "5",
+        "--out",
+        dir.join("sim").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_requests_name_the_flag_and_what_was_expected() {
+    let dir = std::env::temp_dir().join(format!("compactor-cmpfit-bad-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let (rec, layout) = recording(&dir);
+    let (rec, layout) = (rec.to_str().unwrap(), layout.to_str().unwrap());
+    let out = dir.join("out");
+    let out = out.to_str().unwrap();
+    let o = compactor(&[
+        "compare",
+        rec,
+        "--layout",
+        layout,
+        "--window",
+        "20..21",
+        "--scenario",
+        "frame3",
+        "--out",
+        out,
+    ]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{t}");
+    assert!(
+        t.contains("--window 20..21") && t.contains("inside the recording"),
+        "{t}"
+    );
+    let o = compactor(&[
+        "compare",
+        rec,
+        "--layout",
+        layout,
+        "--window",
+        "1.0..1.03",
+        "--scenario",
+        "frame3",
+        "--out",
+        out,
+    ]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{t}");
+    assert!(
+        t.contains("exciter periods long; expected at least 2"),
+        "{t}"
+    );
+    let o = compactor(&[
+        "fit",
+        rec,
+        "--layout",
+        layout,
+        "--window",
+        "1.0..1.3",
+        "--scenario",
+        "frame3",
+        "--params",
+        "k_e,G",
+        "--out",
+        out,
+    ]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{t}");
+    assert!(t.contains("unknown parameter `G`"), "{t}");
+    let o = compactor(&[
+        "fit",
+        rec,
+        "--layout",
+        layout,
+        "--window",
+        "1.0..1.3",
+        "--scenario",
+        "frame3",
+        "--set",
+        "k_p=inf",
+        "--out",
+        out,
+    ]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{t}");
+    assert!(t.contains("k_p is infinite"), "{t}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
