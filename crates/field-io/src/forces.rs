@@ -190,7 +190,9 @@ pub struct Forces {
 impl Forces {
     /// The stretch `[t0_s, t1_s]` as the core's [`FieldWindow`] for a comparison with the model:
     /// angle, frequency, `F_ex`, `F_b` and the mean hold-down force `F_lc` (the load cell's, or
-    /// the layout's `m_a g` without one: the load `F_b` was computed with).
+    /// the layout's `m_a g` without one: the load `F_b` was computed with), averaged over a whole
+    /// number of exciter periods (a multiple of 4 where the window is long enough) so that the
+    /// frame's acceleration averages out of it.
     pub fn field_window(&self, t0_s: f64, t1_s: f64) -> Result<FieldWindow, Error> {
         let s = self.series.window(t0_s, t1_s);
         let no_data = |why: String| Error::NoData {
@@ -213,13 +215,26 @@ impl Forces {
                 .ok_or_else(|| no_data(format!("no {name} channel")))
         };
         let f_lc = ch("F_lc")?;
+        let freq = ch("freq")?;
+        // The hold-down pushes the frame with m_a (g - z2''): its mean is m_a g only over whole
+        // cycles of the motion (a double jump's cycle is two exciter periods). Average over the
+        // longest stretch of 4, else 2, else 1 whole exciter periods from the window's start.
+        let t = s.time_s();
+        let f_mean = finite_mean(&freq).unwrap_or(f64::NAN);
+        let span = t[t.len() - 1] - t[0];
+        let whole = [4.0, 2.0, 1.0]
+            .iter()
+            .map(|m| (span * f_mean / m).floor() * m / f_mean)
+            .find(|d| *d > 0.0)
+            .unwrap_or(span);
+        let n_load = t.partition_point(|&x| x < t[0] + whole).max(1);
         Ok(FieldWindow {
-            time_s: s.time_s().to_vec(),
+            time_s: t.to_vec(),
             angle_rad: ch("angle")?,
-            freq_hz: ch("freq")?,
+            freq_hz: freq,
             exciter_force_n: ch("F_ex")?,
             soil_force_n: ch("F_b")?,
-            hold_down_n: finite_mean(&f_lc),
+            hold_down_n: finite_mean(&f_lc[..n_load]),
         })
     }
 }

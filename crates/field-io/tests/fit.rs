@@ -26,6 +26,13 @@ fn fitted_within_five_per_cent(scenario: &str, m_a: f64, mode: Mode) {
     // takes a few seconds to reach its steady state.
     let t0 = rec.series.time_s()[0] + 4.0;
     let w = forces.field_window(t0, t0 + 0.4).unwrap();
+    // The load cell's mean over whole cycles is m_a g plus its 30 N tare: 3 kg. (The plain mean
+    // over a window that ends mid-cycle of a double jump was 4 % high.)
+    let m_a_measured = w.hold_down_n.unwrap() / compactor_core::GRAVITY_M_S2;
+    assert!(
+        (m_a_measured - m_a - 3.06).abs() < 0.01 * m_a,
+        "{m_a_measured} kg"
+    );
     let truth = s.params.soil;
     let mut start = s.params;
     start.soil.stiffness_n_per_m *= 1.4;
