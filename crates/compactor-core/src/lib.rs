@@ -15,6 +15,7 @@
 //! | [`simulate`] | [`simulate::Simulation`], [`simulate::Observer`], [`simulate::Recorder`], [`simulate::PeriodStats`], [`simulate::Stroboscope`] | runs and what they record |
 //! | [`modes`] | [`modes::Mode`], [`modes::classify`], [`modes::Classification`] | operating modes of a steady state or a force signal |
 //! | [`map`] | [`map::MapSpec`], [`map::CellBuilder`], [`map::bifurcation`] | grids of cells in parallel, sweeps with continuation |
+//! | [`compare`], [`fit`] | [`compare::FieldWindow`], [`compare::compare`], [`fit::fit`] | the model against a measured window; soil parameters from it |
 //! | [`series`] | [`TimeSeries`] | sampled signals, simulated or measured |
 //!
 //! ## Example
