@@ -201,3 +201,68 @@ fn energy_balance_without_a_term_does_not_close() {
         .fold(0.0, f64::max);
     assert!(worst > 1e-2, "{worst}");
 }
+
+/// The drive power figure (`PeriodFigures::exciter_energy_j`, Gauss–Legendre on the dense
+/// output) against physics, in two steady periodic states (frame 1 at `m_a = 1000 kg`, periodic
+/// loss of contact; the frame-1 soil at 30 Hz under 3000 kg, continuous contact), over the last 5
+/// of 300 periods:
+///
+/// 1. it equals the exciter work `W_ex` that [`EnergyModel`] integrates as an ODE state (a
+///    different quadrature on a different step sequence) to 1e-6 of `W_ex`;
+/// 2. it closes the steady-state balance of docs/model.md §6, `W_ex + W Δs = ΔW_soil + D_r`, with
+///    `ΔW_soil` and `Δs` (the plastic settlement of the period) from `PeriodStats` and the
+///    buffer dissipation `D_r` from `EnergyModel`, to 1e-6 of `W_ex` (measured: 2e-9 and 2e-8;
+///    what is left of the transient plus integration error).
+///
+/// The gravity term `W Δs` matters: the machine sinks with the settling soil and gravity does
+/// work. Without it, "exciter energy = soil energy + buffer dissipation" misses by
+/// `W Δs / W_ex`, which must be far above the tolerance in the plastic cases (so the test
+/// distinguishes the two statements).
+#[test]
+fn exciter_energy_per_period_closes_the_steady_state_balance() {
+    use compactor_core::simulate::{PeriodStats, Simulation};
+    let (k_e, c_e) = frame1_soil_springs();
+    let cases = [
+        (
+            "frame1 m_a=1000",
+            Scenario::bundled_with_overrides("frame1", &["m_a=1000".into()])
+                .unwrap()
+                .params,
+        ),
+        (
+            "contact 30 Hz m_a=3000",
+            wbb_params(k_e, c_e, Some(1.2e8), 3000.0, LoadMode::Mass, 30.0),
+        ),
+    ];
+    let n = 300;
+    for (name, p) in cases {
+        let (bal, _) = run(&p, Tolerances::default(), n);
+        let mut sim = Simulation::new(&p, Tolerances::default()).unwrap();
+        let mut stats = PeriodStats::default();
+        sim.run_periods(n, &mut stats).unwrap();
+        let w = p.total_weight_n();
+        let pairs = stats.periods().iter().zip(&bal).enumerate();
+        for (k, (f, b)) in pairs.skip((n - 5) as usize) {
+            let r1 = (f.exciter_energy_j - b.w_ex).abs() / b.w_ex;
+            assert!(
+                r1 < 1e-6,
+                "{name}: period {k}: PeriodStats {} J vs EnergyModel {} J ({r1:e})",
+                f.exciter_energy_j,
+                b.w_ex
+            );
+            let gravity = w * f.plastic_settlement_m;
+            let r2 = (f.exciter_energy_j + gravity - f.soil_energy_j - b.d_r).abs() / b.w_ex;
+            let naive = (f.exciter_energy_j - f.soil_energy_j - b.d_r).abs() / b.w_ex;
+            eprintln!(
+                "{name}: period {k}: W_ex {:.4} J, ΔW_soil {:.4} J, D_r {:.4} J, W Δs {:.4} J; \
+                 balance residual {r2:.1e}, without W Δs {naive:.1e}; vs EnergyModel {r1:.1e}",
+                f.exciter_energy_j, f.soil_energy_j, b.d_r, gravity
+            );
+            assert!(r2 < 1e-6, "{name}: period {k}: residual {r2:e}");
+            assert!(
+                naive > 1e-3,
+                "{name}: period {k}: W Δs is only {naive:e} of W_ex"
+            );
+        }
+    }
+}

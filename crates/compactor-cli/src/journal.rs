@@ -214,6 +214,13 @@ impl MapHeader {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Float(pub f64);
 
+impl Float {
+    /// No value (`NaN`, written as `null`).
+    pub fn nan() -> Self {
+        Float(f64::NAN)
+    }
+}
+
 impl Serialize for Float {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         let v = self.0;
@@ -301,6 +308,9 @@ pub struct CellRecord {
     pub settlement_rate_m_s: Float,
     pub soil_power_w: Float,
     pub soil_energy_per_period_j: Float,
+    /// Absent in journals written before the drive power was computed: read as NaN (no value).
+    #[serde(default = "Float::nan")]
+    pub exciter_power_w: Float,
     pub lyapunov_per_s: Option<Float>,
     pub periods_run: u64,
     pub steps: u64,
@@ -328,6 +338,7 @@ impl CellRecord {
             settlement_rate_m_s: Float(c.settlement_rate_m_s),
             soil_power_w: Float(c.soil_power_w),
             soil_energy_per_period_j: Float(c.soil_energy_per_period_j),
+            exciter_power_w: Float(c.exciter_power_w),
             lyapunov_per_s: c.lyapunov_per_s.map(Float),
             periods_run: c.periods_run,
             steps: c.steps,
@@ -366,6 +377,7 @@ impl CellRecord {
             settlement_rate_m_s: self.settlement_rate_m_s.0,
             soil_power_w: self.soil_power_w.0,
             soil_energy_per_period_j: self.soil_energy_per_period_j.0,
+            exciter_power_w: self.exciter_power_w.0,
             lyapunov_per_s: self.lyapunov_per_s.map(|f| f.0),
             periods_run: self.periods_run,
             steps: self.steps,

@@ -84,7 +84,7 @@ fn opt<T: ToString>(v: Option<T>) -> String {
 }
 
 /// The columns of `map.csv` after the coordinates (and the sweep).
-pub const FIGURE_COLUMNS: [&str; 19] = [
+pub const FIGURE_COLUMNS: [&str; 20] = [
     "mode",
     "period",
     "touchdowns",
@@ -97,6 +97,7 @@ pub const FIGURE_COLUMNS: [&str; 19] = [
     "settlement_rate_m_s",
     "soil_power_w",
     "soil_energy_per_period_j",
+    "exciter_power_w",
     "lyapunov_per_s",
     "periods_run",
     "steps",
@@ -120,6 +121,7 @@ fn figure_fields(c: &Classification, cell: usize) -> Vec<String> {
         csv_float(c.settlement_rate_m_s),
         csv_float(c.soil_power_w),
         csv_float(c.soil_energy_per_period_j),
+        csv_float(c.exciter_power_w),
         c.lyapunov_per_s.map(csv_float).unwrap_or_default(),
         c.periods_run.to_string(),
         c.steps.to_string(),

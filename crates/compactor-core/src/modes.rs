@@ -248,6 +248,9 @@ pub struct Classification {
     pub soil_power_w: f64,
     /// Energy into the soil per exciter period, J.
     pub soil_energy_per_period_j: f64,
+    /// Mean drive power: the exciter's work on the plate `∫ -F_ex z1' dt` per second, W (what
+    /// the hydraulic motor delivers to keep the unbalance at constant speed, losses aside).
+    pub exciter_power_w: f64,
     /// Largest Lyapunov exponent, 1/s (computed for cells without a period).
     pub lyapunov_per_s: Option<f64>,
     /// Exciter periods simulated (transient included).
@@ -278,6 +281,7 @@ impl Classification {
             settlement_rate_m_s: f64::NAN,
             soil_power_w: f64::NAN,
             soil_energy_per_period_j: f64::NAN,
+            exciter_power_w: f64::NAN,
             lyapunov_per_s: None,
             periods_run: 0,
             steps: 0,
@@ -480,6 +484,7 @@ fn classify_inner(
         settlement_rate_m_s: totals.plastic_settlement_m / total_s,
         soil_power_w: totals.soil_energy_j / total_s,
         soil_energy_per_period_j: totals.soil_energy_j / figs.len().max(1) as f64,
+        exciter_power_w: totals.exciter_energy_j / total_s,
         lyapunov_per_s: lyap,
         periods_run: counts.periods - start.periods,
         steps: counts.steps - start.steps,

@@ -97,6 +97,26 @@ impl StepView<'_> {
         )
     }
 
+    /// Exciter power `P_ex = -F_ex z1'` at `t` in the step, W: the mechanical power the drive
+    /// delivers to the unbalance (`F_ex` acts upward, `z` points down).
+    pub fn exciter_power_w(&self, t: f64) -> f64 {
+        let y = self.raw_at(t);
+        -self.model.exciter_force_n(t) * y[crate::model::idx::V1]
+    }
+
+    /// `∫ P_ex dt` over the step, J, by 3-point Gauss–Legendre quadrature on the dense output
+    /// (exact for polynomials of degree 5; the dense output is a quartic and `F_ex` a sine
+    /// over about T/50).
+    pub fn exciter_work_j(&self) -> f64 {
+        let h = self.t_end_s - self.t_start_s;
+        let mid = self.t_start_s + 0.5 * h;
+        let off = 0.5 * h * GL3_NODE;
+        0.5 * h
+            * (GL3_OUTER_WEIGHT
+                * (self.exciter_power_w(mid - off) + self.exciter_power_w(mid + off))
+                + GL3_MIDDLE_WEIGHT * self.exciter_power_w(mid))
+    }
+
     /// The raw state vector at `t` in the step.
     pub fn raw_at(&self, t: f64) -> State {
         match self.end {
@@ -109,6 +129,11 @@ impl StepView<'_> {
         }
     }
 }
+
+/// Gauss–Legendre, 3 points on [-1, 1]: nodes `0, ±sqrt(3/5)`, weights `8/9` and `5/9`.
+const GL3_NODE: f64 = 0.774_596_669_241_483_4;
+const GL3_OUTER_WEIGHT: f64 = 5.0 / 9.0;
+const GL3_MIDDLE_WEIGHT: f64 = 8.0 / 9.0;
 
 /// Receives what a run does. Every method has a no-op default; `()` observes nothing.
 pub trait Observer {
@@ -532,6 +557,11 @@ pub struct PeriodFigures {
     pub plastic_settlement_m: f64,
     /// Work done on the soil `∫ F_b z1' dt`, J.
     pub soil_energy_j: f64,
+    /// Work done by the exciter on the plate `∫ -F_ex z1' dt`, J: in a steady state the mean
+    /// mechanical energy the drive must deliver per period to keep the unbalance at constant
+    /// speed (vertical model: the horizontal force component does no work). Gauss–Legendre
+    /// (3 points) on each step's dense output.
+    pub exciter_energy_j: f64,
     /// Peak-to-peak of the plate relative to the plastic surface, `z1 - z_p`, m.
     pub plate_p2p_m: f64,
     /// Peak-to-peak of the frame relative to the plastic surface, `z2 - z_p`, m.
@@ -557,6 +587,8 @@ pub struct PeriodTotals {
     pub plastic_settlement_m: f64,
     /// Work done on the soil, J.
     pub soil_energy_j: f64,
+    /// Work done by the exciter, J.
+    pub exciter_energy_j: f64,
 }
 
 impl PeriodTotals {
@@ -580,6 +612,7 @@ impl PeriodTotals {
             touchdowns: figs.iter().map(|f| f.touchdowns).sum(),
             plastic_settlement_m: figs.iter().map(|f| f.plastic_settlement_m).sum(),
             soil_energy_j: figs.iter().map(|f| f.soil_energy_j).sum(),
+            exciter_energy_j: figs.iter().map(|f| f.exciter_energy_j).sum(),
         }
     }
 
@@ -624,6 +657,7 @@ struct Acc {
     touchdowns: u32,
     z_p0: f64,
     w0: f64,
+    w_ex: f64,
     plate: (f64, f64),
     frame: (f64, f64),
 }
@@ -639,6 +673,7 @@ impl Acc {
             touchdowns: 0,
             z_p0: s.z_p_m,
             w0: s.soil_work_j,
+            w_ex: 0.0,
             plate: (f64::INFINITY, f64::NEG_INFINITY),
             frame: (f64::INFINITY, f64::NEG_INFINITY),
         };
@@ -684,6 +719,7 @@ impl Observer for PeriodStats {
         } else {
             acc.contact += dt;
         }
+        acc.w_ex += step.exciter_work_j();
         let n = self.samples_per_step;
         for j in 1..=n {
             let t = step.t_start_s + dt * j as f64 / (n + 1) as f64;
@@ -718,6 +754,7 @@ impl Observer for PeriodStats {
                 touchdowns: acc.touchdowns,
                 plastic_settlement_m: state.z_p_m - acc.z_p0,
                 soil_energy_j: state.soil_work_j - acc.w0,
+                exciter_energy_j: acc.w_ex,
                 plate_p2p_m: acc.plate.1 - acc.plate.0,
                 frame_p2p_m: acc.frame.1 - acc.frame.0,
             });
