@@ -15,6 +15,7 @@
 //! | [`simulate`] | [`simulate::Simulation`], [`simulate::Observer`], [`simulate::Recorder`], [`simulate::PeriodStats`], [`simulate::Stroboscope`] | runs and what they record |
 //! | [`modes`] | [`modes::Mode`], [`modes::classify`], [`modes::Classification`] | operating modes of a steady state or a force signal |
 //! | [`map`] | [`map::MapSpec`], [`map::CellBuilder`], [`map::bifurcation`] | grids of cells in parallel, sweeps with continuation |
+//! | [`optimize`] | [`optimize::OptimizeSpec`], [`optimize::optimize`], [`optimize::OptimizeResult`] | the best safe operating point (frequency, load) by a coarse pass and hill climbs |
 //! | [`series`] | [`TimeSeries`] | sampled signals, simulated or measured |
 //!
 //! ## Example
@@ -35,6 +36,7 @@ pub mod map;
 pub mod model;
 pub mod modes;
 pub mod ode;
+pub mod optimize;
 pub mod params;
 pub mod scenario;
 pub mod series;
