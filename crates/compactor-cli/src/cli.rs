@@ -19,6 +19,7 @@ Examples:
   compactor scenarios --verbose --scenario frame1 --freq 54
   compactor simulate --scenario frame1 --m-a 250 --periods 200 --out runs/f1
   compactor field inspect lane2_pass1.csv --layout layouts/lane2_pass1.toml
+  compactor optimize --scenario frame1 --freq 30..60 --m-a 0..2000 --out runs/opt-f1
   compactor field forces lane2_pass1.csv --layout layouts/lane2_pass1.toml --window 2.0..2.3 --out runs/p1
 
 Exit status:
@@ -70,6 +71,10 @@ pub enum Command {
     /// Bifurcation diagram: stroboscopic samples against frequency, swept up and down.
     #[command(after_help = crate::commands::bifurcation::AFTER_HELP)]
     Bifurcation(crate::commands::bifurcation::BifurcationArgs),
+    /// The best safe operating point: frequency and static load that maximise settlement (or
+    /// soil power) per second with a margin to the nearest mode change, within the machine's limits.
+    #[command(after_help = crate::commands::optimize::AFTER_HELP)]
+    Optimize(crate::commands::optimize::OptimizeArgs),
     /// A synthetic field recording (CSV or MCAP) from the simulator through a sensor model.
     #[command(after_help = crate::commands::synth::AFTER_HELP)]
     Synth(crate::commands::synth::SynthArgs),

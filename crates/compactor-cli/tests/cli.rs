@@ -140,6 +140,27 @@ fn help_works_for_every_command_with_an_example() {
 }
 
 #[test]
+fn optimize_help_defines_feasible_and_shows_the_limits() {
+    let o = compactor(&["optimize", "--help"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = stdout(&o);
+    for flag in [
+        "--freq",
+        "--m-a",
+        "--max-power-kw",
+        "--safe",
+        "--margin-hz",
+        "--criterion",
+    ] {
+        assert!(
+            text.contains(flag),
+            "{flag} missing from optimize --help:\n{text}"
+        );
+    }
+    assert!(text.contains("Feasible:") && text.contains("compactor optimize --scenario frame1"));
+}
+
+#[test]
 fn usage_errors_exit_with_2() {
     for args in [
         &["scenarios", "--freq", "fast"][..],

@@ -7,6 +7,7 @@ pub mod bifurcation;
 pub mod field;
 pub mod map;
 pub mod merge;
+pub mod optimize;
 pub mod scenarios;
 pub mod simulate;
 pub mod synth;
@@ -24,5 +25,6 @@ pub fn dispatch(command: &Command, ctx: &mut Context) -> anyhow::Result<()> {
         Command::Map(args) => map::run(args, ctx),
         Command::Merge(args) => merge::run(args, ctx),
         Command::Bifurcation(args) => bifurcation::run(args, ctx),
+        Command::Optimize(args) => optimize::run(args, ctx),
     }
 }

@@ -1,5 +1,7 @@
 //! [`ValueMap`]: a continuous heat map (e.g. peak soil force over frequency × load) with a
-//! colour bar, in the perceptually uniform, colour-blind friendly viridis colour map.
+//! colour bar, in the perceptually uniform, colour-blind friendly viridis colour map. Cells can
+//! be masked (drawn in a named flat colour instead of their value, e.g. infeasible operating
+//! points) and [`Marker`]s drawn on top.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -8,6 +10,7 @@ use super::categorical::grid_chart;
 use super::common::{
     edges, frame, padded_range, plot_err, swatch_legend, tick_fn, DESC_PX, LABEL_PX,
 };
+use super::markers::{draw_markers, Marker};
 use super::{Figure, GridAxes, Rgb, FONT};
 
 /// Colour of cells without a value (`NaN`).
@@ -54,6 +57,13 @@ pub struct ValueMap {
     pub range: Option<(f64, f64)>,
     /// Width and height in pixels; default 1150 × 720.
     pub size: Option<(u32, u32)>,
+    /// Named flat colours for masked cells (legend entries under the colour bar).
+    pub masks: Vec<(Rgb, String)>,
+    /// Per cell: the index into [`masks`](Self::masks) to draw it with instead of its value;
+    /// empty = no cell masked.
+    pub mask_of: Vec<Option<usize>>,
+    /// Points drawn on top of the cells.
+    pub markers: Vec<Marker>,
 }
 
 impl ValueMap {
@@ -66,7 +76,28 @@ impl ValueMap {
             value_label: value_label.into(),
             range: None,
             size: None,
+            masks: Vec::new(),
+            mask_of: Vec::new(),
+            markers: Vec::new(),
         }
+    }
+
+    /// Draws cell `i` in `masks[mask_of[i]]` instead of its value where `mask_of[i]` is set.
+    pub fn masked(mut self, masks: Vec<(Rgb, String)>, mask_of: Vec<Option<usize>>) -> Self {
+        self.masks = masks;
+        self.mask_of = mask_of;
+        self
+    }
+
+    /// Draws `markers` on top.
+    pub fn markers(mut self, markers: Vec<Marker>) -> Self {
+        self.markers = markers;
+        self
+    }
+
+    fn mask(&self, i: usize) -> Option<Rgb> {
+        let m = (*self.mask_of.get(i)?)?;
+        self.masks.get(m).map(|(c, _)| *c)
     }
 
     /// Sets the title.
@@ -101,7 +132,8 @@ impl ValueMap {
         area: &DrawingArea<DB, Shift>,
         (lo, hi): (f64, f64),
     ) -> anyhow::Result<()> {
-        let (bar, rest) = area.split_vertically(area.dim_in_pixel().1.saturating_sub(110));
+        let legend_px = 110 + 24 * self.masks.len() as u32;
+        let (bar, rest) = area.split_vertically(area.dim_in_pixel().1.saturating_sub(legend_px));
         let mut chart = ChartBuilder::on(&bar)
             .margin_top(30)
             .margin_bottom(10)
@@ -129,8 +161,14 @@ impl ValueMap {
             Rectangle::new([(0.0, v0), (1.0, v0 + step)], c.filled())
         });
         chart.draw_series(strips).map_err(plot_err)?;
-        if self.values.iter().any(|v| !v.is_finite()) {
-            swatch_legend(&rest, "", &[(NO_VALUE, "no value".to_string())])?;
+        let mut entries = self.masks.clone();
+        let unmasked_nan =
+            (0..self.values.len()).any(|i| !self.values[i].is_finite() && self.mask(i).is_none());
+        if unmasked_nan {
+            entries.push((NO_VALUE, "no value".to_string()));
+        }
+        if !entries.is_empty() {
+            swatch_legend(&rest, "", &entries)?;
         }
         Ok(())
     }
@@ -143,6 +181,13 @@ impl Figure for ValueMap {
 
     fn draw_on<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()> {
         self.axes.check(self.values.len())?;
+        if !self.mask_of.is_empty() && self.mask_of.len() != self.values.len() {
+            anyhow::bail!(
+                "{} cell masks for {} cells (expected one per cell, or none)",
+                self.mask_of.len(),
+                self.values.len()
+            );
+        }
         let area = frame(root, self.title.as_deref())?;
         let (w, _) = area.dim_in_pixel();
         let (main, legend) = area.split_horizontally(w.saturating_sub(190));
@@ -152,10 +197,14 @@ impl Figure for ValueMap {
         let nx = self.axes.x.len();
         let rects = self.values.iter().enumerate().map(|(i, &v)| {
             let (ix, iy) = (i % nx, i / nx);
-            let c = self.color_of(v, range).color();
+            let c = self
+                .mask(i)
+                .unwrap_or_else(|| self.color_of(v, range))
+                .color();
             Rectangle::new([(xe[ix], ye[iy]), (xe[ix + 1], ye[iy + 1])], c.filled())
         });
         chart.draw_series(rects).map_err(plot_err)?;
+        draw_markers(&mut chart, &self.markers)?;
         self.draw_color_bar(&legend, range)
     }
 }
@@ -189,5 +238,42 @@ mod tests {
         .title("frame1: peak soil force");
         check_png(&map, &[NO_VALUE, viridis(0.0), viridis(1.0)]);
         check_svg(&map, &["f [Hz]", "m_a [kg]", "peak F_b [kN]", "no value"]);
+    }
+
+    #[test]
+    fn masked_cells_take_their_colour_and_markers_their_label() {
+        use super::super::markers::MarkerShape;
+        let x: Vec<f64> = (0..8).map(|i| 30.0 + 2.0 * i as f64).collect();
+        let y: Vec<f64> = (0..5).map(|i| 250.0 * i as f64).collect();
+        let n = x.len() * y.len();
+        let values: Vec<f64> = (0..n).map(|i| i as f64).collect();
+        let grey = Rgb::hex(0x999999);
+        let mask_of = (0..n).map(|i| (i % 3 == 0).then_some(0)).collect();
+        let map = ValueMap::new(
+            GridAxes::new(x, "f [Hz]", y, "m_a [kg]"),
+            values,
+            "s [mm/s]",
+        )
+        .masked(vec![(grey, "unsafe mode".into())], mask_of)
+        .markers(vec![Marker::new(
+            36.0,
+            500.0,
+            MarkerShape::Star,
+            Rgb::hex(0xD55E00),
+            "optimum",
+        )]);
+        check_png(&map, &[grey, Rgb::hex(0xD55E00)]);
+        check_svg(&map, &["unsafe mode", "optimum"]);
+        let bad = ValueMap::new(
+            GridAxes::new(vec![1.0], "f [Hz]", vec![1.0], "m_a [kg]"),
+            vec![1.0],
+            "s",
+        )
+        .masked(Vec::new(), vec![None, None]);
+        let e = bad
+            .render(super::super::Format::Png)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("2 cell masks for 1 cells"), "{e}");
     }
 }

@@ -5,7 +5,8 @@
 //! - [`LinePlot`]: named time series on one or more stacked panels sharing the x axis.
 //! - [`CategoryMap`]: a categorical heat map (operating modes over frequency × load), with a
 //!   legend and optional text per cell; [`mode_categories`] is the fixed mode palette.
-//! - [`ValueMap`]: a continuous heat map with a colour bar (peak force).
+//! - [`ValueMap`]: a continuous heat map with a colour bar (peak force); cells can be masked in
+//!   named flat colours and [`Marker`]s drawn on top (the optimum and the next best points).
 //! - [`Scatter`]: point sets in distinct colours (bifurcation diagrams: up and down sweeps).
 //! - [`XyPlot`]: curves of y over x with thin grey connectors (orbits of the plate).
 //!
@@ -33,6 +34,7 @@ mod categorical;
 mod common;
 mod continuous;
 mod lines;
+mod markers;
 mod scatter;
 mod xy;
 
@@ -47,6 +49,7 @@ pub use categorical::{mode_categories, Category, CategoryCell, CategoryMap, Mode
 pub use common::GridAxes;
 pub use continuous::{viridis, ValueMap};
 pub use lines::{LinePlot, Panel, Series};
+pub use markers::{Marker, MarkerShape};
 pub use scatter::{PointSet, Scatter};
 pub use xy::{Curve, XyPlot};
 
