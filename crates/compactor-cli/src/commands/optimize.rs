@@ -343,8 +343,8 @@ pub fn evaluated_csv(spec: &OptimizeSpec, r: &OptimizeResult) -> anyhow::Result<
 /// Grey shades of the infeasible cells, in legend order.
 const MASKS: [(Verdict, u32, &str); 3] = [
     (Verdict::UnsafeMode, 0xB4B4B4, "unsafe mode"),
-    (Verdict::OverPower, 0x6E6E6E, "over the power limit"),
-    (Verdict::NoMargin, 0xDCDCDC, "mode change within margin"),
+    (Verdict::OverPower, 0x6E6E6E, "over power limit"),
+    (Verdict::NoMargin, 0xDCDCDC, "too near a mode change"),
 ];
 
 /// The picture: the criterion over the coarse cells, infeasible ones grey, markers on top.
