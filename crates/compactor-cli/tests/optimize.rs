@@ -153,3 +153,20 @@ fn bad_limits_name_the_flag() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn zero_margin_is_allowed_and_terminates() {
+    let dir = tmp_dir("zero-margin");
+    let o = tiny_at(&dir, "40..42", "0", &["--margin-hz", "0"]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("optimum.json")).unwrap()).unwrap();
+    // No margin probes: only the lattice points (3 frequencies) were classified.
+    assert_eq!(doc["evaluations"], 3);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -409,7 +409,9 @@ impl Evaluator<'_> {
         }
         .max(0.0);
         // Walk out in half-margin steps (these coincide with the margin probes), then bisect.
-        let stride = 0.5 * spec.margin_hz;
+        // Floors keep a zero margin or resolution from stalling the walk or the bisection.
+        let resolution = spec.boundary_resolution_hz.max(1e-6);
+        let stride = (0.5 * spec.margin_hz).max(resolution);
         let mut same = 0.0;
         let mut found = None;
         let mut d = stride;
@@ -438,7 +440,7 @@ impl Evaluator<'_> {
                 beyond: None,
             };
         };
-        while diff - same > spec.boundary_resolution_hz {
+        while diff - same > resolution {
             let mid = 0.5 * (same + diff);
             let c = self.get(f0 + dir * mid, j);
             if c.mode == mode {
