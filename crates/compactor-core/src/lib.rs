@@ -16,6 +16,7 @@
 //! | [`modes`] | [`modes::Mode`], [`modes::classify`], [`modes::Classification`] | operating modes of a steady state or a force signal |
 //! | [`map`] | [`map::MapSpec`], [`map::CellBuilder`], [`map::bifurcation`] | grids of cells in parallel, sweeps with continuation |
 //! | [`compare`], [`fit`] | [`compare::FieldWindow`], [`compare::compare`], [`fit::fit`] | the model against a measured window; soil parameters from it |
+//! | [`optimize`] | [`optimize::OptimizeSpec`], [`optimize::optimize`], [`optimize::OptimizeResult`] | the best safe operating point (frequency, load) by a coarse pass and hill climbs |
 //! | [`series`] | [`TimeSeries`] | sampled signals, simulated or measured |
 //!
 //! ## Example
@@ -38,6 +39,7 @@ pub mod map;
 pub mod model;
 pub mod modes;
 pub mod ode;
+pub mod optimize;
 pub mod params;
 pub mod scenario;
 pub mod series;

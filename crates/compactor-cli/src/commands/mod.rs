@@ -9,6 +9,7 @@ pub mod field;
 pub mod fit;
 pub mod map;
 pub mod merge;
+pub mod optimize;
 pub mod scenarios;
 pub mod simulate;
 pub mod synth;
@@ -28,5 +29,6 @@ pub fn dispatch(command: &Command, ctx: &mut Context) -> anyhow::Result<()> {
         Command::Bifurcation(args) => bifurcation::run(args, ctx),
         Command::Compare(args) => compare::run(args, ctx),
         Command::Fit(args) => fit::run(args, ctx),
+        Command::Optimize(args) => optimize::run(args, ctx),
     }
 }
