@@ -508,7 +508,7 @@ pub fn run(args: &OptimizeArgs, ctx: &mut Context) -> anyhow::Result<()> {
         )?;
     }
     for (i, n) in r.next.iter().enumerate() {
-        writeln!(ctx.out, "next {}: {}", i + 1, point_words(&spec, n))?;
+        writeln!(ctx.out, "next best #{}: {}", i + 2, point_words(&spec, n))?;
     }
     writeln!(
         ctx.out,
