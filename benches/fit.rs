@@ -10,36 +10,14 @@ use std::hint::black_box;
 use compactor_core::compare::{aligned_force, compare, CompareOptions, FieldWindow};
 use compactor_core::fit::{fit, FitOptions};
 use compactor_core::ode::Tolerances;
-use compactor_core::simulate::{Recorder, Simulation};
-use compactor_core::{ModelParams, Scenario, GRAVITY_M_S2};
+use compactor_core::Scenario;
 use criterion::{criterion_group, criterion_main, Criterion};
-
-fn window(p: &ModelParams) -> FieldWindow {
-    let rate = 3200.0;
-    let mut sim = Simulation::new(p, Tolerances::default()).expect("valid");
-    let mut rec = Recorder::from_time(1.0 / rate, 4.0);
-    sim.run_until(4.3, &mut rec).expect("run");
-    let rows: Vec<_> = rec
-        .rows()
-        .iter()
-        .filter(|r| (r.t_s * rate - (r.t_s * rate).round()).abs() < 1e-6)
-        .copied()
-        .collect();
-    FieldWindow {
-        time_s: rows.iter().map(|r| r.t_s).collect(),
-        angle_rad: rows.iter().map(|r| r.exciter_angle_rad).collect(),
-        freq_hz: vec![p.exciter.freq_hz; rows.len()],
-        exciter_force_n: rows.iter().map(|r| r.exciter_force_n).collect(),
-        soil_force_n: rows.iter().map(|r| r.soil_force_n).collect(),
-        hold_down_n: Some(p.load.added_mass_kg * GRAVITY_M_S2),
-    }
-}
 
 fn benches(c: &mut Criterion) {
     let p = Scenario::bundled_with_overrides("frame3", &["m_a=1000".into()])
         .expect("bundled")
         .params;
-    let w = window(&p);
+    let w = FieldWindow::from_model(&p, 4.0, 0.3, 3200.0, Tolerances::default()).expect("runs");
     let opts = CompareOptions::default();
     let mut g = c.benchmark_group("field_model");
     g.bench_function("aligned_residual/frame3_0.3s", |b| {

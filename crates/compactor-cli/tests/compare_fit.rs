@@ -169,75 +169,53 @@ fn bad_requests_name_the_flag_and_what_was_expected() {
     let (rec, layout) = (rec.to_str().unwrap(), layout.to_str().unwrap());
     let out = dir.join("out");
     let out = out.to_str().unwrap();
-    let o = compactor(&[
-        "compare",
-        rec,
-        "--layout",
-        layout,
-        "--window",
-        "20..21",
-        "--scenario",
-        "frame3",
-        "--out",
-        out,
-    ]);
-    let t = text(&o);
-    assert_eq!(o.status.code(), Some(1), "{t}");
-    assert!(
-        t.contains("--window 20..21") && t.contains("inside the recording"),
-        "{t}"
-    );
-    let o = compactor(&[
-        "compare",
-        rec,
-        "--layout",
-        layout,
-        "--window",
-        "1.0..1.03",
-        "--scenario",
-        "frame3",
-        "--out",
-        out,
-    ]);
-    let t = text(&o);
-    assert_eq!(o.status.code(), Some(1), "{t}");
-    assert!(
-        t.contains("exciter periods long; expected at least 2"),
-        "{t}"
-    );
-    let o = compactor(&[
-        "fit",
-        rec,
-        "--layout",
-        layout,
-        "--window",
-        "1.0..1.3",
-        "--scenario",
-        "frame3",
-        "--params",
-        "k_e,G",
-        "--out",
-        out,
-    ]);
-    let t = text(&o);
-    assert_eq!(o.status.code(), Some(1), "{t}");
-    assert!(t.contains("unknown parameter `G`"), "{t}");
-    let o = compactor(&[
-        "fit",
-        rec,
-        "--layout",
-        layout,
-        "--window",
-        "1.0..1.3",
-        "--scenario",
-        "frame3",
-        "--set",
-        "k_p=inf",
-        "--out",
-        out,
-    ]);
-    let t = text(&o);
-    assert_eq!(o.status.code(), Some(1), "{t}");
-    assert!(t.contains("k_p is infinite"), "{t}");
+    // (command, window, extra flags, what the message must say)
+    let cases: [(&str, &str, &[&str], &[&str]); 4] = [
+        (
+            "compare",
+            "20..21",
+            &[],
+            &["--window 20..21", "inside the recording"],
+        ),
+        (
+            "compare",
+            "1.0..1.03",
+            &[],
+            &["exciter periods long; expected at least 2"],
+        ),
+        (
+            "fit",
+            "1.0..1.3",
+            &["--params", "k_e,G"],
+            &["unknown parameter `G`"],
+        ),
+        (
+            "fit",
+            "1.0..1.3",
+            &["--set", "k_p=inf"],
+            &["k_p is infinite"],
+        ),
+    ];
+    for (cmd, window, extra, want) in cases {
+        let mut args = vec![
+            cmd,
+            rec,
+            "--layout",
+            layout,
+            "--window",
+            window,
+            "--scenario",
+            "frame3",
+            "--out",
+            out,
+        ];
+        args.extend_from_slice(extra);
+        let o = compactor(&args);
+        let t = text(&o);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {t}");
+        for w in want {
+            assert!(t.contains(w), "{args:?}: no `{w}` in {t}");
+        }
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }

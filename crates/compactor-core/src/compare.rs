@@ -186,6 +186,60 @@ impl FieldWindow {
     }
 }
 
+impl FieldWindow {
+    /// A "measurement" made by the model itself: `params` simulated from its static equilibrium
+    /// and sampled at `rate_hz` over `[t0_s, t0_s + seconds]`, exact forces and angle, the hold-down
+    /// `m_a g`. For tests, benchmarks and studies of what a window can identify.
+    pub fn from_model(
+        params: &ModelParams,
+        t0_s: f64,
+        seconds: f64,
+        rate_hz: f64,
+        tol: Tolerances,
+    ) -> Result<FieldWindow, SimError> {
+        let mut sim = Simulation::new(params, tol)?;
+        let mut grid = Grid {
+            rate_hz,
+            next: (t0_s * rate_hz).ceil().max(0.0) as u64,
+            last: ((t0_s + seconds) * rate_hz).floor().max(0.0) as u64,
+            rows: Vec::new(),
+        };
+        sim.run_until((grid.last as f64 + 0.5) / rate_hz, &mut grid)?;
+        let rows = grid.rows;
+        Ok(FieldWindow {
+            time_s: rows.iter().map(|r| r.t_s).collect(),
+            angle_rad: rows.iter().map(|r| r.exciter_angle_rad).collect(),
+            freq_hz: vec![params.exciter.freq_hz; rows.len()],
+            exciter_force_n: rows.iter().map(|r| r.exciter_force_n).collect(),
+            soil_force_n: rows.iter().map(|r| r.soil_force_n).collect(),
+            hold_down_n: Some(params.load.added_mass_kg * GRAVITY_M_S2),
+        })
+    }
+}
+
+/// Samples the run on the grid `k / rate_hz`, `k = next ..= last`.
+struct Grid {
+    rate_hz: f64,
+    next: u64,
+    last: u64,
+    rows: Vec<crate::model::PlateState>,
+}
+
+impl crate::simulate::Observer for Grid {
+    fn on_step(&mut self, step: &crate::simulate::StepView<'_>) {
+        while self.next <= self.last {
+            let t = self.next as f64 / self.rate_hz;
+            if t > step.t_end_s {
+                break;
+            }
+            if t >= step.t_start_s {
+                self.rows.push(step.state_at(t));
+            }
+            self.next += 1;
+        }
+    }
+}
+
 /// Settings of [`compare`] and [`aligned_force`]. See [`Default`] for the values.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct CompareOptions {
@@ -577,29 +631,17 @@ pub fn compare_params(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::simulate::Recorder;
     use crate::Scenario;
 
-    /// A "measurement" made by the model itself: sampled at `rate_hz` from `t0_s` on.
+    /// The model's own window, its times moved to start near 100 s (the alignment must not
+    /// care about the measurement's clock).
     fn window_of(params: &ModelParams, t0_s: f64, seconds: f64, rate_hz: f64) -> FieldWindow {
-        let mut sim = Simulation::new(params, Tolerances::default()).unwrap();
-        let mut rec = Recorder::from_time(1.0 / rate_hz, t0_s);
-        sim.run_until(t0_s + seconds, &mut rec).unwrap();
-        // Keep the grid samples only (the recorder adds event instants).
-        let rows: Vec<_> = rec
-            .rows()
-            .iter()
-            .filter(|r| ((r.t_s * rate_hz) - (r.t_s * rate_hz).round()).abs() < 1e-6)
-            .copied()
-            .collect();
-        FieldWindow {
-            time_s: rows.iter().map(|r| r.t_s - t0_s + 100.0).collect(),
-            angle_rad: rows.iter().map(|r| r.exciter_angle_rad).collect(),
-            freq_hz: vec![params.exciter.freq_hz; rows.len()],
-            exciter_force_n: rows.iter().map(|r| r.exciter_force_n).collect(),
-            soil_force_n: rows.iter().map(|r| r.soil_force_n).collect(),
-            hold_down_n: Some(params.load.added_mass_kg * GRAVITY_M_S2),
+        let mut w =
+            FieldWindow::from_model(params, t0_s, seconds, rate_hz, Tolerances::default()).unwrap();
+        for t in &mut w.time_s {
+            *t += 100.0 - t0_s;
         }
+        w
     }
 
     fn frame3(m_a: f64) -> ModelParams {

@@ -638,11 +638,10 @@ mod tests {
     use super::*;
     use crate::modes::Mode;
     use crate::ode::Tolerances;
-    use crate::simulate::{Recorder, Simulation};
-    use crate::{Scenario, GRAVITY_M_S2};
+    use crate::Scenario;
 
-    /// The model's own force on a 3200 Hz grid from `t0_s`, with a deterministic ±`noise_n`
-    /// disturbance; `scale_odd` scales the force in every other exciter period.
+    /// The model's own window at 3200 Hz, with a deterministic ±`noise_n` disturbance;
+    /// `scale_odd` scales the force in every other exciter period.
     fn window(
         p: &ModelParams,
         t0_s: f64,
@@ -650,33 +649,16 @@ mod tests {
         noise_n: f64,
         scale_odd: f64,
     ) -> FieldWindow {
-        let rate = 3200.0;
-        let mut sim = Simulation::new(p, Tolerances::default()).unwrap();
-        let mut rec = Recorder::from_time(1.0 / rate, t0_s);
-        sim.run_until(t0_s + seconds, &mut rec).unwrap();
-        let rows: Vec<_> = rec
-            .rows()
-            .iter()
-            .filter(|r| (r.t_s * rate - (r.t_s * rate).round()).abs() < 1e-6)
-            .copied()
-            .collect();
+        let mut w =
+            FieldWindow::from_model(p, t0_s, seconds, 3200.0, Tolerances::default()).unwrap();
         let period = p.exciter.period_s();
-        FieldWindow {
-            time_s: rows.iter().map(|r| r.t_s).collect(),
-            angle_rad: rows.iter().map(|r| r.exciter_angle_rad).collect(),
-            freq_hz: vec![p.exciter.freq_hz; rows.len()],
-            exciter_force_n: rows.iter().map(|r| r.exciter_force_n).collect(),
-            soil_force_n: rows
-                .iter()
-                .enumerate()
-                .map(|(i, r)| {
-                    let odd = ((r.t_s / period).floor() as i64) % 2 == 1;
-                    let f = if odd { scale_odd } else { 1.0 } * r.soil_force_n;
-                    f + noise_n * ((i as f64 * 12.9898).sin() * 43_758.545).fract()
-                })
-                .collect(),
-            hold_down_n: Some(p.load.added_mass_kg * GRAVITY_M_S2),
+        for (i, (t, f)) in w.time_s.iter().zip(&mut w.soil_force_n).enumerate() {
+            if ((t / period).floor() as i64) % 2 == 1 {
+                *f *= scale_odd;
+            }
+            *f += noise_n * ((i as f64 * 12.9898).sin() * 43_758.545).fract();
         }
+        w
     }
 
     fn frame3(m_a: f64) -> ModelParams {
