@@ -1,5 +1,9 @@
 //! CSV exports (DAQ): streamed row by row with one reused [`csv::ByteRecord`], so memory holds only
-//! the columns the layout uses, never the file.
+//! the columns the layout uses, never the file. With a window ([`ReadOptions`]) only the rows
+//! inside it are kept: rows before it are checked for their time alone (its format and that it
+//! increases; their other cells are not parsed), and reading stops at the first row after it, so
+//! a window near the start of a file of several GB costs little time, and any window little
+//! memory. An error after the window (a bad cell, time going backwards) is then not seen.
 //!
 //! Semicolon or comma delimiters, decimal comma, CRLF or LF, a header row with the column names and
 //! an optional units row (lines given 1-based in the layout; lines before the header are skipped).
@@ -14,7 +18,9 @@ use std::path::Path;
 use ::csv::{ByteRecord, ReaderBuilder, Terminator, Trim};
 
 use crate::layout::{ChannelSpec, CsvTime, Layout};
-use crate::recording::{fwd_name, prox_name, up_name, RawChannel, RawRecording, Reader, LOAD_CELL};
+use crate::recording::{
+    fwd_name, prox_name, up_name, RawChannel, RawRecording, ReadOptions, Reader, LOAD_CELL,
+};
 use crate::units::{Quantity, Unit};
 
 /// What is wrong with a CSV export. Lines are 1-based as an editor shows them.
@@ -140,13 +146,25 @@ impl<R: Read> CsvReader<R> {
 }
 
 /// One used column.
-struct Col {
-    name: String,
-    index: usize,
-    factor: f64,
-    values: Vec<f64>,
-    canonical: String,
-    unit: &'static str,
+pub(crate) struct Col {
+    /// The column's name in the header row.
+    pub name: String,
+    /// Its 0-based field index.
+    pub index: usize,
+    /// Raw value to SI, with the layout's scale and sign.
+    pub factor: f64,
+    /// Canonical signal name.
+    pub canonical: String,
+    /// SI unit symbol.
+    pub unit: &'static str,
+}
+
+/// What the header rows said: the used columns in layout order and the unused ones.
+pub(crate) struct CsvPlan {
+    pub cols: Vec<Col>,
+    pub unmapped: Vec<String>,
+    /// Time of the first and the last row read, ns (`None` without data rows).
+    pub seen_ns: Option<(i64, i64)>,
 }
 
 /// Parses a number; with `decimal_comma` one `,` is the decimal separator (a `.` is an error).
@@ -171,12 +189,69 @@ fn parse_number(bytes: &[u8], decimal_comma: bool, buf: &mut String) -> Option<f
 
 impl<R: Read> Reader for CsvReader<R> {
     fn read(&mut self, layout: &Layout) -> Result<RawRecording, crate::Error> {
-        Ok(self.read_csv(layout)?)
+        self.read_with(layout, &ReadOptions::default())
+    }
+
+    fn read_with(
+        &mut self,
+        layout: &Layout,
+        opts: &ReadOptions,
+    ) -> Result<RawRecording, crate::Error> {
+        let (raw, seen) = self.read_csv(layout, opts.kept_ns(0, false))?;
+        crate::recording::check_window(&raw, opts, seen, &self.file)?;
+        Ok(raw)
     }
 }
 
 impl<R: Read> CsvReader<R> {
-    fn read_csv(&mut self, layout: &Layout) -> Result<RawRecording, CsvError> {
+    fn read_csv(
+        &mut self,
+        layout: &Layout,
+        keep_ns: Option<(i64, i64)>,
+    ) -> Result<(RawRecording, Option<(i64, i64)>), CsvError> {
+        let mut time_ns: Vec<i64> = Vec::new();
+        let mut values: Vec<Vec<f64>> = Vec::new();
+        let plan = self.stream(layout, keep_ns, |t, row| {
+            if values.len() != row.len() {
+                values = vec![Vec::new(); row.len()];
+            }
+            time_ns.push(t);
+            for (c, v) in values.iter_mut().zip(row) {
+                c.push(*v);
+            }
+        })?;
+        values.resize(plan.cols.len(), Vec::new());
+        let raw = RawRecording {
+            start_ns: 0,
+            start_is_unix: false,
+            channels: plan
+                .cols
+                .into_iter()
+                .zip(values)
+                .map(|(c, values)| RawChannel {
+                    name: c.canonical,
+                    unit: c.unit.to_string(),
+                    source: format!("column `{}`", c.name),
+                    time_ns: time_ns.clone(),
+                    values,
+                })
+                .collect(),
+            unmapped: plan.unmapped,
+            metadata: Vec::new(),
+        };
+        Ok((raw, plan.seen_ns))
+    }
+
+    /// Streams the data rows: `on_row(t_ns, values)` for every row with `keep_ns.0 <= t_ns <=
+    /// keep_ns.1` (every row without `keep_ns`), the values in SI in the order of
+    /// [`CsvPlan::cols`] (`NaN` for an empty cell). Rows before the window are checked for their
+    /// time only; the read stops at the first row after it.
+    pub(crate) fn stream(
+        &mut self,
+        layout: &Layout,
+        keep_ns: Option<(i64, i64)>,
+        mut on_row: impl FnMut(i64, &[f64]),
+    ) -> Result<CsvPlan, CsvError> {
         let opts = &layout.csv;
         let file = self.file.clone();
         let mut rdr = ReaderBuilder::new()
@@ -314,7 +389,6 @@ impl<R: Read> CsvReader<R> {
                 name: column,
                 index,
                 factor: unit.si_factor() * spec.scale * spec.sign,
-                values: Vec::new(),
                 canonical,
                 unit: q.si_symbol(),
             });
@@ -373,7 +447,8 @@ impl<R: Read> CsvReader<R> {
             .collect();
 
         // Data rows.
-        let mut time_ns: Vec<i64> = Vec::new();
+        let mut row_values = vec![0.0; cols.len()];
+        let mut seen_ns: Option<(i64, i64)> = None;
         let mut prev_s = f64::NEG_INFINITY;
         let mut buf = String::new();
         let expected_number = if opts.decimal_comma {
@@ -447,8 +522,18 @@ impl<R: Read> CsvReader<R> {
                 });
             }
             prev_s = t_s;
-            time_ns.push((t_s * 1e9).round() as i64);
-            for c in cols.iter_mut() {
+            k += 1;
+            let t_ns = (t_s * 1e9).round() as i64;
+            seen_ns = Some((seen_ns.map_or(t_ns, |s| s.0), t_ns));
+            if let Some((lo, hi)) = keep_ns {
+                if t_ns > hi {
+                    break;
+                }
+                if t_ns < lo {
+                    continue;
+                }
+            }
+            for (c, slot) in cols.iter().zip(row_values.iter_mut()) {
                 let text = rec.get(c.index).ok_or_else(|| CsvError::ShortRow {
                     file: file.clone(),
                     line,
@@ -470,25 +555,14 @@ impl<R: Read> CsvReader<R> {
                         }
                     })? * c.factor
                 };
-                c.values.push(v);
+                *slot = v;
             }
-            k += 1;
+            on_row(t_ns, &row_values);
         }
-        Ok(RawRecording {
-            start_ns: 0,
-            start_is_unix: false,
-            channels: cols
-                .into_iter()
-                .map(|c| RawChannel {
-                    name: c.canonical,
-                    unit: c.unit.to_string(),
-                    source: format!("column `{}`", c.name),
-                    time_ns: time_ns.clone(),
-                    values: c.values,
-                })
-                .collect(),
+        Ok(CsvPlan {
+            cols,
             unmapped,
-            metadata: Vec::new(),
+            seen_ns,
         })
     }
 }

@@ -11,7 +11,8 @@
 //! - [`Reader`]: the seam between file formats and processing, implemented by
 //!   [`csv::CsvReader`] (streamed, one reused record) and [`mcap::McapReader`] (memory-mapped;
 //!   ROS 2 CDR via [`cdr`], JSON).
-//! - [`Recording`]: the signals in SI units on one uniform axis; [`open`] reads one.
+//! - [`Recording`]: the signals in SI units on one uniform axis; [`open`] reads one,
+//!   [`open_with`] only a time window of it ([`ReadOptions`]: memory bounded by the window).
 //! - [`Recording::forces`] → [`Forces`]: frequency, angle, `F_ex`, `F_b`, accelerations;
 //!   [`Recording::calibrate_offset`] → [`Calibration`] of the proximity ring;
 //!   [`Recording::orbits`] → displacements of front, rear and centre.
@@ -96,7 +97,7 @@ pub use exciter::{AngleTrack, ExciterError, PulseEvent, PulseEventKind, Rotation
 pub use forces::{Calibration, ExciterReport, ForceOptions, Forces};
 pub use layout::{Layout, LayoutError, SourceKind};
 pub use orbit::OrbitOptions;
-pub use recording::{ChannelInfo, RawRecording, Reader, Recording};
+pub use recording::{ChannelInfo, RawRecording, ReadOptions, Reader, Recording, DEFAULT_PAD_S};
 pub use timeline::{mode_timeline, ModeWindow, TimelineOptions};
 
 /// Anything that can go wrong in this crate.
@@ -136,11 +137,20 @@ impl From<mcap::McapReadError> for Error {
 
 /// Reads a recording with `layout` (CSV or MCAP as the layout says) onto one uniform axis.
 pub fn open(path: impl AsRef<Path>, layout: &Layout) -> Result<Recording, Error> {
+    open_with(path, layout, &ReadOptions::default())
+}
+
+/// [`open`], keeping only the window of `opts` (and its padding): memory bounded by the window.
+pub fn open_with(
+    path: impl AsRef<Path>,
+    layout: &Layout,
+    opts: &ReadOptions,
+) -> Result<Recording, Error> {
     let path = path.as_ref();
     let origin = path.display().to_string();
     let raw = match layout.source {
-        SourceKind::Csv => csv::CsvReader::open(path)?.read(layout)?,
-        SourceKind::Mcap => mcap::McapReader::open(path)?.read(layout)?,
+        SourceKind::Csv => csv::CsvReader::open(path)?.read_with(layout, opts)?,
+        SourceKind::Mcap => mcap::McapReader::open(path)?.read_with(layout, opts)?,
     };
     Recording::assemble(raw, layout, &origin)
 }

@@ -10,6 +10,13 @@
 //! a JSON field in seconds. Topics in the file that the layout does not use are listed in
 //! [`RawRecording::unmapped`], not an error. Within a topic the samples are sorted by time (MCAP
 //! does not promise order across chunks); two samples at one time are an error.
+//!
+//! With a window ([`ReadOptions`]) every message is still decoded (MCAP does not promise time
+//! order, so the read cannot stop early), but only the samples inside the window are kept: the
+//! memory is the mapped file (page cache, not heap) and the window's samples. The window is
+//! relative to the earliest sample of the layout's signals, which is known only at the end; the
+//! samples are dropped against the earliest seen so far, 1 s early, and in the rare file where an
+//! earlier sample turns up later than that the file is read a second time with the true origin.
 
 // The error type carries file, topic, schema and field names by value; error paths are cold.
 #![allow(clippy::result_large_err)]
@@ -20,7 +27,9 @@ use std::path::Path;
 
 use crate::cdr::{decode_float64, CdrError, Imu};
 use crate::layout::{ChannelSpec, Layout, McapTime};
-use crate::recording::{fwd_name, prox_name, up_name, RawChannel, RawRecording, Reader, LOAD_CELL};
+use crate::recording::{
+    fwd_name, prox_name, up_name, RawChannel, RawRecording, ReadOptions, Reader, LOAD_CELL,
+};
 use crate::units::Quantity;
 
 /// What is wrong with an MCAP log.
@@ -376,7 +385,8 @@ struct Target {
     /// The layout gave `time` (else the message type's default applies).
     explicit_time: bool,
     factor: f64,
-    samples: Vec<(i64, f64)>,
+    /// Its index in layout order (the order of [`RawRecording::channels`]).
+    index: usize,
 }
 
 struct Topic {
@@ -388,12 +398,137 @@ struct Topic {
 
 impl<B: AsRef<[u8]>> Reader for McapReader<B> {
     fn read(&mut self, layout: &Layout) -> Result<RawRecording, crate::Error> {
-        Ok(self.read_mcap(layout)?)
+        self.read_with(layout, &ReadOptions::default())
+    }
+
+    fn read_with(
+        &mut self,
+        layout: &Layout,
+        opts: &ReadOptions,
+    ) -> Result<RawRecording, crate::Error> {
+        let (raw, last_ns) = self.read_mcap(layout, opts.kept_ns(0, true))?;
+        let seen = (raw.start_ns != i64::MAX).then(|| (0, last_ns.saturating_sub(raw.start_ns)));
+        crate::recording::check_window(&raw, opts, seen, &self.file)?;
+        Ok(raw)
     }
 }
 
+/// One layout signal of an MCAP file, as [`McapReader::stream`] found it.
+pub(crate) struct McapSignal {
+    pub canonical: String,
+    pub unit: &'static str,
+    pub source: String,
+    pub topic: String,
+}
+
+/// What a pass found besides the samples.
+pub(crate) struct McapPlan {
+    pub signals: Vec<McapSignal>,
+    pub unmapped: Vec<String>,
+    pub metadata: Vec<(String, String)>,
+}
+
+/// Samples dropped before the window are dropped this much earlier than the earliest sample seen
+/// so far would ask, in case an earlier sample comes later in the file.
+const WINDOW_SLACK_NS: i64 = 1_000_000_000;
+
 impl<B: AsRef<[u8]>> McapReader<B> {
-    fn read_mcap(&self, layout: &Layout) -> Result<RawRecording, McapReadError> {
+    /// Reads the layout's signals; `keep_ns` relative to the earliest sample.
+    fn read_mcap(
+        &self,
+        layout: &Layout,
+        keep_ns: Option<(i64, i64)>,
+    ) -> Result<(RawRecording, i64), McapReadError> {
+        let file = self.file.as_str();
+        let mut samples: Vec<Vec<(i64, f64)>> = Vec::new();
+        let mut start_ns = i64::MAX;
+        let mut last_ns = i64::MIN;
+        // The latest time dropped for being before the window (against the running origin).
+        let mut dropped_low = i64::MIN;
+        let plan = self.stream(layout, |i, t, v| {
+            if samples.len() <= i {
+                samples.resize(i + 1, Vec::new());
+            }
+            start_ns = start_ns.min(t);
+            last_ns = last_ns.max(t);
+            if let Some((lo, hi)) = keep_ns {
+                // The final origin is at or before `start_ns`: beyond this bound is beyond its.
+                if t > start_ns.saturating_add(hi) {
+                    return;
+                }
+                if t < start_ns.saturating_add(lo).saturating_sub(WINDOW_SLACK_NS) {
+                    dropped_low = dropped_low.max(t);
+                    return;
+                }
+            }
+            samples[i].push((t, v));
+        })?;
+        samples.resize(plan.signals.len(), Vec::new());
+        if let Some((lo, hi)) = keep_ns {
+            let (lo, hi) = (start_ns.saturating_add(lo), start_ns.saturating_add(hi));
+            if dropped_low >= lo {
+                // An earlier sample came late: read again against the now known origin.
+                for s in samples.iter_mut() {
+                    s.clear();
+                }
+                self.stream(layout, |i, t, v| {
+                    if (lo..=hi).contains(&t) {
+                        samples[i].push((t, v));
+                    }
+                })?;
+            } else {
+                for s in samples.iter_mut() {
+                    s.retain(|&(t, _)| (lo..=hi).contains(&t));
+                }
+            }
+        }
+
+        // Sorted, checked, relative to the earliest sample.
+        let mut channels = Vec::with_capacity(plan.signals.len());
+        for (sig, mut sm) in plan.signals.into_iter().zip(samples) {
+            sm.sort_by_key(|s| s.0);
+            if let Some(w) = sm.windows(2).find(|w| w[0].0 == w[1].0) {
+                return Err(McapReadError::DuplicateTime {
+                    file: file.to_string(),
+                    topic: sig.topic.clone(),
+                    t_ns: w[0].0,
+                });
+            }
+            channels.push(RawChannel {
+                name: sig.canonical,
+                unit: sig.unit.to_string(),
+                source: sig.source,
+                time_ns: sm
+                    .iter()
+                    .map(|s| s.0.checked_sub(start_ns))
+                    .collect::<Option<Vec<i64>>>()
+                    .ok_or_else(|| McapReadError::Format {
+                        file: file.to_string(),
+                        message: format!(
+                            "topic `{}`: sample times span more than 292 years",
+                            sig.topic
+                        ),
+                    })?,
+                values: sm.iter().map(|s| s.1).collect(),
+            });
+        }
+        let raw = RawRecording {
+            start_ns,
+            start_is_unix: true,
+            channels,
+            unmapped: plan.unmapped,
+            metadata: plan.metadata,
+        };
+        Ok((raw, last_ns))
+    }
+
+    /// One pass over the file: `on_sample(signal, t_ns, value)` for every sample of the layout's
+    /// signals (`signal` in layout order, the value in SI), in file order (not time order).
+    pub(crate) fn stream(
+        &self,
+        layout: &Layout,
+        mut on_sample: impl FnMut(usize, i64, f64),
+    ) -> Result<McapPlan, McapReadError> {
         let data = self.bytes.as_ref();
         let file = self.file.as_str();
         // One pass over the file: channels, metadata and messages all come from the data
@@ -466,7 +601,7 @@ impl<B: AsRef<[u8]>> McapReader<B> {
                 time: spec.time.clone().unwrap_or(McapTime::LogTime),
                 explicit_time: spec.time.is_some(),
                 factor: unit * spec.scale * spec.sign,
-                samples: Vec::new(),
+                index: order.len(),
             });
             order.push((ti, topics[ti].targets.len() - 1));
         }
@@ -505,7 +640,7 @@ impl<B: AsRef<[u8]>> McapReader<B> {
                             McapTime::PublishTime => ns_i64(msg.publish_time),
                             _ => ns_i64(msg.log_time),
                         };
-                        t.samples.push((time, v * t.factor));
+                        on_sample(t.index, time, v * t.factor);
                     }
                 }
                 Kind::Float64 => {
@@ -515,7 +650,7 @@ impl<B: AsRef<[u8]>> McapReader<B> {
                             McapTime::PublishTime => ns_i64(msg.publish_time),
                             _ => ns_i64(msg.log_time),
                         };
-                        t.samples.push((time, v * t.factor));
+                        on_sample(t.index, time, v * t.factor);
                     }
                 }
                 Kind::Json => {
@@ -558,7 +693,7 @@ impl<B: AsRef<[u8]>> McapReader<B> {
                             McapTime::PublishTime => ns_i64(msg.publish_time),
                             _ => ns_i64(msg.log_time),
                         };
-                        t.samples.push((time, v * t.factor));
+                        on_sample(t.index, time, v * t.factor);
                     }
                 }
             }
@@ -588,8 +723,6 @@ impl<B: AsRef<[u8]>> McapReader<B> {
             .map(|(t, s)| format!("topic `{t}` ({s})"))
             .collect();
 
-        // Sorted, checked, relative to the earliest sample.
-        let mut start_ns = i64::MAX;
         for t in &topics {
             if t.count == 0 {
                 return Err(McapReadError::Empty {
@@ -597,48 +730,20 @@ impl<B: AsRef<[u8]>> McapReader<B> {
                     topic: t.name.clone(),
                 });
             }
-            for tg in &t.targets {
-                if let Some(s) = tg.samples.iter().map(|s| s.0).min() {
-                    start_ns = start_ns.min(s);
-                }
-            }
         }
-        let mut channels: Vec<Option<RawChannel>> = vec![None; order.len()];
-        for (ti, t) in topics.iter_mut().enumerate() {
-            for (k, tg) in t.targets.iter_mut().enumerate() {
-                tg.samples.sort_by_key(|s| s.0);
-                if let Some(w) = tg.samples.windows(2).find(|w| w[0].0 == w[1].0) {
-                    return Err(McapReadError::DuplicateTime {
-                        file: file.to_string(),
-                        topic: t.name.clone(),
-                        t_ns: w[0].0,
-                    });
-                }
-                let wi = order.iter().position(|&o| o == (ti, k)).unwrap_or(0);
-                channels[wi] = Some(RawChannel {
-                    name: tg.canonical.clone(),
-                    unit: tg.unit.to_string(),
+        let mut signals: Vec<Option<McapSignal>> = (0..order.len()).map(|_| None).collect();
+        for t in &topics {
+            for tg in &t.targets {
+                signals[tg.index] = Some(McapSignal {
+                    canonical: tg.canonical.clone(),
+                    unit: tg.unit,
                     source: format!("topic `{}` field `{}`", t.name, tg.field),
-                    time_ns: tg
-                        .samples
-                        .iter()
-                        .map(|s| s.0.checked_sub(start_ns))
-                        .collect::<Option<Vec<i64>>>()
-                        .ok_or_else(|| McapReadError::Format {
-                            file: file.to_string(),
-                            message: format!(
-                                "topic `{}`: sample times span more than 292 years",
-                                t.name
-                            ),
-                        })?,
-                    values: tg.samples.iter().map(|s| s.1).collect(),
+                    topic: t.name.clone(),
                 });
             }
         }
-        Ok(RawRecording {
-            start_ns,
-            start_is_unix: true,
-            channels: channels.into_iter().flatten().collect(),
+        Ok(McapPlan {
+            signals: signals.into_iter().flatten().collect(),
             unmapped,
             metadata: found.metadata,
         })

@@ -57,6 +57,121 @@ pub struct RawRecording {
 pub trait Reader {
     /// Reads every signal the layout names, converted to SI with the layout's scale and sign.
     fn read(&mut self, layout: &Layout) -> Result<RawRecording, Error>;
+
+    /// Reads only what `opts` asks for. The default reads everything and then drops the samples
+    /// outside the window; [`crate::csv::CsvReader`] and [`crate::mcap::McapReader`] never hold
+    /// them (memory bounded by the window, not by the file).
+    fn read_with(&mut self, layout: &Layout, opts: &ReadOptions) -> Result<RawRecording, Error> {
+        let mut raw = self.read(layout)?;
+        if let Some(keep) = opts.kept_ns(raw.start_ns, raw.start_is_unix) {
+            for c in raw.channels.iter_mut() {
+                let lo = c.time_ns.partition_point(|&t| t < keep.0);
+                let hi = c.time_ns.partition_point(|&t| t <= keep.1);
+                c.time_ns = c.time_ns[lo..hi].to_vec();
+                c.values = c.values[lo..hi].to_vec();
+            }
+        }
+        Ok(raw)
+    }
+}
+
+/// Padding added on each side of a read window by default, s: room for the zero-phase filters
+/// (the orbits' high-pass at a quarter of the exciter frequency settles within a few tenths of a
+/// second), for the ring-offset calibration and the accelerometer offsets, which are estimated
+/// over what was read (1 s is 35 to 60 exciter periods), and for a pulse before the window so the
+/// exciter angle is known from its first sample.
+pub const DEFAULT_PAD_S: f64 = 1.0;
+
+/// What part of a recording a [`Reader`] keeps: the memory a read needs is bounded by the window
+/// asked for, not by the file.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReadOptions {
+    /// Keep only samples with `from - pad_s <= t <= to + pad_s`, in s on the recording's time
+    /// axis: as in the file for CSV, from the earliest sample of the layout's signals for MCAP
+    /// (the axis of [`Recording::series`] either way). `None` (the default) keeps everything.
+    pub window_s: Option<(f64, f64)>,
+    /// Padding on each side of the window, s, >= 0; default [`DEFAULT_PAD_S`].
+    pub pad_s: f64,
+}
+
+impl Default for ReadOptions {
+    fn default() -> Self {
+        Self {
+            window_s: None,
+            pad_s: DEFAULT_PAD_S,
+        }
+    }
+}
+
+impl ReadOptions {
+    /// The window `from_s..to_s` with the default padding.
+    pub fn window(from_s: f64, to_s: f64) -> Self {
+        Self {
+            window_s: Some((from_s, to_s)),
+            pad_s: DEFAULT_PAD_S,
+        }
+    }
+
+    /// The kept span in s, padding included (`None`: everything).
+    pub fn kept_s(&self) -> Option<(f64, f64)> {
+        let pad = if self.pad_s.is_finite() {
+            self.pad_s.max(0.0)
+        } else {
+            0.0
+        };
+        self.window_s.map(|(a, b)| (a - pad, b + pad))
+    }
+
+    /// The kept span as ns in a raw recording's time frame: relative to `start_ns` for Unix
+    /// times (MCAP, whose axis starts at the earliest sample), absolute for CSV.
+    pub(crate) fn kept_ns(&self, start_ns: i64, start_is_unix: bool) -> Option<(i64, i64)> {
+        self.kept_s().map(|(a, b)| {
+            let shift = if start_is_unix { 0 } else { start_ns };
+            (
+                ns_of(a).saturating_sub(shift),
+                ns_of(b).saturating_sub(shift),
+            )
+        })
+    }
+}
+
+/// With a window: every signal must have 2 samples in it, else an error that gives the span the
+/// reader saw (`seen_ns`, in the raw frame: the whole recording for MCAP, up to where the read
+/// stopped for CSV).
+pub(crate) fn check_window(
+    raw: &RawRecording,
+    opts: &ReadOptions,
+    seen_ns: Option<(i64, i64)>,
+    file: &str,
+) -> Result<(), Error> {
+    let (Some((a, b)), Some((lo, hi))) = (opts.window_s, opts.kept_s()) else {
+        return Ok(());
+    };
+    let Some(c) = raw.channels.iter().find(|c| c.time_ns.len() < 2) else {
+        return Ok(());
+    };
+    let shift = if raw.start_is_unix { 0 } else { raw.start_ns };
+    let span = match seen_ns {
+        Some((f, l)) => format!(
+            "the recording spans t = {} .. {} s",
+            (f + shift) as f64 * 1e-9,
+            (l + shift) as f64 * 1e-9
+        ),
+        None => "the recording has no data rows".to_string(),
+    };
+    Err(Error::NoData {
+        origin: file.to_string(),
+        why: format!(
+            "{}: {} samples in the window {a}..{b} s (read as {lo}..{hi} s with the padding); {span}",
+            c.source,
+            c.time_ns.len()
+        ),
+    })
+}
+
+/// Seconds to ns, saturating (NaN to 0).
+pub(crate) fn ns_of(t_s: f64) -> i64 {
+    (t_s * 1e9).round() as i64
 }
 
 /// Facts about one signal of a recording, for `inspect`.
@@ -81,8 +196,9 @@ pub struct Recording {
     pub origin: String,
     /// The layout it was read with.
     pub layout: Layout,
-    /// The signals (canonical names, SI units); time in s from `start_unix_s` (MCAP) or as in the
-    /// file (CSV).
+    /// The signals (canonical names, SI units); time in s from `start_unix_s` (MCAP: the earliest
+    /// sample of any signal, so the axis starts a little after 0 where the signals start at
+    /// different times) or as in the file (CSV).
     pub series: TimeSeries,
     /// Unix time of `t = 0`, s, when the file has one.
     pub start_unix_s: Option<f64>,
@@ -223,8 +339,10 @@ impl Recording {
                 .all(|(k, &t)| t.checked_sub(t0_ns) == Some(k as i64 * ref_step));
         let rel = |t: i64| (t as i128 - t0_ns as i128) as f64 * 1e-9;
         let grid: Vec<f64> = (0..n).map(|k| k as f64 * dt_s).collect();
+        // MCAP: t = 0 at the earliest sample of any signal (raw.start_ns), so that a windowed
+        // read (which sees the same earliest sample) gives the same times as a full one.
         let offset_s = if raw.start_is_unix {
-            0.0
+            t0_ns as f64 * 1e-9
         } else {
             t0_ns as f64 * 1e-9 + raw.start_ns as f64 * 1e-9
         };
@@ -248,9 +366,7 @@ impl Recording {
             origin: origin.to_string(),
             layout: layout.clone(),
             series,
-            start_unix_s: raw
-                .start_is_unix
-                .then(|| raw.start_ns.saturating_add(t0_ns) as f64 * 1e-9),
+            start_unix_s: raw.start_is_unix.then_some(raw.start_ns as f64 * 1e-9),
             channels: infos,
             unmapped: raw.unmapped,
             metadata: raw.metadata,

@@ -42,9 +42,11 @@ fn compare(rec: &Recording, forces: &Forces, synth: &SynthRecording) -> Figures 
         "axis at {} s",
         rec.dt_s
     );
-    // Recording time 0 of the file is synth sample `shift`.
+    // The recording's first sample is synth sample `shift` (MCAP: time 0 is the earliest sample
+    // of any signal, the axis starts at the first of the fastest signal after it).
     let shift = match rec.start_unix_s {
-        Some(u) => ((u - synth.model.start_unix_ns as f64 * 1e-9) * rate).round() as i64,
+        Some(u) => ((u + rec.series.time_s()[0] - synth.model.start_unix_ns as f64 * 1e-9) * rate)
+            .round() as i64,
         None => (rec.series.time_s()[0] * rate).round() as i64,
     };
     let s = &forces.series;

@@ -18,7 +18,8 @@ use field_io::layout::{CsvOptions, Proximity, RotationSetting};
 use field_io::mcap::McapReader;
 use field_io::signal::quantile;
 use field_io::{
-    ForceOptions, Forces, Layout, OrbitOptions, PulseEventKind, Reader, Recording, SourceKind,
+    ForceOptions, Forces, Layout, OrbitOptions, PulseEventKind, ReadOptions, Reader, Recording,
+    SourceKind, DEFAULT_PAD_S,
 };
 
 use crate::app::Context;
@@ -79,8 +80,10 @@ Examples:
 
 Writes forces.csv (t_s, freq_Hz, angle_rad, F_ex_N, F_ex_x_N, F_b_N, F_lc_N, z1_acc_m_s2,
 z2_acc_m_s2, pitch_acc_rad_s2, roll_acc_rad_s2) over the window and forces.png/.svg (F_ex and
-F_b in kN). The ring offset is calibrated over the whole recording unless the layout or
---offset-deg gives it. Formulas: docs/field-io.md.";
+F_b in kN), and the mode timeline (modes.csv, modes.png/.svg). With --window only the window
+and 1 s on each side are read (memory bounded by the window, not the file); the ring offset (unless
+the layout or --offset-deg gives it), the accelerometer offsets and the mode timeline then come
+from that stretch, else from the whole recording. Formulas: docs/field-io.md.";
 
 const ORBIT_HELP: &str = "\
 Examples:
@@ -89,7 +92,8 @@ Examples:
 
 Writes orbit.csv (t_s, front_fwd_m, front_up_m, rear_fwd_m, rear_up_m, centre_fwd_m, centre_up_m:
 dynamic displacements, forward and up positive, never inflated) and orbit.png/.svg. The orbits
-are computed over the window widened by --pad on each side (filter settling) and cut back.";
+are computed over the window widened by --pad on each side (filter settling) and cut back; only
+the window and max(--pad, 1 s) on each side are read from the file.";
 
 /// Arguments of `compactor field inspect`.
 #[derive(Debug, Clone, Args)]
@@ -195,11 +199,21 @@ fn load_layout(path: &Path) -> anyhow::Result<Layout> {
     })
 }
 
-fn open(rec: &Path, layout: &Layout, layout_path: &Path) -> anyhow::Result<Recording> {
-    field_io::open(rec, layout).with_context(|| {
+/// Reads the recording, only `read`'s window (plus padding) when it has one.
+fn open(
+    rec: &Path,
+    layout: &Layout,
+    layout_path: &Path,
+    read: &ReadOptions,
+) -> anyhow::Result<Recording> {
+    field_io::open_with(rec, layout, read).with_context(|| {
+        let window = match read.window_s {
+            Some((a, b)) => format!(" in --window {a}..{b}"),
+            None => String::new(),
+        };
         format!(
-            "reading `{}` with the layout `{}` (run `compactor field inspect {}` to see its \
-             columns or topics)",
+            "reading `{}`{window} with the layout `{}` (run `compactor field inspect {}` to see \
+             its columns or topics and its span)",
             rec.display(),
             layout_path.display(),
             rec.display()
@@ -736,7 +750,12 @@ fn forces(args: &ForcesArgs, ctx: &mut Context) -> anyhow::Result<()> {
     }
     let layout = load_layout(&args.layout)?;
     let out = OutputDir::create(&args.out)?;
-    let rec = open(&args.recording, &layout, &args.layout)?;
+    // Only the window (and 1 s either side) is read: memory bounded by the window, not the file.
+    let read = ReadOptions {
+        window_s: args.window,
+        pad_s: DEFAULT_PAD_S,
+    };
+    let rec = open(&args.recording, &layout, &args.layout, &read)?;
     let opts = ForceOptions {
         lowpass_hz: args.lowpass,
         offset_deg: args.offset_deg,
@@ -895,9 +914,11 @@ pub fn forces_report(f: &Forces, w: &TimeSeries, out: &Path) -> String {
         Some(c) => {
             let _ = writeln!(
                 s,
-                "ring offset {} deg (calibrated from flight phases over the whole recording: {} % \
-                 of the samples, amplitude ratio {}, residual RMS {} kN)",
+                "ring offset {} deg (calibrated from flight phases over the data read, t = {} .. \
+                 {} s: {} % of the samples, amplitude ratio {}, residual RMS {} kN)",
                 num(c.offset_deg),
+                num(f.series.time_s().first().copied().unwrap_or(0.0)),
+                num(f.series.time_s().last().copied().unwrap_or(0.0)),
                 num(c.flight_fraction * 100.0),
                 num(c.amplitude_ratio),
                 num(c.residual_rms_n / 1e3)
@@ -971,8 +992,12 @@ fn orbit(args: &OrbitArgs, ctx: &mut Context) -> anyhow::Result<()> {
     }
     let layout = load_layout(&args.layout)?;
     let out = OutputDir::create(&args.out)?;
-    let rec = open(&args.recording, &layout, &args.layout)?;
     let (a, b) = args.window;
+    let read = ReadOptions {
+        window_s: Some((a, b)),
+        pad_s: args.pad.max(DEFAULT_PAD_S),
+    };
+    let rec = open(&args.recording, &layout, &args.layout, &read)?;
     let t = rec.series.time_s();
     let (t0, t1) = (
         t.first().copied().unwrap_or(0.0),
