@@ -425,6 +425,110 @@ fn field_inspect_lists_columns_and_gives_the_layouts_verdict() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Issue 4: clipping judged against the sensor's range given in the layout (`range_g`), not only
+/// from flat runs in the data: the synthetic plate sensor P1 reaches 1.51 g, so a ±1.5 g sensor
+/// has clipped wherever it read 1.4925 g or more (sin ψ >= 0.966: 8.4 % of the samples).
+#[test]
+fn field_inspect_and_forces_warn_of_samples_at_the_sensor_range() {
+    let dir = tmp_dir("range");
+    let (rec, _) = synthetic(&dir);
+    let layout = dir.join("range.toml");
+    let text = synthetic_layout(None).replacen(
+        "vertical = { column = \"P1_Z\" }",
+        "vertical = { column = \"P1_Z\" }\nrange_g = 1.5",
+        1,
+    );
+    std::fs::write(&layout, &text).unwrap();
+    // The count: samples of P1_Z within 0.5 % of 1.5 g.
+    let expected = (0..(SECONDS * RATE_HZ) as usize)
+        .filter(|k| {
+            let psi = psi_deg(*k as f64 / RATE_HZ).to_radians();
+            let up: f64 = format!("{:.6}", (G0 + A_UP * psi.sin()) / G0)
+                .parse()
+                .unwrap();
+            up * G0 >= 0.995 * 1.5 * G0
+        })
+        .count();
+    assert!((400..700).contains(&expected), "{expected}");
+
+    let o = compactor(&["field", "inspect", s(&rec), "--layout", s(&layout)]);
+    assert_eq!(o.status.code(), Some(3), "a clipped sensor is a warning");
+    let out = stdout(&o);
+    let needle = format!("P1.up ({expected} samples at the sensor's ±1.5 g)");
+    assert!(
+        out.contains(&format!("clipping at the sensor's range: {needle}")),
+        "{out}"
+    );
+    assert!(
+        out.contains("gives a range for 1 of 5 accelerometers"),
+        "{out}"
+    );
+    assert!(
+        out.contains(&format!("but clipped at the sensor's range: {needle}")),
+        "{out}"
+    );
+    let warn = format!(
+        "{expected} samples of `P1.up` (column `P1_Z`) within 0.5 % of the sensor's ±1.5 g range"
+    );
+    assert!(stderr(&o).contains(&warn), "{}", stderr(&o));
+
+    let out_dir = dir.join("out");
+    let o = compactor(&[
+        "field",
+        "forces",
+        s(&rec),
+        "--layout",
+        s(&layout),
+        "--out",
+        s(&out_dir),
+    ]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(stderr(&o).contains(&warn), "{}", stderr(&o));
+    assert!(out_dir.join("forces.csv").exists(), "still written");
+
+    // Without range_g the same recording is not flagged: P1 is a clean sine.
+    let (_, plain) = synthetic(&dir);
+    let o = compactor(&["field", "inspect", s(&rec), "--layout", s(&plain)]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stdout(&o).contains("clipping: none seen"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `field inspect` without a layout guesses a DAQ export's shape (a title line, semicolons,
+/// decimal comma, header and units rows) and reports rate, duration, time gaps and empty cells.
+#[test]
+fn field_inspect_without_a_layout_reads_the_shape_rates_and_gaps_of_a_csv() {
+    let dir = tmp_dir("rawcsv");
+    let rec = dir.join("daq.csv");
+    let mut text = String::from("Messung 7: Spur 2;;\r\nZeit;BP_Z;Kraft\r\nms;g;kN\r\n");
+    for k in 0..2000 {
+        if (1000..1010).contains(&k) {
+            continue; // 10 rows lost: a 11 ms time gap
+        }
+        let load = if (500..520).contains(&k) {
+            String::new()
+        } else {
+            "2,5".into()
+        };
+        text += &format!("{},0;1,{};{load}\r\n", k, k % 10);
+    }
+    std::fs::write(&rec, text).unwrap();
+    let o = compactor(&["field", "inspect", s(&rec)]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    for needle in [
+        "semicolon-delimited, decimal comma, 3 columns, 1990 data rows, header row line 2, a units row (line 3), data from line 4",
+        "time column `Zeit` (ms): duration 1.999 s (t = 0 .. 1.999 s), 1000 Hz, 1 time gaps (longest 11 ms)",
+        "Kraft [kN]",
+        "20  ",
+        "20 ms",
+        "BP_Z [g]",
+    ] {
+        assert!(out.contains(needle), "`{needle}` missing from\n{out}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn field_forces_recovers_the_known_exciter_force() {
     let dir = tmp_dir("forces");

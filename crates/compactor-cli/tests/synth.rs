@@ -31,6 +31,29 @@ fn synth_then_field_forces_round_trip_in_both_formats() {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let layout = dir.join("f3.toml");
         assert!(rec.exists() && layout.exists());
+        // Without a layout: the topics (MCAP) or columns (CSV), with counts and rates.
+        let o = compactor(&["field", "inspect", rec.to_str().unwrap()]);
+        let text = String::from_utf8_lossy(&o.stdout);
+        assert!(o.status.success(), "{text}");
+        if fmt == "mcap" {
+            for needle in [
+                "MCAP log, 7 topics",
+                "/compactor/plate/front_left/imu   sensor_msgs/msg/Imu",
+                "std_msgs/msg/Float64",
+                "json",
+                "3200",
+                "1000",
+            ] {
+                assert!(text.contains(needle), "`{needle}` missing from\n{text}");
+            }
+            // 1.5 s at 3200 Hz from header.stamp.
+            assert!(text.contains(" 4800 "), "{text}");
+        } else {
+            assert!(
+                text.contains("semicolon-delimited, decimal comma") && text.contains("3200 Hz"),
+                "{text}"
+            );
+        }
         let out = dir.join(format!("forces-{ext}"));
         let o = compactor(&[
             "field",

@@ -29,6 +29,8 @@
 //! y_m = 0.230                      # left of the longitudinal centre line, m; default 0
 //! vertical = { column = "BP_VL_Z", unit = "g" }      # the axis that points up (sign = -1 if down)
 //! longitudinal = { column = "BP_VL_X", unit = "g" }  # the axis that points forward; optional
+//! range_g = 200.0                  # the sensor's range, ±g (both axes); optional. Samples within
+//!                                  # 0.5 % of it count as clipped (inspect, forces warn)
 //!
 //! [proximity]
 //! rotation = "auto"                # "auto" (from the pulse order), "increasing" or "decreasing"
@@ -176,7 +178,13 @@ pub struct Accelerometer {
     pub vertical: ChannelSpec,
     /// The signal of its forward axis, if logged.
     pub longitudinal: Option<ChannelSpec>,
+    /// The sensor's measuring range, ±g (both axes), if the layout gives it: samples within
+    /// [`CLIP_FRACTION`] of it are counted as clipped.
+    pub range_g: Option<f64>,
 }
+
+/// A sample at or beyond this fraction of a sensor's range counts as clipped (within 0.5 %).
+pub const CLIP_FRACTION: f64 = 0.995;
 
 /// One proximity sensor on the exciter housing.
 #[derive(Debug, Clone, PartialEq)]
@@ -375,6 +383,7 @@ struct WireAccelerometer {
     y_m: f64,
     vertical: WireChannel,
     longitudinal: Option<WireChannel>,
+    range_g: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -739,6 +748,17 @@ impl Layout {
                     )
                 })
                 .transpose()?;
+            let range_g = match a.range_g {
+                Some(r) if r.is_finite() && r > 0.0 => Some(r),
+                Some(r) => {
+                    return Err(c.invalid(
+                        &format!("{key}.range_g"),
+                        r,
+                        "the sensor's range in g, > 0 (e.g. 16 or 200)",
+                    ))
+                }
+                None => None,
+            };
             accelerometers.push(Accelerometer {
                 name: a.name,
                 part: a.part,
@@ -746,6 +766,7 @@ impl Layout {
                 y_m,
                 vertical,
                 longitudinal,
+                range_g,
             });
         }
         let plate: Vec<&Accelerometer> = accelerometers
@@ -858,6 +879,25 @@ impl Layout {
         })
     }
 
+    /// The sensor range of each signal the readers return, in their order (accelerometers'
+    /// vertical then longitudinal axis, proximity sensors, load cell), in SI units of the value
+    /// as read (after the layout's scale): `None` where the layout gives none.
+    pub(crate) fn signal_ranges(&self) -> Vec<Option<f64>> {
+        let mut out = Vec::new();
+        for a in &self.accelerometers {
+            let si = |spec: &ChannelSpec| a.range_g.map(|r| Unit::G.to_si(r) * spec.scale);
+            out.push(si(&a.vertical));
+            if let Some(l) = &a.longitudinal {
+                out.push(si(l));
+            }
+        }
+        out.extend(self.proximity.sensors.iter().map(|_| None));
+        if self.load_cell.is_some() {
+            out.push(None);
+        }
+        out
+    }
+
     /// The accelerometers on `part`.
     pub fn accelerometers_on(&self, part: Part) -> impl Iterator<Item = &Accelerometer> {
         self.accelerometers.iter().filter(move |a| a.part == part)
@@ -960,6 +1000,30 @@ unit = "kN"
         assert!(e.contains("expected \"auto\" or a number"), "{e}");
         let e = err(&CSV_LAYOUT.replace("scenario = \"frame1\"", "scenario = \"frame9\""));
         assert!(e.contains("`machine.scenario` = \"frame9\""), "{e}");
+    }
+
+    #[test]
+    fn sensor_range_in_g_per_accelerometer() {
+        let text = CSV_LAYOUT.replace(
+            "vertical = { column = \"A_Z\" }",
+            "vertical = { column = \"A_Z\" }\nrange_g = 16.0",
+        );
+        let l = Layout::from_toml_str(&text, "t.toml").unwrap();
+        assert_eq!(l.accelerometers[0].range_g, Some(16.0));
+        assert_eq!(l.accelerometers[1].range_g, None);
+        let r = l.signal_ranges();
+        assert_eq!(
+            r.len(),
+            4 + 1 + 1,
+            "4 vertical axes, 1 proximity sensor, the load cell"
+        );
+        assert!((r[0].unwrap() - 16.0 * 9.80665).abs() < 1e-9);
+        assert!(r[1..].iter().all(Option::is_none));
+        let e = err(&text.replace("range_g = 16.0", "range_g = -16.0"));
+        assert!(
+            e.contains("`accelerometer[0] (A).range_g` = -16: expected the sensor's range in g"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -13,6 +13,8 @@
 //!   ROS 2 CDR via [`cdr`], JSON).
 //! - [`Recording`]: the signals in SI units on one uniform axis; [`open`] reads one,
 //!   [`open_with`] only a time window of it ([`ReadOptions`]: memory bounded by the window).
+//! - [`survey`] (module [`inspect`]): what a file holds, in one streaming pass with memory for
+//!   the signals' statistics only, with a layout or (CSV columns, MCAP topics) without one.
 //! - [`Recording::forces`] → [`Forces`]: frequency, angle, `F_ex`, `F_b`, accelerations;
 //!   [`Recording::calibrate_offset`] → [`Calibration`] of the proximity ring;
 //!   [`Recording::orbits`] → displacements of front, rear and centre.
@@ -80,6 +82,7 @@ pub mod exciter;
 pub mod forces;
 #[doc(hidden)]
 pub mod fuzzing;
+pub mod inspect;
 pub mod layout;
 pub mod mcap;
 pub mod orbit;
@@ -95,9 +98,12 @@ use thiserror::Error;
 
 pub use exciter::{AngleTrack, ExciterError, PulseEvent, PulseEventKind, Rotation};
 pub use forces::{Calibration, ExciterReport, ForceOptions, Forces};
-pub use layout::{Layout, LayoutError, SourceKind};
+pub use inspect::{survey, Survey};
+pub use layout::{Layout, LayoutError, SourceKind, CLIP_FRACTION};
 pub use orbit::OrbitOptions;
-pub use recording::{ChannelInfo, RawRecording, ReadOptions, Reader, Recording, DEFAULT_PAD_S};
+pub use recording::{
+    ChannelInfo, Clipped, RawRecording, ReadOptions, Reader, Recording, DEFAULT_PAD_S,
+};
 pub use timeline::{mode_timeline, ModeWindow, TimelineOptions};
 
 /// Anything that can go wrong in this crate.

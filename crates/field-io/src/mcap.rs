@@ -93,8 +93,8 @@ enum Kind {
 
 /// Reads an MCAP log from memory (a mapped file or a byte vector).
 pub struct McapReader<B: AsRef<[u8]>> {
-    bytes: B,
-    file: String,
+    pub(crate) bytes: B,
+    pub(crate) file: String,
 }
 
 impl McapReader<memmap2::Mmap> {
@@ -190,28 +190,28 @@ fn map_mcap_error(file: &str, e: ::mcap::McapError) -> McapReadError {
 pub const MAX_CHUNK_BYTES: u64 = 1 << 30;
 
 /// A message with its channel's facts.
-struct Msg<'a> {
-    topic: &'a str,
-    schema: &'a str,
-    encoding: &'a str,
-    log_time: u64,
-    publish_time: u64,
-    data: &'a [u8],
+pub(crate) struct Msg<'a> {
+    pub topic: &'a str,
+    pub schema: &'a str,
+    pub encoding: &'a str,
+    pub log_time: u64,
+    pub publish_time: u64,
+    pub data: &'a [u8],
 }
 
-struct ChannelMeta {
-    topic: String,
-    schema: String,
-    encoding: String,
+pub(crate) struct ChannelMeta {
+    pub topic: String,
+    pub schema: String,
+    pub encoding: String,
 }
 
 /// What a pass over the file found besides the messages.
 #[derive(Default)]
-struct Channels {
+pub(crate) struct Channels {
     schemas: std::collections::HashMap<u16, String>,
-    channels: std::collections::HashMap<u16, ChannelMeta>,
+    pub channels: std::collections::HashMap<u16, ChannelMeta>,
     /// `name.key` / value of every metadata record.
-    metadata: Vec<(String, String)>,
+    pub metadata: Vec<(String, String)>,
 }
 
 /// Calls `f` on every message of the file, in file order, chunks decompressed; returns the
@@ -224,7 +224,7 @@ struct Channels {
 /// come from `mcap::read::LinearReader` (record lengths limited to the file size), and chunks are
 /// decompressed with a size bound ([`MAX_CHUNK_BYTES`]) and cut into records with checked
 /// lengths. Chunk CRCs are not checked (`MessageStream` does not by default either).
-fn walk_messages(
+pub(crate) fn walk_messages(
     data: &[u8],
     file: &str,
     mut f: impl FnMut(&Msg) -> Result<(), McapReadError>,

@@ -189,6 +189,19 @@ pub struct ChannelInfo {
     pub gaps: usize,
 }
 
+/// A signal with samples at its sensor's range ([`Recording::clipping`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Clipped {
+    /// Canonical name.
+    pub name: String,
+    /// Where it came from, e.g. ``column `BP_VL_Z` ``.
+    pub source: String,
+    /// Samples (on the common axis) within 0.5 % of the range.
+    pub samples: usize,
+    /// The range, in the signal's SI unit (m/s²).
+    pub range_si: f64,
+}
+
 /// A recording on one uniform time axis, ready for processing.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Recording {
@@ -372,6 +385,42 @@ impl Recording {
             metadata: raw.metadata,
             dt_s,
         })
+    }
+
+    /// Signals with samples at their sensor's range (within 0.5 %, [`crate::layout::CLIP_FRACTION`]),
+    /// for the sensors whose range the layout gives (`range_g`); empty when none is clipped.
+    pub fn clipping(&self) -> Vec<Clipped> {
+        let mut names = Vec::new();
+        for a in &self.layout.accelerometers {
+            names.push(up_name(&a.name));
+            if a.longitudinal.is_some() {
+                names.push(fwd_name(&a.name));
+            }
+        }
+        let mut out = Vec::new();
+        for (name, range) in names.into_iter().zip(self.layout.signal_ranges()) {
+            let (Some(range_si), Some(values)) = (range, self.series.values(&name)) else {
+                continue;
+            };
+            let samples = values
+                .iter()
+                .filter(|v| v.abs() >= crate::layout::CLIP_FRACTION * range_si)
+                .count();
+            if samples > 0 {
+                let source = self
+                    .channels
+                    .iter()
+                    .find(|c| c.name == name)
+                    .map_or_else(String::new, |c| c.source.clone());
+                out.push(Clipped {
+                    name,
+                    source,
+                    samples,
+                    range_si,
+                });
+            }
+        }
+        out
     }
 
     /// The values of a canonical channel, or an error naming it.

@@ -8,18 +8,17 @@
 //! no half-written file.
 
 use std::fmt::Write as _;
-use std::io::{BufRead as _, BufReader, Read};
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context as _};
 use clap::{Args, Subcommand};
-use compactor_core::{Machine, TimeSeries};
-use field_io::layout::{CsvOptions, Proximity, RotationSetting};
-use field_io::mcap::McapReader;
+use compactor_core::TimeSeries;
 use field_io::signal::quantile;
+use field_io::units::Unit;
 use field_io::{
-    ForceOptions, Forces, Layout, OrbitOptions, PulseEventKind, ReadOptions, Reader, Recording,
-    SourceKind, DEFAULT_PAD_S,
+    ForceOptions, Forces, Layout, OrbitOptions, PulseEventKind, ReadOptions, Recording, SourceKind,
+    DEFAULT_PAD_S,
 };
 
 use crate::app::Context;
@@ -69,9 +68,13 @@ Examples:
   compactor field inspect lane2_pass1.csv
   compactor field inspect lane2_pass2.mcap --layout layouts/lane2_pass2.toml
 
-Without --layout: the raw CSV columns (and units row) or the MCAP topics. With it: every signal
-the layout names (source, samples, rate, gaps, largest value), the exciter's pulses, the columns
-or topics the layout does not use, and the verdict. Exit status 3 when the layout does not fit.";
+Without --layout: the CSV columns (delimiter, decimal comma, header and units rows guessed), their
+values, gaps, rate and duration, or the MCAP topics with schemas, encodings, message counts,
+rates and gaps. With it: every signal
+the layout names (source, samples, rate, gaps, largest value, clipping against the layout's
+range_g), the exciter's pulses (over the first 5 s), the columns or topics the layout does not
+use, and the verdict. One streaming pass: memory does not grow with the file. Exit status 3 when
+the layout does not fit or a sensor clips at its range.";
 
 const FORCES_HELP: &str = "\
 Examples:
@@ -242,6 +245,10 @@ fn sniff_kind(path: &Path) -> anyhow::Result<SourceKind> {
     })
 }
 
+/// Seconds of the recording (from its start) read for the exciter check of `inspect`: the
+/// rest of the report comes from one streaming pass, and this bounds the memory of the check.
+const INSPECT_EXCITER_S: f64 = 5.0;
+
 fn inspect(args: &InspectArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let rec_path = &args.recording;
     let Some(layout_path) = &args.layout else {
@@ -250,12 +257,28 @@ fn inspect(args: &InspectArgs, ctx: &mut Context) -> anyhow::Result<()> {
         return Ok(());
     };
     let layout = load_layout(layout_path)?;
-    match field_io::open(rec_path, &layout) {
-        Ok(rec) => {
-            let text = inspect_report(&rec, layout_path);
+    match field_io::survey(rec_path, &layout) {
+        Ok(sv) => {
+            let (t0, t1) = sv.span_s();
+            let read = ReadOptions {
+                window_s: Some((t0, t1.min(t0 + INSPECT_EXCITER_S))),
+                pad_s: 0.0,
+            };
+            let exciter = field_io::open_with(rec_path, &layout, &read)
+                .and_then(|r| r.angle_track().map(|tr| (r.series.time_s().to_vec(), tr)));
+            let text = inspect_report(&sv, &layout, layout_path, &exciter);
             ctx.out.write_all(text.as_bytes())?;
-            if let Err(e) = rec.angle_track() {
+            if let Err(e) = &exciter {
                 ctx.warn(format!("{}: no exciter angle: {e}", rec_path.display()));
+            }
+            for c in sv.signals.iter().filter(|c| c.at_range > 0) {
+                ctx.warn(clip_warning(
+                    &rec_path.display().to_string(),
+                    &c.name,
+                    &c.source,
+                    c.at_range as usize,
+                    c.range.unwrap_or(f64::NAN),
+                ));
             }
             Ok(())
         }
@@ -277,7 +300,17 @@ fn inspect(args: &InspectArgs, ctx: &mut Context) -> anyhow::Result<()> {
     }
 }
 
-/// What a file holds without a layout: CSV columns (and a units row) or MCAP topics.
+/// The warning for samples at a sensor's stated range.
+fn clip_warning(file: &str, name: &str, source: &str, samples: usize, range_si: f64) -> String {
+    format!(
+        "{file}: {samples} samples of `{name}` ({source}) within 0.5 % of the sensor's ±{} g \
+         range (the layout's range_g): clipped, so the accelerations and F_b are wrong there",
+        num(range_si / Unit::G.si_factor())
+    )
+}
+
+/// What a file holds without a layout: CSV columns (and a units row) or MCAP topics, with their
+/// rates, duration and gaps, from one streaming pass.
 pub fn raw_listing(path: &Path) -> anyhow::Result<String> {
     match sniff_kind(path)? {
         SourceKind::Csv => csv_listing(path),
@@ -285,43 +318,101 @@ pub fn raw_listing(path: &Path) -> anyhow::Result<String> {
     }
 }
 
-/// A layout that maps nothing: the MCAP reader then lists every topic as unmapped.
-fn empty_layout(source: SourceKind) -> Layout {
-    Layout {
-        origin: "(no layout)".into(),
-        description: String::new(),
-        source,
-        csv: CsvOptions::default(),
-        machine: Machine::WBB_530,
-        added_mass_kg: 0.0,
-        accelerometers: Vec::new(),
-        proximity: Proximity {
-            sensors: Vec::new(),
-            rotation: RotationSetting::Auto,
-            threshold_v: None,
-            offset_deg: None,
-        },
-        load_cell: None,
+/// `x ms` of a duration in s, `-` when unknown.
+fn ms(seconds: f64) -> String {
+    if seconds.is_finite() {
+        format!("{} ms", num(seconds * 1e3))
+    } else {
+        "-".into()
+    }
+}
+
+/// A rate in Hz, `-` when unknown.
+fn hz(rate: f64) -> String {
+    if rate.is_finite() {
+        num(rate)
+    } else {
+        "-".into()
     }
 }
 
 fn mcap_listing(path: &Path) -> anyhow::Result<String> {
-    let raw = McapReader::open(path)
-        .map_err(field_io::Error::from)
-        .and_then(|mut r| r.read(&empty_layout(SourceKind::Mcap)))
+    let sv = field_io::inspect::survey_mcap(path)
         .with_context(|| format!("reading `{}` as MCAP", path.display()))?;
+    let messages: u64 = sv.topics.iter().map(|t| t.stats.samples).sum();
+    let (t0, t1) = sv
+        .topics
+        .iter()
+        .filter(|t| t.stats.samples > 0)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| {
+            (a.min(t.stats.first_s), b.max(t.stats.last_s))
+        });
     let mut s = format!(
-        "{}: MCAP log, {} topics (no layout: names only; give --layout for rates, gaps and \
-         values)\n",
+        "{}: MCAP log, {} topics, {messages} messages",
         path.display(),
-        raw.unmapped.len()
+        sv.topics.len()
     );
-    for t in &raw.unmapped {
-        let _ = writeln!(s, "  {t}");
+    if t1 >= t0 {
+        let _ = write!(s, ", duration {} s", num(t1 - t0));
     }
-    if !raw.metadata.is_empty() {
+    if let Some(u) = sv.start_unix_s {
+        let _ = write!(s, " (t = 0 is Unix time {u:.6} s)");
+    }
+    s += "\n";
+    let w = |f: &dyn Fn(&field_io::inspect::TopicStats) -> usize, min: usize| {
+        sv.topics.iter().map(f).max().unwrap_or(0).max(min)
+    };
+    let (tw, sw, ew) = (
+        w(&|t| t.topic.len(), 5),
+        w(&|t| t.schema.len(), 6),
+        w(&|t| t.encoding.len(), 8),
+    );
+    let _ = writeln!(
+        s,
+        "  {:tw$}  {:sw$}  {:ew$}  {:>8}  {:>9}  {:>9}  {:>9}  {:>5}  {:>12}",
+        "topic",
+        "schema",
+        "encoding",
+        "messages",
+        "from [s]",
+        "to [s]",
+        "rate [Hz]",
+        "gaps",
+        "longest gap"
+    );
+    for t in &sv.topics {
+        let st = &t.stats;
+        let _ = writeln!(
+            s,
+            "  {:tw$}  {:sw$}  {:ew$}  {:>8}  {:>9}  {:>9}  {:>9}  {:>5}  {:>12}",
+            t.topic,
+            if t.schema.is_empty() { "-" } else { &t.schema },
+            t.encoding,
+            st.samples,
+            if st.samples > 0 {
+                num(st.first_s)
+            } else {
+                "-".into()
+            },
+            if st.samples > 0 {
+                num(st.last_s)
+            } else {
+                "-".into()
+            },
+            hz(st.rate_hz()),
+            st.time_gaps,
+            if st.time_gaps > 0 {
+                ms(st.longest_interval_s)
+            } else {
+                "-".into()
+            },
+        );
+    }
+    s += "  (times: an Imu's header.stamp, else log_time; a gap is an interval over 2.5 times the\n   \
+          median of the first 1024; give --layout for the values, clipping and the exciter)\n";
+    if !sv.metadata.is_empty() {
         s += "metadata:\n";
-        for (k, v) in &raw.metadata {
+        for (k, v) in &sv.metadata {
             let _ = writeln!(s, "  {k} = {v}");
         }
     }
@@ -329,166 +420,154 @@ fn mcap_listing(path: &Path) -> anyhow::Result<String> {
 }
 
 fn csv_listing(path: &Path) -> anyhow::Result<String> {
-    let file =
-        std::fs::File::open(path).with_context(|| format!("cannot read `{}`", path.display()))?;
-    // Lines as bytes, decoded leniently: DAQ exports are not always UTF-8 (Latin-1 umlauts).
-    let mut lines = BufReader::new(file).split(b'\n');
-    let mut next = || -> anyhow::Result<Option<String>> {
-        let line = lines
-            .next()
-            .transpose()
-            .with_context(|| format!("reading `{}`", path.display()))?;
-        Ok(line.map(|l| String::from_utf8_lossy(&l).into_owned()))
-    };
-    let Some(header) = next()? else {
-        bail!("`{}` is empty", path.display());
-    };
-    let header = header.trim_start_matches('\u{feff}').trim_end().to_string();
-    let delim = [';', ',', '\t']
-        .into_iter()
-        .max_by_key(|d| header.matches(*d).count())
-        .unwrap_or(',');
-    let split = |l: &str| -> Vec<String> { l.split(delim).map(|f| f.trim().to_string()).collect() };
-    let names = split(&header);
-    let second = next()?.unwrap_or_default();
-    let second_fields = split(second.trim_end());
-    let numeric = |f: &str| f.replace(',', ".").parse::<f64>().is_ok();
-    let units_row = !second_fields.is_empty()
-        && second_fields.iter().filter(|f| !f.is_empty()).count() > 0
-        && second_fields
-            .iter()
-            .filter(|f| !f.is_empty())
-            .all(|f| !numeric(f));
-    let mut rows = u64::from(!units_row && !second.trim().is_empty());
-    let mut decimal_comma = false;
-    let mut first_data: Option<String> = (!units_row).then(|| second.clone());
-    while let Some(l) = next()? {
-        if l.trim().is_empty() {
-            continue;
-        }
-        if first_data.is_none() {
-            first_data = Some(l.clone());
-        }
-        rows += 1;
-    }
-    if let Some(d) = &first_data {
-        decimal_comma = delim != ',' && split(d).iter().any(|f| f.contains(',') && numeric(f));
-    }
-    let delim_name = match delim {
-        ';' => "semicolon",
-        '\t' => "tab",
+    let sv = field_io::inspect::survey_csv(path)
+        .with_context(|| format!("reading `{}` as a CSV export", path.display()))?;
+    let sh = &sv.shape;
+    let delim_name = match sh.delimiter {
+        b';' => "semicolon",
+        b'\t' => "tab",
         _ => "comma",
     };
     let mut s = format!(
-        "{}: CSV export, {delim_name}-delimited{}, {} columns, {rows} data rows{} \
-         (no layout: names only; give --layout for rates, gaps and values)\n",
+        "{}: CSV export, {delim_name}-delimited{}, {} columns, {} data rows",
         path.display(),
-        if decimal_comma { ", decimal comma" } else { "" },
-        names.len(),
-        if units_row {
-            ", a units row (line 2)"
+        if sh.decimal_comma {
+            ", decimal comma"
         } else {
             ""
         },
+        sh.columns.len(),
+        sv.rows,
     );
-    for (i, n) in names.iter().enumerate() {
-        let unit = if units_row {
-            second_fields.get(i).map(String::as_str).unwrap_or("")
-        } else {
-            ""
-        };
-        if unit.is_empty() {
-            let _ = writeln!(s, "  {:>3}  {n}", i + 1);
-        } else {
-            let _ = writeln!(s, "  {:>3}  {n} [{unit}]", i + 1);
+    match sh.header_row {
+        Some(h) => {
+            let _ = write!(s, ", header row line {h}");
+        }
+        None => s += ", no header row",
+    }
+    if let Some(u) = sh.units_row {
+        let _ = write!(s, ", a units row (line {u})");
+    }
+    let _ = writeln!(s, ", data from line {}", sh.first_data_row);
+    let time = sh.time_column.and_then(|i| sv.columns.get(i));
+    match time {
+        Some(t) => {
+            let _ = writeln!(
+                s,
+                "  time column `{}` ({}): duration {} s (t = {} .. {} s), {} Hz, {} time gaps{}",
+                t.name,
+                if sh.time_factor_s == 1e-3 { "ms" } else { "s" },
+                num(t.last_s - t.first_s),
+                num(t.first_s),
+                num(t.last_s),
+                hz(t.rate_hz()),
+                t.time_gaps,
+                if t.time_gaps > 0 {
+                    format!(" (longest {})", ms(t.longest_interval_s))
+                } else {
+                    String::new()
+                },
+            );
+            if t.out_of_order > 0 {
+                let _ = writeln!(s, "  the time goes backwards {} times", t.out_of_order);
+            }
+        }
+        None => {
+            s += "  no time column recognised (named t, time, Zeit, ...): no rate or duration; a \
+                  layout gives one with time_column or sample_rate_hz\n";
         }
     }
+    let labels: Vec<String> = sv
+        .columns
+        .iter()
+        .map(|c| {
+            if c.unit.is_empty() {
+                c.name.clone()
+            } else {
+                format!("{} [{}]", c.name, c.unit)
+            }
+        })
+        .collect();
+    let lw = labels.iter().map(String::len).max().unwrap_or(6).max(6);
+    let _ = writeln!(
+        s,
+        "  {:>3}  {:lw$}  {:>9}  {:>7}  {:>11}  {:>12}  {:>12}",
+        "", "column", "values", "empty", "longest", "min", "max"
+    );
+    for (i, (c, label)) in sv.columns.iter().zip(&labels).enumerate() {
+        let values = c.samples - c.empty;
+        let longest = if c.longest_empty == 0 {
+            "-".to_string()
+        } else if time.is_some() {
+            ms(c.longest_empty as f64 * time.map_or(f64::NAN, |t| t.interval_s))
+        } else {
+            format!("{} rows", c.longest_empty)
+        };
+        let _ = writeln!(
+            s,
+            "  {:>3}  {label:lw$}  {values:>9}  {:>7}  {longest:>11}  {:>12}  {:>12}{}",
+            i + 1,
+            c.empty,
+            if values > 0 { num(c.min) } else { "-".into() },
+            if values > 0 { num(c.max) } else { "-".into() },
+            if c.not_numbers > 0 {
+                format!("  ({} cells not numbers)", c.not_numbers)
+            } else {
+                String::new()
+            }
+        );
+    }
+    s +=
+        "  (shape guessed from the first lines; values as in the file, no units applied; give\n   \
+          --layout for units, clipping, the exciter and the layout's verdict)\n";
     Ok(s)
 }
 
-/// Gap runs of a signal on the common axis: (number of runs, longest run in samples).
-fn gap_runs(values: &[f64]) -> (usize, usize) {
-    let (mut runs, mut longest, mut cur) = (0, 0, 0);
-    for v in values {
-        if v.is_nan() {
-            if cur == 0 {
-                runs += 1;
-            }
-            cur += 1;
-            longest = longest.max(cur);
-        } else {
-            cur = 0;
-        }
-    }
-    (runs, longest)
-}
-
-/// Largest |value| and the number of samples in flat runs (3 or more equal samples) at ±max:
-/// a varying signal that sits at its extreme for several samples was probably clipped at the
-/// sensor's range. A constant signal has no flat runs in this sense.
-fn extreme(values: &[f64]) -> (f64, usize) {
-    let finite = || values.iter().copied().filter(|v| v.is_finite());
-    let max = finite().fold(0.0f64, |m, v| m.max(v.abs()));
-    let (lo, hi) = finite_range(values);
-    if max == 0.0 || lo == hi {
-        return (max, 0);
-    }
-    let at_max = |v: f64| (v.abs() - max).abs() <= 1e-9 * max;
-    let (mut flat, mut run) = (0, 0usize);
-    for w in values.windows(2) {
-        if at_max(w[0]) && w[0] == w[1] {
-            run += 1;
-        } else {
-            if run >= 2 {
-                flat += run + 1;
-            }
-            run = 0;
-        }
-    }
-    if run >= 2 {
-        flat += run + 1;
-    }
-    (max, flat)
-}
-
-/// The `inspect` report of a recording read with its layout.
-pub fn inspect_report(rec: &Recording, layout_path: &Path) -> String {
-    let t = rec.series.time_s();
-    let (t0, t1) = (
-        t.first().copied().unwrap_or(0.0),
-        t.last().copied().unwrap_or(0.0),
-    );
-    let kind = match rec.layout.source {
+/// The `inspect` report of a recording surveyed with its layout; `exciter` is the angle track of
+/// the first [`INSPECT_EXCITER_S`] s (with that stretch's time axis).
+pub fn inspect_report(
+    sv: &field_io::Survey,
+    layout: &Layout,
+    layout_path: &Path,
+    exciter: &Result<(Vec<f64>, field_io::AngleTrack), field_io::Error>,
+) -> String {
+    let (t0, t1) = sv.span_s();
+    let kind = match sv.source {
         SourceKind::Csv => "CSV export",
         SourceKind::Mcap => "MCAP log",
     };
-    let mut s = format!("{}: {kind}, layout `{}`", rec.origin, layout_path.display());
-    if !rec.layout.description.is_empty() {
-        let _ = write!(s, " ({})", rec.layout.description);
+    let mut s = format!("{}: {kind}, layout `{}`", sv.origin, layout_path.display());
+    if !layout.description.is_empty() {
+        let _ = write!(s, " ({})", layout.description);
     }
     s.push('\n');
+    let fastest = sv
+        .signals
+        .iter()
+        .filter(|c| c.interval_s.is_finite())
+        .min_by(|a, b| a.interval_s.total_cmp(&b.interval_s));
     let _ = writeln!(
         s,
-        "  duration {} s (t = {} .. {} s), {} samples on the common axis at {} Hz",
+        "  duration {} s (t = {} .. {} s), fastest signal {} Hz ({} samples)",
         num(t1 - t0),
         num(t0),
         num(t1),
-        rec.series.len(),
-        num(1.0 / rec.dt_s)
+        fastest.map_or("-".into(), |c| hz(c.rate_hz())),
+        fastest.map_or(0, |c| c.samples),
     );
-    if let Some(u) = rec.start_unix_s {
+    if let Some(u) = sv.start_unix_s {
         let _ = writeln!(s, "  t = 0 is Unix time {u:.6} s");
     }
-    let _ = writeln!(s, "\nsignals ({}):", rec.channels.len());
-    let name_w = rec
-        .channels
+    let _ = writeln!(s, "\nsignals ({}):", sv.signals.len());
+    let name_w = sv
+        .signals
         .iter()
         .map(|c| c.name.len())
         .max()
         .unwrap_or(4)
         .max(6);
-    let src_w = rec
-        .channels
+    let src_w = sv
+        .signals
         .iter()
         .map(|c| c.source.len())
         .max()
@@ -496,61 +575,109 @@ pub fn inspect_report(rec: &Recording, layout_path: &Path) -> String {
         .max(6);
     let _ = writeln!(
         s,
-        "  {:name_w$}  {:src_w$}  {:>8}  {:>9}  {:>6}  {:>9}  {:>12}  {:>6}",
-        "signal", "source", "samples", "rate [Hz]", "gaps", "longest", "max |value|", "flat"
+        "  {:name_w$}  {:src_w$}  {:>8}  {:>9}  {:>6}  {:>9}  {:>9}  {:>12}  {:>6}  {:>8}",
+        "signal",
+        "source",
+        "samples",
+        "rate [Hz]",
+        "gaps",
+        "longest",
+        "time gaps",
+        "max |value|",
+        "flat",
+        "at range"
     );
-    let mut clipped = Vec::new();
+    let mut flat_list = Vec::new();
+    let mut at_range = Vec::new();
     let mut empty = Vec::new();
-    for c in &rec.channels {
-        let ch = rec.series.channel(&c.name);
-        let values = ch.map(|c| c.values.as_slice()).unwrap_or(&[]);
-        let unit = ch.map(|c| c.unit.as_str()).unwrap_or("");
-        let (_, longest) = gap_runs(values);
-        let (max, flat) = extreme(values);
+    for c in &sv.signals {
         // Proximity pulses are meant to saturate: no clipping check for them.
         let pulse = c.name.starts_with("prox.");
-        let flat = if pulse { 0 } else { flat };
-        if flat > 0 {
-            clipped.push(format!(
-                "{} ({flat} samples flat at {} {unit})",
+        let flat = if pulse { 0 } else { c.flat_at_extreme };
+        if flat > 0 && c.range.is_none() {
+            flat_list.push(format!(
+                "{} ({flat} samples flat at {} {})",
                 c.name,
-                num(max)
+                num(c.max_abs()),
+                c.unit
             ));
         }
-        if values.iter().all(|v| v.is_nan()) {
+        if c.at_range > 0 {
+            at_range.push(format!(
+                "{} ({} samples at the sensor's ±{} g)",
+                c.name,
+                c.at_range,
+                num(c.range.unwrap_or(f64::NAN) / Unit::G.si_factor())
+            ));
+        }
+        if c.samples == c.empty {
             empty.push(c.name.clone());
         }
         let _ = writeln!(
             s,
-            "  {:name_w$}  {:src_w$}  {:>8}  {:>9}  {:>6}  {:>9}  {:>12}  {:>6}",
+            "  {:name_w$}  {:src_w$}  {:>8}  {:>9}  {:>6}  {:>9}  {:>9}  {:>12}  {:>6}  {:>8}",
             c.name,
             c.source,
             c.samples,
-            num(c.rate_hz),
-            c.gaps,
-            format!("{} ms", num(longest as f64 * rec.dt_s * 1e3)),
-            format!("{} {unit}", num(max)),
+            hz(c.rate_hz()),
+            c.empty,
+            if c.longest_empty > 0 {
+                ms(c.longest_empty as f64 * c.interval_s)
+            } else {
+                "0 ms".to_string()
+            },
+            c.time_gaps,
+            format!("{} {}", num(c.max_abs()), c.unit),
             if pulse {
                 "-".to_string()
             } else {
                 flat.to_string()
-            }
+            },
+            if c.range.is_some() {
+                c.at_range.to_string()
+            } else {
+                "-".to_string()
+            },
         );
     }
-    s += "  (gaps: empty samples as read; longest: the longest gap on the common axis;\n   \
-          flat: samples in runs of 3 or more at the largest |value|, a sign of clipping (not for\n   \
-          proximity pulses). The layout gives no sensor ranges, so clipping is judged from the\n   \
-          data alone.)\n";
-    if clipped.is_empty() {
+    let ranged = layout
+        .accelerometers
+        .iter()
+        .filter(|a| a.range_g.is_some())
+        .count();
+    let _ = writeln!(
+        s,
+        "  (gaps: empty samples; longest: the longest run of them; time gaps: intervals over 2.5 \
+         times the\n   nominal one; flat: samples in runs of 3 or more at the largest |value|, a \
+         sign of clipping\n   (not for proximity pulses); at range: samples within 0.5 % of the \
+         sensor's range_g. The layout\n   gives a range for {ranged} of {} accelerometers; \
+         the others are judged from the data alone.)",
+        layout.accelerometers.len()
+    );
+    if at_range.is_empty() && flat_list.is_empty() {
         s += "  clipping: none seen\n";
-    } else {
-        let _ = writeln!(s, "  clipping: possibly in {}", clipped.join(", "));
+    }
+    if !at_range.is_empty() {
+        let _ = writeln!(
+            s,
+            "  clipping at the sensor's range: {}",
+            at_range.join(", ")
+        );
+    }
+    if !flat_list.is_empty() {
+        let _ = writeln!(s, "  clipping: possibly in {}", flat_list.join(", "));
     }
 
-    s += "\nexciter:\n";
-    match rec.angle_track() {
-        Ok(tr) => {
-            let (_, freq) = tr.sample(t);
+    match exciter {
+        Ok((time, tr)) => {
+            let _ = writeln!(
+                s,
+                "\nexciter (the first {} s, t = {} .. {} s):",
+                num(INSPECT_EXCITER_S),
+                num(time.first().copied().unwrap_or(0.0)),
+                num(time.last().copied().unwrap_or(0.0))
+            );
+            let (_, freq) = tr.sample(time);
             let q = |p| quantile(&freq, p).map_or("-".into(), num);
             let _ = writeln!(
                 s,
@@ -573,22 +700,21 @@ pub fn inspect_report(rec: &Recording, layout_path: &Path) -> String {
             s += &pulse_events(&tr.events);
         }
         Err(e) => {
-            let _ = writeln!(s, "  no angle: {e}");
+            let _ = writeln!(s, "\nexciter:\n  no angle: {e}");
         }
     }
 
-    let _ = writeln!(s, "\nunmapped ({}):", rec.unmapped.len());
-    for u in &rec.unmapped {
+    let _ = writeln!(s, "\nunmapped ({}):", sv.unmapped.len());
+    for u in &sv.unmapped {
         let _ = writeln!(s, "  {u}");
     }
-    if !rec.metadata.is_empty() {
+    if !sv.metadata.is_empty() {
         s += "\nmetadata:\n";
-        for (k, v) in &rec.metadata {
+        for (k, v) in &sv.metadata {
             let _ = writeln!(s, "  {k} = {v}");
         }
     }
-    let l = &rec.layout;
-    let plate = l
+    let plate = layout
         .accelerometers
         .iter()
         .filter(|a| a.part == field_io::layout::Part::Plate)
@@ -597,18 +723,28 @@ pub fn inspect_report(rec: &Recording, layout_path: &Path) -> String {
         s,
         "\nverdict: every signal of the layout found ({} accelerometers, {plate} on the plate; \
          {} proximity sensors; {})",
-        l.accelerometers.len(),
-        l.proximity.sensors.len(),
-        if l.load_cell.is_some() {
+        layout.accelerometers.len(),
+        layout.proximity.sensors.len(),
+        if layout.load_cell.is_some() {
             "a load cell"
         } else {
             "no load cell"
         }
     );
-    if empty.is_empty() {
+    let mut buts = Vec::new();
+    if !empty.is_empty() {
+        buts.push(format!("without any value: {}", empty.join(", ")));
+    }
+    if !at_range.is_empty() {
+        buts.push(format!(
+            "clipped at the sensor's range: {}",
+            at_range.join(", ")
+        ));
+    }
+    if buts.is_empty() {
         s += "\n";
     } else {
-        let _ = writeln!(s, ", but without any value: {}", empty.join(", "));
+        let _ = writeln!(s, ", but {}", buts.join("; "));
     }
     s
 }
@@ -756,6 +892,15 @@ fn forces(args: &ForcesArgs, ctx: &mut Context) -> anyhow::Result<()> {
         pad_s: DEFAULT_PAD_S,
     };
     let rec = open(&args.recording, &layout, &args.layout, &read)?;
+    for c in rec.clipping() {
+        ctx.warn(clip_warning(
+            &rec.origin,
+            &c.name,
+            &c.source,
+            c.samples,
+            c.range_si,
+        ));
+    }
     let opts = ForceOptions {
         lowpass_hz: args.lowpass,
         offset_deg: args.offset_deg,
@@ -1165,16 +1310,6 @@ mod tests {
             .contains("FROM must come before TO"));
         assert!(parse_window("12.0-12.3").unwrap_err().contains("FROM..TO"));
         assert!(parse_window("a..1").unwrap_err().contains("`a`"));
-    }
-
-    #[test]
-    fn gaps_and_clipping_are_counted() {
-        let v = [1.0, f64::NAN, f64::NAN, 2.0, f64::NAN, 3.0];
-        assert_eq!(gap_runs(&v), (2, 2));
-        let clipped = [0.0, 5.0, 5.0, 5.0, 1.0, -5.0, 2.0];
-        assert_eq!(extreme(&clipped), (5.0, 3));
-        assert_eq!(extreme(&[0.0, 1.0, -2.0, 1.5]), (2.0, 0));
-        assert_eq!(extreme(&[9.81; 10]), (9.81, 0), "a constant is not clipped");
     }
 
     #[test]

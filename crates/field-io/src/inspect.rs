@@ -1,0 +1,802 @@
+//! What a recording holds, in one streaming pass whose memory does not grow with the file: per
+//! signal a few counters ([`SignalStats`]), never the samples. For `compactor field inspect`.
+//!
+//! - [`survey`]: the layout's signals, through the CSV or MCAP reader (so a layout that does not
+//!   fit fails here with the reader's error): samples, nominal rate, empty samples, time gaps,
+//!   range of values, flat runs at the extreme (the clipping heuristic) and samples at the
+//!   sensor's stated range (`range_g`).
+//! - [`survey_csv`]: a CSV export without a layout: delimiter, decimal comma, header and units
+//!   rows and the time column guessed from its first lines, then every column counted.
+//! - [`survey_mcap`]: an MCAP log without a layout: every topic with its schema, encoding,
+//!   message count, rate (from the Imu's `header.stamp`, else `log_time`) and gaps.
+//!
+//! The nominal sample interval is the median of a signal's first 1024 intervals (a median over
+//! the whole file would need every interval); an interval longer than 2.5 times it is a time gap.
+
+use std::collections::HashMap;
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+
+use crate::cdr::Imu;
+use crate::csv::CsvReader;
+use crate::layout::{Layout, SourceKind, CLIP_FRACTION};
+use crate::mcap::{walk_messages, McapReader};
+use crate::units::{Quantity, Unit};
+use crate::Error;
+
+/// Intervals whose median is the nominal interval.
+const NOMINAL_INTERVALS: usize = 1024;
+
+/// An interval longer than this many nominal intervals is a time gap.
+pub const GAP_FACTOR: f64 = 2.5;
+
+/// Facts about one signal (or column, or topic), gathered sample by sample.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SignalStats {
+    /// Canonical name (with a layout), column name or topic.
+    pub name: String,
+    /// Where it came from, e.g. ``column `BP_VL_Z` ``.
+    pub source: String,
+    /// SI unit symbol of the values (with a layout) or the units row's text.
+    pub unit: String,
+    /// Samples (rows, messages).
+    pub samples: u64,
+    /// Samples without a value (empty cells, `NaN`).
+    pub empty: u64,
+    /// Cells that are not numbers (survey without a layout only; counted as empty too).
+    pub not_numbers: u64,
+    /// The longest run of empty samples.
+    pub longest_empty: u64,
+    /// Smallest and largest value (`NaN` when there is none).
+    pub min: f64,
+    /// See `min`.
+    pub max: f64,
+    /// Time of the first and the last sample, s (MCAP: from the earliest sample of the file's
+    /// signals; CSV: as in the file).
+    pub first_s: f64,
+    /// See `first_s`.
+    pub last_s: f64,
+    /// Nominal sample interval, s: median of the first 1024 intervals (`NaN` below 2 samples).
+    pub interval_s: f64,
+    /// Intervals longer than [`GAP_FACTOR`] nominal intervals.
+    pub time_gaps: u64,
+    /// The longest interval, s.
+    pub longest_interval_s: f64,
+    /// Samples not after the one before (MCAP chunks out of order; a CSV reader would refuse).
+    pub out_of_order: u64,
+    /// Samples in runs of 3 or more equal values at the largest |value| (0 for a constant
+    /// signal): the clipping heuristic when the sensor's range is not known.
+    pub flat_at_extreme: u64,
+    /// The sensor's range in the values' unit, when the layout gives it.
+    pub range: Option<f64>,
+    /// Samples within 0.5 % of `range` ([`CLIP_FRACTION`]): clipped.
+    pub at_range: u64,
+}
+
+impl SignalStats {
+    /// Nominal sample rate, Hz (`NaN` when unknown).
+    pub fn rate_hz(&self) -> f64 {
+        1.0 / self.interval_s
+    }
+
+    /// Largest |value| (0 when there is none).
+    pub fn max_abs(&self) -> f64 {
+        let m = self.min.abs().max(self.max.abs());
+        if m.is_nan() {
+            0.0
+        } else {
+            m
+        }
+    }
+}
+
+/// The streaming state behind a [`SignalStats`].
+#[derive(Debug, Clone)]
+pub(crate) struct Acc {
+    stats: SignalStats,
+    first_ns: i64,
+    last_ns: i64,
+    prev_ns: Option<i64>,
+    intervals: Vec<i64>,
+    nominal_ns: Option<i64>,
+    longest_interval_ns: i64,
+    run_empty: u64,
+    prev_v: f64,
+    run_equal: u64,
+    extreme: f64,
+}
+
+impl Acc {
+    pub(crate) fn new(range: Option<f64>) -> Self {
+        Self {
+            stats: SignalStats {
+                name: String::new(),
+                source: String::new(),
+                unit: String::new(),
+                samples: 0,
+                empty: 0,
+                not_numbers: 0,
+                longest_empty: 0,
+                min: f64::NAN,
+                max: f64::NAN,
+                first_s: f64::NAN,
+                last_s: f64::NAN,
+                interval_s: f64::NAN,
+                time_gaps: 0,
+                longest_interval_s: 0.0,
+                out_of_order: 0,
+                flat_at_extreme: 0,
+                range,
+                at_range: 0,
+            },
+            first_ns: i64::MAX,
+            last_ns: i64::MIN,
+            prev_ns: None,
+            intervals: Vec::with_capacity(NOMINAL_INTERVALS),
+            nominal_ns: None,
+            longest_interval_ns: 0,
+            run_empty: 0,
+            prev_v: f64::NAN,
+            run_equal: 0,
+            extreme: 0.0,
+        }
+    }
+
+    fn is_gap(d: i64, nominal: i64) -> bool {
+        d as f64 > GAP_FACTOR * nominal as f64
+    }
+
+    fn settle(&mut self) {
+        if self.intervals.is_empty() {
+            return;
+        }
+        let mid = self.intervals.len() / 2;
+        let n = *self.intervals.select_nth_unstable(mid).1;
+        self.stats.time_gaps += self
+            .intervals
+            .iter()
+            .filter(|&&d| Self::is_gap(d, n))
+            .count() as u64;
+        self.nominal_ns = Some(n);
+        self.intervals = Vec::new();
+    }
+
+    /// A time without a value (a message counted, no value looked at).
+    pub(crate) fn push_time(&mut self, t_ns: i64) {
+        let s = &mut self.stats;
+        s.samples += 1;
+        if let Some(p) = self.prev_ns {
+            let d = t_ns.saturating_sub(p);
+            if d <= 0 {
+                s.out_of_order += 1;
+            } else {
+                self.longest_interval_ns = self.longest_interval_ns.max(d);
+                match self.nominal_ns {
+                    Some(n) => s.time_gaps += u64::from(Self::is_gap(d, n)),
+                    None => {
+                        self.intervals.push(d);
+                        if self.intervals.len() == NOMINAL_INTERVALS {
+                            self.settle();
+                        }
+                    }
+                }
+            }
+        }
+        self.prev_ns = Some(t_ns);
+        self.first_ns = self.first_ns.min(t_ns);
+        self.last_ns = self.last_ns.max(t_ns);
+    }
+
+    fn close_run(&mut self) {
+        if self.run_equal >= 3 && self.prev_v.abs() == self.extreme {
+            self.stats.flat_at_extreme += self.run_equal;
+        }
+    }
+
+    /// A sample; `NaN` (or another non-finite value) is an empty one.
+    pub(crate) fn push(&mut self, t_ns: i64, v: f64) {
+        self.push_time(t_ns);
+        let s = &mut self.stats;
+        if !v.is_finite() {
+            s.empty += 1;
+            self.run_empty += 1;
+            s.longest_empty = s.longest_empty.max(self.run_empty);
+            self.close_run();
+            self.prev_v = f64::NAN;
+            self.run_equal = 0;
+            return;
+        }
+        self.run_empty = 0;
+        s.min = s.min.min(v);
+        s.max = s.max.max(v);
+        if s.range.is_some_and(|r| v.abs() >= CLIP_FRACTION * r) {
+            s.at_range += 1;
+        }
+        if v == self.prev_v {
+            self.run_equal += 1;
+        } else {
+            self.close_run();
+            if v.abs() > self.extreme {
+                self.extreme = v.abs();
+                self.stats.flat_at_extreme = 0;
+            }
+            self.prev_v = v;
+            self.run_equal = 1;
+        }
+    }
+
+    /// The figures, times relative to `origin_ns`.
+    pub(crate) fn finish(mut self, origin_ns: i64) -> SignalStats {
+        self.close_run();
+        if self.nominal_ns.is_none() {
+            self.settle();
+        }
+        let mut s = self.stats;
+        if s.min == s.max {
+            s.flat_at_extreme = 0;
+        }
+        if s.samples > 0 {
+            s.first_s = (self.first_ns as i128 - origin_ns as i128) as f64 / 1e9;
+            s.last_s = (self.last_ns as i128 - origin_ns as i128) as f64 / 1e9;
+        }
+        if let Some(n) = self.nominal_ns {
+            s.interval_s = n as f64 / 1e9;
+        }
+        s.longest_interval_s = self.longest_interval_ns as f64 / 1e9;
+        s
+    }
+
+    pub(crate) fn first_ns(&self) -> i64 {
+        self.first_ns
+    }
+}
+
+/// What a recording holds, read with a layout ([`survey`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Survey {
+    /// The file.
+    pub origin: String,
+    /// CSV or MCAP.
+    pub source: SourceKind,
+    /// Unix time of `t = 0`, s (MCAP).
+    pub start_unix_s: Option<f64>,
+    /// The layout's signals, in layout order.
+    pub signals: Vec<SignalStats>,
+    /// Columns or topics the layout does not use.
+    pub unmapped: Vec<String>,
+    /// File metadata (MCAP metadata records).
+    pub metadata: Vec<(String, String)>,
+}
+
+impl Survey {
+    /// First and last sample time over all signals, s.
+    pub fn span_s(&self) -> (f64, f64) {
+        self.signals
+            .iter()
+            .filter(|s| s.samples > 0)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
+                (a.min(s.first_s), b.max(s.last_s))
+            })
+    }
+}
+
+/// One pass over the file with `layout`: per-signal figures, memory O(signals). Fails as
+/// [`crate::open`] would on a layout that does not fit (a missing column, a bad number).
+pub fn survey(path: impl AsRef<Path>, layout: &Layout) -> Result<Survey, Error> {
+    let path = path.as_ref();
+    let origin = path.display().to_string();
+    let mut accs: Vec<Acc> = layout.signal_ranges().into_iter().map(Acc::new).collect();
+    let named: Vec<(String, String, String)>;
+    let (unmapped, metadata, is_unix) = match layout.source {
+        SourceKind::Csv => {
+            let plan = CsvReader::open(path)?.stream(layout, None, |t, row| {
+                for (a, v) in accs.iter_mut().zip(row) {
+                    a.push(t, *v);
+                }
+            })?;
+            named = plan
+                .cols
+                .iter()
+                .map(|c| {
+                    (
+                        c.canonical.clone(),
+                        format!("column `{}`", c.name),
+                        c.unit.to_string(),
+                    )
+                })
+                .collect();
+            (plan.unmapped, Vec::new(), false)
+        }
+        SourceKind::Mcap => {
+            let plan = McapReader::open(path)?.stream(layout, |i, t, v| {
+                if let Some(a) = accs.get_mut(i) {
+                    a.push(t, v);
+                }
+            })?;
+            named = plan
+                .signals
+                .iter()
+                .map(|s| (s.canonical.clone(), s.source.clone(), s.unit.to_string()))
+                .collect();
+            (plan.unmapped, plan.metadata, true)
+        }
+    };
+    let origin_ns = if is_unix {
+        accs.iter().map(Acc::first_ns).min().unwrap_or(0)
+    } else {
+        0
+    };
+    let signals = accs
+        .into_iter()
+        .zip(named)
+        .map(|(a, (name, source, unit))| {
+            let mut s = a.finish(origin_ns);
+            (s.name, s.source, s.unit) = (name, source, unit);
+            s
+        })
+        .collect();
+    Ok(Survey {
+        origin,
+        source: layout.source,
+        start_unix_s: (is_unix && origin_ns != i64::MAX).then_some(origin_ns as f64 * 1e-9),
+        signals,
+        unmapped,
+        metadata,
+    })
+}
+
+// ------------------------------------------------------------------------ without a layout
+
+/// How a CSV export looks, guessed from its first lines ([`survey_csv`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CsvShape {
+    /// Field delimiter: `;`, `,` or tab.
+    pub delimiter: u8,
+    /// Numbers with a decimal comma (`2,5`).
+    pub decimal_comma: bool,
+    /// Line of the column names, 1-based (`None`: no header row; columns are numbered).
+    pub header_row: Option<usize>,
+    /// Line of the units, 1-based.
+    pub units_row: Option<usize>,
+    /// First data line, 1-based.
+    pub first_data_row: usize,
+    /// Column names (or `1`, `2`, ... without a header row).
+    pub columns: Vec<String>,
+    /// Units row entries (empty without one).
+    pub units: Vec<String>,
+    /// The time column (0-based), when one is recognised by its name (`t`, `time`, `Zeit`, ...).
+    pub time_column: Option<usize>,
+    /// Its unit to s (1 or 1e-3 for ms, from the units row or the name).
+    pub time_factor_s: f64,
+}
+
+/// A CSV export without a layout: its shape and every column counted.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CsvSurvey {
+    /// The file.
+    pub origin: String,
+    /// Delimiter, decimal, header, units and time column.
+    pub shape: CsvShape,
+    /// Data rows (blank lines not counted).
+    pub rows: u64,
+    /// Every column, in file order (times from the time column; without one, the row index
+    /// as if in s, and the rates mean nothing).
+    pub columns: Vec<SignalStats>,
+}
+
+/// Lines examined to guess the shape.
+const SNIFF_LINES: usize = 64;
+
+fn split_fields(line: &str, delimiter: u8) -> Vec<&str> {
+    line.split(delimiter as char)
+        .map(|f| f.trim().trim_matches('"').trim())
+        .collect()
+}
+
+fn number(field: &str, decimal_comma: bool) -> Option<f64> {
+    if decimal_comma {
+        if field.contains('.') {
+            return None;
+        }
+        field.replace(',', ".").parse().ok()
+    } else {
+        field.parse().ok()
+    }
+}
+
+/// Guesses delimiter, decimal, header and units rows and the time column from the first lines.
+pub fn guess_csv_shape(lines: &[String]) -> Option<CsvShape> {
+    let texts: Vec<&str> = lines
+        .iter()
+        .map(|l| {
+            l.trim_start_matches('\u{feff}')
+                .trim_end_matches(['\r', '\n'])
+        })
+        .collect();
+    let nonblank: Vec<&str> = texts
+        .iter()
+        .copied()
+        .filter(|l| !l.trim().is_empty())
+        .collect();
+    if nonblank.is_empty() {
+        return None;
+    }
+    // The first delimiter whose count is the same (and > 0) on the last lines, the data rows;
+    // `;` and tab before `,`, which may be a decimal comma.
+    let tail = &nonblank[nonblank.len().saturating_sub(8)..];
+    let delimiter = [b';', b'\t', b',']
+        .into_iter()
+        .map(|d| {
+            let counts: Vec<usize> = tail
+                .iter()
+                .map(|l| l.bytes().filter(|&b| b == d).count())
+                .collect();
+            let steady = counts.iter().all(|&c| c == counts[0]);
+            (d, if steady { counts[0] } else { 0 })
+        })
+        .find(|&(_, c)| c > 0)
+        .map_or_else(
+            || {
+                [b';', b'\t', b',']
+                    .into_iter()
+                    .max_by_key(|&d| nonblank[0].bytes().filter(|&b| b == d).count())
+                    .unwrap_or(b',')
+            },
+            |(d, _)| d,
+        );
+    let width = split_fields(tail[tail.len() - 1], delimiter).len();
+    let decimal_comma = delimiter != b','
+        && tail.iter().any(|l| {
+            split_fields(l, delimiter)
+                .iter()
+                .any(|f| f.contains(',') && number(f, true).is_some())
+        });
+    let is_data = |l: &str| {
+        let f = split_fields(l, delimiter);
+        f.len() == width
+            && f.iter().any(|x| !x.is_empty())
+            && f.iter()
+                .filter(|x| !x.is_empty())
+                .all(|x| number(x, decimal_comma).is_some())
+    };
+    let first = texts.iter().position(|l| is_data(l))?;
+    let wide = |i: usize| split_fields(texts[i], delimiter).len() == width;
+    let unit_like = |i: usize| {
+        let f: Vec<&str> = split_fields(texts[i], delimiter)
+            .into_iter()
+            .filter(|x| !x.is_empty())
+            .collect();
+        !f.is_empty()
+            && 2 * f
+                .iter()
+                .filter(|x| **x == "-" || x.parse::<Unit>().is_ok())
+                .count()
+                >= f.len()
+    };
+    let (header_row, units_row) =
+        if first >= 2 && wide(first - 1) && wide(first - 2) && unit_like(first - 1) {
+            (Some(first - 2), Some(first - 1))
+        } else if first >= 1 && wide(first - 1) {
+            (Some(first - 1), None)
+        } else {
+            (None, None)
+        };
+    let columns: Vec<String> = match header_row {
+        Some(h) => split_fields(texts[h], delimiter)
+            .into_iter()
+            .map(str::to_string)
+            .collect(),
+        None => (1..=width).map(|i| i.to_string()).collect(),
+    };
+    let units: Vec<String> = units_row
+        .map(|u| {
+            split_fields(texts[u], delimiter)
+                .into_iter()
+                .map(str::to_string)
+                .collect()
+        })
+        .unwrap_or_default();
+    let time_column = columns.iter().position(|c| {
+        let c = c.to_lowercase();
+        let stem = c
+            .split(['[', '(', ' '])
+            .next()
+            .unwrap_or("")
+            .trim_end_matches("_ms")
+            .trim_end_matches("_s");
+        matches!(
+            stem,
+            "t" | "time" | "zeit" | "timestamp" | "zeitstempel" | "sec"
+        )
+    });
+    let time_factor_s = time_column
+        .map(|i| {
+            let unit = units.get(i).and_then(|u| u.parse::<Unit>().ok());
+            let name = columns[i].to_lowercase();
+            match unit {
+                Some(u) if u.quantity() == Quantity::Time => u.si_factor(),
+                _ if name.contains("[ms]") || name.ends_with("_ms") || name.contains("(ms)") => {
+                    1e-3
+                }
+                _ => 1.0,
+            }
+        })
+        .unwrap_or(1.0);
+    Some(CsvShape {
+        delimiter,
+        decimal_comma,
+        header_row: header_row.map(|h| h + 1),
+        units_row: units_row.map(|u| u + 1),
+        first_data_row: first + 1,
+        columns,
+        units,
+        time_column,
+        time_factor_s,
+    })
+}
+
+/// A CSV export without a layout: the shape guessed from its first lines, then one pass that
+/// counts every column (memory O(columns)).
+pub fn survey_csv(path: impl AsRef<Path>) -> Result<CsvSurvey, Error> {
+    let path = path.as_ref();
+    let origin = path.display().to_string();
+    let io = |e: std::io::Error| crate::csv::CsvError::Io {
+        file: origin.clone(),
+        message: e.to_string(),
+    };
+    let open = || -> Result<BufReader<std::fs::File>, crate::csv::CsvError> {
+        Ok(BufReader::with_capacity(
+            1 << 16,
+            std::fs::File::open(path).map_err(io)?,
+        ))
+    };
+    // Lines as bytes, decoded leniently: DAQ exports are not always UTF-8 (Latin-1 umlauts).
+    let mut head = Vec::new();
+    for line in open()?.split(b'\n').take(SNIFF_LINES) {
+        head.push(String::from_utf8_lossy(&line.map_err(io)?).into_owned());
+    }
+    let shape = guess_csv_shape(&head).ok_or_else(|| Error::NoData {
+        origin: origin.clone(),
+        why: format!(
+            "no data row in the first {SNIFF_LINES} lines (expected rows of numbers separated by `;`, `,` or tabs)"
+        ),
+    })?;
+    let mut accs: Vec<Acc> = shape.columns.iter().map(|_| Acc::new(None)).collect();
+    let mut rows = 0u64;
+    let mut text = String::new();
+    for (i, line) in open()?.split(b'\n').enumerate() {
+        let line = line.map_err(io)?;
+        if i + 1 < shape.first_data_row {
+            continue;
+        }
+        text.clear();
+        text.push_str(&String::from_utf8_lossy(&line));
+        let l = text.trim_end_matches('\r');
+        if l.trim().is_empty() {
+            continue;
+        }
+        let fields = split_fields(l, shape.delimiter);
+        let t_ns = match shape.time_column {
+            Some(c) => fields
+                .get(c)
+                .and_then(|f| number(f, shape.decimal_comma))
+                .map_or(i64::MIN, |t| (t * shape.time_factor_s * 1e9).round() as i64),
+            None => rows as i64 * 1_000_000_000,
+        };
+        for (k, a) in accs.iter_mut().enumerate() {
+            let f = fields.get(k).copied().unwrap_or("");
+            let v = if f.is_empty() {
+                f64::NAN
+            } else {
+                match number(f, shape.decimal_comma) {
+                    Some(v) => v,
+                    None => {
+                        a.stats.not_numbers += 1;
+                        f64::NAN
+                    }
+                }
+            };
+            a.push(t_ns, v);
+        }
+        rows += 1;
+    }
+    let columns = accs
+        .into_iter()
+        .enumerate()
+        .map(|(k, a)| {
+            let mut s = a.finish(0);
+            s.name = shape.columns[k].clone();
+            s.source = format!("column {}", k + 1);
+            s.unit = shape.units.get(k).cloned().unwrap_or_default();
+            s
+        })
+        .collect();
+    Ok(CsvSurvey {
+        origin,
+        shape,
+        rows,
+        columns,
+    })
+}
+
+/// One topic of an MCAP log ([`survey_mcap`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TopicStats {
+    /// The topic.
+    pub topic: String,
+    /// Its schema name (empty without one).
+    pub schema: String,
+    /// Its message encoding (`cdr`, `json`, ...).
+    pub encoding: String,
+    /// Messages, their rate and gaps (from `header.stamp` for an Imu, else `log_time`; values
+    /// are not decoded: `min`/`max` are NaN).
+    pub stats: SignalStats,
+}
+
+/// An MCAP log without a layout.
+#[derive(Debug, Clone, PartialEq)]
+pub struct McapSurvey {
+    /// The file.
+    pub origin: String,
+    /// Unix time of `t = 0` (the earliest message time), s.
+    pub start_unix_s: Option<f64>,
+    /// Every channel's topic, sorted by name.
+    pub topics: Vec<TopicStats>,
+    /// Metadata records.
+    pub metadata: Vec<(String, String)>,
+}
+
+/// An MCAP log without a layout: one pass over its records, counting messages per topic.
+// walk_messages' callback returns the MCAP error type, which carries names by value (cold path).
+#[allow(clippy::result_large_err)]
+pub fn survey_mcap(path: impl AsRef<Path>) -> Result<McapSurvey, Error> {
+    let path = path.as_ref();
+    let reader = McapReader::open(path)?;
+    let file = reader.file.as_str();
+    let data: &[u8] = reader.bytes.as_ref();
+    if !data.starts_with(::mcap::MAGIC) {
+        return Err(crate::mcap::McapReadError::Format {
+            file: file.to_string(),
+            message: "does not start with the MCAP magic bytes".to_string(),
+        }
+        .into());
+    }
+    let mut index: HashMap<String, usize> = HashMap::new();
+    let mut topics: Vec<(String, String, String, Acc)> = Vec::new();
+    let found = walk_messages(data, file, |m| {
+        let i = match index.get(m.topic) {
+            Some(&i) => i,
+            None => {
+                topics.push((
+                    m.topic.to_string(),
+                    m.schema.to_string(),
+                    m.encoding.to_string(),
+                    Acc::new(None),
+                ));
+                index.insert(m.topic.to_string(), topics.len() - 1);
+                topics.len() - 1
+            }
+        };
+        // The sample time the reader would use by default: the Imu's header.stamp, else log_time
+        // (a logger's log_time jitters by up to a millisecond: no rate to read from it).
+        let imu =
+            m.encoding == "cdr" && matches!(m.schema, "sensor_msgs/msg/Imu" | "sensor_msgs/Imu");
+        let t = match imu.then(|| Imu::decode(m.data).ok()).flatten() {
+            Some(imu) => imu.stamp_ns(),
+            None => i64::try_from(m.log_time).unwrap_or(i64::MAX),
+        };
+        topics[i].3.push_time(t);
+        Ok(())
+    })?;
+    for c in found.channels.values() {
+        if !index.contains_key(&c.topic) {
+            index.insert(c.topic.clone(), topics.len());
+            topics.push((
+                c.topic.clone(),
+                c.schema.clone(),
+                c.encoding.clone(),
+                Acc::new(None),
+            ));
+        }
+    }
+    let origin_ns = topics
+        .iter()
+        .map(|t| t.3.first_ns())
+        .min()
+        .filter(|&t| t != i64::MAX);
+    let mut topics: Vec<TopicStats> = topics
+        .into_iter()
+        .map(|(topic, schema, encoding, a)| {
+            let mut stats = a.finish(origin_ns.unwrap_or(0));
+            stats.name = topic.clone();
+            stats.source = format!("topic `{topic}`");
+            TopicStats {
+                topic,
+                schema,
+                encoding,
+                stats,
+            }
+        })
+        .collect();
+    topics.sort_by(|a, b| a.topic.cmp(&b.topic));
+    Ok(McapSurvey {
+        origin: file.to_string(),
+        start_unix_s: origin_ns.map(|t| t as f64 * 1e-9),
+        topics,
+        metadata: found.metadata,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn stats(values: &[f64], range: Option<f64>) -> SignalStats {
+        let mut a = Acc::new(range);
+        for (i, v) in values.iter().enumerate() {
+            a.push(i as i64 * 1000, *v);
+        }
+        a.finish(0)
+    }
+
+    #[test]
+    fn empty_runs_flat_runs_and_range_are_counted() {
+        let s = stats(&[1.0, f64::NAN, f64::NAN, 2.0, f64::NAN, 3.0], None);
+        assert_eq!((s.empty, s.longest_empty), (3, 2));
+        assert_eq!((s.min, s.max), (1.0, 3.0));
+        let s = stats(&[0.0, 5.0, 5.0, 5.0, 1.0, -5.0, 2.0], Some(5.01));
+        assert_eq!(s.flat_at_extreme, 3);
+        assert_eq!(s.at_range, 4, "within 0.5 % of ±5.01");
+        // A larger extreme later resets the count: only runs at the final extreme count.
+        let s = stats(&[5.0, 5.0, 5.0, 7.0, 1.0], None);
+        assert_eq!(s.flat_at_extreme, 0);
+        assert_eq!(stats(&[9.81; 10], None).flat_at_extreme, 0, "a constant");
+        assert_eq!(stats(&[1.0, 2.0, 1.0], None).at_range, 0, "no range given");
+    }
+
+    #[test]
+    fn nominal_interval_and_time_gaps() {
+        let mut a = Acc::new(None);
+        let mut t = 0i64;
+        for i in 0..5000 {
+            t += if i == 3000 { 10_000 } else { 1_000 };
+            a.push(t, 0.0);
+        }
+        let s = a.finish(0);
+        assert_eq!(s.interval_s, 1e-6);
+        assert_eq!(s.time_gaps, 1);
+        assert_eq!(s.longest_interval_s, 1e-5);
+        assert_eq!(s.samples, 5000);
+    }
+
+    fn lines(text: &str) -> Vec<String> {
+        text.lines().map(str::to_string).collect()
+    }
+
+    #[test]
+    fn csv_shape_is_guessed_from_the_first_lines() {
+        let s = guess_csv_shape(&lines(
+            "Messung 12;;\nZeit;BP_Z;LC\ns;g;kN\n0,000;1,5;2,0\n0,001;1,6;\n",
+        ))
+        .unwrap();
+        assert_eq!(s.delimiter, b';');
+        assert!(s.decimal_comma);
+        assert_eq!(
+            (s.header_row, s.units_row, s.first_data_row),
+            (Some(2), Some(3), 4)
+        );
+        assert_eq!(s.columns, ["Zeit", "BP_Z", "LC"]);
+        assert_eq!(s.time_column, Some(0));
+        let s = guess_csv_shape(&lines("t_ms,a,b\n0,1.5,2\n1,1.6,3\n")).unwrap();
+        assert_eq!(s.delimiter, b',');
+        assert!(!s.decimal_comma);
+        assert_eq!((s.header_row, s.units_row), (Some(1), None));
+        assert_eq!(s.time_factor_s, 1e-3);
+        let s = guess_csv_shape(&lines("1\t2\n3\t4\n")).unwrap();
+        assert_eq!(
+            (s.delimiter, s.header_row, s.time_column),
+            (b'\t', None, None)
+        );
+        assert!(guess_csv_shape(&lines("a;b\nc;d\n")).is_none());
+    }
+}
