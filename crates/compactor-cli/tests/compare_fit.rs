@@ -175,7 +175,7 @@ fn bad_requests_name_the_flag_and_what_was_expected() {
             "compare",
             "20..21",
             &[],
-            &["--window 20..21", "inside the recording"],
+            &["--window 20..21", "the recording spans t = 0"],
         ),
         (
             "compare",

@@ -13,11 +13,11 @@ use anyhow::Context as _;
 use clap::Args;
 use compactor_core::compare::{compare, CompareOptions, Comparison, FieldWindow};
 use compactor_core::{ModelParams, Scenario, GRAVITY_M_S2};
-use field_io::{ForceOptions, Layout};
+use field_io::{ForceOptions, Layout, ReadOptions, DEFAULT_PAD_S};
 use serde::Serialize;
 
 use crate::app::Context;
-use crate::commands::field::{load_layout, open_recording, parse_window};
+use crate::commands::field::{clip_warning, load_layout, open_recording, parse_window};
 use crate::numfmt::num;
 use crate::output::OutputDir;
 use crate::plot::{Figure, Format, LinePlot, Panel, Series, PALETTE};
@@ -83,13 +83,26 @@ pub struct Measured {
     pub offset_deg: f64,
     /// True with a load cell.
     pub has_load_cell: bool,
+    /// Clipped sensors (warnings to print).
+    pub warnings: Vec<String>,
 }
 
 impl MeasuredArgs {
     /// Reads the recording, reconstructs its forces and cuts the window.
     pub fn load(&self) -> anyhow::Result<Measured> {
         let layout = load_layout(&self.layout)?;
-        let rec = open_recording(&self.recording, &layout, &self.layout)?;
+        // Only the window and a second either side are read (memory bounded by the window); the
+        // ring offset and the accelerometer offsets are calibrated over that stretch.
+        let read = ReadOptions {
+            window_s: Some(self.window),
+            pad_s: DEFAULT_PAD_S,
+        };
+        let rec = open_recording(&self.recording, &layout, &self.layout, &read)?;
+        let warnings = rec
+            .clipping()
+            .iter()
+            .map(|c| clip_warning(&rec.origin, &c.name, &c.source, c.samples, c.range_si))
+            .collect();
         let opts = ForceOptions {
             offset_deg: self.offset_deg,
             ..ForceOptions::default()
@@ -117,6 +130,7 @@ impl MeasuredArgs {
             layout,
             name,
             offset_deg: forces.exciter.offset_deg,
+            warnings,
         })
     }
 }
@@ -129,9 +143,12 @@ pub fn compare_options(m: &MeasuredArgs) -> CompareOptions {
     }
 }
 
-/// Warns when the scenario's machine is not the layout's (the forces were reconstructed with
-/// the layout's masses and eccentric).
-pub fn check_machine(ctx: &mut Context, s: &Scenario, m: &Measured) {
+/// Warns about clipped sensors, and when the scenario's machine is not the layout's (the forces
+/// were reconstructed with the layout's masses and eccentric).
+pub fn warn_inputs(ctx: &mut Context, s: &Scenario, m: &Measured) {
+    for w in &m.warnings {
+        ctx.warn(w);
+    }
     if s.params.machine != m.layout.machine {
         ctx.warn(format!(
             "the scenario `{}` has another machine than the layout `{}` (masses, eccentric or \
@@ -145,7 +162,7 @@ pub fn check_machine(ctx: &mut Context, s: &Scenario, m: &Measured) {
 pub fn run(args: &CompareArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let m = args.measured.load()?;
     let s = args.scenario.load()?;
-    check_machine(ctx, &s, &m);
+    warn_inputs(ctx, &s, &m);
     let out = OutputDir::create(&args.out)?;
     let opts = compare_options(&args.measured);
     let c = compare(&s.params, &m.window, &opts).context("comparing model and measurement")?;

@@ -12,7 +12,7 @@ use serde::Serialize;
 
 use crate::app::Context;
 use crate::commands::compare::{
-    check_machine, compare_options, comparison_report, file_name, render_comparison, scenario_toml,
+    compare_options, comparison_report, file_name, render_comparison, scenario_toml, warn_inputs,
     Measured, MeasuredArgs,
 };
 use crate::numfmt::num;
@@ -96,7 +96,7 @@ pub fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
     }
     let m = args.measured.load()?;
     let s = args.scenario.load()?;
-    check_machine(ctx, &s, &m);
+    warn_inputs(ctx, &s, &m);
     let out = OutputDir::create(&args.out)?;
     let opts = FitOptions {
         params,
@@ -129,6 +129,17 @@ pub fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
             args.params
         ),
     );
+    let toml = if r.estimates.iter().any(|e| e.param == FitParam::PhaseOffset) {
+        format!(
+            "# The fit also found an exciter-angle offset of {:.4} rad ({:.2} deg): the simulation was\n\
+             # aligned to the measured angle plus it. A scenario has no place for it; check the\n\
+             # ring offset of the layout (or --offset-deg) instead.\n{toml}",
+            r.phase_offset_rad,
+            r.phase_offset_rad.to_degrees()
+        )
+    } else {
+        toml
+    };
     out.write_bytes("fitted.toml", toml.as_bytes())?;
     out.write_json(
         "fit.json",
@@ -175,13 +186,32 @@ fn fit_report(m: &Measured, r: &FitResult) -> String {
         "parameter", "start", "fitted", "std error", "unit"
     );
     for e in &r.estimates {
+        // Relative errors for the positive parameters; absolute ones for m_a (may be 0) and the
+        // angle offset (near 0).
+        let (start, value, err) = match e.param {
+            FitParam::AddedMass => (
+                format!("{:.1}", e.start),
+                format!("{:.1}", e.value),
+                format!("{:.1} kg", e.std_error),
+            ),
+            FitParam::PhaseOffset => (
+                format!("{:.4}", e.start),
+                format!("{:.4}", e.value),
+                format!("{:.4} rad", e.std_error),
+            ),
+            _ => (
+                format!("{:.4e}", e.start),
+                format!("{:.4e}", e.value),
+                format!(
+                    "{:.2}%",
+                    100.0 * e.std_error / e.value.abs().max(f64::MIN_POSITIVE)
+                ),
+            ),
+        };
         let _ = writeln!(
             s,
-            "  {:<13} {:>13} {:>13} {:>10.2}% {:>13}{}",
+            "  {:<13} {start:>13} {value:>13} {err:>11} {:>13}{}",
             e.name,
-            format!("{:.4e}", e.start),
-            format!("{:.4e}", e.value),
-            100.0 * e.std_error / e.value.abs().max(f64::MIN_POSITIVE),
             e.unit,
             if e.at_bound { "  AT BOUND" } else { "" }
         );
