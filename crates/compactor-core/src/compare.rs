@@ -152,32 +152,39 @@ impl FieldWindow {
         }
     }
 
-    /// The angle unwrapped to a continuous phase, rad (jumps of more than π between samples are
-    /// taken as wraps).
+    /// The angle unwrapped to a continuous phase, rad. Between samples the phase is expected to
+    /// advance by `2π f Δt` (the mean of the two frequencies, or the window's mean where one is
+    /// missing); the measured angle decides the rest, to within ±π of that. So gaps in the time
+    /// axis and sparse samples unwrap right, as long as the frequency is known.
     pub fn unwrapped_angle_rad(&self) -> Vec<f64> {
         let tau = std::f64::consts::TAU;
-        let mut out = Vec::with_capacity(self.angle_rad.len());
-        let mut turns = 0.0;
-        let mut prev = f64::NAN;
-        for &a in &self.angle_rad {
-            if prev.is_finite() {
-                let d = a + turns - prev;
-                turns -= (d / tau).round() * tau;
-            }
-            let u = a + turns;
+        let mean_f = self.mean_freq_hz();
+        let mut out: Vec<f64> = Vec::with_capacity(self.angle_rad.len());
+        for i in 0..self.angle_rad.len() {
+            let a = self.angle_rad[i];
+            let u = match out.last() {
+                Some(&prev) if prev.is_finite() && a.is_finite() => {
+                    let f = 0.5 * (self.freq_hz[i - 1] + self.freq_hz[i]);
+                    let f = if f.is_finite() { f } else { mean_f };
+                    let guess = prev + tau * f * (self.time_s[i] - self.time_s[i - 1]);
+                    guess + (a - guess + std::f64::consts::PI).rem_euclid(tau)
+                        - std::f64::consts::PI
+                }
+                _ => a,
+            };
             out.push(u);
-            prev = u;
         }
         out
     }
 
-    /// Every `stride`-th sample (for cheaper residuals); the hold-down force is kept.
+    /// Every `stride`-th sample (for cheaper residuals), the angle unwrapped at the full rate first;
+    /// the hold-down force is kept.
     pub fn decimated(&self, stride: usize) -> FieldWindow {
         let s = stride.max(1);
         let pick = |v: &[f64]| v.iter().step_by(s).copied().collect::<Vec<_>>();
         FieldWindow {
             time_s: pick(&self.time_s),
-            angle_rad: pick(&self.angle_rad),
+            angle_rad: pick(&self.unwrapped_angle_rad()),
             freq_hz: pick(&self.freq_hz),
             exciter_force_n: pick(&self.exciter_force_n),
             soil_force_n: pick(&self.soil_force_n),
@@ -261,8 +268,8 @@ pub struct CompareOptions {
     /// Period test on the measured force: tolerance (fraction of the force range). Default 0.08,
     /// as the field mode timeline.
     pub field_rel_tol: f64,
-    /// A touchdown is a rise of `F_b` through this fraction of the peak. Default 0.1.
-    pub contact_fraction: f64,
+    /// A touchdown is a rise of the measured `F_b` through this fraction of its peak. Default 0.1.
+    pub touchdown_threshold_rel: f64,
     /// Largest period looked for in the measured force. Default 8.
     pub field_p_max: usize,
 }
@@ -278,7 +285,7 @@ impl Default for CompareOptions {
             measured_freq: true,
             phase_offset_rad: 0.0,
             field_rel_tol: 0.08,
-            contact_fraction: 0.1,
+            touchdown_threshold_rel: 0.1,
             field_p_max: 8,
         }
     }
@@ -336,17 +343,10 @@ fn sample_aligned(
     for k in 0..shifts {
         times.extend(base.iter().map(|t| t + k as f64 * period));
     }
-    // Shifted copies overlap in time: sort the instants, remember where each went.
-    let mut order: Vec<usize> = (0..times.len()).collect();
-    order.sort_by(|&a, &b| times[a].total_cmp(&times[b]));
-    let sorted: Vec<f64> = order.iter().map(|&i| times[i]).collect();
-    let t_end = sorted[sorted.len() - 1];
-    let mut sampler = ForceSampler::new(sorted);
+    let t_end = times.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let mut sampler = ForceSampler::new(times.clone());
     sim.run_until(t_end, &mut sampler)?;
-    let mut force = vec![f64::NAN; times.len()];
-    for (j, &i) in order.iter().enumerate() {
-        force[i] = sampler.force_n()[j];
-    }
+    let force = sampler.force_n();
     let mut best = (f64::INFINITY, 0usize);
     for k in 0..shifts {
         let sse = sse(&force[k * n..(k + 1) * n], &w.soil_force_n);
@@ -357,7 +357,14 @@ fn sample_aligned(
     let (sse_n2, k) = best;
     let amp = p.exciter_amplitude_n();
     let sim_time_s: Vec<f64> = times[k * n..(k + 1) * n].to_vec();
-    let exciter_force_n = sim_time_s.iter().map(|t| amp * (omega * t).sin()).collect();
+    // The simulated exciter on the measured clock, not on the measured angle: where the machine's
+    // speed drifts from the simulated frequency, or the frequency input is wrong, F_ex slips.
+    let t0 = w.time_s[0];
+    let exciter_force_n = w
+        .time_s
+        .iter()
+        .map(|t| amp * (omega * (sim_time_s[0] + (t - t0))).sin())
+        .collect();
     Ok(Aligned {
         soil_force_n: force[k * n..(k + 1) * n].to_vec(),
         sim_time_s,
@@ -413,8 +420,10 @@ pub struct Agreement {
     pub field_impacts: usize,
     /// Measured impacts with a simulated one within half a period.
     pub matched_impacts: usize,
-    /// RMS of `F_ex,sim − F_ex,field` over the exciter amplitude: checks the frequency input and
-    /// the angle offset.
+    /// RMS of `F_ex,sim − F_ex,field` over the exciter amplitude, the simulated exciter on the
+    /// measured clock from the window's first sample: grows with a wrong frequency input and with
+    /// the machine's speed drift inside the window (the soil force is aligned by angle and does
+    /// not see either).
     pub exciter_rms_delta_rel: f64,
 }
 
@@ -550,7 +559,7 @@ pub fn field_mode(w: &FieldWindow, freq_hz: f64, opts: &CompareOptions) -> Force
         &w.soil_force_n,
         t0,
         1.0 / freq_hz,
-        opts.contact_fraction * peak,
+        opts.touchdown_threshold_rel * peak,
         opts.field_rel_tol,
         opts.field_p_max,
     )
@@ -563,6 +572,11 @@ pub fn modes_agree(sim: Mode, field: Mode) -> bool {
     sim == field || (aperiodic(sim) && aperiodic(field))
 }
 
+/// [`modes_agree`], and for period-n the same period.
+fn same_motion(sim: &Classification, field: &ForceSignalClass) -> bool {
+    modes_agree(sim.mode, field.mode) && (sim.mode != Mode::PeriodN || sim.period == field.period)
+}
+
 /// The result of [`compare`].
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Comparison {
@@ -572,7 +586,7 @@ pub struct Comparison {
     pub sim: Classification,
     /// The measurement's mode over the window.
     pub field: ForceSignalClass,
-    /// Whether the two modes say the same ([`modes_agree`]).
+    /// Whether the two modes say the same ([`modes_agree`]; period-n also needs the same period).
     pub modes_equal: bool,
     /// The aligned simulation.
     pub aligned: Aligned,
@@ -620,7 +634,7 @@ pub fn compare_params(
     let field = field_mode(w, params.exciter.freq_hz, opts);
     Ok(Comparison {
         params,
-        modes_equal: modes_agree(class.mode, field.mode),
+        modes_equal: same_motion(&class, &field),
         sim: class,
         field,
         aligned,
@@ -739,21 +753,59 @@ mod tests {
     }
 
     #[test]
+    fn a_wrong_frequency_input_shows_in_the_exciter_delta_not_in_the_soil_force_alignment() {
+        // The measured angle is right, the frequency channel reads 1 % high: F_ex on the measured
+        // clock slips by 0.01 x 10.5 periods = 38° over the window, F_ex by angle would not.
+        let p = frame3(1000.0);
+        let mut w = window_of(&p, 4.0, 0.3, 3200.0);
+        let good = compare(&p, &w, &CompareOptions::default()).unwrap();
+        for f in &mut w.freq_hz {
+            *f *= 1.01;
+        }
+        let bad = compare(&p, &w, &CompareOptions::default()).unwrap();
+        assert!(good.agreement.exciter_rms_delta_rel < 1e-6);
+        assert!(
+            bad.agreement.exciter_rms_delta_rel > 0.2,
+            "{:?}",
+            bad.agreement
+        );
+    }
+
+    #[test]
+    fn a_sparse_or_decimated_window_still_unwraps_and_aligns() {
+        // 16 s of frame 1 (double jump) thinned to every 35th sample: 10.9 ms between samples,
+        // more than half the 19.6 ms period. Unwrapping by frequency keeps every turn.
+        let p = Scenario::bundled_with_overrides("frame1", &["m_a=250".into()])
+            .unwrap()
+            .params;
+        let w = window_of(&p, 20.0, 16.0, 3200.0).decimated(35);
+        let opts = CompareOptions {
+            transient_periods: 1000,
+            ..Default::default()
+        };
+        let a = aligned_force(&p, &w, &opts).unwrap();
+        let peak = w.soil_force_n.iter().copied().fold(0.0, f64::max);
+        let rms = (a.sse_n2 / w.time_s.len() as f64).sqrt();
+        assert!(rms < 1e-3 * peak, "{rms} N of {peak} N");
+    }
+
+    #[test]
     fn unwrapping_follows_the_turns() {
+        // 1 Hz sampled every 0.75 s: three quarters of a turn between samples, which a plain
+        // unwrap (nearest jump) would take for a quarter turn backwards.
+        let tau = std::f64::consts::TAU;
+        let t: Vec<f64> = (0..8).map(|k| 0.75 * k as f64).collect();
+        let truth: Vec<f64> = t.iter().map(|t| tau * t + 0.3).collect();
         let w = FieldWindow {
-            time_s: vec![0.0, 1.0, 2.0, 3.0],
-            angle_rad: vec![6.0, 0.2, 1.0, 6.2],
-            freq_hz: vec![1.0; 4],
-            exciter_force_n: vec![0.0; 4],
-            soil_force_n: vec![0.0; 4],
+            angle_rad: truth.iter().map(|a| a.rem_euclid(tau)).collect(),
+            time_s: t,
+            freq_hz: vec![1.0; 8],
+            exciter_force_n: vec![0.0; 8],
+            soil_force_n: vec![0.0; 8],
             hold_down_n: None,
         };
-        let u = w.unwrapped_angle_rad();
-        let tau = std::f64::consts::TAU;
-        assert!((u[1] - (0.2 + tau)).abs() < 1e-12);
-        assert!(
-            (u[3] - 6.2).abs() < 1e-12,
-            "a backward jump unwraps backwards"
-        );
+        for (u, want) in w.unwrapped_angle_rad().iter().zip(&truth) {
+            assert!((u - want).abs() < 1e-9, "{u} vs {want}");
+        }
     }
 }

@@ -255,6 +255,8 @@ struct Problem<'a> {
     hi: Vec<f64>,
     peak_n: f64,
     opts: &'a CompareOptions,
+    /// The first failure of a residual evaluation, for the error when every start fails.
+    first_error: std::sync::Mutex<Option<String>>,
 }
 
 impl Problem<'_> {
@@ -270,12 +272,23 @@ impl Problem<'_> {
     /// Residuals (`None` when the simulation fails).
     fn residuals(&self, x: &[f64]) -> Option<DVector<f64>> {
         let (p, off) = self.apply(x);
-        p.validate().ok()?;
         let opts = CompareOptions {
             phase_offset_rad: off,
             ..*self.opts
         };
-        let a = aligned_force(&p, self.w, &opts).ok()?;
+        let run = p
+            .validate()
+            .map_err(|e| e.to_string())
+            .and_then(|()| aligned_force(&p, self.w, &opts).map_err(|e| e.to_string()));
+        let a = match run {
+            Ok(a) => a,
+            Err(e) => {
+                if let Ok(mut first) = self.first_error.lock() {
+                    first.get_or_insert(e);
+                }
+                return None;
+            }
+        };
         let r: Vec<f64> = a
             .soil_force_n
             .iter()
@@ -430,7 +443,7 @@ pub fn fit(
         match fp {
             FitParam::PlasticStiffness if !v.is_finite() => {
                 return Err(fit_err(
-                    "k_p is infinite (elastic soil) in the start; give a finite start, e.g. --set k_p=2e8".into(),
+                    "k_p is infinite (elastic soil) in the start; expected a finite k_p to start from, e.g. 2e8 N/m".into(),
                 ))
             }
             FitParam::AddedMass => {
@@ -470,6 +483,7 @@ pub fn fit(
         hi,
         peak_n,
         opts: &opts.compare,
+        first_error: std::sync::Mutex::new(None),
     };
     let starts: Vec<Vec<f64>> = (0..opts.starts.max(1))
         .map(|s| {
@@ -532,9 +546,15 @@ pub fn fit(
         .expect("at least one start");
     let (xb, cost_b, _, _) = &runs[best];
     if !cost_b.is_finite() {
-        return Err(fit_err(
-            "the simulation failed from every start; check the start parameters".into(),
-        ));
+        let first = pb
+            .first_error
+            .lock()
+            .ok()
+            .and_then(|e| e.clone())
+            .unwrap_or_else(|| "the simulated force was not finite at the window's samples".into());
+        return Err(fit_err(format!(
+            "the simulation failed from every start; check the start parameters (first failure: {first})"
+        )));
     }
     // Uncertainties from the Jacobian at the optimum.
     let rb = pb.residuals(xb).expect("the optimum evaluated before");
@@ -596,9 +616,23 @@ pub fn fit(
     let comparison = compare_params(&fitted, w, &copts)?;
     let rms = comparison.agreement.rms_error_rel;
     let reproduced = comparison.modes_equal && rms <= opts.reproduced_rms_rel;
+    let at_bound: Vec<&str> = estimates
+        .iter()
+        .filter(|e| e.at_bound)
+        .map(|e| e.name)
+        .collect();
     let verdict = if reproduced {
+        let caveat = if at_bound.is_empty() {
+            String::new()
+        } else {
+            format!(
+                ", but {} sit{} on a bound: widen the bounds before trusting the values",
+                at_bound.join(", "),
+                if at_bound.len() == 1 { "s" } else { "" }
+            )
+        };
         format!(
-            "reproduced: {} in model and measurement, RMS error {:.1} % of the peak",
+            "reproduced: {} in model and measurement, RMS error {:.1} % of the peak{caveat}",
             comparison.sim.mode.label(),
             100.0 * rms
         )
@@ -676,7 +710,18 @@ mod tests {
         start.soil.damping_ns_per_m *= 0.6;
         start.soil.plastic_stiffness_n_per_m =
             Some(truth.soil.plastic_stiffness_n_per_m.unwrap() * 1.4);
-        let r = fit(&start, &w, &FitOptions::default()).unwrap();
+        // One start, the given one: the recovery is from 40 % off, not from a lucky extra start.
+        let opts = FitOptions {
+            starts: 1,
+            ..Default::default()
+        };
+        let r = fit(&start, &w, &opts).unwrap();
+        assert_eq!(r.starts.len(), 1);
+        let s0 = r.starts[0].start[0] / start.soil.stiffness_n_per_m;
+        assert!(
+            (s0 - 1.0).abs() < 1e-12,
+            "the given start (log round trip): {s0}"
+        );
         let want = [
             truth.soil.stiffness_n_per_m,
             truth.soil.damping_ns_per_m,
@@ -696,7 +741,6 @@ mod tests {
         assert!(r.reproduced, "{}", r.verdict);
         assert_eq!(r.comparison.sim.mode, Mode::PeriodicLossOfContact);
         assert!(r.comparison.agreement.rms_error_rel < 0.01);
-        assert_eq!(r.starts.len(), 4);
     }
 
     #[test]

@@ -727,6 +727,22 @@ mod tests {
     }
 
     #[test]
+    fn the_cut_goes_to_the_middle_of_the_longest_quiet_run_even_across_the_wrap() {
+        // Equal bins: the start.
+        assert_eq!(quietest_phase(&[3, 3, 3, 3]), 0.0);
+        // Contact in bins 2..=3 of 8: the quiet run is 4..=7 then 0..=1 (across the wrap), from
+        // phase 4/8 to 10/8; its middle is 7/8.
+        let ph = quietest_phase(&[0, 0, 5, 9, 0, 0, 0, 0]);
+        assert!((ph - 7.0 / 8.0).abs() < 1e-12, "{ph}");
+        // Contact in bins 0 and 5 of 8: runs 1..=4 (4 bins) and 6..=7 (2): middle of 1..=4 is 3/8.
+        let ph = quietest_phase(&[4, 0, 0, 0, 0, 1, 0, 0]);
+        assert!((ph - 3.0 / 8.0).abs() < 1e-12, "{ph}");
+        // The least-populated bins need not be empty.
+        let ph = quietest_phase(&[9, 2, 2, 9, 9, 9, 9, 9]);
+        assert!((ph - 2.0 / 8.0).abs() < 1e-12, "{ph}");
+    }
+
+    #[test]
     fn constructed_period_two_is_period_two() {
         let s: Vec<[f64; 2]> = (0..60)
             .map(|k| if k % 2 == 0 { [1.0, 0.0] } else { [-1.0, 0.5] })

@@ -526,33 +526,37 @@ impl Observer for Recorder {
 /// Samples the soil force `F_b` at given instants, from the dense output: for comparisons with a
 /// measurement whose sample times are not a uniform simulation grid.
 ///
-/// The instants must be sorted ascending; those the run never reaches stay `NaN`. An instant on an
-/// event takes the force before the event (the force is continuous there on plastic soil).
+/// The instants may come in any order (they are visited sorted); [`ForceSampler::force_n`] answers
+/// in the order given. Instants the run never reaches stay `NaN`; an instant on an event takes the
+/// force before the event (continuous there on plastic soil).
 #[derive(Debug, Clone)]
 pub struct ForceSampler {
     times_s: Vec<f64>,
+    order: Vec<usize>,
     force_n: Vec<f64>,
     next: usize,
 }
 
 impl ForceSampler {
-    /// A sampler for `times_s` (sorted ascending; checked by a debug assertion only).
+    /// A sampler for `times_s`.
     pub fn new(times_s: Vec<f64>) -> Self {
-        debug_assert!(times_s.windows(2).all(|w| w[0] <= w[1]));
+        let mut order: Vec<usize> = (0..times_s.len()).collect();
+        order.sort_by(|&a, &b| times_s[a].total_cmp(&times_s[b]));
         let n = times_s.len();
         Self {
             times_s,
+            order,
             force_n: vec![f64::NAN; n],
             next: 0,
         }
     }
 
-    /// The instants, s.
+    /// The instants, s, as given.
     pub fn times_s(&self) -> &[f64] {
         &self.times_s
     }
 
-    /// `F_b` at each instant, N (`NaN` where not reached).
+    /// `F_b` at each instant, N, in the order given (`NaN` where not reached).
     pub fn force_n(&self) -> &[f64] {
         &self.force_n
     }
@@ -565,12 +569,13 @@ impl ForceSampler {
 
 impl Observer for ForceSampler {
     fn on_step(&mut self, step: &StepView<'_>) {
-        while let Some(&t) = self.times_s.get(self.next) {
+        while let Some(&i) = self.order.get(self.next) {
+            let t = self.times_s[i];
             if t > step.t_end_s {
                 break;
             }
             if t >= step.t_start_s {
-                self.force_n[self.next] = step.section_at(t).0[3];
+                self.force_n[i] = step.section_at(t).0[3];
             }
             self.next += 1;
         }

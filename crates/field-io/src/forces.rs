@@ -199,13 +199,16 @@ impl Forces {
             origin: format!("window {t0_s}..{t1_s} s"),
             why,
         };
-        if s.len() < 2 {
-            let (a, b) = match (self.series.time_s().first(), self.series.time_s().last()) {
-                (Some(a), Some(b)) => (*a, *b),
-                _ => (f64::NAN, f64::NAN),
-            };
+        let (a, b) = match (self.series.time_s().first(), self.series.time_s().last()) {
+            (Some(a), Some(b)) => (*a, *b),
+            _ => (f64::NAN, f64::NAN),
+        };
+        // Half a sample of slack at either end (a window given to the sample).
+        let slack = 0.5 * (b - a) / (self.series.len().max(2) - 1) as f64;
+        if s.len() < 2 || t0_s < a - slack || t1_s > b + slack || t0_s >= t1_s {
             return Err(no_data(format!(
-                "{} samples in it; expected a window inside the recording's {a:.3}..{b:.3} s",
+                "{} samples in it; expected a window FROM..TO inside the recording's {a:.3}..{b:.3} s \
+                 (a window reaching past an end would compare fewer periods than asked for)",
                 s.len()
             )));
         }

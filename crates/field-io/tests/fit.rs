@@ -38,7 +38,12 @@ fn fitted_within_five_per_cent(scenario: &str, m_a: f64, mode: Mode) {
     start.soil.stiffness_n_per_m *= 1.4;
     start.soil.damping_ns_per_m *= 0.6;
     start.soil.plastic_stiffness_n_per_m = truth.plastic_stiffness_n_per_m.map(|k| k * 1.4);
-    let r = fit(&start, &w, &FitOptions::default()).unwrap();
+    // One start, the given one 40 % off (extra starts could land nearer the truth).
+    let opts = FitOptions {
+        starts: 1,
+        ..FitOptions::default()
+    };
+    let r = fit(&start, &w, &opts).unwrap();
     let want = [
         truth.stiffness_n_per_m,
         truth.damping_ns_per_m,
