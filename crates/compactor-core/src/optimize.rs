@@ -9,9 +9,11 @@
 //!    contact by default) and its criterion is a finite number;
 //! 2. its drive power ([`Classification::exciter_power_w`]) is at most
 //!    [`OptimizeSpec::max_power_w`], if a limit is given;
-//! 3. the mode is the same at `f ± margin` and `f ± margin/2` (same load). A probe outside the
-//!    frequency range is **not simulated and counts as passed**: the machine cannot be driven
-//!    there, so a mode change beyond its range cannot be reached by drifting from the point.
+//! 3. the mode is the same at `f ± margin` and `f ± margin/2` (same load). A probe beyond the
+//!    frequency range is **moved to the range's end**: the machine cannot be driven further, but a
+//!    mode change between the point and the end is within reach of a drift. Between the probes
+//!    the mode is not checked: an island of another mode narrower than half the margin can hide
+//!    there.
 //!    The reported boundary distances ([`Boundaries`]) are searched inside the range only too.
 //!
 //! Algorithm ([`optimize`]): a coarse pass classifies every `c`-th lattice point of both axes
@@ -384,13 +386,20 @@ impl Evaluator<'_> {
     /// The margin verdict of an admissible lattice point (probes run in parallel).
     fn margin_ok(&self, i: usize, j: usize) -> bool {
         let f = self.spec.freq_hz.value(i);
-        let probes: Vec<(f64, usize)> = self
-            .spec
-            .margin_offsets_hz()
-            .iter()
-            .map(|d| (f + d, j))
-            .filter(|(g, _)| self.spec.in_freq_range(*g))
-            .collect();
+        // A probe beyond the range moves to the range's end: the machine cannot go further, but a
+        // mode change between the point and the end is within reach of a drift.
+        let (lo, hi) = (self.spec.freq_hz.lo, self.spec.freq_hz.hi);
+        let mut probes: Vec<(f64, usize)> = Vec::new();
+        for d in self.spec.margin_offsets_hz() {
+            let g = if self.spec.in_freq_range(f + d) {
+                f + d
+            } else {
+                (f + d).clamp(lo, hi)
+            };
+            if g != f && !probes.iter().any(|p| p.0 == g) {
+                probes.push((g, j));
+            }
+        }
         self.ensure(&probes);
         let mode = self.lattice(i, j).mode;
         probes.iter().all(|&(g, j)| self.get(g, j).mode == mode)
@@ -547,17 +556,14 @@ pub fn optimize(spec: &OptimizeSpec) -> OptimizeResult {
         optima.push((i, j));
     }
 
-    // The best and the next best among the points known feasible; look further (lazily, best
-    // first) among admissible points whose margin was never checked until three next are known.
+    // The best and the three next best: every admissible lattice point classified so far (climb
+    // ends, their neighbours, coarse points, probes on the lattice), best first, its margin
+    // checked lazily until four feasible ones are known. A climb's end is among them, so the
+    // answer is at least as good as the best climb, and a better point the climbs only passed by
+    // (a probe, a neighbour) is not lost.
     let mut best: Option<(f64, usize, usize)> = None;
-    for &(i, j) in &optima {
-        let cand = (ev.value(i, j), i, j);
-        if best.is_none_or(|b| rank(&cand, &b).is_lt()) {
-            best = Some(cand);
-        }
-    }
     let mut next = Vec::new();
-    if let Some(b) = best {
+    if !optima.is_empty() {
         let lattice_points: Vec<(usize, usize)> = {
             let cache = ev.cache.lock().expect("no panic while holding the cache");
             cache
@@ -569,15 +575,19 @@ pub fn optimize(spec: &OptimizeSpec) -> OptimizeResult {
             .into_iter()
             .filter(|&(i, j)| spec.admissible(&ev.lattice(i, j)))
             .map(|(i, j)| (ev.value(i, j), i, j))
-            .filter(|&(_, i, j)| (i, j) != (b.1, b.2))
             .collect();
         all.sort_by(rank);
-        for &(_, i, j) in &all {
+        all.dedup_by(|a, b| (a.1, a.2) == (b.1, b.2));
+        for &(v, i, j) in &all {
             if next.len() >= 3 {
                 break;
             }
             if is_feasible(i, j, &ev) {
-                next.push((i, j));
+                if best.is_none() {
+                    best = Some((v, i, j));
+                } else {
+                    next.push((i, j));
+                }
             }
         }
     }

@@ -75,8 +75,9 @@ fn feasible_cells(spec: &OptimizeSpec, cells: &[CellResult]) -> Vec<bool> {
                     .max_power_w
                     .is_none_or(|p| c.class.exciter_power_w <= p)
                 && [-steps, -steps / 2, steps / 2, steps].iter().all(|d| {
-                    let k = i + d;
-                    k < 0 || k >= nf as i64 || cells[j * nf + k as usize].class.mode == mode
+                    // A probe beyond the range is moved to the range's end.
+                    let k = (i + d).clamp(0, nf as i64 - 1);
+                    cells[j * nf + k as usize].class.mode == mode
                 })
         })
         .collect()
@@ -158,6 +159,14 @@ fn optimiser_finds_the_best_safe_cell_of_a_fine_map_at_a_fraction_of_its_cost() 
     assert!(
         ok[oj * nf + oi],
         "the optimiser's answer must be feasible by the definition"
+    );
+    // Within one step is the tolerance; in value it may lose at most what one step of
+    // the criterion's gradient costs (here it finds the very cell: 0 lost).
+    assert!(
+        best.value >= 0.97 * bv,
+        "optimiser {} mm/s against the best cell's {} mm/s",
+        best.value * 1e3,
+        bv * 1e3
     );
     assert!(
         2 * r.evaluations < r.lattice_cells,
@@ -244,4 +253,33 @@ fn power_limit_binds_and_one_and_two_threads_agree() {
         .evaluated
         .iter()
         .any(|e| e.verdict == Verdict::OverPower));
+}
+
+#[test]
+fn a_mode_change_between_the_point_and_the_range_end_counts_against_the_margin() {
+    // Frame 3 at 300 kg changes mode just below 47.7 Hz. With the range ending at 47.9 Hz, the
+    // probes f + 1 and f + 0.5 of a point above 46.9 Hz lie beyond the range; they move to its end
+    // and see the change, so the optimum keeps a 1 Hz margin to it.
+    let base = Scenario::bundled("frame3").unwrap().params;
+    let mut s = OptimizeSpec::new(
+        base,
+        LatticeAxis::new(44.0, 47.9, 0.1),
+        LatticeAxis::new(300.0, 300.0, 50.0),
+    );
+    s.opts = ClassifyOptions {
+        max_periods: 800,
+        lyapunov_periods: 100,
+        ..Default::default()
+    };
+    let r = optimize(&s);
+    let b = r.best.as_ref().expect("a feasible point");
+    let above = b.boundaries.expect("boundaries of the optimum").above;
+    if let Some(d) = above.distance_hz {
+        assert!(
+            d >= s.margin_hz - 0.1,
+            "{} Hz: a mode change {d} Hz above",
+            b.freq_hz
+        );
+    }
+    assert!(b.freq_hz < 47.0, "{} Hz", b.freq_hz);
 }

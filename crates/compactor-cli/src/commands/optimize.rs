@@ -406,7 +406,7 @@ pub fn optimize_figure(scenario: &str, spec: &OptimizeSpec, r: &OptimizeResult) 
     let axes = GridAxes::new(x, "f [Hz]", y, "m_a [kg]");
     let mut fig = ValueMap::new(axes, values, label)
         .title(format!(
-            "{scenario}: {} over the coarse cells, optimum and next best",
+            "{scenario}: {} in a safe mode and power (margin checked near the marks only)",
             label.split(" [").next().unwrap_or(label)
         ))
         .masked(masks, mask_of)
