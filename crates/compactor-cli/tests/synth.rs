@@ -88,3 +88,55 @@ fn synth_then_field_forces_round_trip_in_both_formats() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("--seconds 0"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_forces_window_keeps_the_whole_timeline_unless_asked_to_read_the_window_only() {
+    let dir = std::env::temp_dir().join(format!("compactor-readwin-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let rec = dir.join("f3.csv");
+    let o = compactor(&[
+        "synth",
+        "--scenario",
+        "frame3",
+        "--m-a",
+        "1000",
+        "--seconds",
+        "4",
+        "--format",
+        "csv",
+        "--out",
+        rec.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let layout = dir.join("f3.toml");
+    let windows = |read: &str| {
+        let out = dir.join(format!("forces-{read}"));
+        let o = compactor(&[
+            "field",
+            "forces",
+            rec.to_str().unwrap(),
+            "--layout",
+            layout.to_str().unwrap(),
+            "--window",
+            "0.5..0.7",
+            "--read",
+            read,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let csv = std::fs::read_to_string(out.join("modes.csv")).unwrap();
+        (
+            csv.lines().count() - 1,
+            String::from_utf8_lossy(&o.stderr).to_string(),
+        )
+    };
+    // 4 s in whole 0.5 s windows (the last sample is at 4 s - 1/3200): seven; by window:
+    // 0 .. 1.7 s read, three.
+    assert_eq!(windows("auto").0, 7);
+    assert_eq!(windows("all").0, 7);
+    let (n, note) = windows("window");
+    assert_eq!(n, 3);
+    assert!(note.contains("reading only the window"), "{note}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -83,10 +83,11 @@ Examples:
 
 Writes forces.csv (t_s, freq_Hz, angle_rad, F_ex_N, F_ex_x_N, F_b_N, F_lc_N, z1_acc_m_s2,
 z2_acc_m_s2, pitch_acc_rad_s2, roll_acc_rad_s2) over the window and forces.png/.svg (F_ex and
-F_b in kN), and the mode timeline (modes.csv, modes.png/.svg). With --window only the window
-and 1 s on each side are read (memory bounded by the window, not the file); the ring offset (unless
-the layout or --offset-deg gives it), the accelerometer offsets and the mode timeline then come
-from that stretch, else from the whole recording. Formulas: docs/field-io.md.";
+F_b in kN), and the mode timeline (modes.csv, modes.png/.svg) of the whole recording. On a file
+above 512 MB (or with --read window) a --window reads only the window and 1 s on each side
+(memory bounded by the window, not the file); the ring offset (unless the layout or --offset-deg
+gives it), the accelerometer offsets and the mode timeline then come from that stretch.
+Formulas: docs/field-io.md.";
 
 const ORBIT_HELP: &str = "\
 Examples:
@@ -130,7 +131,15 @@ pub struct ForcesArgs {
     /// Zero-phase low-pass of the forces and accelerations, Hz (default: full bandwidth).
     #[arg(long, value_name = "HZ", value_parser = finite_f64, allow_hyphen_values = true)]
     pub lowpass: Option<f64>,
+    /// With --window, what to read: `all` (the timeline and the calibrations cover the whole
+    /// recording), `window` (the window and 1 s either side: memory bounded by the window), or
+    /// `auto` (all up to 512 MB, else window).
+    #[arg(long, value_name = "WHAT", default_value = "auto", value_parser = ["auto", "all", "window"])]
+    pub read: String,
 }
+
+/// Files above this size are read by window under `--read auto`, bytes.
+const READ_ALL_UP_TO_BYTES: u64 = 512 << 20;
 
 /// Arguments of `compactor field orbit`.
 #[derive(Debug, Clone, Args)]
@@ -892,11 +901,26 @@ fn forces(args: &ForcesArgs, ctx: &mut Context) -> anyhow::Result<()> {
     }
     let layout = load_layout(&args.layout)?;
     let out = OutputDir::create(&args.out)?;
-    // Only the window (and 1 s either side) is read: memory bounded by the window, not the file.
+    // With a window on a large file (or when asked) only the window and 1 s either side are read:
+    // memory bounded by the window, not the file.
+    let size = std::fs::metadata(&args.recording).map_or(0, |m| m.len());
+    let by_window = match args.read.as_str() {
+        "all" => false,
+        "window" => true,
+        _ => size > READ_ALL_UP_TO_BYTES,
+    };
     let read = ReadOptions {
-        window_s: args.window,
+        window_s: if by_window { args.window } else { None },
         pad_s: DEFAULT_PAD_S,
     };
+    if by_window && args.window.is_some() {
+        ctx.note(format!(
+            "reading only the window and {DEFAULT_PAD_S} s either side of `{}` ({} MB): the mode \
+             timeline and the calibrations cover that stretch (--read all for the whole file)",
+            args.recording.display(),
+            size >> 20
+        ));
+    }
     let rec = open_recording(&args.recording, &layout, &args.layout, &read)?;
     for c in rec.clipping() {
         ctx.warn(clip_warning(
