@@ -17,7 +17,7 @@ use field_io::{ForceOptions, Layout, ReadOptions, DEFAULT_PAD_S};
 use serde::Serialize;
 
 use crate::app::Context;
-use crate::commands::field::{clip_warning, load_layout, open_recording, parse_window};
+use crate::commands::field::{load_layout, parse_window, reconstruct};
 use crate::numfmt::num;
 use crate::output::OutputDir;
 use crate::plot::{Figure, Format, LinePlot, Panel, Series, PALETTE};
@@ -97,22 +97,12 @@ impl MeasuredArgs {
             window_s: Some(self.window),
             pad_s: DEFAULT_PAD_S,
         };
-        let rec = open_recording(&self.recording, &layout, &self.layout, &read)?;
-        let warnings = rec
-            .clipping()
-            .iter()
-            .map(|c| clip_warning(&rec.origin, &c.name, &c.source, c.samples, c.range_si))
-            .collect();
         let opts = ForceOptions {
             offset_deg: self.offset_deg,
             ..ForceOptions::default()
         };
-        let forces = rec.forces(&opts).with_context(|| {
-            format!(
-                "reconstructing the forces of `{}`",
-                self.recording.display()
-            )
-        })?;
+        let (rec, forces, warnings) =
+            reconstruct(&self.recording, &layout, &self.layout, &read, &opts)?;
         let (a, b) = self.window;
         let window = forces
             .field_window(a, b)

@@ -310,6 +310,26 @@ fn inspect(args: &InspectArgs, ctx: &mut Context) -> anyhow::Result<()> {
 }
 
 /// The warning for samples at a sensor's stated range.
+/// Reads `rec` (as `read` says) and reconstructs its forces; also the clipping warnings to print.
+pub(crate) fn reconstruct(
+    rec: &Path,
+    layout: &Layout,
+    layout_path: &Path,
+    read: &ReadOptions,
+    opts: &ForceOptions,
+) -> anyhow::Result<(Recording, Forces, Vec<String>)> {
+    let recording = open_recording(rec, layout, layout_path, read)?;
+    let clipped = recording
+        .clipping()
+        .iter()
+        .map(|c| clip_warning(&recording.origin, &c.name, &c.source, c.samples, c.range_si))
+        .collect();
+    let forces = recording
+        .forces(opts)
+        .with_context(|| format!("reconstructing the forces of `{}`", rec.display()))?;
+    Ok((recording, forces, clipped))
+}
+
 pub(crate) fn clip_warning(
     file: &str,
     name: &str,
@@ -921,27 +941,15 @@ fn forces(args: &ForcesArgs, ctx: &mut Context) -> anyhow::Result<()> {
             size >> 20
         ));
     }
-    let rec = open_recording(&args.recording, &layout, &args.layout, &read)?;
-    for c in rec.clipping() {
-        ctx.warn(clip_warning(
-            &rec.origin,
-            &c.name,
-            &c.source,
-            c.samples,
-            c.range_si,
-        ));
-    }
     let opts = ForceOptions {
         lowpass_hz: args.lowpass,
         offset_deg: args.offset_deg,
         ..ForceOptions::default()
     };
-    let f = rec.forces(&opts).with_context(|| {
-        format!(
-            "reconstructing the forces of `{}`",
-            args.recording.display()
-        )
-    })?;
+    let (rec, f, clipped) = reconstruct(&args.recording, &layout, &args.layout, &read, &opts)?;
+    for w in clipped {
+        ctx.warn(w);
+    }
     let w = window_of(&f.series, args.window, "--window")?;
     let files = render_forces(&rec, &w, args.window)?;
     for (name, bytes) in &files {
