@@ -10,7 +10,7 @@ use compactor_core::Scenario;
 use field_io::synth::{csv_layout_toml, synthesize_scenario, write_csv_to, SensorModel};
 use field_io::{csv::CsvReader, ForceOptions, Layout, Reader, Recording};
 
-fn fitted_within_five_per_cent(scenario: &str, m_a: f64, mode: Mode) {
+fn fitted_within_five_per_cent(scenario: &str, m_a: f64, mode: Mode, starts: usize) {
     let s = Scenario::bundled_with_overrides(scenario, &[format!("m_a={m_a}")]).unwrap();
     let synth = synthesize_scenario(&s, 5.0, &SensorModel::daq()).unwrap();
     let mut bytes = Vec::new();
@@ -38,9 +38,8 @@ fn fitted_within_five_per_cent(scenario: &str, m_a: f64, mode: Mode) {
     start.soil.stiffness_n_per_m *= 1.4;
     start.soil.damping_ns_per_m *= 0.6;
     start.soil.plastic_stiffness_n_per_m = truth.plastic_stiffness_n_per_m.map(|k| k * 1.4);
-    // One start, the given one 40 % off (extra starts could land nearer the truth).
     let opts = FitOptions {
-        starts: 1,
+        starts,
         ..FitOptions::default()
     };
     let r = fit(&start, &w, &opts).unwrap();
@@ -75,10 +74,14 @@ fn fitted_within_five_per_cent(scenario: &str, m_a: f64, mode: Mode) {
 
 #[test]
 fn fit_recovers_the_soil_of_a_periodic_loss_of_contact_recording() {
-    fitted_within_five_per_cent("frame3", 1000.0, Mode::PeriodicLossOfContact);
+    // One start, the given one 40 % off: Levenberg-Marquardt alone gets there.
+    fitted_within_five_per_cent("frame3", 1000.0, Mode::PeriodicLossOfContact, 1);
 }
 
 #[test]
 fn fit_recovers_the_soil_of_a_double_jump_recording() {
-    fitted_within_five_per_cent("frame1", 250.0, Mode::DoubleJump);
+    // From 40 % off the double jump's start is chaotic: its residual is rough and Levenberg-
+    // Marquardt from that start alone does not move. The default four starts (the given one and
+    // three spread by factors up to 1.5 around it, not around the truth) are needed here.
+    fitted_within_five_per_cent("frame1", 250.0, Mode::DoubleJump, 4);
 }
