@@ -149,6 +149,10 @@ pub struct OptimizeSpec {
     pub coarse_every: usize,
     /// Hill climbs started from this many best feasible coarse points. Default 4.
     pub starts: usize,
+    /// Check the margin of every admissible coarse point too, not only of candidates, so that
+    /// the coarse cells' feasibility (the picture's feasible region) is decided everywhere. More
+    /// classifications (the probes); the answer is the same. Default false.
+    pub coarse_margins: bool,
     /// Boundary distances are bisected to this width, Hz. Default 0.05.
     pub boundary_resolution_hz: f64,
     /// ... and searched this many margins away from the optimum. Default 3.
@@ -172,6 +176,7 @@ impl OptimizeSpec {
             max_power_w: None,
             coarse_every: 4,
             starts: 4,
+            coarse_margins: false,
             boundary_resolution_hz: 0.05,
             boundary_search_margins: 3.0,
             tol: Tolerances::default(),
@@ -385,6 +390,14 @@ impl Evaluator<'_> {
 
     /// The margin verdict of an admissible lattice point (probes run in parallel).
     fn margin_ok(&self, i: usize, j: usize) -> bool {
+        let probes = self.margin_probes(i, j);
+        self.ensure(&probes);
+        let mode = self.lattice(i, j).mode;
+        probes.iter().all(|&(g, j)| self.get(g, j).mode == mode)
+    }
+
+    /// The margin probes of lattice point (i, j).
+    fn margin_probes(&self, i: usize, j: usize) -> Vec<(f64, usize)> {
         let f = self.spec.freq_hz.value(i);
         // A probe beyond the range moves to the range's end: the machine cannot go further, but a
         // mode change between the point and the end is within reach of a drift.
@@ -400,9 +413,7 @@ impl Evaluator<'_> {
                 probes.push((g, j));
             }
         }
-        self.ensure(&probes);
-        let mode = self.lattice(i, j).mode;
-        probes.iter().all(|&(g, j)| self.get(g, j).mode == mode)
+        probes
     }
 
     /// One side of the boundary search from lattice point (i, j); `dir` is -1 or +1.
@@ -511,6 +522,17 @@ pub fn optimize(spec: &OptimizeSpec) -> OptimizeResult {
         .map(|&(i, j)| (ev.value(i, j), i, j))
         .collect();
     ranked.sort_by(rank);
+    if spec.coarse_margins {
+        // All probes of the admissible coarse points in one parallel batch, then the verdicts.
+        let probes: Vec<(f64, usize)> = ranked
+            .iter()
+            .flat_map(|&(_, i, j)| ev.margin_probes(i, j))
+            .collect();
+        ev.ensure(&probes);
+        for &(_, i, j) in &ranked {
+            is_feasible(i, j, &ev);
+        }
+    }
     let mut starts = Vec::new();
     for &(_, i, j) in &ranked {
         if starts.len() >= spec.starts {

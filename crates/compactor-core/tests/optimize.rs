@@ -207,6 +207,29 @@ fn optimiser_finds_the_best_safe_cell_of_a_fine_map_at_a_fraction_of_its_cost() 
             assert!(d + 0.5 * side.bracket_hz > spec.margin_hz, "{b:?}");
         }
     }
+
+    // With every coarse margin checked (the picture's feasible region), the answer is the same
+    // and every coarse cell's verdict is decided and agrees with the brute force.
+    let mut full = spec.clone();
+    full.coarse_margins = true;
+    let rf = optimize(&full);
+    assert_eq!(rf.best.as_ref().unwrap().index, best.index);
+    assert!(rf.evaluations >= r.evaluations && 2 * rf.evaluations < rf.lattice_cells);
+    for e in rf.evaluated.iter().filter(|e| e.coarse) {
+        let (i, j) = e.index.unwrap();
+        assert_ne!(
+            e.verdict,
+            Verdict::MarginUnchecked,
+            "{} Hz {} kg",
+            e.freq_hz,
+            e.load_kg
+        );
+        assert_eq!(e.verdict == Verdict::Feasible, ok[j * nf + i], "{e:?}");
+    }
+    eprintln!(
+        "with coarse margins: {} classifications of {} cells",
+        rf.evaluations, rf.lattice_cells
+    );
 }
 
 #[test]

@@ -29,8 +29,9 @@ use crate::scenario_arg::{finite_f64, load_scenario, Overrides};
 /// Examples shown under `compactor optimize --help`.
 pub const AFTER_HELP: &str = "\
 Feasible: the mode is one of --safe, the drive power is at most --max-power-kw, and the mode is the
-same at f ± margin and f ± margin/2 (same load; probes outside --freq count as passed: the machine
-cannot go there). Search: a coarse pass on every --coarse-th lattice point of both axes, then hill
+same at f ± margin and f ± margin/2 (same load; a probe beyond --freq moves to the range's end).
+Search: a coarse pass on every --coarse-th lattice point of both axes (their margins checked too,
+so the picture's feasible region is decided on every coarse cell; --quick skips that), then hill
 climbs on the fine lattice from the --starts best feasible coarse points.
 
 Examples:
@@ -115,6 +116,10 @@ pub struct OptimizeArgs {
     /// Coarse pass on every N-th lattice point of each axis.
     #[arg(long, value_name = "N", default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..), help_heading = "Search")]
     pub coarse: u32,
+    /// Check margins only where the search needs them: fewer classifications, but the picture's
+    /// safe cells away from the optimum are then not checked for their margin.
+    #[arg(long, help_heading = "Search")]
+    pub quick: bool,
     /// Hill climbs from the N best feasible coarse points.
     #[arg(long, value_name = "N", default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..), help_heading = "Search")]
     pub starts: u32,
@@ -217,6 +222,7 @@ pub fn spec_from_args(args: &OptimizeArgs) -> anyhow::Result<(String, OptimizeSp
     spec.max_power_w = args.max_power_kw.map(|kw| kw * 1e3);
     spec.coarse_every = args.coarse as usize;
     spec.starts = args.starts as usize;
+    spec.coarse_margins = !args.quick;
     spec.tol = Tolerances::default();
     spec.opts = ClassifyOptions {
         max_periods: args
@@ -406,8 +412,13 @@ pub fn optimize_figure(scenario: &str, spec: &OptimizeSpec, r: &OptimizeResult) 
     let axes = GridAxes::new(x, "f [Hz]", y, "m_a [kg]");
     let mut fig = ValueMap::new(axes, values, label)
         .title(format!(
-            "{scenario}: {} in a safe mode and power (margin checked near the marks only)",
-            label.split(" [").next().unwrap_or(label)
+            "{scenario}: {} where feasible{}",
+            label.split(" [").next().unwrap_or(label),
+            if spec.coarse_margins {
+                ""
+            } else {
+                " (--quick: margins checked near the marks only)"
+            }
         ))
         .masked(masks, mask_of)
         .markers(markers);
