@@ -335,8 +335,51 @@ fn lm_step(a: &DMatrix<f64>, g: &DVector<f64>, lambda: f64) -> Option<DVector<f6
     m.cholesky().map(|c| c.solve(&(-g)))
 }
 
-/// One Levenberg–Marquardt run from `x0`.
+/// Levenberg–Marquardt from `x0`, then a compass poll (each variable ±0.2, then ±0.05, in the
+/// iterated variables: 22 % and 5 % for the logarithmic ones); a poll that lowers the cost
+/// restarts the iteration from there. The poll gets a start out of a region where the residual
+/// is too rough for the Jacobian (a chaotic steady state, say) and confirms a minimum otherwise.
 fn run_lm(pb: &Problem<'_>, x0: &[f64], max_iter: usize) -> (Vec<f64>, f64, usize, usize) {
+    let mut x = x0.to_vec();
+    pb.clamp(&mut x);
+    let (mut iterations, mut evals) = (0, 0);
+    let mut cost = f64::INFINITY;
+    for _restart in 0..4 {
+        let (xl, cl, it, ev) = lm_from(pb, &x, max_iter.saturating_sub(iterations));
+        (x, cost, iterations, evals) = (xl, cl, iterations + it, evals + ev);
+        if !cost.is_finite() {
+            break;
+        }
+        let mut moved = false;
+        'poll: for step in [0.2, 0.05] {
+            for k in 0..x.len() {
+                for sign in [-1.0, 1.0] {
+                    let mut xp = x.clone();
+                    xp[k] += sign * step;
+                    pb.clamp(&mut xp);
+                    if xp[k] == x[k] {
+                        continue;
+                    }
+                    evals += 1;
+                    if let Some(rp) = pb.residuals(&xp) {
+                        let cp = 0.5 * rp.norm_squared();
+                        if cp < cost * (1.0 - 1e-6) {
+                            (x, cost, moved) = (xp, cp, true);
+                            break 'poll;
+                        }
+                    }
+                }
+            }
+        }
+        if !moved {
+            break;
+        }
+    }
+    (x, cost, iterations, evals)
+}
+
+/// One Levenberg–Marquardt run from `x0`.
+fn lm_from(pb: &Problem<'_>, x0: &[f64], max_iter: usize) -> (Vec<f64>, f64, usize, usize) {
     let mut x = x0.to_vec();
     pb.clamp(&mut x);
     let mut evals = 1;

@@ -80,8 +80,8 @@ fn fit_recovers_the_soil_of_a_periodic_loss_of_contact_recording() {
 
 #[test]
 fn fit_recovers_the_soil_of_a_double_jump_recording() {
-    // From 40 % off the double jump's start is chaotic: its residual is rough and Levenberg-
-    // Marquardt from that start alone does not move. The default four starts (the given one and
-    // three spread by factors up to 1.5 around it, not around the truth) are needed here.
-    fitted_within_five_per_cent("frame1", 250.0, Mode::DoubleJump, 4);
+    // One start too. From 40 % off the double jump's start is chaotic: its residual is too rough
+    // for the Jacobian, and Levenberg-Marquardt alone stalled there (k_e stayed at +40 %); the
+    // compass poll after it finds the way down.
+    fitted_within_five_per_cent("frame1", 250.0, Mode::DoubleJump, 1);
 }
