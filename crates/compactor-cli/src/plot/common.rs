@@ -234,6 +234,22 @@ pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a>(
     Ok(())
 }
 
+/// The stretches of `(x, y)` with finite values, so gaps (`NaN`) are not bridged.
+pub(crate) fn finite_runs(x: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
+    let mut runs = vec![Vec::new()];
+    for (&xi, &yi) in x.iter().zip(y) {
+        if xi.is_finite() && yi.is_finite() {
+            if let Some(r) = runs.last_mut() {
+                r.push((xi, yi));
+            }
+        } else if runs.last().is_some_and(|r| !r.is_empty()) {
+            runs.push(Vec::new());
+        }
+    }
+    runs.retain(|r| !r.is_empty());
+    runs
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

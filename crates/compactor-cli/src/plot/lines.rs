@@ -3,7 +3,9 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::common::{draw_legend, frame, padded_range, plot_err, tick_fn, DESC_PX, LABEL_PX};
+use super::common::{
+    draw_legend, finite_runs, frame, padded_range, plot_err, tick_fn, DESC_PX, LABEL_PX,
+};
 use super::{Figure, Rgb, FONT, PALETTE};
 
 /// One named line: `y` over `x` (same length; `NaN` in `y` leaves a gap).
@@ -178,22 +180,6 @@ impl<'a> LinePlot<'a> {
         }
         Ok(())
     }
-}
-
-/// The stretches of `(x, y)` with finite values, so gaps (`NaN`) are not bridged.
-fn finite_runs(x: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
-    let mut runs = vec![Vec::new()];
-    for (&xi, &yi) in x.iter().zip(y) {
-        if xi.is_finite() && yi.is_finite() {
-            if let Some(r) = runs.last_mut() {
-                r.push((xi, yi));
-            }
-        } else if runs.last().is_some_and(|r| !r.is_empty()) {
-            runs.push(Vec::new());
-        }
-    }
-    runs.retain(|r| !r.is_empty());
-    runs
 }
 
 impl Figure for LinePlot<'_> {

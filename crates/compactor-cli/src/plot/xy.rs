@@ -4,7 +4,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::common::{draw_legend, frame, padded_range, plot_err, xy_chart};
+use super::common::{draw_legend, finite_runs, frame, padded_range, plot_err, xy_chart};
 use super::{Figure, Rgb, PALETTE};
 
 /// One named curve through the points `(x[i], y[i])` in order (`NaN` leaves a gap).
@@ -131,7 +131,7 @@ impl Figure for XyPlot {
         for (i, c) in self.curves.iter().enumerate() {
             let color = c.color.unwrap_or(PALETTE[i % PALETTE.len()]).color();
             let style = color.stroke_width(2);
-            let mut runs = runs(&c.x, &c.y).into_iter();
+            let mut runs = finite_runs(&c.x, &c.y).into_iter();
             let first = runs.next().unwrap_or_default();
             chart
                 .draw_series(LineSeries::new(first, style))
@@ -149,22 +149,6 @@ impl Figure for XyPlot {
         }
         Ok(())
     }
-}
-
-/// Stretches of finite points.
-fn runs(x: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
-    let mut out = vec![Vec::new()];
-    for (&a, &b) in x.iter().zip(y) {
-        if a.is_finite() && b.is_finite() {
-            if let Some(r) = out.last_mut() {
-                r.push((a, b));
-            }
-        } else if out.last().is_some_and(|r| !r.is_empty()) {
-            out.push(Vec::new());
-        }
-    }
-    out.retain(|r| !r.is_empty());
-    out
 }
 
 #[cfg(test)]
