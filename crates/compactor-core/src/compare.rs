@@ -30,7 +30,7 @@ use crate::modes::{
 };
 use crate::ode::Tolerances;
 use crate::params::{ModelParams, GRAVITY_M_S2};
-use crate::simulate::{ForceSampler, SimError, Simulation};
+use crate::simulate::{ForceSampler, GridSampler, SimError, Simulation};
 
 /// A stretch of a measurement, in SI units, on one time axis.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -205,14 +205,13 @@ impl FieldWindow {
         tol: Tolerances,
     ) -> Result<FieldWindow, SimError> {
         let mut sim = Simulation::new(params, tol)?;
-        let mut grid = Grid {
+        let mut grid = GridSampler::new(
             rate_hz,
-            next: (t0_s * rate_hz).ceil().max(0.0) as u64,
-            last: ((t0_s + seconds) * rate_hz).floor().max(0.0) as u64,
-            rows: Vec::new(),
-        };
-        sim.run_until((grid.last as f64 + 0.5) / rate_hz, &mut grid)?;
-        let rows = grid.rows;
+            (t0_s * rate_hz).ceil().max(0.0) as u64,
+            ((t0_s + seconds) * rate_hz).floor().max(0.0) as u64,
+        );
+        sim.run_until(grid.end_s(), &mut grid)?;
+        let rows = grid.into_rows();
         Ok(FieldWindow {
             time_s: rows.iter().map(|r| r.t_s).collect(),
             angle_rad: rows.iter().map(|r| r.exciter_angle_rad).collect(),
@@ -221,29 +220,6 @@ impl FieldWindow {
             soil_force_n: rows.iter().map(|r| r.soil_force_n).collect(),
             hold_down_n: Some(params.load.added_mass_kg * GRAVITY_M_S2),
         })
-    }
-}
-
-/// Samples the run on the grid `k / rate_hz`, `k = next ..= last`.
-struct Grid {
-    rate_hz: f64,
-    next: u64,
-    last: u64,
-    rows: Vec<crate::model::PlateState>,
-}
-
-impl crate::simulate::Observer for Grid {
-    fn on_step(&mut self, step: &crate::simulate::StepView<'_>) {
-        while self.next <= self.last {
-            let t = self.next as f64 / self.rate_hz;
-            if t > step.t_end_s {
-                break;
-            }
-            if t >= step.t_start_s {
-                self.rows.push(step.state_at(t));
-            }
-            self.next += 1;
-        }
     }
 }
 

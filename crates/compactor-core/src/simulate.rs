@@ -523,6 +523,59 @@ impl Observer for Recorder {
     }
 }
 
+/// Samples the run on the grid `k / rate_hz` for `k` in `first..=last`, from the dense output
+/// only (no event rows, unlike [`Recorder`]): a sensor's sampling, exact to the integrator's
+/// interpolation. `k / rate_hz` rather than `k * dt` keeps the grid free of accumulated rounding.
+#[derive(Debug, Clone)]
+pub struct GridSampler {
+    rate_hz: f64,
+    next: u64,
+    last: u64,
+    rows: Vec<PlateState>,
+}
+
+impl GridSampler {
+    /// Samples at `k / rate_hz`, `k = first ..= last`.
+    pub fn new(rate_hz: f64, first: u64, last: u64) -> Self {
+        Self {
+            rate_hz,
+            next: first,
+            last,
+            rows: Vec::with_capacity(
+                last.saturating_sub(first).saturating_add(1).min(1 << 24) as usize
+            ),
+        }
+    }
+
+    /// Where the run must end to reach the last grid point, s (half a sample past it).
+    pub fn end_s(&self) -> f64 {
+        (self.last as f64 + 0.5) / self.rate_hz
+    }
+
+    /// The samples so far, in time order.
+    pub fn rows(&self) -> &[PlateState] {
+        &self.rows
+    }
+
+    /// The samples.
+    pub fn into_rows(self) -> Vec<PlateState> {
+        self.rows
+    }
+}
+
+impl Observer for GridSampler {
+    fn on_step(&mut self, step: &StepView<'_>) {
+        while self.next <= self.last {
+            let t = self.next as f64 / self.rate_hz;
+            if t > step.t_end_s {
+                break;
+            }
+            self.rows.push(step.state_at(t.max(step.t_start_s)));
+            self.next += 1;
+        }
+    }
+}
+
 /// Samples the soil force `F_b` at given instants, from the dense output: for comparisons with a
 /// measurement whose sample times are not a uniform simulation grid.
 ///

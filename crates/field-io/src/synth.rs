@@ -79,7 +79,7 @@ use std::path::{Path, PathBuf};
 
 use compactor_core::model::PlateState;
 use compactor_core::ode::Tolerances;
-use compactor_core::simulate::{Observer, SimError, Simulation, StepView};
+use compactor_core::simulate::{GridSampler, SimError, Simulation};
 use compactor_core::{LoadMode, ModelParams, Scenario, TimeSeries, GRAVITY_M_S2};
 use thiserror::Error;
 
@@ -660,28 +660,6 @@ fn hold_down_n(p: &ModelParams, a2_down: f64) -> f64 {
     }
 }
 
-/// Samples a run on the grid `i / rate` for `i` in `next..=last`, from the dense output only
-/// (no event rows).
-struct Grid {
-    rate_hz: f64,
-    next: u64,
-    last: u64,
-    rows: Vec<PlateState>,
-}
-
-impl Observer for Grid {
-    fn on_step(&mut self, step: &StepView<'_>) {
-        while self.next <= self.last {
-            let t = self.next as f64 / self.rate_hz;
-            if t > step.t_end_s {
-                break;
-            }
-            self.rows.push(step.state_at(t.max(step.t_start_s)));
-            self.next += 1;
-        }
-    }
-}
-
 /// The smallest oversampling `m >= 4` of `rate` that the load cell's rate divides.
 fn oversampling(rate: f64, lc_rate: Option<f64>) -> Result<u64, SynthError> {
     for m in 4..=64u64 {
@@ -745,14 +723,9 @@ pub fn synthesize(
     let last = first + (n as u64 - 1) * m;
 
     let mut sim = Simulation::new(params, Tolerances::default())?;
-    let mut grid = Grid {
-        rate_hz: r_int,
-        next: i0,
-        last,
-        rows: Vec::with_capacity((last - i0 + 1) as usize),
-    };
-    sim.run_until((last as f64 + 0.5) / r_int, &mut grid)?;
-    let rows = grid.rows;
+    let mut grid = GridSampler::new(r_int, i0, last);
+    sim.run_until(grid.end_s(), &mut grid)?;
+    let rows = grid.into_rows();
     if rows.len() as u64 != last - i0 + 1 {
         return Err(invalid(
             "seconds",
