@@ -320,9 +320,9 @@ fn sample_aligned(
         times.extend(base.iter().map(|t| t + k as f64 * period));
     }
     let t_end = times.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let mut sampler = ForceSampler::new(times.clone());
+    let mut sampler = ForceSampler::new(times);
     sim.run_until(t_end, &mut sampler)?;
-    let force = sampler.force_n();
+    let (times, force) = (sampler.times_s(), sampler.force_n());
     let mut best = (f64::INFINITY, 0usize);
     for k in 0..shifts {
         let sse = sse(&force[k * n..(k + 1) * n], &w.soil_force_n);
@@ -430,7 +430,8 @@ fn impacts(t: &[f64], f: &[f64]) -> Vec<f64> {
     out
 }
 
-fn finite_range(f: &[f64]) -> (f64, f64) {
+/// Smallest and largest finite value (`(inf, -inf)` for none).
+pub(crate) fn finite_range(f: &[f64]) -> (f64, f64) {
     f.iter()
         .filter(|v| v.is_finite())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {

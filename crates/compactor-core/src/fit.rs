@@ -28,8 +28,8 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use crate::compare::{
-    aligned_force, compare_params, model_params, CompareError, CompareOptions, Comparison,
-    FieldWindow,
+    aligned_force, compare_params, finite_range, model_params, CompareError, CompareOptions,
+    Comparison, FieldWindow,
 };
 use crate::params::ModelParams;
 
@@ -506,12 +506,7 @@ pub fn fit(
     }
     let stride = w.time_s.len().div_ceil(opts.max_samples.max(16));
     let wd = w.decimated(stride);
-    let peak_n = wd
-        .soil_force_n
-        .iter()
-        .copied()
-        .filter(|v| v.is_finite())
-        .fold(f64::NEG_INFINITY, f64::max);
+    let peak_n = finite_range(&wd.soil_force_n).1;
     if peak_n.is_nan() || peak_n <= 0.0 {
         return Err(fit_err(
             "the measured soil force never rises above 0 N in the window; expected contact".into(),

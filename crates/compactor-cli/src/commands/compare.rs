@@ -101,7 +101,7 @@ impl MeasuredArgs {
             offset_deg: self.offset_deg,
             ..ForceOptions::default()
         };
-        let (rec, forces, warnings) =
+        let (_, forces, warnings) =
             reconstruct(&self.recording, &layout, &self.layout, &read, &opts)?;
         let (a, b) = self.window;
         let window = forces
@@ -110,10 +110,7 @@ impl MeasuredArgs {
         window
             .validate()
             .with_context(|| format!("--window {a}..{b}"))?;
-        let name = self
-            .recording
-            .file_name()
-            .map_or(rec.origin.clone(), |n| n.to_string_lossy().into_owned());
+        let name = file_name(&self.recording);
         Ok(Measured {
             window,
             has_load_cell: layout.load_cell.is_some(),
