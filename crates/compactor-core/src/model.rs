@@ -51,6 +51,13 @@ pub mod idx {
     pub const WSOIL: usize = 7;
 }
 
+/// The force peak and valley events take a soil-force rate below this fraction of
+/// `(static weight + exciter amplitude) θ` as zero: a valley fires when `F_b'` rises through
+/// `+δ`, a peak when it falls through `-δ`. That moves an event by `δ / F_b''`, about 1e-13 s,
+/// and keeps round-off (a residual of a few ulp of the weight at rest drives a motion of
+/// 1e-23 m whose force rate changes sign) from firing events that no physics asks for.
+pub const RATE_DEADBAND: f64 = 1e-9;
+
 /// Size of the model's state vector.
 pub const STATE_LEN: usize = 8;
 
@@ -179,6 +186,8 @@ pub struct PlateModel {
     exciter_amp_n: f64,
     phase: Phase,
     scale: State,
+    /// A force rate this small, N/s, is taken as zero by the peak and valley events.
+    rate_deadband_n_s: f64,
 }
 
 impl PlateModel {
@@ -204,6 +213,9 @@ impl PlateModel {
             exciter_amp_n: params.exciter_amplitude_n(),
             phase: Phase::Unloading,
             scale: [1e-3, 1e-1, 1e-3, 1e-1, 1e-4, 1e-3, total, 1e2],
+            rate_deadband_n_s: RATE_DEADBAND
+                * (total + params.exciter_amplitude_n())
+                * params.exciter.omega_rad_s(),
         }
     }
 
@@ -371,13 +383,15 @@ impl System<STATE_LEN> for PlateModel {
         g[..4].fill(0.0);
         match self.phase {
             Phase::Loading => {
-                g[0] = self.c_e * y[idx::V1] + self.k_e * y[idx::ZE] - y[idx::FL];
+                // c_e z_p' = c_e F_b' / k_p, less the dead band.
+                g[0] = self.c_e * y[idx::V1] + self.k_e * y[idx::ZE] - y[idx::FL]
+                    + self.rate_deadband_n_s * self.c_e / self.k_p;
             }
             Phase::Unloading => {
                 let f_b = self.k_e * y[idx::ZE] + self.c_e * y[idx::V1];
                 if self.plastic {
                     let a1 = self.plate_accel(self.buffer_force_n(y), self.exciter_force_n(t), f_b);
-                    g[1] = -(self.k_e * y[idx::V1] + self.c_e * a1);
+                    g[1] = self.rate_deadband_n_s - (self.k_e * y[idx::V1] + self.c_e * a1);
                 }
                 g[2] = f_b;
             }
