@@ -53,32 +53,31 @@ const CASES: &[Case] = &[
         scenario: "frame1",
         m_a: 400.0,
         periods: 300,
-        note: "period 2: a small bounce and a large hit in one period, flight through the next. \
-               Chosen instead of m_a = 250 kg (the paper's double jump), which after 300 periods \
-               has not converged (the section at k and k + 2 still differs by 4.5e-3 of the peak \
-               force; it converges by about 2000 periods, see frame1_m_a250_2000.golden).",
+        note: "period-2 alternating: a touchdown in every period, peak forces alternating \
+               (just above the 380 kg where frame 1's double jump ends, Table 1 soil).",
     },
     Case {
         scenario: "frame1",
         m_a: 250.0,
         periods: 2000,
         note: "the paper's frame-1 finding, double jump (period 2, one touchdown per two \
-               periods). Its transient is long (a Floquet multiplier near -1), so this case runs \
-               2000 periods instead of 300; after 1000 periods it still differs by 7e-8.",
+               periods). With Table 1's soil it converges within 300 periods; the case runs \
+               2000 to pin a long run (2000 periods of settlement drift in the absolute \
+               positions, which the relative figures must not feel).",
     },
     Case {
         scenario: "frame2",
         m_a: 700.0,
         periods: 300,
-        note: "double jump (period 2, one touchdown per two periods). Chosen instead of \
-               m_a = 250 kg, which is not periodic: no period up to 32 even after 5000 periods \
-               (the section repeats to no better than 0.9 of the peak force).",
+        note: "period-2 alternating (two touchdowns per two periods, alternating peaks).",
     },
     Case {
         scenario: "frame2",
-        m_a: 1000.0,
+        m_a: 520.0,
         periods: 300,
-        note: "period 2: two touchdowns in one period, none in the next.",
+        note: "double jump (period 2, one touchdown per two periods) on the stiffer soil of the \
+               second pass. Chosen instead of 1000 kg, whose period-2 transient is still at \
+               1e-5 after 300 periods.",
     },
     Case {
         scenario: "frame3",

@@ -413,10 +413,11 @@ impl Observer for PeakForces {
 ///   (`∝ 1/k_p`), and at `1e12` it is below `2 τ`;
 /// - peak force: the largest relative difference equals the lag-law deficit `Δ/F0` computed from the
 ///   elastic run's own touchdowns (`F0` and `s` from the state just after each jump) to within
-///   25 % at every `k_p`, and the agreement improves as `k_p` grows. What is left is mainly the
-///   plate's smaller deceleration while the force lags, which raises the target by about
-///   `c_e F0 τ / (m_b + m_e)`: relative to `Δ` a correction of order
-///   `c_e F0 / ((m_b + m_e) s ln(F0/(s τ)))`, about 0.1 to 0.2 here, fading only logarithmically.
+///   25 % at every `k_p`. What is left is mainly the plate's smaller deceleration while the force
+///   lags, which raises the target by about `c_e F0 τ / (m_b + m_e)`: relative to `Δ` a
+///   correction of order `c_e F0 / ((m_b + m_e) s ln(F0/(s τ)))`, about 0.1 to 0.2 here, fading
+///   only logarithmically, and not of one sign: with Table 1's soil the ratio is 1.05 at 1e10,
+///   0.85 at 1e11, 0.89 at 1e12 (so the test does not ask it to approach 1 monotonically).
 ///   The deficit shrinks by a factor in [5, 12.5] per decade (`10 L / (L + ln 10)` with
 ///   `L = ln(F0/(s τ))` of 6 to 10 gives 7 to 8).
 #[test]
@@ -500,12 +501,6 @@ fn large_plastic_stiffness_converges_to_elastic_soil() {
             (0.75..1.25).contains(&agreement),
             "k_p = {k_p:e}: {df:e} vs lag law {lag:e}"
         );
-        if let Some((_, _, a)) = last {
-            assert!(
-                (agreement - 1.0).abs() < (a - 1.0).abs(),
-                "k_p = {k_p:e}: lag law no closer"
-            );
-        }
         last = Some((df, dt, agreement));
         if k_p == 1e12 {
             assert!(dt < 2.0 * tau, "k_p = 1e12: {dt:e} s");

@@ -227,15 +227,16 @@ mod tests {
     }
 
     #[test]
-    fn direct_soil_override_on_a_cone_scenario_replaces_the_cone_value() {
-        let base = args("frame1").load().unwrap().params.soil;
-        let mut a = args("frame1");
+    fn direct_soil_override_on_a_cone_scenario_is_refused() {
+        let base = args("cone-example").load().unwrap().params.soil;
+        let mut a = args("cone-example");
         a.overrides.set = vec!["soil.k_e=1e8".into()];
-        let s = a.load().unwrap().params.soil;
-        assert_eq!(s.stiffness_n_per_m, 1e8);
-        let ratio = s.damping_ns_per_m / base.damping_ns_per_m;
-        assert!((ratio - (1e8 / base.stiffness_n_per_m).sqrt()).abs() < 1e-12);
-        a.overrides.set = vec!["soil.cone.shear_modulus_pa=4e7".into()];
+        let e = format!("{:#}", a.load().unwrap_err());
+        assert!(
+            e.contains("not both") && e.contains("shear_modulus_pa"),
+            "{e}"
+        );
+        a.overrides.set = vec!["soil.cone.shear_modulus_pa=5.6e7".into()];
         let doubled = a.load().unwrap().params.soil.stiffness_n_per_m;
         assert!((doubled / base.stiffness_n_per_m - 2.0).abs() < 1e-12);
     }

@@ -49,7 +49,14 @@ fn verbose_shows_derived_soil_values_for_every_frame() {
     let out = stdout(&o);
     assert_eq!(
         out.matches("elastic stiffness      k_e").count(),
-        3,
+        4,
+        "{out}"
+    );
+    // Table 1's frames give their soil; the cone example derives it.
+    assert_eq!(out.matches("N/m  (given)").count(), 3, "{out}");
+    assert_eq!(
+        out.matches("N/m  (from the cone model)").count(),
+        1,
         "{out}"
     );
     assert!(out.contains("m_f") && out.contains("m_b + m_e"), "{out}");

@@ -128,9 +128,9 @@ fn compare_and_fit_on_a_synthetic_recording() {
         "--scenario",
         "frame3",
         "--set",
-        "k_e=5.7e7",
+        "k_e=6.86e7",
         "--set",
-        "c_e=8.8e4",
+        "c_e=1.26e5",
         "--set",
         "k_p=1.68e8",
         "--starts",
@@ -143,7 +143,7 @@ fn compare_and_fit_on_a_synthetic_recording() {
     assert!(t.contains("reproduced: periodic loss of contact"), "{t}");
     let j = json(&out.join("fit.json"));
     let est = j["result"]["estimates"].as_array().unwrap();
-    for (e, truth) in est.iter().zip([4.078e7, 1.4588e5, 1.2e8]) {
+    for (e, truth) in est.iter().zip([4.9e7, 2.1e5, 2.8e8]) {
         let v = e["value"].as_f64().unwrap();
         assert!((v / truth - 1.0).abs() < 0.05, "{e}");
     }

@@ -698,19 +698,22 @@ mod tests {
 
     #[test]
     fn a_different_soil_is_a_mode_mismatch() {
-        // Measured on frame 1's soil at 51 Hz and 250 kg (double jump), simulated with frame 2's
-        // stiffer soil (the second pass): no double jump, and the figures say so.
+        // Measured on frame 1's soil at 51 Hz and 250 kg (double jump), simulated with a soil
+        // half as stiff (k_e 3e7 N/m): a touchdown in every period, no double jump, and the
+        // figures say so.
         let p = Scenario::bundled_with_overrides("frame1", &["m_a=250".into()])
             .unwrap()
             .params;
         let w = window_of(&p, 5.0, 0.4, 3200.0);
         let mut other = p;
-        other.soil = Scenario::bundled("frame2").unwrap().params.soil;
+        other.soil.stiffness_n_per_m = 3e7;
         let c = compare(&other, &w, &CompareOptions::default()).unwrap();
         assert_eq!(c.field.mode, Mode::DoubleJump);
         assert_ne!(c.sim.mode, Mode::DoubleJump);
         assert!(!c.modes_equal);
-        assert!(c.agreement.rms_error_rel > 0.1, "{:?}", c.agreement);
+        // The modes differ (which alone makes a fit say "not reproduced"); the force error is
+        // 6 % of the peak, above the 1 % of a reproduced window.
+        assert!(c.agreement.rms_error_rel > 0.05, "{:?}", c.agreement);
     }
 
     #[test]

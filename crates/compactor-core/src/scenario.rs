@@ -22,7 +22,14 @@ pub const BUNDLED: &[(&str, &str)] = &[
     ("frame1", include_str!("../../../scenarios/frame1.toml")),
     ("frame2", include_str!("../../../scenarios/frame2.toml")),
     ("frame3", include_str!("../../../scenarios/frame3.toml")),
+    (
+        "cone-example",
+        include_str!("../../../scenarios/cone-example.toml"),
+    ),
 ];
+
+/// The bundled scenario every command uses when none is named: time frame 1 of Table 1.
+pub const DEFAULT_SCENARIO: &str = "frame1";
 
 /// Paper symbols accepted in overrides, and the scenario key each stands for.
 pub const ALIASES: &[(&str, &str)] = &[
@@ -150,7 +157,7 @@ impl Scenario {
         wire.into_scenario(origin)
     }
 
-    /// A bundled scenario by name (`frame1`, `frame2`, `frame3`).
+    /// A bundled scenario by name (`frame1`, `frame2`, `frame3`, `cone-example`).
     pub fn bundled(name: &str) -> Result<Self, ScenarioError> {
         Self::bundled_with_overrides(name, &[])
     }
@@ -232,16 +239,22 @@ impl Wire {
         let _ = ws.note;
         let (k_e, c_e, cone) = match (ws.stiffness_n_per_m, ws.damping_ns_per_m, ws.cone) {
             (Some(k), Some(c), None) => (k, c, None),
-            (k, c, Some(cone)) => {
+            (None, None, Some(cone)) => {
                 cone.validate().map_err(invalid)?;
                 let s = cone.stiffness();
-                // A k_e given beside the cone (typically an override such as soil.k_e=1e8)
-                // replaces the cone's; c_e then follows the cone's c_e ∝ √k_e unless given.
-                let k_e = k.unwrap_or(s.stiffness_n_per_m);
-                let c_e = c.unwrap_or_else(|| {
-                    crate::cone::scale_damping(s.damping_ns_per_m, s.stiffness_n_per_m, k_e)
-                });
-                (k_e, c_e, Some(cone))
+                (s.stiffness_n_per_m, s.damping_ns_per_m, Some(cone))
+            }
+            (k, c, Some(_)) => {
+                let given = match (k, c) {
+                    (Some(_), Some(_)) => "stiffness_n_per_m (k_e) and damping_ns_per_m (c_e)",
+                    (Some(_), None) => "stiffness_n_per_m (k_e)",
+                    _ => "damping_ns_per_m (c_e)",
+                };
+                return Err(soil_err(&format!(
+                    "gives {given} beside a [soil.cone] table: give the soil either directly \
+                     (stiffness_n_per_m and damping_ns_per_m) or through the cone model, not both \
+                     (to change a cone soil's stiffness, set soil.cone.shear_modulus_pa)"
+                )));
             }
             _ => {
                 return Err(soil_err(
@@ -342,15 +355,47 @@ plastic_stiffness_n_per_m = 2e8
     }
 
     #[test]
-    fn stiffness_override_on_cone_soil_scales_damping_with_its_root() {
-        let base = Scenario::bundled("frame1").unwrap().params.soil;
-        let s = Scenario::bundled_with_overrides("frame1", &["soil.k_e=1e8".into()]).unwrap();
-        assert_eq!(s.params.soil.stiffness_n_per_m, 1e8);
-        let expect = base.damping_ns_per_m * (1e8 / base.stiffness_n_per_m).sqrt();
-        assert!((s.params.soil.damping_ns_per_m - expect).abs() < 1e-9 * expect);
-        let s = Scenario::bundled_with_overrides("frame1", &["k_e=1e8".into(), "c_e=5e4".into()])
-            .unwrap();
-        assert_eq!(s.params.soil.damping_ns_per_m, 5e4);
+    fn cone_soil_is_derived_and_never_mixed_with_direct_values() {
+        let s = Scenario::bundled("cone-example").unwrap();
+        let cone = s.cone.expect("the cone example derives its soil");
+        let k = cone.stiffness();
+        assert_eq!(s.params.soil.stiffness_n_per_m, k.stiffness_n_per_m);
+        assert_eq!(s.params.soil.damping_ns_per_m, k.damping_ns_per_m);
+        // The paper's frames give their soil directly.
+        for name in ["frame1", "frame2", "frame3"] {
+            assert!(Scenario::bundled(name).unwrap().cone.is_none(), "{name}");
+        }
+        // Both in one file, or a direct value laid over a cone soil by an override: refused,
+        // naming what was given and what to do instead.
+        let both = format!(
+            "{}\n[soil.cone]\nshear_modulus_pa = 2e7\npoisson_ratio = 0.3\ndensity_kg_m3 = 1900\nplate_area_m2 = 0.4\n",
+            GOOD
+        );
+        let e = err_of(&both);
+        assert!(
+            e.contains("my.toml")
+                && e.contains("[soil]")
+                && e.contains("stiffness_n_per_m (k_e) and damping_ns_per_m (c_e)")
+                && e.contains("not both"),
+            "{e}"
+        );
+        for o in ["k_e=1e8", "soil.c_e=1e5"] {
+            let e = Scenario::bundled_with_overrides("cone-example", &[o.into()])
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains("cone-example") && e.contains("soil.cone.shear_modulus_pa"),
+                "{o}: {e}"
+            );
+        }
+        // The cone soil's own key moves it.
+        let s = Scenario::bundled_with_overrides(
+            "cone-example",
+            &["soil.cone.shear_modulus_pa=5.6e7".into()],
+        )
+        .unwrap();
+        let ratio = s.params.soil.stiffness_n_per_m / k.stiffness_n_per_m;
+        assert!((ratio - 2.0).abs() < 1e-12, "{ratio}");
     }
 
     #[test]
@@ -373,9 +418,12 @@ plastic_stiffness_n_per_m = 2e8
             "plate_mass_kg = 295\nplate_mas_kg = 1",
         ));
         assert!(e.contains("unknown field `plate_mas_kg`"), "{e}");
-        let e = Scenario::bundled_with_overrides("frame1", &["soil.cone.shear_modulus=3e7".into()])
-            .unwrap_err()
-            .to_string();
+        let e = Scenario::bundled_with_overrides(
+            "cone-example",
+            &["soil.cone.shear_modulus=3e7".into()],
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("unknown field `shear_modulus`"), "{e}");
         let cut = GOOD.split("[soil]").next().unwrap();
         let e = err_of(cut);

@@ -233,18 +233,19 @@ mod tests {
     use super::*;
 
     #[test]
-    fn verbose_shows_derived_soil_and_masses() {
+    fn verbose_shows_given_or_derived_soil_and_masses() {
         let s = Scenario::bundled("frame1").unwrap();
         let text = describe(&s);
         let k_e = s.params.soil.stiffness_n_per_m;
         for needle in [
             "frame1:",
+            "Table 1",
             "m_f",
             "385 kg",
             "m_b + m_e",
             "315 kg",
             "k_e",
-            "N/m  (from the cone model)",
+            "N/m  (given)",
             "c_e",
             "k_p",
             "51 Hz",
@@ -252,5 +253,22 @@ mod tests {
             assert!(text.contains(needle), "missing `{needle}` in\n{text}");
         }
         assert!(text.contains(&num(k_e)), "{text}");
+        assert!(!text.contains("cone model)"), "{text}");
+        // The cone example names the model and its inputs.
+        let s = Scenario::bundled("cone-example").unwrap();
+        let text = describe(&s);
+        for needle in [
+            "N/m  (from the cone model)",
+            "shear modulus",
+            "G",
+            "nu",
+            "rho",
+        ] {
+            assert!(text.contains(needle), "missing `{needle}` in\n{text}");
+        }
+        assert!(
+            text.contains(&num(s.params.soil.stiffness_n_per_m)),
+            "{text}"
+        );
     }
 }
