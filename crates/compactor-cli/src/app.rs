@@ -56,6 +56,14 @@ impl<'a> Context<'a> {
         }
     }
 
+    /// A plain line on stderr (no prefix), such as `scenario: frame1 (bundled, ...)`;
+    /// suppressed by `--quiet`.
+    pub fn info(&mut self, message: impl Display) {
+        if !self.global.quiet {
+            let _ = writeln!(self.err, "{message}");
+        }
+    }
+
     /// A warning on stderr (`warning: ...`); the run then exits with [`exit::WARNINGS`].
     pub fn warn(&mut self, message: impl Display) {
         self.warnings += 1;
@@ -81,19 +89,70 @@ pub fn run(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
     finish(result, warnings, err)
 }
 
-/// Maps a handler's result to an exit status, printing an error as `error: {:#}` on `err`.
+/// A usage error found after parsing (two flags that contradict each other, say): printed as
+/// any error, but the exit status is [`exit::USAGE`], as for clap's own usage errors.
 ///
-/// A broken pipe on stdout is success: the reader has seen all it wanted.
+/// ```
+/// use compactor_cli::app::{finish, exit, UsageError};
+/// let e = anyhow::Error::new(UsageError("--max-periods 50 is not above --transient 100".into()));
+/// assert_eq!(finish(Err(e), 0, &mut Vec::new()), exit::USAGE);
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct UsageError(pub String);
+
+impl Display for UsageError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for UsageError {}
+
+/// Returns early with a [`UsageError`] (exit status 2).
+#[macro_export]
+macro_rules! usage_bail {
+    ($($arg:tt)*) => {
+        return Err(anyhow::Error::new($crate::app::UsageError(format!($($arg)*))))
+    };
+}
+
+/// Maps a handler's result to an exit status, printing an error as `error: ` and its chain of
+/// causes ([`describe_error`]) on `err`.
+///
+/// A broken pipe on stdout is success: the reader has seen all it wanted. A [`UsageError`]
+/// anywhere in the chain gives [`exit::USAGE`].
 pub fn finish(result: anyhow::Result<()>, warnings: usize, err: &mut dyn Write) -> u8 {
     match result {
         Ok(()) if warnings > 0 => exit::WARNINGS,
         Ok(()) => exit::SUCCESS,
         Err(e) if is_broken_pipe(&e) => exit::SUCCESS,
         Err(e) => {
-            let _ = writeln!(err, "error: {e:#}");
-            exit::FAILURE
+            let _ = writeln!(err, "error: {}", describe_error(&e));
+            if e.chain().any(|c| c.downcast_ref::<UsageError>().is_some()) {
+                exit::USAGE
+            } else {
+                exit::FAILURE
+            }
         }
     }
+}
+
+/// The error and its causes joined by `: ` (as `{:#}` does), but without a cause whose text
+/// the message so far already ends with: a library error whose `Display` includes its
+/// `source` would otherwise be printed twice (`X = 0: expected > 0: X = 0: expected > 0`).
+pub fn describe_error(e: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in e.chain() {
+        let part = cause.to_string();
+        if text.ends_with(&part) {
+            continue;
+        }
+        if !text.is_empty() {
+            text.push_str(": ");
+        }
+        text.push_str(&part);
+    }
+    text
 }
 
 /// True when `err` was caused by writing to a closed pipe.
@@ -123,6 +182,46 @@ mod tests {
         assert_eq!(finish(other, 0, &mut err), exit::FAILURE);
         let printed = String::from_utf8(err).unwrap();
         assert_eq!(printed, "error: reading `x.toml`: inner cause\n");
+    }
+
+    /// A library error whose message already includes its source, as the core's
+    /// `ScenarioError::Invalid` does.
+    #[derive(Debug)]
+    struct Outer(io::Error);
+
+    impl Display for Outer {
+        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            write!(f, "frame1: {}", self.0)
+        }
+    }
+
+    impl std::error::Error for Outer {
+        fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+            Some(&self.0)
+        }
+    }
+
+    #[test]
+    fn issue_12_a_cause_already_in_the_message_is_printed_once() {
+        // Before: "error: --scenario frame1: frame1: f = 0: expected > 0: f = 0: expected > 0".
+        let inner = io::Error::other("exciter.freq_hz = 0: expected > 0");
+        let e = anyhow::Error::new(Outer(inner)).context("--scenario frame1");
+        assert_eq!(
+            describe_error(&e),
+            "--scenario frame1: frame1: exciter.freq_hz = 0: expected > 0"
+        );
+        let mut err = Vec::new();
+        assert_eq!(finish(Err(e), 0, &mut err), exit::FAILURE);
+        let printed = String::from_utf8(err).unwrap();
+        assert_eq!(printed.matches("expected > 0").count(), 1, "{printed}");
+    }
+
+    #[test]
+    fn usage_errors_exit_with_2_even_under_context() {
+        let e = anyhow::Error::new(UsageError("--threads 0".into())).context("map");
+        let mut err = Vec::new();
+        assert_eq!(finish(Err(e), 0, &mut err), exit::USAGE);
+        assert_eq!(String::from_utf8(err).unwrap(), "error: map: --threads 0\n");
     }
 
     #[test]

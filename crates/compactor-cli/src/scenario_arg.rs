@@ -17,6 +17,10 @@
 //! assert_eq!(s.params.exciter.freq_hz, 54.0);
 //! ```
 //!
+//! Without `--scenario` a command takes [`DEFAULT_SCENARIO`] (frame 1 of Table 1), so
+//! `compactor map --freq 30..60` works as typed; [`scenario_line`] says on stderr which
+//! scenario was used.
+//!
 //! Resolution of `--scenario X`: `X` is read as a file when it looks like a path (it contains a
 //! path separator or ends in `.toml`); otherwise it is a bundled name, and only when no bundled
 //! scenario has that name but a file `X` exists is that file read.
@@ -26,7 +30,7 @@ use std::path::Path;
 use anyhow::{bail, Context as _};
 use clap::Args;
 use compactor_core::scenario::{bundled_text, BUNDLED};
-use compactor_core::Scenario;
+use compactor_core::{Scenario, ScenarioError};
 
 /// Scenario values changed from the command line; flatten into any command that loads a scenario.
 #[derive(Debug, Clone, Default, PartialEq, Args)]
@@ -65,13 +69,17 @@ impl Overrides {
     }
 }
 
+/// The scenario of every command that takes `--scenario`, when it is not given: frame 1 of
+/// Table 1 (the paper's double-jump frame).
+pub const DEFAULT_SCENARIO: &str = "frame1";
+
 /// `--scenario NAME|PATH` plus [`Overrides`].
 #[derive(Debug, Clone, PartialEq, Args)]
 pub struct ScenarioArgs {
     /// A bundled scenario (frame1, frame2, frame3; see `compactor scenarios`) or the path of a
-    /// scenario TOML file.
+    /// scenario TOML file [default: frame1].
     #[arg(long, value_name = "NAME|PATH", help_heading = "Scenario")]
-    pub scenario: String,
+    pub scenario: Option<String>,
     /// Overrides applied on top of the scenario.
     #[command(flatten)]
     pub overrides: Overrides,
@@ -80,8 +88,47 @@ pub struct ScenarioArgs {
 impl ScenarioArgs {
     /// Reads, overrides and validates the scenario; errors name `--scenario`, the file and the key.
     pub fn load(&self) -> anyhow::Result<Scenario> {
-        load_scenario(&self.scenario, &self.overrides)
+        load_scenario(self.spec(), &self.overrides)
     }
+
+    /// What `--scenario` said, or [`DEFAULT_SCENARIO`].
+    pub fn spec(&self) -> &str {
+        spec_or_default(self.scenario.as_deref())
+    }
+
+    /// The line that says which scenario was used (see [`scenario_line`]).
+    pub fn line(&self, s: &Scenario) -> String {
+        scenario_line(self.scenario.as_deref(), &s.name)
+    }
+}
+
+/// `spec`, or [`DEFAULT_SCENARIO`] when `--scenario` was not given.
+pub fn spec_or_default(spec: Option<&str>) -> &str {
+    spec.unwrap_or(DEFAULT_SCENARIO)
+}
+
+/// One line for stderr naming the scenario a command used and where it came from:
+/// `scenario: frame1 (bundled, Table 1 frame 1; the default, --scenario chooses another)`, or
+/// `scenario: mine (file ./mine.toml)`. `spec` is what `--scenario` said, `None` for the
+/// default; `name` is the scenario's name.
+pub fn scenario_line(spec: Option<&str>, name: &str) -> String {
+    let given = spec_or_default(spec);
+    let origin = if !looks_like_path(given) && bundled_text(given).is_some() {
+        match given.strip_prefix("frame") {
+            Some(n) if !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()) => {
+                format!("bundled, Table 1 frame {n}")
+            }
+            _ => "bundled".to_string(),
+        }
+    } else {
+        format!("file {given}")
+    };
+    let default = if spec.is_none() {
+        "; the default, --scenario chooses another"
+    } else {
+        ""
+    };
+    format!("scenario: {name} ({origin}{default})")
 }
 
 /// Resolves `spec` (a bundled name or a path) and applies `overrides`.
@@ -92,7 +139,7 @@ pub fn load_scenario(spec: &str, overrides: &Overrides) -> anyhow::Result<Scenar
     }
     if let Some(text) = bundled_text(spec) {
         return Scenario::from_toml_str_with_overrides(text, spec, &list)
-            .map_err(anyhow::Error::new)
+            .map_err(scenario_error)
             .with_context(|| format!("--scenario {spec}"));
     }
     if Path::new(spec).is_file() {
@@ -121,11 +168,31 @@ fn load_file(path: &Path, overrides: &[String]) -> anyhow::Result<Scenario> {
     })?;
     let origin = path.display().to_string();
     Scenario::from_toml_str_with_overrides(&text, &origin, overrides)
-        .map_err(anyhow::Error::new)
+        .map_err(scenario_error)
         .with_context(|| format!("--scenario {origin}"))
 }
 
-fn looks_like_path(spec: &str) -> bool {
+/// A scenario error for the command line, in the scenario file's own keys.
+///
+/// The core validates the converted parameters, so an angle given as `exciter.phase_deg` in
+/// the file is checked, and named, as `exciter.phase_rad`; here the message is put back into
+/// the key and unit the user wrote. (The core's `ScenarioError::Invalid` also prints its source
+/// in its own message; [`crate::app::describe_error`] prints such a cause once.)
+pub fn scenario_error(e: ScenarioError) -> anyhow::Error {
+    match e {
+        ScenarioError::Invalid { origin, source } if source.field == "exciter.phase_rad" => {
+            anyhow::anyhow!(
+                "{origin}: exciter.phase_deg = {}: expected a finite angle in degrees",
+                source.value.to_degrees()
+            )
+        }
+        e => anyhow::Error::new(e),
+    }
+}
+
+/// True when `--scenario X` names a file rather than a bundled scenario (it contains a path
+/// separator or ends in `.toml`).
+pub fn looks_like_path(spec: &str) -> bool {
     spec.contains('/') || spec.contains(std::path::MAIN_SEPARATOR) || spec.ends_with(".toml")
 }
 
@@ -169,7 +236,7 @@ mod tests {
 
     fn args(spec: &str) -> ScenarioArgs {
         ScenarioArgs {
-            scenario: spec.into(),
+            scenario: Some(spec.into()),
             overrides: Overrides::default(),
         }
     }
@@ -224,6 +291,38 @@ mod tests {
         a.overrides.set = vec!["exciter.freq_hz=0".into()];
         let e = format!("{:#}", a.load().unwrap_err());
         assert!(e.contains("--scenario frame1") && e.contains("> 0"), "{e}");
+    }
+
+    #[test]
+    fn issue_9_no_scenario_means_frame1_and_the_line_says_so() {
+        let a = ScenarioArgs {
+            scenario: None,
+            overrides: Overrides::default(),
+        };
+        let s = a.load().unwrap();
+        assert_eq!(s.name, "frame1");
+        assert_eq!(
+            a.line(&s),
+            "scenario: frame1 (bundled, Table 1 frame 1; the default, --scenario chooses another)"
+        );
+        let s = args("frame3").load().unwrap();
+        assert_eq!(
+            args("frame3").line(&s),
+            "scenario: frame3 (bundled, Table 1 frame 3)"
+        );
+        assert_eq!(
+            scenario_line(Some("./x/mine.toml"), &s.name),
+            "scenario: frame3 (file ./x/mine.toml)"
+        );
+    }
+
+    #[test]
+    fn issue_12_a_nan_phase_is_named_by_the_files_key() {
+        let mut a = args("frame1");
+        a.overrides.set = vec!["exciter.phase_deg=nan".into()];
+        let e = format!("{:#}", a.load().unwrap_err());
+        assert!(e.contains("exciter.phase_deg = NaN"), "{e}");
+        assert!(!e.contains("phase_rad"), "{e}");
     }
 
     #[test]

@@ -187,3 +187,103 @@ fn closed_stdout_is_not_an_error() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(stderr(&o).is_empty(), "{}", stderr(&o));
 }
+
+/// Issue 9: `compactor map --freq 30..60`, as the README tells users to start, stopped with
+/// "the following required arguments were not provided: --scenario". Every command that takes
+/// `--scenario` now defaults to frame 1 and says so on one stderr line (not under --quiet).
+#[test]
+fn issue_9_scenario_defaults_to_frame1_and_is_named() {
+    let dir = tmp_dir("default-scenario");
+    let map = dir.join("map");
+    let o = compactor(&[
+        "map",
+        "--freq",
+        "50",
+        "--max-periods",
+        "150",
+        "--out",
+        map.to_str().unwrap(),
+    ]);
+    assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
+    let line =
+        "scenario: frame1 (bundled, Table 1 frame 1; the default, --scenario chooses another)";
+    assert_eq!(
+        stderr(&o).lines().filter(|l| *l == line).count(),
+        1,
+        "{}",
+        stderr(&o)
+    );
+    assert!(map.join("map.csv").is_file());
+
+    let sim = dir.join("sim");
+    let o = compactor(&["simulate", "--periods", "3", "--out", sim.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stderr(&o).contains(line), "{}", stderr(&o));
+    let summary = std::fs::read_to_string(sim.join("summary.json")).unwrap();
+    assert!(
+        summary.contains("\"scenario_arg\": \"frame1\""),
+        "{summary}"
+    );
+
+    let o = compactor(&[
+        "simulate",
+        "--scenario",
+        "frame3",
+        "--periods",
+        "3",
+        "--quiet",
+        "--out",
+        sim.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stderr(&o).is_empty(), "--quiet: {}", stderr(&o));
+    let o = compactor(&[
+        "simulate",
+        "--scenario",
+        "frame3",
+        "--periods",
+        "3",
+        "--out",
+        sim.to_str().unwrap(),
+    ]);
+    assert!(
+        stderr(&o).contains("scenario: frame3 (bundled, Table 1 frame 3)\n"),
+        "{}",
+        stderr(&o)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Issue 12: "frame1: exciter.freq_hz = 0: expected ...: exciter.freq_hz = 0: expected ..." —
+/// the core's error includes its source in its message and anyhow printed the source again.
+#[test]
+fn issue_12_a_parameter_error_is_printed_once() {
+    let o = compactor(&[
+        "scenarios",
+        "--scenario",
+        "frame1",
+        "--set",
+        "exciter.freq_hz=0",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert_eq!(e.matches("exciter.freq_hz = 0").count(), 1, "{e}");
+}
+
+/// Issue 12: a NaN phase was reported as `exciter.phase_rad`, a key no scenario file has.
+#[test]
+fn issue_12_a_nan_phase_is_named_phase_deg() {
+    let dir = tmp_dir("nan-phase");
+    let o = compactor(&[
+        "simulate",
+        "--set",
+        "exciter.phase_deg=nan",
+        "--out",
+        dir.join("o").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(e.contains("exciter.phase_deg = NaN"), "{e}");
+    assert!(!e.contains("phase_rad"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -15,7 +15,7 @@ use crate::numfmt::num;
 use crate::output::OutputDir;
 use crate::plot::{Figure, PointSet, Scatter};
 use crate::range::{RangeSpec, Resolution};
-use crate::scenario_arg::{finite_f64, load_scenario, Overrides};
+use crate::scenario_arg::{finite_f64, load_scenario, scenario_line, spec_or_default, Overrides};
 
 /// Examples shown under `compactor bifurcation --help`.
 pub const AFTER_HELP: &str = "\
@@ -50,9 +50,10 @@ pub enum Sweeps {
 /// Arguments of `compactor bifurcation`.
 #[derive(Debug, Clone, Args)]
 pub struct BifurcationArgs {
-    /// A bundled scenario (frame1, frame2, frame3) or the path of a scenario TOML file.
+    /// A bundled scenario (frame1, frame2, frame3) or the path of a scenario TOML file
+    /// [default: frame1].
     #[arg(long, value_name = "NAME|PATH", help_heading = "Scenario")]
-    pub scenario: String,
+    pub scenario: Option<String>,
     /// Override a scenario value, KEY=VALUE (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE", help_heading = "Scenario")]
     pub set: Vec<String>,
@@ -129,7 +130,8 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
         m_a: args.m_a,
         freq: None,
     };
-    let scenario = load_scenario(&args.scenario, &overrides)?;
+    let scenario = load_scenario(spec_or_default(args.scenario.as_deref()), &overrides)?;
+    ctx.info(scenario_line(args.scenario.as_deref(), &scenario.name));
     let freqs = args.freq.values("--freq", Resolution::Step(0.25))?;
     let tol = Tolerances {
         rtol: args.rtol.unwrap_or(Tolerances::default().rtol),

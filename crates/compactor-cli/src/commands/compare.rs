@@ -149,6 +149,7 @@ pub fn warn_inputs(ctx: &mut Context, s: &Scenario, m: &Measured) {
 pub fn run(args: &CompareArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let m = args.measured.load()?;
     let s = args.scenario.load()?;
+    ctx.info(args.scenario.line(&s));
     warn_inputs(ctx, &s, &m);
     let out = OutputDir::create(&args.out)?;
     let opts = compare_options(&args.measured);

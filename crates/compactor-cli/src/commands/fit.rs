@@ -96,6 +96,7 @@ pub fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
     }
     let m = args.measured.load()?;
     let s = args.scenario.load()?;
+    ctx.info(args.scenario.line(&s));
     warn_inputs(ctx, &s, &m);
     let out = OutputDir::create(&args.out)?;
     let opts = FitOptions {
@@ -125,7 +126,7 @@ pub fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
             "compactor fit {} --layout {} --window {a}..{b} --scenario {} --params {}",
             args.measured.recording.display(),
             args.measured.layout.display(),
-            args.scenario.scenario,
+            args.scenario.spec(),
             args.params
         ),
     );

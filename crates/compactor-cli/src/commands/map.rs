@@ -25,7 +25,7 @@ use crate::mapfiles::{self, RunInfo, Summary};
 use crate::numfmt::num;
 use crate::output::OutputDir;
 use crate::range::{KeyRange, RangeSpec, Resolution};
-use crate::scenario_arg::{load_scenario, Overrides};
+use crate::scenario_arg::{load_scenario, scenario_line, spec_or_default, Overrides};
 
 /// Examples shown under `compactor map --help`.
 pub const AFTER_HELP: &str = "\
@@ -50,9 +50,10 @@ modes[-k<i>].png/.svg and peak_force[-k<i>].png/.svg (one per soil stiffness), j
 /// Arguments of `compactor map`.
 #[derive(Debug, Clone, Args)]
 pub struct MapArgs {
-    /// A bundled scenario (frame1, frame2, frame3) or the path of a scenario TOML file.
+    /// A bundled scenario (frame1, frame2, frame3) or the path of a scenario TOML file
+    /// [default: frame1].
     #[arg(long, value_name = "NAME|PATH", help_heading = "Scenario")]
-    pub scenario: String,
+    pub scenario: Option<String>,
     /// Override a scenario value for every cell, KEY=VALUE (repeatable), as in `compactor
     /// scenarios --set`.
     #[arg(long = "set", value_name = "KEY=VALUE", help_heading = "Scenario")]
@@ -234,8 +235,9 @@ impl MapSetup {
             set: args.set.clone(),
             ..Overrides::default()
         };
-        let scenario = load_scenario(&args.scenario, &overrides)?;
-        let (text, origin) = scenario_text(&args.scenario)?;
+        let spec_arg = spec_or_default(args.scenario.as_deref());
+        let scenario = load_scenario(spec_arg, &overrides)?;
+        let (text, origin) = scenario_text(spec_arg)?;
         let base = scenario.params;
 
         let mut axes = vec![axis(
@@ -302,7 +304,7 @@ impl MapSetup {
             tool_version: env!("CARGO_PKG_VERSION").into(),
             scenario: ScenarioInfo {
                 name: scenario.name.clone(),
-                spec: args.scenario.clone(),
+                spec: spec_arg.to_string(),
                 description: scenario.description.clone(),
                 source: scenario.source.clone(),
                 text_hash: format!("{:016x}", fnv1a(text.as_bytes())),
@@ -407,6 +409,7 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let start = Instant::now();
     let setup = MapSetup::from_args(args)?;
     let id = &setup.identity;
+    ctx.info(scenario_line(args.scenario.as_deref(), &id.scenario.name));
     let out_path = args
         .out
         .clone()

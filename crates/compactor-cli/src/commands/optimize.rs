@@ -24,7 +24,7 @@ use crate::numfmt::num;
 use crate::output::OutputDir;
 use crate::plot::{Figure, GridAxes, Marker, MarkerShape, Rgb, ValueMap, PALETTE};
 use crate::range::{RangeSpec, Resolution, MAX_VALUES};
-use crate::scenario_arg::{finite_f64, load_scenario, Overrides};
+use crate::scenario_arg::{finite_f64, load_scenario, scenario_line, spec_or_default, Overrides};
 
 /// Examples shown under `compactor optimize --help`.
 pub const AFTER_HELP: &str = "\
@@ -67,9 +67,10 @@ impl From<CriterionArg> for Criterion {
 /// Arguments of `compactor optimize`.
 #[derive(Debug, Clone, Args)]
 pub struct OptimizeArgs {
-    /// A bundled scenario (frame1, frame2, frame3) or the path of a scenario TOML file.
+    /// A bundled scenario (frame1, frame2, frame3) or the path of a scenario TOML file
+    /// [default: frame1].
     #[arg(long, value_name = "NAME|PATH", help_heading = "Scenario")]
-    pub scenario: String,
+    pub scenario: Option<String>,
     /// Override a scenario value, KEY=VALUE (repeatable), as in `compactor scenarios --set`.
     #[arg(long = "set", value_name = "KEY=VALUE", help_heading = "Scenario")]
     pub set: Vec<String>,
@@ -198,7 +199,7 @@ pub fn spec_from_args(args: &OptimizeArgs) -> anyhow::Result<(String, OptimizeSp
         set: args.set.clone(),
         ..Overrides::default()
     };
-    let scenario = load_scenario(&args.scenario, &overrides)?;
+    let scenario = load_scenario(spec_or_default(args.scenario.as_deref()), &overrides)?;
     let freq = lattice("--freq", &args.freq, "--freq-step", args.freq_step, 0.5)?;
     let load = lattice("--m-a", &args.m_a, "--m-a-step", args.m_a_step, 50.0)?;
     if freq.lo <= 0.0 {
@@ -467,6 +468,7 @@ fn round3(v: f64) -> f64 {
 pub fn run(args: &OptimizeArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let start = Instant::now();
     let (name, spec) = spec_from_args(args)?;
+    ctx.info(scenario_line(args.scenario.as_deref(), &name));
     let out_path = args
         .out
         .clone()

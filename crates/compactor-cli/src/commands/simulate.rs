@@ -469,7 +469,7 @@ pub fn render(
 ) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
     let p = &plan.scenario.params;
     let summary = Summary {
-        scenario_arg: &args.scenario.scenario,
+        scenario_arg: args.scenario.spec(),
         overrides: args.scenario.overrides.to_strings(),
         scenario: &plan.scenario,
         tolerances: r.tolerances,
@@ -552,6 +552,7 @@ pub fn human_summary(plan: &Plan, r: &RunResult, out_dir: &str) -> String {
 /// Runs `compactor simulate`.
 pub fn run(args: &SimulateArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let plan = Plan::new(args)?;
+    ctx.info(args.scenario.line(&plan.scenario));
     // Create the directory first, so a bad --out fails before a long run; files come after.
     let out = OutputDir::create(&args.out)?;
     if plan.record_capped {
