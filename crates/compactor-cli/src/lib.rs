@@ -17,6 +17,7 @@
 //! - [`progress`]: a progress bar on stderr that hides itself when stderr is not a terminal.
 //! - [`range`]: axis ranges (`30..60:0.5`, `log:2.5e7..1.5e8/5`, `35,51,54`).
 //! - [`journal`], [`mapfiles`]: a map's journal (resume, shards) and its final files.
+//! - [`limits`]: bounded resources (cells per map run, `--threads`).
 //!
 //! ```no_run
 //! use compactor_cli::plot::{Figure, LinePlot, Panel, Series};
@@ -30,6 +31,7 @@ pub mod app;
 pub mod cli;
 pub mod commands;
 pub mod journal;
+pub mod limits;
 pub mod mapfiles;
 pub mod numfmt;
 pub mod output;

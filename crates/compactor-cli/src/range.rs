@@ -84,14 +84,30 @@ fn number(text: &str, what: &str, whole: &str) -> Result<f64, RangeError> {
     Ok(v)
 }
 
+/// The count after `/`: a whole number from 1 to [`MAX_VALUES`] (`1e3` is accepted as 1000).
+/// An absurd count (`/1e12`) is refused here, at parse time, before anything is allocated.
 fn count(text: &str, whole: &str) -> Result<usize, RangeError> {
     let t = text.trim();
-    match t.parse::<usize>() {
-        Ok(n) if n >= 1 => Ok(n),
-        _ => Err(RangeError(format!(
-            "`{whole}`: the count `{t}` after `/` must be a whole number of at least 1"
-        ))),
+    let n = t
+        .parse::<f64>()
+        .ok()
+        .filter(|n| *n >= 1.0 && n.fract() == 0.0)
+        .ok_or_else(|| {
+            RangeError(format!(
+                "`{whole}`: the count `{t}` after `/` must be a whole number of at least 1"
+            ))
+        })?;
+    if n > MAX_VALUES as f64 {
+        return Err(too_many(whole, n));
     }
+    Ok(n as usize)
+}
+
+fn too_many(whole: &str, n: f64) -> RangeError {
+    RangeError(format!(
+        "`{whole}`: {n:.0} values is more than the {MAX_VALUES} one axis may have (a larger \
+         step or a smaller count)"
+    ))
 }
 
 impl FromStr for RangeSpec {
@@ -141,6 +157,12 @@ impl FromStr for RangeSpec {
                     return Err(RangeError(format!(
                         "`{whole}`: the step after `:` must be above 0"
                     )));
+                }
+                if let (Ok(a), Ok(b)) = (a.trim().parse::<f64>(), b.trim().parse::<f64>()) {
+                    let n = ((b - a) / st).floor() + 1.0;
+                    if n > MAX_VALUES as f64 {
+                        return Err(too_many(whole, n));
+                    }
                 }
                 (b, Some(Resolution::Step(st)))
             } else if let Some((b, n)) = b.split_once('/') {
@@ -366,9 +388,10 @@ mod tests {
             assert!(e.contains(says), "{text}: {e}");
             assert!(e.contains("30..60:0.5") && e.contains("log:"), "{e}");
         }
-        let spec: RangeSpec = "0..1:1e-9".parse().unwrap();
+        // A default resolution that gives too many values is only known with the flag.
+        let spec: RangeSpec = "0..1".parse().unwrap();
         let e = spec
-            .values("--freq", Resolution::Step(1.0))
+            .values("--freq", Resolution::Step(1e-9))
             .unwrap_err()
             .to_string();
         assert!(e.starts_with("--freq: ") && e.contains("100000"), "{e}");
@@ -378,6 +401,23 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("--load"));
+    }
+
+    /// Issue 12: `30..60/1e12` must be refused when it is parsed, not after a grid of 1e12
+    /// values has been asked for.
+    #[test]
+    fn issue_12_absurd_counts_and_steps_are_refused_at_parse_time() {
+        for text in [
+            "30..60/1e12",
+            "30..60/1000000000000",
+            "log:1..2/1e9",
+            "30..60:1e-9",
+        ] {
+            let e = text.parse::<RangeSpec>().unwrap_err().to_string();
+            assert!(e.contains("more than the 100000"), "{text}: {e}");
+        }
+        assert_eq!(vals("0..1/1e1", Resolution::Step(1.0)).len(), 10);
+        assert!("30..60/2.5".parse::<RangeSpec>().is_err());
     }
 
     #[test]

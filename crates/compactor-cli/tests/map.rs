@@ -274,7 +274,7 @@ fn bad_ranges_and_flags_name_the_flag() {
         let e = stderr(&o);
         assert!(e.contains(says), "{args:?}: {e}");
     }
-    // Errors found after parsing: exit 1, still naming the flag.
+    // A step giving too many values is refused when the range is parsed: a usage error.
     let o = compactor(&[
         "map",
         "--scenario",
@@ -284,8 +284,14 @@ fn bad_ranges_and_flags_name_the_flag() {
         "--out",
         out,
     ]);
-    assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains("--freq: "), "{}", stderr(&o));
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--freq"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("more than the 100000"),
+        "{}",
+        stderr(&o)
+    );
+    // Errors found after parsing: exit 1, still naming the flag.
     let o = compactor(&[
         "map",
         "--scenario",
@@ -367,5 +373,114 @@ fn bifurcation_writes_csv_and_picture() {
     let svg = String::from_utf8(read(dir.join("bifurcation.svg"))).unwrap();
     assert!(svg.contains("sweep up") && svg.contains("sweep down") && svg.contains("f [Hz]"));
     assert!(dir.join("bifurcation.png").is_file());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Issue 12, bounded resources: a 1e9-cell map tried to allocate 200 GB and aborted with a
+/// backtrace; `30..60/1e12` was accepted by the parser; `--threads 100000` started 925 threads
+/// and computed nothing; `--max-periods` not above `--transient` labelled every cell chaotic
+/// with infinite forces and exit status 0. All are refused now, before any cell is allocated.
+#[test]
+fn issue_12_huge_maps_absurd_counts_threads_and_periods_are_refused() {
+    let dir = tmp_dir("bounds");
+    let out = dir.join("m");
+    let out = out.to_str().unwrap();
+    let start = std::time::Instant::now();
+    let o = compactor(&[
+        "map",
+        "--freq",
+        "0..99999/100000",
+        "--load",
+        "0..99999/10000",
+        "--out",
+        out,
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    for needle in [
+        "1000000000 cells",
+        "100000 x 10000",
+        "10000000",
+        "--shard K/N",
+        "N >= 100",
+    ] {
+        assert!(e.contains(needle), "`{needle}` missing: {e}");
+    }
+    assert!(!e.contains("panicked") && !e.contains("backtrace"), "{e}");
+    assert!(
+        start.elapsed().as_secs() < 20,
+        "refusing took {:?}",
+        start.elapsed()
+    );
+    assert!(!Path::new(out).join("journal.jsonl").exists());
+    // A shard of the same map that holds less than the limit is accepted (only parsed here:
+    // --max-periods 1 is then refused, which shows the cell count passed).
+    let o = compactor(&[
+        "map",
+        "--freq",
+        "0..99999/100000",
+        "--load",
+        "0..99999/10000",
+        "--shard",
+        "0/1000",
+        "--max-periods",
+        "1",
+        "--out",
+        out,
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--max-periods 1"), "{}", stderr(&o));
+
+    for (args, says) in [
+        (vec!["--freq", "30..60/1e12"], "more than the 100000"),
+        (
+            vec!["--freq", "30", "--threads", "100000"],
+            "100000 threads is more than",
+        ),
+        (
+            vec!["--freq", "30", "--max-periods", "50"],
+            "--max-periods 50 is not above --transient 100 (the default)",
+        ),
+        (
+            vec!["--freq", "30", "--max-periods", "200", "--transient", "200"],
+            "--max-periods 200 is not above --transient 200",
+        ),
+    ] {
+        let mut a = vec!["map", "--out", out];
+        a.extend(args.iter());
+        let o = compactor(&a);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
+    }
+    let o = compactor(&[
+        "optimize",
+        "--freq",
+        "30..31",
+        "--m-a",
+        "0..50",
+        "--threads",
+        "100000",
+        "--out",
+        out,
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let o = compactor(&[
+        "optimize",
+        "--freq",
+        "30..31",
+        "--m-a",
+        "0..50",
+        "--max-periods",
+        "100",
+        "--out",
+        out,
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--max-periods 100 is not above"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!Path::new(out).exists() || std::fs::read_dir(out).unwrap().next().is_none());
     std::fs::remove_dir_all(&dir).unwrap();
 }

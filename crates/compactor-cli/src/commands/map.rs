@@ -21,6 +21,7 @@ use crate::journal::{
     self, fnv1a, key, AxisInfo, CellRecord, CellSet, JournalWriter, MapHeader, MapIdentity,
     ScenarioInfo, SweepMode,
 };
+use crate::limits::{parse_threads, worker_pool, MAX_MAP_CELLS};
 use crate::mapfiles::{self, RunInfo, Summary};
 use crate::numfmt::num;
 use crate::output::OutputDir;
@@ -111,9 +112,9 @@ pub struct MapArgs {
     /// also draws where up and down differ (hysteresis).
     #[arg(long, value_enum, default_value_t = SweepMode::None, help_heading = "Run")]
     pub sweep: SweepMode,
-    /// Worker threads (default: one per core).
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..), help_heading = "Run")]
-    pub threads: Option<u32>,
+    /// Worker threads (default: one per core; at most 4 per core).
+    #[arg(long, value_name = "N", value_parser = parse_threads, help_heading = "Run")]
+    pub threads: Option<usize>,
     /// Compute only shard K of N (0-based; every N-th cell from K, whole frequency lines with
     /// --sweep) into shard-K-of-N.jsonl; join the shards with `compactor merge`.
     #[arg(long, value_name = "K/N", value_parser = parse_shard, help_heading = "Run")]
@@ -289,6 +290,8 @@ impl MapSetup {
             extra.push(kr.key.clone());
         }
 
+        check_cell_count(&axes, args)?;
+
         let tol = Tolerances {
             rtol: args.rtol.unwrap_or(Tolerances::default().rtol),
             ..Tolerances::default()
@@ -300,6 +303,7 @@ impl MapSetup {
             p_max: args.p_max.map(|p| p as usize).unwrap_or(d.p_max),
             ..d
         };
+        check_periods(&opts, args.max_periods.is_some(), args.transient.is_some())?;
         let identity = MapIdentity {
             tool_version: env!("CARGO_PKG_VERSION").into(),
             scenario: ScenarioInfo {
@@ -336,6 +340,84 @@ impl MapSetup {
         };
         Ok(Self { identity, spec })
     }
+}
+
+/// Refuses a map whose run (or shard) would hold more than [`MAX_MAP_CELLS`] cells, before
+/// any cell, journal entry or index list is allocated; the message points to `--shard`.
+fn check_cell_count(axes: &[AxisInfo], args: &MapArgs) -> anyhow::Result<()> {
+    // In f64: a product of several 100 000-value axes overflows usize.
+    let per_dir: f64 = axes.iter().map(|a| a.values.len() as f64).product();
+    let dirs = args.sweep.directions().len() as f64;
+    let total = per_dir * dirs;
+    let (shard, n) = match args.shard {
+        Some((_, n)) => {
+            // With --sweep, shards are whole frequency lines.
+            let nf = axes[0].values.len() as f64;
+            let lines = if args.sweep == SweepMode::None {
+                per_dir
+            } else {
+                per_dir / nf
+            };
+            let per_line = if args.sweep == SweepMode::None {
+                1.0
+            } else {
+                nf
+            };
+            ((lines / n as f64).ceil() * per_line * dirs, n)
+        }
+        None => (total, 1),
+    };
+    // Beyond this even the cell indices of a shard's header overflow; no split helps.
+    const MAX_TOTAL: f64 = 1e15;
+    if shard <= MAX_MAP_CELLS as f64 && total <= MAX_TOTAL {
+        return Ok(());
+    }
+    let sizes = axes
+        .iter()
+        .map(|a| a.values.len().to_string())
+        .collect::<Vec<_>>()
+        .join(" x ");
+    let sweeps = if dirs > 1.0 { " x 2 sweeps" } else { "" };
+    if total > MAX_TOTAL {
+        bail!(
+            "the map has {total:.0} cells ({sizes}{sweeps}), more than the {MAX_TOTAL:e} any \
+             set of shards can compute; choose coarser axes"
+        );
+    }
+    let need = (total / MAX_MAP_CELLS as f64).ceil();
+    let what = if n > 1 {
+        format!("its shard 1 of {n} has {shard:.0} cells")
+    } else {
+        format!("{total:.0} cells")
+    };
+    bail!(
+        "the map has {total:.0} cells ({sizes}{sweeps}): {what}, more than the {MAX_MAP_CELLS} \
+         one run may hold in memory; split it with --shard K/N for N >= {need:.0} (each shard \
+         holds only its own cells; `compactor merge` joins at most {MAX_MAP_CELLS} cells into \
+         one map.csv), or choose coarser axes"
+    )
+}
+
+/// Refuses `--max-periods` not above `--transient`: a cell would have no period left to be
+/// classified in (every cell came out `chaotic` with infinite forces, exit status 0).
+fn check_periods(
+    opts: &ClassifyOptions,
+    max_given: bool,
+    transient_given: bool,
+) -> anyhow::Result<()> {
+    if opts.max_periods > opts.transient_periods {
+        return Ok(());
+    }
+    let given = |yes: bool| if yes { "" } else { " (the default)" };
+    crate::usage_bail!(
+        "--max-periods {}{} is not above --transient {}{}: a cell needs periods after its \
+         transient to be classified; give a --max-periods above {} or a smaller --transient",
+        opts.max_periods,
+        given(max_given),
+        opts.transient_periods,
+        given(transient_given),
+        opts.transient_periods
+    )
 }
 
 /// Refuses an `--axis` key that the scenario does not have, or that another flag covers.
@@ -456,10 +538,7 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
         .map(|(d, v)| if d.is_some() { v.len() * nf } else { v.len() })
         .sum();
 
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads.unwrap_or(0) as usize)
-        .build()
-        .context("cannot start the worker threads (try a smaller --threads)")?;
+    let pool = worker_pool(args.threads)?;
     let threads = pool.current_num_threads();
     let bar = crate::progress::bar(todo_cells as u64, "cells", ctx.global().quiet);
     let spec = &setup.spec;

@@ -10,6 +10,7 @@ use clap::Args;
 
 use crate::app::Context;
 use crate::journal::{self, sweep_name, CellSet, JournalFile};
+use crate::limits::MAX_MAP_CELLS;
 use crate::mapfiles::{self, RunInfo};
 use crate::output::OutputDir;
 
@@ -76,10 +77,21 @@ fn shard_files(inputs: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
 pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let start = Instant::now();
     let files = shard_files(&args.inputs)?;
-    let shards: Vec<JournalFile> = files
-        .iter()
-        .map(|f| journal::read(f))
-        .collect::<anyhow::Result<_>>()?;
+    let mut shards: Vec<JournalFile> = Vec::with_capacity(files.len());
+    for f in &files {
+        let s = journal::read(f)?;
+        // The merged map is held in memory whole: refuse before reading the other shards.
+        let id = &s.header.identity;
+        let total = id.num_cells() * id.sweep.directions().len();
+        if total > MAX_MAP_CELLS {
+            bail!(
+                "`{}`: the merged map would have {total} cells, more than the {MAX_MAP_CELLS} \
+                 one merge may hold in memory (each shard's own file stays usable)",
+                f.display()
+            );
+        }
+        shards.push(s);
+    }
     let first = &shards[0];
     for s in &shards[1..] {
         if s.header.fingerprint != first.header.fingerprint {

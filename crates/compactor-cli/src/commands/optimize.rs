@@ -19,6 +19,7 @@ use serde_json::{json, Value};
 
 use crate::app::Context;
 use crate::journal::Float;
+use crate::limits::{parse_threads, worker_pool};
 use crate::mapfiles::csv_float;
 use crate::numfmt::num;
 use crate::output::OutputDir;
@@ -124,9 +125,9 @@ pub struct OptimizeArgs {
     /// Hill climbs from the N best feasible coarse points.
     #[arg(long, value_name = "N", default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..), help_heading = "Search")]
     pub starts: u32,
-    /// Worker threads (default: one per core).
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..), help_heading = "Search")]
-    pub threads: Option<u32>,
+    /// Worker threads (default: one per core; at most 4 per core).
+    #[arg(long, value_name = "N", value_parser = parse_threads, help_heading = "Search")]
+    pub threads: Option<usize>,
     /// Most exciter periods per point, transient included (default 2000).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..), help_heading = "Search")]
     pub max_periods: Option<u64>,
@@ -231,6 +232,16 @@ pub fn spec_from_args(args: &OptimizeArgs) -> anyhow::Result<(String, OptimizeSp
             .unwrap_or(ClassifyOptions::default().max_periods),
         ..ClassifyOptions::default()
     };
+    if spec.opts.max_periods <= spec.opts.transient_periods {
+        crate::usage_bail!(
+            "--max-periods {} is not above the {} transient periods every point drops first: a \
+             point needs periods after its transient to be classified; give a --max-periods \
+             above {}",
+            spec.opts.max_periods,
+            spec.opts.transient_periods,
+            spec.opts.transient_periods
+        );
+    }
     Ok((scenario.name, spec))
 }
 
@@ -474,10 +485,7 @@ pub fn run(args: &OptimizeArgs, ctx: &mut Context) -> anyhow::Result<()> {
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("runs/optimize-{name}")));
     let out = OutputDir::create(&out_path)?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads.unwrap_or(0) as usize)
-        .build()
-        .context("cannot start the worker threads (try a smaller --threads)")?;
+    let pool = worker_pool(args.threads)?;
     let threads = pool.current_num_threads();
     let r = pool.install(|| optimize(&spec));
     let wall = start.elapsed().as_secs_f64();
