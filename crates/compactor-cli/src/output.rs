@@ -1,5 +1,5 @@
-//! Writing results: an output directory whose files appear atomically, `-` for stdout, and CSV
-//! and JSON helpers on top.
+//! Writing results: an output directory whose files appear atomically, a set of files that
+//! appear together or not at all ([`OutputSet`]), `-` for stdout, and CSV and JSON helpers on top.
 //!
 //! Every file is written to a temporary file in the same directory (`.NAME.tmp-PID-N`), flushed,
 //! fsynced and then renamed over `NAME`. If the writer fails (or panics) the temporary file is
@@ -25,15 +25,36 @@ use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
 
-use anyhow::{anyhow, Context as _};
+use anyhow::{anyhow, bail, Context as _};
 use serde::Serialize;
 
 /// A directory that results are written into, each file atomically.
 #[derive(Debug, Clone)]
 pub struct OutputDir {
     path: PathBuf,
+    /// Set for the stage of an [`OutputSet`]: what was written, and the injected failure.
+    stage: Option<Arc<StageLog>>,
 }
+
+/// What an [`OutputSet`]'s stage has been given.
+#[derive(Debug, Default)]
+struct StageLog {
+    /// The target directory, for messages (a user knows `DIR/map.csv`, not the stage).
+    target: PathBuf,
+    /// File names in writing order.
+    written: Mutex<Vec<String>>,
+    /// Writes that succeed before an injected failure ([`FAIL_AFTER_WRITES_ENV`]).
+    fail_after: Option<usize>,
+    /// Renames that succeed in [`OutputSet::commit`] before an injected failure (unit tests).
+    fail_commit_after: Option<usize>,
+}
+
+/// Test hook: with `COMPACTOR_FAIL_AFTER_WRITES=N` in the environment, the file after the first
+/// `N` written into any [`OutputSet`] fails with an injected error, as a full disk would. The
+/// integration tests use it to show that a failed command leaves no partial set of files.
+pub const FAIL_AFTER_WRITES_ENV: &str = "COMPACTOR_FAIL_AFTER_WRITES";
 
 impl OutputDir {
     /// Creates `path` (and its parents) if needed; the error names the directory.
@@ -46,7 +67,7 @@ impl OutputDir {
                 path.display()
             )
         })?;
-        Ok(Self { path })
+        Ok(Self { path, stage: None })
     }
 
     /// The directory.
@@ -70,6 +91,21 @@ impl OutputDir {
         F: FnOnce(&mut dyn Write) -> anyhow::Result<()>,
     {
         let path = self.join(name);
+        if let Some(stage) = &self.stage {
+            let mut written = stage.written.lock().unwrap_or_else(|e| e.into_inner());
+            if stage.fail_after.is_some_and(|n| written.len() >= n) {
+                bail!(
+                    "writing `{}`: injected failure after {} files ({FAIL_AFTER_WRITES_ENV})",
+                    stage.target.join(name).display(),
+                    written.len()
+                );
+            }
+            write_atomic_as(&path, &stage.target.join(name), write)?;
+            if !written.iter().any(|w| w == name) {
+                written.push(name.to_string());
+            }
+            return Ok(path);
+        }
         write_atomic(&path, write)?;
         Ok(path)
     }
@@ -106,6 +142,181 @@ impl OutputDir {
     ) -> anyhow::Result<PathBuf> {
         self.write_with(name, |w| json_into(w, value))
     }
+}
+
+/// A command's set of output files, written into a stage directory and moved into place only
+/// when all are written: a failed command (a full disk, a drawing error, Ctrl-C) leaves none of
+/// the set, and the previous set, if any, stays as it was.
+///
+/// The stage is a hidden directory inside the target (`DIR/.compactor-stage-PID-N`), so it is
+/// on the same file system (a rename, not a copy) and needs no other permission than the
+/// target itself (`--out .` works where the parent is not writable). [`commit`](Self::commit)
+/// renames each file into place; a file it replaces is first moved into the stage, so a rename
+/// that fails midway is undone and the old files are put back. Dropping an uncommitted set
+/// removes the stage and everything in it. Files of the target that the set does not write
+/// (a map's journal, say) are left alone.
+///
+/// ```
+/// use compactor_cli::output::OutputSet;
+/// # let dir = std::env::temp_dir().join(format!("compactor-doc-set-{}", std::process::id()));
+/// let set = OutputSet::begin(&dir).unwrap();
+/// set.dir().write_bytes("a.csv", b"x\n").unwrap();
+/// set.dir().write_json("a.json", &[1, 2]).unwrap();
+/// assert!(!dir.join("a.csv").exists(), "nothing is in place before the commit");
+/// let files = set.commit().unwrap();
+/// assert_eq!(files, [dir.join("a.csv"), dir.join("a.json")]);
+/// # std::fs::remove_dir_all(&dir).unwrap();
+/// ```
+///
+/// A command adopts it by writing through [`dir`](Self::dir) where it wrote through its
+/// [`OutputDir`], and calling [`commit`](Self::commit) after the last file.
+#[derive(Debug)]
+pub struct OutputSet {
+    target: OutputDir,
+    stage: OutputDir,
+}
+
+impl OutputSet {
+    /// Creates the target directory (and its parents) if needed, and an empty stage in it.
+    pub fn begin(target: impl Into<PathBuf>) -> anyhow::Result<Self> {
+        let target = OutputDir::create(target)?;
+        static COUNTER: AtomicU64 = AtomicU64::new(0);
+        let fail_after = std::env::var(FAIL_AFTER_WRITES_ENV)
+            .ok()
+            .and_then(|v| v.trim().parse().ok());
+        loop {
+            let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+            let path = target.join(&format!(".compactor-stage-{}-{n}", std::process::id()));
+            match fs::create_dir(&path) {
+                Ok(()) => {
+                    let log = StageLog {
+                        target: target.path().to_path_buf(),
+                        fail_after,
+                        ..StageLog::default()
+                    };
+                    let stage = OutputDir {
+                        path,
+                        stage: Some(Arc::new(log)),
+                    };
+                    return Ok(Self { target, stage });
+                }
+                Err(e) if e.kind() == io::ErrorKind::AlreadyExists => continue,
+                Err(e) => {
+                    return Err(e).with_context(|| {
+                        format!(
+                            "cannot create a directory in `{}` (is it writable?)",
+                            target.path().display()
+                        )
+                    })
+                }
+            }
+        }
+    }
+
+    /// Where the files go until the commit: write every file of the set through it.
+    pub fn dir(&self) -> &OutputDir {
+        &self.stage
+    }
+
+    /// The target directory.
+    pub fn path(&self) -> &Path {
+        self.target.path()
+    }
+
+    /// Moves every staged file into the target, in writing order; returns their final paths.
+    /// On error nothing of the set is in place and the files it would have replaced are back.
+    pub fn commit(self) -> anyhow::Result<Vec<PathBuf>> {
+        let log = self.stage.stage.clone().unwrap_or_default();
+        let names = log
+            .written
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone();
+        let prev = self.stage.join(".previous");
+        let mut moved: Vec<(&str, bool)> = Vec::new();
+        let mut result = Ok(());
+        for name in &names {
+            if log.fail_commit_after.is_some_and(|n| moved.len() >= n) {
+                result = Err(anyhow!("injected failure before moving `{name}`"));
+                break;
+            }
+            let (from, to) = (self.stage.join(name), self.target.join(name));
+            let had = to.symlink_metadata().is_ok();
+            let step = (|| {
+                if had {
+                    fs::create_dir_all(&prev)?;
+                    fs::rename(&to, prev.join(name))?;
+                }
+                fs::rename(&from, &to)
+            })();
+            match step {
+                Ok(()) => moved.push((name, had)),
+                Err(e) => {
+                    if had && !to.exists() {
+                        let _ = fs::rename(prev.join(name), &to);
+                    }
+                    result = Err(anyhow::Error::new(e)
+                        .context(format!("moving `{}` into place", to.display())));
+                    break;
+                }
+            }
+        }
+        if let Err(e) = result {
+            // Undo in reverse: the new file back into the stage, the old one back in place.
+            for (name, had) in moved.iter().rev() {
+                let to = self.target.join(name);
+                let _ = fs::rename(&to, self.stage.join(name));
+                if *had {
+                    let _ = fs::rename(prev.join(name), &to);
+                }
+            }
+            return Err(e.context(format!(
+                "writing the files into `{}` (none of them was changed)",
+                self.target.path().display()
+            )));
+        }
+        sync_parent(&self.target.join("x"));
+        Ok(names.iter().map(|n| self.target.join(n)).collect())
+    }
+}
+
+impl Drop for OutputSet {
+    fn drop(&mut self) {
+        let _ = fs::remove_dir_all(self.stage.path());
+    }
+}
+
+/// `name` (a scenario's name, say) made safe as one component of a path: letters, digits, `-`,
+/// `_` and single inner `.` are kept; anything else (`/`, `\\`, `:`, spaces, control
+/// characters), `..` and leading dots become `_`, so `../../etc` cannot make a default output path
+/// such as `runs/map-NAME` escape `runs/`. Empty names become `scenario`.
+///
+/// ```
+/// use compactor_cli::output::path_component;
+/// assert_eq!(path_component("frame1"), "frame1");
+/// assert_eq!(path_component("../../etc/x"), "______etc_x");
+/// assert_eq!(path_component("v1.2 fit"), "v1.2_fit");
+/// ```
+pub fn path_component(name: &str) -> String {
+    let mut s: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.') {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    while s.contains("..") {
+        s = s.replace("..", "__");
+    }
+    let dots = s.len() - s.trim_start_matches('.').len();
+    s.replace_range(..dots, &"_".repeat(dots));
+    if s.is_empty() {
+        s.push_str("scenario");
+    }
+    s
 }
 
 /// Where a single output goes: a file, or stdout for `-`.
@@ -196,7 +407,15 @@ pub fn write_atomic<F>(path: &Path, write: F) -> anyhow::Result<()>
 where
     F: FnOnce(&mut dyn Write) -> anyhow::Result<()>,
 {
-    let what = || format!("writing `{}`", path.display());
+    write_atomic_as(path, path, write)
+}
+
+/// [`write_atomic`] to `path`, with errors naming `shown` (the final path of a staged file).
+fn write_atomic_as<F>(path: &Path, shown: &Path, write: F) -> anyhow::Result<()>
+where
+    F: FnOnce(&mut dyn Write) -> anyhow::Result<()>,
+{
+    let what = || format!("writing `{}`", shown.display());
     let mut temp = TempFile::create_beside(path).with_context(what)?;
     {
         let mut buf = BufWriter::new(&mut temp.file);
@@ -286,7 +505,6 @@ fn sync_parent(target: &Path) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use anyhow::bail;
 
     /// A fresh, empty directory for one test.
     fn tmp_dir(tag: &str) -> PathBuf {
@@ -391,6 +609,59 @@ mod tests {
         );
         let p = out.write_json("s.json", &[1, 2]).unwrap();
         assert_eq!(fs::read_to_string(p).unwrap(), "[\n  1,\n  2\n]\n");
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// A set whose `n`-th write (0-based) or `n`-th rename fails.
+    fn failing_set(dir: &Path, writes: Option<usize>, renames: Option<usize>) -> OutputSet {
+        let mut set = OutputSet::begin(dir).unwrap();
+        set.stage.stage = Some(Arc::new(StageLog {
+            target: dir.to_path_buf(),
+            fail_after: writes,
+            fail_commit_after: renames,
+            ..StageLog::default()
+        }));
+        set
+    }
+
+    #[test]
+    fn issue_12_a_set_appears_whole_or_not_at_all() {
+        let dir = tmp_dir("set");
+        let out = OutputDir::create(&dir).unwrap();
+        out.write_bytes("a.csv", b"old a").unwrap();
+        out.write_bytes("journal.jsonl", b"kept").unwrap();
+
+        // The third file fails to write (a full disk): nothing of the set is in place.
+        let set = failing_set(&dir, Some(2), None);
+        set.dir().write_bytes("a.csv", b"new a").unwrap();
+        set.dir().write_bytes("b.csv", b"new b").unwrap();
+        let e = set.dir().write_bytes("c.json", b"{}").unwrap_err();
+        assert!(format!("{e:#}").contains("injected failure"), "{e:#}");
+        drop(set);
+        assert_eq!(names(&dir), ["a.csv", "journal.jsonl"]);
+        assert_eq!(fs::read(dir.join("a.csv")).unwrap(), b"old a");
+
+        // A rename fails midway through the commit: the moved files go back, the old come back.
+        let set = failing_set(&dir, None, Some(1));
+        set.dir().write_bytes("a.csv", b"new a").unwrap();
+        set.dir().write_bytes("b.csv", b"new b").unwrap();
+        let e = set.commit().unwrap_err();
+        assert!(
+            format!("{e:#}").contains("none of them was changed"),
+            "{e:#}"
+        );
+        assert_eq!(names(&dir), ["a.csv", "journal.jsonl"]);
+        assert_eq!(fs::read(dir.join("a.csv")).unwrap(), b"old a");
+
+        // A good set replaces its files and leaves the others.
+        let set = OutputSet::begin(&dir).unwrap();
+        set.dir().write_bytes("b.csv", b"new b").unwrap();
+        set.dir().write_bytes("a.csv", b"new a").unwrap();
+        let files = set.commit().unwrap();
+        assert_eq!(files, [dir.join("b.csv"), dir.join("a.csv")]);
+        assert_eq!(names(&dir), ["a.csv", "b.csv", "journal.jsonl"]);
+        assert_eq!(fs::read(dir.join("a.csv")).unwrap(), b"new a");
+        assert_eq!(fs::read(dir.join("journal.jsonl")).unwrap(), b"kept");
         fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -12,7 +12,7 @@ use compactor_core::ode::Tolerances;
 use crate::app::Context;
 use crate::mapfiles::csv_float;
 use crate::numfmt::num;
-use crate::output::OutputDir;
+use crate::output::{path_component, OutputSet};
 use crate::plot::{Figure, PointSet, Scatter};
 use crate::range::{RangeSpec, Resolution};
 use crate::scenario_arg::{finite_f64, load_scenario, scenario_line, spec_or_default, Overrides};
@@ -151,11 +151,14 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
             up
         }
     };
-    let out_path = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("runs/bifurcation-{}", scenario.name)));
-    let out = OutputDir::create(&out_path)?;
+    let out_path = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from(format!(
+            "runs/bifurcation-{}",
+            path_component(&scenario.name)
+        ))
+    });
+    let set = OutputSet::begin(&out_path)?;
+    let out = set.dir();
     out.write_bytes("bifurcation.csv", &bifurcation_csv(&points)?)?;
 
     let (label, scale) = match args.quantity {
@@ -187,8 +190,10 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
     for (i, (name, x, y)) in series.iter().enumerate() {
         fig = fig.set(PointSet::new(*name, x, y).color(crate::plot::PALETTE[i % 2]));
     }
-    fig.save_in(&out, "bifurcation")
+    fig.save_in(out, "bifurcation")
         .context("drawing the bifurcation diagram")?;
+    let out = set.path().to_path_buf();
+    set.commit()?;
 
     let failed: Vec<&BifurcationPoint> = points.iter().filter(|p| p.error.is_some()).collect();
     ctx.note(format!(
@@ -197,7 +202,7 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
         freqs.len(),
         series.len(),
         start.elapsed().as_secs_f64(),
-        out.path().display()
+        out.display()
     ));
     if let Some(p) = failed.first() {
         ctx.warn(format!(

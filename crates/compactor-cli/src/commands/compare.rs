@@ -19,7 +19,7 @@ use serde::Serialize;
 use crate::app::Context;
 use crate::commands::field::{load_layout, parse_window, reconstruct};
 use crate::numfmt::num;
-use crate::output::OutputDir;
+use crate::output::OutputSet;
 use crate::plot::{Figure, Format, LinePlot, Panel, Series, PALETTE};
 use crate::scenario_arg::{finite_f64, ScenarioArgs};
 
@@ -151,7 +151,8 @@ pub fn run(args: &CompareArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let s = args.scenario.load()?;
     ctx.info(args.scenario.line(&s));
     warn_inputs(ctx, &s, &m);
-    let out = OutputDir::create(&args.out)?;
+    let set = OutputSet::begin(&args.out)?;
+    let out = set.dir();
     let opts = compare_options(&args.measured);
     let c = compare(&s.params, &m.window, &opts).context("comparing model and measurement")?;
     let title = format!(
@@ -168,12 +169,14 @@ pub fn run(args: &CompareArgs, ctx: &mut Context) -> anyhow::Result<()> {
         "compare.json",
         &CompareJson::new(&args.measured, &s, &m, &c),
     )?;
+    let out = set.path().to_path_buf();
+    set.commit()?;
     let report = comparison_report(&m, &c, args.measured.window);
     ctx.out.write_all(report.as_bytes())?;
     writeln!(
         ctx.out,
         "wrote {0}/compare.csv, {0}/compare.json, {0}/compare.png, {0}/compare.svg",
-        out.path().display()
+        out.display()
     )?;
     Ok(())
 }

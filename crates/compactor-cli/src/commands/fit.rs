@@ -16,7 +16,7 @@ use crate::commands::compare::{
     Measured, MeasuredArgs,
 };
 use crate::numfmt::num;
-use crate::output::OutputDir;
+use crate::output::OutputSet;
 use crate::scenario_arg::{finite_f64, ScenarioArgs};
 
 /// Examples shown under `compactor fit --help`.
@@ -98,7 +98,8 @@ pub fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let s = args.scenario.load()?;
     ctx.info(args.scenario.line(&s));
     warn_inputs(ctx, &s, &m);
-    let out = OutputDir::create(&args.out)?;
+    let set = OutputSet::begin(&args.out)?;
+    let out = set.dir();
     let opts = FitOptions {
         params,
         starts: args.starts,
@@ -151,13 +152,15 @@ pub fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
             result: &r,
         },
     )?;
+    let out = set.path().to_path_buf();
+    set.commit()?;
     ctx.out.write_all(fit_report(&m, &r).as_bytes())?;
     ctx.out
         .write_all(comparison_report(&m, &r.comparison, args.measured.window).as_bytes())?;
     writeln!(
         ctx.out,
         "wrote {0}/fitted.toml, {0}/fit.json, {0}/fit.csv, {0}/fit.png, {0}/fit.svg",
-        out.path().display()
+        out.display()
     )?;
     if !r.reproduced {
         ctx.warn(format!(

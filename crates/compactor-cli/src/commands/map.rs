@@ -24,7 +24,7 @@ use crate::journal::{
 use crate::limits::{parse_threads, worker_pool, MAX_MAP_CELLS};
 use crate::mapfiles::{self, RunInfo, Summary};
 use crate::numfmt::num;
-use crate::output::OutputDir;
+use crate::output::{path_component, OutputDir, OutputSet};
 use crate::range::{KeyRange, RangeSpec, Resolution};
 use crate::scenario_arg::{load_scenario, scenario_line, spec_or_default, Overrides};
 
@@ -492,10 +492,9 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let setup = MapSetup::from_args(args)?;
     let id = &setup.identity;
     ctx.info(scenario_line(args.scenario.as_deref(), &id.scenario.name));
-    let out_path = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("runs/map-{}", id.scenario.name)));
+    let out_path = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from(format!("runs/map-{}", path_component(&id.scenario.name)))
+    });
     let out = OutputDir::create(&out_path)?;
     let journal_name = match args.shard {
         Some((k, n)) => format!("shard-{k}-of-{n}.jsonl"),
@@ -566,11 +565,9 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
             cells.insert(key(dir, r.index), r.class);
         }
     }
-    if let Err(e) = writer.finish() {
-        ctx.warn(format!(
-            "{e:#}; the map's files are written, but --resume could not continue it"
-        ));
-    }
+    // The journal's state is reported after the map's files, when it is known whether they
+    // were written (a full disk stops both).
+    let journal_result = writer.finish();
 
     let info = RunInfo {
         wall_time_s: start.elapsed().as_secs_f64(),
@@ -579,6 +576,9 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
         merged_from: Vec::new(),
     };
     if let Some((k, n)) = args.shard {
+        // A shard's journal is all it writes: losing it is an error, not a warning.
+        journal_result
+            .context("the shard's cells could not all be saved (rerun it with --resume)")?;
         let summary = shard_summary(id, &cells);
         report(ctx, id, &summary, &info, target_count);
         ctx.note(format!(
@@ -590,11 +590,27 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
         ));
         return Ok(());
     }
-    let summary = mapfiles::write_outputs(&out, id, &cells, &info)?;
+    // All of the map's files, or none: staged, then moved into place together.
+    let written = OutputSet::begin(out.path()).and_then(|set| {
+        let summary = mapfiles::write_outputs(set.dir(), id, &cells, &info)?;
+        let files = set.commit()?;
+        Ok((summary, files))
+    });
+    let (summary, files) = match (written, journal_result) {
+        (Ok(w), Ok(())) => w,
+        (Ok(w), Err(e)) => {
+            ctx.warn(format!(
+                "{e:#}; the map's files are written, but --resume could not continue it"
+            ));
+            w
+        }
+        (Err(e), Ok(())) => return Err(e),
+        (Err(e), Err(j)) => return Err(e.context(format!("{j:#}"))),
+    };
     report(ctx, id, &summary, &info, target_count);
     ctx.note(format!(
         "wrote {} files in {} (map.csv, map.json, pictures)",
-        summary.files.len(),
+        files.len(),
         out.path().display()
     ));
     Ok(())

@@ -12,7 +12,7 @@ use crate::app::Context;
 use crate::journal::{self, sweep_name, CellSet, JournalFile};
 use crate::limits::MAX_MAP_CELLS;
 use crate::mapfiles::{self, RunInfo};
-use crate::output::OutputDir;
+use crate::output::{path_component, OutputSet};
 
 /// Examples shown under `compactor merge --help`.
 pub const AFTER_HELP: &str = "\
@@ -193,25 +193,26 @@ pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
         );
     }
 
-    let out_path = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("runs/map-{}", id.scenario.name)));
-    let out = OutputDir::create(&out_path)?;
+    let out_path = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from(format!("runs/map-{}", path_component(&id.scenario.name)))
+    });
+    let set = OutputSet::begin(&out_path)?;
     let info = RunInfo {
         wall_time_s: start.elapsed().as_secs_f64(),
         threads: None,
         computed: 0,
         merged_from: files.iter().map(|f| f.display().to_string()).collect(),
     };
-    let summary = mapfiles::write_outputs(&out, &id, &cells, &info)?;
+    let summary = mapfiles::write_outputs(set.dir(), &id, &cells, &info)?;
+    let out = set.path().to_path_buf();
+    let files = set.commit()?;
     let total = cells.len();
     super::map::report(ctx, &id, &summary, &info, total);
     ctx.note(format!(
         "merged {} shard files into {} ({} files)",
         shards.len(),
-        out.path().display(),
-        summary.files.len()
+        out.display(),
+        files.len()
     ));
     Ok(())
 }

@@ -22,7 +22,7 @@ use crate::journal::Float;
 use crate::limits::{parse_threads, worker_pool};
 use crate::mapfiles::csv_float;
 use crate::numfmt::num;
-use crate::output::OutputDir;
+use crate::output::{path_component, OutputSet};
 use crate::plot::{Figure, GridAxes, Marker, MarkerShape, Rgb, ValueMap, PALETTE};
 use crate::range::{RangeSpec, Resolution, MAX_VALUES};
 use crate::scenario_arg::{finite_f64, load_scenario, scenario_line, spec_or_default, Overrides};
@@ -483,21 +483,25 @@ pub fn run(args: &OptimizeArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let out_path = args
         .out
         .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("runs/optimize-{name}")));
-    let out = OutputDir::create(&out_path)?;
+        .unwrap_or_else(|| PathBuf::from(format!("runs/optimize-{}", path_component(&name))));
+    // Created first, so a bad --out fails before the search; the files are staged.
+    let set = OutputSet::begin(&out_path)?;
     let pool = worker_pool(args.threads)?;
     let threads = pool.current_num_threads();
     let r = pool.install(|| optimize(&spec));
     let wall = start.elapsed().as_secs_f64();
 
-    out.write_bytes("evaluated.csv", &evaluated_csv(&spec, &r)?)?;
+    set.dir()
+        .write_bytes("evaluated.csv", &evaluated_csv(&spec, &r)?)?;
     optimize_figure(&name, &spec, &r)
-        .save_in(&out, "optimize")
+        .save_in(set.dir(), "optimize")
         .context("drawing optimize.png")?;
-    out.write_json(
+    set.dir().write_json(
         "optimum.json",
         &optimum_json(&name, &spec, &r, wall, threads),
     )?;
+    let out = set.path().to_path_buf();
+    set.commit()?;
 
     let share = 100.0 * r.evaluations as f64 / r.lattice_cells.max(1) as f64;
     let Some(best) = &r.best else {
@@ -505,7 +509,7 @@ pub fn run(args: &OptimizeArgs, ctx: &mut Context) -> anyhow::Result<()> {
             "no feasible operating point among {} classified points (wrote {} anyway): relax \
              --safe, --margin-hz or --max-power-kw, or widen --freq / --m-a",
             r.evaluations,
-            out.path().display()
+            out.display()
         );
     };
     writeln!(ctx.out, "optimum: {}", point_words(&spec, best))?;
@@ -552,7 +556,7 @@ pub fn run(args: &OptimizeArgs, ctx: &mut Context) -> anyhow::Result<()> {
     }
     ctx.note(format!(
         "wrote optimum.json, evaluated.csv, optimize.png/.svg in {}",
-        out.path().display()
+        out.display()
     ));
     Ok(())
 }

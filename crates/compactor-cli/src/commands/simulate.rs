@@ -22,7 +22,7 @@ use serde::Serialize;
 
 use crate::app::Context;
 use crate::numfmt::num;
-use crate::output::OutputDir;
+use crate::output::OutputSet;
 use crate::plot::{Figure, Format, LinePlot, Panel, Series, PALETTE};
 use crate::scenario_arg::{finite_f64, ScenarioArgs};
 
@@ -554,7 +554,7 @@ pub fn run(args: &SimulateArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let plan = Plan::new(args)?;
     ctx.info(args.scenario.line(&plan.scenario));
     // Create the directory first, so a bad --out fails before a long run; files come after.
-    let out = OutputDir::create(&args.out)?;
+    let set = OutputSet::begin(&args.out)?;
     if plan.record_capped {
         ctx.note(format!(
             "recording the last {DEFAULT_RECORD_CAP_PERIODS} periods only (from t = {} s); \
@@ -568,9 +568,11 @@ pub fn run(args: &SimulateArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let result = result?;
     let files = render(args, &plan, &result)?;
     for (name, bytes) in &files {
-        out.write_bytes(name, bytes)?;
+        set.dir().write_bytes(name, bytes)?;
     }
-    let summary = human_summary(&plan, &result, &out.path().display().to_string());
+    let out = set.path().display().to_string();
+    set.commit()?;
+    let summary = human_summary(&plan, &result, &out);
     ctx.out.write_all(summary.as_bytes())?;
     Ok(())
 }

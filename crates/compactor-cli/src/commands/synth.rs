@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context as _};
 use clap::{Args, ValueEnum};
-use field_io::synth::{synthesize_scenario, write_csv, write_mcap, SensorModel};
+use field_io::synth::{layout_path_for, synthesize_scenario, write_csv, write_mcap, SensorModel};
 
 use crate::app::Context;
 use crate::scenario_arg::{finite_f64, ScenarioArgs};
@@ -22,7 +22,8 @@ Examples:
 
 Writes the recording (CSV like a DAQ export: semicolon, decimal comma, units row, values in g and V;
 or MCAP like a ROS 2 logger: sensor_msgs/Imu in CDR, std_msgs/Float64, JSON proximity) and its
-layout beside it (same name, .toml), each atomically. The sensor model follows the WBB 530 test
+layout beside it (same name, .toml), each atomically. An existing recording at --out is not
+replaced unless --force is given. The sensor model follows the WBB 530 test
 rig: five ADXL375 accelerometers (noise, offset, sensitivity, 13-bit quantisation, +-200 g
 clipping), four proximity sensors with an unknown ring offset, a load cell on the hold-down.";
 
@@ -58,6 +59,9 @@ pub struct SynthArgs {
     /// Perfect sensors: no noise, offsets, quantisation or clipping.
     #[arg(long)]
     pub ideal: bool,
+    /// Replace an existing recording (and its layout) at --out.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Runs `compactor synth`.
@@ -67,6 +71,25 @@ pub fn run(args: &SynthArgs, ctx: &mut Context) -> anyhow::Result<()> {
             "--seconds {}: expected a length in (0, 3600] s, e.g. --seconds 10",
             args.seconds
         );
+    }
+    // Before the simulation: a recording and its layout are not replaced unless asked.
+    let layout =
+        layout_path_for(&args.out).with_context(|| format!("--out {}", args.out.display()))?;
+    let exists = |p: &std::path::Path| p.symlink_metadata().is_ok();
+    if !args.force && exists(&args.out) {
+        bail!(
+            "--out {}: the recording already exists; add --force to replace it and its layout \
+             `{}`, or choose another --out",
+            args.out.display(),
+            layout.display()
+        );
+    }
+    if !args.force && exists(&layout) {
+        // Another recording's layout of the same stem (rec.csv beside a new rec.mcap).
+        ctx.note(format!(
+            "replacing the layout `{}` (another recording of the same name may have used it)",
+            layout.display()
+        ));
     }
     let scenario = args.scenario.load()?;
     ctx.info(args.scenario.line(&scenario));
