@@ -6,6 +6,11 @@
 //! ([`MapIdentity`]: scenario, axes, tolerances, classification options, sweep, tool version) and
 //! its [`fingerprint`](MapHeader::fingerprint), so cells of different maps are never mixed.
 //!
+//! Every line carries a `check`: FNV-1a 64 of the line's content without it (serialised as
+//! written), so a record that was edited or damaged is reported with its file and line, not
+//! merged; the header's fingerprint is checked against its identity, and each cell against
+//! the shard the header says the file holds.
+//!
 //! Floats are written as JSON numbers (shortest round-trip form; serde_json's `float_roundtrip`
 //! reads them back to the same bits), `null` for NaN and `"inf"`/`"-inf"` for infinities, so a
 //! map assembled from journals is byte-identical to one computed in a single run.
@@ -23,8 +28,8 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 /// The `format` of a journal header.
 pub const FORMAT: &str = "compactor-map-journal";
-/// The journal format version.
-pub const FORMAT_VERSION: u32 = 1;
+/// The journal format version (2: every line carries a `check`).
+pub const FORMAT_VERSION: u32 = 2;
 
 /// Everything that decides a map's cells: two journals with equal identities hold
 /// interchangeable cells.
@@ -109,6 +114,16 @@ impl MapIdentity {
         self.axes.iter().map(|a| a.values.len()).product()
     }
 
+    /// [`num_cells`](Self::num_cells), refusing a count that overflows or has an empty axis
+    /// (a damaged or hand-made header).
+    pub fn checked_num_cells(&self) -> anyhow::Result<usize> {
+        self.axes
+            .iter()
+            .try_fold(1usize, |n, a| n.checked_mul(a.values.len()))
+            .filter(|n| *n > 0)
+            .context("line 1 (the header): its axes give no cells or too many")
+    }
+
     /// Coordinates of cell `index`, first axis fastest.
     pub fn coords(&self, mut index: usize) -> Vec<f64> {
         self.axes
@@ -137,13 +152,18 @@ impl MapIdentity {
                 self.tool_version, other.tool_version
             ));
         }
-        if self.scenario != other.scenario {
+        let (a, b) = (&self.scenario, &other.scenario);
+        if a.spec != b.spec || a.overrides != b.overrides {
             d.push(format!(
                 "scenario (`{}` with {:?} vs `{}` with {:?})",
-                self.scenario.spec,
-                self.scenario.overrides,
-                other.scenario.spec,
-                other.scenario.overrides
+                a.spec, a.overrides, b.spec, b.overrides
+            ));
+        } else if a != b {
+            // Same --scenario and --set, other content: the file was edited.
+            d.push(format!(
+                "the scenario `{}` changed since the journal was written (its text hash was {}, \
+                 is {})",
+                a.spec, a.text_hash, b.text_hash
             ));
         }
         if self.axes != other.axes {
@@ -195,6 +215,9 @@ pub struct MapHeader {
     pub shard: Option<(usize, usize)>,
     /// The map.
     pub identity: MapIdentity,
+    /// FNV-1a 64 of the header's JSON without this field, hex (see [`with_check`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub check: Option<String>,
 }
 
 impl MapHeader {
@@ -206,7 +229,68 @@ impl MapHeader {
             fingerprint: identity.fingerprint(),
             shard,
             identity,
+            check: None,
         }
+    }
+
+    /// True when this file may hold `cell`: every cell for a whole map; for shard `K/N`, the
+    /// cells `compactor map --shard K/N` computes (every N-th cell from K, or every N-th
+    /// frequency line with a sweep).
+    pub fn holds(&self, cell: usize) -> bool {
+        let Some((k, n)) = self.shard else {
+            return true;
+        };
+        let unit = if self.identity.sweep == SweepMode::None {
+            cell
+        } else {
+            cell / self
+                .identity
+                .axes
+                .first()
+                .map_or(1, |a| a.values.len().max(1))
+        };
+        unit % n.max(1) == k
+    }
+}
+
+/// A line's JSON with its `check` (FNV-1a 64 of the JSON without it): `value` must serialise a
+/// `check: None` as nothing, and `set` puts the check in.
+fn with_check<T: Serialize>(
+    value: &mut T,
+    set: impl Fn(&mut T, Option<String>),
+) -> serde_json::Result<String> {
+    set(value, None);
+    let plain = serde_json::to_string(value)?;
+    set(value, Some(format!("{:016x}", fnv1a(plain.as_bytes()))));
+    let line = serde_json::to_string(value);
+    set(value, None);
+    line
+}
+
+/// Whether a parsed line's `check` matches its content: `Err` with what is wrong.
+fn verify<T: Serialize>(
+    value: &mut T,
+    take: impl Fn(&mut T) -> Option<String>,
+) -> Result<(), String> {
+    let Some(stored) = take(value) else {
+        return Err("the line has no `check` (was it written by hand?)".into());
+    };
+    let plain = serde_json::to_string(value).map_err(|e| e.to_string())?;
+    let actual = format!("{:016x}", fnv1a(plain.as_bytes()));
+    if actual == stored {
+        Ok(())
+    } else {
+        Err(format!(
+            "its check {stored} does not match its content ({actual}): the line was edited or \
+             damaged"
+        ))
+    }
+}
+
+impl MapHeader {
+    /// The header line (without the newline), with its check.
+    pub fn to_line(&self) -> serde_json::Result<String> {
+        with_check(&mut self.clone(), |h, c| h.check = c)
     }
 }
 
@@ -318,6 +402,9 @@ pub struct CellRecord {
     /// [`stop_name`].
     pub stop: String,
     pub error: Option<String>,
+    /// FNV-1a 64 of the record's JSON without this field, hex.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub check: Option<String>,
 }
 
 impl CellRecord {
@@ -345,7 +432,13 @@ impl CellRecord {
             events: c.events,
             stop: stop_name(c.stop).into(),
             error: c.error.clone(),
+            check: None,
         }
+    }
+
+    /// The journal line (without the newline), with its check.
+    pub fn to_line(&self) -> serde_json::Result<String> {
+        with_check(&mut self.clone(), |r, c| r.check = c)
     }
 
     /// The direction, parsed.
@@ -411,68 +504,43 @@ pub struct JournalFile {
     pub torn_tail: bool,
 }
 
-/// Reads a journal; a torn last line (a process killed mid-write) is dropped, any other bad
-/// line is an error naming the file and line.
+/// Reads a journal, one line at a time (memory grows with the cells, not the file).
+///
+/// A torn last line (a process killed mid-write: no final newline) is dropped. Any other bad
+/// line is an error naming the file and line: one that does not parse, whose `check` does not
+/// match its content, whose cell is outside the map or (in a shard) not one of the shard's.
+/// The header's fingerprint must match its identity.
 pub fn read(path: &Path) -> anyhow::Result<JournalFile> {
     let file = File::open(path).with_context(|| format!("cannot open `{}`", path.display()))?;
     let mut reader = BufReader::new(file);
-    let mut lines: Vec<(Vec<u8>, bool)> = Vec::new();
-    loop {
-        let mut buf = Vec::new();
-        let n = reader
-            .read_until(b'\n', &mut buf)
-            .with_context(|| format!("reading `{}`", path.display()))?;
-        if n == 0 {
-            break;
-        }
-        let complete = buf.last() == Some(&b'\n');
-        lines.push((buf, complete));
-    }
     let what = || format!("`{}`", path.display());
-    let Some((first, first_complete)) = lines.first() else {
-        bail!("{}: empty file, not a compactor map journal", what());
+    let mut next_line = |buf: &mut Vec<u8>| -> anyhow::Result<usize> {
+        buf.clear();
+        reader
+            .read_until(b'\n', buf)
+            .with_context(|| format!("reading `{}`", path.display()))
     };
-    let header: MapHeader = serde_json::from_slice(first)
-        .ok()
-        .filter(|h: &MapHeader| h.format == FORMAT && *first_complete)
-        .with_context(|| {
-            format!(
-                "{}: line 1 is not a compactor map journal header (was this file written by \
-                 `compactor map`?)",
-                what()
-            )
-        })?;
-    if header.format_version != FORMAT_VERSION {
-        bail!(
-            "{}: journal format version {} (this compactor reads version {FORMAT_VERSION})",
-            what(),
-            header.format_version
-        );
+    let mut line = Vec::new();
+    if next_line(&mut line)? == 0 {
+        bail!("{}: empty file, not a compactor map journal", what());
     }
-    let mut valid_len = first.len() as u64;
+    let header = read_header(&line).with_context(what)?;
+    let mut valid_len = line.len() as u64;
+    let ncells = header.identity.checked_num_cells().with_context(what)?;
     let mut cells = CellSet::new();
     let mut torn_tail = false;
-    let last = lines.len() - 1;
-    let ncells = header.identity.num_cells();
-    for (i, (line, complete)) in lines.iter().enumerate().skip(1) {
-        let parsed = serde_json::from_slice::<CellRecord>(line)
-            .map_err(anyhow::Error::from)
-            .and_then(|r| {
-                let dir = r.direction()?;
-                if r.cell >= ncells {
-                    bail!("cell {} is outside the map's {ncells} cells", r.cell);
-                }
-                Ok((key(dir, r.cell), r.classification()?))
-            });
-        match parsed {
-            Ok((k, c)) if *complete => {
-                cells.entry(k).or_insert(c);
-                valid_len += line.len() as u64;
-            }
-            Ok(_) | Err(_) if i == last => torn_tail = true,
-            Err(e) => bail!("{}: line {}: {e:#}", what(), i + 1),
-            Ok(_) => unreachable!("only the last line can lack its newline"),
+    let mut number = 1;
+    while next_line(&mut line)? > 0 {
+        number += 1;
+        if line.last() != Some(&b'\n') {
+            // Only the last line can lack its newline: a write cut short.
+            torn_tail = true;
+            break;
         }
+        let (k, c) = read_record(&line, &header, ncells)
+            .with_context(|| format!("{}: line {number}", what()))?;
+        cells.entry(k).or_insert(c);
+        valid_len += line.len() as u64;
     }
     Ok(JournalFile {
         path: path.to_path_buf(),
@@ -481,6 +549,62 @@ pub fn read(path: &Path) -> anyhow::Result<JournalFile> {
         valid_len,
         torn_tail,
     })
+}
+
+fn read_header(line: &[u8]) -> anyhow::Result<MapHeader> {
+    let mut header: MapHeader = serde_json::from_slice(line)
+        .ok()
+        .filter(|h: &MapHeader| h.format == FORMAT && line.last() == Some(&b'\n'))
+        .context(
+            "line 1 is not a compactor map journal header (was this file written by `compactor \
+             map`?)",
+        )?;
+    if header.format_version != FORMAT_VERSION {
+        bail!(
+            "journal format version {} (this compactor reads version {FORMAT_VERSION}; run the \
+             map again with the compactor that wrote it, or start it over)",
+            header.format_version
+        );
+    }
+    verify(&mut header, |h| h.check.take())
+        .map_err(|e| anyhow::anyhow!("line 1 (the header): {e}"))?;
+    let actual = header.identity.fingerprint();
+    if actual != header.fingerprint {
+        bail!(
+            "line 1 (the header): its fingerprint {} is not that of its map ({actual}): the \
+             header was edited",
+            header.fingerprint
+        );
+    }
+    if let Some((k, n)) = header.shard {
+        if k >= n {
+            bail!("line 1 (the header): shard {k}/{n} does not exist (K must be below N)");
+        }
+    }
+    Ok(header)
+}
+
+fn read_record(
+    line: &[u8],
+    header: &MapHeader,
+    ncells: usize,
+) -> anyhow::Result<((u8, usize), Classification)> {
+    let mut r: CellRecord = serde_json::from_slice(line)?;
+    verify(&mut r, |r| r.check.take()).map_err(|e| {
+        anyhow::anyhow!(
+            "{e}; delete the line and run the map again with --resume to compute cell {} again",
+            r.cell
+        )
+    })?;
+    let dir = r.direction()?;
+    if r.cell >= ncells {
+        bail!("cell {} is outside the map's {ncells} cells", r.cell);
+    }
+    if !header.holds(r.cell) {
+        let (k, n) = header.shard.unwrap_or((0, 1));
+        bail!("cell {} is not one of shard {k}/{n}'s cells", r.cell);
+    }
+    Ok((key(dir, r.cell), r.classification()?))
 }
 
 /// A journal open for appending; shareable between threads.
@@ -495,7 +619,7 @@ impl JournalWriter {
     pub fn create(path: &Path, header: &MapHeader) -> anyhow::Result<Self> {
         let mut file = File::create(path)
             .with_context(|| format!("cannot create the journal `{}`", path.display()))?;
-        let mut line = serde_json::to_string(header)?;
+        let mut line = header.to_line()?;
         line.push('\n');
         file.write_all(line.as_bytes())
             .with_context(|| format!("writing `{}`", path.display()))?;
@@ -525,7 +649,7 @@ impl JournalWriter {
     /// Appends one cell (one `write` of one line; the OS has it when this returns). An I/O
     /// error is kept for [`finish`](Self::finish), not raised: the map goes on.
     pub fn append(&self, record: &CellRecord) {
-        let mut line = match serde_json::to_string(record) {
+        let mut line = match record.to_line() {
             Ok(l) => l,
             Err(e) => {
                 self.keep_error(std::io::Error::other(e));
@@ -600,6 +724,128 @@ mod tests {
         assert_eq!(c.error, failed.error);
         assert!(c.peak_force_n.is_nan());
         assert_eq!(back.direction().unwrap(), Some(Sweep::Down));
+    }
+
+    fn identity() -> MapIdentity {
+        MapIdentity {
+            tool_version: "0.1.0".into(),
+            scenario: ScenarioInfo {
+                name: "frame1".into(),
+                spec: "./mine.toml".into(),
+                description: String::new(),
+                source: String::new(),
+                text_hash: "0000000000000001".into(),
+                overrides: vec!["k_p=inf".into()],
+            },
+            axes: vec![AxisInfo {
+                name: "freq_hz".into(),
+                unit: "Hz".into(),
+                label: "f [Hz]".into(),
+                varies: "freq_hz".into(),
+                values: vec![40.0, 45.0, 50.0, 55.0],
+            }],
+            sweep: SweepMode::None,
+            tolerances: serde_json::json!({"rtol": 1e-8}),
+            classify: serde_json::json!({"max_periods": 300}),
+        }
+    }
+
+    /// Issue 12: resuming after editing the scenario file printed two identical strings
+    /// (`scenario (`x` with [] vs `x` with [])`) as the difference.
+    #[test]
+    fn issue_12_an_edited_scenario_file_is_named_as_the_difference() {
+        let a = identity();
+        let mut b = identity();
+        b.scenario.text_hash = "0000000000000002".into();
+        let d = a.differences(&b).join("; ");
+        assert!(
+            d.contains("`./mine.toml` changed since the journal was written")
+                && d.contains("was 0000000000000001, is 0000000000000002"),
+            "{d}"
+        );
+        b = identity();
+        b.scenario.overrides.clear();
+        assert!(a.differences(&b)[0].contains("with [\"k_p=inf\"] vs"));
+    }
+
+    fn tmp(tag: &str) -> PathBuf {
+        let p = std::env::temp_dir().join(format!(
+            "compactor-journal-{tag}-{}.jsonl",
+            std::process::id()
+        ));
+        let _ = std::fs::remove_file(&p);
+        p
+    }
+
+    fn write_journal(path: &Path, header: &MapHeader, cells: &[usize]) {
+        let w = JournalWriter::create(path, header).unwrap();
+        for &i in cells {
+            let mut c = Classification::failed("x".into());
+            c.periods_run = 100 + i as u64;
+            w.append(&CellRecord::new(i, None, &c));
+        }
+        w.finish().unwrap();
+    }
+
+    /// Issue 12: journal and shard records carry a checksum and the header's identity is
+    /// checked against its content, so an edited or damaged record is reported, not merged.
+    #[test]
+    fn issue_12_edited_records_and_headers_are_reported_with_their_line() {
+        let path = tmp("check");
+        let header = MapHeader::new(identity(), None);
+        write_journal(&path, &header, &[0, 1, 2]);
+        let j = read(&path).unwrap();
+        assert_eq!((j.cells.len(), j.torn_tail), (3, false));
+        assert_eq!(j.cells[&key(None, 2)].periods_run, 102);
+
+        let text = std::fs::read_to_string(&path).unwrap();
+        let edit = |from: &str, to: &str| {
+            assert!(text.contains(from), "{from}");
+            std::fs::write(&path, text.replacen(from, to, 1)).unwrap();
+            format!("{:#}", read(&path).unwrap_err())
+        };
+        let e = edit("\"periods_run\":101", "\"periods_run\":999");
+        assert!(
+            e.contains("line 3") && e.contains("edited or damaged"),
+            "{e}"
+        );
+        // The last line too: a complete line is not a torn write.
+        let e = edit("\"periods_run\":102", "\"periods_run\":998");
+        assert!(
+            e.contains("line 4") && e.contains("edited or damaged"),
+            "{e}"
+        );
+        let e = edit("55.0", "56.0");
+        assert!(e.contains("line 1 (the header)"), "{e}");
+        // A header whose check is right but whose identity is not its fingerprint's.
+        let mut h = header.clone();
+        h.identity.axes[0].values.push(60.0);
+        let forged = h.to_line().unwrap();
+        let first = text.lines().next().unwrap();
+        std::fs::write(&path, text.replacen(first, &forged, 1)).unwrap();
+        let e = format!("{:#}", read(&path).unwrap_err());
+        assert!(e.contains("fingerprint") && e.contains("edited"), "{e}");
+        // A torn last line (no newline) is still dropped.
+        std::fs::write(&path, &text[..text.len() - 10]).unwrap();
+        let j = read(&path).unwrap();
+        assert_eq!((j.cells.len(), j.torn_tail), (2, true));
+        std::fs::remove_file(&path).unwrap();
+    }
+
+    #[test]
+    fn a_shard_holds_only_its_own_cells() {
+        let path = tmp("shard");
+        let header = MapHeader::new(identity(), Some((1, 2)));
+        assert!(header.holds(1) && header.holds(3) && !header.holds(2));
+        write_journal(&path, &header, &[1, 3]);
+        assert_eq!(read(&path).unwrap().cells.len(), 2);
+        write_journal(&path, &header, &[1, 2]);
+        let e = format!("{:#}", read(&path).unwrap_err());
+        assert!(
+            e.contains("line 3") && e.contains("not one of shard 1/2"),
+            "{e}"
+        );
+        std::fs::remove_file(&path).unwrap();
     }
 
     #[test]

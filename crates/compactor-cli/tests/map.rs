@@ -484,3 +484,147 @@ fn issue_12_huge_maps_absurd_counts_threads_and_periods_are_refused() {
     assert!(!Path::new(out).exists() || std::fs::read_dir(out).unwrap().next().is_none());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Issue 12: a map into a directory that holds a finished map of another map said "add
+/// --resume", which was then refused; a second run of the same map said nothing of replacing.
+#[test]
+fn issue_12_a_map_into_a_finished_map_says_what_it_will_do() {
+    let dir = tmp_dir("finished");
+    ok_or_warn(&map_in(&dir, &[]));
+    let before = read(dir.join("map.csv"));
+    let d = dir.to_str().unwrap();
+    let mut same: Vec<&str> = SMALL.iter().copied().filter(|a| *a != "--quiet").collect();
+    same.extend(["--out", d]);
+    let o = compactor(&same);
+    ok_or_warn(&o);
+    assert!(
+        stderr(&o).contains("holds this map, finished: computing it again and replacing its files"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(read(dir.join("map.csv")), before);
+
+    let other = [
+        "map",
+        "--freq",
+        "44..53:3",
+        "--load",
+        "0,500",
+        "--max-periods",
+        "250",
+        "--out",
+        d,
+    ];
+    let o = compactor(&other);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("holds a finished map of another map"), "{e}");
+    assert!(e.contains("classification options"), "{e}");
+    assert!(!e.contains("add --resume"), "{e}");
+    assert_eq!(read(dir.join("map.csv")), before, "nothing replaced");
+    // The same with --resume is refused too, naming what differs.
+    let mut resume = other.to_vec();
+    resume.push("--resume");
+    let o = compactor(&resume);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("different map"), "{}", stderr(&o));
+
+    // The files of a merged map (no journal) are not replaced by another map either.
+    std::fs::remove_file(dir.join("journal.jsonl")).unwrap();
+    let o = compactor(&other);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("holds the files of another map"),
+        "{}",
+        stderr(&o)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Issue 12: resuming after editing the scenario file printed two identical strings,
+/// "scenario (`s.toml` with [] vs `s.toml` with [])", as the difference.
+#[test]
+fn issue_12_resume_after_editing_the_scenario_file_says_the_file_changed() {
+    let dir = tmp_dir("edited");
+    let scenario = dir.join("s.toml");
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/frame1.toml"),
+    )
+    .unwrap();
+    std::fs::write(&scenario, &text).unwrap();
+    let out = dir.join("m");
+    let args = [
+        "map",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--freq",
+        "47,50",
+        "--max-periods",
+        "150",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+        "--resume",
+    ];
+    ok_or_warn(&compactor(&args));
+    std::fs::write(&scenario, format!("{text}\n# edited\n")).unwrap();
+    let o = compactor(&args);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(
+        e.contains("s.toml` changed since the journal was written"),
+        "{e}"
+    );
+    assert!(!e.contains("with [] vs"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Issue 12: an edited or damaged shard record is reported, not merged; `merge` checks the
+/// tool version of every shard.
+#[test]
+fn issue_12_merge_reports_edited_records_and_other_tool_versions() {
+    use compactor_cli::journal::MapHeader;
+    let dir = tmp_dir("merge-check");
+    let sharded = dir.join("sh");
+    for k in ["0/2", "1/2"] {
+        ok_or_warn(&map_in(&sharded, &["--shard", k]));
+    }
+    let m = dir.join("merged");
+    let shard1 = sharded.join("shard-1-of-2.jsonl");
+    let text = String::from_utf8(read(&shard1)).unwrap();
+    let merge = || {
+        compactor(&[
+            "merge",
+            sharded.to_str().unwrap(),
+            "--out",
+            m.to_str().unwrap(),
+        ])
+    };
+
+    // One figure of one record changed by hand.
+    let lines: Vec<&str> = text.lines().collect();
+    let edited = lines[2].replacen("\"periods_run\":", "\"periods_run\":1", 1);
+    std::fs::write(&shard1, text.replacen(lines[2], &edited, 1)).unwrap();
+    let o = merge();
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(
+        e.contains("shard-1-of-2.jsonl`: line 3") && e.contains("edited or damaged"),
+        "{e}"
+    );
+    assert!(!m.join("map.csv").exists());
+
+    // A shard of another version, with a header that is otherwise intact.
+    let mut h: MapHeader = serde_json::from_str(lines[0]).unwrap();
+    h.identity.tool_version = "0.0.1".into();
+    h.fingerprint = h.identity.fingerprint();
+    std::fs::write(&shard1, text.replacen(lines[0], &h.to_line().unwrap(), 1)).unwrap();
+    let o = merge();
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(
+        e.contains("different compactor versions") && e.contains("0.0.1"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -506,6 +506,9 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let dirs = id.sweep.directions();
     let target_count = targets.len() * dirs.len();
 
+    if args.shard.is_none() && !jpath.exists() {
+        check_finished_files(ctx, out.path(), id)?;
+    }
     let (mut cells, writer) = open_journal(args, ctx, &jpath, &header, &targets)?;
 
     // What is left to do.
@@ -664,21 +667,92 @@ fn open_journal(
         let writer = JournalWriter::append_to(&j)?;
         return Ok((j.cells, writer));
     }
-    if let Ok(j) = &read {
-        let complete = dirs
-            .iter()
-            .all(|&d| targets.iter().all(|&i| j.cells.contains_key(&key(d, i))));
-        let finished_same_map = complete && j.header.fingerprint == header.fingerprint;
-        if !j.cells.is_empty() && !finished_same_map {
-            bail!(
-                "`{}` holds {} finished cells of an unfinished map: add --resume to continue \
-                 it, or delete the file (or choose another --out) to start over",
-                jpath.display(),
-                j.cells.len()
-            );
+    // Without --resume, a journal is replaced only when nothing is lost: it is empty, or it is
+    // this very map, finished (and then the note says so).
+    let j = read.with_context(|| {
+        format!(
+            "`{}` is there but cannot be read as a map journal, so it is not replaced: delete it \
+             or choose another --out",
+            jpath.display()
+        )
+    })?;
+    let complete = dirs
+        .iter()
+        .all(|&d| targets.iter().all(|&i| j.cells.contains_key(&key(d, i))));
+    let same = j.header.fingerprint == header.fingerprint && j.header.shard == header.shard;
+    let dir = jpath.parent().unwrap_or(Path::new("."));
+    let differences = || {
+        let mut what = j.header.identity.differences(&header.identity);
+        if j.header.shard != header.shard {
+            what.push(format!("shard {:?} vs {:?}", j.header.shard, header.shard));
         }
+        if what.is_empty() {
+            "fingerprints differ".into()
+        } else {
+            what.join("; ")
+        }
+    };
+    match (j.cells.is_empty(), same, complete) {
+        (true, _, _) => {}
+        (false, true, true) => ctx.note(format!(
+            "`{}` holds this map, finished: computing it again and replacing its files (add \
+             --resume to write the files from the journal without computing)",
+            dir.display()
+        )),
+        (false, true, false) => bail!(
+            "`{}` holds {} of the {} cells of this map, unfinished: add --resume to continue it, \
+             or delete the file (or choose another --out) to start over",
+            jpath.display(),
+            j.cells.len(),
+            targets.len() * dirs.len()
+        ),
+        (false, false, true) => bail!(
+            "`{}` holds a finished map of another map ({}): choose another --out, or delete \
+             `{}` and the map's files to replace it",
+            dir.display(),
+            differences(),
+            jpath.display()
+        ),
+        (false, false, false) => bail!(
+            "`{}` holds {} cells of another, unfinished map ({}): choose another --out, or \
+             delete the file to start over",
+            jpath.display(),
+            j.cells.len(),
+            differences()
+        ),
     }
     Ok((CellSet::new(), JournalWriter::create(jpath, header)?))
+}
+
+/// Without a journal, the files of a finished map in `dir` (after `compactor merge` into it)
+/// are replaced only by the same map; another map is refused before any cell is computed.
+fn check_finished_files(ctx: &mut Context, dir: &Path, id: &MapIdentity) -> anyhow::Result<()> {
+    let path = dir.join("map.json");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return Ok(());
+    };
+    let found = serde_json::from_str::<serde_json::Value>(&text)
+        .ok()
+        .and_then(|v| {
+            v.get("fingerprint")
+                .and_then(|f| f.as_str())
+                .map(str::to_string)
+        });
+    if found.as_deref() == Some(id.fingerprint().as_str()) {
+        ctx.note(format!(
+            "`{}` holds the files of this map, finished: computing it again and replacing them",
+            dir.display()
+        ));
+        return Ok(());
+    }
+    bail!(
+        "`{}` holds the files of another map (map.json{}): choose another --out, or delete \
+         map.json and the map's files to replace them",
+        dir.display(),
+        found
+            .map(|f| format!(", fingerprint {f}"))
+            .unwrap_or_default()
+    )
 }
 
 /// Counts of a shard's cells (no pictures are drawn for a shard).

@@ -93,6 +93,49 @@ pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
         shards.push(s);
     }
     let first = &shards[0];
+    // The tool version of every shard, before anything else: cells of two versions may differ
+    // even where the command lines are the same.
+    let versions: Vec<String> = shards
+        .iter()
+        .map(|s| format!("`{}` {}", s.path.display(), s.header.identity.tool_version))
+        .collect();
+    if shards
+        .iter()
+        .any(|s| s.header.identity.tool_version != first.header.identity.tool_version)
+    {
+        bail!(
+            "the shards were computed by different compactor versions ({}); rerun the shards of \
+             the other versions with one version",
+            versions.join(", ")
+        );
+    }
+    let this = env!("CARGO_PKG_VERSION");
+    if first.header.identity.tool_version != this {
+        ctx.note(format!(
+            "the shards were computed by compactor {}, this is {this}: map.json records {}",
+            first.header.identity.tool_version, first.header.identity.tool_version
+        ));
+    }
+    let splits: Vec<usize> = shards
+        .iter()
+        .filter_map(|s| s.header.shard.map(|x| x.1))
+        .collect();
+    if splits.iter().any(|n| *n != splits[0])
+        || (!splits.is_empty() && splits.len() != shards.len())
+    {
+        let what: Vec<String> = shards
+            .iter()
+            .map(|s| match s.header.shard {
+                Some((k, n)) => format!("`{}` shard {k}/{n}", s.path.display()),
+                None => format!("`{}` a whole map's journal", s.path.display()),
+            })
+            .collect();
+        bail!(
+            "the files split the map in different ways ({}); merge the shards of one --shard K/N \
+             split",
+            what.join(", ")
+        );
+    }
     for s in &shards[1..] {
         if s.header.fingerprint != first.header.fingerprint {
             let what = first.header.identity.differences(&s.header.identity);
