@@ -238,3 +238,48 @@ fn issue_12_a_scenario_name_cannot_escape_runs() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `compare` and `fit` write several files too: a failure after the first leaves none.
+#[test]
+fn issue_12_a_failed_compare_leaves_no_files() {
+    let dir = tmp_dir("compare");
+    let rec = dir.join("rec.csv");
+    let o = compactor(&[
+        "synth",
+        "--scenario",
+        "frame1",
+        "--m-a",
+        "250",
+        "--seconds",
+        "1.5",
+        "--quiet",
+        "--out",
+        s(&rec),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = dir.join("cmp");
+    let layout = dir.join("rec.toml");
+    let args = [
+        "compare",
+        s(&rec),
+        "--layout",
+        s(&layout),
+        "--window",
+        "1.0..1.3",
+        "--quiet",
+        "--out",
+        s(&out),
+    ];
+    let o = failing_after("1", &args);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("injected failure"), "{}", stderr(&o));
+    assert!(names(&out).is_empty(), "{:?}", names(&out));
+    let o = compactor(&args);
+    assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
+    assert!(
+        names(&out).contains(&"compare.json".to_string()),
+        "{:?}",
+        names(&out)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
