@@ -453,6 +453,17 @@ fn issue_12_huge_maps_absurd_counts_threads_and_periods_are_refused() {
         assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
     }
     let o = compactor(&[
+        "bifurcation",
+        "--freq",
+        "20..70:0.01",
+        "--samples",
+        "1000000",
+        "--out",
+        out,
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("5001 frequencies"), "{}", stderr(&o));
+    let o = compactor(&[
         "optimize",
         "--freq",
         "30..31",

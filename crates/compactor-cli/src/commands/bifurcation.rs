@@ -10,6 +10,7 @@ use compactor_core::map::{bifurcation, BifurcationPoint, Sweep};
 use compactor_core::ode::Tolerances;
 
 use crate::app::Context;
+use crate::limits::MAX_MAP_CELLS;
 use crate::mapfiles::csv_float;
 use crate::numfmt::num;
 use crate::output::{path_component, OutputSet};
@@ -133,6 +134,16 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let scenario = load_scenario(spec_or_default(args.scenario.as_deref()), &overrides)?;
     ctx.info(scenario_line(args.scenario.as_deref(), &scenario.name));
     let freqs = args.freq.values("--freq", Resolution::Step(0.25))?;
+    let sweeps = if args.sweep == Sweeps::Both { 2.0 } else { 1.0 };
+    let samples = freqs.len() as f64 * args.samples as f64 * sweeps;
+    if samples > MAX_MAP_CELLS as f64 {
+        crate::usage_bail!(
+            "--samples {} at {} frequencies gives {samples:.0} samples, more than the \
+             {MAX_MAP_CELLS} one diagram may hold; give fewer --samples or a coarser --freq",
+            args.samples,
+            freqs.len()
+        );
+    }
     let tol = Tolerances {
         rtol: args.rtol.unwrap_or(Tolerances::default().rtol),
         ..Tolerances::default()
