@@ -10,12 +10,13 @@ use compactor_core::map::{bifurcation, BifurcationPoint, Sweep};
 use compactor_core::ode::Tolerances;
 
 use crate::app::Context;
+use crate::limits::MAX_MAP_CELLS;
 use crate::mapfiles::csv_float;
 use crate::numfmt::num;
-use crate::output::OutputDir;
+use crate::output::{path_component, OutputSet};
 use crate::plot::{Figure, PointSet, Scatter};
 use crate::range::{RangeSpec, Resolution};
-use crate::scenario_arg::{finite_f64, load_scenario, Overrides};
+use crate::scenario_arg::{finite_f64, load_scenario, scenario_line, spec_or_default, Overrides};
 
 /// Examples shown under `compactor bifurcation --help`.
 pub const AFTER_HELP: &str = "\
@@ -50,9 +51,10 @@ pub enum Sweeps {
 /// Arguments of `compactor bifurcation`.
 #[derive(Debug, Clone, Args)]
 pub struct BifurcationArgs {
-    /// A bundled scenario (frame1, frame2, frame3) or the path of a scenario TOML file.
+    /// A bundled scenario (frame1, frame2, frame3) or the path of a scenario TOML file
+    /// [default: frame1].
     #[arg(long, value_name = "NAME|PATH", help_heading = "Scenario")]
-    pub scenario: String,
+    pub scenario: Option<String>,
     /// Override a scenario value, KEY=VALUE (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE", help_heading = "Scenario")]
     pub set: Vec<String>,
@@ -129,8 +131,19 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
         m_a: args.m_a,
         freq: None,
     };
-    let scenario = load_scenario(&args.scenario, &overrides)?;
+    let scenario = load_scenario(spec_or_default(args.scenario.as_deref()), &overrides)?;
+    ctx.info(scenario_line(args.scenario.as_deref(), &scenario.name));
     let freqs = args.freq.values("--freq", Resolution::Step(0.25))?;
+    let sweeps = if args.sweep == Sweeps::Both { 2.0 } else { 1.0 };
+    let samples = freqs.len() as f64 * args.samples as f64 * sweeps;
+    if samples > MAX_MAP_CELLS as f64 {
+        crate::usage_bail!(
+            "--samples {} at {} frequencies gives {samples:.0} samples, more than the \
+             {MAX_MAP_CELLS} one diagram may hold; give fewer --samples or a coarser --freq",
+            args.samples,
+            freqs.len()
+        );
+    }
     let tol = Tolerances {
         rtol: args.rtol.unwrap_or(Tolerances::default().rtol),
         ..Tolerances::default()
@@ -149,11 +162,14 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
             up
         }
     };
-    let out_path = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("runs/bifurcation-{}", scenario.name)));
-    let out = OutputDir::create(&out_path)?;
+    let out_path = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from(format!(
+            "runs/bifurcation-{}",
+            path_component(&scenario.name)
+        ))
+    });
+    let set = OutputSet::begin(&out_path)?;
+    let out = set.dir();
     out.write_bytes("bifurcation.csv", &bifurcation_csv(&points)?)?;
 
     let (label, scale) = match args.quantity {
@@ -185,8 +201,10 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
     for (i, (name, x, y)) in series.iter().enumerate() {
         fig = fig.set(PointSet::new(*name, x, y).color(crate::plot::PALETTE[i % 2]));
     }
-    fig.save_in(&out, "bifurcation")
+    fig.save_in(out, "bifurcation")
         .context("drawing the bifurcation diagram")?;
+    let out = set.path().to_path_buf();
+    set.commit()?;
 
     let failed: Vec<&BifurcationPoint> = points.iter().filter(|p| p.error.is_some()).collect();
     ctx.note(format!(
@@ -195,7 +213,7 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
         freqs.len(),
         series.len(),
         start.elapsed().as_secs_f64(),
-        out.path().display()
+        out.display()
     ));
     if let Some(p) = failed.first() {
         ctx.warn(format!(

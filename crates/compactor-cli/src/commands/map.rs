@@ -21,11 +21,12 @@ use crate::journal::{
     self, fnv1a, key, AxisInfo, CellRecord, CellSet, JournalWriter, MapHeader, MapIdentity,
     ScenarioInfo, SweepMode,
 };
+use crate::limits::{parse_threads, worker_pool, MAX_MAP_CELLS};
 use crate::mapfiles::{self, RunInfo, Summary};
 use crate::numfmt::num;
-use crate::output::OutputDir;
+use crate::output::{path_component, OutputDir, OutputSet};
 use crate::range::{KeyRange, RangeSpec, Resolution};
-use crate::scenario_arg::{load_scenario, Overrides};
+use crate::scenario_arg::{load_scenario, scenario_line, spec_or_default, Overrides};
 
 /// Examples shown under `compactor map --help`.
 pub const AFTER_HELP: &str = "\
@@ -50,9 +51,10 @@ modes[-k<i>].png/.svg and peak_force[-k<i>].png/.svg (one per soil stiffness), j
 /// Arguments of `compactor map`.
 #[derive(Debug, Clone, Args)]
 pub struct MapArgs {
-    /// A bundled scenario (frame1, frame2, frame3) or the path of a scenario TOML file.
+    /// A bundled scenario (frame1, frame2, frame3) or the path of a scenario TOML file
+    /// [default: frame1].
     #[arg(long, value_name = "NAME|PATH", help_heading = "Scenario")]
-    pub scenario: String,
+    pub scenario: Option<String>,
     /// Override a scenario value for every cell, KEY=VALUE (repeatable), as in `compactor
     /// scenarios --set`.
     #[arg(long = "set", value_name = "KEY=VALUE", help_heading = "Scenario")]
@@ -110,9 +112,9 @@ pub struct MapArgs {
     /// also draws where up and down differ (hysteresis).
     #[arg(long, value_enum, default_value_t = SweepMode::None, help_heading = "Run")]
     pub sweep: SweepMode,
-    /// Worker threads (default: one per core).
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..), help_heading = "Run")]
-    pub threads: Option<u32>,
+    /// Worker threads (default: one per core; at most 4 per core).
+    #[arg(long, value_name = "N", value_parser = parse_threads, help_heading = "Run")]
+    pub threads: Option<usize>,
     /// Compute only shard K of N (0-based; every N-th cell from K, whole frequency lines with
     /// --sweep) into shard-K-of-N.jsonl; join the shards with `compactor merge`.
     #[arg(long, value_name = "K/N", value_parser = parse_shard, help_heading = "Run")]
@@ -234,8 +236,9 @@ impl MapSetup {
             set: args.set.clone(),
             ..Overrides::default()
         };
-        let scenario = load_scenario(&args.scenario, &overrides)?;
-        let (text, origin) = scenario_text(&args.scenario)?;
+        let spec_arg = spec_or_default(args.scenario.as_deref());
+        let scenario = load_scenario(spec_arg, &overrides)?;
+        let (text, origin) = scenario_text(spec_arg)?;
         let base = scenario.params;
 
         let mut axes = vec![axis(
@@ -287,6 +290,8 @@ impl MapSetup {
             extra.push(kr.key.clone());
         }
 
+        check_cell_count(&axes, args)?;
+
         let tol = Tolerances {
             rtol: args.rtol.unwrap_or(Tolerances::default().rtol),
             ..Tolerances::default()
@@ -298,11 +303,12 @@ impl MapSetup {
             p_max: args.p_max.map(|p| p as usize).unwrap_or(d.p_max),
             ..d
         };
+        check_periods(&opts, args.max_periods.is_some(), args.transient.is_some())?;
         let identity = MapIdentity {
             tool_version: env!("CARGO_PKG_VERSION").into(),
             scenario: ScenarioInfo {
                 name: scenario.name.clone(),
-                spec: args.scenario.clone(),
+                spec: spec_arg.to_string(),
                 description: scenario.description.clone(),
                 source: scenario.source.clone(),
                 text_hash: format!("{:016x}", fnv1a(text.as_bytes())),
@@ -334,6 +340,84 @@ impl MapSetup {
         };
         Ok(Self { identity, spec })
     }
+}
+
+/// Refuses a map whose run (or shard) would hold more than [`MAX_MAP_CELLS`] cells, before
+/// any cell, journal entry or index list is allocated; the message points to `--shard`.
+fn check_cell_count(axes: &[AxisInfo], args: &MapArgs) -> anyhow::Result<()> {
+    // In f64: a product of several 100 000-value axes overflows usize.
+    let per_dir: f64 = axes.iter().map(|a| a.values.len() as f64).product();
+    let dirs = args.sweep.directions().len() as f64;
+    let total = per_dir * dirs;
+    let (shard, n) = match args.shard {
+        Some((_, n)) => {
+            // With --sweep, shards are whole frequency lines.
+            let nf = axes[0].values.len() as f64;
+            let lines = if args.sweep == SweepMode::None {
+                per_dir
+            } else {
+                per_dir / nf
+            };
+            let per_line = if args.sweep == SweepMode::None {
+                1.0
+            } else {
+                nf
+            };
+            ((lines / n as f64).ceil() * per_line * dirs, n)
+        }
+        None => (total, 1),
+    };
+    // Beyond this even the cell indices of a shard's header overflow; no split helps.
+    const MAX_TOTAL: f64 = 1e15;
+    if shard <= MAX_MAP_CELLS as f64 && total <= MAX_TOTAL {
+        return Ok(());
+    }
+    let sizes = axes
+        .iter()
+        .map(|a| a.values.len().to_string())
+        .collect::<Vec<_>>()
+        .join(" x ");
+    let sweeps = if dirs > 1.0 { " x 2 sweeps" } else { "" };
+    if total > MAX_TOTAL {
+        bail!(
+            "the map has {total:.0} cells ({sizes}{sweeps}), more than the {MAX_TOTAL:e} any \
+             set of shards can compute; choose coarser axes"
+        );
+    }
+    let need = (total / MAX_MAP_CELLS as f64).ceil();
+    let what = if n > 1 {
+        format!("its shard 1 of {n} has {shard:.0} cells")
+    } else {
+        format!("{total:.0} cells")
+    };
+    bail!(
+        "the map has {total:.0} cells ({sizes}{sweeps}): {what}, more than the {MAX_MAP_CELLS} \
+         one run may hold in memory; split it with --shard K/N for N >= {need:.0} (each shard \
+         holds only its own cells; `compactor merge` joins at most {MAX_MAP_CELLS} cells into \
+         one map.csv), or choose coarser axes"
+    )
+}
+
+/// Refuses `--max-periods` not above `--transient`: a cell would have no period left to be
+/// classified in (every cell came out `chaotic` with infinite forces, exit status 0).
+fn check_periods(
+    opts: &ClassifyOptions,
+    max_given: bool,
+    transient_given: bool,
+) -> anyhow::Result<()> {
+    if opts.max_periods > opts.transient_periods {
+        return Ok(());
+    }
+    let given = |yes: bool| if yes { "" } else { " (the default)" };
+    crate::usage_bail!(
+        "--max-periods {}{} is not above --transient {}{}: a cell needs periods after its \
+         transient to be classified; give a --max-periods above {} or a smaller --transient",
+        opts.max_periods,
+        given(max_given),
+        opts.transient_periods,
+        given(transient_given),
+        opts.transient_periods
+    )
 }
 
 /// Refuses an `--axis` key that the scenario does not have, or that another flag covers.
@@ -407,10 +491,10 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let start = Instant::now();
     let setup = MapSetup::from_args(args)?;
     let id = &setup.identity;
-    let out_path = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("runs/map-{}", id.scenario.name)));
+    ctx.info(scenario_line(args.scenario.as_deref(), &id.scenario.name));
+    let out_path = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from(format!("runs/map-{}", path_component(&id.scenario.name)))
+    });
     let out = OutputDir::create(&out_path)?;
     let journal_name = match args.shard {
         Some((k, n)) => format!("shard-{k}-of-{n}.jsonl"),
@@ -422,6 +506,9 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let dirs = id.sweep.directions();
     let target_count = targets.len() * dirs.len();
 
+    if args.shard.is_none() && !jpath.exists() {
+        check_finished_files(ctx, out.path(), id)?;
+    }
     let (mut cells, writer) = open_journal(args, ctx, &jpath, &header, &targets)?;
 
     // What is left to do.
@@ -453,10 +540,7 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
         .map(|(d, v)| if d.is_some() { v.len() * nf } else { v.len() })
         .sum();
 
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads.unwrap_or(0) as usize)
-        .build()
-        .context("cannot start the worker threads (try a smaller --threads)")?;
+    let pool = worker_pool(args.threads)?;
     let threads = pool.current_num_threads();
     let bar = crate::progress::bar(todo_cells as u64, "cells", ctx.global().quiet);
     let spec = &setup.spec;
@@ -484,11 +568,9 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
             cells.insert(key(dir, r.index), r.class);
         }
     }
-    if let Err(e) = writer.finish() {
-        ctx.warn(format!(
-            "{e:#}; the map's files are written, but --resume could not continue it"
-        ));
-    }
+    // The journal's state is reported after the map's files, when it is known whether they
+    // were written (a full disk stops both).
+    let journal_result = writer.finish();
 
     let info = RunInfo {
         wall_time_s: start.elapsed().as_secs_f64(),
@@ -497,6 +579,9 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
         merged_from: Vec::new(),
     };
     if let Some((k, n)) = args.shard {
+        // A shard's journal is all it writes: losing it is an error, not a warning.
+        journal_result
+            .context("the shard's cells could not all be saved (rerun it with --resume)")?;
         let summary = shard_summary(id, &cells);
         report(ctx, id, &summary, &info, target_count);
         ctx.note(format!(
@@ -508,11 +593,27 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
         ));
         return Ok(());
     }
-    let summary = mapfiles::write_outputs(&out, id, &cells, &info)?;
+    // All of the map's files, or none: staged, then moved into place together.
+    let written = OutputSet::begin(out.path()).and_then(|set| {
+        let summary = mapfiles::write_outputs(set.dir(), id, &cells, &info)?;
+        let files = set.commit()?;
+        Ok((summary, files))
+    });
+    let (summary, files) = match (written, journal_result) {
+        (Ok(w), Ok(())) => w,
+        (Ok(w), Err(e)) => {
+            ctx.warn(format!(
+                "{e:#}; the map's files are written, but --resume could not continue it"
+            ));
+            w
+        }
+        (Err(e), Ok(())) => return Err(e),
+        (Err(e), Err(j)) => return Err(e.context(format!("{j:#}"))),
+    };
     report(ctx, id, &summary, &info, target_count);
     ctx.note(format!(
         "wrote {} files in {} (map.csv, map.json, pictures)",
-        summary.files.len(),
+        files.len(),
         out.path().display()
     ));
     Ok(())
@@ -566,21 +667,92 @@ fn open_journal(
         let writer = JournalWriter::append_to(&j)?;
         return Ok((j.cells, writer));
     }
-    if let Ok(j) = &read {
-        let complete = dirs
-            .iter()
-            .all(|&d| targets.iter().all(|&i| j.cells.contains_key(&key(d, i))));
-        let finished_same_map = complete && j.header.fingerprint == header.fingerprint;
-        if !j.cells.is_empty() && !finished_same_map {
-            bail!(
-                "`{}` holds {} finished cells of an unfinished map: add --resume to continue \
-                 it, or delete the file (or choose another --out) to start over",
-                jpath.display(),
-                j.cells.len()
-            );
+    // Without --resume, a journal is replaced only when nothing is lost: it is empty, or it is
+    // this very map, finished (and then the note says so).
+    let j = read.with_context(|| {
+        format!(
+            "`{}` is there but cannot be read as a map journal, so it is not replaced: delete it \
+             or choose another --out",
+            jpath.display()
+        )
+    })?;
+    let complete = dirs
+        .iter()
+        .all(|&d| targets.iter().all(|&i| j.cells.contains_key(&key(d, i))));
+    let same = j.header.fingerprint == header.fingerprint && j.header.shard == header.shard;
+    let dir = jpath.parent().unwrap_or(Path::new("."));
+    let differences = || {
+        let mut what = j.header.identity.differences(&header.identity);
+        if j.header.shard != header.shard {
+            what.push(format!("shard {:?} vs {:?}", j.header.shard, header.shard));
         }
+        if what.is_empty() {
+            "fingerprints differ".into()
+        } else {
+            what.join("; ")
+        }
+    };
+    match (j.cells.is_empty(), same, complete) {
+        (true, _, _) => {}
+        (false, true, true) => ctx.note(format!(
+            "`{}` holds this map, finished: computing it again and replacing its files (add \
+             --resume to write the files from the journal without computing)",
+            dir.display()
+        )),
+        (false, true, false) => bail!(
+            "`{}` holds {} of the {} cells of this map, unfinished: add --resume to continue it, \
+             or delete the file (or choose another --out) to start over",
+            jpath.display(),
+            j.cells.len(),
+            targets.len() * dirs.len()
+        ),
+        (false, false, true) => bail!(
+            "`{}` holds a finished map of another map ({}): choose another --out, or delete \
+             `{}` and the map's files to replace it",
+            dir.display(),
+            differences(),
+            jpath.display()
+        ),
+        (false, false, false) => bail!(
+            "`{}` holds {} cells of another, unfinished map ({}): choose another --out, or \
+             delete the file to start over",
+            jpath.display(),
+            j.cells.len(),
+            differences()
+        ),
     }
     Ok((CellSet::new(), JournalWriter::create(jpath, header)?))
+}
+
+/// Without a journal, the files of a finished map in `dir` (after `compactor merge` into it)
+/// are replaced only by the same map; another map is refused before any cell is computed.
+fn check_finished_files(ctx: &mut Context, dir: &Path, id: &MapIdentity) -> anyhow::Result<()> {
+    let path = dir.join("map.json");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return Ok(());
+    };
+    let found = serde_json::from_str::<serde_json::Value>(&text)
+        .ok()
+        .and_then(|v| {
+            v.get("fingerprint")
+                .and_then(|f| f.as_str())
+                .map(str::to_string)
+        });
+    if found.as_deref() == Some(id.fingerprint().as_str()) {
+        ctx.note(format!(
+            "`{}` holds the files of this map, finished: computing it again and replacing them",
+            dir.display()
+        ));
+        return Ok(());
+    }
+    bail!(
+        "`{}` holds the files of another map (map.json{}): choose another --out, or delete \
+         map.json and the map's files to replace them",
+        dir.display(),
+        found
+            .map(|f| format!(", fingerprint {f}"))
+            .unwrap_or_default()
+    )
 }
 
 /// Counts of a shard's cells (no pictures are drawn for a shard).

@@ -10,8 +10,9 @@ use clap::Args;
 
 use crate::app::Context;
 use crate::journal::{self, sweep_name, CellSet, JournalFile};
+use crate::limits::MAX_MAP_CELLS;
 use crate::mapfiles::{self, RunInfo};
-use crate::output::OutputDir;
+use crate::output::{path_component, OutputSet};
 
 /// Examples shown under `compactor merge --help`.
 pub const AFTER_HELP: &str = "\
@@ -76,11 +77,65 @@ fn shard_files(inputs: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
 pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let start = Instant::now();
     let files = shard_files(&args.inputs)?;
-    let shards: Vec<JournalFile> = files
-        .iter()
-        .map(|f| journal::read(f))
-        .collect::<anyhow::Result<_>>()?;
+    let mut shards: Vec<JournalFile> = Vec::with_capacity(files.len());
+    for f in &files {
+        let s = journal::read(f)?;
+        // The merged map is held in memory whole: refuse before reading the other shards.
+        let id = &s.header.identity;
+        let total = id.num_cells() * id.sweep.directions().len();
+        if total > MAX_MAP_CELLS {
+            bail!(
+                "`{}`: the merged map would have {total} cells, more than the {MAX_MAP_CELLS} \
+                 one merge may hold in memory (each shard's own file stays usable)",
+                f.display()
+            );
+        }
+        shards.push(s);
+    }
     let first = &shards[0];
+    // The tool version of every shard, before anything else: cells of two versions may differ
+    // even where the command lines are the same.
+    let versions: Vec<String> = shards
+        .iter()
+        .map(|s| format!("`{}` {}", s.path.display(), s.header.identity.tool_version))
+        .collect();
+    if shards
+        .iter()
+        .any(|s| s.header.identity.tool_version != first.header.identity.tool_version)
+    {
+        bail!(
+            "the shards were computed by different compactor versions ({}); rerun the shards of \
+             the other versions with one version",
+            versions.join(", ")
+        );
+    }
+    let this = env!("CARGO_PKG_VERSION");
+    if first.header.identity.tool_version != this {
+        ctx.note(format!(
+            "the shards were computed by compactor {}, this is {this}: map.json records {}",
+            first.header.identity.tool_version, first.header.identity.tool_version
+        ));
+    }
+    let splits: Vec<usize> = shards
+        .iter()
+        .filter_map(|s| s.header.shard.map(|x| x.1))
+        .collect();
+    if splits.iter().any(|n| *n != splits[0])
+        || (!splits.is_empty() && splits.len() != shards.len())
+    {
+        let what: Vec<String> = shards
+            .iter()
+            .map(|s| match s.header.shard {
+                Some((k, n)) => format!("`{}` shard {k}/{n}", s.path.display()),
+                None => format!("`{}` a whole map's journal", s.path.display()),
+            })
+            .collect();
+        bail!(
+            "the files split the map in different ways ({}); merge the shards of one --shard K/N \
+             split",
+            what.join(", ")
+        );
+    }
     for s in &shards[1..] {
         if s.header.fingerprint != first.header.fingerprint {
             let what = first.header.identity.differences(&s.header.identity);
@@ -181,25 +236,26 @@ pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
         );
     }
 
-    let out_path = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("runs/map-{}", id.scenario.name)));
-    let out = OutputDir::create(&out_path)?;
+    let out_path = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from(format!("runs/map-{}", path_component(&id.scenario.name)))
+    });
+    let set = OutputSet::begin(&out_path)?;
     let info = RunInfo {
         wall_time_s: start.elapsed().as_secs_f64(),
         threads: None,
         computed: 0,
         merged_from: files.iter().map(|f| f.display().to_string()).collect(),
     };
-    let summary = mapfiles::write_outputs(&out, &id, &cells, &info)?;
+    let summary = mapfiles::write_outputs(set.dir(), &id, &cells, &info)?;
+    let out = set.path().to_path_buf();
+    let files = set.commit()?;
     let total = cells.len();
     super::map::report(ctx, &id, &summary, &info, total);
     ctx.note(format!(
         "merged {} shard files into {} ({} files)",
         shards.len(),
-        out.path().display(),
-        summary.files.len()
+        out.display(),
+        files.len()
     ));
     Ok(())
 }

@@ -19,12 +19,13 @@ use serde_json::{json, Value};
 
 use crate::app::Context;
 use crate::journal::Float;
+use crate::limits::{parse_threads, worker_pool};
 use crate::mapfiles::csv_float;
 use crate::numfmt::num;
-use crate::output::OutputDir;
+use crate::output::{path_component, OutputSet};
 use crate::plot::{Figure, GridAxes, Marker, MarkerShape, Rgb, ValueMap, PALETTE};
 use crate::range::{RangeSpec, Resolution, MAX_VALUES};
-use crate::scenario_arg::{finite_f64, load_scenario, Overrides};
+use crate::scenario_arg::{finite_f64, load_scenario, scenario_line, spec_or_default, Overrides};
 
 /// Examples shown under `compactor optimize --help`.
 pub const AFTER_HELP: &str = "\
@@ -67,9 +68,10 @@ impl From<CriterionArg> for Criterion {
 /// Arguments of `compactor optimize`.
 #[derive(Debug, Clone, Args)]
 pub struct OptimizeArgs {
-    /// A bundled scenario (frame1, frame2, frame3) or the path of a scenario TOML file.
+    /// A bundled scenario (frame1, frame2, frame3) or the path of a scenario TOML file
+    /// [default: frame1].
     #[arg(long, value_name = "NAME|PATH", help_heading = "Scenario")]
-    pub scenario: String,
+    pub scenario: Option<String>,
     /// Override a scenario value, KEY=VALUE (repeatable), as in `compactor scenarios --set`.
     #[arg(long = "set", value_name = "KEY=VALUE", help_heading = "Scenario")]
     pub set: Vec<String>,
@@ -123,9 +125,9 @@ pub struct OptimizeArgs {
     /// Hill climbs from the N best feasible coarse points.
     #[arg(long, value_name = "N", default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..), help_heading = "Search")]
     pub starts: u32,
-    /// Worker threads (default: one per core).
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..), help_heading = "Search")]
-    pub threads: Option<u32>,
+    /// Worker threads (default: one per core; at most 4 per core).
+    #[arg(long, value_name = "N", value_parser = parse_threads, help_heading = "Search")]
+    pub threads: Option<usize>,
     /// Most exciter periods per point, transient included (default 2000).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..), help_heading = "Search")]
     pub max_periods: Option<u64>,
@@ -198,7 +200,7 @@ pub fn spec_from_args(args: &OptimizeArgs) -> anyhow::Result<(String, OptimizeSp
         set: args.set.clone(),
         ..Overrides::default()
     };
-    let scenario = load_scenario(&args.scenario, &overrides)?;
+    let scenario = load_scenario(spec_or_default(args.scenario.as_deref()), &overrides)?;
     let freq = lattice("--freq", &args.freq, "--freq-step", args.freq_step, 0.5)?;
     let load = lattice("--m-a", &args.m_a, "--m-a-step", args.m_a_step, 50.0)?;
     if freq.lo <= 0.0 {
@@ -230,6 +232,16 @@ pub fn spec_from_args(args: &OptimizeArgs) -> anyhow::Result<(String, OptimizeSp
             .unwrap_or(ClassifyOptions::default().max_periods),
         ..ClassifyOptions::default()
     };
+    if spec.opts.max_periods <= spec.opts.transient_periods {
+        crate::usage_bail!(
+            "--max-periods {} is not above the {} transient periods every point drops first: a \
+             point needs periods after its transient to be classified; give a --max-periods \
+             above {}",
+            spec.opts.max_periods,
+            spec.opts.transient_periods,
+            spec.opts.transient_periods
+        );
+    }
     Ok((scenario.name, spec))
 }
 
@@ -467,27 +479,29 @@ fn round3(v: f64) -> f64 {
 pub fn run(args: &OptimizeArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let start = Instant::now();
     let (name, spec) = spec_from_args(args)?;
+    ctx.info(scenario_line(args.scenario.as_deref(), &name));
     let out_path = args
         .out
         .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("runs/optimize-{name}")));
-    let out = OutputDir::create(&out_path)?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads.unwrap_or(0) as usize)
-        .build()
-        .context("cannot start the worker threads (try a smaller --threads)")?;
+        .unwrap_or_else(|| PathBuf::from(format!("runs/optimize-{}", path_component(&name))));
+    // Created first, so a bad --out fails before the search; the files are staged.
+    let set = OutputSet::begin(&out_path)?;
+    let pool = worker_pool(args.threads)?;
     let threads = pool.current_num_threads();
     let r = pool.install(|| optimize(&spec));
     let wall = start.elapsed().as_secs_f64();
 
-    out.write_bytes("evaluated.csv", &evaluated_csv(&spec, &r)?)?;
+    set.dir()
+        .write_bytes("evaluated.csv", &evaluated_csv(&spec, &r)?)?;
     optimize_figure(&name, &spec, &r)
-        .save_in(&out, "optimize")
+        .save_in(set.dir(), "optimize")
         .context("drawing optimize.png")?;
-    out.write_json(
+    set.dir().write_json(
         "optimum.json",
         &optimum_json(&name, &spec, &r, wall, threads),
     )?;
+    let out = set.path().to_path_buf();
+    set.commit()?;
 
     let share = 100.0 * r.evaluations as f64 / r.lattice_cells.max(1) as f64;
     let Some(best) = &r.best else {
@@ -495,7 +509,7 @@ pub fn run(args: &OptimizeArgs, ctx: &mut Context) -> anyhow::Result<()> {
             "no feasible operating point among {} classified points (wrote {} anyway): relax \
              --safe, --margin-hz or --max-power-kw, or widen --freq / --m-a",
             r.evaluations,
-            out.path().display()
+            out.display()
         );
     };
     writeln!(ctx.out, "optimum: {}", point_words(&spec, best))?;
@@ -542,7 +556,7 @@ pub fn run(args: &OptimizeArgs, ctx: &mut Context) -> anyhow::Result<()> {
     }
     ctx.note(format!(
         "wrote optimum.json, evaluated.csv, optimize.png/.svg in {}",
-        out.path().display()
+        out.display()
     ));
     Ok(())
 }
