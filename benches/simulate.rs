@@ -1,13 +1,24 @@
-//! Benchmarks: one 200-period frame-1 run, one integrator step, the bare right-hand side, and
-//! a small mode map. Names follow `group/case/size`.
+//! Benchmarks: one 200-period frame-1 run, one integrator step, the bare right-hand side, the
+//! cost of one period against a bare Dormand–Prince loop, and a small mode map. Names follow
+//! `group/case/size`.
 //!
-//! `cargo bench -p compactor-benches`
+//! `cargo bench -p compactor-benches --bench simulate`
+//!
+//! The `period` group is the figure of issue 10: `period/simulation/<case>` is one steady-state
+//! excitation period of a real [`Simulation`] as a map cell runs it (events, dense output, the
+//! period clock, no recording observer); `period/bare_dopri5/<case>` is a bare Dormand–Prince
+//! loop over the same model right-hand side for the same number of step attempts (accepted and
+//! rejected) as that period needs, with a fixed step: six stages, the fifth-order solution and
+//! the error norm, no step control, no events, no dense output. Their ratio is the overhead of
+//! everything around the method. Only `cargo bench -p compactor-benches --bench simulate -- period`
+//! runs that group.
 
 use std::hint::black_box;
 
 use compactor_core::map::{Axis, AxisParam, MapSpec, StandardBuilder};
-use compactor_core::model::PlateModel;
+use compactor_core::model::{PlateModel, State, STATE_LEN};
 use compactor_core::modes::ClassifyOptions;
+use compactor_core::ode::tableau::*;
 use compactor_core::ode::{Dopri5, System, Tolerances};
 use compactor_core::simulate::Simulation;
 use compactor_core::Scenario;
@@ -61,6 +72,112 @@ fn kernels(c: &mut Criterion) {
     g.finish();
 }
 
+/// `n` fixed steps of `h` of the bare Dormand–Prince 5(4) method from `(t, y)` with FSAL
+/// derivative `f`; returns the sum of the error norms (so nothing is optimised away).
+fn bare_dopri5(
+    sys: &PlateModel,
+    t: &mut f64,
+    y: &mut State,
+    f: &mut State,
+    h: f64,
+    n: usize,
+) -> f64 {
+    const N: usize = STATE_LEN;
+    let atol: State = sys.scale().map(|s| 1e-8 * s);
+    let rtol = 1e-8;
+    let mut k = [[0.0; N]; 6];
+    let mut ys = [0.0; N];
+    let mut y_new = [0.0; N];
+    let mut f_new = [0.0; N];
+    let mut err_sum = 0.0;
+    for _ in 0..n {
+        let k1 = *f;
+        let [k2, k3, k4, k5, k6, _] = &mut k;
+        for i in 0..N {
+            ys[i] = y[i] + h * (A21 * k1[i]);
+        }
+        sys.rhs(*t + C2 * h, &ys, k2);
+        for i in 0..N {
+            ys[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
+        }
+        sys.rhs(*t + C3 * h, &ys, k3);
+        for i in 0..N {
+            ys[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
+        }
+        sys.rhs(*t + C4 * h, &ys, k4);
+        for i in 0..N {
+            ys[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
+        }
+        sys.rhs(*t + C5 * h, &ys, k5);
+        for i in 0..N {
+            ys[i] =
+                y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
+        }
+        sys.rhs(*t + h, &ys, k6);
+        for i in 0..N {
+            y_new[i] = y[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i]);
+        }
+        sys.rhs(*t + h, &y_new, &mut f_new);
+        let mut s = 0.0;
+        for i in 0..N {
+            let e = h
+                * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * f_new[i]);
+            let sk = atol[i] + rtol * y[i].abs().max(y_new[i].abs());
+            s += (e / sk) * (e / sk);
+        }
+        err_sum += (s / N as f64).sqrt();
+        *t += h;
+        *y = y_new;
+        *f = f_new;
+    }
+    err_sum
+}
+
+/// One steady-state period of a real run against the bare loop for as many step attempts.
+fn period(c: &mut Criterion) {
+    let mut g = c.benchmark_group("period");
+    for (case, ov) in [
+        // The paper's double jump: flights, touchdowns, peaks, lift-offs.
+        ("frame1_m_a250", &["m_a=250"][..]),
+        // Continuous contact: valleys and peaks in every period (the exciter inside the events).
+        ("frame1_m_a3000_f30", &["m_a=3000", "f=30"][..]),
+    ] {
+        let ov: Vec<String> = ov.iter().map(|s| s.to_string()).collect();
+        let p = Scenario::bundled_with_overrides("frame1", &ov)
+            .expect("bundled")
+            .params;
+        let mut sim = Simulation::new(&p, Tolerances::default()).expect("valid");
+        sim.run_periods(100, &mut ()).expect("transient");
+        // Step attempts per steady-state period, for the bare loop.
+        let before = sim.counts();
+        sim.run_periods(200, &mut ()).expect("run");
+        let after = sim.counts();
+        let attempts =
+            (after.steps + after.rejected_steps) - (before.steps + before.rejected_steps);
+        let per_period = (attempts as f64 / 200.0).round() as usize;
+        eprintln!(
+            "period/{case}: {per_period} step attempts, {:.1} rhs evaluations and {:.2} events per period",
+            (after.rhs_evals - before.rhs_evals) as f64 / 200.0,
+            (after.events() - before.events()) as f64 / 200.0
+        );
+        g.bench_function(format!("simulation/{case}"), |b| {
+            b.iter(|| {
+                sim.run_periods(1, &mut ()).expect("period");
+                black_box(sim.t_s())
+            })
+        });
+        let model = PlateModel::new(&p);
+        let (y0, _) = model.equilibrium();
+        let h = p.exciter.period_s() / per_period as f64;
+        let (mut t, mut y, mut f) = (0.0, y0, [0.0; STATE_LEN]);
+        model.rhs(t, &y, &mut f);
+        g.bench_function(format!("bare_dopri5/{case}"), |b| {
+            b.iter(|| black_box(bare_dopri5(&model, &mut t, &mut y, &mut f, h, per_period)))
+        });
+    }
+    g.finish();
+}
+
 fn small_map(c: &mut Criterion) {
     let base = frame1(0.0);
     let spec = MapSpec {
@@ -92,5 +209,5 @@ fn small_map(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, run, kernels, small_map);
+criterion_group!(benches, run, kernels, period, small_map);
 criterion_main!(benches);

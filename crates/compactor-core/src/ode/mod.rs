@@ -2,7 +2,7 @@
 
 mod dopri5;
 mod system;
-mod tableau;
+pub mod tableau;
 
 pub use dopri5::{Dopri5, SolverError, Stats, StepResult, Tolerances};
 pub use system::{EventAction, System, MAX_EVENTS};
