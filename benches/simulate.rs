@@ -160,17 +160,41 @@ fn period(c: &mut Criterion) {
             (after.rhs_evals - before.rhs_evals) as f64 / 200.0,
             (after.events() - before.events()) as f64 / 200.0
         );
+        // The ratio itself, robust to a shared machine: interleaved rounds of 50 periods each,
+        // the fastest round of each side (other processes only ever add time).
+        let model = PlateModel::new(&p);
+        let (y0, _) = model.equilibrium();
+        let h = p.exciter.period_s() / per_period as f64;
+        let (mut t, mut y, mut f) = (0.0, y0, [0.0; STATE_LEN]);
+        model.rhs(t, &y, &mut f);
+        let (mut best_sim, mut best_bare) = (f64::INFINITY, f64::INFINITY);
+        for _ in 0..40 {
+            let start = std::time::Instant::now();
+            sim.run_periods(50, &mut ()).expect("run");
+            best_sim = best_sim.min(start.elapsed().as_secs_f64() / 50.0);
+            let start = std::time::Instant::now();
+            black_box(bare_dopri5(
+                &model,
+                &mut t,
+                &mut y,
+                &mut f,
+                h,
+                50 * per_period,
+            ));
+            best_bare = best_bare.min(start.elapsed().as_secs_f64() / 50.0);
+        }
+        eprintln!(
+            "period/{case}: fastest of 40 interleaved rounds: simulation {:.2} us, bare loop {:.2} us per period, ratio {:.2}",
+            best_sim * 1e6,
+            best_bare * 1e6,
+            best_sim / best_bare
+        );
         g.bench_function(format!("simulation/{case}"), |b| {
             b.iter(|| {
                 sim.run_periods(1, &mut ()).expect("period");
                 black_box(sim.t_s())
             })
         });
-        let model = PlateModel::new(&p);
-        let (y0, _) = model.equilibrium();
-        let h = p.exciter.period_s() / per_period as f64;
-        let (mut t, mut y, mut f) = (0.0, y0, [0.0; STATE_LEN]);
-        model.rhs(t, &y, &mut f);
         g.bench_function(format!("bare_dopri5/{case}"), |b| {
             b.iter(|| black_box(bare_dopri5(&model, &mut t, &mut y, &mut f, h, per_period)))
         });

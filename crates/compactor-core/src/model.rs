@@ -163,8 +163,14 @@ pub struct PlateState {
 #[derive(Debug, Clone)]
 pub struct PlateModel {
     params: ModelParams,
-    lower_mass_kg: f64,
-    frame_inertia_kg: f64,
+    /// `1 / (m_b + m_e)`, 1/kg.
+    inv_lower_mass_per_kg: f64,
+    /// `1 / (m_f (+ m_a))`, 1/kg.
+    inv_frame_inertia_per_kg: f64,
+    /// `k_e / c_e`, 1/s (surface relaxation rate in flight).
+    relax_rate_per_s: f64,
+    /// `1 / c_e`, m/(N s).
+    inv_c_e: f64,
     lower_weight_n: f64,
     frame_weight_n: f64,
     k_r: f64,
@@ -189,8 +195,10 @@ impl PlateModel {
         let total = params.total_weight_n();
         Self {
             params: *params,
-            lower_mass_kg: m.lower_mass_kg(),
-            frame_inertia_kg: params.frame_inertia_kg(),
+            inv_lower_mass_per_kg: 1.0 / m.lower_mass_kg(),
+            inv_frame_inertia_per_kg: 1.0 / params.frame_inertia_kg(),
+            relax_rate_per_s: params.soil.stiffness_n_per_m / params.soil.damping_ns_per_m,
+            inv_c_e: 1.0 / params.soil.damping_ns_per_m,
             lower_weight_n: m.lower_mass_kg() * GRAVITY_M_S2,
             frame_weight_n: params.frame_weight_n(),
             k_r: m.buffer_stiffness_n_per_m,
@@ -281,7 +289,12 @@ impl PlateModel {
 
     #[inline]
     fn plate_accel(&self, f_r: f64, f_ex: f64, f_b: f64) -> f64 {
-        (self.lower_weight_n - f_r - f_ex - f_b) / self.lower_mass_kg
+        (self.lower_weight_n - f_r - f_ex - f_b) * self.inv_lower_mass_per_kg
+    }
+
+    #[inline]
+    fn frame_accel(&self, f_r: f64) -> f64 {
+        (self.frame_weight_n + f_r) * self.inv_frame_inertia_per_kg
     }
 
     /// Gap `z0 - z1 = z_e - (z1 - z_p)`, m.
@@ -309,7 +322,7 @@ impl PlateModel {
             v1_m_s: y[idx::V1],
             v2_m_s: y[idx::V2],
             a1_m_s2: self.plate_accel(f_r, f_ex, f_b),
-            a2_m_s2: (self.frame_weight_n + f_r) / self.frame_inertia_kg,
+            a2_m_s2: self.frame_accel(f_r),
             gap_m: if phase == Phase::Flight {
                 Self::gap_m(y)
             } else {
@@ -336,17 +349,17 @@ impl System<STATE_LEN> for PlateModel {
         let (f_b, dze, dzp, dfl) = match self.phase {
             Phase::Loading => {
                 let f_b = y[idx::FL];
-                let dze = (f_b - self.k_e * y[idx::ZE]) / self.c_e;
+                let dze = (f_b - self.k_e * y[idx::ZE]) * self.inv_c_e;
                 let dzp = v1 - dze;
                 (f_b, dze, dzp, self.k_p * dzp)
             }
             Phase::Unloading => (self.k_e * y[idx::ZE] + self.c_e * v1, v1, 0.0, 0.0),
-            Phase::Flight => (0.0, -self.k_e / self.c_e * y[idx::ZE], 0.0, 0.0),
+            Phase::Flight => (0.0, -self.relax_rate_per_s * y[idx::ZE], 0.0, 0.0),
         };
         d[idx::Z1] = v1;
         d[idx::V1] = self.plate_accel(f_r, f_ex, f_b);
         d[idx::Z2] = y[idx::V2];
-        d[idx::V2] = (self.frame_weight_n + f_r) / self.frame_inertia_kg;
+        d[idx::V2] = self.frame_accel(f_r);
         d[idx::ZE] = dze;
         d[idx::ZP] = dzp;
         d[idx::FL] = dfl;

@@ -9,11 +9,11 @@
 use serde::Serialize;
 use thiserror::Error;
 
-use super::system::{EventAction, System, MAX_EVENTS};
+use super::system::{EventAction, System, MAX_EVENTS, MAX_EVENT_SAMPLES};
 use super::tableau::*;
 
-/// Most interior event-check points per step ([`Tolerances::event_samples`]).
-pub const MAX_EVENT_SAMPLES: usize = 16;
+/// `ln 1e-4`: the floor of the previous error in the PI controller (Hairer's `facold`).
+const LN_ERR_FLOOR: f64 = -9.210_340_371_976_182;
 
 /// Integration settings. Every field has a documented default ([`Tolerances::default`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -168,7 +168,7 @@ impl<const N: usize> Dopri5<N> {
             y: [0.0; N],
             f: [0.0; N],
             h: 0.0,
-            ln_err_old: (1e-4f64).ln(),
+            ln_err_old: LN_ERR_FLOOR,
             last_rejected: false,
             k: [[0.0; N]; 6],
             y_stage: [0.0; N],
@@ -236,7 +236,7 @@ impl<const N: usize> Dopri5<N> {
         if !(keep_step && self.h > 0.0) {
             self.h = self.initial_step(sys);
         }
-        self.ln_err_old = (1e-4f64).ln();
+        self.ln_err_old = LN_ERR_FLOOR;
         self.last_rejected = false;
         self.dense_t_old = t0;
         self.dense_h = 0.0;
@@ -346,6 +346,11 @@ impl<const N: usize> Dopri5<N> {
                     h_s: h_try,
                 });
             }
+            let t_end = if h_try == remaining {
+                t_stop
+            } else {
+                self.t + h_try
+            };
             let err = self.attempt(sys, h_try);
             if err.is_finite() && err <= 1.0 {
                 // Accepted. PI controller (Hairer's dopri5: beta = 0.04), in logarithms with
@@ -353,20 +358,17 @@ impl<const N: usize> Dopri5<N> {
                 const BETA: f64 = 0.04;
                 const EXPO1: f64 = 0.2 - BETA * 0.75;
                 const SAFE: f64 = 0.9;
+                // One ln serves both: ln is monotonic, so ln(max(err, 1e-4)) is
+                // max(ln err, ln 1e-4) exactly.
                 let ln_err = err.max(1e-300).ln();
                 let fac = ((EXPO1 * ln_err - BETA * self.ln_err_old).exp() / SAFE).clamp(0.1, 5.0);
                 let mut h_new = h_try / fac;
                 if self.last_rejected {
                     h_new = h_new.min(h_try);
                 }
-                self.ln_err_old = err.max(1e-4).ln();
+                self.ln_err_old = if err >= 1e-4 { ln_err } else { LN_ERR_FLOOR };
                 self.last_rejected = false;
                 self.h = h_new.min(self.tol.h_max_s);
-                let t_end = if h_try == remaining {
-                    t_stop
-                } else {
-                    self.t + h_try
-                };
                 return self.accept(sys, h_try, t_end);
             }
             self.stats.rejected_steps += 1;
@@ -1011,6 +1013,11 @@ mod tests {
         };
         assert!((t - 1.0).abs() < 1e-3, "{t}");
         assert!(err.to_string().contains("t = "));
+    }
+
+    #[test]
+    fn the_error_floor_constant_is_ln_1e_minus_4() {
+        assert_eq!(LN_ERR_FLOOR, (1e-4f64).ln());
     }
 
     #[test]

@@ -5,4 +5,4 @@ mod system;
 pub mod tableau;
 
 pub use dopri5::{Dopri5, SolverError, Stats, StepResult, Tolerances};
-pub use system::{EventAction, System, MAX_EVENTS};
+pub use system::{EventAction, System, MAX_EVENTS, MAX_EVENT_SAMPLES};

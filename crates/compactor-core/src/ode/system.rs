@@ -3,6 +3,9 @@
 /// The most event functions a [`System`] may have.
 pub const MAX_EVENTS: usize = 8;
 
+/// Most interior event-check points per step (`Tolerances::event_samples`).
+pub const MAX_EVENT_SAMPLES: usize = 16;
+
 /// What the integration does after a located event.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum EventAction {
