@@ -631,3 +631,214 @@ fn initial_state_is_the_static_equilibrium_and_load_mode_force_differs_only_in_d
     assert_eq!(s.phase, Phase::Loading);
     assert!(rel(s.soil_force_n, p.total_weight_n()) < ulp);
 }
+
+/// Soil force and plastic settlement seen at every step end and event.
+#[derive(Default)]
+struct TensionWatch {
+    min_force_n: f64,
+    z_p_m: Vec<f64>,
+}
+
+impl Observer for TensionWatch {
+    fn on_step(&mut self, step: &StepView<'_>) {
+        let s = step.state_at(step.t_end_s);
+        self.min_force_n = self.min_force_n.min(s.soil_force_n);
+        self.z_p_m.push(s.z_p_m);
+    }
+    fn on_event(
+        &mut self,
+        e: &EventRecord,
+        before: &compactor_core::model::PlateState,
+        after: &compactor_core::model::PlateState,
+    ) {
+        // A located lift-off lies a sliver past the root of F_b: only `after` counts there.
+        if e.kind != EventKind::LiftOff {
+            self.min_force_n = self.min_force_n.min(before.soil_force_n);
+        }
+        self.min_force_n = self.min_force_n.min(after.soil_force_n);
+        self.z_p_m.push(after.z_p_m);
+    }
+}
+
+fn frame1_with(ov: &[&str]) -> ModelParams {
+    let ov: Vec<String> = ov.iter().map(|s| s.to_string()).collect();
+    Scenario::bundled_with_overrides("frame1", &ov)
+        .unwrap()
+        .params
+}
+
+/// Issue 12: `phi0 = 360` degrees gave `sin(2π) = -2.4e-16`, a start in loading while the force
+/// fell, no event, `F_b` down to -69 kN in 8 ms and `z_p` going back up; `1e300` degrees gave a
+/// constant exciter force. Now the phase is reduced modulo a turn and the starting soil phase
+/// follows the force's actual motion: no tension, settlement never reversed, events happen.
+#[test]
+fn issue_12_phase_a_multiple_of_a_turn_starts_without_tension() {
+    for phi0 in ["360", "-360", "720", "1e300", "0", "180", "270"] {
+        let p = frame1_with(&[&format!("phi0={phi0}")]);
+        let mut sim = Simulation::new(&p, Default::default()).unwrap();
+        let mut watch = TensionWatch::default();
+        let mut stats = PeriodStats::default();
+        sim.run_periods(5, &mut (&mut watch, &mut stats)).unwrap();
+        let falls = watch.z_p_m.windows(2).filter(|w| w[1] < w[0]).count();
+        let peak = stats
+            .periods()
+            .iter()
+            .map(|q| q.peak_force_n)
+            .fold(0.0, f64::max);
+        let min = stats
+            .periods()
+            .iter()
+            .map(|q| q.min_force_n)
+            .fold(f64::INFINITY, f64::min);
+        eprintln!(
+            "phi0 = {phi0}: min F_b {:.3e} N (stats {min:.3e}), peak {peak:.3e} N, {} events, z_p fell {falls} times",
+            watch.min_force_n,
+            sim.counts().events()
+        );
+        assert!(
+            watch.min_force_n >= -FORCE_FLOOR_N,
+            "phi0 = {phi0}: tension {}",
+            watch.min_force_n
+        );
+        assert!(
+            min >= -FORCE_FLOOR_N,
+            "phi0 = {phi0}: PeriodStats min {min}"
+        );
+        assert_eq!(falls, 0, "phi0 = {phi0}: plastic settlement reversed");
+        assert!(
+            sim.counts().events() > 5,
+            "phi0 = {phi0}: {:?}",
+            sim.counts()
+        );
+        assert!(
+            peak > 1.5 * p.total_weight_n(),
+            "phi0 = {phi0}: exciter dead? peak {peak}"
+        );
+    }
+}
+
+/// Issue 12: a phase of a whole turn is the same run as phase 0, to the bit after reduction
+/// (asked: 1e-9 relative).
+#[test]
+fn issue_12_phase_360_degrees_is_the_run_of_phase_0() {
+    let run = |phi0: &str| {
+        let p = frame1_with(&[&format!("phi0={phi0}")]);
+        let mut sim = Simulation::new(&p, Default::default()).unwrap();
+        let mut strobe = compactor_core::simulate::Stroboscope::default();
+        sim.run_periods(20, &mut strobe).unwrap();
+        strobe.samples
+    };
+    let zero = run("0");
+    for phi0 in ["360", "-360", "720"] {
+        let other = run(phi0);
+        assert_eq!(zero.len(), other.len());
+        for ((_, a), (_, b)) in zero.iter().zip(&other) {
+            for i in 0..a.len() {
+                assert!(
+                    (a[i] - b[i]).abs() <= 1e-9 * a[i].abs().max(1e-12),
+                    "phi0 = {phi0}: component {i}: {} vs {}",
+                    a[i],
+                    b[i]
+                );
+            }
+        }
+    }
+}
+
+/// Issue 12: the per-period minimum soil force is the true minimum, not clamped to 0. A run
+/// deliberately started in L while the force falls (the old phase-360 state) puts the soil in
+/// tension, and the figures say so.
+#[test]
+fn issue_12_min_force_reports_tension_when_there_is_some() {
+    let p = frame1_with(&["phi0=0"]);
+    let model = compactor_core::model::PlateModel::new(&p);
+    let (y0, _) = model.equilibrium();
+    let mut sim = Simulation::with_state(&p, Default::default(), 0.0, y0, Phase::Loading).unwrap();
+    let mut watch = TensionWatch::default();
+    let mut stats = PeriodStats::default();
+    sim.run_periods(1, &mut (&mut watch, &mut stats)).unwrap();
+    let fig = stats.periods()[0];
+    eprintln!(
+        "forced L start: min F_b {:.3e} N, PeriodStats min {:.3e} N",
+        watch.min_force_n, fig.min_force_n
+    );
+    assert!(watch.min_force_n < -1e3, "{}", watch.min_force_n);
+    assert!(fig.min_force_n < -1e3, "{fig:?}");
+    let totals = compactor_core::simulate::PeriodTotals::of(stats.periods());
+    assert_eq!(totals.min_force_n, fig.min_force_n);
+}
+
+/// Issue 12: a cell that cannot be integrated says so up front, naming the value.
+#[test]
+fn issue_12_absurd_time_scales_are_refused_naming_the_key() {
+    for (ov, key) in [
+        ("k_e=1e20", "soil.stiffness_n_per_m"),
+        ("k_r=1e30", "machine.buffer_stiffness_n_per_m"),
+        ("f=1e-6", "exciter.freq_hz"),
+        ("c_e=1e-3", "soil.damping_ns_per_m"),
+        ("c_r=1e12", "machine.buffer_damping_ns_per_m"),
+    ] {
+        let start = std::time::Instant::now();
+        let err = Scenario::bundled_with_overrides("frame1", &[ov.to_string()]).unwrap_err();
+        let msg = err.to_string();
+        eprintln!("{ov}: {msg}");
+        assert!(msg.contains(key), "{ov}: {msg}");
+        assert!(msg.contains("steps per exciter period"), "{ov}: {msg}");
+        assert!(start.elapsed().as_secs_f64() < 1.0);
+    }
+    let mut p = frame1_with(&[]);
+    p.exciter.phase_rad = f64::NAN;
+    let err = p.validate().unwrap_err();
+    assert_eq!(err.field, "exciter.phase_deg");
+    p.exciter.phase_rad = f64::INFINITY;
+    assert_eq!(p.validate().unwrap_err().field, "exciter.phase_deg");
+}
+
+/// The time-scale check refuses nothing the project maps: k_e 2.5e7..1.5e8 N/m, any k_p
+/// (elastic included), f 1..200 Hz, m_a 0..10000 kg, in both load modes, and the bundled frames.
+#[test]
+fn time_scale_check_accepts_the_mapped_ranges() {
+    for frame in ["frame1", "frame2", "frame3"] {
+        for k_e in ["2.5e7", "1.5e8"] {
+            for k_p in ["inf", "1e15", "3e8"] {
+                for f in ["1", "200"] {
+                    for m_a in ["0", "10000"] {
+                        for mode in ["mass", "force"] {
+                            let ov: Vec<String> = [
+                                format!("k_e={k_e}"),
+                                format!("k_p={k_p}"),
+                                format!("f={f}"),
+                                format!("m_a={m_a}"),
+                                format!("load.mode={mode}"),
+                            ]
+                            .into();
+                            let r = Scenario::bundled_with_overrides(frame, &ov);
+                            assert!(r.is_ok(), "{frame} {ov:?}: {}", r.unwrap_err());
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Issue 12: the per-period step budget stops a run quickly with an error naming the setting.
+#[test]
+fn issue_12_step_budget_per_period_stops_the_run() {
+    let p = frame1_with(&["m_a=250"]);
+    let tol = compactor_core::ode::Tolerances {
+        max_steps_per_period: 20,
+        ..Default::default()
+    };
+    let mut sim = Simulation::new(&p, tol).unwrap();
+    let err = sim.run_periods(10, &mut ()).unwrap_err();
+    let msg = err.to_string();
+    eprintln!("{msg}");
+    assert!(
+        msg.contains("max_steps_per_period") && msg.contains("period 0"),
+        "{msg}"
+    );
+    // The default budget is far above what a period needs.
+    let mut sim = Simulation::new(&p, Default::default()).unwrap();
+    sim.run_periods(10, &mut ()).unwrap();
+}

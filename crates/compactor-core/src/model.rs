@@ -159,6 +159,18 @@ pub struct PlateState {
     pub phase: Phase,
 }
 
+/// `φ` reduced to `[0, 2π)`, rad: `rem_euclid` is exact for any finite angle (1e300 degrees
+/// included), and a result that rounds up to `2π` is `0` (so `sin` is exactly 0 there, not
+/// `-2.4e-16`).
+pub fn reduce_angle_rad(phi: f64) -> f64 {
+    let r = phi.rem_euclid(std::f64::consts::TAU);
+    if r >= std::f64::consts::TAU {
+        0.0
+    } else {
+        r
+    }
+}
+
 /// The hybrid plate–soil system. Cheap to clone; holds the phase as its only mutable state.
 #[derive(Debug, Clone)]
 pub struct PlateModel {
@@ -208,7 +220,7 @@ impl PlateModel {
             k_p: kp.unwrap_or(f64::INFINITY),
             plastic: kp.is_some(),
             omega_rad_s: params.exciter.omega_rad_s(),
-            phase0_rad: params.exciter.phase_rad,
+            phase0_rad: reduce_angle_rad(params.exciter.phase_rad),
             exciter_amp_n: params.exciter_amplitude_n(),
             phase: Phase::Unloading,
             scale: [1e-3, 1e-1, 1e-3, 1e-1, 1e-4, 1e-3, total, 1e2],
@@ -242,7 +254,18 @@ impl PlateModel {
     }
 
     /// Static equilibrium in contact, at rest (MODEL.md's default initial state), and the
-    /// phase it starts in: U, unless the exciter starts by pushing the plate down (then L).
+    /// phase it starts in: L if the soil force grows from t = 0, else U.
+    ///
+    /// The decision is taken on the force's actual motion, not on the sign of a rounded sine
+    /// (issue 12: `phi0 = 360` degrees gave `sin = -2.4e-16`, a start in L while the force fell,
+    /// and the soil in tension). In U at rest, with `z1'' = -F_ex / m` and `F_r' = c_r z1''`:
+    ///
+    /// - `F_b'  = c_e z1'' = -c_e F_ex / m`,
+    /// - `F_b'' = k_e z1'' + c_e z1''' = -k_e F_ex / m - c_e (F_ex' - (c_r + c_e) F_ex / m) / m`,
+    ///
+    /// and the start is L when `F_b(δ) - F_b(0) = F_b' δ + F_b'' δ² / 2 > 0` for `δ = 1e-9 T`. A
+    /// rate at rounding level (`|φ0| < ~1e-9` rad) is dominated by the curvature term, whose sign
+    /// is the exact one; either way the chosen phase's own exit event lies ahead, not behind.
     pub fn equilibrium(&self) -> (State, Phase) {
         let f_b = self.params.total_weight_n();
         let z_e = f_b / self.k_e;
@@ -250,15 +273,26 @@ impl PlateModel {
         let z1 = z_e + z_p;
         let z2 = z1 + self.frame_weight_n / self.k_r;
         let y = [z1, 0.0, z2, 0.0, z_e, z_p, f_b, 0.0];
-        // In U, F_b' = c_e z1'' = -c_e F_ex(0) / m at rest: loading if the exciter pushes down.
-        let (s, c) = self.phase0_rad.sin_cos();
-        let pushes_down = s < 0.0 || (s == 0.0 && c < 0.0);
-        let phase = if self.plastic && pushes_down {
+        let phase = if self.plastic && self.force_grows_from_rest_at_zero() {
             Phase::Loading
         } else {
             Phase::Unloading
         };
         (y, phase)
+    }
+
+    /// True when the soil force of the equilibrium state grows from t = 0 (see
+    /// [`equilibrium`](Self::equilibrium)).
+    fn force_grows_from_rest_at_zero(&self) -> bool {
+        let m = 1.0 / self.inv_lower_mass_per_kg;
+        let (s, c) = self.phase0_rad.sin_cos();
+        let f_ex = self.exciter_amp_n * s;
+        let f_ex_rate = self.exciter_amp_n * self.omega_rad_s * c;
+        let rate = -self.c_e * f_ex / m;
+        let curvature =
+            -self.k_e * f_ex / m - self.c_e * (f_ex_rate - (self.c_r + self.c_e) * f_ex / m) / m;
+        let delta = 1e-9 * std::f64::consts::TAU / self.omega_rad_s;
+        rate * delta + 0.5 * curvature * delta * delta > 0.0
     }
 
     /// Soil force `F_b`, N, in the current phase.

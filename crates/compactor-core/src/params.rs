@@ -10,6 +10,10 @@ use thiserror::Error;
 /// Gravitational acceleration used throughout the model, m/s² (MODEL: `g = 9.81`).
 pub const GRAVITY_M_S2: f64 = 9.81;
 
+/// Most steps per exciter period the fastest time scale of the parameters may call for before
+/// [`ModelParams::validate`] refuses them (see `check_time_scales`).
+pub const MAX_STEPS_PER_PERIOD_ESTIMATE: f64 = 1e6;
+
 /// A parameter outside its valid range.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[error("{field} = {value}: expected {expected}")]
@@ -159,7 +163,8 @@ impl Soil {
 pub struct Exciter {
     /// Excitation frequency `f`, Hz (θ = 2πf).
     pub freq_hz: f64,
-    /// Exciter phase `φ0` at t = 0, rad. Default 0.
+    /// Exciter phase `φ0` at t = 0, rad. Default 0. Any finite value; the model reduces it
+    /// modulo 2π.
     pub phase_rad: f64,
 }
 
@@ -201,12 +206,131 @@ impl ModelParams {
             self.exciter.freq_hz <= 1000.0,
             "a frequency up to 1000 Hz (is it in rpm?)",
         )?;
+        // Named as the scenario key (degrees): that is where a user sets it.
         check(
-            "exciter.phase_rad",
-            self.exciter.phase_rad,
-            true,
-            "a finite angle in rad",
-        )
+            "exciter.phase_deg",
+            self.exciter.phase_rad.to_degrees(),
+            self.exciter.phase_rad.is_finite(),
+            "a finite angle in degrees (any size: it is reduced modulo 360)",
+        )?;
+        self.check_time_scales()
+    }
+
+    /// Refuses parameters whose fastest time scale is so short against the exciter period that a
+    /// run would need more than [`MAX_STEPS_PER_PERIOD_ESTIMATE`] steps per period (issue 12:
+    /// `k_e = 1e20`, `k_r = 1e30` or `f = 1e-6` Hz ran minutes before a step-limit error). An
+    /// explicit method's step is bounded by about `3 τ` for a time scale `τ`, so the estimate is
+    /// `T / (3 τ)`. The time scales: plate on soil `sqrt(m/k_e)`, surface relaxation `c_e/k_e`,
+    /// soil damping `m/c_e`, buffers `sqrt(m/k_r)` and `m/c_r` (`m` the lighter of the two
+    /// masses). The loading time `c_e/k_p` is left out on purpose: `k_p` may be anything up to
+    /// infinity (the elastic limit) and acts only while loading; a run it makes too stiff is
+    /// stopped by [`Tolerances::max_steps_per_period`](crate::ode::Tolerances). Everything the
+    /// project maps (k_e 2.5e7..1.5e8 N/m, f 1..200 Hz, m_a 0..10000 kg) needs fewer than 1e4.
+    ///
+    /// The error names the value that makes the time scale short, its value and the bound that
+    /// would pass; or the frequency, when the time scale itself would pass at 1 Hz (the lowest
+    /// frequency the project maps) and only the period is long.
+    fn check_time_scales(&self) -> Result<(), ParamError> {
+        let period_s = self.exciter.period_s();
+        let m_low = self.machine.lower_mass_kg();
+        let m_min = m_low.min(self.frame_inertia_kg());
+        let (k_e, c_e) = (self.soil.stiffness_n_per_m, self.soil.damping_ns_per_m);
+        let k_r = self.machine.buffer_stiffness_n_per_m;
+        let c_r = self.machine.buffer_damping_ns_per_m;
+        let relaxation = format!("surface relaxation c_e/k_e (k_e = {k_e:e} N/m)");
+        /// A time scale, the key that shortens it, its value and unit, and the exponent of the
+        /// value in the rate `1/τ`.
+        struct Scale<'a> {
+            tau_s: f64,
+            key: &'a str,
+            value: f64,
+            unit: &'a str,
+            what: &'a str,
+            expo: f64,
+        }
+        let scales = [
+            Scale {
+                tau_s: (m_low / k_e).sqrt(),
+                key: "soil.stiffness_n_per_m",
+                value: k_e,
+                unit: "N/m",
+                what: "plate on soil sqrt(m/k_e)",
+                expo: 0.5,
+            },
+            Scale {
+                tau_s: c_e / k_e,
+                key: "soil.damping_ns_per_m",
+                value: c_e,
+                unit: "N s/m",
+                what: &relaxation,
+                expo: -1.0,
+            },
+            Scale {
+                tau_s: m_low / c_e,
+                key: "soil.damping_ns_per_m",
+                value: c_e,
+                unit: "N s/m",
+                what: "soil damping m/c_e",
+                expo: 1.0,
+            },
+            Scale {
+                tau_s: (m_min / k_r).sqrt(),
+                key: "machine.buffer_stiffness_n_per_m",
+                value: k_r,
+                unit: "N/m",
+                what: "buffers sqrt(m/k_r)",
+                expo: 0.5,
+            },
+            Scale {
+                tau_s: m_min / c_r,
+                key: "machine.buffer_damping_ns_per_m",
+                value: c_r,
+                unit: "N s/m",
+                what: "buffer damping m/c_r",
+                expo: 1.0,
+            },
+        ];
+        let max = MAX_STEPS_PER_PERIOD_ESTIMATE;
+        let fastest = scales
+            .iter()
+            .min_by(|a, b| a.tau_s.total_cmp(&b.tau_s))
+            .expect("five scales");
+        // In the order above, so a stiffness is named before the damping a cone soil derives
+        // from it. An infinite time scale (no damping) gives 0 steps.
+        for sc in &scales {
+            let steps = period_s / (3.0 * sc.tau_s);
+            if steps <= max {
+                continue;
+            }
+            // The frequency is what is out of range when even the fastest time scale would
+            // pass at 1 Hz (the lowest frequency the project maps).
+            let (tau_s, what) = (fastest.tau_s, fastest.what);
+            if 1.0 / (3.0 * tau_s) <= max {
+                let steps = period_s / (3.0 * tau_s);
+                let f_min = 1.0 / (3.0 * tau_s * max);
+                return Err(ParamError {
+                    field: "exciter.freq_hz".to_string(),
+                    value: self.exciter.freq_hz,
+                    expected: format!(
+                        "a frequency of at least {f_min:.3e} Hz: the fastest time scale \
+                         ({what} = {tau_s:.3e} s) would need {steps:.1e} steps per exciter \
+                         period, at most {max:e}"
+                    ),
+                });
+            }
+            let limit = sc.value * (max / steps).powf(1.0 / sc.expo);
+            let bound = if sc.expo > 0.0 { "at most" } else { "at least" };
+            return Err(ParamError {
+                field: sc.key.to_string(),
+                value: sc.value,
+                expected: format!(
+                    "{bound} {limit:.3e} {} at f = {} Hz: the time scale {} = {:.3e} s would \
+                     need {steps:.1e} steps per exciter period, at most {max:e}",
+                    sc.unit, self.exciter.freq_hz, sc.what, sc.tau_s
+                ),
+            });
+        }
+        Ok(())
     }
 
     /// Inertia of the frame side `m_f (+ m_a)`, kg.

@@ -60,6 +60,8 @@ pub struct StepView<'a> {
     pub t_end_s: f64,
     /// The phase throughout the step.
     pub phase: Phase,
+    /// The event that ends the step, if one does (its reset comes after this view).
+    pub event: Option<EventKind>,
     model: &'a PlateModel,
     solver: &'a Dopri5<STATE_LEN>,
     end: Option<&'a State>,
@@ -362,8 +364,17 @@ impl Simulation {
         Ok(())
     }
 
+    /// Step attempts (accepted and rejected) so far.
+    fn attempts(&self) -> u64 {
+        let st = self.solver.stats();
+        st.accepted_steps + st.rejected_steps
+    }
+
+    /// Integrates to `t_stop`, which lies in the current period (at most its end).
     fn advance_to(&mut self, t_stop: f64, observer: &mut impl Observer) -> Result<(), SimError> {
         let max_steps = self.solver.tolerances().max_steps;
+        let budget = self.solver.tolerances().max_steps_per_period;
+        let attempts_at_start = self.attempts();
         loop {
             let phase = self.model.phase();
             let result = self.solver.step(&mut self.model, t_stop)?;
@@ -375,6 +386,7 @@ impl Simulation {
                         t_start_s: t_old,
                         t_end_s: t,
                         phase,
+                        event: None,
                         model: &self.model,
                         solver: &self.solver,
                         end: Some(self.solver.y()),
@@ -390,6 +402,7 @@ impl Simulation {
                         t_start_s: t_old,
                         t_end_s: t,
                         phase,
+                        event: Some(EventKind::from_index(index)),
                         model: &self.model,
                         solver: &self.solver,
                         end: Some(&y_before),
@@ -414,6 +427,14 @@ impl Simulation {
                     };
                     observer.on_event(&record, &before, &after);
                 }
+            }
+            if self.attempts() - attempts_at_start > budget {
+                return Err(SolverError::TooManyStepsPerPeriod {
+                    time_s: self.solver.t(),
+                    period_index: self.period_index,
+                    max_steps_per_period: budget,
+                }
+                .into());
             }
             if taken > max_steps {
                 return Err(SolverError::TooManySteps {
@@ -657,7 +678,8 @@ pub struct PeriodFigures {
     pub t_start_s: f64,
     /// Largest soil force, N.
     pub peak_force_n: f64,
-    /// Smallest soil force, N (0 when the plate flew).
+    /// Smallest soil force, N: the true minimum of the samples (step ends, events), 0 when the
+    /// plate flew, negative if the soil was ever in tension (never clamped).
     pub min_force_n: f64,
     /// Time in contact (L or U), s.
     pub contact_time_s: f64,
@@ -837,12 +859,24 @@ impl Observer for PeriodStats {
             let t = step.t_start_s + dt * j as f64 / (n + 1) as f64;
             acc.sample_section(step.section_at(t));
         }
-        acc.sample_section(step.section_at(step.t_end_s));
+        // A step that ends in an event is sampled there by `on_event` (a lift-off's located
+        // instant has F_b a sliver below zero, which is the root, not tension).
+        if step.event.is_none() {
+            acc.sample_section(step.section_at(step.t_end_s));
+        }
     }
 
     fn on_event(&mut self, e: &EventRecord, before: &PlateState, after: &PlateState) {
         if let Some(acc) = self.cur.as_mut() {
-            acc.sample(before);
+            if e.kind == EventKind::LiftOff {
+                // The lift-off is the root of F_b; its located instant lies at or just after
+                // it (F_b a sliver below zero, within the location tolerance): it counts as 0.
+                let mut at_root = *before;
+                at_root.soil_force_n = 0.0;
+                acc.sample(&at_root);
+            } else {
+                acc.sample(before);
+            }
             acc.sample(after);
             if e.kind == EventKind::Touchdown {
                 acc.touchdowns += 1;
@@ -857,9 +891,9 @@ impl Observer for PeriodStats {
                 t_start_s: acc.t_start,
                 peak_force_n: acc.peak,
                 min_force_n: if acc.flight > 0.0 {
-                    0.0
+                    acc.min.min(0.0)
                 } else {
-                    acc.min.max(0.0)
+                    acc.min
                 },
                 contact_time_s: acc.contact,
                 flight_time_s: acc.flight,

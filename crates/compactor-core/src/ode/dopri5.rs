@@ -31,6 +31,12 @@ pub struct Tolerances {
     pub h_max_s: f64,
     /// Most accepted steps in one call of a driver before it gives up. Default 50 000 000.
     pub max_steps: u64,
+    /// Most step attempts (accepted and rejected) in one exciter period before a driver with a
+    /// period clock ([`Simulation`](crate::simulate::Simulation)) gives up with
+    /// [`SolverError::TooManyStepsPerPeriod`]: a cell that cannot be integrated fails in well
+    /// under a second instead of running minutes into `max_steps`. A smooth period takes about
+    /// 50 to 100 steps. Default 100 000.
+    pub max_steps_per_period: u64,
     /// Events closer together than this count as piling up (Zeno behaviour), s. Default `1e-9`.
     pub zeno_window_s: f64,
     /// Most events in a row, each within `zeno_window_s` of the previous one, before the run
@@ -47,6 +53,7 @@ impl Default for Tolerances {
             event_samples: 3,
             h_max_s: f64::INFINITY,
             max_steps: 50_000_000,
+            max_steps_per_period: 100_000,
             zeno_window_s: 1e-9,
             max_zeno_events: 100,
         }
@@ -65,6 +72,13 @@ pub enum SolverError {
     /// More steps than [`Tolerances::max_steps`].
     #[error("step limit of {max_steps} reached at t = {time_s} s")]
     TooManySteps { time_s: f64, max_steps: u64 },
+    /// More step attempts in one exciter period than [`Tolerances::max_steps_per_period`].
+    #[error("step budget of {max_steps_per_period} steps per exciter period exhausted in period {period_index} (t = {time_s} s): the parameters are too stiff for this period, or raise max_steps_per_period")]
+    TooManyStepsPerPeriod {
+        time_s: f64,
+        period_index: u64,
+        max_steps_per_period: u64,
+    },
     /// Events pile up at one instant.
     #[error(
         "{count} events within {window_s:e} s at t = {time_s} s (Zeno behaviour or chattering)"
@@ -158,6 +172,9 @@ impl<const N: usize> Dopri5<N> {
         }
         if tol.h_max_s.is_nan() || tol.h_max_s <= 0.0 {
             return bad("h_max_s must be > 0");
+        }
+        if tol.max_steps_per_period == 0 {
+            return bad("max_steps_per_period must be at least 1");
         }
         if tol.event_samples > MAX_EVENT_SAMPLES {
             return bad("event_samples must be at most 16");
