@@ -331,3 +331,83 @@ fn grazing_touchdown_is_not_missed() {
         failures.len()
     );
 }
+
+/// The plate model with the cheap bound test switched off: every step's interior is sampled.
+struct AlwaysSampled(compactor_core::model::PlateModel);
+
+impl compactor_core::ode::System<8> for AlwaysSampled {
+    fn rhs(&self, t: f64, y: &[f64; 8], d: &mut [f64; 8]) {
+        self.0.rhs(t, y, d)
+    }
+    fn num_events(&self) -> usize {
+        self.0.num_events()
+    }
+    fn active_events(&self) -> u32 {
+        self.0.active_events()
+    }
+    fn events(&self, t: f64, y: &[f64; 8], g: &mut [f64]) {
+        self.0.events(t, y, g)
+    }
+    fn on_event(&mut self, i: usize, t: f64, y: &mut [f64; 8]) -> compactor_core::ode::EventAction {
+        self.0.on_event(i, t, y)
+    }
+    fn scale(&self) -> [f64; 8] {
+        self.0.scale()
+    }
+}
+
+/// Issue 10: the interior event samples are skipped only where the chord bound proves no event
+/// function can reach zero, so the run is the same to the bit as with every interior sampled:
+/// same events at the same instants, same final state (plastic soil with flights, continuous
+/// contact with valleys, elastic soil).
+#[test]
+fn skipping_interior_event_samples_changes_nothing() {
+    use compactor_core::ode::{Dopri5, StepResult, Tolerances};
+    for ov in [
+        &["m_a=250"][..],
+        &["m_a=3000", "f=30"],
+        &["m_a=250", "k_p=inf"],
+        &["m_a=400"],
+    ] {
+        let ov: Vec<String> = ov.iter().map(|s| s.to_string()).collect();
+        let p = Scenario::bundled_with_overrides("frame1", &ov)
+            .unwrap()
+            .params;
+        let run = |fast: bool| {
+            let mut model = compactor_core::model::PlateModel::new(&p);
+            let (y0, phase) = model.equilibrium();
+            model.set_phase(phase);
+            let tol = Tolerances {
+                h_max_s: p.exciter.period_s() / 8.0,
+                ..Default::default()
+            };
+            let mut s = Dopri5::<8>::new(tol).unwrap();
+            let mut events = Vec::new();
+            let mut slow = AlwaysSampled(model.clone());
+            if fast {
+                s.reset(&model, 0.0, y0, false).unwrap();
+            } else {
+                s.reset(&slow, 0.0, y0, false).unwrap();
+            }
+            loop {
+                let r = if fast {
+                    s.step(&mut model, 2.0).unwrap()
+                } else {
+                    s.step(&mut slow, 2.0).unwrap()
+                };
+                match r {
+                    StepResult::Done => break,
+                    StepResult::Event { t, index, .. } => events.push((index, t)),
+                    StepResult::Step { .. } => {}
+                }
+            }
+            (events, *s.y(), s.stats())
+        };
+        let (fast, slow) = (run(true), run(false));
+        eprintln!("{ov:?}: {} events, {:?}", fast.0.len(), fast.2);
+        assert!(fast.0.len() > 50, "{ov:?}");
+        assert_eq!(fast.0, slow.0, "{ov:?}: events");
+        assert_eq!(fast.1, slow.1, "{ov:?}: final state");
+        assert_eq!(fast.2.accepted_steps, slow.2.accepted_steps, "{ov:?}");
+    }
+}

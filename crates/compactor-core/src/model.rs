@@ -432,6 +432,33 @@ impl System<STATE_LEN> for PlateModel {
         }
     }
 
+    /// Every event function is affine in the state (coefficients as in
+    /// [`events`](Self::events)); only the valley's `-F_b'` has a time part, `(c_e/m) F_ex(t)`,
+    /// whose chord deviation over `h` is at most `(c_e/m) m_e e θ² · θ² h² / 8`.
+    fn event_chord_slack(&self, i: usize, dev: &State, h_s: f64) -> Option<f64> {
+        let (k_e, c_e) = (self.k_e, self.c_e);
+        let slack = match EventKind::from_index(i) {
+            // c_e z1' + k_e z_e - F_L
+            EventKind::ForcePeak => c_e * dev[idx::V1] + k_e * dev[idx::ZE] + dev[idx::FL],
+            // -(k_e z1' + c_e z1'') with m z1'' = W - c_r (z1' - z2') - k_r (z1 - z2) - F_ex
+            // - k_e z_e - c_e z1'
+            EventKind::ForceValley => {
+                let q = c_e * self.inv_lower_mass_per_kg;
+                let w = self.omega_rad_s;
+                (k_e - q * (self.c_r + c_e)).abs() * dev[idx::V1]
+                    + q * self.c_r * dev[idx::V2]
+                    + q * self.k_r * (dev[idx::Z1] + dev[idx::Z2])
+                    + q * k_e * dev[idx::ZE]
+                    + q * self.exciter_amp_n * w * w * h_s * h_s / 8.0
+            }
+            // k_e z_e + c_e z1'
+            EventKind::LiftOff => k_e * dev[idx::ZE] + c_e * dev[idx::V1],
+            // z_e - z1 + z_p
+            EventKind::Touchdown => dev[idx::ZE] + dev[idx::Z1] + dev[idx::ZP],
+        };
+        Some(slack)
+    }
+
     fn on_event(&mut self, event: usize, _t: f64, y: &mut State) -> EventAction {
         match EventKind::from_index(event) {
             // F_b = F_L = c_e z1' + k_e z_e at the peak: continuous into U.

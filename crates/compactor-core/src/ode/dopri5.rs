@@ -541,6 +541,14 @@ impl<const N: usize> Dopri5<N> {
         if m == 0 || self.active == 0 {
             return None;
         }
+        let mut g_end = [0.0; MAX_EVENTS];
+        sys.events(t_end, &self.y_new, &mut g_end[..m]);
+        if self.no_event_possible(sys, t_end - t_old, &g_end) {
+            // What the full search below would conclude, without its interior samples.
+            self.fresh = false;
+            self.g_prev[..m].copy_from_slice(&g_end[..m]);
+            return None;
+        }
         let n = self.tol.event_samples + 1;
         let mut y_s = [0.0; N];
         // Sample times and values; row 0 is the start (per event: t_a, g_prev).
@@ -567,13 +575,13 @@ impl<const N: usize> Dopri5<N> {
             } else {
                 t_old + (t_end - t_old) * (j as f64 / n as f64)
             };
+            ts[j] = t_s;
             if j == n {
-                y_s = self.y_new;
+                gs[j][..m].copy_from_slice(&g_end[..m]);
             } else {
                 self.interpolate(t_s, &mut y_s);
+                sys.events(t_s, &y_s, &mut gs[j][..m]);
             }
-            ts[j] = t_s;
-            sys.events(t_s, &y_s, &mut gs[j][..m]);
         }
         let mut best: Option<(usize, f64)> = None;
         for i in 0..m {
@@ -672,6 +680,29 @@ impl<const N: usize> Dopri5<N> {
         }
         self.g_prev[..m].copy_from_slice(&gs[n][..m]);
         None
+    }
+
+    /// The cheap bound test before the interior samples: true when no active event function can
+    /// reach zero inside the step, so [`find_event`](Self::find_event) would find nothing.
+    ///
+    /// Each component of the dense output stays within `dev_i = (|r2| + |r3| + |r4|/4) / 4` of
+    /// its chord (`θ(1-θ) <= 1/4` in `y(θ) = r0 + θ r1 + θ(1-θ)(r2 + θ(r3 + (1-θ) r4))`); the
+    /// system turns that into how far each function can fall below its own chord
+    /// ([`System::event_chord_slack`]). When both ends of every active function are above twice
+    /// that slack (a margin for rounding), the function is positive on the whole step. A system
+    /// that gives no slack is always searched in full.
+    fn no_event_possible<S: System<N>>(&self, sys: &S, h: f64, g_end: &[f64; MAX_EVENTS]) -> bool {
+        let r = &self.rcont;
+        let mut dev = [0.0; N];
+        for i in 0..N {
+            dev[i] = 0.25 * (r[2][i].abs() + r[3][i].abs() + 0.25 * r[4][i].abs());
+        }
+        (0..self.num_events)
+            .filter(|&i| self.active & (1 << i) != 0)
+            .all(|i| match sys.event_chord_slack(i, &dev, h) {
+                Some(slack) => self.g_prev[i].min(g_end[i]) > 2.0 * slack,
+                None => false,
+            })
     }
 
     /// Golden-section search for the minimum of event function `i` on `[a, b]` (dense output).

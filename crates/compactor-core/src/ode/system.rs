@@ -39,6 +39,18 @@ pub trait System<const N: usize> {
     /// Event functions at `(t, y)`, written into `g[..num_events()]`; inactive slots are ignored.
     fn events(&self, _t: f64, _y: &[f64; N], _g: &mut [f64]) {}
 
+    /// How far event function `i` can fall below its chord (the straight line between its values
+    /// at the two ends) over a step of `h_s` seconds, along a path each component `j` of which
+    /// stays within `dev[j]` of its own chord. For an affine function `a·y + b(t)` that is
+    /// `Σ |a_j| dev[j]` plus the chord deviation of `b` over `h_s` (`max |b''| h_s² / 8`).
+    ///
+    /// The solver skips a step's interior event samples when both ends of every active function
+    /// are above twice this slack (no zero is possible inside). Default `None`: unknown, always
+    /// sample.
+    fn event_chord_slack(&self, _i: usize, _dev: &[f64; N], _h_s: f64) -> Option<f64> {
+        None
+    }
+
     /// The discrete transition at a located event: may change the state and the phase.
     fn on_event(&mut self, _event: usize, _t: f64, _y: &mut [f64; N]) -> EventAction {
         EventAction::Continue
