@@ -10,7 +10,10 @@
 //! loop over the same model right-hand side for the same number of step attempts (accepted and
 //! rejected) as that period needs, with a fixed step: six stages, the fifth-order solution and
 //! the error norm, no step control, no events, no dense output. Their ratio is the overhead of
-//! everything around the method. Only `cargo bench -p compactor-benches --bench simulate -- period`
+//! everything around the method. `period/bare_dopri5_pi/<case>` adds the PI step-size factor
+//! (one `ln`, one `exp` per step, as any adaptive Dormand–Prince pays) to the bare loop. The
+//! set-up also prints the ratios from interleaved rounds (the fastest of 40 each), which a
+//! machine shared with other work disturbs far less than the separate criterion figures. Only `cargo bench -p compactor-benches --bench simulate -- period`
 //! runs that group.
 
 use std::hint::black_box;
@@ -73,7 +76,9 @@ fn kernels(c: &mut Criterion) {
 }
 
 /// `n` fixed steps of `h` of the bare Dormand–Prince 5(4) method from `(t, y)` with FSAL
-/// derivative `f`; returns the sum of the error norms (so nothing is optimised away).
+/// derivative `f`; returns the sum of the error norms (so nothing is optimised away). With
+/// `controller`, each step also computes the PI step-size factor as `Dopri5` does (one `ln`, one
+/// `exp`), though `h` stays fixed so the step count is the one asked for.
 fn bare_dopri5(
     sys: &PlateModel,
     t: &mut f64,
@@ -81,7 +86,9 @@ fn bare_dopri5(
     f: &mut State,
     h: f64,
     n: usize,
+    controller: bool,
 ) -> f64 {
+    let mut ln_err_old = (1e-4f64).ln();
     const N: usize = STATE_LEN;
     let atol: State = sys.scale().map(|s| 1e-8 * s);
     let rtol = 1e-8;
@@ -125,7 +132,13 @@ fn bare_dopri5(
             let sk = atol[i] + rtol * y[i].abs().max(y_new[i].abs());
             s += (e / sk) * (e / sk);
         }
-        err_sum += (s / N as f64).sqrt();
+        let err = (s / N as f64).sqrt();
+        err_sum += err;
+        if controller {
+            let ln_err = err.max(1e-300).ln();
+            err_sum += ((0.17 * ln_err - 0.04 * ln_err_old).exp() / 0.9).clamp(0.1, 5.0);
+            ln_err_old = ln_err.max((1e-4f64).ln());
+        }
         *t += h;
         *y = y_new;
         *f = f_new;
@@ -167,27 +180,28 @@ fn period(c: &mut Criterion) {
         let h = p.exciter.period_s() / per_period as f64;
         let (mut t, mut y, mut f) = (0.0, y0, [0.0; STATE_LEN]);
         model.rhs(t, &y, &mut f);
-        let (mut best_sim, mut best_bare) = (f64::INFINITY, f64::INFINITY);
+        let mut best = [f64::INFINITY; 3];
         for _ in 0..40 {
             let start = std::time::Instant::now();
             sim.run_periods(50, &mut ()).expect("run");
-            best_sim = best_sim.min(start.elapsed().as_secs_f64() / 50.0);
-            let start = std::time::Instant::now();
-            black_box(bare_dopri5(
-                &model,
-                &mut t,
-                &mut y,
-                &mut f,
-                h,
-                50 * per_period,
-            ));
-            best_bare = best_bare.min(start.elapsed().as_secs_f64() / 50.0);
+            best[0] = best[0].min(start.elapsed().as_secs_f64() / 50.0);
+            for (j, controller) in [(1, false), (2, true)] {
+                let start = std::time::Instant::now();
+                let n = 50 * per_period;
+                black_box(bare_dopri5(
+                    &model, &mut t, &mut y, &mut f, h, n, controller,
+                ));
+                best[j] = best[j].min(start.elapsed().as_secs_f64() / 50.0);
+            }
         }
         eprintln!(
-            "period/{case}: fastest of 40 interleaved rounds: simulation {:.2} us, bare loop {:.2} us per period, ratio {:.2}",
-            best_sim * 1e6,
-            best_bare * 1e6,
-            best_sim / best_bare
+            "period/{case}: fastest of 40 interleaved rounds, us per period: simulation {:.2}, \
+             bare loop {:.2} (ratio {:.2}), bare loop with the PI controller {:.2} (ratio {:.2})",
+            best[0] * 1e6,
+            best[1] * 1e6,
+            best[0] / best[1],
+            best[2] * 1e6,
+            best[0] / best[2]
         );
         g.bench_function(format!("simulation/{case}"), |b| {
             b.iter(|| {
@@ -196,7 +210,18 @@ fn period(c: &mut Criterion) {
             })
         });
         g.bench_function(format!("bare_dopri5/{case}"), |b| {
-            b.iter(|| black_box(bare_dopri5(&model, &mut t, &mut y, &mut f, h, per_period)))
+            b.iter(|| {
+                black_box(bare_dopri5(
+                    &model, &mut t, &mut y, &mut f, h, per_period, false,
+                ))
+            })
+        });
+        g.bench_function(format!("bare_dopri5_pi/{case}"), |b| {
+            b.iter(|| {
+                black_box(bare_dopri5(
+                    &model, &mut t, &mut y, &mut f, h, per_period, true,
+                ))
+            })
         });
     }
     g.finish();
