@@ -332,7 +332,8 @@ fn grazing_touchdown_is_not_missed() {
     );
 }
 
-/// The plate model with the cheap bound test switched off: every step's interior is sampled.
+/// The plate model with the cheap bound test and the FSAL event shortcut switched off: every
+/// step's interior is sampled and every event function computed from scratch.
 struct AlwaysSampled(compactor_core::model::PlateModel);
 
 impl compactor_core::ode::System<8> for AlwaysSampled {

@@ -432,6 +432,19 @@ impl System<STATE_LEN> for PlateModel {
         }
     }
 
+    /// The valley's `F_b'` needs `z1''`, which `dydt[V1]` already holds (computed by the same
+    /// expression as in [`events`](Self::events), so bit for bit the same): no second sine.
+    #[inline]
+    fn events_with_rate(&self, t: f64, y: &State, dydt: &State, g: &mut [f64]) {
+        if self.phase == Phase::Unloading && self.plastic {
+            g[..4].fill(0.0);
+            g[1] = -(self.k_e * y[idx::V1] + self.c_e * dydt[idx::V1]);
+            g[2] = self.k_e * y[idx::ZE] + self.c_e * y[idx::V1];
+        } else {
+            self.events(t, y, g);
+        }
+    }
+
     /// Every event function is affine in the state (coefficients as in
     /// [`events`](Self::events)); only the valley's `-F_b'` has a time part, `(c_e/m) F_ex(t)`,
     /// whose chord deviation over `h` is at most `(c_e/m) m_e e θ² · θ² h² / 8`.

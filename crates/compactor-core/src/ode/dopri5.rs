@@ -542,11 +542,16 @@ impl<const N: usize> Dopri5<N> {
             return None;
         }
         let mut g_end = [0.0; MAX_EVENTS];
-        sys.events(t_end, &self.y_new, &mut g_end[..m]);
+        if t_end == t_old + self.dense_h {
+            // f_new is f(t_end, y_new) exactly: the last stage was evaluated there.
+            sys.events_with_rate(t_end, &self.y_new, &self.f_new, &mut g_end[..m]);
+        } else {
+            sys.events(t_end, &self.y_new, &mut g_end[..m]);
+        }
         if self.no_event_possible(sys, t_end - t_old, &g_end) {
             // What the full search below would conclude, without its interior samples.
             self.fresh = false;
-            self.g_prev[..m].copy_from_slice(&g_end[..m]);
+            self.g_prev = g_end; // whole arrays: a fixed-size copy, not a memcpy call
             return None;
         }
         let n = self.tol.event_samples + 1;
@@ -568,7 +573,7 @@ impl<const N: usize> Dopri5<N> {
             }
         }
         ts[0] = t_old;
-        gs[0][..m].copy_from_slice(&self.g_prev[..m]);
+        gs[0] = self.g_prev;
         for j in 1..=n {
             let t_s = if j == n {
                 t_end
@@ -577,7 +582,7 @@ impl<const N: usize> Dopri5<N> {
             };
             ts[j] = t_s;
             if j == n {
-                gs[j][..m].copy_from_slice(&g_end[..m]);
+                gs[j] = g_end;
             } else {
                 self.interpolate(t_s, &mut y_s);
                 sys.events(t_s, &y_s, &mut gs[j][..m]);
@@ -678,7 +683,7 @@ impl<const N: usize> Dopri5<N> {
             }
             return Some(out);
         }
-        self.g_prev[..m].copy_from_slice(&gs[n][..m]);
+        self.g_prev = gs[n];
         None
     }
 

@@ -39,6 +39,14 @@ pub trait System<const N: usize> {
     /// Event functions at `(t, y)`, written into `g[..num_events()]`; inactive slots are ignored.
     fn events(&self, _t: f64, _y: &[f64; N], _g: &mut [f64]) {}
 
+    /// [`events`](Self::events) at a point where the solver already has `dydt = f(t, y)` (the
+    /// end of an accepted step, FSAL): a system whose event functions involve the derivative may
+    /// take it from there instead of computing it again. Must give exactly what `events` gives.
+    /// Default: `events`.
+    fn events_with_rate(&self, t: f64, y: &[f64; N], _dydt: &[f64; N], g: &mut [f64]) {
+        self.events(t, y, g)
+    }
+
     /// How far event function `i` can fall below its chord (the straight line between its values
     /// at the two ends) over a step of `h_s` seconds, along a path each component `j` of which
     /// stays within `dev[j]` of its own chord. For an affine function `a·y + b(t)` that is
