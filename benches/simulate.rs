@@ -250,6 +250,19 @@ fn small_map(c: &mut Criterion) {
         opts: ClassifyOptions::default(),
     };
     let cells: Vec<usize> = (0..spec.num_cells()).collect();
+    // The fastest of 8 runs, and the periods they simulate: robust to a shared machine.
+    let mut best = f64::INFINITY;
+    let mut periods = 0;
+    for _ in 0..8 {
+        let start = std::time::Instant::now();
+        let out = spec.run(&cells, &|_| {});
+        best = best.min(start.elapsed().as_secs_f64());
+        periods = out.iter().map(|r| r.class.periods_run).sum::<u64>();
+    }
+    eprintln!(
+        "map/frame1/6x2: fastest of 8 runs {:.1} ms, {periods} periods in all cells",
+        best * 1e3
+    );
     let mut g = c.benchmark_group("map");
     g.sample_size(10);
     g.bench_function("frame1/6x2", |b| {
