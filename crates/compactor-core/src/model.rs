@@ -166,12 +166,30 @@ pub struct PlateState {
     pub phase: Phase,
 }
 
+/// `φ` reduced to `[0, 2π)`, rad: `rem_euclid` is exact for any finite angle (1e300 degrees
+/// included), and a result that rounds up to `2π` is `0` (so `sin` is exactly 0 there, not
+/// `-2.4e-16`).
+pub fn reduce_angle_rad(phi: f64) -> f64 {
+    let r = phi.rem_euclid(std::f64::consts::TAU);
+    if r >= std::f64::consts::TAU {
+        0.0
+    } else {
+        r
+    }
+}
+
 /// The hybrid plate–soil system. Cheap to clone; holds the phase as its only mutable state.
 #[derive(Debug, Clone)]
 pub struct PlateModel {
     params: ModelParams,
-    lower_mass_kg: f64,
-    frame_inertia_kg: f64,
+    /// `1 / (m_b + m_e)`, 1/kg.
+    inv_lower_mass_per_kg: f64,
+    /// `1 / (m_f (+ m_a))`, 1/kg.
+    inv_frame_inertia_per_kg: f64,
+    /// `k_e / c_e`, 1/s (surface relaxation rate in flight).
+    relax_rate_per_s: f64,
+    /// `1 / c_e`, m/(N s).
+    inv_c_e: f64,
     lower_weight_n: f64,
     frame_weight_n: f64,
     k_r: f64,
@@ -198,8 +216,10 @@ impl PlateModel {
         let total = params.total_weight_n();
         Self {
             params: *params,
-            lower_mass_kg: m.lower_mass_kg(),
-            frame_inertia_kg: params.frame_inertia_kg(),
+            inv_lower_mass_per_kg: 1.0 / m.lower_mass_kg(),
+            inv_frame_inertia_per_kg: 1.0 / params.frame_inertia_kg(),
+            relax_rate_per_s: params.soil.stiffness_n_per_m / params.soil.damping_ns_per_m,
+            inv_c_e: 1.0 / params.soil.damping_ns_per_m,
             lower_weight_n: m.lower_mass_kg() * GRAVITY_M_S2,
             frame_weight_n: params.frame_weight_n(),
             k_r: m.buffer_stiffness_n_per_m,
@@ -209,7 +229,7 @@ impl PlateModel {
             k_p: kp.unwrap_or(f64::INFINITY),
             plastic: kp.is_some(),
             omega_rad_s: params.exciter.omega_rad_s(),
-            phase0_rad: params.exciter.phase_rad,
+            phase0_rad: reduce_angle_rad(params.exciter.phase_rad),
             exciter_amp_n: params.exciter_amplitude_n(),
             phase: Phase::Unloading,
             scale: [1e-3, 1e-1, 1e-3, 1e-1, 1e-4, 1e-3, total, 1e2],
@@ -246,7 +266,18 @@ impl PlateModel {
     }
 
     /// Static equilibrium in contact, at rest (MODEL.md's default initial state), and the
-    /// phase it starts in: U, unless the exciter starts by pushing the plate down (then L).
+    /// phase it starts in: L if the soil force grows from t = 0, else U.
+    ///
+    /// The decision is taken on the force's actual motion, not on the sign of a rounded sine
+    /// (issue 12: `phi0 = 360` degrees gave `sin = -2.4e-16`, a start in L while the force fell,
+    /// and the soil in tension). In U at rest, with `z1'' = -F_ex / m` and `F_r' = c_r z1''`:
+    ///
+    /// - `F_b'  = c_e z1'' = -c_e F_ex / m`,
+    /// - `F_b'' = k_e z1'' + c_e z1''' = -k_e F_ex / m - c_e (F_ex' - (c_r + c_e) F_ex / m) / m`,
+    ///
+    /// and the start is L when `F_b(δ) - F_b(0) = F_b' δ + F_b'' δ² / 2 > 0` for `δ = 1e-9 T`. A
+    /// rate at rounding level (`|φ0| < ~1e-9` rad) is dominated by the curvature term, whose sign
+    /// is the exact one; either way the chosen phase's own exit event lies ahead, not behind.
     pub fn equilibrium(&self) -> (State, Phase) {
         let f_b = self.params.total_weight_n();
         let z_e = f_b / self.k_e;
@@ -254,15 +285,26 @@ impl PlateModel {
         let z1 = z_e + z_p;
         let z2 = z1 + self.frame_weight_n / self.k_r;
         let y = [z1, 0.0, z2, 0.0, z_e, z_p, f_b, 0.0];
-        // In U, F_b' = c_e z1'' = -c_e F_ex(0) / m at rest: loading if the exciter pushes down.
-        let (s, c) = self.phase0_rad.sin_cos();
-        let pushes_down = s < 0.0 || (s == 0.0 && c < 0.0);
-        let phase = if self.plastic && pushes_down {
+        let phase = if self.plastic && self.force_grows_from_rest_at_zero() {
             Phase::Loading
         } else {
             Phase::Unloading
         };
         (y, phase)
+    }
+
+    /// True when the soil force of the equilibrium state grows from t = 0 (see
+    /// [`equilibrium`](Self::equilibrium)).
+    fn force_grows_from_rest_at_zero(&self) -> bool {
+        let m = 1.0 / self.inv_lower_mass_per_kg;
+        let (s, c) = self.phase0_rad.sin_cos();
+        let f_ex = self.exciter_amp_n * s;
+        let f_ex_rate = self.exciter_amp_n * self.omega_rad_s * c;
+        let rate = -self.c_e * f_ex / m;
+        let curvature =
+            -self.k_e * f_ex / m - self.c_e * (f_ex_rate - (self.c_r + self.c_e) * f_ex / m) / m;
+        let delta = 1e-9 * std::f64::consts::TAU / self.omega_rad_s;
+        rate * delta + 0.5 * curvature * delta * delta > 0.0
     }
 
     /// Soil force `F_b`, N, in the current phase.
@@ -293,7 +335,12 @@ impl PlateModel {
 
     #[inline]
     fn plate_accel(&self, f_r: f64, f_ex: f64, f_b: f64) -> f64 {
-        (self.lower_weight_n - f_r - f_ex - f_b) / self.lower_mass_kg
+        (self.lower_weight_n - f_r - f_ex - f_b) * self.inv_lower_mass_per_kg
+    }
+
+    #[inline]
+    fn frame_accel(&self, f_r: f64) -> f64 {
+        (self.frame_weight_n + f_r) * self.inv_frame_inertia_per_kg
     }
 
     /// Gap `z0 - z1 = z_e - (z1 - z_p)`, m.
@@ -321,7 +368,7 @@ impl PlateModel {
             v1_m_s: y[idx::V1],
             v2_m_s: y[idx::V2],
             a1_m_s2: self.plate_accel(f_r, f_ex, f_b),
-            a2_m_s2: (self.frame_weight_n + f_r) / self.frame_inertia_kg,
+            a2_m_s2: self.frame_accel(f_r),
             gap_m: if phase == Phase::Flight {
                 Self::gap_m(y)
             } else {
@@ -348,17 +395,17 @@ impl System<STATE_LEN> for PlateModel {
         let (f_b, dze, dzp, dfl) = match self.phase {
             Phase::Loading => {
                 let f_b = y[idx::FL];
-                let dze = (f_b - self.k_e * y[idx::ZE]) / self.c_e;
+                let dze = (f_b - self.k_e * y[idx::ZE]) * self.inv_c_e;
                 let dzp = v1 - dze;
                 (f_b, dze, dzp, self.k_p * dzp)
             }
             Phase::Unloading => (self.k_e * y[idx::ZE] + self.c_e * v1, v1, 0.0, 0.0),
-            Phase::Flight => (0.0, -self.k_e / self.c_e * y[idx::ZE], 0.0, 0.0),
+            Phase::Flight => (0.0, -self.relax_rate_per_s * y[idx::ZE], 0.0, 0.0),
         };
         d[idx::Z1] = v1;
         d[idx::V1] = self.plate_accel(f_r, f_ex, f_b);
         d[idx::Z2] = y[idx::V2];
-        d[idx::V2] = (self.frame_weight_n + f_r) / self.frame_inertia_kg;
+        d[idx::V2] = self.frame_accel(f_r);
         d[idx::ZE] = dze;
         d[idx::ZP] = dzp;
         d[idx::FL] = dfl;
@@ -397,6 +444,46 @@ impl System<STATE_LEN> for PlateModel {
             }
             Phase::Flight => g[3] = Self::gap_m(y),
         }
+    }
+
+    /// The valley's `F_b'` needs `z1''`, which `dydt[V1]` already holds (computed by the same
+    /// expression as in [`events`](Self::events), so bit for bit the same): no second sine.
+    #[inline]
+    fn events_with_rate(&self, t: f64, y: &State, dydt: &State, g: &mut [f64]) {
+        if self.phase == Phase::Unloading && self.plastic {
+            g[..4].fill(0.0);
+            g[1] = -(self.k_e * y[idx::V1] + self.c_e * dydt[idx::V1]);
+            g[2] = self.k_e * y[idx::ZE] + self.c_e * y[idx::V1];
+        } else {
+            self.events(t, y, g);
+        }
+    }
+
+    /// Every event function is affine in the state (coefficients as in
+    /// [`events`](Self::events)); only the valley's `-F_b'` has a time part, `(c_e/m) F_ex(t)`,
+    /// whose chord deviation over `h` is at most `(c_e/m) m_e e θ² · θ² h² / 8`.
+    fn event_chord_slack(&self, i: usize, dev: &State, h_s: f64) -> Option<f64> {
+        let (k_e, c_e) = (self.k_e, self.c_e);
+        let slack = match EventKind::from_index(i) {
+            // c_e z1' + k_e z_e - F_L
+            EventKind::ForcePeak => c_e * dev[idx::V1] + k_e * dev[idx::ZE] + dev[idx::FL],
+            // -(k_e z1' + c_e z1'') with m z1'' = W - c_r (z1' - z2') - k_r (z1 - z2) - F_ex
+            // - k_e z_e - c_e z1'
+            EventKind::ForceValley => {
+                let q = c_e * self.inv_lower_mass_per_kg;
+                let w = self.omega_rad_s;
+                (k_e - q * (self.c_r + c_e)).abs() * dev[idx::V1]
+                    + q * self.c_r * dev[idx::V2]
+                    + q * self.k_r * (dev[idx::Z1] + dev[idx::Z2])
+                    + q * k_e * dev[idx::ZE]
+                    + q * self.exciter_amp_n * w * w * h_s * h_s / 8.0
+            }
+            // k_e z_e + c_e z1'
+            EventKind::LiftOff => k_e * dev[idx::ZE] + c_e * dev[idx::V1],
+            // z_e - z1 + z_p
+            EventKind::Touchdown => dev[idx::ZE] + dev[idx::Z1] + dev[idx::ZP],
+        };
+        Some(slack)
     }
 
     fn on_event(&mut self, event: usize, _t: f64, y: &mut State) -> EventAction {

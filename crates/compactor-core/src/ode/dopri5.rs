@@ -9,11 +9,11 @@
 use serde::Serialize;
 use thiserror::Error;
 
-use super::system::{EventAction, System, MAX_EVENTS};
+use super::system::{EventAction, System, MAX_EVENTS, MAX_EVENT_SAMPLES};
 use super::tableau::*;
 
-/// Most interior event-check points per step ([`Tolerances::event_samples`]).
-pub const MAX_EVENT_SAMPLES: usize = 16;
+/// `ln 1e-4`: the floor of the previous error in the PI controller (Hairer's `facold`).
+const LN_ERR_FLOOR: f64 = -9.210_340_371_976_182;
 
 /// Integration settings. Every field has a documented default ([`Tolerances::default`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -31,6 +31,12 @@ pub struct Tolerances {
     pub h_max_s: f64,
     /// Most accepted steps in one call of a driver before it gives up. Default 50 000 000.
     pub max_steps: u64,
+    /// Most step attempts (accepted and rejected) in one exciter period before a driver with a
+    /// period clock ([`Simulation`](crate::simulate::Simulation)) gives up with
+    /// [`SolverError::TooManyStepsPerPeriod`]: a cell that cannot be integrated fails in well
+    /// under a second instead of running minutes into `max_steps`. A smooth period takes about
+    /// 50 to 100 steps. Default 100 000.
+    pub max_steps_per_period: u64,
     /// Events closer together than this count as piling up (Zeno behaviour), s. Default `1e-9`.
     pub zeno_window_s: f64,
     /// Most events in a row, each within `zeno_window_s` of the previous one, before the run
@@ -47,6 +53,7 @@ impl Default for Tolerances {
             event_samples: 3,
             h_max_s: f64::INFINITY,
             max_steps: 50_000_000,
+            max_steps_per_period: 100_000,
             zeno_window_s: 1e-9,
             max_zeno_events: 100,
         }
@@ -65,6 +72,13 @@ pub enum SolverError {
     /// More steps than [`Tolerances::max_steps`].
     #[error("step limit of {max_steps} reached at t = {time_s} s")]
     TooManySteps { time_s: f64, max_steps: u64 },
+    /// More step attempts in one exciter period than [`Tolerances::max_steps_per_period`].
+    #[error("step budget of {max_steps_per_period} steps per exciter period exhausted in period {period_index} (t = {time_s} s): the parameters are too stiff for this period, or raise max_steps_per_period")]
+    TooManyStepsPerPeriod {
+        time_s: f64,
+        period_index: u64,
+        max_steps_per_period: u64,
+    },
     /// Events pile up at one instant.
     #[error(
         "{count} events within {window_s:e} s at t = {time_s} s (Zeno behaviour or chattering)"
@@ -159,6 +173,9 @@ impl<const N: usize> Dopri5<N> {
         if tol.h_max_s.is_nan() || tol.h_max_s <= 0.0 {
             return bad("h_max_s must be > 0");
         }
+        if tol.max_steps_per_period == 0 {
+            return bad("max_steps_per_period must be at least 1");
+        }
         if tol.event_samples > MAX_EVENT_SAMPLES {
             return bad("event_samples must be at most 16");
         }
@@ -168,7 +185,7 @@ impl<const N: usize> Dopri5<N> {
             y: [0.0; N],
             f: [0.0; N],
             h: 0.0,
-            ln_err_old: (1e-4f64).ln(),
+            ln_err_old: LN_ERR_FLOOR,
             last_rejected: false,
             k: [[0.0; N]; 6],
             y_stage: [0.0; N],
@@ -236,7 +253,7 @@ impl<const N: usize> Dopri5<N> {
         if !(keep_step && self.h > 0.0) {
             self.h = self.initial_step(sys);
         }
-        self.ln_err_old = (1e-4f64).ln();
+        self.ln_err_old = LN_ERR_FLOOR;
         self.last_rejected = false;
         self.dense_t_old = t0;
         self.dense_h = 0.0;
@@ -346,6 +363,11 @@ impl<const N: usize> Dopri5<N> {
                     h_s: h_try,
                 });
             }
+            let t_end = if h_try == remaining {
+                t_stop
+            } else {
+                self.t + h_try
+            };
             let err = self.attempt(sys, h_try);
             if err.is_finite() && err <= 1.0 {
                 // Accepted. PI controller (Hairer's dopri5: beta = 0.04), in logarithms with
@@ -353,20 +375,17 @@ impl<const N: usize> Dopri5<N> {
                 const BETA: f64 = 0.04;
                 const EXPO1: f64 = 0.2 - BETA * 0.75;
                 const SAFE: f64 = 0.9;
+                // One ln serves both: ln is monotonic, so ln(max(err, 1e-4)) is
+                // max(ln err, ln 1e-4) exactly.
                 let ln_err = err.max(1e-300).ln();
                 let fac = ((EXPO1 * ln_err - BETA * self.ln_err_old).exp() / SAFE).clamp(0.1, 5.0);
                 let mut h_new = h_try / fac;
                 if self.last_rejected {
                     h_new = h_new.min(h_try);
                 }
-                self.ln_err_old = err.max(1e-4).ln();
+                self.ln_err_old = if err >= 1e-4 { ln_err } else { LN_ERR_FLOOR };
                 self.last_rejected = false;
                 self.h = h_new.min(self.tol.h_max_s);
-                let t_end = if h_try == remaining {
-                    t_stop
-                } else {
-                    self.t + h_try
-                };
                 return self.accept(sys, h_try, t_end);
             }
             self.stats.rejected_steps += 1;
@@ -522,6 +541,19 @@ impl<const N: usize> Dopri5<N> {
         if m == 0 || self.active == 0 {
             return None;
         }
+        let mut g_end = [0.0; MAX_EVENTS];
+        if t_end == t_old + self.dense_h {
+            // f_new is f(t_end, y_new) exactly: the last stage was evaluated there.
+            sys.events_with_rate(t_end, &self.y_new, &self.f_new, &mut g_end[..m]);
+        } else {
+            sys.events(t_end, &self.y_new, &mut g_end[..m]);
+        }
+        if self.no_event_possible(sys, t_end - t_old, &g_end) {
+            // What the full search below would conclude, without its interior samples.
+            self.fresh = false;
+            self.g_prev = g_end; // whole arrays: a fixed-size copy, not a memcpy call
+            return None;
+        }
         let n = self.tol.event_samples + 1;
         let mut y_s = [0.0; N];
         // Sample times and values; row 0 is the start (per event: t_a, g_prev).
@@ -541,20 +573,20 @@ impl<const N: usize> Dopri5<N> {
             }
         }
         ts[0] = t_old;
-        gs[0][..m].copy_from_slice(&self.g_prev[..m]);
+        gs[0] = self.g_prev;
         for j in 1..=n {
             let t_s = if j == n {
                 t_end
             } else {
                 t_old + (t_end - t_old) * (j as f64 / n as f64)
             };
+            ts[j] = t_s;
             if j == n {
-                y_s = self.y_new;
+                gs[j] = g_end;
             } else {
                 self.interpolate(t_s, &mut y_s);
+                sys.events(t_s, &y_s, &mut gs[j][..m]);
             }
-            ts[j] = t_s;
-            sys.events(t_s, &y_s, &mut gs[j][..m]);
         }
         let mut best: Option<(usize, f64)> = None;
         for i in 0..m {
@@ -651,8 +683,31 @@ impl<const N: usize> Dopri5<N> {
             }
             return Some(out);
         }
-        self.g_prev[..m].copy_from_slice(&gs[n][..m]);
+        self.g_prev = gs[n];
         None
+    }
+
+    /// The cheap bound test before the interior samples: true when no active event function can
+    /// reach zero inside the step, so [`find_event`](Self::find_event) would find nothing.
+    ///
+    /// Each component of the dense output stays within `dev_i = (|r2| + |r3| + |r4|/4) / 4` of
+    /// its chord (`θ(1-θ) <= 1/4` in `y(θ) = r0 + θ r1 + θ(1-θ)(r2 + θ(r3 + (1-θ) r4))`); the
+    /// system turns that into how far each function can fall below its own chord
+    /// ([`System::event_chord_slack`]). When both ends of every active function are above twice
+    /// that slack (a margin for rounding), the function is positive on the whole step. A system
+    /// that gives no slack is always searched in full.
+    fn no_event_possible<S: System<N>>(&self, sys: &S, h: f64, g_end: &[f64; MAX_EVENTS]) -> bool {
+        let r = &self.rcont;
+        let mut dev = [0.0; N];
+        for i in 0..N {
+            dev[i] = 0.25 * (r[2][i].abs() + r[3][i].abs() + 0.25 * r[4][i].abs());
+        }
+        (0..self.num_events)
+            .filter(|&i| self.active & (1 << i) != 0)
+            .all(|i| match sys.event_chord_slack(i, &dev, h) {
+                Some(slack) => self.g_prev[i].min(g_end[i]) > 2.0 * slack,
+                None => false,
+            })
     }
 
     /// Golden-section search for the minimum of event function `i` on `[a, b]` (dense output).
@@ -1011,6 +1066,11 @@ mod tests {
         };
         assert!((t - 1.0).abs() < 1e-3, "{t}");
         assert!(err.to_string().contains("t = "));
+    }
+
+    #[test]
+    fn the_error_floor_constant_is_ln_1e_minus_4() {
+        assert_eq!(LN_ERR_FLOOR, (1e-4f64).ln());
     }
 
     #[test]

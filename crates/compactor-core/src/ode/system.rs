@@ -3,6 +3,9 @@
 /// The most event functions a [`System`] may have.
 pub const MAX_EVENTS: usize = 8;
 
+/// Most interior event-check points per step (`Tolerances::event_samples`).
+pub const MAX_EVENT_SAMPLES: usize = 16;
+
 /// What the integration does after a located event.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum EventAction {
@@ -35,6 +38,26 @@ pub trait System<const N: usize> {
 
     /// Event functions at `(t, y)`, written into `g[..num_events()]`; inactive slots are ignored.
     fn events(&self, _t: f64, _y: &[f64; N], _g: &mut [f64]) {}
+
+    /// [`events`](Self::events) at a point where the solver already has `dydt = f(t, y)` (the
+    /// end of an accepted step, FSAL): a system whose event functions involve the derivative may
+    /// take it from there instead of computing it again. Must give exactly what `events` gives.
+    /// Default: `events`.
+    fn events_with_rate(&self, t: f64, y: &[f64; N], _dydt: &[f64; N], g: &mut [f64]) {
+        self.events(t, y, g)
+    }
+
+    /// How far event function `i` can fall below its chord (the straight line between its values
+    /// at the two ends) over a step of `h_s` seconds, along a path each component `j` of which
+    /// stays within `dev[j]` of its own chord. For an affine function `a·y + b(t)` that is
+    /// `Σ |a_j| dev[j]` plus the chord deviation of `b` over `h_s` (`max |b''| h_s² / 8`).
+    ///
+    /// The solver skips a step's interior event samples when both ends of every active function
+    /// are above twice this slack (no zero is possible inside). Default `None`: unknown, always
+    /// sample.
+    fn event_chord_slack(&self, _i: usize, _dev: &[f64; N], _h_s: f64) -> Option<f64> {
+        None
+    }
 
     /// The discrete transition at a located event: may change the state and the phase.
     fn on_event(&mut self, _event: usize, _t: f64, _y: &mut [f64; N]) -> EventAction {
