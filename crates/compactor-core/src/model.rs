@@ -452,7 +452,7 @@ impl System<STATE_LEN> for PlateModel {
     fn events_with_rate(&self, t: f64, y: &State, dydt: &State, g: &mut [f64]) {
         if self.phase == Phase::Unloading && self.plastic {
             g[..4].fill(0.0);
-            g[1] = -(self.k_e * y[idx::V1] + self.c_e * dydt[idx::V1]);
+            g[1] = self.rate_deadband_n_s - (self.k_e * y[idx::V1] + self.c_e * dydt[idx::V1]);
             g[2] = self.k_e * y[idx::ZE] + self.c_e * y[idx::V1];
         } else {
             self.events(t, y, g);
