@@ -140,3 +140,74 @@ fn a_forces_window_keeps_the_whole_timeline_unless_asked_to_read_the_window_only
     assert!(note.contains("reading only the window"), "{note}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `compactor synth` of frame 1 (51 Hz, 250 kg) into `dir`; returns the recording and its layout.
+fn synth_into(dir: &std::path::Path, format: &str, seconds: &str) -> (String, String) {
+    let _ = std::fs::remove_dir_all(dir);
+    let rec = dir.join(format!("f1.{format}"));
+    let o = compactor(&[
+        "synth",
+        "--scenario",
+        "frame1",
+        "--m-a",
+        "250",
+        "--seconds",
+        seconds,
+        "--format",
+        format,
+        "--out",
+        rec.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let layout = dir.join("f1.toml");
+    (
+        rec.to_str().unwrap().to_string(),
+        layout.to_str().unwrap().to_string(),
+    )
+}
+
+#[test]
+fn issue_12_truncated_recordings_are_read_to_their_last_complete_record_with_a_warning() {
+    // Before: an MCAP cut short (a logger without power) could not be read at all; a CSV cut
+    // mid-row failed on its last row.
+    let dir = std::env::temp_dir().join(format!("compactor-torn-{}", std::process::id()));
+    for format in ["mcap", "csv"] {
+        let (rec, layout) = synth_into(&dir, format, "3");
+        let bytes = std::fs::read(&rec).unwrap();
+        let cut = format!("{rec}.cut.{format}");
+        std::fs::write(&cut, &bytes[..bytes.len() * 2 / 3 + 7]).unwrap();
+        // A CSV read stops after the window (and its 1 s padding): this one reaches the cut.
+        for window in [None, Some("1.6..1.9")] {
+            let out = dir.join(format!("forces-{format}-{}", window.is_some()));
+            let mut args = vec![
+                "field",
+                "forces",
+                &cut,
+                "--layout",
+                &layout,
+                "--out",
+                out.to_str().unwrap(),
+            ];
+            if let Some(w) = window {
+                args.extend(["--window", w, "--read", "window"]);
+            }
+            let o = compactor(&args);
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(3), "{format} {window:?}: {err}");
+            assert!(
+                err.contains(&format!("warning: {cut}: the file is truncated at "))
+                    && err.contains("read up to the last complete record, t = "),
+                "{err}"
+            );
+            assert!(out.join("forces.csv").exists());
+        }
+        let o = compactor(&["field", "inspect", &cut, "--layout", &layout]);
+        let text = String::from_utf8_lossy(&o.stdout);
+        assert_eq!(o.status.code(), Some(3), "{text}");
+        assert!(
+            text.contains("but truncated: the file is truncated at "),
+            "{text}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -165,6 +165,61 @@ pub(crate) struct CsvPlan {
     pub unmapped: Vec<String>,
     /// Time of the first and the last row read, ns (`None` without data rows).
     pub seen_ns: Option<(i64, i64)>,
+    /// A last row without its line end (the file was cut there): its line and its bytes.
+    pub torn: Option<(u64, u64)>,
+}
+
+impl CsvPlan {
+    /// The note for a torn last row.
+    pub(crate) fn truncation(&self) -> Option<crate::Truncation> {
+        self.torn.map(|(line, bytes)| crate::Truncation {
+            bytes_unread: bytes,
+            bytes_missing: None,
+            at: format!("line {line} (a row without its line end)"),
+            last_complete_s: self.seen_ns.map(|s| s.1 as f64 * 1e-9),
+            lost_until_s: None,
+        })
+    }
+}
+
+/// The input with a count of its bytes and its last byte: a file that does not end with a line
+/// end was cut in its last row.
+struct Tail<R> {
+    inner: R,
+    bytes: u64,
+    /// Bytes up to and with the last line end.
+    line_end: u64,
+    last: Option<u8>,
+}
+
+impl<R: Read> Tail<R> {
+    fn new(inner: R) -> Self {
+        Self {
+            inner,
+            bytes: 0,
+            line_end: 0,
+            last: None,
+        }
+    }
+
+    /// True when what was read ends with a line end (or nothing was read).
+    fn ends_a_line(&self) -> bool {
+        matches!(self.last, None | Some(b'\n' | b'\r'))
+    }
+}
+
+impl<R: Read> Read for Tail<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        if n > 0 {
+            if let Some(i) = buf[..n].iter().rposition(|&b| b == b'\n' || b == b'\r') {
+                self.line_end = self.bytes + i as u64 + 1;
+            }
+            self.bytes += n as u64;
+            self.last = Some(buf[n - 1]);
+        }
+        Ok(n)
+    }
 }
 
 /// Parses a number; with `decimal_comma` one `,` is the decimal separator (a `.` is an error).
@@ -221,6 +276,7 @@ impl<R: Read> CsvReader<R> {
             }
         })?;
         values.resize(plan.cols.len(), Vec::new());
+        let truncated = plan.truncation();
         let raw = RawRecording {
             start_ns: 0,
             start_is_unix: false,
@@ -238,6 +294,7 @@ impl<R: Read> CsvReader<R> {
                 .collect(),
             unmapped: plan.unmapped,
             metadata: Vec::new(),
+            truncated,
         };
         Ok((raw, plan.seen_ns))
     }
@@ -260,7 +317,7 @@ impl<R: Read> CsvReader<R> {
             .flexible(true)
             .trim(Trim::All)
             .terminator(Terminator::CRLF)
-            .from_reader(&mut self.input);
+            .from_reader(Tail::new(&mut self.input));
         let mut rec = ByteRecord::new();
         let malformed = |e: ::csv::Error| {
             let line = e.position().map(|p| p.line()).unwrap_or(0);
@@ -458,10 +515,22 @@ impl<R: Read> CsvReader<R> {
         };
         let mut k: u64 = 0;
         let mut line = last_head as u64;
-        while rdr.read_byte_record(&mut rec).map_err(malformed)? {
+        let mut torn = None;
+        // One record ahead: a last row without its line end is a torn one (a logger that lost
+        // power mid-row), dropped with a note, not parsed (its cut number may still parse).
+        let mut ahead = ByteRecord::new();
+        let mut more = rdr.read_byte_record(&mut ahead).map_err(malformed)?;
+        while more {
+            std::mem::swap(&mut rec, &mut ahead);
+            more = rdr.read_byte_record(&mut ahead).map_err(malformed)?;
             // Our own count: the csv crate's line of a record is one short after a CRLF.
             line += 1;
             let line = line;
+            if !more && !rdr.get_ref().ends_a_line() {
+                let tail = rdr.get_ref();
+                torn = Some((line, tail.bytes - tail.line_end));
+                break;
+            }
             if rec.len() == 1 && rec.get(0).is_some_and(|f| f.is_empty()) {
                 continue; // blank line
             }
@@ -563,6 +632,7 @@ impl<R: Read> CsvReader<R> {
             cols,
             unmapped,
             seen_ns,
+            torn,
         })
     }
 }

@@ -22,7 +22,7 @@ use crate::csv::CsvReader;
 use crate::layout::{Layout, SourceKind, CLIP_FRACTION};
 use crate::mcap::{walk_messages, McapReader};
 use crate::units::{Quantity, Unit};
-use crate::Error;
+use crate::{Error, Truncation};
 
 /// Intervals whose median is the nominal interval.
 const NOMINAL_INTERVALS: usize = 1024;
@@ -266,6 +266,8 @@ pub struct Survey {
     pub unmapped: Vec<String>,
     /// File metadata (MCAP metadata records).
     pub metadata: Vec<(String, String)>,
+    /// The file stops before its end: the figures are of what was complete.
+    pub truncated: Option<Truncation>,
 }
 
 impl Survey {
@@ -287,6 +289,8 @@ pub fn survey(path: impl AsRef<Path>, layout: &Layout) -> Result<Survey, Error> 
     let origin = path.display().to_string();
     let mut accs: Vec<Acc> = layout.signal_ranges().into_iter().map(Acc::new).collect();
     let named: Vec<(String, String, String)>;
+    let mut torn_mcap = None;
+    let mut truncated = None;
     let (unmapped, metadata, is_unix) = match layout.source {
         SourceKind::Csv => {
             let plan = CsvReader::open(path)?.stream(layout, None, |t, row| {
@@ -305,6 +309,7 @@ pub fn survey(path: impl AsRef<Path>, layout: &Layout) -> Result<Survey, Error> 
                     )
                 })
                 .collect();
+            truncated = plan.truncation();
             (plan.unmapped, Vec::new(), false)
         }
         SourceKind::Mcap => {
@@ -318,6 +323,7 @@ pub fn survey(path: impl AsRef<Path>, layout: &Layout) -> Result<Survey, Error> 
                 .iter()
                 .map(|s| (s.canonical.clone(), s.source.clone(), s.unit.to_string()))
                 .collect();
+            torn_mcap = plan.torn;
             (plan.unmapped, plan.metadata, true)
         }
     };
@@ -326,6 +332,14 @@ pub fn survey(path: impl AsRef<Path>, layout: &Layout) -> Result<Survey, Error> 
     } else {
         0
     };
+    if let Some(t) = torn_mcap {
+        let last = accs
+            .iter()
+            .map(|a| a.last_ns)
+            .max()
+            .filter(|&t| t != i64::MIN);
+        truncated = Some(t.note(origin_ns, last));
+    }
     let signals = accs
         .into_iter()
         .zip(named)
@@ -342,6 +356,7 @@ pub fn survey(path: impl AsRef<Path>, layout: &Layout) -> Result<Survey, Error> 
         signals,
         unmapped,
         metadata,
+        truncated,
     })
 }
 
@@ -638,6 +653,8 @@ pub struct TopicStats {
 pub struct McapSurvey {
     /// The file.
     pub origin: String,
+    /// The file stops before its footer: the figures are of what was complete.
+    pub truncated: Option<Truncation>,
     /// Unix time of `t = 0` (the earliest message time), s.
     pub start_unix_s: Option<f64>,
     /// Every channel's topic, sorted by name.
@@ -719,8 +736,19 @@ pub fn survey_mcap(path: impl AsRef<Path>) -> Result<McapSurvey, Error> {
         })
         .collect();
     topics.sort_by(|a, b| a.topic.cmp(&b.topic));
+    let truncated = found.torn.map(|t| {
+        let last = topics
+            .iter()
+            .filter(|t| t.stats.samples > 0)
+            .map(|t| t.stats.last_s)
+            .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))));
+        let mut note = t.note(origin_ns.unwrap_or(0), None);
+        note.last_complete_s = last;
+        note
+    });
     Ok(McapSurvey {
         origin: file.to_string(),
+        truncated,
         start_unix_s: origin_ns.map(|t| t as f64 * 1e-9),
         topics,
         metadata: found.metadata,

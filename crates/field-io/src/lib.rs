@@ -102,7 +102,7 @@ pub use inspect::{survey, Survey};
 pub use layout::{Layout, LayoutError, SourceKind, CLIP_FRACTION};
 pub use orbit::OrbitOptions;
 pub use recording::{
-    ChannelInfo, Clipped, RawRecording, ReadOptions, Reader, Recording, DEFAULT_PAD_S,
+    ChannelInfo, Clipped, RawRecording, ReadOptions, Reader, Recording, Truncation, DEFAULT_PAD_S,
 };
 pub use timeline::{mode_timeline, ModeWindow, TimelineOptions};
 

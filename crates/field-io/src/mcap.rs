@@ -45,12 +45,16 @@ pub enum McapReadError {
     #[error("{file}: not a readable MCAP file: {message}")]
     Format { file: String, message: String },
     /// A topic the layout names is not in the file.
-    #[error("{file}: no topic `{topic}` (the layout's {key}; topics in the file: {available})")]
+    #[error(
+        "{file}: no topic `{topic}` (the layout's {key}; topics in the file: {available}){torn}"
+    )]
     MissingTopic {
         file: String,
         topic: String,
         key: String,
         available: String,
+        /// Empty, or `; the file is truncated at ...` when the topic may be in the lost part.
+        torn: String,
     },
     /// The topic's schema or encoding does not carry the field the layout asks for.
     #[error("{file}: topic `{topic}` has schema `{schema}` in encoding `{encoding}`, but field `{field}` needs {expected}")]
@@ -78,9 +82,24 @@ pub enum McapReadError {
         topic: String,
         t_ns: i64,
     },
+    /// A chunk whose records do not have the CRC stored in it (a damaged file).
+    #[error("{file}: the chunk at byte {offset} (messages {start_ns} .. {end_ns} ns) is damaged: chunk CRC failed (expected {expected:08X}, got {actual:08X})")]
+    ChunkCrc {
+        file: String,
+        offset: u64,
+        start_ns: u64,
+        end_ns: u64,
+        expected: u32,
+        actual: u32,
+    },
     /// The layout names a topic with no messages.
-    #[error("{file}: topic `{topic}` has no messages")]
-    Empty { file: String, topic: String },
+    #[error("{file}: topic `{topic}` has no messages{torn}")]
+    Empty {
+        file: String,
+        topic: String,
+        /// Empty, or `; the file is truncated at ...` when its messages may be in the lost part.
+        torn: String,
+    },
 }
 
 /// How a topic's messages are decoded.
@@ -212,18 +231,65 @@ pub(crate) struct Channels {
     pub channels: std::collections::HashMap<u16, ChannelMeta>,
     /// `name.key` / value of every metadata record.
     pub metadata: Vec<(String, String)>,
+    /// Where the file stops, when it stops before its footer (truncated).
+    pub torn: Option<Torn>,
 }
 
-/// Calls `f` on every message of the file, in file order, chunks decompressed; returns the
-/// channels and the metadata records.
+/// Top-level records longer than this are refused as corrupt (not taken for a torn record at
+/// the end of the file): a chunk is at most [`MAX_CHUNK_BYTES`] uncompressed.
+pub const MAX_RECORD_BYTES: u64 = 2 * MAX_CHUNK_BYTES;
+
+/// Where a truncated file stops ([`walk_messages`]).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Torn {
+    /// Byte offset of the first byte not read (the torn record's opcode, or the end).
+    pub offset: u64,
+    /// Bytes from there to the end of the file.
+    pub bytes_unread: u64,
+    /// Bytes the torn record lacks by its length field.
+    pub bytes_missing: Option<u64>,
+    /// The torn record's opcode, when it is in the file.
+    pub opcode: Option<u8>,
+    /// The torn chunk's `message_end_time` (log time, ns), when its header is in the file.
+    pub lost_until_log_ns: Option<u64>,
+}
+
+impl Torn {
+    /// The reader-neutral note, times relative to `origin_ns` (`last_ns`: the last sample read).
+    pub(crate) fn note(&self, origin_ns: i64, last_ns: Option<i64>) -> crate::Truncation {
+        let rel = |t: i64| (t as i128 - origin_ns as i128) as f64 * 1e-9;
+        let what = match self.opcode {
+            Some(0x06) => " (a chunk record)".to_string(),
+            Some(op) => format!(" (a record with opcode {op:#04x})"),
+            None if self.bytes_unread == 0 => {
+                " (after a complete record, without the footer)".to_string()
+            }
+            None => " (a record header)".to_string(),
+        };
+        crate::Truncation {
+            bytes_unread: self.bytes_unread,
+            bytes_missing: self.bytes_missing,
+            at: format!("byte {}{what}", self.offset),
+            last_complete_s: last_ns.map(rel),
+            lost_until_s: self.lost_until_log_ns.map(|t| rel(ns_i64(t))),
+        }
+    }
+}
+
+/// Calls `f` on every message of the file, in file order, chunks decompressed and their CRCs
+/// checked; returns the channels, the metadata records and, for a file that stops before its
+/// footer, where it stops ([`Channels::torn`]).
 ///
-/// Not `mcap::MessageStream` nor `mcap::Summary::read`: on corrupt input their record readers
-/// run without a record length limit, and a huge record length overflows (or underflows) their
-/// arithmetic (a panic with overflow checks, a slice-index panic without; found by
-/// `fuzz/fuzz_targets/mcap.rs`). Here the top-level records
-/// come from `mcap::read::LinearReader` (record lengths limited to the file size), and chunks are
-/// decompressed with a size bound ([`MAX_CHUNK_BYTES`]) and cut into records with checked
-/// lengths. Chunk CRCs are not checked (`MessageStream` does not by default either).
+/// Not `mcap::MessageStream`, `mcap::read::LinearReader` nor `mcap::Summary::read`: on corrupt
+/// input the crate's record readers run without a record length limit, and a huge record length
+/// overflows (or underflows) their arithmetic (a panic with overflow checks, a slice-index panic
+/// without; found by `fuzz/fuzz_targets/mcap.rs`); and they refuse a truncated file outright.
+/// Here the records are cut with checked lengths (at most [`MAX_RECORD_BYTES`], else an error),
+/// each parsed by `mcap::parse_record`; chunks are decompressed with a size bound
+/// ([`MAX_CHUNK_BYTES`]) and their records' CRC-32 compared with the chunk's `uncompressed_crc`
+/// (0 means "not computed" in the MCAP spec and is accepted). A record that runs past the end
+/// of the file (a logger that lost power tears its last chunk) ends the walk: everything before
+/// it is read, and [`Torn`] says what was not. The summary is never needed (a linear scan).
 pub(crate) fn walk_messages(
     data: &[u8],
     file: &str,
@@ -233,39 +299,121 @@ pub(crate) fn walk_messages(
         file: file.to_string(),
         message,
     };
-    let reader = ::mcap::read::LinearReader::new(data).map_err(|e| map_mcap_error(file, e))?;
+    if !data.starts_with(::mcap::MAGIC) {
+        return Err(format(
+            "does not start with the MCAP magic bytes".to_string(),
+        ));
+    }
     let mut channels = Channels::default();
-    for record in reader {
-        let record = record.map_err(|e| map_mcap_error(file, e))?;
-        let ::mcap::records::Record::Chunk { header, data } = &record else {
-            on_record(file, &mut channels, record, &mut f)?;
-            continue;
+    let mut pos = ::mcap::MAGIC.len();
+    loop {
+        let rest = &data[pos..];
+        let torn = |bytes_missing: Option<u64>, opcode: Option<u8>, lost: Option<u64>| Torn {
+            offset: pos as u64,
+            bytes_unread: rest.len() as u64,
+            bytes_missing,
+            opcode,
+            lost_until_log_ns: lost,
         };
-        let bytes = decompress_chunk(file, header, data)?;
-        let mut rest: &[u8] = &bytes;
-        while let Some((&[opcode], after)) = rest.split_first_chunk::<1>() {
-            let Some((len, after)) = after.split_first_chunk::<8>() else {
-                return Err(format(format!(
-                    "a chunk (messages from {} ns) ends inside a record header",
-                    header.message_start_time
-                )));
-            };
-            let len = u64::from_le_bytes(*len);
-            let Some(body) = usize::try_from(len).ok().and_then(|l| after.get(..l)) else {
-                return Err(format(format!(
-                    "a record of {len} bytes (opcode {opcode:#04x}) runs past the end of its chunk ({} bytes left)",
-                    after.len()
-                )));
-            };
-            rest = &after[body.len()..];
-            let inner = ::mcap::parse_record(opcode, body).map_err(|e| map_mcap_error(file, e))?;
-            if matches!(inner, ::mcap::records::Record::Chunk { .. }) {
-                return Err(format("a chunk inside a chunk".to_string()));
+        let Some((&[opcode], after)) = rest.split_first_chunk::<1>() else {
+            channels.torn = Some(torn(None, None, None));
+            break;
+        };
+        let Some((len, after)) = after.split_first_chunk::<8>() else {
+            channels.torn = Some(torn(None, Some(opcode), None));
+            break;
+        };
+        let len = u64::from_le_bytes(*len);
+        if len > MAX_RECORD_BYTES {
+            return Err(format(format!(
+                "the record at byte {pos} (opcode {opcode:#04x}) claims {len} bytes (more than {MAX_RECORD_BYTES}): the file is damaged"
+            )));
+        }
+        let Some(body) = after.get(..len as usize) else {
+            // Runs past the end of the file: the torn last record.
+            let lost = (opcode == ::mcap::records::op::CHUNK)
+                .then(|| after.get(8..16))
+                .flatten()
+                .map(|b| u64::from_le_bytes(b.try_into().unwrap_or_default()));
+            channels.torn = Some(torn(Some(len - after.len() as u64), Some(opcode), lost));
+            break;
+        };
+        let offset = pos;
+        pos += 9 + body.len();
+        let record = ::mcap::parse_record(opcode, body).map_err(|e| {
+            format(format!(
+                "the record at byte {offset} (opcode {opcode:#04x}): {e}"
+            ))
+        })?;
+        match record {
+            ::mcap::records::Record::Footer(_) => {
+                let tail = &data[pos..];
+                if !::mcap::MAGIC.starts_with(tail) && tail != ::mcap::MAGIC {
+                    return Err(format(format!(
+                        "{} bytes after the footer at byte {offset} (expected the closing magic bytes)",
+                        tail.len()
+                    )));
+                }
+                break;
             }
-            on_record(file, &mut channels, inner, &mut f)?;
+            ::mcap::records::Record::Chunk { header, data } => {
+                let bytes = decompress_chunk(file, &header, &data)?;
+                if header.uncompressed_crc != 0 {
+                    let actual = crc32fast::hash(&bytes);
+                    if actual != header.uncompressed_crc {
+                        return Err(McapReadError::ChunkCrc {
+                            file: file.to_string(),
+                            offset: offset as u64,
+                            start_ns: header.message_start_time,
+                            end_ns: header.message_end_time,
+                            expected: header.uncompressed_crc,
+                            actual,
+                        });
+                    }
+                }
+                walk_chunk(file, &header, &bytes, &mut channels, &mut f)?;
+            }
+            other => on_record(file, &mut channels, other, &mut f)?,
         }
     }
     Ok(channels)
+}
+
+/// The records of a decompressed chunk, cut with checked lengths.
+fn walk_chunk(
+    file: &str,
+    header: &::mcap::records::ChunkHeader,
+    bytes: &[u8],
+    channels: &mut Channels,
+    f: &mut impl FnMut(&Msg) -> Result<(), McapReadError>,
+) -> Result<(), McapReadError> {
+    let format = |message: String| McapReadError::Format {
+        file: file.to_string(),
+        message,
+    };
+    let mut rest: &[u8] = bytes;
+    while let Some((&[opcode], after)) = rest.split_first_chunk::<1>() {
+        let Some((len, after)) = after.split_first_chunk::<8>() else {
+            return Err(format(format!(
+                "a chunk (messages from {} ns) ends inside a record header",
+                header.message_start_time
+            )));
+        };
+        let len = u64::from_le_bytes(*len);
+        let Some(body) = usize::try_from(len).ok().and_then(|l| after.get(..l)) else {
+            return Err(format(format!(
+                "a record of {len} bytes (opcode {opcode:#04x}) runs past the end of its chunk ({} bytes left)",
+                after.len()
+            )));
+        };
+        rest = &after[body.len()..];
+        let inner = ::mcap::parse_record(opcode, body).map_err(|e| map_mcap_error(file, e))?;
+        if matches!(inner, ::mcap::records::Record::Chunk { .. }) {
+            return Err(format("a chunk inside a chunk".to_string()));
+        }
+        on_record(file, channels, inner, f)?;
+    }
+    Ok(())
 }
 
 /// Keeps schemas and channels; hands messages to `f`.
@@ -426,6 +574,8 @@ pub(crate) struct McapPlan {
     pub signals: Vec<McapSignal>,
     pub unmapped: Vec<String>,
     pub metadata: Vec<(String, String)>,
+    /// Where the file stops before its footer (truncated).
+    pub torn: Option<Torn>,
 }
 
 /// Samples dropped before the window are dropped this much earlier than the earliest sample seen
@@ -518,6 +668,9 @@ impl<B: AsRef<[u8]>> McapReader<B> {
             channels,
             unmapped: plan.unmapped,
             metadata: plan.metadata,
+            truncated: plan
+                .torn
+                .map(|t| t.note(start_ns, (last_ns != i64::MIN).then_some(last_ns))),
         };
         Ok((raw, last_ns))
     }
@@ -700,6 +853,14 @@ impl<B: AsRef<[u8]>> McapReader<B> {
             Ok(())
         })?;
 
+        // A topic missing from a truncated file may be in its lost part: say so.
+        let torn = found.torn.as_ref().map_or_else(String::new, |t| {
+            let note = t.note(0, None);
+            format!(
+                "; the file is truncated at {} ({} bytes of an incomplete record at its end)",
+                note.at, note.bytes_unread
+            )
+        });
         // Topics of the file: topic -> schema name.
         let known: BTreeMap<&str, &str> = found
             .channels
@@ -714,6 +875,7 @@ impl<B: AsRef<[u8]>> McapReader<B> {
                     topic: topic.to_string(),
                     key: key.clone(),
                     available: known.keys().cloned().collect::<Vec<_>>().join(", "),
+                    torn: torn.clone(),
                 });
             }
         }
@@ -728,6 +890,7 @@ impl<B: AsRef<[u8]>> McapReader<B> {
                 return Err(McapReadError::Empty {
                     file: file.to_string(),
                     topic: t.name.clone(),
+                    torn: torn.clone(),
                 });
             }
         }
@@ -746,6 +909,7 @@ impl<B: AsRef<[u8]>> McapReader<B> {
             signals: signals.into_iter().flatten().collect(),
             unmapped,
             metadata: found.metadata,
+            torn: found.torn,
         })
     }
 }

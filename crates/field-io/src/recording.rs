@@ -51,6 +51,54 @@ pub struct RawRecording {
     pub unmapped: Vec<String>,
     /// Key/value metadata from the file (MCAP metadata records).
     pub metadata: Vec<(String, String)>,
+    /// The file stops before its end (a logger that lost power): what was read is everything
+    /// up to the last complete record (MCAP) or row (CSV); `None` for a complete file.
+    pub truncated: Option<Truncation>,
+}
+
+/// A recording that stops before its end (a logger that lost power on site, a copy cut short):
+/// the readers return everything up to the last complete record (MCAP) or row (CSV), and this.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Truncation {
+    /// Bytes at the end of the file that could not be read: the torn record or row.
+    pub bytes_unread: u64,
+    /// MCAP: the bytes the torn record lacks by its own length field (`None` when even its
+    /// length is cut off, when the file ends between records, and for CSV).
+    pub bytes_missing: Option<u64>,
+    /// Where the readable part ends, e.g. ``byte 6830012 (a chunk record)`` or ``line 38403``.
+    pub at: String,
+    /// Time of the last sample read, s on the recording's axis (`None` when nothing was read).
+    pub last_complete_s: Option<f64>,
+    /// MCAP: the torn chunk's last message time (its `message_end_time`, a log time), s on the
+    /// recording's axis, when the chunk's header survived: the data lost runs up to about here.
+    pub lost_until_s: Option<f64>,
+}
+
+impl std::fmt::Display for Truncation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "the file is truncated at {}: the last {} bytes are an incomplete record",
+            self.at, self.bytes_unread
+        )?;
+        if let Some(m) = self.bytes_missing {
+            write!(f, " ({m} bytes of it are missing)")?;
+        }
+        match self.last_complete_s {
+            Some(t) => write!(f, "; read up to the last complete record, t = {t:.4} s")?,
+            None => write!(f, "; no complete sample before it")?,
+        }
+        if let (Some(to), Some(from)) = (self.lost_until_s, self.last_complete_s) {
+            if to > from {
+                write!(
+                    f,
+                    "; about {:.3} s of data after it are lost (up to t = {to:.4} s)",
+                    to - from
+                )?;
+            }
+        }
+        Ok(())
+    }
 }
 
 /// The seam between file formats and processing: anything that yields the layout's signals.
@@ -223,6 +271,8 @@ pub struct Recording {
     pub metadata: Vec<(String, String)>,
     /// The sample interval of [`Self::series`], s.
     pub dt_s: f64,
+    /// The file stops before its end: [`Self::series`] holds what was complete.
+    pub truncated: Option<Truncation>,
 }
 
 /// Median of positive differences, ns; `None` for fewer than 2 samples.
@@ -384,6 +434,7 @@ impl Recording {
             unmapped: raw.unmapped,
             metadata: raw.metadata,
             dt_s,
+            truncated: raw.truncated,
         })
     }
 

@@ -120,9 +120,26 @@ fn mcap_chunk_records_are_cut_with_checked_lengths() {
 fn mcap_json_time_beyond_i64_nanoseconds_is_an_error_not_a_panic() {
     // Found by the mcap target (tests/data/fuzz/mcap-json-time-overflow.mcap.zst): a proximity
     // sample with "t": 17835020675502101.00 (a mutated digit) overflowed t * 1e9 in i64.
-    let e = fuzzing::mcap(&read("mcap-json-time-overflow.mcap.zst"))
-        .unwrap_err()
-        .to_string();
+    // Since chunk CRCs are checked (issue 12), the mutated chunk is caught by its CRC first; with
+    // the chunks' CRCs set to 0 ("not computed", MCAP spec) the time field is reached as before.
+    let mut b = read("mcap-json-time-overflow.mcap.zst");
+    let e = fuzzing::mcap(&b).unwrap_err().to_string();
+    assert!(
+        e.starts_with("fuzz.mcap: the chunk at byte 17745 ")
+            && e.contains("chunk CRC failed (expected 368004EB, got D5DBE3EF)"),
+        "{e}"
+    );
+    let mut pos = 8;
+    while pos + 9 <= b.len() {
+        let len = u64::from_le_bytes(b[pos + 1..pos + 9].try_into().unwrap()) as usize;
+        if b[pos] == 0x06 {
+            // After the opcode and length: start and end times, uncompressed size, then the CRC.
+            let crc_at = pos + 9 + 24;
+            b[crc_at..crc_at + 4].copy_from_slice(&[0; 4]);
+        }
+        pos += 9 + len;
+    }
+    let e = fuzzing::mcap(&b).unwrap_err().to_string();
     assert!(
         e.contains("time field `t` = 17835020675502100 is not a Unix time in seconds (expected within ±9.2e9 s)"),
         "{e}"

@@ -384,11 +384,19 @@ fn mcap_reads_cdr_imu_float64_and_json_onto_the_imu_axis() {
 
 #[test]
 fn mcap_truncated_file_is_a_clear_error() {
+    // Since issue 12 a truncated file is read up to its last complete record; this one's only
+    // chunk is torn, so nothing of a topic is left, and the error says why.
     let bytes = build(&GOOD);
     let cut = bytes[..bytes.len() * 2 / 3].to_vec();
     let e = read_mcap(cut, MCAP_LAYOUT).unwrap_err().to_string();
-    assert!(e.starts_with("rec.mcap: truncated MCAP:"), "{e}");
-    assert!(e.contains("was the logger stopped cleanly?"), "{e}");
+    assert!(
+        e.starts_with("rec.mcap: topic `/lc` has no messages; the file is truncated at byte "),
+        "{e}"
+    );
+    assert!(
+        e.contains("bytes of an incomplete record at its end)"),
+        "{e}"
+    );
     let e = read_mcap(b"not an mcap file at all, just text".to_vec(), MCAP_LAYOUT)
         .unwrap_err()
         .to_string();

@@ -261,8 +261,11 @@ const INSPECT_EXCITER_S: f64 = 5.0;
 fn inspect(args: &InspectArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let rec_path = &args.recording;
     let Some(layout_path) = &args.layout else {
-        let text = raw_listing(rec_path)?;
+        let (text, warnings) = listing(rec_path)?;
         ctx.out.write_all(text.as_bytes())?;
+        for w in warnings {
+            ctx.warn(w);
+        }
         return Ok(());
     };
     let layout = load_layout(layout_path)?;
@@ -279,6 +282,9 @@ fn inspect(args: &InspectArgs, ctx: &mut Context) -> anyhow::Result<()> {
             ctx.out.write_all(text.as_bytes())?;
             if let Err(e) = &exciter {
                 ctx.warn(format!("{}: no exciter angle: {e}", rec_path.display()));
+            }
+            if let Some(t) = &sv.truncated {
+                ctx.warn(truncation_warning(&rec_path.display().to_string(), t));
             }
             for c in sv.signals.iter().filter(|c| c.at_range > 0) {
                 ctx.warn(clip_warning(
@@ -309,8 +315,8 @@ fn inspect(args: &InspectArgs, ctx: &mut Context) -> anyhow::Result<()> {
     }
 }
 
-/// The warning for samples at a sensor's stated range.
-/// Reads `rec` (as `read` says) and reconstructs its forces; also the clipping warnings to print.
+/// Reads `rec` (as `read` says) and reconstructs its forces; also the warnings to print (a
+/// truncated file, clipped and implausible samples).
 pub(crate) fn reconstruct(
     rec: &Path,
     layout: &Layout,
@@ -319,17 +325,29 @@ pub(crate) fn reconstruct(
     opts: &ForceOptions,
 ) -> anyhow::Result<(Recording, Forces, Vec<String>)> {
     let recording = open_recording(rec, layout, layout_path, read)?;
-    let clipped = recording
-        .clipping()
+    let mut warnings: Vec<String> = recording
+        .truncated
         .iter()
-        .map(|c| clip_warning(&recording.origin, &c.name, &c.source, c.samples, c.range_si))
+        .map(|t| truncation_warning(&recording.origin, t))
         .collect();
+    warnings.extend(
+        recording
+            .clipping()
+            .iter()
+            .map(|c| clip_warning(&recording.origin, &c.name, &c.source, c.samples, c.range_si)),
+    );
     let forces = recording
         .forces(opts)
         .with_context(|| format!("reconstructing the forces of `{}`", rec.display()))?;
-    Ok((recording, forces, clipped))
+    Ok((recording, forces, warnings))
 }
 
+/// The warning for a recording that stops before its end (read up to its last complete record).
+pub(crate) fn truncation_warning(file: &str, t: &field_io::Truncation) -> String {
+    format!("{file}: {t}; the results cover only what was read")
+}
+
+/// The warning for samples at a sensor's stated range.
 pub(crate) fn clip_warning(
     file: &str,
     name: &str,
@@ -347,8 +365,13 @@ pub(crate) fn clip_warning(
 /// What a file holds without a layout: CSV columns (and a units row) or MCAP topics, with their
 /// rates, duration and gaps, from one streaming pass.
 pub fn raw_listing(path: &Path) -> anyhow::Result<String> {
+    listing(path).map(|(text, _)| text)
+}
+
+/// [`raw_listing`] and the warnings to print (a truncated file).
+fn listing(path: &Path) -> anyhow::Result<(String, Vec<String>)> {
     match sniff_kind(path)? {
-        SourceKind::Csv => csv_listing(path),
+        SourceKind::Csv => csv_listing(path).map(|s| (s, Vec::new())),
         SourceKind::Mcap => mcap_listing(path),
     }
 }
@@ -371,9 +394,14 @@ fn hz(rate: f64) -> String {
     }
 }
 
-fn mcap_listing(path: &Path) -> anyhow::Result<String> {
+fn mcap_listing(path: &Path) -> anyhow::Result<(String, Vec<String>)> {
     let sv = field_io::inspect::survey_mcap(path)
         .with_context(|| format!("reading `{}` as MCAP", path.display()))?;
+    let warnings: Vec<String> = sv
+        .truncated
+        .iter()
+        .map(|t| truncation_warning(&path.display().to_string(), t))
+        .collect();
     let messages: u64 = sv.topics.iter().map(|t| t.stats.samples).sum();
     let (t0, t1) = sv
         .topics
@@ -451,7 +479,10 @@ fn mcap_listing(path: &Path) -> anyhow::Result<String> {
             let _ = writeln!(s, "  {k} = {v}");
         }
     }
-    Ok(s)
+    if let Some(t) = &sv.truncated {
+        let _ = writeln!(s, "truncated: {t}");
+    }
+    Ok((s, warnings))
 }
 
 fn csv_listing(path: &Path) -> anyhow::Result<String> {
@@ -767,6 +798,9 @@ pub fn inspect_report(
         }
     );
     let mut buts = Vec::new();
+    if let Some(t) = &sv.truncated {
+        buts.push(format!("truncated: {t}"));
+    }
     if !empty.is_empty() {
         buts.push(format!("without any value: {}", empty.join(", ")));
     }

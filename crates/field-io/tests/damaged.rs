@@ -1,0 +1,238 @@
+//! Issue 12, "Damaged recordings": what the readers do with a file that is damaged (a flipped
+//! bit in an MCAP chunk), cut short (a logger that lost power: an MCAP without its summary and
+//! with a torn last chunk, a CSV cut mid-row), or that holds implausible samples.
+
+use std::io::Cursor;
+
+use compactor_core::Scenario;
+use field_io::csv::CsvReader;
+use field_io::mcap::McapReader;
+use field_io::synth::{
+    csv_layout_toml, mcap_layout_toml, synthesize, write_csv_to, write_mcap_to_with, McapOptions,
+    SensorModel, SynthRecording,
+};
+use field_io::{Layout, ReadOptions, Reader, Recording};
+
+fn synth(seconds: f64, model: &SensorModel) -> SynthRecording {
+    let s = Scenario::bundled_with_overrides("frame1", &["m_a=250".into()]).unwrap();
+    synthesize(&s.params, seconds, model).unwrap()
+}
+
+/// An MCAP log of `rec` with small chunks (several per second), zstd or not.
+fn mcap_bytes(rec: &SynthRecording, zstd: bool) -> Vec<u8> {
+    let opts = McapOptions {
+        zstd,
+        chunk_bytes: 64 << 10,
+    };
+    write_mcap_to_with(rec, Cursor::new(Vec::new()), &opts)
+        .unwrap()
+        .into_inner()
+}
+
+/// Byte offsets of the top-level chunk records (opcode 0x06), read the simple way.
+fn chunk_offsets(b: &[u8]) -> Vec<usize> {
+    let mut out = Vec::new();
+    let mut pos = 8;
+    while pos + 9 <= b.len() {
+        let op = b[pos];
+        let len = u64::from_le_bytes(b[pos + 1..pos + 9].try_into().unwrap()) as usize;
+        if op == 0x06 {
+            out.push(pos);
+        }
+        if op == 0x02 {
+            break;
+        }
+        pos += 9 + len;
+    }
+    out
+}
+
+/// Where a chunk's records start, and its stored CRC's offset.
+fn chunk_layout(b: &[u8], at: usize) -> (usize, usize, usize) {
+    let body = at + 9;
+    let crc_at = body + 24;
+    let name_len = u32::from_le_bytes(b[crc_at + 4..crc_at + 8].try_into().unwrap()) as usize;
+    let size_at = crc_at + 8 + name_len;
+    let size = u64::from_le_bytes(b[size_at..size_at + 8].try_into().unwrap()) as usize;
+    (size_at + 8, size, crc_at)
+}
+
+fn read_mcap(b: &[u8], layout: &Layout, opts: &ReadOptions) -> Result<Recording, field_io::Error> {
+    let raw = McapReader::from_bytes(b, "rec.mcap").read_with(layout, opts)?;
+    Recording::assemble(raw, layout, "rec.mcap")
+}
+
+#[test]
+fn issue_12_a_flipped_bit_in_an_mcap_chunk_is_a_crc_error_naming_file_offset_and_crcs() {
+    // Before: a one-bit flip inside a chunk was accepted (CRCs were not checked) and changed
+    // the samples it hit, and through the offsets and the calibration every row of forces.csv.
+    let rec = synth(1.0, &SensorModel::ros2_logger());
+    let layout = Layout::from_toml_str(&mcap_layout_toml(&rec, "rec.mcap"), "rec.toml").unwrap();
+    for zstd in [false, true] {
+        let good = mcap_bytes(&rec, zstd);
+        let chunks = chunk_offsets(&good);
+        assert!(chunks.len() >= 3, "{} chunks", chunks.len());
+        let at = chunks[chunks.len() / 2];
+        let (records, size, crc_at) = chunk_layout(&good, at);
+        // A flip that still decompresses (every byte of an uncompressed chunk; for zstd, the
+        // first of the middle bytes whose flip the decoder does not notice).
+        let mut verdict = None;
+        for k in (size / 2..size).step_by(97) {
+            let mut bad = good.clone();
+            bad[records + k] ^= 0x10;
+            match read_mcap(&bad, &layout, &ReadOptions::default()) {
+                Err(e) if e.to_string().contains("does not decompress") => continue,
+                other => {
+                    verdict = Some(other.map(|r| r.series.len()));
+                    break;
+                }
+            }
+        }
+        let e = verdict
+            .expect("a flip that decompresses")
+            .unwrap_err()
+            .to_string();
+        let expected = u32::from_le_bytes(good[crc_at..crc_at + 4].try_into().unwrap());
+        assert_ne!(expected, 0, "the writer computes chunk CRCs");
+        assert!(
+            e.starts_with(&format!("rec.mcap: the chunk at byte {at} ")),
+            "zstd {zstd}: {e}"
+        );
+        assert!(
+            e.contains(&format!("chunk CRC failed (expected {expected:08X}, got ")),
+            "{e}"
+        );
+        // A CRC of 0 means "not computed" (MCAP spec): the same file without CRCs reads.
+        let mut no_crc = good.clone();
+        for &c in &chunks {
+            let (_, _, crc_at) = chunk_layout(&good, c);
+            no_crc[crc_at..crc_at + 4].copy_from_slice(&[0; 4]);
+        }
+        let a = read_mcap(&good, &layout, &ReadOptions::default()).unwrap();
+        let b = read_mcap(&no_crc, &layout, &ReadOptions::default()).unwrap();
+        assert_eq!(a.series, b.series);
+        assert!(a.truncated.is_none());
+    }
+}
+
+#[test]
+fn issue_12_a_truncated_mcap_reads_to_its_last_complete_record_and_says_what_was_lost() {
+    // Before: a file without its summary, even one byte short, was "truncated MCAP" and nothing
+    // could be read.
+    let rec = synth(2.0, &SensorModel::ros2_logger());
+    let layout = Layout::from_toml_str(&mcap_layout_toml(&rec, "rec.mcap"), "rec.toml").unwrap();
+    let good = mcap_bytes(&rec, true);
+    let full = read_mcap(&good, &layout, &ReadOptions::default()).unwrap();
+    let t_end = *full.series.time_s().last().unwrap();
+
+    // One byte short: only the closing magic is cut; every record is there.
+    let r = read_mcap(&good[..good.len() - 1], &layout, &ReadOptions::default()).unwrap();
+    assert_eq!(r.series, full.series);
+
+    // Cut in the middle of a chunk (the summary and the rest of the data lost).
+    let chunks = chunk_offsets(&good);
+    let torn_at = chunks[chunks.len() / 2];
+    let cut = torn_at + 1000;
+    let r = read_mcap(&good[..cut], &layout, &ReadOptions::default()).unwrap();
+    let note = r.truncated.clone().expect("a truncation note");
+    assert_eq!(note.bytes_unread, 1000);
+    assert!(note.bytes_missing.unwrap() > 0, "{note:?}");
+    assert_eq!(note.at, format!("byte {torn_at} (a chunk record)"));
+    let last = note.last_complete_s.unwrap();
+    let lost_until = note.lost_until_s.unwrap();
+    let t_last = *r.series.time_s().last().unwrap();
+    assert!(
+        t_last <= last + 1e-9 && last < lost_until,
+        "{note:?}, series to {t_last}"
+    );
+    assert!(t_last > 0.3 && t_last < t_end - 0.3, "{t_last} of {t_end}");
+    let text = note.to_string();
+    assert!(
+        text.starts_with(&format!(
+            "the file is truncated at byte {torn_at} (a chunk record): the last 1000 bytes are an incomplete record ("
+        )) && text.contains("read up to the last complete record, t = ")
+            && text.contains("of data after it are lost"),
+        "{text}"
+    );
+    // What was read is the full recording's beginning, sample for sample (to rounding: the
+    // shorter axis may be interpolated where the full one is copied), but for the last 10 ms:
+    // the logger writes messages a little out of order, so the torn chunk held a few samples
+    // of some topics from before the last one read (interpolated across there, or gaps).
+    let n = r.series.len() - 32;
+    for c in r.series.channels() {
+        let f = full.series.values(&c.name).unwrap();
+        assert!(
+            c.values[..n].iter().zip(&f[..n]).all(|(a, b)| (a - b).abs()
+                <= 1e-9 * b.abs().max(1.0)
+                || (a.is_nan() && b.is_nan())),
+            "{}",
+            c.name
+        );
+    }
+
+    // A window inside the readable part reads (no summary, no index: a linear scan) ...
+    let w = read_mcap(&good[..cut], &layout, &ReadOptions::window(0.2, 0.3)).unwrap();
+    assert!(w.truncated.is_some());
+    assert!(w.series.len() > 1000, "{}", w.series.len());
+    // ... and one after it says where the recording ends.
+    let late = ReadOptions {
+        window_s: Some((t_end - 0.1, t_end)),
+        pad_s: 0.0,
+    };
+    let e = read_mcap(&good[..cut], &layout, &late)
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("samples in the window"), "{e}");
+
+    // Cut inside a record header, and exactly between two records.
+    let r = read_mcap(&good[..torn_at + 4], &layout, &ReadOptions::default()).unwrap();
+    assert_eq!(r.truncated.unwrap().bytes_unread, 4);
+    let r = read_mcap(&good[..torn_at], &layout, &ReadOptions::default()).unwrap();
+    let note = r.truncated.unwrap();
+    assert_eq!((note.bytes_unread, note.bytes_missing), (0, None));
+    assert!(note.at.contains("without the footer"), "{}", note.at);
+}
+
+#[test]
+fn issue_12_a_csv_cut_mid_row_reads_its_complete_rows_with_a_note() {
+    // Before: the torn last row was an error ("N fields, but column ... is field M"), or, cut
+    // inside a number, silently a wrong value.
+    let rec = synth(1.0, &SensorModel::daq());
+    let layout = Layout::from_toml_str(&csv_layout_toml(&rec, "rec.csv"), "rec.toml").unwrap();
+    let mut text = Vec::new();
+    write_csv_to(&rec, &mut text).unwrap();
+    let read = |b: &[u8], opts: &ReadOptions| {
+        let raw = CsvReader::new(b, "rec.csv").read_with(&layout, opts)?;
+        Recording::assemble(raw, &layout, "rec.csv")
+    };
+    let full = read(&text, &ReadOptions::default()).unwrap();
+    assert!(full.truncated.is_none());
+    let rows = full.series.len();
+    let lines = text.iter().filter(|&&b| b == b'\n').count();
+    // Cut a few bytes into the last row, in the middle of it, and just before its line end.
+    let last_start = text[..text.len() - 1]
+        .iter()
+        .rposition(|&b| b == b'\n')
+        .unwrap()
+        + 1;
+    let row_len = text.len() - last_start;
+    for keep in [3, row_len / 2, row_len - 2] {
+        let cut = &text[..last_start + keep];
+        for opts in [ReadOptions::default(), ReadOptions::window(0.5, 2.0)] {
+            let r = read(cut, &opts).unwrap();
+            let note = r.truncated.clone().expect("a truncation note");
+            assert_eq!(note.bytes_unread, keep as u64);
+            assert_eq!(
+                note.at,
+                format!("line {lines} (a row without its line end)")
+            );
+            let t_last = *r.series.time_s().last().unwrap();
+            assert!((note.last_complete_s.unwrap() - t_last).abs() < 1e-9);
+            if opts.window_s.is_none() {
+                assert_eq!(r.series.len(), rows - 1);
+            }
+            assert!(note.to_string().contains("line "), "{note}");
+        }
+    }
+}
