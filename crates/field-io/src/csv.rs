@@ -29,6 +29,9 @@ pub enum CsvError {
     /// The file cannot be opened or read.
     #[error("{file}: cannot read: {message}")]
     Io { file: String, message: String },
+    /// An MCAP log given with a CSV layout.
+    #[error("{file}: an MCAP file (it starts with the MCAP magic bytes), not a CSV export, but the layout `{layout}` has source = \"csv\": for an MCAP log use a layout with source = \"mcap\" and its topics and fields")]
+    McapNotCsv { file: String, layout: String },
     /// Broken CSV structure (quotes, field counts).
     #[error("{file}:{line}: {message}")]
     Malformed {
@@ -350,6 +353,12 @@ impl<R: Read> CsvReader<R> {
             }
             row += 1;
             line = row as u64;
+            if row == 1 && rec.get(0).is_some_and(|f| f.starts_with(b"\x89MCAP")) {
+                return Err(CsvError::McapNotCsv {
+                    file: file.clone(),
+                    layout: layout.origin.clone(),
+                });
+            }
             let texts = || {
                 rec.iter()
                     .map(|f| {

@@ -77,6 +77,14 @@ pub enum LayoutError {
     /// Not TOML, an unknown key, a missing key or a value of the wrong type.
     #[error("{origin}: {message}")]
     Parse { origin: String, message: String },
+    /// One column (CSV) or topic field (MCAP) mapped to two signals.
+    #[error("{origin}: {channel} is mapped twice: to {first} and to {second} (a column or topic field carries one sensor's signal)")]
+    Duplicate {
+        origin: String,
+        channel: String,
+        first: String,
+        second: String,
+    },
     /// A value that parses but makes no sense.
     #[error("{origin}: `{key}` = {value}: expected {expected}")]
     Invalid {
@@ -861,7 +869,7 @@ impl Layout {
             .map(|w| c.channel("load_cell", w, source, Quantity::Force))
             .transpose()?;
 
-        Ok(Layout {
+        let layout = Layout {
             origin: origin.to_string(),
             description: wire.description,
             source,
@@ -876,7 +884,59 @@ impl Layout {
                 offset_deg,
             },
             load_cell,
-        })
+        };
+        layout.check_no_channel_twice()?;
+        Ok(layout)
+    }
+
+    /// Every signal's channel with the layout key that names it, in layout order.
+    fn keyed_channels(&self) -> Vec<(String, &ChannelSpec)> {
+        let mut out = Vec::new();
+        for (i, a) in self.accelerometers.iter().enumerate() {
+            out.push((
+                format!("accelerometer[{i}] ({}).vertical", a.name),
+                &a.vertical,
+            ));
+            if let Some(l) = &a.longitudinal {
+                out.push((format!("accelerometer[{i}] ({}).longitudinal", a.name), l));
+            }
+        }
+        for (i, p) in self.proximity.sensors.iter().enumerate() {
+            out.push((format!("proximity.sensors[{i}] ({})", p.name), &p.channel));
+        }
+        if let Some(lc) = &self.load_cell {
+            out.push(("load_cell".to_string(), lc));
+        }
+        out
+    }
+
+    /// A column (CSV: also the time column) or topic field (MCAP) used by two signals is an
+    /// error naming both and the column.
+    fn check_no_channel_twice(&self) -> Result<(), LayoutError> {
+        let mut seen: Vec<(String, String)> = Vec::new();
+        if let (SourceKind::Csv, CsvTime::Column { name, .. }) = (self.source, &self.csv.time) {
+            seen.push((format!("column `{name}`"), "csv.time_column".to_string()));
+        }
+        for (key, spec) in self.keyed_channels() {
+            let channel = match self.source {
+                SourceKind::Csv => format!("column `{}`", spec.column.as_deref().unwrap_or("")),
+                SourceKind::Mcap => format!(
+                    "topic `{}` field `{}`",
+                    spec.topic.as_deref().unwrap_or(""),
+                    spec.field.as_deref().unwrap_or("")
+                ),
+            };
+            if let Some((_, first)) = seen.iter().find(|(c, _)| *c == channel) {
+                return Err(LayoutError::Duplicate {
+                    origin: self.origin.clone(),
+                    channel,
+                    first: first.clone(),
+                    second: key,
+                });
+            }
+            seen.push((channel, key));
+        }
+        Ok(())
     }
 
     /// The sensor range of each signal the readers return, in their order (accelerometers'
@@ -1024,6 +1084,47 @@ unit = "kN"
             e.contains("`accelerometer[0] (A).range_g` = -16: expected the sensor's range in g"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn issue_12_one_column_for_two_sensors_is_an_error_naming_both() {
+        // Before: accepted; both sensors read the same column and the plane fit was wrong.
+        let e = err(&CSV_LAYOUT.replace("{ column = \"B_Z\" }", "{ column = \"A_Z\" }"));
+        assert_eq!(
+            e,
+            "lay.toml: column `A_Z` is mapped twice: to accelerometer[0] (A).vertical and to \
+             accelerometer[1] (B).vertical (a column or topic field carries one sensor's signal)"
+        );
+        let e = err(&CSV_LAYOUT.replace("column = \"LC\"", "column = \"t\""));
+        assert!(
+            e.contains("column `t` is mapped twice: to csv.time_column and to load_cell"),
+            "{e}"
+        );
+        let mcap = |b_field: &str| {
+            let imu =
+                |t: &str, f: &str| format!("{{ topic = \"{t}\", field = \"{f}\", unit = \"g\" }}");
+            CSV_LAYOUT
+                .replace("source = \"csv\"", "source = \"mcap\"")
+                .replace("{ column = \"A_Z\" }", &imu("/a", "linear_acceleration.z"))
+                .replace("{ column = \"B_Z\" }", &imu("/a", b_field))
+                .replace("{ column = \"C_Z\" }", &imu("/c", "linear_acceleration.z"))
+                .replace(
+                    "{ column = \"F_Z\", unit = \"g\" }",
+                    &imu("/f", "linear_acceleration.z"),
+                )
+                .replace(
+                    "column = \"P1\" }",
+                    "topic = \"/p\", field = \"v\", unit = \"V\" }",
+                )
+                .replace("column = \"LC\"", "topic = \"/lc\"\nfield = \"data\"")
+        };
+        let e = err(&mcap("linear_acceleration.z"));
+        assert!(
+            e.contains("topic `/a` field `linear_acceleration.z` is mapped twice: to accelerometer[0] (A).vertical and to accelerometer[1] (B).vertical"),
+            "{e}"
+        );
+        // One topic with several fields is fine.
+        Layout::from_toml_str(&mcap("linear_acceleration.y"), "lay.toml").unwrap();
     }
 
     #[test]

@@ -41,6 +41,13 @@ pub enum McapReadError {
     /// The file stops in the middle (a logger that was killed, an incomplete copy).
     #[error("{file}: truncated MCAP: {message} (the file ends in the middle of a record; was the logger stopped cleanly?)")]
     Truncated { file: String, message: String },
+    /// A text file (a CSV export, say) given with an MCAP layout.
+    #[error("{file}: not an MCAP file but text (it starts with `{head}`), and the layout `{layout}` has source = \"mcap\": for a CSV export use a layout with source = \"csv\" and its columns")]
+    TextNotMcap {
+        file: String,
+        layout: String,
+        head: String,
+    },
     /// Not an MCAP file, or a broken record.
     #[error("{file}: not a readable MCAP file: {message}")]
     Format { file: String, message: String },
@@ -688,6 +695,13 @@ impl<B: AsRef<[u8]>> McapReader<B> {
         // section (not from the summary: mcap's Summary::read can panic on corrupt input, see
         // `walk_messages`). Each topic's decoder is chosen at its first message.
         if !data.starts_with(::mcap::MAGIC) {
+            if let Some(head) = text_head(data) {
+                return Err(McapReadError::TextNotMcap {
+                    file: file.to_string(),
+                    layout: layout.origin.clone(),
+                    head,
+                });
+            }
             return Err(McapReadError::Format {
                 file: file.to_string(),
                 message: "does not start with the MCAP magic bytes".to_string(),
@@ -912,6 +926,26 @@ impl<B: AsRef<[u8]>> McapReader<B> {
             torn: found.torn,
         })
     }
+}
+
+/// The first line of `data` (at most 60 characters) when it reads as text: printable UTF-8 with
+/// tabs, ending in a line end or within the first 256 bytes.
+fn text_head(data: &[u8]) -> Option<String> {
+    let end = data
+        .iter()
+        .take(256)
+        .position(|&b| b == b'\n' || b == b'\r')
+        .unwrap_or(data.len().min(256));
+    let line = std::str::from_utf8(&data[..end]).ok()?;
+    let line = line.trim_start_matches('\u{feff}');
+    if line.trim().is_empty() || line.chars().any(|c| c.is_control() && c != '\t') {
+        return None;
+    }
+    let mut head: String = line.chars().take(60).collect();
+    if head.len() < line.len() {
+        head.push_str("...");
+    }
+    Some(head)
 }
 
 /// Largest time in seconds a JSON time field may hold (i64 nanoseconds reach ±9.22e9 s).

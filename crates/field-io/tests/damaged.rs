@@ -236,3 +236,38 @@ fn issue_12_a_csv_cut_mid_row_reads_its_complete_rows_with_a_note() {
         }
     }
 }
+
+#[test]
+fn issue_12_a_layout_for_the_other_format_says_what_the_file_is() {
+    // Before: a CSV layout given an MCAP file said "no column ... in the header row"; an MCAP
+    // layout given a CSV export "does not start with the MCAP magic bytes".
+    let rec = synth(0.2, &SensorModel::daq());
+    let csv_layout = Layout::from_toml_str(&csv_layout_toml(&rec, "r.csv"), "r-csv.toml").unwrap();
+    let mcap_layout =
+        Layout::from_toml_str(&mcap_layout_toml(&rec, "r.mcap"), "r-mcap.toml").unwrap();
+    let mut csv = Vec::new();
+    write_csv_to(&rec, &mut csv).unwrap();
+    let mcap = mcap_bytes(&rec, true);
+    let e = CsvReader::new(mcap.as_slice(), "r.mcap")
+        .read(&csv_layout)
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        e,
+        "r.mcap: an MCAP file (it starts with the MCAP magic bytes), not a CSV export, but the \
+         layout `r-csv.toml` has source = \"csv\": for an MCAP log use a layout with source = \
+         \"mcap\" and its topics and fields"
+    );
+    let e = McapReader::from_bytes(csv.as_slice(), "r.csv")
+        .read(&mcap_layout)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("r.csv: not an MCAP file but text (it starts with `Zeit;BP_VL_X;")
+            && e.ends_with(
+                "...`), and the layout `r-mcap.toml` has source = \"mcap\": for a CSV export use \
+                 a layout with source = \"csv\" and its columns"
+            ),
+        "{e}"
+    );
+}

@@ -400,6 +400,15 @@ fn mcap_truncated_file_is_a_clear_error() {
     let e = read_mcap(b"not an mcap file at all, just text".to_vec(), MCAP_LAYOUT)
         .unwrap_err()
         .to_string();
+    assert!(
+        e.starts_with(
+            "rec.mcap: not an MCAP file but text (it starts with `not an mcap file at all, just text`)"
+        ),
+        "{e}"
+    );
+    let e = read_mcap(b"\x00\x01binary".to_vec(), MCAP_LAYOUT)
+        .unwrap_err()
+        .to_string();
     assert!(e.starts_with("rec.mcap: not a readable MCAP file"), "{e}");
 }
 
