@@ -211,3 +211,82 @@ fn issue_12_truncated_recordings_are_read_to_their_last_complete_record_with_a_w
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn issue_12_a_5000_g_sample_is_flagged_and_a_destructive_lowpass_refused() {
+    // Before: a single 5,000 g sample passed `inspect` as healthy and made a peak F_b of
+    // thousands of kN in `forces`; --lowpass 0.001 was accepted.
+    let dir = std::env::temp_dir().join(format!("compactor-spike-{}", std::process::id()));
+    let (rec, layout) = synth_into(&dir, "csv", "3");
+    let text = std::fs::read_to_string(&rec).unwrap();
+    let mut lines: Vec<String> = text.split("\r\n").map(str::to_string).collect();
+    let col = lines[0].split(';').position(|c| c == "BP_VL_Z").unwrap();
+    let mut cells: Vec<String> = lines[2 + 4800].split(';').map(str::to_string).collect();
+    cells[col] = "5000,000".into();
+    lines[2 + 4800] = cells.join(";");
+    let bad = format!("{rec}.spike.csv");
+    std::fs::write(&bad, lines.join("\r\n")).unwrap();
+    let peak = |o: &std::process::Output| -> f64 {
+        let text = String::from_utf8_lossy(&o.stdout);
+        let at = text.find("peak F_b ").expect("a peak") + "peak F_b ".len();
+        text[at..].split(' ').next().unwrap().parse().unwrap()
+    };
+    let forces = |file: &str, extra: &[&str]| {
+        let out = dir.join("forces");
+        let mut args = vec![
+            "field",
+            "forces",
+            file,
+            "--layout",
+            &layout,
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        compactor(&args)
+    };
+    let clean = forces(&rec, &[]);
+    assert_eq!(clean.status.code(), Some(0));
+    let o = forces(&bad, &[]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(
+        err.contains(&format!(
+            "warning: {bad}: `BP_VL.up` (column `BP_VL_Z`): 1 samples beyond the 500 g a plate can \
+             do (the first at t = 1.5 s, the largest 5000 g): implausible, left out of the plane fit"
+        )),
+        "{err}"
+    );
+    assert!(
+        (peak(&o) - peak(&clean)).abs() < 0.02 * peak(&clean),
+        "{} vs {}",
+        peak(&o),
+        peak(&clean)
+    );
+    let o = compactor(&["field", "inspect", &bad, "--layout", &layout]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(3), "{text}");
+    assert!(
+        text.contains("but implausible samples in BP_VL.up (1 beyond ±500 g, 0 spikes, the first at t = 1.5 s)"),
+        "{text}"
+    );
+
+    let o = forces(&rec, &["--lowpass", "0.001"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("invalid value '0.001' for '--lowpass <HZ>'")
+            && err.contains("expected a corner frequency of at least 10 Hz"),
+        "{err}"
+    );
+    let o = forces(&rec, &["--lowpass", "60"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("--lowpass 60: refused for ")
+            && err.contains("lowpass_hz = 60: expected a corner frequency of 102."),
+        "{err}"
+    );
+    assert_eq!(forces(&rec, &["--lowpass", "500"]).status.code(), Some(0));
+    let _ = std::fs::remove_dir_all(&dir);
+}

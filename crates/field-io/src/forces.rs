@@ -116,6 +116,9 @@ fn invert3(m: &[[f64; 3]; 3]) -> Option<[[f64; 3]; 3]> {
     Some(inv)
 }
 
+/// `ForceOptions::lowpass_hz` must be at least this many times the exciter frequency.
+pub const LOWPASS_MIN_FACTOR: f64 = 2.0;
+
 /// Options of [`Recording::forces`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct ForceOptions {
@@ -124,7 +127,10 @@ pub struct ForceOptions {
     /// Default true. Sensitivity errors are not corrected.
     pub remove_accel_bias: bool,
     /// Zero-phase low-pass of the output forces and accelerations, Hz; `None` (default) keeps the
-    /// full bandwidth.
+    /// full bandwidth. It must be at least [`LOWPASS_MIN_FACTOR`] times the highest exciter
+    /// frequency measured (the 95 % quantile) and below half the sample rate, else
+    /// [`Recording::forces`] refuses it: a lower corner takes away the harmonics that make
+    /// the impacts (below the exciter frequency, the force itself).
     pub lowpass_hz: Option<f64>,
     /// Ring offset, deg, overriding the layout (and the calibration); default `None`.
     pub offset_deg: Option<f64>,
@@ -293,17 +299,28 @@ pub(crate) fn plane_series(points: &[(f64, f64)], signals: &[Vec<f64>], n: usize
 
 impl Recording {
     /// One accelerometer signal, with its offset removed when asked (mean set to `target`).
+    /// Implausible and clipped samples ([`Recording::excluded`]) are gaps (`NaN`), before the
+    /// mean is taken: the plane fit then drops that sensor at those samples.
     pub(crate) fn accel(
         &self,
         name: &str,
         target: f64,
         remove_bias: bool,
     ) -> Result<Vec<f64>, Error> {
-        let v = self.signal(name)?;
-        Ok(match (remove_bias, finite_mean(v)) {
-            (true, Some(m)) => v.iter().map(|x| x - m + target).collect(),
-            _ => v.to_vec(),
-        })
+        let mut v = self.signal(name)?.to_vec();
+        if let Some(mask) = self.excluded(name) {
+            for (x, out) in v.iter_mut().zip(mask) {
+                if out {
+                    *x = f64::NAN;
+                }
+            }
+        }
+        if let (true, Some(m)) = (remove_bias, finite_mean(&v)) {
+            for x in v.iter_mut() {
+                *x = *x - m + target;
+            }
+        }
+        Ok(v)
     }
 
     pub(crate) fn kinematics(&self, remove_bias: bool) -> Result<Kinematics, Error> {
@@ -500,6 +517,23 @@ impl Recording {
         let tr = self.angle_track()?;
         let time = self.series.time_s().to_vec();
         let (angle, freq) = tr.sample(&time);
+        if let Some(lp) = opts.lowpass_hz {
+            let f_hi = quantile(&freq, 0.95).unwrap_or(f64::NAN);
+            let (lo, hi) = (LOWPASS_MIN_FACTOR * f_hi, 0.5 / self.dt_s);
+            if !(lp >= lo && lp < hi) {
+                return Err(Error::Option {
+                    origin: self.origin.clone(),
+                    option: "lowpass_hz".to_string(),
+                    value: format!("{lp}"),
+                    expected: format!(
+                        "a corner frequency of {lo:.1} Hz up to {hi:.0} Hz: at least twice the \
+                         highest exciter frequency measured ({f_hi:.1} Hz; a lower corner takes \
+                         away the harmonics that make the impacts, below {f_hi:.1} Hz the force \
+                         itself) and below half the sample rate"
+                    ),
+                });
+            }
+        }
         let k = self.kinematics(opts.remove_accel_bias)?;
         let (offset_deg, calibration) = match opts.offset_deg.or(self.layout.proximity.offset_deg) {
             Some(o) => (o, None),

@@ -21,6 +21,7 @@ use crate::cdr::Imu;
 use crate::csv::CsvReader;
 use crate::layout::{Layout, SourceKind, CLIP_FRACTION};
 use crate::mcap::{walk_messages, McapReader};
+use crate::plausible::{Flag, Screen};
 use crate::units::{Quantity, Unit};
 use crate::{Error, Truncation};
 
@@ -71,6 +72,15 @@ pub struct SignalStats {
     pub range: Option<f64>,
     /// Samples within 0.5 % of `range` ([`CLIP_FRACTION`]): clipped.
     pub at_range: u64,
+    /// Accelerometers: the bound on |value| of a plausible sample ([`crate::plausible`]:
+    /// 1.02 `range_g`, else 500 g), in the values' unit; `None` for other signals.
+    pub plausible_bound: Option<f64>,
+    /// Samples beyond `plausible_bound`.
+    pub beyond_bound: u64,
+    /// Single-sample spikes ([`crate::plausible`]).
+    pub spikes: u64,
+    /// Time of the first implausible sample, s (as `first_s`; `NaN` without one).
+    pub first_implausible_s: f64,
 }
 
 impl SignalStats {
@@ -104,6 +114,8 @@ pub(crate) struct Acc {
     prev_v: f64,
     run_equal: u64,
     extreme: f64,
+    screen: Option<Screen>,
+    first_bad_ns: i64,
 }
 
 impl Acc {
@@ -128,6 +140,10 @@ impl Acc {
                 flat_at_extreme: 0,
                 range,
                 at_range: 0,
+                plausible_bound: None,
+                beyond_bound: 0,
+                spikes: 0,
+                first_implausible_s: f64::NAN,
             },
             first_ns: i64::MAX,
             last_ns: i64::MIN,
@@ -139,7 +155,27 @@ impl Acc {
             prev_v: f64::NAN,
             run_equal: 0,
             extreme: 0.0,
+            screen: None,
+            first_bad_ns: i64::MAX,
         }
+    }
+
+    /// An accelerometer's: also screened for implausible samples ([`crate::plausible`]).
+    pub(crate) fn accelerometer(range: Option<f64>) -> Self {
+        let mut a = Self::new(range);
+        let screen = Screen::new(range);
+        a.stats.plausible_bound = Some(screen.bound());
+        a.screen = Some(screen);
+        a
+    }
+
+    /// Counts a flag of the screen.
+    fn flagged(stats: &mut SignalStats, first: &mut i64, t: i64, f: Flag) {
+        match f {
+            Flag::Beyond => stats.beyond_bound += 1,
+            Flag::Spike => stats.spikes += 1,
+        }
+        *first = (*first).min(t);
     }
 
     fn is_gap(d: i64, nominal: i64) -> bool {
@@ -196,6 +232,10 @@ impl Acc {
     /// A sample; `NaN` (or another non-finite value) is an empty one.
     pub(crate) fn push(&mut self, t_ns: i64, v: f64) {
         self.push_time(t_ns);
+        if let Some(screen) = &mut self.screen {
+            let (stats, first) = (&mut self.stats, &mut self.first_bad_ns);
+            screen.push(t_ns, v, &mut |t, _, f| Self::flagged(stats, first, t, f));
+        }
         let s = &mut self.stats;
         if !v.is_finite() {
             s.empty += 1;
@@ -228,6 +268,14 @@ impl Acc {
     /// The figures, times relative to `origin_ns`.
     pub(crate) fn finish(mut self, origin_ns: i64) -> SignalStats {
         self.close_run();
+        if let Some(screen) = self.screen.take() {
+            let (stats, first) = (&mut self.stats, &mut self.first_bad_ns);
+            screen.finish(&mut |t, _, f| Self::flagged(stats, first, t, f));
+        }
+        if self.first_bad_ns != i64::MAX {
+            self.stats.first_implausible_s =
+                (self.first_bad_ns as i128 - origin_ns as i128) as f64 / 1e9;
+        }
         if self.nominal_ns.is_none() {
             self.settle();
         }
@@ -287,7 +335,23 @@ impl Survey {
 pub fn survey(path: impl AsRef<Path>, layout: &Layout) -> Result<Survey, Error> {
     let path = path.as_ref();
     let origin = path.display().to_string();
-    let mut accs: Vec<Acc> = layout.signal_ranges().into_iter().map(Acc::new).collect();
+    let accels = layout
+        .accelerometers
+        .iter()
+        .map(|a| 1 + usize::from(a.longitudinal.is_some()))
+        .sum::<usize>();
+    let mut accs: Vec<Acc> = layout
+        .signal_ranges()
+        .into_iter()
+        .enumerate()
+        .map(|(i, r)| {
+            if i < accels {
+                Acc::accelerometer(r)
+            } else {
+                Acc::new(r)
+            }
+        })
+        .collect();
     let named: Vec<(String, String, String)>;
     let mut torn_mcap = None;
     let mut truncated = None;

@@ -15,6 +15,9 @@
 //!   [`open_with`] only a time window of it ([`ReadOptions`]: memory bounded by the window).
 //! - [`survey`] (module [`inspect`]): what a file holds, in one streaming pass with memory for
 //!   the signals' statistics only, with a layout or (CSV columns, MCAP topics) without one.
+//! - [`Recording::clipping`], [`Recording::implausible`] (module [`plausible`]): samples at a
+//!   sensor's range, beyond what a sensor or a plate can do, single-sample spikes; the
+//!   processing leaves them out (as gaps).
 //! - [`Recording::forces`] → [`Forces`]: frequency, angle, `F_ex`, `F_b`, accelerations;
 //!   [`Recording::calibrate_offset`] → [`Calibration`] of the proximity ring;
 //!   [`Recording::orbits`] → displacements of front, rear and centre.
@@ -86,6 +89,7 @@ pub mod inspect;
 pub mod layout;
 pub mod mcap;
 pub mod orbit;
+pub mod plausible;
 pub mod recording;
 pub mod signal;
 pub mod synth;
@@ -97,12 +101,13 @@ use std::path::Path;
 use thiserror::Error;
 
 pub use exciter::{AngleTrack, ExciterError, PulseEvent, PulseEventKind, Rotation};
-pub use forces::{Calibration, ExciterReport, ForceOptions, Forces};
+pub use forces::{Calibration, ExciterReport, ForceOptions, Forces, LOWPASS_MIN_FACTOR};
 pub use inspect::{survey, Survey};
 pub use layout::{Layout, LayoutError, SourceKind, CLIP_FRACTION};
 pub use orbit::OrbitOptions;
 pub use recording::{
-    ChannelInfo, Clipped, RawRecording, ReadOptions, Reader, Recording, Truncation, DEFAULT_PAD_S,
+    ChannelInfo, Clipped, Implausible, RawRecording, ReadOptions, Reader, Recording, Truncation,
+    DEFAULT_PAD_S,
 };
 pub use timeline::{mode_timeline, ModeWindow, TimelineOptions};
 
@@ -124,6 +129,14 @@ pub enum Error {
     /// Signals missing or not overlapping.
     #[error("{origin}: {why}")]
     NoData { origin: String, why: String },
+    /// A processing option outside what the recording allows.
+    #[error("{origin}: {option} = {value}: expected {expected}")]
+    Option {
+        origin: String,
+        option: String,
+        value: String,
+        expected: String,
+    },
     /// The ring offset cannot be calibrated from this recording.
     #[error("{origin}: cannot calibrate the proximity ring offset: {why}")]
     Calibration { origin: String, why: String },

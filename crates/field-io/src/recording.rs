@@ -250,6 +250,27 @@ pub struct Clipped {
     pub range_si: f64,
 }
 
+/// An accelerometer signal with implausible samples ([`Recording::implausible`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Implausible {
+    /// Canonical name.
+    pub name: String,
+    /// Where it came from, e.g. ``column `BP_VL_Z` ``.
+    pub source: String,
+    /// Samples beyond [`Self::bound_si`].
+    pub beyond: usize,
+    /// Single-sample spikes (within the bound).
+    pub spikes: usize,
+    /// Time of the first flagged sample, s.
+    pub first_t_s: f64,
+    /// The largest |value| flagged, m/s².
+    pub largest_si: f64,
+    /// The bound on |value|, m/s².
+    pub bound_si: f64,
+    /// True when the bound comes from the layout's `range_g`, false for the plate bound.
+    pub from_range: bool,
+}
+
 /// A recording on one uniform time axis, ready for processing.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Recording {
@@ -472,6 +493,73 @@ impl Recording {
             }
         }
         out
+    }
+
+    /// The accelerometer signals with their sensor range (SI, `None` without `range_g`).
+    fn accel_ranges(&self) -> Vec<(String, Option<f64>)> {
+        let mut names = Vec::new();
+        for a in &self.layout.accelerometers {
+            names.push(up_name(&a.name));
+            if a.longitudinal.is_some() {
+                names.push(fwd_name(&a.name));
+            }
+        }
+        names.into_iter().zip(self.layout.signal_ranges()).collect()
+    }
+
+    /// Accelerometer signals with implausible samples ([`crate::plausible`]: beyond the
+    /// sensor's range or a plate's 500 g, single-sample spikes); empty when there is none.
+    /// [`Recording::forces`] and [`Recording::orbits`] leave these samples out (as gaps).
+    pub fn implausible(&self) -> Vec<Implausible> {
+        let t = self.series.time_s();
+        let mut out = Vec::new();
+        for (name, range) in self.accel_ranges() {
+            let Some(values) = self.series.values(&name) else {
+                continue;
+            };
+            let flags = crate::plausible::screen(values, range);
+            let Some(&(first, _)) = flags.first() else {
+                continue;
+            };
+            let count = |f| flags.iter().filter(|x| x.1 == f).count();
+            let source = self
+                .channels
+                .iter()
+                .find(|c| c.name == name)
+                .map_or_else(String::new, |c| c.source.clone());
+            out.push(Implausible {
+                beyond: count(crate::plausible::Flag::Beyond),
+                spikes: count(crate::plausible::Flag::Spike),
+                first_t_s: t[first],
+                largest_si: flags
+                    .iter()
+                    .map(|&(i, _)| values[i].abs())
+                    .fold(0.0, f64::max),
+                bound_si: crate::plausible::bound_si(range),
+                from_range: range.is_some(),
+                name,
+                source,
+            });
+        }
+        out
+    }
+
+    /// The samples of an accelerometer signal left out of the processing: implausible ones and
+    /// those clipped at the sensor's range (`range_g`). `None` when there is none.
+    pub(crate) fn excluded(&self, name: &str) -> Option<Vec<bool>> {
+        let (_, range) = self.accel_ranges().into_iter().find(|(n, _)| n == name)?;
+        let values = self.series.values(name)?;
+        let mut mask: Vec<bool> = match range {
+            Some(r) => values
+                .iter()
+                .map(|v| v.abs() >= crate::layout::CLIP_FRACTION * r)
+                .collect(),
+            None => vec![false; values.len()],
+        };
+        for (i, _) in crate::plausible::screen(values, range) {
+            mask[i] = true;
+        }
+        mask.contains(&true).then_some(mask)
     }
 
     /// The values of a canonical channel, or an error naming it.

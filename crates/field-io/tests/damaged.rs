@@ -271,3 +271,111 @@ fn issue_12_a_layout_for_the_other_format_says_what_the_file_is() {
         "{e}"
     );
 }
+
+/// `text` (a DAQ CSV) with the cell of `column` on data row `row` replaced by `value`.
+fn with_cell(text: &[u8], column: &str, row: usize, value: &str) -> Vec<u8> {
+    let text = String::from_utf8(text.to_vec()).unwrap();
+    let mut lines: Vec<String> = text.split("\r\n").map(str::to_string).collect();
+    let col = lines[0].split(';').position(|c| c == column).unwrap();
+    let mut cells: Vec<String> = lines[2 + row].split(';').map(str::to_string).collect();
+    cells[col] = value.to_string();
+    lines[2 + row] = cells.join(";");
+    lines.join("\r\n").into_bytes()
+}
+
+fn peak_kn(r: &Recording, opts: &field_io::ForceOptions) -> f64 {
+    let f = r.forces(opts).unwrap();
+    f.series
+        .values("F_b")
+        .unwrap()
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite())
+        .fold(f64::NEG_INFINITY, f64::max)
+        / 1e3
+}
+
+#[test]
+fn issue_12_a_5000_g_sample_is_flagged_and_left_out_of_the_plane_fit() {
+    // Before: a single 5,000 g sample on one accelerometer passed inspect as healthy and made a
+    // peak F_b of thousands of kN (3,518 kN on the lane-2 sample).
+    let rec = synth(3.0, &SensorModel::daq());
+    let layout = Layout::from_toml_str(&csv_layout_toml(&rec, "rec.csv"), "rec.toml").unwrap();
+    let mut text = Vec::new();
+    write_csv_to(&rec, &mut text).unwrap();
+    let read = |b: &[u8]| {
+        let raw = CsvReader::new(b, "rec.csv").read(&layout).unwrap();
+        Recording::assemble(raw, &layout, "rec.csv").unwrap()
+    };
+    let opts = field_io::ForceOptions::default();
+    let clean = read(&text);
+    assert!(clean.implausible().is_empty(), "{:?}", clean.implausible());
+    let clean_peak = peak_kn(&clean, &opts);
+    // Row 4800 is t = 1.5 s; and a 60 g spike (within the bound) on another sensor.
+    let bad = with_cell(&text, "BP_VL_Z", 4800, "5000,000");
+    let bad = with_cell(&bad, "BP_HR_Z", 6000, "60,000");
+    let r = read(&bad);
+    let found = r.implausible();
+    assert_eq!(found.len(), 2, "{found:?}");
+    let (vl, hr) = (&found[0], &found[1]);
+    assert_eq!((vl.name.as_str(), vl.beyond, vl.spikes), ("BP_VL.up", 1, 0));
+    assert_eq!(vl.source, "column `BP_VL_Z`");
+    assert!((vl.first_t_s - 1.5).abs() < 1e-9, "{}", vl.first_t_s);
+    assert!((vl.largest_si - 5000.0 * 9.80665).abs() < 1e-6);
+    assert!(!vl.from_range && (vl.bound_si - 500.0 * 9.80665).abs() < 1e-9);
+    assert_eq!((hr.name.as_str(), hr.beyond, hr.spikes), ("BP_HR.up", 0, 1));
+    assert!((hr.first_t_s - 1.875).abs() < 1e-9, "{}", hr.first_t_s);
+    let peak = peak_kn(&r, &opts);
+    println!("peak F_b: clean {clean_peak:.1} kN, with the 5000 g sample left out {peak:.1} kN");
+    assert!(
+        (peak - clean_peak).abs() < 0.02 * clean_peak,
+        "{peak} vs {clean_peak}"
+    );
+
+    // inspect's streaming survey counts the same.
+    let path = std::env::temp_dir().join(format!("damaged-spike-{}.csv", std::process::id()));
+    std::fs::write(&path, &bad).unwrap();
+    let sv = field_io::survey(&path, &layout).unwrap();
+    let _ = std::fs::remove_file(&path);
+    let s = sv.signals.iter().find(|s| s.name == "BP_VL.up").unwrap();
+    assert_eq!((s.beyond_bound, s.spikes), (1, 0));
+    assert!((s.first_implausible_s - 1.5).abs() < 1e-9);
+    let s = sv.signals.iter().find(|s| s.name == "BP_HR.up").unwrap();
+    assert_eq!((s.beyond_bound, s.spikes), (0, 1));
+    let flagged = sv
+        .signals
+        .iter()
+        .filter(|s| s.beyond_bound + s.spikes > 0)
+        .count();
+    assert_eq!(flagged, 2);
+}
+
+#[test]
+fn issue_12_a_lowpass_that_destroys_the_signal_is_refused() {
+    let rec = synth(1.5, &SensorModel::daq());
+    let layout = Layout::from_toml_str(&csv_layout_toml(&rec, "rec.csv"), "rec.toml").unwrap();
+    let mut text = Vec::new();
+    write_csv_to(&rec, &mut text).unwrap();
+    let raw = CsvReader::new(text.as_slice(), "rec.csv")
+        .read(&layout)
+        .unwrap();
+    let r = Recording::assemble(raw, &layout, "rec.csv").unwrap();
+    let lp = |hz: f64| {
+        r.forces(&field_io::ForceOptions {
+            lowpass_hz: Some(hz),
+            ..field_io::ForceOptions::default()
+        })
+    };
+    for hz in [0.001, 60.0, 1600.0, f64::NAN] {
+        let e = lp(hz).unwrap_err().to_string();
+        assert!(
+            e.starts_with(&format!(
+                "rec.csv: lowpass_hz = {hz}: expected a corner frequency of 102."
+            )) && e.contains(
+                " Hz up to 1600 Hz: at least twice the highest exciter frequency measured (51."
+            ),
+            "{e}"
+        );
+    }
+    assert!(lp(500.0).is_ok());
+}

@@ -128,8 +128,9 @@ pub struct ForcesArgs {
     /// Ring offset in deg, overriding the layout and the calibration.
     #[arg(long = "offset-deg", value_name = "DEG", value_parser = finite_f64, allow_hyphen_values = true)]
     pub offset_deg: Option<f64>,
-    /// Zero-phase low-pass of the forces and accelerations, Hz (default: full bandwidth).
-    #[arg(long, value_name = "HZ", value_parser = finite_f64, allow_hyphen_values = true)]
+    /// Zero-phase low-pass of the forces and accelerations, Hz (default: full bandwidth); at
+    /// least 10 Hz, twice the measured exciter frequency and below half the sample rate.
+    #[arg(long, value_name = "HZ", value_parser = lowpass_hz, allow_hyphen_values = true)]
     pub lowpass: Option<f64>,
     /// With --window, what to read: `all` (the timeline and the calibrations cover the whole
     /// recording), `window` (the window and 1 s either side: memory bounded by the window), or
@@ -170,6 +171,23 @@ pub struct OrbitArgs {
     /// Number of grey lines joining rear, centre and front at one instant.
     #[arg(long, value_name = "N", default_value_t = 12)]
     pub connectors: usize,
+}
+
+/// `--lowpass` below this is refused before anything is read, Hz (plate exciters run at 25 Hz
+/// and more; the corner must also be twice the measured frequency, checked after reading).
+pub const LOWPASS_FLOOR_HZ: f64 = 10.0;
+
+/// Parses `--lowpass`: a corner frequency of at least [`LOWPASS_FLOOR_HZ`].
+pub fn lowpass_hz(text: &str) -> Result<f64, String> {
+    let v = finite_f64(text)?;
+    if v < LOWPASS_FLOOR_HZ {
+        return Err(format!(
+            "{v} Hz would take the exciter's force out of the signal: expected a corner \
+             frequency of at least {LOWPASS_FLOOR_HZ} Hz and at least twice the exciter \
+             frequency (e.g. --lowpass 500 for a plate at 50 Hz), below half the sample rate"
+        ));
+    }
+    Ok(v)
 }
 
 /// Parses `FROM..TO` (seconds) into an increasing pair.
@@ -286,6 +304,18 @@ fn inspect(args: &InspectArgs, ctx: &mut Context) -> anyhow::Result<()> {
             if let Some(t) = &sv.truncated {
                 ctx.warn(truncation_warning(&rec_path.display().to_string(), t));
             }
+            for c in sv.signals.iter().filter(|c| c.beyond_bound + c.spikes > 0) {
+                ctx.warn(implausible_warning(
+                    &rec_path.display().to_string(),
+                    &c.name,
+                    &c.source,
+                    (c.beyond_bound as usize, c.spikes as usize),
+                    c.first_implausible_s,
+                    c.max_abs(),
+                    c.plausible_bound.unwrap_or(f64::NAN),
+                    c.range.is_some(),
+                ));
+            }
             for c in sv.signals.iter().filter(|c| c.at_range > 0) {
                 ctx.warn(clip_warning(
                     &rec_path.display().to_string(),
@@ -336,15 +366,71 @@ pub(crate) fn reconstruct(
             .iter()
             .map(|c| clip_warning(&recording.origin, &c.name, &c.source, c.samples, c.range_si)),
     );
-    let forces = recording
-        .forces(opts)
-        .with_context(|| format!("reconstructing the forces of `{}`", rec.display()))?;
+    warnings.extend(recording.implausible().iter().map(|p| {
+        implausible_warning(
+            &recording.origin,
+            &p.name,
+            &p.source,
+            (p.beyond, p.spikes),
+            p.first_t_s,
+            p.largest_si,
+            p.bound_si,
+            p.from_range,
+        )
+    }));
+    let forces = recording.forces(opts).map_err(|e| {
+        let what = match (&e, opts.lowpass_hz) {
+            (field_io::Error::Option { option, .. }, Some(lp)) if option == "lowpass_hz" => {
+                format!("--lowpass {lp}: refused for `{}`", rec.display())
+            }
+            _ => format!("reconstructing the forces of `{}`", rec.display()),
+        };
+        anyhow::Error::new(e).context(what)
+    })?;
     Ok((recording, forces, warnings))
 }
 
 /// The warning for a recording that stops before its end (read up to its last complete record).
 pub(crate) fn truncation_warning(file: &str, t: &field_io::Truncation) -> String {
     format!("{file}: {t}; the results cover only what was read")
+}
+
+/// The warning for implausible samples (beyond the bound, single-sample spikes).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn implausible_warning(
+    file: &str,
+    name: &str,
+    source: &str,
+    (beyond, spikes): (usize, usize),
+    first_t_s: f64,
+    largest_si: f64,
+    bound_si: f64,
+    from_range: bool,
+) -> String {
+    let g = |v: f64| num((v / Unit::G.si_factor() * 10.0).round() / 10.0);
+    let bound = if from_range {
+        format!(
+            "the sensor's range_g (±{} g)",
+            g(bound_si / field_io::plausible::RANGE_MARGIN)
+        )
+    } else {
+        format!("the {} g a plate can do", g(bound_si))
+    };
+    let mut what = Vec::new();
+    if beyond > 0 {
+        what.push(format!("{beyond} samples beyond {bound}"));
+    }
+    if spikes > 0 {
+        what.push(format!("{spikes} single-sample spikes"));
+    }
+    format!(
+        "{file}: `{name}` ({source}): {} (the first at t = {} s, the largest {} g): implausible, \
+         left out of the plane fit and the offsets like gaps (see docs/field-io.md, \
+         \"Implausible samples\")",
+        what.join(" and "),
+        num(first_t_s),
+        g(largest_si)
+    )
 }
 
 /// The warning for samples at a sensor's stated range.
@@ -357,7 +443,8 @@ pub(crate) fn clip_warning(
 ) -> String {
     format!(
         "{file}: {samples} samples of `{name}` ({source}) within 0.5 % of the sensor's ±{} g \
-         range (the layout's range_g): clipped, so the accelerations and F_b are wrong there",
+         range (the layout's range_g): clipped, left out of the plane fit there (the accelerations and \
+         F_b are wrong where every sensor clips)",
         num(range_si / Unit::G.si_factor())
     )
 }
@@ -723,6 +810,30 @@ pub fn inspect_report(
     if at_range.is_empty() && flat_list.is_empty() {
         s += "  clipping: none seen\n";
     }
+    let implausible: Vec<String> = sv
+        .signals
+        .iter()
+        .filter(|c| c.beyond_bound + c.spikes > 0)
+        .map(|c| {
+            format!(
+                "{} ({} beyond ±{} g, {} spikes, the first at t = {} s)",
+                c.name,
+                c.beyond_bound,
+                num((c.plausible_bound.unwrap_or(f64::NAN) / Unit::G.si_factor()).round()),
+                c.spikes,
+                num(c.first_implausible_s)
+            )
+        })
+        .collect();
+    if implausible.is_empty() {
+        s += "  implausible samples (beyond range_g or 500 g, single-sample spikes): none seen\n";
+    } else {
+        let _ = writeln!(
+            s,
+            "  implausible samples (left out of forces and orbits): {}",
+            implausible.join(", ")
+        );
+    }
     if !at_range.is_empty() {
         let _ = writeln!(
             s,
@@ -803,6 +914,9 @@ pub fn inspect_report(
     }
     if !empty.is_empty() {
         buts.push(format!("without any value: {}", empty.join(", ")));
+    }
+    if !implausible.is_empty() {
+        buts.push(format!("implausible samples in {}", implausible.join(", ")));
     }
     if !at_range.is_empty() {
         buts.push(format!(
@@ -948,11 +1062,6 @@ fn window_of(
 }
 
 fn forces(args: &ForcesArgs, ctx: &mut Context) -> anyhow::Result<()> {
-    if let Some(lp) = args.lowpass {
-        if lp <= 0.0 {
-            bail!("--lowpass {lp}: expected a positive corner frequency in Hz, e.g. --lowpass 500");
-        }
-    }
     let layout = load_layout(&args.layout)?;
     let out = OutputDir::create(&args.out)?;
     // With a window on a large file (or when asked) only the window and 1 s either side are read:
