@@ -74,7 +74,8 @@ rates and gaps. With it: every signal
 the layout names (source, samples, rate, gaps, largest value, clipping against the layout's
 range_g), the exciter's pulses (over the first 5 s), the columns or topics the layout does not
 use, and the verdict. One streaming pass: memory does not grow with the file. Exit status 3 when
-the layout does not fit or a sensor clips at its range.";
+the layout does not fit, a sensor clips at its range, a sample is implausible (beyond range_g or
+500 g, a single-sample spike) or the file is truncated (read up to its last complete record).";
 
 const FORCES_HELP: &str = "\
 Examples:
@@ -87,7 +88,8 @@ F_b in kN), and the mode timeline (modes.csv, modes.png/.svg) of the whole recor
 above 512 MB (or with --read window) a --window reads only the window and 1 s on each side
 (memory bounded by the window, not the file); the ring offset (unless the layout or --offset-deg
 gives it), the accelerometer offsets and the mode timeline then come from that stretch.
-Formulas: docs/field-io.md.";
+Clipped and implausible samples are left out of the plane fit; a truncated file is read up to
+its last complete record. Each gives a warning and exit status 3. Formulas: docs/field-io.md.";
 
 const ORBIT_HELP: &str = "\
 Examples:
