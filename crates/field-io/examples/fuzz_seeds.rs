@@ -76,8 +76,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             },
         )?
         .into_inner();
-        std::fs::write(dir.join("mcap").join(name), bytes)?;
+        std::fs::write(dir.join("mcap").join(name), &bytes)?;
+        if !zstd {
+            // A log cut in its second half (a logger without power): the truncated-file path.
+            let cut = name.replace(".mcap", "_cut.mcap");
+            std::fs::write(dir.join("mcap").join(cut), &bytes[..bytes.len() * 2 / 3])?;
+        }
     }
+    // A CSV cut mid-row.
+    std::fs::write(
+        dir.join("csv/synth_4_rows_cut.csv"),
+        &small[..small.len() - 9],
+    )?;
     println!("fuzz seeds written to {}", dir.display());
     Ok(())
 }
