@@ -208,6 +208,14 @@ fn issue_12_truncated_recordings_are_read_to_their_last_complete_record_with_a_w
             text.contains("but truncated: the file is truncated at "),
             "{text}"
         );
+        // Without a layout too.
+        let o = compactor(&["field", "inspect", &cut]);
+        let text = String::from_utf8_lossy(&o.stdout);
+        assert_eq!(o.status.code(), Some(3), "{text}");
+        assert!(
+            text.contains("\ntruncated: the file is truncated at "),
+            "{text}"
+        );
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

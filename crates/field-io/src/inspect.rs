@@ -461,6 +461,8 @@ pub struct CsvSurvey {
     /// Every column, in file order (times from the time column; without one, the row index
     /// as if in s, and the rates mean nothing).
     pub columns: Vec<SignalStats>,
+    /// The last row has no line end (the file was cut in it): it is not counted.
+    pub truncated: Option<Truncation>,
 }
 
 /// Lines examined to guess the shape.
@@ -643,10 +645,31 @@ pub fn survey_csv(path: impl AsRef<Path>) -> Result<CsvSurvey, Error> {
     let mut accs: Vec<Acc> = shape.columns.iter().map(|_| Acc::new(None)).collect();
     let mut rows = 0u64;
     let mut text = String::new();
-    for (i, line) in open()?.split(b'\n').enumerate() {
-        let line = line.map_err(io)?;
+    let mut input = open()?;
+    let mut line = Vec::new();
+    let mut truncated = None;
+    let mut last_t = None;
+    for i in 0.. {
+        line.clear();
+        if input.read_until(b'\n', &mut line).map_err(io)? == 0 {
+            break;
+        }
         if i + 1 < shape.first_data_row {
             continue;
+        }
+        if line.last() != Some(&b'\n') && !line.iter().all(u8::is_ascii_whitespace) {
+            // The last line without its line end: the file was cut in it (not counted).
+            truncated = Some(Truncation {
+                bytes_unread: line.len() as u64,
+                bytes_missing: None,
+                at: format!("line {} (a row without its line end)", i + 1),
+                last_complete_s: last_t,
+                lost_until_s: None,
+            });
+            break;
+        }
+        if line.last() == Some(&b'\n') {
+            line.pop();
         }
         text.clear();
         text.push_str(&String::from_utf8_lossy(&line));
@@ -677,6 +700,9 @@ pub fn survey_csv(path: impl AsRef<Path>) -> Result<CsvSurvey, Error> {
             };
             a.push(t_ns, v);
         }
+        if t_ns != i64::MIN && shape.time_column.is_some() {
+            last_t = Some(t_ns as f64 * 1e-9);
+        }
         rows += 1;
     }
     let columns = accs
@@ -695,6 +721,7 @@ pub fn survey_csv(path: impl AsRef<Path>) -> Result<CsvSurvey, Error> {
         shape,
         rows,
         columns,
+        truncated,
     })
 }
 

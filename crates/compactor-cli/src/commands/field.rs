@@ -460,7 +460,7 @@ pub fn raw_listing(path: &Path) -> anyhow::Result<String> {
 /// [`raw_listing`] and the warnings to print (a truncated file).
 fn listing(path: &Path) -> anyhow::Result<(String, Vec<String>)> {
     match sniff_kind(path)? {
-        SourceKind::Csv => csv_listing(path).map(|s| (s, Vec::new())),
+        SourceKind::Csv => csv_listing(path),
         SourceKind::Mcap => mcap_listing(path),
     }
 }
@@ -574,9 +574,14 @@ fn mcap_listing(path: &Path) -> anyhow::Result<(String, Vec<String>)> {
     Ok((s, warnings))
 }
 
-fn csv_listing(path: &Path) -> anyhow::Result<String> {
+fn csv_listing(path: &Path) -> anyhow::Result<(String, Vec<String>)> {
     let sv = field_io::inspect::survey_csv(path)
         .with_context(|| format!("reading `{}` as a CSV export", path.display()))?;
+    let warnings: Vec<String> = sv
+        .truncated
+        .iter()
+        .map(|t| truncation_warning(&path.display().to_string(), t))
+        .collect();
     let sh = &sv.shape;
     let delim_name = match sh.delimiter {
         b';' => "semicolon",
@@ -675,7 +680,10 @@ fn csv_listing(path: &Path) -> anyhow::Result<String> {
     s +=
         "  (shape guessed from the first lines; values as in the file, no units applied; give\n   \
           --layout for units, clipping, the exciter and the layout's verdict)\n";
-    Ok(s)
+    if let Some(t) = &sv.truncated {
+        let _ = writeln!(s, "truncated: {t}");
+    }
+    Ok((s, warnings))
 }
 
 /// The `inspect` report of a recording surveyed with its layout; `exciter` is the angle track of
@@ -1326,6 +1334,9 @@ fn orbit(args: &OrbitArgs, ctx: &mut Context) -> anyhow::Result<()> {
         pad_s: args.pad.max(DEFAULT_PAD_S),
     };
     let rec = open_recording(&args.recording, &layout, &args.layout, &read)?;
+    if let Some(t) = &rec.truncated {
+        ctx.warn(truncation_warning(&rec.origin, t));
+    }
     let t = rec.series.time_s();
     let (t0, t1) = (
         t.first().copied().unwrap_or(0.0),
