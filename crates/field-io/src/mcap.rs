@@ -246,6 +246,10 @@ pub(crate) struct Channels {
 /// the end of the file): a chunk is at most [`MAX_CHUNK_BYTES`] uncompressed.
 pub const MAX_RECORD_BYTES: u64 = 2 * MAX_CHUNK_BYTES;
 
+/// The records [`walk_messages`] parses: footer, schema, channel, message, chunk, metadata
+/// (the others are skipped by their length).
+const USED_OPCODES: [u8; 6] = [0x02, 0x03, 0x04, 0x05, 0x06, 0x0C];
+
 /// Where a truncated file stops ([`walk_messages`]).
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Torn {
@@ -292,7 +296,7 @@ impl Torn {
 /// overflows (or underflows) their arithmetic (a panic with overflow checks, a slice-index panic
 /// without; found by `fuzz/fuzz_targets/mcap.rs`); and they refuse a truncated file outright.
 /// Here the records are cut with checked lengths (at most [`MAX_RECORD_BYTES`], else an error),
-/// each parsed by `mcap::parse_record`; chunks are decompressed with a size bound
+/// those it uses ([`USED_OPCODES`]) parsed by `mcap::parse_record`; chunks are decompressed with a size bound
 /// ([`MAX_CHUNK_BYTES`]) and their records' CRC-32 compared with the chunk's `uncompressed_crc`
 /// (0 means "not computed" in the MCAP spec and is accepted). A record that runs past the end
 /// of the file (a logger that lost power tears its last chunk) ends the walk: everything before
@@ -347,6 +351,11 @@ pub(crate) fn walk_messages(
         };
         let offset = pos;
         pos += 9 + body.len();
+        if !USED_OPCODES.contains(&opcode) {
+            // Attachments, indexes, statistics, summary offsets, data end: not needed, and not
+            // parsed (mcap's attachment parser panics on a short body: fuzz_regressions.rs).
+            continue;
+        }
         let record = ::mcap::parse_record(opcode, body).map_err(|e| {
             format(format!(
                 "the record at byte {offset} (opcode {opcode:#04x}): {e}"
@@ -414,6 +423,9 @@ fn walk_chunk(
             )));
         };
         rest = &after[body.len()..];
+        if !USED_OPCODES.contains(&opcode) {
+            continue;
+        }
         let inner = ::mcap::parse_record(opcode, body).map_err(|e| map_mcap_error(file, e))?;
         if matches!(inner, ::mcap::records::Record::Chunk { .. }) {
             return Err(format("a chunk inside a chunk".to_string()));

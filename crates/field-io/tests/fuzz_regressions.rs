@@ -179,3 +179,20 @@ fn mcap_summary_with_a_corrupt_chunk_is_not_read_by_the_panicking_summary_reader
         .to_string();
     assert!(e.starts_with("fuzz.mcap: not a readable MCAP file:"), "{e}");
 }
+
+#[test]
+fn mcap_attachment_with_a_short_body_is_skipped_not_a_panic() {
+    // Found by the mcap target after issue 12 (tests/data/fuzz/mcap-attachment-short-body.mcap):
+    // mcap::parse_record slices an attachment's body as `[header_len..len - 4]`, which panics
+    // when the body is shorter than its header and CRC ("slice index starts at 32 but ends at
+    // 29"). The reader's own record walk reached it; it now skips the records it does not use.
+    let mut b = mcap_start();
+    b.push(0x09);
+    b.extend_from_slice(&33u64.to_le_bytes());
+    b.extend_from_slice(&[0u8; 33]); // times, empty name and media type, data_len 0, 1 byte
+    let e = fuzzing::mcap(&b).unwrap_err().to_string();
+    assert!(e.starts_with("fuzz.mcap: no topic `"), "{e}");
+    let kept = read("mcap-attachment-short-body.mcap");
+    let e = fuzzing::mcap(&kept).unwrap_err().to_string();
+    assert!(e.starts_with("fuzz.mcap:"), "{e}");
+}
