@@ -21,8 +21,9 @@ use crate::cdr::Imu;
 use crate::csv::CsvReader;
 use crate::layout::{Layout, SourceKind, CLIP_FRACTION};
 use crate::mcap::{walk_messages, McapReader};
+use crate::plausible::{Flag, Screen};
 use crate::units::{Quantity, Unit};
-use crate::Error;
+use crate::{Error, Truncation};
 
 /// Intervals whose median is the nominal interval.
 const NOMINAL_INTERVALS: usize = 1024;
@@ -71,6 +72,15 @@ pub struct SignalStats {
     pub range: Option<f64>,
     /// Samples within 0.5 % of `range` ([`CLIP_FRACTION`]): clipped.
     pub at_range: u64,
+    /// Accelerometers: the bound on |value| of a plausible sample ([`crate::plausible`]:
+    /// 1.02 `range_g`, else 500 g), in the values' unit; `None` for other signals.
+    pub plausible_bound: Option<f64>,
+    /// Samples beyond `plausible_bound`.
+    pub beyond_bound: u64,
+    /// Single-sample spikes ([`crate::plausible`]).
+    pub spikes: u64,
+    /// Time of the first implausible sample, s (as `first_s`; `NaN` without one).
+    pub first_implausible_s: f64,
 }
 
 impl SignalStats {
@@ -104,6 +114,8 @@ pub(crate) struct Acc {
     prev_v: f64,
     run_equal: u64,
     extreme: f64,
+    screen: Option<Screen>,
+    first_bad_ns: i64,
 }
 
 impl Acc {
@@ -128,6 +140,10 @@ impl Acc {
                 flat_at_extreme: 0,
                 range,
                 at_range: 0,
+                plausible_bound: None,
+                beyond_bound: 0,
+                spikes: 0,
+                first_implausible_s: f64::NAN,
             },
             first_ns: i64::MAX,
             last_ns: i64::MIN,
@@ -139,7 +155,27 @@ impl Acc {
             prev_v: f64::NAN,
             run_equal: 0,
             extreme: 0.0,
+            screen: None,
+            first_bad_ns: i64::MAX,
         }
+    }
+
+    /// An accelerometer's: also screened for implausible samples ([`crate::plausible`]).
+    pub(crate) fn accelerometer(range: Option<f64>) -> Self {
+        let mut a = Self::new(range);
+        let screen = Screen::new(range);
+        a.stats.plausible_bound = Some(screen.bound());
+        a.screen = Some(screen);
+        a
+    }
+
+    /// Counts a flag of the screen.
+    fn flagged(stats: &mut SignalStats, first: &mut i64, t: i64, f: Flag) {
+        match f {
+            Flag::Beyond => stats.beyond_bound += 1,
+            Flag::Spike => stats.spikes += 1,
+        }
+        *first = (*first).min(t);
     }
 
     fn is_gap(d: i64, nominal: i64) -> bool {
@@ -196,6 +232,10 @@ impl Acc {
     /// A sample; `NaN` (or another non-finite value) is an empty one.
     pub(crate) fn push(&mut self, t_ns: i64, v: f64) {
         self.push_time(t_ns);
+        if let Some(screen) = &mut self.screen {
+            let (stats, first) = (&mut self.stats, &mut self.first_bad_ns);
+            screen.push(t_ns, v, &mut |t, _, f| Self::flagged(stats, first, t, f));
+        }
         let s = &mut self.stats;
         if !v.is_finite() {
             s.empty += 1;
@@ -228,6 +268,14 @@ impl Acc {
     /// The figures, times relative to `origin_ns`.
     pub(crate) fn finish(mut self, origin_ns: i64) -> SignalStats {
         self.close_run();
+        if let Some(screen) = self.screen.take() {
+            let (stats, first) = (&mut self.stats, &mut self.first_bad_ns);
+            screen.finish(&mut |t, _, f| Self::flagged(stats, first, t, f));
+        }
+        if self.first_bad_ns != i64::MAX {
+            self.stats.first_implausible_s =
+                (self.first_bad_ns as i128 - origin_ns as i128) as f64 / 1e9;
+        }
         if self.nominal_ns.is_none() {
             self.settle();
         }
@@ -266,6 +314,8 @@ pub struct Survey {
     pub unmapped: Vec<String>,
     /// File metadata (MCAP metadata records).
     pub metadata: Vec<(String, String)>,
+    /// The file stops before its end: the figures are of what was complete.
+    pub truncated: Option<Truncation>,
 }
 
 impl Survey {
@@ -285,8 +335,26 @@ impl Survey {
 pub fn survey(path: impl AsRef<Path>, layout: &Layout) -> Result<Survey, Error> {
     let path = path.as_ref();
     let origin = path.display().to_string();
-    let mut accs: Vec<Acc> = layout.signal_ranges().into_iter().map(Acc::new).collect();
+    let accels = layout
+        .accelerometers
+        .iter()
+        .map(|a| 1 + usize::from(a.longitudinal.is_some()))
+        .sum::<usize>();
+    let mut accs: Vec<Acc> = layout
+        .signal_ranges()
+        .into_iter()
+        .enumerate()
+        .map(|(i, r)| {
+            if i < accels {
+                Acc::accelerometer(r)
+            } else {
+                Acc::new(r)
+            }
+        })
+        .collect();
     let named: Vec<(String, String, String)>;
+    let mut torn_mcap = None;
+    let mut truncated = None;
     let (unmapped, metadata, is_unix) = match layout.source {
         SourceKind::Csv => {
             let plan = CsvReader::open(path)?.stream(layout, None, |t, row| {
@@ -305,6 +373,7 @@ pub fn survey(path: impl AsRef<Path>, layout: &Layout) -> Result<Survey, Error> 
                     )
                 })
                 .collect();
+            truncated = plan.truncation();
             (plan.unmapped, Vec::new(), false)
         }
         SourceKind::Mcap => {
@@ -318,6 +387,7 @@ pub fn survey(path: impl AsRef<Path>, layout: &Layout) -> Result<Survey, Error> 
                 .iter()
                 .map(|s| (s.canonical.clone(), s.source.clone(), s.unit.to_string()))
                 .collect();
+            torn_mcap = plan.torn;
             (plan.unmapped, plan.metadata, true)
         }
     };
@@ -326,6 +396,14 @@ pub fn survey(path: impl AsRef<Path>, layout: &Layout) -> Result<Survey, Error> 
     } else {
         0
     };
+    if let Some(t) = torn_mcap {
+        let last = accs
+            .iter()
+            .map(|a| a.last_ns)
+            .max()
+            .filter(|&t| t != i64::MIN);
+        truncated = Some(t.note(origin_ns, last));
+    }
     let signals = accs
         .into_iter()
         .zip(named)
@@ -342,6 +420,7 @@ pub fn survey(path: impl AsRef<Path>, layout: &Layout) -> Result<Survey, Error> 
         signals,
         unmapped,
         metadata,
+        truncated,
     })
 }
 
@@ -382,6 +461,8 @@ pub struct CsvSurvey {
     /// Every column, in file order (times from the time column; without one, the row index
     /// as if in s, and the rates mean nothing).
     pub columns: Vec<SignalStats>,
+    /// The last row has no line end (the file was cut in it): it is not counted.
+    pub truncated: Option<Truncation>,
 }
 
 /// Lines examined to guess the shape.
@@ -564,10 +645,31 @@ pub fn survey_csv(path: impl AsRef<Path>) -> Result<CsvSurvey, Error> {
     let mut accs: Vec<Acc> = shape.columns.iter().map(|_| Acc::new(None)).collect();
     let mut rows = 0u64;
     let mut text = String::new();
-    for (i, line) in open()?.split(b'\n').enumerate() {
-        let line = line.map_err(io)?;
+    let mut input = open()?;
+    let mut line = Vec::new();
+    let mut truncated = None;
+    let mut last_t = None;
+    for i in 0.. {
+        line.clear();
+        if input.read_until(b'\n', &mut line).map_err(io)? == 0 {
+            break;
+        }
         if i + 1 < shape.first_data_row {
             continue;
+        }
+        if line.last() != Some(&b'\n') && !line.iter().all(u8::is_ascii_whitespace) {
+            // The last line without its line end: the file was cut in it (not counted).
+            truncated = Some(Truncation {
+                bytes_unread: line.len() as u64,
+                bytes_missing: None,
+                at: format!("line {} (a row without its line end)", i + 1),
+                last_complete_s: last_t,
+                lost_until_s: None,
+            });
+            break;
+        }
+        if line.last() == Some(&b'\n') {
+            line.pop();
         }
         text.clear();
         text.push_str(&String::from_utf8_lossy(&line));
@@ -598,6 +700,9 @@ pub fn survey_csv(path: impl AsRef<Path>) -> Result<CsvSurvey, Error> {
             };
             a.push(t_ns, v);
         }
+        if t_ns != i64::MIN && shape.time_column.is_some() {
+            last_t = Some(t_ns as f64 * 1e-9);
+        }
         rows += 1;
     }
     let columns = accs
@@ -616,6 +721,7 @@ pub fn survey_csv(path: impl AsRef<Path>) -> Result<CsvSurvey, Error> {
         shape,
         rows,
         columns,
+        truncated,
     })
 }
 
@@ -638,6 +744,8 @@ pub struct TopicStats {
 pub struct McapSurvey {
     /// The file.
     pub origin: String,
+    /// The file stops before its footer: the figures are of what was complete.
+    pub truncated: Option<Truncation>,
     /// Unix time of `t = 0` (the earliest message time), s.
     pub start_unix_s: Option<f64>,
     /// Every channel's topic, sorted by name.
@@ -719,8 +827,19 @@ pub fn survey_mcap(path: impl AsRef<Path>) -> Result<McapSurvey, Error> {
         })
         .collect();
     topics.sort_by(|a, b| a.topic.cmp(&b.topic));
+    let truncated = found.torn.map(|t| {
+        let last = topics
+            .iter()
+            .filter(|t| t.stats.samples > 0)
+            .map(|t| t.stats.last_s)
+            .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))));
+        let mut note = t.note(origin_ns.unwrap_or(0), None);
+        note.last_complete_s = last;
+        note
+    });
     Ok(McapSurvey {
         origin: file.to_string(),
+        truncated,
         start_unix_s: origin_ns.map(|t| t as f64 * 1e-9),
         topics,
         metadata: found.metadata,

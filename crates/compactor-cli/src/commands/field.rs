@@ -74,7 +74,8 @@ rates and gaps. With it: every signal
 the layout names (source, samples, rate, gaps, largest value, clipping against the layout's
 range_g), the exciter's pulses (over the first 5 s), the columns or topics the layout does not
 use, and the verdict. One streaming pass: memory does not grow with the file. Exit status 3 when
-the layout does not fit or a sensor clips at its range.";
+the layout does not fit, a sensor clips at its range, a sample is implausible (beyond range_g or
+500 g, a single-sample spike) or the file is truncated (read up to its last complete record).";
 
 const FORCES_HELP: &str = "\
 Examples:
@@ -87,7 +88,8 @@ F_b in kN), and the mode timeline (modes.csv, modes.png/.svg) of the whole recor
 above 512 MB (or with --read window) a --window reads only the window and 1 s on each side
 (memory bounded by the window, not the file); the ring offset (unless the layout or --offset-deg
 gives it), the accelerometer offsets and the mode timeline then come from that stretch.
-Formulas: docs/field-io.md.";
+Clipped and implausible samples are left out of the plane fit; a truncated file is read up to
+its last complete record. Each gives a warning and exit status 3. Formulas: docs/field-io.md.";
 
 const ORBIT_HELP: &str = "\
 Examples:
@@ -128,8 +130,9 @@ pub struct ForcesArgs {
     /// Ring offset in deg, overriding the layout and the calibration.
     #[arg(long = "offset-deg", value_name = "DEG", value_parser = finite_f64, allow_hyphen_values = true)]
     pub offset_deg: Option<f64>,
-    /// Zero-phase low-pass of the forces and accelerations, Hz (default: full bandwidth).
-    #[arg(long, value_name = "HZ", value_parser = finite_f64, allow_hyphen_values = true)]
+    /// Zero-phase low-pass of the forces and accelerations, Hz (default: full bandwidth); at
+    /// least 10 Hz, twice the measured exciter frequency and below half the sample rate.
+    #[arg(long, value_name = "HZ", value_parser = lowpass_hz, allow_hyphen_values = true)]
     pub lowpass: Option<f64>,
     /// With --window, what to read: `all` (the timeline and the calibrations cover the whole
     /// recording), `window` (the window and 1 s either side: memory bounded by the window), or
@@ -170,6 +173,23 @@ pub struct OrbitArgs {
     /// Number of grey lines joining rear, centre and front at one instant.
     #[arg(long, value_name = "N", default_value_t = 12)]
     pub connectors: usize,
+}
+
+/// `--lowpass` below this is refused before anything is read, Hz (plate exciters run at 25 Hz
+/// and more; the corner must also be twice the measured frequency, checked after reading).
+pub const LOWPASS_FLOOR_HZ: f64 = 10.0;
+
+/// Parses `--lowpass`: a corner frequency of at least [`LOWPASS_FLOOR_HZ`].
+pub fn lowpass_hz(text: &str) -> Result<f64, String> {
+    let v = finite_f64(text)?;
+    if v < LOWPASS_FLOOR_HZ {
+        return Err(format!(
+            "{v} Hz would take the exciter's force out of the signal: expected a corner \
+             frequency of at least {LOWPASS_FLOOR_HZ} Hz and at least twice the exciter \
+             frequency (e.g. --lowpass 500 for a plate at 50 Hz), below half the sample rate"
+        ));
+    }
+    Ok(v)
 }
 
 /// Parses `FROM..TO` (seconds) into an increasing pair.
@@ -261,8 +281,11 @@ const INSPECT_EXCITER_S: f64 = 5.0;
 fn inspect(args: &InspectArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let rec_path = &args.recording;
     let Some(layout_path) = &args.layout else {
-        let text = raw_listing(rec_path)?;
+        let (text, warnings) = listing(rec_path)?;
         ctx.out.write_all(text.as_bytes())?;
+        for w in warnings {
+            ctx.warn(w);
+        }
         return Ok(());
     };
     let layout = load_layout(layout_path)?;
@@ -279,6 +302,21 @@ fn inspect(args: &InspectArgs, ctx: &mut Context) -> anyhow::Result<()> {
             ctx.out.write_all(text.as_bytes())?;
             if let Err(e) = &exciter {
                 ctx.warn(format!("{}: no exciter angle: {e}", rec_path.display()));
+            }
+            if let Some(t) = &sv.truncated {
+                ctx.warn(truncation_warning(&rec_path.display().to_string(), t));
+            }
+            for c in sv.signals.iter().filter(|c| c.beyond_bound + c.spikes > 0) {
+                ctx.warn(implausible_warning(
+                    &rec_path.display().to_string(),
+                    &c.name,
+                    &c.source,
+                    (c.beyond_bound as usize, c.spikes as usize),
+                    c.first_implausible_s,
+                    c.max_abs(),
+                    c.plausible_bound.unwrap_or(f64::NAN),
+                    c.range.is_some(),
+                ));
             }
             for c in sv.signals.iter().filter(|c| c.at_range > 0) {
                 ctx.warn(clip_warning(
@@ -309,8 +347,8 @@ fn inspect(args: &InspectArgs, ctx: &mut Context) -> anyhow::Result<()> {
     }
 }
 
-/// The warning for samples at a sensor's stated range.
-/// Reads `rec` (as `read` says) and reconstructs its forces; also the clipping warnings to print.
+/// Reads `rec` (as `read` says) and reconstructs its forces; also the warnings to print (a
+/// truncated file, clipped and implausible samples).
 pub(crate) fn reconstruct(
     rec: &Path,
     layout: &Layout,
@@ -319,17 +357,85 @@ pub(crate) fn reconstruct(
     opts: &ForceOptions,
 ) -> anyhow::Result<(Recording, Forces, Vec<String>)> {
     let recording = open_recording(rec, layout, layout_path, read)?;
-    let clipped = recording
-        .clipping()
+    let mut warnings: Vec<String> = recording
+        .truncated
         .iter()
-        .map(|c| clip_warning(&recording.origin, &c.name, &c.source, c.samples, c.range_si))
+        .map(|t| truncation_warning(&recording.origin, t))
         .collect();
-    let forces = recording
-        .forces(opts)
-        .with_context(|| format!("reconstructing the forces of `{}`", rec.display()))?;
-    Ok((recording, forces, clipped))
+    warnings.extend(
+        recording
+            .clipping()
+            .iter()
+            .map(|c| clip_warning(&recording.origin, &c.name, &c.source, c.samples, c.range_si)),
+    );
+    warnings.extend(recording.implausible().iter().map(|p| {
+        implausible_warning(
+            &recording.origin,
+            &p.name,
+            &p.source,
+            (p.beyond, p.spikes),
+            p.first_t_s,
+            p.largest_si,
+            p.bound_si,
+            p.from_range,
+        )
+    }));
+    let forces = recording.forces(opts).map_err(|e| {
+        let what = match (&e, opts.lowpass_hz) {
+            (field_io::Error::Option { option, .. }, Some(lp)) if option == "lowpass_hz" => {
+                format!("--lowpass {lp}: refused for `{}`", rec.display())
+            }
+            _ => format!("reconstructing the forces of `{}`", rec.display()),
+        };
+        anyhow::Error::new(e).context(what)
+    })?;
+    Ok((recording, forces, warnings))
 }
 
+/// The warning for a recording that stops before its end (read up to its last complete record).
+pub(crate) fn truncation_warning(file: &str, t: &field_io::Truncation) -> String {
+    format!("{file}: {t}; the results cover only what was read")
+}
+
+/// The warning for implausible samples (beyond the bound, single-sample spikes).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn implausible_warning(
+    file: &str,
+    name: &str,
+    source: &str,
+    (beyond, spikes): (usize, usize),
+    first_t_s: f64,
+    largest_si: f64,
+    bound_si: f64,
+    from_range: bool,
+) -> String {
+    let g = |v: f64| num((v / Unit::G.si_factor() * 10.0).round() / 10.0);
+    let bound = if from_range {
+        format!(
+            "the sensor's range_g (±{} g)",
+            g(bound_si / field_io::plausible::RANGE_MARGIN)
+        )
+    } else {
+        format!("the {} g a plate can do", g(bound_si))
+    };
+    let mut what = Vec::new();
+    if beyond > 0 {
+        what.push(format!("{beyond} samples beyond {bound}"));
+    }
+    if spikes > 0 {
+        what.push(format!("{spikes} single-sample spikes"));
+    }
+    format!(
+        "{file}: `{name}` ({source}): {} (the first at t = {} s, the largest {} g): implausible, \
+         left out of the plane fit and the offsets like gaps (see docs/field-io.md, \
+         \"Implausible samples\")",
+        what.join(" and "),
+        num(first_t_s),
+        g(largest_si)
+    )
+}
+
+/// The warning for samples at a sensor's stated range.
 pub(crate) fn clip_warning(
     file: &str,
     name: &str,
@@ -339,7 +445,8 @@ pub(crate) fn clip_warning(
 ) -> String {
     format!(
         "{file}: {samples} samples of `{name}` ({source}) within 0.5 % of the sensor's ±{} g \
-         range (the layout's range_g): clipped, so the accelerations and F_b are wrong there",
+         range (the layout's range_g): clipped, left out of the plane fit there (the accelerations and \
+         F_b are wrong where every sensor clips)",
         num(range_si / Unit::G.si_factor())
     )
 }
@@ -347,6 +454,11 @@ pub(crate) fn clip_warning(
 /// What a file holds without a layout: CSV columns (and a units row) or MCAP topics, with their
 /// rates, duration and gaps, from one streaming pass.
 pub fn raw_listing(path: &Path) -> anyhow::Result<String> {
+    listing(path).map(|(text, _)| text)
+}
+
+/// [`raw_listing`] and the warnings to print (a truncated file).
+fn listing(path: &Path) -> anyhow::Result<(String, Vec<String>)> {
     match sniff_kind(path)? {
         SourceKind::Csv => csv_listing(path),
         SourceKind::Mcap => mcap_listing(path),
@@ -371,9 +483,14 @@ fn hz(rate: f64) -> String {
     }
 }
 
-fn mcap_listing(path: &Path) -> anyhow::Result<String> {
+fn mcap_listing(path: &Path) -> anyhow::Result<(String, Vec<String>)> {
     let sv = field_io::inspect::survey_mcap(path)
         .with_context(|| format!("reading `{}` as MCAP", path.display()))?;
+    let warnings: Vec<String> = sv
+        .truncated
+        .iter()
+        .map(|t| truncation_warning(&path.display().to_string(), t))
+        .collect();
     let messages: u64 = sv.topics.iter().map(|t| t.stats.samples).sum();
     let (t0, t1) = sv
         .topics
@@ -451,12 +568,20 @@ fn mcap_listing(path: &Path) -> anyhow::Result<String> {
             let _ = writeln!(s, "  {k} = {v}");
         }
     }
-    Ok(s)
+    if let Some(t) = &sv.truncated {
+        let _ = writeln!(s, "truncated: {t}");
+    }
+    Ok((s, warnings))
 }
 
-fn csv_listing(path: &Path) -> anyhow::Result<String> {
+fn csv_listing(path: &Path) -> anyhow::Result<(String, Vec<String>)> {
     let sv = field_io::inspect::survey_csv(path)
         .with_context(|| format!("reading `{}` as a CSV export", path.display()))?;
+    let warnings: Vec<String> = sv
+        .truncated
+        .iter()
+        .map(|t| truncation_warning(&path.display().to_string(), t))
+        .collect();
     let sh = &sv.shape;
     let delim_name = match sh.delimiter {
         b';' => "semicolon",
@@ -555,7 +680,10 @@ fn csv_listing(path: &Path) -> anyhow::Result<String> {
     s +=
         "  (shape guessed from the first lines; values as in the file, no units applied; give\n   \
           --layout for units, clipping, the exciter and the layout's verdict)\n";
-    Ok(s)
+    if let Some(t) = &sv.truncated {
+        let _ = writeln!(s, "truncated: {t}");
+    }
+    Ok((s, warnings))
 }
 
 /// The `inspect` report of a recording surveyed with its layout; `exciter` is the angle track of
@@ -692,6 +820,30 @@ pub fn inspect_report(
     if at_range.is_empty() && flat_list.is_empty() {
         s += "  clipping: none seen\n";
     }
+    let implausible: Vec<String> = sv
+        .signals
+        .iter()
+        .filter(|c| c.beyond_bound + c.spikes > 0)
+        .map(|c| {
+            format!(
+                "{} ({} beyond ±{} g, {} spikes, the first at t = {} s)",
+                c.name,
+                c.beyond_bound,
+                num((c.plausible_bound.unwrap_or(f64::NAN) / Unit::G.si_factor()).round()),
+                c.spikes,
+                num(c.first_implausible_s)
+            )
+        })
+        .collect();
+    if implausible.is_empty() {
+        s += "  implausible samples (beyond range_g or 500 g, single-sample spikes): none seen\n";
+    } else {
+        let _ = writeln!(
+            s,
+            "  implausible samples (left out of forces and orbits): {}",
+            implausible.join(", ")
+        );
+    }
     if !at_range.is_empty() {
         let _ = writeln!(
             s,
@@ -767,8 +919,14 @@ pub fn inspect_report(
         }
     );
     let mut buts = Vec::new();
+    if let Some(t) = &sv.truncated {
+        buts.push(format!("truncated: {t}"));
+    }
     if !empty.is_empty() {
         buts.push(format!("without any value: {}", empty.join(", ")));
+    }
+    if !implausible.is_empty() {
+        buts.push(format!("implausible samples in {}", implausible.join(", ")));
     }
     if !at_range.is_empty() {
         buts.push(format!(
@@ -914,11 +1072,6 @@ fn window_of(
 }
 
 fn forces(args: &ForcesArgs, ctx: &mut Context) -> anyhow::Result<()> {
-    if let Some(lp) = args.lowpass {
-        if lp <= 0.0 {
-            bail!("--lowpass {lp}: expected a positive corner frequency in Hz, e.g. --lowpass 500");
-        }
-    }
     let layout = load_layout(&args.layout)?;
     let out = OutputDir::create(&args.out)?;
     // With a window on a large file (or when asked) only the window and 1 s either side are read:
@@ -1181,6 +1334,9 @@ fn orbit(args: &OrbitArgs, ctx: &mut Context) -> anyhow::Result<()> {
         pad_s: args.pad.max(DEFAULT_PAD_S),
     };
     let rec = open_recording(&args.recording, &layout, &args.layout, &read)?;
+    if let Some(t) = &rec.truncated {
+        ctx.warn(truncation_warning(&rec.origin, t));
+    }
     let t = rec.series.time_s();
     let (t0, t1) = (
         t.first().copied().unwrap_or(0.0),
