@@ -741,13 +741,15 @@ fn issue_12_phase_360_degrees_is_the_run_of_phase_0() {
 }
 
 /// Issue 12: the per-period minimum soil force is the true minimum, not clamped to 0. A run
-/// deliberately started in L while the force falls (the old phase-360 state) puts the soil in
-/// tension, and the figures say so.
+/// deliberately started in L with the soil in tension (`F_L = -20 kN`, a state no event law
+/// produces) is reported with that tension. (Starting in L while the force falls, the old
+/// phase-360 state, no longer produces tension: the peak event's dead band fires at once.)
 #[test]
 fn issue_12_min_force_reports_tension_when_there_is_some() {
     let p = frame1_with(&["phi0=0"]);
     let model = compactor_core::model::PlateModel::new(&p);
-    let (y0, _) = model.equilibrium();
+    let (mut y0, _) = model.equilibrium();
+    y0[compactor_core::model::idx::FL] = -2.0e4;
     let mut sim = Simulation::with_state(&p, Default::default(), 0.0, y0, Phase::Loading).unwrap();
     let mut watch = TensionWatch::default();
     let mut stats = PeriodStats::default();

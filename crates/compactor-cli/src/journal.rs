@@ -23,7 +23,7 @@ use std::sync::Mutex;
 
 use anyhow::{bail, Context as _};
 use compactor_core::map::Sweep;
-use compactor_core::modes::{Classification, Mode, StopReason};
+use compactor_core::modes::Classification;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 /// The `format` of a journal header.
@@ -343,25 +343,6 @@ impl<'de> Deserialize<'de> for Float {
     }
 }
 
-/// Name of a stop reason as written in files.
-pub fn stop_name(s: StopReason) -> &'static str {
-    match s {
-        StopReason::PeriodConfirmed => "period_confirmed",
-        StopReason::MaxPeriods => "max_periods",
-        StopReason::Error => "error",
-    }
-}
-
-fn stop_from_name(s: &str) -> Option<StopReason> {
-    [
-        StopReason::PeriodConfirmed,
-        StopReason::MaxPeriods,
-        StopReason::Error,
-    ]
-    .into_iter()
-    .find(|r| stop_name(*r) == s)
-}
-
 /// Name of a sweep direction as written in files.
 pub fn sweep_name(s: Option<Sweep>) -> &'static str {
     match s {
@@ -371,7 +352,8 @@ pub fn sweep_name(s: Option<Sweep>) -> &'static str {
     }
 }
 
-/// One finished cell: a journal line.
+/// One finished cell: a journal line. The figures are the core's [`Classification`], which
+/// persists itself (NaN and infinities included), so a new figure needs no edit here.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CellRecord {
     /// Cell index (first axis fastest).
@@ -379,29 +361,9 @@ pub struct CellRecord {
     /// Sweep direction: `up`, `down`, or absent for independent cells.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sweep: Option<String>,
-    /// [`Mode::name`].
-    pub mode: String,
-    pub period: Option<u32>,
-    pub touchdowns: Option<u32>,
-    pub peak_force_n: Float,
-    pub mean_peak_force_n: Float,
-    pub min_force_n: Float,
-    pub contact_fraction: Float,
-    pub plate_p2p_m: Float,
-    pub frame_p2p_m: Float,
-    pub settlement_rate_m_s: Float,
-    pub soil_power_w: Float,
-    pub soil_energy_per_period_j: Float,
-    /// Absent in journals written before the drive power was computed: read as NaN (no value).
-    #[serde(default = "Float::nan")]
-    pub exciter_power_w: Float,
-    pub lyapunov_per_s: Option<Float>,
-    pub periods_run: u64,
-    pub steps: u64,
-    pub events: u64,
-    /// [`stop_name`].
-    pub stop: String,
-    pub error: Option<String>,
+    /// The cell's classification.
+    #[serde(flatten)]
+    pub class: Classification,
     /// FNV-1a 64 of the record's JSON without this field, hex.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub check: Option<String>,
@@ -413,25 +375,7 @@ impl CellRecord {
         Self {
             cell,
             sweep: sweep.map(|s| sweep_name(Some(s)).to_string()),
-            mode: c.mode.name().into(),
-            period: c.period,
-            touchdowns: c.touchdowns,
-            peak_force_n: Float(c.peak_force_n),
-            mean_peak_force_n: Float(c.mean_peak_force_n),
-            min_force_n: Float(c.min_force_n),
-            contact_fraction: Float(c.contact_fraction),
-            plate_p2p_m: Float(c.plate_p2p_m),
-            frame_p2p_m: Float(c.frame_p2p_m),
-            settlement_rate_m_s: Float(c.settlement_rate_m_s),
-            soil_power_w: Float(c.soil_power_w),
-            soil_energy_per_period_j: Float(c.soil_energy_per_period_j),
-            exciter_power_w: Float(c.exciter_power_w),
-            lyapunov_per_s: c.lyapunov_per_s.map(Float),
-            periods_run: c.periods_run,
-            steps: c.steps,
-            events: c.events,
-            stop: stop_name(c.stop).into(),
-            error: c.error.clone(),
+            class: c.clone(),
             check: None,
         }
     }
@@ -453,31 +397,7 @@ impl CellRecord {
 
     /// Back to the core's type.
     pub fn classification(&self) -> anyhow::Result<Classification> {
-        let mode =
-            Mode::from_name(&self.mode).with_context(|| format!("unknown mode `{}`", self.mode))?;
-        let stop = stop_from_name(&self.stop)
-            .with_context(|| format!("unknown stop reason `{}`", self.stop))?;
-        Ok(Classification {
-            mode,
-            period: self.period,
-            touchdowns: self.touchdowns,
-            peak_force_n: self.peak_force_n.0,
-            mean_peak_force_n: self.mean_peak_force_n.0,
-            min_force_n: self.min_force_n.0,
-            contact_fraction: self.contact_fraction.0,
-            plate_p2p_m: self.plate_p2p_m.0,
-            frame_p2p_m: self.frame_p2p_m.0,
-            settlement_rate_m_s: self.settlement_rate_m_s.0,
-            soil_power_w: self.soil_power_w.0,
-            soil_energy_per_period_j: self.soil_energy_per_period_j.0,
-            exciter_power_w: self.exciter_power_w.0,
-            lyapunov_per_s: self.lyapunov_per_s.map(|f| f.0),
-            periods_run: self.periods_run,
-            steps: self.steps,
-            events: self.events,
-            stop,
-            error: self.error.clone(),
-        })
+        Ok(self.class.clone())
     }
 }
 
@@ -720,7 +640,7 @@ mod tests {
         let s = serde_json::to_string(&r).unwrap();
         let back: CellRecord = serde_json::from_str(&s).unwrap();
         let c = back.classification().unwrap();
-        assert_eq!(c.mode, Mode::Failed);
+        assert_eq!(c.mode, compactor_core::modes::Mode::Failed);
         assert_eq!(c.error, failed.error);
         assert!(c.peak_force_n.is_nan());
         assert_eq!(back.direction().unwrap(), Some(Sweep::Down));

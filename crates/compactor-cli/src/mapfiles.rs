@@ -9,14 +9,14 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use compactor_core::map::Sweep;
-use compactor_core::modes::{Classification, Mode};
+use compactor_core::modes::{self, Classification, Mode};
 use serde_json::json;
 
-use crate::journal::{key, stop_name, sweep_name, CellSet, MapIdentity, SweepMode};
+use crate::journal::{key, sweep_name, CellSet, MapIdentity, SweepMode};
 use crate::numfmt::num;
 use crate::output::OutputDir;
 use crate::plot::{
-    Category, CategoryCell, CategoryMap, Figure, GridAxes, ModeCategory, Rgb, ValueMap,
+    mode_code, Category, CategoryCell, CategoryMap, Figure, GridAxes, Rgb, ValueMap,
 };
 
 /// Facts of the run that produced the cells, for `map.json` and the summary.
@@ -79,57 +79,23 @@ pub fn csv_float(v: f64) -> String {
     }
 }
 
-fn opt<T: ToString>(v: Option<T>) -> String {
-    v.map(|x| x.to_string()).unwrap_or_default()
+/// The columns of `map.csv` after the coordinates (and the sweep): the core's figures, then the
+/// cell index.
+pub fn figure_columns() -> impl Iterator<Item = &'static str> {
+    Classification::FIGURES.into_iter().chain(["cell"])
 }
 
-/// The columns of `map.csv` after the coordinates (and the sweep).
-pub const FIGURE_COLUMNS: [&str; 20] = [
-    "mode",
-    "period",
-    "touchdowns",
-    "peak_force_n",
-    "mean_peak_force_n",
-    "min_force_n",
-    "contact_fraction",
-    "plate_p2p_m",
-    "frame_p2p_m",
-    "settlement_rate_m_s",
-    "soil_power_w",
-    "soil_energy_per_period_j",
-    "exciter_power_w",
-    "lyapunov_per_s",
-    "periods_run",
-    "steps",
-    "events",
-    "stop",
-    "error",
-    "cell",
-];
-
 fn figure_fields(c: &Classification, cell: usize) -> Vec<String> {
-    vec![
-        c.mode.name().to_string(),
-        opt(c.period),
-        opt(c.touchdowns),
-        csv_float(c.peak_force_n),
-        csv_float(c.mean_peak_force_n),
-        csv_float(c.min_force_n),
-        csv_float(c.contact_fraction),
-        csv_float(c.plate_p2p_m),
-        csv_float(c.frame_p2p_m),
-        csv_float(c.settlement_rate_m_s),
-        csv_float(c.soil_power_w),
-        csv_float(c.soil_energy_per_period_j),
-        csv_float(c.exciter_power_w),
-        c.lyapunov_per_s.map(csv_float).unwrap_or_default(),
-        c.periods_run.to_string(),
-        c.steps.to_string(),
-        c.events.to_string(),
-        stop_name(c.stop).to_string(),
-        c.error.clone().unwrap_or_default(),
-        cell.to_string(),
-    ]
+    c.figures()
+        .iter()
+        .map(|f| match *f {
+            modes::Figure::Float(v) => csv_float(v),
+            modes::Figure::OptFloat(v) => v.map(csv_float).unwrap_or_default(),
+            modes::Figure::Count(v) => v.map(|n| n.to_string()).unwrap_or_default(),
+            modes::Figure::Text(s) => s.to_string(),
+        })
+        .chain([cell.to_string()])
+        .collect()
 }
 
 /// The bytes of `map.csv`: a header, then one row per cell in cell order (for `--sweep both`
@@ -141,7 +107,7 @@ pub fn map_csv(id: &MapIdentity, cells: &CellSet) -> anyhow::Result<Vec<u8>> {
     if sweeping {
         head.push("sweep".into());
     }
-    head.extend(FIGURE_COLUMNS.iter().map(|s| s.to_string()));
+    head.extend(figure_columns().map(str::to_string));
     w.write_record(&head)?;
     for dir in id.sweep.directions() {
         for i in 0..id.num_cells() {
@@ -157,10 +123,6 @@ pub fn map_csv(id: &MapIdentity, cells: &CellSet) -> anyhow::Result<Vec<u8>> {
         }
     }
     w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
-}
-
-fn category(mode: Mode) -> ModeCategory {
-    ModeCategory::ALL[Mode::ALL.iter().position(|m| *m == mode).unwrap_or(7)]
 }
 
 /// A slice of the map: one picture's cells (all combinations of the first two axes) at fixed
@@ -286,7 +248,7 @@ pub fn write_outputs(
                 .clone()
                 .map(|i| {
                     let c = &cells[&key(dir, i)];
-                    let cell = CategoryCell::new(category(c.mode).code());
+                    let cell = CategoryCell::new(mode_code(c.mode));
                     match (c.mode, c.period) {
                         (Mode::PeriodN, Some(p)) => cell.text(p.to_string()),
                         _ => cell,

@@ -14,6 +14,7 @@
 //! | [`model`] | [`model::PlateModel`], [`model::Phase`], [`model::EventKind`], [`model::PlateState`] | the plate–soil system: phases L/U/F, four events |
 //! | [`simulate`] | [`simulate::Simulation`], [`simulate::Observer`], [`simulate::Recorder`], [`simulate::PeriodStats`], [`simulate::Stroboscope`] | runs and what they record |
 //! | [`modes`] | [`modes::Mode`], [`modes::classify`], [`modes::Classification`] | operating modes of a steady state or a force signal |
+//! | [`shooting`] | [`shooting::shoot`], [`shooting::PeriodicOrbit`], [`shooting::Multiplier`] | periodic orbits by Newton's method on the stroboscopic map; Floquet multipliers |
 //! | [`map`] | [`map::MapSpec`], [`map::CellBuilder`], [`map::bifurcation`] | grids of cells in parallel, sweeps with continuation |
 //! | [`compare`], [`fit`] | [`compare::FieldWindow`], [`compare::compare`], [`fit::fit`] | the model against a measured window; soil parameters from it |
 //! | [`optimize`] | [`optimize::OptimizeSpec`], [`optimize::optimize`], [`optimize::OptimizeResult`] | the best safe operating point (frequency, load) by a coarse pass and hill climbs |
@@ -42,7 +43,9 @@ pub mod ode;
 pub mod optimize;
 pub mod params;
 pub mod scenario;
+pub mod serde_float;
 pub mod series;
+pub mod shooting;
 pub mod simulate;
 
 pub use params::{Exciter, Load, LoadMode, Machine, ModelParams, ParamError, Soil, GRAVITY_M_S2};

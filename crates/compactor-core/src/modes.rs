@@ -14,19 +14,21 @@
 // Component loops index several fixed-size arrays in step.
 #![allow(clippy::needless_range_loop)]
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::model::{EventKind, PlateState, State, STATE_LEN};
 use crate::ode::Tolerances;
 use crate::params::ModelParams;
+use crate::shooting::{shoot_counted, PeriodicOrbit, Reduced, Section, ShootingOptions};
 use crate::simulate::{
     section_of, EventLog, EventRecord, Observer, PeriodStats, PeriodTotals, SimError, Simulation,
     StepView, Stroboscope, SECTION_LEN,
 };
 
 /// An operating mode.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum Mode {
     /// The plate never leaves the soil (`min F_b > 0`).
     ContinuousContact,
@@ -40,7 +42,11 @@ pub enum Mode {
     PeriodN,
     /// No period up to `p_max` and a positive largest Lyapunov exponent.
     Chaotic,
-    /// No period up to `p_max` and no positive exponent, or still changing at the maximum.
+    /// No stable orbit, an unstable one whose leading multipliers are a complex pair outside
+    /// the unit circle, and a zero Lyapunov exponent: a torus after a Neimark–Sacker point.
+    QuasiPeriodic,
+    /// No period up to `p_max` and no positive exponent, or still changing at the maximum
+    /// (the cell's note says why).
     Unresolved,
     /// The run failed (the cell's error says why).
     Failed,
@@ -48,13 +54,14 @@ pub enum Mode {
 
 impl Mode {
     /// All modes, in legend order.
-    pub const ALL: [Mode; 8] = [
+    pub const ALL: [Mode; 9] = [
         Mode::ContinuousContact,
         Mode::PeriodicLossOfContact,
         Mode::DoubleJump,
         Mode::Period2Alternating,
         Mode::PeriodN,
         Mode::Chaotic,
+        Mode::QuasiPeriodic,
         Mode::Unresolved,
         Mode::Failed,
     ];
@@ -68,6 +75,7 @@ impl Mode {
             Mode::Period2Alternating => "period2_alternating",
             Mode::PeriodN => "period_n",
             Mode::Chaotic => "chaotic",
+            Mode::QuasiPeriodic => "quasi_periodic",
             Mode::Unresolved => "unresolved",
             Mode::Failed => "failed",
         }
@@ -82,6 +90,7 @@ impl Mode {
             Mode::Period2Alternating => "period-2 alternating",
             Mode::PeriodN => "period-n",
             Mode::Chaotic => "chaotic",
+            Mode::QuasiPeriodic => "quasi-periodic",
             Mode::Unresolved => "unresolved",
             Mode::Failed => "failed",
         }
@@ -94,15 +103,30 @@ impl Mode {
 }
 
 /// Why a classification stopped.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum StopReason {
-    /// A period was confirmed.
+    /// Newton's method found a stable periodic orbit that the run goes to.
+    OrbitConverged,
+    /// A period was confirmed by long time stepping.
     PeriodConfirmed,
     /// `max_periods` reached without a period.
     MaxPeriods,
     /// The simulation failed.
     Error,
+}
+
+impl StopReason {
+    /// Snake-case name, as written in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            StopReason::OrbitConverged => "orbit_converged",
+            StopReason::PeriodConfirmed => "period_confirmed",
+            StopReason::MaxPeriods => "max_periods",
+            StopReason::Error => "error",
+        }
+    }
 }
 
 /// Settings of the steady-state classification. See [`Default`] for the values.
@@ -126,9 +150,25 @@ pub struct ClassifyOptions {
     pub lyapunov_periods: u64,
     /// Initial separation of the Lyapunov partner, relative to the component scales. Default 1e-7.
     pub lyapunov_d0: f64,
-    /// An exponent above this, 1/s, counts as positive. Default 0.5 (well above the estimate's
-    /// noise over 300 periods).
+    /// An exponent must lie above this, 1/s, to count as positive. Default 0.
     pub lyapunov_threshold_per_s: f64,
+    /// ... and above this many of its standard errors. Default 2.
+    pub lyapunov_sigmas: f64,
+    /// An exponent within `lyapunov_sigmas` errors of 0 counts as zero (a torus) when its error
+    /// is at most this, 1/s (and the window stops growing). Default 0.1.
+    pub lyapunov_zero_per_s: f64,
+    /// While the exponent is neither positive, zero nor negative beyond its error, its window
+    /// grows by `lyapunov_periods` up to this many periods. Default 20000.
+    pub lyapunov_max_periods: u64,
+    /// Periods run after the transient before the first look for an orbit. Default 8.
+    pub probe_periods: u64,
+    /// Samples `p` periods apart that agree to this fraction of the scale make `p` a candidate
+    /// for Newton's method. Default 0.05.
+    pub loose_tol: f64,
+    /// Most Newton attempts per cell (0: long time stepping only). Default 6.
+    pub max_shooting_attempts: u32,
+    /// Newton's settings.
+    pub shooting: ShootingOptions,
 }
 
 impl Default for ClassifyOptions {
@@ -143,7 +183,14 @@ impl Default for ClassifyOptions {
             min_window: 24,
             lyapunov_periods: 300,
             lyapunov_d0: 1e-7,
-            lyapunov_threshold_per_s: 0.5,
+            lyapunov_threshold_per_s: 0.0,
+            lyapunov_sigmas: 2.0,
+            lyapunov_zero_per_s: 0.1,
+            lyapunov_max_periods: 20000,
+            probe_periods: 8,
+            loose_tol: 0.05,
+            max_shooting_attempts: 6,
+            shooting: ShootingOptions::default(),
         }
     }
 }
@@ -222,7 +269,7 @@ pub fn detect_period<const K: usize>(
 pub const DIVISOR_MARGIN: f64 = 100.0;
 
 /// Figures and verdict of one steady state.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Classification {
     /// The mode.
     pub mode: Mode,
@@ -231,29 +278,53 @@ pub struct Classification {
     /// Touchdowns per `period` exciter periods (per one period when none was found).
     pub touchdowns: Option<u32>,
     /// Largest soil force over the steady-state window, N.
+    #[serde(with = "crate::serde_float")]
     pub peak_force_n: f64,
     /// Mean of the force maxima (force-peak events; per-period maxima on elastic soil), N.
+    #[serde(with = "crate::serde_float")]
     pub mean_peak_force_n: f64,
     /// Smallest soil force, N (0 with any flight).
+    #[serde(with = "crate::serde_float")]
     pub min_force_n: f64,
     /// Share of time in contact.
+    #[serde(with = "crate::serde_float")]
     pub contact_fraction: f64,
     /// Peak-to-peak of the plate relative to the plastic surface (`z1 - z_p`), m.
+    #[serde(with = "crate::serde_float")]
     pub plate_p2p_m: f64,
     /// Peak-to-peak of the frame relative to the plastic surface (`z2 - z_p`), m.
+    #[serde(with = "crate::serde_float")]
     pub frame_p2p_m: f64,
     /// Plastic settlement rate, m/s.
+    #[serde(with = "crate::serde_float")]
     pub settlement_rate_m_s: f64,
     /// Energy into the soil per second, W.
+    #[serde(with = "crate::serde_float")]
     pub soil_power_w: f64,
     /// Energy into the soil per exciter period, J.
+    #[serde(with = "crate::serde_float")]
     pub soil_energy_per_period_j: f64,
     /// Mean drive power: the exciter's work on the plate `∫ -F_ex z1' dt` per second, W (what
     /// the hydraulic motor delivers to keep the unbalance at constant speed, losses aside).
+    #[serde(with = "crate::serde_float")]
     pub exciter_power_w: f64,
     /// Largest Lyapunov exponent, 1/s (computed for cells without a period).
+    #[serde(with = "crate::serde_float::option")]
     pub lyapunov_per_s: Option<f64>,
-    /// Exciter periods simulated (transient included).
+    /// Standard error of `lyapunov_per_s`, 1/s.
+    #[serde(with = "crate::serde_float::option")]
+    pub lyapunov_error_per_s: Option<f64>,
+    /// Modulus of the leading Floquet multiplier of the orbit (below 1: stable; the closer to
+    /// 1, the slower a disturbance dies out).
+    #[serde(with = "crate::serde_float::option")]
+    pub multiplier_modulus: Option<f64>,
+    /// Argument of the leading multiplier, degrees: 0 real positive (a fold approaches), 180
+    /// real negative (a period doubling approaches), between: a torus approaches.
+    #[serde(with = "crate::serde_float::option")]
+    pub multiplier_arg_deg: Option<f64>,
+    /// Newton iterations of the orbit search, all attempts.
+    pub newton_iterations: u32,
+    /// Exciter periods integrated (transient, time stepping and Newton's trial runs).
     pub periods_run: u64,
     /// Accepted integrator steps.
     pub steps: u64,
@@ -261,6 +332,9 @@ pub struct Classification {
     pub events: u64,
     /// Why it stopped.
     pub stop: StopReason,
+    /// How the label was decided, where it was not by a converged orbit (why a cell is
+    /// unresolved, the exponent of a chaotic one).
+    pub note: Option<String>,
     /// The error of a failed run.
     pub error: Option<String>,
 }
@@ -283,13 +357,100 @@ impl Classification {
             soil_energy_per_period_j: f64::NAN,
             exciter_power_w: f64::NAN,
             lyapunov_per_s: None,
+            lyapunov_error_per_s: None,
+            multiplier_modulus: None,
+            multiplier_arg_deg: None,
+            newton_iterations: 0,
             periods_run: 0,
             steps: 0,
             events: 0,
             stop: StopReason::Error,
+            note: None,
             error: Some(error),
         }
     }
+
+    /// The figures of a classification, in the order of [`Classification::FIGURES`]: one list for
+    /// every table that shows them (a new figure is one edit here).
+    pub fn figures(&self) -> [Figure<'_>; FIGURE_COUNT] {
+        use Figure::{Count, Float, OptFloat, Text};
+        [
+            Text(self.mode.name()),
+            Count(self.period.map(u64::from)),
+            Count(self.touchdowns.map(u64::from)),
+            Float(self.peak_force_n),
+            Float(self.mean_peak_force_n),
+            Float(self.min_force_n),
+            Float(self.contact_fraction),
+            Float(self.plate_p2p_m),
+            Float(self.frame_p2p_m),
+            Float(self.settlement_rate_m_s),
+            Float(self.soil_power_w),
+            Float(self.soil_energy_per_period_j),
+            Float(self.exciter_power_w),
+            OptFloat(self.lyapunov_per_s),
+            OptFloat(self.lyapunov_error_per_s),
+            OptFloat(self.multiplier_modulus),
+            OptFloat(self.multiplier_arg_deg),
+            Count(Some(u64::from(self.newton_iterations))),
+            Count(Some(self.periods_run)),
+            Count(Some(self.steps)),
+            Count(Some(self.events)),
+            Text(self.stop.name()),
+            Text(self.note.as_deref().unwrap_or("")),
+            Text(self.error.as_deref().unwrap_or("")),
+        ]
+    }
+
+    /// Names of [`figures`](Self::figures), with their units, as table headers.
+    pub const FIGURES: [&'static str; FIGURE_COUNT] = [
+        "mode",
+        "period",
+        "touchdowns",
+        "peak_force_n",
+        "mean_peak_force_n",
+        "min_force_n",
+        "contact_fraction",
+        "plate_p2p_m",
+        "frame_p2p_m",
+        "settlement_rate_m_s",
+        "soil_power_w",
+        "soil_energy_per_period_j",
+        "exciter_power_w",
+        "lyapunov_per_s",
+        "lyapunov_error_per_s",
+        "multiplier_modulus",
+        "multiplier_arg_deg",
+        "newton_iterations",
+        "periods_run",
+        "steps",
+        "events",
+        "stop",
+        "note",
+        "error",
+    ];
+
+    fn set_multiplier(&mut self, orbit: &PeriodicOrbit) {
+        let mu = orbit.leading();
+        self.multiplier_modulus = Some(mu.modulus());
+        self.multiplier_arg_deg = Some(mu.arg_rad().to_degrees());
+    }
+}
+
+/// Number of [`Classification::FIGURES`].
+pub const FIGURE_COUNT: usize = 24;
+
+/// One figure of a [`Classification`], for a table.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Figure<'a> {
+    /// A number (NaN: no value).
+    Float(f64),
+    /// A number that may be absent.
+    OptFloat(Option<f64>),
+    /// A count that may be absent.
+    Count(Option<u64>),
+    /// A name or a message (empty: none).
+    Text(&'a str),
 }
 
 /// Cycle range of the section components and of `z2 - z_p` over a stretch of a run.
@@ -376,19 +537,24 @@ fn classify_inner(
     let start = sim.counts();
     let weight = sim.model().params().total_weight_n();
     let floor = scale_floor(weight);
-    sim.run_periods(opts.transient_periods.min(opts.max_periods), &mut ())?;
+    let transient = opts.transient_periods.min(opts.max_periods);
+    sim.run_periods(transient, &mut ())?;
     let keep = opts.window(opts.p_max) + opts.p_max;
     let mut strobe = Stroboscope::default();
     // Per-chunk figures; the last chunks are kept for the steady-state window.
     let mut periods = PeriodStats::default();
     let mut log = EventLog::default();
     let mut ranges = Ranges::default();
+    let mut search = OrbitSearch::default();
     let mut found = None;
     let mut candidate = None;
-    let mut run = opts.transient_periods.min(opts.max_periods);
+    let mut run = transient;
+    let mut chunk = opts.probe_periods;
     while run < opts.max_periods {
-        let n = opts.chunk_periods.max(1).min(opts.max_periods - run);
+        let n = chunk.max(1).min(opts.max_periods - run);
+        chunk = opts.chunk_periods;
         let mut chunk_ranges = Ranges::default();
+        let events_before = log.events.len();
         sim.run_periods(
             n,
             &mut (&mut strobe, &mut periods, &mut log, &mut chunk_ranges),
@@ -399,11 +565,19 @@ fn classify_inner(
             strobe.samples.drain(..strobe.samples.len() - keep);
         }
         let samples: Vec<[f64; SECTION_LEN]> = strobe.samples.iter().map(|s| s.1).collect();
-        let mut scale = [0.0; SECTION_LEN];
-        for i in 0..SECTION_LEN {
-            scale[i] = ranges.span(i).max(floor[i]);
+        let scale = section_scale(&ranges, &floor);
+        // The periodic orbit by Newton's method, where the samples nearly recur.
+        if let Some((orbit, on_orbit)) = search.seek(
+            sim,
+            &samples,
+            &reduced_scale(&ranges, &floor),
+            &log.events[events_before..],
+            opts,
+        )? {
+            *sim = on_orbit;
+            return orbit_classification(sim, &orbit, &search, start, opts);
         }
-        // A period counts once two consecutive checks agree on it.
+        // Long time stepping as the fallback: a period counts once two consecutive checks agree.
         let p = detect_period(&samples, &scale, opts);
         if p.is_some() && p == candidate {
             found = p;
@@ -419,65 +593,189 @@ fn classify_inner(
     let figs = periods.periods();
     let figs = &figs[figs.len().saturating_sub(window)..];
     let t_from = figs.first().map(|f| f.t_start_s).unwrap_or(0.0);
-    let peaks: Vec<f64> = log
-        .events
+    let mut c = figures(figs, &log.events, t_from, &ranges);
+    c.newton_iterations = search.iterations;
+    match found {
+        Some(p) => {
+            let td = PeriodTotals::of(&figs[figs.len() - p..]).touchdowns;
+            c.mode = periodic_mode(c.min_force_n, PeriodTotals::of(figs).touchdowns, p, td);
+            c.period = Some(p as u32);
+            c.touchdowns = Some(td);
+            c.stop = StopReason::PeriodConfirmed;
+            c.note = Some(format!(
+                "period {p} confirmed by long time stepping; no Newton orbit{}",
+                search.why_not()
+            ));
+        }
+        None => {
+            let scale = section_scale(&ranges, &floor);
+            let totals = PeriodTotals::of(figs);
+            c.touchdowns =
+                Some((totals.touchdowns as f64 / figs.len().max(1) as f64).round() as u32);
+            c.stop = StopReason::MaxPeriods;
+            let mut strobe = Vec::new();
+            let est = if opts.lyapunov_periods > 0 {
+                Some(lyapunov_sampled(sim, &scale, opts, &mut strobe)?)
+            } else {
+                None
+            };
+            // Every p-th sample, for a torus around a period-p orbit (p curves visited in turn).
+            let curve = (1..=4).find_map(|p| {
+                let every: Vec<[f64; SECTION_LEN]> = strobe.iter().step_by(p).copied().collect();
+                closed_curve(&every, &scale)
+            });
+            c.lyapunov_per_s = est.map(|e| e.per_s);
+            c.lyapunov_error_per_s = est.map(|e| e.error_per_s);
+            // A period above p_max, to which the run converged during the exponent's window:
+            // confirmed by Newton like any other (its multipliers), and reported as such.
+            let long = if est.is_some_and(|e| !e.is_positive(opts) || curve.is_some()) {
+                long_period_orbit(sim, &strobe, &scale, &ranges, &floor, opts, &mut search)?
+            } else {
+                None
+            };
+            if let Some(orbit) = long {
+                let mut c = orbit_classification(sim, &orbit, &search, start, opts)?;
+                c.lyapunov_per_s = est.map(|e| e.per_s);
+                c.lyapunov_error_per_s = est.map(|e| e.error_per_s);
+                c.note = Some(format!(
+                    "period {} is above p_max = {}: found where the run converged during the Lyapunov window (exponent {:.3} ± {:.3} 1/s), closed by Newton",
+                    orbit.period,
+                    opts.p_max,
+                    c.lyapunov_per_s.unwrap_or(f64::NAN),
+                    c.lyapunov_error_per_s.unwrap_or(f64::NAN)
+                ));
+                return Ok(c);
+            }
+            let torus = search
+                .unstable
+                .as_ref()
+                .filter(|o| o.leading().im.abs() > 1e-6 * o.leading().modulus());
+            // A thin closed curve is evidence against chaos of its own: then the exponent must
+            // be positive beyond one more standard error to outweigh it.
+            let positive = |e: &LyapunovEstimate| {
+                e.is_positive(opts)
+                    && (curve.is_none() || e.per_s > (opts.lyapunov_sigmas + 1.0) * e.error_per_s)
+            };
+            let (mode, note) = match est {
+                Some(e) if positive(&e) => (
+                    Mode::Chaotic,
+                    format!(
+                        "no stable orbit up to period {}; Lyapunov exponent {:.3} ± {:.3} 1/s",
+                        opts.p_max, e.per_s, e.error_per_s
+                    ),
+                ),
+                Some(e) if torus.is_some() && e.per_s.abs() <= opts.lyapunov_sigmas * e.error_per_s => {
+                    let o = torus.unwrap();
+                    (
+                        Mode::QuasiPeriodic,
+                        format!(
+                            "the period-{} orbit is unstable with a complex pair |μ| = {:.4} at {:.1}°, Lyapunov exponent {:.3} ± {:.3} 1/s: a torus",
+                            o.period,
+                            o.leading().modulus(),
+                            o.leading().arg_rad().to_degrees(),
+                            e.per_s,
+                            e.error_per_s
+                        ),
+                    )
+                }
+                Some(e) if curve.is_some() => (
+                    Mode::QuasiPeriodic,
+                    format!(
+                        "no orbit up to period {}; the stroboscopic points lie on a closed curve (thickness {:.1e} of its size, largest gap {:.2} rad over {} periods): a torus; Lyapunov exponent {:.3} ± {:.3} 1/s is not positive beyond its error",
+                        opts.p_max,
+                        curve.unwrap().0,
+                        curve.unwrap().1,
+                        strobe.len(),
+                        e.per_s,
+                        e.error_per_s
+                    ),
+                ),
+                Some(e) => (
+                    Mode::Unresolved,
+                    format!(
+                        "no orbit up to period {} after {} periods{}; Lyapunov exponent {:.3} ± {:.3} 1/s is not positive beyond its error",
+                        opts.p_max, counts.periods - start.periods, search.why_not(), e.per_s, e.error_per_s
+                    ),
+                ),
+                None => (
+                    Mode::Unresolved,
+                    format!(
+                        "no orbit up to period {} after {} periods{}; no Lyapunov exponent computed",
+                        opts.p_max, counts.periods - start.periods, search.why_not()
+                    ),
+                ),
+            };
+            if let Some(o) = torus.filter(|_| mode == Mode::QuasiPeriodic) {
+                c.set_multiplier(o);
+            }
+            c.mode = mode;
+            c.note = Some(note);
+        }
+    }
+    let counts = sim.counts();
+    c.periods_run = counts.periods - start.periods + search.periods_integrated;
+    c.steps = counts.steps - start.steps;
+    c.events = counts.events() - start.events();
+    Ok(c)
+}
+
+/// The mode of a steady state with period `p`, smallest force `min_force_n`, `touchdowns` over
+/// the window and `touchdowns_per_period` per `p` periods.
+fn periodic_mode(min_force_n: f64, touchdowns: u32, p: usize, touchdowns_per_period: u32) -> Mode {
+    if min_force_n > 0.0 && touchdowns == 0 {
+        Mode::ContinuousContact
+    } else {
+        match p {
+            1 => Mode::PeriodicLossOfContact,
+            2 if touchdowns_per_period < 2 => Mode::DoubleJump,
+            2 => Mode::Period2Alternating,
+            _ => Mode::PeriodN,
+        }
+    }
+}
+
+fn section_scale(ranges: &Ranges, floor: &[f64; SECTION_LEN]) -> [f64; SECTION_LEN] {
+    let mut scale = [0.0; SECTION_LEN];
+    for i in 0..SECTION_LEN {
+        scale[i] = ranges.span(i).max(floor[i]);
+    }
+    scale
+}
+
+/// Scales of the reduced coordinates ([`crate::shooting::Reduced`]) from the section's ranges.
+fn reduced_scale(ranges: &Ranges, floor: &[f64; SECTION_LEN]) -> Reduced {
+    let s = section_scale(ranges, floor);
+    let frame = ranges.span(SECTION_LEN).max(floor[0]);
+    [s[4], s[1], frame, s[2], s[5], s[3]]
+}
+
+/// The steady-state figures over `figs` (whole periods), with the force peaks of `events` from
+/// `t_from` and the amplitudes of `ranges`. Mode and period are left to the caller.
+fn figures(
+    figs: &[crate::simulate::PeriodFigures],
+    events: &[EventRecord],
+    t_from: f64,
+    ranges: &Ranges,
+) -> Classification {
+    let peaks: Vec<f64> = events
         .iter()
         .filter(|e| e.t_s >= t_from && e.kind == EventKind::ForcePeak)
         .map(|e| e.force_before_n)
         .collect();
     let totals = PeriodTotals::of(figs);
-    let (total_s, min, touch_total) = (totals.duration_s, totals.min_force_n, totals.touchdowns);
+    let total_s = totals.duration_s;
     let mean_peak = if peaks.is_empty() {
         PeriodTotals::mean_period_peak_n(figs)
     } else {
         peaks.iter().sum::<f64>() / peaks.len() as f64
     };
-    let (mode, period, touchdowns, lyap, stop) = match found {
-        Some(p) => {
-            let td = PeriodTotals::of(&figs[figs.len() - p..]).touchdowns;
-            let mode = if min > 0.0 && touch_total == 0 {
-                Mode::ContinuousContact
-            } else {
-                match p {
-                    1 => Mode::PeriodicLossOfContact,
-                    2 if td < 2 => Mode::DoubleJump,
-                    2 => Mode::Period2Alternating,
-                    _ => Mode::PeriodN,
-                }
-            };
-            (
-                mode,
-                Some(p as u32),
-                Some(td),
-                None,
-                StopReason::PeriodConfirmed,
-            )
-        }
-        None => {
-            let mut scale = [0.0; SECTION_LEN];
-            for i in 0..SECTION_LEN {
-                scale[i] = ranges.span(i).max(floor[i]);
-            }
-            let lyap = if opts.lyapunov_periods > 0 {
-                Some(lyapunov(sim, &scale, opts)?)
-            } else {
-                None
-            };
-            let mode = match lyap {
-                Some(l) if l > opts.lyapunov_threshold_per_s => Mode::Chaotic,
-                _ => Mode::Unresolved,
-            };
-            let td = (touch_total as f64 / figs.len().max(1) as f64).round() as u32;
-            (mode, None, Some(td), lyap, StopReason::MaxPeriods)
-        }
-    };
-    Ok(Classification {
-        mode,
-        period,
-        touchdowns,
+    Classification {
+        mode: Mode::Unresolved,
+        period: None,
+        touchdowns: None,
         peak_force_n: totals.peak_force_n,
         mean_peak_force_n: mean_peak,
-        min_force_n: min,
+        min_force_n: totals.min_force_n,
         contact_fraction: totals.contact_fraction(),
         plate_p2p_m: ranges.span(4),
         frame_p2p_m: ranges.span(SECTION_LEN),
@@ -485,13 +783,474 @@ fn classify_inner(
         soil_power_w: totals.soil_energy_j / total_s,
         soil_energy_per_period_j: totals.soil_energy_j / figs.len().max(1) as f64,
         exciter_power_w: totals.exciter_energy_j / total_s,
-        lyapunov_per_s: lyap,
-        periods_run: counts.periods - start.periods,
-        steps: counts.steps - start.steps,
-        events: counts.events() - start.events(),
-        stop,
+        lyapunov_per_s: None,
+        lyapunov_error_per_s: None,
+        multiplier_modulus: None,
+        multiplier_arg_deg: None,
+        newton_iterations: 0,
+        periods_run: 0,
+        steps: 0,
+        events: 0,
+        stop: StopReason::PeriodConfirmed,
+        note: None,
         error: None,
-    })
+    }
+}
+
+/// The figures of a stable, verified orbit: `sim` stands on it at its section; it runs to the
+/// next period boundary and then `p` periods, and stands there (on the orbit) on return.
+fn orbit_classification(
+    sim: &mut Simulation,
+    orbit: &PeriodicOrbit,
+    search: &OrbitSearch,
+    start: crate::simulate::RunCounts,
+    opts: &ClassifyOptions,
+) -> Result<Classification, SimError> {
+    let _ = opts;
+    let next = (sim.t_s() / sim.period_s()).floor() + 1.0;
+    sim.run_until(next * sim.period_s(), &mut ())?;
+    let p = orbit.period as usize;
+    let mut periods = PeriodStats::default();
+    let mut log = EventLog::default();
+    let mut ranges = Ranges::default();
+    sim.run_periods(p as u64, &mut (&mut periods, &mut log, &mut ranges))?;
+    let figs = periods.periods();
+    let t_from = figs.first().map(|f| f.t_start_s).unwrap_or(0.0);
+    let mut c = figures(figs, &log.events, t_from, &ranges);
+    let td = PeriodTotals::of(figs).touchdowns;
+    c.mode = periodic_mode(c.min_force_n, td, p, td);
+    c.period = Some(orbit.period);
+    c.touchdowns = Some(td);
+    c.stop = StopReason::OrbitConverged;
+    c.set_multiplier(orbit);
+    c.newton_iterations = search.iterations;
+    let counts = sim.counts();
+    c.periods_run = counts.periods - start.periods + search.periods_integrated;
+    c.steps = counts.steps - start.steps;
+    c.events = counts.events() - start.events();
+    Ok(c)
+}
+
+/// The state of the orbit search of one cell: what was tried and what it cost.
+#[derive(Debug, Default)]
+struct OrbitSearch {
+    attempts: u32,
+    iterations: u32,
+    periods_integrated: u64,
+    /// The loose residual at the last attempt of each period.
+    tried: Vec<(usize, f64)>,
+    /// The last unstable orbit found.
+    unstable: Option<PeriodicOrbit>,
+    /// A stable orbit the run has not gone to (yet: it is checked again at the next chunks;
+    /// for good: a coexisting attractor).
+    elsewhere: Option<PeriodicOrbit>,
+    /// How often `elsewhere` was checked again without a new search.
+    pending_checks: u32,
+    last_error: Option<String>,
+}
+
+impl OrbitSearch {
+    /// Tries Newton on the periods whose samples nearly recur; returns the orbit and a run
+    /// standing on it at its section when a stable one is found that the run goes to.
+    fn seek(
+        &mut self,
+        sim: &Simulation,
+        samples: &[[f64; SECTION_LEN]],
+        scale: &Reduced,
+        chunk_events: &[EventRecord],
+        opts: &ClassifyOptions,
+    ) -> Result<Option<(PeriodicOrbit, Simulation)>, SimError> {
+        if opts.max_shooting_attempts == 0 {
+            return Ok(None);
+        }
+        let section_scale = {
+            let mut s = [0.0; SECTION_LEN];
+            for (i, v) in s.iter_mut().enumerate() {
+                *v = match i {
+                    0 => scale[0].max(scale[2]),
+                    1 => scale[1],
+                    2 => scale[3],
+                    3 => scale[5],
+                    4 => scale[0],
+                    _ => scale[4],
+                };
+            }
+            s
+        };
+        let period_s = sim.period_s();
+        // A stable orbit found before, that the run had not reached yet: has it now?
+        if let Some(orbit) = self.elsewhere.take() {
+            let mut probe = sim.clone();
+            let offset = (orbit.t0_s / period_s).rem_euclid(1.0);
+            probe.run_until(sim.t_s() + offset * period_s, &mut ())?;
+            if goes_to(&mut probe, &orbit, scale, opts)? {
+                return Ok(Some(Self::stand_on(probe, orbit)?));
+            }
+            self.elsewhere = Some(orbit);
+            if self.pending_checks < 8 {
+                self.pending_checks += 1;
+                return Ok(None);
+            }
+        }
+        let offset = quiet_offset(chunk_events, period_s);
+        let mut this_call = 0;
+        for (p, r) in near_recurrences(samples, &section_scale, opts) {
+            if self.attempts >= opts.max_shooting_attempts || this_call >= 2 {
+                break;
+            }
+            // Retry a period only once the run has come ten times closer to recurring.
+            if let Some(&(_, before)) = self.tried.iter().find(|(q, _)| *q == p) {
+                if r > 0.1 * before {
+                    continue;
+                }
+            }
+            self.tried.retain(|(q, _)| *q != p);
+            self.tried.push((p, r));
+            self.attempts += 1;
+            this_call += 1;
+            let mut probe = sim.clone();
+            probe.run_until(sim.t_s() + offset * period_s, &mut ())?;
+            let section = Section::of(&probe);
+            let mut cost = 0;
+            let result = shoot_counted(
+                sim.model().params(),
+                *sim.tolerances(),
+                &section,
+                p as u32,
+                scale,
+                &opts.shooting,
+                &mut cost,
+            );
+            self.periods_integrated += cost;
+            let result = result.and_then(|o| {
+                crate::shooting::minimal_period(
+                    sim.model().params(),
+                    *sim.tolerances(),
+                    o,
+                    scale,
+                    &opts.shooting,
+                    &mut self.periods_integrated,
+                )
+            });
+            let orbit = match result {
+                Ok(o) => o,
+                Err(e) => {
+                    self.last_error = Some(e.to_string());
+                    continue;
+                }
+            };
+            self.iterations += orbit.iterations;
+            if !orbit.is_stable() {
+                self.unstable = Some(orbit);
+                continue;
+            }
+            if goes_to(&mut probe, &orbit, scale, opts)? {
+                return Ok(Some(Self::stand_on(probe, orbit)?));
+            }
+            self.elsewhere = Some(orbit);
+        }
+        Ok(None)
+    }
+
+    /// `probe`, which stands at a section time of `orbit`, set exactly onto it (with its own
+    /// plastic displacement and soil work).
+    fn stand_on(
+        mut probe: Simulation,
+        orbit: PeriodicOrbit,
+    ) -> Result<(PeriodicOrbit, Simulation), SimError> {
+        let (y, _) = probe.raw_state();
+        let zp = y[crate::model::idx::ZP];
+        let w = y[crate::model::idx::WSOIL];
+        probe.set_state(orbit.raw_state(zp, w), orbit.phase)?;
+        Ok((orbit, probe))
+    }
+
+    /// Why no orbit was taken, for a cell's note (empty when nothing was tried).
+    fn why_not(&self) -> String {
+        if let Some(o) = &self.elsewhere {
+            return format!(
+                " (a stable period-{} orbit exists, |μ| = {:.4}, but the run from rest does not go to it)",
+                o.period,
+                o.leading().modulus()
+            );
+        }
+        if let Some(o) = &self.unstable {
+            return format!(
+                " (period-{} orbit unstable, |μ| = {:.4})",
+                o.period,
+                o.leading().modulus()
+            );
+        }
+        match &self.last_error {
+            Some(e) => format!(" ({e})"),
+            None => String::new(),
+        }
+    }
+}
+
+/// Periods `p <= p_max` whose last two sample pairs `x_k`, `x_{k-p}` agree to `loose_tol` of the
+/// scale, smallest `p` first, with that residual. Periods 1 and 2 are candidates up to ten times
+/// `loose_tol`: a slowly decaying transient that turns (a complex multiplier) can recur better
+/// after many periods than after one or two, and Newton's basin is wide.
+fn near_recurrences(
+    samples: &[[f64; SECTION_LEN]],
+    scale: &[f64; SECTION_LEN],
+    opts: &ClassifyOptions,
+) -> Vec<(usize, f64)> {
+    let n = samples.len();
+    let mut out = Vec::new();
+    for p in 1..=opts.p_max {
+        if n < p + 2 {
+            break;
+        }
+        let mut r: f64 = 0.0;
+        for k in [n - 1, n - 2] {
+            for i in 0..SECTION_LEN {
+                let d = ((samples[k][i] - samples[k - p][i]) / scale[i]).abs();
+                r = if d.is_nan() { f64::INFINITY } else { r.max(d) };
+            }
+        }
+        let tol = if p <= 2 {
+            10.0 * opts.loose_tol
+        } else {
+            opts.loose_tol
+        };
+        if r < tol {
+            out.push((p, r));
+        }
+    }
+    out
+}
+
+/// The offset into a period, as a fraction, farthest from every event of `events`.
+fn quiet_offset(events: &[EventRecord], period_s: f64) -> f64 {
+    const BINS: usize = 64;
+    let mut hist = [0usize; BINS];
+    for e in events {
+        let phase = (e.t_s / period_s).rem_euclid(1.0);
+        hist[((phase * BINS as f64) as usize).min(BINS - 1)] += 1;
+    }
+    quietest_phase(&hist)
+}
+
+/// Does the run in `probe` (standing at the orbit's section) go to `orbit`? Its distance to the
+/// orbit, every `p` periods, must shrink as the leading multiplier predicts: after `m` returns
+/// to below `3 |μ|^m` of the first distance, or to the integration's noise.
+fn goes_to(
+    probe: &mut Simulation,
+    orbit: &PeriodicOrbit,
+    scale: &Reduced,
+    opts: &ClassifyOptions,
+) -> Result<bool, SimError> {
+    let free = crate::shooting::free_coords(orbit.phase);
+    let distance = |sim: &Simulation| -> f64 {
+        let (y, phase) = sim.raw_state();
+        if phase != orbit.phase {
+            return f64::INFINITY;
+        }
+        let u = crate::shooting::reduce(&y);
+        free.iter()
+            .map(|&i| ((u[i] - orbit.state[i]) / scale[i]).abs())
+            .fold(0.0, f64::max)
+    };
+    const AT_ORBIT: f64 = 1e-6;
+    let d0 = distance(probe);
+    if d0 <= AT_ORBIT {
+        return Ok(true);
+    }
+    if d0.is_nan() || d0 > 10.0 * opts.loose_tol {
+        return Ok(false);
+    }
+    let rho = orbit.leading().modulus();
+    // Enough returns for the prediction to halve the distance, 2 to 8.
+    let m = if rho < 0.5 {
+        2
+    } else {
+        ((0.5f64.ln() / rho.ln()).ceil() as u32).clamp(2, 8)
+    };
+    let span = orbit.period as f64 * probe.period_s();
+    let t0 = probe.t_s();
+    let mut d = d0;
+    for j in 1..=m {
+        probe.run_until(t0 + j as f64 * span, &mut ())?;
+        d = distance(probe);
+        if d <= AT_ORBIT {
+            return Ok(true);
+        }
+    }
+    Ok(d < d0 && d <= 3.0 * d0 * rho.powi(m as i32) + 10.0 * AT_ORBIT)
+}
+
+/// The smallest period `p` in `(p_max, LONG_PERIOD_FACTOR p_max]` with which the last
+/// stroboscopic `samples` repeat to `loose_tol / 100` of the scale, as a stable orbit closed by
+/// Newton from where `sim` stands (`sim` must stand at the end of `samples`).
+fn long_period_orbit(
+    sim: &mut Simulation,
+    samples: &[[f64; SECTION_LEN]],
+    scale: &[f64; SECTION_LEN],
+    ranges: &Ranges,
+    floor: &[f64; SECTION_LEN],
+    opts: &ClassifyOptions,
+    search: &mut OrbitSearch,
+) -> Result<Option<PeriodicOrbit>, SimError> {
+    let n = samples.len();
+    let tol = opts.loose_tol / 100.0;
+    let found = (opts.p_max + 1..=LONG_PERIOD_FACTOR * opts.p_max)
+        .take_while(|p| n > 2 * p)
+        .find(|&p| {
+            (n - p..n).all(|k| {
+                (0..SECTION_LEN)
+                    .all(|i| ((samples[k][i] - samples[k - p][i]) / scale[i]).abs() < tol)
+            })
+        });
+    let Some(p) = found else {
+        return Ok(None);
+    };
+    let rscale = reduced_scale(ranges, floor);
+    let mut probe = sim.clone();
+    probe.run_until(sim.t_s() + 0.5 * sim.period_s(), &mut ())?;
+    let section = Section::of(&probe);
+    let params = *sim.model().params();
+    let tol_ = *sim.tolerances();
+    let orbit = shoot_counted(
+        &params,
+        tol_,
+        &section,
+        p as u32,
+        &rscale,
+        &opts.shooting,
+        &mut search.periods_integrated,
+    )
+    .and_then(|o| {
+        crate::shooting::minimal_period(
+            &params,
+            tol_,
+            o,
+            &rscale,
+            &opts.shooting,
+            &mut search.periods_integrated,
+        )
+    });
+    match orbit {
+        Ok(o) if o.is_stable() => {
+            search.iterations += o.iterations;
+            let (orbit, on) = OrbitSearch::stand_on(probe, o)?;
+            *sim = on;
+            Ok(Some(orbit))
+        }
+        _ => Ok(None),
+    }
+}
+
+/// Periods up to this multiple of `p_max` are looked for in the Lyapunov window.
+pub const LONG_PERIOD_FACTOR: usize = 4;
+
+/// Do the stroboscopic `samples` (scaled by `scale`) lie on one thin closed curve around their
+/// centre, as on an invariant circle (a torus of the flow)? In the plane of their two principal
+/// components, sorted by angle around the centroid, neighbouring points must have nearly the same
+/// radius (the median jump below 3/N of the median radius for N points, about three point
+/// spacings) and fill every angle (no gap above
+/// 0.3 rad). Returns `(median jump / median radius, largest gap in rad)` when they do. A chaotic
+/// cloud fails the first test; a periodic orbit (a few points) the second.
+fn closed_curve(samples: &[[f64; SECTION_LEN]], scale: &[f64; SECTION_LEN]) -> Option<(f64, f64)> {
+    use nalgebra::{SMatrix, SVector};
+    let last = &samples[samples.len().saturating_sub(1500)..];
+    if last.len() < 150 {
+        return None;
+    }
+    let n = last.len() as f64;
+    let pts: Vec<SVector<f64, SECTION_LEN>> = last
+        .iter()
+        .map(|x| SVector::from_fn(|i, _| x[i] / scale[i]))
+        .collect();
+    let mean = pts.iter().sum::<SVector<f64, SECTION_LEN>>() / n;
+    let mut cov = SMatrix::<f64, SECTION_LEN, SECTION_LEN>::zeros();
+    for p in &pts {
+        let d = p - mean;
+        cov += d * d.transpose();
+    }
+    let eig = (cov / n).symmetric_eigen();
+    let mut order: Vec<usize> = (0..SECTION_LEN).collect();
+    order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
+    let (u, v) = (
+        eig.eigenvectors.column(order[0]),
+        eig.eigenvectors.column(order[1]),
+    );
+    let mut polar: Vec<(f64, f64)> = pts
+        .iter()
+        .map(|p| {
+            let d = p - mean;
+            let (a, b) = (d.dot(&u), d.dot(&v));
+            (b.atan2(a), a.hypot(b))
+        })
+        .collect();
+    if polar.iter().any(|(a, r)| !a.is_finite() || !r.is_finite()) {
+        return None;
+    }
+    polar.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut radii: Vec<f64> = polar.iter().map(|p| p.1).collect();
+    let mut jumps: Vec<f64> = polar.windows(2).map(|w| (w[1].1 - w[0].1).abs()).collect();
+    let gap = polar.windows(2).map(|w| w[1].0 - w[0].0).fold(
+        polar[0].0 + std::f64::consts::TAU - polar[polar.len() - 1].0,
+        f64::max,
+    );
+    radii.sort_by(f64::total_cmp);
+    jumps.sort_by(f64::total_cmp);
+    let r_med = radii[radii.len() / 2];
+    if r_med <= 0.0 {
+        return None;
+    }
+    let thick = jumps[jumps.len() / 2] / r_med;
+    // Points on a smooth curve, N of them, are about 1/N of its length apart, so neighbours'
+    // radii differ by about that much; a cloud's by its whole width.
+    (thick < 3.0 / n && gap < 0.3).then_some((thick, gap))
+}
+
+/// A largest Lyapunov exponent with its statistical error.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LyapunovEstimate {
+    /// The exponent, 1/s.
+    pub per_s: f64,
+    /// Its standard error from the spread of block means over the averaging window, 1/s.
+    pub error_per_s: f64,
+    /// Periods averaged over.
+    pub periods: u64,
+}
+
+impl LyapunovEstimate {
+    fn of(per_s: f64, blocks: &[f64], periods: u64) -> Self {
+        let n = blocks.len() as f64;
+        let mean = blocks.iter().sum::<f64>() / n;
+        let var = blocks.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+        Self {
+            per_s,
+            error_per_s: (var / n).sqrt(),
+            periods,
+        }
+    }
+
+    /// Positive beyond `lyapunov_sigmas` standard errors and above the threshold.
+    pub fn is_positive(&self, opts: &ClassifyOptions) -> bool {
+        self.per_s > opts.lyapunov_threshold_per_s
+            && self.per_s > opts.lyapunov_sigmas * self.error_per_s
+    }
+
+    /// Zero within `lyapunov_sigmas` errors, the error itself within `lyapunov_zero_per_s`.
+    pub fn is_zero(&self, opts: &ClassifyOptions) -> bool {
+        self.per_s.abs() <= opts.lyapunov_sigmas * self.error_per_s
+            && self.error_per_s <= opts.lyapunov_zero_per_s
+    }
+
+    /// Negative beyond `lyapunov_sigmas` errors (the run converges: a period above `p_max`, or
+    /// a transient longer than the run).
+    pub fn is_negative(&self, opts: &ClassifyOptions) -> bool {
+        self.per_s < -opts.lyapunov_sigmas * self.error_per_s
+    }
+
+    /// Positive, zero or negative beyond the error.
+    pub fn is_conclusive(&self, opts: &ClassifyOptions) -> bool {
+        self.is_positive(opts) || self.is_zero(opts) || self.is_negative(opts)
+    }
 }
 
 /// Largest Lyapunov exponent, 1/s, by Benettin's method: a partner run displaced by `d0` (in
@@ -502,24 +1261,58 @@ pub fn lyapunov(
     scale: &[f64; SECTION_LEN],
     opts: &ClassifyOptions,
 ) -> Result<f64, SimError> {
+    Ok(lyapunov_estimate(sim, scale, opts)?.per_s)
+}
+
+/// As [`lyapunov`], with the standard error: the window is cut into blocks of
+/// `lyapunov_periods / LYAPUNOV_BLOCKS` periods, and the error is the standard deviation of the
+/// block exponents over the square root of their number. While the answer is not clear (neither
+/// positive nor zero beyond the error, see [`LyapunovEstimate::is_conclusive`]) the window grows
+/// by `lyapunov_periods` at a time, up to `lyapunov_max_periods`.
+pub fn lyapunov_estimate(
+    sim: &mut Simulation,
+    scale: &[f64; SECTION_LEN],
+    opts: &ClassifyOptions,
+) -> Result<LyapunovEstimate, SimError> {
+    lyapunov_sampled(sim, scale, opts, &mut Vec::new())
+}
+
+/// As [`lyapunov_estimate`], keeping the reference run's stroboscopic samples in `samples`.
+fn lyapunov_sampled(
+    sim: &mut Simulation,
+    scale: &[f64; SECTION_LEN],
+    opts: &ClassifyOptions,
+    samples: &mut Vec<[f64; SECTION_LEN]>,
+) -> Result<LyapunovEstimate, SimError> {
     let d0 = opts.lyapunov_d0;
     let mut partner = sim.clone();
     let (mut y, phase) = partner.raw_state();
     // Displace the plate velocity by d0 of its scale.
     y[crate::model::idx::V1] += d0 * scale[1];
     partner.set_state(y, phase)?;
+    let round = opts.lyapunov_periods.max(LYAPUNOV_BLOCKS as u64);
+    let per_block = round / LYAPUNOV_BLOCKS as u64;
+    let most = opts.lyapunov_max_periods.max(round);
+    let mut blocks: Vec<f64> = Vec::new();
+    let mut block = 0.0;
     let mut sum_log = 0.0;
     let mut counted = 0u64;
-    for _ in 0..opts.lyapunov_periods {
+    let mut run = 0u64;
+    let period_s = sim.period_s();
+    loop {
         sim.run_periods(1, &mut ())?;
         partner.run_periods(1, &mut ())?;
+        run += 1;
         let a = section_of(&sim.state());
+        samples.push(a);
         let b = section_of(&partner.state());
         let d = scaled_distance(&a, &b, scale);
         let (ya, pa) = sim.raw_state();
         let (yb, pb) = partner.raw_state();
         if pa == pb && d > 0.0 && d.is_finite() {
-            sum_log += (d / d0).ln();
+            let growth = (d / d0).ln();
+            sum_log += growth;
+            block += growth;
             counted += 1;
             let s = d0 / d;
             let mut y = [0.0; STATE_LEN];
@@ -533,14 +1326,29 @@ pub fn lyapunov(
             y[crate::model::idx::V1] += d0 * scale[1];
             partner.set_state(y, pa)?;
         }
+        if run.is_multiple_of(per_block) {
+            blocks.push(block / (period_s * per_block as f64));
+            block = 0.0;
+        }
+        if run.is_multiple_of(round) {
+            let est = LyapunovEstimate::of(sum_log / (period_s * run as f64), &blocks, run);
+            if counted == 0 || est.is_conclusive(opts) || run + round > most {
+                return Ok(if counted == 0 {
+                    LyapunovEstimate {
+                        per_s: f64::NAN,
+                        error_per_s: f64::NAN,
+                        periods: run,
+                    }
+                } else {
+                    est
+                });
+            }
+        }
     }
-    let span = sim.period_s() * opts.lyapunov_periods as f64;
-    Ok(if counted == 0 {
-        f64::NAN
-    } else {
-        sum_log / span
-    })
 }
+
+/// Blocks of each `lyapunov_periods` of the averaging window, for the error estimate.
+pub const LYAPUNOV_BLOCKS: usize = 10;
 
 fn scaled_distance(
     a: &[f64; SECTION_LEN],

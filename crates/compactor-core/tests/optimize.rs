@@ -125,8 +125,9 @@ fn optimiser_finds_the_best_safe_cell_of_a_fine_map_at_a_fraction_of_its_cost() 
                     Mode::Period2Alternating => 'A',
                     Mode::PeriodN => 'N',
                     Mode::Chaotic => 'X',
+                    Mode::QuasiPeriodic => 'Q',
                     Mode::Unresolved => '?',
-                    Mode::Failed => '!',
+                    _ => '!',
                 };
                 if ok[j * nf + i] {
                     ch.to_ascii_uppercase()

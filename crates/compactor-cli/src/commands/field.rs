@@ -1137,7 +1137,7 @@ pub fn render_timeline(
     timeline: &[field_io::ModeWindow],
 ) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
     use crate::plot::{
-        mode_categories, CategoryCell, CategoryMap, Figure, Format, GridAxes, ModeCategory,
+        mode_categories, mode_code, CategoryCell, CategoryMap, Figure, Format, GridAxes,
     };
     let mut csv = String::from("t_start_s,t_end_s,freq_hz,mode,period,touchdowns,peak_force_n\n");
     let opt = |v: Option<u32>| v.map(|x| x.to_string()).unwrap_or_default();
@@ -1165,19 +1165,7 @@ pub fn render_timeline(
     let cells = timeline
         .iter()
         .map(|w| {
-            let c = match w.mode {
-                compactor_core::modes::Mode::ContinuousContact => ModeCategory::ContinuousContact,
-                compactor_core::modes::Mode::PeriodicLossOfContact => {
-                    ModeCategory::PeriodicLossOfContact
-                }
-                compactor_core::modes::Mode::DoubleJump => ModeCategory::DoubleJump,
-                compactor_core::modes::Mode::Period2Alternating => ModeCategory::Period2Alternating,
-                compactor_core::modes::Mode::PeriodN => ModeCategory::PeriodN,
-                compactor_core::modes::Mode::Chaotic => ModeCategory::Chaotic,
-                compactor_core::modes::Mode::Unresolved => ModeCategory::Unresolved,
-                compactor_core::modes::Mode::Failed => ModeCategory::Failed,
-            };
-            let cell = CategoryCell::new(c.code());
+            let cell = CategoryCell::new(mode_code(w.mode));
             match w.period {
                 Some(p) if p > 2 => cell.text(p.to_string()),
                 _ => cell,
@@ -1185,7 +1173,9 @@ pub fn render_timeline(
         })
         .collect();
     let mut cats = mode_categories();
-    if let Some(u) = cats.get_mut(ModeCategory::Unresolved.code() as usize) {
+    if let Some(u) = cats.get_mut(usize::from(mode_code(
+        compactor_core::modes::Mode::Unresolved,
+    ))) {
         u.label = "irregular".into();
     }
     let fig = CategoryMap::new(axes, cats, cells)

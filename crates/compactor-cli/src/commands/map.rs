@@ -829,13 +829,9 @@ pub fn report(
         ctx.note(format!("{h} cells differ between the up and down sweeps"));
     }
     if summary.unresolved > 0 {
-        let max = id
-            .classify
-            .get("max_periods")
-            .and_then(|v| v.as_u64())
-            .unwrap_or(0);
         ctx.warn(format!(
-            "{} cells unresolved: still changing after {max} periods (raise --max-periods)",
+            "{} cells unresolved: the note column of map.csv says why for each (a longer \
+             --max-periods or a larger --p-max may decide them)",
             summary.unresolved
         ));
     }

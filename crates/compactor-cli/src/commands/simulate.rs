@@ -12,6 +12,7 @@ use std::time::Instant;
 use anyhow::{bail, Context as _};
 use clap::Args;
 use compactor_core::model::{EventKind, PlateState};
+use compactor_core::modes::{classify, Classification, ClassifyOptions};
 use compactor_core::ode::Tolerances;
 use compactor_core::simulate::{
     EventLog, EventRecord, PeriodFigures, PeriodStats, PeriodTotals, Recorder, RunCounts,
@@ -195,6 +196,9 @@ pub struct RunResult {
     pub tolerances: Tolerances,
     /// Wall time of the integration, s.
     pub wall_s: f64,
+    /// The steady state the machine reaches from rest (the map's classification of this point:
+    /// mode, period, leading Floquet multiplier, Newton iterations, ...).
+    pub steady_state: Classification,
 }
 
 /// Runs `plan`; `progress` is told the periods done so far.
@@ -243,6 +247,11 @@ pub fn run_plan(
         counts: sim.counts(),
         tolerances: *sim.tolerances(),
         wall_s: start.elapsed().as_secs_f64(),
+        steady_state: classify(
+            &plan.scenario.params,
+            plan.tolerances,
+            &ClassifyOptions::default(),
+        ),
     })
 }
 
@@ -361,6 +370,8 @@ pub struct Summary<'a> {
     pub last_periods_summary: LastSummary,
     /// Per-period figures of the last periods, oldest first.
     pub last_periods: &'a [PeriodFigures],
+    /// The steady state reached from rest, classified as a map cell is.
+    pub steady_state: &'a Classification,
 }
 
 /// What was run.
@@ -486,6 +497,7 @@ pub fn render(
         wall_time_s: r.wall_s,
         last_periods_summary: LastSummary::of(r),
         last_periods: &r.last_periods,
+        steady_state: &r.steady_state,
     };
     let mut json = serde_json::to_vec_pretty(&summary).context("summary.json")?;
     json.push(b'\n');
@@ -516,6 +528,33 @@ pub fn render(
     Ok(files)
 }
 
+/// One line on the steady state: mode, period, and what the leading multiplier means.
+fn steady_line(c: &Classification) -> String {
+    let period = c
+        .period
+        .map(|p| format!(", period {p}"))
+        .unwrap_or_default();
+    let mu = match (c.multiplier_modulus, c.multiplier_arg_deg, c.period) {
+        (Some(m), Some(a), Some(p)) => format!(
+            "; leading Floquet multiplier {} at {} deg: a disturbance shrinks to {} % of itself every {p} period{}",
+            num(m),
+            num(a),
+            num((100.0 * m).round()),
+            if p == 1 { "" } else { "s" }
+        ),
+        _ => String::new(),
+    };
+    let note = c
+        .note
+        .as_ref()
+        .map(|n| format!(" ({n})"))
+        .unwrap_or_default();
+    format!(
+        "  steady state from rest: {}{period}{mu}{note}\n",
+        c.mode.label()
+    )
+}
+
 /// The short human summary printed on stdout.
 pub fn human_summary(plan: &Plan, r: &RunResult, out_dir: &str) -> String {
     let c = &r.counts;
@@ -540,6 +579,7 @@ pub fn human_summary(plan: &Plan, r: &RunResult, out_dir: &str) -> String {
         num(last.contact_fraction),
         num(last.touchdowns_per_period)
     );
+    s += &steady_line(&r.steady_state);
     s += &format!(
         "  wall time {} s; wrote {} rows to {out_dir}/timeseries.csv, {} events, summary.json, forces.png, forces.svg\n",
         num(r.wall_s),

@@ -10,6 +10,7 @@ use super::common::{
     edges, frame, plot_err, swatch_legend, text_width, tick_fn, DESC_PX, LABEL_PX,
 };
 use super::{Figure, GridAxes, Rgb, FONT};
+use compactor_core::modes::Mode;
 
 /// One category of a [`CategoryMap`].
 #[derive(Debug, Clone, PartialEq)]
@@ -22,90 +23,41 @@ pub struct Category {
     pub color: Rgb,
 }
 
-/// The operating modes of a mode map, with their fixed codes and colours.
-///
-/// Colours from the Okabe–Ito palette (colour-blind friendly) plus grey and black; the code is
-/// the discriminant (`ModeCategory::Chaotic as u8 == 5`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-#[repr(u8)]
-pub enum ModeCategory {
-    /// The plate never leaves the soil. Sky blue.
-    ContinuousContact = 0,
-    /// The plate lifts off once per exciter period. Bluish green.
-    PeriodicLossOfContact = 1,
-    /// Lift-off with a soil-force spike every other period. Orange.
-    DoubleJump = 2,
-    /// Period 2 without a double jump. Reddish purple.
-    Period2Alternating = 3,
-    /// Period `p > 2`. Blue.
-    PeriodN = 4,
-    /// No period, positive Lyapunov exponent. Vermillion.
-    Chaotic = 5,
-    /// Still changing at the maximum run length. Light grey.
-    Unresolved = 6,
-    /// The simulation of the cell failed. Black.
-    Failed = 7,
-}
-
-impl ModeCategory {
-    /// All modes in code order.
-    pub const ALL: [ModeCategory; 8] = [
-        ModeCategory::ContinuousContact,
-        ModeCategory::PeriodicLossOfContact,
-        ModeCategory::DoubleJump,
-        ModeCategory::Period2Alternating,
-        ModeCategory::PeriodN,
-        ModeCategory::Chaotic,
-        ModeCategory::Unresolved,
-        ModeCategory::Failed,
-    ];
-
-    /// The cell code.
-    pub fn code(self) -> u8 {
-        self as u8
-    }
-
-    /// The name in the legend.
-    pub fn label(self) -> &'static str {
-        match self {
-            ModeCategory::ContinuousContact => "continuous contact",
-            ModeCategory::PeriodicLossOfContact => "periodic loss of contact",
-            ModeCategory::DoubleJump => "double jump",
-            ModeCategory::Period2Alternating => "period-2 alternating",
-            ModeCategory::PeriodN => "period-n",
-            ModeCategory::Chaotic => "chaotic",
-            ModeCategory::Unresolved => "unresolved",
-            ModeCategory::Failed => "failed",
-        }
-    }
-
-    /// The fill colour.
-    pub fn color(self) -> Rgb {
-        match self {
-            ModeCategory::ContinuousContact => Rgb::hex(0x56B4E9),
-            ModeCategory::PeriodicLossOfContact => Rgb::hex(0x009E73),
-            ModeCategory::DoubleJump => Rgb::hex(0xE69F00),
-            ModeCategory::Period2Alternating => Rgb::hex(0xCC79A7),
-            ModeCategory::PeriodN => Rgb::hex(0x0072B2),
-            ModeCategory::Chaotic => Rgb::hex(0xD55E00),
-            ModeCategory::Unresolved => Rgb::hex(0xC8C8C8),
-            ModeCategory::Failed => Rgb::hex(0x000000),
-        }
-    }
-
-    /// As a legend [`Category`].
-    pub fn category(self) -> Category {
-        Category {
-            code: self.code(),
-            label: self.label().to_string(),
-            color: self.color(),
-        }
+/// The colour of `mode` in a mode map: the Okabe–Ito palette (colour-blind friendly) plus
+/// yellow, grey and black.
+pub fn mode_color(mode: Mode) -> Rgb {
+    match mode {
+        Mode::ContinuousContact => Rgb::hex(0x56B4E9),
+        Mode::PeriodicLossOfContact => Rgb::hex(0x009E73),
+        Mode::DoubleJump => Rgb::hex(0xE69F00),
+        Mode::Period2Alternating => Rgb::hex(0xCC79A7),
+        Mode::PeriodN => Rgb::hex(0x0072B2),
+        Mode::Chaotic => Rgb::hex(0xD55E00),
+        Mode::QuasiPeriodic => Rgb::hex(0xF0E442),
+        Mode::Unresolved => Rgb::hex(0xC8C8C8),
+        _ => Rgb::hex(0x000000),
     }
 }
 
-/// The eight mode categories in code order, for [`CategoryMap::categories`].
+/// The cell code of `mode` in a [`CategoryMap`] whose categories are [`mode_categories`]: its
+/// position in the core's [`Mode::ALL`].
+pub fn mode_code(mode: Mode) -> u8 {
+    Mode::ALL
+        .iter()
+        .position(|m| *m == mode)
+        .unwrap_or(Mode::ALL.len() - 1) as u8
+}
+
+/// The mode categories in code order, for [`CategoryMap::categories`].
 pub fn mode_categories() -> Vec<Category> {
-    ModeCategory::ALL.iter().map(|m| m.category()).collect()
+    Mode::ALL
+        .iter()
+        .map(|&m| Category {
+            code: mode_code(m),
+            label: m.label().to_string(),
+            color: mode_color(m),
+        })
+        .collect()
 }
 
 /// One cell: its category code and an optional short text (e.g. `"3"` for period 3).
@@ -307,9 +259,9 @@ mod tests {
         let y: Vec<f64> = (0..ny).map(|i| 100.0 * i as f64).collect();
         let cells = (0..nx * ny)
             .map(|i| {
-                let m = ModeCategory::ALL[(i / 3) % 8];
-                let cell = CategoryCell::new(m.code());
-                if m == ModeCategory::PeriodN {
+                let m = Mode::ALL[(i / 3) % Mode::ALL.len()];
+                let cell = CategoryCell::new(mode_code(m));
+                if m == Mode::PeriodN {
                     cell.text("3")
                 } else {
                     cell
@@ -327,7 +279,7 @@ mod tests {
     #[test]
     fn mode_map_png_has_every_mode_colour_and_svg_has_labels() {
         let map = demo(31, 12);
-        let colours: Vec<Rgb> = ModeCategory::ALL.iter().map(|m| m.color()).collect();
+        let colours: Vec<Rgb> = Mode::ALL.iter().map(|&m| mode_color(m)).collect();
         check_png(&map, &colours);
         check_svg(
             &map,
@@ -373,8 +325,19 @@ mod tests {
     }
 
     #[test]
-    fn codes_are_the_discriminants() {
-        assert_eq!(ModeCategory::Chaotic.code(), 5);
-        assert_eq!(mode_categories()[7].label, "failed");
+    fn codes_are_positions_in_the_core_list() {
+        assert_eq!(mode_code(Mode::Chaotic), 5);
+        let failed = usize::from(mode_code(Mode::Failed));
+        assert_eq!(mode_categories()[failed].label, "failed");
+        let mut colours: Vec<u32> = Mode::ALL
+            .iter()
+            .map(|&m| {
+                let c = mode_color(m);
+                (u32::from(c.0) << 16) | (u32::from(c.1) << 8) | u32::from(c.2)
+            })
+            .collect();
+        colours.sort_unstable();
+        colours.dedup();
+        assert_eq!(colours.len(), Mode::ALL.len(), "one colour per mode");
     }
 }

@@ -45,7 +45,9 @@ use anyhow::{bail, Context as _};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-pub use categorical::{mode_categories, Category, CategoryCell, CategoryMap, ModeCategory};
+pub use categorical::{
+    mode_categories, mode_code, mode_color, Category, CategoryCell, CategoryMap,
+};
 pub use common::GridAxes;
 pub use continuous::{viridis, ValueMap};
 pub use lines::{LinePlot, Panel, Series};
@@ -298,6 +300,7 @@ mod gallery {
     #[test]
     #[ignore = "writes pictures for a person to look at"]
     fn gallery() {
+        use compactor_core::modes::Mode;
         let dir = std::env::var("COMPACTOR_PLOT_GALLERY").unwrap_or_else(|_| "gallery".into());
         let out = OutputDir::create(dir).unwrap();
         let t: Vec<f64> = (0..800).map(|i| i as f64 * 1e-4).collect();
@@ -321,9 +324,9 @@ mod gallery {
         let y: Vec<f64> = (0..16).map(|i| 200.0 * i as f64).collect();
         let cells = (0..x.len() * y.len())
             .map(|i| {
-                let m = ModeCategory::ALL[(i % 61 / 8 + i / 61 / 4) % 8];
-                let c = CategoryCell::new(m.code());
-                if m == ModeCategory::PeriodN {
+                let m = Mode::ALL[(i % 61 / 8 + i / 61 / 4) % Mode::ALL.len()];
+                let c = CategoryCell::new(mode_code(m));
+                if m == Mode::PeriodN {
                     c.text("3")
                 } else {
                     c

@@ -1,0 +1,542 @@
+//! Periodic orbits by shooting: Newton's method on the stroboscopic map, and their Floquet
+//! multipliers.
+//!
+//! The motion is periodic only in relative quantities (settlement makes `z1`, `z2`, `z_p` drift),
+//! and the model is invariant under a common shift of `z1`, `z2` and `z_p`. So an orbit is sought
+//! in **reduced coordinates** ([`Reduced`]): `[z1 - z_p, z1', z2 - z_p, z2', z_e, F_L]`, at a
+//! section `t0 + k T` that the caller chooses away from events, in a fixed soil phase. Not every
+//! coordinate is free in every phase (in contact `z_e = z1 - z_p`; `F_L` is a state only in
+//! loading), so Newton works on the phase's free coordinates ([`free_coords`]): 4 in
+//! unloading, 5 in loading and in flight.
+//!
+//! The map `P^p` (integrate `p` periods from the section) is evaluated with the same integrator,
+//! event location and resets as every other run, and its Jacobian by forward differences through
+//! that event logic. We chose finite differences over variational equations with saltation
+//! matrices: the saltation matrices would be a second, hand-derived copy of the four events and
+//! their resets that must be kept in step with the model, while differences reuse the code that
+//! is already trusted; they cost `d + 1` runs of `p` periods per Jacobian (d ≤ 5), and their
+//! accuracy (about 1e-6 of a multiplier at the default step, checked against the closed form of
+//! the linear case) is far finer than any stability decision needs. The eigenvalues of the
+//! Jacobian `DP^p` at the orbit are its **Floquet multipliers**: all inside the unit circle means
+//! the orbit attracts, and the leading one (largest modulus) says how fast: a deviation shrinks by
+//! `|μ|` per `p` periods.
+//!
+//! [`shoot`] finds one orbit from a start near it; deciding which orbit the machine reaches is
+//! [`crate::modes::classify`]'s job.
+
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+use thiserror::Error;
+
+use crate::model::{idx, Phase, State};
+use crate::ode::Tolerances;
+use crate::params::ModelParams;
+use crate::simulate::{SimError, Simulation};
+
+/// Length of [`Reduced`].
+pub const REDUCED_LEN: usize = 6;
+
+/// Reduced coordinates `[z1 - z_p (m), z1' (m/s), z2 - z_p (m), z2' (m/s), z_e (m), F_L (N)]`.
+pub type Reduced = [f64; REDUCED_LEN];
+
+/// Names of the reduced coordinates.
+pub const REDUCED_NAMES: [&str; REDUCED_LEN] = ["z1-z_p", "v1", "z2-z_p", "v2", "z_e", "F_L"];
+
+/// The reduced coordinates of a raw state.
+pub fn reduce(y: &State) -> Reduced {
+    let zp = y[idx::ZP];
+    [
+        y[idx::Z1] - zp,
+        y[idx::V1],
+        y[idx::Z2] - zp,
+        y[idx::V2],
+        y[idx::ZE],
+        y[idx::FL],
+    ]
+}
+
+/// The raw state of reduced coordinates `u` in `phase`, with the plastic displacement `z_p_m`
+/// and the soil work `soil_work_j`. In contact `z_e = z1 - z_p` is enforced.
+pub fn expand(u: &Reduced, phase: Phase, z_p_m: f64, soil_work_j: f64) -> State {
+    let mut y = [0.0; crate::model::STATE_LEN];
+    y[idx::Z1] = u[0] + z_p_m;
+    y[idx::V1] = u[1];
+    y[idx::Z2] = u[2] + z_p_m;
+    y[idx::V2] = u[3];
+    y[idx::ZE] = if phase.in_contact() { u[0] } else { u[4] };
+    y[idx::ZP] = z_p_m;
+    y[idx::FL] = if phase == Phase::Loading { u[5] } else { 0.0 };
+    y[idx::WSOIL] = soil_work_j;
+    y
+}
+
+/// The reduced coordinates that are free in `phase`.
+pub fn free_coords(phase: Phase) -> &'static [usize] {
+    match phase {
+        Phase::Unloading => &[0, 1, 2, 3],
+        Phase::Loading => &[0, 1, 2, 3, 5],
+        Phase::Flight => &[0, 1, 2, 3, 4],
+    }
+}
+
+/// Settings of [`shoot`]. See [`Default`] for the values.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
+pub struct ShootingOptions {
+    /// Most Newton iterations. Default 8.
+    pub max_iterations: u32,
+    /// Converged when the orbit closes to this fraction of each coordinate's scale. Default 1e-9.
+    pub tol: f64,
+    /// Accepted as converged, if `tol` is not reached within `max_iterations` because the
+    /// integration's own noise stops the iteration, when it closes to this. Default 1e-7.
+    pub accept_tol: f64,
+    /// Forward-difference step, as a fraction of each coordinate's scale. Default 1e-6.
+    pub fd_step: f64,
+    /// A period-`p` orbit that closes after a divisor `d` of `p` to this fraction of the scale
+    /// is a period-`d` orbit. Default 1e-5 (the time-stepping classifier's tolerance).
+    pub divisor_tol: f64,
+}
+
+impl Default for ShootingOptions {
+    fn default() -> Self {
+        Self {
+            max_iterations: 8,
+            tol: 1e-9,
+            accept_tol: 1e-7,
+            fd_step: 1e-6,
+            divisor_tol: 1e-5,
+        }
+    }
+}
+
+/// Why no orbit was found.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum ShootError {
+    /// A run from a trial state failed.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// The trial returned in another soil phase than it started in (the section is too close to
+    /// an event, or the trial left the orbit's neighbourhood).
+    #[error("period {period}: started in phase {from:?} at the section, returned in {to:?}")]
+    PhaseChanged {
+        /// The period tried.
+        period: u32,
+        /// Phase at the start.
+        from: Phase,
+        /// Phase on return.
+        to: Phase,
+    },
+    /// Newton did not close the orbit.
+    #[error("period {period}: Newton did not converge in {iterations} iterations (closes to {residual:.1e} of the scale)")]
+    NotConverged {
+        /// The period tried.
+        period: u32,
+        /// Iterations made.
+        iterations: u32,
+        /// Scaled residual reached.
+        residual: f64,
+    },
+    /// The Jacobian was singular (a multiplier of exactly 1).
+    #[error("period {period}: singular Newton matrix")]
+    Singular {
+        /// The period tried.
+        period: u32,
+    },
+}
+
+/// A complex Floquet multiplier.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
+pub struct Multiplier {
+    /// Real part.
+    pub re: f64,
+    /// Imaginary part.
+    pub im: f64,
+}
+
+impl Multiplier {
+    /// `|μ|`.
+    pub fn modulus(&self) -> f64 {
+        self.re.hypot(self.im)
+    }
+
+    /// `arg μ` in `(-π, π]`, rad: 0 for a real positive multiplier (a fold approaches at +1), π
+    /// for a real negative one (a period doubling approaches at -1).
+    pub fn arg_rad(&self) -> f64 {
+        self.im.atan2(self.re)
+    }
+}
+
+/// A periodic orbit of the stroboscopic map and its stability.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PeriodicOrbit {
+    /// Period in exciter periods.
+    pub period: u32,
+    /// Time of the section, s (any `t0_s + k T` is the same point of the orbit).
+    pub t0_s: f64,
+    /// Soil phase at the section.
+    pub phase: Phase,
+    /// The orbit's reduced coordinates at the section.
+    pub state: Reduced,
+    /// Floquet multipliers (eigenvalues of `DP^p`), largest modulus first.
+    pub multipliers: Vec<Multiplier>,
+    /// Newton iterations made.
+    pub iterations: u32,
+    /// How well the orbit closes, relative to the coordinate scales.
+    pub residual: f64,
+    /// Exciter periods integrated to find it (trials and Jacobians).
+    pub periods_integrated: u64,
+}
+
+impl PeriodicOrbit {
+    /// The multiplier of largest modulus.
+    pub fn leading(&self) -> Multiplier {
+        self.multipliers[0]
+    }
+
+    /// True when every multiplier lies inside the unit circle.
+    pub fn is_stable(&self) -> bool {
+        self.leading().modulus() < 1.0
+    }
+
+    /// The raw state of the orbit at the section, with plastic displacement `z_p_m` and soil
+    /// work `soil_work_j`.
+    pub fn raw_state(&self, z_p_m: f64, soil_work_j: f64) -> State {
+        expand(&self.state, self.phase, z_p_m, soil_work_j)
+    }
+}
+
+/// One evaluation of `P^p`: integrates `p` periods from `(t0_s, u, phase)`.
+struct Map<'a> {
+    params: &'a ModelParams,
+    tol: Tolerances,
+    t0_s: f64,
+    phase: Phase,
+    period: u32,
+    periods_integrated: u64,
+}
+
+impl Map<'_> {
+    fn eval(&mut self, u: &Reduced) -> Result<Reduced, ShootError> {
+        let y = expand(u, self.phase, 0.0, 0.0);
+        let mut sim = Simulation::with_state(self.params, self.tol, self.t0_s, y, self.phase)?;
+        let t_end = self.t0_s + self.period as f64 * sim.period_s();
+        sim.run_until(t_end, &mut ())?;
+        self.periods_integrated += self.period as u64;
+        let (y, to) = sim.raw_state();
+        if to != self.phase {
+            return Err(ShootError::PhaseChanged {
+                period: self.period,
+                from: self.phase,
+                to,
+            });
+        }
+        Ok(reduce(&y))
+    }
+}
+
+/// A point of a run at a section: time, raw state and soil phase.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Section {
+    /// Time, s.
+    pub t0_s: f64,
+    /// Raw state.
+    pub y: State,
+    /// Soil phase.
+    pub phase: Phase,
+}
+
+impl Section {
+    /// Where `sim` stands now.
+    pub fn of(sim: &Simulation) -> Self {
+        let (y, phase) = sim.raw_state();
+        Self {
+            t0_s: sim.t_s(),
+            y,
+            phase,
+        }
+    }
+}
+
+/// Finds the period-`p` orbit near `start`, by Newton's method on `P^p(u) = u` in the free
+/// coordinates of the start's phase, scaled by `scale` (each reduced coordinate's amplitude).
+/// Damped: a step that does not reduce the residual is halved, at most three times.
+pub fn shoot(
+    params: &ModelParams,
+    tol: Tolerances,
+    start: &Section,
+    period: u32,
+    scale: &Reduced,
+    opts: &ShootingOptions,
+) -> Result<PeriodicOrbit, ShootError> {
+    shoot_counted(params, tol, start, period, scale, opts, &mut 0)
+}
+
+/// As [`shoot`], adding the exciter periods integrated to `periods_integrated` whether or not
+/// an orbit is found.
+pub fn shoot_counted(
+    params: &ModelParams,
+    tol: Tolerances,
+    start: &Section,
+    period: u32,
+    scale: &Reduced,
+    opts: &ShootingOptions,
+    periods_integrated: &mut u64,
+) -> Result<PeriodicOrbit, ShootError> {
+    let mut map = Map {
+        params,
+        tol,
+        t0_s: start.t0_s,
+        phase: start.phase,
+        period,
+        periods_integrated: 0,
+    };
+    let result = newton(&mut map, &start.y, scale, opts);
+    *periods_integrated += map.periods_integrated;
+    result
+}
+
+fn newton(
+    map: &mut Map<'_>,
+    y0: &State,
+    scale: &Reduced,
+    opts: &ShootingOptions,
+) -> Result<PeriodicOrbit, ShootError> {
+    let (t0_s, phase, period) = (map.t0_s, map.phase, map.period);
+    let free = free_coords(phase);
+    let d = free.len();
+    let mut u = reduce(y0);
+    if phase.in_contact() {
+        u[4] = u[0];
+    }
+    let residual_of = |u: &Reduced, pu: &Reduced| -> DVector<f64> {
+        DVector::from_iterator(d, free.iter().map(|&i| (pu[i] - u[i]) / scale[i]))
+    };
+    let mut pu = map.eval(&u)?;
+    let mut g = residual_of(&u, &pu);
+    let mut jac = DMatrix::<f64>::zeros(d, d);
+    let mut iterations = 0;
+    let mut fresh_jacobian_at = None;
+    let mut slow = 0;
+    loop {
+        let r = g.amax();
+        let converged = r <= opts.tol;
+        let out_of_iterations = iterations >= opts.max_iterations;
+        if converged || out_of_iterations {
+            if !converged && r > opts.accept_tol {
+                return Err(ShootError::NotConverged {
+                    period,
+                    iterations,
+                    residual: r,
+                });
+            }
+            // The multipliers from a Jacobian at the orbit itself.
+            if fresh_jacobian_at != Some(iterations) {
+                jacobian(map, &u, &pu, free, scale, opts.fd_step, &mut jac)?;
+            }
+            return Ok(PeriodicOrbit {
+                period,
+                t0_s,
+                phase,
+                state: u,
+                multipliers: multipliers(&jac),
+                iterations,
+                residual: r,
+                periods_integrated: map.periods_integrated,
+            });
+        }
+        jacobian(map, &u, &pu, free, scale, opts.fd_step, &mut jac)?;
+        fresh_jacobian_at = Some(iterations);
+        // Newton: (DP - I) δ = -(P(u) - u), in scaled coordinates.
+        let mut a = jac.clone();
+        for i in 0..d {
+            a[(i, i)] -= 1.0;
+        }
+        let delta = a
+            .lu()
+            .solve(&(-&g))
+            .ok_or(ShootError::Singular { period })?;
+        let mut lambda = 1.0;
+        let mut accepted = None;
+        for _ in 0..4 {
+            let mut trial = u;
+            for (k, &i) in free.iter().enumerate() {
+                trial[i] += lambda * delta[k] * scale[i];
+            }
+            if phase.in_contact() {
+                trial[4] = trial[0];
+            }
+            match map.eval(&trial) {
+                Ok(pt) => {
+                    let gt = residual_of(&trial, &pt);
+                    if gt.amax() < r || lambda < 0.2 {
+                        accepted = Some((trial, pt, gt));
+                        break;
+                    }
+                }
+                Err(ShootError::PhaseChanged { .. }) if lambda > 0.2 => {}
+                Err(e) => return Err(e),
+            }
+            lambda *= 0.5;
+        }
+        let (trial, pt, gt) = accepted.ok_or(ShootError::NotConverged {
+            period,
+            iterations: iterations + 1,
+            residual: r,
+        })?;
+        // Newton converges fast or not at all: two iterations in a row that do not halve the
+        // residual mean the start is outside the basin (or the map is not smooth there).
+        let ratio = gt.amax() / r;
+        slow = if ratio > 0.5 { slow + 1 } else { 0 };
+        u = trial;
+        pu = pt;
+        g = gt;
+        iterations += 1;
+        if slow >= 2 && g.amax() > opts.accept_tol {
+            return Err(ShootError::NotConverged {
+                period,
+                iterations,
+                residual: g.amax(),
+            });
+        }
+    }
+}
+
+/// The same orbit with its smallest period: a fixed point of `P^p` may be one of `P^d` for a
+/// divisor `d` of `p` (a period-1 orbit is also a period-2 one). Each divisor, smallest first,
+/// is tried by running the orbit `d` periods; where it closes to `opts.divisor_tol` (not finer:
+/// the `p`-period map and `p/d` applications of the `d`-period one differ by the integration
+/// error), Newton is rerun for period `d` from there (for the multipliers of `P^d`).
+pub fn minimal_period(
+    params: &ModelParams,
+    tol: Tolerances,
+    orbit: PeriodicOrbit,
+    scale: &Reduced,
+    opts: &ShootingOptions,
+    periods_integrated: &mut u64,
+) -> Result<PeriodicOrbit, ShootError> {
+    let p = orbit.period;
+    let free = free_coords(orbit.phase);
+    for d in (1..p).filter(|d| p.is_multiple_of(*d)) {
+        let mut map = Map {
+            params,
+            tol,
+            t0_s: orbit.t0_s,
+            phase: orbit.phase,
+            period: d,
+            periods_integrated: 0,
+        };
+        let back = map.eval(&orbit.state);
+        *periods_integrated += map.periods_integrated;
+        let Ok(back) = back else { continue };
+        let r = free
+            .iter()
+            .map(|&i| ((back[i] - orbit.state[i]) / scale[i]).abs())
+            .fold(0.0, f64::max);
+        if r <= opts.divisor_tol {
+            let start = Section {
+                t0_s: orbit.t0_s,
+                y: orbit.raw_state(0.0, 0.0),
+                phase: orbit.phase,
+            };
+            let mut shorter =
+                shoot_counted(params, tol, &start, d, scale, opts, periods_integrated)?;
+            shorter.iterations += orbit.iterations;
+            return Ok(shorter);
+        }
+    }
+    Ok(orbit)
+}
+
+/// `DP^p` in scaled free coordinates, by forward differences around `u` (where `P^p(u) = pu`).
+fn jacobian(
+    map: &mut Map<'_>,
+    u: &Reduced,
+    pu: &Reduced,
+    free: &[usize],
+    scale: &Reduced,
+    step: f64,
+    jac: &mut DMatrix<f64>,
+) -> Result<(), ShootError> {
+    let contact = map.phase.in_contact();
+    for (col, &j) in free.iter().enumerate() {
+        let mut up = *u;
+        up[j] += step * scale[j];
+        if contact {
+            up[4] = up[0];
+        }
+        let pp = map.eval(&up)?;
+        for (row, &i) in free.iter().enumerate() {
+            jac[(row, col)] = (pp[i] - pu[i]) / scale[i] / step;
+        }
+    }
+    Ok(())
+}
+
+/// Eigenvalues of `m`, largest modulus first.
+fn multipliers(m: &DMatrix<f64>) -> Vec<Multiplier> {
+    let mut mu: Vec<Multiplier> = m
+        .clone()
+        .complex_eigenvalues()
+        .iter()
+        .map(|c| Multiplier { re: c.re, im: c.im })
+        .collect();
+    mu.sort_by(|a, b| b.modulus().total_cmp(&a.modulus()));
+    mu
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Scenario;
+
+    #[test]
+    fn reduce_and_expand_are_inverse_on_the_free_coordinates() {
+        let y = [0.011, 0.2, 0.013, -0.1, 0.004, 0.007, 12_000.0, 55.0];
+        for phase in [Phase::Loading, Phase::Unloading, Phase::Flight] {
+            let u = reduce(&y);
+            let back = expand(&u, phase, y[idx::ZP], y[idx::WSOIL]);
+            for &i in free_coords(phase) {
+                assert!((reduce(&back)[i] - u[i]).abs() < 1e-15, "{phase:?} {i}");
+            }
+        }
+    }
+
+    /// A period-1 orbit of frame 3 (periodic loss of contact): Newton from a rough start closes
+    /// it, and running the orbit one period returns to it.
+    #[test]
+    fn frame3_orbit_closes_and_attracts() {
+        let s = Scenario::bundled("frame3").unwrap();
+        let tol = Tolerances::default();
+        let mut sim = Simulation::new(&s.params, tol).unwrap();
+        sim.run_periods(30, &mut ()).unwrap();
+        // A section a quarter period in: the plate is in flight or unloading there.
+        let t0 = sim.t_s() + 0.25 * sim.period_s();
+        sim.run_until(t0, &mut ()).unwrap();
+        let start = Section::of(&sim);
+        let phase = start.phase;
+        let scale = [1e-3, 0.1, 1e-3, 0.1, 1e-3, 1e5];
+        let orbit = shoot(
+            &s.params,
+            tol,
+            &start,
+            1,
+            &scale,
+            &ShootingOptions::default(),
+        )
+        .unwrap();
+        assert!(orbit.residual <= 1e-7, "{orbit:?}");
+        assert!(orbit.is_stable(), "{orbit:?}");
+        let mut again =
+            Simulation::with_state(&s.params, tol, t0, orbit.raw_state(0.0, 0.0), phase).unwrap();
+        again.run_until(t0 + again.period_s(), &mut ()).unwrap();
+        let back = reduce(&again.raw_state().0);
+        for &i in free_coords(phase) {
+            assert!(
+                ((back[i] - orbit.state[i]) / scale[i]).abs() < 1e-7,
+                "{i}: {} vs {}",
+                back[i],
+                orbit.state[i]
+            );
+        }
+    }
+}

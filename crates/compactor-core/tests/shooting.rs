@@ -1,0 +1,203 @@
+//! Periodic orbits by Newton's method and their Floquet multipliers, against physics nobody
+//! tuned: the closed form of the linear case, long time stepping, and a reference map made by
+//! long time stepping alone.
+
+use compactor_core::model::Phase;
+use compactor_core::modes::{classify, ClassifyOptions, Mode, StopReason};
+use compactor_core::ode::Tolerances;
+use compactor_core::params::ModelParams;
+use compactor_core::shooting::{free_coords, reduce, shoot, Reduced, Section, ShootingOptions};
+use compactor_core::simulate::Simulation;
+use compactor_core::Scenario;
+use nalgebra::{Complex, Matrix4};
+
+fn scenario(name: &str, overrides: &[&str]) -> ModelParams {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    Scenario::bundled_with_overrides(name, &o).unwrap().params
+}
+
+/// A run from rest, `periods` long, then a quarter period on: the section and its phase.
+fn section_after(p: &ModelParams, periods: u64) -> (Simulation, Section) {
+    section_after_with(p, periods, Tolerances::default())
+}
+
+fn section_after_with(p: &ModelParams, periods: u64, tol: Tolerances) -> (Simulation, Section) {
+    let mut sim = Simulation::new(p, tol).unwrap();
+    sim.run_periods(periods, &mut ()).unwrap();
+    let t0 = sim.t_s() + 0.25 * sim.period_s();
+    sim.run_until(t0, &mut ()).unwrap();
+    let s = Section::of(&sim);
+    (sim, s)
+}
+
+/// Continuous contact on a purely elastic soil is linear: `x' = A x + b(t)` with the state
+/// `(z1, z1', z2, z2')`, so the stroboscopic map is affine and its multipliers are
+/// `exp(λ_i T)` for the eigenvalues `λ_i` of `A`, computed here from the masses, springs and
+/// dashpots alone.
+#[test]
+fn linear_continuous_contact_multipliers_are_the_exponentials_of_the_eigenvalues() {
+    // A small eccentric and a heavy hold-down keep the plate on the soil.
+    for (f, m_a) in [(30.0, 2000.0), (51.0, 2000.0), (70.0, 3000.0)] {
+        let p = scenario(
+            "frame1",
+            &[
+                "k_p=inf",
+                "e=0.004",
+                &format!("m_a={m_a}"),
+                &format!("f={f}"),
+            ],
+        );
+        let (_, start) = section_after(&p, 20);
+        assert_eq!(start.phase, Phase::Unloading);
+        let scale: Reduced = [1e-4, 1e-2, 1e-4, 1e-2, 1e-4, 1e4];
+        let orbit = shoot(
+            &p,
+            Tolerances::default(),
+            &start,
+            1,
+            &scale,
+            &ShootingOptions::default(),
+        )
+        .unwrap();
+        let m = &p.machine;
+        let (m1, m2) = (m.lower_mass_kg(), p.frame_inertia_kg());
+        let (k_r, c_r) = (m.buffer_stiffness_n_per_m, m.buffer_damping_ns_per_m);
+        let (k_e, c_e) = (p.soil.stiffness_n_per_m, p.soil.damping_ns_per_m);
+        #[rustfmt::skip]
+        let a = Matrix4::new(
+            0.0, 1.0, 0.0, 0.0,
+            -(k_r + k_e) / m1, -(c_r + c_e) / m1, k_r / m1, c_r / m1,
+            0.0, 0.0, 0.0, 1.0,
+            k_r / m2, c_r / m2, -k_r / m2, -c_r / m2,
+        );
+        let period = 1.0 / f;
+        let mut expect: Vec<Complex<f64>> = a
+            .complex_eigenvalues()
+            .iter()
+            .map(|l| (l * period).exp())
+            .collect();
+        expect.sort_by(|x, y| y.norm().total_cmp(&x.norm()).then(y.im.total_cmp(&x.im)));
+        let mut got: Vec<Complex<f64>> = orbit
+            .multipliers
+            .iter()
+            .map(|m| Complex::new(m.re, m.im))
+            .collect();
+        got.sort_by(|x, y| y.norm().total_cmp(&x.norm()).then(y.im.total_cmp(&x.im)));
+        assert_eq!(got.len(), 4);
+        for (g, e) in got.iter().zip(&expect) {
+            assert!(
+                (g - e).norm() < 1e-5 * expect[0].norm().max(1e-3),
+                "f {f}: {got:?} vs {expect:?}"
+            );
+        }
+        assert!(orbit.is_stable());
+        // And the map's cell says the same: continuous contact, period 1, this multiplier.
+        let c = classify(&p, Tolerances::default(), &ClassifyOptions::default());
+        assert_eq!(c.mode, Mode::ContinuousContact, "f {f}: {c:?}");
+        assert_eq!(c.stop, StopReason::OrbitConverged);
+        let lead = c.multiplier_modulus.unwrap();
+        assert!(
+            (lead - expect[0].norm()).abs() < 1e-5,
+            "{lead} vs {}",
+            expect[0]
+        );
+    }
+}
+
+/// Where long time stepping converges anyway, the Newton orbit is where it converges to: the
+/// run, 1500 periods on, stands on the orbit to 1e-8 of each coordinate's amplitude. Both at
+/// rtol 1e-10: at the default 1e-8 the two differ by up to 4e-8 (frame 1's frame motion), the
+/// difference of two step sequences (the run's and Newton's fresh starts at the section), not of
+/// the orbits.
+#[test]
+fn newton_orbit_equals_the_end_of_long_time_stepping() {
+    for (name, m_a) in [("frame3", 350.0), ("frame1", 350.0), ("frame1", 1000.0)] {
+        let p = scenario(name, &[&format!("m_a={m_a}")]);
+        let tol = Tolerances {
+            rtol: 1e-10,
+            atol: 1e-10,
+            ..Tolerances::default()
+        };
+        let (mut sim, start) = section_after_with(&p, 100, tol);
+        // Amplitudes from one period of the run.
+        let mut lo = [f64::INFINITY; 6];
+        let mut hi = [f64::NEG_INFINITY; 6];
+        let mut probe = sim.clone();
+        for k in 1..=64 {
+            probe
+                .run_until(start.t0_s + k as f64 / 64.0 * 2.0 * sim.period_s(), &mut ())
+                .unwrap();
+            let u = reduce(&probe.raw_state().0);
+            for i in 0..6 {
+                lo[i] = lo[i].min(u[i]);
+                hi[i] = hi[i].max(u[i]);
+            }
+        }
+        let scale: Reduced = std::array::from_fn(|i| (hi[i] - lo[i]).max(1e-6));
+        let c = classify(&p, Tolerances::default(), &ClassifyOptions::default());
+        let period = c.period.unwrap();
+        let orbit = shoot(&p, tol, &start, period, &scale, &ShootingOptions::default()).unwrap();
+        assert!(orbit.is_stable(), "{name} {m_a}: {orbit:?}");
+        let t_end = start.t0_s + (1500 * period) as f64 * sim.period_s();
+        sim.run_until(t_end, &mut ()).unwrap();
+        let (y, phase) = sim.raw_state();
+        assert_eq!(phase, orbit.phase);
+        let u = reduce(&y);
+        for &i in free_coords(phase) {
+            let d = ((u[i] - orbit.state[i]) / scale[i]).abs();
+            assert!(
+                d < 1e-8,
+                "{name} {m_a}: coordinate {i} off by {d:e} of its amplitude"
+            );
+        }
+    }
+}
+
+/// The labels of the README's map agree cell by cell with a reference computed once by long
+/// time stepping alone (up to 20,000 periods, release build, before the shooting solver:
+/// `tests/golden/reference_frame1_time_stepping.csv`). The reference leaves five cells
+/// unresolved that the orbit search decides, each for a reason its note gives:
+/// two long periods above p_max (64 and 50, closed by Newton), a torus (points on a closed
+/// curve) and two weakly chaotic cells whose exponent is positive beyond its error once averaged
+/// over more periods than the reference ran.
+#[test]
+fn labels_agree_with_the_long_time_stepping_reference() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../tests/golden/reference_frame1_time_stepping.csv"
+    ))
+    .unwrap();
+    let explained: &[(f64, f64, &str)] = &[
+        (53.0, 0.0, "chaotic"),
+        (54.0, 250.0, "quasi_periodic"),
+        (55.0, 250.0, "period_n"),
+        (56.0, 250.0, "chaotic"),
+        (58.0, 250.0, "period_n"),
+    ];
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+    let (cf, cm, cmode, cp) = (col("freq_hz"), col("m_a_kg"), col("mode"), col("period"));
+    let mut cells = 0;
+    for line in lines {
+        let v: Vec<&str> = line.split(',').collect();
+        let (f, m_a): (f64, f64) = (v[cf].parse().unwrap(), v[cm].parse().unwrap());
+        let p = scenario("frame1", &[&format!("f={f}"), &format!("m_a={m_a}")]);
+        let c = classify(&p, Tolerances::default(), &ClassifyOptions::default());
+        let period = c.period.map(|p| p.to_string()).unwrap_or_default();
+        cells += 1;
+        if let Some((_, _, why)) = explained.iter().find(|(a, b, _)| *a == f && *b == m_a) {
+            assert_eq!(v[cmode], "unresolved", "{f} Hz {m_a} kg");
+            assert_eq!(c.mode.name(), *why, "{f} Hz {m_a} kg: {c:?}");
+            assert!(c.note.is_some(), "{f} Hz {m_a} kg");
+            continue;
+        }
+        assert_eq!(
+            (c.mode.name(), period.as_str()),
+            (v[cmode], v[cp]),
+            "{f} Hz {m_a} kg: {c:?}"
+        );
+        assert_ne!(c.mode, Mode::Unresolved);
+    }
+    assert_eq!(cells, 279);
+}
