@@ -113,6 +113,8 @@ pub enum StopReason {
     PeriodConfirmed,
     /// `max_periods` reached without a period.
     MaxPeriods,
+    /// Stopped early: no recurrence after `early_chaos_periods` and a clearly positive exponent.
+    ClearlyChaotic,
     /// The simulation failed.
     Error,
 }
@@ -124,6 +126,7 @@ impl StopReason {
             StopReason::OrbitConverged => "orbit_converged",
             StopReason::PeriodConfirmed => "period_confirmed",
             StopReason::MaxPeriods => "max_periods",
+            StopReason::ClearlyChaotic => "clearly_chaotic",
             StopReason::Error => "error",
         }
     }
@@ -160,6 +163,10 @@ pub struct ClassifyOptions {
     /// While the exponent is neither positive, zero nor negative beyond its error, its window
     /// grows by `lyapunov_periods` up to this many periods. Default 20000.
     pub lyapunov_max_periods: u64,
+    /// After this many periods without a near recurrence, a clearly positive exponent (beyond
+    /// `lyapunov_sigmas + 1` errors over `lyapunov_periods`) labels the cell chaotic without
+    /// waiting for `max_periods` (0: never early). Default 500.
+    pub early_chaos_periods: u64,
     /// Periods run after the transient before the first look for an orbit. Default 8.
     pub probe_periods: u64,
     /// Samples `p` periods apart that agree to this fraction of the scale make `p` a candidate
@@ -167,6 +174,9 @@ pub struct ClassifyOptions {
     pub loose_tol: f64,
     /// Most Newton attempts per cell (0: long time stepping only). Default 6.
     pub max_shooting_attempts: u32,
+    /// No new Newton attempt once the attempts of a cell have integrated this many periods.
+    /// Default 600.
+    pub max_shooting_periods: u64,
     /// Newton's settings.
     pub shooting: ShootingOptions,
 }
@@ -187,9 +197,11 @@ impl Default for ClassifyOptions {
             lyapunov_sigmas: 2.0,
             lyapunov_zero_per_s: 0.1,
             lyapunov_max_periods: 20000,
+            early_chaos_periods: 500,
             probe_periods: 8,
             loose_tol: 0.05,
             max_shooting_attempts: 6,
+            max_shooting_periods: 600,
             shooting: ShootingOptions::default(),
         }
     }
@@ -540,6 +552,8 @@ fn classify_inner(
     let transient = opts.transient_periods.min(opts.max_periods);
     sim.run_periods(transient, &mut ())?;
     let keep = opts.window(opts.p_max) + opts.p_max;
+    // Enough for a period up to LONG_PERIOD_FACTOR p_max to show twice.
+    let keep_long = keep.max(2 * LONG_PERIOD_FACTOR * opts.p_max + 1);
     let mut strobe = Stroboscope::default();
     // Per-chunk figures; the last chunks are kept for the steady-state window.
     let mut periods = PeriodStats::default();
@@ -550,6 +564,8 @@ fn classify_inner(
     let mut candidate = None;
     let mut run = transient;
     let mut chunk = opts.probe_periods;
+    let mut early_tried = false;
+    let mut early = None;
     while run < opts.max_periods {
         let n = chunk.max(1).min(opts.max_periods - run);
         chunk = opts.chunk_periods;
@@ -561,10 +577,11 @@ fn classify_inner(
         )?;
         run += n;
         ranges = chunk_ranges;
-        if strobe.samples.len() > keep {
-            strobe.samples.drain(..strobe.samples.len() - keep);
+        if strobe.samples.len() > keep_long {
+            strobe.samples.drain(..strobe.samples.len() - keep_long);
         }
-        let samples: Vec<[f64; SECTION_LEN]> = strobe.samples.iter().map(|s| s.1).collect();
+        let from = strobe.samples.len().saturating_sub(keep);
+        let samples: Vec<[f64; SECTION_LEN]> = strobe.samples[from..].iter().map(|s| s.1).collect();
         let scale = section_scale(&ranges, &floor);
         // The periodic orbit by Newton's method, where the samples nearly recur.
         if let Some((orbit, on_orbit)) = search.seek(
@@ -584,6 +601,30 @@ fn classify_inner(
             break;
         }
         candidate = p;
+        // Clear chaos need not wait for the maximum: once, after `early_chaos_periods` without
+        // any near recurrence or orbit in view, an exponent positive beyond three errors over
+        // the next window decides (on a copy: a run that is not clearly chaotic goes on).
+        if !early_tried
+            && opts.early_chaos_periods > 0
+            && run >= opts.early_chaos_periods
+            && opts.lyapunov_periods > 0
+            && search.elsewhere.is_none()
+            && near_recurrences(&samples, &scale, opts).is_empty()
+        {
+            early_tried = true;
+            let mut probe = sim.clone();
+            let window = ClassifyOptions {
+                lyapunov_max_periods: opts.lyapunov_periods,
+                ..*opts
+            };
+            let mut strobe = Vec::new();
+            let e = lyapunov_sampled(&mut probe, &scale, &window, &mut strobe)?;
+            if e.is_positive(opts) && e.per_s > (opts.lyapunov_sigmas + 1.0) * e.error_per_s {
+                *sim = probe;
+                early = Some(e);
+                break;
+            }
+        }
     }
     let counts = sim.counts();
     let window = match found {
@@ -612,9 +653,35 @@ fn classify_inner(
             let totals = PeriodTotals::of(figs);
             c.touchdowns =
                 Some((totals.touchdowns as f64 / figs.len().max(1) as f64).round() as u32);
-            c.stop = StopReason::MaxPeriods;
+            c.stop = if early.is_some() {
+                StopReason::ClearlyChaotic
+            } else {
+                StopReason::MaxPeriods
+            };
+            // A period above p_max in the time-stepping samples themselves.
+            let tail: Vec<[f64; SECTION_LEN]> = strobe.samples.iter().map(|s| s.1).collect();
+            if early.is_none() {
+                if let Some(orbit) =
+                    long_period_orbit(sim, &tail, &scale, &ranges, &floor, opts, &mut search)?
+                {
+                    let mut c = orbit_classification(sim, &orbit, &search, start, opts)?;
+                    c.note = Some(format!(
+                        "period {}{}: the run converged to it by {} periods, closed by Newton",
+                        orbit.period,
+                        if orbit.period as usize > opts.p_max {
+                            format!(" is above p_max = {}", opts.p_max)
+                        } else {
+                            String::new()
+                        },
+                        run
+                    ));
+                    return Ok(c);
+                }
+            }
             let mut strobe = Vec::new();
-            let est = if opts.lyapunov_periods > 0 {
+            let est = if early.is_some() {
+                early
+            } else if opts.lyapunov_periods > 0 {
                 Some(lyapunov_sampled(sim, &scale, opts, &mut strobe)?)
             } else {
                 None
@@ -638,9 +705,13 @@ fn classify_inner(
                 c.lyapunov_per_s = est.map(|e| e.per_s);
                 c.lyapunov_error_per_s = est.map(|e| e.error_per_s);
                 c.note = Some(format!(
-                    "period {} is above p_max = {}: found where the run converged during the Lyapunov window (exponent {:.3} ± {:.3} 1/s), closed by Newton",
+                    "period {}{}: found where the run converged during the Lyapunov window (exponent {:.3} ± {:.3} 1/s), closed by Newton",
                     orbit.period,
-                    opts.p_max,
+                    if orbit.period as usize > opts.p_max {
+                        format!(" is above p_max = {}", opts.p_max)
+                    } else {
+                        String::new()
+                    },
                     c.lyapunov_per_s.unwrap_or(f64::NAN),
                     c.lyapunov_error_per_s.unwrap_or(f64::NAN)
                 ));
@@ -664,12 +735,12 @@ fn classify_inner(
                         opts.p_max, e.per_s, e.error_per_s
                     ),
                 ),
-                Some(e) if torus.is_some() && e.per_s.abs() <= opts.lyapunov_sigmas * e.error_per_s => {
+                Some(e) if torus.is_some() && e.per_s <= opts.lyapunov_sigmas * e.error_per_s => {
                     let o = torus.unwrap();
                     (
                         Mode::QuasiPeriodic,
                         format!(
-                            "the period-{} orbit is unstable with a complex pair |μ| = {:.4} at {:.1}°, Lyapunov exponent {:.3} ± {:.3} 1/s: a torus",
+                            "the period-{} orbit is unstable with a complex pair |μ| = {:.4} at {:.1}°, Lyapunov exponent {:.3} ± {:.3} 1/s, not positive: a torus (or a long period locked on it)",
                             o.period,
                             o.leading().modulus(),
                             o.leading().arg_rad().to_degrees(),
@@ -895,7 +966,10 @@ impl OrbitSearch {
         let offset = quiet_offset(chunk_events, period_s);
         let mut this_call = 0;
         for (p, r) in near_recurrences(samples, &section_scale, opts) {
-            if self.attempts >= opts.max_shooting_attempts || this_call >= 2 {
+            if self.attempts >= opts.max_shooting_attempts
+                || this_call >= 2
+                || self.periods_integrated >= opts.max_shooting_periods
+            {
                 break;
             }
             // Retry a period only once the run has come ten times closer to recurring.
@@ -1081,9 +1155,10 @@ fn goes_to(
     Ok(d < d0 && d <= 3.0 * d0 * rho.powi(m as i32) + 10.0 * AT_ORBIT)
 }
 
-/// The smallest period `p` in `(p_max, LONG_PERIOD_FACTOR p_max]` with which the last
-/// stroboscopic `samples` repeat to `loose_tol / 100` of the scale, as a stable orbit closed by
-/// Newton from where `sim` stands (`sim` must stand at the end of `samples`).
+/// The smallest period `p` up to `LONG_PERIOD_FACTOR p_max` with which the last stroboscopic
+/// `samples` repeat to `loose_tol / 100` of the scale (a run that converged late, or to a period
+/// above `p_max`), as a stable orbit closed by Newton from where `sim` stands (`sim` must stand
+/// at the end of `samples`).
 fn long_period_orbit(
     sim: &mut Simulation,
     samples: &[[f64; SECTION_LEN]],
@@ -1095,7 +1170,7 @@ fn long_period_orbit(
 ) -> Result<Option<PeriodicOrbit>, SimError> {
     let n = samples.len();
     let tol = opts.loose_tol / 100.0;
-    let found = (opts.p_max + 1..=LONG_PERIOD_FACTOR * opts.p_max)
+    let found = (1..=LONG_PERIOD_FACTOR * opts.p_max)
         .take_while(|p| n > 2 * p)
         .find(|&p| {
             (n - p..n).all(|k| {
