@@ -686,8 +686,9 @@ fn classify_inner(
             } else {
                 None
             };
-            // Every p-th sample, for a torus around a period-p orbit (p curves visited in turn).
-            let curve = (1..=4).find_map(|p| {
+            // Every p-th sample, for a torus around a period-p orbit (p curves visited in turn),
+            // p up to 16.
+            let curve = (1..=16).find_map(|p| {
                 let every: Vec<[f64; SECTION_LEN]> = strobe.iter().step_by(p).copied().collect();
                 closed_curve(&every, &scale)
             });
@@ -1218,7 +1219,7 @@ fn long_period_orbit(
 }
 
 /// Periods up to this multiple of `p_max` are looked for in the Lyapunov window.
-pub const LONG_PERIOD_FACTOR: usize = 4;
+pub const LONG_PERIOD_FACTOR: usize = 8;
 
 /// Do the stroboscopic `samples` (scaled by `scale`) lie on one thin closed curve around their
 /// centre, as on an invariant circle (a torus of the flow)? In the plane of their two principal

@@ -129,8 +129,12 @@ pub struct MapArgs {
     /// Relative tolerance of the integrator (default 1e-8).
     #[arg(long, value_name = "TOL", value_parser = positive_f64, help_heading = "Accuracy")]
     pub rtol: Option<f64>,
-    /// Most exciter periods per cell, transient included (default 2000); cells still changing
-    /// then are `unresolved`.
+    /// Most step attempts of the integrator in one exciter period (default 100000): a cell
+    /// that needs more fails at once with a message, instead of running for minutes.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(100..), help_heading = "Accuracy")]
+    pub max_steps_per_period: Option<u64>,
+    /// Most exciter periods of time stepping per cell, transient included (default 2000),
+    /// where no periodic orbit is found first.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..), help_heading = "Accuracy")]
     pub max_periods: Option<u64>,
     /// Periods dropped before classification starts (default 100).
@@ -294,6 +298,9 @@ impl MapSetup {
 
         let tol = Tolerances {
             rtol: args.rtol.unwrap_or(Tolerances::default().rtol),
+            max_steps_per_period: args
+                .max_steps_per_period
+                .unwrap_or(Tolerances::default().max_steps_per_period),
             ..Tolerances::default()
         };
         let d = ClassifyOptions::default();
