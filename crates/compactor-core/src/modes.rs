@@ -686,12 +686,7 @@ fn classify_inner(
             } else {
                 None
             };
-            // Every p-th sample, for a torus around a period-p orbit (p curves visited in turn),
-            // p up to 16.
-            let curve = (1..=16).find_map(|p| {
-                let every: Vec<[f64; SECTION_LEN]> = strobe.iter().step_by(p).copied().collect();
-                closed_curve(&every, &scale)
-            });
+            let curve = torus_curve(&strobe, &scale);
             c.lyapunov_per_s = est.map(|e| e.per_s);
             c.lyapunov_error_per_s = est.map(|e| e.error_per_s);
             // A period above p_max, to which the run converged during the exponent's window:
@@ -1221,6 +1216,15 @@ fn long_period_orbit(
 /// Periods up to this multiple of `p_max` are looked for in the Lyapunov window.
 pub const LONG_PERIOD_FACTOR: usize = 8;
 
+/// [`closed_curve`] on every `q`-th sample, `q` up to 16: a torus around a period-`q` orbit
+/// visits `q` curves in turn.
+fn torus_curve(samples: &[[f64; SECTION_LEN]], scale: &[f64; SECTION_LEN]) -> Option<(f64, f64)> {
+    (1..=16).find_map(|q| {
+        let every: Vec<[f64; SECTION_LEN]> = samples.iter().step_by(q).copied().collect();
+        closed_curve(&every, scale)
+    })
+}
+
 /// Do the stroboscopic `samples` (scaled by `scale`) lie on one thin closed curve around their
 /// centre, as on an invariant circle (a torus of the flow)? In the plane of their two principal
 /// components, sorted by angle around the centroid, neighbouring points must have nearly the same
@@ -1408,7 +1412,13 @@ fn lyapunov_sampled(
         }
         if run.is_multiple_of(round) {
             let est = LyapunovEstimate::of(sum_log / (period_s * run as f64), &blocks, run);
-            if counted == 0 || est.is_conclusive(opts) || run + round > most {
+            // A torus is decided by its closed curve once the exponent is not clearly positive
+            // (beyond the three errors a curve asks for): no need to wait for a small error.
+            let torus = || {
+                est.per_s <= (opts.lyapunov_sigmas + 1.0) * est.error_per_s
+                    && torus_curve(samples, scale).is_some()
+            };
+            if counted == 0 || est.is_conclusive(opts) || run + round > most || torus() {
                 return Ok(if counted == 0 {
                     LyapunovEstimate {
                         per_s: f64::NAN,
