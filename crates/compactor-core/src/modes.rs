@@ -686,16 +686,39 @@ fn classify_inner(
             } else {
                 None
             };
-            let curve = torus_curve(&strobe, &scale);
+            let mut curve = torus_curve(&strobe, &scale);
+            let mut strobe_len = strobe.len();
             c.lyapunov_per_s = est.map(|e| e.per_s);
             c.lyapunov_error_per_s = est.map(|e| e.error_per_s);
             // A period above p_max, to which the run converged during the exponent's window:
             // confirmed by Newton like any other (its multipliers), and reported as such.
-            let long = if est.is_some_and(|e| !e.is_positive(opts) || curve.is_some()) {
+            let mut long = if est.is_some_and(|e| !e.is_positive(opts) || curve.is_some()) {
                 long_period_orbit(sim, &strobe, &scale, &ranges, &floor, opts, &mut search)?
             } else {
                 None
             };
+            // An exponent that is not positive and no curve: the run may still be converging
+            // (slowly, near a fold or a torus point, or to a long period). Go on stepping, up
+            // to the exponent's longest window, and look again every 1000 periods.
+            if long.is_none() && curve.is_none() && est.is_some_and(|e| !e.is_positive(opts)) {
+                let keep = 2 * LONG_PERIOD_FACTOR * opts.p_max + 1;
+                let mut more = 0;
+                let mut recent: Vec<[f64; SECTION_LEN]> = Vec::new();
+                while long.is_none() && curve.is_none() && more < opts.lyapunov_max_periods {
+                    let mut st = Stroboscope::default();
+                    sim.run_periods(1000, &mut st)?;
+                    more += 1000;
+                    recent.extend(st.samples.iter().map(|s| s.1));
+                    recent.drain(..recent.len().saturating_sub(3000));
+                    let tail = &recent[recent.len().saturating_sub(keep)..];
+                    long =
+                        long_period_orbit(sim, tail, &scale, &ranges, &floor, opts, &mut search)?;
+                    if long.is_none() {
+                        curve = torus_curve(&recent, &scale);
+                        strobe_len = recent.len();
+                    }
+                }
+            }
             if let Some(orbit) = long {
                 let mut c = orbit_classification(sim, &orbit, &search, start, opts)?;
                 c.lyapunov_per_s = est.map(|e| e.per_s);
@@ -752,7 +775,7 @@ fn classify_inner(
                         opts.p_max,
                         curve.unwrap().0,
                         curve.unwrap().1,
-                        strobe.len(),
+                        strobe_len,
                         e.per_s,
                         e.error_per_s
                     ),
