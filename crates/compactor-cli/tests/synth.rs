@@ -298,3 +298,24 @@ fn issue_12_a_5000_g_sample_is_flagged_and_a_destructive_lowpass_refused() {
     assert_eq!(forces(&rec, &["--lowpass", "500"]).status.code(), Some(0));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Issue 12: `field orbit --connectors 100000000` grew memory at 650 MB/s; it is refused
+/// before anything is read, naming the range.
+#[test]
+fn issue_12_absurd_connector_counts_are_refused() {
+    let o = compactor(&[
+        "field",
+        "orbit",
+        "no-such.csv",
+        "--layout",
+        "no-such.toml",
+        "--connectors",
+        "100000000",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("'100000000' for '--connectors <N>'") && err.contains("0..=1000"),
+        "{err}"
+    );
+}

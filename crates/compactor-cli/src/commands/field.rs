@@ -170,9 +170,10 @@ pub struct OrbitArgs {
     /// Seconds added on each side of the window for the filters to settle.
     #[arg(long, value_name = "S", default_value_t = 0.5, value_parser = finite_f64, allow_hyphen_values = true)]
     pub pad: f64,
-    /// Number of grey lines joining rear, centre and front at one instant.
-    #[arg(long, value_name = "N", default_value_t = 12)]
-    pub connectors: usize,
+    /// Number of grey lines joining rear, centre and front at one instant (0 to 1000: more
+    /// than a picture can show is refused, it would only cost memory).
+    #[arg(long, value_name = "N", default_value_t = 12, value_parser = clap::value_parser!(u64).range(0..=1000))]
+    pub connectors: u64,
 }
 
 /// `--lowpass` below this is refused before anything is read, Hz (plate exciters run at 25 Hz
@@ -1432,9 +1433,10 @@ pub fn render_orbit(
     .curve(Curve::new("front", fx.clone(), fy.clone()).color(PALETTE[1]))
     .curve(Curve::new("centre", cx.clone(), cy.clone()).color(PALETTE[6]))
     .curve(Curve::new("rear", rx.clone(), ry.clone()).color(PALETTE[0]));
-    if args.connectors > 0 && n > 1 {
-        for j in 0..args.connectors {
-            let i = j * (n - 1) / args.connectors.max(1);
+    let connectors = args.connectors as usize;
+    if connectors > 0 && n > 1 {
+        for j in 0..connectors {
+            let i = j * (n - 1) / connectors;
             fig = fig.connector(vec![(rx[i], ry[i]), (cx[i], cy[i]), (fx[i], fy[i])]);
         }
     }
