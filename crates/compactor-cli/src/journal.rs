@@ -432,7 +432,18 @@ pub struct JournalFile {
 /// The header's fingerprint must match its identity.
 pub fn read(path: &Path) -> anyhow::Result<JournalFile> {
     let file = File::open(path).with_context(|| format!("cannot open `{}`", path.display()))?;
-    let mut reader = BufReader::new(file);
+    read_from(BufReader::new(file), path)
+}
+
+/// [`read`] on a journal held in memory; `path` names it in errors and becomes
+/// [`JournalFile::path`]. Nothing is read from or written to disk (the fuzz target
+/// `fuzz/fuzz_targets/journal.rs` calls it).
+pub fn parse_bytes(bytes: &[u8], path: &Path) -> anyhow::Result<JournalFile> {
+    read_from(bytes, path)
+}
+
+/// [`read`] from any buffered reader.
+fn read_from(mut reader: impl BufRead, path: &Path) -> anyhow::Result<JournalFile> {
     let what = || format!("`{}`", path.display());
     let mut next_line = |buf: &mut Vec<u8>| -> anyhow::Result<usize> {
         buf.clear();
