@@ -1,15 +1,20 @@
 #!/usr/bin/env bash
-# Fuzzes the field-io readers: runs each target in fuzz/fuzz_targets (layout_toml, csv, mcap) for
-# SECONDS (default 60) on the stable toolchain, with libFuzzer and no sanitizer
+# Fuzzes the field-io readers, the scenario parser and the map journal reader: runs each target in
+# fuzz/fuzz_targets (layout_toml, csv, mcap, scenario_toml, journal) for SECONDS (default 60) on
+# the stable toolchain, with libFuzzer and no sanitizer
 # (`cargo fuzz run -s none`; release build with debug assertions and overflow checks).
 #
 #   fuzz/run.sh 60
 #
 # Installs cargo-fuzz from crates.io if it is missing, writes seed inputs (small synthetic
-# recordings and their layouts) to fuzz/seeds/ with `cargo run --example fuzz_seeds`, keeps what
-# the fuzzer finds in fuzz/corpus/<target>/ and crash reproducers in fuzz/artifacts/<target>/.
-# Exits 1 if any target crashed (keep the reproducer as a regression test in
-# crates/field-io/tests/fuzz_regressions.rs), 0 otherwise.
+# recordings and their layouts) to fuzz/seeds/ with `cargo run --example fuzz_seeds`, the bundled
+# scenarios (scenarios/*.toml, also with overrides after a NUL byte) and the journal kept in
+# crates/compactor-cli/tests/data/journal/, keeps what the fuzzer finds in fuzz/corpus/<target>/
+# and crash reproducers in fuzz/artifacts/<target>/.
+# Exits 1 if any target crashed (keep the reproducer as a regression test: field-io targets in
+# crates/field-io/tests/fuzz_regressions.rs, scenario_toml in
+# crates/compactor-core/tests/fuzz_regressions.rs, journal in
+# crates/compactor-cli/tests/journal_fuzz.rs), 0 otherwise.
 #
 # Environment: FUZZ_TARGET_DIR (default fuzz/target) for the fuzz build; CARGO_TARGET_DIR as usual
 # for the seed generator.
@@ -31,10 +36,20 @@ fi
 command -v c++ >/dev/null 2>&1 || { echo "fuzz: libfuzzer-sys needs a C++ compiler (c++)" >&2; exit 2; }
 
 cargo run --quiet --release -p field-io --example fuzz_seeds -- "$fuzz_dir/seeds" || exit 2
+# The scenario parser: the bundled scenarios, and each with overrides (after a NUL byte, one
+# `key=value` a line). The journal reader: a small journal kept (and checked) by the CLI's tests.
+mkdir -p "$fuzz_dir/seeds/scenario_toml" "$fuzz_dir/seeds/journal" || exit 2
+for f in scenarios/*.toml; do
+  b="$(basename "$f" .toml)"
+  cp "$f" "$fuzz_dir/seeds/scenario_toml/$b.toml" || exit 2
+  { cat "$f"; printf '\0f=54\nm_a=250\nk_p=inf\nload.mode=force\n'; } \
+    >"$fuzz_dir/seeds/scenario_toml/$b-overrides.bin" || exit 2
+done
+cp crates/compactor-cli/tests/data/journal/*.jsonl "$fuzz_dir/seeds/journal/" || exit 2
 
 status=0
 summary=""
-for t in layout_toml csv mcap; do
+for t in layout_toml csv mcap scenario_toml journal; do
   mkdir -p "$fuzz_dir/corpus/$t" "$fuzz_dir/artifacts/$t"
   log="$fuzz_dir/artifacts/$t.log"
   echo "fuzz: $t for ${secs} s" >&2
