@@ -215,7 +215,18 @@ struct Map<'a> {
     periods_integrated: u64,
 }
 
-impl Map<'_> {
+impl<'a> Map<'a> {
+    fn new(params: &'a ModelParams, tol: Tolerances, t0_s: f64, phase: Phase, period: u32) -> Self {
+        Self {
+            params,
+            tol,
+            t0_s,
+            phase,
+            period,
+            periods_integrated: 0,
+        }
+    }
+
     fn eval(&mut self, u: &Reduced) -> Result<Reduced, ShootError> {
         let y = expand(u, self.phase, 0.0, 0.0);
         let mut sim = Simulation::with_state(self.params, self.tol, self.t0_s, y, self.phase)?;
@@ -282,14 +293,7 @@ pub fn shoot_counted(
     opts: &ShootingOptions,
     periods_integrated: &mut u64,
 ) -> Result<PeriodicOrbit, ShootError> {
-    let mut map = Map {
-        params,
-        tol,
-        t0_s: start.t0_s,
-        phase: start.phase,
-        period,
-        periods_integrated: 0,
-    };
+    let mut map = Map::new(params, tol, start.t0_s, start.phase, period);
     let result = newton(&mut map, &start.y, scale, opts);
     *periods_integrated += map.periods_integrated;
     result
@@ -417,14 +421,7 @@ pub fn minimal_period(
     let p = orbit.period;
     let free = free_coords(orbit.phase);
     for d in (1..p).filter(|d| p.is_multiple_of(*d)) {
-        let mut map = Map {
-            params,
-            tol,
-            t0_s: orbit.t0_s,
-            phase: orbit.phase,
-            period: d,
-            periods_integrated: 0,
-        };
+        let mut map = Map::new(params, tol, orbit.t0_s, orbit.phase, d);
         let back = map.eval(&orbit.state);
         *periods_integrated += map.periods_integrated;
         let Ok(back) = back else { continue };
