@@ -283,3 +283,46 @@ fn issue_12_a_failed_compare_leaves_no_files() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn issue_12_a_failed_field_forces_leaves_no_files() {
+    let dir = tmp_dir("forces");
+    let rec = dir.join("rec.csv");
+    let o = compactor(&[
+        "synth",
+        "--scenario",
+        "frame1",
+        "--seconds",
+        "1.5",
+        "--quiet",
+        "--out",
+        s(&rec),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = dir.join("forces");
+    let layout = dir.join("rec.toml");
+    let args = [
+        "field",
+        "forces",
+        s(&rec),
+        "--layout",
+        s(&layout),
+        "--out",
+        s(&out),
+    ];
+    // forces.csv is written, the picture after it fails: nothing may be left.
+    let o = failing_after("1", &args);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("injected failure"), "{}", stderr(&o));
+    assert!(names(&out).is_empty(), "{:?}", names(&out));
+    let o = compactor(&args);
+    assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
+    for f in ["forces.csv", "forces.png", "modes.csv", "modes.png"] {
+        assert!(
+            names(&out).contains(&f.to_string()),
+            "{f}: {:?}",
+            names(&out)
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -23,7 +23,7 @@ use field_io::{
 
 use crate::app::Context;
 use crate::numfmt::num;
-use crate::output::OutputDir;
+use crate::output::OutputSet;
 use crate::plot::{Curve, Figure, Format, LinePlot, Panel, Series, XyPlot, PALETTE};
 use crate::scenario_arg::finite_f64;
 
@@ -1074,7 +1074,7 @@ fn window_of(
 
 fn forces(args: &ForcesArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let layout = load_layout(&args.layout)?;
-    let out = OutputDir::create(&args.out)?;
+    let out = OutputSet::begin(&args.out)?;
     // With a window on a large file (or when asked) only the window and 1 s either side are read:
     // memory bounded by the window, not the file.
     let size = std::fs::metadata(&args.recording).map_or(0, |m| m.len());
@@ -1105,16 +1105,16 @@ fn forces(args: &ForcesArgs, ctx: &mut Context) -> anyhow::Result<()> {
         ctx.warn(w);
     }
     let w = window_of(&f.series, args.window, "--window")?;
-    let files = render_forces(&rec, &w, args.window)?;
+    let timeline = field_io::mode_timeline(&f, &field_io::TimelineOptions::default());
+    // All files staged and moved into place together: a failure leaves none of them.
+    let mut files = render_forces(&rec, &w, args.window)?;
+    files.extend(render_timeline(&timeline)?);
     for (name, bytes) in &files {
-        out.write_bytes(name, bytes)?;
+        out.dir().write_bytes(name, bytes)?;
     }
     let report = forces_report(&f, &w, out.path());
+    out.commit()?;
     ctx.out.write_all(report.as_bytes())?;
-    let timeline = field_io::mode_timeline(&f, &field_io::TimelineOptions::default());
-    for (name, bytes) in render_timeline(&timeline)? {
-        out.write_bytes(&name, &bytes)?;
-    }
     let mut counts: Vec<(&str, usize)> = Vec::new();
     for w in &timeline {
         let label = field_io::timeline::timeline_label(w.mode);
@@ -1318,7 +1318,7 @@ fn orbit(args: &OrbitArgs, ctx: &mut Context) -> anyhow::Result<()> {
         }
     }
     let layout = load_layout(&args.layout)?;
-    let out = OutputDir::create(&args.out)?;
+    let out = OutputSet::begin(&args.out)?;
     let (a, b) = args.window;
     let read = ReadOptions {
         window_s: Some((a, b)),
@@ -1359,7 +1359,7 @@ fn orbit(args: &OrbitArgs, ctx: &mut Context) -> anyhow::Result<()> {
     }
     let files = render_orbit(&rec, &w, args)?;
     for (name, bytes) in &files {
-        out.write_bytes(name, bytes)?;
+        out.dir().write_bytes(name, bytes)?;
     }
     let mut s = String::new();
     for p in ["front", "centre", "rear"] {
@@ -1382,6 +1382,7 @@ fn orbit(args: &OrbitArgs, ctx: &mut Context) -> anyhow::Result<()> {
         w.len(),
         out.path().display()
     );
+    out.commit()?;
     ctx.out.write_all(s.as_bytes())?;
     Ok(())
 }
