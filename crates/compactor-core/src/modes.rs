@@ -592,7 +592,7 @@ fn classify_inner(
             opts,
         )? {
             *sim = on_orbit;
-            return orbit_classification(sim, &orbit, &search, start, opts);
+            return orbit_classification(sim, &orbit, &search, start);
         }
         // Long time stepping as the fallback: a period counts once two consecutive checks agree.
         let p = detect_period(&samples, &scale, opts);
@@ -664,7 +664,7 @@ fn classify_inner(
                 if let Some(orbit) =
                     long_period_orbit(sim, &tail, &scale, &ranges, &floor, opts, &mut search)?
                 {
-                    let mut c = orbit_classification(sim, &orbit, &search, start, opts)?;
+                    let mut c = orbit_classification(sim, &orbit, &search, start)?;
                     c.note = Some(format!(
                         "period {}{}: the run converged to it by {} periods, closed by Newton",
                         orbit.period,
@@ -720,7 +720,7 @@ fn classify_inner(
                 }
             }
             if let Some(orbit) = long {
-                let mut c = orbit_classification(sim, &orbit, &search, start, opts)?;
+                let mut c = orbit_classification(sim, &orbit, &search, start)?;
                 c.lyapunov_per_s = est.map(|e| e.per_s);
                 c.lyapunov_error_per_s = est.map(|e| e.error_per_s);
                 c.note = Some(format!(
@@ -894,9 +894,7 @@ fn orbit_classification(
     orbit: &PeriodicOrbit,
     search: &OrbitSearch,
     start: crate::simulate::RunCounts,
-    opts: &ClassifyOptions,
 ) -> Result<Classification, SimError> {
-    let _ = opts;
     let next = (sim.t_s() / sim.period_s()).floor() + 1.0;
     sim.run_until(next * sim.period_s(), &mut ())?;
     let p = orbit.period as usize;
