@@ -355,7 +355,15 @@ impl Classification {
     /// A failed cell with its error.
     pub fn failed(error: String) -> Self {
         Self {
-            mode: Mode::Failed,
+            error: Some(error),
+            ..Self::empty(Mode::Failed, StopReason::Error)
+        }
+    }
+
+    /// No figures yet: every number NaN, every option `None`, every count 0.
+    fn empty(mode: Mode, stop: StopReason) -> Self {
+        Self {
+            mode,
             period: None,
             touchdowns: None,
             peak_force_n: f64::NAN,
@@ -376,9 +384,9 @@ impl Classification {
             periods_run: 0,
             steps: 0,
             events: 0,
-            stop: StopReason::Error,
+            stop,
             note: None,
-            error: Some(error),
+            error: None,
         }
     }
 
@@ -860,9 +868,6 @@ fn figures(
         peaks.iter().sum::<f64>() / peaks.len() as f64
     };
     Classification {
-        mode: Mode::Unresolved,
-        period: None,
-        touchdowns: None,
         peak_force_n: totals.peak_force_n,
         mean_peak_force_n: mean_peak,
         min_force_n: totals.min_force_n,
@@ -873,17 +878,7 @@ fn figures(
         soil_power_w: totals.soil_energy_j / total_s,
         soil_energy_per_period_j: totals.soil_energy_j / figs.len().max(1) as f64,
         exciter_power_w: totals.exciter_energy_j / total_s,
-        lyapunov_per_s: None,
-        lyapunov_error_per_s: None,
-        multiplier_modulus: None,
-        multiplier_arg_deg: None,
-        newton_iterations: 0,
-        periods_run: 0,
-        steps: 0,
-        events: 0,
-        stop: StopReason::PeriodConfirmed,
-        note: None,
-        error: None,
+        ..Classification::empty(Mode::Unresolved, StopReason::PeriodConfirmed)
     }
 }
 
