@@ -19,7 +19,9 @@ use serde::{Deserialize, Serialize};
 use crate::model::{EventKind, PlateState, State, STATE_LEN};
 use crate::ode::Tolerances;
 use crate::params::ModelParams;
-use crate::shooting::{shoot_counted, PeriodicOrbit, Reduced, Section, ShootingOptions};
+use crate::shooting::{
+    shoot_counted, Multiplier, PeriodicOrbit, Reduced, Section, ShootingOptions,
+};
 use crate::simulate::{
     section_of, EventLog, EventRecord, Observer, PeriodStats, PeriodTotals, SimError, Simulation,
     StepView, Stroboscope, SECTION_LEN,
@@ -744,10 +746,19 @@ fn classify_inner(
                 ));
                 return Ok(c);
             }
+            if est.is_some_and(|e| !e.is_positive(opts)) {
+                let recent = log.events.len().saturating_sub(64);
+                search.look_inside(
+                    sim,
+                    &reduced_scale(&ranges, &floor),
+                    &log.events[recent..],
+                    opts,
+                )?;
+            }
             let torus = search
                 .unstable
                 .as_ref()
-                .filter(|o| o.leading().im.abs() > 1e-6 * o.leading().modulus());
+                .filter(|o| is_complex(&o.leading()));
             // A thin closed curve is evidence against chaos of its own: then the exponent must
             // be positive beyond one more standard error to outweigh it.
             let positive = |e: &LyapunovEstimate| {
@@ -922,7 +933,7 @@ struct OrbitSearch {
     periods_integrated: u64,
     /// The loose residual at the last attempt of each period.
     tried: Vec<(usize, f64)>,
-    /// The last unstable orbit found.
+    /// The most telling unstable orbit found (see [`note_unstable`](Self::note_unstable)).
     unstable: Option<PeriodicOrbit>,
     /// A stable orbit the run has not gone to (yet: it is checked again at the next chunks;
     /// for good: a coexisting attractor).
@@ -1027,7 +1038,7 @@ impl OrbitSearch {
             };
             self.iterations += orbit.iterations;
             if !orbit.is_stable() {
-                self.unstable = Some(orbit);
+                self.note_unstable(orbit);
                 continue;
             }
             if goes_to(&mut probe, &orbit, scale, opts)? {
@@ -1036,6 +1047,64 @@ impl OrbitSearch {
             self.elsewhere = Some(orbit);
         }
         Ok(None)
+    }
+
+    /// Keeps the unstable orbit that says most about the attractor around it: one with a
+    /// complex leading pair (a torus is born from it) before one with a real multiplier, and
+    /// of those the shortest period (a long near recurrence closed by Newton is rarely the
+    /// orbit the motion turns around).
+    fn note_unstable(&mut self, orbit: PeriodicOrbit) {
+        let rank = |o: &PeriodicOrbit| (!is_complex(&o.leading()), o.period);
+        if self
+            .unstable
+            .as_ref()
+            .is_none_or(|old| rank(&orbit) <= rank(old))
+        {
+            self.unstable = Some(orbit);
+        }
+    }
+
+    /// A last look for the orbit a torus would surround, where no orbit with a complex pair is
+    /// known: Newton for periods 1 and 2 from the run's present state (at the quiet section
+    /// time of the last `events`). Unstable orbits are noted; stable ones are not taken (the
+    /// run did not go to them).
+    fn look_inside(
+        &mut self,
+        sim: &Simulation,
+        scale: &Reduced,
+        events: &[EventRecord],
+        opts: &ClassifyOptions,
+    ) -> Result<(), SimError> {
+        if self
+            .unstable
+            .as_ref()
+            .is_some_and(|o| is_complex(&o.leading()))
+        {
+            return Ok(());
+        }
+        let period_s = sim.period_s();
+        let offset = quiet_offset(events, period_s);
+        let mut probe = sim.clone();
+        probe.run_until(sim.t_s() + offset * period_s, &mut ())?;
+        let section = Section::of(&probe);
+        for p in 1..=2u32 {
+            let result = shoot_counted(
+                sim.model().params(),
+                *sim.tolerances(),
+                &section,
+                p,
+                scale,
+                &opts.shooting,
+                &mut self.periods_integrated,
+            );
+            if let Ok(o) = result {
+                self.iterations += o.iterations;
+                if !o.is_stable() {
+                    self.note_unstable(o);
+                }
+            }
+        }
+        Ok(())
     }
 
     /// `probe`, which stands at a section time of `orbit`, set exactly onto it (with its own
@@ -1182,52 +1251,90 @@ fn long_period_orbit(
 ) -> Result<Option<PeriodicOrbit>, SimError> {
     let n = samples.len();
     let tol = opts.loose_tol / 100.0;
-    let found = (1..=LONG_PERIOD_FACTOR * opts.p_max)
-        .take_while(|p| n > 2 * p)
-        .find(|&p| {
-            (n - p..n).all(|k| {
+    // Every period whose last `p` samples recur, with the worst recurrence of those samples.
+    // Near the end of a period-doubling cascade the attractor's half period recurs nearly as well
+    // as the period itself (a period-64 orbit recurs at 32 to 1e-3 of the amplitude, at 64 to the
+    // integration error): the periods that recur within ten times the best residual come first,
+    // smallest first (a multiple of the period recurs as well as the period), then the others by
+    // residual. An unstable orbit at one candidate sends Newton to the next.
+    let residual = |p: usize| {
+        (n - p..n)
+            .flat_map(|k| {
                 (0..SECTION_LEN)
-                    .all(|i| ((samples[k][i] - samples[k - p][i]) / scale[i]).abs() < tol)
+                    .map(move |i| ((samples[k][i] - samples[k - p][i]) / scale[i]).abs())
             })
-        });
-    let Some(p) = found else {
-        return Ok(None);
+            .fold(0.0f64, f64::max)
     };
+    let mut candidates: Vec<(usize, f64)> = (1..=LONG_PERIOD_FACTOR * opts.p_max)
+        .take_while(|p| n > 2 * p)
+        .map(|p| (p, residual(p)))
+        .filter(|&(_, r)| r < tol)
+        .collect();
+    let best = candidates.iter().map(|c| c.1).fold(f64::INFINITY, f64::min);
+    candidates.sort_by(|a, b| {
+        let (a_near, b_near) = (a.1 <= 10.0 * best, b.1 <= 10.0 * best);
+        b_near.cmp(&a_near).then(if a_near {
+            a.0.cmp(&b.0)
+        } else {
+            a.1.total_cmp(&b.1)
+        })
+    });
+    let candidates = candidates.into_iter().map(|c| c.0);
     let rscale = reduced_scale(ranges, floor);
-    let mut probe = sim.clone();
-    probe.run_until(sim.t_s() + 0.5 * sim.period_s(), &mut ())?;
-    let section = Section::of(&probe);
     let params = *sim.model().params();
     let tol_ = *sim.tolerances();
-    let orbit = shoot_counted(
-        &params,
-        tol_,
-        &section,
-        p as u32,
-        &rscale,
-        &opts.shooting,
-        &mut search.periods_integrated,
-    )
-    .and_then(|o| {
-        crate::shooting::minimal_period(
+    let mut tried: Vec<u32> = Vec::new();
+    for p in candidates {
+        if tried.len() >= LONG_PERIOD_ATTEMPTS {
+            break;
+        }
+        let mut probe = sim.clone();
+        probe.run_until(sim.t_s() + 0.5 * sim.period_s(), &mut ())?;
+        let section = Section::of(&probe);
+        let orbit = shoot_counted(
             &params,
             tol_,
-            o,
+            &section,
+            p as u32,
             &rscale,
             &opts.shooting,
             &mut search.periods_integrated,
         )
-    });
-    match orbit {
-        Ok(o) if o.is_stable() => {
-            search.iterations += o.iterations;
-            let (orbit, on) = OrbitSearch::stand_on(probe, o)?;
-            *sim = on;
-            Ok(Some(orbit))
+        .and_then(|o| {
+            crate::shooting::minimal_period(
+                &params,
+                tol_,
+                o,
+                &rscale,
+                &opts.shooting,
+                &mut search.periods_integrated,
+            )
+        });
+        tried.push(p as u32);
+        match orbit {
+            Ok(o) if o.is_stable() => {
+                search.iterations += o.iterations;
+                let (orbit, on) = OrbitSearch::stand_on(probe, o)?;
+                *sim = on;
+                return Ok(Some(orbit));
+            }
+            Ok(o) => {
+                search.iterations += o.iterations;
+                search.note_unstable(o);
+            }
+            Err(e) => search.last_error = Some(e.to_string()),
         }
-        _ => Ok(None),
     }
+    Ok(None)
 }
+
+/// True for a multiplier off the real axis (one of a complex pair).
+fn is_complex(m: &Multiplier) -> bool {
+    m.im.abs() > 1e-6 * m.modulus()
+}
+
+/// Candidate periods [`long_period_orbit`] closes by Newton in one look, smallest first.
+const LONG_PERIOD_ATTEMPTS: usize = 3;
 
 /// Periods up to this multiple of `p_max` are looked for in the Lyapunov window.
 pub const LONG_PERIOD_FACTOR: usize = 8;

@@ -201,3 +201,79 @@ fn labels_agree_with_the_long_time_stepping_reference() {
     }
     assert_eq!(cells, 279);
 }
+
+/// Stroboscopic samples (z1 - z_p, z1', z2 - z_p, z2', z_e) of a run from rest, one per
+/// period, after `skip` periods.
+fn strobe(p: &ModelParams, skip: u64, n: usize) -> Vec<[f64; 5]> {
+    let mut sim = Simulation::new(p, Tolerances::default()).unwrap();
+    sim.run_periods(skip, &mut ()).unwrap();
+    (0..n)
+        .map(|_| {
+            sim.run_periods(1, &mut ()).unwrap();
+            let (y, _) = sim.raw_state();
+            [y[0] - y[5], y[1], y[2] - y[5], y[3], y[4]]
+        })
+        .collect()
+}
+
+/// The largest difference between the last 64 samples and those `lag` periods before, each
+/// component relative to its own range over the samples.
+fn recurrence(x: &[[f64; 5]], lag: usize) -> f64 {
+    let mut worst: f64 = 0.0;
+    for i in 0..5 {
+        let (lo, hi) = x
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| (a.min(s[i]), b.max(s[i])));
+        for k in x.len() - 64..x.len() {
+            worst = worst.max((x[k][i] - x[k - lag][i]).abs() / (hi - lo));
+        }
+    }
+    worst
+}
+
+/// The first map's frame-1 soil scaled to k_e = 1.1875e8 N/m (`--soil-stiffness`: c_e with the
+/// square root of the ratio, k_p with the ratio) at 47 Hz and 200 kg.
+fn cascade_cell() -> ModelParams {
+    let r: f64 = 1.1875e8 / 5.7e7;
+    let c_e = format!("c_e={}", 2.3e5 * r.sqrt());
+    let k_p = format!("k_p={}", 3.2e8 * r);
+    scenario("frame1", &["f=47", "m_a=200", "k_e=1.1875e8", &c_e, &k_p])
+}
+
+/// Near the end of a period-doubling cascade (orbits of period 8, 16 and 32 unstable, their
+/// leading multipliers real and below -1) the run from rest settles on a period-64 orbit. Its
+/// half period recurs to 1e-3 of the amplitude, which once sent Newton to the unstable
+/// period-32 orbit and left the cell `unresolved`. Long time stepping, which knows nothing of
+/// Newton, decides: after 6000 periods the samples recur at 64 to the integration error and
+/// not at 32.
+#[test]
+fn a_period_64_orbit_at_the_end_of_a_cascade_is_found() {
+    let p = cascade_cell();
+    let c = classify(&p, Tolerances::default(), &ClassifyOptions::default());
+    assert_eq!(c.mode, Mode::PeriodN, "{:?}", c.note);
+    assert_eq!(c.period, Some(64), "{:?}", c.note);
+    assert!(c.multiplier_modulus.unwrap() < 1.0);
+    let x = strobe(&p, 6000, 400);
+    assert!(recurrence(&x, 64) < 1e-6, "{}", recurrence(&x, 64));
+    assert!(recurrence(&x, 32) > 1e-4, "{}", recurrence(&x, 32));
+}
+
+/// Just past a Neimark–Sacker point the period-2 orbit has a complex pair of modulus slightly
+/// above 1 and the motion turns on a torus around it: no period recurs. Once the search kept a
+/// long, meaningless unstable orbit instead of the period-2 one and the cell ended
+/// `unresolved`. Long time stepping checks the torus: nothing up to 256 periods recurs.
+#[test]
+fn a_torus_around_an_unstable_period_2_orbit_is_quasi_periodic() {
+    let r: f64 = 2.5e7 / 5.7e7;
+    let c_e = format!("c_e={}", 2.3e5 * r.sqrt());
+    let k_p = format!("k_p={}", 3.2e8 * r);
+    let p = scenario("frame1", &["f=59.5", "m_a=0", "k_e=2.5e7", &c_e, &k_p]);
+    let c = classify(&p, Tolerances::default(), &ClassifyOptions::default());
+    assert_eq!(c.mode, Mode::QuasiPeriodic, "{:?}", c.note);
+    let m = c.multiplier_modulus.unwrap();
+    assert!(m > 1.0 && m < 1.05, "{m}");
+    assert!(c.multiplier_arg_deg.unwrap().abs() > 10.0);
+    let x = strobe(&p, 3000, 600);
+    let best = (1..=256).map(|lag| recurrence(&x, lag)).fold(f64::INFINITY, f64::min);
+    assert!(best > 1e-4, "{best}");
+}
