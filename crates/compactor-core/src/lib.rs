@@ -35,6 +35,7 @@
 
 pub mod compare;
 pub mod cone;
+pub mod continuation;
 pub mod fit;
 pub mod map;
 pub mod model;

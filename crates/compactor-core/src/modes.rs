@@ -1178,7 +1178,7 @@ fn near_recurrences(
 }
 
 /// The offset into a period, as a fraction, farthest from every event of `events`.
-fn quiet_offset(events: &[EventRecord], period_s: f64) -> f64 {
+pub(crate) fn quiet_offset(events: &[EventRecord], period_s: f64) -> f64 {
     const BINS: usize = 64;
     let mut hist = [0usize; BINS];
     for e in events {

@@ -223,7 +223,9 @@ fn recurrence(x: &[[f64; 5]], lag: usize) -> f64 {
     for i in 0..5 {
         let (lo, hi) = x
             .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| (a.min(s[i]), b.max(s[i])));
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
+                (a.min(s[i]), b.max(s[i]))
+            });
         for k in x.len() - 64..x.len() {
             worst = worst.max((x[k][i] - x[k - lag][i]).abs() / (hi - lo));
         }
@@ -274,6 +276,105 @@ fn a_torus_around_an_unstable_period_2_orbit_is_quasi_periodic() {
     assert!(m > 1.0 && m < 1.05, "{m}");
     assert!(c.multiplier_arg_deg.unwrap().abs() > 10.0);
     let x = strobe(&p, 3000, 600);
-    let best = (1..=256).map(|lag| recurrence(&x, lag)).fold(f64::INFINITY, f64::min);
+    let best = (1..=256)
+        .map(|lag| recurrence(&x, lag))
+        .fold(f64::INFINITY, f64::min);
     assert!(best > 1e-4, "{best}");
+}
+
+/// The closed-form multipliers `exp(λ_i T)` of continuous contact on elastic soil (see the test
+/// above), largest modulus first.
+fn linear_multipliers(p: &ModelParams) -> Vec<Complex<f64>> {
+    let m = &p.machine;
+    let (m1, m2) = (m.lower_mass_kg(), p.frame_inertia_kg());
+    let (k_r, c_r) = (m.buffer_stiffness_n_per_m, m.buffer_damping_ns_per_m);
+    let (k_e, c_e) = (p.soil.stiffness_n_per_m, p.soil.damping_ns_per_m);
+    #[rustfmt::skip]
+    let a = Matrix4::new(
+        0.0, 1.0, 0.0, 0.0,
+        -(k_r + k_e) / m1, -(c_r + c_e) / m1, k_r / m1, c_r / m1,
+        0.0, 0.0, 0.0, 1.0,
+        k_r / m2, c_r / m2, -k_r / m2, -c_r / m2,
+    );
+    let period = p.exciter.period_s();
+    let mut v: Vec<Complex<f64>> = a
+        .complex_eigenvalues()
+        .iter()
+        .map(|l| (l * period).exp())
+        .collect();
+    v.sort_by(|x, y| y.norm().total_cmp(&x.norm()));
+    v
+}
+
+/// Issue 11: the linear continuous-contact branch, continued from 20 to 70 Hz, has no special
+/// point, and its leading multiplier follows the closed form at every point.
+#[test]
+fn the_linear_branch_has_no_bifurcation_and_follows_the_closed_form() {
+    use compactor_core::continuation::{follow_attractors, BranchEnd, ContinuationOptions};
+    let base = scenario("frame1", &["k_p=inf", "e=0.004", "m_a=3000"]);
+    let branches = follow_attractors(
+        &base,
+        20.0,
+        70.0,
+        Tolerances::default(),
+        &ClassifyOptions::default(),
+        &ContinuationOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(branches.len(), 1);
+    let b = &branches[0];
+    assert_eq!(b.end, BranchEnd::Reached);
+    assert!(b.special.is_empty(), "{:?}", b.special);
+    assert!(b.points.len() >= 200, "{}", b.points.len());
+    for pt in &b.points {
+        let mut p = base;
+        p.exciter.freq_hz = pt.freq_hz;
+        let expect = linear_multipliers(&p)[0].norm();
+        let got = pt.leading.modulus();
+        assert!(
+            (got - expect).abs() < 1e-5,
+            "{} Hz: {got} vs {expect}",
+            pt.freq_hz
+        );
+        assert!(pt.stable && pt.min_force_n > 0.0 && pt.touchdowns == 0);
+    }
+}
+
+/// Issue 11: frame 1 at 350 kg doubles its period between the map cells at 47 Hz (periodic
+/// loss of contact) and 47.5 Hz (period 2). The continuation places the period doubling inside
+/// that interval, with its multiplier at -1, and the classifier agrees on both sides of it.
+#[test]
+fn the_period_doubling_lies_between_the_map_cells_where_the_label_changes() {
+    use compactor_core::continuation::{follow_attractors, ContinuationOptions, SpecialKind};
+    let base = scenario("frame1", &["m_a=350"]);
+    let opts = ClassifyOptions::default();
+    let branches = follow_attractors(
+        &base,
+        40.0,
+        50.0,
+        Tolerances::default(),
+        &opts,
+        &ContinuationOptions::default(),
+    )
+    .unwrap();
+    let pd = branches[0]
+        .special
+        .iter()
+        .find(|s| s.kind == SpecialKind::PeriodDoubling)
+        .expect("a period doubling on the period-1 branch");
+    assert_eq!(pd.period, 1);
+    assert!(pd.freq_hz > 47.0 && pd.freq_hz < 47.5, "{}", pd.freq_hz);
+    assert!(pd.bracket_hz[1] - pd.bracket_hz[0] <= 0.01);
+    assert!((pd.multiplier.re + 1.0).abs() < 0.02, "{:?}", pd.multiplier);
+    let at = |f: f64| {
+        let mut p = base;
+        p.exciter.freq_hz = f;
+        classify(&p, Tolerances::default(), &opts)
+    };
+    let below = at(pd.bracket_hz[0] - 0.02);
+    let above = at(pd.bracket_hz[1] + 0.02);
+    assert_eq!(below.period, Some(1), "{below:?}");
+    assert_eq!(above.period, Some(2), "{above:?}");
+    // The branch beyond it is the period-2 attractor the machine goes to.
+    assert!(branches.iter().any(|b| b.period == 2 && b.points[0].stable));
 }
