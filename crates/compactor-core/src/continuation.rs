@@ -27,7 +27,9 @@ use crate::model::EventKind;
 use crate::modes::{classify_run, quiet_offset, ClassifyOptions, Mode};
 use crate::ode::Tolerances;
 use crate::params::ModelParams;
-use crate::shooting::{shoot, Multiplier, PeriodicOrbit, Reduced, Section, ShootingOptions};
+use crate::shooting::{
+    minimal_period, shoot, Multiplier, PeriodicOrbit, Reduced, Section, ShootingOptions,
+};
 use crate::simulate::{EventLog, PeriodStats, SimError, Simulation};
 
 /// Settings of [`continue_branch`] and [`follow_attractors`].
@@ -144,6 +146,14 @@ pub enum BranchEnd {
     },
     /// `max_points` points.
     TooManyPoints,
+    /// At `freq_hz` the orbit closed after fewer periods: it merged with the period-`period`
+    /// orbit it was born from (at a period doubling).
+    Merged {
+        /// The first frequency where it closes after `period` periods, Hz.
+        freq_hz: f64,
+        /// The shorter period.
+        period: u32,
+    },
 }
 
 /// A continued branch of periodic orbits.
@@ -389,6 +399,15 @@ pub fn solve_at(
         &from.scale,
         &opts.shooting,
     )
+    .and_then(|o| {
+        // Tighter than the classifier's divisor test: just past a period doubling the new
+        // orbit's two halves differ by a few per cent, on the doubled orbit by Newton's error.
+        let strict = ShootingOptions {
+            divisor_tol: 10.0 * opts.shooting.accept_tol,
+            ..opts.shooting
+        };
+        minimal_period(&params, tol, o, &from.scale, &strict, &mut 0)
+    })
     .map_err(|e| e.to_string())?;
     finish(&params, tol, orbit).map_err(|e| e.to_string())
 }
@@ -428,6 +447,19 @@ pub fn continue_branch(
             f_last + dir * step
         };
         match solve_at(&last, f_next, tol, opts) {
+            // A period-2p branch continued through the period doubling it was born at lands on
+            // the period-p orbit run twice: that is the other branch, not this one.
+            // (A long step near the doubling can also jump onto it: only the smallest step
+            // decides.)
+            Ok(next) if next.orbit.period < start.orbit.period => {
+                step *= 0.5;
+                if step < opts.min_step_hz {
+                    break BranchEnd::Merged {
+                        freq_hz: f_next,
+                        period: next.orbit.period,
+                    };
+                }
+            }
             Ok(next) => {
                 if signature(&last.point) != signature(&next.point) {
                     special.extend(locate(&last, &next, tol, opts));

@@ -1,12 +1,17 @@
-//! `compactor bifurcation`: stroboscopic samples against frequency, sweeping up and down with
-//! continuation ([`compactor_core::map::bifurcation`]), as CSV and a two-colour scatter plot.
+//! `compactor bifurcation`: the periodic orbits continued in frequency by Newton's method
+//! ([`compactor_core::continuation`]), stable branches solid and unstable ones dashed, with their
+//! period doublings, folds, Neimark–Sacker and grazing points, over the stroboscopic samples of
+//! slow up and down sweeps by time stepping ([`compactor_core::map::bifurcation`]); the leading
+//! multiplier of every branch against frequency. CSV and PNG/SVG.
 
 use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context as _;
 use clap::{Args, ValueEnum};
+use compactor_core::continuation::{follow_attractors, Branch, ContinuationOptions, SpecialKind};
 use compactor_core::map::{bifurcation, BifurcationPoint, Sweep};
+use compactor_core::modes::ClassifyOptions;
 use compactor_core::ode::Tolerances;
 
 use crate::app::Context;
@@ -14,7 +19,7 @@ use crate::limits::MAX_MAP_CELLS;
 use crate::mapfiles::csv_float;
 use crate::numfmt::num;
 use crate::output::{path_component, OutputSet};
-use crate::plot::{Figure, PointSet, Scatter};
+use crate::plot::{BranchLine, Figure, Marker, MarkerShape, PointSet, Rgb, Scatter, PALETTE};
 use crate::range::{RangeSpec, Resolution};
 use crate::scenario_arg::{finite_f64, load_scenario, scenario_line, spec_or_default, Overrides};
 
@@ -25,8 +30,22 @@ Examples:
   compactor bifurcation --scenario frame1 --freq 45..60:0.05 --m-a 250 --quantity v1
   compactor bifurcation --scenario frame3 --freq 30..60 --sweep up --samples 64
 
-Writes into --out (default runs/bifurcation-SCENARIO): bifurcation.csv (freq_hz, sweep,
-sample, peak_force_n, v1_m_s, error) and bifurcation.png/.svg.";
+Writes into --out (default runs/bifurcation-SCENARIO):
+  branches.csv        the continued orbits: branch, direction, period, freq_hz, sample,
+                      peak_force_n, stable, multiplier_modulus, multiplier_arg_deg,
+                      min_force_n, touchdowns, newton_iterations
+  special_points.csv  branch, direction, kind (period_doubling, fold, neimark_sacker,
+                      grazing), freq_hz, bracket_lo_hz, bracket_hi_hz, period,
+                      multiplier_modulus, multiplier_arg_deg, stable_before, stable_after
+  bifurcation.csv     the sweeps' samples: freq_hz, sweep, sample, peak_force_n, v1_m_s, error
+  bifurcation.png/.svg  branches (stable solid, unstable dashed) and marked points over the
+                      sweeps' samples (grey)
+  multipliers.png/.svg  |mu| of each branch's leading multiplier against frequency
+
+A period doubling (PD) is where every other blow starts to differ (the plate jumps high and
+low in turn); a fold (F) is where an orbit meets an unstable one and vanishes, so the machine
+jumps to another motion, and back at another frequency (hysteresis); a Neimark-Sacker point
+(NS) starts a slow beat; grazing (G) is lift-off appearing or disappearing.";
 
 /// What the picture shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -76,6 +95,9 @@ pub struct BifurcationArgs {
     /// Periods sampled at each frequency.
     #[arg(long, value_name = "N", default_value_t = 32, value_parser = clap::value_parser!(u64).range(1..))]
     pub samples: u64,
+    /// Skip the continuation of periodic orbits (sweeps only, as before issue 11).
+    #[arg(long)]
+    pub no_continuation: bool,
     /// Relative tolerance of the integrator (default 1e-8).
     #[arg(long, value_name = "TOL")]
     pub rtol: Option<f64>,
@@ -123,6 +145,203 @@ pub fn bifurcation_csv(points: &[BifurcationPoint]) -> anyhow::Result<Vec<u8>> {
     w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
 }
 
+/// The frequency step of a sorted or unsorted grid (its smallest positive spacing), Hz; 0.25
+/// for a single frequency.
+fn step_of(freqs: &[f64]) -> f64 {
+    let mut f = freqs.to_vec();
+    f.sort_by(f64::total_cmp);
+    f.windows(2)
+        .map(|w| w[1] - w[0])
+        .filter(|d| *d > 0.0)
+        .fold(f64::INFINITY, f64::min)
+        .min(0.25)
+}
+
+/// The short label of a special point in pictures and notes.
+fn kind_label(kind: SpecialKind) -> &'static str {
+    match kind {
+        SpecialKind::PeriodDoubling => "period doubling (PD)",
+        SpecialKind::Fold => "fold (F)",
+        SpecialKind::NeimarkSacker => "Neimark-Sacker (NS)",
+        SpecialKind::Grazing => "grazing (G)",
+        _ => "special point",
+    }
+}
+
+fn kind_code(kind: SpecialKind) -> &'static str {
+    match kind {
+        SpecialKind::PeriodDoubling => "PD",
+        SpecialKind::Fold => "F",
+        SpecialKind::NeimarkSacker => "NS",
+        SpecialKind::Grazing => "G",
+        _ => "?",
+    }
+}
+
+/// The branch point nearest to `f_hz`.
+fn nearest(b: &Branch, f_hz: f64) -> Option<&compactor_core::continuation::BranchPoint> {
+    b.points.iter().min_by(|x, y| {
+        (x.freq_hz - f_hz)
+            .abs()
+            .total_cmp(&(y.freq_hz - f_hz).abs())
+    })
+}
+
+/// The colour of a branch of period `p`: one palette entry per power of two.
+fn period_color(p: u32) -> Rgb {
+    PALETTE[(p.max(1).ilog2() as usize) % 6]
+}
+
+/// Lines of every branch for `value(point, sample)` (a `None` ends a sample's line): one line
+/// per sample of the orbit and per run of equal stability, solid where stable, dashed where not.
+fn branch_lines<'a>(
+    mut fig: Scatter<'a>,
+    branches: &[(Sweep, Branch)],
+    value: impl Fn(&compactor_core::continuation::BranchPoint, usize) -> Option<f64>,
+) -> Scatter<'a> {
+    for (_, b) in branches {
+        let color = period_color(b.period);
+        let samples = b
+            .points
+            .iter()
+            .map(|p| p.peak_force_n.len())
+            .max()
+            .unwrap_or(1)
+            .max(1);
+        // Runs of equal stability, each sharing its end point with the next (no gaps).
+        let mut start = 0;
+        while start < b.points.len() {
+            let stable = b.points[start].stable;
+            let mut end = start;
+            while end + 1 < b.points.len() && b.points[end + 1].stable == stable {
+                end += 1;
+            }
+            let run = &b.points[start..=(end + 1).min(b.points.len() - 1)];
+            for k in 0..samples {
+                let (x, y): (Vec<f64>, Vec<f64>) = run
+                    .iter()
+                    .map(|p| (p.freq_hz, value(p, k).unwrap_or(f64::NAN)))
+                    .unzip();
+                if y.iter().all(|v| v.is_nan()) {
+                    continue;
+                }
+                fig = fig.line(BranchLine {
+                    name: format!(
+                        "period {} {}",
+                        b.period,
+                        if stable { "stable" } else { "unstable" }
+                    ),
+                    x,
+                    y,
+                    color,
+                    dashed: !stable,
+                });
+            }
+            start = end + 1;
+        }
+    }
+    fig
+}
+
+/// A marker per special point at `y(branch, f)` (or at its multiplier's modulus).
+fn special_markers(
+    branches: &[(Sweep, Branch)],
+    y: impl Fn(&Branch, f64) -> Option<f64>,
+) -> Vec<Marker> {
+    let mut out = Vec::new();
+    for (_, b) in branches {
+        for sp in &b.special {
+            let at = y(b, sp.freq_hz).unwrap_or(sp.multiplier.modulus());
+            out.push(Marker::new(
+                sp.freq_hz,
+                at,
+                MarkerShape::Circle,
+                period_color(b.period),
+                kind_code(sp.kind),
+            ));
+        }
+    }
+    out
+}
+
+/// The bytes of `branches.csv`: one row per branch point and orbit sample.
+pub fn branches_csv(branches: &[(Sweep, Branch)]) -> anyhow::Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record([
+        "branch",
+        "direction",
+        "period",
+        "freq_hz",
+        "sample",
+        "peak_force_n",
+        "stable",
+        "multiplier_modulus",
+        "multiplier_arg_deg",
+        "min_force_n",
+        "touchdowns",
+        "newton_iterations",
+    ])?;
+    for (i, (dir, b)) in branches.iter().enumerate() {
+        let d = if *dir == Sweep::Up { "up" } else { "down" };
+        for p in &b.points {
+            for (k, f) in p.peak_force_n.iter().enumerate() {
+                w.write_record([
+                    i.to_string(),
+                    d.to_string(),
+                    b.period.to_string(),
+                    csv_float(p.freq_hz),
+                    k.to_string(),
+                    csv_float(*f),
+                    p.stable.to_string(),
+                    csv_float(p.leading.modulus()),
+                    csv_float(p.leading.arg_rad().to_degrees()),
+                    csv_float(p.min_force_n),
+                    p.touchdowns.to_string(),
+                    p.newton_iterations.to_string(),
+                ])?;
+            }
+        }
+    }
+    w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
+}
+
+/// The bytes of `special_points.csv`.
+pub fn special_points_csv(branches: &[(Sweep, Branch)]) -> anyhow::Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record([
+        "branch",
+        "direction",
+        "kind",
+        "freq_hz",
+        "bracket_lo_hz",
+        "bracket_hi_hz",
+        "period",
+        "multiplier_modulus",
+        "multiplier_arg_deg",
+        "stable_before",
+        "stable_after",
+    ])?;
+    for (i, (dir, b)) in branches.iter().enumerate() {
+        let d = if *dir == Sweep::Up { "up" } else { "down" };
+        for sp in &b.special {
+            w.write_record([
+                i.to_string(),
+                d.to_string(),
+                sp.kind.name().to_string(),
+                csv_float(sp.freq_hz),
+                csv_float(sp.bracket_hz[0]),
+                csv_float(sp.bracket_hz[1]),
+                sp.period.to_string(),
+                csv_float(sp.multiplier.modulus()),
+                csv_float(sp.multiplier.arg_rad().to_degrees()),
+                sp.stable_before.to_string(),
+                sp.stable_after.to_string(),
+            ])?;
+        }
+    }
+    w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
+}
+
 /// Runs `compactor bifurcation`.
 pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let start = Instant::now();
@@ -162,6 +381,41 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
             up
         }
     };
+    let (lo, hi) = (
+        freqs.iter().copied().fold(f64::INFINITY, f64::min),
+        freqs.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+    );
+    let copts = ContinuationOptions {
+        step_hz: step_of(&freqs).min(ContinuationOptions::default().step_hz),
+        ..ContinuationOptions::default()
+    };
+    let classify = ClassifyOptions::default();
+    let follow = |from: f64, to: f64| follow_attractors(&base, from, to, tol, &classify, &copts);
+    let mut branches: Vec<(Sweep, Branch)> = Vec::new();
+    if !args.no_continuation && hi > lo {
+        let (up, down) = match args.sweep {
+            Sweeps::Up => (Some(follow(lo, hi)), None),
+            Sweeps::Down => (None, Some(follow(hi, lo))),
+            Sweeps::Both => {
+                let (u, d) = rayon::join(|| follow(lo, hi), || follow(hi, lo));
+                (Some(u), Some(d))
+            }
+        };
+        for (dir, r) in [(Sweep::Up, up), (Sweep::Down, down)] {
+            match r {
+                Some(Ok(bs)) => branches.extend(bs.into_iter().map(|b| (dir, b))),
+                Some(Err(e)) => ctx.warn(format!(
+                    "no continuation {}: {e}",
+                    if dir == Sweep::Up {
+                        "upwards"
+                    } else {
+                        "downwards"
+                    }
+                )),
+                None => {}
+            }
+        }
+    }
     let out_path = args.out.clone().unwrap_or_else(|| {
         PathBuf::from(format!(
             "runs/bifurcation-{}",
@@ -171,6 +425,10 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let set = OutputSet::begin(&out_path)?;
     let out = set.dir();
     out.write_bytes("bifurcation.csv", &bifurcation_csv(&points)?)?;
+    if !args.no_continuation {
+        out.write_bytes("branches.csv", &branches_csv(&branches)?)?;
+        out.write_bytes("special_points.csv", &special_points_csv(&branches)?)?;
+    }
 
     let (label, scale) = match args.quantity {
         Quantity::PeakForce => ("peak F_b per period [kN]", 1e-3),
@@ -198,21 +456,82 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
         scenario.name,
         num(base.load.added_mass_kg)
     ));
+    let grey = [Rgb::hex(0x9A9A9A), Rgb::hex(0xC8C8C8)];
     for (i, (name, x, y)) in series.iter().enumerate() {
-        fig = fig.set(PointSet::new(*name, x, y).color(crate::plot::PALETTE[i % 2]));
+        let color = if branches.is_empty() {
+            PALETTE[i % 2]
+        } else {
+            grey[i % 2]
+        };
+        fig = fig.set(PointSet::new(*name, x, y).color(color));
+    }
+    if matches!(args.quantity, Quantity::PeakForce) {
+        // The k-th largest peak of the orbit: which exciter period of the orbit comes first
+        // depends on where its section lies, which moves along the branch.
+        fig = branch_lines(fig, &branches, |p, k| {
+            let mut v = p.peak_force_n.clone();
+            v.sort_by(|a, b| b.total_cmp(a));
+            v.get(k).map(|v| v * 1e-3)
+        });
+        fig = fig.markers(special_markers(&branches, |b, f| {
+            nearest(b, f).and_then(|p| {
+                p.peak_force_n
+                    .iter()
+                    .copied()
+                    .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v))))
+                    .map(|v| v * 1e-3)
+            })
+        }));
     }
     fig.save_in(out, "bifurcation")
         .context("drawing the bifurcation diagram")?;
+    if !branches.is_empty() {
+        let mut m = Scatter::new("f [Hz]", "leading multiplier |μ|")
+            .title(format!(
+                "{}: leading Floquet multiplier of each branch, m_a = {} kg (|μ| < 1: stable)",
+                scenario.name,
+                num(base.load.added_mass_kg)
+            ))
+            .reference(1.0);
+        m = branch_lines(m, &branches, |p, k| (k == 0).then(|| p.leading.modulus()));
+        m = m.markers(special_markers(&branches, |_, _| None));
+        m.save_in(out, "multipliers")
+            .context("drawing the multipliers")?;
+    }
     let out = set.path().to_path_buf();
     set.commit()?;
 
+    for (dir, b) in &branches {
+        for sp in &b.special {
+            ctx.note(format!(
+                "{} {} at {} Hz on the period-{} branch ({}; |μ| = {:.3})",
+                if *dir == Sweep::Up { "up:" } else { "down:" },
+                kind_label(sp.kind),
+                num((sp.freq_hz * 1000.0).round() / 1000.0),
+                sp.period,
+                match (sp.stable_before, sp.stable_after) {
+                    (true, false) => "loses stability",
+                    (false, true) => "becomes stable",
+                    (true, true) => "stays stable",
+                    (false, false) => "stays unstable",
+                },
+                sp.multiplier.modulus()
+            ));
+        }
+    }
     let failed: Vec<&BifurcationPoint> = points.iter().filter(|p| p.error.is_some()).collect();
     ctx.note(format!(
-        "{} frequencies x {} sweep(s) in {:.1} s; wrote bifurcation.csv and bifurcation.png/.svg \
-         in {}",
+        "{} frequencies x {} sweep(s) and {} continued branch(es) in {:.1} s; wrote {} in {}",
         freqs.len(),
         series.len(),
+        branches.len(),
         start.elapsed().as_secs_f64(),
+        if args.no_continuation {
+            "bifurcation.csv and bifurcation.png/.svg"
+        } else {
+            "branches.csv, special_points.csv, bifurcation.csv, bifurcation.png/.svg and \
+             multipliers.png/.svg"
+        },
         out.display()
     ));
     if let Some(p) = failed.first() {

@@ -52,7 +52,7 @@ pub use common::GridAxes;
 pub use continuous::{viridis, ValueMap};
 pub use lines::{LinePlot, Panel, Series};
 pub use markers::{Marker, MarkerShape};
-pub use scatter::{PointSet, Scatter};
+pub use scatter::{BranchLine, PointSet, Scatter};
 pub use xy::{Curve, XyPlot};
 
 use crate::output::{write_atomic, OutputDir};
