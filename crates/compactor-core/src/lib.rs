@@ -33,6 +33,7 @@
 //! println!("peak soil force {:.0} kN", c.peak_force_n / 1e3);
 //! ```
 
+pub mod boundaries;
 pub mod compare;
 pub mod cone;
 pub mod continuation;

@@ -143,6 +143,12 @@ pub struct MapArgs {
     /// Largest period looked for (default 32).
     #[arg(long, value_name = "P", value_parser = clap::value_parser!(u32).range(1..=1000), help_heading = "Accuracy")]
     pub p_max: Option<u32>,
+    /// Refine every boundary between neighbouring cells of different modes along the frequency
+    /// axis to 0.01 Hz (by the continued orbit's multiplier at a period doubling, fold,
+    /// Neimark-Sacker or grazing point, by bisection on the label otherwise): writes
+    /// boundaries.csv and modes-boundaries.png/.svg. Not with --shard or --sweep.
+    #[arg(long)]
+    pub boundaries: bool,
 }
 
 /// `K/N` with `0 <= K < N`.
@@ -498,6 +504,12 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let start = Instant::now();
     let setup = MapSetup::from_args(args)?;
     let id = &setup.identity;
+    if args.boundaries && (args.shard.is_some() || id.sweep != SweepMode::None) {
+        crate::usage_bail!(
+            "--boundaries needs the whole map without sweeps: run it without --shard and \
+             --sweep (the boundaries of a sweep are its jumps; see the hysteresis picture)"
+        );
+    }
     ctx.info(scenario_line(args.scenario.as_deref(), &id.scenario.name));
     let out_path = args.out.clone().unwrap_or_else(|| {
         PathBuf::from(format!("runs/map-{}", path_component(&id.scenario.name)))
@@ -600,9 +612,18 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
         ));
         return Ok(());
     }
+    // The refined boundaries, before any file is written (all of them, or none).
+    let boundaries = if args.boundaries {
+        Some(refine_boundaries(ctx, &pool, spec, id, &cells)?)
+    } else {
+        None
+    };
     // All of the map's files, or none: staged, then moved into place together.
     let written = OutputSet::begin(out.path()).and_then(|set| {
         let summary = mapfiles::write_outputs(set.dir(), id, &cells, &info)?;
+        if let Some(b) = &boundaries {
+            mapfiles::write_boundaries(set.dir(), id, &cells, b)?;
+        }
         let files = set.commit()?;
         Ok((summary, files))
     });
@@ -624,6 +645,55 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
         out.path().display()
     ));
     Ok(())
+}
+
+/// The map's label changes along its first axis, refined ([`compactor_core::boundaries`]).
+fn refine_boundaries(
+    ctx: &mut Context,
+    pool: &rayon::ThreadPool,
+    spec: &MapSpec<CliBuilder>,
+    id: &MapIdentity,
+    cells: &CellSet,
+) -> anyhow::Result<Vec<compactor_core::boundaries::Boundary>> {
+    use compactor_core::boundaries::{changes, refine, BoundaryOptions};
+    let started = Instant::now();
+    let results: Vec<compactor_core::map::CellResult> = (0..id.num_cells())
+        .filter_map(|i| {
+            cells
+                .get(&key(None, i))
+                .map(|c| compactor_core::map::CellResult {
+                    index: i,
+                    coords: spec.coords(i),
+                    class: c.clone(),
+                })
+        })
+        .collect();
+    let first_is_freq = id.axes[0].varies == "freq_hz";
+    let n = changes(spec, &results).len();
+    let bar = crate::progress::bar(n as u64, "boundaries", ctx.global().quiet);
+    let found = pool.install(|| {
+        refine(
+            spec,
+            &results,
+            first_is_freq,
+            &BoundaryOptions::default(),
+            &|| bar.inc(1),
+        )
+    });
+    bar.finish_and_clear();
+    let by_continuation = found
+        .iter()
+        .filter(|b| b.method == compactor_core::boundaries::Method::Continuation)
+        .count();
+    ctx.note(format!(
+        "{} boundaries refined to 0.01 {} in {:.1} s ({} by the continued orbit, {} by bisection)",
+        found.len(),
+        id.axes[0].unit,
+        started.elapsed().as_secs_f64(),
+        by_continuation,
+        found.len() - by_continuation
+    ));
+    Ok(found)
 }
 
 /// Reads (with `--resume`) or starts the journal; returns the finished cells and the writer.

@@ -96,6 +96,8 @@ pub struct CategoryMap {
     pub categories: Vec<Category>,
     /// One cell per grid point, row by row from the bottom ([`GridAxes::index`]).
     pub cells: Vec<CategoryCell>,
+    /// Line segments in data coordinates drawn over the cells (refined mode boundaries).
+    pub segments: Vec<[(f64, f64); 2]>,
     /// Legend shows only the categories that occur (default: all, so maps compare).
     pub legend_only_present: bool,
     /// Width and height in pixels; default 1150 × 720.
@@ -110,6 +112,7 @@ impl CategoryMap {
             axes,
             categories,
             cells,
+            segments: Vec::new(),
             legend_only_present: false,
             size: None,
         }
@@ -118,6 +121,12 @@ impl CategoryMap {
     /// Sets the title.
     pub fn title(mut self, title: impl Into<String>) -> Self {
         self.title = Some(title.into());
+        self
+    }
+
+    /// Draws `segments` (data coordinates) over the cells, black on a white halo.
+    pub fn segments(mut self, segments: Vec<[(f64, f64); 2]>) -> Self {
+        self.segments = segments;
         self
     }
 
@@ -181,6 +190,14 @@ impl Figure for CategoryMap {
                 let corners = ((xe[ix], ye[iy]), (xe[ix + 1], ye[iy + 1]));
                 cell_text(&mut chart, corners, text, cat.color.contrast())?;
             }
+        }
+        for seg in &self.segments {
+            chart
+                .draw_series(LineSeries::new(seg.to_vec(), WHITE.stroke_width(5)))
+                .map_err(plot_err)?;
+            chart
+                .draw_series(LineSeries::new(seg.to_vec(), BLACK.stroke_width(2)))
+                .map_err(plot_err)?;
         }
         swatch_legend(&legend, "mode", &self.legend_entries())
     }
