@@ -15,7 +15,9 @@ use serde::Serialize;
 
 use crate::continuation::{continue_branch, start_from_rest, ContinuationOptions, SpecialKind};
 use crate::map::{CellBuilder, CellResult, MapSpec};
-use crate::modes::{classify, Mode};
+use crate::modes::{classify, Classification, ClassifyOptions, Mode};
+use crate::ode::Tolerances;
+use crate::params::ModelParams;
 
 /// What kind of change a boundary is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -169,17 +171,105 @@ pub fn refine<B: CellBuilder>(
     }
 }
 
-/// The label of the cell at `coords` with its first coordinate replaced by `x`.
-fn label_at<B: CellBuilder>(
-    spec: &MapSpec<B>,
-    coords: &[f64],
-    x: f64,
-) -> Option<(Mode, Option<u32>)> {
-    let mut c = coords.to_vec();
-    c[0] = x;
-    let p = spec.builder.params(&c).ok()?;
-    let class = classify(&p, spec.tol, &spec.opts);
-    Some((class.mode, class.period))
+/// Where the label changes between `x_same` (which has `same`'s label) and `x_diff` (which
+/// has another), found as [`refine`] finds a map's boundaries: by the continued orbit of
+/// `same` where it is periodic and `params_at` varies the frequency (`first_is_freq`), by
+/// bisection on `is_same` otherwise. `params_at(x)` gives the parameters at `x` (`None`
+/// outside the model's range). The shared step of `compactor map --boundaries` and the margins
+/// of [`crate::optimize`].
+#[allow(clippy::too_many_arguments)]
+pub fn locate_change(
+    params_at: &dyn Fn(f64) -> Option<ModelParams>,
+    tol: Tolerances,
+    classify_opts: &ClassifyOptions,
+    same: &Classification,
+    x_same: f64,
+    x_diff: f64,
+    is_same: &dyn Fn(&Classification) -> bool,
+    first_is_freq: bool,
+    opts: &BoundaryOptions,
+) -> Located {
+    let mut evaluations = 0;
+    let mut label_at = |x: f64| -> Option<Classification> {
+        let p = params_at(x)?;
+        evaluations += 1;
+        Some(classify(&p, tol, classify_opts))
+    };
+    // By the continued orbit, where the side we know is periodic.
+    if first_is_freq && same.mode.is_periodic() {
+        if let Some(params) = params_at(x_same) {
+            let copts = ContinuationOptions {
+                step_hz: ((x_diff - x_same).abs() / 4.0).min(opts.continuation.step_hz),
+                ..opts.continuation
+            };
+            if let Ok(start) = start_from_rest(&params, tol, classify_opts, &copts) {
+                let branch = continue_branch(&start, x_diff, tol, &copts);
+                for sp in &branch.special {
+                    let (lo, hi) = (sp.bracket_hz[0], sp.bracket_hz[1]);
+                    if !(lo >= x_same.min(x_diff) && hi <= x_same.max(x_diff)) {
+                        continue;
+                    }
+                    // The classifier must agree: the known label just before the point, another
+                    // just beyond (a coexisting attractor can take over elsewhere).
+                    let d = opts.tol;
+                    let dir = (x_diff - x_same).signum();
+                    let before = label_at(sp.freq_hz - dir * d);
+                    let beyond = label_at(sp.freq_hz + dir * d);
+                    if before.as_ref().is_some_and(is_same)
+                        && beyond.as_ref().is_some_and(|c| !is_same(c))
+                    {
+                        return Located {
+                            at: sp.freq_hz,
+                            bracket: [sp.freq_hz - d, sp.freq_hz + d],
+                            beyond: beyond.map(|c| c.mode),
+                            kind: BoundaryKind::Bifurcation(sp.kind),
+                            method: Method::Continuation,
+                            evaluations,
+                        };
+                    }
+                }
+            }
+        }
+    }
+    // By bisection on the label.
+    let (mut lo, mut hi) = (x_same, x_diff);
+    let mut beyond = None;
+    while (hi - lo).abs() > 2.0 * opts.tol {
+        let mid = 0.5 * (lo + hi);
+        match label_at(mid) {
+            Some(c) if is_same(&c) => lo = mid,
+            Some(c) => {
+                hi = mid;
+                beyond = Some(c.mode);
+            }
+            None => break,
+        }
+    }
+    Located {
+        at: 0.5 * (lo + hi),
+        bracket: if lo <= hi { [lo, hi] } else { [hi, lo] },
+        beyond,
+        kind: BoundaryKind::ModeChange,
+        method: Method::Bisection,
+        evaluations,
+    }
+}
+
+/// A located label change ([`locate_change`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Located {
+    /// Where, in the varied quantity's unit.
+    pub at: f64,
+    /// The final bracket, `[lower, upper]`.
+    pub bracket: [f64; 2],
+    /// The label found beyond the change, when a classification saw it.
+    pub beyond: Option<Mode>,
+    /// What changes.
+    pub kind: BoundaryKind,
+    /// How it was found.
+    pub method: Method,
+    /// Classifications run.
+    pub evaluations: usize,
 }
 
 fn refine_pair<B: CellBuilder>(
@@ -189,69 +279,32 @@ fn refine_pair<B: CellBuilder>(
     first_is_freq: bool,
     opts: &BoundaryOptions,
 ) -> Option<Boundary> {
-    let (x_a, x_b) = (a.coords[0], b.coords[0]);
-    let label_a = (a.class.mode, a.class.period);
-    let boundary = |at: f64, bracket: [f64; 2], kind, method| Boundary {
+    let params_at = |x: f64| {
+        let mut c = a.coords.clone();
+        c[0] = x;
+        spec.builder.params(&c).ok()
+    };
+    let label = (a.class.mode, a.class.period);
+    let is_same = |c: &Classification| (c.mode, c.period) == label;
+    let l = locate_change(
+        &params_at,
+        spec.tol,
+        &spec.opts,
+        &a.class,
+        a.coords[0],
+        b.coords[0],
+        &is_same,
+        first_is_freq,
+        opts,
+    );
+    Some(Boundary {
         cell: a.index,
         coords: a.coords.clone(),
-        at,
-        bracket,
+        at: l.at,
+        bracket: l.bracket,
         below: a.class.mode,
         above: b.class.mode,
-        kind,
-        method,
-    };
-    // By the continued orbit of the lower cell, where it is periodic.
-    if first_is_freq && a.class.mode.is_periodic() {
-        if let Ok(params) = spec.builder.params(&a.coords) {
-            let copts = ContinuationOptions {
-                step_hz: ((x_b - x_a).abs() / 4.0).min(opts.continuation.step_hz),
-                ..opts.continuation
-            };
-            if let Ok(start) = start_from_rest(&params, spec.tol, &spec.opts, &copts) {
-                let branch = continue_branch(&start, x_b, spec.tol, &copts);
-                for sp in &branch.special {
-                    let (lo, hi) = (sp.bracket_hz[0], sp.bracket_hz[1]);
-                    if !(lo >= x_a.min(x_b) && hi <= x_a.max(x_b)) {
-                        continue;
-                    }
-                    // The classifier must agree: the lower label just below, another just
-                    // above (a coexisting attractor can take over elsewhere).
-                    let d = opts.tol;
-                    let (below, above) = if x_b > x_a {
-                        (sp.freq_hz - d, sp.freq_hz + d)
-                    } else {
-                        (sp.freq_hz + d, sp.freq_hz - d)
-                    };
-                    if label_at(spec, &a.coords, below) == Some(label_a)
-                        && label_at(spec, &a.coords, above).is_some_and(|l| l != label_a)
-                    {
-                        return Some(boundary(
-                            sp.freq_hz,
-                            [sp.freq_hz - d, sp.freq_hz + d],
-                            BoundaryKind::Bifurcation(sp.kind),
-                            Method::Continuation,
-                        ));
-                    }
-                }
-            }
-        }
-    }
-    // By bisection on the label.
-    let (mut lo, mut hi) = (x_a, x_b);
-    while (hi - lo).abs() > 2.0 * opts.tol {
-        let mid = 0.5 * (lo + hi);
-        match label_at(spec, &a.coords, mid) {
-            Some(l) if l == label_a => lo = mid,
-            Some(_) => hi = mid,
-            None => break,
-        }
-    }
-    let bracket = if lo <= hi { [lo, hi] } else { [hi, lo] };
-    Some(boundary(
-        0.5 * (lo + hi),
-        bracket,
-        BoundaryKind::ModeChange,
-        Method::Bisection,
-    ))
+        kind: l.kind,
+        method: l.method,
+    })
 }

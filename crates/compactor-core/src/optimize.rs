@@ -14,7 +14,10 @@
 //!    mode change between the point and the end is within reach of a drift. Between the probes
 //!    the mode is not checked: an island of another mode narrower than half the margin can hide
 //!    there.
-//!    The reported boundary distances ([`Boundaries`]) are searched inside the range only too.
+//!    The reported boundary distances ([`Boundaries`]) are searched inside the range only too:
+//!    walked out in half-margin steps to the first other mode, then located inside that step by
+//!    the code of `compactor map --boundaries` ([`crate::boundaries::locate_change`]: the
+//!    continued orbit's multiplier at a bifurcation, bisection otherwise).
 //!
 //! Algorithm ([`optimize`]): a coarse pass classifies every `c`-th lattice point of both axes
 //! (and the last one of each, so the range ends are seen), in parallel; the `K` best feasible
@@ -43,6 +46,7 @@ use std::sync::Mutex;
 
 use serde::Serialize;
 
+use crate::boundaries::{locate_change, BoundaryOptions};
 use crate::modes::{classify, Classification, ClassifyOptions, Mode};
 use crate::ode::Tolerances;
 use crate::params::ModelParams;
@@ -153,7 +157,8 @@ pub struct OptimizeSpec {
     /// the coarse cells' feasibility (the picture's feasible region) is decided everywhere. More
     /// classifications (the probes); the answer is the same. Default false.
     pub coarse_margins: bool,
-    /// Boundary distances are bisected to this width, Hz. Default 0.05.
+    /// Boundary distances are located to this width, Hz, as `compactor map --boundaries` locates
+    /// a map's boundaries ([`crate::boundaries::locate_change`]). Default 0.05.
     pub boundary_resolution_hz: f64,
     /// ... and searched this many margins away from the optimum. Default 3.
     pub boundary_search_margins: f64,
@@ -338,6 +343,8 @@ fn key(f_hz: f64, j: usize) -> Key {
 struct Evaluator<'a> {
     spec: &'a OptimizeSpec,
     cache: Mutex<BTreeMap<Key, (f64, Classification)>>,
+    /// Classifications run outside the cache (the boundary location).
+    extra: std::sync::atomic::AtomicUsize,
 }
 
 impl Evaluator<'_> {
@@ -452,7 +459,7 @@ impl Evaluator<'_> {
                 same = limit;
             }
         }
-        let Some((mut diff, mut beyond)) = found else {
+        let Some((diff, beyond)) = found else {
             return BoundaryDistance {
                 distance_hz: None,
                 bracket_hz: 0.0,
@@ -460,21 +467,35 @@ impl Evaluator<'_> {
                 beyond: None,
             };
         };
-        while diff - same > resolution {
-            let mid = 0.5 * (same + diff);
-            let c = self.get(f0 + dir * mid, j);
-            if c.mode == mode {
-                same = mid;
-            } else {
-                diff = mid;
-                beyond = c.mode;
-            }
-        }
+        // Inside the bracket the change is located as `compactor map --boundaries` locates a
+        // map's boundaries: by the continued orbit at a bifurcation, by bisection otherwise.
+        let load = spec.load_kg.value(j);
+        let params_at = |f: f64| {
+            let p = spec.params_at(f, load);
+            p.validate().ok().map(|()| p)
+        };
+        let opts = BoundaryOptions {
+            tol: 0.5 * resolution,
+            ..BoundaryOptions::default()
+        };
+        let l = locate_change(
+            &params_at,
+            spec.tol,
+            &spec.opts,
+            &self.get(f0 + dir * same, j),
+            f0 + dir * same,
+            f0 + dir * diff,
+            &|c: &Classification| c.mode == mode,
+            true,
+            &opts,
+        );
+        self.extra
+            .fetch_add(l.evaluations, std::sync::atomic::Ordering::Relaxed);
         BoundaryDistance {
-            distance_hz: Some(0.5 * (same + diff)),
-            bracket_hz: diff - same,
+            distance_hz: Some((l.at - f0).abs()),
+            bracket_hz: l.bracket[1] - l.bracket[0],
             searched_hz: diff,
-            beyond: Some(beyond),
+            beyond: Some(l.beyond.unwrap_or(beyond)),
         }
     }
 }
@@ -491,6 +512,7 @@ pub fn optimize(spec: &OptimizeSpec) -> OptimizeResult {
     let ev = Evaluator {
         spec,
         cache: Mutex::new(BTreeMap::new()),
+        extra: std::sync::atomic::AtomicUsize::new(0),
     };
     let (nf, nl) = (spec.freq_hz.len(), spec.load_kg.len());
     // Feasibility as far as decided: true/false once the margin was checked.
@@ -638,7 +660,7 @@ pub fn optimize(spec: &OptimizeSpec) -> OptimizeResult {
         .into_inner()
         .expect("no panic while holding the cache");
     let coarse_set: std::collections::BTreeSet<(usize, usize)> = coarse.iter().copied().collect();
-    let evaluations = cache.len();
+    let evaluations = cache.len() + ev.extra.load(std::sync::atomic::Ordering::Relaxed);
     let mut evaluated: Vec<Evaluated> = cache
         .into_iter()
         .map(|((_, j), (f, class))| {
