@@ -1,0 +1,200 @@
+//! Rust values into Python ones: signals and table columns as NumPy arrays, the result types
+//! that persist themselves (serde) as dicts with their own field names.
+
+use compactor_core::modes::{Classification, Figure};
+use compactor_core::TimeSeries;
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyFloat, PyList, PyString};
+use serde::Serialize;
+
+use crate::errors::CompactorError;
+
+/// A float64 array owning `v` (no copy).
+pub fn floats<'py>(py: Python<'py>, v: Vec<f64>) -> Bound<'py, PyAny> {
+    PyArray1::from_vec(py, v).into_any()
+}
+
+/// An object array of Python `str`.
+pub fn texts<'py>(py: Python<'py>, v: Vec<String>) -> Bound<'py, PyAny> {
+    let objs: Vec<Py<PyAny>> = v
+        .into_iter()
+        .map(|s| PyString::new(py, &s).into_any().unbind())
+        .collect();
+    PyArray1::from_vec(py, objs).into_any()
+}
+
+/// Counts that may be absent: int64 when every value is there, else float64 with NaN for the
+/// missing ones (what `pandas.read_csv` makes of the same column of `map.csv`).
+pub fn counts<'py>(py: Python<'py>, v: Vec<Option<u64>>) -> Bound<'py, PyAny> {
+    if v.iter().all(Option::is_some) {
+        let ints: Vec<i64> = v
+            .into_iter()
+            .map(|x| i64::try_from(x.unwrap_or(0)).unwrap_or(i64::MAX))
+            .collect();
+        PyArray1::from_vec(py, ints).into_any()
+    } else {
+        floats(
+            py,
+            v.into_iter()
+                .map(|x| x.map_or(f64::NAN, |n| n as f64))
+                .collect(),
+        )
+    }
+}
+
+/// The signals of `s` as two dicts: name -> float64 array (`t_s` first, then the channels in
+/// their order) and name -> unit.
+pub fn series<'py>(
+    py: Python<'py>,
+    s: &TimeSeries,
+) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
+    let values = PyDict::new(py);
+    let units = PyDict::new(py);
+    values.set_item("t_s", floats(py, s.time_s().to_vec()))?;
+    units.set_item("t_s", "s")?;
+    for c in s.channels() {
+        values.set_item(&c.name, floats(py, c.values.clone()))?;
+        units.set_item(&c.name, &c.unit)?;
+    }
+    Ok((values, units))
+}
+
+/// One figure as a Python scalar: a float (NaN: no value), `None` for an absent value, an int,
+/// or a str (empty: none), as the core's [`Figure`] says.
+fn figure<'py>(py: Python<'py>, f: Figure<'_>) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match f {
+        Figure::Float(v) => PyFloat::new(py, v).into_any(),
+        Figure::OptFloat(v) => v.into_pyobject(py)?.into_any(),
+        Figure::Count(v) => v.into_pyobject(py)?.into_any(),
+        Figure::Text(s) => PyString::new(py, s).into_any(),
+    })
+}
+
+/// The figures of a classification as a dict, keys and order of
+/// [`Classification::FIGURES`] (the columns of `map.csv`).
+pub fn figures<'py>(py: Python<'py>, c: &Classification) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (name, f) in Classification::FIGURES.iter().zip(c.figures()) {
+        d.set_item(*name, figure(py, f)?)?;
+    }
+    Ok(d)
+}
+
+/// One column per figure over many classifications, in [`Classification::FIGURES`] order:
+/// float64 arrays for numbers (NaN: none), [`counts`] for counts, object arrays of str for
+/// texts.
+pub fn figure_columns<'py>(
+    py: Python<'py>,
+    cells: &[&Classification],
+    out: &Bound<'py, PyDict>,
+) -> PyResult<()> {
+    for (j, name) in Classification::FIGURES.iter().enumerate() {
+        let column: Vec<Figure<'_>> = cells.iter().map(|c| c.figures()[j]).collect();
+        let array = match column.first() {
+            Some(Figure::Text(_)) => texts(
+                py,
+                column
+                    .iter()
+                    .map(|f| match f {
+                        Figure::Text(s) => s.to_string(),
+                        _ => String::new(),
+                    })
+                    .collect(),
+            ),
+            Some(Figure::Count(_)) => counts(
+                py,
+                column
+                    .iter()
+                    .map(|f| match f {
+                        Figure::Count(v) => *v,
+                        _ => None,
+                    })
+                    .collect(),
+            ),
+            _ => floats(
+                py,
+                column
+                    .iter()
+                    .map(|f| match f {
+                        Figure::Float(v) => *v,
+                        Figure::OptFloat(v) => v.unwrap_or(f64::NAN),
+                        _ => f64::NAN,
+                    })
+                    .collect(),
+            ),
+        };
+        out.set_item(*name, array)?;
+    }
+    Ok(())
+}
+
+/// A serde value as Python objects (structs become dicts with the same field names).
+pub fn to_python<'py>(py: Python<'py>, value: &impl Serialize) -> PyResult<Bound<'py, PyAny>> {
+    pythonize::pythonize(py, value)
+        .map_err(|e| CompactorError::new_err(format!("converting a result to Python: {e}")))
+}
+
+/// Rows (serde structs) as columns: field name -> NumPy array (`numpy.asarray` of the values).
+pub fn columns<'py, T: Serialize>(py: Python<'py>, rows: &[T]) -> PyResult<Bound<'py, PyDict>> {
+    let out = PyDict::new(py);
+    let lists = PyDict::new(py);
+    for r in rows {
+        let obj = to_python(py, r)?;
+        let d = obj.cast::<PyDict>()?;
+        for (k, v) in d.iter() {
+            match lists.get_item(&k)? {
+                Some(l) => l.cast::<PyList>()?.append(v)?,
+                None => lists.set_item(&k, PyList::new(py, [v])?)?,
+            }
+        }
+    }
+    let asarray = py.import("numpy")?.getattr("asarray")?;
+    for (k, l) in lists.iter() {
+        out.set_item(k, asarray.call1((l,))?)?;
+    }
+    Ok(out)
+}
+
+/// In `obj` (dicts, lists of dicts), every non-empty list of floats becomes a float64 array.
+pub fn lists_to_arrays(obj: &Bound<'_, PyAny>) -> PyResult<()> {
+    let py = obj.py();
+    if let Ok(d) = obj.cast::<PyDict>() {
+        for (k, v) in d.iter() {
+            if let Ok(l) = v.cast::<PyList>() {
+                if !l.is_empty() && l.iter().all(|x| x.is_instance_of::<PyFloat>()) {
+                    let values: Vec<f64> = l.extract()?;
+                    d.set_item(k, floats(py, values))?;
+                    continue;
+                }
+            }
+            lists_to_arrays(&v)?;
+        }
+    } else if let Ok(l) = obj.cast::<PyList>() {
+        for x in l.iter() {
+            lists_to_arrays(&x)?;
+        }
+    }
+    Ok(())
+}
+
+/// A float64 array from any array-like of numbers (`numpy.ascontiguousarray(x, dtype=float64)`), at
+/// least 1-D; `what` names the argument in errors.
+pub fn float_vec(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
+    let py = obj.py();
+    let np = py.import("numpy")?;
+    let arr = np
+        .call_method1("ascontiguousarray", (obj, "float64"))
+        .and_then(|a| np.call_method1("atleast_1d", (a,)))
+        .map_err(|e| {
+            pyo3::exceptions::PyTypeError::new_err(format!(
+                "{what}: expected a number or a sequence of numbers (list, numpy array): {e}"
+            ))
+        })?;
+    let arr = arr.cast_into::<PyArray1<f64>>().map_err(|_| {
+        pyo3::exceptions::PyValueError::new_err(format!(
+            "{what}: expected one value or a 1-D sequence of values, not a nested one"
+        ))
+    })?;
+    Ok(arr.readonly().as_slice()?.to_vec())
+}

@@ -1,0 +1,441 @@
+//! Field recordings: `read_recording`, `forces`, and the model against a measured window,
+//! `compare` and `fit` (field-io reads and reconstructs, compactor-core compares and fits).
+
+use std::path::PathBuf;
+
+use compactor_core::compare::{compare as compare_window, CompareOptions, FieldWindow};
+use compactor_core::fit::{fit as fit_window, FitOptions, FitParam};
+use compactor_core::Scenario;
+use field_io::{ForceOptions, Forces, Layout, PulseEventKind, ReadOptions, Recording, Rotation};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use crate::convert::{self, lists_to_arrays, to_python};
+use crate::errors::{self, without_gil, RecordingError};
+use crate::scenario::{scenario_arg, PyScenario};
+
+/// A field recording on one uniform time axis, in SI units (``read_recording`` makes one).
+#[pyclass(name = "Recording", module = "compactor", frozen)]
+pub struct PyRecording {
+    inner: Recording,
+}
+
+#[pymethods]
+impl PyRecording {
+    /// The file it was read from.
+    #[getter]
+    fn origin(&self) -> &str {
+        &self.inner.origin
+    }
+
+    /// The sample interval, s.
+    #[getter]
+    fn dt_s(&self) -> f64 {
+        self.inner.dt_s
+    }
+
+    /// Unix time of ``t = 0``, s, when the file has one.
+    #[getter]
+    fn start_unix_s(&self) -> Option<f64> {
+        self.inner.start_unix_s
+    }
+
+    /// The signals: ``t_s`` and one float64 array per signal (canonical names such as
+    /// ``BP_VL.up``, SI units; NaN in gaps).
+    #[getter]
+    fn signals<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        Ok(convert::series(py, &self.inner.series)?.0)
+    }
+
+    /// Signal name -> SI unit.
+    #[getter]
+    fn units<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        Ok(convert::series(py, &self.inner.series)?.1)
+    }
+
+    /// Columns or topics of the file that the layout does not use.
+    #[getter]
+    fn unmapped(&self) -> Vec<String> {
+        self.inner.unmapped.clone()
+    }
+
+    /// Where the file stops before its end (a message), else ``None``.
+    #[getter]
+    fn truncated(&self) -> Option<String> {
+        self.inner.truncated.as_ref().map(|t| t.to_string())
+    }
+
+    /// Signals with samples at their sensor's range: dicts with ``name``, ``source``,
+    /// ``samples`` and ``range_si`` (m/s^2). The processing leaves such samples out.
+    #[getter]
+    fn clipped<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let out = PyList::empty(py);
+        for c in self.inner.clipping() {
+            let d = PyDict::new(py);
+            d.set_item("name", c.name)?;
+            d.set_item("source", c.source)?;
+            d.set_item("samples", c.samples)?;
+            d.set_item("range_si", c.range_si)?;
+            out.append(d)?;
+        }
+        Ok(out)
+    }
+
+    fn __repr__(&self) -> String {
+        let t = self.inner.series.time_s();
+        let span = match (t.first(), t.last()) {
+            (Some(a), Some(b)) => format!("{a:.3}..{b:.3} s"),
+            _ => "empty".into(),
+        };
+        format!(
+            "<Recording {}: {} signals, {} samples at {} s, {span}>",
+            self.inner.origin,
+            self.inner.series.channels().len(),
+            t.len(),
+            self.inner.dt_s
+        )
+    }
+}
+
+fn window_arg(window: Option<(f64, f64)>) -> PyResult<Option<(f64, f64)>> {
+    match window {
+        Some((a, b)) if !(a.is_finite() && b.is_finite() && a < b) => {
+            Err(PyValueError::new_err(format!(
+                "window = ({a:?}, {b:?}): expected (from_s, to_s) with from_s < to_s, e.g. (5.0, 5.4)"
+            )))
+        }
+        w => Ok(w),
+    }
+}
+
+fn load_layout(path: &PathBuf) -> PyResult<Layout> {
+    Layout::from_file(path).map_err(|e| {
+        RecordingError::new_err(format!(
+            "{} (not a usable sensor layout: see docs/field-io.md and layouts/*.toml)",
+            errors::message(&e)
+        ))
+    })
+}
+
+fn read(py: Python<'_>, path: PathBuf, layout: PathBuf, opts: ReadOptions) -> PyResult<Recording> {
+    let layout = load_layout(&layout)?;
+    let what = format!("reading `{}`", path.display());
+    without_gil(py, move || field_io::open_with(&path, &layout, &opts))?
+        .map_err(|e| errors::field(&what, e))
+}
+
+/// Reads a recording (a DAQ CSV export or an MCAP log, as the layout TOML says) onto one
+/// uniform time axis in SI units.
+///
+/// ``path`` and ``layout`` are paths (str or os.PathLike); ``window=(from_s, to_s)`` reads only
+/// that stretch and 1 s either side (memory bounded by the window), as ``compactor field
+/// forces --window``. Returns a ``Recording``. Raises ``RecordingError`` naming the file, line,
+/// column or topic and what was expected. The GIL is released while the file is read.
+#[pyfunction]
+#[pyo3(signature = (path, layout, *, window = None))]
+pub fn read_recording(
+    py: Python<'_>,
+    path: PathBuf,
+    layout: PathBuf,
+    window: Option<(f64, f64)>,
+) -> PyResult<PyRecording> {
+    let opts = match window_arg(window)? {
+        Some((a, b)) => ReadOptions::window(a, b),
+        None => ReadOptions::default(),
+    };
+    Ok(PyRecording {
+        inner: read(py, path, layout, opts)?,
+    })
+}
+
+fn force_options(
+    offset_deg: Option<f64>,
+    lowpass_hz: Option<f64>,
+    remove_accel_bias: bool,
+) -> PyResult<ForceOptions> {
+    if let Some(v) = offset_deg.filter(|v| !v.is_finite()) {
+        return Err(PyValueError::new_err(format!(
+            "offset_deg = {v}: expected a finite angle in degrees"
+        )));
+    }
+    Ok(ForceOptions {
+        offset_deg,
+        lowpass_hz,
+        remove_accel_bias,
+    })
+}
+
+fn reconstruct(py: Python<'_>, rec: &Recording, opts: ForceOptions) -> PyResult<Forces> {
+    let rec = rec.clone();
+    let what = format!("reconstructing the forces of `{}`", rec.origin);
+    without_gil(py, move || rec.forces(&opts))?.map_err(|e| errors::field(&what, e))
+}
+
+/// Reconstructs the exciter and soil forces of a recording (docs/field-io.md): the shaft
+/// angle from the proximity pulses, the ring offset (calibrated, or ``offset_deg``), ``F_ex``
+/// and ``F_b`` (eq. 5 with the load cell).
+///
+/// ``lowpass_hz`` is an optional zero-phase low-pass of the outputs (at least twice the exciter
+/// frequency); ``remove_accel_bias`` sets each accelerometer's mean to g (default True).
+/// Returns a dict: ``series`` (``t_s``, ``freq`` Hz, ``angle`` rad, ``F_ex``, ``F_ex_x``,
+/// ``F_b``, ``F_lc`` N, ``z1_acc``, ``z2_acc`` m/s^2 down, ``pitch_acc``, ``roll_acc``
+/// rad/s^2), ``units`` and ``exciter`` (``rotation``, ``offset_deg``, ``calibration`` or
+/// ``None``, ``pulses``, ``pulse_events``, ``thresholds_v``). Raises ``RecordingError``.
+#[pyfunction]
+#[pyo3(signature = (recording, *, offset_deg = None, lowpass_hz = None, remove_accel_bias = true))]
+pub fn forces<'py>(
+    py: Python<'py>,
+    recording: PyRef<'py, PyRecording>,
+    offset_deg: Option<f64>,
+    lowpass_hz: Option<f64>,
+    remove_accel_bias: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let opts = force_options(offset_deg, lowpass_hz, remove_accel_bias)?;
+    let f = reconstruct(py, &recording.inner, opts)?;
+    let out = PyDict::new(py);
+    let (values, units) = convert::series(py, &f.series)?;
+    out.set_item("series", values)?;
+    out.set_item("units", units)?;
+    let ex = PyDict::new(py);
+    let r = &f.exciter;
+    ex.set_item(
+        "rotation",
+        match r.rotation {
+            Rotation::Increasing => "increasing",
+            Rotation::Decreasing => "decreasing",
+        },
+    )?;
+    ex.set_item("offset_deg", r.offset_deg)?;
+    match &r.calibration {
+        Some(c) => {
+            let d = PyDict::new(py);
+            d.set_item("offset_deg", c.offset_deg)?;
+            d.set_item("flight_fraction", c.flight_fraction)?;
+            d.set_item("amplitude_ratio", c.amplitude_ratio)?;
+            d.set_item("residual_rms_n", c.residual_rms_n)?;
+            ex.set_item("calibration", d)?;
+        }
+        None => ex.set_item("calibration", py.None())?,
+    }
+    ex.set_item("pulses", r.pulses)?;
+    let events = PyList::empty(py);
+    for e in &r.events {
+        let d = PyDict::new(py);
+        d.set_item("t_s", e.t_s)?;
+        let (kind, sensor) = match &e.kind {
+            PulseEventKind::Missing { sensor, .. } => ("missing", sensor),
+            PulseEventKind::Doubled { sensor } => ("doubled", sensor),
+            PulseEventKind::Irregular { sensor, .. } => ("irregular", sensor),
+        };
+        d.set_item("kind", kind)?;
+        d.set_item("sensor", sensor)?;
+        events.append(d)?;
+    }
+    ex.set_item("pulse_events", events)?;
+    ex.set_item("thresholds_v", r.thresholds_v.clone())?;
+    out.set_item("exciter", ex)?;
+    Ok(out)
+}
+
+/// The measured window of `recording` (a Recording, or a path read with `layout` over the
+/// window and 1 s either side, as `compactor compare`).
+fn measured_window(
+    py: Python<'_>,
+    recording: &Bound<'_, PyAny>,
+    layout: Option<PathBuf>,
+    window: (f64, f64),
+    offset_deg: Option<f64>,
+) -> PyResult<FieldWindow> {
+    let (a, b) = window_arg(Some(window))?.unwrap_or(window);
+    let opts = force_options(offset_deg, None, true)?;
+    let forces = match recording.cast::<PyRecording>() {
+        Ok(r) => {
+            if layout.is_some() {
+                return Err(PyTypeError::new_err(
+                    "layout: give it with a recording's path, not with a Recording (it was read \
+                     with its layout)",
+                ));
+            }
+            reconstruct(py, &r.get().inner, opts)?
+        }
+        Err(_) => {
+            let path: PathBuf = recording.extract().map_err(|_| {
+                PyTypeError::new_err(
+                    "recording: expected a Recording or the path of a recording (str or \
+                     os.PathLike)",
+                )
+            })?;
+            let layout = layout.ok_or_else(|| {
+                PyTypeError::new_err(
+                    "layout: missing; a recording given by its path needs the path of its layout \
+                     TOML",
+                )
+            })?;
+            let rec = read(py, path, layout, ReadOptions::window(a, b))?;
+            reconstruct(py, &rec, opts)?
+        }
+    };
+    let w = forces
+        .field_window(a, b)
+        .map_err(|e| errors::field(&format!("window {a}..{b}"), e))?;
+    w.validate()
+        .map_err(|e| errors::simulation(&format!("window {a}..{b}"), &e))?;
+    Ok(w)
+}
+
+/// The comparison's dict, with the simulation's figures as `classify` gives them and the
+/// measured window's signals.
+fn comparison_dict<'py>(
+    py: Python<'py>,
+    c: &compactor_core::compare::Comparison,
+    w: &FieldWindow,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = to_python(py, c)?.cast_into::<PyDict>()?;
+    d.set_item("sim", convert::figures(py, &c.sim)?)?;
+    d.set_item("window", to_python(py, w)?)?;
+    lists_to_arrays(d.as_any())?;
+    Ok(d)
+}
+
+/// Runs the model with a window's measured exciter frequency and hold-down load to its steady
+/// state, aligns it to the measured exciter angle and says how well the soil forces agree
+/// (docs/compare-fit.md), as ``compactor compare``.
+///
+/// ``recording``: a ``Recording``, or the path of one with ``layout`` (then only the window and
+/// 1 s either side are read, as the CLI does). ``window=(from_s, to_s)``: 10 or more exciter
+/// periods. ``scenario``: the model (a ``Scenario``, bundled name or path; default
+/// ``"frame1"``). ``offset_deg`` overrides the ring offset; ``scenario_load=True`` simulates
+/// the scenario's ``m_a`` instead of the measured load.
+///
+/// Returns a dict: ``params`` (simulated), ``sim`` (figures as ``classify`` gives them),
+/// ``field`` (the measured mode, period, touchdowns), ``modes_equal``, ``aligned``
+/// (``sim_time_s``, ``soil_force_n``, ``exciter_force_n`` arrays at the measured samples),
+/// ``agreement`` (``rms_error_rel``, ``correlation``, ``peak_error_rel``,
+/// ``impact_offset_ms``, ...) and ``window`` (the measured ``time_s``, ``soil_force_n``, ...).
+/// Raises ``RecordingError`` or ``SimulationError`` with the library's message.
+#[pyfunction]
+#[pyo3(signature = (recording, layout = None, *, window, scenario = None, offset_deg = None, scenario_load = false))]
+pub fn compare<'py>(
+    py: Python<'py>,
+    recording: &Bound<'py, PyAny>,
+    layout: Option<PathBuf>,
+    window: (f64, f64),
+    scenario: Option<&Bound<'py, PyAny>>,
+    offset_deg: Option<f64>,
+    scenario_load: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let s = scenario_arg(scenario)?;
+    let w = measured_window(py, recording, layout, window, offset_deg)?;
+    let opts = CompareOptions {
+        measured_load: !scenario_load,
+        ..CompareOptions::default()
+    };
+    let params = s.params;
+    let (c, w) = without_gil(py, move || {
+        let c = compare_window(&params, &w, &opts);
+        (c, w)
+    })?;
+    let c = c.map_err(|e| errors::simulation("comparing the model with the window", &e))?;
+    comparison_dict(py, &c, &w)
+}
+
+/// Finds the soil (by default ``k_e``, ``c_e``, ``k_p``; also ``m_a`` and ``phase``, the
+/// exciter-angle offset) that makes the simulated ``F_b`` match a measured window best
+/// (bounded Levenberg-Marquardt from several starts; docs/compare-fit.md), as ``compactor
+/// fit``.
+///
+/// ``recording``, ``layout``, ``window``, ``scenario`` (the start), ``offset_deg`` and
+/// ``scenario_load`` as in ``compare``. ``params``: the names to fit; ``starts``: the start
+/// and this many minus one spread around it (1 to 64); ``bound_factor``: stiffness and
+/// damping stay within this factor of their start (above 1); ``reproduced_rms``: the fit
+/// reproduces the window when the modes agree and the RMS error of ``F_b`` is below this
+/// share of the measured peak.
+///
+/// Returns a dict: ``reproduced`` and ``verdict``, ``estimates`` (per parameter ``name``,
+/// ``unit``, ``start``, ``value``, ``std_error``, ``at_bound``), ``correlation``,
+/// ``starts``, ``evaluations``, ``samples``, ``params`` (the fitted model), ``comparison``
+/// (as ``compare`` returns it, for the fitted model) and ``scenario``: a ``Scenario`` of the
+/// fitted parameters that ``classify``, ``simulate`` and ``map`` take. Raises
+/// ``RecordingError`` or ``SimulationError`` with the library's message, ``ValueError`` for
+/// settings out of range.
+#[pyfunction]
+#[pyo3(signature = (recording, layout = None, *, window, scenario = None, params = vec!["k_e".to_string(), "c_e".to_string(), "k_p".to_string()], starts = 4, bound_factor = 5.0, reproduced_rms = 0.1, offset_deg = None, scenario_load = false))]
+#[allow(clippy::too_many_arguments)]
+pub fn fit<'py>(
+    py: Python<'py>,
+    recording: &Bound<'py, PyAny>,
+    layout: Option<PathBuf>,
+    window: (f64, f64),
+    scenario: Option<&Bound<'py, PyAny>>,
+    params: Vec<String>,
+    starts: usize,
+    bound_factor: f64,
+    reproduced_rms: f64,
+    offset_deg: Option<f64>,
+    scenario_load: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mut fitted = Vec::with_capacity(params.len());
+    for name in &params {
+        let p = FitParam::from_name(name.trim()).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "params: unknown parameter `{name}`; expected some of k_e, c_e, k_p, m_a, phase"
+            ))
+        })?;
+        fitted.push(p);
+    }
+    if fitted.is_empty() {
+        return Err(PyValueError::new_err(
+            "params: empty; expected e.g. [\"k_e\", \"c_e\", \"k_p\"]",
+        ));
+    }
+    if starts == 0 || starts > 64 {
+        return Err(PyValueError::new_err(format!(
+            "starts = {starts}: expected 1 to 64"
+        )));
+    }
+    if !(bound_factor > 1.0 && bound_factor.is_finite()) {
+        return Err(PyValueError::new_err(format!(
+            "bound_factor = {bound_factor}: expected a factor above 1, e.g. 5"
+        )));
+    }
+    if !(reproduced_rms > 0.0 && reproduced_rms < 1.0) {
+        return Err(PyValueError::new_err(format!(
+            "reproduced_rms = {reproduced_rms}: expected a share between 0 and 1, e.g. 0.1"
+        )));
+    }
+    let s = scenario_arg(scenario)?;
+    let w = measured_window(py, recording, layout, window, offset_deg)?;
+    let opts = FitOptions {
+        params: fitted,
+        starts,
+        bound_factor,
+        reproduced_rms_rel: reproduced_rms,
+        compare: CompareOptions {
+            measured_load: !scenario_load,
+            ..CompareOptions::default()
+        },
+        ..FitOptions::default()
+    };
+    let start = s.params;
+    let (r, w) = without_gil(py, move || (fit_window(&start, &w, &opts), w))?;
+    let r = r.map_err(|e| errors::simulation("fitting the model to the window", &e))?;
+    let d = to_python(py, &r)?.cast_into::<PyDict>()?;
+    d.set_item("comparison", comparison_dict(py, &r.comparison, &w)?)?;
+    lists_to_arrays(d.as_any())?;
+    let fitted = Scenario {
+        name: format!("{}-fit", s.name),
+        description: format!(
+            "Fitted to a window {}..{} s: {}",
+            window.0, window.1, r.verdict
+        ),
+        source: format!("compactor.fit from {}", s.name),
+        cone: None,
+        params: r.params,
+    };
+    d.set_item(
+        "scenario",
+        PyScenario::from_params(fitted, format!("fit of {}", s.name)),
+    )?;
+    Ok(d)
+}

@@ -1,0 +1,194 @@
+//! `simulate` and `classify`: one operating point.
+
+use compactor_core::model::EventKind;
+use compactor_core::modes::classify as classify_params;
+use compactor_core::simulate::{EventLog, PeriodStats, Recorder, Simulation};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::convert::{self, floats, texts};
+use crate::errors::{self, without_gil};
+use crate::options::{classify_options, tolerances};
+use crate::scenario::scenario_arg;
+
+/// Periods recorded when `record_last` is not given and the run is longer (as `compactor
+/// simulate`): 100 000 rows at the default `dt_s`.
+const DEFAULT_RECORD_CAP_PERIODS: u64 = 1000;
+
+/// Most interior samples per step for the per-period extremes.
+const MAX_SAMPLES_PER_STEP: usize = 1000;
+
+/// Most recorded rows (as `compactor simulate`'s `timeseries.csv`).
+const MAX_ROWS: f64 = 5.0e6;
+
+/// Simulates ``periods`` exciter periods from the static equilibrium.
+///
+/// ``scenario``: a ``Scenario``, a bundled name or a path (default ``"frame1"``). The run is
+/// recorded every ``dt_s`` seconds (default: the exciter period / 100) and at every event,
+/// over the last ``record_last`` periods (default all, at most 1000). ``rtol`` is the
+/// integrator's relative tolerance (default 1e-8), ``max_steps`` its step budget (default 5e7).
+/// ``samples_per_step``: interior points of each step at which the per-period extremes (peak
+/// force, peak-to-peak amplitudes) are sampled besides step ends and events (default 0; at 64
+/// the amplitudes are converged to about 2e-7, as in the golden runs of the Rust tests).
+///
+/// Returns a dict:
+///
+/// - ``series``: ``t_s`` and the channels ``z1, z2`` (m, down), ``v1, v2`` (m/s), ``a1, a2``
+///   (m/s^2), ``gap, z_e, z_p`` (m), ``F_b, F_ex, F_r`` (N), ``angle`` (rad), ``phase``
+///   (0 loading, 1 unloading, 2 flight), float64 arrays; ``units``: name -> unit;
+/// - ``events``: the events of the recorded span, columns ``t_s``, ``kind`` (``force_peak``,
+///   ``force_valley``, ``lift_off``, ``touchdown``), ``from``, ``to`` (phase ``L``, ``U``,
+///   ``F``), ``force_before_n``, ``force_after_n``;
+/// - ``periods``: figures of each recorded period (``index``, ``peak_force_n``,
+///   ``touchdowns``, ``plastic_settlement_m``, ``soil_energy_j``, ...), arrays;
+/// - ``counts``: steps, rejected steps, right-hand-side evaluations, events by kind, periods;
+/// - ``scenario`` (its name) and ``period_s``.
+///
+/// The GIL is released while the run integrates. Raises ``SimulationError`` when the run
+/// fails, ``ValueError`` for an argument out of range.
+#[pyfunction]
+#[pyo3(signature = (scenario = None, *, periods = 200, dt_s = None, record_last = None, rtol = None, max_steps = None, samples_per_step = 0))]
+#[allow(clippy::too_many_arguments)]
+pub fn simulate<'py>(
+    py: Python<'py>,
+    scenario: Option<&Bound<'py, PyAny>>,
+    periods: u64,
+    dt_s: Option<f64>,
+    record_last: Option<u64>,
+    rtol: Option<f64>,
+    max_steps: Option<u64>,
+    samples_per_step: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let s = scenario_arg(scenario)?;
+    if samples_per_step > MAX_SAMPLES_PER_STEP {
+        return Err(PyValueError::new_err(format!(
+            "samples_per_step = {samples_per_step}: expected 0 to {MAX_SAMPLES_PER_STEP} (default 0)"
+        )));
+    }
+    let period_s = s.params.exciter.period_s();
+    if periods == 0 {
+        return Err(PyValueError::new_err(
+            "periods = 0: expected at least 1 exciter period",
+        ));
+    }
+    let dt_s = dt_s.unwrap_or(period_s / 100.0);
+    if !(dt_s > 0.0 && dt_s.is_finite()) {
+        return Err(PyValueError::new_err(format!(
+            "dt_s = {dt_s}: expected a positive output interval in seconds (default T/100 = {} s)",
+            period_s / 100.0
+        )));
+    }
+    let recorded = match record_last {
+        Some(0) => {
+            return Err(PyValueError::new_err(
+                "record_last = 0: expected at least 1 period (or None)",
+            ))
+        }
+        Some(n) => n.min(periods),
+        None => periods.min(DEFAULT_RECORD_CAP_PERIODS),
+    };
+    let rows = recorded as f64 * period_s / dt_s;
+    if rows > MAX_ROWS {
+        return Err(PyValueError::new_err(format!(
+            "dt_s = {dt_s} over {recorded} periods gives {rows:.3e} rows (at most {MAX_ROWS:e}): \
+             choose a larger dt_s or a smaller record_last"
+        )));
+    }
+    let mut tol = tolerances(rtol, None)?;
+    if let Some(m) = max_steps {
+        if m == 0 {
+            return Err(PyValueError::new_err(
+                "max_steps = 0: expected at least 1 step (or None)",
+            ));
+        }
+        tol.max_steps = m;
+    }
+    let skipped = periods - recorded;
+    let params = s.params;
+    let run = without_gil(py, move || {
+        let mut sim = Simulation::new(&params, tol)?;
+        let mut rec = Recorder::from_time(dt_s, skipped as f64 * period_s);
+        let mut log = EventLog::default();
+        let mut stats = PeriodStats::default();
+        stats.samples_per_step = samples_per_step;
+        sim.run_periods(skipped, &mut ())?;
+        sim.run_periods(recorded, &mut (&mut rec, &mut log, &mut stats))?;
+        Ok::<_, compactor_core::simulate::SimError>((
+            rec.to_series(),
+            log.events,
+            stats.periods().to_vec(),
+            sim.counts(),
+        ))
+    })?;
+    let (series, events, figs, counts) =
+        run.map_err(|e| errors::simulation(&format!("simulating `{}`", s.name), &e))?;
+
+    let out = PyDict::new(py);
+    let (values, units) = convert::series(py, &series)?;
+    out.set_item("series", values)?;
+    out.set_item("units", units)?;
+    let ev = PyDict::new(py);
+    ev.set_item("t_s", floats(py, events.iter().map(|e| e.t_s).collect()))?;
+    let kind = |k: EventKind| k.name().to_string();
+    ev.set_item(
+        "kind",
+        texts(py, events.iter().map(|e| kind(e.kind)).collect()),
+    )?;
+    ev.set_item(
+        "from",
+        texts(
+            py,
+            events.iter().map(|e| e.from.code().to_string()).collect(),
+        ),
+    )?;
+    ev.set_item(
+        "to",
+        texts(py, events.iter().map(|e| e.to.code().to_string()).collect()),
+    )?;
+    ev.set_item(
+        "force_before_n",
+        floats(py, events.iter().map(|e| e.force_before_n).collect()),
+    )?;
+    ev.set_item(
+        "force_after_n",
+        floats(py, events.iter().map(|e| e.force_after_n).collect()),
+    )?;
+    out.set_item("events", ev)?;
+    out.set_item("periods", convert::columns(py, &figs)?)?;
+    out.set_item("counts", convert::to_python(py, &counts)?)?;
+    out.set_item("scenario", &s.name)?;
+    out.set_item("period_s", period_s)?;
+    Ok(out)
+}
+
+/// Classifies the steady state the machine reaches from rest (one cell of a map).
+///
+/// ``scenario``: a ``Scenario``, a bundled name or a path (default ``"frame1"``). The settings
+/// are ``compactor map``'s: ``rtol`` (1e-8), ``max_steps_per_period`` (100000),
+/// ``max_periods`` (2000), ``transient`` (100), ``p_max`` (32).
+///
+/// Returns the cell's figures as a dict, keys in the order of ``map.csv``'s figure columns:
+/// ``mode`` (``"periodic_loss_of_contact"``, ...), ``period`` and ``touchdowns`` (int or
+/// ``None``), ``peak_force_n``, ..., ``multiplier_modulus`` (float or ``None``), counts,
+/// ``stop``, ``note`` and ``error`` (str, empty for none). A run that fails is a ``"failed"``
+/// cell with its ``error``, as in a map. The GIL is released while it computes. Raises
+/// ``ValueError`` for settings out of range.
+#[pyfunction]
+#[pyo3(signature = (scenario = None, *, rtol = None, max_steps_per_period = None, max_periods = None, transient = None, p_max = None))]
+pub fn classify<'py>(
+    py: Python<'py>,
+    scenario: Option<&Bound<'py, PyAny>>,
+    rtol: Option<f64>,
+    max_steps_per_period: Option<u64>,
+    max_periods: Option<u64>,
+    transient: Option<u64>,
+    p_max: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let s = scenario_arg(scenario)?;
+    let tol = tolerances(rtol, max_steps_per_period)?;
+    let opts = classify_options(max_periods, transient, p_max)?;
+    let params = s.params;
+    let c = without_gil(py, move || classify_params(&params, tol, &opts))?;
+    convert::figures(py, &c)
+}
