@@ -346,7 +346,8 @@ pub fn compare<'py>(
 /// fit``.
 ///
 /// ``recording``, ``layout``, ``window``, ``scenario`` (the start), ``offset_deg`` and
-/// ``scenario_load`` as in ``compare``. ``params``: the names to fit; ``starts``: the start
+/// ``scenario_load`` as in ``compare``. ``params``: the names to fit (default ``["k_e",
+/// "c_e", "k_p"]``); ``starts``: the start
 /// and this many minus one spread around it (1 to 64); ``bound_factor``: stiffness and
 /// damping stay within this factor of their start (above 1); ``reproduced_rms``: the fit
 /// reproduces the window when the modes agree and the RMS error of ``F_b`` is below this
@@ -360,7 +361,7 @@ pub fn compare<'py>(
 /// ``RecordingError`` or ``SimulationError`` with the library's message, ``ValueError`` for
 /// settings out of range.
 #[pyfunction]
-#[pyo3(signature = (recording, layout = None, *, window, scenario = None, params = vec!["k_e".to_string(), "c_e".to_string(), "k_p".to_string()], starts = 4, bound_factor = 5.0, reproduced_rms = 0.1, offset_deg = None, scenario_load = false))]
+#[pyo3(signature = (recording, layout = None, *, window, scenario = None, params = None, starts = 4, bound_factor = 5.0, reproduced_rms = 0.1, offset_deg = None, scenario_load = false))]
 #[allow(clippy::too_many_arguments)]
 pub fn fit<'py>(
     py: Python<'py>,
@@ -368,13 +369,19 @@ pub fn fit<'py>(
     layout: Option<PathBuf>,
     window: (f64, f64),
     scenario: Option<&Bound<'py, PyAny>>,
-    params: Vec<String>,
+    params: Option<Vec<String>>,
     starts: usize,
     bound_factor: f64,
     reproduced_rms: f64,
     offset_deg: Option<f64>,
     scenario_load: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let params = params.unwrap_or_else(|| {
+        FitParam::SOIL
+            .iter()
+            .map(|p| p.name().to_string())
+            .collect()
+    });
     let mut fitted = Vec::with_capacity(params.len());
     for name in &params {
         let p = FitParam::from_name(name.trim()).ok_or_else(|| {

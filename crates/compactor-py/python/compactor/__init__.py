@@ -17,6 +17,7 @@ or ``ValueError``/``TypeError`` for an argument.
 'periodic_loss_of_contact'
 """
 
+import importlib
 from typing import Any, Dict
 
 from ._compactor import (
@@ -71,7 +72,7 @@ def to_dataframe(result: Dict[str, Any]) -> Any:
     ``["events"]``. Needs pandas (``pip install pandas``); raises ``ImportError`` saying so.
     """
     try:
-        import pandas
+        pandas = importlib.import_module("pandas")
     except ImportError as e:
         raise ImportError(
             "compactor.to_dataframe needs pandas: pip install pandas "

@@ -1,10 +1,16 @@
 """Type stubs of compactor's native extension (re-exported by ``compactor``)."""
 
 import os
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, TypedDict, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, TypedDict, Union, final
 
 import numpy as np
 import numpy.typing as npt
+
+__all__ = [
+    "FIGURES", "MODES", "MODE_LABELS", "CompactorError", "ScenarioError", "RecordingError",
+    "SimulationError", "Scenario", "Recording", "bundled_scenarios", "simulate", "classify",
+    "map", "read_recording", "forces", "compare", "fit", "__version__",
+]
 
 __version__: str
 
@@ -29,11 +35,12 @@ class RecordingError(CompactorError):
 class SimulationError(CompactorError):
     """A simulation, comparison or fit that failed."""
 
-PathLike = Union[str, "os.PathLike[str]"]
-OverrideValue = Union[float, int, bool, str]
-ArrayLike = Union[float, Sequence[float], npt.NDArray[Any]]
-FloatArray = npt.NDArray[np.float64]
+_PathLike = Union[str, "os.PathLike[str]"]
+_OverrideValue = Union[float, int, bool, str]
+_ArrayLike = Union[float, Sequence[float], npt.NDArray[Any]]
+_FloatArray = npt.NDArray[np.float64]
 
+@final
 class Scenario:
     """A validated scenario: machine, soil, load and exciter.
 
@@ -44,11 +51,11 @@ class Scenario:
     the file (``{"k_p": float("inf")}``: elastic soil). Raises ``ScenarioError``.
     """
 
-    def __init__(
-        self,
-        spec: Optional[PathLike] = None,
-        overrides: Optional[Mapping[str, OverrideValue]] = None,
-    ) -> None: ...
+    def __new__(
+        cls,
+        spec: Optional[_PathLike] = None,
+        overrides: Optional[Mapping[str, _OverrideValue]] = None,
+    ) -> "Scenario": ...
     @property
     def name(self) -> str:
         """Short name, e.g. ``"frame1"``."""
@@ -70,16 +77,16 @@ class Scenario:
     @property
     def cone(self) -> Optional[Dict[str, float]]:
         """The cone-model soil properties when the soil was given that way, else ``None``."""
-    def with_overrides(self, overrides: Mapping[str, OverrideValue]) -> "Scenario":
+    def with_overrides(self, overrides: Mapping[str, _OverrideValue]) -> "Scenario":
         """This scenario's text and overrides, then ``overrides`` (``ScenarioError`` for a fitted one)."""
 
-ScenarioArg = Union[Scenario, PathLike, None]
+_ScenarioArg = Union[Scenario, _PathLike, None]
 
 def bundled_scenarios() -> List[str]:
     """The names of the bundled scenarios, in order."""
 
-class SimulationResult(TypedDict):
-    series: Dict[str, FloatArray]
+class _SimulationResult(TypedDict):
+    series: Dict[str, _FloatArray]
     """``t_s``, ``z1``, ``z2``, ``v1``, ``v2``, ``a1``, ``a2``, ``gap``, ``z_e``, ``z_p``, ``F_b``, ``F_ex``, ``F_r``, ``angle``, ``phase``."""
     units: Dict[str, str]
     events: Dict[str, npt.NDArray[Any]]
@@ -91,7 +98,7 @@ class SimulationResult(TypedDict):
     period_s: float
 
 def simulate(
-    scenario: ScenarioArg = None,
+    scenario: _ScenarioArg = None,
     *,
     periods: int = 200,
     dt_s: Optional[float] = None,
@@ -99,7 +106,7 @@ def simulate(
     rtol: Optional[float] = None,
     max_steps: Optional[int] = None,
     samples_per_step: int = 0,
-) -> SimulationResult:
+) -> _SimulationResult:
     """Simulates ``periods`` exciter periods from the static equilibrium.
 
     Recorded every ``dt_s`` (default T/100) and at every event over the last ``record_last``
@@ -109,17 +116,17 @@ def simulate(
     ``SimulationError``, ``ValueError``.
     """
 
-Figures = Dict[str, Union[float, int, str, None]]
+_Figures = Dict[str, Union[float, int, str, None]]
 
 def classify(
-    scenario: ScenarioArg = None,
+    scenario: _ScenarioArg = None,
     *,
     rtol: Optional[float] = None,
     max_steps_per_period: Optional[int] = None,
     max_periods: Optional[int] = None,
     transient: Optional[int] = None,
     p_max: Optional[int] = None,
-) -> Figures:
+) -> _Figures:
     """The steady state the machine reaches from rest: one map cell's figures (keys ``FIGURES``).
 
     ``mode``, ``period`` and ``touchdowns`` (int or ``None``), ``peak_force_n``, ...,
@@ -128,23 +135,23 @@ def classify(
     rtol 1e-8, max_steps_per_period 100000, max_periods 2000, transient 100, p_max 32.
     """
 
-class MapResult(TypedDict):
+class _MapResult(TypedDict):
     columns: Dict[str, npt.NDArray[Any]]
     """The columns of ``map.csv``: coordinates, ``FIGURES``, ``cell``; one value per cell."""
     counts: Dict[str, int]
     """Cells per mode, every mode of ``MODES``."""
-    axes: Dict[str, FloatArray]
+    axes: Dict[str, _FloatArray]
     shape: Tuple[int, ...]
     wall_time_s: float
     threads: int
 
 def map(
-    scenario: ScenarioArg = None,
+    scenario: _ScenarioArg = None,
     *,
-    freq_hz: ArrayLike,
-    m_a_kg: Optional[ArrayLike] = None,
-    hold_down_n: Optional[ArrayLike] = None,
-    k_e_n_per_m: Optional[ArrayLike] = None,
+    freq_hz: _ArrayLike,
+    m_a_kg: Optional[_ArrayLike] = None,
+    hold_down_n: Optional[_ArrayLike] = None,
+    k_e_n_per_m: Optional[_ArrayLike] = None,
     soil_stiffness_only: bool = False,
     threads: Optional[int] = None,
     rtol: Optional[float] = None,
@@ -152,7 +159,7 @@ def map(
     max_periods: Optional[int] = None,
     transient: Optional[int] = None,
     p_max: Optional[int] = None,
-) -> MapResult:
+) -> _MapResult:
     """Classifies every cell of a grid (frequency fastest, then load, then soil stiffness).
 
     The same cells as ``compactor map`` for the same scenario, axes and settings, on any
@@ -160,6 +167,7 @@ def map(
     load as a force instead. Ctrl-C stops it within 256 cells. Raises ``ValueError``.
     """
 
+@final
 class Recording:
     """A field recording on one uniform time axis in SI units (made by ``read_recording``)."""
 
@@ -173,7 +181,7 @@ class Recording:
     def start_unix_s(self) -> Optional[float]:
         """Unix time of ``t = 0``, s, when the file has one."""
     @property
-    def signals(self) -> Dict[str, FloatArray]:
+    def signals(self) -> Dict[str, _FloatArray]:
         """``t_s`` and one array per signal (canonical names, SI units, NaN in gaps)."""
     @property
     def units(self) -> Dict[str, str]:
@@ -189,12 +197,12 @@ class Recording:
         """Signals with samples at their sensor's range (``name``, ``source``, ``samples``, ``range_si``)."""
 
 def read_recording(
-    path: PathLike, layout: PathLike, *, window: Optional[Tuple[float, float]] = None
+    path: _PathLike, layout: _PathLike, *, window: Optional[Tuple[float, float]] = None
 ) -> Recording:
     """Reads a DAQ CSV export or an MCAP log with its layout TOML; ``window`` reads only that stretch and 1 s either side. Raises ``RecordingError``."""
 
-class ForcesResult(TypedDict):
-    series: Dict[str, FloatArray]
+class _ForcesResult(TypedDict):
+    series: Dict[str, _FloatArray]
     """``t_s``, ``freq``, ``angle``, ``F_ex``, ``F_ex_x``, ``F_b``, ``F_lc``, ``z1_acc``, ``z2_acc``, ``pitch_acc``, ``roll_acc``."""
     units: Dict[str, str]
     exciter: Dict[str, Any]
@@ -206,15 +214,15 @@ def forces(
     offset_deg: Optional[float] = None,
     lowpass_hz: Optional[float] = None,
     remove_accel_bias: bool = True,
-) -> ForcesResult:
+) -> _ForcesResult:
     """Reconstructs the exciter angle, ``F_ex`` and ``F_b`` of a recording (docs/field-io.md). Raises ``RecordingError``."""
 
 def compare(
-    recording: Union[Recording, PathLike],
-    layout: Optional[PathLike] = None,
+    recording: Union[Recording, _PathLike],
+    layout: Optional[_PathLike] = None,
     *,
     window: Tuple[float, float],
-    scenario: ScenarioArg = None,
+    scenario: _ScenarioArg = None,
     offset_deg: Optional[float] = None,
     scenario_load: bool = False,
 ) -> Dict[str, Any]:
@@ -226,19 +234,19 @@ def compare(
     """
 
 def fit(
-    recording: Union[Recording, PathLike],
-    layout: Optional[PathLike] = None,
+    recording: Union[Recording, _PathLike],
+    layout: Optional[_PathLike] = None,
     *,
     window: Tuple[float, float],
-    scenario: ScenarioArg = None,
-    params: Sequence[str] = ("k_e", "c_e", "k_p"),
+    scenario: _ScenarioArg = None,
+    params: Optional[Sequence[str]] = None,
     starts: int = 4,
     bound_factor: float = 5.0,
     reproduced_rms: float = 0.1,
     offset_deg: Optional[float] = None,
     scenario_load: bool = False,
 ) -> Dict[str, Any]:
-    """Fits the soil (``k_e``, ``c_e``, ``k_p``; also ``m_a``, ``phase``) to a measured window.
+    """Fits the soil (``params``: default ``k_e``, ``c_e``, ``k_p``; also ``m_a``, ``phase``) to a measured window.
 
     Returns ``reproduced``, ``verdict``, ``estimates``, ``correlation``, ``starts``,
     ``params``, ``comparison`` (as ``compare``) and ``scenario`` (a ``Scenario`` of the fitted
