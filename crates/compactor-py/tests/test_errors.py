@@ -1,0 +1,157 @@
+"""Bad input to every entry point: a Python exception carrying the library's message (file,
+key, line and the expected value), never a crash of the interpreter."""
+
+import pytest
+
+import compactor
+
+LAYOUT_CSV = """\
+source = "csv"
+[csv]
+delimiter = ";"
+decimal = ","
+units_row = 2
+time_column = "t"
+[machine]
+scenario = "frame1"
+[[accelerometer]]
+name = "A"
+part = "plate"
+x_m = 0.3
+vertical = { column = "A" }
+[[accelerometer]]
+name = "B"
+part = "plate"
+x_m = -0.3
+y_m = 0.2
+vertical = { column = "B" }
+[[accelerometer]]
+name = "C"
+part = "plate"
+x_m = -0.3
+y_m = -0.2
+vertical = { column = "C" }
+[[accelerometer]]
+name = "F"
+part = "frame"
+x_m = 0.0
+vertical = { column = "F" }
+[proximity]
+offset_deg = 0.0
+sensors = [{ name = "P", angle_deg = 90.0, column = "P" }]
+"""
+
+
+@pytest.fixture
+def tiny(tmp_path):
+    """A layout and a 3-row CSV export whose third data row has `x` in column B (line 5)."""
+    layout = tmp_path / "tiny.toml"
+    layout.write_text(LAYOUT_CSV)
+    good = "t;A;B;C;F;P\ns;g;g;g;g;V\n0,0;1,0;1,0;1,0;1,0;0,5\n0,5;1,5;1,0;1,0;1,0;0,5\n"
+    rec = tmp_path / "tiny.csv"
+    rec.write_text(good)
+    bad = tmp_path / "bad.csv"
+    bad.write_text(good + "1,0;1,0;x;1,0;1,0;0,5\n")
+    return layout, rec, bad
+
+
+def test_scenario_errors_name_the_name_the_key_and_the_file(tmp_path):
+    with pytest.raises(compactor.ScenarioError, match=r"no bundled scenario `frame9`.*frame1, frame2"):
+        compactor.Scenario("frame9")
+    with pytest.raises(compactor.ScenarioError, match=r"soil\.stiffness_n_per_m = -1: expected a finite value > 0"):
+        compactor.Scenario("frame1", {"k_e": -1})
+    with pytest.raises(compactor.ScenarioError, match=r"unknown field `bogus`"):
+        compactor.Scenario("frame1", {"soil.bogus": 1})
+    broken = tmp_path / "mine.toml"
+    broken.write_text('name = "mine"\n[machine\nframe_mass_kg = 1\n')
+    with pytest.raises(compactor.ScenarioError, match=r"mine\.toml: .*line 2"):
+        compactor.Scenario(broken)
+    with pytest.raises(compactor.ScenarioError, match=r"nope\.toml: cannot read the scenario file"):
+        compactor.Scenario(tmp_path / "nope.toml")
+    with pytest.raises(TypeError, match=r"overrides\[\"m_a\"\]: expected a float, int, bool or str"):
+        compactor.Scenario("frame1", {"m_a": [1, 2]})
+    assert issubclass(compactor.ScenarioError, compactor.CompactorError)
+
+
+def test_simulate_errors():
+    with pytest.raises(ValueError, match="periods = 0"):
+        compactor.simulate("frame1", periods=0)
+    with pytest.raises(ValueError, match="dt_s = -1"):
+        compactor.simulate("frame1", dt_s=-1.0)
+    # The integrator's step budget: the error carries the time where it gave up.
+    with pytest.raises(compactor.SimulationError, match=r"simulating `frame1`: step limit of 50 reached at t = [0-9.]+ s"):
+        compactor.simulate("frame1", periods=10, max_steps=50)
+
+
+def test_classify_errors_and_a_failed_cell():
+    with pytest.raises(ValueError, match="max_periods = 50 is not above transient = 100"):
+        compactor.classify("frame1", max_periods=50)
+    with pytest.raises(ValueError, match="p_max = 0"):
+        compactor.classify("frame1", p_max=0)
+    with pytest.raises(TypeError, match="scenario: expected a Scenario"):
+        compactor.classify(42)
+    # A run that cannot be integrated is a failed cell with its error, as in a map.
+    c = compactor.classify(compactor.Scenario("frame1", {"k_e": 1e12, "c_e": 1e4}),
+                           max_steps_per_period=100)
+    assert c["mode"] == "failed" and "period" in c["error"], c["error"]
+
+
+def test_map_errors():
+    with pytest.raises(ValueError, match="freq_hz: empty"):
+        compactor.map("frame1", freq_hz=[])
+    with pytest.raises(ValueError, match=r"freq_hz\[1\] = NaN: expected a finite number"):
+        compactor.map("frame1", freq_hz=[40, float("nan")])
+    with pytest.raises(ValueError, match="threads = 0"):
+        compactor.map("frame1", freq_hz=[40], threads=0)
+    with pytest.raises(ValueError, match="not both"):
+        compactor.map("frame1", freq_hz=[40], m_a_kg=[0], hold_down_n=[0])
+    with pytest.raises(TypeError, match="freq_hz: expected a number or a sequence"):
+        compactor.map("frame1", freq_hz="fast")
+    # A cell whose parameters are invalid fails in its row, not the map.
+    m = compactor.map("frame1", freq_hz=[51], m_a_kg=[-5, 250])
+    assert list(m["columns"]["mode"]) == ["failed", "double_jump"]
+    assert "load.added_mass_kg" in m["columns"]["error"][0]
+    assert m["counts"]["failed"] == 1
+
+
+def test_read_recording_errors_name_the_file_and_line(tiny, tmp_path):
+    layout, rec, bad = tiny
+    with pytest.raises(compactor.RecordingError, match=r"bad\.csv:5: column `B`.*`x` is not a number"):
+        compactor.read_recording(bad, layout)
+    with pytest.raises(compactor.RecordingError, match=r"missing\.csv"):
+        compactor.read_recording(tmp_path / "missing.csv", layout)
+    wrong = tmp_path / "wrong.toml"
+    wrong.write_text(LAYOUT_CSV.replace('part = "frame"', 'part = "roof"'))
+    with pytest.raises(compactor.RecordingError, match=r"(?s)wrong\.toml: .*line 28.*unknown variant `roof`"):
+        compactor.read_recording(rec, wrong)
+    with pytest.raises(ValueError, match=r"window = \(2.0, 1.0\)"):
+        compactor.read_recording(rec, layout, window=(2.0, 1.0))
+
+
+def test_forces_error_on_a_recording_without_pulses(tiny):
+    layout, rec, _ = tiny
+    r = compactor.read_recording(rec, layout)
+    with pytest.raises(compactor.RecordingError, match=r"reconstructing the forces of `.*tiny\.csv`"):
+        compactor.forces(r)
+    with pytest.raises(TypeError):
+        compactor.forces("tiny.csv")
+
+
+def test_compare_error_on_a_window_outside_the_recording(synthetic):
+    rec, layout = synthetic
+    with pytest.raises(compactor.RecordingError,
+                       match=r"rec\.csv: column `\w+`: 0 samples in the window 7\.\.7\.3 s.*spans t = 0 \.\. 5\.99"):
+        compactor.compare(rec, layout, window=(7.0, 7.3))
+    with pytest.raises(TypeError, match="layout: missing"):
+        compactor.compare(rec, window=(5.0, 5.3))
+
+
+def test_fit_errors(synthetic):
+    rec, layout = synthetic
+    with pytest.raises(ValueError, match="unknown parameter `k_x`"):
+        compactor.fit(rec, layout, window=(5.0, 5.4), params=["k_x"])
+    with pytest.raises(ValueError, match="starts = 0"):
+        compactor.fit(rec, layout, window=(5.0, 5.4), starts=0)
+    # An elastic soil has no plastic spring to fit: the core says so, naming k_p.
+    with pytest.raises(compactor.SimulationError, match="k_p"):
+        compactor.fit(rec, layout, window=(5.0, 5.4), scenario=compactor.Scenario("frame1", {"k_p": float("inf")}))

@@ -1,0 +1,89 @@
+"""Field recordings through the module: a synthetic recording of frame 1 at 51 Hz with 250 kg
+(the README's worked example) read, reconstructed, compared and fitted."""
+
+import math
+
+import numpy as np
+import pytest
+
+import compactor
+
+# Table 1's frame 1, the soil the recording was made with.
+K_E, C_E, K_P = 5.7e7, 2.3e5, 3.2e8
+
+
+def test_read_recording_gives_the_signals_in_si_units(synthetic):
+    rec_path, layout = synthetic
+    rec = compactor.read_recording(rec_path, layout)
+    s = rec.signals
+    assert rec.origin.endswith("rec.csv")
+    t = s["t_s"]
+    assert t[0] < 0.01 and t[-1] > 5.99
+    assert rec.dt_s == pytest.approx(np.median(np.diff(t)), rel=1e-6)
+    assert all(len(v) == len(t) for v in s.values())
+    assert set(s) == set(rec.units)
+    # A plate accelerometer (m/s^2, down positive in the model, up in the sensor): its mean is g.
+    up = [k for k in s if k.endswith(".up")]
+    assert len(up) >= 4
+    assert np.nanmean(s[up[0]]) == pytest.approx(9.81, rel=0.05)
+    # A window read holds only the window and 1 s either side.
+    part = compactor.read_recording(rec_path, layout, window=(3.0, 3.5)).signals["t_s"]
+    assert part[0] == pytest.approx(2.0, abs=0.01) and part[-1] == pytest.approx(4.5, abs=0.01)
+
+
+def test_forces_reconstructs_the_simulated_soil_force(synthetic):
+    rec_path, layout = synthetic
+    f = compactor.forces(compactor.read_recording(rec_path, layout))
+    s = f["series"]
+    late = s["t_s"] > 3.0
+    assert np.nanmedian(s["freq"][late]) == pytest.approx(51.0, abs=0.05)
+    sim = compactor.simulate(compactor.Scenario("frame1", {"m_a": 250}), periods=300, record_last=20)
+    # README: 153.9 kN measured against the model's 154.6 kN, the F_b spike of the double jump.
+    assert np.nanmax(s["F_b"][late]) == pytest.approx(np.max(sim["series"]["F_b"]), rel=0.03)
+    assert f["units"]["F_b"] == "N"
+    assert f["exciter"]["pulses"] > 1000
+    assert f["exciter"]["calibration"] is not None
+
+
+def test_compare_with_a_guessed_soil(synthetic):
+    rec_path, layout = synthetic
+    c = compactor.compare(rec_path, layout, window=(5.0, 5.3),
+                          scenario=compactor.Scenario("frame1", {"k_e": 8.5e7}))
+    # README: mode right (double jump both), peak 7.7 % high, 10.5 % RMS off.
+    assert c["modes_equal"] and c["sim"]["mode"] == c["field"]["mode"] == "double_jump"
+    a = c["agreement"]
+    assert 0.03 < a["peak_error_rel"] < 0.15
+    assert 0.05 < a["rms_error_rel"] < 0.2
+    n = len(c["window"]["time_s"])
+    assert isinstance(c["aligned"]["soil_force_n"], np.ndarray)
+    assert len(c["aligned"]["soil_force_n"]) == n
+    assert c["params"]["soil"]["stiffness_n_per_m"] == 8.5e7
+
+
+def test_fit_recovers_the_soil_of_the_recording(synthetic):
+    rec_path, layout = synthetic
+    r = compactor.fit(rec_path, layout, window=(5.0, 5.4),
+                      scenario=compactor.Scenario("frame1", {"k_e": 8.5e7}))
+    assert r["reproduced"], r["verdict"]
+    est = {e["name"]: e for e in r["estimates"]}
+    assert est["k_e"]["start"] == 8.5e7
+    # README: +0.8 %, -0.4 %, +0.2 % from a start 50 % too stiff.
+    for name, truth in [("k_e", K_E), ("c_e", C_E), ("k_p", K_P)]:
+        assert est[name]["value"] == pytest.approx(truth, rel=0.03), name
+        assert 0 < est[name]["std_error"] < 0.05 * truth
+    assert r["comparison"]["agreement"]["rms_error_rel"] < 0.02
+    fitted = r["scenario"]
+    assert fitted.params["soil"]["stiffness_n_per_m"] == est["k_e"]["value"]
+    assert compactor.classify(fitted)["mode"] == "double_jump"
+    with pytest.raises(compactor.ScenarioError, match="fitted"):
+        fitted.with_overrides({"m_a": 100})
+
+
+def test_a_recording_object_serves_compare_too(synthetic):
+    rec_path, layout = synthetic
+    rec = compactor.read_recording(rec_path, layout, window=(5.0, 5.3))
+    c = compactor.compare(rec, window=(5.0, 5.3), scenario="frame1")
+    # Read over the same stretch as compare reads it by path: the same comparison.
+    by_path = compactor.compare(rec_path, layout, window=(5.0, 5.3), scenario="frame1")
+    assert c["agreement"] == by_path["agreement"]
+    assert math.isfinite(c["agreement"]["correlation"]) and c["agreement"]["correlation"] > 0.9

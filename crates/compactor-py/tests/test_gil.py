@@ -1,0 +1,65 @@
+"""The GIL is released while the libraries compute: a Python thread keeps running meanwhile."""
+
+import _thread
+import signal
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import compactor
+
+
+def test_other_python_threads_run_during_a_map():
+    done = threading.Event()
+    result = {}
+
+    def work():
+        t = time.perf_counter()
+        result["map"] = compactor.map("frame3", freq_hz=np.linspace(30.0, 40.0, 32),
+                                      m_a_kg=[0.0, 1000.0], threads=1)
+        result["seconds"] = time.perf_counter() - t
+        done.set()
+
+    worker = threading.Thread(target=work)
+    ticks, last, longest = 0, time.perf_counter(), 0.0
+    worker.start()
+    while not done.is_set():
+        now = time.perf_counter()
+        longest = max(longest, now - last)
+        last = now
+        ticks += 1
+    worker.join()
+    assert len(result["map"]["columns"]["cell"]) == 64
+    # With the GIL held for the whole map this thread would stop for all of it; released, it
+    # waits at most a few of the interpreter's switch intervals (5 ms) at a time.
+    assert result["seconds"] > 0.05, result
+    assert longest < 0.5 * result["seconds"], (longest, result["seconds"])
+    assert ticks > 1000
+
+
+def test_ctrl_c_stops_a_map_before_its_end():
+    # Cells of one kind (frame 3, 30 to 40 Hz: period 1, fast): time 32 of them on one thread.
+    freqs = np.linspace(30.0, 40.0, 32)
+    t = time.perf_counter()
+    compactor.map("frame3", freq_hz=freqs, threads=1)
+    per_cell = (time.perf_counter() - t) / 32
+    # A map of 32 x 40 = 1280 such cells, interrupted (as by Ctrl-C) after a tenth of its
+    # expected time: it stops at the end of its 256-cell chunk, not after all 1280.
+    full_s = 1280 * per_cell
+    fired = []
+
+    def ctrl_c():
+        fired.append(time.perf_counter())
+        _thread.interrupt_main()
+
+    timer = threading.Timer(0.1 * full_s, ctrl_c)
+    t = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        compactor.map("frame3", freq_hz=freqs, m_a_kg=np.linspace(0.0, 2000.0, 40), threads=1)
+    elapsed = time.perf_counter() - t
+    timer.join()
+    assert fired and fired[0] - t < elapsed, (fired, t, elapsed)
+    assert elapsed < 0.6 * full_s, (elapsed, full_s)
