@@ -17,9 +17,6 @@
 //! releases the GIL while it computes, and every error is a Python exception with the
 //! library's message ([`errors`]).
 
-// pyo3's generated wrappers carry the docs of the functions they wrap.
-#![allow(missing_docs)]
-
 mod convert;
 mod errors;
 mod field;

@@ -1,6 +1,8 @@
 """Bad input to every entry point: a Python exception carrying the library's message (file,
 key, line and the expected value), never a crash of the interpreter."""
 
+import sys
+
 import pytest
 
 import compactor
@@ -155,3 +157,9 @@ def test_fit_errors(synthetic):
     # An elastic soil has no plastic spring to fit: the core says so, naming k_p.
     with pytest.raises(compactor.SimulationError, match="k_p"):
         compactor.fit(rec, layout, window=(5.0, 5.4), scenario=compactor.Scenario("frame1", {"k_p": float("inf")}))
+
+
+def test_to_dataframe_without_pandas_says_how_to_get_it(monkeypatch):
+    monkeypatch.setitem(sys.modules, "pandas", None)  # `import pandas` now fails
+    with pytest.raises(ImportError, match="needs pandas: pip install pandas"):
+        compactor.to_dataframe({"columns": {"cell": [0]}})
