@@ -45,21 +45,21 @@ def test_ctrl_c_stops_a_map_before_its_end():
     t = time.perf_counter()
     compactor.map("frame3", freq_hz=freqs, threads=1)
     per_cell = (time.perf_counter() - t) / 32
-    # A map of 32 x 40 = 1280 such cells, interrupted (as by Ctrl-C) after a tenth of its
-    # expected time: it stops at the end of its 256-cell chunk, not after all 1280.
-    full_s = 1280 * per_cell
+    # A map of 32 x 256 = 8192 such cells, interrupted (as by Ctrl-C) 50 ms after it starts:
+    # it stops at the end of its first 256-cell chunk, not after all 8192 (which would take
+    # 8192 * per_cell; the bound leaves room for the machine's load to change meanwhile).
     fired = []
 
     def ctrl_c():
         fired.append(time.perf_counter())
         _thread.interrupt_main()
 
-    timer = threading.Timer(0.1 * full_s, ctrl_c)
+    timer = threading.Timer(0.05, ctrl_c)
     t = time.perf_counter()
     timer.start()
     with pytest.raises(KeyboardInterrupt):
-        compactor.map("frame3", freq_hz=freqs, m_a_kg=np.linspace(0.0, 2000.0, 40), threads=1)
+        compactor.map("frame3", freq_hz=freqs, m_a_kg=np.linspace(0.0, 2000.0, 256), threads=1)
     elapsed = time.perf_counter() - t
     timer.join()
     assert fired and fired[0] - t < elapsed, (fired, t, elapsed)
-    assert elapsed < 0.6 * full_s, (elapsed, full_s)
+    assert elapsed < 0.5 * 8192 * per_cell, (elapsed, per_cell)
