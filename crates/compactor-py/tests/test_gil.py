@@ -54,12 +54,19 @@ def test_ctrl_c_stops_a_map_before_its_end():
         fired.append(time.perf_counter())
         _thread.interrupt_main()
 
-    timer = threading.Timer(0.05, ctrl_c)
-    t = time.perf_counter()
-    timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        compactor.map("frame3", freq_hz=freqs, m_a_kg=np.linspace(0.0, 2000.0, 256), threads=1)
-    elapsed = time.perf_counter() - t
-    timer.join()
+    # Python turns SIGINT into KeyboardInterrupt only when its parent did not ignore SIGINT (a
+    # job started in the background of a shell without job control, as CI may be, has it
+    # ignored): the test installs Python's handler itself.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        timer = threading.Timer(0.05, ctrl_c)
+        t = time.perf_counter()
+        timer.start()
+        with pytest.raises(KeyboardInterrupt):
+            compactor.map("frame3", freq_hz=freqs, m_a_kg=np.linspace(0.0, 2000.0, 256), threads=1)
+        elapsed = time.perf_counter() - t
+        timer.join()
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert fired and fired[0] - t < elapsed, (fired, t, elapsed)
     assert elapsed < 0.5 * 8192 * per_cell, (elapsed, per_cell)
