@@ -18,6 +18,7 @@
 //! - [`range`]: axis ranges (`30..60:0.5`, `log:2.5e7..1.5e8/5`, `35,51,54`).
 //! - [`journal`], [`mapfiles`]: a map's journal (resume, shards) and its final files.
 //! - [`limits`]: bounded resources (cells per map run, `--threads`).
+//! - [`shard`]: `--shard K/N` and `--shard auto` (Slurm, Kubernetes and AWS Batch array indices).
 //!
 //! ```no_run
 //! use compactor_cli::plot::{Figure, LinePlot, Panel, Series};
@@ -39,3 +40,4 @@ pub mod plot;
 pub mod progress;
 pub mod range;
 pub mod scenario_arg;
+pub mod shard;

@@ -42,6 +42,8 @@ Examples:
   compactor map --scenario frame1 --freq 40..60 --load 0..1000 --sweep both
   compactor map --scenario frame1 --freq 20..70 --load 0..3000 --shard 3/8 --out big
   compactor merge big --out big          (after all 8 shards)
+  compactor map ... --shard auto --resume --out big   (in a Slurm array; --shards N for a
+                                                      Kubernetes Indexed Job or AWS Batch)
   compactor map --scenario frame1 --freq 30..60 --resume      (continue after Ctrl-C)
 
 Writes into --out (default runs/map-SCENARIO): map.csv (one row per cell), map.json,
@@ -116,8 +118,28 @@ pub struct MapArgs {
     #[arg(long, value_name = "N", value_parser = parse_threads, help_heading = "Run")]
     pub threads: Option<usize>,
     /// Compute only shard K of N (0-based; every N-th cell from K, whole frequency lines with
-    /// --sweep) into shard-K-of-N.jsonl; join the shards with `compactor merge`.
-    #[arg(long, value_name = "K/N", value_parser = parse_shard, help_heading = "Run")]
+    /// --sweep) into shard-K-of-N.jsonl; join the shards with `compactor merge`. `auto` takes
+    /// K (and N under Slurm) from the array index of Slurm, a Kubernetes Indexed Job or AWS
+    /// Batch.
+    #[arg(long = "shard", value_name = "K/N|auto", value_parser = parse_shard_arg, help_heading = "Run")]
+    pub shard_arg: Option<ShardArg>,
+    /// With --shard auto: the number of shards (Kubernetes `completions`, the AWS Batch array
+    /// size; under Slurm the task ID is then the shard number instead of its position).
+    #[arg(long, value_name = "N", value_parser = parse_shards, requires = "shard_arg", help_heading = "Run")]
+    pub shards: Option<usize>,
+    /// With --shard auto --shards N: added to the array index, e.g. -1 for a Slurm array
+    /// counted from 1, or 1000 for the second array of 1000 tasks.
+    #[arg(
+        long,
+        value_name = "M",
+        requires = "shards",
+        allow_hyphen_values = true,
+        help_heading = "Run"
+    )]
+    pub shard_offset: Option<i64>,
+    /// The shard this run computes, (K, N): `--shard K/N`, or `--shard auto` resolved from the
+    /// environment ([`resolve_shard`], at the start of [`run`]); not a flag.
+    #[arg(skip)]
     pub shard: Option<(usize, usize)>,
     /// Continue an interrupted map from its journal (only unfinished cells are computed).
     #[arg(long, help_heading = "Run")]
@@ -145,21 +167,26 @@ pub struct MapArgs {
     pub p_max: Option<u32>,
 }
 
-/// `K/N` with `0 <= K < N`.
-pub fn parse_shard(text: &str) -> Result<(usize, usize), String> {
-    let bad = || {
-        format!(
-            "`{text}`: expected K/N with 0 <= K < N, e.g. `0/8` for the first of 8 shards \
-             (K counts from 0)"
-        )
-    };
-    let (k, n) = text.split_once('/').ok_or_else(bad)?;
-    let k: usize = k.trim().parse().map_err(|_| bad())?;
-    let n: usize = n.trim().parse().map_err(|_| bad())?;
-    if n == 0 || k >= n {
-        return Err(bad());
+pub use crate::shard::parse_shard;
+use crate::shard::{parse_shard_arg, parse_shards, ShardArg};
+
+/// `args` with [`MapArgs::shard`] set from `--shard K/N` or, for `--shard auto`, from the
+/// batch engine's array index in `env` ([`crate::shard::resolve`]); says on stderr where an
+/// automatic shard came from.
+pub fn resolve_shard(
+    args: &MapArgs,
+    ctx: &mut Context,
+    env: &dyn Fn(&str) -> Option<String>,
+) -> anyhow::Result<MapArgs> {
+    let mut resolved = args.clone();
+    if let Some(arg) = &args.shard_arg {
+        let s = crate::shard::resolve(arg, args.shards, args.shard_offset, env)?;
+        if !s.source.is_empty() {
+            ctx.info(format!("shard: {}/{} ({})", s.k, s.n, s.source));
+        }
+        resolved.shard = Some((s.k, s.n));
     }
-    Ok((k, n))
+    Ok(resolved)
 }
 
 fn positive_f64(text: &str) -> Result<f64, String> {
@@ -496,6 +523,7 @@ fn target_cells(id: &MapIdentity, shard: Option<(usize, usize)>) -> Vec<usize> {
 /// Runs `compactor map`.
 pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let start = Instant::now();
+    let args = &resolve_shard(args, ctx, &crate::shard::process_env)?;
     let setup = MapSetup::from_args(args)?;
     let id = &setup.identity;
     ctx.info(scenario_line(args.scenario.as_deref(), &id.scenario.name));
@@ -857,10 +885,33 @@ mod tests {
     use super::*;
 
     #[test]
-    fn shard_syntax() {
-        assert_eq!(parse_shard("3/8"), Ok((3, 8)));
-        for bad in ["8/8", "1", "a/2", "0/0", "-1/2"] {
-            assert!(parse_shard(bad).unwrap_err().contains("K/N"), "{bad}");
+    fn auto_shard_fills_the_shard_and_says_where_from() {
+        use clap::Parser;
+        let cli = crate::cli::Cli::try_parse_from([
+            "compactor",
+            "map",
+            "--freq",
+            "30..60",
+            "--shard",
+            "auto",
+            "--shards",
+            "8",
+        ])
+        .unwrap();
+        let crate::cli::Command::Map(args) = cli.command else {
+            panic!("not a map");
+        };
+        let (mut out, mut err) = (Vec::new(), Vec::new());
+        let env = |n: &str| (n == "JOB_COMPLETION_INDEX").then(|| "5".to_string());
+        {
+            let mut ctx = Context::new(&mut out, &mut err, Default::default());
+            let r = resolve_shard(&args, &mut ctx, &env).unwrap();
+            assert_eq!(r.shard, Some((5, 8)));
         }
+        let said = String::from_utf8(err).unwrap();
+        assert!(
+            said.contains("shard: 5/8 (JOB_COMPLETION_INDEX=5)"),
+            "{said}"
+        );
     }
 }

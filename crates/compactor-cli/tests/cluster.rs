@@ -1,0 +1,171 @@
+//! Issue 14, cluster arrays and previews: `compactor map --shard auto` under the array variables
+//! of Slurm, Kubernetes and AWS Batch, `compactor merge --partial`, `compactor map --dry-run`.
+//!
+//! The maps are small (8 cells, short runs) so the file runs in seconds.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The array variables of every engine, removed from each child so a test run inside a Slurm
+/// job (or a pod) sees only what the test sets.
+const ENGINE_VARS: [&str; 6] = [
+    "SLURM_ARRAY_TASK_ID",
+    "SLURM_ARRAY_TASK_COUNT",
+    "SLURM_ARRAY_TASK_MIN",
+    "SLURM_ARRAY_TASK_STEP",
+    "JOB_COMPLETION_INDEX",
+    "AWS_BATCH_JOB_ARRAY_INDEX",
+];
+
+fn compactor_env(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_compactor"));
+    for v in ENGINE_VARS {
+        c.env_remove(v);
+    }
+    c.envs(env.iter().copied());
+    c.args(args).output().expect("the compactor binary runs")
+}
+
+fn compactor(args: &[&str]) -> Output {
+    compactor_env(args, &[])
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn tmp_dir(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("compactor-cluster-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A small frame-1 map: 4 frequencies x 2 loads, short runs.
+const SMALL: [&str; 9] = [
+    "map",
+    "--scenario",
+    "frame1",
+    "--freq",
+    "44..53:3",
+    "--load",
+    "0,500",
+    "--max-periods",
+    "300",
+];
+
+fn map_in(dir: &Path, extra: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut args: Vec<&str> = SMALL.to_vec();
+    args.extend(["--out", dir.to_str().unwrap()]);
+    args.extend(extra);
+    compactor_env(&args, env)
+}
+
+fn ok_or_warn(o: &Output) {
+    assert!(
+        matches!(o.status.code(), Some(0) | Some(3)),
+        "status {:?}: {}",
+        o.status.code(),
+        stderr(o)
+    );
+}
+
+fn read(p: impl AsRef<Path>) -> Vec<u8> {
+    std::fs::read(p.as_ref()).unwrap_or_else(|e| panic!("{}: {e}", p.as_ref().display()))
+}
+
+#[test]
+fn issue_14_shard_auto_under_each_engine_merges_into_the_single_run() {
+    let dir = tmp_dir("auto");
+    let single = dir.join("single");
+    ok_or_warn(&map_in(&single, &["--quiet"], &[]));
+
+    // Slurm, counted from 1 (--array=1-3): the shard is the position in the array.
+    let slurm = dir.join("slurm");
+    for id in ["1", "2", "3"] {
+        let o = map_in(
+            &slurm,
+            &["--shard", "auto"],
+            &[
+                ("SLURM_ARRAY_TASK_ID", id),
+                ("SLURM_ARRAY_TASK_MIN", "1"),
+                ("SLURM_ARRAY_TASK_COUNT", "3"),
+            ],
+        );
+        ok_or_warn(&o);
+        let k: usize = id.parse::<usize>().unwrap() - 1;
+        assert!(
+            stderr(&o).contains(&format!("shard: {k}/3 (SLURM_ARRAY_TASK_ID={id}")),
+            "{}",
+            stderr(&o)
+        );
+        assert!(slurm.join(format!("shard-{k}-of-3.jsonl")).is_file());
+    }
+    // Kubernetes Indexed Job and AWS Batch: the index with --shards N.
+    let k8s = dir.join("k8s");
+    let aws = dir.join("aws");
+    for k in ["0", "1"] {
+        let o = map_in(
+            &k8s,
+            &["--shard", "auto", "--shards", "2", "--quiet"],
+            &[("JOB_COMPLETION_INDEX", k)],
+        );
+        ok_or_warn(&o);
+        let o = map_in(
+            &aws,
+            &["--shard", "auto", "--shards", "2", "--quiet"],
+            &[("AWS_BATCH_JOB_ARRAY_INDEX", k)],
+        );
+        ok_or_warn(&o);
+    }
+    for (sharded, n) in [(&slurm, 3), (&k8s, 2), (&aws, 2)] {
+        let merged = sharded.join("merged");
+        let o = compactor(&[
+            "merge",
+            sharded.to_str().unwrap(),
+            "--out",
+            merged.to_str().unwrap(),
+            "--quiet",
+        ]);
+        ok_or_warn(&o);
+        assert_eq!(
+            read(single.join("map.csv")),
+            read(merged.join("map.csv")),
+            "{n} shards from {}",
+            sharded.display()
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn issue_14_shard_auto_without_an_engine_names_the_variables_and_writes_nothing() {
+    let dir = tmp_dir("noengine");
+    let out = dir.join("m");
+    let o = map_in(&out, &["--shard", "auto"], &[]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    for v in [
+        "SLURM_ARRAY_TASK_ID",
+        "JOB_COMPLETION_INDEX",
+        "AWS_BATCH_JOB_ARRAY_INDEX",
+    ] {
+        assert!(e.contains(v), "{v} not named: {e}");
+    }
+    assert!(
+        !out.exists(),
+        "nothing is created before the shard is known"
+    );
+    // An index beyond the count is refused with the range.
+    let o = map_in(
+        &out,
+        &["--shard", "auto", "--shards", "2"],
+        &[("JOB_COMPLETION_INDEX", "2")],
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("expected 0 to 1"), "{}", stderr(&o));
+    // --shards without --shard is a usage error.
+    let o = map_in(&out, &["--shards", "2"], &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
