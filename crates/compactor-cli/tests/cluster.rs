@@ -169,3 +169,65 @@ fn issue_14_shard_auto_without_an_engine_names_the_variables_and_writes_nothing(
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+#[test]
+fn issue_14_dry_run_counts_cells_per_shard_times_a_sample_and_writes_nothing() {
+    let dir = tmp_dir("dry");
+    let out = dir.join("m");
+    // Every cell sampled: the estimate is the measured total, without an error bar.
+    let o = map_in(&out, &["--dry-run", "--sample", "8", "--shards", "3"], &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("map: 8 cells (4 x 2"), "{text}");
+    assert!(text.contains("shards: 3, 2 or 3 cells each"), "{text}");
+    assert!(text.contains("sample: 8 of 8 cells classified"), "{text}");
+    assert!(text.contains("(every cell was sampled)"), "{text}");
+    assert!(!out.exists(), "a dry run creates nothing");
+
+    // A sample of 3: an error bar; the shard count from Slurm's variables.
+    let o = map_in(
+        &out,
+        &["--dry-run", "--sample", "3", "--shard", "auto"],
+        &[
+            ("SLURM_ARRAY_TASK_ID", "0"),
+            ("SLURM_ARRAY_TASK_COUNT", "16"),
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("sample: 3 of 8 cells"), "{text}");
+    assert!(text.contains("two standard errors"), "{text}");
+    assert!(text.contains("shards: 16, 0 or 1 cells each"), "{text}");
+    assert!(
+        text.contains("8 of the 16 shards would have no cell"),
+        "{text}"
+    );
+    assert!(!out.exists(), "a dry run creates nothing");
+
+    // A sweep map: shards are whole frequency lines of 4 cells, both directions.
+    let o = map_in(
+        &out,
+        &[
+            "--dry-run",
+            "--sample",
+            "2",
+            "--shards",
+            "2",
+            "--sweep",
+            "both",
+        ],
+        &[],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("map: 16 cells"), "{text}");
+    assert!(
+        text.contains("shards: 2, 8 cells each (whole lines of 4 frequencies)"),
+        "{text}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -125,7 +125,7 @@ pub struct MapArgs {
     pub shard_arg: Option<ShardArg>,
     /// With --shard auto: the number of shards (Kubernetes `completions`, the AWS Batch array
     /// size; under Slurm the task ID is then the shard number instead of its position).
-    #[arg(long, value_name = "N", value_parser = parse_shards, requires = "shard_arg", help_heading = "Run")]
+    #[arg(long, value_name = "N", value_parser = parse_shards, help_heading = "Run")]
     pub shards: Option<usize>,
     /// With --shard auto --shards N: added to the array index, e.g. -1 for a Slurm array
     /// counted from 1, or 1000 for the second array of 1000 tasks.
@@ -141,6 +141,13 @@ pub struct MapArgs {
     /// environment ([`resolve_shard`], at the start of [`run`]); not a flag.
     #[arg(skip)]
     pub shard: Option<(usize, usize)>,
+    /// Compute nothing and write nothing: print the number of cells (per shard with --shards N
+    /// or --shard) and the map's cost, from a few sampled cells classified and timed.
+    #[arg(long, help_heading = "Run")]
+    pub dry_run: bool,
+    /// With --dry-run: cells to classify for the cost estimate.
+    #[arg(long, value_name = "N", requires = "dry_run", default_value_t = crate::dry_run::DEFAULT_SAMPLE, value_parser = parse_shards, help_heading = "Run")]
+    pub sample: usize,
     /// Continue an interrupted map from its journal (only unfinished cells are computed).
     #[arg(long, help_heading = "Run")]
     pub resume: bool,
@@ -179,6 +186,17 @@ pub fn resolve_shard(
     env: &dyn Fn(&str) -> Option<String>,
 ) -> anyhow::Result<MapArgs> {
     let mut resolved = args.clone();
+    if args.shard_arg.is_none() && args.shards.is_some() {
+        if !args.dry_run {
+            crate::usage_bail!(
+                "--shards N goes with --shard auto (the number of shards of the array) or \
+                 --dry-run (to see how the cells fall into N shards); for one shard give --shard \
+                 K/N"
+            );
+        }
+        // The dry run describes N shards; the cell limit applies to each.
+        resolved.shard = args.shards.map(|n| (0, n));
+    }
     if let Some(arg) = &args.shard_arg {
         let s = crate::shard::resolve(arg, args.shards, args.shard_offset, env)?;
         if !s.source.is_empty() {
@@ -527,6 +545,13 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let setup = MapSetup::from_args(args)?;
     let id = &setup.identity;
     ctx.info(scenario_line(args.scenario.as_deref(), &id.scenario.name));
+    if args.dry_run {
+        let pool = worker_pool(args.threads)?;
+        let shards = args.shard.map(|(_, n)| n);
+        let text = crate::dry_run::report(&setup, shards, args.sample, &pool);
+        ctx.out.write_all(text.as_bytes())?;
+        return Ok(());
+    }
     let out_path = args.out.clone().unwrap_or_else(|| {
         PathBuf::from(format!("runs/map-{}", path_component(&id.scenario.name)))
     });
