@@ -45,6 +45,8 @@ pub struct Summary {
     pub first_error: Option<(usize, String)>,
     /// Cells where up and down differ (`--sweep both`).
     pub hysteresis: Option<usize>,
+    /// Cells not computed yet (a partial map, [`write_partial_outputs`]), over all directions.
+    pub not_computed: usize,
     /// Files written.
     pub files: Vec<PathBuf>,
 }
@@ -101,6 +103,15 @@ fn figure_fields(c: &Classification, cell: usize) -> Vec<String> {
 /// The bytes of `map.csv`: a header, then one row per cell in cell order (for `--sweep both`
 /// all up rows, then all down rows).
 pub fn map_csv(id: &MapIdentity, cells: &CellSet) -> anyhow::Result<Vec<u8>> {
+    map_csv_as(id, cells, false)
+}
+
+/// The `mode` of a cell of a partial map that is not computed yet.
+pub const NOT_COMPUTED: &str = "not_computed";
+
+/// [`map_csv`]; with `partial`, a cell missing from `cells` is a row with its coordinates, `mode`
+/// [`NOT_COMPUTED`], no figures and its cell index.
+fn map_csv_as(id: &MapIdentity, cells: &CellSet, partial: bool) -> anyhow::Result<Vec<u8>> {
     let sweeping = id.sweep != SweepMode::None;
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut head: Vec<String> = id.axes.iter().map(|a| a.name.clone()).collect();
@@ -111,14 +122,23 @@ pub fn map_csv(id: &MapIdentity, cells: &CellSet) -> anyhow::Result<Vec<u8>> {
     w.write_record(&head)?;
     for dir in id.sweep.directions() {
         for i in 0..id.num_cells() {
-            let c = cells
-                .get(&key(dir, i))
-                .ok_or_else(|| anyhow::anyhow!("cell {i} ({}) is missing", sweep_name(dir)))?;
+            let c = cells.get(&key(dir, i));
+            if c.is_none() && !partial {
+                anyhow::bail!("cell {i} ({}) is missing", sweep_name(dir));
+            }
             let mut row: Vec<String> = id.coords(i).into_iter().map(csv_float).collect();
             if sweeping {
                 row.push(sweep_name(dir).into());
             }
-            row.extend(figure_fields(c, i));
+            match c {
+                Some(c) => row.extend(figure_fields(c, i)),
+                None => {
+                    let n = figure_columns().count();
+                    row.push(NOT_COMPUTED.into());
+                    row.extend((2..n).map(|_| String::new()));
+                    row.push(i.to_string());
+                }
+            }
             w.write_record(&row)?;
         }
     }
@@ -200,16 +220,48 @@ pub fn write_outputs(
     cells: &CellSet,
     info: &RunInfo,
 ) -> anyhow::Result<Summary> {
+    write_outputs_as(out, id, cells, info, false)
+}
+
+/// The category code of a cell not computed yet, in the pictures of a partial map.
+const NOT_COMPUTED_CODE: u8 = 200;
+
+/// The colour of a cell not computed yet: a dark grey, apart from unresolved's light grey.
+pub const NOT_COMPUTED_COLOR: Rgb = Rgb::hex(0x707070);
+
+/// The files of an unfinished map (`compactor merge --partial`): the same files as
+/// [`write_outputs`], with the cells missing from `cells` as `not_computed` rows in `map.csv`,
+/// drawn as "not computed" in the pictures, counted in `map.json` (`"partial": true`,
+/// `"not_computed"`), and every title saying `PARTIAL`.
+pub fn write_partial_outputs(
+    out: &OutputDir,
+    id: &MapIdentity,
+    cells: &CellSet,
+    info: &RunInfo,
+) -> anyhow::Result<Summary> {
+    write_outputs_as(out, id, cells, info, true)
+}
+
+fn write_outputs_as(
+    out: &OutputDir,
+    id: &MapIdentity,
+    cells: &CellSet,
+    info: &RunInfo,
+    partial: bool,
+) -> anyhow::Result<Summary> {
     let mut summary = Summary::default();
     summary
         .files
-        .push(out.write_bytes("map.csv", &map_csv(id, cells)?)?);
+        .push(out.write_bytes("map.csv", &map_csv_as(id, cells, partial)?)?);
 
     // Counts per direction.
     for dir in id.sweep.directions() {
         let mut counts: Vec<(Mode, usize)> = Mode::ALL.iter().map(|m| (*m, 0)).collect();
         for i in 0..id.num_cells() {
-            let c = &cells[&key(dir, i)];
+            let Some(c) = cells.get(&key(dir, i)) else {
+                summary.not_computed += 1;
+                continue;
+            };
             if let Some(e) = counts.iter_mut().find(|(m, _)| *m == c.mode) {
                 e.1 += 1;
             }
@@ -236,6 +288,26 @@ pub fn write_outputs(
         (l.min(v), h.max(v))
     });
     let dirs = id.sweep.directions();
+    let computed = cells.len();
+    let title = |what: &str, dir: Option<Sweep>, slice: &Slice| {
+        let t = title(id, what, dir, slice);
+        if partial {
+            format!(
+                "PARTIAL ({computed} of {} cells): {t}",
+                id.num_cells() * dirs.len()
+            )
+        } else {
+            t
+        }
+    };
+    let mut categories = crate::plot::mode_categories();
+    if partial {
+        categories.push(Category {
+            code: NOT_COMPUTED_CODE,
+            label: "not computed".into(),
+            color: NOT_COMPUTED_COLOR,
+        });
+    }
     for slice in slices(id) {
         for &dir in &dirs {
             let tag = if dirs.len() > 1 {
@@ -247,7 +319,9 @@ pub fn write_outputs(
             let modes = range
                 .clone()
                 .map(|i| {
-                    let c = &cells[&key(dir, i)];
+                    let Some(c) = cells.get(&key(dir, i)) else {
+                        return CategoryCell::new(NOT_COMPUTED_CODE);
+                    };
                     let cell = CategoryCell::new(mode_code(c.mode));
                     match (c.mode, c.period) {
                         (Mode::PeriodN, Some(p)) => cell.text(p.to_string()),
@@ -255,20 +329,33 @@ pub fn write_outputs(
                     }
                 })
                 .collect();
-            let map = CategoryMap::new(axes.clone(), crate::plot::mode_categories(), modes)
-                .title(title(id, "operating modes", dir, &slice));
+            let map = CategoryMap::new(axes.clone(), categories.clone(), modes).title(title(
+                "operating modes",
+                dir,
+                &slice,
+            ));
             summary
                 .files
                 .extend(map.save_in(out, &format!("modes{tag}{}", slice.suffix))?);
             let values = range
-                .map(|i| cells[&key(dir, i)].peak_force_n / 1e3)
+                .clone()
+                .map(|i| {
+                    cells
+                        .get(&key(dir, i))
+                        .map_or(f64::NAN, |c| c.peak_force_n / 1e3)
+                })
                 .collect();
             let mut vmap = ValueMap::new(axes.clone(), values, "peak F_b [kN]").title(title(
-                id,
                 "peak soil force",
                 dir,
                 &slice,
             ));
+            if partial {
+                let mask_of = range
+                    .map(|i| (!cells.contains_key(&key(dir, i))).then_some(0))
+                    .collect();
+                vmap = vmap.masked(vec![(NOT_COMPUTED_COLOR, "not computed".into())], mask_of);
+            }
             if lo < hi {
                 vmap = vmap.range(lo, hi);
             }
@@ -281,7 +368,10 @@ pub fn write_outputs(
             let mut differ = 0;
             let hcells = (slice.first..slice.first + per)
                 .map(|i| {
-                    let (a, b) = (&cells[&key(up, i)], &cells[&key(down, i)]);
+                    let (Some(a), Some(b)) = (cells.get(&key(up, i)), cells.get(&key(down, i)))
+                    else {
+                        return CategoryCell::new(NOT_COMPUTED_CODE);
+                    };
                     let code = if a.mode != b.mode {
                         2
                     } else if a.period != b.period {
@@ -294,7 +384,7 @@ pub fn write_outputs(
                 })
                 .collect();
             *summary.hysteresis.get_or_insert(0) += differ;
-            let cats = vec![
+            let mut cats = vec![
                 Category {
                     code: 0,
                     label: "same mode and period".into(),
@@ -311,8 +401,14 @@ pub fn write_outputs(
                     color: Rgb::hex(0xD55E00),
                 },
             ];
+            if partial {
+                cats.push(Category {
+                    code: NOT_COMPUTED_CODE,
+                    label: "not computed".into(),
+                    color: NOT_COMPUTED_COLOR,
+                });
+            }
             let map = CategoryMap::new(axes.clone(), cats, hcells).title(title(
-                id,
                 "up and down sweeps differ",
                 None,
                 &slice,
@@ -350,7 +446,9 @@ pub fn write_outputs(
         "sweep": id.sweep,
         "tolerances": id.tolerances,
         "classify": id.classify,
+        "partial": partial,
         "cells": total,
+        "cells_not_computed": summary.not_computed,
         "counts": counts,
         "unresolved": summary.unresolved,
         "failed": summary.failed,

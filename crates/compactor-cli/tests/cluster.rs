@@ -231,3 +231,91 @@ fn issue_14_dry_run_counts_cells_per_shard_times_a_sample_and_writes_nothing() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn issue_14_merge_partial_previews_an_unfinished_map_marked_as_partial() {
+    let dir = tmp_dir("partial");
+    let sh = dir.join("sh");
+    ok_or_warn(&map_in(&sh, &["--shard", "0/3", "--quiet"], &[]));
+    let s = sh.to_str().unwrap();
+    // The normal merge refuses, as before.
+    let o = compactor(&["merge", s, "--out", s]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("5 of 8 cells missing"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!sh.join("map.csv").exists());
+
+    let o = compactor(&["merge", "--partial", s, "--out", s]);
+    ok_or_warn(&o);
+    assert!(
+        stderr(&o).contains("partial: 3 of 8 cells computed, 5 not computed yet"),
+        "{}",
+        stderr(&o)
+    );
+    let csv = String::from_utf8(read(sh.join("map.csv"))).unwrap();
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 8, "{csv}");
+    for (i, r) in rows.iter().enumerate() {
+        // Shard 0 of 3 holds cells 0, 3 and 6.
+        let computed = i % 3 == 0;
+        assert_eq!(r[2] == "not_computed", !computed, "row {i}: {r:?}");
+        assert_eq!(r.last().unwrap(), &i.to_string());
+        if !computed {
+            assert!(
+                r[3..r.len() - 1].iter().all(|f| f.is_empty()),
+                "row {i}: {r:?}"
+            );
+        }
+    }
+    let json: serde_json::Value = serde_json::from_slice(&read(sh.join("map.json"))).unwrap();
+    assert_eq!(json["partial"], true);
+    assert_eq!(json["cells"], 8);
+    assert_eq!(json["cells_not_computed"], 5);
+    let svg = String::from_utf8(read(sh.join("modes.svg"))).unwrap();
+    assert!(svg.contains("PARTIAL (3 of 8 cells)") && svg.contains("not computed"));
+    // The not-computed grey is in the picture: 5 cells of it.
+    let png = image::open(sh.join("modes.png")).unwrap().to_rgb8();
+    assert!(png.pixels().any(|p| p.0 == [0x70, 0x70, 0x70]));
+
+    // The whole map computed into the same directory replaces the preview.
+    let o = map_in(&sh, &[], &[]);
+    ok_or_warn(&o);
+    assert!(
+        stderr(&o).contains("partial preview of this map"),
+        "{}",
+        stderr(&o)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&read(sh.join("map.json"))).unwrap();
+    assert_eq!(json["partial"], false);
+    assert_eq!(json["cells_not_computed"], 0);
+    let csv = String::from_utf8(read(sh.join("map.csv"))).unwrap();
+    assert!(!csv.contains("not_computed"));
+
+    // A single run in progress: its journal.jsonl, cut after 2 cells, previews too.
+    let single = dir.join("single");
+    ok_or_warn(&map_in(&single, &["--quiet"], &[]));
+    let journal = String::from_utf8(read(single.join("journal.jsonl"))).unwrap();
+    let cut = dir.join("cut");
+    std::fs::create_dir_all(&cut).unwrap();
+    let kept: Vec<&str> = journal.lines().take(3).collect();
+    std::fs::write(cut.join("journal.jsonl"), kept.join("\n") + "\n").unwrap();
+    let preview = dir.join("preview");
+    let o = compactor(&[
+        "merge",
+        "--partial",
+        cut.to_str().unwrap(),
+        "--out",
+        preview.to_str().unwrap(),
+    ]);
+    ok_or_warn(&o);
+    let json: serde_json::Value = serde_json::from_slice(&read(preview.join("map.json"))).unwrap();
+    assert_eq!(json["cells_not_computed"], 6);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

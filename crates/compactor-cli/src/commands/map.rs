@@ -791,13 +791,25 @@ fn check_finished_files(ctx: &mut Context, dir: &Path, id: &MapIdentity) -> anyh
     let Ok(text) = std::fs::read_to_string(&path) else {
         return Ok(());
     };
-    let found = serde_json::from_str::<serde_json::Value>(&text)
-        .ok()
-        .and_then(|v| {
-            v.get("fingerprint")
-                .and_then(|f| f.as_str())
-                .map(str::to_string)
-        });
+    let doc = serde_json::from_str::<serde_json::Value>(&text).ok();
+    let found = doc.as_ref().and_then(|v| {
+        v.get("fingerprint")
+            .and_then(|f| f.as_str())
+            .map(str::to_string)
+    });
+    let partial = doc
+        .as_ref()
+        .and_then(|v| v.get("partial"))
+        .and_then(|p| p.as_bool())
+        .unwrap_or(false);
+    if partial && found.as_deref() == Some(id.fingerprint().as_str()) {
+        ctx.note(format!(
+            "`{}` holds a partial preview of this map (compactor merge --partial): computing \
+             the map and replacing it",
+            dir.display()
+        ));
+        return Ok(());
+    }
     if found.as_deref() == Some(id.fingerprint().as_str()) {
         ctx.note(format!(
             "`{}` holds the files of this map, finished: computing it again and replacing them",

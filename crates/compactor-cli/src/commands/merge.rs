@@ -20,8 +20,11 @@ Examples:
   compactor merge big --out big                       every shard-*-of-*.jsonl in big/
   compactor merge node*/shard-*.jsonl --out map       shard files from several machines
 
+  compactor merge --partial big --out big/preview    what the shards hold so far
+
 Refuses shards of different maps (scenario, axes, options or tool version differ), and names
-missing or duplicated cells. Exit status 3 when some cells are unresolved or failed.";
+missing or duplicated cells; --partial draws the missing cells as \"not computed\" instead and
+marks every file as partial. Exit status 3 when some cells are unresolved or failed.";
 
 /// Arguments of `compactor merge`.
 #[derive(Debug, Clone, Args)]
@@ -32,6 +35,11 @@ pub struct MergeArgs {
     /// Output directory (default runs/map-SCENARIO).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Preview an unfinished map: write the cells there are, the missing ones as "not
+    /// computed" (map.json says `"partial": true`). A directory without shard files gives its
+    /// `journal.jsonl` (a single run in progress).
+    #[arg(long)]
+    pub partial: bool,
 }
 
 fn is_shard_name(name: &str) -> bool {
@@ -39,7 +47,7 @@ fn is_shard_name(name: &str) -> bool {
 }
 
 /// The shard files named by `inputs` (directories expand to their shard files), sorted.
-fn shard_files(inputs: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
+fn shard_files(inputs: &[PathBuf], partial: bool) -> anyhow::Result<Vec<PathBuf>> {
     let mut files = Vec::new();
     for p in inputs {
         if p.is_dir() {
@@ -53,6 +61,9 @@ fn shard_files(inputs: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
                         .is_some_and(is_shard_name)
                 })
                 .collect();
+            if found.is_empty() && partial && p.join("journal.jsonl").is_file() {
+                found.push(p.join("journal.jsonl"));
+            }
             if found.is_empty() {
                 bail!(
                     "`{}` holds no shard files (shard-K-of-N.jsonl, written by `compactor map \
@@ -76,7 +87,7 @@ fn shard_files(inputs: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
 /// Runs `compactor merge`.
 pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let start = Instant::now();
-    let files = shard_files(&args.inputs)?;
+    let files = shard_files(&args.inputs, args.partial)?;
     let mut shards: Vec<JournalFile> = Vec::with_capacity(files.len());
     for f in &files {
         let s = journal::read(f)?;
@@ -191,7 +202,7 @@ pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
         );
     }
     let missing = mapfiles::missing(&id, &cells);
-    if !missing.is_empty() {
+    if !missing.is_empty() && !args.partial {
         let show: Vec<String> = missing
             .iter()
             .take(10)
@@ -246,11 +257,24 @@ pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
         computed: 0,
         merged_from: files.iter().map(|f| f.display().to_string()).collect(),
     };
-    let summary = mapfiles::write_outputs(set.dir(), &id, &cells, &info)?;
+    let summary = if args.partial {
+        mapfiles::write_partial_outputs(set.dir(), &id, &cells, &info)?
+    } else {
+        mapfiles::write_outputs(set.dir(), &id, &cells, &info)?
+    };
     let out = set.path().to_path_buf();
     let files = set.commit()?;
     let total = cells.len();
     super::map::report(ctx, &id, &summary, &info, total);
+    if args.partial {
+        ctx.note(format!(
+            "partial: {} of {} cells computed, {} not computed yet (drawn as \"not computed\"; \
+             map.json says \"partial\": true)",
+            total,
+            total + summary.not_computed,
+            summary.not_computed
+        ));
+    }
     ctx.note(format!(
         "merged {} shard files into {} ({} files)",
         shards.len(),
