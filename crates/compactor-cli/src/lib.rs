@@ -17,6 +17,7 @@
 //! - [`progress`]: a progress bar on stderr that hides itself when stderr is not a terminal.
 //! - [`range`]: axis ranges (`30..60:0.5`, `log:2.5e7..1.5e8/5`, `35,51,54`).
 //! - [`journal`], [`mapfiles`]: a map's journal (resume, shards) and its final files.
+//! - [`html`]: `map.html`, the map as one self-contained page with every cell's figures.
 //! - [`limits`]: bounded resources (cells per map run, `--threads`).
 //! - [`dry_run`]: `compactor map --dry-run`: cells, shards and a sampled cost estimate.
 //! - [`shard`]: `--shard K/N` and `--shard auto` (Slurm, Kubernetes and AWS Batch array indices).
@@ -33,6 +34,7 @@ pub mod app;
 pub mod cli;
 pub mod commands;
 pub mod dry_run;
+pub mod html;
 pub mod journal;
 pub mod limits;
 pub mod mapfiles;

@@ -1,5 +1,6 @@
 //! The files of a finished map, from its identity and its cells alone: `map.csv`, `map.json`,
-//! the mode and peak-force pictures per slice, and (for `--sweep both`) the hysteresis map.
+//! the mode and peak-force pictures per slice, (for `--sweep both`) the hysteresis map, and
+//! `map.html` ([`crate::html`]).
 //!
 //! `compactor map` and `compactor merge` both end here, so a map joined from shards is the same
 //! map, byte for byte in `map.csv`, as one computed in a single run. Run facts that differ
@@ -418,6 +419,14 @@ fn write_outputs_as(
                 .extend(map.save_in(out, &format!("hysteresis{}", slice.suffix))?);
         }
     }
+
+    // The page with every cell's figures.
+    let page_slices: Vec<(usize, String)> =
+        slices(id).into_iter().map(|s| (s.first, s.fixed)).collect();
+    let page = crate::html::map_page(id, cells, &summary, partial, &page_slices);
+    summary
+        .files
+        .push(out.write_bytes("map.html", page.as_bytes())?);
 
     // map.json last: it lists the other files.
     let counts: serde_json::Map<String, serde_json::Value> = summary

@@ -47,7 +47,7 @@ Examples:
   compactor map --scenario frame1 --freq 30..60 --resume      (continue after Ctrl-C)
 
 Writes into --out (default runs/map-SCENARIO): map.csv (one row per cell), map.json,
-modes[-k<i>].png/.svg and peak_force[-k<i>].png/.svg (one per soil stiffness), journal.jsonl
+map.html (a self-contained page: hover or tap a cell for its figures), modes[-k<i>].png/.svg and peak_force[-k<i>].png/.svg (one per soil stiffness), journal.jsonl
 (--shard: shard-K-of-N.jsonl only). Exit status 3 when some cells are unresolved or failed.";
 
 /// Arguments of `compactor map`.
@@ -672,7 +672,7 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
     };
     report(ctx, id, &summary, &info, target_count);
     ctx.note(format!(
-        "wrote {} files in {} (map.csv, map.json, pictures)",
+        "wrote {} files in {} (map.csv, map.json, map.html, pictures)",
         files.len(),
         out.path().display()
     ));

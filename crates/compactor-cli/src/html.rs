@@ -1,0 +1,417 @@
+//! `map.html`: a map as one self-contained page (no network, no external script or style):
+//! the mode pictures as inline SVG, the legend, the inputs and the counts; hovering or tapping a
+//! cell shows its coordinates and figures (mode, period, peak force, contact fraction, the
+//! leading Floquet multiplier where known).
+//!
+//! The cells' figures travel as one JSON document inside the page (`<script
+//! type="application/json">`); a short script gives every cell its tooltip (an SVG `<title>`,
+//! which also reaches screen readers) and fills the info panel on hover, tap or keyboard
+//! focus. `map.html#cell=D:I` opens with cell `I` of direction `D` (0, or 1 for the down
+//! sweep) selected, a link to one cell. The page sets `data-ready` on `<body>` to the number of
+//! cells it wired up, and `data-script-error` if a script error happened, so a headless browser
+//! can check it ran (`crates/compactor-cli/tests/html.rs`).
+//!
+//! Maps above [`MAX_HTML_CELLS`] cells get a page with the inputs and counts only: a browser
+//! cannot draw millions of SVG cells, the PNG pictures show them.
+//!
+//! ```
+//! assert_eq!(compactor_cli::html::escape("a<b & \"c\""), "a&lt;b &amp; &quot;c&quot;");
+//! ```
+
+use std::fmt::Write as _;
+
+use compactor_core::map::Sweep;
+use compactor_core::modes::{Classification, Mode};
+use serde_json::json;
+
+use crate::journal::{key, sweep_name, CellSet, MapIdentity};
+use crate::mapfiles::{Summary, NOT_COMPUTED_COLOR};
+use crate::numfmt::num;
+use crate::plot::{mode_color, Rgb};
+
+/// Largest map (cells over all directions) whose cells the page draws.
+pub const MAX_HTML_CELLS: usize = 250_000;
+
+/// `text` with `&`, `<`, `>`, `"` and `'` escaped for HTML text and attribute values.
+pub fn escape(text: &str) -> String {
+    let mut s = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => s.push_str("&amp;"),
+            '<' => s.push_str("&lt;"),
+            '>' => s.push_str("&gt;"),
+            '"' => s.push_str("&quot;"),
+            '\'' => s.push_str("&#39;"),
+            _ => s.push(c),
+        }
+    }
+    s
+}
+
+fn css(c: Rgb) -> String {
+    format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2)
+}
+
+/// One cell's figures for the page: what the info panel shows.
+fn cell_json(id: &MapIdentity, i: usize, c: Option<&Classification>) -> serde_json::Value {
+    let at = crate::commands::map::describe_cell(id, i);
+    let Some(c) = c else {
+        return json!({ "at": at, "mode": "not computed" });
+    };
+    let finite = |v: f64| v.is_finite().then_some(v);
+    json!({
+        "at": at,
+        "mode": c.mode.label(),
+        "period": c.period,
+        "touchdowns": c.touchdowns,
+        "peak_force_kn": finite(c.peak_force_n / 1e3),
+        "contact_fraction": finite(c.contact_fraction),
+        "multiplier_modulus": c.multiplier_modulus.and_then(finite),
+        "multiplier_arg_deg": c.multiplier_arg_deg.and_then(finite),
+        "lyapunov_per_s": c.lyapunov_per_s.and_then(finite),
+        "note": c.note,
+        "error": c.error,
+    })
+}
+
+/// The JSON document of the page's cells, safe inside a `<script>` element.
+fn cells_document(id: &MapIdentity, cells: &CellSet) -> String {
+    let dirs: Vec<serde_json::Value> = id
+        .sweep
+        .directions()
+        .iter()
+        .map(|&d| {
+            let list: Vec<serde_json::Value> = (0..id.num_cells())
+                .map(|i| cell_json(id, i, cells.get(&key(d, i))))
+                .collect();
+            json!({ "sweep": sweep_name(d), "cells": list })
+        })
+        .collect();
+    let doc = json!({ "directions": dirs }).to_string();
+    // `</script>` or `<!--` in a note must not end or confuse the element.
+    doc.replace("</", "<\\/").replace("<!--", "<\\!--")
+}
+
+/// Pixel size of a cell along an axis of `n` cells that should span about `span` pixels.
+fn cell_px(n: usize, span: f64) -> f64 {
+    (span / n as f64).clamp(4.0, 36.0)
+}
+
+/// The SVG of one slice of one direction: a rect per cell with `data-d` and `data-i`, axes
+/// with a few tick labels.
+fn slice_svg(
+    id: &MapIdentity,
+    cells: &CellSet,
+    dir_index: usize,
+    dir: Option<Sweep>,
+    first: usize,
+    caption: &str,
+) -> String {
+    let x = &id.axes[0];
+    let (ny, y_values, y_label) = match id.axes.get(1) {
+        Some(a) => (a.values.len(), a.values.clone(), a.label.clone()),
+        None => (1, vec![0.0], String::new()),
+    };
+    let nx = x.values.len();
+    let (cw, ch) = (cell_px(nx, 760.0), cell_px(ny, 440.0));
+    let (left, top, bottom) = (78.0, 10.0, 54.0);
+    let (w, h) = (left + cw * nx as f64 + 12.0, top + ch * ny as f64 + bottom);
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w:.0}\" height=\"{h:.0}\" \
+         viewBox=\"0 0 {w:.0} {h:.0}\" role=\"img\" aria-label=\"{}\">",
+        escape(caption)
+    );
+    for iy in 0..ny {
+        for ix in 0..nx {
+            let i = first + iy * nx + ix;
+            let c = cells.get(&key(dir, i));
+            let fill = c.map_or(NOT_COMPUTED_COLOR, |c| mode_color(c.mode));
+            let (px, py) = (left + ix as f64 * cw, top + (ny - 1 - iy) as f64 * ch);
+            let _ = write!(
+                s,
+                "<rect class=\"cell\" data-d=\"{dir_index}\" data-i=\"{i}\" x=\"{px:.2}\" \
+                 y=\"{py:.2}\" width=\"{cw:.2}\" height=\"{ch:.2}\" fill=\"{}\" tabindex=\"0\"/>",
+                css(fill)
+            );
+            if let Some(c) = c {
+                if c.mode == Mode::PeriodN && cw >= 14.0 && ch >= 12.0 {
+                    if let Some(p) = c.period {
+                        let _ = write!(
+                            s,
+                            "<text x=\"{:.1}\" y=\"{:.1}\" class=\"p\">{p}</text>",
+                            px + cw / 2.0,
+                            py + ch / 2.0 + 4.0
+                        );
+                    }
+                }
+            }
+        }
+    }
+    // Tick labels: about 8 along x, 6 along y.
+    let base = top + ch * ny as f64;
+    let step_x = nx.div_ceil(8).max(1);
+    for ix in (0..nx).step_by(step_x) {
+        let _ = write!(
+            s,
+            "<text x=\"{:.1}\" y=\"{:.1}\" class=\"tx\">{}</text>",
+            left + (ix as f64 + 0.5) * cw,
+            base + 16.0,
+            escape(&num(x.values[ix]))
+        );
+    }
+    let _ = write!(
+        s,
+        "<text x=\"{:.1}\" y=\"{:.1}\" class=\"lx\">{}</text>",
+        left + cw * nx as f64 / 2.0,
+        base + 40.0,
+        escape(&x.label)
+    );
+    let step_y = ny.div_ceil(6).max(1);
+    for iy in (0..ny).step_by(step_y) {
+        let _ = write!(
+            s,
+            "<text x=\"{:.1}\" y=\"{:.1}\" class=\"ty\">{}</text>",
+            left - 6.0,
+            top + (ny - 1 - iy) as f64 * ch + ch / 2.0 + 4.0,
+            escape(&num(y_values[iy]))
+        );
+    }
+    if !y_label.is_empty() {
+        let _ = write!(
+            s,
+            "<text transform=\"translate(14 {:.1}) rotate(-90)\" class=\"lx\">{}</text>",
+            top + ch * ny as f64 / 2.0,
+            escape(&y_label)
+        );
+    }
+    s.push_str("</svg>");
+    s
+}
+
+const STYLE: &str = "\
+body{font-family:system-ui,-apple-system,'Segoe UI',sans-serif;margin:1.5em;color:#222;max-width:1200px}
+h1{font-size:1.4em}h2{font-size:1.1em;margin-top:1.5em}
+table{border-collapse:collapse}td,th{padding:2px 10px;text-align:left;border-bottom:1px solid #ddd;overflow-wrap:anywhere}
+td.n{text-align:right}.sw{display:inline-block;width:14px;height:14px;border:1px solid #333;vertical-align:middle;margin-right:6px}
+.partial{background:#fff3cd;border:1px solid #e0b000;padding:6px 10px;font-weight:bold}
+figure{margin:1em 0}figcaption{font-weight:bold;margin-bottom:4px}
+svg .cell{cursor:pointer}svg .cell:hover,svg .cell:focus,svg .cell.sel{stroke:#000;stroke-width:2}
+svg text{font-size:12px;fill:#222}svg .tx,svg .lx{text-anchor:middle}svg .ty{text-anchor:end}
+svg .p{text-anchor:middle;fill:#fff;font-size:11px;pointer-events:none}
+#info{position:sticky;top:0;background:#f7f7f7;border:1px solid #ccc;padding:8px 12px;min-height:3.2em;white-space:pre-line}
+";
+
+/// The page's script: tooltips, the info panel, `#cell=D:I`. Text goes in with `textContent`
+/// only, so nothing in a note can become markup.
+const SCRIPT: &str = r#"
+(function () {
+  "use strict";
+  var data = JSON.parse(document.getElementById("cells-data").textContent);
+  var info = document.getElementById("info");
+  function fmt(v, digits) {
+    if (v === null || v === undefined) { return null; }
+    return Number(v).toPrecision(digits).replace(/\.?0+$/, "").replace(/\.?0+e/, "e");
+  }
+  function lines(d, i) {
+    var dir = data.directions[d];
+    var c = dir.cells[i];
+    var out = [c.at + (data.directions.length > 1 ? " (sweep " + dir.sweep + ")" : "")];
+    out.push("mode: " + c.mode + (c.period ? ", period " + c.period : ""));
+    if (c.mode === "not computed") { return out; }
+    var f = fmt(c.peak_force_kn, 4);
+    out.push("peak force: " + (f === null ? "-" : f + " kN"));
+    var cf = fmt(c.contact_fraction, 3);
+    out.push("contact fraction: " + (cf === null ? "-" : cf));
+    if (c.multiplier_modulus !== null && c.multiplier_modulus !== undefined) {
+      out.push("leading multiplier: |mu| = " + fmt(c.multiplier_modulus, 4) +
+        " at " + fmt(c.multiplier_arg_deg, 4) + " deg");
+    } else {
+      out.push("leading multiplier: not known (no orbit)");
+    }
+    if (c.lyapunov_per_s !== null && c.lyapunov_per_s !== undefined) {
+      out.push("Lyapunov exponent: " + fmt(c.lyapunov_per_s, 3) + " 1/s");
+    }
+    if (c.note) { out.push("note: " + c.note); }
+    if (c.error) { out.push("error: " + c.error); }
+    return out;
+  }
+  var selected = null;
+  function show(rect) {
+    var d = Number(rect.getAttribute("data-d"));
+    var i = Number(rect.getAttribute("data-i"));
+    info.textContent = lines(d, i).join("\n");
+    info.setAttribute("data-cell", d + ":" + i);
+    if (selected) { selected.classList.remove("sel"); }
+    selected = rect;
+    rect.classList.add("sel");
+  }
+  var rects = document.querySelectorAll("rect.cell");
+  var byKey = {};
+  for (var k = 0; k < rects.length; k++) {
+    var r = rects[k];
+    var d = Number(r.getAttribute("data-d"));
+    var i = Number(r.getAttribute("data-i"));
+    var t = document.createElementNS("http://www.w3.org/2000/svg", "title");
+    t.textContent = lines(d, i).join("\n");
+    r.appendChild(t);
+    byKey[d + ":" + i] = r;
+    r.addEventListener("mouseenter", function (e) { show(e.currentTarget); });
+    r.addEventListener("click", function (e) { show(e.currentTarget); });
+    r.addEventListener("focus", function (e) { show(e.currentTarget); });
+  }
+  var m = /cell=(\d+):(\d+)/.exec(window.location.hash);
+  if (m && byKey[m[1] + ":" + m[2]]) { show(byKey[m[1] + ":" + m[2]]); }
+  document.body.setAttribute("data-ready", String(rects.length));
+})();
+"#;
+
+/// The bytes of `map.html` for `id` and its `cells` (missing cells drawn as not computed when
+/// `partial`), with the counts of `summary`.
+pub fn map_page(
+    id: &MapIdentity,
+    cells: &CellSet,
+    summary: &Summary,
+    partial: bool,
+    slices: &[(usize, String)],
+) -> String {
+    let dirs = id.sweep.directions();
+    let total = id.num_cells() * dirs.len();
+    let mut s = String::with_capacity(4096 + total * 400);
+    let title = format!("{}: operating modes", id.scenario.name);
+    let _ = write!(
+        s,
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\
+         <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\
+         <title>{}</title><style>{STYLE}</style></head>\n\
+         <body><script>window.onerror=function(m){{document.body.setAttribute(\
+         'data-script-error',String(m));}};</script>\n<h1>{}</h1>\n",
+        escape(&title),
+        escape(&title)
+    );
+    if partial {
+        let _ = writeln!(
+            s,
+            "<p class=\"partial\">PARTIAL: {} of {total} cells computed; the others are not \
+             computed yet (compactor merge --partial). This is not a finished map.</p>",
+            total - summary.not_computed
+        );
+    }
+
+    let mut t = String::new();
+    // Counts and legend.
+    t.push_str("<h2>Modes</h2>\n<table id=\"counts\"><tr><th>mode</th>");
+    for (dir, _) in &summary.counts {
+        let head = if *dir == "none" {
+            "cells".to_string()
+        } else {
+            format!("sweep {dir}")
+        };
+        let _ = write!(t, "<th>{}</th>", escape(&head));
+    }
+    t.push_str("</tr>\n");
+    for (j, m) in Mode::ALL.iter().enumerate() {
+        let _ = write!(
+            t,
+            "<tr><td><span class=\"sw\" style=\"background:{}\"></span>{}</td>",
+            css(mode_color(*m)),
+            escape(m.label())
+        );
+        for (_, c) in &summary.counts {
+            let _ = write!(t, "<td class=\"n\">{}</td>", c.get(j).map_or(0, |e| e.1));
+        }
+        t.push_str("</tr>\n");
+    }
+    if partial {
+        let _ = writeln!(
+            t,
+            "<tr><td><span class=\"sw\" style=\"background:{}\"></span>not computed</td>\
+             <td class=\"n\" colspan=\"{}\">{}</td></tr>",
+            css(NOT_COMPUTED_COLOR),
+            summary.counts.len().max(1),
+            summary.not_computed
+        );
+    }
+    t.push_str("</table>\n");
+
+    // Inputs.
+    let sc = &id.scenario;
+    let mut rows: Vec<(String, String)> = vec![
+        ("scenario".into(), format!("{} ({})", sc.name, sc.spec)),
+        ("description".into(), sc.description.clone()),
+        ("source".into(), sc.source.clone()),
+    ];
+    if !sc.overrides.is_empty() {
+        rows.push(("--set".into(), sc.overrides.join(", ")));
+    }
+    for a in &id.axes {
+        let (lo, hi) = (
+            a.values.first().copied().unwrap_or(f64::NAN),
+            a.values.last().copied().unwrap_or(f64::NAN),
+        );
+        let unit = if a.unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {}", a.unit)
+        };
+        rows.push((
+            format!("axis {}", a.name),
+            format!(
+                "{} values, {} to {}{unit}",
+                a.values.len(),
+                num(lo),
+                num(hi)
+            ),
+        ));
+    }
+    rows.push(("sweep".into(), format!("{:?}", id.sweep).to_lowercase()));
+    rows.push(("tolerances".into(), id.tolerances.to_string()));
+    rows.push(("classification".into(), id.classify.to_string()));
+    rows.push(("tool version".into(), id.tool_version.clone()));
+    rows.push(("fingerprint".into(), id.fingerprint()));
+    t.push_str("<h2>Inputs</h2>\n<table id=\"inputs\">");
+    for (k, v) in rows {
+        let _ = write!(t, "<tr><th>{}</th><td>{}</td></tr>", escape(&k), escape(&v));
+    }
+    t.push_str("</table>\n");
+
+    if total > MAX_HTML_CELLS {
+        let _ = writeln!(
+            s,
+            "<p>The map has {total} cells, more than the {MAX_HTML_CELLS} this page draws; the \
+             pictures are in modes*.png and the figures in map.csv.</p>{t}</body></html>"
+        );
+        return s;
+    }
+    s.push_str(
+        "<h2>Maps</h2>\n<p>Hover over, tap or tab to a cell for its figures; \
+         <code>map.html#cell=0:I</code> opens with cell I selected.</p>\n\
+         <div id=\"info\" role=\"status\" aria-live=\"polite\">no cell selected</div>\n",
+    );
+    for (first, fixed) in slices {
+        for (d, &dir) in dirs.iter().enumerate() {
+            let mut caption = "operating modes".to_string();
+            if dir.is_some() {
+                caption.push_str(&format!(", sweep {}", sweep_name(dir)));
+            }
+            if !fixed.is_empty() {
+                caption.push_str(&format!(", {fixed}"));
+            }
+            let _ = writeln!(
+                s,
+                "<figure><figcaption>{}</figcaption>{}</figure>",
+                escape(&caption),
+                slice_svg(id, cells, d, dir, *first, &caption)
+            );
+        }
+    }
+    s.push_str(&t);
+    let _ = write!(
+        s,
+        "<script type=\"application/json\" id=\"cells-data\">{}</script>\n<script>{SCRIPT}</script>\n\
+         </body></html>\n",
+        cells_document(id, cells)
+    );
+    s
+}
