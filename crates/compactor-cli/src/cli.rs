@@ -86,6 +86,12 @@ pub enum Command {
     /// Soil parameters (k_e, c_e, k_p; optionally m_a and the angle offset) from a measured window.
     #[command(after_help = crate::commands::fit::AFTER_HELP)]
     Fit(crate::commands::fit::FitArgs),
+    /// Shell completions (bash, zsh, fish, powershell) on stdout.
+    #[command(after_help = crate::commands::shell::COMPLETIONS_HELP)]
+    Completions(crate::commands::shell::CompletionsArgs),
+    /// Man pages: compactor.1 and one per command, into a directory.
+    #[command(after_help = crate::commands::shell::MAN_HELP)]
+    Man(crate::commands::shell::ManArgs),
     // ---------------------------------------------------------------------------------------
 }
 

@@ -11,6 +11,7 @@ pub mod map;
 pub mod merge;
 pub mod optimize;
 pub mod scenarios;
+pub mod shell;
 pub mod simulate;
 pub mod synth;
 
@@ -30,5 +31,7 @@ pub fn dispatch(command: &Command, ctx: &mut Context) -> anyhow::Result<()> {
         Command::Compare(args) => compare::run(args, ctx),
         Command::Fit(args) => fit::run(args, ctx),
         Command::Optimize(args) => optimize::run(args, ctx),
+        Command::Completions(args) => shell::completions(args, ctx),
+        Command::Man(args) => shell::man(args, ctx),
     }
 }

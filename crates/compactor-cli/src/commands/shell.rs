@@ -1,0 +1,141 @@
+//! `compactor completions SHELL` and `compactor man --out DIR`: shell completions
+//! (clap_complete) and one man page per command (clap_mangen), both generated from the clap
+//! definition that parses the command line, so they list exactly the flags there are.
+
+use std::path::PathBuf;
+
+use anyhow::Context as _;
+use clap::{Args, CommandFactory};
+use clap_complete::Shell;
+
+use crate::app::Context;
+use crate::cli::Cli;
+use crate::output::OutputSet;
+
+/// Examples shown under `compactor completions --help`.
+pub const COMPLETIONS_HELP: &str = "\
+Examples:
+  compactor completions bash > ~/.local/share/bash-completion/completions/compactor
+  compactor completions zsh > ~/.zfunc/_compactor       (with fpath+=~/.zfunc before compinit)
+  compactor completions fish > ~/.config/fish/completions/compactor.fish
+  compactor completions powershell >> $PROFILE
+
+Writes the completion script on stdout; open a new shell to use it.";
+
+/// Examples shown under `compactor man --help`.
+pub const MAN_HELP: &str = "\
+Examples:
+  compactor man --out ~/.local/share/man/man1        then: man compactor-map
+  sudo compactor man --out /usr/local/share/man/man1
+
+Writes compactor.1 and one page per command (compactor-map.1, compactor-field-forces.1, ...),
+all or none.";
+
+/// Arguments of `compactor completions`.
+#[derive(Debug, Clone, Args)]
+pub struct CompletionsArgs {
+    /// The shell: bash, zsh, fish, powershell (or elvish).
+    #[arg(value_name = "SHELL", value_enum)]
+    pub shell: Shell,
+}
+
+/// Arguments of `compactor man`.
+#[derive(Debug, Clone, Args)]
+pub struct ManArgs {
+    /// Directory for the pages (created if needed), e.g. ~/.local/share/man/man1.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// Runs `compactor completions`.
+pub fn completions(args: &CompletionsArgs, ctx: &mut Context) -> anyhow::Result<()> {
+    let mut cmd = Cli::command();
+    clap_complete::generate(args.shell, &mut cmd, "compactor", ctx.out);
+    Ok(())
+}
+
+/// The man pages: (file name, roff bytes) for `compactor` and every command below it.
+pub fn man_pages() -> anyhow::Result<Vec<(String, Vec<u8>)>> {
+    let mut cmd = Cli::command();
+    cmd.build();
+    let mut pages = Vec::new();
+    add_pages(&cmd, "compactor", &mut pages)?;
+    Ok(pages)
+}
+
+fn add_pages(
+    cmd: &clap::Command,
+    name: &str,
+    pages: &mut Vec<(String, Vec<u8>)>,
+) -> anyhow::Result<()> {
+    let page = cmd
+        .clone()
+        .name(name.to_string())
+        .bin_name(name.replace('-', " "));
+    let mut roff = Vec::new();
+    clap_mangen::Man::new(page)
+        .render(&mut roff)
+        .with_context(|| format!("rendering the man page of `{name}`"))?;
+    pages.push((format!("{name}.1"), roff));
+    for sub in cmd.get_subcommands() {
+        if sub.is_hide_set() || sub.get_name() == "help" {
+            continue;
+        }
+        add_pages(sub, &format!("{name}-{}", sub.get_name()), pages)?;
+    }
+    Ok(())
+}
+
+/// Runs `compactor man`.
+pub fn man(args: &ManArgs, ctx: &mut Context) -> anyhow::Result<()> {
+    let pages = man_pages()?;
+    let set = OutputSet::begin(&args.out)?;
+    for (name, bytes) in &pages {
+        set.dir().write_bytes(name, bytes)?;
+    }
+    let files = set.commit()?;
+    ctx.note(format!(
+        "wrote {} man pages in {} (compactor.1, compactor-map.1, ...); `man compactor-map` \
+         finds them when {} is on MANPATH (~/.local/share/man is by default)",
+        files.len(),
+        args.out.display(),
+        args.out
+            .parent()
+            .map_or(args.out.display().to_string(), |p| p.display().to_string())
+    ));
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_page_per_command_including_field_subcommands() {
+        let pages = man_pages().unwrap();
+        let names: Vec<&str> = pages.iter().map(|(n, _)| n.as_str()).collect();
+        for want in [
+            "compactor.1",
+            "compactor-map.1",
+            "compactor-merge.1",
+            "compactor-field-forces.1",
+            "compactor-completions.1",
+        ] {
+            assert!(names.contains(&want), "{want} missing: {names:?}");
+        }
+        let map = &pages
+            .iter()
+            .find(|(n, _)| n == "compactor-map.1")
+            .unwrap()
+            .1;
+        let text = String::from_utf8_lossy(map);
+        assert!(
+            text.starts_with(".ie") || text.contains(".TH"),
+            "{text:.200}"
+        );
+        assert!(
+            text.contains("dry\\-run") && text.contains("shard"),
+            "flags missing"
+        );
+    }
+}
