@@ -24,7 +24,9 @@ use field_io::{
 use crate::app::Context;
 use crate::numfmt::num;
 use crate::output::OutputSet;
-use crate::plot::{Curve, Figure, Format, LinePlot, Panel, Series, XyPlot, PALETTE};
+use crate::plot::{
+    mode_color, Curve, Figure, Format, LinePlot, Panel, Series, Strip, XyPlot, PALETTE,
+};
 use crate::scenario_arg::finite_f64;
 
 /// Examples shown under `compactor field --help`.
@@ -37,9 +39,6 @@ Examples:
 
 The sensor layout (TOML) says which column or topic is which sensor: see docs/field-io.md and
 layouts/*.toml.";
-
-/// Plots draw at most about this many points per series (min/max per bucket beyond it).
-const PLOT_POINTS: usize = 8000;
 
 /// Arguments of `compactor field`.
 #[derive(Debug, Clone, Args)]
@@ -1021,31 +1020,6 @@ pub fn series_csv(series: &TimeSeries) -> anyhow::Result<Vec<u8>> {
     w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
 }
 
-/// At most about `2 * buckets` points of `(t, y)`: the min and max of each bucket, in time order
-/// (so peaks survive); short series are returned whole.
-fn decimate(t: &[f64], y: &[f64], buckets: usize) -> (Vec<f64>, Vec<f64>) {
-    if t.len() <= 2 * buckets {
-        return (t.to_vec(), y.to_vec());
-    }
-    let size = t.len().div_ceil(buckets);
-    let (mut tx, mut yx) = (Vec::new(), Vec::new());
-    for (tc, yc) in t.chunks(size).zip(y.chunks(size)) {
-        let finite = || yc.iter().enumerate().filter(|(_, v)| v.is_finite());
-        let (Some(lo), Some(hi)) = (
-            finite().min_by(|a, b| a.1.total_cmp(b.1)),
-            finite().max_by(|a, b| a.1.total_cmp(b.1)),
-        ) else {
-            tx.push(tc[0]);
-            yx.push(f64::NAN);
-            continue;
-        };
-        let (a, b) = if lo.0 <= hi.0 { (lo, hi) } else { (hi, lo) };
-        tx.extend([tc[a.0], tc[b.0]]);
-        yx.extend([*a.1, *b.1]);
-    }
-    (tx, yx)
-}
-
 fn window_of(
     series: &TimeSeries,
     window: Option<(f64, f64)>,
@@ -1107,7 +1081,7 @@ fn forces(args: &ForcesArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let w = window_of(&f.series, args.window, "--window")?;
     let timeline = field_io::mode_timeline(&f, &field_io::TimelineOptions::default());
     // All files staged and moved into place together: a failure leaves none of them.
-    let mut files = render_forces(&rec, &w, args.window)?;
+    let mut files = render_forces(&rec, &w, args.window, &timeline)?;
     files.extend(render_timeline(&timeline)?);
     for (name, bytes) in &files {
         out.dir().write_bytes(name, bytes)?;
@@ -1186,11 +1160,39 @@ pub fn render_timeline(
     Ok(files)
 }
 
-/// forces.csv, forces.png and forces.svg as bytes.
+/// The mode timeline as a [`Strip`] under a time-series picture: one interval per window in
+/// its mode's colour, and a legend of the modes that occur (unresolved windows are
+/// "irregular", as in modes.png).
+pub fn timeline_strip(timeline: &[field_io::ModeWindow]) -> Strip {
+    use compactor_core::modes::Mode;
+    let label = |m: Mode| {
+        if m == Mode::Unresolved {
+            "irregular".to_string()
+        } else {
+            m.label().to_string()
+        }
+    };
+    Strip {
+        label: "mode".into(),
+        intervals: timeline
+            .iter()
+            .map(|w| (w.t_start_s, w.t_end_s, mode_color(w.mode)))
+            .collect(),
+        legend: Mode::ALL
+            .iter()
+            .filter(|m| timeline.iter().any(|w| w.mode == **m))
+            .map(|&m| (mode_color(m), label(m)))
+            .collect(),
+    }
+}
+
+/// forces.csv, forces.png and forces.svg as bytes; the pictures draw the forces as per-pixel
+/// envelopes over the window's samples, with the mode timeline under them.
 pub fn render_forces(
     rec: &Recording,
     w: &TimeSeries,
     window: Option<(f64, f64)>,
+    timeline: &[field_io::ModeWindow],
 ) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
     let t = w.time_s();
     let kn = |name: &str| -> anyhow::Result<Vec<f64>> {
@@ -1200,8 +1202,7 @@ pub fn render_forces(
             .map(|v| v / 1e3)
             .collect())
     };
-    let (tb, fb) = decimate(t, &kn("F_b")?, PLOT_POINTS / 2);
-    let (te, fex) = decimate(t, &kn("F_ex")?, PLOT_POINTS / 2);
+    let (fb, fex) = (kn("F_b")?, kn("F_ex")?);
     let freq = w.values("freq").map(|f| quantile(f, 0.5)).unwrap_or(None);
     let name = Path::new(&rec.origin)
         .file_name()
@@ -1217,11 +1218,15 @@ pub fn render_forces(
         ),
         None => format!("{name}: measured forces, {span}"),
     };
-    let fig = LinePlot::new("t [s]").title(title).panel(
+    let mut fig = LinePlot::new("t [s]").title(title).panel(
         Panel::new("force [kN]")
-            .series(Series::new("F_b (soil)", &tb, &fb).color(PALETTE[0]))
-            .series(Series::new("F_ex (exciter)", &te, &fex).color(PALETTE[1])),
+            // The soil force last, on top: its spikes are what the picture is for.
+            .series(Series::new("F_ex (exciter)", t, &fex).color(PALETTE[1]))
+            .series(Series::new("F_b (soil)", t, &fb).color(PALETTE[0])),
     );
+    if !timeline.is_empty() {
+        fig = fig.strip(timeline_strip(timeline));
+    }
     let mut files = vec![("forces.csv".to_string(), series_csv(w)?)];
     for format in [Format::Png, Format::Svg] {
         let n = format!("forces.{}", format.extension());
@@ -1500,13 +1505,7 @@ mod tests {
     }
 
     #[test]
-    fn decimation_keeps_extremes_and_column_names_carry_units() {
-        let t: Vec<f64> = (0..10_000).map(|i| i as f64).collect();
-        let mut y = vec![0.0; 10_000];
-        y[4321] = 7.0;
-        let (tx, yx) = decimate(&t, &y, 100);
-        assert!(tx.len() <= 200 && yx.contains(&7.0));
-        assert!(tx.windows(2).all(|w| w[0] <= w[1]));
+    fn column_names_carry_units() {
         assert_eq!(column_name("z1_acc", "m/s^2"), "z1_acc_m_s2");
         assert_eq!(column_name("F_b", "N"), "F_b_N");
         assert_eq!(nice_ceil(3.1), 5.0);

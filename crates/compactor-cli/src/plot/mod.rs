@@ -50,7 +50,7 @@ pub use categorical::{
 };
 pub use common::GridAxes;
 pub use continuous::{viridis, ValueMap};
-pub use lines::{LinePlot, Panel, Series};
+pub use lines::{LinePlot, Panel, PanelGeometry, Series, Strip};
 pub use markers::{Marker, MarkerShape};
 pub use scatter::{PointSet, Scatter};
 pub use xy::{Curve, XyPlot};
@@ -202,7 +202,7 @@ pub trait Figure {
     }
 }
 
-fn encode_png(rgb: &[u8], w: u32, h: u32) -> anyhow::Result<Vec<u8>> {
+pub(crate) fn encode_png(rgb: &[u8], w: u32, h: u32) -> anyhow::Result<Vec<u8>> {
     use image::ImageEncoder as _;
     let mut png = Vec::new();
     image::codecs::png::PngEncoder::new(&mut png)
