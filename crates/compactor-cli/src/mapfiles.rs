@@ -221,7 +221,26 @@ pub fn write_outputs(
     cells: &CellSet,
     info: &RunInfo,
 ) -> anyhow::Result<Summary> {
-    write_outputs_as(out, id, cells, info, false)
+    write_outputs_with(out, id, cells, info, &FileOptions::default())
+}
+
+/// Which of a map's files [`write_outputs_with`] writes, and how.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FileOptions {
+    /// Missing cells are "not computed" ([`write_partial_outputs`]); default false.
+    pub partial: bool,
+    /// `map.csv` goes into the directory; false when `--csv` sends it elsewhere (map.json
+    /// then does not list it). Default true.
+    pub csv: bool,
+}
+
+impl Default for FileOptions {
+    fn default() -> Self {
+        Self {
+            partial: false,
+            csv: true,
+        }
+    }
 }
 
 /// The category code of a cell not computed yet, in the pictures of a partial map.
@@ -240,20 +259,28 @@ pub fn write_partial_outputs(
     cells: &CellSet,
     info: &RunInfo,
 ) -> anyhow::Result<Summary> {
-    write_outputs_as(out, id, cells, info, true)
+    let opts = FileOptions {
+        partial: true,
+        ..FileOptions::default()
+    };
+    write_outputs_with(out, id, cells, info, &opts)
 }
 
-fn write_outputs_as(
+/// [`write_outputs`] with the choices of `opts`.
+pub fn write_outputs_with(
     out: &OutputDir,
     id: &MapIdentity,
     cells: &CellSet,
     info: &RunInfo,
-    partial: bool,
+    opts: &FileOptions,
 ) -> anyhow::Result<Summary> {
+    let partial = opts.partial;
     let mut summary = Summary::default();
-    summary
-        .files
-        .push(out.write_bytes("map.csv", &map_csv_as(id, cells, partial)?)?);
+    if opts.csv {
+        summary
+            .files
+            .push(out.write_bytes("map.csv", &map_csv_as(id, cells, partial)?)?);
+    }
 
     // Counts per direction.
     for dir in id.sweep.directions() {

@@ -502,6 +502,21 @@ fn sync_parent(target: &Path) {
     let _ = target;
 }
 
+/// Writes a command's main table (`map.csv`, `forces.csv`, `timeseries.csv`) to `target`
+/// (`--csv`): stdout for `-` (results only: the command's messages go to stderr), or a file,
+/// atomically. Called after the command's other files are in place, so a failure here leaves
+/// them whole; a reader that closes the pipe early ends the command with status 0.
+pub fn write_table(
+    target: &Target,
+    ctx: &mut crate::app::Context,
+    what: &str,
+    bytes: &[u8],
+) -> anyhow::Result<()> {
+    target
+        .write_with(ctx.out, |w| Ok(w.write_all(bytes)?))
+        .with_context(|| format!("--csv {target}: writing {what}"))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

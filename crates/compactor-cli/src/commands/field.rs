@@ -133,6 +133,10 @@ pub struct ForcesArgs {
     /// least 10 Hz, twice the measured exciter frequency and below half the sample rate.
     #[arg(long, value_name = "HZ", value_parser = lowpass_hz, allow_hyphen_values = true)]
     pub lowpass: Option<f64>,
+    /// Where forces.csv goes instead of --out: `-` for stdout (only the table goes there; the
+    /// report moves to stderr), or a path.
+    #[arg(long, value_name = "PATH|-")]
+    pub csv: Option<crate::output::Target>,
     /// With --window, what to read: `all` (the timeline and the calibrations cover the whole
     /// recording), `window` (the window and 1 s either side: memory bounded by the window), or
     /// `auto` (all up to 512 MB, else window).
@@ -1083,12 +1087,32 @@ fn forces(args: &ForcesArgs, ctx: &mut Context) -> anyhow::Result<()> {
     // All files staged and moved into place together: a failure leaves none of them.
     let mut files = render_forces(&rec, &w, args.window, &timeline)?;
     files.extend(render_timeline(&timeline)?);
+    // With --csv the table goes there, not into --out.
+    let table = match &args.csv {
+        Some(_) => files
+            .iter()
+            .position(|(n, _)| n == "forces.csv")
+            .map(|i| files.remove(i).1),
+        None => None,
+    };
     for (name, bytes) in &files {
         out.dir().write_bytes(name, bytes)?;
     }
     let report = forces_report(&f, &w, out.path());
+    let dir = out.path().to_path_buf();
     out.commit()?;
-    ctx.out.write_all(report.as_bytes())?;
+    let to_stdout = table.is_none();
+    if let (Some(target), Some(table)) = (&args.csv, table) {
+        let report = report.replace(
+            &format!("{}/forces.csv, ", dir.display()),
+            &format!("{target} (forces.csv), {}/", dir.display()),
+        );
+        // The table alone on stdout; what would have gone with it, on stderr.
+        ctx.info(report.trim_end());
+        crate::output::write_table(target, ctx, "forces.csv", &table)?;
+    } else {
+        ctx.out.write_all(report.as_bytes())?;
+    }
     let mut counts: Vec<(&str, usize)> = Vec::new();
     for w in &timeline {
         let label = field_io::timeline::timeline_label(w.mode);
@@ -1098,12 +1122,16 @@ fn forces(args: &ForcesArgs, ctx: &mut Context) -> anyhow::Result<()> {
         }
     }
     let summary: Vec<String> = counts.iter().map(|(l, n)| format!("{n} x {l}")).collect();
-    writeln!(
-        ctx.out,
+    let line = format!(
         "mode timeline: {} windows of 0.5 s: {} (modes.csv, modes.png)",
         timeline.len(),
         summary.join(", ")
-    )?;
+    );
+    if to_stdout {
+        writeln!(ctx.out, "{line}")?;
+    } else {
+        ctx.info(line);
+    }
     Ok(())
 }
 

@@ -154,6 +154,10 @@ pub struct MapArgs {
     /// Output directory (default runs/map-SCENARIO).
     #[arg(long, value_name = "DIR", help_heading = "Run")]
     pub out: Option<PathBuf>,
+    /// Where map.csv goes instead of --out: `-` for stdout (only the table goes there; notes
+    /// stay on stderr), or a path; the other files still go into --out.
+    #[arg(long, value_name = "PATH|-", help_heading = "Run")]
+    pub csv: Option<crate::output::Target>,
 
     /// Relative tolerance of the integrator (default 1e-8).
     #[arg(long, value_name = "TOL", value_parser = positive_f64, help_heading = "Accuracy")]
@@ -542,6 +546,12 @@ fn target_cells(id: &MapIdentity, shard: Option<(usize, usize)>) -> Vec<usize> {
 pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let start = Instant::now();
     let args = &resolve_shard(args, ctx, &crate::shard::process_env)?;
+    if args.csv.is_some() && args.shard.is_some() && !args.dry_run {
+        crate::usage_bail!(
+            "--csv with --shard: a shard writes only its journal, no map.csv; the table comes \
+             from `compactor merge` when all shards are done"
+        );
+    }
     let setup = MapSetup::from_args(args)?;
     let id = &setup.identity;
     ctx.info(scenario_line(args.scenario.as_deref(), &id.scenario.name));
@@ -654,8 +664,12 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
         return Ok(());
     }
     // All of the map's files, or none: staged, then moved into place together.
+    let opts = mapfiles::FileOptions {
+        csv: args.csv.is_none(),
+        ..mapfiles::FileOptions::default()
+    };
     let written = OutputSet::begin(out.path()).and_then(|set| {
-        let summary = mapfiles::write_outputs(set.dir(), id, &cells, &info)?;
+        let summary = mapfiles::write_outputs_with(set.dir(), id, &cells, &info, &opts)?;
         let files = set.commit()?;
         Ok((summary, files))
     });
@@ -671,11 +685,21 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
         (Err(e), Err(j)) => return Err(e.context(format!("{j:#}"))),
     };
     report(ctx, id, &summary, &info, target_count);
-    ctx.note(format!(
-        "wrote {} files in {} (map.csv, map.json, map.html, pictures)",
-        files.len(),
-        out.path().display()
-    ));
+    match &args.csv {
+        None => ctx.note(format!(
+            "wrote {} files in {} (map.csv, map.json, map.html, pictures)",
+            files.len(),
+            out.path().display()
+        )),
+        Some(target) => {
+            ctx.note(format!(
+                "wrote {} files in {} (map.json, map.html, pictures); map.csv to {target}",
+                files.len(),
+                out.path().display()
+            ));
+            crate::output::write_table(target, ctx, "map.csv", &mapfiles::map_csv(id, &cells)?)?;
+        }
+    }
     Ok(())
 }
 

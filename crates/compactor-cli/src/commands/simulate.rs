@@ -92,6 +92,10 @@ pub struct SimulateArgs {
     /// Output directory (created if needed).
     #[arg(long, value_name = "DIR", help_heading = "Output")]
     pub out: PathBuf,
+    /// Where timeseries.csv goes instead of --out: `-` for stdout (only the table goes there;
+    /// the summary moves to stderr), or a path.
+    #[arg(long, value_name = "PATH|-")]
+    pub csv: Option<crate::output::Target>,
 }
 
 /// What to run, validated.
@@ -606,14 +610,29 @@ pub fn run(args: &SimulateArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let result = run_plan(&plan, args.summary_periods, |done| bar.set_position(done));
     bar.finish_and_clear();
     let result = result?;
-    let files = render(args, &plan, &result)?;
+    let mut files = render(args, &plan, &result)?;
+    // With --csv the table goes there, not into --out.
+    let table = match &args.csv {
+        Some(_) => files
+            .iter()
+            .position(|(n, _)| n == "timeseries.csv")
+            .map(|i| files.remove(i).1),
+        None => None,
+    };
     for (name, bytes) in &files {
         set.dir().write_bytes(name, bytes)?;
     }
     let out = set.path().display().to_string();
     set.commit()?;
     let summary = human_summary(&plan, &result, &out);
-    ctx.out.write_all(summary.as_bytes())?;
+    match (&args.csv, table) {
+        (Some(target), Some(bytes)) => {
+            let said = summary.replace(&format!("{out}/timeseries.csv"), &target.to_string());
+            ctx.info(said.trim_end());
+            crate::output::write_table(target, ctx, "timeseries.csv", &bytes)?;
+        }
+        _ => ctx.out.write_all(summary.as_bytes())?,
+    }
     Ok(())
 }
 
