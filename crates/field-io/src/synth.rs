@@ -703,6 +703,32 @@ pub fn synthesize(
     seconds: f64,
     model: &SensorModel,
 ) -> Result<SynthRecording, SynthError> {
+    synthesize_with_progress(params, seconds, model, &|_| {})
+}
+
+/// Calls `progress` with the simulated time and the time to simulate, seconds, once per exciter
+/// period: the progress seam of [`synthesize_with_progress`] (a bar in the CLI).
+struct PeriodProgress<'a> {
+    end_s: f64,
+    period_s: f64,
+    progress: &'a dyn Fn((f64, f64)),
+}
+
+impl compactor_core::simulate::Observer for PeriodProgress<'_> {
+    fn on_period(&mut self, index: u64, _state: &PlateState) {
+        (self.progress)(((index + 1) as f64 * self.period_s, self.end_s));
+    }
+}
+
+/// [`synthesize`], calling `progress((done_s, total_s))` once per exciter period of the
+/// simulation (simulated seconds so far and in all, settling included), which is where the
+/// time goes for a long recording.
+pub fn synthesize_with_progress(
+    params: &ModelParams,
+    seconds: f64,
+    model: &SensorModel,
+    progress: &dyn Fn((f64, f64)),
+) -> Result<SynthRecording, SynthError> {
     model.validate()?;
     let rate = model.sample_rate_hz;
     if !(seconds.is_finite() && seconds * rate >= 2.0) {
@@ -724,7 +750,12 @@ pub fn synthesize(
 
     let mut sim = Simulation::new(params, Tolerances::default())?;
     let mut grid = GridSampler::new(r_int, i0, last);
-    sim.run_until(grid.end_s(), &mut grid)?;
+    let mut periods = PeriodProgress {
+        end_s: grid.end_s(),
+        period_s: 1.0 / params.exciter.freq_hz,
+        progress,
+    };
+    sim.run_until(grid.end_s(), &mut (&mut grid, &mut periods))?;
     let rows = grid.into_rows();
     if rows.len() as u64 != last - i0 + 1 {
         return Err(invalid(
@@ -905,7 +936,17 @@ pub fn synthesize_scenario(
     seconds: f64,
     model: &SensorModel,
 ) -> Result<SynthRecording, SynthError> {
-    let mut rec = synthesize(&scenario.params, seconds, model)?;
+    synthesize_scenario_with_progress(scenario, seconds, model, &|_| {})
+}
+
+/// [`synthesize_scenario`] with the progress seam of [`synthesize_with_progress`].
+pub fn synthesize_scenario_with_progress(
+    scenario: &Scenario,
+    seconds: f64,
+    model: &SensorModel,
+    progress: &dyn Fn((f64, f64)),
+) -> Result<SynthRecording, SynthError> {
+    let mut rec = synthesize_with_progress(&scenario.params, seconds, model, progress)?;
     rec.description = format!("{} ({})", rec.description, scenario.name);
     Ok(rec)
 }
@@ -1558,6 +1599,28 @@ pub fn write_mcap(rec: &SynthRecording, path: impl AsRef<Path>) -> Result<Writte
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn progress_counts_simulated_time_up_to_the_end_and_changes_nothing() {
+        let params = Scenario::bundled("frame1").unwrap().params;
+        let model = SensorModel::daq();
+        let seen = std::cell::RefCell::new(Vec::new());
+        let with =
+            synthesize_with_progress(&params, 0.2, &model, &|p| seen.borrow_mut().push(p)).unwrap();
+        let seen = seen.into_inner();
+        let total = seen[0].1;
+        // The end of the sampling grid: settling and the recording, to within a sample.
+        assert!((total - (0.2 + model.settle_s)).abs() < 1e-3, "{total}");
+        assert!(seen.windows(2).all(|w| w[1].0 > w[0].0 && w[1].1 == total));
+        let last = seen.last().unwrap().0;
+        assert!(
+            total - last < 1.0 / params.exciter.freq_hz + 1e-9,
+            "{last} of {total}"
+        );
+        let plain = synthesize(&params, 0.2, &model).unwrap();
+        assert_eq!(with.time_s, plain.time_s);
+        assert_eq!(with.load_cell, plain.load_cell);
+    }
 
     #[test]
     fn fixed_point_formatting() {
