@@ -257,6 +257,36 @@ struct Problem<'a> {
     opts: &'a CompareOptions,
     /// The first failure of a residual evaluation, for the error when every start fails.
     first_error: std::sync::Mutex<Option<String>>,
+    /// Told of every simulation and every finished start ([`fit_with_progress`]).
+    progress: &'a (dyn Fn(FitProgress) + Sync),
+    /// Simulations so far and starts finished, over all threads.
+    evaluations: std::sync::atomic::AtomicUsize,
+    starts_done: std::sync::atomic::AtomicUsize,
+    starts: usize,
+}
+
+/// Where a fit is, for a progress bar ([`fit_with_progress`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FitProgress {
+    /// Simulations (residual evaluations) so far, over all starts.
+    pub evaluations: usize,
+    /// Starts whose iteration has ended.
+    pub starts_done: usize,
+    /// Starts in all ([`FitOptions::starts`]).
+    pub starts: usize,
+}
+
+impl Problem<'_> {
+    fn tell(&self, evaluated: usize, finished: usize) {
+        use std::sync::atomic::Ordering::Relaxed;
+        let evaluations = self.evaluations.fetch_add(evaluated, Relaxed) + evaluated;
+        let starts_done = self.starts_done.fetch_add(finished, Relaxed) + finished;
+        (self.progress)(FitProgress {
+            evaluations,
+            starts_done,
+            starts: self.starts,
+        });
+    }
 }
 
 impl Problem<'_> {
@@ -271,6 +301,7 @@ impl Problem<'_> {
 
     /// Residuals (`None` when the simulation fails).
     fn residuals(&self, x: &[f64]) -> Option<DVector<f64>> {
+        self.tell(1, 0);
         let (p, off) = self.apply(x);
         let opts = CompareOptions {
             phase_offset_rad: off,
@@ -456,6 +487,17 @@ pub fn fit(
     w: &FieldWindow,
     opts: &FitOptions,
 ) -> Result<FitResult, CompareError> {
+    fit_with_progress(start, w, opts, &|_| {})
+}
+
+/// [`fit`], calling `progress` (from any worker thread) after every simulation and every
+/// finished start: the seam a progress bar hangs on. The result is the same as [`fit`]'s.
+pub fn fit_with_progress(
+    start: &ModelParams,
+    w: &FieldWindow,
+    opts: &FitOptions,
+    progress: &(dyn Fn(FitProgress) + Sync),
+) -> Result<FitResult, CompareError> {
     w.validate()?;
     let fit_err = |why: String| CompareError::Fit { why };
     if opts.params.is_empty() {
@@ -522,6 +564,10 @@ pub fn fit(
         peak_n,
         opts: &opts.compare,
         first_error: std::sync::Mutex::new(None),
+        progress,
+        evaluations: std::sync::atomic::AtomicUsize::new(0),
+        starts_done: std::sync::atomic::AtomicUsize::new(0),
+        starts: opts.starts.max(1),
     };
     let starts: Vec<Vec<f64>> = (0..opts.starts.max(1))
         .map(|s| {
@@ -546,7 +592,11 @@ pub fn fit(
             x
         })
         .collect();
-    let run = |x: &Vec<f64>| run_lm(&pb, x, opts.max_iterations);
+    let run = |x: &Vec<f64>| {
+        let r = run_lm(&pb, x, opts.max_iterations);
+        pb.tell(0, 1);
+        r
+    };
     #[cfg(feature = "parallel")]
     let runs: Vec<_> = {
         use rayon::prelude::*;
@@ -779,6 +829,32 @@ mod tests {
         assert!(r.reproduced, "{}", r.verdict);
         assert_eq!(r.comparison.sim.mode, Mode::PeriodicLossOfContact);
         assert!(r.comparison.agreement.rms_error_rel < 0.01);
+    }
+
+    #[test]
+    fn progress_counts_every_simulation_and_start_and_changes_nothing() {
+        let truth = frame3(1000.0);
+        let w = window(&truth, 4.0, 0.3, 500.0, 1.0);
+        let mut start = truth;
+        start.soil.stiffness_n_per_m *= 1.2;
+        let opts = FitOptions {
+            starts: 2,
+            max_iterations: 4,
+            ..Default::default()
+        };
+        let seen = std::sync::Mutex::new(Vec::new());
+        let r = fit_with_progress(&start, &w, &opts, &|p| seen.lock().unwrap().push(p)).unwrap();
+        let seen = seen.into_inner().unwrap();
+        let last = seen.iter().max_by_key(|p| p.evaluations).unwrap();
+        assert_eq!(
+            last.evaluations, r.evaluations,
+            "the bar counts what the fit counts"
+        );
+        assert_eq!(seen.iter().map(|p| p.starts_done).max(), Some(2));
+        assert!(seen.iter().all(|p| p.starts == 2));
+        let plain = fit(&start, &w, &opts).unwrap();
+        assert_eq!(plain.params, r.params);
+        assert_eq!(plain.evaluations, r.evaluations);
     }
 
     #[test]
