@@ -14,6 +14,8 @@ fn main() -> ExitCode {
     plot::register_fonts();
     let stdout = io::stdout();
     let mut out = BufWriter::new(stdout.lock());
-    let mut err = io::stderr().lock();
+    // Not locked for the whole run: progress bars draw on stderr from their own and the
+    // workers' threads, and a lock held here made them wait forever on a terminal.
+    let mut err = io::stderr();
     ExitCode::from(app::run(cli, &mut out, &mut err))
 }
