@@ -42,7 +42,7 @@ fn under_a_terminal(args: &str) -> Option<(i32, String)> {
 }
 
 #[test]
-fn issue_14_map_finishes_with_its_bar_on_a_terminal() {
+fn issue_14_map_and_synth_finish_with_their_bars_on_a_terminal() {
     let dir = std::env::temp_dir().join(format!("compactor-tty-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let d = dir.display();
@@ -52,7 +52,7 @@ fn issue_14_map_finishes_with_its_bar_on_a_terminal() {
     let Some((code, text)) = under_a_terminal(&map) else {
         let _ = writeln!(
             std::io::stderr(),
-            "SKIPPED issue_14_map_finishes_with_its_bar_on_a_terminal: no `script` \
+            "SKIPPED issue_14_map_and_synth_finish_with_their_bars_on_a_terminal: no `script` \
              (util-linux) to give the command a terminal"
         );
         return;

@@ -147,14 +147,24 @@ pub fn warn_inputs(ctx: &mut Context, s: &Scenario, m: &Measured) {
 
 /// Runs `compactor compare`.
 pub fn run(args: &CompareArgs, ctx: &mut Context) -> anyhow::Result<()> {
-    let m = args.measured.load()?;
+    let quiet = ctx.global().quiet;
+    let reading = crate::progress::spinner(
+        &format!("reading {}", args.measured.recording.display()),
+        quiet,
+    );
+    let m = args.measured.load();
+    reading.finish_and_clear();
+    let m = m?;
     let s = args.scenario.load()?;
     ctx.info(args.scenario.line(&s));
     warn_inputs(ctx, &s, &m);
     let set = OutputSet::begin(&args.out)?;
     let out = set.dir();
     let opts = compare_options(&args.measured);
-    let c = compare(&s.params, &m.window, &opts).context("comparing model and measurement")?;
+    let running = crate::progress::spinner("simulating the model to its steady state", quiet);
+    let c = compare(&s.params, &m.window, &opts);
+    running.finish_and_clear();
+    let c = c.context("comparing model and measurement")?;
     let title = format!(
         "{}: measured vs model ({}), t = {}..{} s",
         m.name,

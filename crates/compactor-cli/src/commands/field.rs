@@ -1078,15 +1078,32 @@ fn forces(args: &ForcesArgs, ctx: &mut Context) -> anyhow::Result<()> {
         offset_deg: args.offset_deg,
         ..ForceOptions::default()
     };
+    // Stages of unknown length (field-io reads and reconstructs without a callback): a spinner
+    // with the elapsed time says which one is running.
+    let stage = crate::progress::spinner(
+        &format!(
+            "reading {} ({} MB) and reconstructing the forces",
+            args.recording.display(),
+            size >> 20
+        ),
+        ctx.global().quiet,
+    );
+    // The spinner clears itself when dropped on an error path.
     let (rec, f, clipped) = reconstruct(&args.recording, &layout, &args.layout, &read, &opts)?;
     for w in clipped {
-        ctx.warn(w);
+        stage.suspend(|| ctx.warn(w));
     }
     let w = window_of(&f.series, args.window, "--window")?;
+    stage.set_message("classifying the mode timeline");
     let timeline = field_io::mode_timeline(&f, &field_io::TimelineOptions::default());
     // All files staged and moved into place together: a failure leaves none of them.
-    let mut files = render_forces(&rec, &w, args.window, &timeline)?;
-    files.extend(render_timeline(&timeline)?);
+    stage.set_message("drawing and writing the files");
+    let files = render_forces(&rec, &w, args.window, &timeline).and_then(|mut files| {
+        files.extend(render_timeline(&timeline)?);
+        Ok(files)
+    });
+    stage.finish_and_clear();
+    let mut files = files?;
     // With --csv the table goes there, not into --out.
     let table = match &args.csv {
         Some(_) => files

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context as _};
 use clap::Args;
-use compactor_core::fit::{fit, FitOptions, FitParam, FitResult};
+use compactor_core::fit::{fit_with_progress, FitOptions, FitParam, FitResult};
 use serde::Serialize;
 
 use crate::app::Context;
@@ -94,7 +94,13 @@ pub fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
             args.reproduced_rms
         );
     }
-    let m = args.measured.load()?;
+    let reading = crate::progress::spinner(
+        &format!("reading {}", args.measured.recording.display()),
+        ctx.global().quiet,
+    );
+    let m = args.measured.load();
+    reading.finish_and_clear();
+    let m = m?;
     let s = args.scenario.load()?;
     ctx.info(args.scenario.line(&s));
     warn_inputs(ctx, &s, &m);
@@ -108,7 +114,13 @@ pub fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
         compare: compare_options(&args.measured),
         ..FitOptions::default()
     };
-    let r = fit(&s.params, &m.window, &opts).context("fitting the model to the window")?;
+    let bar = crate::progress::bar_with_message(opts.starts as u64, "starts", ctx.global().quiet);
+    let r = fit_with_progress(&s.params, &m.window, &opts, &|p| {
+        bar.set_position(p.starts_done as u64);
+        bar.set_message(format!("{} simulations", p.evaluations));
+    });
+    bar.finish_and_clear();
+    let r = r.context("fitting the model to the window")?;
     let (a, b) = args.measured.window;
     let title = format!(
         "{}: measured vs fitted model, t = {}..{} s",

@@ -8,7 +8,9 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context as _};
 use clap::{Args, ValueEnum};
-use field_io::synth::{layout_path_for, synthesize_scenario, write_csv, write_mcap, SensorModel};
+use field_io::synth::{
+    layout_path_for, synthesize_scenario_with_progress, write_csv, write_mcap, SensorModel,
+};
 
 use crate::app::Context;
 use crate::scenario_arg::{finite_f64, ScenarioArgs};
@@ -108,13 +110,25 @@ pub fn run(args: &SynthArgs, ctx: &mut Context) -> anyhow::Result<()> {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("--out: creating `{}`", dir.display()))?;
     }
-    let rec = synthesize_scenario(&scenario, args.seconds, &model)
-        .with_context(|| format!("simulating `{}` for the recording", scenario.name))?;
+    // The bar counts exciter periods of the simulation, settling included.
+    let f = scenario.params.exciter.freq_hz;
+    let bar = crate::progress::bar(1, "periods simulated", ctx.global().quiet);
+    let rec = synthesize_scenario_with_progress(&scenario, args.seconds, &model, &|(t, end)| {
+        bar.set_length((end * f).ceil() as u64);
+        bar.set_position((t * f).round() as u64);
+    });
+    bar.finish_and_clear();
+    let rec = rec.with_context(|| format!("simulating `{}` for the recording", scenario.name))?;
+    let writing = crate::progress::spinner(
+        &format!("writing {}", args.out.display()),
+        ctx.global().quiet,
+    );
     let written = match args.format {
         SynthFormat::Csv => write_csv(&rec, &args.out),
         SynthFormat::Mcap => write_mcap(&rec, &args.out),
-    }
-    .with_context(|| format!("--out {}", args.out.display()))?;
+    };
+    writing.finish_and_clear();
+    let written = written.with_context(|| format!("--out {}", args.out.display()))?;
     writeln!(
         ctx.out,
         "wrote {} ({} bytes) and its layout {}",
