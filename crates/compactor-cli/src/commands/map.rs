@@ -42,10 +42,12 @@ Examples:
   compactor map --scenario frame1 --freq 40..60 --load 0..1000 --sweep both
   compactor map --scenario frame1 --freq 20..70 --load 0..3000 --shard 3/8 --out big
   compactor merge big --out big          (after all 8 shards)
+  compactor map ... --shard auto --resume --out big   (in a Slurm array; --shards N for a
+                                                      Kubernetes Indexed Job or AWS Batch)
   compactor map --scenario frame1 --freq 30..60 --resume      (continue after Ctrl-C)
 
 Writes into --out (default runs/map-SCENARIO): map.csv (one row per cell), map.json,
-modes[-k<i>].png/.svg and peak_force[-k<i>].png/.svg (one per soil stiffness), journal.jsonl
+map.html (a self-contained page: hover or tap a cell for its figures), modes[-k<i>].png/.svg and peak_force[-k<i>].png/.svg (one per soil stiffness), journal.jsonl
 (--shard: shard-K-of-N.jsonl only). Exit status 3 when some cells are unresolved or failed.";
 
 /// Arguments of `compactor map`.
@@ -116,15 +118,46 @@ pub struct MapArgs {
     #[arg(long, value_name = "N", value_parser = parse_threads, help_heading = "Run")]
     pub threads: Option<usize>,
     /// Compute only shard K of N (0-based; every N-th cell from K, whole frequency lines with
-    /// --sweep) into shard-K-of-N.jsonl; join the shards with `compactor merge`.
-    #[arg(long, value_name = "K/N", value_parser = parse_shard, help_heading = "Run")]
+    /// --sweep) into shard-K-of-N.jsonl; join the shards with `compactor merge`. `auto` takes
+    /// K (and N under Slurm) from the array index of Slurm, a Kubernetes Indexed Job or AWS
+    /// Batch.
+    #[arg(long = "shard", value_name = "K/N|auto", value_parser = parse_shard_arg, help_heading = "Run")]
+    pub shard_arg: Option<ShardArg>,
+    /// With --shard auto: the number of shards (Kubernetes `completions`, the AWS Batch array
+    /// size; under Slurm the task ID is then the shard number instead of its position).
+    #[arg(long, value_name = "N", value_parser = parse_shards, help_heading = "Run")]
+    pub shards: Option<usize>,
+    /// With --shard auto --shards N: added to the array index, e.g. -1 for a Slurm array
+    /// counted from 1, or 1000 for the second array of 1000 tasks.
+    #[arg(
+        long,
+        value_name = "M",
+        requires = "shards",
+        allow_hyphen_values = true,
+        help_heading = "Run"
+    )]
+    pub shard_offset: Option<i64>,
+    /// The shard this run computes, (K, N): `--shard K/N`, or `--shard auto` resolved from the
+    /// environment ([`resolve_shard`], at the start of [`run`]); not a flag.
+    #[arg(skip)]
     pub shard: Option<(usize, usize)>,
+    /// Compute nothing and write nothing: print the number of cells (per shard with --shards N
+    /// or --shard) and the map's cost, from a few sampled cells classified and timed.
+    #[arg(long, help_heading = "Run")]
+    pub dry_run: bool,
+    /// With --dry-run: cells to classify for the cost estimate.
+    #[arg(long, value_name = "N", requires = "dry_run", default_value_t = crate::dry_run::DEFAULT_SAMPLE, value_parser = parse_shards, help_heading = "Run")]
+    pub sample: usize,
     /// Continue an interrupted map from its journal (only unfinished cells are computed).
     #[arg(long, help_heading = "Run")]
     pub resume: bool,
     /// Output directory (default runs/map-SCENARIO).
     #[arg(long, value_name = "DIR", help_heading = "Run")]
     pub out: Option<PathBuf>,
+    /// Where map.csv goes instead of --out: `-` for stdout (only the table goes there; notes
+    /// stay on stderr), or a path; the other files still go into --out.
+    #[arg(long, value_name = "PATH|-", help_heading = "Run")]
+    pub csv: Option<crate::output::Target>,
 
     /// Relative tolerance of the integrator (default 1e-8).
     #[arg(long, value_name = "TOL", value_parser = positive_f64, help_heading = "Accuracy")]
@@ -151,21 +184,37 @@ pub struct MapArgs {
     pub boundaries: bool,
 }
 
-/// `K/N` with `0 <= K < N`.
-pub fn parse_shard(text: &str) -> Result<(usize, usize), String> {
-    let bad = || {
-        format!(
-            "`{text}`: expected K/N with 0 <= K < N, e.g. `0/8` for the first of 8 shards \
-             (K counts from 0)"
-        )
-    };
-    let (k, n) = text.split_once('/').ok_or_else(bad)?;
-    let k: usize = k.trim().parse().map_err(|_| bad())?;
-    let n: usize = n.trim().parse().map_err(|_| bad())?;
-    if n == 0 || k >= n {
-        return Err(bad());
+pub use crate::shard::parse_shard;
+use crate::shard::{parse_shard_arg, parse_shards, ShardArg};
+
+/// `args` with [`MapArgs::shard`] set from `--shard K/N` or, for `--shard auto`, from the
+/// batch engine's array index in `env` ([`crate::shard::resolve`]); says on stderr where an
+/// automatic shard came from.
+pub fn resolve_shard(
+    args: &MapArgs,
+    ctx: &mut Context,
+    env: &dyn Fn(&str) -> Option<String>,
+) -> anyhow::Result<MapArgs> {
+    let mut resolved = args.clone();
+    if args.shard_arg.is_none() && args.shards.is_some() {
+        if !args.dry_run {
+            crate::usage_bail!(
+                "--shards N goes with --shard auto (the number of shards of the array) or \
+                 --dry-run (to see how the cells fall into N shards); for one shard give --shard \
+                 K/N"
+            );
+        }
+        // The dry run describes N shards; the cell limit applies to each.
+        resolved.shard = args.shards.map(|n| (0, n));
     }
-    Ok((k, n))
+    if let Some(arg) = &args.shard_arg {
+        let s = crate::shard::resolve(arg, args.shards, args.shard_offset, env)?;
+        if !s.source.is_empty() {
+            ctx.info(format!("shard: {}/{} ({})", s.k, s.n, s.source));
+        }
+        resolved.shard = Some((s.k, s.n));
+    }
+    Ok(resolved)
 }
 
 fn positive_f64(text: &str) -> Result<f64, String> {
@@ -502,6 +551,13 @@ fn target_cells(id: &MapIdentity, shard: Option<(usize, usize)>) -> Vec<usize> {
 /// Runs `compactor map`.
 pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let start = Instant::now();
+    let args = &resolve_shard(args, ctx, &crate::shard::process_env)?;
+    if args.csv.is_some() && args.shard.is_some() && !args.dry_run {
+        crate::usage_bail!(
+            "--csv with --shard: a shard writes only its journal, no map.csv; the table comes \
+             from `compactor merge` when all shards are done"
+        );
+    }
     let setup = MapSetup::from_args(args)?;
     let id = &setup.identity;
     if args.boundaries && (args.shard.is_some() || id.sweep != SweepMode::None) {
@@ -511,6 +567,13 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
         );
     }
     ctx.info(scenario_line(args.scenario.as_deref(), &id.scenario.name));
+    if args.dry_run {
+        let pool = worker_pool(args.threads)?;
+        let shards = args.shard.map(|(_, n)| n);
+        let text = crate::dry_run::report(&setup, shards, args.sample, &pool);
+        ctx.out.write_all(text.as_bytes())?;
+        return Ok(());
+    }
     let out_path = args.out.clone().unwrap_or_else(|| {
         PathBuf::from(format!("runs/map-{}", path_component(&id.scenario.name)))
     });
@@ -619,8 +682,12 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
         None
     };
     // All of the map's files, or none: staged, then moved into place together.
+    let opts = mapfiles::FileOptions {
+        csv: args.csv.is_none(),
+        ..mapfiles::FileOptions::default()
+    };
     let written = OutputSet::begin(out.path()).and_then(|set| {
-        let summary = mapfiles::write_outputs(set.dir(), id, &cells, &info)?;
+        let summary = mapfiles::write_outputs_with(set.dir(), id, &cells, &info, &opts)?;
         if let Some(b) = &boundaries {
             mapfiles::write_boundaries(set.dir(), id, &cells, b)?;
         }
@@ -639,11 +706,21 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
         (Err(e), Err(j)) => return Err(e.context(format!("{j:#}"))),
     };
     report(ctx, id, &summary, &info, target_count);
-    ctx.note(format!(
-        "wrote {} files in {} (map.csv, map.json, pictures)",
-        files.len(),
-        out.path().display()
-    ));
+    match &args.csv {
+        None => ctx.note(format!(
+            "wrote {} files in {} (map.csv, map.json, map.html, pictures)",
+            files.len(),
+            out.path().display()
+        )),
+        Some(target) => {
+            ctx.note(format!(
+                "wrote {} files in {} (map.json, map.html, pictures); map.csv to {target}",
+                files.len(),
+                out.path().display()
+            ));
+            crate::output::write_table(target, ctx, "map.csv", &mapfiles::map_csv(id, &cells)?)?;
+        }
+    }
     Ok(())
 }
 
@@ -808,13 +885,25 @@ fn check_finished_files(ctx: &mut Context, dir: &Path, id: &MapIdentity) -> anyh
     let Ok(text) = std::fs::read_to_string(&path) else {
         return Ok(());
     };
-    let found = serde_json::from_str::<serde_json::Value>(&text)
-        .ok()
-        .and_then(|v| {
-            v.get("fingerprint")
-                .and_then(|f| f.as_str())
-                .map(str::to_string)
-        });
+    let doc = serde_json::from_str::<serde_json::Value>(&text).ok();
+    let found = doc.as_ref().and_then(|v| {
+        v.get("fingerprint")
+            .and_then(|f| f.as_str())
+            .map(str::to_string)
+    });
+    let partial = doc
+        .as_ref()
+        .and_then(|v| v.get("partial"))
+        .and_then(|p| p.as_bool())
+        .unwrap_or(false);
+    if partial && found.as_deref() == Some(id.fingerprint().as_str()) {
+        ctx.note(format!(
+            "`{}` holds a partial preview of this map (compactor merge --partial): computing \
+             the map and replacing it",
+            dir.display()
+        ));
+        return Ok(());
+    }
     if found.as_deref() == Some(id.fingerprint().as_str()) {
         ctx.note(format!(
             "`{}` holds the files of this map, finished: computing it again and replacing them",
@@ -927,10 +1016,33 @@ mod tests {
     use super::*;
 
     #[test]
-    fn shard_syntax() {
-        assert_eq!(parse_shard("3/8"), Ok((3, 8)));
-        for bad in ["8/8", "1", "a/2", "0/0", "-1/2"] {
-            assert!(parse_shard(bad).unwrap_err().contains("K/N"), "{bad}");
+    fn auto_shard_fills_the_shard_and_says_where_from() {
+        use clap::Parser;
+        let cli = crate::cli::Cli::try_parse_from([
+            "compactor",
+            "map",
+            "--freq",
+            "30..60",
+            "--shard",
+            "auto",
+            "--shards",
+            "8",
+        ])
+        .unwrap();
+        let crate::cli::Command::Map(args) = cli.command else {
+            panic!("not a map");
+        };
+        let (mut out, mut err) = (Vec::new(), Vec::new());
+        let env = |n: &str| (n == "JOB_COMPLETION_INDEX").then(|| "5".to_string());
+        {
+            let mut ctx = Context::new(&mut out, &mut err, Default::default());
+            let r = resolve_shard(&args, &mut ctx, &env).unwrap();
+            assert_eq!(r.shard, Some((5, 8)));
         }
+        let said = String::from_utf8(err).unwrap();
+        assert!(
+            said.contains("shard: 5/8 (JOB_COMPLETION_INDEX=5)"),
+            "{said}"
+        );
     }
 }
