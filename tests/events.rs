@@ -332,22 +332,13 @@ fn grazing_touchdown_is_not_missed() {
     );
 }
 
-/// The plate model with the cheap bound test switched off: every step's interior is sampled.
-/// Everything else (the stage inputs, the FSAL event values) is the model's own.
+/// The plate model with the cheap bound test and the FSAL event shortcut switched off: every
+/// step's interior is sampled and every event function computed from scratch.
 struct AlwaysSampled(compactor_core::model::PlateModel);
 
 impl compactor_core::ode::System<8> for AlwaysSampled {
     fn rhs(&self, t: f64, y: &[f64; 8], d: &mut [f64; 8]) {
         self.0.rhs(t, y, d)
-    }
-    fn stage_inputs(&self, t: f64, dt: &[f64; 5], u: &mut [f64; 5]) -> bool {
-        self.0.stage_inputs(t, dt, u)
-    }
-    fn rhs_with_input(&self, t: f64, u: f64, y: &[f64; 8], d: &mut [f64; 8]) {
-        self.0.rhs_with_input(t, u, y, d)
-    }
-    fn events_with_rate(&self, t: f64, y: &[f64; 8], dydt: &[f64; 8], g: &mut [f64]) {
-        self.0.events_with_rate(t, y, dydt, g)
     }
     fn num_events(&self) -> usize {
         self.0.num_events()

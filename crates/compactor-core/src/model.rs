@@ -28,7 +28,7 @@
 
 use serde::Serialize;
 
-use crate::ode::{small_angle_sin_cos, EventAction, System, SMALL_ANGLE_RAD, STAGE_TIMES};
+use crate::ode::{EventAction, System};
 use crate::params::{ModelParams, GRAVITY_M_S2};
 
 /// Indices into the state vector.
@@ -389,31 +389,7 @@ impl PlateModel {
 impl System<STATE_LEN> for PlateModel {
     #[inline]
     fn rhs(&self, t: f64, y: &State, d: &mut State) {
-        self.rhs_with_input(t, self.exciter_force_n(t), y, d)
-    }
-
-    /// `F_ex(t + dt)` for the stage offsets by angle addition from one `sin_cos` at `t`: the
-    /// offsets' angles `θ dt` are small (a step is a fraction of a period) and take
-    /// [`small_angle_sin_cos`]; an offset beyond its range takes the sine itself. Within a few
-    /// units in the last place of [`exciter_force_n`](Self::exciter_force_n).
-    #[inline]
-    fn stage_inputs(&self, t: f64, dt: &[f64; STAGE_TIMES], u: &mut [f64; STAGE_TIMES]) -> bool {
-        let (s0, c0) = (self.omega_rad_s * t + self.phase0_rad).sin_cos();
-        for j in 0..STAGE_TIMES {
-            let a = self.omega_rad_s * dt[j];
-            u[j] = if a.abs() <= SMALL_ANGLE_RAD {
-                let (sa, ca) = small_angle_sin_cos(a);
-                self.exciter_amp_n * (s0 * ca + c0 * sa)
-            } else {
-                self.exciter_force_n(t + dt[j])
-            };
-        }
-        true
-    }
-
-    /// The right-hand side with `F_ex(t)` given: `t` enters only through it.
-    #[inline]
-    fn rhs_with_input(&self, _t: f64, f_ex: f64, y: &State, d: &mut State) {
+        let f_ex = self.exciter_force_n(t);
         let f_r = self.buffer_force_n(y);
         let v1 = y[idx::V1];
         let (f_b, dze, dzp, dfl) = match self.phase {
@@ -470,9 +446,8 @@ impl System<STATE_LEN> for PlateModel {
         }
     }
 
-    /// The valley's `F_b'` needs `z1''`, which `dydt[V1]` already holds (the same expression as
-    /// in [`events`](Self::events), with `F_ex` from the stage inputs, so equal to it up to the
-    /// last bits of the sine): no second sine.
+    /// The valley's `F_b'` needs `z1''`, which `dydt[V1]` already holds (computed by the same
+    /// expression as in [`events`](Self::events), so bit for bit the same): no second sine.
     #[inline]
     fn events_with_rate(&self, t: f64, y: &State, dydt: &State, g: &mut [f64]) {
         if self.phase == Phase::Unloading && self.plastic {

@@ -9,8 +9,7 @@
 use serde::Serialize;
 use thiserror::Error;
 
-use super::approx::{exp_approx, ln_approx};
-use super::system::{EventAction, System, MAX_EVENTS, MAX_EVENT_SAMPLES, STAGE_TIMES};
+use super::system::{EventAction, System, MAX_EVENTS, MAX_EVENT_SAMPLES};
 use super::tableau::*;
 
 /// `ln 1e-4`: the floor of the previous error in the PI controller (Hairer's `facold`).
@@ -281,14 +280,6 @@ impl<const N: usize> Dopri5<N> {
     }
 
     fn check_finite(&self, t: f64) -> Result<(), SolverError> {
-        // `0 x` is 0 for every finite x and NaN otherwise: one branch for the common case.
-        let mut probe = 0.0;
-        for i in 0..N {
-            probe += 0.0 * self.y[i] + 0.0 * self.f[i];
-        }
-        if probe == 0.0 {
-            return Ok(());
-        }
         for i in 0..N {
             if !self.y[i].is_finite() || !self.f[i].is_finite() {
                 return Err(SolverError::NonFiniteState {
@@ -380,16 +371,14 @@ impl<const N: usize> Dopri5<N> {
             let err = self.attempt(sys, h_try);
             if err.is_finite() && err <= 1.0 {
                 // Accepted. PI controller (Hairer's dopri5: beta = 0.04), in logarithms with
-                // the previous error's log kept, so a step costs one ln and one exp, both the
-                // cheap ones of `approx` (1e-9: the factor is a clamped heuristic).
+                // the previous error's log kept, so a step costs one ln and one exp.
                 const BETA: f64 = 0.04;
                 const EXPO1: f64 = 0.2 - BETA * 0.75;
                 const SAFE: f64 = 0.9;
                 // One ln serves both: ln is monotonic, so ln(max(err, 1e-4)) is
-                // max(ln err, ln 1e-4) (to the approximation's 1e-9).
-                let ln_err = ln_approx(err.max(1e-300));
-                let fac =
-                    (exp_approx(EXPO1 * ln_err - BETA * self.ln_err_old) / SAFE).clamp(0.1, 5.0);
+                // max(ln err, ln 1e-4) exactly.
+                let ln_err = err.max(1e-300).ln();
+                let fac = ((EXPO1 * ln_err - BETA * self.ln_err_old).exp() / SAFE).clamp(0.1, 5.0);
                 let mut h_new = h_try / fac;
                 if self.last_rejected {
                     h_new = h_new.min(h_try);
@@ -417,44 +406,32 @@ impl<const N: usize> Dopri5<N> {
         let k1 = self.f;
         let [k2, k3, k4, k5, k6, _] = &mut self.k;
         let ys = &mut self.y_stage;
-        // The explicit time dependence at the five stage times at once, where the system
-        // offers it (one sin_cos for a harmonic forcing instead of six sines).
-        let dt = [C2 * h, C3 * h, C4 * h, C5 * h, h];
-        let mut u = [0.0; STAGE_TIMES];
-        let staged = sys.stage_inputs(t, &dt, &mut u);
-        let eval = |j: usize, y: &[f64; N], d: &mut [f64; N]| {
-            if staged {
-                sys.rhs_with_input(t + dt[j], u[j], y, d)
-            } else {
-                sys.rhs(t + dt[j], y, d)
-            }
-        };
         for i in 0..N {
             ys[i] = y[i] + h * (A21 * k1[i]);
         }
-        eval(0, ys, k2);
+        sys.rhs(t + C2 * h, ys, k2);
         for i in 0..N {
             ys[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
         }
-        eval(1, ys, k3);
+        sys.rhs(t + C3 * h, ys, k3);
         for i in 0..N {
             ys[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
         }
-        eval(2, ys, k4);
+        sys.rhs(t + C4 * h, ys, k4);
         for i in 0..N {
             ys[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
         }
-        eval(3, ys, k5);
+        sys.rhs(t + C5 * h, ys, k5);
         for i in 0..N {
             ys[i] =
                 y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
         }
-        eval(4, ys, k6);
+        sys.rhs(t + h, ys, k6);
         for i in 0..N {
             self.y_new[i] =
                 y[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i]);
         }
-        eval(4, &self.y_new, &mut self.f_new);
+        sys.rhs(t + h, &self.y_new, &mut self.f_new);
         self.stats.num_rhs += 6;
         let k7 = &self.f_new;
         let mut s = 0.0;

@@ -6,10 +6,6 @@ pub const MAX_EVENTS: usize = 8;
 /// Most interior event-check points per step (`Tolerances::event_samples`).
 pub const MAX_EVENT_SAMPLES: usize = 16;
 
-/// Distinct stage times of a Dormand–Prince step after its start: `t + c h` for
-/// `c = 1/5, 3/10, 4/5, 8/9, 1` (the sixth and seventh stages share `t + h`).
-pub const STAGE_TIMES: usize = 5;
-
 /// What the integration does after a located event.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum EventAction {
@@ -29,27 +25,6 @@ pub trait System<const N: usize> {
     /// `dy/dt` at `(t, y)`, written into `dydt`. Must not allocate.
     fn rhs(&self, t: f64, y: &[f64; N], dydt: &mut [f64; N]);
 
-    /// The explicit time dependence of [`rhs`](Self::rhs), for a system in which `t` enters only
-    /// through one scalar input `u(t)` (a forcing): writes `u(t_s + dt_s[j])` for each `j` and
-    /// returns `true`. The solver asks once per step attempt for all its stage times and then
-    /// calls [`rhs_with_input`](Self::rhs_with_input), so a system can share the work between
-    /// them (one `sin_cos` and angle addition for a harmonic force instead of a sine per stage).
-    /// Default `false`: the solver calls `rhs` for every stage.
-    fn stage_inputs(
-        &self,
-        _t_s: f64,
-        _dt_s: &[f64; STAGE_TIMES],
-        _u: &mut [f64; STAGE_TIMES],
-    ) -> bool {
-        false
-    }
-
-    /// `dy/dt` at `(t, y)` with the input `u = u(t)` given, as [`stage_inputs`](Self::stage_inputs)
-    /// computed it. Must equal [`rhs`](Self::rhs) up to the rounding of `u`. Default: `rhs`.
-    fn rhs_with_input(&self, t: f64, _u: f64, y: &[f64; N], dydt: &mut [f64; N]) {
-        self.rhs(t, y, dydt)
-    }
-
     /// Number of event slots (`<= MAX_EVENTS`). Default: none.
     fn num_events(&self) -> usize {
         0
@@ -66,8 +41,7 @@ pub trait System<const N: usize> {
 
     /// [`events`](Self::events) at a point where the solver already has `dydt = f(t, y)` (the
     /// end of an accepted step, FSAL): a system whose event functions involve the derivative may
-    /// take it from there instead of computing it again. Must give what `events` gives, up to
-    /// the rounding of the derivative's input (see [`stage_inputs`](Self::stage_inputs)).
+    /// take it from there instead of computing it again. Must give exactly what `events` gives.
     /// Default: `events`.
     fn events_with_rate(&self, t: f64, y: &[f64; N], _dydt: &[f64; N], g: &mut [f64]) {
         self.events(t, y, g)
