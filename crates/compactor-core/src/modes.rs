@@ -755,6 +755,23 @@ fn classify_inner(
                     opts,
                 )?;
             }
+            if let Some((orbit, probe)) = search.marginal.take() {
+                let (orbit, mut on) = OrbitSearch::stand_on(probe, orbit)?;
+                let mut c = orbit_classification(&mut on, &orbit, &search, start)?;
+                *sim = on;
+                c.lyapunov_per_s = est.map(|e| e.per_s);
+                c.lyapunov_error_per_s = est.map(|e| e.error_per_s);
+                c.note = Some(format!(
+                    "at a bifurcation: the period-{} orbit's leading multiplier is |μ| = {:.5} (1 to within the Jacobian's accuracy) and the run from rest is within {} of it but creeps (Lyapunov exponent {:.3} ± {:.3} 1/s){}",
+                    orbit.period,
+                    orbit.leading().modulus(),
+                    opts.loose_tol,
+                    c.lyapunov_per_s.unwrap_or(f64::NAN),
+                    c.lyapunov_error_per_s.unwrap_or(f64::NAN),
+                    search.why_not()
+                ));
+                return Ok(c);
+            }
             let torus = search
                 .unstable
                 .as_ref()
@@ -938,6 +955,9 @@ struct OrbitSearch {
     /// A stable orbit the run has not gone to (yet: it is checked again at the next chunks;
     /// for good: a coexisting attractor).
     elsewhere: Option<PeriodicOrbit>,
+    /// A barely stable orbit near which the run creeps (see [`look_inside`](Self::look_inside)),
+    /// with the run standing at its section.
+    marginal: Option<(PeriodicOrbit, Simulation)>,
     /// How often `elsewhere` was checked again without a new search.
     pending_checks: u32,
     last_error: Option<String>,
@@ -1099,6 +1119,17 @@ impl OrbitSearch {
             );
             if let Ok(o) = result {
                 self.iterations += o.iterations;
+                let m = o.leading().modulus();
+                // Barely stable or barely unstable (within what the finite-difference Jacobian
+                // resolves), and the run already near it: a cell at a bifurcation of this
+                // orbit, creeping along it (a multiplier of 0.9999 takes 10^4 periods per
+                // factor e).
+                if (MARGINAL_MODULUS..=1.0 + MARGINAL_EXCESS).contains(&m)
+                    && orbit_distance(&probe, &o, scale) <= opts.loose_tol
+                    && self.marginal.is_none()
+                {
+                    self.marginal = Some((o.clone(), probe.clone()));
+                }
                 if !o.is_stable() {
                     self.note_unstable(o);
                 }
@@ -1326,6 +1357,28 @@ fn long_period_orbit(
         }
     }
     Ok(None)
+}
+
+/// A stable orbit with a leading multiplier at least this large is "barely stable": a run from
+/// rest approaches it too slowly to verify within the classifier's budget.
+const MARGINAL_MODULUS: f64 = 0.99;
+
+/// ... and one at most this far above 1 is at its bifurcation to within the finite-difference
+/// Jacobian's accuracy.
+const MARGINAL_EXCESS: f64 = 1e-3;
+
+/// The largest scaled distance, in the orbit's free coordinates, between `sim`'s state and the
+/// orbit (infinite in another phase).
+fn orbit_distance(sim: &Simulation, orbit: &PeriodicOrbit, scale: &Reduced) -> f64 {
+    let (y, phase) = sim.raw_state();
+    if phase != orbit.phase {
+        return f64::INFINITY;
+    }
+    let u = crate::shooting::reduce(&y);
+    crate::shooting::free_coords(orbit.phase)
+        .iter()
+        .map(|&i| ((u[i] - orbit.state[i]) / scale[i]).abs())
+        .fold(0.0, f64::max)
 }
 
 /// True for a multiplier off the real axis (one of a complex pair).

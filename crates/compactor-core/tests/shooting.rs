@@ -378,3 +378,43 @@ fn the_period_doubling_lies_between_the_map_cells_where_the_label_changes() {
     // The branch beyond it is the period-2 attractor the machine goes to.
     assert!(branches.iter().any(|b| b.period == 2 && b.points[0].stable));
 }
+
+/// A cell of the first map sits 0.004 Hz below a period doubling (60 Hz, 600 kg, the soil scaled
+/// to k_e = 2.5e7 N/m): its period-1 orbit's leading multiplier is -1 to within the
+/// finite-difference Jacobian's accuracy and the run from rest creeps along it, so neither
+/// Newton's verification nor time stepping decides within the budget, and the cell once ended
+/// `unresolved`. It is labelled by that orbit, with a note that says so; the continuation,
+/// which shares nothing with that decision but Newton, puts the doubling within 0.01 Hz.
+#[test]
+fn a_cell_at_a_period_doubling_is_labelled_by_its_orbit_and_says_so() {
+    use compactor_core::continuation::{follow_attractors, ContinuationOptions, SpecialKind};
+    let r: f64 = 2.5e7 / 5.7e7;
+    let c_e = format!("c_e={}", 2.3e5 * r.sqrt());
+    let k_p = format!("k_p={}", 3.2e8 * 2.5e7 / 5.7e7);
+    let p = scenario("frame1", &["f=60", "m_a=600", "k_e=2.5e7", &c_e, &k_p]);
+    let c = classify(&p, Tolerances::default(), &ClassifyOptions::default());
+    assert!(matches!(c.period, Some(1) | Some(2)), "{c:?}");
+    assert!(
+        c.note
+            .as_deref()
+            .is_some_and(|n| n.contains("at a bifurcation")),
+        "{:?}",
+        c.note
+    );
+    assert!((c.multiplier_modulus.unwrap() - 1.0).abs() < 1e-3);
+    let branches = follow_attractors(
+        &p,
+        59.0,
+        61.0,
+        Tolerances::default(),
+        &ClassifyOptions::default(),
+        &ContinuationOptions::default(),
+    )
+    .unwrap();
+    let pd = branches[0]
+        .special
+        .iter()
+        .find(|s| s.kind == SpecialKind::PeriodDoubling)
+        .expect("a period doubling near 60 Hz");
+    assert!((pd.freq_hz - 60.0).abs() < 0.01, "{}", pd.freq_hz);
+}
