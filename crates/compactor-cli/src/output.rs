@@ -20,7 +20,7 @@
 //! ```
 
 use std::fmt;
-use std::fs::{self, File, OpenOptions};
+use std::fs;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
@@ -28,6 +28,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 
 use anyhow::{anyhow, bail, Context as _};
+use field_io::atomic::{sync_parent, AtomicFile};
 use serde::Serialize;
 
 /// A directory that results are written into, each file atomically.
@@ -411,95 +412,21 @@ where
 }
 
 /// [`write_atomic`] to `path`, with errors naming `shown` (the final path of a staged file).
+/// The temporary file and the rename are field-io's [`AtomicFile`], the workspace's one
+/// atomic writer.
 fn write_atomic_as<F>(path: &Path, shown: &Path, write: F) -> anyhow::Result<()>
 where
     F: FnOnce(&mut dyn Write) -> anyhow::Result<()>,
 {
     let what = || format!("writing `{}`", shown.display());
-    let mut temp = TempFile::create_beside(path).with_context(what)?;
+    let mut temp = AtomicFile::create(path).with_context(what)?;
     {
-        let mut buf = BufWriter::new(&mut temp.file);
+        let mut buf = BufWriter::new(temp.file_mut());
         write(&mut buf).with_context(what)?;
         buf.flush().with_context(what)?;
     }
-    temp.file.sync_all().with_context(what)?;
-    temp.persist(path).with_context(what)
-}
-
-/// A temporary file that deletes itself unless [`persist`](Self::persist)ed.
-struct TempFile {
-    path: PathBuf,
-    file: File,
-    keep: bool,
-}
-
-impl TempFile {
-    fn create_beside(target: &Path) -> anyhow::Result<Self> {
-        static COUNTER: AtomicU64 = AtomicU64::new(0);
-        let name = target
-            .file_name()
-            .ok_or_else(|| anyhow!("`{}` is not a file name", target.display()))?
-            .to_string_lossy();
-        let dir = match target.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p,
-            _ => Path::new("."),
-        };
-        loop {
-            let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-            let path = dir.join(format!(".{name}.tmp-{}-{n}", std::process::id()));
-            match OpenOptions::new().write(true).create_new(true).open(&path) {
-                Ok(file) => {
-                    return Ok(Self {
-                        path,
-                        file,
-                        keep: false,
-                    })
-                }
-                Err(e) if e.kind() == io::ErrorKind::AlreadyExists => continue,
-                Err(e) => {
-                    return Err(e).with_context(|| {
-                        format!(
-                            "cannot create a file in `{}` (does the directory exist and is it \
-                             writable?)",
-                            dir.display()
-                        )
-                    })
-                }
-            }
-        }
-    }
-
-    fn persist(mut self, target: &Path) -> anyhow::Result<()> {
-        fs::rename(&self.path, target)?;
-        self.keep = true;
-        sync_parent(target);
-        Ok(())
-    }
-}
-
-impl Drop for TempFile {
-    fn drop(&mut self) {
-        if !self.keep {
-            let _ = fs::remove_file(&self.path);
-        }
-    }
-}
-
-/// Makes the rename durable where the platform allows it (best effort).
-fn sync_parent(target: &Path) {
-    #[cfg(unix)]
-    if let Some(dir) = target.parent() {
-        let dir = if dir.as_os_str().is_empty() {
-            Path::new(".")
-        } else {
-            dir
-        };
-        if let Ok(d) = File::open(dir) {
-            let _ = d.sync_all();
-        }
-    }
-    #[cfg(not(unix))]
-    let _ = target;
+    temp.commit().with_context(what)?;
+    Ok(())
 }
 
 #[cfg(test)]

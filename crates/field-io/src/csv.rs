@@ -22,13 +22,20 @@ use crate::recording::{
     fwd_name, prox_name, up_name, RawChannel, RawRecording, ReadOptions, Reader, LOAD_CELL,
 };
 use crate::units::{Quantity, Unit};
+use crate::IoError;
 
 /// What is wrong with a CSV export. Lines are 1-based as an editor shows them.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CsvError {
     /// The file cannot be opened or read.
-    #[error("{file}: cannot read: {message}")]
-    Io { file: String, message: String },
+    #[error("{file}: cannot read: {source}")]
+    Io {
+        /// The file.
+        file: String,
+        /// What the operating system said.
+        #[source]
+        source: IoError,
+    },
     /// An MCAP log given with a CSV layout.
     #[error("{file}: an MCAP file (it starts with the MCAP magic bytes), not a CSV export, but the layout `{layout}` has source = \"csv\": for an MCAP log use a layout with source = \"mcap\" and its topics and fields")]
     McapNotCsv { file: String, layout: String },
@@ -129,7 +136,7 @@ impl CsvReader<BufReader<File>> {
         let file = path.display().to_string();
         let f = File::open(path).map_err(|e| CsvError::Io {
             file: file.clone(),
-            message: e.to_string(),
+            source: e.into(),
         })?;
         Ok(Self {
             input: BufReader::with_capacity(1 << 16, f),
@@ -327,7 +334,7 @@ impl<R: Read> CsvReader<R> {
             match e.into_kind() {
                 ::csv::ErrorKind::Io(io) => CsvError::Io {
                     file: file.clone(),
-                    message: io.to_string(),
+                    source: io.into(),
                 },
                 other => CsvError::Malformed {
                     file: file.clone(),

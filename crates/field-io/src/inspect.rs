@@ -623,7 +623,7 @@ pub fn survey_csv(path: impl AsRef<Path>) -> Result<CsvSurvey, Error> {
     let origin = path.display().to_string();
     let io = |e: std::io::Error| crate::csv::CsvError::Io {
         file: origin.clone(),
-        message: e.to_string(),
+        source: e.into(),
     };
     let open = || -> Result<BufReader<std::fs::File>, crate::csv::CsvError> {
         Ok(BufReader::with_capacity(

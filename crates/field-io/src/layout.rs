@@ -72,8 +72,14 @@ use crate::units::{Quantity, Unit};
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum LayoutError {
     /// The file cannot be read.
-    #[error("{origin}: cannot read the layout: {message}")]
-    Io { origin: String, message: String },
+    #[error("{origin}: cannot read the layout: {source}")]
+    Io {
+        /// The layout file.
+        origin: String,
+        /// What the operating system said.
+        #[source]
+        source: crate::IoError,
+    },
     /// Not TOML, an unknown key, a missing key or a value of the wrong type.
     #[error("{origin}: {message}")]
     Parse { origin: String, message: String },
@@ -536,7 +542,7 @@ impl Layout {
         let origin = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|e| LayoutError::Io {
             origin: origin.clone(),
-            message: e.to_string(),
+            source: e.into(),
         })?;
         Self::from_toml_str(&text, &origin)
     }

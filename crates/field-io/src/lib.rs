@@ -79,6 +79,7 @@
 //! With a real file: `let rec = field_io::open("pass1.csv", &layout)?;` then
 //! `rec.forces(&ForceOptions::default())?.series` holds `F_b`.
 
+pub mod atomic;
 pub mod cdr;
 pub mod csv;
 pub mod exciter;
@@ -140,6 +141,47 @@ pub enum Error {
     /// The ring offset cannot be calibrated from this recording.
     #[error("{origin}: cannot calibrate the proximity ring offset: {why}")]
     Calibration { origin: String, why: String },
+}
+
+/// An operating-system I/O error, kept by this crate's errors as their `source()`. Shared
+/// (`Arc`), so the errors stay `Clone`; two are equal when kind and text are.
+#[derive(Debug, Clone)]
+pub struct IoError(std::sync::Arc<std::io::Error>);
+
+impl IoError {
+    /// The operating system's error.
+    pub fn get(&self) -> &std::io::Error {
+        &self.0
+    }
+
+    /// Its kind (`NotFound`, `PermissionDenied`, ...).
+    pub fn kind(&self) -> std::io::ErrorKind {
+        self.0.kind()
+    }
+}
+
+impl From<std::io::Error> for IoError {
+    fn from(e: std::io::Error) -> Self {
+        Self(std::sync::Arc::new(e))
+    }
+}
+
+impl PartialEq for IoError {
+    fn eq(&self, other: &Self) -> bool {
+        self.kind() == other.kind() && self.0.to_string() == other.0.to_string()
+    }
+}
+
+impl std::fmt::Display for IoError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.fmt(f)
+    }
+}
+
+impl std::error::Error for IoError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        Some(&*self.0)
+    }
 }
 
 impl From<csv::CsvError> for Error {

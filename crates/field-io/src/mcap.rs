@@ -31,13 +31,20 @@ use crate::recording::{
     fwd_name, prox_name, up_name, RawChannel, RawRecording, ReadOptions, Reader, LOAD_CELL,
 };
 use crate::units::Quantity;
+use crate::IoError;
 
 /// What is wrong with an MCAP log.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum McapReadError {
     /// The file cannot be opened or mapped.
-    #[error("{file}: cannot read: {message}")]
-    Io { file: String, message: String },
+    #[error("{file}: cannot read: {source}")]
+    Io {
+        /// The file.
+        file: String,
+        /// What the operating system said.
+        #[source]
+        source: IoError,
+    },
     /// The file stops in the middle (a logger that was killed, an incomplete copy).
     #[error("{file}: truncated MCAP: {message} (the file ends in the middle of a record; was the logger stopped cleanly?)")]
     Truncated { file: String, message: String },
@@ -130,7 +137,7 @@ impl McapReader<memmap2::Mmap> {
         let file = path.display().to_string();
         let io = |e: std::io::Error| McapReadError::Io {
             file: file.clone(),
-            message: e.to_string(),
+            source: e.into(),
         };
         let f = File::open(path).map_err(io)?;
         // SAFETY: the mapping is read-only; a file changed by another process while mapped is

@@ -73,7 +73,6 @@
 use std::collections::BTreeMap;
 use std::f64::consts::{PI, TAU};
 use std::fmt::Write as _;
-use std::fs::File;
 use std::io::{BufWriter, Cursor, Seek, Write};
 use std::path::{Path, PathBuf};
 
@@ -83,10 +82,12 @@ use compactor_core::simulate::{GridSampler, SimError, Simulation};
 use compactor_core::{LoadMode, ModelParams, Scenario, TimeSeries, GRAVITY_M_S2};
 use thiserror::Error;
 
+use crate::atomic::AtomicWriteError;
 use crate::cdr::{encode_float64, Imu};
 use crate::layout::Part;
 use crate::signal::{Biquad, Pass};
 use crate::units::STANDARD_GRAVITY_M_S2;
+use crate::IoError;
 
 // ------------------------------------------------------------------------------------ errors
 
@@ -104,8 +105,14 @@ pub enum SynthError {
     #[error("synth: the simulation failed: {0}")]
     Sim(#[from] SimError),
     /// A file cannot be written.
-    #[error("{path}: cannot write: {message}")]
-    Io { path: String, message: String },
+    #[error("{path}: cannot write: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// What the operating system said.
+        #[source]
+        source: IoError,
+    },
     /// The MCAP writer failed.
     #[error("{path}: cannot write the MCAP log: {message}")]
     Mcap { path: String, message: String },
@@ -982,7 +989,7 @@ fn decimals_for(step: f64) -> (u32, i64) {
 pub fn write_csv_to(rec: &SynthRecording, out: impl Write) -> Result<(), SynthError> {
     let io = |e: std::io::Error| SynthError::Io {
         path: "(csv)".to_string(),
-        message: e.to_string(),
+        source: e.into(),
     };
     if let Some(lc) = &rec.load_cell {
         if lc.force_n.len() != rec.time_s.len() {
@@ -1454,44 +1461,28 @@ pub fn layout_path_for(recording: &Path) -> Result<PathBuf, SynthError> {
     Ok(layout)
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same folder, renamed into place.
+/// Writes `path` atomically (field-io's one writer, [`crate::atomic`]) through `fill`; returns
+/// the file's size in bytes. Errors name `path`.
 fn write_atomic(
     path: &Path,
-    fill: impl FnOnce(&mut BufWriter<File>) -> Result<(), SynthError>,
+    fill: impl FnOnce(&mut dyn Write) -> Result<(), SynthError>,
 ) -> Result<u64, SynthError> {
-    let io = |e: std::io::Error| SynthError::Io {
+    let io = |source: std::io::Error| SynthError::Io {
         path: path.display().to_string(),
-        message: e.to_string(),
+        source: source.into(),
     };
-    let name = path
-        .file_name()
-        .ok_or_else(|| invalid("output", path.display(), "a file path"))?;
-    let tmp = path.with_file_name(format!(
-        ".{}.tmp{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = (|| {
-        let f = File::create(&tmp).map_err(io)?;
-        let mut bw = BufWriter::with_capacity(1 << 16, f);
-        fill(&mut bw)?;
-        let f = bw.into_inner().map_err(|e| io(e.into_error()))?;
-        f.sync_all().map_err(io)?;
-        let bytes = f.metadata().map_err(io)?.len();
-        std::fs::rename(&tmp, path).map_err(io)?;
-        Ok(bytes)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    crate::atomic::write_atomic(path, fill).map_err(|e| match e {
+        AtomicWriteError::NotAFile { .. } => invalid("output", path.display(), "a file path"),
+        AtomicWriteError::Create { source, .. } | AtomicWriteError::Io(source) => io(source),
+        AtomicWriteError::Write(e) => rename_errors(path, e),
+    })
 }
 
 fn rename_errors(path: &Path, e: SynthError) -> SynthError {
     match e {
-        SynthError::Io { message, .. } => SynthError::Io {
+        SynthError::Io { source, .. } => SynthError::Io {
             path: path.display().to_string(),
-            message,
+            source,
         },
         SynthError::Mcap { message, .. } => SynthError::Mcap {
             path: path.display().to_string(),
@@ -1511,15 +1502,9 @@ fn file_label(path: &Path) -> String {
 pub fn write_csv(rec: &SynthRecording, path: impl AsRef<Path>) -> Result<Written, SynthError> {
     let path = path.as_ref();
     let layout = layout_path_for(path)?;
-    let bytes = write_atomic(path, |w| write_csv_to(rec, w)).map_err(|e| rename_errors(path, e))?;
+    let bytes = write_atomic(path, |w| write_csv_to(rec, w))?;
     let text = csv_layout_toml(rec, &file_label(path));
-    write_atomic(&layout, |w| {
-        w.write_all(text.as_bytes()).map_err(|e| SynthError::Io {
-            path: String::new(),
-            message: e.to_string(),
-        })
-    })
-    .map_err(|e| rename_errors(&layout, e))?;
+    write_atomic(&layout, |w| write_all(w, text.as_bytes()))?;
     Ok(Written {
         recording: path.to_path_buf(),
         layout,
@@ -1533,25 +1518,21 @@ pub fn write_mcap(rec: &SynthRecording, path: impl AsRef<Path>) -> Result<Writte
     let layout = layout_path_for(path)?;
     // The MCAP writer seeks: build it in memory, then write it out.
     let bytes = write_mcap_to(rec, Cursor::new(Vec::new()))?.into_inner();
-    let size = write_atomic(path, |w| {
-        w.write_all(&bytes).map_err(|e| SynthError::Io {
-            path: String::new(),
-            message: e.to_string(),
-        })
-    })
-    .map_err(|e| rename_errors(path, e))?;
+    let size = write_atomic(path, |w| write_all(w, &bytes))?;
     let text = mcap_layout_toml(rec, &file_label(path));
-    write_atomic(&layout, |w| {
-        w.write_all(text.as_bytes()).map_err(|e| SynthError::Io {
-            path: String::new(),
-            message: e.to_string(),
-        })
-    })
-    .map_err(|e| rename_errors(&layout, e))?;
+    write_atomic(&layout, |w| write_all(w, text.as_bytes()))?;
     Ok(Written {
         recording: path.to_path_buf(),
         layout,
         bytes: size,
+    })
+}
+
+/// `bytes` into `w`; the error's path is set by [`write_atomic`].
+fn write_all(w: &mut dyn Write, bytes: &[u8]) -> Result<(), SynthError> {
+    w.write_all(bytes).map_err(|e| SynthError::Io {
+        path: String::new(),
+        source: e.into(),
     })
 }
 
