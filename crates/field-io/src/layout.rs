@@ -514,127 +514,95 @@ impl Checker<'_> {
         })
     }
 
-    fn finite(&self, key: &str, v: f64, expected: &str) -> Result<f64, LayoutError> {
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(self.invalid(key, v, expected))
-        }
-    }
-}
-
-fn single_byte(c: &Checker, key: &str, s: &str) -> Result<u8, LayoutError> {
-    let s2 = if s == "\\t" || s == "tab" { "\t" } else { s };
-    match s2.as_bytes() {
-        [b] if b.is_ascii() && *b != b'"' && *b != b'\n' && *b != b'\r' => Ok(*b),
-        _ => Err(c.invalid(
-            key,
-            format!("\"{s}\""),
-            "one ASCII character such as \",\" or \";\" (or \"tab\")",
-        )),
-    }
-}
-
-impl Layout {
-    /// Reads and checks a layout file.
-    pub fn from_file(path: impl AsRef<Path>) -> Result<Self, LayoutError> {
-        let path = path.as_ref();
-        let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| LayoutError::Io {
-            origin: origin.clone(),
-            source: e.into(),
-        })?;
-        Self::from_toml_str(&text, &origin)
-    }
-
-    /// Parses and checks layout TOML; `origin` names it in errors.
-    pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, LayoutError> {
-        let wire: Wire = toml::from_str(text).map_err(|e: toml::de::Error| LayoutError::Parse {
-            origin: origin.to_string(),
-            message: e.to_string().trim_end().to_string(),
-        })?;
-        let c = Checker { origin };
-        let source = wire.source;
-
-        // CSV options
+    /// The `[csv]` table (required for `source = "csv"`; defaults for MCAP).
+    fn csv_options(
+        &self,
+        wire: Option<WireCsv>,
+        source: SourceKind,
+    ) -> Result<CsvOptions, LayoutError> {
+        let c = self;
         let mut csv = CsvOptions::default();
-        if let Some(w) = wire.csv {
-            if let Some(d) = &w.delimiter {
-                csv.delimiter = single_byte(&c, "csv.delimiter", d)?;
+        let Some(w) = wire else {
+            if source == SourceKind::Csv {
+                return Err(c.invalid(
+                    "csv",
+                    "(missing)",
+                    "a [csv] table with at least time_column or sample_rate_hz",
+                ));
             }
-            if let Some(d) = &w.decimal {
-                csv.decimal_comma = match d.as_str() {
-                    "." => false,
-                    "," => true,
-                    _ => {
-                        return Err(c.invalid("csv.decimal", format!("\"{d}\""), "\".\" or \",\""))
-                    }
-                };
-                if csv.decimal_comma && csv.delimiter == b',' {
-                    return Err(c.invalid(
-                        "csv.decimal",
-                        "\",\"",
-                        "a decimal comma only with another delimiter (set csv.delimiter = \";\")",
-                    ));
-                }
-            }
-            if let Some(h) = w.header_row {
-                if h == 0 {
-                    return Err(c.invalid("csv.header_row", h, "a 1-based line number >= 1"));
-                }
-                csv.header_row = h;
-            }
-            if let Some(u) = w.units_row {
-                if u == 0 || u == csv.header_row {
-                    return Err(c.invalid(
-                        "csv.units_row",
-                        u,
-                        "a 1-based line number other than header_row",
-                    ));
-                }
-                csv.units_row = Some(u);
-            }
-            if let Some(u) = w.time_unit {
-                if u.quantity() != Quantity::Time {
-                    return Err(c.invalid("csv.time_unit", format!("\"{u}\""), "\"s\" or \"ms\""));
-                }
-            }
-            csv.time = match (w.time_column, w.sample_rate_hz) {
-                (Some(name), None) => CsvTime::Column {
-                    name,
-                    unit: w.time_unit,
-                },
-                (None, Some(rate_hz)) if rate_hz.is_finite() && rate_hz > 0.0 => {
-                    CsvTime::SampleIndex { rate_hz }
-                }
-                (None, Some(r)) => {
-                    return Err(c.invalid("csv.sample_rate_hz", r, "a sample rate > 0 in Hz"))
-                }
-                (Some(_), Some(_)) => {
-                    return Err(c.invalid(
-                        "csv.time_column",
-                        "(set together with sample_rate_hz)",
-                        "either time_column or sample_rate_hz, not both",
-                    ))
-                }
-                (None, None) => {
-                    return Err(c.invalid(
-                        "csv.time_column",
-                        "(missing)",
-                        "a time column name, or sample_rate_hz for a file without one",
-                    ))
-                }
-            };
-        } else if source == SourceKind::Csv {
-            return Err(c.invalid(
-                "csv",
-                "(missing)",
-                "a [csv] table with at least time_column or sample_rate_hz",
-            ));
+            return Ok(csv);
+        };
+        if let Some(d) = &w.delimiter {
+            csv.delimiter = single_byte(c, "csv.delimiter", d)?;
         }
+        if let Some(d) = &w.decimal {
+            csv.decimal_comma = match d.as_str() {
+                "." => false,
+                "," => true,
+                _ => return Err(c.invalid("csv.decimal", format!("\"{d}\""), "\".\" or \",\"")),
+            };
+            if csv.decimal_comma && csv.delimiter == b',' {
+                return Err(c.invalid(
+                    "csv.decimal",
+                    "\",\"",
+                    "a decimal comma only with another delimiter (set csv.delimiter = \";\")",
+                ));
+            }
+        }
+        if let Some(h) = w.header_row {
+            if h == 0 {
+                return Err(c.invalid("csv.header_row", h, "a 1-based line number >= 1"));
+            }
+            csv.header_row = h;
+        }
+        if let Some(u) = w.units_row {
+            if u == 0 || u == csv.header_row {
+                return Err(c.invalid(
+                    "csv.units_row",
+                    u,
+                    "a 1-based line number other than header_row",
+                ));
+            }
+            csv.units_row = Some(u);
+        }
+        if let Some(u) = w.time_unit {
+            if u.quantity() != Quantity::Time {
+                return Err(c.invalid("csv.time_unit", format!("\"{u}\""), "\"s\" or \"ms\""));
+            }
+        }
+        csv.time = match (w.time_column, w.sample_rate_hz) {
+            (Some(name), None) => CsvTime::Column {
+                name,
+                unit: w.time_unit,
+            },
+            (None, Some(rate_hz)) if rate_hz.is_finite() && rate_hz > 0.0 => {
+                CsvTime::SampleIndex { rate_hz }
+            }
+            (None, Some(r)) => {
+                return Err(c.invalid("csv.sample_rate_hz", r, "a sample rate > 0 in Hz"))
+            }
+            (Some(_), Some(_)) => {
+                return Err(c.invalid(
+                    "csv.time_column",
+                    "(set together with sample_rate_hz)",
+                    "either time_column or sample_rate_hz, not both",
+                ))
+            }
+            (None, None) => {
+                return Err(c.invalid(
+                    "csv.time_column",
+                    "(missing)",
+                    "a time column name, or sample_rate_hz for a file without one",
+                ))
+            }
+        };
+        Ok(csv)
+    }
 
-        // Machine
-        let wm = wire.machine;
+    /// The `[machine]` table: the machine (a bundled scenario's, or all six fields) and the
+    /// added mass `m_a`, kg.
+    fn machine(&self, wm: WireMachine) -> Result<(Machine, f64), LayoutError> {
+        let c = self;
         let mut machine = match &wm.scenario {
             Some(name) => {
                 Scenario::bundled(name)
@@ -725,10 +693,19 @@ impl Layout {
         if added_mass_kg < 0.0 {
             return Err(c.invalid("machine.added_mass_kg", added_mass_kg, "a mass >= 0 kg"));
         }
+        Ok((machine, added_mass_kg))
+    }
 
-        // Accelerometers
+    /// The `[[accelerometer]]` entries: at least three on the plate that span a plane, one on
+    /// the frame.
+    fn accelerometers(
+        &self,
+        wire: Vec<WireAccelerometer>,
+        source: SourceKind,
+    ) -> Result<Vec<Accelerometer>, LayoutError> {
+        let c = self;
         let mut accelerometers = Vec::new();
-        for (i, a) in wire.accelerometer.into_iter().enumerate() {
+        for (i, a) in wire.into_iter().enumerate() {
             let key = format!("accelerometer[{i}] ({})", a.name);
             if accelerometers
                 .iter()
@@ -808,9 +785,12 @@ impl Layout {
                 "one accelerometer on the frame",
             ));
         }
+        Ok(accelerometers)
+    }
 
-        // Proximity
-        let wp = wire.proximity;
+    /// The `[proximity]` table: the sensors, at distinct angles, and how to read their pulses.
+    fn proximity(&self, wp: WireProximity, source: SourceKind) -> Result<Proximity, LayoutError> {
+        let c = self;
         let mut sensors = Vec::new();
         for (i, s) in wp.sensors.into_iter().enumerate() {
             let key = format!("proximity.sensors[{i}] ({})", s.name);
@@ -869,7 +849,60 @@ impl Layout {
                 ))
             }
         };
+        Ok(Proximity {
+            sensors,
+            rotation: wp.rotation,
+            threshold_v,
+            offset_deg,
+        })
+    }
 
+    fn finite(&self, key: &str, v: f64, expected: &str) -> Result<f64, LayoutError> {
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(self.invalid(key, v, expected))
+        }
+    }
+}
+
+fn single_byte(c: &Checker, key: &str, s: &str) -> Result<u8, LayoutError> {
+    let s2 = if s == "\\t" || s == "tab" { "\t" } else { s };
+    match s2.as_bytes() {
+        [b] if b.is_ascii() && *b != b'"' && *b != b'\n' && *b != b'\r' => Ok(*b),
+        _ => Err(c.invalid(
+            key,
+            format!("\"{s}\""),
+            "one ASCII character such as \",\" or \";\" (or \"tab\")",
+        )),
+    }
+}
+
+impl Layout {
+    /// Reads and checks a layout file.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Self, LayoutError> {
+        let path = path.as_ref();
+        let origin = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| LayoutError::Io {
+            origin: origin.clone(),
+            source: e.into(),
+        })?;
+        Self::from_toml_str(&text, &origin)
+    }
+
+    /// Parses and checks layout TOML; `origin` names it in errors.
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, LayoutError> {
+        let wire: Wire = toml::from_str(text).map_err(|e: toml::de::Error| LayoutError::Parse {
+            origin: origin.to_string(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        let c = Checker { origin };
+        let source = wire.source;
+
+        let csv = c.csv_options(wire.csv, source)?;
+        let (machine, added_mass_kg) = c.machine(wire.machine)?;
+        let accelerometers = c.accelerometers(wire.accelerometer, source)?;
+        let proximity = c.proximity(wire.proximity, source)?;
         let load_cell = wire
             .load_cell
             .map(|w| c.channel("load_cell", w, source, Quantity::Force))
@@ -883,12 +916,7 @@ impl Layout {
             machine,
             added_mass_kg,
             accelerometers,
-            proximity: Proximity {
-                sensors,
-                rotation: wp.rotation,
-                threshold_v,
-                offset_deg,
-            },
+            proximity,
             load_cell,
         };
         layout.check_no_channel_twice()?;
