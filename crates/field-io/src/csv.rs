@@ -329,219 +329,43 @@ impl<R: Read> CsvReader<R> {
             .terminator(Terminator::CRLF)
             .from_reader(Tail::new(&mut self.input));
         let mut rec = ByteRecord::new();
-        let malformed = |e: ::csv::Error| {
-            let line = e.position().map(|p| p.line()).unwrap_or(0);
-            match e.into_kind() {
-                ::csv::ErrorKind::Io(io) => CsvError::Io {
-                    file: file.clone(),
-                    source: io.into(),
-                },
-                other => CsvError::Malformed {
-                    file: file.clone(),
-                    line,
-                    message: format!("{other:?}"),
-                },
-            }
+        let head = read_head(&mut rdr, &mut rec, layout, &file)?;
+        let plan = plan_columns(&head, layout, &file)?;
+        let rows = RowParser {
+            file: &file,
+            decimal_comma: opts.decimal_comma,
+            sample_rate_hz: match opts.time {
+                CsvTime::SampleIndex { rate_hz } => Some(rate_hz),
+                CsvTime::Column { .. } => None,
+            },
+            expected_number: if opts.decimal_comma {
+                "a number with a decimal comma, such as 1,25"
+            } else {
+                "a number with a decimal point, such as 1.25"
+            },
         };
-        let last_head = opts.header_row.max(opts.units_row.unwrap_or(0));
-        let mut header: Option<(u64, Vec<String>)> = None;
-        let mut units: Option<(u64, Vec<String>)> = None;
-        let mut line = 0u64;
-        // Header and units rows (records are counted as lines; the header rows carry no quotes
-        // spanning lines in practice, and the csv crate's own line count is used for errors).
-        let mut row = 0usize;
-        while row < last_head {
-            if !rdr.read_byte_record(&mut rec).map_err(malformed)? {
-                return Err(CsvError::TooShort {
-                    file: file.clone(),
-                    line,
-                    expected: format!("the header row (line {}) and units row", opts.header_row),
-                });
-            }
-            row += 1;
-            line = row as u64;
-            if row == 1 && rec.get(0).is_some_and(|f| f.starts_with(b"\x89MCAP")) {
-                return Err(CsvError::McapNotCsv {
-                    file: file.clone(),
-                    layout: layout.origin.clone(),
-                });
-            }
-            let texts = || {
-                rec.iter()
-                    .map(|f| {
-                        String::from_utf8_lossy(f)
-                            .trim_start_matches('\u{feff}')
-                            .to_string()
-                    })
-                    .collect::<Vec<_>>()
-            };
-            if row == opts.header_row {
-                header = Some((line, texts()));
-            } else if Some(row) == opts.units_row {
-                units = Some((line, texts()));
-            }
-        }
-        let (header_line, names) = header.ok_or_else(|| CsvError::TooShort {
-            file: file.clone(),
-            line,
-            expected: "the header row".to_string(),
-        })?;
-        let find = |column: &str, key: &str| -> Result<usize, CsvError> {
-            names
-                .iter()
-                .position(|n| n == column)
-                .ok_or_else(|| CsvError::MissingColumn {
-                    file: file.clone(),
-                    line: header_line,
-                    column: column.to_string(),
-                    key: key.to_string(),
-                    available: names.join(", "),
-                })
-        };
-        let unit_of = |index: usize,
-                       column: &str,
-                       spec_unit: Option<Unit>,
-                       q: Quantity|
-         -> Result<Unit, CsvError> {
-            let from_row = match &units {
-                Some((uline, us)) => {
-                    match us.get(index).map(|s| s.trim()).filter(|s| !s.is_empty()) {
-                        Some(text) => {
-                            let u: Unit = text.parse().map_err(|_: String| CsvError::BadUnit {
-                                file: file.clone(),
-                                line: *uline,
-                                column: column.to_string(),
-                                text: text.to_string(),
-                                expected: format!("one of {}", crate::units::UNIT_SPELLINGS),
-                            })?;
-                            if u.quantity() != q {
-                                return Err(CsvError::BadUnit {
-                                    file: file.clone(),
-                                    line: *uline,
-                                    column: column.to_string(),
-                                    text: text.to_string(),
-                                    expected: format!("a unit of {q}"),
-                                });
-                            }
-                            Some((u, *uline))
-                        }
-                        None => None,
-                    }
-                }
-                None => None,
-            };
-            match (spec_unit, from_row) {
-                (Some(l), Some((f, uline))) if l != f => Err(CsvError::UnitMismatch {
-                    file: file.clone(),
-                    line: uline,
-                    column: column.to_string(),
-                    file_unit: f.to_string(),
-                    layout_unit: l.to_string(),
-                }),
-                (Some(l), _) => Ok(l),
-                (None, Some((f, _))) => Ok(f),
-                (None, None) if q == Quantity::Time => Ok(Unit::Second),
-                (None, None) => Err(CsvError::NoUnit {
-                    file: file.clone(),
-                    column: column.to_string(),
-                }),
-            }
-        };
-
-        // Columns the layout uses, in layout order.
-        let mut cols: Vec<Col> = Vec::new();
-        let mut add = |spec: &ChannelSpec,
-                       key: String,
-                       canonical: String,
-                       q: Quantity|
-         -> Result<(), CsvError> {
-            let column = spec.column.clone().unwrap_or_default();
-            let index = find(&column, &key)?;
-            let unit = unit_of(index, &column, spec.unit, q)?;
-            cols.push(Col {
-                name: column,
-                index,
-                factor: unit.si_factor() * spec.scale * spec.sign,
-                canonical,
-                unit: q.si_symbol(),
-            });
-            Ok(())
-        };
-        for a in &layout.accelerometers {
-            add(
-                &a.vertical,
-                format!("accelerometer {} vertical", a.name),
-                up_name(&a.name),
-                Quantity::Acceleration,
-            )?;
-            if let Some(l) = &a.longitudinal {
-                add(
-                    l,
-                    format!("accelerometer {} longitudinal", a.name),
-                    fwd_name(&a.name),
-                    Quantity::Acceleration,
-                )?;
-            }
-        }
-        for s in &layout.proximity.sensors {
-            add(
-                &s.channel,
-                format!("proximity sensor {}", s.name),
-                prox_name(&s.name),
-                Quantity::Voltage,
-            )?;
-        }
-        if let Some(lc) = &layout.load_cell {
-            add(
-                lc,
-                "load_cell".to_string(),
-                LOAD_CELL.to_string(),
-                Quantity::Force,
-            )?;
-        }
-        let time = match &opts.time {
-            CsvTime::Column { name, unit } => {
-                let index = find(name, "csv.time_column")?;
-                let u = unit_of(index, name, *unit, Quantity::Time)?;
-                Some((index, name.clone(), u))
-            }
-            CsvTime::SampleIndex { .. } => None,
-        };
-        let used: Vec<usize> = cols
-            .iter()
-            .map(|c| c.index)
-            .chain(time.iter().map(|t| t.0))
-            .collect();
-        let unmapped: Vec<String> = names
-            .iter()
-            .enumerate()
-            .filter(|(i, n)| !used.contains(i) && !n.is_empty())
-            .map(|(_, n)| format!("column `{n}`"))
-            .collect();
 
         // Data rows.
-        let mut row_values = vec![0.0; cols.len()];
+        let mut row_values = vec![0.0; plan.cols.len()];
         let mut seen_ns: Option<(i64, i64)> = None;
         let mut prev_s = f64::NEG_INFINITY;
         let mut buf = String::new();
-        let expected_number = if opts.decimal_comma {
-            "a number with a decimal comma, such as 1,25"
-        } else {
-            "a number with a decimal point, such as 1.25"
-        };
         let mut k: u64 = 0;
-        let mut line = last_head as u64;
+        let mut line = head.last_line;
         let mut torn = None;
         // One record ahead: a last row without its line end is a torn one (a logger that lost
         // power mid-row), dropped with a note, not parsed (its cut number may still parse).
         let mut ahead = ByteRecord::new();
-        let mut more = rdr.read_byte_record(&mut ahead).map_err(malformed)?;
+        let mut more = rdr
+            .read_byte_record(&mut ahead)
+            .map_err(|e| malformed(&file, e))?;
         while more {
             std::mem::swap(&mut rec, &mut ahead);
-            more = rdr.read_byte_record(&mut ahead).map_err(malformed)?;
+            more = rdr
+                .read_byte_record(&mut ahead)
+                .map_err(|e| malformed(&file, e))?;
             // Our own count: the csv crate's line of a record is one short after a CRLF.
             line += 1;
-            let line = line;
             if !more && !rdr.get_ref().ends_a_line() {
                 let tail = rdr.get_ref();
                 torn = Some((line, tail.bytes - tail.line_end));
@@ -550,54 +374,7 @@ impl<R: Read> CsvReader<R> {
             if rec.len() == 1 && rec.get(0).is_some_and(|f| f.is_empty()) {
                 continue; // blank line
             }
-            let cell = |index: usize, column: &str| -> Result<&[u8], CsvError> {
-                rec.get(index).ok_or_else(|| CsvError::ShortRow {
-                    file: file.clone(),
-                    line,
-                    got: rec.len(),
-                    column: column.to_string(),
-                    field: index + 1,
-                })
-            };
-            let t_s = match &time {
-                Some((index, name, unit)) => {
-                    let text = cell(*index, name)?;
-                    if text.is_empty() {
-                        return Err(CsvError::MissingTime {
-                            file: file.clone(),
-                            line,
-                            column: name.clone(),
-                            unit: unit.to_string(),
-                        });
-                    }
-                    let v = parse_number(text, opts.decimal_comma, &mut buf)
-                        .filter(|v| v.is_finite())
-                        .ok_or_else(|| CsvError::BadNumber {
-                            file: file.clone(),
-                            line,
-                            column: name.clone(),
-                            field: index + 1,
-                            text: String::from_utf8_lossy(text).to_string(),
-                            expected: format!("a time in {unit}: {expected_number}"),
-                        })?;
-                    let t = unit.to_si(v);
-                    if t.abs() > MAX_TIME_S {
-                        return Err(CsvError::BadNumber {
-                            file: file.clone(),
-                            line,
-                            column: name.clone(),
-                            field: index + 1,
-                            text: String::from_utf8_lossy(text).to_string(),
-                            expected: format!("a time within ±{MAX_TIME_S:e} s"),
-                        });
-                    }
-                    t
-                }
-                None => match opts.time {
-                    CsvTime::SampleIndex { rate_hz } => k as f64 / rate_hz,
-                    CsvTime::Column { .. } => 0.0,
-                },
-            };
+            let t_s = rows.time_s(&rec, line, plan.time.as_ref(), k, &mut buf)?;
             if t_s <= prev_s {
                 return Err(CsvError::TimeBackwards {
                     file: file.clone(),
@@ -618,37 +395,351 @@ impl<R: Read> CsvReader<R> {
                     continue;
                 }
             }
-            for (c, slot) in cols.iter().zip(row_values.iter_mut()) {
-                let text = rec.get(c.index).ok_or_else(|| CsvError::ShortRow {
-                    file: file.clone(),
-                    line,
-                    got: rec.len(),
-                    column: c.name.clone(),
-                    field: c.index + 1,
-                })?;
-                let v = if text.is_empty() {
-                    f64::NAN
-                } else {
-                    parse_number(text, opts.decimal_comma, &mut buf).ok_or_else(|| {
-                        CsvError::BadNumber {
-                            file: file.clone(),
-                            line,
-                            column: c.name.clone(),
-                            field: c.index + 1,
-                            text: String::from_utf8_lossy(text).to_string(),
-                            expected: expected_number.to_string(),
-                        }
-                    })? * c.factor
-                };
-                *slot = v;
-            }
+            rows.values(&rec, line, &plan.cols, &mut row_values, &mut buf)?;
             on_row(t_ns, &row_values);
         }
         Ok(CsvPlan {
-            cols,
-            unmapped,
+            cols: plan.cols,
+            unmapped: plan.unmapped,
             seen_ns,
             torn,
         })
+    }
+}
+
+/// A read error of the csv crate as ours: I/O keeps its source, the rest is malformed CSV.
+fn malformed(file: &str, e: ::csv::Error) -> CsvError {
+    let line = e.position().map(|p| p.line()).unwrap_or(0);
+    match e.into_kind() {
+        ::csv::ErrorKind::Io(io) => CsvError::Io {
+            file: file.to_string(),
+            source: io.into(),
+        },
+        other => CsvError::Malformed {
+            file: file.to_string(),
+            line,
+            message: format!("{other:?}"),
+        },
+    }
+}
+
+/// The header rows: the column names and, if the layout has a units row, the units.
+struct Head {
+    /// Line of the header row.
+    header_line: u64,
+    /// Column names (a BOM stripped).
+    names: Vec<String>,
+    /// Line and texts of the units row.
+    units: Option<(u64, Vec<String>)>,
+    /// Line of the last header row read: the data rows follow.
+    last_line: u64,
+}
+
+/// Reads the header and units rows (records are counted as lines; the header rows carry no
+/// quotes spanning lines in practice, and the csv crate's own line count is used for errors).
+fn read_head<R: Read>(
+    rdr: &mut ::csv::Reader<R>,
+    rec: &mut ByteRecord,
+    layout: &Layout,
+    file: &str,
+) -> Result<Head, CsvError> {
+    let opts = &layout.csv;
+    let last_head = opts.header_row.max(opts.units_row.unwrap_or(0));
+    let mut header: Option<(u64, Vec<String>)> = None;
+    let mut units: Option<(u64, Vec<String>)> = None;
+    let mut line = 0u64;
+    let mut row = 0usize;
+    while row < last_head {
+        if !rdr.read_byte_record(rec).map_err(|e| malformed(file, e))? {
+            return Err(CsvError::TooShort {
+                file: file.to_string(),
+                line,
+                expected: format!("the header row (line {}) and units row", opts.header_row),
+            });
+        }
+        row += 1;
+        line = row as u64;
+        if row == 1 && rec.get(0).is_some_and(|f| f.starts_with(b"\x89MCAP")) {
+            return Err(CsvError::McapNotCsv {
+                file: file.to_string(),
+                layout: layout.origin.clone(),
+            });
+        }
+        let texts = || {
+            rec.iter()
+                .map(|f| {
+                    String::from_utf8_lossy(f)
+                        .trim_start_matches('\u{feff}')
+                        .to_string()
+                })
+                .collect::<Vec<_>>()
+        };
+        if row == opts.header_row {
+            header = Some((line, texts()));
+        } else if Some(row) == opts.units_row {
+            units = Some((line, texts()));
+        }
+    }
+    let (header_line, names) = header.ok_or_else(|| CsvError::TooShort {
+        file: file.to_string(),
+        line,
+        expected: "the header row".to_string(),
+    })?;
+    Ok(Head {
+        header_line,
+        names,
+        units,
+        last_line: last_head as u64,
+    })
+}
+
+/// Which fields of a row the layout reads.
+struct ColumnPlan {
+    /// The signals' columns, in layout order.
+    cols: Vec<Col>,
+    /// The time column: field index, name, unit.
+    time: Option<(usize, String, Unit)>,
+    /// Named columns the layout does not use.
+    unmapped: Vec<String>,
+}
+
+impl Head {
+    /// The field index of `column`; the error names the layout's `key`.
+    fn find(&self, file: &str, column: &str, key: &str) -> Result<usize, CsvError> {
+        self.names
+            .iter()
+            .position(|n| n == column)
+            .ok_or_else(|| CsvError::MissingColumn {
+                file: file.to_string(),
+                line: self.header_line,
+                column: column.to_string(),
+                key: key.to_string(),
+                available: self.names.join(", "),
+            })
+    }
+
+    /// The unit of field `index`: the layout's, else the units row's (they must agree), else
+    /// seconds for the time column.
+    fn unit_of(
+        &self,
+        file: &str,
+        index: usize,
+        column: &str,
+        spec_unit: Option<Unit>,
+        q: Quantity,
+    ) -> Result<Unit, CsvError> {
+        let from_row = match &self.units {
+            Some((uline, us)) => match us.get(index).map(|s| s.trim()).filter(|s| !s.is_empty()) {
+                Some(text) => {
+                    let u: Unit = text.parse().map_err(|_: String| CsvError::BadUnit {
+                        file: file.to_string(),
+                        line: *uline,
+                        column: column.to_string(),
+                        text: text.to_string(),
+                        expected: format!("one of {}", crate::units::UNIT_SPELLINGS),
+                    })?;
+                    if u.quantity() != q {
+                        return Err(CsvError::BadUnit {
+                            file: file.to_string(),
+                            line: *uline,
+                            column: column.to_string(),
+                            text: text.to_string(),
+                            expected: format!("a unit of {q}"),
+                        });
+                    }
+                    Some((u, *uline))
+                }
+                None => None,
+            },
+            None => None,
+        };
+        match (spec_unit, from_row) {
+            (Some(l), Some((f, uline))) if l != f => Err(CsvError::UnitMismatch {
+                file: file.to_string(),
+                line: uline,
+                column: column.to_string(),
+                file_unit: f.to_string(),
+                layout_unit: l.to_string(),
+            }),
+            (Some(l), _) => Ok(l),
+            (None, Some((f, _))) => Ok(f),
+            (None, None) if q == Quantity::Time => Ok(Unit::Second),
+            (None, None) => Err(CsvError::NoUnit {
+                file: file.to_string(),
+                column: column.to_string(),
+            }),
+        }
+    }
+}
+
+/// The header rows to a column plan: every signal of the layout found, with its unit.
+fn plan_columns(head: &Head, layout: &Layout, file: &str) -> Result<ColumnPlan, CsvError> {
+    let mut cols: Vec<Col> = Vec::new();
+    let mut add =
+        |spec: &ChannelSpec, key: String, canonical: String, q: Quantity| -> Result<(), CsvError> {
+            let column = spec.column.clone().unwrap_or_default();
+            let index = head.find(file, &column, &key)?;
+            let unit = head.unit_of(file, index, &column, spec.unit, q)?;
+            cols.push(Col {
+                name: column,
+                index,
+                factor: unit.si_factor() * spec.scale * spec.sign,
+                canonical,
+                unit: q.si_symbol(),
+            });
+            Ok(())
+        };
+    for a in &layout.accelerometers {
+        add(
+            &a.vertical,
+            format!("accelerometer {} vertical", a.name),
+            up_name(&a.name),
+            Quantity::Acceleration,
+        )?;
+        if let Some(l) = &a.longitudinal {
+            add(
+                l,
+                format!("accelerometer {} longitudinal", a.name),
+                fwd_name(&a.name),
+                Quantity::Acceleration,
+            )?;
+        }
+    }
+    for s in &layout.proximity.sensors {
+        add(
+            &s.channel,
+            format!("proximity sensor {}", s.name),
+            prox_name(&s.name),
+            Quantity::Voltage,
+        )?;
+    }
+    if let Some(lc) = &layout.load_cell {
+        add(
+            lc,
+            "load_cell".to_string(),
+            LOAD_CELL.to_string(),
+            Quantity::Force,
+        )?;
+    }
+    let time = match &layout.csv.time {
+        CsvTime::Column { name, unit } => {
+            let index = head.find(file, name, "csv.time_column")?;
+            let u = head.unit_of(file, index, name, *unit, Quantity::Time)?;
+            Some((index, name.clone(), u))
+        }
+        CsvTime::SampleIndex { .. } => None,
+    };
+    let used: Vec<usize> = cols
+        .iter()
+        .map(|c| c.index)
+        .chain(time.iter().map(|t| t.0))
+        .collect();
+    let unmapped: Vec<String> = head
+        .names
+        .iter()
+        .enumerate()
+        .filter(|(i, n)| !used.contains(i) && !n.is_empty())
+        .map(|(_, n)| format!("column `{n}`"))
+        .collect();
+    Ok(ColumnPlan {
+        cols,
+        time,
+        unmapped,
+    })
+}
+
+/// Turns one data row's fields into numbers, with errors that name the line and column.
+struct RowParser<'a> {
+    file: &'a str,
+    decimal_comma: bool,
+    /// Without a time column: the sample rate, Hz (`t = k / rate`).
+    sample_rate_hz: Option<f64>,
+    expected_number: &'static str,
+}
+
+impl RowParser<'_> {
+    /// Field `index` of `rec`, or a short-row error.
+    fn cell<'r>(
+        &self,
+        rec: &'r ByteRecord,
+        line: u64,
+        index: usize,
+        column: &str,
+    ) -> Result<&'r [u8], CsvError> {
+        rec.get(index).ok_or_else(|| CsvError::ShortRow {
+            file: self.file.to_string(),
+            line,
+            got: rec.len(),
+            column: column.to_string(),
+            field: index + 1,
+        })
+    }
+
+    /// The row's time, s: from the time column, or `k / rate` for the `k`-th row.
+    fn time_s(
+        &self,
+        rec: &ByteRecord,
+        line: u64,
+        time: Option<&(usize, String, Unit)>,
+        k: u64,
+        buf: &mut String,
+    ) -> Result<f64, CsvError> {
+        let Some((index, name, unit)) = time else {
+            return Ok(self
+                .sample_rate_hz
+                .map_or(0.0, |rate_hz| k as f64 / rate_hz));
+        };
+        let text = self.cell(rec, line, *index, name)?;
+        if text.is_empty() {
+            return Err(CsvError::MissingTime {
+                file: self.file.to_string(),
+                line,
+                column: name.clone(),
+                unit: unit.to_string(),
+            });
+        }
+        let bad = |expected: String| CsvError::BadNumber {
+            file: self.file.to_string(),
+            line,
+            column: name.clone(),
+            field: index + 1,
+            text: String::from_utf8_lossy(text).to_string(),
+            expected,
+        };
+        let v = parse_number(text, self.decimal_comma, buf)
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| bad(format!("a time in {unit}: {}", self.expected_number)))?;
+        let t = unit.to_si(v);
+        if t.abs() > MAX_TIME_S {
+            return Err(bad(format!("a time within ±{MAX_TIME_S:e} s")));
+        }
+        Ok(t)
+    }
+
+    /// The signals' values in SI into `out` (in the order of `cols`; `NaN` for an empty cell).
+    fn values(
+        &self,
+        rec: &ByteRecord,
+        line: u64,
+        cols: &[Col],
+        out: &mut [f64],
+        buf: &mut String,
+    ) -> Result<(), CsvError> {
+        for (c, slot) in cols.iter().zip(out.iter_mut()) {
+            let text = self.cell(rec, line, c.index, &c.name)?;
+            *slot = if text.is_empty() {
+                f64::NAN
+            } else {
+                parse_number(text, self.decimal_comma, buf).ok_or_else(|| CsvError::BadNumber {
+                    file: self.file.to_string(),
+                    line,
+                    column: c.name.clone(),
+                    field: c.index + 1,
+                    text: String::from_utf8_lossy(text).to_string(),
+                    expected: self.expected_number.to_string(),
+                })? * c.factor
+            };
+        }
+        Ok(())
     }
 }

@@ -727,71 +727,8 @@ impl<B: AsRef<[u8]>> McapReader<B> {
             });
         }
 
-        // Wanted signals in layout order: (key, spec, canonical, quantity).
-        let mut wanted: Vec<(String, &ChannelSpec, String, Quantity)> = Vec::new();
-        for a in &layout.accelerometers {
-            wanted.push((
-                format!("accelerometer {} vertical", a.name),
-                &a.vertical,
-                up_name(&a.name),
-                Quantity::Acceleration,
-            ));
-            if let Some(l) = &a.longitudinal {
-                wanted.push((
-                    format!("accelerometer {} longitudinal", a.name),
-                    l,
-                    fwd_name(&a.name),
-                    Quantity::Acceleration,
-                ));
-            }
-        }
-        for s in &layout.proximity.sensors {
-            wanted.push((
-                format!("proximity sensor {}", s.name),
-                &s.channel,
-                prox_name(&s.name),
-                Quantity::Voltage,
-            ));
-        }
-        if let Some(lc) = &layout.load_cell {
-            wanted.push((
-                "load_cell".to_string(),
-                lc,
-                LOAD_CELL.to_string(),
-                Quantity::Force,
-            ));
-        }
-
-        let mut topics: Vec<Topic> = Vec::new();
-        let mut order: Vec<(usize, usize)> = Vec::new(); // wanted index -> (topic, target)
-        for (_, spec, canonical, q) in &wanted {
-            let topic = spec.topic.clone().unwrap_or_default();
-            let field = spec.field.clone().unwrap_or_default();
-            let ti = match topics.iter().position(|t| t.name == topic) {
-                Some(i) => i,
-                None => {
-                    topics.push(Topic {
-                        name: topic.clone(),
-                        kind: Kind::Json,
-                        targets: Vec::new(),
-                        count: 0,
-                    });
-                    topics.len() - 1
-                }
-            };
-            let unit = spec.unit.map(|u| u.si_factor()).unwrap_or(1.0);
-            topics[ti].targets.push(Target {
-                canonical: canonical.clone(),
-                unit: q.si_symbol(),
-                field,
-                time: spec.time.clone().unwrap_or(McapTime::LogTime),
-                explicit_time: spec.time.is_some(),
-                factor: unit * spec.scale * spec.sign,
-                index: order.len(),
-            });
-            order.push((ti, topics[ti].targets.len() - 1));
-        }
-
+        let wanted = wanted_signals(layout);
+        let mut topics = plan_topics(&wanted);
         let mut seen_kind: Vec<bool> = vec![false; topics.len()];
         let found = walk_messages(data, file, |msg| {
             let Some(ti) = topics.iter().position(|t| t.name == msg.topic) else {
@@ -806,145 +743,253 @@ impl<B: AsRef<[u8]>> McapReader<B> {
                 }
                 seen_kind[ti] = true;
             }
-            let topic = &mut topics[ti];
-            let index = topic.count;
-            topic.count += 1;
-            let bad = |message: String| McapReadError::BadMessage {
-                file: file.to_string(),
-                topic: topic.name.clone(),
-                index,
-                log_time_ns: msg.log_time,
-                message,
-            };
-            match topic.kind {
-                Kind::Imu => {
-                    let imu = Imu::decode(msg.data).map_err(|e: CdrError| bad(e.to_string()))?;
-                    for t in topic.targets.iter_mut() {
-                        let v = imu.field(&t.field).unwrap_or(f64::NAN);
-                        let time = match t.time {
-                            McapTime::HeaderStamp => imu.stamp_ns(),
-                            McapTime::PublishTime => ns_i64(msg.publish_time),
-                            _ => ns_i64(msg.log_time),
-                        };
-                        on_sample(t.index, time, v * t.factor);
-                    }
-                }
-                Kind::Float64 => {
-                    let v = decode_float64(msg.data).map_err(|e| bad(e.to_string()))?;
-                    for t in topic.targets.iter_mut() {
-                        let time = match t.time {
-                            McapTime::PublishTime => ns_i64(msg.publish_time),
-                            _ => ns_i64(msg.log_time),
-                        };
-                        on_sample(t.index, time, v * t.factor);
-                    }
-                }
-                Kind::Json => {
-                    let value: serde_json::Value = serde_json::from_slice(msg.data)
-                        .map_err(|e| bad(format!("not JSON: {e}")))?;
-                    for t in topic.targets.iter_mut() {
-                        let steps = json_path(&t.field).unwrap_or_default();
-                        let v = match json_get(&value, &steps) {
-                            Some(serde_json::Value::Null) => f64::NAN,
-                            Some(x) => x.as_f64().ok_or_else(|| {
-                                bad(format!("field `{}` is {x}, expected a number", t.field))
-                            })?,
-                            None => {
-                                return Err(bad(format!(
-                                    "no field `{}` in {}",
-                                    t.field,
-                                    truncate(&value.to_string())
-                                )))
-                            }
-                        };
-                        let time = match &t.time {
-                            McapTime::JsonField(name) => {
-                                let steps = json_path(name).unwrap_or_default();
-                                let ts = json_get(&value, &steps)
-                                    .and_then(|x| x.as_f64())
-                                    .ok_or_else(|| {
-                                        bad(format!(
-                                            "no time field `{name}` (seconds) in {}",
-                                            truncate(&value.to_string())
-                                        ))
-                                    })?;
-                                if !ts.is_finite() || ts.abs() > MAX_TIME_S {
-                                    return Err(bad(format!(
-                                        "time field `{name}` = {ts} is not a Unix time in seconds (expected within ±{MAX_TIME_S:e} s)"
-                                    )));
-                                }
-                                let whole = ts.floor();
-                                whole as i64 * 1_000_000_000 + ((ts - whole) * 1e9).round() as i64
-                            }
-                            McapTime::PublishTime => ns_i64(msg.publish_time),
-                            _ => ns_i64(msg.log_time),
-                        };
-                        on_sample(t.index, time, v * t.factor);
-                    }
-                }
-            }
-            Ok(())
+            decode_message(&mut topics[ti], msg, file, &mut on_sample)
         })?;
-
-        // A topic missing from a truncated file may be in its lost part: say so.
-        let torn = found.torn.as_ref().map_or_else(String::new, |t| {
-            let note = t.note(0, None);
-            format!(
-                "; the file is truncated at {} ({} bytes of an incomplete record at its end)",
-                note.at, note.bytes_unread
-            )
-        });
-        // Topics of the file: topic -> schema name.
-        let known: BTreeMap<&str, &str> = found
-            .channels
-            .values()
-            .map(|c| (c.topic.as_str(), c.schema.as_str()))
-            .collect();
-        for (key, spec, _, _) in &wanted {
-            let topic = spec.topic.as_deref().unwrap_or_default();
-            if !known.contains_key(topic) {
-                return Err(McapReadError::MissingTopic {
-                    file: file.to_string(),
-                    topic: topic.to_string(),
-                    key: key.clone(),
-                    available: known.keys().cloned().collect::<Vec<_>>().join(", "),
-                    torn: torn.clone(),
-                });
-            }
-        }
-        let unmapped: Vec<String> = known
-            .iter()
-            .filter(|(t, _)| !topics.iter().any(|w| w.name == **t))
-            .map(|(t, s)| format!("topic `{t}` ({s})"))
-            .collect();
-
-        for t in &topics {
-            if t.count == 0 {
-                return Err(McapReadError::Empty {
-                    file: file.to_string(),
-                    topic: t.name.clone(),
-                    torn: torn.clone(),
-                });
-            }
-        }
-        let mut signals: Vec<Option<McapSignal>> = (0..order.len()).map(|_| None).collect();
-        for t in &topics {
-            for tg in &t.targets {
-                signals[tg.index] = Some(McapSignal {
-                    canonical: tg.canonical.clone(),
-                    unit: tg.unit,
-                    source: format!("topic `{}` field `{}`", t.name, tg.field),
-                    topic: t.name.clone(),
-                });
-            }
-        }
-        Ok(McapPlan {
-            signals: signals.into_iter().flatten().collect(),
-            unmapped,
-            metadata: found.metadata,
-            torn: found.torn,
-        })
+        finish_plan(&wanted, &topics, found, file)
     }
+}
+
+/// A signal the layout wants: its layout key, channel, canonical name and quantity.
+struct Wanted<'a> {
+    key: String,
+    spec: &'a ChannelSpec,
+    canonical: String,
+    quantity: Quantity,
+}
+
+/// The layout's signals in layout order (the order of [`RawRecording::channels`]).
+fn wanted_signals(layout: &Layout) -> Vec<Wanted<'_>> {
+    let mut wanted = Vec::new();
+    let mut push = |key: String, spec, canonical, quantity| {
+        wanted.push(Wanted {
+            key,
+            spec,
+            canonical,
+            quantity,
+        })
+    };
+    for a in &layout.accelerometers {
+        push(
+            format!("accelerometer {} vertical", a.name),
+            &a.vertical,
+            up_name(&a.name),
+            Quantity::Acceleration,
+        );
+        if let Some(l) = &a.longitudinal {
+            push(
+                format!("accelerometer {} longitudinal", a.name),
+                l,
+                fwd_name(&a.name),
+                Quantity::Acceleration,
+            );
+        }
+    }
+    for s in &layout.proximity.sensors {
+        push(
+            format!("proximity sensor {}", s.name),
+            &s.channel,
+            prox_name(&s.name),
+            Quantity::Voltage,
+        );
+    }
+    if let Some(lc) = &layout.load_cell {
+        push(
+            "load_cell".to_string(),
+            lc,
+            LOAD_CELL.to_string(),
+            Quantity::Force,
+        );
+    }
+    wanted
+}
+
+/// The wanted signals grouped by topic, in order of first use; each target keeps its index in
+/// layout order. The decoder of a topic is chosen at its first message.
+fn plan_topics(wanted: &[Wanted]) -> Vec<Topic> {
+    let mut topics: Vec<Topic> = Vec::new();
+    for (index, w) in wanted.iter().enumerate() {
+        let spec = w.spec;
+        let topic = spec.topic.clone().unwrap_or_default();
+        let field = spec.field.clone().unwrap_or_default();
+        let ti = match topics.iter().position(|t| t.name == topic) {
+            Some(i) => i,
+            None => {
+                topics.push(Topic {
+                    name: topic.clone(),
+                    kind: Kind::Json,
+                    targets: Vec::new(),
+                    count: 0,
+                });
+                topics.len() - 1
+            }
+        };
+        let unit = spec.unit.map(|u| u.si_factor()).unwrap_or(1.0);
+        topics[ti].targets.push(Target {
+            canonical: w.canonical.clone(),
+            unit: w.quantity.si_symbol(),
+            field,
+            time: spec.time.clone().unwrap_or(McapTime::LogTime),
+            explicit_time: spec.time.is_some(),
+            factor: unit * spec.scale * spec.sign,
+            index,
+        });
+    }
+    topics
+}
+
+/// One message of a wanted topic: every target's sample through `on_sample(index, t_ns, value)`.
+fn decode_message(
+    topic: &mut Topic,
+    msg: &Msg,
+    file: &str,
+    on_sample: &mut impl FnMut(usize, i64, f64),
+) -> Result<(), McapReadError> {
+    let index = topic.count;
+    topic.count += 1;
+    let bad = |message: String| McapReadError::BadMessage {
+        file: file.to_string(),
+        topic: topic.name.clone(),
+        index,
+        log_time_ns: msg.log_time,
+        message,
+    };
+    match topic.kind {
+        Kind::Imu => {
+            let imu = Imu::decode(msg.data).map_err(|e: CdrError| bad(e.to_string()))?;
+            for t in topic.targets.iter_mut() {
+                let v = imu.field(&t.field).unwrap_or(f64::NAN);
+                let time = match t.time {
+                    McapTime::HeaderStamp => imu.stamp_ns(),
+                    McapTime::PublishTime => ns_i64(msg.publish_time),
+                    _ => ns_i64(msg.log_time),
+                };
+                on_sample(t.index, time, v * t.factor);
+            }
+        }
+        Kind::Float64 => {
+            let v = decode_float64(msg.data).map_err(|e| bad(e.to_string()))?;
+            for t in topic.targets.iter_mut() {
+                let time = match t.time {
+                    McapTime::PublishTime => ns_i64(msg.publish_time),
+                    _ => ns_i64(msg.log_time),
+                };
+                on_sample(t.index, time, v * t.factor);
+            }
+        }
+        Kind::Json => {
+            let value: serde_json::Value =
+                serde_json::from_slice(msg.data).map_err(|e| bad(format!("not JSON: {e}")))?;
+            for t in topic.targets.iter_mut() {
+                let steps = json_path(&t.field).unwrap_or_default();
+                let v = match json_get(&value, &steps) {
+                    Some(serde_json::Value::Null) => f64::NAN,
+                    Some(x) => x.as_f64().ok_or_else(|| {
+                        bad(format!("field `{}` is {x}, expected a number", t.field))
+                    })?,
+                    None => {
+                        return Err(bad(format!(
+                            "no field `{}` in {}",
+                            t.field,
+                            truncate(&value.to_string())
+                        )))
+                    }
+                };
+                let time = match &t.time {
+                    McapTime::JsonField(name) => {
+                        let steps = json_path(name).unwrap_or_default();
+                        let ts = json_get(&value, &steps)
+                            .and_then(|x| x.as_f64())
+                            .ok_or_else(|| {
+                                bad(format!(
+                                    "no time field `{name}` (seconds) in {}",
+                                    truncate(&value.to_string())
+                                ))
+                            })?;
+                        if !ts.is_finite() || ts.abs() > MAX_TIME_S {
+                            return Err(bad(format!(
+                                "time field `{name}` = {ts} is not a Unix time in seconds (expected within ±{MAX_TIME_S:e} s)"
+                            )));
+                        }
+                        let whole = ts.floor();
+                        whole as i64 * 1_000_000_000 + ((ts - whole) * 1e9).round() as i64
+                    }
+                    McapTime::PublishTime => ns_i64(msg.publish_time),
+                    _ => ns_i64(msg.log_time),
+                };
+                on_sample(t.index, time, v * t.factor);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// After the pass: every wanted topic present and not empty, the unused topics, the signals
+/// in layout order.
+fn finish_plan(
+    wanted: &[Wanted],
+    topics: &[Topic],
+    found: Channels,
+    file: &str,
+) -> Result<McapPlan, McapReadError> {
+    // A topic missing from a truncated file may be in its lost part: say so.
+    let torn = found.torn.as_ref().map_or_else(String::new, |t| {
+        let note = t.note(0, None);
+        format!(
+            "; the file is truncated at {} ({} bytes of an incomplete record at its end)",
+            note.at, note.bytes_unread
+        )
+    });
+    // Topics of the file: topic -> schema name.
+    let known: BTreeMap<&str, &str> = found
+        .channels
+        .values()
+        .map(|c| (c.topic.as_str(), c.schema.as_str()))
+        .collect();
+    for w in wanted {
+        let (key, spec) = (&w.key, w.spec);
+        let topic = spec.topic.as_deref().unwrap_or_default();
+        if !known.contains_key(topic) {
+            return Err(McapReadError::MissingTopic {
+                file: file.to_string(),
+                topic: topic.to_string(),
+                key: key.clone(),
+                available: known.keys().cloned().collect::<Vec<_>>().join(", "),
+                torn: torn.clone(),
+            });
+        }
+    }
+    let unmapped: Vec<String> = known
+        .iter()
+        .filter(|(t, _)| !topics.iter().any(|w| w.name == **t))
+        .map(|(t, s)| format!("topic `{t}` ({s})"))
+        .collect();
+
+    for t in topics {
+        if t.count == 0 {
+            return Err(McapReadError::Empty {
+                file: file.to_string(),
+                topic: t.name.clone(),
+                torn: torn.clone(),
+            });
+        }
+    }
+    let mut signals: Vec<Option<McapSignal>> = (0..wanted.len()).map(|_| None).collect();
+    for t in topics {
+        for tg in &t.targets {
+            signals[tg.index] = Some(McapSignal {
+                canonical: tg.canonical.clone(),
+                unit: tg.unit,
+                source: format!("topic `{}` field `{}`", t.name, tg.field),
+                topic: t.name.clone(),
+            });
+        }
+    }
+    Ok(McapPlan {
+        signals: signals.into_iter().flatten().collect(),
+        unmapped,
+        metadata: found.metadata,
+        torn: found.torn,
+    })
 }
 
 /// The first line of `data` (at most 60 characters) when it reads as text: printable UTF-8 with
