@@ -457,7 +457,88 @@ pub fn fit(
     opts: &FitOptions,
 ) -> Result<FitResult, CompareError> {
     w.validate()?;
-    let fit_err = |why: String| CompareError::Fit { why };
+    check_options(opts)?;
+    let base = model_params(start, w, &opts.compare);
+    base.validate()
+        .map_err(|e| fit_err(format!("start: {e}")))?;
+    let base_offset = opts.compare.phase_offset_rad;
+    let which = &opts.params;
+    let bounds = Bounds::around(&base, base_offset, opts)?;
+    let stride = w.time_s.len().div_ceil(opts.max_samples.max(16));
+    let wd = w.decimated(stride);
+    let peak_n = finite_range(&wd.soil_force_n).1;
+    if peak_n.is_nan() || peak_n <= 0.0 {
+        return Err(fit_err(
+            "the measured soil force never rises above 0 N in the window; expected contact".into(),
+        ));
+    }
+    let pb = Problem {
+        base,
+        base_offset,
+        w: &wd,
+        which,
+        lo: bounds.lo,
+        hi: bounds.hi,
+        peak_n,
+        opts: &opts.compare,
+        first_error: std::sync::Mutex::new(None),
+    };
+    let starts = start_points(&pb, &bounds.x0, opts);
+    let run = |x: &Vec<f64>| run_lm(&pb, x, opts.max_iterations);
+    #[cfg(feature = "parallel")]
+    let runs: Vec<_> = {
+        use rayon::prelude::*;
+        starts.par_iter().map(run).collect()
+    };
+    #[cfg(not(feature = "parallel"))]
+    let runs: Vec<_> = starts.iter().map(run).collect();
+    let n = pb.w.soil_force_n.iter().filter(|v| v.is_finite()).count();
+    let outcomes = start_outcomes(which, &runs, &starts, n);
+    let mut evaluations: usize = runs.iter().map(|r| r.3).sum();
+    let best = (0..runs.len())
+        .min_by(|&a, &b| runs[a].1.total_cmp(&runs[b].1))
+        .expect("at least one start");
+    let (xb, cost_b, _, _) = &runs[best];
+    if !cost_b.is_finite() {
+        let first = pb
+            .first_error
+            .lock()
+            .ok()
+            .and_then(|e| e.clone())
+            .unwrap_or_else(|| "the simulated force was not finite at the window's samples".into());
+        return Err(fit_err(format!(
+            "the simulation failed from every start; check the start parameters (first failure: {first})"
+        )));
+    }
+    let spread = uncertainties(&pb, xb, n, &mut evaluations);
+    let (fitted, offset) = pb.apply(xb);
+    let copts = CompareOptions {
+        phase_offset_rad: offset,
+        ..opts.compare
+    };
+    let comparison = compare_params(&fitted, w, &copts)?;
+    let (reproduced, verdict) = verdict(&comparison, &spread.estimates, opts);
+    Ok(FitResult {
+        params: fitted,
+        phase_offset_rad: offset,
+        estimates: spread.estimates,
+        correlation: spread.correlation,
+        noise_inflation: spread.inflation,
+        starts: outcomes,
+        evaluations,
+        samples: n,
+        comparison,
+        reproduced,
+        verdict,
+    })
+}
+
+fn fit_err(why: String) -> CompareError {
+    CompareError::Fit { why }
+}
+
+/// Step 1: the options make a fit (parameters named once, a bound factor above 1).
+fn check_options(opts: &FitOptions) -> Result<(), CompareError> {
     if opts.params.is_empty() {
         return Err(fit_err(
             "no parameters to fit; expected some of k_e, c_e, k_p, m_a, phase_offset".into(),
@@ -474,58 +555,62 @@ pub fn fit(
             opts.bound_factor
         )));
     }
-    let base = model_params(start, w, &opts.compare);
-    base.validate()
-        .map_err(|e| fit_err(format!("start: {e}")))?;
-    let base_offset = opts.compare.phase_offset_rad;
-    let which = &opts.params;
-    let mut x0 = Vec::new();
-    let (mut lo, mut hi) = (Vec::new(), Vec::new());
-    for &fp in which {
-        let v = fp.get(&base, base_offset);
-        match fp {
-            FitParam::PlasticStiffness if !v.is_finite() => {
-                return Err(fit_err(
-                    "k_p is infinite (elastic soil) in the start; expected a finite k_p to start from, e.g. 2e8 N/m".into(),
-                ))
+    Ok(())
+}
+
+/// The start and the box of the search, in the parameters' internal coordinates.
+struct Bounds {
+    x0: Vec<f64>,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+}
+
+impl Bounds {
+    /// Step 2: the start point and its bounds: a factor either side for the soil, 0 to twice
+    /// (at least +500 kg) for `m_a`, `phase_bound_rad` either side for the offset.
+    fn around(
+        base: &ModelParams,
+        base_offset: f64,
+        opts: &FitOptions,
+    ) -> Result<Self, CompareError> {
+        let mut b = Bounds {
+            x0: Vec::new(),
+            lo: Vec::new(),
+            hi: Vec::new(),
+        };
+        for &fp in &opts.params {
+            let v = fp.get(base, base_offset);
+            match fp {
+                FitParam::PlasticStiffness if !v.is_finite() => {
+                    return Err(fit_err(
+                        "k_p is infinite (elastic soil) in the start; expected a finite k_p to start from, e.g. 2e8 N/m".into(),
+                    ))
+                }
+                FitParam::AddedMass => {
+                    b.lo.push(0.0);
+                    b.hi.push(fp.to_x((2.0 * v).max(v + 500.0)));
+                }
+                FitParam::PhaseOffset => {
+                    b.lo.push(v - opts.phase_bound_rad);
+                    b.hi.push(v + opts.phase_bound_rad);
+                }
+                _ => {
+                    b.lo.push(fp.to_x(v / opts.bound_factor));
+                    b.hi.push(fp.to_x(v * opts.bound_factor));
+                }
             }
-            FitParam::AddedMass => {
-                lo.push(0.0);
-                hi.push(fp.to_x((2.0 * v).max(v + 500.0)));
-            }
-            FitParam::PhaseOffset => {
-                lo.push(v - opts.phase_bound_rad);
-                hi.push(v + opts.phase_bound_rad);
-            }
-            _ => {
-                lo.push(fp.to_x(v / opts.bound_factor));
-                hi.push(fp.to_x(v * opts.bound_factor));
-            }
+            b.x0.push(fp.to_x(v));
         }
-        x0.push(fp.to_x(v));
+        Ok(b)
     }
-    let stride = w.time_s.len().div_ceil(opts.max_samples.max(16));
-    let wd = w.decimated(stride);
-    let peak_n = finite_range(&wd.soil_force_n).1;
-    if peak_n.is_nan() || peak_n <= 0.0 {
-        return Err(fit_err(
-            "the measured soil force never rises above 0 N in the window; expected contact".into(),
-        ));
-    }
-    let pb = Problem {
-        base,
-        base_offset,
-        w: &wd,
-        which,
-        lo,
-        hi,
-        peak_n,
-        opts: &opts.compare,
-        first_error: std::sync::Mutex::new(None),
-    };
-    let starts: Vec<Vec<f64>> = (0..opts.starts.max(1))
+}
+
+/// Step 3: the starts of the multi-start search, spread around `x0` and clamped to the box.
+fn start_points(pb: &Problem<'_>, x0: &[f64], opts: &FitOptions) -> Vec<Vec<f64>> {
+    (0..opts.starts.max(1))
         .map(|s| {
-            let mut x: Vec<f64> = which
+            let mut x: Vec<f64> = pb
+                .which
                 .iter()
                 .enumerate()
                 .map(|(k, &fp)| {
@@ -545,27 +630,28 @@ pub fn fit(
             pb.clamp(&mut x);
             x
         })
-        .collect();
-    let run = |x: &Vec<f64>| run_lm(&pb, x, opts.max_iterations);
-    #[cfg(feature = "parallel")]
-    let runs: Vec<_> = {
-        use rayon::prelude::*;
-        starts.par_iter().map(run).collect()
+        .collect()
+}
+
+/// Step 4: every start's outcome, best first (`runs` as [`run_lm`] returns them, `n` the
+/// residual's samples).
+fn start_outcomes(
+    which: &[FitParam],
+    runs: &[(Vec<f64>, f64, usize, usize)],
+    starts: &[Vec<f64>],
+    n: usize,
+) -> Vec<StartOutcome> {
+    let vals = |x: &[f64]| {
+        which
+            .iter()
+            .zip(x)
+            .map(|(fp, v)| fp.value_of(*v))
+            .collect::<Vec<_>>()
     };
-    #[cfg(not(feature = "parallel"))]
-    let runs: Vec<_> = starts.iter().map(run).collect();
-    let n = pb.w.soil_force_n.iter().filter(|v| v.is_finite()).count();
     let mut outcomes: Vec<(f64, StartOutcome)> = runs
         .iter()
-        .zip(&starts)
+        .zip(starts)
         .map(|((x, cost, it, ev), s0)| {
-            let vals = |x: &[f64]| {
-                which
-                    .iter()
-                    .zip(x)
-                    .map(|(fp, v)| fp.value_of(*v))
-                    .collect::<Vec<_>>()
-            };
             (
                 *cost,
                 StartOutcome {
@@ -578,26 +664,24 @@ pub fn fit(
             )
         })
         .collect();
-    let mut evaluations: usize = runs.iter().map(|r| r.3).sum();
-    let best = (0..runs.len())
-        .min_by(|&a, &b| runs[a].1.total_cmp(&runs[b].1))
-        .expect("at least one start");
-    let (xb, cost_b, _, _) = &runs[best];
-    if !cost_b.is_finite() {
-        let first = pb
-            .first_error
-            .lock()
-            .ok()
-            .and_then(|e| e.clone())
-            .unwrap_or_else(|| "the simulated force was not finite at the window's samples".into());
-        return Err(fit_err(format!(
-            "the simulation failed from every start; check the start parameters (first failure: {first})"
-        )));
-    }
-    // Uncertainties from the Jacobian at the optimum.
+    outcomes.sort_by(|a, b| a.0.total_cmp(&b.0));
+    outcomes.into_iter().map(|o| o.1).collect()
+}
+
+/// The estimates with their standard errors and correlations.
+struct Spread {
+    estimates: Vec<Estimate>,
+    correlation: Vec<Vec<f64>>,
+    inflation: f64,
+}
+
+/// Step 5: uncertainties from the Jacobian at the optimum `xb`, inflated for the residual's
+/// lag-1 autocorrelation; counts its evaluations into `evaluations`.
+fn uncertainties(pb: &Problem<'_>, xb: &[f64], n: usize, evaluations: &mut usize) -> Spread {
+    let which = pb.which;
     let rb = pb.residuals(xb).expect("the optimum evaluated before");
-    evaluations += 1;
-    let jac = pb.jacobian(xb, &rb, &mut evaluations);
+    *evaluations += 1;
+    let jac = pb.jacobian(xb, &rb, evaluations);
     let m = which.len();
     let dof = (n as f64 - m as f64).max(1.0);
     let s2 = rb.norm_squared() / dof;
@@ -610,7 +694,6 @@ pub fn fit(
         .map(|j| j.transpose() * j)
         .and_then(|a| a.try_inverse())
         .map(|inv| inv * (s2 * inflation));
-    let (fitted, offset) = pb.apply(xb);
     let estimates: Vec<Estimate> = which
         .iter()
         .enumerate()
@@ -629,7 +712,7 @@ pub fn fit(
                 param: fp,
                 name: fp.name(),
                 unit: fp.unit(),
-                start: fp.get(&base, base_offset),
+                start: fp.get(&pb.base, pb.base_offset),
                 value,
                 std_error,
                 at_bound: (xb[k] - pb.lo[k]).abs() < 1e-6 * span
@@ -647,11 +730,16 @@ pub fn fit(
                 .collect()
         })
         .collect();
-    let copts = CompareOptions {
-        phase_offset_rad: offset,
-        ..opts.compare
-    };
-    let comparison = compare_params(&fitted, w, &copts)?;
+    Spread {
+        estimates,
+        correlation,
+        inflation,
+    }
+}
+
+/// Step 6: reproduced or not (same mode and RMS error within the limit), and the sentence
+/// that says so.
+fn verdict(comparison: &Comparison, estimates: &[Estimate], opts: &FitOptions) -> (bool, String) {
     let rms = comparison.agreement.rms_error_rel;
     let reproduced = comparison.modes_equal && rms <= opts.reproduced_rms_rel;
     let at_bound: Vec<&str> = estimates
@@ -689,20 +777,7 @@ pub fn fit(
             100.0 * opts.reproduced_rms_rel
         )
     };
-    outcomes.sort_by(|a, b| a.0.total_cmp(&b.0));
-    Ok(FitResult {
-        params: fitted,
-        phase_offset_rad: offset,
-        estimates,
-        correlation,
-        noise_inflation: inflation,
-        starts: outcomes.into_iter().map(|o| o.1).collect(),
-        evaluations,
-        samples: n,
-        comparison,
-        reproduced,
-        verdict,
-    })
+    (reproduced, verdict)
 }
 
 #[cfg(test)]
