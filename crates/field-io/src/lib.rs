@@ -93,6 +93,7 @@ pub mod orbit;
 pub mod plausible;
 pub mod recording;
 pub mod signal;
+#[cfg(feature = "synth")]
 pub mod synth;
 pub mod timeline;
 pub mod units;
