@@ -7,7 +7,7 @@
 #   fuzz/run.sh 60
 #
 # Installs cargo-fuzz from crates.io if it is missing, writes seed inputs (small synthetic
-# recordings and their layouts) to fuzz/seeds/ with `cargo run --example fuzz_seeds`, the bundled
+# recordings and their layouts) to fuzz/seeds/ with `cargo run -p compactor-tools --bin fuzz_seeds`, the bundled
 # scenarios (scenarios/*.toml, also with overrides after a NUL byte) and the journal kept in
 # crates/compactor-cli/tests/data/journal/, keeps what the fuzzer finds in fuzz/corpus/<target>/
 # and crash reproducers in fuzz/artifacts/<target>/.
@@ -35,7 +35,7 @@ if ! cargo fuzz --version >/dev/null 2>&1; then
 fi
 command -v c++ >/dev/null 2>&1 || { echo "fuzz: libfuzzer-sys needs a C++ compiler (c++)" >&2; exit 2; }
 
-cargo run --quiet --release -p field-io --example fuzz_seeds -- "$fuzz_dir/seeds" || exit 2
+cargo run --quiet --release -p compactor-tools --bin fuzz_seeds -- "$fuzz_dir/seeds" || exit 2
 # The scenario parser: the bundled scenarios, and each with overrides (after a NUL byte, one
 # `key=value` a line). The journal reader: a small journal kept (and checked) by the CLI's tests.
 mkdir -p "$fuzz_dir/seeds/scenario_toml" "$fuzz_dir/seeds/journal" || exit 2

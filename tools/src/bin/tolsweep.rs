@@ -1,6 +1,6 @@
 //! Step counts and event times of a 200-period frame-1 run against the tolerances.
 //!
-//! `cargo run --release -p compactor-core --example tolsweep`
+//! `cargo run --release -p compactor-tools --bin tolsweep`
 
 use compactor_core::ode::Tolerances;
 use compactor_core::simulate::{EventLog, Simulation};

@@ -1,6 +1,6 @@
 //! Cells whose verdict depends on the chunk size of the classification (a robustness check).
 //!
-//! `cargo run --release -p compactor-core --example chunkdiff`
+//! `cargo run --release -p compactor-tools --bin chunkdiff`
 
 use compactor_core::map::{Axis, AxisParam, MapSpec, StandardBuilder};
 use compactor_core::modes::ClassifyOptions;

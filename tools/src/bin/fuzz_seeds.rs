@@ -3,7 +3,7 @@
 //! layouts that the targets' fixed layouts read without error, so the fuzzer starts deep inside
 //! the readers.
 //!
-//! `cargo run --release -p field-io --example fuzz_seeds -- fuzz/seeds`
+//! `cargo run --release -p compactor-tools --bin fuzz_seeds -- fuzz/seeds`
 //!
 //! A CSV seed's first byte picks the layout variant of the `csv` target (see
 //! `fuzz/fuzz_targets/csv.rs`); 0 is the DAQ layout of `layouts/lane2_pass1.toml`.
@@ -26,7 +26,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for sub in ["layout_toml", "csv", "mcap"] {
         std::fs::create_dir_all(dir.join(sub))?;
     }
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
     for l in ["lane2_pass1.toml", "lane2_pass2.toml"] {
         std::fs::copy(
             root.join("layouts").join(l),

@@ -1,6 +1,6 @@
 //! Per-period peak force and threshold crossings of a recording's reconstructed soil force.
 //!
-//! `cargo run --release -p field-io --example periods -- REC LAYOUT T0 T1`
+//! `cargo run --release -p compactor-tools --bin periods -- REC LAYOUT T0 T1`
 
 fn main() {
     let a: Vec<String> = std::env::args().collect();

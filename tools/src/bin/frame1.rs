@@ -1,6 +1,6 @@
 //! Runs bundled frame 1 at a given static load and prints counts and the last periods.
 //!
-//! `cargo run --release -p compactor-core --example frame1 -- 250 [frame1 [bare]]`
+//! `cargo run --release -p compactor-tools --bin frame1 -- 250 [frame1 [bare]]`
 
 use compactor_core::ode::Tolerances;
 use compactor_core::simulate::{EventLog, PeriodStats, Simulation};

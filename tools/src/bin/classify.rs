@@ -1,6 +1,6 @@
 //! Classifies a bundled scenario over a list of static loads.
 //!
-//! `cargo run --release -p compactor-core --example classify -- frame1 0 250 500 1000`
+//! `cargo run --release -p compactor-tools --bin classify -- frame1 0 250 500 1000`
 
 use compactor_core::modes::{classify, ClassifyOptions};
 use compactor_core::ode::Tolerances;

@@ -1,6 +1,6 @@
 //! Parse throughput of the CSV and MCAP readers on large synthetic recordings (issue 4, "Bench").
 //!
-//! `cargo run --release -p field-io --example parse_throughput -- [CSV_MB] [MCAP_SECONDS] [DIR] [--full]`
+//! `cargo run --release -p compactor-tools --bin parse_throughput -- [CSV_MB] [MCAP_SECONDS] [DIR] [--full]`
 //! (defaults 1000 MB, 60 s, the system temp folder). The CSV is a 10 s DAQ export from
 //! [`field_io::synth`] (semicolon, decimal comma, 21 columns, 15 used) tiled with a running time
 //! column up to `CSV_MB`; the MCAP is a ROS 2 log of `MCAP_SECONDS` synthesised in one piece

@@ -1,7 +1,7 @@
 //! Cost per mode over a coarse version of the first map a user runs (frame 1, 20-70 Hz,
 //! 0-3000 kg, k_e 2.5e7-1.5e8): counts, mean periods and time per cell, by mode.
 //!
-//! `cargo run --release -p compactor-core --example mapstat -- [freq_step] [load_step] [n_k]`
+//! `cargo run --release -p compactor-tools --bin mapstat -- [freq_step] [load_step] [n_k]`
 
 use std::collections::BTreeMap;
 use std::sync::Mutex;
