@@ -1,7 +1,7 @@
 //! # compactor-core
 //!
-//! Vibratory plate compactors on elastic-plastic soil: the model of the project's
-//! `docs/model.md`, an adaptive Dormand–Prince 5(4) integrator with dense output and event
+//! Vibratory plate compactors on elastic-plastic soil: the model of [`docs::model`] (equations,
+//! soil law, events, modes, integrator), an adaptive Dormand–Prince 5(4) integrator with dense output and event
 //! location, steady-state operating-mode classification and mode maps. No I/O: nothing here
 //! reads files or prints.
 //!
@@ -35,6 +35,7 @@
 
 pub mod compare;
 pub mod cone;
+pub mod docs;
 pub mod fit;
 pub mod map;
 pub mod model;
