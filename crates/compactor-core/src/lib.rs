@@ -33,6 +33,8 @@
 //! println!("peak soil force {:.0} kN", c.peak_force_n / 1e3);
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod compare;
 pub mod cone;
 pub mod docs;

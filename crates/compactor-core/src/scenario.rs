@@ -53,23 +53,45 @@ pub const ALIASES: &[(&str, &str)] = &[
 pub enum ScenarioError {
     /// Not valid TOML, an unknown key, a missing key or a value of the wrong type.
     #[error("{origin}: {message}")]
-    Parse { origin: String, message: String },
+    Parse {
+        /// Where the text came from (a file path or the name given).
+        origin: String,
+        /// What is wrong.
+        message: String,
+    },
     /// A value out of range.
     #[error("{origin}: {source}")]
     Invalid {
+        /// Where the text came from (a file path or the name given).
         origin: String,
         #[source]
+        /// The parameter check that failed.
         source: ParamError,
     },
     /// The soil section is missing or gives both a direct and a cone soil.
     #[error("{origin}: [soil]: {message}")]
-    Soil { origin: String, message: String },
+    Soil {
+        /// Where the text came from (a file path or the name given).
+        origin: String,
+        /// What is wrong.
+        message: String,
+    },
     /// An override `key=value` that cannot be applied.
     #[error("override `{text}`: {message}")]
-    Override { text: String, message: String },
+    Override {
+        /// The override as given (`KEY=VALUE`).
+        text: String,
+        /// What is wrong.
+        message: String,
+    },
     /// No bundled scenario of that name.
     #[error("no bundled scenario `{name}` (bundled: {available})")]
-    UnknownBundled { name: String, available: String },
+    UnknownBundled {
+        /// The name asked for.
+        name: String,
+        /// The bundled names, comma-separated.
+        available: String,
+    },
 }
 
 #[derive(Debug, Deserialize)]

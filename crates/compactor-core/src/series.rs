@@ -11,20 +11,38 @@ use thiserror::Error;
 pub enum SeriesError {
     /// The time axis has a non-finite value.
     #[error("time axis: sample {index} is {value} (expected a finite time in s)")]
-    NonFiniteTime { index: usize, value: f64 },
+    NonFiniteTime {
+        /// The sample, 0-based.
+        index: usize,
+        /// Its time value, s.
+        value: f64,
+    },
     /// The time axis does not increase strictly.
     #[error("time axis: sample {index} at t = {t_s} s does not come after {prev_s} s (time must increase strictly)")]
-    NotIncreasing { index: usize, t_s: f64, prev_s: f64 },
+    NotIncreasing {
+        /// The sample, 0-based.
+        index: usize,
+        /// Its time, s.
+        t_s: f64,
+        /// The time of the sample before, s.
+        prev_s: f64,
+    },
     /// A channel's length differs from the time axis'.
     #[error("channel `{name}`: {got} values for {expected} time samples")]
     LengthMismatch {
+        /// The channel.
         name: String,
+        /// Its number of values.
         got: usize,
+        /// The number of time samples.
         expected: usize,
     },
     /// Two channels with one name.
     #[error("channel `{name}` is already present")]
-    DuplicateChannel { name: String },
+    DuplicateChannel {
+        /// The channel.
+        name: String,
+    },
 }
 
 /// One named signal with its unit (SI symbols: `N`, `m`, `m/s`, `m/s^2`, `rad`, `Hz`, `-`).

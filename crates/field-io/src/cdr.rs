@@ -13,21 +13,34 @@ use thiserror::Error;
 pub enum CdrError {
     /// Shorter than the 4-byte encapsulation header.
     #[error("{len} bytes, shorter than the 4-byte CDR encapsulation header")]
-    NoHeader { len: usize },
+    NoHeader {
+        /// Length of the message, bytes.
+        len: usize,
+    },
     /// An encapsulation this decoder does not read.
     #[error("encapsulation {id:#06x} is not plain CDR (expected 0x0000 big endian or 0x0001 little endian)")]
-    Encapsulation { id: u16 },
+    Encapsulation {
+        /// The encapsulation identifier found.
+        id: u16,
+    },
     /// The message ends inside a field.
     #[error("message ends at byte {len} inside `{field}` (needs {needed} bytes from byte {at})")]
     Truncated {
+        /// The message field being read.
         field: &'static str,
+        /// Where the field starts, bytes from the start.
         at: usize,
+        /// Bytes the field needs.
         needed: usize,
+        /// Length of the message, bytes.
         len: usize,
     },
     /// A string that is not NUL-terminated UTF-8.
     #[error("`{field}` is not a NUL-terminated UTF-8 string")]
-    BadString { field: &'static str },
+    BadString {
+        /// The message field being read.
+        field: &'static str,
+    },
 }
 
 /// Reads CDR primitives with alignment from a message body.

@@ -34,13 +34,24 @@ pub struct PulseEvent {
 #[derive(Debug, Clone, PartialEq)]
 pub enum PulseEventKind {
     /// `count` pulses missing, the first of them from `sensor` (angle interpolated across).
-    Missing { sensor: String, count: usize },
+    Missing {
+        /// The proximity sensor.
+        sensor: String,
+        /// Pulses missing.
+        count: usize,
+    },
     /// A second pulse of `sensor` where one was expected (the worse-timed one dropped).
-    Doubled { sensor: String },
+    Doubled {
+        /// The proximity sensor.
+        sensor: String,
+    },
     /// A step that disagrees with the speed by more than half a sensor spacing (kept).
     Irregular {
+        /// The proximity sensor.
         sensor: String,
+        /// The angle step between the pulses seen, deg.
         step_deg: f64,
+        /// The step the layout's sensor angles give, deg.
         expected_deg: f64,
     },
 }
@@ -84,10 +95,20 @@ pub struct AngleTrack {
 pub enum ExciterError {
     /// Too few pulses.
     #[error("proximity sensors: {found} pulses in all (expected at least 8; is the threshold {threshold}?)")]
-    TooFewPulses { found: usize, threshold: String },
+    TooFewPulses {
+        /// What the pulses say.
+        found: usize,
+        /// The pulse threshold used.
+        threshold: String,
+    },
     /// The pulse order contradicts the layout's sense of rotation.
     #[error("proximity sensors: the pulse order says the rotation is {found:?}, the layout says {layout:?} (check proximity.rotation or the sensors' angle_deg)")]
-    RotationMismatch { found: Rotation, layout: Rotation },
+    RotationMismatch {
+        /// What the pulses say.
+        found: Rotation,
+        /// What the layout says.
+        layout: Rotation,
+    },
     /// A proximity signal is missing from the recording.
     #[error("proximity sensor `{0}`: no signal in the recording")]
     NoSignal(String),

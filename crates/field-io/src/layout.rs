@@ -82,21 +82,34 @@ pub enum LayoutError {
     },
     /// Not TOML, an unknown key, a missing key or a value of the wrong type.
     #[error("{origin}: {message}")]
-    Parse { origin: String, message: String },
+    Parse {
+        /// Where the text came from (a file path or the name given).
+        origin: String,
+        /// What the TOML parser said.
+        message: String,
+    },
     /// One column (CSV) or topic field (MCAP) mapped to two signals.
     #[error("{origin}: {channel} is mapped twice: to {first} and to {second} (a column or topic field carries one sensor's signal)")]
     Duplicate {
+        /// Where the text came from (a file path or the name given).
         origin: String,
+        /// The column or topic field.
         channel: String,
+        /// The layout key that maps it first.
         first: String,
+        /// The layout key that maps it again.
         second: String,
     },
     /// A value that parses but makes no sense.
     #[error("{origin}: `{key}` = {value}: expected {expected}")]
     Invalid {
+        /// Where the text came from (a file path or the name given).
         origin: String,
+        /// The layout key.
         key: String,
+        /// The value given.
         value: String,
+        /// What was expected.
         expected: String,
     },
 }

@@ -79,6 +79,8 @@
 //! With a real file: `let rec = field_io::open("pass1.csv", &layout)?;` then
 //! `rec.forces(&ForceOptions::default())?.series` holds `F_b`.
 
+#![warn(missing_docs)]
+
 pub mod atomic;
 pub mod cdr;
 pub mod csv;
@@ -130,18 +132,32 @@ pub enum Error {
     Exciter(#[from] ExciterError),
     /// Signals missing or not overlapping.
     #[error("{origin}: {why}")]
-    NoData { origin: String, why: String },
+    NoData {
+        /// Where the text came from (a file path or the name given).
+        origin: String,
+        /// Why there is nothing to work on, or why it cannot be done.
+        why: String,
+    },
     /// A processing option outside what the recording allows.
     #[error("{origin}: {option} = {value}: expected {expected}")]
     Option {
+        /// Where the text came from (a file path or the name given).
         origin: String,
+        /// The option.
         option: String,
+        /// The value given.
         value: String,
+        /// What was expected.
         expected: String,
     },
     /// The ring offset cannot be calibrated from this recording.
     #[error("{origin}: cannot calibrate the proximity ring offset: {why}")]
-    Calibration { origin: String, why: String },
+    Calibration {
+        /// Where the text came from (a file path or the name given).
+        origin: String,
+        /// Why there is nothing to work on, or why it cannot be done.
+        why: String,
+    },
 }
 
 /// An operating-system I/O error, kept by this crate's errors as their `source()`. Shared

@@ -65,18 +65,36 @@ impl Default for Tolerances {
 pub enum SolverError {
     /// The step size fell below what `f64` resolves at `t`.
     #[error("step size underflow at t = {time_s} s (h = {h_s:e} s): the problem is too stiff or discontinuous for the tolerance")]
-    StepSizeTooSmall { time_s: f64, h_s: f64 },
+    StepSizeTooSmall {
+        /// Simulation time, s.
+        time_s: f64,
+        /// The step size it fell to, s.
+        h_s: f64,
+    },
     /// The state or its derivative became NaN or infinite.
     #[error("non-finite state at t = {time_s} s (component {component})")]
-    NonFiniteState { time_s: f64, component: usize },
+    NonFiniteState {
+        /// Simulation time, s.
+        time_s: f64,
+        /// Index of the first non-finite state component.
+        component: usize,
+    },
     /// More steps than [`Tolerances::max_steps`].
     #[error("step limit of {max_steps} reached at t = {time_s} s")]
-    TooManySteps { time_s: f64, max_steps: u64 },
+    TooManySteps {
+        /// Simulation time, s.
+        time_s: f64,
+        /// The step limit.
+        max_steps: u64,
+    },
     /// More step attempts in one exciter period than [`Tolerances::max_steps_per_period`].
     #[error("step budget of {max_steps_per_period} steps per exciter period exhausted in period {period_index} (t = {time_s} s): the parameters are too stiff for this period, or raise max_steps_per_period")]
     TooManyStepsPerPeriod {
+        /// Simulation time, s.
         time_s: f64,
+        /// The exciter period, 0-based.
         period_index: u64,
+        /// The budget: accepted and rejected steps per exciter period.
         max_steps_per_period: u64,
     },
     /// Events pile up at one instant.
@@ -84,8 +102,11 @@ pub enum SolverError {
         "{count} events within {window_s:e} s at t = {time_s} s (Zeno behaviour or chattering)"
     )]
     Zeno {
+        /// Simulation time, s.
         time_s: f64,
+        /// Events located in the window.
         count: u32,
+        /// The window, s.
         window_s: f64,
     },
     /// A settings value out of range.
@@ -110,13 +131,22 @@ pub struct Stats {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum StepResult {
     /// An accepted step from `t_old` to the solver's new time; the dense output covers it.
-    Step { t_old: f64, t: f64 },
+    Step {
+        /// Time at the start of the step, s.
+        t_old: f64,
+        /// Time at its end (at the event for an event), s.
+        t: f64,
+    },
     /// An accepted step from `t_old` ended at event `index` located at `t`. The dense output
     /// covers `[t_old, t]` with the state *before* the reset; the solver's state is after it.
     Event {
+        /// Time at the start of the step, s.
         t_old: f64,
+        /// Time at its end (at the event for an event), s.
         t: f64,
+        /// Which event function fired.
         index: usize,
+        /// What the system did about it.
         action: EventAction,
     },
     /// Already at `t_stop`; nothing done.

@@ -113,8 +113,11 @@ pub enum SynthError {
     /// A setting out of range.
     #[error("synth: `{what}` = {value}: expected {expected}")]
     Invalid {
+        /// The setting.
         what: String,
+        /// The value given.
         value: String,
+        /// What was expected.
         expected: String,
     },
     /// The simulator gave up.
@@ -131,7 +134,12 @@ pub enum SynthError {
     },
     /// The MCAP writer failed.
     #[error("{path}: cannot write the MCAP log: {message}")]
-    Mcap { path: String, message: String },
+    Mcap {
+        /// The file.
+        path: String,
+        /// What the MCAP writer said.
+        message: String,
+    },
 }
 
 fn invalid(what: &str, value: impl std::fmt::Display, expected: &str) -> SynthError {
