@@ -19,12 +19,12 @@ use crate::params::{Exciter, Load, LoadMode, Machine, ModelParams, ParamError, S
 
 /// The scenarios shipped with the tool, compiled in: `(name, TOML text)`.
 pub const BUNDLED: &[(&str, &str)] = &[
-    ("frame1", include_str!("../../../scenarios/frame1.toml")),
-    ("frame2", include_str!("../../../scenarios/frame2.toml")),
-    ("frame3", include_str!("../../../scenarios/frame3.toml")),
+    ("frame1", include_str!("../scenarios/frame1.toml")),
+    ("frame2", include_str!("../scenarios/frame2.toml")),
+    ("frame3", include_str!("../scenarios/frame3.toml")),
     (
         "cone-example",
-        include_str!("../../../scenarios/cone-example.toml"),
+        include_str!("../scenarios/cone-example.toml"),
     ),
 ];
 

@@ -11,9 +11,9 @@ use crate::mcap::McapReader;
 use crate::{Error, ForceOptions, Layout, LayoutError, OrbitOptions, Reader, Recording};
 
 /// The DAQ layout (`layouts/lane2_pass1.toml`).
-pub const DAQ_LAYOUT: &str = include_str!("../../../layouts/lane2_pass1.toml");
+pub const DAQ_LAYOUT: &str = include_str!("../layouts/lane2_pass1.toml");
 /// The ROS 2 layout (`layouts/lane2_pass2.toml`).
-pub const ROS_LAYOUT: &str = include_str!("../../../layouts/lane2_pass2.toml");
+pub const ROS_LAYOUT: &str = include_str!("../layouts/lane2_pass2.toml");
 
 /// Recordings longer than this are read but not processed (the fuzzer looks for panics, not
 /// for slow filters).
