@@ -51,6 +51,7 @@ pub struct FieldWindow {
 
 /// Why a comparison could not be made.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum CompareError {
     /// The window is unusable; `why` says what was expected.
     #[error("field window: {why}")]

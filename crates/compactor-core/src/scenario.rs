@@ -50,6 +50,7 @@ pub const ALIASES: &[(&str, &str)] = &[
 
 /// What went wrong reading a scenario; `origin` is the file path or bundled name.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum ScenarioError {
     /// Not valid TOML, an unknown key, a missing key or a value of the wrong type.
     #[error("{origin}: {message}")]

@@ -8,6 +8,7 @@ use thiserror::Error;
 
 /// Something wrong with a time axis or a channel.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum SeriesError {
     /// The time axis has a non-finite value.
     #[error("time axis: sample {index} is {value} (expected a finite time in s)")]

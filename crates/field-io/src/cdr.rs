@@ -10,6 +10,7 @@ use thiserror::Error;
 
 /// A message that cannot be decoded.
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[non_exhaustive]
 pub enum CdrError {
     /// Shorter than the 4-byte encapsulation header.
     #[error("{len} bytes, shorter than the 4-byte CDR encapsulation header")]

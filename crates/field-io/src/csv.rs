@@ -26,6 +26,7 @@ use crate::IoError;
 
 /// What is wrong with a CSV export. Lines are 1-based as an editor shows them.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum CsvError {
     /// The file cannot be opened or read.
     #[error("{file}: cannot read: {source}")]

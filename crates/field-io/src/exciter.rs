@@ -92,6 +92,7 @@ pub struct AngleTrack {
 
 /// Why no angle could be found.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum ExciterError {
     /// Too few pulses.
     #[error("proximity sensors: {found} pulses in all (expected at least 8; is the threshold {threshold}?)")]

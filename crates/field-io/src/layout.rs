@@ -70,6 +70,7 @@ use crate::units::{Quantity, Unit};
 /// What is wrong with a layout; `origin` is the file path (or the name given to
 /// [`Layout::from_toml_str`]).
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum LayoutError {
     /// The file cannot be read.
     #[error("{origin}: cannot read the layout: {source}")]

@@ -117,6 +117,7 @@ pub use timeline::{mode_timeline, ModeWindow, TimelineOptions};
 
 /// Anything that can go wrong in this crate.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum Error {
     /// The layout file.
     #[error(transparent)]

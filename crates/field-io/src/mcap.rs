@@ -35,6 +35,7 @@ use crate::IoError;
 
 /// What is wrong with an MCAP log.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum McapReadError {
     /// The file cannot be opened or mapped.
     #[error("{file}: cannot read: {source}")]

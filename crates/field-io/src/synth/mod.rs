@@ -109,6 +109,7 @@ pub use synthesize::*;
 
 /// What can go wrong in synthesising or writing a recording.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum SynthError {
     /// A setting out of range.
     #[error("synth: `{what}` = {value}: expected {expected}")]
