@@ -30,6 +30,7 @@ use crate::modes::{
 };
 use crate::ode::Tolerances;
 use crate::params::{ModelParams, GRAVITY_M_S2};
+use crate::series::finite_range;
 use crate::simulate::{ForceSampler, GridSampler, SimError, Simulation};
 
 /// A stretch of a measurement, in SI units, on one time axis.
@@ -429,15 +430,6 @@ fn impacts(t: &[f64], f: &[f64]) -> Vec<f64> {
         }
     }
     out
-}
-
-/// Smallest and largest finite value (`(inf, -inf)` for none).
-pub(crate) fn finite_range(f: &[f64]) -> (f64, f64) {
-    f.iter()
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
-            (lo.min(v), hi.max(v))
-        })
 }
 
 fn median(v: &mut [f64]) -> Option<f64> {

@@ -28,10 +28,11 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use crate::compare::{
-    aligned_force, compare_params, finite_range, model_params, CompareError, CompareOptions,
-    Comparison, FieldWindow,
+    aligned_force, compare_params, model_params, CompareError, CompareOptions, Comparison,
+    FieldWindow,
 };
 use crate::params::ModelParams;
+use crate::series::finite_range;
 
 /// A parameter [`fit`] can identify.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

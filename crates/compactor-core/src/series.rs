@@ -6,6 +6,23 @@
 
 use thiserror::Error;
 
+/// The smallest and the largest finite value (`NaN` and `±inf` are skipped): the workspace's
+/// one finite min/max; `(inf, -inf)` when there is none.
+///
+/// ```
+/// use compactor_core::series::finite_range;
+/// assert_eq!(finite_range(&[2.0, f64::NAN, -1.0, f64::INFINITY]), (-1.0, 2.0));
+/// assert_eq!(finite_range(&[f64::NAN]), (f64::INFINITY, f64::NEG_INFINITY));
+/// ```
+pub fn finite_range<'a>(values: impl IntoIterator<Item = &'a f64>) -> (f64, f64) {
+    values
+        .into_iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        })
+}
+
 /// Something wrong with a time axis or a channel.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]

@@ -8,6 +8,7 @@
 //! [`Mode::Unresolved`], shown as "irregular": no Lyapunov exponent is known for a measurement.
 
 use compactor_core::modes::{classify_force_signal, Mode};
+use compactor_core::series::finite_range;
 use serde::Serialize;
 
 use crate::forces::Forces;
@@ -83,11 +84,7 @@ pub fn mode_timeline(forces: &Forces, opts: &TimelineOptions) -> Vec<ModeWindow>
             .collect();
         fr.sort_by(f64::total_cmp);
         let freq_hz = fr.get(fr.len() / 2).copied().unwrap_or(f64::NAN);
-        let peak = fw
-            .iter()
-            .copied()
-            .filter(|x| x.is_finite())
-            .fold(f64::NEG_INFINITY, f64::max);
+        let peak = finite_range(fw).1;
         // First wrap of the angle through zero.
         let t0 = (1..aw.len())
             .find(|&i| aw[i] < aw[i - 1] - std::f64::consts::PI)

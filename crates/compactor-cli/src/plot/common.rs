@@ -33,13 +33,7 @@ pub(crate) fn frame<DB: DrawingBackend>(
 /// The range `[min, max]` of the finite values, padded by `pad` of its width; a single value
 /// gets a width of its own; no finite value gives `[0, 1]`.
 pub(crate) fn padded_range<'a>(values: impl IntoIterator<Item = &'a f64>, pad: f64) -> (f64, f64) {
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for &v in values {
-        if v.is_finite() {
-            lo = lo.min(v);
-            hi = hi.max(v);
-        }
-    }
+    let (lo, hi) = compactor_core::series::finite_range(values);
     if lo > hi {
         return (0.0, 1.0);
     }
