@@ -2,22 +2,9 @@
 //! figures they report, the fitted scenario that `--scenario` reads back, and the errors.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn compactor(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_compactor"))
-        .args(args)
-        .output()
-        .expect("runs")
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
+mod common;
+use common::{compactor, text};
 
 /// A 3 s synthetic DAQ recording of frame 3 at 35 Hz with 1000 kg (periodic loss of contact).
 fn recording(dir: &Path) -> (PathBuf, PathBuf) {

@@ -6,37 +6,17 @@
 //! fails, as on a full disk).
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn run_in(cwd: Option<&Path>, env: Option<(&str, &str)>, args: &[&str]) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_compactor"));
-    c.args(args);
-    if let Some(d) = cwd {
-        c.current_dir(d);
-    }
-    if let Some((k, v)) = env {
-        c.env(k, v);
-    }
-    c.output().expect("the compactor binary runs")
-}
+mod common;
+use common::{compactor, names, run_in, s, stderr};
 
-fn compactor(args: &[&str]) -> Output {
-    run_in(None, None, args)
+fn tmp_dir(tag: &str) -> PathBuf {
+    common::tmp_dir_in("files", tag)
 }
 
 fn failing_after(n: &str, args: &[&str]) -> Output {
     run_in(None, Some(("COMPACTOR_FAIL_AFTER_WRITES", n)), args)
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn tmp_dir(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("compactor-files-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 /// Every entry of `dir` (hidden ones included) with its bytes.
@@ -51,14 +31,6 @@ fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
         .collect();
     v.sort();
     v
-}
-
-fn names(dir: &Path) -> Vec<String> {
-    snapshot(dir).into_iter().map(|(n, _)| n).collect()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
 }
 
 /// A failed `simulate` left part of its set of files; now the previous run's files stay as

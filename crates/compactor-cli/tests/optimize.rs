@@ -3,24 +3,13 @@
 //! ranges name the flag.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn compactor(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_compactor"))
-        .args(args)
-        .output()
-        .expect("the compactor binary runs")
-}
+mod common;
+use common::{compactor, s};
 
 fn tmp_dir(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("compactor-opt-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
+    common::tmp_dir_in("opt", tag)
 }
 
 /// Frame 3 from 40 to 46 Hz and 0 to 200 kg on a 1 Hz x 100 kg lattice (21 cells), coarse

@@ -1,13 +1,7 @@
 //! `compactor synth` writes a recording and its layout that `compactor field forces` reads back.
 
-use std::process::Command;
-
-fn compactor(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_compactor"))
-        .args(args)
-        .output()
-        .expect("runs")
-}
+mod common;
+use common::compactor;
 
 #[test]
 fn synth_then_field_forces_round_trip_in_both_formats() {
