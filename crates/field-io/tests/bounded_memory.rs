@@ -10,8 +10,11 @@ use std::io::Write;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use compactor_core::Scenario;
-use field_io::synth::{csv_layout_toml, synthesize, write_csv_to, SensorModel};
-use field_io::{open, open_with, Layout, ReadOptions};
+use field_io::synth::{synthesize, write_csv_to, SensorModel};
+use field_io::{open, open_with, ReadOptions};
+
+mod common;
+use common::csv_layout;
 
 struct Counting;
 
@@ -93,7 +96,7 @@ fn a_windowed_csv_read_holds_the_window_not_the_file() {
     }
     drop(text);
     let file_bytes = std::fs::metadata(&path).unwrap().len();
-    let layout = Layout::from_toml_str(&csv_layout_toml(&tile, "big.csv"), "big.toml").unwrap();
+    let layout = csv_layout(&tile, "big.csv", "big.toml");
     let seconds = ROWS as f64 / rate;
 
     let (full, rec) = peak_bytes(|| open(&path, &layout).unwrap());

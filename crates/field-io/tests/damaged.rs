@@ -8,10 +8,12 @@ use compactor_core::Scenario;
 use field_io::csv::CsvReader;
 use field_io::mcap::McapReader;
 use field_io::synth::{
-    csv_layout_toml, mcap_layout_toml, synthesize, write_csv_to, write_mcap_to_with, McapOptions,
-    SensorModel, SynthRecording,
+    synthesize, write_csv_to, write_mcap_to_with, McapOptions, SensorModel, SynthRecording,
 };
 use field_io::{Layout, ReadOptions, Reader, Recording};
+
+mod common;
+use common::{csv_layout, mcap_layout};
 
 fn synth(seconds: f64, model: &SensorModel) -> SynthRecording {
     let s = Scenario::bundled_with_overrides("frame1", &["m_a=250".into()]).unwrap();
@@ -67,7 +69,7 @@ fn issue_12_a_flipped_bit_in_an_mcap_chunk_is_a_crc_error_naming_file_offset_and
     // Before: a one-bit flip inside a chunk was accepted (CRCs were not checked) and changed
     // the samples it hit, and through the offsets and the calibration every row of forces.csv.
     let rec = synth(1.0, &SensorModel::ros2_logger());
-    let layout = Layout::from_toml_str(&mcap_layout_toml(&rec, "rec.mcap"), "rec.toml").unwrap();
+    let layout = mcap_layout(&rec, "rec.mcap", "rec.toml");
     for zstd in [false, true] {
         let good = mcap_bytes(&rec, zstd);
         let chunks = chunk_offsets(&good);
@@ -120,7 +122,7 @@ fn issue_12_a_truncated_mcap_reads_to_its_last_complete_record_and_says_what_was
     // Before: a file without its summary, even one byte short, was "truncated MCAP" and nothing
     // could be read.
     let rec = synth(2.0, &SensorModel::ros2_logger());
-    let layout = Layout::from_toml_str(&mcap_layout_toml(&rec, "rec.mcap"), "rec.toml").unwrap();
+    let layout = mcap_layout(&rec, "rec.mcap", "rec.toml");
     let good = mcap_bytes(&rec, true);
     let full = read_mcap(&good, &layout, &ReadOptions::default()).unwrap();
     let t_end = *full.series.time_s().last().unwrap();
@@ -199,7 +201,7 @@ fn issue_12_a_csv_cut_mid_row_reads_its_complete_rows_with_a_note() {
     // Before: the torn last row was an error ("N fields, but column ... is field M"), or, cut
     // inside a number, silently a wrong value.
     let rec = synth(1.0, &SensorModel::daq());
-    let layout = Layout::from_toml_str(&csv_layout_toml(&rec, "rec.csv"), "rec.toml").unwrap();
+    let layout = csv_layout(&rec, "rec.csv", "rec.toml");
     let mut text = Vec::new();
     write_csv_to(&rec, &mut text).unwrap();
     let read = |b: &[u8], opts: &ReadOptions| {
@@ -242,9 +244,8 @@ fn issue_12_a_layout_for_the_other_format_says_what_the_file_is() {
     // Before: a CSV layout given an MCAP file said "no column ... in the header row"; an MCAP
     // layout given a CSV export "does not start with the MCAP magic bytes".
     let rec = synth(0.2, &SensorModel::daq());
-    let csv_layout = Layout::from_toml_str(&csv_layout_toml(&rec, "r.csv"), "r-csv.toml").unwrap();
-    let mcap_layout =
-        Layout::from_toml_str(&mcap_layout_toml(&rec, "r.mcap"), "r-mcap.toml").unwrap();
+    let csv_layout = csv_layout(&rec, "r.csv", "r-csv.toml");
+    let mcap_layout = mcap_layout(&rec, "r.mcap", "r-mcap.toml");
     let mut csv = Vec::new();
     write_csv_to(&rec, &mut csv).unwrap();
     let mcap = mcap_bytes(&rec, true);
@@ -300,7 +301,7 @@ fn issue_12_a_5000_g_sample_is_flagged_and_left_out_of_the_plane_fit() {
     // Before: a single 5,000 g sample on one accelerometer passed inspect as healthy and made a
     // peak F_b of thousands of kN (3,518 kN on the lane-2 sample).
     let rec = synth(3.0, &SensorModel::daq());
-    let layout = Layout::from_toml_str(&csv_layout_toml(&rec, "rec.csv"), "rec.toml").unwrap();
+    let layout = csv_layout(&rec, "rec.csv", "rec.toml");
     let mut text = Vec::new();
     write_csv_to(&rec, &mut text).unwrap();
     let read = |b: &[u8]| {
@@ -353,7 +354,7 @@ fn issue_12_a_5000_g_sample_is_flagged_and_left_out_of_the_plane_fit() {
 #[test]
 fn issue_12_a_lowpass_that_destroys_the_signal_is_refused() {
     let rec = synth(1.5, &SensorModel::daq());
-    let layout = Layout::from_toml_str(&csv_layout_toml(&rec, "rec.csv"), "rec.toml").unwrap();
+    let layout = csv_layout(&rec, "rec.csv", "rec.toml");
     let mut text = Vec::new();
     write_csv_to(&rec, &mut text).unwrap();
     let raw = CsvReader::new(text.as_slice(), "rec.csv")

@@ -7,16 +7,18 @@
 use compactor_core::fit::{fit, FitOptions};
 use compactor_core::modes::Mode;
 use compactor_core::Scenario;
-use field_io::synth::{csv_layout_toml, synthesize_scenario, write_csv_to, SensorModel};
-use field_io::{csv::CsvReader, ForceOptions, Layout, Reader, Recording};
+use field_io::synth::{synthesize_scenario, write_csv_to, SensorModel};
+use field_io::{csv::CsvReader, ForceOptions, Reader, Recording};
+
+mod common;
+use common::csv_layout;
 
 fn fitted_within_five_per_cent(scenario: &str, m_a: f64, mode: Mode, starts: usize) {
     let s = Scenario::bundled_with_overrides(scenario, &[format!("m_a={m_a}")]).unwrap();
     let synth = synthesize_scenario(&s, 5.0, &SensorModel::daq()).unwrap();
     let mut bytes = Vec::new();
     write_csv_to(&synth, &mut bytes).unwrap();
-    let layout =
-        Layout::from_toml_str(&csv_layout_toml(&synth, "synth.csv"), "synth.toml").unwrap();
+    let layout = csv_layout(&synth, "synth.csv", "synth.toml");
     let raw = CsvReader::new(bytes.as_slice(), "synth.csv")
         .read(&layout)
         .unwrap();

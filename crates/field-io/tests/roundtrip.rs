@@ -11,6 +11,9 @@ use compactor_core::Scenario;
 use field_io::synth::{synthesize_scenario, write_csv, write_mcap, SensorModel, SynthRecording};
 use field_io::{open, ForceOptions, Forces, Layout, Recording};
 
+mod common;
+use common::csv_layout;
+
 /// A fresh folder under the system temp dir for this test.
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("field-io-{name}-{}", std::process::id()));
@@ -176,9 +179,7 @@ fn without_sensor_errors_the_chain_is_nearly_exact() {
     let synth = frame1_recording(&model, 1.0);
     let mut csv = Vec::new();
     field_io::synth::write_csv_to(&synth, &mut csv).unwrap();
-    let layout =
-        Layout::from_toml_str(&field_io::synth::csv_layout_toml(&synth, "x.csv"), "x.toml")
-            .unwrap();
+    let layout = csv_layout(&synth, "x.csv", "x.toml");
     assert_eq!(layout.proximity.offset_deg, Some(12.0));
     let raw = field_io::Reader::read(
         &mut field_io::csv::CsvReader::new(csv.as_slice(), "x.csv"),

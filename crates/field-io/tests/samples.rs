@@ -5,12 +5,11 @@ use std::path::PathBuf;
 
 use field_io::{open, ForceOptions, Layout, OrbitOptions};
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+mod common;
+use common::repo_root;
 
 fn samples() -> Option<PathBuf> {
-    let dir = root().join("../shared/field-samples");
+    let dir = repo_root().join("../shared/field-samples");
     dir.join("lane2_pass1.csv").exists().then_some(dir)
 }
 
@@ -46,7 +45,7 @@ fn lane2_samples_end_to_end() {
             vec![(0.5, 7.5, 54.0)],
         ),
     ] {
-        let layout = Layout::from_file(root().join("layouts").join(layout)).unwrap();
+        let layout = Layout::from_file(repo_root().join("layouts").join(layout)).unwrap();
         let rec = open(dir.join(file), &layout).unwrap();
         let forces = rec.forces(&ForceOptions::default()).unwrap();
         let rep = &forces.exciter;

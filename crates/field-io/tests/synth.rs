@@ -3,7 +3,6 @@
 //! describes them, reproducible from the seed, and written atomically.
 
 use std::io::Cursor;
-use std::path::PathBuf;
 
 use compactor_core::Scenario;
 use field_io::layout::Part;
@@ -13,9 +12,8 @@ use field_io::synth::{
 };
 use field_io::Layout;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+mod common;
+use common::repo_root;
 
 fn short(model: &SensorModel) -> SynthRecording {
     let s = Scenario::bundled_with_overrides("frame1", &["m_a=250".into()]).unwrap();
@@ -34,7 +32,7 @@ fn layouts_match_the_committed_lane2_layouts() {
         (mcap_layout_toml(&rec, "s.mcap"), "lane2_pass2.toml"),
     ] {
         let ours = Layout::from_toml_str(&text, "synth.toml").unwrap();
-        let real = Layout::from_file(root().join("layouts").join(committed)).unwrap();
+        let real = Layout::from_file(repo_root().join("layouts").join(committed)).unwrap();
         assert_eq!(ours.source, real.source);
         assert_eq!(ours.csv, real.csv, "{committed}");
         assert_eq!(ours.machine, real.machine, "{committed}");

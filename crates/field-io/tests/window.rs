@@ -6,11 +6,11 @@ use std::io::Cursor;
 use compactor_core::Scenario;
 use field_io::csv::CsvReader;
 use field_io::mcap::McapReader;
-use field_io::synth::{
-    csv_layout_toml, mcap_layout_toml, synthesize, write_csv_to, write_mcap_to, SensorModel,
-    SynthRecording,
-};
+use field_io::synth::{synthesize, write_csv_to, write_mcap_to, SensorModel, SynthRecording};
 use field_io::{Layout, ReadOptions, Reader, Recording};
+
+mod common;
+use common::{csv_layout, mcap_layout};
 
 fn synth(seconds: f64, model: &SensorModel) -> SynthRecording {
     let s = Scenario::bundled_with_overrides("frame1", &["m_a=250".into()]).unwrap();
@@ -68,7 +68,7 @@ fn csv_window_keeps_the_samples_of_a_full_read() {
     let rec = synth(3.0, &SensorModel::daq());
     let mut text = Vec::new();
     write_csv_to(&rec, &mut text).unwrap();
-    let layout = Layout::from_toml_str(&csv_layout_toml(&rec, "w.csv"), "w.toml").unwrap();
+    let layout = csv_layout(&rec, "w.csv", "w.toml");
     let full = CsvReader::new(&text[..], "w.csv").read(&layout).unwrap();
     let full = Recording::assemble(full, &layout, "w.csv").unwrap();
     let opts = ReadOptions {
@@ -93,7 +93,7 @@ fn mcap_window_keeps_the_samples_of_a_full_read() {
     let bytes = write_mcap_to(&rec, Cursor::new(Vec::new()))
         .unwrap()
         .into_inner();
-    let layout = Layout::from_toml_str(&mcap_layout_toml(&rec, "w.mcap"), "w.toml").unwrap();
+    let layout = mcap_layout(&rec, "w.mcap", "w.toml");
     let full = McapReader::from_bytes(&bytes[..], "w.mcap")
         .read(&layout)
         .unwrap();
