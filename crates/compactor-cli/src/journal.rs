@@ -215,7 +215,7 @@ pub struct MapHeader {
     pub shard: Option<(usize, usize)>,
     /// The map.
     pub identity: MapIdentity,
-    /// FNV-1a 64 of the header's JSON without this field, hex (see [`with_check`]).
+    /// FNV-1a 64 of the header's JSON without this field, hex (see `with_check`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub check: Option<String>,
 }

@@ -21,7 +21,7 @@
 //! - [`Recording::forces`] → [`Forces`]: frequency, angle, `F_ex`, `F_b`, accelerations;
 //!   [`Recording::calibrate_offset`] → [`Calibration`] of the proximity ring;
 //!   [`Recording::orbits`] → displacements of front, rear and centre.
-//! - [`synth`]: synthetic recordings from the core simulator through a sensor model, written as
+//! - `synth` (the feature `synth`, off by default): synthetic recordings from the core simulator through a sensor model, written as
 //!   a DAQ CSV or a ROS 2 MCAP with their layout files (tests, demos, fuzz seeds).
 //!
 //! ## Example

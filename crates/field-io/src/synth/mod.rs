@@ -35,10 +35,10 @@
 //! - Exciter angle ψ = the model's `θ t + φ0` (0° forward, 90° top: MODEL.md's `F_ex = m_e e θ²
 //!   sin ψ` acts upward); it increases, so the unbalance passes Ini_1, Ini_2, Ini_3, Ini_4
 //!   (front → top → rear → bottom). Sensor k's pulse is centred where ψ = `90° (k − 1) + offset`.
-//! - Load cell: with [`LoadMode::Mass`] (the paper's interpretation, `m_a` is mass on the frame)
+//! - Load cell: with [`LoadMode::Mass`](compactor_core::LoadMode::Mass) (the paper's interpretation, `m_a` is mass on the frame)
 //!   the hold-down pushes the frame with `m_a (G − z2'')`: the force that accelerates `m_a`
 //!   together with the frame, so it swings with the frame's motion and can go into tension. With
-//!   [`LoadMode::Force`] it is the constant `m_a G`. Either way the reader's
+//!   [`LoadMode::Force`](compactor_core::LoadMode::Force) it is the constant `m_a G`. Either way the reader's
 //!   `F_b = (m_b + m_e) f1 + m_f f2 + F_lc − F_ex` is then eq. (5) of MODEL.md exactly. Without a
 //!   load cell ([`SensorModel::load_cell`] `None`) the layout gives `m_a` instead.
 //!
