@@ -14,7 +14,7 @@
 # Exits 1 if any target crashed (keep the reproducer as a regression test: field-io targets in
 # crates/field-io/tests/fuzz_regressions.rs, scenario_toml in
 # crates/compactor-core/tests/fuzz_regressions.rs, journal in
-# crates/compactor-cli/tests/journal_fuzz.rs), 0 otherwise.
+# crates/compactor-cli/tests/suite/journal_fuzz.rs), 0 otherwise.
 #
 # Environment: FUZZ_TARGET_DIR (default fuzz/target) for the fuzz build; CARGO_TARGET_DIR as usual
 # for the seed generator.

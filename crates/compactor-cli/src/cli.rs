@@ -3,7 +3,7 @@
 //!
 //! To add a command: a variant in [`Command`] holding its `Args` struct (defined next to its
 //! handler in `commands/<name>.rs`), a match arm in `commands::dispatch`, an `after_help`
-//! example, and a `--help` case in `tests/cli.rs`.
+//! example, and a `--help` case in `tests/suite/cli.rs`.
 
 use clap::{Args, Parser, Subcommand};
 

@@ -6,11 +6,10 @@ use std::f64::consts::TAU;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-mod common;
-use common::{compactor, names, s, stderr, stdout};
+use crate::common::{compactor, names, s, stderr, stdout};
 
 fn tmp_dir(tag: &str) -> PathBuf {
-    common::tmp_dir_in("cmd", tag)
+    crate::common::tmp_dir_in("cmd", tag)
 }
 
 /// Column `name` of a CSV text as numbers (empty cells skipped).

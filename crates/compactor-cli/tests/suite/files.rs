@@ -8,11 +8,10 @@
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
-mod common;
-use common::{compactor, names, run_in, s, stderr};
+use crate::common::{compactor, names, run_in, s, stderr};
 
 fn tmp_dir(tag: &str) -> PathBuf {
-    common::tmp_dir_in("files", tag)
+    crate::common::tmp_dir_in("files", tag)
 }
 
 fn failing_after(n: &str, args: &[&str]) -> Output {

@@ -1,7 +1,6 @@
 //! `compactor synth` writes a recording and its layout that `compactor field forces` reads back.
 
-mod common;
-use common::compactor;
+use crate::common::compactor;
 
 #[test]
 fn synth_then_field_forces_round_trip_in_both_formats() {

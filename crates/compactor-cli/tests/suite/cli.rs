@@ -6,11 +6,10 @@ use std::process::{Command, Stdio};
 use clap::CommandFactory;
 use compactor_cli::cli::Cli;
 
-mod common;
-use common::{compactor, stderr, stdout};
+use crate::common::{compactor, stderr, stdout};
 
 fn tmp_dir(tag: &str) -> PathBuf {
-    common::tmp_dir_in("cli", tag)
+    crate::common::tmp_dir_in("cli", tag)
 }
 
 #[test]

@@ -5,11 +5,10 @@
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
-mod common;
-use common::{compactor, s};
+use crate::common::{compactor, s};
 
 fn tmp_dir(tag: &str) -> PathBuf {
-    common::tmp_dir_in("opt", tag)
+    crate::common::tmp_dir_in("opt", tag)
 }
 
 /// Frame 3 from 40 to 46 Hz and 0 to 200 kg on a 1 Hz x 100 kg lattice (21 cells), coarse

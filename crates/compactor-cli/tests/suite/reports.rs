@@ -1,18 +1,17 @@
 //! The text reports of `field inspect`, `field forces` and `compare` as insta snapshots
-//! (`tests/snapshots/`): a change to a report shows up in review as a diff of the snapshot.
+//! (`tests/suite/snapshots/`): a change to a report shows up in review as a diff of the snapshot.
 //! The recording is synthetic and seeded, and the commands run inside its directory with
 //! relative paths, so the reports hold no machine-specific text. After an intended change:
-//! `INSTA_UPDATE=always cargo test -p compactor-cli --test reports`, then review the diff.
+//! `INSTA_UPDATE=always cargo test -p compactor-cli --test suite reports::`, then review the diff.
 
 use std::path::{Path, PathBuf};
 
-mod common;
-use common::{run_in, stderr, stdout};
+use crate::common::{run_in, stderr, stdout};
 
 /// A 2 s synthetic DAQ recording of frame 1 at 51 Hz with 250 kg (double jump) and its
 /// layout, in a fresh directory.
 fn recording(tag: &str) -> PathBuf {
-    let dir = common::tmp_dir_in("reports", tag);
+    let dir = crate::common::tmp_dir_in("reports", tag);
     let o = run(
         &dir,
         &[

@@ -3,8 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-mod common;
-use common::{compactor, text};
+use crate::common::{compactor, text};
 
 /// A 3 s synthetic DAQ recording of frame 3 at 35 Hz with 1000 kg (periodic loss of contact).
 fn recording(dir: &Path) -> (PathBuf, PathBuf) {

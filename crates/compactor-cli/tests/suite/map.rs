@@ -6,11 +6,10 @@
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
-mod common;
-use common::{compactor, stderr};
+use crate::common::{compactor, stderr};
 
 fn tmp_dir(tag: &str) -> PathBuf {
-    common::tmp_dir_in("map", tag)
+    crate::common::tmp_dir_in("map", tag)
 }
 
 /// A small frame-1 map: 4 frequencies x 2 loads, short runs.
