@@ -12,7 +12,7 @@
 # crates/compactor-cli/tests/data/journal/, keeps what the fuzzer finds in fuzz/corpus/<target>/
 # and crash reproducers in fuzz/artifacts/<target>/.
 # Exits 1 if any target crashed (keep the reproducer as a regression test: field-io targets in
-# crates/field-io/tests/fuzz_regressions.rs, scenario_toml in
+# crates/field-io/tests/suite/fuzz_regressions.rs, scenario_toml in
 # crates/compactor-core/tests/fuzz_regressions.rs, journal in
 # crates/compactor-cli/tests/suite/journal_fuzz.rs), 0 otherwise.
 #

@@ -1,5 +1,5 @@
 //! Entry points of the fuzz targets in `fuzz/` (a cargo-fuzz project outside the workspace), here
-//! so the crash reproducers kept in `tests/fuzz_regressions.rs` run exactly the same code.
+//! so the crash reproducers kept in `tests/suite/fuzz_regressions.rs` run exactly the same code.
 //!
 //! Each takes arbitrary bytes and returns what the reader said; none may panic, whatever the
 //! input. The layouts are the committed ones of the lane-2 samples (`layouts/`), built once.

@@ -43,7 +43,7 @@
 //!   load cell ([`SensorModel::load_cell`] `None`) the layout gives `m_a` instead.
 //!
 //! Not modelled: exciter speed changes (the core model has one frequency), the hydraulic
-//! regulator's ripple, missing or doubled pulses (see `tests/synthetic.rs` for those), a plate that
+//! regulator's ripple, missing or doubled pulses (see `tests/suite/synthetic.rs` for those), a plate that
 //! rotates about another point than the axis.
 //!
 //! **Writers.** [`write_csv`] writes a DAQ export like `lane2_pass1.csv` (semicolon, decimal comma,

@@ -10,8 +10,7 @@ use compactor_core::Scenario;
 use field_io::synth::{synthesize_scenario, write_csv_to, SensorModel};
 use field_io::{csv::CsvReader, ForceOptions, Reader, Recording};
 
-mod common;
-use common::csv_layout;
+use crate::common::csv_layout;
 
 fn fitted_within_five_per_cent(scenario: &str, m_a: f64, mode: Mode, starts: usize) {
     let s = Scenario::bundled_with_overrides(scenario, &[format!("m_a={m_a}")]).unwrap();

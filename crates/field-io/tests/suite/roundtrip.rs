@@ -11,8 +11,7 @@ use compactor_core::Scenario;
 use field_io::synth::{synthesize_scenario, write_csv, write_mcap, SensorModel, SynthRecording};
 use field_io::{open, ForceOptions, Forces, Layout, Recording};
 
-mod common;
-use common::csv_layout;
+use crate::common::csv_layout;
 
 /// A fresh folder under the system temp dir for this test.
 fn scratch(name: &str) -> PathBuf {

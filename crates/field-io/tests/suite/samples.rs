@@ -5,8 +5,7 @@ use std::path::PathBuf;
 
 use field_io::{open, ForceOptions, Layout, OrbitOptions};
 
-mod common;
-use common::repo_root;
+use crate::common::repo_root;
 
 fn samples() -> Option<PathBuf> {
     let dir = repo_root().join("../shared/field-samples");

@@ -12,8 +12,7 @@ use field_io::synth::{
 };
 use field_io::{Layout, ReadOptions, Reader, Recording};
 
-mod common;
-use common::{csv_layout, mcap_layout};
+use crate::common::{csv_layout, mcap_layout};
 
 fn synth(seconds: f64, model: &SensorModel) -> SynthRecording {
     let s = Scenario::bundled_with_overrides("frame1", &["m_a=250".into()]).unwrap();

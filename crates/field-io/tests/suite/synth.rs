@@ -12,8 +12,7 @@ use field_io::synth::{
 };
 use field_io::Layout;
 
-mod common;
-use common::repo_root;
+use crate::common::repo_root;
 
 fn short(model: &SensorModel) -> SynthRecording {
     let s = Scenario::bundled_with_overrides("frame1", &["m_a=250".into()]).unwrap();
