@@ -13,7 +13,7 @@
 # and crash reproducers in fuzz/artifacts/<target>/.
 # Exits 1 if any target crashed (keep the reproducer as a regression test: field-io targets in
 # crates/field-io/tests/suite/fuzz_regressions.rs, scenario_toml in
-# crates/compactor-core/tests/fuzz_regressions.rs, journal in
+# crates/compactor-core/tests/suite/fuzz_regressions.rs, journal in
 # crates/compactor-cli/tests/suite/journal_fuzz.rs), 0 otherwise.
 #
 # Environment: FUZZ_TARGET_DIR (default fuzz/target) for the fuzz build; CARGO_TARGET_DIR as usual

@@ -3,7 +3,7 @@
 //! Mode, period and touchdowns must match exactly; forces and rates to a relative 1e-4 (they
 //! are rounded to 6 significant digits in the file). Chaotic and unresolved cells amplify the
 //! last bit, so only their label is compared. Regenerate only on purpose, with the
-//! reason in the commit message: `UPDATE_GOLDEN=1 cargo test -p compactor-core --test golden_map`.
+//! reason in the commit message: `UPDATE_GOLDEN=1 cargo test -p compactor-core --test suite golden_map::`.
 
 use compactor_core::map::{Axis, AxisParam, MapSpec, StandardBuilder};
 use compactor_core::modes::ClassifyOptions;

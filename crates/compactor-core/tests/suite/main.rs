@@ -1,0 +1,12 @@
+//! compactor-core's integration tests: the paper's findings, Table 1, periodic orbits, the optimiser, the golden map, force-signal classification, fuzz regressions.
+//!
+//! One test binary for the files below (each was its own binary: one link of the crate and
+//! its dependencies per file). `cargo test -p CRATE --test suite FILE::` runs one of them.
+
+mod force_signal;
+mod fuzz_regressions;
+mod golden_map;
+mod optimize;
+mod paper;
+mod shooting;
+mod table1;
