@@ -7,14 +7,14 @@
 #   fuzz/run.sh 60
 #
 # Installs cargo-fuzz from crates.io if it is missing, writes seed inputs (small synthetic
-# recordings and their layouts) to fuzz/seeds/ with `cargo run --example fuzz_seeds`, the bundled
+# recordings and their layouts) to fuzz/seeds/ with `cargo run -p compactor-tools --bin fuzz_seeds`, the bundled
 # scenarios (scenarios/*.toml, also with overrides after a NUL byte) and the journal kept in
 # crates/compactor-cli/tests/data/journal/, keeps what the fuzzer finds in fuzz/corpus/<target>/
 # and crash reproducers in fuzz/artifacts/<target>/.
 # Exits 1 if any target crashed (keep the reproducer as a regression test: field-io targets in
-# crates/field-io/tests/fuzz_regressions.rs, scenario_toml in
-# crates/compactor-core/tests/fuzz_regressions.rs, journal in
-# crates/compactor-cli/tests/journal_fuzz.rs), 0 otherwise.
+# crates/field-io/tests/suite/fuzz_regressions.rs, scenario_toml in
+# crates/compactor-core/tests/suite/fuzz_regressions.rs, journal in
+# crates/compactor-cli/tests/suite/journal_fuzz.rs), 0 otherwise.
 #
 # Environment: FUZZ_TARGET_DIR (default fuzz/target) for the fuzz build; CARGO_TARGET_DIR as usual
 # for the seed generator.
@@ -35,7 +35,7 @@ if ! cargo fuzz --version >/dev/null 2>&1; then
 fi
 command -v c++ >/dev/null 2>&1 || { echo "fuzz: libfuzzer-sys needs a C++ compiler (c++)" >&2; exit 2; }
 
-cargo run --quiet --release -p field-io --example fuzz_seeds -- "$fuzz_dir/seeds" || exit 2
+cargo run --quiet --release -p compactor-tools --bin fuzz_seeds -- "$fuzz_dir/seeds" || exit 2
 # The scenario parser: the bundled scenarios, and each with overrides (after a NUL byte, one
 # `key=value` a line). The journal reader: a small journal kept (and checked) by the CLI's tests.
 mkdir -p "$fuzz_dir/seeds/scenario_toml" "$fuzz_dir/seeds/journal" || exit 2

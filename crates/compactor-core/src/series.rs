@@ -6,25 +6,61 @@
 
 use thiserror::Error;
 
+/// The smallest and the largest finite value (`NaN` and `±inf` are skipped): the workspace's
+/// one finite min/max; `(inf, -inf)` when there is none.
+///
+/// ```
+/// use compactor_core::series::finite_range;
+/// assert_eq!(finite_range(&[2.0, f64::NAN, -1.0, f64::INFINITY]), (-1.0, 2.0));
+/// assert_eq!(finite_range(&[f64::NAN]), (f64::INFINITY, f64::NEG_INFINITY));
+/// ```
+pub fn finite_range<'a>(values: impl IntoIterator<Item = &'a f64>) -> (f64, f64) {
+    values
+        .into_iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        })
+}
+
 /// Something wrong with a time axis or a channel.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum SeriesError {
     /// The time axis has a non-finite value.
     #[error("time axis: sample {index} is {value} (expected a finite time in s)")]
-    NonFiniteTime { index: usize, value: f64 },
+    NonFiniteTime {
+        /// The sample, 0-based.
+        index: usize,
+        /// Its time value, s.
+        value: f64,
+    },
     /// The time axis does not increase strictly.
     #[error("time axis: sample {index} at t = {t_s} s does not come after {prev_s} s (time must increase strictly)")]
-    NotIncreasing { index: usize, t_s: f64, prev_s: f64 },
+    NotIncreasing {
+        /// The sample, 0-based.
+        index: usize,
+        /// Its time, s.
+        t_s: f64,
+        /// The time of the sample before, s.
+        prev_s: f64,
+    },
     /// A channel's length differs from the time axis'.
     #[error("channel `{name}`: {got} values for {expected} time samples")]
     LengthMismatch {
+        /// The channel.
         name: String,
+        /// Its number of values.
         got: usize,
+        /// The number of time samples.
         expected: usize,
     },
     /// Two channels with one name.
     #[error("channel `{name}` is already present")]
-    DuplicateChannel { name: String },
+    DuplicateChannel {
+        /// The channel.
+        name: String,
+    },
 }
 
 /// One named signal with its unit (SI symbols: `N`, `m`, `m/s`, `m/s^2`, `rad`, `Hz`, `-`).

@@ -1,5 +1,5 @@
 //! Entry points of the fuzz targets in `fuzz/` (a cargo-fuzz project outside the workspace), here
-//! so the crash reproducers kept in `tests/fuzz_regressions.rs` run exactly the same code.
+//! so the crash reproducers kept in `tests/suite/fuzz_regressions.rs` run exactly the same code.
 //!
 //! Each takes arbitrary bytes and returns what the reader said; none may panic, whatever the
 //! input. The layouts are the committed ones of the lane-2 samples (`layouts/`), built once.
@@ -11,9 +11,9 @@ use crate::mcap::McapReader;
 use crate::{Error, ForceOptions, Layout, LayoutError, OrbitOptions, Reader, Recording};
 
 /// The DAQ layout (`layouts/lane2_pass1.toml`).
-pub const DAQ_LAYOUT: &str = include_str!("../../../layouts/lane2_pass1.toml");
+pub const DAQ_LAYOUT: &str = include_str!("../layouts/lane2_pass1.toml");
 /// The ROS 2 layout (`layouts/lane2_pass2.toml`).
-pub const ROS_LAYOUT: &str = include_str!("../../../layouts/lane2_pass2.toml");
+pub const ROS_LAYOUT: &str = include_str!("../layouts/lane2_pass2.toml");
 
 /// Recordings longer than this are read but not processed (the fuzzer looks for panics, not
 /// for slow filters).

@@ -21,7 +21,7 @@
 //! - [`Recording::forces`] → [`Forces`]: frequency, angle, `F_ex`, `F_b`, accelerations;
 //!   [`Recording::calibrate_offset`] → [`Calibration`] of the proximity ring;
 //!   [`Recording::orbits`] → displacements of front, rear and centre.
-//! - [`synth`]: synthetic recordings from the core simulator through a sensor model, written as
+//! - `synth` (the feature `synth`, off by default): synthetic recordings from the core simulator through a sensor model, written as
 //!   a DAQ CSV or a ROS 2 MCAP with their layout files (tests, demos, fuzz seeds).
 //!
 //! ## Example
@@ -79,6 +79,9 @@
 //! With a real file: `let rec = field_io::open("pass1.csv", &layout)?;` then
 //! `rec.forces(&ForceOptions::default())?.series` holds `F_b`.
 
+#![warn(missing_docs)]
+
+pub mod atomic;
 pub mod cdr;
 pub mod csv;
 pub mod exciter;
@@ -92,6 +95,7 @@ pub mod orbit;
 pub mod plausible;
 pub mod recording;
 pub mod signal;
+#[cfg(feature = "synth")]
 pub mod synth;
 pub mod timeline;
 pub mod units;
@@ -113,6 +117,7 @@ pub use timeline::{mode_timeline, ModeWindow, TimelineOptions};
 
 /// Anything that can go wrong in this crate.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum Error {
     /// The layout file.
     #[error(transparent)]
@@ -128,18 +133,73 @@ pub enum Error {
     Exciter(#[from] ExciterError),
     /// Signals missing or not overlapping.
     #[error("{origin}: {why}")]
-    NoData { origin: String, why: String },
+    NoData {
+        /// Where the text came from (a file path or the name given).
+        origin: String,
+        /// Why there is nothing to work on, or why it cannot be done.
+        why: String,
+    },
     /// A processing option outside what the recording allows.
     #[error("{origin}: {option} = {value}: expected {expected}")]
     Option {
+        /// Where the text came from (a file path or the name given).
         origin: String,
+        /// The option.
         option: String,
+        /// The value given.
         value: String,
+        /// What was expected.
         expected: String,
     },
     /// The ring offset cannot be calibrated from this recording.
     #[error("{origin}: cannot calibrate the proximity ring offset: {why}")]
-    Calibration { origin: String, why: String },
+    Calibration {
+        /// Where the text came from (a file path or the name given).
+        origin: String,
+        /// Why there is nothing to work on, or why it cannot be done.
+        why: String,
+    },
+}
+
+/// An operating-system I/O error, kept by this crate's errors as their `source()`. Shared
+/// (`Arc`), so the errors stay `Clone`; two are equal when kind and text are.
+#[derive(Debug, Clone)]
+pub struct IoError(std::sync::Arc<std::io::Error>);
+
+impl IoError {
+    /// The operating system's error.
+    pub fn get(&self) -> &std::io::Error {
+        &self.0
+    }
+
+    /// Its kind (`NotFound`, `PermissionDenied`, ...).
+    pub fn kind(&self) -> std::io::ErrorKind {
+        self.0.kind()
+    }
+}
+
+impl From<std::io::Error> for IoError {
+    fn from(e: std::io::Error) -> Self {
+        Self(std::sync::Arc::new(e))
+    }
+}
+
+impl PartialEq for IoError {
+    fn eq(&self, other: &Self) -> bool {
+        self.kind() == other.kind() && self.0.to_string() == other.0.to_string()
+    }
+}
+
+impl std::fmt::Display for IoError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.fmt(f)
+    }
+}
+
+impl std::error::Error for IoError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        Some(&*self.0)
+    }
 }
 
 impl From<csv::CsvError> for Error {

@@ -31,34 +31,59 @@ use crate::recording::{
     fwd_name, prox_name, up_name, RawChannel, RawRecording, ReadOptions, Reader, LOAD_CELL,
 };
 use crate::units::Quantity;
+use crate::IoError;
 
 /// What is wrong with an MCAP log.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum McapReadError {
     /// The file cannot be opened or mapped.
-    #[error("{file}: cannot read: {message}")]
-    Io { file: String, message: String },
+    #[error("{file}: cannot read: {source}")]
+    Io {
+        /// The file.
+        file: String,
+        /// What the operating system said.
+        #[source]
+        source: IoError,
+    },
     /// The file stops in the middle (a logger that was killed, an incomplete copy).
     #[error("{file}: truncated MCAP: {message} (the file ends in the middle of a record; was the logger stopped cleanly?)")]
-    Truncated { file: String, message: String },
+    Truncated {
+        /// The file, as given.
+        file: String,
+        /// What the MCAP parser or decoder said.
+        message: String,
+    },
     /// A text file (a CSV export, say) given with an MCAP layout.
     #[error("{file}: not an MCAP file but text (it starts with `{head}`), and the layout `{layout}` has source = \"mcap\": for a CSV export use a layout with source = \"csv\" and its columns")]
     TextNotMcap {
+        /// The file, as given.
         file: String,
+        /// The layout file, which says source = "mcap".
         layout: String,
+        /// The file's first line.
         head: String,
     },
     /// Not an MCAP file, or a broken record.
     #[error("{file}: not a readable MCAP file: {message}")]
-    Format { file: String, message: String },
+    Format {
+        /// The file, as given.
+        file: String,
+        /// What the MCAP parser or decoder said.
+        message: String,
+    },
     /// A topic the layout names is not in the file.
     #[error(
         "{file}: no topic `{topic}` (the layout's {key}; topics in the file: {available}){torn}"
     )]
     MissingTopic {
+        /// The file, as given.
         file: String,
+        /// The topic.
         topic: String,
+        /// The layout key that names the topic.
         key: String,
+        /// The topics in the file, comma-separated.
         available: String,
         /// Empty, or `; the file is truncated at ...` when the topic may be in the lost part.
         torn: String,
@@ -66,43 +91,65 @@ pub enum McapReadError {
     /// The topic's schema or encoding does not carry the field the layout asks for.
     #[error("{file}: topic `{topic}` has schema `{schema}` in encoding `{encoding}`, but field `{field}` needs {expected}")]
     WrongSchema {
+        /// The file, as given.
         file: String,
+        /// The topic.
         topic: String,
+        /// The topic's schema name.
         schema: String,
+        /// The topic's message encoding.
         encoding: String,
+        /// The layout's field.
         field: String,
+        /// What the field needs.
         expected: String,
     },
     /// A message that does not decode.
     #[error("{file}: topic `{topic}`, message {index} (log_time {log_time_ns} ns): {message}")]
     BadMessage {
+        /// The file, as given.
         file: String,
+        /// The topic.
         topic: String,
+        /// The message's number on its topic, 0-based.
         index: usize,
+        /// The message's log time, ns.
         log_time_ns: u64,
+        /// What the MCAP parser or decoder said.
         message: String,
     },
     /// Two samples of one topic at one time.
     #[error("{file}: topic `{topic}`: two samples at {t_ns} ns (time must increase strictly)")]
     DuplicateTime {
+        /// The file, as given.
         file: String,
+        /// The topic.
         topic: String,
+        /// The time, ns.
         t_ns: i64,
     },
     /// A chunk whose records do not have the CRC stored in it (a damaged file).
     #[error("{file}: the chunk at byte {offset} (messages {start_ns} .. {end_ns} ns) is damaged: chunk CRC failed (expected {expected:08X}, got {actual:08X})")]
     ChunkCrc {
+        /// The file, as given.
         file: String,
+        /// Byte offset of the chunk in the file.
         offset: u64,
+        /// Log time of the chunk's first message, ns.
         start_ns: u64,
+        /// Log time of its last message, ns.
         end_ns: u64,
+        /// The CRC stored in the chunk.
         expected: u32,
+        /// The CRC computed.
         actual: u32,
     },
     /// The layout names a topic with no messages.
     #[error("{file}: topic `{topic}` has no messages{torn}")]
     Empty {
+        /// The file, as given.
         file: String,
+        /// The topic.
         topic: String,
         /// Empty, or `; the file is truncated at ...` when its messages may be in the lost part.
         torn: String,
@@ -130,7 +177,7 @@ impl McapReader<memmap2::Mmap> {
         let file = path.display().to_string();
         let io = |e: std::io::Error| McapReadError::Io {
             file: file.clone(),
-            message: e.to_string(),
+            source: e.into(),
         };
         let f = File::open(path).map_err(io)?;
         // SAFETY: the mapping is read-only; a file changed by another process while mapped is
@@ -720,71 +767,8 @@ impl<B: AsRef<[u8]>> McapReader<B> {
             });
         }
 
-        // Wanted signals in layout order: (key, spec, canonical, quantity).
-        let mut wanted: Vec<(String, &ChannelSpec, String, Quantity)> = Vec::new();
-        for a in &layout.accelerometers {
-            wanted.push((
-                format!("accelerometer {} vertical", a.name),
-                &a.vertical,
-                up_name(&a.name),
-                Quantity::Acceleration,
-            ));
-            if let Some(l) = &a.longitudinal {
-                wanted.push((
-                    format!("accelerometer {} longitudinal", a.name),
-                    l,
-                    fwd_name(&a.name),
-                    Quantity::Acceleration,
-                ));
-            }
-        }
-        for s in &layout.proximity.sensors {
-            wanted.push((
-                format!("proximity sensor {}", s.name),
-                &s.channel,
-                prox_name(&s.name),
-                Quantity::Voltage,
-            ));
-        }
-        if let Some(lc) = &layout.load_cell {
-            wanted.push((
-                "load_cell".to_string(),
-                lc,
-                LOAD_CELL.to_string(),
-                Quantity::Force,
-            ));
-        }
-
-        let mut topics: Vec<Topic> = Vec::new();
-        let mut order: Vec<(usize, usize)> = Vec::new(); // wanted index -> (topic, target)
-        for (_, spec, canonical, q) in &wanted {
-            let topic = spec.topic.clone().unwrap_or_default();
-            let field = spec.field.clone().unwrap_or_default();
-            let ti = match topics.iter().position(|t| t.name == topic) {
-                Some(i) => i,
-                None => {
-                    topics.push(Topic {
-                        name: topic.clone(),
-                        kind: Kind::Json,
-                        targets: Vec::new(),
-                        count: 0,
-                    });
-                    topics.len() - 1
-                }
-            };
-            let unit = spec.unit.map(|u| u.si_factor()).unwrap_or(1.0);
-            topics[ti].targets.push(Target {
-                canonical: canonical.clone(),
-                unit: q.si_symbol(),
-                field,
-                time: spec.time.clone().unwrap_or(McapTime::LogTime),
-                explicit_time: spec.time.is_some(),
-                factor: unit * spec.scale * spec.sign,
-                index: order.len(),
-            });
-            order.push((ti, topics[ti].targets.len() - 1));
-        }
-
+        let wanted = wanted_signals(layout);
+        let mut topics = plan_topics(&wanted);
         let mut seen_kind: Vec<bool> = vec![false; topics.len()];
         let found = walk_messages(data, file, |msg| {
             let Some(ti) = topics.iter().position(|t| t.name == msg.topic) else {
@@ -799,145 +783,253 @@ impl<B: AsRef<[u8]>> McapReader<B> {
                 }
                 seen_kind[ti] = true;
             }
-            let topic = &mut topics[ti];
-            let index = topic.count;
-            topic.count += 1;
-            let bad = |message: String| McapReadError::BadMessage {
-                file: file.to_string(),
-                topic: topic.name.clone(),
-                index,
-                log_time_ns: msg.log_time,
-                message,
-            };
-            match topic.kind {
-                Kind::Imu => {
-                    let imu = Imu::decode(msg.data).map_err(|e: CdrError| bad(e.to_string()))?;
-                    for t in topic.targets.iter_mut() {
-                        let v = imu.field(&t.field).unwrap_or(f64::NAN);
-                        let time = match t.time {
-                            McapTime::HeaderStamp => imu.stamp_ns(),
-                            McapTime::PublishTime => ns_i64(msg.publish_time),
-                            _ => ns_i64(msg.log_time),
-                        };
-                        on_sample(t.index, time, v * t.factor);
-                    }
-                }
-                Kind::Float64 => {
-                    let v = decode_float64(msg.data).map_err(|e| bad(e.to_string()))?;
-                    for t in topic.targets.iter_mut() {
-                        let time = match t.time {
-                            McapTime::PublishTime => ns_i64(msg.publish_time),
-                            _ => ns_i64(msg.log_time),
-                        };
-                        on_sample(t.index, time, v * t.factor);
-                    }
-                }
-                Kind::Json => {
-                    let value: serde_json::Value = serde_json::from_slice(msg.data)
-                        .map_err(|e| bad(format!("not JSON: {e}")))?;
-                    for t in topic.targets.iter_mut() {
-                        let steps = json_path(&t.field).unwrap_or_default();
-                        let v = match json_get(&value, &steps) {
-                            Some(serde_json::Value::Null) => f64::NAN,
-                            Some(x) => x.as_f64().ok_or_else(|| {
-                                bad(format!("field `{}` is {x}, expected a number", t.field))
-                            })?,
-                            None => {
-                                return Err(bad(format!(
-                                    "no field `{}` in {}",
-                                    t.field,
-                                    truncate(&value.to_string())
-                                )))
-                            }
-                        };
-                        let time = match &t.time {
-                            McapTime::JsonField(name) => {
-                                let steps = json_path(name).unwrap_or_default();
-                                let ts = json_get(&value, &steps)
-                                    .and_then(|x| x.as_f64())
-                                    .ok_or_else(|| {
-                                        bad(format!(
-                                            "no time field `{name}` (seconds) in {}",
-                                            truncate(&value.to_string())
-                                        ))
-                                    })?;
-                                if !ts.is_finite() || ts.abs() > MAX_TIME_S {
-                                    return Err(bad(format!(
-                                        "time field `{name}` = {ts} is not a Unix time in seconds (expected within ±{MAX_TIME_S:e} s)"
-                                    )));
-                                }
-                                let whole = ts.floor();
-                                whole as i64 * 1_000_000_000 + ((ts - whole) * 1e9).round() as i64
-                            }
-                            McapTime::PublishTime => ns_i64(msg.publish_time),
-                            _ => ns_i64(msg.log_time),
-                        };
-                        on_sample(t.index, time, v * t.factor);
-                    }
-                }
-            }
-            Ok(())
+            decode_message(&mut topics[ti], msg, file, &mut on_sample)
         })?;
-
-        // A topic missing from a truncated file may be in its lost part: say so.
-        let torn = found.torn.as_ref().map_or_else(String::new, |t| {
-            let note = t.note(0, None);
-            format!(
-                "; the file is truncated at {} ({} bytes of an incomplete record at its end)",
-                note.at, note.bytes_unread
-            )
-        });
-        // Topics of the file: topic -> schema name.
-        let known: BTreeMap<&str, &str> = found
-            .channels
-            .values()
-            .map(|c| (c.topic.as_str(), c.schema.as_str()))
-            .collect();
-        for (key, spec, _, _) in &wanted {
-            let topic = spec.topic.as_deref().unwrap_or_default();
-            if !known.contains_key(topic) {
-                return Err(McapReadError::MissingTopic {
-                    file: file.to_string(),
-                    topic: topic.to_string(),
-                    key: key.clone(),
-                    available: known.keys().cloned().collect::<Vec<_>>().join(", "),
-                    torn: torn.clone(),
-                });
-            }
-        }
-        let unmapped: Vec<String> = known
-            .iter()
-            .filter(|(t, _)| !topics.iter().any(|w| w.name == **t))
-            .map(|(t, s)| format!("topic `{t}` ({s})"))
-            .collect();
-
-        for t in &topics {
-            if t.count == 0 {
-                return Err(McapReadError::Empty {
-                    file: file.to_string(),
-                    topic: t.name.clone(),
-                    torn: torn.clone(),
-                });
-            }
-        }
-        let mut signals: Vec<Option<McapSignal>> = (0..order.len()).map(|_| None).collect();
-        for t in &topics {
-            for tg in &t.targets {
-                signals[tg.index] = Some(McapSignal {
-                    canonical: tg.canonical.clone(),
-                    unit: tg.unit,
-                    source: format!("topic `{}` field `{}`", t.name, tg.field),
-                    topic: t.name.clone(),
-                });
-            }
-        }
-        Ok(McapPlan {
-            signals: signals.into_iter().flatten().collect(),
-            unmapped,
-            metadata: found.metadata,
-            torn: found.torn,
-        })
+        finish_plan(&wanted, &topics, found, file)
     }
+}
+
+/// A signal the layout wants: its layout key, channel, canonical name and quantity.
+struct Wanted<'a> {
+    key: String,
+    spec: &'a ChannelSpec,
+    canonical: String,
+    quantity: Quantity,
+}
+
+/// The layout's signals in layout order (the order of [`RawRecording::channels`]).
+fn wanted_signals(layout: &Layout) -> Vec<Wanted<'_>> {
+    let mut wanted = Vec::new();
+    let mut push = |key: String, spec, canonical, quantity| {
+        wanted.push(Wanted {
+            key,
+            spec,
+            canonical,
+            quantity,
+        })
+    };
+    for a in &layout.accelerometers {
+        push(
+            format!("accelerometer {} vertical", a.name),
+            &a.vertical,
+            up_name(&a.name),
+            Quantity::Acceleration,
+        );
+        if let Some(l) = &a.longitudinal {
+            push(
+                format!("accelerometer {} longitudinal", a.name),
+                l,
+                fwd_name(&a.name),
+                Quantity::Acceleration,
+            );
+        }
+    }
+    for s in &layout.proximity.sensors {
+        push(
+            format!("proximity sensor {}", s.name),
+            &s.channel,
+            prox_name(&s.name),
+            Quantity::Voltage,
+        );
+    }
+    if let Some(lc) = &layout.load_cell {
+        push(
+            "load_cell".to_string(),
+            lc,
+            LOAD_CELL.to_string(),
+            Quantity::Force,
+        );
+    }
+    wanted
+}
+
+/// The wanted signals grouped by topic, in order of first use; each target keeps its index in
+/// layout order. The decoder of a topic is chosen at its first message.
+fn plan_topics(wanted: &[Wanted]) -> Vec<Topic> {
+    let mut topics: Vec<Topic> = Vec::new();
+    for (index, w) in wanted.iter().enumerate() {
+        let spec = w.spec;
+        let topic = spec.topic.clone().unwrap_or_default();
+        let field = spec.field.clone().unwrap_or_default();
+        let ti = match topics.iter().position(|t| t.name == topic) {
+            Some(i) => i,
+            None => {
+                topics.push(Topic {
+                    name: topic.clone(),
+                    kind: Kind::Json,
+                    targets: Vec::new(),
+                    count: 0,
+                });
+                topics.len() - 1
+            }
+        };
+        let unit = spec.unit.map(|u| u.si_factor()).unwrap_or(1.0);
+        topics[ti].targets.push(Target {
+            canonical: w.canonical.clone(),
+            unit: w.quantity.si_symbol(),
+            field,
+            time: spec.time.clone().unwrap_or(McapTime::LogTime),
+            explicit_time: spec.time.is_some(),
+            factor: unit * spec.scale * spec.sign,
+            index,
+        });
+    }
+    topics
+}
+
+/// One message of a wanted topic: every target's sample through `on_sample(index, t_ns, value)`.
+fn decode_message(
+    topic: &mut Topic,
+    msg: &Msg,
+    file: &str,
+    on_sample: &mut impl FnMut(usize, i64, f64),
+) -> Result<(), McapReadError> {
+    let index = topic.count;
+    topic.count += 1;
+    let bad = |message: String| McapReadError::BadMessage {
+        file: file.to_string(),
+        topic: topic.name.clone(),
+        index,
+        log_time_ns: msg.log_time,
+        message,
+    };
+    match topic.kind {
+        Kind::Imu => {
+            let imu = Imu::decode(msg.data).map_err(|e: CdrError| bad(e.to_string()))?;
+            for t in topic.targets.iter_mut() {
+                let v = imu.field(&t.field).unwrap_or(f64::NAN);
+                let time = match t.time {
+                    McapTime::HeaderStamp => imu.stamp_ns(),
+                    McapTime::PublishTime => ns_i64(msg.publish_time),
+                    _ => ns_i64(msg.log_time),
+                };
+                on_sample(t.index, time, v * t.factor);
+            }
+        }
+        Kind::Float64 => {
+            let v = decode_float64(msg.data).map_err(|e| bad(e.to_string()))?;
+            for t in topic.targets.iter_mut() {
+                let time = match t.time {
+                    McapTime::PublishTime => ns_i64(msg.publish_time),
+                    _ => ns_i64(msg.log_time),
+                };
+                on_sample(t.index, time, v * t.factor);
+            }
+        }
+        Kind::Json => {
+            let value: serde_json::Value =
+                serde_json::from_slice(msg.data).map_err(|e| bad(format!("not JSON: {e}")))?;
+            for t in topic.targets.iter_mut() {
+                let steps = json_path(&t.field).unwrap_or_default();
+                let v = match json_get(&value, &steps) {
+                    Some(serde_json::Value::Null) => f64::NAN,
+                    Some(x) => x.as_f64().ok_or_else(|| {
+                        bad(format!("field `{}` is {x}, expected a number", t.field))
+                    })?,
+                    None => {
+                        return Err(bad(format!(
+                            "no field `{}` in {}",
+                            t.field,
+                            truncate(&value.to_string())
+                        )))
+                    }
+                };
+                let time = match &t.time {
+                    McapTime::JsonField(name) => {
+                        let steps = json_path(name).unwrap_or_default();
+                        let ts = json_get(&value, &steps)
+                            .and_then(|x| x.as_f64())
+                            .ok_or_else(|| {
+                                bad(format!(
+                                    "no time field `{name}` (seconds) in {}",
+                                    truncate(&value.to_string())
+                                ))
+                            })?;
+                        if !ts.is_finite() || ts.abs() > MAX_TIME_S {
+                            return Err(bad(format!(
+                                "time field `{name}` = {ts} is not a Unix time in seconds (expected within ±{MAX_TIME_S:e} s)"
+                            )));
+                        }
+                        let whole = ts.floor();
+                        whole as i64 * 1_000_000_000 + ((ts - whole) * 1e9).round() as i64
+                    }
+                    McapTime::PublishTime => ns_i64(msg.publish_time),
+                    _ => ns_i64(msg.log_time),
+                };
+                on_sample(t.index, time, v * t.factor);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// After the pass: every wanted topic present and not empty, the unused topics, the signals
+/// in layout order.
+fn finish_plan(
+    wanted: &[Wanted],
+    topics: &[Topic],
+    found: Channels,
+    file: &str,
+) -> Result<McapPlan, McapReadError> {
+    // A topic missing from a truncated file may be in its lost part: say so.
+    let torn = found.torn.as_ref().map_or_else(String::new, |t| {
+        let note = t.note(0, None);
+        format!(
+            "; the file is truncated at {} ({} bytes of an incomplete record at its end)",
+            note.at, note.bytes_unread
+        )
+    });
+    // Topics of the file: topic -> schema name.
+    let known: BTreeMap<&str, &str> = found
+        .channels
+        .values()
+        .map(|c| (c.topic.as_str(), c.schema.as_str()))
+        .collect();
+    for w in wanted {
+        let (key, spec) = (&w.key, w.spec);
+        let topic = spec.topic.as_deref().unwrap_or_default();
+        if !known.contains_key(topic) {
+            return Err(McapReadError::MissingTopic {
+                file: file.to_string(),
+                topic: topic.to_string(),
+                key: key.clone(),
+                available: known.keys().cloned().collect::<Vec<_>>().join(", "),
+                torn: torn.clone(),
+            });
+        }
+    }
+    let unmapped: Vec<String> = known
+        .iter()
+        .filter(|(t, _)| !topics.iter().any(|w| w.name == **t))
+        .map(|(t, s)| format!("topic `{t}` ({s})"))
+        .collect();
+
+    for t in topics {
+        if t.count == 0 {
+            return Err(McapReadError::Empty {
+                file: file.to_string(),
+                topic: t.name.clone(),
+                torn: torn.clone(),
+            });
+        }
+    }
+    let mut signals: Vec<Option<McapSignal>> = (0..wanted.len()).map(|_| None).collect();
+    for t in topics {
+        for tg in &t.targets {
+            signals[tg.index] = Some(McapSignal {
+                canonical: tg.canonical.clone(),
+                unit: tg.unit,
+                source: format!("topic `{}` field `{}`", t.name, tg.field),
+                topic: t.name.clone(),
+            });
+        }
+    }
+    Ok(McapPlan {
+        signals: signals.into_iter().flatten().collect(),
+        unmapped,
+        metadata: found.metadata,
+        torn: found.torn,
+    })
 }
 
 /// The first line of `data` (at most 60 characters) when it reads as text: printable UTF-8 with

@@ -1,0 +1,280 @@
+//! The `compactor` binary as a user runs it: output, exit status, error messages.
+
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+
+use clap::CommandFactory;
+use compactor_cli::cli::Cli;
+
+use crate::common::{compactor, stderr, stdout};
+
+fn tmp_dir(tag: &str) -> PathBuf {
+    crate::common::tmp_dir_in("cli", tag)
+}
+
+#[test]
+fn scenarios_lists_the_bundled_frames() {
+    let o = compactor(&["scenarios"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    for name in ["frame1", "frame2", "frame3"] {
+        assert!(
+            out.lines().any(|l| l.starts_with(name)),
+            "{name} not listed:\n{out}"
+        );
+    }
+    assert!(stderr(&o).is_empty(), "{}", stderr(&o));
+}
+
+#[test]
+fn verbose_shows_derived_soil_values_for_every_frame() {
+    let o = compactor(&["scenarios", "--verbose"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert_eq!(
+        out.matches("elastic stiffness      k_e").count(),
+        4,
+        "{out}"
+    );
+    // Table 1's frames give their soil; the cone example derives it.
+    assert_eq!(out.matches("N/m  (given)").count(), 3, "{out}");
+    assert_eq!(
+        out.matches("N/m  (from the cone model)").count(),
+        1,
+        "{out}"
+    );
+    assert!(out.contains("m_f") && out.contains("m_b + m_e"), "{out}");
+}
+
+#[test]
+fn one_scenario_with_overrides_and_as_json() {
+    let o = compactor(&[
+        "scenarios",
+        "--scenario",
+        "frame1",
+        "--freq",
+        "54",
+        "--m-a",
+        "250",
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v[0]["name"], "frame1");
+    assert_eq!(v[0]["params"]["exciter"]["freq_hz"], 54.0);
+    assert_eq!(v[0]["params"]["load"]["added_mass_kg"], 250.0);
+}
+
+#[test]
+fn unknown_scenario_fails_naming_it_and_the_bundled_ones() {
+    let o = compactor(&["scenarios", "--scenario", "frame9"]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(err.starts_with("error: "), "{err}");
+    assert!(err.contains("frame9"), "{err}");
+    assert!(err.contains("frame1, frame2, frame3"), "{err}");
+    assert!(stdout(&o).is_empty());
+}
+
+#[test]
+fn users_own_file_is_read_and_a_bad_one_is_named() {
+    let dir = tmp_dir("file");
+    let path = dir.join("plate.toml");
+    let text = compactor_core::scenario::bundled_text("frame3")
+        .unwrap()
+        .replace("name = \"frame3\"", "name = \"my-plate\"");
+    std::fs::write(&path, text).unwrap();
+    let o = compactor(&["scenarios", "--scenario", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stdout(&o).starts_with("my-plate:"), "{}", stdout(&o));
+
+    std::fs::write(&path, "name = \"x\"\nbogus = 1\n").unwrap();
+    let o = compactor(&["scenarios", "--scenario", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("plate.toml"), "{}", stderr(&o));
+
+    let missing = dir.join("missing.toml");
+    let o = compactor(&["scenarios", "--scenario", missing.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("missing.toml"), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_override_names_the_key() {
+    let o = compactor(&["scenarios", "--scenario", "frame2", "--set", "k_p=-1"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("soil.plastic_stiffness_n_per_m"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn help_works_for_every_command_with_an_example() {
+    let o = compactor(&["--help"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(stdout(&o).contains("Exit status"), "{}", stdout(&o));
+    let cmd = Cli::command();
+    let names: Vec<&str> = cmd.get_subcommands().map(|c| c.get_name()).collect();
+    assert!(names.contains(&"scenarios"));
+    for name in names {
+        let o = compactor(&[name, "--help"]);
+        assert_eq!(o.status.code(), Some(0), "{name} --help: {}", stderr(&o));
+        assert!(
+            stdout(&o).contains("Examples:"),
+            "{name} --help has no example:\n{}",
+            stdout(&o)
+        );
+    }
+}
+
+#[test]
+fn optimize_help_defines_feasible_and_shows_the_limits() {
+    let o = compactor(&["optimize", "--help"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = stdout(&o);
+    for flag in [
+        "--freq",
+        "--m-a",
+        "--max-power-kw",
+        "--safe",
+        "--margin-hz",
+        "--criterion",
+    ] {
+        assert!(
+            text.contains(flag),
+            "{flag} missing from optimize --help:\n{text}"
+        );
+    }
+    assert!(text.contains("Feasible:") && text.contains("compactor optimize --scenario frame1"));
+}
+
+#[test]
+fn usage_errors_exit_with_2() {
+    for args in [
+        &["scenarios", "--freq", "fast"][..],
+        &["scenarios", "--no-such-flag"],
+        &["no-such-command"],
+        &[],
+    ] {
+        let o = compactor(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn closed_stdout_is_not_an_error() {
+    // The reader is gone before the listing is written (like `compactor ... | head -0`).
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let o = Command::new(env!("CARGO_BIN_EXE_compactor"))
+        .args(["scenarios", "--verbose"])
+        .stdout(writer)
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stderr(&o).is_empty(), "{}", stderr(&o));
+}
+
+/// Issue 9: `compactor map --freq 30..60`, as the README tells users to start, stopped with
+/// "the following required arguments were not provided: --scenario". Every command that takes
+/// `--scenario` now defaults to frame 1 and says so on one stderr line (not under --quiet).
+#[test]
+fn issue_9_scenario_defaults_to_frame1_and_is_named() {
+    let dir = tmp_dir("default-scenario");
+    let map = dir.join("map");
+    let o = compactor(&[
+        "map",
+        "--freq",
+        "50",
+        "--max-periods",
+        "150",
+        "--out",
+        map.to_str().unwrap(),
+    ]);
+    assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
+    let line =
+        "scenario: frame1 (bundled, Table 1 frame 1; the default, --scenario chooses another)";
+    assert_eq!(
+        stderr(&o).lines().filter(|l| *l == line).count(),
+        1,
+        "{}",
+        stderr(&o)
+    );
+    assert!(map.join("map.csv").is_file());
+
+    let sim = dir.join("sim");
+    let o = compactor(&["simulate", "--periods", "3", "--out", sim.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stderr(&o).contains(line), "{}", stderr(&o));
+    let summary = std::fs::read_to_string(sim.join("summary.json")).unwrap();
+    assert!(
+        summary.contains("\"scenario_arg\": \"frame1\""),
+        "{summary}"
+    );
+
+    let o = compactor(&[
+        "simulate",
+        "--scenario",
+        "frame3",
+        "--periods",
+        "3",
+        "--quiet",
+        "--out",
+        sim.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stderr(&o).is_empty(), "--quiet: {}", stderr(&o));
+    let o = compactor(&[
+        "simulate",
+        "--scenario",
+        "frame3",
+        "--periods",
+        "3",
+        "--out",
+        sim.to_str().unwrap(),
+    ]);
+    assert!(
+        stderr(&o).contains("scenario: frame3 (bundled, Table 1 frame 3)\n"),
+        "{}",
+        stderr(&o)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Issue 12: "frame1: exciter.freq_hz = 0: expected ...: exciter.freq_hz = 0: expected ..." —
+/// the core's error includes its source in its message and anyhow printed the source again.
+#[test]
+fn issue_12_a_parameter_error_is_printed_once() {
+    let o = compactor(&[
+        "scenarios",
+        "--scenario",
+        "frame1",
+        "--set",
+        "exciter.freq_hz=0",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert_eq!(e.matches("exciter.freq_hz = 0").count(), 1, "{e}");
+}
+
+/// Issue 12: a NaN phase was reported as `exciter.phase_rad`, a key no scenario file has.
+#[test]
+fn issue_12_a_nan_phase_is_named_phase_deg() {
+    let dir = tmp_dir("nan-phase");
+    let o = compactor(&[
+        "simulate",
+        "--set",
+        "exciter.phase_deg=nan",
+        "--out",
+        dir.join("o").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(e.contains("exciter.phase_deg = NaN"), "{e}");
+    assert!(!e.contains("phase_rad"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

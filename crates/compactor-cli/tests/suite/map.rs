@@ -1,0 +1,629 @@
+//! `compactor map`, `merge` and `bifurcation` as a user runs them: byte-identical maps across
+//! thread counts, resume and shards; failed cells recorded; flags named in errors.
+//!
+//! Grids are small and `--max-periods` low so the whole file runs in seconds.
+
+use std::path::{Path, PathBuf};
+use std::process::Output;
+
+use crate::common::{compactor, stderr};
+
+fn tmp_dir(tag: &str) -> PathBuf {
+    crate::common::tmp_dir_in("map", tag)
+}
+
+/// A small frame-1 map: 4 frequencies x 2 loads, short runs.
+const SMALL: [&str; 10] = [
+    "map",
+    "--scenario",
+    "frame1",
+    "--freq",
+    "44..53:3",
+    "--load",
+    "0,500",
+    "--max-periods",
+    "300",
+    "--quiet",
+];
+
+fn map_in(dir: &Path, extra: &[&str]) -> Output {
+    let mut args: Vec<&str> = SMALL.to_vec();
+    let d = dir.to_str().unwrap();
+    args.extend(["--out", d]);
+    args.extend(extra);
+    compactor(&args)
+}
+
+fn ok_or_warn(o: &Output) {
+    assert!(
+        matches!(o.status.code(), Some(0) | Some(3)),
+        "status {:?}: {}",
+        o.status.code(),
+        stderr(o)
+    );
+}
+
+fn read(p: impl AsRef<Path>) -> Vec<u8> {
+    std::fs::read(p.as_ref()).unwrap_or_else(|e| panic!("{}: {e}", p.as_ref().display()))
+}
+
+#[test]
+fn one_and_two_threads_give_the_same_bytes_and_all_files() {
+    let dir = tmp_dir("threads");
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    ok_or_warn(&map_in(&a, &["--threads", "1"]));
+    ok_or_warn(&map_in(&b, &["--threads", "2"]));
+    assert_eq!(read(a.join("map.csv")), read(b.join("map.csv")));
+    for f in [
+        "map.json",
+        "modes.png",
+        "modes.svg",
+        "peak_force.png",
+        "peak_force.svg",
+        "journal.jsonl",
+    ] {
+        assert!(a.join(f).is_file(), "{f} missing");
+    }
+    let csv = String::from_utf8(read(a.join("map.csv"))).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 1 + 8, "{csv}");
+    assert!(lines[0].starts_with("freq_hz,m_a_kg,mode,period,touchdowns,peak_force_n,"));
+    assert!(lines[1].starts_with("44,0,") && lines[8].starts_with("53,500,"));
+    let json: serde_json::Value = serde_json::from_slice(&read(a.join("map.json"))).unwrap();
+    assert_eq!(json["cells"], 8);
+    assert_eq!(json["run"]["threads"], 1);
+    assert_eq!(json["scenario"]["name"], "frame1");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn resume_after_a_kill_gives_the_same_map() {
+    let dir = tmp_dir("resume");
+    let (full, cut) = (dir.join("full"), dir.join("cut"));
+    ok_or_warn(&map_in(&full, &[]));
+    // The interrupted run: the journal keeps its header and half of the cells, plus a torn line.
+    let journal = String::from_utf8(read(full.join("journal.jsonl"))).unwrap();
+    let lines: Vec<&str> = journal.lines().collect();
+    assert_eq!(lines.len(), 1 + 8);
+    std::fs::create_dir_all(&cut).unwrap();
+    let mut kept = lines[..1 + 4].join("\n");
+    kept.push_str("\n{\"cell\":3,\"mo");
+    std::fs::write(cut.join("journal.jsonl"), kept).unwrap();
+
+    // Without --resume the journal is not thrown away.
+    let o = map_in(&cut, &[]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("--resume"), "{}", stderr(&o));
+
+    let o = map_in(&cut, &["--resume"]);
+    ok_or_warn(&o);
+    assert_eq!(read(full.join("map.csv")), read(cut.join("map.csv")));
+    let json: serde_json::Value = serde_json::from_slice(&read(cut.join("map.json"))).unwrap();
+    assert_eq!(
+        json["run"]["cells_computed"], 4,
+        "only the missing cells ran"
+    );
+    let resumed = String::from_utf8(read(cut.join("journal.jsonl"))).unwrap();
+    assert_eq!(resumed.lines().count(), 1 + 8, "torn line cut:\n{resumed}");
+
+    // A different map refuses the journal and says what differs.
+    let o = compactor(&[
+        "map",
+        "--scenario",
+        "frame1",
+        "--freq",
+        "44..53:3",
+        "--max-periods",
+        "300",
+        "--out",
+        cut.to_str().unwrap(),
+        "--resume",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(e.contains("different map") && e.contains("axes"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn shards_merge_into_the_same_map() {
+    let dir = tmp_dir("shards");
+    let (single, sharded, merged) = (dir.join("single"), dir.join("sh"), dir.join("merged"));
+    ok_or_warn(&map_in(&single, &[]));
+    for k in ["0/3", "1/3", "2/3"] {
+        let o = map_in(&sharded, &["--shard", k]);
+        ok_or_warn(&o);
+    }
+    assert!(
+        !sharded.join("map.csv").exists(),
+        "a shard writes only its shard file"
+    );
+    let s = sharded.to_str().unwrap();
+    let m = merged.to_str().unwrap();
+    let o = compactor(&["merge", s, "--out", m, "--quiet"]);
+    ok_or_warn(&o);
+    assert_eq!(read(single.join("map.csv")), read(merged.join("map.csv")));
+    assert!(merged.join("modes.png").is_file() && merged.join("map.json").is_file());
+
+    // A missing shard is named.
+    let only: Vec<String> = ["shard-0-of-3.jsonl", "shard-2-of-3.jsonl"]
+        .iter()
+        .map(|f| sharded.join(f).to_str().unwrap().to_string())
+        .collect();
+    let o = compactor(&["merge", &only[0], &only[1], "--out", m]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(e.contains("missing") && e.contains("shard 1/3"), "{e}");
+
+    // A shard of another map is refused.
+    let other = dir.join("other");
+    let o = compactor(&[
+        "map",
+        "--scenario",
+        "frame1",
+        "--freq",
+        "44..53:3",
+        "--load",
+        "0,500",
+        "--max-periods",
+        "250",
+        "--shard",
+        "1/3",
+        "--quiet",
+        "--out",
+        other.to_str().unwrap(),
+    ]);
+    ok_or_warn(&o);
+    let o = compactor(&[
+        "merge",
+        &only[0],
+        other.join("shard-1-of-3.jsonl").to_str().unwrap(),
+        &only[1],
+        "--out",
+        m,
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(
+        e.contains("different maps") && e.contains("--max-periods"),
+        "{e}"
+    );
+
+    // The same shard twice: duplicate cells, named.
+    let dup = dir.join("dup");
+    std::fs::create_dir_all(&dup).unwrap();
+    std::fs::copy(
+        sharded.join("shard-1-of-3.jsonl"),
+        dup.join("shard-1-of-3.jsonl"),
+    )
+    .unwrap();
+    let o = compactor(&["merge", s, dup.to_str().unwrap(), "--out", m]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("duplicate cells") && stderr(&o).contains("cell 1"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_failed_cell_is_recorded_and_the_map_goes_on() {
+    let dir = tmp_dir("failed");
+    let o = compactor(&[
+        "map",
+        "--scenario",
+        "frame1",
+        "--freq",
+        "44,50",
+        "--soil-stiffness",
+        "-1e7,4e7",
+        "--max-periods",
+        "200",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("2 cells failed") && e.contains("k_e_n_per_m = -1e7"),
+        "{e}"
+    );
+    let csv = String::from_utf8(read(dir.join("map.csv"))).unwrap();
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(rows.len(), 4);
+    assert!(
+        rows[0].contains(",failed,") && rows[0].contains("stiffness"),
+        "{}",
+        rows[0]
+    );
+    assert!(!rows[2].contains(",failed,"), "{}", rows[2]);
+    for f in ["modes-k0.png", "modes-k1.svg", "peak_force-k1.png"] {
+        assert!(dir.join(f).is_file(), "{f} missing");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_ranges_and_flags_name_the_flag() {
+    // An --out in the temporary directory, so a wrongly accepted command writes nothing here.
+    let dir = tmp_dir("bad");
+    let out = dir.to_str().unwrap();
+    for (args, says) in [
+        (vec!["--freq", "60..30"], "--freq"),
+        (vec!["--freq", "30..60", "--load", "0..x"], "--load"),
+        (vec!["--freq", "30..60", "--shard", "8/8"], "--shard"),
+        (vec!["--freq", "30..60", "--axis", "m_f"], "--axis"),
+        (
+            vec!["--freq", "30..60", "--soil-stiffness", "log:0..1/3"],
+            "--soil-stiffness",
+        ),
+    ] {
+        let mut a = vec!["map", "--scenario", "frame1", "--out", out];
+        a.extend(args.iter());
+        let o = compactor(&a);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.contains(says), "{args:?}: {e}");
+    }
+    // A step giving too many values is refused when the range is parsed: a usage error.
+    let o = compactor(&[
+        "map",
+        "--scenario",
+        "frame1",
+        "--freq",
+        "30..60:1e-6",
+        "--out",
+        out,
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--freq"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("more than the 100000"),
+        "{}",
+        stderr(&o)
+    );
+    // Errors found after parsing: exit 1, still naming the flag.
+    let o = compactor(&[
+        "map",
+        "--scenario",
+        "frame1",
+        "--freq",
+        "30",
+        "--axis",
+        "machine.no_such_key=1,2",
+        "--out",
+        out,
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("--axis machine.no_such_key"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn scenario_value_axis_and_sweep_both() {
+    let dir = tmp_dir("axis");
+    let o = compactor(&[
+        "map",
+        "--scenario",
+        "frame1",
+        "--freq",
+        "44,47",
+        "--axis",
+        "m_f=300,385",
+        "--max-periods",
+        "200",
+        "--sweep",
+        "both",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    ok_or_warn(&o);
+    let csv = String::from_utf8(read(dir.join("map.csv"))).unwrap();
+    let head = csv.lines().next().unwrap();
+    assert!(head.starts_with("freq_hz,m_a_kg,m_f,sweep,mode,"), "{head}");
+    assert_eq!(csv.lines().count(), 1 + 2 * 4);
+    for f in [
+        "modes-up-x0-1.png",
+        "modes-down-x0-0.svg",
+        "hysteresis-x0-1.png",
+    ] {
+        assert!(dir.join(f).is_file(), "{f} missing");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bifurcation_writes_csv_and_picture() {
+    let dir = tmp_dir("bif");
+    let o = compactor(&[
+        "bifurcation",
+        "--scenario",
+        "frame1",
+        "--freq",
+        "45..50:2.5",
+        "--m-a",
+        "250",
+        "--transient",
+        "30",
+        "--samples",
+        "4",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let csv = String::from_utf8(read(dir.join("bifurcation.csv"))).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines[0], "freq_hz,sweep,sample,peak_force_n,v1_m_s,error");
+    assert_eq!(lines.len(), 1 + 3 * 2 * 4, "{csv}");
+    assert!(lines[1].starts_with("45,up,0,") && lines[13].starts_with("50,down,0,"));
+    let svg = String::from_utf8(read(dir.join("bifurcation.svg"))).unwrap();
+    assert!(svg.contains("sweep up") && svg.contains("sweep down") && svg.contains("f [Hz]"));
+    assert!(dir.join("bifurcation.png").is_file());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Issue 12, bounded resources: a 1e9-cell map tried to allocate 200 GB and aborted with a
+/// backtrace; `30..60/1e12` was accepted by the parser; `--threads 100000` started 925 threads
+/// and computed nothing; `--max-periods` not above `--transient` labelled every cell chaotic
+/// with infinite forces and exit status 0. All are refused now, before any cell is allocated.
+#[test]
+fn issue_12_huge_maps_absurd_counts_threads_and_periods_are_refused() {
+    let dir = tmp_dir("bounds");
+    let out = dir.join("m");
+    let out = out.to_str().unwrap();
+    let start = std::time::Instant::now();
+    let o = compactor(&[
+        "map",
+        "--freq",
+        "0..99999/100000",
+        "--load",
+        "0..99999/10000",
+        "--out",
+        out,
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    for needle in [
+        "1000000000 cells",
+        "100000 x 10000",
+        "10000000",
+        "--shard K/N",
+        "N >= 100",
+    ] {
+        assert!(e.contains(needle), "`{needle}` missing: {e}");
+    }
+    assert!(!e.contains("panicked") && !e.contains("backtrace"), "{e}");
+    assert!(
+        start.elapsed().as_secs() < 20,
+        "refusing took {:?}",
+        start.elapsed()
+    );
+    assert!(!Path::new(out).join("journal.jsonl").exists());
+    // A shard of the same map that holds less than the limit is accepted (only parsed here:
+    // --max-periods 1 is then refused, which shows the cell count passed).
+    let o = compactor(&[
+        "map",
+        "--freq",
+        "0..99999/100000",
+        "--load",
+        "0..99999/10000",
+        "--shard",
+        "0/1000",
+        "--max-periods",
+        "1",
+        "--out",
+        out,
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--max-periods 1"), "{}", stderr(&o));
+
+    for (args, says) in [
+        (vec!["--freq", "30..60/1e12"], "more than the 100000"),
+        (
+            vec!["--freq", "30", "--threads", "100000"],
+            "100000 threads is more than",
+        ),
+        (
+            vec!["--freq", "30", "--max-periods", "50"],
+            "--max-periods 50 is not above --transient 100 (the default)",
+        ),
+        (
+            vec!["--freq", "30", "--max-periods", "200", "--transient", "200"],
+            "--max-periods 200 is not above --transient 200",
+        ),
+    ] {
+        let mut a = vec!["map", "--out", out];
+        a.extend(args.iter());
+        let o = compactor(&a);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
+    }
+    let o = compactor(&[
+        "bifurcation",
+        "--freq",
+        "20..70:0.01",
+        "--samples",
+        "1000000",
+        "--out",
+        out,
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("5001 frequencies"), "{}", stderr(&o));
+    let o = compactor(&[
+        "optimize",
+        "--freq",
+        "30..31",
+        "--m-a",
+        "0..50",
+        "--threads",
+        "100000",
+        "--out",
+        out,
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let o = compactor(&[
+        "optimize",
+        "--freq",
+        "30..31",
+        "--m-a",
+        "0..50",
+        "--max-periods",
+        "100",
+        "--out",
+        out,
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--max-periods 100 is not above"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!Path::new(out).exists() || std::fs::read_dir(out).unwrap().next().is_none());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Issue 12: a map into a directory that holds a finished map of another map said "add
+/// --resume", which was then refused; a second run of the same map said nothing of replacing.
+#[test]
+fn issue_12_a_map_into_a_finished_map_says_what_it_will_do() {
+    let dir = tmp_dir("finished");
+    ok_or_warn(&map_in(&dir, &[]));
+    let before = read(dir.join("map.csv"));
+    let d = dir.to_str().unwrap();
+    let mut same: Vec<&str> = SMALL.iter().copied().filter(|a| *a != "--quiet").collect();
+    same.extend(["--out", d]);
+    let o = compactor(&same);
+    ok_or_warn(&o);
+    assert!(
+        stderr(&o).contains("holds this map, finished: computing it again and replacing its files"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(read(dir.join("map.csv")), before);
+
+    let other = [
+        "map",
+        "--freq",
+        "44..53:3",
+        "--load",
+        "0,500",
+        "--max-periods",
+        "250",
+        "--out",
+        d,
+    ];
+    let o = compactor(&other);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("holds a finished map of another map"), "{e}");
+    assert!(e.contains("classification options"), "{e}");
+    assert!(!e.contains("add --resume"), "{e}");
+    assert_eq!(read(dir.join("map.csv")), before, "nothing replaced");
+    // The same with --resume is refused too, naming what differs.
+    let mut resume = other.to_vec();
+    resume.push("--resume");
+    let o = compactor(&resume);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("different map"), "{}", stderr(&o));
+
+    // The files of a merged map (no journal) are not replaced by another map either.
+    std::fs::remove_file(dir.join("journal.jsonl")).unwrap();
+    let o = compactor(&other);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("holds the files of another map"),
+        "{}",
+        stderr(&o)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Issue 12: resuming after editing the scenario file printed two identical strings,
+/// "scenario (`s.toml` with [] vs `s.toml` with [])", as the difference.
+#[test]
+fn issue_12_resume_after_editing_the_scenario_file_says_the_file_changed() {
+    let dir = tmp_dir("edited");
+    let scenario = dir.join("s.toml");
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/frame1.toml"),
+    )
+    .unwrap();
+    std::fs::write(&scenario, &text).unwrap();
+    let out = dir.join("m");
+    let args = [
+        "map",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--freq",
+        "47,50",
+        "--max-periods",
+        "150",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+        "--resume",
+    ];
+    ok_or_warn(&compactor(&args));
+    std::fs::write(&scenario, format!("{text}\n# edited\n")).unwrap();
+    let o = compactor(&args);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(
+        e.contains("s.toml` changed since the journal was written"),
+        "{e}"
+    );
+    assert!(!e.contains("with [] vs"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Issue 12: an edited or damaged shard record is reported, not merged; `merge` checks the
+/// tool version of every shard.
+#[test]
+fn issue_12_merge_reports_edited_records_and_other_tool_versions() {
+    use compactor_cli::journal::MapHeader;
+    let dir = tmp_dir("merge-check");
+    let sharded = dir.join("sh");
+    for k in ["0/2", "1/2"] {
+        ok_or_warn(&map_in(&sharded, &["--shard", k]));
+    }
+    let m = dir.join("merged");
+    let shard1 = sharded.join("shard-1-of-2.jsonl");
+    let text = String::from_utf8(read(&shard1)).unwrap();
+    let merge = || {
+        compactor(&[
+            "merge",
+            sharded.to_str().unwrap(),
+            "--out",
+            m.to_str().unwrap(),
+        ])
+    };
+
+    // One figure of one record changed by hand.
+    let lines: Vec<&str> = text.lines().collect();
+    let edited = lines[2].replacen("\"periods_run\":", "\"periods_run\":1", 1);
+    std::fs::write(&shard1, text.replacen(lines[2], &edited, 1)).unwrap();
+    let o = merge();
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(
+        e.contains("shard-1-of-2.jsonl`: line 3") && e.contains("edited or damaged"),
+        "{e}"
+    );
+    assert!(!m.join("map.csv").exists());
+
+    // A shard of another version, with a header that is otherwise intact.
+    let mut h: MapHeader = serde_json::from_str(lines[0]).unwrap();
+    h.identity.tool_version = "0.0.1".into();
+    h.fingerprint = h.identity.fingerprint();
+    std::fs::write(&shard1, text.replacen(lines[0], &h.to_line().unwrap(), 1)).unwrap();
+    let o = merge();
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(
+        e.contains("different compactor versions") && e.contains("0.0.1"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
