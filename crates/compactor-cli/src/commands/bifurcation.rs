@@ -372,6 +372,10 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
     }
     let base = scenario.params;
     let sweep = |d| bifurcation(&base, &freqs, d, tol, args.transient, args.samples);
+    let running = crate::progress::spinner(
+        "sweeping by time stepping and continuing the periodic orbits",
+        ctx.global().quiet,
+    );
     let points: Vec<BifurcationPoint> = match args.sweep {
         Sweeps::Up => sweep(Sweep::Up),
         Sweeps::Down => sweep(Sweep::Down),
@@ -401,6 +405,7 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
                 (Some(u), Some(d))
             }
         };
+        running.finish_and_clear();
         for (dir, r) in [(Sweep::Up, up), (Sweep::Down, down)] {
             match r {
                 Some(Ok(bs)) => branches.extend(bs.into_iter().map(|b| (dir, b))),
@@ -416,6 +421,7 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
             }
         }
     }
+    running.finish_and_clear();
     let out_path = args.out.clone().unwrap_or_else(|| {
         PathBuf::from(format!(
             "runs/bifurcation-{}",

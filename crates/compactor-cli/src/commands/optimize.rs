@@ -488,7 +488,12 @@ pub fn run(args: &OptimizeArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let set = OutputSet::begin(&out_path)?;
     let pool = worker_pool(args.threads)?;
     let threads = pool.current_num_threads();
+    let running = crate::progress::spinner(
+        "classifying the coarse pass, the hill climbs and the margins",
+        ctx.global().quiet,
+    );
     let r = pool.install(|| optimize(&spec));
+    running.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
 
     set.dir()
