@@ -346,16 +346,7 @@ pub fn write_outputs_with(
             let range = slice.first..slice.first + per;
             let modes = range
                 .clone()
-                .map(|i| {
-                    let Some(c) = cells.get(&key(dir, i)) else {
-                        return CategoryCell::new(NOT_COMPUTED_CODE);
-                    };
-                    let cell = CategoryCell::new(mode_code(c.mode));
-                    match (c.mode, c.period) {
-                        (Mode::PeriodN, Some(p)) => cell.text(p.to_string()),
-                        _ => cell,
-                    }
-                })
+                .map(|i| mode_cell(cells.get(&key(dir, i))))
                 .collect();
             let map = CategoryMap::new(axes.clone(), categories.clone(), modes).title(title(
                 "operating modes",
@@ -534,6 +525,19 @@ pub fn counts_map(summary: &Summary) -> BTreeMap<String, usize> {
     m
 }
 
+/// The mode picture's cell of a classification (`p` written in period-n cells), or the "not
+/// computed" cell of a partial map.
+fn mode_cell(c: Option<&Classification>) -> CategoryCell {
+    let Some(c) = c else {
+        return CategoryCell::new(NOT_COMPUTED_CODE);
+    };
+    let cell = CategoryCell::new(mode_code(c.mode));
+    match (c.mode, c.period) {
+        (Mode::PeriodN, Some(p)) => cell.text(p.to_string()),
+        _ => cell,
+    }
+}
+
 /// The bytes of `boundaries.csv`: one row per refined boundary, with the lower cell's
 /// coordinates (every axis) and the refined first-axis location.
 pub fn boundaries_csv(
@@ -609,14 +613,7 @@ pub fn write_boundaries(
         let range = slice.first..slice.first + per;
         let modes = range
             .clone()
-            .map(|i| {
-                let c = &cells[&key(None, i)];
-                let cell = CategoryCell::new(mode_code(c.mode));
-                match (c.mode, c.period) {
-                    (Mode::PeriodN, Some(p)) => cell.text(p.to_string()),
-                    _ => cell,
-                }
-            })
+            .map(|i| mode_cell(cells.get(&key(None, i))))
             .collect();
         let nx = axes.x.len();
         let segments = boundaries
@@ -624,11 +621,7 @@ pub fn write_boundaries(
             .filter(|b| range.contains(&b.cell))
             .map(|b| {
                 let iy = (b.cell - slice.first) / nx;
-                let (y0, y1) = if ny < 2 {
-                    (axes.y[0] - 0.5, axes.y[0] + 0.5)
-                } else {
-                    half(iy)
-                };
+                let (y0, y1) = half(iy);
                 [(b.at, y0), (b.at, y1)]
             })
             .collect();

@@ -105,6 +105,20 @@ impl Default for BoundaryOptions {
     }
 }
 
+/// `results` by cell index (`None` for a cell not among them).
+fn by_index<'r, B: CellBuilder>(
+    spec: &MapSpec<B>,
+    results: &'r [CellResult],
+) -> Vec<Option<&'r CellResult>> {
+    let mut out = vec![None; spec.num_cells()];
+    for r in results {
+        if r.index < out.len() {
+            out[r.index] = Some(r);
+        }
+    }
+    out
+}
+
 /// The neighbouring pairs of `results` (a whole map, any order) whose labels differ along the
 /// first axis: `(lower cell, upper cell)` indices.
 pub fn changes<B: CellBuilder>(spec: &MapSpec<B>, results: &[CellResult]) -> Vec<(usize, usize)> {
@@ -112,12 +126,7 @@ pub fn changes<B: CellBuilder>(spec: &MapSpec<B>, results: &[CellResult]) -> Vec
         return Vec::new();
     };
     let nf = first.values.len();
-    let mut by_index: Vec<Option<&CellResult>> = vec![None; spec.num_cells()];
-    for r in results {
-        if r.index < by_index.len() {
-            by_index[r.index] = Some(r);
-        }
-    }
+    let by_index = by_index(spec, results);
     let label = |r: &CellResult| (r.class.mode, r.class.period);
     let mut out = Vec::new();
     for i in 0..spec.num_cells() {
@@ -145,12 +154,7 @@ pub fn refine<B: CellBuilder>(
     done: &(dyn Fn() + Sync),
 ) -> Vec<Boundary> {
     let pairs = changes(spec, results);
-    let mut by_index: Vec<Option<&CellResult>> = vec![None; spec.num_cells()];
-    for r in results {
-        if r.index < by_index.len() {
-            by_index[r.index] = Some(r);
-        }
-    }
+    let by_index = by_index(spec, results);
     let one = |&(i, j): &(usize, usize)| {
         let (a, b) = (
             by_index[i].expect("pair cell"),

@@ -24,7 +24,7 @@
 use serde::Serialize;
 
 use crate::model::EventKind;
-use crate::modes::{classify_run, quiet_offset, ClassifyOptions, Mode};
+use crate::modes::{classify_run, quiet_offset, ClassifyOptions};
 use crate::ode::Tolerances;
 use crate::params::ModelParams;
 use crate::shooting::{
@@ -290,16 +290,21 @@ fn quiet_section(sim: &mut Simulation, period: u32) -> Result<(Section, Reduced)
     let offset = quiet_offset(&log.events, t_period);
     let t0 = sim.t_s() + offset * t_period;
     sim.run_until(t0, &mut ())?;
-    let figs = stats.periods();
+    let scale = orbit_scale(stats.periods(), sim.model().params());
+    Ok((Section::of(sim), scale))
+}
+
+/// Newton's coordinate scales for an orbit with per-period figures `figs`: the plate's and the
+/// frame's peak-to-peak amplitudes (and those times θ for the velocities), the largest force.
+fn orbit_scale(figs: &[crate::simulate::PeriodFigures], params: &ModelParams) -> Reduced {
     let plate = figs.iter().map(|f| f.plate_p2p_m).fold(1e-6, f64::max);
     let frame = figs.iter().map(|f| f.frame_p2p_m).fold(1e-7, f64::max);
     let force = figs
         .iter()
         .map(|f| f.peak_force_n)
-        .fold(sim.model().params().total_weight_n(), f64::max);
-    let w = sim.model().params().exciter.omega_rad_s();
-    let scale = [plate, plate * w, frame, frame * w, plate, force];
-    Ok((Section::of(sim), scale))
+        .fold(params.total_weight_n(), f64::max);
+    let w = params.exciter.omega_rad_s();
+    [plate, plate * w, frame, frame * w, plate, force]
 }
 
 /// The figures of a converged orbit, and the section for the next step.
@@ -340,12 +345,6 @@ fn finish(params: &ModelParams, tol: Tolerances, orbit: PeriodicOrbit) -> Result
     sim.run_until(sim.t_s() + offset * t_period, &mut ())?;
     let (y, phase) = sim.raw_state();
     let w = params.exciter.omega_rad_s();
-    let plate = figs.iter().map(|f| f.plate_p2p_m).fold(1e-6, f64::max);
-    let frame = figs.iter().map(|f| f.frame_p2p_m).fold(1e-7, f64::max);
-    let force = figs
-        .iter()
-        .map(|f| f.peak_force_n)
-        .fold(params.total_weight_n(), f64::max);
     let orbit = PeriodicOrbit {
         t0_s: sim.t_s(),
         phase,
@@ -357,7 +356,7 @@ fn finish(params: &ModelParams, tol: Tolerances, orbit: PeriodicOrbit) -> Result
         angle_rad: reduce_angle(w * sim.t_s() + params.exciter.phase_rad),
         orbit,
         point,
-        scale: [plate, plate * w, frame, frame * w, plate, force],
+        scale: orbit_scale(figs, params),
     })
 }
 
@@ -692,20 +691,4 @@ fn continue_to(
         s = solve_at(&s, f, tol, opts).ok()?;
     }
     Some(s)
-}
-
-/// True for a label with a period (its orbit can be continued).
-impl Mode {
-    /// True for the labels that are periodic orbits: continuous contact, periodic loss of
-    /// contact, double jump, period-2 alternating, period-n.
-    pub fn is_periodic(self) -> bool {
-        matches!(
-            self,
-            Mode::ContinuousContact
-                | Mode::PeriodicLossOfContact
-                | Mode::DoubleJump
-                | Mode::Period2Alternating
-                | Mode::PeriodN
-        )
-    }
 }

@@ -1228,17 +1228,7 @@ fn goes_to(
     scale: &Reduced,
     opts: &ClassifyOptions,
 ) -> Result<bool, SimError> {
-    let free = crate::shooting::free_coords(orbit.phase);
-    let distance = |sim: &Simulation| -> f64 {
-        let (y, phase) = sim.raw_state();
-        if phase != orbit.phase {
-            return f64::INFINITY;
-        }
-        let u = crate::shooting::reduce(&y);
-        free.iter()
-            .map(|&i| ((u[i] - orbit.state[i]) / scale[i]).abs())
-            .fold(0.0, f64::max)
-    };
+    let distance = |sim: &Simulation| orbit_distance(sim, orbit, scale);
     const AT_ORBIT: f64 = 1e-6;
     let d0 = distance(probe);
     if d0 <= AT_ORBIT {
@@ -1357,6 +1347,21 @@ fn long_period_orbit(
         }
     }
     Ok(None)
+}
+
+impl Mode {
+    /// True for the labels that are periodic orbits: continuous contact, periodic loss of
+    /// contact, double jump, period-2 alternating, period-n.
+    pub fn is_periodic(self) -> bool {
+        matches!(
+            self,
+            Mode::ContinuousContact
+                | Mode::PeriodicLossOfContact
+                | Mode::DoubleJump
+                | Mode::Period2Alternating
+                | Mode::PeriodN
+        )
+    }
 }
 
 /// A stable orbit with a leading multiplier at least this large is "barely stable": a run from

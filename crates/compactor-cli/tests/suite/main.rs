@@ -7,6 +7,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod boundaries;
 mod cli;
 mod commands;
 mod compare_fit;

@@ -2,20 +2,11 @@
 //! period doublings, and `compactor map --boundaries` puts the map's boundary at the same place.
 
 use std::path::PathBuf;
-use std::process::{Command, Output};
 
-fn compactor(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_compactor"))
-        .args(args)
-        .output()
-        .expect("the compactor binary runs")
-}
+use crate::common::compactor;
 
 fn tmp_dir(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("compactor-bnd-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    crate::common::tmp_dir_in("bnd", tag)
 }
 
 /// Rows of a CSV file as (header -> value) maps.
