@@ -349,6 +349,7 @@ fn finish(params: &ModelParams, tol: Tolerances, orbit: PeriodicOrbit) -> Result
         t0_s: sim.t_s(),
         phase,
         state: crate::shooting::reduce(&y),
+        jacobian: None,
         ..orbit
     };
     Ok(Solved {

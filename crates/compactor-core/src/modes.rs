@@ -992,11 +992,12 @@ impl OrbitSearch {
             s
         };
         let period_s = sim.period_s();
-        // A stable orbit found before, that the run had not reached yet: has it now?
+        // A stable orbit found before, that the run had not reached yet: has it now? (At the
+        // same point of the orbit: a period-p orbit's sections are p periods apart.)
         if let Some(orbit) = self.elsewhere.take() {
             let mut probe = sim.clone();
-            let offset = (orbit.t0_s / period_s).rem_euclid(1.0);
-            probe.run_until(sim.t_s() + offset * period_s, &mut ())?;
+            let ahead = ((orbit.t0_s - sim.t_s()) / period_s).rem_euclid(f64::from(orbit.period));
+            probe.run_until(sim.t_s() + ahead * period_s, &mut ())?;
             if goes_to(&mut probe, &orbit, scale, opts)? {
                 return Ok(Some(Self::stand_on(probe, orbit)?));
             }
@@ -1219,43 +1220,101 @@ pub(crate) fn quiet_offset(events: &[EventRecord], period_s: f64) -> f64 {
     quietest_phase(&hist)
 }
 
-/// Does the run in `probe` (standing at the orbit's section) go to `orbit`? Its distance to the
-/// orbit, every `p` periods, must shrink as the leading multiplier predicts: after `m` returns
-/// to below `3 |μ|^m` of the first distance, or to the integration's noise.
+/// Does the run in `probe` (standing at the orbit's section) go to `orbit`? Over `m` returns
+/// (as many as the leading multiplier needs to halve a deviation, 2 to 8), the run must follow
+/// the orbit's linearisation: each return's deviation from the orbit within
+/// [`LINEAR_PREDICTION_TOL`] of what `DP^p` makes of the one before (relative to the deviation),
+/// and the run within ten times `loose_tol` all along (the deviation of a slow spiral rises and
+/// falls with the turn of a complex multiplier; the linearisation says by how much). It must start within ten times `loose_tol`, and a
+/// run within the integration's noise of the orbit goes there.
+///
+/// The linearisation is what tells a run spiralling slowly into the orbit from one circling
+/// on another attractor around it: the distance alone does not. Frame 1 on the softest soil has
+/// both beside a period-2 orbit with |μ| = 0.99 to 0.998: at 59.5 Hz and 100 kg the run spirals
+/// in (deviation 0.05 to 0.2 of the amplitude, rising and falling with the turn of the complex
+/// multiplier, predicted to 2 to 3 %), at 62 Hz without load it is chaotic at 0.07 to 0.36 (its
+/// returns 26 to 35 % off the prediction) and sometimes nearer after a few returns than at the
+/// first, which a test of the distance took for convergence.
+///
+/// An orbit without its matrix (a section moved after Newton) is judged by the distance: after
+/// `m` returns below `3 |μ|^m` of the first, and clearly below it over the second half (a run
+/// that repeats comes back to its first distance).
 fn goes_to(
     probe: &mut Simulation,
     orbit: &PeriodicOrbit,
     scale: &Reduced,
     opts: &ClassifyOptions,
 ) -> Result<bool, SimError> {
-    let distance = |sim: &Simulation| orbit_distance(sim, orbit, scale);
     const AT_ORBIT: f64 = 1e-6;
-    let d0 = distance(probe);
+    let free = crate::shooting::free_coords(orbit.phase);
+    let deviation = |sim: &Simulation| {
+        let (y, phase) = sim.raw_state();
+        let u = crate::shooting::reduce(&y);
+        let mut e = [0.0; crate::shooting::REDUCED_LEN];
+        for &i in free {
+            e[i] = u[i] - orbit.state[i];
+        }
+        (e, phase)
+    };
+    let size = |e: &Reduced| {
+        free.iter()
+            .map(|&i| (e[i] / scale[i]).abs())
+            .fold(0.0, f64::max)
+    };
+    let (mut e, phase) = deviation(probe);
+    let d0 = size(&e);
+    if phase != orbit.phase || d0.is_nan() || d0 > 10.0 * opts.loose_tol {
+        return Ok(false);
+    }
     if d0 <= AT_ORBIT {
         return Ok(true);
     }
-    if d0.is_nan() || d0 > 10.0 * opts.loose_tol {
-        return Ok(false);
-    }
     let rho = orbit.leading().modulus();
-    // Enough returns for the prediction to halve the distance, 2 to 8.
     let m = if rho < 0.5 {
         2
     } else {
         ((0.5f64.ln() / rho.ln()).ceil() as u32).clamp(2, 8)
     };
-    let span = orbit.period as f64 * probe.period_s();
+    let span = f64::from(orbit.period) * probe.period_s();
     let t0 = probe.t_s();
     let mut d = d0;
+    let mut late_max: f64 = 0.0;
     for j in 1..=m {
-        probe.run_until(t0 + j as f64 * span, &mut ())?;
-        d = distance(probe);
+        probe.run_until(t0 + f64::from(j) * span, &mut ())?;
+        let (next, phase) = deviation(probe);
+        if phase != orbit.phase {
+            return Ok(false);
+        }
+        d = size(&next);
         if d <= AT_ORBIT {
             return Ok(true);
         }
+        if let Some(jac) = &orbit.jacobian {
+            let mut off: f64 = 0.0;
+            for &i in free {
+                let predicted: f64 = free.iter().map(|&k| jac[i][k] * e[k]).sum();
+                off = off.max(((next[i] - predicted) / scale[i]).abs());
+            }
+            // (A NaN deviation follows nothing.)
+            let follows = off <= LINEAR_PREDICTION_TOL * size(&e);
+            if !follows || d > 10.0 * opts.loose_tol {
+                return Ok(false);
+            }
+        }
+        if 2 * j > m {
+            late_max = late_max.max(d);
+        }
+        e = next;
     }
-    Ok(d < d0 && d <= 3.0 * d0 * rho.powi(m as i32) + 10.0 * AT_ORBIT)
+    Ok(orbit.jacobian.is_some()
+        || (late_max < (1.0 - 1e-3) * d0 && d <= 3.0 * d0 * rho.powi(m as i32) + 10.0 * AT_ORBIT))
 }
+
+/// How far a return may stray from the orbit's linearisation, relative to the deviation it
+/// came from, for [`goes_to`]: a smooth return map errs by about a fifth of the deviation's
+/// size (frame 1's slow spirals: 2 to 3 % at 0.1 to 0.17 of the amplitude); chaos around an
+/// orbit by a quarter and more.
+const LINEAR_PREDICTION_TOL: f64 = 0.1;
 
 /// The smallest period `p` up to `LONG_PERIOD_FACTOR p_max` with which the last stroboscopic
 /// `samples` repeat to `loose_tol / 100` of the scale (a run that converged late, or to a period

@@ -185,6 +185,12 @@ pub struct PeriodicOrbit {
     pub residual: f64,
     /// Exciter periods integrated to find it (trials and Jacobians).
     pub periods_integrated: u64,
+    /// `DP^p` at the orbit, in the reduced coordinates' own units: entry `[i][j]` is
+    /// `∂P_i/∂u_j` for free coordinates `i`, `j` of `phase` ([`free_coords`]), zero elsewhere.
+    /// `None` when the section was moved after Newton (the multipliers do not depend on the
+    /// section, the matrix does).
+    #[serde(skip)]
+    pub jacobian: Option<[[f64; REDUCED_LEN]; REDUCED_LEN]>,
 }
 
 impl PeriodicOrbit {
@@ -346,6 +352,7 @@ fn newton(
                 iterations,
                 residual: r,
                 periods_integrated: map.periods_integrated,
+                jacobian: Some(unscaled(&jac, free, scale)),
             });
         }
         jacobian(map, &u, &pu, free, scale, opts.fd_step, &mut jac)?;
@@ -467,6 +474,21 @@ fn jacobian(
         }
     }
     Ok(())
+}
+
+/// The scaled Jacobian `jac` on `free` in the coordinates' own units.
+fn unscaled(
+    jac: &DMatrix<f64>,
+    free: &[usize],
+    scale: &Reduced,
+) -> [[f64; REDUCED_LEN]; REDUCED_LEN] {
+    let mut out = [[0.0; REDUCED_LEN]; REDUCED_LEN];
+    for (row, &i) in free.iter().enumerate() {
+        for (col, &j) in free.iter().enumerate() {
+            out[i][j] = jac[(row, col)] * scale[i] / scale[j];
+        }
+    }
+    out
 }
 
 /// Eigenvalues of `m`, largest modulus first.

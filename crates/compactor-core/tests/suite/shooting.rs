@@ -282,6 +282,57 @@ fn a_torus_around_an_unstable_period_2_orbit_is_quasi_periodic() {
     assert!(best > 1e-4, "{best}");
 }
 
+/// Frame 1 on the first map's softest soil (k_e = 2.5e7 N/m, c_e and k_p scaled with it).
+fn soft_cell(f_hz: f64, m_a_kg: f64) -> ModelParams {
+    let r: f64 = 2.5e7 / 5.7e7;
+    let c_e = format!("c_e={}", 2.3e5 * r.sqrt());
+    let k_p = format!("k_p={}", 3.2e8 * r);
+    let f = format!("f={f_hz}");
+    let m_a = format!("m_a={m_a_kg}");
+    scenario("frame1", &[&f, &m_a, "k_e=2.5e7", &c_e, &k_p])
+}
+
+/// At 62 Hz without load a stable period-2 orbit (|μ| = 0.99) has chaos around it, 0.07 to 0.36
+/// of the amplitude away, whose distance to the orbit is sometimes smaller after a few returns
+/// than at the first. A test of the distance took that for convergence and labelled the cell
+/// a double jump; the returns do not follow the orbit's linearisation. Long time stepping,
+/// which knows nothing of Newton, decides: after 3000 periods from rest nothing up to 64 periods
+/// recurs (a run going to the period-2 orbit would recur at 2 to 1e-3 long before).
+#[test]
+fn chaos_around_a_stable_orbit_is_not_taken_for_convergence_to_it() {
+    let p = soft_cell(62.0, 0.0);
+    let c = classify(&p, Tolerances::default(), &ClassifyOptions::default());
+    assert_eq!(c.mode, Mode::Chaotic, "{:?}", c.note);
+    let x = strobe(&p, 3000, 400);
+    let best = (1..=64)
+        .map(|lag| recurrence(&x, lag))
+        .fold(f64::INFINITY, f64::min);
+    assert!(best > 1e-2, "{best}");
+}
+
+/// At 59.5 Hz and 100 kg the run spirals slowly into a period-2 orbit (|μ| = 0.998, a complex
+/// pair): its distance rises and falls with the turn, from 0.05 to 0.2 of the amplitude, while
+/// its returns follow the orbit's linearisation to 2 to 3 %. The cell is the double jump, found
+/// long before the run would recur to the classifier's tolerance (thousands of periods), and long
+/// time stepping confirms it: the samples close at period 2 three times better after 4000
+/// periods than after 2000 (|μ|^1000 = 0.15 predicts seven times), and not at period 1.
+#[test]
+fn a_slow_spiral_into_a_stable_orbit_is_taken_without_waiting_for_it() {
+    let p = soft_cell(59.5, 100.0);
+    let c = classify(&p, Tolerances::default(), &ClassifyOptions::default());
+    assert_eq!(c.mode, Mode::DoubleJump, "{:?}", c.note);
+    assert_eq!(c.period, Some(2));
+    assert_eq!(c.stop, StopReason::OrbitConverged);
+    let m = c.multiplier_modulus.unwrap();
+    assert!(m > 0.99 && m < 1.0, "{m}");
+    assert!(c.periods_run < 1000, "{}", c.periods_run);
+    let early = recurrence(&strobe(&p, 2000, 200), 2);
+    let late = recurrence(&strobe(&p, 4000, 200), 2);
+    assert!(late < early / 3.0, "{early} {late}");
+    let one = recurrence(&strobe(&p, 4000, 200), 1);
+    assert!(one > 5.0 * late, "{early} {late} {one}");
+}
+
 /// The closed-form multipliers `exp(λ_i T)` of continuous contact on elastic soil (see the test
 /// above), largest modulus first.
 fn linear_multipliers(p: &ModelParams) -> Vec<Complex<f64>> {
