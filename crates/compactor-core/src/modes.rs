@@ -137,7 +137,7 @@ impl StopReason {
 /// Settings of the steady-state classification. See [`Default`] for the values.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ClassifyOptions {
-    /// Periods dropped before any sample is taken. Default 100.
+    /// Periods dropped before any sample is taken. Default 40.
     pub transient_periods: u64,
     /// Periods per chunk between period checks. Default 25.
     pub chunk_periods: u64,
@@ -186,7 +186,7 @@ pub struct ClassifyOptions {
 impl Default for ClassifyOptions {
     fn default() -> Self {
         Self {
-            transient_periods: 100,
+            transient_periods: 40,
             chunk_periods: 25,
             max_periods: 2000,
             p_max: 32,
