@@ -469,3 +469,81 @@ fn a_cell_at_a_period_doubling_is_labelled_by_its_orbit_and_says_so() {
         .expect("a period doubling near 60 Hz");
     assert!((pd.freq_hz - 60.0).abs() < 0.01, "{}", pd.freq_hz);
 }
+
+/// Issue 11: frame 1 on a lightly damped soil (c_e = 5e4 N s/m instead of Table 1's 2.3e5) at
+/// 1000 kg has a hysteresis near 30 Hz. Sweeping up, the machine stays on the low period-1 branch
+/// to 30.5 Hz and jumps onto the high one (60 % more peak force) at 30.75; sweeping down it stays
+/// high to 29.25 Hz and drops at 29.0. Continued from 26 Hz up and from 34 Hz down, the two
+/// period-1 branches end at folds inside those two jumps, and nowhere else.
+#[test]
+fn the_ends_of_a_hysteresis_lie_inside_the_jumps_of_the_sweeps() {
+    use compactor_core::continuation::{follow_attractors, ContinuationOptions, SpecialKind};
+    use compactor_core::map::{bifurcation, Sweep};
+    let base = scenario("frame1", &["c_e=5e4", "m_a=1000"]);
+    let freqs: Vec<f64> = (0..=32).map(|i| 26.0 + 0.25 * f64::from(i)).collect();
+    let sweep = |dir| {
+        let pts = bifurcation(&base, &freqs, dir, Tolerances::default(), 200, 32);
+        pts.iter()
+            .map(|p| {
+                assert!(p.error.is_none(), "{:?}", p.error);
+                let hi = p.peak_force_n.iter().copied().fold(f64::MIN, f64::max);
+                let lo = p.peak_force_n.iter().copied().fold(f64::MAX, f64::min);
+                assert!(hi - lo < 1e-3 * hi, "{} Hz: not period 1", p.freq_hz);
+                (p.freq_hz, hi)
+            })
+            .collect::<Vec<_>>()
+    };
+    // The largest jump of each sweep, as (last frequency before, first after).
+    let jump = |s: &[(f64, f64)]| {
+        let (i, _) = s
+            .windows(2)
+            .map(|w| (w[1].1 / w[0].1).ln().abs())
+            .enumerate()
+            .fold(
+                (0, 0.0),
+                |best, (i, r)| if r > best.1 { (i, r) } else { best },
+            );
+        (s[i].0, s[i + 1].0, (s[i + 1].1 / s[i].1).ln().abs())
+    };
+    let (up, down) = (sweep(Sweep::Up), sweep(Sweep::Down));
+    let (up_before, up_after, up_size) = jump(&up);
+    let (down_before, down_after, down_size) = jump(&down);
+    assert_eq!((up_before, up_after), (30.5, 30.75));
+    assert_eq!((down_before, down_after), (29.25, 29.0));
+    assert!(up_size > 0.3 && down_size > 0.3, "{up_size} {down_size}");
+    // Between the jumps the two sweeps are on different branches.
+    let at = |s: &[(f64, f64)], f: f64| s.iter().find(|x| x.0 == f).unwrap().1;
+    assert!(at(&down, 30.0) > 1.3 * at(&up, 30.0));
+
+    let ends = |from: f64, to: f64| {
+        let branches = follow_attractors(
+            &base,
+            from,
+            to,
+            Tolerances::default(),
+            &ClassifyOptions::default(),
+            &ContinuationOptions::default(),
+        )
+        .unwrap();
+        let first = &branches[0];
+        assert_eq!(first.period, 1);
+        first
+            .special
+            .iter()
+            .filter(|s| matches!(s.kind, SpecialKind::Fold | SpecialKind::Grazing))
+            .map(|s| s.freq_hz)
+            .collect::<Vec<_>>()
+    };
+    let upper_end = ends(26.0, 34.0);
+    assert_eq!(upper_end.len(), 1, "{upper_end:?}");
+    assert!(
+        upper_end[0] > up_before && upper_end[0] < up_after,
+        "{upper_end:?}"
+    );
+    let lower_end = ends(34.0, 26.0);
+    assert_eq!(lower_end.len(), 1, "{lower_end:?}");
+    assert!(
+        lower_end[0] > down_after && lower_end[0] < down_before,
+        "{lower_end:?}"
+    );
+}
