@@ -10,6 +10,9 @@
 //! - [`app`]: exit codes ([`app::exit`]), the run [`app::Context`], broken-pipe handling.
 //! - [`scenario_arg`]: `--scenario NAME|PATH`, `--set key=value`, `--freq`, `--m-a`
 //!   ([`scenario_arg::ScenarioArgs`], flatten it into a command's args).
+//! - [`recording_arg`]: the measured side, `REC --layout L --window A..B --offset-deg D`
+//!   ([`recording_arg::MeasuredArgs`]), and the reconstruction the field commands share.
+//! - [`series_csv`]: the one time-series CSV writer (`timeseries.csv`, `forces.csv`, `orbit.csv`).
 //! - [`output`]: atomic files in an output directory, `-` for stdout, CSV and JSON helpers.
 //! - [`plot`]: PNG/SVG figures from plain data (line plots, categorical and continuous heat
 //!   maps, two-colour scatter), drawn with a bundled font.
@@ -43,5 +46,7 @@ pub mod output;
 pub mod plot;
 pub mod progress;
 pub mod range;
+pub mod recording_arg;
 pub mod scenario_arg;
+pub mod series_csv;
 pub mod shard;

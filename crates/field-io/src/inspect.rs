@@ -9,12 +9,14 @@
 //!   rows and the time column guessed from its first lines, then every column counted.
 //! - [`survey_mcap`]: an MCAP log without a layout: every topic with its schema, encoding,
 //!   message count, rate (from the Imu's `header.stamp`, else `log_time`) and gaps.
+//! - [`sniff_kind`]: which of the two a file is, without a layout (MCAP magic bytes, else the
+//!   extension), so a caller knows which survey to run.
 //!
 //! The nominal sample interval is the median of a signal's first 1024 intervals (a median over
 //! the whole file would need every interval); an interval longer than 2.5 times it is a time gap.
 
 use std::collections::HashMap;
-use std::io::{BufRead, BufReader};
+use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
 
 use crate::cdr::Imu;
@@ -24,6 +26,40 @@ use crate::mcap::{walk_messages, McapReader};
 use crate::plausible::{Flag, Screen};
 use crate::units::{Quantity, Unit};
 use crate::{Error, Truncation};
+
+/// The first bytes of every MCAP file (the start of its magic, `\x89MCAP0\r\n`; the version
+/// digit after it is not checked).
+pub const MCAP_MAGIC_PREFIX: &[u8] = b"\x89MCAP";
+
+/// The kind of the recording at `path` without a layout: an MCAP log when its first bytes are
+/// the MCAP magic ([`MCAP_MAGIC_PREFIX`]) or, failing that, when its extension is `.mcap` (any
+/// case); a CSV export otherwise. Reads at most 8 bytes; the error is the file's I/O error
+/// (it cannot be opened or read).
+///
+/// ```no_run
+/// use field_io::{inspect::sniff_kind, SourceKind};
+/// match sniff_kind("lane2_pass2.mcap")? {
+///     SourceKind::Mcap => println!("an MCAP log"),
+///     SourceKind::Csv => println!("a CSV export"),
+/// }
+/// # Ok::<(), std::io::Error>(())
+/// ```
+pub fn sniff_kind(path: impl AsRef<Path>) -> std::io::Result<SourceKind> {
+    let path = path.as_ref();
+    let mut head = [0u8; 8];
+    let n = std::fs::File::open(path).and_then(|mut f| f.read(&mut head))?;
+    if head[..n].starts_with(MCAP_MAGIC_PREFIX) {
+        return Ok(SourceKind::Mcap);
+    }
+    let is_mcap = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("mcap"));
+    Ok(if is_mcap {
+        SourceKind::Mcap
+    } else {
+        SourceKind::Csv
+    })
+}
 
 /// Intervals whose median is the nominal interval.
 const NOMINAL_INTERVALS: usize = 1024;
@@ -856,6 +892,38 @@ mod tests {
             a.push(i as i64 * 1000, *v);
         }
         a.finish(0)
+    }
+
+    #[test]
+    fn sniff_kind_reads_the_mcap_magic_before_the_extension() {
+        let dir = std::env::temp_dir().join(format!("field-io-sniff-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let write = |name: &str, bytes: &[u8]| {
+            let p = dir.join(name);
+            std::fs::write(&p, bytes).unwrap();
+            p
+        };
+        // The magic wins over a misleading extension, both ways.
+        let mcap_as_csv = write("log.csv", b"\x89MCAP0\r\n rest of the file");
+        assert_eq!(sniff_kind(&mcap_as_csv).unwrap(), SourceKind::Mcap);
+        // No magic: the extension decides (any case), else CSV; short and empty files too.
+        assert_eq!(
+            sniff_kind(write("a.MCAP", b"t,x\n")).unwrap(),
+            SourceKind::Mcap
+        );
+        assert_eq!(
+            sniff_kind(write("a.csv", b"t,x\n0,1\n")).unwrap(),
+            SourceKind::Csv
+        );
+        assert_eq!(sniff_kind(write("a.txt", b"")).unwrap(), SourceKind::Csv);
+        assert_eq!(
+            sniff_kind(write("b.txt", b"\x89MC")).unwrap(),
+            SourceKind::Csv
+        );
+        // A file that is not there is the I/O error.
+        let missing = sniff_kind(dir.join("missing.csv")).unwrap_err();
+        assert_eq!(missing.kind(), std::io::ErrorKind::NotFound);
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]

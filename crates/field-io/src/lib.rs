@@ -106,7 +106,7 @@ use thiserror::Error;
 
 pub use exciter::{AngleTrack, ExciterError, PulseEvent, PulseEventKind, Rotation};
 pub use forces::{Calibration, ExciterReport, ForceOptions, Forces, LOWPASS_MIN_FACTOR};
-pub use inspect::{survey, Survey};
+pub use inspect::{sniff_kind, survey, Survey};
 pub use layout::{Layout, LayoutError, SourceKind, CLIP_FRACTION};
 pub use orbit::OrbitOptions;
 pub use recording::{

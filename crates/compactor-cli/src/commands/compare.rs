@@ -4,24 +4,24 @@
 //! The measured side comes from field-io (forces of the recording, cut to the window as a
 //! [`FieldWindow`]); the simulation, the alignment and the figures of agreement are
 //! [`compactor_core::compare`]'s. This module reads the arguments, formats the report and draws
-//! the two-panel picture; [`fit`](super::fit) reuses [`MeasuredArgs`] and the renderers.
+//! the two-panel picture; [`fit`](super::fit) reuses the renderers. The measured side's arguments
+//! and its reconstruction are [`recording_arg`](crate::recording_arg)'s ([`MeasuredArgs`]).
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::Context as _;
 use clap::Args;
 use compactor_core::compare::{compare, CompareOptions, Comparison, FieldWindow};
 use compactor_core::{ModelParams, Scenario, GRAVITY_M_S2};
-use field_io::{ForceOptions, Layout, ReadOptions, DEFAULT_PAD_S};
 use serde::Serialize;
 
 use crate::app::Context;
-use crate::commands::field::{load_layout, parse_window, reconstruct};
 use crate::numfmt::num;
 use crate::output::OutputSet;
 use crate::plot::{Figure, Format, LinePlot, Panel, Series, PALETTE};
-use crate::scenario_arg::{finite_f64, ScenarioArgs};
+use crate::recording_arg::{Measured, MeasuredArgs};
+use crate::scenario_arg::ScenarioArgs;
 
 /// Examples shown under `compactor compare --help`.
 pub const AFTER_HELP: &str = "\
@@ -37,26 +37,6 @@ modes, figures of agreement) and compare.png/svg (above: F_b of both; below: F_e
 their delta, which checks the frequency input). The report gives: mode of each and whether they
 agree, peak F_b error, impact-time offset (ms), RMS error of F_b over the window, correlation.";
 
-/// The measured window: recording, layout, window and how to reconstruct the forces.
-#[derive(Debug, Clone, Args)]
-pub struct MeasuredArgs {
-    /// The recording (.csv or .mcap).
-    #[arg(value_name = "REC")]
-    pub recording: PathBuf,
-    /// The sensor layout (TOML).
-    #[arg(long, value_name = "L")]
-    pub layout: PathBuf,
-    /// Time window FROM..TO in s of the recording, e.g. 12.0..12.3 (10 or more exciter periods).
-    #[arg(long, value_name = "FROM..TO", value_parser = parse_window, allow_hyphen_values = true)]
-    pub window: (f64, f64),
-    /// Ring offset in deg, overriding the layout and the calibration.
-    #[arg(long = "offset-deg", value_name = "DEG", value_parser = finite_f64, allow_hyphen_values = true)]
-    pub offset_deg: Option<f64>,
-    /// Simulate with the scenario's m_a instead of the measured load.
-    #[arg(long = "scenario-load")]
-    pub scenario_load: bool,
-}
-
 /// Arguments of `compactor compare`.
 #[derive(Debug, Clone, Args)]
 pub struct CompareArgs {
@@ -69,57 +49,6 @@ pub struct CompareArgs {
     /// Output directory (created if needed).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
-}
-
-/// A measured window with where it came from.
-pub struct Measured {
-    /// The window.
-    pub window: FieldWindow,
-    /// The layout.
-    pub layout: Layout,
-    /// The recording's file name, for titles.
-    pub name: String,
-    /// Ring offset used, deg.
-    pub offset_deg: f64,
-    /// True with a load cell.
-    pub has_load_cell: bool,
-    /// Clipped sensors (warnings to print).
-    pub warnings: Vec<String>,
-}
-
-impl MeasuredArgs {
-    /// Reads the recording, reconstructs its forces and cuts the window.
-    pub fn load(&self) -> anyhow::Result<Measured> {
-        let layout = load_layout(&self.layout)?;
-        // Only the window and a second either side are read (memory bounded by the window); the
-        // ring offset and the accelerometer offsets are calibrated over that stretch.
-        let read = ReadOptions {
-            window_s: Some(self.window),
-            pad_s: DEFAULT_PAD_S,
-        };
-        let opts = ForceOptions {
-            offset_deg: self.offset_deg,
-            ..ForceOptions::default()
-        };
-        let (_, forces, warnings) =
-            reconstruct(&self.recording, &layout, &self.layout, &read, &opts)?;
-        let (a, b) = self.window;
-        let window = forces
-            .field_window(a, b)
-            .with_context(|| format!("--window {a}..{b}"))?;
-        window
-            .validate()
-            .with_context(|| format!("--window {a}..{b}"))?;
-        let name = file_name(&self.recording);
-        Ok(Measured {
-            window,
-            has_load_cell: layout.load_cell.is_some(),
-            layout,
-            name,
-            offset_deg: forces.exciter.offset_deg,
-            warnings,
-        })
-    }
 }
 
 /// Options from the arguments.
@@ -438,14 +367,6 @@ pub fn scenario_toml(p: &ModelParams, name: &str, description: &str, source: &st
         p.load.added_mass_kg * GRAVITY_M_S2,
         p.soil.stiffness_n_per_m,
         p.soil.damping_ns_per_m,
-    )
-}
-
-/// The file name of a path, for messages.
-pub fn file_name(p: &Path) -> String {
-    p.file_name().map_or_else(
-        || p.display().to_string(),
-        |n| n.to_string_lossy().into_owned(),
     )
 }
 

@@ -12,11 +12,11 @@ use serde::Serialize;
 
 use crate::app::Context;
 use crate::commands::compare::{
-    compare_options, comparison_report, file_name, render_comparison, scenario_toml, warn_inputs,
-    Measured, MeasuredArgs,
+    compare_options, comparison_report, render_comparison, scenario_toml, warn_inputs,
 };
 use crate::numfmt::num;
 use crate::output::OutputSet;
+use crate::recording_arg::{file_name, Measured, MeasuredArgs};
 use crate::scenario_arg::{finite_f64, ScenarioArgs};
 
 /// Examples shown under `compactor fit --help`.

@@ -1,0 +1,388 @@
+//! `compactor field forces REC --layout L --out DIR`: the exciter and soil forces of a
+//! recording (forces.csv and its picture) and the mode timeline of the data read (modes.csv and
+//! its strip), through [`reconstruct`].
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+use clap::Args;
+use compactor_core::TimeSeries;
+use field_io::signal::quantile;
+use field_io::{ForceOptions, Forces, ReadOptions, Recording, DEFAULT_PAD_S};
+
+use super::{pulse_events, window_of};
+use crate::app::Context;
+use crate::numfmt::num;
+use crate::output::OutputSet;
+use crate::plot::{mode_color, Figure, Format, LinePlot, Panel, Series, Strip, PALETTE};
+use crate::recording_arg::{load_layout, parse_window, reconstruct};
+use crate::scenario_arg::finite_f64;
+use crate::series_csv::series_csv;
+
+pub(super) const FORCES_HELP: &str = "\
+Examples:
+  compactor field forces lane2_pass1.csv --layout layouts/lane2_pass1.toml --out runs/p1
+  compactor field forces lane2_pass1.csv --layout layouts/lane2_pass1.toml --window 2.0..2.3 --out runs/p1
+
+Writes forces.csv (t_s, freq_Hz, angle_rad, F_ex_N, F_ex_x_N, F_b_N, F_lc_N, z1_acc_m_s2,
+z2_acc_m_s2, pitch_acc_rad_s2, roll_acc_rad_s2) over the window and forces.png/.svg (F_ex and
+F_b in kN), and the mode timeline (modes.csv, modes.png/.svg) of the whole recording. On a file
+above 512 MB (or with --read window) a --window reads only the window and 1 s on each side
+(memory bounded by the window, not the file); the ring offset (unless the layout or --offset-deg
+gives it), the accelerometer offsets and the mode timeline then come from that stretch.
+Clipped and implausible samples are left out of the plane fit; a truncated file is read up to
+its last complete record. Each gives a warning and exit status 3. Formulas: docs/field-io.md.";
+
+#[derive(Debug, Clone, Args)]
+pub struct ForcesArgs {
+    /// The recording (.csv or .mcap).
+    #[arg(value_name = "REC")]
+    pub recording: PathBuf,
+    /// The sensor layout (TOML).
+    #[arg(long, value_name = "L")]
+    pub layout: PathBuf,
+    /// Output directory (created if needed).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Time window FROM..TO in s, e.g. 12.0..12.3 (default: the whole recording).
+    #[arg(long, value_name = "FROM..TO", value_parser = parse_window, allow_hyphen_values = true)]
+    pub window: Option<(f64, f64)>,
+    /// Ring offset in deg, overriding the layout and the calibration.
+    #[arg(long = "offset-deg", value_name = "DEG", value_parser = finite_f64, allow_hyphen_values = true)]
+    pub offset_deg: Option<f64>,
+    /// Zero-phase low-pass of the forces and accelerations, Hz (default: full bandwidth); at
+    /// least 10 Hz, twice the measured exciter frequency and below half the sample rate.
+    #[arg(long, value_name = "HZ", value_parser = lowpass_hz, allow_hyphen_values = true)]
+    pub lowpass: Option<f64>,
+    /// Where forces.csv goes instead of --out: `-` for stdout (only the table goes there; the
+    /// report moves to stderr), or a path.
+    #[arg(long, value_name = "PATH|-")]
+    pub csv: Option<crate::output::Target>,
+    /// With --window, what to read: `all` (the timeline and the calibrations cover the whole
+    /// recording), `window` (the window and 1 s either side: memory bounded by the window), or
+    /// `auto` (all up to 512 MB, else window).
+    #[arg(long, value_name = "WHAT", default_value = "auto", value_parser = ["auto", "all", "window"])]
+    pub read: String,
+}
+
+/// Files above this size are read by window under `--read auto`, bytes.
+const READ_ALL_UP_TO_BYTES: u64 = 512 << 20;
+
+/// `--lowpass` below this is refused before anything is read, Hz (plate exciters run at 25 Hz
+/// and more; the corner must also be twice the measured frequency, checked after reading).
+pub const LOWPASS_FLOOR_HZ: f64 = 10.0;
+
+/// Parses `--lowpass`: a corner frequency of at least [`LOWPASS_FLOOR_HZ`].
+pub fn lowpass_hz(text: &str) -> Result<f64, String> {
+    let v = finite_f64(text)?;
+    if v < LOWPASS_FLOOR_HZ {
+        return Err(format!(
+            "{v} Hz would take the exciter's force out of the signal: expected a corner \
+             frequency of at least {LOWPASS_FLOOR_HZ} Hz and at least twice the exciter \
+             frequency (e.g. --lowpass 500 for a plate at 50 Hz), below half the sample rate"
+        ));
+    }
+    Ok(v)
+}
+
+/// Runs `compactor field forces`.
+pub fn run(args: &ForcesArgs, ctx: &mut Context) -> anyhow::Result<()> {
+    let layout = load_layout(&args.layout)?;
+    let out = OutputSet::begin(&args.out)?;
+    // With a window on a large file (or when asked) only the window and 1 s either side are read:
+    // memory bounded by the window, not the file.
+    let size = std::fs::metadata(&args.recording).map_or(0, |m| m.len());
+    let by_window = match args.read.as_str() {
+        "all" => false,
+        "window" => true,
+        _ => size > READ_ALL_UP_TO_BYTES,
+    };
+    let read = ReadOptions {
+        window_s: if by_window { args.window } else { None },
+        pad_s: DEFAULT_PAD_S,
+    };
+    if by_window && args.window.is_some() {
+        ctx.note(format!(
+            "reading only the window and {DEFAULT_PAD_S} s either side of `{}` ({} MB): the mode \
+             timeline and the calibrations cover that stretch (--read all for the whole file)",
+            args.recording.display(),
+            size >> 20
+        ));
+    }
+    let opts = ForceOptions {
+        lowpass_hz: args.lowpass,
+        offset_deg: args.offset_deg,
+        ..ForceOptions::default()
+    };
+    // Stages of unknown length (field-io reads and reconstructs without a callback): a spinner
+    // with the elapsed time says which one is running.
+    let stage = crate::progress::spinner(
+        &format!(
+            "reading {} ({} MB) and reconstructing the forces",
+            args.recording.display(),
+            size >> 20
+        ),
+        ctx.global().quiet,
+    );
+    // The spinner clears itself when dropped on an error path.
+    let (rec, f, clipped) = reconstruct(&args.recording, &layout, &args.layout, &read, &opts)?;
+    for w in clipped {
+        stage.suspend(|| ctx.warn(w));
+    }
+    let w = window_of(&f.series, args.window, "--window")?;
+    stage.set_message("classifying the mode timeline");
+    let timeline = field_io::mode_timeline(&f, &field_io::TimelineOptions::default());
+    // All files staged and moved into place together: a failure leaves none of them.
+    stage.set_message("drawing and writing the files");
+    let files = render_forces(&rec, &w, args.window, &timeline).and_then(|mut files| {
+        files.extend(render_timeline(&timeline)?);
+        Ok(files)
+    });
+    stage.finish_and_clear();
+    let mut files = files?;
+    // With --csv the table goes there, not into --out.
+    let table = match &args.csv {
+        Some(_) => files
+            .iter()
+            .position(|(n, _)| n == "forces.csv")
+            .map(|i| files.remove(i).1),
+        None => None,
+    };
+    for (name, bytes) in &files {
+        out.dir().write_bytes(name, bytes)?;
+    }
+    let report = forces_report(&f, &w, out.path());
+    let dir = out.path().to_path_buf();
+    out.commit()?;
+    let to_stdout = table.is_none();
+    if let (Some(target), Some(table)) = (&args.csv, table) {
+        let report = report.replace(
+            &format!("{}/forces.csv, ", dir.display()),
+            &format!("{target} (forces.csv), {}/", dir.display()),
+        );
+        // The table alone on stdout; what would have gone with it, on stderr.
+        ctx.info(report.trim_end());
+        crate::output::write_table(target, ctx, "forces.csv", &table)?;
+    } else {
+        ctx.out.write_all(report.as_bytes())?;
+    }
+    let mut counts: Vec<(&str, usize)> = Vec::new();
+    for w in &timeline {
+        let label = field_io::timeline::timeline_label(w.mode);
+        match counts.iter_mut().find(|(l, _)| *l == label) {
+            Some(c) => c.1 += 1,
+            None => counts.push((label, 1)),
+        }
+    }
+    let summary: Vec<String> = counts.iter().map(|(l, n)| format!("{n} x {l}")).collect();
+    let line = format!(
+        "mode timeline: {} windows of 0.5 s: {} (modes.csv, modes.png)",
+        timeline.len(),
+        summary.join(", ")
+    );
+    if to_stdout {
+        writeln!(ctx.out, "{line}")?;
+    } else {
+        ctx.info(line);
+    }
+    Ok(())
+}
+
+/// modes.csv and the mode strip (modes.png, modes.svg) as bytes.
+pub fn render_timeline(
+    timeline: &[field_io::ModeWindow],
+) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
+    use crate::plot::{
+        mode_categories, mode_code, CategoryCell, CategoryMap, Figure, Format, GridAxes,
+    };
+    let mut csv = String::from("t_start_s,t_end_s,freq_hz,mode,period,touchdowns,peak_force_n\n");
+    let opt = |v: Option<u32>| v.map(|x| x.to_string()).unwrap_or_default();
+    for w in timeline {
+        csv.push_str(&format!(
+            "{},{},{:.4},{},{},{},{:.1}\n",
+            w.t_start_s,
+            w.t_end_s,
+            w.freq_hz,
+            field_io::timeline::timeline_label(w.mode).replace(' ', "_"),
+            opt(w.period),
+            opt(w.touchdowns),
+            w.peak_force_n
+        ));
+    }
+    let mut files = vec![("modes.csv".to_string(), csv.into_bytes())];
+    if timeline.is_empty() {
+        return Ok(files);
+    }
+    let x: Vec<f64> = timeline
+        .iter()
+        .map(|w| 0.5 * (w.t_start_s + w.t_end_s))
+        .collect();
+    let axes = GridAxes::new(x, "t [s]", vec![0.0], "");
+    let cells = timeline
+        .iter()
+        .map(|w| {
+            let cell = CategoryCell::new(mode_code(w.mode));
+            match w.period {
+                Some(p) if p > 2 => cell.text(p.to_string()),
+                _ => cell,
+            }
+        })
+        .collect();
+    let mut cats = mode_categories();
+    if let Some(u) = cats.get_mut(usize::from(mode_code(
+        compactor_core::modes::Mode::Unresolved,
+    ))) {
+        u.label = "irregular".into();
+    }
+    let fig = CategoryMap::new(axes, cats, cells)
+        .title("mode of operation along the recording (windows of 0.5 s)");
+    files.push(("modes.png".into(), fig.render(Format::Png)?));
+    files.push(("modes.svg".into(), fig.render(Format::Svg)?));
+    Ok(files)
+}
+
+/// The mode timeline as a [`Strip`] under a time-series picture: one interval per window in
+/// its mode's colour, and a legend of the modes that occur (unresolved windows are
+/// "irregular", as in modes.png).
+pub fn timeline_strip(timeline: &[field_io::ModeWindow]) -> Strip {
+    use compactor_core::modes::Mode;
+    let label = |m: Mode| {
+        if m == Mode::Unresolved {
+            "irregular".to_string()
+        } else {
+            m.label().to_string()
+        }
+    };
+    Strip {
+        label: "mode".into(),
+        intervals: timeline
+            .iter()
+            .map(|w| (w.t_start_s, w.t_end_s, mode_color(w.mode)))
+            .collect(),
+        legend: Mode::ALL
+            .iter()
+            .filter(|m| timeline.iter().any(|w| w.mode == **m))
+            .map(|&m| (mode_color(m), label(m)))
+            .collect(),
+    }
+}
+
+/// forces.csv, forces.png and forces.svg as bytes; the pictures draw the forces as per-pixel
+/// envelopes over the window's samples, with the mode timeline under them.
+pub fn render_forces(
+    rec: &Recording,
+    w: &TimeSeries,
+    window: Option<(f64, f64)>,
+    timeline: &[field_io::ModeWindow],
+) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
+    let t = w.time_s();
+    let kn = |name: &str| -> anyhow::Result<Vec<f64>> {
+        Ok(w.values(name)
+            .with_context(|| format!("field-io gave no `{name}` channel"))?
+            .iter()
+            .map(|v| v / 1e3)
+            .collect())
+    };
+    let (fb, fex) = (kn("F_b")?, kn("F_ex")?);
+    let freq = w.values("freq").map(|f| quantile(f, 0.5)).unwrap_or(None);
+    let name = Path::new(&rec.origin)
+        .file_name()
+        .map_or(rec.origin.clone(), |n| n.to_string_lossy().into_owned());
+    let span = match window {
+        Some((a, b)) => format!("t = {}..{} s", num(a), num(b)),
+        None => "whole recording".into(),
+    };
+    let title = match freq {
+        Some(f) => format!(
+            "{name}: measured forces, {span}, f = {} Hz",
+            num((f * 100.0).round() / 100.0)
+        ),
+        None => format!("{name}: measured forces, {span}"),
+    };
+    let mut fig = LinePlot::new("t [s]").title(title).panel(
+        Panel::new("force [kN]")
+            // The soil force last, on top: its spikes are what the picture is for.
+            .series(Series::new("F_ex (exciter)", t, &fex).color(PALETTE[1]))
+            .series(Series::new("F_b (soil)", t, &fb).color(PALETTE[0])),
+    );
+    if !timeline.is_empty() {
+        fig = fig.strip(timeline_strip(timeline));
+    }
+    let mut files = vec![("forces.csv".to_string(), series_csv(w)?)];
+    for format in [Format::Png, Format::Svg] {
+        let n = format!("forces.{}", format.extension());
+        let bytes = fig
+            .render(format)
+            .with_context(|| format!("drawing `{n}`"))?;
+        files.push((n, bytes));
+    }
+    Ok(files)
+}
+
+/// Calibration, pulses and the window's figures, for stdout.
+pub fn forces_report(f: &Forces, w: &TimeSeries, out: &Path) -> String {
+    let e = &f.exciter;
+    let mut s = String::new();
+    match &e.calibration {
+        Some(c) => {
+            let _ = writeln!(
+                s,
+                "ring offset {} deg (calibrated from flight phases over the data read, t = {} .. \
+                 {} s: {} % of the samples, amplitude ratio {}, residual RMS {} kN)",
+                num(c.offset_deg),
+                num(f.series.time_s().first().copied().unwrap_or(0.0)),
+                num(f.series.time_s().last().copied().unwrap_or(0.0)),
+                num(c.flight_fraction * 100.0),
+                num(c.amplitude_ratio),
+                num(c.residual_rms_n / 1e3)
+            );
+        }
+        None => {
+            let _ = writeln!(
+                s,
+                "ring offset {} deg (given, not calibrated)",
+                num(e.offset_deg)
+            );
+        }
+    }
+    let _ = writeln!(
+        s,
+        "exciter: {} pulses, rotation {:?}, thresholds {} V",
+        e.pulses,
+        e.rotation,
+        e.thresholds_v
+            .iter()
+            .map(|v| num(*v))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    s += &pulse_events(&e.events);
+    let t = w.time_s();
+    let get = |n: &str| w.values(n).unwrap_or(&[]);
+    let fb = get("F_b");
+    let peak = fb
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite())
+        .fold(f64::NEG_INFINITY, f64::max);
+    let finite: Vec<f64> = fb.iter().copied().filter(|v| v.is_finite()).collect();
+    let mean = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
+    let freq = quantile(get("freq"), 0.5);
+    let _ = writeln!(
+        s,
+        "window t = {} .. {} s ({} samples): f {} Hz (median), peak F_b {} kN, mean F_b {} kN",
+        num(t.first().copied().unwrap_or(0.0)),
+        num(t.last().copied().unwrap_or(0.0)),
+        w.len(),
+        freq.map_or("-".into(), num),
+        num(peak / 1e3),
+        num(mean / 1e3),
+    );
+    let _ = writeln!(
+        s,
+        "wrote {}/forces.csv, forces.png, forces.svg",
+        out.display()
+    );
+    s
+}

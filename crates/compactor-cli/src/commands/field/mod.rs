@@ -1,0 +1,150 @@
+//! `compactor field inspect|forces|orbit`: field recordings (DAQ CSV exports, ROS 2 MCAP logs)
+//! through `field-io`: what is in a file, the exciter and soil forces (the paper's Figure 4a,
+//! field side) and the plate's orbits (Figure 4b).
+//!
+//! All signal processing is field-io's ([`Recording::forces`], [`Recording::orbits`],
+//! [`Recording::angle_track`]); these modules only read arguments, pick windows, format tables
+//! and draw. Outputs are rendered to bytes first and then written atomically, so a failure leaves
+//! no half-written file.
+//!
+//! One file per subcommand: [`inspect`] (with the raw listings of a file without a layout in
+//! `listing`), [`forces`] (and the mode timeline), [`orbit`]. The recording, layout, window and
+//! offset arguments and the reconstruction they share with `compare` and `fit` are in
+//! [`recording_arg`](crate::recording_arg); the tables are written by
+//! [`series_csv`](crate::series_csv).
+//!
+//! [`Recording::forces`]: field_io::Recording::forces
+//! [`Recording::orbits`]: field_io::Recording::orbits
+//! [`Recording::angle_track`]: field_io::Recording::angle_track
+
+use std::fmt::Write as _;
+
+use anyhow::bail;
+use clap::{Args, Subcommand};
+use compactor_core::TimeSeries;
+use field_io::PulseEventKind;
+
+use crate::app::Context;
+use crate::numfmt::num;
+
+pub mod forces;
+pub mod inspect;
+mod listing;
+pub mod orbit;
+
+pub use forces::{
+    forces_report, lowpass_hz, render_forces, render_timeline, timeline_strip, ForcesArgs,
+    LOWPASS_FLOOR_HZ,
+};
+pub use inspect::{inspect_report, InspectArgs, INSPECT_EXCITER_S};
+pub use listing::raw_listing;
+pub use orbit::{render_orbit, OrbitArgs};
+
+/// Examples shown under `compactor field --help`.
+pub const AFTER_HELP: &str = "\
+Examples:
+  compactor field inspect lane2_pass1.csv                       raw columns, no layout needed
+  compactor field inspect lane2_pass1.csv --layout layouts/lane2_pass1.toml
+  compactor field forces lane2_pass1.csv --layout layouts/lane2_pass1.toml --window 2.0..2.3 --out runs/p1
+  compactor field orbit lane2_pass1.csv --layout layouts/lane2_pass1.toml --window 2.0..2.06 --inflate 5 --out runs/p1
+
+The sensor layout (TOML) says which column or topic is which sensor: see docs/field-io.md and
+layouts/*.toml.";
+
+/// Arguments of `compactor field`.
+#[derive(Debug, Clone, Args)]
+pub struct FieldArgs {
+    /// What to do with the recording.
+    #[command(subcommand)]
+    pub command: FieldCommand,
+}
+
+/// The `field` subcommands.
+#[derive(Debug, Clone, Subcommand)]
+pub enum FieldCommand {
+    /// Channels or topics, rates, duration, gaps, clipping, and whether the layout fits.
+    #[command(after_help = inspect::INSPECT_HELP)]
+    Inspect(InspectArgs),
+    /// Exciter frequency, angle and force, soil force and accelerations: forces.csv and a plot.
+    #[command(after_help = forces::FORCES_HELP)]
+    Forces(ForcesArgs),
+    /// Orbits of the plate's front, rear and centre (vertical over horizontal): orbit.csv and a plot.
+    #[command(after_help = orbit::ORBIT_HELP)]
+    Orbit(OrbitArgs),
+}
+
+/// Runs `compactor field ...`.
+pub fn run(args: &FieldArgs, ctx: &mut Context) -> anyhow::Result<()> {
+    match &args.command {
+        FieldCommand::Inspect(a) => inspect::run(a, ctx),
+        FieldCommand::Forces(a) => forces::run(a, ctx),
+        FieldCommand::Orbit(a) => orbit::run(a, ctx),
+    }
+}
+
+/// `series` cut to `window` (all of it without one); fewer than two samples in the window is an
+/// error that names `flag` and the recording's span.
+pub(crate) fn window_of(
+    series: &TimeSeries,
+    window: Option<(f64, f64)>,
+    flag: &str,
+) -> anyhow::Result<TimeSeries> {
+    let t = series.time_s();
+    let (t0, t1) = (
+        t.first().copied().unwrap_or(0.0),
+        t.last().copied().unwrap_or(0.0),
+    );
+    let Some((a, b)) = window else {
+        return Ok(series.clone());
+    };
+    let w = series.window(a, b);
+    if w.len() < 2 {
+        bail!(
+            "{flag} {a}..{b}: {} samples in the window; the recording spans t = {} .. {} s \
+             (choose a window inside it)",
+            w.len(),
+            num(t0),
+            num(t1)
+        );
+    }
+    Ok(w)
+}
+
+/// Missing, doubled and irregular pulses, counted and the first few listed.
+pub(crate) fn pulse_events(events: &[field_io::PulseEvent]) -> String {
+    let mut s = String::new();
+    let (mut missing, mut doubled, mut irregular) = (0, 0, 0);
+    for e in events {
+        match &e.kind {
+            PulseEventKind::Missing { count, .. } => missing += count,
+            PulseEventKind::Doubled { .. } => doubled += 1,
+            PulseEventKind::Irregular { .. } => irregular += 1,
+        }
+    }
+    let _ = writeln!(
+        s,
+        "  pulse irregularities: {missing} missing, {doubled} doubled, {irregular} irregular"
+    );
+    for e in events.iter().take(5) {
+        let what = match &e.kind {
+            PulseEventKind::Missing { sensor, count } => {
+                format!("{count} missing from {sensor} (interpolated)")
+            }
+            PulseEventKind::Doubled { sensor } => format!("doubled at {sensor} (one dropped)"),
+            PulseEventKind::Irregular {
+                sensor,
+                step_deg,
+                expected_deg,
+            } => format!(
+                "irregular at {sensor}: step {} deg, expected {} deg",
+                num(*step_deg),
+                num(*expected_deg)
+            ),
+        };
+        let _ = writeln!(s, "    t = {} s: {what}", num(e.t_s));
+    }
+    if events.len() > 5 {
+        let _ = writeln!(s, "    ... and {} more", events.len() - 5);
+    }
+    s
+}

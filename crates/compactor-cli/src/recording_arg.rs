@@ -1,0 +1,266 @@
+//! The measured side of a command, as reusable clap arguments: the recording, its sensor
+//! layout, a time window and a ring offset ([`MeasuredArgs`], flatten it into a command's
+//! `Args`), the `FROM..TO` parser ([`parse_window`]), and the one reconstruction every field
+//! command shares: read the recording through field-io ([`load_layout`], [`open_recording`]),
+//! reconstruct its forces ([`reconstruct`]) and word the warnings about what was read (a
+//! truncated file, clipped and implausible samples).
+//!
+//! Beside [`scenario_arg`](crate::scenario_arg), the model's side. `field forces`, `field
+//! orbit`, `compare` and `fit` use it; the signal processing stays field-io's.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+use clap::Args;
+use compactor_core::compare::FieldWindow;
+use field_io::units::Unit;
+use field_io::{ForceOptions, Forces, Layout, ReadOptions, Recording, DEFAULT_PAD_S};
+
+use crate::numfmt::num;
+use crate::scenario_arg::finite_f64;
+
+/// The measured window: recording, layout, window and how to reconstruct the forces.
+#[derive(Debug, Clone, Args)]
+pub struct MeasuredArgs {
+    /// The recording (.csv or .mcap).
+    #[arg(value_name = "REC")]
+    pub recording: PathBuf,
+    /// The sensor layout (TOML).
+    #[arg(long, value_name = "L")]
+    pub layout: PathBuf,
+    /// Time window FROM..TO in s of the recording, e.g. 12.0..12.3 (10 or more exciter periods).
+    #[arg(long, value_name = "FROM..TO", value_parser = parse_window, allow_hyphen_values = true)]
+    pub window: (f64, f64),
+    /// Ring offset in deg, overriding the layout and the calibration.
+    #[arg(long = "offset-deg", value_name = "DEG", value_parser = finite_f64, allow_hyphen_values = true)]
+    pub offset_deg: Option<f64>,
+    /// Simulate with the scenario's m_a instead of the measured load.
+    #[arg(long = "scenario-load")]
+    pub scenario_load: bool,
+}
+
+/// A measured window with where it came from.
+pub struct Measured {
+    /// The window.
+    pub window: FieldWindow,
+    /// The layout.
+    pub layout: Layout,
+    /// The recording's file name, for titles.
+    pub name: String,
+    /// Ring offset used, deg.
+    pub offset_deg: f64,
+    /// True with a load cell.
+    pub has_load_cell: bool,
+    /// Clipped sensors (warnings to print).
+    pub warnings: Vec<String>,
+}
+
+impl MeasuredArgs {
+    /// Reads the recording, reconstructs its forces and cuts the window.
+    pub fn load(&self) -> anyhow::Result<Measured> {
+        let layout = load_layout(&self.layout)?;
+        // Only the window and a second either side are read (memory bounded by the window); the
+        // ring offset and the accelerometer offsets are calibrated over that stretch.
+        let read = ReadOptions {
+            window_s: Some(self.window),
+            pad_s: DEFAULT_PAD_S,
+        };
+        let opts = ForceOptions {
+            offset_deg: self.offset_deg,
+            ..ForceOptions::default()
+        };
+        let (_, forces, warnings) =
+            reconstruct(&self.recording, &layout, &self.layout, &read, &opts)?;
+        let (a, b) = self.window;
+        let window = forces
+            .field_window(a, b)
+            .with_context(|| format!("--window {a}..{b}"))?;
+        window
+            .validate()
+            .with_context(|| format!("--window {a}..{b}"))?;
+        let name = file_name(&self.recording);
+        Ok(Measured {
+            window,
+            has_load_cell: layout.load_cell.is_some(),
+            layout,
+            name,
+            offset_deg: forces.exciter.offset_deg,
+            warnings,
+        })
+    }
+}
+
+/// The file name of a path, for messages.
+pub fn file_name(p: &Path) -> String {
+    p.file_name().map_or_else(
+        || p.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
+}
+
+/// Parses `FROM..TO` (seconds) into an increasing pair.
+pub fn parse_window(text: &str) -> Result<(f64, f64), String> {
+    let (a, b) = text
+        .split_once("..")
+        .ok_or_else(|| format!("`{text}`: expected FROM..TO in seconds, e.g. 12.0..12.3"))?;
+    let num = |s: &str| -> Result<f64, String> {
+        s.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("`{text}`: `{s}` is not a time in seconds (e.g. 12.0..12.3)"))
+    };
+    let (a, b) = (num(a)?, num(b)?);
+    if a >= b {
+        return Err(format!(
+            "`{text}`: FROM must come before TO (e.g. 12.0..12.3)"
+        ));
+    }
+    Ok((a, b))
+}
+
+/// Reads the sensor layout at `path`; the error names `--layout` and where the format is described.
+pub fn load_layout(path: &Path) -> anyhow::Result<Layout> {
+    Layout::from_file(path).with_context(|| {
+        format!(
+            "--layout {}: not a usable sensor layout (see docs/field-io.md and layouts/*.toml)",
+            path.display()
+        )
+    })
+}
+
+/// Reads the recording, only `read`'s window (plus padding) when it has one.
+pub fn open_recording(
+    rec: &Path,
+    layout: &Layout,
+    layout_path: &Path,
+    read: &ReadOptions,
+) -> anyhow::Result<Recording> {
+    field_io::open_with(rec, layout, read).with_context(|| {
+        let window = match read.window_s {
+            Some((a, b)) => format!(" in --window {a}..{b}"),
+            None => String::new(),
+        };
+        format!(
+            "reading `{}`{window} with the layout `{}` (run `compactor field inspect {}` to see \
+             its columns or topics and its span)",
+            rec.display(),
+            layout_path.display(),
+            rec.display()
+        )
+    })
+}
+
+/// Reads `rec` (as `read` says) and reconstructs its forces; also the warnings to print (a
+/// truncated file, clipped and implausible samples).
+pub fn reconstruct(
+    rec: &Path,
+    layout: &Layout,
+    layout_path: &Path,
+    read: &ReadOptions,
+    opts: &ForceOptions,
+) -> anyhow::Result<(Recording, Forces, Vec<String>)> {
+    let recording = open_recording(rec, layout, layout_path, read)?;
+    let mut warnings: Vec<String> = recording
+        .truncated
+        .iter()
+        .map(|t| truncation_warning(&recording.origin, t))
+        .collect();
+    warnings.extend(
+        recording
+            .clipping()
+            .iter()
+            .map(|c| clip_warning(&recording.origin, &c.name, &c.source, c.samples, c.range_si)),
+    );
+    warnings.extend(recording.implausible().iter().map(|p| {
+        implausible_warning(
+            &recording.origin,
+            &p.name,
+            &p.source,
+            (p.beyond, p.spikes),
+            p.first_t_s,
+            p.largest_si,
+            p.bound_si,
+            p.from_range,
+        )
+    }));
+    let forces = recording.forces(opts).map_err(|e| {
+        let what = match (&e, opts.lowpass_hz) {
+            (field_io::Error::Option { option, .. }, Some(lp)) if option == "lowpass_hz" => {
+                format!("--lowpass {lp}: refused for `{}`", rec.display())
+            }
+            _ => format!("reconstructing the forces of `{}`", rec.display()),
+        };
+        anyhow::Error::new(e).context(what)
+    })?;
+    Ok((recording, forces, warnings))
+}
+
+/// The warning for a recording that stops before its end (read up to its last complete record).
+pub fn truncation_warning(file: &str, t: &field_io::Truncation) -> String {
+    format!("{file}: {t}; the results cover only what was read")
+}
+
+/// The warning for implausible samples (beyond the bound, single-sample spikes).
+#[allow(clippy::too_many_arguments)]
+pub fn implausible_warning(
+    file: &str,
+    name: &str,
+    source: &str,
+    (beyond, spikes): (usize, usize),
+    first_t_s: f64,
+    largest_si: f64,
+    bound_si: f64,
+    from_range: bool,
+) -> String {
+    let g = |v: f64| num((v / Unit::G.si_factor() * 10.0).round() / 10.0);
+    let bound = if from_range {
+        format!(
+            "the sensor's range_g (±{} g)",
+            g(bound_si / field_io::plausible::RANGE_MARGIN)
+        )
+    } else {
+        format!("the {} g a plate can do", g(bound_si))
+    };
+    let mut what = Vec::new();
+    if beyond > 0 {
+        what.push(format!("{beyond} samples beyond {bound}"));
+    }
+    if spikes > 0 {
+        what.push(format!("{spikes} single-sample spikes"));
+    }
+    format!(
+        "{file}: `{name}` ({source}): {} (the first at t = {} s, the largest {} g): implausible, \
+         left out of the plane fit and the offsets like gaps (see docs/field-io.md, \
+         \"Implausible samples\")",
+        what.join(" and "),
+        num(first_t_s),
+        g(largest_si)
+    )
+}
+
+/// The warning for samples at a sensor's stated range.
+pub fn clip_warning(file: &str, name: &str, source: &str, samples: usize, range_si: f64) -> String {
+    format!(
+        "{file}: {samples} samples of `{name}` ({source}) within 0.5 % of the sensor's ±{} g \
+         range (the layout's range_g): clipped, left out of the plane fit there (the accelerations and \
+         F_b are wrong where every sensor clips)",
+        num(range_si / Unit::G.si_factor())
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn windows_parse_and_errors_say_the_form() {
+        assert_eq!(parse_window("12.0..12.3").unwrap(), (12.0, 12.3));
+        assert_eq!(parse_window(" 2 .. 2.5").unwrap(), (2.0, 2.5));
+        assert!(parse_window("12.3..12.0")
+            .unwrap_err()
+            .contains("FROM must come before TO"));
+        assert!(parse_window("12.0-12.3").unwrap_err().contains("FROM..TO"));
+        assert!(parse_window("a..1").unwrap_err().contains("`a`"));
+    }
+}
