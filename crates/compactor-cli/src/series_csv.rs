@@ -1,6 +1,7 @@
 //! The CLI's time-series CSV: `t_s` and one column per channel named `name_unit`, the values as
 //! the shortest text that reads back to the same `f64`, an empty field where a value is not
-//! finite. `field forces` and `field orbit` write their tables with it.
+//! finite: [`SeriesCsvWriter`]. `simulate` writes `timeseries.csv` with it (its columns and a
+//! phase column), `field forces` and `field orbit` their tables ([`series_csv`]).
 
 use std::fmt::Write as _;
 
@@ -16,31 +17,88 @@ pub fn column_name(name: &str, unit: &str) -> String {
     }
 }
 
-/// A time series as CSV bytes: `t_s` and every channel as `name_unit`.
+/// The one writer of the CLI's time-series tables: a header, then one row per sample with the
+/// time first, then the values, then any text columns. A float is written as `{:?}` writes it
+/// (the shortest text that reads back to the same bits); a value that is NaN or infinite is an
+/// empty field. The field strings are reused from row to row.
+///
+/// ```
+/// use compactor_cli::series_csv::SeriesCsvWriter;
+/// let mut w = SeriesCsvWriter::new(["t_s", "F_b_N", "phase"], 64).unwrap();
+/// w.row(0.0, [1.5], &["L"]).unwrap();
+/// w.row(0.25, [f64::NAN], &["F"]).unwrap();
+/// assert_eq!(w.finish().unwrap(), b"t_s,F_b_N,phase\n0.0,1.5,L\n0.25,,F\n");
+/// ```
+pub struct SeriesCsvWriter {
+    csv: csv::Writer<Vec<u8>>,
+    fields: Vec<String>,
+}
+
+impl SeriesCsvWriter {
+    /// A table with `header` (its time column first), `capacity` bytes reserved.
+    pub fn new<I>(header: I, capacity: usize) -> anyhow::Result<Self>
+    where
+        I: IntoIterator,
+        I::Item: AsRef<[u8]>,
+    {
+        let mut csv = csv::Writer::from_writer(Vec::with_capacity(capacity));
+        csv.write_record(header)?;
+        Ok(Self {
+            csv,
+            fields: Vec::new(),
+        })
+    }
+
+    /// The `n`-th field of the row, emptied.
+    fn field(&mut self, n: usize) -> &mut String {
+        if self.fields.len() <= n {
+            self.fields.resize_with(n + 1, String::new);
+        }
+        let f = &mut self.fields[n];
+        f.clear();
+        f
+    }
+
+    /// One row: the time `t_s`, the `values` (empty fields where not finite), then `text`.
+    pub fn row(
+        &mut self,
+        t_s: f64,
+        values: impl IntoIterator<Item = f64>,
+        text: &[&str],
+    ) -> anyhow::Result<()> {
+        let _ = write!(self.field(0), "{t_s:?}");
+        let mut n = 1;
+        for v in values {
+            let f = self.field(n);
+            if v.is_finite() {
+                let _ = write!(f, "{v:?}");
+            }
+            n += 1;
+        }
+        let fields = self.fields[..n].iter().map(String::as_str);
+        self.csv.write_record(fields.chain(text.iter().copied()))?;
+        Ok(())
+    }
+
+    /// The bytes of the table.
+    pub fn finish(self) -> anyhow::Result<Vec<u8>> {
+        self.csv.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
+    }
+}
+
+/// A time series as CSV bytes: `t_s` and every channel as `name_unit` ([`column_name`]).
 pub fn series_csv(series: &TimeSeries) -> anyhow::Result<Vec<u8>> {
-    let mut w = csv::Writer::from_writer(Vec::with_capacity(series.len() * 160));
-    let mut header = vec!["t_s".to_string()];
-    header.extend(
+    let header = std::iter::once("t_s".to_string()).chain(
         series
             .channels()
             .iter()
             .map(|c| column_name(&c.name, &c.unit)),
     );
-    w.write_record(&header)?;
-    let mut fields: Vec<String> = vec![String::new(); header.len()];
-    for (i, t) in series.time_s().iter().enumerate() {
-        fields[0].clear();
-        let _ = write!(fields[0], "{t:?}");
-        for (f, c) in fields[1..].iter_mut().zip(series.channels()) {
-            f.clear();
-            let v = c.values[i];
-            if v.is_finite() {
-                let _ = write!(f, "{v:?}");
-            }
-        }
-        w.write_record(&fields)?;
+    let mut w = SeriesCsvWriter::new(header, series.len() * 160)?;
+    for (i, &t) in series.time_s().iter().enumerate() {
+        w.row(t, series.channels().iter().map(|c| c.values[i]), &[])?;
     }
-    w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
+    w.finish()
 }
 
 #[cfg(test)]

@@ -26,6 +26,7 @@ use crate::numfmt::num;
 use crate::output::OutputSet;
 use crate::plot::{Figure, Format, LinePlot, Panel, Series, PALETTE};
 use crate::scenario_arg::{finite_f64, ScenarioArgs};
+use crate::series_csv::SeriesCsvWriter;
 
 /// Examples shown under `compactor simulate --help`.
 pub const AFTER_HELP: &str = "\
@@ -286,14 +287,11 @@ pub const EVENTS_HEADER: [&str; 6] = [
     "force_after_N",
 ];
 
-/// `timeseries.csv` as bytes.
+/// `timeseries.csv` as bytes, through the CLI's one time-series writer.
 pub fn timeseries_csv(rows: &[PlateState]) -> anyhow::Result<Vec<u8>> {
-    let mut w = csv::Writer::from_writer(Vec::with_capacity(rows.len() * 200));
-    w.write_record(TIMESERIES_HEADER)?;
-    let mut buf = FloatFields::default();
+    let mut w = SeriesCsvWriter::new(TIMESERIES_HEADER, rows.len() * 200)?;
     for r in rows {
         let values = [
-            r.t_s,
             r.z1_m,
             r.z2_m,
             r.v1_m_s,
@@ -306,13 +304,10 @@ pub fn timeseries_csv(rows: &[PlateState]) -> anyhow::Result<Vec<u8>> {
             r.buffer_force_n,
             r.exciter_angle_rad,
         ];
-        buf.fill(&values);
-        let mut record = buf.fields();
-        let phase = r.phase.code().to_string();
-        record.push(phase.as_str());
-        w.write_record(&record)?;
+        let mut phase = [0u8; 4];
+        w.row(r.t_s, values, &[r.phase.code().encode_utf8(&mut phase)])?;
     }
-    w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
+    w.finish()
 }
 
 /// `events.csv` as bytes.
@@ -330,27 +325,6 @@ pub fn events_csv(events: &[EventRecord]) -> anyhow::Result<Vec<u8>> {
         ])?;
     }
     w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
-}
-
-/// Floats as CSV fields in reused strings (shortest round-trip text, as `{}` gives).
-#[derive(Default)]
-struct FloatFields {
-    text: Vec<String>,
-}
-
-impl FloatFields {
-    fn fill(&mut self, values: &[f64]) {
-        use std::fmt::Write as _;
-        self.text.resize(values.len(), String::new());
-        for (s, v) in self.text.iter_mut().zip(values) {
-            s.clear();
-            let _ = write!(s, "{v:?}");
-        }
-    }
-
-    fn fields(&self) -> Vec<&str> {
-        self.text.iter().map(String::as_str).collect()
-    }
 }
 
 /// `summary.json`.
