@@ -8,11 +8,13 @@
 //! coexisting attractors (hysteresis between up and down).
 
 use serde::Serialize;
+use thiserror::Error;
 
 use crate::cone::scale_damping;
 use crate::modes::{classify, classify_run, Classification, ClassifyOptions};
 use crate::ode::Tolerances;
-use crate::params::{ModelParams, GRAVITY_M_S2};
+use crate::params::{ModelParams, ParamError, GRAVITY_M_S2};
+use crate::scenario::ScenarioError;
 use crate::simulate::Simulation;
 
 /// One axis of a map.
@@ -29,7 +31,24 @@ pub struct Axis {
 /// Turns a cell's coordinates (one per axis) into model parameters.
 pub trait CellBuilder: Sync {
     /// The parameters of the cell at `coords`, or why there are none.
-    fn params(&self, coords: &[f64]) -> Result<ModelParams, String>;
+    fn params(&self, coords: &[f64]) -> Result<ModelParams, CellError>;
+}
+
+/// Why a map cell has no parameters ([`CellBuilder::params`]). The map goes on: the message is
+/// the failed cell's `error` ([`Classification::failed`]), word for word the inner error's.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum CellError {
+    /// A parameter of the cell is outside its range: the [`ParamError`] names the field (e.g.
+    /// `soil.stiffness_n_per_m`), the cell's value and the range expected (e.g. `a finite
+    /// value > 0`).
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    /// The scenario with the cell's coordinates as overrides (an axis over a scenario key) does
+    /// not read: the [`ScenarioError`] names the scenario, the key, the value and what was
+    /// expected there.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
 }
 
 /// The quantities [`StandardBuilder`] can vary.
@@ -93,12 +112,12 @@ pub struct StandardBuilder {
 }
 
 impl CellBuilder for StandardBuilder {
-    fn params(&self, coords: &[f64]) -> Result<ModelParams, String> {
+    fn params(&self, coords: &[f64]) -> Result<ModelParams, CellError> {
         let mut p = self.base;
         for (a, &v) in self.params.iter().zip(coords) {
             a.apply(&self.base, &mut p, v);
         }
-        p.validate().map_err(|e| e.to_string())?;
+        p.validate()?;
         Ok(p)
     }
 }
@@ -160,7 +179,7 @@ impl<B: CellBuilder> MapSpec<B> {
         let coords = self.coords(index);
         let class = match self.builder.params(&coords) {
             Ok(p) => classify(&p, self.tol, &self.opts),
-            Err(e) => Classification::failed(e),
+            Err(e) => Classification::failed(e.to_string()),
         };
         CellResult {
             index,
@@ -221,7 +240,7 @@ impl<B: CellBuilder> MapSpec<B> {
             let class = match self.builder.params(&coords) {
                 Err(e) => {
                     prev = None;
-                    Classification::failed(e)
+                    Classification::failed(e.to_string())
                 }
                 Ok(p) => {
                     let sim = match prev.take() {
@@ -463,9 +482,11 @@ mod tests {
             (p.soil.plastic_stiffness_n_per_m.unwrap() / p.soil.stiffness_n_per_m - r0).abs()
                 < 1e-12
         );
-        assert!(b
-            .params(&[-1.0])
-            .unwrap_err()
-            .contains("soil.stiffness_n_per_m"));
+        let e = b.params(&[-1.0]).unwrap_err();
+        assert!(
+            matches!(&e, CellError::Param(p) if p.field == "soil.stiffness_n_per_m"),
+            "{e:?}"
+        );
+        assert!(e.to_string().contains("soil.stiffness_n_per_m"), "{e}");
     }
 }

@@ -10,7 +10,9 @@ use std::time::Instant;
 
 use anyhow::{bail, Context as _};
 use clap::Args;
-use compactor_core::map::{shard_cells, AxisParam, CellBuilder, MapSpec, StandardBuilder, Sweep};
+use compactor_core::map::{
+    shard_cells, AxisParam, CellBuilder, CellError, MapSpec, StandardBuilder, Sweep,
+};
 use compactor_core::modes::ClassifyOptions;
 use compactor_core::ode::Tolerances;
 use compactor_core::scenario::{bundled_text, ALIASES};
@@ -235,7 +237,7 @@ pub struct CliBuilder {
 }
 
 impl CellBuilder for CliBuilder {
-    fn params(&self, coords: &[f64]) -> Result<ModelParams, String> {
+    fn params(&self, coords: &[f64]) -> Result<ModelParams, CellError> {
         let n = self.standard.params.len();
         if self.extra.is_empty() {
             return self.standard.params(coords);
@@ -244,8 +246,7 @@ impl CellBuilder for CliBuilder {
         for (k, v) in self.extra.iter().zip(&coords[n..]) {
             list.push(format!("{k}={v:?}"));
         }
-        let s = Scenario::from_toml_str_with_overrides(&self.text, &self.origin, &list)
-            .map_err(|e| e.to_string())?;
+        let s = Scenario::from_toml_str_with_overrides(&self.text, &self.origin, &list)?;
         StandardBuilder {
             base: s.params,
             params: self.standard.params.clone(),
