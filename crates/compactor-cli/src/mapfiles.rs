@@ -11,6 +11,7 @@ use std::path::PathBuf;
 
 use compactor_core::map::Sweep;
 use compactor_core::modes::{self, Classification, Mode};
+use compactor_core::series::finite_range;
 use serde_json::json;
 
 use crate::journal::{key, sweep_name, CellSet, MapIdentity, SweepMode};
@@ -311,10 +312,7 @@ pub fn write_outputs_with(
     let axes = grid_axes(id);
     let per = axes.cell_count();
     let all_kn: Vec<f64> = cells.values().map(|c| c.peak_force_n / 1e3).collect();
-    let finite = all_kn.iter().copied().filter(|v| v.is_finite());
-    let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
-        (l.min(v), h.max(v))
-    });
+    let (lo, hi) = finite_range(&all_kn);
     let dirs = id.sweep.directions();
     let computed = cells.len();
     let title = |what: &str, dir: Option<Sweep>, slice: &Slice| {

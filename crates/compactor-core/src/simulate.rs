@@ -22,7 +22,7 @@ use thiserror::Error;
 use crate::model::{EventKind, Phase, PlateModel, PlateState, State, STATE_LEN};
 use crate::ode::{Dopri5, SolverError, StepResult, Tolerances};
 use crate::params::{ModelParams, ParamError};
-use crate::series::TimeSeries;
+use crate::series::{finite_range, TimeSeries};
 
 /// Why a run failed.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -735,14 +735,8 @@ impl PeriodTotals {
                 .map(|f| f.contact_time_s + f.flight_time_s)
                 .sum(),
             contact_time_s: figs.iter().map(|f| f.contact_time_s).sum(),
-            peak_force_n: figs
-                .iter()
-                .map(|f| f.peak_force_n)
-                .fold(f64::NEG_INFINITY, f64::max),
-            min_force_n: figs
-                .iter()
-                .map(|f| f.min_force_n)
-                .fold(f64::INFINITY, f64::min),
+            peak_force_n: finite_range(figs.iter().map(|f| &f.peak_force_n)).1,
+            min_force_n: finite_range(figs.iter().map(|f| &f.min_force_n)).0,
             touchdowns: figs.iter().map(|f| f.touchdowns).sum(),
             plastic_settlement_m: figs.iter().map(|f| f.plastic_settlement_m).sum(),
             soil_energy_j: figs.iter().map(|f| f.soil_energy_j).sum(),

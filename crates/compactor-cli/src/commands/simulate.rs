@@ -14,6 +14,7 @@ use clap::Args;
 use compactor_core::model::{EventKind, PlateState};
 use compactor_core::modes::{classify, Classification, ClassifyOptions};
 use compactor_core::ode::Tolerances;
+use compactor_core::series::finite_range;
 use compactor_core::simulate::{
     EventLog, EventRecord, PeriodFigures, PeriodStats, PeriodTotals, Recorder, RunCounts,
     Simulation,
@@ -221,9 +222,7 @@ pub fn run_plan(
     let mut last: Vec<PeriodFigures> = Vec::new();
     let mut peak = f64::NEG_INFINITY;
     let mut keep = |stats: &mut PeriodStats, log: &mut EventLog| {
-        for p in stats.periods() {
-            peak = peak.max(p.peak_force_n);
-        }
+        peak = peak.max(finite_range(stats.periods().iter().map(|p| &p.peak_force_n)).1);
         last.extend_from_slice(stats.periods());
         let drop = last.len().saturating_sub(keep_periods);
         last.drain(..drop);

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
 use clap::Args;
+use compactor_core::series::finite_range;
 use compactor_core::TimeSeries;
 use field_io::signal::quantile;
 use field_io::{ForceOptions, Forces, ReadOptions, Recording, DEFAULT_PAD_S};
@@ -361,11 +362,7 @@ pub fn forces_report(f: &Forces, w: &TimeSeries, out: &Path) -> String {
     let t = w.time_s();
     let get = |n: &str| w.values(n).unwrap_or(&[]);
     let fb = get("F_b");
-    let peak = fb
-        .iter()
-        .copied()
-        .filter(|v| v.is_finite())
-        .fold(f64::NEG_INFINITY, f64::max);
+    let (_, peak) = finite_range(fb);
     let finite: Vec<f64> = fb.iter().copied().filter(|v| v.is_finite()).collect();
     let mean = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
     let freq = quantile(get("freq"), 0.5);

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context as _};
 use clap::Args;
+use compactor_core::series::finite_range;
 use compactor_core::TimeSeries;
 use field_io::{OrbitOptions, ReadOptions, Recording, DEFAULT_PAD_S};
 
@@ -232,16 +233,6 @@ fn nice_ceil(v: f64) -> f64 {
         .map(|m| m * p)
         .find(|x| *x >= v * (1.0 - 1e-12))
         .unwrap_or(10.0 * p)
-}
-
-/// Smallest and largest finite value (`(inf, -inf)` when there is none).
-fn finite_range(v: &[f64]) -> (f64, f64) {
-    v.iter()
-        .copied()
-        .filter(|x| x.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
-            (lo.min(x), hi.max(x))
-        })
 }
 
 #[cfg(test)]
