@@ -26,6 +26,7 @@ use crate::series::{finite_range, TimeSeries};
 
 /// Why a run failed.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum SimError {
     /// The parameters are out of range.
     #[error("invalid parameters: {0}")]

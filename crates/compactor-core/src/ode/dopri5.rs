@@ -62,6 +62,7 @@ impl Default for Tolerances {
 
 /// Why the integrator could not go on. Every variant carries the time.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum SolverError {
     /// The step size fell below what `f64` resolves at `t`.
     #[error("step size underflow at t = {time_s} s (h = {h_s:e} s): the problem is too stiff or discontinuous for the tolerance")]
