@@ -9,7 +9,7 @@
 //! focus. `map.html#cell=D:I` opens with cell `I` of direction `D` (0, or 1 for the down
 //! sweep) selected, a link to one cell. The page sets `data-ready` on `<body>` to the number of
 //! cells it wired up, and `data-script-error` if a script error happened, so a headless browser
-//! can check it ran (`crates/compactor-cli/tests/html.rs`).
+//! can check it ran (`crates/compactor-cli/tests/suite/html.rs`).
 //!
 //! Maps above [`MAX_HTML_CELLS`] cells get a page with the inputs and counts only: a browser
 //! cannot draw millions of SVG cells, the PNG pictures show them.

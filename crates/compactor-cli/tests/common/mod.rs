@@ -5,10 +5,21 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+/// The `compactor` binary as a [`Command`], for a test that sets more than [`run_in`] does
+/// (environment variables removed, stdin, a pseudo-terminal).
+pub fn command() -> Command {
+    Command::new(bin())
+}
+
+/// The path of the `compactor` binary cargo built for the tests.
+pub fn bin() -> &'static str {
+    env!("CARGO_BIN_EXE_compactor")
+}
+
 /// Runs the `compactor` binary with `args`, optionally in `cwd` and with one environment
 /// variable set.
 pub fn run_in(cwd: Option<&Path>, env: Option<(&str, &str)>, args: &[&str]) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_compactor"));
+    let mut c = command();
     c.args(args);
     if let Some(d) = cwd {
         c.current_dir(d);

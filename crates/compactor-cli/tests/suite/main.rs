@@ -3,17 +3,23 @@
 //! One test binary for the files below (each was its own binary: one link of the crate and
 //! its dependencies per file). `cargo test -p CRATE --test suite FILE::` runs one of them.
 
-// The shared helpers stay at tests/common/, where a test file of its own finds them too.
+// The shared helpers stay at tests/common/ (a directory, so cargo does not take them for a test
+// binary of their own); every module below uses them instead of copies of its own.
 #[path = "../common/mod.rs"]
 mod common;
 
 mod boundaries;
 mod cli;
+mod cluster;
 mod commands;
 mod compare_fit;
 mod files;
+mod html;
 mod journal_fuzz;
 mod map;
 mod optimize;
+mod pipes;
 mod reports;
+mod shell;
 mod synth;
+mod terminal;

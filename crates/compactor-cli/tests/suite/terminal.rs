@@ -16,7 +16,7 @@ fn under_a_terminal(args: &str) -> Option<(i32, String)> {
         std::process::id(),
         args.len()
     ));
-    let cmd = format!("{} {args}", env!("CARGO_BIN_EXE_compactor"));
+    let cmd = format!("{} {args}", crate::common::bin());
     let mut child = Command::new(script)
         .args(["-q", "-e", "-c", &cmd])
         .arg(&log)

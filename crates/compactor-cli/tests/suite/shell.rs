@@ -1,13 +1,8 @@
 //! Issue 14, shell conventions: completions for each shell, man pages per command.
 
-use std::process::{Command, Output};
+use std::process::Command;
 
-fn compactor(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_compactor"))
-        .args(args)
-        .output()
-        .expect("the compactor binary runs")
-}
+use crate::common::{compactor, names};
 
 #[test]
 fn issue_14_completions_know_the_commands_and_flags_of_every_shell() {
@@ -55,11 +50,7 @@ fn issue_14_man_writes_a_page_per_command() {
     let _ = std::fs::remove_dir_all(&dir);
     let o = compactor(&["man", "--out", dir.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{o:?}");
-    let mut names: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
+    let names = names(&dir);
     // One page per command of the clap definition, and no stage left behind.
     use clap::CommandFactory;
     let cmd = compactor_cli::cli::Cli::command();

@@ -4,7 +4,9 @@
 //! The maps are small (8 cells, short runs) so the file runs in seconds.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
+
+use crate::common::{command, stderr, stdout};
 
 /// The array variables of every engine, removed from each child so a test run inside a Slurm
 /// job (or a pod) sees only what the test sets.
@@ -18,7 +20,7 @@ const ENGINE_VARS: [&str; 6] = [
 ];
 
 fn compactor_env(args: &[&str], env: &[(&str, &str)]) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_compactor"));
+    let mut c = command();
     for v in ENGINE_VARS {
         c.env_remove(v);
     }
@@ -30,15 +32,8 @@ fn compactor(args: &[&str]) -> Output {
     compactor_env(args, &[])
 }
 
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
 fn tmp_dir(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("compactor-cluster-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    crate::common::tmp_dir_in("cluster", tag)
 }
 
 /// A small frame-1 map: 4 frequencies x 2 loads, short runs.
@@ -168,10 +163,6 @@ fn issue_14_shard_auto_without_an_engine_names_the_variables_and_writes_nothing(
     let o = map_in(&out, &["--shards", "2"], &[]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     std::fs::remove_dir_all(&dir).unwrap();
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
 #[test]

@@ -2,25 +2,13 @@
 //! timeseries.csv on stdout, byte for byte the file a normal run writes, with nothing else on
 //! stdout (messages on stderr) and the table not also left in --out.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::PathBuf;
+use std::process::Output;
 
-fn compactor(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_compactor"))
-        .args(args)
-        .output()
-        .expect("the compactor binary runs")
-}
+use crate::common::{compactor, s};
 
 fn tmp_dir(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("compactor-pipes-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
+    crate::common::tmp_dir_in("pipes", tag)
 }
 
 fn ok(o: &Output) {

@@ -12,10 +12,7 @@ use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 fn tmp_dir(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("compactor-html-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    crate::common::tmp_dir_in("html", tag)
 }
 
 fn chromium() -> Option<PathBuf> {
@@ -121,7 +118,7 @@ fn issue_14_map_html_in_a_headless_chromium_shows_every_cell_with_its_figures() 
     };
     let dir = tmp_dir("page");
     let out = dir.join("map");
-    let o = Command::new(env!("CARGO_BIN_EXE_compactor"))
+    let o = crate::common::command()
         .args([
             "map",
             "--scenario",
