@@ -4,6 +4,9 @@
 //! counting is switched on, so the test harness's own threads do not disturb the figure. A
 //! warm-up run comes first (anything lazily set up on first use is allowed to allocate once);
 //! then a 50-period run, with lift-offs and touchdowns, must allocate nothing at all.
+//!
+//! A binary of its own (not a module of `tests/suite/`): a `#[global_allocator]` replaces the
+//! allocator of the whole binary, so a counting allocator must be alone in it.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;

@@ -1,6 +1,6 @@
 """The golden runs and the golden map of the Rust tests, through the Python module.
 
-`tests/golden/*.golden` (tests/golden.rs): the events and per-period figures of the last 4
+`tests/golden/*.golden` (tests/suite/golden.rs): the events and per-period figures of the last 4
 periods of a bundled scenario at one load, compared with the Rust test's tolerances.
 `tests/golden/map_frame1_small.csv` (crates/compactor-core/tests/golden_map.rs): a 5 x 4 map
 of frame 1, and one of its cells through `classify`.
@@ -54,7 +54,7 @@ def test_simulate_reproduces_the_golden_run(golden):
     name, m_a, mode, periods = m.group(1), float(m.group(2)), m.group(3), int(m.group(4))
     s = compactor.Scenario(name, {"m_a": m_a})
     assert s.params["load"]["mode"] == mode
-    # 64 interior points per step for the amplitudes, as tests/golden.rs.
+    # 64 interior points per step for the amplitudes, as tests/suite/golden.rs.
     r = compactor.simulate(s, periods=periods, record_last=4, samples_per_step=64)
     T = r["period_s"]
     k0 = periods - 4
@@ -75,7 +75,7 @@ def test_simulate_reproduces_the_golden_run(golden):
     p = r["periods"]
     want = section(text, "[periods]")
     assert list(p["index"]) == [int(w[0]) for w in want]
-    # Columns as in the golden file, compared as tests/golden.rs compares them.
+    # Columns as in the golden file, compared as tests/suite/golden.rs compares them.
     cols = [
         ("peak_force_n", "force"), ("min_force_n", "force"), ("contact_time_s", "time"),
         ("flight_time_s", "time"), ("touchdowns", "exact"), ("plastic_settlement_m", "figure"),

@@ -24,7 +24,7 @@
 //! checks that its stroboscopic section repeats with its period `p` to 1e-6 of each component's
 //! scale before comparing.
 //!
-//! Regenerate on purpose only: `UPDATE_GOLDEN=1 cargo test -p compactor-tests --test golden`.
+//! Regenerate on purpose only: `UPDATE_GOLDEN=1 cargo test -p compactor-tests --test suite golden::`.
 
 use std::fmt::Write as _;
 
@@ -150,8 +150,8 @@ fn render(case: &Case) -> String {
     writeln!(w, "# Golden output of compactor-core: scenario {}, m_a = {} kg (load mode {}), {} periods of {} Hz from the default initial state (static equilibrium), default tolerances.", case.scenario, case.m_a, mode_name(p.load.mode), case.periods, p.exciter.freq_hz).unwrap();
     writeln!(w, "# Motion: {}", case.note).unwrap();
     writeln!(w, "# Periodicity checked by the test: the stroboscopic section repeats with p = {per} to {worst:.1e} of each component's scale over the last 40 periods.").unwrap();
-    writeln!(w, "# Regenerate only on purpose, after checking why it changed: UPDATE_GOLDEN=1 cargo test -p compactor-tests --test golden").unwrap();
-    writeln!(w, "# Compared with: forces relative 1e-6 (+1e-3 N), times 1e-9 s, counts and kinds exactly, other figures relative 1e-6 (+1e-6 of the column's largest value). See tests/golden.rs.").unwrap();
+    writeln!(w, "# Regenerate only on purpose, after checking why it changed: UPDATE_GOLDEN=1 cargo test -p compactor-tests --test suite golden::").unwrap();
+    writeln!(w, "# Compared with: forces relative 1e-6 (+1e-3 N), times 1e-9 s, counts and kinds exactly, other figures relative 1e-6 (+1e-6 of the column's largest value). See tests/suite/golden.rs.").unwrap();
     writeln!(
         w,
         "# Periods are numbered from 0 at t = 0; t_in_period_s = t - k T with T = 1/f."
@@ -307,7 +307,7 @@ fn golden_outputs_of_the_bundled_scenarios() {
         }
         let expected = std::fs::read_to_string(&path).unwrap_or_else(|e| {
             panic!(
-                "{}: {e}; generate it with UPDATE_GOLDEN=1 cargo test -p compactor-tests --test golden",
+                "{}: {e}; generate it with UPDATE_GOLDEN=1 cargo test -p compactor-tests --test suite golden::",
                 path.display()
             )
         });
