@@ -1022,45 +1022,9 @@ fn plane_is_determined(plate: &[&Accelerometer]) -> bool {
 mod tests {
     use super::*;
 
-    pub(crate) const CSV_LAYOUT: &str = r#"
-source = "csv"
-[csv]
-delimiter = ";"
-decimal = ","
-units_row = 2
-time_column = "t"
-[machine]
-scenario = "frame1"
-[[accelerometer]]
-name = "A"
-part = "plate"
-x_m = 0.3
-y_m = 0.2
-vertical = { column = "A_Z" }
-[[accelerometer]]
-name = "B"
-part = "plate"
-x_m = -0.3
-y_m = 0.2
-vertical = { column = "B_Z" }
-[[accelerometer]]
-name = "C"
-part = "plate"
-x_m = 0.0
-y_m = -0.2
-vertical = { column = "C_Z" }
-[[accelerometer]]
-name = "F"
-part = "frame"
-x_m = 0.0
-vertical = { column = "F_Z", unit = "g" }
-[proximity]
-offset_deg = 10.0
-sensors = [ { name = "P1", angle_deg = 0.0, column = "P1" } ]
-[load_cell]
-column = "LC"
-unit = "kN"
-"#;
+    /// A full CSV layout (semicolons, decimal comma, a units row; three plate sensors, a frame
+    /// sensor, one proximity sensor, a load cell), shared with the readers' integration tests.
+    pub(crate) const CSV_LAYOUT: &str = include_str!("../tests/data/csv_layout.toml");
 
     #[test]
     fn reads_a_full_csv_layout() {

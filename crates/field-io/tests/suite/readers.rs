@@ -7,44 +7,24 @@ use field_io::csv::CsvReader;
 use field_io::mcap::McapReader;
 use field_io::{Error, Layout, Reader, Recording};
 
-const CSV_LAYOUT: &str = r#"
-source = "csv"
-[csv]
-delimiter = ";"
-decimal = ","
-units_row = 2
-time_column = "Zeit"
-[machine]
-scenario = "frame1"
-[[accelerometer]]
-name = "A"
-part = "plate"
-x_m = 0.3
-y_m = 0.2
-vertical = { column = "A_Z" }
-[[accelerometer]]
-name = "B"
-part = "plate"
-x_m = -0.3
-y_m = 0.2
-vertical = { column = "B_Z" }
-[[accelerometer]]
-name = "C"
-part = "plate"
-x_m = 0.0
-y_m = -0.2
-vertical = { column = "C_Z" }
-[[accelerometer]]
-name = "F"
-part = "frame"
-x_m = 0.0
-vertical = { column = "F_Z", sign = -1 }
-[proximity]
-offset_deg = 0.0
-sensors = [ { name = "P1", angle_deg = 0.0, column = "P1" } ]
-[load_cell]
-column = "LC"
-"#;
+/// The layout unit tests' CSV layout (`tests/data/csv_layout.toml`, also `src/layout.rs`'s), as
+/// the export below needs it: time column `Zeit`, the frame sensor mounted upside down, no ring
+/// offset, the load cell's unit from the units row.
+fn csv_layout_text() -> String {
+    let text = include_str!("../data/csv_layout.toml")
+        .replace("time_column = \"t\"", "time_column = \"Zeit\"")
+        .replace(
+            "vertical = { column = \"F_Z\", unit = \"g\" }",
+            "vertical = { column = \"F_Z\", sign = -1 }",
+        )
+        .replace("offset_deg = 10.0", "offset_deg = 0.0")
+        .replace("column = \"LC\"\nunit = \"kN\"\n", "column = \"LC\"\n");
+    assert!(
+        text.contains("\"Zeit\"") && text.contains("sign = -1") && !text.contains("kN"),
+        "tests/data/csv_layout.toml changed: {text}"
+    );
+    text
+}
 
 const CSV_OK: &str = "Zeit;A_Z;B_Z;C_Z;F_Z;P1;LC;extra\r\n\
 s;g;g;g;g;V;kN;-\r\n\
@@ -53,7 +33,7 @@ s;g;g;g;g;V;kN;-\r\n\
 0,0010;1,2;1,0;1,0;-1,0;0,7;2,7;x\r\n";
 
 fn csv_layout() -> Layout {
-    Layout::from_toml_str(CSV_LAYOUT, "t.toml").unwrap()
+    Layout::from_toml_str(&csv_layout_text(), "t.toml").unwrap()
 }
 
 fn read_csv(text: &str) -> Result<Recording, Error> {
@@ -94,7 +74,7 @@ fn csv_time_in_ms_and_by_sample_index() {
         .replace("0,0010;", "1,0;");
     let r = read_csv(&ms).unwrap();
     assert_eq!(r.series.time_s(), &[0.0, 0.0005, 0.001]);
-    let text = CSV_LAYOUT.replace("time_column = \"Zeit\"", "sample_rate_hz = 2000.0");
+    let text = csv_layout_text().replace("time_column = \"Zeit\"", "sample_rate_hz = 2000.0");
     let l = Layout::from_toml_str(&text, "t.toml").unwrap();
     let raw = CsvReader::new(CSV_OK.as_bytes(), "rec.csv")
         .read(&l)
@@ -130,7 +110,7 @@ fn csv_unknown_unit_and_unit_of_the_wrong_kind() {
         e,
         "rec.csv:2: column `LC`: unit `g`: expected a unit of a force"
     );
-    let text = CSV_LAYOUT.replace("column = \"LC\"", "column = \"LC\"\nunit = \"N\"");
+    let text = csv_layout_text().replace("column = \"LC\"", "column = \"LC\"\nunit = \"N\"");
     let l = Layout::from_toml_str(&text, "t.toml").unwrap();
     let e = CsvReader::new(CSV_OK.as_bytes(), "rec.csv")
         .read(&l)
