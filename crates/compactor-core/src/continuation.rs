@@ -3,9 +3,10 @@
 //! Natural-parameter continuation: the orbit at the next frequency is found by Newton's method
 //! ([`crate::shooting`]) from the orbit at the last one, held at the same exciter angle. A step
 //! where Newton fails (or the orbit's phase at the section changes) is halved, down to
-//! [`ContinuationOptions::min_step_hz`]; the branch ends there, which for natural continuation
-//! means a fold (the branch turns back), a grazing that the section cannot follow, or the end
-//! of the orbit's basin.
+//! [`ContinuationOptions::min_step_hz`]. Where that happens with a real leading multiplier (a
+//! fold: the branch turns back), the branch is followed around the fold by pseudo-arclength
+//! continuation (module `fold`) and continued on in the opposite direction; otherwise (a
+//! grazing that the section cannot follow, the end of the orbit's basin) it ends there.
 //!
 //! Between two neighbouring points the branch is searched for
 //! - a **period doubling**: a real multiplier through -1 (the orbit of period `p` gives way to
@@ -22,6 +23,8 @@
 //! interpolation of `|μ| - 1` inside the last bracket.
 
 use serde::Serialize;
+
+mod fold;
 
 use crate::model::EventKind;
 use crate::modes::{classify_run, quiet_offset, ClassifyOptions};
@@ -69,8 +72,8 @@ impl Default for ContinuationOptions {
 pub enum SpecialKind {
     /// A real multiplier through -1.
     PeriodDoubling,
-    /// A real multiplier through +1 (or the branch turns back where natural continuation
-    /// cannot follow it, with its leading multiplier near +1).
+    /// A real multiplier through +1: the branch turns back (followed around it by
+    /// pseudo-arclength, or ending there where that fails too).
     Fold,
     /// A complex pair of multipliers through the unit circle.
     NeimarkSacker,
@@ -412,6 +415,9 @@ pub fn solve_at(
     finish(&params, tol, orbit).map_err(|e| e.to_string())
 }
 
+/// Folds one branch is followed around (an S-shaped branch has two).
+const MAX_TURNS: u32 = 4;
+
 /// What distinguishes two points of a branch for the special points.
 fn signature(p: &BranchPoint) -> (bool, bool, u32) {
     (p.stable, p.min_force_n > 0.0, p.touchdowns)
@@ -424,19 +430,23 @@ pub fn continue_branch(
     tol: Tolerances,
     opts: &ContinuationOptions,
 ) -> Branch {
-    let dir = if to_hz >= start.point.freq_hz {
+    let mut dir = if to_hz >= start.point.freq_hz {
         1.0
     } else {
         -1.0
     };
+    // Past a fold the branch runs back: it may go on to the start's end of the range.
+    let [lo_hz, hi_hz] = sorted(start.point.freq_hz, to_hz);
     let mut points = vec![start.point.clone()];
     let mut special = Vec::new();
     let mut last = start.clone();
     let mut step = opts.step_hz;
+    let mut turns = 0;
     let end = loop {
         if points.len() >= opts.max_points {
             break BranchEnd::TooManyPoints;
         }
+        let to_hz = if dir > 0.0 { hi_hz } else { lo_hz };
         let f_last = last.point.freq_hz;
         if (to_hz - f_last) * dir <= 1e-9 {
             break BranchEnd::Reached;
@@ -472,7 +482,31 @@ pub fn continue_branch(
                 step *= 0.5;
                 if step < opts.min_step_hz {
                     let l = last.point.leading;
-                    if l.im.abs() <= 1e-6 * l.modulus() && l.re > 0.8 {
+                    let real = l.im.abs() <= 1e-6 * l.modulus() && l.re > 0.8;
+                    // A fold: around it by pseudo-arclength, and on in the other direction.
+                    if real && turns < MAX_TURNS {
+                        if let Some(t) = fold::turn(&last, dir, lo_hz, hi_hz, tol, opts) {
+                            let before =
+                                t.points[..t.past].last().map_or(&last.point, |s| &s.point);
+                            let after = &t.points[t.past].point;
+                            special.push(SpecialPoint {
+                                kind: SpecialKind::Fold,
+                                freq_hz: t.fold_hz,
+                                bracket_hz: sorted(before.freq_hz, after.freq_hz),
+                                period: last.orbit.period,
+                                multiplier: before.leading,
+                                stable_before: before.stable,
+                                stable_after: after.stable,
+                            });
+                            points.extend(t.points.iter().map(|s| s.point.clone()));
+                            last = t.points.last().cloned().unwrap_or(last);
+                            dir = -dir;
+                            turns += 1;
+                            step = opts.step_hz;
+                            continue;
+                        }
+                    }
+                    if real {
                         special.push(SpecialPoint {
                             kind: SpecialKind::Fold,
                             freq_hz: f_last,
@@ -531,7 +565,9 @@ fn locate(
         let (mut lo, mut hi) = (a.clone(), b.clone());
         while (hi.point.freq_hz - lo.point.freq_hz).abs() > 2.0 * opts.locate_tol_hz {
             let mid = 0.5 * (lo.point.freq_hz + hi.point.freq_hz);
-            match solve_at(&lo, mid, tol, opts) {
+            // From the side whose orbit is nearer in kind first; near a grazing one side's
+            // section can meet the new event where the other's does not.
+            match solve_at(&lo, mid, tol, opts).or_else(|_| solve_at(&hi, mid, tol, opts)) {
                 Ok(m) if key(&m.point) == key(&lo.point) => lo = m,
                 Ok(m) => hi = m,
                 Err(_) => break,

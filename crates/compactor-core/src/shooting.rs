@@ -477,7 +477,7 @@ fn jacobian(
 }
 
 /// The scaled Jacobian `jac` on `free` in the coordinates' own units.
-fn unscaled(
+pub(crate) fn unscaled(
     jac: &DMatrix<f64>,
     free: &[usize],
     scale: &Reduced,
@@ -491,8 +491,21 @@ fn unscaled(
     out
 }
 
+/// `P^p(u)` for a start `u` at `(t0_s, phase)`: the reduced state `period` periods on (an error
+/// where the run fails or returns in another phase).
+pub(crate) fn return_map(
+    params: &ModelParams,
+    tol: Tolerances,
+    t0_s: f64,
+    phase: Phase,
+    period: u32,
+    u: &Reduced,
+) -> Result<Reduced, ShootError> {
+    Map::new(params, tol, t0_s, phase, period).eval(u)
+}
+
 /// Eigenvalues of `m`, largest modulus first.
-fn multipliers(m: &DMatrix<f64>) -> Vec<Multiplier> {
+pub(crate) fn multipliers(m: &DMatrix<f64>) -> Vec<Multiplier> {
     let mut mu: Vec<Multiplier> = m
         .clone()
         .complex_eigenvalues()

@@ -473,8 +473,10 @@ fn a_cell_at_a_period_doubling_is_labelled_by_its_orbit_and_says_so() {
 /// Issue 11: frame 1 on a lightly damped soil (c_e = 5e4 N s/m instead of Table 1's 2.3e5) at
 /// 1000 kg has a hysteresis near 30 Hz. Sweeping up, the machine stays on the low period-1 branch
 /// to 30.5 Hz and jumps onto the high one (60 % more peak force) at 30.75; sweeping down it stays
-/// high to 29.25 Hz and drops at 29.0. Continued from 26 Hz up and from 34 Hz down, the two
-/// period-1 branches end at folds inside those two jumps, and nowhere else.
+/// high to 29.25 Hz and drops at 29.0. Continued from 26 Hz up (and from 34 Hz down), the
+/// period-1 branch is one S: it turns at a fold inside the up sweep's jump, runs back unstable
+/// (a real multiplier above +1) and turns again at a fold inside the down sweep's jump. Both
+/// continuations put the two folds at the same frequencies.
 #[test]
 fn the_ends_of_a_hysteresis_lie_inside_the_jumps_of_the_sweeps() {
     use compactor_core::continuation::{follow_attractors, ContinuationOptions, SpecialKind};
@@ -515,7 +517,7 @@ fn the_ends_of_a_hysteresis_lie_inside_the_jumps_of_the_sweeps() {
     let at = |s: &[(f64, f64)], f: f64| s.iter().find(|x| x.0 == f).unwrap().1;
     assert!(at(&down, 30.0) > 1.3 * at(&up, 30.0));
 
-    let ends = |from: f64, to: f64| {
+    let folds = |from: f64, to: f64| {
         let branches = follow_attractors(
             &base,
             from,
@@ -525,25 +527,93 @@ fn the_ends_of_a_hysteresis_lie_inside_the_jumps_of_the_sweeps() {
             &ContinuationOptions::default(),
         )
         .unwrap();
-        let first = &branches[0];
+        let first = branches[0].clone();
         assert_eq!(first.period, 1);
-        first
-            .special
-            .iter()
-            .filter(|s| matches!(s.kind, SpecialKind::Fold | SpecialKind::Grazing))
-            .map(|s| s.freq_hz)
-            .collect::<Vec<_>>()
+        let kinds: Vec<_> = first.special.iter().map(|s| s.kind).collect();
+        assert_eq!(
+            kinds,
+            [SpecialKind::Fold, SpecialKind::Fold],
+            "{:?}",
+            first.special
+        );
+        let (a, b) = (first.special[0], first.special[1]);
+        assert!(a.stable_before && !a.stable_after && !b.stable_before && b.stable_after);
+        // Between the folds the branch is unstable through a real multiplier above +1.
+        let middle: Vec<_> = first.points.iter().filter(|p| !p.stable).collect();
+        assert!(middle.len() >= 5, "{}", middle.len());
+        for p in middle {
+            assert!(
+                p.leading.re > 1.0 && p.leading.im.abs() < 1e-9,
+                "{:?}",
+                p.leading
+            );
+            assert!(p.freq_hz > 29.0 && p.freq_hz < 30.75, "{}", p.freq_hz);
+        }
+        (a.freq_hz, b.freq_hz)
     };
-    let upper_end = ends(26.0, 34.0);
-    assert_eq!(upper_end.len(), 1, "{upper_end:?}");
+    let (up_first, up_second) = folds(26.0, 34.0);
+    assert!(up_first > up_before && up_first < up_after, "{up_first}");
     assert!(
-        upper_end[0] > up_before && upper_end[0] < up_after,
-        "{upper_end:?}"
+        up_second > down_after && up_second < down_before,
+        "{up_second}"
     );
-    let lower_end = ends(34.0, 26.0);
-    assert_eq!(lower_end.len(), 1, "{lower_end:?}");
+    let (down_first, down_second) = folds(34.0, 26.0);
     assert!(
-        lower_end[0] > down_after && lower_end[0] < down_before,
-        "{lower_end:?}"
+        (down_first - up_second).abs() < 0.01,
+        "{down_first} {up_second}"
     );
+    assert!(
+        (down_second - up_first).abs() < 0.01,
+        "{down_second} {up_first}"
+    );
+}
+
+/// Issue 11: every special point of frame 1's branches at 350 kg, 40..70 Hz, is located to
+/// 0.01 Hz (its bracket), and the continuations up from 40 Hz and down from 70 Hz put each of
+/// the period-2 branch's points (a grazing, two Neimark–Sacker points) at the same frequency
+/// to 0.01 Hz. Near the grazing, Newton from one side of a bracket can fail where it succeeds
+/// from the other; the bisection once stopped there with a bracket of 0.125 Hz, and the two
+/// directions disagreed by 0.08 Hz.
+#[test]
+fn special_points_are_located_to_a_hundredth_of_a_hertz_from_either_side() {
+    use compactor_core::continuation::{follow_attractors, ContinuationOptions, SpecialKind};
+    let base = scenario("frame1", &["m_a=350"]);
+    let points = |from: f64, to: f64| {
+        let branches = follow_attractors(
+            &base,
+            from,
+            to,
+            Tolerances::default(),
+            &ClassifyOptions::default(),
+            &ContinuationOptions::default(),
+        )
+        .unwrap();
+        let mut out: Vec<(SpecialKind, f64)> = Vec::new();
+        for b in branches.iter().filter(|b| b.period == 2) {
+            for s in &b.special {
+                assert!(s.bracket_hz[1] - s.bracket_hz[0] <= 0.01, "{s:?}");
+                assert!(s.bracket_hz[0] <= s.freq_hz && s.freq_hz <= s.bracket_hz[1]);
+                out.push((s.kind, s.freq_hz));
+            }
+        }
+        out.sort_by(|a, b| a.1.total_cmp(&b.1));
+        out
+    };
+    let up = points(40.0, 70.0);
+    let down = points(70.0, 40.0);
+    let kinds: Vec<_> = up.iter().map(|p| p.0).collect();
+    assert_eq!(
+        kinds,
+        [
+            SpecialKind::Grazing,
+            SpecialKind::NeimarkSacker,
+            SpecialKind::NeimarkSacker
+        ],
+        "{up:?}"
+    );
+    assert_eq!(up.len(), down.len(), "{up:?} {down:?}");
+    for (u, d) in up.iter().zip(&down) {
+        assert_eq!(u.0, d.0);
+        assert!((u.1 - d.1).abs() <= 0.01, "{up:?} {down:?}");
+    }
 }
