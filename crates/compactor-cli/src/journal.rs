@@ -167,17 +167,31 @@ impl MapIdentity {
             ));
         }
         if self.axes != other.axes {
-            let show = |a: &[AxisInfo]| {
-                a.iter()
-                    .map(|x| format!("{} ({} values)", x.name, x.values.len()))
-                    .collect::<Vec<_>>()
-                    .join(", ")
+            // The axes that differ, each with its values (all of them when few, else the ends).
+            let show = |x: &AxisInfo| {
+                let v = &x.values;
+                let list = if v.len() <= 6 {
+                    v.iter()
+                        .map(|f| f.to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                } else {
+                    format!("{} .. {}", v[0], v[v.len() - 1])
+                };
+                format!("{} {} values: {list}", x.name, v.len())
             };
-            d.push(format!(
-                "axes ({} vs {})",
-                show(&self.axes),
-                show(&other.axes)
-            ));
+            let n = self.axes.len().max(other.axes.len());
+            let mut what = Vec::new();
+            for i in 0..n {
+                match (self.axes.get(i), other.axes.get(i)) {
+                    (Some(a), Some(b)) if a == b => {}
+                    (Some(a), Some(b)) => what.push(format!("{} vs {}", show(a), show(b))),
+                    (Some(a), None) => what.push(format!("{} vs no such axis", show(a))),
+                    (None, Some(b)) => what.push(format!("no such axis vs {}", show(b))),
+                    (None, None) => {}
+                }
+            }
+            d.push(format!("axes ({})", what.join("; ")));
         }
         if self.sweep != other.sweep {
             d.push(format!("sweep {:?} vs {:?}", self.sweep, other.sweep));

@@ -521,6 +521,18 @@ fn issue_12_a_map_into_a_finished_map_says_what_it_will_do() {
     assert!(e.contains("classification options"), "{e}");
     assert!(!e.contains("add --resume"), "{e}");
     assert_eq!(read(dir.join("map.csv")), before, "nothing replaced");
+    // Another load axis of as many values: the message shows the values, not only the counts.
+    let mut loads: Vec<&str> = SMALL.iter().copied().filter(|a| *a != "--quiet").collect();
+    let at = loads.iter().position(|a| *a == "0,500").unwrap();
+    loads[at] = "0,400";
+    loads.extend(["--out", d]);
+    let o = compactor(&loads);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("axes (m_a_kg 2 values: 0, 500 vs m_a_kg 2 values: 0, 400)"),
+        "{}",
+        stderr(&o)
+    );
     // The same with --resume is refused too, naming what differs.
     let mut resume = other.to_vec();
     resume.push("--resume");
