@@ -226,20 +226,25 @@ pub fn write_outputs(
 }
 
 /// Which of a map's files [`write_outputs_with`] writes, and how.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct FileOptions {
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FileOptions<'b> {
     /// Missing cells are "not computed" ([`write_partial_outputs`]); default false.
     pub partial: bool,
     /// `map.csv` goes into the directory; false when `--csv` sends it elsewhere (map.json
     /// then does not list it). Default true.
     pub csv: bool,
+    /// The refined boundaries (`--boundaries` of `map` and `merge`): written by
+    /// [`write_boundaries`] before `map.json`, which lists their files. Not with `partial` (a
+    /// boundary needs both its cells). Default none.
+    pub boundaries: Option<&'b [compactor_core::boundaries::Boundary]>,
 }
 
-impl Default for FileOptions {
+impl Default for FileOptions<'_> {
     fn default() -> Self {
         Self {
             partial: false,
             csv: true,
+            boundaries: None,
         }
     }
 }
@@ -276,6 +281,12 @@ pub fn write_outputs_with(
     opts: &FileOptions,
 ) -> anyhow::Result<Summary> {
     let partial = opts.partial;
+    if opts.boundaries.is_some() && (partial || id.sweep != SweepMode::None) {
+        anyhow::bail!(
+            "boundaries are refined only on a whole map without sweeps (a boundary lies between \
+             two computed neighbours along frequency)"
+        );
+    }
     let mut summary = Summary::default();
     if opts.csv {
         summary
@@ -443,6 +454,10 @@ pub fn write_outputs_with(
     summary
         .files
         .push(out.write_bytes("map.html", page.as_bytes())?);
+
+    if let Some(b) = opts.boundaries {
+        summary.files.extend(write_boundaries(out, id, cells, b)?);
+    }
 
     // map.json last: it lists the other files.
     let counts: serde_json::Map<String, serde_json::Value> = summary

@@ -685,13 +685,11 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
     // All of the map's files, or none: staged, then moved into place together.
     let opts = mapfiles::FileOptions {
         csv: args.csv.is_none(),
+        boundaries: boundaries.as_deref(),
         ..mapfiles::FileOptions::default()
     };
     let written = OutputSet::begin(out.path()).and_then(|set| {
         let summary = mapfiles::write_outputs_with(set.dir(), id, &cells, &info, &opts)?;
-        if let Some(b) = &boundaries {
-            mapfiles::write_boundaries(set.dir(), id, &cells, b)?;
-        }
         let files = set.commit()?;
         Ok((summary, files))
     });
@@ -707,15 +705,20 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
         (Err(e), Err(j)) => return Err(e.context(format!("{j:#}"))),
     };
     report(ctx, id, &summary, &info, target_count);
+    let with = if boundaries.is_some() {
+        ", boundaries.csv"
+    } else {
+        ""
+    };
     match &args.csv {
         None => ctx.note(format!(
-            "wrote {} files in {} (map.csv, map.json, map.html, pictures)",
+            "wrote {} files in {} (map.csv, map.json, map.html{with}, pictures)",
             files.len(),
             out.path().display()
         )),
         Some(target) => {
             ctx.note(format!(
-                "wrote {} files in {} (map.json, map.html, pictures); map.csv to {target}",
+                "wrote {} files in {} (map.json, map.html{with}, pictures); map.csv to {target}",
                 files.len(),
                 out.path().display()
             ));

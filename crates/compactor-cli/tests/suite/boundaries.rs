@@ -1,7 +1,7 @@
 //! Issue 11 as a user meets it: `compactor bifurcation` continues the orbits and marks their
 //! period doublings, and `compactor map --boundaries` puts the map's boundary at the same place.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use crate::common::compactor;
 
@@ -29,6 +29,27 @@ fn f(row: &std::collections::HashMap<String, String>, key: &str) -> f64 {
         .parse()
         .unwrap_or_else(|_| panic!("{key}: {}", row[key]))
 }
+
+fn read(p: impl AsRef<Path>) -> Vec<u8> {
+    std::fs::read(p.as_ref()).unwrap_or_else(|e| panic!("{}: {e}", p.as_ref().display()))
+}
+
+/// The names in `map.json`'s `files`.
+fn listed_files(dir: &Path) -> Vec<String> {
+    let doc: serde_json::Value = serde_json::from_slice(&read(dir.join("map.json"))).unwrap();
+    doc["files"]
+        .as_array()
+        .unwrap_or_else(|| panic!("map.json of {}: no files list", dir.display()))
+        .iter()
+        .map(|f| f.as_str().unwrap().to_string())
+        .collect()
+}
+
+const BOUNDARY_FILES: [&str; 3] = [
+    "boundaries.csv",
+    "modes-boundaries.png",
+    "modes-boundaries.svg",
+];
 
 /// Frame 1 at 350 kg: the map's cells change from period 1 to period 2 between 47 and 47.5 Hz.
 /// The period doubling that `bifurcation` finds lies between them, and the boundary that
@@ -102,6 +123,11 @@ fn the_period_doubling_of_the_diagram_is_the_boundary_of_the_map() {
         .iter()
         .any(|r| r["period"] == "2" && r["stable"] == "true" && f(r, "freq_hz") > pd[0]));
     assert!(map.join("modes-boundaries.png").is_file());
+    // map.json lists the boundary files with the others.
+    let listed = listed_files(&map);
+    for f in BOUNDARY_FILES {
+        assert!(listed.iter().any(|l| l == f), "{f} not in {listed:?}");
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 
