@@ -289,17 +289,49 @@ fn axis(name: &str, unit: &str, label: &str, varies: &str, values: Vec<f64>) -> 
     }
 }
 
+/// A map's scenario as read: the parsed scenario (`--set` applied), its text and its origin.
+struct LoadedScenario {
+    scenario: Scenario,
+    text: String,
+    origin: String,
+}
+
+impl LoadedScenario {
+    /// Reads `--scenario SPEC` with the `--set` overrides `set`.
+    fn read(spec: &str, set: &[String]) -> anyhow::Result<Self> {
+        let overrides = Overrides {
+            set: set.to_vec(),
+            ..Overrides::default()
+        };
+        let scenario = load_scenario(spec, &overrides)?;
+        let (text, origin) = scenario_text(spec)?;
+        Ok(Self {
+            scenario,
+            text,
+            origin,
+        })
+    }
+}
+
+/// What varies along the map's axes and how each cell is classified: the part of a map that
+/// [`MapSetup::from_args`] takes from the flags and [`MapSetup::from_identity`] from a journal.
+struct MapPlan {
+    axes: Vec<AxisInfo>,
+    /// The standard axes' parameters, one per axis before the `--axis` ones.
+    params: Vec<AxisParam>,
+    /// The `--axis` keys, one per axis after the standard ones.
+    extra: Vec<String>,
+    sweep: SweepMode,
+    tol: Tolerances,
+    opts: ClassifyOptions,
+}
+
 impl MapSetup {
     /// Reads the scenario and builds axes, builder and identity from the arguments.
     pub fn from_args(args: &MapArgs) -> anyhow::Result<Self> {
-        let overrides = Overrides {
-            set: args.set.clone(),
-            ..Overrides::default()
-        };
         let spec_arg = spec_or_default(args.scenario.as_deref());
-        let scenario = load_scenario(spec_arg, &overrides)?;
-        let (text, origin) = scenario_text(spec_arg)?;
-        let base = scenario.params;
+        let loaded = LoadedScenario::read(spec_arg, &args.set)?;
+        let base = &loaded.scenario.params;
 
         let mut axes = vec![axis(
             "freq_hz",
@@ -336,7 +368,7 @@ impl MapSetup {
             let values = kr
                 .range
                 .values(&format!("--axis {}", kr.key), Resolution::Count(5))?;
-            check_extra_axis(&kr.key, &values, &text, &origin, &args.set)?;
+            check_extra_axis(&kr.key, &values, &loaded.text, &loaded.origin, &args.set)?;
             if axes.iter().any(|a| a.name == kr.key) || extra.contains(&kr.key) {
                 bail!("--axis {}: this axis is given twice", kr.key);
             }
@@ -367,6 +399,145 @@ impl MapSetup {
             ..d
         };
         check_periods(&opts, args.max_periods.is_some(), args.transient.is_some())?;
+        let plan = MapPlan {
+            axes,
+            params,
+            extra,
+            sweep: args.sweep,
+            tol,
+            opts,
+        };
+        Self::assemble(spec_arg, &args.set, loaded, plan)
+    }
+
+    /// The map a journal's header describes, rebuilt to compute more of it (`compactor merge
+    /// --boundaries` refines the boundaries of merged shards with the very spec `compactor
+    /// map` used): the scenario is read again as the shards' `--scenario` named it (a path
+    /// relative to where `compactor map` ran), and the rebuilt identity must be `id` (the tool
+    /// version aside), so a scenario file edited since, or a header this version cannot
+    /// rebuild, is refused with what differs.
+    pub fn from_identity(id: &MapIdentity) -> anyhow::Result<Self> {
+        let sc = &id.scenario;
+        let loaded = LoadedScenario::read(&sc.spec, &sc.overrides).with_context(|| {
+            format!(
+                "the map's scenario `{}` (the shards' --scenario, read again to refine the \
+                 boundaries; a path is relative to where `compactor map` ran)",
+                sc.spec
+            )
+        })?;
+        let hash = format!("{:016x}", fnv1a(loaded.text.as_bytes()));
+        if hash != sc.text_hash {
+            bail!(
+                "the scenario `{}` changed since the shards were computed (its text hash was {}, \
+                 is {}): the boundaries would not be those of the shards' cells; restore the \
+                 file, or compute the map again",
+                sc.spec,
+                sc.text_hash,
+                hash
+            );
+        }
+        let (mut params, mut extra) = (Vec::new(), Vec::new());
+        for a in &id.axes {
+            let p = match a.varies.as_str() {
+                "freq_hz" => AxisParam::FreqHz,
+                "m_a_kg" => AxisParam::AddedMassKg,
+                "hold_down_n" => AxisParam::HoldDownForceN,
+                "k_e" => AxisParam::SoilStiffness,
+                "k_e_only" => AxisParam::SoilStiffnessOnly,
+                v => match v.strip_prefix("set:") {
+                    Some(key) => {
+                        extra.push(key.to_string());
+                        continue;
+                    }
+                    None => bail!(
+                        "axis `{}` varies `{v}`, which this compactor cannot rebuild",
+                        a.name
+                    ),
+                },
+            };
+            if !extra.is_empty() {
+                bail!(
+                    "axis `{}` ({}) follows a scenario-value axis: not a map `compactor map` \
+                     writes",
+                    a.name,
+                    a.varies
+                );
+            }
+            params.push(p);
+        }
+        let field = |doc: &serde_json::Value, what: &str, name: &str| {
+            doc.get(name)
+                .cloned()
+                .with_context(|| format!("the map's {what} have no `{name}`"))
+        };
+        let number = |doc: &serde_json::Value, what: &str, name: &str| -> anyhow::Result<f64> {
+            field(doc, what, name)?
+                .as_f64()
+                .with_context(|| format!("the map's {what}: `{name}` is not a number"))
+        };
+        let count = |doc: &serde_json::Value, what: &str, name: &str| -> anyhow::Result<u64> {
+            field(doc, what, name)?
+                .as_u64()
+                .with_context(|| format!("the map's {what}: `{name}` is not a count"))
+        };
+        let (t, c) = (&id.tolerances, &id.classify);
+        let tol = Tolerances {
+            rtol: number(t, "tolerances", "rtol")?,
+            max_steps_per_period: count(t, "tolerances", "max_steps_per_period")?,
+            ..Tolerances::default()
+        };
+        let opts = ClassifyOptions {
+            max_periods: count(c, "classification options", "max_periods")?,
+            transient_periods: count(c, "classification options", "transient_periods")?,
+            p_max: usize::try_from(count(c, "classification options", "p_max")?)?,
+            ..ClassifyOptions::default()
+        };
+        let plan = MapPlan {
+            axes: id.axes.clone(),
+            params,
+            extra,
+            sweep: id.sweep,
+            tol,
+            opts,
+        };
+        let mut setup = Self::assemble(&sc.spec, &sc.overrides, loaded, plan)?;
+        setup.identity.tool_version.clone_from(&id.tool_version);
+        if setup.identity != *id {
+            let what = id.differences(&setup.identity);
+            bail!(
+                "this compactor cannot rebuild the map of the shards ({}): compute the boundaries \
+                 with the version that computed the cells",
+                if what.is_empty() {
+                    "scenario description or source differ".to_string()
+                } else {
+                    what.join("; ")
+                }
+            );
+        }
+        Ok(setup)
+    }
+
+    /// The identity and spec of `plan` on the scenario `loaded` (`--scenario spec`, `--set`
+    /// overrides `set`).
+    fn assemble(
+        spec_arg: &str,
+        set: &[String],
+        loaded: LoadedScenario,
+        plan: MapPlan,
+    ) -> anyhow::Result<Self> {
+        let LoadedScenario {
+            scenario,
+            text,
+            origin,
+        } = loaded;
+        let MapPlan {
+            axes,
+            params,
+            extra,
+            sweep,
+            tol,
+            opts,
+        } = plan;
         let identity = MapIdentity {
             tool_version: env!("CARGO_PKG_VERSION").into(),
             scenario: ScenarioInfo {
@@ -375,10 +546,10 @@ impl MapSetup {
                 description: scenario.description.clone(),
                 source: scenario.source.clone(),
                 text_hash: format!("{:016x}", fnv1a(text.as_bytes())),
-                overrides: args.set.clone(),
+                overrides: set.to_vec(),
             },
             axes: axes.clone(),
-            sweep: args.sweep,
+            sweep,
             tolerances: serde_json::to_value(tol)?,
             classify: serde_json::to_value(opts)?,
         };
@@ -392,11 +563,14 @@ impl MapSetup {
                 })
                 .collect(),
             builder: CliBuilder {
-                standard: StandardBuilder { base, params },
+                standard: StandardBuilder {
+                    base: scenario.params,
+                    params,
+                },
                 extra,
                 text,
                 origin,
-                overrides: args.set.clone(),
+                overrides: set.to_vec(),
             },
             tol,
             opts,
@@ -728,8 +902,11 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The map's label changes along its first axis, refined ([`compactor_core::boundaries`]).
-fn refine_boundaries(
+/// The map's label changes along its first axis, refined ([`compactor_core::boundaries`]) on
+/// `pool`, with a progress bar and a note of what was found: the one path of `compactor map
+/// --boundaries` and `compactor merge --boundaries`, so both give the same `boundaries.csv`.
+/// `cells` is the whole map without sweeps.
+pub fn refine_boundaries(
     ctx: &mut Context,
     pool: &rayon::ThreadPool,
     spec: &MapSpec<CliBuilder>,
@@ -737,6 +914,9 @@ fn refine_boundaries(
     cells: &CellSet,
 ) -> anyhow::Result<Vec<compactor_core::boundaries::Boundary>> {
     use compactor_core::boundaries::{changes, refine, BoundaryOptions};
+    if id.sweep != SweepMode::None {
+        bail!("boundaries are refined only on a map without sweeps (this one has --sweep)");
+    }
     let started = Instant::now();
     let results: Vec<compactor_core::map::CellResult> = (0..id.num_cells())
         .filter_map(|i| {
@@ -1018,6 +1198,87 @@ pub fn report(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn map_args(args: &[&str]) -> MapArgs {
+        use clap::Parser;
+        let mut argv = vec!["compactor", "map"];
+        argv.extend(args);
+        let cli = crate::cli::Cli::try_parse_from(argv).unwrap();
+        let crate::cli::Command::Map(args) = cli.command else {
+            panic!("not a map");
+        };
+        args
+    }
+
+    /// A journal's identity rebuilds the setup of the command line that wrote it: the same
+    /// identity and the same parameters in every cell (what `merge --boundaries` relies on).
+    #[test]
+    fn the_identity_rebuilds_the_setup_of_its_command_line() {
+        for argv in [
+            &["--freq", "44..47:1.5", "--load", "0,350"][..],
+            &[
+                "--scenario",
+                "frame3",
+                "--freq",
+                "30,40",
+                "--load-force",
+                "1000",
+                "--soil-stiffness",
+                "5e7,8e7",
+                "--soil-stiffness-only",
+                "--axis",
+                "m_f=300,385",
+                "--set",
+                "e=0.03",
+                "--rtol",
+                "1e-7",
+                "--max-periods",
+                "500",
+                "--transient",
+                "20",
+                "--p-max",
+                "8",
+                "--max-steps-per-period",
+                "5000",
+            ],
+        ] {
+            let a = MapSetup::from_args(&map_args(argv)).unwrap();
+            let b = MapSetup::from_identity(&a.identity).unwrap();
+            assert_eq!(a.identity, b.identity, "{argv:?}");
+            assert_eq!(a.spec.tol, b.spec.tol);
+            assert_eq!(a.spec.opts, b.spec.opts);
+            for i in 0..a.spec.num_cells() {
+                let c = a.spec.coords(i);
+                assert_eq!(
+                    a.spec.builder.params(&c).unwrap(),
+                    b.spec.builder.params(&c).unwrap(),
+                    "{argv:?} cell {i}"
+                );
+            }
+        }
+    }
+
+    /// A header this version cannot rebuild is refused with what differs, not guessed at.
+    #[test]
+    fn an_identity_that_does_not_rebuild_is_refused() {
+        let a = MapSetup::from_args(&map_args(&["--freq", "44,47", "--load", "0"])).unwrap();
+        let mut id = a.identity.clone();
+        id.axes[1].varies = "k_q".into();
+        let e = format!("{:#}", MapSetup::from_identity(&id).err().unwrap());
+        assert!(e.contains("varies `k_q`"), "{e}");
+        let mut id = a.identity.clone();
+        id.scenario.text_hash = "0000000000000000".into();
+        let e = format!("{:#}", MapSetup::from_identity(&id).err().unwrap());
+        assert!(e.contains("changed since"), "{e}");
+        let mut id = a.identity.clone();
+        id.classify["rel_tol"] = serde_json::json!(1e-3);
+        let e = format!("{:#}", MapSetup::from_identity(&id).err().unwrap());
+        assert!(e.contains("classification options"), "{e}");
+        let mut id = a.identity;
+        id.tolerances = serde_json::json!({});
+        let e = format!("{:#}", MapSetup::from_identity(&id).err().unwrap());
+        assert!(e.contains("no `rtol`"), "{e}");
+    }
 
     #[test]
     fn auto_shard_fills_the_shard_and_says_where_from() {
