@@ -44,6 +44,7 @@ Examples:
   compactor map --scenario frame1 --freq 40..60 --load 0..1000 --sweep both
   compactor map --scenario frame1 --freq 20..70 --load 0..3000 --shard 3/8 --out big
   compactor merge big --out big          (after all 8 shards)
+  compactor merge --boundaries big --out big   (the same, with the boundaries refined)
   compactor map ... --shard auto --resume --out big   (in a Slurm array; --shards N for a
                                                       Kubernetes Indexed Job or AWS Batch)
   compactor map --scenario frame1 --freq 30..60 --resume      (continue after Ctrl-C)

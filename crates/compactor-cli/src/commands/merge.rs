@@ -1,5 +1,6 @@
 //! `compactor merge`: join the shard files of `compactor map --shard K/N` into the files a
-//! single run writes (the same `map.csv`, byte for byte).
+//! single run writes (the same `map.csv`, byte for byte); with `--boundaries`, refine the
+//! whole map's boundaries as `compactor map --boundaries` does (the same `boundaries.csv`).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -10,7 +11,7 @@ use clap::Args;
 
 use crate::app::Context;
 use crate::journal::{self, sweep_name, CellSet, JournalFile};
-use crate::limits::MAX_MAP_CELLS;
+use crate::limits::{parse_threads, worker_pool, MAX_MAP_CELLS};
 use crate::mapfiles::{self, RunInfo};
 use crate::output::{path_component, OutputSet};
 
@@ -20,6 +21,8 @@ Examples:
   compactor merge big --out big                       every shard-*-of-*.jsonl in big/
   compactor merge node*/shard-*.jsonl --out map       shard files from several machines
 
+  compactor merge --boundaries big --out big          the same, with boundaries.csv (as
+                                                      `compactor map --boundaries` writes it)
   compactor merge --partial big --out big/preview    what the shards hold so far
 
 Refuses shards of different maps (scenario, axes, options or tool version differ), and names
@@ -40,6 +43,16 @@ pub struct MergeArgs {
     /// `journal.jsonl` (a single run in progress).
     #[arg(long)]
     pub partial: bool,
+    /// Refine every boundary between neighbouring cells of different modes along the frequency
+    /// axis to 0.01 Hz, as `compactor map --boundaries` does for the same map (the same
+    /// boundaries.csv): writes boundaries.csv and modes-boundaries.png/.svg. Computes, reading
+    /// the map's scenario again; needs every cell (not with --partial) and a map without
+    /// --sweep.
+    #[arg(long)]
+    pub boundaries: bool,
+    /// With --boundaries: worker threads (default: one per core; at most 4 per core).
+    #[arg(long, value_name = "N", value_parser = parse_threads, requires = "boundaries")]
+    pub threads: Option<usize>,
 }
 
 fn is_shard_name(name: &str) -> bool {
@@ -87,6 +100,13 @@ fn shard_files(inputs: &[PathBuf], partial: bool) -> anyhow::Result<Vec<PathBuf>
 /// Runs `compactor merge`.
 pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let start = Instant::now();
+    if args.boundaries && args.partial {
+        crate::usage_bail!(
+            "--boundaries with --partial: a boundary is refined between two computed \
+             neighbours, so it needs every cell of the map; run `compactor merge --boundaries` \
+             without --partial when all shards are done"
+        );
+    }
     let files = shard_files(&args.inputs, args.partial)?;
     let mut shards: Vec<JournalFile> = Vec::with_capacity(files.len());
     for f in &files {
@@ -247,6 +267,34 @@ pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
         );
     }
 
+    // The refined boundaries, before any file is written (all of them, or none).
+    let boundaries = if args.boundaries {
+        if id.sweep != journal::SweepMode::None {
+            crate::usage_bail!(
+                "--boundaries needs a map without sweeps, and these shards are of a map with \
+                 --sweep (the boundaries of a sweep are its jumps; see the hysteresis picture)"
+            );
+        }
+        if id.tool_version != env!("CARGO_PKG_VERSION") {
+            ctx.note(format!(
+                "the boundaries are refined by compactor {}, the cells were computed by {}",
+                env!("CARGO_PKG_VERSION"),
+                id.tool_version
+            ));
+        }
+        let setup = super::map::MapSetup::from_identity(&id)
+            .context("--boundaries: cannot rebuild the map to refine its boundaries")?;
+        let pool = worker_pool(args.threads)?;
+        Some(super::map::refine_boundaries(
+            ctx,
+            &pool,
+            &setup.spec,
+            &id,
+            &cells,
+        )?)
+    } else {
+        None
+    };
     let out_path = args.out.clone().unwrap_or_else(|| {
         PathBuf::from(format!("runs/map-{}", path_component(&id.scenario.name)))
     });
@@ -257,11 +305,12 @@ pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
         computed: 0,
         merged_from: files.iter().map(|f| f.display().to_string()).collect(),
     };
-    let summary = if args.partial {
-        mapfiles::write_partial_outputs(set.dir(), &id, &cells, &info)?
-    } else {
-        mapfiles::write_outputs(set.dir(), &id, &cells, &info)?
+    let opts = mapfiles::FileOptions {
+        partial: args.partial,
+        boundaries: boundaries.as_deref(),
+        ..mapfiles::FileOptions::default()
     };
+    let summary = mapfiles::write_outputs_with(set.dir(), &id, &cells, &info, &opts)?;
     let out = set.path().to_path_buf();
     let files = set.commit()?;
     let total = cells.len();

@@ -2,8 +2,9 @@
 //! period doublings, and `compactor map --boundaries` puts the map's boundary at the same place.
 
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
-use crate::common::compactor;
+use crate::common::{compactor, s, stderr};
 
 fn tmp_dir(tag: &str) -> PathBuf {
     crate::common::tmp_dir_in("bnd", tag)
@@ -29,27 +30,6 @@ fn f(row: &std::collections::HashMap<String, String>, key: &str) -> f64 {
         .parse()
         .unwrap_or_else(|_| panic!("{key}: {}", row[key]))
 }
-
-fn read(p: impl AsRef<Path>) -> Vec<u8> {
-    std::fs::read(p.as_ref()).unwrap_or_else(|e| panic!("{}: {e}", p.as_ref().display()))
-}
-
-/// The names in `map.json`'s `files`.
-fn listed_files(dir: &Path) -> Vec<String> {
-    let doc: serde_json::Value = serde_json::from_slice(&read(dir.join("map.json"))).unwrap();
-    doc["files"]
-        .as_array()
-        .unwrap_or_else(|| panic!("map.json of {}: no files list", dir.display()))
-        .iter()
-        .map(|f| f.as_str().unwrap().to_string())
-        .collect()
-}
-
-const BOUNDARY_FILES: [&str; 3] = [
-    "boundaries.csv",
-    "modes-boundaries.png",
-    "modes-boundaries.svg",
-];
 
 /// Frame 1 at 350 kg: the map's cells change from period 1 to period 2 between 47 and 47.5 Hz.
 /// The period doubling that `bifurcation` finds lies between them, and the boundary that
@@ -149,8 +129,218 @@ fn boundaries_refuse_shards_and_sweeps() {
         args.extend_from_slice(extra);
         let o = compactor(&args);
         assert!(!o.status.success());
+        assert_eq!(o.status.code(), Some(2));
         let e = String::from_utf8_lossy(&o.stderr);
         assert!(e.contains("--boundaries needs the whole map"), "{e}");
     }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The map of [`a_merged_map_gets_the_boundaries_of_the_single_run`]: frame 1 from 45 to 50 Hz
+/// at 300 and 400 kg, with its period doubling near 47 Hz.
+const SMALL: [&str; 7] = [
+    "map",
+    "--scenario",
+    "frame1",
+    "--freq",
+    "45..50:0.5",
+    "--load",
+    "300..400:100",
+];
+
+fn read(p: impl AsRef<Path>) -> Vec<u8> {
+    std::fs::read(p.as_ref()).unwrap_or_else(|e| panic!("{}: {e}", p.as_ref().display()))
+}
+
+/// Exit status 0, or 3 (some cells unresolved): a finished run.
+fn ok_or_warn(o: &std::process::Output) {
+    assert!(
+        matches!(o.status.code(), Some(0) | Some(3)),
+        "status {:?}: {}",
+        o.status.code(),
+        stderr(o)
+    );
+}
+
+/// The names in `map.json`'s `files`.
+fn listed_files(dir: &Path) -> Vec<String> {
+    let doc: serde_json::Value = serde_json::from_slice(&read(dir.join("map.json"))).unwrap();
+    doc["files"]
+        .as_array()
+        .unwrap_or_else(|| panic!("map.json of {}: no files list", dir.display()))
+        .iter()
+        .map(|f| f.as_str().unwrap().to_string())
+        .collect()
+}
+
+const BOUNDARY_FILES: [&str; 3] = [
+    "boundaries.csv",
+    "modes-boundaries.png",
+    "modes-boundaries.svg",
+];
+
+/// Issue 11: a map computed in shards got no boundaries (`map --boundaries` refuses `--shard`,
+/// a shard holding only every N-th cell). `compactor merge --boundaries` refines them on the
+/// merged map through the code of `map --boundaries`: the same `boundaries.csv`, byte for byte,
+/// and `map.json` lists the boundary files from both commands. `--partial` is refused (a
+/// boundary needs both its cells), writing nothing.
+#[test]
+fn a_merged_map_gets_the_boundaries_of_the_single_run() {
+    let dir = tmp_dir("merge");
+    let (single, sharded) = (dir.join("single"), dir.join("sharded"));
+    let t = Instant::now();
+    let mut args = SMALL.to_vec();
+    args.extend(["--boundaries", "--quiet", "--out", s(&single)]);
+    ok_or_warn(&compactor(&args));
+    let t_single = t.elapsed();
+    for k in ["0/2", "1/2"] {
+        let mut args = SMALL.to_vec();
+        args.extend(["--shard", k, "--quiet", "--out", s(&sharded)]);
+        ok_or_warn(&compactor(&args));
+    }
+    let t = Instant::now();
+    let merged = sharded.join("merged");
+    let o = compactor(&["merge", "--boundaries", s(&sharded), "--out", s(&merged)]);
+    ok_or_warn(&o);
+    let t_merge = t.elapsed();
+    assert!(
+        stderr(&o).contains("boundaries refined to 0.01 Hz"),
+        "{}",
+        stderr(&o)
+    );
+    eprintln!("map --boundaries {t_single:?}, merge --boundaries {t_merge:?}");
+
+    assert_eq!(read(single.join("map.csv")), read(merged.join("map.csv")));
+    let csv = read(single.join("boundaries.csv"));
+    assert_eq!(csv, read(merged.join("boundaries.csv")));
+    // The map has boundaries to compare (the period doubling near 47 Hz at least).
+    let rows = rows(single.join("boundaries.csv"));
+    assert!(
+        rows.iter().any(|r| r["kind"] == "period_doubling"),
+        "{}",
+        String::from_utf8_lossy(&csv)
+    );
+    for d in [&single, &merged] {
+        let listed = listed_files(d);
+        for f in BOUNDARY_FILES {
+            assert!(listed.iter().any(|l| l == f), "{}: {listed:?}", d.display());
+            assert!(d.join(f).is_file(), "{}/{f}", d.display());
+        }
+    }
+
+    // A preview has cells missing: refused before anything is read or written.
+    let preview = dir.join("preview");
+    let shard0 = sharded.join("shard-0-of-2.jsonl");
+    let o = compactor(&[
+        "merge",
+        "--partial",
+        "--boundaries",
+        s(&shard0),
+        "--out",
+        s(&preview),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("--boundaries with --partial") && e.contains("needs every cell"),
+        "{e}"
+    );
+    assert!(!preview.exists());
+    // Without --partial, the missing cells are named as before.
+    let o = compactor(&["merge", "--boundaries", s(&shard0), "--out", s(&preview)]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("cells missing"), "{}", stderr(&o));
+    assert!(!preview.exists());
+    // A plain merge lists no boundary files (none were written).
+    let plain = dir.join("plain");
+    ok_or_warn(&compactor(&[
+        "merge",
+        s(&sharded),
+        "--out",
+        s(&plain),
+        "--quiet",
+    ]));
+    let listed = listed_files(&plain);
+    assert!(
+        BOUNDARY_FILES
+            .iter()
+            .all(|f| !listed.iter().any(|l| l == f)),
+        "{listed:?}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `merge --boundaries` reads the map's scenario again: a scenario file that is gone or was
+/// edited since the shards ran, and shards of a sweep, are refused with the file or flag named,
+/// and no file is written.
+#[test]
+fn merge_boundaries_refuses_a_changed_scenario_and_sweeps() {
+    let dir = tmp_dir("merge-bad");
+    let toml = dir.join("plate.toml");
+    let text = read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/frame1.toml"
+    ));
+    std::fs::write(&toml, &text).unwrap();
+    let map = |out: &Path, extra: &[&str]| {
+        let mut args = vec![
+            "map",
+            "--scenario",
+            s(&toml),
+            "--freq",
+            "44,47",
+            "--load",
+            "0",
+            "--max-periods",
+            "300",
+            "--quiet",
+            "--out",
+            s(out),
+        ];
+        args.extend(extra);
+        ok_or_warn(&compactor(&args));
+    };
+    let (plain, swept) = (dir.join("plain"), dir.join("swept"));
+    map(&plain, &["--shard", "0/1"]);
+    map(&swept, &["--shard", "0/1", "--sweep", "up"]);
+    let out = dir.join("out");
+    let merge = |from: &Path| compactor(&["merge", "--boundaries", s(from), "--out", s(&out)]);
+
+    let o = merge(&swept);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--boundaries needs a map without sweeps"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!out.exists());
+
+    // Edited since: the hash differs.
+    let mut edited = text.clone();
+    edited.extend_from_slice(b"\n# edited\n");
+    std::fs::write(&toml, &edited).unwrap();
+    let o = merge(&plain);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("--boundaries") && e.contains(s(&toml)) && e.contains("changed since"),
+        "{e}"
+    );
+    assert!(!out.exists());
+
+    // Gone.
+    std::fs::remove_file(&toml).unwrap();
+    let o = merge(&plain);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains(s(&toml)) && e.contains("cannot read"), "{e}");
+    assert!(!e.contains("panicked"), "{e}");
+    assert!(!out.exists());
+
+    // Back as it was: the merge refines (two cells, one boundary at most).
+    std::fs::write(&toml, &text).unwrap();
+    let o = merge(&plain);
+    ok_or_warn(&o);
+    assert!(out.join("boundaries.csv").is_file());
     let _ = std::fs::remove_dir_all(&dir);
 }
