@@ -182,7 +182,8 @@ pub struct MapArgs {
     /// Refine every boundary between neighbouring cells of different modes along the frequency
     /// axis to 0.01 Hz (by the continued orbit's multiplier at a period doubling, fold,
     /// Neimark-Sacker or grazing point, by bisection on the label otherwise): writes
-    /// boundaries.csv and modes-boundaries.png/.svg. Not with --shard or --sweep.
+    /// boundaries.csv and modes-boundaries.png/.svg. Not with --sweep; not with --shard
+    /// either: give it to `compactor merge` when all shards are done.
     #[arg(long)]
     pub boundaries: bool,
 }
@@ -736,10 +737,18 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
     }
     let setup = MapSetup::from_args(args)?;
     let id = &setup.identity;
-    if args.boundaries && (args.shard.is_some() || id.sweep != SweepMode::None) {
+    if args.boundaries && id.sweep != SweepMode::None {
         crate::usage_bail!(
-            "--boundaries needs the whole map without sweeps: run it without --shard and \
-             --sweep (the boundaries of a sweep are its jumps; see the hysteresis picture)"
+            "--boundaries needs the whole map without sweeps: run it without --sweep (the \
+             boundaries of a sweep are its jumps; see the hysteresis picture)"
+        );
+    }
+    if args.boundaries && args.shard.is_some() {
+        crate::usage_bail!(
+            "--boundaries needs the whole map, and a shard holds only every N-th cell, not the \
+             neighbours a boundary lies between: compute the shards without --boundaries, then \
+             refine the boundaries of the whole map when all shards are done with `compactor \
+             merge --boundaries DIR --out DIR`"
         );
     }
     ctx.info(scenario_line(args.scenario.as_deref(), &id.scenario.name));

@@ -111,7 +111,8 @@ fn the_period_doubling_of_the_diagram_is_the_boundary_of_the_map() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// `--boundaries` refuses what it cannot do, with the reason.
+/// `--boundaries` refuses what it cannot do, with the reason (and for a shard, what to run
+/// instead).
 #[test]
 fn boundaries_refuse_shards_and_sweeps() {
     let dir = tmp_dir("refuse");
@@ -132,6 +133,13 @@ fn boundaries_refuse_shards_and_sweeps() {
         assert_eq!(o.status.code(), Some(2));
         let e = String::from_utf8_lossy(&o.stderr);
         assert!(e.contains("--boundaries needs the whole map"), "{e}");
+        // A sharded map gets its boundaries from the merge, and the message says how.
+        if extra[0] == "--shard" {
+            assert!(
+                e.contains("`compactor merge --boundaries DIR --out DIR`"),
+                "{e}"
+            );
+        }
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
