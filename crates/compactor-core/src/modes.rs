@@ -137,8 +137,15 @@ impl StopReason {
 /// Settings of the steady-state classification. See [`Default`] for the values.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ClassifyOptions {
-    /// Periods dropped before any sample is taken. Default 40.
+    /// Periods dropped before the long-time-stepping classification takes any sample (the
+    /// recurrence test, the Lyapunov exponent, the figures of a cell without an orbit).
+    /// Default 100.
     pub transient_periods: u64,
+    /// Periods run before the first look for a periodic orbit (at most `transient_periods`).
+    /// It can start before the transient is over: an orbit is taken only when the run follows
+    /// its linearisation and its figures are the orbit's own, so a transient that has not died
+    /// yet cannot enter them. Default 40.
+    pub search_after_periods: u64,
     /// Periods per chunk between period checks. Default 25.
     pub chunk_periods: u64,
     /// Most periods in all (transient included). Default 2000.
@@ -186,7 +193,8 @@ pub struct ClassifyOptions {
 impl Default for ClassifyOptions {
     fn default() -> Self {
         Self {
-            transient_periods: 40,
+            transient_periods: 100,
+            search_after_periods: 40,
             chunk_periods: 25,
             max_periods: 2000,
             p_max: 32,
@@ -560,7 +568,8 @@ fn classify_inner(
     let weight = sim.model().params().total_weight_n();
     let floor = scale_floor(weight);
     let transient = opts.transient_periods.min(opts.max_periods);
-    sim.run_periods(transient, &mut ())?;
+    let search_after = opts.search_after_periods.min(transient);
+    sim.run_periods(search_after, &mut ())?;
     let keep = opts.window(opts.p_max) + opts.p_max;
     // Enough for a period up to LONG_PERIOD_FACTOR p_max to show twice.
     let keep_long = keep.max(2 * LONG_PERIOD_FACTOR * opts.p_max + 1);
@@ -572,13 +581,19 @@ fn classify_inner(
     let mut search = OrbitSearch::default();
     let mut found = None;
     let mut candidate = None;
-    let mut run = transient;
+    let mut run = search_after;
     let mut chunk = opts.probe_periods;
     let mut early_tried = false;
     let mut early = None;
     while run < opts.max_periods {
-        let n = chunk.max(1).min(opts.max_periods - run);
+        let mut n = chunk.max(1).min(opts.max_periods - run);
         chunk = opts.chunk_periods;
+        // Inside the transient only the orbit search looks; its last chunk ends exactly where
+        // the transient does, and what it recorded is dropped there.
+        let in_transient = run < transient;
+        if in_transient {
+            n = n.min(transient - run);
+        }
         let mut chunk_ranges = Ranges::default();
         let events_before = log.events.len();
         sim.run_periods(
@@ -603,6 +618,14 @@ fn classify_inner(
         )? {
             *sim = on_orbit;
             return orbit_classification(sim, &orbit, &search, start);
+        }
+        if in_transient {
+            if run >= transient {
+                strobe = Stroboscope::default();
+                periods = PeriodStats::default();
+                log = EventLog::default();
+            }
+            continue;
         }
         // Long time stepping as the fallback: a period counts once two consecutive checks agree.
         let p = detect_period(&samples, &scale, opts);

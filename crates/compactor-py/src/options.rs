@@ -52,7 +52,7 @@ pub fn classify_options(
     if o.max_periods <= o.transient_periods {
         return Err(PyValueError::new_err(format!(
             "max_periods = {} is not above transient = {}: a cell needs periods after its \
-             transient to be classified (defaults 2000 and 40)",
+             transient to be classified (defaults 2000 and 100)",
             o.max_periods, o.transient_periods
         )));
     }

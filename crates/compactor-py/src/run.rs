@@ -166,7 +166,7 @@ pub fn simulate<'py>(
 ///
 /// ``scenario``: a ``Scenario``, a bundled name or a path (default ``"frame1"``). The settings
 /// are ``compactor map``'s: ``rtol`` (1e-8), ``max_steps_per_period`` (100000),
-/// ``max_periods`` (2000), ``transient`` (40), ``p_max`` (32).
+/// ``max_periods`` (2000), ``transient`` (100), ``p_max`` (32).
 ///
 /// Returns the cell's figures as a dict, keys in the order of ``map.csv``'s figure columns:
 /// ``mode`` (``"periodic_loss_of_contact"``, ...), ``period`` and ``touchdowns`` (int or

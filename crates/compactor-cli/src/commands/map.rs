@@ -173,7 +173,7 @@ pub struct MapArgs {
     /// where no periodic orbit is found first.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..), help_heading = "Accuracy")]
     pub max_periods: Option<u64>,
-    /// Periods dropped before classification starts (default 40).
+    /// Periods dropped before classification starts (default 100).
     #[arg(long, value_name = "N", help_heading = "Accuracy")]
     pub transient: Option<u64>,
     /// Largest period looked for (default 32).

@@ -426,8 +426,8 @@ fn issue_12_huge_maps_absurd_counts_threads_and_periods_are_refused() {
             "100000 threads is more than",
         ),
         (
-            vec!["--freq", "30", "--max-periods", "30"],
-            "--max-periods 30 is not above --transient 40 (the default)",
+            vec!["--freq", "30", "--max-periods", "50"],
+            "--max-periods 50 is not above --transient 100 (the default)",
         ),
         (
             vec!["--freq", "30", "--max-periods", "200", "--transient", "200"],
@@ -470,13 +470,13 @@ fn issue_12_huge_maps_absurd_counts_threads_and_periods_are_refused() {
         "--m-a",
         "0..50",
         "--max-periods",
-        "30",
+        "100",
         "--out",
         out,
     ]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(
-        stderr(&o).contains("--max-periods 30 is not above"),
+        stderr(&o).contains("--max-periods 100 is not above"),
         "{}",
         stderr(&o)
     );

@@ -132,7 +132,7 @@ def classify(
     ``mode``, ``period`` and ``touchdowns`` (int or ``None``), ``peak_force_n``, ...,
     ``multiplier_modulus`` (float or ``None``), ``stop``, ``note``, ``error`` (str, empty for
     none). A failed run is a ``"failed"`` cell with its ``error``. Defaults as ``compactor map``:
-    rtol 1e-8, max_steps_per_period 100000, max_periods 2000, transient 40, p_max 32.
+    rtol 1e-8, max_steps_per_period 100000, max_periods 2000, transient 100, p_max 32.
     """
 
 class _MapResult(TypedDict):
