@@ -485,24 +485,31 @@ pub fn continue_branch(
                     let real = l.im.abs() <= 1e-6 * l.modulus() && l.re > 0.8;
                     // A fold: around it by pseudo-arclength, and on in the other direction.
                     if real && turns < MAX_TURNS {
-                        if let Some(t) = fold::turn(&last, dir, lo_hz, hi_hz, tol, opts) {
-                            let before =
-                                t.points[..t.past].last().map_or(&last.point, |s| &s.point);
-                            let after = &t.points[t.past].point;
-                            special.push(SpecialPoint {
-                                kind: SpecialKind::Fold,
-                                freq_hz: t.fold_hz,
-                                bracket_hz: sorted(before.freq_hz, after.freq_hz),
-                                period: last.orbit.period,
-                                multiplier: before.leading,
-                                stable_before: before.stable,
-                                stable_after: after.stable,
-                            });
+                        let room = opts.max_points.saturating_sub(points.len());
+                        if let Some(t) = fold::turn(&last, dir, lo_hz, hi_hz, tol, opts)
+                            .filter(|t| t.points.len() <= room)
+                        {
+                            for f in &t.folds {
+                                let before =
+                                    t.points[..f.past].last().map_or(&last.point, |s| &s.point);
+                                let after = &t.points[f.past].point;
+                                special.push(SpecialPoint {
+                                    kind: SpecialKind::Fold,
+                                    freq_hz: f.freq_hz,
+                                    bracket_hz: f.bracket_hz,
+                                    period: last.orbit.period,
+                                    multiplier: before.leading,
+                                    stable_before: before.stable,
+                                    stable_after: after.stable,
+                                });
+                            }
                             points.extend(t.points.iter().map(|s| s.point.clone()));
                             last = t.points.last().cloned().unwrap_or(last);
-                            dir = -dir;
-                            turns += 1;
-                            step = opts.step_hz;
+                            dir = t.dir;
+                            turns += t.folds.len() as u32;
+                            // Natural continuation from a point where the branch has only just
+                            // turned along the frequency: short steps first, growing.
+                            step = 0.25 * opts.step_hz;
                             continue;
                         }
                     }

@@ -1248,8 +1248,9 @@ pub(crate) fn quiet_offset(events: &[EventRecord], period_s: f64) -> f64 {
 /// the orbit's linearisation: each return's deviation from the orbit within
 /// [`LINEAR_PREDICTION_TOL`] of what `DP^p` makes of the one before (relative to the deviation),
 /// and the run within ten times `loose_tol` all along (the deviation of a slow spiral rises and
-/// falls with the turn of a complex multiplier; the linearisation says by how much). It must start within ten times `loose_tol`, and a
-/// run within the integration's noise of the orbit goes there.
+/// falls with the turn of a complex multiplier; the linearisation says by how much). It must
+/// start within ten times `loose_tol`, and a run within the integration's noise of the orbit
+/// goes there.
 ///
 /// The linearisation is what tells a run spiralling slowly into the orbit from one circling
 /// on another attractor around it: the distance alone does not. Frame 1 on the softest soil has
@@ -1279,10 +1280,12 @@ fn goes_to(
         }
         (e, phase)
     };
+    // (f64::max would drop a NaN: here a NaN counts as infinitely far.)
+    let worst = |m: f64, v: f64| if v.is_nan() { f64::INFINITY } else { m.max(v) };
     let size = |e: &Reduced| {
         free.iter()
             .map(|&i| (e[i] / scale[i]).abs())
-            .fold(0.0, f64::max)
+            .fold(0.0, worst)
     };
     let (mut e, phase) = deviation(probe);
     let d0 = size(&e);
@@ -1316,9 +1319,8 @@ fn goes_to(
             let mut off: f64 = 0.0;
             for &i in free {
                 let predicted: f64 = free.iter().map(|&k| jac[i][k] * e[k]).sum();
-                off = off.max(((next[i] - predicted) / scale[i]).abs());
+                off = worst(off, ((next[i] - predicted) / scale[i]).abs());
             }
-            // (A NaN deviation follows nothing.)
             let follows = off <= LINEAR_PREDICTION_TOL * size(&e);
             if !follows || d > 10.0 * opts.loose_tol {
                 return Ok(false);

@@ -187,8 +187,10 @@ pub struct PeriodicOrbit {
     pub periods_integrated: u64,
     /// `DP^p` at the orbit, in the reduced coordinates' own units: entry `[i][j]` is
     /// `∂P_i/∂u_j` for free coordinates `i`, `j` of `phase` ([`free_coords`]), zero elsewhere.
-    /// `None` when the section was moved after Newton (the multipliers do not depend on the
-    /// section, the matrix does).
+    /// `None` where the orbit was not closed by [`shoot`] at this section: continuation moves
+    /// its orbits' sections after Newton, and its pseudo-arclength points keep their own matrix
+    /// (the multipliers do not depend on the section, the matrix does). Not serialised, but
+    /// compared by `PartialEq`.
     #[serde(skip)]
     pub jacobian: Option<[[f64; REDUCED_LEN]; REDUCED_LEN]>,
 }

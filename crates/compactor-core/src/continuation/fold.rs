@@ -28,8 +28,11 @@ use crate::ode::Tolerances;
 use crate::params::ModelParams;
 use crate::shooting::{free_coords, multipliers, return_map, PeriodicOrbit, Reduced};
 
-/// Steps along the branch tried around one fold.
+/// Steps along the branch tried around a fold.
 const MAX_STEPS: usize = 80;
+/// Steps tried before the first fold: where none comes, natural continuation failed for
+/// another reason (a grazing, the end of a basin).
+const MAX_STEPS_TO_FOLD: usize = 40;
 /// Newton iterations per step.
 const MAX_ITERATIONS: usize = 8;
 /// First, smallest and largest step along the branch, in the scaled coordinates.
@@ -37,15 +40,26 @@ const DS_START: f64 = 0.02;
 const DS_MIN: f64 = 1e-4;
 const DS_MAX: f64 = 0.2;
 
-/// The stretch of a branch around one fold.
+/// A fold passed on the stretch.
+pub(super) struct Fold {
+    /// Its frequency, Hz: the extremum of a parabola through the two points beside it with the
+    /// frequency slopes of their tangents.
+    pub freq_hz: f64,
+    /// The frequencies of the two points beside it and the fold's own, lowest and highest, Hz.
+    pub bracket_hz: [f64; 2],
+    /// Index in [`Turn::points`] of the first point past it.
+    pub past: usize,
+}
+
+/// The stretch of a branch around one or more folds.
 pub(super) struct Turn {
     /// The solved points after the start, in the order continued (the last one is where natural
-    /// continuation goes on, in the opposite direction).
+    /// continuation goes on, in direction `dir`).
     pub points: Vec<Solved>,
-    /// The fold's frequency, Hz (where the tangent's frequency part vanishes, interpolated).
-    pub fold_hz: f64,
-    /// Index in `points` of the first point past the fold.
-    pub past: usize,
+    /// The folds passed, in order (at least one).
+    pub folds: Vec<Fold>,
+    /// The direction the branch runs at the last point: +1 towards higher frequencies.
+    pub dir: f64,
 }
 
 /// One point of the stretch: the orbit's free coordinates at the fixed section, its frequency,
@@ -250,10 +264,16 @@ pub(super) fn turn(
         tangent: Stretch::tangent(&a, &forward)?,
     };
     let mut ds = DS_START;
-    let mut points = Vec::new();
-    let mut fold: Option<(f64, usize)> = None;
+    let mut points: Vec<Solved> = Vec::new();
+    let mut folds: Vec<Fold> = Vec::new();
+    // The direction the branch runs in now (the sign of the tangent's frequency part).
+    let mut running = dir;
     let accept = opts.shooting.accept_tol;
     for _ in 0..MAX_STEPS {
+        if folds.is_empty() && points.len() >= MAX_STEPS_TO_FOLD {
+            // No fold where natural continuation failed: something else ended the branch.
+            return None;
+        }
         let Some((next, a)) = stretch.step(&at, ds, accept) else {
             ds *= 0.5;
             if ds < DS_MIN {
@@ -264,28 +284,76 @@ pub(super) fn turn(
         if next.f_hz < lo_hz || next.f_hz > hi_hz {
             return None;
         }
-        let (tf_old, tf_new) = (at.tangent[d] * dir, next.tangent[d] * dir);
-        let solved = stretch.solved(&next, &a)?;
-        points.push(solved);
-        if fold.is_none() && tf_old > 0.0 && tf_new <= 0.0 {
-            // Where the frequency part of the tangent vanishes, linearly between the two.
-            let w = tf_old / (tf_old - tf_new);
-            fold = Some((at.f_hz + w * (next.f_hz - at.f_hz), points.len() - 1));
+        let (tf_old, tf_new) = (at.tangent[d], next.tangent[d]);
+        points.push(stretch.solved(&next, &a)?);
+        if tf_old * running > 0.0 && tf_new * running <= 0.0 {
+            let freq_hz = extremum(at.f_hz, tf_old, next.f_hz, tf_new, running);
+            let lo = at.f_hz.min(next.f_hz).min(freq_hz);
+            let hi = at.f_hz.max(next.f_hz).max(freq_hz);
+            folds.push(Fold {
+                freq_hz,
+                bracket_hz: [lo, hi],
+                past: points.len() - 1,
+            });
+            running = -running;
         }
         at = next;
-        if let Some((fold_hz, past)) = fold {
+        if let Some(last_fold) = folds.last() {
             // Back to natural continuation once the branch runs mostly along the frequency
-            // again, a few steps beyond the fold.
-            if points.len() >= past + 2 && (at.tangent[d].abs() >= 0.3 || points.len() >= past + 12)
-            {
+            // again, a few steps beyond the last fold.
+            let beyond = points.len() - last_fold.past;
+            if beyond >= 2 && (at.tangent[d] * running >= 0.3 || beyond >= 12) {
                 return Some(Turn {
                     points,
-                    fold_hz,
-                    past,
+                    folds,
+                    dir: running,
                 });
             }
         }
         ds = (ds * 1.3).min(DS_MAX);
     }
     None
+}
+
+/// The frequency extremum between two points `(f_a, tf_a)`, `(f_b, tf_b)` of a branch whose
+/// tangents' frequency parts change sign between them (from the sign of `running` to the other):
+/// with `df/ds` linear in `s` (a parabola `f(s)`), the fold lies at
+/// `f_a + (f_b - f_a) tf_a² / (tf_a² - tf_b²)`, beyond both points. Where the two slopes are
+/// nearly opposite (the parabola's vertex midway, `f_a ≈ f_b`) the farther point stands in.
+fn extremum(f_a: f64, tf_a: f64, f_b: f64, tf_b: f64, running: f64) -> f64 {
+    let den = tf_a * tf_a - tf_b * tf_b;
+    let far = if running > 0.0 {
+        f_a.max(f_b)
+    } else {
+        f_a.min(f_b)
+    };
+    if den.abs() <= 1e-9 * tf_a * tf_a {
+        return far;
+    }
+    let f = f_a + (f_b - f_a) * tf_a * tf_a / den;
+    // The vertex lies beyond the farther point (a max-fold when running up), never short of it;
+    // a wild value (a corner, not a parabola) is kept to within a step of the points.
+    let limit = (f_b - f_a).abs();
+    if running > 0.0 {
+        f.clamp(far, far + limit)
+    } else {
+        f.clamp(far - limit, far)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::extremum;
+
+    #[test]
+    fn the_extremum_of_a_parabola_is_found_from_two_points_and_their_slopes() {
+        // f(s) = 30 - (s - 0.3)^2 at s = 0.1 and 0.4: slopes 0.4 and -0.2.
+        let f = |s: f64| 30.0 - (s - 0.3) * (s - 0.3);
+        let x = extremum(f(0.1), 0.4, f(0.4), -0.2, 1.0);
+        assert!((x - 30.0).abs() < 1e-12, "{x}");
+        // Turning at a minimum while running down.
+        let g = |s: f64| 29.0 + 2.0 * (s - 0.5) * (s - 0.5);
+        let y = extremum(g(0.2), -1.2, g(0.7), 0.8, -1.0);
+        assert!((y - 29.0).abs() < 1e-12, "{y}");
+    }
 }
