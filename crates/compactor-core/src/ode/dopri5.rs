@@ -388,7 +388,11 @@ impl<const N: usize> Dopri5<N> {
             // Land exactly on t_stop rather than leave a sliver (as Hairer's dopri5).
             let h_try = if 1.01 * h >= remaining { remaining } else { h };
             let h_min = 16.0 * f64::EPSILON * self.t.abs().max(1e-3);
-            if h_try < h_min {
+            // A sliver to the stop (a few ulp, as between a section just before a period
+            // boundary and the boundary) is taken as it is: only a step the controller shrank
+            // below `h_min` is a collapse.
+            let sliver = h_try == remaining && h_try < h_min;
+            if h_try < h_min && !sliver {
                 return Err(SolverError::StepSizeTooSmall {
                     time_s: self.t,
                     h_s: h_try,
@@ -416,7 +420,12 @@ impl<const N: usize> Dopri5<N> {
                 }
                 self.ln_err_old = if err >= 1e-4 { ln_err } else { LN_ERR_FLOOR };
                 self.last_rejected = false;
-                self.h = h_new.min(self.tol.h_max_s);
+                // A sliver says nothing of the step size: the proposal before it stands.
+                self.h = if sliver {
+                    h
+                } else {
+                    h_new.min(self.tol.h_max_s)
+                };
                 return self.accept(sys, h_try, t_end);
             }
             self.stats.rejected_steps += 1;
@@ -858,6 +867,26 @@ mod tests {
                 StepResult::Step { .. } => {}
             }
         }
+    }
+
+    /// A stop a few ulp beyond the present time (a section just before a period boundary, then
+    /// the boundary) is a sliver step, not a collapse of the step size: it lands.
+    #[test]
+    fn a_sliver_to_the_stop_lands_instead_of_failing_as_too_small_a_step() {
+        let mut s = Dopri5::new(Tolerances::default()).unwrap();
+        s.reset(&Oscillator, 0.0, [1.0, 0.0], false).unwrap();
+        run_to(&mut s, &mut Oscillator, 10.0);
+        assert_eq!(s.t(), 10.0);
+        let h_before = s.step_size();
+        for ulps in [1.0, 3.0, 5.0, 10.0, 15.0] {
+            let t_stop = s.t() + ulps * f64::EPSILON * s.t();
+            run_to(&mut s, &mut Oscillator, t_stop);
+            assert!(s.t() <= t_stop && t_stop - s.t() <= 4.0 * f64::EPSILON * t_stop);
+        }
+        // The slivers leave the step-size proposal as it was (a 1e-15 s step would otherwise
+        // start the next one from ten times that).
+        assert_eq!(s.step_size(), h_before);
+        assert!((s.y()[0] - s.t().cos()).abs() < 1e-7);
     }
 
     #[test]
