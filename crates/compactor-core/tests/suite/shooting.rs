@@ -91,6 +91,22 @@ fn linear_continuous_contact_multipliers_are_the_exponentials_of_the_eigenvalues
             );
         }
         assert!(orbit.is_stable());
+        // The matrix itself, in the coordinates' own units, is the transition matrix e^{AT} of
+        // (z1 - z_p, z1', z2 - z_p, z2') (z_p stays put on elastic soil): what goes_to predicts
+        // a deviation's return with.
+        let phi = (a * period).exp();
+        let jac = orbit.jacobian.expect("shoot keeps the Jacobian");
+        for i in 0..4 {
+            for j in 0..4 {
+                let err = (jac[i][j] - phi[(i, j)]) * scale[j] / scale[i];
+                assert!(
+                    err.abs() < 1e-5,
+                    "f {f}: [{i}][{j}] {} vs {}",
+                    jac[i][j],
+                    phi[(i, j)]
+                );
+            }
+        }
         // And the map's cell says the same: continuous contact, period 1, this multiplier.
         let c = classify(&p, Tolerances::default(), &ClassifyOptions::default());
         assert_eq!(c.mode, Mode::ContinuousContact, "f {f}: {c:?}");
