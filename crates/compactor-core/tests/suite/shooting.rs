@@ -59,17 +59,7 @@ fn linear_continuous_contact_multipliers_are_the_exponentials_of_the_eigenvalues
             &ShootingOptions::default(),
         )
         .unwrap();
-        let m = &p.machine;
-        let (m1, m2) = (m.lower_mass_kg(), p.frame_inertia_kg());
-        let (k_r, c_r) = (m.buffer_stiffness_n_per_m, m.buffer_damping_ns_per_m);
-        let (k_e, c_e) = (p.soil.stiffness_n_per_m, p.soil.damping_ns_per_m);
-        #[rustfmt::skip]
-        let a = Matrix4::new(
-            0.0, 1.0, 0.0, 0.0,
-            -(k_r + k_e) / m1, -(c_r + c_e) / m1, k_r / m1, c_r / m1,
-            0.0, 0.0, 0.0, 1.0,
-            k_r / m2, c_r / m2, -k_r / m2, -c_r / m2,
-        );
+        let a = linear_system(&p);
         let period = 1.0 / f;
         let mut expect: Vec<Complex<f64>> = a
             .complex_eigenvalues()
@@ -349,9 +339,9 @@ fn a_slow_spiral_into_a_stable_orbit_is_taken_without_waiting_for_it() {
     assert!(one > 5.0 * late, "{early} {late} {one}");
 }
 
-/// The closed-form multipliers `exp(λ_i T)` of continuous contact on elastic soil (see the test
-/// above), largest modulus first.
-fn linear_multipliers(p: &ModelParams) -> Vec<Complex<f64>> {
+/// `A` of continuous contact on elastic soil, `x' = A x + b(t)` with `x = (z1, z1', z2, z2')`, from
+/// the masses, springs and dashpots alone.
+fn linear_system(p: &ModelParams) -> Matrix4<f64> {
     let m = &p.machine;
     let (m1, m2) = (m.lower_mass_kg(), p.frame_inertia_kg());
     let (k_r, c_r) = (m.buffer_stiffness_n_per_m, m.buffer_damping_ns_per_m);
@@ -363,8 +353,14 @@ fn linear_multipliers(p: &ModelParams) -> Vec<Complex<f64>> {
         0.0, 0.0, 0.0, 1.0,
         k_r / m2, c_r / m2, -k_r / m2, -c_r / m2,
     );
+    a
+}
+
+/// The closed-form multipliers `exp(λ_i T)` of continuous contact on elastic soil (see the test
+/// above), largest modulus first.
+fn linear_multipliers(p: &ModelParams) -> Vec<Complex<f64>> {
     let period = p.exciter.period_s();
-    let mut v: Vec<Complex<f64>> = a
+    let mut v: Vec<Complex<f64>> = linear_system(p)
         .complex_eigenvalues()
         .iter()
         .map(|l| (l * period).exp())
