@@ -1260,9 +1260,8 @@ pub(crate) fn quiet_offset(events: &[EventRecord], period_s: f64) -> f64 {
 /// returns 26 to 35 % off the prediction) and sometimes nearer after a few returns than at the
 /// first, which a test of the distance took for convergence.
 ///
-/// An orbit without its matrix (a section moved after Newton) is judged by the distance: after
-/// `m` returns below `3 |μ|^m` of the first, and clearly below it over the second half (a run
-/// that repeats comes back to its first distance).
+/// An orbit without its matrix is not judged (the orbit search closes its orbits with
+/// [`crate::shooting::shoot`], which keeps it).
 fn goes_to(
     probe: &mut Simulation,
     orbit: &PeriodicOrbit,
@@ -1270,26 +1269,15 @@ fn goes_to(
     opts: &ClassifyOptions,
 ) -> Result<bool, SimError> {
     const AT_ORBIT: f64 = 1e-6;
+    let Some(jac) = &orbit.jacobian else {
+        return Ok(false);
+    };
     let free = crate::shooting::free_coords(orbit.phase);
-    let deviation = |sim: &Simulation| {
-        let (y, phase) = sim.raw_state();
-        let u = crate::shooting::reduce(&y);
-        let mut e = [0.0; crate::shooting::REDUCED_LEN];
-        for &i in free {
-            e[i] = u[i] - orbit.state[i];
-        }
-        (e, phase)
+    let Some(mut e) = deviation(probe, orbit) else {
+        return Ok(false);
     };
-    // (f64::max would drop a NaN: here a NaN counts as infinitely far.)
-    let worst = |m: f64, v: f64| if v.is_nan() { f64::INFINITY } else { m.max(v) };
-    let size = |e: &Reduced| {
-        free.iter()
-            .map(|&i| (e[i] / scale[i]).abs())
-            .fold(0.0, worst)
-    };
-    let (mut e, phase) = deviation(probe);
-    let d0 = size(&e);
-    if phase != orbit.phase || d0.is_nan() || d0 > 10.0 * opts.loose_tol {
+    let d0 = scaled_size(&e, free, scale);
+    if d0 > 10.0 * opts.loose_tol {
         return Ok(false);
     }
     if d0 <= AT_ORBIT {
@@ -1303,36 +1291,26 @@ fn goes_to(
     };
     let span = f64::from(orbit.period) * probe.period_s();
     let t0 = probe.t_s();
-    let mut d = d0;
-    let mut late_max: f64 = 0.0;
     for j in 1..=m {
         probe.run_until(t0 + f64::from(j) * span, &mut ())?;
-        let (next, phase) = deviation(probe);
-        if phase != orbit.phase {
+        let Some(next) = deviation(probe, orbit) else {
             return Ok(false);
-        }
-        d = size(&next);
+        };
+        let d = scaled_size(&next, free, scale);
         if d <= AT_ORBIT {
             return Ok(true);
         }
-        if let Some(jac) = &orbit.jacobian {
-            let mut off: f64 = 0.0;
-            for &i in free {
-                let predicted: f64 = free.iter().map(|&k| jac[i][k] * e[k]).sum();
-                off = worst(off, ((next[i] - predicted) / scale[i]).abs());
-            }
-            let follows = off <= LINEAR_PREDICTION_TOL * size(&e);
-            if !follows || d > 10.0 * opts.loose_tol {
-                return Ok(false);
-            }
+        let mut off: f64 = 0.0;
+        for &i in free {
+            let predicted: f64 = free.iter().map(|&k| jac[i][k] * e[k]).sum();
+            off = nan_max(off, ((next[i] - predicted) / scale[i]).abs());
         }
-        if 2 * j > m {
-            late_max = late_max.max(d);
+        if off > LINEAR_PREDICTION_TOL * scaled_size(&e, free, scale) || d > 10.0 * opts.loose_tol {
+            return Ok(false);
         }
         e = next;
     }
-    Ok(orbit.jacobian.is_some()
-        || (late_max < (1.0 - 1e-3) * d0 && d <= 3.0 * d0 * rho.powi(m as i32) + 10.0 * AT_ORBIT))
+    Ok(true)
 }
 
 /// How far a return may stray from the orbit's linearisation, relative to the deviation it
@@ -1459,15 +1437,41 @@ const MARGINAL_EXCESS: f64 = 1e-3;
 /// The largest scaled distance, in the orbit's free coordinates, between `sim`'s state and the
 /// orbit (infinite in another phase).
 fn orbit_distance(sim: &Simulation, orbit: &PeriodicOrbit, scale: &Reduced) -> f64 {
+    deviation(sim, orbit).map_or(f64::INFINITY, |e| {
+        scaled_size(&e, crate::shooting::free_coords(orbit.phase), scale)
+    })
+}
+
+/// The run's deviation from the orbit in reduced coordinates, on the orbit's free coordinates
+/// (zero on the others); `None` in another soil phase.
+fn deviation(sim: &Simulation, orbit: &PeriodicOrbit) -> Option<Reduced> {
     let (y, phase) = sim.raw_state();
     if phase != orbit.phase {
-        return f64::INFINITY;
+        return None;
     }
     let u = crate::shooting::reduce(&y);
-    crate::shooting::free_coords(orbit.phase)
-        .iter()
-        .map(|&i| ((u[i] - orbit.state[i]) / scale[i]).abs())
-        .fold(0.0, f64::max)
+    let mut e = [0.0; crate::shooting::REDUCED_LEN];
+    for &i in crate::shooting::free_coords(orbit.phase) {
+        e[i] = u[i] - orbit.state[i];
+    }
+    Some(e)
+}
+
+/// The largest component of `e` on `free`, each relative to its scale; a NaN counts as
+/// infinitely far.
+fn scaled_size(e: &Reduced, free: &[usize], scale: &Reduced) -> f64 {
+    free.iter()
+        .map(|&i| (e[i] / scale[i]).abs())
+        .fold(0.0, nan_max)
+}
+
+/// `m.max(v)`, but a NaN `v` gives infinity (`f64::max` would drop it).
+fn nan_max(m: f64, v: f64) -> f64 {
+    if v.is_nan() {
+        f64::INFINITY
+    } else {
+        m.max(v)
+    }
 }
 
 /// True for a multiplier off the real axis (one of a complex pair).
