@@ -140,11 +140,7 @@ impl Stretch<'_> {
     /// The unit tangent of `a`'s null space whose product with `orient` is positive.
     fn tangent(a: &DMatrix<f64>, orient: &DVector<f64>) -> Option<DVector<f64>> {
         let d = a.nrows();
-        let mut m = DMatrix::zeros(d + 1, d + 1);
-        m.view_mut((0, 0), (d, d + 1)).copy_from(a);
-        for k in 0..=d {
-            m[(d, k)] = orient[k];
-        }
+        let m = bordered(a, orient);
         let mut rhs = DVector::zeros(d + 1);
         rhs[d] = 1.0;
         let t = m.lu().solve(&rhs)?;
@@ -192,11 +188,7 @@ impl Stretch<'_> {
                     a,
                 ));
             }
-            let mut m = DMatrix::zeros(d + 1, d + 1);
-            m.view_mut((0, 0), (d, d + 1)).copy_from(&a);
-            for k in 0..=d {
-                m[(d, k)] = at.tangent[k];
-            }
+            let m = bordered(&a, &at.tangent);
             let mut rhs = DVector::zeros(d + 1);
             rhs.rows_mut(0, d).copy_from(&(-&g));
             rhs[d] = -arc;
@@ -230,6 +222,15 @@ impl Stretch<'_> {
         };
         finish(&params, self.tol, orbit).ok()
     }
+}
+
+/// The `d x (d + 1)` matrix `a` with `row` below it: square, the Newton matrix of the stretch.
+fn bordered(a: &DMatrix<f64>, row: &DVector<f64>) -> DMatrix<f64> {
+    let d = a.nrows();
+    let mut m = DMatrix::zeros(d + 1, d + 1);
+    m.view_mut((0, 0), (d, d + 1)).copy_from(a);
+    m.row_mut(d).copy_from(&row.transpose());
+    m
 }
 
 /// Follows the branch of `last` (continued in direction `dir`, where natural continuation

@@ -272,10 +272,7 @@ fn a_period_64_orbit_at_the_end_of_a_cascade_is_found() {
 /// `unresolved`. Long time stepping checks the torus: nothing up to 256 periods recurs.
 #[test]
 fn a_torus_around_an_unstable_period_2_orbit_is_quasi_periodic() {
-    let r: f64 = 2.5e7 / 5.7e7;
-    let c_e = format!("c_e={}", 2.3e5 * r.sqrt());
-    let k_p = format!("k_p={}", 3.2e8 * r);
-    let p = scenario("frame1", &["f=59.5", "m_a=0", "k_e=2.5e7", &c_e, &k_p]);
+    let p = soft_cell(59.5, 0.0);
     let c = classify(&p, Tolerances::default(), &ClassifyOptions::default());
     assert_eq!(c.mode, Mode::QuasiPeriodic, "{:?}", c.note);
     let m = c.multiplier_modulus.unwrap();
