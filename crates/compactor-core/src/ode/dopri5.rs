@@ -789,7 +789,9 @@ impl<const N: usize> Dopri5<N> {
         }
     }
 
-    /// Illinois (modified regula falsi) on the dense output: `g_i(a) > 0 >= g_i(b)`.
+    /// Illinois (modified regula falsi) on the dense output: `g_i(a) > 0 >= g_i(b)`. Stops at
+    /// a bracket of `event_time_tol_s`, or of two adjacent floats where the clock cannot
+    /// resolve the tolerance.
     fn locate<S: System<N>>(
         &mut self,
         sys: &S,
@@ -809,6 +811,11 @@ impl<const N: usize> Dopri5<N> {
             let mut c = (a * gb - b * ga) / (gb - ga);
             if !(c > a && c < b) {
                 c = 0.5 * (a + b);
+                // a and b adjacent floats: late in a long run (t = 1e4 s, an ulp of 2e-12 s)
+                // the tolerance can lie below the clock's resolution.
+                if !(c > a && c < b) {
+                    break;
+                }
             }
             self.interpolate(c, &mut y);
             sys.events(c, &y, &mut self.g_tmp[..m]);
@@ -970,6 +977,52 @@ mod tests {
             v *= e;
             t_exact += 2.0 * v / G;
         }
+    }
+
+    /// The ball with its event evaluations counted.
+    struct CountingBall {
+        ball: Ball,
+        evaluations: std::cell::Cell<u64>,
+    }
+    impl System<2> for CountingBall {
+        fn rhs(&self, t: f64, y: &[f64; 2], d: &mut [f64; 2]) {
+            self.ball.rhs(t, y, d);
+        }
+        fn num_events(&self) -> usize {
+            1
+        }
+        fn events(&self, t: f64, y: &[f64; 2], g: &mut [f64]) {
+            self.evaluations.set(self.evaluations.get() + 1);
+            self.ball.events(t, y, g);
+        }
+        fn on_event(&mut self, i: usize, t: f64, y: &mut [f64; 2]) -> EventAction {
+            self.ball.on_event(i, t, y)
+        }
+    }
+
+    /// Late in a long run the clock's resolution (an ulp of 3.6e-12 s at 3e4 s) is coarser than
+    /// the 1e-12 s event tolerance: the root search stops at adjacent floats instead of
+    /// spending its whole iteration budget (200) on a bracket that cannot shrink.
+    #[test]
+    fn an_event_late_in_a_long_run_is_located_at_the_clocks_resolution_without_spinning() {
+        let t0 = 3.0e4;
+        let mut ball = CountingBall {
+            ball: Ball { restitution: 0.8 },
+            evaluations: std::cell::Cell::new(0),
+        };
+        let mut s = Dopri5::new(Tolerances::default()).unwrap();
+        s.reset(&ball, t0, [1.0, 0.0], false).unwrap();
+        let events = run_to(&mut s, &mut ball, t0 + 1.0);
+        let t_exact = t0 + (2.0 / G).sqrt();
+        assert!(!events.is_empty());
+        let ulp = f64::EPSILON * t0;
+        assert!(
+            (events[0].1 - t_exact).abs() < 1e-10 + 4.0 * ulp,
+            "{events:?}"
+        );
+        let per_event = ball.evaluations.get() as f64 / events.len() as f64;
+        // Sampling and the Illinois iterations of a well-bracketed root: some tens, not 200.
+        assert!(per_event < 80.0, "{per_event} event evaluations per event");
     }
 
     #[test]
