@@ -1681,13 +1681,19 @@ fn lyapunov_sampled(
         }
         if run.is_multiple_of(round) {
             let est = LyapunovEstimate::of(sum_log / (period_s * run as f64), &blocks, run);
-            // A torus is decided by its closed curve once the exponent is not clearly positive
-            // (beyond the three errors a curve asks for): no need to wait for a small error.
-            let torus = || {
-                est.per_s <= (opts.lyapunov_sigmas + 1.0) * est.error_per_s
-                    && torus_curve(samples, scale).is_some()
+            // A torus is decided by its closed curve once the exponent is not positive beyond
+            // its error: no need to wait for a small error. A curve is evidence against chaos
+            // of its own, so an exponent positive beyond `lyapunov_sigmas` errors but not
+            // beyond one more (what the label then asks) is no answer yet: the window grows
+            // until it is one or the other (frame 1 at 57 Hz, 250 kg: 1.17 ± 0.55 1/s over 300
+            // periods on a thick curve, 1.18 ± 0.13 over 3,000: chaos).
+            let curve = || torus_curve(samples, scale).is_some();
+            let decided = if est.is_positive(opts) {
+                est.per_s > (opts.lyapunov_sigmas + 1.0) * est.error_per_s || !curve()
+            } else {
+                est.is_conclusive(opts) || curve()
             };
-            if counted == 0 || est.is_conclusive(opts) || run + round > most || torus() {
+            if counted == 0 || decided || run + round > most {
                 return Ok(if counted == 0 {
                     LyapunovEstimate {
                         per_s: f64::NAN,

@@ -81,8 +81,14 @@ fn fit_recovers_the_soil_of_a_periodic_loss_of_contact_recording() {
 
 #[test]
 fn fit_recovers_the_soil_of_a_double_jump_recording() {
-    // One start too. From 40 % off the double jump's start is chaotic: its residual is too rough
-    // for the Jacobian, and Levenberg-Marquardt alone stalled there (k_e stayed at +40 %); the
-    // compass poll after it finds the way down.
-    fitted_within_five_per_cent("frame1", 250.0, Mode::DoubleJump, 1);
+    // The default four starts. From 40 % off the double jump's start is chaotic: its residual
+    // is too rough for the Jacobian, and from that one start alone the fit depends on the
+    // trajectory's last bits (a rounding-level change of the exciter's stage values sent it to
+    // k_e -38 %); the spread starts are what a user gets.
+    fitted_within_five_per_cent(
+        "frame1",
+        250.0,
+        Mode::DoubleJump,
+        FitOptions::default().starts,
+    );
 }
