@@ -333,12 +333,25 @@ fn grazing_touchdown_is_not_missed() {
 }
 
 /// The plate model with the cheap bound test and the FSAL event shortcut switched off: every
-/// step's interior is sampled and every event function computed from scratch.
+/// step's interior is sampled and every event function computed from scratch. (The forcing is
+/// delegated too, so that the stages see the same exciter force as the model's own.)
 struct AlwaysSampled(compactor_core::model::PlateModel);
 
 impl compactor_core::ode::System<8> for AlwaysSampled {
     fn rhs(&self, t: f64, y: &[f64; 8], d: &mut [f64; 8]) {
         self.0.rhs(t, y, d)
+    }
+    fn forcing(&self, t: f64) -> f64 {
+        self.0.forcing(t)
+    }
+    fn forcings_after<const K: usize>(&self, t: f64, offsets_s: &[f64; K], out: &mut [f64; K])
+    where
+        Self: Sized,
+    {
+        self.0.forcings_after(t, offsets_s, out)
+    }
+    fn rhs_forced(&self, t: f64, forcing: f64, y: &[f64; 8], d: &mut [f64; 8]) {
+        self.0.rhs_forced(t, forcing, y, d)
     }
     fn num_events(&self) -> usize {
         self.0.num_events()

@@ -35,6 +35,7 @@
 
 #![warn(missing_docs)]
 
+mod angle;
 pub mod boundaries;
 pub mod compare;
 pub mod cone;

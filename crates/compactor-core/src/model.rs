@@ -28,6 +28,7 @@
 
 use serde::Serialize;
 
+use crate::angle::{sin_cos_small, SMALL_ANGLE_MAX_RAD};
 use crate::ode::{EventAction, System};
 use crate::params::{ModelParams, GRAVITY_M_S2};
 
@@ -389,7 +390,37 @@ impl PlateModel {
 impl System<STATE_LEN> for PlateModel {
     #[inline]
     fn rhs(&self, t: f64, y: &State, d: &mut State) {
-        let f_ex = self.exciter_force_n(t);
+        self.rhs_forced(t, self.exciter_force_n(t), y, d)
+    }
+
+    /// The exciter force `F_ex(t)`, N: the model's only dependence on time.
+    #[inline]
+    fn forcing(&self, t: f64) -> f64 {
+        self.exciter_force_n(t)
+    }
+
+    /// `F_ex` at `t + dt` by angle addition from one `sin_cos` at `t` and the small angles
+    /// `θ dt` (their series), which are within two ulp of the amplitude of the direct `sin`; a
+    /// step longer than `SMALL_ANGLE_MAX_RAD` of exciter angle takes `sin` at each instant.
+    #[inline]
+    fn forcings_after<const K: usize>(&self, t: f64, offsets_s: &[f64; K], out: &mut [f64; K])
+    where
+        Self: Sized,
+    {
+        let (s0, c0) = (self.omega_rad_s * t + self.phase0_rad).sin_cos();
+        for (o, &dt) in out.iter_mut().zip(offsets_s) {
+            let x = self.omega_rad_s * dt;
+            *o = if x.abs() <= SMALL_ANGLE_MAX_RAD {
+                let (s, c) = sin_cos_small(x);
+                self.exciter_amp_n * (s0 * c + c0 * s)
+            } else {
+                self.exciter_force_n(t + dt)
+            };
+        }
+    }
+
+    #[inline]
+    fn rhs_forced(&self, _t: f64, f_ex: f64, y: &State, d: &mut State) {
         let f_r = self.buffer_force_n(y);
         let v1 = y[idx::V1];
         let (f_b, dze, dzp, dfl) = match self.phase {

@@ -310,7 +310,22 @@ impl<const N: usize> Dopri5<N> {
         self.fresh = true;
     }
 
+    #[inline]
     fn check_finite(&self, t: f64) -> Result<(), SolverError> {
+        // One branch-free pass first: `0 x` is ±0 for a finite `x` and NaN otherwise, so the
+        // sum is exactly 0 unless a component is not finite (then look for which).
+        let mut nan_if_any = 0.0;
+        for i in 0..N {
+            nan_if_any += 0.0 * self.y[i] + 0.0 * self.f[i];
+        }
+        if nan_if_any == 0.0 {
+            return Ok(());
+        }
+        self.non_finite_component(t)
+    }
+
+    #[cold]
+    fn non_finite_component(&self, t: f64) -> Result<(), SolverError> {
         for i in 0..N {
             if !self.y[i].is_finite() || !self.f[i].is_finite() {
                 return Err(SolverError::NonFiniteState {
@@ -403,22 +418,27 @@ impl<const N: usize> Dopri5<N> {
             } else {
                 self.t + h_try
             };
-            let err = self.attempt(sys, h_try);
-            if err.is_finite() && err <= 1.0 {
+            // The squared norm: the step waits for the controller, so a square root less on
+            // that path is a shorter step.
+            let err_sq = self.attempt(sys, h_try);
+            if err_sq.is_finite() && err_sq <= 1.0 {
                 // Accepted. PI controller (Hairer's dopri5: beta = 0.04), in logarithms with
-                // the previous error's log kept, so a step costs one ln and one exp.
+                // the previous error's log kept, so a step costs one ln and one exp, and the
+                // new step is a product (the factor's reciprocal taken inside the exp).
                 const BETA: f64 = 0.04;
                 const EXPO1: f64 = 0.2 - BETA * 0.75;
                 const SAFE: f64 = 0.9;
                 // One ln serves both: ln is monotonic, so ln(max(err, 1e-4)) is
                 // max(ln err, ln 1e-4) exactly.
-                let ln_err = err.max(1e-300).ln();
-                let fac = ((EXPO1 * ln_err - BETA * self.ln_err_old).exp() / SAFE).clamp(0.1, 5.0);
-                let mut h_new = h_try / fac;
+                let ln_err = 0.5 * err_sq.max(1e-300).ln();
+                // h_try / fac with fac = (err^EXPO1 / err_old^BETA / SAFE) in [0.1, 5].
+                let growth =
+                    (SAFE * (BETA * self.ln_err_old - EXPO1 * ln_err).exp()).clamp(0.2, 10.0);
+                let mut h_new = h_try * growth;
                 if self.last_rejected {
                     h_new = h_new.min(h_try);
                 }
-                self.ln_err_old = if err >= 1e-4 { ln_err } else { LN_ERR_FLOOR };
+                self.ln_err_old = if err_sq >= 1e-8 { ln_err } else { LN_ERR_FLOOR };
                 self.last_rejected = false;
                 // A sliver says nothing of the step size: the proposal before it stands.
                 self.h = if sliver {
@@ -430,59 +450,67 @@ impl<const N: usize> Dopri5<N> {
             }
             self.stats.rejected_steps += 1;
             self.last_rejected = true;
-            h = if err.is_finite() {
+            h = if err_sq.is_finite() {
                 const SAFE: f64 = 0.9;
-                h_try / (err.powf(0.2) / SAFE).min(10.0)
+                // err^0.2 = (err^2)^0.1
+                h_try / (err_sq.powf(0.1) / SAFE).min(10.0)
             } else {
                 h_try * 0.25
             };
         }
     }
 
-    /// Computes stages for a step of `h` from the current state; returns the error norm.
+    /// Computes stages for a step of `h` from the current state; returns the squared error norm
+    /// (the mean of the squared scaled errors).
     fn attempt<S: System<N>>(&mut self, sys: &S, h: f64) -> f64 {
         let t = self.t;
         let y = self.y;
         let k1 = self.f;
         let [k2, k3, k4, k5, k6, _] = &mut self.k;
         let ys = &mut self.y_stage;
+        // The time-only forcing of the interior stages together (the system may share work
+        // between them); the last stage and the FSAL derivative share the step's end.
+        let mut u = [0.0; 4];
+        sys.forcings_after(t, &[C2 * h, C3 * h, C4 * h, C5 * h], &mut u);
+        let u_end = sys.forcing(t + h);
         for i in 0..N {
             ys[i] = y[i] + h * (A21 * k1[i]);
         }
-        sys.rhs(t + C2 * h, ys, k2);
+        sys.rhs_forced(t + C2 * h, u[0], ys, k2);
         for i in 0..N {
             ys[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
         }
-        sys.rhs(t + C3 * h, ys, k3);
+        sys.rhs_forced(t + C3 * h, u[1], ys, k3);
         for i in 0..N {
             ys[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
         }
-        sys.rhs(t + C4 * h, ys, k4);
+        sys.rhs_forced(t + C4 * h, u[2], ys, k4);
         for i in 0..N {
             ys[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
         }
-        sys.rhs(t + C5 * h, ys, k5);
+        sys.rhs_forced(t + C5 * h, u[3], ys, k5);
         for i in 0..N {
             ys[i] =
                 y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
         }
-        sys.rhs(t + h, ys, k6);
+        sys.rhs_forced(t + h, u_end, ys, k6);
         for i in 0..N {
             self.y_new[i] =
                 y[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i]);
         }
-        sys.rhs(t + h, &self.y_new, &mut self.f_new);
+        sys.rhs_forced(t + h, u_end, &self.y_new, &mut self.f_new);
         self.stats.num_rhs += 6;
         let k7 = &self.f_new;
-        let mut s = 0.0;
+        // Four partial sums: the additions need not wait for each other.
+        let mut s = [0.0; 4];
         for i in 0..N {
             let e =
                 h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
             let sk = self.atol[i] + self.tol.rtol * y[i].abs().max(self.y_new[i].abs());
             let r = e / sk;
-            s += r * r;
+            s[i % 4] += r * r;
         }
-        (s / N as f64).sqrt()
+        ((s[0] + s[1]) + (s[2] + s[3])) / N as f64
     }
 
     /// Builds the dense output for the accepted trial step, looks for events, and commits.
@@ -977,6 +1005,56 @@ mod tests {
             v *= e;
             t_exact += 2.0 * v / G;
         }
+    }
+
+    /// The trait's generic method (`forcings_after`) is kept off trait objects: a system can
+    /// still be handed around as `&dyn System<N>`.
+    #[test]
+    fn a_system_can_be_a_trait_object() {
+        let s: &dyn System<2> = &Oscillator;
+        let mut d = [0.0; 2];
+        s.rhs_forced(0.0, s.forcing(0.0), &[1.0, 0.0], &mut d);
+        assert_eq!(d, [0.0, -1.0]);
+    }
+
+    /// `y' = (1, 1e308)`: the second component overflows to infinity while every stage stays
+    /// finite (and the error estimate with them), so only the state check can catch it.
+    struct Overflowing;
+    impl System<2> for Overflowing {
+        fn rhs(&self, _t: f64, _y: &[f64; 2], d: &mut [f64; 2]) {
+            *d = [1.0, 1e308];
+        }
+    }
+
+    #[test]
+    fn a_state_that_overflows_is_an_error_naming_its_component() {
+        let mut s = Dopri5::new(Tolerances::default()).unwrap();
+        s.reset(&Overflowing, 0.0, [0.0, 1.7e308], false).unwrap();
+        let err = loop {
+            match s.step(&mut Overflowing, 100.0) {
+                Ok(StepResult::Done) => panic!("integrated past an overflow"),
+                Ok(_) => {}
+                Err(e) => break e,
+            }
+        };
+        match err {
+            SolverError::NonFiniteState { component, time_s } => {
+                assert_eq!(component, 1);
+                assert!(time_s > 0.0 && time_s < 100.0, "{time_s}");
+            }
+            other => panic!("unexpected {other:?}"),
+        }
+        // A NaN in the initial state is caught at the reset, with its index.
+        let e = s
+            .reset(&Overflowing, 0.0, [f64::NAN, 0.0], false)
+            .unwrap_err();
+        assert_eq!(
+            e,
+            SolverError::NonFiniteState {
+                time_s: 0.0,
+                component: 0
+            }
+        );
     }
 
     /// The ball with its event evaluations counted.

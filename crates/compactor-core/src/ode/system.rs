@@ -25,6 +25,34 @@ pub trait System<const N: usize> {
     /// `dy/dt` at `(t, y)`, written into `dydt`. Must not allocate.
     fn rhs(&self, t: f64, y: &[f64; N], dydt: &mut [f64; N]);
 
+    /// The part of the right-hand side that depends on time alone, for a system whose `rhs(t,
+    /// y)` is [`rhs_forced`](Self::rhs_forced)`(t, forcing(t), y)`: an external excitation,
+    /// whose `sin` can cost as much as the rest of `rhs`. Default `0.0` (no forcing).
+    fn forcing(&self, _t: f64) -> f64 {
+        0.0
+    }
+
+    /// The [`forcing`](Self::forcing) at `t + offsets_s[i]`, s, for instants shortly after `t`
+    /// (the interior stages of one step), written into `out`. A system may compute them
+    /// together, e.g. a sinusoid by angle addition from one `sin_cos` at `t`, to within a few ulp
+    /// of `forcing` at each instant. Default: `forcing` at each instant, exactly. (Generic in the
+    /// number of instants, hence `Self: Sized`: the trait stays usable as `dyn System<N>`.)
+    fn forcings_after<const K: usize>(&self, t: f64, offsets_s: &[f64; K], out: &mut [f64; K])
+    where
+        Self: Sized,
+    {
+        for (o, dt) in out.iter_mut().zip(offsets_s) {
+            *o = self.forcing(t + dt);
+        }
+    }
+
+    /// [`rhs`](Self::rhs) with the forcing at `t` given (from [`forcing`](Self::forcing) or
+    /// [`forcings_after`](Self::forcings_after)); with `forcing == self.forcing(t)` it must give
+    /// exactly what `rhs` gives. Default: `rhs`, the forcing unused.
+    fn rhs_forced(&self, t: f64, _forcing: f64, y: &[f64; N], dydt: &mut [f64; N]) {
+        self.rhs(t, y, dydt)
+    }
+
     /// Number of event slots (`<= MAX_EVENTS`). Default: none.
     fn num_events(&self) -> usize {
         0
