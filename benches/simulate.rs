@@ -11,10 +11,16 @@
 //! rejected) as that period needs, with a fixed step: six stages, the fifth-order solution and
 //! the error norm, no step control, no events, no dense output. Their ratio is the overhead of
 //! everything around the method. `period/bare_dopri5_pi/<case>` adds the PI step-size factor
-//! (one `ln`, one `exp` per step, as any adaptive Dormand–Prince pays) to the bare loop. The
-//! set-up also prints the ratios from interleaved rounds (the fastest of 40 each), which a
-//! machine shared with other work disturbs far less than the separate criterion figures. Only `cargo bench -p compactor-benches --bench simulate -- period`
-//! runs that group.
+//! (one `ln`, one `exp` per step, as any adaptive Dormand–Prince pays) to the bare loop, without
+//! feeding it back. `period/bare_dopri5_adaptive/<case>` is the bare loop made adaptive as in
+//! Hairer's `dopri5`: the error accepts or rejects the step and the PI factor sets the next one.
+//! That is what separates a fixed-step loop from any adaptive one: each step waits for the
+//! previous step's error norm, `ln` and `exp` (latency on the critical path, not more work), so
+//! the processor can no longer run the next step's stages ahead. The set-up also prints the
+//! ratios from interleaved rounds (the fastest of 40 each), which a machine shared with other
+//! work disturbs far less than the separate criterion figures. Only `cargo bench -p
+//! compactor-benches --bench simulate -- period` runs that group (`-- period/none` only its
+//! set-up, the ratios).
 
 use std::hint::black_box;
 
@@ -146,6 +152,82 @@ fn bare_dopri5(
     err_sum
 }
 
+/// `n` step attempts of the bare *adaptive* Dormand–Prince 5(4) method from `(t, y)` with FSAL
+/// derivative `f` and first step `h`: the loop above, but each step's error decides acceptance
+/// and the PI factor sets the next step, as in Hairer's `dopri5` (no events, no dense output, no
+/// stop time). Unlike the fixed-step loop, each step here waits for the previous one's error
+/// norm, `ln` and `exp`: the latency that adaptivity puts on the critical path of any
+/// adaptive integrator. Returns the sum of the errors; `h` is left at the last proposal.
+fn bare_dopri5_adaptive(
+    sys: &PlateModel,
+    t: &mut f64,
+    y: &mut State,
+    f: &mut State,
+    h: &mut f64,
+    n: usize,
+) -> f64 {
+    const N: usize = STATE_LEN;
+    let atol: State = sys.scale().map(|s| 1e-8 * s);
+    let rtol = 1e-8;
+    let mut ln_err_old = (1e-4f64).ln();
+    let mut k = [[0.0; N]; 6];
+    let mut ys = [0.0; N];
+    let mut y_new = [0.0; N];
+    let mut f_new = [0.0; N];
+    let mut err_sum = 0.0;
+    for _ in 0..n {
+        let hh = *h;
+        let k1 = *f;
+        let [k2, k3, k4, k5, k6, _] = &mut k;
+        for i in 0..N {
+            ys[i] = y[i] + hh * (A21 * k1[i]);
+        }
+        sys.rhs(*t + C2 * hh, &ys, k2);
+        for i in 0..N {
+            ys[i] = y[i] + hh * (A31 * k1[i] + A32 * k2[i]);
+        }
+        sys.rhs(*t + C3 * hh, &ys, k3);
+        for i in 0..N {
+            ys[i] = y[i] + hh * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
+        }
+        sys.rhs(*t + C4 * hh, &ys, k4);
+        for i in 0..N {
+            ys[i] = y[i] + hh * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
+        }
+        sys.rhs(*t + C5 * hh, &ys, k5);
+        for i in 0..N {
+            ys[i] =
+                y[i] + hh * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
+        }
+        sys.rhs(*t + hh, &ys, k6);
+        for i in 0..N {
+            y_new[i] = y[i] + hh * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i]);
+        }
+        sys.rhs(*t + hh, &y_new, &mut f_new);
+        let mut s = 0.0;
+        for i in 0..N {
+            let e = hh
+                * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * f_new[i]);
+            let sk = atol[i] + rtol * y[i].abs().max(y_new[i].abs());
+            s += (e / sk) * (e / sk);
+        }
+        let err = (s / N as f64).sqrt();
+        err_sum += err;
+        if err <= 1.0 {
+            let ln_err = err.max(1e-300).ln();
+            let fac = ((0.17 * ln_err - 0.04 * ln_err_old).exp() / 0.9).clamp(0.1, 5.0);
+            ln_err_old = ln_err.max((1e-4f64).ln());
+            *t += hh;
+            *y = y_new;
+            *f = f_new;
+            *h = hh / fac;
+        } else {
+            *h = hh / (err.powf(0.2) / 0.9).min(10.0);
+        }
+    }
+    err_sum
+}
+
 /// One steady-state period of a real run against the bare loop for as many step attempts.
 fn period(c: &mut Criterion) {
     let mut g = c.benchmark_group("period");
@@ -180,7 +262,11 @@ fn period(c: &mut Criterion) {
         let h = p.exciter.period_s() / per_period as f64;
         let (mut t, mut y, mut f) = (0.0, y0, [0.0; STATE_LEN]);
         model.rhs(t, &y, &mut f);
-        let mut best = [f64::INFINITY; 3];
+        // The adaptive loop runs on from its own state with its own step size; per period it
+        // is given the simulation's number of attempts.
+        let (mut ta, mut ya, mut fa, mut ha) = (0.0, y0, [0.0; STATE_LEN], h);
+        model.rhs(ta, &ya, &mut fa);
+        let mut best = [f64::INFINITY; 4];
         for _ in 0..40 {
             let start = std::time::Instant::now();
             sim.run_periods(50, &mut ()).expect("run");
@@ -193,24 +279,56 @@ fn period(c: &mut Criterion) {
                 ));
                 best[j] = best[j].min(start.elapsed().as_secs_f64() / 50.0);
             }
+            if ta > 1000.0 * p.exciter.period_s() {
+                (ta, ya, ha) = (0.0, y0, h);
+                model.rhs(ta, &ya, &mut fa);
+            }
+            let start = std::time::Instant::now();
+            black_box(bare_dopri5_adaptive(
+                &model,
+                &mut ta,
+                &mut ya,
+                &mut fa,
+                &mut ha,
+                50 * per_period,
+            ));
+            best[3] = best[3].min(start.elapsed().as_secs_f64() / 50.0);
         }
         eprintln!(
             "period/{case}: fastest of 40 interleaved rounds, us per period: simulation {:.2}, \
-             bare loop {:.2} (ratio {:.2}), bare loop with the PI controller {:.2} (ratio {:.2})",
+             bare loop {:.2} (ratio {:.2}), bare loop with the PI controller {:.2} (ratio {:.2}), \
+             bare adaptive loop {:.2} (ratio {:.2})",
             best[0] * 1e6,
             best[1] * 1e6,
             best[0] / best[1],
             best[2] * 1e6,
-            best[0] / best[2]
+            best[0] / best[2],
+            best[3] * 1e6,
+            best[0] / best[3]
         );
+        // Criterion runs a million periods or more: each side starts again now and then, so
+        // that the clock stays where a map's cells run (below 2,000 periods; an hour of
+        // simulated time would make an ulp of t larger than the event tolerance, and sin's
+        // argument ten thousand times larger).
+        let steady = sim.clone();
         g.bench_function(format!("simulation/{case}"), |b| {
             b.iter(|| {
+                if sim.t_s() > steady.t_s() + 1000.0 * p.exciter.period_s() {
+                    sim = steady.clone();
+                }
                 sim.run_periods(1, &mut ()).expect("period");
                 black_box(sim.t_s())
             })
         });
+        let restart = |t: &mut f64, y: &mut State, f: &mut State| {
+            if *t > 1000.0 * p.exciter.period_s() {
+                (*t, *y) = (0.0, y0);
+                model.rhs(*t, y, f);
+            }
+        };
         g.bench_function(format!("bare_dopri5/{case}"), |b| {
             b.iter(|| {
+                restart(&mut t, &mut y, &mut f);
                 black_box(bare_dopri5(
                     &model, &mut t, &mut y, &mut f, h, per_period, false,
                 ))
@@ -218,8 +336,20 @@ fn period(c: &mut Criterion) {
         });
         g.bench_function(format!("bare_dopri5_pi/{case}"), |b| {
             b.iter(|| {
+                restart(&mut t, &mut y, &mut f);
                 black_box(bare_dopri5(
                     &model, &mut t, &mut y, &mut f, h, per_period, true,
+                ))
+            })
+        });
+        g.bench_function(format!("bare_dopri5_adaptive/{case}"), |b| {
+            b.iter(|| {
+                if ta > 1000.0 * p.exciter.period_s() {
+                    ha = h;
+                }
+                restart(&mut ta, &mut ya, &mut fa);
+                black_box(bare_dopri5_adaptive(
+                    &model, &mut ta, &mut ya, &mut fa, &mut ha, per_period,
                 ))
             })
         });
