@@ -551,6 +551,42 @@ fn mode_cell(c: Option<&Classification>) -> CategoryCell {
     }
 }
 
+/// Is `name` one of the files a map's output set writes ([`write_outputs_with`]): `map.csv`,
+/// `map.json`, `map.html`, `boundaries.csv`, or a picture `modes`, `peak_force` or
+/// `hysteresis` with the map's own tags (`-up`, `-down`, `-boundaries`, `-k2`, `-x0-3`), as
+/// `.png` or `.svg`? Journals and anything else in the directory are not.
+///
+/// `compactor map` and `compactor merge` retire such files of an earlier map that they do not
+/// write again ([`crate::output::OutputSet::commit_replacing`]), so an output directory holds
+/// one map, not a mix of two.
+///
+/// ```
+/// use compactor_cli::mapfiles::is_map_file;
+/// assert!(is_map_file("boundaries.csv") && is_map_file("modes-boundaries-k3.svg"));
+/// assert!(is_map_file("peak_force-up-x0-2.png") && is_map_file("hysteresis.png"));
+/// assert!(!is_map_file("journal.jsonl") && !is_map_file("modes-mine.png") && !is_map_file("notes.csv"));
+/// ```
+pub fn is_map_file(name: &str) -> bool {
+    if matches!(name, "map.csv" | "map.json" | "map.html" | "boundaries.csv") {
+        return true;
+    }
+    let Some(stem) = name
+        .strip_suffix(".png")
+        .or_else(|| name.strip_suffix(".svg"))
+    else {
+        return false;
+    };
+    let mut parts = stem.split('-');
+    let tagged = |p: &str| {
+        let digits = |d: &str| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit());
+        matches!(p, "up" | "down" | "none" | "boundaries")
+            || digits(p)
+            || p.strip_prefix('k').is_some_and(digits)
+            || p.strip_prefix('x').is_some_and(digits)
+    };
+    matches!(parts.next(), Some("modes" | "peak_force" | "hysteresis")) && parts.all(tagged)
+}
+
 /// The bytes of `boundaries.csv`: one row per refined boundary, with the lower cell's
 /// coordinates (every axis) and the refined first-axis location.
 pub fn boundaries_csv(

@@ -227,6 +227,19 @@ impl OutputSet {
     /// Moves every staged file into the target, in writing order; returns their final paths.
     /// On error nothing of the set is in place and the files it would have replaced are back.
     pub fn commit(self) -> anyhow::Result<Vec<PathBuf>> {
+        Ok(self.commit_replacing(|_| false)?.0)
+    }
+
+    /// As [`commit`](Self::commit), and the files of the target that an earlier run of the same
+    /// command wrote but this set does not (`is_ours(name)`, not written now) leave with the
+    /// commit: a map made without `--boundaries` after one with them does not leave the old
+    /// `boundaries.csv` beside its new `map.json`. They are moved aside first and deleted with
+    /// the stage, or put back if the commit fails. Returns the written paths and the retired
+    /// names (sorted). Only regular files directly in the target are looked at.
+    pub fn commit_replacing(
+        self,
+        is_ours: impl Fn(&str) -> bool,
+    ) -> anyhow::Result<(Vec<PathBuf>, Vec<String>)> {
         let log = self.stage.stage.clone().unwrap_or_default();
         let names = log
             .written
@@ -234,9 +247,34 @@ impl OutputSet {
             .unwrap_or_else(|e| e.into_inner())
             .clone();
         let prev = self.stage.join(".previous");
-        let mut moved: Vec<(&str, bool)> = Vec::new();
+        let mut stale: Vec<String> = fs::read_dir(self.target.path())
+            .into_iter()
+            .flatten()
+            .flatten()
+            .filter(|e| e.file_type().is_ok_and(|t| t.is_file()))
+            .filter_map(|e| e.file_name().into_string().ok())
+            .filter(|n| is_ours(n) && !names.contains(n))
+            .collect();
+        stale.sort();
+        let mut retired: Vec<&str> = Vec::new();
         let mut result = Ok(());
-        for name in &names {
+        for name in &stale {
+            let step = fs::create_dir_all(&prev)
+                .and_then(|()| fs::rename(self.target.join(name), prev.join(name)));
+            match step {
+                Ok(()) => retired.push(name),
+                Err(e) => {
+                    result = Err(anyhow::Error::new(e).context(format!(
+                        "moving the earlier `{}` aside",
+                        self.target.join(name).display()
+                    )));
+                    break;
+                }
+            }
+        }
+        let mut moved: Vec<(&str, bool)> = Vec::new();
+        let to_move = if result.is_ok() { &names[..] } else { &[] };
+        for name in to_move {
             if log.fail_commit_after.is_some_and(|n| moved.len() >= n) {
                 result = Err(anyhow!("injected failure before moving `{name}`"));
                 break;
@@ -263,7 +301,8 @@ impl OutputSet {
             }
         }
         if let Err(e) = result {
-            // Undo in reverse: the new file back into the stage, the old one back in place.
+            // Undo in reverse: the new file back into the stage, the old one back in place,
+            // then the retired ones.
             for (name, had) in moved.iter().rev() {
                 let to = self.target.join(name);
                 let _ = fs::rename(&to, self.stage.join(name));
@@ -271,13 +310,16 @@ impl OutputSet {
                     let _ = fs::rename(prev.join(name), &to);
                 }
             }
+            for name in retired.iter().rev() {
+                let _ = fs::rename(prev.join(name), self.target.join(name));
+            }
             return Err(e.context(format!(
                 "writing the files into `{}` (none of them was changed)",
                 self.target.path().display()
             )));
         }
         sync_parent(&self.target.join("x"));
-        Ok(names.iter().map(|n| self.target.join(n)).collect())
+        Ok((names.iter().map(|n| self.target.join(n)).collect(), stale))
     }
 }
 
@@ -604,6 +646,39 @@ mod tests {
         assert_eq!(names(&dir), ["a.csv", "b.csv", "journal.jsonl"]);
         assert_eq!(fs::read(dir.join("a.csv")).unwrap(), b"new a");
         assert_eq!(fs::read(dir.join("journal.jsonl")).unwrap(), b"kept");
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// A set that retires an earlier run's files: they go with a good commit, come back with a
+    /// failed one, and files that are not the command's (`is_ours` false) are never touched.
+    #[test]
+    fn an_earlier_runs_files_that_a_set_does_not_write_leave_with_its_commit() {
+        let dir = tmp_dir("retire");
+        let out = OutputDir::create(&dir).unwrap();
+        for name in ["a.csv", "old.csv", "older.csv", "notes.txt"] {
+            out.write_bytes(name, b"before").unwrap();
+        }
+        let ours = |n: &str| n.ends_with(".csv");
+
+        // A rename fails midway: the retired files are back, the replaced one is the old one.
+        let set = failing_set(&dir, None, Some(1));
+        set.dir().write_bytes("a.csv", b"new a").unwrap();
+        set.dir().write_bytes("b.csv", b"new b").unwrap();
+        let e = set.commit_replacing(ours).unwrap_err();
+        assert!(
+            format!("{e:#}").contains("none of them was changed"),
+            "{e:#}"
+        );
+        assert_eq!(names(&dir), ["a.csv", "notes.txt", "old.csv", "older.csv"]);
+        assert_eq!(fs::read(dir.join("old.csv")).unwrap(), b"before");
+
+        let set = OutputSet::begin(&dir).unwrap();
+        set.dir().write_bytes("a.csv", b"new a").unwrap();
+        let (files, retired) = set.commit_replacing(ours).unwrap();
+        assert_eq!(files, [dir.join("a.csv")]);
+        assert_eq!(retired, ["old.csv", "older.csv"]);
+        assert_eq!(names(&dir), ["a.csv", "notes.txt"]);
+        assert_eq!(fs::read(dir.join("a.csv")).unwrap(), b"new a");
         fs::remove_dir_all(&dir).unwrap();
     }
 

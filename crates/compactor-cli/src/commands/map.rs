@@ -874,10 +874,10 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
     };
     let written = OutputSet::begin(out.path()).and_then(|set| {
         let summary = mapfiles::write_outputs_with(set.dir(), id, &cells, &info, &opts)?;
-        let files = set.commit()?;
-        Ok((summary, files))
+        let (files, retired) = set.commit_replacing(mapfiles::is_map_file)?;
+        Ok((summary, files, retired))
     });
-    let (summary, files) = match (written, journal_result) {
+    let (summary, files, retired) = match (written, journal_result) {
         (Ok(w), Ok(())) => w,
         (Ok(w), Err(e)) => {
             ctx.warn(format!(
@@ -889,6 +889,7 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
         (Err(e), Err(j)) => return Err(e.context(format!("{j:#}"))),
     };
     report(ctx, id, &summary, &info, target_count);
+    note_retired(ctx, out.path(), &retired);
     let with = if boundaries.is_some() {
         ", boundaries.csv"
     } else {
@@ -910,6 +911,20 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// Says which files of an earlier map in `dir` the new one took away (it did not write them:
+/// `boundaries.csv` after a run without `--boundaries`, the slices of another grid).
+pub(crate) fn note_retired(ctx: &mut Context, dir: &Path, retired: &[String]) {
+    if !retired.is_empty() {
+        ctx.note(format!(
+            "removed {} file{} of an earlier map in {} that this one does not write: {}",
+            retired.len(),
+            if retired.len() == 1 { "" } else { "s" },
+            dir.display(),
+            retired.join(", ")
+        ));
+    }
 }
 
 /// The map's label changes along its first axis, refined ([`compactor_core::boundaries`]) on

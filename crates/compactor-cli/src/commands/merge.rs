@@ -312,9 +312,10 @@ pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
     };
     let summary = mapfiles::write_outputs_with(set.dir(), &id, &cells, &info, &opts)?;
     let out = set.path().to_path_buf();
-    let files = set.commit()?;
+    let (files, retired) = set.commit_replacing(mapfiles::is_map_file)?;
     let total = cells.len();
     super::map::report(ctx, &id, &summary, &info, total);
+    super::map::note_retired(ctx, &out, &retired);
     if args.partial {
         ctx.note(format!(
             "partial: {} of {} cells computed, {} not computed yet (drawn as \"not computed\"; \

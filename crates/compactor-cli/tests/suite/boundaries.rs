@@ -352,3 +352,48 @@ fn merge_boundaries_refuses_a_changed_scenario_and_sweeps() {
     assert!(out.join("boundaries.csv").is_file());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A map made again without `--boundaries` in the directory of one made with them takes the old
+/// boundary files away (they would describe the earlier run beside the new `map.json`), says so,
+/// and leaves what is not a map file (the journal, a user's notes, a picture of their own).
+#[test]
+fn a_map_without_boundaries_removes_the_boundary_files_of_an_earlier_one() {
+    let dir = tmp_dir("stale");
+    let mut args = SMALL.to_vec();
+    args.extend(["--boundaries", "--quiet", "--out", s(&dir)]);
+    ok_or_warn(&compactor(&args));
+    for f in BOUNDARY_FILES {
+        assert!(dir.join(f).is_file(), "{f}");
+    }
+    let before = read(dir.join("map.csv"));
+    for own in ["notes.txt", "modes-mine.png"] {
+        std::fs::write(dir.join(own), b"mine").unwrap();
+    }
+    let mut args = SMALL.to_vec();
+    args.extend(["--out", s(&dir)]);
+    let o = compactor(&args);
+    ok_or_warn(&o);
+    let e = stderr(&o);
+    assert!(
+        e.contains("removed 3 files of an earlier map")
+            && e.contains("boundaries.csv, modes-boundaries.png, modes-boundaries.svg"),
+        "{e}"
+    );
+    for f in BOUNDARY_FILES {
+        assert!(!dir.join(f).exists(), "{f} left behind");
+    }
+    assert!(listed_files(&dir)
+        .iter()
+        .all(|l| !BOUNDARY_FILES.contains(&l.as_str())));
+    for keep in [
+        "notes.txt",
+        "modes-mine.png",
+        "journal.jsonl",
+        "map.json",
+        "modes.png",
+    ] {
+        assert!(dir.join(keep).is_file(), "{keep} is gone");
+    }
+    assert_eq!(read(dir.join("map.csv")), before);
+    let _ = std::fs::remove_dir_all(&dir);
+}
