@@ -551,20 +551,20 @@ fn mode_cell(c: Option<&Classification>) -> CategoryCell {
     }
 }
 
-/// Is `name` one of the files a map's output set writes ([`write_outputs_with`]): `map.csv`,
-/// `map.json`, `map.html`, `boundaries.csv`, or a picture `modes`, `peak_force` or
-/// `hysteresis` with the map's own tags (`-up`, `-down`, `-boundaries`, `-k2`, `-x0-3`), as
-/// `.png` or `.svg`? Journals and anything else in the directory are not.
-///
-/// `compactor map` and `compactor merge` retire such files of an earlier map that they do not
-/// write again ([`crate::output::OutputSet::commit_replacing`]), so an output directory holds
-/// one map, not a mix of two.
+/// Is `name` one of the names a map's output set can write ([`write_outputs_with`]):
+/// `map.csv`, `map.json`, `map.html`, `boundaries.csv`, or a picture `modes`, `modes-up`,
+/// `modes-down`, `peak_force`, `peak_force-up`, `peak_force-down`, `hysteresis` or
+/// `modes-boundaries`, followed by the map's slice tags (`-k<i>`, `-x<j>-<i>`), as `.png` or
+/// `.svg`? Nothing else: not a journal, not `modes-1.png` or `peak_force-20261218.svg`.
 ///
 /// ```
 /// use compactor_cli::mapfiles::is_map_file;
 /// assert!(is_map_file("boundaries.csv") && is_map_file("modes-boundaries-k3.svg"));
-/// assert!(is_map_file("peak_force-up-x0-2.png") && is_map_file("hysteresis.png"));
-/// assert!(!is_map_file("journal.jsonl") && !is_map_file("modes-mine.png") && !is_map_file("notes.csv"));
+/// assert!(is_map_file("peak_force-up-x0-2.png") && is_map_file("hysteresis-k1-x1-0.png"));
+/// for other in ["journal.jsonl", "modes-mine.png", "modes-1.png", "peak_force-20261218.svg",
+///               "modes-up-up.png", "hysteresis-up.png", "modes-x12.png", "notes.csv"] {
+///     assert!(!is_map_file(other), "{other}");
+/// }
 /// ```
 pub fn is_map_file(name: &str) -> bool {
     if matches!(name, "map.csv" | "map.json" | "map.html" | "boundaries.csv") {
@@ -576,15 +576,65 @@ pub fn is_map_file(name: &str) -> bool {
     else {
         return false;
     };
-    let mut parts = stem.split('-');
-    let tagged = |p: &str| {
-        let digits = |d: &str| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit());
-        matches!(p, "up" | "down" | "none" | "boundaries")
-            || digits(p)
-            || p.strip_prefix('k').is_some_and(digits)
-            || p.strip_prefix('x').is_some_and(digits)
+    const PICTURES: [&str; 8] = [
+        "modes-boundaries",
+        "modes-up",
+        "modes-down",
+        "modes",
+        "peak_force-up",
+        "peak_force-down",
+        "peak_force",
+        "hysteresis",
+    ];
+    let digits = |d: &str| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit());
+    PICTURES.iter().any(|base| {
+        let rest = match stem.strip_prefix(base) {
+            Some("") => return true,
+            Some(rest) => rest,
+            None => return false,
+        };
+        // Slice tags, any number of them: -k<i>, or -x<j>-<i>.
+        let Some(rest) = rest.strip_prefix('-') else {
+            return false;
+        };
+        let mut tokens = rest.split('-');
+        while let Some(t) = tokens.next() {
+            let ok = if let Some(i) = t.strip_prefix('k') {
+                digits(i)
+            } else if let Some(j) = t.strip_prefix('x') {
+                digits(j) && tokens.next().is_some_and(digits)
+            } else {
+                false
+            };
+            if !ok {
+                return false;
+            }
+        }
+        true
+    })
+}
+
+/// The files an earlier map in `dir` wrote, as its `map.json` lists them (`files`), that are a
+/// map's names ([`is_map_file`]); empty without a readable `map.json`. What a new map in `dir`
+/// does not write again of these is retired with its commit
+/// ([`crate::output::OutputSet::commit_replacing`]): a run without `--boundaries` after one with
+/// them leaves no `boundaries.csv` that describes the earlier run. Only these: a file that no map
+/// of ours listed is never touched.
+pub fn earlier_map_files(dir: &std::path::Path) -> Vec<String> {
+    let Ok(bytes) = std::fs::read(dir.join("map.json")) else {
+        return Vec::new();
     };
-    matches!(parts.next(), Some("modes" | "peak_force" | "hysteresis")) && parts.all(tagged)
+    let Ok(doc) = serde_json::from_slice::<serde_json::Value>(&bytes) else {
+        return Vec::new();
+    };
+    doc["files"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter_map(|f| f.as_str())
+        .filter(|f| is_map_file(f))
+        .map(str::to_string)
+        .collect()
 }
 
 /// The bytes of `boundaries.csv`: one row per refined boundary, with the lower cell's

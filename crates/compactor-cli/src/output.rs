@@ -50,6 +50,8 @@ struct StageLog {
     fail_after: Option<usize>,
     /// Renames that succeed in [`OutputSet::commit`] before an injected failure (unit tests).
     fail_commit_after: Option<usize>,
+    /// Files retired by [`OutputSet::commit_replacing`] before an injected failure (unit tests).
+    fail_retire_after: Option<usize>,
 }
 
 /// Test hook: with `COMPACTOR_FAIL_AFTER_WRITES=N` in the environment, the file after the first
@@ -227,18 +229,22 @@ impl OutputSet {
     /// Moves every staged file into the target, in writing order; returns their final paths.
     /// On error nothing of the set is in place and the files it would have replaced are back.
     pub fn commit(self) -> anyhow::Result<Vec<PathBuf>> {
-        Ok(self.commit_replacing(|_| false)?.0)
+        Ok(self.commit_replacing(&[])?.0)
     }
 
-    /// As [`commit`](Self::commit), and the files of the target that an earlier run of the same
-    /// command wrote but this set does not (`is_ours(name)`, not written now) leave with the
-    /// commit: a map made without `--boundaries` after one with them does not leave the old
-    /// `boundaries.csv` beside its new `map.json`. They are moved aside first and deleted with
-    /// the stage, or put back if the commit fails. Returns the written paths and the retired
-    /// names (sorted). Only regular files directly in the target are looked at.
+    /// As [`commit`](Self::commit), and the files named in `earlier` (what an earlier run of the
+    /// same command wrote into the target, as it recorded) that this set does not write leave
+    /// with the commit: a map made without `--boundaries` after one with them does not leave the
+    /// old `boundaries.csv` beside its new `map.json`. They are moved aside first and deleted
+    /// with the stage, or put back if the commit fails. Returns the written paths and the
+    /// retired names (sorted). Only regular files directly in the target are retired.
+    ///
+    /// Should putting a file back fail after a failed commit (the disk gone read-only midway),
+    /// the files that could not be put back are kept in `DIR/.compactor-recovered-PID-N`, which
+    /// the error names, instead of being deleted with the stage.
     pub fn commit_replacing(
         self,
-        is_ours: impl Fn(&str) -> bool,
+        earlier: &[String],
     ) -> anyhow::Result<(Vec<PathBuf>, Vec<String>)> {
         let log = self.stage.stage.clone().unwrap_or_default();
         let names = log
@@ -247,18 +253,26 @@ impl OutputSet {
             .unwrap_or_else(|e| e.into_inner())
             .clone();
         let prev = self.stage.join(".previous");
-        let mut stale: Vec<String> = fs::read_dir(self.target.path())
-            .into_iter()
-            .flatten()
-            .flatten()
-            .filter(|e| e.file_type().is_ok_and(|t| t.is_file()))
-            .filter_map(|e| e.file_name().into_string().ok())
-            .filter(|n| is_ours(n) && !names.contains(n))
+        let mut stale: Vec<String> = earlier
+            .iter()
+            .filter(|n| !names.contains(n) && !n.contains('/') && !n.starts_with('.'))
+            .filter(|n| {
+                self.target
+                    .join(n)
+                    .symlink_metadata()
+                    .is_ok_and(|m| m.file_type().is_file())
+            })
+            .cloned()
             .collect();
         stale.sort();
+        stale.dedup();
         let mut retired: Vec<&str> = Vec::new();
         let mut result = Ok(());
         for name in &stale {
+            if log.fail_retire_after.is_some_and(|n| retired.len() >= n) {
+                result = Err(anyhow!("injected failure before moving `{name}` aside"));
+                break;
+            }
             let step = fs::create_dir_all(&prev)
                 .and_then(|()| fs::rename(self.target.join(name), prev.join(name)));
             match step {
@@ -302,16 +316,45 @@ impl OutputSet {
         }
         if let Err(e) = result {
             // Undo in reverse: the new file back into the stage, the old one back in place,
-            // then the retired ones.
+            // then the retired ones. Whatever cannot be put back is kept, not deleted.
+            let mut lost = Vec::new();
             for (name, had) in moved.iter().rev() {
                 let to = self.target.join(name);
                 let _ = fs::rename(&to, self.stage.join(name));
-                if *had {
-                    let _ = fs::rename(prev.join(name), &to);
+                if *had && fs::rename(prev.join(name), &to).is_err() {
+                    lost.push(*name);
                 }
             }
             for name in retired.iter().rev() {
-                let _ = fs::rename(prev.join(name), self.target.join(name));
+                if fs::rename(prev.join(name), self.target.join(name)).is_err() {
+                    lost.push(*name);
+                }
+            }
+            if !lost.is_empty() {
+                // `.compactor-stage-PID-N` -> `.compactor-recovered-PID-N`
+                let stage_name = self.stage.path().file_name().and_then(|n| n.to_str());
+                let keep = self
+                    .target
+                    .join(&stage_name.unwrap_or(".compactor-stage").replacen(
+                        "-stage",
+                        "-recovered",
+                        1,
+                    ));
+                let kept = fs::rename(&prev, &keep).is_ok();
+                return Err(e.context(format!(
+                    "writing the files into `{}`: the earlier {} could not be put back{}",
+                    self.target.path().display(),
+                    lost.join(", "),
+                    if kept {
+                        format!(
+                            " and {} kept in `{}`",
+                            if lost.len() == 1 { "is" } else { "are" },
+                            keep.display()
+                        )
+                    } else {
+                        String::new()
+                    }
+                )));
             }
             return Err(e.context(format!(
                 "writing the files into `{}` (none of them was changed)",
@@ -650,7 +693,8 @@ mod tests {
     }
 
     /// A set that retires an earlier run's files: they go with a good commit, come back with a
-    /// failed one, and files that are not the command's (`is_ours` false) are never touched.
+    /// failed one (a failure while moving them aside, or while moving the new files in), and a
+    /// file the earlier run did not record is never touched.
     #[test]
     fn an_earlier_runs_files_that_a_set_does_not_write_leave_with_its_commit() {
         let dir = tmp_dir("retire");
@@ -658,13 +702,32 @@ mod tests {
         for name in ["a.csv", "old.csv", "older.csv", "notes.txt"] {
             out.write_bytes(name, b"before").unwrap();
         }
-        let ours = |n: &str| n.ends_with(".csv");
+        // What an earlier run recorded: notes.txt is not among it.
+        let ours: Vec<String> = ["a.csv", "old.csv", "older.csv", "gone.csv"]
+            .map(String::from)
+            .to_vec();
+
+        // The second retirement fails: the first is put back, nothing else moved.
+        let mut set = OutputSet::begin(&dir).unwrap();
+        set.stage.stage = Some(Arc::new(StageLog {
+            target: dir.to_path_buf(),
+            fail_retire_after: Some(1),
+            ..StageLog::default()
+        }));
+        set.dir().write_bytes("a.csv", b"new a").unwrap();
+        let e = set.commit_replacing(&ours).unwrap_err();
+        assert!(
+            format!("{e:#}").contains("none of them was changed"),
+            "{e:#}"
+        );
+        assert_eq!(names(&dir), ["a.csv", "notes.txt", "old.csv", "older.csv"]);
+        assert_eq!(fs::read(dir.join("a.csv")).unwrap(), b"before");
 
         // A rename fails midway: the retired files are back, the replaced one is the old one.
         let set = failing_set(&dir, None, Some(1));
         set.dir().write_bytes("a.csv", b"new a").unwrap();
         set.dir().write_bytes("b.csv", b"new b").unwrap();
-        let e = set.commit_replacing(ours).unwrap_err();
+        let e = set.commit_replacing(&ours).unwrap_err();
         assert!(
             format!("{e:#}").contains("none of them was changed"),
             "{e:#}"
@@ -674,7 +737,7 @@ mod tests {
 
         let set = OutputSet::begin(&dir).unwrap();
         set.dir().write_bytes("a.csv", b"new a").unwrap();
-        let (files, retired) = set.commit_replacing(ours).unwrap();
+        let (files, retired) = set.commit_replacing(&ours).unwrap();
         assert_eq!(files, [dir.join("a.csv")]);
         assert_eq!(retired, ["old.csv", "older.csv"]);
         assert_eq!(names(&dir), ["a.csv", "notes.txt"]);

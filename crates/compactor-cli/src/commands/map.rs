@@ -872,9 +872,15 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
         boundaries: boundaries.as_deref(),
         ..mapfiles::FileOptions::default()
     };
+    // What an earlier map here wrote and this one will not (with --csv elsewhere, its map.csv
+    // stays: the new table may be going to that very file).
+    let mut earlier = mapfiles::earlier_map_files(out.path());
+    if args.csv.is_some() {
+        earlier.retain(|f| f != "map.csv");
+    }
     let written = OutputSet::begin(out.path()).and_then(|set| {
         let summary = mapfiles::write_outputs_with(set.dir(), id, &cells, &info, &opts)?;
-        let (files, retired) = set.commit_replacing(mapfiles::is_map_file)?;
+        let (files, retired) = set.commit_replacing(&earlier)?;
         Ok((summary, files, retired))
     });
     let (summary, files, retired) = match (written, journal_result) {

@@ -298,6 +298,7 @@ pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let out_path = args.out.clone().unwrap_or_else(|| {
         PathBuf::from(format!("runs/map-{}", path_component(&id.scenario.name)))
     });
+    let earlier = mapfiles::earlier_map_files(&out_path);
     let set = OutputSet::begin(&out_path)?;
     let info = RunInfo {
         wall_time_s: start.elapsed().as_secs_f64(),
@@ -312,7 +313,7 @@ pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
     };
     let summary = mapfiles::write_outputs_with(set.dir(), &id, &cells, &info, &opts)?;
     let out = set.path().to_path_buf();
-    let (files, retired) = set.commit_replacing(mapfiles::is_map_file)?;
+    let (files, retired) = set.commit_replacing(&earlier)?;
     let total = cells.len();
     super::map::report(ctx, &id, &summary, &info, total);
     super::map::note_retired(ctx, &out, &retired);

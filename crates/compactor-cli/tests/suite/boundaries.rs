@@ -355,10 +355,21 @@ fn merge_boundaries_refuses_a_changed_scenario_and_sweeps() {
 
 /// A map made again without `--boundaries` in the directory of one made with them takes the old
 /// boundary files away (they would describe the earlier run beside the new `map.json`), says so,
-/// and leaves what is not a map file (the journal, a user's notes, a picture of their own).
+/// and leaves what the earlier map did not write (the journal, a user's notes, their copies of
+/// its pictures). In a directory without a map, a file of the same name as one of ours is the
+/// user's: it stays.
 #[test]
 fn a_map_without_boundaries_removes_the_boundary_files_of_an_earlier_one() {
     let dir = tmp_dir("stale");
+    let fresh = dir.join("fresh");
+    std::fs::create_dir_all(&fresh).unwrap();
+    std::fs::write(fresh.join("boundaries.csv"), b"my own").unwrap();
+    let mut args = SMALL.to_vec();
+    args.extend(["--quiet", "--out", s(&fresh)]);
+    ok_or_warn(&compactor(&args));
+    assert_eq!(read(fresh.join("boundaries.csv")), b"my own");
+
+    let dir = dir.join("again");
     let mut args = SMALL.to_vec();
     args.extend(["--boundaries", "--quiet", "--out", s(&dir)]);
     ok_or_warn(&compactor(&args));
@@ -366,7 +377,7 @@ fn a_map_without_boundaries_removes_the_boundary_files_of_an_earlier_one() {
         assert!(dir.join(f).is_file(), "{f}");
     }
     let before = read(dir.join("map.csv"));
-    for own in ["notes.txt", "modes-mine.png"] {
+    for own in ["notes.txt", "modes-mine.png", "modes-1.png"] {
         std::fs::write(dir.join(own), b"mine").unwrap();
     }
     let mut args = SMALL.to_vec();
@@ -388,6 +399,7 @@ fn a_map_without_boundaries_removes_the_boundary_files_of_an_earlier_one() {
     for keep in [
         "notes.txt",
         "modes-mine.png",
+        "modes-1.png",
         "journal.jsonl",
         "map.json",
         "modes.png",
@@ -395,5 +407,13 @@ fn a_map_without_boundaries_removes_the_boundary_files_of_an_earlier_one() {
         assert!(dir.join(keep).is_file(), "{keep} is gone");
     }
     assert_eq!(read(dir.join("map.csv")), before);
-    let _ = std::fs::remove_dir_all(&dir);
+    // With the table sent elsewhere (`--csv FILE`, or `--csv -` redirected into DIR/map.csv),
+    // the directory's map.csv is not taken away.
+    let elsewhere = dir.parent().unwrap().join("elsewhere.csv");
+    let mut args = SMALL.to_vec();
+    args.extend(["--quiet", "--out", s(&dir), "--csv", s(&elsewhere)]);
+    ok_or_warn(&compactor(&args));
+    assert_eq!(read(dir.join("map.csv")), before);
+    assert_eq!(read(&elsewhere), before);
+    let _ = std::fs::remove_dir_all(dir.parent().unwrap());
 }
