@@ -400,8 +400,10 @@ impl System<STATE_LEN> for PlateModel {
     }
 
     /// `F_ex` at `t + dt` by angle addition from one `sin_cos` at `t` and the small angles
-    /// `θ dt` (their series), which are within two ulp of the amplitude of the direct `sin`; a
-    /// step longer than `SMALL_ANGLE_MAX_RAD` of exciter angle takes `sin` at each instant.
+    /// `θ dt` (their series): within a few ulp of the amplitude of `sin(θ0 + θ dt)` from the
+    /// start angle `θ0` (the direct `sin` of `θ (t + dt) + φ0` differs from it by the rounding of
+    /// its argument, which grows with `t`). An instant whose `θ dt` exceeds
+    /// `SMALL_ANGLE_MAX_RAD` takes the direct `sin`.
     #[inline]
     fn forcings_after<const K: usize>(&self, t: f64, offsets_s: &[f64; K], out: &mut [f64; K])
     where

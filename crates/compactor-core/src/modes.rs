@@ -169,8 +169,10 @@ pub struct ClassifyOptions {
     /// An exponent within `lyapunov_sigmas` errors of 0 counts as zero (a torus) when its error
     /// is at most this, 1/s (and the window stops growing). Default 0.1.
     pub lyapunov_zero_per_s: f64,
-    /// While the exponent is neither positive, zero nor negative beyond its error, its window
-    /// grows by `lyapunov_periods` up to this many periods. Default 20000.
+    /// While the exponent is neither positive, zero nor negative beyond its error (and, where the
+    /// stroboscopic points lie on a closed curve, while it is positive beyond `lyapunov_sigmas`
+    /// errors but not one more), its window grows by `lyapunov_periods` up to this many periods.
+    /// Default 20000.
     pub lyapunov_max_periods: u64,
     /// After this many periods without a near recurrence, a clearly positive exponent (beyond
     /// `lyapunov_sigmas + 1` errors over `lyapunov_periods`) labels the cell chaotic without
@@ -830,13 +832,22 @@ fn classify_inner(
                 Some(e) if curve.is_some() => (
                     Mode::QuasiPeriodic,
                     format!(
-                        "no orbit up to period {}; the stroboscopic points lie on a closed curve (thickness {:.1e} of its size, largest gap {:.2} rad over {} periods): a torus; Lyapunov exponent {:.3} ± {:.3} 1/s is not positive beyond its error",
+                        "no orbit up to period {}; the stroboscopic points lie on a closed curve (thickness {:.1e} of its size, largest gap {:.2} rad over {} periods): a torus; Lyapunov exponent {:.3} ± {:.3} 1/s {}",
                         opts.p_max,
                         curve.unwrap().0,
                         curve.unwrap().1,
                         strobe_len,
                         e.per_s,
-                        e.error_per_s
+                        e.error_per_s,
+                        if e.is_positive(opts) {
+                            format!(
+                                "is positive beyond {} errors, not beyond the {} that a closed curve asks for",
+                                opts.lyapunov_sigmas,
+                                opts.lyapunov_sigmas + 1.0
+                            )
+                        } else {
+                            "is not positive beyond its error".to_string()
+                        }
                     ),
                 ),
                 Some(e) => (
@@ -1617,7 +1628,10 @@ pub fn lyapunov(
 /// `lyapunov_periods / LYAPUNOV_BLOCKS` periods, and the error is the standard deviation of the
 /// block exponents over the square root of their number. While the answer is not clear (neither
 /// positive nor zero beyond the error, see [`LyapunovEstimate::is_conclusive`]) the window grows
-/// by `lyapunov_periods` at a time, up to `lyapunov_max_periods`.
+/// by `lyapunov_periods` at a time, up to `lyapunov_max_periods`. (Inside the classifier, a
+/// closed curve of the stroboscopic points also keeps it growing while the exponent is positive
+/// beyond `lyapunov_sigmas` errors but not one more, and ends it once the exponent is not
+/// positive beyond them.)
 pub fn lyapunov_estimate(
     sim: &mut Simulation,
     scale: &[f64; SECTION_LEN],

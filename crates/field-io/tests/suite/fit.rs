@@ -13,6 +13,12 @@ use field_io::{csv::CsvReader, ForceOptions, Reader, Recording};
 use crate::common::csv_layout;
 
 fn fitted_within_five_per_cent(scenario: &str, m_a: f64, mode: Mode, starts: usize) {
+    fitted_from(scenario, m_a, mode, starts, 0.4);
+}
+
+/// As [`fitted_within_five_per_cent`], from a start `off` away (stiffnesses `1 + off` times the
+/// truth, damping `1 - off` times).
+fn fitted_from(scenario: &str, m_a: f64, mode: Mode, starts: usize, off: f64) {
     let s = Scenario::bundled_with_overrides(scenario, &[format!("m_a={m_a}")]).unwrap();
     let synth = synthesize_scenario(&s, 5.0, &SensorModel::daq()).unwrap();
     let mut bytes = Vec::new();
@@ -36,9 +42,9 @@ fn fitted_within_five_per_cent(scenario: &str, m_a: f64, mode: Mode, starts: usi
     );
     let truth = s.params.soil;
     let mut start = s.params;
-    start.soil.stiffness_n_per_m *= 1.4;
-    start.soil.damping_ns_per_m *= 0.6;
-    start.soil.plastic_stiffness_n_per_m = truth.plastic_stiffness_n_per_m.map(|k| k * 1.4);
+    start.soil.stiffness_n_per_m *= 1.0 + off;
+    start.soil.damping_ns_per_m *= 1.0 - off;
+    start.soil.plastic_stiffness_n_per_m = truth.plastic_stiffness_n_per_m.map(|k| k * (1.0 + off));
     let opts = FitOptions {
         starts,
         ..FitOptions::default()
@@ -49,7 +55,7 @@ fn fitted_within_five_per_cent(scenario: &str, m_a: f64, mode: Mode, starts: usi
         truth.damping_ns_per_m,
         truth.plastic_stiffness_n_per_m.unwrap(),
     ];
-    eprintln!("{scenario} m_a={m_a}: {}", r.verdict);
+    eprintln!("{scenario} m_a={m_a} from {off:+}: {}", r.verdict);
     for (e, w) in r.estimates.iter().zip(want) {
         let err = (e.value - w) / w;
         eprintln!(
@@ -77,6 +83,13 @@ fn fitted_within_five_per_cent(scenario: &str, m_a: f64, mode: Mode, starts: usi
 fn fit_recovers_the_soil_of_a_periodic_loss_of_contact_recording() {
     // One start, the given one 40 % off: Levenberg-Marquardt alone gets there.
     fitted_within_five_per_cent("frame3", 1000.0, Mode::PeriodicLossOfContact, 1);
+}
+
+/// One start, 20 % off, where the double jump's residual is smooth enough for
+/// Levenberg-Marquardt (the single-start path, without the spread starts' help).
+#[test]
+fn fit_recovers_the_soil_of_a_double_jump_recording_from_one_start_nearby() {
+    fitted_from("frame1", 250.0, Mode::DoubleJump, 1, 0.2);
 }
 
 #[test]
