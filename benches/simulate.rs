@@ -12,11 +12,15 @@
 //! the error norm, no step control, no events, no dense output. Their ratio is the overhead of
 //! everything around the method. `period/bare_dopri5_pi/<case>` adds the PI step-size factor
 //! (one `ln`, one `exp` per step, as any adaptive Dormand–Prince pays) to the bare loop, without
-//! feeding it back. `period/bare_dopri5_adaptive/<case>` is the bare loop made adaptive as in
-//! Hairer's `dopri5`: the error accepts or rejects the step and the PI factor sets the next one.
+//! feeding it back. `period/bare_dopri5_adaptive/<case>` is the bare loop made adaptive with
+//! Hairer's PI controller: the error accepts or rejects the step and the PI factor sets the next
+//! one (a rejected step retries as `Dopri5` does, `err^(-1/5)`, at most 10x shorter).
 //! That is what separates a fixed-step loop from any adaptive one: each step waits for the
 //! previous step's error norm, `ln` and `exp` (latency on the critical path, not more work), so
-//! the processor can no longer run the next step's stages ahead. The set-up also prints the
+//! the processor can no longer run the next step's stages ahead. The bare loops call the model's
+//! `rhs` at every stage (a sine each), as the issue's bare loop did, while the simulation shares
+//! the exciter's sine between its stages (docs/model.md section 8); the set-up also prints the
+//! fixed-step and the adaptive loop with that sharing, the like-for-like figures. The set-up also prints the
 //! ratios from interleaved rounds (the fastest of 40 each), which a machine shared with other
 //! work disturbs far less than the separate criterion figures. Only `cargo bench -p
 //! compactor-benches --bench simulate -- period` runs that group (`-- period/none` only its
@@ -81,11 +85,88 @@ fn kernels(c: &mut Criterion) {
     g.finish();
 }
 
+/// One bare Dormand–Prince 5(4) attempt of `h` from `(t, y)` with FSAL derivative `f`: the six
+/// stages, the fifth-order solution into `y_new` and its derivative into `f_new`; returns the
+/// error norm (RMS of the scaled embedded error, `atol` per component, `rtol` 1e-8). Each stage
+/// calls `rhs` (a sine per stage), as the issue's bare loop does; with `SHARED` the stages take
+/// the exciter force as `Dopri5` does (`forcings_after` for the four interior ones, one
+/// `forcing` for the last stage and FSAL).
+#[inline(always)]
+fn bare_attempt<const SHARED: bool>(
+    sys: &PlateModel,
+    (t, y, f): (f64, &State, &State),
+    h: f64,
+    atol: &State,
+    y_new: &mut State,
+    f_new: &mut State,
+) -> f64 {
+    const N: usize = STATE_LEN;
+    let rtol = 1e-8;
+    let k1 = *f;
+    let (mut k2, mut k3, mut k4, mut k5, mut k6, mut ys) =
+        ([0.0; N], [0.0; N], [0.0; N], [0.0; N], [0.0; N], [0.0; N]);
+    let mut u = [0.0; 4];
+    let mut u_end = 0.0;
+    if SHARED {
+        sys.forcings_after(t, &[C2 * h, C3 * h, C4 * h, C5 * h], &mut u);
+        u_end = sys.forcing(t + h);
+    }
+    let rhs = |ti: f64, ui: f64, ys: &State, d: &mut State| {
+        if SHARED {
+            sys.rhs_forced(ti, ui, ys, d)
+        } else {
+            sys.rhs(ti, ys, d)
+        }
+    };
+    for i in 0..N {
+        ys[i] = y[i] + h * (A21 * k1[i]);
+    }
+    rhs(t + C2 * h, u[0], &ys, &mut k2);
+    for i in 0..N {
+        ys[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
+    }
+    rhs(t + C3 * h, u[1], &ys, &mut k3);
+    for i in 0..N {
+        ys[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
+    }
+    rhs(t + C4 * h, u[2], &ys, &mut k4);
+    for i in 0..N {
+        ys[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
+    }
+    rhs(t + C5 * h, u[3], &ys, &mut k5);
+    for i in 0..N {
+        ys[i] = y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
+    }
+    rhs(t + h, u_end, &ys, &mut k6);
+    for i in 0..N {
+        y_new[i] = y[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i]);
+    }
+    rhs(t + h, u_end, y_new, f_new);
+    let mut s = 0.0;
+    for i in 0..N {
+        let e =
+            h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * f_new[i]);
+        let sk = atol[i] + rtol * y[i].abs().max(y_new[i].abs());
+        s += (e / sk) * (e / sk);
+    }
+    (s / N as f64).sqrt()
+}
+
+/// The PI factor of Hairer's `dopri5` (`beta` 0.04) from an accepted step's error and the log of
+/// the previous one's (floored at 1e-4), as one `ln` and one `exp`; updates `ln_err_old`.
+#[inline(always)]
+fn pi_factor(err: f64, ln_err_old: &mut f64) -> f64 {
+    let ln_err = err.max(1e-300).ln();
+    let fac = ((0.17 * ln_err - 0.04 * *ln_err_old).exp() / 0.9).clamp(0.1, 5.0);
+    *ln_err_old = ln_err.max((1e-4f64).ln());
+    fac
+}
+
 /// `n` fixed steps of `h` of the bare Dormand–Prince 5(4) method from `(t, y)` with FSAL
 /// derivative `f`; returns the sum of the error norms (so nothing is optimised away). With
 /// `controller`, each step also computes the PI step-size factor as `Dopri5` does (one `ln`, one
 /// `exp`), though `h` stays fixed so the step count is the one asked for.
-fn bare_dopri5(
+fn bare_dopri5<const SHARED: bool>(
     sys: &PlateModel,
     t: &mut f64,
     y: &mut State,
@@ -95,55 +176,14 @@ fn bare_dopri5(
     controller: bool,
 ) -> f64 {
     let mut ln_err_old = (1e-4f64).ln();
-    const N: usize = STATE_LEN;
     let atol: State = sys.scale().map(|s| 1e-8 * s);
-    let rtol = 1e-8;
-    let mut k = [[0.0; N]; 6];
-    let mut ys = [0.0; N];
-    let mut y_new = [0.0; N];
-    let mut f_new = [0.0; N];
+    let (mut y_new, mut f_new) = ([0.0; STATE_LEN], [0.0; STATE_LEN]);
     let mut err_sum = 0.0;
     for _ in 0..n {
-        let k1 = *f;
-        let [k2, k3, k4, k5, k6, _] = &mut k;
-        for i in 0..N {
-            ys[i] = y[i] + h * (A21 * k1[i]);
-        }
-        sys.rhs(*t + C2 * h, &ys, k2);
-        for i in 0..N {
-            ys[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
-        }
-        sys.rhs(*t + C3 * h, &ys, k3);
-        for i in 0..N {
-            ys[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
-        }
-        sys.rhs(*t + C4 * h, &ys, k4);
-        for i in 0..N {
-            ys[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
-        }
-        sys.rhs(*t + C5 * h, &ys, k5);
-        for i in 0..N {
-            ys[i] =
-                y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
-        }
-        sys.rhs(*t + h, &ys, k6);
-        for i in 0..N {
-            y_new[i] = y[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i]);
-        }
-        sys.rhs(*t + h, &y_new, &mut f_new);
-        let mut s = 0.0;
-        for i in 0..N {
-            let e = h
-                * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * f_new[i]);
-            let sk = atol[i] + rtol * y[i].abs().max(y_new[i].abs());
-            s += (e / sk) * (e / sk);
-        }
-        let err = (s / N as f64).sqrt();
+        let err = bare_attempt::<SHARED>(sys, (*t, y, f), h, &atol, &mut y_new, &mut f_new);
         err_sum += err;
         if controller {
-            let ln_err = err.max(1e-300).ln();
-            err_sum += ((0.17 * ln_err - 0.04 * ln_err_old).exp() / 0.9).clamp(0.1, 5.0);
-            ln_err_old = ln_err.max((1e-4f64).ln());
+            err_sum += pi_factor(err, &mut ln_err_old);
         }
         *t += h;
         *y = y_new;
@@ -154,11 +194,11 @@ fn bare_dopri5(
 
 /// `n` step attempts of the bare *adaptive* Dormand–Prince 5(4) method from `(t, y)` with FSAL
 /// derivative `f` and first step `h`: the loop above, but each step's error decides acceptance
-/// and the PI factor sets the next step, as in Hairer's `dopri5` (no events, no dense output, no
-/// stop time). Unlike the fixed-step loop, each step here waits for the previous one's error
+/// and the PI factor sets the next step, as `Dopri5` does (no events, no dense output, no stop
+/// time). Unlike the fixed-step loop, each step here waits for the previous one's error
 /// norm, `ln` and `exp`: the latency that adaptivity puts on the critical path of any
 /// adaptive integrator. Returns the sum of the errors; `h` is left at the last proposal.
-fn bare_dopri5_adaptive(
+fn bare_dopri5_adaptive<const SHARED: bool>(
     sys: &PlateModel,
     t: &mut f64,
     y: &mut State,
@@ -166,63 +206,21 @@ fn bare_dopri5_adaptive(
     h: &mut f64,
     n: usize,
 ) -> f64 {
-    const N: usize = STATE_LEN;
-    let atol: State = sys.scale().map(|s| 1e-8 * s);
-    let rtol = 1e-8;
     let mut ln_err_old = (1e-4f64).ln();
-    let mut k = [[0.0; N]; 6];
-    let mut ys = [0.0; N];
-    let mut y_new = [0.0; N];
-    let mut f_new = [0.0; N];
+    let atol: State = sys.scale().map(|s| 1e-8 * s);
+    let (mut y_new, mut f_new) = ([0.0; STATE_LEN], [0.0; STATE_LEN]);
     let mut err_sum = 0.0;
     for _ in 0..n {
-        let hh = *h;
-        let k1 = *f;
-        let [k2, k3, k4, k5, k6, _] = &mut k;
-        for i in 0..N {
-            ys[i] = y[i] + hh * (A21 * k1[i]);
-        }
-        sys.rhs(*t + C2 * hh, &ys, k2);
-        for i in 0..N {
-            ys[i] = y[i] + hh * (A31 * k1[i] + A32 * k2[i]);
-        }
-        sys.rhs(*t + C3 * hh, &ys, k3);
-        for i in 0..N {
-            ys[i] = y[i] + hh * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
-        }
-        sys.rhs(*t + C4 * hh, &ys, k4);
-        for i in 0..N {
-            ys[i] = y[i] + hh * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
-        }
-        sys.rhs(*t + C5 * hh, &ys, k5);
-        for i in 0..N {
-            ys[i] =
-                y[i] + hh * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
-        }
-        sys.rhs(*t + hh, &ys, k6);
-        for i in 0..N {
-            y_new[i] = y[i] + hh * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i]);
-        }
-        sys.rhs(*t + hh, &y_new, &mut f_new);
-        let mut s = 0.0;
-        for i in 0..N {
-            let e = hh
-                * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * f_new[i]);
-            let sk = atol[i] + rtol * y[i].abs().max(y_new[i].abs());
-            s += (e / sk) * (e / sk);
-        }
-        let err = (s / N as f64).sqrt();
+        let err = bare_attempt::<SHARED>(sys, (*t, y, f), *h, &atol, &mut y_new, &mut f_new);
         err_sum += err;
         if err <= 1.0 {
-            let ln_err = err.max(1e-300).ln();
-            let fac = ((0.17 * ln_err - 0.04 * ln_err_old).exp() / 0.9).clamp(0.1, 5.0);
-            ln_err_old = ln_err.max((1e-4f64).ln());
-            *t += hh;
+            let fac = pi_factor(err, &mut ln_err_old);
+            *t += *h;
             *y = y_new;
             *f = f_new;
-            *h = hh / fac;
+            *h /= fac;
         } else {
-            *h = hh / (err.powf(0.2) / 0.9).min(10.0);
+            *h /= (err.powf(0.2) / 0.9).min(10.0);
         }
     }
     err_sum
@@ -266,7 +264,8 @@ fn period(c: &mut Criterion) {
         // is given the simulation's number of attempts.
         let (mut ta, mut ya, mut fa, mut ha) = (0.0, y0, [0.0; STATE_LEN], h);
         model.rhs(ta, &ya, &mut fa);
-        let mut best = [f64::INFINITY; 4];
+        let (mut ts, mut yss, mut fs, mut hs) = (0.0, y0, fa, h);
+        let mut best = [f64::INFINITY; 6];
         for _ in 0..40 {
             let start = std::time::Instant::now();
             sim.run_periods(50, &mut ()).expect("run");
@@ -274,7 +273,7 @@ fn period(c: &mut Criterion) {
             for (j, controller) in [(1, false), (2, true)] {
                 let start = std::time::Instant::now();
                 let n = 50 * per_period;
-                black_box(bare_dopri5(
+                black_box(bare_dopri5::<false>(
                     &model, &mut t, &mut y, &mut f, h, n, controller,
                 ));
                 best[j] = best[j].min(start.elapsed().as_secs_f64() / 50.0);
@@ -284,7 +283,7 @@ fn period(c: &mut Criterion) {
                 model.rhs(ta, &ya, &mut fa);
             }
             let start = std::time::Instant::now();
-            black_box(bare_dopri5_adaptive(
+            black_box(bare_dopri5_adaptive::<false>(
                 &model,
                 &mut ta,
                 &mut ya,
@@ -293,18 +292,44 @@ fn period(c: &mut Criterion) {
                 50 * per_period,
             ));
             best[3] = best[3].min(start.elapsed().as_secs_f64() / 50.0);
+            let start = std::time::Instant::now();
+            let n = 50 * per_period;
+            black_box(bare_dopri5::<true>(
+                &model, &mut t, &mut y, &mut f, h, n, false,
+            ));
+            best[4] = best[4].min(start.elapsed().as_secs_f64() / 50.0);
+            if ts > 1000.0 * p.exciter.period_s() {
+                (ts, yss, hs) = (0.0, y0, h);
+                model.rhs(ts, &yss, &mut fs);
+            }
+            let start = std::time::Instant::now();
+            black_box(bare_dopri5_adaptive::<true>(
+                &model,
+                &mut ts,
+                &mut yss,
+                &mut fs,
+                &mut hs,
+                50 * per_period,
+            ));
+            best[5] = best[5].min(start.elapsed().as_secs_f64() / 50.0);
         }
         eprintln!(
             "period/{case}: fastest of 40 interleaved rounds, us per period: simulation {:.2}, \
              bare loop {:.2} (ratio {:.2}), bare loop with the PI controller {:.2} (ratio {:.2}), \
-             bare adaptive loop {:.2} (ratio {:.2})",
+             bare adaptive loop {:.2} (ratio {:.2}); the fixed-step loop with the simulation's \
+             shared exciter force at the stages {:.2} (ratio {:.2}), the adaptive loop with it {:.2} \
+             (ratio {:.2})",
             best[0] * 1e6,
             best[1] * 1e6,
             best[0] / best[1],
             best[2] * 1e6,
             best[0] / best[2],
             best[3] * 1e6,
-            best[0] / best[3]
+            best[0] / best[3],
+            best[4] * 1e6,
+            best[0] / best[4],
+            best[5] * 1e6,
+            best[0] / best[5]
         );
         // Criterion runs a million periods or more: each side starts again now and then, so
         // that the clock stays where a map's cells run (below 2,000 periods; an hour of
@@ -329,7 +354,7 @@ fn period(c: &mut Criterion) {
         g.bench_function(format!("bare_dopri5/{case}"), |b| {
             b.iter(|| {
                 restart(&mut t, &mut y, &mut f);
-                black_box(bare_dopri5(
+                black_box(bare_dopri5::<false>(
                     &model, &mut t, &mut y, &mut f, h, per_period, false,
                 ))
             })
@@ -337,7 +362,7 @@ fn period(c: &mut Criterion) {
         g.bench_function(format!("bare_dopri5_pi/{case}"), |b| {
             b.iter(|| {
                 restart(&mut t, &mut y, &mut f);
-                black_box(bare_dopri5(
+                black_box(bare_dopri5::<false>(
                     &model, &mut t, &mut y, &mut f, h, per_period, true,
                 ))
             })
@@ -348,7 +373,7 @@ fn period(c: &mut Criterion) {
                     ha = h;
                 }
                 restart(&mut ta, &mut ya, &mut fa);
-                black_box(bare_dopri5_adaptive(
+                black_box(bare_dopri5_adaptive::<false>(
                     &model, &mut ta, &mut ya, &mut fa, &mut ha, per_period,
                 ))
             })
