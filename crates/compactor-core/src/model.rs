@@ -553,3 +553,43 @@ impl System<STATE_LEN> for PlateModel {
         self.scale
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ode::tableau::{C2, C3, C4, C5};
+    use crate::Scenario;
+
+    /// The interior stages' exciter force by angle addition is the direct sine's, to within what
+    /// the direct sine itself can resolve: a few ulp of the amplitude plus the rounding of its
+    /// argument `θ (t + dt) + φ0`, which grows with `t`. Both paths: steps of 1/50 of a period
+    /// (the series) and of a third (0.25 rad exceeded: the direct sine, exactly).
+    #[test]
+    fn the_stage_forcing_by_angle_addition_is_the_direct_sine_to_its_resolution() {
+        let p = Scenario::bundled_with_overrides("frame1", &["phi0=37".into()])
+            .unwrap()
+            .params;
+        let m = PlateModel::new(&p);
+        let (w, amp) = (p.exciter.omega_rad_s(), p.exciter_amplitude_n());
+        let period = p.exciter.period_s();
+        for t in [0.0, 0.013, 1.7, 12.3, 40.0] {
+            for (h, series) in [(period / 50.0, true), (period / 3.0, false)] {
+                let offsets = [C2 * h, C3 * h, C4 * h, C5 * h];
+                let mut u = [0.0; 4];
+                m.forcings_after(t, &offsets, &mut u);
+                for (dt, ui) in offsets.iter().zip(u) {
+                    let direct = m.forcing(t + dt);
+                    let argument = w * (t + dt) + m.phase0_rad;
+                    let resolution = amp * f64::EPSILON * (8.0 + 2.0 * argument.abs());
+                    assert!(
+                        (ui - direct).abs() <= resolution,
+                        "t {t} s, dt {dt:e} s: {ui} N against {direct} N"
+                    );
+                    if !series && w * dt > SMALL_ANGLE_MAX_RAD {
+                        assert_eq!(ui, direct, "t {t} s, dt {dt:e} s");
+                    }
+                }
+            }
+        }
+    }
+}
