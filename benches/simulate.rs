@@ -226,6 +226,48 @@ fn bare_dopri5_adaptive<const SHARED: bool>(
     err_sum
 }
 
+/// A bare adaptive loop that runs on from where it stopped, with its own step size, and starts
+/// again from `y0` once its clock passes `restart_s` (so that it stays where a map cell runs).
+struct AdaptiveRun {
+    t: f64,
+    y: State,
+    f: State,
+    h: f64,
+}
+
+impl AdaptiveRun {
+    fn new(model: &PlateModel, y0: State, h: f64) -> Self {
+        let mut f = [0.0; STATE_LEN];
+        model.rhs(0.0, &y0, &mut f);
+        Self {
+            t: 0.0,
+            y: y0,
+            f,
+            h,
+        }
+    }
+
+    fn run<const SHARED: bool>(
+        &mut self,
+        model: &PlateModel,
+        (y0, h0, restart_s): (State, f64, f64),
+        n: usize,
+    ) -> f64 {
+        if self.t > restart_s {
+            *self = Self::new(model, y0, h0);
+        }
+        let AdaptiveRun { t, y, f, h } = self;
+        bare_dopri5_adaptive::<SHARED>(model, t, y, f, h, n)
+    }
+}
+
+/// Times `run` (50 periods' worth) and keeps the fastest per-period time in `best`.
+fn fastest_per_period(best: &mut f64, run: impl FnOnce() -> f64) {
+    let start = std::time::Instant::now();
+    black_box(run());
+    *best = best.min(start.elapsed().as_secs_f64() / 50.0);
+}
+
 /// One steady-state period of a real run against the bare loop for as many step attempts.
 fn period(c: &mut Criterion) {
     let mut g = c.benchmark_group("period");
@@ -260,58 +302,32 @@ fn period(c: &mut Criterion) {
         let h = p.exciter.period_s() / per_period as f64;
         let (mut t, mut y, mut f) = (0.0, y0, [0.0; STATE_LEN]);
         model.rhs(t, &y, &mut f);
-        // The adaptive loop runs on from its own state with its own step size; per period it
-        // is given the simulation's number of attempts.
-        let (mut ta, mut ya, mut fa, mut ha) = (0.0, y0, [0.0; STATE_LEN], h);
-        model.rhs(ta, &ya, &mut fa);
-        let (mut ts, mut yss, mut fs, mut hs) = (0.0, y0, fa, h);
+        // The adaptive loops run on from their own states with their own step sizes; per
+        // period they are given the simulation's number of attempts.
+        let restart = (y0, h, 1000.0 * p.exciter.period_s());
+        let (mut adaptive, mut adaptive_shared) = (
+            AdaptiveRun::new(&model, y0, h),
+            AdaptiveRun::new(&model, y0, h),
+        );
+        let n = 50 * per_period;
         let mut best = [f64::INFINITY; 6];
         for _ in 0..40 {
             let start = std::time::Instant::now();
             sim.run_periods(50, &mut ()).expect("run");
             best[0] = best[0].min(start.elapsed().as_secs_f64() / 50.0);
-            for (j, controller) in [(1, false), (2, true)] {
-                let start = std::time::Instant::now();
-                let n = 50 * per_period;
-                black_box(bare_dopri5::<false>(
-                    &model, &mut t, &mut y, &mut f, h, n, controller,
-                ));
-                best[j] = best[j].min(start.elapsed().as_secs_f64() / 50.0);
-            }
-            if ta > 1000.0 * p.exciter.period_s() {
-                (ta, ya, ha) = (0.0, y0, h);
-                model.rhs(ta, &ya, &mut fa);
-            }
-            let start = std::time::Instant::now();
-            black_box(bare_dopri5_adaptive::<false>(
-                &model,
-                &mut ta,
-                &mut ya,
-                &mut fa,
-                &mut ha,
-                50 * per_period,
-            ));
-            best[3] = best[3].min(start.elapsed().as_secs_f64() / 50.0);
-            let start = std::time::Instant::now();
-            let n = 50 * per_period;
-            black_box(bare_dopri5::<true>(
-                &model, &mut t, &mut y, &mut f, h, n, false,
-            ));
-            best[4] = best[4].min(start.elapsed().as_secs_f64() / 50.0);
-            if ts > 1000.0 * p.exciter.period_s() {
-                (ts, yss, hs) = (0.0, y0, h);
-                model.rhs(ts, &yss, &mut fs);
-            }
-            let start = std::time::Instant::now();
-            black_box(bare_dopri5_adaptive::<true>(
-                &model,
-                &mut ts,
-                &mut yss,
-                &mut fs,
-                &mut hs,
-                50 * per_period,
-            ));
-            best[5] = best[5].min(start.elapsed().as_secs_f64() / 50.0);
+            fastest_per_period(&mut best[1], || {
+                bare_dopri5::<false>(&model, &mut t, &mut y, &mut f, h, n, false)
+            });
+            fastest_per_period(&mut best[2], || {
+                bare_dopri5::<false>(&model, &mut t, &mut y, &mut f, h, n, true)
+            });
+            fastest_per_period(&mut best[3], || adaptive.run::<false>(&model, restart, n));
+            fastest_per_period(&mut best[4], || {
+                bare_dopri5::<true>(&model, &mut t, &mut y, &mut f, h, n, false)
+            });
+            fastest_per_period(&mut best[5], || {
+                adaptive_shared.run::<true>(&model, restart, n)
+            });
         }
         eprintln!(
             "period/{case}: fastest of 40 interleaved rounds, us per period: simulation {:.2}, \
@@ -345,7 +361,7 @@ fn period(c: &mut Criterion) {
                 black_box(sim.t_s())
             })
         });
-        let restart = |t: &mut f64, y: &mut State, f: &mut State| {
+        let restart_fixed = |t: &mut f64, y: &mut State, f: &mut State| {
             if *t > 1000.0 * p.exciter.period_s() {
                 (*t, *y) = (0.0, y0);
                 model.rhs(*t, y, f);
@@ -353,7 +369,7 @@ fn period(c: &mut Criterion) {
         };
         g.bench_function(format!("bare_dopri5/{case}"), |b| {
             b.iter(|| {
-                restart(&mut t, &mut y, &mut f);
+                restart_fixed(&mut t, &mut y, &mut f);
                 black_box(bare_dopri5::<false>(
                     &model, &mut t, &mut y, &mut f, h, per_period, false,
                 ))
@@ -361,22 +377,14 @@ fn period(c: &mut Criterion) {
         });
         g.bench_function(format!("bare_dopri5_pi/{case}"), |b| {
             b.iter(|| {
-                restart(&mut t, &mut y, &mut f);
+                restart_fixed(&mut t, &mut y, &mut f);
                 black_box(bare_dopri5::<false>(
                     &model, &mut t, &mut y, &mut f, h, per_period, true,
                 ))
             })
         });
         g.bench_function(format!("bare_dopri5_adaptive/{case}"), |b| {
-            b.iter(|| {
-                if ta > 1000.0 * p.exciter.period_s() {
-                    ha = h;
-                }
-                restart(&mut ta, &mut ya, &mut fa);
-                black_box(bare_dopri5_adaptive::<false>(
-                    &model, &mut ta, &mut ya, &mut fa, &mut ha, per_period,
-                ))
-            })
+            b.iter(|| black_box(adaptive.run::<false>(&model, restart, per_period)))
         });
     }
     g.finish();
