@@ -162,16 +162,20 @@ fn pi_factor(err: f64, ln_err_old: &mut f64) -> f64 {
     fac
 }
 
-/// `n` fixed steps of `h` of the bare Dormand–Prince 5(4) method from `(t, y)` with FSAL
-/// derivative `f`; returns the sum of the error norms (so nothing is optimised away). With
-/// `controller`, each step also computes the PI step-size factor as `Dopri5` does (one `ln`, one
-/// `exp`), though `h` stays fixed so the step count is the one asked for.
-fn bare_dopri5<const SHARED: bool>(
+/// `n` step attempts of the bare Dormand–Prince 5(4) method from `(t, y)` with FSAL derivative
+/// `f` and step `h`; returns the sum of the error norms (so nothing is optimised away).
+///
+/// Fixed-step (`ADAPTIVE` false): every attempt is taken with the same `h`; with `controller`
+/// each also computes the PI step-size factor as `Dopri5` does (one `ln`, one `exp`) without
+/// feeding it back, so the step count is the one asked for. Adaptive: each step's error decides
+/// acceptance and the PI factor sets the next step, as `Dopri5` does (no events, no dense
+/// output, no stop time); unlike the fixed-step loop each step then waits for the previous
+/// one's error norm, `ln` and `exp`, the latency that adaptivity puts on the critical path of
+/// any adaptive integrator, and `h` is left at the last proposal.
+fn bare_loop<const SHARED: bool, const ADAPTIVE: bool>(
     sys: &PlateModel,
-    t: &mut f64,
-    y: &mut State,
-    f: &mut State,
-    h: f64,
+    (t, y, f): (&mut f64, &mut State, &mut State),
+    h: &mut f64,
     n: usize,
     controller: bool,
 ) -> f64 {
@@ -180,48 +184,26 @@ fn bare_dopri5<const SHARED: bool>(
     let (mut y_new, mut f_new) = ([0.0; STATE_LEN], [0.0; STATE_LEN]);
     let mut err_sum = 0.0;
     for _ in 0..n {
-        let err = bare_attempt::<SHARED>(sys, (*t, y, f), h, &atol, &mut y_new, &mut f_new);
-        err_sum += err;
-        if controller {
-            err_sum += pi_factor(err, &mut ln_err_old);
-        }
-        *t += h;
-        *y = y_new;
-        *f = f_new;
-    }
-    err_sum
-}
-
-/// `n` step attempts of the bare *adaptive* Dormand–Prince 5(4) method from `(t, y)` with FSAL
-/// derivative `f` and first step `h`: the loop above, but each step's error decides acceptance
-/// and the PI factor sets the next step, as `Dopri5` does (no events, no dense output, no stop
-/// time). Unlike the fixed-step loop, each step here waits for the previous one's error
-/// norm, `ln` and `exp`: the latency that adaptivity puts on the critical path of any
-/// adaptive integrator. Returns the sum of the errors; `h` is left at the last proposal.
-fn bare_dopri5_adaptive<const SHARED: bool>(
-    sys: &PlateModel,
-    t: &mut f64,
-    y: &mut State,
-    f: &mut State,
-    h: &mut f64,
-    n: usize,
-) -> f64 {
-    let mut ln_err_old = (1e-4f64).ln();
-    let atol: State = sys.scale().map(|s| 1e-8 * s);
-    let (mut y_new, mut f_new) = ([0.0; STATE_LEN], [0.0; STATE_LEN]);
-    let mut err_sum = 0.0;
-    for _ in 0..n {
         let err = bare_attempt::<SHARED>(sys, (*t, y, f), *h, &atol, &mut y_new, &mut f_new);
         err_sum += err;
-        if err <= 1.0 {
-            let fac = pi_factor(err, &mut ln_err_old);
-            *t += *h;
-            *y = y_new;
-            *f = f_new;
-            *h /= fac;
-        } else {
+        if ADAPTIVE && err > 1.0 {
             *h /= (err.powf(0.2) / 0.9).min(10.0);
+            continue;
         }
+        if ADAPTIVE || controller {
+            let fac = pi_factor(err, &mut ln_err_old);
+            err_sum += fac;
+            if ADAPTIVE {
+                *t += *h;
+                *h /= fac;
+                *y = y_new;
+                *f = f_new;
+                continue;
+            }
+        }
+        *t += *h;
+        *y = y_new;
+        *f = f_new;
     }
     err_sum
 }
@@ -257,7 +239,7 @@ impl AdaptiveRun {
             *self = Self::new(model, y0, h0);
         }
         let AdaptiveRun { t, y, f, h } = self;
-        bare_dopri5_adaptive::<SHARED>(model, t, y, f, h, n)
+        bare_loop::<SHARED, true>(model, (t, y, f), h, n, true)
     }
 }
 
@@ -302,6 +284,8 @@ fn period(c: &mut Criterion) {
         let h = p.exciter.period_s() / per_period as f64;
         let (mut t, mut y, mut f) = (0.0, y0, [0.0; STATE_LEN]);
         model.rhs(t, &y, &mut f);
+        // The fixed-step loops' step (they never change it).
+        let mut hf = h;
         // The adaptive loops run on from their own states with their own step sizes; per
         // period they are given the simulation's number of attempts.
         let restart = (y0, h, 1000.0 * p.exciter.period_s());
@@ -316,14 +300,14 @@ fn period(c: &mut Criterion) {
             sim.run_periods(50, &mut ()).expect("run");
             best[0] = best[0].min(start.elapsed().as_secs_f64() / 50.0);
             fastest_per_period(&mut best[1], || {
-                bare_dopri5::<false>(&model, &mut t, &mut y, &mut f, h, n, false)
+                bare_loop::<false, false>(&model, (&mut t, &mut y, &mut f), &mut hf, n, false)
             });
             fastest_per_period(&mut best[2], || {
-                bare_dopri5::<false>(&model, &mut t, &mut y, &mut f, h, n, true)
+                bare_loop::<false, false>(&model, (&mut t, &mut y, &mut f), &mut hf, n, true)
             });
             fastest_per_period(&mut best[3], || adaptive.run::<false>(&model, restart, n));
             fastest_per_period(&mut best[4], || {
-                bare_dopri5::<true>(&model, &mut t, &mut y, &mut f, h, n, false)
+                bare_loop::<true, false>(&model, (&mut t, &mut y, &mut f), &mut hf, n, false)
             });
             fastest_per_period(&mut best[5], || {
                 adaptive_shared.run::<true>(&model, restart, n)
@@ -367,22 +351,20 @@ fn period(c: &mut Criterion) {
                 model.rhs(*t, y, f);
             }
         };
-        g.bench_function(format!("bare_dopri5/{case}"), |b| {
-            b.iter(|| {
-                restart_fixed(&mut t, &mut y, &mut f);
-                black_box(bare_dopri5::<false>(
-                    &model, &mut t, &mut y, &mut f, h, per_period, false,
-                ))
-            })
-        });
-        g.bench_function(format!("bare_dopri5_pi/{case}"), |b| {
-            b.iter(|| {
-                restart_fixed(&mut t, &mut y, &mut f);
-                black_box(bare_dopri5::<false>(
-                    &model, &mut t, &mut y, &mut f, h, per_period, true,
-                ))
-            })
-        });
+        for (name, controller) in [("bare_dopri5", false), ("bare_dopri5_pi", true)] {
+            g.bench_function(format!("{name}/{case}"), |b| {
+                b.iter(|| {
+                    restart_fixed(&mut t, &mut y, &mut f);
+                    black_box(bare_loop::<false, false>(
+                        &model,
+                        (&mut t, &mut y, &mut f),
+                        &mut hf,
+                        per_period,
+                        controller,
+                    ))
+                })
+            });
+        }
         g.bench_function(format!("bare_dopri5_adaptive/{case}"), |b| {
             b.iter(|| black_box(adaptive.run::<false>(&model, restart, per_period)))
         });
