@@ -9,7 +9,9 @@
 //! ```
 //!
 //! by a Levenberg–Marquardt iteration (Marquardt's diagonal scaling, forward-difference
-//! Jacobian, steps projected onto the bounds), from several starts. Stiffness and damping are
+//! Jacobian, steps projected onto the bounds) with a compass poll where it stops (a point ±0.2,
+//! then ±0.05 away in one variable that lowers the cost restarts it: the way out of a stretch
+//! where the residual is too rough for a Jacobian), from several starts. Stiffness and damping are
 //! fitted as logarithms (so a step is relative and they stay positive), `m_a` in units of 100 kg,
 //! the offset in rad. Bounds: a factor [`FitOptions::bound_factor`] either side of the start for
 //! the positive parameters, `[0, max(2 m_a, m_a + 500 kg)]` for `m_a`, ±[`FitOptions::phase_bound_rad`]
@@ -24,13 +26,14 @@
 //! [`FitOptions::reproduced_rms_rel`]; otherwise the fit says the window is not reproduced
 //! rather than pass off the closest wrong motion as an identification.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 use serde::Serialize;
 
 use crate::compare::{
     aligned_force, compare_params, model_params, CompareError, CompareOptions, Comparison,
     FieldWindow,
 };
+use crate::lsq::{minimize, LeastSquares, LmRun};
 use crate::params::ModelParams;
 use crate::series::finite_range;
 
@@ -299,7 +302,9 @@ impl Problem<'_> {
         }
         (p, off)
     }
+}
 
+impl LeastSquares for Problem<'_> {
     /// Residuals (`None` when the simulation fails).
     fn residuals(&self, x: &[f64]) -> Option<DVector<f64>> {
         self.tell(1, 0);
@@ -333,136 +338,9 @@ impl Problem<'_> {
             .then(|| DVector::from_vec(r))
     }
 
-    fn clamp(&self, x: &mut [f64]) {
-        for (k, v) in x.iter_mut().enumerate() {
-            *v = v.clamp(self.lo[k], self.hi[k]);
-        }
+    fn bounds(&self) -> (&[f64], &[f64]) {
+        (&self.lo, &self.hi)
     }
-
-    /// Forward differences, stepping inwards at an upper bound.
-    fn jacobian(&self, x: &[f64], r: &DVector<f64>, evals: &mut usize) -> Option<DMatrix<f64>> {
-        let mut j = DMatrix::zeros(r.len(), x.len());
-        for k in 0..x.len() {
-            let h = 1e-3 * if x[k] + 1e-3 > self.hi[k] { -1.0 } else { 1.0 };
-            let mut xh = x.to_vec();
-            xh[k] += h;
-            *evals += 1;
-            let rh = self.residuals(&xh)?;
-            if rh.len() != r.len() {
-                return None;
-            }
-            j.set_column(k, &((rh - r) / h));
-        }
-        Some(j)
-    }
-}
-
-/// Solves `(A + λ diag(A)) δ = −g` (a tiny ridge keeps it regular).
-fn lm_step(a: &DMatrix<f64>, g: &DVector<f64>, lambda: f64) -> Option<DVector<f64>> {
-    let mut m = a.clone();
-    let tr = (0..a.nrows()).map(|i| a[(i, i)]).sum::<f64>().max(1e-300);
-    for i in 0..a.nrows() {
-        m[(i, i)] += lambda * a[(i, i)] + 1e-12 * tr;
-    }
-    m.cholesky().map(|c| c.solve(&(-g)))
-}
-
-/// Levenberg–Marquardt from `x0`, then a compass poll (each variable ±0.2, then ±0.05, in the
-/// iterated variables: 22 % and 5 % for the logarithmic ones); a poll that lowers the cost
-/// restarts the iteration from there. The poll gets a start out of a region where the residual
-/// is too rough for the Jacobian (a chaotic steady state, say) and confirms a minimum otherwise.
-fn run_lm(pb: &Problem<'_>, x0: &[f64], max_iter: usize) -> (Vec<f64>, f64, usize, usize) {
-    let mut x = x0.to_vec();
-    pb.clamp(&mut x);
-    let (mut iterations, mut evals) = (0, 0);
-    let mut cost = f64::INFINITY;
-    for _restart in 0..4 {
-        let (xl, cl, it, ev) = lm_from(pb, &x, max_iter.saturating_sub(iterations));
-        (x, cost, iterations, evals) = (xl, cl, iterations + it, evals + ev);
-        if !cost.is_finite() {
-            break;
-        }
-        let mut moved = false;
-        'poll: for step in [0.2, 0.05] {
-            for k in 0..x.len() {
-                for sign in [-1.0, 1.0] {
-                    let mut xp = x.clone();
-                    xp[k] += sign * step;
-                    pb.clamp(&mut xp);
-                    if xp[k] == x[k] {
-                        continue;
-                    }
-                    evals += 1;
-                    if let Some(rp) = pb.residuals(&xp) {
-                        let cp = 0.5 * rp.norm_squared();
-                        if cp < cost * (1.0 - 1e-6) {
-                            (x, cost, moved) = (xp, cp, true);
-                            break 'poll;
-                        }
-                    }
-                }
-            }
-        }
-        if !moved {
-            break;
-        }
-    }
-    (x, cost, iterations, evals)
-}
-
-/// One Levenberg–Marquardt run from `x0`.
-fn lm_from(pb: &Problem<'_>, x0: &[f64], max_iter: usize) -> (Vec<f64>, f64, usize, usize) {
-    let mut x = x0.to_vec();
-    pb.clamp(&mut x);
-    let mut evals = 1;
-    let Some(mut r) = pb.residuals(&x) else {
-        return (x, f64::INFINITY, 0, evals);
-    };
-    let mut cost = 0.5 * r.norm_squared();
-    let mut lambda = 1e-2;
-    let mut iterations = 0;
-    'outer: while iterations < max_iter {
-        iterations += 1;
-        let Some(j) = pb.jacobian(&x, &r, &mut evals) else {
-            break;
-        };
-        let a = j.transpose() * &j;
-        let g = j.transpose() * &r;
-        for _ in 0..12 {
-            let Some(d) = lm_step(&a, &g, lambda) else {
-                lambda *= 4.0;
-                continue;
-            };
-            let mut xn: Vec<f64> = x.iter().zip(d.iter()).map(|(a, b)| a + b).collect();
-            pb.clamp(&mut xn);
-            let moved = xn
-                .iter()
-                .zip(&x)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max);
-            if moved < 1e-9 {
-                break 'outer;
-            }
-            evals += 1;
-            match pb.residuals(&xn) {
-                Some(rn) if 0.5 * rn.norm_squared() < cost => {
-                    let cn = 0.5 * rn.norm_squared();
-                    let gain = cost - cn;
-                    x = xn;
-                    r = rn;
-                    cost = cn;
-                    lambda = (lambda / 3.0).max(1e-9);
-                    if gain < 1e-10 * cost || moved < 1e-7 {
-                        break 'outer;
-                    }
-                    continue 'outer;
-                }
-                _ => lambda *= 4.0,
-            }
-        }
-        break;
-    }
-    (x, cost, iterations, evals)
 }
 
 /// A deterministic spread of start factors in `[1/spread, spread]`: start `s`, parameter `k`.
@@ -532,7 +410,7 @@ pub fn fit_with_progress(
     };
     let starts = start_points(&pb, &bounds.x0, opts);
     let run = |x: &Vec<f64>| {
-        let r = run_lm(&pb, x, opts.max_iterations);
+        let r = minimize(&pb, x, opts.max_iterations);
         pb.tell(0, 1);
         r
     };
@@ -545,11 +423,15 @@ pub fn fit_with_progress(
     let runs: Vec<_> = starts.iter().map(run).collect();
     let n = pb.w.soil_force_n.iter().filter(|v| v.is_finite()).count();
     let outcomes = start_outcomes(which, &runs, &starts, n);
-    let mut evaluations: usize = runs.iter().map(|r| r.3).sum();
+    let mut evaluations: usize = runs.iter().map(|r| r.evaluations).sum();
     let best = (0..runs.len())
-        .min_by(|&a, &b| runs[a].1.total_cmp(&runs[b].1))
+        .min_by(|&a, &b| runs[a].cost.total_cmp(&runs[b].cost))
         .expect("at least one start");
-    let (xb, cost_b, _, _) = &runs[best];
+    let LmRun {
+        x: xb,
+        cost: cost_b,
+        ..
+    } = &runs[best];
     if !cost_b.is_finite() {
         let first = pb
             .first_error
@@ -684,11 +566,11 @@ fn start_points(pb: &Problem<'_>, x0: &[f64], opts: &FitOptions) -> Vec<Vec<f64>
         .collect()
 }
 
-/// Step 4: every start's outcome, best first (`runs` as [`run_lm`] returns them, `n` the
+/// Step 4: every start's outcome, best first (`runs` as [`minimize`] returns them, `n` the
 /// residual's samples).
 fn start_outcomes(
     which: &[FitParam],
-    runs: &[(Vec<f64>, f64, usize, usize)],
+    runs: &[LmRun],
     starts: &[Vec<f64>],
     n: usize,
 ) -> Vec<StartOutcome> {
@@ -702,15 +584,15 @@ fn start_outcomes(
     let mut outcomes: Vec<(f64, StartOutcome)> = runs
         .iter()
         .zip(starts)
-        .map(|((x, cost, it, ev), s0)| {
+        .map(|(run, s0)| {
             (
-                *cost,
+                run.cost,
                 StartOutcome {
                     start: vals(s0),
-                    end: vals(x),
-                    rms_rel: (2.0 * cost / n as f64).sqrt(),
-                    iterations: *it,
-                    evaluations: *ev,
+                    end: vals(&run.x),
+                    rms_rel: (2.0 * run.cost / n as f64).sqrt(),
+                    iterations: run.iterations,
+                    evaluations: run.evaluations,
                 },
             )
         })

@@ -42,6 +42,7 @@ pub mod cone;
 pub mod continuation;
 pub mod docs;
 pub mod fit;
+mod lsq;
 pub mod map;
 pub mod model;
 pub mod modes;
