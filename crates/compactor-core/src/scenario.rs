@@ -172,11 +172,28 @@ impl Scenario {
         let mut table: toml::Table = text
             .parse()
             .map_err(|e: toml::de::Error| parse(e.to_string()))?;
+        let mut set_by = Vec::with_capacity(overrides.len());
         for text in overrides {
-            apply_override(&mut table, text)?;
+            set_by.push((apply_override(&mut table, text)?, text));
         }
-        let wire: Wire = Wire::deserialize(toml::Value::Table(table))
-            .map_err(|e: toml::de::Error| parse(e.message().to_string()))?;
+        // Through serde_path_to_error: the tree has no spans left, so the key path is what
+        // says where a value of the wrong type (or a missing or unknown key) is.
+        let wire: Wire = serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(
+            |e: serde_path_to_error::Error<toml::de::Error>| {
+                let path = e.path().to_string();
+                let message = e.inner().message();
+                if path.is_empty() || path == "." {
+                    return parse(message.to_string());
+                }
+                let from = set_by
+                    .iter()
+                    .rev()
+                    .find(|(key, _)| *key == path)
+                    .map(|(_, text)| format!(" (the override `{text}`)"))
+                    .unwrap_or_default();
+                parse(format!("{path}: {message}{from}"))
+            },
+        )?;
         wire.into_scenario(origin)
     }
 
@@ -204,8 +221,36 @@ pub fn bundled_text(name: &str) -> Option<&'static str> {
     BUNDLED.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
 }
 
-/// Applies `key=value` (key dotted, or a paper symbol from [`ALIASES`]) to a TOML tree.
-fn apply_override(table: &mut toml::Table, text: &str) -> Result<(), ScenarioError> {
+/// The scenario key an override's `key` names: a paper symbol from [`ALIASES`] stands for its
+/// full key, alone or after that key's own section (`k_e` and `soil.k_e` are
+/// `soil.stiffness_n_per_m`; `soil.f` is the key `soil.f`, which a scenario does not have, not
+/// the exciter's frequency). Any other key is returned as it is.
+///
+/// ```
+/// use compactor_core::scenario::resolve_key;
+/// assert_eq!(resolve_key("m_a"), "load.added_mass_kg");
+/// assert_eq!(resolve_key("load.m_a"), "load.added_mass_kg");
+/// assert_eq!(resolve_key("soil.f"), "soil.f");
+/// assert_eq!(resolve_key("soil.damping_ns_per_m"), "soil.damping_ns_per_m");
+/// ```
+pub fn resolve_key(key: &str) -> &str {
+    ALIASES
+        .iter()
+        .find(|(alias, full)| {
+            *alias == key
+                || full.split_once('.').is_some_and(|(section, _)| {
+                    key.strip_prefix(section)
+                        .and_then(|rest| rest.strip_prefix('.'))
+                        == Some(*alias)
+                })
+        })
+        .map(|(_, full)| *full)
+        .unwrap_or(key)
+}
+
+/// Applies `key=value` (key dotted, or a paper symbol from [`ALIASES`]) to a TOML tree; returns
+/// the full key it set.
+fn apply_override(table: &mut toml::Table, text: &str) -> Result<String, ScenarioError> {
     let err = |message: String| ScenarioError::Override {
         text: text.to_string(),
         message,
@@ -213,12 +258,7 @@ fn apply_override(table: &mut toml::Table, text: &str) -> Result<(), ScenarioErr
     let (key, value) = text
         .split_once('=')
         .ok_or_else(|| err("expected KEY=VALUE, e.g. soil.k_e=1e8".into()))?;
-    let key = key.trim();
-    let key = ALIASES
-        .iter()
-        .find(|(alias, _)| *alias == key || key.ends_with(&format!(".{alias}")))
-        .map(|(_, full)| *full)
-        .unwrap_or(key);
+    let key = resolve_key(key.trim());
     let value = value.trim();
     // Parse the value as a TOML value: numbers, inf, strings in quotes, bare words as strings.
     let parsed: toml::Value = format!("v = {value}")
@@ -234,7 +274,7 @@ fn apply_override(table: &mut toml::Table, text: &str) -> Result<(), ScenarioErr
         }
         if parts.peek().is_none() {
             node.insert(part.to_string(), parsed);
-            return Ok(());
+            return Ok(key.to_string());
         }
         let entry = node
             .entry(part.to_string())
@@ -346,6 +386,54 @@ plastic_stiffness_n_per_m = 2e8
         Scenario::from_toml_str(text, "my.toml")
             .unwrap_err()
             .to_string()
+    }
+
+    fn override_err(set: &[&str]) -> String {
+        let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+        Scenario::from_toml_str_with_overrides(GOOD, "my.toml", &set)
+            .unwrap_err()
+            .to_string()
+    }
+
+    #[test]
+    fn a_wrong_type_or_a_missing_key_names_its_place() {
+        let e = err_of(&GOOD.replace("frame_mass_kg = 385", "frame_mass_kg = \"385\""));
+        assert!(
+            e.starts_with("my.toml: machine.frame_mass_kg: invalid type: string \"385\"")
+                && e.contains("expected f64"),
+            "{e}"
+        );
+        let e = err_of(&GOOD.replace("eccentricity_m = 0.032\n", ""));
+        assert!(e.contains("machine: missing field `eccentricity_m`"), "{e}");
+        let e = err_of(&GOOD.replace("[exciter]", "[load]\nmode = \"Mass\"\n[exciter]"));
+        assert!(e.contains("load.mode: unknown variant `Mass`"), "{e}");
+    }
+
+    #[test]
+    fn a_bad_override_names_the_key_and_the_override() {
+        let e = override_err(&["k_e=abc"]);
+        assert!(
+            e.contains("soil.stiffness_n_per_m: invalid type: string \"abc\", expected f64")
+                && e.contains("(the override `k_e=abc`)"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_symbol_after_another_section_is_not_its_alias() {
+        // `soil.f` once set the exciter's frequency (any `*.f` did): a map's `--axis soil.f`
+        // then ran every cell at the scenario's frequency while its column said otherwise.
+        let e = override_err(&["soil.f=30"]);
+        assert!(e.contains("unknown field `f`"), "{e}");
+        let set = |o: &str| {
+            Scenario::from_toml_str_with_overrides(GOOD, "my.toml", &[o.to_string()])
+                .unwrap()
+                .params
+        };
+        assert_eq!(set("load.m_a=700").load.added_mass_kg, 700.0);
+        assert_eq!(set("m_a=700").load.added_mass_kg, 700.0);
+        assert_eq!(set("exciter.f=30").exciter.freq_hz, 30.0);
+        assert_eq!(resolve_key("machine.k_e"), "machine.k_e");
     }
 
     #[test]

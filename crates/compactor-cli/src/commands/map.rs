@@ -15,7 +15,7 @@ use compactor_core::map::{
 };
 use compactor_core::modes::ClassifyOptions;
 use compactor_core::ode::Tolerances;
-use compactor_core::scenario::{bundled_text, ALIASES};
+use compactor_core::scenario::{bundled_text, resolve_key};
 use compactor_core::{ModelParams, Scenario, ScenarioError};
 
 use crate::app::Context;
@@ -667,11 +667,10 @@ fn check_extra_axis(
     origin: &str,
     set: &[String],
 ) -> anyhow::Result<()> {
-    let full = ALIASES
-        .iter()
-        .find(|(a, _)| *a == key)
-        .map(|(_, f)| *f)
-        .unwrap_or(key);
+    // The key as the override will resolve it: `load.m_a` is `load.added_mass_kg` as much as
+    // `m_a` is (a map with `--axis load.m_a=0,1000` once said so in its columns while `--load`'s
+    // default set every cell's mass).
+    let full = resolve_key(key);
     let covered = [
         ("exciter.freq_hz", "--freq"),
         ("load.added_mass_kg", "--load"),

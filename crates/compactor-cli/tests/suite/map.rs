@@ -297,6 +297,29 @@ fn bad_ranges_and_flags_name_the_flag() {
         "{}",
         stderr(&o)
     );
+    // A paper symbol after its section is the key a standard axis covers (these ran, with the
+    // columns saying one mass, stiffness or frequency and every cell computed at another), and
+    // a symbol after another section is no alias at all.
+    for (axis, says) in [
+        ("load.m_a=0,1000", "--axis load.m_a: use --load"),
+        ("soil.k_e=1e7,2e7", "--axis soil.k_e: use --soil-stiffness"),
+        ("exciter.f=30,40", "--axis exciter.f: use --freq"),
+        ("soil.f=30,40", "unknown field `f`"),
+    ] {
+        let o = compactor(&[
+            "map",
+            "--scenario",
+            "frame1",
+            "--freq",
+            "50",
+            "--axis",
+            axis,
+            "--out",
+            out,
+        ]);
+        assert_eq!(o.status.code(), Some(1), "{axis}: {}", stderr(&o));
+        assert!(stderr(&o).contains(says), "{axis}: {}", stderr(&o));
+    }
 }
 
 #[test]
