@@ -306,8 +306,12 @@ pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
         computed: 0,
         merged_from: files.iter().map(|f| f.display().to_string()).collect(),
     };
+    // With every cell there, --partial has nothing to mark: the map is finished, and says so
+    // (a finished map's files titled PARTIAL, over its own directory, would tell the next
+    // reader it is not).
+    let partial = args.partial && !missing.is_empty();
     let opts = mapfiles::FileOptions {
-        partial: args.partial,
+        partial,
         boundaries: boundaries.as_deref(),
         ..mapfiles::FileOptions::default()
     };
@@ -317,13 +321,18 @@ pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let total = cells.len();
     super::map::report(ctx, &id, &summary, &info, total);
     super::map::note_retired(ctx, &out, &retired);
-    if args.partial {
+    if partial {
         ctx.note(format!(
             "partial: {} of {} cells computed, {} not computed yet (drawn as \"not computed\"; \
              map.json says \"partial\": true)",
             total,
             total + summary.not_computed,
             summary.not_computed
+        ));
+    } else if args.partial {
+        ctx.note(format!(
+            "--partial: all {total} cells are computed, so this is the finished map (map.json \
+             says \"partial\": false)"
         ));
     }
     ctx.note(format!(

@@ -308,5 +308,20 @@ fn issue_14_merge_partial_previews_an_unfinished_map_marked_as_partial() {
     ok_or_warn(&o);
     let json: serde_json::Value = serde_json::from_slice(&read(preview.join("map.json"))).unwrap();
     assert_eq!(json["cells_not_computed"], 6);
+
+    // --partial on a finished map writes the finished map (it once titled it PARTIAL, 8 of 8
+    // cells, over the map's own files).
+    let s = single.to_str().unwrap();
+    let o = compactor(&["merge", "--partial", s, "--out", s]);
+    ok_or_warn(&o);
+    assert!(
+        stderr(&o).contains("--partial: all 8 cells are computed, so this is the finished map"),
+        "{}",
+        stderr(&o)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&read(single.join("map.json"))).unwrap();
+    assert_eq!(json["partial"], false);
+    let svg = String::from_utf8(read(single.join("modes.svg"))).unwrap();
+    assert!(!svg.contains("PARTIAL"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
