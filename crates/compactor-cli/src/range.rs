@@ -204,7 +204,9 @@ impl RangeSpec {
     /// The values, increasing; `flag` names the option in errors, `default` is its resolution
     /// for a bare `start..end`.
     pub fn values(&self, flag: &str, default: Resolution) -> anyhow::Result<Vec<f64>> {
-        let err = |m: String| anyhow::anyhow!("{flag}: {m}; {FORMS}");
+        // A usage error (exit status 2), as a range that does not parse is.
+        let err =
+            |m: String| anyhow::Error::new(crate::app::UsageError(format!("{flag}: {m}; {FORMS}")));
         let too_many = |n: f64| {
             err(format!(
                 "{n:.0} values is more than the {MAX_VALUES} one axis may have"
@@ -220,6 +222,13 @@ impl RangeSpec {
                         let n = ((b - a) / step + 1e-9).floor() + 1.0;
                         if n > MAX_VALUES as f64 {
                             return Err(too_many(n));
+                        }
+                        if n < 2.0 {
+                            return Err(err(format!(
+                                "`{a}..{b}:{step}`: the step is longer than the range, which \
+                                 leaves one value (give `{a}` alone, or a step of at most {})",
+                                b - a
+                            )));
                         }
                         let mut v: Vec<f64> =
                             (0..n as usize).map(|i| tidy(a + i as f64 * step)).collect();
@@ -388,6 +397,19 @@ mod tests {
             assert!(e.contains(says), "{text}: {e}");
             assert!(e.contains("30..60:0.5") && e.contains("log:"), "{e}");
         }
+        // A step longer than its range left one value, silently (`--freq 30..60:100` mapped
+        // 30 Hz alone).
+        let e = "30..60:100"
+            .parse::<RangeSpec>()
+            .unwrap()
+            .values("--freq", Resolution::Step(0.5))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("--freq: `30..60:100`: the step is longer than the range")
+                && e.contains("a step of at most 30"),
+            "{e}"
+        );
         // A default resolution that gives too many values is only known with the flag.
         let spec: RangeSpec = "0..1".parse().unwrap();
         let e = spec

@@ -209,6 +209,17 @@ pub fn finite_f64(text: &str) -> Result<f64, String> {
     }
 }
 
+/// A clap value parser for `--rtol`: a relative tolerance, above 0 and below 1 (the integrator
+/// refuses others; checked here, every cell of a map failed with it).
+pub fn relative_tolerance(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(v) if v > 0.0 && v < 1.0 => Ok(v),
+        _ => Err(format!(
+            "`{text}`: expected a relative tolerance above 0 and below 1, e.g. 1e-8"
+        )),
+    }
+}
+
 /// `v` as TOML float text (`54.0`, `1e20`, `inf`, `nan`).
 fn toml_float(v: f64) -> String {
     if v.is_nan() {

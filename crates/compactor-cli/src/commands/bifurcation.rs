@@ -99,7 +99,7 @@ pub struct BifurcationArgs {
     #[arg(long)]
     pub no_continuation: bool,
     /// Relative tolerance of the integrator (default 1e-8).
-    #[arg(long, value_name = "TOL")]
+    #[arg(long, value_name = "TOL", value_parser = crate::scenario_arg::relative_tolerance)]
     pub rtol: Option<f64>,
     /// Output directory (default runs/bifurcation-SCENARIO).
     #[arg(long, value_name = "DIR")]
@@ -353,6 +353,15 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let scenario = load_scenario(spec_or_default(args.scenario.as_deref()), &overrides)?;
     ctx.info(scenario_line(args.scenario.as_deref(), &scenario.name));
     let freqs = args.freq.values("--freq", Resolution::Step(0.25))?;
+    if freqs.len() < 2 {
+        // One frequency has no branch to continue and no sweep to draw (it once wrote an
+        // empty diagram with "0 continued branch(es)" and exit status 0).
+        crate::usage_bail!(
+            "--freq {}: a bifurcation diagram needs at least two frequencies, e.g. --freq \
+             40..70 (for one operating point, `compactor simulate` or `compactor map`)",
+            freqs[0]
+        );
+    }
     let sweeps = if args.sweep == Sweeps::Both { 2.0 } else { 1.0 };
     let samples = freqs.len() as f64 * args.samples as f64 * sweeps;
     if samples > MAX_MAP_CELLS as f64 {
@@ -428,6 +437,13 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
             path_component(&scenario.name)
         ))
     });
+    if out_path.join("bifurcation.csv").is_file() {
+        ctx.note(format!(
+            "{} held an earlier bifurcation diagram: replaced by this one (give --out to keep \
+             both)",
+            out_path.display()
+        ));
+    }
     let set = OutputSet::begin(&out_path)?;
     let out = set.dir();
     out.write_bytes("bifurcation.csv", &bifurcation_csv(&points)?)?;

@@ -163,7 +163,7 @@ pub struct MapArgs {
     pub csv: Option<crate::output::Target>,
 
     /// Relative tolerance of the integrator (default 1e-8).
-    #[arg(long, value_name = "TOL", value_parser = positive_f64, help_heading = "Accuracy")]
+    #[arg(long, value_name = "TOL", value_parser = crate::scenario_arg::relative_tolerance, help_heading = "Accuracy")]
     pub rtol: Option<f64>,
     /// Most step attempts of the integrator in one exciter period (default 100000): a cell
     /// that needs more fails at once with a message, instead of running for minutes.
@@ -219,13 +219,6 @@ pub fn resolve_shard(
         resolved.shard = Some((s.k, s.n));
     }
     Ok(resolved)
-}
-
-fn positive_f64(text: &str) -> Result<f64, String> {
-    match text.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-        _ => Err(format!("`{text}`: expected a number above 0, e.g. 1e-8")),
-    }
 }
 
 /// Turns cell coordinates into parameters: the standard axes through the core's
@@ -401,6 +394,7 @@ impl MapSetup {
             ..d
         };
         check_periods(&opts, args.max_periods.is_some(), args.transient.is_some())?;
+        check_standard_values(base, &axes, &params, args)?;
         let plan = MapPlan {
             axes,
             params,
@@ -657,6 +651,33 @@ fn check_periods(
         given(transient_given),
         opts.transient_periods
     )
+}
+
+/// Refuses a value of a standard axis that gives no valid model (a negative frequency, say),
+/// naming its flag, before any cell runs: each value applied alone to the scenario.
+fn check_standard_values(
+    base: &ModelParams,
+    axes: &[AxisInfo],
+    params: &[AxisParam],
+    args: &MapArgs,
+) -> anyhow::Result<()> {
+    for (axis, &p) in axes.iter().zip(params) {
+        let flag = match p {
+            AxisParam::FreqHz => "--freq",
+            AxisParam::AddedMassKg if args.load.is_some() => "--load",
+            AxisParam::AddedMassKg => "--m-a",
+            AxisParam::HoldDownForceN => "--load-force",
+            _ => "--soil-stiffness",
+        };
+        for &v in &axis.values {
+            let mut model = *base;
+            p.apply(base, &mut model, v);
+            if let Err(e) = model.validate() {
+                crate::usage_bail!("{flag} {v}: {e}");
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Refuses an `--axis` key that the scenario does not have, or that another flag covers.
@@ -1198,28 +1219,36 @@ pub fn report(
         .threads
         .map(|t| format!(" on {t} thread{}", if t == 1 { "" } else { "s" }))
         .unwrap_or_default();
+    let cells = |n: usize| format!("{n} cell{}", if n == 1 { "" } else { "s" });
     ctx.note(format!(
-        "{total} cells ({} computed) in {:.1} s, {:.1} cells/s{threads}",
-        info.computed, info.wall_time_s, rate
+        "{} ({} computed) in {:.1} s, {:.1} cells/s{threads}",
+        cells(total),
+        info.computed,
+        info.wall_time_s,
+        rate
     ));
     for line in mapfiles::describe_counts(summary) {
         ctx.note(line);
     }
     if let Some(h) = summary.hysteresis {
-        ctx.note(format!("{h} cells differ between the up and down sweeps"));
+        let differ = if h == 1 { "differs" } else { "differ" };
+        ctx.note(format!(
+            "{} {differ} between the up and down sweeps",
+            cells(h)
+        ));
     }
     if summary.unresolved > 0 {
         ctx.warn(format!(
-            "{} cells unresolved: the note column of map.csv says why for each (a longer \
+            "{} unresolved: the note column of map.csv says why for each (a longer \
              --max-periods or a larger --p-max may decide them)",
-            summary.unresolved
+            cells(summary.unresolved)
         ));
     }
     if summary.failed > 0 {
         let (i, e) = summary.first_error.clone().unwrap_or_default();
         ctx.warn(format!(
-            "{} cells failed (the error column of map.csv says why), e.g. cell {i} at {}: {e}",
-            summary.failed,
+            "{} failed (the error column of map.csv says why), e.g. cell {i} at {}: {e}",
+            cells(summary.failed),
             describe_cell(id, i)
         ));
     }

@@ -205,15 +205,22 @@ fn shards_merge_into_the_same_map() {
 
 #[test]
 fn a_failed_cell_is_recorded_and_the_map_goes_on() {
+    // 30 Hz under 3000 kg needs about 120 step attempts a period (continuous contact): with a
+    // budget of 100 those cells fail, the others do not. (A negative stiffness made cells fail
+    // here once; it is now refused before any cell runs.)
     let dir = tmp_dir("failed");
     let o = compactor(&[
         "map",
         "--scenario",
         "frame1",
         "--freq",
-        "44,50",
+        "30,50",
+        "--load",
+        "250,3000",
         "--soil-stiffness",
-        "-1e7,4e7",
+        "4e7,5.7e7",
+        "--max-steps-per-period",
+        "100",
         "--max-periods",
         "200",
         "--out",
@@ -222,18 +229,19 @@ fn a_failed_cell_is_recorded_and_the_map_goes_on() {
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     let e = stderr(&o);
     assert!(
-        e.contains("2 cells failed") && e.contains("k_e_n_per_m = -1e7"),
+        e.contains("2 cells failed") && e.contains("step budget of 100 steps per exciter period"),
         "{e}"
     );
     let csv = String::from_utf8(read(dir.join("map.csv"))).unwrap();
     let rows: Vec<&str> = csv.lines().skip(1).collect();
-    assert_eq!(rows.len(), 4);
-    assert!(
-        rows[0].contains(",failed,") && rows[0].contains("stiffness"),
-        "{}",
-        rows[0]
-    );
-    assert!(!rows[2].contains(",failed,"), "{}", rows[2]);
+    assert_eq!(rows.len(), 8);
+    for r in &rows {
+        let failed = r.starts_with("30,3000,");
+        assert_eq!(r.contains(",failed,"), failed, "{r}");
+        if failed {
+            assert!(r.contains("max_steps_per_period"), "{r}");
+        }
+    }
     for f in ["modes-k0.png", "modes-k1.svg", "peak_force-k1.png"] {
         assert!(dir.join(f).is_file(), "{f} missing");
     }
@@ -250,6 +258,22 @@ fn bad_ranges_and_flags_name_the_flag() {
         (vec!["--freq", "30..60", "--load", "0..x"], "--load"),
         (vec!["--freq", "30..60", "--shard", "8/8"], "--shard"),
         (vec!["--freq", "30..60", "--axis", "m_f"], "--axis"),
+        // Values that parse but make no model, and a step longer than its range: refused
+        // before any cell runs (every cell failed, or one value was mapped, with exit 0 or 3).
+        (
+            vec!["--freq", "-10..10:5"],
+            "--freq -10: exciter.freq_hz = -10",
+        ),
+        (vec!["--freq", "50", "--load", "-100"], "--load -100"),
+        (
+            vec!["--freq", "50", "--soil-stiffness", "0,1e7"],
+            "--soil-stiffness 0",
+        ),
+        (vec!["--freq", "50", "--rtol", "2"], "--rtol"),
+        (
+            vec!["--freq", "30..60:100"],
+            "the step is longer than the range",
+        ),
         (
             vec!["--freq", "30..60", "--soil-stiffness", "log:0..1/3"],
             "--soil-stiffness",
@@ -384,6 +408,36 @@ fn bifurcation_writes_csv_and_picture() {
     let svg = String::from_utf8(read(dir.join("bifurcation.svg"))).unwrap();
     assert!(svg.contains("sweep up") && svg.contains("sweep down") && svg.contains("f [Hz]"));
     assert!(dir.join("bifurcation.png").is_file());
+    // A second diagram into the same directory says that it replaces the first; a single
+    // frequency is no diagram (it wrote an empty one with exit status 0).
+    let again = |freq: &str| {
+        compactor(&[
+            "bifurcation",
+            "--scenario",
+            "frame1",
+            "--freq",
+            freq,
+            "--samples",
+            "2",
+            "--no-continuation",
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+    };
+    let o = again("45,50");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("held an earlier bifurcation diagram: replaced"),
+        "{}",
+        stderr(&o)
+    );
+    let o = again("51");
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--freq 51: a bifurcation diagram needs at least two frequencies"),
+        "{}",
+        stderr(&o)
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
