@@ -43,7 +43,13 @@ pub(super) fn write_atomic(
     };
     crate::atomic::write_atomic(path, fill).map_err(|e| match e {
         AtomicWriteError::NotAFile { .. } => invalid("output", path.display(), "a file path"),
-        AtomicWriteError::Create { source, .. } | AtomicWriteError::Io(source) => io(source),
+        AtomicWriteError::Directory { .. } => {
+            invalid("output", path.display(), "a file path, not a directory")
+        }
+        AtomicWriteError::Resolve { source, .. }
+        | AtomicWriteError::Open { source, .. }
+        | AtomicWriteError::Create { source, .. }
+        | AtomicWriteError::Io(source) => io(source),
         AtomicWriteError::Write(e) => rename_errors(path, e),
     })
 }
