@@ -531,4 +531,23 @@ mod tests {
         }
         fs::remove_dir_all(&dir).unwrap();
     }
+
+    /// `/dev/stdout` redirected to a file (`> out.csv`, `>> out.csv`) is the process's open
+    /// file: written into after what it has, not replaced by a new file of that name.
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn a_link_to_an_open_file_is_written_into() {
+        use std::os::unix::io::AsRawFd;
+        let dir = tmp_dir("proc");
+        let path = dir.join("out.csv");
+        fs::write(&path, b"before\n").unwrap();
+        fs::hard_link(&path, dir.join("same.csv")).unwrap();
+        let open = OpenOptions::new().append(true).open(&path).unwrap();
+        let fd = PathBuf::from(format!("/proc/self/fd/{}", open.as_raw_fd()));
+        assert_eq!(destination(&fd).unwrap(), Destination::Stream(fd.clone()));
+        write_atomic::<io::Error, _>(&fd, |w| w.write_all(b"after\n")).unwrap();
+        assert_eq!(fs::read(dir.join("same.csv")).unwrap(), b"before\nafter\n");
+        assert_eq!(names(&dir), ["out.csv", "same.csv"]);
+        fs::remove_dir_all(&dir).unwrap();
+    }
 }
