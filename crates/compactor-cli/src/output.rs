@@ -4,6 +4,9 @@
 //! Every file is written to a temporary file in the same directory (`.NAME.tmp-PID-N`), flushed,
 //! fsynced and then renamed over `NAME`. If the writer fails (or panics) the temporary file is
 //! removed, so a reader never sees a half-written file and a previous `NAME` stays intact.
+//! A single file given on the command line ([`Target`]) may also be a symbolic link, which is
+//! followed, or a device or FIFO such as `/dev/null`, which is written into (field-io's
+//! [`destination`](field_io::atomic::destination) decides).
 //!
 //! ```
 //! use compactor_cli::output::OutputDir;
@@ -28,7 +31,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 
 use anyhow::{anyhow, bail, Context as _};
-use field_io::atomic::{sync_parent, AtomicFile};
+use field_io::atomic::{destination, sync_parent, AtomicFile};
 use serde::Serialize;
 
 /// A directory that results are written into, each file atomically.
@@ -63,6 +66,15 @@ impl OutputDir {
     /// Creates `path` (and its parents) if needed; the error names the directory.
     pub fn create(path: impl Into<PathBuf>) -> anyhow::Result<Self> {
         let path = path.into();
+        if let Ok(m) = fs::metadata(&path) {
+            if !m.is_dir() {
+                bail!(
+                    "the output directory `{}` is {}, not a directory (choose another with --out)",
+                    path.display(),
+                    file_kind(m.file_type())
+                );
+            }
+        }
         fs::create_dir_all(&path).with_context(|| {
             format!(
                 "cannot create the output directory `{}` (choose another with --out, or check \
@@ -157,7 +169,9 @@ impl OutputDir {
 /// renames each file into place; a file it replaces is first moved into the stage, so a rename
 /// that fails midway is undone and the old files are put back. Dropping an uncommitted set
 /// removes the stage and everything in it. Files of the target that the set does not write
-/// (a map's journal, say) are left alone.
+/// (a map's journal, say) are left alone. An entry of the target that the set writes is
+/// replaced as a directory entry, also a symbolic link (the link goes, not the file it names):
+/// the renames within the directory are what make the set all or nothing.
 ///
 /// ```
 /// use compactor_cli::output::OutputSet;
@@ -405,12 +419,40 @@ pub fn path_component(name: &str) -> String {
     s
 }
 
+/// What a file type is, for a message: "a regular file", "a character device".
+fn file_kind(t: fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_char_device() {
+            return "a character device";
+        }
+        if t.is_block_device() {
+            return "a block device";
+        }
+        if t.is_fifo() {
+            return "a FIFO";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    if t.is_file() {
+        "a regular file"
+    } else if t.is_dir() {
+        "a directory"
+    } else {
+        "not a regular file"
+    }
+}
+
 /// Where a single output goes: a file, or stdout for `-`.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Target {
     /// Standard output (`-` on the command line).
     Stdout,
-    /// A file, written atomically.
+    /// A file, written atomically (through a symbolic link to the file it names); a device
+    /// or a FIFO (`/dev/null`) is written into.
     File(PathBuf),
 }
 
@@ -436,6 +478,15 @@ impl fmt::Display for Target {
 }
 
 impl Target {
+    /// Checks, before a command's work, that this target can take a file: not a directory, and
+    /// in a directory that exists. The error names the path.
+    pub fn check(&self) -> anyhow::Result<()> {
+        match self {
+            Target::Stdout => Ok(()),
+            Target::File(path) => destination(path).map(drop).map_err(anyhow::Error::new),
+        }
+    }
+
     /// Writes through `write` to stdout (`stdout` is the command's result stream, normally
     /// [`Context::out`](crate::app::Context::out)) or atomically to the file.
     pub fn write_with<F>(&self, stdout: &mut dyn Write, write: F) -> anyhow::Result<()>
@@ -488,7 +539,8 @@ fn json_into<T: Serialize + ?Sized>(w: &mut dyn Write, value: &T) -> anyhow::Res
 /// Writes `path` atomically: temp file in the same directory, `write`, flush, fsync, rename.
 ///
 /// On any error (or a panic in `write`) the temporary file is removed and `path` is untouched.
-/// Errors name `path`.
+/// Errors name `path`. A symbolic link is followed, and a `path` that is not a regular file
+/// (`/dev/null`) is written into ([`destination`]).
 pub fn write_atomic<F>(path: &Path, write: F) -> anyhow::Result<()>
 where
     F: FnOnce(&mut dyn Write) -> anyhow::Result<()>,
@@ -512,6 +564,15 @@ where
     }
     temp.commit().with_context(what)?;
     Ok(())
+}
+
+/// Checks `--csv` before the command's work ([`Target::check`]), so that a directory or a
+/// missing directory is said at once, not after a long map.
+pub fn check_table_target(target: Option<&Target>) -> anyhow::Result<()> {
+    match target {
+        Some(t) => t.check().with_context(|| format!("--csv {t}")),
+        None => Ok(()),
+    }
 }
 
 /// Writes a command's main table (`map.csv`, `forces.csv`, `timeseries.csv`) to `target`

@@ -762,6 +762,8 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let out_path = args.out.clone().unwrap_or_else(|| {
         PathBuf::from(format!("runs/map-{}", path_component(&id.scenario.name)))
     });
+    // A --csv or --out that cannot take the map's files fails now, not after the map.
+    crate::output::check_table_target(args.csv.as_ref())?;
     let out = OutputDir::create(&out_path)?;
     let journal_name = match args.shard {
         Some((k, n)) => format!("shard-{k}-of-{n}.jsonl"),

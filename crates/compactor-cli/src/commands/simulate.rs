@@ -570,8 +570,10 @@ pub fn human_summary(plan: &Plan, r: &RunResult, out_dir: &str) -> String {
 pub fn run(args: &SimulateArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let plan = Plan::new(args)?;
     ctx.info(args.scenario.line(&plan.scenario));
-    // Create the directory first, so a bad --out fails before a long run; files come after.
+    // Create the directory first, so a bad --out (or --csv) fails before a long run; files
+    // come after.
     let set = OutputSet::begin(&args.out)?;
+    crate::output::check_table_target(args.csv.as_ref())?;
     if plan.record_capped {
         ctx.note(format!(
             "recording the last {DEFAULT_RECORD_CAP_PERIODS} periods only (from t = {} s); \

@@ -8,6 +8,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context as _};
 use clap::{Args, ValueEnum};
+use field_io::atomic::{destination, AtomicWriteError, Destination};
 use field_io::synth::{
     layout_path_for, synthesize_scenario_with_progress, write_csv, write_mcap, SensorModel,
 };
@@ -77,6 +78,21 @@ pub fn run(args: &SynthArgs, ctx: &mut Context) -> anyhow::Result<()> {
     // Before the simulation: a recording and its layout are not replaced unless asked.
     let layout =
         layout_path_for(&args.out).with_context(|| format!("--out {}", args.out.display()))?;
+    // A recording has its layout beside it: it cannot go to a device or a FIFO.
+    match destination(&args.out) {
+        Ok(Destination::Stream(_)) => bail!(
+            "--out {}: expected a file path for the recording, not a device or a FIFO (its \
+             layout is written beside it as .toml)",
+            args.out.display()
+        ),
+        Err(
+            e @ (AtomicWriteError::Directory { .. }
+            | AtomicWriteError::NotAFile { .. }
+            | AtomicWriteError::Resolve { .. }),
+        ) => return Err(anyhow::Error::new(e).context(format!("--out {}", args.out.display()))),
+        // A file to replace, or one in a directory made below.
+        _ => {}
+    }
     let exists = |p: &std::path::Path| p.symlink_metadata().is_ok();
     if !args.force && exists(&args.out) {
         bail!(

@@ -21,5 +21,6 @@ mod optimize;
 mod pipes;
 mod reports;
 mod shell;
+mod special_files;
 mod synth;
 mod terminal;

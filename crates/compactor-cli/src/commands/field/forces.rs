@@ -91,6 +91,7 @@ pub fn lowpass_hz(text: &str) -> Result<f64, String> {
 pub fn run(args: &ForcesArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let layout = load_layout(&args.layout)?;
     let out = OutputSet::begin(&args.out)?;
+    crate::output::check_table_target(args.csv.as_ref())?;
     // With a window on a large file (or when asked) only the window and 1 s either side are read:
     // memory bounded by the window, not the file.
     let size = std::fs::metadata(&args.recording).map_or(0, |m| m.len());
