@@ -197,6 +197,7 @@ impl OutputSet {
     /// Creates the target directory (and its parents) if needed, and an empty stage in it.
     pub fn begin(target: impl Into<PathBuf>) -> anyhow::Result<Self> {
         let target = OutputDir::create(target)?;
+        remove_stale_stages(target.path());
         static COUNTER: AtomicU64 = AtomicU64::new(0);
         let fail_after = std::env::var(FAIL_AFTER_WRITES_ENV)
             .ok()
@@ -590,9 +591,68 @@ pub fn write_table(
         .with_context(|| format!("--csv {target}: writing {what}"))
 }
 
+/// Removes the stages that killed runs left in `dir` (`.compactor-stage-PID-N` of a process
+/// that is no longer running: a Ctrl-C or a `kill` ends a command without its clean-up), best
+/// effort. Only where a process can be looked up (`/proc`); a stage of a running process, this
+/// one's included, and everything else in `dir` stay.
+fn remove_stale_stages(dir: &Path) {
+    let proc_dir = Path::new("/proc");
+    if !proc_dir.join("self").exists() {
+        return;
+    }
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(pid) = name
+            .to_str()
+            .and_then(|n| n.strip_prefix(".compactor-stage-"))
+            .and_then(|rest| rest.split_once('-'))
+            .and_then(|(pid, n)| n.parse::<u64>().ok().and(pid.parse::<u32>().ok()))
+        else {
+            continue;
+        };
+        let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
+        if is_dir && pid != std::process::id() && !proc_dir.join(pid.to_string()).exists() {
+            let _ = fs::remove_dir_all(entry.path());
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_stage_left_by_a_killed_run_is_removed_by_the_next() {
+        // No process has a PID above Linux's pid_max (4194304 at most).
+        let dir = tmp_dir("stale");
+        let dead = dir.join(".compactor-stage-4294967295-0");
+        fs::create_dir_all(&dead).unwrap();
+        fs::write(dead.join("map.csv"), b"half").unwrap();
+        let own = dir.join(format!(".compactor-stage-{}-9999", std::process::id()));
+        fs::create_dir_all(&own).unwrap();
+        let recovered = dir.join(".compactor-recovered-4294967295-0");
+        fs::create_dir_all(&recovered).unwrap();
+        fs::write(
+            dir.join(".compactor-stage-4294967295-1"),
+            b"a file, not a stage",
+        )
+        .unwrap();
+        let set = OutputSet::begin(&dir).unwrap();
+        let left = names(&dir);
+        drop(set);
+        if Path::new("/proc/self").exists() {
+            assert!(!dead.exists(), "{left:?}");
+        }
+        assert!(own.is_dir() && recovered.is_dir(), "{left:?}");
+        assert!(
+            dir.join(".compactor-stage-4294967295-1").is_file(),
+            "{left:?}"
+        );
+        fs::remove_dir_all(&dir).unwrap();
+    }
 
     /// A fresh, empty directory for one test.
     fn tmp_dir(tag: &str) -> PathBuf {
