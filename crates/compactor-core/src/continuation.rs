@@ -123,9 +123,12 @@ pub struct SpecialPoint {
     pub freq_hz: f64,
     /// The bracket the bisection ended with, Hz (`freq_hz` inside it).
     pub bracket_hz: [f64; 2],
-    /// Period of the branch.
+    /// Period of the branch (for a period doubling met from the doubled side: of the orbit it
+    /// merges into).
     pub period: u32,
-    /// The leading multiplier on the bracket's side nearer the start of the branch.
+    /// The leading multiplier on the bracket's side nearer the start of the branch (for a
+    /// period doubling met from the doubled side, where the branch merges into the orbit it
+    /// was born from: that orbit's, as the doubling is its own).
     pub multiplier: Multiplier,
     /// Stable before (towards the branch's start) the point.
     pub stable_before: bool,
@@ -403,10 +406,14 @@ pub fn solve_at(
         &opts.shooting,
     )
     .and_then(|o| {
-        // Tighter than the classifier's divisor test: just past a period doubling the new
-        // orbit's two halves differ by a few per cent, on the doubled orbit by Newton's error.
+        // Just past a period doubling the new orbit's two halves differ by a few per cent
+        // (their distance grows as the square root of the distance to the doubling: 1e-3 of
+        // the amplitude is a few micro-hertz from it), on the doubled orbit by Newton's error,
+        // which near the doubling (a multiplier of P^2p near +1) is far above its tolerance:
+        // frame 1's period-2 branch continued down past 47.437 Hz closed after one period to
+        // only 1e-6, and ran on as period 2 without a mark.
         let strict = ShootingOptions {
-            divisor_tol: 10.0 * opts.shooting.accept_tol,
+            divisor_tol: MERGE_TOL,
             ..opts.shooting
         };
         minimal_period(&params, tol, o, &from.scale, &strict, &mut 0)
@@ -414,6 +421,10 @@ pub fn solve_at(
     .map_err(|e| e.to_string())?;
     finish(&params, tol, orbit).map_err(|e| e.to_string())
 }
+
+/// How closely, in the orbit's own scale, a period-`2p` orbit must close after `p` periods to
+/// be the period-`p` orbit run twice (a branch met at its period doubling).
+const MERGE_TOL: f64 = 1e-3;
 
 /// Folds one branch is followed around (an S-shaped branch has two).
 const MAX_TURNS: u32 = 4;
@@ -464,6 +475,17 @@ pub fn continue_branch(
             Ok(next) if next.orbit.period < start.orbit.period => {
                 step *= 0.5;
                 if step < opts.min_step_hz {
+                    // Met from the doubled side, the period doubling of the shorter orbit: in
+                    // the last bracket, as the other direction locates it (to min_step_hz).
+                    special.push(SpecialPoint {
+                        kind: SpecialKind::PeriodDoubling,
+                        freq_hz: 0.5 * (f_last + f_next),
+                        bracket_hz: sorted(f_last, f_next),
+                        period: next.orbit.period,
+                        multiplier: next.point.leading,
+                        stable_before: last.point.stable,
+                        stable_after: next.point.stable,
+                    });
                     break BranchEnd::Merged {
                         freq_hz: f_next,
                         period: next.orbit.period,
@@ -667,6 +689,8 @@ pub fn follow_attractors(
             .map(|p| p.freq_hz)
             .or(match &branch.end {
                 BranchEnd::Lost { freq_hz, .. } if s.point.stable => Some(*freq_hz),
+                // Merged into the orbit it was born from: that orbit is the attractor beyond.
+                BranchEnd::Merged { freq_hz, .. } => Some(*freq_hz),
                 _ => None,
             });
         if let Some(f_loss) = lost_at {

@@ -192,7 +192,7 @@ fn issue_12_a_scenario_name_cannot_escape_runs() {
             "--scenario",
             "../evil.toml",
             "--freq",
-            "50",
+            "50,51",
             "--transient",
             "10",
             "--samples",

@@ -405,7 +405,9 @@ fn the_linear_branch_has_no_bifurcation_and_follows_the_closed_form() {
 /// that interval, with its multiplier at -1, and the classifier agrees on both sides of it.
 #[test]
 fn the_period_doubling_lies_between_the_map_cells_where_the_label_changes() {
-    use compactor_core::continuation::{follow_attractors, ContinuationOptions, SpecialKind};
+    use compactor_core::continuation::{
+        follow_attractors, BranchEnd, ContinuationOptions, SpecialKind,
+    };
     let base = scenario("frame1", &["m_a=350"]);
     let opts = ClassifyOptions::default();
     let branches = follow_attractors(
@@ -437,6 +439,43 @@ fn the_period_doubling_lies_between_the_map_cells_where_the_label_changes() {
     assert_eq!(above.period, Some(2), "{above:?}");
     // The branch beyond it is the period-2 attractor the machine goes to.
     assert!(branches.iter().any(|b| b.period == 2 && b.points[0].stable));
+    // Continued down from 50 Hz, the period-2 branch meets the same doubling from its own side:
+    // it merges there into the period-1 orbit (once it ran on past it as "period 2", its two
+    // halves equal to 1e-6, and the doubling had no mark going down).
+    let down = follow_attractors(
+        &base,
+        50.0,
+        40.0,
+        Tolerances::default(),
+        &opts,
+        &ContinuationOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(down[0].period, 2);
+    assert!(
+        matches!(down[0].end, BranchEnd::Merged { period: 1, .. }),
+        "{:?}",
+        down[0].end
+    );
+    let pd_down = down[0]
+        .special
+        .iter()
+        .find(|s| s.kind == SpecialKind::PeriodDoubling)
+        .expect("the period doubling, met from the period-2 side");
+    assert_eq!(pd_down.period, 1);
+    assert!(
+        (pd_down.freq_hz - pd.freq_hz).abs() <= 0.01,
+        "down {} Hz, up {} Hz",
+        pd_down.freq_hz,
+        pd.freq_hz
+    );
+    assert!(
+        (pd_down.multiplier.re + 1.0).abs() < 0.02,
+        "{:?}",
+        pd_down.multiplier
+    );
+    // Beyond it the period-1 orbit is the attractor, continued on down.
+    assert!(down.iter().any(|b| b.period == 1 && b.points[0].stable));
 }
 
 /// A cell of the first map sits 0.004 Hz below a period doubling (60 Hz, 600 kg, the soil scaled
@@ -579,8 +618,8 @@ fn the_ends_of_a_hysteresis_lie_inside_the_jumps_of_the_sweeps() {
 
 /// Issue 11: every special point of frame 1's branches at 350 kg, 40..70 Hz, is located to
 /// 0.01 Hz (its bracket), and the continuations up from 40 Hz and down from 70 Hz put each of
-/// the period-2 branch's points (a grazing, two Neimark–Sacker points) at the same frequency
-/// to 0.01 Hz. Near the grazing, Newton from one side of a bracket can fail where it succeeds
+/// the period-2 branch's points (a grazing, two Neimark–Sacker points) and the period doubling
+/// it is born at at the same frequency to 0.01 Hz. Near the grazing, Newton from one side of a bracket can fail where it succeeds
 /// from the other; the bisection once stopped there with a bracket of 0.125 Hz, and the two
 /// directions disagreed by 0.08 Hz.
 #[test]
@@ -597,19 +636,29 @@ fn special_points_are_located_to_a_hundredth_of_a_hertz_from_either_side() {
             &ContinuationOptions::default(),
         )
         .unwrap();
-        let mut out: Vec<(SpecialKind, f64)> = Vec::new();
-        for b in branches.iter().filter(|b| b.period == 2) {
+        // The period-2 orbits' points, and the period doubling they are born at (on the
+        // period-1 branch going up; met from the period-2 side going down).
+        let (mut out, mut pd): (Vec<(SpecialKind, f64)>, Vec<f64>) = (Vec::new(), Vec::new());
+        for b in &branches {
             for s in &b.special {
                 assert!(s.bracket_hz[1] - s.bracket_hz[0] <= 0.01, "{s:?}");
                 assert!(s.bracket_hz[0] <= s.freq_hz && s.freq_hz <= s.bracket_hz[1]);
-                out.push((s.kind, s.freq_hz));
+                if s.period == 2 {
+                    out.push((s.kind, s.freq_hz));
+                } else if s.kind == SpecialKind::PeriodDoubling {
+                    pd.push(s.freq_hz);
+                }
             }
         }
         out.sort_by(|a, b| a.1.total_cmp(&b.1));
-        out
+        (out, pd)
     };
-    let up = points(40.0, 70.0);
-    let down = points(70.0, 40.0);
+    let (up, pd_up) = points(40.0, 70.0);
+    let (down, pd_down) = points(70.0, 40.0);
+    assert!(
+        pd_up.len() == 1 && pd_down.len() == 1 && (pd_up[0] - pd_down[0]).abs() <= 0.01,
+        "up {pd_up:?}, down {pd_down:?}"
+    );
     let kinds: Vec<_> = up.iter().map(|p| p.0).collect();
     assert_eq!(
         kinds,
