@@ -53,6 +53,8 @@ pub struct Measured {
     pub has_load_cell: bool,
     /// Clipped sensors (warnings to print).
     pub warnings: Vec<String>,
+    /// What the reconstruction assumed or bridged (notes to print): [`reading_notes`].
+    pub notes: Vec<String>,
 }
 
 impl MeasuredArgs {
@@ -69,8 +71,9 @@ impl MeasuredArgs {
             offset_deg: self.offset_deg,
             ..ForceOptions::default()
         };
-        let (_, forces, warnings) =
+        let (rec, forces, warnings) =
             reconstruct(&self.recording, &layout, &self.layout, &read, &opts)?;
+        let notes = reading_notes(&rec);
         let (a, b) = self.window;
         let window = forces
             .field_window(a, b)
@@ -86,6 +89,7 @@ impl MeasuredArgs {
             name,
             offset_deg: forces.exciter.offset_deg,
             warnings,
+            notes,
         })
     }
 }
@@ -194,6 +198,12 @@ pub fn reconstruct(
         anyhow::Error::new(e).context(what)
     })?;
     Ok((recording, forces, warnings))
+}
+
+/// Notes on what the forces of `rec` rest on beyond its samples: the hold-down taken by default
+/// (no load cell, no `machine.added_mass_kg`: [`Layout::hold_down_note`]).
+pub fn reading_notes(rec: &Recording) -> Vec<String> {
+    rec.layout.hold_down_note().into_iter().collect()
 }
 
 /// The warning for a recording that stops before its end (read up to its last complete record).

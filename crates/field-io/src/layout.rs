@@ -20,7 +20,9 @@
 //! [machine]
 //! scenario = "frame1"              # take the machine of a bundled scenario ...
 //! # eccentric_mass_kg = 20.0       # ... and/or give (override) any field of the core's Machine
-//! # added_mass_kg = 0.0            # m_a, used only when there is no [load_cell]; default 0
+//! # added_mass_kg = 0.0            # m_a, used only when there is no [load_cell]; default 0 (also
+//!                                  # with a scenario: its m_a is a model input, not this machine's
+//!                                  # hold-down); forces, compare and fit note the default
 //!
 //! [[accelerometer]]                # one per sensor; at least 3 on the plate, 1 on the frame
 //! name = "BP_VL"
@@ -296,7 +298,12 @@ pub struct Layout {
     /// Machine parameters.
     pub machine: Machine,
     /// Additional mass `m_a` on the frame, kg: used for `F_b` only when there is no load cell.
+    /// 0 when the layout does not give `machine.added_mass_kg` (see [`Layout::hold_down_note`]).
     pub added_mass_kg: f64,
+    /// True when the layout gives `machine.added_mass_kg` (an explicit 0 included).
+    pub added_mass_given: bool,
+    /// The bundled scenario `machine.scenario` names, if any.
+    pub scenario: Option<String>,
     /// The accelerometers.
     pub accelerometers: Vec<Accelerometer>,
     /// The proximity sensors.
@@ -383,8 +390,7 @@ struct WireMachine {
     eccentricity_m: Option<f64>,
     buffer_stiffness_n_per_m: Option<f64>,
     buffer_damping_ns_per_m: Option<f64>,
-    #[serde(default)]
-    added_mass_kg: f64,
+    added_mass_kg: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -614,8 +620,8 @@ impl Checker<'_> {
     }
 
     /// The `[machine]` table: the machine (a bundled scenario's, or all six fields) and the
-    /// added mass `m_a`, kg.
-    fn machine(&self, wm: WireMachine) -> Result<(Machine, f64), LayoutError> {
+    /// added mass `m_a`, kg, if given.
+    fn machine(&self, wm: WireMachine) -> Result<(Machine, Option<f64>), LayoutError> {
         let c = self;
         let mut machine = match &wm.scenario {
             Some(name) => {
@@ -702,11 +708,16 @@ impl Checker<'_> {
                 "an eccentricity below 1 m (is it in mm?)",
             ));
         }
-        let added_mass_kg =
-            c.finite("machine.added_mass_kg", wm.added_mass_kg, "a mass >= 0 kg")?;
-        if added_mass_kg < 0.0 {
-            return Err(c.invalid("machine.added_mass_kg", added_mass_kg, "a mass >= 0 kg"));
-        }
+        let added_mass_kg = match wm.added_mass_kg {
+            Some(m) => {
+                let m = c.finite("machine.added_mass_kg", m, "a mass >= 0 kg")?;
+                if m < 0.0 {
+                    return Err(c.invalid("machine.added_mass_kg", m, "a mass >= 0 kg"));
+                }
+                Some(m)
+            }
+            None => None,
+        };
         Ok((machine, added_mass_kg))
     }
 
@@ -914,6 +925,7 @@ impl Layout {
         let source = wire.source;
 
         let csv = c.csv_options(wire.csv, source)?;
+        let scenario = wire.machine.scenario.clone();
         let (machine, added_mass_kg) = c.machine(wire.machine)?;
         let accelerometers = c.accelerometers(wire.accelerometer, source)?;
         let proximity = c.proximity(wire.proximity, source)?;
@@ -928,13 +940,46 @@ impl Layout {
             source,
             csv,
             machine,
-            added_mass_kg,
+            added_mass_kg: added_mass_kg.unwrap_or(0.0),
+            added_mass_given: added_mass_kg.is_some(),
+            scenario,
             accelerometers,
             proximity,
             load_cell,
         };
         layout.check_no_channel_twice()?;
         Ok(layout)
+    }
+
+    /// Says which hold-down `F_b` is computed with when the layout leaves it to the default: no
+    /// `[load_cell]` and no `machine.added_mass_kg`, so `m_a` = 0 kg. Names the layout, the value,
+    /// the scenario's own `m_a` when the layout names a scenario (a model input, not taken) and
+    /// the keys to set. `None` with a load cell or a given `added_mass_kg` (an explicit 0 too).
+    pub fn hold_down_note(&self) -> Option<String> {
+        if self.load_cell.is_some() || self.added_mass_given {
+            return None;
+        }
+        let scenario = self
+            .scenario
+            .as_deref()
+            .and_then(|n| {
+                Scenario::bundled(n)
+                    .ok()
+                    .map(|s| (n, s.params.load.added_mass_kg))
+            })
+            .map(|(n, m)| {
+                format!(
+                    " (the scenario `{n}` gives the machine only; its m_a of {m} kg is a model \
+                     input and is not taken)"
+                )
+            })
+            .unwrap_or_default();
+        Some(format!(
+            "{}: no [load_cell] and no machine.added_mass_kg: F_b is computed with a hold-down \
+             of m_a = {} kg, the default{scenario}; set machine.added_mass_kg to the hold-down \
+             mass (force / g, kg) or map the load cell",
+            self.origin, self.added_mass_kg
+        ))
     }
 
     /// Every signal's channel with the layout key that names it, in layout order.
@@ -1037,6 +1082,39 @@ mod tests {
         assert_eq!(l.proximity.offset_deg, Some(10.0));
         assert_eq!(l.proximity.threshold_v, None);
         assert_eq!(l.load_cell.as_ref().unwrap().unit, Some(Unit::Kilonewton));
+    }
+
+    /// Audit: a layout naming `scenario = "frame1"` (m_a 350 kg) without a load cell and without
+    /// `machine.added_mass_kg` computed F_b with m_a = 0 and said nothing.
+    #[test]
+    fn default_hold_down_without_a_load_cell_is_noted_with_the_key_to_set() {
+        let cut = CSV_LAYOUT.find("[load_cell]").unwrap();
+        let no_lc = &CSV_LAYOUT[..cut];
+        let l = Layout::from_toml_str(no_lc, "lay.toml").unwrap();
+        assert_eq!(l.added_mass_kg, 0.0);
+        assert!(!l.added_mass_given);
+        let note = l.hold_down_note().expect("a note for the default");
+        assert!(note.starts_with("lay.toml: "), "{note}");
+        assert!(note.contains("m_a = 0 kg, the default"), "{note}");
+        assert!(
+            note.contains("`frame1`") && note.contains("350 kg"),
+            "{note}"
+        );
+        assert!(note.contains("set machine.added_mass_kg"), "{note}");
+        // An explicit value, 0 included, is the layout's own: no note.
+        for m in ["0.0", "250.0"] {
+            let given = no_lc.replace(
+                "scenario = \"frame1\"",
+                &format!("scenario = \"frame1\"\nadded_mass_kg = {m}"),
+            );
+            let l = Layout::from_toml_str(&given, "lay.toml").unwrap();
+            assert!(l.added_mass_given);
+            assert_eq!(l.added_mass_kg, m.parse::<f64>().unwrap());
+            assert_eq!(l.hold_down_note(), None);
+        }
+        // With a load cell the hold-down is measured.
+        let l = Layout::from_toml_str(CSV_LAYOUT, "lay.toml").unwrap();
+        assert_eq!(l.hold_down_note(), None);
     }
 
     fn err(text: &str) -> String {

@@ -60,8 +60,12 @@ pub fn compare_options(m: &MeasuredArgs) -> CompareOptions {
 }
 
 /// Warns about clipped sensors, and when the scenario's machine is not the layout's (the forces
-/// were reconstructed with the layout's masses and eccentric).
+/// were reconstructed with the layout's masses and eccentric); notes what the reconstruction
+/// assumed (a default hold-down, gaps).
 pub fn warn_inputs(ctx: &mut Context, s: &Scenario, m: &Measured) {
+    for n in &m.notes {
+        ctx.note(n);
+    }
     for w in &m.warnings {
         ctx.warn(w);
     }

@@ -13,6 +13,7 @@ mod cli;
 mod cluster;
 mod commands;
 mod compare_fit;
+mod field_audit;
 mod files;
 mod html;
 mod journal_fuzz;

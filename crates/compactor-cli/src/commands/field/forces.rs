@@ -17,7 +17,7 @@ use crate::app::Context;
 use crate::numfmt::num;
 use crate::output::OutputSet;
 use crate::plot::{mode_color, Figure, Format, LinePlot, Panel, Series, Strip, PALETTE};
-use crate::recording_arg::{load_layout, parse_window, reconstruct};
+use crate::recording_arg::{load_layout, parse_window, reading_notes, reconstruct};
 use crate::scenario_arg::finite_f64;
 use crate::series_csv::series_csv;
 
@@ -128,6 +128,9 @@ pub fn run(args: &ForcesArgs, ctx: &mut Context) -> anyhow::Result<()> {
     );
     // The spinner clears itself when dropped on an error path.
     let (rec, f, clipped) = reconstruct(&args.recording, &layout, &args.layout, &read, &opts)?;
+    for n in reading_notes(&rec) {
+        stage.suspend(|| ctx.note(n));
+    }
     for w in clipped {
         stage.suspend(|| ctx.warn(w));
     }

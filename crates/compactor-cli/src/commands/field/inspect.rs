@@ -68,6 +68,9 @@ pub fn run(args: &InspectArgs, ctx: &mut Context) -> anyhow::Result<()> {
                 .and_then(|r| r.angle_track().map(|tr| (r.series.time_s().to_vec(), tr)));
             let text = inspect_report(&sv, &layout, layout_path, &exciter);
             ctx.out.write_all(text.as_bytes())?;
+            if let Some(n) = layout.hold_down_note() {
+                ctx.note(n);
+            }
             if let Err(e) = &exciter {
                 ctx.warn(format!("{}: no exciter angle: {e}", rec_path.display()));
             }

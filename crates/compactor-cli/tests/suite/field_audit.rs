@@ -1,0 +1,113 @@
+//! The field-data audit: what `field forces`, `field inspect`, `compare` and `fit` say about a
+//! default hold-down, gaps in the time column, a time column in the wrong unit and a window
+//! outside the recording. Each test opens with what went wrong.
+
+use std::path::{Path, PathBuf};
+
+use crate::common::{compactor, s, stderr, stdout, text, tmp_dir_in};
+
+/// `compactor synth` of frame 1 (51 Hz, 250 kg), `seconds` long, as a DAQ CSV into `dir`;
+/// returns the recording and its layout.
+fn synth_csv(dir: &Path, seconds: &str) -> (PathBuf, PathBuf) {
+    let rec = dir.join("rec.csv");
+    let o = compactor(&[
+        "synth",
+        "--scenario",
+        "frame1",
+        "--m-a",
+        "250",
+        "--seconds",
+        seconds,
+        "--format",
+        "csv",
+        "--out",
+        s(&rec),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    (rec, dir.join("rec.toml"))
+}
+
+/// The synthetic layout with its machine given as `scenario = "frame1"` (plus `extra` lines)
+/// and without its load cell, written to `dir/name`.
+fn scenario_layout_without_load_cell(
+    layout: &Path,
+    dir: &Path,
+    name: &str,
+    extra: &str,
+) -> PathBuf {
+    let text = std::fs::read_to_string(layout).unwrap();
+    let (head, rest) = text.split_once("[machine]").unwrap();
+    let (_, after) = rest.split_once("\n\n").unwrap();
+    let body = format!("{head}[machine]\nscenario = \"frame1\"\n{extra}\n{after}");
+    let cut = body.find("\n# Load cell").expect("a load cell section");
+    let path = dir.join(name);
+    std::fs::write(&path, &body[..cut]).unwrap();
+    path
+}
+
+fn forces(rec: &Path, layout: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec![
+        "field",
+        "forces",
+        s(rec),
+        "--layout",
+        s(layout),
+        "--out",
+        s(out),
+    ];
+    args.extend_from_slice(extra);
+    compactor(&args)
+}
+
+/// Audit 1: a layout naming `scenario = "frame1"` (whose m_a is 350 kg) without a load cell
+/// and without `machine.added_mass_kg` computed F_b with a hold-down of 0 kg, exit 0, and said
+/// nothing (mean F_b 6.87 kN instead of 9.36 kN). The layout reference documents the default
+/// 0; it is now noted, with the value, the scenario's m_a and the key to set.
+#[test]
+fn a_default_hold_down_is_noted_with_its_value_and_the_key_to_set() {
+    let dir = tmp_dir_in("audit", "hold-down");
+    let (rec, layout) = synth_csv(&dir, "3");
+    let bare = scenario_layout_without_load_cell(&layout, &dir, "bare.toml", "");
+    let o = forces(&rec, &bare, &dir.join("f-bare"), &[]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let want = format!(
+        "note: {}: no [load_cell] and no machine.added_mass_kg: F_b is computed with a hold-down \
+         of m_a = 0 kg, the default (the scenario `frame1` gives the machine only; its m_a of 350 \
+         kg is a model input and is not taken); set machine.added_mass_kg",
+        bare.display()
+    );
+    assert!(err.contains(&want), "{err}");
+    // The mean F_b is the static weight with m_a = 0: (385 + 295 + 20) kg g = 6.87 kN.
+    assert!(stdout(&o).contains("mean F_b 6.8"), "{}", stdout(&o));
+    // inspect says it too.
+    let o = compactor(&["field", "inspect", s(&rec), "--layout", s(&bare)]);
+    assert!(stderr(&o).contains(&want), "{}", text(&o));
+    // An explicit value is the layout's own, 0 included: no note.
+    for m in ["0.0", "250.0"] {
+        let given = scenario_layout_without_load_cell(
+            &layout,
+            &dir,
+            "given.toml",
+            &format!("added_mass_kg = {m}"),
+        );
+        let o = forces(&rec, &given, &dir.join("f-given"), &[]);
+        assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+        assert!(!stderr(&o).contains("added_mass_kg"), "{}", stderr(&o));
+    }
+    // compare (and fit, which shares the reading) note it as well.
+    let o = compactor(&[
+        "compare",
+        s(&rec),
+        "--layout",
+        s(&bare),
+        "--window",
+        "1.0..1.3",
+        "--scenario",
+        "frame1",
+        "--out",
+        s(&dir.join("cmp")),
+    ]);
+    assert!(stderr(&o).contains(&want), "{}", text(&o));
+    let _ = std::fs::remove_dir_all(&dir);
+}
