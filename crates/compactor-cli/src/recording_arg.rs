@@ -201,9 +201,71 @@ pub fn reconstruct(
 }
 
 /// Notes on what the forces of `rec` rest on beyond its samples: the hold-down taken by default
-/// (no load cell, no `machine.added_mass_kg`: [`Layout::hold_down_note`]).
+/// (no load cell, no `machine.added_mass_kg`: [`Layout::hold_down_note`]) and the gaps in the
+/// signals' times ([`gap_note`]).
 pub fn reading_notes(rec: &Recording) -> Vec<String> {
-    rec.layout.hold_down_note().into_iter().collect()
+    let mut notes: Vec<String> = rec.layout.hold_down_note().into_iter().collect();
+    notes.extend(gap_note(rec));
+    notes
+}
+
+/// Gaps shown in a note, at most.
+const GAPS_LISTED: usize = 5;
+
+/// The gaps in the signals' times (`Recording::time_gaps`): how many, where, how long, in
+/// which signals; `None` without one.
+pub fn gap_note(rec: &Recording) -> Option<String> {
+    let gaps = &rec.time_gaps;
+    if gaps.is_empty() {
+        return None;
+    }
+    let csv = rec.layout.source == field_io::SourceKind::Csv;
+    let list: Vec<String> = gaps
+        .iter()
+        .take(GAPS_LISTED)
+        .map(|g| {
+            let signals = if g.all_signals {
+                String::new()
+            } else {
+                format!(", in {}", g.sources.join(", "))
+            };
+            format!(
+                "t = {} .. {} s ({} ms, {} samples missing{signals})",
+                num(g.from_s),
+                num(g.to_s),
+                num(((g.to_s - g.from_s) * 1e4).round() / 10.0),
+                g.missing
+            )
+        })
+        .collect();
+    let more = if gaps.len() > GAPS_LISTED {
+        format!(", and {} more", gaps.len() - GAPS_LISTED)
+    } else {
+        String::new()
+    };
+    let whose = if gaps.iter().all(|g| g.all_signals) {
+        if csv {
+            " in the time column"
+        } else {
+            " in every signal"
+        }
+    } else {
+        ""
+    };
+    Some(format!(
+        "{}: {} {}{whose} (intervals over {} times the sample interval): {}{more}; the signals \
+         are not bridged there (F_b and the accelerations are empty; exciter pulses across a gap \
+         are interpolated)",
+        rec.origin,
+        gaps.len(),
+        if gaps.len() == 1 {
+            "time gap"
+        } else {
+            "time gaps"
+        },
+        field_io::recording::GAP_FACTOR,
+        list.join(", ")
+    ))
 }
 
 /// The warning for a recording that stops before its end (read up to its last complete record).

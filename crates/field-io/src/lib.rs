@@ -110,8 +110,8 @@ pub use inspect::{sniff_kind, survey, Survey};
 pub use layout::{Layout, LayoutError, SourceKind, CLIP_FRACTION};
 pub use orbit::OrbitOptions;
 pub use recording::{
-    ChannelInfo, Clipped, Implausible, RawRecording, ReadOptions, Reader, Recording, Truncation,
-    DEFAULT_PAD_S,
+    ChannelInfo, Clipped, Implausible, RawRecording, ReadOptions, Reader, Recording, TimeGap,
+    Truncation, DEFAULT_PAD_S,
 };
 pub use timeline::{mode_timeline, ModeWindow, TimelineOptions};
 

@@ -271,6 +271,25 @@ pub struct Implausible {
     pub from_range: bool,
 }
 
+/// A stretch where a signal has no samples: an interval over 2.5 of its median intervals
+/// ([`Recording::time_gaps`]). On the common axis the signal is `NaN` there, never bridged.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeGap {
+    /// The last sample before the gap, s (the recording's time axis).
+    pub from_s: f64,
+    /// The first sample after it, s.
+    pub to_s: f64,
+    /// Samples missing at the signal's median interval.
+    pub missing: usize,
+    /// The signals with this gap (their `source`, e.g. ``column `BP_VL_Z` ``), in layout order.
+    pub sources: Vec<String>,
+    /// True when every signal of the layout has it (a CSV's time column: all of them).
+    pub all_signals: bool,
+}
+
+/// Intervals over this many median intervals of a signal are gaps (as in the resampling).
+pub const GAP_FACTOR: f64 = 2.5;
+
 /// A recording on one uniform time axis, ready for processing.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Recording {
@@ -294,6 +313,9 @@ pub struct Recording {
     pub dt_s: f64,
     /// The file stops before its end: [`Self::series`] holds what was complete.
     pub truncated: Option<Truncation>,
+    /// Gaps in the signals' times within [`Self::series`]'s span, in time order; one entry for
+    /// a gap that several signals share (a CSV's time column: all of them).
+    pub time_gaps: Vec<TimeGap>,
 }
 
 /// Median of positive differences, ns; `None` for fewer than 2 samples.
@@ -305,6 +327,41 @@ fn median_step_ns(t: &[i64]) -> Option<i64> {
     let mid = d.len() / 2;
     let (_, m, _) = d.select_nth_unstable(mid);
     Some(*m)
+}
+
+/// The intervals over [`GAP_FACTOR`] median intervals of each signal that overlap the common
+/// axis `axis_ns` (raw frame), merged across the signals that share them.
+fn time_gaps(raw: &RawRecording, steps: &[i64], axis_ns: (i64, i64)) -> Vec<TimeGap> {
+    let shift = if raw.start_is_unix { 0 } else { raw.start_ns };
+    let s = |t: i64| (t as i128 + shift as i128) as f64 * 1e-9;
+    let mut gaps: Vec<(i64, i64, usize, Vec<String>)> = Vec::new();
+    for (c, &step) in raw.channels.iter().zip(steps) {
+        for w in c.time_ns.windows(2) {
+            let d = w[1].saturating_sub(w[0]);
+            if (d as f64) <= GAP_FACTOR * step as f64 || w[1] <= axis_ns.0 || w[0] >= axis_ns.1 {
+                continue;
+            }
+            match gaps.iter_mut().find(|g| g.0 == w[0] && g.1 == w[1]) {
+                Some(g) => g.3.push(c.source.clone()),
+                None => gaps.push((
+                    w[0],
+                    w[1],
+                    ((d + step / 2) / step.max(1)).saturating_sub(1) as usize,
+                    vec![c.source.clone()],
+                )),
+            }
+        }
+    }
+    gaps.sort_by_key(|g| (g.0, g.1));
+    gaps.into_iter()
+        .map(|(a, b, missing, sources)| TimeGap {
+            from_s: s(a),
+            to_s: s(b),
+            missing,
+            all_signals: sources.len() == raw.channels.len(),
+            sources,
+        })
+        .collect()
 }
 
 /// Linear interpolation of `(t, v)` at the sorted times `grid`; `NaN` across gaps wider than
@@ -446,6 +503,7 @@ impl Recording {
                 .add_channel(c.name.clone(), c.unit.clone(), values)
                 .map_err(|e| no_data(e.to_string()))?;
         }
+        let time_gaps = time_gaps(&raw, &steps, (t0_ns, earliest_end));
         Ok(Recording {
             origin: origin.to_string(),
             layout: layout.clone(),
@@ -456,6 +514,7 @@ impl Recording {
             metadata: raw.metadata,
             dt_s,
             truncated: raw.truncated,
+            time_gaps,
         })
     }
 
@@ -592,6 +651,43 @@ pub const LOAD_CELL: &str = "load_cell";
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Audit: with 300 rows (94 ms) cut out of a CSV recording, `field forces` mentioned only
+    /// the pulses missing in it; the gap itself was known to `inspect` alone.
+    #[test]
+    fn time_gaps_are_found_once_for_signals_sharing_them_and_only_over_the_axis() {
+        let ms = 1_000_000i64;
+        let shared: Vec<i64> = (0..10)
+            .chain(50..60)
+            .chain(200..203)
+            .map(|k| k * ms)
+            .collect();
+        let own: Vec<i64> = (0..=60).chain(70..203).map(|k| k * ms).collect();
+        let ch = |name: &str, t: &[i64]| RawChannel {
+            name: name.into(),
+            unit: "m/s^2".into(),
+            source: format!("column `{name}`"),
+            time_ns: t.to_vec(),
+            values: vec![0.0; t.len()],
+        };
+        let raw = RawRecording {
+            start_ns: 5_000 * ms,
+            channels: vec![ch("A", &shared), ch("B", &shared), ch("C", &own)],
+            ..RawRecording::default()
+        };
+        let gaps = time_gaps(&raw, &[ms, ms, ms], (0, 100 * ms));
+        assert_eq!(gaps.len(), 3, "{gaps:?}");
+        assert!((gaps[0].from_s - 5.009).abs() < 1e-12 && (gaps[0].to_s - 5.05).abs() < 1e-12);
+        assert_eq!(gaps[0].missing, 40);
+        assert_eq!(gaps[0].sources, ["column `A`", "column `B`"]);
+        assert!(!gaps[0].all_signals);
+        // 59 -> 200 ms ends after the axis (0..100 ms) but overlaps it: it counts.
+        assert_eq!(gaps[1].missing, 140);
+        assert_eq!(gaps[2].sources, ["column `C`"]);
+        assert_eq!(gaps[2].missing, 9);
+        let gaps = time_gaps(&raw, &[ms, ms, ms], (0, 40 * ms));
+        assert_eq!(gaps.len(), 1, "{gaps:?}");
+    }
 
     #[test]
     fn interpolation_is_exact_on_lines_and_leaves_gaps() {

@@ -111,3 +111,52 @@ fn a_default_hold_down_is_noted_with_its_value_and_the_key_to_set() {
     assert!(stderr(&o).contains(&want), "{}", text(&o));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Audit 2: with 300 rows (94 ms) cut out of a recording, `field forces` exited 0 and mentioned
+/// only `19 missing from Ini_1 (interpolated)`; only `inspect` showed the time gap. F_b was
+/// rightly left empty there.
+#[test]
+fn a_gap_in_the_time_column_is_noted_with_where_and_how_long() {
+    let dir = tmp_dir_in("audit", "gap");
+    let (rec, layout) = synth_csv(&dir, "3");
+    let body = std::fs::read_to_string(&rec).unwrap();
+    let mut lines: Vec<&str> = body.split("\r\n").collect();
+    // Rows 3200..3500 of the data (t = 1.0 .. 1.0934 s at 3200 Hz) are cut out.
+    let first_cut = 2 + 3200;
+    lines.drain(first_cut..first_cut + 300);
+    let cut = dir.join("cut.csv");
+    std::fs::write(&cut, lines.join("\r\n")).unwrap();
+    let note = format!(
+        "note: {}: 1 time gap in the time column (intervals over 2.5 times the sample interval): \
+         t = 0.999688 .. 1.09375 s (94.1 ms, 300 samples missing); the signals are not bridged",
+        cut.display()
+    );
+    let o = forces(&cut, &layout, &dir.join("f"), &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert!(stderr(&o).contains(&note), "{}", stderr(&o));
+    // With a window over the gap (read with its padding only) too; none for the whole file.
+    let o = forces(
+        &cut,
+        &layout,
+        &dir.join("fw"),
+        &["--window", "0.5..1.5", "--read", "window"],
+    );
+    assert!(stderr(&o).contains(&note), "{}", stderr(&o));
+    let o = forces(&rec, &layout, &dir.join("whole"), &[]);
+    assert!(!stderr(&o).contains("time gap"), "{}", stderr(&o));
+    // compare (and fit) read the same way.
+    let o = compactor(&[
+        "compare",
+        s(&cut),
+        "--layout",
+        s(&layout),
+        "--window",
+        "1.5..1.8",
+        "--scenario",
+        "frame1",
+        "--out",
+        s(&dir.join("cmp")),
+    ]);
+    assert!(stderr(&o).contains(&note), "{}", text(&o));
+    let _ = std::fs::remove_dir_all(&dir);
+}
