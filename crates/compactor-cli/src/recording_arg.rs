@@ -197,6 +197,9 @@ pub fn reconstruct(
         };
         anyhow::Error::new(e).context(what)
     })?;
+    if let Some(scale) = &forces.time_scale {
+        warnings.push(format!("{}: {scale}", recording.origin));
+    }
     Ok((recording, forces, warnings))
 }
 

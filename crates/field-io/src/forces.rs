@@ -191,6 +191,9 @@ pub struct Forces {
     pub series: TimeSeries,
     /// Exciter findings.
     pub exciter: ExciterReport,
+    /// The time axis gives a sample rate or exciter frequency no plate has (see
+    /// [`crate::plausible::time_scale`]); `None` when both are plausible.
+    pub time_scale: Option<crate::plausible::TimeScale>,
 }
 
 impl Forces {
@@ -512,11 +515,41 @@ impl Recording {
         })
     }
 
-    /// Exciter force, accelerations and the soil force over the whole recording.
+    /// Exciter force, accelerations and the soil force over the whole recording. On a time axis
+    /// no plate has ([`crate::plausible::time_scale`]: times in ms read as s, say) a failure is
+    /// [`Error::TimeScale`], which says so before the error met; a success carries it in
+    /// [`Forces::time_scale`].
     pub fn forces(&self, opts: &ForceOptions) -> Result<Forces, Error> {
         let tr = self.angle_track()?;
         let time = self.series.time_s().to_vec();
         let (angle, freq) = tr.sample(&time);
+        let scale = crate::plausible::time_scale(
+            1.0 / self.dt_s,
+            quantile(&freq, 0.5),
+            self.layout.source == crate::layout::SourceKind::Csv,
+        );
+        match (self.forces_on(opts, &tr, time, angle, freq), scale) {
+            (Ok(mut f), scale) => {
+                f.time_scale = scale;
+                Ok(f)
+            }
+            (Err(e), Some(scale)) => Err(Error::TimeScale {
+                origin: self.origin.clone(),
+                scale,
+                then: Box::new(e),
+            }),
+            (Err(e), None) => Err(e),
+        }
+    }
+
+    fn forces_on(
+        &self,
+        opts: &ForceOptions,
+        tr: &AngleTrack,
+        time: Vec<f64>,
+        angle: Vec<f64>,
+        freq: Vec<f64>,
+    ) -> Result<Forces, Error> {
         if let Some(lp) = opts.lowpass_hz {
             let f_hi = quantile(&freq, 0.95).unwrap_or(f64::NAN);
             let (lo, hi) = (LOWPASS_MIN_FACTOR * f_hi, 0.5 / self.dt_s);
@@ -615,6 +648,7 @@ impl Recording {
                 events: tr.events.clone(),
                 thresholds_v: tr.thresholds_v.clone(),
             },
+            time_scale: None,
         })
     }
 

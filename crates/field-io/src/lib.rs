@@ -151,6 +151,18 @@ pub enum Error {
         /// What was expected.
         expected: String,
     },
+    /// The time axis gives a sample rate or an exciter frequency no plate has (times in ms
+    /// read as s, say), and the reconstruction then failed: `then` is why.
+    #[error("{origin}: {scale}")]
+    TimeScale {
+        /// The recording.
+        origin: String,
+        /// What is off, and the likely unit slip.
+        scale: plausible::TimeScale,
+        /// The error the reconstruction ran into on that axis.
+        #[source]
+        then: Box<Error>,
+    },
     /// The ring offset cannot be calibrated from this recording.
     #[error("{origin}: cannot calibrate the proximity ring offset: {why}")]
     Calibration {

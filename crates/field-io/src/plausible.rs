@@ -204,3 +204,169 @@ mod tests {
         assert!(screen(&quiet, None).is_empty());
     }
 }
+
+/// Exciter frequencies a vibratory plate runs at, Hz: the paper's 35 to 54 Hz and the project's
+/// maps well inside. A measured median outside is a time axis in the wrong unit or a wrong
+/// pulse mapping, not a plate.
+pub const EXCITER_HZ: (f64, f64) = (10.0, 200.0);
+
+/// Sample rates an accelerometer logger of a plate runs at, Hz: hundreds of Hz (the impacts need
+/// several samples per exciter period) to tens of kHz; 1 MHz leaves room for any DAQ.
+pub const SAMPLE_RATE_HZ: (f64, f64) = (200.0, 1.0e6);
+
+/// A time axis that does not look like seconds: the sample rate or the exciter frequency it gives
+/// is far from a plate's ([`time_scale`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeScale {
+    /// The sample rate on the time axis as read, Hz.
+    pub rate_hz: f64,
+    /// The exciter's median frequency on it, Hz, when known.
+    pub exciter_hz: Option<f64>,
+    /// The factor the times are likely too large by (1000: ms read as s; 0.001: s read as ms),
+    /// when one brings the rate (and the exciter, when known) into range.
+    pub factor: Option<f64>,
+    /// For a CSV layout, the key that sets the time unit.
+    pub csv: bool,
+}
+
+fn inside(v: f64, (lo, hi): (f64, f64)) -> bool {
+    v >= lo && v <= hi
+}
+
+/// Checks a time axis by what it gives: `rate_hz` (the fastest signal's) and the exciter's median
+/// frequency (`None` when not known). `None` when both lie in [`SAMPLE_RATE_HZ`] and
+/// [`EXCITER_HZ`]; else what is off, and the factor of a unit slip that would put them in range.
+/// `csv` words the advice for a CSV layout's `csv.time_unit`.
+pub fn time_scale(rate_hz: f64, exciter_hz: Option<f64>, csv: bool) -> Option<TimeScale> {
+    let exciter_ok =
+        |f: f64| exciter_hz.is_none_or(|e| !e.is_finite() || inside(e * f, EXCITER_HZ));
+    if !rate_hz.is_finite() || rate_hz <= 0.0 {
+        return None;
+    }
+    if inside(rate_hz, SAMPLE_RATE_HZ) && exciter_ok(1.0) {
+        return None;
+    }
+    // A unit slip scales rate and frequency alike: prefer the factor that fixes both; when
+    // the exciter figure is not trusted (too few turns read), one that fixes the rate.
+    let factors = [1e3, 1e6, 1e9, 1e-3];
+    let factor = factors
+        .iter()
+        .copied()
+        .find(|&f| inside(rate_hz * f, SAMPLE_RATE_HZ) && exciter_ok(f))
+        .or_else(|| {
+            (!inside(rate_hz, SAMPLE_RATE_HZ))
+                .then(|| {
+                    factors
+                        .iter()
+                        .copied()
+                        .find(|&f| inside(rate_hz * f, SAMPLE_RATE_HZ))
+                })
+                .flatten()
+        });
+    Some(TimeScale {
+        rate_hz,
+        exciter_hz,
+        factor,
+        csv,
+    })
+}
+
+/// A number with 3 significant digits at most, for messages.
+fn sig3(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let digits = (2 - v.abs().log10().floor() as i32).max(0) as usize;
+    format!("{v:.digits$}")
+}
+
+impl std::fmt::Display for TimeScale {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "the time axis does not look like seconds: the signals are sampled at {} Hz",
+            sig3(self.rate_hz)
+        )?;
+        if let Some(e) = self.exciter_hz {
+            write!(f, " and the exciter runs at {} Hz", sig3(e))?;
+        }
+        write!(
+            f,
+            ", where a plate's exciter runs at {}..{} Hz and its accelerometers are logged at {} Hz \
+             or more",
+            EXCITER_HZ.0, EXCITER_HZ.1, SAMPLE_RATE_HZ.0
+        )?;
+        match self.factor {
+            Some(k) => {
+                let unit = if k == 1e3 {
+                    "ms"
+                } else if k == 1e6 {
+                    "µs"
+                } else if k == 1e9 {
+                    "ns"
+                } else {
+                    "s where the layout says ms"
+                };
+                let read_as = if k < 1.0 { "" } else { " read as s" };
+                write!(
+                    f,
+                    "; are the times in {unit}{read_as}? Times {} times {} give {} Hz",
+                    if k < 1.0 { 1.0 / k } else { k },
+                    if k < 1.0 { "larger" } else { "smaller" },
+                    sig3(self.rate_hz * k)
+                )?;
+                if let Some(e) = self.exciter_hz {
+                    write!(f, " and an exciter at {} Hz", sig3(e * k))?;
+                }
+                if self.csv && k == 1e3 {
+                    write!(
+                        f,
+                        " (the time column's unit: `ms` in the units row, or csv.time_unit = \"ms\" \
+                         in the layout without one)"
+                    )?;
+                } else if self.csv && k == 1e-3 {
+                    write!(
+                        f,
+                        " (the time column's unit: `s` in the units row, or csv.time_unit = \"s\" \
+                         in the layout without one)"
+                    )?;
+                }
+            }
+            None => write!(
+                f,
+                "; check the time column or stamps and the proximity sensors of the layout"
+            )?,
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod time_scale_tests {
+    use super::*;
+
+    /// Audit: time values in ms labelled as s gave 3.2 Hz sampling and passed inspection.
+    #[test]
+    fn ms_read_as_s_is_told_with_its_factor() {
+        assert_eq!(time_scale(3200.0, Some(51.0), true), None);
+        let t = time_scale(3.2, Some(0.051), true).unwrap();
+        assert_eq!(t.factor, Some(1e3));
+        let m = t.to_string();
+        assert!(
+            m.contains("sampled at 3.20 Hz and the exciter runs at 0.0510 Hz"),
+            "{m}"
+        );
+        assert!(m.contains("are the times in ms read as s? Times 1000 times smaller give 3200 Hz and an exciter at 51.0 Hz (the time column's unit: `ms` in the units row"), "{m}");
+        // An exciter figure from a few samples only: the rate decides.
+        assert_eq!(time_scale(3.2, Some(1.37), true).unwrap().factor, Some(1e3));
+        // s read as ms.
+        assert_eq!(
+            time_scale(3.2e6, Some(51e3), false).unwrap().factor,
+            Some(1e-3)
+        );
+        // A plausible rate with an exciter far off: said, without a factor.
+        let t = time_scale(3200.0, Some(2.0), true).unwrap();
+        assert_eq!(t.factor, None);
+        assert!(t.to_string().contains("check the time column"), "{t}");
+    }
+}

@@ -160,3 +160,85 @@ fn a_gap_in_the_time_column_is_noted_with_where_and_how_long() {
     assert!(stderr(&o).contains(&note), "{}", text(&o));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The recording with every time value multiplied by 1000 (ms, still labelled s).
+fn times_in_ms(rec: &Path, dir: &Path) -> PathBuf {
+    let body = std::fs::read_to_string(rec).unwrap();
+    let lines: Vec<String> = body
+        .split("\r\n")
+        .enumerate()
+        .map(|(i, l)| match (i, l.split_once(';')) {
+            (0 | 1, _) | (_, None) => l.to_string(),
+            (_, Some((t, rest))) => {
+                let t: f64 = t.replace(',', ".").parse().unwrap();
+                format!("{};{rest}", format!("{:.4}", t * 1e3).replace('.', ","))
+            }
+        })
+        .collect();
+    let ms = dir.join("ms.csv");
+    std::fs::write(&ms, lines.join("\r\n")).unwrap();
+    ms
+}
+
+/// Audit 3: a time column in ms labelled as s (3000 "s", sampling 3.2 Hz, an exciter at
+/// 1.37 Hz) passed `inspect` with "every signal of the layout found" and exit 0; `forces` then
+/// failed on the ring-offset calibration without a word about the time axis.
+#[test]
+fn a_time_column_in_ms_read_as_s_is_called_implausible_with_the_factor() {
+    let dir = tmp_dir_in("audit", "ms");
+    let (rec, layout) = synth_csv(&dir, "3");
+    let ms = times_in_ms(&rec, &dir);
+    let o = compactor(&["field", "inspect", s(&ms), "--layout", s(&layout)]);
+    let out = stdout(&o);
+    assert_eq!(o.status.code(), Some(3), "{}", text(&o));
+    assert!(
+        out.contains("\nverdict: every signal of the layout found")
+            && out.contains(", but the time axis does not look like seconds: the signals are sampled at 3.20 Hz"),
+        "{out}"
+    );
+    assert!(
+        out.contains("are the times in ms read as s? Times 1000 times smaller give 3200 Hz"),
+        "{out}"
+    );
+    assert!(
+        out.contains("(the time column's unit: `ms` in the units row, or csv.time_unit = \"ms\""),
+        "{out}"
+    );
+    assert!(stderr(&o).contains("warning: "), "{}", stderr(&o));
+    // forces says so before the calibration's message.
+    let o = forces(&ms, &layout, &dir.join("f"), &[]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    let (a, b) = (
+        err.find("the time axis does not look like seconds")
+            .expect(&err),
+        err.find("cannot calibrate the proximity ring offset")
+            .expect(&err),
+    );
+    assert!(a < b, "{err}");
+    assert!(
+        err.contains("Times 1000 times smaller give 3200 Hz and an exciter at 51"),
+        "{err}"
+    );
+    // The same file with its time column in ms is fine.
+    let labelled = dir.join("ms-labelled.csv");
+    let body = std::fs::read_to_string(&ms).unwrap();
+    let (names, rest) = body.split_once("\r\n").unwrap();
+    let units = rest.strip_prefix("s;").unwrap();
+    std::fs::write(&labelled, format!("{names}\r\nms;{units}")).unwrap();
+    let fixed = dir.join("ms.toml");
+    let lay = std::fs::read_to_string(&layout).unwrap();
+    std::fs::write(
+        &fixed,
+        lay.replace("time_unit = \"s\"", "time_unit = \"ms\""),
+    )
+    .unwrap();
+    let o = compactor(&["field", "inspect", s(&labelled), "--layout", s(&fixed)]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert!(
+        !stdout(&o).contains("does not look like seconds"),
+        "{}",
+        stdout(&o)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

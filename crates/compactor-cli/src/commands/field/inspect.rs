@@ -68,6 +68,9 @@ pub fn run(args: &InspectArgs, ctx: &mut Context) -> anyhow::Result<()> {
                 .and_then(|r| r.angle_track().map(|tr| (r.series.time_s().to_vec(), tr)));
             let text = inspect_report(&sv, &layout, layout_path, &exciter);
             ctx.out.write_all(text.as_bytes())?;
+            if let Some(scale) = time_scale(&sv, &layout, &exciter) {
+                ctx.warn(format!("{}: {scale}", rec_path.display()));
+            }
             if let Some(n) = layout.hold_down_note() {
                 ctx.note(n);
             }
@@ -116,6 +119,26 @@ pub fn run(args: &InspectArgs, ctx: &mut Context) -> anyhow::Result<()> {
             Ok(())
         }
     }
+}
+
+/// The time axis checked by what it gives ([`field_io::plausible::time_scale`]): the fastest
+/// signal's rate and the exciter's median frequency over the first seconds read.
+fn time_scale(
+    sv: &field_io::Survey,
+    layout: &Layout,
+    exciter: &Result<(Vec<f64>, field_io::AngleTrack), field_io::Error>,
+) -> Option<field_io::plausible::TimeScale> {
+    let rate = sv
+        .signals
+        .iter()
+        .filter(|c| c.interval_s.is_finite() && c.interval_s > 0.0)
+        .map(|c| c.rate_hz())
+        .fold(f64::NAN, f64::max);
+    let exciter_hz = exciter
+        .as_ref()
+        .ok()
+        .and_then(|(time, tr)| quantile(&tr.sample(time).1, 0.5));
+    field_io::plausible::time_scale(rate, exciter_hz, layout.source == SourceKind::Csv)
 }
 
 /// The `inspect` report of a recording surveyed with its layout; `exciter` is the angle track of
@@ -351,6 +374,9 @@ pub fn inspect_report(
         }
     );
     let mut buts = Vec::new();
+    if let Some(scale) = time_scale(sv, layout, exciter) {
+        buts.push(scale.to_string());
+    }
     if let Some(t) = &sv.truncated {
         buts.push(format!("truncated: {t}"));
     }
