@@ -75,9 +75,25 @@ impl MeasuredArgs {
             reconstruct(&self.recording, &layout, &self.layout, &read, &opts)?;
         let notes = reading_notes(&rec);
         let (a, b) = self.window;
-        let window = forces
-            .field_window(a, b)
-            .with_context(|| format!("--window {a}..{b}"))?;
+        let window = match forces.field_window(a, b) {
+            Ok(w) => w,
+            Err(e) => {
+                // The forces cover the window and its padding only: the span that was read is
+                // not the recording's. Give the recording's, from one pass over the file.
+                if let Some((t0, t1)) = recording_span(&self.recording, &layout) {
+                    let slack = 0.5 * rec.dt_s;
+                    if a < t0 - slack || b > t1 + slack {
+                        anyhow::bail!(
+                            "--window {a}..{b}: expected a window FROM..TO inside the recording's \
+                             {} s (its first and last sample; a window reaching past an end would \
+                             compare fewer periods than asked for)",
+                            field_io::forces::span_inside(t0, t1)
+                        );
+                    }
+                }
+                return Err(anyhow::Error::new(e).context(format!("--window {a}..{b}")));
+            }
+        };
         window
             .validate()
             .with_context(|| format!("--window {a}..{b}"))?;
@@ -92,6 +108,19 @@ impl MeasuredArgs {
             notes,
         })
     }
+}
+
+/// The recording's first and last sample time where every signal has begun and not yet ended
+/// (the span of a full read's time axis), from [`field_io::survey`]; `None` when it cannot tell.
+fn recording_span(rec: &Path, layout: &Layout) -> Option<(f64, f64)> {
+    let sv = field_io::survey(rec, layout).ok()?;
+    let live = sv.signals.iter().filter(|c| c.samples > 0);
+    let first = live
+        .clone()
+        .map(|c| c.first_s)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let last = live.map(|c| c.last_s).fold(f64::INFINITY, f64::min);
+    (first.is_finite() && last.is_finite() && first < last).then_some((first, last))
 }
 
 /// The file name of a path, for messages.

@@ -216,9 +216,11 @@ impl Forces {
         let slack = 0.5 * (b - a) / (self.series.len().max(2) - 1) as f64;
         if s.len() < 2 || t0_s < a - slack || t1_s > b + slack || t0_s >= t1_s {
             return Err(no_data(format!(
-                "{} samples in it; expected a window FROM..TO inside the recording's {a:.3}..{b:.3} s \
-                 (a window reaching past an end would compare fewer periods than asked for)",
-                s.len()
+                "{} samples in it; expected a window FROM..TO inside the {} s read (the first and \
+                 last sample; a window reaching past an end would compare fewer periods than asked \
+                 for)",
+                s.len(),
+                span_inside(a, b)
             )));
         }
         let ch = |name: &str| {
@@ -249,6 +251,16 @@ impl Forces {
             hold_down_n: finite_mean(&f_lc[..n_load]),
         })
     }
+}
+
+/// `a..b` with 4 decimals, rounded inwards (`a` up, `b` down) so that a window written as
+/// printed lies inside: 5.9996875 is `5.9996`, not `6.000`.
+pub fn span_inside(a: f64, b: f64) -> String {
+    // A hair of slack so that a time given to 4 decimals (1.5 read as 1.4999999) stays itself.
+    // `+ 0.0` turns the -0 of a start at 0 into 0.
+    let up = ((a * 1e4) - 1e-6).ceil() / 1e4 + 0.0;
+    let down = ((b * 1e4) + 1e-6).floor() / 1e4 + 0.0;
+    format!("{up:.4}..{down:.4}")
 }
 
 /// Plate and frame upward specific forces (m/s²), the plane slopes and the load cell (N).
@@ -671,6 +683,15 @@ impl Recording {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Audit: a 6 s recording's end, 5.9997 s, was printed as `6.000`, inside a window 0..6
+    /// that the message refused.
+    #[test]
+    fn spans_are_rounded_inwards() {
+        assert_eq!(span_inside(0.0, 5.9996875), "0.0000..5.9996");
+        assert_eq!(span_inside(0.0003125, 1.5), "0.0004..1.5000");
+        assert_eq!(span_inside(-1.49999999999, 2.0000000001), "-1.5000..2.0000");
+    }
 
     #[test]
     fn plane_fit_recovers_a_plane_from_asymmetric_sensors() {

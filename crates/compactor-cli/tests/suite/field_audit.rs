@@ -242,3 +242,39 @@ fn a_time_column_in_ms_read_as_s_is_called_implausible_with_the_factor() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Audit 4: on a 6 s recording, `compare --window -1..0.5` said "inside the recording's
+/// 0.000..1.500 s" (the padded read, not the recording) and `--window 0..6` "inside the
+/// recording's 0.000..6.000 s" while its last sample is at 5.9997 s.
+#[test]
+fn window_errors_give_the_recordings_own_first_and_last_sample() {
+    let dir = tmp_dir_in("audit", "window");
+    let (rec, layout) = synth_csv(&dir, "6");
+    for cmd in ["compare", "fit"] {
+        for window in ["-1..0.5", "0..6"] {
+            let o = compactor(&[
+                cmd,
+                s(&rec),
+                "--layout",
+                s(&layout),
+                "--window",
+                window,
+                "--scenario",
+                "frame1",
+                "--out",
+                s(&dir.join("out")),
+            ]);
+            let t = text(&o);
+            assert_eq!(o.status.code(), Some(1), "{cmd} {window}: {t}");
+            assert!(
+                t.contains(&format!(
+                    "--window {}: expected a window FROM..TO inside the recording's \
+                     0.0000..5.9996 s (its first and last sample",
+                    window
+                )),
+                "{cmd} {window}: {t}"
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
