@@ -53,6 +53,8 @@ pub struct Measured {
     pub has_load_cell: bool,
     /// Clipped sensors (warnings to print).
     pub warnings: Vec<String>,
+    /// What the reconstruction assumed or bridged (notes to print): [`reading_notes`].
+    pub notes: Vec<String>,
 }
 
 impl MeasuredArgs {
@@ -69,12 +71,29 @@ impl MeasuredArgs {
             offset_deg: self.offset_deg,
             ..ForceOptions::default()
         };
-        let (_, forces, warnings) =
+        let (rec, forces, warnings) =
             reconstruct(&self.recording, &layout, &self.layout, &read, &opts)?;
+        let notes = reading_notes(&rec);
         let (a, b) = self.window;
-        let window = forces
-            .field_window(a, b)
-            .with_context(|| format!("--window {a}..{b}"))?;
+        let window = match forces.field_window(a, b) {
+            Ok(w) => w,
+            Err(e) => {
+                // The forces cover the window and its padding only: the span that was read is
+                // not the recording's. Give the recording's, from one pass over the file.
+                if let Some((t0, t1)) = recording_span(&self.recording, &layout) {
+                    let slack = 0.5 * rec.dt_s;
+                    if a < t0 - slack || b > t1 + slack {
+                        anyhow::bail!(
+                            "--window {a}..{b}: expected a window FROM..TO inside the recording's \
+                             {} s (its first and last sample; a window reaching past an end would \
+                             compare fewer periods than asked for)",
+                            field_io::forces::span_inside(t0, t1)
+                        );
+                    }
+                }
+                return Err(anyhow::Error::new(e).context(format!("--window {a}..{b}")));
+            }
+        };
         window
             .validate()
             .with_context(|| format!("--window {a}..{b}"))?;
@@ -86,8 +105,22 @@ impl MeasuredArgs {
             name,
             offset_deg: forces.exciter.offset_deg,
             warnings,
+            notes,
         })
     }
+}
+
+/// The recording's first and last sample time where every signal has begun and not yet ended
+/// (the span of a full read's time axis), from [`field_io::survey`]; `None` when it cannot tell.
+fn recording_span(rec: &Path, layout: &Layout) -> Option<(f64, f64)> {
+    let sv = field_io::survey(rec, layout).ok()?;
+    let live = sv.signals.iter().filter(|c| c.samples > 0);
+    let first = live
+        .clone()
+        .map(|c| c.first_s)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let last = live.map(|c| c.last_s).fold(f64::INFINITY, f64::min);
+    (first.is_finite() && last.is_finite() && first < last).then_some((first, last))
 }
 
 /// The file name of a path, for messages.
@@ -193,7 +226,78 @@ pub fn reconstruct(
         };
         anyhow::Error::new(e).context(what)
     })?;
+    if let Some(scale) = &forces.time_scale {
+        warnings.push(format!("{}: {scale}", recording.origin));
+    }
     Ok((recording, forces, warnings))
+}
+
+/// Notes on what the forces of `rec` rest on beyond its samples: the hold-down taken by default
+/// (no load cell, no `machine.added_mass_kg`: [`Layout::hold_down_note`]) and the gaps in the
+/// signals' times ([`gap_note`]).
+pub fn reading_notes(rec: &Recording) -> Vec<String> {
+    let mut notes: Vec<String> = rec.layout.hold_down_note().into_iter().collect();
+    notes.extend(gap_note(rec));
+    notes
+}
+
+/// Gaps shown in a note, at most.
+const GAPS_LISTED: usize = 5;
+
+/// The gaps in the signals' times (`Recording::time_gaps`): how many, where, how long, in
+/// which signals; `None` without one.
+pub fn gap_note(rec: &Recording) -> Option<String> {
+    let gaps = &rec.time_gaps;
+    if gaps.is_empty() {
+        return None;
+    }
+    let csv = rec.layout.source == field_io::SourceKind::Csv;
+    let list: Vec<String> = gaps
+        .iter()
+        .take(GAPS_LISTED)
+        .map(|g| {
+            let signals = if g.all_signals {
+                String::new()
+            } else {
+                format!(", in {}", g.sources.join(", "))
+            };
+            format!(
+                "t = {} .. {} s ({} ms, {} samples missing{signals})",
+                num(g.from_s),
+                num(g.to_s),
+                num(((g.to_s - g.from_s) * 1e4).round() / 10.0),
+                g.missing
+            )
+        })
+        .collect();
+    let more = if gaps.len() > GAPS_LISTED {
+        format!(", and {} more", gaps.len() - GAPS_LISTED)
+    } else {
+        String::new()
+    };
+    let whose = if gaps.iter().all(|g| g.all_signals) {
+        if csv {
+            " in the time column"
+        } else {
+            " in every signal"
+        }
+    } else {
+        ""
+    };
+    Some(format!(
+        "{}: {} {}{whose} (intervals over {} times the sample interval): {}{more}; the signals \
+         are not bridged there (F_b and the accelerations are empty; exciter pulses across a gap \
+         are interpolated)",
+        rec.origin,
+        gaps.len(),
+        if gaps.len() == 1 {
+            "time gap"
+        } else {
+            "time gaps"
+        },
+        field_io::recording::GAP_FACTOR,
+        list.join(", ")
+    ))
 }
 
 /// The warning for a recording that stops before its end (read up to its last complete record).

@@ -110,8 +110,8 @@ pub use inspect::{sniff_kind, survey, Survey};
 pub use layout::{Layout, LayoutError, SourceKind, CLIP_FRACTION};
 pub use orbit::OrbitOptions;
 pub use recording::{
-    ChannelInfo, Clipped, Implausible, RawRecording, ReadOptions, Reader, Recording, Truncation,
-    DEFAULT_PAD_S,
+    ChannelInfo, Clipped, Implausible, RawRecording, ReadOptions, Reader, Recording, TimeGap,
+    Truncation, DEFAULT_PAD_S,
 };
 pub use timeline::{mode_timeline, ModeWindow, TimelineOptions};
 
@@ -150,6 +150,18 @@ pub enum Error {
         value: String,
         /// What was expected.
         expected: String,
+    },
+    /// The time axis gives a sample rate or an exciter frequency no plate has (times in ms
+    /// read as s, say), and the reconstruction then failed: `then` is why.
+    #[error("{origin}: {scale}")]
+    TimeScale {
+        /// The recording.
+        origin: String,
+        /// What is off, and the likely unit slip.
+        scale: plausible::TimeScale,
+        /// The error the reconstruction ran into on that axis.
+        #[source]
+        then: Box<Error>,
     },
     /// The ring offset cannot be calibrated from this recording.
     #[error("{origin}: cannot calibrate the proximity ring offset: {why}")]

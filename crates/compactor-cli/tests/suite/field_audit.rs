@@ -1,0 +1,280 @@
+//! The field-data audit: what `field forces`, `field inspect`, `compare` and `fit` say about a
+//! default hold-down, gaps in the time column, a time column in the wrong unit and a window
+//! outside the recording. Each test opens with what went wrong.
+
+use std::path::{Path, PathBuf};
+
+use crate::common::{compactor, s, stderr, stdout, text, tmp_dir_in};
+
+/// `compactor synth` of frame 1 (51 Hz, 250 kg), `seconds` long, as a DAQ CSV into `dir`;
+/// returns the recording and its layout.
+fn synth_csv(dir: &Path, seconds: &str) -> (PathBuf, PathBuf) {
+    let rec = dir.join("rec.csv");
+    let o = compactor(&[
+        "synth",
+        "--scenario",
+        "frame1",
+        "--m-a",
+        "250",
+        "--seconds",
+        seconds,
+        "--format",
+        "csv",
+        "--out",
+        s(&rec),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    (rec, dir.join("rec.toml"))
+}
+
+/// The synthetic layout with its machine given as `scenario = "frame1"` (plus `extra` lines)
+/// and without its load cell, written to `dir/name`.
+fn scenario_layout_without_load_cell(
+    layout: &Path,
+    dir: &Path,
+    name: &str,
+    extra: &str,
+) -> PathBuf {
+    let text = std::fs::read_to_string(layout).unwrap();
+    let (head, rest) = text.split_once("[machine]").unwrap();
+    let (_, after) = rest.split_once("\n\n").unwrap();
+    let body = format!("{head}[machine]\nscenario = \"frame1\"\n{extra}\n{after}");
+    let cut = body.find("\n# Load cell").expect("a load cell section");
+    let path = dir.join(name);
+    std::fs::write(&path, &body[..cut]).unwrap();
+    path
+}
+
+fn forces(rec: &Path, layout: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec![
+        "field",
+        "forces",
+        s(rec),
+        "--layout",
+        s(layout),
+        "--out",
+        s(out),
+    ];
+    args.extend_from_slice(extra);
+    compactor(&args)
+}
+
+/// Audit 1: a layout naming `scenario = "frame1"` (whose m_a is 350 kg) without a load cell
+/// and without `machine.added_mass_kg` computed F_b with a hold-down of 0 kg, exit 0, and said
+/// nothing (mean F_b 6.87 kN instead of 9.36 kN). The layout reference documents the default
+/// 0; it is now noted, with the value, the scenario's m_a and the key to set.
+#[test]
+fn a_default_hold_down_is_noted_with_its_value_and_the_key_to_set() {
+    let dir = tmp_dir_in("audit", "hold-down");
+    let (rec, layout) = synth_csv(&dir, "3");
+    let bare = scenario_layout_without_load_cell(&layout, &dir, "bare.toml", "");
+    let o = forces(&rec, &bare, &dir.join("f-bare"), &[]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let want = format!(
+        "note: {}: no [load_cell] and no machine.added_mass_kg: F_b is computed with a hold-down \
+         of m_a = 0 kg, the default (the scenario `frame1` gives the machine only; its m_a of 350 \
+         kg is a model input and is not taken); set machine.added_mass_kg",
+        bare.display()
+    );
+    assert!(err.contains(&want), "{err}");
+    // The mean F_b is the static weight with m_a = 0: (385 + 295 + 20) kg g = 6.87 kN.
+    assert!(stdout(&o).contains("mean F_b 6.8"), "{}", stdout(&o));
+    // inspect says it too.
+    let o = compactor(&["field", "inspect", s(&rec), "--layout", s(&bare)]);
+    assert!(stderr(&o).contains(&want), "{}", text(&o));
+    // An explicit value is the layout's own, 0 included: no note.
+    for m in ["0.0", "250.0"] {
+        let given = scenario_layout_without_load_cell(
+            &layout,
+            &dir,
+            "given.toml",
+            &format!("added_mass_kg = {m}"),
+        );
+        let o = forces(&rec, &given, &dir.join("f-given"), &[]);
+        assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+        assert!(!stderr(&o).contains("added_mass_kg"), "{}", stderr(&o));
+    }
+    // compare (and fit, which shares the reading) note it as well.
+    let o = compactor(&[
+        "compare",
+        s(&rec),
+        "--layout",
+        s(&bare),
+        "--window",
+        "1.0..1.3",
+        "--scenario",
+        "frame1",
+        "--out",
+        s(&dir.join("cmp")),
+    ]);
+    assert!(stderr(&o).contains(&want), "{}", text(&o));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Audit 2: with 300 rows (94 ms) cut out of a recording, `field forces` exited 0 and mentioned
+/// only `19 missing from Ini_1 (interpolated)`; only `inspect` showed the time gap. F_b was
+/// rightly left empty there.
+#[test]
+fn a_gap_in_the_time_column_is_noted_with_where_and_how_long() {
+    let dir = tmp_dir_in("audit", "gap");
+    let (rec, layout) = synth_csv(&dir, "3");
+    let body = std::fs::read_to_string(&rec).unwrap();
+    let mut lines: Vec<&str> = body.split("\r\n").collect();
+    // Rows 3200..3500 of the data (t = 1.0 .. 1.0934 s at 3200 Hz) are cut out.
+    let first_cut = 2 + 3200;
+    lines.drain(first_cut..first_cut + 300);
+    let cut = dir.join("cut.csv");
+    std::fs::write(&cut, lines.join("\r\n")).unwrap();
+    let note = format!(
+        "note: {}: 1 time gap in the time column (intervals over 2.5 times the sample interval): \
+         t = 0.999688 .. 1.09375 s (94.1 ms, 300 samples missing); the signals are not bridged",
+        cut.display()
+    );
+    let o = forces(&cut, &layout, &dir.join("f"), &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert!(stderr(&o).contains(&note), "{}", stderr(&o));
+    // With a window over the gap (read with its padding only) too; none for the whole file.
+    let o = forces(
+        &cut,
+        &layout,
+        &dir.join("fw"),
+        &["--window", "0.5..1.5", "--read", "window"],
+    );
+    assert!(stderr(&o).contains(&note), "{}", stderr(&o));
+    let o = forces(&rec, &layout, &dir.join("whole"), &[]);
+    assert!(!stderr(&o).contains("time gap"), "{}", stderr(&o));
+    // compare (and fit) read the same way.
+    let o = compactor(&[
+        "compare",
+        s(&cut),
+        "--layout",
+        s(&layout),
+        "--window",
+        "1.5..1.8",
+        "--scenario",
+        "frame1",
+        "--out",
+        s(&dir.join("cmp")),
+    ]);
+    assert!(stderr(&o).contains(&note), "{}", text(&o));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The recording with every time value multiplied by 1000 (ms, still labelled s).
+fn times_in_ms(rec: &Path, dir: &Path) -> PathBuf {
+    let body = std::fs::read_to_string(rec).unwrap();
+    let lines: Vec<String> = body
+        .split("\r\n")
+        .enumerate()
+        .map(|(i, l)| match (i, l.split_once(';')) {
+            (0 | 1, _) | (_, None) => l.to_string(),
+            (_, Some((t, rest))) => {
+                let t: f64 = t.replace(',', ".").parse().unwrap();
+                format!("{};{rest}", format!("{:.4}", t * 1e3).replace('.', ","))
+            }
+        })
+        .collect();
+    let ms = dir.join("ms.csv");
+    std::fs::write(&ms, lines.join("\r\n")).unwrap();
+    ms
+}
+
+/// Audit 3: a time column in ms labelled as s (3000 "s", sampling 3.2 Hz, an exciter at
+/// 1.37 Hz) passed `inspect` with "every signal of the layout found" and exit 0; `forces` then
+/// failed on the ring-offset calibration without a word about the time axis.
+#[test]
+fn a_time_column_in_ms_read_as_s_is_called_implausible_with_the_factor() {
+    let dir = tmp_dir_in("audit", "ms");
+    let (rec, layout) = synth_csv(&dir, "3");
+    let ms = times_in_ms(&rec, &dir);
+    let o = compactor(&["field", "inspect", s(&ms), "--layout", s(&layout)]);
+    let out = stdout(&o);
+    assert_eq!(o.status.code(), Some(3), "{}", text(&o));
+    assert!(
+        out.contains("\nverdict: every signal of the layout found")
+            && out.contains(", but the time axis does not look like seconds: the signals are sampled at 3.20 Hz"),
+        "{out}"
+    );
+    assert!(
+        out.contains("are the times in ms read as s? Times 1000 times smaller give 3200 Hz"),
+        "{out}"
+    );
+    assert!(
+        out.contains("(the time column's unit: `ms` in the units row, or csv.time_unit = \"ms\""),
+        "{out}"
+    );
+    assert!(stderr(&o).contains("warning: "), "{}", stderr(&o));
+    // forces says so before the calibration's message.
+    let o = forces(&ms, &layout, &dir.join("f"), &[]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    let (a, b) = (
+        err.find("the time axis does not look like seconds")
+            .expect(&err),
+        err.find("cannot calibrate the proximity ring offset")
+            .expect(&err),
+    );
+    assert!(a < b, "{err}");
+    assert!(
+        err.contains("Times 1000 times smaller give 3200 Hz and an exciter at 51"),
+        "{err}"
+    );
+    // The same file with its time column in ms is fine.
+    let labelled = dir.join("ms-labelled.csv");
+    let body = std::fs::read_to_string(&ms).unwrap();
+    let (names, rest) = body.split_once("\r\n").unwrap();
+    let units = rest.strip_prefix("s;").unwrap();
+    std::fs::write(&labelled, format!("{names}\r\nms;{units}")).unwrap();
+    let fixed = dir.join("ms.toml");
+    let lay = std::fs::read_to_string(&layout).unwrap();
+    std::fs::write(
+        &fixed,
+        lay.replace("time_unit = \"s\"", "time_unit = \"ms\""),
+    )
+    .unwrap();
+    let o = compactor(&["field", "inspect", s(&labelled), "--layout", s(&fixed)]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert!(
+        !stdout(&o).contains("does not look like seconds"),
+        "{}",
+        stdout(&o)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Audit 4: on a 6 s recording, `compare --window -1..0.5` said "inside the recording's
+/// 0.000..1.500 s" (the padded read, not the recording) and `--window 0..6` "inside the
+/// recording's 0.000..6.000 s" while its last sample is at 5.9997 s.
+#[test]
+fn window_errors_give_the_recordings_own_first_and_last_sample() {
+    let dir = tmp_dir_in("audit", "window");
+    let (rec, layout) = synth_csv(&dir, "6");
+    for cmd in ["compare", "fit"] {
+        for window in ["-1..0.5", "0..6"] {
+            let o = compactor(&[
+                cmd,
+                s(&rec),
+                "--layout",
+                s(&layout),
+                "--window",
+                window,
+                "--scenario",
+                "frame1",
+                "--out",
+                s(&dir.join("out")),
+            ]);
+            let t = text(&o);
+            assert_eq!(o.status.code(), Some(1), "{cmd} {window}: {t}");
+            assert!(
+                t.contains(&format!(
+                    "--window {}: expected a window FROM..TO inside the recording's \
+                     0.0000..5.9996 s (its first and last sample",
+                    window
+                )),
+                "{cmd} {window}: {t}"
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
