@@ -6,7 +6,7 @@
 //! removed, so a reader never sees a half-written file and a previous `NAME` stays intact.
 //! A single file given on the command line ([`Target`]) may also be a symbolic link, which is
 //! followed, or a device or FIFO such as `/dev/null`, which is written into (field-io's
-//! [`destination`](field_io::atomic::destination) decides).
+//! [`destination`] decides).
 //!
 //! ```
 //! use compactor_cli::output::OutputDir;
