@@ -58,6 +58,60 @@ pub struct FitArgs {
     pub reproduced_rms: f64,
 }
 
+/// The `compactor fit` command that makes the same fit, for the fitted scenario's `source`:
+/// every option that changes the result, the overrides as `--set key=value` (`--freq` and
+/// `--m-a` as the keys they set), defaults left out, arguments quoted for a POSIX shell.
+pub fn command_line(args: &FitArgs) -> String {
+    let m = &args.measured;
+    let mut words = vec![
+        "compactor".to_string(),
+        "fit".into(),
+        shell_word(&m.recording.display().to_string()),
+        "--layout".into(),
+        shell_word(&m.layout.display().to_string()),
+        "--window".into(),
+        format!("{}..{}", m.window.0, m.window.1),
+    ];
+    if let Some(deg) = m.offset_deg {
+        words.push(format!("--offset-deg={deg}"));
+    }
+    if m.scenario_load {
+        words.push("--scenario-load".into());
+    }
+    words.push("--scenario".into());
+    words.push(shell_word(args.scenario.spec()));
+    for kv in args.scenario.overrides.to_strings() {
+        words.push("--set".into());
+        words.push(shell_word(&kv));
+    }
+    words.push("--params".into());
+    words.push(shell_word(&args.params));
+    if args.starts != 4 {
+        words.push(format!("--starts {}", args.starts));
+    }
+    if args.bound_factor != 5.0 {
+        words.push(format!("--bound-factor {}", args.bound_factor));
+    }
+    if args.reproduced_rms != 0.10 {
+        words.push(format!("--reproduced-rms {}", args.reproduced_rms));
+    }
+    words.join(" ")
+}
+
+/// `text` as one word for a POSIX shell: as it is when it holds only characters no shell
+/// treats specially, else in single quotes (a quote inside as `'\''`).
+fn shell_word(text: &str) -> String {
+    let plain = !text.is_empty()
+        && text
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "_-+=.,:/@%".contains(c));
+    if plain {
+        text.to_string()
+    } else {
+        format!("'{}'", text.replace('\'', "'\\''"))
+    }
+}
+
 /// Parses `--params`.
 pub fn parse_params(list: &str) -> anyhow::Result<Vec<FitParam>> {
     let mut out = Vec::new();
@@ -135,13 +189,7 @@ pub fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
         &r.params,
         &format!("{}-fit", s.name),
         &format!("Fitted to {} over {a}..{b} s: {}", m.name, r.verdict),
-        &format!(
-            "compactor fit {} --layout {} --window {a}..{b} --scenario {} --params {}",
-            args.measured.recording.display(),
-            args.measured.layout.display(),
-            args.scenario.spec(),
-            args.params
-        ),
+        &command_line(args),
     );
     let toml = if r.estimates.iter().any(|e| e.param == FitParam::PhaseOffset) {
         format!(
@@ -281,5 +329,54 @@ mod tests {
         let e = parse_params("k_e,G").unwrap_err().to_string();
         assert!(e.contains("unknown parameter `G`") && e.contains("k_e, c_e, k_p, m_a, phase"));
         assert!(parse_params(" , ").is_err());
+    }
+
+    #[derive(clap::Parser)]
+    struct Fit {
+        #[command(flatten)]
+        args: FitArgs,
+    }
+
+    fn source_of(argv: &[&str]) -> String {
+        use clap::Parser as _;
+        let fit = Fit::try_parse_from(std::iter::once("fit").chain(argv.iter().copied()));
+        command_line(&fit.unwrap().args)
+    }
+
+    #[test]
+    fn the_source_line_repeats_every_option_that_changes_the_fit() {
+        let line = source_of(&[
+            "my run.csv",
+            "--layout",
+            "l.toml",
+            "--window",
+            "-0.5..2",
+            "--offset-deg",
+            "-3",
+            "--scenario",
+            "frame3",
+            "--set",
+            "k_e=6.86e7",
+            "--m-a",
+            "250",
+            "--starts",
+            "2",
+            "--out",
+            "o",
+        ]);
+        assert_eq!(
+            line,
+            "compactor fit 'my run.csv' --layout l.toml --window -0.5..2 --offset-deg=-3 \
+             --scenario frame3 --set k_e=6.86e7 --set load.added_mass_kg=250.0 --params \
+             k_e,c_e,k_p --starts 2"
+        );
+        // Read back by the same parser (the quotes are the shell's), the line gives the same one.
+        let words = ["r.csv", "--layout", "l", "--window", "1..2", "--out", "o"];
+        assert_eq!(
+            source_of(&words),
+            "compactor fit r.csv --layout l --window 1..2 --scenario frame1 --params k_e,c_e,k_p"
+        );
+        assert_eq!(shell_word("it's"), "'it'\\''s'");
+        assert_eq!(shell_word(""), "''");
     }
 }

@@ -134,6 +134,14 @@ fn compare_and_fit_on_a_synthetic_recording() {
         assert!((v / truth - 1.0).abs() < 0.05, "{e}");
     }
     let fitted = out.join("fitted.toml");
+    let toml = std::fs::read_to_string(&fitted).unwrap();
+    assert!(
+        toml.contains(
+            "--window 2..2.4 --scenario frame3 --set k_e=6.86e7 --set c_e=1.26e5 \
+             --set k_p=1.68e8 --params k_e,c_e,k_p --starts 2\""
+        ),
+        "the source line must repeat the start's overrides:\n{toml}"
+    );
     let o = compactor(&[
         "simulate",
         "--scenario",
