@@ -30,7 +30,9 @@ use std::path::Path;
 use anyhow::{bail, Context as _};
 use clap::Args;
 use compactor_core::scenario::{bundled_text, BUNDLED};
-use compactor_core::{Scenario, ScenarioError};
+use compactor_core::{ModelParams, Scenario, ScenarioError};
+
+use crate::app::Context;
 
 /// Scenario values changed from the command line; flatten into any command that loads a scenario.
 #[derive(Debug, Clone, Default, PartialEq, Args)]
@@ -99,6 +101,24 @@ impl ScenarioArgs {
     /// The line that says which scenario was used (see [`scenario_line`]).
     pub fn line(&self, s: &Scenario) -> String {
         scenario_line(self.scenario.as_deref(), &s.name)
+    }
+
+    /// [`announce`]s the scenario `s` that [`load`](Self::load) gave.
+    pub fn announce(&self, ctx: &mut Context, s: &Scenario) {
+        announce(ctx, self.scenario.as_deref(), &s.name, &s.params);
+    }
+}
+
+/// Says on stderr which scenario a command used ([`scenario_line`]) and warns, once per value,
+/// of each value that looks like a unit slip ([`ModelParams::suspect_units`]): the run goes on
+/// with the value as given (a user may mean it), and exits with the warnings' status.
+pub fn announce(ctx: &mut Context, spec: Option<&str>, name: &str, params: &ModelParams) {
+    ctx.info(scenario_line(spec, name));
+    for hint in params.suspect_units() {
+        ctx.warn(format!(
+            "--scenario {}: {hint}; the run goes on with the value as given",
+            spec_or_default(spec)
+        ));
     }
 }
 

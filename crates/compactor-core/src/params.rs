@@ -333,6 +333,118 @@ impl ModelParams {
         Ok(())
     }
 
+    /// Values that are valid but far outside what a plate compactor on soil has, each with the
+    /// unit slip that most likely made it (grams for kilograms, kN/m for N/m, rad/s for Hz).
+    /// [`validate`](Self::validate) accepts them, since the model holds for any machine; a tool
+    /// shows them to the user, who may mean them, before a long run. Empty for every bundled
+    /// scenario and everything the project maps.
+    ///
+    /// The bounds are wide on purpose, a factor of about 30 beyond the lightest and heaviest
+    /// machines and soils in the literature the model comes from (frame and plate 385 and
+    /// 295 kg, soil stiffness 2.5e7..1.5e8 N/m), so that each catches a slip by a factor of
+    /// 1000 and no real machine:
+    ///
+    /// | value | hint when | the slip |
+    /// |---|---|---|
+    /// | `machine.frame_mass_kg`, `machine.plate_mass_kg` | above 50 000 kg | grams |
+    /// | `machine.eccentric_mass_kg` | heavier than the plate | grams |
+    /// | `machine.buffer_stiffness_n_per_m` | below 1e4 N/m | kN/m |
+    /// | `soil.stiffness_n_per_m` | below 1e5 N/m | kN/m or MN/m |
+    /// | `soil.plastic_stiffness_n_per_m` | below 1e6 N/m | kN/m or MN/m |
+    /// | `soil.damping_ns_per_m` | below 1000 N s/m | kN s/m |
+    /// | `load.added_mass_kg` | above 100 000 kg | grams, or a force in N |
+    /// | `exciter.freq_hz` | above 250 Hz | the angular frequency in rad/s |
+    ///
+    /// ```
+    /// use compactor_core::Scenario;
+    /// for name in ["frame1", "frame2", "frame3", "cone-example"] {
+    ///     let s = Scenario::bundled(name).unwrap();
+    ///     assert!(s.params.suspect_units().is_empty(), "{name}");
+    /// }
+    /// let mut p = Scenario::bundled("frame1").unwrap().params;
+    /// p.machine.eccentric_mass_kg = 20_000.0;
+    /// let hints = p.suspect_units();
+    /// assert_eq!(hints[0].field, "machine.eccentric_mass_kg");
+    /// assert!(hints[0].to_string().contains("is it in g?"), "{}", hints[0]);
+    /// ```
+    pub fn suspect_units(&self) -> Vec<ParamError> {
+        let m = &self.machine;
+        let soil = &self.soil;
+        let mut hints = Vec::new();
+        let mut hint = |field: &str, value: f64, suspect: bool, expected: String| {
+            if suspect {
+                hints.push(ParamError {
+                    field: field.to_string(),
+                    value,
+                    expected,
+                });
+            }
+        };
+        for (field, value) in [
+            ("machine.frame_mass_kg", m.frame_mass_kg),
+            ("machine.plate_mass_kg", m.plate_mass_kg),
+        ] {
+            hint(
+                field,
+                value,
+                value > 5e4,
+                "a plate compactor's mass, up to 50 000 kg (is it in g?)".into(),
+            );
+        }
+        hint(
+            "machine.eccentric_mass_kg",
+            m.eccentric_mass_kg,
+            m.eccentric_mass_kg > m.plate_mass_kg,
+            format!(
+                "an unbalance lighter than the plate it turns in, {} kg (is it in g?)",
+                m.plate_mass_kg
+            ),
+        );
+        hint(
+            "machine.buffer_stiffness_n_per_m",
+            m.buffer_stiffness_n_per_m,
+            m.buffer_stiffness_n_per_m < 1e4,
+            "a buffer stiffness of at least 1e4 N/m (is it in kN/m?)".into(),
+        );
+        hint(
+            "soil.stiffness_n_per_m",
+            soil.stiffness_n_per_m,
+            soil.stiffness_n_per_m < 1e5,
+            "a soil stiffness of at least 1e5 N/m (is it in kN/m or MN/m?)".into(),
+        );
+        if let Some(kp) = soil.plastic_stiffness_n_per_m {
+            hint(
+                "soil.plastic_stiffness_n_per_m",
+                kp,
+                kp < 1e6,
+                "a plastic stiffness of at least 1e6 N/m (is it in kN/m or MN/m?)".into(),
+            );
+        }
+        hint(
+            "soil.damping_ns_per_m",
+            soil.damping_ns_per_m,
+            soil.damping_ns_per_m < 1e3,
+            "a soil damping of at least 1000 N s/m (is it in kN s/m?)".into(),
+        );
+        hint(
+            "load.added_mass_kg",
+            self.load.added_mass_kg,
+            self.load.added_mass_kg > 1e5,
+            "a hold-down mass up to 100 000 kg (is it in g, or the force in N? m_a = F/g)".into(),
+        );
+        hint(
+            "exciter.freq_hz",
+            self.exciter.freq_hz,
+            self.exciter.freq_hz > 250.0,
+            format!(
+                "an exciter frequency up to 250 Hz (is it the angular frequency in rad/s? \
+                 f = {:.2} Hz for that)",
+                self.exciter.freq_hz / std::f64::consts::TAU
+            ),
+        );
+        hints
+    }
+
     /// Inertia of the frame side `m_f (+ m_a)`, kg.
     pub fn frame_inertia_kg(&self) -> f64 {
         match self.load.mode {
@@ -355,5 +467,62 @@ impl ModelParams {
     pub fn exciter_amplitude_n(&self) -> f64 {
         let w = self.exciter.omega_rad_s();
         self.machine.static_moment_kg_m() * w * w
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frame1() -> ModelParams {
+        crate::Scenario::bundled("frame1").unwrap().params
+    }
+
+    #[test]
+    fn a_unit_slip_by_a_thousand_is_suspected_and_what_the_project_maps_is_not() {
+        // The corners of everything the project maps (docs: k_e 2.5e7..1.5e8 N/m, f 1..200 Hz,
+        // m_a 0..10000 kg), and the soils of the bundled scenarios.
+        for (k_e, f, m_a) in [(2.5e7, 1.0, 0.0), (1.5e8, 200.0, 10_000.0)] {
+            let mut p = frame1();
+            p.soil.stiffness_n_per_m = k_e;
+            p.exciter.freq_hz = f;
+            p.load.added_mass_kg = m_a;
+            assert!(p.suspect_units().is_empty(), "{:?}", p.suspect_units());
+        }
+        type Slip = fn(&mut ModelParams);
+        let slips: [(&str, Slip); 9] = [
+            ("machine.frame_mass_kg", |p| p.machine.frame_mass_kg *= 1e3),
+            ("machine.plate_mass_kg", |p| p.machine.plate_mass_kg *= 1e3),
+            ("machine.eccentric_mass_kg", |p| {
+                p.machine.eccentric_mass_kg *= 1e3
+            }),
+            ("machine.buffer_stiffness_n_per_m", |p| {
+                p.machine.buffer_stiffness_n_per_m /= 1e3
+            }),
+            ("soil.stiffness_n_per_m", |p| {
+                p.soil.stiffness_n_per_m /= 1e3
+            }),
+            ("soil.plastic_stiffness_n_per_m", |p| {
+                p.soil.plastic_stiffness_n_per_m = Some(3.2e5)
+            }),
+            ("soil.damping_ns_per_m", |p| p.soil.damping_ns_per_m /= 1e3),
+            ("load.added_mass_kg", |p| p.load.added_mass_kg = 2e6),
+            ("exciter.freq_hz", |p| {
+                p.exciter.freq_hz *= std::f64::consts::TAU
+            }),
+        ];
+        for (field, slip) in slips {
+            let mut p = frame1();
+            slip(&mut p);
+            assert!(p.validate().is_ok(), "{field}: {:?}", p.validate());
+            let hints = p.suspect_units();
+            assert_eq!(hints.len(), 1, "{field}: {hints:?}");
+            assert_eq!(hints[0].field, field);
+            assert!(hints[0].to_string().contains("(is it"), "{}", hints[0]);
+        }
+        let mut p = frame1();
+        p.exciter.freq_hz = 40.0 * std::f64::consts::TAU;
+        let hint = p.suspect_units()[0].to_string();
+        assert!(hint.contains("f = 40.00 Hz"), "{hint}");
     }
 }

@@ -21,7 +21,7 @@ use crate::numfmt::num;
 use crate::output::{path_component, OutputSet};
 use crate::plot::{BranchLine, Figure, Marker, MarkerShape, PointSet, Rgb, Scatter, PALETTE};
 use crate::range::{RangeSpec, Resolution};
-use crate::scenario_arg::{finite_f64, load_scenario, scenario_line, spec_or_default, Overrides};
+use crate::scenario_arg::{announce, finite_f64, load_scenario, spec_or_default, Overrides};
 
 /// Examples shown under `compactor bifurcation --help`.
 pub const AFTER_HELP: &str = "\
@@ -351,7 +351,12 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
         freq: None,
     };
     let scenario = load_scenario(spec_or_default(args.scenario.as_deref()), &overrides)?;
-    ctx.info(scenario_line(args.scenario.as_deref(), &scenario.name));
+    announce(
+        ctx,
+        args.scenario.as_deref(),
+        &scenario.name,
+        &scenario.params,
+    );
     let freqs = args.freq.values("--freq", Resolution::Step(0.25))?;
     if freqs.len() < 2 {
         // One frequency has no branch to continue and no sweep to draw (it once wrote an

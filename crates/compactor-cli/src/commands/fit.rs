@@ -156,7 +156,7 @@ pub fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
     reading.finish_and_clear();
     let m = m?;
     let s = args.scenario.load()?;
-    ctx.info(args.scenario.line(&s));
+    args.scenario.announce(ctx, &s);
     warn_inputs(ctx, &s, &m);
     let set = OutputSet::begin(&args.out)?;
     let out = set.dir();

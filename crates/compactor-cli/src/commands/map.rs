@@ -28,7 +28,7 @@ use crate::mapfiles::{self, RunInfo, Summary};
 use crate::numfmt::num;
 use crate::output::{path_component, OutputDir, OutputSet};
 use crate::range::{KeyRange, RangeSpec, Resolution};
-use crate::scenario_arg::{load_scenario, scenario_line, spec_or_default, Overrides};
+use crate::scenario_arg::{announce, load_scenario, spec_or_default, Overrides};
 
 /// Examples shown under `compactor map --help`.
 pub const AFTER_HELP: &str = "\
@@ -771,7 +771,12 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
              merge --boundaries DIR --out DIR`"
         );
     }
-    ctx.info(scenario_line(args.scenario.as_deref(), &id.scenario.name));
+    announce(
+        ctx,
+        args.scenario.as_deref(),
+        &id.scenario.name,
+        &setup.spec.builder.standard.base,
+    );
     if args.dry_run {
         let pool = worker_pool(args.threads)?;
         let shards = args.shard.map(|(_, n)| n);

@@ -25,7 +25,7 @@ use crate::numfmt::num;
 use crate::output::{path_component, OutputSet};
 use crate::plot::{Figure, GridAxes, Marker, MarkerShape, Rgb, ValueMap, PALETTE};
 use crate::range::{RangeSpec, Resolution, MAX_VALUES};
-use crate::scenario_arg::{finite_f64, load_scenario, scenario_line, spec_or_default, Overrides};
+use crate::scenario_arg::{announce, finite_f64, load_scenario, spec_or_default, Overrides};
 
 /// Examples shown under `compactor optimize --help`.
 pub const AFTER_HELP: &str = "\
@@ -479,7 +479,7 @@ fn round3(v: f64) -> f64 {
 pub fn run(args: &OptimizeArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let start = Instant::now();
     let (name, spec) = spec_from_args(args)?;
-    ctx.info(scenario_line(args.scenario.as_deref(), &name));
+    announce(ctx, args.scenario.as_deref(), &name, &spec.base);
     let out_path = args
         .out
         .clone()

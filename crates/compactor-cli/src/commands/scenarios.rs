@@ -40,6 +40,11 @@ pub struct ScenariosArgs {
 pub fn run(args: &ScenariosArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let scenarios = selected(args)?;
     let verbose = args.verbose || args.scenario.is_some() || !args.overrides.is_empty();
+    for s in &scenarios {
+        for hint in s.params.suspect_units() {
+            ctx.warn(format!("scenario {}: {hint}", s.name));
+        }
+    }
     if args.json {
         serde_json::to_writer_pretty(&mut *ctx.out, &scenarios)
             .context("writing JSON to stdout")?;

@@ -278,3 +278,41 @@ fn issue_12_a_nan_phase_is_named_phase_deg() {
     assert!(!e.contains("phase_rad"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A value valid but a thousand times off (grams for kilograms, rad/s for Hz) is run as given,
+/// with a warning naming the key and the likely slip, and the warnings' exit status; the
+/// bundled scenarios give none.
+#[test]
+fn a_likely_unit_slip_is_warned_of_and_run_as_given() {
+    let dir = tmp_dir("unit-slip");
+    let out = dir.join("o");
+    let o = compactor(&[
+        "simulate",
+        "--set",
+        "m_e=20000",
+        "--periods",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{e}");
+    assert!(
+        e.contains("warning: --scenario frame1: machine.eccentric_mass_kg = 20000")
+            && e.contains("(is it in g?)"),
+        "{e}"
+    );
+    assert!(out.join("summary.json").is_file());
+    let o = compactor(&["scenarios", "--set", "exciter.freq_hz=314.16"]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{e}");
+    assert_eq!(
+        e.matches("(is it the angular frequency in rad/s?").count(),
+        4,
+        "{e}"
+    );
+    let o = compactor(&["scenarios", "--verbose"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
