@@ -184,16 +184,9 @@ pub fn open_recording(
     })
 }
 
-/// Reads `rec` (as `read` says) and reconstructs its forces; also the warnings to print (a
-/// truncated file, clipped and implausible samples).
-pub fn reconstruct(
-    rec: &Path,
-    layout: &Layout,
-    layout_path: &Path,
-    read: &ReadOptions,
-    opts: &ForceOptions,
-) -> anyhow::Result<(Recording, Forces, Vec<String>)> {
-    let recording = open_recording(rec, layout, layout_path, read)?;
+/// The warnings on the samples of `recording` themselves, whatever is made of them: a
+/// truncated file, clipped and implausible samples.
+pub fn reading_warnings(recording: &Recording) -> Vec<String> {
     let mut warnings: Vec<String> = recording
         .truncated
         .iter()
@@ -217,6 +210,20 @@ pub fn reconstruct(
             p.from_range,
         )
     }));
+    warnings
+}
+
+/// Reads `rec` (as `read` says) and reconstructs its forces; also the warnings to print (a
+/// truncated file, clipped and implausible samples).
+pub fn reconstruct(
+    rec: &Path,
+    layout: &Layout,
+    layout_path: &Path,
+    read: &ReadOptions,
+    opts: &ForceOptions,
+) -> anyhow::Result<(Recording, Forces, Vec<String>)> {
+    let recording = open_recording(rec, layout, layout_path, read)?;
+    let mut warnings = reading_warnings(&recording);
     let forces = recording.forces(opts).map_err(|e| {
         let what = match (&e, opts.lowpass_hz) {
             (field_io::Error::Option { option, .. }, Some(lp)) if option == "lowpass_hz" => {
@@ -237,16 +244,26 @@ pub fn reconstruct(
 /// signals' times ([`gap_note`]).
 pub fn reading_notes(rec: &Recording) -> Vec<String> {
     let mut notes: Vec<String> = rec.layout.hold_down_note().into_iter().collect();
-    notes.extend(gap_note(rec));
+    notes.extend(gap_note(rec, GAPS_IN_FORCES));
     notes
 }
 
 /// Gaps shown in a note, at most.
 const GAPS_LISTED: usize = 5;
 
+/// What [`gap_note`] says the forces (`field forces`, `compare`, `fit`) make of a gap.
+pub const GAPS_IN_FORCES: &str = "the signals are not bridged there (F_b and the accelerations \
+     are empty; exciter pulses across a gap are interpolated)";
+
+/// What [`gap_note`] says `field orbit` makes of a gap.
+pub const GAPS_IN_ORBITS: &str = "the displacements are empty there; for the integration the \
+     accelerations are bridged by a straight line, so the displacements beside a gap are less \
+     certain than elsewhere";
+
 /// The gaps in the signals' times (`Recording::time_gaps`): how many, where, how long, in
-/// which signals; `None` without one.
-pub fn gap_note(rec: &Recording) -> Option<String> {
+/// which signals, and `consequence` (what the command makes of a gap, e.g.
+/// [`GAPS_IN_FORCES`]); `None` without one.
+pub fn gap_note(rec: &Recording, consequence: &str) -> Option<String> {
     let gaps = &rec.time_gaps;
     if gaps.is_empty() {
         return None;
@@ -285,9 +302,7 @@ pub fn gap_note(rec: &Recording) -> Option<String> {
         ""
     };
     Some(format!(
-        "{}: {} {}{whose} (intervals over {} times the sample interval): {}{more}; the signals \
-         are not bridged there (F_b and the accelerations are empty; exciter pulses across a gap \
-         are interpolated)",
+        "{}: {} {}{whose} (intervals over {} times the sample interval): {}{more}; {consequence}",
         rec.origin,
         gaps.len(),
         if gaps.len() == 1 {

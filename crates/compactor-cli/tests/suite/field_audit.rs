@@ -1,4 +1,4 @@
-//! The field-data audit: what `field forces`, `field inspect`, `compare` and `fit` say about a
+//! The field-data audit: what `field forces`, `field inspect`, `field orbit`, `compare` and `fit` say about a
 //! default hold-down, gaps in the time column, a time column in the wrong unit and a window
 //! outside the recording. Each test opens with what went wrong.
 
@@ -158,6 +158,31 @@ fn a_gap_in_the_time_column_is_noted_with_where_and_how_long() {
         s(&dir.join("cmp")),
     ]);
     assert!(stderr(&o).contains(&note), "{}", text(&o));
+    // field orbit integrates the accelerations: it notes the gap with what it does there, and
+    // leaves the displacements in it empty.
+    let o = compactor(&[
+        "field",
+        "orbit",
+        s(&cut),
+        "--layout",
+        s(&layout),
+        "--window",
+        "0.8..1.3",
+        "--out",
+        s(&dir.join("orbit")),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let (head, _) = note.split_once("; the signals").unwrap();
+    let want = format!("{head}; the displacements are empty there; for the integration");
+    assert!(stderr(&o).contains(&want), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(dir.join("orbit/orbit.csv")).unwrap();
+    let in_gap = csv
+        .lines()
+        .skip(1)
+        .filter(|l| l.split(',').next().unwrap().parse::<f64>().unwrap() > 1.01)
+        .find(|l| l.split(',').next().unwrap().parse::<f64>().unwrap() < 1.08)
+        .unwrap();
+    assert!(in_gap.ends_with(",,,,,,"), "{in_gap}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -276,5 +301,59 @@ fn window_errors_give_the_recordings_own_first_and_last_sample() {
             );
         }
     }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Audit 5: `field orbit` integrated a clipped acceleration into a displacement, exit 0, and
+/// said nothing; `field forces` of the same file warned. It warns now with the same words.
+#[test]
+fn field_orbit_warns_of_clipped_samples_as_field_forces_does() {
+    let dir = tmp_dir_in("audit", "orbit-clip");
+    let (rec, layout) = synth_csv(&dir, "2");
+    let body = std::fs::read_to_string(&rec).unwrap();
+    let mut lines: Vec<String> = body.split("\r\n").map(String::from).collect();
+    let head: Vec<&str> = lines[0].split(';').collect();
+    let col = head.iter().position(|c| *c == "BP_VL_Z").unwrap();
+    for line in &mut lines[3000..3010] {
+        let mut cells: Vec<&str> = line.split(';').collect();
+        cells[col] = "200,000";
+        *line = cells.join(";");
+    }
+    let clipped = dir.join("clipped.csv");
+    std::fs::write(&clipped, lines.join("\r\n")).unwrap();
+    let with_range = dir.join("range.toml");
+    let ranged = std::fs::read_to_string(&layout).unwrap().replacen(
+        "vertical = { column = \"BP_VL_Z\"",
+        "range_g = 200.0\nvertical = { column = \"BP_VL_Z\"",
+        1,
+    );
+    std::fs::write(&with_range, ranged).unwrap();
+    let want = format!(
+        "warning: {}: 10 samples of `BP_VL.up` (column `BP_VL_Z`) within 0.5 % of the sensor's \
+         ±200 g range",
+        clipped.display()
+    );
+    let o = forces(&clipped, &with_range, &dir.join("f"), &[]);
+    assert_eq!(o.status.code(), Some(3), "{}", text(&o));
+    assert!(stderr(&o).contains(&want), "{}", stderr(&o));
+    let orbit = |layout: &Path, out: &str| {
+        compactor(&[
+            "field",
+            "orbit",
+            s(&clipped),
+            "--layout",
+            s(layout),
+            "--window",
+            "0.6..1.2",
+            "--out",
+            s(&dir.join(out)),
+        ])
+    };
+    let o = orbit(&with_range, "o");
+    assert_eq!(o.status.code(), Some(3), "{}", text(&o));
+    assert!(stderr(&o).contains(&want), "{}", stderr(&o));
+    // Without a range in the layout nothing is known to clip.
+    let o = orbit(&layout, "o2");
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -16,7 +16,9 @@ use crate::app::Context;
 use crate::numfmt::num;
 use crate::output::OutputSet;
 use crate::plot::{Curve, Figure, Format, XyPlot, PALETTE};
-use crate::recording_arg::{load_layout, open_recording, parse_window, truncation_warning};
+use crate::recording_arg::{
+    gap_note, load_layout, open_recording, parse_window, reading_warnings, GAPS_IN_ORBITS,
+};
 use crate::scenario_arg::finite_f64;
 use crate::series_csv::series_csv;
 
@@ -86,8 +88,13 @@ pub fn run(args: &OrbitArgs, ctx: &mut Context) -> anyhow::Result<()> {
         pad_s: args.pad.max(DEFAULT_PAD_S),
     };
     let rec = open_recording(&args.recording, &layout, &args.layout, &read)?;
-    if let Some(t) = &rec.truncated {
-        ctx.warn(truncation_warning(&rec.origin, t));
+    // A clipped or spiking acceleration integrates to a wrong displacement, and a gap in the
+    // time column is bridged by the integration: both are said, as `field forces` says them.
+    for w in reading_warnings(&rec) {
+        ctx.warn(w);
+    }
+    if let Some(n) = gap_note(&rec, GAPS_IN_ORBITS) {
+        ctx.note(n);
     }
     let t = rec.series.time_s();
     let (t0, t1) = (
