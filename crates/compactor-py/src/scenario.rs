@@ -5,11 +5,12 @@
 //! any other `str` is a bundled name, and only when no bundled scenario has that name but a
 //! file of that name exists is the file read.
 
+use std::ffi::CString;
 use std::path::{Path, PathBuf};
 
 use compactor_core::scenario::{bundled_text, BUNDLED, DEFAULT_SCENARIO};
 use compactor_core::Scenario;
-use pyo3::exceptions::PyTypeError;
+use pyo3::exceptions::{PyTypeError, PyUserWarning};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyInt, PyString};
 
@@ -55,6 +56,7 @@ impl PyScenario {
     #[new]
     #[pyo3(signature = (spec = None, overrides = None))]
     fn new(
+        py: Python<'_>,
         spec: Option<&Bound<'_, PyAny>>,
         overrides: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
@@ -70,12 +72,26 @@ impl PyScenario {
         let overrides = override_strings(overrides)?;
         let inner = Scenario::from_toml_str_with_overrides(&text, &origin, &overrides)
             .map_err(errors::scenario)?;
+        warn_suspect_units(py, &inner, &origin)?;
         Ok(Self {
             inner,
             origin,
             text: Some(text),
             overrides,
         })
+    }
+
+    /// Values that are valid but look a thousand times off, each with the likely unit slip
+    /// (``"machine.eccentric_mass_kg = 20000: expected ... (is it in g?)"``); empty for the
+    /// bundled scenarios. Making such a scenario also warns (``UserWarning``) once per value.
+    #[getter]
+    fn suspect_units(&self) -> Vec<String> {
+        self.inner
+            .params
+            .suspect_units()
+            .iter()
+            .map(ToString::to_string)
+            .collect()
     }
 
     /// Short name, e.g. ``"frame1"``.
@@ -125,7 +141,7 @@ impl PyScenario {
 
     /// A new scenario: this one's file or bundled text with this one's overrides, then
     /// ``overrides``. Raises ``ScenarioError`` for a fitted scenario (it has no text).
-    fn with_overrides(&self, overrides: &Bound<'_, PyDict>) -> PyResult<Self> {
+    fn with_overrides(&self, py: Python<'_>, overrides: &Bound<'_, PyDict>) -> PyResult<Self> {
         let text = self.text.clone().ok_or_else(|| {
             ScenarioError::new_err(format!(
                 "scenario `{}` was made from fitted parameters and has no TOML text to override; \
@@ -137,6 +153,7 @@ impl PyScenario {
         all.extend(override_strings(Some(overrides))?);
         let inner = Scenario::from_toml_str_with_overrides(&text, &self.origin, &all)
             .map_err(errors::scenario)?;
+        warn_suspect_units(py, &inner, &self.origin)?;
         Ok(Self {
             inner,
             origin: self.origin.clone(),
@@ -163,6 +180,18 @@ impl PyScenario {
     }
 }
 
+/// A `UserWarning` per value of `s` that looks like a unit slip, as the command line warns.
+fn warn_suspect_units(py: Python<'_>, s: &Scenario, origin: &str) -> PyResult<()> {
+    for hint in s.params.suspect_units() {
+        let text = format!("scenario {origin}: {hint}; it is used as given");
+        // A message with an interior NUL cannot be a C string; the scenario's own keys and
+        // numbers never hold one, an origin path might.
+        let text = CString::new(text.replace('\0', "?")).unwrap_or_default();
+        PyErr::warn(py, &py.get_type::<PyUserWarning>(), &text, 1)?;
+    }
+    Ok(())
+}
+
 /// The names of the bundled scenarios, in order.
 #[pyfunction]
 pub fn bundled_scenarios() -> Vec<&'static str> {
@@ -173,10 +202,10 @@ pub fn bundled_scenarios() -> Vec<&'static str> {
 /// `None` for the default (`frame1`).
 pub fn scenario_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Scenario> {
     match obj {
-        None => PyScenario::new(None, None).map(|s| s.inner),
+        None => Ok(Scenario::bundled(DEFAULT_SCENARIO).map_err(errors::scenario)?),
         Some(o) => match o.cast::<PyScenario>() {
             Ok(s) => Ok(s.get().inner.clone()),
-            Err(_) => PyScenario::new(Some(o), None).map(|s| s.inner),
+            Err(_) => PyScenario::new(o.py(), Some(o), None).map(|s| s.inner),
         },
     }
 }

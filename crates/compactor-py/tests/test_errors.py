@@ -75,6 +75,20 @@ def test_scenario_errors_name_the_name_the_key_and_the_file(tmp_path):
     assert issubclass(compactor.ScenarioError, compactor.CompactorError)
 
 
+def test_a_likely_unit_slip_warns_and_is_used_as_given():
+    with pytest.warns(UserWarning, match=r"machine\.eccentric_mass_kg = 20000: .*\(is it in g\?\)"):
+        s = compactor.Scenario("frame1", {"m_e": 20000})
+    assert s.params["machine"]["eccentric_mass_kg"] == 20000
+    assert len(s.suspect_units) == 1 and "is it in g?" in s.suspect_units[0]
+    with pytest.warns(UserWarning, match=r"rad/s"):
+        s.with_overrides({"m_e": 20, "f": 314.16})
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert compactor.Scenario("frame2").suspect_units == []
+
+
 def test_simulate_errors():
     with pytest.raises(ValueError, match="periods = 0"):
         compactor.simulate("frame1", periods=0)

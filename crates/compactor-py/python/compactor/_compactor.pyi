@@ -75,6 +75,9 @@ class Scenario:
     def params(self) -> Dict[str, Any]:
         """The model parameters: ``machine``, ``soil``, ``load``, ``exciter`` (units in the keys)."""
     @property
+    def suspect_units(self) -> List[str]:
+        """Values that are valid but look a thousand times off, each with the likely unit slip."""
+    @property
     def cone(self) -> Optional[Dict[str, float]]:
         """The cone-model soil properties when the soil was given that way, else ``None``."""
     def with_overrides(self, overrides: Mapping[str, _OverrideValue]) -> "Scenario":
