@@ -662,13 +662,7 @@ fn check_standard_values(
     args: &MapArgs,
 ) -> anyhow::Result<()> {
     for (axis, &p) in axes.iter().zip(params) {
-        let flag = match p {
-            AxisParam::FreqHz => "--freq",
-            AxisParam::AddedMassKg if args.load.is_some() => "--load",
-            AxisParam::AddedMassKg => "--m-a",
-            AxisParam::HoldDownForceN => "--load-force",
-            _ => "--soil-stiffness",
-        };
+        let flag = axis_flag(p, args);
         for &v in &axis.values {
             let mut model = *base;
             p.apply(base, &mut model, v);
@@ -678,6 +672,59 @@ fn check_standard_values(
         }
     }
     Ok(())
+}
+
+/// The flag that gave a standard axis.
+fn axis_flag(p: AxisParam, args: &MapArgs) -> &'static str {
+    match p {
+        AxisParam::FreqHz => "--freq",
+        AxisParam::AddedMassKg if args.load.is_some() => "--load",
+        AxisParam::AddedMassKg => "--m-a",
+        AxisParam::HoldDownForceN => "--load-force",
+        _ => "--soil-stiffness",
+    }
+}
+
+/// The warnings for standard axis values that look like a unit slip
+/// ([`ModelParams::suspect_units`]) where the scenario's own value does not: one per axis, at
+/// its first such value, with the count of the others.
+fn axis_unit_hints(
+    base: &ModelParams,
+    axes: &[AxisInfo],
+    params: &[AxisParam],
+    args: &MapArgs,
+) -> Vec<String> {
+    let own: Vec<String> = base.suspect_units().into_iter().map(|h| h.field).collect();
+    let mut hints = Vec::new();
+    for (axis, &p) in axes.iter().zip(params) {
+        let mut first = None;
+        let mut count = 0usize;
+        for &v in &axis.values {
+            let mut model = *base;
+            p.apply(base, &mut model, v);
+            let new = model
+                .suspect_units()
+                .into_iter()
+                .find(|h| !own.contains(&h.field));
+            if let Some(h) = new {
+                count += 1;
+                first.get_or_insert((v, h));
+            }
+        }
+        if let Some((v, h)) = first {
+            let more = match count - 1 {
+                0 => String::new(),
+                1 => " (and 1 more value of the axis)".to_string(),
+                n => format!(" (and {n} more values of the axis)"),
+            };
+            hints.push(format!(
+                "{} {}: {h}{more}; the map is computed with the values as given",
+                axis_flag(p, args),
+                crate::numfmt::num(v)
+            ));
+        }
+    }
+    hints
 }
 
 /// Refuses an `--axis` key that the scenario does not have, or that another flag covers.
@@ -771,12 +818,16 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
              merge --boundaries DIR --out DIR`"
         );
     }
+    let standard = &setup.spec.builder.standard;
     announce(
         ctx,
         args.scenario.as_deref(),
         &id.scenario.name,
-        &setup.spec.builder.standard.base,
+        &standard.base,
     );
+    for hint in axis_unit_hints(&standard.base, &id.axes, &standard.params, args) {
+        ctx.warn(hint);
+    }
     if args.dry_run {
         let pool = worker_pool(args.threads)?;
         let shards = args.shard.map(|(_, n)| n);

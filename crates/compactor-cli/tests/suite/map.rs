@@ -716,3 +716,34 @@ fn issue_12_merge_reports_edited_records_and_other_tool_versions() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `--load 0,2e6` (grams, or a force in N, for kilograms) mapped 2000 t on a plate compactor
+/// with exit status 0. The axis value is warned of with its flag, like a scenario value, and
+/// the map is computed as asked.
+#[test]
+fn an_axis_value_that_looks_like_a_unit_slip_is_warned_of() {
+    let dir = tmp_dir("axis-slip");
+    let out = dir.join("m");
+    let o = compactor(&[
+        "map",
+        "--freq",
+        "44,300",
+        "--load",
+        "0,2e6,3e6",
+        "--max-periods",
+        "300",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{e}");
+    for want in [
+        "warning: --freq 300: exciter.freq_hz = 300: expected an exciter frequency up to 250 Hz",
+        "warning: --load 2e6: load.added_mass_kg = 2000000: expected a hold-down mass up to \
+         100 000 kg (is it in g, or the force in N? m_a = F/g) (and 1 more value of the axis)",
+    ] {
+        assert!(e.contains(want), "missing `{want}`:\n{e}");
+    }
+    assert!(out.join("map.csv").is_file());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
