@@ -480,6 +480,29 @@ pub fn run(args: &OptimizeArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let start = Instant::now();
     let (name, spec) = spec_from_args(args)?;
     announce(ctx, args.scenario.as_deref(), &name, &spec.base);
+    // The lattice's largest frequency and load, as a map's axis values are checked.
+    let own: Vec<String> = spec
+        .base
+        .suspect_units()
+        .into_iter()
+        .map(|h| h.field)
+        .collect();
+    let (f, m) = (&spec.freq_hz, &spec.load_kg);
+    for (flag, v, p) in [
+        ("--freq", f.hi, spec.params_at(f.hi, m.lo)),
+        ("--m-a", m.hi, spec.params_at(f.lo, m.hi)),
+    ] {
+        if let Some(h) = p
+            .suspect_units()
+            .into_iter()
+            .find(|h| !own.contains(&h.field))
+        {
+            ctx.warn(format!(
+                "{flag} up to {}: {h}; the search covers the range as given",
+                num(v)
+            ));
+        }
+    }
     let out_path = args
         .out
         .clone()

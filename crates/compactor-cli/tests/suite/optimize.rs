@@ -158,3 +158,22 @@ fn zero_margin_is_allowed_and_terminates() {
     assert_eq!(doc["evaluations"], 3);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A lattice up to 2e6 kg (grams for kilograms) searched it with exit status 0; its end is
+/// warned of as a map's axis value is, and the search goes on.
+#[test]
+fn a_lattice_end_that_looks_like_a_unit_slip_is_warned_of() {
+    let dir = tmp_dir("slip");
+    let o = tiny_at(&dir, "40..41", "0..2e6:1e6", &[]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{stderr}");
+    assert!(
+        stderr.contains(
+            "warning: --m-a up to 2e6: load.added_mass_kg = 2000000: expected a hold-down mass"
+        ),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("--freq up to"), "{stderr}");
+    assert!(dir.join("optimum.json").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
