@@ -148,7 +148,12 @@ pub struct ClassifyOptions {
     pub search_after_periods: u64,
     /// Periods per chunk between period checks. Default 25.
     pub chunk_periods: u64,
-    /// Most periods in all (transient included). Default 2000.
+    /// Most periods of the run from rest (transient included) before a cell without an orbit is
+    /// decided by its Lyapunov exponent. Default 2000. Not the cell's whole budget: the
+    /// exponent's own window (`lyapunov_periods`, growing up to `lyapunov_max_periods` while
+    /// inconclusive, for the run and again for its partner) and Newton's attempts
+    /// (`max_shooting_periods`)
+    /// come on top; [`Classification::periods_run`] says what a cell took.
     pub max_periods: u64,
     /// Largest period looked for. Default 32.
     pub p_max: usize,
@@ -348,7 +353,9 @@ pub struct Classification {
     pub multiplier_arg_deg: Option<f64>,
     /// Newton iterations of the orbit search, all attempts.
     pub newton_iterations: u32,
-    /// Exciter periods integrated (transient, time stepping and Newton's trial runs).
+    /// Exciter periods integrated: transient, time stepping, the Lyapunov exponent's window
+    /// and Newton's trial runs (the exponent's partner run, as long as its window, is not
+    /// counted).
     pub periods_run: u64,
     /// Accepted integrator steps.
     pub steps: u64,

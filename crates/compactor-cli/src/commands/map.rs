@@ -169,8 +169,10 @@ pub struct MapArgs {
     /// that needs more fails at once with a message, instead of running for minutes.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(100..), help_heading = "Accuracy")]
     pub max_steps_per_period: Option<u64>,
-    /// Most exciter periods of time stepping per cell, transient included (default 2000),
-    /// where no periodic orbit is found first.
+    /// Most exciter periods of the run from rest, transient included (default 2000), before a
+    /// cell without a periodic orbit is decided by its Lyapunov exponent. The exponent's window
+    /// (300 periods, growing to at most 20000 while inconclusive) and the orbit solver's
+    /// attempts (about 600) come on top: `periods_run` in map.csv says what a cell took.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..), help_heading = "Accuracy")]
     pub max_periods: Option<u64>,
     /// Periods dropped before classification starts (default 100).
