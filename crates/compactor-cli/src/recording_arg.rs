@@ -184,9 +184,20 @@ pub fn open_recording(
     })
 }
 
-/// The warnings on the samples of `recording` themselves, whatever is made of them: a
-/// truncated file, clipped and implausible samples.
-pub fn reading_warnings(recording: &Recording) -> Vec<String> {
+/// What [`clip_warning`] says the forces make of a clipped sample.
+pub const CLIPS_IN_FORCES: &str = "the accelerations and F_b are wrong where every sensor clips";
+
+/// The warnings on the samples of `recording` that a command uses: a truncated file, clipped
+/// and implausible samples, of the plate's sensors only when `plate_only` (`field orbit`);
+/// `clipped` says what the command makes of a clipped sample (e.g. [`CLIPS_IN_FORCES`]).
+pub fn reading_warnings(recording: &Recording, plate_only: bool, clipped: &str) -> Vec<String> {
+    let plate: Vec<&str> = recording
+        .layout
+        .accelerometers_on(field_io::layout::Part::Plate)
+        .map(|a| a.name.as_str())
+        .collect();
+    // A signal is `SENSOR.axis`.
+    let used = |name: &str| !plate_only || plate.contains(&name.split('.').next().unwrap_or(name));
     let mut warnings: Vec<String> = recording
         .truncated
         .iter()
@@ -196,20 +207,35 @@ pub fn reading_warnings(recording: &Recording) -> Vec<String> {
         recording
             .clipping()
             .iter()
-            .map(|c| clip_warning(&recording.origin, &c.name, &c.source, c.samples, c.range_si)),
+            .filter(|c| used(&c.name))
+            .map(|c| {
+                clip_warning(
+                    &recording.origin,
+                    (&c.name, &c.source),
+                    c.samples,
+                    c.range_si,
+                    clipped,
+                )
+            }),
     );
-    warnings.extend(recording.implausible().iter().map(|p| {
-        implausible_warning(
-            &recording.origin,
-            &p.name,
-            &p.source,
-            (p.beyond, p.spikes),
-            p.first_t_s,
-            p.largest_si,
-            p.bound_si,
-            p.from_range,
-        )
-    }));
+    warnings.extend(
+        recording
+            .implausible()
+            .iter()
+            .filter(|p| used(&p.name))
+            .map(|p| {
+                implausible_warning(
+                    &recording.origin,
+                    &p.name,
+                    &p.source,
+                    (p.beyond, p.spikes),
+                    p.first_t_s,
+                    p.largest_si,
+                    p.bound_si,
+                    p.from_range,
+                )
+            }),
+    );
     warnings
 }
 
@@ -223,7 +249,7 @@ pub fn reconstruct(
     opts: &ForceOptions,
 ) -> anyhow::Result<(Recording, Forces, Vec<String>)> {
     let recording = open_recording(rec, layout, layout_path, read)?;
-    let mut warnings = reading_warnings(&recording);
+    let mut warnings = reading_warnings(&recording, false, CLIPS_IN_FORCES);
     let forces = recording.forces(opts).map_err(|e| {
         let what = match (&e, opts.lowpass_hz) {
             (field_io::Error::Option { option, .. }, Some(lp)) if option == "lowpass_hz" => {
@@ -358,12 +384,18 @@ pub fn implausible_warning(
     )
 }
 
-/// The warning for samples at a sensor's stated range.
-pub fn clip_warning(file: &str, name: &str, source: &str, samples: usize, range_si: f64) -> String {
+/// The warning for samples at a sensor's stated range; `consequence` is what the command
+/// makes of them (e.g. [`CLIPS_IN_FORCES`]).
+pub fn clip_warning(
+    file: &str,
+    (name, source): (&str, &str),
+    samples: usize,
+    range_si: f64,
+    consequence: &str,
+) -> String {
     format!(
         "{file}: {samples} samples of `{name}` ({source}) within 0.5 % of the sensor's ±{} g \
-         range (the layout's range_g): clipped, left out of the plane fit there (the accelerations and \
-         F_b are wrong where every sensor clips)",
+         range (the layout's range_g): clipped, left out of the plane fit there ({consequence})",
         num(range_si / Unit::G.si_factor())
     )
 }

@@ -245,6 +245,25 @@ fn a_time_column_in_ms_read_as_s_is_called_implausible_with_the_factor() {
         err.contains("Times 1000 times smaller give 3200 Hz and an exciter at 51"),
         "{err}"
     );
+    // field orbit integrated it into displacements of kilometres with exit status 0.
+    let o = compactor(&[
+        "field",
+        "orbit",
+        s(&ms),
+        "--layout",
+        s(&layout),
+        "--window",
+        "800..1300",
+        "--out",
+        s(&dir.join("orbit")),
+    ]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(
+        err.contains("the time axis does not look like seconds")
+            && err.contains("Times 1000 times smaller give 3200 Hz and an exciter at 51"),
+        "{err}"
+    );
     // The same file with its time column in ms is fine.
     let labelled = dir.join("ms-labelled.csv");
     let body = std::fs::read_to_string(&ms).unwrap();
@@ -352,8 +371,26 @@ fn field_orbit_warns_of_clipped_samples_as_field_forces_does() {
     let o = orbit(&with_range, "o");
     assert_eq!(o.status.code(), Some(3), "{}", text(&o));
     assert!(stderr(&o).contains(&want), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("(the displacements are wrong where every plate sensor clips)"),
+        "{}",
+        stderr(&o)
+    );
     // Without a range in the layout nothing is known to clip.
     let o = orbit(&layout, "o2");
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    // A clipped frame sensor is not used by the orbits: forces warn of it, orbit does not.
+    let frame = with_range.with_file_name("frame.toml");
+    let ranged = std::fs::read_to_string(&layout).unwrap().replacen(
+        "vertical = { column = \"Rahmen_Z\"",
+        "range_g = 0.5\nvertical = { column = \"Rahmen_Z\"",
+        1,
+    );
+    assert!(ranged.contains("range_g = 0.5"), "{ranged}");
+    std::fs::write(&frame, ranged).unwrap();
+    let o = forces(&clipped, &frame, &dir.join("f2"), &[]);
+    assert!(stderr(&o).contains("`Rahmen"), "{}", text(&o));
+    let o = orbit(&frame, "o3");
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     let _ = std::fs::remove_dir_all(&dir);
 }

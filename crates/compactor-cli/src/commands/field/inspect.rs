@@ -14,7 +14,9 @@ use super::listing::{hz, listing, ms, raw_listing};
 use super::pulse_events;
 use crate::app::Context;
 use crate::numfmt::num;
-use crate::recording_arg::{clip_warning, implausible_warning, load_layout, truncation_warning};
+use crate::recording_arg::{
+    clip_warning, implausible_warning, load_layout, truncation_warning, CLIPS_IN_FORCES,
+};
 
 pub(super) const INSPECT_HELP: &str = "\
 Examples:
@@ -95,10 +97,10 @@ pub fn run(args: &InspectArgs, ctx: &mut Context) -> anyhow::Result<()> {
             for c in sv.signals.iter().filter(|c| c.at_range > 0) {
                 ctx.warn(clip_warning(
                     &rec_path.display().to_string(),
-                    &c.name,
-                    &c.source,
+                    (&c.name, &c.source),
                     c.at_range as usize,
                     c.range.unwrap_or(f64::NAN),
+                    CLIPS_IN_FORCES,
                 ));
             }
             Ok(())

@@ -88,10 +88,23 @@ pub fn run(args: &OrbitArgs, ctx: &mut Context) -> anyhow::Result<()> {
         pad_s: args.pad.max(DEFAULT_PAD_S),
     };
     let rec = open_recording(&args.recording, &layout, &args.layout, &read)?;
-    // A clipped or spiking acceleration integrates to a wrong displacement, and a gap in the
-    // time column is bridged by the integration: both are said, as `field forces` says them.
-    for w in reading_warnings(&rec) {
+    // A clipped or spiking acceleration of a plate sensor integrates to a wrong displacement,
+    // a time axis in the wrong unit scales every displacement, and a gap in the time column is
+    // bridged by the integration: all are said, as `field forces` says them.
+    for w in reading_warnings(
+        &rec,
+        true,
+        "the displacements are wrong where every plate sensor clips",
+    ) {
         ctx.warn(w);
+    }
+    let exciter_hz = rec
+        .angle_track()
+        .ok()
+        .and_then(|tr| field_io::signal::quantile(&tr.sample(rec.series.time_s()).1, 0.5));
+    let csv = layout.source == field_io::SourceKind::Csv;
+    if let Some(scale) = field_io::plausible::time_scale(1.0 / rec.dt_s, exciter_hz, csv) {
+        ctx.warn(format!("{}: {scale}", rec.origin));
     }
     if let Some(n) = gap_note(&rec, GAPS_IN_ORBITS) {
         ctx.note(n);
