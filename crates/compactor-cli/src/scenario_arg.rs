@@ -29,8 +29,9 @@ use std::path::Path;
 
 use anyhow::{bail, Context as _};
 use clap::Args;
+use compactor_core::scenario::resolve_key;
 use compactor_core::scenario::{bundled_text, BUNDLED};
-use compactor_core::{ModelParams, Scenario, ScenarioError};
+use compactor_core::{ParamError, Scenario, ScenarioError};
 
 use crate::app::Context;
 
@@ -103,23 +104,60 @@ impl ScenarioArgs {
         scenario_line(self.scenario.as_deref(), &s.name)
     }
 
-    /// [`announce`]s the scenario `s` that [`load`](Self::load) gave.
-    pub fn announce(&self, ctx: &mut Context, s: &Scenario) {
-        announce(ctx, self.scenario.as_deref(), &s.name, &s.params);
+    /// [`announce`]s the scenario `s` that [`load`](Self::load) gave; `replaced` are the keys
+    /// the command sets itself.
+    pub fn announce(&self, ctx: &mut Context, s: &Scenario, replaced: &[&str]) {
+        let overrides = self.overrides.to_strings();
+        announce(ctx, self.scenario.as_deref(), s, &overrides, replaced);
     }
 }
 
 /// Says on stderr which scenario a command used ([`scenario_line`]) and warns, once per value,
-/// of each value that looks like a unit slip ([`ModelParams::suspect_units`]): the run goes on
-/// with the value as given (a user may mean it), and exits with the warnings' status.
-pub fn announce(ctx: &mut Context, spec: Option<&str>, name: &str, params: &ModelParams) {
-    ctx.info(scenario_line(spec, name));
-    for hint in params.suspect_units() {
+/// of each value of `s` that looks like a unit slip ([`suspect_units`]), naming where it came
+/// from: the last of the `overrides` (`key=value`, as applied) that set its key, or the
+/// scenario. The run goes on with the value as given (a user may mean it) and exits with the
+/// warnings' status. The keys in `replaced` are left out: the command sets them itself (a
+/// map's axes, a measured frequency), and checks its own values where they are suspect.
+pub fn announce(
+    ctx: &mut Context,
+    spec: Option<&str>,
+    s: &Scenario,
+    overrides: &[String],
+    replaced: &[&str],
+) {
+    ctx.info(scenario_line(spec, &s.name));
+    for hint in suspect_units(s) {
+        if replaced.contains(&hint.field.as_str()) {
+            continue;
+        }
+        let set_it = overrides.iter().rev().find(|kv| {
+            kv.split_once('=')
+                .is_some_and(|(k, _)| resolve_key(k.trim()) == hint.field)
+        });
+        let from = match set_it {
+            Some(kv) => format!("the override {kv}"),
+            None => format!("--scenario {}", spec_or_default(spec)),
+        };
         ctx.warn(format!(
-            "--scenario {}: {hint}; the run goes on with the value as given",
-            spec_or_default(spec)
+            "{from}: {hint}; the run goes on with the value as given"
         ));
     }
+}
+
+/// The values of `s` that look like a unit slip ([`ModelParams::suspect_units`]). A cone soil's
+/// `k_e` and `c_e` are left out: the scenario cannot give them, they follow from the cone's
+/// properties, which have range checks of their own.
+pub fn suspect_units(s: &Scenario) -> Vec<ParamError> {
+    let derived: &[&str] = if s.cone.is_some() {
+        &["soil.stiffness_n_per_m", "soil.damping_ns_per_m"]
+    } else {
+        &[]
+    };
+    s.params
+        .suspect_units()
+        .into_iter()
+        .filter(|h| !derived.contains(&h.field.as_str()))
+        .collect()
 }
 
 /// `spec`, or [`DEFAULT_SCENARIO`] when `--scenario` was not given.

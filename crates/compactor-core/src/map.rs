@@ -70,6 +70,28 @@ pub enum AxisParam {
 }
 
 impl AxisParam {
+    /// The scenario keys the axis sets in each cell, in the keys of
+    /// [`ParamError::field`](crate::ParamError) (`exciter.freq_hz`, ...).
+    ///
+    /// ```
+    /// use compactor_core::map::AxisParam;
+    /// assert_eq!(AxisParam::HoldDownForceN.fields(), ["load.added_mass_kg"]);
+    /// assert_eq!(AxisParam::SoilStiffness.fields().len(), 3);
+    /// ```
+    pub fn fields(self) -> &'static [&'static str] {
+        match self {
+            AxisParam::FreqHz => &["exciter.freq_hz"],
+            AxisParam::AddedMassKg | AxisParam::HoldDownForceN => &["load.added_mass_kg"],
+            AxisParam::SoilStiffness => &[
+                "soil.stiffness_n_per_m",
+                "soil.plastic_stiffness_n_per_m",
+                "soil.damping_ns_per_m",
+            ],
+            AxisParam::SoilStiffnessOnly => &["soil.stiffness_n_per_m"],
+            AxisParam::EccentricityM => &["machine.eccentricity_m"],
+        }
+    }
+
     /// Machine name and unit.
     pub fn name_unit(self) -> (&'static str, &'static str) {
         match self {

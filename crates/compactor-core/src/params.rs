@@ -339,10 +339,14 @@ impl ModelParams {
     /// shows them to the user, who may mean them, before a long run. Empty for every bundled
     /// scenario and everything the project maps.
     ///
-    /// The bounds are wide on purpose, a factor of about 30 beyond the lightest and heaviest
-    /// machines and soils in the literature the model comes from (frame and plate 385 and
-    /// 295 kg, soil stiffness 2.5e7..1.5e8 N/m), so that each catches a slip by a factor of
-    /// 1000 and no real machine:
+    /// The bounds lie well beyond what the project maps and the literature the model comes from
+    /// has (frame and plate 385 and 295 kg, k_e 2.5e7..1.5e8 N/m, m_a up to 10 000 kg, f up to
+    /// 200 Hz): about 130 times the masses, 1/250 of the soil stiffness, 10 times the load.
+    /// So a slip by a factor of 1000 is caught on every bundled scenario, and no mapped value is
+    /// suspected. The frequency is the exception: rad/s for Hz is a factor of 2π, and 250 Hz
+    /// is as low as the bound can go without warning on what is mapped, so the slip is caught
+    /// only above 40 Hz (frame 3's 35 Hz as 219.9 "Hz" passes). A force in N given as a mass
+    /// is caught only above 1e5 N.
     ///
     /// | value | hint when | the slip |
     /// |---|---|---|

@@ -15,6 +15,7 @@ use compactor_core::modes::ClassifyOptions;
 use compactor_core::ode::Tolerances;
 
 use crate::app::Context;
+use crate::commands::map::axis_unit_hint;
 use crate::limits::MAX_MAP_CELLS;
 use crate::mapfiles::csv_float;
 use crate::numfmt::num;
@@ -351,13 +352,20 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
         freq: None,
     };
     let scenario = load_scenario(spec_or_default(args.scenario.as_deref()), &overrides)?;
+    let replaced = ["exciter.freq_hz"];
     announce(
         ctx,
         args.scenario.as_deref(),
-        &scenario.name,
-        &scenario.params,
+        &scenario,
+        &overrides.to_strings(),
+        &replaced,
     );
     let freqs = args.freq.values("--freq", Resolution::Step(0.25))?;
+    let goes_on = "the diagram is computed with the values as given";
+    let p = compactor_core::map::AxisParam::FreqHz;
+    if let Some(hint) = axis_unit_hint(&scenario.params, p, &freqs, "--freq", goes_on) {
+        ctx.warn(hint);
+    }
     if freqs.len() < 2 {
         // One frequency has no branch to continue and no sweep to draw (it once wrote an
         // empty diagram with "0 continued branch(es)" and exit status 0).

@@ -51,6 +51,16 @@ pub struct CompareArgs {
     pub out: PathBuf,
 }
 
+/// The scenario keys a comparison takes from the measurement: the exciter frequency, and the
+/// load unless `--scenario-load`.
+pub fn measured_keys(m: &MeasuredArgs) -> Vec<&'static str> {
+    let mut keys = vec!["exciter.freq_hz"];
+    if !m.scenario_load {
+        keys.push("load.added_mass_kg");
+    }
+    keys
+}
+
 /// Options from the arguments.
 pub fn compare_options(m: &MeasuredArgs) -> CompareOptions {
     CompareOptions {
@@ -89,7 +99,8 @@ pub fn run(args: &CompareArgs, ctx: &mut Context) -> anyhow::Result<()> {
     reading.finish_and_clear();
     let m = m?;
     let s = args.scenario.load()?;
-    args.scenario.announce(ctx, &s);
+    args.scenario
+        .announce(ctx, &s, &measured_keys(&args.measured));
     warn_inputs(ctx, &s, &m);
     let set = OutputSet::begin(&args.out)?;
     let out = set.dir();

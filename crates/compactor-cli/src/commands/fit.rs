@@ -60,13 +60,23 @@ pub struct FitArgs {
 
 /// The `compactor fit` command that makes the same fit, for the fitted scenario's `source`:
 /// every option that changes the result, the overrides as `--set key=value` (`--freq` and
-/// `--m-a` as the keys they set), defaults left out, arguments quoted for a POSIX shell.
+/// `--m-a` as the keys they set), arguments quoted for a POSIX shell. `--scenario` and
+/// `--params` are always written; `--starts`, `--bound-factor` and `--reproduced-rms` only
+/// when not at their defaults; `--out` never (the line makes the fit, where is the user's
+/// choice: add `--out DIR` to run it).
 pub fn command_line(args: &FitArgs) -> String {
     let m = &args.measured;
+    let recording = m.recording.display().to_string();
+    // A relative path starting with `-` would be read as an option.
+    let recording = if recording.starts_with('-') {
+        format!("./{recording}")
+    } else {
+        recording
+    };
     let mut words = vec![
         "compactor".to_string(),
         "fit".into(),
-        shell_word(&m.recording.display().to_string()),
+        shell_word(&recording),
         "--layout".into(),
         shell_word(&m.layout.display().to_string()),
         "--window".into(),
@@ -156,7 +166,11 @@ pub fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
     reading.finish_and_clear();
     let m = m?;
     let s = args.scenario.load()?;
-    args.scenario.announce(ctx, &s);
+    args.scenario.announce(
+        ctx,
+        &s,
+        &crate::commands::compare::measured_keys(&args.measured),
+    );
     warn_inputs(ctx, &s, &m);
     let set = OutputSet::begin(&args.out)?;
     let out = set.dir();
@@ -370,12 +384,43 @@ mod tests {
              --scenario frame3 --set k_e=6.86e7 --set load.added_mass_kg=250.0 --params \
              k_e,c_e,k_p --starts 2"
         );
-        // Read back by the same parser (the quotes are the shell's), the line gives the same one.
         let words = ["r.csv", "--layout", "l", "--window", "1..2", "--out", "o"];
         assert_eq!(
             source_of(&words),
             "compactor fit r.csv --layout l --window 1..2 --scenario frame1 --params k_e,c_e,k_p"
         );
+        // Split by a real shell and parsed again (with an --out), the line gives itself.
+        let odd = [
+            "--layout",
+            "a b/l.toml",
+            "--window",
+            "-1..2",
+            "--set",
+            "name=a \"b\"",
+            "--bound-factor",
+            "3",
+            "--out",
+            "o",
+            "--",
+            "-it's $HOME.csv",
+        ];
+        let line = source_of(&odd);
+        assert!(
+            line.starts_with("compactor fit './-it'\\''s $HOME.csv' "),
+            "{line}"
+        );
+        let split = std::process::Command::new("sh")
+            .arg("-c")
+            .arg(format!(
+                "printf '%s\\0' {}",
+                line.strip_prefix("compactor fit ").unwrap()
+            ))
+            .output()
+            .unwrap();
+        let split = String::from_utf8(split.stdout).unwrap();
+        let mut again: Vec<&str> = split.trim_end_matches('\0').split('\0').collect();
+        again.extend(["--out", "o"]);
+        assert_eq!(source_of(&again), line);
         assert_eq!(shell_word("it's"), "'it'\\''s'");
         assert_eq!(shell_word(""), "''");
     }

@@ -687,46 +687,50 @@ fn axis_flag(p: AxisParam, args: &MapArgs) -> &'static str {
     }
 }
 
-/// The warnings for standard axis values that look like a unit slip
-/// ([`ModelParams::suspect_units`]) where the scenario's own value does not: one per axis, at
-/// its first such value, with the count of the others.
-fn axis_unit_hints(
+/// The warning for the values of one standard axis that look like a unit slip
+/// ([`ModelParams::suspect_units`]) on the keys the axis sets: at its first such value, with
+/// the count of the others; `goes_on` ends it (what the command does with them). Also used by
+/// `bifurcation` (its frequencies) and `optimize` (its lattice).
+pub(crate) fn axis_unit_hint(
     base: &ModelParams,
-    axes: &[AxisInfo],
-    params: &[AxisParam],
-    args: &MapArgs,
-) -> Vec<String> {
-    let own: Vec<String> = base.suspect_units().into_iter().map(|h| h.field).collect();
-    let mut hints = Vec::new();
-    for (axis, &p) in axes.iter().zip(params) {
-        let mut first = None;
-        let mut count = 0usize;
-        for &v in &axis.values {
-            let mut model = *base;
-            p.apply(base, &mut model, v);
-            let new = model
-                .suspect_units()
-                .into_iter()
-                .find(|h| !own.contains(&h.field));
-            if let Some(h) = new {
-                count += 1;
-                first.get_or_insert((v, h));
-            }
-        }
-        if let Some((v, h)) = first {
-            let more = match count - 1 {
-                0 => String::new(),
-                1 => " (and 1 more value of the axis)".to_string(),
-                n => format!(" (and {n} more values of the axis)"),
-            };
-            hints.push(format!(
-                "{} {}: {h}{more}; the map is computed with the values as given",
-                axis_flag(p, args),
-                crate::numfmt::num(v)
-            ));
+    p: AxisParam,
+    values: &[f64],
+    flag: &str,
+    goes_on: &str,
+) -> Option<String> {
+    let mut first = None;
+    let mut count = 0usize;
+    for &v in values {
+        let mut model = *base;
+        p.apply(base, &mut model, v);
+        let own = model
+            .suspect_units()
+            .into_iter()
+            .find(|h| p.fields().contains(&h.field.as_str()));
+        if let Some(h) = own {
+            count += 1;
+            first.get_or_insert((v, h, model));
         }
     }
-    hints
+    let (v, h, model) = first?;
+    let more = match count - 1 {
+        0 => String::new(),
+        1 => " (and 1 more value of the axis)".to_string(),
+        n => format!(" (and {n} more values of the axis)"),
+    };
+    let what = if matches!(p, AxisParam::HoldDownForceN) {
+        // The user gave a force: the mass's advice (grams, or newtons given as kilograms)
+        // does not fit; the bound does.
+        let bound = h.expected.split(" (").next().unwrap_or(&h.expected);
+        format!(
+            "a hold-down force of {} N is m_a = {} kg: expected {bound}",
+            num(v),
+            num(model.load.added_mass_kg.round())
+        )
+    } else {
+        h.to_string()
+    };
+    Some(format!("{flag} {}: {what}{more}; {goes_on}", num(v)))
 }
 
 /// Refuses an `--axis` key that the scenario does not have, or that another flag covers.
@@ -820,15 +824,30 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
              merge --boundaries DIR --out DIR`"
         );
     }
-    let standard = &setup.spec.builder.standard;
+    let builder = &setup.spec.builder;
+    let scenario =
+        Scenario::from_toml_str_with_overrides(&builder.text, &builder.origin, &builder.overrides)?;
+    let standard = &builder.standard;
+    let replaced: Vec<&str> = standard
+        .params
+        .iter()
+        .flat_map(|p| p.fields())
+        .copied()
+        .collect();
     announce(
         ctx,
         args.scenario.as_deref(),
-        &id.scenario.name,
-        &standard.base,
+        &scenario,
+        &builder.overrides,
+        &replaced,
     );
-    for hint in axis_unit_hints(&standard.base, &id.axes, &standard.params, args) {
-        ctx.warn(hint);
+    for (axis, &p) in id.axes.iter().zip(&standard.params) {
+        let goes_on = "the map is computed with the values as given";
+        if let Some(hint) =
+            axis_unit_hint(&standard.base, p, &axis.values, axis_flag(p, args), goes_on)
+        {
+            ctx.warn(hint);
+        }
     }
     if args.dry_run {
         let pool = worker_pool(args.threads)?;

@@ -9,15 +9,18 @@ use std::time::Instant;
 
 use anyhow::{bail, Context as _};
 use clap::{Args, ValueEnum};
+use compactor_core::map::AxisParam;
 use compactor_core::modes::{ClassifyOptions, Mode};
 use compactor_core::ode::Tolerances;
 use compactor_core::optimize::{
     optimize, BoundaryDistance, Candidate, Criterion, LatticeAxis, OptimizeResult, OptimizeSpec,
     Verdict,
 };
+use compactor_core::Scenario;
 use serde_json::{json, Value};
 
 use crate::app::Context;
+use crate::commands::map::axis_unit_hint;
 use crate::journal::Float;
 use crate::limits::{parse_threads, worker_pool};
 use crate::mapfiles::csv_float;
@@ -128,7 +131,9 @@ pub struct OptimizeArgs {
     /// Worker threads (default: one per core; at most 4 per core).
     #[arg(long, value_name = "N", value_parser = parse_threads, help_heading = "Search")]
     pub threads: Option<usize>,
-    /// Most exciter periods per point, transient included (default 2000).
+    /// Most exciter periods of a point's run from rest, transient included (default 2000),
+    /// before a point without a periodic orbit is decided by its Lyapunov exponent (whose
+    /// window and the orbit solver's attempts come on top).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..), help_heading = "Search")]
     pub max_periods: Option<u64>,
     /// Output directory (default runs/optimize-SCENARIO).
@@ -195,7 +200,7 @@ fn lattice(
 }
 
 /// The spec from the arguments (scenario, limits, goal, search settings).
-pub fn spec_from_args(args: &OptimizeArgs) -> anyhow::Result<(String, OptimizeSpec)> {
+pub fn spec_from_args(args: &OptimizeArgs) -> anyhow::Result<(Scenario, OptimizeSpec)> {
     let overrides = Overrides {
         set: args.set.clone(),
         ..Overrides::default()
@@ -242,7 +247,7 @@ pub fn spec_from_args(args: &OptimizeArgs) -> anyhow::Result<(String, OptimizeSp
             spec.opts.transient_periods
         );
     }
-    Ok((scenario.name, spec))
+    Ok((scenario, spec))
 }
 
 /// The criterion in display units: (value, label with unit).
@@ -478,29 +483,24 @@ fn round3(v: f64) -> f64 {
 /// Runs `compactor optimize`.
 pub fn run(args: &OptimizeArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let start = Instant::now();
-    let (name, spec) = spec_from_args(args)?;
-    announce(ctx, args.scenario.as_deref(), &name, &spec.base);
-    // The lattice's largest frequency and load, as a map's axis values are checked.
-    let own: Vec<String> = spec
-        .base
-        .suspect_units()
-        .into_iter()
-        .map(|h| h.field)
-        .collect();
-    let (f, m) = (&spec.freq_hz, &spec.load_kg);
-    for (flag, v, p) in [
-        ("--freq", f.hi, spec.params_at(f.hi, m.lo)),
-        ("--m-a", m.hi, spec.params_at(f.lo, m.hi)),
+    let (scenario, spec) = spec_from_args(args)?;
+    let name = scenario.name.clone();
+    let replaced = ["exciter.freq_hz", "load.added_mass_kg"];
+    announce(
+        ctx,
+        args.scenario.as_deref(),
+        &scenario,
+        &args.set,
+        &replaced,
+    );
+    // The lattice, as a map's axis values are checked.
+    for (flag, p, axis) in [
+        ("--freq", AxisParam::FreqHz, &spec.freq_hz),
+        ("--m-a", AxisParam::AddedMassKg, &spec.load_kg),
     ] {
-        if let Some(h) = p
-            .suspect_units()
-            .into_iter()
-            .find(|h| !own.contains(&h.field))
-        {
-            ctx.warn(format!(
-                "{flag} up to {}: {h}; the search covers the range as given",
-                num(v)
-            ));
+        let goes_on = "the search covers the range as given";
+        if let Some(hint) = axis_unit_hint(&spec.base, p, &axis.values(), flag, goes_on) {
+            ctx.warn(hint);
         }
     }
     let out_path = args

@@ -569,7 +569,7 @@ pub fn human_summary(plan: &Plan, r: &RunResult, out_dir: &str) -> String {
 /// Runs `compactor simulate`.
 pub fn run(args: &SimulateArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let plan = Plan::new(args)?;
-    args.scenario.announce(ctx, &plan.scenario);
+    args.scenario.announce(ctx, &plan.scenario, &[]);
     // Create the directory first, so a bad --out (or --csv) fails before a long run; files
     // come after.
     let set = OutputSet::begin(&args.out)?;

@@ -110,7 +110,7 @@ pub fn run(args: &SynthArgs, ctx: &mut Context) -> anyhow::Result<()> {
         ));
     }
     let scenario = args.scenario.load()?;
-    args.scenario.announce(ctx, &scenario);
+    args.scenario.announce(ctx, &scenario, &[]);
     let mut model = match args.format {
         SynthFormat::Csv => SensorModel::daq(),
         SynthFormat::Mcap => SensorModel::ros2_logger(),

@@ -298,7 +298,7 @@ fn a_likely_unit_slip_is_warned_of_and_run_as_given() {
     let e = stderr(&o);
     assert_eq!(o.status.code(), Some(3), "{e}");
     assert!(
-        e.contains("warning: --scenario frame1: machine.eccentric_mass_kg = 20000")
+        e.contains("warning: the override m_e=20000: machine.eccentric_mass_kg = 20000")
             && e.contains("(is it in g?)"),
         "{e}"
     );
@@ -314,5 +314,50 @@ fn a_likely_unit_slip_is_warned_of_and_run_as_given() {
     let o = compactor(&["scenarios", "--verbose"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+    // A value the command replaces is not warned of: the map runs at its --freq values.
+    let o = compactor(&[
+        "map",
+        "--set",
+        "f=300",
+        "--freq",
+        "44,45",
+        "--load",
+        "0",
+        "--max-periods",
+        "300",
+        "--out",
+        dir.join("m").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+    // A file's own value is named by the file.
+    let file = dir.join("heavy.toml");
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/frame1.toml"),
+    )
+    .unwrap()
+    .replace("frame_mass_kg = 385.0", "frame_mass_kg = 385000.0");
+    assert!(text.contains("385000.0"));
+    std::fs::write(&file, text).unwrap();
+    let o = compactor(&["scenarios", "--scenario", file.to_str().unwrap()]);
+    assert!(
+        stderr(&o).contains("machine.frame_mass_kg = 385000: expected a plate compactor's mass"),
+        "{}",
+        stderr(&o)
+    );
+    let o = compactor(&[
+        "simulate",
+        "--scenario",
+        file.to_str().unwrap(),
+        "--periods",
+        "2",
+        "--out",
+        dir.join("s").to_str().unwrap(),
+    ]);
+    let want = format!(
+        "warning: --scenario {}: machine.frame_mass_kg = 385000",
+        file.display()
+    );
+    assert!(stderr(&o).contains(&want), "{}", stderr(&o));
     std::fs::remove_dir_all(&dir).unwrap();
 }

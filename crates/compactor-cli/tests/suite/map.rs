@@ -745,5 +745,25 @@ fn an_axis_value_that_looks_like_a_unit_slip_is_warned_of() {
         assert!(e.contains(want), "missing `{want}`:\n{e}");
     }
     assert!(out.join("map.csv").is_file());
+    // A force is named as a force.
+    let o = compactor(&[
+        "map",
+        "--freq",
+        "44",
+        "--load-force",
+        "0,2e6",
+        "--max-periods",
+        "300",
+        "--out",
+        dir.join("f").to_str().unwrap(),
+    ]);
+    let e = stderr(&o);
+    assert!(
+        e.contains(
+            "warning: --load-force 2e6: a hold-down force of 2e6 N is m_a = 203874 kg: expected \
+             a hold-down mass up to 100 000 kg; the map"
+        ),
+        "{e}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

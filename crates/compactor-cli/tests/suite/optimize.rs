@@ -169,11 +169,12 @@ fn a_lattice_end_that_looks_like_a_unit_slip_is_warned_of() {
     assert_eq!(o.status.code(), Some(3), "{stderr}");
     assert!(
         stderr.contains(
-            "warning: --m-a up to 2e6: load.added_mass_kg = 2000000: expected a hold-down mass"
+            "warning: --m-a 1e6: load.added_mass_kg = 1000000: expected a hold-down mass up to \
+             100 000 kg (is it in g, or the force in N? m_a = F/g) (and 1 more value of the axis)"
         ),
         "{stderr}"
     );
-    assert!(!stderr.contains("--freq up to"), "{stderr}");
+    assert!(!stderr.contains("--freq"), "{stderr}");
     assert!(dir.join("optimum.json").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
