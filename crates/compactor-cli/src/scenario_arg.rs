@@ -31,7 +31,7 @@ use anyhow::{bail, Context as _};
 use clap::Args;
 use compactor_core::scenario::resolve_key;
 use compactor_core::scenario::{bundled_text, BUNDLED};
-use compactor_core::{ParamError, Scenario, ScenarioError};
+use compactor_core::{Scenario, ScenarioError};
 
 use crate::app::Context;
 
@@ -113,7 +113,7 @@ impl ScenarioArgs {
 }
 
 /// Says on stderr which scenario a command used ([`scenario_line`]) and warns, once per value,
-/// of each value of `s` that looks like a unit slip ([`suspect_units`]), naming where it came
+/// of each value of `s` that looks like a unit slip ([`Scenario::suspect_units`]), naming where it came
 /// from: the last of the `overrides` (`key=value`, as applied) that set its key, or the
 /// scenario. The run goes on with the value as given (a user may mean it) and exits with the
 /// warnings' status. The keys in `replaced` are left out: the command sets them itself (a
@@ -126,7 +126,7 @@ pub fn announce(
     replaced: &[&str],
 ) {
     ctx.info(scenario_line(spec, &s.name));
-    for hint in suspect_units(s) {
+    for hint in s.suspect_units() {
         if replaced.contains(&hint.field.as_str()) {
             continue;
         }
@@ -142,22 +142,6 @@ pub fn announce(
             "{from}: {hint}; the run goes on with the value as given"
         ));
     }
-}
-
-/// The values of `s` that look like a unit slip ([`ModelParams::suspect_units`]). A cone soil's
-/// `k_e` and `c_e` are left out: the scenario cannot give them, they follow from the cone's
-/// properties, which have range checks of their own.
-pub fn suspect_units(s: &Scenario) -> Vec<ParamError> {
-    let derived: &[&str] = if s.cone.is_some() {
-        &["soil.stiffness_n_per_m", "soil.damping_ns_per_m"]
-    } else {
-        &[]
-    };
-    s.params
-        .suspect_units()
-        .into_iter()
-        .filter(|h| !derived.contains(&h.field.as_str()))
-        .collect()
 }
 
 /// `spec`, or [`DEFAULT_SCENARIO`] when `--scenario` was not given.

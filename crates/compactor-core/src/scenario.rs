@@ -197,6 +197,31 @@ impl Scenario {
         wire.into_scenario(origin)
     }
 
+    /// The values that look like a unit slip ([`ModelParams::suspect_units`]), but for a cone
+    /// soil's `k_e` and `c_e`: the scenario cannot give those, they follow from the cone's
+    /// properties, which have range checks of their own.
+    ///
+    /// ```
+    /// use compactor_core::Scenario;
+    /// let small = ["soil.cone.shear_modulus_pa=1e5", "soil.cone.plate_area_m2=0.02"];
+    /// let s = Scenario::bundled_with_overrides("cone-example", &small.map(String::from)).unwrap();
+    /// assert!(s.params.soil.stiffness_n_per_m < 1e5);
+    /// assert!(s.params.suspect_units().iter().any(|h| h.field == "soil.stiffness_n_per_m"));
+    /// assert!(s.suspect_units().iter().all(|h| !h.field.starts_with("soil.")));
+    /// ```
+    pub fn suspect_units(&self) -> Vec<ParamError> {
+        let derived: &[&str] = if self.cone.is_some() {
+            &["soil.stiffness_n_per_m", "soil.damping_ns_per_m"]
+        } else {
+            &[]
+        };
+        self.params
+            .suspect_units()
+            .into_iter()
+            .filter(|h| !derived.contains(&h.field.as_str()))
+            .collect()
+    }
+
     /// A bundled scenario by name (`frame1`, `frame2`, `frame3`, `cone-example`).
     pub fn bundled(name: &str) -> Result<Self, ScenarioError> {
         Self::bundled_with_overrides(name, &[])

@@ -87,7 +87,6 @@ impl PyScenario {
     #[getter]
     fn suspect_units(&self) -> Vec<String> {
         self.inner
-            .params
             .suspect_units()
             .iter()
             .map(ToString::to_string)
@@ -182,7 +181,7 @@ impl PyScenario {
 
 /// A `UserWarning` per value of `s` that looks like a unit slip, as the command line warns.
 fn warn_suspect_units(py: Python<'_>, s: &Scenario, origin: &str) -> PyResult<()> {
-    for hint in s.params.suspect_units() {
+    for hint in s.suspect_units() {
         let text = format!("scenario {origin}: {hint}; it is used as given");
         // A message with an interior NUL cannot be a C string; the scenario's own keys and
         // numbers never hold one, an origin path might.

@@ -41,7 +41,7 @@ pub fn run(args: &ScenariosArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let scenarios = selected(args)?;
     let verbose = args.verbose || args.scenario.is_some() || !args.overrides.is_empty();
     for s in &scenarios {
-        for hint in crate::scenario_arg::suspect_units(s) {
+        for hint in s.suspect_units() {
             ctx.warn(format!("scenario {}: {hint}", s.name));
         }
     }
