@@ -676,6 +676,58 @@ fn check_standard_values(
     Ok(())
 }
 
+/// ` (and N more values of the axis)`, or nothing for 0.
+fn more_values(n: usize) -> String {
+    match n {
+        0 => String::new(),
+        1 => " (and 1 more value of the axis)".to_string(),
+        n => format!(" (and {n} more values of the axis)"),
+    }
+}
+
+/// The warnings for the values of the `--axis` scenario keys that make a value look like a
+/// unit slip ([`Scenario::suspect_units`]) where the scenario alone does not: one per axis, at
+/// its first such value, with the count of the others.
+fn extra_axis_hints(builder: &CliBuilder, scenario: &Scenario, axes: &[AxisInfo]) -> Vec<String> {
+    let own: Vec<String> = scenario
+        .suspect_units()
+        .into_iter()
+        .map(|h| h.field)
+        .collect();
+    let extra = &axes[builder.standard.params.len()..];
+    let mut hints = Vec::new();
+    for (key, axis) in builder.extra.iter().zip(extra) {
+        let mut first = None;
+        let mut count = 0usize;
+        for &v in &axis.values {
+            let mut list = builder.overrides.clone();
+            list.push(format!("{key}={v:?}"));
+            // Every value was parsed when the map was set up; one that fails here fails its cells.
+            let Ok(s) =
+                Scenario::from_toml_str_with_overrides(&builder.text, &builder.origin, &list)
+            else {
+                continue;
+            };
+            if let Some(h) = s
+                .suspect_units()
+                .into_iter()
+                .find(|h| !own.contains(&h.field))
+            {
+                count += 1;
+                first.get_or_insert((v, h));
+            }
+        }
+        if let Some((v, h)) = first {
+            hints.push(format!(
+                "--axis {key}={}: {h}{}; the map is computed with the values as given",
+                num(v),
+                more_values(count - 1)
+            ));
+        }
+    }
+    hints
+}
+
 /// The flag that gave a standard axis.
 fn axis_flag(p: AxisParam, args: &MapArgs) -> &'static str {
     match p {
@@ -713,11 +765,7 @@ pub(crate) fn axis_unit_hint(
         }
     }
     let (v, h, model) = first?;
-    let more = match count - 1 {
-        0 => String::new(),
-        1 => " (and 1 more value of the axis)".to_string(),
-        n => format!(" (and {n} more values of the axis)"),
-    };
+    let more = more_values(count - 1);
     let what = if matches!(p, AxisParam::HoldDownForceN) {
         // The user gave a force: the mass's advice (grams, or newtons given as kilograms)
         // does not fit; the bound does.
@@ -848,6 +896,9 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
         {
             ctx.warn(hint);
         }
+    }
+    for hint in extra_axis_hints(builder, &scenario, &id.axes) {
+        ctx.warn(hint);
     }
     if args.dry_run {
         let pool = worker_pool(args.threads)?;

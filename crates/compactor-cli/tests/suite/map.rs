@@ -745,6 +745,26 @@ fn an_axis_value_that_looks_like_a_unit_slip_is_warned_of() {
         assert!(e.contains(want), "missing `{want}`:\n{e}");
     }
     assert!(out.join("map.csv").is_file());
+    // An --axis of another scenario key is checked the same way.
+    let o = compactor(&[
+        "map",
+        "--freq",
+        "44",
+        "--load",
+        "0",
+        "--axis",
+        "m_e=20,20000",
+        "--max-periods",
+        "300",
+        "--out",
+        dir.join("x").to_str().unwrap(),
+    ]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{e}");
+    assert!(
+        e.contains("warning: --axis m_e=20000: machine.eccentric_mass_kg = 20000: expected"),
+        "{e}"
+    );
     // A force is named as a force.
     let o = compactor(&[
         "map",
