@@ -676,13 +676,27 @@ fn check_standard_values(
     Ok(())
 }
 
-/// ` (and N more values of the axis)`, or nothing for 0.
-fn more_values(n: usize) -> String {
-    match n {
+/// The first of `values` for which `hint_at` finds a suspect value, what it found, and
+/// ` (and N more values of the axis)` for the others it finds (nothing for none).
+fn first_suspect<T>(
+    values: &[f64],
+    mut hint_at: impl FnMut(f64) -> Option<T>,
+) -> Option<(f64, T, String)> {
+    let mut first = None;
+    let mut count = 0usize;
+    for &v in values {
+        if let Some(found) = hint_at(v) {
+            count += 1;
+            first.get_or_insert((v, found));
+        }
+    }
+    let (v, found) = first?;
+    let more = match count - 1 {
         0 => String::new(),
         1 => " (and 1 more value of the axis)".to_string(),
         n => format!(" (and {n} more values of the axis)"),
-    }
+    };
+    Some((v, found, more))
 }
 
 /// The warnings for the values of the `--axis` scenario keys that make a value look like a
@@ -697,31 +711,20 @@ fn extra_axis_hints(builder: &CliBuilder, scenario: &Scenario, axes: &[AxisInfo]
     let extra = &axes[builder.standard.params.len()..];
     let mut hints = Vec::new();
     for (key, axis) in builder.extra.iter().zip(extra) {
-        let mut first = None;
-        let mut count = 0usize;
-        for &v in &axis.values {
+        let found = first_suspect(&axis.values, |v| {
             let mut list = builder.overrides.clone();
             list.push(format!("{key}={v:?}"));
             // Every value was parsed when the map was set up; one that fails here fails its cells.
-            let Ok(s) =
-                Scenario::from_toml_str_with_overrides(&builder.text, &builder.origin, &list)
-            else {
-                continue;
-            };
-            if let Some(h) = s
+            let s = Scenario::from_toml_str_with_overrides(&builder.text, &builder.origin, &list);
+            s.ok()?
                 .suspect_units()
                 .into_iter()
                 .find(|h| !own.contains(&h.field))
-            {
-                count += 1;
-                first.get_or_insert((v, h));
-            }
-        }
-        if let Some((v, h)) = first {
+        });
+        if let Some((v, h, more)) = found {
             hints.push(format!(
-                "--axis {key}={}: {h}{}; the map is computed with the values as given",
-                num(v),
-                more_values(count - 1)
+                "--axis {key}={}: {h}{more}; the map is computed with the values as given",
+                num(v)
             ));
         }
     }
@@ -750,22 +753,15 @@ pub(crate) fn axis_unit_hint(
     flag: &str,
     goes_on: &str,
 ) -> Option<String> {
-    let mut first = None;
-    let mut count = 0usize;
-    for &v in values {
+    let (v, (h, model), more) = first_suspect(values, |v| {
         let mut model = *base;
         p.apply(base, &mut model, v);
         let own = model
             .suspect_units()
             .into_iter()
             .find(|h| p.fields().contains(&h.field.as_str()));
-        if let Some(h) = own {
-            count += 1;
-            first.get_or_insert((v, h, model));
-        }
-    }
-    let (v, h, model) = first?;
-    let more = more_values(count - 1);
+        own.map(|h| (h, model))
+    })?;
     let what = if matches!(p, AxisParam::HoldDownForceN) {
         // The user gave a force: the mass's advice (grams, or newtons given as kilograms)
         // does not fit; the bound does.
