@@ -5,6 +5,26 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+/// `compactor synth` of frame 1 (51 Hz, 250 kg), `seconds` long, in `format` (`csv`, `mcap`) to
+/// `rec`; asserts it succeeded and returns the layout written beside it (`rec` as `.toml`).
+pub fn synth_frame1(rec: &Path, format: &str, seconds: &str) -> PathBuf {
+    let o = compactor(&[
+        "synth",
+        "--scenario",
+        "frame1",
+        "--m-a",
+        "250",
+        "--seconds",
+        seconds,
+        "--format",
+        format,
+        "--out",
+        s(rec),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    rec.with_extension("toml")
+}
+
 /// The `compactor` binary as a [`Command`], for a test that sets more than [`run_in`] does
 /// (environment variables removed, stdin, a pseudo-terminal).
 pub fn command() -> Command {

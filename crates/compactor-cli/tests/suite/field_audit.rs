@@ -4,27 +4,14 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::common::{compactor, s, stderr, stdout, text, tmp_dir_in};
+use crate::common::{compactor, s, stderr, stdout, synth_frame1, text, tmp_dir_in};
 
 /// `compactor synth` of frame 1 (51 Hz, 250 kg), `seconds` long, as a DAQ CSV into `dir`;
 /// returns the recording and its layout.
 fn synth_csv(dir: &Path, seconds: &str) -> (PathBuf, PathBuf) {
     let rec = dir.join("rec.csv");
-    let o = compactor(&[
-        "synth",
-        "--scenario",
-        "frame1",
-        "--m-a",
-        "250",
-        "--seconds",
-        seconds,
-        "--format",
-        "csv",
-        "--out",
-        s(&rec),
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
-    (rec, dir.join("rec.toml"))
+    let layout = synth_frame1(&rec, "csv", seconds);
+    (rec, layout)
 }
 
 /// The synthetic layout with its machine given as `scenario = "frame1"` (plus `extra` lines)

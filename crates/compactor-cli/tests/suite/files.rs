@@ -215,19 +215,7 @@ fn issue_12_a_scenario_name_cannot_escape_runs() {
 fn issue_12_a_failed_compare_leaves_no_files() {
     let dir = tmp_dir("compare");
     let rec = dir.join("rec.csv");
-    let o = compactor(&[
-        "synth",
-        "--scenario",
-        "frame1",
-        "--m-a",
-        "250",
-        "--seconds",
-        "1.5",
-        "--quiet",
-        "--out",
-        s(&rec),
-    ]);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    crate::common::synth_frame1(&rec, "csv", "1.5");
     let out = dir.join("cmp");
     let layout = dir.join("rec.toml");
     let args = [

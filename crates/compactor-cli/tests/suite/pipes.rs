@@ -78,19 +78,7 @@ fn issue_14_map_csv_to_stdout_is_the_file_and_nothing_else() {
 fn issue_14_forces_and_timeseries_to_stdout_are_the_files() {
     let dir = tmp_dir("forces");
     let rec = dir.join("rec.csv");
-    ok(&compactor(&[
-        "synth",
-        "--scenario",
-        "frame1",
-        "--m-a",
-        "250",
-        "--seconds",
-        "1.5",
-        "--out",
-        s(&rec),
-        "--quiet",
-    ]));
-    let layout = dir.join("rec.toml");
+    let layout = crate::common::synth_frame1(&rec, "csv", "1.5");
     let (a, b) = (dir.join("fa"), dir.join("fb"));
     let forces = ["field", "forces", s(&rec), "--layout", s(&layout)];
     let mut args = forces.to_vec();

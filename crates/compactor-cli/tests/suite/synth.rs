@@ -138,21 +138,7 @@ fn a_forces_window_keeps_the_whole_timeline_unless_asked_to_read_the_window_only
 fn synth_into(dir: &std::path::Path, format: &str, seconds: &str) -> (String, String) {
     let _ = std::fs::remove_dir_all(dir);
     let rec = dir.join(format!("f1.{format}"));
-    let o = compactor(&[
-        "synth",
-        "--scenario",
-        "frame1",
-        "--m-a",
-        "250",
-        "--seconds",
-        seconds,
-        "--format",
-        format,
-        "--out",
-        rec.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let layout = dir.join("f1.toml");
+    let layout = crate::common::synth_frame1(&rec, format, seconds);
     (
         rec.to_str().unwrap().to_string(),
         layout.to_str().unwrap().to_string(),
