@@ -15,12 +15,21 @@
 //! feeding it back. `period/bare_dopri5_adaptive/<case>` is the bare loop made adaptive with
 //! Hairer's PI controller: the error accepts or rejects the step and the PI factor sets the next
 //! one (a rejected step retries as `Dopri5` does, `err^(-1/5)`, at most 10x shorter).
-//! That is what separates a fixed-step loop from any adaptive one: each step waits for the
-//! previous step's error norm, `ln` and `exp` (latency on the critical path, not more work), so
-//! the processor can no longer run the next step's stages ahead. The bare loops call the model's
+//! Each step of an adaptive loop waits for the previous step's error norm, `ln` and `exp`; but a
+//! controller fed with the error of the step before (no wait; an experiment, not kept) gained
+//! only about a tenth of the difference between the two loops (0.2 to 0.3 of 2.7 to 2.9 us per
+//! period, 2026-12-22): about half of it is the work that a fixed step saves (the replay, below),
+//! most of the rest the `ln` and `exp` themselves. The bare loops call the model's
 //! `rhs` at every stage (a sine each), as the issue's bare loop did, while the simulation shares
 //! the exciter's sine between its stages (docs/model.md section 8); the set-up also prints the
-//! fixed-step and the adaptive loop with that sharing, the like-for-like figures. The set-up also prints the
+//! fixed-step and the adaptive loop with that sharing, the like-for-like figures.
+//! `period/bare_dopri5_replay/<case>` takes the simulation's own steps: the bare loop (shared
+//! exciter force) with the step sizes the simulation's accepted steps had over 200 steady-state
+//! periods, in their order and cycled, as many attempts as the simulation made; no control, no
+//! events, no dense output. A fixed step lets the compiler compute every step-size product of
+//! the tableau (`A_ij h`, `C_i h`, the small-angle series of the stage forces) once, outside the
+//! loop; no loop over steps of varying size can, so the replay is the bare loop "for the same
+//! steps" in the literal sense, and the fixed-step loop a floor below it. The set-up also prints the
 //! ratios from interleaved rounds (the fastest of 40 each), which a machine shared with other
 //! work disturbs far less than the separate criterion figures. Only `cargo bench -p
 //! compactor-benches --bench simulate -- period` runs that group (`-- period/none` only its
@@ -33,7 +42,7 @@ use compactor_core::model::{PlateModel, State, STATE_LEN};
 use compactor_core::modes::ClassifyOptions;
 use compactor_core::ode::tableau::*;
 use compactor_core::ode::{Dopri5, System, Tolerances};
-use compactor_core::simulate::Simulation;
+use compactor_core::simulate::{Observer, Simulation, StepView};
 use compactor_core::Scenario;
 use criterion::{criterion_group, criterion_main, Criterion};
 
@@ -243,6 +252,37 @@ impl AdaptiveRun {
     }
 }
 
+/// The lengths of the accepted steps of a run, s, in order (steps that end in an event too).
+#[derive(Default)]
+struct StepSizes(Vec<f64>);
+
+impl Observer for StepSizes {
+    fn on_step(&mut self, step: &StepView<'_>) {
+        self.0.push(step.t_end_s - step.t_start_s);
+    }
+}
+
+/// `n` attempts of the bare Dormand–Prince loop (shared exciter force) from `(t, y)` with FSAL
+/// derivative `f`, with the step sizes `hs_s` in order and cycled, every attempt taken (no
+/// control, no events, no dense output); returns the sum of the error norms.
+fn replay_loop(
+    sys: &PlateModel,
+    (t, y, f): (&mut f64, &mut State, &mut State),
+    hs_s: &[f64],
+    n: usize,
+) -> f64 {
+    let atol: State = sys.scale().map(|s| 1e-8 * s);
+    let (mut y_new, mut f_new) = ([0.0; STATE_LEN], [0.0; STATE_LEN]);
+    let mut err_sum = 0.0;
+    for &h in hs_s.iter().cycle().take(n) {
+        err_sum += bare_attempt::<true>(sys, (*t, y, f), h, &atol, &mut y_new, &mut f_new);
+        *t += h;
+        *y = y_new;
+        *f = f_new;
+    }
+    err_sum
+}
+
 /// Times `run` (50 periods' worth) and keeps the fastest per-period time in `best`.
 fn fastest_per_period(best: &mut f64, run: impl FnOnce() -> f64) {
     let start = std::time::Instant::now();
@@ -267,7 +307,9 @@ fn period(c: &mut Criterion) {
         sim.run_periods(100, &mut ()).expect("transient");
         // Step attempts per steady-state period, for the bare loop.
         let before = sim.counts();
-        sim.run_periods(200, &mut ()).expect("run");
+        let mut steps = StepSizes::default();
+        sim.run_periods(200, &mut steps).expect("run");
+        let hs_s = steps.0;
         let after = sim.counts();
         let attempts =
             (after.steps + after.rejected_steps) - (before.steps + before.rejected_steps);
@@ -294,7 +336,15 @@ fn period(c: &mut Criterion) {
             AdaptiveRun::new(&model, y0, h),
         );
         let n = 50 * per_period;
-        let mut best = [f64::INFINITY; 6];
+        // Every fixed-step loop (and the replay) starts again from rest now and then.
+        let restart_fixed = |t: &mut f64, y: &mut State, f: &mut State| {
+            if *t > 1000.0 * p.exciter.period_s() {
+                (*t, *y) = (0.0, y0);
+                model.rhs(*t, y, f);
+            }
+        };
+        let (mut tr, mut yr, mut fr) = (0.0, y0, f);
+        let mut best = [f64::INFINITY; 7];
         for _ in 0..40 {
             let start = std::time::Instant::now();
             sim.run_periods(50, &mut ()).expect("run");
@@ -312,13 +362,17 @@ fn period(c: &mut Criterion) {
             fastest_per_period(&mut best[5], || {
                 adaptive_shared.run::<true>(&model, restart, n)
             });
+            fastest_per_period(&mut best[6], || {
+                restart_fixed(&mut tr, &mut yr, &mut fr);
+                replay_loop(&model, (&mut tr, &mut yr, &mut fr), &hs_s, n)
+            });
         }
         eprintln!(
             "period/{case}: fastest of 40 interleaved rounds, us per period: simulation {:.2}, \
              bare loop {:.2} (ratio {:.2}), bare loop with the PI controller {:.2} (ratio {:.2}), \
              bare adaptive loop {:.2} (ratio {:.2}); the fixed-step loop with the simulation's \
              shared exciter force at the stages {:.2} (ratio {:.2}), the adaptive loop with it {:.2} \
-             (ratio {:.2})",
+             (ratio {:.2}); the bare loop with the simulation's own steps (replay) {:.2} (ratio {:.2})",
             best[0] * 1e6,
             best[1] * 1e6,
             best[0] / best[1],
@@ -329,7 +383,9 @@ fn period(c: &mut Criterion) {
             best[4] * 1e6,
             best[0] / best[4],
             best[5] * 1e6,
-            best[0] / best[5]
+            best[0] / best[5],
+            best[6] * 1e6,
+            best[0] / best[6]
         );
         // Criterion runs a million periods or more: each side starts again now and then, so
         // that the clock stays where a map's cells run (below 2,000 periods; an hour of
@@ -345,12 +401,6 @@ fn period(c: &mut Criterion) {
                 black_box(sim.t_s())
             })
         });
-        let restart_fixed = |t: &mut f64, y: &mut State, f: &mut State| {
-            if *t > 1000.0 * p.exciter.period_s() {
-                (*t, *y) = (0.0, y0);
-                model.rhs(*t, y, f);
-            }
-        };
         for (name, controller) in [("bare_dopri5", false), ("bare_dopri5_pi", true)] {
             g.bench_function(format!("{name}/{case}"), |b| {
                 b.iter(|| {
@@ -367,6 +417,17 @@ fn period(c: &mut Criterion) {
         }
         g.bench_function(format!("bare_dopri5_adaptive/{case}"), |b| {
             b.iter(|| black_box(adaptive.run::<false>(&model, restart, per_period)))
+        });
+        g.bench_function(format!("bare_dopri5_replay/{case}"), |b| {
+            b.iter(|| {
+                restart_fixed(&mut tr, &mut yr, &mut fr);
+                black_box(replay_loop(
+                    &model,
+                    (&mut tr, &mut yr, &mut fr),
+                    &hs_s,
+                    per_period,
+                ))
+            })
         });
     }
     g.finish();
