@@ -13,6 +13,8 @@ use thiserror::Error;
 use crate::cone::scale_damping;
 use crate::modes::{classify, classify_run, Classification, ClassifyOptions};
 use crate::ode::Tolerances;
+#[cfg(doc)]
+use crate::params::HOLD_DOWN_BOUND;
 use crate::params::{ModelParams, ParamError, GRAVITY_M_S2};
 use crate::scenario::ScenarioError;
 use crate::simulate::Simulation;
@@ -101,6 +103,30 @@ impl AxisParam {
             AxisParam::SoilStiffness | AxisParam::SoilStiffnessOnly => ("k_e_n_per_m", "N/m"),
             AxisParam::EccentricityM => ("e_m", "m"),
         }
+    }
+
+    /// The unit-slip hint ([`ModelParams::suspect_units`]) that `value` on this axis raises on
+    /// the fields the axis sets ([`fields`](Self::fields)), from the base `base`; `None` when the
+    /// value looks right there (a hint on another field is the scenario's, not the axis's).
+    /// For [`HoldDownForceN`](Self::HoldDownForceN) the hint is of the mass `value / g`; a
+    /// front end that words it as a force has the bound in [`HOLD_DOWN_BOUND`].
+    ///
+    /// ```
+    /// use compactor_core::map::AxisParam;
+    /// use compactor_core::Scenario;
+    /// let base = Scenario::bundled("frame1").unwrap().params;
+    /// assert!(AxisParam::FreqHz.suspect_unit(&base, 45.0).is_none());
+    /// let h = AxisParam::FreqHz.suspect_unit(&base, 300.0).unwrap();
+    /// assert_eq!(h.field, "exciter.freq_hz");
+    /// let h = AxisParam::HoldDownForceN.suspect_unit(&base, 2e6).unwrap();
+    /// assert_eq!(h.field, "load.added_mass_kg");
+    /// ```
+    pub fn suspect_unit(self, base: &ModelParams, value: f64) -> Option<ParamError> {
+        let mut p = *base;
+        self.apply(base, &mut p, value);
+        p.suspect_units()
+            .into_iter()
+            .find(|h| self.fields().contains(&h.field.as_str()))
     }
 
     /// Applies `value` to `p` (from the base `base`).

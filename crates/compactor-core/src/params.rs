@@ -14,6 +14,13 @@ pub const GRAVITY_M_S2: f64 = 9.81;
 /// [`ModelParams::validate`] refuses them (see `check_time_scales`).
 pub const MAX_STEPS_PER_PERIOD_ESTIMATE: f64 = 1e6;
 
+/// The largest hold-down mass `m_a`, kg, that [`ModelParams::suspect_units`] takes for a
+/// hold-down mass and not a unit slip (about 130 times the heaviest that is mapped).
+pub const SUSPECT_ADDED_MASS_KG: f64 = 1e5;
+
+/// That bound in words, as the hints say it.
+pub const HOLD_DOWN_BOUND: &str = "a hold-down mass up to 100 000 kg";
+
 /// A parameter outside its valid range.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[error("{field} = {value}: expected {expected}")]
@@ -433,8 +440,8 @@ impl ModelParams {
         hint(
             "load.added_mass_kg",
             self.load.added_mass_kg,
-            self.load.added_mass_kg > 1e5,
-            "a hold-down mass up to 100 000 kg (is it in g, or the force in N? m_a = F/g)".into(),
+            self.load.added_mass_kg > SUSPECT_ADDED_MASS_KG,
+            format!("{HOLD_DOWN_BOUND} (is it in g, or the force in N? m_a = F/g)"),
         );
         hint(
             "exciter.freq_hz",

@@ -1,11 +1,14 @@
 //! `map`: a mode map on the core's parallel, ordered map evaluation ([`MapSpec::run`]), with the
 //! axes of `compactor map` in its order, so the cells are those of the CLI's `map.csv`.
 
+use std::ffi::CString;
 use std::time::Instant;
 
 use compactor_core::map::{Axis, AxisParam, MapSpec, StandardBuilder};
 use compactor_core::modes::Mode;
-use pyo3::exceptions::PyValueError;
+use compactor_core::params::HOLD_DOWN_BOUND;
+use compactor_core::ModelParams;
+use pyo3::exceptions::{PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
@@ -48,6 +51,47 @@ fn axis_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
     Ok(v)
 }
 
+/// A `UserWarning` per axis whose values look like a unit slip on the fields it sets
+/// ([`AxisParam::suspect_unit`]), at its first such value with the count of the others, as
+/// `compactor map` warns; the map is computed with the values as given.
+fn warn_axis_units(
+    py: Python<'_>,
+    base: &ModelParams,
+    axes: &[Axis],
+    params: &[AxisParam],
+) -> PyResult<()> {
+    for (axis, &p) in axes.iter().zip(params) {
+        let mut hints = axis
+            .values
+            .iter()
+            .filter_map(|&v| p.suspect_unit(base, v).map(|h| (v, h)));
+        let Some((v, h)) = hints.next() else {
+            continue;
+        };
+        let more = match hints.count() {
+            0 => String::new(),
+            1 => " (and 1 more value of the axis)".to_string(),
+            n => format!(" (and {n} more values of the axis)"),
+        };
+        let what = if p == AxisParam::HoldDownForceN {
+            // A force: the mass's advice (grams, newtons as kilograms) does not fit.
+            format!(
+                "a hold-down force of {v} N is m_a = {:.0} kg: expected {HOLD_DOWN_BOUND}",
+                h.value
+            )
+        } else {
+            h.to_string()
+        };
+        let text = format!(
+            "map: {} = {v}: {what}{more}; the map is computed with the values as given",
+            axis.name
+        );
+        let text = CString::new(text).unwrap_or_default();
+        PyErr::warn(py, &py.get_type::<PyUserWarning>(), &text, 1)?;
+    }
+    Ok(())
+}
+
 /// Classifies every cell of a grid and returns its columns.
 ///
 /// Axes, in ``compactor map``'s order (the first varies fastest): ``freq_hz`` (exciter
@@ -72,7 +116,9 @@ fn axis_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
 /// The cells are the CLI's for the same scenario, axes and settings, on any number of
 /// threads. A failed cell is a ``"failed"`` row with its ``error``, not an exception. The GIL
 /// is released while cells compute; Ctrl-C stops the map within 256 cells. Raises
-/// ``ValueError`` for an axis or setting out of range.
+/// ``ValueError`` for an axis or setting out of range. An axis value that looks like a unit slip
+/// (``freq_hz=300``, an angular frequency?) gives a ``UserWarning`` before any cell, as
+/// ``compactor map`` warns, and is computed as given.
 #[pyfunction]
 #[pyo3(signature = (scenario = None, *, freq_hz, m_a_kg = None, hold_down_n = None, k_e_n_per_m = None, soil_stiffness_only = false, threads = None, rtol = None, max_steps_per_period = None, max_periods = None, transient = None, p_max = None))]
 #[allow(clippy::too_many_arguments)]
@@ -136,6 +182,7 @@ pub fn map<'py>(
         }
         None => {}
     }
+    warn_axis_units(py, &base, &axes, &params)?;
     let cells_f: f64 = axes.iter().map(|a| a.values.len() as f64).product();
     if cells_f > MAX_CELLS as f64 {
         return Err(PyValueError::new_err(format!(

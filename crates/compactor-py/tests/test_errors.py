@@ -89,6 +89,29 @@ def test_a_likely_unit_slip_warns_and_is_used_as_given():
         assert compactor.Scenario("frame2").suspect_units == []
 
 
+def test_a_map_axis_value_that_looks_like_a_unit_slip_warns_before_any_cell():
+    import warnings
+
+    with warnings.catch_warnings():
+        # Fatal here, so no cell is computed: the warning comes before the map.
+        warnings.simplefilter("error")
+        with pytest.raises(
+            UserWarning,
+            match=r"^map: freq_hz = 300: exciter\.freq_hz = 300: expected an exciter frequency up to 250 Hz .*rad/s.* \(and 1 more value of the axis\); the map is computed with the values as given$",
+        ):
+            compactor.map("frame1", freq_hz=[45, 300, 314.16])
+        with pytest.raises(
+            UserWarning,
+            match=r"^map: hold_down_n = 2000000: a hold-down force of 2000000 N is m_a = 203874 kg: expected a hold-down mass up to 100 000 kg; ",
+        ):
+            compactor.map("frame1", freq_hz=45, hold_down_n=[1000, 2e6])
+        with pytest.raises(UserWarning, match=r"^map: k_e_n_per_m = 60000: soil\.stiffness_n_per_m = 60000: .*kN/m"):
+            compactor.map("frame1", freq_hz=45, k_e_n_per_m=6e4)
+        # The values that are mapped do not warn.
+        out = compactor.map("frame1", freq_hz=[30, 60], m_a_kg=[0, 3000])
+        assert len(out["columns"]["mode"]) == 4
+
+
 def test_simulate_errors():
     with pytest.raises(ValueError, match="periods = 0"):
         compactor.simulate("frame1", periods=0)

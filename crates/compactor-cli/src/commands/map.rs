@@ -15,6 +15,7 @@ use compactor_core::map::{
 };
 use compactor_core::modes::ClassifyOptions;
 use compactor_core::ode::Tolerances;
+use compactor_core::params::HOLD_DOWN_BOUND;
 use compactor_core::scenario::{bundled_text, resolve_key};
 use compactor_core::{ModelParams, Scenario, ScenarioError};
 
@@ -753,23 +754,14 @@ pub(crate) fn axis_unit_hint(
     flag: &str,
     goes_on: &str,
 ) -> Option<String> {
-    let (v, (h, model), more) = first_suspect(values, |v| {
-        let mut model = *base;
-        p.apply(base, &mut model, v);
-        let own = model
-            .suspect_units()
-            .into_iter()
-            .find(|h| p.fields().contains(&h.field.as_str()));
-        own.map(|h| (h, model))
-    })?;
+    let (v, h, more) = first_suspect(values, |v| p.suspect_unit(base, v))?;
     let what = if matches!(p, AxisParam::HoldDownForceN) {
         // The user gave a force: the mass's advice (grams, or newtons given as kilograms)
         // does not fit; the bound does.
-        let bound = h.expected.split(" (").next().unwrap_or(&h.expected);
         format!(
-            "a hold-down force of {} N is m_a = {} kg: expected {bound}",
+            "a hold-down force of {} N is m_a = {} kg: expected {HOLD_DOWN_BOUND}",
             num(v),
-            num(model.load.added_mass_kg.round())
+            num(h.value.round())
         )
     } else {
         h.to_string()

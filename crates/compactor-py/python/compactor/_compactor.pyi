@@ -167,7 +167,8 @@ def map(
 
     The same cells as ``compactor map`` for the same scenario, axes and settings, on any
     number of threads. ``m_a_kg`` defaults to the scenario's load; ``hold_down_n`` gives the
-    load as a force instead. Ctrl-C stops it within 256 cells. Raises ``ValueError``.
+    load as a force instead. Ctrl-C stops it within 256 cells. Raises ``ValueError``;
+    an axis value that looks like a unit slip gives a ``UserWarning`` (computed as given).
     """
 
 @final
