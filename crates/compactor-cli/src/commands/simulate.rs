@@ -131,6 +131,14 @@ impl Plan {
             (None, Some(t)) if t <= 0.0 => {
                 bail!("--seconds {t}: expected a positive time in seconds, e.g. --seconds 2")
             }
+            (None, Some(t)) if t * (1.0 + 1e-12) < period_s => bail!(
+                "--seconds {t}: shorter than one exciter period (T = {} s at {} Hz); the \
+                 summary's figures are of whole periods: give at least --seconds {} (or \
+                 --periods 1)",
+                num(period_s),
+                num(scenario.params.exciter.freq_hz),
+                num(period_s)
+            ),
             (None, Some(t)) => (((t / period_s) * (1.0 + 1e-12)).floor() as u64, t),
             (None, None) => (200, 200.0 * period_s),
         };

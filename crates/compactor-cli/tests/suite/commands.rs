@@ -185,6 +185,11 @@ fn simulate_bad_values_name_the_flag() {
         (&["--rtol", "5"][..], "--rtol 5"),
         (&["--seconds", "-2"][..], "--seconds -2"),
         (&["--periods", "0"][..], "--periods 0"),
+        // Less than one period had a summary of -inf and NaN, exit 0.
+        (
+            &["--seconds", "0.0001"][..],
+            "--seconds 0.0001: shorter than one exciter period",
+        ),
     ] {
         let mut all = vec!["simulate", "--scenario", "frame1", "--out", s(&out)];
         all.extend_from_slice(args);
