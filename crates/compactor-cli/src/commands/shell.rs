@@ -2,7 +2,7 @@
 //! (clap_complete) and one man page per command (clap_mangen), both generated from the clap
 //! definition that parses the command line, so they list exactly the flags there are.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
 use clap::{Args, CommandFactory};
@@ -86,6 +86,25 @@ fn add_pages(
     Ok(())
 }
 
+/// How `man` finds pages written into `out`: through the MANPATH entry above a `man1`
+/// directory, or else by the file's path.
+fn where_man_finds(out: &Path) -> String {
+    let abs = std::path::absolute(out).unwrap_or_else(|_| out.to_path_buf());
+    match abs.parent() {
+        Some(root) if abs.file_name().is_some_and(|n| n == "man1") => format!(
+            "`man compactor-map` finds them when {} is on MANPATH (~/.local/share/man is by \
+             default)",
+            root.display()
+        ),
+        _ => format!(
+            "`man` looks for pages in a man1 directory under a MANPATH entry, which {} is not: \
+             read one with `man {}`, or write them with --out ~/.local/share/man/man1",
+            out.display(),
+            abs.join("compactor-map.1").display()
+        ),
+    }
+}
+
 /// Runs `compactor man`.
 pub fn man(args: &ManArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let pages = man_pages()?;
@@ -95,13 +114,10 @@ pub fn man(args: &ManArgs, ctx: &mut Context) -> anyhow::Result<()> {
     }
     let files = set.commit()?;
     ctx.note(format!(
-        "wrote {} man pages in {} (compactor.1, compactor-map.1, ...); `man compactor-map` \
-         finds them when {} is on MANPATH (~/.local/share/man is by default)",
+        "wrote {} man pages in {} (compactor.1, compactor-map.1, ...); {}",
         files.len(),
         args.out.display(),
-        args.out
-            .parent()
-            .map_or(args.out.display().to_string(), |p| p.display().to_string())
+        where_man_finds(&args.out)
     ));
     Ok(())
 }
@@ -109,6 +125,30 @@ pub fn man(args: &ManArgs, ctx: &mut Context) -> anyhow::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `--out manp` once said "finds them when  is on MANPATH" (the empty parent of a relative
+    /// name), and any directory not called man1 named a MANPATH entry man would not search.
+    #[test]
+    fn the_note_says_how_man_finds_the_pages() {
+        let man1 = where_man_finds(Path::new("/opt/share/man/man1"));
+        assert!(man1.contains("when /opt/share/man is on MANPATH"), "{man1}");
+        let cwd = std::env::current_dir().unwrap();
+        let other = where_man_finds(Path::new("manp"));
+        assert!(!other.contains("when  is"), "{other}");
+        let page = cwd.join("manp").join("compactor-map.1");
+        assert!(
+            other.contains(&format!("read one with `man {}`", page.display())),
+            "{other}"
+        );
+        let rel = where_man_finds(Path::new("share/man1"));
+        assert!(
+            rel.contains(&format!(
+                "when {} is on MANPATH",
+                cwd.join("share").display()
+            )),
+            "{rel}"
+        );
+    }
 
     #[test]
     fn a_page_per_command_including_field_subcommands() {
