@@ -14,7 +14,7 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::cone::ConeSoil;
+use crate::cone::{scale_damping, ConeSoil};
 use crate::params::{Exciter, Load, LoadMode, Machine, ModelParams, ParamError, Soil};
 
 /// The scenarios shipped with the tool, compiled in: `(name, TOML text)`.
@@ -172,10 +172,22 @@ impl Scenario {
         let mut table: toml::Table = text
             .parse()
             .map_err(|e: toml::de::Error| parse(e.to_string()))?;
+        // Whether the file gives k_e or c_e itself (then beside a cone table it is the file's
+        // error, which no override mends).
+        let file_gives_soil_directly = table
+            .get("soil")
+            .and_then(toml::Value::as_table)
+            .is_some_and(|t| {
+                t.contains_key("stiffness_n_per_m") || t.contains_key("damping_ns_per_m")
+            });
         let mut set_by = Vec::with_capacity(overrides.len());
         for text in overrides {
             set_by.push((apply_override(&mut table, text)?, text));
         }
+        let soil_overridden = !file_gives_soil_directly
+            && set_by
+                .iter()
+                .any(|(key, _)| key == "soil.stiffness_n_per_m" || key == "soil.damping_ns_per_m");
         // Through serde_path_to_error: the tree has no spans left, so the key path is what
         // says where a value of the wrong type (or a missing or unknown key) is.
         let wire: Wire = serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(
@@ -194,7 +206,7 @@ impl Scenario {
                 parse(format!("{path}: {message}{from}"))
             },
         )?;
-        wire.into_scenario(origin)
+        wire.into_scenario(origin, soil_overridden)
     }
 
     /// The values that look like a unit slip ([`ModelParams::suspect_units`]), but for a cone
@@ -312,7 +324,11 @@ fn apply_override(table: &mut toml::Table, text: &str) -> Result<String, Scenari
 }
 
 impl Wire {
-    fn into_scenario(self, origin: &str) -> Result<Scenario, ScenarioError> {
+    /// The scenario; `soil_overridden`: k_e or c_e of a cone soil come from overrides (the file
+    /// gives the cone only), so they replace the cone's values: the other one follows the
+    /// cone's, c_e as `sqrt(k_e)` ([`scale_damping`], as a map's soil-stiffness axis), and the
+    /// soil is no longer the cone's.
+    fn into_scenario(self, origin: &str, soil_overridden: bool) -> Result<Scenario, ScenarioError> {
         let soil_err = |message: &str| ScenarioError::Soil {
             origin: origin.to_string(),
             message: message.to_string(),
@@ -331,6 +347,15 @@ impl Wire {
                 cone.validate().map_err(invalid)?;
                 let s = cone.stiffness();
                 (s.stiffness_n_per_m, s.damping_ns_per_m, Some(cone))
+            }
+            (k, c, Some(cone)) if soil_overridden => {
+                cone.validate().map_err(invalid)?;
+                let s = cone.stiffness();
+                let k = k.unwrap_or(s.stiffness_n_per_m);
+                let c = c.unwrap_or_else(|| {
+                    scale_damping(s.damping_ns_per_m, s.stiffness_n_per_m, k)
+                });
+                (k, c, None)
             }
             (k, c, Some(_)) => {
                 let given = match (k, c) {
@@ -501,8 +526,7 @@ plastic_stiffness_n_per_m = 2e8
         for name in ["frame1", "frame2", "frame3"] {
             assert!(Scenario::bundled(name).unwrap().cone.is_none(), "{name}");
         }
-        // Both in one file, or a direct value laid over a cone soil by an override: refused,
-        // naming what was given and what to do instead.
+        // Both in one file: refused, naming what was given and what to do instead.
         let both = format!(
             "{}\n[soil.cone]\nshear_modulus_pa = 2e7\npoisson_ratio = 0.3\ndensity_kg_m3 = 1900\nplate_area_m2 = 0.4\n",
             GOOD
@@ -515,15 +539,35 @@ plastic_stiffness_n_per_m = 2e8
                 && e.contains("not both"),
             "{e}"
         );
-        for o in ["k_e=1e8", "soil.c_e=1e5"] {
-            let e = Scenario::bundled_with_overrides("cone-example", &[o.into()])
-                .unwrap_err()
-                .to_string();
-            assert!(
-                e.contains("cone-example") && e.contains("soil.cone.shear_modulus_pa"),
-                "{o}: {e}"
-            );
-        }
+        // ... and so is an override of k_e on a file that gives both (the file's error).
+        let e = Scenario::from_toml_str_with_overrides(&both, "my.toml", &["k_e=1e8".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not both"), "{e}");
+        // An override of k_e on a cone soil replaces the cone's value, c_e following as
+        // sqrt(k_e) (as `--set`'s help says, and as a map's soil-stiffness axis does); c_e alone
+        // keeps the cone's k_e; the soil is then given, not the cone's.
+        let k_e = Scenario::bundled_with_overrides("cone-example", &["k_e=1e8".into()]).unwrap();
+        assert_eq!(k_e.params.soil.stiffness_n_per_m, 1e8);
+        let want = k.damping_ns_per_m * (1e8 / k.stiffness_n_per_m).sqrt();
+        assert!((k_e.params.soil.damping_ns_per_m / want - 1.0).abs() < 1e-15);
+        assert!(k_e.cone.is_none());
+        let c_e =
+            Scenario::bundled_with_overrides("cone-example", &["soil.c_e=1e5".into()]).unwrap();
+        assert_eq!(c_e.params.soil.stiffness_n_per_m, k.stiffness_n_per_m);
+        assert_eq!(c_e.params.soil.damping_ns_per_m, 1e5);
+        let both_set =
+            Scenario::bundled_with_overrides("cone-example", &["k_e=1e8".into(), "c_e=2e5".into()])
+                .unwrap();
+        assert_eq!(both_set.params.soil.damping_ns_per_m, 2e5);
+        // A bad cone is still an error of the cone, override or not.
+        let e = Scenario::bundled_with_overrides(
+            "cone-example",
+            &["k_e=1e8".into(), "soil.cone.poisson_ratio=0.7".into()],
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("poisson_ratio"), "{e}");
         // The cone soil's own key moves it.
         let s = Scenario::bundled_with_overrides(
             "cone-example",
