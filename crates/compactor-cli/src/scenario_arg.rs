@@ -130,11 +130,7 @@ pub fn announce(
         if replaced.contains(&hint.field.as_str()) {
             continue;
         }
-        let set_it = overrides.iter().rev().find(|kv| {
-            kv.split_once('=')
-                .is_some_and(|(k, _)| resolve_key(k.trim()) == hint.field)
-        });
-        let from = match set_it {
+        let from = match override_setting(overrides, &hint.field) {
             Some(kv) => format!("the override {kv}"),
             None => format!("--scenario {}", spec_or_default(spec)),
         };
@@ -142,6 +138,14 @@ pub fn announce(
             "{from}: {hint}; the run goes on with the value as given"
         ));
     }
+}
+
+/// The last of the `overrides` (`key=value`, as applied) that set the scenario key `field`.
+pub fn override_setting<'a>(overrides: &'a [String], field: &str) -> Option<&'a String> {
+    overrides.iter().rev().find(|kv| {
+        kv.split_once('=')
+            .is_some_and(|(k, _)| resolve_key(k.trim()) == field)
+    })
 }
 
 /// `spec`, or [`DEFAULT_SCENARIO`] when `--scenario` was not given.

@@ -1,6 +1,6 @@
 //! `compactor scenarios`: list the bundled scenarios, or show one (or all) in full.
 
-use anyhow::Context as _;
+use anyhow::{bail, Context as _};
 use clap::Args;
 use compactor_core::cone::ConeSoil;
 use compactor_core::params::{LoadMode, ModelParams};
@@ -8,7 +8,7 @@ use compactor_core::Scenario;
 
 use crate::app::Context;
 use crate::numfmt::num;
-use crate::scenario_arg::{bundled_names, load_scenario, Overrides};
+use crate::scenario_arg::{bundled_names, load_scenario, override_setting, Overrides};
 
 /// Examples shown under `compactor scenarios --help`.
 pub const AFTER_HELP: &str = "\
@@ -38,13 +38,22 @@ pub struct ScenariosArgs {
 
 /// Runs `compactor scenarios`.
 pub fn run(args: &ScenariosArgs, ctx: &mut Context) -> anyhow::Result<()> {
-    let scenarios = selected(args)?;
+    let scenarios = selected(args, ctx)?;
     let verbose = args.verbose || args.scenario.is_some() || !args.overrides.is_empty();
-    for s in &scenarios {
+    let overrides = args.overrides.to_strings();
+    for (spec, s) in &scenarios {
+        // Named as the other commands name it: the override that set it, or the file given.
         for hint in s.suspect_units() {
-            ctx.warn(format!("scenario {}: {hint}", s.name));
+            let from = match override_setting(&overrides, &hint.field) {
+                Some(kv) => format!("scenario {spec}, the override {kv}"),
+                None => format!("--scenario {spec}"),
+            };
+            ctx.warn(format!(
+                "{from}: {hint}; a command would run with the value as given"
+            ));
         }
     }
+    let scenarios: Vec<Scenario> = scenarios.into_iter().map(|(_, s)| s).collect();
     if args.json {
         serde_json::to_writer_pretty(&mut *ctx.out, &scenarios)
             .context("writing JSON to stdout")?;
@@ -62,13 +71,38 @@ pub fn run(args: &ScenariosArgs, ctx: &mut Context) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn selected(args: &ScenariosArgs) -> anyhow::Result<Vec<Scenario>> {
+/// The scenarios to show, each with the spec it was loaded from. All the bundled ones: an
+/// override that one of them refuses (a cone key on a scenario without a cone) leaves that one
+/// out with a warning rather than the whole list; an error only when every one refuses.
+fn selected(args: &ScenariosArgs, ctx: &mut Context) -> anyhow::Result<Vec<(String, Scenario)>> {
     match &args.scenario {
-        Some(spec) => Ok(vec![load_scenario(spec, &args.overrides)?]),
-        None => bundled_names()
-            .into_iter()
-            .map(|name| load_scenario(name, &args.overrides))
-            .collect(),
+        Some(spec) => Ok(vec![(spec.clone(), load_scenario(spec, &args.overrides)?)]),
+        None => {
+            let mut shown = Vec::new();
+            let mut refused = Vec::new();
+            for name in bundled_names() {
+                match load_scenario(name, &args.overrides) {
+                    Ok(s) => shown.push((name.to_string(), s)),
+                    // No --scenario was given: the message without that context, and the
+                    // name once.
+                    Err(e) => {
+                        let why = e.root_cause().to_string();
+                        let why = why.strip_prefix(&format!("{name}: ")).unwrap_or(&why);
+                        refused.push((name, why.to_string()));
+                    }
+                }
+            }
+            if shown.is_empty() {
+                let (name, why) = &refused[0];
+                bail!("every bundled scenario refuses the overrides, e.g. {name}: {why}");
+            }
+            for (name, why) in refused {
+                ctx.warn(format!(
+                    "{name}: {why} (with the overrides given); {name} is not shown"
+                ));
+            }
+            Ok(shown)
+        }
     }
 }
 

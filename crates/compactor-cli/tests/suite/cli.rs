@@ -26,6 +26,93 @@ fn scenarios_lists_the_bundled_frames() {
     assert!(stderr(&o).is_empty(), "{}", stderr(&o));
 }
 
+/// An override one bundled scenario refuses (a cone key where there is no cone) once killed the
+/// whole listing (exit 1); now that one is left out with a warning (exit 3), and a refusal by
+/// all of them is the error. A unit-slip hint names the file or the override, as `simulate`
+/// does, not the scenario's `name` field.
+#[test]
+fn scenarios_shows_what_the_overrides_allow_and_names_where_a_hint_came_from() {
+    let o = compactor(&["scenarios", "--set", "soil.cone.shear_modulus_pa=3e7"]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let err = stderr(&o);
+    for name in ["frame1", "frame2", "frame3"] {
+        assert!(
+            err.contains(&format!("warning: {name}: soil.cone: missing field"))
+                && err.contains(&format!("; {name} is not shown")),
+            "{err}"
+        );
+    }
+    assert!(stdout(&o).contains("shear modulus          G                 3e7 Pa"));
+    let o = compactor(&["scenarios", "--set", "m_f=-1"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains(
+            "every bundled scenario refuses the overrides, e.g. frame1: machine.frame_mass_kg = -1"
+        ),
+        "{}",
+        stderr(&o)
+    );
+    // c_e on the cone example: replaces the cone's (no longer a refusal).
+    let o = compactor(&["scenarios", "--set", "c_e=2e5"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(
+        stdout(&o).matches("c_e               200000 N s/m").count(),
+        4
+    );
+
+    let dir = tmp_dir("scenarios-hint");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("heavy.toml");
+    let text = compactor_core::scenario::bundled_text("frame1").unwrap();
+    let text = text.replace("eccentric_mass_kg = 20", "eccentric_mass_kg = 20000");
+    assert!(text.contains("eccentric_mass_kg = 20000"));
+    std::fs::write(&file, text).unwrap();
+    let spec = file.to_str().unwrap();
+    let o = compactor(&["scenarios", "--scenario", spec]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains(&format!(
+            "warning: --scenario {spec}: machine.eccentric_mass_kg = 20000"
+        )),
+        "{}",
+        stderr(&o)
+    );
+    let o = compactor(&["scenarios", "--scenario", "frame1", "--set", "m_e=20000"]);
+    assert!(
+        stderr(&o).contains(
+            "warning: scenario frame1, the override m_e=20000: machine.eccentric_mass_kg"
+        ),
+        "{}",
+        stderr(&o)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `--set`'s help says k_e on a cone soil replaces the cone's value, c_e following as
+/// sqrt(k_e); it was refused as the file's error.
+#[test]
+fn an_override_of_k_e_replaces_a_cone_soils_value() {
+    let o = compactor(&[
+        "scenarios",
+        "--scenario",
+        "cone-example",
+        "--set",
+        "k_e=6e7",
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let soil = &v[0]["params"]["soil"];
+    assert_eq!(soil["stiffness_n_per_m"], 6e7);
+    let cone = compactor_core::Scenario::bundled("cone-example")
+        .unwrap()
+        .params
+        .soil;
+    let want = cone.damping_ns_per_m * (6e7 / cone.stiffness_n_per_m).sqrt();
+    let got = soil["damping_ns_per_m"].as_f64().unwrap();
+    assert!((got / want - 1.0).abs() < 1e-12, "{got} against {want}");
+}
+
 #[test]
 fn verbose_shows_derived_soil_values_for_every_frame() {
     let o = compactor(&["scenarios", "--verbose"]);
