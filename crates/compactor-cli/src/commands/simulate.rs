@@ -513,6 +513,17 @@ pub fn render(
     Ok(files)
 }
 
+/// `100 m` % for a multiplier modulus `m < 1`, with the decimals that keep it below 100 (a
+/// multiplier of 0.9996 once read "shrinks to 100 % of itself"): `0.92` is `92`, `0.9996` is
+/// `99.96`; `99.9999` above that.
+fn percent_below_100(m: f64) -> String {
+    let pct = 100.0 * m;
+    (0..4)
+        .map(|d| format!("{pct:.d$}"))
+        .find(|s| s.parse::<f64>().is_ok_and(|p| p < 100.0))
+        .unwrap_or_else(|| "99.9999".to_string())
+}
+
 /// One line on the steady state: mode, period, and what the leading multiplier means.
 fn steady_line(c: &Classification) -> String {
     let period = c
@@ -524,7 +535,7 @@ fn steady_line(c: &Classification) -> String {
             "; leading Floquet multiplier {} at {} deg: a disturbance shrinks to {} % of itself every {p} period{}",
             num(m),
             num(a),
-            num((100.0 * m).round()),
+            percent_below_100(m),
             if p == 1 { "" } else { "s" }
         ),
         _ => String::new(),
@@ -623,6 +634,26 @@ pub fn run(args: &SimulateArgs, ctx: &mut Context) -> anyhow::Result<()> {
 mod tests {
     use super::*;
     use clap::Parser;
+
+    #[test]
+    fn a_shrinking_disturbance_never_reads_100_percent() {
+        for (m, want) in [
+            (0.92, "92"),
+            (0.5, "50"),
+            (0.994, "99"),
+            (0.995, "99.5"),
+            (0.9996, "99.96"),
+            (0.99995, "99.995"),
+            (0.999_999_9, "99.9999"),
+        ] {
+            assert_eq!(percent_below_100(m), want, "{m}");
+        }
+        for i in 0..1000 {
+            let m = 0.99 + 1e-5 * i as f64;
+            let p: f64 = percent_below_100(m).parse().unwrap();
+            assert!(p < 100.0, "{m}: {p}");
+        }
+    }
 
     #[derive(Parser)]
     struct T {
