@@ -285,6 +285,24 @@ pub fn resolve_key(key: &str) -> &str {
         .unwrap_or(key)
 }
 
+/// The Levenshtein distance of two short ASCII keys (insertions, deletions, substitutions).
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b = b.as_bytes();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.bytes().enumerate() {
+        let mut diag = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let next = (row[j + 1] + 1)
+                .min(row[j] + 1)
+                .min(diag + usize::from(ca != cb));
+            diag = row[j + 1];
+            row[j + 1] = next;
+        }
+    }
+    row[b.len()]
+}
+
 /// Applies `key=value` (key dotted, or a paper symbol from [`ALIASES`]) to a TOML tree; returns
 /// the full key it set.
 fn apply_override(table: &mut toml::Table, text: &str) -> Result<String, ScenarioError> {
@@ -295,7 +313,31 @@ fn apply_override(table: &mut toml::Table, text: &str) -> Result<String, Scenari
     let (key, value) = text
         .split_once('=')
         .ok_or_else(|| err("expected KEY=VALUE, e.g. soil.k_e=1e8".into()))?;
-    let key = resolve_key(key.trim());
+    let given = key.trim();
+    let key = resolve_key(given);
+    // An undotted key is a paper symbol or one of the top-level texts: anything else is a typo
+    // (`k_ee`), which serde would report as an unknown top-level table.
+    if !key.contains('.')
+        && !ALIASES.iter().any(|(a, _)| *a == key)
+        && !["name", "description", "source"].contains(&key)
+        && table.get(key).is_none_or(|v| v.is_table())
+    {
+        let near = ALIASES
+            .iter()
+            .map(|(a, full)| (edit_distance(a, key), *a, *full))
+            .filter(|(d, ..)| *d <= 2)
+            .min_by_key(|(d, ..)| *d);
+        let hint = match near {
+            Some((_, a, full)) => format!("; did you mean {a} ({full})?"),
+            None => String::new(),
+        };
+        let symbols: Vec<&str> = ALIASES.iter().map(|(a, _)| *a).collect();
+        return Err(err(format!(
+            "no scenario key `{given}`: expected a paper symbol ({}) or a dotted key such as \
+             soil.stiffness_n_per_m{hint}",
+            symbols.join(", ")
+        )));
+    }
     let value = value.trim();
     // Parse the value as a TOML value: numbers, inf, strings in quotes, bare words as strings.
     let parsed: toml::Value = format!("v = {value}")
@@ -576,6 +618,37 @@ plastic_stiffness_n_per_m = 2e8
         .unwrap();
         let ratio = s.params.soil.stiffness_n_per_m / k.stiffness_n_per_m;
         assert!((ratio - 2.0).abs() < 1e-12, "{ratio}");
+    }
+
+    #[test]
+    fn an_undotted_key_that_is_no_symbol_is_a_typo_with_a_suggestion() {
+        let e = |o: &str| {
+            Scenario::bundled_with_overrides("frame1", &[o.into()])
+                .unwrap_err()
+                .to_string()
+        };
+        let t = e("k_ee=1");
+        assert!(
+            t.contains("override `k_ee=1`: no scenario key `k_ee`")
+                && t.contains("did you mean k_e (soil.stiffness_n_per_m)?"),
+            "{t}"
+        );
+        assert!(e("mf=1").contains("did you mean m_f (machine.frame_mass_kg)?"));
+        let t = e("zzzzzz=1");
+        assert!(t.contains("m_f, m_b") && !t.contains("did you mean"), "{t}");
+        // Symbols and the top-level texts still work.
+        let s = Scenario::bundled_with_overrides(
+            "frame1",
+            &["k_e=6e7".into(), "name=mine".into(), "description=x".into()],
+        )
+        .unwrap();
+        assert_eq!(
+            (s.name.as_str(), s.params.soil.stiffness_n_per_m),
+            ("mine", 6e7)
+        );
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(edit_distance("", "ab"), 2);
+        assert_eq!(edit_distance("k_e", "k_e"), 0);
     }
 
     #[test]
