@@ -357,7 +357,7 @@ impl ModelParams {
     ///
     /// | value | hint when | the slip |
     /// |---|---|---|
-    /// | `machine.frame_mass_kg`, `machine.plate_mass_kg` | above 50 000 kg | grams |
+    /// | `machine.frame_mass_kg`, `machine.plate_mass_kg` | above 50 000 kg, below 5 kg | grams, tonnes |
     /// | `machine.eccentric_mass_kg` | heavier than the plate | grams |
     /// | `machine.buffer_stiffness_n_per_m` | below 1e4 N/m | kN/m |
     /// | `soil.stiffness_n_per_m` | below 1e5 N/m | kN/m or MN/m |
@@ -400,6 +400,12 @@ impl ModelParams {
                 value,
                 value > 5e4,
                 "a plate compactor's mass, up to 50 000 kg (is it in g?)".into(),
+            );
+            hint(
+                field,
+                value,
+                value < 5.0,
+                "a plate compactor's mass, at least 5 kg (is it in t?)".into(),
             );
         }
         hint(
@@ -531,6 +537,23 @@ mod tests {
             assert_eq!(hints[0].field, field);
             assert!(hints[0].to_string().contains("(is it"), "{}", hints[0]);
         }
+        // Tonnes for kilograms (0.385 for the frame): caught below 5 kg. A plate in tonnes also
+        // makes the unbalance heavier than the plate.
+        let mut p = frame1();
+        p.machine.frame_mass_kg /= 1e3;
+        let hints = p.suspect_units();
+        assert_eq!(hints.len(), 1, "{hints:?}");
+        assert!(hints[0].to_string().contains("at least 5 kg (is it in t?)"));
+        let mut p = frame1();
+        p.machine.plate_mass_kg /= 1e3;
+        let hints = p.suspect_units();
+        assert!(
+            hints
+                .iter()
+                .any(|h| h.field == "machine.plate_mass_kg"
+                    && h.to_string().contains("(is it in t?)")),
+            "{hints:?}"
+        );
         let mut p = frame1();
         p.exciter.freq_hz = 40.0 * std::f64::consts::TAU;
         let hint = p.suspect_units()[0].to_string();
