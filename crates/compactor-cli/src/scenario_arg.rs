@@ -383,15 +383,15 @@ mod tests {
     }
 
     #[test]
-    fn direct_soil_override_on_a_cone_scenario_is_refused() {
+    fn direct_soil_override_on_a_cone_scenario_replaces_the_cones_value() {
+        // As --set's help says: k_e replaces the cone's, c_e follows as sqrt(k_e).
         let base = args("cone-example").load().unwrap().params.soil;
         let mut a = args("cone-example");
         a.overrides.set = vec!["soil.k_e=1e8".into()];
-        let e = format!("{:#}", a.load().unwrap_err());
-        assert!(
-            e.contains("not both") && e.contains("shear_modulus_pa"),
-            "{e}"
-        );
+        let soil = a.load().unwrap().params.soil;
+        assert_eq!(soil.stiffness_n_per_m, 1e8);
+        let c = base.damping_ns_per_m * (1e8 / base.stiffness_n_per_m).sqrt();
+        assert!((soil.damping_ns_per_m / c - 1.0).abs() < 1e-12);
         a.overrides.set = vec!["soil.cone.shear_modulus_pa=5.6e7".into()];
         let doubled = a.load().unwrap().params.soil.stiffness_n_per_m;
         assert!((doubled / base.stiffness_n_per_m - 2.0).abs() < 1e-12);
