@@ -539,7 +539,9 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
     for (dir, b) in &branches {
         for sp in &b.special {
             ctx.note(format!(
-                "{} {} at {} Hz on the period-{} branch ({}; |μ| = {:.3})",
+                // The multiplier is the near side's of the bracket: at a fold |μ| - 1 goes as
+                // the square root of the distance, so it reads 0.97 there, not 1.
+                "{} {} at {} Hz on the period-{} branch ({}; |μ| = {:.3} just before it)",
                 if *dir == Sweep::Up { "up:" } else { "down:" },
                 kind_label(sp.kind),
                 num((sp.freq_hz * 1000.0).round() / 1000.0),
