@@ -20,6 +20,7 @@ mod journal_fuzz;
 mod map;
 mod optimize;
 mod pipes;
+mod readme;
 mod reports;
 mod shell;
 mod special_files;
