@@ -9,7 +9,7 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use compactor_core::map::Sweep;
+use compactor_core::map::{compare_sweeps, Sweep, SweepDifference};
 use compactor_core::modes::{self, Classification, Mode};
 use compactor_core::series::finite_range;
 use serde_json::json;
@@ -45,8 +45,11 @@ pub struct Summary {
     pub failed: usize,
     /// The error of the first failed cell.
     pub first_error: Option<(usize, String)>,
-    /// Cells where up and down differ (`--sweep both`).
+    /// Cells where up and down differ (`--sweep both`), in any way ([`compare_sweeps`]).
     pub hysteresis: Option<usize>,
+    /// Of those, the cells of the same mode and period whose orbits differ in amplitude
+    /// ([`SweepDifference::Amplitude`]).
+    pub hysteresis_amplitude: usize,
     /// Cells not computed yet (a partial map, [`write_partial_outputs`]), over all directions.
     pub not_computed: usize,
     /// Files written.
@@ -393,30 +396,36 @@ pub fn write_outputs_with(
         }
         if id.sweep == SweepMode::Both {
             let (up, down) = (Some(Sweep::Up), Some(Sweep::Down));
-            let mut differ = 0;
+            let (mut differ, mut amplitude_only) = (0, 0);
             let hcells = (slice.first..slice.first + per)
                 .map(|i| {
                     let (Some(a), Some(b)) = (cells.get(&key(up, i)), cells.get(&key(down, i)))
                     else {
                         return CategoryCell::new(NOT_COMPUTED_CODE);
                     };
-                    let code = if a.mode != b.mode {
-                        2
-                    } else if a.period != b.period {
-                        1
-                    } else {
-                        0
-                    };
-                    differ += usize::from(code > 0);
-                    CategoryCell::new(code)
+                    let d = compare_sweeps(a, b);
+                    differ += usize::from(d != SweepDifference::Same);
+                    amplitude_only += usize::from(d == SweepDifference::Amplitude);
+                    CategoryCell::new(match d {
+                        SweepDifference::Same => 0,
+                        SweepDifference::Period => 1,
+                        SweepDifference::Mode => 2,
+                        SweepDifference::Amplitude => 3,
+                    })
                 })
                 .collect();
             *summary.hysteresis.get_or_insert(0) += differ;
+            summary.hysteresis_amplitude += amplitude_only;
             let mut cats = vec![
                 Category {
                     code: 0,
-                    label: "same mode and period".into(),
+                    label: "same orbit".into(),
                     color: Rgb::hex(0xDDDDDD),
+                },
+                Category {
+                    code: 3,
+                    label: "amplitude differs (two orbits)".into(),
+                    color: Rgb::hex(0x56B4E9),
                 },
                 Category {
                     code: 1,
@@ -493,6 +502,7 @@ pub fn write_outputs_with(
         "unresolved": summary.unresolved,
         "failed": summary.failed,
         "hysteresis_cells": summary.hysteresis,
+        "hysteresis_amplitude_cells": summary.hysteresis.map(|_| summary.hysteresis_amplitude),
         "run": {
             "wall_time_s": info.wall_time_s,
             "threads": info.threads,

@@ -191,6 +191,84 @@ pub enum Sweep {
     Down,
 }
 
+/// How the up and down sweeps of one cell differ ([`compare_sweeps`]), from least to most.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SweepDifference {
+    /// The same attractor: same mode, same period and, for a periodic orbit, the same peak
+    /// soil force and plate amplitude (to [`SWEEP_FIGURE_REL_TOL`]).
+    Same,
+    /// The same mode and period, but two coexisting orbits: the peak soil force or the plate's
+    /// peak-to-peak differs by more than [`SWEEP_FIGURE_REL_TOL`] (the low and the high branch
+    /// between two folds, both periodic loss of contact).
+    Amplitude,
+    /// The same mode, another period.
+    Period,
+    /// Another mode.
+    Mode,
+}
+
+/// Relative difference, 1 %, above which the peak soil force `peak_force_n` or the plate's
+/// peak-to-peak `plate_p2p_m` of two periodic cells make them two orbits
+/// ([`SweepDifference::Amplitude`]).
+///
+/// Why 1 %: a periodic cell's figures are those of its orbit, which the classification
+/// confirms to [`ClassifyOptions::rel_tol`] (default 1e-5 of each component's cycle) with the
+/// integration at `rtol` 1e-8, so the up and down sweeps landing on one orbit agree to 1e-5 or
+/// better, a thousand times below this; two coexisting orbits differ by far more. Measured on
+/// frame 1 on a soil with `c_e` = 5e4 N s/m under 1000 kg, 26-34 Hz in 0.25 Hz steps: the 27
+/// cells on one orbit agree to 5.2e-7 (peak force and plate peak-to-peak), the 6 cells between
+/// the folds (29.25-30.5 Hz, 61-70 kN going up, 111-113 kN going down) differ by 75 % and
+/// more. Tolerances looser than the defaults by more than a hundredfold may need more.
+pub const SWEEP_FIGURE_REL_TOL: f64 = 0.01;
+
+/// How the cell's result of the up sweep `up` differs from that of the down sweep `down`.
+///
+/// Mode and period first; for two cells with the same period (an orbit each) also the peak
+/// soil force and the plate's peak-to-peak, relative to the larger of the two, against
+/// [`SWEEP_FIGURE_REL_TOL`]. Cells without a period (chaotic, quasi-periodic, unresolved,
+/// failed) are compared by mode only: their figures are statistics of a finite window, which
+/// differ between two runs on the same attractor. A figure that is not finite on either side
+/// is not compared.
+///
+/// ```
+/// use compactor_core::map::{compare_sweeps, SweepDifference};
+/// use compactor_core::modes::{Classification, Mode};
+/// let mut low = Classification::failed(String::new());
+/// (low.mode, low.period, low.error) = (Mode::PeriodicLossOfContact, Some(1), None);
+/// (low.peak_force_n, low.plate_p2p_m) = (65e3, 4e-3);
+/// let mut high = low.clone();
+/// high.peak_force_n *= 1.0 + 1e-5;
+/// assert_eq!(compare_sweeps(&low, &high), SweepDifference::Same);
+/// high.peak_force_n = 112e3;
+/// assert_eq!(compare_sweeps(&low, &high), SweepDifference::Amplitude);
+/// high.period = Some(2);
+/// assert_eq!(compare_sweeps(&low, &high), SweepDifference::Period);
+/// ```
+pub fn compare_sweeps(up: &Classification, down: &Classification) -> SweepDifference {
+    if up.mode != down.mode {
+        return SweepDifference::Mode;
+    }
+    if up.period != down.period {
+        return SweepDifference::Period;
+    }
+    if up.period.is_none() {
+        return SweepDifference::Same;
+    }
+    let apart = |a: f64, b: f64| {
+        let scale = a.abs().max(b.abs());
+        a.is_finite()
+            && b.is_finite()
+            && scale > 0.0
+            && (a - b).abs() > SWEEP_FIGURE_REL_TOL * scale
+    };
+    if apart(up.peak_force_n, down.peak_force_n) || apart(up.plate_p2p_m, down.plate_p2p_m) {
+        SweepDifference::Amplitude
+    } else {
+        SweepDifference::Same
+    }
+}
+
 /// A map: axes, cell builder and run settings.
 pub struct MapSpec<B: CellBuilder> {
     /// The axes; the first varies fastest.
@@ -505,6 +583,53 @@ mod tests {
         assert_eq!(up[0].peak_force_n, rest(30.0).peak_force_n);
         assert_eq!(down[0].peak_force_n, rest(35.0).peak_force_n);
         assert_ne!(up[1].peak_force_n, rest(35.0).peak_force_n);
+    }
+
+    /// Frame 1 on a lightly damped soil under 1000 kg (the README's hysteresis): at 30 Hz, between
+    /// the folds at 29.12 and 30.60 Hz, the up sweep stays on the low orbit and the down sweep
+    /// on the high one, both periodic loss of contact of period 1; only the figures tell them
+    /// apart. At 29 and 31 Hz there is one orbit, reached both ways.
+    #[test]
+    fn coexisting_orbits_of_one_mode_and_period_differ_in_amplitude() {
+        let set = ["c_e=5e4", "m_a=1000"].map(String::from);
+        let base = Scenario::bundled_with_overrides("frame1", &set)
+            .unwrap()
+            .params;
+        let spec = MapSpec {
+            axes: vec![Axis {
+                name: "freq_hz".into(),
+                unit: "Hz".into(),
+                values: vec![29.0, 30.0, 31.0],
+            }],
+            builder: StandardBuilder {
+                base,
+                params: vec![AxisParam::FreqHz],
+            },
+            tol: Tolerances::default(),
+            opts: ClassifyOptions {
+                max_periods: 300,
+                ..Default::default()
+            },
+        };
+        let up = spec.run_line(0, Sweep::Up, &|_| {});
+        let down = spec.run_line(0, Sweep::Down, &|_| {});
+        let d: Vec<SweepDifference> = up
+            .iter()
+            .zip(&down)
+            .map(|(a, b)| compare_sweeps(&a.class, &b.class))
+            .collect();
+        assert_eq!(
+            d,
+            [
+                SweepDifference::Same,
+                SweepDifference::Amplitude,
+                SweepDifference::Same
+            ],
+            "up {up:#?}\ndown {down:#?}"
+        );
+        let (a, b) = (&up[1].class, &down[1].class);
+        assert_eq!((a.mode, a.period), (b.mode, b.period));
+        assert!(b.peak_force_n > 1.5 * a.peak_force_n, "{a:?} {b:?}");
     }
 
     #[test]

@@ -1350,8 +1350,19 @@ pub fn report(
     }
     if let Some(h) = summary.hysteresis {
         let differ = if h == 1 { "differs" } else { "differ" };
+        let amp = summary.hysteresis_amplitude;
+        let how = if h == 0 {
+            String::new()
+        } else {
+            format!(
+                " ({} in mode or period, {amp} in amplitude only: two coexisting orbits, peak \
+                 soil force or plate amplitude more than {} % apart)",
+                h - amp,
+                num(compactor_core::map::SWEEP_FIGURE_REL_TOL * 100.0)
+            )
+        };
         ctx.note(format!(
-            "{} {differ} between the up and down sweeps",
+            "{} {differ} between the up and down sweeps{how}",
             cells(h)
         ));
     }

@@ -787,3 +787,55 @@ fn an_axis_value_that_looks_like_a_unit_slip_is_warned_of() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+/// The README's hysteresis (frame 1, `c_e` 5e4 N s/m, 1000 kg) at 29, 30 and 31 Hz: at 30 Hz
+/// the up sweep is on the low orbit and the down sweep on the high one, both periodic loss of
+/// contact of period 1. The note said "0 cells differ" (it compared mode and period only).
+#[test]
+fn two_coexisting_orbits_of_one_mode_count_as_differing_sweeps() {
+    let dir = tmp_dir("hysteresis-amplitude");
+    let o = compactor(&[
+        "map",
+        "--freq",
+        "29,30,31",
+        "--set",
+        "c_e=5e4",
+        "--set",
+        "m_a=1000",
+        "--sweep",
+        "both",
+        "--max-periods",
+        "300",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains(
+            "1 cell differs between the up and down sweeps (0 in mode or period, 1 in amplitude \
+             only: two coexisting orbits"
+        ),
+        "{e}"
+    );
+    // The files agree with the note: same mode and period at 30 Hz, peak forces far apart.
+    let csv = String::from_utf8(read(dir.join("map.csv"))).unwrap();
+    let mut lines = csv.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+    let at_30: Vec<Vec<&str>> = lines
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|r| r[col("freq_hz")] == "30")
+        .collect();
+    assert_eq!(at_30.len(), 2, "{csv}");
+    let (up, down) = (&at_30[0], &at_30[1]);
+    assert_eq!((up[col("sweep")], down[col("sweep")]), ("up", "down"));
+    for c in ["mode", "period"] {
+        assert_eq!(up[col(c)], down[col(c)], "{c}: {csv}");
+    }
+    let peak = |r: &Vec<&str>| r[col("peak_force_n")].parse::<f64>().unwrap();
+    assert!(peak(down) > 1.5 * peak(up), "{csv}");
+    let json: serde_json::Value = serde_json::from_slice(&read(dir.join("map.json"))).unwrap();
+    assert_eq!(json["hysteresis_cells"], 1);
+    assert_eq!(json["hysteresis_amplitude_cells"], 1);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
