@@ -1183,9 +1183,15 @@ fn open_journal(
             jpath.display()
         )
     })?;
-    let complete = dirs
-        .iter()
-        .all(|&d| targets.iter().all(|&i| j.cells.contains_key(&key(d, i))));
+    // Whether the map in the journal is finished is the journal's own affair: its cells
+    // against its own header (an unfinished journal was once called finished, or the other
+    // way round, from the cell count of the new map).
+    let old_targets = target_cells(&j.header.identity, j.header.shard);
+    let complete = j.header.identity.sweep.directions().iter().all(|&d| {
+        old_targets
+            .iter()
+            .all(|&i| j.cells.contains_key(&key(d, i)))
+    });
     let same = j.header.fingerprint == header.fingerprint && j.header.shard == header.shard;
     let dir = jpath.parent().unwrap_or(Path::new("."));
     let differences = || {
@@ -1215,17 +1221,19 @@ fn open_journal(
         ),
         (false, false, true) => bail!(
             "`{}` holds a finished map of another map ({}): choose another --out, or delete \
-             `{}` and the map's files to replace it",
+             its files ({}) to replace it",
             dir.display(),
             differences(),
-            jpath.display()
+            map_files_in(dir, jpath)
         ),
         (false, false, false) => bail!(
-            "`{}` holds {} cells of another, unfinished map ({}): choose another --out, or \
-             delete the file to start over",
-            jpath.display(),
+            "`{}` holds {} of the {} cells of another map, unfinished ({}): choose another \
+             --out, or delete its files ({}) to start over",
+            dir.display(),
             j.cells.len(),
-            differences()
+            old_targets.len() * j.header.identity.sweep.directions().len(),
+            differences(),
+            map_files_in(dir, jpath)
         ),
     }
     Ok((CellSet::new(), JournalWriter::create(jpath, header)?))
@@ -1266,12 +1274,47 @@ fn check_finished_files(ctx: &mut Context, dir: &Path, id: &MapIdentity) -> anyh
     }
     bail!(
         "`{}` holds the files of another map (map.json{}): choose another --out, or delete \
-         map.json and the map's files to replace them",
+         its files ({}) to replace it",
         dir.display(),
         found
             .map(|f| format!(", fingerprint {f}"))
-            .unwrap_or_default()
+            .unwrap_or_default(),
+        map_files_in(dir, &dir.join("journal.jsonl"))
     )
+}
+
+/// The files of the map in `dir` that are there, in backquotes, for advice that must work when
+/// followed: the journal `journal`, `map.json` and the files `map.json` lists. Deleting them
+/// all is what lets another map into `dir` (the journal alone leaves `map.json`, which is
+/// refused in turn).
+fn map_files_in(dir: &Path, journal: &Path) -> String {
+    let mut names: Vec<String> = Vec::new();
+    if journal.is_file() {
+        if let Some(n) = journal.file_name() {
+            names.push(n.to_string_lossy().into_owned());
+        }
+    }
+    let json = dir.join("map.json");
+    if json.is_file() {
+        names.push("map.json".into());
+        let listed = std::fs::read_to_string(&json)
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .and_then(|v| v.get("files").and_then(|f| f.as_array()).cloned())
+            .unwrap_or_default();
+        for f in listed.iter().filter_map(|f| f.as_str()) {
+            // Only plain names inside `dir`: map.json is read, not trusted with paths.
+            let plain = Path::new(f).file_name().is_some_and(|n| n == f);
+            if plain && dir.join(f).is_file() && !names.iter().any(|n| n == f) {
+                names.push(f.to_string());
+            }
+        }
+    }
+    names
+        .iter()
+        .map(|n| format!("`{n}`"))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Counts of a shard's cells (no pictures are drawn for a shard).

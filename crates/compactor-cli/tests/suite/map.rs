@@ -626,6 +626,12 @@ fn issue_12_a_map_into_a_finished_map_says_what_it_will_do() {
         "{}",
         stderr(&o)
     );
+    // ... naming the files to delete (it said "map.json and the map's files").
+    let names = files_to_delete(&stderr(&o));
+    for n in ["map.json", "map.csv", "map.html"] {
+        assert!(names.iter().any(|x| x == n), "{n}: {}", stderr(&o));
+    }
+    assert!(!names.iter().any(|x| x == "journal.jsonl"), "{names:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -787,6 +793,94 @@ fn an_axis_value_that_looks_like_a_unit_slip_is_warned_of() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The backquoted file names of "delete its files (`a`, `b`) ..." in a refusal.
+fn files_to_delete(e: &str) -> Vec<String> {
+    let list = e
+        .split_once("delete its files (")
+        .unwrap_or_else(|| panic!("no list of files to delete in: {e}"))
+        .1;
+    let list = &list[..list.find(')').unwrap()];
+    list.split(", ")
+        .map(|n| n.trim_matches('`').to_string())
+        .collect()
+}
+
+/// A map of `freqs` frequencies at one load, short runs.
+fn tiny_map(dir: &Path, freqs: &str) -> Output {
+    compactor(&[
+        "map",
+        "--freq",
+        freqs,
+        "--load",
+        "0",
+        "--max-periods",
+        "300",
+        "--out",
+        dir.to_str().unwrap(),
+    ])
+}
+
+/// A finished map in --out, then a larger other map: the refusal called the finished map
+/// "unfinished" (it counted the new map's cells) and its advice, delete the journal, led to a
+/// second refusal over map.json. Now it says "finished" and names every file to delete, and
+/// deleting them lets the new map in.
+#[test]
+fn a_finished_map_in_out_is_called_finished_and_the_advice_works() {
+    let dir = tmp_dir("finished-other");
+    ok_or_warn(&tiny_map(&dir, "44,47"));
+    let o = tiny_map(&dir, "44,47,50");
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("holds a finished map of another map"), "{e}");
+    assert!(!e.contains("unfinished"), "{e}");
+    let names = files_to_delete(&e);
+    for n in ["journal.jsonl", "map.json", "map.csv", "map.html"] {
+        assert!(names.iter().any(|x| x == n), "{n} not named: {e}");
+    }
+    for n in &names {
+        std::fs::remove_file(dir.join(n)).unwrap_or_else(|err| panic!("{n}: {err}"));
+    }
+    assert!(
+        crate::common::names(&dir).is_empty(),
+        "left: {:?}",
+        crate::common::names(&dir)
+    );
+    let o = tiny_map(&dir, "44,47,50");
+    ok_or_warn(&o);
+    let csv = String::from_utf8(read(dir.join("map.csv"))).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 3);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// An unfinished journal, then a smaller other map: the refusal called it "finished" (the new
+/// map's cells were all in it). Now it says unfinished, with the journal's own cell count.
+#[test]
+fn an_unfinished_map_in_out_is_called_unfinished_and_the_advice_works() {
+    let dir = tmp_dir("unfinished-other");
+    ok_or_warn(&tiny_map(&dir, "44,47,50"));
+    // Interrupted after two of its three cells: the journal alone, its last cell cut.
+    let journal = String::from_utf8(read(dir.join("journal.jsonl"))).unwrap();
+    let lines: Vec<&str> = journal.lines().collect();
+    assert_eq!(lines.len(), 1 + 3);
+    for n in crate::common::names(&dir) {
+        std::fs::remove_file(dir.join(n)).unwrap();
+    }
+    std::fs::write(dir.join("journal.jsonl"), lines[..3].join("\n") + "\n").unwrap();
+
+    let o = tiny_map(&dir, "44,47");
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("holds 2 of the 3 cells of another map, unfinished"),
+        "{e}"
+    );
+    assert_eq!(files_to_delete(&e), ["journal.jsonl"], "{e}");
+    std::fs::remove_file(dir.join("journal.jsonl")).unwrap();
+    ok_or_warn(&tiny_map(&dir, "44,47"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// The README's hysteresis (frame 1, `c_e` 5e4 N s/m, 1000 kg) at 29, 30 and 31 Hz: at 30 Hz
 /// the up sweep is on the low orbit and the down sweep on the high one, both periodic loss of
 /// contact of period 1. The note said "0 cells differ" (it compared mode and period only).
