@@ -76,12 +76,20 @@ impl Overrides {
 /// Table 1 (the paper's double-jump frame).
 pub const DEFAULT_SCENARIO: &str = "frame1";
 
+/// The help of every `--scenario NAME|PATH`: the bundled names come from the core's list
+/// ([`compactor_core::scenario::BUNDLED`]), so a new bundled scenario is in every help at once.
+pub fn scenario_help() -> String {
+    format!(
+        "A bundled scenario ({}; see `compactor scenarios`) or the path of a scenario TOML file \
+         [default: {DEFAULT_SCENARIO}]",
+        compactor_core::scenario::bundled_names()
+    )
+}
+
 /// `--scenario NAME|PATH` plus [`Overrides`].
 #[derive(Debug, Clone, PartialEq, Args)]
 pub struct ScenarioArgs {
-    /// A bundled scenario (frame1, frame2, frame3; see `compactor scenarios`) or the path of a
-    /// scenario TOML file [default: frame1].
-    #[arg(long, value_name = "NAME|PATH", help_heading = "Scenario")]
+    #[arg(long, value_name = "NAME|PATH", help_heading = "Scenario", help = scenario_help())]
     pub scenario: Option<String>,
     /// Overrides applied on top of the scenario.
     #[command(flatten)]

@@ -231,11 +231,7 @@ impl Scenario {
     pub fn bundled_with_overrides(name: &str, overrides: &[String]) -> Result<Self, ScenarioError> {
         let text = bundled_text(name).ok_or_else(|| ScenarioError::UnknownBundled {
             name: name.to_string(),
-            available: BUNDLED
-                .iter()
-                .map(|(n, _)| *n)
-                .collect::<Vec<_>>()
-                .join(", "),
+            available: bundled_names(),
         })?;
         Self::from_toml_str_with_overrides(text, name, overrides)
     }
@@ -271,6 +267,58 @@ pub fn resolve_key(key: &str) -> &str {
         })
         .map(|(_, full)| *full)
         .unwrap_or(key)
+}
+
+/// The table on the way to `key` (dotted, or a paper symbol from [`ALIASES`]) that the
+/// scenario `text` does not have, e.g. `soil.cone` for `soil.cone.shear_modulus_pa` in `frame3`
+/// (whose soil is given by `k_e` and `c_e`, not by the cone model). `None` when every table
+/// along the key is there, when a part of the way is a value and not a table, or when `text` is
+/// not TOML.
+///
+/// ```
+/// use compactor_core::scenario::{bundled_text, missing_table};
+/// let frame3 = bundled_text("frame3").unwrap();
+/// assert_eq!(missing_table(frame3, "soil.cone.shear_modulus_pa").as_deref(), Some("soil.cone"));
+/// assert_eq!(missing_table(frame3, "m_f"), None);
+/// let cone = bundled_text("cone-example").unwrap();
+/// assert_eq!(missing_table(cone, "soil.cone.shear_modulus_pa"), None);
+/// ```
+pub fn missing_table(text: &str, key: &str) -> Option<String> {
+    let table: toml::Table = text.parse().ok()?;
+    let parts: Vec<&str> = resolve_key(key).split('.').collect();
+    let mut node = &table;
+    for (i, part) in parts.iter().enumerate().take(parts.len().saturating_sub(1)) {
+        match node.get(*part) {
+            None => return Some(parts[..=i].join(".")),
+            Some(toml::Value::Table(t)) => node = t,
+            Some(_) => return None,
+        }
+    }
+    None
+}
+
+/// The bundled scenarios that have the table `table` (dotted, e.g. `soil.cone`), in
+/// [`BUNDLED`] order.
+///
+/// ```
+/// assert_eq!(compactor_core::scenario::bundled_with_table("soil.cone"), ["cone-example"]);
+/// ```
+pub fn bundled_with_table(table: &str) -> Vec<&'static str> {
+    let probe = format!("{table}.x");
+    BUNDLED
+        .iter()
+        .filter(|(_, text)| missing_table(text, &probe).is_none())
+        .map(|(name, _)| *name)
+        .collect()
+}
+
+/// The names of the bundled scenarios, comma-separated: `frame1, frame2, frame3, cone-example`.
+pub fn bundled_names() -> String {
+    BUNDLED
+        .iter()
+        .map(|(n, _)| *n)
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Applies `key=value` (key dotted, or a paper symbol from [`ALIASES`]) to a TOML tree; returns

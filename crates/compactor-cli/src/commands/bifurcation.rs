@@ -71,9 +71,12 @@ pub enum Sweeps {
 /// Arguments of `compactor bifurcation`.
 #[derive(Debug, Clone, Args)]
 pub struct BifurcationArgs {
-    /// A bundled scenario (frame1, frame2, frame3) or the path of a scenario TOML file
-    /// [default: frame1].
-    #[arg(long, value_name = "NAME|PATH", help_heading = "Scenario")]
+    #[arg(
+        long,
+        value_name = "NAME|PATH",
+        help_heading = "Scenario",
+        help = crate::scenario_arg::scenario_help()
+    )]
     pub scenario: Option<String>,
     /// Override a scenario value, KEY=VALUE (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE", help_heading = "Scenario")]

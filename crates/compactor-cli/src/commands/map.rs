@@ -16,7 +16,7 @@ use compactor_core::map::{
 use compactor_core::modes::ClassifyOptions;
 use compactor_core::ode::Tolerances;
 use compactor_core::params::HOLD_DOWN_BOUND;
-use compactor_core::scenario::{bundled_text, resolve_key};
+use compactor_core::scenario::{bundled_text, bundled_with_table, missing_table, resolve_key};
 use compactor_core::{ModelParams, Scenario, ScenarioError};
 
 use crate::app::Context;
@@ -41,7 +41,7 @@ Default resolutions: --freq step 0.5 Hz, --load step 100 kg, --load-force step 1
 Examples:
   compactor map --scenario frame1 --freq 30..60
   compactor map --scenario frame1 --freq 20..70:0.5 --load 0..3000:100 --soil-stiffness 2.5e7..1.5e8/5
-  compactor map --scenario frame3 --freq 30..60 --axis soil.cone.shear_modulus_pa=1e7..4e7/4
+  compactor map --scenario cone-example --freq 30..60 --axis soil.cone.shear_modulus_pa=1e7..4e7/4
   compactor map --scenario frame1 --freq 40..60 --load 0..1000 --sweep both
   compactor map --scenario frame1 --freq 20..70 --load 0..3000 --shard 3/8 --out big
   compactor merge big --out big          (after all 8 shards)
@@ -57,9 +57,12 @@ map.html (a self-contained page: hover or tap a cell for its figures), modes[-k<
 /// Arguments of `compactor map`.
 #[derive(Debug, Clone, Args)]
 pub struct MapArgs {
-    /// A bundled scenario (frame1, frame2, frame3) or the path of a scenario TOML file
-    /// [default: frame1].
-    #[arg(long, value_name = "NAME|PATH", help_heading = "Scenario")]
+    #[arg(
+        long,
+        value_name = "NAME|PATH",
+        help_heading = "Scenario",
+        help = crate::scenario_arg::scenario_help()
+    )]
     pub scenario: Option<String>,
     /// Override a scenario value for every cell, KEY=VALUE (repeatable), as in `compactor
     /// scenarios --set`.
@@ -105,7 +108,8 @@ pub struct MapArgs {
     #[arg(long, requires = "soil_stiffness", help_heading = "Axes")]
     pub soil_stiffness_only: bool,
     /// Any other scenario value as an axis, KEY=RANGE (repeatable; default 5 values), e.g.
-    /// `soil.cone.shear_modulus_pa=1e7..4e7/4` or `m_f=300,385,450`.
+    /// `m_f=300,385,450`, or `soil.cone.shear_modulus_pa=1e7..4e7/4` in a scenario with a
+    /// [soil.cone] table (cone-example).
     #[arg(
         long = "axis",
         value_name = "KEY=RANGE",
@@ -810,10 +814,36 @@ fn check_extra_axis(
             e @ (ScenarioError::Override { .. }
             | ScenarioError::Parse { .. }
             | ScenarioError::Soil { .. }),
-        ) => Err(anyhow::Error::new(e).context(format!(
-            "--axis {key}: not a scenario value that can vary (give a dotted scenario key such \
-             as `soil.cone.shear_modulus_pa` or a paper symbol such as `m_f`, `k_p`, `e`)"
-        ))),
+        ) => {
+            // A key under a table the scenario lacks (`soil.cone.*` in a scenario whose soil
+            // is given by k_e and c_e) cannot be fixed by spelling: say which table is missing
+            // and which scenarios have it, not "give a dotted key" (the key given was one).
+            if let Some(table) = missing_table(text, key) {
+                let have = bundled_with_table(&table);
+                let elsewhere = match have.first() {
+                    Some(s) => format!(
+                        "; the keys of [{table}] need a scenario with that table, such as \
+                         --scenario {s}"
+                    ),
+                    None => String::new(),
+                };
+                let direct = if table == "soil.cone" {
+                    " (its soil is given by k_e and c_e: vary those with --soil-stiffness or \
+                     --axis c_e=...)"
+                } else {
+                    ""
+                };
+                bail!(
+                    "--axis {key}: scenario `{origin}` has no [{table}] table{direct}, so \
+                     `{key}` is not one of its values{elsewhere}"
+                );
+            }
+            Err(anyhow::Error::new(e).context(format!(
+                "--axis {key}: not a scenario value that can vary (give a dotted scenario key \
+                 such as `machine.buffer_stiffness_n_per_m` or a paper symbol such as `m_f`, \
+                 `k_p`, `e`; `compactor scenarios --verbose` lists the values)"
+            )))
+        }
         _ => Ok(()),
     }
 }

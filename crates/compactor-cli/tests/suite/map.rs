@@ -881,6 +881,84 @@ fn an_unfinished_map_in_out_is_called_unfinished_and_the_advice_works() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Every `compactor map` example of `map --help` runs, as a --dry-run of one sampled cell (one
+/// gave a cone key to frame3, which has no [soil.cone] table), and the help names every
+/// bundled scenario (cone-example was left out).
+#[test]
+fn every_map_example_in_the_help_runs() {
+    let o = compactor(&["map", "--help"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let help = crate::common::stdout(&o);
+    assert!(
+        help.contains("frame1, frame2, frame3, cone-example"),
+        "{help}"
+    );
+    let examples: Vec<Vec<&str>> = help
+        .lines()
+        .map(str::trim)
+        .filter(|l| l.starts_with("compactor map --"))
+        // The words before a gloss in two spaces, `(continue after Ctrl-C)`.
+        .map(|l| {
+            l.split("  ")
+                .next()
+                .unwrap()
+                .split_whitespace()
+                .skip(1)
+                .collect()
+        })
+        .collect();
+    assert!(examples.len() >= 5, "{help}");
+    assert!(
+        examples.iter().flatten().any(|a| a.contains("soil.cone")),
+        "{examples:?}"
+    );
+    let dir = tmp_dir("help-examples");
+    for ex in &examples {
+        let mut args: Vec<&str> = Vec::new();
+        let mut words = ex.iter();
+        while let Some(&w) = words.next() {
+            if w == "--out" {
+                words.next();
+            } else {
+                args.push(w);
+            }
+        }
+        args.extend(["--dry-run", "--sample", "1", "--out", dir.to_str().unwrap()]);
+        let o = compactor(&args);
+        assert_eq!(o.status.code(), Some(0), "{ex:?}: {}", stderr(&o));
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A cone key on a scenario without [soil.cone]: the error proposed the very key given
+/// ("give a dotted scenario key such as soil.cone.shear_modulus_pa"). Now it names the missing
+/// table and a scenario that has it.
+#[test]
+fn a_cone_axis_on_a_scenario_without_a_cone_says_which_scenarios_have_one() {
+    let dir = tmp_dir("cone-axis");
+    let o = compactor(&[
+        "map",
+        "--scenario",
+        "frame3",
+        "--freq",
+        "30..60",
+        "--axis",
+        "soil.cone.shear_modulus_pa=1e7..4e7/4",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("--axis soil.cone.shear_modulus_pa: scenario `frame3` has no [soil.cone] table"),
+        "{e}"
+    );
+    assert!(e.contains("--scenario cone-example"), "{e}");
+    assert!(e.contains("--soil-stiffness"), "{e}");
+    assert!(!e.contains("such as `soil.cone"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// The README's hysteresis (frame 1, `c_e` 5e4 N s/m, 1000 kg) at 29, 30 and 31 Hz: at 30 Hz
 /// the up sweep is on the low orbit and the down sweep on the high one, both periodic loss of
 /// contact of period 1. The note said "0 cells differ" (it compared mode and period only).
