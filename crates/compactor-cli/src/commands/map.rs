@@ -16,7 +16,7 @@ use compactor_core::map::{
 use compactor_core::modes::ClassifyOptions;
 use compactor_core::ode::Tolerances;
 use compactor_core::params::HOLD_DOWN_BOUND;
-use compactor_core::scenario::{bundled_text, resolve_key};
+use compactor_core::scenario::{bundled_text, bundled_with_table, missing_table, resolve_key};
 use compactor_core::{ModelParams, Scenario, ScenarioError};
 
 use crate::app::Context;
@@ -41,7 +41,7 @@ Default resolutions: --freq step 0.5 Hz, --load step 100 kg, --load-force step 1
 Examples:
   compactor map --scenario frame1 --freq 30..60
   compactor map --scenario frame1 --freq 20..70:0.5 --load 0..3000:100 --soil-stiffness 2.5e7..1.5e8/5
-  compactor map --scenario frame3 --freq 30..60 --axis soil.cone.shear_modulus_pa=1e7..4e7/4
+  compactor map --scenario cone-example --freq 30..60 --axis soil.cone.shear_modulus_pa=1e7..4e7/4
   compactor map --scenario frame1 --freq 40..60 --load 0..1000 --sweep both
   compactor map --scenario frame1 --freq 20..70 --load 0..3000 --shard 3/8 --out big
   compactor merge big --out big          (after all 8 shards)
@@ -57,9 +57,12 @@ map.html (a self-contained page: hover or tap a cell for its figures), modes[-k<
 /// Arguments of `compactor map`.
 #[derive(Debug, Clone, Args)]
 pub struct MapArgs {
-    /// A bundled scenario (frame1, frame2, frame3) or the path of a scenario TOML file
-    /// [default: frame1].
-    #[arg(long, value_name = "NAME|PATH", help_heading = "Scenario")]
+    #[arg(
+        long,
+        value_name = "NAME|PATH",
+        help_heading = "Scenario",
+        help = crate::scenario_arg::scenario_help()
+    )]
     pub scenario: Option<String>,
     /// Override a scenario value for every cell, KEY=VALUE (repeatable), as in `compactor
     /// scenarios --set`.
@@ -105,7 +108,8 @@ pub struct MapArgs {
     #[arg(long, requires = "soil_stiffness", help_heading = "Axes")]
     pub soil_stiffness_only: bool,
     /// Any other scenario value as an axis, KEY=RANGE (repeatable; default 5 values), e.g.
-    /// `soil.cone.shear_modulus_pa=1e7..4e7/4` or `m_f=300,385,450`.
+    /// `m_f=300,385,450`, or `soil.cone.shear_modulus_pa=1e7..4e7/4` in a scenario with a
+    /// [soil.cone] table (cone-example).
     #[arg(
         long = "axis",
         value_name = "KEY=RANGE",
@@ -810,10 +814,36 @@ fn check_extra_axis(
             e @ (ScenarioError::Override { .. }
             | ScenarioError::Parse { .. }
             | ScenarioError::Soil { .. }),
-        ) => Err(anyhow::Error::new(e).context(format!(
-            "--axis {key}: not a scenario value that can vary (give a dotted scenario key such \
-             as `soil.cone.shear_modulus_pa` or a paper symbol such as `m_f`, `k_p`, `e`)"
-        ))),
+        ) => {
+            // A key under a table the scenario lacks (`soil.cone.*` in a scenario whose soil
+            // is given by k_e and c_e) cannot be fixed by spelling: say which table is missing
+            // and which scenarios have it, not "give a dotted key" (the key given was one).
+            if let Some(table) = missing_table(text, key) {
+                let have = bundled_with_table(&table);
+                let elsewhere = match have.first() {
+                    Some(s) => format!(
+                        "; the keys of [{table}] need a scenario with that table, such as \
+                         --scenario {s}"
+                    ),
+                    None => String::new(),
+                };
+                let direct = if table == "soil.cone" {
+                    " (its soil is given by k_e and c_e: vary those with --soil-stiffness or \
+                     --axis c_e=...)"
+                } else {
+                    ""
+                };
+                bail!(
+                    "--axis {key}: scenario `{origin}` has no [{table}] table{direct}, so \
+                     `{key}` is not one of its values{elsewhere}"
+                );
+            }
+            Err(anyhow::Error::new(e).context(format!(
+                "--axis {key}: not a scenario value that can vary (give a dotted scenario key \
+                 such as `machine.buffer_stiffness_n_per_m` or a paper symbol such as `m_f`, \
+                 `k_p`, `e`; `compactor scenarios --verbose` lists the values)"
+            )))
+        }
         _ => Ok(()),
     }
 }
@@ -1183,9 +1213,15 @@ fn open_journal(
             jpath.display()
         )
     })?;
-    let complete = dirs
-        .iter()
-        .all(|&d| targets.iter().all(|&i| j.cells.contains_key(&key(d, i))));
+    // Whether the map in the journal is finished is the journal's own affair: its cells
+    // against its own header (an unfinished journal was once called finished, or the other
+    // way round, from the cell count of the new map).
+    let old_targets = target_cells(&j.header.identity, j.header.shard);
+    let complete = j.header.identity.sweep.directions().iter().all(|&d| {
+        old_targets
+            .iter()
+            .all(|&i| j.cells.contains_key(&key(d, i)))
+    });
     let same = j.header.fingerprint == header.fingerprint && j.header.shard == header.shard;
     let dir = jpath.parent().unwrap_or(Path::new("."));
     let differences = || {
@@ -1215,17 +1251,19 @@ fn open_journal(
         ),
         (false, false, true) => bail!(
             "`{}` holds a finished map of another map ({}): choose another --out, or delete \
-             `{}` and the map's files to replace it",
+             its files ({}) to replace it",
             dir.display(),
             differences(),
-            jpath.display()
+            map_files_in(dir, jpath)
         ),
         (false, false, false) => bail!(
-            "`{}` holds {} cells of another, unfinished map ({}): choose another --out, or \
-             delete the file to start over",
-            jpath.display(),
+            "`{}` holds {} of the {} cells of another map, unfinished ({}): choose another \
+             --out, or delete its files ({}) to start over",
+            dir.display(),
             j.cells.len(),
-            differences()
+            old_targets.len() * j.header.identity.sweep.directions().len(),
+            differences(),
+            map_files_in(dir, jpath)
         ),
     }
     Ok((CellSet::new(), JournalWriter::create(jpath, header)?))
@@ -1266,12 +1304,47 @@ fn check_finished_files(ctx: &mut Context, dir: &Path, id: &MapIdentity) -> anyh
     }
     bail!(
         "`{}` holds the files of another map (map.json{}): choose another --out, or delete \
-         map.json and the map's files to replace them",
+         its files ({}) to replace it",
         dir.display(),
         found
             .map(|f| format!(", fingerprint {f}"))
-            .unwrap_or_default()
+            .unwrap_or_default(),
+        map_files_in(dir, &dir.join("journal.jsonl"))
     )
+}
+
+/// The files of the map in `dir` that are there, in backquotes, for advice that must work when
+/// followed: the journal `journal`, `map.json` and the files `map.json` lists. Deleting them
+/// all is what lets another map into `dir` (the journal alone leaves `map.json`, which is
+/// refused in turn).
+fn map_files_in(dir: &Path, journal: &Path) -> String {
+    let mut names: Vec<String> = Vec::new();
+    if journal.is_file() {
+        if let Some(n) = journal.file_name() {
+            names.push(n.to_string_lossy().into_owned());
+        }
+    }
+    let json = dir.join("map.json");
+    if json.is_file() {
+        names.push("map.json".into());
+        let listed = std::fs::read_to_string(&json)
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .and_then(|v| v.get("files").and_then(|f| f.as_array()).cloned())
+            .unwrap_or_default();
+        for f in listed.iter().filter_map(|f| f.as_str()) {
+            // Only plain names inside `dir`: map.json is read, not trusted with paths.
+            let plain = Path::new(f).file_name().is_some_and(|n| n == f);
+            if plain && dir.join(f).is_file() && !names.iter().any(|n| n == f) {
+                names.push(f.to_string());
+            }
+        }
+    }
+    names
+        .iter()
+        .map(|n| format!("`{n}`"))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Counts of a shard's cells (no pictures are drawn for a shard).
@@ -1350,8 +1423,19 @@ pub fn report(
     }
     if let Some(h) = summary.hysteresis {
         let differ = if h == 1 { "differs" } else { "differ" };
+        let amp = summary.hysteresis_amplitude;
+        let how = if h == 0 {
+            String::new()
+        } else {
+            format!(
+                " ({} in mode or period, {amp} in amplitude only: two coexisting orbits, peak \
+                 soil force or plate amplitude more than {} % apart)",
+                h - amp,
+                num(compactor_core::map::SWEEP_FIGURE_REL_TOL * 100.0)
+            )
+        };
         ctx.note(format!(
-            "{} {differ} between the up and down sweeps",
+            "{} {differ} between the up and down sweeps{how}",
             cells(h)
         ));
     }
