@@ -381,3 +381,50 @@ fn field_orbit_warns_of_clipped_samples_as_field_forces_does() {
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A new-user review: `field forces` of a 0.2 s recording printed `mode timeline: 0 windows of
+/// 0.5 s:  (modes.csv, modes.png)` and wrote no modes.png. It now says there is no window and
+/// why, and names only the timeline files it wrote.
+#[test]
+fn a_recording_shorter_than_one_timeline_window_says_so_and_names_only_what_is_written() {
+    let dir = tmp_dir_in("audit", "short");
+    let (rec, layout) = synth_csv(&dir, "0.2");
+    let out = dir.join("out");
+    let o = forces(&rec, &layout, &out, &[]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{t}");
+    let line = stdout(&o)
+        .lines()
+        .find(|l| l.starts_with("mode timeline:"))
+        .unwrap_or_else(|| panic!("no timeline line: {t}"))
+        .to_string();
+    assert!(
+        line.starts_with("mode timeline: no window: the data read spans 0.")
+            && line.ends_with(" s, shorter than one 0.5 s window (modes.csv with its header only)"),
+        "{line}"
+    );
+    assert!(!out.join("modes.png").exists() && !out.join("modes.svg").exists());
+    let csv = std::fs::read_to_string(out.join("modes.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1, "{csv}");
+
+    // A recording with windows names every timeline file, and each exists.
+    let longer = dir.join("longer");
+    std::fs::create_dir_all(&longer).unwrap();
+    let (rec, layout) = synth_csv(&longer, "1.2");
+    let out = dir.join("out2");
+    let o = forces(&rec, &layout, &out, &[]);
+    let line = stdout(&o)
+        .lines()
+        .find(|l| l.starts_with("mode timeline:"))
+        .unwrap()
+        .to_string();
+    assert!(
+        line.starts_with("mode timeline: 2 windows of 0.5 s: ")
+            && line.ends_with(" (modes.csv, modes.png, modes.svg)"),
+        "{line}"
+    );
+    for f in ["modes.csv", "modes.png", "modes.svg"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -146,6 +146,12 @@ pub fn run(args: &ForcesArgs, ctx: &mut Context) -> anyhow::Result<()> {
     });
     stage.finish_and_clear();
     let mut files = files?;
+    // The timeline's line names the timeline's files that are written, and only those.
+    let timeline_files: Vec<String> = files
+        .iter()
+        .map(|(n, _)| n.clone())
+        .filter(|n| n.starts_with("modes."))
+        .collect();
     // With --csv the table goes there, not into --out.
     let table = match &args.csv {
         Some(_) => files
@@ -181,11 +187,24 @@ pub fn run(args: &ForcesArgs, ctx: &mut Context) -> anyhow::Result<()> {
         }
     }
     let summary: Vec<String> = counts.iter().map(|(l, n)| format!("{n} x {l}")).collect();
-    let line = format!(
-        "mode timeline: {} windows of 0.5 s: {} (modes.csv, modes.png)",
-        timeline.len(),
-        summary.join(", ")
-    );
+    let window_s = num(field_io::TimelineOptions::default().window_s);
+    let line = if timeline.is_empty() {
+        let t = f.series.time_s();
+        let read = t.last().copied().unwrap_or(0.0) - t.first().copied().unwrap_or(0.0);
+        format!(
+            "mode timeline: no window: the data read spans {} s, shorter than one {window_s} s \
+             window ({} with its header only)",
+            num((read * 1e3).round() / 1e3),
+            timeline_files.join(", ")
+        )
+    } else {
+        format!(
+            "mode timeline: {} windows of {window_s} s: {} ({})",
+            timeline.len(),
+            summary.join(", "),
+            timeline_files.join(", ")
+        )
+    };
     if to_stdout {
         writeln!(ctx.out, "{line}")?;
     } else {
