@@ -428,3 +428,75 @@ fn a_recording_shorter_than_one_timeline_window_says_so_and_names_only_what_is_w
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A new-user review: `field forces --window 5.5..7` of a 6 s recording clipped the window
+/// to the recording and exited 0 without a word, while `compare --window 5.8..9` refused it.
+/// `compare` and `fit` still refuse (fewer periods would change the comparison); `field
+/// forces` and `field orbit`, which show what is there, clip with a warning (exit 3) naming
+/// the recording's last sample and the window used.
+#[test]
+fn a_window_past_the_end_is_clipped_with_a_warning_by_field_forces_and_orbit() {
+    let dir = tmp_dir_in("audit", "clip");
+    let (rec, layout) = synth_csv(&dir, "6");
+    let out = dir.join("out");
+    let o = forces(&rec, &layout, &out, &["--window", "5.5..7"]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(3), "{t}");
+    let warning = "warning: --window 5.5..7: reaches past the recording (its last sample is at \
+                   t = 5.99969 s): clipped, the window used is t = 5.5 .. 5.99969 s (0.49969 s of \
+                   the 1.5 s asked for; choose a window inside the recording's t = 0 .. 5.99969 s)";
+    assert_eq!(t.matches(warning).count(), 1, "{t}");
+    let csv = std::fs::read_to_string(out.join("forces.csv")).unwrap();
+    let last: f64 = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((last - 5.9996875).abs() < 1e-9, "{last}");
+
+    let o = forces(
+        &rec,
+        &layout,
+        &dir.join("out-before"),
+        &["--window", "-0.5..0.3"],
+    );
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(3), "{t}");
+    assert!(
+        t.contains("warning: --window -0.5..0.3: reaches past the recording (its first sample is at t = 0 s): clipped, the window used is t = 0 .. 0.3 s"),
+        "{t}"
+    );
+
+    let o = forces(
+        &rec,
+        &layout,
+        &dir.join("out-inside"),
+        &["--window", "5.0..5.9997"],
+    );
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{t}");
+    assert!(!t.contains("reaches past"), "{t}");
+
+    let o = compactor(&[
+        "field",
+        "orbit",
+        s(&rec),
+        "--layout",
+        s(&layout),
+        "--window",
+        "5.95..6.5",
+        "--out",
+        s(&dir.join("orbit")),
+    ]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(3), "{t}");
+    assert!(
+        t.contains("warning: --window 5.95..6.5: reaches past the recording (its last sample is at t = 5.99969 s): clipped"),
+        "{t}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -135,7 +135,10 @@ pub fn run(args: &ForcesArgs, ctx: &mut Context) -> anyhow::Result<()> {
     for w in clipped {
         stage.suspend(|| ctx.warn(w));
     }
-    let w = window_of(&f.series, args.window, "--window")?;
+    let (w, clipped) = window_of(&f.series, args.window, "--window")?;
+    if let Some(c) = clipped {
+        stage.suspend(|| ctx.warn(c));
+    }
     stage.set_message("classifying the mode timeline");
     let timeline = field_io::mode_timeline(&f, &field_io::TimelineOptions::default());
     // All files staged and moved into place together: a failure leaves none of them.

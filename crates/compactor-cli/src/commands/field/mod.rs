@@ -83,19 +83,22 @@ pub fn run(args: &FieldArgs, ctx: &mut Context) -> anyhow::Result<()> {
 }
 
 /// `series` cut to `window` (all of it without one); fewer than two samples in the window is an
-/// error that names `flag` and the recording's span.
+/// error that names `flag` and the recording's span. A window that reaches past the first or
+/// last sample (by more than half a sample interval) is clipped to them; the second value is
+/// then the warning that says so, naming `flag`, the recording's sample there and the window
+/// used (the figures cover less than was asked for).
 pub(crate) fn window_of(
     series: &TimeSeries,
     window: Option<(f64, f64)>,
     flag: &str,
-) -> anyhow::Result<TimeSeries> {
+) -> anyhow::Result<(TimeSeries, Option<String>)> {
     let t = series.time_s();
     let (t0, t1) = (
         t.first().copied().unwrap_or(0.0),
         t.last().copied().unwrap_or(0.0),
     );
     let Some((a, b)) = window else {
-        return Ok(series.clone());
+        return Ok((series.clone(), None));
     };
     let w = series.window(a, b);
     if w.len() < 2 {
@@ -107,7 +110,31 @@ pub(crate) fn window_of(
             num(t1)
         );
     }
-    Ok(w)
+    let slack = 0.5 * (t1 - t0) / (t.len() - 1).max(1) as f64;
+    let mut past = Vec::new();
+    if a < t0 - slack {
+        past.push(format!("its first sample is at t = {} s", num(t0)));
+    }
+    if b > t1 + slack {
+        past.push(format!("its last sample is at t = {} s", num(t1)));
+    }
+    let warning = (!past.is_empty()).then(|| {
+        let wt = w.time_s();
+        let (u0, u1) = (wt[0], wt[wt.len() - 1]);
+        format!(
+            "{flag} {a}..{b}: reaches past the recording ({}): clipped, the window used is \
+             t = {} .. {} s ({} s of the {} s asked for; choose a window inside the recording's \
+             t = {} .. {} s)",
+            past.join(", "),
+            num(u0),
+            num(u1),
+            num(((u1 - u0) * 1e5).round() / 1e5),
+            num(((b - a) * 1e5).round() / 1e5),
+            num(t0),
+            num(t1)
+        )
+    });
+    Ok((w, warning))
 }
 
 /// Missing, doubled and irregular pulses, counted and the first few listed.

@@ -128,7 +128,10 @@ pub fn run(args: &OrbitArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let orbits = rec
         .orbits(&opts)
         .with_context(|| format!("computing the orbits of `{}`", args.recording.display()))?;
-    let w = window_of(&orbits, Some((a, b)), "--window")?;
+    let (w, clipped) = window_of(&orbits, Some((a, b)), "--window")?;
+    if let Some(c) = clipped {
+        ctx.warn(c);
+    }
     for needed in ["front_fwd", "rear_fwd", "centre_fwd"] {
         if w.values(needed).is_none() {
             bail!(
