@@ -4,7 +4,10 @@
 //! names the key), then converted into validated [`ModelParams`]. Overrides such as
 //! `soil.k_e=1e8` are applied to the TOML tree before conversion, so they are checked exactly like
 //! the file. Paper symbols (`k_e`, `c_e`, `k_p`, `m_a`, `f`, ...) are accepted as aliases in
-//! overrides; see [`ALIASES`].
+//! overrides; see [`ALIASES`]. Beside the tables, the top level has `name`, `description`,
+//! `source` and, in a scenario written by `compactor fit`, `fit_reproduced` (`false` marks
+//! the parameters of a fit that did not reproduce its recording; see
+//! [`Scenario::fit_reproduced`]).
 //!
 //! ```
 //! let s = compactor_core::Scenario::bundled("frame1").unwrap();
@@ -103,6 +106,7 @@ struct Wire {
     description: String,
     #[serde(default)]
     source: String,
+    fit_reproduced: Option<bool>,
     machine: Machine,
     exciter: WireExciter,
     #[serde(default)]
@@ -147,6 +151,13 @@ pub struct Scenario {
     pub description: String,
     /// Where the numbers come from.
     pub source: String,
+    /// Top-level `fit_reproduced`, optional: written by `compactor fit` into its fitted scenario,
+    /// `true` when the fitted model reproduced the recording's window, `false` when it did not
+    /// (the parameters are then the best of a failed fit, not a description of the soil; the
+    /// commands that load such a scenario warn). `None` (the key left out) for a scenario that
+    /// does not come from a fit.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fit_reproduced: Option<bool>,
     /// The cone-model soil properties, when the soil was given that way.
     pub cone: Option<ConeSoil>,
     /// The model parameters.
@@ -380,6 +391,7 @@ impl Wire {
             name: self.name,
             description: self.description,
             source: self.source,
+            fit_reproduced: self.fit_reproduced,
             cone,
             params,
         })
@@ -466,7 +478,33 @@ plastic_stiffness_n_per_m = 2e8
         for (name, _) in BUNDLED {
             let s = Scenario::bundled(name).unwrap();
             assert_eq!(&s.name, name);
+            assert_eq!(s.fit_reproduced, None, "{name} does not come from a fit");
         }
+    }
+
+    #[test]
+    fn fit_reproduced_is_read_and_refuses_other_types() {
+        // `compactor fit` marks its fitted scenario; a failed fit's parameters were once taken
+        // by `optimize` as silently as a good fit's, the verdict only in the description.
+        assert_eq!(
+            Scenario::from_toml_str(GOOD, "my.toml")
+                .unwrap()
+                .fit_reproduced,
+            None
+        );
+        for v in [false, true] {
+            let text = GOOD.replace(
+                "name = \"t\"",
+                &format!("name = \"t\"\nfit_reproduced = {v}"),
+            );
+            let s = Scenario::from_toml_str(&text, "my.toml").unwrap();
+            assert_eq!(s.fit_reproduced, Some(v));
+        }
+        let e = err_of(&GOOD.replace("name = \"t\"", "name = \"t\"\nfit_reproduced = \"no\""));
+        assert!(
+            e.contains("fit_reproduced: invalid type: string \"no\""),
+            "{e}"
+        );
     }
 
     #[test]

@@ -437,6 +437,7 @@ pub fn fit<'py>(
             window.0, window.1, r.verdict
         ),
         source: format!("compactor.fit from {}", s.name),
+        fit_reproduced: Some(r.reproduced),
         cone: None,
         params: r.params,
     };
