@@ -112,7 +112,27 @@ impl ScenarioArgs {
     }
 }
 
-/// Says on stderr which scenario a command used ([`scenario_line`]) and warns, once per value,
+/// The warning for a scenario whose parameters come from a fit that did not reproduce its
+/// recording (`fit_reproduced = false`, as `compactor fit` writes it), naming `--scenario`
+/// `spec`; `None` for any other scenario (a good fit's too).
+pub fn failed_fit_warning(spec: &str, s: &Scenario) -> Option<String> {
+    (s.fit_reproduced == Some(false)).then(|| {
+        let verdict = if s.description.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", s.description)
+        };
+        format!(
+            "--scenario {spec}: its parameters come from a fit that did not reproduce its \
+             recording (fit_reproduced = false){verdict}; what is computed from them describes \
+             that failed fit, not the soil (fit a window the model can reproduce, or give \
+             another scenario)"
+        )
+    })
+}
+
+/// Says on stderr which scenario a command used ([`scenario_line`]), warns when its parameters
+/// come from a fit that did not reproduce its recording ([`failed_fit_warning`]) and warns, once per value,
 /// of each value of `s` that looks like a unit slip ([`Scenario::suspect_units`]), naming where it came
 /// from: the last of the `overrides` (`key=value`, as applied) that set its key, or the
 /// scenario. The run goes on with the value as given (a user may mean it) and exits with the
@@ -126,6 +146,9 @@ pub fn announce(
     replaced: &[&str],
 ) {
     ctx.info(scenario_line(spec, &s.name));
+    if let Some(w) = failed_fit_warning(spec_or_default(spec), s) {
+        ctx.warn(w);
+    }
     for hint in s.suspect_units() {
         if replaced.contains(&hint.field.as_str()) {
             continue;

@@ -354,8 +354,15 @@ pub fn comparison_report(m: &Measured, c: &Comparison, window: (f64, f64)) -> St
 }
 
 /// The fitted scenario as TOML that `--scenario` reads back: the machine and load of `p`, the
-/// soil as direct values.
-pub fn scenario_toml(p: &ModelParams, name: &str, description: &str, source: &str) -> String {
+/// soil as direct values; `reproduced` is written as `fit_reproduced` (whether the fit
+/// reproduced its window: the commands that load a `false` one warn).
+pub fn scenario_toml(
+    p: &ModelParams,
+    name: &str,
+    description: &str,
+    source: &str,
+    reproduced: bool,
+) -> String {
     let q = |v: &str| format!("{v:?}");
     let m = &p.machine;
     let kp = match p.soil.plastic_stiffness_n_per_m {
@@ -367,7 +374,7 @@ pub fn scenario_toml(p: &ModelParams, name: &str, description: &str, source: &st
         compactor_core::LoadMode::Force => "force",
     };
     format!(
-        "name = {}\ndescription = {}\nsource = {}\n\n[machine]\nframe_mass_kg = {:?}\nplate_mass_kg = {:?}\neccentric_mass_kg = {:?}\neccentricity_m = {:?}\nbuffer_stiffness_n_per_m = {:?}\nbuffer_damping_ns_per_m = {:?}\n\n[exciter]\nfreq_hz = {:?}\nphase_deg = 0.0\n\n[load]\nadded_mass_kg = {:?}                # hold-down {:.0} N\nmode = \"{mode}\"\n\n[soil]\nstiffness_n_per_m = {:e}\ndamping_ns_per_m = {:e}\nplastic_stiffness_n_per_m = {kp}\n",
+        "name = {}\ndescription = {}\nsource = {}\nfit_reproduced = {reproduced}\n\n[machine]\nframe_mass_kg = {:?}\nplate_mass_kg = {:?}\neccentric_mass_kg = {:?}\neccentricity_m = {:?}\nbuffer_stiffness_n_per_m = {:?}\nbuffer_damping_ns_per_m = {:?}\n\n[exciter]\nfreq_hz = {:?}\nphase_deg = 0.0\n\n[load]\nadded_mass_kg = {:?}                # hold-down {:.0} N\nmode = \"{mode}\"\n\n[soil]\nstiffness_n_per_m = {:e}\ndamping_ns_per_m = {:e}\nplastic_stiffness_n_per_m = {kp}\n",
         q(name),
         q(description),
         q(source),
@@ -396,13 +403,16 @@ mod tests {
         p.soil.damping_ns_per_m = 2.5e5 / 3.0;
         p.load.added_mass_kg = 251.3;
         p.exciter.freq_hz = 53.97;
-        let text = scenario_toml(&p, "frame2-fit", "fitted \"here\"", "compactor fit");
+        let text = scenario_toml(&p, "frame2-fit", "fitted \"here\"", "compactor fit", true);
         let s = Scenario::from_toml_str(&text, "fit.toml").unwrap();
         assert_eq!(s.params, p);
         assert_eq!(s.name, "frame2-fit");
         assert_eq!(s.description, "fitted \"here\"");
+        assert_eq!(s.fit_reproduced, Some(true));
         p.soil.plastic_stiffness_n_per_m = None;
-        let s = Scenario::from_toml_str(&scenario_toml(&p, "e", "", ""), "fit.toml").unwrap();
+        let s =
+            Scenario::from_toml_str(&scenario_toml(&p, "e", "", "", false), "fit.toml").unwrap();
         assert_eq!(s.params.soil.plastic_stiffness_n_per_m, None);
+        assert_eq!(s.fit_reproduced, Some(false));
     }
 }

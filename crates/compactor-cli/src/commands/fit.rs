@@ -199,11 +199,18 @@ pub fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
     for (name, bytes) in render_comparison("fit", &m.window, &r.comparison, &title)? {
         out.write_bytes(&name, &bytes)?;
     }
+    // A failed fit's scenario says so in its name too, which every scenario line shows.
+    let name = if r.reproduced {
+        format!("{}-fit", s.name)
+    } else {
+        format!("{}-fit-not-reproduced", s.name)
+    };
     let toml = scenario_toml(
         &r.params,
-        &format!("{}-fit", s.name),
+        &name,
         &format!("Fitted to {} over {a}..{b} s: {}", m.name, r.verdict),
         &command_line(args),
+        r.reproduced,
     );
     let toml = if r.estimates.iter().any(|e| e.param == FitParam::PhaseOffset) {
         format!(

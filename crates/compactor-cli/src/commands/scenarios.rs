@@ -8,7 +8,7 @@ use compactor_core::Scenario;
 
 use crate::app::Context;
 use crate::numfmt::num;
-use crate::scenario_arg::{bundled_names, load_scenario, Overrides};
+use crate::scenario_arg::{bundled_names, failed_fit_warning, load_scenario, Overrides};
 
 /// Examples shown under `compactor scenarios --help`.
 pub const AFTER_HELP: &str = "\
@@ -40,6 +40,11 @@ pub struct ScenariosArgs {
 pub fn run(args: &ScenariosArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let scenarios = selected(args)?;
     let verbose = args.verbose || args.scenario.is_some() || !args.overrides.is_empty();
+    if let (Some(spec), [s]) = (&args.scenario, scenarios.as_slice()) {
+        if let Some(w) = failed_fit_warning(spec, s) {
+            ctx.warn(w);
+        }
+    }
     for s in &scenarios {
         for hint in s.suspect_units() {
             ctx.warn(format!("scenario {}: {hint}", s.name));

@@ -135,6 +135,8 @@ fn compare_and_fit_on_a_synthetic_recording() {
     }
     let fitted = out.join("fitted.toml");
     let toml = std::fs::read_to_string(&fitted).unwrap();
+    assert!(toml.starts_with("name = \"frame3-fit\"\n"), "{toml}");
+    assert!(toml.contains("\nfit_reproduced = true\n"), "{toml}");
     assert!(
         toml.contains(
             "--window 2..2.4 --scenario frame3 --set k_e=6.86e7 --set c_e=1.26e5 \
@@ -151,7 +153,10 @@ fn compare_and_fit_on_a_synthetic_recording() {
         "--out",
         dir.join("sim").to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", text(&o));
+    // A good fit's scenario loads without a word about the fit.
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{t}");
+    assert!(!t.contains("did not reproduce"), "{t}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -210,6 +215,89 @@ fn bad_requests_name_the_flag_and_what_was_expected() {
         for w in want {
             assert!(t.contains(w), "{args:?}: no `{w}` in {t}");
         }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A new-user review: a fit that ended "NOT reproduced" (exit 3) wrote a fitted.toml named
+/// like a good one (`frame1-fit`), and `optimize --scenario` of it recommended an operating
+/// point with exit 0 and no word; the verdict was only in the description. The file now says
+/// `fit_reproduced = false`, is named `...-fit-not-reproduced`, and every command that loads it
+/// warns, naming the file.
+#[test]
+fn a_scenario_from_a_failed_fit_is_marked_and_every_command_warns() {
+    let dir = std::env::temp_dir().join(format!("compactor-cmpfit-failed-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let rec = dir.join("rec.csv");
+    let layout = crate::common::synth_frame1(&rec, "csv", "6");
+    let out = dir.join("fit");
+    // The README's failed fit: the hold-down wrongly taken as 1500 kg.
+    let o = compactor(&[
+        "fit",
+        rec.to_str().unwrap(),
+        "--layout",
+        layout.to_str().unwrap(),
+        "--window",
+        "5.0..5.4",
+        "--scenario",
+        "frame1",
+        "--scenario-load",
+        "--set",
+        "m_a=1500",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(3), "{t}");
+    assert!(t.contains("NOT reproduced"), "{t}");
+    let fitted = out.join("fitted.toml");
+    let toml = std::fs::read_to_string(&fitted).unwrap();
+    assert!(toml.contains("\nfit_reproduced = false\n"), "{toml}");
+    assert!(
+        toml.starts_with("name = \"frame1-fit-not-reproduced\"\n"),
+        "{toml}"
+    );
+    let fitted = fitted.to_str().unwrap();
+    let warning = format!(
+        "warning: --scenario {fitted}: its parameters come from a fit that did not reproduce \
+         its recording (fit_reproduced = false) (Fitted to rec.csv over 5..5.4 s: NOT reproduced"
+    );
+    let sim = dir.join("sim");
+    let opt = dir.join("opt");
+    let runs: [&[&str]; 3] = [
+        &[
+            "simulate",
+            "--scenario",
+            fitted,
+            "--periods",
+            "5",
+            "--out",
+            sim.to_str().unwrap(),
+        ],
+        &[
+            "optimize",
+            "--scenario",
+            fitted,
+            "--freq",
+            "40..42",
+            "--freq-step",
+            "1",
+            "--m-a",
+            "0..100:100",
+            "--max-periods",
+            "200",
+            "--out",
+            opt.to_str().unwrap(),
+        ],
+        &["scenarios", "--scenario", fitted],
+    ];
+    for args in runs {
+        let o = compactor(args);
+        let t = text(&o);
+        assert_eq!(o.status.code(), Some(3), "{args:?}: {t}");
+        assert_eq!(t.matches(&warning).count(), 1, "{args:?}: {t}");
+        assert!(t.contains("frame1-fit-not-reproduced"), "{args:?}: {t}");
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
