@@ -10,9 +10,10 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use anyhow::Context as _;
+use anyhow::{bail, Context as _};
 use clap::Args;
-use compactor_core::compare::{compare, CompareOptions, Comparison, FieldWindow};
+use compactor_core::compare::{compare, model_params, CompareOptions, Comparison, FieldWindow};
+use compactor_core::scenario::resolve_key;
 use compactor_core::{ModelParams, Scenario, GRAVITY_M_S2};
 use serde::Serialize;
 
@@ -21,7 +22,7 @@ use crate::numfmt::num;
 use crate::output::OutputSet;
 use crate::plot::{Figure, Format, LinePlot, Panel, Series, PALETTE};
 use crate::recording_arg::{Measured, MeasuredArgs};
-use crate::scenario_arg::ScenarioArgs;
+use crate::scenario_arg::{Overrides, ScenarioArgs};
 
 /// Examples shown under `compactor compare --help`.
 pub const AFTER_HELP: &str = "\
@@ -69,6 +70,68 @@ pub fn compare_options(m: &MeasuredArgs) -> CompareOptions {
     }
 }
 
+/// The override among `o` that set scenario key `key` last, as the user typed it: the
+/// convenience flag `flag` (applied after every `--set`) when given, else the last `--set`
+/// whose key names `key` (a paper symbol or the dotted key).
+fn given_override(o: &Overrides, flag: (&str, Option<f64>, &str), key: &str) -> Option<String> {
+    if let (name, Some(v), unit) = flag {
+        return Some(format!("{name} {} {unit}", num(v)));
+    }
+    o.set
+        .iter()
+        .rev()
+        .find(|kv| {
+            kv.split_once('=')
+                .is_some_and(|(k, _)| resolve_key(k.trim()) == key)
+        })
+        .map(|kv| format!("--set {kv}"))
+}
+
+/// The inputs the user gave that the recording's measured ones replace: refuses a frequency
+/// (`--freq`, `--set f=...`: the model always runs at the window's measured mean, whatever it
+/// is given), and warns once of a load (`--m-a`, `--set m_a=...`) that the measured hold-down
+/// replaces, naming `--scenario-load`, which keeps it. `command` names the command.
+pub fn check_replaced_inputs(
+    ctx: &mut Context,
+    command: &str,
+    a: &ScenarioArgs,
+    m: &MeasuredArgs,
+    measured: &Measured,
+    s: &Scenario,
+) -> anyhow::Result<()> {
+    let o = &a.overrides;
+    let used = model_params(&s.params, &measured.window, &compare_options(m));
+    if let Some(given) = given_override(o, ("--freq", o.freq, "Hz"), "exciter.freq_hz") {
+        bail!(
+            "{given}: `{command}` always runs the model at the recording's exciter frequency \
+             (here {} Hz, the mean over --window {}..{} s), so a frequency given cannot take \
+             effect; leave it out (to run the scenario at another frequency, `compactor \
+             simulate --scenario {} --freq HZ`)",
+            num((used.exciter.freq_hz * 100.0).round() / 100.0),
+            num(m.window.0),
+            num(m.window.1),
+            a.spec()
+        );
+    }
+    let replaced = !m.scenario_load && measured.window.hold_down_n.is_some();
+    if let (true, Some(given)) = (
+        replaced,
+        given_override(o, ("--m-a", o.m_a, "kg"), "load.added_mass_kg"),
+    ) {
+        let from = if measured.has_load_cell {
+            "the load cell's mean over the window"
+        } else {
+            "the layout's machine.added_mass_kg, without a load cell"
+        };
+        ctx.warn(format!(
+            "{given}: not used; `{command}` takes the load from the recording, m_a = {} kg \
+             ({from}); add --scenario-load to simulate with the value given",
+            num((used.load.added_mass_kg * 10.0).round() / 10.0)
+        ));
+    }
+    Ok(())
+}
+
 /// Warns about clipped sensors, and when the scenario's machine is not the layout's (the forces
 /// were reconstructed with the layout's masses and eccentric); notes what the reconstruction
 /// assumed (a default hold-down, gaps).
@@ -101,6 +164,7 @@ pub fn run(args: &CompareArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let s = args.scenario.load()?;
     args.scenario
         .announce(ctx, &s, &measured_keys(&args.measured));
+    check_replaced_inputs(ctx, "compare", &args.scenario, &args.measured, &m, &s)?;
     warn_inputs(ctx, &s, &m);
     let set = OutputSet::begin(&args.out)?;
     let out = set.dir();

@@ -12,7 +12,8 @@ use serde::Serialize;
 
 use crate::app::Context;
 use crate::commands::compare::{
-    compare_options, comparison_report, render_comparison, scenario_toml, warn_inputs,
+    check_replaced_inputs, compare_options, comparison_report, render_comparison, scenario_toml,
+    warn_inputs,
 };
 use crate::numfmt::num;
 use crate::output::OutputSet;
@@ -171,6 +172,7 @@ pub fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
         &s,
         &crate::commands::compare::measured_keys(&args.measured),
     );
+    check_replaced_inputs(ctx, "fit", &args.scenario, &args.measured, &m, &s)?;
     warn_inputs(ctx, &s, &m);
     let set = OutputSet::begin(&args.out)?;
     let out = set.dir();

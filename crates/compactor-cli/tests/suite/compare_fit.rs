@@ -219,6 +219,97 @@ fn bad_requests_name_the_flag_and_what_was_expected() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A new-user review: `compare ... --m-a 1500 --freq 35` exited 0 and ran the model at the
+/// measured frequency and the load cell's load, saying nothing of either flag (`fit --m-a` the
+/// same). A frequency given can never take effect there: it is refused, naming the flag and
+/// the measured value. A load given is replaced unless `--scenario-load`: said once, with the
+/// value given, the value used and the flag that keeps the given one.
+#[test]
+fn a_frequency_or_load_the_recording_replaces_is_refused_or_named() {
+    let dir = std::env::temp_dir().join(format!("compactor-cmpfit-given-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let (rec, layout) = recording(&dir);
+    let (rec, layout) = (rec.to_str().unwrap(), layout.to_str().unwrap());
+    let run = |cmd: &str, out: &str, extra: &[&str]| {
+        let out = dir.join(out);
+        let mut args = vec![
+            cmd,
+            rec,
+            "--layout",
+            layout,
+            "--window",
+            "2.0..2.3",
+            "--scenario",
+            "frame3",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = compactor(&args);
+        (o.status.code(), text(&o), out)
+    };
+
+    for (flag, given) in [
+        (&["--m-a", "1500"][..], "--m-a 1500 kg"),
+        (&["--set", "m_a=1500"][..], "--set m_a=1500"),
+    ] {
+        let (code, t, out) = run("compare", "cmp", flag);
+        assert_eq!(code, Some(3), "{t}");
+        let warning = format!(
+            "warning: {given}: not used; `compare` takes the load from the recording, m_a = "
+        );
+        assert_eq!(t.matches(&warning).count(), 1, "{t}");
+        assert!(
+            t.contains("(the load cell's mean over the window); add --scenario-load to simulate with the value given"),
+            "{t}"
+        );
+        let j = json(&out.join("compare.json"));
+        let used = j["inputs"]["added_mass_kg"].as_f64().unwrap();
+        assert!((used - 1000.0).abs() < 50.0, "{used}");
+        assert!(
+            t.contains(&format!("m_a = {} kg", (used * 10.0).round() / 10.0)),
+            "{t}"
+        );
+    }
+
+    // With --scenario-load the value given is the one simulated, and nothing is said.
+    let (code, t, out) = run("compare", "cmp-sl", &["--m-a", "1500", "--scenario-load"]);
+    assert_eq!(code, Some(0), "{t}");
+    assert!(!t.contains("not used"), "{t}");
+    let j = json(&out.join("compare.json"));
+    assert_eq!(j["inputs"]["added_mass_kg"], 1500.0);
+    assert_eq!(j["inputs"]["load_from"], "scenario");
+
+    for cmd in ["compare", "fit"] {
+        for (flag, given) in [
+            (&["--freq", "50"][..], "--freq 50 Hz"),
+            (&["--set", "f=50", "--scenario-load"][..], "--set f=50"),
+        ] {
+            let (code, t, out) = run(cmd, "refused", flag);
+            assert_eq!(code, Some(1), "{cmd} {flag:?}: {t}");
+            assert!(
+                t.contains(&format!(
+                    "{given}: `{cmd}` always runs the model at the recording's exciter \
+                     frequency (here 35"
+                )) && t.contains("leave it out"),
+                "{cmd} {flag:?}: {t}"
+            );
+            assert!(!out.exists(), "{cmd} {flag:?}: nothing is written");
+        }
+    }
+
+    let (code, t, _) = run("fit", "fit", &["--m-a", "250", "--starts", "1"]);
+    assert!(matches!(code, Some(0 | 3)), "{t}");
+    assert_eq!(
+        t.matches("warning: --m-a 250 kg: not used; `fit` takes the load from the recording")
+            .count(),
+        1,
+        "{t}"
+    );
+    assert_eq!(code, Some(3), "the warning sets the status: {t}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// A new-user review: a fit that ended "NOT reproduced" (exit 3) wrote a fitted.toml named
 /// like a good one (`frame1-fit`), and `optimize --scenario` of it recommended an operating
 /// point with exit 0 and no word; the verdict was only in the description. The file now says
