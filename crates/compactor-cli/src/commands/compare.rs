@@ -30,8 +30,9 @@ Examples:
   compactor synth --scenario frame1 --m-a 250 --seconds 6 --format csv --out runs/demo/rec.csv
   compactor compare runs/demo/rec.csv --layout runs/demo/rec.toml --window 5.0..5.3 --scenario frame1 --out runs/demo/compare
 
-The model runs with the measured exciter frequency (the window's mean) and the measured load
-(the load cell's mean, as m_a = F / g; the layout's m_a without a load cell) to its steady state,
+The model runs with the measured exciter frequency (the window's mean; --freq is refused) and
+the measured load (the load cell's mean, as m_a = F / g; the layout's m_a without a load cell;
+--scenario-load keeps the scenario's, and --m-a only takes effect with it) to its steady state,
 and is aligned to the measured exciter angle. Writes compare.csv (t_s, angle_rad, sim_t_s,
 F_ex_field_N, F_ex_sim_N, F_ex_delta_N, F_b_field_N, F_b_sim_N, F_b_delta_N), compare.json (inputs,
 modes, figures of agreement) and compare.png/svg (above: F_b of both; below: F_ex of both and

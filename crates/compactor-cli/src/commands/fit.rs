@@ -26,8 +26,10 @@ Examples:
   compactor fit runs/demo/rec.csv --layout runs/demo/rec.toml --window 5.0..5.4 --scenario frame1 --out runs/demo/fit
   compactor fit rec.csv --layout rec.toml --window 5.0..5.4 --scenario frame1 --params k_e,c_e,k_p,phase --set k_e=6e7 --out fit
 
-The start is the scenario (with --set overrides) at the measured frequency and load. Writes
-fitted.toml (a scenario: --scenario fitted.toml simulates it), fit.json (estimates with standard
+The start is the scenario (with --set overrides) at the measured frequency and load (--freq is
+refused; --m-a only takes effect with --scenario-load). Writes fitted.toml (a scenario:
+--scenario fitted.toml simulates it; fit_reproduced = false and a name ending in
+-fit-not-reproduced mark a fit that did not reproduce the window), fit.json (estimates with standard
 errors, their correlations, every start, the comparison of the fitted model), fit.csv and
 fit.png/svg (the overlay, as compare.png). Exit status 3 when the fitted model does not reproduce
 the window (other mode, or RMS error above --reproduced-rms): the report says which.";
