@@ -10,9 +10,10 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use anyhow::Context as _;
+use anyhow::{bail, Context as _};
 use clap::Args;
-use compactor_core::compare::{compare, CompareOptions, Comparison, FieldWindow};
+use compactor_core::compare::{compare, model_params, CompareOptions, Comparison, FieldWindow};
+use compactor_core::scenario::resolve_key;
 use compactor_core::{ModelParams, Scenario, GRAVITY_M_S2};
 use serde::Serialize;
 
@@ -21,7 +22,7 @@ use crate::numfmt::num;
 use crate::output::OutputSet;
 use crate::plot::{Figure, Format, LinePlot, Panel, Series, PALETTE};
 use crate::recording_arg::{Measured, MeasuredArgs};
-use crate::scenario_arg::ScenarioArgs;
+use crate::scenario_arg::{Overrides, ScenarioArgs};
 
 /// Examples shown under `compactor compare --help`.
 pub const AFTER_HELP: &str = "\
@@ -29,8 +30,9 @@ Examples:
   compactor synth --scenario frame1 --m-a 250 --seconds 6 --format csv --out runs/demo/rec.csv
   compactor compare runs/demo/rec.csv --layout runs/demo/rec.toml --window 5.0..5.3 --scenario frame1 --out runs/demo/compare
 
-The model runs with the measured exciter frequency (the window's mean) and the measured load
-(the load cell's mean, as m_a = F / g; the layout's m_a without a load cell) to its steady state,
+The model runs with the measured exciter frequency (the window's mean; --freq is refused) and
+the measured load (the load cell's mean, as m_a = F / g; the layout's m_a without a load cell;
+--scenario-load keeps the scenario's, and --m-a only takes effect with it) to its steady state,
 and is aligned to the measured exciter angle. Writes compare.csv (t_s, angle_rad, sim_t_s,
 F_ex_field_N, F_ex_sim_N, F_ex_delta_N, F_b_field_N, F_b_sim_N, F_b_delta_N), compare.json (inputs,
 modes, figures of agreement) and compare.png/svg (above: F_b of both; below: F_ex of both and
@@ -69,6 +71,68 @@ pub fn compare_options(m: &MeasuredArgs) -> CompareOptions {
     }
 }
 
+/// The override among `o` that set scenario key `key` last, as the user typed it: the
+/// convenience flag `flag` (applied after every `--set`) when given, else the last `--set`
+/// whose key names `key` (a paper symbol or the dotted key).
+fn given_override(o: &Overrides, flag: (&str, Option<f64>, &str), key: &str) -> Option<String> {
+    if let (name, Some(v), unit) = flag {
+        return Some(format!("{name} {} {unit}", num(v)));
+    }
+    o.set
+        .iter()
+        .rev()
+        .find(|kv| {
+            kv.split_once('=')
+                .is_some_and(|(k, _)| resolve_key(k.trim()) == key)
+        })
+        .map(|kv| format!("--set {kv}"))
+}
+
+/// The inputs the user gave that the recording's measured ones replace: refuses a frequency
+/// (`--freq`, `--set f=...`: the model always runs at the window's measured mean, whatever it
+/// is given), and warns once of a load (`--m-a`, `--set m_a=...`) that the measured hold-down
+/// replaces, naming `--scenario-load`, which keeps it. `command` names the command.
+pub fn check_replaced_inputs(
+    ctx: &mut Context,
+    command: &str,
+    a: &ScenarioArgs,
+    m: &MeasuredArgs,
+    measured: &Measured,
+    s: &Scenario,
+) -> anyhow::Result<()> {
+    let o = &a.overrides;
+    let used = model_params(&s.params, &measured.window, &compare_options(m));
+    if let Some(given) = given_override(o, ("--freq", o.freq, "Hz"), "exciter.freq_hz") {
+        bail!(
+            "{given}: `{command}` always runs the model at the recording's exciter frequency \
+             (here {} Hz, the mean over --window {}..{} s), so a frequency given cannot take \
+             effect; leave it out (to run the scenario at another frequency, `compactor \
+             simulate --scenario {} --freq HZ`)",
+            num((used.exciter.freq_hz * 100.0).round() / 100.0),
+            num(m.window.0),
+            num(m.window.1),
+            a.spec()
+        );
+    }
+    let replaced = !m.scenario_load && measured.window.hold_down_n.is_some();
+    if let (true, Some(given)) = (
+        replaced,
+        given_override(o, ("--m-a", o.m_a, "kg"), "load.added_mass_kg"),
+    ) {
+        let from = if measured.has_load_cell {
+            "the load cell's mean over the window"
+        } else {
+            "the layout's machine.added_mass_kg, without a load cell"
+        };
+        ctx.warn(format!(
+            "{given}: not used; `{command}` takes the load from the recording, m_a = {} kg \
+             ({from}); add --scenario-load to simulate with the value given",
+            num((used.load.added_mass_kg * 10.0).round() / 10.0)
+        ));
+    }
+    Ok(())
+}
+
 /// Warns about clipped sensors, and when the scenario's machine is not the layout's (the forces
 /// were reconstructed with the layout's masses and eccentric); notes what the reconstruction
 /// assumed (a default hold-down, gaps).
@@ -101,6 +165,7 @@ pub fn run(args: &CompareArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let s = args.scenario.load()?;
     args.scenario
         .announce(ctx, &s, &measured_keys(&args.measured));
+    check_replaced_inputs(ctx, "compare", &args.scenario, &args.measured, &m, &s)?;
     warn_inputs(ctx, &s, &m);
     let set = OutputSet::begin(&args.out)?;
     let out = set.dir();
@@ -354,8 +419,15 @@ pub fn comparison_report(m: &Measured, c: &Comparison, window: (f64, f64)) -> St
 }
 
 /// The fitted scenario as TOML that `--scenario` reads back: the machine and load of `p`, the
-/// soil as direct values.
-pub fn scenario_toml(p: &ModelParams, name: &str, description: &str, source: &str) -> String {
+/// soil as direct values; `reproduced` is written as `fit_reproduced` (whether the fit
+/// reproduced its window: the commands that load a `false` one warn).
+pub fn scenario_toml(
+    p: &ModelParams,
+    name: &str,
+    description: &str,
+    source: &str,
+    reproduced: bool,
+) -> String {
     let q = |v: &str| format!("{v:?}");
     let m = &p.machine;
     let kp = match p.soil.plastic_stiffness_n_per_m {
@@ -367,7 +439,7 @@ pub fn scenario_toml(p: &ModelParams, name: &str, description: &str, source: &st
         compactor_core::LoadMode::Force => "force",
     };
     format!(
-        "name = {}\ndescription = {}\nsource = {}\n\n[machine]\nframe_mass_kg = {:?}\nplate_mass_kg = {:?}\neccentric_mass_kg = {:?}\neccentricity_m = {:?}\nbuffer_stiffness_n_per_m = {:?}\nbuffer_damping_ns_per_m = {:?}\n\n[exciter]\nfreq_hz = {:?}\nphase_deg = 0.0\n\n[load]\nadded_mass_kg = {:?}                # hold-down {:.0} N\nmode = \"{mode}\"\n\n[soil]\nstiffness_n_per_m = {:e}\ndamping_ns_per_m = {:e}\nplastic_stiffness_n_per_m = {kp}\n",
+        "name = {}\ndescription = {}\nsource = {}\nfit_reproduced = {reproduced}\n\n[machine]\nframe_mass_kg = {:?}\nplate_mass_kg = {:?}\neccentric_mass_kg = {:?}\neccentricity_m = {:?}\nbuffer_stiffness_n_per_m = {:?}\nbuffer_damping_ns_per_m = {:?}\n\n[exciter]\nfreq_hz = {:?}\nphase_deg = 0.0\n\n[load]\nadded_mass_kg = {:?}                # hold-down {:.0} N\nmode = \"{mode}\"\n\n[soil]\nstiffness_n_per_m = {:e}\ndamping_ns_per_m = {:e}\nplastic_stiffness_n_per_m = {kp}\n",
         q(name),
         q(description),
         q(source),
@@ -396,13 +468,16 @@ mod tests {
         p.soil.damping_ns_per_m = 2.5e5 / 3.0;
         p.load.added_mass_kg = 251.3;
         p.exciter.freq_hz = 53.97;
-        let text = scenario_toml(&p, "frame2-fit", "fitted \"here\"", "compactor fit");
+        let text = scenario_toml(&p, "frame2-fit", "fitted \"here\"", "compactor fit", true);
         let s = Scenario::from_toml_str(&text, "fit.toml").unwrap();
         assert_eq!(s.params, p);
         assert_eq!(s.name, "frame2-fit");
         assert_eq!(s.description, "fitted \"here\"");
+        assert_eq!(s.fit_reproduced, Some(true));
         p.soil.plastic_stiffness_n_per_m = None;
-        let s = Scenario::from_toml_str(&scenario_toml(&p, "e", "", ""), "fit.toml").unwrap();
+        let s =
+            Scenario::from_toml_str(&scenario_toml(&p, "e", "", "", false), "fit.toml").unwrap();
         assert_eq!(s.params.soil.plastic_stiffness_n_per_m, None);
+        assert_eq!(s.fit_reproduced, Some(false));
     }
 }

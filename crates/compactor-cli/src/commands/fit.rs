@@ -12,7 +12,8 @@ use serde::Serialize;
 
 use crate::app::Context;
 use crate::commands::compare::{
-    compare_options, comparison_report, render_comparison, scenario_toml, warn_inputs,
+    check_replaced_inputs, compare_options, comparison_report, render_comparison, scenario_toml,
+    warn_inputs,
 };
 use crate::numfmt::num;
 use crate::output::OutputSet;
@@ -25,8 +26,10 @@ Examples:
   compactor fit runs/demo/rec.csv --layout runs/demo/rec.toml --window 5.0..5.4 --scenario frame1 --out runs/demo/fit
   compactor fit rec.csv --layout rec.toml --window 5.0..5.4 --scenario frame1 --params k_e,c_e,k_p,phase --set k_e=6e7 --out fit
 
-The start is the scenario (with --set overrides) at the measured frequency and load. Writes
-fitted.toml (a scenario: --scenario fitted.toml simulates it), fit.json (estimates with standard
+The start is the scenario (with --set overrides) at the measured frequency and load (--freq is
+refused; --m-a only takes effect with --scenario-load). Writes fitted.toml (a scenario:
+--scenario fitted.toml simulates it; fit_reproduced = false and a name ending in
+-fit-not-reproduced mark a fit that did not reproduce the window), fit.json (estimates with standard
 errors, their correlations, every start, the comparison of the fitted model), fit.csv and
 fit.png/svg (the overlay, as compare.png). Exit status 3 when the fitted model does not reproduce
 the window (other mode, or RMS error above --reproduced-rms): the report says which.";
@@ -171,6 +174,7 @@ pub fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
         &s,
         &crate::commands::compare::measured_keys(&args.measured),
     );
+    check_replaced_inputs(ctx, "fit", &args.scenario, &args.measured, &m, &s)?;
     warn_inputs(ctx, &s, &m);
     let set = OutputSet::begin(&args.out)?;
     let out = set.dir();
@@ -199,11 +203,18 @@ pub fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
     for (name, bytes) in render_comparison("fit", &m.window, &r.comparison, &title)? {
         out.write_bytes(&name, &bytes)?;
     }
+    // A failed fit's scenario says so in its name too, which every scenario line shows.
+    let name = if r.reproduced {
+        format!("{}-fit", s.name)
+    } else {
+        format!("{}-fit-not-reproduced", s.name)
+    };
     let toml = scenario_toml(
         &r.params,
-        &format!("{}-fit", s.name),
+        &name,
         &format!("Fitted to {} over {a}..{b} s: {}", m.name, r.verdict),
         &command_line(args),
+        r.reproduced,
     );
     let toml = if r.estimates.iter().any(|e| e.param == FitParam::PhaseOffset) {
         format!(

@@ -8,7 +8,9 @@ use compactor_core::Scenario;
 
 use crate::app::Context;
 use crate::numfmt::num;
-use crate::scenario_arg::{bundled_names, load_scenario, override_setting, Overrides};
+use crate::scenario_arg::{
+    bundled_names, failed_fit_warning, load_scenario, override_setting, Overrides,
+};
 
 /// Examples shown under `compactor scenarios --help`.
 pub const AFTER_HELP: &str = "\
@@ -40,6 +42,11 @@ pub struct ScenariosArgs {
 pub fn run(args: &ScenariosArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let scenarios = selected(args, ctx)?;
     let verbose = args.verbose || args.scenario.is_some() || !args.overrides.is_empty();
+    if let (Some(spec), [(_, s)]) = (&args.scenario, scenarios.as_slice()) {
+        if let Some(w) = failed_fit_warning(spec, s) {
+            ctx.warn(w);
+        }
+    }
     let overrides = args.overrides.to_strings();
     for (spec, s) in &scenarios {
         // Named as the other commands name it: the override that set it, or the file given.

@@ -135,6 +135,8 @@ fn compare_and_fit_on_a_synthetic_recording() {
     }
     let fitted = out.join("fitted.toml");
     let toml = std::fs::read_to_string(&fitted).unwrap();
+    assert!(toml.starts_with("name = \"frame3-fit\"\n"), "{toml}");
+    assert!(toml.contains("\nfit_reproduced = true\n"), "{toml}");
     assert!(
         toml.contains(
             "--window 2..2.4 --scenario frame3 --set k_e=6.86e7 --set c_e=1.26e5 \
@@ -151,7 +153,10 @@ fn compare_and_fit_on_a_synthetic_recording() {
         "--out",
         dir.join("sim").to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", text(&o));
+    // A good fit's scenario loads without a word about the fit.
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{t}");
+    assert!(!t.contains("did not reproduce"), "{t}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -210,6 +215,180 @@ fn bad_requests_name_the_flag_and_what_was_expected() {
         for w in want {
             assert!(t.contains(w), "{args:?}: no `{w}` in {t}");
         }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A new-user review: `compare ... --m-a 1500 --freq 35` exited 0 and ran the model at the
+/// measured frequency and the load cell's load, saying nothing of either flag (`fit --m-a` the
+/// same). A frequency given can never take effect there: it is refused, naming the flag and
+/// the measured value. A load given is replaced unless `--scenario-load`: said once, with the
+/// value given, the value used and the flag that keeps the given one.
+#[test]
+fn a_frequency_or_load_the_recording_replaces_is_refused_or_named() {
+    let dir = std::env::temp_dir().join(format!("compactor-cmpfit-given-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let (rec, layout) = recording(&dir);
+    let (rec, layout) = (rec.to_str().unwrap(), layout.to_str().unwrap());
+    let run = |cmd: &str, out: &str, extra: &[&str]| {
+        let out = dir.join(out);
+        let mut args = vec![
+            cmd,
+            rec,
+            "--layout",
+            layout,
+            "--window",
+            "2.0..2.3",
+            "--scenario",
+            "frame3",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = compactor(&args);
+        (o.status.code(), text(&o), out)
+    };
+
+    for (flag, given) in [
+        (&["--m-a", "1500"][..], "--m-a 1500 kg"),
+        (&["--set", "m_a=1500"][..], "--set m_a=1500"),
+    ] {
+        let (code, t, out) = run("compare", "cmp", flag);
+        assert_eq!(code, Some(3), "{t}");
+        let warning = format!(
+            "warning: {given}: not used; `compare` takes the load from the recording, m_a = "
+        );
+        assert_eq!(t.matches(&warning).count(), 1, "{t}");
+        assert!(
+            t.contains("(the load cell's mean over the window); add --scenario-load to simulate with the value given"),
+            "{t}"
+        );
+        let j = json(&out.join("compare.json"));
+        let used = j["inputs"]["added_mass_kg"].as_f64().unwrap();
+        assert!((used - 1000.0).abs() < 50.0, "{used}");
+        assert!(
+            t.contains(&format!("m_a = {} kg", (used * 10.0).round() / 10.0)),
+            "{t}"
+        );
+    }
+
+    // With --scenario-load the value given is the one simulated, and nothing is said.
+    let (code, t, out) = run("compare", "cmp-sl", &["--m-a", "1500", "--scenario-load"]);
+    assert_eq!(code, Some(0), "{t}");
+    assert!(!t.contains("not used"), "{t}");
+    let j = json(&out.join("compare.json"));
+    assert_eq!(j["inputs"]["added_mass_kg"], 1500.0);
+    assert_eq!(j["inputs"]["load_from"], "scenario");
+
+    for cmd in ["compare", "fit"] {
+        for (flag, given) in [
+            (&["--freq", "50"][..], "--freq 50 Hz"),
+            (&["--set", "f=50", "--scenario-load"][..], "--set f=50"),
+        ] {
+            let (code, t, out) = run(cmd, "refused", flag);
+            assert_eq!(code, Some(1), "{cmd} {flag:?}: {t}");
+            assert!(
+                t.contains(&format!(
+                    "{given}: `{cmd}` always runs the model at the recording's exciter \
+                     frequency (here 35"
+                )) && t.contains("leave it out"),
+                "{cmd} {flag:?}: {t}"
+            );
+            assert!(!out.exists(), "{cmd} {flag:?}: nothing is written");
+        }
+    }
+
+    let (code, t, _) = run("fit", "fit", &["--m-a", "250", "--starts", "1"]);
+    assert!(matches!(code, Some(0 | 3)), "{t}");
+    assert_eq!(
+        t.matches("warning: --m-a 250 kg: not used; `fit` takes the load from the recording")
+            .count(),
+        1,
+        "{t}"
+    );
+    assert_eq!(code, Some(3), "the warning sets the status: {t}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A new-user review: a fit that ended "NOT reproduced" (exit 3) wrote a fitted.toml named
+/// like a good one (`frame1-fit`), and `optimize --scenario` of it recommended an operating
+/// point with exit 0 and no word; the verdict was only in the description. The file now says
+/// `fit_reproduced = false`, is named `...-fit-not-reproduced`, and every command that loads it
+/// warns, naming the file.
+#[test]
+fn a_scenario_from_a_failed_fit_is_marked_and_every_command_warns() {
+    let dir = std::env::temp_dir().join(format!("compactor-cmpfit-failed-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let rec = dir.join("rec.csv");
+    let layout = crate::common::synth_frame1(&rec, "csv", "6");
+    let out = dir.join("fit");
+    // The README's failed fit: the hold-down wrongly taken as 1500 kg.
+    let o = compactor(&[
+        "fit",
+        rec.to_str().unwrap(),
+        "--layout",
+        layout.to_str().unwrap(),
+        "--window",
+        "5.0..5.4",
+        "--scenario",
+        "frame1",
+        "--scenario-load",
+        "--set",
+        "m_a=1500",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(3), "{t}");
+    assert!(t.contains("NOT reproduced"), "{t}");
+    let fitted = out.join("fitted.toml");
+    let toml = std::fs::read_to_string(&fitted).unwrap();
+    assert!(toml.contains("\nfit_reproduced = false\n"), "{toml}");
+    assert!(
+        toml.starts_with("name = \"frame1-fit-not-reproduced\"\n"),
+        "{toml}"
+    );
+    let fitted = fitted.to_str().unwrap();
+    let warning = format!(
+        "warning: --scenario {fitted}: its parameters come from a fit that did not reproduce \
+         its recording (fit_reproduced = false) (Fitted to rec.csv over 5..5.4 s: NOT reproduced"
+    );
+    let sim = dir.join("sim");
+    let opt = dir.join("opt");
+    let runs: [&[&str]; 3] = [
+        &[
+            "simulate",
+            "--scenario",
+            fitted,
+            "--periods",
+            "5",
+            "--out",
+            sim.to_str().unwrap(),
+        ],
+        &[
+            "optimize",
+            "--scenario",
+            fitted,
+            "--freq",
+            "40..42",
+            "--freq-step",
+            "1",
+            "--m-a",
+            "0..100:100",
+            "--max-periods",
+            "200",
+            "--out",
+            opt.to_str().unwrap(),
+        ],
+        &["scenarios", "--scenario", fitted],
+    ];
+    for args in runs {
+        let o = compactor(args);
+        let t = text(&o);
+        assert_eq!(o.status.code(), Some(3), "{args:?}: {t}");
+        assert_eq!(t.matches(&warning).count(), 1, "{args:?}: {t}");
+        assert!(t.contains("frame1-fit-not-reproduced"), "{args:?}: {t}");
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
