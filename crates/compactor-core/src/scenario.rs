@@ -414,6 +414,17 @@ fn apply_override(table: &mut toml::Table, text: &str) -> Result<String, Scenari
             node.insert(part.to_string(), parsed);
             return Ok(key.to_string());
         }
+        // A cone key on a scenario whose soil is given by k_e and c_e would make a cone table
+        // of one key beside them: say what is missing instead ("soil.cone: missing field
+        // poisson_ratio" was all a user saw).
+        if key.starts_with("soil.cone.") && part == "cone" && !node.contains_key("cone") {
+            let with = bundled_with_table("soil.cone").join(", ");
+            return Err(err(format!(
+                "the scenario has no [soil.cone] table (its soil is given by k_e and c_e: set \
+                 those, e.g. --set k_e=6e7); the cone's keys need a scenario with that table, \
+                 such as {with}"
+            )));
+        }
         let entry = node
             .entry(part.to_string())
             .or_insert_with(|| toml::Value::Table(toml::Table::new()));
@@ -704,6 +715,26 @@ plastic_stiffness_n_per_m = 2e8
         .unwrap();
         let ratio = s.params.soil.stiffness_n_per_m / k.stiffness_n_per_m;
         assert!((ratio - 2.0).abs() < 1e-12, "{ratio}");
+    }
+
+    #[test]
+    fn a_cone_key_on_a_scenario_without_a_cone_says_what_is_missing() {
+        let e =
+            Scenario::bundled_with_overrides("frame1", &["soil.cone.shear_modulus_pa=4e7".into()])
+                .unwrap_err()
+                .to_string();
+        assert!(
+            e.contains(
+                "override `soil.cone.shear_modulus_pa=4e7`: the scenario has no [soil.cone] table"
+            ) && e.contains("such as cone-example"),
+            "{e}"
+        );
+        // Where there is one, it moves the soil.
+        assert!(Scenario::bundled_with_overrides(
+            "cone-example",
+            &["soil.cone.shear_modulus_pa=4e7".into()]
+        )
+        .is_ok());
     }
 
     #[test]

@@ -33,7 +33,7 @@ use crate::series_csv::SeriesCsvWriter;
 pub const AFTER_HELP: &str = "\
 Examples:
   compactor simulate --scenario frame1 --m-a 250 --periods 200 --out runs/f1
-  compactor simulate --scenario frame1 --freq 54 --set soil.cone.shear_modulus_pa=4e7 --out runs/f1-54
+  compactor simulate --scenario cone-example --freq 54 --set soil.cone.shear_modulus_pa=4e7 --out runs/cone-54
   compactor simulate --scenario ./my-plate.toml --seconds 2 --dt 1e-4 --record-last 20 --out runs/mine
 
 Writes into --out (each file atomically; nothing when the run fails):

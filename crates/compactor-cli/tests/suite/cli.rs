@@ -37,8 +37,10 @@ fn scenarios_shows_what_the_overrides_allow_and_names_where_a_hint_came_from() {
     let err = stderr(&o);
     for name in ["frame1", "frame2", "frame3"] {
         assert!(
-            err.contains(&format!("warning: {name}: soil.cone: missing field"))
-                && err.contains(&format!("; {name} is not shown")),
+            err.contains(&format!(
+                "warning: {name}: override `soil.cone.shear_modulus_pa=3e7`: the scenario has no \
+                 [soil.cone] table"
+            )) && err.contains(&format!("; {name} is not shown")),
             "{err}"
         );
     }
