@@ -72,7 +72,7 @@ impl PyScenario {
         let overrides = override_strings(overrides)?;
         let inner = Scenario::from_toml_str_with_overrides(&text, &origin, &overrides)
             .map_err(errors::scenario)?;
-        warn_suspect_units(py, &inner, &origin)?;
+        warn_of_scenario(py, &inner, &origin)?;
         Ok(Self {
             inner,
             origin,
@@ -152,7 +152,7 @@ impl PyScenario {
         all.extend(override_strings(Some(overrides))?);
         let inner = Scenario::from_toml_str_with_overrides(&text, &self.origin, &all)
             .map_err(errors::scenario)?;
-        warn_suspect_units(py, &inner, &self.origin)?;
+        warn_of_scenario(py, &inner, &self.origin)?;
         Ok(Self {
             inner,
             origin: self.origin.clone(),
@@ -179,10 +179,22 @@ impl PyScenario {
     }
 }
 
-/// A `UserWarning` per value of `s` that looks like a unit slip, as the command line warns.
-fn warn_suspect_units(py: Python<'_>, s: &Scenario, origin: &str) -> PyResult<()> {
+/// A `UserWarning` when `s` comes from a fit that did not reproduce its recording
+/// (`fit_reproduced = false`), and one per value of `s` that looks like a unit slip, as the
+/// command line warns.
+fn warn_of_scenario(py: Python<'_>, s: &Scenario, origin: &str) -> PyResult<()> {
+    let mut texts = Vec::new();
+    if s.fit_reproduced == Some(false) {
+        texts.push(format!(
+            "scenario {origin}: its parameters come from a fit that did not reproduce its \
+             recording (fit_reproduced = false); what is computed from them describes that \
+             failed fit, not the soil"
+        ));
+    }
     for hint in s.suspect_units() {
-        let text = format!("scenario {origin}: {hint}; it is used as given");
+        texts.push(format!("scenario {origin}: {hint}; it is used as given"));
+    }
+    for text in texts {
         // A message with an interior NUL cannot be a C string; the scenario's own keys and
         // numbers never hold one, an origin path might.
         let text = CString::new(text.replace('\0', "?")).unwrap_or_default();

@@ -89,6 +89,23 @@ def test_a_likely_unit_slip_warns_and_is_used_as_given():
         assert compactor.Scenario("frame2").suspect_units == []
 
 
+def test_a_scenario_from_a_failed_fit_warns(tmp_path):
+    import pathlib
+
+    text = (pathlib.Path(__file__).parents[3] / "scenarios" / "frame1.toml").read_text()
+    failed = tmp_path / "fitted.toml"
+    failed.write_text("fit_reproduced = false\n" + text)
+    with pytest.warns(UserWarning, match=r"fitted\.toml: its parameters come from a fit that did not reproduce"):
+        compactor.Scenario(failed)
+    good = tmp_path / "good.toml"
+    good.write_text("fit_reproduced = true\n" + text)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        compactor.Scenario(good)
+
+
 def test_a_map_axis_value_that_looks_like_a_unit_slip_warns_before_any_cell():
     import warnings
 
