@@ -2,6 +2,7 @@
 //! figures they report, the fitted scenario that `--scenario` reads back, and the errors.
 
 use std::path::{Path, PathBuf};
+use std::process::Output;
 
 use crate::common::{compactor, text};
 
@@ -25,6 +26,25 @@ fn recording(dir: &Path) -> (PathBuf, PathBuf) {
     (rec, dir.join("f3.toml"))
 }
 
+/// `compactor CMD REC --layout LAYOUT --window 2.0..2.3 --scenario frame3 --out OUT EXTRA...`,
+/// the window of the frame-3 recording every test here reads.
+fn on_window(cmd: &str, (rec, layout): (&str, &str), out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        cmd,
+        rec,
+        "--layout",
+        layout,
+        "--window",
+        "2.0..2.3",
+        "--scenario",
+        "frame3",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    compactor(&args)
+}
+
 fn json(path: &Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
 }
@@ -38,18 +58,7 @@ fn compare_and_fit_on_a_synthetic_recording() {
 
     // The model that made the recording agrees with it.
     let out = dir.join("cmp");
-    let o = compactor(&[
-        "compare",
-        rec,
-        "--layout",
-        layout,
-        "--window",
-        "2.0..2.3",
-        "--scenario",
-        "frame3",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = on_window("compare", (rec, layout), &out, &[]);
     let t = text(&o);
     assert!(o.status.success(), "{t}");
     assert!(t.contains("-> equal"), "{t}");
@@ -80,20 +89,12 @@ fn compare_and_fit_on_a_synthetic_recording() {
     assert!(csv.lines().count() > 900, "0.3 s at 3200 Hz");
 
     // A soil five times stiffer does not: the figures say so.
-    let o = compactor(&[
+    let o = on_window(
         "compare",
-        rec,
-        "--layout",
-        layout,
-        "--window",
-        "2.0..2.3",
-        "--scenario",
-        "frame3",
-        "--set",
-        "k_e=2e8",
-        "--out",
-        dir.join("cmp2").to_str().unwrap(),
-    ]);
+        (rec, layout),
+        &dir.join("cmp2"),
+        &["--set", "k_e=2e8"],
+    );
     let t = text(&o);
     assert!(o.status.success(), "{t}");
     let j = json(&dir.join("cmp2/compare.json"));
@@ -232,20 +233,7 @@ fn a_frequency_or_load_the_recording_replaces_is_refused_or_named() {
     let (rec, layout) = (rec.to_str().unwrap(), layout.to_str().unwrap());
     let run = |cmd: &str, out: &str, extra: &[&str]| {
         let out = dir.join(out);
-        let mut args = vec![
-            cmd,
-            rec,
-            "--layout",
-            layout,
-            "--window",
-            "2.0..2.3",
-            "--scenario",
-            "frame3",
-            "--out",
-            out.to_str().unwrap(),
-        ];
-        args.extend_from_slice(extra);
-        let o = compactor(&args);
+        let o = on_window(cmd, (rec, layout), &out, extra);
         (o.status.code(), text(&o), out)
     };
 
