@@ -13,7 +13,6 @@ use std::path::PathBuf;
 use anyhow::{bail, Context as _};
 use clap::Args;
 use compactor_core::compare::{compare, model_params, CompareOptions, Comparison, FieldWindow};
-use compactor_core::scenario::resolve_key;
 use compactor_core::{ModelParams, Scenario, GRAVITY_M_S2};
 use serde::Serialize;
 
@@ -22,7 +21,7 @@ use crate::numfmt::num;
 use crate::output::OutputSet;
 use crate::plot::{Figure, Format, LinePlot, Panel, Series, PALETTE};
 use crate::recording_arg::{Measured, MeasuredArgs};
-use crate::scenario_arg::{Overrides, ScenarioArgs};
+use crate::scenario_arg::{override_setting, Overrides, ScenarioArgs};
 
 /// Examples shown under `compactor compare --help`.
 pub const AFTER_HELP: &str = "\
@@ -78,14 +77,7 @@ fn given_override(o: &Overrides, flag: (&str, Option<f64>, &str), key: &str) -> 
     if let (name, Some(v), unit) = flag {
         return Some(format!("{name} {} {unit}", num(v)));
     }
-    o.set
-        .iter()
-        .rev()
-        .find(|kv| {
-            kv.split_once('=')
-                .is_some_and(|(k, _)| resolve_key(k.trim()) == key)
-        })
-        .map(|kv| format!("--set {kv}"))
+    override_setting(&o.set, key).map(|kv| format!("--set {kv}"))
 }
 
 /// The inputs the user gave that the recording's measured ones replace: refuses a frequency
