@@ -154,20 +154,53 @@ pub fn announce(
     replaced: &[&str],
 ) {
     ctx.info(scenario_line(spec, &s.name));
-    if let Some(w) = failed_fit_warning(spec_or_default(spec), s) {
+    let warnings = Warnings {
+        spec: spec_or_default(spec),
+        overrides,
+        replaced,
+        name_scenario: false,
+        goes_on: "the run goes on with the value as given",
+    };
+    for w in warnings.of(s) {
         ctx.warn(w);
     }
-    for hint in s.suspect_units() {
-        if replaced.contains(&hint.field.as_str()) {
-            continue;
+}
+
+/// How [`Warnings::of`] words the warnings of a scenario loaded from `spec` with `overrides`.
+pub struct Warnings<'a> {
+    /// What `--scenario` said (or the default).
+    pub spec: &'a str,
+    /// The overrides applied (`key=value`).
+    pub overrides: &'a [String],
+    /// Keys the command sets itself, not warned of.
+    pub replaced: &'a [&'a str],
+    /// Name the scenario beside an override (`scenario frame1, the override m_e=20000`), for a
+    /// listing of several scenarios.
+    pub name_scenario: bool,
+    /// What the command does with a suspect value, ending each hint.
+    pub goes_on: &'a str,
+}
+
+impl Warnings<'_> {
+    /// The warnings of `s`: a failed fit ([`failed_fit_warning`]), then each value that looks
+    /// like a unit slip ([`Scenario::suspect_units`]) but those in `replaced`, naming where it
+    /// came from: the last override that set its key ([`override_setting`]), or `--scenario`.
+    pub fn of(&self, s: &Scenario) -> Vec<String> {
+        let mut out: Vec<String> = failed_fit_warning(self.spec, s).into_iter().collect();
+        for hint in s.suspect_units() {
+            if self.replaced.contains(&hint.field.as_str()) {
+                continue;
+            }
+            let from = match override_setting(self.overrides, &hint.field) {
+                Some(kv) if self.name_scenario => {
+                    format!("scenario {}, the override {kv}", self.spec)
+                }
+                Some(kv) => format!("the override {kv}"),
+                None => format!("--scenario {}", self.spec),
+            };
+            out.push(format!("{from}: {hint}; {}", self.goes_on));
         }
-        let from = match override_setting(overrides, &hint.field) {
-            Some(kv) => format!("the override {kv}"),
-            None => format!("--scenario {}", spec_or_default(spec)),
-        };
-        ctx.warn(format!(
-            "{from}: {hint}; the run goes on with the value as given"
-        ));
+        out
     }
 }
 

@@ -8,9 +8,7 @@ use compactor_core::Scenario;
 
 use crate::app::Context;
 use crate::numfmt::num;
-use crate::scenario_arg::{
-    bundled_names, failed_fit_warning, load_scenario, override_setting, Overrides,
-};
+use crate::scenario_arg::{bundled_names, load_scenario, Overrides, Warnings};
 
 /// Examples shown under `compactor scenarios --help`.
 pub const AFTER_HELP: &str = "\
@@ -42,22 +40,19 @@ pub struct ScenariosArgs {
 pub fn run(args: &ScenariosArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let scenarios = selected(args, ctx)?;
     let verbose = args.verbose || args.scenario.is_some() || !args.overrides.is_empty();
-    if let (Some(spec), [(_, s)]) = (&args.scenario, scenarios.as_slice()) {
-        if let Some(w) = failed_fit_warning(spec, s) {
-            ctx.warn(w);
-        }
-    }
     let overrides = args.overrides.to_strings();
     for (spec, s) in &scenarios {
-        // Named as the other commands name it: the override that set it, or the file given.
-        for hint in s.suspect_units() {
-            let from = match override_setting(&overrides, &hint.field) {
-                Some(kv) => format!("scenario {spec}, the override {kv}"),
-                None => format!("--scenario {spec}"),
-            };
-            ctx.warn(format!(
-                "{from}: {hint}; a command would run with the value as given"
-            ));
+        // Worded as the other commands word them, with the scenario named beside an override
+        // (a listing shows several); a bundled scenario never comes from a failed fit.
+        let warnings = Warnings {
+            spec,
+            overrides: &overrides,
+            replaced: &[],
+            name_scenario: true,
+            goes_on: "a command would run with the value as given",
+        };
+        for w in warnings.of(s) {
+            ctx.warn(w);
         }
     }
     let scenarios: Vec<Scenario> = scenarios.into_iter().map(|(_, s)| s).collect();
