@@ -29,7 +29,12 @@
 //! events, no dense output. A fixed step lets the compiler compute every step-size product of
 //! the tableau (`A_ij h`, `C_i h`, the small-angle series of the stage forces) once, outside the
 //! loop; no loop over steps of varying size can, so the replay is the bare loop "for the same
-//! steps" in the literal sense, and the fixed-step loop a floor below it. The set-up also prints the
+//! steps" in the literal sense, and the fixed-step loop a floor below it.
+//! `period/bare_dopri5_replay_pi/<case>` is the replay with the PI factor computed at every
+//! attempt (one `ln`, one `exp`, not fed back, as `bare_dopri5_pi`): the work of a bare adaptive
+//! Dormand–Prince 5(4) loop, whose embedded error estimate exists to set the next step, for
+//! exactly the simulation's steps; what the simulation adds to it is dense output, event
+//! location, the hybrid phases and the period clock. The set-up also prints the
 //! ratios from interleaved rounds (the fastest of 40 each), which a machine shared with other
 //! work disturbs far less than the separate criterion figures. Only `cargo bench -p
 //! compactor-benches --bench simulate -- period` runs that group (`-- period/none` only its
@@ -265,7 +270,7 @@ impl Observer for StepSizes {
 /// `n` attempts of the bare Dormand–Prince loop (shared exciter force) from `(t, y)` with FSAL
 /// derivative `f`, with the step sizes `hs_s` in order and cycled, every attempt taken (no
 /// control, no events, no dense output); returns the sum of the error norms.
-fn replay_loop(
+fn replay_loop<const CONTROLLER: bool>(
     sys: &PlateModel,
     (t, y, f): (&mut f64, &mut State, &mut State),
     hs_s: &[f64],
@@ -274,8 +279,13 @@ fn replay_loop(
     let atol: State = sys.scale().map(|s| 1e-8 * s);
     let (mut y_new, mut f_new) = ([0.0; STATE_LEN], [0.0; STATE_LEN]);
     let mut err_sum = 0.0;
+    let mut ln_err_old = (1e-4f64).ln();
     for &h in hs_s.iter().cycle().take(n) {
-        err_sum += bare_attempt::<true>(sys, (*t, y, f), h, &atol, &mut y_new, &mut f_new);
+        let err = bare_attempt::<true>(sys, (*t, y, f), h, &atol, &mut y_new, &mut f_new);
+        err_sum += err;
+        if CONTROLLER {
+            err_sum += pi_factor(err, &mut ln_err_old);
+        }
         *t += h;
         *y = y_new;
         *f = f_new;
@@ -344,7 +354,8 @@ fn period(c: &mut Criterion) {
             }
         };
         let (mut tr, mut yr, mut fr) = (0.0, y0, f);
-        let mut best = [f64::INFINITY; 7];
+        let (mut tq, mut yq, mut fq) = (0.0, y0, f);
+        let mut best = [f64::INFINITY; 8];
         for _ in 0..40 {
             let start = std::time::Instant::now();
             sim.run_periods(50, &mut ()).expect("run");
@@ -364,7 +375,11 @@ fn period(c: &mut Criterion) {
             });
             fastest_per_period(&mut best[6], || {
                 restart_fixed(&mut tr, &mut yr, &mut fr);
-                replay_loop(&model, (&mut tr, &mut yr, &mut fr), &hs_s, n)
+                replay_loop::<false>(&model, (&mut tr, &mut yr, &mut fr), &hs_s, n)
+            });
+            fastest_per_period(&mut best[7], || {
+                restart_fixed(&mut tq, &mut yq, &mut fq);
+                replay_loop::<true>(&model, (&mut tq, &mut yq, &mut fq), &hs_s, n)
             });
         }
         eprintln!(
@@ -372,7 +387,8 @@ fn period(c: &mut Criterion) {
              bare loop {:.2} (ratio {:.2}), bare loop with the PI controller {:.2} (ratio {:.2}), \
              bare adaptive loop {:.2} (ratio {:.2}); the fixed-step loop with the simulation's \
              shared exciter force at the stages {:.2} (ratio {:.2}), the adaptive loop with it {:.2} \
-             (ratio {:.2}); the bare loop with the simulation's own steps (replay) {:.2} (ratio {:.2})",
+             (ratio {:.2}); the bare loop with the simulation's own steps (replay) {:.2} (ratio {:.2}), \
+             the replay with the PI controller {:.2} (ratio {:.2})",
             best[0] * 1e6,
             best[1] * 1e6,
             best[0] / best[1],
@@ -385,7 +401,9 @@ fn period(c: &mut Criterion) {
             best[5] * 1e6,
             best[0] / best[5],
             best[6] * 1e6,
-            best[0] / best[6]
+            best[0] / best[6],
+            best[7] * 1e6,
+            best[0] / best[7]
         );
         // Criterion runs a million periods or more: each side starts again now and then, so
         // that the clock stays where a map's cells run (below 2,000 periods; an hour of
@@ -418,17 +436,22 @@ fn period(c: &mut Criterion) {
         g.bench_function(format!("bare_dopri5_adaptive/{case}"), |b| {
             b.iter(|| black_box(adaptive.run::<false>(&model, restart, per_period)))
         });
-        g.bench_function(format!("bare_dopri5_replay/{case}"), |b| {
-            b.iter(|| {
-                restart_fixed(&mut tr, &mut yr, &mut fr);
-                black_box(replay_loop(
-                    &model,
-                    (&mut tr, &mut yr, &mut fr),
-                    &hs_s,
-                    per_period,
-                ))
-            })
-        });
+        for (name, controller) in [
+            ("bare_dopri5_replay", false),
+            ("bare_dopri5_replay_pi", true),
+        ] {
+            g.bench_function(format!("{name}/{case}"), |b| {
+                b.iter(|| {
+                    restart_fixed(&mut tr, &mut yr, &mut fr);
+                    let state = (&mut tr, &mut yr, &mut fr);
+                    black_box(if controller {
+                        replay_loop::<true>(&model, state, &hs_s, per_period)
+                    } else {
+                        replay_loop::<false>(&model, state, &hs_s, per_period)
+                    })
+                })
+            });
+        }
     }
     g.finish();
 }
