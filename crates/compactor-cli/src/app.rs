@@ -138,13 +138,14 @@ pub fn finish(result: anyhow::Result<()>, warnings: usize, err: &mut dyn Write) 
 }
 
 /// The error and its causes joined by `: ` (as `{:#}` does), but without a cause whose text
-/// the message so far already ends with: a library error whose `Display` includes its
-/// `source` would otherwise be printed twice (`X = 0: expected > 0: X = 0: expected > 0`).
+/// the message so far already contains: a library error whose `Display` includes its
+/// `source` would otherwise be printed twice (`X = 0: expected > 0: X = 0: expected > 0`, or
+/// `X = 0: expected > 0 (the override ...): X = 0: ...`).
 pub fn describe_error(e: &anyhow::Error) -> String {
     let mut text = String::new();
     for cause in e.chain() {
         let part = cause.to_string();
-        if text.ends_with(&part) {
+        if text.contains(&part) {
             continue;
         }
         if !text.is_empty() {

@@ -31,7 +31,7 @@ use anyhow::{bail, Context as _};
 use clap::Args;
 use compactor_core::scenario::resolve_key;
 use compactor_core::scenario::{bundled_text, BUNDLED};
-use compactor_core::{Scenario, ScenarioError};
+use compactor_core::Scenario;
 
 use crate::app::Context;
 
@@ -249,8 +249,7 @@ pub fn load_scenario(spec: &str, overrides: &Overrides) -> anyhow::Result<Scenar
     }
     if let Some(text) = bundled_text(spec) {
         return Scenario::from_toml_str_with_overrides(text, spec, &list)
-            .map_err(scenario_error)
-            .with_context(|| format!("--scenario {spec}"));
+            .map_err(|e| scenario_error(e, spec));
     }
     if Path::new(spec).is_file() {
         return load_file(Path::new(spec), &list);
@@ -278,25 +277,20 @@ fn load_file(path: &Path, overrides: &[String]) -> anyhow::Result<Scenario> {
     })?;
     let origin = path.display().to_string();
     Scenario::from_toml_str_with_overrides(&text, &origin, overrides)
-        .map_err(scenario_error)
-        .with_context(|| format!("--scenario {origin}"))
+        .map_err(|e| scenario_error(e, &origin))
 }
 
-/// A scenario error for the command line, in the scenario file's own keys.
-///
-/// The core validates the converted parameters, so an angle given as `exciter.phase_deg` in
-/// the file is checked, and named, as `exciter.phase_rad`; here the message is put back into
-/// the key and unit the user wrote. (The core's `ScenarioError::Invalid` also prints its source
-/// in its own message; [`crate::app::describe_error`] prints such a cause once.)
-pub fn scenario_error(e: ScenarioError) -> anyhow::Error {
-    match e {
-        ScenarioError::Invalid { origin, source } if source.field == "exciter.phase_rad" => {
-            anyhow::anyhow!(
-                "{origin}: exciter.phase_deg = {}: expected a finite angle in degrees",
-                source.value.to_degrees()
-            )
-        }
-        e => anyhow::Error::new(e),
+/// A scenario error for the command line: as the core words it when it begins with the
+/// scenario's origin (the path, or the bundled name, then the line: `frame.toml:14: ...`, the
+/// form editors jump to), else after `--scenario ORIGIN` (an override's error names only the
+/// override).
+fn scenario_error(e: compactor_core::ScenarioError, origin: &str) -> anyhow::Error {
+    let named = e.to_string().starts_with(origin);
+    let e = anyhow::Error::new(e);
+    if named {
+        e
+    } else {
+        e.context(format!("--scenario {origin}"))
     }
 }
 
@@ -410,8 +404,12 @@ mod tests {
             "{e}"
         );
         a.overrides.set = vec!["exciter.freq_hz=0".into()];
-        let e = format!("{:#}", a.load().unwrap_err());
-        assert!(e.contains("--scenario frame1") && e.contains("> 0"), "{e}");
+        let e = crate::app::describe_error(&a.load().unwrap_err());
+        assert_eq!(
+            e,
+            "frame1: exciter.freq_hz = 0: expected a finite value > 0 (the override \
+             `exciter.freq_hz=0`)"
+        );
     }
 
     #[test]

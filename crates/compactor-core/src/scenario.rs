@@ -56,27 +56,40 @@ pub const ALIASES: &[(&str, &str)] = &[
 #[non_exhaustive]
 pub enum ScenarioError {
     /// Not valid TOML, an unknown key, a missing key or a value of the wrong type.
-    #[error("{origin}: {message}")]
+    #[error("{origin}{}: {message}", at_line(.line))]
+    #[non_exhaustive]
     Parse {
         /// Where the text came from (a file path or the name given).
         origin: String,
+        /// The line of the key in that text (1-based), when the key is there and its value
+        /// is not an override's; TOML syntax errors name their line in `message`.
+        line: Option<usize>,
         /// What is wrong.
         message: String,
     },
     /// A value out of range.
-    #[error("{origin}: {source}")]
+    #[error("{origin}{}: {source}{}", at_line(.line), by_override(.set_by))]
+    #[non_exhaustive]
     Invalid {
         /// Where the text came from (a file path or the name given).
         origin: String,
+        /// The line of the value's key in that text (1-based), when it is there and its value
+        /// is not an override's or derived (a cone soil's `k_e` and `c_e`).
+        line: Option<usize>,
+        /// The override (`KEY=VALUE`, as given) that set the value, if one did.
+        set_by: Option<String>,
         #[source]
         /// The parameter check that failed.
         source: ParamError,
     },
     /// The soil section is missing or gives both a direct and a cone soil.
-    #[error("{origin}: [soil]: {message}")]
+    #[error("{origin}{}: [soil]: {message}", at_line(.line))]
+    #[non_exhaustive]
     Soil {
         /// Where the text came from (a file path or the name given).
         origin: String,
+        /// The line of the `[soil]` table in that text (1-based), when it has one.
+        line: Option<usize>,
         /// What is wrong.
         message: String,
     },
@@ -178,6 +191,7 @@ impl Scenario {
     ) -> Result<Self, ScenarioError> {
         let parse = |message: String| ScenarioError::Parse {
             origin: origin.to_string(),
+            line: None,
             message,
         };
         let mut table: toml::Table = text
@@ -208,16 +222,19 @@ impl Scenario {
                 if path.is_empty() || path == "." {
                     return parse(message.to_string());
                 }
-                let from = set_by
-                    .iter()
-                    .rev()
-                    .find(|(key, _)| *key == path)
+                let by = set_by.iter().rev().find(|(key, _)| *key == path);
+                let from = by
                     .map(|(_, text)| format!(" (the override `{text}`)"))
                     .unwrap_or_default();
-                parse(format!("{path}: {message}{from}"))
+                ScenarioError::Parse {
+                    origin: origin.to_string(),
+                    line: by.map_or_else(|| line_of(text, &path), |_| None),
+                    message: format!("{path}: {message}{from}"),
+                }
             },
         )?;
         wire.into_scenario(origin, soil_overridden)
+            .map_err(|e| e.located(text, &set_by))
     }
 
     /// The values that look like a unit slip ([`ModelParams::suspect_units`]), but for a cone
@@ -258,6 +275,65 @@ impl Scenario {
         })?;
         Self::from_toml_str_with_overrides(text, name, overrides)
     }
+}
+
+impl ScenarioError {
+    /// The error with the line of the key it names in `text` filled in, or the override
+    /// that gave the value: `set_by` pairs each override (as given) with its full dotted key.
+    fn located(mut self, text: &str, set_by: &[(String, &String)]) -> Self {
+        match &mut self {
+            ScenarioError::Invalid {
+                line,
+                set_by: by,
+                source,
+                ..
+            } => match set_by.iter().rev().find(|(key, _)| *key == source.field) {
+                Some((_, text)) => *by = Some(text.to_string()),
+                None => *line = line_of(text, &source.field),
+            },
+            ScenarioError::Soil { line, .. } => *line = line_of(text, "soil"),
+            _ => {}
+        }
+        self
+    }
+}
+
+/// ` (the override `KEY=VALUE`)` after an error whose value an override gave.
+fn by_override(set_by: &Option<String>) -> String {
+    set_by
+        .as_ref()
+        .map(|text| format!(" (the override `{text}`)"))
+        .unwrap_or_default()
+}
+
+/// `:N` after a scenario's origin for line `N`; nothing without a line.
+fn at_line(line: &Option<usize>) -> String {
+    line.map(|n| format!(":{n}")).unwrap_or_default()
+}
+
+/// The line (1-based) where TOML `text` writes the dotted `key`: the line of its key, for a
+/// table the line of its header (or of the first key that opens it, as `soil.k = 1` does).
+/// `None` when the text does not write that key or is not TOML.
+///
+/// ```
+/// use compactor_core::scenario::{bundled_text, line_of};
+/// let text = "name = \"x\"\n\n[machine]\nplate_mass_kg = 295\n";
+/// assert_eq!(line_of(text, "machine"), Some(3));
+/// assert_eq!(line_of(text, "machine.plate_mass_kg"), Some(4));
+/// assert_eq!(line_of(text, "machine.frame_mass_kg"), None);
+/// assert_eq!(line_of("soil.k = 1", "soil.k"), Some(1));
+/// ```
+pub fn line_of(text: &str, key: &str) -> Option<usize> {
+    let doc = toml_edit::ImDocument::parse(text).ok()?;
+    let mut item = doc.as_item();
+    let mut span = None;
+    for part in key.split('.') {
+        let (k, next) = item.as_table_like()?.get_key_value(part)?;
+        span = k.span().or_else(|| next.span());
+        item = next;
+    }
+    let start = span?.start;
+    Some(text.get(..start)?.matches('\n').count() + 1)
 }
 
 /// The TOML text of a bundled scenario.
@@ -443,10 +519,13 @@ impl Wire {
     fn into_scenario(self, origin: &str, soil_overridden: bool) -> Result<Scenario, ScenarioError> {
         let soil_err = |message: &str| ScenarioError::Soil {
             origin: origin.to_string(),
+            line: None,
             message: message.to_string(),
         };
         let invalid = |source: ParamError| ScenarioError::Invalid {
             origin: origin.to_string(),
+            line: None,
+            set_by: None,
             source,
         };
         let ws = self.soil.ok_or_else(|| {
@@ -558,18 +637,71 @@ plastic_stiffness_n_per_m = 2e8
             .to_string()
     }
 
+    /// The 1-based line of the first line of `text` that starts with `start`, counted here
+    /// by hand (not by the TOML parser the code uses).
+    fn line_starting(text: &str, start: &str) -> usize {
+        1 + text
+            .lines()
+            .position(|l| l.trim_start().starts_with(start))
+            .unwrap()
+    }
+
     #[test]
-    fn a_wrong_type_or_a_missing_key_names_its_place() {
-        let e = err_of(&GOOD.replace("frame_mass_kg = 385", "frame_mass_kg = \"385\""));
+    fn a_wrong_type_or_a_missing_key_names_its_place_and_line() {
+        let text = GOOD.replace("frame_mass_kg = 385", "frame_mass_kg = \"385\"");
+        let e = err_of(&text);
+        let at = format!("my.toml:{}: ", line_starting(&text, "frame_mass_kg"));
         assert!(
-            e.starts_with("my.toml: machine.frame_mass_kg: invalid type: string \"385\"")
-                && e.contains("expected f64"),
+            e.starts_with(&format!(
+                "{at}machine.frame_mass_kg: invalid type: string \"385\""
+            )) && e.contains("expected f64"),
             "{e}"
         );
-        let e = err_of(&GOOD.replace("eccentricity_m = 0.032\n", ""));
-        assert!(e.contains("machine: missing field `eccentricity_m`"), "{e}");
-        let e = err_of(&GOOD.replace("[exciter]", "[load]\nmode = \"Mass\"\n[exciter]"));
-        assert!(e.contains("load.mode: unknown variant `Mass`"), "{e}");
+        // A missing key: the line of its table's header.
+        let text = GOOD.replace("eccentricity_m = 0.032\n", "");
+        let at = format!("my.toml:{}: ", line_starting(&text, "[machine]"));
+        assert!(err_of(&text).starts_with(&format!("{at}machine: missing field `eccentricity_m`")));
+        let text = GOOD.replace("[exciter]", "[load]\nmode = \"Mass\"\n[exciter]");
+        let e = err_of(&text);
+        let at = format!("my.toml:{}: ", line_starting(&text, "mode = \"Mass\""));
+        assert!(
+            e.starts_with(&format!("{at}load.mode: unknown variant `Mass`")),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_value_out_of_range_names_its_line_or_the_override_that_gave_it() {
+        let text = GOOD.replace("plate_mass_kg = 295", "plate_mass_kg = -295");
+        let e = err_of(&text);
+        let line = line_starting(&text, "plate_mass_kg");
+        assert_eq!(
+            e,
+            format!("my.toml:{line}: machine.plate_mass_kg = -295: expected a finite value > 0")
+        );
+        // The same value from an override: no line of the file (its value is not the one).
+        assert_eq!(
+            override_err(&["m_b=-295"]),
+            "my.toml: machine.plate_mass_kg = -295: expected a finite value > 0 (the override \
+             `m_b=-295`)"
+        );
+        // A key the file does not write (a dotted key at the top level is found too).
+        let text = GOOD.replace("name = \"t\"\n", "name = \"t\"\nload.added_mass_kg = -1\n");
+        match Scenario::from_toml_str(&text, "my.toml") {
+            Err(ScenarioError::Invalid { line, source, .. }) => {
+                assert_eq!(source.field, "load.added_mass_kg");
+                assert_eq!(line, Some(line_starting(&text, "load.added_mass_kg")));
+            }
+            other => panic!("{other:?}"),
+        }
+        // The soil table's line for a soil that is not complete.
+        let text = GOOD.replace("plastic_stiffness_n_per_m = 2e8\n", "");
+        match Scenario::from_toml_str(&text, "s") {
+            Err(ScenarioError::Soil { line, .. }) => {
+                assert_eq!(line, Some(line_starting(&text, "[soil]")))
+            }
+            other => panic!("{other:?}"),
+        }
     }
 
     #[test]

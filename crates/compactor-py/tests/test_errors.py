@@ -1,6 +1,7 @@
 """Bad input to every entry point: a Python exception carrying the library's message (file,
 key, line and the expected value), never a crash of the interpreter."""
 
+import pathlib
 import sys
 
 import pytest
@@ -68,6 +69,14 @@ def test_scenario_errors_name_the_name_the_key_and_the_file(tmp_path):
     broken.write_text('name = "mine"\n[machine\nframe_mass_kg = 1\n')
     with pytest.raises(compactor.ScenarioError, match=r"mine\.toml: .*line 2"):
         compactor.Scenario(broken)
+    # A value out of range in a file: named by file, line and key.
+    frame3 = (pathlib.Path(__file__).parents[3] / "scenarios" / "frame3.toml").read_text()
+    lines = frame3.replace("plate_mass_kg = 295.0", "plate_mass_kg = -295.0").splitlines()
+    line = 1 + next(i for i, l in enumerate(lines) if l.startswith("plate_mass_kg"))
+    out_of_range = tmp_path / "plate.toml"
+    out_of_range.write_text("\n".join(lines) + "\n")
+    with pytest.raises(compactor.ScenarioError, match=rf"plate\.toml:{line}: machine\.plate_mass_kg = -295: expected a finite value > 0"):
+        compactor.Scenario(out_of_range)
     with pytest.raises(compactor.ScenarioError, match=r"nope\.toml: cannot read the scenario file"):
         compactor.Scenario(tmp_path / "nope.toml")
     with pytest.raises(TypeError, match=r"overrides\[\"m_a\"\]: expected a float, int, bool or str"):

@@ -182,6 +182,26 @@ fn users_own_file_is_read_and_a_bad_one_is_named() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("plate.toml"), "{}", stderr(&o));
 
+    // A value out of range: `FILE:LINE: key = value: expected ...`, the form an editor jumps
+    // to, the file named once.
+    let bad = compactor_core::scenario::bundled_text("frame3")
+        .unwrap()
+        .replace("plate_mass_kg = 295.0", "plate_mass_kg = -295.0");
+    let line = 1 + bad
+        .lines()
+        .position(|l| l.starts_with("plate_mass_kg"))
+        .unwrap();
+    std::fs::write(&path, bad).unwrap();
+    let o = compactor(&["scenarios", "--scenario", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(
+        stderr(&o),
+        format!(
+            "error: {}:{line}: machine.plate_mass_kg = -295: expected a finite value > 0\n",
+            path.display()
+        )
+    );
+
     let missing = dir.join("missing.toml");
     let o = compactor(&["scenarios", "--scenario", missing.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
