@@ -1,19 +1,23 @@
 //! Field recordings: `read_recording`, `forces`, and the model against a measured window,
 //! `compare` and `fit` (field-io reads and reconstructs, compactor-core compares and fits).
 
+use std::ffi::CString;
 use std::path::PathBuf;
 
-use compactor_core::compare::{compare as compare_window, CompareOptions, FieldWindow};
+use compactor_core::compare::{
+    compare as compare_window, model_params, CompareOptions, FieldWindow,
+};
 use compactor_core::fit::{fit as fit_window, FitOptions, FitParam};
-use compactor_core::Scenario;
+use compactor_core::scenario::resolve_key;
+use compactor_core::{ModelParams, Scenario};
 use field_io::{ForceOptions, Forces, Layout, PulseEventKind, ReadOptions, Recording, Rotation};
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::exceptions::{PyTypeError, PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::convert::{self, lists_to_arrays, to_python};
 use crate::errors::{self, without_gil, RecordingError};
-use crate::scenario::{scenario_arg, PyScenario};
+use crate::scenario::{scenario_arg_with_overrides, PyScenario};
 
 /// A field recording on one uniform time axis, in SI units (``read_recording`` makes one).
 #[pyclass(name = "Recording", module = "compactor", frozen)]
@@ -298,6 +302,43 @@ fn comparison_dict<'py>(
     Ok(d)
 }
 
+/// A `UserWarning` per override of the scenario that `command` replaces with the window's
+/// value, as `compactor compare` and `fit` warn: the exciter frequency always (the CLI refuses
+/// its `--freq`; a `Scenario` made with one may serve other calls too), the load unless
+/// `scenario_load`.
+fn warn_replaced(
+    py: Python<'_>,
+    command: &str,
+    overrides: &[String],
+    params: &ModelParams,
+    w: &FieldWindow,
+    opts: &CompareOptions,
+) -> PyResult<()> {
+    let used = model_params(params, w, opts);
+    for text in overrides {
+        let Some((key, _)) = text.split_once('=') else {
+            continue;
+        };
+        let message = match resolve_key(key.trim()) {
+            "exciter.freq_hz" if opts.measured_freq => format!(
+                "{command}: the scenario's override `{text}` is not used: the model runs at the \
+                 recording's exciter frequency, here {} Hz (the mean over the window)",
+                (used.exciter.freq_hz * 100.0).round() / 100.0
+            ),
+            "load.added_mass_kg" if opts.measured_load && w.hold_down_n.is_some() => format!(
+                "{command}: the scenario's override `{text}` is not used: the load is the \
+                 recording's, m_a = {} kg; pass scenario_load=True to simulate with the value \
+                 given",
+                (used.load.added_mass_kg * 10.0).round() / 10.0
+            ),
+            _ => continue,
+        };
+        let message = CString::new(message).unwrap_or_default();
+        PyErr::warn(py, &py.get_type::<PyUserWarning>(), &message, 1)?;
+    }
+    Ok(())
+}
+
 /// Runs the model with a window's measured exciter frequency and hold-down load to its steady
 /// state, aligns it to the measured exciter angle and says how well the soil forces agree
 /// (docs/compare-fit.md), as ``compactor compare``.
@@ -306,7 +347,9 @@ fn comparison_dict<'py>(
 /// 1 s either side are read, as the CLI does). ``window=(from_s, to_s)``: 10 or more exciter
 /// periods. ``scenario``: the model (a ``Scenario``, bundled name or path; default
 /// ``"frame1"``). ``offset_deg`` overrides the ring offset; ``scenario_load=True`` simulates
-/// the scenario's ``m_a`` instead of the measured load.
+/// the scenario's ``m_a`` instead of the measured load. A ``Scenario`` made with an override
+/// of the frequency (always replaced by the measured one), or of ``m_a`` when the measured load
+/// replaces it, gives a ``UserWarning`` naming the override and the value used.
 ///
 /// Returns a dict: ``params`` (simulated), ``sim`` (figures as ``classify`` gives them),
 /// ``field`` (the measured mode, period, touchdowns), ``modes_equal``, ``aligned``
@@ -325,12 +368,13 @@ pub fn compare<'py>(
     offset_deg: Option<f64>,
     scenario_load: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let s = scenario_arg(scenario)?;
+    let (s, overrides) = scenario_arg_with_overrides(scenario)?;
     let w = measured_window(py, recording, layout, window, offset_deg)?;
     let opts = CompareOptions {
         measured_load: !scenario_load,
         ..CompareOptions::default()
     };
+    warn_replaced(py, "compare", &overrides, &s.params, &w, &opts)?;
     let params = s.params;
     let (c, w) = without_gil(py, move || {
         let c = compare_window(&params, &w, &opts);
@@ -411,7 +455,7 @@ pub fn fit<'py>(
             "reproduced_rms = {reproduced_rms}: expected a share between 0 and 1, e.g. 0.1"
         )));
     }
-    let s = scenario_arg(scenario)?;
+    let (s, overrides) = scenario_arg_with_overrides(scenario)?;
     let w = measured_window(py, recording, layout, window, offset_deg)?;
     let opts = FitOptions {
         params: fitted,
@@ -424,6 +468,7 @@ pub fn fit<'py>(
         },
         ..FitOptions::default()
     };
+    warn_replaced(py, "fit", &overrides, &s.params, &w, &opts.compare)?;
     let start = s.params;
     let (r, w) = without_gil(py, move || (fit_window(&start, &w, &opts), w))?;
     let r = r.map_err(|e| errors::simulation("fitting the model to the window", &e))?;

@@ -212,11 +212,22 @@ pub fn bundled_scenarios() -> Vec<&'static str> {
 /// The scenario a function argument names: a [`PyScenario`], a spec (`str`, `os.PathLike`), or
 /// `None` for the default (`frame1`).
 pub fn scenario_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Scenario> {
+    scenario_arg_with_overrides(obj).map(|(s, _)| s)
+}
+
+/// As [`scenario_arg`], with the overrides (`key=value`) a [`PyScenario`] was made with (none
+/// for a spec).
+pub fn scenario_arg_with_overrides(
+    obj: Option<&Bound<'_, PyAny>>,
+) -> PyResult<(Scenario, Vec<String>)> {
     match obj {
-        None => Ok(Scenario::bundled(DEFAULT_SCENARIO).map_err(errors::scenario)?),
+        None => Ok((
+            Scenario::bundled(DEFAULT_SCENARIO).map_err(errors::scenario)?,
+            Vec::new(),
+        )),
         Some(o) => match o.cast::<PyScenario>() {
-            Ok(s) => Ok(s.get().inner.clone()),
-            Err(_) => PyScenario::new(o.py(), Some(o), None).map(|s| s.inner),
+            Ok(s) => Ok((s.get().inner.clone(), s.get().overrides.clone())),
+            Err(_) => PyScenario::new(o.py(), Some(o), None).map(|s| (s.inner, Vec::new())),
         },
     }
 }

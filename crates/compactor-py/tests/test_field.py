@@ -2,6 +2,8 @@
 (the README's worked example) read, reconstructed, compared and fitted."""
 
 import math
+import re
+import warnings
 
 import numpy as np
 import pytest
@@ -87,3 +89,35 @@ def test_a_recording_object_serves_compare_too(synthetic):
     by_path = compactor.compare(rec_path, layout, window=(5.0, 5.3), scenario="frame1")
     assert c["agreement"] == by_path["agreement"]
     assert math.isfinite(c["agreement"]["correlation"]) and c["agreement"]["correlation"] > 0.9
+
+
+def test_compare_and_fit_warn_of_the_scenario_values_they_replace(synthetic):
+    """The CLI refuses `compare --freq` and warns of a replaced `--m-a`; a `Scenario` made with
+    such overrides says so too, rather than be run at other values without a word."""
+    rec_path, layout = synthetic
+    s = compactor.Scenario("frame1", {"k_e": 8.5e7, "m_a": 1500, "f": 35})
+    with pytest.warns(UserWarning) as caught:
+        c = compactor.compare(rec_path, layout, window=(5.0, 5.3), scenario=s)
+    texts = [str(w.message) for w in caught]
+    assert len(texts) == 2, texts
+    both = " ".join(texts)
+    assert re.search(r"compare: the scenario's override `f=35(\.0)?` is not used: .* 51(\.\d+)? Hz", both)
+    # The load cell's mean over the window: 250 kg and its noise.
+    m_a = re.search(r"override `m_a=1500(\.0)?` is not used: the load is the recording's, m_a = ([\d.]+) kg; pass scenario_load=True", both)
+    assert m_a and float(m_a.group(2)) == pytest.approx(c["params"]["load"]["added_mass_kg"], abs=0.05)
+    assert c["params"]["load"]["added_mass_kg"] == pytest.approx(250, rel=0.02)
+    assert c["params"]["exciter"]["freq_hz"] == pytest.approx(51, rel=1e-3)
+    # With the scenario's load asked for, only the frequency is replaced, and warned of.
+    with pytest.warns(UserWarning) as caught:
+        c = compactor.compare(rec_path, layout, window=(5.0, 5.3), scenario=s, scenario_load=True)
+    assert [str(w.message) for w in caught if "m_a" in str(w.message)] == []
+    assert c["params"]["load"]["added_mass_kg"] == 1500
+    # The same scenario without those overrides warns of nothing.
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        compactor.compare(rec_path, layout, window=(5.0, 5.3), scenario=compactor.Scenario("frame1", {"k_e": 8.5e7}))
+    with pytest.warns(UserWarning) as caught:
+        compactor.fit(rec_path, layout, window=(5.0, 5.4), scenario=s, starts=1)
+    texts = sorted(str(w.message) for w in caught)
+    assert len(texts) == 2 and texts[0].startswith("fit: the scenario's override `f=35")
+    assert texts[1].startswith("fit: the scenario's override `m_a=1500")

@@ -234,7 +234,8 @@ def compare(
 
     Returns ``params``, ``sim`` (figures as ``classify``), ``field``, ``modes_equal``,
     ``aligned`` (arrays), ``agreement`` and ``window`` (the measured arrays). Raises
-    ``RecordingError``, ``SimulationError``.
+    ``RecordingError``, ``SimulationError``. Warns (``UserWarning``) of a scenario override of
+    the frequency, or of ``m_a`` unless ``scenario_load``: the measured values replace them.
     """
 
 def fit(
