@@ -43,7 +43,7 @@
 use std::hint::black_box;
 
 use compactor_core::map::{Axis, AxisParam, MapSpec, StandardBuilder};
-use compactor_core::model::{PlateModel, State, STATE_LEN};
+use compactor_core::model::{Phase, PlateModel, State, STATE_LEN};
 use compactor_core::modes::ClassifyOptions;
 use compactor_core::ode::tableau::*;
 use compactor_core::ode::{Dopri5, System, Tolerances};
@@ -257,30 +257,33 @@ impl AdaptiveRun {
     }
 }
 
-/// The lengths of the accepted steps of a run, s, in order (steps that end in an event too).
+/// The accepted steps of a run in order (steps that end in an event too): each one's length, s,
+/// and the contact phase it was taken in.
 #[derive(Default)]
-struct StepSizes(Vec<f64>);
+struct StepSizes(Vec<(f64, Phase)>);
 
 impl Observer for StepSizes {
     fn on_step(&mut self, step: &StepView<'_>) {
-        self.0.push(step.t_end_s - step.t_start_s);
+        self.0.push((step.t_end_s - step.t_start_s, step.phase));
     }
 }
 
 /// `n` attempts of the bare Dormand–Prince loop (shared exciter force) from `(t, y)` with FSAL
-/// derivative `f`, with the step sizes `hs_s` in order and cycled, every attempt taken (no
+/// derivative `f`, with the steps `hs_s` in order and cycled, each in the simulation's phase
+/// (the right-hand side costs more in loading than in flight), every attempt taken (no
 /// control, no events, no dense output); returns the sum of the error norms.
 fn replay_loop<const CONTROLLER: bool>(
-    sys: &PlateModel,
+    sys: &mut PlateModel,
     (t, y, f): (&mut f64, &mut State, &mut State),
-    hs_s: &[f64],
+    hs_s: &[(f64, Phase)],
     n: usize,
 ) -> f64 {
     let atol: State = sys.scale().map(|s| 1e-8 * s);
     let (mut y_new, mut f_new) = ([0.0; STATE_LEN], [0.0; STATE_LEN]);
     let mut err_sum = 0.0;
     let mut ln_err_old = (1e-4f64).ln();
-    for &h in hs_s.iter().cycle().take(n) {
+    for &(h, phase) in hs_s.iter().cycle().take(n) {
+        sys.set_phase(phase);
         let err = bare_attempt::<true>(sys, (*t, y, f), h, &atol, &mut y_new, &mut f_new);
         err_sum += err;
         if CONTROLLER {
@@ -332,6 +335,8 @@ fn period(c: &mut Criterion) {
         // The ratio itself, robust to a shared machine: interleaved rounds of 50 periods each,
         // the fastest round of each side (other processes only ever add time).
         let model = PlateModel::new(&p);
+        // The replays' own model: they set its phase step by step.
+        let mut replayed = model.clone();
         let (y0, _) = model.equilibrium();
         let h = p.exciter.period_s() / per_period as f64;
         let (mut t, mut y, mut f) = (0.0, y0, [0.0; STATE_LEN]);
@@ -375,11 +380,11 @@ fn period(c: &mut Criterion) {
             });
             fastest_per_period(&mut best[6], || {
                 restart_fixed(&mut tr, &mut yr, &mut fr);
-                replay_loop::<false>(&model, (&mut tr, &mut yr, &mut fr), &hs_s, n)
+                replay_loop::<false>(&mut replayed, (&mut tr, &mut yr, &mut fr), &hs_s, n)
             });
             fastest_per_period(&mut best[7], || {
                 restart_fixed(&mut tq, &mut yq, &mut fq);
-                replay_loop::<true>(&model, (&mut tq, &mut yq, &mut fq), &hs_s, n)
+                replay_loop::<true>(&mut replayed, (&mut tq, &mut yq, &mut fq), &hs_s, n)
             });
         }
         eprintln!(
@@ -445,9 +450,9 @@ fn period(c: &mut Criterion) {
                     restart_fixed(&mut tr, &mut yr, &mut fr);
                     let state = (&mut tr, &mut yr, &mut fr);
                     black_box(if controller {
-                        replay_loop::<true>(&model, state, &hs_s, per_period)
+                        replay_loop::<true>(&mut replayed, state, &hs_s, per_period)
                     } else {
-                        replay_loop::<false>(&model, state, &hs_s, per_period)
+                        replay_loop::<false>(&mut replayed, state, &hs_s, per_period)
                     })
                 })
             });
