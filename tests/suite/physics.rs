@@ -120,6 +120,36 @@ fn continuous_contact_matches_closed_form_frequency_response() {
     }
 }
 
+/// A map cell's amplitudes are the orbit's: on linear continuous contact (as the test above,
+/// elastic soil, 3000 kg, 30 Hz) `plate_p2p_m` and `frame_p2p_m` are `2 |X1|` and `2 |X2|` of
+/// the closed-form response, to 1e-7 (the crests between the integrator's steps are located
+/// on the dense output; the step ends alone fell short by 2.1e-6 here at rtol 1e-10, by up to
+/// (π/n)²/2 of the amplitude with n steps per period, and differently for every step sequence).
+#[test]
+fn a_cells_amplitudes_are_the_closed_form_ones_on_linear_contact() {
+    use compactor_core::modes::{classify, ClassifyOptions, Mode};
+    let (k_e, c_e) = frame1_soil_springs();
+    for mode in [LoadMode::Mass, LoadMode::Force] {
+        let p = wbb_params(k_e, c_e, None, 3000.0, mode, 30.0);
+        let c = classify(&p, tol(1e-10), &ClassifyOptions::default());
+        assert_eq!(c.mode, Mode::ContinuousContact, "{mode:?}: {:?}", c.note);
+        let (x1, x2) = contact_response(&p);
+        for (name, got, cf) in [
+            ("plate", c.plate_p2p_m, 2.0 * x1.abs()),
+            ("frame", c.frame_p2p_m, 2.0 * x2.abs()),
+        ] {
+            let err = rel(got, cf);
+            eprintln!(
+                "{mode:?} {name} p2p: {got:.9e} m, closed form {cf:.9e} m, rel. error {err:.1e}"
+            );
+            assert!(
+                err < 1e-7,
+                "{mode:?} {name}: p2p {got} against {cf}: {err:e}"
+            );
+        }
+    }
+}
+
 /// Closed form of the free flight (no soil force) from a given state at t = 0: returns
 /// `(z1, z2, z1', z2')` at `t`.
 ///

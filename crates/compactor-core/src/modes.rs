@@ -318,10 +318,14 @@ pub struct Classification {
     /// Share of time in contact.
     #[serde(with = "crate::serde_float")]
     pub contact_fraction: f64,
-    /// Peak-to-peak of the plate relative to the plastic surface (`z1 - z_p`), m.
+    /// Peak-to-peak of the plate relative to the plastic surface (`z1 - z_p`), m. Of a periodic
+    /// orbit found by Newton (`stop` `orbit_converged`), the orbit's own, crests between the
+    /// integrator's steps located on its dense output; otherwise over the last stretch run, at
+    /// the steps' ends and events (short by up to 2e-3 of the amplitude at 50 steps per period).
     #[serde(with = "crate::serde_float")]
     pub plate_p2p_m: f64,
-    /// Peak-to-peak of the frame relative to the plastic surface (`z2 - z_p`), m.
+    /// Peak-to-peak of the frame relative to the plastic surface (`z2 - z_p`), m, found as
+    /// `plate_p2p_m` is.
     #[serde(with = "crate::serde_float")]
     pub frame_p2p_m: f64,
     /// Plastic settlement rate, m/s.
@@ -534,6 +538,106 @@ impl Observer for Ranges {
     fn on_event(&mut self, _e: &EventRecord, b: &PlateState, a: &PlateState) {
         self.add(b);
         self.add(a);
+    }
+}
+
+/// The cycle ranges of the plate's and the frame's position relative to the settlement
+/// (`z1 - z_p`, `z2 - z_p`: the figures `plate_p2p_m` and `frame_p2p_m`) over a stretch of a
+/// run, with the extremes between the steps' ends: where the dense output's rate changes sign
+/// inside a step (the interpolant is C¹), the extremum is located on it. The step ends alone
+/// ([`Ranges`]) miss a crest between them by up to `(π/n)²/2` of the amplitude with `n` steps
+/// per period, 2e-3 at 50; and by a different amount for each step sequence.
+#[derive(Debug, Clone, Copy)]
+struct Extremes {
+    lo: [f64; 2],
+    hi: [f64; 2],
+}
+
+impl Default for Extremes {
+    fn default() -> Self {
+        Self {
+            lo: [f64::INFINITY; 2],
+            hi: [f64::NEG_INFINITY; 2],
+        }
+    }
+}
+
+impl Extremes {
+    /// The raw-state components whose difference to `z_p` each range follows.
+    const OF: [usize; 2] = [crate::model::idx::Z1, crate::model::idx::Z2];
+
+    fn add(&mut self, y: &State) {
+        for (k, &j) in Self::OF.iter().enumerate() {
+            let g = y[j] - y[crate::model::idx::ZP];
+            self.lo[k] = self.lo[k].min(g);
+            self.hi[k] = self.hi[k].max(g);
+        }
+    }
+
+    fn span(&self, k: usize) -> f64 {
+        (self.hi[k] - self.lo[k]).max(0.0)
+    }
+
+    /// The extremum of range `k` inside `(a, b)` of `step`, where the rate goes from `ra` to the
+    /// opposite sign: bisection on the rate to a millionth of the bracket (the value is flat
+    /// there: its error is of the bracket's square).
+    fn locate(step: &StepView<'_>, k: usize, (mut a, mut b): (f64, f64), ra: f64) -> State {
+        let rate = |t: f64| {
+            let d = step.raw_rate_at(t);
+            d[Self::OF[k]] - d[crate::model::idx::ZP]
+        };
+        let width = (b - a) * 1e-6;
+        for _ in 0..60 {
+            let m = 0.5 * (a + b);
+            if b - a <= width || !(m > a && m < b) {
+                break;
+            }
+            if (rate(m) > 0.0) == (ra > 0.0) {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        step.raw_at(0.5 * (a + b))
+    }
+}
+
+impl Observer for Extremes {
+    fn on_step(&mut self, step: &StepView<'_>) {
+        let (a, b) = (step.t_start_s, step.t_end_s);
+        self.add(&step.raw_at(a));
+        self.add(&step.raw_at(b));
+        if b <= a {
+            return;
+        }
+        let m = 0.5 * (a + b);
+        let (da, dm, db) = (
+            step.raw_rate_at(a),
+            step.raw_rate_at(m),
+            step.raw_rate_at(b),
+        );
+        for (k, &j) in Self::OF.iter().enumerate() {
+            let zp = crate::model::idx::ZP;
+            let (ra, rm, rb) = (da[j] - da[zp], dm[j] - dm[zp], db[j] - db[zp]);
+            // Each half with a change of sign holds an extremum (two in one step: a crest and a
+            // trough close together, as around an impact).
+            for (lo, hi, r0, r1) in [(a, m, ra, rm), (m, b, rm, rb)] {
+                if r0 != 0.0 && r1 != 0.0 && (r0 > 0.0) != (r1 > 0.0) {
+                    let y = Self::locate(step, k, (lo, hi), r0);
+                    self.add(&y);
+                }
+            }
+        }
+    }
+
+    fn on_event(&mut self, _e: &EventRecord, b: &PlateState, a: &PlateState) {
+        // A reset moves neither position: both sides are the same point.
+        for s in [b, a] {
+            for (k, z) in [(0, s.z1_m), (1, s.z2_m)] {
+                self.lo[k] = self.lo[k].min(z - s.z_p_m);
+                self.hi[k] = self.hi[k].max(z - s.z_p_m);
+            }
+        }
     }
 }
 
@@ -965,10 +1069,17 @@ fn orbit_classification(
     let mut periods = PeriodStats::default();
     let mut log = EventLog::default();
     let mut ranges = Ranges::default();
-    sim.run_periods(p as u64, &mut (&mut periods, &mut log, &mut ranges))?;
+    let mut extremes = Extremes::default();
+    sim.run_periods(
+        p as u64,
+        &mut (&mut periods, &mut log, &mut ranges, &mut extremes),
+    )?;
     let figs = periods.periods();
     let t_from = figs.first().map(|f| f.t_start_s).unwrap_or(0.0);
     let mut c = figures(figs, &log.events, t_from, &ranges);
+    // The orbit's own amplitudes, crests between the steps included.
+    c.plate_p2p_m = extremes.span(0);
+    c.frame_p2p_m = extremes.span(1);
     let td = PeriodTotals::of(figs).touchdowns;
     c.mode = periodic_mode(c.min_force_n, td, p, td);
     c.period = Some(orbit.period);

@@ -120,6 +120,14 @@ impl StepView<'_> {
                 + GL3_MIDDLE_WEIGHT * self.exciter_power_w(mid))
     }
 
+    /// The time derivative of the raw state at `t` in the step, from the dense output (whose
+    /// extremes between the step's ends it locates: the interpolant is C¹).
+    pub fn raw_rate_at(&self, t: f64) -> State {
+        let mut d = [0.0; STATE_LEN];
+        self.solver.interpolate_rate(t, &mut d);
+        d
+    }
+
     /// The raw state vector at `t` in the step.
     pub fn raw_at(&self, t: f64) -> State {
         match self.end {

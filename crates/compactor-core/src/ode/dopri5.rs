@@ -388,6 +388,28 @@ impl<const N: usize> Dopri5<N> {
         }
     }
 
+    /// The time derivative of the dense output of the last accepted step at `t` (inside that
+    /// step), per second. The interpolant is C¹ across steps: at the step's ends this is the
+    /// right-hand side there (`k1` and the FSAL stage).
+    pub fn interpolate_rate(&self, t: f64, out: &mut [f64; N]) {
+        if self.dense_h == 0.0 {
+            *out = self.f;
+            return;
+        }
+        let th = (t - self.dense_t_old) / self.dense_h;
+        let th1 = 1.0 - th;
+        let r = &self.rcont;
+        for i in 0..N {
+            // y = r0 + θ C, C = r1 + (1-θ) B, B = r2 + θ A, A = r3 + (1-θ) r4.
+            let a = r[3][i] + th1 * r[4][i];
+            let b = r[2][i] + th * a;
+            let c = r[1][i] + th1 * b;
+            let db = a - th * r[4][i];
+            let dc = th1 * db - b;
+            out[i] = (c + th * dc) / self.dense_h;
+        }
+    }
+
     /// One accepted step towards `t_stop` (never past it), with event location.
     pub fn step<S: System<N>>(
         &mut self,
@@ -962,6 +984,43 @@ mod tests {
         assert!(st.accepted_steps > 300 && st.accepted_steps < 700, "{st:?}");
         // One evaluation at reset and one in the initial-step heuristic.
         assert_eq!(st.num_rhs, 6 * (st.accepted_steps + st.rejected_steps) + 2);
+    }
+
+    /// The dense output's rate: `-sin t` inside the steps (its error is of the interpolant's
+    /// order, a little coarser than its values), and exactly the right-hand side at both ends
+    /// of every step (the interpolant is C¹, so an extremum is located by its sign change).
+    #[test]
+    fn dense_output_rate_is_the_derivative_and_continuous_at_the_steps() {
+        let tol = Tolerances {
+            rtol: 1e-10,
+            atol: 1e-10,
+            ..Default::default()
+        };
+        let mut s = Dopri5::new(tol).unwrap();
+        s.reset(&Oscillator, 0.0, [1.0, 0.0], false).unwrap();
+        let mut max_rate_err: f64 = 0.0;
+        let mut d = [0.0; 2];
+        loop {
+            match s.step(&mut Oscillator, 20.0).unwrap() {
+                StepResult::Done => break,
+                StepResult::Step { t_old, t } => {
+                    for j in 1..8 {
+                        let tm = t_old + (t - t_old) * j as f64 / 8.0;
+                        s.interpolate_rate(tm, &mut d);
+                        max_rate_err = max_rate_err.max((d[0] + tm.sin()).abs());
+                    }
+                    // Ends: the derivative the solver itself has there (f(y) = (y1, -y0)).
+                    s.interpolate_rate(t, &mut d);
+                    let y = *s.y();
+                    assert!((d[0] - y[1]).abs() < 1e-14 && (d[1] + y[0]).abs() < 1e-14);
+                }
+                StepResult::Event { .. } => unreachable!(),
+            }
+        }
+        assert!(
+            max_rate_err < 1e-7,
+            "dense output rate error {max_rate_err}"
+        );
     }
 
     /// A ball falling under gravity, bouncing with restitution `e` at x = 0.
