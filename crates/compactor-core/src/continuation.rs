@@ -715,19 +715,27 @@ fn attractor_beyond(
     classify: &ClassifyOptions,
     opts: &ContinuationOptions,
 ) -> Option<Solved> {
-    let nearest = branch.points.iter().min_by(|a, b| {
+    // Re-solve at the frequency of the branch's point nearest to `f_hz`, from the start (cheap:
+    // it is on the branch). The nearest point can lie within a few millihertz of where the
+    // branch ends, where Newton is all but singular (at a merge the period-2 orbit's map has a
+    // multiplier of 1): then the next nearest, up to four, as a start for time stepping is all
+    // it is. (From 50 Hz down, frame 1's period-2 branch re-solved at 47.4376 Hz, 1.2 mHz from
+    // its merge, or not, by the last bits of its start orbit.)
+    let mut points: Vec<_> = branch.points.iter().collect();
+    points.sort_by(|a, b| {
         (a.freq_hz - f_hz)
             .abs()
             .total_cmp(&(b.freq_hz - f_hz).abs())
+    });
+    let on = points.iter().take(4).find_map(|nearest| {
+        if nearest.freq_hz == start.point.freq_hz {
+            Some(start.clone())
+        } else {
+            solve_at(start, nearest.freq_hz, tol, opts)
+                .ok()
+                .or_else(|| continue_to(start, nearest.freq_hz, tol, opts))
+        }
     })?;
-    // Re-solve at the nearest point's frequency from the start (cheap: it is on the branch).
-    let on = if nearest.freq_hz == start.point.freq_hz {
-        start.clone()
-    } else {
-        solve_at(start, nearest.freq_hz, tol, opts)
-            .ok()
-            .or_else(|| continue_to(start, nearest.freq_hz, tol, opts))?
-    };
     let params = with_freq(&start.params, f_hz);
     let mut y = on.orbit.raw_state(0.0, 0.0);
     y[1] *= 1.0 + 1e-4;
