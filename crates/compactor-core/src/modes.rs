@@ -144,7 +144,7 @@ pub struct ClassifyOptions {
     /// Periods run before the first look for a periodic orbit (at most `transient_periods`).
     /// It can start before the transient is over: an orbit is taken only when the run follows
     /// its linearisation and its figures are the orbit's own, so a transient that has not died
-    /// yet cannot enter them. Default 40.
+    /// yet cannot enter them. Default 30.
     pub search_after_periods: u64,
     /// Periods per chunk between period checks. Default 25.
     pub chunk_periods: u64,
@@ -201,7 +201,7 @@ impl Default for ClassifyOptions {
     fn default() -> Self {
         Self {
             transient_periods: 100,
-            search_after_periods: 40,
+            search_after_periods: 30,
             chunk_periods: 25,
             max_periods: 2000,
             p_max: 32,
