@@ -200,10 +200,54 @@ impl MapIdentity {
             d.push("integrator tolerances (--rtol)".into());
         }
         if self.classify != other.classify {
-            d.push("classification options (--max-periods, --transient, --p-max)".into());
+            d.push(format!(
+                "classification options ({})",
+                classify_differences(&self.classify, &other.classify)
+            ));
         }
         d
     }
+}
+
+/// The classification options that differ between two journals, `old vs new`, each named by
+/// the flag that sets it (`--p-max 32 vs 16`) or, for one no flag sets, by its name with the
+/// note that another version of compactor (other defaults) made the map.
+fn classify_differences(old: &serde_json::Value, new: &serde_json::Value) -> String {
+    let flag = |key: &str| match key {
+        "max_periods" => Some("--max-periods"),
+        "transient_periods" => Some("--transient"),
+        "p_max" => Some("--p-max"),
+        _ => None,
+    };
+    let (Some(a), Some(b)) = (old.as_object(), new.as_object()) else {
+        return "--max-periods, --transient, --p-max".into();
+    };
+    let show = |v: Option<&serde_json::Value>| v.map_or("none".into(), |v| v.to_string());
+    let keys: std::collections::BTreeSet<&String> = a.keys().chain(b.keys()).collect();
+    let (mut parts, mut unflagged) = (Vec::new(), Vec::new());
+    for key in keys {
+        let (x, y) = (a.get(key), b.get(key));
+        if x == y {
+            continue;
+        }
+        if flag(key).is_none() {
+            unflagged.push(key.as_str());
+        }
+        parts.push(format!(
+            "{} {} vs {}",
+            flag(key).unwrap_or(key),
+            show(x),
+            show(y)
+        ));
+    }
+    let mut text = parts.join(", ");
+    if !unflagged.is_empty() {
+        text.push_str(&format!(
+            "; no flag sets {}: another version of compactor, with other defaults, made that map",
+            unflagged.join(", ")
+        ));
+    }
+    text
 }
 
 /// FNV-1a, 64 bit: a hash that is the same on every platform and Rust version.
@@ -711,6 +755,30 @@ mod tests {
         b = identity();
         b.scenario.overrides.clear();
         assert!(a.differences(&b)[0].contains("with [\"k_p=inf\"] vs"));
+    }
+
+    /// A journal of another version's defaults (the orbit search once started after 40
+    /// periods, now 30) is named as such, not as a flag the user never gave.
+    #[test]
+    fn classification_options_are_named_by_their_flag_or_as_another_versions() {
+        let a = identity();
+        let mut b = identity();
+        b.classify = serde_json::json!({"max_periods": 500});
+        assert_eq!(
+            a.differences(&b),
+            ["classification options (--max-periods 300 vs 500)"]
+        );
+        let mut old = identity();
+        old.classify = serde_json::json!({"max_periods": 300, "search_after_periods": 40});
+        b.classify = serde_json::json!({"max_periods": 300, "search_after_periods": 30});
+        assert_eq!(
+            old.differences(&b),
+            [
+                "classification options (search_after_periods 40 vs 30; no flag sets \
+              search_after_periods: another version of compactor, with other defaults, made \
+              that map)"
+            ]
+        );
     }
 
     fn tmp(tag: &str) -> PathBuf {
