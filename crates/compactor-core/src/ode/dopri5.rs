@@ -946,8 +946,8 @@ mod tests {
         assert!((s.y()[0] - s.t().cos()).abs() < 1e-7);
     }
 
-    #[test]
-    fn oscillator_matches_closed_form_and_dense_output_too() {
+    /// A solver at rtol = atol = 1e-10 standing at `x = 1, x' = 0` of the [`Oscillator`].
+    fn fine_oscillator() -> Dopri5<2> {
         let tol = Tolerances {
             rtol: 1e-10,
             atol: 1e-10,
@@ -955,6 +955,12 @@ mod tests {
         };
         let mut s = Dopri5::new(tol).unwrap();
         s.reset(&Oscillator, 0.0, [1.0, 0.0], false).unwrap();
+        s
+    }
+
+    #[test]
+    fn oscillator_matches_closed_form_and_dense_output_too() {
+        let mut s = fine_oscillator();
         let mut max_dense_err: f64 = 0.0;
         let t_end = 20.0;
         loop {
@@ -991,13 +997,7 @@ mod tests {
     /// of every step (the interpolant is C¹, so an extremum is located by its sign change).
     #[test]
     fn dense_output_rate_is_the_derivative_and_continuous_at_the_steps() {
-        let tol = Tolerances {
-            rtol: 1e-10,
-            atol: 1e-10,
-            ..Default::default()
-        };
-        let mut s = Dopri5::new(tol).unwrap();
-        s.reset(&Oscillator, 0.0, [1.0, 0.0], false).unwrap();
+        let mut s = fine_oscillator();
         let mut max_rate_err: f64 = 0.0;
         let mut d = [0.0; 2];
         loop {
