@@ -283,6 +283,8 @@ fn replay_loop<const CONTROLLER: bool>(
     let mut err_sum = 0.0;
     let mut ln_err_old = (1e-4f64).ln();
     for &(h, phase) in hs_s.iter().cycle().take(n) {
+        // The state is not one of that phase (the replay's trajectory is not the simulation's):
+        // only the cost of its right-hand side is taken, and every value stays finite.
         sys.set_phase(phase);
         let err = bare_attempt::<true>(sys, (*t, y, f), h, &atol, &mut y_new, &mut f_new);
         err_sum += err;

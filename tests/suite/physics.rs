@@ -127,12 +127,14 @@ fn continuous_contact_matches_closed_form_frequency_response() {
 /// (π/n)²/2 of the amplitude with n steps per period, and differently for every step sequence).
 #[test]
 fn a_cells_amplitudes_are_the_closed_form_ones_on_linear_contact() {
-    use compactor_core::modes::{classify, ClassifyOptions, Mode};
+    use compactor_core::modes::{classify, ClassifyOptions, Mode, StopReason};
     let (k_e, c_e) = frame1_soil_springs();
     for mode in [LoadMode::Mass, LoadMode::Force] {
         let p = wbb_params(k_e, c_e, None, 3000.0, mode, 30.0);
         let c = classify(&p, tol(1e-10), &ClassifyOptions::default());
         assert_eq!(c.mode, Mode::ContinuousContact, "{mode:?}: {:?}", c.note);
+        // The orbit's figures, not those of a stretch of time stepping.
+        assert_eq!(c.stop, StopReason::OrbitConverged, "{mode:?}: {:?}", c.note);
         let (x1, x2) = contact_response(&p);
         for (name, got, cf) in [
             ("plate", c.plate_p2p_m, 2.0 * x1.abs()),

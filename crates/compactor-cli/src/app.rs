@@ -138,14 +138,15 @@ pub fn finish(result: anyhow::Result<()>, warnings: usize, err: &mut dyn Write) 
 }
 
 /// The error and its causes joined by `: ` (as `{:#}` does), but without a cause whose text
-/// the message so far already contains: a library error whose `Display` includes its
-/// `source` would otherwise be printed twice (`X = 0: expected > 0: X = 0: expected > 0`, or
-/// `X = 0: expected > 0 (the override ...): X = 0: ...`).
+/// the message so far already ends with or holds after a `: `: a library error whose
+/// `Display` includes its `source` would otherwise be printed twice (`X = 0: expected > 0:
+/// X = 0: expected > 0`, or `f.toml:3: X = 0: expected > 0 (the override ...): X = 0: ...`).
+/// A cause that only happens to occur inside a word or a quotation is still printed.
 pub fn describe_error(e: &anyhow::Error) -> String {
     let mut text = String::new();
     for cause in e.chain() {
         let part = cause.to_string();
-        if text.contains(&part) {
+        if text.ends_with(&part) || text.contains(&format!(": {part}")) {
             continue;
         }
         if !text.is_empty() {

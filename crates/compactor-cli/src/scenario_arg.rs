@@ -285,7 +285,8 @@ fn load_file(path: &Path, overrides: &[String]) -> anyhow::Result<Scenario> {
 /// form editors jump to), else after `--scenario ORIGIN` (an override's error names only the
 /// override).
 fn scenario_error(e: compactor_core::ScenarioError, origin: &str) -> anyhow::Error {
-    let named = e.to_string().starts_with(origin);
+    use compactor_core::ScenarioError as E;
+    let named = matches!(e, E::Parse { .. } | E::Invalid { .. } | E::Soil { .. });
     let e = anyhow::Error::new(e);
     if named {
         e

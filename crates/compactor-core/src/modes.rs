@@ -604,26 +604,36 @@ impl Extremes {
 
 impl Observer for Extremes {
     fn on_step(&mut self, step: &StepView<'_>) {
+        // The rate of a quartic interpolant is a cubic: up to three extrema in a step. The
+        // rate at the quarter points brackets each one that is not within a quarter step of
+        // another (a crest and a trough that close are below the step's own resolution).
+        const PARTS: usize = 4;
         let (a, b) = (step.t_start_s, step.t_end_s);
         self.add(&step.raw_at(a));
         self.add(&step.raw_at(b));
         if b <= a {
             return;
         }
-        let m = 0.5 * (a + b);
-        let (da, dm, db) = (
-            step.raw_rate_at(a),
-            step.raw_rate_at(m),
-            step.raw_rate_at(b),
-        );
+        let ts: [f64; PARTS + 1] = std::array::from_fn(|i| {
+            if i == PARTS {
+                b
+            } else {
+                a + (b - a) * i as f64 / PARTS as f64
+            }
+        });
+        let rates = ts.map(|t| step.raw_rate_at(t));
+        for &t in &ts[1..PARTS] {
+            self.add(&step.raw_at(t));
+        }
+        let zp = crate::model::idx::ZP;
         for (k, &j) in Self::OF.iter().enumerate() {
-            let zp = crate::model::idx::ZP;
-            let (ra, rm, rb) = (da[j] - da[zp], dm[j] - dm[zp], db[j] - db[zp]);
-            // Each half with a change of sign holds an extremum (two in one step: a crest and a
-            // trough close together, as around an impact).
-            for (lo, hi, r0, r1) in [(a, m, ra, rm), (m, b, rm, rb)] {
+            for i in 0..PARTS {
+                let (r0, r1) = (
+                    rates[i][j] - rates[i][zp],
+                    rates[i + 1][j] - rates[i + 1][zp],
+                );
                 if r0 != 0.0 && r1 != 0.0 && (r0 > 0.0) != (r1 > 0.0) {
-                    let y = Self::locate(step, k, (lo, hi), r0);
+                    let y = Self::locate(step, k, (ts[i], ts[i + 1]), r0);
                     self.add(&y);
                 }
             }

@@ -61,8 +61,9 @@ pub enum ScenarioError {
     Parse {
         /// Where the text came from (a file path or the name given).
         origin: String,
-        /// The line of the key in that text (1-based), when the key is there and its value
-        /// is not an override's; TOML syntax errors name their line in `message`.
+        /// The line of the key in that text (1-based; of its table's header for a missing
+        /// key), when the key is there and its value is not an override's; TOML syntax errors
+        /// name their line in `message`.
         line: Option<usize>,
         /// What is wrong.
         message: String,
@@ -316,7 +317,7 @@ fn at_line(line: &Option<usize>) -> String {
 /// `None` when the text does not write that key or is not TOML.
 ///
 /// ```
-/// use compactor_core::scenario::{bundled_text, line_of};
+/// use compactor_core::scenario::line_of;
 /// let text = "name = \"x\"\n\n[machine]\nplate_mass_kg = 295\n";
 /// assert_eq!(line_of(text, "machine"), Some(3));
 /// assert_eq!(line_of(text, "machine.plate_mass_kg"), Some(4));

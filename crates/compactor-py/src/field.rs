@@ -315,11 +315,18 @@ fn warn_replaced(
     opts: &CompareOptions,
 ) -> PyResult<()> {
     let used = model_params(params, w, opts);
-    for text in overrides {
+    // The last override of a key is the one that took effect: one warning per key.
+    let mut seen = Vec::new();
+    for text in overrides.iter().rev() {
         let Some((key, _)) = text.split_once('=') else {
             continue;
         };
-        let message = match resolve_key(key.trim()) {
+        let key = resolve_key(key.trim());
+        if seen.contains(&key) {
+            continue;
+        }
+        seen.push(key);
+        let message = match key {
             "exciter.freq_hz" if opts.measured_freq => format!(
                 "{command}: the scenario's override `{text}` is not used: the model runs at the \
                  recording's exciter frequency, here {} Hz (the mean over the window)",

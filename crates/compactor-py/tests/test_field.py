@@ -112,6 +112,11 @@ def test_compare_and_fit_warn_of_the_scenario_values_they_replace(synthetic):
         c = compactor.compare(rec_path, layout, window=(5.0, 5.3), scenario=s, scenario_load=True)
     assert [str(w.message) for w in caught if "m_a" in str(w.message)] == []
     assert c["params"]["load"]["added_mass_kg"] == 1500
+    # A key overridden twice is warned of once, by the override that took effect.
+    with pytest.warns(UserWarning) as caught:
+        compactor.compare(rec_path, layout, window=(5.0, 5.3), scenario=compactor.Scenario("frame1", {"m_a": 1500}).with_overrides({"m_a": 1600}))
+    texts = [str(w.message) for w in caught]
+    assert len(texts) == 1 and "`m_a=1600` is not used" in texts[0], texts
     # The same scenario without those overrides warns of nothing.
     with warnings.catch_warnings():
         warnings.simplefilter("error")

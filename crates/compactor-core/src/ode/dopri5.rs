@@ -389,8 +389,10 @@ impl<const N: usize> Dopri5<N> {
     }
 
     /// The time derivative of the dense output of the last accepted step at `t` (inside that
-    /// step), per second. The interpolant is C¹ across steps: at the step's ends this is the
-    /// right-hand side there (`k1` and the FSAL stage).
+    /// step), per second. At the step's ends it is the right-hand side there (`k1` and the
+    /// FSAL stage), so the interpolant is C¹ from one accepted step to the next; not across an
+    /// event's reset or a [`set_state`](Self::set_state), and at an event inside a step it is
+    /// the polynomial's rate there, not the right-hand side of the located state.
     pub fn interpolate_rate(&self, t: f64, out: &mut [f64; N]) {
         if self.dense_h == 0.0 {
             *out = self.f;
@@ -1001,9 +1003,12 @@ mod tests {
         let mut max_rate_err: f64 = 0.0;
         let mut d = [0.0; 2];
         loop {
+            let y_old = *s.y();
             match s.step(&mut Oscillator, 20.0).unwrap() {
                 StepResult::Done => break,
                 StepResult::Step { t_old, t } => {
+                    s.interpolate_rate(t_old, &mut d);
+                    assert!((d[0] - y_old[1]).abs() < 1e-14 && (d[1] + y_old[0]).abs() < 1e-14);
                     for j in 1..8 {
                         let tm = t_old + (t - t_old) * j as f64 / 8.0;
                         s.interpolate_rate(tm, &mut d);

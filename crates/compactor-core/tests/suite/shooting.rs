@@ -625,7 +625,9 @@ fn the_ends_of_a_hysteresis_lie_inside_the_jumps_of_the_sweeps() {
 /// directions disagreed by 0.08 Hz. A Neimark–Sacker point is where a complex pair's modulus
 /// crosses 1, here at 0.0135 per Hz (60.6 Hz), and the finite-difference multipliers carry a
 /// noise of about 1e-4 (1.2e-4 at most between rtol 1e-8 and 0.9e-8 over 60 cells of frame 1):
-/// the bisection's last midpoints place the crossing within about 0.01 Hz of either side
+/// the bisection's last midpoints place the crossing within 1e-4 / 0.0135 = 0.0074 Hz of the
+/// true one on either side, and each side's bracket of 0.01 Hz adds up to 0.005 Hz, so the
+/// two directions may differ by up to about 0.025 Hz
 /// (60.624 Hz up and 60.641 Hz down, while both branches' own samples cross at 60.625 to
 /// 60.628 Hz; within 0.01 Hz of each other while the orbit search started after 40 periods,
 /// which only moved the last bits of the branches' start orbits).
