@@ -26,16 +26,24 @@ fn recording(dir: &Path) -> (PathBuf, PathBuf) {
     (rec, dir.join("f3.toml"))
 }
 
-/// `compactor CMD REC --layout LAYOUT --window 2.0..2.3 --scenario frame3 --out OUT EXTRA...`,
-/// the window of the frame-3 recording every test here reads.
-fn on_window(cmd: &str, (rec, layout): (&str, &str), out: &Path, extra: &[&str]) -> Output {
+/// The window of the frame-3 recording the tests here compare and fit on, s.
+const WINDOW: &str = "2.0..2.3";
+
+/// `compactor CMD REC --layout LAYOUT --window WINDOW --scenario frame3 --out OUT EXTRA...`.
+fn on_window(
+    cmd: &str,
+    (rec, layout): (&str, &str),
+    window: &str,
+    out: &Path,
+    extra: &[&str],
+) -> Output {
     let mut args = vec![
         cmd,
         rec,
         "--layout",
         layout,
         "--window",
-        "2.0..2.3",
+        window,
         "--scenario",
         "frame3",
         "--out",
@@ -58,7 +66,7 @@ fn compare_and_fit_on_a_synthetic_recording() {
 
     // The model that made the recording agrees with it.
     let out = dir.join("cmp");
-    let o = on_window("compare", (rec, layout), &out, &[]);
+    let o = on_window("compare", (rec, layout), WINDOW, &out, &[]);
     let t = text(&o);
     assert!(o.status.success(), "{t}");
     assert!(t.contains("-> equal"), "{t}");
@@ -92,6 +100,7 @@ fn compare_and_fit_on_a_synthetic_recording() {
     let o = on_window(
         "compare",
         (rec, layout),
+        WINDOW,
         &dir.join("cmp2"),
         &["--set", "k_e=2e8"],
     );
@@ -168,7 +177,6 @@ fn bad_requests_name_the_flag_and_what_was_expected() {
     let (rec, layout) = recording(&dir);
     let (rec, layout) = (rec.to_str().unwrap(), layout.to_str().unwrap());
     let out = dir.join("out");
-    let out = out.to_str().unwrap();
     // (command, window, extra flags, what the message must say)
     let cases: [(&str, &str, &[&str], &[&str]); 4] = [
         (
@@ -197,24 +205,12 @@ fn bad_requests_name_the_flag_and_what_was_expected() {
         ),
     ];
     for (cmd, window, extra, want) in cases {
-        let mut args = vec![
-            cmd,
-            rec,
-            "--layout",
-            layout,
-            "--window",
-            window,
-            "--scenario",
-            "frame3",
-            "--out",
-            out,
-        ];
-        args.extend_from_slice(extra);
-        let o = compactor(&args);
+        let o = on_window(cmd, (rec, layout), window, &out, extra);
         let t = text(&o);
-        assert_eq!(o.status.code(), Some(1), "{args:?}: {t}");
+        let args = format!("{cmd} --window {window} {extra:?}");
+        assert_eq!(o.status.code(), Some(1), "{args}: {t}");
         for w in want {
-            assert!(t.contains(w), "{args:?}: no `{w}` in {t}");
+            assert!(t.contains(w), "{args}: no `{w}` in {t}");
         }
     }
     let _ = std::fs::remove_dir_all(&dir);
@@ -233,7 +229,7 @@ fn a_frequency_or_load_the_recording_replaces_is_refused_or_named() {
     let (rec, layout) = (rec.to_str().unwrap(), layout.to_str().unwrap());
     let run = |cmd: &str, out: &str, extra: &[&str]| {
         let out = dir.join(out);
-        let o = on_window(cmd, (rec, layout), &out, extra);
+        let o = on_window(cmd, (rec, layout), WINDOW, &out, extra);
         (o.status.code(), text(&o), out)
     };
 
