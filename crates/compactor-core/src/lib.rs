@@ -12,6 +12,7 @@
 //! | [`params`], [`scenario`], [`cone`] | [`ModelParams`], [`Scenario`], [`cone::ConeSoil`] | inputs: machine, soil, load, exciter; TOML scenarios; soil springs from soil properties |
 //! | [`ode`] | [`ode::System`], [`ode::Dopri5`], [`ode::Tolerances`] | the integrator and the trait a hybrid system implements |
 //! | [`model`] | [`model::PlateModel`], [`model::Phase`], [`model::EventKind`], [`model::PlateState`] | the plate–soil system: phases L/U/F, four events |
+//! | [`rocking`] | [`rocking::RockingModel`], [`rocking::RockingGeometry`], [`rocking::RockingRun`] | the plate that also pitches: two contact edges, each with its own phase and events |
 //! | [`simulate`] | [`simulate::Simulation`], [`simulate::Observer`], [`simulate::Recorder`], [`simulate::PeriodStats`], [`simulate::Stroboscope`] | runs and what they record |
 //! | [`modes`] | [`modes::Mode`], [`modes::classify`], [`modes::Classification`] | operating modes of a steady state or a force signal |
 //! | [`shooting`] | [`shooting::shoot`], [`shooting::PeriodicOrbit`], [`shooting::Multiplier`] | periodic orbits by Newton's method on the stroboscopic map; Floquet multipliers |
@@ -51,6 +52,7 @@ pub mod modes;
 pub mod ode;
 pub mod optimize;
 pub mod params;
+pub mod rocking;
 pub mod scenario;
 pub mod serde_float;
 pub mod series;

@@ -1,0 +1,307 @@
+//! The rocking model as an [`ode::System`](crate::ode::System): right-hand side, the eight
+//! event functions, their chord slack and the resets, each edge as the vertical model's soil
+//! element with its halves.
+
+use super::idx::*;
+use super::{Edge, RockingModel, State, EVENTS_PER_EDGE, STATE_LEN};
+use crate::angle::{sin_cos_small, SMALL_ANGLE_MAX_RAD};
+use crate::model::{EventKind, Phase};
+use crate::ode::{EventAction, System, MAX_EVENTS};
+
+/// The event slots of one edge active in `phase` (bit `k` for kind `k`).
+fn edge_mask(phase: Phase, plastic: bool) -> u32 {
+    match phase {
+        Phase::Loading => 1 << EventKind::ForcePeak as u32,
+        Phase::Unloading if plastic => {
+            (1 << EventKind::ForceValley as u32) | (1 << EventKind::LiftOff as u32)
+        }
+        Phase::Unloading => 1 << EventKind::LiftOff as u32,
+        Phase::Flight => 1 << EventKind::Touchdown as u32,
+    }
+}
+
+impl RockingModel {
+    /// Soil forces of both edges in the current phases, N.
+    #[inline(always)]
+    fn soil_forces_n(&self, y: &State) -> [f64; 2] {
+        [
+            self.soil_force_in_phase(Edge::Front, self.phases[0], y),
+            self.soil_force_in_phase(Edge::Rear, self.phases[1], y),
+        ]
+    }
+
+    /// The accelerations of the plate's edges for the exciter's force and moment given, m/s².
+    #[inline]
+    fn edge_accelerations(&self, y: &State, f_ex: f64, m_ex: f64) -> [f64; 2] {
+        self.accelerations(self.buffer_forces_n(y), self.soil_forces_n(y), f_ex, m_ex)[0]
+    }
+
+    /// The accelerations of the plate's edges at `(t, y)`, m/s².
+    #[inline]
+    fn exciter_edge_accelerations(&self, t: f64, y: &State) -> [f64; 2] {
+        let f_ex = self.exciter_force_n(t);
+        self.edge_accelerations(y, f_ex, self.exciter_moment_n_m(t, f_ex))
+    }
+
+    /// Edge `e`'s valley function without its dead band, `-(k_e/2 z1±' + c_e/2 z1±'')`.
+    #[inline]
+    fn valley_rate(&self, e: usize, y: &State, edge_acc: f64) -> f64 {
+        -(self.k_e * y[e * SIDE_LEN + V1] + self.c_e * edge_acc)
+    }
+
+    /// Recomputes the valley functions' slack coefficients for the present phases. A valley
+    /// function is affine in the state and in `(F_ex, F_h)`: its coefficients are its changes
+    /// from the zero state for a unit change of each (exact up to rounding).
+    pub(super) fn update_valley_slack(&mut self) {
+        for e in 0..2 {
+            if !(self.plastic && self.phases[e] == Phase::Unloading) {
+                continue;
+            }
+            let g = |y: &State, f_ex: f64, m_ex: f64| {
+                self.valley_rate(e, y, self.edge_accelerations(y, f_ex, m_ex)[e])
+            };
+            let zero = [0.0; STATE_LEN];
+            let g0 = g(&zero, 0.0, 0.0);
+            let mut coef = [0.0; STATE_LEN];
+            for (j, c) in coef.iter_mut().enumerate() {
+                let mut unit = zero;
+                unit[j] = 1.0;
+                *c = (g(&unit, 0.0, 0.0) - g0).abs();
+            }
+            // With F_ex = A sin ψ and M_ex = -x_e A sin ψ + h_e s A cos ψ, the time part is
+            // A ((g_F - x_e g_M) sin ψ + s h_e g_M cos ψ): its second derivative is at most θ²
+            // times its amplitude.
+            let (g_f, g_m) = (g(&zero, 1.0, 0.0) - g0, g(&zero, 0.0, 1.0) - g0);
+            let amp = self.exciter_amp_n
+                * (g_f - self.exciter_ahead_m * g_m).hypot(self.exciter_above_m * g_m);
+            self.valley_slack[e] = coef;
+            self.valley_time_curvature[e] = amp * self.omega_rad_s * self.omega_rad_s / 8.0;
+        }
+    }
+
+    /// True when the two halves of the state are the same numbers and the edges are in the same
+    /// phase: the rear is then a copy of the front, and switches with it.
+    #[inline]
+    fn mirrored(&self, y: &State) -> bool {
+        self.phases[0] == self.phases[1] && y[..SIDE_LEN] == y[SIDE_LEN..]
+    }
+
+    /// The event functions; while the rear mirrors the front (see [`mirrored`](Self::mirrored))
+    /// the rear's are reported as the front's but never below the least positive number. Equal
+    /// functions would otherwise both reach zero in one step, and the integrator would locate
+    /// the rear's again on a shorter bracket, at an instant up to the location tolerance
+    /// earlier than the front's: not where the vertical model places the event. The rear
+    /// switches with the front in [`on_event`](System::on_event) instead.
+    #[inline]
+    fn reported_events(&self, y: &State, edge_acc: impl Fn() -> [f64; 2], g: &mut [f64]) {
+        self.events_with(y, edge_acc, g);
+        if self.mirrored(y) {
+            for k in 0..EVENTS_PER_EDGE {
+                g[EVENTS_PER_EDGE + k] = g[k].max(f64::MIN_POSITIVE);
+            }
+        }
+    }
+
+    /// The event functions as they are, with the edge accelerations from `edge_acc` (called
+    /// only when a valley is active).
+    #[inline]
+    fn events_with(&self, y: &State, edge_acc: impl Fn() -> [f64; 2], g: &mut [f64]) {
+        g[..MAX_EVENTS].fill(0.0);
+        let valley_active = self.plastic && self.phases.contains(&Phase::Unloading);
+        let acc = if valley_active { edge_acc() } else { [0.0; 2] };
+        for (e, &edge_acc) in acc.iter().enumerate() {
+            let b = e * SIDE_LEN;
+            let slot = |k: EventKind| e * EVENTS_PER_EDGE + k as usize;
+            match self.phases[e] {
+                Phase::Loading => {
+                    // c_e z_p' = c_e F_b' / k_p, less the dead band (the vertical model's, halved).
+                    g[slot(EventKind::ForcePeak)] =
+                        self.c_e * y[b + V1] + self.k_e * y[b + ZE] - y[b + FL] + self.peak_bias_n;
+                }
+                Phase::Unloading => {
+                    if self.plastic {
+                        g[slot(EventKind::ForceValley)] =
+                            self.rate_deadband_n_s + self.valley_rate(e, y, edge_acc);
+                    }
+                    g[slot(EventKind::LiftOff)] = self.k_e * y[b + ZE] + self.c_e * y[b + V1];
+                }
+                Phase::Flight => {
+                    g[slot(EventKind::Touchdown)] = y[b + ZE] - (y[b + Z1] - y[b + ZP]);
+                }
+            }
+        }
+    }
+
+    /// Edge `e`'s reset for its event `kind`, as the vertical model's.
+    fn reset(&mut self, e: usize, kind: EventKind, y: &mut State) {
+        let b = e * SIDE_LEN;
+        self.phases[e] = match kind {
+            // F_b = F_L = c_e z1' + k_e z_e at the peak: continuous into U.
+            EventKind::ForcePeak => Phase::Unloading,
+            // Re-arm the plastic spring at the present force; the peak function's expression,
+            // so that function starts at exactly zero.
+            EventKind::ForceValley => {
+                y[b + FL] = self.c_e * y[b + V1] + self.k_e * y[b + ZE];
+                Phase::Loading
+            }
+            // The surface leaves with the edge: the gap starts at exactly zero.
+            EventKind::LiftOff => {
+                y[b + ZE] = y[b + Z1] - y[b + ZP];
+                Phase::Flight
+            }
+            // Contact again: F_b = 0 continuous through the series spring, or the Kelvin–Voigt
+            // impact jump for elastic soil.
+            EventKind::Touchdown => {
+                y[b + ZE] = y[b + Z1] - y[b + ZP];
+                if self.plastic {
+                    y[b + FL] = 0.0;
+                    Phase::Loading
+                } else {
+                    Phase::Unloading
+                }
+            }
+        };
+    }
+}
+
+impl System<STATE_LEN> for RockingModel {
+    #[inline]
+    fn rhs(&self, t: f64, y: &State, d: &mut State) {
+        self.rhs_forced(t, self.exciter_force_n(t), y, d)
+    }
+
+    /// The exciter force `F_ex(t)`, N; the horizontal force, needed only with `h_e != 0`, is
+    /// computed where it is used.
+    #[inline]
+    fn forcing(&self, t: f64) -> f64 {
+        self.exciter_force_n(t)
+    }
+
+    /// `F_ex` at `t + dt` by angle addition from one `sin_cos` at `t`, as the vertical model.
+    #[inline]
+    fn forcings_after<const K: usize>(&self, t: f64, offsets_s: &[f64; K], out: &mut [f64; K])
+    where
+        Self: Sized,
+    {
+        let (s0, c0) = (self.omega_rad_s * t + self.phase0_rad).sin_cos();
+        for (o, &dt) in out.iter_mut().zip(offsets_s) {
+            let x = self.omega_rad_s * dt;
+            *o = if x.abs() <= SMALL_ANGLE_MAX_RAD {
+                let (s, c) = sin_cos_small(x);
+                self.exciter_amp_n * (s0 * c + c0 * s)
+            } else {
+                self.exciter_force_n(t + dt)
+            };
+        }
+    }
+
+    #[inline]
+    fn rhs_forced(&self, t: f64, f_ex: f64, y: &State, d: &mut State) {
+        let m_ex = self.exciter_moment_n_m(t, f_ex);
+        let f_r = self.buffer_forces_n(y);
+        let mut f_b = [0.0; 2];
+        for (e, f_b_e) in f_b.iter_mut().enumerate() {
+            let b = e * SIDE_LEN;
+            let v1 = y[b + V1];
+            let (force, dze, dzp, dfl) = match self.phases[e] {
+                Phase::Loading => {
+                    let force = y[b + FL];
+                    let dze = (force - self.k_e * y[b + ZE]) * self.inv_c_e;
+                    let dzp = v1 - dze;
+                    (force, dze, dzp, self.k_p * dzp)
+                }
+                Phase::Unloading => (self.k_e * y[b + ZE] + self.c_e * v1, v1, 0.0, 0.0),
+                Phase::Flight => (0.0, -self.relax_rate_per_s * y[b + ZE], 0.0, 0.0),
+            };
+            *f_b_e = force;
+            d[b + Z1] = v1;
+            d[b + Z2] = y[b + V2];
+            d[b + ZE] = dze;
+            d[b + ZP] = dzp;
+            d[b + FL] = dfl;
+            d[b + WSOIL] = force * v1;
+        }
+        let [a_edge, a_frame] = self.accelerations(f_r, f_b, f_ex, m_ex);
+        d[FRONT + V1] = a_edge[0];
+        d[REAR + V1] = a_edge[1];
+        d[FRONT + V2] = a_frame[0];
+        d[REAR + V2] = a_frame[1];
+    }
+
+    fn num_events(&self) -> usize {
+        2 * EVENTS_PER_EDGE
+    }
+
+    fn active_events(&self) -> u32 {
+        edge_mask(self.phases[0], self.plastic)
+            | edge_mask(self.phases[1], self.plastic) << EVENTS_PER_EDGE
+    }
+
+    #[inline]
+    fn events(&self, t: f64, y: &State, g: &mut [f64]) {
+        self.reported_events(y, || self.exciter_edge_accelerations(t, y), g)
+    }
+
+    /// The valleys' `F_b±'` need the edge accelerations, which `dydt` already holds (computed by
+    /// the same expressions as in [`events`](Self::events), so bit for bit the same).
+    #[inline]
+    fn events_with_rate(&self, _t: f64, y: &State, dydt: &State, g: &mut [f64]) {
+        self.reported_events(y, || [dydt[FRONT + V1], dydt[REAR + V1]], g)
+    }
+
+    /// Every event function is affine in the state; only the valleys' have a time part (the
+    /// exciter's forces through the edge acceleration). Coefficients as in
+    /// [`events`](Self::events); the valleys' from `update_valley_slack`.
+    fn event_chord_slack(&self, i: usize, dev: &State, h_s: f64) -> Option<f64> {
+        let (edge, kind) = Edge::of_slot(i);
+        let (e, b) = (edge.index(), edge.base());
+        let slack = match kind {
+            EventKind::ForcePeak => self.c_e * dev[b + V1] + self.k_e * dev[b + ZE] + dev[b + FL],
+            EventKind::ForceValley => {
+                let state: f64 = self.valley_slack[e]
+                    .iter()
+                    .zip(dev)
+                    .map(|(c, d)| c * d)
+                    .sum();
+                state + self.valley_time_curvature[e] * h_s * h_s
+            }
+            EventKind::LiftOff => self.k_e * dev[b + ZE] + self.c_e * dev[b + V1],
+            EventKind::Touchdown => dev[b + ZE] + dev[b + Z1] + dev[b + ZP],
+        };
+        Some(slack)
+    }
+
+    /// The located edge's reset; and the other edge's, for its active event whose function is
+    /// at or below zero at this instant (the same kind first): it crossed with the located one
+    /// (to within the location tolerance), and left unarmed at a non-positive value it would
+    /// never fire.
+    fn on_event(&mut self, event: usize, t: f64, y: &mut State) -> EventAction {
+        let (edge, kind) = Edge::of_slot(event);
+        let mut g = [0.0; MAX_EVENTS];
+        self.events_with(y, || self.exciter_edge_accelerations(t, y), &mut g);
+        let other = edge.other();
+        let active = self.active_events();
+        let crossed = |k: EventKind| {
+            let slot = other.slot(k);
+            active & (1 << slot) != 0 && g[slot] <= 0.0
+        };
+        let twin = if crossed(kind) {
+            Some(kind)
+        } else {
+            EventKind::ALL.into_iter().find(|&k| crossed(k))
+        };
+        self.switched = [None; 2];
+        self.reset(edge.index(), kind, y);
+        self.switched[edge.index()] = Some(kind);
+        if let Some(k) = twin {
+            self.reset(other.index(), k, y);
+            self.switched[other.index()] = Some(k);
+        }
+        self.update_valley_slack();
+        EventAction::Continue
+    }
+
+    fn scale(&self) -> State {
+        self.scale
+    }
+}
