@@ -9,5 +9,6 @@ mod fuzz_regressions;
 mod golden_map;
 mod optimize;
 mod paper;
+mod rocking;
 mod shooting;
 mod table1;
