@@ -5,6 +5,7 @@ use std::fmt::Display;
 use std::io::{self, Write};
 
 use crate::cli::{Cli, GlobalArgs};
+use crate::stdout::CheckedStdout;
 
 /// Exit statuses of `compactor`.
 pub mod exit {
@@ -79,14 +80,46 @@ impl<'a> Context<'a> {
 }
 
 /// Runs `cli` with results to `out` and diagnostics to `err`; returns the exit status.
-pub fn run(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
+///
+/// A reader that closed `out` early ends the run with success and no message, whatever the
+/// command made of the failed write; any other write error on `out` is the run's error.
+pub fn run<W: Write>(cli: Cli, out: &mut CheckedStdout<W>, err: &mut dyn Write) -> u8 {
     let mut ctx = Context::new(out, err, cli.global.clone());
     let result = crate::commands::dispatch(&cli.command, &mut ctx).and_then(|()| {
         ctx.out.flush()?;
         Ok(())
     });
     let warnings = ctx.warnings();
+    if out.reader_closed() {
+        return exit::SUCCESS;
+    }
     finish(result, warnings, err)
+}
+
+/// What `--help`, `--version` and a usage error end with: clap's text printed (help on stdout,
+/// errors on stderr) and its status, or, when stdout cannot take the help, an error naming
+/// stdout and status 1 (0 when the reader closed the pipe).
+pub fn parse_error(e: &clap::Error, err: &mut dyn Write) -> u8 {
+    let printed = e.print().and_then(|()| {
+        if e.use_stderr() {
+            Ok(())
+        } else {
+            io::stdout().flush()
+        }
+    });
+    match printed {
+        Ok(()) => u8::try_from(e.exit_code()).unwrap_or(exit::FAILURE),
+        Err(_) if e.use_stderr() => exit::USAGE,
+        Err(io) if io.kind() == io::ErrorKind::BrokenPipe => exit::SUCCESS,
+        Err(io) => {
+            let what = match e.kind() {
+                clap::error::ErrorKind::DisplayVersion => "the version",
+                _ => "the help",
+            };
+            let _ = writeln!(err, "error: writing {what} to stdout: {io}");
+            exit::FAILURE
+        }
+    }
 }
 
 /// A usage error found after parsing (two flags that contradict each other, say): printed as

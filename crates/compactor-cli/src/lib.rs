@@ -24,6 +24,7 @@
 //! - [`limits`]: bounded resources (cells per map run, `--threads`).
 //! - [`dry_run`]: `compactor map --dry-run`: cells, shards and a sampled cost estimate.
 //! - [`shard`]: `--shard K/N` and `--shard auto` (Slurm, Kubernetes and AWS Batch array indices).
+//! - [`stdout`]: the checked results stream: write errors name stdout, a closed pipe is told apart.
 //!
 //! ```no_run
 //! use compactor_cli::plot::{Figure, LinePlot, Panel, Series};
@@ -50,3 +51,4 @@ pub mod recording_arg;
 pub mod scenario_arg;
 pub mod series_csv;
 pub mod shard;
+pub mod stdout;

@@ -497,7 +497,8 @@ impl Target {
         match self {
             Target::Stdout => {
                 write(stdout)?;
-                stdout.flush().context("writing to stdout")
+                // The results stream names stdout in its errors (crate::stdout).
+                Ok(stdout.flush()?)
             }
             Target::File(path) => write_atomic(path, write),
         }

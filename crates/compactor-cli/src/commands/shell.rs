@@ -50,7 +50,11 @@ pub struct ManArgs {
 /// Runs `compactor completions`.
 pub fn completions(args: &CompletionsArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let mut cmd = Cli::command();
-    clap_complete::generate(args.shell, &mut cmd, "compactor", ctx.out);
+    // Into memory first: clap_complete panics on a write error (a full disk, a closed pipe),
+    // and the results stream reports one as an error.
+    let mut script = Vec::new();
+    clap_complete::generate(args.shell, &mut cmd, "compactor", &mut script);
+    ctx.out.write_all(&script)?;
     Ok(())
 }
 

@@ -24,5 +24,6 @@ mod readme;
 mod reports;
 mod shell;
 mod special_files;
+mod stdout_errors;
 mod synth;
 mod terminal;

@@ -1,0 +1,181 @@
+//! Issue 23, write errors on stdout: every command that writes results to stdout reports a
+//! full disk (`/dev/full`) as an error naming stdout, exit 1, and ends quietly with status 0
+//! when the reader has closed the pipe; none panics.
+
+use std::fs::OpenOptions;
+use std::path::{Path, PathBuf};
+use std::process::{Output, Stdio};
+
+use crate::common::{command, s, stderr};
+
+fn tmp_dir(tag: &str) -> PathBuf {
+    crate::common::tmp_dir_in("stdout-sinks", tag)
+}
+
+/// Where the child's stdout goes.
+#[derive(Debug, Clone, Copy)]
+enum Sink {
+    /// `/dev/full`: every write fails with "No space left on device".
+    Full,
+    /// A pipe whose read end is closed before the child starts: the first write fails.
+    Closed,
+}
+
+fn run_into(sink: Sink, args: &[&str]) -> Output {
+    let mut c = command();
+    c.args(args).stderr(Stdio::piped());
+    match sink {
+        Sink::Full => {
+            let full = OpenOptions::new().write(true).open("/dev/full").unwrap();
+            c.stdout(full);
+            c.output().unwrap()
+        }
+        Sink::Closed => {
+            let (reader, writer) = std::io::pipe().unwrap();
+            drop(reader);
+            c.stdout(writer);
+            c.output().unwrap()
+        }
+    }
+}
+
+/// `args` with stdout full and with stdout a closed pipe: an error naming stdout and the cause
+/// (exit 1), then success with nothing said about the pipe (exit 0); no panic in either.
+fn write_errors_are_handled(args: &[&str]) {
+    if !Path::new("/dev/full").exists() {
+        return;
+    }
+    let o = run_into(Sink::Full, args);
+    let err = stderr(&o);
+    assert!(!err.contains("panicked"), "{args:?} > /dev/full: {err}");
+    assert_eq!(o.status.code(), Some(1), "{args:?} > /dev/full: {err}");
+    assert!(
+        err.contains("stdout") && err.contains("No space left on device"),
+        "{args:?} > /dev/full: {err}"
+    );
+    let o = run_into(Sink::Closed, args);
+    let err = stderr(&o);
+    assert!(!err.contains("panicked"), "{args:?} | closed: {err}");
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{args:?} | closed: {:?}: {err}",
+        o.status
+    );
+    assert!(
+        !err.contains("error:") && !err.contains("Broken pipe"),
+        "{args:?} | closed: {err}"
+    );
+}
+
+#[test]
+fn issue_23_listings_help_and_completions() {
+    for shell in ["bash", "zsh", "fish", "powershell", "elvish"] {
+        write_errors_are_handled(&["completions", shell]);
+    }
+    write_errors_are_handled(&["scenarios"]);
+    write_errors_are_handled(&["scenarios", "--json"]);
+    write_errors_are_handled(&["scenarios", "--verbose", "--scenario", "frame1"]);
+    write_errors_are_handled(&["--help"]);
+    write_errors_are_handled(&["map", "--help"]);
+    write_errors_are_handled(&["--version"]);
+}
+
+#[test]
+fn issue_23_simulate_map_and_optimize() {
+    let dir = tmp_dir("sim");
+    let out = dir.join("out");
+    let sim = ["simulate", "--scenario", "frame1", "--periods", "20"];
+    let mut args = sim.to_vec();
+    args.extend(["--out", s(&out)]);
+    write_errors_are_handled(&args);
+    args.extend(["--csv", "-"]);
+    write_errors_are_handled(&args);
+
+    let map = [
+        "map",
+        "--scenario",
+        "frame1",
+        "--freq",
+        "44,50",
+        "--max-periods",
+        "300",
+        "--out",
+        s(&out),
+    ];
+    let mut args = map.to_vec();
+    args.extend(["--csv", "-"]);
+    write_errors_are_handled(&args);
+    let mut args = map.to_vec();
+    args.extend(["--dry-run", "--sample", "1"]);
+    write_errors_are_handled(&args);
+
+    write_errors_are_handled(&[
+        "optimize",
+        "--scenario",
+        "frame3",
+        "--freq",
+        "40..42",
+        "--freq-step",
+        "1",
+        "--m-a",
+        "0..100:100",
+        "--max-periods",
+        "300",
+        "--out",
+        s(&dir.join("opt")),
+    ]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn issue_23_field_commands_compare_fit_and_synth() {
+    let dir = tmp_dir("field");
+    let rec = dir.join("rec.csv");
+    let layout = crate::common::synth_frame1(&rec, "csv", "1.5");
+    let (rec, layout) = (s(&rec), s(&layout));
+    let out = dir.join("out");
+    let out = s(&out);
+    write_errors_are_handled(&["field", "inspect", rec]);
+    write_errors_are_handled(&["field", "inspect", rec, "--layout", layout]);
+    let forces = ["field", "forces", rec, "--layout", layout, "--out", out];
+    write_errors_are_handled(&forces);
+    let mut args = forces.to_vec();
+    args.extend(["--csv", "-"]);
+    write_errors_are_handled(&args);
+    write_errors_are_handled(&[
+        "field", "orbit", rec, "--layout", layout, "--window", "0.8..1.2", "--out", out,
+    ]);
+    let measured = [
+        rec,
+        "--layout",
+        layout,
+        "--window",
+        "0.8..1.2",
+        "--scenario",
+        "frame1",
+        "--out",
+        out,
+    ];
+    let mut args = vec!["compare"];
+    args.extend(measured);
+    write_errors_are_handled(&args);
+    let mut args = vec!["fit"];
+    args.extend(measured);
+    args.extend(["--starts", "1"]);
+    write_errors_are_handled(&args);
+    let synth = dir.join("again.csv");
+    write_errors_are_handled(&[
+        "synth",
+        "--scenario",
+        "frame1",
+        "--seconds",
+        "0.2",
+        "--format",
+        "csv",
+        "--out",
+        s(&synth),
+        "--force",
+    ]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
