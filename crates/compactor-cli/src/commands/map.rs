@@ -1076,12 +1076,13 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
             out.path().display()
         )),
         Some(target) => {
+            // Said once map.csv is written: not before a full disk's error, nor after `| head`.
+            crate::output::write_table(target, ctx, "map.csv", &mapfiles::map_csv(id, &cells)?)?;
             ctx.note(format!(
                 "wrote {} files in {} (map.json, map.html{with}, pictures); map.csv to {target}",
                 files.len(),
                 out.path().display()
             ));
-            crate::output::write_table(target, ctx, "map.csv", &mapfiles::map_csv(id, &cells)?)?;
         }
     }
     Ok(())

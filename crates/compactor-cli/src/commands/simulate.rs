@@ -621,9 +621,10 @@ pub fn run(args: &SimulateArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let summary = human_summary(&plan, &result, &out);
     match (&args.csv, table) {
         (Some(target), Some(bytes)) => {
+            // Said once the table is written: not before a full disk's error, nor after `| head`.
+            crate::output::write_table(target, ctx, "timeseries.csv", &bytes)?;
             let said = summary.replace(&format!("{out}/timeseries.csv"), &target.to_string());
             ctx.info(said.trim_end());
-            crate::output::write_table(target, ctx, "timeseries.csv", &bytes)?;
         }
         _ => ctx.out.write_all(summary.as_bytes())?,
     }

@@ -1,6 +1,6 @@
 //! Issue 23, write errors on stdout: every command that writes results to stdout reports a
 //! full disk (`/dev/full`) as an error naming stdout, exit 1, and ends quietly with status 0
-//! when the reader has closed the pipe; none panics.
+//! when the reader has closed the pipe; none panics, and none says it wrote what it did not.
 
 use std::fs::OpenOptions;
 use std::path::{Path, PathBuf};
@@ -19,6 +19,8 @@ enum Sink {
     Full,
     /// A pipe whose read end is closed before the child starts: the first write fails.
     Closed,
+    /// A pipe the reader reads one line of and then closes (`| head -1`).
+    OneLine,
 }
 
 fn run_into(sink: Sink, args: &[&str]) -> Output {
@@ -35,6 +37,19 @@ fn run_into(sink: Sink, args: &[&str]) -> Output {
             drop(reader);
             c.stdout(writer);
             c.output().unwrap()
+        }
+        Sink::OneLine => {
+            use std::io::BufRead;
+            let (reader, writer) = std::io::pipe().unwrap();
+            c.stdout(writer);
+            let child = c.spawn().unwrap();
+            // Only the child may hold the write end, or the read below never sees its end.
+            drop(c);
+            let mut line = String::new();
+            std::io::BufReader::new(reader)
+                .read_line(&mut line)
+                .unwrap();
+            child.wait_with_output().unwrap()
         }
     }
 }
@@ -177,5 +192,56 @@ fn issue_23_field_commands_compare_fit_and_synth() {
         s(&synth),
         "--force",
     ]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// "wrote 20313 rows to stdout" came before the `/dev/full` error and after `| head -1`: what
+/// a command says it wrote to stdout, it says once the write succeeded.
+#[test]
+fn issue_23_wrote_is_said_only_after_the_table_is_written() {
+    if !Path::new("/dev/full").exists() {
+        return;
+    }
+    let dir = tmp_dir("wrote");
+    let out = dir.join("out");
+    let rec = dir.join("rec.csv");
+    let layout = crate::common::synth_frame1(&rec, "csv", "1.5");
+    let runs: [(Vec<&str>, &str); 3] = [
+        (
+            vec!["simulate", "--scenario", "frame1", "--periods", "20"],
+            "rows to stdout",
+        ),
+        (
+            vec!["map", "--scenario", "frame1", "--freq", "44,50"],
+            "map.csv to stdout",
+        ),
+        (
+            vec!["field", "forces", s(&rec), "--layout", s(&layout)],
+            "stdout (forces.csv)",
+        ),
+    ];
+    for (cmd, said) in runs {
+        let mut args = cmd.clone();
+        args.extend(["--out", s(&out), "--csv", "-"]);
+        let plain = crate::common::compactor(&args);
+        assert!(
+            stderr(&plain).contains(said),
+            "{args:?}: {}",
+            stderr(&plain)
+        );
+        for sink in [Sink::Full, Sink::Closed] {
+            let o = run_into(sink, &args);
+            let err = stderr(&o);
+            assert!(matches!(o.status.code(), Some(0 | 1)), "{args:?}: {err}");
+            assert!(!err.contains(said), "{args:?} into {sink:?}: {err}");
+        }
+    }
+    // `| head -1` on a table far larger than a pipe's buffer: the write fails after a line.
+    let mut args = vec!["simulate", "--scenario", "frame1", "--periods", "300"];
+    args.extend(["--out", s(&out), "--csv", "-"]);
+    assert!(crate::common::compactor(&args).stdout.len() > 1 << 20);
+    let o = run_into(Sink::OneLine, &args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("rows to stdout"), "{}", stderr(&o));
     std::fs::remove_dir_all(&dir).unwrap();
 }

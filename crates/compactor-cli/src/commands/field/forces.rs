@@ -175,9 +175,10 @@ pub fn run(args: &ForcesArgs, ctx: &mut Context) -> anyhow::Result<()> {
             &format!("{}/forces.csv, ", dir.display()),
             &format!("{target} (forces.csv), {}/", dir.display()),
         );
-        // The table alone on stdout; what would have gone with it, on stderr.
-        ctx.info(report.trim_end());
+        // The table alone on stdout; what would have gone with it, on stderr once the table is
+        // written (not before a full disk's error, nor after `| head`).
         crate::output::write_table(target, ctx, "forces.csv", &table)?;
+        ctx.info(report.trim_end());
     } else {
         ctx.out.write_all(report.as_bytes())?;
     }
