@@ -29,6 +29,7 @@ use std::path::Path;
 
 use anyhow::{bail, Context as _};
 use clap::Args;
+use compactor_core::ode::Tolerances;
 use compactor_core::scenario::resolve_key;
 use compactor_core::scenario::{bundled_text, BUNDLED};
 use compactor_core::Scenario;
@@ -314,15 +315,23 @@ pub fn finite_f64(text: &str) -> Result<f64, String> {
     }
 }
 
-/// A clap value parser for `--rtol`: a relative tolerance, above 0 and below 1 (the integrator
-/// refuses others; checked here, every cell of a map failed with it).
+/// A clap value parser for `--rtol`: a relative tolerance in the range the integrator honours
+/// ([`Tolerances::MIN_TOL`] to [`Tolerances::MAX_TOL`]; checked here, or every cell of a map
+/// failed with it).
 pub fn relative_tolerance(text: &str) -> Result<f64, String> {
-    match text.trim().parse::<f64>() {
-        Ok(v) if v > 0.0 && v < 1.0 => Ok(v),
-        _ => Err(format!(
-            "`{text}`: expected a relative tolerance above 0 and below 1, e.g. 1e-8"
-        )),
-    }
+    let expected = || {
+        format!(
+            "`{text}`: expected a relative tolerance from {:e} to {:e}, e.g. 1e-8",
+            Tolerances::MIN_TOL,
+            Tolerances::MAX_TOL
+        )
+    };
+    let v: f64 = text.trim().parse().map_err(|_| expected())?;
+    let tol = Tolerances {
+        rtol: v,
+        ..Tolerances::default()
+    };
+    tol.validate().map(|()| v).map_err(|_| expected())
 }
 
 /// `v` as TOML float text (`54.0`, `1e20`, `inf`, `nan`).

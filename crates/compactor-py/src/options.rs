@@ -6,17 +6,21 @@ use compactor_core::ode::Tolerances;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-/// Integration settings: `rtol` in (0, 1) (default 1e-8) and `max_steps_per_period` at least
-/// 100 (default 100000), as `compactor map --rtol --max-steps-per-period`.
+/// Integration settings: `rtol` from `Tolerances::MIN_TOL` to `MAX_TOL` (1e-13 to 1e-4, the
+/// range the integrator honours; default 1e-8) and `max_steps_per_period` at least 100
+/// (default 100000), as `compactor map --rtol --max-steps-per-period`.
 pub fn tolerances(rtol: Option<f64>, max_steps_per_period: Option<u64>) -> PyResult<Tolerances> {
     let mut t = Tolerances::default();
     if let Some(r) = rtol {
-        if !(r > 0.0 && r < 1.0) {
+        t.rtol = r;
+        if t.validate().is_err() {
             return Err(PyValueError::new_err(format!(
-                "rtol = {r}: expected a relative tolerance in (0, 1), e.g. 1e-8"
+                "rtol = {r}: expected a relative tolerance from {:e} to {:e} (the range the \
+                 integrator honours), e.g. 1e-8",
+                Tolerances::MIN_TOL,
+                Tolerances::MAX_TOL
             )));
         }
-        t.rtol = r;
     }
     if let Some(m) = max_steps_per_period {
         if m < 100 {

@@ -392,9 +392,6 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
         rtol: args.rtol.unwrap_or(Tolerances::default().rtol),
         ..Tolerances::default()
     };
-    if !(tol.rtol.is_finite() && tol.rtol > 0.0) {
-        anyhow::bail!("--rtol {}: expected a number above 0", tol.rtol);
-    }
     let base = scenario.params;
     let sweep = |d| bifurcation(&base, &freqs, d, tol, args.transient, args.samples);
     let running = crate::progress::spinner(

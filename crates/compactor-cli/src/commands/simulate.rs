@@ -170,10 +170,16 @@ impl Plan {
         }
         let mut tolerances = Tolerances::default();
         if let Some(r) = args.rtol {
-            if !(r > 0.0 && r < 1.0) {
-                bail!("--rtol {r}: expected a relative tolerance in (0, 1), e.g. --rtol 1e-8");
-            }
             tolerances.rtol = r;
+            if tolerances.validate().is_err() {
+                bail!(
+                    "--rtol {}: expected a relative tolerance from {:e} to {:e} (the range the \
+                     integrator honours), e.g. --rtol 1e-8",
+                    num(r),
+                    Tolerances::MIN_TOL,
+                    Tolerances::MAX_TOL
+                );
+            }
         }
         if let Some(m) = args.max_steps {
             if m == 0 {
@@ -690,6 +696,11 @@ mod tests {
             (&["--seconds", "-1"][..], "--seconds -1"),
             (&["--dt", "0"][..], "--dt 0"),
             (&["--rtol", "2"][..], "--rtol 2"),
+            (
+                &["--rtol", "0.5"][..],
+                "--rtol 0.5: expected a relative tolerance from 1e-13 to 1e-4",
+            ),
+            (&["--rtol", "1e-20"][..], "--rtol 1e-20: expected"),
             (&["--record-last", "0"][..], "--record-last 0"),
             (&["--dt", "1e-9", "--periods", "100"][..], "larger --dt"),
         ] {

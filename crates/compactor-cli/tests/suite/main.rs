@@ -9,6 +9,7 @@
 mod common;
 
 mod boundaries;
+mod bounds;
 mod cli;
 mod cluster;
 mod commands;

@@ -11,54 +11,10 @@ use thiserror::Error;
 
 use super::system::{EventAction, System, MAX_EVENTS, MAX_EVENT_SAMPLES};
 use super::tableau::*;
+use super::tolerances::Tolerances;
 
 /// `ln 1e-4`: the floor of the previous error in the PI controller (Hairer's `facold`).
 const LN_ERR_FLOOR: f64 = -9.210_340_371_976_182;
-
-/// Integration settings. Every field has a documented default ([`Tolerances::default`]).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Tolerances {
-    /// Relative tolerance of the local error. Default `1e-8`.
-    pub rtol: f64,
-    /// Absolute tolerance, multiplied by each component's [`System::scale`]. Default `1e-8`.
-    pub atol: f64,
-    /// Events are located to this width of the bracketing interval, s. Default `1e-12`.
-    pub event_time_tol_s: f64,
-    /// Interior points per step at which event functions are checked besides the step's end, so
-    /// a double root inside one step (a grazing contact) is not missed. Default 3, at most 16.
-    pub event_samples: usize,
-    /// Largest step, s. Default `inf` (the driver may set a fraction of the period).
-    pub h_max_s: f64,
-    /// Most accepted steps in one call of a driver before it gives up. Default 50 000 000.
-    pub max_steps: u64,
-    /// Most step attempts (accepted and rejected) in one exciter period before a driver with a
-    /// period clock ([`Simulation`](crate::simulate::Simulation)) gives up with
-    /// [`SolverError::TooManyStepsPerPeriod`]: a cell that cannot be integrated fails in well
-    /// under a second instead of running minutes into `max_steps`. A smooth period takes about
-    /// 50 to 100 steps. Default 100 000.
-    pub max_steps_per_period: u64,
-    /// Events closer together than this count as piling up (Zeno behaviour), s. Default `1e-9`.
-    pub zeno_window_s: f64,
-    /// Most events in a row, each within `zeno_window_s` of the previous one, before the run
-    /// is declared Zeno (chattering) and stops with an error. Default 100.
-    pub max_zeno_events: u32,
-}
-
-impl Default for Tolerances {
-    fn default() -> Self {
-        Self {
-            rtol: 1e-8,
-            atol: 1e-8,
-            event_time_tol_s: 1e-12,
-            event_samples: 3,
-            h_max_s: f64::INFINITY,
-            max_steps: 50_000_000,
-            max_steps_per_period: 100_000,
-            zeno_window_s: 1e-9,
-            max_zeno_events: 100,
-        }
-    }
-}
 
 /// Why the integrator could not go on. Every variant carries the time.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -110,7 +66,8 @@ pub enum SolverError {
         /// The window, s.
         window_s: f64,
     },
-    /// A settings value out of range.
+    /// A settings value out of range ([`Tolerances::validate`]): the field, its value and the
+    /// accepted range.
     #[error("tolerances: {0}")]
     BadTolerances(String),
 }
@@ -191,25 +148,7 @@ pub struct Dopri5<const N: usize> {
 impl<const N: usize> Dopri5<N> {
     /// A solver with the given settings; call [`reset`](Self::reset) before stepping.
     pub fn new(tol: Tolerances) -> Result<Self, SolverError> {
-        let bad = |m: &str| Err(SolverError::BadTolerances(m.to_string()));
-        if !(tol.rtol > 0.0 && tol.rtol < 1.0) {
-            return bad("rtol must lie in (0, 1)");
-        }
-        if !(tol.atol > 0.0 && tol.atol.is_finite()) {
-            return bad("atol must be a finite value > 0");
-        }
-        if !(tol.event_time_tol_s > 0.0 && tol.event_time_tol_s.is_finite()) {
-            return bad("event_time_tol_s must be a finite value > 0");
-        }
-        if tol.h_max_s.is_nan() || tol.h_max_s <= 0.0 {
-            return bad("h_max_s must be > 0");
-        }
-        if tol.max_steps_per_period == 0 {
-            return bad("max_steps_per_period must be at least 1");
-        }
-        if tol.event_samples > MAX_EVENT_SAMPLES {
-            return bad("event_samples must be at most 16");
-        }
+        tol.validate()?;
         Ok(Self {
             tol,
             t: 0.0,
@@ -1332,17 +1271,5 @@ mod tests {
     #[test]
     fn the_error_floor_constant_is_ln_1e_minus_4() {
         assert_eq!(LN_ERR_FLOOR, (1e-4f64).ln());
-    }
-
-    #[test]
-    fn bad_tolerances_are_rejected() {
-        let t = Tolerances {
-            rtol: 0.0,
-            ..Default::default()
-        };
-        assert!(matches!(
-            Dopri5::<1>::new(t),
-            Err(SolverError::BadTolerances(_))
-        ));
     }
 }

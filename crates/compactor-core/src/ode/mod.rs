@@ -1,8 +1,10 @@
-//! ODE integration: the [`System`] trait and the [`Dopri5`] solver.
+//! ODE integration: the [`System`] trait, the [`Dopri5`] solver and its [`Tolerances`].
 
 mod dopri5;
 mod system;
 pub mod tableau;
+mod tolerances;
 
-pub use dopri5::{Dopri5, SolverError, Stats, StepResult, Tolerances};
+pub use dopri5::{Dopri5, SolverError, Stats, StepResult};
 pub use system::{EventAction, System, MAX_EVENTS, MAX_EVENT_SAMPLES};
+pub use tolerances::Tolerances;

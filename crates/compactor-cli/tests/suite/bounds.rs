@@ -1,0 +1,45 @@
+//! Issue 23, numeric bounds: values the computation cannot honour or would run for days on are
+//! refused before any work, with the flag or key, the value and the accepted range named.
+
+use std::path::PathBuf;
+
+use crate::common::{compactor, s, stderr};
+
+fn tmp_dir(tag: &str) -> PathBuf {
+    crate::common::tmp_dir_in("bounds", tag)
+}
+
+/// `--rtol 0.5` found folds where the default finds a period doubling; `--rtol 1e-20` passed
+/// without a word.
+#[test]
+fn issue_23_rtol_outside_the_honoured_range_is_refused() {
+    let dir = tmp_dir("rtol");
+    let out = dir.join("out");
+    for (cmd, freq, status) in [
+        ("bifurcation", "45..50", 2),
+        ("map", "50", 2),
+        ("simulate", "50", 1),
+    ] {
+        for rtol in ["0.5", "1e-20", "2e-4"] {
+            let o = compactor(&[
+                cmd,
+                "--scenario",
+                "frame1",
+                "--freq",
+                freq,
+                "--rtol",
+                rtol,
+                "--out",
+                s(&out),
+            ]);
+            let err = stderr(&o);
+            assert_eq!(o.status.code(), Some(status), "{cmd} --rtol {rtol}: {err}");
+            assert!(
+                err.contains("--rtol") && err.contains("from 1e-13 to 1e-4"),
+                "{cmd} --rtol {rtol}: {err}"
+            );
+        }
+    }
+    assert!(!out.exists(), "a refused run wrote {out:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
