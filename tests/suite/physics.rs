@@ -697,10 +697,13 @@ fn frame1_with(ov: &[&str]) -> ModelParams {
 /// Issue 12: `phi0 = 360` degrees gave `sin(2π) = -2.4e-16`, a start in loading while the force
 /// fell, no event, `F_b` down to -69 kN in 8 ms and `z_p` going back up; `1e300` degrees gave a
 /// constant exciter force. Now the phase is reduced modulo a turn and the starting soil phase
-/// follows the force's actual motion: no tension, settlement never reversed, events happen.
+/// follows the force's actual motion: no tension, settlement never reversed, events happen. The
+/// largest phase accepted (1e6 degrees) runs as well; beyond it the scenario is refused.
 #[test]
 fn issue_12_phase_a_multiple_of_a_turn_starts_without_tension() {
-    for phi0 in ["360", "-360", "720", "1e300", "0", "180", "270"] {
+    let refused = Scenario::bundled_with_overrides("frame1", &["phi0=1e300".to_string()]);
+    assert!(refused.is_err(), "{refused:?}");
+    for phi0 in ["360", "-360", "720", "1e6", "-1e6", "0", "180", "270"] {
         let p = frame1_with(&[&format!("phi0={phi0}")]);
         let mut sim = Simulation::new(&p, Default::default()).unwrap();
         let mut watch = TensionWatch::default();

@@ -21,9 +21,15 @@ pub const SUSPECT_ADDED_MASS_KG: f64 = 1e5;
 /// That bound in words, as the hints say it.
 pub const HOLD_DOWN_BOUND: &str = "a hold-down mass up to 100 000 kg";
 
+/// The largest exciter phase `phase_deg` in magnitude, degrees, that
+/// [`ModelParams::validate`] accepts. Any angle is reduced modulo 360, but nobody means a
+/// phase of thousands of turns: a larger value is a slip, and from about 1e16 degrees on not
+/// even the whole degrees survive the reduction (`phase_deg = 1e300` was taken as some angle).
+pub const MAX_PHASE_DEG: f64 = 1e6;
+
 /// A parameter outside its valid range.
 #[derive(Debug, Clone, PartialEq, Error)]
-#[error("{field} = {value}: expected {expected}")]
+#[error("{field} = {}: expected {expected}", shown(*.value))]
 pub struct ParamError {
     /// Dotted path of the field, e.g. `soil.stiffness_n_per_m`.
     pub field: String,
@@ -31,6 +37,16 @@ pub struct ParamError {
     pub value: f64,
     /// What was expected, e.g. `a finite value > 0`.
     pub expected: String,
+}
+
+/// `value` as an error says it: as written for everyday sizes, in powers of ten from 1e15 on
+/// (`phase_deg = 1e300`, not 301 digits).
+fn shown(value: f64) -> String {
+    if value.abs() >= 1e15 && value.is_finite() {
+        format!("{value:e}")
+    } else {
+        format!("{value}")
+    }
 }
 
 pub(crate) fn check(field: &str, value: f64, ok: bool, expected: &str) -> Result<(), ParamError> {
@@ -170,8 +186,8 @@ impl Soil {
 pub struct Exciter {
     /// Excitation frequency `f`, Hz (θ = 2πf).
     pub freq_hz: f64,
-    /// Exciter phase `φ0` at t = 0, rad. Default 0. Any finite value; the model reduces it
-    /// modulo 2π.
+    /// Exciter phase `φ0` at t = 0, rad. Default 0. Any finite value up to
+    /// [`MAX_PHASE_DEG`] in magnitude; the model reduces it modulo 2π.
     pub phase_rad: f64,
 }
 
@@ -214,11 +230,12 @@ impl ModelParams {
             "a frequency up to 1000 Hz (is it in rpm?)",
         )?;
         // Named as the scenario key (degrees): that is where a user sets it.
+        let phase_deg = self.exciter.phase_rad.to_degrees();
         check(
             "exciter.phase_deg",
-            self.exciter.phase_rad.to_degrees(),
-            self.exciter.phase_rad.is_finite(),
-            "a finite angle in degrees (any size: it is reduced modulo 360)",
+            phase_deg,
+            phase_deg.abs() <= MAX_PHASE_DEG,
+            "a finite angle in degrees, at most 1e6 in magnitude (it is reduced modulo 360)",
         )?;
         self.check_time_scales()
     }
@@ -365,6 +382,7 @@ impl ModelParams {
     /// | `soil.damping_ns_per_m` | below 1000 N s/m | kN s/m |
     /// | `load.added_mass_kg` | above 100 000 kg | grams, or a force in N |
     /// | `exciter.freq_hz` | above 250 Hz | the angular frequency in rad/s |
+    /// | `load.added_mass_kg`, `machine.eccentric_mass_kg`, `machine.eccentricity_m`, `machine.buffer_damping_ns_per_m` | `-0` | a minus sign on a zero (`m_a = -0`): the value is 0, the sign says something else was meant |
     ///
     /// ```
     /// use compactor_core::Scenario;
@@ -459,6 +477,21 @@ impl ModelParams {
                 self.exciter.freq_hz / std::f64::consts::TAU
             ),
         );
+        for (field, value) in [
+            ("load.added_mass_kg", self.load.added_mass_kg),
+            ("machine.eccentric_mass_kg", m.eccentric_mass_kg),
+            ("machine.eccentricity_m", m.eccentricity_m),
+            ("machine.buffer_damping_ns_per_m", m.buffer_damping_ns_per_m),
+        ] {
+            hint(
+                field,
+                value,
+                value == 0.0 && value.is_sign_negative(),
+                "0 or more without a minus sign: -0 is taken as 0 (was a digit or another \
+                 value meant?)"
+                    .into(),
+            );
+        }
         hints
     }
 
@@ -558,5 +591,48 @@ mod tests {
         p.exciter.freq_hz = 40.0 * std::f64::consts::TAU;
         let hint = p.suspect_units()[0].to_string();
         assert!(hint.contains("f = 40.00 Hz"), "{hint}");
+    }
+
+    /// `phase_deg = 1e300` and `m_a = -0.0` passed without a word.
+    #[test]
+    fn issue_23_a_phase_of_a_million_turns_is_refused_and_a_negative_zero_suspected() {
+        for ok in [0.0, -90.0, 720.0, MAX_PHASE_DEG, -MAX_PHASE_DEG] {
+            let mut p = frame1();
+            p.exciter.phase_rad = f64::to_radians(ok);
+            assert!(p.validate().is_ok(), "{ok}: {:?}", p.validate());
+        }
+        for bad in [1e300, -2e6, f64::INFINITY] {
+            let mut p = frame1();
+            p.exciter.phase_rad = f64::to_radians(bad);
+            let e = p.validate().unwrap_err();
+            assert_eq!(e.field, "exciter.phase_deg");
+            let text = e.to_string();
+            assert!(text.contains("at most 1e6 in magnitude"), "{text}");
+            assert!(text.len() < 160, "{text}");
+        }
+        let mut p = frame1();
+        p.exciter.phase_rad = f64::to_radians(1e300);
+        assert!(
+            p.validate()
+                .unwrap_err()
+                .to_string()
+                .starts_with("exciter.phase_deg = 1e300:"),
+            "{:?}",
+            p.validate()
+        );
+
+        let mut p = frame1();
+        p.load.added_mass_kg = -0.0;
+        assert!(p.validate().is_ok());
+        let hints = p.suspect_units();
+        assert_eq!(hints.len(), 1, "{hints:?}");
+        assert_eq!(hints[0].field, "load.added_mass_kg");
+        let hint = hints[0].to_string();
+        assert!(
+            hint.contains("= -0: expected 0 or more without a minus sign"),
+            "{hint}"
+        );
+        p.load.added_mass_kg = 0.0;
+        assert!(p.suspect_units().is_empty());
     }
 }

@@ -43,3 +43,35 @@ fn issue_23_rtol_outside_the_honoured_range_is_refused() {
     assert!(!out.exists(), "a refused run wrote {out:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `phase_deg = 1e300` was taken as some angle and `m_a = -0.0` as 0, both without a word.
+#[test]
+fn issue_23_a_huge_phase_is_refused_and_a_negative_zero_load_warned_of() {
+    let dir = tmp_dir("phase");
+    let out = dir.join("out");
+    let sim = [
+        "simulate",
+        "--scenario",
+        "frame1",
+        "--periods",
+        "5",
+        "--out",
+        s(&out),
+    ];
+    let o = compactor(&[&sim[..], &["--set", "phi0=1e300"]].concat());
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("exciter.phase_deg = 1e300: expected a finite angle in degrees, at most 1e6"),
+        "{err}"
+    );
+    assert!(!out.exists(), "a refused run wrote {out:?}");
+    let o = compactor(&[&sim[..], &["--set", "m_a=-0.0"]].concat());
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(
+        err.contains("warning: the override m_a=-0.0: load.added_mass_kg = -0: expected 0 or more without a minus sign"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
