@@ -10,6 +10,8 @@
 
 use std::num::NonZeroUsize;
 
+use compactor_core::ode::Tolerances;
+
 /// Most cells (over all sweep directions) one `compactor map` run or shard computes, and one
 /// `compactor merge` joins. A cell's classification and its journal entry take a few hundred
 /// bytes, so 10 million cells stay within a few GB; larger maps are split with `--shard`.
@@ -55,6 +57,19 @@ pub fn parse_threads(text: &str) -> Result<usize, String> {
     Ok(n)
 }
 
+/// What a command with `--max-steps-per-period` adds to an error (`error`, as printed) whose
+/// run exhausted the integrator's step budget per exciter period: the flag that raises it.
+/// `None` for any other error.
+pub fn step_budget_advice(error: &str) -> Option<String> {
+    // The core's message names the setting so (SolverError::TooManyStepsPerPeriod).
+    error.contains("(max_steps_per_period)").then(|| {
+        format!(
+            "--max-steps-per-period N raises the budget (default {})",
+            Tolerances::default().max_steps_per_period
+        )
+    })
+}
+
 /// A rayon pool of `threads` workers (`None`: one per core).
 pub fn worker_pool(threads: Option<usize>) -> anyhow::Result<rayon::ThreadPool> {
     use anyhow::Context as _;
@@ -76,5 +91,20 @@ mod tests {
         assert!(e.contains("100000 threads") && e.contains("cores"), "{e}");
         assert!(parse_threads("0").unwrap_err().contains("at least 1"));
         assert!(parse_threads("x").unwrap_err().contains("whole number"));
+    }
+
+    #[test]
+    fn the_step_budget_advice_knows_the_cores_message() {
+        let e = compactor_core::ode::SolverError::TooManyStepsPerPeriod {
+            time_s: 406.2,
+            period_index: 0,
+            max_steps_per_period: 100_000,
+        };
+        let advice = step_budget_advice(&e.to_string()).unwrap();
+        assert!(advice.starts_with("--max-steps-per-period N"), "{advice}");
+        assert_eq!(
+            step_budget_advice("step limit of 50 reached at t = 1 s"),
+            None
+        );
     }
 }

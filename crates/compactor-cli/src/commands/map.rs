@@ -1449,10 +1449,12 @@ pub fn report(
     }
     if summary.failed > 0 {
         let (i, e) = summary.first_error.clone().unwrap_or_default();
+        let advice = crate::limits::step_budget_advice(&e).map(|a| format!("; {a}"));
         ctx.warn(format!(
-            "{} failed (the error column of map.csv says why), e.g. cell {i} at {}: {e}",
+            "{} failed (the error column of map.csv says why), e.g. cell {i} at {}: {e}{}",
             cells(summary.failed),
-            describe_cell(id, i)
+            describe_cell(id, i),
+            advice.unwrap_or_default()
         ));
     }
 }

@@ -83,6 +83,10 @@ pub struct SimulateArgs {
     /// Give up after this many integrator steps (default 50 000 000).
     #[arg(long = "max-steps", value_name = "N", help_heading = "Run")]
     pub max_steps: Option<u64>,
+    /// Most step attempts of the integrator in one exciter period (default 100000): a run that
+    /// needs more fails at once with a message, instead of running for minutes.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(100..), help_heading = "Run")]
+    pub max_steps_per_period: Option<u64>,
     /// Number of last periods whose figures summary.json lists.
     #[arg(
         long = "summary-periods",
@@ -186,6 +190,9 @@ impl Plan {
                 bail!("--max-steps 0: expected at least 1 step (or leave it out)");
             }
             tolerances.max_steps = m;
+        }
+        if let Some(m) = args.max_steps_per_period {
+            tolerances.max_steps_per_period = m;
         }
         Ok(Self {
             scenario,
@@ -609,7 +616,13 @@ pub fn run(args: &SimulateArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let bar = crate::progress::bar(plan.periods, "periods", ctx.global().quiet);
     let result = run_plan(&plan, args.summary_periods, |done| bar.set_position(done));
     bar.finish_and_clear();
-    let result = result?;
+    let result = result.map_err(|e| {
+        let text = crate::app::describe_error(&e);
+        match crate::limits::step_budget_advice(&text) {
+            Some(advice) => anyhow::anyhow!("{text}; {advice}"),
+            None => e,
+        }
+    })?;
     let mut files = render(args, &plan, &result)?;
     // With --csv the table goes there, not into --out.
     let table = match &args.csv {

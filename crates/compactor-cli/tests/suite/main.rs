@@ -19,6 +19,7 @@ mod files;
 mod html;
 mod journal_fuzz;
 mod map;
+mod messages;
 mod optimize;
 mod pipes;
 mod readme;

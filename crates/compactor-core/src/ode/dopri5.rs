@@ -45,7 +45,7 @@ pub enum SolverError {
         max_steps: u64,
     },
     /// More step attempts in one exciter period than [`Tolerances::max_steps_per_period`].
-    #[error("step budget of {max_steps_per_period} steps per exciter period exhausted in period {period_index} (t = {time_s} s): the parameters are too stiff for this period, or raise max_steps_per_period")]
+    #[error("step budget of {max_steps_per_period} steps per exciter period (max_steps_per_period) exhausted in period {period_index} (t = {time_s} s): the parameters are too stiff for this period, or the budget is too small")]
     TooManyStepsPerPeriod {
         /// Simulation time, s.
         time_s: f64,

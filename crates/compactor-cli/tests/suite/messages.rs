@@ -1,0 +1,46 @@
+//! Issue 23, messages and names: what the commands say is grammatical and names what exists
+//! (a flag the command has, the unit the inputs use).
+
+use std::path::PathBuf;
+
+use crate::common::{compactor, s, stderr};
+
+fn tmp_dir(tag: &str) -> PathBuf {
+    crate::common::tmp_dir_in("messages", tag)
+}
+
+/// `simulate --set f=3e-4` advised "raise max_steps_per_period", which simulate had no flag
+/// for.
+#[test]
+fn issue_23_the_step_budget_advice_names_a_flag_simulate_has() {
+    let dir = tmp_dir("budget");
+    let sim = [
+        "simulate",
+        "--scenario",
+        "frame1",
+        "--set",
+        "f=3e-4",
+        "--periods",
+        "1",
+    ];
+    let o = compactor(&[&sim[..], &["--out", s(&dir)]].concat());
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("step budget of 100000 steps per exciter period")
+            && err.contains("--max-steps-per-period N raises the budget"),
+        "{err}"
+    );
+    // The flag it names is one simulate takes.
+    let o = compactor(
+        &[
+            &sim[..],
+            &["--max-steps-per-period", "200", "--out", s(&dir)],
+        ]
+        .concat(),
+    );
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("step budget of 200 steps"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
