@@ -25,7 +25,7 @@ use rayon::prelude::*;
 
 use crate::commands::map::{describe_cell, MapSetup};
 use crate::journal::SweepMode;
-use crate::numfmt::num;
+use crate::numfmt::{num, plural};
 
 /// Cells classified by default to estimate the cost (`--sample`).
 pub const DEFAULT_SAMPLE: usize = 12;
@@ -130,7 +130,8 @@ pub fn report(
     let names: Vec<&str> = id.axes.iter().map(|a| a.name.as_str()).collect();
     let _ = writeln!(
         s,
-        "map: {total} cells ({} of {}{}), scenario {}",
+        "map: {} ({} of {}{}), scenario {}",
+        plural(total, "cell"),
         sizes.join(" x "),
         names.join(" x "),
         if dirs > 1 { ", 2 sweeps" } else { "" },
@@ -145,7 +146,7 @@ pub fn report(
     if let Some(n) = shards {
         let (small, large, empty) = shard_sizes(units, per_unit, dirs, n);
         let each = if small == large {
-            format!("{small} cells each")
+            format!("{} each", plural(small, "cell"))
         } else {
             format!("{small} or {large} cells each")
         };
@@ -155,7 +156,7 @@ pub fn report(
             if id.sweep == SweepMode::None {
                 String::new()
             } else {
-                format!(" (whole lines of {nf} frequencies)")
+                format!(" (whole lines of {})", plural(nf, "frequency"))
             }
         );
         if empty > 0 {
@@ -188,11 +189,10 @@ pub fn report(
     let e = estimate(&times, total);
     let _ = writeln!(
         s,
-        "sample: {} of {cells} cells classified in {} on {threads} thread{}: {} to {} per cell, \
-         mean {}",
+        "sample: {} of {cells} cells classified in {} on {}: {} to {} per cell, mean {}",
         picked.len(),
         seconds(wall),
-        if threads == 1 { "" } else { "s" },
+        plural(threads, "thread"),
         seconds(e.range_s.0),
         seconds(e.range_s.1),
         seconds(e.mean_s)
@@ -216,17 +216,18 @@ pub fn report(
     };
     let _ = writeln!(
         s,
-        "estimate: {} of compute{err}, about {} on {threads} thread{}",
+        "estimate: {} of compute{err}, about {} on {}",
         seconds(e.total_s),
         seconds(e.total_s / threads as f64),
-        if threads == 1 { "" } else { "s" },
+        plural(threads, "thread"),
     );
     if let Some(n) = shards {
         let (_, large, _) = shard_sizes(units, per_unit, dirs, n);
         let _ = writeln!(
             s,
-            "  per shard: about {} of compute ({large} cells at the sample's mean)",
-            seconds(large as f64 * e.mean_s)
+            "  per shard: about {} of compute ({} at the sample's mean)",
+            seconds(large as f64 * e.mean_s),
+            plural(large, "cell")
         );
     }
     if e.range_s.0 > 0.0 && e.range_s.1 > 5.0 * e.range_s.0 && !exact {

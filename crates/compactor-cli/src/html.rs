@@ -26,7 +26,7 @@ use serde_json::json;
 
 use crate::journal::{key, sweep_name, CellSet, MapIdentity};
 use crate::mapfiles::{Summary, NOT_COMPUTED_COLOR};
-use crate::numfmt::num;
+use crate::numfmt::{num, plural};
 use crate::plot::{mode_color, Rgb};
 
 /// Largest map (cells over all directions) whose cells the page draws.
@@ -358,8 +358,8 @@ pub fn map_page(
         rows.push((
             format!("axis {}", a.name),
             format!(
-                "{} values, {} to {}{unit}",
-                a.values.len(),
+                "{}, {} to {}{unit}",
+                plural(a.values.len(), "value"),
                 num(lo),
                 num(hi)
             ),

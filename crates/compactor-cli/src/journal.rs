@@ -178,7 +178,11 @@ impl MapIdentity {
                 } else {
                     format!("{} .. {}", v[0], v[v.len() - 1])
                 };
-                format!("{} {} values: {list}", x.name, v.len())
+                format!(
+                    "{} {}: {list}",
+                    x.name,
+                    crate::numfmt::plural(v.len(), "value")
+                )
             };
             let n = self.axes.len().max(other.axes.len());
             let mut what = Vec::new();

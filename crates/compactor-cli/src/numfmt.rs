@@ -22,6 +22,33 @@ pub fn num(v: f64) -> String {
     }
 }
 
+/// `n` and `noun`, the noun plural unless `n` is 1: "1 sample", "2 samples", "3 branches",
+/// "0 frequencies". For messages, so a count of one never reads "1 samples".
+///
+/// ```
+/// use compactor_cli::numfmt::plural;
+/// assert_eq!(plural(1, "shard file"), "1 shard file");
+/// assert_eq!(plural(2, "sweep"), "2 sweeps");
+/// assert_eq!(plural(3, "branch"), "3 branches");
+/// assert_eq!(plural(0, "frequency"), "0 frequencies");
+/// ```
+pub fn plural(n: usize, noun: &str) -> String {
+    if n == 1 {
+        return format!("1 {noun}");
+    }
+    let (stem, last) = noun.split_at(noun.len() - noun.chars().last().map_or(0, char::len_utf8));
+    let before_y = stem.chars().last().unwrap_or('a');
+    let plural = if ["s", "x", "z"].contains(&last) || noun.ends_with("ch") || noun.ends_with("sh")
+    {
+        format!("{noun}es")
+    } else if last == "y" && !"aeiou".contains(before_y) {
+        format!("{stem}ies")
+    } else {
+        format!("{noun}s")
+    };
+    format!("{n} {plural}")
+}
+
 /// An axis tick label: [`num`], with values within `1e-9` of the axis span of zero shown as `0`
 /// (so float noise such as `5.55e-17` never reaches a label).
 pub fn tick(v: f64, span: f64) -> String {

@@ -16,7 +16,7 @@ use compactor_core::compare::FieldWindow;
 use field_io::units::Unit;
 use field_io::{ForceOptions, Forces, Layout, ReadOptions, Recording, DEFAULT_PAD_S};
 
-use crate::numfmt::num;
+use crate::numfmt::{num, plural};
 use crate::scenario_arg::finite_f64;
 
 /// The measured window: recording, layout, window and how to reconstruct the forces.
@@ -305,11 +305,11 @@ pub fn gap_note(rec: &Recording, consequence: &str) -> Option<String> {
                 format!(", in {}", g.sources.join(", "))
             };
             format!(
-                "t = {} .. {} s ({} ms, {} samples missing{signals})",
+                "t = {} .. {} s ({} ms, {} missing{signals})",
                 num(g.from_s),
                 num(g.to_s),
                 num(((g.to_s - g.from_s) * 1e4).round() / 10.0),
-                g.missing
+                plural(g.missing, "sample")
             )
         })
         .collect();
@@ -369,10 +369,10 @@ pub fn implausible_warning(
     };
     let mut what = Vec::new();
     if beyond > 0 {
-        what.push(format!("{beyond} samples beyond {bound}"));
+        what.push(format!("{} beyond {bound}", plural(beyond, "sample")));
     }
     if spikes > 0 {
-        what.push(format!("{spikes} single-sample spikes"));
+        what.push(plural(spikes, "single-sample spike"));
     }
     format!(
         "{file}: `{name}` ({source}): {} (the first at t = {} s, the largest {} g): implausible, \
@@ -394,8 +394,9 @@ pub fn clip_warning(
     consequence: &str,
 ) -> String {
     format!(
-        "{file}: {samples} samples of `{name}` ({source}) within 0.5 % of the sensor's ±{} g \
-         range (the layout's range_g): clipped, left out of the plane fit there ({consequence})",
+        "{file}: {} of `{name}` ({source}) within 0.5 % of the sensor's ±{} g range (the \
+         layout's range_g): clipped, left out of the plane fit there ({consequence})",
+        plural(samples, "sample"),
         num(range_si / Unit::G.si_factor())
     )
 }

@@ -17,7 +17,7 @@ use compactor_core::{ModelParams, Scenario, GRAVITY_M_S2};
 use serde::Serialize;
 
 use crate::app::Context;
-use crate::numfmt::num;
+use crate::numfmt::{num, plural};
 use crate::output::OutputSet;
 use crate::plot::{Figure, Format, LinePlot, Panel, Series, PALETTE};
 use crate::recording_arg::{Measured, MeasuredArgs};
@@ -357,7 +357,7 @@ pub fn comparison_report(m: &Measured, c: &Comparison, window: (f64, f64)) -> St
         if let Some(p) = period {
             let _ = write!(d, " (p = {p}");
             if let Some(t) = td {
-                let _ = write!(d, ", {t} touchdown{}", if t == 1 { "" } else { "s" });
+                let _ = write!(d, ", {}", plural(t as usize, "touchdown"));
             }
             d.push(')');
         }

@@ -15,7 +15,7 @@ use crate::commands::compare::{
     check_replaced_inputs, compare_options, comparison_report, render_comparison, scenario_toml,
     warn_inputs,
 };
-use crate::numfmt::num;
+use crate::numfmt::{num, plural};
 use crate::output::OutputSet;
 use crate::recording_arg::{file_name, Measured, MeasuredArgs};
 use crate::scenario_arg::{finite_f64, ScenarioArgs};
@@ -327,10 +327,10 @@ fn fit_report(m: &Measured, r: &FitResult) -> String {
     }
     let _ = writeln!(
         s,
-        "  {} starts, {} simulations, {} samples; errors inflated x{:.1} for correlated residuals",
-        r.starts.len(),
-        r.evaluations,
-        r.samples,
+        "  {}, {}, {}; errors inflated x{:.1} for correlated residuals",
+        plural(r.starts.len(), "start"),
+        plural(r.evaluations, "simulation"),
+        plural(r.samples, "sample"),
         r.noise_inflation
     );
     s

@@ -1093,9 +1093,8 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
 pub(crate) fn note_retired(ctx: &mut Context, dir: &Path, retired: &[String]) {
     if !retired.is_empty() {
         ctx.note(format!(
-            "removed {} file{} of an earlier map in {} that this one does not write: {}",
-            retired.len(),
-            if retired.len() == 1 { "" } else { "s" },
+            "removed {} of an earlier map in {} that this one does not write: {}",
+            crate::numfmt::plural(retired.len(), "file"),
             dir.display(),
             retired.join(", ")
         ));
@@ -1409,9 +1408,9 @@ pub fn report(
     };
     let threads = info
         .threads
-        .map(|t| format!(" on {t} thread{}", if t == 1 { "" } else { "s" }))
+        .map(|t| format!(" on {}", crate::numfmt::plural(t, "thread")))
         .unwrap_or_default();
-    let cells = |n: usize| format!("{n} cell{}", if n == 1 { "" } else { "s" });
+    let cells = |n: usize| crate::numfmt::plural(n, "cell");
     ctx.note(format!(
         "{} ({} computed) in {:.1} s, {:.1} cells/s{threads}",
         cells(total),

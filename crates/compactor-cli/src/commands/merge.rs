@@ -336,10 +336,10 @@ pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
         ));
     }
     ctx.note(format!(
-        "merged {} shard files into {} ({} files)",
-        shards.len(),
+        "merged {} into {} ({})",
+        crate::numfmt::plural(shards.len(), "shard file"),
         out.display(),
-        files.len()
+        crate::numfmt::plural(files.len(), "file")
     ));
     Ok(())
 }

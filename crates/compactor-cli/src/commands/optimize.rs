@@ -568,12 +568,11 @@ pub fn run(args: &OptimizeArgs, ctx: &mut Context) -> anyhow::Result<()> {
     }
     writeln!(
         ctx.out,
-        "classified {} points ({} coarse) for a lattice of {} cells ({share:.1} %) in {wall:.1} s \
-         on {threads} thread{}",
-        r.evaluations,
+        "classified {} ({} coarse) for a lattice of {} ({share:.1} %) in {wall:.1} s on {}",
+        crate::numfmt::plural(r.evaluations, "point"),
         r.coarse_cells,
-        r.lattice_cells,
-        if threads == 1 { "" } else { "s" }
+        crate::numfmt::plural(r.lattice_cells, "cell"),
+        crate::numfmt::plural(threads, "thread")
     )?;
     let unresolved = r
         .evaluated

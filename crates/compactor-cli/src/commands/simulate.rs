@@ -23,7 +23,7 @@ use compactor_core::Scenario;
 use serde::Serialize;
 
 use crate::app::Context;
-use crate::numfmt::num;
+use crate::numfmt::{num, plural};
 use crate::output::OutputSet;
 use crate::plot::{Figure, Format, LinePlot, Panel, Series, PALETTE};
 use crate::scenario_arg::{finite_f64, ScenarioArgs};
@@ -545,11 +545,11 @@ fn steady_line(c: &Classification) -> String {
         .unwrap_or_default();
     let mu = match (c.multiplier_modulus, c.multiplier_arg_deg, c.period) {
         (Some(m), Some(a), Some(p)) => format!(
-            "; leading Floquet multiplier {} at {} deg: a disturbance shrinks to {} % of itself every {p} period{}",
+            "; leading Floquet multiplier {} at {} deg: a disturbance shrinks to {} % of itself every {}",
             num(m),
             num(a),
             percent_below_100(m),
-            if p == 1 { "" } else { "s" }
+            plural(p as usize, "period")
         ),
         _ => String::new(),
     };
@@ -570,11 +570,11 @@ pub fn human_summary(plan: &Plan, r: &RunResult, out_dir: &str) -> String {
     let last = LastSummary::of(r);
     let p = &plan.scenario.params;
     let mut s = format!(
-        "{}: f = {} Hz, m_a = {} kg, {} periods ({} s)\n",
+        "{}: f = {} Hz, m_a = {} kg, {} ({} s)\n",
         plan.scenario.name,
         num(p.exciter.freq_hz),
         num(p.load.added_mass_kg),
-        c.periods,
+        plural(c.periods as usize, "period"),
         num(plan.t_end_s)
     );
     s += &format!(
@@ -582,18 +582,18 @@ pub fn human_summary(plan: &Plan, r: &RunResult, out_dir: &str) -> String {
         c.steps, c.rejected_steps, c.rhs_evals, c.events(), c.force_peaks, c.force_valleys, c.lift_offs, c.touchdowns
     );
     s += &format!(
-        "  last {} periods: peak F_b {} kN, contact fraction {}, touchdowns per period {}\n",
-        last.periods,
+        "  last {}: peak F_b {} kN, contact fraction {}, touchdowns per period {}\n",
+        plural(last.periods, "period"),
         num(last.peak_force_n / 1e3),
         num(last.contact_fraction),
         num(last.touchdowns_per_period)
     );
     s += &steady_line(&r.steady_state);
     s += &format!(
-        "  wall time {} s; wrote {} rows to {out_dir}/timeseries.csv, {} events, summary.json, forces.png, forces.svg\n",
+        "  wall time {} s; wrote {} to {out_dir}/timeseries.csv, {}, summary.json, forces.png, forces.svg\n",
         num(r.wall_s),
-        r.rows.len(),
-        r.events.len()
+        plural(r.rows.len(), "row"),
+        plural(r.events.len(), "event")
     );
     s
 }

@@ -44,3 +44,44 @@ fn issue_23_the_step_budget_advice_names_a_flag_simulate_has() {
     assert!(err.contains("step budget of 200 steps"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// "1 samples" and "merged 1 shard files": a count of one reads singular.
+#[test]
+fn issue_23_counts_of_one_are_singular() {
+    let dir = tmp_dir("plural");
+    let rec = dir.join("rec.csv");
+    let layout = crate::common::synth_frame1(&rec, "csv", "1");
+    let o = compactor(&[
+        "field",
+        "forces",
+        s(&rec),
+        "--layout",
+        s(&layout),
+        "--window",
+        "0.5..0.5001",
+        "--out",
+        s(&dir.join("f")),
+    ]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("0.5..0.5001: 1 sample in the window"), "{err}");
+
+    let map = dir.join("map");
+    let o = compactor(&[
+        "map",
+        "--scenario",
+        "frame1",
+        "--freq",
+        "50,51",
+        "--shard",
+        "0/1",
+        "--out",
+        s(&map),
+    ]);
+    assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
+    let o = compactor(&["merge", s(&map), "--out", s(&map)]);
+    let err = stderr(&o);
+    assert!(matches!(o.status.code(), Some(0 | 3)), "{err}");
+    assert!(err.contains("merged 1 shard file into"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -239,7 +239,7 @@ fn issue_12_a_5000_g_sample_is_flagged_and_a_destructive_lowpass_refused() {
     assert_eq!(o.status.code(), Some(3), "{err}");
     assert!(
         err.contains(&format!(
-            "warning: {bad}: `BP_VL.up` (column `BP_VL_Z`): 1 samples beyond the 500 g a plate can \
+            "warning: {bad}: `BP_VL.up` (column `BP_VL_Z`): 1 sample beyond the 500 g a plate can \
              do (the first at t = 1.5 s, the largest 5000 g): implausible, left out of the plane fit"
         )),
         "{err}"

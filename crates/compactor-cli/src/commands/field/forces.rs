@@ -14,7 +14,7 @@ use field_io::{ForceOptions, Forces, ReadOptions, Recording, DEFAULT_PAD_S};
 
 use super::{pulse_events, window_of};
 use crate::app::Context;
-use crate::numfmt::num;
+use crate::numfmt::{num, plural};
 use crate::output::OutputSet;
 use crate::plot::{mode_color, Figure, Format, LinePlot, Panel, Series, Strip, PALETTE};
 use crate::recording_arg::{load_layout, parse_window, reading_notes, reconstruct};
@@ -203,8 +203,8 @@ pub fn run(args: &ForcesArgs, ctx: &mut Context) -> anyhow::Result<()> {
         )
     } else {
         format!(
-            "mode timeline: {} windows of {window_s} s: {} ({})",
-            timeline.len(),
+            "mode timeline: {} of {window_s} s: {} ({})",
+            plural(timeline.len(), "window"),
             summary.join(", "),
             timeline_files.join(", ")
         )
@@ -376,8 +376,8 @@ pub fn forces_report(f: &Forces, w: &TimeSeries, out: &Path) -> String {
     }
     let _ = writeln!(
         s,
-        "exciter: {} pulses, rotation {:?}, thresholds {} V",
-        e.pulses,
+        "exciter: {}, rotation {:?}, thresholds {} V",
+        plural(e.pulses, "pulse"),
         e.rotation,
         e.thresholds_v
             .iter()
@@ -395,10 +395,10 @@ pub fn forces_report(f: &Forces, w: &TimeSeries, out: &Path) -> String {
     let freq = quantile(get("freq"), 0.5);
     let _ = writeln!(
         s,
-        "window t = {} .. {} s ({} samples): f {} Hz (median), peak F_b {} kN, mean F_b {} kN",
+        "window t = {} .. {} s ({}): f {} Hz (median), peak F_b {} kN, mean F_b {} kN",
         num(t.first().copied().unwrap_or(0.0)),
         num(t.last().copied().unwrap_or(0.0)),
-        w.len(),
+        plural(w.len(), "sample"),
         freq.map_or("-".into(), num),
         num(peak / 1e3),
         num(mean / 1e3),

@@ -13,7 +13,7 @@ use field_io::{Layout, ReadOptions, SourceKind};
 use super::listing::{hz, listing, ms, raw_listing};
 use super::pulse_events;
 use crate::app::Context;
-use crate::numfmt::num;
+use crate::numfmt::{num, plural};
 use crate::recording_arg::{
     clip_warning, implausible_warning, load_layout, truncation_warning, CLIPS_IN_FORCES,
 };
@@ -168,12 +168,12 @@ pub fn inspect_report(
         .min_by(|a, b| a.interval_s.total_cmp(&b.interval_s));
     let _ = writeln!(
         s,
-        "  duration {} s (t = {} .. {} s), fastest signal {} Hz ({} samples)",
+        "  duration {} s (t = {} .. {} s), fastest signal {} Hz ({})",
         num(t1 - t0),
         num(t0),
         num(t1),
         fastest.map_or("-".into(), |c| hz(c.rate_hz())),
-        fastest.map_or(0, |c| c.samples),
+        plural(fastest.map_or(0, |c| c.samples as usize), "sample"),
     );
     if let Some(u) = sv.start_unix_s {
         let _ = writeln!(s, "  t = 0 is Unix time {u:.6} s");
@@ -216,17 +216,18 @@ pub fn inspect_report(
         let flat = if pulse { 0 } else { c.flat_at_extreme };
         if flat > 0 && c.range.is_none() {
             flat_list.push(format!(
-                "{} ({flat} samples flat at {} {})",
+                "{} ({} flat at {} {})",
                 c.name,
+                plural(flat as usize, "sample"),
                 num(c.max_abs()),
                 c.unit
             ));
         }
         if c.at_range > 0 {
             at_range.push(format!(
-                "{} ({} samples at the sensor's ±{} g)",
+                "{} ({} at the sensor's ±{} g)",
                 c.name,
-                c.at_range,
+                plural(c.at_range as usize, "sample"),
                 num(c.range.unwrap_or(f64::NAN) / Unit::G.si_factor())
             ));
         }
@@ -325,8 +326,8 @@ pub fn inspect_report(
             let q = |p| quantile(&freq, p).map_or("-".into(), num);
             let _ = writeln!(
                 s,
-                "  {} pulses, rotation {:?}, thresholds {} V",
-                tr.time_s.len(),
+                "  {}, rotation {:?}, thresholds {} V",
+                plural(tr.time_s.len(), "pulse"),
                 tr.rotation,
                 tr.thresholds_v
                     .iter()

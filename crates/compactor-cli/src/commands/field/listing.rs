@@ -8,7 +8,7 @@ use std::path::Path;
 use anyhow::Context as _;
 use field_io::SourceKind;
 
-use crate::numfmt::num;
+use crate::numfmt::{num, plural};
 use crate::recording_arg::truncation_warning;
 
 /// What a file holds without a layout: CSV columns (and a units row) or MCAP topics, with their
@@ -62,9 +62,10 @@ fn mcap_listing(path: &Path) -> anyhow::Result<(String, Vec<String>)> {
             (a.min(t.stats.first_s), b.max(t.stats.last_s))
         });
     let mut s = format!(
-        "{}: MCAP log, {} topics, {messages} messages",
+        "{}: MCAP log, {}, {}",
         path.display(),
-        sv.topics.len()
+        plural(sv.topics.len(), "topic"),
+        plural(messages as usize, "message")
     );
     if t1 >= t0 {
         let _ = write!(s, ", duration {} s", num(t1 - t0));
@@ -151,15 +152,15 @@ fn csv_listing(path: &Path) -> anyhow::Result<(String, Vec<String>)> {
         _ => "comma",
     };
     let mut s = format!(
-        "{}: CSV export, {delim_name}-delimited{}, {} columns, {} data rows",
+        "{}: CSV export, {delim_name}-delimited{}, {}, {}",
         path.display(),
         if sh.decimal_comma {
             ", decimal comma"
         } else {
             ""
         },
-        sh.columns.len(),
-        sv.rows,
+        plural(sh.columns.len(), "column"),
+        plural(sv.rows as usize, "data row"),
     );
     match sh.header_row {
         Some(h) => {
@@ -223,7 +224,7 @@ fn csv_listing(path: &Path) -> anyhow::Result<(String, Vec<String>)> {
         } else if time.is_some() {
             ms(c.longest_empty as f64 * time.map_or(f64::NAN, |t| t.interval_s))
         } else {
-            format!("{} rows", c.longest_empty)
+            plural(c.longest_empty as usize, "row")
         };
         let _ = writeln!(
             s,
@@ -233,7 +234,7 @@ fn csv_listing(path: &Path) -> anyhow::Result<(String, Vec<String>)> {
             if values > 0 { num(c.min) } else { "-".into() },
             if values > 0 { num(c.max) } else { "-".into() },
             if c.not_numbers > 0 {
-                format!("  ({} cells not numbers)", c.not_numbers)
+                format!("  ({} not numbers)", plural(c.not_numbers as usize, "cell"))
             } else {
                 String::new()
             }

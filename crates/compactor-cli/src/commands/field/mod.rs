@@ -25,7 +25,7 @@ use compactor_core::TimeSeries;
 use field_io::PulseEventKind;
 
 use crate::app::Context;
-use crate::numfmt::num;
+use crate::numfmt::{num, plural};
 
 pub mod forces;
 pub mod inspect;
@@ -103,9 +103,9 @@ pub(crate) fn window_of(
     let w = series.window(a, b);
     if w.len() < 2 {
         bail!(
-            "{flag} {a}..{b}: {} samples in the window; the recording spans t = {} .. {} s \
+            "{flag} {a}..{b}: {} in the window; the recording spans t = {} .. {} s \
              (choose a window inside it)",
-            w.len(),
+            plural(w.len(), "sample"),
             num(t0),
             num(t1)
         );

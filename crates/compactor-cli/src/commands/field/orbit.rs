@@ -13,7 +13,7 @@ use field_io::{OrbitOptions, ReadOptions, Recording, DEFAULT_PAD_S};
 
 use super::window_of;
 use crate::app::Context;
-use crate::numfmt::num;
+use crate::numfmt::{num, plural};
 use crate::output::OutputSet;
 use crate::plot::{Curve, Figure, Format, XyPlot, PALETTE};
 use crate::recording_arg::{
@@ -160,10 +160,10 @@ pub fn run(args: &OrbitArgs, ctx: &mut Context) -> anyhow::Result<()> {
     }
     let _ = writeln!(
         s,
-        "window t = {}..{} s ({} samples); wrote {}/orbit.csv, orbit.png, orbit.svg",
+        "window t = {}..{} s ({}); wrote {}/orbit.csv, orbit.png, orbit.svg",
         num(a),
         num(b),
-        w.len(),
+        plural(w.len(), "sample"),
         out.path().display()
     );
     out.commit()?;
