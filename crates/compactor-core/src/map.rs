@@ -435,58 +435,166 @@ pub struct BifurcationPoint {
     pub error: Option<String>,
 }
 
-/// A bifurcation diagram along `freqs_hz`: at each frequency (in sweep order) run
-/// `transient_periods`, then record `sample_periods` periods; each frequency continues from the
-/// previous one's end state. `base` gives every other parameter.
-pub fn bifurcation(
-    base: &ModelParams,
-    freqs_hz: &[f64],
-    dir: Sweep,
-    tol: Tolerances,
-    transient_periods: u64,
-    sample_periods: u64,
-) -> Vec<BifurcationPoint> {
-    use crate::simulate::{PeriodStats, Stroboscope};
-    let mut order: Vec<f64> = freqs_hz.to_vec();
-    order.sort_by(f64::total_cmp);
-    if dir == Sweep::Down {
-        order.reverse();
-    }
-    let mut prev: Option<Simulation> = None;
-    let mut out = Vec::with_capacity(order.len());
-    for f in order {
-        let mut p = *base;
-        p.exciter.freq_hz = f;
-        let sim = match prev.take() {
-            Some(old) => {
-                let (y, phase) = old.raw_state();
-                Simulation::with_state(&p, tol, 0.0, y, phase)
-            }
-            None => Simulation::new(&p, tol),
+/// The sweeps of a bifurcation diagram: the frequencies, and at each (in sweep order) the
+/// periods run before sampling and the periods sampled; each frequency continues from the
+/// previous one's end state. [`sweep`](Self::sweep) checks it against the bounds below first.
+///
+/// The bounds keep a diagram within hours on one core, at about 30 µs an exciter period, and
+/// each is far above what a diagram needs (the defaults of `compactor bifurcation`: a 0.25 Hz
+/// grid, 200 periods before 32 samples).
+///
+/// ```
+/// use compactor_core::map::{BifurcationSpec, Sweep};
+/// use compactor_core::{ode::Tolerances, Scenario};
+/// let base = Scenario::bundled("frame3").unwrap().params;
+/// let spec = BifurcationSpec { freqs_hz: vec![30.0, 35.0], transient_periods: 50, sample_periods: 4 };
+/// let up = spec.sweep(&base, Sweep::Up, Tolerances::default(), &|| {}).unwrap();
+/// assert_eq!(up[1].peak_force_n.len(), 4);
+/// let endless = BifurcationSpec { transient_periods: 1_000_000_000, ..spec };
+/// let e = endless.validate().unwrap_err();
+/// assert_eq!(e.setting, "transient_periods");
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BifurcationSpec {
+    /// The frequencies, Hz, in any order (a sweep sorts them).
+    pub freqs_hz: Vec<f64>,
+    /// Periods run at each frequency before sampling.
+    pub transient_periods: u64,
+    /// Periods sampled at each frequency.
+    pub sample_periods: u64,
+}
+
+/// A [`BifurcationSpec`] setting out of its range: the setting, its value and what is accepted.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[error("{setting} = {value}: expected {expected}")]
+pub struct BifurcationSpecError {
+    /// The setting: `freqs_hz` (their count), `transient_periods`, `sample_periods`, or
+    /// `periods_per_sweep` (the frequencies times the periods at each).
+    pub setting: &'static str,
+    /// Its value.
+    pub value: u64,
+    /// What is accepted, with the bound.
+    pub expected: String,
+}
+
+impl BifurcationSpec {
+    /// Most frequencies: a 0.005 Hz grid over 50 Hz, finer than a map's boundaries are
+    /// refined (0.01 Hz). Each costs its sweeps' periods and the continuation's Newton solves.
+    pub const MAX_FREQUENCIES: usize = 10_000;
+    /// Most periods before sampling at one frequency: 50 times the classifier's run from rest
+    /// (2000 periods), about 3 s a frequency.
+    pub const MAX_TRANSIENT_PERIODS: u64 = 100_000;
+    /// Most periods sampled at one frequency: a period-n orbit shows with n samples, chaos with
+    /// a few hundred.
+    pub const MAX_SAMPLE_PERIODS: u64 = 10_000;
+    /// Most periods of one sweep (frequencies times the periods at each): about an hour.
+    pub const MAX_PERIODS_PER_SWEEP: u64 = 100_000_000;
+
+    /// Checks the settings against the bounds above.
+    pub fn validate(&self) -> Result<(), BifurcationSpecError> {
+        let too_large = |setting, value, expected: String| {
+            Err(BifurcationSpecError {
+                setting,
+                value,
+                expected,
+            })
         };
-        let mut stats = PeriodStats::default();
-        let mut strobe = Stroboscope::default();
-        let run = sim.and_then(|mut sim| {
-            sim.run_periods(transient_periods, &mut ())?;
-            sim.run_periods(sample_periods, &mut (&mut stats, &mut strobe))?;
-            Ok(sim)
-        });
-        let error = match run {
-            Ok(sim) => {
-                prev = Some(sim);
-                None
-            }
-            Err(e) => Some(e.to_string()),
-        };
-        out.push(BifurcationPoint {
-            freq_hz: f,
-            sweep: dir,
-            peak_force_n: stats.periods().iter().map(|x| x.peak_force_n).collect(),
-            v1_section_m_s: strobe.samples.iter().map(|s| s.1[1]).collect(),
-            error,
-        });
+        let n = self.freqs_hz.len() as u64;
+        if n > Self::MAX_FREQUENCIES as u64 {
+            return too_large(
+                "freqs_hz",
+                n,
+                format!("at most {} frequencies", Self::MAX_FREQUENCIES),
+            );
+        }
+        if self.transient_periods > Self::MAX_TRANSIENT_PERIODS {
+            return too_large(
+                "transient_periods",
+                self.transient_periods,
+                format!(
+                    "at most {} periods before sampling",
+                    Self::MAX_TRANSIENT_PERIODS
+                ),
+            );
+        }
+        if self.sample_periods == 0 || self.sample_periods > Self::MAX_SAMPLE_PERIODS {
+            return too_large(
+                "sample_periods",
+                self.sample_periods,
+                format!(
+                    "1 to {} periods sampled at each frequency",
+                    Self::MAX_SAMPLE_PERIODS
+                ),
+            );
+        }
+        let periods = n * (self.transient_periods + self.sample_periods);
+        if periods > Self::MAX_PERIODS_PER_SWEEP {
+            return too_large(
+                "periods_per_sweep",
+                periods,
+                format!(
+                    "at most {:e} periods in one sweep ({n} frequencies x {} periods each)",
+                    Self::MAX_PERIODS_PER_SWEEP as f64,
+                    self.transient_periods + self.sample_periods
+                ),
+            );
+        }
+        Ok(())
     }
-    out
+
+    /// One sweep in direction `dir` from `base` (every parameter but the frequency), after
+    /// [`validate`](Self::validate); `done` is called after each frequency.
+    pub fn sweep(
+        &self,
+        base: &ModelParams,
+        dir: Sweep,
+        tol: Tolerances,
+        done: &(dyn Fn() + Sync),
+    ) -> Result<Vec<BifurcationPoint>, BifurcationSpecError> {
+        use crate::simulate::{PeriodStats, Stroboscope};
+        self.validate()?;
+        let mut order: Vec<f64> = self.freqs_hz.clone();
+        order.sort_by(f64::total_cmp);
+        if dir == Sweep::Down {
+            order.reverse();
+        }
+        let mut prev: Option<Simulation> = None;
+        let mut out = Vec::with_capacity(order.len());
+        for f in order {
+            let mut p = *base;
+            p.exciter.freq_hz = f;
+            let sim = match prev.take() {
+                Some(old) => {
+                    let (y, phase) = old.raw_state();
+                    Simulation::with_state(&p, tol, 0.0, y, phase)
+                }
+                None => Simulation::new(&p, tol),
+            };
+            let mut stats = PeriodStats::default();
+            let mut strobe = Stroboscope::default();
+            let run = sim.and_then(|mut sim| {
+                sim.run_periods(self.transient_periods, &mut ())?;
+                sim.run_periods(self.sample_periods, &mut (&mut stats, &mut strobe))?;
+                Ok(sim)
+            });
+            let error = match run {
+                Ok(sim) => {
+                    prev = Some(sim);
+                    None
+                }
+                Err(e) => Some(e.to_string()),
+            };
+            out.push(BifurcationPoint {
+                freq_hz: f,
+                sweep: dir,
+                peak_force_n: stats.periods().iter().map(|x| x.peak_force_n).collect(),
+                v1_section_m_s: strobe.samples.iter().map(|s| s.1[1]).collect(),
+                error,
+            });
+            done();
+        }
+        Ok(out)
+    }
 }
 
 /// The cells of shard `k` of `n` (0-based): every `n`-th cell from `k`, which spreads cheap and
@@ -554,14 +662,23 @@ mod tests {
     #[test]
     fn bifurcation_sweeps_both_ways_with_samples() {
         let base = Scenario::bundled("frame3").unwrap().params;
-        let up = bifurcation(
-            &base,
-            &[35.0, 30.0],
-            Sweep::Up,
-            Tolerances::default(),
-            50,
-            8,
-        );
+        let spec = |freqs_hz: &[f64]| BifurcationSpec {
+            freqs_hz: freqs_hz.to_vec(),
+            transient_periods: 50,
+            sample_periods: 8,
+        };
+        let sweep = |freqs: &[f64], dir| {
+            let done = std::sync::atomic::AtomicUsize::new(0);
+            let bump = || {
+                done.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            };
+            let points = spec(freqs)
+                .sweep(&base, dir, Tolerances::default(), &bump)
+                .unwrap();
+            assert_eq!(done.into_inner(), freqs.len(), "one call per frequency");
+            points
+        };
+        let up = sweep(&[35.0, 30.0], Sweep::Up);
         assert_eq!(
             up.iter().map(|p| p.freq_hz).collect::<Vec<_>>(),
             vec![30.0, 35.0]
@@ -569,20 +686,71 @@ mod tests {
         assert!(up
             .iter()
             .all(|p| p.peak_force_n.len() == 8 && p.v1_section_m_s.len() == 8));
-        let down = bifurcation(
-            &base,
-            &[35.0, 30.0],
-            Sweep::Down,
-            Tolerances::default(),
-            50,
-            8,
-        );
+        let down = sweep(&[35.0, 30.0], Sweep::Down);
         assert_eq!(down[0].freq_hz, 35.0);
         // The first frequency of each sweep starts from rest, the second continues.
-        let rest = |f| bifurcation(&base, &[f], Sweep::Up, Tolerances::default(), 50, 8).remove(0);
+        let rest = |f| sweep(&[f], Sweep::Up).remove(0);
         assert_eq!(up[0].peak_force_n, rest(30.0).peak_force_n);
         assert_eq!(down[0].peak_force_n, rest(35.0).peak_force_n);
         assert_ne!(up[1].peak_force_n, rest(35.0).peak_force_n);
+    }
+
+    /// `bifurcation --transient 1000000000` had no bound, nor had 1e5 frequencies.
+    #[test]
+    fn issue_23_a_bifurcation_spec_beyond_its_bounds_is_refused_before_any_run() {
+        let base = Scenario::bundled("frame3").unwrap().params;
+        let ok = BifurcationSpec {
+            freqs_hz: vec![30.0; BifurcationSpec::MAX_FREQUENCIES],
+            transient_periods: 200,
+            sample_periods: 32,
+        };
+        assert_eq!(ok.validate(), Ok(()));
+        let cases = [
+            (
+                BifurcationSpec {
+                    transient_periods: 1_000_000_000,
+                    ..ok.clone()
+                },
+                "transient_periods = 1000000000: expected at most 100000 periods",
+            ),
+            (
+                BifurcationSpec {
+                    freqs_hz: vec![30.0; 100_000],
+                    ..ok.clone()
+                },
+                "freqs_hz = 100000: expected at most 10000 frequencies",
+            ),
+            (
+                BifurcationSpec {
+                    sample_periods: 0,
+                    ..ok.clone()
+                },
+                "sample_periods = 0: expected 1 to 10000",
+            ),
+            (
+                BifurcationSpec {
+                    sample_periods: 20_000,
+                    ..ok.clone()
+                },
+                "sample_periods = 20000",
+            ),
+            (
+                BifurcationSpec {
+                    transient_periods: 100_000,
+                    ..ok.clone()
+                },
+                "periods_per_sweep = 1000320000: expected at most 1e8 periods in one sweep \
+                 (10000 frequencies x 100032 periods each)",
+            ),
+        ];
+        for (spec, want) in cases {
+            let e = spec
+                .sweep(&base, Sweep::Up, Tolerances::default(), &|| {
+                    panic!("ran a frequency")
+                })
+                .unwrap_err();
+            assert!(e.to_string().starts_with(want), "{e}");
+        }
     }
 
     /// Frame 1 on a lightly damped soil under 1000 kg (the README's hysteresis): at 30 Hz, between

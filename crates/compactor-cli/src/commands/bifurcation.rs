@@ -10,7 +10,7 @@ use std::time::Instant;
 use anyhow::Context as _;
 use clap::{Args, ValueEnum};
 use compactor_core::continuation::{follow_attractors, Branch, ContinuationOptions, SpecialKind};
-use compactor_core::map::{bifurcation, BifurcationPoint, Sweep};
+use compactor_core::map::{BifurcationPoint, BifurcationSpec, BifurcationSpecError, Sweep};
 use compactor_core::modes::ClassifyOptions;
 use compactor_core::ode::Tolerances;
 
@@ -18,7 +18,7 @@ use crate::app::Context;
 use crate::commands::map::axis_unit_hint;
 use crate::limits::MAX_MAP_CELLS;
 use crate::mapfiles::csv_float;
-use crate::numfmt::num;
+use crate::numfmt::{num, plural};
 use crate::output::{path_component, OutputSet};
 use crate::plot::{BranchLine, Figure, Marker, MarkerShape, PointSet, Rgb, Scatter, PALETTE};
 use crate::range::{RangeSpec, Resolution};
@@ -93,10 +93,10 @@ pub struct BifurcationArgs {
     /// The quantity drawn (the CSV has both).
     #[arg(long, value_enum, default_value_t = Quantity::PeakForce)]
     pub quantity: Quantity,
-    /// Periods run at each frequency before sampling.
+    /// Periods run at each frequency before sampling (at most 100000).
     #[arg(long, value_name = "N", default_value_t = 200)]
     pub transient: u64,
-    /// Periods sampled at each frequency.
+    /// Periods sampled at each frequency (1 to 10000).
     #[arg(long, value_name = "N", default_value_t = 32, value_parser = clap::value_parser!(u64).range(1..))]
     pub samples: u64,
     /// Skip the continuation of periodic orbits (sweeps only, as before issue 11).
@@ -105,6 +105,10 @@ pub struct BifurcationArgs {
     /// Relative tolerance of the integrator (default 1e-8).
     #[arg(long, value_name = "TOL", value_parser = crate::scenario_arg::relative_tolerance)]
     pub rtol: Option<f64>,
+    /// Most step attempts of the integrator in one exciter period (default 100000): a frequency
+    /// that needs more fails at once with a message, instead of running for minutes.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(100..))]
+    pub max_steps_per_period: Option<u64>,
     /// Output directory (default runs/bifurcation-SCENARIO).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -346,6 +350,23 @@ pub fn special_points_csv(branches: &[(Sweep, Branch)]) -> anyhow::Result<Vec<u8
     w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
 }
 
+/// A refused [`BifurcationSpec`] in the words of the command line: the flags that set it.
+fn spec_error(e: &BifurcationSpecError) -> String {
+    match e.setting {
+        "freqs_hz" => format!(
+            "--freq gives {} frequencies: expected {} (a coarser step or a narrower range)",
+            e.value, e.expected
+        ),
+        "transient_periods" => format!("--transient {}: expected {}", e.value, e.expected),
+        "sample_periods" => format!("--samples {}: expected {}", e.value, e.expected),
+        _ => format!(
+            "--freq, --transient and --samples give {} periods per sweep: expected {} (fewer \
+             frequencies or a shorter --transient)",
+            e.value, e.expected
+        ),
+    }
+}
+
 /// Runs `compactor bifurcation`.
 pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let start = Instant::now();
@@ -378,6 +399,14 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
             freqs[0]
         );
     }
+    let spec = BifurcationSpec {
+        freqs_hz: freqs.clone(),
+        transient_periods: args.transient,
+        sample_periods: args.samples,
+    };
+    if let Err(e) = spec.validate() {
+        crate::usage_bail!("{}", spec_error(&e));
+    }
     let sweeps = if args.sweep == Sweeps::Both { 2.0 } else { 1.0 };
     let samples = freqs.len() as f64 * args.samples as f64 * sweeps;
     if samples > MAX_MAP_CELLS as f64 {
@@ -388,25 +417,31 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
             freqs.len()
         );
     }
+    let defaults = Tolerances::default();
     let tol = Tolerances {
-        rtol: args.rtol.unwrap_or(Tolerances::default().rtol),
-        ..Tolerances::default()
+        rtol: args.rtol.unwrap_or(defaults.rtol),
+        max_steps_per_period: args
+            .max_steps_per_period
+            .unwrap_or(defaults.max_steps_per_period),
+        ..defaults
     };
     let base = scenario.params;
-    let sweep = |d| bifurcation(&base, &freqs, d, tol, args.transient, args.samples);
-    let running = crate::progress::spinner(
-        "sweeping by time stepping and continuing the periodic orbits",
-        ctx.global().quiet,
-    );
+    let quiet = ctx.global().quiet;
+    let bar = crate::progress::bar(freqs.len() as u64 * sweeps as u64, "frequencies", quiet);
+    let step = || bar.inc(1);
+    let sweep = |d| spec.sweep(&base, d, tol, &step);
     let points: Vec<BifurcationPoint> = match args.sweep {
-        Sweeps::Up => sweep(Sweep::Up),
-        Sweeps::Down => sweep(Sweep::Down),
+        Sweeps::Up => sweep(Sweep::Up)?,
+        Sweeps::Down => sweep(Sweep::Down)?,
         Sweeps::Both => {
-            let (mut up, down) = rayon::join(|| sweep(Sweep::Up), || sweep(Sweep::Down));
-            up.extend(down);
+            let (up, down) = rayon::join(|| sweep(Sweep::Up), || sweep(Sweep::Down));
+            let mut up = up?;
+            up.extend(down?);
             up
         }
     };
+    bar.finish_and_clear();
+    let running = crate::progress::spinner("continuing the periodic orbits", quiet);
     let (lo, hi) = (
         freqs.iter().copied().fold(f64::INFINITY, f64::min),
         freqs.iter().copied().fold(f64::NEG_INFINITY, f64::max),
@@ -451,9 +486,14 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
         ))
     });
     if out_path.join("bifurcation.csv").is_file() {
+        // With --out given, the user chose this directory: no advice to give it.
+        let keep = if args.out.is_none() {
+            " (give --out to keep both)"
+        } else {
+            ""
+        };
         ctx.note(format!(
-            "{} held an earlier bifurcation diagram: replaced by this one (give --out to keep \
-             both)",
+            "{} held an earlier bifurcation diagram: replaced by this one{keep}",
             out_path.display()
         ));
     }
@@ -558,10 +598,10 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
     }
     let failed: Vec<&BifurcationPoint> = points.iter().filter(|p| p.error.is_some()).collect();
     ctx.note(format!(
-        "{} frequencies x {} sweep(s) and {} continued branch(es) in {:.1} s; wrote {} in {}",
-        freqs.len(),
-        series.len(),
-        branches.len(),
+        "{} x {} and {} in {:.1} s; wrote {} in {}",
+        plural(freqs.len(), "frequency"),
+        plural(series.len(), "sweep"),
+        plural(branches.len(), "continued branch"),
         start.elapsed().as_secs_f64(),
         if args.no_continuation {
             "bifurcation.csv and bifurcation.png/.svg"
@@ -572,11 +612,13 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
         out.display()
     ));
     if let Some(p) = failed.first() {
+        let error = p.error.clone().unwrap_or_default();
+        let advice = crate::limits::step_budget_advice(&error).map(|a| format!("; {a}"));
         ctx.warn(format!(
-            "{} frequencies failed (the sweep restarted from rest after each), e.g. f = {} Hz: {}",
-            failed.len(),
+            "{} failed (the sweep restarted from rest after each), e.g. f = {} Hz: {error}{}",
+            plural(failed.len(), "frequency"),
             num(p.freq_hz),
-            p.error.clone().unwrap_or_default()
+            advice.unwrap_or_default()
         ));
     }
     Ok(())

@@ -75,3 +75,38 @@ fn issue_23_a_huge_phase_is_refused_and_a_negative_zero_load_warned_of() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `bifurcation --transient 1e9` had no bound, and 1e5 frequencies ran with no progress.
+#[test]
+fn issue_23_bifurcation_bounds_name_the_flag_and_the_limit() {
+    let dir = tmp_dir("bif");
+    let out = dir.join("out");
+    for (flags, want) in [
+        (
+            &["--freq", "30,31", "--transient", "1000000000"][..],
+            "--transient 1000000000: expected at most 100000 periods before sampling",
+        ),
+        (
+            &["--freq", "20..70/100000"][..],
+            "--freq gives 100000 frequencies: expected at most 10000 frequencies",
+        ),
+        (
+            &["--freq", "30,31", "--samples", "20000"][..],
+            "--samples 20000: expected 1 to 10000 periods sampled at each frequency",
+        ),
+        (
+            &["--freq", "20..70:0.01", "--transient", "100000"][..],
+            "--freq, --transient and --samples give 500260032 periods per sweep: expected at \
+             most 1e8 periods in one sweep (5001 frequencies x 100032 periods each)",
+        ),
+    ] {
+        let mut args = vec!["bifurcation", "--scenario", "frame1", "--out", s(&out)];
+        args.extend_from_slice(flags);
+        let o = compactor(&args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{flags:?}: {err}");
+        assert!(err.contains(want), "{flags:?}: {err}");
+    }
+    assert!(!out.exists(), "a refused run wrote {out:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

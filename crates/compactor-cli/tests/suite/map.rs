@@ -522,7 +522,7 @@ fn issue_12_huge_maps_absurd_counts_threads_and_periods_are_refused() {
         "--freq",
         "20..70:0.01",
         "--samples",
-        "1000000",
+        "10000",
         "--out",
         out,
     ]);

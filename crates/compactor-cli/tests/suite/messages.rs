@@ -85,3 +85,40 @@ fn issue_23_counts_of_one_are_singular() {
     assert!(err.contains("merged 1 shard file into"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `bifurcation` said "give --out to keep both" when --out was given, and "1 sweep(s)" and
+/// "0 continued branch(es)".
+#[test]
+fn issue_23_bifurcation_says_what_fits_what_was_given() {
+    let dir = tmp_dir("bif");
+    let out = dir.join("bif");
+    let bif = [
+        "bifurcation",
+        "--scenario",
+        "frame3",
+        "--freq",
+        "30,31",
+        "--sweep",
+        "up",
+        "--no-continuation",
+        "--transient",
+        "10",
+        "--samples",
+        "1",
+        "--out",
+        s(&out),
+    ];
+    assert_eq!(compactor(&bif).status.code(), Some(0));
+    let o = compactor(&bif);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(
+        err.contains("held an earlier bifurcation diagram: replaced by this one\n"),
+        "{err}"
+    );
+    assert!(
+        err.contains("2 frequencies x 1 sweep and 0 continued branches in"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

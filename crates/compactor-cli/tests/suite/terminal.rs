@@ -69,3 +69,21 @@ fn issue_14_map_and_synth_finish_with_their_bars_on_a_terminal() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Issue 23: a bifurcation diagram of many frequencies ran with no sign of progress.
+#[test]
+fn issue_23_bifurcation_shows_its_sweeps_progress_on_a_terminal() {
+    let dir = std::env::temp_dir().join(format!("compactor-tty-bif-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let args = format!(
+        "bifurcation --scenario frame3 --freq 30..40:0.25 --transient 400 --samples 8 \
+         --no-continuation --out {}",
+        dir.display()
+    );
+    let Some((code, text)) = under_a_terminal(&args) else {
+        return;
+    };
+    assert_eq!(code, 0, "{text}");
+    assert!(text.contains("/82 frequencies"), "no bar drawn: {text}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

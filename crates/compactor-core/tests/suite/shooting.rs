@@ -528,11 +528,18 @@ fn a_cell_at_a_period_doubling_is_labelled_by_its_orbit_and_says_so() {
 #[test]
 fn the_ends_of_a_hysteresis_lie_inside_the_jumps_of_the_sweeps() {
     use compactor_core::continuation::{follow_attractors, ContinuationOptions, SpecialKind};
-    use compactor_core::map::{bifurcation, Sweep};
+    use compactor_core::map::{BifurcationSpec, Sweep};
     let base = scenario("frame1", &["c_e=5e4", "m_a=1000"]);
     let freqs: Vec<f64> = (0..=32).map(|i| 26.0 + 0.25 * f64::from(i)).collect();
     let sweep = |dir| {
-        let pts = bifurcation(&base, &freqs, dir, Tolerances::default(), 200, 32);
+        let spec = BifurcationSpec {
+            freqs_hz: freqs.clone(),
+            transient_periods: 200,
+            sample_periods: 32,
+        };
+        let pts = spec
+            .sweep(&base, dir, Tolerances::default(), &|| {})
+            .unwrap();
         pts.iter()
             .map(|p| {
                 assert!(p.error.is_none(), "{:?}", p.error);
