@@ -187,8 +187,23 @@ pub struct Exciter {
     /// Excitation frequency `f`, Hz (θ = 2πf).
     pub freq_hz: f64,
     /// Exciter phase `φ0` at t = 0, rad. Default 0. Any finite value up to
-    /// [`MAX_PHASE_DEG`] in magnitude; the model reduces it modulo 2π.
+    /// [`MAX_PHASE_DEG`] in magnitude; the model reduces it modulo 2π. Serialized as
+    /// `phase_deg`, in degrees, as every input gives it (scenario files, `--set phi0=`).
+    #[serde(rename = "phase_deg", with = "degrees")]
     pub phase_rad: f64,
+}
+
+/// An angle held in radians, written and read in degrees.
+mod degrees {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(rad: &f64, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_f64(rad.to_degrees())
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        f64::deserialize(d).map(f64::to_radians)
+    }
 }
 
 impl Exciter {
@@ -591,6 +606,23 @@ mod tests {
         p.exciter.freq_hz = 40.0 * std::f64::consts::TAU;
         let hint = p.suspect_units()[0].to_string();
         assert!(hint.contains("f = 40.00 Hz"), "{hint}");
+    }
+
+    /// summary.json (and every JSON of the parameters) said `exciter.phase_rad` where every
+    /// input gives degrees.
+    #[test]
+    fn issue_23_the_phase_is_written_and_read_in_degrees() {
+        let mut p = frame1();
+        p.exciter.phase_rad = f64::to_radians(37.0);
+        let json = serde_json::to_value(p).unwrap();
+        let exciter = &json["exciter"];
+        assert!(exciter.get("phase_rad").is_none(), "{exciter}");
+        assert!(
+            (exciter["phase_deg"].as_f64().unwrap() - 37.0).abs() < 1e-12,
+            "{exciter}"
+        );
+        let back: ModelParams = serde_json::from_value(json).unwrap();
+        assert!((back.exciter.phase_rad - p.exciter.phase_rad).abs() < 1e-15);
     }
 
     /// `phase_deg = 1e300` and `m_a = -0.0` passed without a word.

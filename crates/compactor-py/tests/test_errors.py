@@ -84,6 +84,12 @@ def test_scenario_errors_name_the_name_the_key_and_the_file(tmp_path):
     assert issubclass(compactor.ScenarioError, compactor.CompactorError)
 
 
+def test_the_phase_reads_in_degrees_as_it_is_given():
+    s = compactor.Scenario("frame1", {"phi0": 37})
+    assert "phase_rad" not in s.params["exciter"]
+    assert s.params["exciter"]["phase_deg"] == pytest.approx(37)
+
+
 def test_a_likely_unit_slip_warns_and_is_used_as_given():
     with pytest.warns(UserWarning, match=r"machine\.eccentric_mass_kg = 20000: .*\(is it in g\?\)"):
         s = compactor.Scenario("frame1", {"m_e": 20000})

@@ -122,3 +122,28 @@ fn issue_23_bifurcation_says_what_fits_what_was_given() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// summary.json gave `exciter.phase_rad` where every input gives degrees.
+#[test]
+fn issue_23_summary_json_gives_the_phase_in_degrees() {
+    let dir = tmp_dir("phase");
+    let o = compactor(&[
+        "simulate",
+        "--scenario",
+        "frame1",
+        "--set",
+        "phi0=37",
+        "--periods",
+        "3",
+        "--out",
+        s(&dir),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
+    let exciter = &json["scenario"]["params"]["exciter"];
+    assert!(exciter.get("phase_rad").is_none(), "{exciter}");
+    let deg = exciter["phase_deg"].as_f64().unwrap();
+    assert!((deg - 37.0).abs() < 1e-9, "{exciter}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
