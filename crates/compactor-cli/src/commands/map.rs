@@ -26,7 +26,7 @@ use crate::journal::{
 use crate::limits::{parse_threads, worker_pool, MAX_MAP_CELLS};
 use crate::mapdir;
 use crate::mapfiles::{self, RunInfo, Summary};
-use crate::numfmt::{count, num};
+use crate::numfmt::{num, plural};
 use crate::output::{path_component, OutputDir, OutputSet};
 use crate::range::{KeyRange, RangeSpec, Resolution};
 use crate::scenario_arg::{announce, load_scenario, spec_or_default, Overrides};
@@ -1042,7 +1042,7 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
         ctx.note(format!(
             "shard {k}/{n}: {target_count} of {} in {}; {when}, join them with `compactor merge \
              {} --out DIR`",
-            count(id.num_cells() * dirs.len(), "cell", "cells"),
+            plural(id.num_cells() * dirs.len(), "cell"),
             jpath.display(),
             out.path().display()
         ));
@@ -1092,16 +1092,17 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
     match &args.csv {
         None => ctx.note(format!(
             "wrote {} in {} (map.csv, map.json, map.html{with}, pictures)",
-            count(files.len(), "file", "files"),
+            plural(files.len(), "file"),
             out.path().display()
         )),
         Some(target) => {
+            // Said once map.csv is written: not before a full disk's error, nor after `| head`.
+            crate::output::write_table(target, ctx, "map.csv", &mapfiles::map_csv(id, &cells)?)?;
             ctx.note(format!(
                 "wrote {} in {} (map.json, map.html{with}, pictures); map.csv to {target}",
-                count(files.len(), "file", "files"),
+                plural(files.len(), "file"),
                 out.path().display()
             ));
-            crate::output::write_table(target, ctx, "map.csv", &mapfiles::map_csv(id, &cells)?)?;
         }
     }
     Ok(())
@@ -1112,9 +1113,8 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
 pub(crate) fn note_retired(ctx: &mut Context, dir: &Path, retired: &[String]) {
     if !retired.is_empty() {
         ctx.note(format!(
-            "removed {} file{} of an earlier map in {} that this one does not write: {}",
-            retired.len(),
-            if retired.len() == 1 { "" } else { "s" },
+            "removed {} of an earlier map in {} that this one does not write: {}",
+            crate::numfmt::plural(retired.len(), "file"),
             dir.display(),
             retired.join(", ")
         ));
@@ -1167,7 +1167,7 @@ pub fn refine_boundaries(
         .count();
     ctx.note(format!(
         "{} refined to 0.01 {} in {:.1} s ({} by the continued orbit, {} by bisection)",
-        count(found.len(), "boundary", "boundaries"),
+        plural(found.len(), "boundary"),
         id.axes[0].unit,
         started.elapsed().as_secs_f64(),
         by_continuation,
@@ -1237,9 +1237,9 @@ pub fn report(
     };
     let threads = info
         .threads
-        .map(|t| format!(" on {t} thread{}", if t == 1 { "" } else { "s" }))
+        .map(|t| format!(" on {}", crate::numfmt::plural(t, "thread")))
         .unwrap_or_default();
-    let cells = |n: usize| format!("{n} cell{}", if n == 1 { "" } else { "s" });
+    let cells = |n: usize| crate::numfmt::plural(n, "cell");
     ctx.note(format!(
         "{} ({} computed) in {:.1} s, {:.1} cells/s{threads}",
         cells(total),
@@ -1277,10 +1277,12 @@ pub fn report(
     }
     if summary.failed > 0 {
         let (i, e) = summary.first_error.clone().unwrap_or_default();
+        let advice = crate::limits::step_budget_advice(&e).map(|a| format!("; {a}"));
         ctx.warn(format!(
-            "{} failed (the error column of map.csv says why), e.g. cell {i} at {}: {e}",
+            "{} failed (the error column of map.csv says why), e.g. cell {i} at {}: {e}{}",
             cells(summary.failed),
-            describe_cell(id, i)
+            describe_cell(id, i),
+            advice.unwrap_or_default()
         ));
     }
 }

@@ -15,7 +15,7 @@ use crate::journal::{self, sweep_name, CellSet, JournalFile};
 use crate::limits::{parse_threads, worker_pool, MAX_MAP_CELLS};
 use crate::mapdir;
 use crate::mapfiles::{self, RunInfo};
-use crate::numfmt::count;
+use crate::numfmt::plural;
 use crate::output::{path_component, OutputDir, OutputSet};
 
 /// Examples shown under `compactor merge --help`.
@@ -243,11 +243,7 @@ pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
         };
         bail!(
             "{missing_count} of {} missing: {}{}{hint}",
-            count(
-                id.num_cells() * id.sweep.directions().len(),
-                "cell",
-                "cells"
-            ),
+            plural(id.num_cells() * id.sweep.directions().len(), "cell"),
             show.join("; "),
             if missing_count > show.len() {
                 "; ..."
@@ -353,9 +349,9 @@ pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
     }
     ctx.note(format!(
         "merged {} into {} ({})",
-        count(shards.len(), "shard file", "shard files"),
+        crate::numfmt::plural(shards.len(), "shard file"),
         out.display(),
-        count(files.len(), "file", "files")
+        crate::numfmt::plural(files.len(), "file")
     ));
     Ok(())
 }

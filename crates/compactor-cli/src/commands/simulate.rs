@@ -25,7 +25,7 @@ use serde::Serialize;
 
 use crate::app::Context;
 use crate::inputs::Inputs;
-use crate::numfmt::num;
+use crate::numfmt::{num, plural};
 use crate::output::OutputSet;
 use crate::plot::{Figure, Format, LinePlot, Panel, Series, PALETTE};
 use crate::scenario_arg::{finite_f64, ScenarioArgs};
@@ -86,6 +86,10 @@ pub struct SimulateArgs {
     /// Give up after this many integrator steps (default 50 000 000).
     #[arg(long = "max-steps", value_name = "N", help_heading = "Run")]
     pub max_steps: Option<u64>,
+    /// Most step attempts of the integrator in one exciter period (default 100000): a run that
+    /// needs more fails at once with a message, instead of running for minutes.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(100..), help_heading = "Run")]
+    pub max_steps_per_period: Option<u64>,
     /// Number of last periods whose figures summary.json lists.
     #[arg(
         long = "summary-periods",
@@ -173,16 +177,25 @@ impl Plan {
         }
         let mut tolerances = Tolerances::default();
         if let Some(r) = args.rtol {
-            if !(r > 0.0 && r < 1.0) {
-                bail!("--rtol {r}: expected a relative tolerance in (0, 1), e.g. --rtol 1e-8");
-            }
             tolerances.rtol = r;
+            if tolerances.validate().is_err() {
+                bail!(
+                    "--rtol {}: expected a relative tolerance from {:e} to {:e} (the range the \
+                     integrator honours), e.g. --rtol 1e-8",
+                    num(r),
+                    Tolerances::MIN_TOL,
+                    Tolerances::MAX_TOL
+                );
+            }
         }
         if let Some(m) = args.max_steps {
             if m == 0 {
                 bail!("--max-steps 0: expected at least 1 step (or leave it out)");
             }
             tolerances.max_steps = m;
+        }
+        if let Some(m) = args.max_steps_per_period {
+            tolerances.max_steps_per_period = m;
         }
         Ok(Self {
             scenario,
@@ -551,11 +564,11 @@ fn steady_line(c: &Classification) -> String {
         .unwrap_or_default();
     let mu = match (c.multiplier_modulus, c.multiplier_arg_deg, c.period) {
         (Some(m), Some(a), Some(p)) => format!(
-            "; leading Floquet multiplier {} at {} deg: a disturbance shrinks to {} % of itself every {p} period{}",
+            "; leading Floquet multiplier {} at {} deg: a disturbance shrinks to {} % of itself every {}",
             num(m),
             num(a),
             percent_below_100(m),
-            if p == 1 { "" } else { "s" }
+            plural(p as usize, "period")
         ),
         _ => String::new(),
     };
@@ -576,11 +589,11 @@ pub fn human_summary(plan: &Plan, r: &RunResult, out_dir: &str) -> String {
     let last = LastSummary::of(r);
     let p = &plan.scenario.params;
     let mut s = format!(
-        "{}: f = {} Hz, m_a = {} kg, {} periods ({} s)\n",
+        "{}: f = {} Hz, m_a = {} kg, {} ({} s)\n",
         plan.scenario.name,
         num(p.exciter.freq_hz),
         num(p.load.added_mass_kg),
-        c.periods,
+        plural(c.periods as usize, "period"),
         num(plan.t_end_s)
     );
     s += &format!(
@@ -588,8 +601,8 @@ pub fn human_summary(plan: &Plan, r: &RunResult, out_dir: &str) -> String {
         c.steps, c.rejected_steps, c.rhs_evals, c.events(), c.force_peaks, c.force_valleys, c.lift_offs, c.touchdowns
     );
     s += &format!(
-        "  last {} periods: peak F_b {} kN, contact fraction {}, touchdowns per period {}\n",
-        last.periods,
+        "  last {}: peak F_b {} kN, contact fraction {}, touchdowns per period {}\n",
+        plural(last.periods, "period"),
         num(last.peak_force_n / 1e3),
         num(last.contact_fraction),
         num(last.touchdowns_per_period)
@@ -603,10 +616,10 @@ pub fn human_summary(plan: &Plan, r: &RunResult, out_dir: &str) -> String {
         );
     }
     s += &format!(
-        "  wall time {} s; wrote {} rows to {out_dir}/timeseries.csv, {} events, summary.json, forces.png, forces.svg\n",
+        "  wall time {} s; wrote {} to {out_dir}/timeseries.csv, {}, summary.json, forces.png, forces.svg\n",
         num(r.wall_s),
-        r.rows.len(),
-        r.events.len()
+        plural(r.rows.len(), "row"),
+        plural(r.events.len(), "event")
     );
     s
 }
@@ -651,7 +664,13 @@ pub fn run(args: &SimulateArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let bar = crate::progress::bar(plan.periods, "periods", ctx.global().quiet);
     let result = run_plan(&plan, args.summary_periods, |done| bar.set_position(done));
     bar.finish_and_clear();
-    let result = result?;
+    let result = result.map_err(|e| {
+        let text = crate::app::describe_error(&e);
+        match crate::limits::step_budget_advice(&text) {
+            Some(advice) => anyhow::anyhow!("{text}; {advice}"),
+            None => e,
+        }
+    })?;
     let mut files = render(args, &plan, &result)?;
     // With --csv the table goes there, not into --out.
     let table = match &args.csv {
@@ -669,9 +688,10 @@ pub fn run(args: &SimulateArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let summary = human_summary(&plan, &result, &out);
     match (&args.csv, table) {
         (Some(target), Some(bytes)) => {
+            // Said once the table is written: not before a full disk's error, nor after `| head`.
+            crate::output::write_table(target, ctx, "timeseries.csv", &bytes)?;
             let said = summary.replace(&format!("{out}/timeseries.csv"), &target.to_string());
             ctx.info(said.trim_end());
-            crate::output::write_table(target, ctx, "timeseries.csv", &bytes)?;
         }
         _ => ctx.out.write_all(summary.as_bytes())?,
     }
@@ -737,6 +757,11 @@ mod tests {
             (&["--seconds", "-1"][..], "--seconds -1"),
             (&["--dt", "0"][..], "--dt 0"),
             (&["--rtol", "2"][..], "--rtol 2"),
+            (
+                &["--rtol", "0.5"][..],
+                "--rtol 0.5: expected a relative tolerance from 1e-13 to 1e-4",
+            ),
+            (&["--rtol", "1e-20"][..], "--rtol 1e-20: expected"),
             (&["--record-last", "0"][..], "--record-last 0"),
             (&["--dt", "1e-9", "--periods", "100"][..], "larger --dt"),
         ] {

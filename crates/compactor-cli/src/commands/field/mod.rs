@@ -27,7 +27,7 @@ use compactor_core::TimeSeries;
 use field_io::PulseEventKind;
 
 use crate::app::Context;
-use crate::numfmt::num;
+use crate::numfmt::{num, plural};
 
 pub mod ccc;
 pub mod forces;
@@ -114,9 +114,9 @@ pub(crate) fn window_of<'a>(
             "the data read"
         };
         bail!(
-            "{flag} {a}..{b}: {} samples in the window; {span} spans t = {} .. {} s \
+            "{flag} {a}..{b}: {} in the window; {span} spans t = {} .. {} s \
              (choose a window inside it)",
-            w.len(),
+            plural(w.len(), "sample"),
             num(t0),
             num(t1)
         );

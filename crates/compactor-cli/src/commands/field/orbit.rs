@@ -14,7 +14,7 @@ use field_io::{OrbitOptions, ReadOptions, Recording, DEFAULT_PAD_S};
 use super::{span_of, window_of};
 use crate::app::Context;
 use crate::inputs::Inputs;
-use crate::numfmt::num;
+use crate::numfmt::{num, plural};
 use crate::output::OutputSet;
 use crate::plot::{Curve, Figure, Format, XyPlot, PALETTE};
 use crate::recording_arg::{
@@ -179,10 +179,10 @@ pub fn run(args: &OrbitArgs, ctx: &mut Context) -> anyhow::Result<()> {
     }
     let _ = writeln!(
         s,
-        "window t = {}..{} s ({} samples); wrote {}/orbit.csv, orbit.png, orbit.svg",
+        "window t = {}..{} s ({}); wrote {}/orbit.csv, orbit.png, orbit.svg",
         num(used.0),
         num(used.1),
-        w.len(),
+        plural(w.len(), "sample"),
         out.path().display()
     );
     out.commit()?;
