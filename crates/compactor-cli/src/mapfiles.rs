@@ -647,8 +647,9 @@ pub fn earlier_map_files(dir: &std::path::Path) -> Vec<String> {
         .collect()
 }
 
-/// The bytes of `boundaries.csv`: one row per refined boundary, with the lower cell's
-/// coordinates (every axis) and the refined first-axis location.
+/// The bytes of `boundaries.csv`: one row per label change, with the lower cell's coordinates
+/// (every axis), the refined first-axis location, the labels on its two sides, and whether
+/// every change between the two cells was found (`resolved`, with a `note` on why not).
 pub fn boundaries_csv(
     id: &MapIdentity,
     boundaries: &[compactor_core::boundaries::Boundary],
@@ -666,6 +667,11 @@ pub fn boundaries_csv(
         "mode_above".into(),
         "kind".into(),
         "method".into(),
+        "period_below".into(),
+        "period_above".into(),
+        "changes_in_bracket".into(),
+        "resolved".into(),
+        "note".into(),
     ]);
     w.write_record(&header)?;
     for b in boundaries {
@@ -681,6 +687,11 @@ pub fn boundaries_csv(
             b.above.name().to_string(),
             b.kind.name().to_string(),
             b.method.name().to_string(),
+            b.period_below.map_or_else(String::new, |p| p.to_string()),
+            b.period_above.map_or_else(String::new, |p| p.to_string()),
+            b.changes_in_bracket.to_string(),
+            b.incomplete.is_none().to_string(),
+            b.incomplete.map_or_else(String::new, |i| i.to_string()),
         ]);
         w.write_record(&row)?;
     }

@@ -1,15 +1,23 @@
 //! Mode boundaries of a map refined along its frequency axis.
 //!
-//! A map knows where its label changes only to its grid step. For every pair of neighbouring
-//! cells along the first axis (frequency) whose labels differ, [`refine`] finds the change to
-//! a stated width:
+//! A map knows where its label changes only to its grid step, and one pair of neighbouring
+//! cells can hold several changes (a period-doubling cascade, a window of chaos). For every
+//! pair of neighbouring cells along the first axis (frequency) whose labels differ, [`refine`]
+//! finds every change inside the bracket they span, each to a stated width:
 //!
-//! - **by the multiplier** where the lower cell is a periodic orbit and the change is one of its
-//!   bifurcations: the orbit is continued ([`crate::continuation`]) from the lower cell to the
-//!   upper one, and a period doubling, fold, Neimark–Sacker or grazing point found between them
-//!   is taken, once the classifier confirms the two labels on either side of it;
-//! - **by bisection on the label** otherwise (chaos, a torus, a jump to a coexisting attractor):
-//!   the cell is classified from rest at the midpoint, down to the width asked for.
+//! - **by the multiplier** where a side is a periodic orbit and the change is one of its
+//!   bifurcations: the orbits of the bracket's periodic ends are continued
+//!   ([`crate::continuation`]) across the whole bracket (and those of periodic points inside,
+//!   across their stretch), and a period doubling, fold, Neimark–Sacker or grazing point is
+//!   taken where the classifier gives two labels on its two sides, one of them the orbit's;
+//! - **by bisection on the label** otherwise (chaos, a torus, a jump to a coexisting
+//!   attractor): the point is classified from rest at midpoints, down to the width asked for.
+//!
+//! Stretches whose two ends have the same label are split down to that width too (the widest
+//! first), so a window between them is found as a scan of that spacing would find it; within a
+//! budget of classifications and changes per bracket, beyond which the bracket is marked as not
+//! fully resolved ([`Boundary::incomplete`]), as it is where a label stands alone between
+//! others at the search spacing.
 
 use serde::Serialize;
 
@@ -18,6 +26,10 @@ use crate::map::{CellBuilder, CellResult, MapSpec};
 use crate::modes::{classify, Classification, ClassifyOptions, Mode};
 use crate::ode::Tolerances;
 use crate::params::ModelParams;
+
+mod bracket;
+
+pub use bracket::Incomplete;
 
 /// What kind of change a boundary is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -62,7 +74,7 @@ impl Method {
     }
 }
 
-/// One refined boundary between neighbouring cells.
+/// One label change between neighbouring cells (a pair of cells can hold several).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Boundary {
     /// Index of the lower cell (its upper neighbour along the first axis is `cell + 1`).
@@ -71,24 +83,43 @@ pub struct Boundary {
     pub coords: Vec<f64>,
     /// Where the label changes, in the first axis's unit (Hz).
     pub at: f64,
-    /// The final bracket, `[lower, upper]`, first-axis units.
+    /// The final bracket, `[lower, upper]`, first-axis units: the two classified points the
+    /// change lies between (at most `2 tol` apart where the change was located).
     pub bracket: [f64; 2],
-    /// The lower cell's label.
+    /// The mode at the bracket's lower end, classified from rest.
     pub below: Mode,
-    /// The upper cell's label.
+    /// Its period, when it has one.
+    pub period_below: Option<u32>,
+    /// The mode at the bracket's upper end, classified from rest.
     pub above: Mode,
+    /// Its period, when it has one.
+    pub period_above: Option<u32>,
     /// What changes.
     pub kind: BoundaryKind,
     /// How it was found.
     pub method: Method,
+    /// Changes found between the two cells (this one among them).
+    pub changes_in_bracket: usize,
+    /// Why the two cells may hold more changes than were found (the same for every change
+    /// between them); `None` when the search reached `2 tol` everywhere between them with no
+    /// label standing alone. Where a budget ran out, a change may also be located only to its
+    /// (wider) bracket.
+    pub incomplete: Option<Incomplete>,
 }
 
 /// Settings of [`refine`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct BoundaryOptions {
-    /// The boundary is located to this half-width, first-axis units. Default 0.005 (Hz: the
-    /// 0.01 Hz an engineer asks for).
+    /// The boundary is located to this half-width, first-axis units, and a bracket is searched
+    /// for changes at a spacing of `2 tol`. Default 0.005 (Hz: the 0.01 Hz an engineer asks
+    /// for).
     pub tol: f64,
+    /// Most classifications from rest inside one bracket of [`refine`] (points classified,
+    /// and the starts of continued orbits). Default 160: a 1 Hz bracket searched at 0.0078 Hz
+    /// (127 points) with a few special points.
+    pub max_evaluations: usize,
+    /// Most changes [`refine`] looks for in one bracket. Default 32.
+    pub max_changes: usize,
     /// The continuation's settings.
     pub continuation: ContinuationOptions,
 }
@@ -97,6 +128,8 @@ impl Default for BoundaryOptions {
     fn default() -> Self {
         Self {
             tol: 0.005,
+            max_evaluations: 160,
+            max_changes: 32,
             continuation: ContinuationOptions {
                 locate_tol_hz: 0.004,
                 ..ContinuationOptions::default()
@@ -143,8 +176,9 @@ pub fn changes<B: CellBuilder>(spec: &MapSpec<B>, results: &[CellResult]) -> Vec
     out
 }
 
-/// Refines every label change of `results` along the first axis (which must be the excitation
-/// frequency for the continuation; any other first axis is refined by bisection). Runs the
+/// Every label change inside each bracket of neighbouring cells of `results` whose labels
+/// differ along the first axis (which must be the excitation frequency for the continuation;
+/// any other first axis is refined by bisection): by cell, then in increasing order. Runs the
 /// pairs in parallel with the `parallel` feature; `done` is called after each.
 pub fn refine<B: CellBuilder>(
     spec: &MapSpec<B>,
@@ -165,22 +199,21 @@ pub fn refine<B: CellBuilder>(
         out
     };
     #[cfg(feature = "parallel")]
-    {
+    let found: Vec<Vec<Boundary>> = {
         use rayon::prelude::*;
-        pairs.par_iter().filter_map(one).collect()
-    }
+        pairs.par_iter().map(one).collect()
+    };
     #[cfg(not(feature = "parallel"))]
-    {
-        pairs.iter().filter_map(one).collect()
-    }
+    let found: Vec<Vec<Boundary>> = pairs.iter().map(one).collect();
+    found.into_iter().flatten().collect()
 }
 
 /// Where the label changes between `x_same` (which has `same`'s label) and `x_diff` (which
-/// has another), found as [`refine`] finds a map's boundaries: by the continued orbit of
+/// has another), located as [`refine`] locates each change: by the continued orbit of
 /// `same` where it is periodic and `params_at` varies the frequency (`first_is_freq`), by
 /// bisection on `is_same` otherwise. `params_at(x)` gives the parameters at `x` (`None`
-/// outside the model's range). The shared step of `compactor map --boundaries` and the margins
-/// of [`crate::optimize`].
+/// outside the model's range). One change, not every one: the margins of [`crate::optimize`]
+/// (whose brackets are a margin's stride wide); [`refine`] looks for all of them.
 #[allow(clippy::too_many_arguments)]
 pub fn locate_change(
     params_at: &dyn Fn(f64) -> Option<ModelParams>,
@@ -282,33 +315,43 @@ fn refine_pair<B: CellBuilder>(
     b: &CellResult,
     first_is_freq: bool,
     opts: &BoundaryOptions,
-) -> Option<Boundary> {
+) -> Vec<Boundary> {
     let params_at = |x: f64| {
         let mut c = a.coords.clone();
         c[0] = x;
         spec.builder.params(&c).ok()
     };
-    let label = (a.class.mode, a.class.period);
-    let is_same = |c: &Classification| (c.mode, c.period) == label;
-    let l = locate_change(
+    // The bracket runs up the axis, whichever way the axis's values run.
+    let (lo, hi) = if a.coords[0] <= b.coords[0] {
+        (a, b)
+    } else {
+        (b, a)
+    };
+    let r = bracket::resolve(
         &params_at,
         spec.tol,
         &spec.opts,
-        &a.class,
-        a.coords[0],
-        b.coords[0],
-        &is_same,
+        (lo.coords[0], &lo.class),
+        (hi.coords[0], &hi.class),
         first_is_freq,
         opts,
     );
-    Some(Boundary {
-        cell: a.index,
-        coords: a.coords.clone(),
-        at: l.at,
-        bracket: l.bracket,
-        below: a.class.mode,
-        above: b.class.mode,
-        kind: l.kind,
-        method: l.method,
-    })
+    let n = r.changes.len();
+    r.changes
+        .into_iter()
+        .map(|c| Boundary {
+            cell: a.index,
+            coords: a.coords.clone(),
+            at: c.at,
+            bracket: c.bracket,
+            below: c.below.0,
+            period_below: c.below.1,
+            above: c.above.0,
+            period_above: c.above.1,
+            kind: c.kind,
+            method: c.method,
+            changes_in_bracket: n,
+            incomplete: r.incomplete,
+        })
+        .collect()
 }

@@ -52,7 +52,8 @@ Examples:
 
 Writes into --out (default runs/map-SCENARIO): map.csv (one row per cell), map.json,
 map.html (a self-contained page: hover or tap a cell for its figures), modes[-k<i>].png/.svg and peak_force[-k<i>].png/.svg (one per soil stiffness), journal.jsonl
-(--shard: shard-K-of-N.jsonl only). Exit status 3 when some cells are unresolved or failed.";
+(--shard: shard-K-of-N.jsonl only). Exit status 3 when some cells are unresolved or failed,
+or (--boundaries) a pair of cells may hold more changes than were found.";
 
 /// Arguments of `compactor map`.
 #[derive(Debug, Clone, Args)]
@@ -186,11 +187,14 @@ pub struct MapArgs {
     /// Largest period looked for (default 32).
     #[arg(long, value_name = "P", value_parser = clap::value_parser!(u32).range(1..=1000), help_heading = "Accuracy")]
     pub p_max: Option<u32>,
-    /// Refine every boundary between neighbouring cells of different modes along the frequency
-    /// axis to 0.01 Hz (by the continued orbit's multiplier at a period doubling, fold,
-    /// Neimark-Sacker or grazing point, by bisection on the label otherwise): writes
-    /// boundaries.csv and modes-boundaries.png/.svg. Not with --sweep; not with --shard
-    /// either: give it to `compactor merge` when all shards are done.
+    /// Find every mode change between neighbouring cells of different modes along the
+    /// frequency axis, each to 0.01 Hz (by the continued orbit's multiplier at a period
+    /// doubling, fold, Neimark-Sacker or grazing point, by bisection on the label otherwise),
+    /// searching the stretch between the two cells at 0.01 Hz: writes boundaries.csv and
+    /// modes-boundaries.png/.svg. A pair of cells whose search stopped short (160
+    /// classifications, 32 changes, or labels alternating at 0.01 Hz) is marked `resolved`
+    /// false there, with a warning. Not with --sweep; not with --shard either: give it to
+    /// `compactor merge` when all shards are done.
     #[arg(long)]
     pub boundaries: bool,
 }
@@ -1145,14 +1149,38 @@ pub fn refine_boundaries(
         .iter()
         .filter(|b| b.method == compactor_core::boundaries::Method::Continuation)
         .count();
+    let unit = &id.axes[0].unit;
     ctx.note(format!(
-        "{} boundaries refined to 0.01 {} in {:.1} s ({} by the continued orbit, {} by bisection)",
+        "{} boundaries refined to 0.01 {unit} in {:.1} s, between {n} pair{} of cells ({} by \
+         the continued orbit, {} by bisection)",
         found.len(),
-        id.axes[0].unit,
         started.elapsed().as_secs_f64(),
+        if n == 1 { "" } else { "s" },
         by_continuation,
         found.len() - by_continuation
     ));
+    let mut open: Vec<&compactor_core::boundaries::Boundary> =
+        found.iter().filter(|b| b.incomplete.is_some()).collect();
+    open.dedup_by_key(|b| b.cell);
+    if let (Some(first), Some(why)) = (open.first(), open.first().and_then(|b| b.incomplete)) {
+        let n_first = first.changes_in_bracket;
+        let fmt = crate::mapfiles::csv_float;
+        let at: Vec<String> = id.axes[1..]
+            .iter()
+            .zip(&first.coords[1..])
+            .map(|(a, v)| format!(" at {} = {}", a.name, fmt(*v)))
+            .collect();
+        ctx.warn(format!(
+            "{} of {n} pairs of cells may hold more changes than boundaries.csv lists between \
+             them (`resolved` false, with a `note`); the first, {} to {} {unit}{} ({n_first} \
+             change{} found): {why}. A finer step of the first axis gives narrower brackets",
+            open.len(),
+            fmt(first.coords[0]),
+            fmt(id.coords(first.cell + 1)[0]),
+            at.concat(),
+            if n_first == 1 { "" } else { "s" },
+        ));
+    }
     Ok(found)
 }
 

@@ -27,7 +27,8 @@ Examples:
 
 Refuses shards of different maps (scenario, axes, options or tool version differ), and names
 missing or duplicated cells; --partial draws the missing cells as \"not computed\" instead and
-marks every file as partial. Exit status 3 when some cells are unresolved or failed.";
+marks every file as partial. Exit status 3 when some cells are unresolved or failed, or
+(--boundaries) a pair of cells may hold more changes than were found.";
 
 /// Arguments of `compactor merge`.
 #[derive(Debug, Clone, Args)]
@@ -43,9 +44,9 @@ pub struct MergeArgs {
     /// `journal.jsonl` (a single run in progress).
     #[arg(long)]
     pub partial: bool,
-    /// Refine every boundary between neighbouring cells of different modes along the frequency
-    /// axis to 0.01 Hz, as `compactor map --boundaries` does for the same map (the same
-    /// boundaries.csv): writes boundaries.csv and modes-boundaries.png/.svg. Computes, reading
+    /// Find every mode change between neighbouring cells of different modes along the
+    /// frequency axis, each to 0.01 Hz, as `compactor map --boundaries` does for the same map
+    /// (the same boundaries.csv): writes boundaries.csv and modes-boundaries.png/.svg. Computes, reading
     /// the map's scenario again; needs every cell (not with --partial) and a map without
     /// --sweep.
     #[arg(long)]

@@ -417,3 +417,144 @@ fn a_map_without_boundaries_removes_the_boundary_files_of_an_earlier_one() {
     assert_eq!(read(&elsewhere), before);
     let _ = std::fs::remove_dir_all(dir.parent().unwrap());
 }
+
+/// A change between two classified points: where, and the labels (mode, period) on its sides.
+#[derive(Debug, Clone, PartialEq)]
+struct Change {
+    bracket: [f64; 2],
+    below: (String, String),
+    above: (String, String),
+}
+
+/// The label changes of a map along frequency (one load): neighbouring cells that differ.
+fn scan_changes(map_csv: PathBuf) -> Vec<Change> {
+    let cells = rows(map_csv);
+    cells
+        .windows(2)
+        .filter(|w| (&w[0]["mode"], &w[0]["period"]) != (&w[1]["mode"], &w[1]["period"]))
+        .map(|w| Change {
+            bracket: [f(&w[0], "freq_hz"), f(&w[1], "freq_hz")],
+            below: (w[0]["mode"].clone(), w[0]["period"].clone()),
+            above: (w[1]["mode"].clone(), w[1]["period"].clone()),
+        })
+        .collect()
+}
+
+/// The same change seen by two searches of spacing `h`: the same labels, and brackets no more
+/// than one spacing apart (each search places it between its own two points).
+fn near(a: &Change, b: &Change, h: f64) -> bool {
+    a.below == b.below
+        && a.above == b.above
+        && a.bracket[0] <= b.bracket[1] + h + 1e-9
+        && b.bracket[0] <= a.bracket[1] + h + 1e-9
+}
+
+/// Issue 23: a bracket of neighbouring cells can hold several mode changes, and
+/// `boundaries.csv` listed one per pair of cells. Frame 1 at 0 kg, cells 0.5 Hz apart: from
+/// 51.5 Hz (double jump) to 52 Hz (period 10) the motion passes through chaos and a torus, from
+/// 65 to 65.5 Hz chaos gives way to the double jump twice, from 65.5 to 66 Hz a period doubling
+/// is followed by chaos, and from 57.25 to 57.75 Hz period 5 doubles twice before chaos. Every
+/// bracket lists more than one change, chained from the lower cell's label to the upper one's,
+/// and each change's two sides, classified again, are the labels it names. A bracket said to
+/// be resolved lists exactly the changes an independent scan of the classifier at 0.01 Hz
+/// shows (the same labels, brackets within one spacing); one that is not says why, in the file
+/// and on stderr.
+#[test]
+fn every_change_inside_a_bracket_is_listed_as_a_fine_scan_shows_it() {
+    let dir = tmp_dir("inside");
+    let map = |freq: &str, out: &Path, extra: &[&str]| {
+        let mut args = vec!["map", "--scenario", "frame1", "--load", "0", "--freq", freq];
+        args.extend(extra);
+        args.extend(["--out", s(out)]);
+        let o = compactor(&args);
+        ok_or_warn(&o);
+        o
+    };
+    let label =
+        |r: &std::collections::HashMap<String, String>| (r["mode"].clone(), r["period"].clone());
+    let (mut listed, mut matched, mut flagged) = (Vec::new(), 0, 0);
+    for cells in ["51.5,52", "65..66:0.5", "57.25,57.75"] {
+        let out = dir.join(format!("map-{cells}"));
+        let o = map(cells, &out, &["--boundaries"]);
+        let found = rows(out.join("boundaries.csv"));
+        let cells = rows(out.join("map.csv"));
+        let mut flagged_here = false;
+        for pair in cells.windows(2) {
+            let (lo, hi) = (f(&pair[0], "freq_hz"), f(&pair[1], "freq_hz"));
+            let here: Vec<_> = found
+                .iter()
+                .filter(|r| f(r, "freq_hz_below") == lo)
+                .collect();
+            let mine: Vec<Change> = here
+                .iter()
+                .map(|r| Change {
+                    bracket: [f(r, "bracket_lo_freq_hz"), f(r, "bracket_hi_freq_hz")],
+                    below: (r["mode_below"].clone(), r["period_below"].clone()),
+                    above: (r["mode_above"].clone(), r["period_above"].clone()),
+                })
+                .collect();
+            assert!(mine.len() > 1, "{lo}..{hi} Hz: {mine:?}");
+            assert_eq!(mine[0].below, label(&pair[0]));
+            assert_eq!(mine.last().unwrap().above, label(&pair[1]));
+            for w in mine.windows(2) {
+                assert_eq!(w[0].above, w[1].below, "{w:?}");
+                assert!(w[0].bracket[1] <= w[1].bracket[0], "{w:?}");
+            }
+            for r in &here {
+                let at = f(r, "boundary_freq_hz");
+                assert!(f(r, "bracket_lo_freq_hz") <= at && at <= f(r, "bracket_hi_freq_hz"));
+                assert_eq!(r["changes_in_bracket"], here.len().to_string());
+                assert_eq!(r["resolved"], here[0]["resolved"]);
+                assert_eq!(r["note"], here[0]["note"]);
+            }
+            if here[0]["resolved"] == "true" {
+                assert_eq!(here[0]["note"], "");
+                let fine = dir.join(format!("scan-{lo}"));
+                map(&format!("{lo}..{hi}:0.01"), &fine, &["--quiet"]);
+                let theirs = scan_changes(fine.join("map.csv"));
+                assert_eq!(theirs.len(), mine.len(), "{theirs:#?}\n{mine:#?}");
+                for (m, t) in mine.iter().zip(&theirs) {
+                    assert!(near(m, t, 0.01), "{lo}..{hi} Hz: {m:?} vs the scan's {t:?}");
+                    assert!(m.bracket[1] - m.bracket[0] <= 0.01 + 1e-9, "{m:?}");
+                }
+                matched += 1;
+            } else {
+                assert!(!here[0]["note"].is_empty(), "{lo}..{hi} Hz: no note");
+                // Stderr names the first such pair of each map, with its note.
+                let e = stderr(&o);
+                assert!(
+                    e.contains("may hold more changes than boundaries.csv lists"),
+                    "{e}"
+                );
+                if !flagged_here {
+                    let first = format!("the first, {lo} to {hi} Hz at m_a_kg = 0");
+                    assert!(e.contains(&first) && e.contains(&here[0]["note"]), "{e}");
+                }
+                flagged_here = true;
+                flagged += 1;
+            }
+            listed.extend(mine);
+        }
+    }
+    assert!(
+        matched >= 2 && flagged >= 1,
+        "{matched} matched, {flagged} flagged"
+    );
+    // Both sides of every change, classified again in a map of their own.
+    let points: Vec<String> = listed
+        .iter()
+        .flat_map(|c| c.bracket)
+        .map(|x| format!("{x}"))
+        .collect();
+    let again = dir.join("again");
+    map(&points.join(","), &again, &["--quiet"]);
+    let by_freq: std::collections::HashMap<String, (String, String)> = rows(again.join("map.csv"))
+        .iter()
+        .map(|r| (format!("{}", f(r, "freq_hz")), label(r)))
+        .collect();
+    for c in &listed {
+        assert_eq!(by_freq[&format!("{}", c.bracket[0])], c.below, "{c:?}");
+        assert_eq!(by_freq[&format!("{}", c.bracket[1])], c.above, "{c:?}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
