@@ -31,6 +31,10 @@ use crate::output::{path_component, OutputDir, OutputSet};
 use crate::range::{KeyRange, RangeSpec, Resolution};
 use crate::scenario_arg::{announce, load_scenario, spec_or_default, Overrides};
 
+mod boundaries;
+
+pub use boundaries::refine_boundaries;
+
 /// Examples shown under `compactor map --help`.
 pub const AFTER_HELP: &str = "\
 Ranges: 30..60 (the flag's default resolution), 30..60:0.5 (step), 30..60/61 (count),
@@ -1103,85 +1107,6 @@ pub(crate) fn note_retired(ctx: &mut Context, dir: &Path, retired: &[String]) {
             retired.join(", ")
         ));
     }
-}
-
-/// The map's label changes along its first axis, refined ([`compactor_core::boundaries`]) on
-/// `pool`, with a progress bar and a note of what was found: the one path of `compactor map
-/// --boundaries` and `compactor merge --boundaries`, so both give the same `boundaries.csv`.
-/// `cells` is the whole map without sweeps.
-pub fn refine_boundaries(
-    ctx: &mut Context,
-    pool: &rayon::ThreadPool,
-    spec: &MapSpec<CliBuilder>,
-    id: &MapIdentity,
-    cells: &CellSet,
-) -> anyhow::Result<Vec<compactor_core::boundaries::Boundary>> {
-    use compactor_core::boundaries::{changes, refine, BoundaryOptions};
-    if id.sweep != SweepMode::None {
-        bail!("boundaries are refined only on a map without sweeps (this one has --sweep)");
-    }
-    let started = Instant::now();
-    let results: Vec<compactor_core::map::CellResult> = (0..id.num_cells())
-        .filter_map(|i| {
-            cells
-                .get(&key(None, i))
-                .map(|c| compactor_core::map::CellResult {
-                    index: i,
-                    coords: spec.coords(i),
-                    class: c.clone(),
-                })
-        })
-        .collect();
-    let first_is_freq = id.axes[0].varies == "freq_hz";
-    let n = changes(spec, &results).len();
-    let bar = crate::progress::bar(n as u64, "boundaries", ctx.global().quiet);
-    let found = pool.install(|| {
-        refine(
-            spec,
-            &results,
-            first_is_freq,
-            &BoundaryOptions::default(),
-            &|| bar.inc(1),
-        )
-    });
-    bar.finish_and_clear();
-    let by_continuation = found
-        .iter()
-        .filter(|b| b.method == compactor_core::boundaries::Method::Continuation)
-        .count();
-    let unit = &id.axes[0].unit;
-    ctx.note(format!(
-        "{} boundaries refined to 0.01 {unit} in {:.1} s, between {n} pair{} of cells ({} by \
-         the continued orbit, {} by bisection)",
-        found.len(),
-        started.elapsed().as_secs_f64(),
-        if n == 1 { "" } else { "s" },
-        by_continuation,
-        found.len() - by_continuation
-    ));
-    let mut open: Vec<&compactor_core::boundaries::Boundary> =
-        found.iter().filter(|b| b.incomplete.is_some()).collect();
-    open.dedup_by_key(|b| b.cell);
-    if let (Some(first), Some(why)) = (open.first(), open.first().and_then(|b| b.incomplete)) {
-        let n_first = first.changes_in_bracket;
-        let fmt = crate::mapfiles::csv_float;
-        let at: Vec<String> = id.axes[1..]
-            .iter()
-            .zip(&first.coords[1..])
-            .map(|(a, v)| format!(" at {} = {}", a.name, fmt(*v)))
-            .collect();
-        ctx.warn(format!(
-            "{} of {n} pairs of cells may hold more changes than boundaries.csv lists between \
-             them (`resolved` false, with a `note`); the first, {} to {} {unit}{} ({n_first} \
-             change{} found): {why}. A finer step of the first axis gives narrower brackets",
-            open.len(),
-            fmt(first.coords[0]),
-            fmt(id.coords(first.cell + 1)[0]),
-            at.concat(),
-            if n_first == 1 { "" } else { "s" },
-        ));
-    }
-    Ok(found)
 }
 
 /// Reads (with `--resume`) or starts the journal; returns the finished cells and the writer.
