@@ -15,9 +15,10 @@
 //!    the mode is not checked: an island of another mode narrower than half the margin can hide
 //!    there.
 //!    The reported boundary distances ([`Boundaries`]) are searched inside the range only too:
-//!    walked out in half-margin steps to the first other mode, then located inside that step by
-//!    the code of `compactor map --boundaries` ([`crate::boundaries::locate_change`]: the
-//!    continued orbit's multiplier at a bifurcation, bisection otherwise).
+//!    walked out in half-margin steps to the first other mode, then located inside that step as
+//!    `compactor map --boundaries` locates each change ([`crate::boundaries::locate_change`]:
+//!    the continued orbit's multiplier at a bifurcation, bisection otherwise), the first one
+//!    only.
 //!
 //! Algorithm ([`optimize`]): a coarse pass classifies every `c`-th lattice point of both axes
 //! (and the last one of each, so the range ends are seen), in parallel; the `K` best feasible
@@ -158,7 +159,7 @@ pub struct OptimizeSpec {
     /// classifications (the probes); the answer is the same. Default false.
     pub coarse_margins: bool,
     /// Boundary distances are located to this width, Hz, as `compactor map --boundaries` locates
-    /// a map's boundaries ([`crate::boundaries::locate_change`]). Default 0.05.
+    /// each change ([`crate::boundaries::locate_change`]). Default 0.05.
     pub boundary_resolution_hz: f64,
     /// ... and searched this many margins away from the optimum. Default 3.
     pub boundary_search_margins: f64,
