@@ -31,6 +31,10 @@ use crate::output::{path_component, OutputDir, OutputSet};
 use crate::range::{KeyRange, RangeSpec, Resolution};
 use crate::scenario_arg::{announce, load_scenario, spec_or_default, Overrides};
 
+mod boundaries;
+
+pub use boundaries::refine_boundaries;
+
 /// Examples shown under `compactor map --help`.
 pub const AFTER_HELP: &str = "\
 Ranges: 30..60 (the flag's default resolution), 30..60:0.5 (step), 30..60/61 (count),
@@ -52,7 +56,8 @@ Examples:
 
 Writes into --out (default runs/map-SCENARIO): map.csv (one row per cell), map.json,
 map.html (a self-contained page: hover or tap a cell for its figures), modes[-k<i>].png/.svg and peak_force[-k<i>].png/.svg (one per soil stiffness), journal.jsonl
-(--shard: shard-K-of-N.jsonl only). Exit status 3 when some cells are unresolved or failed.";
+(--shard: shard-K-of-N.jsonl only). Exit status 3 when some cells are unresolved or failed,
+or (--boundaries) a pair of cells may hold more changes than were found.";
 
 /// Arguments of `compactor map`.
 #[derive(Debug, Clone, Args)]
@@ -187,11 +192,14 @@ pub struct MapArgs {
     /// Largest period looked for (default 32).
     #[arg(long, value_name = "P", value_parser = clap::value_parser!(u32).range(1..=1000), help_heading = "Accuracy")]
     pub p_max: Option<u32>,
-    /// Refine every boundary between neighbouring cells of different modes along the frequency
-    /// axis to 0.01 Hz (by the continued orbit's multiplier at a period doubling, fold,
-    /// Neimark-Sacker or grazing point, by bisection on the label otherwise): writes
-    /// boundaries.csv and modes-boundaries.png/.svg. Not with --sweep; not with --shard
-    /// either: give it to `compactor merge` when all shards are done.
+    /// Find every mode change between neighbouring cells of different modes along the
+    /// frequency axis, each to 0.01 Hz (by the continued orbit's multiplier at a period
+    /// doubling, fold, Neimark-Sacker or grazing point, by bisection on the label otherwise),
+    /// searching the stretch between the two cells at 0.01 Hz: writes boundaries.csv and
+    /// modes-boundaries.png/.svg. A pair of cells whose search stopped short (160
+    /// classifications, 32 changes, or labels alternating at 0.01 Hz) is marked `resolved`
+    /// false there, with a warning. Not with --sweep; not with --shard either: give it to
+    /// `compactor merge` when all shards are done.
     #[arg(long)]
     pub boundaries: bool,
 }
@@ -1119,61 +1127,6 @@ pub(crate) fn note_retired(ctx: &mut Context, dir: &Path, retired: &[String]) {
             retired.join(", ")
         ));
     }
-}
-
-/// The map's label changes along its first axis, refined ([`compactor_core::boundaries`]) on
-/// `pool`, with a progress bar and a note of what was found: the one path of `compactor map
-/// --boundaries` and `compactor merge --boundaries`, so both give the same `boundaries.csv`.
-/// `cells` is the whole map without sweeps.
-pub fn refine_boundaries(
-    ctx: &mut Context,
-    pool: &rayon::ThreadPool,
-    spec: &MapSpec<CliBuilder>,
-    id: &MapIdentity,
-    cells: &CellSet,
-) -> anyhow::Result<Vec<compactor_core::boundaries::Boundary>> {
-    use compactor_core::boundaries::{changes, refine, BoundaryOptions};
-    if id.sweep != SweepMode::None {
-        bail!("boundaries are refined only on a map without sweeps (this one has --sweep)");
-    }
-    let started = Instant::now();
-    let results: Vec<compactor_core::map::CellResult> = (0..id.num_cells())
-        .filter_map(|i| {
-            cells
-                .get(&key(None, i))
-                .map(|c| compactor_core::map::CellResult {
-                    index: i,
-                    coords: spec.coords(i),
-                    class: c.clone(),
-                })
-        })
-        .collect();
-    let first_is_freq = id.axes[0].varies == "freq_hz";
-    let n = changes(spec, &results).len();
-    let bar = crate::progress::bar(n as u64, "boundaries", ctx.global().quiet);
-    let found = pool.install(|| {
-        refine(
-            spec,
-            &results,
-            first_is_freq,
-            &BoundaryOptions::default(),
-            &|| bar.inc(1),
-        )
-    });
-    bar.finish_and_clear();
-    let by_continuation = found
-        .iter()
-        .filter(|b| b.method == compactor_core::boundaries::Method::Continuation)
-        .count();
-    ctx.note(format!(
-        "{} refined to 0.01 {} in {:.1} s ({} by the continued orbit, {} by bisection)",
-        plural(found.len(), "boundary"),
-        id.axes[0].unit,
-        started.elapsed().as_secs_f64(),
-        by_continuation,
-        found.len() - by_continuation
-    ));
-    Ok(found)
 }
 
 /// Counts of a shard's cells (no pictures are drawn for a shard).
