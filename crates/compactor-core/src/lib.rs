@@ -37,25 +37,25 @@
 #![warn(missing_docs)]
 
 mod angle;
-pub mod boundaries;
 pub mod ccc;
-pub mod compare;
-pub mod cone;
-pub mod continuation;
 pub mod docs;
-pub mod fit;
-mod lsq;
+pub mod field;
 pub mod map;
 pub mod model;
 pub mod modes;
 pub mod ode;
 pub mod optimize;
-pub mod params;
+pub mod orbits;
 pub mod scenario;
 pub mod serde_float;
 pub mod series;
-pub mod shooting;
 pub mod simulate;
+
+// The modules' paths from before the folders, kept for every user who writes them.
+pub use field::{compare, fit};
+pub use map::boundaries;
+pub use orbits::{continuation, shooting};
+pub use scenario::{cone, params};
 
 pub use params::{Exciter, Load, LoadMode, Machine, ModelParams, ParamError, Soil, GRAVITY_M_S2};
 pub use scenario::{Scenario, ScenarioError};

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use super::{compute, CccOptions, CccValues, Window};
 use crate::modes::{classify_run, Classification, ClassifyOptions, Mode};
 use crate::ode::Tolerances;
-use crate::params::ModelParams;
+use crate::scenario::params::ModelParams;
 use crate::simulate::{GridSampler, SimError, Simulation};
 
 /// How the steady state is sampled. See [`Default`] for the values.

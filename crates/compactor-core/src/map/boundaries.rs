@@ -5,7 +5,7 @@
 //! a stated width:
 //!
 //! - **by the multiplier** where the lower cell is a periodic orbit and the change is one of its
-//!   bifurcations: the orbit is continued ([`crate::continuation`]) from the lower cell to the
+//!   bifurcations: the orbit is continued ([`crate::orbits::continuation`]) from the lower cell to the
 //!   upper one, and a period doubling, fold, Neimark–Sacker or grazing point found between them
 //!   is taken, once the classifier confirms the two labels on either side of it;
 //! - **by bisection on the label** otherwise (chaos, a torus, a jump to a coexisting attractor):
@@ -13,11 +13,13 @@
 
 use serde::Serialize;
 
-use crate::continuation::{continue_branch, start_from_rest, ContinuationOptions, SpecialKind};
 use crate::map::{CellBuilder, CellResult, MapSpec};
 use crate::modes::{classify, Classification, ClassifyOptions, Mode};
 use crate::ode::Tolerances;
-use crate::params::ModelParams;
+use crate::orbits::continuation::{
+    continue_branch, start_from_rest, ContinuationOptions, SpecialKind,
+};
+use crate::scenario::params::ModelParams;
 
 /// What kind of change a boundary is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

@@ -16,7 +16,7 @@
 //!    there.
 //!    The reported boundary distances ([`Boundaries`]) are searched inside the range only too:
 //!    walked out in half-margin steps to the first other mode, then located inside that step by
-//!    the code of `compactor map --boundaries` ([`crate::boundaries::locate_change`]: the
+//!    the code of `compactor map --boundaries` ([`crate::map::boundaries::locate_change`]: the
 //!    continued orbit's multiplier at a bifurcation, bisection otherwise).
 //!
 //! Algorithm ([`optimize`]): a coarse pass classifies every `c`-th lattice point of both axes
@@ -46,10 +46,10 @@ use std::sync::Mutex;
 
 use serde::Serialize;
 
-use crate::boundaries::{locate_change, BoundaryOptions};
+use crate::map::boundaries::{locate_change, BoundaryOptions};
 use crate::modes::{classify, Classification, ClassifyOptions, Mode};
 use crate::ode::Tolerances;
-use crate::params::ModelParams;
+use crate::scenario::params::ModelParams;
 
 /// One axis of the decision lattice: `lo, lo + step, ...` up to `hi` (included when a step
 /// lands on it, to 1e-9 of a step).
@@ -158,7 +158,7 @@ pub struct OptimizeSpec {
     /// classifications (the probes); the answer is the same. Default false.
     pub coarse_margins: bool,
     /// Boundary distances are located to this width, Hz, as `compactor map --boundaries` locates
-    /// a map's boundaries ([`crate::boundaries::locate_change`]). Default 0.05.
+    /// a map's boundaries ([`crate::map::boundaries::locate_change`]). Default 0.05.
     pub boundary_resolution_hz: f64,
     /// ... and searched this many margins away from the optimum. Default 3.
     pub boundary_search_margins: f64,

@@ -30,7 +30,7 @@ use thiserror::Error;
 
 use crate::model::{idx, Phase, State};
 use crate::ode::Tolerances;
-use crate::params::ModelParams;
+use crate::scenario::params::ModelParams;
 use crate::simulate::{SimError, Simulation};
 
 /// Length of [`Reduced`].

@@ -2,7 +2,7 @@
 //!
 //! [`fit`] finds the parameters ([`FitParam`]: `k_e`, `c_e`, `k_p`, optionally `m_a` and the
 //! exciter-angle offset) whose simulated steady state, aligned to the measured exciter angle
-//! ([`crate::compare::aligned_force`]), best matches the measured `F_b`:
+//! ([`crate::field::compare::aligned_force`]), best matches the measured `F_b`:
 //!
 //! ```text
 //! minimise  ½ Σ_i r_i(x)²,   r_i = (F_b,sim(τ_i; x) − F_b,field(t_i)) / max F_b,field
@@ -29,12 +29,12 @@
 use nalgebra::DVector;
 use serde::Serialize;
 
-use crate::compare::{
+use crate::field::compare::{
     aligned_force, compare_params, model_params, CompareError, CompareOptions, Comparison,
     FieldWindow,
 };
-use crate::lsq::{minimize, LeastSquares, LmRun};
-use crate::params::ModelParams;
+use crate::field::lsq::{minimize, LeastSquares, LmRun};
+use crate::scenario::params::ModelParams;
 use crate::series::finite_range;
 
 /// A parameter [`fit`] can identify.
@@ -167,7 +167,7 @@ pub struct FitOptions {
     /// fraction of the measured peak. Default 0.10.
     pub reproduced_rms_rel: f64,
     /// Simulation, alignment and comparison settings (measured frequency and load are applied
-    /// to the start as [`compare`](crate::compare::compare) does).
+    /// to the start as [`compare`](crate::field::compare::compare) does).
     pub compare: CompareOptions,
 }
 

@@ -20,7 +20,7 @@
 //!    [`crate::modes::classify_force_signal`] with a tolerance for measured data).
 //!
 //! [`aligned_force`] is step 3 alone, from a fixed number of transient periods instead of a
-//! classification: the residual that [`crate::fit`] minimises.
+//! classification: the residual that [`crate::field::fit`] minimises.
 
 use serde::Serialize;
 use thiserror::Error;
@@ -29,7 +29,7 @@ use crate::modes::{
     classify_force_signal, classify_run, Classification, ClassifyOptions, ForceSignalClass, Mode,
 };
 use crate::ode::Tolerances;
-use crate::params::{ModelParams, GRAVITY_M_S2};
+use crate::scenario::params::{ModelParams, GRAVITY_M_S2};
 use crate::series::finite_range;
 use crate::simulate::{ForceSampler, GridSampler, SimError, Simulation};
 
@@ -363,7 +363,7 @@ fn sse(a: &[f64], b: &[f64]) -> f64 {
 
 /// The simulated soil force of `params` (frequency and load as given: see [`model_params`])
 /// aligned to `w`, after [`CompareOptions::transient_periods`] periods from the static
-/// equilibrium. This is the residual of [`crate::fit`].
+/// equilibrium. This is the residual of [`crate::field::fit`].
 pub fn aligned_force(
     params: &ModelParams,
     w: &FieldWindow,

@@ -7,15 +7,17 @@
 //! continue each cell from its neighbour's end state along the first axis, which shows
 //! coexisting attractors (hysteresis between up and down).
 
+pub mod boundaries;
+
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::cone::scale_damping;
 use crate::modes::{classify, classify_run, Classification, ClassifyOptions};
 use crate::ode::Tolerances;
+use crate::scenario::cone::scale_damping;
 #[cfg(doc)]
-use crate::params::HOLD_DOWN_BOUND;
-use crate::params::{ModelParams, ParamError, GRAVITY_M_S2};
+use crate::scenario::params::HOLD_DOWN_BOUND;
+use crate::scenario::params::{ModelParams, ParamError, GRAVITY_M_S2};
 use crate::scenario::ScenarioError;
 use crate::simulate::Simulation;
 

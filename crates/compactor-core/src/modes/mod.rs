@@ -18,10 +18,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::model::{EventKind, PlateState, State, STATE_LEN};
 use crate::ode::Tolerances;
-use crate::params::ModelParams;
-use crate::shooting::{
+use crate::orbits::shooting::{
     shoot_counted, Multiplier, PeriodicOrbit, Reduced, Section, ShootingOptions,
 };
+use crate::scenario::params::ModelParams;
 use crate::simulate::{
     section_of, EventLog, EventRecord, Observer, PeriodStats, PeriodTotals, SimError, Simulation,
     StepView, Stroboscope, SECTION_LEN,
@@ -1023,7 +1023,7 @@ fn section_scale(ranges: &Ranges, floor: &[f64; SECTION_LEN]) -> [f64; SECTION_L
     scale
 }
 
-/// Scales of the reduced coordinates ([`crate::shooting::Reduced`]) from the section's ranges.
+/// Scales of the reduced coordinates ([`crate::orbits::shooting::Reduced`]) from the section's ranges.
 fn reduced_scale(ranges: &Ranges, floor: &[f64; SECTION_LEN]) -> Reduced {
     let s = section_scale(ranges, floor);
     let frame = ranges.span(SECTION_LEN).max(floor[0]);
@@ -1203,7 +1203,7 @@ impl OrbitSearch {
             );
             self.periods_integrated += cost;
             let result = result.and_then(|o| {
-                crate::shooting::minimal_period(
+                crate::orbits::shooting::minimal_period(
                     sim.model().params(),
                     *sim.tolerances(),
                     o,
@@ -1400,7 +1400,7 @@ pub(crate) fn quiet_offset(events: &[EventRecord], period_s: f64) -> f64 {
 /// first, which a test of the distance took for convergence.
 ///
 /// An orbit without its matrix is not judged (the orbit search closes its orbits with
-/// [`crate::shooting::shoot`], which keeps it).
+/// [`crate::orbits::shooting::shoot`], which keeps it).
 fn goes_to(
     probe: &mut Simulation,
     orbit: &PeriodicOrbit,
@@ -1411,7 +1411,7 @@ fn goes_to(
     let Some(jac) = &orbit.jacobian else {
         return Ok(false);
     };
-    let free = crate::shooting::free_coords(orbit.phase);
+    let free = crate::orbits::shooting::free_coords(orbit.phase);
     let Some(mut e) = deviation(probe, orbit) else {
         return Ok(false);
     };
@@ -1523,7 +1523,7 @@ fn long_period_orbit(
             &mut search.periods_integrated,
         )
         .and_then(|o| {
-            crate::shooting::minimal_period(
+            crate::orbits::shooting::minimal_period(
                 &params,
                 tol_,
                 o,
@@ -1577,7 +1577,7 @@ const MARGINAL_EXCESS: f64 = 1e-3;
 /// orbit (infinite in another phase).
 fn orbit_distance(sim: &Simulation, orbit: &PeriodicOrbit, scale: &Reduced) -> f64 {
     deviation(sim, orbit).map_or(f64::INFINITY, |e| {
-        scaled_size(&e, crate::shooting::free_coords(orbit.phase), scale)
+        scaled_size(&e, crate::orbits::shooting::free_coords(orbit.phase), scale)
     })
 }
 
@@ -1588,9 +1588,9 @@ fn deviation(sim: &Simulation, orbit: &PeriodicOrbit) -> Option<Reduced> {
     if phase != orbit.phase {
         return None;
     }
-    let u = crate::shooting::reduce(&y);
-    let mut e = [0.0; crate::shooting::REDUCED_LEN];
-    for &i in crate::shooting::free_coords(orbit.phase) {
+    let u = crate::orbits::shooting::reduce(&y);
+    let mut e = [0.0; crate::orbits::shooting::REDUCED_LEN];
+    for &i in crate::orbits::shooting::free_coords(orbit.phase) {
         e[i] = u[i] - orbit.state[i];
     }
     Some(e)

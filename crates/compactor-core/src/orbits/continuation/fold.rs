@@ -11,7 +11,7 @@
 //! ```
 //!
 //! in `z = (u / scale, f / σ)` (σ = the natural step). Its Jacobian is `[DP^p - I, ∂P^p/∂f]`
-//! bordered by `t`, by forward differences as in [`crate::shooting`]; the next tangent solves
+//! bordered by `t`, by forward differences as in [`crate::orbits::shooting`]; the next tangent solves
 //! the same bordered matrix with the old tangent as the last row, which keeps its orientation
 //! through the turn. The section stays at one exciter angle for the whole stretch (the
 //! coordinates of the tangent belong to it).
@@ -25,8 +25,8 @@ use nalgebra::{DMatrix, DVector};
 use super::{finish, section_time, with_freq, ContinuationOptions, Solved};
 use crate::model::Phase;
 use crate::ode::Tolerances;
-use crate::params::ModelParams;
-use crate::shooting::{free_coords, multipliers, return_map, PeriodicOrbit, Reduced};
+use crate::orbits::shooting::{free_coords, multipliers, return_map, PeriodicOrbit, Reduced};
+use crate::scenario::params::ModelParams;
 
 /// Steps along the branch tried around a fold.
 const MAX_STEPS: usize = 80;

@@ -1,7 +1,7 @@
 //! Periodic orbits continued in frequency, and the points where they change.
 //!
 //! Natural-parameter continuation: the orbit at the next frequency is found by Newton's method
-//! ([`crate::shooting`]) from the orbit at the last one, held at the same exciter angle. A step
+//! ([`crate::orbits::shooting`]) from the orbit at the last one, held at the same exciter angle. A step
 //! where Newton fails (or the orbit's phase at the section changes) is halved, down to
 //! [`ContinuationOptions::min_step_hz`]. Where that happens with a real leading multiplier (a
 //! fold: the branch turns back), the branch is followed around the fold by pseudo-arclength
@@ -29,10 +29,10 @@ mod fold;
 use crate::model::EventKind;
 use crate::modes::{classify_run, quiet_offset, ClassifyOptions};
 use crate::ode::Tolerances;
-use crate::params::ModelParams;
-use crate::shooting::{
+use crate::orbits::shooting::{
     minimal_period, shoot, Multiplier, PeriodicOrbit, Reduced, Section, ShootingOptions,
 };
+use crate::scenario::params::ModelParams;
 use crate::simulate::{EventLog, PeriodStats, SimError, Simulation};
 
 /// Settings of [`continue_branch`] and [`follow_attractors`].
@@ -354,7 +354,7 @@ fn finish(params: &ModelParams, tol: Tolerances, orbit: PeriodicOrbit) -> Result
     let orbit = PeriodicOrbit {
         t0_s: sim.t_s(),
         phase,
-        state: crate::shooting::reduce(&y),
+        state: crate::orbits::shooting::reduce(&y),
         jacobian: None,
         ..orbit
     };

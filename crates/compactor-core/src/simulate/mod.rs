@@ -21,7 +21,7 @@ use thiserror::Error;
 
 use crate::model::{EventKind, Phase, PlateModel, PlateState, State, STATE_LEN};
 use crate::ode::{Dopri5, SolverError, StepResult, Tolerances};
-use crate::params::{ModelParams, ParamError};
+use crate::scenario::params::{ModelParams, ParamError};
 use crate::series::{finite_range, TimeSeries};
 
 /// Why a run failed.

@@ -14,20 +14,23 @@
 //! assert_eq!(s.params.exciter.freq_hz, 51.0);
 //! ```
 
+pub mod cone;
+pub mod params;
+
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::cone::{scale_damping, ConeSoil};
-use crate::params::{Exciter, Load, LoadMode, Machine, ModelParams, ParamError, Soil};
+use crate::scenario::cone::{scale_damping, ConeSoil};
+use crate::scenario::params::{Exciter, Load, LoadMode, Machine, ModelParams, ParamError, Soil};
 
 /// The scenarios shipped with the tool, compiled in: `(name, TOML text)`.
 pub const BUNDLED: &[(&str, &str)] = &[
-    ("frame1", include_str!("../scenarios/frame1.toml")),
-    ("frame2", include_str!("../scenarios/frame2.toml")),
-    ("frame3", include_str!("../scenarios/frame3.toml")),
+    ("frame1", include_str!("../../scenarios/frame1.toml")),
+    ("frame2", include_str!("../../scenarios/frame2.toml")),
+    ("frame3", include_str!("../../scenarios/frame3.toml")),
     (
         "cone-example",
-        include_str!("../scenarios/cone-example.toml"),
+        include_str!("../../scenarios/cone-example.toml"),
     ),
 ];
 

@@ -11,7 +11,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::params::{check, positive, ParamError};
+use crate::scenario::params::{check, positive, ParamError};
 
 /// Shear moduli of granular soil lie well below this; a larger value is most likely a
 /// Young's modulus or a modulus in the wrong unit. Pa.

@@ -9,8 +9,8 @@
 use serde::Serialize;
 use thiserror::Error;
 
-use super::system::{EventAction, System, MAX_EVENTS, MAX_EVENT_SAMPLES};
-use super::tableau::*;
+use crate::ode::system::{EventAction, System, MAX_EVENTS, MAX_EVENT_SAMPLES};
+use crate::ode::tableau::*;
 
 /// `ln 1e-4`: the floor of the previous error in the PI controller (Hairer's `facold`).
 const LN_ERR_FLOOR: f64 = -9.210_340_371_976_182;

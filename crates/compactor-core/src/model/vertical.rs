@@ -30,7 +30,7 @@ use serde::Serialize;
 
 use crate::angle::{sin_cos_small, SMALL_ANGLE_MAX_RAD};
 use crate::ode::{EventAction, System};
-use crate::params::{ModelParams, GRAVITY_M_S2};
+use crate::scenario::params::{ModelParams, GRAVITY_M_S2};
 
 /// Indices into the state vector.
 pub mod idx {

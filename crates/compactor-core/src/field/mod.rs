@@ -1,0 +1,7 @@
+//! The model against a measured window: [`compare`] simulates with the measured inputs and
+//! aligns the two; [`fit`] finds the soil parameters that reproduce the measurement, by the
+//! least-squares method of the private `lsq`.
+
+pub mod compare;
+pub mod fit;
+mod lsq;
