@@ -1,0 +1,103 @@
+//! [`ClassifyOptions`]: the classifier's settings, each with its default.
+
+use serde::Serialize;
+
+use crate::orbits::shooting::ShootingOptions;
+
+/// Settings of the steady-state classification. See [`Default`] for the values.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ClassifyOptions {
+    /// Periods dropped before the long-time-stepping classification takes any sample (the
+    /// recurrence test, the Lyapunov exponent, the figures of a cell without an orbit).
+    /// Default 100.
+    pub transient_periods: u64,
+    /// Periods run before the first look for a periodic orbit (at most `transient_periods`).
+    /// It can start before the transient is over: an orbit is taken only when the run follows
+    /// its linearisation and its figures are the orbit's own, so a transient that has not died
+    /// yet cannot enter them. Default 30.
+    pub search_after_periods: u64,
+    /// Periods per chunk between period checks. Default 25.
+    pub chunk_periods: u64,
+    /// Most periods of the run from rest (transient included) before a cell without an orbit is
+    /// decided by its Lyapunov exponent. Default 2000. Not the cell's whole budget: the
+    /// exponent's own window (`lyapunov_periods`, growing up to `lyapunov_max_periods` while
+    /// inconclusive, for the run and again for its partner) and Newton's attempts
+    /// (`max_shooting_periods`)
+    /// come on top; [`Classification::periods_run`](super::Classification::periods_run) says
+    /// what a cell took.
+    pub max_periods: u64,
+    /// Largest period looked for. Default 32.
+    pub p_max: usize,
+    /// Samples must repeat to this fraction of each component's cycle amplitude. Default 1e-5.
+    pub rel_tol: f64,
+    /// The window spans at least this many repetitions of the period. Default 3.
+    pub repeats: usize,
+    /// ... and at least this many samples. Default 24.
+    pub min_window: usize,
+    /// Periods of Lyapunov estimation for cells without a period (0 = none). Default 300.
+    pub lyapunov_periods: u64,
+    /// Initial separation of the Lyapunov partner, relative to the component scales. Default 1e-7.
+    pub lyapunov_d0: f64,
+    /// An exponent must lie above this, 1/s, to count as positive. Default 0.
+    pub lyapunov_threshold_per_s: f64,
+    /// ... and above this many of its standard errors. Default 2.
+    pub lyapunov_sigmas: f64,
+    /// An exponent within `lyapunov_sigmas` errors of 0 counts as zero (a torus) when its error
+    /// is at most this, 1/s (and the window stops growing). Default 0.1.
+    pub lyapunov_zero_per_s: f64,
+    /// While the exponent is neither positive, zero nor negative beyond its error (and, where the
+    /// stroboscopic points lie on a closed curve, while it is positive beyond `lyapunov_sigmas`
+    /// errors but not one more), its window grows by `lyapunov_periods` up to this many periods.
+    /// Default 20000.
+    pub lyapunov_max_periods: u64,
+    /// After this many periods without a near recurrence, a clearly positive exponent (beyond
+    /// `lyapunov_sigmas + 1` errors over `lyapunov_periods`) labels the cell chaotic without
+    /// waiting for `max_periods` (0: never early). Default 500.
+    pub early_chaos_periods: u64,
+    /// Periods run after the transient before the first look for an orbit. Default 8.
+    pub probe_periods: u64,
+    /// Samples `p` periods apart that agree to this fraction of the scale make `p` a candidate
+    /// for Newton's method. Default 0.05.
+    pub loose_tol: f64,
+    /// Most Newton attempts per cell (0: long time stepping only). Default 6.
+    pub max_shooting_attempts: u32,
+    /// No new Newton attempt once the attempts of a cell have integrated this many periods.
+    /// Default 600.
+    pub max_shooting_periods: u64,
+    /// Newton's settings.
+    pub shooting: ShootingOptions,
+}
+
+impl Default for ClassifyOptions {
+    fn default() -> Self {
+        Self {
+            transient_periods: 100,
+            search_after_periods: 30,
+            chunk_periods: 25,
+            max_periods: 2000,
+            p_max: 32,
+            rel_tol: 1e-5,
+            repeats: 3,
+            min_window: 24,
+            lyapunov_periods: 300,
+            lyapunov_d0: 1e-7,
+            lyapunov_threshold_per_s: 0.0,
+            lyapunov_sigmas: 2.0,
+            lyapunov_zero_per_s: 0.1,
+            lyapunov_max_periods: 20000,
+            early_chaos_periods: 500,
+            probe_periods: 8,
+            loose_tol: 0.05,
+            max_shooting_attempts: 6,
+            max_shooting_periods: 600,
+            shooting: ShootingOptions::default(),
+        }
+    }
+}
+
+impl ClassifyOptions {
+    /// Samples needed to test period `p`.
+    pub fn window(&self, p: usize) -> usize {
+        (self.repeats * p).max(self.min_window)
+    }
+}

@@ -1,0 +1,503 @@
+//! The orbit search of one cell: Newton's method ([`crate::orbits::shooting`]) where the
+//! stroboscopic samples nearly recur, and the test that the run from rest goes to the orbit
+//! found (it follows the orbit's linearisation).
+
+use super::extremes::{reduced_scale, Ranges};
+use super::period::quiet_offset;
+use super::ClassifyOptions;
+use crate::orbits::shooting::{shoot_counted, Multiplier, PeriodicOrbit, Reduced, Section};
+use crate::simulate::{EventRecord, SimError, Simulation, SECTION_LEN};
+
+/// The state of the orbit search of one cell: what was tried and what it cost.
+#[derive(Debug, Default)]
+pub(super) struct OrbitSearch {
+    attempts: u32,
+    pub(super) iterations: u32,
+    pub(super) periods_integrated: u64,
+    /// The loose residual at the last attempt of each period.
+    tried: Vec<(usize, f64)>,
+    /// The most telling unstable orbit found (see [`note_unstable`](Self::note_unstable)).
+    pub(super) unstable: Option<PeriodicOrbit>,
+    /// A stable orbit the run has not gone to (yet: it is checked again at the next chunks;
+    /// for good: a coexisting attractor).
+    pub(super) elsewhere: Option<PeriodicOrbit>,
+    /// A barely stable orbit near which the run creeps (see [`look_inside`](Self::look_inside)),
+    /// with the run standing at its section.
+    pub(super) marginal: Option<(PeriodicOrbit, Simulation)>,
+    /// How often `elsewhere` was checked again without a new search.
+    pending_checks: u32,
+    last_error: Option<String>,
+}
+
+impl OrbitSearch {
+    /// Tries Newton on the periods whose samples nearly recur; returns the orbit and a run
+    /// standing on it at its section when a stable one is found that the run goes to.
+    pub(super) fn seek(
+        &mut self,
+        sim: &Simulation,
+        samples: &[[f64; SECTION_LEN]],
+        scale: &Reduced,
+        chunk_events: &[EventRecord],
+        opts: &ClassifyOptions,
+    ) -> Result<Option<(PeriodicOrbit, Simulation)>, SimError> {
+        if opts.max_shooting_attempts == 0 {
+            return Ok(None);
+        }
+        let section_scale = {
+            let mut s = [0.0; SECTION_LEN];
+            for (i, v) in s.iter_mut().enumerate() {
+                *v = match i {
+                    0 => scale[0].max(scale[2]),
+                    1 => scale[1],
+                    2 => scale[3],
+                    3 => scale[5],
+                    4 => scale[0],
+                    _ => scale[4],
+                };
+            }
+            s
+        };
+        let period_s = sim.period_s();
+        // A stable orbit found before, that the run had not reached yet: has it now? (At the
+        // same point of the orbit: a period-p orbit's sections are p periods apart.)
+        if let Some(orbit) = self.elsewhere.take() {
+            let mut probe = sim.clone();
+            let ahead = ((orbit.t0_s - sim.t_s()) / period_s).rem_euclid(f64::from(orbit.period));
+            probe.run_until(sim.t_s() + ahead * period_s, &mut ())?;
+            if goes_to(&mut probe, &orbit, scale, opts)? {
+                return Ok(Some(Self::stand_on(probe, orbit)?));
+            }
+            self.elsewhere = Some(orbit);
+            if self.pending_checks < 8 {
+                self.pending_checks += 1;
+                return Ok(None);
+            }
+        }
+        let offset = quiet_offset(chunk_events, period_s);
+        let mut this_call = 0;
+        for (p, r) in near_recurrences(samples, &section_scale, opts) {
+            if self.attempts >= opts.max_shooting_attempts
+                || this_call >= 2
+                || self.periods_integrated >= opts.max_shooting_periods
+            {
+                break;
+            }
+            // Retry a period only once the run has come ten times closer to recurring.
+            if let Some(&(_, before)) = self.tried.iter().find(|(q, _)| *q == p) {
+                if r > 0.1 * before {
+                    continue;
+                }
+            }
+            self.tried.retain(|(q, _)| *q != p);
+            self.tried.push((p, r));
+            self.attempts += 1;
+            this_call += 1;
+            let mut probe = sim.clone();
+            probe.run_until(sim.t_s() + offset * period_s, &mut ())?;
+            let section = Section::of(&probe);
+            let mut cost = 0;
+            let result = shoot_counted(
+                sim.model().params(),
+                *sim.tolerances(),
+                &section,
+                p as u32,
+                scale,
+                &opts.shooting,
+                &mut cost,
+            );
+            self.periods_integrated += cost;
+            let result = result.and_then(|o| {
+                crate::orbits::shooting::minimal_period(
+                    sim.model().params(),
+                    *sim.tolerances(),
+                    o,
+                    scale,
+                    &opts.shooting,
+                    &mut self.periods_integrated,
+                )
+            });
+            let orbit = match result {
+                Ok(o) => o,
+                Err(e) => {
+                    self.last_error = Some(e.to_string());
+                    continue;
+                }
+            };
+            self.iterations += orbit.iterations;
+            if !orbit.is_stable() {
+                self.note_unstable(orbit);
+                continue;
+            }
+            if goes_to(&mut probe, &orbit, scale, opts)? {
+                return Ok(Some(Self::stand_on(probe, orbit)?));
+            }
+            self.elsewhere = Some(orbit);
+        }
+        Ok(None)
+    }
+
+    /// Keeps the unstable orbit that says most about the attractor around it: one with a
+    /// complex leading pair (a torus is born from it) before one with a real multiplier, and
+    /// of those the shortest period (a long near recurrence closed by Newton is rarely the
+    /// orbit the motion turns around).
+    fn note_unstable(&mut self, orbit: PeriodicOrbit) {
+        let rank = |o: &PeriodicOrbit| (!is_complex(&o.leading()), o.period);
+        if self
+            .unstable
+            .as_ref()
+            .is_none_or(|old| rank(&orbit) <= rank(old))
+        {
+            self.unstable = Some(orbit);
+        }
+    }
+
+    /// A last look for the orbit a torus would surround, where no orbit with a complex pair is
+    /// known: Newton for periods 1 and 2 from the run's present state (at the quiet section
+    /// time of the last `events`). Unstable orbits are noted; stable ones are not taken (the
+    /// run did not go to them).
+    pub(super) fn look_inside(
+        &mut self,
+        sim: &Simulation,
+        scale: &Reduced,
+        events: &[EventRecord],
+        opts: &ClassifyOptions,
+    ) -> Result<(), SimError> {
+        if self
+            .unstable
+            .as_ref()
+            .is_some_and(|o| is_complex(&o.leading()))
+        {
+            return Ok(());
+        }
+        let period_s = sim.period_s();
+        let offset = quiet_offset(events, period_s);
+        let mut probe = sim.clone();
+        probe.run_until(sim.t_s() + offset * period_s, &mut ())?;
+        let section = Section::of(&probe);
+        for p in 1..=2u32 {
+            let result = shoot_counted(
+                sim.model().params(),
+                *sim.tolerances(),
+                &section,
+                p,
+                scale,
+                &opts.shooting,
+                &mut self.periods_integrated,
+            );
+            if let Ok(o) = result {
+                self.iterations += o.iterations;
+                let m = o.leading().modulus();
+                // Barely stable or barely unstable (within what the finite-difference Jacobian
+                // resolves), and the run already near it: a cell at a bifurcation of this
+                // orbit, creeping along it (a multiplier of 0.9999 takes 10^4 periods per
+                // factor e).
+                if (MARGINAL_MODULUS..=1.0 + MARGINAL_EXCESS).contains(&m)
+                    && orbit_distance(&probe, &o, scale) <= opts.loose_tol
+                    && self.marginal.is_none()
+                {
+                    self.marginal = Some((o.clone(), probe.clone()));
+                }
+                if !o.is_stable() {
+                    self.note_unstable(o);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// `probe`, which stands at a section time of `orbit`, set exactly onto it (with its own
+    /// plastic displacement and soil work).
+    pub(super) fn stand_on(
+        mut probe: Simulation,
+        orbit: PeriodicOrbit,
+    ) -> Result<(PeriodicOrbit, Simulation), SimError> {
+        let (y, _) = probe.raw_state();
+        let zp = y[crate::model::idx::ZP];
+        let w = y[crate::model::idx::WSOIL];
+        probe.set_state(orbit.raw_state(zp, w), orbit.phase)?;
+        Ok((orbit, probe))
+    }
+
+    /// Why no orbit was taken, for a cell's note (empty when nothing was tried).
+    pub(super) fn why_not(&self) -> String {
+        if let Some(o) = &self.elsewhere {
+            return format!(
+                " (a stable period-{} orbit exists, |μ| = {:.4}, but the run from rest does not go to it)",
+                o.period,
+                o.leading().modulus()
+            );
+        }
+        if let Some(o) = &self.unstable {
+            return format!(
+                " (period-{} orbit unstable, |μ| = {:.4})",
+                o.period,
+                o.leading().modulus()
+            );
+        }
+        match &self.last_error {
+            Some(e) => format!(" ({e})"),
+            None => String::new(),
+        }
+    }
+}
+
+/// Periods `p <= p_max` whose last two sample pairs `x_k`, `x_{k-p}` agree to `loose_tol` of the
+/// scale, smallest `p` first, with that residual. Periods 1 and 2 are candidates up to ten times
+/// `loose_tol`: a slowly decaying transient that turns (a complex multiplier) can recur better
+/// after many periods than after one or two, and Newton's basin is wide.
+pub(super) fn near_recurrences(
+    samples: &[[f64; SECTION_LEN]],
+    scale: &[f64; SECTION_LEN],
+    opts: &ClassifyOptions,
+) -> Vec<(usize, f64)> {
+    let n = samples.len();
+    let mut out = Vec::new();
+    for p in 1..=opts.p_max {
+        if n < p + 2 {
+            break;
+        }
+        let mut r: f64 = 0.0;
+        for k in [n - 1, n - 2] {
+            for i in 0..SECTION_LEN {
+                let d = ((samples[k][i] - samples[k - p][i]) / scale[i]).abs();
+                r = if d.is_nan() { f64::INFINITY } else { r.max(d) };
+            }
+        }
+        let tol = if p <= 2 {
+            10.0 * opts.loose_tol
+        } else {
+            opts.loose_tol
+        };
+        if r < tol {
+            out.push((p, r));
+        }
+    }
+    out
+}
+
+/// Does the run in `probe` (standing at the orbit's section) go to `orbit`? Over `m` returns
+/// (as many as the leading multiplier needs to halve a deviation, 2 to 8), the run must follow
+/// the orbit's linearisation: each return's deviation from the orbit within
+/// [`LINEAR_PREDICTION_TOL`] of what `DP^p` makes of the one before (relative to the deviation),
+/// and the run within ten times `loose_tol` all along (the deviation of a slow spiral rises and
+/// falls with the turn of a complex multiplier; the linearisation says by how much). It must
+/// start within ten times `loose_tol`, and a run within the integration's noise of the orbit
+/// goes there.
+///
+/// The linearisation is what tells a run spiralling slowly into the orbit from one circling
+/// on another attractor around it: the distance alone does not. Frame 1 on the softest soil has
+/// both beside a period-2 orbit with |μ| = 0.99 to 0.998: at 59.5 Hz and 100 kg the run spirals
+/// in (deviation 0.05 to 0.2 of the amplitude, rising and falling with the turn of the complex
+/// multiplier, predicted to 2 to 3 %), at 62 Hz without load it is chaotic at 0.07 to 0.36 (its
+/// returns 26 to 35 % off the prediction) and sometimes nearer after a few returns than at the
+/// first, which a test of the distance took for convergence.
+///
+/// An orbit without its matrix is not judged (the orbit search closes its orbits with
+/// [`crate::orbits::shooting::shoot`], which keeps it).
+fn goes_to(
+    probe: &mut Simulation,
+    orbit: &PeriodicOrbit,
+    scale: &Reduced,
+    opts: &ClassifyOptions,
+) -> Result<bool, SimError> {
+    const AT_ORBIT: f64 = 1e-6;
+    let Some(jac) = &orbit.jacobian else {
+        return Ok(false);
+    };
+    let free = crate::orbits::shooting::free_coords(orbit.phase);
+    let Some(mut e) = deviation(probe, orbit) else {
+        return Ok(false);
+    };
+    let d0 = scaled_size(&e, free, scale);
+    if d0 > 10.0 * opts.loose_tol {
+        return Ok(false);
+    }
+    if d0 <= AT_ORBIT {
+        return Ok(true);
+    }
+    let rho = orbit.leading().modulus();
+    let m = if rho < 0.5 {
+        2
+    } else {
+        ((0.5f64.ln() / rho.ln()).ceil() as u32).clamp(2, 8)
+    };
+    let span = f64::from(orbit.period) * probe.period_s();
+    let t0 = probe.t_s();
+    for j in 1..=m {
+        probe.run_until(t0 + f64::from(j) * span, &mut ())?;
+        let Some(next) = deviation(probe, orbit) else {
+            return Ok(false);
+        };
+        let d = scaled_size(&next, free, scale);
+        if d <= AT_ORBIT {
+            return Ok(true);
+        }
+        let mut off: f64 = 0.0;
+        for &i in free {
+            let predicted: f64 = free.iter().map(|&k| jac[i][k] * e[k]).sum();
+            off = nan_max(off, ((next[i] - predicted) / scale[i]).abs());
+        }
+        if off > LINEAR_PREDICTION_TOL * scaled_size(&e, free, scale) || d > 10.0 * opts.loose_tol {
+            return Ok(false);
+        }
+        e = next;
+    }
+    Ok(true)
+}
+
+/// How far a return may stray from the orbit's linearisation, relative to the deviation it
+/// came from, for [`goes_to`]: a smooth return map errs by about a fifth of the deviation's
+/// size (frame 1's slow spirals: 2 to 3 % at 0.1 to 0.17 of the amplitude); chaos around an
+/// orbit by a quarter and more.
+const LINEAR_PREDICTION_TOL: f64 = 0.1;
+
+/// The smallest period `p` up to `LONG_PERIOD_FACTOR p_max` with which the last stroboscopic
+/// `samples` repeat to `loose_tol / 100` of the scale (a run that converged late, or to a period
+/// above `p_max`), as a stable orbit closed by Newton from where `sim` stands (`sim` must stand
+/// at the end of `samples`).
+pub(super) fn long_period_orbit(
+    sim: &mut Simulation,
+    samples: &[[f64; SECTION_LEN]],
+    scale: &[f64; SECTION_LEN],
+    ranges: &Ranges,
+    floor: &[f64; SECTION_LEN],
+    opts: &ClassifyOptions,
+    search: &mut OrbitSearch,
+) -> Result<Option<PeriodicOrbit>, SimError> {
+    let n = samples.len();
+    let tol = opts.loose_tol / 100.0;
+    // Every period whose last `p` samples recur, with the worst recurrence of those samples.
+    // Near the end of a period-doubling cascade the attractor's half period recurs nearly as well
+    // as the period itself (a period-64 orbit recurs at 32 to 1e-3 of the amplitude, at 64 to the
+    // integration error): the periods that recur within ten times the best residual come first,
+    // smallest first (a multiple of the period recurs as well as the period), then the others by
+    // residual. An unstable orbit at one candidate sends Newton to the next.
+    let residual = |p: usize| {
+        (n - p..n)
+            .flat_map(|k| {
+                (0..SECTION_LEN)
+                    .map(move |i| ((samples[k][i] - samples[k - p][i]) / scale[i]).abs())
+            })
+            .fold(0.0f64, f64::max)
+    };
+    let mut candidates: Vec<(usize, f64)> = (1..=LONG_PERIOD_FACTOR * opts.p_max)
+        .take_while(|p| n > 2 * p)
+        .map(|p| (p, residual(p)))
+        .filter(|&(_, r)| r < tol)
+        .collect();
+    let best = candidates.iter().map(|c| c.1).fold(f64::INFINITY, f64::min);
+    candidates.sort_by(|a, b| {
+        let (a_near, b_near) = (a.1 <= 10.0 * best, b.1 <= 10.0 * best);
+        b_near.cmp(&a_near).then(if a_near {
+            a.0.cmp(&b.0)
+        } else {
+            a.1.total_cmp(&b.1)
+        })
+    });
+    let candidates = candidates.into_iter().map(|c| c.0);
+    let rscale = reduced_scale(ranges, floor);
+    let params = *sim.model().params();
+    let tol_ = *sim.tolerances();
+    let mut tried: Vec<u32> = Vec::new();
+    for p in candidates {
+        if tried.len() >= LONG_PERIOD_ATTEMPTS {
+            break;
+        }
+        let mut probe = sim.clone();
+        probe.run_until(sim.t_s() + 0.5 * sim.period_s(), &mut ())?;
+        let section = Section::of(&probe);
+        let orbit = shoot_counted(
+            &params,
+            tol_,
+            &section,
+            p as u32,
+            &rscale,
+            &opts.shooting,
+            &mut search.periods_integrated,
+        )
+        .and_then(|o| {
+            crate::orbits::shooting::minimal_period(
+                &params,
+                tol_,
+                o,
+                &rscale,
+                &opts.shooting,
+                &mut search.periods_integrated,
+            )
+        });
+        tried.push(p as u32);
+        match orbit {
+            Ok(o) if o.is_stable() => {
+                search.iterations += o.iterations;
+                let (orbit, on) = OrbitSearch::stand_on(probe, o)?;
+                *sim = on;
+                return Ok(Some(orbit));
+            }
+            Ok(o) => {
+                search.iterations += o.iterations;
+                search.note_unstable(o);
+            }
+            Err(e) => search.last_error = Some(e.to_string()),
+        }
+    }
+    Ok(None)
+}
+
+/// A stable orbit with a leading multiplier at least this large is "barely stable": a run from
+/// rest approaches it too slowly to verify within the classifier's budget.
+const MARGINAL_MODULUS: f64 = 0.99;
+
+/// ... and one at most this far above 1 is at its bifurcation to within the finite-difference
+/// Jacobian's accuracy.
+const MARGINAL_EXCESS: f64 = 1e-3;
+
+/// The largest scaled distance, in the orbit's free coordinates, between `sim`'s state and the
+/// orbit (infinite in another phase).
+fn orbit_distance(sim: &Simulation, orbit: &PeriodicOrbit, scale: &Reduced) -> f64 {
+    deviation(sim, orbit).map_or(f64::INFINITY, |e| {
+        scaled_size(&e, crate::orbits::shooting::free_coords(orbit.phase), scale)
+    })
+}
+
+/// The run's deviation from the orbit in reduced coordinates, on the orbit's free coordinates
+/// (zero on the others); `None` in another soil phase.
+fn deviation(sim: &Simulation, orbit: &PeriodicOrbit) -> Option<Reduced> {
+    let (y, phase) = sim.raw_state();
+    if phase != orbit.phase {
+        return None;
+    }
+    let u = crate::orbits::shooting::reduce(&y);
+    let mut e = [0.0; crate::orbits::shooting::REDUCED_LEN];
+    for &i in crate::orbits::shooting::free_coords(orbit.phase) {
+        e[i] = u[i] - orbit.state[i];
+    }
+    Some(e)
+}
+
+/// The largest component of `e` on `free`, each relative to its scale; a NaN counts as
+/// infinitely far.
+fn scaled_size(e: &Reduced, free: &[usize], scale: &Reduced) -> f64 {
+    free.iter()
+        .map(|&i| (e[i] / scale[i]).abs())
+        .fold(0.0, nan_max)
+}
+
+/// `m.max(v)`, but a NaN `v` gives infinity (`f64::max` would drop it).
+fn nan_max(m: f64, v: f64) -> f64 {
+    if v.is_nan() {
+        f64::INFINITY
+    } else {
+        m.max(v)
+    }
+}
+
+/// True for a multiplier off the real axis (one of a complex pair).
+pub(super) fn is_complex(m: &Multiplier) -> bool {
+    m.im.abs() > 1e-6 * m.modulus()
+}
+
+/// Candidate periods [`long_period_orbit`] closes by Newton in one look, smallest first.
+const LONG_PERIOD_ATTEMPTS: usize = 3;
+
+/// Periods up to this multiple of `p_max` are looked for in the Lyapunov window.
+pub const LONG_PERIOD_FACTOR: usize = 8;

@@ -1,0 +1,205 @@
+//! [`Classification`]: the figures and verdict of one steady state, and their table columns.
+
+use serde::{Deserialize, Serialize};
+
+use super::{Mode, StopReason};
+use crate::orbits::shooting::PeriodicOrbit;
+
+/// Figures and verdict of one steady state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Classification {
+    /// The mode.
+    pub mode: Mode,
+    /// Period in exciter periods, when one was confirmed.
+    pub period: Option<u32>,
+    /// Touchdowns per `period` exciter periods (per one period when none was found).
+    pub touchdowns: Option<u32>,
+    /// Largest soil force over the steady-state window, N.
+    #[serde(with = "crate::serde_float")]
+    pub peak_force_n: f64,
+    /// Mean of the force maxima (force-peak events; per-period maxima on elastic soil), N.
+    #[serde(with = "crate::serde_float")]
+    pub mean_peak_force_n: f64,
+    /// Smallest soil force, N (0 with any flight).
+    #[serde(with = "crate::serde_float")]
+    pub min_force_n: f64,
+    /// Share of time in contact.
+    #[serde(with = "crate::serde_float")]
+    pub contact_fraction: f64,
+    /// Peak-to-peak of the plate relative to the plastic surface (`z1 - z_p`), m. Of a periodic
+    /// orbit found by Newton (`stop` `orbit_converged`), the orbit's own, crests between the
+    /// integrator's steps located on its dense output; otherwise over the last stretch run, at
+    /// the steps' ends and events (short by up to 2e-3 of the amplitude at 50 steps per period).
+    #[serde(with = "crate::serde_float")]
+    pub plate_p2p_m: f64,
+    /// Peak-to-peak of the frame relative to the plastic surface (`z2 - z_p`), m, found as
+    /// `plate_p2p_m` is.
+    #[serde(with = "crate::serde_float")]
+    pub frame_p2p_m: f64,
+    /// Plastic settlement rate, m/s.
+    #[serde(with = "crate::serde_float")]
+    pub settlement_rate_m_s: f64,
+    /// Energy into the soil per second, W.
+    #[serde(with = "crate::serde_float")]
+    pub soil_power_w: f64,
+    /// Energy into the soil per exciter period, J.
+    #[serde(with = "crate::serde_float")]
+    pub soil_energy_per_period_j: f64,
+    /// Mean drive power: the exciter's work on the plate `∫ -F_ex z1' dt` per second, W (what
+    /// the hydraulic motor delivers to keep the unbalance at constant speed, losses aside).
+    #[serde(with = "crate::serde_float")]
+    pub exciter_power_w: f64,
+    /// Largest Lyapunov exponent, 1/s (computed for cells without a period).
+    #[serde(with = "crate::serde_float::option")]
+    pub lyapunov_per_s: Option<f64>,
+    /// Standard error of `lyapunov_per_s`, 1/s.
+    #[serde(with = "crate::serde_float::option")]
+    pub lyapunov_error_per_s: Option<f64>,
+    /// Modulus of the leading Floquet multiplier of the orbit (below 1: stable; the closer to
+    /// 1, the slower a disturbance dies out).
+    #[serde(with = "crate::serde_float::option")]
+    pub multiplier_modulus: Option<f64>,
+    /// Argument of the leading multiplier, degrees: 0 real positive (a fold approaches), 180
+    /// real negative (a period doubling approaches), between: a torus approaches.
+    #[serde(with = "crate::serde_float::option")]
+    pub multiplier_arg_deg: Option<f64>,
+    /// Newton iterations of the orbit search, all attempts.
+    pub newton_iterations: u32,
+    /// Exciter periods integrated: transient, time stepping, the Lyapunov exponent's window
+    /// and Newton's trial runs (the exponent's partner run, as long as its window, is not
+    /// counted).
+    pub periods_run: u64,
+    /// Accepted integrator steps.
+    pub steps: u64,
+    /// Events located.
+    pub events: u64,
+    /// Why it stopped.
+    pub stop: StopReason,
+    /// How the label was decided, where it was not by a converged orbit (why a cell is
+    /// unresolved, the exponent of a chaotic one).
+    pub note: Option<String>,
+    /// The error of a failed run.
+    pub error: Option<String>,
+}
+
+impl Classification {
+    /// A failed cell with its error.
+    pub fn failed(error: String) -> Self {
+        Self {
+            error: Some(error),
+            ..Self::empty(Mode::Failed, StopReason::Error)
+        }
+    }
+
+    /// No figures yet: every number NaN, every option `None`, every count 0.
+    pub(super) fn empty(mode: Mode, stop: StopReason) -> Self {
+        Self {
+            mode,
+            period: None,
+            touchdowns: None,
+            peak_force_n: f64::NAN,
+            mean_peak_force_n: f64::NAN,
+            min_force_n: f64::NAN,
+            contact_fraction: f64::NAN,
+            plate_p2p_m: f64::NAN,
+            frame_p2p_m: f64::NAN,
+            settlement_rate_m_s: f64::NAN,
+            soil_power_w: f64::NAN,
+            soil_energy_per_period_j: f64::NAN,
+            exciter_power_w: f64::NAN,
+            lyapunov_per_s: None,
+            lyapunov_error_per_s: None,
+            multiplier_modulus: None,
+            multiplier_arg_deg: None,
+            newton_iterations: 0,
+            periods_run: 0,
+            steps: 0,
+            events: 0,
+            stop,
+            note: None,
+            error: None,
+        }
+    }
+
+    /// The figures of a classification, in the order of [`Classification::FIGURES`]: one list for
+    /// every table that shows them (a new figure is one edit here).
+    pub fn figures(&self) -> [Figure<'_>; FIGURE_COUNT] {
+        use Figure::{Count, Float, OptFloat, Text};
+        [
+            Text(self.mode.name()),
+            Count(self.period.map(u64::from)),
+            Count(self.touchdowns.map(u64::from)),
+            Float(self.peak_force_n),
+            Float(self.mean_peak_force_n),
+            Float(self.min_force_n),
+            Float(self.contact_fraction),
+            Float(self.plate_p2p_m),
+            Float(self.frame_p2p_m),
+            Float(self.settlement_rate_m_s),
+            Float(self.soil_power_w),
+            Float(self.soil_energy_per_period_j),
+            Float(self.exciter_power_w),
+            OptFloat(self.lyapunov_per_s),
+            OptFloat(self.lyapunov_error_per_s),
+            OptFloat(self.multiplier_modulus),
+            OptFloat(self.multiplier_arg_deg),
+            Count(Some(u64::from(self.newton_iterations))),
+            Count(Some(self.periods_run)),
+            Count(Some(self.steps)),
+            Count(Some(self.events)),
+            Text(self.stop.name()),
+            Text(self.note.as_deref().unwrap_or("")),
+            Text(self.error.as_deref().unwrap_or("")),
+        ]
+    }
+
+    /// Names of [`figures`](Self::figures), with their units, as table headers.
+    pub const FIGURES: [&'static str; FIGURE_COUNT] = [
+        "mode",
+        "period",
+        "touchdowns",
+        "peak_force_n",
+        "mean_peak_force_n",
+        "min_force_n",
+        "contact_fraction",
+        "plate_p2p_m",
+        "frame_p2p_m",
+        "settlement_rate_m_s",
+        "soil_power_w",
+        "soil_energy_per_period_j",
+        "exciter_power_w",
+        "lyapunov_per_s",
+        "lyapunov_error_per_s",
+        "multiplier_modulus",
+        "multiplier_arg_deg",
+        "newton_iterations",
+        "periods_run",
+        "steps",
+        "events",
+        "stop",
+        "note",
+        "error",
+    ];
+
+    pub(super) fn set_multiplier(&mut self, orbit: &PeriodicOrbit) {
+        let mu = orbit.leading();
+        self.multiplier_modulus = Some(mu.modulus());
+        self.multiplier_arg_deg = Some(mu.arg_rad().to_degrees());
+    }
+}
+
+/// Number of [`Classification::FIGURES`].
+pub const FIGURE_COUNT: usize = 24;
+
+/// One figure of a [`Classification`], for a table.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Figure<'a> {
+    /// A number (NaN: no value).
+    Float(f64),
+    /// A number that may be absent.
+    OptFloat(Option<f64>),
+    /// A count that may be absent.
+    Count(Option<u64>),
+    /// A name or a message (empty: none).
+    Text(&'a str),
+}
