@@ -1,0 +1,289 @@
+//! The [`Observer`] trait (no-op defaults; `()`, `&mut O` and tuples of observers are
+//! observers) and the observers that record a run: [`Recorder`], [`GridSampler`],
+//! [`ForceSampler`], [`EventLog`].
+
+use super::{EventRecord, StepView};
+use crate::model::{Phase, PlateState};
+use crate::series::TimeSeries;
+
+/// Receives what a run does. Every method has a no-op default; `()` observes nothing.
+pub trait Observer {
+    /// After each accepted step (before the event that may end it).
+    fn on_step(&mut self, _step: &StepView<'_>) {}
+    /// At each event, with the states just before and just after the reset.
+    fn on_event(&mut self, _event: &EventRecord, _before: &PlateState, _after: &PlateState) {}
+    /// At each period boundary `t = (index + 1) T`, with the exact state there.
+    fn on_period(&mut self, _index: u64, _state: &PlateState) {}
+    /// When a `run_*` call ends.
+    fn on_finish(&mut self, _state: &PlateState) {}
+}
+
+impl Observer for () {}
+
+impl<O: Observer + ?Sized> Observer for &mut O {
+    fn on_step(&mut self, s: &StepView<'_>) {
+        (**self).on_step(s)
+    }
+    fn on_event(&mut self, e: &EventRecord, b: &PlateState, a: &PlateState) {
+        (**self).on_event(e, b, a)
+    }
+    fn on_period(&mut self, i: u64, s: &PlateState) {
+        (**self).on_period(i, s)
+    }
+    fn on_finish(&mut self, s: &PlateState) {
+        (**self).on_finish(s)
+    }
+}
+
+macro_rules! tuple_observer {
+    ($($name:ident),+) => {
+        impl<$($name: Observer),+> Observer for ($($name,)+) {
+            #[allow(non_snake_case)]
+            fn on_step(&mut self, s: &StepView<'_>) {
+                let ($($name,)+) = self;
+                $($name.on_step(s);)+
+            }
+            #[allow(non_snake_case)]
+            fn on_event(&mut self, e: &EventRecord, b: &PlateState, a: &PlateState) {
+                let ($($name,)+) = self;
+                $($name.on_event(e, b, a);)+
+            }
+            #[allow(non_snake_case)]
+            fn on_period(&mut self, i: u64, st: &PlateState) {
+                let ($($name,)+) = self;
+                $($name.on_period(i, st);)+
+            }
+            #[allow(non_snake_case)]
+            fn on_finish(&mut self, st: &PlateState) {
+                let ($($name,)+) = self;
+                $($name.on_finish(st);)+
+            }
+        }
+    };
+}
+tuple_observer!(A, B);
+tuple_observer!(A, B, C);
+tuple_observer!(A, B, C, D);
+tuple_observer!(A, B, C, D, E);
+
+/// Samples the run at a uniform interval from the dense output, plus every event instant.
+#[derive(Debug, Clone)]
+pub struct Recorder {
+    dt_s: f64,
+    from_s: f64,
+    next_k: u64,
+    rows: Vec<PlateState>,
+}
+
+impl Recorder {
+    /// Samples every `dt_s` seconds from t = 0.
+    pub fn new(dt_s: f64) -> Self {
+        Self::from_time(dt_s, 0.0)
+    }
+
+    /// Samples every `dt_s` seconds on the grid `k dt`, for `t >= from_s` only.
+    pub fn from_time(dt_s: f64, from_s: f64) -> Self {
+        Self {
+            dt_s,
+            from_s,
+            next_k: (from_s / dt_s).ceil().max(0.0) as u64,
+            rows: Vec::new(),
+        }
+    }
+
+    /// The samples, in time order.
+    pub fn rows(&self) -> &[PlateState] {
+        &self.rows
+    }
+
+    fn push(&mut self, s: PlateState) {
+        match self.rows.last() {
+            Some(last) if s.t_s <= last.t_s => {
+                // An event on a grid point: keep the later (post-event) state.
+                if s.t_s == last.t_s {
+                    *self.rows.last_mut().expect("non-empty") = s;
+                }
+            }
+            _ => self.rows.push(s),
+        }
+    }
+
+    /// The samples as a [`TimeSeries`] with channels `z1, z2, v1, v2, a1, a2, gap, z_e, z_p,
+    /// F_b, F_ex, F_r, angle, phase` (phase: 0 = L, 1 = U, 2 = F).
+    pub fn to_series(&self) -> TimeSeries {
+        let t: Vec<f64> = self.rows.iter().map(|r| r.t_s).collect();
+        let mut s = TimeSeries::new(t).expect("recorder times increase strictly");
+        type Column = (&'static str, &'static str, fn(&PlateState) -> f64);
+        let cols: [Column; 14] = [
+            ("z1", "m", |r| r.z1_m),
+            ("z2", "m", |r| r.z2_m),
+            ("v1", "m/s", |r| r.v1_m_s),
+            ("v2", "m/s", |r| r.v2_m_s),
+            ("a1", "m/s^2", |r| r.a1_m_s2),
+            ("a2", "m/s^2", |r| r.a2_m_s2),
+            ("gap", "m", |r| r.gap_m),
+            ("z_e", "m", |r| r.z_e_m),
+            ("z_p", "m", |r| r.z_p_m),
+            ("F_b", "N", |r| r.soil_force_n),
+            ("F_ex", "N", |r| r.exciter_force_n),
+            ("F_r", "N", |r| r.buffer_force_n),
+            ("angle", "rad", |r| r.exciter_angle_rad),
+            ("phase", "-", |r| match r.phase {
+                Phase::Loading => 0.0,
+                Phase::Unloading => 1.0,
+                Phase::Flight => 2.0,
+            }),
+        ];
+        for (name, unit, f) in cols {
+            s.add_channel(name, unit, self.rows.iter().map(f).collect())
+                .expect("lengths match");
+        }
+        s
+    }
+}
+
+impl Observer for Recorder {
+    fn on_step(&mut self, step: &StepView<'_>) {
+        loop {
+            let t = self.next_k as f64 * self.dt_s;
+            if t > step.t_end_s {
+                break;
+            }
+            if t >= step.t_start_s && t >= self.from_s {
+                self.push(step.state_at(t));
+            }
+            self.next_k += 1;
+        }
+    }
+
+    fn on_event(&mut self, e: &EventRecord, _before: &PlateState, after: &PlateState) {
+        if e.t_s >= self.from_s {
+            self.push(*after);
+        }
+    }
+}
+
+/// Samples the run on the grid `k / rate_hz` for `k` in `first..=last`, from the dense output
+/// only (no event rows, unlike [`Recorder`]): a sensor's sampling, exact to the integrator's
+/// interpolation. `k / rate_hz` rather than `k * dt` keeps the grid free of accumulated rounding.
+#[derive(Debug, Clone)]
+pub struct GridSampler {
+    rate_hz: f64,
+    next: u64,
+    last: u64,
+    rows: Vec<PlateState>,
+}
+
+impl GridSampler {
+    /// Samples at `k / rate_hz`, `k = first ..= last`.
+    pub fn new(rate_hz: f64, first: u64, last: u64) -> Self {
+        Self {
+            rate_hz,
+            next: first,
+            last,
+            rows: Vec::with_capacity(
+                last.saturating_sub(first).saturating_add(1).min(1 << 24) as usize
+            ),
+        }
+    }
+
+    /// Where the run must end to reach the last grid point, s (half a sample past it).
+    pub fn end_s(&self) -> f64 {
+        (self.last as f64 + 0.5) / self.rate_hz
+    }
+
+    /// The samples so far, in time order.
+    pub fn rows(&self) -> &[PlateState] {
+        &self.rows
+    }
+
+    /// The samples.
+    pub fn into_rows(self) -> Vec<PlateState> {
+        self.rows
+    }
+}
+
+impl Observer for GridSampler {
+    fn on_step(&mut self, step: &StepView<'_>) {
+        while self.next <= self.last {
+            let t = self.next as f64 / self.rate_hz;
+            if t > step.t_end_s {
+                break;
+            }
+            self.rows.push(step.state_at(t.max(step.t_start_s)));
+            self.next += 1;
+        }
+    }
+}
+
+/// Samples the soil force `F_b` at given instants, from the dense output: for comparisons with a
+/// measurement whose sample times are not a uniform simulation grid.
+///
+/// The instants may come in any order (they are visited sorted); [`ForceSampler::force_n`] answers
+/// in the order given. Instants the run never reaches stay `NaN`; an instant on an event takes the
+/// force before the event (continuous there on plastic soil).
+#[derive(Debug, Clone)]
+pub struct ForceSampler {
+    times_s: Vec<f64>,
+    order: Vec<usize>,
+    force_n: Vec<f64>,
+    next: usize,
+}
+
+impl ForceSampler {
+    /// A sampler for `times_s`.
+    pub fn new(times_s: Vec<f64>) -> Self {
+        let mut order: Vec<usize> = (0..times_s.len()).collect();
+        order.sort_by(|&a, &b| times_s[a].total_cmp(&times_s[b]));
+        let n = times_s.len();
+        Self {
+            times_s,
+            order,
+            force_n: vec![f64::NAN; n],
+            next: 0,
+        }
+    }
+
+    /// The instants, s, as given.
+    pub fn times_s(&self) -> &[f64] {
+        &self.times_s
+    }
+
+    /// `F_b` at each instant, N, in the order given (`NaN` where not reached).
+    pub fn force_n(&self) -> &[f64] {
+        &self.force_n
+    }
+
+    /// True once every instant was sampled.
+    pub fn done(&self) -> bool {
+        self.next == self.times_s.len()
+    }
+}
+
+impl Observer for ForceSampler {
+    fn on_step(&mut self, step: &StepView<'_>) {
+        while let Some(&i) = self.order.get(self.next) {
+            let t = self.times_s[i];
+            if t > step.t_end_s {
+                break;
+            }
+            if t >= step.t_start_s {
+                self.force_n[i] = step.section_at(t).0[3];
+            }
+            self.next += 1;
+        }
+    }
+}
+
+/// Every event of the run, in order.
+#[derive(Debug, Clone, Default)]
+pub struct EventLog {
+    /// The events.
+    pub events: Vec<EventRecord>,
+}
+
+impl Observer for EventLog {
+    fn on_event(&mut self, e: &EventRecord, _b: &PlateState, _a: &PlateState) {
+        self.events.push(*e);
+    }
+}

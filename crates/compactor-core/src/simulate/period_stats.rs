@@ -1,0 +1,242 @@
+//! [`PeriodStats`]: the figures of every excitation period ([`PeriodFigures`]) and their sums
+//! over a stretch ([`PeriodTotals`]).
+
+use serde::Serialize;
+
+use super::{section_of, EventRecord, Observer, StepView, SECTION_LEN};
+use crate::model::{EventKind, Phase, PlateState};
+use crate::series::finite_range;
+
+/// Figures of one excitation period.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PeriodFigures {
+    /// Period index `k` (`t` in `[k T, (k+1) T)`).
+    pub index: u64,
+    /// Start of the period, s.
+    pub t_start_s: f64,
+    /// Largest soil force, N.
+    pub peak_force_n: f64,
+    /// Smallest soil force, N: the true minimum of the samples (step ends, events), 0 when the
+    /// plate flew, negative if the soil was ever in tension (never clamped).
+    pub min_force_n: f64,
+    /// Time in contact (L or U), s.
+    pub contact_time_s: f64,
+    /// Time in flight, s.
+    pub flight_time_s: f64,
+    /// Touchdowns in the period.
+    pub touchdowns: u32,
+    /// Plastic settlement `Δz_p`, m.
+    pub plastic_settlement_m: f64,
+    /// Work done on the soil `∫ F_b z1' dt`, J.
+    pub soil_energy_j: f64,
+    /// Work done by the exciter on the plate `∫ -F_ex z1' dt`, J: in a steady state the mean
+    /// mechanical energy the drive must deliver per period to keep the unbalance at constant
+    /// speed (vertical model: the horizontal force component does no work). Gauss–Legendre
+    /// (3 points) on each step's dense output.
+    pub exciter_energy_j: f64,
+    /// Peak-to-peak of the plate relative to the plastic surface, `z1 - z_p`, m.
+    pub plate_p2p_m: f64,
+    /// Peak-to-peak of the frame relative to the plastic surface, `z2 - z_p`, m.
+    pub frame_p2p_m: f64,
+}
+
+/// Sums and extremes of [`PeriodFigures`] over a stretch of periods.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PeriodTotals {
+    /// Periods covered.
+    pub periods: usize,
+    /// Time covered (contact + flight), s.
+    pub duration_s: f64,
+    /// Time in contact, s.
+    pub contact_time_s: f64,
+    /// Largest soil force, N (`-inf` for no periods).
+    pub peak_force_n: f64,
+    /// Smallest soil force, N (`inf` for no periods).
+    pub min_force_n: f64,
+    /// Touchdowns.
+    pub touchdowns: u32,
+    /// Plastic settlement, m.
+    pub plastic_settlement_m: f64,
+    /// Work done on the soil, J.
+    pub soil_energy_j: f64,
+    /// Work done by the exciter, J.
+    pub exciter_energy_j: f64,
+}
+
+impl PeriodTotals {
+    /// The totals of `figs`.
+    pub fn of(figs: &[PeriodFigures]) -> Self {
+        Self {
+            periods: figs.len(),
+            duration_s: figs
+                .iter()
+                .map(|f| f.contact_time_s + f.flight_time_s)
+                .sum(),
+            contact_time_s: figs.iter().map(|f| f.contact_time_s).sum(),
+            peak_force_n: finite_range(figs.iter().map(|f| &f.peak_force_n)).1,
+            min_force_n: finite_range(figs.iter().map(|f| &f.min_force_n)).0,
+            touchdowns: figs.iter().map(|f| f.touchdowns).sum(),
+            plastic_settlement_m: figs.iter().map(|f| f.plastic_settlement_m).sum(),
+            soil_energy_j: figs.iter().map(|f| f.soil_energy_j).sum(),
+            exciter_energy_j: figs.iter().map(|f| f.exciter_energy_j).sum(),
+        }
+    }
+
+    /// Share of the time in contact (`NaN` for no time).
+    pub fn contact_fraction(&self) -> f64 {
+        if self.duration_s > 0.0 {
+            self.contact_time_s / self.duration_s
+        } else {
+            f64::NAN
+        }
+    }
+
+    /// Touchdowns per period.
+    pub fn touchdowns_per_period(&self) -> f64 {
+        self.touchdowns as f64 / self.periods.max(1) as f64
+    }
+
+    /// Mean of the per-period peak forces, N.
+    pub fn mean_period_peak_n(figs: &[PeriodFigures]) -> f64 {
+        figs.iter().map(|f| f.peak_force_n).sum::<f64>() / figs.len().max(1) as f64
+    }
+}
+
+/// Collects [`PeriodFigures`] for every period. Extremes are taken at step ends, at
+/// `samples_per_step` interior points (default 0) and at events: force peaks are exact events on
+/// plastic soil; on elastic soil the peak is the largest step-end value (steps are about T/50).
+#[derive(Debug, Clone, Default)]
+pub struct PeriodStats {
+    periods: Vec<PeriodFigures>,
+    cur: Option<Acc>,
+    /// Interior samples per step for the extrema besides the step end. Default 0.
+    pub samples_per_step: usize,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Acc {
+    t_start: f64,
+    peak: f64,
+    min: f64,
+    contact: f64,
+    flight: f64,
+    touchdowns: u32,
+    z_p0: f64,
+    w0: f64,
+    w_ex: f64,
+    plate: (f64, f64),
+    frame: (f64, f64),
+}
+
+impl Acc {
+    fn new(s: &PlateState) -> Self {
+        let mut a = Acc {
+            t_start: s.t_s,
+            peak: f64::NEG_INFINITY,
+            min: f64::INFINITY,
+            contact: 0.0,
+            flight: 0.0,
+            touchdowns: 0,
+            z_p0: s.z_p_m,
+            w0: s.soil_work_j,
+            w_ex: 0.0,
+            plate: (f64::INFINITY, f64::NEG_INFINITY),
+            frame: (f64::INFINITY, f64::NEG_INFINITY),
+        };
+        a.sample(s);
+        a
+    }
+
+    fn sample(&mut self, s: &PlateState) {
+        self.sample_section((section_of(s), s.z2_m - s.z_p_m));
+    }
+
+    fn sample_section(&mut self, (x, frame): ([f64; SECTION_LEN], f64)) {
+        let f_b = x[3];
+        self.peak = self.peak.max(f_b);
+        self.min = self.min.min(f_b);
+        self.plate = (self.plate.0.min(x[4]), self.plate.1.max(x[4]));
+        self.frame = (self.frame.0.min(frame), self.frame.1.max(frame));
+    }
+}
+
+impl PeriodStats {
+    /// Figures of every completed period.
+    pub fn periods(&self) -> &[PeriodFigures] {
+        &self.periods
+    }
+
+    /// Forgets the periods collected so far (keeps the one in progress).
+    pub fn clear(&mut self) {
+        self.periods.clear();
+    }
+}
+
+impl Observer for PeriodStats {
+    fn on_step(&mut self, step: &StepView<'_>) {
+        let Some(acc) = self.cur.as_mut() else {
+            let s = step.state_at(step.t_start_s);
+            self.cur = Some(Acc::new(&s));
+            return self.on_step(step);
+        };
+        let dt = step.t_end_s - step.t_start_s;
+        if step.phase == Phase::Flight {
+            acc.flight += dt;
+        } else {
+            acc.contact += dt;
+        }
+        acc.w_ex += step.exciter_work_j();
+        let n = self.samples_per_step;
+        for j in 1..=n {
+            let t = step.t_start_s + dt * j as f64 / (n + 1) as f64;
+            acc.sample_section(step.section_at(t));
+        }
+        // A step that ends in an event is sampled there by `on_event` (a lift-off's located
+        // instant has F_b a sliver below zero, which is the root, not tension).
+        if step.event.is_none() {
+            acc.sample_section(step.section_at(step.t_end_s));
+        }
+    }
+
+    fn on_event(&mut self, e: &EventRecord, before: &PlateState, after: &PlateState) {
+        if let Some(acc) = self.cur.as_mut() {
+            if e.kind == EventKind::LiftOff {
+                // The lift-off is the root of F_b; its located instant lies at or just after
+                // it (F_b a sliver below zero, within the location tolerance): it counts as 0.
+                let mut at_root = *before;
+                at_root.soil_force_n = 0.0;
+                acc.sample(&at_root);
+            } else {
+                acc.sample(before);
+            }
+            acc.sample(after);
+            if e.kind == EventKind::Touchdown {
+                acc.touchdowns += 1;
+            }
+        }
+    }
+
+    fn on_period(&mut self, index: u64, state: &PlateState) {
+        if let Some(acc) = self.cur.take() {
+            self.periods.push(PeriodFigures {
+                index,
+                t_start_s: acc.t_start,
+                peak_force_n: acc.peak,
+                min_force_n: if acc.flight > 0.0 {
+                    acc.min.min(0.0)
+                } else {
+                    acc.min
+                },
+                contact_time_s: acc.contact,
+                flight_time_s: acc.flight,
+                touchdowns: acc.touchdowns,
+                plastic_settlement_m: state.z_p_m - acc.z_p0,
+                soil_energy_j: state.soil_work_j - acc.w0,
+                exciter_energy_j: acc.w_ex,
+                plate_p2p_m: acc.plate.1 - acc.plate.0,
+                frame_p2p_m: acc.frame.1 - acc.frame.0,
+            });
+        }
+        self.cur = Some(Acc::new(state));
+    }
+}
