@@ -1,0 +1,164 @@
+//! Step-size control: the settings ([`Tolerances`]), the initial step (Hairer's `hinit`) and
+//! the loop of [`Dopri5::step`] that accepts or rejects a trial step and chooses the next one
+//! (PI control).
+
+use serde::Serialize;
+
+use super::{Dopri5, SolverError, StepResult, LN_ERR_FLOOR};
+use crate::ode::system::System;
+
+/// Integration settings. Every field has a documented default ([`Tolerances::default`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Tolerances {
+    /// Relative tolerance of the local error. Default `1e-8`.
+    pub rtol: f64,
+    /// Absolute tolerance, multiplied by each component's [`System::scale`]. Default `1e-8`.
+    pub atol: f64,
+    /// Events are located to this width of the bracketing interval, s. Default `1e-12`.
+    pub event_time_tol_s: f64,
+    /// Interior points per step at which event functions are checked besides the step's end, so
+    /// a double root inside one step (a grazing contact) is not missed. Default 3, at most 16.
+    pub event_samples: usize,
+    /// Largest step, s. Default `inf` (the driver may set a fraction of the period).
+    pub h_max_s: f64,
+    /// Most accepted steps in one call of a driver before it gives up. Default 50 000 000.
+    pub max_steps: u64,
+    /// Most step attempts (accepted and rejected) in one exciter period before a driver with a
+    /// period clock ([`Simulation`](crate::simulate::Simulation)) gives up with
+    /// [`SolverError::TooManyStepsPerPeriod`]: a cell that cannot be integrated fails in well
+    /// under a second instead of running minutes into `max_steps`. A smooth period takes about
+    /// 50 to 100 steps. Default 100 000.
+    pub max_steps_per_period: u64,
+    /// Events closer together than this count as piling up (Zeno behaviour), s. Default `1e-9`.
+    pub zeno_window_s: f64,
+    /// Most events in a row, each within `zeno_window_s` of the previous one, before the run
+    /// is declared Zeno (chattering) and stops with an error. Default 100.
+    pub max_zeno_events: u32,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Self {
+            rtol: 1e-8,
+            atol: 1e-8,
+            event_time_tol_s: 1e-12,
+            event_samples: 3,
+            h_max_s: f64::INFINITY,
+            max_steps: 50_000_000,
+            max_steps_per_period: 100_000,
+            zeno_window_s: 1e-9,
+            max_zeno_events: 100,
+        }
+    }
+}
+
+impl<const N: usize> Dopri5<N> {
+    /// One accepted step towards `t_stop` (never past it), with event location.
+    pub fn step<S: System<N>>(
+        &mut self,
+        sys: &mut S,
+        t_stop: f64,
+    ) -> Result<StepResult, SolverError> {
+        let remaining = t_stop - self.t;
+        if remaining <= 4.0 * f64::EPSILON * self.t.abs().max(1e-300) {
+            return Ok(StepResult::Done);
+        }
+        let mut h = self.h.min(self.tol.h_max_s);
+        loop {
+            // Land exactly on t_stop rather than leave a sliver (as Hairer's dopri5).
+            let h_try = if 1.01 * h >= remaining { remaining } else { h };
+            let h_min = 16.0 * f64::EPSILON * self.t.abs().max(1e-3);
+            // A sliver to the stop (a few ulp, as between a section just before a period
+            // boundary and the boundary) is taken as it is: only a step the controller shrank
+            // below `h_min` is a collapse.
+            let sliver = h_try == remaining && h_try < h_min;
+            if h_try < h_min && !sliver {
+                return Err(SolverError::StepSizeTooSmall {
+                    time_s: self.t,
+                    h_s: h_try,
+                });
+            }
+            let t_end = if h_try == remaining {
+                t_stop
+            } else {
+                self.t + h_try
+            };
+            // The squared norm: the step waits for the controller, so a square root less on
+            // that path is a shorter step.
+            let err_sq = self.attempt(sys, h_try);
+            if err_sq.is_finite() && err_sq <= 1.0 {
+                // Accepted. PI controller (Hairer's dopri5: beta = 0.04), in logarithms with
+                // the previous error's log kept, so a step costs one ln and one exp, and the
+                // new step is a product (the factor's reciprocal taken inside the exp).
+                const BETA: f64 = 0.04;
+                const EXPO1: f64 = 0.2 - BETA * 0.75;
+                const SAFE: f64 = 0.9;
+                // One ln serves both: ln is monotonic, so ln(max(err, 1e-4)) is
+                // max(ln err, ln 1e-4) exactly.
+                let ln_err = 0.5 * err_sq.max(1e-300).ln();
+                // h_try / fac with fac = (err^EXPO1 / err_old^BETA / SAFE) in [0.1, 5].
+                let growth =
+                    (SAFE * (BETA * self.ln_err_old - EXPO1 * ln_err).exp()).clamp(0.2, 10.0);
+                let mut h_new = h_try * growth;
+                if self.last_rejected {
+                    h_new = h_new.min(h_try);
+                }
+                self.ln_err_old = if err_sq >= 1e-8 { ln_err } else { LN_ERR_FLOOR };
+                self.last_rejected = false;
+                // A sliver says nothing of the step size: the proposal before it stands.
+                self.h = if sliver {
+                    h
+                } else {
+                    h_new.min(self.tol.h_max_s)
+                };
+                return self.accept(sys, h_try, t_end);
+            }
+            self.stats.rejected_steps += 1;
+            self.last_rejected = true;
+            h = if err_sq.is_finite() {
+                const SAFE: f64 = 0.9;
+                // err^0.2 = (err^2)^0.1
+                h_try / (err_sq.powf(0.1) / SAFE).min(10.0)
+            } else {
+                h_try * 0.25
+            };
+        }
+    }
+
+    pub(super) fn initial_step<S: System<N>>(&mut self, sys: &S) -> f64 {
+        let d0 = self.norm(&self.y, &self.y);
+        let d1 = self.norm(&self.f, &self.y);
+        let h0 = if d0 < 1e-5 || d1 < 1e-5 {
+            1e-6
+        } else {
+            0.01 * d0 / d1
+        }
+        .min(self.tol.h_max_s);
+        for i in 0..N {
+            self.y_stage[i] = self.y[i] + h0 * self.f[i];
+        }
+        sys.rhs(self.t + h0, &self.y_stage, &mut self.f_new);
+        self.stats.num_rhs += 1;
+        let mut diff = [0.0; N];
+        for i in 0..N {
+            diff[i] = self.f_new[i] - self.f[i];
+        }
+        let d2 = self.norm(&diff, &self.y) / h0;
+        let h1 = if d1.max(d2) <= 1e-15 {
+            (h0 * 1e-3).max(1e-6)
+        } else {
+            (0.01 / d1.max(d2)).powf(0.2)
+        };
+        (100.0 * h0).min(h1).min(self.tol.h_max_s)
+    }
+
+    fn norm(&self, v: &[f64; N], y: &[f64; N]) -> f64 {
+        let mut s = 0.0;
+        for i in 0..N {
+            let sk = self.atol[i] + self.tol.rtol * y[i].abs();
+            let r = v[i] / sk;
+            s += r * r;
+        }
+        (s / N as f64).sqrt()
+    }
+}
