@@ -26,6 +26,10 @@
 //! [`FitOptions::reproduced_rms_rel`]; otherwise the fit says the window is not reproduced
 //! rather than pass off the closest wrong motion as an identification.
 
+mod param;
+
+pub use param::FitParam;
+
 use nalgebra::DVector;
 use serde::Serialize;
 
@@ -36,115 +40,7 @@ use crate::field::compare::{
 use crate::field::lsq::{minimize, LeastSquares, LmRun};
 use crate::scenario::params::ModelParams;
 use crate::series::finite_range;
-
-/// A parameter [`fit`] can identify.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum FitParam {
-    /// Soil stiffness `k_e`, N/m.
-    SoilStiffness,
-    /// Soil damping `c_e`, N s/m.
-    SoilDamping,
-    /// Plastic spring `k_p`, N/m (must be finite in the start).
-    PlasticStiffness,
-    /// Static load `m_a`, kg.
-    AddedMass,
-    /// Offset added to the measured exciter angle, rad.
-    PhaseOffset,
-}
-
-/// How a parameter is represented in the iteration.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Scale {
-    Log,
-    Linear(f64),
-}
-
-impl FitParam {
-    /// The three soil parameters, the default.
-    pub const SOIL: [FitParam; 3] = [
-        FitParam::SoilStiffness,
-        FitParam::SoilDamping,
-        FitParam::PlasticStiffness,
-    ];
-
-    /// Short name (`k_e`, `c_e`, `k_p`, `m_a`, `phase_offset`).
-    pub fn name(self) -> &'static str {
-        match self {
-            FitParam::SoilStiffness => "k_e",
-            FitParam::SoilDamping => "c_e",
-            FitParam::PlasticStiffness => "k_p",
-            FitParam::AddedMass => "m_a",
-            FitParam::PhaseOffset => "phase_offset",
-        }
-    }
-
-    /// Unit of the value.
-    pub fn unit(self) -> &'static str {
-        match self {
-            FitParam::SoilStiffness | FitParam::PlasticStiffness => "N/m",
-            FitParam::SoilDamping => "N s/m",
-            FitParam::AddedMass => "kg",
-            FitParam::PhaseOffset => "rad",
-        }
-    }
-
-    /// The parameter of a short name (also `phase`), `None` for others.
-    pub fn from_name(s: &str) -> Option<FitParam> {
-        Some(match s {
-            "k_e" => FitParam::SoilStiffness,
-            "c_e" => FitParam::SoilDamping,
-            "k_p" => FitParam::PlasticStiffness,
-            "m_a" => FitParam::AddedMass,
-            "phase_offset" | "phase" => FitParam::PhaseOffset,
-            _ => return None,
-        })
-    }
-
-    fn scale(self) -> Scale {
-        match self {
-            FitParam::SoilStiffness | FitParam::SoilDamping | FitParam::PlasticStiffness => {
-                Scale::Log
-            }
-            FitParam::AddedMass => Scale::Linear(100.0),
-            FitParam::PhaseOffset => Scale::Linear(1.0),
-        }
-    }
-
-    fn get(self, p: &ModelParams, offset_rad: f64) -> f64 {
-        match self {
-            FitParam::SoilStiffness => p.soil.stiffness_n_per_m,
-            FitParam::SoilDamping => p.soil.damping_ns_per_m,
-            FitParam::PlasticStiffness => p.soil.plastic_stiffness_n_per_m.unwrap_or(f64::INFINITY),
-            FitParam::AddedMass => p.load.added_mass_kg,
-            FitParam::PhaseOffset => offset_rad,
-        }
-    }
-
-    fn set(self, p: &mut ModelParams, offset_rad: &mut f64, v: f64) {
-        match self {
-            FitParam::SoilStiffness => p.soil.stiffness_n_per_m = v,
-            FitParam::SoilDamping => p.soil.damping_ns_per_m = v,
-            FitParam::PlasticStiffness => p.soil.plastic_stiffness_n_per_m = Some(v),
-            FitParam::AddedMass => p.load.added_mass_kg = v,
-            FitParam::PhaseOffset => *offset_rad = v,
-        }
-    }
-
-    fn to_x(self, v: f64) -> f64 {
-        match self.scale() {
-            Scale::Log => v.ln(),
-            Scale::Linear(s) => v / s,
-        }
-    }
-
-    fn value_of(self, x: f64) -> f64 {
-        match self.scale() {
-            Scale::Log => x.exp(),
-            Scale::Linear(s) => x * s,
-        }
-    }
-}
+use param::Scale;
 
 /// Settings of [`fit`]. See [`Default`] for the values.
 #[derive(Debug, Clone, PartialEq, Serialize)]
