@@ -41,15 +41,18 @@
 //! println!("{} Hz, {} kg: {:.2} mm/s", best.freq_hz, best.load_kg, 1e3 * best.value);
 //! ```
 
+mod evaluator;
+
 use std::collections::BTreeMap;
 use std::sync::Mutex;
 
 use serde::Serialize;
 
-use crate::map::boundaries::{locate_change, BoundaryOptions};
-use crate::modes::{classify, Classification, ClassifyOptions, Mode};
+use crate::modes::{Classification, ClassifyOptions, Mode};
 use crate::ode::Tolerances;
 use crate::scenario::params::ModelParams;
+
+use evaluator::{key, Evaluator};
 
 /// One axis of the decision lattice: `lo, lo + step, ...` up to `hi` (included when a step
 /// lands on it, to 1e-9 of a step).
@@ -330,174 +333,6 @@ pub struct OptimizeResult {
     pub lattice_cells: usize,
     /// Points of the coarse pass.
     pub coarse_cells: usize,
-}
-
-/// Cache key of a point: frequency in µHz (so probes that coincide with lattice points share the
-/// entry) and the load index.
-type Key = (i64, usize);
-
-fn key(f_hz: f64, j: usize) -> Key {
-    ((f_hz * 1e6).round() as i64, j)
-}
-
-struct Evaluator<'a> {
-    spec: &'a OptimizeSpec,
-    cache: Mutex<BTreeMap<Key, (f64, Classification)>>,
-    /// Classifications run outside the cache (the boundary location).
-    extra: std::sync::atomic::AtomicUsize,
-}
-
-impl Evaluator<'_> {
-    /// Classifies the points `(f_hz, load index)` not yet in the cache, in parallel.
-    fn ensure(&self, points: &[(f64, usize)]) {
-        let todo: Vec<(f64, usize)> = {
-            let cache = self.cache.lock().expect("no panic while holding the cache");
-            let mut seen = std::collections::BTreeSet::new();
-            points
-                .iter()
-                .copied()
-                .filter(|&(f, j)| !cache.contains_key(&key(f, j)) && seen.insert(key(f, j)))
-                .collect()
-        };
-        let one = |&(f, j): &(f64, usize)| {
-            let p = self.spec.params_at(f, self.spec.load_kg.value(j));
-            let c = match p.validate() {
-                Ok(()) => classify(&p, self.spec.tol, &self.spec.opts),
-                Err(e) => Classification::failed(e.to_string()),
-            };
-            (key(f, j), (f, c))
-        };
-        #[cfg(feature = "parallel")]
-        let done: Vec<(Key, (f64, Classification))> = {
-            use rayon::prelude::*;
-            todo.par_iter().map(one).collect()
-        };
-        #[cfg(not(feature = "parallel"))]
-        let done: Vec<(Key, (f64, Classification))> = todo.iter().map(one).collect();
-        self.cache
-            .lock()
-            .expect("no panic while holding the cache")
-            .extend(done);
-    }
-
-    fn get(&self, f_hz: f64, j: usize) -> Classification {
-        self.ensure(&[(f_hz, j)]);
-        self.cache.lock().expect("no panic while holding the cache")[&key(f_hz, j)]
-            .1
-            .clone()
-    }
-
-    fn lattice(&self, i: usize, j: usize) -> Classification {
-        self.get(self.spec.freq_hz.value(i), j)
-    }
-
-    fn value(&self, i: usize, j: usize) -> f64 {
-        self.spec.criterion.value(&self.lattice(i, j))
-    }
-
-    /// The margin verdict of an admissible lattice point (probes run in parallel).
-    fn margin_ok(&self, i: usize, j: usize) -> bool {
-        let probes = self.margin_probes(i, j);
-        self.ensure(&probes);
-        let mode = self.lattice(i, j).mode;
-        probes.iter().all(|&(g, j)| self.get(g, j).mode == mode)
-    }
-
-    /// The margin probes of lattice point (i, j).
-    fn margin_probes(&self, i: usize, j: usize) -> Vec<(f64, usize)> {
-        let f = self.spec.freq_hz.value(i);
-        // A probe beyond the range moves to the range's end: the machine cannot go further, but a
-        // mode change between the point and the end is within reach of a drift.
-        let (lo, hi) = (self.spec.freq_hz.lo, self.spec.freq_hz.hi);
-        let mut probes: Vec<(f64, usize)> = Vec::new();
-        for d in self.spec.margin_offsets_hz() {
-            let g = if self.spec.in_freq_range(f + d) {
-                f + d
-            } else {
-                (f + d).clamp(lo, hi)
-            };
-            if g != f && !probes.iter().any(|p| p.0 == g) {
-                probes.push((g, j));
-            }
-        }
-        probes
-    }
-
-    /// One side of the boundary search from lattice point (i, j); `dir` is -1 or +1.
-    fn boundary(&self, i: usize, j: usize, dir: f64) -> BoundaryDistance {
-        let spec = self.spec;
-        let f0 = spec.freq_hz.value(i);
-        let mode = self.lattice(i, j).mode;
-        let reach = spec.boundary_search_margins * spec.margin_hz;
-        let limit = if dir > 0.0 {
-            (spec.freq_hz.hi - f0).min(reach)
-        } else {
-            (f0 - spec.freq_hz.lo).min(reach)
-        }
-        .max(0.0);
-        // Walk out in half-margin steps (these coincide with the margin probes), then bisect.
-        // Floors keep a zero margin or resolution from stalling the walk or the bisection.
-        let resolution = spec.boundary_resolution_hz.max(1e-6);
-        let stride = (0.5 * spec.margin_hz).max(resolution);
-        let mut same = 0.0;
-        let mut found = None;
-        let mut d = stride;
-        while d <= limit + 1e-9 {
-            let c = self.get(f0 + dir * d, j);
-            if c.mode != mode {
-                found = Some((d, c.mode));
-                break;
-            }
-            same = d;
-            d += stride;
-        }
-        if found.is_none() && limit - same > 1e-9 {
-            let c = self.get(f0 + dir * limit, j);
-            if c.mode != mode {
-                found = Some((limit, c.mode));
-            } else {
-                same = limit;
-            }
-        }
-        let Some((diff, beyond)) = found else {
-            return BoundaryDistance {
-                distance_hz: None,
-                bracket_hz: 0.0,
-                searched_hz: same,
-                beyond: None,
-            };
-        };
-        // Inside the bracket the change is located as `compactor map --boundaries` locates a
-        // map's boundaries: by the continued orbit at a bifurcation, by bisection otherwise.
-        let load = spec.load_kg.value(j);
-        let params_at = |f: f64| {
-            let p = spec.params_at(f, load);
-            p.validate().ok().map(|()| p)
-        };
-        let opts = BoundaryOptions {
-            tol: 0.5 * resolution,
-            ..BoundaryOptions::default()
-        };
-        let l = locate_change(
-            &params_at,
-            spec.tol,
-            &spec.opts,
-            &self.get(f0 + dir * same, j),
-            f0 + dir * same,
-            f0 + dir * diff,
-            &|c: &Classification| c.mode == mode,
-            true,
-            &opts,
-        );
-        self.extra
-            .fetch_add(l.evaluations, std::sync::atomic::Ordering::Relaxed);
-        BoundaryDistance {
-            distance_hz: Some((l.at - f0).abs()),
-            bracket_hz: l.bracket[1] - l.bracket[0],
-            searched_hz: diff,
-            beyond: Some(l.beyond.unwrap_or(beyond)),
-        }
-    }
 }
 
 /// Decreasing value, then increasing (load, frequency) index: the order every choice is made in.
