@@ -14,45 +14,22 @@
 //! assert_eq!(s.params.exciter.freq_hz, 51.0);
 //! ```
 
+mod bundled;
 pub mod cone;
+mod overrides;
 pub mod params;
+mod wire;
 
-use serde::{Deserialize, Serialize};
+pub use bundled::{bundled_names, bundled_text, bundled_with_table, BUNDLED, DEFAULT_SCENARIO};
+pub use overrides::{missing_table, resolve_key, ALIASES};
+
+use serde::Serialize;
 use thiserror::Error;
 
-use crate::scenario::cone::{scale_damping, ConeSoil};
-use crate::scenario::params::{Exciter, Load, LoadMode, Machine, ModelParams, ParamError, Soil};
-
-/// The scenarios shipped with the tool, compiled in: `(name, TOML text)`.
-pub const BUNDLED: &[(&str, &str)] = &[
-    ("frame1", include_str!("../../scenarios/frame1.toml")),
-    ("frame2", include_str!("../../scenarios/frame2.toml")),
-    ("frame3", include_str!("../../scenarios/frame3.toml")),
-    (
-        "cone-example",
-        include_str!("../../scenarios/cone-example.toml"),
-    ),
-];
-
-/// The bundled scenario every command uses when none is named: time frame 1 of Table 1.
-pub const DEFAULT_SCENARIO: &str = "frame1";
-
-/// Paper symbols accepted in overrides, and the scenario key each stands for.
-pub const ALIASES: &[(&str, &str)] = &[
-    ("m_f", "machine.frame_mass_kg"),
-    ("m_b", "machine.plate_mass_kg"),
-    ("m_e", "machine.eccentric_mass_kg"),
-    ("e", "machine.eccentricity_m"),
-    ("k_r", "machine.buffer_stiffness_n_per_m"),
-    ("c_r", "machine.buffer_damping_ns_per_m"),
-    ("f", "exciter.freq_hz"),
-    ("freq", "exciter.freq_hz"),
-    ("phi0", "exciter.phase_deg"),
-    ("m_a", "load.added_mass_kg"),
-    ("k_e", "soil.stiffness_n_per_m"),
-    ("c_e", "soil.damping_ns_per_m"),
-    ("k_p", "soil.plastic_stiffness_n_per_m"),
-];
+use crate::scenario::cone::ConeSoil;
+use crate::scenario::params::{ModelParams, ParamError};
+use overrides::apply_override;
+use wire::Wire;
 
 /// What went wrong reading a scenario; `origin` is the file path or bundled name.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -113,50 +90,6 @@ pub enum ScenarioError {
         /// The bundled names, comma-separated.
         available: String,
     },
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct Wire {
-    name: String,
-    #[serde(default)]
-    description: String,
-    #[serde(default)]
-    source: String,
-    fit_reproduced: Option<bool>,
-    machine: Machine,
-    exciter: WireExciter,
-    #[serde(default)]
-    load: WireLoad,
-    soil: Option<WireSoil>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct WireExciter {
-    freq_hz: f64,
-    #[serde(default)]
-    phase_deg: f64,
-}
-
-#[derive(Debug, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-struct WireLoad {
-    #[serde(default)]
-    added_mass_kg: f64,
-    #[serde(default)]
-    mode: LoadMode,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct WireSoil {
-    stiffness_n_per_m: Option<f64>,
-    damping_ns_per_m: Option<f64>,
-    cone: Option<ConeSoil>,
-    plastic_stiffness_n_per_m: Option<f64>,
-    #[serde(default)]
-    note: String,
 }
 
 /// A validated scenario.
@@ -340,276 +273,11 @@ pub fn line_of(text: &str, key: &str) -> Option<usize> {
     Some(text.get(..start)?.matches('\n').count() + 1)
 }
 
-/// The TOML text of a bundled scenario.
-pub fn bundled_text(name: &str) -> Option<&'static str> {
-    BUNDLED.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
-}
-
-/// The scenario key an override's `key` names: a paper symbol from [`ALIASES`] stands for its
-/// full key, alone or after that key's own section (`k_e` and `soil.k_e` are
-/// `soil.stiffness_n_per_m`; `soil.f` is the key `soil.f`, which a scenario does not have, not
-/// the exciter's frequency). Any other key is returned as it is.
-///
-/// ```
-/// use compactor_core::scenario::resolve_key;
-/// assert_eq!(resolve_key("m_a"), "load.added_mass_kg");
-/// assert_eq!(resolve_key("load.m_a"), "load.added_mass_kg");
-/// assert_eq!(resolve_key("soil.f"), "soil.f");
-/// assert_eq!(resolve_key("soil.damping_ns_per_m"), "soil.damping_ns_per_m");
-/// ```
-pub fn resolve_key(key: &str) -> &str {
-    ALIASES
-        .iter()
-        .find(|(alias, full)| {
-            *alias == key
-                || full.split_once('.').is_some_and(|(section, _)| {
-                    key.strip_prefix(section)
-                        .and_then(|rest| rest.strip_prefix('.'))
-                        == Some(*alias)
-                })
-        })
-        .map(|(_, full)| *full)
-        .unwrap_or(key)
-}
-
-/// The Levenshtein distance of two short ASCII keys (insertions, deletions, substitutions).
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b = b.as_bytes();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.bytes().enumerate() {
-        let mut diag = row[0];
-        row[0] = i + 1;
-        for (j, &cb) in b.iter().enumerate() {
-            let next = (row[j + 1] + 1)
-                .min(row[j] + 1)
-                .min(diag + usize::from(ca != cb));
-            diag = row[j + 1];
-            row[j + 1] = next;
-        }
-    }
-    row[b.len()]
-}
-
-/// The table on the way to `key` (dotted, or a paper symbol from [`ALIASES`]) that the
-/// scenario `text` does not have, e.g. `soil.cone` for `soil.cone.shear_modulus_pa` in `frame3`
-/// (whose soil is given by `k_e` and `c_e`, not by the cone model). `None` when every table
-/// along the key is there, when a part of the way is a value and not a table, or when `text` is
-/// not TOML.
-///
-/// ```
-/// use compactor_core::scenario::{bundled_text, missing_table};
-/// let frame3 = bundled_text("frame3").unwrap();
-/// assert_eq!(missing_table(frame3, "soil.cone.shear_modulus_pa").as_deref(), Some("soil.cone"));
-/// assert_eq!(missing_table(frame3, "m_f"), None);
-/// let cone = bundled_text("cone-example").unwrap();
-/// assert_eq!(missing_table(cone, "soil.cone.shear_modulus_pa"), None);
-/// ```
-pub fn missing_table(text: &str, key: &str) -> Option<String> {
-    let table: toml::Table = text.parse().ok()?;
-    let parts: Vec<&str> = resolve_key(key).split('.').collect();
-    let mut node = &table;
-    for (i, part) in parts.iter().enumerate().take(parts.len().saturating_sub(1)) {
-        match node.get(*part) {
-            None => return Some(parts[..=i].join(".")),
-            Some(toml::Value::Table(t)) => node = t,
-            Some(_) => return None,
-        }
-    }
-    None
-}
-
-/// The bundled scenarios that have the table `table` (dotted, e.g. `soil.cone`), in
-/// [`BUNDLED`] order.
-///
-/// ```
-/// assert_eq!(compactor_core::scenario::bundled_with_table("soil.cone"), ["cone-example"]);
-/// ```
-pub fn bundled_with_table(table: &str) -> Vec<&'static str> {
-    let probe = format!("{table}.x");
-    BUNDLED
-        .iter()
-        .filter(|(_, text)| missing_table(text, &probe).is_none())
-        .map(|(name, _)| *name)
-        .collect()
-}
-
-/// The names of the bundled scenarios, comma-separated: `frame1, frame2, frame3, cone-example`.
-pub fn bundled_names() -> String {
-    BUNDLED
-        .iter()
-        .map(|(n, _)| *n)
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
-/// Applies `key=value` (key dotted, or a paper symbol from [`ALIASES`]) to a TOML tree; returns
-/// the full key it set.
-fn apply_override(table: &mut toml::Table, text: &str) -> Result<String, ScenarioError> {
-    let err = |message: String| ScenarioError::Override {
-        text: text.to_string(),
-        message,
-    };
-    let (key, value) = text
-        .split_once('=')
-        .ok_or_else(|| err("expected KEY=VALUE, e.g. soil.k_e=1e8".into()))?;
-    let given = key.trim();
-    let key = resolve_key(given);
-    // An undotted key is a paper symbol or one of the top-level texts: anything else is a typo
-    // (`k_ee`), which serde would report as an unknown top-level table.
-    if !key.contains('.')
-        && !ALIASES.iter().any(|(a, _)| *a == key)
-        && !["name", "description", "source"].contains(&key)
-        && table.get(key).is_none_or(|v| v.is_table())
-    {
-        let near = ALIASES
-            .iter()
-            .map(|(a, full)| (edit_distance(a, key), *a, *full))
-            .filter(|(d, ..)| *d <= 2)
-            .min_by_key(|(d, ..)| *d);
-        let hint = match near {
-            Some((_, a, full)) => format!("; did you mean {a} ({full})?"),
-            None => String::new(),
-        };
-        let symbols: Vec<&str> = ALIASES.iter().map(|(a, _)| *a).collect();
-        return Err(err(format!(
-            "no scenario key `{given}`: expected a paper symbol ({}) or a dotted key such as \
-             soil.stiffness_n_per_m{hint}",
-            symbols.join(", ")
-        )));
-    }
-    let value = value.trim();
-    // Parse the value as a TOML value: numbers, inf, strings in quotes, bare words as strings.
-    let parsed: toml::Value = format!("v = {value}")
-        .parse::<toml::Table>()
-        .ok()
-        .and_then(|mut t| t.remove("v"))
-        .unwrap_or_else(|| toml::Value::String(value.to_string()));
-    let mut parts = key.split('.').peekable();
-    let mut node = table;
-    while let Some(part) = parts.next() {
-        if part.is_empty() {
-            return Err(err(format!("empty key segment in `{key}`")));
-        }
-        if parts.peek().is_none() {
-            node.insert(part.to_string(), parsed);
-            return Ok(key.to_string());
-        }
-        // A cone key on a scenario whose soil is given by k_e and c_e would make a cone table
-        // of one key beside them: say what is missing instead ("soil.cone: missing field
-        // poisson_ratio" was all a user saw).
-        if key.starts_with("soil.cone.") && part == "cone" && !node.contains_key("cone") {
-            let with = bundled_with_table("soil.cone").join(", ");
-            return Err(err(format!(
-                "the scenario has no [soil.cone] table (its soil is given by k_e and c_e: set \
-                 those, e.g. --set k_e=6e7); the cone's keys need a scenario with that table, \
-                 such as {with}"
-            )));
-        }
-        let entry = node
-            .entry(part.to_string())
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-        node = entry
-            .as_table_mut()
-            .ok_or_else(|| err(format!("`{part}` in `{key}` is not a table")))?;
-    }
-    Err(err("empty key".into()))
-}
-
-impl Wire {
-    /// The scenario; `soil_overridden`: k_e or c_e of a cone soil come from overrides (the file
-    /// gives the cone only), so they replace the cone's values: the other one follows the
-    /// cone's, c_e as `sqrt(k_e)` ([`scale_damping`], as a map's soil-stiffness axis), and the
-    /// soil is no longer the cone's.
-    fn into_scenario(self, origin: &str, soil_overridden: bool) -> Result<Scenario, ScenarioError> {
-        let soil_err = |message: &str| ScenarioError::Soil {
-            origin: origin.to_string(),
-            line: None,
-            message: message.to_string(),
-        };
-        let invalid = |source: ParamError| ScenarioError::Invalid {
-            origin: origin.to_string(),
-            line: None,
-            set_by: None,
-            source,
-        };
-        let ws = self.soil.ok_or_else(|| {
-            soil_err("missing: give stiffness_n_per_m and damping_ns_per_m, or a [soil.cone] table, and plastic_stiffness_n_per_m (a number in N/m, or inf for elastic soil)")
-        })?;
-        let _ = ws.note;
-        let (k_e, c_e, cone) = match (ws.stiffness_n_per_m, ws.damping_ns_per_m, ws.cone) {
-            (Some(k), Some(c), None) => (k, c, None),
-            (None, None, Some(cone)) => {
-                cone.validate().map_err(invalid)?;
-                let s = cone.stiffness();
-                (s.stiffness_n_per_m, s.damping_ns_per_m, Some(cone))
-            }
-            (k, c, Some(cone)) if soil_overridden => {
-                cone.validate().map_err(invalid)?;
-                let s = cone.stiffness();
-                let k = k.unwrap_or(s.stiffness_n_per_m);
-                let c = c.unwrap_or_else(|| {
-                    scale_damping(s.damping_ns_per_m, s.stiffness_n_per_m, k)
-                });
-                (k, c, None)
-            }
-            (k, c, Some(_)) => {
-                let given = match (k, c) {
-                    (Some(_), Some(_)) => "stiffness_n_per_m (k_e) and damping_ns_per_m (c_e)",
-                    (Some(_), None) => "stiffness_n_per_m (k_e)",
-                    _ => "damping_ns_per_m (c_e)",
-                };
-                return Err(soil_err(&format!(
-                    "gives {given} beside a [soil.cone] table: give the soil either directly \
-                     (stiffness_n_per_m and damping_ns_per_m) or through the cone model, not both \
-                     (to change a cone soil's stiffness, set soil.cone.shear_modulus_pa)"
-                )));
-            }
-            _ => {
-                return Err(soil_err(
-                    "give both stiffness_n_per_m (k_e, N/m) and damping_ns_per_m (c_e, N s/m), or a [soil.cone] table",
-                ))
-            }
-        };
-        let k_p = match ws.plastic_stiffness_n_per_m {
-            None => {
-                return Err(soil_err(
-                    "missing plastic_stiffness_n_per_m (k_p in N/m; write inf for a purely elastic soil)",
-                ))
-            }
-            Some(v) if v == f64::INFINITY => None,
-            Some(v) => Some(v),
-        };
-        let params = ModelParams {
-            machine: self.machine,
-            soil: Soil {
-                stiffness_n_per_m: k_e,
-                damping_ns_per_m: c_e,
-                plastic_stiffness_n_per_m: k_p,
-            },
-            load: Load {
-                added_mass_kg: self.load.added_mass_kg,
-                mode: self.load.mode,
-            },
-            exciter: Exciter {
-                freq_hz: self.exciter.freq_hz,
-                phase_rad: self.exciter.phase_deg.to_radians(),
-            },
-        };
-        params.validate().map_err(invalid)?;
-        Ok(Scenario {
-            name: self.name,
-            description: self.description,
-            source: self.source,
-            fit_reproduced: self.fit_reproduced,
-            cone,
-            params,
-        })
-    }
-}
-
 #[cfg(test)]
 mod tests {
+    use super::overrides::edit_distance;
     use super::*;
+    use crate::scenario::params::LoadMode;
 
     const GOOD: &str = r#"
 name = "t"
