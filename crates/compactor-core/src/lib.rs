@@ -1,25 +1,33 @@
 //! # compactor-core
 //!
 //! Vibratory plate compactors on elastic-plastic soil: the model of [`docs::model`] (equations,
-//! soil law, events, modes, integrator), an adaptive Dormand–Prince 5(4) integrator with dense output and event
-//! location, steady-state operating-mode classification and mode maps. No I/O: nothing here
-//! reads files or prints.
+//! soil law, events, modes, integrator), an adaptive Dormand–Prince 5(4) integrator with dense
+//! output and event location, steady-state operating-mode classification and mode maps. No I/O:
+//! nothing here reads files or prints.
 //!
 //! ## Brief overview
 //!
+//! The modules in the order data flows through them: a scenario's parameters drive the model,
+//! which the integrator runs; a simulation runs it period by period for its observers; the
+//! orbits and the classifier read the runs; maps, the field comparison and the optimiser
+//! classify many cells.
+//!
 //! | module | main types | what for |
 //! |---|---|---|
-//! | [`params`], [`scenario`], [`cone`] | [`ModelParams`], [`Scenario`], [`cone::ConeSoil`] | inputs: machine, soil, load, exciter; TOML scenarios; soil springs from soil properties |
-//! | [`ode`] | [`ode::System`], [`ode::Dopri5`], [`ode::Tolerances`] | the integrator and the trait a hybrid system implements |
+//! | [`scenario`] ([`params`], [`cone`]) | [`Scenario`], [`ModelParams`], [`cone::ConeSoil`] | inputs: TOML scenarios and their overrides, bundled scenarios; machine, soil, load, exciter; soil springs from soil properties |
 //! | [`model`] | [`model::PlateModel`], [`model::Phase`], [`model::EventKind`], [`model::PlateState`] | the plate–soil system: phases L/U/F, four events |
+//! | [`ode`] | [`ode::System`], [`ode::Dopri5`], [`ode::Tolerances`] | the integrator (step-size control, dense output, event location) and the trait a hybrid system implements |
 //! | [`simulate`] | [`simulate::Simulation`], [`simulate::Observer`], [`simulate::Recorder`], [`simulate::PeriodStats`], [`simulate::Stroboscope`] | runs and what they record |
+//! | [`orbits`] ([`shooting`], [`continuation`]) | [`shooting::shoot`], [`shooting::PeriodicOrbit`], [`continuation::continue_branch`] | periodic orbits by Newton's method on the stroboscopic map, Floquet multipliers; orbits continued in frequency, their bifurcations |
 //! | [`modes`] | [`modes::Mode`], [`modes::classify`], [`modes::Classification`] | operating modes of a steady state or a force signal |
-//! | [`shooting`] | [`shooting::shoot`], [`shooting::PeriodicOrbit`], [`shooting::Multiplier`] | periodic orbits by Newton's method on the stroboscopic map; Floquet multipliers |
-//! | [`map`] | [`map::MapSpec`], [`map::CellBuilder`], [`map::bifurcation`] | grids of cells in parallel, sweeps with continuation |
-//! | [`compare`], [`fit`] | [`compare::FieldWindow`], [`compare::compare`], [`fit::fit`] | the model against a measured window; soil parameters from it |
+//! | [`map`] ([`boundaries`]) | [`map::MapSpec`], [`map::CellBuilder`], [`map::bifurcation`], [`boundaries::locate_change`] | grids of cells in parallel, sweeps with continuation, mode boundaries refined |
+//! | [`field`] ([`compare`], [`fit`]) | [`compare::FieldWindow`], [`compare::compare`], [`fit::fit`] | the model against a measured window; soil parameters from it |
 //! | [`optimize`] | [`optimize::OptimizeSpec`], [`optimize::optimize`], [`optimize::OptimizeResult`] | the best safe operating point (frequency, load) by a coarse pass and hill climbs |
-//! | [`series`] | [`TimeSeries`] | sampled signals, simulated or measured |
 //! | [`ccc`] | [`ccc::compute`], [`ccc::CccValues`], [`ccc::classify_with_values`] | compaction values CMV, RMV, `k_B`, Omega of a window or a steady state, each with why it is not meaningful |
+//! | [`series`] | [`TimeSeries`] | sampled signals, simulated or measured |
+//!
+//! The modules in parentheses live inside the folder before them and are re-exported at the
+//! root as well (`compactor_core::params`, `compactor_core::shooting`, ...).
 //!
 //! ## Example
 //!
@@ -51,7 +59,7 @@ pub mod serde_float;
 pub mod series;
 pub mod simulate;
 
-// The modules' paths from before the folders, kept for every user who writes them.
+// The modules inside the folders at the paths they had at the root, which users write.
 pub use field::{compare, fit};
 pub use map::boundaries;
 pub use orbits::{continuation, shooting};

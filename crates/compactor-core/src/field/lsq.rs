@@ -11,7 +11,7 @@
 //! residual is too rough for its Jacobian (a chaotic steady state, say, where a small change of
 //! a parameter changes the motion at random), and otherwise confirms the minimum.
 //!
-//! [`crate::field::fit`] is the user; the trait [`LeastSquares`] is the seam, so the method is tested
+//! [`super::fit`] is the user; the trait [`LeastSquares`] is the seam, so the method is tested
 //! here on residuals whose minimum is known.
 
 use nalgebra::{DMatrix, DVector};

@@ -5,9 +5,9 @@
 //! a stated width:
 //!
 //! - **by the multiplier** where the lower cell is a periodic orbit and the change is one of its
-//!   bifurcations: the orbit is continued ([`crate::orbits::continuation`]) from the lower cell to the
-//!   upper one, and a period doubling, fold, Neimark–Sacker or grazing point found between them
-//!   is taken, once the classifier confirms the two labels on either side of it;
+//!   bifurcations: the orbit is continued ([`crate::orbits::continuation`]) from the lower cell
+//!   to the upper one, and a period doubling, fold, Neimark–Sacker or grazing point found
+//!   between them is taken, once the classifier confirms the two labels on either side of it;
 //! - **by bisection on the label** otherwise (chaos, a torus, a jump to a coexisting attractor):
 //!   the cell is classified from rest at the midpoint, down to the width asked for.
 

@@ -169,7 +169,7 @@ pub(super) fn section_scale(ranges: &Ranges, floor: &[f64; SECTION_LEN]) -> [f64
     scale
 }
 
-/// Scales of the reduced coordinates ([`crate::orbits::shooting::Reduced`]) from the section's ranges.
+/// Scales of the reduced coordinates ([`Reduced`]) from the section's ranges.
 pub(super) fn reduced_scale(ranges: &Ranges, floor: &[f64; SECTION_LEN]) -> Reduced {
     let s = section_scale(ranges, floor);
     let frame = ranges.span(SECTION_LEN).max(floor[0]);

@@ -11,10 +11,10 @@
 //! ```
 //!
 //! in `z = (u / scale, f / σ)` (σ = the natural step). Its Jacobian is `[DP^p - I, ∂P^p/∂f]`
-//! bordered by `t`, by forward differences as in [`crate::orbits::shooting`]; the next tangent solves
-//! the same bordered matrix with the old tangent as the last row, which keeps its orientation
-//! through the turn. The section stays at one exciter angle for the whole stretch (the
-//! coordinates of the tangent belong to it).
+//! bordered by `t`, by forward differences as in [`crate::orbits::shooting`]; the next tangent
+//! solves the same bordered matrix with the old tangent as the last row, which keeps its
+//! orientation through the turn. The section stays at one exciter angle for the whole stretch
+//! (the coordinates of the tangent belong to it).
 //!
 //! The fold is where the tangent's frequency part changes sign; the stretch goes on until the
 //! branch runs mostly along the frequency again, in the opposite direction, and natural

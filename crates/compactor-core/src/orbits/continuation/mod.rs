@@ -1,7 +1,7 @@
 //! Periodic orbits continued in frequency, and the points where they change.
 //!
 //! Natural-parameter continuation: the orbit at the next frequency is found by Newton's method
-//! ([`crate::orbits::shooting`]) from the orbit at the last one, held at the same exciter angle. A step
+//! ([`super::shooting`]) from the orbit at the last one, held at the same exciter angle. A step
 //! where Newton fails (or the orbit's phase at the section changes) is halved, down to
 //! [`ContinuationOptions::min_step_hz`]. Where that happens with a real leading multiplier (a
 //! fold: the branch turns back), the branch is followed around the fold by pseudo-arclength
