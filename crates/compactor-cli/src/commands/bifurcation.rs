@@ -1,7 +1,7 @@
 //! `compactor bifurcation`: the periodic orbits continued in frequency by Newton's method
 //! ([`compactor_core::continuation`]), stable branches solid and unstable ones dashed, with their
 //! period doublings, folds, Neimark–Sacker and grazing points, over the stroboscopic samples of
-//! slow up and down sweeps by time stepping ([`compactor_core::map::bifurcation`]); the leading
+//! slow up and down sweeps by time stepping ([`compactor_core::map::BifurcationSpec`]); the leading
 //! multiplier of every branch against frequency. CSV and PNG/SVG.
 
 use std::path::PathBuf;
