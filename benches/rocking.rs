@@ -12,8 +12,8 @@
 
 use std::hint::black_box;
 
+use compactor_core::model::rocking::{RockingGeometry, RockingRun};
 use compactor_core::ode::Tolerances;
-use compactor_core::rocking::{RockingGeometry, RockingRun};
 use compactor_core::simulate::Simulation;
 use compactor_core::Scenario;
 use criterion::{criterion_group, criterion_main, Criterion};

@@ -111,7 +111,7 @@ pub fn check_count(k: usize, n: usize, units: usize, unit: (&str, &str)) -> anyh
     crate::usage_bail!(
         "--shard {k}/{n}: the map has {}, so N may be at most {units} (each shard holds at \
          least one; more would hold nothing)",
-        crate::numfmt::count(units, unit.0, unit.1)
+        format!("{units} {}", if units == 1 { unit.0 } else { unit.1 })
     )
 }
 

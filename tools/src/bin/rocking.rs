@@ -10,11 +10,11 @@
 //! `--reversed` change it. The run starts from rest and drops all but the last `--show` periods
 //! (default 16 of 400).
 
-use compactor_core::model::{EventKind, Phase};
-use compactor_core::ode::Tolerances;
-use compactor_core::rocking::{
+use compactor_core::model::rocking::{
     Edge, EdgeEvent, RockingGeometry, RockingObserver, RockingRun, RockingStepView, RotationSense,
 };
+use compactor_core::model::{EventKind, Phase};
+use compactor_core::ode::Tolerances;
 use compactor_core::simulate::{EventLog, Simulation};
 use compactor_core::Scenario;
 
@@ -52,7 +52,7 @@ fn widen(r: &mut (f64, f64), x: f64) {
 }
 
 impl RockingObserver for Watch {
-    fn on_period(&mut self, _index: u64, state: &compactor_core::rocking::RockingState) {
+    fn on_period(&mut self, _index: u64, state: &compactor_core::model::rocking::RockingState) {
         if state.t_s <= self.from_s {
             return;
         }

@@ -240,7 +240,7 @@ fn issue_12_a_5000_g_sample_is_flagged_and_a_destructive_lowpass_refused() {
     assert_eq!(o.status.code(), Some(3), "{err}");
     assert!(
         err.contains(&format!(
-            "warning: {bad}: `BP_VL.up` (column `BP_VL_Z`): 1 samples beyond the 500 g a plate can \
+            "warning: {bad}: `BP_VL.up` (column `BP_VL_Z`): 1 sample beyond the 500 g a plate can \
              do (the first at t = 1.5 s, the largest 5000 g): implausible, left out of the plane fit"
         )),
         "{err}"
@@ -298,4 +298,87 @@ fn issue_12_absurd_connector_counts_are_refused() {
         err.contains("'100000000' for '--connectors <N>'") && err.contains("0..=1000"),
         "{err}"
     );
+}
+
+#[test]
+fn issue_23_an_mcap_without_its_last_byte_is_named_by_inspect_and_forces() {
+    // Before: a log missing its last byte (a copy cut short in its closing magic) was read by
+    // every command without a word, exit 0.
+    let dir = std::env::temp_dir().join(format!("compactor-magic-{}", std::process::id()));
+    let (rec, layout) = synth_into(&dir, "mcap", "1.5");
+    let bytes = std::fs::read(&rec).unwrap();
+    let cut = format!("{rec}.cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() - 1]).unwrap();
+    let want = format!(
+        "warning: {cut}: the file is truncated at byte {} (the closing magic bytes, 7 of 8); \
+         every record before it is complete and was read",
+        bytes.len() - 8
+    );
+    let out = dir.join("forces");
+    for args in [
+        vec!["field", "inspect", &cut],
+        vec!["field", "inspect", &cut, "--layout", &layout],
+        vec![
+            "field",
+            "forces",
+            &cut,
+            "--layout",
+            &layout,
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    ] {
+        let o = compactor(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(3), "{args:?}: {err}");
+        assert!(err.contains(&want), "{args:?}: {err}");
+        assert!(!err.contains("cover only what was read"), "{err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn issue_23_a_utf16_csv_is_named_by_inspect_and_forces() {
+    // Before: `field inspect` of a UTF-16 export listed its columns with raw NUL bytes, and
+    // `field forces` failed on a column "missing" from a header full of NULs.
+    let dir = std::env::temp_dir().join(format!("compactor-utf16-{}", std::process::id()));
+    let (rec, layout) = synth_into(&dir, "csv", "0.5");
+    let text = std::fs::read_to_string(&rec).unwrap();
+    let wide = format!("{rec}.utf16.csv");
+    let bytes: Vec<u8> = std::iter::once(0xFEFF)
+        .chain(text.encode_utf16())
+        .flat_map(u16::to_le_bytes)
+        .collect();
+    std::fs::write(&wide, bytes).unwrap();
+    let out = dir.join("forces");
+    for args in [
+        vec!["field", "inspect", &wide],
+        vec!["field", "inspect", &wide, "--layout", &layout],
+        vec![
+            "field",
+            "forces",
+            &wide,
+            "--layout",
+            &layout,
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    ] {
+        let o = compactor(&args);
+        let all = format!(
+            "{}{}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {all}");
+        assert!(
+            all.contains(&format!(
+                "{wide}: the file looks UTF-16 encoded (a UTF-16 LE byte-order mark), not UTF-8 \
+                 text: save it as UTF-8"
+            )),
+            "{args:?}: {all}"
+        );
+        assert!(!all.contains('\0'), "{args:?}: {all:?}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -5,12 +5,12 @@
 //! from the matrices alone; a symmetric start gives no pitch; the static equilibrium balances
 //! whatever the lever arms; and the energy balances period by period.
 
+use compactor_core::model::rocking::{
+    idx, Edge, RockingGeometry, RockingObserver, RockingRecorder, RockingRun, RockingState,
+};
 use compactor_core::model::{EventKind, Phase, PlateState};
 use compactor_core::ode::{System, Tolerances};
 use compactor_core::params::ModelParams;
-use compactor_core::rocking::{
-    idx, Edge, RockingGeometry, RockingObserver, RockingRecorder, RockingRun, RockingState,
-};
 use compactor_core::simulate::{EventRecord, Observer, Simulation, StepView};
 use compactor_core::Scenario;
 
@@ -293,7 +293,7 @@ fn coords(s: &RockingState) -> [f64; 8] {
 
 /// The raw state (both edges in U on elastic soil, `z_e` the edge's position) of coordinates
 /// `q` ([`coords`]).
-fn raw_of(g: &RockingGeometry, q: &[f64; 8]) -> compactor_core::rocking::State {
+fn raw_of(g: &RockingGeometry, q: &[f64; 8]) -> compactor_core::model::rocking::State {
     let (half, a) = (0.5 * g.contact_length_m, g.buffer_arm_m);
     let mut y = [0.0; 16];
     for e in Edge::BOTH {
@@ -423,7 +423,7 @@ fn linear_continuous_contact_multipliers_are_the_exponentials_of_the_eigenvalues
 /// unbalance nothing moves over 20 periods.
 #[test]
 fn static_equilibrium_is_level_and_at_rest_whatever_the_lever_arms() {
-    use compactor_core::rocking::RockingModel;
+    use compactor_core::model::rocking::RockingModel;
     for name in ["frame1", "frame3"] {
         for g in [
             RockingGeometry::default(),
@@ -486,7 +486,7 @@ fn static_equilibrium_is_level_and_at_rest_whatever_the_lever_arms() {
 /// same impulse on the front edge alone pitches the plate.
 #[test]
 fn a_symmetric_impulse_gives_no_pitch() {
-    use compactor_core::rocking::RockingModel;
+    use compactor_core::model::rocking::RockingModel;
     let p = scenario("frame1", &["m_e=0"]);
     let g = RockingGeometry::default();
     let (y0, phases) = RockingModel::new(&p, &g).equilibrium();
@@ -542,10 +542,10 @@ const W_P: usize = 19;
 /// come from the model's right-hand side (they are the soil law under test); the rest from the
 /// observed positions, velocities and forces.
 struct EnergyRocking {
-    model: compactor_core::rocking::RockingModel,
+    model: compactor_core::model::rocking::RockingModel,
 }
 
-fn head(y: &[f64; 20]) -> compactor_core::rocking::State {
+fn head(y: &[f64; 20]) -> compactor_core::model::rocking::State {
     let mut s = [0.0; 16];
     s.copy_from_slice(&y[..16]);
     s
@@ -634,8 +634,8 @@ impl System<20> for EnergyRocking {
 /// `W_ex - (ΔE + D_r + D_e + W_p)`, the same without the plate's pitch kinetic energy, and the
 /// soil work's `ΔW_soil - (ΔV_e + D_e + W_p)`; and the events located.
 fn energy_residuals(p: &ModelParams, g: &RockingGeometry, rtol: f64, n: u64) -> ([f64; 3], u64) {
+    use compactor_core::model::rocking::RockingModel;
     use compactor_core::ode::{Dopri5, StepResult};
-    use compactor_core::rocking::RockingModel;
     let mut model = RockingModel::new(p, g);
     let (y0, phases) = model.equilibrium();
     model.set_phases(phases);
@@ -696,7 +696,7 @@ fn energy_residuals(p: &ModelParams, g: &RockingGeometry, rtol: f64, n: u64) -> 
 /// 7e-2 to 2.5e-1.
 #[test]
 fn energy_balances_per_period() {
-    use compactor_core::rocking::RotationSense;
+    use compactor_core::model::rocking::RotationSense;
     let reversed = RockingGeometry {
         sense: RotationSense::Reversed,
         ..RockingGeometry::default()
@@ -731,10 +731,10 @@ fn energy_balances_per_period() {
 
 /// Raw states, phases and times at the ends of a run's steps.
 #[derive(Default)]
-struct Ends(Vec<(f64, compactor_core::rocking::State, [Phase; 2])>);
+struct Ends(Vec<(f64, compactor_core::model::rocking::State, [Phase; 2])>);
 
 impl RockingObserver for Ends {
-    fn on_step(&mut self, s: &compactor_core::rocking::RockingStepView<'_>) {
+    fn on_step(&mut self, s: &compactor_core::model::rocking::RockingStepView<'_>) {
         self.0.push((s.t_end_s, s.raw_at(s.t_end_s), s.phases));
     }
 }
@@ -747,8 +747,8 @@ impl RockingObserver for Ends {
 /// state by no more than its slack for a zero deviation.
 #[test]
 fn the_chord_slack_bounds_each_event_function() {
+    use compactor_core::model::rocking::{RockingModel, RotationSense};
     use compactor_core::ode::MAX_EVENTS;
-    use compactor_core::rocking::{RockingModel, RotationSense};
     let reversed = RockingGeometry {
         sense: RotationSense::Reversed,
         ..RockingGeometry::default()

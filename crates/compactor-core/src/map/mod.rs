@@ -1,0 +1,335 @@
+//! Mode maps: classify a grid of parameter cells, in parallel, in a fixed order.
+//!
+//! A map is a set of [`Axis`] (the first varies fastest) and a [`CellBuilder`] that turns a
+//! cell's coordinates into [`ModelParams`]. A cell is a pure function of (builder, cell index), so
+//! [`MapSpec::run`] gives the same results with 1 or N threads and any subset (a shard, the cells
+//! left after an interruption) gives the same cells as a full run. Sweeps ([`MapSpec::run_sweep`])
+//! continue each cell from its neighbour's end state along the first axis, which shows
+//! coexisting attractors (hysteresis between up and down).
+
+mod axis;
+mod bifurcation;
+pub mod boundaries;
+mod sweep;
+
+pub use axis::{Axis, AxisParam, CellBuilder, CellError, StandardBuilder};
+pub use bifurcation::{BifurcationPoint, BifurcationSpec, BifurcationSpecError};
+pub use sweep::{compare_sweeps, Sweep, SweepDifference, SWEEP_FIGURE_REL_TOL};
+
+use serde::Serialize;
+
+use crate::modes::{classify, Classification, ClassifyOptions};
+use crate::ode::Tolerances;
+#[cfg(doc)]
+use crate::scenario::params::ModelParams;
+
+/// The result of one cell.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CellResult {
+    /// Cell index (first axis fastest).
+    pub index: usize,
+    /// Coordinates, one per axis.
+    pub coords: Vec<f64>,
+    /// Verdict and figures.
+    pub class: Classification,
+}
+
+/// A map: axes, cell builder and run settings.
+pub struct MapSpec<B: CellBuilder> {
+    /// The axes; the first varies fastest.
+    pub axes: Vec<Axis>,
+    /// Coordinates -> parameters.
+    pub builder: B,
+    /// Integration settings.
+    pub tol: Tolerances,
+    /// Classification settings.
+    pub opts: ClassifyOptions,
+}
+
+impl<B: CellBuilder> MapSpec<B> {
+    /// Number of cells.
+    pub fn num_cells(&self) -> usize {
+        self.axes.iter().map(|a| a.values.len()).product()
+    }
+
+    /// Coordinates of cell `index`.
+    pub fn coords(&self, mut index: usize) -> Vec<f64> {
+        self.axes
+            .iter()
+            .map(|a| {
+                let n = a.values.len();
+                let v = a.values[index % n];
+                index /= n;
+                v
+            })
+            .collect()
+    }
+
+    /// Classifies cell `index` from the default initial state.
+    pub fn run_cell(&self, index: usize) -> CellResult {
+        let coords = self.coords(index);
+        let class = match self.builder.params(&coords) {
+            Ok(p) => classify(&p, self.tol, &self.opts),
+            Err(e) => Classification::failed(e.to_string()),
+        };
+        CellResult {
+            index,
+            coords,
+            class,
+        }
+    }
+
+    /// Classifies `cells` (any subset, any order), calling `done` as each finishes (from any
+    /// thread); returns the results in the order of `cells`.
+    pub fn run(&self, cells: &[usize], done: &(dyn Fn(&CellResult) + Sync)) -> Vec<CellResult> {
+        let one = |&i: &usize| {
+            let r = self.run_cell(i);
+            done(&r);
+            r
+        };
+        #[cfg(feature = "parallel")]
+        {
+            use rayon::prelude::*;
+            cells.par_iter().map(one).collect()
+        }
+        #[cfg(not(feature = "parallel"))]
+        {
+            cells.iter().map(one).collect()
+        }
+    }
+}
+
+/// The cells of shard `k` of `n` (0-based): every `n`-th cell from `k`, which spreads cheap and
+/// dear regions of the grid evenly.
+pub fn shard_cells(num_cells: usize, k: usize, n: usize) -> Vec<usize> {
+    (k..num_cells).step_by(n.max(1)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Scenario;
+
+    fn small_map() -> MapSpec<StandardBuilder> {
+        let base = Scenario::bundled("frame3").unwrap().params;
+        MapSpec {
+            axes: vec![
+                Axis {
+                    name: "freq_hz".into(),
+                    unit: "Hz".into(),
+                    values: vec![30.0, 40.0, 50.0],
+                },
+                Axis {
+                    name: "m_a_kg".into(),
+                    unit: "kg".into(),
+                    values: vec![500.0, 2000.0],
+                },
+            ],
+            builder: StandardBuilder {
+                base,
+                params: vec![AxisParam::FreqHz, AxisParam::AddedMassKg],
+            },
+            tol: Tolerances::default(),
+            opts: ClassifyOptions {
+                max_periods: 400,
+                lyapunov_periods: 20,
+                ..Default::default()
+            },
+        }
+    }
+
+    #[cfg(feature = "parallel")]
+    #[test]
+    fn one_and_two_threads_give_identical_cells() {
+        let spec = small_map();
+        let cells: Vec<usize> = (0..spec.num_cells()).collect();
+        let run = |threads| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| spec.run(&cells, &|_| {}))
+        };
+        let a = run(1);
+        let b = run(2);
+        assert_eq!(format!("{a:?}"), format!("{b:?}"));
+        // And a shard computes the same cells as the full map.
+        let shard = shard_cells(spec.num_cells(), 1, 2);
+        let s = spec.run(&shard, &|_| {});
+        for r in s {
+            assert_eq!(format!("{:?}", r), format!("{:?}", a[r.index]));
+        }
+    }
+
+    #[test]
+    fn bifurcation_sweeps_both_ways_with_samples() {
+        let base = Scenario::bundled("frame3").unwrap().params;
+        let spec = |freqs_hz: &[f64]| BifurcationSpec {
+            freqs_hz: freqs_hz.to_vec(),
+            transient_periods: 50,
+            sample_periods: 8,
+        };
+        let sweep = |freqs: &[f64], dir| {
+            let done = std::sync::atomic::AtomicUsize::new(0);
+            let bump = || {
+                done.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            };
+            let points = spec(freqs)
+                .sweep(&base, dir, Tolerances::default(), &bump)
+                .unwrap();
+            assert_eq!(done.into_inner(), freqs.len(), "one call per frequency");
+            points
+        };
+        let up = sweep(&[35.0, 30.0], Sweep::Up);
+        assert_eq!(
+            up.iter().map(|p| p.freq_hz).collect::<Vec<_>>(),
+            vec![30.0, 35.0]
+        );
+        assert!(up
+            .iter()
+            .all(|p| p.peak_force_n.len() == 8 && p.v1_section_m_s.len() == 8));
+        let down = sweep(&[35.0, 30.0], Sweep::Down);
+        assert_eq!(down[0].freq_hz, 35.0);
+        // The first frequency of each sweep starts from rest, the second continues.
+        let rest = |f| sweep(&[f], Sweep::Up).remove(0);
+        assert_eq!(up[0].peak_force_n, rest(30.0).peak_force_n);
+        assert_eq!(down[0].peak_force_n, rest(35.0).peak_force_n);
+        assert_ne!(up[1].peak_force_n, rest(35.0).peak_force_n);
+    }
+
+    /// `bifurcation --transient 1000000000` had no bound, nor had 1e5 frequencies.
+    #[test]
+    fn issue_23_a_bifurcation_spec_beyond_its_bounds_is_refused_before_any_run() {
+        let base = Scenario::bundled("frame3").unwrap().params;
+        let ok = BifurcationSpec {
+            freqs_hz: vec![30.0; BifurcationSpec::MAX_FREQUENCIES],
+            transient_periods: 200,
+            sample_periods: 32,
+        };
+        assert_eq!(ok.validate(), Ok(()));
+        let cases = [
+            (
+                BifurcationSpec {
+                    transient_periods: 1_000_000_000,
+                    ..ok.clone()
+                },
+                "transient_periods = 1000000000: expected at most 100000 periods",
+            ),
+            (
+                BifurcationSpec {
+                    freqs_hz: vec![30.0; 100_000],
+                    ..ok.clone()
+                },
+                "freqs_hz = 100000: expected at most 10000 frequencies",
+            ),
+            (
+                BifurcationSpec {
+                    sample_periods: 0,
+                    ..ok.clone()
+                },
+                "sample_periods = 0: expected 1 to 10000",
+            ),
+            (
+                BifurcationSpec {
+                    sample_periods: 20_000,
+                    ..ok.clone()
+                },
+                "sample_periods = 20000",
+            ),
+            (
+                BifurcationSpec {
+                    transient_periods: 100_000,
+                    ..ok.clone()
+                },
+                "periods_per_sweep = 1000320000: expected at most 1e8 periods in one sweep \
+                 (10000 frequencies x 100032 periods each)",
+            ),
+        ];
+        for (spec, want) in cases {
+            let e = spec
+                .sweep(&base, Sweep::Up, Tolerances::default(), &|| {
+                    panic!("ran a frequency")
+                })
+                .unwrap_err();
+            assert!(e.to_string().starts_with(want), "{e}");
+        }
+    }
+
+    /// Frame 1 on a lightly damped soil under 1000 kg (the README's hysteresis): at 30 Hz, between
+    /// the folds at 29.12 and 30.60 Hz, the up sweep stays on the low orbit and the down sweep
+    /// on the high one, both periodic loss of contact of period 1; only the figures tell them
+    /// apart. At 29 and 31 Hz there is one orbit, reached both ways.
+    #[test]
+    fn coexisting_orbits_of_one_mode_and_period_differ_in_amplitude() {
+        let set = ["c_e=5e4", "m_a=1000"].map(String::from);
+        let base = Scenario::bundled_with_overrides("frame1", &set)
+            .unwrap()
+            .params;
+        let spec = MapSpec {
+            axes: vec![Axis {
+                name: "freq_hz".into(),
+                unit: "Hz".into(),
+                values: vec![29.0, 30.0, 31.0],
+            }],
+            builder: StandardBuilder {
+                base,
+                params: vec![AxisParam::FreqHz],
+            },
+            tol: Tolerances::default(),
+            opts: ClassifyOptions {
+                max_periods: 300,
+                ..Default::default()
+            },
+        };
+        let up = spec.run_line(0, Sweep::Up, &|_| {});
+        let down = spec.run_line(0, Sweep::Down, &|_| {});
+        let d: Vec<SweepDifference> = up
+            .iter()
+            .zip(&down)
+            .map(|(a, b)| compare_sweeps(&a.class, &b.class))
+            .collect();
+        assert_eq!(
+            d,
+            [
+                SweepDifference::Same,
+                SweepDifference::Amplitude,
+                SweepDifference::Same
+            ],
+            "up {up:#?}\ndown {down:#?}"
+        );
+        let (a, b) = (&up[1].class, &down[1].class);
+        assert_eq!((a.mode, a.period), (b.mode, b.period));
+        assert!(b.peak_force_n > 1.5 * a.peak_force_n, "{a:?} {b:?}");
+    }
+
+    #[test]
+    fn coordinates_enumerate_first_axis_fastest() {
+        let spec = small_map();
+        assert_eq!(spec.num_cells(), 6);
+        assert_eq!(spec.coords(4), vec![40.0, 2000.0]);
+        assert_eq!(spec.num_lines(), 2);
+    }
+
+    #[test]
+    fn soil_stiffness_axis_keeps_ratio_and_root_scaling() {
+        let base = Scenario::bundled("frame1").unwrap().params;
+        let b = StandardBuilder {
+            base,
+            params: vec![AxisParam::SoilStiffness],
+        };
+        let k0 = base.soil.stiffness_n_per_m;
+        let p = b.params(&[4.0 * k0]).unwrap();
+        assert!((p.soil.damping_ns_per_m / base.soil.damping_ns_per_m - 2.0).abs() < 1e-12);
+        let r0 = base.soil.plastic_stiffness_n_per_m.unwrap() / k0;
+        assert!(
+            (p.soil.plastic_stiffness_n_per_m.unwrap() / p.soil.stiffness_n_per_m - r0).abs()
+                < 1e-12
+        );
+        let e = b.params(&[-1.0]).unwrap_err();
+        assert!(
+            matches!(&e, CellError::Param(p) if p.field == "soil.stiffness_n_per_m"),
+            "{e:?}"
+        );
+        assert!(e.to_string().contains("soil.stiffness_n_per_m"), "{e}");
+    }
+}

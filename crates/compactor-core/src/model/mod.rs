@@ -1,0 +1,11 @@
+//! The plate–soil hybrid systems the integrator runs: the vertical model of [`vertical`] (two
+//! masses on elastic-plastic soil, phases L/U/F, four events), whose items are re-exported here,
+//! and the [`rocking`] plate beside it (heave and pitch, two contact edges).
+
+pub mod rocking;
+pub mod vertical;
+
+pub use vertical::{
+    idx, reduce_angle_rad, EventKind, Phase, PlateModel, PlateState, State, RATE_DEADBAND,
+    STATE_LEN,
+};
