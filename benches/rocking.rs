@@ -41,7 +41,7 @@ fn period(c: &mut Criterion) {
             RockingGeometry::default().centred(),
         ]
         .map(|geo| {
-            let mut run = RockingRun::new(&p, &geo, tol).expect("valid");
+            let mut run = RockingRun::rocking(&p, &geo, tol).expect("valid");
             run.run_periods(100, &mut ()).expect("transient");
             run
         });
@@ -51,8 +51,8 @@ fn period(c: &mut Criterion) {
             "rocking/{case}: accepted steps per period over the transient: vertical {:.1}, \
              rocking {:.1}, centred {:.1}",
             per_period(vertical.counts().steps),
-            per_period(runs[0].stats().accepted_steps),
-            per_period(runs[1].stats().accepted_steps),
+            per_period(runs[0].counts().steps),
+            per_period(runs[1].counts().steps),
         );
         let mut best = [f64::INFINITY; 3];
         let mut time = |i: usize, f: &mut dyn FnMut()| {

@@ -11,11 +11,12 @@
 //! (default 16 of 400).
 
 use compactor_core::model::rocking::{
-    Edge, EdgeEvent, RockingGeometry, RockingObserver, RockingRun, RockingStepView, RotationSense,
+    Edge, EdgeEvent, RockingGeometry, RockingModel, RockingRun, RockingState, RotationSense,
+    STATE_LEN,
 };
 use compactor_core::model::{EventKind, Phase};
 use compactor_core::ode::Tolerances;
-use compactor_core::simulate::{EventLog, Simulation};
+use compactor_core::simulate::{EventLog, Observer, Simulation, StepView};
 use compactor_core::Scenario;
 
 /// One contact of one edge.
@@ -51,8 +52,8 @@ fn widen(r: &mut (f64, f64), x: f64) {
     *r = (r.0.min(x), r.1.max(x));
 }
 
-impl RockingObserver for Watch {
-    fn on_period(&mut self, _index: u64, state: &compactor_core::model::rocking::RockingState) {
+impl Observer<RockingModel, STATE_LEN> for Watch {
+    fn on_period(&mut self, _index: u64, state: &RockingState) {
         if state.t_s <= self.from_s {
             return;
         }
@@ -65,12 +66,12 @@ impl RockingObserver for Watch {
         self.periods_seen += 1;
     }
 
-    fn on_step(&mut self, s: &RockingStepView<'_>) {
+    fn on_step(&mut self, s: &StepView<'_, RockingModel, STATE_LEN>) {
         if s.t_end_s <= self.from_s {
             return;
         }
         let dt = s.t_end_s - s.t_start_s.max(self.from_s);
-        match s.phases.iter().filter(|p| p.in_contact()).count() {
+        match s.phase.iter().filter(|p| p.in_contact()).count() {
             2 => self.flat_s += dt,
             1 => self.one_s += dt,
             _ => self.air_s += dt,
@@ -91,7 +92,7 @@ impl RockingObserver for Watch {
         }
     }
 
-    fn on_event(&mut self, ev: &EdgeEvent) {
+    fn on_event(&mut self, ev: &EdgeEvent, _: &RockingState, _: &RockingState) {
         if ev.t_s >= self.from_s {
             self.counts[ev.edge.index()][ev.kind as usize] += 1;
         }
@@ -155,7 +156,7 @@ fn main() {
         RockingGeometry::ASSUMED
     );
 
-    let mut run = RockingRun::new(&p, &geo, Tolerances::default()).expect("valid");
+    let mut run = RockingRun::rocking(&p, &geo, Tolerances::default()).expect("valid");
     let mut w = Watch {
         from_s,
         blows: Vec::new(),
@@ -171,10 +172,10 @@ fn main() {
         counts: [[0; 4]; 2],
     };
     run.run_periods(periods, &mut w).expect("run");
-    let st = run.stats();
+    let st = run.counts();
     println!(
         "rocking: {:.1} steps per period, {} blows in the last {show} periods",
-        st.accepted_steps as f64 / periods as f64,
+        st.steps as f64 / periods as f64,
         w.blows.len()
     );
     for b in &w.blows {

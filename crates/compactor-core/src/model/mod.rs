@@ -2,10 +2,13 @@
 //! masses on elastic-plastic soil, phases L/U/F, four events), whose items are re-exported here,
 //! and the [`rocking`] plate beside it (heave and pitch, two contact edges).
 
+pub mod hybrid;
 pub mod rocking;
 pub mod vertical;
 
+pub use hybrid::{Column, HybridModel, Observation, Transition};
+
 pub use vertical::{
     idx, reduce_angle_rad, EventKind, Phase, PlateModel, PlateState, State, RATE_DEADBAND,
-    STATE_LEN,
+    REDUCED_LEN, STATE_LEN,
 };

@@ -24,60 +24,24 @@
 //! [`shoot`] finds one orbit from a start near it; deciding which orbit the machine reaches is
 //! [`crate::modes::classify`]'s job.
 
+//!
+//! The shooting is written once for any [`HybridModel`] ([`shoot_model`], [`minimal_period_of`]):
+//! the model says what its section's coordinates are and which of them Newton may vary. The
+//! functions without `_model` are the vertical model's.
+
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::model::{idx, Phase, State};
+use crate::model::{HybridModel, Phase, PlateModel, State, STATE_LEN};
 use crate::ode::Tolerances;
 use crate::scenario::params::ModelParams;
 use crate::simulate::{SimError, Simulation};
 
-/// Length of [`Reduced`].
-pub const REDUCED_LEN: usize = 6;
+pub use crate::model::vertical::{expand, free_coords, reduce, Reduced, REDUCED_LEN};
 
-/// Reduced coordinates `[z1 - z_p (m), z1' (m/s), z2 - z_p (m), z2' (m/s), z_e (m), F_L (N)]`.
-pub type Reduced = [f64; REDUCED_LEN];
-
-/// Names of the reduced coordinates.
+/// Names of the vertical model's reduced coordinates.
 pub const REDUCED_NAMES: [&str; REDUCED_LEN] = ["z1-z_p", "v1", "z2-z_p", "v2", "z_e", "F_L"];
-
-/// The reduced coordinates of a raw state.
-pub fn reduce(y: &State) -> Reduced {
-    let zp = y[idx::ZP];
-    [
-        y[idx::Z1] - zp,
-        y[idx::V1],
-        y[idx::Z2] - zp,
-        y[idx::V2],
-        y[idx::ZE],
-        y[idx::FL],
-    ]
-}
-
-/// The raw state of reduced coordinates `u` in `phase`, with the plastic displacement `z_p_m`
-/// and the soil work `soil_work_j`. In contact `z_e = z1 - z_p` is enforced.
-pub fn expand(u: &Reduced, phase: Phase, z_p_m: f64, soil_work_j: f64) -> State {
-    let mut y = [0.0; crate::model::STATE_LEN];
-    y[idx::Z1] = u[0] + z_p_m;
-    y[idx::V1] = u[1];
-    y[idx::Z2] = u[2] + z_p_m;
-    y[idx::V2] = u[3];
-    y[idx::ZE] = if phase.in_contact() { u[0] } else { u[4] };
-    y[idx::ZP] = z_p_m;
-    y[idx::FL] = if phase == Phase::Loading { u[5] } else { 0.0 };
-    y[idx::WSOIL] = soil_work_j;
-    y
-}
-
-/// The reduced coordinates that are free in `phase`.
-pub fn free_coords(phase: Phase) -> &'static [usize] {
-    match phase {
-        Phase::Unloading => &[0, 1, 2, 3],
-        Phase::Loading => &[0, 1, 2, 3, 5],
-        Phase::Flight => &[0, 1, 2, 3, 4],
-    }
-}
 
 /// Settings of [`shoot`]. See [`Default`] for the values.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
@@ -117,14 +81,14 @@ pub enum ShootError {
     Sim(#[from] SimError),
     /// The trial returned in another soil phase than it started in (the section is too close to
     /// an event, or the trial left the orbit's neighbourhood).
-    #[error("period {period}: started in phase {from:?} at the section, returned in {to:?}")]
+    #[error("period {period}: started in phase {from} at the section, returned in {to}")]
     PhaseChanged {
         /// The period tried.
         period: u32,
-        /// Phase at the start.
-        from: Phase,
+        /// Phase at the start (the model's phase, as `Debug` writes it).
+        from: String,
         /// Phase on return.
-        to: Phase,
+        to: String,
     },
     /// Newton did not close the orbit.
     #[error("period {period}: Newton did not converge in {iterations} iterations (closes to {residual:.1e} of the scale)")]
@@ -166,17 +130,19 @@ impl Multiplier {
     }
 }
 
-/// A periodic orbit of the stroboscopic map and its stability.
+/// A periodic orbit of the stroboscopic map and its stability: in the vertical model's phase
+/// `P` and coordinates `R` (with their square matrix `J`) unless given others
+/// ([`OrbitOf`] names a model's).
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct PeriodicOrbit {
+pub struct PeriodicOrbit<P = Phase, R = Reduced, J = [Reduced; REDUCED_LEN]> {
     /// Period in exciter periods.
     pub period: u32,
     /// Time of the section, s (any `t0_s + k T` is the same point of the orbit).
     pub t0_s: f64,
     /// Soil phase at the section.
-    pub phase: Phase,
+    pub phase: P,
     /// The orbit's reduced coordinates at the section.
-    pub state: Reduced,
+    pub state: R,
     /// Floquet multipliers (eigenvalues of `DP^p`), largest modulus first.
     pub multipliers: Vec<Multiplier>,
     /// Newton iterations made.
@@ -192,10 +158,17 @@ pub struct PeriodicOrbit {
     /// (the multipliers do not depend on the section, the matrix does). Not serialised, but
     /// compared by `PartialEq`.
     #[serde(skip)]
-    pub jacobian: Option<[[f64; REDUCED_LEN]; REDUCED_LEN]>,
+    pub jacobian: Option<J>,
 }
 
-impl PeriodicOrbit {
+/// The periodic orbit type of model `M`.
+pub type OrbitOf<M, const N: usize> = PeriodicOrbit<
+    <M as HybridModel<N>>::Phase,
+    <M as HybridModel<N>>::Reduced,
+    <M as HybridModel<N>>::Jacobian,
+>;
+
+impl<P, R, J> PeriodicOrbit<P, R, J> {
     /// The multiplier of largest modulus.
     pub fn leading(&self) -> Multiplier {
         self.multipliers[0]
@@ -205,7 +178,9 @@ impl PeriodicOrbit {
     pub fn is_stable(&self) -> bool {
         self.leading().modulus() < 1.0
     }
+}
 
+impl PeriodicOrbit {
     /// The raw state of the orbit at the section, with plastic displacement `z_p_m` and soil
     /// work `soil_work_j`.
     pub fn raw_state(&self, z_p_m: f64, soil_work_j: f64) -> State {
@@ -214,19 +189,19 @@ impl PeriodicOrbit {
 }
 
 /// One evaluation of `P^p`: integrates `p` periods from `(t0_s, u, phase)`.
-struct Map<'a> {
-    params: &'a ModelParams,
+struct Map<'a, M: HybridModel<N>, const N: usize> {
+    model: &'a M,
     tol: Tolerances,
     t0_s: f64,
-    phase: Phase,
+    phase: M::Phase,
     period: u32,
     periods_integrated: u64,
 }
 
-impl<'a> Map<'a> {
-    fn new(params: &'a ModelParams, tol: Tolerances, t0_s: f64, phase: Phase, period: u32) -> Self {
+impl<'a, M: HybridModel<N>, const N: usize> Map<'a, M, N> {
+    fn new(model: &'a M, tol: Tolerances, t0_s: f64, phase: M::Phase, period: u32) -> Self {
         Self {
-            params,
+            model,
             tol,
             t0_s,
             phase,
@@ -235,9 +210,9 @@ impl<'a> Map<'a> {
         }
     }
 
-    fn eval(&mut self, u: &Reduced) -> Result<Reduced, ShootError> {
-        let y = expand(u, self.phase, 0.0, 0.0);
-        let mut sim = Simulation::with_state(self.params, self.tol, self.t0_s, y, self.phase)?;
+    fn eval(&mut self, u: &M::Reduced) -> Result<M::Reduced, ShootError> {
+        let y = self.model.expand(u, self.phase);
+        let mut sim = Simulation::of_model(self.model.clone(), self.tol, self.t0_s, y, self.phase)?;
         let t_end = self.t0_s + self.period as f64 * sim.period_s();
         sim.run_until(t_end, &mut ())?;
         self.periods_integrated += self.period as u64;
@@ -245,28 +220,29 @@ impl<'a> Map<'a> {
         if to != self.phase {
             return Err(ShootError::PhaseChanged {
                 period: self.period,
-                from: self.phase,
-                to,
+                from: format!("{:?}", self.phase),
+                to: format!("{to:?}"),
             });
         }
-        Ok(reduce(&y))
+        Ok(self.model.reduce(&y))
     }
 }
 
-/// A point of a run at a section: time, raw state and soil phase.
+/// A point of a run at a section: time, raw state and soil phase (the vertical model's
+/// unless given another phase type and state length).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Section {
+pub struct Section<P = Phase, const N: usize = STATE_LEN> {
     /// Time, s.
     pub t0_s: f64,
     /// Raw state.
-    pub y: State,
+    pub y: [f64; N],
     /// Soil phase.
-    pub phase: Phase,
+    pub phase: P,
 }
 
-impl Section {
+impl<P: Copy, const N: usize> Section<P, N> {
     /// Where `sim` stands now.
-    pub fn of(sim: &Simulation) -> Self {
+    pub fn of<M: HybridModel<N, Phase = P>>(sim: &Simulation<M, N>) -> Self {
         let (y, phase) = sim.raw_state();
         Self {
             t0_s: sim.t_s(),
@@ -301,27 +277,44 @@ pub fn shoot_counted(
     opts: &ShootingOptions,
     periods_integrated: &mut u64,
 ) -> Result<PeriodicOrbit, ShootError> {
-    let mut map = Map::new(params, tol, start.t0_s, start.phase, period);
+    params.validate().map_err(SimError::from)?;
+    let model = PlateModel::new(params);
+    shoot_model(&model, tol, start, period, scale, opts, periods_integrated)
+}
+
+/// [`shoot_counted`] for any model: `model` (its phase is set from the start) gives the
+/// dynamics and the section's coordinates.
+pub fn shoot_model<M: HybridModel<N>, const N: usize>(
+    model: &M,
+    tol: Tolerances,
+    start: &Section<M::Phase, N>,
+    period: u32,
+    scale: &M::Reduced,
+    opts: &ShootingOptions,
+    periods_integrated: &mut u64,
+) -> Result<OrbitOf<M, N>, ShootError> {
+    let mut map = Map::new(model, tol, start.t0_s, start.phase, period);
     let result = newton(&mut map, &start.y, scale, opts);
     *periods_integrated += map.periods_integrated;
     result
 }
 
-fn newton(
-    map: &mut Map<'_>,
-    y0: &State,
-    scale: &Reduced,
+fn newton<M: HybridModel<N>, const N: usize>(
+    map: &mut Map<'_, M, N>,
+    y0: &[f64; N],
+    scale: &M::Reduced,
     opts: &ShootingOptions,
-) -> Result<PeriodicOrbit, ShootError> {
+) -> Result<OrbitOf<M, N>, ShootError> {
     let (t0_s, phase, period) = (map.t0_s, map.phase, map.period);
-    let free = free_coords(phase);
+    let free = M::free_coords(phase);
+    let free = &free[..];
     let d = free.len();
-    let mut u = reduce(y0);
-    if phase.in_contact() {
-        u[4] = u[0];
-    }
-    let residual_of = |u: &Reduced, pu: &Reduced| -> DVector<f64> {
-        DVector::from_iterator(d, free.iter().map(|&i| (pu[i] - u[i]) / scale[i]))
+    let sc = scale.as_ref();
+    let mut u = map.model.reduce(y0);
+    M::constrain(&mut u, phase);
+    let residual_of = |u: &M::Reduced, pu: &M::Reduced| -> DVector<f64> {
+        let (u, pu) = (u.as_ref(), pu.as_ref());
+        DVector::from_iterator(d, free.iter().map(|&i| (pu[i] - u[i]) / sc[i]))
     };
     let mut pu = map.eval(&u)?;
     let mut g = residual_of(&u, &pu);
@@ -354,7 +347,7 @@ fn newton(
                 iterations,
                 residual: r,
                 periods_integrated: map.periods_integrated,
-                jacobian: Some(unscaled(&jac, free, scale)),
+                jacobian: Some(unscaled_of::<M, N>(&jac, free, scale)),
             });
         }
         jacobian(map, &u, &pu, free, scale, opts.fd_step, &mut jac)?;
@@ -373,11 +366,9 @@ fn newton(
         for _ in 0..4 {
             let mut trial = u;
             for (k, &i) in free.iter().enumerate() {
-                trial[i] += lambda * delta[k] * scale[i];
+                trial.as_mut()[i] += lambda * delta[k] * sc[i];
             }
-            if phase.in_contact() {
-                trial[4] = trial[0];
-            }
+            M::constrain(&mut trial, phase);
             match map.eval(&trial) {
                 Ok(pt) => {
                     let gt = residual_of(&trial, &pt);
@@ -427,25 +418,39 @@ pub fn minimal_period(
     opts: &ShootingOptions,
     periods_integrated: &mut u64,
 ) -> Result<PeriodicOrbit, ShootError> {
+    params.validate().map_err(SimError::from)?;
+    let model = PlateModel::new(params);
+    minimal_period_of(&model, tol, orbit, scale, opts, periods_integrated)
+}
+
+/// [`minimal_period`] for any model.
+pub fn minimal_period_of<M: HybridModel<N>, const N: usize>(
+    model: &M,
+    tol: Tolerances,
+    orbit: OrbitOf<M, N>,
+    scale: &M::Reduced,
+    opts: &ShootingOptions,
+    periods_integrated: &mut u64,
+) -> Result<OrbitOf<M, N>, ShootError> {
     let p = orbit.period;
-    let free = free_coords(orbit.phase);
+    let free = M::free_coords(orbit.phase);
+    let (sc, at) = (scale.as_ref(), orbit.state.as_ref());
     for d in (1..p).filter(|d| p.is_multiple_of(*d)) {
-        let mut map = Map::new(params, tol, orbit.t0_s, orbit.phase, d);
+        let mut map = Map::new(model, tol, orbit.t0_s, orbit.phase, d);
         let back = map.eval(&orbit.state);
         *periods_integrated += map.periods_integrated;
         let Ok(back) = back else { continue };
         let r = free
             .iter()
-            .map(|&i| ((back[i] - orbit.state[i]) / scale[i]).abs())
+            .map(|&i| ((back.as_ref()[i] - at[i]) / sc[i]).abs())
             .fold(0.0, f64::max);
         if r <= opts.divisor_tol {
             let start = Section {
                 t0_s: orbit.t0_s,
-                y: orbit.raw_state(0.0, 0.0),
+                y: model.expand(&orbit.state, orbit.phase),
                 phase: orbit.phase,
             };
-            let mut shorter =
-                shoot_counted(params, tol, &start, d, scale, opts, periods_integrated)?;
+            let mut shorter = shoot_model(model, tol, &start, d, scale, opts, periods_integrated)?;
             shorter.iterations += orbit.iterations;
             return Ok(shorter);
         }
@@ -454,40 +459,39 @@ pub fn minimal_period(
 }
 
 /// `DP^p` in scaled free coordinates, by forward differences around `u` (where `P^p(u) = pu`).
-fn jacobian(
-    map: &mut Map<'_>,
-    u: &Reduced,
-    pu: &Reduced,
+fn jacobian<M: HybridModel<N>, const N: usize>(
+    map: &mut Map<'_, M, N>,
+    u: &M::Reduced,
+    pu: &M::Reduced,
     free: &[usize],
-    scale: &Reduced,
+    scale: &M::Reduced,
     step: f64,
     jac: &mut DMatrix<f64>,
 ) -> Result<(), ShootError> {
-    let contact = map.phase.in_contact();
+    let sc = scale.as_ref();
     for (col, &j) in free.iter().enumerate() {
         let mut up = *u;
-        up[j] += step * scale[j];
-        if contact {
-            up[4] = up[0];
-        }
+        up.as_mut()[j] += step * sc[j];
+        M::constrain(&mut up, map.phase);
         let pp = map.eval(&up)?;
         for (row, &i) in free.iter().enumerate() {
-            jac[(row, col)] = (pp[i] - pu[i]) / scale[i] / step;
+            jac[(row, col)] = (pp.as_ref()[i] - pu.as_ref()[i]) / sc[i] / step;
         }
     }
     Ok(())
 }
 
 /// The scaled Jacobian `jac` on `free` in the coordinates' own units.
-pub(crate) fn unscaled(
+fn unscaled_of<M: HybridModel<N>, const N: usize>(
     jac: &DMatrix<f64>,
     free: &[usize],
-    scale: &Reduced,
-) -> [[f64; REDUCED_LEN]; REDUCED_LEN] {
-    let mut out = [[0.0; REDUCED_LEN]; REDUCED_LEN];
+    scale: &M::Reduced,
+) -> M::Jacobian {
+    let sc = scale.as_ref();
+    let mut out = M::Jacobian::default();
     for (row, &i) in free.iter().enumerate() {
         for (col, &j) in free.iter().enumerate() {
-            out[i][j] = jac[(row, col)] * scale[i] / scale[j];
+            out.as_mut()[i].as_mut()[j] = jac[(row, col)] * sc[i] / sc[j];
         }
     }
     out
@@ -503,7 +507,9 @@ pub(crate) fn return_map(
     period: u32,
     u: &Reduced,
 ) -> Result<Reduced, ShootError> {
-    Map::new(params, tol, t0_s, phase, period).eval(u)
+    params.validate().map_err(SimError::from)?;
+    let model = PlateModel::new(params);
+    Map::new(&model, tol, t0_s, phase, period).eval(u)
 }
 
 /// Eigenvalues of `m`, largest modulus first.
@@ -522,18 +528,6 @@ pub(crate) fn multipliers(m: &DMatrix<f64>) -> Vec<Multiplier> {
 mod tests {
     use super::*;
     use crate::Scenario;
-
-    #[test]
-    fn reduce_and_expand_are_inverse_on_the_free_coordinates() {
-        let y = [0.011, 0.2, 0.013, -0.1, 0.004, 0.007, 12_000.0, 55.0];
-        for phase in [Phase::Loading, Phase::Unloading, Phase::Flight] {
-            let u = reduce(&y);
-            let back = expand(&u, phase, y[idx::ZP], y[idx::WSOIL]);
-            for &i in free_coords(phase) {
-                assert!((reduce(&back)[i] - u[i]).abs() < 1e-15, "{phase:?} {i}");
-            }
-        }
-    }
 
     /// A period-1 orbit of frame 3 (periodic loss of contact): Newton from a rough start closes
     /// it, and running the orbit one period returns to it.

@@ -27,7 +27,7 @@ pub use stroboscope::{section_of, Stroboscope, SECTION_LEN, SECTION_NAMES};
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::model::{EventKind, Phase, PlateModel, PlateState, State, STATE_LEN};
+use crate::model::{EventKind, HybridModel, Phase, PlateModel, State, Transition, STATE_LEN};
 use crate::ode::{Dopri5, SolverError, StepResult, Tolerances};
 use crate::scenario::params::{ModelParams, ParamError};
 
@@ -43,7 +43,7 @@ pub enum SimError {
     Solver(#[from] SolverError),
 }
 
-/// A located event as observers see it.
+/// A located event of the vertical model as observers see it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct EventRecord {
     /// Event time, s.
@@ -60,58 +60,48 @@ pub struct EventRecord {
     pub force_after_n: f64,
 }
 
+impl Transition for EventRecord {
+    fn t_s(&self) -> f64 {
+        self.t_s
+    }
+
+    fn kind(&self) -> EventKind {
+        self.kind
+    }
+}
+
 /// One accepted step, as observers see it: evaluate any instant inside it.
-pub struct StepView<'a> {
+pub struct StepView<'a, M: HybridModel<N> = PlateModel, const N: usize = STATE_LEN> {
     /// Start of the step, s.
     pub t_start_s: f64,
     /// End of the step (an event time if the step ended in one), s.
     pub t_end_s: f64,
     /// The phase throughout the step.
-    pub phase: Phase,
-    /// The event that ends the step, if one does (its reset comes after this view).
-    pub event: Option<EventKind>,
-    model: &'a PlateModel,
-    solver: &'a Dopri5<STATE_LEN>,
-    end: Option<&'a State>,
+    pub phase: M::Phase,
+    /// The event slot that ends the step, if one does (its reset comes after this view).
+    pub event_index: Option<usize>,
+    model: &'a M,
+    solver: &'a Dopri5<N>,
+    end: Option<&'a [f64; N]>,
 }
 
-impl StepView<'_> {
+impl<M: HybridModel<N>, const N: usize> StepView<'_, M, N> {
     /// The state at `t` in `[t_start_s, t_end_s]`, from the dense output.
-    pub fn state_at(&self, t: f64) -> PlateState {
+    pub fn state_at(&self, t: f64) -> M::Observed {
         let y = self.raw_at(t);
         self.model.observe_in(self.phase, t, &y)
     }
 
-    /// The soil force at the end of the step, N (cheap: no derived quantities).
-    pub fn end_force_n(&self) -> f64 {
-        let y = self.raw_at(self.t_end_s);
-        self.model.soil_force_in_phase(self.phase, &y)
+    /// The model (parameters; its phase may already be the one after the step's event).
+    pub fn model(&self) -> &M {
+        self.model
     }
 
-    /// Section components ([`SECTION_NAMES`]) and `z2 - z_p` at `t` in the step, from the raw
-    /// state (cheap: no exciter force).
-    pub fn section_at(&self, t: f64) -> ([f64; SECTION_LEN], f64) {
-        use crate::model::idx;
-        let y = self.raw_at(t);
-        let f_b = self.model.soil_force_in_phase(self.phase, &y);
-        (
-            [
-                y[idx::Z1] - y[idx::Z2],
-                y[idx::V1],
-                y[idx::V2],
-                f_b,
-                y[idx::Z1] - y[idx::ZP],
-                y[idx::ZE],
-            ],
-            y[idx::Z2] - y[idx::ZP],
-        )
-    }
-
-    /// Exciter power `P_ex = -F_ex z1'` at `t` in the step, W: the mechanical power the drive
-    /// delivers to the unbalance (`F_ex` acts upward, `z` points down).
+    /// Exciter power at `t` in the step, W: the mechanical power the drive delivers to the
+    /// unbalance.
     pub fn exciter_power_w(&self, t: f64) -> f64 {
         let y = self.raw_at(t);
-        -self.model.exciter_force_n(t) * y[crate::model::idx::V1]
+        self.model.exciter_power_w(t, &y)
     }
 
     /// `∫ P_ex dt` over the step, J, by 3-point Gauss–Legendre quadrature on the dense output
@@ -129,22 +119,41 @@ impl StepView<'_> {
 
     /// The time derivative of the raw state at `t` in the step, from the dense output (whose
     /// extremes between the step's ends it locates: the interpolant is C¹).
-    pub fn raw_rate_at(&self, t: f64) -> State {
-        let mut d = [0.0; STATE_LEN];
+    pub fn raw_rate_at(&self, t: f64) -> [f64; N] {
+        let mut d = [0.0; N];
         self.solver.interpolate_rate(t, &mut d);
         d
     }
 
     /// The raw state vector at `t` in the step.
-    pub fn raw_at(&self, t: f64) -> State {
+    pub fn raw_at(&self, t: f64) -> [f64; N] {
         match self.end {
             Some(y) if t == self.t_end_s => *y,
             _ => {
-                let mut y = [0.0; STATE_LEN];
+                let mut y = [0.0; N];
                 self.solver.interpolate(t, &mut y);
                 y
             }
         }
+    }
+}
+
+impl StepView<'_> {
+    /// The vertical model's event that ends the step, if one does.
+    pub fn event(&self) -> Option<EventKind> {
+        self.event_index.map(EventKind::from_index)
+    }
+
+    /// The soil force at the end of the step, N (cheap: no derived quantities).
+    pub fn end_force_n(&self) -> f64 {
+        let y = self.raw_at(self.t_end_s);
+        self.model.soil_force_in_phase(self.phase, &y)
+    }
+
+    /// Section components ([`SECTION_NAMES`]) and `z2 - z_p` at `t` in the step, from the raw
+    /// state (cheap: no exciter force).
+    pub fn section_at(&self, t: f64) -> ([f64; SECTION_LEN], f64) {
+        self.model.section_in(self.phase, &self.raw_at(t))
     }
 }
 
@@ -181,11 +190,12 @@ impl RunCounts {
     }
 }
 
-/// One plate compactor run: the model, its integrator and its clock.
+/// One plate compactor run: the model, its integrator and its clock. Generic over the model
+/// ([`HybridModel`]); the default is the vertical model, which [`Simulation::new`] builds.
 #[derive(Debug, Clone)]
-pub struct Simulation {
-    model: PlateModel,
-    solver: Dopri5<STATE_LEN>,
+pub struct Simulation<M: HybridModel<N> = PlateModel, const N: usize = STATE_LEN> {
+    model: M,
+    solver: Dopri5<N>,
     period_s: f64,
     /// Index of the period the clock is in (`t` in `[k T, (k+1) T)`).
     period_index: u64,
@@ -214,9 +224,22 @@ impl Simulation {
         phase: Phase,
     ) -> Result<Self, SimError> {
         params.validate()?;
-        let mut model = PlateModel::new(params);
+        Self::of_model(PlateModel::new(params), tol, t0_s, y0, phase)
+    }
+}
+
+impl<M: HybridModel<N>, const N: usize> Simulation<M, N> {
+    /// A run of `model` (built from validated parameters) from raw state `y0` in `phase` at
+    /// `t0_s`. The step is capped at `T/8` unless `tol.h_max_s` is smaller.
+    pub fn of_model(
+        mut model: M,
+        tol: Tolerances,
+        t0_s: f64,
+        y0: [f64; N],
+        phase: M::Phase,
+    ) -> Result<Self, SimError> {
         model.set_phase(phase);
-        let period_s = params.exciter.period_s();
+        let period_s = model.period_s();
         let tol = Tolerances {
             h_max_s: tol.h_max_s.min(period_s / 8.0),
             ..tol
@@ -235,7 +258,7 @@ impl Simulation {
     }
 
     /// The model (parameters, phase).
-    pub fn model(&self) -> &PlateModel {
+    pub fn model(&self) -> &M {
         &self.model
     }
 
@@ -250,23 +273,23 @@ impl Simulation {
     }
 
     /// Current raw state vector and phase.
-    pub fn raw_state(&self) -> (State, Phase) {
+    pub fn raw_state(&self) -> ([f64; N], M::Phase) {
         (*self.solver.y(), self.model.phase())
     }
 
     /// Current state with all derived quantities.
-    pub fn state(&self) -> PlateState {
+    pub fn state(&self) -> M::Observed {
         self.model.observe(self.solver.t(), self.solver.y())
     }
 
     /// Replaces the state (same time), e.g. for a renormalised Lyapunov partner.
-    pub fn set_state(&mut self, y: State, phase: Phase) -> Result<(), SimError> {
+    pub fn set_state(&mut self, y: [f64; N], phase: M::Phase) -> Result<(), SimError> {
         self.model.set_phase(phase);
         self.solver.set_state(&self.model, y)?;
         Ok(())
     }
 
-    /// Counts so far.
+    /// Counts so far (a model with several contact points counts each point's transitions).
     pub fn counts(&self) -> RunCounts {
         let st = self.solver.stats();
         RunCounts {
@@ -283,7 +306,11 @@ impl Simulation {
     }
 
     /// Runs `n` whole excitation periods from the current period boundary.
-    pub fn run_periods(&mut self, n: u64, observer: &mut impl Observer) -> Result<(), SimError> {
+    pub fn run_periods(
+        &mut self,
+        n: u64,
+        observer: &mut impl Observer<M, N>,
+    ) -> Result<(), SimError> {
         let end = self.period_index + n;
         self.steps_at_start = self.solver.stats().accepted_steps;
         while self.period_index < end {
@@ -301,7 +328,7 @@ impl Simulation {
     pub fn run_until(
         &mut self,
         t_end_s: f64,
-        observer: &mut impl Observer,
+        observer: &mut impl Observer<M, N>,
     ) -> Result<(), SimError> {
         self.steps_at_start = self.solver.stats().accepted_steps;
         while self.solver.t() < t_end_s {
@@ -327,7 +354,11 @@ impl Simulation {
     }
 
     /// Integrates to `t_stop`, which lies in the current period (at most its end).
-    fn advance_to(&mut self, t_stop: f64, observer: &mut impl Observer) -> Result<(), SimError> {
+    fn advance_to(
+        &mut self,
+        t_stop: f64,
+        observer: &mut impl Observer<M, N>,
+    ) -> Result<(), SimError> {
         let max_steps = self.solver.tolerances().max_steps;
         let budget = self.solver.tolerances().max_steps_per_period;
         let attempts_at_start = self.attempts();
@@ -342,7 +373,7 @@ impl Simulation {
                         t_start_s: t_old,
                         t_end_s: t,
                         phase,
-                        event: None,
+                        event_index: None,
                         model: &self.model,
                         solver: &self.solver,
                         end: Some(self.solver.y()),
@@ -352,36 +383,37 @@ impl Simulation {
                 StepResult::Event {
                     t_old, t, index, ..
                 } => {
-                    let mut y_before = [0.0; STATE_LEN];
+                    let mut y_before = [0.0; N];
                     self.solver.interpolate(t, &mut y_before);
                     let view = StepView {
                         t_start_s: t_old,
                         t_end_s: t,
                         phase,
-                        event: Some(EventKind::from_index(index)),
+                        event_index: Some(index),
                         model: &self.model,
                         solver: &self.solver,
                         end: Some(&y_before),
                     };
                     observer.on_step(&view);
-                    let kind = EventKind::from_index(index);
-                    match kind {
-                        EventKind::ForcePeak => self.counts.force_peaks += 1,
-                        EventKind::ForceValley => self.counts.force_valleys += 1,
-                        EventKind::LiftOff => self.counts.lift_offs += 1,
-                        EventKind::Touchdown => self.counts.touchdowns += 1,
-                    }
                     let before = self.model.observe_in(phase, t, &y_before);
                     let after = self.state();
-                    let record = EventRecord {
-                        t_s: t,
-                        kind,
-                        from: phase,
-                        to: self.model.phase(),
-                        force_before_n: before.soil_force_n,
-                        force_after_n: after.soil_force_n,
-                    };
-                    observer.on_event(&record, &before, &after);
+                    let counts = &mut self.counts;
+                    self.model.transitions(
+                        t,
+                        index,
+                        phase,
+                        &y_before,
+                        self.solver.y(),
+                        &mut |e: M::Event| {
+                            match e.kind() {
+                                EventKind::ForcePeak => counts.force_peaks += 1,
+                                EventKind::ForceValley => counts.force_valleys += 1,
+                                EventKind::LiftOff => counts.lift_offs += 1,
+                                EventKind::Touchdown => counts.touchdowns += 1,
+                            }
+                            observer.on_event(&e, &before, &after);
+                        },
+                    );
                 }
             }
             if self.attempts() - attempts_at_start > budget {

@@ -3,58 +3,61 @@
 //! [`ForceSampler`], [`EventLog`].
 
 use super::{EventRecord, StepView};
-use crate::model::{Phase, PlateState};
+use crate::model::{HybridModel, Observation, PlateModel, PlateState, STATE_LEN};
 use crate::series::TimeSeries;
 
-/// Receives what a run does. Every method has a no-op default; `()` observes nothing.
-pub trait Observer {
+/// Receives what a run of model `M` does. Every method has a no-op default; `()` observes
+/// nothing.
+pub trait Observer<M: HybridModel<N> = PlateModel, const N: usize = STATE_LEN> {
     /// After each accepted step (before the event that may end it).
-    fn on_step(&mut self, _step: &StepView<'_>) {}
-    /// At each event, with the states just before and just after the reset.
-    fn on_event(&mut self, _event: &EventRecord, _before: &PlateState, _after: &PlateState) {}
+    fn on_step(&mut self, _step: &StepView<'_, M, N>) {}
+    /// At each transition, with the states just before and just after the reset.
+    fn on_event(&mut self, _event: &M::Event, _before: &M::Observed, _after: &M::Observed) {}
     /// At each period boundary `t = (index + 1) T`, with the exact state there.
-    fn on_period(&mut self, _index: u64, _state: &PlateState) {}
+    fn on_period(&mut self, _index: u64, _state: &M::Observed) {}
     /// When a `run_*` call ends.
-    fn on_finish(&mut self, _state: &PlateState) {}
+    fn on_finish(&mut self, _state: &M::Observed) {}
 }
 
-impl Observer for () {}
+impl<M: HybridModel<N>, const N: usize> Observer<M, N> for () {}
 
-impl<O: Observer + ?Sized> Observer for &mut O {
-    fn on_step(&mut self, s: &StepView<'_>) {
+impl<M: HybridModel<N>, const N: usize, O: Observer<M, N> + ?Sized> Observer<M, N> for &mut O {
+    fn on_step(&mut self, s: &StepView<'_, M, N>) {
         (**self).on_step(s)
     }
-    fn on_event(&mut self, e: &EventRecord, b: &PlateState, a: &PlateState) {
+    fn on_event(&mut self, e: &M::Event, b: &M::Observed, a: &M::Observed) {
         (**self).on_event(e, b, a)
     }
-    fn on_period(&mut self, i: u64, s: &PlateState) {
+    fn on_period(&mut self, i: u64, s: &M::Observed) {
         (**self).on_period(i, s)
     }
-    fn on_finish(&mut self, s: &PlateState) {
+    fn on_finish(&mut self, s: &M::Observed) {
         (**self).on_finish(s)
     }
 }
 
 macro_rules! tuple_observer {
     ($($name:ident),+) => {
-        impl<$($name: Observer),+> Observer for ($($name,)+) {
+        impl<M: HybridModel<N>, const N: usize, $($name: Observer<M, N>),+> Observer<M, N>
+            for ($($name,)+)
+        {
             #[allow(non_snake_case)]
-            fn on_step(&mut self, s: &StepView<'_>) {
+            fn on_step(&mut self, s: &StepView<'_, M, N>) {
                 let ($($name,)+) = self;
                 $($name.on_step(s);)+
             }
             #[allow(non_snake_case)]
-            fn on_event(&mut self, e: &EventRecord, b: &PlateState, a: &PlateState) {
+            fn on_event(&mut self, e: &M::Event, b: &M::Observed, a: &M::Observed) {
                 let ($($name,)+) = self;
                 $($name.on_event(e, b, a);)+
             }
             #[allow(non_snake_case)]
-            fn on_period(&mut self, i: u64, st: &PlateState) {
+            fn on_period(&mut self, i: u64, st: &M::Observed) {
                 let ($($name,)+) = self;
                 $($name.on_period(i, st);)+
             }
             #[allow(non_snake_case)]
-            fn on_finish(&mut self, st: &PlateState) {
+            fn on_finish(&mut self, st: &M::Observed) {
                 let ($($name,)+) = self;
                 $($name.on_finish(st);)+
             }
@@ -66,16 +69,18 @@ tuple_observer!(A, B, C);
 tuple_observer!(A, B, C, D);
 tuple_observer!(A, B, C, D, E);
 
-/// Samples the run at a uniform interval from the dense output, plus every event instant.
+/// Samples the run at a uniform interval from the dense output, plus every event instant
+/// (the state after the reset). `O` is the model's observation ([`PlateState`] for the
+/// vertical model).
 #[derive(Debug, Clone)]
-pub struct Recorder {
+pub struct Recorder<O: Observation = PlateState> {
     dt_s: f64,
     from_s: f64,
     next_k: u64,
-    rows: Vec<PlateState>,
+    rows: Vec<O>,
 }
 
-impl Recorder {
+impl<O: Observation> Recorder<O> {
     /// Samples every `dt_s` seconds from t = 0.
     pub fn new(dt_s: f64) -> Self {
         Self::from_time(dt_s, 0.0)
@@ -92,15 +97,15 @@ impl Recorder {
     }
 
     /// The samples, in time order.
-    pub fn rows(&self) -> &[PlateState] {
+    pub fn rows(&self) -> &[O] {
         &self.rows
     }
 
-    fn push(&mut self, s: PlateState) {
+    fn push(&mut self, s: O) {
         match self.rows.last() {
-            Some(last) if s.t_s <= last.t_s => {
+            Some(last) if s.t_s() <= last.t_s() => {
                 // An event on a grid point: keep the later (post-event) state.
-                if s.t_s == last.t_s {
+                if s.t_s() == last.t_s() {
                     *self.rows.last_mut().expect("non-empty") = s;
                 }
             }
@@ -108,33 +113,13 @@ impl Recorder {
         }
     }
 
-    /// The samples as a [`TimeSeries`] with channels `z1, z2, v1, v2, a1, a2, gap, z_e, z_p,
-    /// F_b, F_ex, F_r, angle, phase` (phase: 0 = L, 1 = U, 2 = F).
+    /// The samples as a [`TimeSeries`] with the observation's channels
+    /// ([`Observation::columns`]; for the vertical model `z1, z2, v1, v2, a1, a2, gap, z_e,
+    /// z_p, F_b, F_ex, F_r, angle, phase`, phase: 0 = L, 1 = U, 2 = F).
     pub fn to_series(&self) -> TimeSeries {
-        let t: Vec<f64> = self.rows.iter().map(|r| r.t_s).collect();
+        let t: Vec<f64> = self.rows.iter().map(|r| r.t_s()).collect();
         let mut s = TimeSeries::new(t).expect("recorder times increase strictly");
-        type Column = (&'static str, &'static str, fn(&PlateState) -> f64);
-        let cols: [Column; 14] = [
-            ("z1", "m", |r| r.z1_m),
-            ("z2", "m", |r| r.z2_m),
-            ("v1", "m/s", |r| r.v1_m_s),
-            ("v2", "m/s", |r| r.v2_m_s),
-            ("a1", "m/s^2", |r| r.a1_m_s2),
-            ("a2", "m/s^2", |r| r.a2_m_s2),
-            ("gap", "m", |r| r.gap_m),
-            ("z_e", "m", |r| r.z_e_m),
-            ("z_p", "m", |r| r.z_p_m),
-            ("F_b", "N", |r| r.soil_force_n),
-            ("F_ex", "N", |r| r.exciter_force_n),
-            ("F_r", "N", |r| r.buffer_force_n),
-            ("angle", "rad", |r| r.exciter_angle_rad),
-            ("phase", "-", |r| match r.phase {
-                Phase::Loading => 0.0,
-                Phase::Unloading => 1.0,
-                Phase::Flight => 2.0,
-            }),
-        ];
-        for (name, unit, f) in cols {
+        for (name, unit, f) in O::columns() {
             s.add_channel(name, unit, self.rows.iter().map(f).collect())
                 .expect("lengths match");
         }
@@ -142,8 +127,8 @@ impl Recorder {
     }
 }
 
-impl Observer for Recorder {
-    fn on_step(&mut self, step: &StepView<'_>) {
+impl<M: HybridModel<N>, const N: usize> Observer<M, N> for Recorder<M::Observed> {
+    fn on_step(&mut self, step: &StepView<'_, M, N>) {
         loop {
             let t = self.next_k as f64 * self.dt_s;
             if t > step.t_end_s {
@@ -156,8 +141,9 @@ impl Observer for Recorder {
         }
     }
 
-    fn on_event(&mut self, e: &EventRecord, _before: &PlateState, after: &PlateState) {
-        if e.t_s >= self.from_s {
+    fn on_event(&mut self, e: &M::Event, _before: &M::Observed, after: &M::Observed) {
+        use crate::model::Transition;
+        if e.t_s() >= self.from_s {
             self.push(*after);
         }
     }
@@ -275,15 +261,22 @@ impl Observer for ForceSampler {
     }
 }
 
-/// Every event of the run, in order.
-#[derive(Debug, Clone, Default)]
-pub struct EventLog {
+/// Every event of the run, in order. `E` is the model's transition ([`EventRecord`] for the
+/// vertical model).
+#[derive(Debug, Clone)]
+pub struct EventLog<E = EventRecord> {
     /// The events.
-    pub events: Vec<EventRecord>,
+    pub events: Vec<E>,
 }
 
-impl Observer for EventLog {
-    fn on_event(&mut self, e: &EventRecord, _b: &PlateState, _a: &PlateState) {
+impl<E> Default for EventLog<E> {
+    fn default() -> Self {
+        Self { events: Vec::new() }
+    }
+}
+
+impl<M: HybridModel<N>, const N: usize> Observer<M, N> for EventLog<M::Event> {
+    fn on_event(&mut self, e: &M::Event, _b: &M::Observed, _a: &M::Observed) {
         self.events.push(*e);
     }
 }

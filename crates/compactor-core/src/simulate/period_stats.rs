@@ -193,7 +193,7 @@ impl Observer for PeriodStats {
         }
         // A step that ends in an event is sampled there by `on_event` (a lift-off's located
         // instant has F_b a sliver below zero, which is the root, not tension).
-        if step.event.is_none() {
+        if step.event_index.is_none() {
             acc.sample_section(step.section_at(step.t_end_s));
         }
     }

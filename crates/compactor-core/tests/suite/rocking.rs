@@ -6,7 +6,7 @@
 //! whatever the lever arms; and the energy balances period by period.
 
 use compactor_core::model::rocking::{
-    idx, Edge, RockingGeometry, RockingObserver, RockingRecorder, RockingRun, RockingState,
+    idx, Edge, EdgeEvent, RockingGeometry, RockingModel, RockingRun, RockingState, STATE_LEN,
 };
 use compactor_core::model::{EventKind, Phase, PlateState};
 use compactor_core::ode::{System, Tolerances};
@@ -47,6 +47,43 @@ impl Observer for VerticalRecorder {
     }
 }
 
+/// The rocking run sampled on the grid `k dt` from `from_s` on, and its edge events.
+#[derive(Default)]
+struct RockingRecorder {
+    dt_s: f64,
+    next_k: u64,
+    rows: Vec<RockingState>,
+    events: Vec<EdgeEvent>,
+}
+
+impl RockingRecorder {
+    fn new(dt_s: f64, from_s: f64) -> Self {
+        Self {
+            dt_s,
+            next_k: (from_s / dt_s).ceil().max(0.0) as u64,
+            ..Self::default()
+        }
+    }
+}
+
+impl Observer<RockingModel, STATE_LEN> for RockingRecorder {
+    fn on_step(&mut self, step: &StepView<'_, RockingModel, STATE_LEN>) {
+        loop {
+            let t = self.next_k as f64 * self.dt_s;
+            if t > step.t_end_s {
+                return;
+            }
+            if t >= step.t_start_s {
+                self.rows.push(step.state_at(t));
+            }
+            self.next_k += 1;
+        }
+    }
+    fn on_event(&mut self, e: &EdgeEvent, _: &RockingState, _: &RockingState) {
+        self.events.push(*e);
+    }
+}
+
 /// Peak-to-peak of a signal, its amplitude for the comparisons.
 fn span(v: impl Iterator<Item = f64>) -> f64 {
     let (lo, hi) = v.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
@@ -82,7 +119,7 @@ fn both(p: &ModelParams, tol: Tolerances, n: u64) -> (VerticalRecorder, RockingR
         .run_periods(n, &mut vert)
         .unwrap();
     let mut rock = RockingRecorder::new(dt, 0.0);
-    RockingRun::new(p, &RockingGeometry::default().centred(), tol)
+    RockingRun::rocking(p, &RockingGeometry::default().centred(), tol)
         .unwrap()
         .run_periods(n, &mut rock)
         .unwrap();
@@ -329,7 +366,7 @@ fn linear_continuous_contact_has_the_closed_form_steady_state() {
         .fold(f64::NEG_INFINITY, f64::max);
     assert!(slowest < 0.0, "{slowest}");
     let transient = ((1e-10f64).ln() / (slowest * period)).ceil() as u64;
-    let mut run = RockingRun::new(&lin.p, &lin.g, tol).unwrap();
+    let mut run = RockingRun::rocking(&lin.p, &lin.g, tol).unwrap();
     let mut rec = RockingRecorder::new(period / 64.0, transient as f64 * period);
     run.run_periods(transient + 4, &mut rec).unwrap();
     assert!(rec.events.is_empty(), "{:?}", rec.events.first());
@@ -373,13 +410,14 @@ fn linear_continuous_contact_multipliers_are_the_exponentials_of_the_eigenvalues
         ..Tolerances::default()
     };
     let period = lin.p.exciter.period_s();
-    let mut run = RockingRun::new(&lin.p, &lin.g, tol).unwrap();
+    let mut run = RockingRun::rocking(&lin.p, &lin.g, tol).unwrap();
     run.run_periods(100, &mut ()).unwrap();
     let (t0, base) = (run.t_s(), coords(&run.state()));
     let after = |q: &[f64; 8]| {
         let y = raw_of(&lin.g, q);
         let mut r =
-            RockingRun::with_state(&lin.p, &lin.g, tol, t0, y, [Phase::Unloading; 2]).unwrap();
+            RockingRun::rocking_with_state(&lin.p, &lin.g, tol, t0, y, [Phase::Unloading; 2])
+                .unwrap();
         let mut rec = RockingRecorder::new(period, f64::INFINITY);
         r.run_periods(1, &mut rec).unwrap();
         assert!(rec.events.is_empty(), "{:?}", rec.events.first());
@@ -423,7 +461,6 @@ fn linear_continuous_contact_multipliers_are_the_exponentials_of_the_eigenvalues
 /// unbalance nothing moves over 20 periods.
 #[test]
 fn static_equilibrium_is_level_and_at_rest_whatever_the_lever_arms() {
-    use compactor_core::model::rocking::RockingModel;
     for name in ["frame1", "frame3"] {
         for g in [
             RockingGeometry::default(),
@@ -463,7 +500,7 @@ fn static_equilibrium_is_level_and_at_rest_whatever_the_lever_arms() {
                 }
             }
             let still = scenario(name, &["m_e=0"]);
-            let mut run = RockingRun::new(&still, &g, Tolerances::default()).unwrap();
+            let mut run = RockingRun::rocking(&still, &g, Tolerances::default()).unwrap();
             let mut rec = RockingRecorder::new(still.exciter.period_s() / 8.0, 0.0);
             run.run_periods(20, &mut rec).unwrap();
             assert!(rec.events.is_empty(), "{name}: {:?}", rec.events.first());
@@ -486,7 +523,6 @@ fn static_equilibrium_is_level_and_at_rest_whatever_the_lever_arms() {
 /// same impulse on the front edge alone pitches the plate.
 #[test]
 fn a_symmetric_impulse_gives_no_pitch() {
-    use compactor_core::model::rocking::RockingModel;
     let p = scenario("frame1", &["m_e=0"]);
     let g = RockingGeometry::default();
     let (y0, phases) = RockingModel::new(&p, &g).equilibrium();
@@ -497,7 +533,8 @@ fn a_symmetric_impulse_gives_no_pitch() {
             y[e.base() + idx::V1] = -1.5;
             ph[e.index()] = Phase::Flight;
         }
-        let mut run = RockingRun::with_state(&p, &g, Tolerances::default(), 0.0, y, ph).unwrap();
+        let mut run =
+            RockingRun::rocking_with_state(&p, &g, Tolerances::default(), 0.0, y, ph).unwrap();
         let mut rec = RockingRecorder::new(period / 64.0, 0.0);
         run.run_periods(30, &mut rec).unwrap();
         rec
@@ -634,7 +671,6 @@ impl System<20> for EnergyRocking {
 /// `W_ex - (ΔE + D_r + D_e + W_p)`, the same without the plate's pitch kinetic energy, and the
 /// soil work's `ΔW_soil - (ΔV_e + D_e + W_p)`; and the events located.
 fn energy_residuals(p: &ModelParams, g: &RockingGeometry, rtol: f64, n: u64) -> ([f64; 3], u64) {
-    use compactor_core::model::rocking::RockingModel;
     use compactor_core::ode::{Dopri5, StepResult};
     let mut model = RockingModel::new(p, g);
     let (y0, phases) = model.equilibrium();
@@ -733,9 +769,9 @@ fn energy_balances_per_period() {
 #[derive(Default)]
 struct Ends(Vec<(f64, compactor_core::model::rocking::State, [Phase; 2])>);
 
-impl RockingObserver for Ends {
-    fn on_step(&mut self, s: &compactor_core::model::rocking::RockingStepView<'_>) {
-        self.0.push((s.t_end_s, s.raw_at(s.t_end_s), s.phases));
+impl Observer<RockingModel, STATE_LEN> for Ends {
+    fn on_step(&mut self, s: &StepView<'_, RockingModel, STATE_LEN>) {
+        self.0.push((s.t_end_s, s.raw_at(s.t_end_s), s.phase));
     }
 }
 
@@ -747,7 +783,7 @@ impl RockingObserver for Ends {
 /// state by no more than its slack for a zero deviation.
 #[test]
 fn the_chord_slack_bounds_each_event_function() {
-    use compactor_core::model::rocking::{RockingModel, RotationSense};
+    use compactor_core::model::rocking::RotationSense;
     use compactor_core::ode::MAX_EVENTS;
     let reversed = RockingGeometry {
         sense: RotationSense::Reversed,
@@ -757,7 +793,7 @@ fn the_chord_slack_bounds_each_event_function() {
         let p = scenario(name, &[]);
         let period = p.exciter.period_s();
         let mut ends = Ends::default();
-        let mut run = RockingRun::new(&p, &g, Tolerances::default()).unwrap();
+        let mut run = RockingRun::rocking(&p, &g, Tolerances::default()).unwrap();
         run.run_periods(30, &mut ends).unwrap();
         let mut model = RockingModel::new(&p, &g);
         let dev = model.scale().map(|s| 1e-3 * s);

@@ -174,7 +174,7 @@ mod tests {
             let e = g.validate().unwrap_err();
             assert_eq!(e.field, field);
             assert!(e.expected.contains(expected), "{e}");
-            let e = RockingRun::new(&p, &g, Tolerances::default()).unwrap_err();
+            let e = RockingRun::rocking(&p, &g, Tolerances::default()).unwrap_err();
             assert!(e.to_string().contains(field), "{e}");
         }
         // A lever arm behind or below the mass centre is a geometry, not an error.

@@ -34,7 +34,7 @@ mod state;
 mod system;
 
 pub use geometry::{RockingGeometry, RotationSense};
-pub use run::{EdgeEvent, RockingObserver, RockingRecorder, RockingRun, RockingStepView};
+pub use run::{EdgeEvent, Reduced, RockingRun, ROCKING_REDUCED_LEN};
 pub use state::{EdgeState, RockingState};
 
 use serde::Serialize;

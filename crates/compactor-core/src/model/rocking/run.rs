@@ -1,14 +1,18 @@
-//! [`RockingRun`]: a small runner for the rocking model with the vertical
-//! [`Simulation`](crate::simulate::Simulation)'s clock (a stop on every period boundary, steps
-//! capped at `T/8`, the per-period step budget), until the runs are generic over the model.
+//! The rocking model as a [`HybridModel`]: the generic [`Simulation`] runs it
+//! ([`RockingRun`]), observers see a [`RockingState`] per instant and an [`EdgeEvent`] per edge
+//! that switched, and the shooting closes its orbits in [`Reduced`] coordinates (the vertical
+//! model's per edge, relative to each edge's plastic surface).
 
 use serde::Serialize;
 
+use super::idx::{self, FRONT, REAR, SIDE_LEN};
 use super::{Edge, RockingGeometry, RockingModel, RockingState, State, STATE_LEN};
-use crate::model::{EventKind, Phase};
-use crate::ode::{Dopri5, SolverError, Stats, StepResult, Tolerances};
+use crate::model::{
+    vertical, Column, EventKind, HybridModel, Observation, Phase, Transition, REDUCED_LEN,
+};
+use crate::ode::Tolerances;
 use crate::params::ModelParams;
-use crate::simulate::SimError;
+use crate::simulate::{SimError, Simulation};
 
 /// One edge's transition, as observers see it. When both edges switch at one instant, each has
 /// its record, in edge order.
@@ -33,116 +37,48 @@ pub struct EdgeEvent {
     pub located: bool,
 }
 
-/// One accepted step of a [`RockingRun`]: evaluate any instant inside it.
-pub struct RockingStepView<'a> {
-    /// Start of the step, s.
-    pub t_start_s: f64,
-    /// End of the step (an event time if the step ended in one), s.
-    pub t_end_s: f64,
-    /// The phases throughout the step.
-    pub phases: [Phase; 2],
-    model: &'a RockingModel,
-    solver: &'a Dopri5<STATE_LEN>,
-    end: &'a State,
-}
-
-impl RockingStepView<'_> {
-    /// The raw state at `t` in `[t_start_s, t_end_s]`, from the dense output.
-    pub fn raw_at(&self, t: f64) -> State {
-        if t == self.t_end_s {
-            return *self.end;
-        }
-        let mut y = [0.0; STATE_LEN];
-        self.solver.interpolate(t, &mut y);
-        y
+impl Transition for EdgeEvent {
+    fn t_s(&self) -> f64 {
+        self.t_s
     }
 
-    /// The state at `t` in the step with all derived quantities.
-    pub fn state_at(&self, t: f64) -> RockingState {
-        self.model.observe_in(self.phases, t, &self.raw_at(t))
+    fn kind(&self) -> EventKind {
+        self.kind
     }
 }
 
-/// Receives what a [`RockingRun`] does; every method has a no-op default.
-pub trait RockingObserver {
-    /// After each accepted step (before the event that may end it).
-    fn on_step(&mut self, _step: &RockingStepView<'_>) {}
-    /// At each edge's transition.
-    fn on_event(&mut self, _event: &EdgeEvent) {}
-    /// At each period boundary `t = (index + 1) T`, with the exact state there.
-    fn on_period(&mut self, _index: u64, _state: &RockingState) {}
-}
+/// Length of the rocking model's section coordinates: the vertical model's per edge.
+pub const ROCKING_REDUCED_LEN: usize = 2 * REDUCED_LEN;
 
-impl RockingObserver for () {}
+/// Section coordinates of the rocking model: per edge (front, then rear) `[z1± - z_p±, z1±',
+/// z2± - z_p(±a_r), z2±', z_e±, F_L±]`, the frame's buffer point taken relative to the plastic
+/// surface's line through both edges at that point. The model is invariant under a common
+/// heave and a common (small) tilt of plate, frame and surface, and these coordinates are
+/// invariant under both; with equal edges they are the vertical model's, twice.
+pub type Reduced = [f64; ROCKING_REDUCED_LEN];
 
-/// Samples a run on the grid `k dt` from the dense output, and keeps every edge event.
-#[derive(Debug, Clone, Default)]
-pub struct RockingRecorder {
-    dt_s: f64,
-    next_k: u64,
-    /// The samples, in time order.
-    pub rows: Vec<RockingState>,
-    /// The edge events, in order.
-    pub events: Vec<EdgeEvent>,
-}
+/// A run of the rocking plate.
+pub type RockingRun = Simulation<RockingModel, STATE_LEN>;
 
-impl RockingRecorder {
-    /// Samples every `dt_s` seconds from `from_s` on.
-    pub fn new(dt_s: f64, from_s: f64) -> Self {
-        Self {
-            dt_s,
-            next_k: (from_s / dt_s).ceil().max(0.0) as u64,
-            rows: Vec::new(),
-            events: Vec::new(),
-        }
-    }
-}
-
-impl RockingObserver for RockingRecorder {
-    fn on_step(&mut self, step: &RockingStepView<'_>) {
-        loop {
-            let t = self.next_k as f64 * self.dt_s;
-            if t > step.t_end_s {
-                return;
-            }
-            if t >= step.t_start_s {
-                self.rows.push(step.state_at(t));
-            }
-            self.next_k += 1;
-        }
-    }
-
-    fn on_event(&mut self, event: &EdgeEvent) {
-        self.events.push(*event);
-    }
-}
-
-/// One rocking-plate run: the model, its integrator and its clock.
-#[derive(Debug, Clone)]
-pub struct RockingRun {
-    model: RockingModel,
-    solver: Dopri5<STATE_LEN>,
-    period_s: f64,
-    period_index: u64,
-}
-
-impl RockingRun {
+impl Simulation<RockingModel, STATE_LEN> {
     /// A run from the static equilibrium (both edges in contact, at rest), the exciter switched
-    /// on at t = 0 at full frequency.
-    pub fn new(
+    /// on at t = 0 at full frequency; steps capped at `T/8` as the vertical run's, so that both
+    /// take the same steps.
+    pub fn rocking(
         params: &ModelParams,
         geometry: &RockingGeometry,
         tol: Tolerances,
     ) -> Result<Self, SimError> {
         params.validate()?;
         geometry.validate()?;
-        let (y0, phases) = RockingModel::new(params, geometry).equilibrium();
-        Self::with_state(params, geometry, tol, 0.0, y0, phases)
+        let model = RockingModel::new(params, geometry);
+        let (y0, phases) = model.equilibrium();
+        Self::of_model(model, tol, 0.0, y0, phases)
     }
 
     /// A run from a raw state and the edges' phases at `t0_s` (a period boundary, for the
     /// periods to line up).
-    pub fn with_state(
+    pub fn rocking_with_state(
         params: &ModelParams,
         geometry: &RockingGeometry,
         tol: Tolerances,
@@ -152,144 +88,149 @@ impl RockingRun {
     ) -> Result<Self, SimError> {
         params.validate()?;
         geometry.validate()?;
-        let mut model = RockingModel::new(params, geometry);
-        model.set_phases(phases);
-        let period_s = params.exciter.period_s();
-        // As the vertical Simulation: the same cap, so both take the same steps.
-        let tol = Tolerances {
-            h_max_s: tol.h_max_s.min(period_s / 8.0),
-            ..tol
-        };
-        let mut solver = Dopri5::new(tol)?;
-        solver.reset(&model, t0_s, y0, false)?;
-        Ok(Self {
-            model,
-            solver,
-            period_s,
-            period_index: (t0_s / period_s + 1e-9).floor().max(0.0) as u64,
-        })
+        Self::of_model(RockingModel::new(params, geometry), tol, t0_s, y0, phases)
+    }
+}
+
+impl Observation for RockingState {
+    fn t_s(&self) -> f64 {
+        self.t_s
     }
 
-    /// The model (parameters, geometry, phases).
-    pub fn model(&self) -> &RockingModel {
-        &self.model
+    fn columns() -> Vec<Column<Self>> {
+        vec![
+            ("z1", "m", |r| r.z1_m),
+            ("pitch1", "rad", |r| r.pitch1_rad),
+            ("z2", "m", |r| r.z2_m),
+            ("pitch2", "rad", |r| r.pitch2_rad),
+            ("v1", "m/s", |r| r.v1_m_s),
+            ("v2", "m/s", |r| r.v2_m_s),
+            ("a1", "m/s^2", |r| r.a1_m_s2),
+            ("a2", "m/s^2", |r| r.a2_m_s2),
+            ("F_b", "N", |r| r.soil_force_n),
+            ("F_ex", "N", |r| r.exciter_force_n),
+            ("F_h", "N", |r| r.exciter_horizontal_n),
+            ("angle", "rad", |r| r.exciter_angle_rad),
+            ("z_front", "m", |r| r.front.z_m),
+            ("v_front", "m/s", |r| r.front.v_m_s),
+            ("gap_front", "m", |r| r.front.gap_m),
+            ("z_p_front", "m", |r| r.front.z_p_m),
+            ("F_b_front", "N", |r| r.front.force_n),
+            ("phase_front", "-", |r| r.front.phase.number()),
+            ("z_rear", "m", |r| r.rear.z_m),
+            ("v_rear", "m/s", |r| r.rear.v_m_s),
+            ("gap_rear", "m", |r| r.rear.gap_m),
+            ("z_p_rear", "m", |r| r.rear.z_p_m),
+            ("F_b_rear", "N", |r| r.rear.force_n),
+            ("phase_rear", "-", |r| r.rear.phase.number()),
+        ]
+    }
+}
+
+impl HybridModel<STATE_LEN> for RockingModel {
+    type Phase = [Phase; 2];
+    type Observed = RockingState;
+    type Event = EdgeEvent;
+    type Reduced = Reduced;
+    type Jacobian = [Reduced; ROCKING_REDUCED_LEN];
+
+    fn period_s(&self) -> f64 {
+        self.params().exciter.period_s()
     }
 
-    /// Excitation period `T`, s.
-    pub fn period_s(&self) -> f64 {
-        self.period_s
+    fn phase(&self) -> [Phase; 2] {
+        self.phases()
     }
 
-    /// Current time, s.
-    pub fn t_s(&self) -> f64 {
-        self.solver.t()
+    fn set_phase(&mut self, phases: [Phase; 2]) {
+        self.set_phases(phases)
     }
 
-    /// Current raw state and the edges' phases.
-    pub fn raw_state(&self) -> (State, [Phase; 2]) {
-        (*self.solver.y(), self.model.phases())
+    fn observe_in(&self, phases: [Phase; 2], t: f64, y: &State) -> RockingState {
+        RockingModel::observe_in(self, phases, t, y)
     }
 
-    /// Current state with all derived quantities.
-    pub fn state(&self) -> RockingState {
-        self.model.observe(self.solver.t(), self.solver.y())
-    }
-
-    /// The integrator's work counters.
-    pub fn stats(&self) -> Stats {
-        self.solver.stats()
-    }
-
-    /// Runs `n` whole excitation periods from the current period boundary.
-    pub fn run_periods(
-        &mut self,
-        n: u64,
-        observer: &mut impl RockingObserver,
-    ) -> Result<(), SimError> {
-        let end = self.period_index + n;
-        let steps_at_start = self.solver.stats().accepted_steps;
-        while self.period_index < end {
-            let boundary = (self.period_index + 1) as f64 * self.period_s;
-            self.advance_to(boundary, steps_at_start, observer)?;
-            self.period_index += 1;
-            observer.on_period(self.period_index - 1, &self.state());
-        }
-        Ok(())
-    }
-
-    fn attempts(&self) -> u64 {
-        let st = self.solver.stats();
-        st.accepted_steps + st.rejected_steps
-    }
-
-    /// Integrates to `t_stop` (at most the current period's end).
-    fn advance_to(
-        &mut self,
-        t_stop: f64,
-        steps_at_start: u64,
-        observer: &mut impl RockingObserver,
-    ) -> Result<(), SimError> {
-        let tol = *self.solver.tolerances();
-        let attempts_at_start = self.attempts();
-        loop {
-            let phases = self.model.phases();
-            let result = self.solver.step(&mut self.model, t_stop)?;
-            let (t_old, t, index) = match result {
-                StepResult::Done => return Ok(()),
-                StepResult::Step { t_old, t } => (t_old, t, None),
-                StepResult::Event {
-                    t_old, t, index, ..
-                } => (t_old, t, Some(index)),
-            };
-            let mut y_end = *self.solver.y();
-            if index.is_some() {
-                self.solver.interpolate(t, &mut y_end);
-            }
-            observer.on_step(&RockingStepView {
-                t_start_s: t_old,
-                t_end_s: t,
-                phases,
-                model: &self.model,
-                solver: &self.solver,
-                end: &y_end,
+    fn transitions(
+        &self,
+        t: f64,
+        index: usize,
+        before: [Phase; 2],
+        y_before: &State,
+        y_after: &State,
+        out: &mut dyn FnMut(EdgeEvent),
+    ) {
+        let (located, _) = Edge::of_slot(index);
+        let after = self.phases();
+        for (e, kind) in Edge::BOTH.into_iter().zip(self.switched()) {
+            let Some(kind) = kind else { continue };
+            let i = e.index();
+            out(EdgeEvent {
+                t_s: t,
+                edge: e,
+                kind,
+                from: before[i],
+                to: after[i],
+                force_before_n: self.soil_force_in_phase(e, before[i], y_before),
+                force_after_n: self.soil_force_in_phase(e, after[i], y_after),
+                located: e == located,
             });
-            if let Some(index) = index {
-                let (located, _) = Edge::of_slot(index);
-                let after = self.solver.y();
-                for (e, kind) in Edge::BOTH.into_iter().zip(self.model.switched()) {
-                    let Some(kind) = kind else { continue };
-                    let i = e.index();
-                    observer.on_event(&EdgeEvent {
-                        t_s: t,
-                        edge: e,
-                        kind,
-                        from: phases[i],
-                        to: self.model.phases()[i],
-                        force_before_n: self.model.soil_force_in_phase(e, phases[i], &y_end),
-                        force_after_n: self.model.soil_force_in_phase(
-                            e,
-                            self.model.phases()[i],
-                            after,
-                        ),
-                        located: e == located,
-                    });
-                }
-            }
-            if self.attempts() - attempts_at_start > tol.max_steps_per_period {
-                return Err(SolverError::TooManyStepsPerPeriod {
-                    time_s: self.solver.t(),
-                    period_index: self.period_index,
-                    max_steps_per_period: tol.max_steps_per_period,
-                }
-                .into());
-            }
-            if self.solver.stats().accepted_steps - steps_at_start > tol.max_steps {
-                return Err(SolverError::TooManySteps {
-                    time_s: self.solver.t(),
-                    max_steps: tol.max_steps,
-                }
-                .into());
+        }
+    }
+
+    fn exciter_power_w(&self, t: f64, y: &State) -> f64 {
+        let g = self.geometry();
+        let (vf, vr) = (y[FRONT + idx::V1], y[REAR + idx::V1]);
+        let heave_rate = 0.5 * (vf + vr);
+        let pitch_rate = (vf - vr) / g.contact_length_m;
+        -self.exciter_force_n(t) * (heave_rate + g.exciter_ahead_m * pitch_rate)
+            + g.exciter_above_m * self.horizontal_force_n(t) * pitch_rate
+    }
+
+    fn reduce(&self, y: &State) -> Reduced {
+        let g = self.geometry();
+        let (zpf, zpr) = (y[FRONT + idx::ZP], y[REAR + idx::ZP]);
+        let (mean, slope) = (0.5 * (zpf + zpr), g.buffer_arm_m / g.contact_length_m);
+        let surface_at_buffer = [mean + slope * (zpf - zpr), mean - slope * (zpf - zpr)];
+        let mut u = [0.0; ROCKING_REDUCED_LEN];
+        for e in Edge::BOTH {
+            let side: [f64; 8] = y[e.base()..e.base() + SIDE_LEN]
+                .try_into()
+                .expect("one side");
+            let mut r = vertical::reduce(&side);
+            r[2] = side[idx::Z2] - surface_at_buffer[e.index()];
+            u[REDUCED_LEN * e.index()..REDUCED_LEN * (e.index() + 1)].copy_from_slice(&r);
+        }
+        u
+    }
+
+    fn expand(&self, u: &Reduced, phases: [Phase; 2]) -> State {
+        let mut y = [0.0; STATE_LEN];
+        for e in Edge::BOTH {
+            let i = e.index();
+            let r: [f64; REDUCED_LEN] = u[REDUCED_LEN * i..REDUCED_LEN * (i + 1)]
+                .try_into()
+                .expect("one edge");
+            y[e.base()..e.base() + SIDE_LEN]
+                .copy_from_slice(&vertical::expand(&r, phases[i], 0.0, 0.0));
+        }
+        y
+    }
+
+    fn constrain(u: &mut Reduced, phases: [Phase; 2]) {
+        for (i, p) in phases.into_iter().enumerate() {
+            if p.in_contact() {
+                u[REDUCED_LEN * i + 4] = u[REDUCED_LEN * i];
             }
         }
+    }
+
+    fn free_coords(phases: [Phase; 2]) -> Vec<usize> {
+        let mut free = vertical::free_coords(phases[0]).to_vec();
+        free.extend(
+            vertical::free_coords(phases[1])
+                .iter()
+                .map(|j| j + REDUCED_LEN),
+        );
+        free
     }
 }
