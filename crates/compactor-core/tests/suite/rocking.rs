@@ -839,3 +839,79 @@ fn the_chord_slack_bounds_each_event_function() {
         assert!(checked.iter().all(|&n| n > 10), "{name}: {checked:?}");
     }
 }
+
+/// The generic shooting on the rocking model: with the exciter on the mass centre, frame 3's
+/// period-1 orbit (periodic loss of contact) is the vertical model's on each edge, and every
+/// vertical Floquet multiplier is one of the rocking orbit's (the others are the pitch's); with
+/// the default geometry the orbit closes in the section's coordinates (relative to each edge's
+/// surface: the plate settles and tilts) and running it one period returns to it.
+#[test]
+fn the_generic_shooting_closes_rocking_orbits_and_reduces_to_the_vertical_one() {
+    use compactor_core::model::HybridModel;
+    use compactor_core::shooting::{shoot, shoot_model, Section, ShootingOptions};
+    let p = scenario("frame3", &[]);
+    let tol = Tolerances::default();
+    let opts = ShootingOptions::default();
+    let scale = [1e-3, 0.1, 1e-3, 0.1, 1e-3, 1e5];
+    let mut both_scale = [0.0; 12];
+    both_scale[..6].copy_from_slice(&scale);
+    both_scale[6..].copy_from_slice(&scale);
+
+    let mut sim = Simulation::new(&p, tol).unwrap();
+    sim.run_periods(30, &mut ()).unwrap();
+    let t0 = sim.t_s() + 0.25 * sim.period_s();
+    sim.run_until(t0, &mut ()).unwrap();
+    let vertical = shoot(&p, tol, &Section::of(&sim), 1, &scale, &opts).unwrap();
+
+    let mut centred = RockingRun::rocking(&p, &RockingGeometry::default().centred(), tol).unwrap();
+    centred.run_periods(30, &mut ()).unwrap();
+    centred.run_until(t0, &mut ()).unwrap();
+    let model = centred.model().clone();
+    let start = Section::of(&centred);
+    let orbit = shoot_model(&model, tol, &start, 1, &both_scale, &opts, &mut 0).unwrap();
+    assert_eq!(orbit.phase, [vertical.phase; 2]);
+    for i in RockingModel::free_coords(orbit.phase) {
+        let d = (orbit.state[i] - vertical.state[i % 6]) / both_scale[i];
+        assert!(d.abs() < 1e-6, "coordinate {i}: {d:e} of its scale");
+    }
+    for v in &vertical.multipliers {
+        let nearest = orbit
+            .multipliers
+            .iter()
+            .map(|m| (m.re - v.re).hypot(m.im - v.im))
+            .fold(f64::INFINITY, f64::min);
+        assert!(nearest < 1e-4, "{v:?} not among {:?}", orbit.multipliers);
+    }
+    assert_eq!(orbit.multipliers.len(), 2 * vertical.multipliers.len());
+
+    let g = RockingGeometry::default();
+    let mut run = RockingRun::rocking(&p, &g, tol).unwrap();
+    run.run_periods(60, &mut ()).unwrap();
+    run.run_until(t0 + 30.0 * run.period_s(), &mut ()).unwrap();
+    let model = run.model().clone();
+    let start = Section::of(&run);
+    let orbit = shoot_model(&model, tol, &start, 1, &both_scale, &opts, &mut 0).unwrap();
+    assert!(orbit.residual <= opts.accept_tol, "{orbit:?}");
+    let y = model.expand(&orbit.state, orbit.phase);
+    let mut again =
+        RockingRun::rocking_with_state(&p, &g, tol, orbit.t0_s, y, orbit.phase).unwrap();
+    again
+        .run_until(orbit.t0_s + again.period_s(), &mut ())
+        .unwrap();
+    let (back, phase) = again.raw_state();
+    assert_eq!(phase, orbit.phase);
+    let back = model.reduce(&back);
+    for (i, s) in both_scale.iter().enumerate() {
+        let d = (back[i] - orbit.state[i]) / s;
+        let free = RockingModel::free_coords(orbit.phase);
+        assert!(
+            !free.contains(&i) || d.abs() < 1e-7,
+            "coordinate {i}: {d:e}"
+        );
+    }
+    eprintln!(
+        "frame 3, default geometry: period-1 orbit in phases {:?}, leading multiplier {:.3}",
+        orbit.phase,
+        orbit.leading().modulus()
+    );
+}

@@ -18,8 +18,9 @@
 //! vertical model's steps.
 //!
 //! **Events.** Slot `4 e + k` is edge `e`'s ([`Edge`]) event of kind `k` ([`EventKind`]), eight
-//! in all. The integrator locates one event at a time; an edge whose own event function is at or
-//! below zero at that instant crossed with it, and the reset switches it too (see
+//! in all. The integrator locates one event at a time; an edge whose own event of the same kind
+//! has its function at or below zero at that instant crossed with it, and the reset switches it
+//! too (see
 //! [`RockingModel::switched`]): otherwise its event, unarmed at a non-positive value, would be
 //! lost. While the rear half is the front half's numbers, the rear's functions are reported as
 //! the front's, kept positive, so that the front's event is located where the vertical model

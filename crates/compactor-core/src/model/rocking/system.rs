@@ -271,25 +271,19 @@ impl System<STATE_LEN> for RockingModel {
         Some(slack)
     }
 
-    /// The located edge's reset; and the other edge's, for its active event whose function is
-    /// at or below zero at this instant (the same kind first): it crossed with the located one
-    /// (to within the location tolerance), and left unarmed at a non-positive value it would
-    /// never fire.
+    /// The located edge's reset; and the other edge's, when its event of the same kind is
+    /// active and its function at or below zero at this instant: it crossed with the located
+    /// one (to within the location tolerance), and left unarmed at a non-positive value it
+    /// would never fire. Only the same kind: an edge that has just switched on its own starts
+    /// its new phase's function at zero (after a lift-off the gap grows from zero with zero
+    /// rate), which is no crossing.
     fn on_event(&mut self, event: usize, t: f64, y: &mut State) -> EventAction {
         let (edge, kind) = Edge::of_slot(event);
         let mut g = [0.0; MAX_EVENTS];
         self.events_with(y, || self.exciter_edge_accelerations(t, y), &mut g);
         let other = edge.other();
-        let active = self.active_events();
-        let crossed = |k: EventKind| {
-            let slot = other.slot(k);
-            active & (1 << slot) != 0 && g[slot] <= 0.0
-        };
-        let twin = if crossed(kind) {
-            Some(kind)
-        } else {
-            EventKind::ALL.into_iter().find(|&k| crossed(k))
-        };
+        let slot = other.slot(kind);
+        let twin = (self.active_events() & (1 << slot) != 0 && g[slot] <= 0.0).then_some(kind);
         self.switched = [None; 2];
         self.reset(edge.index(), kind, y);
         self.switched[edge.index()] = Some(kind);
