@@ -493,6 +493,8 @@ pub fn fit<'py>(
         fit_reproduced: Some(r.reproduced),
         cone: None,
         params: r.params,
+        model: s.model,
+        rocking: s.rocking,
     };
     d.set_item(
         "scenario",

@@ -18,6 +18,7 @@ mod bundled;
 pub mod cone;
 mod overrides;
 pub mod params;
+pub mod rocking;
 mod wire;
 
 pub use bundled::{bundled_names, bundled_text, bundled_with_table, BUNDLED, DEFAULT_SCENARIO};
@@ -112,6 +113,12 @@ pub struct Scenario {
     pub cone: Option<ConeSoil>,
     /// The model parameters.
     pub params: ModelParams,
+    /// Top-level `model`: which model the scenario runs (default vertical).
+    #[serde(skip_serializing_if = "rocking::ModelKind::is_vertical")]
+    pub model: rocking::ModelKind,
+    /// The `[rocking]` table: the rocking plate's geometry, each value the file's or assumed.
+    #[serde(skip_serializing_if = "rocking::RockingSpec::all_assumed")]
+    pub rocking: rocking::RockingSpec,
 }
 
 impl Scenario {

@@ -3,6 +3,7 @@
 
 use serde::Deserialize;
 
+use super::rocking::{ModelKind, WireRocking};
 use super::{Scenario, ScenarioError};
 use crate::scenario::cone::{scale_damping, ConeSoil};
 use crate::scenario::params::{Exciter, Load, LoadMode, Machine, ModelParams, ParamError, Soil};
@@ -21,6 +22,10 @@ pub(super) struct Wire {
     #[serde(default)]
     load: WireLoad,
     soil: Option<WireSoil>,
+    #[serde(default)]
+    model: ModelKind,
+    #[serde(default)]
+    rocking: WireRocking,
 }
 
 #[derive(Debug, Deserialize)]
@@ -136,7 +141,10 @@ impl Wire {
             },
         };
         params.validate().map_err(invalid)?;
+        let rocking = self.rocking.into_spec(origin)?;
         Ok(Scenario {
+            model: self.model,
+            rocking,
             name: self.name,
             description: self.description,
             source: self.source,
