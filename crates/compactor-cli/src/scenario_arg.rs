@@ -31,6 +31,7 @@ use anyhow::{bail, Context as _};
 use clap::Args;
 use compactor_core::ode::Tolerances;
 use compactor_core::scenario::resolve_key;
+use compactor_core::scenario::rocking::ModelKind;
 use compactor_core::scenario::{bundled_text, BUNDLED};
 use compactor_core::Scenario;
 
@@ -51,6 +52,11 @@ pub struct Overrides {
     /// Static load m_a on the frame in kg (the same as `--set load.added_mass_kg=KG`).
     #[arg(long = "m-a", value_name = "KG", value_parser = finite_f64, help_heading = "Scenario")]
     pub m_a: Option<f64>,
+    /// The model to run: `vertical` (the paper's two masses) or `rocking` (plate and frame
+    /// also pitch, two contact edges; `simulate` only so far). Default: the scenario's
+    /// `model`, else vertical.
+    #[arg(long, value_name = "MODEL", value_parser = ["vertical", "rocking"], help_heading = "Scenario")]
+    pub model: Option<String>,
 }
 
 impl Overrides {
@@ -69,7 +75,7 @@ impl Overrides {
 
     /// True when nothing is overridden.
     pub fn is_empty(&self) -> bool {
-        self.set.is_empty() && self.freq.is_none() && self.m_a.is_none()
+        self.set.is_empty() && self.freq.is_none() && self.m_a.is_none() && self.model.is_none()
     }
 }
 
@@ -101,6 +107,11 @@ impl ScenarioArgs {
     /// Reads, overrides and validates the scenario; errors name `--scenario`, the file and the key.
     pub fn load(&self) -> anyhow::Result<Scenario> {
         load_scenario(self.spec(), &self.overrides)
+    }
+
+    /// As [`load`](Self::load), on either model (for the commands that run the rocking model).
+    pub fn load_any_model(&self) -> anyhow::Result<Scenario> {
+        load_scenario_any_model(self.spec(), &self.overrides)
     }
 
     /// What `--scenario` said, or [`DEFAULT_SCENARIO`].
@@ -242,8 +253,36 @@ pub fn scenario_line(spec: Option<&str>, name: &str) -> String {
     format!("scenario: {name} ({origin}{default})")
 }
 
-/// Resolves `spec` (a bundled name or a path) and applies `overrides`.
+/// Resolves `spec` (a bundled name or a path) and applies `overrides`, for a command that runs
+/// the vertical model only: a scenario on the rocking model (its `model`, or `--model`) is
+/// refused, naming where the choice came from.
 pub fn load_scenario(spec: &str, overrides: &Overrides) -> anyhow::Result<Scenario> {
+    let s = load_scenario_any_model(spec, overrides)?;
+    if s.model == ModelKind::Rocking {
+        let by = if overrides.model.is_some() {
+            "--model rocking".to_string()
+        } else {
+            format!("--scenario {spec}: model = \"rocking\"")
+        };
+        bail!(
+            "{by}: the rocking model runs in simulate only so far (its classifier, maps and \
+             field comparison come later); use `compactor simulate`, or --model vertical here"
+        );
+    }
+    Ok(s)
+}
+
+/// As [`load_scenario`], on either model: `--model` replaces the scenario's `model`.
+pub fn load_scenario_any_model(spec: &str, overrides: &Overrides) -> anyhow::Result<Scenario> {
+    let mut s = read_scenario(spec, overrides)?;
+    if let Some(m) = overrides.model.as_deref().and_then(ModelKind::from_name) {
+        s.model = m;
+    }
+    Ok(s)
+}
+
+/// Resolves `spec` (a bundled name or a path) and applies `overrides`.
+fn read_scenario(spec: &str, overrides: &Overrides) -> anyhow::Result<Scenario> {
     let list = overrides.to_strings();
     if looks_like_path(spec) {
         return load_file(Path::new(spec), &list);

@@ -389,6 +389,7 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
         set: args.set.clone(),
         m_a: args.m_a,
         freq: None,
+        model: None,
     };
     let scenario = load_scenario(spec_or_default(args.scenario.as_deref()), &overrides)?;
     let replaced = ["exciter.freq_hz"];

@@ -13,6 +13,7 @@ pub mod optimize;
 pub mod scenarios;
 pub mod shell;
 pub mod simulate;
+pub mod simulate_rocking;
 pub mod synth;
 
 use crate::app::Context;

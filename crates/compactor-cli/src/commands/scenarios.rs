@@ -8,7 +8,7 @@ use compactor_core::Scenario;
 
 use crate::app::Context;
 use crate::numfmt::num;
-use crate::scenario_arg::{bundled_names, load_scenario, Overrides, Warnings};
+use crate::scenario_arg::{bundled_names, load_scenario_any_model, Overrides, Warnings};
 
 /// Examples shown under `compactor scenarios --help`.
 pub const AFTER_HELP: &str = "\
@@ -78,12 +78,15 @@ pub fn run(args: &ScenariosArgs, ctx: &mut Context) -> anyhow::Result<()> {
 /// out with a warning rather than the whole list; an error only when every one refuses.
 fn selected(args: &ScenariosArgs, ctx: &mut Context) -> anyhow::Result<Vec<(String, Scenario)>> {
     match &args.scenario {
-        Some(spec) => Ok(vec![(spec.clone(), load_scenario(spec, &args.overrides)?)]),
+        Some(spec) => Ok(vec![(
+            spec.clone(),
+            load_scenario_any_model(spec, &args.overrides)?,
+        )]),
         None => {
             let mut shown = Vec::new();
             let mut refused = Vec::new();
             for name in bundled_names() {
-                match load_scenario(name, &args.overrides) {
+                match load_scenario_any_model(name, &args.overrides) {
                     Ok(s) => shown.push((name.to_string(), s)),
                     // No --scenario was given: the message without that context, and the
                     // name once.
@@ -129,7 +132,41 @@ pub fn describe(s: &Scenario) -> String {
     exciter_rows(&mut t, p);
     load_rows(&mut t, p);
     soil_rows(&mut t, p, s.cone.as_ref());
+    rocking_rows(&mut t, s);
     t.text
+}
+
+/// The model and the rocking plate's geometry, each value with where it came from: the
+/// scenario's `[rocking]` table, or MODEL.md's default (assumed, not in the source paper).
+fn rocking_rows(t: &mut Table, s: &Scenario) {
+    use compactor_core::scenario::rocking::ValueSource;
+    t.section(&format!(
+        "model: {} (rocking geometry, used by --model rocking)",
+        s.model.name()
+    ));
+    let labels = [
+        ("contact length", "L", "m"),
+        ("plate pitch inertia", "J_b", "kg m^2"),
+        ("frame pitch inertia", "J_f", "kg m^2"),
+        ("buffer arm", "a_r", "m"),
+        ("exciter ahead of the mass centre", "x_e", "m"),
+        ("exciter above the mass centre", "h_e", "m"),
+        ("sense of rotation", "s", ""),
+    ];
+    for ((label, symbol, unit), (key, value, source)) in labels.into_iter().zip(s.rocking.values())
+    {
+        let from = match source {
+            ValueSource::Scenario => "from the scenario",
+            ValueSource::Assumed => "assumed: MODEL.md's default, not in the paper",
+        };
+        let value = if unit.is_empty() {
+            value
+        } else {
+            value.parse::<f64>().map_or(value, num)
+        };
+        let label = format!("{label} (rocking.{key})");
+        t.row(&label, symbol, value, &format!("{unit}  ({from})"));
+    }
 }
 
 fn machine_rows(t: &mut Table, p: &ModelParams) {

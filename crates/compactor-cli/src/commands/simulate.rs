@@ -129,7 +129,7 @@ pub struct Plan {
 impl Plan {
     /// Validates `args`; every error names the flag and the fix.
     pub fn new(args: &SimulateArgs) -> anyhow::Result<Self> {
-        let scenario = args.scenario.load()?;
+        let scenario = args.scenario.load_any_model()?;
         let period_s = scenario.params.exciter.period_s();
         let (periods, t_end_s) = match (args.periods, args.seconds) {
             (Some(_), Some(_)) => bail!("give --periods or --seconds, not both"),
@@ -649,6 +649,9 @@ pub fn run(args: &SimulateArgs, ctx: &mut Context) -> anyhow::Result<()> {
     };
     let out_dir = inputs.check_dir("--out", &args.out, names)?;
     let plan = Plan::new(args)?;
+    if plan.scenario.model == compactor_core::scenario::rocking::ModelKind::Rocking {
+        return super::simulate_rocking::run(args, &plan, &out_dir, ctx);
+    }
     args.scenario.announce(ctx, &plan.scenario, &[]);
     // Create the directory first, so a bad --out (or --csv) fails before a long run; files
     // come after.

@@ -27,6 +27,131 @@ fn column(csv: &str, name: &str) -> Vec<f64> {
 
 // -------------------------------------------------------------------------------- simulate
 
+/// `simulate --model rocking` with the exciter on the plate's mass centre (`x_e = h_e = 0`) is
+/// the vertical model: the same rows, the pitch exactly zero, the heave of plate and frame equal
+/// to the vertical run's to 1e-10 of each amplitude, the velocities and the exciter force to
+/// 1e-9 and the soil force to 1e-8 of theirs (the command locates events to 1e-12 s and the
+/// runs' steps differ in their last bits, so an event, and the row written at it, moves by up to
+/// that tolerance; after a touchdown the soil force rises at up to 3e8 N/s); each edge carries
+/// half the force, and every vertical event is a front and a rear row of events.csv.
+#[test]
+fn simulate_rocking_centred_is_the_vertical_model_through_the_cli() {
+    let dir = tmp_dir("rocking-centred");
+    let run = |out: &Path, extra: &[&str]| {
+        let mut a = vec![
+            "simulate",
+            "--scenario",
+            "frame1",
+            "--periods",
+            "30",
+            "--out",
+            s(out),
+        ];
+        a.extend_from_slice(extra);
+        let o = compactor(&a);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        std::fs::read_to_string(out.join("timeseries.csv")).unwrap()
+    };
+    let vertical = run(&dir.join("v"), &[]);
+    let rocking = run(
+        &dir.join("r"),
+        &[
+            "--model",
+            "rocking",
+            "--set",
+            "rocking.exciter_ahead_m=0",
+            "--set",
+            "rocking.exciter_above_m=0",
+        ],
+    );
+    assert!(rocking.starts_with("t_s,z1_m,pitch1_rad,z2_m,pitch2_rad,"));
+    let t = column(&vertical, "t_s");
+    let tr = column(&rocking, "t_s");
+    assert_eq!(t.len(), tr.len());
+    for (a, b) in t.iter().zip(&tr) {
+        assert!((a - b).abs() < 1e-9, "{a} vs {b}");
+    }
+    assert!(column(&rocking, "pitch1_rad").iter().all(|p| *p == 0.0));
+    assert!(column(&rocking, "pitch2_rad").iter().all(|p| *p == 0.0));
+    for (v, r, tol) in [
+        ("z1_m", "z1_m", 1e-10),
+        ("z2_m", "z2_m", 1e-10),
+        ("v1_m_s", "v1_m_s", 1e-9),
+        ("v2_m_s", "v2_m_s", 1e-9),
+        ("F_ex_N", "F_ex_N", 1e-9),
+        ("F_b_N", "F_b_N", 1e-8),
+        ("F_b_N", "F_b_front_N", 1e-8),
+    ] {
+        let (a, b) = (column(&vertical, v), column(&rocking, r));
+        let half = if r == "F_b_front_N" { 2.0 } else { 1.0 };
+        let (lo, hi) = a
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
+                (l.min(*x), h.max(*x))
+            });
+        let worst = a
+            .iter()
+            .zip(&b)
+            .map(|(x, y)| (x - half * y).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            worst <= tol * (hi - lo),
+            "{r}: {worst:e} of amplitude {:e}",
+            hi - lo
+        );
+    }
+    let events = |d: &str| std::fs::read_to_string(dir.join(d).join("events.csv")).unwrap();
+    let (ev, er) = (events("v"), events("r"));
+    assert!(er.starts_with("t_s,edge,kind,from,to,force_before_N,force_after_N,located\n"));
+    assert_eq!(2 * (ev.lines().count() - 1), er.lines().count() - 1);
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("r/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["model"], "rocking");
+    assert_eq!(json["geometry"][4]["source"], "scenario");
+    assert_eq!(json["geometry"][0]["source"], "assumed");
+}
+
+/// The commands that do not run the rocking model yet refuse it, in words that say so and
+/// what to do; `scenarios --verbose` shows its geometry and where each value came from.
+#[test]
+fn other_commands_refuse_the_rocking_model_and_scenarios_shows_its_geometry() {
+    let dir = tmp_dir("rocking-refused");
+    let file = dir.join("rocking.toml");
+    let text = format!(
+        "model = \"rocking\"\n{}\n[rocking]\nexciter_ahead_m = 0.04\n",
+        compactor_core::scenario::bundled_text("frame3").unwrap()
+    );
+    std::fs::write(&file, text).unwrap();
+    let o = compactor(&[
+        "map",
+        "--scenario",
+        s(&file),
+        "--freq",
+        "34,35",
+        "--out",
+        s(&dir.join("m")),
+    ]);
+    assert_ne!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("model = \"rocking\": the rocking model runs in simulate only so far"),
+        "{}",
+        stderr(&o)
+    );
+    let o = compactor(&["scenarios", "--scenario", s(&file)]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("model: rocking"), "{out}");
+    assert!(
+        out.contains("rocking.exciter_ahead_m") && out.contains("0.04 m  (from the scenario)"),
+        "{out}"
+    );
+    assert!(
+        out.contains("(assumed: MODEL.md's default, not in the paper)"),
+        "{out}"
+    );
+}
+
 #[test]
 fn simulate_writes_every_file_with_headers_and_a_json_that_parses() {
     let dir = tmp_dir("sim");
