@@ -59,6 +59,17 @@ pub fn tick(v: f64, span: f64) -> String {
     }
 }
 
+/// `100 m` % for a multiplier modulus `m < 1`, with the decimals that keep it below 100 (a
+/// multiplier of 0.9996 once read "shrinks to 100 % of itself"): `0.92` is `92`, `0.9996` is
+/// `99.96`; `99.9999` above that.
+pub fn percent_below_100(m: f64) -> String {
+    let pct = 100.0 * m;
+    (0..4)
+        .map(|d| format!("{pct:.d$}"))
+        .find(|s| s.parse::<f64>().is_ok_and(|p| p < 100.0))
+        .unwrap_or_else(|| "99.9999".to_string())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

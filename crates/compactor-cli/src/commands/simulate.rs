@@ -25,7 +25,7 @@ use serde::Serialize;
 
 use crate::app::Context;
 use crate::inputs::Inputs;
-use crate::numfmt::{num, plural};
+use crate::numfmt::{num, percent_below_100, plural};
 use crate::output::OutputSet;
 use crate::plot::{Figure, Format, LinePlot, Panel, Series, PALETTE};
 use crate::scenario_arg::{finite_f64, ScenarioArgs};
@@ -543,17 +543,6 @@ pub fn render(
         files.push((name, bytes));
     }
     Ok(files)
-}
-
-/// `100 m` % for a multiplier modulus `m < 1`, with the decimals that keep it below 100 (a
-/// multiplier of 0.9996 once read "shrinks to 100 % of itself"): `0.92` is `92`, `0.9996` is
-/// `99.96`; `99.9999` above that.
-fn percent_below_100(m: f64) -> String {
-    let pct = 100.0 * m;
-    (0..4)
-        .map(|d| format!("{pct:.d$}"))
-        .find(|s| s.parse::<f64>().is_ok_and(|p| p < 100.0))
-        .unwrap_or_else(|| "99.9999".to_string())
 }
 
 /// One line on the steady state: mode, period, and what the leading multiplier means.
