@@ -71,6 +71,23 @@ fn figure<'py>(py: Python<'py>, f: Figure<'_>) -> PyResult<Bound<'py, PyAny>> {
     })
 }
 
+/// Figure name -> its kind (`text`, `count`, `float`, `optional_float`), from the core's
+/// [`Figure`] variants, so the Python half knows which columns are integers without a list.
+pub fn figure_kinds(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    let c = Classification::failed(String::new());
+    for (name, f) in Classification::FIGURES.iter().zip(c.figures()) {
+        let kind = match f {
+            Figure::Text(_) => "text",
+            Figure::Count(_) => "count",
+            Figure::Float(_) => "float",
+            Figure::OptFloat(_) => "optional_float",
+        };
+        d.set_item(*name, kind)?;
+    }
+    Ok(d)
+}
+
 /// The figures of a classification as a dict, keys and order of
 /// [`Classification::FIGURES`] (the columns of `map.csv`).
 pub fn figures<'py>(py: Python<'py>, c: &Classification) -> PyResult<Bound<'py, PyDict>> {

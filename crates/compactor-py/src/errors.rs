@@ -38,6 +38,13 @@ create_exception!(
     "A simulation, comparison or fit that failed."
 );
 
+create_exception!(
+    compactor,
+    ClassifyError,
+    SimulationError,
+    "A steady state that could not be classified: the run failed (the message says where and why)."
+);
+
 /// Adds the exception types to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -45,6 +52,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ScenarioError", py.get_type::<ScenarioError>())?;
     m.add("RecordingError", py.get_type::<RecordingError>())?;
     m.add("SimulationError", py.get_type::<SimulationError>())?;
+    m.add("ClassifyError", py.get_type::<ClassifyError>())?;
     Ok(())
 }
 

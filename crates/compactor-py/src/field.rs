@@ -20,9 +20,13 @@ use crate::errors::{self, without_gil, RecordingError};
 use crate::scenario::{scenario_arg_with_overrides, PyScenario};
 
 /// A field recording on one uniform time axis, in SI units (``read_recording`` makes one).
+///
+/// Its attributes are read-only; ``forces`` reconstructs its exciter and soil forces.
 #[pyclass(name = "Recording", module = "compactor", frozen)]
 pub struct PyRecording {
     inner: Recording,
+    /// The window it was read for, the default window of `compare` and `fit`.
+    window: Option<(f64, f64)>,
 }
 
 #[pymethods]
@@ -52,6 +56,13 @@ impl PyRecording {
         Ok(convert::series(py, &self.inner.series)?.0)
     }
 
+    /// The window ``(from_s, to_s)`` it was read for, ``None`` for the whole file; ``compare``
+    /// and ``fit`` use it when given no window.
+    #[getter]
+    fn window(&self) -> Option<(f64, f64)> {
+        self.window
+    }
+
     /// Signal name -> SI unit.
     #[getter]
     fn units<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -71,7 +82,7 @@ impl PyRecording {
     }
 
     /// Signals with samples at their sensor's range: dicts with ``name``, ``source``,
-    /// ``samples`` and ``range_si`` (m/s^2). The processing leaves such samples out.
+    /// ``samples`` and ``range_m_s2``. The processing leaves such samples out.
     #[getter]
     fn clipped<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         let out = PyList::empty(py);
@@ -80,7 +91,7 @@ impl PyRecording {
             d.set_item("name", c.name)?;
             d.set_item("source", c.source)?;
             d.set_item("samples", c.samples)?;
-            d.set_item("range_si", c.range_si)?;
+            d.set_item("range_m_s2", c.range_si)?;
             out.append(d)?;
         }
         Ok(out)
@@ -129,13 +140,29 @@ fn read(py: Python<'_>, path: PathBuf, layout: PathBuf, opts: ReadOptions) -> Py
         .map_err(|e| errors::field(&what, e))
 }
 
-/// Reads a recording (a DAQ CSV export or an MCAP log, as the layout TOML says) onto one
-/// uniform time axis in SI units.
+/// Reads a field recording onto one uniform time axis in SI units.
 ///
-/// ``path`` and ``layout`` are paths (str or os.PathLike); ``window=(from_s, to_s)`` reads only
-/// that stretch and 1 s either side (memory bounded by the window), as ``compactor field
-/// forces --window``. Returns a ``Recording``. Raises ``RecordingError`` naming the file, line,
-/// column or topic and what was expected. The GIL is released while the file is read.
+/// Parameters
+/// ----------
+/// path : str or os.PathLike
+///     A DAQ CSV export or an MCAP log, as the layout says.
+/// layout : str or os.PathLike
+///     The sensor layout TOML (see docs/field-io.md and layouts/*.toml).
+/// window : tuple of float, optional
+///     ``(from_s, to_s)``: read only that stretch and 1 s either side (memory bounded by the
+///     window), as ``compactor field forces --window``; ``compare`` and ``fit`` then use it.
+///
+/// Returns
+/// -------
+/// Recording
+///     The signals, in SI units.
+///
+/// Raises
+/// ------
+/// RecordingError
+///     Naming the file, line, column or topic and what was expected.
+/// ValueError
+///     For a window whose start is not before its end.
 #[pyfunction]
 #[pyo3(signature = (path, layout, *, window = None))]
 pub fn read_recording(
@@ -144,12 +171,14 @@ pub fn read_recording(
     layout: PathBuf,
     window: Option<(f64, f64)>,
 ) -> PyResult<PyRecording> {
-    let opts = match window_arg(window)? {
+    let window = window_arg(window)?;
+    let opts = match window {
         Some((a, b)) => ReadOptions::window(a, b),
         None => ReadOptions::default(),
     };
     Ok(PyRecording {
         inner: read(py, path, layout, opts)?,
+        window,
     })
 }
 
@@ -176,16 +205,8 @@ fn reconstruct(py: Python<'_>, rec: &Recording, opts: ForceOptions) -> PyResult<
     without_gil(py, move || rec.forces(&opts))?.map_err(|e| errors::field(&what, e))
 }
 
-/// Reconstructs the exciter and soil forces of a recording (docs/field-io.md): the shaft
-/// angle from the proximity pulses, the ring offset (calibrated, or ``offset_deg``), ``F_ex``
-/// and ``F_b`` (eq. 5 with the load cell).
-///
-/// ``lowpass_hz`` is an optional zero-phase low-pass of the outputs (at least twice the exciter
-/// frequency); ``remove_accel_bias`` sets each accelerometer's mean to g (default True).
-/// Returns a dict: ``series`` (``t_s``, ``freq`` Hz, ``angle`` rad, ``F_ex``, ``F_ex_x``,
-/// ``F_b``, ``F_lc`` N, ``z1_acc``, ``z2_acc`` m/s^2 down, ``pitch_acc``, ``roll_acc``
-/// rad/s^2), ``units`` and ``exciter`` (``rotation``, ``offset_deg``, ``calibration`` or
-/// ``None``, ``pulses``, ``pulse_events``, ``thresholds_v``). Raises ``RecordingError``.
+/// The native part of `compactor.forces` (documented there): the reconstructed signals with
+/// field-io's channel names and the exciter's calibration.
 #[pyfunction]
 #[pyo3(signature = (recording, *, offset_deg = None, lowpass_hz = None, remove_accel_bias = true))]
 pub fn forces<'py>(
@@ -248,9 +269,19 @@ fn measured_window(
     py: Python<'_>,
     recording: &Bound<'_, PyAny>,
     layout: Option<PathBuf>,
-    window: (f64, f64),
+    window: Option<(f64, f64)>,
     offset_deg: Option<f64>,
-) -> PyResult<FieldWindow> {
+) -> PyResult<(FieldWindow, (f64, f64))> {
+    let given = recording
+        .cast::<PyRecording>()
+        .ok()
+        .and_then(|r| r.get().window);
+    let window = window.or(given).ok_or_else(|| {
+        PyTypeError::new_err(
+            "window: missing; give window=(from_s, to_s), 10 or more exciter periods such as \
+             (5.0, 5.4) (a Recording read with a window uses its own)",
+        )
+    })?;
     let (a, b) = window_arg(Some(window))?.unwrap_or(window);
     let opts = force_options(offset_deg, None, true)?;
     let forces = match recording.cast::<PyRecording>() {
@@ -285,7 +316,7 @@ fn measured_window(
         .map_err(|e| errors::field(&format!("window {a}..{b}"), e))?;
     w.validate()
         .map_err(|e| errors::simulation(&format!("window {a}..{b}"), &e))?;
-    Ok(w)
+    Ok((w, (a, b)))
 }
 
 /// The comparison's dict, with the simulation's figures as `classify` gives them and the
@@ -346,38 +377,21 @@ fn warn_replaced(
     Ok(())
 }
 
-/// Runs the model with a window's measured exciter frequency and hold-down load to its steady
-/// state, aligns it to the measured exciter angle and says how well the soil forces agree
-/// (docs/compare-fit.md), as ``compactor compare``.
-///
-/// ``recording``: a ``Recording``, or the path of one with ``layout`` (then only the window and
-/// 1 s either side are read, as the CLI does). ``window=(from_s, to_s)``: 10 or more exciter
-/// periods. ``scenario``: the model (a ``Scenario``, bundled name or path; default
-/// ``"frame1"``). ``offset_deg`` overrides the ring offset; ``scenario_load=True`` simulates
-/// the scenario's ``m_a`` instead of the measured load. A ``Scenario`` made with an override
-/// of the frequency (always replaced by the measured one), or of ``m_a`` when the measured load
-/// replaces it, gives a ``UserWarning`` naming the override and the value used.
-///
-/// Returns a dict: ``params`` (simulated), ``sim`` (figures as ``classify`` gives them),
-/// ``field`` (the measured mode, period, touchdowns), ``modes_equal`` (``None`` for a window
-/// under 10 exciter periods, ``window_periods``: too short to classify), ``aligned``
-/// (``sim_time_s``, ``soil_force_n``, ``exciter_force_n`` arrays at the measured samples),
-/// ``agreement`` (``rms_error_rel``, ``correlation``, ``peak_error_rel``,
-/// ``impact_offset_ms``, ...) and ``window`` (the measured ``time_s``, ``soil_force_n``, ...).
-/// Raises ``RecordingError`` or ``SimulationError`` with the library's message.
+/// The native part of `compactor.compare` (documented there): the core's `Comparison` as a
+/// dict with the measured window.
 #[pyfunction]
-#[pyo3(signature = (recording, layout = None, *, window, scenario = None, offset_deg = None, scenario_load = false))]
+#[pyo3(signature = (recording, layout = None, *, window = None, scenario = None, offset_deg = None, scenario_load = false))]
 pub fn compare<'py>(
     py: Python<'py>,
     recording: &Bound<'py, PyAny>,
     layout: Option<PathBuf>,
-    window: (f64, f64),
+    window: Option<(f64, f64)>,
     scenario: Option<&Bound<'py, PyAny>>,
     offset_deg: Option<f64>,
     scenario_load: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (s, overrides) = scenario_arg_with_overrides(scenario)?;
-    let w = measured_window(py, recording, layout, window, offset_deg)?;
+    let (w, _) = measured_window(py, recording, layout, window, offset_deg)?;
     let opts = CompareOptions {
         measured_load: !scenario_load,
         ..CompareOptions::default()
@@ -392,34 +406,16 @@ pub fn compare<'py>(
     comparison_dict(py, &c, &w)
 }
 
-/// Finds the soil (by default ``k_e``, ``c_e``, ``k_p``; also ``m_a`` and ``phase``, the
-/// exciter-angle offset) that makes the simulated ``F_b`` match a measured window best
-/// (bounded Levenberg-Marquardt from several starts; docs/compare-fit.md), as ``compactor
-/// fit``.
-///
-/// ``recording``, ``layout``, ``window``, ``scenario`` (the start), ``offset_deg`` and
-/// ``scenario_load`` as in ``compare``. ``params``: the names to fit (default ``["k_e",
-/// "c_e", "k_p"]``); ``starts``: the start
-/// and this many minus one spread around it (1 to 64); ``bound_factor``: stiffness and
-/// damping stay within this factor of their start (above 1); ``reproduced_rms``: the fit
-/// reproduces the window when the modes agree and the RMS error of ``F_b`` is below this
-/// share of the measured peak.
-///
-/// Returns a dict: ``reproduced`` and ``verdict``, ``estimates`` (per parameter ``name``,
-/// ``unit``, ``start``, ``value``, ``std_error``, ``at_bound``), ``correlation``,
-/// ``starts``, ``evaluations``, ``samples``, ``params`` (the fitted model), ``comparison``
-/// (as ``compare`` returns it, for the fitted model) and ``scenario``: a ``Scenario`` of the
-/// fitted parameters that ``classify``, ``simulate`` and ``map`` take. Raises
-/// ``RecordingError`` or ``SimulationError`` with the library's message, ``ValueError`` for
-/// settings out of range.
+/// The native part of `compactor.fit` (documented there): the core's `FitResult` as a dict,
+/// with the comparison of the fitted model and a `Scenario` of it.
 #[pyfunction]
-#[pyo3(signature = (recording, layout = None, *, window, scenario = None, params = None, starts = 4, bound_factor = 5.0, reproduced_rms = 0.1, offset_deg = None, scenario_load = false))]
+#[pyo3(signature = (recording, layout = None, *, window = None, scenario = None, params = None, starts = 4, bound_factor = 5.0, reproduced_rms = 0.1, offset_deg = None, scenario_load = false))]
 #[allow(clippy::too_many_arguments)]
 pub fn fit<'py>(
     py: Python<'py>,
     recording: &Bound<'py, PyAny>,
     layout: Option<PathBuf>,
-    window: (f64, f64),
+    window: Option<(f64, f64)>,
     scenario: Option<&Bound<'py, PyAny>>,
     params: Option<Vec<String>>,
     starts: usize,
@@ -464,7 +460,7 @@ pub fn fit<'py>(
         )));
     }
     let (s, overrides) = scenario_arg_with_overrides(scenario)?;
-    let w = measured_window(py, recording, layout, window, offset_deg)?;
+    let (w, window) = measured_window(py, recording, layout, window, offset_deg)?;
     let opts = FitOptions {
         params: fitted,
         starts,

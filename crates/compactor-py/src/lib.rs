@@ -8,12 +8,14 @@
 //! |---|---|
 //! | `Scenario`, `bundled_scenarios` ([`scenario`]) | `compactor_core::Scenario` with overrides |
 //! | `simulate`, `classify` ([`run`]) | `Simulation` with `Recorder`, `EventLog`, `PeriodStats`; `modes::classify` |
-//! | `map` ([`map`]) | `map::MapSpec::run` on a rayon pool |
+//! | `classify_map` ([`map`]) | `map::MapSpec::run` on a rayon pool |
+//! | `synthesize_recording` ([`synth`]) | `field_io::synth` |
 //! | `read_recording`, `forces`, `compare`, `fit` ([`field`]) | `field_io::open_with`, `Recording::forces`, `compare::compare`, `fit::fit` |
 //!
-//! Arrays are NumPy arrays ([`convert`]); results that persist themselves (serde) become dicts
-//! with their own field names, and a classification's figures come from
-//! `Classification::FIGURES`/`figures()`, so no field list is restated here. Every call
+//! This native module is the package's private half: it returns dicts of NumPy arrays
+//! ([`convert`]; results that persist themselves (serde) with their own field names, a
+//! classification's figures from `Classification::FIGURES`/`figures()`), which the Python half
+//! (`python/compactor/`) turns into the documented result classes with SI names. Every call
 //! releases the GIL while it computes, and every error is a Python exception with the
 //! library's message ([`errors`]).
 
@@ -24,6 +26,7 @@ mod map;
 mod options;
 mod run;
 mod scenario;
+mod synth;
 
 use pyo3::prelude::*;
 
@@ -36,7 +39,8 @@ fn _compactor(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenario::bundled_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(run::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(run::classify, m)?)?;
-    m.add_function(wrap_pyfunction!(map::map, m)?)?;
+    m.add_function(wrap_pyfunction!(map::classify_map, m)?)?;
+    m.add_function(wrap_pyfunction!(synth::synthesize_recording, m)?)?;
     m.add_function(wrap_pyfunction!(field::read_recording, m)?)?;
     m.add_function(wrap_pyfunction!(field::forces, m)?)?;
     m.add_function(wrap_pyfunction!(field::compare, m)?)?;
@@ -55,6 +59,7 @@ fn _compactor(m: &Bound<'_, PyModule>) -> PyResult<()> {
         "FIGURES",
         compactor_core::modes::Classification::FIGURES.to_vec(),
     )?;
+    m.add("FIGURE_KINDS", convert::figure_kinds(m.py())?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -1,5 +1,5 @@
-//! `map`: a mode map on the core's parallel, ordered map evaluation ([`MapSpec::run`]), with the
-//! axes of `compactor map` in its order, so the cells are those of the CLI's `map.csv`.
+//! `classify_map`: a mode map on the core's parallel, ordered map evaluation ([`MapSpec::run`]),
+//! the cells those of the CLI's `map.csv` for the same axes.
 
 use std::ffi::CString;
 use std::time::Instant;
@@ -7,10 +7,11 @@ use std::time::Instant;
 use compactor_core::map::{Axis, AxisParam, MapSpec, StandardBuilder};
 use compactor_core::modes::Mode;
 use compactor_core::params::HOLD_DOWN_BOUND;
+use compactor_core::scenario::resolve_key;
 use compactor_core::ModelParams;
 use pyo3::exceptions::{PyUserWarning, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
+use pyo3::types::{PyDict, PyList};
 
 use crate::convert::{self, float_vec, floats};
 use crate::errors::without_gil;
@@ -92,44 +93,48 @@ fn warn_axis_units(
     Ok(())
 }
 
-/// Classifies every cell of a grid and returns its columns.
-///
-/// Axes, in ``compactor map``'s order (the first varies fastest): ``freq_hz`` (exciter
-/// frequency, Hz; required); the load, either ``m_a_kg`` (static load, kg; default the
-/// scenario's ``m_a``) or ``hold_down_n`` (the load as a force ``m_a g``, N); optionally
-/// ``k_e_n_per_m`` (soil stiffness, N/m: ``k_p`` keeps the scenario's ``k_p/k_e`` and
-/// ``c_e`` goes as ``sqrt(k_e)``, or with ``soil_stiffness_only=True`` ``k_e`` alone). Each
-/// axis is a number or a 1-D sequence (list, ``numpy.arange``, ...). Settings as in
-/// ``classify``; ``threads`` is the number of worker threads (default one per core).
-///
-/// Returns a dict:
-///
-/// - ``columns``: the columns of ``compactor map``'s ``map.csv``, one value per cell in cell
-///   order: the coordinates (``freq_hz``, ``m_a_kg`` or ``hold_down_n``, ``k_e_n_per_m``),
-///   the figures (``mode``, ``period``, ``touchdowns``, ``peak_force_n``, ...; texts as
-///   object arrays, counts as int64, or float64 with NaN where some cell has none), ``cell``;
-///   ``pandas.DataFrame(result["columns"])`` is the table, ``compactor.to_dataframe`` too;
-/// - ``counts``: cells per mode, every mode in legend order (``compactor.MODES``);
-/// - ``axes``: axis name -> its values; ``shape``: values per axis (first axis first);
-/// - ``wall_time_s``, ``threads``.
-///
-/// The cells are the CLI's for the same scenario, axes and settings, on any number of
-/// threads. A failed cell is a ``"failed"`` row with its ``error``, not an exception. The GIL
-/// is released while cells compute; Ctrl-C stops the map within 256 cells. Raises
-/// ``ValueError`` for an axis or setting out of range. An axis value that looks like a unit slip
-/// (``freq_hz=300``, an angular frequency?) gives a ``UserWarning`` before any cell, as
-/// ``compactor map`` warns, and is computed as given.
+/// An axis name: a quantity of the map by its column name (`freq_hz`, `m_a_kg`, `hold_down_n`,
+/// `k_e_n_per_m` as `compactor map --soil-stiffness`, `e_m`), or a scenario key (dotted or a
+/// paper symbol) that one of the core's [`AxisParam`]s sets alone, named by its dotted key.
+/// When the core has axes over any scenario key, this is where they come in.
+fn axis_param(name: &str) -> PyResult<(AxisParam, String, &'static str)> {
+    const NAMED: [AxisParam; 5] = [
+        AxisParam::FreqHz,
+        AxisParam::AddedMassKg,
+        AxisParam::HoldDownForceN,
+        AxisParam::SoilStiffness,
+        AxisParam::EccentricityM,
+    ];
+    const KEYED: [AxisParam; 4] = [
+        AxisParam::FreqHz,
+        AxisParam::AddedMassKg,
+        AxisParam::SoilStiffnessOnly,
+        AxisParam::EccentricityM,
+    ];
+    if let Some(p) = NAMED.iter().find(|p| p.name_unit().0 == name) {
+        return Ok((*p, name.to_string(), p.name_unit().1));
+    }
+    let key = resolve_key(name.trim());
+    if let Some(p) = KEYED.iter().find(|p| p.fields() == [key]) {
+        return Ok((*p, key.to_string(), p.name_unit().1));
+    }
+    Err(PyValueError::new_err(format!(
+        "axes: `{name}` is not a map axis; expected one of {}, or a scenario key that one of \
+         them sets: f, m_a, k_e (k_e alone), e, or their dotted keys such as exciter.freq_hz",
+        NAMED.map(|p| p.name_unit().0).join(", ")
+    )))
+}
+
+/// The native part of `compactor.classify_map` (documented there): `axes` in C order (the last
+/// varies fastest), given to the core reversed, whose first axis varies fastest, so the core's
+/// cell index is the C-order flat index.
 #[pyfunction]
-#[pyo3(signature = (scenario = None, *, freq_hz, m_a_kg = None, hold_down_n = None, k_e_n_per_m = None, soil_stiffness_only = false, threads = None, rtol = None, max_steps_per_period = None, max_periods = None, transient = None, p_max = None))]
+#[pyo3(signature = (scenario, axes, *, threads = None, rtol = None, max_steps_per_period = None, max_periods = None, transient = None, p_max = None))]
 #[allow(clippy::too_many_arguments)]
-pub fn map<'py>(
+pub fn classify_map<'py>(
     py: Python<'py>,
     scenario: Option<&Bound<'py, PyAny>>,
-    freq_hz: &Bound<'py, PyAny>,
-    m_a_kg: Option<&Bound<'py, PyAny>>,
-    hold_down_n: Option<&Bound<'py, PyAny>>,
-    k_e_n_per_m: Option<&Bound<'py, PyAny>>,
-    soil_stiffness_only: bool,
+    axes: Vec<(String, Bound<'py, PyAny>)>,
     threads: Option<usize>,
     rtol: Option<f64>,
     max_steps_per_period: Option<u64>,
@@ -140,50 +145,32 @@ pub fn map<'py>(
     let start = Instant::now();
     let s = scenario_arg(scenario)?;
     let base = s.params;
-    let axis = |name: &str, unit: &str, values: Vec<f64>| Axis {
-        name: name.into(),
-        unit: unit.into(),
-        values,
-    };
-    let mut axes = vec![axis("freq_hz", "Hz", axis_arg(freq_hz, "freq_hz")?)];
-    let mut params = vec![AxisParam::FreqHz];
-    match (m_a_kg, hold_down_n) {
-        (Some(_), Some(_)) => {
-            return Err(PyValueError::new_err(
-                "give m_a_kg or hold_down_n (the same load as a force), not both",
-            ))
-        }
-        (_, Some(h)) => {
-            axes.push(axis("hold_down_n", "N", axis_arg(h, "hold_down_n")?));
-            params.push(AxisParam::HoldDownForceN);
-        }
-        (Some(m), None) => {
-            axes.push(axis("m_a_kg", "kg", axis_arg(m, "m_a_kg")?));
-            params.push(AxisParam::AddedMassKg);
-        }
-        (None, None) => {
-            axes.push(axis("m_a_kg", "kg", vec![base.load.added_mass_kg]));
-            params.push(AxisParam::AddedMassKg);
-        }
+    if axes.is_empty() {
+        return Err(PyValueError::new_err(
+            "axes: empty; expected at least one axis, e.g. {\"freq_hz\": [40, 45, 50]}",
+        ));
     }
-    match k_e_n_per_m {
-        Some(k) => {
-            axes.push(axis("k_e_n_per_m", "N/m", axis_arg(k, "k_e_n_per_m")?));
-            params.push(if soil_stiffness_only {
-                AxisParam::SoilStiffnessOnly
-            } else {
-                AxisParam::SoilStiffness
-            });
+    let mut core_axes: Vec<Axis> = Vec::with_capacity(axes.len());
+    let mut params: Vec<AxisParam> = Vec::with_capacity(axes.len());
+    for (name, values) in axes.iter().rev() {
+        let (p, column, unit) = axis_param(name)?;
+        let same = |q: &AxisParam| q.fields().iter().any(|f| p.fields().contains(f));
+        if let Some(j) = params.iter().position(same) {
+            return Err(PyValueError::new_err(format!(
+                "axes: `{name}` and `{}` set the same scenario value ({}); give one of them",
+                core_axes[j].name,
+                p.fields().join(", ")
+            )));
         }
-        None if soil_stiffness_only => {
-            return Err(PyValueError::new_err(
-                "soil_stiffness_only=True needs a k_e_n_per_m axis",
-            ))
-        }
-        None => {}
+        core_axes.push(Axis {
+            name: column,
+            unit: unit.into(),
+            values: axis_arg(values, &format!("axes[{name:?}]"))?,
+        });
+        params.push(p);
     }
-    warn_axis_units(py, &base, &axes, &params)?;
-    let cells_f: f64 = axes.iter().map(|a| a.values.len() as f64).product();
+    warn_axis_units(py, &base, &core_axes, &params)?;
+    let cells_f: f64 = core_axes.iter().map(|a| a.values.len() as f64).product();
     if cells_f > MAX_CELLS as f64 {
         return Err(PyValueError::new_err(format!(
             "the map has {cells_f:.0} cells, more than the {MAX_CELLS} one map may hold; \
@@ -191,7 +178,7 @@ pub fn map<'py>(
         )));
     }
     let spec = MapSpec {
-        axes,
+        axes: core_axes,
         builder: StandardBuilder { base, params },
         tol: tolerances(rtol, max_steps_per_period)?,
         opts: classify_options(max_periods, transient, p_max)?,
@@ -218,8 +205,9 @@ pub fn map<'py>(
         py.check_signals()?;
     }
 
+    // Columns and axes in the caller's (C) order: the core's reversed.
     let columns = PyDict::new(py);
-    for (j, a) in spec.axes.iter().enumerate() {
+    for (j, a) in spec.axes.iter().enumerate().rev() {
         columns.set_item(
             &a.name,
             floats(py, results.iter().map(|r| r.coords[j]).collect()),
@@ -235,18 +223,15 @@ pub fn map<'py>(
     for m in Mode::ALL {
         counts.set_item(m.name(), classes.iter().filter(|c| c.mode == m).count())?;
     }
-    let axes = PyDict::new(py);
-    for a in &spec.axes {
-        axes.set_item(&a.name, floats(py, a.values.clone()))?;
+    let out_axes = PyList::empty(py);
+    for a in spec.axes.iter().rev() {
+        out_axes.append((&a.name, &a.unit, floats(py, a.values.clone())))?;
     }
     let out = PyDict::new(py);
     out.set_item("columns", columns)?;
     out.set_item("counts", counts)?;
-    out.set_item("axes", axes)?;
-    out.set_item(
-        "shape",
-        PyTuple::new(py, spec.axes.iter().map(|a| a.values.len()))?,
-    )?;
+    out.set_item("axes", out_axes)?;
+    out.set_item("scenario", &s.name)?;
     out.set_item("wall_time_s", start.elapsed().as_secs_f64())?;
     out.set_item("threads", threads)?;
     Ok(out)

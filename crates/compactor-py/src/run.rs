@@ -22,31 +22,8 @@ const MAX_SAMPLES_PER_STEP: usize = 1000;
 /// Most recorded rows (as `compactor simulate`'s `timeseries.csv`).
 const MAX_ROWS: f64 = 5.0e6;
 
-/// Simulates ``periods`` exciter periods from the static equilibrium.
-///
-/// ``scenario``: a ``Scenario``, a bundled name or a path (default ``"frame1"``). The run is
-/// recorded every ``dt_s`` seconds (default: the exciter period / 100) and at every event,
-/// over the last ``record_last`` periods (default all, at most 1000). ``rtol`` is the
-/// integrator's relative tolerance (default 1e-8), ``max_steps`` its step budget (default 5e7).
-/// ``samples_per_step``: interior points of each step at which the per-period extremes (peak
-/// force, peak-to-peak amplitudes) are sampled besides step ends and events (default 0; at 64
-/// the amplitudes are converged to about 2e-7, as in the golden runs of the Rust tests).
-///
-/// Returns a dict:
-///
-/// - ``series``: ``t_s`` and the channels ``z1, z2`` (m, down), ``v1, v2`` (m/s), ``a1, a2``
-///   (m/s^2), ``gap, z_e, z_p`` (m), ``F_b, F_ex, F_r`` (N), ``angle`` (rad), ``phase``
-///   (0 loading, 1 unloading, 2 flight), float64 arrays; ``units``: name -> unit;
-/// - ``events``: the events of the recorded span, columns ``t_s``, ``kind`` (``force_peak``,
-///   ``force_valley``, ``lift_off``, ``touchdown``), ``from``, ``to`` (phase ``L``, ``U``,
-///   ``F``), ``force_before_n``, ``force_after_n``;
-/// - ``periods``: figures of each recorded period (``index``, ``peak_force_n``,
-///   ``touchdowns``, ``plastic_settlement_m``, ``soil_energy_j``, ...), arrays;
-/// - ``counts``: steps, rejected steps, right-hand-side evaluations, events by kind, periods;
-/// - ``scenario`` (its name) and ``period_s``.
-///
-/// The GIL is released while the run integrates. Raises ``SimulationError`` when the run
-/// fails, ``ValueError`` for an argument out of range.
+/// The native part of `compactor.simulate` (documented there): the run as dicts of arrays
+/// with the core's channel names; `ValueError` for an argument out of range.
 #[pyfunction]
 #[pyo3(signature = (scenario = None, *, periods = 200, dt_s = None, record_last = None, rtol = None, max_steps = None, samples_per_step = 0))]
 #[allow(clippy::too_many_arguments)]
@@ -162,18 +139,8 @@ pub fn simulate<'py>(
     Ok(out)
 }
 
-/// Classifies the steady state the machine reaches from rest (one cell of a map).
-///
-/// ``scenario``: a ``Scenario``, a bundled name or a path (default ``"frame1"``). The settings
-/// are ``compactor map``'s: ``rtol`` (1e-8), ``max_steps_per_period`` (100000),
-/// ``max_periods`` (2000), ``transient`` (100), ``p_max`` (32).
-///
-/// Returns the cell's figures as a dict, keys in the order of ``map.csv``'s figure columns:
-/// ``mode`` (``"periodic_loss_of_contact"``, ...), ``period`` and ``touchdowns`` (int or
-/// ``None``), ``peak_force_n``, ..., ``multiplier_modulus`` (float or ``None``), counts,
-/// ``stop``, ``note`` and ``error`` (str, empty for none). A run that fails is a ``"failed"``
-/// cell with its ``error``, as in a map. The GIL is released while it computes. Raises
-/// ``ValueError`` for settings out of range.
+/// The native part of `compactor.classify` (documented there): the figures as a dict, a
+/// failed run as a `"failed"` cell with its `error`.
 #[pyfunction]
 #[pyo3(signature = (scenario = None, *, rtol = None, max_steps_per_period = None, max_periods = None, transient = None, p_max = None))]
 pub fn classify<'py>(

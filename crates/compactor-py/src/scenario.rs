@@ -19,14 +19,29 @@ use crate::errors::{self, ScenarioError};
 
 /// A validated scenario: machine, soil, load and exciter.
 ///
-/// ``Scenario(spec="frame1", overrides=None)``: ``spec`` is a bundled name (``frame1``,
-/// ``frame2``, ``frame3``, ``cone-example``) or the path of a scenario TOML file;
-/// ``overrides`` maps scenario keys to values, applied in order and checked like the file:
-/// dotted keys (``"soil.cone.shear_modulus_pa"``) or paper symbols (``"m_a"``, ``"f"``,
-/// ``"k_e"``, ``"c_e"``, ``"k_p"``, ``"m_f"``, ``"e"``, ...), values ``float``, ``int``,
-/// ``bool`` or ``str`` (``{"k_p": float("inf")}`` is the elastic soil,
-/// ``{"load.mode": "force"}`` a pure hold-down force). Raises ``ScenarioError`` with the
-/// file, key and expected value.
+/// Parameters
+/// ----------
+/// spec : str or os.PathLike, optional
+///     A bundled name (``"frame1"``, ``"frame2"``, ``"frame3"``, ``"cone-example"``; see
+///     ``bundled_scenarios()``) or the path of a scenario TOML file; default ``"frame1"``.
+/// overrides : dict, optional
+///     Scenario keys -> values, applied in order and checked like the file: dotted keys
+///     (``"soil.cone.shear_modulus_pa"``) or paper symbols (``"m_a"``, ``"f"``, ``"k_e"``,
+///     ``"c_e"``, ``"k_p"``, ``"m_f"``, ``"e"``, ...), values float, int, bool or str
+///     (``{"k_p": float("inf")}`` is the elastic soil, ``{"load.mode": "force"}`` a pure
+///     hold-down force).
+///
+/// Raises
+/// ------
+/// ScenarioError
+///     For an unknown name, an unreadable or invalid file, or a bad override, naming the file,
+///     line, key and the value expected.
+///
+/// Warns
+/// -----
+/// UserWarning
+///     Once per value that looks a thousand times off (see ``suspect_units``), and for a
+///     scenario from a fit that did not reproduce its recording.
 #[pyclass(name = "Scenario", module = "compactor", frozen)]
 pub struct PyScenario {
     /// The scenario, overrides applied.
@@ -138,8 +153,22 @@ impl PyScenario {
         to_python(py, &self.inner.cone)
     }
 
-    /// A new scenario: this one's file or bundled text with this one's overrides, then
-    /// ``overrides``. Raises ``ScenarioError`` for a fitted scenario (it has no text).
+    /// A new scenario: this one's file or bundled text with this one's overrides, then more.
+    ///
+    /// Parameters
+    /// ----------
+    /// overrides : dict
+    ///     Scenario keys -> values, as in ``Scenario``.
+    ///
+    /// Returns
+    /// -------
+    /// Scenario
+    ///     The new scenario (this one is unchanged).
+    ///
+    /// Raises
+    /// ------
+    /// ScenarioError
+    ///     For a bad override, or for a fitted scenario (it has no text to override).
     fn with_overrides(&self, py: Python<'_>, overrides: &Bound<'_, PyDict>) -> PyResult<Self> {
         let text = self.text.clone().ok_or_else(|| {
             ScenarioError::new_err(format!(
@@ -204,6 +233,11 @@ fn warn_of_scenario(py: Python<'_>, s: &Scenario, origin: &str) -> PyResult<()> 
 }
 
 /// The names of the bundled scenarios, in order.
+///
+/// Returns
+/// -------
+/// list of str
+///     The names ``Scenario`` takes (``"frame1"``, ...).
 #[pyfunction]
 pub fn bundled_scenarios() -> Vec<&'static str> {
     BUNDLED.iter().map(|(n, _)| *n).collect()

@@ -131,17 +131,17 @@ def test_a_map_axis_value_that_looks_like_a_unit_slip_warns_before_any_cell():
             UserWarning,
             match=r"^map: freq_hz = 300: exciter\.freq_hz = 300: expected an exciter frequency up to 250 Hz .*rad/s.* \(and 1 more value of the axis\); the map is computed with the values as given$",
         ):
-            compactor.map("frame1", freq_hz=[45, 300, 314.16])
+            compactor.classify_map("frame1", {"freq_hz": [45, 300, 314.16]})
         with pytest.raises(
             UserWarning,
             match=r"^map: hold_down_n = 2000000: a hold-down force of 2000000 N is m_a = 203874 kg: expected a hold-down mass up to 100 000 kg; ",
         ):
-            compactor.map("frame1", freq_hz=45, hold_down_n=[1000, 2e6])
+            compactor.classify_map("frame1", {"hold_down_n": [1000, 2e6], "freq_hz": 45})
         with pytest.raises(UserWarning, match=r"^map: k_e_n_per_m = 60000: soil\.stiffness_n_per_m = 60000: .*kN/m"):
-            compactor.map("frame1", freq_hz=45, k_e_n_per_m=6e4)
+            compactor.classify_map("frame1", {"k_e_n_per_m": 6e4, "freq_hz": 45})
         # The values that are mapped do not warn.
-        out = compactor.map("frame1", freq_hz=[30, 60], m_a_kg=[0, 3000])
-        assert len(out["columns"]["mode"]) == 4
+        out = compactor.classify_map("frame1", {"m_a_kg": [0, 3000], "freq_hz": [30, 60]})
+        assert len(out.columns["mode"]) == 4
 
 
 def test_simulate_errors():
@@ -161,28 +161,41 @@ def test_classify_errors_and_a_failed_cell():
         compactor.classify("frame1", p_max=0)
     with pytest.raises(TypeError, match="scenario: expected a Scenario"):
         compactor.classify(42)
-    # A run that cannot be integrated is a failed cell with its error, as in a map.
-    c = compactor.classify(compactor.Scenario("frame1", {"k_e": 1e12, "c_e": 1e4}),
-                           max_steps_per_period=100)
-    assert c["mode"] == "failed" and "period" in c["error"], c["error"]
+    # A run that cannot be integrated raises, with the core's message (in a map it is a
+    # failed cell with that error).
+    stiff = compactor.Scenario("frame1", {"k_e": 1e12, "c_e": 1e4})
+    with pytest.raises(compactor.ClassifyError, match=r"step budget of 100 steps per exciter period .* exhausted in period 0") as e:
+        compactor.classify(stiff, max_steps_per_period=100)
+    assert isinstance(e.value, compactor.SimulationError)
+    m = compactor.classify_map(stiff, {"freq_hz": 51}, max_steps_per_period=100)
+    assert m.columns["mode"][0] == "failed" and m.columns["error"][0] == str(e.value)
 
 
 def test_map_errors():
-    with pytest.raises(ValueError, match="freq_hz: empty"):
-        compactor.map("frame1", freq_hz=[])
-    with pytest.raises(ValueError, match=r"freq_hz\[1\] = NaN: expected a finite number"):
-        compactor.map("frame1", freq_hz=[40, float("nan")])
+    with pytest.raises(ValueError, match=r'axes\["freq_hz"\]: empty'):
+        compactor.classify_map("frame1", {"freq_hz": []})
+    with pytest.raises(ValueError, match=r"axes: empty"):
+        compactor.classify_map("frame1", {})
+    with pytest.raises(ValueError, match=r'axes\["freq_hz"\]\[1\] = NaN: expected a finite number'):
+        compactor.classify_map("frame1", {"freq_hz": [40, float("nan")]})
     with pytest.raises(ValueError, match="threads = 0"):
-        compactor.map("frame1", freq_hz=[40], threads=0)
-    with pytest.raises(ValueError, match="not both"):
-        compactor.map("frame1", freq_hz=[40], m_a_kg=[0], hold_down_n=[0])
-    with pytest.raises(TypeError, match="freq_hz: expected a number or a sequence"):
-        compactor.map("frame1", freq_hz="fast")
+        compactor.classify_map("frame1", {"freq_hz": [40]}, threads=0)
+    with pytest.raises(ValueError, match=r"`m_a_kg` and `hold_down_n` set the same scenario value \(load\.added_mass_kg\)"):
+        compactor.classify_map("frame1", {"m_a_kg": [0], "hold_down_n": [0]})
+    with pytest.raises(ValueError, match=r"`f` and `freq_hz` set the same"):
+        compactor.classify_map("frame1", {"f": [40], "freq_hz": [45]})
+    with pytest.raises(ValueError, match=r"axes: `k_x` is not a map axis; expected one of freq_hz, m_a_kg, hold_down_n, k_e_n_per_m, e_m"):
+        compactor.classify_map("frame1", {"k_x": [1]})
+    with pytest.raises(TypeError, match=r'axes\["freq_hz"\]: expected a number or a sequence'):
+        compactor.classify_map("frame1", {"freq_hz": "fast"})
+    with pytest.raises(TypeError, match="axes: expected a dict"):
+        compactor.classify_map("frame1", [("freq_hz", 40)])
     # A cell whose parameters are invalid fails in its row, not the map.
-    m = compactor.map("frame1", freq_hz=[51], m_a_kg=[-5, 250])
-    assert list(m["columns"]["mode"]) == ["failed", "double_jump"]
-    assert "load.added_mass_kg" in m["columns"]["error"][0]
-    assert m["counts"]["failed"] == 1
+    m = compactor.classify_map("frame1", {"m_a_kg": [-5, 250], "freq_hz": [51]})
+    assert list(m.columns["mode"]) == ["failed", "double_jump"]
+    assert "load.added_mass_kg" in m.columns["error"][0]
+    assert m.columns["error"][1] is None
+    assert m.counts["failed"] == 1
 
 
 def test_read_recording_errors_name_the_file_and_line(tiny, tmp_path):
@@ -229,6 +242,7 @@ def test_fit_errors(synthetic):
 
 
 def test_to_dataframe_without_pandas_says_how_to_get_it(monkeypatch):
+    m = compactor.classify_map("frame3", {"freq_hz": [35]})
     monkeypatch.setitem(sys.modules, "pandas", None)  # `import pandas` now fails
-    with pytest.raises(ImportError, match="needs pandas: pip install pandas"):
-        compactor.to_dataframe({"columns": {"cell": [0]}})
+    with pytest.raises(ImportError, match=r"to_dataframe\(\) needs pandas: pip install pandas"):
+        m.to_dataframe()

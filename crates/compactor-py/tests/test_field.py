@@ -36,15 +36,21 @@ def test_read_recording_gives_the_signals_in_si_units(synthetic):
 def test_forces_reconstructs_the_simulated_soil_force(synthetic):
     rec_path, layout = synthetic
     f = compactor.forces(compactor.read_recording(rec_path, layout))
-    s = f["series"]
+    s = f.series
     late = s["t_s"] > 3.0
-    assert np.nanmedian(s["freq"][late]) == pytest.approx(51.0, abs=0.05)
+    assert np.nanmedian(s["exciter_freq_hz"][late]) == pytest.approx(51.0, abs=0.05)
     sim = compactor.simulate(compactor.Scenario("frame1", {"m_a": 250}), periods=300, record_last=20)
     # README: 153.9 kN measured against the model's 154.6 kN, the F_b spike of the double jump.
-    assert np.nanmax(s["F_b"][late]) == pytest.approx(np.max(sim["series"]["F_b"]), rel=0.03)
-    assert f["units"]["F_b"] == "N"
-    assert f["exciter"]["pulses"] > 1000
-    assert f["exciter"]["calibration"] is not None
+    assert np.nanmax(s["contact_force_n"][late]) == pytest.approx(
+        np.max(sim.series["contact_force_n"]), rel=0.03)
+    assert f.units["contact_force_n"] == "N"
+    assert f.pulses > 1000
+    assert f.calibration is not None
+    # Every signal's name carries its unit: the table knows every channel field-io makes.
+    from compactor._tables import FORCES_SERIES
+    assert set(s) == set(FORCES_SERIES.values())
+    df = f.to_dataframe()
+    assert df.index.name == "t_s" and len(df) == len(s["t_s"])
 
 
 def test_compare_with_a_guessed_soil(synthetic):
@@ -52,31 +58,37 @@ def test_compare_with_a_guessed_soil(synthetic):
     c = compactor.compare(rec_path, layout, window=(5.0, 5.3),
                           scenario=compactor.Scenario("frame1", {"k_e": 8.5e7}))
     # README: mode right (double jump both), peak 7.7 % high, 10.5 % RMS off.
-    assert c["modes_equal"] and c["sim"]["mode"] == c["field"]["mode"] == "double_jump"
-    a = c["agreement"]
+    assert c.modes_equal and c.sim.mode == c.field_mode == "double_jump"
+    a = c.agreement
     assert 0.03 < a["peak_error_rel"] < 0.15
     assert 0.05 < a["rms_error_rel"] < 0.2
-    n = len(c["window"]["time_s"])
-    assert isinstance(c["aligned"]["soil_force_n"], np.ndarray)
-    assert len(c["aligned"]["soil_force_n"]) == n
-    assert c["params"]["soil"]["stiffness_n_per_m"] == 8.5e7
+    n = len(c.measured["t_s"])
+    assert isinstance(c.simulated["contact_force_n"], np.ndarray)
+    assert len(c.simulated["contact_force_n"]) == n
+    assert c.params["soil"]["stiffness_n_per_m"] == 8.5e7
+    df = c.to_dataframe()
+    assert list(df.columns[:2]) == ["measured_contact_force_n", "simulated_contact_force_n"]
+    assert len(df) == n
 
 
 def test_fit_recovers_the_soil_of_the_recording(synthetic):
     rec_path, layout = synthetic
     r = compactor.fit(rec_path, layout, window=(5.0, 5.4),
                       scenario=compactor.Scenario("frame1", {"k_e": 8.5e7}))
-    assert r["reproduced"], r["verdict"]
-    est = {e["name"]: e for e in r["estimates"]}
-    assert est["k_e"]["start"] == 8.5e7
+    assert r.reproduced, r.verdict
+    est = {e.name: e for e in r.estimates}
+    assert est["k_e"].start == 8.5e7
     # README: +0.8 %, -0.4 %, +0.2 % from a start 50 % too stiff.
     for name, truth in [("k_e", K_E), ("c_e", C_E), ("k_p", K_P)]:
-        assert est[name]["value"] == pytest.approx(truth, rel=0.03), name
-        assert 0 < est[name]["std_error"] < 0.05 * truth
-    assert r["comparison"]["agreement"]["rms_error_rel"] < 0.02
-    fitted = r["scenario"]
-    assert fitted.params["soil"]["stiffness_n_per_m"] == est["k_e"]["value"]
-    assert compactor.classify(fitted)["mode"] == "double_jump"
+        assert est[name].value == pytest.approx(truth, rel=0.03), name
+        assert 0 < est[name].std_error < 0.05 * truth
+    assert r.comparison.agreement["rms_error_rel"] < 0.02
+    fitted = r.scenario
+    assert fitted.params["soil"]["stiffness_n_per_m"] == est["k_e"].value
+    assert compactor.classify(fitted).mode == "double_jump"
+    df = r.to_dataframe()
+    assert list(df.index) == ["k_e", "c_e", "k_p"] and df.loc["k_e", "value"] == est["k_e"].value
+    assert r.correlation.shape == (3, 3)
     with pytest.raises(compactor.ScenarioError, match="fitted"):
         fitted.with_overrides({"m_a": 100})
 
@@ -84,11 +96,25 @@ def test_fit_recovers_the_soil_of_the_recording(synthetic):
 def test_a_recording_object_serves_compare_too(synthetic):
     rec_path, layout = synthetic
     rec = compactor.read_recording(rec_path, layout, window=(5.0, 5.3))
-    c = compactor.compare(rec, window=(5.0, 5.3), scenario="frame1")
+    assert rec.window == (5.0, 5.3)
+    # A Recording read for a window is compared over it (the README's call).
+    c = compactor.compare(rec, scenario="frame1")
     # Read over the same stretch as compare reads it by path: the same comparison.
     by_path = compactor.compare(rec_path, layout, window=(5.0, 5.3), scenario="frame1")
-    assert c["agreement"] == by_path["agreement"]
-    assert math.isfinite(c["agreement"]["correlation"]) and c["agreement"]["correlation"] > 0.9
+    assert c.agreement == by_path.agreement
+    assert math.isfinite(c.agreement["correlation"]) and c.agreement["correlation"] > 0.9
+    with pytest.raises(TypeError, match=r"window: missing"):
+        compactor.compare(compactor.read_recording(rec_path, layout), scenario="frame1")
+
+
+def test_the_impact_offset_is_in_seconds(synthetic):
+    rec_path, layout = synthetic
+    raw = compactor._compactor.compare(rec_path, layout, window=(5.0, 5.3))
+    c = compactor.compare(rec_path, layout, window=(5.0, 5.3))
+    assert "impact_offset_ms" not in c.agreement
+    ms = raw["agreement"]["impact_offset_ms"]
+    assert ms is not None and c.agreement["impact_offset_s"] == pytest.approx(ms / 1000.0)
+    assert abs(c.agreement["impact_offset_s"]) < 0.5 / 51
 
 
 def test_compare_and_fit_warn_of_the_scenario_values_they_replace(synthetic):
@@ -104,14 +130,14 @@ def test_compare_and_fit_warn_of_the_scenario_values_they_replace(synthetic):
     assert re.search(r"compare: the scenario's override `f=35(\.0)?` is not used: .* 51(\.\d+)? Hz", both)
     # The load cell's mean over the window: 250 kg and its noise.
     m_a = re.search(r"override `m_a=1500(\.0)?` is not used: the load is the recording's, m_a = ([\d.]+) kg; pass scenario_load=True", both)
-    assert m_a and float(m_a.group(2)) == pytest.approx(c["params"]["load"]["added_mass_kg"], abs=0.05)
-    assert c["params"]["load"]["added_mass_kg"] == pytest.approx(250, rel=0.02)
-    assert c["params"]["exciter"]["freq_hz"] == pytest.approx(51, rel=1e-3)
+    assert m_a and float(m_a.group(2)) == pytest.approx(c.params["load"]["added_mass_kg"], abs=0.05)
+    assert c.params["load"]["added_mass_kg"] == pytest.approx(250, rel=0.02)
+    assert c.params["exciter"]["freq_hz"] == pytest.approx(51, rel=1e-3)
     # With the scenario's load asked for, only the frequency is replaced, and warned of.
     with pytest.warns(UserWarning) as caught:
         c = compactor.compare(rec_path, layout, window=(5.0, 5.3), scenario=s, scenario_load=True)
     assert [str(w.message) for w in caught if "m_a" in str(w.message)] == []
-    assert c["params"]["load"]["added_mass_kg"] == 1500
+    assert c.params["load"]["added_mass_kg"] == 1500
     # A key overridden twice is warned of once, by the override that took effect.
     with pytest.warns(UserWarning) as caught:
         compactor.compare(rec_path, layout, window=(5.0, 5.3), scenario=compactor.Scenario("frame1", {"m_a": 1500}).with_overrides({"m_a": 1600}))

@@ -17,8 +17,9 @@ def test_other_python_threads_run_during_a_map():
 
     def work():
         t = time.perf_counter()
-        result["map"] = compactor.map("frame3", freq_hz=np.linspace(30.0, 40.0, 32),
-                                      m_a_kg=[0.0, 1000.0], threads=1)
+        result["map"] = compactor.classify_map(
+            "frame3", {"m_a_kg": [0.0, 1000.0], "freq_hz": np.linspace(30.0, 40.0, 32)},
+            threads=1)
         result["seconds"] = time.perf_counter() - t
         done.set()
 
@@ -31,7 +32,7 @@ def test_other_python_threads_run_during_a_map():
         last = now
         ticks += 1
     worker.join()
-    assert len(result["map"]["columns"]["cell"]) == 64
+    assert len(result["map"].columns["cell"]) == 64
     # With the GIL held for the whole map this thread would stop for all of it; released, it
     # waits at most a few of the interpreter's switch intervals (5 ms) at a time.
     assert result["seconds"] > 0.05, result
@@ -43,7 +44,7 @@ def test_ctrl_c_stops_a_map_before_its_end():
     # Cells of one kind (frame 3, 30 to 40 Hz: period 1, fast): time 32 of them on one thread.
     freqs = np.linspace(30.0, 40.0, 32)
     t = time.perf_counter()
-    compactor.map("frame3", freq_hz=freqs, threads=1)
+    compactor.classify_map("frame3", {"freq_hz": freqs}, threads=1)
     per_cell = (time.perf_counter() - t) / 32
     # A map of 32 x 256 = 8192 such cells, interrupted (as by Ctrl-C) 50 ms after it starts:
     # it stops at the end of its first 256-cell chunk, not after all 8192 (which would take
@@ -63,7 +64,8 @@ def test_ctrl_c_stops_a_map_before_its_end():
         t = time.perf_counter()
         timer.start()
         with pytest.raises(KeyboardInterrupt):
-            compactor.map("frame3", freq_hz=freqs, m_a_kg=np.linspace(0.0, 2000.0, 256), threads=1)
+            compactor.classify_map("frame3", {"m_a_kg": np.linspace(0.0, 2000.0, 256),
+                                              "freq_hz": freqs}, threads=1)
         elapsed = time.perf_counter() - t
         timer.join()
     finally:

@@ -56,10 +56,10 @@ def test_simulate_reproduces_the_golden_run(golden):
     assert s.params["load"]["mode"] == mode
     # 64 interior points per step for the amplitudes, as tests/suite/golden.rs.
     r = compactor.simulate(s, periods=periods, record_last=4, samples_per_step=64)
-    T = r["period_s"]
+    T = r.period_s
     k0 = periods - 4
 
-    ev = r["events"]
+    ev = r.events
     got = [
         (int(math.floor(t / T)), kind, t - math.floor(t / T) * T, f)
         for t, kind, f in zip(ev["t_s"], ev["kind"], ev["force_after_n"])
@@ -72,7 +72,7 @@ def test_simulate_reproduces_the_golden_run(golden):
         assert abs(t_in - float(w[2])) <= 1e-9, (k, kind, t_in, w[2])
         assert close(float(w[3]), f, 1e-6, 1e-3), (k, kind, f, w[3])
 
-    p = r["periods"]
+    p = r.periods
     want = section(text, "[periods]")
     assert list(p["index"]) == [int(w[0]) for w in want]
     # Columns as in the golden file, compared as tests/suite/golden.rs compares them.
@@ -106,7 +106,7 @@ def check_cell(want, got):
     if want["mode"] in ("chaotic", "unresolved"):
         return
     for key in ("period", "touchdowns"):
-        assert (str(int(got[key])) if got[key] is not None else "") == want[key], key
+        assert (str(got[key]) if got[key] is not None else "") == want[key], key
     for key in ("peak_force_n", "mean_peak_force_n", "contact_fraction", "settlement_rate_m_s"):
         a = float(want[key])
         assert abs(a - got[key]) <= 1e-4 * max(abs(a), 1e-12), (key, a, got[key])
@@ -116,18 +116,16 @@ def test_map_reproduces_the_golden_map(root):
     rows = golden_map(root)
     freqs = sorted({float(r["freq_hz"]) for r in rows})
     loads = sorted({float(r["m_a_kg"]) for r in rows})
-    m = compactor.map("frame1", freq_hz=freqs, m_a_kg=loads)
-    c = m["columns"]
-    assert m["shape"] == (len(freqs), len(loads))
+    # The file's rows run frequency fastest: C order over (load, frequency).
+    m = compactor.classify_map("frame1", {"m_a_kg": loads, "freq_hz": freqs})
+    c = m.columns
+    assert m.shape == (len(loads), len(freqs))
     assert len(c["cell"]) == len(rows)
     for i, want in enumerate(rows):
         assert (c["freq_hz"][i], c["m_a_kg"][i]) == (float(want["freq_hz"]), float(want["m_a_kg"]))
-        period = c["period"][i]
-        got = {k: c[k][i] for k in c}
-        got["period"] = None if math.isnan(period) else period
-        check_cell(want, got)
+        check_cell(want, m.cell(i).to_dict())
     counted = {mode: sum(1 for r in rows if r["mode"] == mode) for mode in compactor.MODES}
-    assert m["counts"] == counted
+    assert m.counts == counted
 
 
 @pytest.mark.parametrize("freq, load", [(50.0, 500.0), (45.0, 0.0)])
@@ -135,7 +133,7 @@ def test_classify_reproduces_a_golden_cell(root, freq, load):
     want = next(
         r for r in golden_map(root) if float(r["freq_hz"]) == freq and float(r["m_a_kg"]) == load
     )
-    got = compactor.classify(compactor.Scenario("frame1", {"f": freq, "m_a": load}))
+    got = compactor.classify(compactor.Scenario("frame1", {"f": freq, "m_a": load})).to_dict()
     assert list(got) == compactor.FIGURES
     check_cell(want, got)
-    assert got["stop"] == "orbit_converged" and got["error"] == ""
+    assert got["stop"] == "orbit_converged" and got["error"] is None

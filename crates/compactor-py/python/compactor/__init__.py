@@ -1,29 +1,43 @@
 """Vibratory plate compactors on elastic-plastic soil, from Python.
 
-The libraries of the ``compactor`` project (compactor-core, field-io) as a module:
+The libraries of the ``compactor`` project (compactor-core, field-io) as a module, every
+result an object with SI names (units in every name), ``None`` for absent values and a
+``to_dataframe()`` (pandas, optional):
 
-- ``Scenario`` (a bundled name such as ``"frame1"``, or a TOML file, with overrides as a dict);
-- ``simulate`` (time series and events as NumPy arrays), ``classify`` (one cell's figures);
-- ``map`` (a mode map's columns as NumPy arrays and the counts per mode; ``to_dataframe``);
-- ``read_recording``, ``forces`` (field recordings and their reconstructed forces);
-- ``compare``, ``fit`` (the model against a measured window).
+- ``Scenario``: a bundled name such as ``"frame1"`` or a TOML file, with overrides as a dict;
+- ``simulate`` -> ``SimulationResult`` (time series, events, per-period figures);
+- ``classify`` -> ``SteadyState`` (one operating point's mode and figures);
+- ``classify_map`` -> ``MapResult`` (a mode map over scenario axes, C order);
+- ``read_recording`` -> ``Recording``, ``forces`` -> ``Forces`` (field recordings);
+- ``compare`` -> ``Comparison``, ``fit`` -> ``FitResult`` (the model against a window);
+- ``synthesize_recording``: a synthetic recording to try the field functions on.
 
-Every call releases the GIL while it computes; errors are ``CompactorError`` subclasses
-(``ScenarioError``, ``RecordingError``, ``SimulationError``) carrying the library's message,
-or ``ValueError``/``TypeError`` for an argument.
+Every call releases the GIL while it computes. Errors are ``CompactorError`` subclasses
+(``ScenarioError``, ``RecordingError``, ``SimulationError``, ``ClassifyError``) carrying the
+library's message, or ``ValueError``/``TypeError`` for an argument. docs/python.md is the
+reference.
 
 >>> import compactor
->>> compactor.classify(compactor.Scenario("frame3", {"m_a": 1000}))["mode"]
+>>> compactor.classify(compactor.Scenario("frame3", {"m_a": 1000})).mode
 'periodic_loss_of_contact'
 """
 
-import importlib
-from typing import Any, Dict
+from typing import List as _List
 
+from ._api import (
+    classify,
+    classify_map,
+    compare,
+    fit,
+    forces,
+    simulate,
+    synthesize_recording,
+)
 from ._compactor import (
     FIGURES,
     MODE_LABELS,
     MODES,
+    ClassifyError,
     CompactorError,
     Recording,
     RecordingError,
@@ -32,51 +46,45 @@ from ._compactor import (
     SimulationError,
     __version__,
     bundled_scenarios,
-    classify,
-    compare,
-    fit,
-    forces,
-    map,
     read_recording,
-    simulate,
 )
+from ._field import Comparison, Estimate, FitResult, Forces
+from ._results import MapResult, SimulationResult, SteadyState
+from ._tables import MODE_COLORS, PHASES
 
 __all__ = [
     "FIGURES",
-    "MODE_LABELS",
     "MODES",
+    "MODE_COLORS",
+    "MODE_LABELS",
+    "PHASES",
+    "ClassifyError",
     "CompactorError",
+    "Comparison",
+    "Estimate",
+    "FitResult",
+    "Forces",
+    "MapResult",
     "Recording",
     "RecordingError",
     "Scenario",
     "ScenarioError",
     "SimulationError",
+    "SimulationResult",
+    "SteadyState",
     "__version__",
     "bundled_scenarios",
     "classify",
+    "classify_map",
     "compare",
     "fit",
     "forces",
-    "map",
     "read_recording",
     "simulate",
-    "to_dataframe",
+    "synthesize_recording",
 ]
 
 
-def to_dataframe(result: Dict[str, Any]) -> Any:
-    """A ``pandas.DataFrame`` of a table in ``result``.
-
-    ``result`` is what ``map`` returns (its ``columns``: one row per cell, the columns of
-    ``map.csv``), or a dict of equally long arrays such as ``simulate(...)["series"]`` or
-    ``["events"]``. Needs pandas (``pip install pandas``); raises ``ImportError`` saying so.
-    """
-    try:
-        pandas = importlib.import_module("pandas")
-    except ImportError as e:
-        raise ImportError(
-            "compactor.to_dataframe needs pandas: pip install pandas "
-            '(or use the columns directly: result["columns"] is a dict of NumPy arrays)'
-        ) from e
-    columns = result["columns"] if "columns" in result else result
-    return pandas.DataFrame(columns)
+def __dir__() -> _List[str]:
+    # The API only: not the private modules the package is made of.
+    return list(__all__)
