@@ -25,7 +25,7 @@ pub fn texts<'py>(py: Python<'py>, v: Vec<String>) -> Bound<'py, PyAny> {
 }
 
 /// Counts that may be absent: int64 when every value is there, else float64 with NaN for the
-/// missing ones (what `pandas.read_csv` makes of the same column of `map.csv`).
+/// missing ones, which the Python half masks (`_tables.count_column`).
 pub fn counts<'py>(py: Python<'py>, v: Vec<Option<u64>>) -> Bound<'py, PyAny> {
     if v.iter().all(Option::is_some) {
         let ints: Vec<i64> = v

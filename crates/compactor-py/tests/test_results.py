@@ -49,8 +49,12 @@ def test_the_map_is_in_c_order_so_reshape_is_right(small_map):
     assert m.cell((1, 1)) == one == m.cell(1 * len(FREQS) + 1)
     assert m.grid("mode")[1, 1] == one.mode
     assert m.grid("peak_force_n")[1, 1] == one.peak_force_n
-    with pytest.raises(IndexError):
+    with pytest.raises(IndexError, match="expected a flat index from 0 to 5"):
         m.cell(6)
+    with pytest.raises(IndexError, match=r"cell \(2, 0\): expected one index per axis \(m_a_kg, freq_hz\), below \(2, 3\)"):
+        m.cell((2, 0))
+    with pytest.raises(IndexError, match="one index per axis"):
+        m.cell((1,))
 
 
 def test_axes_are_scenario_keys_too():

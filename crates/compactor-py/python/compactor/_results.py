@@ -320,11 +320,17 @@ class MapResult:
         SteadyState
             The cell's mode and figures.
         """
-        flat = int(np.ravel_multi_index(tuple(index), self.shape)) if not isinstance(
-            index, (int, np.integer)) else int(index)
         n = int(np.prod(self.shape))
-        if not 0 <= flat < n:
-            raise IndexError(f"cell {index}: expected 0 to {n - 1}")
+        if isinstance(index, (int, np.integer)):
+            flat = int(index)
+            if not 0 <= flat < n:
+                raise IndexError(f"cell {flat}: expected a flat index from 0 to {n - 1}")
+        else:
+            idx = tuple(int(i) for i in index)
+            if len(idx) != len(self.shape) or not all(0 <= i < k for i, k in zip(idx, self.shape)):
+                raise IndexError(f"cell {idx}: expected one index per axis "
+                                 f"({', '.join(self.axes)}), below {self.shape}")
+            flat = int(np.ravel_multi_index(idx, self.shape))
         figures: Dict[str, Any] = {}
         for name in _compactor.FIGURES:
             v = self.columns[name][flat]
