@@ -11,7 +11,7 @@ use compactor_core::fit::{fit as fit_window, FitOptions, FitParam};
 use compactor_core::scenario::resolve_key;
 use compactor_core::{ModelParams, Scenario};
 use field_io::{ForceOptions, Forces, Layout, PulseEventKind, ReadOptions, Recording, Rotation};
-use pyo3::exceptions::{PyTypeError, PyUserWarning, PyValueError};
+use pyo3::exceptions::{PyImportError, PyTypeError, PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -95,6 +95,31 @@ impl PyRecording {
             out.append(d)?;
         }
         Ok(out)
+    }
+
+    /// The signals as a ``pandas.DataFrame`` indexed by ``t_s``.
+    ///
+    /// Returns
+    /// -------
+    /// pandas.DataFrame
+    ///     One column per signal of ``signals`` (SI units, NaN in gaps).
+    ///
+    /// Raises
+    /// ------
+    /// ImportError
+    ///     When pandas is not installed.
+    fn to_dataframe<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let pandas = py.import("pandas").map_err(|e| {
+            PyImportError::new_err(format!(
+                "to_dataframe() needs pandas: pip install pandas (or pip install \
+                 'compactor[pandas]'); the same data is in the recording's signals as NumPy \
+                 arrays ({e})"
+            ))
+        })?;
+        let signals = convert::series(py, &self.inner.series)?.0;
+        pandas
+            .call_method1("DataFrame", (signals,))?
+            .call_method1("set_index", ("t_s",))
     }
 
     fn __repr__(&self) -> String {

@@ -246,3 +246,11 @@ def test_to_dataframe_without_pandas_says_how_to_get_it(monkeypatch):
     monkeypatch.setitem(sys.modules, "pandas", None)  # `import pandas` now fails
     with pytest.raises(ImportError, match=r"to_dataframe\(\) needs pandas: pip install pandas"):
         m.to_dataframe()
+
+
+def test_a_recording_without_pandas_says_how_to_get_it(tiny, monkeypatch):
+    layout, rec, _ = tiny
+    r = compactor.read_recording(rec, layout)
+    monkeypatch.setitem(sys.modules, "pandas", None)
+    with pytest.raises(ImportError, match=r"to_dataframe\(\) needs pandas: pip install pandas"):
+        r.to_dataframe()

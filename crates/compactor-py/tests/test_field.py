@@ -28,6 +28,9 @@ def test_read_recording_gives_the_signals_in_si_units(synthetic):
     up = [k for k in s if k.endswith(".up")]
     assert len(up) >= 4
     assert np.nanmean(s[up[0]]) == pytest.approx(9.81, rel=0.05)
+    df = rec.to_dataframe()
+    assert df.index.name == "t_s" and list(df.columns) == [k for k in s if k != "t_s"]
+    np.testing.assert_array_equal(df[up[0]].to_numpy(), s[up[0]])
     # A window read holds only the window and 1 s either side.
     part = compactor.read_recording(rec_path, layout, window=(3.0, 3.5)).signals["t_s"]
     assert part[0] == pytest.approx(2.0, abs=0.01) and part[-1] == pytest.approx(4.5, abs=0.01)
