@@ -25,7 +25,7 @@ pub fn texts<'py>(py: Python<'py>, v: Vec<String>) -> Bound<'py, PyAny> {
 }
 
 /// Counts that may be absent: int64 when every value is there, else float64 with NaN for the
-/// missing ones (what `pandas.read_csv` makes of the same column of `map.csv`).
+/// missing ones, which the Python half masks (`_tables.count_column`).
 pub fn counts<'py>(py: Python<'py>, v: Vec<Option<u64>>) -> Bound<'py, PyAny> {
     if v.iter().all(Option::is_some) {
         let ints: Vec<i64> = v
@@ -69,6 +69,23 @@ fn figure<'py>(py: Python<'py>, f: Figure<'_>) -> PyResult<Bound<'py, PyAny>> {
         Figure::Count(v) => v.into_pyobject(py)?.into_any(),
         Figure::Text(s) => PyString::new(py, s).into_any(),
     })
+}
+
+/// Figure name -> its kind (`text`, `count`, `float`, `optional_float`), from the core's
+/// [`Figure`] variants, so the Python half knows which columns are integers without a list.
+pub fn figure_kinds(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    let c = Classification::failed(String::new());
+    for (name, f) in Classification::FIGURES.iter().zip(c.figures()) {
+        let kind = match f {
+            Figure::Text(_) => "text",
+            Figure::Count(_) => "count",
+            Figure::Float(_) => "float",
+            Figure::OptFloat(_) => "optional_float",
+        };
+        d.set_item(*name, kind)?;
+    }
+    Ok(d)
 }
 
 /// The figures of a classification as a dict, keys and order of
