@@ -36,6 +36,7 @@
 //! assert!((v.omega_j.value - std::f64::consts::PI * c * w * 1e-6).abs() < 2e-3 * v.omega_j.value);
 //! ```
 
+pub mod calibration;
 mod harmonics;
 mod steady;
 
@@ -46,6 +47,7 @@ use thiserror::Error;
 
 use crate::modes::Mode;
 
+pub use calibration::{calibrate, Calibration, CalibrationError, CalibrationSpec};
 pub use steady::{classify_with_values, steady_state_values, SteadyOptions};
 
 /// The constant `C` of CMV and RMV (Geodynamik's, as the literature gives it: 300).

@@ -1,0 +1,138 @@
+//! The calibration curve (`compactor_core::ccc::calibration`) against what nobody tuned: the
+//! linear soil's closed form (`k_B = k_e` at every point, CMV at the numerical floor),
+//! independent classifications either side of every mode change the curve reports, 1 and N
+//! threads.
+
+use compactor_core::ccc::calibration::CalibrationPoint;
+use compactor_core::ccc::{calibrate, CalibrationSpec, Quantity};
+use compactor_core::modes::{classify, Mode};
+use compactor_core::params::ModelParams;
+use compactor_core::Scenario;
+
+fn scenario(name: &str, overrides: &[&str]) -> ModelParams {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    Scenario::bundled_with_overrides(name, &o).unwrap().params
+}
+
+fn mode_at(spec: &CalibrationSpec, k: f64) -> Mode {
+    classify(&spec.params_at(k), spec.tol, &spec.classify).mode
+}
+
+/// On a purely elastic linear soil in continuous contact the contact force is `k_e z + c_e z'`:
+/// `k_B` from it is `k_e` at every point (the frame enters only a stiffness from the plate's side,
+/// docs/ccc.md), CMV is at the floor, and `k_B` is usable over the whole range.
+#[test]
+fn on_a_linear_soil_k_b_tracks_k_e_at_every_point() {
+    let mut spec = CalibrationSpec::new(scenario("frame1", &["k_p=inf", "e=0.004", "m_a=3000"]));
+    spec.points = 5;
+    let cal = calibrate(&spec).unwrap();
+    // Five log-spaced points from 0.5 to 3 times k_e, the scenario's own between the 2nd and 3rd.
+    assert_eq!(cal.points.len(), 6, "the scenario's k_e is added");
+    assert!(cal.points[2].scenario && cal.points.iter().filter(|p| p.scenario).count() == 1);
+    let k0 = spec.base.soil.stiffness_n_per_m;
+    assert!((cal.points[0].k_e_n_per_m / (0.5 * k0) - 1.0).abs() < 1e-12);
+    assert!((cal.points[5].k_e_n_per_m / (3.0 * k0) - 1.0).abs() < 1e-12);
+    for p in &cal.points {
+        assert_eq!(p.mode, Mode::ContinuousContact, "at {}", p.k_e_n_per_m);
+        let k_b = p.value(Quantity::KB);
+        println!(
+            "k_e {:.6e}  k_B {k_b:.6e}  CMV {:.2e}",
+            p.k_e_n_per_m,
+            p.value(Quantity::Cmv)
+        );
+        assert!(
+            ((k_b - p.k_e_n_per_m) / p.k_e_n_per_m).abs() < 1e-6,
+            "k_B {k_b} vs k_e {}",
+            p.k_e_n_per_m
+        );
+        assert!(p.value(Quantity::Cmv) < 1e-5);
+        assert!(!p.meaningful(Quantity::Cmv) && p.usable(Quantity::KB));
+    }
+    let r = cal.usable(Quantity::KB);
+    assert_eq!(r.len(), 1);
+    assert_eq!(
+        (r[0].from_n_per_m, r[0].to_n_per_m),
+        (cal.points[0].k_e_n_per_m, cal.points[5].k_e_n_per_m)
+    );
+    assert!(cal.usable(Quantity::Cmv).is_empty());
+    assert!(cal.changes.is_empty() && cal.nearest.is_none());
+}
+
+/// Frame 1 at 51 Hz is the paper's double jump: RMV is large at the scenario's k_e, and every mode
+/// change of the curve lies where independent classifications at its two neighbouring points, and
+/// at its final bracket's ends, differ.
+#[test]
+fn frame1_shows_its_mode_changes_where_independent_classifications_differ() {
+    let mut spec = CalibrationSpec::new(scenario("frame1", &[]));
+    spec.points = 6;
+    spec.rel_width = 1e-3;
+    let cal = calibrate(&spec).unwrap();
+    let here: &CalibrationPoint = cal.scenario_point().unwrap();
+    assert_eq!(here.mode, Mode::DoubleJump);
+    assert!(
+        here.value(Quantity::Rmv) > 100.0,
+        "RMV {}",
+        here.value(Quantity::Rmv)
+    );
+    assert!(
+        !cal.changes.is_empty(),
+        "{:?}",
+        cal.points.iter().map(|p| p.mode).collect::<Vec<_>>()
+    );
+    for c in &cal.changes {
+        let (a, b) = (&cal.points[c.between.0], &cal.points[c.between.1]);
+        let (ma, mb) = (mode_at(&spec, a.k_e_n_per_m), mode_at(&spec, b.k_e_n_per_m));
+        assert_eq!((ma, mb), (a.mode, b.mode));
+        assert_ne!(ma, mb);
+        let [lo, hi] = c.bracket_n_per_m;
+        assert!(hi / lo - 1.0 <= spec.rel_width && lo >= a.k_e_n_per_m && hi <= b.k_e_n_per_m);
+        assert_eq!(mode_at(&spec, lo), c.from);
+        assert_eq!(mode_at(&spec, hi), c.to);
+        assert_ne!(c.from, c.to);
+    }
+    // The nearest change is the one nearest in ln k_e, and says how far.
+    let n = cal.nearest.unwrap();
+    let k0 = cal.scenario_k_e_n_per_m;
+    let at = cal.changes[n.change].at_n_per_m;
+    assert!(cal
+        .changes
+        .iter()
+        .all(|c| (c.at_n_per_m / k0).ln().abs() >= (at / k0).ln().abs()));
+    assert!((n.relative - (at / k0 - 1.0)).abs() < 1e-12);
+}
+
+#[test]
+fn one_and_several_threads_give_the_same_curve() {
+    let mut spec = CalibrationSpec::new(scenario("frame1", &[]));
+    spec.points = 4;
+    spec.factors = (0.6, 1.2);
+    spec.rel_width = 1e-2;
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        format!("{:?}", pool.install(|| calibrate(&spec)).unwrap())
+    };
+    assert_eq!(run(1), run(3));
+}
+
+#[test]
+fn bad_settings_are_refused_naming_them() {
+    let base = scenario("frame1", &[]);
+    let bad = |f: &dyn Fn(&mut CalibrationSpec)| {
+        let mut s = CalibrationSpec::new(base);
+        f(&mut s);
+        calibrate(&s).unwrap_err()
+    };
+    assert_eq!(bad(&|s| s.factors = (1.5, 3.0)).setting, "factors");
+    assert_eq!(bad(&|s| s.factors = (0.5, f64::NAN)).setting, "factors");
+    assert_eq!(bad(&|s| s.factors = (1.0, 1.0)).setting, "factors");
+    assert_eq!(bad(&|s| s.points = 2).setting, "points");
+    assert_eq!(bad(&|s| s.rel_width = 0.0).setting, "rel_width");
+    let e = bad(&|s| s.points = 2).to_string();
+    assert!(
+        e.contains("points = 2") && e.contains("expected 3 to"),
+        "{e}"
+    );
+}
