@@ -5,6 +5,8 @@ use std::collections::BTreeMap;
 use std::sync::Mutex;
 
 use super::{BoundaryDistance, OptimizeSpec};
+use crate::ccc::calibration::stiffness_slope;
+use crate::ccc::{classify_with_values, CccOptions, SteadyOptions};
 use crate::map::boundaries::{locate_change, BoundaryOptions};
 use crate::modes::{classify, Classification};
 
@@ -77,6 +79,36 @@ impl Evaluator<'_> {
         self.ensure(&probes);
         let mode = self.lattice(i, j).mode;
         probes.iter().all(|&(g, j)| self.get(g, j).mode == mode)
+    }
+
+    /// True when the spec requires no value, or when the required value is meaningful at
+    /// lattice point (i, j) and rises with soil stiffness there (three more runs: the point's
+    /// values and the two stiffness probes, outside the cache).
+    pub(super) fn value_rises(&self, i: usize, j: usize) -> bool {
+        let spec = self.spec;
+        let Some(q) = spec.require_meaningful else {
+            return true;
+        };
+        let p = spec.params_at(spec.freq_hz.value(i), spec.load_kg.value(j));
+        let (steady, ccc) = (SteadyOptions::default(), CccOptions::default());
+        let (c, v) = classify_with_values(&p, spec.tol, &spec.opts, &steady, &ccc);
+        let meaningful = matches!(v, Ok(Some(v)) if v.get(q).is_meaningful());
+        let slope = || {
+            stiffness_slope(
+                &p,
+                c.mode,
+                q,
+                spec.stiffness_step,
+                spec.tol,
+                &spec.opts,
+                &steady,
+                &ccc,
+            )
+        };
+        let rises = meaningful && slope().is_some_and(|d| d > 0.0);
+        self.extra
+            .fetch_add(3, std::sync::atomic::Ordering::Relaxed);
+        rises
     }
 
     /// The margin probes of lattice point (i, j).

@@ -19,6 +19,9 @@
 //!    `compactor map --boundaries` locates each change ([`crate::map::boundaries::locate_change`]:
 //!    the continued orbit's multiplier at a bifurcation, bisection otherwise), the first one
 //!    only.
+//! 4. with [`OptimizeSpec::require_meaningful`], the compaction value given is meaningful in the
+//!    point's mode and rises with soil stiffness there (`docs/ccc.md`): the mode is checked with
+//!    condition 1, the rise (a finite difference in `k_e`) with the margin.
 //!
 //! Algorithm ([`optimize`]): a coarse pass classifies every `c`-th lattice point of both axes
 //! (and the last one of each, so the range ends are seen), in parallel; the `K` best feasible
@@ -49,6 +52,7 @@ use std::sync::Mutex;
 
 use serde::Serialize;
 
+use crate::ccc::{meaningful_in, Quantity};
 use crate::modes::{Classification, ClassifyOptions, Mode};
 use crate::ode::Tolerances;
 use crate::scenario::params::ModelParams;
@@ -166,6 +170,13 @@ pub struct OptimizeSpec {
     pub boundary_resolution_hz: f64,
     /// ... and searched this many margins away from the optimum. Default 3.
     pub boundary_search_margins: f64,
+    /// A compaction value the chosen point must be able to measure with: meaningful in the
+    /// point's mode ([`meaningful_in`], and its signals) and rising with soil stiffness there
+    /// (the central difference over `k_e (1 ± stiffness_step)`, both probes in the point's mode,
+    /// the soil scaled as the map's soil-stiffness axis scales it). Default none.
+    pub require_meaningful: Option<Quantity>,
+    /// The relative step of that difference. Default 0.05.
+    pub stiffness_step: f64,
     /// Integration settings.
     pub tol: Tolerances,
     /// Classification settings.
@@ -188,6 +199,8 @@ impl OptimizeSpec {
             coarse_margins: false,
             boundary_resolution_hz: 0.05,
             boundary_search_margins: 3.0,
+            require_meaningful: None,
+            stiffness_step: 0.05,
             tol: Tolerances::default(),
             opts: ClassifyOptions::default(),
         }
@@ -207,9 +220,13 @@ impl OptimizeSpec {
     }
 
     /// True when a classification passes conditions 1 and 2 (safe mode, finite criterion,
-    /// power limit); the margin is checked separately.
+    /// power limit, and a mode in which [`require_meaningful`](Self::require_meaningful) is
+    /// meaningful); the margin and the value's rise are checked separately.
     pub fn admissible(&self, c: &Classification) -> bool {
         self.safe_modes.contains(&c.mode)
+            && self
+                .require_meaningful
+                .is_none_or(|q| meaningful_in(q, c.mode))
             && self.criterion.value(c).is_finite()
             && match self.max_power_w {
                 Some(limit) => c.exciter_power_w <= limit,
@@ -241,6 +258,9 @@ pub enum Verdict {
     OverPower,
     /// The mode changes within the margin.
     NoMargin,
+    /// The required compaction value is not meaningful in the point's mode, or does not rise
+    /// with soil stiffness there ([`OptimizeSpec::require_meaningful`]).
+    NotMeaningful,
     /// Safe mode and power, but the margin was never checked (not a candidate).
     MarginUnchecked,
     /// A margin probe off the lattice, not a decision point.
@@ -255,6 +275,7 @@ impl Verdict {
             Verdict::UnsafeMode => "unsafe_mode",
             Verdict::OverPower => "over_power",
             Verdict::NoMargin => "no_margin",
+            Verdict::NotMeaningful => "not_meaningful",
             Verdict::MarginUnchecked => "margin_unchecked",
             Verdict::Probe => "probe",
         }
@@ -353,11 +374,22 @@ pub fn optimize(spec: &OptimizeSpec) -> OptimizeResult {
     let (nf, nl) = (spec.freq_hz.len(), spec.load_kg.len());
     // Feasibility as far as decided: true/false once the margin was checked.
     let mut feasible: BTreeMap<(usize, usize), bool> = BTreeMap::new();
+    // The points whose required value was checked and found not usable.
+    let not_usable: Mutex<std::collections::BTreeSet<(usize, usize)>> = Mutex::default();
     let mut is_feasible = |i: usize, j: usize, ev: &Evaluator| -> bool {
         if let Some(&f) = feasible.get(&(i, j)) {
             return f;
         }
-        let ok = spec.admissible(&ev.lattice(i, j)) && ev.margin_ok(i, j);
+        let ok = spec.admissible(&ev.lattice(i, j)) && ev.margin_ok(i, j) && {
+            let usable = ev.value_rises(i, j);
+            if !usable {
+                not_usable
+                    .lock()
+                    .expect("no panic while holding the set")
+                    .insert((i, j));
+            }
+            usable
+        };
         feasible.insert((i, j), ok);
         ok
     };
@@ -496,6 +528,9 @@ pub fn optimize(spec: &OptimizeSpec) -> OptimizeResult {
         .into_inner()
         .expect("no panic while holding the cache");
     let coarse_set: std::collections::BTreeSet<(usize, usize)> = coarse.iter().copied().collect();
+    let not_usable = not_usable
+        .into_inner()
+        .expect("no panic while holding the set");
     let evaluations = cache.len() + ev.extra.load(std::sync::atomic::Ordering::Relaxed);
     let mut evaluated: Vec<Evaluated> = cache
         .into_iter()
@@ -508,6 +543,12 @@ pub fn optimize(spec: &OptimizeSpec) -> OptimizeResult {
                         || !spec.criterion.value(&class).is_finite()
                     {
                         Verdict::UnsafeMode
+                    } else if spec
+                        .require_meaningful
+                        .is_some_and(|q| !meaningful_in(q, class.mode))
+                        || not_usable.contains(&ij)
+                    {
+                        Verdict::NotMeaningful
                     } else if !spec.admissible(&class) {
                         Verdict::OverPower
                     } else {

@@ -1,11 +1,17 @@
-//! The calibration curve (`compactor_core::ccc::calibration`) against what nobody tuned: the
-//! linear soil's closed form (`k_B = k_e` at every point, CMV at the numerical floor),
-//! independent classifications either side of every mode change the curve reports, 1 and N
-//! threads.
+//! The calibration curve (`compactor_core::ccc::calibration`) and `optimize`'s
+//! `require_meaningful`, against what nobody tuned: the linear soil's closed form (`k_B = k_e` at
+//! every point, CMV at the numerical floor), independent classifications either side of every
+//! mode change the curve reports, 1 and N threads, and the values at `k_e (1 ± h)` of the chosen
+//! point computed here.
 
 use compactor_core::ccc::calibration::CalibrationPoint;
-use compactor_core::ccc::{calibrate, CalibrationSpec, Quantity};
-use compactor_core::modes::{classify, Mode};
+use compactor_core::ccc::{
+    calibrate, classify_with_values, CalibrationSpec, CccOptions, Quantity, SteadyOptions,
+};
+use compactor_core::map::AxisParam;
+use compactor_core::modes::{classify, ClassifyOptions, Mode};
+use compactor_core::ode::Tolerances;
+use compactor_core::optimize::{optimize, Criterion, LatticeAxis, OptimizeSpec};
 use compactor_core::params::ModelParams;
 use compactor_core::Scenario;
 
@@ -135,4 +141,59 @@ fn bad_settings_are_refused_naming_them() {
         e.contains("points = 2") && e.contains("expected 3 to"),
         "{e}"
     );
+}
+
+/// Frame 1 under soil power, with double jump allowed: the unconstrained optimum is in double
+/// jump, where CMV is not meaningful. Requiring CMV moves the choice to a point whose mode CMV is
+/// made for and where CMV rises with stiffness, checked here from the values at `k_e (1 ± h)`.
+#[test]
+fn require_meaningful_moves_the_optimum_out_of_double_jump() {
+    let base = scenario("frame1", &[]);
+    let mut spec = OptimizeSpec::new(
+        base,
+        LatticeAxis::new(44.0, 56.0, 1.0),
+        LatticeAxis::new(200.0, 400.0, 100.0),
+    );
+    spec.criterion = Criterion::SoilPower;
+    spec.safe_modes = vec![Mode::PeriodicLossOfContact, Mode::DoubleJump];
+    spec.margin_hz = 0.5;
+    spec.coarse_every = 2;
+    let free = optimize(&spec).best.expect("a feasible point");
+    println!(
+        "free: {} Hz {} kg {:?}",
+        free.freq_hz, free.load_kg, free.class.mode
+    );
+    assert_eq!(free.class.mode, Mode::DoubleJump);
+
+    spec.require_meaningful = Some(Quantity::Cmv);
+    let r = optimize(&spec);
+    let best = r.best.expect("a feasible point with a usable CMV");
+    println!(
+        "with CMV: {} Hz {} kg {:?}",
+        best.freq_hz, best.load_kg, best.class.mode
+    );
+    assert_ne!((best.freq_hz, best.load_kg), (free.freq_hz, free.load_kg));
+    assert_eq!(best.class.mode, Mode::PeriodicLossOfContact);
+    let p = spec.params_at(best.freq_hz, best.load_kg);
+    let values = |f: f64| {
+        let mut q = p;
+        AxisParam::SoilStiffness.apply(&p, &mut q, f * p.soil.stiffness_n_per_m);
+        let (c, v) = classify_with_values(
+            &q,
+            Tolerances::default(),
+            &ClassifyOptions::default(),
+            &SteadyOptions::default(),
+            &CccOptions::default(),
+        );
+        (c.mode, v.unwrap().unwrap().cmv)
+    };
+    let (m, here) = values(1.0);
+    assert!(m == Mode::PeriodicLossOfContact && here.is_meaningful());
+    let (ml, lo) = (values(0.95).0, values(0.95).1.value);
+    let (mh, hi) = (values(1.05).0, values(1.05).1.value);
+    assert!(ml == m && mh == m && hi > lo, "CMV {lo} .. {hi}");
+    assert!(r
+        .evaluated
+        .iter()
+        .any(|e| e.verdict == compactor_core::optimize::Verdict::NotMeaningful));
 }
