@@ -77,6 +77,10 @@ pub enum Command {
     /// soil power) per second with a margin to the nearest mode change, within the machine's limits.
     #[command(after_help = crate::commands::optimize::AFTER_HELP)]
     Optimize(crate::commands::optimize::OptimizeArgs),
+    /// Compaction values (CMV, RMV, k_B, Omega) against soil stiffness at the operating point,
+    /// with the mode along the curve and where each value is usable.
+    #[command(after_help = crate::commands::calibrate::AFTER_HELP)]
+    Calibrate(crate::commands::calibrate::CalibrateArgs),
     /// A synthetic field recording (CSV or MCAP) from the simulator through a sensor model.
     #[command(after_help = crate::commands::synth::AFTER_HELP)]
     Synth(crate::commands::synth::SynthArgs),

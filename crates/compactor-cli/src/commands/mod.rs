@@ -4,6 +4,7 @@
 //! `ctx.out`, diagnostics through `ctx.note`/`ctx.warn` (a warning makes the exit status 3).
 
 pub mod bifurcation;
+pub mod calibrate;
 pub mod compare;
 pub mod field;
 pub mod fit;
@@ -31,6 +32,7 @@ pub fn dispatch(command: &Command, ctx: &mut Context) -> anyhow::Result<()> {
         Command::Compare(args) => compare::run(args, ctx),
         Command::Fit(args) => fit::run(args, ctx),
         Command::Optimize(args) => optimize::run(args, ctx),
+        Command::Calibrate(args) => calibrate::run(args, ctx),
         Command::Completions(args) => shell::completions(args, ctx),
         Command::Man(args) => shell::man(args, ctx),
     }

@@ -9,6 +9,7 @@ use std::time::Instant;
 
 use anyhow::{bail, Context as _};
 use clap::{Args, ValueEnum};
+use compactor_core::ccc::{meaningful_in, Quantity};
 use compactor_core::map::AxisParam;
 use compactor_core::modes::{ClassifyOptions, Mode};
 use compactor_core::ode::Tolerances;
@@ -121,6 +122,11 @@ pub struct OptimizeArgs {
     /// Required distance to the nearest mode change along frequency, Hz.
     #[arg(long, value_name = "HZ", value_parser = finite_f64, default_value_t = 1.0, help_heading = "Goal")]
     pub margin_hz: f64,
+    /// Require a compaction value (cmv, rmv, k_b, omega) to be meaningful at the chosen point:
+    /// its mode one in which the value can be trusted (docs/ccc.md) and the value rising with
+    /// soil stiffness there (k_e ± 5 %, the soil scaled as `map --k-e` scales it).
+    #[arg(long, value_name = "VALUE", value_parser = parse_quantity, help_heading = "Goal")]
+    pub require_meaningful: Option<Quantity>,
 
     /// Coarse pass on every N-th lattice point of each axis.
     #[arg(long, value_name = "N", default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..), help_heading = "Search")]
@@ -162,6 +168,15 @@ pub fn parse_mode(text: &str) -> Result<Mode, String> {
         )),
         Some(m) => Ok(m),
     }
+}
+
+/// A value of `--require-meaningful`: its name in tables (`cmv`, `rmv`, `k_b`, `omega`).
+pub fn parse_quantity(text: &str) -> Result<Quantity, String> {
+    let t = text.trim().to_ascii_lowercase().replace('-', "_");
+    Quantity::ALL
+        .into_iter()
+        .find(|q| q.name() == t)
+        .ok_or_else(|| format!("`{text}`: expected cmv, rmv, k_b or omega"))
 }
 
 /// The lattice of one axis from its range and step flag.
@@ -234,6 +249,17 @@ pub fn spec_from_args(args: &OptimizeArgs) -> anyhow::Result<(Scenario, Optimize
     spec.coarse_every = args.coarse as usize;
     spec.starts = args.starts as usize;
     spec.coarse_margins = !args.quick;
+    if let Some(q) = args.require_meaningful {
+        if !spec.safe_modes.iter().any(|&m| meaningful_in(q, m)) {
+            crate::usage_bail!(
+                "--require-meaningful {}: the value is meaningful in none of the --safe modes \
+                 (expected --safe to hold a mode where it is: {}; see docs/ccc.md)",
+                q.name(),
+                meaningful_modes(q)
+            );
+        }
+        spec.require_meaningful = Some(q);
+    }
     spec.tol = Tolerances::default();
     spec.opts = ClassifyOptions {
         max_periods: args
@@ -252,6 +278,22 @@ pub fn spec_from_args(args: &OptimizeArgs) -> anyhow::Result<(Scenario, Optimize
         );
     }
     Ok((scenario, spec))
+}
+
+/// The modes of `--safe` in which `q` is meaningful, in its words.
+fn meaningful_modes(q: Quantity) -> String {
+    [
+        ("continuous", Mode::ContinuousContact),
+        ("plc", Mode::PeriodicLossOfContact),
+        ("double-jump", Mode::DoubleJump),
+        ("period2", Mode::Period2Alternating),
+        ("period-n", Mode::PeriodN),
+    ]
+    .iter()
+    .filter(|(_, m)| meaningful_in(q, *m))
+    .map(|(n, _)| *n)
+    .collect::<Vec<_>>()
+    .join(", ")
 }
 
 /// The criterion in display units: (value, label with unit).

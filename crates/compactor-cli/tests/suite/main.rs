@@ -10,6 +10,7 @@ mod common;
 
 mod boundaries;
 mod bounds;
+mod calibrate;
 mod cli;
 mod cluster;
 mod commands;
