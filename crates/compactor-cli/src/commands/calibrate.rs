@@ -263,10 +263,17 @@ pub fn render_calibration(name: &str, cal: &Calibration) -> anyhow::Result<Vec<(
         .collect();
     let mut fig = LinePlot::new("k_e [MN/m]")
         .title(format!(
-            "{name}: compaction values against soil stiffness (light: not meaningful); \
-             scenario k_e = {} MN/m (grey), nearest mode change {}",
+            "{name}: compaction values vs k_e (grey: the scenario's, {} MN/m; nearest mode \
+             change {})",
             num(k0),
-            nearest_words(cal)
+            match cal.nearest {
+                Some(n) => format!(
+                    "{} MN/m ({:+.1} %)",
+                    num((cal.changes[n.change].at_n_per_m / 1e4).round() / 1e2),
+                    100.0 * n.relative
+                ),
+                None => "none in the range".into(),
+            }
         ))
         .size(1000, 110 + 4 * 220 + 74);
     for (&(_, label, short, _, color), [good, bad, mark]) in panels.iter().zip(&ys) {

@@ -355,6 +355,7 @@ pub fn optimum_json(
         },
         "safe_modes": spec.safe_modes.iter().map(|m| m.name()).collect::<Vec<_>>(),
         "margin_hz": Float(spec.margin_hz),
+        "require_meaningful": spec.require_meaningful.map(|q| q.name()),
         "optimum": r.best.as_ref().map(candidate_json),
         "next_best": r.next.iter().map(candidate_json).collect::<Vec<_>>(),
         "evaluations": r.evaluations,

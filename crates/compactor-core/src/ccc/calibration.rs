@@ -283,11 +283,12 @@ impl Calibration {
     }
 
     /// Where `q` turns within one mode: the geometric midpoints between neighbours in the same
-    /// mode whose slopes have opposite signs, N/m.
+    /// mode, `q` meaningful at both, whose slopes have opposite signs, N/m.
     pub fn turns(&self, q: Quantity) -> Vec<f64> {
         self.points
             .windows(2)
-            .filter(|w| w[0].mode == w[1].mode && w[0].slope(q) * w[1].slope(q) < 0.0)
+            .filter(|w| w[0].mode == w[1].mode && w[0].meaningful(q) && w[1].meaningful(q))
+            .filter(|w| w[0].slope(q) * w[1].slope(q) < 0.0)
             .map(|w| (w[0].k_e_n_per_m * w[1].k_e_n_per_m).sqrt())
             .collect()
     }

@@ -82,8 +82,8 @@ impl Evaluator<'_> {
     }
 
     /// True when the spec requires no value, or when the required value is meaningful at
-    /// lattice point (i, j) and rises with soil stiffness there (three more runs: the point's
-    /// values and the two stiffness probes, outside the cache).
+    /// lattice point (i, j) and rises with soil stiffness there (up to three more runs: the
+    /// point's values and the two stiffness probes, outside the cache).
     pub(super) fn value_rises(&self, i: usize, j: usize) -> bool {
         let spec = self.spec;
         let Some(q) = spec.require_meaningful else {
@@ -106,8 +106,11 @@ impl Evaluator<'_> {
             )
         };
         let rises = meaningful && slope().is_some_and(|d| d > 0.0);
+        // The point's run, and the two probes when the value was meaningful (a failed first
+        // probe skips the second: counted all the same, the count is an upper bound then).
+        let runs = if meaningful { 3 } else { 1 };
         self.extra
-            .fetch_add(3, std::sync::atomic::Ordering::Relaxed);
+            .fetch_add(runs, std::sync::atomic::Ordering::Relaxed);
         rises
     }
 
