@@ -263,8 +263,7 @@ pub fn render_calibration(name: &str, cal: &Calibration) -> anyhow::Result<Vec<(
         .collect();
     let mut fig = LinePlot::new("k_e [MN/m]")
         .title(format!(
-            "{name}: compaction values vs k_e (grey: the scenario's, {} MN/m; nearest mode \
-             change {})",
+            "{name}: values vs k_e; grey: scenario's {} MN/m; nearest mode change {}",
             num(k0),
             match cal.nearest {
                 Some(n) => format!(
