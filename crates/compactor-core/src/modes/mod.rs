@@ -28,7 +28,7 @@ mod torus;
 pub use classify::{classify, classify_run};
 pub use force_signal::{classify_force_signal, ForceSignalClass};
 pub use lyapunov::{lyapunov, lyapunov_estimate, LyapunovEstimate, LYAPUNOV_BLOCKS};
-pub use options::ClassifyOptions;
+pub use options::{ClassifyOptions, OptionsError};
 pub use orbit_search::LONG_PERIOD_FACTOR;
 pub(crate) use period::quiet_offset;
 pub use period::{detect_period, period_residual, DIVISOR_MARGIN};

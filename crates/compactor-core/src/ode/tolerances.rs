@@ -1,25 +1,30 @@
 //! [`Tolerances`]: the integrator's settings, their defaults and the ranges it accepts.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::dopri5::SolverError;
 use super::system::MAX_EVENT_SAMPLES;
 
 /// Integration settings. Every field has a documented default ([`Tolerances::default`]).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Tolerances {
     /// Relative tolerance of the local error. Default `1e-8`; from [`MIN_TOL`](Self::MIN_TOL)
     /// to [`MAX_TOL`](Self::MAX_TOL).
+    #[serde(with = "crate::serde_float")]
     pub rtol: f64,
     /// Absolute tolerance, multiplied by each component's [`System::scale`](super::System::scale). Default `1e-8`;
     /// from [`MIN_TOL`](Self::MIN_TOL) to [`MAX_TOL`](Self::MAX_TOL).
+    #[serde(with = "crate::serde_float")]
     pub atol: f64,
     /// Events are located to this width of the bracketing interval, s. Default `1e-12`.
+    #[serde(with = "crate::serde_float")]
     pub event_time_tol_s: f64,
     /// Interior points per step at which event functions are checked besides the step's end, so
     /// a double root inside one step (a grazing contact) is not missed. Default 3, at most 16.
     pub event_samples: usize,
     /// Largest step, s. Default `inf` (the driver may set a fraction of the period).
+    #[serde(with = "crate::serde_float")]
     pub h_max_s: f64,
     /// Most accepted steps in one call of a driver before it gives up. Default 50 000 000.
     pub max_steps: u64,
@@ -30,6 +35,7 @@ pub struct Tolerances {
     /// 50 to 100 steps. Default 100 000.
     pub max_steps_per_period: u64,
     /// Events closer together than this count as piling up (Zeno behaviour), s. Default `1e-9`.
+    #[serde(with = "crate::serde_float")]
     pub zeno_window_s: f64,
     /// Most events in a row, each within `zeno_window_s` of the previous one, before the run
     /// is declared Zeno (chattering) and stops with an error. Default 100.
@@ -152,6 +158,38 @@ mod tests {
             let e = t.validate().unwrap_err().to_string();
             assert!(e.contains(&format!("atol = {v:?}")), "{v}: {e}");
         }
+    }
+
+    /// The default `h_max_s` is infinite, which plain JSON writes as `null` and cannot read
+    /// back; every setting returns as it went in, and an unknown one is refused.
+    #[test]
+    fn tolerances_round_trip_through_json_with_non_finite_values() {
+        let t = Tolerances {
+            rtol: 1e-9,
+            h_max_s: f64::INFINITY,
+            zeno_window_s: f64::NAN,
+            max_steps_per_period: 777,
+            ..Tolerances::default()
+        };
+        let json = serde_json::to_string(&t).unwrap();
+        assert!(json.contains(r#""h_max_s":"inf""#), "{json}");
+        let back: Tolerances = serde_json::from_str(&json).unwrap();
+        assert!(back.zeno_window_s.is_nan());
+        assert_eq!(
+            Tolerances {
+                zeno_window_s: 0.0,
+                ..back
+            },
+            Tolerances {
+                zeno_window_s: 0.0,
+                ..t
+            }
+        );
+        let d = Tolerances::default();
+        let back: Tolerances = serde_json::from_str(&serde_json::to_string(&d).unwrap()).unwrap();
+        assert_eq!(back, d);
+        let e = serde_json::from_str::<Tolerances>(r#"{"rtol":1e-8,"rtoll":1}"#).unwrap_err();
+        assert!(e.to_string().contains("unknown field `rtoll`"), "{e}");
     }
 
     #[test]
