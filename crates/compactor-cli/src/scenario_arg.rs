@@ -21,18 +21,17 @@
 //! `compactor map --freq 30..60` works as typed; [`scenario_line`] says on stderr which
 //! scenario was used.
 //!
-//! Resolution of `--scenario X`: `X` is read as a file when it looks like a path (it contains a
-//! path separator or ends in `.toml`); otherwise it is a bundled name, and only when no bundled
-//! scenario has that name but a file `X` exists is that file read.
+//! Resolution of `--scenario X` is the core's [`Spec`] (a file when `X` looks like a path,
+//! else a bundled name, else a file of that name), read by `field_io::scenario`.
 
 use std::path::Path;
 
-use anyhow::{bail, Context as _};
+use anyhow::Context as _;
 use clap::Args;
 use compactor_core::ode::Tolerances;
-use compactor_core::scenario::resolve_key;
-use compactor_core::scenario::{bundled_text, BUNDLED};
+use compactor_core::scenario::{resolve_key, Spec, BUNDLED};
 use compactor_core::Scenario;
+use field_io::scenario::LoadError;
 
 use crate::app::Context;
 
@@ -224,7 +223,7 @@ pub fn spec_or_default(spec: Option<&str>) -> &str {
 /// default; `name` is the scenario's name.
 pub fn scenario_line(spec: Option<&str>, name: &str) -> String {
     let given = spec_or_default(spec);
-    let origin = if !looks_like_path(given) && bundled_text(given).is_some() {
+    let origin = if matches!(given.parse(), Ok(Spec::Bundled(_))) {
         match given.strip_prefix("frame") {
             Some(n) if !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()) => {
                 format!("bundled, Table 1 frame {n}")
@@ -242,50 +241,30 @@ pub fn scenario_line(spec: Option<&str>, name: &str) -> String {
     format!("scenario: {name} ({origin}{default})")
 }
 
-/// Resolves `spec` (a bundled name or a path) and applies `overrides`.
+/// Resolves `spec` (a bundled name or a path: [`Spec`]) and applies `overrides`.
 pub fn load_scenario(spec: &str, overrides: &Overrides) -> anyhow::Result<Scenario> {
+    let parsed: Spec = spec
+        .parse()
+        .with_context(|| format!("--scenario {spec:?}"))?;
     let list = overrides.to_strings();
-    if looks_like_path(spec) {
-        return load_file(Path::new(spec), &list);
-    }
-    if let Some(text) = bundled_text(spec) {
-        return Scenario::from_toml_str_with_overrides(text, spec, &list)
-            .map_err(|e| scenario_error(e, spec));
-    }
-    if Path::new(spec).is_file() {
-        return load_file(Path::new(spec), &list);
-    }
-    bail!(
-        "--scenario {spec}: no bundled scenario `{spec}` and no file of that name \
-         (bundled: {}; for your own file give its path, e.g. `--scenario ./{spec}.toml`)",
-        bundled_names().join(", ")
-    )
+    field_io::scenario::load_with(&parsed, &list).map_err(|e| match e {
+        LoadError::Scenario(e) => scenario_error(e, &parsed.origin()),
+        other => anyhow::Error::new(other).context(format!("--scenario {spec}")),
+    })
 }
 
 /// The file `--scenario spec` reads (as [`load_scenario`] resolves it); `None` for a bundled
 /// scenario.
 pub fn scenario_file(spec: &str) -> Option<&Path> {
-    let file = looks_like_path(spec) || bundled_text(spec).is_none();
-    file.then(|| Path::new(spec))
+    match spec.parse() {
+        Ok(Spec::File(_)) => Some(Path::new(spec)),
+        _ => None,
+    }
 }
 
 /// The names of the bundled scenarios, in order.
 pub fn bundled_names() -> Vec<&'static str> {
     BUNDLED.iter().map(|(name, _)| *name).collect()
-}
-
-fn load_file(path: &Path, overrides: &[String]) -> anyhow::Result<Scenario> {
-    let text = std::fs::read_to_string(path).with_context(|| {
-        format!(
-            "--scenario {}: cannot read the scenario file (give a bundled name: {}, or the path \
-             of a readable TOML file)",
-            path.display(),
-            bundled_names().join(", ")
-        )
-    })?;
-    let origin = path.display().to_string();
-    Scenario::from_toml_str_with_overrides(&text, &origin, overrides)
-        .map_err(|e| scenario_error(e, &origin))
 }
 
 /// A scenario error for the command line: as the core words it when it begins with the
@@ -301,12 +280,6 @@ fn scenario_error(e: compactor_core::ScenarioError, origin: &str) -> anyhow::Err
     } else {
         e.context(format!("--scenario {origin}"))
     }
-}
-
-/// True when `--scenario X` names a file rather than a bundled scenario (it contains a path
-/// separator or ends in `.toml`).
-pub fn looks_like_path(spec: &str) -> bool {
-    spec.contains('/') || spec.contains(std::path::MAIN_SEPARATOR) || spec.ends_with(".toml")
 }
 
 /// A clap value parser for a finite floating-point number.
@@ -396,7 +369,9 @@ mod tests {
     fn user_file_is_read_and_errors_name_the_path() {
         let dir = tmp_dir("file");
         let path = dir.join("mine.toml");
-        let text = bundled_text("frame2").unwrap().replace("frame2", "mine");
+        let text = compactor_core::scenario::bundled_text("frame2")
+            .unwrap()
+            .replace("frame2", "mine");
         std::fs::write(&path, text).unwrap();
         let s = args(path.to_str().unwrap()).load().unwrap();
         assert_eq!(s.name, "mine");

@@ -8,9 +8,12 @@ use compactor_core::ode::Tolerances;
 use compactor_core::Scenario;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let m_a_kg = std::env::args().nth(1).unwrap_or_else(|| "1000".into());
-    // A bundled scenario (or `Scenario::from_toml_str` for your own), with an override.
-    let s = Scenario::bundled_with_overrides("frame3", &[format!("m_a={m_a_kg}")])?;
+    let m_a_kg: f64 = match std::env::args().nth(1) {
+        Some(text) => text.parse()?,
+        None => 1000.0,
+    };
+    // A bundled scenario (or `Scenario::from_toml_str` for your own), with one key changed.
+    let s = Scenario::bundled("frame3")?.with([("m_a", m_a_kg)])?;
     let c = classify(
         &s.params,
         Tolerances::default(),

@@ -35,11 +35,16 @@
 //! use compactor_core::{modes::{classify, ClassifyOptions, Mode}, ode::Tolerances, Scenario};
 //!
 //! // Frame 3 of the paper (35 Hz) with a 1000 kg hold-down: one impact per exciter period.
-//! let s = Scenario::bundled_with_overrides("frame3", &["m_a=1000".into()]).unwrap();
+//! let s = Scenario::bundled("frame3")?.with([("m_a", 1000.0)])?;
 //! let c = classify(&s.params, Tolerances::default(), &ClassifyOptions::default());
 //! assert_eq!(c.mode, Mode::PeriodicLossOfContact);
 //! assert_eq!(c.period, Some(1));
 //! println!("peak soil force {:.0} kN", c.peak_force_n / 1e3);
+//!
+//! // One more key varied: the same scenario on a stiffer soil, nothing parsed again.
+//! let stiff = s.with([("k_e", 8e7)])?;
+//! assert_eq!(stiff.params.soil.stiffness_n_per_m, 8e7);
+//! # Ok::<(), compactor_core::ScenarioError>(())
 //! ```
 
 #![warn(missing_docs)]

@@ -68,6 +68,12 @@ pub fn scenario(e: compactor_core::ScenarioError) -> PyErr {
     ScenarioError::new_err(message(&e))
 }
 
+/// A scenario that could not be loaded (no such name or file, or not a valid scenario) as
+/// [`ScenarioError`].
+pub fn load(e: field_io::scenario::LoadError) -> PyErr {
+    ScenarioError::new_err(message(&e))
+}
+
 /// A field-io error as [`RecordingError`], after `context` (what was being done).
 pub fn field(context: &str, e: field_io::Error) -> PyErr {
     RecordingError::new_err(format!("{context}: {}", message(&e)))

@@ -483,17 +483,13 @@ pub fn fit<'py>(
     let d = to_python(py, &r)?.cast_into::<PyDict>()?;
     d.set_item("comparison", comparison_dict(py, &r.comparison, &w)?)?;
     lists_to_arrays(d.as_any())?;
-    let fitted = Scenario {
-        name: format!("{}-fit", s.name),
-        description: format!(
-            "Fitted to a window {}..{} s: {}",
-            window.0, window.1, r.verdict
-        ),
-        source: format!("compactor.fit from {}", s.name),
-        fit_reproduced: Some(r.reproduced),
-        cone: None,
-        params: r.params,
-    };
+    let mut fitted = Scenario::from_params(&format!("{}-fit", s.name), r.params);
+    fitted.description = format!(
+        "Fitted to a window {}..{} s: {}",
+        window.0, window.1, r.verdict
+    );
+    fitted.source = format!("compactor.fit from {}", s.name);
+    fitted.fit_reproduced = Some(r.reproduced);
     d.set_item(
         "scenario",
         PyScenario::from_params(fitted, format!("fit of {}", s.name)),

@@ -1,14 +1,13 @@
 //! `compactor.Scenario`: a bundled scenario or a scenario file, with overrides from a dict.
 //!
-//! A spec is resolved as `compactor --scenario` resolves it: a `str` that looks like a path
-//! (it contains a path separator or ends in `.toml`) or any `os.PathLike` is read as a file;
-//! any other `str` is a bundled name, and only when no bundled scenario has that name but a
-//! file of that name exists is the file read.
+//! A spec is resolved as `compactor --scenario` resolves it (the core's `scenario::Spec`, read
+//! by `field_io::scenario::load`); an `os.PathLike` is a file. A dict of overrides becomes the
+//! core's typed overrides (`Scenario::with`), nothing written as TOML text.
 
 use std::ffi::CString;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use compactor_core::scenario::{bundled_text, BUNDLED, DEFAULT_SCENARIO};
+use compactor_core::scenario::{OverrideValue, Spec, BUNDLED, DEFAULT_SCENARIO};
 use compactor_core::Scenario;
 use pyo3::exceptions::{PyTypeError, PyUserWarning};
 use pyo3::prelude::*;
@@ -29,25 +28,26 @@ use crate::errors::{self, ScenarioError};
 /// file, key and expected value.
 #[pyclass(name = "Scenario", module = "compactor", frozen)]
 pub struct PyScenario {
-    /// The scenario, overrides applied.
+    /// The scenario, overrides applied (it keeps its tree, its origin and its overrides).
     pub inner: Scenario,
-    /// A bundled name or a path; for a fitted scenario, where it came from.
-    origin: String,
-    /// The TOML text the scenario was read from (`None` for a fitted one).
-    text: Option<String>,
-    /// The overrides applied to `text`, as `key=value`.
-    overrides: Vec<String>,
+    /// Where a fitted scenario came from; `None` for one read from TOML (its origin is the
+    /// scenario's own).
+    fitted_from: Option<String>,
 }
 
 impl PyScenario {
-    /// A scenario made from parameters (a fit's result): it has no TOML text to override.
+    /// A scenario made from parameters (a fit's result): it has no TOML tree to override.
     pub fn from_params(inner: Scenario, origin: String) -> Self {
         Self {
             inner,
-            origin,
-            text: None,
-            overrides: Vec::new(),
+            fitted_from: Some(origin),
         }
+    }
+
+    fn origin_text(&self) -> &str {
+        self.fitted_from
+            .as_deref()
+            .unwrap_or_else(|| self.inner.origin())
     }
 }
 
@@ -60,24 +60,18 @@ impl PyScenario {
         spec: Option<&Bound<'_, PyAny>>,
         overrides: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let (origin, text) = match spec {
+        let spec = match spec {
             Some(s) => resolve(s)?,
-            None => (
-                DEFAULT_SCENARIO.to_string(),
-                bundled_text(DEFAULT_SCENARIO)
-                    .unwrap_or_default()
-                    .to_string(),
-            ),
+            None => Spec::Bundled(DEFAULT_SCENARIO.to_string()),
         };
-        let overrides = override_strings(overrides)?;
-        let inner = Scenario::from_toml_str_with_overrides(&text, &origin, &overrides)
+        let read = field_io::scenario::load(&spec).map_err(errors::load)?;
+        let inner = read
+            .with(typed_overrides(overrides)?)
             .map_err(errors::scenario)?;
-        warn_of_scenario(py, &inner, &origin)?;
+        warn_of_scenario(py, &inner, inner.origin())?;
         Ok(Self {
             inner,
-            origin,
-            text: Some(text),
-            overrides,
+            fitted_from: None,
         })
     }
 
@@ -114,13 +108,13 @@ impl PyScenario {
     /// The bundled name or the path it was read from.
     #[getter]
     fn origin(&self) -> &str {
-        &self.origin
+        self.origin_text()
     }
 
     /// The overrides applied, as ``"key=value"`` strings in order.
     #[getter]
     fn overrides(&self) -> Vec<String> {
-        self.overrides.clone()
+        self.inner.overrides().map(String::from).collect()
     }
 
     /// The model parameters as a dict: ``machine``, ``soil``, ``load``, ``exciter``, every
@@ -138,40 +132,32 @@ impl PyScenario {
         to_python(py, &self.inner.cone)
     }
 
-    /// A new scenario: this one's file or bundled text with this one's overrides, then
-    /// ``overrides``. Raises ``ScenarioError`` for a fitted scenario (it has no text).
+    /// A new scenario: this one's file or bundled tree with this one's overrides, then
+    /// ``overrides``. Raises ``ScenarioError`` for a fitted scenario (it has no tree).
     fn with_overrides(&self, py: Python<'_>, overrides: &Bound<'_, PyDict>) -> PyResult<Self> {
-        let text = self.text.clone().ok_or_else(|| {
-            ScenarioError::new_err(format!(
-                "scenario `{}` was made from fitted parameters and has no TOML text to override; \
-                 load a scenario file or a bundled name instead",
-                self.inner.name
-            ))
-        })?;
-        let mut all = self.overrides.clone();
-        all.extend(override_strings(Some(overrides))?);
-        let inner = Scenario::from_toml_str_with_overrides(&text, &self.origin, &all)
+        let inner = self
+            .inner
+            .with(typed_overrides(Some(overrides))?)
             .map_err(errors::scenario)?;
-        warn_of_scenario(py, &inner, &self.origin)?;
+        warn_of_scenario(py, &inner, self.origin_text())?;
         Ok(Self {
             inner,
-            origin: self.origin.clone(),
-            text: Some(text),
-            overrides: all,
+            fitted_from: self.fitted_from.clone(),
         })
     }
 
     fn __repr__(&self) -> String {
         let p = &self.inner.params;
-        let overrides = if self.overrides.is_empty() {
+        let list = self.overrides();
+        let overrides = if list.is_empty() {
             String::new()
         } else {
-            format!(", overrides {:?}", self.overrides)
+            format!(", overrides {list:?}")
         };
         format!(
             "<Scenario {} from {}{overrides}: f = {} Hz, m_a = {} kg, k_e = {:e} N/m>",
             self.inner.name,
-            self.origin,
+            self.origin_text(),
             p.exciter.freq_hz,
             p.load.added_mass_kg,
             p.soil.stiffness_n_per_m
@@ -226,59 +212,35 @@ pub fn scenario_arg_with_overrides(
             Vec::new(),
         )),
         Some(o) => match o.cast::<PyScenario>() {
-            Ok(s) => Ok((s.get().inner.clone(), s.get().overrides.clone())),
+            Ok(s) => Ok((s.get().inner.clone(), s.get().overrides())),
             Err(_) => PyScenario::new(o.py(), Some(o), None).map(|s| (s.inner, Vec::new())),
         },
     }
 }
 
-fn looks_like_path(spec: &str) -> bool {
-    spec.contains('/') || spec.contains(std::path::MAIN_SEPARATOR) || spec.ends_with(".toml")
-}
-
-/// (origin, TOML text) of a spec.
-fn resolve(spec: &Bound<'_, PyAny>) -> PyResult<(String, String)> {
+/// The spec a function argument names: a `str` by the core's rule ([`Spec`]), an
+/// `os.PathLike` as a file.
+fn resolve(spec: &Bound<'_, PyAny>) -> PyResult<Spec> {
     if let Ok(s) = spec.cast::<PyString>() {
-        let s = &*s.to_cow()?;
-        if !looks_like_path(s) {
-            if let Some(t) = bundled_text(s) {
-                return Ok((s.to_string(), t.to_string()));
-            }
-            if !Path::new(s).is_file() {
-                return Err(ScenarioError::new_err(format!(
-                    "no bundled scenario `{s}` and no file of that name (bundled: {}; for your own \
-                     file give its path, e.g. `./{s}.toml`)",
-                    bundled_scenarios().join(", ")
-                )));
-            }
-        }
-        return read_file(Path::new(s));
+        return s
+            .to_cow()?
+            .parse()
+            .map_err(|e: compactor_core::scenario::SpecError| ScenarioError::new_err(e.to_string()));
     }
-    let path: PathBuf =
-        spec.extract().map_err(|_| {
-            PyTypeError::new_err(format!(
+    let path: PathBuf = spec.extract().map_err(|_| {
+        PyTypeError::new_err(format!(
             "scenario: expected a Scenario, a bundled name (str) or the path of a scenario TOML \
              file (str or os.PathLike), not {}",
             spec.get_type().name().map(|n| n.to_string()).unwrap_or_default()
         ))
-        })?;
-    read_file(&path)
-}
-
-fn read_file(path: &Path) -> PyResult<(String, String)> {
-    let origin = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        ScenarioError::new_err(format!(
-            "{origin}: cannot read the scenario file: {e} (give a bundled name: {}, or the path \
-             of a readable TOML file)",
-            bundled_scenarios().join(", ")
-        ))
     })?;
-    Ok((origin, text))
+    Ok(Spec::File(path))
 }
 
-/// A dict of overrides as the core's `key=value` strings, values written as TOML.
-pub fn override_strings(overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<String>> {
+/// A dict of overrides as the core's typed overrides, in the dict's order.
+fn typed_overrides(
+    overrides: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Vec<(String, OverrideValue)>> {
     let Some(d) = overrides else {
         return Ok(Vec::new());
     };
@@ -290,16 +252,16 @@ pub fn override_strings(overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<S
             ))
         })?;
         let value = if v.is_instance_of::<PyBool>() {
-            toml::Value::Boolean(v.extract()?)
+            OverrideValue::Bool(v.extract()?)
         } else if v.is_instance_of::<PyInt>() {
             match v.extract::<i64>() {
-                Ok(i) => toml::Value::Integer(i),
-                Err(_) => toml::Value::Float(v.extract()?),
+                Ok(i) => OverrideValue::Integer(i),
+                Err(_) => OverrideValue::Float(v.extract()?),
             }
         } else if let Ok(s) = v.cast::<PyString>() {
-            toml::Value::String(s.to_cow()?.into_owned())
+            OverrideValue::Text(s.to_cow()?.into_owned())
         } else if let Ok(f) = v.extract::<f64>() {
-            toml::Value::Float(f)
+            OverrideValue::Float(f)
         } else {
             return Err(PyTypeError::new_err(format!(
                 "overrides[{key:?}]: expected a float, int, bool or str, not {}",
@@ -309,7 +271,7 @@ pub fn override_strings(overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<S
                     .unwrap_or_default()
             )));
         };
-        out.push(format!("{key}={value}"));
+        out.push((key, value));
     }
     Ok(out)
 }

@@ -101,6 +101,7 @@ pub mod orbit;
 mod plane;
 pub mod plausible;
 pub mod recording;
+pub mod scenario;
 pub mod signal;
 #[cfg(feature = "synth")]
 pub mod synth;

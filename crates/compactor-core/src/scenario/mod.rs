@@ -18,17 +18,21 @@ mod bundled;
 pub mod cone;
 mod overrides;
 pub mod params;
+mod spec;
 mod wire;
 
 pub use bundled::{bundled_names, bundled_text, bundled_with_table, BUNDLED, DEFAULT_SCENARIO};
-pub use overrides::{missing_table, resolve_key, ALIASES};
+pub use overrides::{missing_table, resolve_key, OverrideProblem, OverrideValue, ALIASES};
+pub use spec::{Spec, SpecError};
+
+use std::sync::Arc;
 
 use serde::Serialize;
 use thiserror::Error;
 
 use crate::scenario::cone::ConeSoil;
 use crate::scenario::params::{ModelParams, ParamError};
-use overrides::apply_override;
+use overrides::{apply_override, missing_table_in, split_override};
 use wire::Wire;
 
 /// What went wrong reading a scenario; `origin` is the file path or bundled name.
@@ -74,13 +78,21 @@ pub enum ScenarioError {
         /// What is wrong.
         message: String,
     },
-    /// An override `key=value` that cannot be applied.
-    #[error("override `{text}`: {message}")]
+    /// An override that cannot be applied to the scenario's tree.
+    #[error("override `{text}`: {problem}")]
+    #[non_exhaustive]
     Override {
+        /// The scenario it was applied to (a file path or a bundled name).
+        origin: String,
+        /// The key as given (a dotted key or a paper symbol).
+        key: String,
+        /// The value given; `None` for a `--set` text without `=`.
+        value: Option<OverrideValue>,
         /// The override as given (`KEY=VALUE`).
         text: String,
-        /// What is wrong.
-        message: String,
+        /// What is wrong, and what was expected (boxed: the error stays small for the
+        /// `Result`s of every cell of a map).
+        problem: Box<OverrideProblem>,
     },
     /// No bundled scenario of that name.
     #[error("no bundled scenario `{name}` (bundled: {available})")]
@@ -92,8 +104,9 @@ pub enum ScenarioError {
     },
 }
 
-/// A validated scenario.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// A validated scenario. It keeps the TOML tree it was read from (overrides applied) and its
+/// origin, so [`with`](Self::with) changes one more key without any text parsed again.
+#[derive(Debug, Clone, Serialize)]
 pub struct Scenario {
     /// Short name, e.g. `frame1`.
     pub name: String,
@@ -112,66 +125,226 @@ pub struct Scenario {
     pub cone: Option<ConeSoil>,
     /// The model parameters.
     pub params: ModelParams,
+    /// Where it was read from and its tree; `None` for one made from parameters.
+    #[serde(skip)]
+    tree: Option<Arc<Tree>>,
+    /// The file path or bundled name (the name for one made from parameters).
+    #[serde(skip)]
+    origin: String,
+}
+
+/// Two scenarios are equal when they say the same: every public field and the TOML tree
+/// (not the origin, nor how the values came to be, by the file or by overrides).
+impl PartialEq for Scenario {
+    fn eq(&self, other: &Self) -> bool {
+        self.name == other.name
+            && self.description == other.description
+            && self.source == other.source
+            && self.fit_reproduced == other.fit_reproduced
+            && self.cone == other.cone
+            && self.params == other.params
+            && self.table() == other.table()
+    }
+}
+
+/// A scenario's TOML: the text (for the line of a key in errors), the tree with the overrides
+/// applied, and which keys the overrides set.
+#[derive(Debug)]
+struct Tree {
+    text: Arc<str>,
+    table: toml::Table,
+    /// Whether the file gives k_e or c_e itself (then beside a cone table it is the file's
+    /// error, which no override mends).
+    file_gives_soil_directly: bool,
+    /// Each override applied, in order: its full dotted key and its text (`KEY=VALUE`).
+    set_by: Vec<(String, String)>,
 }
 
 impl Scenario {
     /// Parses and validates TOML text; `origin` names it in errors (a path or a bundled name).
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, ScenarioError> {
-        Self::from_toml_str_with_overrides(text, origin, &[])
+        Self::read(text, origin, std::iter::empty())
     }
 
-    /// As [`from_toml_str`](Self::from_toml_str), with `key=value` overrides applied first.
+    /// As [`from_toml_str`](Self::from_toml_str), with `--set` texts (`key=value`, the value
+    /// a TOML value or a word: [`OverrideValue::parse`]) applied before the tree is checked,
+    /// so an override may complete a file. Prefer [`with`](Self::with) in code.
     pub fn from_toml_str_with_overrides(
         text: &str,
         origin: &str,
         overrides: &[String],
     ) -> Result<Self, ScenarioError> {
-        let parse = |message: String| ScenarioError::Parse {
-            origin: origin.to_string(),
-            line: None,
-            message,
+        let typed = overrides
+            .iter()
+            .map(|t| split_override(t, origin).map(|(k, v)| (k, v, t.clone())))
+            .collect::<Result<Vec<_>, _>>()?;
+        Self::read(text, origin, typed)
+    }
+
+    /// A scenario of parameters alone (a fit's result): no TOML tree, so [`with`](Self::with)
+    /// refuses it; `name` is also its origin. Its description and source are empty.
+    pub fn from_params(name: &str, params: ModelParams) -> Self {
+        Self {
+            name: name.to_string(),
+            description: String::new(),
+            source: String::new(),
+            fit_reproduced: None,
+            cone: None,
+            params,
+            tree: None,
+            origin: name.to_string(),
+        }
+    }
+
+    /// A new scenario: this one's tree with each `(key, value)` set in order and checked as
+    /// the file is. A key is dotted (`soil.cone.shear_modulus_pa`) or a paper symbol
+    /// ([`ALIASES`]: `m_a`, `f`, `k_e`, ...); a value is an `f64`, `i64`, `bool` or `&str`
+    /// ([`OverrideValue`]). Errors name the origin, the key, the value and what was expected.
+    ///
+    /// ```
+    /// use compactor_core::Scenario;
+    /// let s = Scenario::bundled("frame3")?.with([("m_a", 1000.0)])?;
+    /// assert_eq!(s.params.load.added_mass_kg, 1000.0);
+    /// let e = s.with([("m_a", -1.0)]).unwrap_err().to_string();
+    /// assert!(e.starts_with("frame3: load.added_mass_kg = -1: expected a finite value >= 0"));
+    /// assert!(e.ends_with("(the override `m_a=-1.0`)"), "{e}");
+    /// # Ok::<(), compactor_core::ScenarioError>(())
+    /// ```
+    pub fn with<K: AsRef<str>, V: Into<OverrideValue>>(
+        &self,
+        overrides: impl IntoIterator<Item = (K, V)>,
+    ) -> Result<Self, ScenarioError> {
+        let Some(tree) = &self.tree else {
+            let mut it = overrides.into_iter();
+            let Some((key, value)) = it.next() else {
+                return Ok(self.clone());
+            };
+            let (key, value) = (key.as_ref().to_string(), value.into());
+            return Err(ScenarioError::Override {
+                origin: self.origin.clone(),
+                text: format!("{key}={value}"),
+                key,
+                value: Some(value),
+                problem: Box::new(OverrideProblem::NoTable),
+            });
         };
-        let mut table: toml::Table = text
-            .parse()
-            .map_err(|e: toml::de::Error| parse(e.to_string()))?;
-        // Whether the file gives k_e or c_e itself (then beside a cone table it is the file's
-        // error, which no override mends).
+        let mut table = tree.table.clone();
+        let mut set_by = tree.set_by.clone();
+        for (key, value) in overrides {
+            let (key, value) = (key.as_ref(), value.into());
+            let text = format!("{key}={value}");
+            let full = apply_override(&mut table, key, &value, &text, &self.origin)?;
+            set_by.push((full, text));
+        }
+        let tree = Tree {
+            text: Arc::clone(&tree.text),
+            table,
+            file_gives_soil_directly: tree.file_gives_soil_directly,
+            set_by,
+        };
+        Self::build(tree, &self.origin)
+    }
+
+    /// The TOML tree the scenario was read from, its overrides applied; `None` for one made
+    /// from parameters.
+    pub fn table(&self) -> Option<&toml::Table> {
+        self.tree.as_ref().map(|t| &t.table)
+    }
+
+    /// Where it was read from: the file path or the bundled name.
+    pub fn origin(&self) -> &str {
+        &self.origin
+    }
+
+    /// The table on the way to `key` that the scenario's tree does not have ([`missing_table`]);
+    /// `None` when every table along it is there, or for a scenario made from parameters.
+    pub fn missing_table(&self, key: &str) -> Option<String> {
+        missing_table_in(self.table()?, key)
+    }
+
+    /// The overrides applied to the file, in order, as `KEY=VALUE` texts.
+    pub fn overrides(&self) -> impl Iterator<Item = &str> {
+        self.tree
+            .iter()
+            .flat_map(|t| t.set_by.iter().map(|(_, text)| text.as_str()))
+    }
+
+    /// Parses `text`, applies `overrides` (key as given, value, text as given) and validates.
+    fn read(
+        text: &str,
+        origin: &str,
+        overrides: impl IntoIterator<Item = (String, OverrideValue, String)>,
+    ) -> Result<Self, ScenarioError> {
+        let mut table: toml::Table =
+            text.parse()
+                .map_err(|e: toml::de::Error| ScenarioError::Parse {
+                    origin: origin.to_string(),
+                    line: None,
+                    message: e.to_string(),
+                })?;
         let file_gives_soil_directly = table
             .get("soil")
             .and_then(toml::Value::as_table)
             .is_some_and(|t| {
                 t.contains_key("stiffness_n_per_m") || t.contains_key("damping_ns_per_m")
             });
-        let mut set_by = Vec::with_capacity(overrides.len());
-        for text in overrides {
-            set_by.push((apply_override(&mut table, text)?, text));
+        let mut set_by = Vec::new();
+        for (key, value, given) in overrides {
+            set_by.push((
+                apply_override(&mut table, &key, &value, &given, origin)?,
+                given,
+            ));
         }
+        let tree = Tree {
+            text: Arc::from(text),
+            table,
+            file_gives_soil_directly,
+            set_by,
+        };
+        Self::build(tree, origin)
+    }
+
+    /// The scenario of a tree: read into the wire struct, converted and validated.
+    fn build(tree: Tree, origin: &str) -> Result<Self, ScenarioError> {
+        let parse = |message: String| ScenarioError::Parse {
+            origin: origin.to_string(),
+            line: None,
+            message,
+        };
+        let Tree {
+            text,
+            set_by,
+            file_gives_soil_directly,
+            ..
+        } = &tree;
         let soil_overridden = !file_gives_soil_directly
             && set_by
                 .iter()
                 .any(|(key, _)| key == "soil.stiffness_n_per_m" || key == "soil.damping_ns_per_m");
         // Through serde_path_to_error: the tree has no spans left, so the key path is what
         // says where a value of the wrong type (or a missing or unknown key) is.
-        let wire: Wire = serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(
-            |e: serde_path_to_error::Error<toml::de::Error>| {
-                let path = e.path().to_string();
-                let message = e.inner().message();
-                if path.is_empty() || path == "." {
-                    return parse(message.to_string());
-                }
-                let by = set_by.iter().rev().find(|(key, _)| *key == path);
-                let from = by
-                    .map(|(_, text)| format!(" (the override `{text}`)"))
-                    .unwrap_or_default();
-                ScenarioError::Parse {
-                    origin: origin.to_string(),
-                    line: by.map_or_else(|| line_of(text, &path), |_| None),
-                    message: format!("{path}: {message}{from}"),
-                }
-            },
-        )?;
-        wire.into_scenario(origin, soil_overridden)
-            .map_err(|e| e.located(text, &set_by))
+        let wire: Wire = serde_path_to_error::deserialize(toml::Value::Table(tree.table.clone()))
+            .map_err(|e: serde_path_to_error::Error<toml::de::Error>| {
+            let path = e.path().to_string();
+            let message = e.inner().message();
+            if path.is_empty() || path == "." {
+                return parse(message.to_string());
+            }
+            let by = set_by.iter().rev().find(|(key, _)| *key == path);
+            let from = by
+                .map(|(_, text)| format!(" (the override `{text}`)"))
+                .unwrap_or_default();
+            ScenarioError::Parse {
+                origin: origin.to_string(),
+                line: by.map_or_else(|| line_of(text, &path), |_| None),
+                message: format!("{path}: {message}{from}"),
+            }
+        })?;
+        let mut s = wire
+            .into_scenario(origin, soil_overridden)
+            .map_err(|e| e.located(text, set_by))?;
+        s.tree = Some(Arc::new(tree));
+        Ok(s)
     }
 
     /// The values that look like a unit slip ([`ModelParams::suspect_units`]), but for a cone
@@ -180,11 +353,12 @@ impl Scenario {
     ///
     /// ```
     /// use compactor_core::Scenario;
-    /// let small = ["soil.cone.shear_modulus_pa=1e5", "soil.cone.plate_area_m2=0.02"];
-    /// let s = Scenario::bundled_with_overrides("cone-example", &small.map(String::from)).unwrap();
+    /// let small = [("soil.cone.shear_modulus_pa", 1e5), ("soil.cone.plate_area_m2", 0.02)];
+    /// let s = Scenario::bundled("cone-example")?.with(small)?;
     /// assert!(s.params.soil.stiffness_n_per_m < 1e5);
     /// assert!(s.params.suspect_units().iter().any(|h| h.field == "soil.stiffness_n_per_m"));
     /// assert!(s.suspect_units().iter().all(|h| !h.field.starts_with("soil.")));
+    /// # Ok::<(), compactor_core::ScenarioError>(())
     /// ```
     pub fn suspect_units(&self) -> Vec<ParamError> {
         let derived: &[&str] = if self.cone.is_some() {
@@ -201,10 +375,14 @@ impl Scenario {
 
     /// A bundled scenario by name (`frame1`, `frame2`, `frame3`, `cone-example`).
     pub fn bundled(name: &str) -> Result<Self, ScenarioError> {
-        Self::bundled_with_overrides(name, &[])
+        let text = bundled_text(name).ok_or_else(|| ScenarioError::UnknownBundled {
+            name: name.to_string(),
+            available: bundled_names(),
+        })?;
+        Self::from_toml_str(text, name)
     }
 
-    /// A bundled scenario with overrides.
+    /// A bundled scenario with `--set` texts applied ([`from_toml_str_with_overrides`](Self::from_toml_str_with_overrides)).
     pub fn bundled_with_overrides(name: &str, overrides: &[String]) -> Result<Self, ScenarioError> {
         let text = bundled_text(name).ok_or_else(|| ScenarioError::UnknownBundled {
             name: name.to_string(),
@@ -217,7 +395,7 @@ impl Scenario {
 impl ScenarioError {
     /// The error with the line of the key it names in `text` filled in, or the override
     /// that gave the value: `set_by` pairs each override (as given) with its full dotted key.
-    fn located(mut self, text: &str, set_by: &[(String, &String)]) -> Self {
+    fn located(mut self, text: &str, set_by: &[(String, String)]) -> Self {
         match &mut self {
             ScenarioError::Invalid {
                 line,
@@ -383,6 +561,116 @@ plastic_stiffness_n_per_m = 2e8
             e.contains("soil.stiffness_n_per_m: invalid type: string \"abc\", expected f64")
                 && e.contains("(the override `k_e=abc`)"),
             "{e}"
+        );
+    }
+
+    /// `with` is the file edited to say the same: the same parameters, soil and tree, whether
+    /// one key is set per call or several in one, and a value the file writes as a float
+    /// given as an integer is the same value.
+    #[test]
+    fn with_equals_the_scenario_of_the_edited_file() {
+        let frame3 = bundled_text("frame3").unwrap();
+        let edited = frame3
+            .replace("added_mass_kg = 350.0", "added_mass_kg = 1000.0")
+            .replace("stiffness_n_per_m = 4.9e7", "stiffness_n_per_m = 6e7")
+            .replace("mode = \"mass\"", "mode = \"force\"");
+        assert_ne!(edited, frame3);
+        let file = Scenario::from_toml_str(&edited, "edited.toml").unwrap();
+        let base = Scenario::bundled("frame3").unwrap();
+        assert_ne!(base, file);
+        let one_by_one = base
+            .with([("m_a", 1000.0)])
+            .unwrap()
+            .with([("soil.stiffness_n_per_m", 6e7)])
+            .unwrap()
+            .with([("load.mode", "force")])
+            .unwrap();
+        assert_eq!(one_by_one, file);
+        assert_eq!(one_by_one.table(), file.table());
+        assert_eq!(one_by_one.params.load.mode, LoadMode::Force);
+        assert_eq!(one_by_one.origin(), "frame3");
+        assert_eq!(
+            one_by_one.overrides().collect::<Vec<_>>(),
+            [
+                "m_a=1000.0",
+                "soil.stiffness_n_per_m=60000000.0",
+                "load.mode=force"
+            ]
+        );
+        let at_once = base
+            .with([
+                ("load.added_mass_kg", OverrideValue::Integer(1000)),
+                ("k_e", 6e7.into()),
+                ("load.mode", "force".into()),
+            ])
+            .unwrap();
+        assert_eq!(at_once.params, file.params);
+        // The string form is a wrapper of the same.
+        let texts = ["m_a=1000.0", "k_e=6e7", "load.mode=force"].map(String::from);
+        let s = Scenario::bundled_with_overrides("frame3", &texts).unwrap();
+        assert_eq!(s, file);
+        // A scenario made from parameters has no tree to change.
+        let bare = Scenario::from_params("fitted", base.params);
+        assert_eq!(bare.with([] as [(&str, f64); 0]).unwrap(), bare);
+        let e = bare.with([("m_a", 1.0)]).unwrap_err();
+        assert!(
+            matches!(&e, ScenarioError::Override { problem, .. } if **problem == OverrideProblem::NoTable),
+            "{e:?}"
+        );
+    }
+
+    /// A bad key or a bad value: the error (typed) names the origin, the key, the value and
+    /// what was expected.
+    #[test]
+    fn a_bad_key_or_value_of_with_names_key_value_and_expectation() {
+        let base = Scenario::bundled("frame1").unwrap();
+        match base.with([("k_ee", 6e7)]).unwrap_err() {
+            ScenarioError::Override {
+                origin,
+                key,
+                value,
+                problem,
+                ..
+            } => {
+                assert_eq!((origin.as_str(), key.as_str()), ("frame1", "k_ee"));
+                assert_eq!(value, Some(OverrideValue::Float(6e7)));
+                assert_eq!(
+                    *problem,
+                    OverrideProblem::UnknownKey {
+                        given: "k_ee".into(),
+                        near: Some(("k_e", "soil.stiffness_n_per_m"))
+                    }
+                );
+            }
+            other => panic!("{other:?}"),
+        }
+        let e = base.with([("m_a", "heavy")]).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "frame1: load.added_mass_kg: invalid type: string \"heavy\", expected f64 (the \
+             override `m_a=heavy`)"
+        );
+        match base.with([("f", -3.0)]).unwrap_err() {
+            ScenarioError::Invalid {
+                origin,
+                set_by,
+                source,
+                ..
+            } => {
+                assert_eq!(origin, "frame1");
+                assert_eq!(set_by.as_deref(), Some("f=-3.0"));
+                assert_eq!(source.field, "exciter.freq_hz");
+                assert_eq!(
+                    source.to_string(),
+                    "exciter.freq_hz = -3: expected a finite value > 0"
+                );
+            }
+            other => panic!("{other:?}"),
+        }
+        let e = base.with([("exciter.freq_hz.x", 1.0)]).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "override `exciter.freq_hz.x=1.0`: `freq_hz` in `exciter.freq_hz.x` is not a table"
         );
     }
 

@@ -143,6 +143,8 @@ impl Wire {
             fit_reproduced: self.fit_reproduced,
             cone,
             params,
+            tree: None,
+            origin: origin.to_string(),
         })
     }
 }
