@@ -366,8 +366,15 @@ pub fn map_page(
         ));
     }
     rows.push(("sweep".into(), format!("{:?}", id.sweep).to_lowercase()));
-    rows.push(("tolerances".into(), id.tolerances.to_string()));
-    rows.push(("classification".into(), id.classify.to_string()));
+    let json = |v: serde_json::Result<String>| v.unwrap_or_default();
+    rows.push((
+        "tolerances".into(),
+        json(serde_json::to_string(&id.tolerances)),
+    ));
+    rows.push((
+        "classification".into(),
+        json(serde_json::to_string(&id.classify)),
+    ));
     rows.push(("tool version".into(), id.tool_version.clone()));
     rows.push(("fingerprint".into(), id.fingerprint()));
     t.push_str("<h2>Inputs</h2>\n<table id=\"inputs\">");

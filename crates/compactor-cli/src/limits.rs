@@ -13,9 +13,9 @@ use std::num::NonZeroUsize;
 use compactor_core::ode::Tolerances;
 
 /// Most cells (over all sweep directions) one `compactor map` run or shard computes, and one
-/// `compactor merge` joins. A cell's classification and its journal entry take a few hundred
-/// bytes, so 10 million cells stay within a few GB; larger maps are split with `--shard`.
-pub const MAX_MAP_CELLS: usize = 10_000_000;
+/// `compactor merge` joins: the core's [`MAX_CELLS`](compactor_core::map::MAX_CELLS) (larger
+/// maps are split with `--shard`).
+pub const MAX_MAP_CELLS: usize = compactor_core::map::MAX_CELLS;
 
 /// `--threads` may ask for at most this many threads per core.
 pub const THREADS_PER_CORE: usize = 4;

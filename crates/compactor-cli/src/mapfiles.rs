@@ -9,7 +9,7 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use compactor_core::map::{compare_sweeps, Sweep, SweepDifference};
+use compactor_core::map::{compare_sweeps, AxisParam, Sweep, SweepDifference};
 use compactor_core::modes::{self, Classification, Mode};
 use compactor_core::series::finite_range;
 use serde_json::json;
@@ -183,7 +183,10 @@ fn slices(id: &MapIdentity) -> Vec<Slice> {
                 let i = rest % a.values.len();
                 rest /= a.values.len();
                 if a.values.len() > 1 {
-                    if a.varies.starts_with("k_e") {
+                    if matches!(
+                        a.param,
+                        AxisParam::SoilStiffness | AxisParam::SoilStiffnessOnly
+                    ) {
                         suffix.push_str(&format!("-k{i}"));
                     } else {
                         suffix.push_str(&format!("-x{}-{i}", j - 2));

@@ -21,9 +21,10 @@ pub const FORMS: &str = "accepted forms: `30..60` (the flag's default resolution
      (a step; the end is included when it lands on it), `30..60/61` (a count), \
      `log:2.5e7..1.5e8/5` (log spacing, a count), `250` (one value), `35,51,54` (a list)";
 
-/// Most values one axis may have (a typo such as a step of `0.0005` should not allocate a grid
-/// of billions of cells).
-pub const MAX_VALUES: usize = 100_000;
+/// Most values one axis may have: the core's
+/// [`MAX_AXIS_VALUES`](compactor_core::map::MAX_AXIS_VALUES) (a typo such as a step of
+/// `0.0005` should not allocate a grid of billions of cells).
+pub const MAX_VALUES: usize = compactor_core::map::MAX_AXIS_VALUES;
 
 /// A flag's resolution when a range gives neither a step nor a count.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -249,6 +249,8 @@ pub fn load_scenario(spec: &str, overrides: &Overrides) -> anyhow::Result<Scenar
     let list = overrides.to_strings();
     field_io::scenario::load_with(&parsed, &list).map_err(|e| match e {
         LoadError::Scenario(e) => scenario_error(e, &parsed.origin()),
+        // The loader's message begins with the path already.
+        e @ LoadError::Read { .. } => anyhow::anyhow!("--scenario {e}"),
         other => anyhow::Error::new(other).context(format!("--scenario {spec}")),
     })
 }

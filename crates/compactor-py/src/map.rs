@@ -60,7 +60,7 @@ fn warn_axis_units(
     axes: &[Axis],
     params: &[AxisParam],
 ) -> PyResult<()> {
-    for (axis, &p) in axes.iter().zip(params) {
+    for (axis, p) in axes.iter().zip(params) {
         let mut hints = axis
             .values
             .iter()
@@ -73,7 +73,7 @@ fn warn_axis_units(
             1 => " (and 1 more value of the axis)".to_string(),
             n => format!(" (and {n} more values of the axis)"),
         };
-        let what = if p == AxisParam::HoldDownForceN {
+        let what = if *p == AxisParam::HoldDownForceN {
             // A force: the mass's advice (grams, newtons as kilograms) does not fit.
             format!(
                 "a hold-down force of {v} N is m_a = {:.0} kg: expected {HOLD_DOWN_BOUND}",

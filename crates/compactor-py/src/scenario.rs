@@ -135,6 +135,13 @@ impl PyScenario {
     /// A new scenario: this one's file or bundled tree with this one's overrides, then
     /// ``overrides``. Raises ``ScenarioError`` for a fitted scenario (it has no tree).
     fn with_overrides(&self, py: Python<'_>, overrides: &Bound<'_, PyDict>) -> PyResult<Self> {
+        if self.fitted_from.is_some() {
+            return Err(ScenarioError::new_err(format!(
+                "scenario `{}` was made from fitted parameters and has no TOML text to override; \
+                 load a scenario file or a bundled name instead",
+                self.inner.name
+            )));
+        }
         let inner = self
             .inner
             .with(typed_overrides(Some(overrides))?)

@@ -402,7 +402,7 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let freqs = args.freq.values("--freq", Resolution::Step(0.25))?;
     let goes_on = "the diagram is computed with the values as given";
     let p = compactor_core::map::AxisParam::FreqHz;
-    if let Some(hint) = axis_unit_hint(&scenario.params, p, &freqs, "--freq", goes_on) {
+    if let Some(hint) = axis_unit_hint(&scenario.params, &p, &freqs, "--freq", goes_on) {
         ctx.warn(hint);
     }
     if freqs.len() < 2 {

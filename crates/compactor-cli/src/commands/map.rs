@@ -10,11 +10,11 @@ use std::time::Instant;
 
 use anyhow::{bail, Context as _};
 use clap::Args;
-use compactor_core::map::{AxisParam, CellBuilder, CellError, MapSpec, StandardBuilder, Sweep};
+use compactor_core::map::{AxisParam, MapSpec, ScenarioBuilder, Sweep};
 use compactor_core::modes::ClassifyOptions;
 use compactor_core::ode::Tolerances;
 use compactor_core::params::HOLD_DOWN_BOUND;
-use compactor_core::scenario::{bundled_text, bundled_with_table, missing_table, resolve_key};
+use compactor_core::scenario::{bundled_with_table, resolve_key};
 use compactor_core::{ModelParams, Scenario, ScenarioError};
 
 use crate::app::Context;
@@ -237,101 +237,38 @@ pub fn resolve_shard(
     Ok(resolved)
 }
 
-/// Turns cell coordinates into parameters: the standard axes through the core's
-/// [`StandardBuilder`], scenario values (`--axis`) as overrides on the scenario text.
-pub struct CliBuilder {
-    standard: StandardBuilder,
-    extra: Vec<String>,
-    text: String,
-    origin: String,
-    overrides: Vec<String>,
-}
-
-impl CellBuilder for CliBuilder {
-    fn params(&self, coords: &[f64]) -> Result<ModelParams, CellError> {
-        let n = self.standard.params.len();
-        if self.extra.is_empty() {
-            return self.standard.params(coords);
-        }
-        let mut list = self.overrides.clone();
-        for (k, v) in self.extra.iter().zip(&coords[n..]) {
-            list.push(format!("{k}={v:?}"));
-        }
-        let s = Scenario::from_toml_str_with_overrides(&self.text, &self.origin, &list)?;
-        StandardBuilder {
-            base: s.params,
-            params: self.standard.params.clone(),
-        }
-        .params(&coords[..n])
-    }
-}
-
 /// A map ready to run: its identity and its spec.
 pub struct MapSetup {
     /// What the map is (the journal header).
     pub identity: MapIdentity,
-    /// What the core runs.
-    pub spec: MapSpec<CliBuilder>,
+    /// What the core runs: the scenario (`--set` applied) and what each axis varies, a key
+    /// axis (`--axis`) set in the scenario per cell by the core.
+    pub spec: MapSpec<ScenarioBuilder>,
 }
 
-fn looks_like_path(spec: &str) -> bool {
-    spec.contains('/') || spec.contains(std::path::MAIN_SEPARATOR) || spec.ends_with(".toml")
-}
-
-/// The text of scenario `spec` and its origin (as [`load_scenario`] resolves it).
-fn scenario_text(spec: &str) -> anyhow::Result<(String, String)> {
-    if !looks_like_path(spec) {
-        if let Some(t) = bundled_text(spec) {
-            return Ok((t.to_string(), spec.to_string()));
-        }
-    }
-    let text = std::fs::read_to_string(spec)
-        .with_context(|| format!("--scenario {spec}: cannot read the scenario file"))?;
-    Ok((text, Path::new(spec).display().to_string()))
-}
-
-fn axis(name: &str, unit: &str, label: &str, varies: &str, values: Vec<f64>) -> AxisInfo {
+fn axis(name: &str, unit: &str, label: &str, param: AxisParam, values: Vec<f64>) -> AxisInfo {
     AxisInfo {
         name: name.into(),
         unit: unit.into(),
         label: label.into(),
-        varies: varies.into(),
+        param,
         values,
     }
 }
 
-/// A map's scenario as read: the parsed scenario (`--set` applied), its text and its origin.
-struct LoadedScenario {
-    scenario: Scenario,
-    text: String,
-    origin: String,
-}
-
-impl LoadedScenario {
-    /// Reads `--scenario SPEC` with the `--set` overrides `set`.
-    fn read(spec: &str, set: &[String]) -> anyhow::Result<Self> {
-        let overrides = Overrides {
-            set: set.to_vec(),
-            ..Overrides::default()
-        };
-        let scenario = load_scenario(spec, &overrides)?;
-        let (text, origin) = scenario_text(spec)?;
-        Ok(Self {
-            scenario,
-            text,
-            origin,
-        })
-    }
+/// Reads `--scenario SPEC` with the `--set` overrides `set`.
+fn read_scenario(spec: &str, set: &[String]) -> anyhow::Result<Scenario> {
+    let overrides = Overrides {
+        set: set.to_vec(),
+        ..Overrides::default()
+    };
+    load_scenario(spec, &overrides)
 }
 
 /// What varies along the map's axes and how each cell is classified: the part of a map that
 /// [`MapSetup::from_args`] takes from the flags and [`MapSetup::from_identity`] from a journal.
 struct MapPlan {
     axes: Vec<AxisInfo>,
-    /// The standard axes' parameters, one per axis before the `--axis` ones.
-    params: Vec<AxisParam>,
-    /// The `--axis` keys, one per axis after the standard ones.
-    extra: Vec<String>,
     sweep: SweepMode,
     tol: Tolerances,
     opts: ClassifyOptions,
@@ -341,56 +278,49 @@ impl MapSetup {
     /// Reads the scenario and builds axes, builder and identity from the arguments.
     pub fn from_args(args: &MapArgs) -> anyhow::Result<Self> {
         let spec_arg = spec_or_default(args.scenario.as_deref());
-        let loaded = LoadedScenario::read(spec_arg, &args.set)?;
-        let base = &loaded.scenario.params;
+        let scenario = read_scenario(spec_arg, &args.set)?;
+        let base = &scenario.params;
 
         let mut axes = vec![axis(
             "freq_hz",
             "Hz",
             "f [Hz]",
-            "freq_hz",
+            AxisParam::FreqHz,
             args.freq.values("--freq", Resolution::Step(0.5))?,
         )];
-        let mut params = vec![AxisParam::FreqHz];
         if let Some(r) = &args.load_force {
             let v = r.values("--load-force", Resolution::Step(1000.0))?;
-            axes.push(axis("hold_down_n", "N", "m_a g [N]", "hold_down_n", v));
-            params.push(AxisParam::HoldDownForceN);
+            let p = AxisParam::HoldDownForceN;
+            axes.push(axis("hold_down_n", "N", "m_a g [N]", p, v));
         } else {
             let v = match &args.load {
                 Some(r) => r.values("--load", Resolution::Step(100.0))?,
                 None => vec![base.load.added_mass_kg],
             };
-            axes.push(axis("m_a_kg", "kg", "m_a [kg]", "m_a_kg", v));
-            params.push(AxisParam::AddedMassKg);
+            axes.push(axis("m_a_kg", "kg", "m_a [kg]", AxisParam::AddedMassKg, v));
         }
         if let Some(r) = &args.soil_stiffness {
             let v = r.values("--soil-stiffness", Resolution::Count(5))?;
-            let (varies, p) = if args.soil_stiffness_only {
-                ("k_e_only", AxisParam::SoilStiffnessOnly)
+            let p = if args.soil_stiffness_only {
+                AxisParam::SoilStiffnessOnly
             } else {
-                ("k_e", AxisParam::SoilStiffness)
+                AxisParam::SoilStiffness
             };
-            axes.push(axis("k_e_n_per_m", "N/m", "k_e [N/m]", varies, v));
-            params.push(p);
+            axes.push(axis("k_e_n_per_m", "N/m", "k_e [N/m]", p, v));
         }
-        let mut extra = Vec::new();
         for kr in &args.axis {
             let values = kr
                 .range
                 .values(&format!("--axis {}", kr.key), Resolution::Count(5))?;
-            check_extra_axis(&kr.key, &values, &loaded.text, &loaded.origin, &args.set)?;
-            if axes.iter().any(|a| a.name == kr.key) || extra.contains(&kr.key) {
+            check_extra_axis(&kr.key, &values, &scenario)?;
+            if axes.iter().any(|a| a.name == kr.key) {
                 bail!("--axis {}: this axis is given twice", kr.key);
             }
-            axes.push(axis(
-                &kr.key,
-                "",
-                &kr.key,
-                &format!("set:{}", kr.key),
-                values,
-            ));
-            extra.push(kr.key.clone());
+            let p = AxisParam::Key {
+                key: kr.key.clone(),
+                unit: String::new(),
+            };
+            axes.push(axis(&kr.key, "", &kr.key, p, values));
         }
 
         check_cell_count(&axes, args)?;
@@ -410,16 +340,14 @@ impl MapSetup {
             ..d
         };
         check_periods(&opts, args.max_periods.is_some(), args.transient.is_some())?;
-        check_standard_values(base, &axes, &params, args)?;
+        check_standard_values(base, &axes, args)?;
         let plan = MapPlan {
             axes,
-            params,
-            extra,
             sweep: args.sweep,
             tol,
             opts,
         };
-        Self::assemble(spec_arg, &args.set, loaded, plan)
+        Self::assemble(spec_arg, &args.set, scenario, plan)
     }
 
     /// The map a journal's header describes, rebuilt to compute more of it (`compactor merge
@@ -430,14 +358,14 @@ impl MapSetup {
     /// change), or a header this version cannot rebuild, is refused with what differs.
     pub fn from_identity(id: &MapIdentity) -> anyhow::Result<Self> {
         let sc = &id.scenario;
-        let loaded = LoadedScenario::read(&sc.spec, &sc.overrides).with_context(|| {
+        let scenario = read_scenario(&sc.spec, &sc.overrides).with_context(|| {
             format!(
                 "the map's scenario `{}` (the shards' --scenario, read again to refine the \
                  boundaries; a path is relative to where `compactor map` ran)",
                 sc.spec
             )
         })?;
-        let values = scenario_values(&loaded.scenario);
+        let values = scenario_values(&scenario);
         if values != sc.values {
             let mut now = id.clone();
             now.scenario.values = values;
@@ -447,71 +375,20 @@ impl MapSetup {
                 id.differences(&now).join("; ")
             );
         }
-        let (mut params, mut extra) = (Vec::new(), Vec::new());
-        for a in &id.axes {
-            let p = match a.varies.as_str() {
-                "freq_hz" => AxisParam::FreqHz,
-                "m_a_kg" => AxisParam::AddedMassKg,
-                "hold_down_n" => AxisParam::HoldDownForceN,
-                "k_e" => AxisParam::SoilStiffness,
-                "k_e_only" => AxisParam::SoilStiffnessOnly,
-                v => match v.strip_prefix("set:") {
-                    Some(key) => {
-                        extra.push(key.to_string());
-                        continue;
-                    }
-                    None => bail!(
-                        "axis `{}` varies `{v}`, which this compactor cannot rebuild",
-                        a.name
-                    ),
-                },
-            };
-            if !extra.is_empty() {
-                bail!(
-                    "axis `{}` ({}) follows a scenario-value axis: not a map `compactor map` \
-                     writes",
-                    a.name,
-                    a.varies
-                );
-            }
-            params.push(p);
-        }
-        let field = |doc: &serde_json::Value, what: &str, name: &str| {
-            doc.get(name)
-                .cloned()
-                .with_context(|| format!("the map's {what} have no `{name}`"))
-        };
-        let number = |doc: &serde_json::Value, what: &str, name: &str| -> anyhow::Result<f64> {
-            field(doc, what, name)?
-                .as_f64()
-                .with_context(|| format!("the map's {what}: `{name}` is not a number"))
-        };
-        let count = |doc: &serde_json::Value, what: &str, name: &str| -> anyhow::Result<u64> {
-            field(doc, what, name)?
-                .as_u64()
-                .with_context(|| format!("the map's {what}: `{name}` is not a count"))
-        };
-        let (t, c) = (&id.tolerances, &id.classify);
-        let tol = Tolerances {
-            rtol: number(t, "tolerances", "rtol")?,
-            max_steps_per_period: count(t, "tolerances", "max_steps_per_period")?,
-            ..Tolerances::default()
-        };
-        let opts = ClassifyOptions {
-            max_periods: count(c, "classification options", "max_periods")?,
-            transient_periods: count(c, "classification options", "transient_periods")?,
-            p_max: usize::try_from(count(c, "classification options", "p_max")?)?,
-            ..ClassifyOptions::default()
-        };
+        // The settings as the journal holds them, typed: checked as a flag's value would be.
+        id.tolerances
+            .validate()
+            .map_err(|e| anyhow::anyhow!("the map's tolerances: {e}"))?;
+        id.classify
+            .validate()
+            .map_err(|e| anyhow::anyhow!("the map's classification options: {e}"))?;
         let plan = MapPlan {
             axes: id.axes.clone(),
-            params,
-            extra,
             sweep: id.sweep,
-            tol,
-            opts,
+            tol: id.tolerances,
+            opts: id.classify,
         };
-        let mut setup = Self::assemble(&sc.spec, &sc.overrides, loaded, plan)?;
+        let mut setup = Self::assemble(&sc.spec, &sc.overrides, scenario, plan)?;
         setup.identity.tool_version.clone_from(&id.tool_version);
         if setup.identity.fingerprint() != id.fingerprint() {
             let what = id.differences(&setup.identity);
@@ -528,24 +405,17 @@ impl MapSetup {
         Ok(setup)
     }
 
-    /// The identity and spec of `plan` on the scenario `loaded` (`--scenario spec`, `--set`
-    /// overrides `set`).
+    /// The identity and spec of `plan` on `scenario` (`--scenario spec`, `--set` overrides
+    /// `set` applied).
     fn assemble(
         spec_arg: &str,
         set: &[String],
-        loaded: LoadedScenario,
+        scenario: Scenario,
         plan: MapPlan,
     ) -> anyhow::Result<Self> {
-        let LoadedScenario {
-            scenario,
-            text,
-            origin,
-        } = loaded;
         let values = scenario_values(&scenario);
         let MapPlan {
             axes,
-            params,
-            extra,
             sweep,
             tol,
             opts,
@@ -562,8 +432,8 @@ impl MapSetup {
             },
             axes: axes.clone(),
             sweep,
-            tolerances: serde_json::to_value(tol)?,
-            classify: serde_json::to_value(opts)?,
+            tolerances: tol,
+            classify: opts,
         };
         let spec = MapSpec {
             axes: axes
@@ -574,15 +444,9 @@ impl MapSetup {
                     values: a.values.clone(),
                 })
                 .collect(),
-            builder: CliBuilder {
-                standard: StandardBuilder {
-                    base: scenario.params,
-                    params,
-                },
-                extra,
-                text,
-                origin,
-                overrides: set.to_vec(),
+            builder: ScenarioBuilder {
+                params: axes.iter().map(|a| a.param.clone()).collect(),
+                scenario,
             },
             tol,
             opts,
@@ -674,10 +538,10 @@ fn check_periods(
 fn check_standard_values(
     base: &ModelParams,
     axes: &[AxisInfo],
-    params: &[AxisParam],
     args: &MapArgs,
 ) -> anyhow::Result<()> {
-    for (axis, &p) in axes.iter().zip(params) {
+    for axis in axes.iter().filter(|a| a.param.key().is_none()) {
+        let p = &axis.param;
         let flag = axis_flag(p, args);
         for &v in &axis.values {
             let mut model = *base;
@@ -716,26 +580,13 @@ fn first_suspect<T>(
 /// The warnings for the values of the `--axis` scenario keys that make a value look like a
 /// unit slip ([`Scenario::suspect_units`]) where the scenario alone does not: one per axis, at
 /// its first such value, with the count of the others.
-fn extra_axis_hints(builder: &CliBuilder, scenario: &Scenario, axes: &[AxisInfo]) -> Vec<String> {
-    let own: Vec<String> = scenario
-        .suspect_units()
-        .into_iter()
-        .map(|h| h.field)
-        .collect();
-    let extra = &axes[builder.standard.params.len()..];
+fn extra_axis_hints(spec: &MapSpec<ScenarioBuilder>) -> Vec<String> {
+    let b = &spec.builder;
     let mut hints = Vec::new();
-    for (key, axis) in builder.extra.iter().zip(extra) {
-        let found = first_suspect(&axis.values, |v| {
-            let mut list = builder.overrides.clone();
-            list.push(format!("{key}={v:?}"));
-            // Every value was parsed when the map was set up; one that fails here fails its cells.
-            let s = Scenario::from_toml_str_with_overrides(&builder.text, &builder.origin, &list);
-            s.ok()?
-                .suspect_units()
-                .into_iter()
-                .find(|h| !own.contains(&h.field))
-        });
-        if let Some((v, h, more)) = found {
+    for (i, (p, axis)) in b.params.iter().zip(&spec.axes).enumerate() {
+        let Some(key) = p.key() else { continue };
+        // Every value was set when the map was set up; one that fails here fails its cells.
+        if let Some((v, h, more)) = first_suspect(&axis.values, |v| b.suspect_unit(i, v)) {
             hints.push(format!(
                 "--axis {key}={}: {h}{more}; the map is computed with the values as given",
                 num(v)
@@ -746,7 +597,7 @@ fn extra_axis_hints(builder: &CliBuilder, scenario: &Scenario, axes: &[AxisInfo]
 }
 
 /// The flag that gave a standard axis.
-fn axis_flag(p: AxisParam, args: &MapArgs) -> &'static str {
+fn axis_flag(p: &AxisParam, args: &MapArgs) -> &'static str {
     match p {
         AxisParam::FreqHz => "--freq",
         AxisParam::AddedMassKg if args.load.is_some() => "--load",
@@ -762,7 +613,7 @@ fn axis_flag(p: AxisParam, args: &MapArgs) -> &'static str {
 /// `bifurcation` (its frequencies) and `optimize` (its lattice).
 pub(crate) fn axis_unit_hint(
     base: &ModelParams,
-    p: AxisParam,
+    p: &AxisParam,
     values: &[f64],
     flag: &str,
     goes_on: &str,
@@ -783,13 +634,7 @@ pub(crate) fn axis_unit_hint(
 }
 
 /// Refuses an `--axis` key that the scenario does not have, or that another flag covers.
-fn check_extra_axis(
-    key: &str,
-    values: &[f64],
-    text: &str,
-    origin: &str,
-    set: &[String],
-) -> anyhow::Result<()> {
+fn check_extra_axis(key: &str, values: &[f64], scenario: &Scenario) -> anyhow::Result<()> {
     // The key as the override will resolve it: `load.m_a` is `load.added_mass_kg` as much as
     // `m_a` is (a map with `--axis load.m_a=0,1000` once said so in its columns while `--load`'s
     // default set every cell's mass).
@@ -802,11 +647,7 @@ fn check_extra_axis(
     if let Some((_, flag)) = covered.iter().find(|(k, _)| *k == full) {
         bail!("--axis {key}: use {flag} for this axis");
     }
-    let with = |v: f64| {
-        let mut list = set.to_vec();
-        list.push(format!("{key}={v:?}"));
-        Scenario::from_toml_str_with_overrides(text, origin, &list)
-    };
+    let with = |v: f64| scenario.with([(key, v)]);
     let (first, last) = (values[0], values[values.len() - 1]);
     if let (Ok(a), Ok(b)) = (with(first), with(last)) {
         if first != last && a.params == b.params {
@@ -827,7 +668,7 @@ fn check_extra_axis(
             // A key under a table the scenario lacks (`soil.cone.*` in a scenario whose soil
             // is given by k_e and c_e) cannot be fixed by spelling: say which table is missing
             // and which scenarios have it, not "give a dotted key" (the key given was one).
-            if let Some(table) = missing_table(text, key) {
+            if let Some(table) = scenario.missing_table(key) {
                 let have = bundled_with_table(&table);
                 let elsewhere = match have.first() {
                     Some(s) => format!(
@@ -843,8 +684,9 @@ fn check_extra_axis(
                     ""
                 };
                 bail!(
-                    "--axis {key}: scenario `{origin}` has no [{table}] table{direct}, so \
-                     `{key}` is not one of its values{elsewhere}"
+                    "--axis {key}: scenario `{}` has no [{table}] table{direct}, so `{key}` is \
+                     not one of its values{elsewhere}",
+                    scenario.origin()
                 );
             }
             Err(anyhow::Error::new(e).context(format!(
@@ -893,31 +735,31 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
         }
     }
     let builder = &setup.spec.builder;
-    let scenario =
-        Scenario::from_toml_str_with_overrides(&builder.text, &builder.origin, &builder.overrides)?;
-    let standard = &builder.standard;
-    let replaced: Vec<&str> = standard
+    let scenario = &builder.scenario;
+    let replaced: Vec<&str> = builder
         .params
         .iter()
-        .flat_map(|p| p.fields())
-        .copied()
+        .filter(|p| p.key().is_none())
+        .flat_map(AxisParam::fields)
         .collect();
     announce(
         ctx,
         args.scenario.as_deref(),
-        &scenario,
-        &builder.overrides,
+        scenario,
+        &id.scenario.overrides,
         &replaced,
     );
-    for (axis, &p) in id.axes.iter().zip(&standard.params) {
+    for (axis, p) in id.axes.iter().zip(&builder.params) {
+        if p.key().is_some() {
+            continue;
+        }
         let goes_on = "the map is computed with the values as given";
-        if let Some(hint) =
-            axis_unit_hint(&standard.base, p, &axis.values, axis_flag(p, args), goes_on)
-        {
+        let flag = axis_flag(p, args);
+        if let Some(hint) = axis_unit_hint(&scenario.params, p, &axis.values, flag, goes_on) {
             ctx.warn(hint);
         }
     }
-    for hint in extra_axis_hints(builder, &scenario, &id.axes) {
+    for hint in extra_axis_hints(&setup.spec) {
         ctx.warn(hint);
     }
     if args.dry_run {
@@ -1243,6 +1085,7 @@ pub fn report(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use compactor_core::map::CellBuilder;
 
     fn map_args(args: &[&str]) -> MapArgs {
         use clap::Parser;
@@ -1308,23 +1151,34 @@ mod tests {
     fn an_identity_that_does_not_rebuild_is_refused() {
         let a = MapSetup::from_args(&map_args(&["--freq", "44,47", "--load", "0"])).unwrap();
         let mut id = a.identity.clone();
-        id.axes[1].varies = "k_q".into();
-        let e = format!("{:#}", MapSetup::from_identity(&id).err().unwrap());
-        assert!(e.contains("varies `k_q`"), "{e}");
-        let mut id = a.identity.clone();
         id.scenario
             .values
             .insert("machine.frame_mass_kg".into(), serde_json::json!(1.0));
         let e = format!("{:#}", MapSetup::from_identity(&id).err().unwrap());
         assert!(e.contains("changed since"), "{e}");
+        // A setting no flag gives is the journal's too (it was rebuilt from defaults once).
         let mut id = a.identity.clone();
-        id.classify["rel_tol"] = serde_json::json!(1e-3);
+        id.classify.rel_tol = 1e-3;
+        let b = MapSetup::from_identity(&id).unwrap();
+        assert_eq!(
+            (b.spec.opts.rel_tol, b.identity.classify.rel_tol),
+            (1e-3, 1e-3)
+        );
+        // Settings out of range are refused, named.
+        let mut id = a.identity.clone();
+        id.classify.p_max = 0;
         let e = format!("{:#}", MapSetup::from_identity(&id).err().unwrap());
-        assert!(e.contains("classification options"), "{e}");
+        assert!(
+            e.contains("the map's classification options: p_max = 0"),
+            "{e}"
+        );
         let mut id = a.identity;
-        id.tolerances = serde_json::json!({});
+        id.tolerances.rtol = 0.5;
         let e = format!("{:#}", MapSetup::from_identity(&id).err().unwrap());
-        assert!(e.contains("no `rtol`"), "{e}");
+        assert!(
+            e.contains("the map's tolerances") && e.contains("rtol = 0.5"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -503,7 +503,7 @@ pub fn run(args: &OptimizeArgs, ctx: &mut Context) -> anyhow::Result<()> {
         ("--m-a", AxisParam::AddedMassKg, &spec.load_kg),
     ] {
         let goes_on = "the search covers the range as given";
-        if let Some(hint) = axis_unit_hint(&spec.base, p, &axis.values(), flag, goes_on) {
+        if let Some(hint) = axis_unit_hint(&spec.base, &p, &axis.values(), flag, goes_on) {
             ctx.warn(hint);
         }
     }

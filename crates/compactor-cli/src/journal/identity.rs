@@ -4,15 +4,19 @@
 use std::collections::{BTreeMap, BTreeSet};
 
 use anyhow::Context as _;
-use compactor_core::map::Sweep;
+use compactor_core::map::{AxisParam, Sweep};
+use compactor_core::modes::ClassifyOptions;
+use compactor_core::ode::Tolerances;
 use compactor_core::Scenario;
 use serde::{Deserialize, Serialize};
 
 use super::fnv1a;
 
 /// Everything that decides a map's cells: two journals with equal identities hold
-/// interchangeable cells.
+/// interchangeable cells. It is the map's plan as serialised, read back with serde (the
+/// settings and the axes typed, unknown fields refused), so nothing in it is parsed by hand.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct MapIdentity {
     /// `compactor` version that computed the cells.
     pub tool_version: String,
@@ -22,14 +26,15 @@ pub struct MapIdentity {
     pub axes: Vec<AxisInfo>,
     /// `none`, `up`, `down` or `both`.
     pub sweep: SweepMode,
-    /// Integrator tolerances (as the core serialises them).
-    pub tolerances: serde_json::Value,
-    /// Classification options (as the core serialises them).
-    pub classify: serde_json::Value,
+    /// Integrator tolerances.
+    pub tolerances: Tolerances,
+    /// Classification options.
+    pub classify: ClassifyOptions,
 }
 
 /// The scenario of a map.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ScenarioInfo {
     /// Its name, e.g. `frame1`.
     pub name: String,
@@ -107,6 +112,7 @@ fn value_differences(
 
 /// One axis of a map.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct AxisInfo {
     /// Column name in `map.csv`, e.g. `freq_hz`.
     pub name: String,
@@ -114,9 +120,8 @@ pub struct AxisInfo {
     pub unit: String,
     /// Axis label on pictures, e.g. `f [Hz]`.
     pub label: String,
-    /// What it varies: `freq_hz`, `m_a_kg`, `hold_down_n`, `k_e` (with `k_p` and `c_e`),
-    /// `k_e_only`, or `set:KEY` (a scenario value).
-    pub varies: String,
+    /// What it varies: a standard quantity or a scenario key (the core's [`AxisParam`]).
+    pub param: AxisParam,
     /// The values, increasing.
     pub values: Vec<f64>,
 }
@@ -189,8 +194,8 @@ impl MapIdentity {
             values: &'a BTreeMap<String, serde_json::Value>,
             axes: &'a [AxisInfo],
             sweep: SweepMode,
-            tolerances: &'a serde_json::Value,
-            classify: &'a serde_json::Value,
+            tolerances: &'a Tolerances,
+            classify: &'a ClassifyOptions,
         }
         let meaning = Meaning {
             tool_version: &self.tool_version,
@@ -271,9 +276,10 @@ impl MapIdentity {
             d.push("integrator tolerances (--rtol)".into());
         }
         if self.classify != other.classify {
+            let json = |o: &ClassifyOptions| serde_json::to_value(o).unwrap_or_default();
             d.push(format!(
                 "classification options ({})",
-                classify_differences(&self.classify, &other.classify)
+                classify_differences(&json(&self.classify), &json(&other.classify))
             ));
         }
         d
@@ -342,12 +348,15 @@ pub(crate) fn test_identity() -> MapIdentity {
             name: "freq_hz".into(),
             unit: "Hz".into(),
             label: "f [Hz]".into(),
-            varies: "freq_hz".into(),
+            param: AxisParam::FreqHz,
             values: vec![40.0, 45.0, 50.0, 55.0],
         }],
         sweep: SweepMode::None,
-        tolerances: serde_json::json!({"rtol": 1e-8}),
-        classify: serde_json::json!({"max_periods": 300}),
+        tolerances: Tolerances::default(),
+        classify: ClassifyOptions {
+            max_periods: 300,
+            ..ClassifyOptions::default()
+        },
     }
 }
 
@@ -402,6 +411,37 @@ mod tests {
         );
     }
 
+    /// The identity is the plan serialised and read back with serde: equal after the round
+    /// trip (a key axis, the default infinite `h_max_s`, an infinite option among it), with
+    /// the same fingerprint; a header naming an axis quantity this version lacks is refused.
+    #[test]
+    fn issue_24_the_identity_round_trips_through_json_typed() {
+        let mut a = identity();
+        a.axes.push(AxisInfo {
+            name: "m_f".into(),
+            unit: String::new(),
+            label: "m_f".into(),
+            param: AxisParam::Key {
+                key: "m_f".into(),
+                unit: String::new(),
+            },
+            values: vec![300.0, 385.0],
+        });
+        a.classify.lyapunov_zero_per_s = f64::INFINITY;
+        assert!(a.tolerances.h_max_s.is_infinite());
+        let json = serde_json::to_string(&a).unwrap();
+        assert!(json.contains(r#""h_max_s":"inf""#), "{json}");
+        let back: MapIdentity = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, a);
+        assert_eq!(back.fingerprint(), a.fingerprint());
+        let odd = json.replace(r#""param":"freq_hz""#, r#""param":"k_q""#);
+        assert_ne!(odd, json);
+        let e = serde_json::from_str::<MapIdentity>(&odd).unwrap_err();
+        assert!(e.to_string().contains("unknown variant `k_q`"), "{e}");
+        let old = json.replace(r#""param":"freq_hz""#, r#""varies":"freq_hz""#);
+        assert!(serde_json::from_str::<MapIdentity>(&old).is_err());
+    }
+
     /// The values of a scenario are its parsed values by key, without its prose.
     #[test]
     fn scenario_values_are_the_parsed_values_by_key() {
@@ -428,14 +468,14 @@ mod tests {
     fn classification_options_are_named_by_their_flag_or_as_another_versions() {
         let a = identity();
         let mut b = identity();
-        b.classify = serde_json::json!({"max_periods": 500});
+        b.classify.max_periods = 500;
         assert_eq!(
             a.differences(&b),
             ["classification options (--max-periods 300 vs 500)"]
         );
         let mut old = identity();
-        old.classify = serde_json::json!({"max_periods": 300, "search_after_periods": 40});
-        b.classify = serde_json::json!({"max_periods": 300, "search_after_periods": 30});
+        old.classify.search_after_periods = 40;
+        b.classify = identity().classify;
         assert_eq!(
             old.differences(&b),
             [

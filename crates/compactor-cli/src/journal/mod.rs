@@ -38,8 +38,10 @@ pub use identity::{scenario_values, AxisInfo, MapIdentity, ScenarioInfo, SweepMo
 /// The `format` of a journal header.
 pub const FORMAT: &str = "compactor-map-journal";
 /// The journal format version (2: every line carries a `check`; 3: a cell's check covers the
-/// header's fingerprint, and the fingerprint is of the scenario's values, not its text).
-pub const FORMAT_VERSION: u32 = 3;
+/// header's fingerprint, and the fingerprint is of the scenario's values, not its text; 4: the
+/// identity is the typed plan, its axes the core's `AxisParam` and its settings with the
+/// infinities written as `"inf"`, where 3 wrote `null`).
+pub const FORMAT_VERSION: u32 = 4;
 
 /// FNV-1a, 64 bit: a hash that is the same on every platform and Rust version.
 pub fn fnv1a(bytes: &[u8]) -> u64 {
@@ -445,29 +447,37 @@ fn first_line_of<'a>(
 }
 
 fn read_header(line: &[u8]) -> anyhow::Result<MapHeader> {
-    let mut header: MapHeader = serde_json::from_slice(line)
+    /// The format alone, read before the rest: another version's header says so instead of
+    /// failing to read (or, worse, reading with another meaning).
+    #[derive(Deserialize)]
+    struct Format {
+        format: String,
+        format_version: u32,
+    }
+    let not_a_header = "line 1 is not a compactor map journal header (was this file written by \
+                        `compactor map`?)";
+    let format: Format = serde_json::from_slice(line)
         .ok()
-        .filter(|h: &MapHeader| h.format == FORMAT && line.last() == Some(&b'\n'))
-        .context(
-            "line 1 is not a compactor map journal header (was this file written by `compactor \
-             map`?)",
-        )?;
-    if header.format_version < FORMAT_VERSION {
+        .filter(|f: &Format| f.format == FORMAT && line.last() == Some(&b'\n'))
+        .context(not_a_header)?;
+    if format.format_version < FORMAT_VERSION {
         bail!(
-            "journal format version {}, of an earlier compactor, whose lines are not tied to \
-             their map: this compactor reads version {FORMAT_VERSION}; finish the map with the \
+            "journal format version {}, of an earlier compactor, whose header this one does not \
+             read: this compactor reads version {FORMAT_VERSION}; finish the map with the \
              compactor that wrote it, or start it over (delete the file, or choose another \
              --out)",
-            header.format_version
+            format.format_version
         );
     }
-    if header.format_version != FORMAT_VERSION {
+    if format.format_version != FORMAT_VERSION {
         bail!(
             "journal format version {} (this compactor reads version {FORMAT_VERSION}; run the \
              map again with the compactor that wrote it, or start it over)",
-            header.format_version
+            format.format_version
         );
     }
+    let mut header: MapHeader =
+        serde_json::from_slice(line).map_err(|e| anyhow::anyhow!("line 1 (the header): {e}"))?;
     verify(&mut header, |h| h.check.take(), "")
         .map_err(|e| anyhow::anyhow!("line 1 (the header): {e}"))?;
     let actual = header.identity.fingerprint();

@@ -1022,3 +1022,73 @@ fn two_coexisting_orbits_of_one_mode_count_as_differing_sweeps() {
     assert_eq!(json["hysteresis_amplitude_cells"], 1);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A journal of format 3 (the settings as untyped JSON with `h_max_s: null`, the axes' `varies`
+/// strings) is refused by `map --resume` with what it is and what to do, and nothing is
+/// written: never read back with another meaning.
+#[test]
+fn issue_24_a_journal_of_the_previous_format_is_refused_not_misread() {
+    let dir = tmp_dir("v3-journal");
+    let old = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/journal/v3-tiny.jsonl");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(&old, dir.join("journal.jsonl")).unwrap();
+    let d = dir.to_str().unwrap();
+    let o = compactor(&[
+        "map", "--freq", "51,52", "--load", "350", "--resume", "--out", d, "--quiet",
+    ]);
+    let e = stderr(&o);
+    assert!(!o.status.success(), "{e}");
+    assert!(
+        e.contains("journal format version 3, of an earlier compactor")
+            && e.contains("this compactor reads version 4")
+            && e.contains("start it over"),
+        "{e}"
+    );
+    assert!(!dir.join("map.csv").exists());
+    assert_eq!(
+        read(dir.join("journal.jsonl")),
+        read(&old),
+        "the old journal is kept"
+    );
+    // The reader alone says the same.
+    let e = format!(
+        "{:#}",
+        compactor_cli::journal::read(&dir.join("journal.jsonl")).unwrap_err()
+    );
+    assert!(e.contains("journal format version 3"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A map with `--axis` over scenario keys (the core's key axis, set in the scenario per cell)
+/// gives the bytes of map.csv that the CLI's own re-parsing builder gave, failed cells' messages
+/// included: `tests/data/map_axis_golden.csv` was written by that build (`compactor map
+/// --scenario cone-example --freq 40,50 --axis soil.cone.shear_modulus_pa=1e7,4e7 --axis
+/// m_f=-1,385 --max-periods 300`).
+#[test]
+fn issue_24_a_key_axis_map_is_byte_identical_to_the_previous_builders() {
+    let dir = tmp_dir("key-axis");
+    let d = dir.to_str().unwrap();
+    let o = compactor(&[
+        "map",
+        "--scenario",
+        "cone-example",
+        "--freq",
+        "40,50",
+        "--axis",
+        "soil.cone.shear_modulus_pa=1e7,4e7",
+        "--axis",
+        "m_f=-1,385",
+        "--max-periods",
+        "300",
+        "--quiet",
+        "--out",
+        d,
+    ]);
+    ok_or_warn(&o);
+    let golden = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/map_axis_golden.csv");
+    assert_eq!(
+        String::from_utf8(read(dir.join("map.csv"))).unwrap(),
+        String::from_utf8(read(golden)).unwrap()
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

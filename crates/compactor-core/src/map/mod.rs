@@ -12,14 +12,17 @@ mod bifurcation;
 pub mod boundaries;
 mod sweep;
 
-pub use axis::{Axis, AxisParam, CellBuilder, CellError, StandardBuilder};
+pub use axis::{
+    Axis, AxisError, AxisParam, CellBuilder, CellError, ScenarioBuilder, StandardBuilder,
+};
 pub use bifurcation::{BifurcationPoint, BifurcationSpec, BifurcationSpecError};
 pub use sweep::{compare_sweeps, Sweep, SweepDifference, SWEEP_FIGURE_REL_TOL};
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
 
-use crate::modes::{classify, Classification, ClassifyOptions};
-use crate::ode::Tolerances;
+use crate::modes::{classify, Classification, ClassifyOptions, OptionsError};
+use crate::ode::{SolverError, Tolerances};
 #[cfg(doc)]
 use crate::scenario::params::ModelParams;
 
@@ -34,7 +37,45 @@ pub struct CellResult {
     pub class: Classification,
 }
 
-/// A map: axes, cell builder and run settings.
+/// Most cells one map run (or one shard of a map) computes: a cell's classification and its
+/// journal entry take a few hundred bytes, so 10 million cells stay within a few GB; a larger
+/// map is computed in shards ([`shard_cells`]).
+pub const MAX_CELLS: usize = 10_000_000;
+
+/// Most values one axis holds: a finer axis is a typo (`30..60:1e-6`) more often than a
+/// wish, and its values alone would take megabytes in every journal header.
+pub const MAX_AXIS_VALUES: usize = 100_000;
+
+/// A map spec that cannot run ([`MapSpec::validate`]).
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum MapSpecError {
+    /// No axis at all.
+    #[error("a map needs at least one axis")]
+    NoAxes,
+    /// An axis without values, with too many, or with a value that is not finite.
+    #[error(transparent)]
+    Axis(#[from] AxisError),
+    /// More cells than one run computes.
+    #[error(
+        "{cells:.0} cells: expected at most {MAX_CELLS} in one run (split the map into shards)"
+    )]
+    TooManyCells {
+        /// The product of the axes' lengths (a float: it may overflow an integer).
+        cells: f64,
+    },
+    /// An integrator setting out of range.
+    #[error("tolerances: {0}")]
+    Tolerances(SolverError),
+    /// A classification setting out of range.
+    #[error("classification options: {0}")]
+    Options(#[from] OptionsError),
+}
+
+/// A map: axes, cell builder and run settings. It reads back from what it writes
+/// (`serde`, the infinities and NaN of the settings included) where its builder does.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct MapSpec<B: CellBuilder> {
     /// The axes; the first varies fastest.
     pub axes: Vec<Axis>,
@@ -47,6 +88,24 @@ pub struct MapSpec<B: CellBuilder> {
 }
 
 impl<B: CellBuilder> MapSpec<B> {
+    /// Checks the axes (1 to [`MAX_AXIS_VALUES`] finite values each), the number of cells (at
+    /// most [`MAX_CELLS`]) and the settings, before anything is allocated for the cells.
+    pub fn validate(&self) -> Result<(), MapSpecError> {
+        if self.axes.is_empty() {
+            return Err(MapSpecError::NoAxes);
+        }
+        for a in &self.axes {
+            a.validate()?;
+        }
+        let cells: f64 = self.axes.iter().map(|a| a.values.len() as f64).product();
+        if cells > MAX_CELLS as f64 {
+            return Err(MapSpecError::TooManyCells { cells });
+        }
+        self.tol.validate().map_err(MapSpecError::Tolerances)?;
+        self.opts.validate()?;
+        Ok(())
+    }
+
     /// Number of cells.
     pub fn num_cells(&self) -> usize {
         self.axes.iter().map(|a| a.values.len()).product()
@@ -300,6 +359,108 @@ mod tests {
         let (a, b) = (&up[1].class, &down[1].class);
         assert_eq!((a.mode, a.period), (b.mode, b.period));
         assert!(b.peak_force_n > 1.5 * a.peak_force_n, "{a:?} {b:?}");
+    }
+
+    /// A spec goes to JSON and comes back equal, its settings' infinities and NaN, every kind
+    /// of axis and a key axis among them; a damaged one is refused by `validate`.
+    #[test]
+    fn a_map_spec_round_trips_through_json_and_validates() {
+        let mut spec = small_map();
+        spec.tol.h_max_s = f64::INFINITY;
+        spec.opts.lyapunov_threshold_per_s = f64::NEG_INFINITY;
+        spec.opts.lyapunov_zero_per_s = f64::NAN;
+        spec.builder.params.push(AxisParam::Key {
+            key: "soil.cone.shear_modulus_pa".into(),
+            unit: "Pa".into(),
+        });
+        spec.axes.push(Axis {
+            name: "soil.cone.shear_modulus_pa".into(),
+            unit: "Pa".into(),
+            values: vec![1e7, 4e7],
+        });
+        let json = serde_json::to_string(&spec).unwrap();
+        let back: MapSpec<StandardBuilder> = serde_json::from_str(&json).unwrap();
+        assert!(back.opts.lyapunov_zero_per_s.is_nan(), "{json}");
+        let mut same = back.clone();
+        same.opts.lyapunov_zero_per_s = f64::NAN;
+        spec.opts.lyapunov_zero_per_s = 0.0;
+        same.opts.lyapunov_zero_per_s = 0.0;
+        assert_eq!(same, spec, "{json}");
+        for p in [
+            AxisParam::FreqHz,
+            AxisParam::AddedMassKg,
+            AxisParam::HoldDownForceN,
+            AxisParam::SoilStiffness,
+            AxisParam::SoilStiffnessOnly,
+            AxisParam::EccentricityM,
+        ] {
+            let text = serde_json::to_string(&p).unwrap();
+            assert_eq!(
+                serde_json::from_str::<AxisParam>(&text).unwrap(),
+                p,
+                "{text}"
+            );
+        }
+        assert_eq!(spec.validate(), Ok(()));
+        let mut bad = spec.clone();
+        bad.axes[1].values[1] = f64::NAN;
+        assert_eq!(
+            bad.validate().unwrap_err().to_string(),
+            "axis `m_a_kg`: value NaN (number 2): expected a finite number"
+        );
+        bad.axes[1].values.clear();
+        assert!(bad.validate().unwrap_err().to_string().contains("0 values"));
+        let mut bad = spec.clone();
+        bad.opts.max_periods = 10;
+        assert!(bad
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .starts_with("classification options: max_periods = 10"));
+        let mut big = spec.clone();
+        big.axes[0].values = vec![30.0; MAX_AXIS_VALUES];
+        big.axes[1].values = vec![500.0; 200];
+        assert!(matches!(
+            big.validate(),
+            Err(MapSpecError::TooManyCells { .. })
+        ));
+    }
+
+    /// A key axis sets its key in the scenario per cell: the cell is the scenario with that key
+    /// set, then the standard axes; a plain builder of parameters refuses one.
+    #[test]
+    fn a_key_axis_is_the_scenario_with_that_key() {
+        let scenario = Scenario::bundled("cone-example").unwrap();
+        let key = AxisParam::Key {
+            key: "soil.cone.shear_modulus_pa".into(),
+            unit: "Pa".into(),
+        };
+        let b = ScenarioBuilder {
+            scenario: scenario.clone(),
+            params: vec![AxisParam::FreqHz, key.clone()],
+        };
+        let p = b.params(&[40.0, 5.6e7]).unwrap();
+        let mut want = scenario
+            .with([("soil.cone.shear_modulus_pa", 5.6e7)])
+            .unwrap()
+            .params;
+        assert_ne!(want.soil, scenario.params.soil);
+        want.exciter.freq_hz = 40.0;
+        assert_eq!(p, want);
+        let e = b.params(&[40.0, -1.0]).unwrap_err().to_string();
+        assert!(
+            e.contains("shear_modulus_pa")
+                && e.contains("(the override `soil.cone.shear_modulus_pa=-1.0`)"),
+            "{e}"
+        );
+        let plain = StandardBuilder {
+            base: scenario.params,
+            params: vec![key],
+        };
+        assert!(matches!(
+            plain.params(&[5.6e7]),
+            Err(CellError::KeyWithoutScenario { .. })
+        ));
     }
 
     #[test]

@@ -4,9 +4,8 @@
 use std::time::Instant;
 
 use anyhow::bail;
-use compactor_core::map::MapSpec;
+use compactor_core::map::{AxisParam, MapSpec, ScenarioBuilder};
 
-use super::CliBuilder;
 use crate::app::Context;
 use crate::journal::{key, CellSet, MapIdentity, SweepMode};
 
@@ -18,7 +17,7 @@ use crate::journal::{key, CellSet, MapIdentity, SweepMode};
 pub fn refine_boundaries(
     ctx: &mut Context,
     pool: &rayon::ThreadPool,
-    spec: &MapSpec<CliBuilder>,
+    spec: &MapSpec<ScenarioBuilder>,
     id: &MapIdentity,
     cells: &CellSet,
 ) -> anyhow::Result<Vec<compactor_core::boundaries::Boundary>> {
@@ -38,7 +37,7 @@ pub fn refine_boundaries(
                 })
         })
         .collect();
-    let first_is_freq = id.axes[0].varies == "freq_hz";
+    let first_is_freq = id.axes[0].param == AxisParam::FreqHz;
     let n = changes(spec, &results).len();
     let bar = crate::progress::bar(n as u64, "boundaries", ctx.global().quiet);
     let found = pool.install(|| {
