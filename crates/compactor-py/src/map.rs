@@ -4,7 +4,7 @@
 use std::ffi::CString;
 use std::time::Instant;
 
-use compactor_core::map::{Axis, AxisParam, MapSpec, StandardBuilder};
+use compactor_core::map::{Axis, AxisParam, MapSpec, ScenarioBuilder};
 use compactor_core::modes::Mode;
 use compactor_core::params::HOLD_DOWN_BOUND;
 use compactor_core::scenario::resolve_key;
@@ -61,7 +61,7 @@ fn warn_axis_units(
     axes: &[Axis],
     params: &[AxisParam],
 ) -> PyResult<()> {
-    for (axis, &p) in axes.iter().zip(params) {
+    for (axis, p) in axes.iter().zip(params) {
         let mut hints = axis
             .values
             .iter()
@@ -74,7 +74,7 @@ fn warn_axis_units(
             1 => " (and 1 more value of the axis)".to_string(),
             n => format!(" (and {n} more values of the axis)"),
         };
-        let what = if p == AxisParam::HoldDownForceN {
+        let what = if *p == AxisParam::HoldDownForceN {
             // A force: the mass's advice (grams, newtons as kilograms) does not fit.
             format!(
                 "a hold-down force of {v} N is m_a = {:.0} kg: expected {HOLD_DOWN_BOUND}",
@@ -94,10 +94,10 @@ fn warn_axis_units(
 }
 
 /// An axis name: a quantity of the map by its column name (`freq_hz`, `m_a_kg`, `hold_down_n`,
-/// `k_e_n_per_m` as `compactor map --soil-stiffness`, `e_m`), or a scenario key (dotted or a
-/// paper symbol) that one of the core's [`AxisParam`]s sets alone, named by its dotted key.
-/// When the core has axes over any scenario key, this is where they come in.
-fn axis_param(name: &str) -> PyResult<(AxisParam, String, &'static str)> {
+/// `k_e_n_per_m` as `compactor map --soil-stiffness`, `e_m`), a scenario key that one of the
+/// core's standard [`AxisParam`]s sets alone (named by its dotted key), or any other scenario
+/// key (dotted or a paper symbol), set in the scenario for each cell (`AxisParam::Key`).
+fn axis_param(name: &str) -> (AxisParam, String, String) {
     const NAMED: [AxisParam; 5] = [
         AxisParam::FreqHz,
         AxisParam::AddedMassKg,
@@ -112,17 +112,17 @@ fn axis_param(name: &str) -> PyResult<(AxisParam, String, &'static str)> {
         AxisParam::EccentricityM,
     ];
     if let Some(p) = NAMED.iter().find(|p| p.name_unit().0 == name) {
-        return Ok((*p, name.to_string(), p.name_unit().1));
+        return (p.clone(), name.to_string(), p.name_unit().1.to_string());
     }
     let key = resolve_key(name.trim());
     if let Some(p) = KEYED.iter().find(|p| p.fields() == [key]) {
-        return Ok((*p, key.to_string(), p.name_unit().1));
+        return (p.clone(), key.to_string(), p.name_unit().1.to_string());
     }
-    Err(PyValueError::new_err(format!(
-        "axes: `{name}` is not a map axis; expected one of {}, or a scenario key that one of \
-         them sets: f, m_a, k_e (k_e alone), e, or their dotted keys such as exciter.freq_hz",
-        NAMED.map(|p| p.name_unit().0).join(", ")
-    )))
+    let p = AxisParam::Key {
+        key: key.to_string(),
+        unit: String::new(),
+    };
+    (p, key.to_string(), String::new())
 }
 
 /// The native part of `compactor.classify_map` (documented there): `axes` in C order (the last
@@ -153,7 +153,7 @@ pub fn classify_map<'py>(
     let mut core_axes: Vec<Axis> = Vec::with_capacity(axes.len());
     let mut params: Vec<AxisParam> = Vec::with_capacity(axes.len());
     for (name, values) in axes.iter().rev() {
-        let (p, column, unit) = axis_param(name)?;
+        let (p, column, unit) = axis_param(name);
         let same = |q: &AxisParam| q.fields().iter().any(|f| p.fields().contains(f));
         if let Some(j) = params.iter().position(same) {
             return Err(PyValueError::new_err(format!(
@@ -162,10 +162,16 @@ pub fn classify_map<'py>(
                 p.fields().join(", ")
             )));
         }
+        let values = axis_arg(values, &format!("axes[{name:?}]"))?;
+        if let (AxisParam::Key { key, .. }, Some(v)) = (&p, values.first()) {
+            // An unknown key or a value of the wrong kind is said now, not once per cell.
+            s.with([(key.as_str(), *v)])
+                .map_err(|e| PyValueError::new_err(format!("axes[{name:?}]: {e}")))?;
+        }
         core_axes.push(Axis {
             name: column,
-            unit: unit.into(),
-            values: axis_arg(values, &format!("axes[{name:?}]"))?,
+            unit,
+            values,
         });
         params.push(p);
     }
@@ -179,7 +185,10 @@ pub fn classify_map<'py>(
     }
     let spec = MapSpec {
         axes: core_axes,
-        builder: StandardBuilder { base, params },
+        builder: ScenarioBuilder {
+            scenario: s,
+            params,
+        },
         tol: tolerances(rtol, max_steps_per_period)?,
         opts: classify_options(max_periods, transient, p_max)?,
     };
@@ -231,7 +240,7 @@ pub fn classify_map<'py>(
     out.set_item("columns", columns)?;
     out.set_item("counts", counts)?;
     out.set_item("axes", out_axes)?;
-    out.set_item("scenario", &s.name)?;
+    out.set_item("scenario", &spec.builder.scenario.name)?;
     out.set_item("wall_time_s", start.elapsed().as_secs_f64())?;
     out.set_item("threads", threads)?;
     Ok(out)

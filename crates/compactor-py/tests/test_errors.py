@@ -184,7 +184,8 @@ def test_map_errors():
         compactor.classify_map("frame1", {"m_a_kg": [0], "hold_down_n": [0]})
     with pytest.raises(ValueError, match=r"`f` and `freq_hz` set the same"):
         compactor.classify_map("frame1", {"f": [40], "freq_hz": [45]})
-    with pytest.raises(ValueError, match=r"axes: `k_x` is not a map axis; expected one of freq_hz, m_a_kg, hold_down_n, k_e_n_per_m, e_m"):
+    # Any other name is a scenario key: an unknown one is refused before any cell runs.
+    with pytest.raises(ValueError, match=r'axes\["k_x"\]: .*k_x'):
         compactor.classify_map("frame1", {"k_x": [1]})
     with pytest.raises(TypeError, match=r'axes\["freq_hz"\]: expected a number or a sequence'):
         compactor.classify_map("frame1", {"freq_hz": "fast"})

@@ -68,6 +68,18 @@ def test_axes_are_scenario_keys_too():
     assert e.units == {"machine.eccentricity_m": "m"} and e.shape == (2,)
 
 
+def test_an_axis_over_any_scenario_key_is_that_key_set_in_each_cell():
+    # The frame's mass has no standard axis: each cell is the scenario with the key set.
+    m = compactor.classify_map("frame1", {"m_f": [300, 450], "f": [45, 51]})
+    assert list(m.axes) == ["machine.frame_mass_kg", "exciter.freq_hz"]
+    for i, m_f in enumerate([300, 450]):
+        for j, f in enumerate([45, 51]):
+            alone = compactor.classify(compactor.Scenario("frame1", {"m_f": m_f, "f": f}))
+            cell = m.cell((i, j))
+            assert (cell.mode, cell.period) == (alone.mode, alone.period)
+            assert cell.peak_force_n == alone.peak_force_n
+
+
 def test_integer_columns_are_integers_with_missing_values(small_map):
     m = small_map
     period = m.columns["period"]
