@@ -19,13 +19,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Tolerances::default(),
         &ClassifyOptions::default(),
     );
-    print!("{}", report(s.params.exciter.freq_hz, &m_a_kg, &c));
+    print!("{}", report(s.params.exciter.freq_hz, m_a_kg, &c));
     Ok(())
 }
 
 /// What the example prints: the mode, its period and touchdowns as a user reads them ("period
 /// 1", or "no period" where none repeats), the peak force and the leading multiplier.
-fn report(freq_hz: f64, m_a_kg: &str, c: &Classification) -> String {
+fn report(freq_hz: f64, m_a_kg: f64, c: &Classification) -> String {
     let period = match c.period {
         Some(p) => format!("period {p}"),
         None => "no period".to_string(),
@@ -61,13 +61,16 @@ mod tests {
     /// `Some(1)`.
     #[test]
     fn the_report_says_the_period_as_a_user_reads_it() {
-        let s = Scenario::bundled_with_overrides("frame3", &["m_a=1000".into()]).unwrap();
+        let s = Scenario::bundled("frame3")
+            .unwrap()
+            .with([("m_a", 1000.0)])
+            .unwrap();
         let c = classify(
             &s.params,
             Tolerances::default(),
             &ClassifyOptions::default(),
         );
-        let text = report(s.params.exciter.freq_hz, "1000", &c);
+        let text = report(s.params.exciter.freq_hz, 1000.0, &c);
         let p = c.period.expect("frame 3 under 1000 kg is periodic");
         assert!(text.contains(&format!("  period {p}, ")), "{text}");
         assert!(!text.contains("Some(") && !text.contains("None"), "{text}");
