@@ -122,7 +122,7 @@ pub fn open_journal(
         ctx.note(format!(
             "--resume: {} of {} already done",
             j.cells.len(),
-            crate::numfmt::count(targets, "cell", "cells")
+            crate::numfmt::plural(targets, "cell")
         ));
         let writer = JournalWriter::append_to(&j)?;
         return Ok((j.cells, writer));

@@ -12,11 +12,11 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
 use clap::Args;
-use compactor_core::compare::FieldWindow;
+use compactor_core::compare::{FieldWindow, MIN_CLASSIFIED_PERIODS};
 use field_io::units::Unit;
 use field_io::{ForceOptions, Forces, Layout, ReadOptions, Recording, DEFAULT_PAD_S};
 
-use crate::numfmt::num;
+use crate::numfmt::{num, plural};
 use crate::scenario_arg::finite_f64;
 
 /// The measured window: recording, layout, window and how to reconstruct the forces.
@@ -28,7 +28,8 @@ pub struct MeasuredArgs {
     /// The sensor layout (TOML).
     #[arg(long, value_name = "L")]
     pub layout: PathBuf,
-    /// Time window FROM..TO in s of the recording, e.g. 12.0..12.3 (10 or more exciter periods).
+    /// Time window FROM..TO in s of the recording, e.g. 12.0..12.3 (10 or more exciter periods:
+    /// a shorter one is compared without its modes, with a warning).
     #[arg(long, value_name = "FROM..TO", value_parser = parse_window, allow_hyphen_values = true)]
     pub window: (f64, f64),
     /// Ring offset in deg, overriding the layout and the calibration.
@@ -51,7 +52,8 @@ pub struct Measured {
     pub offset_deg: f64,
     /// True with a load cell.
     pub has_load_cell: bool,
-    /// Clipped sensors (warnings to print).
+    /// What to warn of: clipped and implausible samples, a truncated file, a window too short
+    /// to classify.
     pub warnings: Vec<String>,
     /// What the reconstruction assumed or bridged (notes to print): [`reading_notes`].
     pub notes: Vec<String>,
@@ -97,6 +99,19 @@ impl MeasuredArgs {
         window
             .validate()
             .with_context(|| format!("--window {a}..{b}"))?;
+        // Below the minimum the forces are still compared (the figures of agreement mean what
+        // they say on a short window); the modes are not, and a warning says why (exit 3).
+        let mut warnings = warnings;
+        let periods = window.periods();
+        if periods < MIN_CLASSIFIED_PERIODS {
+            warnings.push(format!(
+                "--window {a}..{b}: {} exciter periods, too short to classify the measured mode \
+                 ({} or more are needed): the modes are not compared; the figures of agreement \
+                 cover the window",
+                num((periods * 10.0).round() / 10.0),
+                num(MIN_CLASSIFIED_PERIODS)
+            ));
+        }
         let name = file_name(&self.recording);
         Ok(Measured {
             window,
@@ -305,11 +320,11 @@ pub fn gap_note(rec: &Recording, consequence: &str) -> Option<String> {
                 format!(", in {}", g.sources.join(", "))
             };
             format!(
-                "t = {} .. {} s ({} ms, {} samples missing{signals})",
+                "t = {} .. {} s ({} ms, {} missing{signals})",
                 num(g.from_s),
                 num(g.to_s),
                 num(((g.to_s - g.from_s) * 1e4).round() / 10.0),
-                g.missing
+                plural(g.missing, "sample")
             )
         })
         .collect();
@@ -341,9 +356,15 @@ pub fn gap_note(rec: &Recording, consequence: &str) -> Option<String> {
     ))
 }
 
-/// The warning for a recording that stops before its end (read up to its last complete record).
+/// The warning for a recording that stops before its end (read up to its last complete record),
+/// or whose reading stopped at a damaged record; one whose data section was read in full (a cut
+/// or damaged summary, a cut closing magic) says so itself.
 pub fn truncation_warning(file: &str, t: &field_io::Truncation) -> String {
-    format!("{file}: {t}; the results cover only what was read")
+    if t.data_complete {
+        format!("{file}: {t}")
+    } else {
+        format!("{file}: {t}; the results cover only what was read")
+    }
 }
 
 /// The warning for implausible samples (beyond the bound, single-sample spikes).
@@ -369,10 +390,10 @@ pub fn implausible_warning(
     };
     let mut what = Vec::new();
     if beyond > 0 {
-        what.push(format!("{beyond} samples beyond {bound}"));
+        what.push(format!("{} beyond {bound}", plural(beyond, "sample")));
     }
     if spikes > 0 {
-        what.push(format!("{spikes} single-sample spikes"));
+        what.push(plural(spikes, "single-sample spike"));
     }
     format!(
         "{file}: `{name}` ({source}): {} (the first at t = {} s, the largest {} g): implausible, \
@@ -394,8 +415,9 @@ pub fn clip_warning(
     consequence: &str,
 ) -> String {
     format!(
-        "{file}: {samples} samples of `{name}` ({source}) within 0.5 % of the sensor's ±{} g \
-         range (the layout's range_g): clipped, left out of the plane fit there ({consequence})",
+        "{file}: {} of `{name}` ({source}) within 0.5 % of the sensor's ±{} g range (the \
+         layout's range_g): clipped, left out of the plane fit there ({consequence})",
+        plural(samples, "sample"),
         num(range_si / Unit::G.si_factor())
     )
 }

@@ -42,79 +42,11 @@ use compactor_core::{TimeSeries, GRAVITY_M_S2};
 
 use crate::exciter::{track, AngleTrack, PulseEvent, Rotation};
 use crate::layout::Part;
+pub use crate::plane::PlaneFit;
+use crate::plane::{invert3, plane_series};
 use crate::recording::{fwd_name, prox_name, up_name, Recording, LOAD_CELL};
-use crate::signal::{fill_gaps, finite_mean, quantile, zero_phase, Pass};
+use crate::signal::{fill_gaps_in_place, finite_mean, quantile, zero_phase_in_place, Pass};
 use crate::Error;
-
-/// Least-squares plane `a + b x + c y` through fixed sensor positions: the weights per sensor.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PlaneFit {
-    /// Weights giving `a` (value at x = y = 0), `b` (slope along x), `c` (slope along y).
-    pub weights: Vec<[f64; 3]>,
-}
-
-impl PlaneFit {
-    /// `None` when the points do not determine a plane (fewer than 3, or all on one line).
-    pub fn new(points: &[(f64, f64)]) -> Option<Self> {
-        if points.len() < 3 {
-            return None;
-        }
-        // Normal matrix M = Σ [1 x y]^T [1 x y].
-        let mut m = [[0.0f64; 3]; 3];
-        for &(x, y) in points {
-            let r = [1.0, x, y];
-            for i in 0..3 {
-                for j in 0..3 {
-                    m[i][j] += r[i] * r[j];
-                }
-            }
-        }
-        let inv = invert3(&m)?;
-        let weights = points
-            .iter()
-            .map(|&(x, y)| {
-                let r = [1.0, x, y];
-                let mut w = [0.0; 3];
-                for (i, wi) in w.iter_mut().enumerate() {
-                    *wi = (0..3).map(|j| inv[i][j] * r[j]).sum();
-                }
-                w
-            })
-            .collect();
-        Some(Self { weights })
-    }
-
-    /// `(a, b, c)` from one value per sensor.
-    pub fn fit(&self, values: &[f64]) -> [f64; 3] {
-        let mut out = [0.0; 3];
-        for (w, v) in self.weights.iter().zip(values) {
-            for i in 0..3 {
-                out[i] += w[i] * v;
-            }
-        }
-        out
-    }
-}
-
-fn invert3(m: &[[f64; 3]; 3]) -> Option<[[f64; 3]; 3]> {
-    let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
-        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
-        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-    // Scale-free test: a normal matrix is positive definite, det <= the product of its diagonal.
-    let diag = (m[0][0] * m[1][1] * m[2][2]).abs();
-    if det.abs().partial_cmp(&(1e-12 * diag)) != Some(std::cmp::Ordering::Greater) {
-        return None;
-    }
-    let mut inv = [[0.0; 3]; 3];
-    for (i, row) in inv.iter_mut().enumerate() {
-        for (j, v) in row.iter_mut().enumerate() {
-            let (a, b) = ((j + 1) % 3, (j + 2) % 3);
-            let (c, d) = ((i + 1) % 3, (i + 2) % 3);
-            *v = (m[a][c] * m[b][d] - m[a][d] * m[b][c]) / det;
-        }
-    }
-    Some(inv)
-}
 
 /// `ForceOptions::lowpass_hz` must be at least this many times the exciter frequency.
 pub const LOWPASS_MIN_FACTOR: f64 = 2.0;
@@ -273,45 +205,6 @@ pub(crate) struct Kinematics {
     pub has_load_cell: bool,
 }
 
-/// A plane fit per sample, with the sensors present at that sample (gaps drop a sensor).
-pub(crate) fn plane_series(points: &[(f64, f64)], signals: &[Vec<f64>], n: usize) -> [Vec<f64>; 3] {
-    let full = PlaneFit::new(points);
-    let mut out = [vec![f64::NAN; n], vec![f64::NAN; n], vec![f64::NAN; n]];
-    let mut cache: Vec<(u64, Option<PlaneFit>)> = Vec::new();
-    let mut vals = Vec::with_capacity(points.len());
-    for i in 0..n {
-        let mask: u64 = signals
-            .iter()
-            .enumerate()
-            .filter(|(_, s)| s[i].is_finite())
-            .fold(0, |m, (k, _)| m | (1 << k));
-        let fit = if mask.count_ones() as usize == points.len() {
-            full.as_ref()
-        } else {
-            if !cache.iter().any(|c| c.0 == mask) {
-                let pts: Vec<(f64, f64)> = (0..points.len())
-                    .filter(|k| mask & (1 << k) != 0)
-                    .map(|k| points[k])
-                    .collect();
-                cache.push((mask, PlaneFit::new(&pts)));
-            }
-            cache
-                .iter()
-                .find(|c| c.0 == mask)
-                .and_then(|c| c.1.as_ref())
-        };
-        if let Some(f) = fit {
-            vals.clear();
-            vals.extend(signals.iter().map(|s| s[i]).filter(|v| v.is_finite()));
-            let abc = f.fit(&vals);
-            for k in 0..3 {
-                out[k][i] = abc[k];
-            }
-        }
-    }
-    out
-}
-
 impl Recording {
     /// One accelerometer signal, with its offset removed when asked (mean set to `target`).
     /// Implausible and clipped samples ([`Recording::excluded`]) are gaps (`NaN`), before the
@@ -342,20 +235,25 @@ impl Recording {
         let n = self.series.len();
         let plate: Vec<_> = self.layout.accelerometers_on(Part::Plate).collect();
         let points: Vec<(f64, f64)> = plate.iter().map(|a| (a.x_m, a.y_m)).collect();
-        let signals = plate
-            .iter()
-            .map(|a| self.accel(&up_name(&a.name), GRAVITY_M_S2, remove_bias))
-            .collect::<Result<Vec<_>, _>>()?;
-        let [f1, pitch, roll] = plane_series(&points, &signals, n);
+        // Each group's copies of its sensors are freed once their result is made.
+        let [f1, pitch, roll] = {
+            let signals = plate
+                .iter()
+                .map(|a| self.accel(&up_name(&a.name), GRAVITY_M_S2, remove_bias))
+                .collect::<Result<Vec<_>, _>>()?;
+            plane_series(&points, &signals, n)
+        };
         // Frame: the mean of the frame sensors (one on the WBB 530).
-        let frames = self
-            .layout
-            .accelerometers_on(Part::Frame)
-            .map(|a| self.accel(&up_name(&a.name), GRAVITY_M_S2, remove_bias))
-            .collect::<Result<Vec<_>, _>>()?;
-        let f2: Vec<f64> = (0..n)
-            .map(|i| frames.iter().map(|f| f[i]).sum::<f64>() / frames.len() as f64)
-            .collect();
+        let f2: Vec<f64> = {
+            let frames = self
+                .layout
+                .accelerometers_on(Part::Frame)
+                .map(|a| self.accel(&up_name(&a.name), GRAVITY_M_S2, remove_bias))
+                .collect::<Result<Vec<_>, _>>()?;
+            (0..n)
+                .map(|i| frames.iter().map(|f| f[i]).sum::<f64>() / frames.len() as f64)
+                .collect()
+        };
         let (f_lc, has_load_cell) = match self.layout.load_cell {
             Some(_) => (self.signal(LOAD_CELL)?.to_vec(), true),
             None => (vec![0.0; n], false),
@@ -404,29 +302,20 @@ impl Recording {
                 self.layout.added_mass_kg
             };
         let n = self.series.len();
+        let amp = |i: usize| m.static_moment_kg_m() * (std::f64::consts::TAU * freq[i]).powi(2);
         let mut g = Vec::with_capacity(n);
         let mut s = Vec::with_capacity(n);
         let mut c = Vec::with_capacity(n);
-        let mut amp = Vec::with_capacity(n);
-        for i in 0..n {
-            let a = m.static_moment_kg_m() * (std::f64::consts::TAU * freq[i]).powi(2);
-            let psi = angle_deg[i].to_radians();
+        for (i, deg) in angle_deg.iter().enumerate().take(n) {
+            let a = amp(i);
+            let psi = deg.to_radians();
             g.push(m_lower * k.f1[i] + m_frame * k.f2[i] + k.f_lc[i]);
             s.push(a * psi.sin());
             c.push(a * psi.cos());
-            amp.push(a);
         }
-        let valid: Vec<bool> = (0..n)
-            .map(|i| g[i].is_finite() && s[i].is_finite())
-            .collect();
         let f_med = quantile(freq, 0.5).unwrap_or(f64::NAN);
         let rate = 1.0 / self.dt_s;
         let corner = (6.0 * f_med).min(1000.0);
-        let lp = |x: &[f64]| {
-            let (filled, _) = fill_gaps(x);
-            zero_phase(Pass::Low, corner, rate, &filled)
-        };
-        let (gl, sl, cl) = (lp(&g), lp(&s), lp(&c));
         // Skip one turn at each end (filter and extrapolation edges).
         let edge = if f_med > 0.0 {
             (rate / f_med).ceil() as usize
@@ -434,7 +323,7 @@ impl Recording {
             0
         };
         let idx: Vec<usize> = (edge..n.saturating_sub(edge))
-            .filter(|&i| valid[i])
+            .filter(|&i| g[i].is_finite() && s[i].is_finite())
             .collect();
         let not_identifiable = |why: String| Error::Calibration {
             origin: self.origin.clone(),
@@ -446,14 +335,23 @@ impl Recording {
                 idx.len()
             )));
         }
-        let tol = |i: usize| 0.04 * amp[i];
+        // Filtered in their own buffers: a whole recording's calibration holds three signals.
+        let lp = |mut x: Vec<f64>| {
+            fill_gaps_in_place(&mut x);
+            zero_phase_in_place(Pass::Low, corner, rate, &mut x);
+            x
+        };
+        let (gl, sl, cl) = (lp(g), lp(s), lp(c));
+        let tol = |i: usize| 0.04 * amp(i);
+        // The band's half-width at each usable sample, for the 360 counts.
+        let band: Vec<(usize, f64)> = idx.into_iter().map(|i| (i, tol(i))).collect();
         let mut best = (0usize, 0.0f64);
         for step in 0..360 {
             let d = (step as f64).to_radians();
             let (cd, sd) = (d.cos(), d.sin());
-            let count = idx
+            let count = band
                 .iter()
-                .filter(|&&i| (gl[i] - sl[i] * cd - cl[i] * sd).abs() < tol(i))
+                .filter(|&&(i, t)| (gl[i] - sl[i] * cd - cl[i] * sd).abs() < t)
                 .count();
             if count > best.0 {
                 best = (count, d);
@@ -465,10 +363,10 @@ impl Recording {
         let mut used: Vec<usize> = Vec::new();
         for _ in 0..3 {
             let (cd, sd) = (ratio * delta.cos(), ratio * delta.sin());
-            used = idx
+            used = band
                 .iter()
-                .copied()
-                .filter(|&i| (gl[i] - sl[i] * cd - cl[i] * sd - bias).abs() < tol(i))
+                .filter(|&&(i, t)| (gl[i] - sl[i] * cd - cl[i] * sd - bias).abs() < t)
+                .map(|&(i, _)| i)
                 .collect();
             if used.len() < 10 {
                 break;
@@ -493,7 +391,7 @@ impl Recording {
             ratio = p[0].hypot(p[1]);
             bias = p[2];
         }
-        let flight_fraction = used.len() as f64 / idx.len() as f64;
+        let flight_fraction = used.len() as f64 / band.len() as f64;
         let (cd, sd) = (ratio * delta.cos(), ratio * delta.sin());
         let rss: f64 = used
             .iter()
@@ -596,46 +494,58 @@ impl Recording {
                 self.layout.added_mass_kg
             };
         let n = time.len();
-        let mut ch: Vec<(&str, &str, Vec<f64>)> = vec![
-            ("freq", "Hz", freq.clone()),
-            ("angle", "rad", vec![0.0; n]),
-            ("F_ex", "N", vec![0.0; n]),
-            ("F_ex_x", "N", vec![0.0; n]),
-            ("F_b", "N", vec![0.0; n]),
-            ("F_lc", "N", vec![0.0; n]),
-            ("z1_acc", "m/s^2", vec![0.0; n]),
-            ("z2_acc", "m/s^2", vec![0.0; n]),
-            ("pitch_acc", "rad/s^2", k.pitch.clone()),
-            ("roll_acc", "rad/s^2", k.roll.clone()),
-        ];
+        // The outputs are made in the buffers of the inputs they replace (the angle, the plate's
+        // and the frame's specific forces, the load cell): a whole recording holds them once.
+        let Kinematics {
+            mut f1,
+            pitch,
+            roll,
+            mut f2,
+            mut f_lc,
+            has_load_cell,
+        } = k;
+        let mut angle = angle;
+        let (mut f_ex, mut f_ex_x, mut f_b) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         for i in 0..n {
             let psi = (angle[i] + offset_deg).to_radians();
             let a = m.static_moment_kg_m() * (std::f64::consts::TAU * freq[i]).powi(2);
-            let f_ex = a * psi.sin();
-            let f_lc = if k.has_load_cell { k.f_lc[i] } else { 0.0 };
-            ch[1].2[i] = psi.rem_euclid(std::f64::consts::TAU);
-            ch[2].2[i] = f_ex;
-            ch[3].2[i] = a * psi.cos();
-            ch[4].2[i] = m_lower * k.f1[i] + m_frame * k.f2[i] + f_lc - f_ex;
-            ch[5].2[i] = if k.has_load_cell {
-                f_lc
+            let fe = a * psi.sin();
+            let lc = if has_load_cell { f_lc[i] } else { 0.0 };
+            angle[i] = psi.rem_euclid(std::f64::consts::TAU);
+            f_ex[i] = fe;
+            f_ex_x[i] = a * psi.cos();
+            f_b[i] = m_lower * f1[i] + m_frame * f2[i] + lc - fe;
+            f_lc[i] = if has_load_cell {
+                lc
             } else {
                 self.layout.added_mass_kg * GRAVITY_M_S2
             };
-            ch[6].2[i] = GRAVITY_M_S2 - k.f1[i];
-            ch[7].2[i] = GRAVITY_M_S2 - k.f2[i];
+            f1[i] = GRAVITY_M_S2 - f1[i];
+            f2[i] = GRAVITY_M_S2 - f2[i];
         }
+        let mut ch: Vec<(&str, &str, Vec<f64>)> = vec![
+            ("freq", "Hz", freq),
+            ("angle", "rad", angle),
+            ("F_ex", "N", f_ex),
+            ("F_ex_x", "N", f_ex_x),
+            ("F_b", "N", f_b),
+            ("F_lc", "N", f_lc),
+            ("z1_acc", "m/s^2", f1),
+            ("z2_acc", "m/s^2", f2),
+            ("pitch_acc", "rad/s^2", pitch),
+            ("roll_acc", "rad/s^2", roll),
+        ];
         if let Some(lp) = opts.lowpass_hz {
             let rate = 1.0 / self.dt_s;
             for c in ch.iter_mut().skip(2) {
-                let (filled, mask) = fill_gaps(&c.2);
-                let mut y = zero_phase(Pass::Low, lp, rate, &filled);
-                for (v, gap) in y.iter_mut().zip(mask) {
+                let gaps: Vec<bool> = c.2.iter().map(|v| !v.is_finite()).collect();
+                fill_gaps_in_place(&mut c.2);
+                zero_phase_in_place(Pass::Low, lp, rate, &mut c.2);
+                for (v, gap) in c.2.iter_mut().zip(gaps) {
                     if gap {
                         *v = f64::NAN;
                     }
                 }
-                c.2 = y;
             }
         }
         let mut series = TimeSeries::new(time).map_err(|e| Error::NoData {
@@ -691,18 +601,5 @@ mod tests {
         assert_eq!(span_inside(0.0, 5.9996875), "0.0000..5.9996");
         assert_eq!(span_inside(0.0003125, 1.5), "0.0004..1.5000");
         assert_eq!(span_inside(-1.49999999999, 2.0000000001), "-1.5000..2.0000");
-    }
-
-    #[test]
-    fn plane_fit_recovers_a_plane_from_asymmetric_sensors() {
-        let pts = [(0.3, 0.23), (0.3, -0.215), (-0.27, 0.23), (-0.27, -0.215)];
-        let fit = PlaneFit::new(&pts).unwrap();
-        let vals: Vec<f64> = pts.iter().map(|(x, y)| 9.81 + 2.0 * x - 0.5 * y).collect();
-        let [a, b, c] = fit.fit(&vals);
-        assert!((a - 9.81).abs() < 1e-12 && (b - 2.0).abs() < 1e-12 && (c + 0.5).abs() < 1e-12);
-        // The plain mean would be off by b * mean(x) = 2 * 0.015.
-        let mean = vals.iter().sum::<f64>() / 4.0;
-        assert!((mean - a).abs() > 0.02);
-        assert!(PlaneFit::new(&[(0.0, 0.0), (1.0, 1.0), (2.0, 2.0)]).is_none());
     }
 }

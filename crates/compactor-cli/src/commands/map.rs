@@ -26,10 +26,14 @@ use crate::journal::{
 use crate::limits::{parse_threads, worker_pool, MAX_MAP_CELLS};
 use crate::mapdir;
 use crate::mapfiles::{self, RunInfo, Summary};
-use crate::numfmt::{count, num};
+use crate::numfmt::{num, plural};
 use crate::output::{path_component, OutputDir, OutputSet};
 use crate::range::{KeyRange, RangeSpec, Resolution};
 use crate::scenario_arg::{announce, load_scenario, spec_or_default, Overrides};
+
+mod boundaries;
+
+pub use boundaries::refine_boundaries;
 
 /// Examples shown under `compactor map --help`.
 pub const AFTER_HELP: &str = "\
@@ -52,7 +56,8 @@ Examples:
 
 Writes into --out (default runs/map-SCENARIO): map.csv (one row per cell), map.json,
 map.html (a self-contained page: hover or tap a cell for its figures), modes[-k<i>].png/.svg and peak_force[-k<i>].png/.svg (one per soil stiffness), journal.jsonl
-(--shard: shard-K-of-N.jsonl only). Exit status 3 when some cells are unresolved or failed.";
+(--shard: shard-K-of-N.jsonl only). Exit status 3 when some cells are unresolved or failed,
+or (--boundaries) a pair of cells may hold more changes than were found.";
 
 /// Arguments of `compactor map`.
 #[derive(Debug, Clone, Args)]
@@ -187,11 +192,14 @@ pub struct MapArgs {
     /// Largest period looked for (default 32).
     #[arg(long, value_name = "P", value_parser = clap::value_parser!(u32).range(1..=1000), help_heading = "Accuracy")]
     pub p_max: Option<u32>,
-    /// Refine every boundary between neighbouring cells of different modes along the frequency
-    /// axis to 0.01 Hz (by the continued orbit's multiplier at a period doubling, fold,
-    /// Neimark-Sacker or grazing point, by bisection on the label otherwise): writes
-    /// boundaries.csv and modes-boundaries.png/.svg. Not with --sweep; not with --shard
-    /// either: give it to `compactor merge` when all shards are done.
+    /// Find every mode change between neighbouring cells of different modes along the
+    /// frequency axis, each to 0.01 Hz (by the continued orbit's multiplier at a period
+    /// doubling, fold, Neimark-Sacker or grazing point, by bisection on the label otherwise),
+    /// searching the stretch between the two cells at 0.01 Hz: writes boundaries.csv and
+    /// modes-boundaries.png/.svg. A pair of cells whose search stopped short (160
+    /// classifications, 32 changes, or labels alternating at 0.01 Hz) is marked `resolved`
+    /// false there, with a warning. Not with --sweep; not with --shard either: give it to
+    /// `compactor merge` when all shards are done.
     #[arg(long)]
     pub boundaries: bool,
 }
@@ -1042,7 +1050,7 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
         ctx.note(format!(
             "shard {k}/{n}: {target_count} of {} in {}; {when}, join them with `compactor merge \
              {} --out DIR`",
-            count(id.num_cells() * dirs.len(), "cell", "cells"),
+            plural(id.num_cells() * dirs.len(), "cell"),
             jpath.display(),
             out.path().display()
         ));
@@ -1092,16 +1100,17 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
     match &args.csv {
         None => ctx.note(format!(
             "wrote {} in {} (map.csv, map.json, map.html{with}, pictures)",
-            count(files.len(), "file", "files"),
+            plural(files.len(), "file"),
             out.path().display()
         )),
         Some(target) => {
+            // Said once map.csv is written: not before a full disk's error, nor after `| head`.
+            crate::output::write_table(target, ctx, "map.csv", &mapfiles::map_csv(id, &cells)?)?;
             ctx.note(format!(
                 "wrote {} in {} (map.json, map.html{with}, pictures); map.csv to {target}",
-                count(files.len(), "file", "files"),
+                plural(files.len(), "file"),
                 out.path().display()
             ));
-            crate::output::write_table(target, ctx, "map.csv", &mapfiles::map_csv(id, &cells)?)?;
         }
     }
     Ok(())
@@ -1112,68 +1121,12 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
 pub(crate) fn note_retired(ctx: &mut Context, dir: &Path, retired: &[String]) {
     if !retired.is_empty() {
         ctx.note(format!(
-            "removed {} file{} of an earlier map in {} that this one does not write: {}",
-            retired.len(),
-            if retired.len() == 1 { "" } else { "s" },
+            "removed {} of an earlier map in {} that this one does not write: {}",
+            crate::numfmt::plural(retired.len(), "file"),
             dir.display(),
             retired.join(", ")
         ));
     }
-}
-
-/// The map's label changes along its first axis, refined ([`compactor_core::boundaries`]) on
-/// `pool`, with a progress bar and a note of what was found: the one path of `compactor map
-/// --boundaries` and `compactor merge --boundaries`, so both give the same `boundaries.csv`.
-/// `cells` is the whole map without sweeps.
-pub fn refine_boundaries(
-    ctx: &mut Context,
-    pool: &rayon::ThreadPool,
-    spec: &MapSpec<CliBuilder>,
-    id: &MapIdentity,
-    cells: &CellSet,
-) -> anyhow::Result<Vec<compactor_core::boundaries::Boundary>> {
-    use compactor_core::boundaries::{changes, refine, BoundaryOptions};
-    if id.sweep != SweepMode::None {
-        bail!("boundaries are refined only on a map without sweeps (this one has --sweep)");
-    }
-    let started = Instant::now();
-    let results: Vec<compactor_core::map::CellResult> = (0..id.num_cells())
-        .filter_map(|i| {
-            cells
-                .get(&key(None, i))
-                .map(|c| compactor_core::map::CellResult {
-                    index: i,
-                    coords: spec.coords(i),
-                    class: c.clone(),
-                })
-        })
-        .collect();
-    let first_is_freq = id.axes[0].varies == "freq_hz";
-    let n = changes(spec, &results).len();
-    let bar = crate::progress::bar(n as u64, "boundaries", ctx.global().quiet);
-    let found = pool.install(|| {
-        refine(
-            spec,
-            &results,
-            first_is_freq,
-            &BoundaryOptions::default(),
-            &|| bar.inc(1),
-        )
-    });
-    bar.finish_and_clear();
-    let by_continuation = found
-        .iter()
-        .filter(|b| b.method == compactor_core::boundaries::Method::Continuation)
-        .count();
-    ctx.note(format!(
-        "{} refined to 0.01 {} in {:.1} s ({} by the continued orbit, {} by bisection)",
-        count(found.len(), "boundary", "boundaries"),
-        id.axes[0].unit,
-        started.elapsed().as_secs_f64(),
-        by_continuation,
-        found.len() - by_continuation
-    ));
-    Ok(found)
 }
 
 /// Counts of a shard's cells (no pictures are drawn for a shard).
@@ -1237,9 +1190,9 @@ pub fn report(
     };
     let threads = info
         .threads
-        .map(|t| format!(" on {t} thread{}", if t == 1 { "" } else { "s" }))
+        .map(|t| format!(" on {}", crate::numfmt::plural(t, "thread")))
         .unwrap_or_default();
-    let cells = |n: usize| format!("{n} cell{}", if n == 1 { "" } else { "s" });
+    let cells = |n: usize| crate::numfmt::plural(n, "cell");
     ctx.note(format!(
         "{} ({} computed) in {:.1} s, {:.1} cells/s{threads}",
         cells(total),
@@ -1277,10 +1230,12 @@ pub fn report(
     }
     if summary.failed > 0 {
         let (i, e) = summary.first_error.clone().unwrap_or_default();
+        let advice = crate::limits::step_budget_advice(&e).map(|a| format!("; {a}"));
         ctx.warn(format!(
-            "{} failed (the error column of map.csv says why), e.g. cell {i} at {}: {e}",
+            "{} failed (the error column of map.csv says why), e.g. cell {i} at {}: {e}{}",
             cells(summary.failed),
-            describe_cell(id, i)
+            describe_cell(id, i),
+            advice.unwrap_or_default()
         ));
     }
 }

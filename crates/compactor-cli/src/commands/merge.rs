@@ -15,7 +15,7 @@ use crate::journal::{self, sweep_name, CellSet, JournalFile};
 use crate::limits::{parse_threads, worker_pool, MAX_MAP_CELLS};
 use crate::mapdir;
 use crate::mapfiles::{self, RunInfo};
-use crate::numfmt::count;
+use crate::numfmt::plural;
 use crate::output::{path_component, OutputDir, OutputSet};
 
 /// Examples shown under `compactor merge --help`.
@@ -30,7 +30,8 @@ Examples:
 
 Refuses shards of different maps (scenario, axes, options or tool version differ), and names
 missing or duplicated cells; --partial draws the missing cells as \"not computed\" instead and
-marks every file as partial. Exit status 3 when some cells are unresolved or failed.";
+marks every file as partial. Exit status 3 when some cells are unresolved or failed, or
+(--boundaries) a pair of cells may hold more changes than were found.";
 
 /// Arguments of `compactor merge`.
 #[derive(Debug, Clone, Args)]
@@ -46,9 +47,9 @@ pub struct MergeArgs {
     /// `journal.jsonl` (a single run in progress).
     #[arg(long)]
     pub partial: bool,
-    /// Refine every boundary between neighbouring cells of different modes along the frequency
-    /// axis to 0.01 Hz, as `compactor map --boundaries` does for the same map (the same
-    /// boundaries.csv): writes boundaries.csv and modes-boundaries.png/.svg. Computes, reading
+    /// Find every mode change between neighbouring cells of different modes along the
+    /// frequency axis, each to 0.01 Hz, as `compactor map --boundaries` does for the same map
+    /// (the same boundaries.csv): writes boundaries.csv and modes-boundaries.png/.svg. Computes, reading
     /// the map's scenario again; needs every cell (not with --partial) and a map without
     /// --sweep.
     #[arg(long)]
@@ -243,11 +244,7 @@ pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
         };
         bail!(
             "{missing_count} of {} missing: {}{}{hint}",
-            count(
-                id.num_cells() * id.sweep.directions().len(),
-                "cell",
-                "cells"
-            ),
+            plural(id.num_cells() * id.sweep.directions().len(), "cell"),
             show.join("; "),
             if missing_count > show.len() {
                 "; ..."
@@ -353,9 +350,9 @@ pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
     }
     ctx.note(format!(
         "merged {} into {} ({})",
-        count(shards.len(), "shard file", "shard files"),
+        crate::numfmt::plural(shards.len(), "shard file"),
         out.display(),
-        count(files.len(), "file", "files")
+        crate::numfmt::plural(files.len(), "file")
     ));
     Ok(())
 }

@@ -9,6 +9,7 @@
 mod common;
 
 mod boundaries;
+mod bounds;
 mod cli;
 mod cluster;
 mod commands;
@@ -19,12 +20,14 @@ mod html;
 mod inputs;
 mod journal_fuzz;
 mod map;
+mod messages;
 mod optimize;
 mod pipes;
 mod readme;
 mod reports;
 mod shell;
 mod special_files;
+mod stdout_errors;
 mod synth;
 mod terminal;
 mod writers;

@@ -1,0 +1,157 @@
+//! Operating modes after Adam (1996): classify the steady state of a run, or of a force signal.
+//!
+//! The steady state is judged on the stroboscopic (Poincaré) section: the relative state once per
+//! exciter period ([`Stroboscope`](crate::simulate::Stroboscope)). A period `p` is confirmed
+//! when, over the last `max(repeats · p, min_window)` samples, every residue class mod `p` stays
+//! within `rel_tol` of each component's cycle amplitude: a drift across the window fails this
+//! even when neighbouring samples agree, so slowly decaying transients are not taken for periods.
+//! Runs go in chunks and stop as soon as a period is confirmed; a run without a period at
+//! `max_periods` gets a largest Lyapunov exponent (Benettin), and only a positive one makes it
+//! [`Mode::Chaotic`].
+//!
+//! [`classify_force_signal`] applies the same period test to a sampled soil force alone, for
+//! measured recordings.
+
+// Component loops index several fixed-size arrays in step.
+#![allow(clippy::needless_range_loop)]
+
+mod classify;
+mod extremes;
+mod force_signal;
+mod lyapunov;
+mod options;
+mod orbit_search;
+mod period;
+mod result;
+mod torus;
+
+pub use classify::{classify, classify_run};
+pub use force_signal::{classify_force_signal, ForceSignalClass};
+pub use lyapunov::{lyapunov, lyapunov_estimate, LyapunovEstimate, LYAPUNOV_BLOCKS};
+pub use options::ClassifyOptions;
+pub use orbit_search::LONG_PERIOD_FACTOR;
+pub(crate) use period::quiet_offset;
+pub use period::{detect_period, period_residual, DIVISOR_MARGIN};
+pub use result::{Classification, Figure, FIGURE_COUNT};
+
+use serde::{Deserialize, Serialize};
+
+/// An operating mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum Mode {
+    /// The plate never leaves the soil (`min F_b > 0`).
+    ContinuousContact,
+    /// Period 1 with a flight in every period ("partial uplift").
+    PeriodicLossOfContact,
+    /// Period 2, one touchdown per two periods: the plate flies through a whole period.
+    DoubleJump,
+    /// Period 2 with a touchdown in every period and alternating peak force.
+    Period2Alternating,
+    /// Period `p >= 3`.
+    PeriodN,
+    /// No period up to `p_max` and a positive largest Lyapunov exponent.
+    Chaotic,
+    /// No stable orbit, an unstable one whose leading multipliers are a complex pair outside
+    /// the unit circle, and a zero Lyapunov exponent: a torus after a Neimark–Sacker point.
+    QuasiPeriodic,
+    /// No period up to `p_max` and no positive exponent, or still changing at the maximum
+    /// (the cell's note says why).
+    Unresolved,
+    /// The run failed (the cell's error says why).
+    Failed,
+}
+
+impl Mode {
+    /// All modes, in legend order.
+    pub const ALL: [Mode; 9] = [
+        Mode::ContinuousContact,
+        Mode::PeriodicLossOfContact,
+        Mode::DoubleJump,
+        Mode::Period2Alternating,
+        Mode::PeriodN,
+        Mode::Chaotic,
+        Mode::QuasiPeriodic,
+        Mode::Unresolved,
+        Mode::Failed,
+    ];
+
+    /// Snake-case name as written in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::ContinuousContact => "continuous_contact",
+            Mode::PeriodicLossOfContact => "periodic_loss_of_contact",
+            Mode::DoubleJump => "double_jump",
+            Mode::Period2Alternating => "period2_alternating",
+            Mode::PeriodN => "period_n",
+            Mode::Chaotic => "chaotic",
+            Mode::QuasiPeriodic => "quasi_periodic",
+            Mode::Unresolved => "unresolved",
+            Mode::Failed => "failed",
+        }
+    }
+
+    /// Human label for legends.
+    pub fn label(self) -> &'static str {
+        match self {
+            Mode::ContinuousContact => "continuous contact",
+            Mode::PeriodicLossOfContact => "periodic loss of contact",
+            Mode::DoubleJump => "double jump",
+            Mode::Period2Alternating => "period-2 alternating",
+            Mode::PeriodN => "period-n",
+            Mode::Chaotic => "chaotic",
+            Mode::QuasiPeriodic => "quasi-periodic",
+            Mode::Unresolved => "unresolved",
+            Mode::Failed => "failed",
+        }
+    }
+
+    /// Parses [`name`](Self::name).
+    pub fn from_name(s: &str) -> Option<Mode> {
+        Mode::ALL.into_iter().find(|m| m.name() == s)
+    }
+
+    /// True for the labels that are periodic orbits: continuous contact, periodic loss of
+    /// contact, double jump, period-2 alternating, period-n.
+    pub fn is_periodic(self) -> bool {
+        matches!(
+            self,
+            Mode::ContinuousContact
+                | Mode::PeriodicLossOfContact
+                | Mode::DoubleJump
+                | Mode::Period2Alternating
+                | Mode::PeriodN
+        )
+    }
+}
+
+/// Why a classification stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum StopReason {
+    /// Newton's method found a stable periodic orbit that the run goes to.
+    OrbitConverged,
+    /// A period was confirmed by long time stepping.
+    PeriodConfirmed,
+    /// `max_periods` reached without a period.
+    MaxPeriods,
+    /// Stopped early: no recurrence after `early_chaos_periods` and a clearly positive exponent.
+    ClearlyChaotic,
+    /// The simulation failed.
+    Error,
+}
+
+impl StopReason {
+    /// Snake-case name, as written in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            StopReason::OrbitConverged => "orbit_converged",
+            StopReason::PeriodConfirmed => "period_confirmed",
+            StopReason::MaxPeriods => "max_periods",
+            StopReason::ClearlyChaotic => "clearly_chaotic",
+            StopReason::Error => "error",
+        }
+    }
+}
