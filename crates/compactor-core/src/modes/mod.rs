@@ -16,16 +16,25 @@
 #![allow(clippy::needless_range_loop)]
 
 mod classify;
+mod decision;
+mod exponent;
 mod extremes;
+mod figures;
 mod force_signal;
 mod lyapunov;
 mod options;
 mod orbit_search;
 mod period;
 mod result;
+mod stepping;
+#[cfg(test)]
+mod tests_common;
 mod torus;
+mod transient;
+mod verdict;
 
 pub use classify::{classify, classify_run};
+pub use decision::{Decision, NoOrbit, OrbitFacts};
 pub use force_signal::{classify_force_signal, ForceSignalClass};
 pub use lyapunov::{lyapunov, lyapunov_estimate, LyapunovEstimate, LYAPUNOV_BLOCKS};
 pub use options::ClassifyOptions;

@@ -218,26 +218,9 @@ impl OrbitSearch {
         Ok((orbit, probe))
     }
 
-    /// Why no orbit was taken, for a cell's note (empty when nothing was tried).
-    pub(super) fn why_not(&self) -> String {
-        if let Some(o) = &self.elsewhere {
-            return format!(
-                " (a stable period-{} orbit exists, |μ| = {:.4}, but the run from rest does not go to it)",
-                o.period,
-                o.leading().modulus()
-            );
-        }
-        if let Some(o) = &self.unstable {
-            return format!(
-                " (period-{} orbit unstable, |μ| = {:.4})",
-                o.period,
-                o.leading().modulus()
-            );
-        }
-        match &self.last_error {
-            Some(e) => format!(" ({e})"),
-            None => String::new(),
-        }
+    /// The message of the last failed Newton attempt.
+    pub(super) fn last_error(&self) -> Option<&str> {
+        self.last_error.as_deref()
     }
 }
 
@@ -501,3 +484,47 @@ const LONG_PERIOD_ATTEMPTS: usize = 3;
 
 /// Periods up to this multiple of `p_max` are looked for in the Lyapunov window.
 pub const LONG_PERIOD_FACTOR: usize = 8;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::modes::extremes::section_scale;
+    use crate::modes::tests_common::linear_contact;
+    use crate::ode::Tolerances;
+    use crate::simulate::Stroboscope;
+
+    #[test]
+    fn newton_closes_the_linear_cells_period_one_orbit_where_its_samples_recur() {
+        let mut sim = Simulation::new(&linear_contact(), Tolerances::default()).unwrap();
+        let opts = ClassifyOptions::default();
+        let (mut strobe, mut ranges, mut log) = (
+            Stroboscope::default(),
+            Ranges::default(),
+            crate::simulate::EventLog::default(),
+        );
+        sim.run_periods(200, &mut (&mut strobe, &mut ranges, &mut log))
+            .unwrap();
+        let floor = crate::modes::figures::scale_floor(sim.model().params().total_weight_n());
+        let samples: Vec<_> = strobe.samples.iter().map(|s| s.1).collect();
+        let scale = section_scale(&ranges, &floor);
+        assert_eq!(
+            near_recurrences(&samples, &scale, &opts)
+                .first()
+                .map(|r| r.0),
+            Some(1)
+        );
+        let mut search = OrbitSearch::default();
+        let (orbit, _) = search
+            .seek(
+                &sim,
+                &samples,
+                &reduced_scale(&ranges, &floor),
+                &log.events,
+                &opts,
+            )
+            .unwrap()
+            .expect("the period-1 orbit");
+        assert_eq!(orbit.period, 1);
+        assert!(search.iterations > 0 && search.elsewhere.is_none());
+    }
+}

@@ -145,6 +145,20 @@ mod tests {
     }
 
     #[test]
+    fn a_period_three_sequence_is_period_three_not_one_or_six() {
+        // Three distinct points visited in turn, with a small jitter below the tolerance.
+        let pts = [[1.0, 0.0, 0.5], [-0.5, 0.8, 0.1], [-0.5, -0.8, -0.6]];
+        let samples: Vec<[f64; 3]> = (0..120)
+            .map(|k| pts[k % 3].map(|v| v + 1e-6 * ((k * 7) % 5) as f64))
+            .collect();
+        assert_eq!(detect_period(&samples, &[1.0; 3], &opts()), Some(3));
+        // Broken once in the window: no period.
+        let mut broken = samples.clone();
+        broken[117][1] += 0.3;
+        assert_eq!(detect_period(&broken, &[1.0; 3], &opts()), None);
+    }
+
+    #[test]
     fn period_nine_and_twelve_are_found_not_their_multiples() {
         for p in [9usize, 12, 32] {
             let s: Vec<[f64; 1]> = (0..200).map(|k| [((k % p) as f64).sin()]).collect();
