@@ -24,7 +24,8 @@ fn settled(s: &[Sample], scale: &Sample, tol: f64) -> Option<usize> {
     (1..=256).find(|&p| {
         let w = (3 * p).max(60);
         w + p <= n
-            && (n - w..n).all(|k| (0..SECTION_LEN).all(|i| (s[k][i] - s[k - p][i]).abs() <= tol * scale[i]))
+            && (n - w..n)
+                .all(|k| (0..SECTION_LEN).all(|i| (s[k][i] - s[k - p][i]).abs() <= tol * scale[i]))
     })
 }
 
@@ -55,7 +56,12 @@ fn main() {
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().expect("header").split(',').collect();
     let col = |name: &str| header.iter().position(|h| *h == name).expect(name);
-    let (cf, cm, ck, cmode) = (col("freq_hz"), col("m_a_kg"), col("k_e_n_per_m"), col("mode"));
+    let (cf, cm, ck, cmode) = (
+        col("freq_hz"),
+        col("m_a_kg"),
+        col("k_e_n_per_m"),
+        col("mode"),
+    );
     let cells: Vec<(f64, f64, f64, String)> = lines
         .map(|l| l.split(',').collect::<Vec<_>>())
         .filter(|r| modes.iter().any(|m| m == r[cmode]))
@@ -117,7 +123,8 @@ fn main() {
                     c.periods,
                     c.steps / c.periods.max(1),
                     match found {
-                        Some((q, a, b)) => format!("SETTLED p={q} within0.05_from={a} within0.5_from={b}"),
+                        Some((q, a, b)) =>
+                            format!("SETTLED p={q} within0.05_from={a} within0.5_from={b}"),
                         None => "none".into(),
                     }
                 );
