@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use compactor_core::map::{compare_sweeps, Sweep, SweepDifference};
-use compactor_core::modes::{self, Classification, Mode};
+use compactor_core::modes::{Classification, Mode};
 use compactor_core::series::finite_range;
 use serde_json::json;
 
@@ -22,6 +22,7 @@ use crate::plot::{
 };
 
 mod boundaries;
+mod columns;
 
 pub use boundaries::{boundaries_csv, write_boundaries};
 
@@ -90,23 +91,14 @@ pub fn csv_float(v: f64) -> String {
     }
 }
 
-/// The columns of `map.csv` after the coordinates (and the sweep): the core's figures, then the
-/// cell index.
+/// The columns of `map.csv` after the coordinates (and the sweep): the figures, then the cell
+/// index.
 pub fn figure_columns() -> impl Iterator<Item = &'static str> {
-    Classification::FIGURES.into_iter().chain(["cell"])
+    columns::NAMES.into_iter().chain(["cell"])
 }
 
 fn figure_fields(c: &Classification, cell: usize) -> Vec<String> {
-    c.figures()
-        .iter()
-        .map(|f| match *f {
-            modes::Figure::Float(v) => csv_float(v),
-            modes::Figure::OptFloat(v) => v.map(csv_float).unwrap_or_default(),
-            modes::Figure::Count(v) => v.map(|n| n.to_string()).unwrap_or_default(),
-            modes::Figure::Text(s) => s.to_string(),
-        })
-        .chain([cell.to_string()])
-        .collect()
+    columns::fields(c).chain([cell.to_string()]).collect()
 }
 
 /// The bytes of `map.csv`: a header, then one row per cell in cell order (for `--sweep both`

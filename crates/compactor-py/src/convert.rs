@@ -1,7 +1,7 @@
 //! Rust values into Python ones: signals and table columns as NumPy arrays, the result types
 //! that persist themselves (serde) as dicts with their own field names.
 
-use compactor_core::modes::{Classification, Figure};
+use compactor_core::modes::Classification;
 use compactor_core::TimeSeries;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
@@ -60,8 +60,80 @@ pub fn series<'py>(
     Ok((values, units))
 }
 
+/// One figure of a [`Classification`], as the columns of `map.csv` hold it.
+#[derive(Clone, Copy)]
+enum Figure<'a> {
+    /// A number (NaN: no value).
+    Float(f64),
+    /// A number that may be absent.
+    OptFloat(Option<f64>),
+    /// A count that may be absent.
+    Count(Option<u64>),
+    /// A name or a message (empty: none).
+    Text(&'a str),
+}
+
+/// The names of the figures, in the order of `map.csv`'s figure columns.
+pub const FIGURES: [&str; 24] = [
+    "mode",
+    "period",
+    "touchdowns",
+    "peak_force_n",
+    "mean_peak_force_n",
+    "min_force_n",
+    "contact_fraction",
+    "plate_p2p_m",
+    "frame_p2p_m",
+    "settlement_rate_m_s",
+    "soil_power_w",
+    "soil_energy_per_period_j",
+    "exciter_power_w",
+    "lyapunov_per_s",
+    "lyapunov_error_per_s",
+    "multiplier_modulus",
+    "multiplier_arg_deg",
+    "newton_iterations",
+    "periods_run",
+    "steps",
+    "events",
+    "stop",
+    "note",
+    "error",
+];
+
+/// The figures of `c`, in the order of [`FIGURES`].
+fn figure_list(c: &Classification) -> [Figure<'_>; 24] {
+    use Figure::{Count, Float, OptFloat, Text};
+    [
+        Text(c.mode.name()),
+        Count(c.period.map(u64::from)),
+        Count(c.touchdowns.map(u64::from)),
+        Float(c.peak_force_n),
+        Float(c.mean_peak_force_n),
+        Float(c.min_force_n),
+        Float(c.contact_fraction),
+        Float(c.plate_p2p_m),
+        Float(c.frame_p2p_m),
+        Float(c.settlement_rate_m_s),
+        Float(c.soil_power_w),
+        Float(c.soil_energy_per_period_j),
+        Float(c.exciter_power_w),
+        OptFloat(c.lyapunov_per_s),
+        OptFloat(c.lyapunov_error_per_s),
+        OptFloat(c.multiplier_modulus),
+        OptFloat(c.multiplier_arg_deg),
+        Count(Some(u64::from(c.newton_iterations))),
+        Count(Some(c.periods_run)),
+        Count(Some(c.steps)),
+        Count(Some(c.events)),
+        Text(c.stop.name()),
+        Text(c.note.as_deref().unwrap_or("")),
+        Text(c.error.as_deref().unwrap_or("")),
+    ]
+}
+
 /// One figure as a Python scalar: a float (NaN: no value), `None` for an absent value, an int,
-/// or a str (empty: none), as the core's [`Figure`] says.
+/// or a str (empty: none), as [`Figure`] says.
 fn figure<'py>(py: Python<'py>, f: Figure<'_>) -> PyResult<Bound<'py, PyAny>> {
     Ok(match f {
         Figure::Float(v) => PyFloat::new(py, v).into_any(),
@@ -72,16 +144,16 @@ fn figure<'py>(py: Python<'py>, f: Figure<'_>) -> PyResult<Bound<'py, PyAny>> {
 }
 
 /// The figures of a classification as a dict, keys and order of
-/// [`Classification::FIGURES`] (the columns of `map.csv`).
+/// [`FIGURES`] (the columns of `map.csv`).
 pub fn figures<'py>(py: Python<'py>, c: &Classification) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    for (name, f) in Classification::FIGURES.iter().zip(c.figures()) {
+    for (name, f) in FIGURES.iter().zip(figure_list(c)) {
         d.set_item(*name, figure(py, f)?)?;
     }
     Ok(d)
 }
 
-/// One column per figure over many classifications, in [`Classification::FIGURES`] order:
+/// One column per figure over many classifications, in [`FIGURES`] order:
 /// float64 arrays for numbers (NaN: none), [`counts`] for counts, object arrays of str for
 /// texts.
 pub fn figure_columns<'py>(
@@ -89,8 +161,8 @@ pub fn figure_columns<'py>(
     cells: &[&Classification],
     out: &Bound<'py, PyDict>,
 ) -> PyResult<()> {
-    for (j, name) in Classification::FIGURES.iter().enumerate() {
-        let column: Vec<Figure<'_>> = cells.iter().map(|c| c.figures()[j]).collect();
+    for (j, name) in FIGURES.iter().enumerate() {
+        let column: Vec<Figure<'_>> = cells.iter().map(|c| figure_list(c)[j]).collect();
         let array = match column.first() {
             Some(Figure::Text(_)) => texts(
                 py,

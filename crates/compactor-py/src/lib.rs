@@ -12,8 +12,8 @@
 //! | `read_recording`, `forces`, `compare`, `fit` ([`field`]) | `field_io::open_with`, `Recording::forces`, `compare::compare`, `fit::fit` |
 //!
 //! Arrays are NumPy arrays ([`convert`]); results that persist themselves (serde) become dicts
-//! with their own field names, and a classification's figures come from
-//! `Classification::FIGURES`/`figures()`, so no field list is restated here. Every call
+//! with their own field names, and a classification's figures are laid out in
+//! `convert::FIGURES`, the columns of `map.csv`, as the CLI lays out its own. Every call
 //! releases the GIL while it computes, and every error is a Python exception with the
 //! library's message ([`errors`]).
 
@@ -51,10 +51,7 @@ fn _compactor(m: &Bound<'_, PyModule>) -> PyResult<()> {
         labels.set_item(mode.name(), mode.label())?;
     }
     m.add("MODE_LABELS", labels)?;
-    m.add(
-        "FIGURES",
-        compactor_core::modes::Classification::FIGURES.to_vec(),
-    )?;
+    m.add("FIGURES", convert::FIGURES.to_vec())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -41,7 +41,7 @@ pub use options::ClassifyOptions;
 pub use orbit_search::LONG_PERIOD_FACTOR;
 pub(crate) use period::quiet_offset;
 pub use period::{detect_period, period_residual, DIVISOR_MARGIN};
-pub use result::{Classification, Figure, FIGURE_COUNT};
+pub use result::Classification;
 
 use serde::{Deserialize, Serialize};
 

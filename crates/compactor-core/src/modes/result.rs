@@ -1,4 +1,5 @@
-//! [`Classification`]: the figures and verdict of one steady state, and their table columns.
+//! [`Classification`]: the figures and verdict of one steady state (a front end lays them out as
+//! table columns of its own).
 
 use serde::{Deserialize, Serialize};
 
@@ -121,85 +122,9 @@ impl Classification {
         }
     }
 
-    /// The figures of a classification, in the order of [`Classification::FIGURES`]: one list for
-    /// every table that shows them (a new figure is one edit here).
-    pub fn figures(&self) -> [Figure<'_>; FIGURE_COUNT] {
-        use Figure::{Count, Float, OptFloat, Text};
-        [
-            Text(self.mode.name()),
-            Count(self.period.map(u64::from)),
-            Count(self.touchdowns.map(u64::from)),
-            Float(self.peak_force_n),
-            Float(self.mean_peak_force_n),
-            Float(self.min_force_n),
-            Float(self.contact_fraction),
-            Float(self.plate_p2p_m),
-            Float(self.frame_p2p_m),
-            Float(self.settlement_rate_m_s),
-            Float(self.soil_power_w),
-            Float(self.soil_energy_per_period_j),
-            Float(self.exciter_power_w),
-            OptFloat(self.lyapunov_per_s),
-            OptFloat(self.lyapunov_error_per_s),
-            OptFloat(self.multiplier_modulus),
-            OptFloat(self.multiplier_arg_deg),
-            Count(Some(u64::from(self.newton_iterations))),
-            Count(Some(self.periods_run)),
-            Count(Some(self.steps)),
-            Count(Some(self.events)),
-            Text(self.stop.name()),
-            Text(self.note.as_deref().unwrap_or("")),
-            Text(self.error.as_deref().unwrap_or("")),
-        ]
-    }
-
-    /// Names of [`figures`](Self::figures), with their units, as table headers.
-    pub const FIGURES: [&'static str; FIGURE_COUNT] = [
-        "mode",
-        "period",
-        "touchdowns",
-        "peak_force_n",
-        "mean_peak_force_n",
-        "min_force_n",
-        "contact_fraction",
-        "plate_p2p_m",
-        "frame_p2p_m",
-        "settlement_rate_m_s",
-        "soil_power_w",
-        "soil_energy_per_period_j",
-        "exciter_power_w",
-        "lyapunov_per_s",
-        "lyapunov_error_per_s",
-        "multiplier_modulus",
-        "multiplier_arg_deg",
-        "newton_iterations",
-        "periods_run",
-        "steps",
-        "events",
-        "stop",
-        "note",
-        "error",
-    ];
-
     pub(super) fn set_multiplier(&mut self, orbit: &PeriodicOrbit) {
         let mu = orbit.leading();
         self.multiplier_modulus = Some(mu.modulus());
         self.multiplier_arg_deg = Some(mu.arg_rad().to_degrees());
     }
-}
-
-/// Number of [`Classification::FIGURES`].
-pub const FIGURE_COUNT: usize = 24;
-
-/// One figure of a [`Classification`], for a table.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Figure<'a> {
-    /// A number (NaN: no value).
-    Float(f64),
-    /// A number that may be absent.
-    OptFloat(Option<f64>),
-    /// A count that may be absent.
-    Count(Option<u64>),
-    /// A name or a message (empty: none).
-    Text(&'a str),
 }

@@ -1,0 +1,121 @@
+//! The figure columns of `map.csv`: every field of a [`Classification`], named as the field
+//! (units in the name), in one list with the code that writes each.
+
+use compactor_core::modes::Classification;
+
+use super::csv_float;
+
+/// One figure as `map.csv` writes it.
+enum Field<'a> {
+    /// A number, empty for NaN (no value).
+    Float(f64),
+    /// A number that may be absent.
+    OptFloat(Option<f64>),
+    /// A count that may be absent.
+    Count(Option<u64>),
+    /// A name or a message (empty: none).
+    Text(&'a str),
+}
+
+/// The figures of `c`, named, in column order: a new figure is one line here.
+fn named(c: &Classification) -> [(&'static str, Field<'_>); COLUMNS] {
+    use Field::{Count, Float, OptFloat, Text};
+    [
+        ("mode", Text(c.mode.name())),
+        ("period", Count(c.period.map(u64::from))),
+        ("touchdowns", Count(c.touchdowns.map(u64::from))),
+        ("peak_force_n", Float(c.peak_force_n)),
+        ("mean_peak_force_n", Float(c.mean_peak_force_n)),
+        ("min_force_n", Float(c.min_force_n)),
+        ("contact_fraction", Float(c.contact_fraction)),
+        ("plate_p2p_m", Float(c.plate_p2p_m)),
+        ("frame_p2p_m", Float(c.frame_p2p_m)),
+        ("settlement_rate_m_s", Float(c.settlement_rate_m_s)),
+        ("soil_power_w", Float(c.soil_power_w)),
+        (
+            "soil_energy_per_period_j",
+            Float(c.soil_energy_per_period_j),
+        ),
+        ("exciter_power_w", Float(c.exciter_power_w)),
+        ("lyapunov_per_s", OptFloat(c.lyapunov_per_s)),
+        ("lyapunov_error_per_s", OptFloat(c.lyapunov_error_per_s)),
+        ("multiplier_modulus", OptFloat(c.multiplier_modulus)),
+        ("multiplier_arg_deg", OptFloat(c.multiplier_arg_deg)),
+        (
+            "newton_iterations",
+            Count(Some(u64::from(c.newton_iterations))),
+        ),
+        ("periods_run", Count(Some(c.periods_run))),
+        ("steps", Count(Some(c.steps))),
+        ("events", Count(Some(c.events))),
+        ("stop", Text(c.stop.name())),
+        ("note", Text(c.note.as_deref().unwrap_or(""))),
+        ("error", Text(c.error.as_deref().unwrap_or(""))),
+    ]
+}
+
+/// Number of figure columns.
+const COLUMNS: usize = 24;
+
+/// The names of the figure columns, as [`named`] gives them.
+pub(super) const NAMES: [&str; COLUMNS] = [
+    "mode",
+    "period",
+    "touchdowns",
+    "peak_force_n",
+    "mean_peak_force_n",
+    "min_force_n",
+    "contact_fraction",
+    "plate_p2p_m",
+    "frame_p2p_m",
+    "settlement_rate_m_s",
+    "soil_power_w",
+    "soil_energy_per_period_j",
+    "exciter_power_w",
+    "lyapunov_per_s",
+    "lyapunov_error_per_s",
+    "multiplier_modulus",
+    "multiplier_arg_deg",
+    "newton_iterations",
+    "periods_run",
+    "steps",
+    "events",
+    "stop",
+    "note",
+    "error",
+];
+
+/// The figures of `c` as `map.csv`'s fields.
+pub(super) fn fields(c: &Classification) -> impl Iterator<Item = String> + '_ {
+    named(c).into_iter().map(|(_, f)| match f {
+        Field::Float(v) => csv_float(v),
+        Field::OptFloat(v) => v.map(csv_float).unwrap_or_default(),
+        Field::Count(v) => v.map(|n| n.to_string()).unwrap_or_default(),
+        Field::Text(s) => s.to_string(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_columns_are_the_classifications_fields_by_name_and_in_order() {
+        let c = Classification::failed("x".into());
+        let named: Vec<&str> = named(&c).iter().map(|(n, _)| *n).collect();
+        assert_eq!(named, NAMES);
+        // The serde names of the type, in declaration order (serde_json's map sorts them).
+        let json = serde_json::to_string(&c).unwrap();
+        let mut at: Vec<usize> = NAMES
+            .iter()
+            .map(|n| {
+                json.find(&format!("\"{n}\":"))
+                    .unwrap_or_else(|| panic!("{n} in {json}"))
+            })
+            .collect();
+        assert!(at.windows(2).all(|w| w[0] < w[1]), "{json}");
+        at.dedup();
+        assert_eq!(at.len(), COLUMNS);
+        assert_eq!(json.matches("\":").count(), COLUMNS, "{json}");
+    }
+}
