@@ -131,7 +131,7 @@ fn a_cells_amplitudes_are_the_closed_form_ones_on_linear_contact() {
     let (k_e, c_e) = frame1_soil_springs();
     for mode in [LoadMode::Mass, LoadMode::Force] {
         let p = wbb_params(k_e, c_e, None, 3000.0, mode, 30.0);
-        let c = classify(&p, tol(1e-10), &ClassifyOptions::default());
+        let c = classify(&p, tol(1e-10), &ClassifyOptions::default()).expect("the run classifies");
         assert_eq!(c.mode, Mode::ContinuousContact, "{mode:?}: {:?}", c.note);
         // The orbit's figures, not those of a stretch of time stepping.
         assert_eq!(c.stop, StopReason::OrbitConverged, "{mode:?}: {:?}", c.note);

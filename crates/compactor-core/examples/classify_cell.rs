@@ -15,7 +15,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &s.params,
         Tolerances::default(),
         &ClassifyOptions::default(),
-    );
+    )?;
     println!(
         "frame3, f = {} Hz, m_a = {m_a_kg} kg: {}",
         s.params.exciter.freq_hz,

@@ -36,7 +36,7 @@
 //!
 //! // Frame 3 of the paper (35 Hz) with a 1000 kg hold-down: one impact per exciter period.
 //! let s = Scenario::bundled_with_overrides("frame3", &["m_a=1000".into()]).unwrap();
-//! let c = classify(&s.params, Tolerances::default(), &ClassifyOptions::default());
+//! let c = classify(&s.params, Tolerances::default(), &ClassifyOptions::default()).unwrap();
 //! assert_eq!(c.mode, Mode::PeriodicLossOfContact);
 //! assert_eq!(c.period, Some(1));
 //! println!("peak soil force {:.0} kN", c.peak_force_n / 1e3);

@@ -189,6 +189,7 @@ pub fn classify<'py>(
     let tol = tolerances(rtol, max_steps_per_period)?;
     let opts = classify_options(max_periods, transient, p_max)?;
     let params = s.params;
-    let c = without_gil(py, move || classify_params(&params, tol, &opts))?;
+    let c = without_gil(py, move || classify_params(&params, tol, &opts))?
+        .unwrap_or_else(compactor_core::modes::Classification::from);
     convert::figures(py, &c)
 }

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{compute, CccOptions, CccValues, Window};
-use crate::modes::{classify_run, Classification, ClassifyOptions, Mode};
+use crate::modes::{classify_run, Classification, ClassifyOptions};
 use crate::ode::Tolerances;
 use crate::scenario::params::ModelParams;
 use crate::simulate::{GridSampler, SimError, Simulation};
@@ -74,10 +74,10 @@ pub fn classify_with_values(
         Ok(s) => s,
         Err(e) => return (Classification::failed(e.to_string()), Err(e)),
     };
-    let c = classify_run(&mut sim, classify);
-    if c.mode == Mode::Failed {
-        return (c, Ok(None));
-    }
+    let c = match classify_run(&mut sim, classify) {
+        Ok(c) => c,
+        Err(e) => return (e.into(), Ok(None)),
+    };
     let values = steady_state_values(&mut sim, &c, steady, opts).map(Some);
     (c, values)
 }

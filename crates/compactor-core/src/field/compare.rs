@@ -604,12 +604,9 @@ pub fn compare_params(
     let mut params = *params;
     params.exciter.phase_rad = 0.0;
     let mut sim = Simulation::new(&params, opts.tol)?;
-    let class = classify_run(&mut sim, &opts.classify);
-    if let Some(e) = &class.error {
-        return Err(CompareError::Window {
-            why: format!("the simulation of the window's parameters failed: {e}"),
-        });
-    }
+    let class = classify_run(&mut sim, &opts.classify).map_err(|e| CompareError::Window {
+        why: format!("the simulation of the window's parameters failed: {e}"),
+    })?;
     let aligned = sample_aligned(&mut sim, w, opts)?;
     let agreement = agreement(
         w,

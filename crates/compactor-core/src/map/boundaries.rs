@@ -232,7 +232,7 @@ pub fn locate_change(
     let mut label_at = |x: f64| -> Option<Classification> {
         let p = params_at(x)?;
         evaluations += 1;
-        Some(classify(&p, tol, classify_opts))
+        Some(classify(&p, tol, classify_opts).unwrap_or_else(Classification::from))
     };
     // By the continued orbit, where the side we know is periodic.
     if first_is_freq && same.mode.is_periodic() {

@@ -69,7 +69,7 @@ impl<B: CellBuilder> MapSpec<B> {
     pub fn run_cell(&self, index: usize) -> CellResult {
         let coords = self.coords(index);
         let class = match self.builder.params(&coords) {
-            Ok(p) => classify(&p, self.tol, &self.opts),
+            Ok(p) => classify(&p, self.tol, &self.opts).unwrap_or_else(Classification::from),
             Err(e) => Classification::failed(e.to_string()),
         };
         CellResult {

@@ -145,10 +145,10 @@ impl<B: CellBuilder> MapSpec<B> {
                     match sim {
                         Ok(mut sim) => {
                             let c = classify_run(&mut sim, &self.opts);
-                            if c.error.is_none() {
+                            if c.is_ok() {
                                 prev = Some(sim);
                             }
-                            c
+                            c.unwrap_or_else(Classification::from)
                         }
                         Err(e) => Classification::failed(e.to_string()),
                     }

@@ -15,28 +15,51 @@ use crate::scenario::params::ModelParams;
 use crate::simulate::{SimError, Simulation};
 
 /// Classifies the steady state of `params` from MODEL.md's default initial state.
-pub fn classify(params: &ModelParams, tol: Tolerances, opts: &ClassifyOptions) -> Classification {
-    match Simulation::new(params, tol) {
-        Ok(mut sim) => classify_run(&mut sim, opts),
-        Err(e) => Classification::failed(e.to_string()),
-    }
+pub fn classify(
+    params: &ModelParams,
+    tol: Tolerances,
+    opts: &ClassifyOptions,
+) -> Result<Classification, ClassifyError> {
+    let mut sim = Simulation::new(params, tol).map_err(|error| ClassifyError {
+        error,
+        periods_run: 0,
+        steps: 0,
+        events: 0,
+    })?;
+    classify_run(&mut sim, opts)
 }
 
 /// Classifies the steady state reached by continuing `sim` (which must stand on a period
 /// boundary). On return `sim` stands at the end of the classified stretch, so a sweep can start
 /// its next cell from there.
-pub fn classify_run(sim: &mut Simulation, opts: &ClassifyOptions) -> Classification {
-    match classify_inner(sim, opts) {
-        Ok(c) => c,
-        Err(e) => {
-            let mut c = Classification::failed(e.to_string());
-            let counts = sim.counts();
-            c.periods_run = counts.periods;
-            c.steps = counts.steps;
-            c.events = counts.events();
-            c
+pub fn classify_run(
+    sim: &mut Simulation,
+    opts: &ClassifyOptions,
+) -> Result<Classification, ClassifyError> {
+    classify_inner(sim, opts).map_err(|error| {
+        let counts = sim.counts();
+        ClassifyError {
+            error,
+            periods_run: counts.periods,
+            steps: counts.steps,
+            events: counts.events(),
         }
-    }
+    })
+}
+
+/// A classification that could not finish: the run's error, and what the simulation had
+/// run until then (all of it, from its start).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{error}")]
+pub struct ClassifyError {
+    /// Why the run failed.
+    pub error: SimError,
+    /// Exciter periods the simulation had run.
+    pub periods_run: u64,
+    /// Accepted integrator steps.
+    pub steps: u64,
+    /// Events located.
+    pub events: u64,
 }
 
 /// The stages in turn: the transient (the orbit search alone), time stepping (orbit search and
@@ -164,12 +187,24 @@ mod tests {
 
     #[test]
     fn linear_continuous_contact_cell_is_continuous_contact() {
-        let c = classify(&linear_contact(), Tolerances::default(), &opts());
+        let c = classify(&linear_contact(), Tolerances::default(), &opts()).unwrap();
         assert_eq!(c.mode, Mode::ContinuousContact, "{c:?}");
         assert_eq!(c.period, Some(1));
         assert_eq!(c.touchdowns, Some(0));
         assert!(c.min_force_n > 0.0 && c.contact_fraction == 1.0);
         assert!(c.periods_run < 2000, "stopped early: {}", c.periods_run);
         assert_eq!(c.settlement_rate_m_s, 0.0);
+    }
+
+    #[test]
+    fn parameters_out_of_range_are_an_error_not_a_label() {
+        let mut p = linear_contact();
+        p.soil.stiffness_n_per_m = -1.0;
+        let e = classify(&p, Tolerances::default(), &opts()).unwrap_err();
+        assert!(matches!(e.error, SimError::Invalid(_)), "{e:?}");
+        assert_eq!((e.periods_run, e.steps, e.events), (0, 0, 0));
+        let failed = Classification::from(e.clone());
+        assert_eq!(failed.mode, Mode::Failed);
+        assert_eq!(failed.error, Some(e.to_string()));
     }
 }

@@ -33,7 +33,7 @@ mod torus;
 mod transient;
 mod verdict;
 
-pub use classify::{classify, classify_run};
+pub use classify::{classify, classify_run, ClassifyError};
 pub use decision::{Decision, NoOrbit, OrbitFacts};
 pub use force_signal::{classify_force_signal, ForceSignalClass};
 pub use lyapunov::{lyapunov, lyapunov_estimate, LyapunovEstimate, LYAPUNOV_BLOCKS};

@@ -92,6 +92,16 @@ impl Classification {
         }
     }
 
+    /// The failed cell of a table: its error's message and what the run cost.
+    pub fn failed_by(e: &super::ClassifyError) -> Self {
+        Self {
+            periods_run: e.periods_run,
+            steps: e.steps,
+            events: e.events,
+            ..Self::failed(e.to_string())
+        }
+    }
+
     /// No figures yet: every number NaN, every option `None`, every count 0.
     pub(super) fn empty(mode: Mode, stop: StopReason) -> Self {
         Self {
@@ -126,5 +136,11 @@ impl Classification {
         let mu = orbit.leading();
         self.multiplier_modulus = Some(mu.modulus());
         self.multiplier_arg_deg = Some(mu.arg_rad().to_degrees());
+    }
+}
+
+impl From<super::ClassifyError> for Classification {
+    fn from(e: super::ClassifyError) -> Self {
+        Self::failed_by(&e)
     }
 }

@@ -38,7 +38,8 @@ impl Evaluator<'_> {
         let one = |&(f, j): &(f64, usize)| {
             let p = self.spec.params_at(f, self.spec.load_kg.value(j));
             let c = match p.validate() {
-                Ok(()) => classify(&p, self.spec.tol, &self.spec.opts),
+                Ok(()) => classify(&p, self.spec.tol, &self.spec.opts)
+                    .unwrap_or_else(Classification::from),
                 Err(e) => Classification::failed(e.to_string()),
             };
             (key(f, j), (f, c))

@@ -36,7 +36,7 @@ fn two_cells() -> MapSpec<StandardBuilder> {
 fn check_chain(spec: &MapSpec<StandardBuilder>, b: &[Boundary]) {
     let label_at = |x: f64| {
         let p = spec.builder.params(&[x, 350.0]).unwrap();
-        let c = classify(&p, spec.tol, &spec.opts);
+        let c = classify(&p, spec.tol, &spec.opts).expect("the run classifies");
         (c.mode, c.period)
     };
     for c in b {

@@ -86,7 +86,7 @@ fn linear_continuous_contact_gives_the_closed_forms() {
 fn a_stiffness_from_the_plate_side_alone_adds_the_frames_closed_form() {
     let p = linear();
     let mut sim = Simulation::new(&p, Tolerances::default()).unwrap();
-    let c = classify_run(&mut sim, &ClassifyOptions::default());
+    let c = classify_run(&mut sim, &ClassifyOptions::default()).expect("the run classifies");
     assert_eq!(c.mode, Mode::ContinuousContact);
     let f = p.exciter.freq_hz;
     let rate = 256.0 * f;

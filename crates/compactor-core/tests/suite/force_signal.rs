@@ -19,7 +19,7 @@ fn live_and_signal(
 ) {
     let s = Scenario::bundled_with_overrides(name, &[format!("m_a={m_a}")]).unwrap();
     let mut sim = Simulation::new(&s.params, Tolerances::default()).unwrap();
-    let live = classify_run(&mut sim, &ClassifyOptions::default());
+    let live = classify_run(&mut sim, &ClassifyOptions::default()).expect("the run classifies");
     // Record 40 more periods of F_b from where the classification stopped (a period boundary).
     let t0 = sim.t_s();
     let period = sim.period_s();

@@ -20,7 +20,7 @@ fn at(name: &str, m_a: Option<f64>, extra: &[&str]) -> Classification {
         o.push(format!("m_a={m_a}"));
     }
     let s = Scenario::bundled_with_overrides(name, &o).expect("bundled scenario");
-    classify(&s.params, Tolerances::default(), &converged())
+    classify(&s.params, Tolerances::default(), &converged()).expect("the run classifies")
 }
 
 /// The classifier given time to converge: near a period doubling (frame 2 at 310 to 330 kg)

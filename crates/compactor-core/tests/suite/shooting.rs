@@ -98,7 +98,8 @@ fn linear_continuous_contact_multipliers_are_the_exponentials_of_the_eigenvalues
             }
         }
         // And the map's cell says the same: continuous contact, period 1, this multiplier.
-        let c = classify(&p, Tolerances::default(), &ClassifyOptions::default());
+        let c = classify(&p, Tolerances::default(), &ClassifyOptions::default())
+            .expect("the run classifies");
         assert_eq!(c.mode, Mode::ContinuousContact, "f {f}: {c:?}");
         assert_eq!(c.stop, StopReason::OrbitConverged);
         let lead = c.multiplier_modulus.unwrap();
@@ -140,7 +141,8 @@ fn newton_orbit_equals_the_end_of_long_time_stepping() {
             }
         }
         let scale: Reduced = std::array::from_fn(|i| (hi[i] - lo[i]).max(1e-6));
-        let c = classify(&p, Tolerances::default(), &ClassifyOptions::default());
+        let c = classify(&p, Tolerances::default(), &ClassifyOptions::default())
+            .expect("the run classifies");
         let period = c.period.unwrap();
         let orbit = shoot(&p, tol, &start, period, &scale, &ShootingOptions::default()).unwrap();
         assert!(orbit.is_stable(), "{name} {m_a}: {orbit:?}");
@@ -189,7 +191,8 @@ fn labels_agree_with_the_long_time_stepping_reference() {
         let v: Vec<&str> = line.split(',').collect();
         let (f, m_a): (f64, f64) = (v[cf].parse().unwrap(), v[cm].parse().unwrap());
         let p = scenario("frame1", &[&format!("f={f}"), &format!("m_a={m_a}")]);
-        let c = classify(&p, Tolerances::default(), &ClassifyOptions::default());
+        let c = classify(&p, Tolerances::default(), &ClassifyOptions::default())
+            .expect("the run classifies");
         let period = c.period.map(|p| p.to_string()).unwrap_or_default();
         cells += 1;
         if let Some((_, _, why)) = explained.iter().find(|(a, b, _)| *a == f && *b == m_a) {
@@ -257,7 +260,8 @@ fn cascade_cell() -> ModelParams {
 #[test]
 fn a_period_64_orbit_at_the_end_of_a_cascade_is_found() {
     let p = cascade_cell();
-    let c = classify(&p, Tolerances::default(), &ClassifyOptions::default());
+    let c = classify(&p, Tolerances::default(), &ClassifyOptions::default())
+        .expect("the run classifies");
     assert_eq!(c.mode, Mode::PeriodN, "{:?}", c.note);
     assert_eq!(c.period, Some(64), "{:?}", c.note);
     assert!(c.multiplier_modulus.unwrap() < 1.0);
@@ -273,7 +277,8 @@ fn a_period_64_orbit_at_the_end_of_a_cascade_is_found() {
 #[test]
 fn a_torus_around_an_unstable_period_2_orbit_is_quasi_periodic() {
     let p = soft_cell(59.5, 0.0);
-    let c = classify(&p, Tolerances::default(), &ClassifyOptions::default());
+    let c = classify(&p, Tolerances::default(), &ClassifyOptions::default())
+        .expect("the run classifies");
     assert_eq!(c.mode, Mode::QuasiPeriodic, "{:?}", c.note);
     let m = c.multiplier_modulus.unwrap();
     assert!(m > 1.0 && m < 1.05, "{m}");
@@ -304,7 +309,8 @@ fn soft_cell(f_hz: f64, m_a_kg: f64) -> ModelParams {
 #[test]
 fn chaos_around_a_stable_orbit_is_not_taken_for_convergence_to_it() {
     let p = soft_cell(62.0, 0.0);
-    let c = classify(&p, Tolerances::default(), &ClassifyOptions::default());
+    let c = classify(&p, Tolerances::default(), &ClassifyOptions::default())
+        .expect("the run classifies");
     assert_eq!(c.mode, Mode::Chaotic, "{:?}", c.note);
     let x = strobe(&p, 3000, 400);
     let best = (1..=64)
@@ -322,7 +328,8 @@ fn chaos_around_a_stable_orbit_is_not_taken_for_convergence_to_it() {
 #[test]
 fn a_slow_spiral_into_a_stable_orbit_is_taken_without_waiting_for_it() {
     let p = soft_cell(59.5, 100.0);
-    let c = classify(&p, Tolerances::default(), &ClassifyOptions::default());
+    let c = classify(&p, Tolerances::default(), &ClassifyOptions::default())
+        .expect("the run classifies");
     assert_eq!(c.mode, Mode::DoubleJump, "{:?}", c.note);
     assert_eq!(c.period, Some(2));
     assert_eq!(c.stop, StopReason::OrbitConverged);
@@ -431,7 +438,7 @@ fn the_period_doubling_lies_between_the_map_cells_where_the_label_changes() {
     let at = |f: f64| {
         let mut p = base;
         p.exciter.freq_hz = f;
-        classify(&p, Tolerances::default(), &opts)
+        classify(&p, Tolerances::default(), &opts).expect("the run classifies")
     };
     let below = at(pd.bracket_hz[0] - 0.02);
     let above = at(pd.bracket_hz[1] + 0.02);
@@ -491,7 +498,8 @@ fn a_cell_at_a_period_doubling_is_labelled_by_its_orbit_and_says_so() {
     let c_e = format!("c_e={}", 2.3e5 * r.sqrt());
     let k_p = format!("k_p={}", 3.2e8 * 2.5e7 / 5.7e7);
     let p = scenario("frame1", &["f=60", "m_a=600", "k_e=2.5e7", &c_e, &k_p]);
-    let c = classify(&p, Tolerances::default(), &ClassifyOptions::default());
+    let c = classify(&p, Tolerances::default(), &ClassifyOptions::default())
+        .expect("the run classifies");
     assert!(matches!(c.period, Some(1) | Some(2)), "{c:?}");
     assert!(
         c.note

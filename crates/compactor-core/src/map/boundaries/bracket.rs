@@ -270,7 +270,7 @@ impl Bracket<'_> {
             return None;
         };
         self.evaluations += 1;
-        let class = classify(&p, self.tol, self.classify_opts);
+        let class = classify(&p, self.tol, self.classify_opts).unwrap_or_else(Classification::from);
         let i = self.probes.partition_point(|p| p.x < x);
         self.probes.insert(i, Probe { x, class });
         Some(i)
