@@ -18,7 +18,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &s.params,
         Tolerances::default(),
         &ClassifyOptions::default(),
-    );
+    )?;
     print!("{}", report(s.params.exciter.freq_hz, m_a_kg, &c));
     Ok(())
 }
@@ -69,7 +69,8 @@ mod tests {
             &s.params,
             Tolerances::default(),
             &ClassifyOptions::default(),
-        );
+        )
+        .unwrap();
         let text = report(s.params.exciter.freq_hz, 1000.0, &c);
         let p = c.period.expect("frame 3 under 1000 kg is periodic");
         assert!(text.contains(&format!("  period {p}, ")), "{text}");

@@ -36,7 +36,7 @@
 //!
 //! // Frame 3 of the paper (35 Hz) with a 1000 kg hold-down: one impact per exciter period.
 //! let s = Scenario::bundled("frame3")?.with([("m_a", 1000.0)])?;
-//! let c = classify(&s.params, Tolerances::default(), &ClassifyOptions::default());
+//! let c = classify(&s.params, Tolerances::default(), &ClassifyOptions::default())?;
 //! assert_eq!(c.mode, Mode::PeriodicLossOfContact);
 //! assert_eq!(c.period, Some(1));
 //! println!("peak soil force {:.0} kN", c.peak_force_n / 1e3);
@@ -44,7 +44,7 @@
 //! // One more key varied: the same scenario on a stiffer soil, nothing parsed again.
 //! let stiff = s.with([("k_e", 8e7)])?;
 //! assert_eq!(stiff.params.soil.stiffness_n_per_m, 8e7);
-//! # Ok::<(), compactor_core::ScenarioError>(())
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
 #![warn(missing_docs)]

@@ -14,7 +14,7 @@
 //!
 //! This native module is the package's private half: it returns dicts of NumPy arrays
 //! ([`convert`]; results that persist themselves (serde) with their own field names, a
-//! classification's figures from `Classification::FIGURES`/`figures()`), which the Python half
+//! classification's figures laid out in `convert::FIGURES`, the columns of `map.csv`), which the Python half
 //! (`python/compactor/`) turns into the documented result classes with SI names. Every call
 //! releases the GIL while it computes, and every error is a Python exception with the
 //! library's message ([`errors`]).
@@ -55,10 +55,7 @@ fn _compactor(m: &Bound<'_, PyModule>) -> PyResult<()> {
         labels.set_item(mode.name(), mode.label())?;
     }
     m.add("MODE_LABELS", labels)?;
-    m.add(
-        "FIGURES",
-        compactor_core::modes::Classification::FIGURES.to_vec(),
-    )?;
+    m.add("FIGURES", convert::FIGURES.to_vec())?;
     m.add("FIGURE_KINDS", convert::figure_kinds(m.py())?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

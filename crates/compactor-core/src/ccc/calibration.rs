@@ -401,7 +401,7 @@ fn locate(
         let mid = (lo * hi).sqrt();
         let p = spec.params_at(mid);
         let mode = match p.validate() {
-            Ok(()) => classify(&p, spec.tol, &spec.classify).mode,
+            Ok(()) => classify(&p, spec.tol, &spec.classify).map_or(Mode::Failed, |c| c.mode),
             Err(_) => Mode::Failed,
         };
         evaluations += 1;

@@ -16,23 +16,32 @@
 #![allow(clippy::needless_range_loop)]
 
 mod classify;
+mod decision;
+mod exponent;
 mod extremes;
+mod figures;
 mod force_signal;
 mod lyapunov;
 mod options;
 mod orbit_search;
 mod period;
 mod result;
+mod stepping;
+#[cfg(test)]
+mod tests_common;
 mod torus;
+mod transient;
+mod verdict;
 
-pub use classify::{classify, classify_run};
+pub use classify::{classify, classify_run, ClassifyError};
+pub use decision::{Decision, NoOrbit, OrbitFacts};
 pub use force_signal::{classify_force_signal, ForceSignalClass};
 pub use lyapunov::{lyapunov, lyapunov_estimate, LyapunovEstimate, LYAPUNOV_BLOCKS};
 pub use options::{ClassifyOptions, OptionsError};
 pub use orbit_search::LONG_PERIOD_FACTOR;
 pub(crate) use period::quiet_offset;
 pub use period::{detect_period, period_residual, DIVISOR_MARGIN};
-pub use result::{Classification, Figure, FIGURE_COUNT};
+pub use result::Classification;
 
 use serde::{Deserialize, Serialize};
 

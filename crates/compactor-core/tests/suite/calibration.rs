@@ -21,7 +21,7 @@ fn scenario(name: &str, overrides: &[&str]) -> ModelParams {
 }
 
 fn mode_at(spec: &CalibrationSpec, k: f64) -> Mode {
-    classify(&spec.params_at(k), spec.tol, &spec.classify).mode
+    classify(&spec.params_at(k), spec.tol, &spec.classify).map_or(Mode::Failed, |c| c.mode)
 }
 
 /// On a purely elastic linear soil in continuous contact the contact force is `k_e z + c_e z'`:
