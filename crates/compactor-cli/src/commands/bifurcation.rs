@@ -18,12 +18,14 @@ use crate::app::Context;
 use crate::commands::map::axis_unit_hint;
 use crate::inputs::Inputs;
 use crate::limits::MAX_MAP_CELLS;
-use crate::mapfiles::csv_float;
 use crate::numfmt::{num, plural};
 use crate::output::{path_component, OutputSet};
 use crate::plot::{BranchLine, Figure, Marker, MarkerShape, PointSet, Rgb, Scatter, PALETTE};
 use crate::range::{RangeSpec, Resolution};
+
+mod files;
 use crate::scenario_arg::{announce, finite_f64, load_scenario, spec_or_default, Overrides};
+pub use files::{bifurcation_csv, branches_csv, special_points_csv, Provenance};
 
 /// Examples shown under `compactor bifurcation --help`.
 pub const AFTER_HELP: &str = "\
@@ -43,6 +45,8 @@ Writes into --out (default runs/bifurcation-SCENARIO):
   bifurcation.png/.svg  branches (stable solid, unstable dashed) and marked points over the
                       sweeps' samples (grey)
   multipliers.png/.svg  |mu| of each branch's leading multiplier against frequency
+Every CSV row ends in scenario and overrides (e.g. frame1, c_e=5e4 m_a=1000); every title
+names them.
 
 A period doubling (PD) is where every other blow starts to differ (the plate jumps high and
 low in turn); a fold (F) is where an orbit meets an unstable one and vanishes, so the machine
@@ -127,45 +131,6 @@ fn writes(name: &str) -> bool {
             | "multipliers.png"
             | "multipliers.svg"
     )
-}
-
-/// The bytes of `bifurcation.csv`.
-pub fn bifurcation_csv(points: &[BifurcationPoint]) -> anyhow::Result<Vec<u8>> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record([
-        "freq_hz",
-        "sweep",
-        "sample",
-        "peak_force_n",
-        "v1_m_s",
-        "error",
-    ])?;
-    for p in points {
-        let sweep = if p.sweep == Sweep::Up { "up" } else { "down" };
-        let n = p.peak_force_n.len().max(p.v1_section_m_s.len());
-        let f = csv_float(p.freq_hz);
-        if n == 0 {
-            let e = p.error.clone().unwrap_or_default();
-            w.write_record([f.as_str(), sweep, "", "", "", e.as_str()])?;
-        }
-        for i in 0..n {
-            let get = |v: &[f64]| v.get(i).map(|x| csv_float(*x)).unwrap_or_default();
-            let e = if i == 0 {
-                p.error.clone().unwrap_or_default()
-            } else {
-                String::new()
-            };
-            w.write_record([
-                f.clone(),
-                sweep.to_string(),
-                i.to_string(),
-                get(&p.peak_force_n),
-                get(&p.v1_section_m_s),
-                e,
-            ])?;
-        }
-    }
-    w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
 }
 
 /// The frequency step of a sorted or unsorted grid (its smallest positive spacing), Hz; 0.25
@@ -266,6 +231,25 @@ fn branch_lines<'a>(
     fig
 }
 
+/// The key to the special points' codes the branches have, in the order PD, F, NS, G.
+fn special_key<'a>(mut fig: Scatter<'a>, branches: &[(Sweep, Branch)]) -> Scatter<'a> {
+    let kinds = [
+        (SpecialKind::PeriodDoubling, "period doubling"),
+        (SpecialKind::Fold, "fold: the orbit turns back"),
+        (SpecialKind::NeimarkSacker, "Neimark-Sacker: a slow beat"),
+        (SpecialKind::Grazing, "grazing: lift-off begins or ends"),
+    ];
+    for (kind, meaning) in kinds {
+        if branches
+            .iter()
+            .any(|(_, b)| b.special.iter().any(|s| s.kind == kind))
+        {
+            fig = fig.key(kind_code(kind), meaning);
+        }
+    }
+    fig
+}
+
 /// A marker per special point at `y(branch, f)` (or at its multiplier's modulus).
 fn special_markers(
     branches: &[(Sweep, Branch)],
@@ -285,84 +269,6 @@ fn special_markers(
         }
     }
     out
-}
-
-/// The bytes of `branches.csv`: one row per branch point and orbit sample.
-pub fn branches_csv(branches: &[(Sweep, Branch)]) -> anyhow::Result<Vec<u8>> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record([
-        "branch",
-        "direction",
-        "period",
-        "freq_hz",
-        "sample",
-        "peak_force_n",
-        "stable",
-        "multiplier_modulus",
-        "multiplier_arg_deg",
-        "min_force_n",
-        "touchdowns",
-        "newton_iterations",
-    ])?;
-    for (i, (dir, b)) in branches.iter().enumerate() {
-        let d = if *dir == Sweep::Up { "up" } else { "down" };
-        for p in &b.points {
-            for (k, f) in p.peak_force_n.iter().enumerate() {
-                w.write_record([
-                    i.to_string(),
-                    d.to_string(),
-                    b.period.to_string(),
-                    csv_float(p.freq_hz),
-                    k.to_string(),
-                    csv_float(*f),
-                    p.stable.to_string(),
-                    csv_float(p.leading.modulus()),
-                    csv_float(p.leading.arg_rad().to_degrees()),
-                    csv_float(p.min_force_n),
-                    p.touchdowns.to_string(),
-                    p.newton_iterations.to_string(),
-                ])?;
-            }
-        }
-    }
-    w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
-}
-
-/// The bytes of `special_points.csv`.
-pub fn special_points_csv(branches: &[(Sweep, Branch)]) -> anyhow::Result<Vec<u8>> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record([
-        "branch",
-        "direction",
-        "kind",
-        "freq_hz",
-        "bracket_lo_hz",
-        "bracket_hi_hz",
-        "period",
-        "multiplier_modulus",
-        "multiplier_arg_deg",
-        "stable_before",
-        "stable_after",
-    ])?;
-    for (i, (dir, b)) in branches.iter().enumerate() {
-        let d = if *dir == Sweep::Up { "up" } else { "down" };
-        for sp in &b.special {
-            w.write_record([
-                i.to_string(),
-                d.to_string(),
-                sp.kind.name().to_string(),
-                csv_float(sp.freq_hz),
-                csv_float(sp.bracket_hz[0]),
-                csv_float(sp.bracket_hz[1]),
-                sp.period.to_string(),
-                csv_float(sp.multiplier.modulus()),
-                csv_float(sp.multiplier.arg_rad().to_degrees()),
-                sp.stable_before.to_string(),
-                sp.stable_after.to_string(),
-            ])?;
-        }
-    }
-    w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
 }
 
 /// A refused [`BifurcationSpec`] in the words of the command line: the flags that set it.
@@ -518,10 +424,11 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
     }
     let set = OutputSet::begin_checked(&out_dir)?;
     let out = set.dir();
-    out.write_bytes("bifurcation.csv", &bifurcation_csv(&points)?)?;
+    let tag = Provenance::new(&scenario.name, &overrides.to_strings());
+    out.write_bytes("bifurcation.csv", &bifurcation_csv(&points, &tag)?)?;
     if !args.no_continuation {
-        out.write_bytes("branches.csv", &branches_csv(&branches)?)?;
-        out.write_bytes("special_points.csv", &special_points_csv(&branches)?)?;
+        out.write_bytes("branches.csv", &branches_csv(&branches, &tag)?)?;
+        out.write_bytes("special_points.csv", &special_points_csv(&branches, &tag)?)?;
     }
 
     let (label, scale) = match args.quantity {
@@ -545,11 +452,8 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
             series.push((name, x, y));
         }
     }
-    let mut fig = Scatter::new("f [Hz]", label).title(format!(
-        "{}: bifurcation diagram, m_a = {} kg",
-        scenario.name,
-        num(base.load.added_mass_kg)
-    ));
+    let for_what = tag.title(base.load.added_mass_kg);
+    let mut fig = Scatter::new("f [Hz]", label).title(format!("{for_what}: bifurcation diagram"));
     let grey = [Rgb::hex(0x9A9A9A), Rgb::hex(0xC8C8C8)];
     for (i, (name, x, y)) in series.iter().enumerate() {
         let color = if branches.is_empty() {
@@ -567,6 +471,7 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
             v.sort_by(|a, b| b.total_cmp(a));
             v.get(k).map(|v| v * 1e-3)
         });
+        fig = special_key(fig, &branches);
         fig = fig.markers(special_markers(&branches, |b, f| {
             nearest(b, f).and_then(|p| {
                 p.peak_force_n
@@ -582,12 +487,11 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
     if !branches.is_empty() {
         let mut m = Scatter::new("f [Hz]", "leading multiplier |μ|")
             .title(format!(
-                "{}: leading Floquet multiplier of each branch, m_a = {} kg (|μ| < 1: stable)",
-                scenario.name,
-                num(base.load.added_mass_kg)
+                "{for_what}: leading Floquet multiplier of each branch (|μ| < 1: stable)"
             ))
             .reference(1.0);
         m = branch_lines(m, &branches, |p, k| (k == 0).then(|| p.leading.modulus()));
+        m = special_key(m, &branches);
         m = m.markers(special_markers(&branches, |_, _| None));
         m.save_in(out, "multipliers")
             .context("drawing the multipliers")?;

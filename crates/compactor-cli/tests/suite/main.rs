@@ -22,6 +22,7 @@ mod journal_fuzz;
 mod map;
 mod messages;
 mod optimize;
+mod pictures;
 mod pipes;
 mod readme;
 mod reports;

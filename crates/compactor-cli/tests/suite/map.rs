@@ -402,7 +402,10 @@ fn bifurcation_writes_csv_and_picture() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let csv = String::from_utf8(read(dir.join("bifurcation.csv"))).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
-    assert_eq!(lines[0], "freq_hz,sweep,sample,peak_force_n,v1_m_s,error");
+    assert_eq!(
+        lines[0],
+        "freq_hz,sweep,sample,peak_force_n,v1_m_s,error,scenario,overrides"
+    );
     assert_eq!(lines.len(), 1 + 3 * 2 * 4, "{csv}");
     assert!(lines[1].starts_with("45,up,0,") && lines[13].starts_with("50,down,0,"));
     let svg = String::from_utf8(read(dir.join("bifurcation.svg"))).unwrap();

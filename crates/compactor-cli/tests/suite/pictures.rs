@@ -1,0 +1,73 @@
+//! Issue 25, the pictures as a site engineer reads them: what each file and picture says about
+//! the run it comes from, checked on the files' text (CSV headers and rows, SVG elements).
+
+use std::fs::read_to_string;
+use std::path::PathBuf;
+
+use crate::common::{compactor, s, stderr};
+
+fn tmp_dir(tag: &str) -> PathBuf {
+    crate::common::tmp_dir_in("pictures", tag)
+}
+
+/// Every file of a bifurcation diagram says each override, the CSVs on every row and the
+/// pictures in their titles: a diagram read on its own says what it was computed for.
+#[test]
+fn every_file_of_a_bifurcation_carries_every_override() {
+    let dir = tmp_dir("bif-overrides");
+    let o = compactor(&[
+        "bifurcation",
+        "--scenario",
+        "frame1",
+        "--freq",
+        "45..46:0.5",
+        "--samples",
+        "2",
+        "--transient",
+        "20",
+        "--set",
+        "c_e=5e4",
+        "--set",
+        "m_a=1000",
+        "--quiet",
+        "--out",
+        s(&dir),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let names = crate::common::names(&dir);
+    assert_eq!(names.len(), 7, "{names:?}");
+    for name in &names {
+        let text = read_to_string(dir.join(name));
+        if name.ends_with(".png") {
+            continue; // the same drawing as the .svg beside it
+        }
+        let text = text.unwrap();
+        if name.ends_with(".csv") {
+            let mut r = csv::Reader::from_reader(text.as_bytes());
+            let h = r.headers().unwrap().clone();
+            let (si, oi) = (
+                h.iter()
+                    .position(|c| c == "scenario")
+                    .expect("a scenario column"),
+                h.iter()
+                    .position(|c| c == "overrides")
+                    .expect("an overrides column"),
+            );
+            let rows: Vec<_> = r.records().map(|r| r.unwrap()).collect();
+            // No special point lies in this stretch: special_points.csv may be a header only.
+            assert!(
+                !rows.is_empty() || name == "special_points.csv",
+                "{name} has no rows"
+            );
+            for row in rows {
+                assert_eq!(&row[si], "frame1", "{name}");
+                assert_eq!(&row[oi], "c_e=5e4 m_a=1000", "{name}");
+            }
+        } else {
+            assert!(
+                text.contains("c_e=5e4") && text.contains("m_a=1000"),
+                "{name} does not name both overrides"
+            );
+        }
+    }
+}
