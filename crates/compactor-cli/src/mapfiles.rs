@@ -472,18 +472,30 @@ pub fn write_outputs_with(
         summary.files.extend(write_boundaries(out, id, cells, b)?);
     }
 
-    // map.json last: it lists the other files.
-    let counts: serde_json::Map<String, serde_json::Value> = summary
-        .counts
-        .iter()
-        .map(|(dir, c)| {
-            let per_mode: serde_json::Map<String, serde_json::Value> = c
+    // map.json last: it lists the other files. `counts` is per mode over the whole map; a
+    // map with sweeps adds the same per direction under `counts_by_sweep`.
+    let per_mode = |c: &[(Mode, usize)]| -> serde_json::Value {
+        c.iter()
+            .map(|(m, n)| (m.name().to_string(), json!(n)))
+            .collect::<serde_json::Map<_, _>>()
+            .into()
+    };
+    let mut total_counts: Vec<(Mode, usize)> = Mode::ALL.iter().map(|m| (*m, 0)).collect();
+    for (_, c) in &summary.counts {
+        for (m, n) in c {
+            if let Some(e) = total_counts.iter_mut().find(|(t, _)| t == m) {
+                e.1 += n;
+            }
+        }
+    }
+    let by_sweep: Option<serde_json::Map<String, serde_json::Value>> =
+        (summary.counts.len() > 1 || summary.counts.iter().any(|(d, _)| *d != "none")).then(|| {
+            summary
+                .counts
                 .iter()
-                .map(|(m, n)| (m.name().to_string(), json!(n)))
-                .collect();
-            (dir.to_string(), serde_json::Value::Object(per_mode))
-        })
-        .collect();
+                .map(|(dir, c)| (dir.to_string(), per_mode(c)))
+                .collect()
+        });
     let files: Vec<String> = summary
         .files
         .iter()
@@ -502,7 +514,8 @@ pub fn write_outputs_with(
         "partial": partial,
         "cells": total,
         "cells_not_computed": summary.not_computed,
-        "counts": counts,
+        "counts": per_mode(&total_counts),
+        "counts_by_sweep": by_sweep,
         "unresolved": summary.unresolved,
         "failed": summary.failed,
         "hysteresis_cells": summary.hysteresis,

@@ -52,6 +52,7 @@ def test_map_equals_the_cli_map_csv(cli, tmp_path, case):
             value = value.item() if hasattr(value, "item") else value
             assert same(text, value), f"cell {i}, {name}: map.csv {text!r}, Python {value!r}"
 
-    # map.json counts the modes per sweep direction; without --sweep there is one, "none".
-    counts = json.loads((out / "map.json").read_text())["counts"]
-    assert counts == {"none": m["counts"]}
+    # map.json counts the modes at its top level; per sweep direction only with --sweep.
+    doc = json.loads((out / "map.json").read_text())
+    assert doc["counts"] == m["counts"]
+    assert doc["counts_by_sweep"] is None

@@ -58,6 +58,37 @@ pub fn boundaries_csv(
     w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
 }
 
+/// The position of a boundary's kind in [`segment_kinds`].
+fn kind_index(kind: compactor_core::boundaries::BoundaryKind) -> usize {
+    use compactor_core::boundaries::BoundaryKind;
+    use compactor_core::continuation::SpecialKind;
+    match kind {
+        BoundaryKind::Bifurcation(SpecialKind::PeriodDoubling) => 0,
+        BoundaryKind::Bifurcation(SpecialKind::Fold) => 1,
+        BoundaryKind::Bifurcation(SpecialKind::NeimarkSacker) => 2,
+        BoundaryKind::Bifurcation(SpecialKind::Grazing) => 3,
+        _ => 4,
+    }
+}
+
+/// How each kind of boundary is drawn in `modes-boundaries`: black for the bifurcations the
+/// continued orbit located (solid, long and short dashes), white for grazing and for a change
+/// found by bisection, so each reads on every mode colour and apart from the others.
+fn segment_kinds() -> Vec<crate::plot::SegmentKind> {
+    let kind = |label: &str, color: u32, dash| crate::plot::SegmentKind {
+        label: label.to_string(),
+        color: crate::plot::Rgb::hex(color),
+        dash,
+    };
+    vec![
+        kind("period doubling", 0x000000, None),
+        kind("fold (a jump)", 0x000000, Some((9, 5))),
+        kind("Neimark-Sacker (a beat)", 0x000000, Some((3, 3))),
+        kind("grazing (lift-off)", 0xFFFFFF, None),
+        kind("other change (bisection)", 0xFFFFFF, Some((6, 4))),
+    ]
+}
+
 /// Writes `boundaries.csv` and, per slice, `modes-boundaries{slice}.png/.svg`: the mode picture
 /// with each refined boundary drawn as a line at its location across its row. For a map
 /// without sweeps (`cells` complete).
@@ -102,11 +133,11 @@ pub fn write_boundaries(
             .map(|b| {
                 let iy = (b.cell - slice.first) / nx;
                 let (y0, y1) = half(iy);
-                [(b.at, y0), (b.at, y1)]
+                ([(b.at, y0), (b.at, y1)], kind_index(b.kind))
             })
             .collect();
         let map = CategoryMap::new(axes.clone(), crate::plot::mode_categories(), modes)
-            .segments(segments)
+            .segments(segments, segment_kinds())
             .title(title(
                 id,
                 "operating modes, boundaries refined to 0.01 Hz",

@@ -85,6 +85,18 @@ impl CategoryCell {
     }
 }
 
+/// How one kind of segment is drawn: a line in `color` on a halo of its contrast colour,
+/// solid or dashed (dash and gap in pixels).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SegmentKind {
+    /// Name in the legend, e.g. `period doubling`.
+    pub label: String,
+    /// The line's colour.
+    pub color: Rgb,
+    /// Dash and gap lengths in pixels; `None` for a solid line.
+    pub dash: Option<(u32, u32)>,
+}
+
 /// A categorical heat map: x across, y up, one colour per category, legend on the right.
 #[derive(Debug, Clone)]
 pub struct CategoryMap {
@@ -96,8 +108,11 @@ pub struct CategoryMap {
     pub categories: Vec<Category>,
     /// One cell per grid point, row by row from the bottom ([`GridAxes::index`]).
     pub cells: Vec<CategoryCell>,
-    /// Line segments in data coordinates drawn over the cells (refined mode boundaries).
-    pub segments: Vec<[(f64, f64); 2]>,
+    /// Line segments in data coordinates drawn over the cells (refined mode boundaries), each
+    /// with its position in [`CategoryMap::segment_kinds`].
+    pub segments: Vec<([(f64, f64); 2], usize)>,
+    /// How each kind of segment is drawn and named in the legend.
+    pub segment_kinds: Vec<SegmentKind>,
     /// Legend shows only the categories that occur (default: all, so maps compare).
     pub legend_only_present: bool,
     /// Width and height in pixels; default 1150 × 720.
@@ -113,6 +128,7 @@ impl CategoryMap {
             categories,
             cells,
             segments: Vec::new(),
+            segment_kinds: Vec::new(),
             legend_only_present: false,
             size: None,
         }
@@ -124,9 +140,27 @@ impl CategoryMap {
         self
     }
 
-    /// Draws `segments` (data coordinates) over the cells, black on a white halo.
-    pub fn segments(mut self, segments: Vec<[(f64, f64); 2]>) -> Self {
+    /// Draws `segments` (data coordinates) over the cells, each in the style of its kind (a
+    /// position in `kinds`), and lists the kinds that occur under the legend.
+    pub fn segments(
+        mut self,
+        segments: Vec<([(f64, f64); 2], usize)>,
+        kinds: Vec<SegmentKind>,
+    ) -> Self {
         self.segments = segments;
+        self.segment_kinds = kinds;
+        self
+    }
+
+    /// Lists only the categories that occur in the legend.
+    pub fn legend_only_present(mut self) -> Self {
+        self.legend_only_present = true;
+        self
+    }
+
+    /// Sets the size in pixels.
+    pub fn size(mut self, width: u32, height: u32) -> Self {
+        self.size = Some((width, height));
         self
     }
 
@@ -151,7 +185,8 @@ impl CategoryMap {
         self.categories.iter().find(|c| c.code == code)
     }
 
-    fn legend_entries(&self) -> Vec<(Rgb, String)> {
+    /// The legend's entries: every category, or those that occur.
+    pub fn legend_entries(&self) -> Vec<(Rgb, String)> {
         self.categories
             .iter()
             .filter(|c| {
@@ -184,23 +219,99 @@ impl Figure for CategoryMap {
             ))
         });
         chart.draw_series(rects).map_err(plot_err)?;
-        for (i, cell) in self.cells.iter().enumerate() {
-            if let (Some(text), Some(cat)) = (&cell.text, self.category(cell.category)) {
+        for (seg, kind) in &self.segments {
+            let Some(k) = self.segment_kinds.get(*kind) else {
+                continue;
+            };
+            let (c, halo) = (k.color.color(), k.color.contrast().color());
+            chart
+                .draw_series(LineSeries::new(seg.to_vec(), halo.stroke_width(5)))
+                .map_err(plot_err)?;
+            let style = c.stroke_width(2);
+            match k.dash {
+                Some((on, off)) => chart
+                    .draw_series(DashedLineSeries::new(seg.to_vec(), on, off, style))
+                    .map_err(plot_err)?,
+                None => chart
+                    .draw_series(LineSeries::new(seg.to_vec(), style))
+                    .map_err(plot_err)?,
+            };
+        }
+        // The texts after the segments, each on a patch of its cell's colour: a boundary
+        // through a cell never hides its number.
+        let texts: Vec<CellText> = self
+            .cells
+            .iter()
+            .enumerate()
+            .filter_map(|(i, cell)| {
+                let (text, cat) = (cell.text.as_deref()?, self.category(cell.category)?);
                 let (ix, iy) = (i % nx, i / nx);
-                let corners = ((xe[ix], ye[iy]), (xe[ix + 1], ye[iy + 1]));
-                cell_text(&mut chart, corners, text, cat.color.contrast())?;
+                Some((
+                    ((xe[ix], ye[iy]), (xe[ix + 1], ye[iy + 1])),
+                    text,
+                    cat.color,
+                ))
+            })
+            .collect();
+        if let Some(size) = text_size(&chart, &texts) {
+            for (corners, text, fill) in texts {
+                cell_text(&mut chart, corners, text, fill, size)?;
             }
         }
-        for seg in &self.segments {
-            chart
-                .draw_series(LineSeries::new(seg.to_vec(), WHITE.stroke_width(5)))
-                .map_err(plot_err)?;
-            chart
-                .draw_series(LineSeries::new(seg.to_vec(), BLACK.stroke_width(2)))
-                .map_err(plot_err)?;
-        }
-        swatch_legend(&legend, "mode", &self.legend_entries())
+        let (_, lh) = legend.dim_in_pixel();
+        let rows = self.legend_entries().len() as u32;
+        let (swatches, lines) = legend.split_vertically((68 + 24 * rows).min(lh));
+        swatch_legend(&swatches, "mode", &self.legend_entries())?;
+        let present: Vec<&SegmentKind> = self
+            .segment_kinds
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| self.segments.iter().any(|(_, k)| k == i))
+            .map(|(_, k)| k)
+            .collect();
+        segment_legend(&lines, &present)
     }
+}
+
+/// The key to the segments' styles under the mode legend.
+fn segment_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    kinds: &[&SegmentKind],
+) -> anyhow::Result<()> {
+    if kinds.is_empty() {
+        return Ok(());
+    }
+    let (x0, mut y) = (12, 12);
+    let head = TextStyle::from((FONT, DESC_PX)).pos(Pos::new(HPos::Left, VPos::Center));
+    area.draw(&Text::new("boundary", (x0, y), head))
+        .map_err(plot_err)?;
+    y += 28;
+    let style = TextStyle::from((FONT, LABEL_PX)).pos(Pos::new(HPos::Left, VPos::Center));
+    for k in kinds {
+        let ends = vec![(x0, y), (x0 + 28, y)];
+        area.draw(&Rectangle::new(
+            [(x0 - 2, y - 6), (x0 + 30, y + 6)],
+            k.color.contrast().color().filled(),
+        ))
+        .map_err(plot_err)?;
+        let line = k.color.color().stroke_width(2);
+        match k.dash {
+            Some((on, off)) => {
+                let mut a = x0;
+                while a < x0 + 28 {
+                    let b = (a + on as i32).min(x0 + 28);
+                    area.draw(&PathElement::new(vec![(a, y), (b, y)], line))
+                        .map_err(plot_err)?;
+                    a = b + off as i32;
+                }
+            }
+            None => area.draw(&PathElement::new(ends, line)).map_err(plot_err)?,
+        }
+        area.draw(&Text::new(k.label.clone(), (x0 + 38, y), style.clone()))
+            .map_err(plot_err)?;
+        y += 24;
+    }
+    Ok(())
 }
 
 /// A chart over the cell edges with labelled axes and no grid lines.
@@ -221,10 +332,12 @@ pub(crate) fn grid_chart<'a, DB: DrawingBackend>(
     let (fx, fy) = (tick_fn(x1 - x0), tick_fn(y1 - y0));
     // A strip (one row, no y label, e.g. a mode timeline) has no y scale to show.
     let strip = axes.y.len() == 1 && axes.y_label.is_empty();
+    // One row is one band: its value at its middle, not a scale around it.
+    let one_row = axes.y.len() == 1;
     chart
         .configure_mesh()
         .disable_mesh()
-        .y_labels(if strip { 0 } else { 10 })
+        .y_labels(if one_row { 0 } else { 10 })
         .x_label_formatter(&fx)
         .y_label_formatter(&fy)
         .x_desc(axes.x_label.as_str())
@@ -233,35 +346,75 @@ pub(crate) fn grid_chart<'a, DB: DrawingBackend>(
         .axis_desc_style((FONT, DESC_PX))
         .draw()
         .map_err(plot_err)?;
+    if one_row && !strip {
+        let (px, py) = chart.backend_coord(&(x0, axes.y[0]));
+        let (ox, oy) = area.get_base_pixel();
+        let style = TextStyle::from((FONT, LABEL_PX)).pos(Pos::new(HPos::Right, VPos::Center));
+        let (px, py) = (px - ox, py - oy);
+        area.draw(&PathElement::new(vec![(px - 6, py), (px, py)], BLACK))
+            .map_err(plot_err)?;
+        area.draw(&Text::new(
+            crate::numfmt::num(axes.y[0]),
+            (px - 10, py),
+            style,
+        ))
+        .map_err(plot_err)?;
+    }
     Ok(chart)
 }
 
-/// Writes `text` centred in the cell with corners `corners` when it fits.
+/// A cell's corners (data coordinates), its text and its fill colour.
+type CellText<'a> = (((f64, f64), (f64, f64)), &'a str, Rgb);
+
+/// One font size for every cell text: the largest (up to 16 px) at which each text fits its
+/// cell (90 % of its width, 70 % of its height), so a period-180 cell has its number when a
+/// period-8 cell has; `None` when they do not all fit at 7 px, and none is written.
+fn text_size<DB: DrawingBackend>(
+    chart: &ChartContext<DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    texts: &[CellText],
+) -> Option<f64> {
+    let mut size: f64 = 16.0;
+    for (corners, text, _) in texts {
+        let (a, b) = (
+            chart.backend_coord(&corners.0),
+            chart.backend_coord(&corners.1),
+        );
+        let (w_px, h_px) = ((b.0 - a.0).abs() as f64, (b.1 - a.1).abs() as f64);
+        let width_at_16 = text_width(text, 16.0).max(1.0);
+        size = size.min(0.7 * h_px).min(16.0 * 0.9 * w_px / width_at_16);
+    }
+    (!texts.is_empty() && size >= 7.0).then_some(size.floor())
+}
+
+/// Writes `text` centred in the cell with corners `corners`, on a patch of `fill` (the cell's
+/// colour) in its contrast colour.
 fn cell_text<DB: DrawingBackend>(
     chart: &mut ChartContext<DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
     corners: ((f64, f64), (f64, f64)),
     text: &str,
-    color: Rgb,
+    fill: Rgb,
+    size: f64,
 ) -> anyhow::Result<()> {
-    let (a, b) = (
-        chart.backend_coord(&corners.0),
-        chart.backend_coord(&corners.1),
-    );
-    let (w_px, h_px) = ((b.0 - a.0).abs() as f64, (b.1 - a.1).abs() as f64);
-    let size = (0.7 * h_px).min(16.0);
-    if size < 7.0 || text_width(text, size) > 0.9 * w_px {
-        return Ok(());
-    }
     let centre = (
         0.5 * (corners.0 .0 + corners.1 .0),
         0.5 * (corners.0 .1 + corners.1 .1),
     );
-    let color = color.color();
+    let (cx, cy) = chart.backend_coord(&centre);
+    let half_w = (0.5 * text_width(text, size)).ceil() as i32 + 1;
+    let half_h = (0.5 * size).ceil() as i32;
+    let area = chart.plotting_area().strip_coord_spec();
+    let (ox, oy) = chart.plotting_area().get_base_pixel();
+    let (px, py) = (cx - ox, cy - oy);
+    area.draw(&Rectangle::new(
+        [(px - half_w, py - half_h), (px + half_w, py + half_h)],
+        fill.color().filled(),
+    ))
+    .map_err(plot_err)?;
+    let color = fill.contrast().color();
     let style = TextStyle::from((FONT, size))
         .color(&color)
         .pos(Pos::new(HPos::Center, VPos::Center));
-    chart
-        .draw_series(std::iter::once(Text::new(text.to_string(), centre, style)))
+    area.draw(&Text::new(text.to_string(), (px, py), style))
         .map_err(plot_err)?;
     Ok(())
 }
@@ -356,5 +509,76 @@ mod tests {
         colours.sort_unstable();
         colours.dedup();
         assert_eq!(colours.len(), Mode::ALL.len(), "one colour per mode");
+    }
+
+    fn svg(map: &CategoryMap) -> String {
+        String::from_utf8(map.render(super::super::Format::Svg).unwrap()).unwrap()
+    }
+
+    #[test]
+    fn every_period_gets_its_number_in_one_size_or_none_does() {
+        let mut map = demo(31, 9);
+        let n = map.cells.len();
+        map.cells[n - 1] = CategoryCell::new(mode_code(Mode::PeriodN)).text("180");
+        map.cells[n - 2] = CategoryCell::new(mode_code(Mode::PeriodN)).text("8");
+        let svg = svg(&map);
+        assert!(
+            svg.contains(">\n180\n<") && svg.contains(">\n8\n<"),
+            "a number left out"
+        );
+        let sizes: std::collections::BTreeSet<&str> = svg
+            .split("<text")
+            .filter(|t| t.contains(">\n180\n<") || t.contains(">\n8\n<") || t.contains(">\n3\n<"))
+            .filter_map(|t| t.split("font-size=\"").nth(1)?.split('"').next())
+            .collect();
+        assert_eq!(sizes.len(), 1, "{sizes:?}");
+    }
+
+    #[test]
+    fn numbers_stand_on_top_of_the_boundaries_and_each_kind_has_a_key() {
+        let kinds = vec![
+            SegmentKind {
+                label: "period doubling".into(),
+                color: Rgb(0, 0, 0),
+                dash: None,
+            },
+            SegmentKind {
+                label: "fold (a jump)".into(),
+                color: Rgb(0, 0, 0),
+                dash: Some((9, 5)),
+            },
+        ];
+        let map = demo(31, 9).segments(
+            vec![
+                ([(36.0, -50.0), (36.0, 50.0)], 0),
+                ([(37.0, -50.0), (37.0, 50.0)], 1),
+            ],
+            kinds,
+        );
+        let svg = svg(&map);
+        // The segments' halos are the picture's only 5 px strokes.
+        let last_line = svg.rfind("stroke-width=\"5\"").expect("a segment's halo");
+        let first_number = svg.find(">\n3\n<").unwrap();
+        assert!(first_number > last_line, "a boundary drawn over a number");
+        assert!(svg.contains("period doubling") && svg.contains("fold (a jump)"));
+    }
+
+    #[test]
+    fn one_row_is_one_band_labelled_with_its_value() {
+        let cells = (0..5).map(|_| CategoryCell::new(0)).collect();
+        let axes = GridAxes::new(
+            vec![40.0, 41.0, 42.0, 43.0, 44.0],
+            "f [Hz]",
+            vec![350.0],
+            "m_a [kg]",
+        );
+        let svg = svg(&CategoryMap::new(axes, mode_categories(), cells));
+        assert!(svg.contains(">\n350\n<"), "no 350 on the axis");
+        for scale in ["335", "340", "345", "355", "360", "365"] {
+            assert!(
+                !svg.contains(&format!(">\n{scale}\n<")),
+                "a {scale} kg tick for one row"
+            );
+        }
     }
 }

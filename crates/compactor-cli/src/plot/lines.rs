@@ -27,6 +27,10 @@ pub struct Series<'a> {
     pub y: &'a [f64],
     /// Line colour; `None` takes the next colour of [`PALETTE`].
     pub color: Option<Rgb>,
+    /// Drawn as an envelope, each column's extremes are taken over at least this x span (e.g.
+    /// one period of an oscillation), so a column narrower than the period still spans its
+    /// whole swing and the band is uniform instead of a moire; `None` for the column alone.
+    pub envelope_span: Option<f64>,
 }
 
 impl<'a> Series<'a> {
@@ -37,12 +41,19 @@ impl<'a> Series<'a> {
             x,
             y,
             color: None,
+            envelope_span: None,
         }
     }
 
     /// The same series in `color`.
     pub fn color(mut self, color: Rgb) -> Self {
         self.color = Some(color);
+        self
+    }
+
+    /// The same series with each envelope column taken over at least `span` in x units.
+    pub fn envelope_span(mut self, span: f64) -> Self {
+        self.envelope_span = Some(span).filter(|s| s.is_finite() && *s > 0.0);
         self
     }
 }
@@ -222,7 +233,12 @@ impl<'a> LinePlot<'a> {
                 let (x0, y0) = (x_px.start, y_px.start);
                 let height = y_px.len() as i32;
                 let local = plot.strip_coord_spec();
-                for (col, lo, hi) in envelope(s.x, s.y, &to_px, x_px.clone()) {
+                let mut env = envelope(s.x, s.y, &to_px, x_px.clone());
+                if let Some(span) = s.envelope_span {
+                    let px_per_x = f64::from(x_px.len() as u32) / (x.1 - x.0);
+                    widen(&mut env, (0.5 * span * px_per_x).ceil() as i32);
+                }
+                for (col, lo, hi) in env {
                     let (a, b) = (
                         (lo - y0).clamp(0, height - 1),
                         (hi - y0).clamp(0, height - 1),
@@ -368,6 +384,29 @@ impl<'a> LinePlot<'a> {
             g
         };
         Ok((super::encode_png(&rgb, w, h)?, geometry))
+    }
+}
+
+/// Each column of `env` spans every column within `half` columns of it (on either side, among
+/// those present), so the envelope holds a whole swing of an oscillation slower than a column.
+pub(crate) fn widen(env: &mut [(i32, i32, i32)], half: i32) {
+    if half <= 0 {
+        return;
+    }
+    let orig = env.to_vec();
+    let mut a = 0;
+    for (i, e) in env.iter_mut().enumerate() {
+        while orig[a].0 < e.0 - half {
+            a += 1;
+        }
+        let mut j = a;
+        let (mut lo, mut hi) = (e.1, e.2);
+        while j < orig.len() && orig[j].0 <= orig[i].0 + half {
+            lo = lo.min(orig[j].1);
+            hi = hi.max(orig[j].2);
+            j += 1;
+        }
+        *e = (e.0, lo, hi);
     }
 }
 
@@ -607,5 +646,30 @@ mod tests {
     fn gaps_split_runs() {
         let runs = finite_runs(&[0.0, 1.0, 2.0, 3.0], &[1.0, f64::NAN, 2.0, 3.0]);
         assert_eq!(runs, vec![vec![(0.0, 1.0)], vec![(2.0, 2.0), (3.0, 3.0)]]);
+    }
+
+    #[test]
+    fn a_widened_envelope_spans_the_whole_swing_in_every_column() {
+        // A sine at 51 Hz over 1 s in 200 columns: a column (5 ms) is a quarter of a period, so
+        // alone it holds part of the swing; widened to a period, every column holds all of it.
+        let x: Vec<f64> = (0..20_000).map(|i| i as f64 * 5e-5).collect();
+        let y: Vec<f64> = x
+            .iter()
+            .map(|t| (2.0 * std::f64::consts::PI * 51.0 * t).sin())
+            .collect();
+        let to_px = |xv: f64, yv: f64| ((xv * 200.0) as i32, (100.0 - 50.0 * yv) as i32);
+        let mut env = envelope(&x, &y, &to_px, 0..200);
+        let full = |e: &(i32, i32, i32)| e.1 <= 51 && e.2 >= 149;
+        assert!(
+            env.iter().filter(|e| full(e)).count() < 100,
+            "the column alone spans the swing"
+        );
+        widen(&mut env, (0.5 * 200.0 / 51.0f64).ceil() as i32);
+        let inner = &env[5..195];
+        assert!(
+            inner.iter().all(full),
+            "{:?}",
+            inner.iter().find(|e| !full(e))
+        );
     }
 }

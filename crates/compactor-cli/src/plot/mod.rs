@@ -46,7 +46,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 pub use categorical::{
-    mode_categories, mode_code, mode_color, Category, CategoryCell, CategoryMap,
+    mode_categories, mode_code, mode_color, Category, CategoryCell, CategoryMap, SegmentKind,
 };
 pub use common::GridAxes;
 pub use continuous::{viridis, ValueMap};

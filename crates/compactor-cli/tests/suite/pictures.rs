@@ -71,3 +71,40 @@ fn every_file_of_a_bifurcation_carries_every_override() {
         }
     }
 }
+
+/// map.json counts the modes at its top level (no `"none"` key for a map without sweeps), and
+/// a one-row map's picture labels its row with its value, not a scale around it.
+#[test]
+fn a_one_row_map_counts_at_the_top_and_labels_its_row() {
+    let dir = tmp_dir("one-row");
+    let o = compactor(&[
+        "map",
+        "--scenario",
+        "frame1",
+        "--freq",
+        "44..45:1",
+        "--load",
+        "350",
+        "--quiet",
+        "--out",
+        s(&dir),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let doc: serde_json::Value =
+        serde_json::from_str(&read_to_string(dir.join("map.json")).unwrap()).unwrap();
+    let counts = doc["counts"].as_object().expect("counts an object");
+    assert!(counts.get("none").is_none(), "{counts:?}");
+    let total: u64 = counts.values().map(|v| v.as_u64().expect("a count")).sum();
+    assert_eq!(total, 2, "{counts:?}");
+    assert!(
+        counts.contains_key("periodic_loss_of_contact"),
+        "{counts:?}"
+    );
+    assert!(doc["counts_by_sweep"].is_null());
+    let svg = read_to_string(dir.join("modes.svg")).unwrap();
+    assert!(
+        svg.contains(">\n350\n<"),
+        "the row's value is not on the axis"
+    );
+    assert!(!svg.contains(">\n340\n<") && !svg.contains(">\n360\n<"));
+}

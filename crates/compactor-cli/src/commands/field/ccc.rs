@@ -159,7 +159,7 @@ pub fn render_ccc(
                 ),
         );
     }
-    fig = fig.strip(timeline_strip(timeline));
+    fig = fig.strip(timeline_strip(timeline, None));
     for format in [Format::Png, Format::Svg] {
         let n = format!("ccc.{}", format.extension());
         let bytes = fig

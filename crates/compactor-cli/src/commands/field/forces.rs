@@ -17,7 +17,7 @@ use crate::app::Context;
 use crate::inputs::Inputs;
 use crate::numfmt::{num, plural};
 use crate::output::OutputSet;
-use crate::plot::{mode_color, Figure, Format, LinePlot, Panel, Series, Strip, PALETTE};
+use crate::plot::{mode_color, Figure, Format, LinePlot, Panel, Rgb, Series, Strip, PALETTE};
 use crate::recording_arg::{load_layout, parse_window, reading_notes, reconstruct};
 use crate::scenario_arg::finite_f64;
 use crate::series_csv::write_series_csv;
@@ -406,7 +406,11 @@ pub fn render_timeline(
         u.label = "irregular".into();
     }
     let fig = CategoryMap::new(axes, cats, cells)
-        .title("mode of operation along the recording (windows of 0.5 s)");
+        .title("mode of operation along the recording (windows of 0.5 s)")
+        .legend_only_present();
+    // A strip, as tall as its legend needs: one row of windows has no height to fill.
+    let present = fig.legend_entries().len() as u32;
+    let fig = fig.size(1150, (150 + 24 * present).max(200));
     files.push(("modes.png".into(), fig.render(Format::Png)?));
     files.push(("modes.svg".into(), fig.render(Format::Svg)?));
     Ok(files)
@@ -414,8 +418,9 @@ pub fn render_timeline(
 
 /// The mode timeline as a [`Strip`] under a time-series picture: one interval per window in
 /// its mode's colour, and a legend of the modes that occur (unresolved windows are
-/// "irregular", as in modes.png).
-pub fn timeline_strip(timeline: &[field_io::ModeWindow]) -> Strip {
+/// "irregular", as in modes.png). With `until`, the stretch after the last window up to it
+/// (shorter than a window, so not classified) is drawn too, so the strip spans the picture.
+pub fn timeline_strip(timeline: &[field_io::ModeWindow], until: Option<f64>) -> Strip {
     use compactor_core::modes::Mode;
     let label = |m: Mode| {
         if m == Mode::Unresolved {
@@ -424,18 +429,43 @@ pub fn timeline_strip(timeline: &[field_io::ModeWindow]) -> Strip {
             m.label().to_string()
         }
     };
+    let mut intervals: Vec<(f64, f64, Rgb)> = timeline
+        .iter()
+        .map(|w| (w.t_start_s, w.t_end_s, mode_color(w.mode)))
+        .collect();
+    let mut legend: Vec<(Rgb, String)> = Mode::ALL
+        .iter()
+        .filter(|m| timeline.iter().any(|w| w.mode == **m))
+        .map(|&m| (mode_color(m), label(m)))
+        .collect();
+    let last = timeline
+        .iter()
+        .map(|w| w.t_end_s)
+        .fold(f64::NEG_INFINITY, f64::max);
+    if let Some(end) = until.filter(|&e| last.is_finite() && e > last) {
+        intervals.push((last, end, TAIL));
+        legend.push((TAIL, "shorter than a window: not classified".into()));
+    }
     Strip {
         label: "mode".into(),
-        intervals: timeline
-            .iter()
-            .map(|w| (w.t_start_s, w.t_end_s, mode_color(w.mode)))
-            .collect(),
-        legend: Mode::ALL
-            .iter()
-            .filter(|m| timeline.iter().any(|w| w.mode == **m))
-            .map(|&m| (mode_color(m), label(m)))
-            .collect(),
+        intervals,
+        legend,
     }
+}
+
+/// The strip's colour after the last whole window: lighter than "irregular"'s grey.
+const TAIL: Rgb = Rgb::hex(0xEDEDED);
+
+/// The exciter frequency in a title: one value when it holds still (the 2nd and 98th
+/// percentiles within 0.5 Hz), else the range it runs over.
+fn freq_in_title(freq: &[f64]) -> Option<String> {
+    let (lo, hi) = (quantile(freq, 0.02)?, quantile(freq, 0.98)?);
+    let r = |f: f64| num((f * 100.0).round() / 100.0);
+    Some(if hi - lo <= 0.5 {
+        format!("f = {} Hz", r(quantile(freq, 0.5)?))
+    } else {
+        format!("f from {} to {} Hz", r(lo), r(hi))
+    })
 }
 
 /// forces.png and forces.svg as bytes (forces.csv is [`write_series_csv`] of `w`): the forces as
@@ -457,7 +487,12 @@ pub fn render_forces(
             .collect())
     };
     let (fb, fex) = (kn("F_b")?, kn("F_ex")?);
-    let freq = w.values("freq").map(|f| quantile(f, 0.5)).unwrap_or(None);
+    let freq = w.values("freq").and_then(freq_in_title);
+    // The exciter's longest period: each envelope column of F_ex spans at least one swing.
+    let period_s = w
+        .values("freq")
+        .and_then(|f| quantile(f, 0.02))
+        .map_or(0.0, |f| 1.0 / f);
     let name = Path::new(origin)
         .file_name()
         .map_or(origin.to_string(), |n| n.to_string_lossy().into_owned());
@@ -469,20 +504,21 @@ pub fn render_forces(
         "whole recording".into()
     };
     let title = match freq {
-        Some(f) => format!(
-            "{name}: measured forces, {span}, f = {} Hz",
-            num((f * 100.0).round() / 100.0)
-        ),
+        Some(f) => format!("{name}: measured forces, {span}, {f}"),
         None => format!("{name}: measured forces, {span}"),
     };
     let mut fig = LinePlot::new("t [s]").title(title).panel(
         Panel::new("force [kN]")
             // The soil force last, on top: its spikes are what the picture is for.
-            .series(Series::new("F_ex (exciter)", t, &fex).color(PALETTE[1]))
+            .series(
+                Series::new("F_ex (exciter)", t, &fex)
+                    .color(PALETTE[1])
+                    .envelope_span(period_s),
+            )
             .series(Series::new("F_b (soil)", t, &fb).color(PALETTE[0])),
     );
     if !timeline.is_empty() {
-        fig = fig.strip(timeline_strip(timeline));
+        fig = fig.strip(timeline_strip(timeline, t.last().copied()));
     }
     let mut files = Vec::new();
     for format in [Format::Png, Format::Svg] {
@@ -556,4 +592,62 @@ pub fn forces_report(f: &Forces, w: &TimeSeries, out: &Path) -> String {
         out.display()
     );
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use compactor_core::modes::Mode;
+
+    fn window(a: f64, mode: Mode) -> field_io::ModeWindow {
+        field_io::ModeWindow {
+            t_start_s: a,
+            t_end_s: a + 0.5,
+            freq_hz: 51.0,
+            mode,
+            period: None,
+            touchdowns: None,
+            peak_force_n: 1e5,
+        }
+    }
+
+    #[test]
+    fn the_strip_reaches_the_end_of_the_recording() {
+        let tl: Vec<_> = (0..23)
+            .map(|i| window(0.5 * i as f64, Mode::DoubleJump))
+            .collect();
+        let strip = timeline_strip(&tl, Some(12.0));
+        let last = strip.intervals.last().unwrap();
+        assert_eq!((last.0, last.1), (11.5, 12.0));
+        assert!(strip
+            .legend
+            .iter()
+            .any(|(_, n)| n.contains("not classified")));
+        // A recording that ends with its last window has nothing to add.
+        assert_eq!(timeline_strip(&tl, Some(11.5)).intervals.len(), 23);
+    }
+
+    #[test]
+    fn a_title_gives_the_frequencys_range_when_it_changes() {
+        let mut f = vec![51.0; 700];
+        f.extend(vec![35.0; 500]);
+        assert_eq!(freq_in_title(&f).unwrap(), "f from 35 to 51 Hz");
+        assert_eq!(freq_in_title(&[50.99; 10]).unwrap(), "f = 50.99 Hz");
+    }
+
+    #[test]
+    fn the_mode_timeline_is_a_strip() {
+        let tl: Vec<_> = (0..8)
+            .map(|i| window(0.5 * i as f64, Mode::DoubleJump))
+            .collect();
+        let files = render_timeline(&tl).unwrap();
+        let png = &files.iter().find(|(n, _)| n == "modes.png").unwrap().1;
+        let img = image::load_from_memory(png).unwrap();
+        assert!(
+            img.width() >= 1000 && img.height() <= 250,
+            "{}x{}",
+            img.width(),
+            img.height()
+        );
+    }
 }
