@@ -52,9 +52,28 @@ fn css(c: Rgb) -> String {
     format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2)
 }
 
+/// Where a cell lies, in words: `frequency 45 Hz, static load 350 kg`.
+fn cell_at(id: &MapIdentity, i: usize) -> String {
+    id.axes
+        .iter()
+        .zip(id.coords(i))
+        .map(|(a, v)| {
+            let name = match a.name.as_str() {
+                "freq_hz" => "frequency",
+                "m_a_kg" => "static load",
+                other => other,
+            };
+            format!("{name} {} {}", num(v), a.unit)
+                .trim_end()
+                .to_string()
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// One cell's figures for the page: what the info panel shows.
 fn cell_json(id: &MapIdentity, i: usize, c: Option<&Classification>) -> serde_json::Value {
-    let at = crate::commands::map::describe_cell(id, i);
+    let at = cell_at(id, i);
     let Some(c) = c else {
         return json!({ "at": at, "mode": "not computed" });
     };
@@ -97,6 +116,43 @@ fn cell_px(n: usize, span: f64) -> f64 {
     (span / n as f64).clamp(4.0, 36.0)
 }
 
+/// A JSON value as a person reads it: numbers and strings bare, anything else as JSON.
+fn plain(v: &serde_json::Value) -> String {
+    match v {
+        serde_json::Value::Number(n) => n.as_f64().map_or_else(|| n.to_string(), num),
+        serde_json::Value::String(s) => s.clone(),
+        serde_json::Value::Null => "none".into(),
+        other => other.to_string(),
+    }
+}
+
+/// The leaves of a JSON object as (dotted key, value) rows, in key order.
+fn flat(v: &serde_json::Value) -> Vec<(String, String)> {
+    fn walk(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, String)>) {
+        match v {
+            serde_json::Value::Object(m) => {
+                for (k, v) in m {
+                    let key = if prefix.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{prefix}.{k}")
+                    };
+                    walk(&key, v, out);
+                }
+            }
+            leaf => out.push((prefix.to_string(), plain(leaf))),
+        }
+    }
+    let mut out = Vec::new();
+    walk("", v, &mut out);
+    out
+}
+
+/// The pixel of the `k`-th cell edge from `start` with cells `size` wide, rounded to a whole pixel.
+fn edge(start: f64, size: f64, k: usize) -> i64 {
+    (start + size * k as f64).round() as i64
+}
+
 /// The SVG of one slice of one direction: a rect per cell with `data-d` and `data-i`, axes
 /// with a few tick labels.
 fn slice_svg(
@@ -128,13 +184,17 @@ fn slice_svg(
             let i = first + iy * nx + ix;
             let c = cells.get(&key(dir, i));
             let fill = c.map_or(NOT_COMPUTED_COLOR, |c| mode_color(c.mode));
-            let (px, py) = (left + ix as f64 * cw, top + (ny - 1 - iy) as f64 * ch);
+            // Whole-pixel edges shared by neighbours: each cell ends where the next begins, so
+            // no seam of background shows between columns or rows.
+            let (px, py) = (edge(left, cw, ix), edge(top, ch, ny - 1 - iy));
+            let (pw, ph) = (edge(left, cw, ix + 1) - px, edge(top, ch, ny - iy) - py);
             let _ = write!(
                 s,
-                "<rect class=\"cell\" data-d=\"{dir_index}\" data-i=\"{i}\" x=\"{px:.2}\" \
-                 y=\"{py:.2}\" width=\"{cw:.2}\" height=\"{ch:.2}\" fill=\"{}\" tabindex=\"0\"/>",
+                "<rect class=\"cell\" data-d=\"{dir_index}\" data-i=\"{i}\" x=\"{px}\" \
+                 y=\"{py}\" width=\"{pw}\" height=\"{ph}\" fill=\"{}\" tabindex=\"0\"/>",
                 css(fill)
             );
+            let (px, py) = (px as f64, py as f64);
             if let Some(c) = c {
                 if c.mode == Mode::PeriodN && cw >= 14.0 && ch >= 12.0 {
                     if let Some(p) = c.period {
@@ -193,11 +253,11 @@ fn slice_svg(
 const STYLE: &str = "\
 body{font-family:system-ui,-apple-system,'Segoe UI',sans-serif;margin:1.5em;color:#222;max-width:1200px}
 h1{font-size:1.4em}h2{font-size:1.1em;margin-top:1.5em}
-table{border-collapse:collapse}td,th{padding:2px 10px;text-align:left;border-bottom:1px solid #ddd;overflow-wrap:anywhere}
+table{border-collapse:collapse;display:block;overflow-x:auto;max-width:100%}td,th{padding:2px 10px;text-align:left;border-bottom:1px solid #ddd}
 td.n{text-align:right}.sw{display:inline-block;width:14px;height:14px;border:1px solid #333;vertical-align:middle;margin-right:6px}
 .partial{background:#fff3cd;border:1px solid #e0b000;padding:6px 10px;font-weight:bold}
 figure{margin:1em 0}figcaption{font-weight:bold;margin-bottom:4px}
-svg .cell{cursor:pointer}svg .cell:hover,svg .cell:focus,svg .cell.sel{stroke:#000;stroke-width:2}
+svg{max-width:100%;height:auto}svg .cell{cursor:pointer;shape-rendering:crispEdges}svg .cell:hover,svg .cell:focus,svg .cell.sel{stroke:#000;stroke-width:2}
 svg text{font-size:12px;fill:#222}svg .tx,svg .lx{text-anchor:middle}svg .ty{text-anchor:end}
 svg .p{text-anchor:middle;fill:#fff;font-size:11px;pointer-events:none}
 #info{position:sticky;top:0;background:#f7f7f7;border:1px solid #ccc;padding:8px 12px;min-height:3.2em;white-space:pre-line}
@@ -221,17 +281,27 @@ const SCRIPT: &str = r#"
     out.push("mode: " + c.mode + (c.period ? ", period " + c.period : ""));
     if (c.mode === "not computed") { return out; }
     var f = fmt(c.peak_force_kn, 4);
-    out.push("peak force: " + (f === null ? "-" : f + " kN"));
-    var cf = fmt(c.contact_fraction, 3);
-    out.push("contact fraction: " + (cf === null ? "-" : cf));
-    if (c.multiplier_modulus !== null && c.multiplier_modulus !== undefined) {
-      out.push("leading multiplier: |mu| = " + fmt(c.multiplier_modulus, 4) +
-        " at " + fmt(c.multiplier_arg_deg, 4) + " deg");
+    out.push("largest soil force: " + (f === null ? "-" : f + " kN"));
+    var cf = c.contact_fraction;
+    out.push("plate on the soil: " + (cf === null || cf === undefined ? "-" :
+      fmt(100 * cf, 4) + " % of each period"));
+    var mu = c.multiplier_modulus;
+    if (mu !== null && mu !== undefined) {
+      var said = "largest Floquet multiplier |mu| " + fmt(mu, 3) + ": ";
+      if (mu < 1) {
+        var halves = Math.log(0.5) / Math.log(Math.max(mu, 1e-9));
+        said += "the motion returns to its orbit after a disturbance (stable below 1)" +
+          (mu > 0.05 ? "; a knock halves in " + fmt(Math.max(halves, 1), 2) + " periods" : "");
+      } else {
+        said += "a disturbance grows (unstable: 1 or more)";
+      }
+      out.push(said);
     } else {
-      out.push("leading multiplier: not known (no orbit)");
+      out.push("largest Floquet multiplier: not known (no periodic orbit)");
     }
     if (c.lyapunov_per_s !== null && c.lyapunov_per_s !== undefined) {
-      out.push("Lyapunov exponent: " + fmt(c.lyapunov_per_s, 3) + " 1/s");
+      out.push("Lyapunov exponent " + fmt(c.lyapunov_per_s, 3) +
+        " 1/s (above 0: nearby motions drift apart, chaos)");
     }
     if (c.note) { out.push("note: " + c.note); }
     if (c.error) { out.push("error: " + c.error); }
@@ -366,8 +436,6 @@ pub fn map_page(
         ));
     }
     rows.push(("sweep".into(), format!("{:?}", id.sweep).to_lowercase()));
-    rows.push(("tolerances".into(), id.tolerances.to_string()));
-    rows.push(("classification".into(), id.classify.to_string()));
     rows.push(("tool version".into(), id.tool_version.clone()));
     rows.push(("fingerprint".into(), id.fingerprint()));
     t.push_str("<h2>Inputs</h2>\n<table id=\"inputs\">");
@@ -375,6 +443,30 @@ pub fn map_page(
         let _ = write!(t, "<tr><th>{}</th><td>{}</td></tr>", escape(&k), escape(&v));
     }
     t.push_str("</table>\n");
+    // The machine, soil and load the map was computed for (an axis replaces its own value), and
+    // the solver's and classifier's settings, one per row.
+    let values: Vec<(String, String)> = sc
+        .values
+        .iter()
+        .filter(|(_, v)| !v.is_null())
+        .map(|(k, v)| (k.clone(), plain(v)))
+        .collect();
+    for (heading, table_id, entries) in [
+        ("Machine, soil and load", "values", values),
+        ("Integration tolerances", "tolerances", flat(&id.tolerances)),
+        ("Classification settings", "classify", flat(&id.classify)),
+    ] {
+        let _ = write!(t, "<h2>{heading}</h2>\n<table id=\"{table_id}\">");
+        for (k, v) in entries {
+            let _ = write!(
+                t,
+                "<tr><th>{}</th><td class=\"n\">{}</td></tr>",
+                escape(&k),
+                escape(&v)
+            );
+        }
+        t.push_str("</table>\n");
+    }
 
     if total > MAX_HTML_CELLS {
         let _ = writeln!(

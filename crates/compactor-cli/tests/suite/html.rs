@@ -91,7 +91,12 @@ fn title_of(dom: &str, i: usize) -> Option<String> {
 /// The number after `label` on its line of `text`.
 fn number_after(text: &str, label: &str) -> Option<f64> {
     let line = text.lines().find(|l| l.starts_with(label))?;
-    line[label.len()..].split_whitespace().next()?.parse().ok()
+    line[label.len()..]
+        .split_whitespace()
+        .next()?
+        .trim_end_matches([':', ','])
+        .parse()
+        .ok()
 }
 
 fn close(a: f64, b: f64, rel: f64) -> bool {
@@ -187,7 +192,7 @@ fn issue_14_map_html_in_a_headless_chromium_shows_every_cell_with_its_figures() 
         let f: f64 = r[col("freq_hz")].parse().unwrap();
         let m: f64 = r[col("m_a_kg")].parse().unwrap();
         assert!(
-            t.starts_with(&format!("freq_hz = {f} Hz, m_a_kg = {m} kg")),
+            t.starts_with(&format!("frequency {f} Hz, static load {m} kg")),
             "cell {i}: {t}"
         );
         let mode = compactor_core::modes::Mode::ALL
@@ -206,20 +211,26 @@ fn issue_14_map_html_in_a_headless_chromium_shows_every_cell_with_its_figures() 
             );
         }
         let peak_kn: f64 = r[col("peak_force_n")].parse::<f64>().unwrap() / 1e3;
-        let shown = number_after(&t, "peak force: ").unwrap();
+        let shown = number_after(&t, "largest soil force: ").unwrap();
         assert!(
             close(shown, peak_kn, 1e-3),
             "cell {i}: {shown} vs {peak_kn}"
         );
         let cf: f64 = r[col("contact_fraction")].parse().unwrap();
-        let shown = number_after(&t, "contact fraction: ").unwrap();
+        let shown = number_after(&t, "plate on the soil: ").unwrap() / 100.0;
         assert!(close(shown, cf, 5e-3), "cell {i}: {shown} vs {cf}");
         match r[col("multiplier_modulus")].parse::<f64>() {
             Ok(mu) => {
-                let shown = number_after(&t, "leading multiplier: |mu| = ").unwrap();
+                let shown = number_after(&t, "largest Floquet multiplier |mu| ").unwrap();
                 assert!(close(shown, mu, 1e-3), "cell {i}: {shown} vs {mu}");
+                let meaning = if mu < 1.0 {
+                    "stable below 1"
+                } else {
+                    "unstable"
+                };
+                assert!(t.contains(meaning), "cell {i}: {t}");
             }
-            Err(_) => assert!(t.contains("leading multiplier: not known"), "{t}"),
+            Err(_) => assert!(t.contains("Floquet multiplier: not known"), "{t}"),
         }
     }
     // The URL's cell is selected, as a hover or tap selects one.
@@ -227,7 +238,7 @@ fn issue_14_map_html_in_a_headless_chromium_shows_every_cell_with_its_figures() 
     let info = &info[..info.find("</div>").unwrap()];
     assert!(info.contains("data-cell=\"0:5\""), "{info}");
     let expect = format!(
-        "freq_hz = {} Hz, m_a_kg = {} kg",
+        "frequency {} Hz, static load {} kg",
         rows[5][col("freq_hz")],
         rows[5][col("m_a_kg")]
     );

@@ -72,6 +72,18 @@ fn every_file_of_a_bifurcation_carries_every_override() {
     }
 }
 
+/// The `x`, `width` pairs of map.html's cell rectangles, in the page's order.
+fn cell_rects(page: &str) -> Vec<(f64, f64)> {
+    let attr = |r: &str, name: &str| -> f64 {
+        let v = &r[r.find(&format!(" {name}=\"")).unwrap() + name.len() + 3..];
+        v[..v.find('"').unwrap()].parse().unwrap()
+    };
+    page.split("<rect class=\"cell\"")
+        .skip(1)
+        .map(|r| (attr(r, "x"), attr(r, "width")))
+        .collect()
+}
+
 /// map.json counts the modes at its top level (no `"none"` key for a map without sweeps), and
 /// a one-row map's picture labels its row with its value, not a scale around it.
 #[test]
@@ -82,9 +94,11 @@ fn a_one_row_map_counts_at_the_top_and_labels_its_row() {
         "--scenario",
         "frame1",
         "--freq",
-        "44..45:1",
+        "30..60:1",
         "--load",
         "350",
+        "--max-periods",
+        "300",
         "--quiet",
         "--out",
         s(&dir),
@@ -95,7 +109,7 @@ fn a_one_row_map_counts_at_the_top_and_labels_its_row() {
     let counts = doc["counts"].as_object().expect("counts an object");
     assert!(counts.get("none").is_none(), "{counts:?}");
     let total: u64 = counts.values().map(|v| v.as_u64().expect("a count")).sum();
-    assert_eq!(total, 2, "{counts:?}");
+    assert_eq!(total, 31, "{counts:?}");
     assert!(
         counts.contains_key("periodic_loss_of_contact"),
         "{counts:?}"
@@ -107,4 +121,18 @@ fn a_one_row_map_counts_at_the_top_and_labels_its_row() {
         "the row's value is not on the axis"
     );
     assert!(!svg.contains(">\n340\n<") && !svg.contains(">\n360\n<"));
+
+    // map.html: 31 columns in 760 px, each ending exactly where the next begins (no seam).
+    let page = read_to_string(dir.join("map.html")).unwrap();
+    let rects = cell_rects(&page);
+    assert_eq!(rects.len(), 31);
+    for w in rects.windows(2) {
+        assert_eq!(w[0].0 + w[0].1, w[1].0, "a seam between columns: {w:?}");
+    }
+    // The values the map was computed for, and the tolerances one per row, not as JSON.
+    let inputs = &page[page.find("<h2>Inputs</h2>").unwrap()..];
+    assert!(inputs.contains("soil.stiffness_n_per_m") && inputs.contains("machine.frame_mass_kg"));
+    let tol = &inputs[inputs.find("id=\"tolerances\"").unwrap()..];
+    let tol = &tol[..tol.find("</table>").unwrap()];
+    assert!(tol.contains("<th>rtol</th>") && !tol.contains('{'), "{tol}");
 }
