@@ -5,6 +5,7 @@ in CASES). With `COMPACTOR_BIN` set, the CLI is run again and its `map.csv` must
 committed one, so a change of the CLI's cells cannot leave a stale golden file."""
 
 import csv
+import json
 import math
 import os
 import pathlib
@@ -82,3 +83,9 @@ def test_the_golden_map_csv_is_still_the_clis(case, tmp_path):
     assert (out / "map.csv").read_text() == (GOLDEN / f"map_{case}.csv").read_text(), (
         f"the CLI's map.csv differs from tests/golden/map_{case}.csv: if the change is meant, "
         f"write it anew with `compactor {' '.join(cli_args(case, 'DIR'))}`")
+    # map.json counts every mode at its top level; per sweep direction only with --sweep.
+    doc = json.loads((out / "map.json").read_text())
+    with open(out / "map.csv", newline="") as f:
+        modes = [row["mode"] for row in csv.DictReader(f)]
+    assert doc["counts"] == {mode: modes.count(mode) for mode in compactor.MODES}
+    assert doc["counts_by_sweep"] is None
