@@ -443,6 +443,10 @@ pub fn map_page(
         let _ = write!(t, "<tr><th>{}</th><td>{}</td></tr>", escape(&k), escape(&v));
     }
     t.push_str("</table>\n");
+    // The journal holds the typed settings; the page lists their serialised fields.
+    fn as_value<T: serde::Serialize>(v: &T) -> serde_json::Value {
+        serde_json::to_value(v).unwrap_or_default()
+    }
     // The machine, soil and load the map was computed for (an axis replaces its own value), and
     // the solver's and classifier's settings, one per row.
     let values: Vec<(String, String)> = sc
@@ -453,8 +457,16 @@ pub fn map_page(
         .collect();
     for (heading, table_id, entries) in [
         ("Machine, soil and load", "values", values),
-        ("Integration tolerances", "tolerances", flat(&id.tolerances)),
-        ("Classification settings", "classify", flat(&id.classify)),
+        (
+            "Integration tolerances",
+            "tolerances",
+            flat(&as_value(&id.tolerances)),
+        ),
+        (
+            "Classification settings",
+            "classify",
+            flat(&as_value(&id.classify)),
+        ),
     ] {
         let _ = write!(t, "<h2>{heading}</h2>\n<table id=\"{table_id}\">");
         for (k, v) in entries {
