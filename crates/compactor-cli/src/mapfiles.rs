@@ -9,8 +9,8 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use compactor_core::map::{compare_sweeps, Sweep, SweepDifference};
-use compactor_core::modes::{self, Classification, Mode};
+use compactor_core::map::{compare_sweeps, AxisParam, Sweep, SweepDifference};
+use compactor_core::modes::{Classification, Mode};
 use compactor_core::series::finite_range;
 use serde_json::json;
 
@@ -22,6 +22,7 @@ use crate::plot::{
 };
 
 mod boundaries;
+mod columns;
 
 pub use boundaries::{boundaries_csv, write_boundaries};
 
@@ -90,23 +91,14 @@ pub fn csv_float(v: f64) -> String {
     }
 }
 
-/// The columns of `map.csv` after the coordinates (and the sweep): the core's figures, then the
-/// cell index.
+/// The columns of `map.csv` after the coordinates (and the sweep): the figures, then the cell
+/// index.
 pub fn figure_columns() -> impl Iterator<Item = &'static str> {
-    Classification::FIGURES.into_iter().chain(["cell"])
+    columns::NAMES.into_iter().chain(["cell"])
 }
 
 fn figure_fields(c: &Classification, cell: usize) -> Vec<String> {
-    c.figures()
-        .iter()
-        .map(|f| match *f {
-            modes::Figure::Float(v) => csv_float(v),
-            modes::Figure::OptFloat(v) => v.map(csv_float).unwrap_or_default(),
-            modes::Figure::Count(v) => v.map(|n| n.to_string()).unwrap_or_default(),
-            modes::Figure::Text(s) => s.to_string(),
-        })
-        .chain([cell.to_string()])
-        .collect()
+    columns::fields(c).chain([cell.to_string()]).collect()
 }
 
 /// The bytes of `map.csv`: a header, then one row per cell in cell order (for `--sweep both`
@@ -183,7 +175,10 @@ fn slices(id: &MapIdentity) -> Vec<Slice> {
                 let i = rest % a.values.len();
                 rest /= a.values.len();
                 if a.values.len() > 1 {
-                    if a.varies.starts_with("k_e") {
+                    if matches!(
+                        a.param,
+                        AxisParam::SoilStiffness | AxisParam::SoilStiffnessOnly
+                    ) {
                         suffix.push_str(&format!("-k{i}"));
                     } else {
                         suffix.push_str(&format!("-x{}-{i}", j - 2));
@@ -472,18 +467,30 @@ pub fn write_outputs_with(
         summary.files.extend(write_boundaries(out, id, cells, b)?);
     }
 
-    // map.json last: it lists the other files.
-    let counts: serde_json::Map<String, serde_json::Value> = summary
-        .counts
-        .iter()
-        .map(|(dir, c)| {
-            let per_mode: serde_json::Map<String, serde_json::Value> = c
+    // map.json last: it lists the other files. `counts` is per mode over the whole map; a
+    // map with sweeps adds the same per direction under `counts_by_sweep`.
+    let per_mode = |c: &[(Mode, usize)]| -> serde_json::Value {
+        c.iter()
+            .map(|(m, n)| (m.name().to_string(), json!(n)))
+            .collect::<serde_json::Map<_, _>>()
+            .into()
+    };
+    let mut total_counts: Vec<(Mode, usize)> = Mode::ALL.iter().map(|m| (*m, 0)).collect();
+    for (_, c) in &summary.counts {
+        for (m, n) in c {
+            if let Some(e) = total_counts.iter_mut().find(|(t, _)| t == m) {
+                e.1 += n;
+            }
+        }
+    }
+    let by_sweep: Option<serde_json::Map<String, serde_json::Value>> =
+        (summary.counts.len() > 1 || summary.counts.iter().any(|(d, _)| *d != "none")).then(|| {
+            summary
+                .counts
                 .iter()
-                .map(|(m, n)| (m.name().to_string(), json!(n)))
-                .collect();
-            (dir.to_string(), serde_json::Value::Object(per_mode))
-        })
-        .collect();
+                .map(|(dir, c)| (dir.to_string(), per_mode(c)))
+                .collect()
+        });
     let files: Vec<String> = summary
         .files
         .iter()
@@ -502,7 +509,8 @@ pub fn write_outputs_with(
         "partial": partial,
         "cells": total,
         "cells_not_computed": summary.not_computed,
-        "counts": counts,
+        "counts": per_mode(&total_counts),
+        "counts_by_sweep": by_sweep,
         "unresolved": summary.unresolved,
         "failed": summary.failed,
         "hysteresis_cells": summary.hysteresis,

@@ -38,6 +38,13 @@ create_exception!(
     "A simulation, comparison or fit that failed."
 );
 
+create_exception!(
+    compactor,
+    ClassifyError,
+    SimulationError,
+    "A steady state that could not be classified: the run failed (the message says where and why)."
+);
+
 /// Adds the exception types to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -45,6 +52,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ScenarioError", py.get_type::<ScenarioError>())?;
     m.add("RecordingError", py.get_type::<RecordingError>())?;
     m.add("SimulationError", py.get_type::<SimulationError>())?;
+    m.add("ClassifyError", py.get_type::<ClassifyError>())?;
     Ok(())
 }
 
@@ -65,6 +73,12 @@ pub fn message(e: &(dyn Error + 'static)) -> String {
 
 /// A scenario error as [`ScenarioError`].
 pub fn scenario(e: compactor_core::ScenarioError) -> PyErr {
+    ScenarioError::new_err(message(&e))
+}
+
+/// A scenario that could not be loaded (no such name or file, or not a valid scenario) as
+/// [`ScenarioError`].
+pub fn load(e: field_io::scenario::LoadError) -> PyErr {
     ScenarioError::new_err(message(&e))
 }
 

@@ -10,6 +10,7 @@ mod common;
 
 mod boundaries;
 mod bounds;
+mod calibrate;
 mod cli;
 mod cluster;
 mod commands;
@@ -22,6 +23,7 @@ mod journal_fuzz;
 mod map;
 mod messages;
 mod optimize;
+mod pictures;
 mod pipes;
 mod readme;
 mod reports;
