@@ -8,7 +8,6 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use anyhow::Context as _;
 use clap::Args;
 use compactor_core::ccc::calibration::{Calibration, MAX_POINTS};
 use compactor_core::ccc::{calibrate, CalibrationSpec, Quantity};
@@ -20,7 +19,7 @@ use crate::limits::{parse_threads, worker_pool};
 use crate::mapfiles::csv_float;
 use crate::numfmt::num;
 use crate::output::{path_component, OutputSet};
-use crate::plot::{mode_color, Figure, Format, LinePlot, Panel, Rgb, Series, Strip, PALETTE};
+use crate::plot::{mode_color, Figure, LinePlot, Panel, Rgb, Series, Strip, PALETTE};
 use crate::scenario_arg::ScenarioArgs;
 
 /// Examples shown under `compactor calibrate --help`.
@@ -285,13 +284,7 @@ pub fn render_calibration(name: &str, cal: &Calibration) -> anyhow::Result<Vec<(
     }
     fig = fig.strip(mode_strip(cal));
     let mut files = Vec::new();
-    for format in [Format::Png, Format::Svg] {
-        let n = format!("calibration.{}", format.extension());
-        let bytes = fig
-            .render(format)
-            .with_context(|| format!("drawing `{n}`"))?;
-        files.push((n, bytes));
-    }
+    files.extend(fig.rendered("calibration")?);
     Ok(files)
 }
 

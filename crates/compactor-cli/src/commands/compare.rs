@@ -20,7 +20,7 @@ use crate::app::Context;
 use crate::inputs;
 use crate::numfmt::{num, plural};
 use crate::output::OutputSet;
-use crate::plot::{Figure, Format, LinePlot, Panel, Series, PALETTE};
+use crate::plot::{Figure, LinePlot, Panel, Series, PALETTE};
 use crate::recording_arg::{Measured, MeasuredArgs};
 use crate::scenario_arg::{override_setting, Overrides, ScenarioArgs};
 
@@ -336,13 +336,7 @@ pub fn render_comparison(
         )
         .size(1200, 800);
     let mut files = vec![(format!("{stem}.csv"), csv.into_bytes())];
-    for format in [Format::Png, Format::Svg] {
-        let n = format!("{stem}.{}", format.extension());
-        let bytes = fig
-            .render(format)
-            .with_context(|| format!("drawing `{n}`"))?;
-        files.push((n, bytes));
-    }
+    files.extend(fig.rendered(stem)?);
     Ok(files)
 }
 

@@ -27,7 +27,7 @@ use crate::app::Context;
 use crate::inputs::Inputs;
 use crate::numfmt::{num, percent_below_100, plural};
 use crate::output::OutputSet;
-use crate::plot::{Figure, Format, LinePlot, Panel, Series, PALETTE};
+use crate::plot::{Figure, LinePlot, Panel, Series, PALETTE};
 use crate::scenario_arg::{finite_f64, ScenarioArgs};
 use crate::series_csv::SeriesCsvWriter;
 
@@ -535,13 +535,7 @@ pub fn render(
         ("events.csv".to_string(), events_csv(&r.events)?),
         ("summary.json".to_string(), json),
     ];
-    for format in [Format::Png, Format::Svg] {
-        let name = format!("forces.{}", format.extension());
-        let bytes = fig
-            .render(format)
-            .with_context(|| format!("drawing `{name}`"))?;
-        files.push((name, bytes));
-    }
+    files.extend(fig.rendered("forces")?);
     Ok(files)
 }
 

@@ -21,7 +21,7 @@ use crate::app::Context;
 use crate::inputs::CheckedDir;
 use crate::numfmt::{num, plural};
 use crate::output::OutputSet;
-use crate::plot::{Figure, Format, LinePlot, Panel, Series, PALETTE};
+use crate::plot::{Figure, LinePlot, Panel, Series, PALETTE};
 use crate::series_csv::SeriesCsvWriter;
 
 /// Periods per chunk of the run (progress, and the event list trimmed to the recorded span).
@@ -289,13 +289,7 @@ pub fn render(
         ("events.csv".to_string(), events_csv(&r.events)?),
         ("summary.json".to_string(), json),
     ];
-    for format in [Format::Png, Format::Svg] {
-        let name = format!("forces.{}", format.extension());
-        let bytes = fig
-            .render(format)
-            .with_context(|| format!("drawing `{name}`"))?;
-        files.push((name, bytes));
-    }
+    files.extend(fig.rendered("forces")?);
     Ok(files)
 }
 

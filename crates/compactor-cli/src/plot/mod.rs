@@ -187,6 +187,21 @@ pub trait Figure {
         write_atomic(path, |w| Ok(w.write_all(&bytes)?))
     }
 
+    /// The bytes of `STEM.png` and `STEM.svg`, named, for an output set that writes them all
+    /// or none.
+    fn rendered(&self, stem: &str) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
+        [Format::Png, Format::Svg]
+            .into_iter()
+            .map(|format| {
+                let name = format!("{stem}.{}", format.extension());
+                let bytes = self
+                    .render(format)
+                    .with_context(|| format!("drawing `{name}`"))?;
+                Ok((name, bytes))
+            })
+            .collect()
+    }
+
     /// Writes `STEM.png` and `STEM.svg` into `out`; returns their paths.
     fn save_in(&self, out: &OutputDir, stem: &str) -> anyhow::Result<Vec<PathBuf>> {
         [Format::Png, Format::Svg]

@@ -10,7 +10,7 @@ use field_io::{CccSignals, CccWindow, Forces, ModeWindow, Recording};
 
 use super::forces::timeline_strip;
 use crate::numfmt::num;
-use crate::plot::{Figure, Format, LinePlot, Panel, Rgb, Series, PALETTE};
+use crate::plot::{Figure, LinePlot, Panel, Rgb, Series, PALETTE};
 
 /// The header of `ccc.csv`.
 pub const CCC_HEADER: &str = "source,t_start_s,t_end_s,freq_hz,mode,period,periods,\
@@ -160,13 +160,7 @@ pub fn render_ccc(
         );
     }
     fig = fig.strip(timeline_strip(timeline, None));
-    for format in [Format::Png, Format::Svg] {
-        let n = format!("ccc.{}", format.extension());
-        let bytes = fig
-            .render(format)
-            .with_context(|| format!("drawing `{n}`"))?;
-        files.push((n, bytes));
-    }
+    files.extend(fig.rendered("ccc")?);
     Ok(files)
 }
 

@@ -17,7 +17,7 @@ use crate::app::Context;
 use crate::inputs::Inputs;
 use crate::numfmt::{num, plural};
 use crate::output::OutputSet;
-use crate::plot::{mode_color, Figure, Format, LinePlot, Panel, Rgb, Series, Strip, PALETTE};
+use crate::plot::{mode_color, Figure, LinePlot, Panel, Rgb, Series, Strip, PALETTE};
 use crate::recording_arg::{load_layout, parse_window, reading_notes, reconstruct};
 use crate::scenario_arg::finite_f64;
 use crate::series_csv::write_series_csv;
@@ -521,13 +521,7 @@ pub fn render_forces(
         fig = fig.strip(timeline_strip(timeline, t.last().copied()));
     }
     let mut files = Vec::new();
-    for format in [Format::Png, Format::Svg] {
-        let n = format!("forces.{}", format.extension());
-        let bytes = fig
-            .render(format)
-            .with_context(|| format!("drawing `{n}`"))?;
-        files.push((n, bytes));
-    }
+    files.extend(fig.rendered("forces")?);
     Ok(files)
 }
 

@@ -16,7 +16,7 @@ use crate::app::Context;
 use crate::inputs::Inputs;
 use crate::numfmt::{num, plural};
 use crate::output::OutputSet;
-use crate::plot::{Curve, Figure, Format, XyPlot, PALETTE};
+use crate::plot::{Curve, Figure, XyPlot, PALETTE};
 use crate::recording_arg::{
     gap_note, load_layout, open_recording, parse_window, reading_warnings, GAPS_IN_ORBITS,
 };
@@ -246,13 +246,7 @@ pub fn render_orbit(
         }
     }
     let mut files = vec![("orbit.csv".to_string(), series_csv(w)?)];
-    for format in [Format::Png, Format::Svg] {
-        let name = format!("orbit.{}", format.extension());
-        let bytes = fig
-            .render(format)
-            .with_context(|| format!("drawing `{name}`"))?;
-        files.push((name, bytes));
-    }
+    files.extend(fig.rendered("orbit")?);
     Ok(files)
 }
 
