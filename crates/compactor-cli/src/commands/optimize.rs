@@ -411,10 +411,15 @@ pub fn evaluated_csv(spec: &OptimizeSpec, r: &OptimizeResult) -> anyhow::Result<
 }
 
 /// Grey shades of the infeasible cells, in legend order.
-const MASKS: [(Verdict, u32, &str); 3] = [
+const MASKS: [(Verdict, u32, &str); 4] = [
     (Verdict::UnsafeMode, 0xB4B4B4, "unsafe mode"),
     (Verdict::OverPower, 0x6E6E6E, "over power limit"),
     (Verdict::NoMargin, 0xDCDCDC, "too near a mode change"),
+    (
+        Verdict::NotMeaningful,
+        0x8C7B8C,
+        "value not meaningful (--require-meaningful)",
+    ),
 ];
 
 /// The picture: the criterion over the coarse cells, infeasible ones grey, markers on top.

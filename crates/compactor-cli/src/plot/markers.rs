@@ -44,15 +44,17 @@ impl Marker {
     }
 }
 
-/// Draws `markers` on `chart`, in order (later ones on top).
+/// Draws `markers` on `chart`, in order (later ones on top), then their labels, each on a
+/// white patch at the first of four places beside its marker that covers no marker and no
+/// label placed before it, so a label near another marker stays readable.
 pub(crate) fn draw_markers<DB: DrawingBackend>(
     chart: &mut ChartContext<DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
     markers: &[Marker],
 ) -> anyhow::Result<()> {
-    let area = chart.plotting_area();
     let text = TextStyle::from((FONT, LABEL_PX + 2))
-        .pos(Pos::new(HPos::Left, VPos::Bottom))
+        .pos(Pos::new(HPos::Left, VPos::Top))
         .color(&BLACK);
+    let area = chart.plotting_area();
     for m in markers {
         let p = (m.x, m.y);
         let c = m.color.color();
@@ -72,10 +74,112 @@ pub(crate) fn draw_markers<DB: DrawingBackend>(
                     .map_err(plot_err)?;
             }
         }
-        if !m.label.is_empty() {
-            let label = EmptyElement::at(p) + Text::new(m.label.clone(), (12, -8), text.clone());
-            area.draw(&label).map_err(plot_err)?;
+    }
+    let centres: Vec<(i32, i32)> = markers
+        .iter()
+        .map(|m| chart.backend_coord(&(m.x, m.y)))
+        .collect();
+    let mut sizes = Vec::with_capacity(markers.len());
+    for m in markers {
+        let (w, h) = area.estimate_text_size(&m.label, &text).map_err(plot_err)?;
+        sizes.push((w as i32 + 4, h as i32 + 2));
+    }
+    let offsets = place_labels(&centres, &sizes);
+    let area = chart.plotting_area();
+    for ((m, (dx, dy)), (w, h)) in markers.iter().zip(offsets).zip(&sizes) {
+        if m.label.is_empty() {
+            continue;
         }
+        let label = EmptyElement::at((m.x, m.y))
+            + Rectangle::new([(dx, dy), (dx + w, dy + h)], WHITE.mix(0.85).filled())
+            + Text::new(m.label.clone(), (dx + 2, dy + 1), text.clone());
+        area.draw(&label).map_err(plot_err)?;
     }
     Ok(())
+}
+
+/// Marker radius (with its outline) kept clear of labels, px.
+const CLEAR_PX: i32 = 12;
+
+/// The offset of each label's top-left corner from its marker's centre, px: the first of
+/// upper right, lower right, upper left and lower left whose box (`sizes`, px) overlaps no
+/// marker's disc and no box placed before it; upper right when none is free.
+fn place_labels(centres: &[(i32, i32)], sizes: &[(i32, i32)]) -> Vec<(i32, i32)> {
+    let overlaps = |a: (i32, i32, i32, i32), b: (i32, i32, i32, i32)| {
+        a.0 < b.2 && b.0 < a.2 && a.1 < b.3 && b.1 < a.3
+    };
+    let mut placed: Vec<(i32, i32, i32, i32)> = Vec::new();
+    let mut out = Vec::with_capacity(centres.len());
+    for (&(x, y), &(w, h)) in centres.iter().zip(sizes) {
+        let candidates = [
+            (CLEAR_PX, -CLEAR_PX - h),
+            (CLEAR_PX, CLEAR_PX),
+            (-CLEAR_PX - w, -CLEAR_PX - h),
+            (-CLEAR_PX - w, CLEAR_PX),
+        ];
+        let free = |&(dx, dy): &(i32, i32)| {
+            let b = (x + dx, y + dy, x + dx + w, y + dy + h);
+            !placed.iter().any(|p| overlaps(*p, b))
+                && !centres.iter().any(|&(cx, cy)| {
+                    overlaps(
+                        (cx - CLEAR_PX, cy - CLEAR_PX, cx + CLEAR_PX, cy + CLEAR_PX),
+                        b,
+                    )
+                })
+        };
+        let (dx, dy) = candidates
+            .iter()
+            .copied()
+            .find(|c| free(c))
+            .unwrap_or(candidates[0]);
+        placed.push((x + dx, y + dy, x + dx + w, y + dy + h));
+        out.push((dx, dy));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn boxes(centres: &[(i32, i32)], sizes: &[(i32, i32)]) -> Vec<(i32, i32, i32, i32)> {
+        place_labels(centres, sizes)
+            .iter()
+            .zip(centres.iter().zip(sizes))
+            .map(|(&(dx, dy), (&(x, y), &(w, h)))| (x + dx, y + dy, x + dx + w, y + dy + h))
+            .collect()
+    }
+
+    /// `optimize --scenario frame1 --freq 30..60 --m-a 0..2000 --max-power-kw 8`: the next best
+    /// points 4 and 2 sit within 15 px of the optimum, whose marker hid the label "4".
+    #[test]
+    fn labels_of_crowded_markers_cover_no_marker_and_no_other_label() {
+        let centres = [(375, 109), (336, 235), (389, 80), (389, 95)];
+        let sizes = [(12, 16), (12, 16), (12, 16), (70, 16)];
+        let b = boxes(&centres, &sizes);
+        for (i, a) in b.iter().enumerate() {
+            for (j, c) in centres.iter().enumerate() {
+                let disc = (
+                    c.0 - CLEAR_PX,
+                    c.1 - CLEAR_PX,
+                    c.0 + CLEAR_PX,
+                    c.1 + CLEAR_PX,
+                );
+                let apart = a.2 <= disc.0 || disc.2 <= a.0 || a.3 <= disc.1 || disc.3 <= a.1;
+                assert!(apart, "label {i} {a:?} covers marker {j} {c:?}");
+            }
+            for (j, o) in b.iter().enumerate().skip(i + 1) {
+                let apart = a.2 <= o.0 || o.2 <= a.0 || a.3 <= o.1 || o.3 <= a.1;
+                assert!(apart, "labels {i} {a:?} and {j} {o:?} overlap");
+            }
+        }
+    }
+
+    #[test]
+    fn a_lone_label_sits_to_the_upper_right() {
+        assert_eq!(
+            place_labels(&[(100, 100)], &[(20, 16)]),
+            [(CLEAR_PX, -CLEAR_PX - 16)]
+        );
+    }
 }
