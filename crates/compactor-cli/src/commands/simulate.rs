@@ -516,23 +516,45 @@ pub fn render(
         steady_state: &r.steady_state,
         compaction_values: r.compaction_values.as_ref(),
     };
-    let mut json = serde_json::to_vec_pretty(&summary).context("summary.json")?;
-    json.push(b'\n');
     let (t, fb, fex) = forces_figure_data(&r.rows, p.exciter.period_s());
-    let title = format!(
-        "{}: f = {} Hz, m_a = {} kg, last four exciter periods",
-        plan.scenario.name,
+    let fig = LinePlot::new("t [s]")
+        .title(forces_title(&plan.scenario.name, p))
+        .panel(
+            Panel::new("force [kN]")
+                .series(Series::new("F_b (soil)", &t, &fb).color(PALETTE[0]))
+                .series(Series::new("F_ex (exciter)", &t, &fex).color(PALETTE[1])),
+        );
+    simulation_files(
+        timeseries_csv(&r.rows)?,
+        events_csv(&r.events)?,
+        &summary,
+        &fig,
+    )
+}
+
+/// The force plot's title: `name` (the scenario, with its model where it is not the vertical
+/// one), the operating point and the window drawn.
+pub(super) fn forces_title(name: &str, p: &compactor_core::ModelParams) -> String {
+    format!(
+        "{name}: f = {} Hz, m_a = {} kg, last four exciter periods",
         num(p.exciter.freq_hz),
         num(p.load.added_mass_kg)
-    );
-    let fig = LinePlot::new("t [s]").title(title).panel(
-        Panel::new("force [kN]")
-            .series(Series::new("F_b (soil)", &t, &fb).color(PALETTE[0]))
-            .series(Series::new("F_ex (exciter)", &t, &fex).color(PALETTE[1])),
-    );
+    )
+}
+
+/// The files of a simulation on either model: its time series and events, the summary, and
+/// the force plot as PNG and SVG.
+pub(super) fn simulation_files(
+    timeseries: Vec<u8>,
+    events: Vec<u8>,
+    summary: &impl Serialize,
+    fig: &LinePlot,
+) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
+    let mut json = serde_json::to_vec_pretty(summary).context("summary.json")?;
+    json.push(b'\n');
     let mut files = vec![
-        ("timeseries.csv".to_string(), timeseries_csv(&r.rows)?),
-        ("events.csv".to_string(), events_csv(&r.events)?),
+        ("timeseries.csv".to_string(), timeseries),
+        ("events.csv".to_string(), events),
         ("summary.json".to_string(), json),
     ];
     files.extend(fig.rendered("forces")?);

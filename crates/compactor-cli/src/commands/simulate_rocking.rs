@@ -16,12 +16,14 @@ use compactor_core::simulate::{EventLog, Recorder, RunCounts};
 use compactor_core::Scenario;
 use serde::Serialize;
 
-use super::simulate::{Counts, Plan, RunInfo, SimulateArgs, DEFAULT_RECORD_CAP_PERIODS};
+use super::simulate::{
+    forces_title, simulation_files, Counts, Plan, RunInfo, SimulateArgs, DEFAULT_RECORD_CAP_PERIODS,
+};
 use crate::app::Context;
 use crate::inputs::CheckedDir;
 use crate::numfmt::{num, plural};
 use crate::output::OutputSet;
-use crate::plot::{Figure, LinePlot, Panel, Series, PALETTE};
+use crate::plot::{LinePlot, Panel, Series, PALETTE};
 use crate::series_csv::SeriesCsvWriter;
 
 /// Periods per chunk of the run (progress, and the event list trimmed to the recorded span).
@@ -269,28 +271,20 @@ pub fn render(
         recorded_events_by_edge: by_edge,
         wall_time_s: r.wall_s,
     };
-    let mut json = serde_json::to_vec_pretty(&summary).context("summary.json")?;
-    json.push(b'\n');
     let (t, front, rear, fex) = forces_figure_data(&r.rows, p.exciter.period_s());
-    let title = format!(
-        "{} (rocking): f = {} Hz, m_a = {} kg, last four exciter periods",
-        plan.scenario.name,
-        num(p.exciter.freq_hz),
-        num(p.load.added_mass_kg)
-    );
+    let title = forces_title(&format!("{} (rocking)", plan.scenario.name), p);
     let fig = LinePlot::new("t [s]").title(title).panel(
         Panel::new("force [kN]")
             .series(Series::new("F_b front edge", &t, &front).color(PALETTE[0]))
             .series(Series::new("F_b rear edge", &t, &rear).color(PALETTE[2]))
             .series(Series::new("F_ex (exciter)", &t, &fex).color(PALETTE[1])),
     );
-    let mut files = vec![
-        ("timeseries.csv".to_string(), timeseries_csv(&r.rows)?),
-        ("events.csv".to_string(), events_csv(&r.events)?),
-        ("summary.json".to_string(), json),
-    ];
-    files.extend(fig.rendered("forces")?);
-    Ok(files)
+    simulation_files(
+        timeseries_csv(&r.rows)?,
+        events_csv(&r.events)?,
+        &summary,
+        &fig,
+    )
 }
 
 /// The short report on stdout.
