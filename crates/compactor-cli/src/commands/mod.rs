@@ -14,6 +14,7 @@ pub mod optimize;
 pub mod scenarios;
 pub mod shell;
 pub mod simulate;
+mod simulate_files;
 pub mod simulate_rocking;
 pub mod synth;
 

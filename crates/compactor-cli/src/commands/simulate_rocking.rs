@@ -17,8 +17,9 @@ use compactor_core::Scenario;
 use serde::Serialize;
 
 use super::simulate::{
-    forces_title, simulation_files, Counts, Plan, RunInfo, SimulateArgs, DEFAULT_RECORD_CAP_PERIODS,
+    forces_title, Counts, Plan, RunInfo, SimulateArgs, DEFAULT_RECORD_CAP_PERIODS,
 };
+use super::simulate_files::simulation_files;
 use crate::app::Context;
 use crate::inputs::CheckedDir;
 use crate::numfmt::{num, plural};
