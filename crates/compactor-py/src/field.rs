@@ -512,7 +512,7 @@ pub fn fit<'py>(
     fitted.source = format!("compactor.fit from {}", s.name);
     fitted.fit_reproduced = Some(r.reproduced);
     fitted.model = s.model;
-    fitted.rocking = s.rocking.clone();
+    fitted.rocking = s.rocking;
     d.set_item(
         "scenario",
         PyScenario::from_params(fitted, format!("fit of {}", s.name)),
