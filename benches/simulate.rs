@@ -119,13 +119,13 @@ fn bare_attempt<const SHARED: bool>(
     let k1 = *f;
     let (mut k2, mut k3, mut k4, mut k5, mut k6, mut ys) =
         ([0.0; N], [0.0; N], [0.0; N], [0.0; N], [0.0; N], [0.0; N]);
-    let mut u = [0.0; 4];
-    let mut u_end = 0.0;
+    let mut u = [[0.0; 2]; 4];
+    let mut u_end = [0.0; 2];
     if SHARED {
         sys.forcings_after(t, &[C2 * h, C3 * h, C4 * h, C5 * h], &mut u);
         u_end = sys.forcing(t + h);
     }
-    let rhs = |ti: f64, ui: f64, ys: &State, d: &mut State| {
+    let rhs = |ti: f64, ui: [f64; 2], ys: &State, d: &mut State| {
         if SHARED {
             sys.rhs_forced(ti, ui, ys, d)
         } else {

@@ -341,16 +341,26 @@ impl compactor_core::ode::System<8> for AlwaysSampled {
     fn rhs(&self, t: f64, y: &[f64; 8], d: &mut [f64; 8]) {
         self.0.rhs(t, y, d)
     }
-    fn forcing(&self, t: f64) -> f64 {
+    fn forcing(&self, t: f64) -> compactor_core::ode::Forcing {
         self.0.forcing(t)
     }
-    fn forcings_after<const K: usize>(&self, t: f64, offsets_s: &[f64; K], out: &mut [f64; K])
-    where
+    fn forcings_after<const K: usize>(
+        &self,
+        t: f64,
+        offsets_s: &[f64; K],
+        out: &mut [compactor_core::ode::Forcing; K],
+    ) where
         Self: Sized,
     {
         self.0.forcings_after(t, offsets_s, out)
     }
-    fn rhs_forced(&self, t: f64, forcing: f64, y: &[f64; 8], d: &mut [f64; 8]) {
+    fn rhs_forced(
+        &self,
+        t: f64,
+        forcing: compactor_core::ode::Forcing,
+        y: &[f64; 8],
+        d: &mut [f64; 8],
+    ) {
         self.0.rhs_forced(t, forcing, y, d)
     }
     fn num_events(&self) -> usize {

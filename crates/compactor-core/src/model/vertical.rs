@@ -29,7 +29,7 @@
 use serde::Serialize;
 
 use crate::angle::{sin_cos_small, SMALL_ANGLE_MAX_RAD};
-use crate::ode::{EventAction, System};
+use crate::ode::{EventAction, Forcing, System};
 use crate::scenario::params::{ModelParams, GRAVITY_M_S2};
 
 mod section;
@@ -403,13 +403,14 @@ impl PlateModel {
 impl System<STATE_LEN> for PlateModel {
     #[inline]
     fn rhs(&self, t: f64, y: &State, d: &mut State) {
-        self.rhs_forced(t, self.exciter_force_n(t), y, d)
+        self.rhs_forced(t, [self.exciter_force_n(t), 0.0], y, d)
     }
 
-    /// The exciter force `F_ex(t)`, N: the model's only dependence on time.
+    /// The exciter force `F_ex(t)`, N: the model's only dependence on time (its quadrature is
+    /// not needed).
     #[inline]
-    fn forcing(&self, t: f64) -> f64 {
-        self.exciter_force_n(t)
+    fn forcing(&self, t: f64) -> Forcing {
+        [self.exciter_force_n(t), 0.0]
     }
 
     /// `F_ex` at `t + dt` by angle addition from one `sin_cos` at `t` and the small angles
@@ -418,24 +419,25 @@ impl System<STATE_LEN> for PlateModel {
     /// its argument, which grows with `t`). An instant whose `θ dt` exceeds
     /// `SMALL_ANGLE_MAX_RAD` takes the direct `sin`.
     #[inline]
-    fn forcings_after<const K: usize>(&self, t: f64, offsets_s: &[f64; K], out: &mut [f64; K])
+    fn forcings_after<const K: usize>(&self, t: f64, offsets_s: &[f64; K], out: &mut [Forcing; K])
     where
         Self: Sized,
     {
         let (s0, c0) = (self.omega_rad_s * t + self.phase0_rad).sin_cos();
         for (o, &dt) in out.iter_mut().zip(offsets_s) {
             let x = self.omega_rad_s * dt;
-            *o = if x.abs() <= SMALL_ANGLE_MAX_RAD {
+            o[0] = if x.abs() <= SMALL_ANGLE_MAX_RAD {
                 let (s, c) = sin_cos_small(x);
                 self.exciter_amp_n * (s0 * c + c0 * s)
             } else {
                 self.exciter_force_n(t + dt)
             };
+            o[1] = 0.0;
         }
     }
 
     #[inline]
-    fn rhs_forced(&self, _t: f64, f_ex: f64, y: &State, d: &mut State) {
+    fn rhs_forced(&self, _t: f64, [f_ex, _]: Forcing, y: &State, d: &mut State) {
         let f_r = self.buffer_force_n(y);
         let v1 = y[idx::V1];
         let (f_b, dze, dzp, dfl) = match self.phase {
@@ -588,10 +590,10 @@ mod tests {
         for t in [0.0, 0.013, 1.7, 12.3, 40.0] {
             for (h, series) in [(period / 50.0, true), (period / 3.0, false)] {
                 let offsets = [C2 * h, C3 * h, C4 * h, C5 * h];
-                let mut u = [0.0; 4];
+                let mut u = [[0.0; 2]; 4];
                 m.forcings_after(t, &offsets, &mut u);
-                for (dt, ui) in offsets.iter().zip(u) {
-                    let direct = m.forcing(t + dt);
+                for (dt, [ui, _]) in offsets.iter().zip(u) {
+                    let [direct, _] = m.forcing(t + dt);
                     let argument = w * (t + dt) + m.phase0_rad;
                     let resolution = amp * f64::EPSILON * (8.0 + 2.0 * argument.abs());
                     assert!(

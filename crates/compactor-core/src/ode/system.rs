@@ -6,6 +6,12 @@ pub const MAX_EVENTS: usize = 8;
 /// Most interior event-check points per step (`Tolerances::event_samples`).
 pub const MAX_EVENT_SAMPLES: usize = 16;
 
+/// The time-only forcing at an instant and its quadrature: for a sinusoid `A sin ψ(t)`,
+/// `[A sin ψ, A cos ψ]`, so that a system whose right-hand side needs both (the rocking plate's
+/// exciter acts vertically and horizontally) takes them from the one `sin_cos` the stages share.
+/// A system that needs only the first leaves the second at 0.
+pub type Forcing = [f64; 2];
+
 /// What the integration does after a located event.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum EventAction {
@@ -27,9 +33,9 @@ pub trait System<const N: usize> {
 
     /// The part of the right-hand side that depends on time alone, for a system whose `rhs(t,
     /// y)` is [`rhs_forced`](Self::rhs_forced)`(t, forcing(t), y)`: an external excitation,
-    /// whose `sin` can cost as much as the rest of `rhs`. Default `0.0` (no forcing).
-    fn forcing(&self, _t: f64) -> f64 {
-        0.0
+    /// whose `sin` can cost as much as the rest of `rhs`. Default zero (no forcing).
+    fn forcing(&self, _t: f64) -> Forcing {
+        [0.0; 2]
     }
 
     /// The [`forcing`](Self::forcing) at `t + offsets_s[i]`, s, for instants shortly after `t`
@@ -37,7 +43,7 @@ pub trait System<const N: usize> {
     /// together, e.g. a sinusoid by angle addition from one `sin_cos` at `t`, to within a few ulp
     /// of `forcing` at each instant. Default: `forcing` at each instant, exactly. (Generic in the
     /// number of instants, hence `Self: Sized`: the trait stays usable as `dyn System<N>`.)
-    fn forcings_after<const K: usize>(&self, t: f64, offsets_s: &[f64; K], out: &mut [f64; K])
+    fn forcings_after<const K: usize>(&self, t: f64, offsets_s: &[f64; K], out: &mut [Forcing; K])
     where
         Self: Sized,
     {
@@ -49,7 +55,7 @@ pub trait System<const N: usize> {
     /// [`rhs`](Self::rhs) with the forcing at `t` given (from [`forcing`](Self::forcing) or
     /// [`forcings_after`](Self::forcings_after)); with `forcing == self.forcing(t)` it must give
     /// exactly what `rhs` gives. Default: `rhs`, the forcing unused.
-    fn rhs_forced(&self, t: f64, _forcing: f64, y: &[f64; N], dydt: &mut [f64; N]) {
+    fn rhs_forced(&self, t: f64, _forcing: Forcing, y: &[f64; N], dydt: &mut [f64; N]) {
         self.rhs(t, y, dydt)
     }
 
@@ -66,6 +72,16 @@ pub trait System<const N: usize> {
 
     /// Event functions at `(t, y)`, written into `g[..num_events()]`; inactive slots are ignored.
     fn events(&self, _t: f64, _y: &[f64; N], _g: &mut [f64]) {}
+
+    /// Event function `i` alone at `(t, y)`: exactly what [`events`](Self::events) writes into
+    /// `g[i]`. The location of one event's zero needs no other function; a system whose
+    /// functions differ in cost (one needs the forcing, the others not) computes only this one.
+    /// Default: `events`, and its value `i`.
+    fn event(&self, i: usize, t: f64, y: &[f64; N]) -> f64 {
+        let mut g = [0.0; MAX_EVENTS];
+        self.events(t, y, &mut g[..self.num_events()]);
+        g[i]
+    }
 
     /// [`events`](Self::events) at a point where the solver already has `dydt = f(t, y)` (the
     /// end of an accepted step, FSAL): a system whose event functions involve the derivative may

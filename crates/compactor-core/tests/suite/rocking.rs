@@ -915,3 +915,66 @@ fn the_generic_shooting_closes_rocking_orbits_and_reduces_to_the_vertical_one() 
         orbit.leading().modulus()
     );
 }
+
+/// What the integrator's shortcuts take from the model is what the full evaluations give: one
+/// event function alone (the location of a zero computes only that one) is the value `events`
+/// writes for it, to the bit, at step ends of every phase pair, the rear mirroring the front
+/// when nothing excites pitch; and the stages' forcing is `F_ex` and its quadrature
+/// `m_e e θ² cos(θt + φ0)` (the horizontal force over `s`), the interior stages' by angle
+/// addition to a few ulp of the amplitude.
+#[test]
+fn one_event_function_and_the_stage_forcing_are_the_full_evaluations() {
+    use compactor_core::model::rocking::RotationSense;
+    use compactor_core::ode::tableau::{C2, C3, C4, C5};
+    use compactor_core::ode::MAX_EVENTS;
+    let reversed = RockingGeometry {
+        sense: RotationSense::Reversed,
+        ..RockingGeometry::default()
+    };
+    for (name, g) in [
+        ("frame1", RockingGeometry::default()),
+        ("frame3", reversed),
+        ("frame1", RockingGeometry::default().centred()),
+    ] {
+        let p = scenario(name, &[]);
+        let (amp, w) = (p.exciter_amplitude_n(), p.exciter.omega_rad_s());
+        let mut ends = Ends::default();
+        let mut run = RockingRun::rocking(&p, &g, Tolerances::default()).unwrap();
+        run.run_periods(20, &mut ends).unwrap();
+        let mut model = RockingModel::new(&p, &g);
+        let mut pairs = std::collections::HashSet::new();
+        for (t, y, phases) in &ends.0 {
+            model.set_phases(*phases);
+            pairs.insert(format!("{phases:?}"));
+            let mut all = [0.0; MAX_EVENTS];
+            model.events(*t, y, &mut all);
+            for (i, gi) in all.iter().enumerate() {
+                assert_eq!(
+                    model.event(i, *t, y).to_bits(),
+                    gi.to_bits(),
+                    "{name} {g:?}, t {t} s, {phases:?}, slot {i}"
+                );
+            }
+            let angle = w * t + p.exciter.phase_rad;
+            let [f_ex, quad] = model.forcing(*t);
+            assert_eq!(f_ex, model.exciter_force_n(*t), "{name}, t {t} s");
+            let expected = if g.exciter_above_m == 0.0 {
+                0.0
+            } else {
+                amp * angle.cos()
+            };
+            let ulps = amp * f64::EPSILON * (8.0 + 2.0 * angle.abs());
+            assert!((quad - expected).abs() <= ulps, "{name}, t {t} s: {quad} N");
+            let h = p.exciter.period_s() / 50.0;
+            let offsets = [C2 * h, C3 * h, C4 * h, C5 * h];
+            let mut stages = [[0.0; 2]; 4];
+            model.forcings_after(*t, &offsets, &mut stages);
+            for (dt, [f, q]) in offsets.iter().zip(stages) {
+                let [f_direct, q_direct] = model.forcing(t + dt);
+                assert!((f - f_direct).abs() <= ulps, "{name}, t {t} s, dt {dt:e} s");
+                assert!((q - q_direct).abs() <= ulps, "{name}, t {t} s, dt {dt:e} s");
+            }
+        }
+        assert!(pairs.len() >= 3, "{name}: only the phase pairs {pairs:?}");
+    }
+}

@@ -38,19 +38,15 @@ pub use geometry::{RockingGeometry, RotationSense};
 pub use run::{EdgeEvent, Reduced, RockingRun, ROCKING_REDUCED_LEN};
 pub use state::{EdgeState, RockingState};
 
+use std::cell::Cell;
+
 use serde::Serialize;
 
 use crate::model::{reduce_angle_rad, EventKind, Phase, RATE_DEADBAND};
+use crate::ode::Forcing;
 #[cfg(doc)]
 use crate::ode::System;
 use crate::params::{ModelParams, GRAVITY_M_S2};
-
-/// `1 / 2π`.
-const INV_TAU: f64 = 1.0 / std::f64::consts::TAU;
-
-/// Angles below this many turns (`2^39`) give a turn's fraction to an ulp of `2^-13`; the sign
-/// of the cosine where the square root serves needs 0.02.
-const MAX_EXACT_TURNS: f64 = 549_755_813_888.0;
 
 /// Indices into the state vector: a side's base plus an offset (the vertical model's layout).
 pub mod idx {
@@ -177,10 +173,10 @@ pub struct RockingModel {
     omega_rad_s: f64,
     phase0_rad: f64,
     exciter_amp_n: f64,
-    /// `1 / (m_e e θ²)`, 1/N (infinite without an unbalance).
-    inv_exciter_amp_per_n: f64,
     /// `s m_e e θ²`, N.
     horizontal_amp_n: f64,
+    /// `s`: `+1` or `-1`.
+    sense_sign: f64,
     half_length_m: f64,
     buffer_arm_m: f64,
     /// `a_r / L`: the buffer point's share of the difference of the edges.
@@ -202,6 +198,10 @@ pub struct RockingModel {
     valley_slack: [State; 2],
     valley_time_curvature: [f64; 2],
     switched: [Option<EventKind>; 2],
+    /// `[t, sin, cos]` of the exciter angle at the last `t` whose quadrature was computed: the
+    /// end of a step, where the next step's stages start again (a hint, never a different
+    /// value: `sin_cos` of the same angle).
+    last_sin_cos: Cell<[f64; 3]>,
 }
 
 impl RockingModel {
@@ -242,8 +242,8 @@ impl RockingModel {
             omega_rad_s: w,
             phase0_rad: reduce_angle_rad(params.exciter.phase_rad),
             exciter_amp_n: a,
-            inv_exciter_amp_per_n: 1.0 / a,
             horizontal_amp_n: g.sense.sign() * a,
+            sense_sign: g.sense.sign(),
             half_length_m: 0.5 * g.contact_length_m,
             buffer_arm_m: g.buffer_arm_m,
             arm_ratio: g.buffer_arm_m / g.contact_length_m,
@@ -259,6 +259,7 @@ impl RockingModel {
             valley_slack: [[0.0; STATE_LEN]; 2],
             valley_time_curvature: [0.0; 2],
             switched: [None; 2],
+            last_sin_cos: Cell::new([f64::NAN; 3]),
         };
         model.update_valley_slack();
         model
@@ -309,35 +310,39 @@ impl RockingModel {
         self.horizontal_amp_n * (self.omega_rad_s * t + self.phase0_rad).cos()
     }
 
-    /// `F_h` at `t` from `F_ex` there, N: `|cos ψ| = sqrt((1 - r)(1 + r))` with `r = F_ex / A`,
-    /// its sign from the angle, where `|r| <= 0.99`; there the root magnifies the rounding of
-    /// `r` at most sevenfold, and `ψ` is at least 0.14 rad from a change of sign. Elsewhere
-    /// (and for a negative or huge angle) the direct cosine. A square root costs a fraction of
-    /// a cosine, and every stage of a step needs `F_h`.
+    /// The exciter's forcing at `t`, `[F_ex, m_e e θ² cos(θt + φ0)]` (the second is `F_h / s`):
+    /// one `sin_cos`, or one `sin` when the exciter has no height and `F_h` is not needed.
     #[inline]
-    fn horizontal_force_from_n(&self, t: f64, f_ex: f64) -> f64 {
-        let r = f_ex * self.inv_exciter_amp_per_n;
-        let turns = (self.omega_rad_s * t + self.phase0_rad) * INV_TAU;
-        if r.abs() <= 0.99 && (0.0..MAX_EXACT_TURNS).contains(&turns) {
-            // The fraction of a turn: truncation is floor for a non-negative angle.
-            let frac = turns - (turns as u64) as f64;
-            let c = ((1.0 - r) * (1.0 + r)).sqrt();
-            let c = if (0.25..0.75).contains(&frac) { -c } else { c };
-            self.horizontal_amp_n * c
+    fn exciter_forcing(&self, t: f64) -> Forcing {
+        let angle = self.omega_rad_s * t + self.phase0_rad;
+        if self.exciter_above_m == 0.0 {
+            [self.exciter_amp_n * angle.sin(), 0.0]
         } else {
-            self.horizontal_force_n(t)
+            let (s, c) = angle.sin_cos();
+            self.last_sin_cos.set([t, s, c]);
+            [self.exciter_amp_n * s, self.exciter_amp_n * c]
+        }
+    }
+
+    /// `sin_cos` of the exciter angle at `t`, from the last forcing when it was at `t`.
+    #[inline]
+    fn exciter_sin_cos(&self, t: f64) -> (f64, f64) {
+        match self.last_sin_cos.get() {
+            [t_last, s, c] if t_last == t => (s, c),
+            _ => (self.omega_rad_s * t + self.phase0_rad).sin_cos(),
         }
     }
 
     /// The exciter's moment about the plate's mass centre, `-x_e F_ex + h_e F_h`, N m (nose
-    /// down), for `F_ex` given at `t`. Without a height `F_h` is not needed.
+    /// down), from its forcing ([`exciter_forcing`](Self::exciter_forcing)). Without a height
+    /// `F_h` is not needed.
     #[inline]
-    fn exciter_moment_n_m(&self, t: f64, f_ex: f64) -> f64 {
+    fn exciter_moment_n_m(&self, [f_ex, f_quad]: Forcing) -> f64 {
         let m = -self.exciter_ahead_m * f_ex;
         if self.exciter_above_m == 0.0 {
             m
         } else {
-            m + self.exciter_above_m * self.horizontal_force_from_n(t, f_ex)
+            m + self.exciter_above_m * (self.sense_sign * f_quad)
         }
     }
 

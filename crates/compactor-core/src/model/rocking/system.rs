@@ -6,7 +6,7 @@ use super::idx::*;
 use super::{Edge, RockingModel, State, EVENTS_PER_EDGE, STATE_LEN};
 use crate::angle::{sin_cos_small, SMALL_ANGLE_MAX_RAD};
 use crate::model::{EventKind, Phase};
-use crate::ode::{EventAction, System, MAX_EVENTS};
+use crate::ode::{EventAction, Forcing, System, MAX_EVENTS};
 
 /// The event slots of one edge active in `phase` (bit `k` for kind `k`).
 fn edge_mask(phase: Phase, plastic: bool) -> u32 {
@@ -39,8 +39,8 @@ impl RockingModel {
     /// The accelerations of the plate's edges at `(t, y)`, m/s².
     #[inline]
     fn exciter_edge_accelerations(&self, t: f64, y: &State) -> [f64; 2] {
-        let f_ex = self.exciter_force_n(t);
-        self.edge_accelerations(y, f_ex, self.exciter_moment_n_m(t, f_ex))
+        let forcing = self.exciter_forcing(t);
+        self.edge_accelerations(y, forcing[0], self.exciter_moment_n_m(forcing))
     }
 
     /// Edge `e`'s valley function without its dead band, `-(k_e/2 z1±' + c_e/2 z1±'')`.
@@ -132,6 +132,25 @@ impl RockingModel {
         }
     }
 
+    /// Edge `edge`'s event function of `kind` alone, as [`events_with`](Self::events_with)
+    /// writes it (0 when the edge's phase does not have it).
+    #[inline]
+    fn edge_event(&self, edge: Edge, kind: EventKind, t: f64, y: &State) -> f64 {
+        let (e, b) = (edge.index(), edge.base());
+        match (self.phases[e], kind) {
+            (Phase::Loading, EventKind::ForcePeak) => {
+                self.c_e * y[b + V1] + self.k_e * y[b + ZE] - y[b + FL] + self.peak_bias_n
+            }
+            (Phase::Unloading, EventKind::ForceValley) if self.plastic => {
+                let acc = self.exciter_edge_accelerations(t, y)[e];
+                self.rate_deadband_n_s + self.valley_rate(e, y, acc)
+            }
+            (Phase::Unloading, EventKind::LiftOff) => self.k_e * y[b + ZE] + self.c_e * y[b + V1],
+            (Phase::Flight, EventKind::Touchdown) => y[b + ZE] - (y[b + Z1] - y[b + ZP]),
+            _ => 0.0,
+        }
+    }
+
     /// Edge `e`'s reset for its event `kind`, as the vertical model's.
     fn reset(&mut self, e: usize, kind: EventKind, y: &mut State) {
         let b = e * SIDE_LEN;
@@ -167,37 +186,45 @@ impl RockingModel {
 impl System<STATE_LEN> for RockingModel {
     #[inline]
     fn rhs(&self, t: f64, y: &State, d: &mut State) {
-        self.rhs_forced(t, self.exciter_force_n(t), y, d)
+        self.rhs_forced(t, self.exciter_forcing(t), y, d)
     }
 
-    /// The exciter force `F_ex(t)`, N; the horizontal force, needed only with `h_e != 0`, is
-    /// computed where it is used.
+    /// The exciter force `F_ex(t)`, N, and its quadrature `m_e e θ² cos(θt + φ0)` for the
+    /// horizontal force (0 when the exciter has no height: then it is not needed).
     #[inline]
-    fn forcing(&self, t: f64) -> f64 {
-        self.exciter_force_n(t)
+    fn forcing(&self, t: f64) -> Forcing {
+        self.exciter_forcing(t)
     }
 
-    /// `F_ex` at `t + dt` by angle addition from one `sin_cos` at `t`, as the vertical model.
+    /// The forcing at `t + dt` by angle addition from one `sin_cos` at `t`, `F_ex` as the
+    /// vertical model's (to the bit) and its quadrature beside it.
     #[inline]
-    fn forcings_after<const K: usize>(&self, t: f64, offsets_s: &[f64; K], out: &mut [f64; K])
+    fn forcings_after<const K: usize>(&self, t: f64, offsets_s: &[f64; K], out: &mut [Forcing; K])
     where
         Self: Sized,
     {
-        let (s0, c0) = (self.omega_rad_s * t + self.phase0_rad).sin_cos();
+        let (s0, c0) = self.exciter_sin_cos(t);
+        let quad = self.exciter_above_m != 0.0;
         for (o, &dt) in out.iter_mut().zip(offsets_s) {
             let x = self.omega_rad_s * dt;
             *o = if x.abs() <= SMALL_ANGLE_MAX_RAD {
                 let (s, c) = sin_cos_small(x);
-                self.exciter_amp_n * (s0 * c + c0 * s)
+                let a = self.exciter_amp_n;
+                [
+                    a * (s0 * c + c0 * s),
+                    if quad { a * (c0 * c - s0 * s) } else { 0.0 },
+                ]
             } else {
-                self.exciter_force_n(t + dt)
+                self.exciter_forcing(t + dt)
             };
         }
     }
 
-    #[inline]
-    fn rhs_forced(&self, t: f64, f_ex: f64, y: &State, d: &mut State) {
-        let m_ex = self.exciter_moment_n_m(t, f_ex);
+    /// The right-hand side for the forcing given, `F_ex` and the quadrature that makes `F_h`.
+    #[inline(always)]
+    fn rhs_forced(&self, _t: f64, forcing: Forcing, y: &State, d: &mut State) {
+        let f_ex = forcing[0];
+        let m_ex = self.exciter_moment_n_m(forcing);
         let f_r = self.buffer_forces_n(y);
         let mut f_b = [0.0; 2];
         for (e, f_b_e) in f_b.iter_mut().enumerate() {
@@ -240,6 +267,19 @@ impl System<STATE_LEN> for RockingModel {
     #[inline]
     fn events(&self, t: f64, y: &State, g: &mut [f64]) {
         self.reported_events(y, || self.exciter_edge_accelerations(t, y), g)
+    }
+
+    /// One function, as [`events`](Self::events) reports it: only a valley needs the exciter
+    /// and the accelerations, so locating a touchdown, lift-off or peak computes neither.
+    #[inline]
+    fn event(&self, i: usize, t: f64, y: &State) -> f64 {
+        let (edge, kind) = Edge::of_slot(i);
+        if edge == Edge::Rear && self.mirrored(y) {
+            self.edge_event(Edge::Front, kind, t, y)
+                .max(f64::MIN_POSITIVE)
+        } else {
+            self.edge_event(edge, kind, t, y)
+        }
     }
 
     /// The valleys' `F_b±'` need the edge accelerations, which `dydt` already holds (computed by

@@ -102,8 +102,7 @@ impl<const N: usize> Dopri5<N> {
                 let t0 = start(0);
                 let t_probe = t0 + 1e-3 * (ts[1] - t0);
                 self.interpolate(t_probe, &mut y_s);
-                sys.events(t_probe, &y_s, &mut self.g_tmp[..m]);
-                if self.g_tmp[i] < gs[0][i] {
+                if sys.event(i, t_probe, &y_s) < gs[0][i] {
                     let (t_min, g_min) = self.minimize(sys, i, t0, ts[1]);
                     if g_min <= 0.0 {
                         let r = self.locate(sys, i, t0, t_min, gs[0][i], g_min);
@@ -118,8 +117,7 @@ impl<const N: usize> Dopri5<N> {
                 let t1 = ts[n - 1].max(start(n - 1));
                 let t_probe = t_end - 1e-3 * (t_end - t1);
                 self.interpolate(t_probe, &mut y_s);
-                sys.events(t_probe, &y_s, &mut self.g_tmp[..m]);
-                if self.g_tmp[i] < gs[n][i] {
+                if sys.event(i, t_probe, &y_s) < gs[n][i] {
                     let (t_min, g_min) = self.minimize(sys, i, t1, t_end);
                     if g_min <= 0.0 {
                         let r = self.locate(sys, i, t1, t_min, gs[n - 1][i], g_min);
@@ -204,12 +202,10 @@ impl<const N: usize> Dopri5<N> {
     /// Golden-section search for the minimum of event function `i` on `[a, b]` (dense output).
     fn minimize<S: System<N>>(&mut self, sys: &S, i: usize, mut a: f64, mut b: f64) -> (f64, f64) {
         const R: f64 = 0.618_033_988_749_894_8;
-        let m = self.num_events;
         let mut y = [0.0; N];
         let mut eval = |s: &mut Self, t: f64| {
             s.interpolate(t, &mut y);
-            sys.events(t, &y, &mut s.g_tmp[..m]);
-            s.g_tmp[i]
+            sys.event(i, t, &y)
         };
         let mut c = b - R * (b - a);
         let mut d = a + R * (b - a);
@@ -252,7 +248,6 @@ impl<const N: usize> Dopri5<N> {
         mut ga: f64,
         mut gb: f64,
     ) -> f64 {
-        let m = self.num_events;
         let mut y = [0.0; N];
         let mut side = 0i8;
         for _ in 0..200 {
@@ -269,8 +264,7 @@ impl<const N: usize> Dopri5<N> {
                 }
             }
             self.interpolate(c, &mut y);
-            sys.events(c, &y, &mut self.g_tmp[..m]);
-            let gc = self.g_tmp[i];
+            let gc = sys.event(i, c, &y);
             if gc > 0.0 {
                 a = c;
                 ga = gc;

@@ -293,7 +293,7 @@ impl<const N: usize> Dopri5<N> {
         let ys = &mut self.y_stage;
         // The time-only forcing of the interior stages together (the system may share work
         // between them); the last stage and the FSAL derivative share the step's end.
-        let mut u = [0.0; 4];
+        let mut u = [[0.0; 2]; 4];
         sys.forcings_after(t, &[C2 * h, C3 * h, C4 * h, C5 * h], &mut u);
         let u_end = sys.forcing(t + h);
         for i in 0..N {
