@@ -24,6 +24,7 @@ struct Calls {
     forcing: Cell<u64>,
     forcings_after: Cell<u64>,
     events: Cell<u64>,
+    event: Cell<u64>,
     events_with_rate: Cell<u64>,
     chord_slack: Cell<u64>,
     resets: Cell<u64>,
@@ -65,6 +66,10 @@ impl<const N: usize, S: System<N>> System<N> for Counted<'_, S> {
     fn events(&self, t: f64, y: &[f64; N], g: &mut [f64]) {
         bump(&self.calls.events);
         self.inner.events(t, y, g)
+    }
+    fn event(&self, i: usize, t: f64, y: &[f64; N]) -> f64 {
+        bump(&self.calls.event);
+        self.inner.event(i, t, y)
     }
     fn events_with_rate(&self, t: f64, y: &[f64; N], d: &[f64; N], g: &mut [f64]) {
         bump(&self.calls.events_with_rate);
@@ -120,7 +125,7 @@ fn count<M: HybridModel<N>, const N: usize>(name: &str, model: M, y0: [f64; N], 
     let c = |f: fn(&Calls) -> &Cell<u64>| per(f(&calls).get(), f(&calls0).get());
     println!(
         "{name:>9}: steps {:6.1}  rejected {:5.1}  rhs {:6.1} (rhs {:5.1}, rhs_forced {:6.1})  \
-         events {:4.1}  event fns {:6.1} (+ with rate {:5.1})  chord tests {:6.1}",
+         events {:4.1}  event fns {:6.1} (+ one alone {:5.1}, with rate {:5.1})  chord tests {:6.1}",
         per(stats.accepted_steps, stats0.accepted_steps),
         per(stats.rejected_steps, stats0.rejected_steps),
         per(stats.num_rhs, stats0.num_rhs),
@@ -128,6 +133,7 @@ fn count<M: HybridModel<N>, const N: usize>(name: &str, model: M, y0: [f64; N], 
         c(|c| &c.rhs_forced),
         per(stats.events, stats0.events),
         c(|c| &c.events),
+        c(|c| &c.event),
         c(|c| &c.events_with_rate),
         c(|c| &c.chord_slack),
     );
