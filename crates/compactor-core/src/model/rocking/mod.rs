@@ -80,6 +80,10 @@ pub const STATE_LEN: usize = 2 * idx::SIDE_LEN;
 /// The state vector.
 pub type State = [f64; STATE_LEN];
 
+/// The valley functions' slack of both edges for one pair of phases: per edge the absolute
+/// coefficients of the state, and the bound of the time part's second derivative over 8.
+type ValleySlack = ([State; 2], [f64; 2]);
+
 /// Event slots per edge.
 pub const EVENTS_PER_EDGE: usize = 4;
 
@@ -197,6 +201,8 @@ pub struct RockingModel {
     /// the state), and the bound of its time part's second derivative over 8, N/s³.
     valley_slack: [State; 2],
     valley_time_curvature: [f64; 2],
+    /// Both of them for every pair of phases.
+    valley_table: [ValleySlack; 9],
     switched: [Option<EventKind>; 2],
     /// `[t, sin, cos]` of the exciter angle at the last `t` whose quadrature was computed: the
     /// end of a step, where the next step's stages start again (a hint, never a different
@@ -258,9 +264,11 @@ impl RockingModel {
             peak_bias_n: rate_deadband_n_s * c_e / k_p,
             valley_slack: [[0.0; STATE_LEN]; 2],
             valley_time_curvature: [0.0; 2],
+            valley_table: [([[0.0; STATE_LEN]; 2], [0.0; 2]); 9],
             switched: [None; 2],
             last_sin_cos: Cell::new([f64::NAN; 3]),
         };
+        model.valley_table = model.valley_slack_table();
         model.update_valley_slack();
         model
     }
@@ -467,8 +475,13 @@ impl RockingModel {
     /// ended in an event, whose phases the model has already left).
     pub fn observe_in(&self, phases: [Phase; 2], t: f64, y: &State) -> RockingState {
         use idx::*;
-        let f_ex = self.exciter_force_n(t);
-        let f_h = self.horizontal_force_n(t);
+        // One sin_cos where the stages take one; the vertical model's sine when centred.
+        let (f_ex, f_h) = if self.exciter_above_m == 0.0 {
+            (self.exciter_force_n(t), self.horizontal_force_n(t))
+        } else {
+            let [f_ex, quad] = self.exciter_forcing(t);
+            (f_ex, self.sense_sign * quad)
+        };
         let m_ex = -self.exciter_ahead_m * f_ex + self.exciter_above_m * f_h;
         let f_r = self.buffer_forces_n(y);
         let f_b = [

@@ -3,10 +3,13 @@
 //! element with its halves.
 
 use super::idx::*;
-use super::{Edge, RockingModel, State, EVENTS_PER_EDGE, STATE_LEN};
+use super::{Edge, RockingModel, State, ValleySlack, EVENTS_PER_EDGE, STATE_LEN};
 use crate::angle::{sin_cos_small, SMALL_ANGLE_MAX_RAD};
 use crate::model::{EventKind, Phase};
 use crate::ode::{EventAction, Forcing, System, MAX_EVENTS};
+
+/// The phases in their order as numbers (`Phase as usize`).
+const PHASES: [Phase; 3] = [Phase::Loading, Phase::Unloading, Phase::Flight];
 
 /// The event slots of one edge active in `phase` (bit `k` for kind `k`).
 fn edge_mask(phase: Phase, plastic: bool) -> u32 {
@@ -49,10 +52,32 @@ impl RockingModel {
         -(self.k_e * y[e * SIDE_LEN + V1] + self.c_e * edge_acc)
     }
 
-    /// Recomputes the valley functions' slack coefficients for the present phases. A valley
-    /// function is affine in the state and in `(F_ex, F_h)`: its coefficients are its changes
-    /// from the zero state for a unit change of each (exact up to rounding).
+    /// The valley functions' slack coefficients for the present phases, from the table
+    /// [`valley_slack_table`](Self::valley_slack_table) made for every pair of phases.
     pub(super) fn update_valley_slack(&mut self) {
+        let [front, rear] = self.phases.map(|p| p as usize);
+        (self.valley_slack, self.valley_time_curvature) = self.valley_table[3 * front + rear];
+    }
+
+    /// The valley slack of every pair of phases (front, rear), index `3 front + rear` in
+    /// [`Phase`] order: they depend on the phases alone, and an event would otherwise recompute
+    /// them from nineteen evaluations of the function.
+    pub(super) fn valley_slack_table(&self) -> [ValleySlack; 9] {
+        let mut model = self.clone();
+        let mut table = [([[0.0; STATE_LEN]; 2], [0.0; 2]); 9];
+        for (k, entry) in table.iter_mut().enumerate() {
+            model.phases = [PHASES[k / 3], PHASES[k % 3]];
+            *entry = model.valley_slack_now();
+        }
+        table
+    }
+
+    /// Computes the valley functions' slack coefficients for the present phases (zero for an
+    /// edge without a valley). A valley function is affine in the state and in `(F_ex, F_h)`:
+    /// its coefficients are its changes from the zero state for a unit change of each (exact
+    /// up to rounding).
+    fn valley_slack_now(&self) -> ValleySlack {
+        let mut out = ([[0.0; STATE_LEN]; 2], [0.0; 2]);
         for e in 0..2 {
             if !(self.plastic && self.phases[e] == Phase::Unloading) {
                 continue;
@@ -74,9 +99,10 @@ impl RockingModel {
             let (g_f, g_m) = (g(&zero, 1.0, 0.0) - g0, g(&zero, 0.0, 1.0) - g0);
             let amp = self.exciter_amp_n
                 * (g_f - self.exciter_ahead_m * g_m).hypot(self.exciter_above_m * g_m);
-            self.valley_slack[e] = coef;
-            self.valley_time_curvature[e] = amp * self.omega_rad_s * self.omega_rad_s / 8.0;
+            out.0[e] = coef;
+            out.1[e] = amp * self.omega_rad_s * self.omega_rad_s / 8.0;
         }
+        out
     }
 
     /// True when the two halves of the state are the same numbers and the edges are in the same
