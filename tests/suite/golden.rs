@@ -165,7 +165,7 @@ fn render(case: &Case) -> String {
             writeln!(
                 w,
                 "{k} {} {:.12} {:.9e}",
-                e.kind.name(),
+                e.kind,
                 e.t_s - k as f64 * period,
                 e.force_after_n
             )
@@ -197,7 +197,7 @@ fn render(case: &Case) -> String {
     }
     // Every event kind written must parse back.
     for k in EventKind::ALL {
-        assert!(!k.name().contains(' '));
+        assert!(!k.to_string().contains(' '));
     }
     out
 }

@@ -471,7 +471,7 @@ pub fn write_outputs_with(
     // map with sweeps adds the same per direction under `counts_by_sweep`.
     let per_mode = |c: &[(Mode, usize)]| -> serde_json::Value {
         c.iter()
-            .map(|(m, n)| (m.name().to_string(), json!(n)))
+            .map(|(m, n)| (m.to_string(), json!(n)))
             .collect::<serde_json::Map<_, _>>()
             .into()
     };
@@ -554,7 +554,7 @@ pub fn counts_map(summary: &Summary) -> BTreeMap<String, usize> {
     let mut m = BTreeMap::new();
     for (_, c) in &summary.counts {
         for (mode, n) in c {
-            *m.entry(mode.name().to_string()).or_insert(0) += n;
+            *m.entry(mode.to_string()).or_insert(0) += n;
         }
     }
     m

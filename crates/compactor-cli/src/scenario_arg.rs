@@ -274,7 +274,11 @@ pub fn load_scenario(spec: &str, overrides: &Overrides) -> anyhow::Result<Scenar
 /// As [`load_scenario`], on either model: `--model` replaces the scenario's `model`.
 pub fn load_scenario_any_model(spec: &str, overrides: &Overrides) -> anyhow::Result<Scenario> {
     let mut s = read_scenario(spec, overrides)?;
-    if let Some(m) = overrides.model.as_deref().and_then(ModelKind::from_name) {
+    if let Some(m) = overrides
+        .model
+        .as_deref()
+        .and_then(|m| m.parse::<ModelKind>().ok())
+    {
         s.model = m;
     }
     Ok(s)

@@ -57,6 +57,7 @@ pub mod field;
 pub mod map;
 pub mod model;
 pub mod modes;
+mod names;
 pub mod ode;
 pub mod optimize;
 pub mod orbits;
@@ -71,6 +72,7 @@ pub use map::boundaries;
 pub use orbits::{continuation, shooting};
 pub use scenario::{cone, params};
 
+pub use names::UnknownName;
 pub use params::{Exciter, Load, LoadMode, Machine, ModelParams, ParamError, Soil, GRAVITY_M_S2};
 pub use scenario::{Scenario, ScenarioError};
 pub use series::{Channel, SeriesError, TimeSeries};

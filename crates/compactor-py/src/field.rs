@@ -449,15 +449,10 @@ pub fn fit<'py>(
     offset_deg: Option<f64>,
     scenario_load: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let params = params.unwrap_or_else(|| {
-        FitParam::SOIL
-            .iter()
-            .map(|p| p.name().to_string())
-            .collect()
-    });
+    let params = params.unwrap_or_else(|| FitParam::SOIL.iter().map(|p| p.to_string()).collect());
     let mut fitted = Vec::with_capacity(params.len());
     for name in &params {
-        let p = FitParam::from_name(name.trim()).ok_or_else(|| {
+        let p = name.trim().parse::<FitParam>().map_err(|_| {
             PyValueError::new_err(format!(
                 "params: unknown parameter `{name}`; expected some of k_e, c_e, k_p, m_a, phase"
             ))

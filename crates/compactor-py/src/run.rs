@@ -107,7 +107,7 @@ pub fn simulate<'py>(
     out.set_item("units", units)?;
     let ev = PyDict::new(py);
     ev.set_item("t_s", floats(py, events.iter().map(|e| e.t_s).collect()))?;
-    let kind = |k: EventKind| k.name().to_string();
+    let kind = |k: EventKind| k.to_string();
     ev.set_item(
         "kind",
         texts(py, events.iter().map(|e| kind(e.kind)).collect()),

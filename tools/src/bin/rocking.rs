@@ -184,7 +184,7 @@ fn main() {
             "  period {:>4} +{:.3} T  {:5}  contact {:>6}  peak {:>7.1} kN",
             k as u64,
             b.down_s / period - k,
-            b.edge.name(),
+            b.edge,
             b.up_s
                 .map(|u| format!("{:.3} T", (u - b.down_s) / period))
                 .unwrap_or_else(|| "open".into()),
@@ -195,7 +195,7 @@ fn main() {
         let c = w.counts[e.index()].map(|n| n as f64 / show as f64);
         println!(
             "{:5}: events per period: {:.2} peaks, {:.2} valleys, {:.2} lift-offs, {:.2} touchdowns",
-            e.name(),
+            e,
             c[0],
             c[1],
             c[2],
@@ -218,7 +218,7 @@ fn main() {
             "{:5}: {:.2} blows per period, peaks {:.1}..{:.1} kN{}; displacement {:.2} mm \
              peak-to-peak within a period (mean), velocity {:.3} m/s, acceleration {:.0} m/s² \
              peak-to-peak",
-            e.name(),
+            e,
             mine.len() as f64 / show as f64,
             mine.iter().copied().fold(f64::INFINITY, f64::min),
             mine.iter().copied().fold(f64::NEG_INFINITY, f64::max),

@@ -131,7 +131,7 @@ fn shell_word(text: &str) -> String {
 pub fn parse_params(list: &str) -> anyhow::Result<Vec<FitParam>> {
     let mut out = Vec::new();
     for name in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-        let Some(p) = FitParam::from_name(name) else {
+        let Ok(p) = name.parse::<FitParam>() else {
             bail!(
                 "--params: unknown parameter `{name}`; expected a comma-separated list of \
                  k_e, c_e, k_p, m_a, phase"

@@ -160,7 +160,7 @@ pub fn parse_mode(text: &str) -> Result<Mode, String> {
         "double-jump" => Some(Mode::DoubleJump),
         "period2" => Some(Mode::Period2Alternating),
         "period-n" => Some(Mode::PeriodN),
-        _ => Mode::from_name(&t.replace('-', "_")),
+        _ => t.replace('-', "_").parse().ok(),
     };
     match m {
         Some(Mode::Unresolved | Mode::Failed) | None => Err(format!(
@@ -173,10 +173,8 @@ pub fn parse_mode(text: &str) -> Result<Mode, String> {
 /// A value of `--require-meaningful`: its name in tables (`cmv`, `rmv`, `k_b`, `omega`).
 pub fn parse_quantity(text: &str) -> Result<Quantity, String> {
     let t = text.trim().to_ascii_lowercase().replace('-', "_");
-    Quantity::ALL
-        .into_iter()
-        .find(|q| q.name() == t)
-        .ok_or_else(|| format!("`{text}`: expected cmv, rmv, k_b or omega"))
+    t.parse()
+        .map_err(|_| format!("`{text}`: expected cmv, rmv, k_b or omega"))
 }
 
 /// The lattice of one axis from its range and step flag.
@@ -254,7 +252,7 @@ pub fn spec_from_args(args: &OptimizeArgs) -> anyhow::Result<(Scenario, Optimize
             crate::usage_bail!(
                 "--require-meaningful {}: the value is meaningful in none of the --safe modes \
                  (expected --safe to hold a mode where it is: {}; see docs/ccc.md)",
-                q.name(),
+                q,
                 meaningful_modes(q)
             );
         }
@@ -347,7 +345,7 @@ pub fn optimum_json(
         "tool": "compactor",
         "tool_version": env!("CARGO_PKG_VERSION"),
         "scenario": scenario,
-        "criterion": spec.criterion.name(),
+        "criterion": spec.criterion.to_string(),
         "limits": {
             "freq_hz": spec.freq_hz,
             "m_a_kg": spec.load_kg,
@@ -355,7 +353,7 @@ pub fn optimum_json(
         },
         "safe_modes": spec.safe_modes.iter().map(|m| m.name()).collect::<Vec<_>>(),
         "margin_hz": Float(spec.margin_hz),
-        "require_meaningful": spec.require_meaningful.map(|q| q.name()),
+        "require_meaningful": spec.require_meaningful.map(|q| q.to_string()),
         "optimum": r.best.as_ref().map(candidate_json),
         "next_best": r.next.iter().map(candidate_json).collect::<Vec<_>>(),
         "evaluations": r.evaluations,
@@ -393,9 +391,9 @@ pub fn evaluated_csv(spec: &OptimizeSpec, r: &OptimizeResult) -> anyhow::Result<
             csv_float(e.freq_hz),
             csv_float(e.load_kg),
             e.coarse.to_string(),
-            e.verdict.name().to_string(),
+            e.verdict.to_string(),
             csv_float(spec.criterion.value(c)),
-            c.mode.name().to_string(),
+            c.mode.to_string(),
             opt(c.period),
             opt(c.touchdowns),
             csv_float(c.peak_force_n),

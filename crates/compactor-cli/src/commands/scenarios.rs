@@ -142,7 +142,7 @@ fn rocking_rows(t: &mut Table, s: &Scenario) {
     use compactor_core::scenario::rocking::ValueSource;
     t.section(&format!(
         "model: {} (rocking geometry, used by --model rocking)",
-        s.model.name()
+        s.model
     ));
     let labels = [
         ("contact length", "L", "m"),

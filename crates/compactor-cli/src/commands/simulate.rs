@@ -356,7 +356,7 @@ pub struct Counts {
     /// All events.
     pub events: u64,
     /// Events per kind (`force_peak`, `force_valley`, `lift_off`, `touchdown`).
-    pub events_by_kind: std::collections::BTreeMap<&'static str, u64>,
+    pub events_by_kind: std::collections::BTreeMap<String, u64>,
 }
 
 impl From<&RunCounts> for Counts {
@@ -370,7 +370,7 @@ impl From<&RunCounts> for Counts {
                     EventKind::LiftOff => c.lift_offs,
                     EventKind::Touchdown => c.touchdowns,
                 };
-                (k.name(), n)
+                (k.to_string(), n)
             })
             .collect();
         Self {

@@ -66,7 +66,7 @@ pub fn events_csv(events: &[EventRecord]) -> anyhow::Result<Vec<u8>> {
     for e in events {
         w.write_record([
             format!("{:?}", e.t_s),
-            e.kind.name().to_string(),
+            e.kind.to_string(),
             e.from.code().to_string(),
             e.to.code().to_string(),
             format!("{:?}", e.force_before_n),

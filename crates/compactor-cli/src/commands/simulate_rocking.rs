@@ -167,8 +167,8 @@ pub fn events_csv(events: &[EdgeEvent]) -> anyhow::Result<Vec<u8>> {
     for e in events {
         w.write_record([
             format!("{:?}", e.t_s),
-            e.edge.name().to_string(),
-            e.kind.name().to_string(),
+            e.edge.to_string(),
+            e.kind.to_string(),
             e.from.code().to_string(),
             e.to.code().to_string(),
             format!("{:?}", e.force_before_n),
@@ -241,9 +241,7 @@ pub fn render(
     let p = &plan.scenario.params;
     let mut by_edge = std::collections::BTreeMap::new();
     for e in &r.events {
-        *by_edge
-            .entry(format!("{}_{}", e.edge.name(), e.kind.name()))
-            .or_insert(0) += 1;
+        *by_edge.entry(format!("{}_{}", e.edge, e.kind)).or_insert(0) += 1;
     }
     let summary = RockingSummary {
         model: "rocking",

@@ -46,6 +46,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::modes::Mode;
+use crate::names::stable_names;
 
 pub use calibration::{calibrate, Calibration, CalibrationError, CalibrationSpec};
 pub use steady::{classify_with_values, steady_state_values, SteadyOptions};
@@ -146,17 +147,15 @@ pub enum Quantity {
 impl Quantity {
     /// All four, in table order.
     pub const ALL: [Quantity; 4] = [Quantity::Cmv, Quantity::Rmv, Quantity::KB, Quantity::Omega];
-
-    /// The name in tables: `cmv`, `rmv`, `k_b`, `omega`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Quantity::Cmv => "cmv",
-            Quantity::Rmv => "rmv",
-            Quantity::KB => "k_b",
-            Quantity::Omega => "omega",
-        }
-    }
 }
+
+// The names in tables.
+stable_names!(Quantity, "compaction value", {
+    Cmv => "cmv",
+    Rmv => "rmv",
+    KB => "k_b",
+    Omega => "omega",
+});
 
 /// Whether a value measures what it was made for in an operating mode (`docs/ccc.md`, "Where each
 /// value can be trusted"): CMV only with periodic loss of contact (in continuous contact it reads

@@ -29,6 +29,8 @@ use crate::orbits::continuation::{
 };
 use crate::scenario::params::ModelParams;
 
+use crate::names::{stable_names, UnknownName};
+
 mod bracket;
 
 pub use bracket::Incomplete;
@@ -45,13 +47,37 @@ pub enum BoundaryKind {
     ModeChange,
 }
 
-impl BoundaryKind {
-    /// Stable name for files: the special point's name, or `mode_change`.
-    pub fn name(self) -> &'static str {
+/// The stable name for files: the special point's name, or `mode_change`.
+impl std::fmt::Display for BoundaryKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            BoundaryKind::Bifurcation(k) => k.name(),
-            BoundaryKind::ModeChange => "mode_change",
+            BoundaryKind::Bifurcation(k) => k.fmt(f),
+            BoundaryKind::ModeChange => f.pad("mode_change"),
         }
+    }
+}
+
+impl std::str::FromStr for BoundaryKind {
+    type Err = UnknownName;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        const NAMES: &[&str] = &[
+            "period_doubling",
+            "fold",
+            "neimark_sacker",
+            "grazing",
+            "mode_change",
+        ];
+        if s == "mode_change" {
+            return Ok(BoundaryKind::ModeChange);
+        }
+        s.parse()
+            .map(BoundaryKind::Bifurcation)
+            .map_err(|_| UnknownName {
+                what: "boundary kind",
+                given: s.to_string(),
+                accepted: NAMES,
+            })
     }
 }
 
@@ -66,15 +92,11 @@ pub enum Method {
     Bisection,
 }
 
-impl Method {
-    /// Stable name for files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Method::Continuation => "continuation",
-            Method::Bisection => "bisection",
-        }
-    }
-}
+// Stable names for files.
+stable_names!(Method, "boundary method", {
+    Continuation => "continuation",
+    Bisection => "bisection",
+});
 
 /// One label change between neighbouring cells (a pair of cells can hold several).
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -29,6 +29,7 @@
 use serde::Serialize;
 
 use crate::angle::{sin_cos_small, SMALL_ANGLE_MAX_RAD};
+use crate::names::stable_names;
 use crate::ode::{EventAction, System};
 use crate::scenario::params::{ModelParams, GRAVITY_M_S2};
 
@@ -131,17 +132,15 @@ impl EventKind {
     pub fn from_index(i: usize) -> EventKind {
         Self::ALL[i]
     }
-
-    /// Snake-case name, as written in `events.csv`.
-    pub fn name(self) -> &'static str {
-        match self {
-            EventKind::ForcePeak => "force_peak",
-            EventKind::ForceValley => "force_valley",
-            EventKind::LiftOff => "lift_off",
-            EventKind::Touchdown => "touchdown",
-        }
-    }
 }
+
+// Snake-case names, as written in `events.csv`.
+stable_names!(EventKind, "event kind", {
+    ForcePeak => "force_peak",
+    ForceValley => "force_valley",
+    LiftOff => "lift_off",
+    Touchdown => "touchdown",
+});
 
 /// All derived quantities at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

@@ -45,6 +45,8 @@ pub use result::Classification;
 
 use serde::{Deserialize, Serialize};
 
+use crate::names::stable_names;
+
 /// An operating mode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -86,19 +88,10 @@ impl Mode {
         Mode::Failed,
     ];
 
-    /// Snake-case name as written in files.
+    /// Snake-case name as written in files (as `Display` writes it), for tables that need a
+    /// `&'static str`.
     pub fn name(self) -> &'static str {
-        match self {
-            Mode::ContinuousContact => "continuous_contact",
-            Mode::PeriodicLossOfContact => "periodic_loss_of_contact",
-            Mode::DoubleJump => "double_jump",
-            Mode::Period2Alternating => "period2_alternating",
-            Mode::PeriodN => "period_n",
-            Mode::Chaotic => "chaotic",
-            Mode::QuasiPeriodic => "quasi_periodic",
-            Mode::Unresolved => "unresolved",
-            Mode::Failed => "failed",
-        }
+        self.stable_name()
     }
 
     /// Human label for legends.
@@ -114,11 +107,6 @@ impl Mode {
             Mode::Unresolved => "unresolved",
             Mode::Failed => "failed",
         }
-    }
-
-    /// Parses [`name`](Self::name).
-    pub fn from_name(s: &str) -> Option<Mode> {
-        Mode::ALL.into_iter().find(|m| m.name() == s)
     }
 
     /// True for the labels that are periodic orbits: continuous contact, periodic loss of
@@ -153,14 +141,29 @@ pub enum StopReason {
 }
 
 impl StopReason {
-    /// Snake-case name, as written in files.
+    /// Snake-case name, as written in files (as `Display` writes it), for tables that need a
+    /// `&'static str`.
     pub fn name(self) -> &'static str {
-        match self {
-            StopReason::OrbitConverged => "orbit_converged",
-            StopReason::PeriodConfirmed => "period_confirmed",
-            StopReason::MaxPeriods => "max_periods",
-            StopReason::ClearlyChaotic => "clearly_chaotic",
-            StopReason::Error => "error",
-        }
+        self.stable_name()
     }
 }
+
+stable_names!(StopReason, "stop reason", {
+    OrbitConverged => "orbit_converged",
+    PeriodConfirmed => "period_confirmed",
+    MaxPeriods => "max_periods",
+    ClearlyChaotic => "clearly_chaotic",
+    Error => "error",
+});
+
+stable_names!(Mode, "mode", {
+    ContinuousContact => "continuous_contact",
+    PeriodicLossOfContact => "periodic_loss_of_contact",
+    DoubleJump => "double_jump",
+    Period2Alternating => "period2_alternating",
+    PeriodN => "period_n",
+    Chaotic => "chaotic",
+    QuasiPeriodic => "quasi_periodic",
+    Unresolved => "unresolved",
+    Failed => "failed",
+});

@@ -54,6 +54,7 @@ use serde::Serialize;
 
 use crate::ccc::{meaningful_in, Quantity};
 use crate::modes::{Classification, ClassifyOptions, Mode};
+use crate::names::stable_names;
 use crate::ode::Tolerances;
 use crate::scenario::params::ModelParams;
 
@@ -130,15 +131,13 @@ impl Criterion {
             Criterion::SoilPower => c.soil_power_w,
         }
     }
-
-    /// Snake-case name as written in files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Criterion::SettlementRate => "settlement_rate",
-            Criterion::SoilPower => "soil_power",
-        }
-    }
 }
+
+// Snake-case names as written in files.
+stable_names!(Criterion, "criterion", {
+    SettlementRate => "settlement_rate",
+    SoilPower => "soil_power",
+});
 
 /// What to optimise and within which limits. [`OptimizeSpec::new`] gives the defaults.
 #[derive(Debug, Clone)]
@@ -267,20 +266,16 @@ pub enum Verdict {
     Probe,
 }
 
-impl Verdict {
-    /// Snake-case name as written in files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Verdict::Feasible => "feasible",
-            Verdict::UnsafeMode => "unsafe_mode",
-            Verdict::OverPower => "over_power",
-            Verdict::NoMargin => "no_margin",
-            Verdict::NotMeaningful => "not_meaningful",
-            Verdict::MarginUnchecked => "margin_unchecked",
-            Verdict::Probe => "probe",
-        }
-    }
-}
+// Snake-case names as written in files.
+stable_names!(Verdict, "verdict", {
+    Feasible => "feasible",
+    UnsafeMode => "unsafe_mode",
+    OverPower => "over_power",
+    NoMargin => "no_margin",
+    NotMeaningful => "not_meaningful",
+    MarginUnchecked => "margin_unchecked",
+    Probe => "probe",
+});
 
 /// Distance from a point to the nearest mode change along frequency, one side.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::ScenarioError;
 use crate::model::rocking::{RockingGeometry, RotationSense};
+use crate::names::stable_names;
 
 /// Which model a scenario runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -19,28 +20,17 @@ pub enum ModelKind {
 }
 
 impl ModelKind {
-    /// Its name in a scenario and on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            ModelKind::Vertical => "vertical",
-            ModelKind::Rocking => "rocking",
-        }
-    }
-
     /// True for the vertical model.
     pub fn is_vertical(&self) -> bool {
         *self == ModelKind::Vertical
     }
-
-    /// The kind named `name` (`vertical` or `rocking`).
-    pub fn from_name(name: &str) -> Option<Self> {
-        match name {
-            "vertical" => Some(ModelKind::Vertical),
-            "rocking" => Some(ModelKind::Rocking),
-            _ => None,
-        }
-    }
 }
+
+// Its name in a scenario and on the command line.
+stable_names!(ModelKind, "model", {
+    Vertical => "vertical",
+    Rocking => "rocking",
+});
 
 /// Where a geometry value came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

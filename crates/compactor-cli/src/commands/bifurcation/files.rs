@@ -166,7 +166,7 @@ pub fn special_points_csv(
             w.write_record(tag.row(vec![
                 i.to_string(),
                 d.to_string(),
-                sp.kind.name().to_string(),
+                sp.kind.to_string(),
                 csv_float(sp.freq_hz),
                 csv_float(sp.bracket_hz[0]),
                 csv_float(sp.bracket_hz[1]),

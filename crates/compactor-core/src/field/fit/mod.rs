@@ -375,7 +375,7 @@ fn check_options(opts: &FitOptions) -> Result<(), CompareError> {
     }
     for (i, p) in opts.params.iter().enumerate() {
         if opts.params[..i].contains(p) {
-            return Err(fit_err(format!("{} is listed twice", p.name())));
+            return Err(fit_err(format!("{p} is listed twice")));
         }
     }
     if !(opts.bound_factor.is_finite() && opts.bound_factor > 1.0) {
@@ -769,7 +769,7 @@ mod tests {
         };
         let e = fit(&truth, &w, &opts).unwrap_err().to_string();
         assert!(e.contains("k_e is listed twice"), "{e}");
-        assert_eq!(FitParam::from_name("phase"), Some(FitParam::PhaseOffset));
-        assert_eq!(FitParam::from_name("G"), None);
+        assert_eq!("phase".parse(), Ok(FitParam::PhaseOffset));
+        assert!("G".parse::<FitParam>().is_err());
     }
 }

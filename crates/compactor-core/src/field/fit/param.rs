@@ -3,6 +3,7 @@
 
 use serde::Serialize;
 
+use crate::names::stable_names;
 use crate::scenario::params::ModelParams;
 
 /// A parameter [`fit`](super::fit) can identify.
@@ -21,6 +22,15 @@ pub enum FitParam {
     PhaseOffset,
 }
 
+// `FromStr` also takes `phase` for the offset.
+stable_names!(FitParam, "fit parameter", {
+    SoilStiffness => "k_e",
+    SoilDamping => "c_e",
+    PlasticStiffness => "k_p",
+    AddedMass => "m_a",
+    PhaseOffset => "phase_offset" | "phase",
+});
+
 /// How a parameter is represented in the iteration.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) enum Scale {
@@ -36,15 +46,10 @@ impl FitParam {
         FitParam::PlasticStiffness,
     ];
 
-    /// Short name (`k_e`, `c_e`, `k_p`, `m_a`, `phase_offset`).
+    /// Short name (`k_e`, `c_e`, `k_p`, `m_a`, `phase_offset`), as `Display` writes it; for
+    /// the `&'static str` of [`Estimate::name`](super::Estimate).
     pub fn name(self) -> &'static str {
-        match self {
-            FitParam::SoilStiffness => "k_e",
-            FitParam::SoilDamping => "c_e",
-            FitParam::PlasticStiffness => "k_p",
-            FitParam::AddedMass => "m_a",
-            FitParam::PhaseOffset => "phase_offset",
-        }
+        self.stable_name()
     }
 
     /// Unit of the value.
@@ -55,18 +60,6 @@ impl FitParam {
             FitParam::AddedMass => "kg",
             FitParam::PhaseOffset => "rad",
         }
-    }
-
-    /// The parameter of a short name (also `phase`), `None` for others.
-    pub fn from_name(s: &str) -> Option<FitParam> {
-        Some(match s {
-            "k_e" => FitParam::SoilStiffness,
-            "c_e" => FitParam::SoilDamping,
-            "k_p" => FitParam::PlasticStiffness,
-            "m_a" => FitParam::AddedMass,
-            "phase_offset" | "phase" => FitParam::PhaseOffset,
-            _ => return None,
-        })
     }
 
     pub(super) fn scale(self) -> Scale {

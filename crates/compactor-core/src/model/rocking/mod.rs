@@ -41,6 +41,7 @@ pub use state::{EdgeState, RockingState};
 use serde::Serialize;
 
 use crate::model::{reduce_angle_rad, EventKind, Phase, RATE_DEADBAND};
+use crate::names::stable_names;
 #[cfg(doc)]
 use crate::ode::System;
 use crate::params::{ModelParams, GRAVITY_M_S2};
@@ -96,6 +97,11 @@ pub enum Edge {
     Rear,
 }
 
+stable_names!(Edge, "edge", {
+    Front => "front",
+    Rear => "rear",
+});
+
 impl Edge {
     /// Both, in slot order.
     pub const BOTH: [Edge; 2] = [Edge::Front, Edge::Rear];
@@ -126,14 +132,6 @@ impl Edge {
         match self {
             Edge::Front => Edge::Rear,
             Edge::Rear => Edge::Front,
-        }
-    }
-
-    /// `front` or `rear`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Edge::Front => "front",
-            Edge::Rear => "rear",
         }
     }
 

@@ -31,6 +31,7 @@ pub use attractors::follow_attractors;
 
 use crate::model::EventKind;
 use crate::modes::{classify_run, quiet_offset, Classification, ClassifyOptions};
+use crate::names::stable_names;
 use crate::ode::Tolerances;
 use crate::orbits::shooting::{
     minimal_period, shoot, Multiplier, PeriodicOrbit, Reduced, Section, ShootingOptions,
@@ -84,17 +85,13 @@ pub enum SpecialKind {
     Grazing,
 }
 
-impl SpecialKind {
-    /// Stable name, as in CSV files: `period_doubling`, `fold`, `neimark_sacker`, `grazing`.
-    pub fn name(self) -> &'static str {
-        match self {
-            SpecialKind::PeriodDoubling => "period_doubling",
-            SpecialKind::Fold => "fold",
-            SpecialKind::NeimarkSacker => "neimark_sacker",
-            SpecialKind::Grazing => "grazing",
-        }
-    }
-}
+// Stable names, as in CSV files.
+stable_names!(SpecialKind, "special point", {
+    PeriodDoubling => "period_doubling",
+    Fold => "fold",
+    NeimarkSacker => "neimark_sacker",
+    Grazing => "grazing",
+});
 
 /// One solved orbit of a branch.
 #[derive(Debug, Clone, PartialEq, Serialize)]
