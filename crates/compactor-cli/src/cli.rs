@@ -5,11 +5,12 @@
 //! handler in `commands/<name>.rs`), a match arm in `commands::dispatch`, an `after_help`
 //! example, and a `--help` case in `tests/suite/cli.rs`.
 
-use clap::{Args, Parser, Subcommand};
+use clap::{Parser, Subcommand};
 
 use crate::commands::field::FieldArgs;
 use crate::commands::scenarios::ScenariosArgs;
 use crate::commands::simulate::SimulateArgs;
+use crate::context::GlobalArgs;
 
 const ABOUT: &str = "Simulate vibratory plate compactors on elastic-plastic soil.";
 
@@ -41,15 +42,6 @@ pub struct Cli {
     /// The command to run.
     #[command(subcommand)]
     pub command: Command,
-}
-
-/// Options that apply to every command.
-#[derive(Debug, Clone, Default, Args)]
-pub struct GlobalArgs {
-    /// Print no notes or warnings on stderr (errors are still printed; the exit status still
-    /// says whether there were warnings).
-    #[arg(long, short, global = true)]
-    pub quiet: bool,
 }
 
 /// The commands. One variant per command; its handler lives in `commands/<name>.rs`.

@@ -23,8 +23,9 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use crate::commands::map::{describe_cell, MapSetup};
 use crate::journal::SweepMode;
+use crate::mapping::plan::MapSetup;
+use crate::mapping::summary::describe_cell;
 use crate::numfmt::{num, plural};
 
 /// Cells classified by default to estimate the cost (`--sample`).
@@ -127,7 +128,7 @@ fn seconds(s: f64) -> String {
 
 /// Runs the dry run of `setup`: classifies `sample` cells on `pool`, returns the report.
 /// `shards` is the number of shards to describe (none: one run).
-pub fn report(
+pub(crate) fn report(
     setup: &MapSetup,
     shards: Option<usize>,
     sample: usize,

@@ -25,7 +25,7 @@ use compactor_core::modes::{Classification, Mode};
 use serde_json::json;
 
 use crate::journal::{key, sweep_name, CellSet, MapIdentity};
-use crate::mapfiles::{Summary, NOT_COMPUTED_COLOR};
+use crate::mapping::files::{Summary, NOT_COMPUTED_COLOR};
 use crate::numfmt::{num, plural};
 use crate::plot::{mode_color, Rgb};
 

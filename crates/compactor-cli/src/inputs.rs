@@ -25,13 +25,13 @@
 //! ```
 //!
 //! [`OutputSet`]: crate::output::OutputSet
-//! [`UsageError`]: crate::app::UsageError
+//! [`UsageError`]: crate::context::UsageError
 
 use std::fmt::Display;
 use std::fs;
 use std::path::{Component, Path, PathBuf};
 
-use crate::app::UsageError;
+use crate::context::UsageError;
 use crate::output::Target;
 
 /// The files a command reads, each with its role, for the check that no output replaces one.

@@ -6,8 +6,9 @@
 //!
 //! - [`cli`]: the clap definition ([`cli::Cli`], [`cli::Command`]); one variant per command.
 //! - [`commands`]: one handler per command, reached through [`commands::dispatch`]; handlers
-//!   write results to [`app::Context::out`] and diagnostics through [`app::Context::warn`].
-//! - [`app`]: exit codes ([`app::exit`]), the run [`app::Context`], broken-pipe handling.
+//!   write results to [`context::Context::out`] and diagnostics through [`context::Context::warn`].
+//! - [`context`]: what a handler gets ([`context::Context`]) and returns ([`context::UsageError`]).
+//! - [`app`]: exit codes ([`app::exit`]), a parsed command line run, broken-pipe handling.
 //! - [`scenario_arg`]: `--scenario NAME|PATH`, `--set key=value`, `--freq`, `--m-a`
 //!   ([`scenario_arg::ScenarioArgs`], flatten it into a command's args).
 //! - [`recording_arg`]: the measured side, `REC --layout L --window A..B --offset-deg D`
@@ -20,11 +21,11 @@
 //! - [`numfmt`]: numbers for listings and axis ticks; [`ccc_text`]: compaction values in one line.
 //! - [`progress`]: a progress bar on stderr that hides itself when stderr is not a terminal.
 //! - [`range`]: axis ranges (`30..60:0.5`, `log:2.5e7..1.5e8/5`, `35,51,54`).
-//! - [`journal`], [`mapfiles`]: a map's journal (resume, shards) and its final files.
+//! - [`journal`]: a map's journal (resume, shards); [`mapping`]: the map domain `map`, `merge`,
+//!   the dry run and the page share (plan, output directory, files, boundaries, summary, hints).
 //! - [`html`]: `map.html`, the map as one self-contained page with every cell's figures.
 //! - [`limits`]: bounded resources (cells per map run, `--threads`).
-//! - [`lock`], [`mapdir`]: one writer per map (an `fcntl` lock), and what an output directory
-//!   holds before a map or a merge writes into it.
+//! - [`lock`]: one writer per map (an `fcntl` lock).
 //! - [`dry_run`]: `compactor map --dry-run`: cells, shards and a sampled cost estimate.
 //! - [`shard`]: `--shard K/N` and `--shard auto` (Slurm, Kubernetes and AWS Batch array indices).
 //! - [`stdout`]: the checked results stream: write errors name stdout, a closed pipe is told apart.
@@ -41,14 +42,14 @@ pub mod app;
 pub mod ccc_text;
 pub mod cli;
 pub mod commands;
+pub mod context;
 pub mod dry_run;
 pub mod html;
 pub mod inputs;
 pub mod journal;
 pub mod limits;
 pub mod lock;
-pub mod mapdir;
-pub mod mapfiles;
+pub mod mapping;
 pub mod numfmt;
 pub mod output;
 pub mod plot;

@@ -374,7 +374,7 @@ mod tests {
         );
         assert!(e
             .chain()
-            .any(|c| c.downcast_ref::<crate::app::UsageError>().is_some()));
+            .any(|c| c.downcast_ref::<crate::context::UsageError>().is_some()));
         // Another journal in the same directory is another lock.
         let shard = WriterLock::acquire(&dir, "shard-0-of-2.jsonl", "the shard").unwrap();
         drop((first, shard));

@@ -514,7 +514,7 @@ impl Target {
     }
 
     /// Writes through `write` to stdout (`stdout` is the command's result stream, normally
-    /// [`Context::out`](crate::app::Context::out)) or atomically to the file.
+    /// [`Context::out`](crate::context::Context::out)) or atomically to the file.
     pub fn write_with<F>(&self, stdout: &mut dyn Write, write: F) -> anyhow::Result<()>
     where
         F: FnOnce(&mut dyn Write) -> anyhow::Result<()>,
@@ -608,7 +608,7 @@ pub fn check_table_target(target: Option<&Target>) -> anyhow::Result<()> {
 /// them whole; a reader that closes the pipe early ends the command with status 0.
 pub fn write_table(
     target: &Target,
-    ctx: &mut crate::app::Context,
+    ctx: &mut crate::context::Context,
     what: &str,
     bytes: &[u8],
 ) -> anyhow::Result<()> {

@@ -206,8 +206,9 @@ impl RangeSpec {
     /// for a bare `start..end`.
     pub fn values(&self, flag: &str, default: Resolution) -> anyhow::Result<Vec<f64>> {
         // A usage error (exit status 2), as a range that does not parse is.
-        let err =
-            |m: String| anyhow::Error::new(crate::app::UsageError(format!("{flag}: {m}; {FORMS}")));
+        let err = |m: String| {
+            anyhow::Error::new(crate::context::UsageError(format!("{flag}: {m}; {FORMS}")))
+        };
         let too_many = |n: f64| {
             err(format!(
                 "{n:.0} values is more than the {MAX_VALUES} one axis may have"

@@ -34,7 +34,7 @@ use compactor_core::scenario::{resolve_key, Spec, BUNDLED};
 use compactor_core::Scenario;
 use field_io::scenario::LoadError;
 
-use crate::app::Context;
+use crate::context::Context;
 
 /// Scenario values changed from the command line; flatten into any command that loads a scenario.
 #[derive(Debug, Clone, Default, PartialEq, Args)]
@@ -437,7 +437,7 @@ mod tests {
             "{e}"
         );
         a.overrides.set = vec!["exciter.freq_hz=0".into()];
-        let e = crate::app::describe_error(&a.load().unwrap_err());
+        let e = crate::context::describe_error(&a.load().unwrap_err());
         assert_eq!(
             e,
             "frame1: exciter.freq_hz = 0: expected a finite value > 0 (the override \

@@ -14,10 +14,10 @@ use compactor_core::map::{BifurcationPoint, BifurcationSpec, BifurcationSpecErro
 use compactor_core::modes::ClassifyOptions;
 use compactor_core::ode::Tolerances;
 
-use crate::app::Context;
-use crate::commands::map::axis_unit_hint;
+use crate::context::Context;
 use crate::inputs::Inputs;
 use crate::limits::MAX_MAP_CELLS;
+use crate::mapping::hints::axis_unit_hint;
 use crate::numfmt::{num, plural};
 use crate::output::{path_component, OutputSet};
 use crate::plot::{BranchLine, Figure, Marker, MarkerShape, PointSet, Rgb, Scatter, PALETTE};

@@ -13,10 +13,10 @@ use compactor_core::ccc::calibration::{Calibration, MAX_POINTS};
 use compactor_core::ccc::{calibrate, CalibrationSpec, Quantity};
 use compactor_core::modes::Mode;
 
-use crate::app::Context;
+use crate::context::Context;
 use crate::inputs::Inputs;
 use crate::limits::{parse_threads, worker_pool};
-use crate::mapfiles::csv_float;
+use crate::mapping::files::csv_float;
 use crate::numfmt::num;
 use crate::output::{path_component, OutputSet};
 use crate::plot::{mode_color, Figure, LinePlot, Panel, Rgb, Series, Strip, PALETTE};
@@ -78,7 +78,7 @@ fn writes(name: &str) -> bool {
 /// `LO..HI` of `--k-e`.
 fn parse_factors(text: &str) -> anyhow::Result<(f64, f64)> {
     let bad = || {
-        crate::app::UsageError(format!(
+        crate::context::UsageError(format!(
             "--k-e {text}: expected LO..HI, factors of the scenario's k_e with 0 < LO <= 1 <= HI \
              and LO < HI, e.g. --k-e 0.5..3"
         ))

@@ -16,7 +16,7 @@ use compactor_core::compare::{compare, model_params, CompareOptions, Comparison,
 use compactor_core::{ModelParams, Scenario, GRAVITY_M_S2};
 use serde::Serialize;
 
-use crate::app::Context;
+use crate::context::Context;
 use crate::inputs;
 use crate::numfmt::{num, plural};
 use crate::output::OutputSet;

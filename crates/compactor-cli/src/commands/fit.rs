@@ -10,11 +10,11 @@ use clap::Args;
 use compactor_core::fit::{fit_with_progress, FitOptions, FitParam, FitResult};
 use serde::Serialize;
 
-use crate::app::Context;
 use crate::commands::compare::{
     check_replaced_inputs, compare_options, comparison_report, render_comparison, scenario_toml,
     warn_inputs,
 };
+use crate::context::Context;
 use crate::inputs::Inputs;
 use crate::numfmt::{num, plural};
 use crate::output::OutputSet;

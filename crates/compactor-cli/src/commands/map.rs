@@ -2,38 +2,34 @@
 //! other scenario value), in parallel, journalled, resumable and shardable.
 //!
 //! Args -> [`MapSetup`] (axes, cell builder, identity) -> journal -> cells on a rayon pool ->
-//! [`mapfiles::write_outputs`]. The physics is the core's ([`MapSpec::run`],
+//! [`mapfiles::write_outputs_with`]. The physics is the core's ([`MapSpec::run`],
 //! [`MapSpec::run_sweep`]); this file only decides which cells to run and where they go.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{bail, Context as _};
 use clap::Args;
-use compactor_core::map::{AxisParam, MapSpec, ScenarioBuilder, Sweep};
+use compactor_core::map::{AxisParam, Sweep};
 use compactor_core::modes::ClassifyOptions;
 use compactor_core::ode::Tolerances;
-use compactor_core::params::HOLD_DOWN_BOUND;
-use compactor_core::scenario::{bundled_with_table, resolve_key};
-use compactor_core::{ModelParams, Scenario, ScenarioError};
 
-use crate::app::Context;
+use crate::context::Context;
 use crate::inputs::Inputs;
-use crate::journal::{
-    self, key, scenario_values, AxisInfo, CellRecord, CellSet, MapHeader, MapIdentity,
-    ScenarioInfo, SweepMode,
+use crate::journal::{key, CellRecord, MapHeader, SweepMode};
+use crate::limits::{parse_threads, worker_pool};
+use crate::mapping::dir as mapdir;
+use crate::mapping::files::{self as mapfiles, RunInfo};
+use crate::mapping::hints::{axis_flag, axis_unit_hint, extra_axis_hints};
+use crate::mapping::plan::{
+    axis, check_extra_axis, check_grid, read_scenario, Given, Grid, MapSetup,
 };
-use crate::limits::{parse_threads, worker_pool, MAX_MAP_CELLS};
-use crate::mapdir;
-use crate::mapfiles::{self, RunInfo, Summary};
-use crate::numfmt::{num, plural};
+use crate::mapping::refine::refine_boundaries;
+use crate::mapping::summary::{note_retired, report, shard_summary};
+use crate::numfmt::plural;
 use crate::output::{path_component, OutputDir, OutputSet};
 use crate::range::{KeyRange, RangeSpec, Resolution};
-use crate::scenario_arg::{announce, load_scenario, spec_or_default, Overrides};
-
-mod boundaries;
-
-pub use boundaries::refine_boundaries;
+use crate::scenario_arg::{announce, spec_or_default};
 
 /// Examples shown under `compactor map --help`.
 pub const AFTER_HELP: &str = "\
@@ -236,467 +232,82 @@ pub fn resolve_shard(
     }
     Ok(resolved)
 }
+/// Reads the scenario and builds axes, builder and identity from the arguments.
+fn setup_from_args(args: &MapArgs) -> anyhow::Result<MapSetup> {
+    let spec_arg = spec_or_default(args.scenario.as_deref());
+    let scenario = read_scenario(spec_arg, &args.set)?;
+    let base = &scenario.params;
 
-/// A map ready to run: its identity and its spec.
-pub struct MapSetup {
-    /// What the map is (the journal header).
-    pub identity: MapIdentity,
-    /// What the core runs: the scenario (`--set` applied) and what each axis varies, a key
-    /// axis (`--axis`) set in the scenario per cell by the core.
-    pub spec: MapSpec<ScenarioBuilder>,
-}
-
-fn axis(name: &str, unit: &str, label: &str, param: AxisParam, values: Vec<f64>) -> AxisInfo {
-    AxisInfo {
-        name: name.into(),
-        unit: unit.into(),
-        label: label.into(),
-        param,
-        values,
+    let mut axes = vec![axis(
+        "freq_hz",
+        "Hz",
+        "f [Hz]",
+        AxisParam::FreqHz,
+        args.freq.values("--freq", Resolution::Step(0.5))?,
+    )];
+    if let Some(r) = &args.load_force {
+        let v = r.values("--load-force", Resolution::Step(1000.0))?;
+        let p = AxisParam::HoldDownForceN;
+        axes.push(axis("hold_down_n", "N", "m_a g [N]", p, v));
+    } else {
+        let v = match &args.load {
+            Some(r) => r.values("--load", Resolution::Step(100.0))?,
+            None => vec![base.load.added_mass_kg],
+        };
+        axes.push(axis("m_a_kg", "kg", "m_a [kg]", AxisParam::AddedMassKg, v));
     }
-}
-
-/// Reads `--scenario SPEC` with the `--set` overrides `set`.
-fn read_scenario(spec: &str, set: &[String]) -> anyhow::Result<Scenario> {
-    let overrides = Overrides {
-        set: set.to_vec(),
-        ..Overrides::default()
-    };
-    load_scenario(spec, &overrides)
-}
-
-/// What varies along the map's axes and how each cell is classified: the part of a map that
-/// [`MapSetup::from_args`] takes from the flags and [`MapSetup::from_identity`] from a journal.
-struct MapPlan {
-    axes: Vec<AxisInfo>,
-    sweep: SweepMode,
-    tol: Tolerances,
-    opts: ClassifyOptions,
-}
-
-impl MapSetup {
-    /// Reads the scenario and builds axes, builder and identity from the arguments.
-    pub fn from_args(args: &MapArgs) -> anyhow::Result<Self> {
-        let spec_arg = spec_or_default(args.scenario.as_deref());
-        let scenario = read_scenario(spec_arg, &args.set)?;
-        let base = &scenario.params;
-
-        let mut axes = vec![axis(
-            "freq_hz",
-            "Hz",
-            "f [Hz]",
-            AxisParam::FreqHz,
-            args.freq.values("--freq", Resolution::Step(0.5))?,
-        )];
-        if let Some(r) = &args.load_force {
-            let v = r.values("--load-force", Resolution::Step(1000.0))?;
-            let p = AxisParam::HoldDownForceN;
-            axes.push(axis("hold_down_n", "N", "m_a g [N]", p, v));
+    if let Some(r) = &args.soil_stiffness {
+        let v = r.values("--soil-stiffness", Resolution::Count(5))?;
+        let p = if args.soil_stiffness_only {
+            AxisParam::SoilStiffnessOnly
         } else {
-            let v = match &args.load {
-                Some(r) => r.values("--load", Resolution::Step(100.0))?,
-                None => vec![base.load.added_mass_kg],
-            };
-            axes.push(axis("m_a_kg", "kg", "m_a [kg]", AxisParam::AddedMassKg, v));
-        }
-        if let Some(r) = &args.soil_stiffness {
-            let v = r.values("--soil-stiffness", Resolution::Count(5))?;
-            let p = if args.soil_stiffness_only {
-                AxisParam::SoilStiffnessOnly
-            } else {
-                AxisParam::SoilStiffness
-            };
-            axes.push(axis("k_e_n_per_m", "N/m", "k_e [N/m]", p, v));
-        }
-        for kr in &args.axis {
-            let values = kr
-                .range
-                .values(&format!("--axis {}", kr.key), Resolution::Count(5))?;
-            check_extra_axis(&kr.key, &values, &scenario)?;
-            if axes.iter().any(|a| a.name == kr.key) {
-                bail!("--axis {}: this axis is given twice", kr.key);
-            }
-            let p = AxisParam::Key {
-                key: kr.key.clone(),
-                unit: String::new(),
-            };
-            axes.push(axis(&kr.key, "", &kr.key, p, values));
-        }
-
-        check_cell_count(&axes, args)?;
-
-        let tol = Tolerances {
-            rtol: args.rtol.unwrap_or(Tolerances::default().rtol),
-            max_steps_per_period: args
-                .max_steps_per_period
-                .unwrap_or(Tolerances::default().max_steps_per_period),
-            ..Tolerances::default()
+            AxisParam::SoilStiffness
         };
-        let d = ClassifyOptions::default();
-        let opts = ClassifyOptions {
-            max_periods: args.max_periods.unwrap_or(d.max_periods),
-            transient_periods: args.transient.unwrap_or(d.transient_periods),
-            p_max: args.p_max.map(|p| p as usize).unwrap_or(d.p_max),
-            ..d
+        axes.push(axis("k_e_n_per_m", "N/m", "k_e [N/m]", p, v));
+    }
+    for kr in &args.axis {
+        let values = kr
+            .range
+            .values(&format!("--axis {}", kr.key), Resolution::Count(5))?;
+        check_extra_axis(&kr.key, &values, &scenario)?;
+        if axes.iter().any(|a| a.name == kr.key) {
+            bail!("--axis {}: this axis is given twice", kr.key);
+        }
+        let p = AxisParam::Key {
+            key: kr.key.clone(),
+            unit: String::new(),
         };
-        check_periods(&opts, args.max_periods.is_some(), args.transient.is_some())?;
-        check_standard_values(base, &axes, args)?;
-        let plan = MapPlan {
-            axes,
-            sweep: args.sweep,
-            tol,
-            opts,
-        };
-        Self::assemble(spec_arg, &args.set, scenario, plan)
+        axes.push(axis(&kr.key, "", &kr.key, p, values));
     }
 
-    /// The map a journal's header describes, rebuilt to compute more of it (`compactor merge
-    /// --boundaries` refines the boundaries of merged shards with the very spec `compactor
-    /// map` used): the scenario is read again as the shards' `--scenario` named it (a path
-    /// relative to where `compactor map` ran), and the rebuilt identity must mean the map of
-    /// `id` (the tool version aside), so a scenario whose values changed since (a comment is no
-    /// change), or a header this version cannot rebuild, is refused with what differs.
-    pub fn from_identity(id: &MapIdentity) -> anyhow::Result<Self> {
-        let sc = &id.scenario;
-        let scenario = read_scenario(&sc.spec, &sc.overrides).with_context(|| {
-            format!(
-                "the map's scenario `{}` (the shards' --scenario, read again to refine the \
-                 boundaries; a path is relative to where `compactor map` ran)",
-                sc.spec
-            )
-        })?;
-        let values = scenario_values(&scenario);
-        if values != sc.values {
-            let mut now = id.clone();
-            now.scenario.values = values;
-            bail!(
-                "the map's scenario is not the shards' any more ({}): the boundaries would not \
-                 be those of the shards' cells; restore the file, or compute the map again",
-                id.differences(&now).join("; ")
-            );
-        }
-        // The settings as the journal holds them, typed: checked as a flag's value would be.
-        id.tolerances
-            .validate()
-            .map_err(|e| anyhow::anyhow!("the map's tolerances: {e}"))?;
-        id.classify
-            .validate()
-            .map_err(|e| anyhow::anyhow!("the map's classification options: {e}"))?;
-        let plan = MapPlan {
-            axes: id.axes.clone(),
-            sweep: id.sweep,
-            tol: id.tolerances,
-            opts: id.classify,
-        };
-        let mut setup = Self::assemble(&sc.spec, &sc.overrides, scenario, plan)?;
-        setup.identity.tool_version.clone_from(&id.tool_version);
-        if setup.identity.fingerprint() != id.fingerprint() {
-            let what = id.differences(&setup.identity);
-            bail!(
-                "this compactor cannot rebuild the map of the shards ({}): compute the boundaries \
-                 with the version that computed the cells",
-                if what.is_empty() {
-                    "fingerprints differ".to_string()
-                } else {
-                    what.join("; ")
-                }
-            );
-        }
-        Ok(setup)
-    }
-
-    /// The identity and spec of `plan` on `scenario` (`--scenario spec`, `--set` overrides
-    /// `set` applied).
-    fn assemble(
-        spec_arg: &str,
-        set: &[String],
-        scenario: Scenario,
-        plan: MapPlan,
-    ) -> anyhow::Result<Self> {
-        let values = scenario_values(&scenario);
-        let MapPlan {
-            axes,
-            sweep,
-            tol,
-            opts,
-        } = plan;
-        let identity = MapIdentity {
-            tool_version: env!("CARGO_PKG_VERSION").into(),
-            scenario: ScenarioInfo {
-                name: scenario.name.clone(),
-                spec: spec_arg.to_string(),
-                description: scenario.description.clone(),
-                source: scenario.source.clone(),
-                overrides: set.to_vec(),
-                values,
-            },
-            axes: axes.clone(),
-            sweep,
-            tolerances: tol,
-            classify: opts,
-        };
-        let spec = MapSpec {
-            axes: axes
-                .iter()
-                .map(|a| compactor_core::map::Axis {
-                    name: a.name.clone(),
-                    unit: a.unit.clone(),
-                    values: a.values.clone(),
-                })
-                .collect(),
-            builder: ScenarioBuilder {
-                params: axes.iter().map(|a| a.param.clone()).collect(),
-                scenario,
-            },
-            tol,
-            opts,
-        };
-        Ok(Self { identity, spec })
-    }
-}
-
-/// Refuses a map whose run (or shard) would hold more than [`MAX_MAP_CELLS`] cells, before
-/// any cell, journal entry or index list is allocated; the message points to `--shard`.
-fn check_cell_count(axes: &[AxisInfo], args: &MapArgs) -> anyhow::Result<()> {
-    // In f64: a product of several 100 000-value axes overflows usize.
-    let per_dir: f64 = axes.iter().map(|a| a.values.len() as f64).product();
-    let dirs = args.sweep.directions().len() as f64;
-    let total = per_dir * dirs;
-    let (shard, n) = match args.shard {
-        Some((_, n)) => {
-            // With --sweep, shards are whole frequency lines.
-            let nf = axes[0].values.len() as f64;
-            let lines = if args.sweep == SweepMode::None {
-                per_dir
-            } else {
-                per_dir / nf
-            };
-            let per_line = if args.sweep == SweepMode::None {
-                1.0
-            } else {
-                nf
-            };
-            ((lines / n as f64).ceil() * per_line * dirs, n)
-        }
-        None => (total, 1),
+    let tol = Tolerances {
+        rtol: args.rtol.unwrap_or(Tolerances::default().rtol),
+        max_steps_per_period: args
+            .max_steps_per_period
+            .unwrap_or(Tolerances::default().max_steps_per_period),
+        ..Tolerances::default()
     };
-    // Beyond this even the cell indices of a shard's header overflow; no split helps.
-    const MAX_TOTAL: f64 = 1e15;
-    if shard <= MAX_MAP_CELLS as f64 && total <= MAX_TOTAL {
-        return Ok(());
-    }
-    let sizes = axes
-        .iter()
-        .map(|a| a.values.len().to_string())
-        .collect::<Vec<_>>()
-        .join(" x ");
-    let sweeps = if dirs > 1.0 { " x 2 sweeps" } else { "" };
-    if total > MAX_TOTAL {
-        bail!(
-            "the map has {total:.0} cells ({sizes}{sweeps}), more than the {MAX_TOTAL:e} any \
-             set of shards can compute; choose coarser axes"
-        );
-    }
-    let need = (total / MAX_MAP_CELLS as f64).ceil();
-    let what = if n > 1 {
-        format!("its shard 1 of {n} has {shard:.0} cells")
-    } else {
-        format!("{total:.0} cells")
+    let d = ClassifyOptions::default();
+    let opts = ClassifyOptions {
+        max_periods: args.max_periods.unwrap_or(d.max_periods),
+        transient_periods: args.transient.unwrap_or(d.transient_periods),
+        p_max: args.p_max.map(|p| p as usize).unwrap_or(d.p_max),
+        ..d
     };
-    bail!(
-        "the map has {total:.0} cells ({sizes}{sweeps}): {what}, more than the {MAX_MAP_CELLS} \
-         one run may hold in memory; split it with --shard K/N for N >= {need:.0} (each shard \
-         holds only its own cells; `compactor merge` joins at most {MAX_MAP_CELLS} cells into \
-         one map.csv), or choose coarser axes"
-    )
-}
-
-/// Refuses `--max-periods` not above `--transient`: a cell would have no period left to be
-/// classified in (every cell came out `chaotic` with infinite forces, exit status 0).
-fn check_periods(
-    opts: &ClassifyOptions,
-    max_given: bool,
-    transient_given: bool,
-) -> anyhow::Result<()> {
-    if opts.max_periods > opts.transient_periods {
-        return Ok(());
-    }
-    let given = |yes: bool| if yes { "" } else { " (the default)" };
-    crate::usage_bail!(
-        "--max-periods {}{} is not above --transient {}{}: a cell needs periods after its \
-         transient to be classified; give a --max-periods above {} or a smaller --transient",
-        opts.max_periods,
-        given(max_given),
-        opts.transient_periods,
-        given(transient_given),
-        opts.transient_periods
-    )
-}
-
-/// Refuses a value of a standard axis that gives no valid model (a negative frequency, say),
-/// naming its flag, before any cell runs: each value applied alone to the scenario.
-fn check_standard_values(
-    base: &ModelParams,
-    axes: &[AxisInfo],
-    args: &MapArgs,
-) -> anyhow::Result<()> {
-    for axis in axes.iter().filter(|a| a.param.key().is_none()) {
-        let p = &axis.param;
-        let flag = axis_flag(p, args);
-        for &v in &axis.values {
-            let mut model = *base;
-            p.apply(base, &mut model, v);
-            if let Err(e) = model.validate() {
-                crate::usage_bail!("{flag} {v}: {e}");
-            }
-        }
-    }
-    Ok(())
-}
-
-/// The first of `values` for which `hint_at` finds a suspect value, what it found, and
-/// ` (and N more values of the axis)` for the others it finds (nothing for none).
-fn first_suspect<T>(
-    values: &[f64],
-    mut hint_at: impl FnMut(f64) -> Option<T>,
-) -> Option<(f64, T, String)> {
-    let mut first = None;
-    let mut count = 0usize;
-    for &v in values {
-        if let Some(found) = hint_at(v) {
-            count += 1;
-            first.get_or_insert((v, found));
-        }
-    }
-    let (v, found) = first?;
-    let more = match count - 1 {
-        0 => String::new(),
-        1 => " (and 1 more value of the axis)".to_string(),
-        n => format!(" (and {n} more values of the axis)"),
+    let grid = Grid {
+        axes,
+        sweep: args.sweep,
+        tol,
+        opts,
     };
-    Some((v, found, more))
-}
-
-/// The warnings for the values of the `--axis` scenario keys that make a value look like a
-/// unit slip ([`Scenario::suspect_units`]) where the scenario alone does not: one per axis, at
-/// its first such value, with the count of the others.
-fn extra_axis_hints(spec: &MapSpec<ScenarioBuilder>) -> Vec<String> {
-    let b = &spec.builder;
-    let mut hints = Vec::new();
-    for (i, (p, axis)) in b.params.iter().zip(&spec.axes).enumerate() {
-        let Some(key) = p.key() else { continue };
-        // Every value was set when the map was set up; one that fails here fails its cells.
-        if let Some((v, h, more)) = first_suspect(&axis.values, |v| b.suspect_unit(i, v)) {
-            hints.push(format!(
-                "--axis {key}={}: {h}{more}; the map is computed with the values as given",
-                num(v)
-            ));
-        }
-    }
-    hints
-}
-
-/// The flag that gave a standard axis.
-fn axis_flag(p: &AxisParam, args: &MapArgs) -> &'static str {
-    match p {
-        AxisParam::FreqHz => "--freq",
-        AxisParam::AddedMassKg if args.load.is_some() => "--load",
-        AxisParam::AddedMassKg => "--m-a",
-        AxisParam::HoldDownForceN => "--load-force",
-        _ => "--soil-stiffness",
-    }
-}
-
-/// The warning for the values of one standard axis that look like a unit slip
-/// ([`ModelParams::suspect_units`]) on the keys the axis sets: at its first such value, with
-/// the count of the others; `goes_on` ends it (what the command does with them). Also used by
-/// `bifurcation` (its frequencies) and `optimize` (its lattice).
-pub(crate) fn axis_unit_hint(
-    base: &ModelParams,
-    p: &AxisParam,
-    values: &[f64],
-    flag: &str,
-    goes_on: &str,
-) -> Option<String> {
-    let (v, h, more) = first_suspect(values, |v| p.suspect_unit(base, v))?;
-    let what = if matches!(p, AxisParam::HoldDownForceN) {
-        // The user gave a force: the mass's advice (grams, or newtons given as kilograms)
-        // does not fit; the bound does.
-        format!(
-            "a hold-down force of {} N is m_a = {} kg: expected {HOLD_DOWN_BOUND}",
-            num(v),
-            num(h.value.round())
-        )
-    } else {
-        h.to_string()
+    let given = Given {
+        shard: args.shard,
+        max_periods: args.max_periods.is_some(),
+        transient: args.transient.is_some(),
+        load: args.load.is_some(),
     };
-    Some(format!("{flag} {}: {what}{more}; {goes_on}", num(v)))
-}
-
-/// Refuses an `--axis` key that the scenario does not have, or that another flag covers.
-fn check_extra_axis(key: &str, values: &[f64], scenario: &Scenario) -> anyhow::Result<()> {
-    // The key as the override will resolve it: `load.m_a` is `load.added_mass_kg` as much as
-    // `m_a` is (a map with `--axis load.m_a=0,1000` once said so in its columns while `--load`'s
-    // default set every cell's mass).
-    let full = resolve_key(key);
-    let covered = [
-        ("exciter.freq_hz", "--freq"),
-        ("load.added_mass_kg", "--load"),
-        ("soil.stiffness_n_per_m", "--soil-stiffness"),
-    ];
-    if let Some((_, flag)) = covered.iter().find(|(k, _)| *k == full) {
-        bail!("--axis {key}: use {flag} for this axis");
-    }
-    let with = |v: f64| scenario.with([(key, v)]);
-    let (first, last) = (values[0], values[values.len() - 1]);
-    if let (Ok(a), Ok(b)) = (with(first), with(last)) {
-        if first != last && a.params == b.params {
-            bail!(
-                "--axis {key}: {first} and {last} give the same model, so `{key}` is not a \
-                 scenario value the model reads (check the spelling; `compactor scenarios \
-                 --verbose --scenario {}` lists the values)",
-                a.name
-            );
-        }
-    }
-    match with(first) {
-        Err(
-            e @ (ScenarioError::Override { .. }
-            | ScenarioError::Parse { .. }
-            | ScenarioError::Soil { .. }),
-        ) => {
-            // A key under a table the scenario lacks (`soil.cone.*` in a scenario whose soil
-            // is given by k_e and c_e) cannot be fixed by spelling: say which table is missing
-            // and which scenarios have it, not "give a dotted key" (the key given was one).
-            if let Some(table) = scenario.missing_table(key) {
-                let have = bundled_with_table(&table);
-                let elsewhere = match have.first() {
-                    Some(s) => format!(
-                        "; the keys of [{table}] need a scenario with that table, such as \
-                         --scenario {s}"
-                    ),
-                    None => String::new(),
-                };
-                let direct = if table == "soil.cone" {
-                    " (its soil is given by k_e and c_e: vary those with --soil-stiffness or \
-                     --axis c_e=...)"
-                } else {
-                    ""
-                };
-                bail!(
-                    "--axis {key}: scenario `{}` has no [{table}] table{direct}, so `{key}` is \
-                     not one of its values{elsewhere}",
-                    scenario.origin()
-                );
-            }
-            Err(anyhow::Error::new(e).context(format!(
-                "--axis {key}: not a scenario value that can vary (give a dotted scenario key \
-                 such as `machine.buffer_stiffness_n_per_m` or a paper symbol such as `m_f`, \
-                 `k_p`, `e`; `compactor scenarios --verbose` lists the values)"
-            )))
-        }
-        _ => Ok(()),
-    }
+    check_grid(base, &grid, &given)?;
+    Ok(MapSetup::new(spec_arg, &args.set, scenario, grid))
 }
 
 /// Runs `compactor map`.
@@ -709,7 +320,7 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
              from `compactor merge` when all shards are done"
         );
     }
-    let setup = MapSetup::from_args(args)?;
+    let setup = setup_from_args(args)?;
     let id = &setup.identity;
     if args.boundaries && id.sweep != SweepMode::None {
         crate::usage_bail!(
@@ -754,7 +365,7 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
             continue;
         }
         let goes_on = "the map is computed with the values as given";
-        let flag = axis_flag(p, args);
+        let flag = axis_flag(p, args.load.is_some());
         if let Some(hint) = axis_unit_hint(&scenario.params, p, &axis.values, flag, goes_on) {
             ctx.warn(hint);
         }
@@ -957,131 +568,6 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
     }
     Ok(())
 }
-
-/// Says which files of an earlier map in `dir` the new one took away (it did not write them:
-/// `boundaries.csv` after a run without `--boundaries`, the slices of another grid).
-pub(crate) fn note_retired(ctx: &mut Context, dir: &Path, retired: &[String]) {
-    if !retired.is_empty() {
-        ctx.note(format!(
-            "removed {} of an earlier map in {} that this one does not write: {}",
-            crate::numfmt::plural(retired.len(), "file"),
-            dir.display(),
-            retired.join(", ")
-        ));
-    }
-}
-
-/// Counts of a shard's cells (no pictures are drawn for a shard).
-fn shard_summary(id: &MapIdentity, cells: &CellSet) -> Summary {
-    let mut s = Summary::default();
-    for dir in id.sweep.directions() {
-        let mut counts: Vec<(compactor_core::modes::Mode, usize)> =
-            compactor_core::modes::Mode::ALL
-                .iter()
-                .map(|m| (*m, 0))
-                .collect();
-        for ((d, i), c) in cells {
-            if *d != key(dir, 0).0 {
-                continue;
-            }
-            if let Some(e) = counts.iter_mut().find(|(m, _)| *m == c.mode) {
-                e.1 += 1;
-            }
-            match c.mode {
-                compactor_core::modes::Mode::Unresolved => s.unresolved += 1,
-                compactor_core::modes::Mode::Failed => {
-                    s.failed += 1;
-                    if s.first_error.is_none() {
-                        s.first_error = Some((*i, c.error.clone().unwrap_or_default()));
-                    }
-                }
-                _ => {}
-            }
-        }
-        s.counts.push((journal::sweep_name(dir), counts));
-    }
-    s
-}
-
-/// The coordinates of cell `i` in words: `f = 30 Hz, m_a = 0 kg`.
-pub fn describe_cell(id: &MapIdentity, i: usize) -> String {
-    id.axes
-        .iter()
-        .zip(id.coords(i))
-        .map(|(a, v)| {
-            format!("{} = {} {}", a.name, num(v), a.unit)
-                .trim_end()
-                .to_string()
-        })
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
-/// The summary on stderr: time, rate, counts per mode; warnings for unresolved and failed cells.
-pub fn report(
-    ctx: &mut Context,
-    id: &MapIdentity,
-    summary: &Summary,
-    info: &RunInfo,
-    total: usize,
-) {
-    let rate = if info.wall_time_s > 0.0 {
-        info.computed as f64 / info.wall_time_s
-    } else {
-        0.0
-    };
-    let threads = info
-        .threads
-        .map(|t| format!(" on {}", crate::numfmt::plural(t, "thread")))
-        .unwrap_or_default();
-    let cells = |n: usize| crate::numfmt::plural(n, "cell");
-    ctx.note(format!(
-        "{} ({} computed) in {:.1} s, {:.1} cells/s{threads}",
-        cells(total),
-        info.computed,
-        info.wall_time_s,
-        rate
-    ));
-    for line in mapfiles::describe_counts(summary) {
-        ctx.note(line);
-    }
-    if let Some(h) = summary.hysteresis {
-        let differ = if h == 1 { "differs" } else { "differ" };
-        let amp = summary.hysteresis_amplitude;
-        let how = if h == 0 {
-            String::new()
-        } else {
-            format!(
-                " ({} in mode or period, {amp} in amplitude only: two coexisting orbits, peak \
-                 soil force or plate amplitude more than {} % apart)",
-                h - amp,
-                num(compactor_core::map::SWEEP_FIGURE_REL_TOL * 100.0)
-            )
-        };
-        ctx.note(format!(
-            "{} {differ} between the up and down sweeps{how}",
-            cells(h)
-        ));
-    }
-    if summary.unresolved > 0 {
-        ctx.warn(format!(
-            "{} unresolved: the note column of map.csv says why for each (a longer \
-             --max-periods or a larger --p-max may decide them)",
-            cells(summary.unresolved)
-        ));
-    }
-    if summary.failed > 0 {
-        let (i, e) = summary.first_error.clone().unwrap_or_default();
-        let advice = crate::limits::step_budget_advice(&e).map(|a| format!("; {a}"));
-        ctx.warn(format!(
-            "{} failed (the error column of map.csv says why), e.g. cell {i} at {}: {e}{}",
-            cells(summary.failed),
-            describe_cell(id, i),
-            advice.unwrap_or_default()
-        ));
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1130,7 +616,7 @@ mod tests {
                 "5000",
             ],
         ] {
-            let a = MapSetup::from_args(&map_args(argv)).unwrap();
+            let a = setup_from_args(&map_args(argv)).unwrap();
             let b = MapSetup::from_identity(&a.identity).unwrap();
             assert_eq!(a.identity, b.identity, "{argv:?}");
             assert_eq!(a.spec.tol, b.spec.tol);
@@ -1149,7 +635,7 @@ mod tests {
     /// A header this version cannot rebuild is refused with what differs, not guessed at.
     #[test]
     fn an_identity_that_does_not_rebuild_is_refused() {
-        let a = MapSetup::from_args(&map_args(&["--freq", "44,47", "--load", "0"])).unwrap();
+        let a = setup_from_args(&map_args(&["--freq", "44,47", "--load", "0"])).unwrap();
         let mut id = a.identity.clone();
         id.scenario
             .values

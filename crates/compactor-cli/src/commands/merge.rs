@@ -9,12 +9,15 @@ use std::time::Instant;
 use anyhow::{bail, Context as _};
 use clap::Args;
 
-use crate::app::Context;
+use crate::context::Context;
 use crate::inputs::Inputs;
 use crate::journal::{self, sweep_name, CellSet, JournalFile};
 use crate::limits::{parse_threads, worker_pool, MAX_MAP_CELLS};
-use crate::mapdir;
-use crate::mapfiles::{self, RunInfo};
+use crate::mapping::dir as mapdir;
+use crate::mapping::files::{self as mapfiles, RunInfo};
+use crate::mapping::plan::MapSetup;
+use crate::mapping::refine::refine_boundaries;
+use crate::mapping::summary::{describe_cell, note_retired, report};
 use crate::numfmt::plural;
 use crate::output::{path_component, OutputDir, OutputSet};
 
@@ -208,7 +211,7 @@ pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
                     dups.push(format!(
                         "cell {} ({}) in `{}` and `{}`",
                         k.1,
-                        super::map::describe_cell(&id, k.1),
+                        describe_cell(&id, k.1),
                         prev.display(),
                         s.path.display()
                     ));
@@ -235,7 +238,7 @@ pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
                 } else {
                     String::new()
                 };
-                format!("cell {i}{dir} ({})", super::map::describe_cell(&id, i))
+                format!("cell {i}{dir} ({})", describe_cell(&id, i))
             })
             .collect();
         let hint = match first.header.shard {
@@ -284,7 +287,7 @@ pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
                 id.tool_version
             ));
         }
-        let setup = super::map::MapSetup::from_identity(&id)
+        let setup = MapSetup::from_identity(&id)
             .context("--boundaries: cannot rebuild the map to refine its boundaries")?;
         Some((setup, worker_pool(args.threads)?))
     } else {
@@ -298,13 +301,7 @@ pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
 
     // The refined boundaries, before any file is written (all of them, or none).
     let boundaries = match &setup {
-        Some((setup, pool)) => Some(super::map::refine_boundaries(
-            ctx,
-            pool,
-            &setup.spec,
-            &id,
-            &cells,
-        )?),
+        Some((setup, pool)) => Some(refine_boundaries(ctx, pool, &setup.spec, &id, &cells)?),
         None => None,
     };
     let earlier = mapfiles::earlier_map_files(&out_path);
@@ -328,8 +325,8 @@ pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let out = set.path().to_path_buf();
     let (files, retired) = set.commit_replacing(&earlier)?;
     let total = cells.len();
-    super::map::report(ctx, &id, &summary, &info, total);
-    super::map::note_retired(ctx, &out, &retired);
+    report(ctx, &id, &summary, &info, total);
+    note_retired(ctx, &out, &retired);
     if partial {
         ctx.note(format!(
             "partial: {} of {} cells computed, {} not computed yet (drawn as \"not computed\"; \

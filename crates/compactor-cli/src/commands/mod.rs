@@ -18,8 +18,8 @@ mod simulate_files;
 pub mod simulate_rocking;
 pub mod synth;
 
-use crate::app::Context;
 use crate::cli::Command;
+use crate::context::Context;
 
 /// Runs the handler of `command`.
 pub fn dispatch(command: &Command, ctx: &mut Context) -> anyhow::Result<()> {

@@ -20,12 +20,12 @@ use compactor_core::optimize::{
 use compactor_core::Scenario;
 use serde_json::{json, Value};
 
-use crate::app::Context;
-use crate::commands::map::axis_unit_hint;
+use crate::context::Context;
 use crate::inputs::Inputs;
 use crate::journal::Float;
 use crate::limits::{parse_threads, worker_pool};
-use crate::mapfiles::csv_float;
+use crate::mapping::files::csv_float;
+use crate::mapping::hints::axis_unit_hint;
 use crate::numfmt::num;
 use crate::output::{path_component, OutputSet};
 use crate::plot::{Figure, GridAxes, Marker, MarkerShape, Rgb, ValueMap, PALETTE};

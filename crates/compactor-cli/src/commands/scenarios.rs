@@ -6,7 +6,7 @@ use compactor_core::cone::ConeSoil;
 use compactor_core::params::{LoadMode, ModelParams};
 use compactor_core::Scenario;
 
-use crate::app::Context;
+use crate::context::Context;
 use crate::numfmt::num;
 use crate::scenario_arg::{bundled_names, load_scenario_any_model, Overrides, Warnings};
 

@@ -8,8 +8,8 @@ use anyhow::Context as _;
 use clap::{Args, CommandFactory};
 use clap_complete::Shell;
 
-use crate::app::Context;
 use crate::cli::Cli;
+use crate::context::Context;
 use crate::output::OutputSet;
 
 /// Examples shown under `compactor completions --help`.

@@ -23,7 +23,7 @@ use compactor_core::simulate::{
 use compactor_core::Scenario;
 use serde::Serialize;
 
-use crate::app::Context;
+use crate::context::Context;
 use crate::inputs::Inputs;
 use crate::numfmt::{num, percent_below_100, plural};
 use crate::output::OutputSet;
@@ -589,7 +589,7 @@ pub fn run(args: &SimulateArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let result = run_plan(&plan, args.summary_periods, |done| bar.set_position(done));
     bar.finish_and_clear();
     let result = result.map_err(|e| {
-        let text = crate::app::describe_error(&e);
+        let text = crate::context::describe_error(&e);
         match crate::limits::step_budget_advice(&text) {
             Some(advice) => anyhow::anyhow!("{text}; {advice}"),
             None => e,

@@ -20,7 +20,7 @@ use super::simulate::{
     forces_title, Counts, Plan, RunInfo, SimulateArgs, DEFAULT_RECORD_CAP_PERIODS,
 };
 use super::simulate_files::simulation_files;
-use crate::app::Context;
+use crate::context::Context;
 use crate::inputs::CheckedDir;
 use crate::numfmt::{num, plural};
 use crate::output::OutputSet;
@@ -372,7 +372,7 @@ pub fn run(
     let result = run_plan(plan, |done| bar.set_position(done));
     bar.finish_and_clear();
     let result = result.map_err(|e| {
-        let text = crate::app::describe_error(&e);
+        let text = crate::context::describe_error(&e);
         match crate::limits::step_budget_advice(&text) {
             Some(advice) => anyhow::anyhow!("{text}; {advice}"),
             None => e,

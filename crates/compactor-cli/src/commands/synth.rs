@@ -15,7 +15,7 @@ use field_io::synth::{
     SensorModel,
 };
 
-use crate::app::Context;
+use crate::context::Context;
 use crate::inputs::Inputs;
 use crate::scenario_arg::{finite_f64, ScenarioArgs};
 

@@ -5,7 +5,7 @@
 use compactor_core::continuation::Branch;
 use compactor_core::map::{BifurcationPoint, Sweep};
 
-use crate::mapfiles::csv_float;
+use crate::mapping::files::csv_float;
 
 /// What a diagram was computed for: the scenario's name and the overrides as given
 /// (`key=value`, space-separated; empty for none).

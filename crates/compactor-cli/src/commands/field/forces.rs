@@ -13,7 +13,7 @@ use field_io::signal::quantile;
 use field_io::{ForceOptions, Forces, ReadOptions, DEFAULT_PAD_S};
 
 use super::{pulse_events, span_of, window_of};
-use crate::app::Context;
+use crate::context::Context;
 use crate::inputs::Inputs;
 use crate::numfmt::{num, plural};
 use crate::output::OutputSet;

@@ -12,7 +12,7 @@ use field_io::{Layout, ReadOptions, SourceKind};
 
 use super::listing::{hz, listing, ms, raw_listing};
 use super::pulse_events;
-use crate::app::Context;
+use crate::context::Context;
 use crate::numfmt::{num, plural};
 use crate::recording_arg::{
     clip_warning, implausible_warning, load_layout, truncation_warning, CLIPS_IN_FORCES,

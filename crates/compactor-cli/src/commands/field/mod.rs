@@ -26,7 +26,7 @@ use clap::{Args, Subcommand};
 use compactor_core::TimeSeries;
 use field_io::PulseEventKind;
 
-use crate::app::Context;
+use crate::context::Context;
 use crate::numfmt::{num, plural};
 
 pub mod ccc;

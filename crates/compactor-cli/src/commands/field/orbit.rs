@@ -12,7 +12,7 @@ use compactor_core::TimeSeries;
 use field_io::{OrbitOptions, ReadOptions, Recording, DEFAULT_PAD_S};
 
 use super::{span_of, window_of};
-use crate::app::Context;
+use crate::context::Context;
 use crate::inputs::Inputs;
 use crate::numfmt::{num, plural};
 use crate::output::OutputSet;

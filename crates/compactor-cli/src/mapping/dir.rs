@@ -7,7 +7,7 @@ use std::path::Path;
 
 use anyhow::{bail, Context as _};
 
-use crate::app::Context;
+use crate::context::Context;
 use crate::journal::{self, key, CellSet, JournalFile, JournalWriter, MapHeader, MapIdentity};
 use crate::lock::WriterLock;
 

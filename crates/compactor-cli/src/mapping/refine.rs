@@ -6,7 +6,7 @@ use std::time::Instant;
 use anyhow::bail;
 use compactor_core::map::{AxisParam, MapSpec, ScenarioBuilder};
 
-use crate::app::Context;
+use crate::context::Context;
 use crate::journal::{key, CellSet, MapIdentity, SweepMode};
 
 /// The map's label changes along its first axis, refined ([`compactor_core::boundaries`]) on
@@ -69,7 +69,7 @@ pub fn refine_boundaries(
     open.dedup_by_key(|b| b.cell);
     if let (Some(first), Some(why)) = (open.first(), open.first().and_then(|b| b.incomplete)) {
         let n_first = first.changes_in_bracket;
-        let fmt = crate::mapfiles::csv_float;
+        let fmt = crate::mapping::files::csv_float;
         let at: Vec<String> = id.axes[1..]
             .iter()
             .zip(&first.coords[1..])

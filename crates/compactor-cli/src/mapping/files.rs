@@ -580,7 +580,7 @@ fn mode_cell(c: Option<&Classification>) -> CategoryCell {
 /// `.svg`? Nothing else: not a journal, not `modes-1.png` or `peak_force-20261218.svg`.
 ///
 /// ```
-/// use compactor_cli::mapfiles::is_map_file;
+/// use compactor_cli::mapping::files::is_map_file;
 /// assert!(is_map_file("boundaries.csv") && is_map_file("modes-boundaries-k3.svg"));
 /// assert!(is_map_file("peak_force-up-x0-2.png") && is_map_file("hysteresis-k1-x1-0.png"));
 /// for other in ["journal.jsonl", "modes-mine.png", "modes-1.png", "peak_force-20261218.svg",
