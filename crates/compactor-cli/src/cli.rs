@@ -57,7 +57,7 @@ pub enum Command {
     #[command(after_help = crate::commands::field::AFTER_HELP)]
     Field(FieldArgs),
     /// Classify operating modes over frequency x load x soil stiffness: map.csv and pictures.
-    #[command(after_help = crate::commands::map::AFTER_HELP)]
+    #[command(after_help = crate::commands::map::after_help())]
     Map(crate::commands::map::MapArgs),
     /// Join the shards of `compactor map --shard K/N` into one map.
     #[command(after_help = crate::commands::merge::AFTER_HELP)]

@@ -38,6 +38,7 @@
 //! fig.save(std::path::Path::new("fb.png")).unwrap();
 //! ```
 
+pub mod accuracy_arg;
 pub mod app;
 pub mod ccc_text;
 pub mod cli;

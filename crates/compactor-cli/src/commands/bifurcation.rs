@@ -12,8 +12,8 @@ use clap::{Args, ValueEnum};
 use compactor_core::continuation::{follow_attractors, Branch, ContinuationOptions, SpecialKind};
 use compactor_core::map::{BifurcationPoint, BifurcationSpec, BifurcationSpecError, Sweep};
 use compactor_core::modes::ClassifyOptions;
-use compactor_core::ode::Tolerances;
 
+use crate::accuracy_arg::ToleranceArgs;
 use crate::context::Context;
 use crate::inputs::Inputs;
 use crate::limits::MAX_MAP_CELLS;
@@ -107,13 +107,8 @@ pub struct BifurcationArgs {
     /// Skip the continuation of periodic orbits (sweeps only, as before issue 11).
     #[arg(long)]
     pub no_continuation: bool,
-    /// Relative tolerance of the integrator (default 1e-8).
-    #[arg(long, value_name = "TOL", value_parser = crate::scenario_arg::relative_tolerance)]
-    pub rtol: Option<f64>,
-    /// Most step attempts of the integrator in one exciter period (default 100000): a frequency
-    /// that needs more fails at once with a message, instead of running for minutes.
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(100..))]
-    pub max_steps_per_period: Option<u64>,
+    #[command(flatten)]
+    pub(crate) tol: ToleranceArgs,
     /// Output directory (default runs/bifurcation-SCENARIO).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -339,14 +334,7 @@ pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
             freqs.len()
         );
     }
-    let defaults = Tolerances::default();
-    let tol = Tolerances {
-        rtol: args.rtol.unwrap_or(defaults.rtol),
-        max_steps_per_period: args
-            .max_steps_per_period
-            .unwrap_or(defaults.max_steps_per_period),
-        ..defaults
-    };
+    let tol = args.tol.tolerances();
     let out_path = args.out.clone().unwrap_or_else(|| {
         PathBuf::from(format!(
             "runs/bifurcation-{}",

@@ -16,6 +16,7 @@ pub mod shell;
 pub mod simulate;
 mod simulate_files;
 pub mod simulate_rocking;
+mod simulate_summary;
 pub mod synth;
 
 use crate::cli::Command;

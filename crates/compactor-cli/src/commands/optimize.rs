@@ -11,8 +11,7 @@ use anyhow::{bail, Context as _};
 use clap::{Args, ValueEnum};
 use compactor_core::ccc::{meaningful_in, Quantity};
 use compactor_core::map::AxisParam;
-use compactor_core::modes::{ClassifyOptions, Mode};
-use compactor_core::ode::Tolerances;
+use compactor_core::modes::Mode;
 use compactor_core::optimize::{
     optimize, BoundaryDistance, Candidate, Criterion, LatticeAxis, OptimizeResult, OptimizeSpec,
     Verdict,
@@ -20,6 +19,7 @@ use compactor_core::optimize::{
 use compactor_core::Scenario;
 use serde_json::{json, Value};
 
+use crate::accuracy_arg::AccuracyArgs;
 use crate::context::Context;
 use crate::inputs::Inputs;
 use crate::journal::Float;
@@ -141,14 +141,11 @@ pub struct OptimizeArgs {
     /// Worker threads (default: one per core; at most 4 per core).
     #[arg(long, value_name = "N", value_parser = parse_threads, help_heading = "Search")]
     pub threads: Option<usize>,
-    /// Most exciter periods of a point's run from rest, transient included (default 2000),
-    /// before a point without a periodic orbit is decided by its Lyapunov exponent (whose
-    /// window and the orbit solver's attempts come on top).
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..), help_heading = "Search")]
-    pub max_periods: Option<u64>,
     /// Output directory (default runs/optimize-SCENARIO).
     #[arg(long, value_name = "DIR", help_heading = "Search")]
     pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub(crate) accuracy: AccuracyArgs,
 }
 
 /// A mode of `--safe`: the short names, or any mode's file name (`periodic_loss_of_contact`).
@@ -260,23 +257,8 @@ pub fn spec_from_args(args: &OptimizeArgs) -> anyhow::Result<(Scenario, Optimize
         }
         spec.require_meaningful = Some(q);
     }
-    spec.tol = Tolerances::default();
-    spec.opts = ClassifyOptions {
-        max_periods: args
-            .max_periods
-            .unwrap_or(ClassifyOptions::default().max_periods),
-        ..ClassifyOptions::default()
-    };
-    if spec.opts.max_periods <= spec.opts.transient_periods {
-        crate::usage_bail!(
-            "--max-periods {} is not above the {} transient periods every point drops first: a \
-             point needs periods after its transient to be classified; give a --max-periods \
-             above {}",
-            spec.opts.max_periods,
-            spec.opts.transient_periods,
-            spec.opts.transient_periods
-        );
-    }
+    spec.tol = args.accuracy.tol.tolerances();
+    spec.opts = args.accuracy.classify.options()?;
     Ok((scenario, spec))
 }
 

@@ -12,16 +12,14 @@ use std::time::Instant;
 use anyhow::{bail, Context as _};
 use clap::Args;
 use compactor_core::ccc::{classify_with_values, CccOptions, CccValues, SteadyOptions};
-use compactor_core::model::{EventKind, PlateState};
+use compactor_core::model::PlateState;
 use compactor_core::modes::{Classification, ClassifyOptions};
 use compactor_core::ode::Tolerances;
 use compactor_core::series::finite_range;
 use compactor_core::simulate::{
-    EventLog, EventRecord, PeriodFigures, PeriodStats, PeriodTotals, Recorder, RunCounts,
-    Simulation,
+    EventLog, EventRecord, PeriodFigures, PeriodStats, Recorder, RunCounts, Simulation,
 };
 use compactor_core::Scenario;
-use serde::Serialize;
 
 use crate::context::Context;
 use crate::inputs::Inputs;
@@ -297,119 +295,7 @@ pub fn run_plan(
 use super::simulate_files::simulation_files;
 pub use super::simulate_files::{events_csv, timeseries_csv, EVENTS_HEADER, TIMESERIES_HEADER};
 
-/// `summary.json`.
-#[derive(Debug, Serialize)]
-pub struct Summary<'a> {
-    /// The `--scenario` argument as given.
-    pub scenario_arg: &'a str,
-    /// The overrides applied, as `key=value`.
-    pub overrides: Vec<String>,
-    /// Scenario name, description, source, cone soil and all model parameters.
-    pub scenario: &'a Scenario,
-    /// Integration settings in force.
-    pub tolerances: Tolerances,
-    /// What was run and recorded.
-    pub run: RunInfo,
-    /// Work and event counts.
-    pub counts: Counts,
-    /// Wall time of the integration, s.
-    pub wall_time_s: f64,
-    /// Figures over the last periods.
-    pub last_periods_summary: LastSummary,
-    /// Per-period figures of the last periods, oldest first.
-    pub last_periods: &'a [PeriodFigures],
-    /// The steady state reached from rest, classified as a map cell is.
-    pub steady_state: &'a Classification,
-    /// The compaction values of that steady state, each with why it is not meaningful
-    /// (`null` when its run failed).
-    pub compaction_values: Option<&'a CccValues>,
-}
-
-/// What was run.
-#[derive(Debug, Serialize)]
-pub struct RunInfo {
-    /// Exciter period, s.
-    pub period_s: f64,
-    /// Simulated time, s.
-    pub t_end_s: f64,
-    /// Completed periods.
-    pub periods: u64,
-    /// Output interval of timeseries.csv, s.
-    pub output_interval_s: f64,
-    /// Start of the recorded span, s.
-    pub recorded_from_s: f64,
-    /// Rows in timeseries.csv.
-    pub timeseries_rows: usize,
-    /// Rows in events.csv.
-    pub events_rows: usize,
-}
-
-/// Counts, with events per kind.
-#[derive(Debug, Serialize)]
-pub struct Counts {
-    /// Accepted steps.
-    pub steps: u64,
-    /// Rejected steps.
-    pub rejected_steps: u64,
-    /// Right-hand-side evaluations.
-    pub rhs_evals: u64,
-    /// All events.
-    pub events: u64,
-    /// Events per kind (`force_peak`, `force_valley`, `lift_off`, `touchdown`).
-    pub events_by_kind: std::collections::BTreeMap<&'static str, u64>,
-}
-
-impl From<&RunCounts> for Counts {
-    fn from(c: &RunCounts) -> Self {
-        let by_kind = EventKind::ALL
-            .iter()
-            .map(|k| {
-                let n = match k {
-                    EventKind::ForcePeak => c.force_peaks,
-                    EventKind::ForceValley => c.force_valleys,
-                    EventKind::LiftOff => c.lift_offs,
-                    EventKind::Touchdown => c.touchdowns,
-                };
-                (k.name(), n)
-            })
-            .collect();
-        Self {
-            steps: c.steps,
-            rejected_steps: c.rejected_steps,
-            rhs_evals: c.rhs_evals,
-            events: c.events(),
-            events_by_kind: by_kind,
-        }
-    }
-}
-
-/// Figures over the last periods of the run.
-#[derive(Debug, Clone, Copy, Serialize)]
-pub struct LastSummary {
-    /// Number of periods these figures cover.
-    pub periods: usize,
-    /// Largest `F_b`, N.
-    pub peak_force_n: f64,
-    /// Largest `F_b` of the whole run, N.
-    pub peak_force_run_n: f64,
-    /// Share of the time in contact (L or U).
-    pub contact_fraction: f64,
-    /// Touchdowns per period.
-    pub touchdowns_per_period: f64,
-}
-
-impl LastSummary {
-    fn of(r: &RunResult) -> Self {
-        let t = PeriodTotals::of(&r.last_periods);
-        Self {
-            periods: t.periods,
-            peak_force_n: t.peak_force_n,
-            peak_force_run_n: r.peak_force_run_n,
-            contact_fraction: t.contact_fraction(),
-            touchdowns_per_period: t.touchdowns_per_period(),
-        }
-    }
-}
+pub use super::simulate_summary::{Counts, LastSummary, RunInfo, Summary};
 
 /// The forces figure: F_b and F_ex in kN over the last four periods of the recording.
 pub fn forces_figure_data(rows: &[PlateState], period_s: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {

@@ -6,7 +6,10 @@ use compactor_core::map::{AxisParam, MapSpec, ScenarioBuilder};
 use compactor_core::params::HOLD_DOWN_BOUND;
 use compactor_core::ModelParams;
 
+use super::plan::MapSetup;
+use crate::context::Context;
 use crate::numfmt::num;
+use crate::scenario_arg::announce;
 
 /// The first of `values` for which `hint_at` finds a suspect value, what it found, and
 /// ` (and N more values of the axis)` for the others it finds (nothing for none).
@@ -34,7 +37,7 @@ fn first_suspect<T>(
 /// The warnings for the values of the `--axis` scenario keys that make a value look like a
 /// unit slip ([`Scenario::suspect_units`]) where the scenario alone does not: one per axis, at
 /// its first such value, with the count of the others.
-pub(crate) fn extra_axis_hints(spec: &MapSpec<ScenarioBuilder>) -> Vec<String> {
+fn extra_axis_hints(spec: &MapSpec<ScenarioBuilder>) -> Vec<String> {
     let b = &spec.builder;
     let mut hints = Vec::new();
     for (i, (p, axis)) in b.params.iter().zip(&spec.axes).enumerate() {
@@ -86,4 +89,38 @@ pub(crate) fn axis_unit_hint(
         h.to_string()
     };
     Some(format!("{flag} {}: {what}{more}; {goes_on}", num(v)))
+}
+
+/// Says on stderr which scenario the map of `setup` uses (`--scenario` said `scenario`) with its
+/// warnings, and warns of the axes' values that look like a unit slip; `load_given`: the mass
+/// axis came from `--load` (not the scenario's `--m-a`).
+pub(crate) fn warn_of_axes(
+    ctx: &mut Context,
+    setup: &MapSetup,
+    scenario: Option<&str>,
+    load_given: bool,
+) {
+    let id = &setup.identity;
+    let builder = &setup.spec.builder;
+    let replaced: Vec<&str> = builder
+        .params
+        .iter()
+        .filter(|p| p.key().is_none())
+        .flat_map(AxisParam::fields)
+        .collect();
+    let s = &builder.scenario;
+    announce(ctx, scenario, s, &id.scenario.overrides, &replaced);
+    for (axis, p) in id.axes.iter().zip(&builder.params) {
+        if p.key().is_some() {
+            continue;
+        }
+        let goes_on = "the map is computed with the values as given";
+        let flag = axis_flag(p, load_given);
+        if let Some(hint) = axis_unit_hint(&s.params, p, &axis.values, flag, goes_on) {
+            ctx.warn(hint);
+        }
+    }
+    for hint in extra_axis_hints(&setup.spec) {
+        ctx.warn(hint);
+    }
 }

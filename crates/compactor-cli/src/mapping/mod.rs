@@ -1,6 +1,6 @@
 //! The map domain that `map`, `merge`, `map --dry-run` and `map.html` share, importing no
 //! command: what a map is ([`plan`]: its cells from flags or a journal, and the checks before
-//! it runs), what its output directory holds ([`dir`]: resume or start, another map refused),
+//! it runs), how it is computed ([`run`]: the checked plan of a run, its journal and cells), what its output directory holds ([`dir`]: resume or start, another map refused),
 //! its files ([`files`]), its refined boundaries ([`refine`]), what it says when done
 //! ([`summary`]) and the unit-slip hints of its axes ([`hints`]). The journal itself is
 //! [`crate::journal`].
@@ -10,4 +10,5 @@ pub mod files;
 pub mod hints;
 pub mod plan;
 pub mod refine;
+pub mod run;
 pub mod summary;

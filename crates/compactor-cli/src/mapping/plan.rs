@@ -32,15 +32,6 @@ pub(crate) struct Grid {
     pub(crate) opts: ClassifyOptions,
 }
 
-/// What the user typed beyond the grid, for the checks' words: the shard the run computes,
-/// and whether `--max-periods`, `--transient` and `--load` were given.
-pub(crate) struct Given {
-    pub(crate) shard: Option<(usize, usize)>,
-    pub(crate) max_periods: bool,
-    pub(crate) transient: bool,
-    pub(crate) load: bool,
-}
-
 /// An axis of the map.
 pub(crate) fn axis(
     name: &str,
@@ -68,12 +59,16 @@ pub(crate) fn read_scenario(spec: &str, set: &[String]) -> anyhow::Result<Scenar
 }
 
 /// Refuses a grid given on the command line that no run can compute: too many cells for the
-/// run (or its shard), no period left after the transient, a standard axis's value that gives
-/// no valid model.
-pub(crate) fn check_grid(base: &ModelParams, grid: &Grid, given: &Given) -> anyhow::Result<()> {
-    check_cell_count(&grid.axes, grid.sweep, given.shard)?;
-    check_periods(&grid.opts, given.max_periods, given.transient)?;
-    check_standard_values(base, &grid.axes, given.load)
+/// run (or its `shard`), a standard axis's value that gives no valid model (`load_given`: the
+/// mass axis came from `--load`, for the message).
+pub(crate) fn check_grid(
+    base: &ModelParams,
+    grid: &Grid,
+    shard: Option<(usize, usize)>,
+    load_given: bool,
+) -> anyhow::Result<()> {
+    check_cell_count(&grid.axes, grid.sweep, shard)?;
+    check_standard_values(base, &grid.axes, load_given)
 }
 
 impl MapSetup {
@@ -230,28 +225,6 @@ fn check_cell_count(
          one run may hold in memory; split it with --shard K/N for N >= {need:.0} (each shard \
          holds only its own cells; `compactor merge` joins at most {MAX_MAP_CELLS} cells into \
          one map.csv), or choose coarser axes"
-    )
-}
-
-/// Refuses `--max-periods` not above `--transient`: a cell would have no period left to be
-/// classified in (every cell came out `chaotic` with infinite forces, exit status 0).
-fn check_periods(
-    opts: &ClassifyOptions,
-    max_given: bool,
-    transient_given: bool,
-) -> anyhow::Result<()> {
-    if opts.max_periods > opts.transient_periods {
-        return Ok(());
-    }
-    let given = |yes: bool| if yes { "" } else { " (the default)" };
-    crate::usage_bail!(
-        "--max-periods {}{} is not above --transient {}{}: a cell needs periods after its \
-         transient to be classified; give a --max-periods above {} or a smaller --transient",
-        opts.max_periods,
-        given(max_given),
-        opts.transient_periods,
-        given(transient_given),
-        opts.transient_periods
     )
 }
 

@@ -1,0 +1,126 @@
+//! `summary.json` of `compactor simulate`, on either model: the scenario and overrides, the
+//! run's counts and cost, and the figures of the last recorded periods.
+
+use compactor_core::ccc::CccValues;
+use compactor_core::model::EventKind;
+use compactor_core::modes::Classification;
+use compactor_core::ode::Tolerances;
+use compactor_core::simulate::{PeriodFigures, PeriodTotals, RunCounts};
+use compactor_core::Scenario;
+use serde::Serialize;
+
+use super::simulate::RunResult;
+
+/// `summary.json`.
+#[derive(Debug, Serialize)]
+pub struct Summary<'a> {
+    /// The `--scenario` argument as given.
+    pub scenario_arg: &'a str,
+    /// The overrides applied, as `key=value`.
+    pub overrides: Vec<String>,
+    /// Scenario name, description, source, cone soil and all model parameters.
+    pub scenario: &'a Scenario,
+    /// Integration settings in force.
+    pub tolerances: Tolerances,
+    /// What was run and recorded.
+    pub run: RunInfo,
+    /// Work and event counts.
+    pub counts: Counts,
+    /// Wall time of the integration, s.
+    pub wall_time_s: f64,
+    /// Figures over the last periods.
+    pub last_periods_summary: LastSummary,
+    /// Per-period figures of the last periods, oldest first.
+    pub last_periods: &'a [PeriodFigures],
+    /// The steady state reached from rest, classified as a map cell is.
+    pub steady_state: &'a Classification,
+    /// The compaction values of that steady state, each with why it is not meaningful
+    /// (`null` when its run failed).
+    pub compaction_values: Option<&'a CccValues>,
+}
+
+/// What was run.
+#[derive(Debug, Serialize)]
+pub struct RunInfo {
+    /// Exciter period, s.
+    pub period_s: f64,
+    /// Simulated time, s.
+    pub t_end_s: f64,
+    /// Completed periods.
+    pub periods: u64,
+    /// Output interval of timeseries.csv, s.
+    pub output_interval_s: f64,
+    /// Start of the recorded span, s.
+    pub recorded_from_s: f64,
+    /// Rows in timeseries.csv.
+    pub timeseries_rows: usize,
+    /// Rows in events.csv.
+    pub events_rows: usize,
+}
+
+/// Counts, with events per kind.
+#[derive(Debug, Serialize)]
+pub struct Counts {
+    /// Accepted steps.
+    pub steps: u64,
+    /// Rejected steps.
+    pub rejected_steps: u64,
+    /// Right-hand-side evaluations.
+    pub rhs_evals: u64,
+    /// All events.
+    pub events: u64,
+    /// Events per kind (`force_peak`, `force_valley`, `lift_off`, `touchdown`).
+    pub events_by_kind: std::collections::BTreeMap<&'static str, u64>,
+}
+
+impl From<&RunCounts> for Counts {
+    fn from(c: &RunCounts) -> Self {
+        let by_kind = EventKind::ALL
+            .iter()
+            .map(|k| {
+                let n = match k {
+                    EventKind::ForcePeak => c.force_peaks,
+                    EventKind::ForceValley => c.force_valleys,
+                    EventKind::LiftOff => c.lift_offs,
+                    EventKind::Touchdown => c.touchdowns,
+                };
+                (k.name(), n)
+            })
+            .collect();
+        Self {
+            steps: c.steps,
+            rejected_steps: c.rejected_steps,
+            rhs_evals: c.rhs_evals,
+            events: c.events(),
+            events_by_kind: by_kind,
+        }
+    }
+}
+
+/// Figures over the last periods of the run.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct LastSummary {
+    /// Number of periods these figures cover.
+    pub periods: usize,
+    /// Largest `F_b`, N.
+    pub peak_force_n: f64,
+    /// Largest `F_b` of the whole run, N.
+    pub peak_force_run_n: f64,
+    /// Share of the time in contact (L or U).
+    pub contact_fraction: f64,
+    /// Touchdowns per period.
+    pub touchdowns_per_period: f64,
+}
+
+impl LastSummary {
+    pub(crate) fn of(r: &RunResult) -> Self {
+        let t = PeriodTotals::of(&r.last_periods);
+        Self {
+            periods: t.periods,
+            peak_force_n: t.peak_force_n,
+            peak_force_run_n: r.peak_force_run_n,
+            contact_fraction: t.contact_fraction(),
+            touchdowns_per_period: t.touchdowns_per_period(),
+        }
+    }
+}
