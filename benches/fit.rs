@@ -36,7 +36,7 @@ fn benches(c: &mut Criterion) {
     };
     g.sample_size(10);
     g.bench_function("fit_k_e_c_e_k_p/one_start", |b| {
-        b.iter(|| black_box(fit(&start, &w, &fopts).expect("fits").evaluations))
+        b.iter(|| black_box(fit(&start, &w, &fopts, ()).expect("fits").evaluations))
     });
     g.finish();
 }

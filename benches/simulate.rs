@@ -87,11 +87,11 @@ fn kernels(c: &mut Criterion) {
     g.bench_function("step/plate/8", |b| {
         let mut m = PlateModel::new(&p);
         let mut s = Dopri5::new(Tolerances::default()).expect("tol");
-        s.reset(&m, 0.0, y0, false).expect("reset");
+        s.reset(&m, 0.0, y0).expect("reset");
         b.iter(|| {
             // Restart after a long way so the clock stays in range.
             if s.t() > 100.0 {
-                s.reset(&m, 0.0, y0, false).expect("reset");
+                s.reset(&m, 0.0, y0).expect("reset");
             }
             black_box(s.step(&mut m, f64::INFINITY).expect("step"))
         })
@@ -491,7 +491,7 @@ fn small_map(c: &mut Criterion) {
     let mut periods = 0;
     for _ in 0..8 {
         let start = std::time::Instant::now();
-        let out = spec.run(&cells, &|_| {});
+        let out = spec.run(&cells, ());
         best = best.min(start.elapsed().as_secs_f64());
         periods = out.iter().map(|r| r.class.periods_run).sum::<u64>();
     }
@@ -501,9 +501,7 @@ fn small_map(c: &mut Criterion) {
     );
     let mut g = c.benchmark_group("map");
     g.sample_size(10);
-    g.bench_function("frame1/6x2", |b| {
-        b.iter(|| black_box(spec.run(&cells, &|_| {})))
-    });
+    g.bench_function("frame1/6x2", |b| b.iter(|| black_box(spec.run(&cells, ()))));
     g.finish();
 }
 

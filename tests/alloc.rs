@@ -116,7 +116,7 @@ fn dopri5_step_allocates_nothing() {
         ..Default::default()
     })
     .unwrap();
-    solver.reset(&model, 0.0, y0, false).unwrap();
+    solver.reset(&model, 0.0, y0).unwrap();
     let mut run = |t_stop: f64| {
         let (mut steps, mut events) = (0u64, 0u64);
         let mut y = [0.0; 8];
@@ -136,6 +136,8 @@ fn dopri5_step_allocates_nothing() {
     eprintln!("Dopri5: {n} allocations in {steps} steps and {events} events");
     assert!(steps > 1000 && events > 20);
     assert_eq!(n, 0);
-    let (n, _) = allocations(|| solver.reset(&model, 1.1, *solver.y(), true));
+    let (n, _) = allocations(|| solver.reset(&model, 1.1, *solver.y()));
     assert_eq!(n, 0, "reset");
+    let (n, _) = allocations(|| solver.set_state(&model, *solver.y()));
+    assert_eq!(n, 0, "set_state");
 }

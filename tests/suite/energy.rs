@@ -71,7 +71,7 @@ fn run(p: &ModelParams, tol: Tolerances, n: u64) -> (Vec<Balance>, [u64; 4]) {
         ..tol
     };
     let mut solver = Dopri5::<ENERGY_LEN>::new(tol).unwrap();
-    solver.reset(&sys, 0.0, y, false).unwrap();
+    solver.reset(&sys, 0.0, y).unwrap();
     let mut counts = [0u64; 4];
     let mut out = Vec::new();
     let mut prev = *solver.y();

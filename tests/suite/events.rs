@@ -399,9 +399,9 @@ fn skipping_interior_event_samples_changes_nothing() {
             let mut events = Vec::new();
             let mut slow = AlwaysSampled(model.clone());
             if fast {
-                s.reset(&model, 0.0, y0, false).unwrap();
+                s.reset(&model, 0.0, y0).unwrap();
             } else {
-                s.reset(&slow, 0.0, y0, false).unwrap();
+                s.reset(&slow, 0.0, y0).unwrap();
             }
             loop {
                 let r = if fast {

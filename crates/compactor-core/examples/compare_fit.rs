@@ -29,7 +29,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
 
     // The soil (k_e, c_e, k_p) from that start, with standard errors and a verdict.
-    let r = fit(&guess, &window, &FitOptions::default())?;
+    let r = fit(&guess, &window, &FitOptions::default(), ())?;
     println!("fit: {}", r.verdict);
     for e in &r.estimates {
         println!(

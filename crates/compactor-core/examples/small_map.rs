@@ -36,7 +36,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let cells: Vec<usize> = (0..spec.num_cells()).collect();
     // The callback sees every cell as it finishes (a progress bar, a journal); the result
     // keeps the cells' order whatever the number of threads.
-    let results = spec.run(&cells, &|_| {});
+    let results = spec.run(&cells, ());
     // One digit per mode: its place in the legend order.
     let code = |m: Mode| Mode::ALL.iter().position(|&a| a == m).unwrap_or(0);
     println!(

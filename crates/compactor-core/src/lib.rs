@@ -61,6 +61,7 @@ mod names;
 pub mod ode;
 pub mod optimize;
 pub mod orbits;
+mod progress;
 pub mod scenario;
 pub mod serde_float;
 pub mod series;
@@ -74,5 +75,6 @@ pub use scenario::{cone, params};
 
 pub use names::UnknownName;
 pub use params::{Exciter, Load, LoadMode, Machine, ModelParams, ParamError, Soil, GRAVITY_M_S2};
+pub use progress::Progress;
 pub use scenario::{Scenario, ScenarioError};
 pub use series::{Channel, SeriesError, TimeSeries};

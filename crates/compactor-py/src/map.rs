@@ -209,7 +209,7 @@ pub fn classify_map<'py>(
     let all: Vec<usize> = (0..spec.num_cells()).collect();
     let mut results = Vec::with_capacity(all.len());
     for chunk in all.chunks(CHUNK_CELLS) {
-        let done = without_gil(py, || pool.install(|| spec.run(chunk, &|_| {})))?;
+        let done = without_gil(py, || pool.install(|| spec.run(chunk, ())))?;
         results.extend(done);
         py.check_signals()?;
     }

@@ -43,8 +43,8 @@ fn main() {
     };
     let (a, b) = (mk(50), mk(25));
     let cells: Vec<usize> = (0..a.num_cells()).collect();
-    let ra = a.run(&cells, &|_| {});
-    let rb = b.run(&cells, &|_| {});
+    let ra = a.run(&cells, ());
+    let rb = b.run(&cells, ());
     for (x, y) in ra.iter().zip(&rb) {
         if x.class.mode != y.class.mode || x.class.period != y.class.period {
             println!(

@@ -60,7 +60,7 @@ fn main() {
     let times = Mutex::new(BTreeMap::<&'static str, (usize, u64, f64)>::new());
     let cells: Vec<usize> = (0..spec.num_cells()).collect();
     let t0 = Instant::now();
-    let _ = spec.run(&cells, &|r| {
+    let _ = spec.run(&cells, |r: &compactor_core::map::CellResult| {
         let mut m = times.lock().expect("lock");
         let e = m.entry(r.class.mode.name()).or_insert((0, 0, 0.0));
         e.0 += 1;

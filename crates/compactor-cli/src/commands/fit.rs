@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context as _};
 use clap::Args;
-use compactor_core::fit::{fit_with_progress, FitOptions, FitParam, FitResult};
+use compactor_core::fit::{fit, FitOptions, FitParam, FitProgress, FitResult};
 use serde::Serialize;
 
 use crate::app::Context;
@@ -200,7 +200,7 @@ pub fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
         ..FitOptions::default()
     };
     let bar = crate::progress::bar_with_message(opts.starts as u64, "starts", ctx.global().quiet);
-    let r = fit_with_progress(&s.params, &m.window, &opts, &|p| {
+    let r = fit(&s.params, &m.window, &opts, |p: &FitProgress| {
         bar.set_position(p.starts_done as u64);
         bar.set_message(format!("{} simulations", p.evaluations));
     });

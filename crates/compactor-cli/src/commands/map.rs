@@ -850,8 +850,8 @@ pub fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
             bar.inc(1);
         };
         let results = match dir {
-            None => spec.run(list, &done),
-            Some(d) => spec.run_sweep(list, d, &done),
+            None => spec.run(list, done),
+            Some(d) => spec.run_sweep(list, d, done),
         };
         (dir, results)
     };

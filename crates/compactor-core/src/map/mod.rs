@@ -25,6 +25,7 @@ use crate::modes::{classify, Classification, ClassifyOptions, OptionsError};
 use crate::ode::{SolverError, Tolerances};
 #[cfg(doc)]
 use crate::scenario::params::ModelParams;
+use crate::Progress;
 
 /// The result of one cell.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -138,23 +139,28 @@ impl<B: CellBuilder> MapSpec<B> {
         }
     }
 
-    /// Classifies `cells` (any subset, any order), calling `done` as each finishes (from any
-    /// thread); returns the results in the order of `cells`.
-    pub fn run(&self, cells: &[usize], done: &(dyn Fn(&CellResult) + Sync)) -> Vec<CellResult> {
-        let one = |&i: &usize| {
+    /// Classifies `cells` (any subset, any order), telling `progress` of each as it finishes
+    /// (from any thread; `()` for nothing); returns the results in the order of `cells`.
+    pub fn run(&self, cells: &[usize], progress: impl Progress<CellResult>) -> Vec<CellResult> {
+        in_order(cells, |&i| {
             let r = self.run_cell(i);
-            done(&r);
+            progress.tell(&r);
             r
-        };
-        #[cfg(feature = "parallel")]
-        {
-            use rayon::prelude::*;
-            cells.par_iter().map(one).collect()
-        }
-        #[cfg(not(feature = "parallel"))]
-        {
-            cells.iter().map(one).collect()
-        }
+        })
+    }
+}
+
+/// `f` of every item, in the items' order: on rayon's pool with the feature `parallel`,
+/// serially without it.
+fn in_order<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync + Send) -> Vec<R> {
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        items.par_iter().map(f).collect()
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        items.iter().map(f).collect()
     }
 }
 
@@ -207,14 +213,14 @@ mod tests {
                 .num_threads(threads)
                 .build()
                 .unwrap()
-                .install(|| spec.run(&cells, &|_| {}))
+                .install(|| spec.run(&cells, ()))
         };
         let a = run(1);
         let b = run(2);
         assert_eq!(format!("{a:?}"), format!("{b:?}"));
         // And a shard computes the same cells as the full map.
         let shard = shard_cells(spec.num_cells(), 1, 2);
-        let s = spec.run(&shard, &|_| {});
+        let s = spec.run(&shard, ());
         for r in s {
             assert_eq!(format!("{:?}", r), format!("{:?}", a[r.index]));
         }
@@ -340,8 +346,8 @@ mod tests {
                 ..Default::default()
             },
         };
-        let up = spec.run_line(0, Sweep::Up, &|_| {});
-        let down = spec.run_line(0, Sweep::Down, &|_| {});
+        let up = spec.run_line(0, Sweep::Up, &());
+        let down = spec.run_line(0, Sweep::Down, &());
         let d: Vec<SweepDifference> = up
             .iter()
             .zip(&down)

@@ -4,11 +4,12 @@
 
 use serde::Serialize;
 
-use super::{CellBuilder, CellResult, MapSpec};
+use super::{in_order, CellBuilder, CellResult, MapSpec};
 #[cfg(doc)]
 use crate::modes::ClassifyOptions;
 use crate::modes::{classify_run, Classification};
 use crate::simulate::Simulation;
+use crate::Progress;
 
 /// Direction of a continuation sweep along the first axis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -112,11 +113,11 @@ impl<B: CellBuilder> MapSpec<B> {
 
     /// Sweeps line `line` along the first axis in direction `dir`: the first cell starts from
     /// the default initial state, every next one from the end state of the one before.
-    pub fn run_line(
+    pub(crate) fn run_line(
         &self,
         line: usize,
         dir: Sweep,
-        done: &(dyn Fn(&CellResult) + Sync),
+        progress: &impl Progress<CellResult>,
     ) -> Vec<CellResult> {
         let n = self.axes[0].values.len();
         let mut order: Vec<usize> = (0..n).collect();
@@ -159,29 +160,24 @@ impl<B: CellBuilder> MapSpec<B> {
                 coords,
                 class,
             };
-            done(&r);
+            progress.tell(&r);
             out.push(r);
         }
         out.sort_by_key(|r| r.index);
         out
     }
 
-    /// Sweeps the given lines (in parallel), results in cell order within each line and lines
-    /// in the given order.
+    /// Sweeps the given lines (in parallel), telling `progress` of each cell as it finishes
+    /// (`()` for nothing); results in cell order within each line and lines in the given order.
     pub fn run_sweep(
         &self,
         lines: &[usize],
         dir: Sweep,
-        done: &(dyn Fn(&CellResult) + Sync),
+        progress: impl Progress<CellResult>,
     ) -> Vec<CellResult> {
-        let one = |&l: &usize| self.run_line(l, dir, done);
-        #[cfg(feature = "parallel")]
-        let per_line: Vec<Vec<CellResult>> = {
-            use rayon::prelude::*;
-            lines.par_iter().map(one).collect()
-        };
-        #[cfg(not(feature = "parallel"))]
-        let per_line: Vec<Vec<CellResult>> = lines.iter().map(one).collect();
-        per_line.into_iter().flatten().collect()
+        in_order(lines, |&l| self.run_line(l, dir, &progress))
+            .into_iter()
+            .flatten()
+            .collect()
     }
 }

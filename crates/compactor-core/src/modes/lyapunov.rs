@@ -57,16 +57,9 @@ impl LyapunovEstimate {
 
 /// Largest Lyapunov exponent, 1/s, by Benettin's method: a partner run displaced by `d0` (in
 /// the scaled section norm) through the same event logic, renormalised at every period boundary
-/// where both stand in the same soil phase. `sim` advances by `lyapunov_periods`.
-pub fn lyapunov(
-    sim: &mut Simulation,
-    scale: &[f64; SECTION_LEN],
-    opts: &ClassifyOptions,
-) -> Result<f64, SimError> {
-    Ok(lyapunov_estimate(sim, scale, opts)?.per_s)
-}
-
-/// As [`lyapunov`], with the standard error: the window is cut into blocks of
+/// where both stand in the same soil phase; `sim` advances by `lyapunov_periods` or more.
+///
+/// The exponent comes with its standard error: the window is cut into blocks of
 /// `lyapunov_periods / LYAPUNOV_BLOCKS` periods, and the error is the standard deviation of the
 /// block exponents over the square root of their number. While the answer is not clear (neither
 /// positive nor zero beyond the error, see [`LyapunovEstimate::is_conclusive`]) the window grows
@@ -74,7 +67,7 @@ pub fn lyapunov(
 /// closed curve of the stroboscopic points also keeps it growing while the exponent is positive
 /// beyond `lyapunov_sigmas` errors but not one more, and ends it once the exponent is not
 /// positive beyond them.)
-pub fn lyapunov_estimate(
+pub fn lyapunov(
     sim: &mut Simulation,
     scale: &[f64; SECTION_LEN],
     opts: &ClassifyOptions,
@@ -82,7 +75,7 @@ pub fn lyapunov_estimate(
     lyapunov_sampled(sim, scale, opts, &mut Vec::new())
 }
 
-/// As [`lyapunov_estimate`], keeping the reference run's stroboscopic samples in `samples`.
+/// As [`lyapunov`], keeping the reference run's stroboscopic samples in `samples`.
 pub(super) fn lyapunov_sampled(
     sim: &mut Simulation,
     scale: &[f64; SECTION_LEN],

@@ -36,7 +36,7 @@ mod verdict;
 pub use classify::{classify, classify_run, ClassifyError};
 pub use decision::{Decision, NoOrbit, OrbitFacts};
 pub use force_signal::{classify_force_signal, ForceSignalClass};
-pub use lyapunov::{lyapunov, lyapunov_estimate, LyapunovEstimate, LYAPUNOV_BLOCKS};
+pub use lyapunov::{lyapunov, LyapunovEstimate, LYAPUNOV_BLOCKS};
 pub use options::{ClassifyOptions, OptionsError};
 pub use orbit_search::LONG_PERIOD_FACTOR;
 pub(crate) use period::quiet_offset;

@@ -5,7 +5,7 @@
 use super::extremes::{reduced_scale, Ranges};
 use super::period::quiet_offset;
 use super::ClassifyOptions;
-use crate::orbits::shooting::{shoot_counted, Multiplier, PeriodicOrbit, Reduced, Section};
+use crate::orbits::shooting::{minimal_period, shoot, Multiplier, PeriodicOrbit, Reduced, Section};
 use crate::simulate::{EventRecord, SimError, Simulation, SECTION_LEN};
 
 /// The state of the orbit search of one cell: what was tried and what it cost.
@@ -95,27 +95,24 @@ impl OrbitSearch {
             let mut probe = sim.clone();
             probe.run_until(sim.t_s() + offset * period_s, &mut ())?;
             let section = Section::of(&probe);
-            let mut cost = 0;
-            let result = shoot_counted(
+            let result = shoot(
                 sim.model().params(),
                 *sim.tolerances(),
                 &section,
                 p as u32,
                 scale,
                 &opts.shooting,
-                &mut cost,
-            );
-            self.periods_integrated += cost;
-            let result = result.and_then(|o| {
-                crate::orbits::shooting::minimal_period(
+            )
+            .and_then(|o| {
+                minimal_period(
                     sim.model().params(),
                     *sim.tolerances(),
                     o,
                     scale,
                     &opts.shooting,
-                    &mut self.periods_integrated,
                 )
-            });
+            })
+            .counted(&mut self.periods_integrated);
             let orbit = match result {
                 Ok(o) => o,
                 Err(e) => {
@@ -175,15 +172,15 @@ impl OrbitSearch {
         probe.run_until(sim.t_s() + offset * period_s, &mut ())?;
         let section = Section::of(&probe);
         for p in 1..=2u32 {
-            let result = shoot_counted(
+            let result = shoot(
                 sim.model().params(),
                 *sim.tolerances(),
                 &section,
                 p,
                 scale,
                 &opts.shooting,
-                &mut self.periods_integrated,
-            );
+            )
+            .counted(&mut self.periods_integrated);
             if let Ok(o) = result {
                 self.iterations += o.iterations;
                 let m = o.leading().modulus();
@@ -389,25 +386,9 @@ pub(super) fn long_period_orbit(
         let mut probe = sim.clone();
         probe.run_until(sim.t_s() + 0.5 * sim.period_s(), &mut ())?;
         let section = Section::of(&probe);
-        let orbit = shoot_counted(
-            &params,
-            tol_,
-            &section,
-            p as u32,
-            &rscale,
-            &opts.shooting,
-            &mut search.periods_integrated,
-        )
-        .and_then(|o| {
-            crate::orbits::shooting::minimal_period(
-                &params,
-                tol_,
-                o,
-                &rscale,
-                &opts.shooting,
-                &mut search.periods_integrated,
-            )
-        });
+        let orbit = shoot(&params, tol_, &section, p as u32, &rscale, &opts.shooting)
+            .and_then(|o| minimal_period(&params, tol_, o, &rscale, &opts.shooting))
+            .counted(&mut search.periods_integrated);
         tried.push(p as u32);
         match orbit {
             Ok(o) if o.is_stable() => {

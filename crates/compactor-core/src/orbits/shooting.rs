@@ -252,6 +252,49 @@ impl<P: Copy, const N: usize> Section<P, N> {
     }
 }
 
+/// A shooting's answer and its cost: the exciter periods integrated count whether or not an
+/// orbit was found (the classifier charges them to the cell).
+#[derive(Debug, Clone)]
+#[must_use]
+pub struct Shot<T> {
+    /// The orbit, or why there is none.
+    pub orbit: Result<T, ShootError>,
+    /// Exciter periods integrated.
+    pub periods_integrated: u64,
+}
+
+impl<T> Shot<T> {
+    /// The orbit, its cost added to `periods_integrated`.
+    pub fn counted(self, periods_integrated: &mut u64) -> Result<T, ShootError> {
+        *periods_integrated += self.periods_integrated;
+        self.orbit
+    }
+
+    /// `then` of the orbit found (nothing more where there is none), the costs of both added.
+    pub fn and_then<U>(self, then: impl FnOnce(T) -> Shot<U>) -> Shot<U> {
+        match self.orbit {
+            Ok(o) => {
+                let next = then(o);
+                Shot {
+                    orbit: next.orbit,
+                    periods_integrated: self.periods_integrated + next.periods_integrated,
+                }
+            }
+            Err(e) => Shot {
+                orbit: Err(e),
+                periods_integrated: self.periods_integrated,
+            },
+        }
+    }
+
+    fn failed(e: impl Into<ShootError>) -> Self {
+        Shot {
+            orbit: Err(e.into()),
+            periods_integrated: 0,
+        }
+    }
+}
+
 /// Finds the period-`p` orbit near `start`, by Newton's method on `P^p(u) = u` in the free
 /// coordinates of the start's phase, scaled by `scale` (each reduced coordinate's amplitude).
 /// Damped: a step that does not reduce the residual is halved, at most three times.
@@ -262,27 +305,15 @@ pub fn shoot(
     period: u32,
     scale: &Reduced,
     opts: &ShootingOptions,
-) -> Result<PeriodicOrbit, ShootError> {
-    shoot_counted(params, tol, start, period, scale, opts, &mut 0)
-}
-
-/// As [`shoot`], adding the exciter periods integrated to `periods_integrated` whether or not
-/// an orbit is found.
-pub fn shoot_counted(
-    params: &ModelParams,
-    tol: Tolerances,
-    start: &Section,
-    period: u32,
-    scale: &Reduced,
-    opts: &ShootingOptions,
-    periods_integrated: &mut u64,
-) -> Result<PeriodicOrbit, ShootError> {
-    params.validate().map_err(SimError::from)?;
+) -> Shot<PeriodicOrbit> {
+    if let Err(e) = params.validate() {
+        return Shot::failed(SimError::from(e));
+    }
     let model = PlateModel::new(params);
-    shoot_model(&model, tol, start, period, scale, opts, periods_integrated)
+    shoot_model(&model, tol, start, period, scale, opts)
 }
 
-/// [`shoot_counted`] for any model: `model` (its phase is set from the start) gives the
+/// [`shoot`] for any model: `model` (its phase is set from the start) gives the
 /// dynamics and the section's coordinates.
 pub fn shoot_model<M: HybridModel<N>, const N: usize>(
     model: &M,
@@ -291,12 +322,13 @@ pub fn shoot_model<M: HybridModel<N>, const N: usize>(
     period: u32,
     scale: &M::Reduced,
     opts: &ShootingOptions,
-    periods_integrated: &mut u64,
-) -> Result<OrbitOf<M, N>, ShootError> {
+) -> Shot<OrbitOf<M, N>> {
     let mut map = Map::new(model, tol, start.t0_s, start.phase, period);
-    let result = newton(&mut map, &start.y, scale, opts);
-    *periods_integrated += map.periods_integrated;
-    result
+    let orbit = newton(&mut map, &start.y, scale, opts);
+    Shot {
+        orbit,
+        periods_integrated: map.periods_integrated,
+    }
 }
 
 fn newton<M: HybridModel<N>, const N: usize>(
@@ -416,11 +448,12 @@ pub fn minimal_period(
     orbit: PeriodicOrbit,
     scale: &Reduced,
     opts: &ShootingOptions,
-    periods_integrated: &mut u64,
-) -> Result<PeriodicOrbit, ShootError> {
-    params.validate().map_err(SimError::from)?;
+) -> Shot<PeriodicOrbit> {
+    if let Err(e) = params.validate() {
+        return Shot::failed(SimError::from(e));
+    }
     let model = PlateModel::new(params);
-    minimal_period_of(&model, tol, orbit, scale, opts, periods_integrated)
+    minimal_period_of(&model, tol, orbit, scale, opts)
 }
 
 /// [`minimal_period`] for any model.
@@ -430,15 +463,15 @@ pub fn minimal_period_of<M: HybridModel<N>, const N: usize>(
     orbit: OrbitOf<M, N>,
     scale: &M::Reduced,
     opts: &ShootingOptions,
-    periods_integrated: &mut u64,
-) -> Result<OrbitOf<M, N>, ShootError> {
+) -> Shot<OrbitOf<M, N>> {
+    let mut periods_integrated = 0;
     let p = orbit.period;
     let free = M::free_coords(orbit.phase);
     let (sc, at) = (scale.as_ref(), orbit.state.as_ref());
     for d in (1..p).filter(|d| p.is_multiple_of(*d)) {
         let mut map = Map::new(model, tol, orbit.t0_s, orbit.phase, d);
         let back = map.eval(&orbit.state);
-        *periods_integrated += map.periods_integrated;
+        periods_integrated += map.periods_integrated;
         let Ok(back) = back else { continue };
         let r = free
             .iter()
@@ -450,12 +483,21 @@ pub fn minimal_period_of<M: HybridModel<N>, const N: usize>(
                 y: model.expand(&orbit.state, orbit.phase),
                 phase: orbit.phase,
             };
-            let mut shorter = shoot_model(model, tol, &start, d, scale, opts, periods_integrated)?;
-            shorter.iterations += orbit.iterations;
-            return Ok(shorter);
+            let iterations = orbit.iterations;
+            let shorter = shoot_model(model, tol, &start, d, scale, opts);
+            return Shot {
+                orbit: shorter.orbit.map(|mut o| {
+                    o.iterations += iterations;
+                    o
+                }),
+                periods_integrated: periods_integrated + shorter.periods_integrated,
+            };
         }
     }
-    Ok(orbit)
+    Shot {
+        orbit: Ok(orbit),
+        periods_integrated,
+    }
 }
 
 /// `DP^p` in scaled free coordinates, by forward differences around `u` (where `P^p(u) = pu`).
@@ -551,6 +593,7 @@ mod tests {
             &scale,
             &ShootingOptions::default(),
         )
+        .orbit
         .unwrap();
         assert!(orbit.residual <= 1e-7, "{orbit:?}");
         assert!(orbit.is_stable(), "{orbit:?}");

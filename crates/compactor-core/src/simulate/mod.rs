@@ -245,7 +245,7 @@ impl<M: HybridModel<N>, const N: usize> Simulation<M, N> {
             ..tol
         };
         let mut solver = Dopri5::new(tol)?;
-        solver.reset(&model, t0_s, y0, false)?;
+        solver.reset(&model, t0_s, y0)?;
         let period_index = (t0_s / period_s + 1e-9).floor().max(0.0) as u64;
         Ok(Self {
             model,

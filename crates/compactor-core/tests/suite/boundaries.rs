@@ -62,7 +62,7 @@ fn check_chain(spec: &MapSpec<StandardBuilder>, b: &[Boundary]) {
 #[test]
 fn a_wide_bracket_lists_more_than_its_first_change_and_says_it_is_incomplete() {
     let spec = two_cells();
-    let cells = spec.run(&[0, 1], &|_| {});
+    let cells = spec.run(&[0, 1], ());
     for (opts, why) in [
         (
             BoundaryOptions {

@@ -40,7 +40,7 @@ fn rows() -> Vec<String> {
     };
     let cells: Vec<usize> = (0..spec.num_cells()).collect();
     let opt = |v: Option<u32>| v.map(|x| x.to_string()).unwrap_or_default();
-    spec.run(&cells, &|_| {})
+    spec.run(&cells, ())
         .iter()
         .map(|r| {
             let c = &r.class;

@@ -53,7 +53,7 @@ fn brute_force(spec: &OptimizeSpec) -> Vec<CellResult> {
         opts: spec.opts,
     };
     let cells: Vec<usize> = (0..map.num_cells()).collect();
-    map.run(&cells, &|_| {})
+    map.run(&cells, ())
 }
 
 /// Feasibility of every cell of the brute-force map, by the definition (not by the optimiser).

@@ -686,7 +686,7 @@ fn energy_residuals(p: &ModelParams, g: &RockingGeometry, rtol: f64, n: u64) -> 
         ..Tolerances::default()
     };
     let mut solver = Dopri5::<20>::new(tol).unwrap();
-    solver.reset(&sys, 0.0, y, false).unwrap();
+    solver.reset(&sys, 0.0, y).unwrap();
     let (mut worst, mut events) = ([0.0f64; 3], 0);
     let mut prev = *solver.y();
     let soil = |y: &[f64; 20]| {
@@ -861,14 +861,18 @@ fn the_generic_shooting_closes_rocking_orbits_and_reduces_to_the_vertical_one() 
     sim.run_periods(30, &mut ()).unwrap();
     let t0 = sim.t_s() + 0.25 * sim.period_s();
     sim.run_until(t0, &mut ()).unwrap();
-    let vertical = shoot(&p, tol, &Section::of(&sim), 1, &scale, &opts).unwrap();
+    let vertical = shoot(&p, tol, &Section::of(&sim), 1, &scale, &opts)
+        .orbit
+        .unwrap();
 
     let mut centred = RockingRun::rocking(&p, &RockingGeometry::default().centred(), tol).unwrap();
     centred.run_periods(30, &mut ()).unwrap();
     centred.run_until(t0, &mut ()).unwrap();
     let model = centred.model().clone();
     let start = Section::of(&centred);
-    let orbit = shoot_model(&model, tol, &start, 1, &both_scale, &opts, &mut 0).unwrap();
+    let orbit = shoot_model(&model, tol, &start, 1, &both_scale, &opts)
+        .orbit
+        .unwrap();
     assert_eq!(orbit.phase, [vertical.phase; 2]);
     for i in RockingModel::free_coords(orbit.phase) {
         let d = (orbit.state[i] - vertical.state[i % 6]) / both_scale[i];
@@ -890,7 +894,9 @@ fn the_generic_shooting_closes_rocking_orbits_and_reduces_to_the_vertical_one() 
     run.run_until(t0 + 30.0 * run.period_s(), &mut ()).unwrap();
     let model = run.model().clone();
     let start = Section::of(&run);
-    let orbit = shoot_model(&model, tol, &start, 1, &both_scale, &opts, &mut 0).unwrap();
+    let orbit = shoot_model(&model, tol, &start, 1, &both_scale, &opts)
+        .orbit
+        .unwrap();
     assert!(orbit.residual <= opts.accept_tol, "{orbit:?}");
     let y = model.expand(&orbit.state, orbit.phase);
     let mut again =

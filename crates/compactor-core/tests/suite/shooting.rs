@@ -58,6 +58,7 @@ fn linear_continuous_contact_multipliers_are_the_exponentials_of_the_eigenvalues
             &scale,
             &ShootingOptions::default(),
         )
+        .orbit
         .unwrap();
         let a = linear_system(&p);
         let period = 1.0 / f;
@@ -144,7 +145,9 @@ fn newton_orbit_equals_the_end_of_long_time_stepping() {
         let c = classify(&p, Tolerances::default(), &ClassifyOptions::default())
             .expect("the run classifies");
         let period = c.period.unwrap();
-        let orbit = shoot(&p, tol, &start, period, &scale, &ShootingOptions::default()).unwrap();
+        let orbit = shoot(&p, tol, &start, period, &scale, &ShootingOptions::default())
+            .orbit
+            .unwrap();
         assert!(orbit.is_stable(), "{name} {m_a}: {orbit:?}");
         let t_end = start.t0_s + (1500 * period) as f64 * sim.period_s();
         sim.run_until(t_end, &mut ()).unwrap();

@@ -49,7 +49,7 @@ fn fitted_from(scenario: &str, m_a: f64, mode: Mode, starts: usize, off: f64) {
         starts,
         ..FitOptions::default()
     };
-    let r = fit(&start, &w, &opts).unwrap();
+    let r = fit(&start, &w, &opts, ()).unwrap();
     let want = [
         truth.stiffness_n_per_m,
         truth.damping_ns_per_m,

@@ -40,6 +40,7 @@ use crate::field::compare::{
 use crate::field::lsq::{minimize, LeastSquares, LmRun};
 use crate::scenario::params::ModelParams;
 use crate::series::finite_range;
+use crate::Progress;
 use param::Scale;
 
 /// Settings of [`fit`]. See [`Default`] for the values.
@@ -157,15 +158,15 @@ struct Problem<'a> {
     opts: &'a CompareOptions,
     /// The first failure of a residual evaluation, for the error when every start fails.
     first_error: std::sync::Mutex<Option<String>>,
-    /// Told of every simulation and every finished start ([`fit_with_progress`]).
-    progress: &'a (dyn Fn(FitProgress) + Sync),
+    /// Told of every simulation and every finished start ([`fit`]'s `progress`).
+    progress: &'a dyn Progress<FitProgress>,
     /// Simulations so far and starts finished, over all threads.
     evaluations: std::sync::atomic::AtomicUsize,
     starts_done: std::sync::atomic::AtomicUsize,
     starts: usize,
 }
 
-/// Where a fit is, for a progress bar ([`fit_with_progress`]).
+/// Where a fit is, for a progress bar ([`fit`]'s `progress`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct FitProgress {
     /// Simulations (residual evaluations) so far, over all starts.
@@ -181,7 +182,7 @@ impl Problem<'_> {
         use std::sync::atomic::Ordering::Relaxed;
         let evaluations = self.evaluations.fetch_add(evaluated, Relaxed) + evaluated;
         let starts_done = self.starts_done.fetch_add(finished, Relaxed) + finished;
-        (self.progress)(FitProgress {
+        self.progress.tell(&FitProgress {
             evaluations,
             starts_done,
             starts: self.starts,
@@ -256,22 +257,14 @@ fn start_factor(s: usize, k: usize, spread: f64) -> f64 {
     spread.powf(2.0 * u - 1.0)
 }
 
-/// Fits `opts.params` of `start` to the window (see the module docs).
+/// Fits `opts.params` of `start` to the window (see the module docs), telling `progress` (from
+/// any worker thread) after every simulation and every finished start: the seam a progress bar
+/// hangs on (`()` for nothing; the result is the same either way).
 pub fn fit(
     start: &ModelParams,
     w: &FieldWindow,
     opts: &FitOptions,
-) -> Result<FitResult, CompareError> {
-    fit_with_progress(start, w, opts, &|_| {})
-}
-
-/// [`fit`], calling `progress` (from any worker thread) after every simulation and every
-/// finished start: the seam a progress bar hangs on. The result is the same as [`fit`]'s.
-pub fn fit_with_progress(
-    start: &ModelParams,
-    w: &FieldWindow,
-    opts: &FitOptions,
-    progress: &(dyn Fn(FitProgress) + Sync),
+    progress: impl Progress<FitProgress>,
 ) -> Result<FitResult, CompareError> {
     w.validate()?;
     check_options(opts)?;
@@ -299,7 +292,7 @@ pub fn fit_with_progress(
         peak_n,
         opts: &opts.compare,
         first_error: std::sync::Mutex::new(None),
-        progress,
+        progress: &progress,
         evaluations: std::sync::atomic::AtomicUsize::new(0),
         starts_done: std::sync::atomic::AtomicUsize::new(0),
         starts: opts.starts.max(1),
@@ -682,7 +675,7 @@ mod tests {
             starts: 1,
             ..Default::default()
         };
-        let r = fit(&start, &w, &opts).unwrap();
+        let r = fit(&start, &w, &opts, ()).unwrap();
         assert_eq!(r.starts.len(), 1);
         let s0 = r.starts[0].start[0] / start.soil.stiffness_n_per_m;
         assert!(
@@ -722,7 +715,10 @@ mod tests {
             ..Default::default()
         };
         let seen = std::sync::Mutex::new(Vec::new());
-        let r = fit_with_progress(&start, &w, &opts, &|p| seen.lock().unwrap().push(p)).unwrap();
+        let r = fit(&start, &w, &opts, |p: &FitProgress| {
+            seen.lock().unwrap().push(*p)
+        })
+        .unwrap();
         let seen = seen.into_inner().unwrap();
         let last = seen.iter().max_by_key(|p| p.evaluations).unwrap();
         assert_eq!(
@@ -731,7 +727,7 @@ mod tests {
         );
         assert_eq!(seen.iter().map(|p| p.starts_done).max(), Some(2));
         assert!(seen.iter().all(|p| p.starts == 2));
-        let plain = fit(&start, &w, &opts).unwrap();
+        let plain = fit(&start, &w, &opts, ()).unwrap();
         assert_eq!(plain.params, r.params);
         assert_eq!(plain.evaluations, r.evaluations);
     }
@@ -746,7 +742,7 @@ mod tests {
             starts: 2,
             ..Default::default()
         };
-        let r = fit(&truth, &w, &opts).unwrap();
+        let r = fit(&truth, &w, &opts, ()).unwrap();
         assert!(!r.reproduced, "{}", r.verdict);
         assert!(r.verdict.starts_with("NOT reproduced"), "{}", r.verdict);
         assert_eq!(r.comparison.field.mode, Mode::Period2Alternating);
@@ -759,7 +755,7 @@ mod tests {
         let w = window(&truth, 2.0, 0.2, 0.0, 1.0);
         let mut elastic = truth;
         elastic.soil.plastic_stiffness_n_per_m = None;
-        let e = fit(&elastic, &w, &FitOptions::default())
+        let e = fit(&elastic, &w, &FitOptions::default(), ())
             .unwrap_err()
             .to_string();
         assert!(e.contains("k_p is infinite"), "{e}");
@@ -767,7 +763,7 @@ mod tests {
             params: vec![FitParam::SoilStiffness, FitParam::SoilStiffness],
             ..Default::default()
         };
-        let e = fit(&truth, &w, &opts).unwrap_err().to_string();
+        let e = fit(&truth, &w, &opts, ()).unwrap_err().to_string();
         assert!(e.contains("k_e is listed twice"), "{e}");
         assert_eq!("phase".parse(), Ok(FitParam::PhaseOffset));
         assert!("G".parse::<FitParam>().is_err());

@@ -79,6 +79,15 @@ pub enum SolverError {
     BadTolerances(String),
 }
 
+/// The first step after a (re)start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum FirstStep {
+    /// Hairer's `hinit` from the derivative.
+    Choose,
+    /// The last step size, where there is one.
+    Keep,
+}
+
 /// Work counters.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
 pub struct Stats {
@@ -209,13 +218,22 @@ impl<const N: usize> Dopri5<N> {
     }
 
     /// Starts from `(t0, y0)`: evaluates the derivative, chooses an initial step (Hairer's
-    /// `hinit`) unless `keep_step` and a step is known, and arms the system's events.
+    /// `hinit`) and arms the system's events.
     pub fn reset<S: System<N>>(
         &mut self,
         sys: &S,
         t0: f64,
         y0: [f64; N],
-        keep_step: bool,
+    ) -> Result<(), SolverError> {
+        self.start(sys, t0, y0, FirstStep::Choose)
+    }
+
+    fn start<S: System<N>>(
+        &mut self,
+        sys: &S,
+        t0: f64,
+        y0: [f64; N],
+        first: FirstStep,
     ) -> Result<(), SolverError> {
         debug_assert!(sys.num_events() <= MAX_EVENTS);
         self.t = t0;
@@ -227,7 +245,7 @@ impl<const N: usize> Dopri5<N> {
         sys.rhs(t0, &self.y, &mut self.f);
         self.stats.num_rhs += 1;
         self.check_finite(t0)?;
-        if !(keep_step && self.h > 0.0) {
+        if first == FirstStep::Choose || self.h <= 0.0 {
             self.h = self.initial_step(sys);
         }
         self.ln_err_old = LN_ERR_FLOOR;
@@ -244,7 +262,7 @@ impl<const N: usize> Dopri5<N> {
     /// renormalisation) and restarts without FSAL, keeping the step size.
     pub fn set_state<S: System<N>>(&mut self, sys: &S, y: [f64; N]) -> Result<(), SolverError> {
         let t = self.t;
-        self.reset(sys, t, y, true)
+        self.start(sys, t, y, FirstStep::Keep)
     }
 
     fn rearm<S: System<N>>(&mut self, sys: &S) {

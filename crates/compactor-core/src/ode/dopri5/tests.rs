@@ -39,7 +39,7 @@ fn run_to<S: System<N>, const N: usize>(
 #[test]
 fn a_sliver_to_the_stop_lands_instead_of_failing_as_too_small_a_step() {
     let mut s = Dopri5::new(Tolerances::default()).unwrap();
-    s.reset(&Oscillator, 0.0, [1.0, 0.0], false).unwrap();
+    s.reset(&Oscillator, 0.0, [1.0, 0.0]).unwrap();
     run_to(&mut s, &mut Oscillator, 10.0);
     assert_eq!(s.t(), 10.0);
     let h_before = s.step_size();
@@ -62,7 +62,7 @@ fn fine_oscillator() -> Dopri5<2> {
         ..Default::default()
     };
     let mut s = Dopri5::new(tol).unwrap();
-    s.reset(&Oscillator, 0.0, [1.0, 0.0], false).unwrap();
+    s.reset(&Oscillator, 0.0, [1.0, 0.0]).unwrap();
     s
 }
 
@@ -163,7 +163,7 @@ fn bouncing_ball_event_times_match_closed_form() {
     let h0 = 1.0;
     let mut ball = Ball { restitution: e };
     let mut s = Dopri5::new(Tolerances::default()).unwrap();
-    s.reset(&ball, 0.0, [h0, 0.0], false).unwrap();
+    s.reset(&ball, 0.0, [h0, 0.0]).unwrap();
     // Bounces accumulate at t_inf = t1 (1 + 2e/(1-e)) = 9 t1 = 4.06 s: stop well before.
     let events = run_to(&mut s, &mut ball, 3.5);
     let v1 = (2.0 * G * h0).sqrt();
@@ -199,7 +199,7 @@ impl System<2> for Overflowing {
 #[test]
 fn a_state_that_overflows_is_an_error_naming_its_component() {
     let mut s = Dopri5::new(Tolerances::default()).unwrap();
-    s.reset(&Overflowing, 0.0, [0.0, 1.7e308], false).unwrap();
+    s.reset(&Overflowing, 0.0, [0.0, 1.7e308]).unwrap();
     let err = loop {
         match s.step(&mut Overflowing, 100.0) {
             Ok(StepResult::Done) => panic!("integrated past an overflow"),
@@ -215,9 +215,7 @@ fn a_state_that_overflows_is_an_error_naming_its_component() {
         other => panic!("unexpected {other:?}"),
     }
     // A NaN in the initial state is caught at the reset, with its index.
-    let e = s
-        .reset(&Overflowing, 0.0, [f64::NAN, 0.0], false)
-        .unwrap_err();
+    let e = s.reset(&Overflowing, 0.0, [f64::NAN, 0.0]).unwrap_err();
     assert_eq!(
         e,
         SolverError::NonFiniteState {
@@ -259,7 +257,7 @@ fn an_event_late_in_a_long_run_is_located_at_the_clocks_resolution_without_spinn
         evaluations: std::cell::Cell::new(0),
     };
     let mut s = Dopri5::new(Tolerances::default()).unwrap();
-    s.reset(&ball, t0, [1.0, 0.0], false).unwrap();
+    s.reset(&ball, t0, [1.0, 0.0]).unwrap();
     let events = run_to(&mut s, &mut ball, t0 + 1.0);
     let t_exact = t0 + (2.0 / G).sqrt();
     assert!(!events.is_empty());
@@ -278,7 +276,7 @@ fn zeno_ball_stops_with_an_error_at_its_accumulation_point() {
     let e = 0.8;
     let mut ball = Ball { restitution: e };
     let mut s = Dopri5::new(Tolerances::default()).unwrap();
-    s.reset(&ball, 0.0, [1.0, 0.0], false).unwrap();
+    s.reset(&ball, 0.0, [1.0, 0.0]).unwrap();
     let t_inf = (2.0f64 / G).sqrt() * (1.0 + 2.0 * e / (1.0 - e));
     let err = loop {
         match s.step(&mut ball, 10.0) {
@@ -303,7 +301,7 @@ fn inelastic_ball_bounces_match_closed_form_while_flights_are_resolved() {
     let e = 0.5;
     let mut ball = Ball { restitution: e };
     let mut s = Dopri5::new(Tolerances::default()).unwrap();
-    s.reset(&ball, 0.0, [1.0, 0.0], false).unwrap();
+    s.reset(&ball, 0.0, [1.0, 0.0]).unwrap();
     let v1 = (2.0 * G).sqrt();
     let mut t_exact = v1 / G;
     let mut v = v1;
@@ -360,7 +358,7 @@ fn earliest_of_two_events_in_one_step_wins() {
         },
     };
     let mut s = big_steps(0);
-    s.reset(&sys, 0.0, [0.0], false).unwrap();
+    s.reset(&sys, 0.0, [0.0]).unwrap();
     let ev = run_to(&mut s, &mut sys, 1.0);
     assert_eq!(ev.len(), 1);
     assert_eq!(ev[0].0, 1);
@@ -377,7 +375,7 @@ fn grazing_double_root_inside_one_step_is_found() {
     // shows the function falling while the end is higher: a minimum inside is searched).
     for samples in [Tolerances::default().event_samples, 0] {
         let mut s = big_steps(samples);
-        s.reset(&sys, 0.0, [0.0], false).unwrap();
+        s.reset(&sys, 0.0, [0.0]).unwrap();
         let ev = run_to(&mut s, &mut sys, 1.0);
         assert_eq!(ev.len(), 1, "samples {samples}");
         assert!((ev[0].1 - 0.35).abs() < 1e-12, "{ev:?}");
@@ -395,7 +393,7 @@ fn function_starting_at_zero_does_not_fire() {
         },
     };
     let mut s = big_steps(3);
-    s.reset(&sys, 0.0, [0.0], false).unwrap();
+    s.reset(&sys, 0.0, [0.0]).unwrap();
     let ev = run_to(&mut s, &mut sys, 1.0);
     assert_eq!(ev.len(), 1);
     assert_eq!(ev[0].0, 1);
@@ -412,7 +410,7 @@ impl System<1> for Blowup {
 fn finite_time_blowup_is_an_error_carrying_its_time() {
     // y' = y², y(0) = 1: y = 1/(1-t) blows up at t = 1.
     let mut s = Dopri5::new(Tolerances::default()).unwrap();
-    s.reset(&Blowup, 0.0, [1.0], false).unwrap();
+    s.reset(&Blowup, 0.0, [1.0]).unwrap();
     let err = loop {
         match s.step(&mut Blowup, 2.0) {
             Ok(StepResult::Done) => panic!("integrated through a singularity"),

@@ -279,6 +279,7 @@ fn attractor_of(
         &scale,
         &opts.shooting,
     )
+    .orbit
     .map_err(|e| start(e.to_string()))?;
     finish(&params, *sim.tolerances(), orbit).map_err(|e| start(e.to_string()))
 }
@@ -416,8 +417,9 @@ pub fn solve_at(
             divisor_tol: MERGE_TOL,
             ..opts.shooting
         };
-        minimal_period(&params, tol, o, &from.scale, &strict, &mut 0)
+        minimal_period(&params, tol, o, &from.scale, &strict)
     })
+    .orbit
     .map_err(|e| e.to_string())?;
     finish(&params, tol, orbit).map_err(|e| e.to_string())
 }
