@@ -184,8 +184,8 @@ pub(crate) fn run(plan: &MapPlan, start: Instant, ctx: &mut Context) -> anyhow::
             bar.inc(1);
         };
         let results = match dir {
-            None => spec.run(list, &done),
-            Some(d) => spec.run_sweep(list, d, &done),
+            None => spec.run(list, done),
+            Some(d) => spec.run_sweep(list, d, done),
         };
         (dir, results)
     };
