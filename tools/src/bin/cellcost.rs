@@ -5,7 +5,9 @@
 //! period, periods_run, steps, cpu_ms) and the totals per mode on stderr.
 //!
 //! `cargo run --release -p compactor-tools --bin cellcost -- [f] [m] [n_k] > cost.csv`
-//! (`THREADS`, default 2, sets the worker threads).
+//! (`THREADS`, default 2, sets the worker threads; `STRIDE=s` classifies every `s`-th cell
+//! only, for a quick sample of the map; `OPTS=key=value,...` sets the classifier's whole-number
+//! settings, e.g. `OPTS=early_chaos_periods=300,search_after_periods=20`, to weigh a default).
 
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -27,6 +29,33 @@ fn thread_cpu_ns() -> u64 {
         .ok()
         .and_then(|s| s.split_whitespace().next()?.parse().ok())
         .unwrap_or(0)
+}
+
+/// The default settings with the whole-number ones `OPTS` names changed.
+fn options() -> ClassifyOptions {
+    let mut o = ClassifyOptions::default();
+    let Ok(text) = std::env::var("OPTS") else {
+        return o;
+    };
+    for kv in text.split(',').filter(|s| !s.is_empty()) {
+        let (k, v) = kv.split_once('=').expect("OPTS: key=value");
+        let v: u64 = v.parse().expect("OPTS: a whole number");
+        let field = match k {
+            "transient_periods" => &mut o.transient_periods,
+            "search_after_periods" => &mut o.search_after_periods,
+            "chunk_periods" => &mut o.chunk_periods,
+            "max_periods" => &mut o.max_periods,
+            "lyapunov_periods" => &mut o.lyapunov_periods,
+            "early_chaos_periods" => &mut o.early_chaos_periods,
+            "chaos_horizon_periods" => &mut o.chaos_horizon_periods,
+            "probe_periods" => &mut o.probe_periods,
+            "max_shooting_periods" => &mut o.max_shooting_periods,
+            _ => panic!("OPTS: {k} is not one of the whole-number settings"),
+        };
+        *field = v;
+    }
+    eprintln!("{o:?}");
+    o
 }
 
 fn main() {
@@ -67,38 +96,39 @@ fn main() {
             ],
         },
         tol: Tolerances::default(),
-        opts: ClassifyOptions::default(),
+        opts: options(),
     };
-    let n = spec.num_cells();
+    let stride: usize = std::env::var("STRIDE").map_or(1, |s| s.parse().expect("STRIDE"));
+    let cells: Vec<usize> = (0..spec.num_cells()).step_by(stride.max(1)).collect();
+    let n = cells.len();
     let next = AtomicUsize::new(0);
     let rows = Mutex::new(Vec::with_capacity(n));
     std::thread::scope(|sc| {
         for _ in 0..threads {
-            sc.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                if i >= n {
-                    break;
+            sc.spawn(|| {
+                while let Some(&i) = cells.get(next.fetch_add(1, Ordering::Relaxed)) {
+                    let t0 = thread_cpu_ns();
+                    let r = spec.run_cell(i);
+                    let ns = thread_cpu_ns() - t0;
+                    rows.lock().expect("lock").push((i, r.class, ns));
                 }
-                let t0 = thread_cpu_ns();
-                let r = spec.run_cell(i);
-                let ns = thread_cpu_ns() - t0;
-                rows.lock().expect("lock").push((i, r.class, ns));
             });
         }
     });
     let mut rows = rows.into_inner().expect("lock");
     rows.sort_by_key(|r| r.0);
-    println!("cell,mode,stop,period,periods_run,steps,cpu_ms");
+    println!("cell,mode,stop,period,periods_run,steps,cpu_ms,note");
     let mut per_mode = BTreeMap::<&str, (usize, u64, u64, u64)>::new();
     for (i, c, ns) in &rows {
         println!(
-            "{i},{},{},{},{},{},{:.3}",
+            "{i},{},{},{},{},{},{:.3},\"{}\"",
             c.mode.name(),
             c.stop.name(),
             c.period.map(|p| p.to_string()).unwrap_or_default(),
             c.periods_run,
             c.steps,
-            *ns as f64 * 1e-6
+            *ns as f64 * 1e-6,
+            c.note.as_deref().unwrap_or("").replace('"', "\"\"")
         );
         let e = per_mode.entry(c.mode.name()).or_default();
         *e = (e.0 + 1, e.1 + c.periods_run, e.2 + c.steps, e.3 + ns);

@@ -24,9 +24,10 @@ fn main() {
         )
         .unwrap_or_else(compactor_core::modes::Classification::from);
         println!(
-            "{name} f={} m_a={m_a:>6}: {:<26} p={:?} td={:?} peak={:.0} meanpk={:.0} contact={:.3} lyap={:?} periods={} steps={} {:?} {:.1} ms",
+            "{name} f={} m_a={m_a:>6}: {:<26} p={:?} td={:?} peak={:.0} meanpk={:.0} contact={:.3} lyap={:?} periods={} steps={} {:?} chaotic_transient={:?} {:.1} ms {}",
             s.params.exciter.freq_hz, c.mode.name(), c.period, c.touchdowns, c.peak_force_n, c.mean_peak_force_n,
-            c.contact_fraction, c.lyapunov_per_s, c.periods_run, c.steps, c.stop, t0.elapsed().as_secs_f64() * 1e3
+            c.contact_fraction, c.lyapunov_per_s, c.periods_run, c.steps, c.stop, c.chaotic_transient_periods,
+            t0.elapsed().as_secs_f64() * 1e3, c.note.as_deref().unwrap_or("")
         );
     }
 }
