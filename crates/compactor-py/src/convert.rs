@@ -74,7 +74,7 @@ enum Figure<'a> {
 }
 
 /// The names of the figures, in the order of `map.csv`'s figure columns.
-pub const FIGURES: [&str; 24] = [
+pub const FIGURES: [&str; 25] = [
     "mode",
     "period",
     "touchdowns",
@@ -92,6 +92,7 @@ pub const FIGURES: [&str; 24] = [
     "lyapunov_error_per_s",
     "multiplier_modulus",
     "multiplier_arg_deg",
+    "chaotic_transient_periods",
     "newton_iterations",
     "periods_run",
     "steps",
@@ -102,7 +103,7 @@ pub const FIGURES: [&str; 24] = [
 ];
 
 /// The figures of `c`, in the order of [`FIGURES`].
-fn figure_list(c: &Classification) -> [Figure<'_>; 24] {
+fn figure_list(c: &Classification) -> [Figure<'_>; 25] {
     use Figure::{Count, Float, OptFloat, Text};
     [
         Text(c.mode.name()),
@@ -122,6 +123,7 @@ fn figure_list(c: &Classification) -> [Figure<'_>; 24] {
         OptFloat(c.lyapunov_error_per_s),
         OptFloat(c.multiplier_modulus),
         OptFloat(c.multiplier_arg_deg),
+        Count(c.chaotic_transient_periods.map(u64::from)),
         Count(Some(u64::from(c.newton_iterations))),
         Count(Some(c.periods_run)),
         Count(Some(c.steps)),

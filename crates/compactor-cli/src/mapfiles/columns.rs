@@ -42,6 +42,10 @@ fn named(c: &Classification) -> [(&'static str, Field<'_>); COLUMNS] {
         ("multiplier_modulus", OptFloat(c.multiplier_modulus)),
         ("multiplier_arg_deg", OptFloat(c.multiplier_arg_deg)),
         (
+            "chaotic_transient_periods",
+            Count(c.chaotic_transient_periods.map(u64::from)),
+        ),
+        (
             "newton_iterations",
             Count(Some(u64::from(c.newton_iterations))),
         ),
@@ -55,7 +59,7 @@ fn named(c: &Classification) -> [(&'static str, Field<'_>); COLUMNS] {
 }
 
 /// Number of figure columns.
-const COLUMNS: usize = 24;
+const COLUMNS: usize = 25;
 
 /// The names of the figure columns, as [`named`] gives them.
 pub(super) const NAMES: [&str; COLUMNS] = [
@@ -76,6 +80,7 @@ pub(super) const NAMES: [&str; COLUMNS] = [
     "lyapunov_error_per_s",
     "multiplier_modulus",
     "multiplier_arg_deg",
+    "chaotic_transient_periods",
     "newton_iterations",
     "periods_run",
     "steps",

@@ -4,6 +4,7 @@
 use super::decision::{Decision, NoOrbit, OrbitFacts};
 use super::exponent::{exponent_evidence, Evidence};
 use super::figures::{orbit_classification, set_counts, window_classification};
+use super::horizon::watch_to_horizon;
 use super::lyapunov::LyapunovEstimate;
 use super::orbit_search::is_complex;
 use super::stepping::{step_until_period, Stepped, Stepping};
@@ -63,7 +64,8 @@ pub struct ClassifyError {
 }
 
 /// The stages in turn: the transient (the orbit search alone), time stepping (orbit search and
-/// period test), and for a run without a period the exponent and the verdict.
+/// period test), for a run without a period the exponent and the verdict, and for a chaotic one
+/// the watch up to the horizon.
 fn classify_inner(
     sim: &mut Simulation,
     opts: &ClassifyOptions,
@@ -100,6 +102,13 @@ fn classify_inner(
     }
     let evidence = exponent_evidence(sim, &mut st, early, opts)?;
     let (mut c, decision, exponent) = settle(evidence, c, sim, &st, periods, opts)?;
+    // Chaos is what stays chaotic up to the horizon (the label is the attractor).
+    if let Some(e) = exponent.filter(|_| c.mode == Mode::Chaotic) {
+        if let Some(settled) = watch_to_horizon(sim, &mut st, opts)? {
+            return settled.classification(sim, &st, e);
+        }
+        set_counts(&mut c, sim, &st.search, st.start);
+    }
     c.lyapunov_per_s = exponent.map(|e| e.per_s);
     c.lyapunov_error_per_s = exponent.map(|e| e.error_per_s);
     c.note = decision.note();

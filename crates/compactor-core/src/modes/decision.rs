@@ -55,6 +55,16 @@ pub enum Decision {
         /// The exponent.
         exponent: LyapunovEstimate,
     },
+    /// Chaotic (a positive exponent) for a transient, then a stable orbit before the horizon,
+    /// closed by Newton.
+    SettledAfterChaos {
+        /// The orbit's period, in exciter periods.
+        period: u32,
+        /// Periods of the run before it followed the orbit.
+        transient_periods: u32,
+        /// The exponent over the chaotic stretch.
+        exponent: LyapunovEstimate,
+    },
     /// An unstable orbit with a complex leading pair and an exponent that is not positive.
     TorusAroundOrbit {
         /// The unstable orbit.
@@ -210,6 +220,11 @@ impl fmt::Display for Decision {
                 "no stable orbit up to period {p_max}; Lyapunov exponent {:.3} ± {:.3} 1/s",
                 e.per_s, e.error_per_s
             ),
+            Decision::SettledAfterChaos { period, transient_periods, exponent: e } => write!(
+                f,
+                "period {period} after a chaotic transient of {transient_periods} periods (Lyapunov exponent {:.3} ± {:.3} 1/s over it), closed by Newton",
+                e.per_s, e.error_per_s
+            ),
             Decision::TorusAroundOrbit { orbit, exponent: e } => write!(
                 f,
                 "the period-{} orbit is unstable with a complex pair |μ| = {:.4} at {:.1}°, Lyapunov exponent {:.3} ± {:.3} 1/s, not positive: a torus (or a long period locked on it)",
@@ -319,6 +334,15 @@ mod tests {
         assert_eq!(
             d.to_string(),
             "no orbit up to period 24 after 12000 periods; no Lyapunov exponent computed"
+        );
+        let d = Decision::SettledAfterChaos {
+            period: 2,
+            transient_periods: 1587,
+            exponent: e(3.0, 0.5),
+        };
+        assert_eq!(
+            d.to_string(),
+            "period 2 after a chaotic transient of 1587 periods (Lyapunov exponent 3.000 ± 0.500 1/s over it), closed by Newton"
         );
         assert_eq!(Decision::OrbitReached.note(), None);
     }

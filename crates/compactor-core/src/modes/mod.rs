@@ -7,7 +7,9 @@
 //! even when neighbouring samples agree, so slowly decaying transients are not taken for periods.
 //! Runs go in chunks and stop as soon as a period is confirmed; a run without a period at
 //! `max_periods` gets a largest Lyapunov exponent (Benettin), and only a positive one makes it
-//! [`Mode::Chaotic`].
+//! [`Mode::Chaotic`]: chaos is what stays chaotic up to `chaos_horizon_periods`, and a run that
+//! settles onto a stable orbit before it is labelled by the orbit, its chaotic transient's length
+//! in [`Classification::chaotic_transient_periods`].
 //!
 //! [`classify_force_signal`] applies the same period test to a sampled soil force alone, for
 //! measured recordings.
@@ -21,6 +23,7 @@ mod exponent;
 mod extremes;
 mod figures;
 mod force_signal;
+mod horizon;
 mod lyapunov;
 mod options;
 mod orbit_search;

@@ -59,8 +59,15 @@ pub struct ClassifyOptions {
     pub lyapunov_max_periods: u64,
     /// After this many periods without a near recurrence, a clearly positive exponent (beyond
     /// `lyapunov_sigmas + 1` errors over `lyapunov_periods`) labels the cell chaotic without
-    /// waiting for `max_periods` (0: never early). Default 500.
+    /// waiting for `max_periods` (0: never early); the run is then watched up to
+    /// `chaos_horizon_periods`, so a chaotic transient that ends later is still seen. Default 500.
     pub early_chaos_periods: u64,
+    /// The horizon of chaos, in periods of the run: a run the exponent finds chaotic is watched
+    /// up to here (its stroboscopic samples, for the recurrence of a settled orbit), and one that
+    /// settles onto a stable orbit before it is labelled by the orbit, with the length of its
+    /// chaotic transient. Default 2000, as `max_periods`: every label without a period is
+    /// decided over the same stretch of the run from rest (docs/model.md says what it misses).
+    pub chaos_horizon_periods: u64,
     /// Periods run after the transient before the first look for an orbit. Default 8.
     pub probe_periods: u64,
     /// Samples `p` periods apart that agree to this fraction of the scale make `p` a candidate
@@ -94,6 +101,7 @@ impl Default for ClassifyOptions {
             lyapunov_zero_per_s: 0.1,
             lyapunov_max_periods: 20000,
             early_chaos_periods: 500,
+            chaos_horizon_periods: 2000,
             probe_periods: 8,
             loose_tol: 0.05,
             max_shooting_attempts: 6,

@@ -347,37 +347,8 @@ pub(super) fn long_period_orbit(
     opts: &ClassifyOptions,
     search: &mut OrbitSearch,
 ) -> Result<Option<PeriodicOrbit>, SimError> {
-    let n = samples.len();
     let tol = opts.loose_tol / 100.0;
-    // Every period whose last `p` samples recur, with the worst recurrence of those samples.
-    // Near the end of a period-doubling cascade the attractor's half period recurs nearly as well
-    // as the period itself (a period-64 orbit recurs at 32 to 1e-3 of the amplitude, at 64 to the
-    // integration error): the periods that recur within ten times the best residual come first,
-    // smallest first (a multiple of the period recurs as well as the period), then the others by
-    // residual. An unstable orbit at one candidate sends Newton to the next.
-    let residual = |p: usize| {
-        (n - p..n)
-            .flat_map(|k| {
-                (0..SECTION_LEN)
-                    .map(move |i| ((samples[k][i] - samples[k - p][i]) / scale[i]).abs())
-            })
-            .fold(0.0f64, f64::max)
-    };
-    let mut candidates: Vec<(usize, f64)> = (1..=LONG_PERIOD_FACTOR * opts.p_max)
-        .take_while(|p| n > 2 * p)
-        .map(|p| (p, residual(p)))
-        .filter(|&(_, r)| r < tol)
-        .collect();
-    let best = candidates.iter().map(|c| c.1).fold(f64::INFINITY, f64::min);
-    candidates.sort_by(|a, b| {
-        let (a_near, b_near) = (a.1 <= 10.0 * best, b.1 <= 10.0 * best);
-        b_near.cmp(&a_near).then(if a_near {
-            a.0.cmp(&b.0)
-        } else {
-            a.1.total_cmp(&b.1)
-        })
-    });
-    let candidates = candidates.into_iter().map(|c| c.0);
+    let candidates = recurring_periods(samples, scale, tol, LONG_PERIOD_FACTOR * opts.p_max);
     let rscale = reduced_scale(ranges, floor);
     let params = *sim.model().params();
     let tol_ = *sim.tolerances();
@@ -424,6 +395,52 @@ pub(super) fn long_period_orbit(
         }
     }
     Ok(None)
+}
+
+/// The periods `p <= max_p` (with more than `2 p` samples) with which the last `p` stroboscopic
+/// `samples` recur to `tol` of the scale, in the order Newton should try them.
+pub(super) fn recurring_periods(
+    samples: &[[f64; SECTION_LEN]],
+    scale: &[f64; SECTION_LEN],
+    tol: f64,
+    max_p: usize,
+) -> Vec<usize> {
+    let n = samples.len();
+    // Every period whose last `p` samples recur, with the worst recurrence of those samples.
+    // Near the end of a period-doubling cascade the attractor's half period recurs nearly as well
+    // as the period itself (a period-64 orbit recurs at 32 to 1e-3 of the amplitude, at 64 to the
+    // integration error): the periods that recur within ten times the best residual come first,
+    // smallest first (a multiple of the period recurs as well as the period), then the others by
+    // residual. An unstable orbit at one candidate sends Newton to the next.
+    // The worst recurrence, or `None` as soon as one pair misses `tol` (most periods of a
+    // chaotic run miss at the first pair, so a look costs about `max_p` comparisons).
+    let residual = |p: usize| {
+        let mut worst = 0.0f64;
+        for k in n - p..n {
+            for i in 0..SECTION_LEN {
+                let d = ((samples[k][i] - samples[k - p][i]) / scale[i]).abs();
+                worst = worst.max(d);
+                if worst >= tol {
+                    return None;
+                }
+            }
+        }
+        Some(worst)
+    };
+    let mut candidates: Vec<(usize, f64)> = (1..=max_p)
+        .take_while(|p| n > 2 * p)
+        .filter_map(|p| Some((p, residual(p)?)))
+        .collect();
+    let best = candidates.iter().map(|c| c.1).fold(f64::INFINITY, f64::min);
+    candidates.sort_by(|a, b| {
+        let (a_near, b_near) = (a.1 <= 10.0 * best, b.1 <= 10.0 * best);
+        b_near.cmp(&a_near).then(if a_near {
+            a.0.cmp(&b.0)
+        } else {
+            a.1.total_cmp(&b.1)
+        })
+    });
+    candidates.into_iter().map(|c| c.0).collect()
 }
 
 /// A stable orbit with a leading multiplier at least this large is "barely stable": a run from

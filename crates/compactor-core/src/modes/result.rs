@@ -64,6 +64,12 @@ pub struct Classification {
     /// real negative (a period doubling approaches), between: a torus approaches.
     #[serde(with = "crate::serde_float::option")]
     pub multiplier_arg_deg: Option<f64>,
+    /// Where a run was chaotic for a while and then settled onto the orbit of `mode`: the
+    /// periods of the run before its stroboscopic samples followed the orbit (within
+    /// `loose_tol` of the scale; where they already did when the watch began, at the end of
+    /// the exponent's window, that start: an upper bound). `None` where there was no chaotic
+    /// transient.
+    pub chaotic_transient_periods: Option<u32>,
     /// Newton iterations of the orbit search, all attempts.
     pub newton_iterations: u32,
     /// Exciter periods integrated: transient, time stepping, the Lyapunov exponent's window
@@ -122,6 +128,7 @@ impl Classification {
             lyapunov_error_per_s: None,
             multiplier_modulus: None,
             multiplier_arg_deg: None,
+            chaotic_transient_periods: None,
             newton_iterations: 0,
             periods_run: 0,
             steps: 0,

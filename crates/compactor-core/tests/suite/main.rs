@@ -1,4 +1,4 @@
-//! compactor-core's integration tests: compaction values and their calibration curve, the paper's findings, Table 1, periodic orbits, the optimiser, the golden map, a map's boundaries, force-signal classification, fuzz regressions.
+//! compactor-core's integration tests: compaction values and their calibration curve, the paper's findings, Table 1, periodic orbits, the optimiser, the golden map, a map's boundaries, force-signal classification, fuzz regressions, transient chaos.
 //!
 //! One test binary for the files below (each was its own binary: one link of the crate and
 //! its dependencies per file). `cargo test -p CRATE --test suite FILE::` runs one of them.
@@ -14,3 +14,4 @@ mod paper;
 mod rocking;
 mod shooting;
 mod table1;
+mod transient_chaos;

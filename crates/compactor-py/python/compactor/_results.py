@@ -56,6 +56,9 @@ class SteadyState:
         Modulus of the leading Floquet multiplier of the orbit (below 1: stable).
     multiplier_arg_deg : float or None
         Argument of the leading multiplier, degrees (0: a fold, 180: a period doubling nears).
+    chaotic_transient_periods : int or None
+        Where the run was chaotic for a while and then settled onto the orbit of ``mode``: the
+        periods before it followed the orbit; ``None`` without a chaotic transient.
     newton_iterations : int
         Newton iterations of the orbit search.
     periods_run : int
@@ -89,6 +92,7 @@ class SteadyState:
     lyapunov_error_per_s: Optional[float]
     multiplier_modulus: Optional[float]
     multiplier_arg_deg: Optional[float]
+    chaotic_transient_periods: Optional[int]
     newton_iterations: int
     periods_run: int
     steps: int
