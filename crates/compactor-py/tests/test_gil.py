@@ -1,74 +1,101 @@
-"""The GIL is released while the libraries compute: a Python thread keeps running meanwhile."""
+"""The GIL is released while the libraries compute, and a map checks for Ctrl-C between chunks.
+
+Both tests count instead of timing: the interpreter's switch interval is set far beyond the
+test's length, so a thread waiting for the GIL gets it only where the holder gives it up (a
+blocking call, or the native code releasing it), never because time passed. They call the
+native function itself: the Python half's conversions around it (NumPy) may release the GIL
+too, which would let the tests pass for a native map that held it.
+"""
 
 import _thread
+import contextlib
 import signal
+import sys
 import threading
 import time
 
 import numpy as np
 import pytest
 
-import compactor
+from compactor import _compactor
+
+
+@contextlib.contextmanager
+def gil_switches_only_when_released():
+    previous = sys.getswitchinterval()
+    sys.setswitchinterval(1000.0)
+    try:
+        yield
+    finally:
+        sys.setswitchinterval(previous)
 
 
 def test_other_python_threads_run_during_a_map():
-    done = threading.Event()
-    result = {}
+    stop = threading.Event()
+    ticks = [0]
 
-    def work():
-        t = time.perf_counter()
-        result["map"] = compactor.classify_map(
-            "frame3", {"m_a_kg": [0.0, 1000.0], "freq_hz": np.linspace(30.0, 40.0, 32)},
-            threads=1)
-        result["seconds"] = time.perf_counter() - t
-        done.set()
+    def tick():
+        while not stop.is_set():
+            ticks[0] += 1
+            if ticks[0] % 100 == 0:
+                # Gives the GIL back, so the map's thread can take it again when it returns.
+                time.sleep(1e-4)
 
-    worker = threading.Thread(target=work)
-    ticks, last, longest = 0, time.perf_counter(), 0.0
-    worker.start()
-    while not done.is_set():
-        now = time.perf_counter()
-        longest = max(longest, now - last)
-        last = now
-        ticks += 1
-    worker.join()
-    assert len(result["map"].columns["cell"]) == 64
-    # With the GIL held for the whole map this thread would stop for all of it; released, it
-    # waits at most a few of the interpreter's switch intervals (5 ms) at a time.
-    assert result["seconds"] > 0.05, result
-    assert longest < 0.5 * result["seconds"], (longest, result["seconds"])
-    assert ticks > 1000
+    with gil_switches_only_when_released():
+        ticker = threading.Thread(target=tick)
+        ticker.start()
+        try:
+            before = ticks[0]
+            m = _compactor.classify_map(
+                "frame3", [("m_a_kg", [0.0, 1000.0]), ("freq_hz", np.linspace(30.0, 40.0, 32))],
+                threads=1)
+            after = ticks[0]
+        finally:
+            stop.set()
+            ticker.join()
+    assert len(m["columns"]["cell"]) == 64
+    # Had the map held the GIL from call to return, the ticker could not have run in between.
+    assert after > before, (before, after)
 
 
-def test_ctrl_c_stops_a_map_before_its_end():
-    # Cells of one kind (frame 3, 30 to 40 Hz: period 1, fast): time 32 of them on one thread.
-    freqs = np.linspace(30.0, 40.0, 32)
-    t = time.perf_counter()
-    compactor.classify_map("frame3", {"freq_hz": freqs}, threads=1)
-    per_cell = (time.perf_counter() - t) / 32
-    # A map of 32 x 256 = 8192 such cells, interrupted (as by Ctrl-C) 50 ms after it starts:
-    # it stops at the end of its first 256-cell chunk, not after all 8192 (which would take
-    # 8192 * per_cell; the bound leaves room for the machine's load to change meanwhile).
-    fired = []
+def test_ctrl_c_stops_a_map_at_the_check_after_a_chunk():
+    # A map of 3 chunks (256 cells each, crates/compactor-py/src/map.rs) of fast cells (frame 3,
+    # 30 to 40 Hz, period 1). A Ctrl-C is pending throughout; the handler lets the check after
+    # the first chunk pass and raises at the second, as Python's own handler raises at the first.
+    # A map that checked only at its end would call the handler once and return normally.
+    checks = [0]
 
-    def ctrl_c():
-        fired.append(time.perf_counter())
-        _thread.interrupt_main()
+    def handler(signum, frame):
+        checks[0] += 1
+        if checks[0] == 2:
+            raise KeyboardInterrupt
 
-    # Python turns SIGINT into KeyboardInterrupt only when its parent did not ignore SIGINT (a
-    # job started in the background of a shell without job control, as CI may be, has it
-    # ignored): the test installs Python's handler itself.
-    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    stop = threading.Event()
+    go = threading.Event()
+
+    def press_ctrl_c():
+        # Runs once the map's thread gives up the GIL: inside the map, not before it.
+        go.wait()
+        while not stop.is_set():
+            _thread.interrupt_main()
+            time.sleep(1e-3)
+
+    previous = signal.signal(signal.SIGINT, handler)
     try:
-        timer = threading.Timer(0.05, ctrl_c)
-        t = time.perf_counter()
-        timer.start()
-        with pytest.raises(KeyboardInterrupt):
-            compactor.classify_map("frame3", {"m_a_kg": np.linspace(0.0, 2000.0, 256),
-                                              "freq_hz": freqs}, threads=1)
-        elapsed = time.perf_counter() - t
-        timer.join()
+        with gil_switches_only_when_released():
+            presser = threading.Thread(target=press_ctrl_c)
+            presser.start()
+            try:
+                go.set()
+                with pytest.raises(KeyboardInterrupt):
+                    _compactor.classify_map(
+                        "frame3",
+                        [("m_a_kg", np.linspace(0.0, 2000.0, 24)),
+                         ("freq_hz", np.linspace(30.0, 40.0, 32))],
+                        threads=1)
+            finally:
+                stop.set()
+                presser.join()
     finally:
         signal.signal(signal.SIGINT, previous)
-    assert fired and fired[0] - t < elapsed, (fired, t, elapsed)
-    assert elapsed < 0.5 * 8192 * per_cell, (elapsed, per_cell)
+    assert checks[0] == 2, checks

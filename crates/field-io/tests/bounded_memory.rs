@@ -78,15 +78,20 @@ const ROWS: u64 = 128_000;
 
 /// A 2 s DAQ export from the synthesiser, tiled with a running time to `rows` rows, in a
 /// directory of its own named after `name`; the file, its layout, its sample rate.
-fn tiled_csv(name: &str, rows: u64) -> (std::path::PathBuf, field_io::Layout, f64) {
+fn tiled_csv(
+    name: &str,
+    rows: u64,
+) -> (tempfile::TempDir, std::path::PathBuf, field_io::Layout, f64) {
     let s = Scenario::bundled_with_overrides("frame1", &["m_a=250".into()]).unwrap();
     let tile = synthesize(&s.params, 2.0, &SensorModel::daq()).unwrap();
     let mut text = Vec::new();
     write_csv_to(&tile, &mut text).unwrap();
     let rate = tile.sample_rate_hz();
-    let dir = std::env::temp_dir().join(format!("field-io-memory-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("big.csv");
+    let dir = tempfile::Builder::new()
+        .prefix(&format!("field-io-memory-{name}-"))
+        .tempdir()
+        .unwrap();
+    let path = dir.path().join("big.csv");
     {
         let mut lines = text.split(|&b| b == b'\n');
         let mut out = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
@@ -106,7 +111,7 @@ fn tiled_csv(name: &str, rows: u64) -> (std::path::PathBuf, field_io::Layout, f6
         }
     }
     let layout = csv_layout(&tile, "big.csv", "big.toml");
-    (path, layout, rate)
+    (dir, path, layout, rate)
 }
 
 #[test]
@@ -116,8 +121,7 @@ fn a_windowed_csv_read_holds_the_window_not_the_file() {
     assert!(n >= 1 << 20, "{n}");
     drop(v);
 
-    let (path, layout, rate) = tiled_csv("window", ROWS);
-    let dir = path.parent().unwrap().to_path_buf();
+    let (_dir, path, layout, rate) = tiled_csv("window", ROWS);
     let file_bytes = std::fs::metadata(&path).unwrap().len();
     let seconds = ROWS as f64 / rate;
 
@@ -164,7 +168,6 @@ fn a_windowed_csv_read_holds_the_window_not_the_file() {
         padded * 5 < full,
         "padded window {padded} B vs full {full} B"
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// Whole-recording forces as `compactor field forces` without `--window` computes them (read,
@@ -174,7 +177,7 @@ fn issue_23_the_forces_of_a_whole_recording_hold_less_than_twice_the_file() {
     // Before: `field forces` of a 1.45 GB export (1e7 rows) held 5 GB: the rows' times once
     // per column, each signal copied onto the common axis, the forces' intermediate signals.
     let rows = 64_000;
-    let (path, layout, _) = tiled_csv("forces", rows);
+    let (_dir, path, layout, _) = tiled_csv("forces", rows);
     let file_bytes = std::fs::metadata(&path).unwrap().len();
     let (peak, n) = peak_bytes(|| {
         let rec = open(&path, &layout).unwrap();
@@ -205,14 +208,15 @@ fn issue_23_the_forces_of_a_whole_recording_hold_less_than_twice_the_file() {
         peak as u64 <= est.heap_bytes && est.heap_bytes < peak as u64 * 3 / 2,
         "peak {peak} B, {est:?}"
     );
-    std::fs::remove_dir_all(path.parent().unwrap()).unwrap();
 
     // An MCAP log (its messages counted from the start of the file, all of it here).
     let s = Scenario::bundled_with_overrides("frame1", &["m_a=250".into()]).unwrap();
     let rec = synthesize(&s.params, 3.0, &SensorModel::ros2_logger()).unwrap();
-    let dir = std::env::temp_dir().join(format!("field-io-memory-mcap-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("rec.mcap");
+    let dir = tempfile::Builder::new()
+        .prefix("field-io-memory-mcap-")
+        .tempdir()
+        .unwrap();
+    let path = dir.path().join("rec.mcap");
     let file = std::fs::File::create(&path).unwrap();
     write_mcap_to(&rec, std::io::BufWriter::new(file)).unwrap();
     let layout = mcap_layout(&rec, "rec.mcap", "rec.toml");
@@ -234,5 +238,4 @@ fn issue_23_the_forces_of_a_whole_recording_hold_less_than_twice_the_file() {
         peak as u64 <= est.heap_bytes && est.heap_bytes < peak as u64 * 2,
         "peak {peak} B, {est:?}"
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }

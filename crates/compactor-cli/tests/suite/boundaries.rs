@@ -2,11 +2,10 @@
 //! period doublings, and `compactor map --boundaries` puts the map's boundary at the same place.
 
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
-use crate::common::{compactor, s, stderr};
+use crate::common::{compactor, map_cmd, s, stderr, MapCmd};
 
-fn tmp_dir(tag: &str) -> PathBuf {
+fn tmp_dir(tag: &str) -> crate::common::Scratch {
     crate::common::tmp_dir_in("bnd", tag)
 }
 
@@ -53,19 +52,14 @@ fn the_period_doubling_of_the_diagram_is_the_boundary_of_the_map() {
         bif.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = compactor(&[
-        "map",
-        "--scenario",
-        "frame1",
-        "--load",
-        "350",
-        "--freq",
-        "44..50:0.5",
-        "--boundaries",
-        "--quiet",
-        "--out",
-        map.to_str().unwrap(),
-    ]);
+    let o = map_cmd()
+        .scenario("frame1")
+        .load("350")
+        .freq("44..50:0.5")
+        .flag("--boundaries")
+        .quiet()
+        .out(map.to_str().unwrap())
+        .run();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     // The cells on either side of the change.
     let cells = rows(map.join("map.csv"));
@@ -108,7 +102,6 @@ fn the_period_doubling_of_the_diagram_is_the_boundary_of_the_map() {
     for f in BOUNDARY_FILES {
         assert!(listed.iter().any(|l| l == f), "{f} not in {listed:?}");
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// `--boundaries` refuses what it cannot do, with the reason (and for a shard, what to run
@@ -117,18 +110,13 @@ fn the_period_doubling_of_the_diagram_is_the_boundary_of_the_map() {
 fn boundaries_refuse_shards_and_sweeps() {
     let dir = tmp_dir("refuse");
     for extra in [&["--shard", "0/2"][..], &["--sweep", "up"]] {
-        let mut args = vec![
-            "map",
-            "--freq",
-            "44..46",
-            "--load",
-            "0",
-            "--boundaries",
-            "--out",
-        ];
-        args.push(dir.to_str().unwrap());
-        args.extend_from_slice(extra);
-        let o = compactor(&args);
+        let o = map_cmd()
+            .freq("44..46")
+            .load("0")
+            .flag("--boundaries")
+            .out(dir.to_str().unwrap())
+            .args(extra)
+            .run();
         assert!(!o.status.success());
         assert_eq!(o.status.code(), Some(2));
         let e = String::from_utf8_lossy(&o.stderr);
@@ -141,20 +129,16 @@ fn boundaries_refuse_shards_and_sweeps() {
             );
         }
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// The map of [`a_merged_map_gets_the_boundaries_of_the_single_run`]: frame 1 from 45 to 50 Hz
 /// at 300 and 400 kg, with its period doubling near 47 Hz.
-const SMALL: [&str; 7] = [
-    "map",
-    "--scenario",
-    "frame1",
-    "--freq",
-    "45..50:0.5",
-    "--load",
-    "300..400:100",
-];
+fn small() -> MapCmd {
+    map_cmd()
+        .scenario("frame1")
+        .freq("45..50:0.5")
+        .load("300..400:100")
+}
 
 fn read(p: impl AsRef<Path>) -> Vec<u8> {
     std::fs::read(p.as_ref()).unwrap_or_else(|e| panic!("{}: {e}", p.as_ref().display()))
@@ -196,27 +180,26 @@ const BOUNDARY_FILES: [&str; 3] = [
 fn a_merged_map_gets_the_boundaries_of_the_single_run() {
     let dir = tmp_dir("merge");
     let (single, sharded) = (dir.join("single"), dir.join("sharded"));
-    let t = Instant::now();
-    let mut args = SMALL.to_vec();
-    args.extend(["--boundaries", "--quiet", "--out", s(&single)]);
-    ok_or_warn(&compactor(&args));
-    let t_single = t.elapsed();
+    ok_or_warn(
+        &small()
+            .args(&["--boundaries", "--quiet", "--out", s(&single)])
+            .run(),
+    );
     for k in ["0/2", "1/2"] {
-        let mut args = SMALL.to_vec();
-        args.extend(["--shard", k, "--quiet", "--out", s(&sharded)]);
-        ok_or_warn(&compactor(&args));
+        ok_or_warn(
+            &small()
+                .args(&["--shard", k, "--quiet", "--out", s(&sharded)])
+                .run(),
+        );
     }
-    let t = Instant::now();
     let merged = sharded.join("merged");
     let o = compactor(&["merge", "--boundaries", s(&sharded), "--out", s(&merged)]);
     ok_or_warn(&o);
-    let t_merge = t.elapsed();
     assert!(
         stderr(&o).contains("boundaries refined to 0.01 Hz"),
         "{}",
         stderr(&o)
     );
-    eprintln!("map --boundaries {t_single:?}, merge --boundaries {t_merge:?}");
 
     assert_eq!(read(single.join("map.csv")), read(merged.join("map.csv")));
     let csv = read(single.join("boundaries.csv"));
@@ -275,7 +258,6 @@ fn a_merged_map_gets_the_boundaries_of_the_single_run() {
             .all(|f| !listed.iter().any(|l| l == f)),
         "{listed:?}"
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// `merge --boundaries` reads the map's scenario again: a scenario file that is gone or whose
@@ -291,22 +273,17 @@ fn merge_boundaries_refuses_a_changed_scenario_and_sweeps() {
     ));
     std::fs::write(&toml, &text).unwrap();
     let map = |out: &Path, extra: &[&str]| {
-        let mut args = vec![
-            "map",
-            "--scenario",
-            s(&toml),
-            "--freq",
-            "44,47",
-            "--load",
-            "0",
-            "--max-periods",
-            "300",
-            "--quiet",
-            "--out",
-            s(out),
-        ];
-        args.extend(extra);
-        ok_or_warn(&compactor(&args));
+        ok_or_warn(
+            &map_cmd()
+                .scenario(s(&toml))
+                .freq("44,47")
+                .load("0")
+                .max_periods("300")
+                .quiet()
+                .out(s(out))
+                .args(extra)
+                .run(),
+        );
     };
     let (plain, swept) = (dir.join("plain"), dir.join("swept"));
     map(&plain, &["--shard", "0/1"]);
@@ -354,7 +331,6 @@ fn merge_boundaries_refuses_a_changed_scenario_and_sweeps() {
     let o = merge(&plain);
     ok_or_warn(&o);
     assert!(out.join("boundaries.csv").is_file());
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// A map made again without `--boundaries` in the directory of one made with them takes the old
@@ -368,15 +344,15 @@ fn a_map_without_boundaries_removes_the_boundary_files_of_an_earlier_one() {
     let fresh = dir.join("fresh");
     std::fs::create_dir_all(&fresh).unwrap();
     std::fs::write(fresh.join("boundaries.csv"), b"my own").unwrap();
-    let mut args = SMALL.to_vec();
-    args.extend(["--quiet", "--out", s(&fresh)]);
-    ok_or_warn(&compactor(&args));
+    ok_or_warn(&small().args(&["--quiet", "--out", s(&fresh)]).run());
     assert_eq!(read(fresh.join("boundaries.csv")), b"my own");
 
     let dir = dir.join("again");
-    let mut args = SMALL.to_vec();
-    args.extend(["--boundaries", "--quiet", "--out", s(&dir)]);
-    ok_or_warn(&compactor(&args));
+    ok_or_warn(
+        &small()
+            .args(&["--boundaries", "--quiet", "--out", s(&dir)])
+            .run(),
+    );
     for f in BOUNDARY_FILES {
         assert!(dir.join(f).is_file(), "{f}");
     }
@@ -384,9 +360,7 @@ fn a_map_without_boundaries_removes_the_boundary_files_of_an_earlier_one() {
     for own in ["notes.txt", "modes-mine.png", "modes-1.png"] {
         std::fs::write(dir.join(own), b"mine").unwrap();
     }
-    let mut args = SMALL.to_vec();
-    args.extend(["--out", s(&dir)]);
-    let o = compactor(&args);
+    let o = small().args(&["--out", s(&dir)]).run();
     ok_or_warn(&o);
     let e = stderr(&o);
     assert!(
@@ -414,9 +388,11 @@ fn a_map_without_boundaries_removes_the_boundary_files_of_an_earlier_one() {
     // With the table sent elsewhere (`--csv FILE`, or `--csv -` redirected into DIR/map.csv),
     // the directory's map.csv is not taken away.
     let elsewhere = dir.parent().unwrap().join("elsewhere.csv");
-    let mut args = SMALL.to_vec();
-    args.extend(["--quiet", "--out", s(&dir), "--csv", s(&elsewhere)]);
-    ok_or_warn(&compactor(&args));
+    ok_or_warn(
+        &small()
+            .args(&["--quiet", "--out", s(&dir), "--csv", s(&elsewhere)])
+            .run(),
+    );
     assert_eq!(read(dir.join("map.csv")), before);
     assert_eq!(read(&elsewhere), before);
     let _ = std::fs::remove_dir_all(dir.parent().unwrap());
@@ -467,10 +443,13 @@ fn near(a: &Change, b: &Change, h: f64) -> bool {
 fn every_change_inside_a_bracket_is_listed_as_a_fine_scan_shows_it() {
     let dir = tmp_dir("inside");
     let map = |freq: &str, out: &Path, extra: &[&str]| {
-        let mut args = vec!["map", "--scenario", "frame1", "--load", "0", "--freq", freq];
-        args.extend(extra);
-        args.extend(["--out", s(out)]);
-        let o = compactor(&args);
+        let o = map_cmd()
+            .scenario("frame1")
+            .load("0")
+            .freq(freq)
+            .args(extra)
+            .out(s(out))
+            .run();
         ok_or_warn(&o);
         o
     };
@@ -560,5 +539,4 @@ fn every_change_inside_a_bracket_is_listed_as_a_fine_scan_shows_it() {
         assert_eq!(by_freq[&format!("{}", c.bracket[0])], c.below, "{c:?}");
         assert_eq!(by_freq[&format!("{}", c.bracket[1])], c.above, "{c:?}");
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }

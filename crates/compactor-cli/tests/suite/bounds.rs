@@ -1,11 +1,9 @@
 //! Issue 23, numeric bounds: values the computation cannot honour or would run for days on are
 //! refused before any work, with the flag or key, the value and the accepted range named.
 
-use std::path::PathBuf;
-
 use crate::common::{compactor, s, stderr};
 
-fn tmp_dir(tag: &str) -> PathBuf {
+fn tmp_dir(tag: &str) -> crate::common::Scratch {
     crate::common::tmp_dir_in("bounds", tag)
 }
 
@@ -41,7 +39,6 @@ fn issue_23_rtol_outside_the_honoured_range_is_refused() {
         }
     }
     assert!(!out.exists(), "a refused run wrote {out:?}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// `phase_deg = 1e300` was taken as some angle and `m_a = -0.0` as 0, both without a word.
@@ -73,7 +70,6 @@ fn issue_23_a_huge_phase_is_refused_and_a_negative_zero_load_warned_of() {
         err.contains("warning: the override m_a=-0.0: load.added_mass_kg = -0: expected 0 or more without a minus sign"),
         "{err}"
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// `bifurcation --transient 1e9` had no bound, and 1e5 frequencies ran with no progress.
@@ -108,5 +104,4 @@ fn issue_23_bifurcation_bounds_name_the_flag_and_the_limit() {
         assert!(err.contains(want), "{flags:?}: {err}");
     }
     assert!(!out.exists(), "a refused run wrote {out:?}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -3,11 +3,11 @@
 //! bytes; bad ranges name the flag and write nothing. `optimize --require-meaningful` names its
 //! flag when it cannot hold.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use crate::common::{compactor, s, stderr, stdout};
 
-fn tmp_dir(tag: &str) -> PathBuf {
+fn tmp_dir(tag: &str) -> crate::common::Scratch {
     crate::common::tmp_dir_in("cal", tag)
 }
 

@@ -1,14 +1,13 @@
 //! The `compactor` binary as a user runs it: output, exit status, error messages.
 
-use std::path::PathBuf;
 use std::process::{Command, Stdio};
 
 use clap::CommandFactory;
 use compactor_cli::cli::Cli;
 
-use crate::common::{compactor, stderr, stdout};
+use crate::common::{compactor, map_cmd, stderr, stdout};
 
-fn tmp_dir(tag: &str) -> PathBuf {
+fn tmp_dir(tag: &str) -> crate::common::Scratch {
     crate::common::tmp_dir_in("cli", tag)
 }
 
@@ -87,7 +86,6 @@ fn scenarios_shows_what_the_overrides_allow_and_names_where_a_hint_came_from() {
         "{}",
         stderr(&o)
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// `--set`'s help says k_e on a cone soil replaces the cone's value, c_e following as
@@ -206,7 +204,6 @@ fn users_own_file_is_read_and_a_bad_one_is_named() {
     let o = compactor(&["scenarios", "--scenario", missing.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("missing.toml"), "{}", stderr(&o));
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -295,15 +292,11 @@ fn closed_stdout_is_not_an_error() {
 fn issue_9_scenario_defaults_to_frame1_and_is_named() {
     let dir = tmp_dir("default-scenario");
     let map = dir.join("map");
-    let o = compactor(&[
-        "map",
-        "--freq",
-        "50",
-        "--max-periods",
-        "150",
-        "--out",
-        map.to_str().unwrap(),
-    ]);
+    let o = map_cmd()
+        .freq("50")
+        .max_periods("150")
+        .out(map.to_str().unwrap())
+        .run();
     assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
     let line =
         "scenario: frame1 (bundled, Table 1 frame 1; the default, --scenario chooses another)";
@@ -351,7 +344,6 @@ fn issue_9_scenario_defaults_to_frame1_and_is_named() {
         "{}",
         stderr(&o)
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// Issue 12: "frame1: exciter.freq_hz = 0: expected ...: exciter.freq_hz = 0: expected ..." —
@@ -385,7 +377,6 @@ fn issue_12_a_nan_phase_is_named_phase_deg() {
     let e = stderr(&o);
     assert!(e.contains("exciter.phase_deg = NaN"), "{e}");
     assert!(!e.contains("phase_rad"), "{e}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// A value valid but a thousand times off (grams for kilograms, rad/s for Hz) is run as given,
@@ -424,19 +415,13 @@ fn a_likely_unit_slip_is_warned_of_and_run_as_given() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
     // A value the command replaces is not warned of: the map runs at its --freq values.
-    let o = compactor(&[
-        "map",
-        "--set",
-        "f=300",
-        "--freq",
-        "44,45",
-        "--load",
-        "0",
-        "--max-periods",
-        "300",
-        "--out",
-        dir.join("m").to_str().unwrap(),
-    ]);
+    let o = map_cmd()
+        .arg("--set", "f=300")
+        .freq("44,45")
+        .load("0")
+        .max_periods("300")
+        .out(dir.join("m").to_str().unwrap())
+        .run();
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
     // A file's own value is named by the file.
@@ -468,5 +453,4 @@ fn a_likely_unit_slip_is_warned_of_and_run_as_given() {
         file.display()
     );
     assert!(stderr(&o).contains(&want), "{}", stderr(&o));
-    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -3,10 +3,10 @@
 //!
 //! The maps are small (8 cells, short runs) so the file runs in seconds.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Output;
 
-use crate::common::{command, stderr, stdout};
+use crate::common::{command, small_map, stderr, stdout};
 
 /// The array variables of every engine, removed from each child so a test run inside a Slurm
 /// job (or a pod) sees only what the test sets.
@@ -32,28 +32,14 @@ fn compactor(args: &[&str]) -> Output {
     compactor_env(args, &[])
 }
 
-fn tmp_dir(tag: &str) -> PathBuf {
+fn tmp_dir(tag: &str) -> crate::common::Scratch {
     crate::common::tmp_dir_in("cluster", tag)
 }
 
-/// A small frame-1 map: 4 frequencies x 2 loads, short runs.
-const SMALL: [&str; 9] = [
-    "map",
-    "--scenario",
-    "frame1",
-    "--freq",
-    "44..53:3",
-    "--load",
-    "0,500",
-    "--max-periods",
-    "300",
-];
-
+/// The small frame-1 map (4 frequencies x 2 loads, short runs) into `dir`.
 fn map_in(dir: &Path, extra: &[&str], env: &[(&str, &str)]) -> Output {
-    let mut args: Vec<&str> = SMALL.to_vec();
-    args.extend(["--out", dir.to_str().unwrap()]);
-    args.extend(extra);
-    compactor_env(&args, env)
+    let args = small_map().out(dir.to_str().unwrap()).args(extra);
+    compactor_env(&args.to_args(), env)
 }
 
 fn ok_or_warn(o: &Output) {
@@ -130,7 +116,6 @@ fn issue_14_shard_auto_under_each_engine_merges_into_the_single_run() {
             sharded.display()
         );
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -162,7 +147,6 @@ fn issue_14_shard_auto_without_an_engine_names_the_variables_and_writes_nothing(
     // --shards without --shard is a usage error.
     let o = map_in(&out, &["--shards", "2"], &[]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -220,7 +204,6 @@ fn issue_14_dry_run_counts_cells_per_shard_times_a_sample_and_writes_nothing() {
         text.contains("shards: 2, 8 cells each (whole lines of 4 frequencies)"),
         "{text}"
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -323,5 +306,4 @@ fn issue_14_merge_partial_previews_an_unfinished_map_marked_as_partial() {
     assert_eq!(json["partial"], false);
     let svg = String::from_utf8(read(single.join("modes.svg"))).unwrap();
     assert!(!svg.contains("PARTIAL"));
-    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -6,9 +6,9 @@ use std::f64::consts::TAU;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::common::{compactor, names, s, stderr, stdout};
+use crate::common::{compactor, map_cmd, names, s, stderr, stdout};
 
-fn tmp_dir(tag: &str) -> PathBuf {
+fn tmp_dir(tag: &str) -> crate::common::Scratch {
     crate::common::tmp_dir_in("cmd", tag)
 }
 
@@ -123,15 +123,11 @@ fn other_commands_refuse_the_rocking_model_and_scenarios_shows_its_geometry() {
         compactor_core::scenario::bundled_text("frame3").unwrap()
     );
     std::fs::write(&file, text).unwrap();
-    let o = compactor(&[
-        "map",
-        "--scenario",
-        s(&file),
-        "--freq",
-        "34,35",
-        "--out",
-        s(&dir.join("m")),
-    ]);
+    let o = map_cmd()
+        .scenario(s(&file))
+        .freq("34,35")
+        .out(s(&dir.join("m")))
+        .run();
     assert_ne!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("model = \"rocking\": the rocking model runs in simulate only so far"),
@@ -256,7 +252,6 @@ fn simulate_writes_every_file_with_headers_and_a_json_that_parses() {
     ] {
         assert!(text.contains(needle), "`{needle}` missing from\n{text}");
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -298,7 +293,6 @@ fn simulate_seconds_and_record_last_shorten_the_series() {
             .unwrap()
     };
     assert!((span - 5.0 / f).abs() < 2e-4, "recorded {span} s");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -348,7 +342,6 @@ fn simulate_bad_values_name_the_flag() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--seconds"), "{}", stderr(&o));
     assert!(!out.exists() || names(&out).is_empty(), "{:?}", names(&out));
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -373,7 +366,6 @@ fn simulate_failed_run_leaves_no_file() {
         "{e}"
     );
     assert!(names(&out).is_empty(), "left behind: {:?}", names(&out));
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 // ------------------------------------------------------------------ a synthetic recording
@@ -522,7 +514,6 @@ fn field_inspect_lists_columns_and_gives_the_layouts_verdict() {
         "{text}"
     );
     assert!(text.contains("F_Z [g]"), "{text}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// Issue 4: clipping judged against the sensor's range given in the layout (`range_g`), not only
@@ -591,7 +582,6 @@ fn field_inspect_and_forces_warn_of_samples_at_the_sensor_range() {
     let o = compactor(&["field", "inspect", s(&rec), "--layout", s(&plain)]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(stdout(&o).contains("clipping: none seen"));
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// `field inspect` without a layout guesses a DAQ export's shape (a title line, semicolons,
@@ -626,7 +616,6 @@ fn field_inspect_without_a_layout_reads_the_shape_rates_and_gaps_of_a_csv() {
     ] {
         assert!(out.contains(needle), "`{needle}` missing from\n{out}");
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// `field forces` writes the compaction values (issue 27): a row per timeline window and one for
@@ -700,7 +689,6 @@ fn field_forces_writes_the_compaction_values() {
     ] {
         assert!(svg.contains(needle), "`{needle}` missing from ccc.svg");
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -833,7 +821,6 @@ fn field_forces_recovers_the_known_exciter_force() {
         "{}",
         stderr(&o)
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -897,7 +884,6 @@ fn field_orbit_gives_the_known_displacement() {
     ]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("--inflate 0"), "{}", stderr(&o));
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 // ---------------------------------------------------------------------- the lane-2 sample
@@ -908,12 +894,14 @@ fn root() -> PathBuf {
 }
 
 #[test]
+#[ignore = "needs ../shared/field-samples (.ci/run runs it with --ignored)"]
 fn field_commands_on_the_lane2_sample() {
     let sample = root().join("../shared/field-samples/lane2_pass1.csv");
-    if !sample.is_file() {
-        println!("skipped: {} not found", sample.display());
-        return;
-    }
+    assert!(
+        sample.is_file(),
+        "{}: not found; this test needs the field samples",
+        sample.display()
+    );
     let layout = root().join("layouts/lane2_pass1.toml");
     let o = compactor(&["field", "inspect", s(&sample), "--layout", s(&layout)]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
@@ -954,5 +942,4 @@ fn field_commands_on_the_lane2_sample() {
     let peak = fb.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
     assert!((100e3..250e3).contains(&peak), "peak F_b {peak} N");
     assert!(names(&dir).contains(&"forces.png".to_string()));
-    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -59,8 +59,8 @@ fn json(path: &Path) -> serde_json::Value {
 
 #[test]
 fn compare_and_fit_on_a_synthetic_recording() {
-    let dir = std::env::temp_dir().join(format!("compactor-cmpfit-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let scratch = crate::common::tmp_dir_in("cmpfit", "");
+    let dir = scratch.join("d");
     let (rec, layout) = recording(&dir);
     let (rec, layout) = (rec.to_str().unwrap(), layout.to_str().unwrap());
 
@@ -167,13 +167,12 @@ fn compare_and_fit_on_a_synthetic_recording() {
     let t = text(&o);
     assert_eq!(o.status.code(), Some(0), "{t}");
     assert!(!t.contains("did not reproduce"), "{t}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn bad_requests_name_the_flag_and_what_was_expected() {
-    let dir = std::env::temp_dir().join(format!("compactor-cmpfit-bad-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let scratch = crate::common::tmp_dir_in("cmpfit-bad", "");
+    let dir = scratch.join("d");
     let (rec, layout) = recording(&dir);
     let (rec, layout) = (rec.to_str().unwrap(), layout.to_str().unwrap());
     let out = dir.join("out");
@@ -213,7 +212,6 @@ fn bad_requests_name_the_flag_and_what_was_expected() {
             assert!(t.contains(w), "{args}: no `{w}` in {t}");
         }
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// A new-user review: `compare ... --m-a 1500 --freq 35` exited 0 and ran the model at the
@@ -223,8 +221,8 @@ fn bad_requests_name_the_flag_and_what_was_expected() {
 /// value given, the value used and the flag that keeps the given one.
 #[test]
 fn a_frequency_or_load_the_recording_replaces_is_refused_or_named() {
-    let dir = std::env::temp_dir().join(format!("compactor-cmpfit-given-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let scratch = crate::common::tmp_dir_in("cmpfit-given", "");
+    let dir = scratch.join("d");
     let (rec, layout) = recording(&dir);
     let (rec, layout) = (rec.to_str().unwrap(), layout.to_str().unwrap());
     let run = |cmd: &str, out: &str, extra: &[&str]| {
@@ -291,7 +289,6 @@ fn a_frequency_or_load_the_recording_replaces_is_refused_or_named() {
         "{t}"
     );
     assert_eq!(code, Some(3), "the warning sets the status: {t}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// A new-user review: a fit that ended "NOT reproduced" (exit 3) wrote a fitted.toml named
@@ -301,8 +298,8 @@ fn a_frequency_or_load_the_recording_replaces_is_refused_or_named() {
 /// warns, naming the file.
 #[test]
 fn a_scenario_from_a_failed_fit_is_marked_and_every_command_warns() {
-    let dir = std::env::temp_dir().join(format!("compactor-cmpfit-failed-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let scratch = crate::common::tmp_dir_in("cmpfit-failed", "");
+    let dir = scratch.join("d");
     std::fs::create_dir_all(&dir).unwrap();
     let rec = dir.join("rec.csv");
     let layout = crate::common::synth_frame1(&rec, "csv", "6");
@@ -374,7 +371,6 @@ fn a_scenario_from_a_failed_fit_is_marked_and_every_command_warns() {
         assert_eq!(t.matches(&warning).count(), 1, "{args:?}: {t}");
         assert!(t.contains("frame1-fit-not-reproduced"), "{args:?}: {t}");
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Issue 23: `compare` on a 2.6-period window (its help asks 10 or more) reported the modes
@@ -384,8 +380,8 @@ fn a_scenario_from_a_failed_fit_is_marked_and_every_command_warns() {
 /// null in compare.json), and a warning names the window, its periods and the minimum (exit 3).
 #[test]
 fn a_window_too_short_to_classify_is_compared_without_its_modes() {
-    let dir = std::env::temp_dir().join(format!("compactor-cmpfit-short-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let scratch = crate::common::tmp_dir_in("cmpfit-short", "");
+    let dir = scratch.join("d");
     let (rec, layout) = recording(&dir);
     let (rec, layout) = (rec.to_str().unwrap(), layout.to_str().unwrap());
     let out = dir.join("short");
@@ -406,5 +402,4 @@ fn a_window_too_short_to_classify_is_compared_without_its_modes() {
     let j = json(&out.join("compare.json"));
     assert!(j["modes_equal"].is_null(), "{j}");
     assert!(j["agreement"]["rms_error_rel"].as_f64().is_some(), "{j}");
-    let _ = std::fs::remove_dir_all(&dir);
 }

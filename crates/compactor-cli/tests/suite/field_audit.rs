@@ -96,7 +96,6 @@ fn a_default_hold_down_is_noted_with_its_value_and_the_key_to_set() {
         s(&dir.join("cmp")),
     ]);
     assert!(stderr(&o).contains(&want), "{}", text(&o));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Audit 2: with 300 rows (94 ms) cut out of a recording, `field forces` exited 0 and mentioned
@@ -170,7 +169,6 @@ fn a_gap_in_the_time_column_is_noted_with_where_and_how_long() {
         .find(|l| l.split(',').next().unwrap().parse::<f64>().unwrap() < 1.08)
         .unwrap();
     assert!(in_gap.ends_with(",,,,,,"), "{in_gap}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// The recording with every time value multiplied by 1000 (ms, still labelled s).
@@ -271,7 +269,6 @@ fn a_time_column_in_ms_read_as_s_is_called_implausible_with_the_factor() {
         "{}",
         stdout(&o)
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Audit 4: on a 6 s recording, `compare --window -1..0.5` said "inside the recording's
@@ -307,7 +304,6 @@ fn window_errors_give_the_recordings_own_first_and_last_sample() {
             );
         }
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Audit 5: `field orbit` integrated a clipped acceleration into a displacement, exit 0, and
@@ -379,7 +375,6 @@ fn field_orbit_warns_of_clipped_samples_as_field_forces_does() {
     assert!(stderr(&o).contains("`Rahmen"), "{}", text(&o));
     let o = orbit(&frame, "o3");
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// A new-user review: `field forces` of a 0.2 s recording printed `mode timeline: 0 windows of
@@ -426,7 +421,6 @@ fn a_recording_shorter_than_one_timeline_window_says_so_and_names_only_what_is_w
     for f in ["modes.csv", "modes.png", "modes.svg"] {
         assert!(out.join(f).exists(), "{f}");
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// A new-user review: `field forces --window 5.5..7` of a 6 s recording clipped the window
@@ -498,7 +492,6 @@ fn a_window_past_the_end_is_clipped_with_a_warning_by_field_forces_and_orbit() {
         t.contains("warning: --window 5.95..6.5: reaches past the recording (its last sample is at t = 5.99969 s): clipped"),
         "{t}"
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Issue 23: `field orbit --window 5.9..6.5` of a 6 s recording reported the window as asked
@@ -546,7 +539,6 @@ fn a_clipped_window_of_a_windowed_read_names_only_the_end_it_reached() {
                    at t = 0 s): clipped, the window used is t = 0 .. 0.3 s (0.3 s of the 0.8 s \
                    asked for; choose a window that starts at or after t = 0 s)";
     assert_eq!(t.matches(warning).count(), 1, "{t}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Issue 23: `field forces` without `--window` of a 1.45 GB export held 5 GB and said
@@ -612,5 +604,4 @@ fn a_whole_read_of_a_large_recording_is_refused_with_its_memory_or_announced() {
         t.contains("--read window: expected a --window FROM..TO to read"),
         "{t}"
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }

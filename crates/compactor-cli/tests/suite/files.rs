@@ -5,12 +5,12 @@
 //! Failures are injected with `COMPACTOR_FAIL_AFTER_WRITES=N` (the file after the first N
 //! fails, as on a full disk).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Output;
 
-use crate::common::{compactor, names, run_in, s, stderr};
+use crate::common::{compactor, map_cmd, names, run_in, s, stderr};
 
-fn tmp_dir(tag: &str) -> PathBuf {
+fn tmp_dir(tag: &str) -> crate::common::Scratch {
     crate::common::tmp_dir_in("files", tag)
 }
 
@@ -83,7 +83,6 @@ fn issue_12_a_failed_simulate_leaves_the_previous_set_untouched() {
         before.iter().map(|b| b.0.clone()).collect::<Vec<_>>()
     );
     assert_ne!(snapshot(&out), before, "a good run replaces the set");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// The same for a map's final files (the journal is written as cells finish and stays), and
@@ -92,16 +91,8 @@ fn issue_12_a_failed_simulate_leaves_the_previous_set_untouched() {
 fn issue_12_a_failed_map_write_leaves_no_map_files() {
     let dir = tmp_dir("map");
     let out = dir.join("m");
-    let args = [
-        "map",
-        "--freq",
-        "47,50",
-        "--max-periods",
-        "150",
-        "--out",
-        s(&out),
-    ];
-    let o = failing_after("3", &args);
+    let args = map_cmd().freq("47,50").max_periods("150").out(s(&out));
+    let o = failing_after("3", &args.to_args());
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     let e = stderr(&o);
     assert!(e.contains("injected failure"), "{e}");
@@ -111,9 +102,7 @@ fn issue_12_a_failed_map_write_leaves_no_map_files() {
     );
     assert_eq!(names(&out), ["journal.jsonl"]);
     // The journal holds every cell: --resume writes the files without computing.
-    let mut resume = args.to_vec();
-    resume.push("--resume");
-    let o = compactor(&resume);
+    let o = args.clone().flag("--resume").run();
     assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("2 of 2 cells already done"),
@@ -139,7 +128,6 @@ fn issue_12_a_failed_map_write_leaves_no_map_files() {
     );
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(names(&bif).is_empty(), "{:?}", names(&bif));
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// `compactor synth --out rec.csv` silently replaced an existing recording and its layout.
@@ -168,7 +156,6 @@ fn issue_12_synth_does_not_replace_a_recording_without_force() {
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert_ne!(snapshot(&dir), before);
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// A scenario `name` containing `../` made the default output path escape `runs/`.
@@ -207,7 +194,6 @@ fn issue_12_a_scenario_name_cannot_escape_runs() {
         ["evil.toml", "work"],
         "something was written outside runs/"
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// `compare` and `fit` write several files too: a failure after the first leaves none.
@@ -240,7 +226,6 @@ fn issue_12_a_failed_compare_leaves_no_files() {
         "{:?}",
         names(&out)
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -283,5 +268,4 @@ fn issue_12_a_failed_field_forces_leaves_no_files() {
             names(&out)
         );
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }

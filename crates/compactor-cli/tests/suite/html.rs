@@ -3,15 +3,14 @@
 //! every cell of `map.csv` with its coordinates and figures, and select the cell named in the
 //! URL (`#cell=0:I`) as a hover or tap does.
 //!
-//! Without Chromium the test says SKIPPED on the terminal and returns; under CI (`CI=true`) a
+//! Ignored by a plain `cargo test` (it needs Chromium); `.ci/run` runs it with `--ignored`, where a
 //! missing Chromium is a failure. `COMPACTOR_CHROMIUM=PATH` picks another binary.
 
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-fn tmp_dir(tag: &str) -> PathBuf {
+fn tmp_dir(tag: &str) -> crate::common::Scratch {
     crate::common::tmp_dir_in("html", tag)
 }
 
@@ -104,42 +103,17 @@ fn close(a: f64, b: f64, rel: f64) -> bool {
 }
 
 #[test]
+#[ignore = "needs chromium (the Debian package; .ci/run runs it with --ignored)"]
 fn issue_14_map_html_in_a_headless_chromium_shows_every_cell_with_its_figures() {
-    let Some(browser) = chromium() else {
-        if std::env::var("CI").is_ok_and(|v| v == "true") {
-            panic!(
-                "chromium is not installed, and CI=true: .ci/run installs the Debian package \
-                 `chromium` (apt-get install -y chromium) for this test"
-            );
-        }
-        // Past the test harness's capture, so the skip is seen.
-        let _ = writeln!(
-            std::io::stderr(),
-            "SKIPPED issue_14_map_html_in_a_headless_chromium_shows_every_cell_with_its_figures: \
-             chromium not found (apt-get install chromium, or COMPACTOR_CHROMIUM=PATH); under \
-             CI=true this is a failure"
-        );
-        return;
-    };
+    let browser = chromium().expect(
+        "chromium not found: apt-get install chromium (.ci/run does), or COMPACTOR_CHROMIUM=PATH",
+    );
     let dir = tmp_dir("page");
     let out = dir.join("map");
-    let o = crate::common::command()
-        .args([
-            "map",
-            "--scenario",
-            "frame1",
-            "--freq",
-            "44..53:3",
-            "--load",
-            "0,500",
-            "--max-periods",
-            "300",
-            "--quiet",
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+    let o = crate::common::small_map()
+        .quiet()
+        .out(out.to_str().unwrap())
+        .run();
     assert!(matches!(o.status.code(), Some(0) | Some(3)), "{o:?}");
     let page = std::fs::read_to_string(out.join("map.html")).unwrap();
     // Self-contained: nothing to fetch (the one URL is the SVG namespace, never loaded).
@@ -243,5 +217,4 @@ fn issue_14_map_html_in_a_headless_chromium_shows_every_cell_with_its_figures() 
         rows[5][col("m_a_kg")]
     );
     assert!(info.contains(&expect), "{info}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }

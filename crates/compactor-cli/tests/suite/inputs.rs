@@ -6,9 +6,9 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
-use crate::common::{compactor, names, run_in, s, stderr, synth_frame1, text, tmp_dir_in};
+use crate::common::{compactor, map_cmd, names, run_in, s, stderr, synth_frame1, text, tmp_dir_in};
 
-fn tmp_dir(tag: &str) -> PathBuf {
+fn tmp_dir(tag: &str) -> crate::common::Scratch {
     tmp_dir_in("inputs", tag)
 }
 
@@ -65,7 +65,6 @@ fn issue_23_field_forces_csv_never_replaces_the_recording_or_its_layout() {
         );
         assert!(!out.exists(), "nothing is written before the refusal");
     }
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -100,7 +99,6 @@ fn issue_23_one_file_is_one_input_however_it_is_spelled() {
         refused(&o, &[&said], &rec, &before);
     }
     assert!(!dir.join("out").exists());
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -145,7 +143,6 @@ fn issue_23_field_forces_out_never_replaces_a_recording_named_forces_csv() {
     ]);
     assert!(o.status.success(), "{}", text(&o));
     assert_eq!(fs::read(&named).unwrap(), before);
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -169,7 +166,6 @@ fn issue_23_compare_out_never_replaces_a_recording_named_compare_csv() {
     ]);
     let said = format!("and `{}` is the recording this command reads", s(&named));
     refused(&o, &[&said, "choose another --out"], &named, &before);
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -192,7 +188,6 @@ fn issue_23_field_orbit_out_never_replaces_a_recording_named_orbit_csv() {
     ]);
     let said = format!("and `{}` is the recording this command reads", s(&named));
     refused(&o, &[&said], &named, &before);
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -219,7 +214,6 @@ fn issue_23_fit_out_never_replaces_a_layout_named_fitted_toml() {
         s(&named)
     );
     refused(&o, &[&said], &named, &before);
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 /// The bundled frame-1 scenario's text, for a scenario file of a test's own.
@@ -235,26 +229,19 @@ fn issue_23_map_csv_never_replaces_the_scenario() {
     fs::create_dir_all(sc.parent().unwrap()).unwrap();
     let before = frame1_toml();
     fs::write(&sc, &before).unwrap();
-    let o = compactor(&[
-        "map",
-        "--scenario",
-        s(&sc),
-        "--freq",
-        "50",
-        "--m-a",
-        "250",
-        "--out",
-        s(&dir.join("m")),
-        "--csv",
-        s(&sc),
-    ]);
+    let o = map_cmd()
+        .scenario(s(&sc))
+        .freq("50")
+        .arg("--m-a", "250")
+        .out(s(&dir.join("m")))
+        .arg("--csv", s(&sc))
+        .run();
     let said = format!(
         "`--csv {0}` is the scenario this command reads (`--scenario {0}`)",
         s(&sc)
     );
     refused(&o, &[&said], &sc, &before);
     assert!(!dir.join("m").exists());
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -265,18 +252,13 @@ fn issue_23_map_csv_never_replaces_the_maps_own_journal() {
     let out = dir.join("m");
     let journal = out.join("journal.jsonl");
     let map = |extra: &[&str]| {
-        let mut args = vec![
-            "map",
-            "--freq",
-            "50,51",
-            "--m-a",
-            "250",
-            "--out",
-            s(&out),
-            "--quiet",
-        ];
-        args.extend_from_slice(extra);
-        compactor(&args)
+        map_cmd()
+            .freq("50,51")
+            .arg("--m-a", "250")
+            .out(s(&out))
+            .quiet()
+            .args(extra)
+            .run()
     };
     // Into a fresh directory the journal is not there yet, and is refused all the same.
     let o = map(&["--csv", s(&journal)]);
@@ -302,7 +284,6 @@ fn issue_23_map_csv_never_replaces_the_maps_own_journal() {
     );
     let o = map(&["--resume"]);
     assert!(o.status.success(), "{}", text(&o));
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -359,18 +340,13 @@ fn issue_23_simulate_bifurcation_optimize_and_merge_never_replace_what_they_read
     }
     // A shard file given to merge under a name the merged map writes.
     let m = dir.join("m");
-    let o = compactor(&[
-        "map",
-        "--freq",
-        "50,51",
-        "--m-a",
-        "250",
-        "--shard",
-        "0/1",
-        "--out",
-        s(&m),
-        "--quiet",
-    ]);
+    let o = map_cmd()
+        .freq("50,51")
+        .arg("--m-a", "250")
+        .arg("--shard", "0/1")
+        .out(s(&m))
+        .quiet()
+        .run();
     assert!(o.status.success(), "{}", text(&o));
     let shard = m.join("map.json");
     fs::rename(m.join("shard-0-of-1.jsonl"), &shard).unwrap();
@@ -382,7 +358,6 @@ fn issue_23_simulate_bifurcation_optimize_and_merge_never_replace_what_they_read
         &shard,
         &before,
     );
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -452,5 +427,4 @@ fn issue_23_synth_replaces_no_layout_it_did_not_write_without_force() {
     );
     refused(&o, &[&said], &sc, &before);
     assert!(!dir.join("sc.csv").exists());
-    fs::remove_dir_all(&dir).unwrap();
 }

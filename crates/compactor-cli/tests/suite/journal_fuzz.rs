@@ -1,7 +1,7 @@
-//! The map journal reader under the `journal` fuzz target (`fuzz/fuzz_targets/journal.rs`):
-//! every crash the fuzzer found is kept in `tests/data/journal-fuzz/` and must be an error, not
-//! a panic; the fuzzer's seed journal (`tests/data/journal/tiny.jsonl`, which `fuzz/run.sh`
-//! copies to `fuzz/seeds/journal/`) must stay one the reader accepts.
+//! The map journal reader under the `journal` fuzz target (`fuzz/fuzz_targets/journal.rs`): the
+//! fuzzer's seed journal (`tests/data/journal/tiny.jsonl`, which `fuzz/run.sh` copies to
+//! `fuzz/seeds/journal/`) must stay one the reader accepts. A crash the fuzzer finds is kept
+//! here as a test named after the case, asserting `journal::parse_bytes` returns an error.
 
 use std::path::{Path, PathBuf};
 
@@ -29,21 +29,4 @@ fn the_fuzz_seed_journal_is_read() {
     // The same as reading the file.
     let r = journal::read(&path).unwrap();
     assert_eq!((r.header, r.cells.len()), (j.header, 2));
-}
-
-#[test]
-fn every_kept_reproducer_is_an_error_not_a_panic() {
-    let mut names: Vec<PathBuf> = std::fs::read_dir(data("journal-fuzz"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.file_name().is_some_and(|n| n != ".gitkeep"))
-        .collect();
-    names.sort();
-    for p in names {
-        let bytes = std::fs::read(&p).unwrap();
-        let e = journal::parse_bytes(&bytes, Path::new("fuzz.jsonl"))
-            .map(|j| j.cells.len())
-            .unwrap_err();
-        println!("{}: {e:#}", p.display());
-    }
 }

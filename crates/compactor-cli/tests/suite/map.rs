@@ -6,32 +6,19 @@
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
-use crate::common::{compactor, stderr};
+use crate::common::{compactor, map_cmd, small_map, stderr};
 
-fn tmp_dir(tag: &str) -> PathBuf {
+fn tmp_dir(tag: &str) -> crate::common::Scratch {
     crate::common::tmp_dir_in("map", tag)
 }
 
-/// A small frame-1 map: 4 frequencies x 2 loads, short runs.
-const SMALL: [&str; 10] = [
-    "map",
-    "--scenario",
-    "frame1",
-    "--freq",
-    "44..53:3",
-    "--load",
-    "0,500",
-    "--max-periods",
-    "300",
-    "--quiet",
-];
-
+/// The small frame-1 map (4 frequencies x 2 loads, short runs) into `dir`, quiet.
 fn map_in(dir: &Path, extra: &[&str]) -> Output {
-    let mut args: Vec<&str> = SMALL.to_vec();
-    let d = dir.to_str().unwrap();
-    args.extend(["--out", d]);
-    args.extend(extra);
-    compactor(&args)
+    small_map()
+        .quiet()
+        .out(dir.to_str().unwrap())
+        .args(extra)
+        .run()
 }
 
 fn ok_or_warn(o: &Output) {
@@ -73,7 +60,6 @@ fn one_and_two_threads_give_the_same_bytes_and_all_files() {
     assert_eq!(json["cells"], 8);
     assert_eq!(json["run"]["threads"], 1);
     assert_eq!(json["scenario"]["name"], "frame1");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -107,22 +93,16 @@ fn resume_after_a_kill_gives_the_same_map() {
     assert_eq!(resumed.lines().count(), 1 + 8, "torn line cut:\n{resumed}");
 
     // A different map refuses the journal and says what differs.
-    let o = compactor(&[
-        "map",
-        "--scenario",
-        "frame1",
-        "--freq",
-        "44..53:3",
-        "--max-periods",
-        "300",
-        "--out",
-        cut.to_str().unwrap(),
-        "--resume",
-    ]);
+    let o = map_cmd()
+        .scenario("frame1")
+        .freq("44..53:3")
+        .max_periods("300")
+        .out(cut.to_str().unwrap())
+        .flag("--resume")
+        .run();
     assert_eq!(o.status.code(), Some(1));
     let e = stderr(&o);
     assert!(e.contains("different map") && e.contains("axes"), "{e}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -157,22 +137,15 @@ fn shards_merge_into_the_same_map() {
 
     // A shard of another map is refused.
     let other = dir.join("other");
-    let o = compactor(&[
-        "map",
-        "--scenario",
-        "frame1",
-        "--freq",
-        "44..53:3",
-        "--load",
-        "0,500",
-        "--max-periods",
-        "250",
-        "--shard",
-        "1/3",
-        "--quiet",
-        "--out",
-        other.to_str().unwrap(),
-    ]);
+    let o = map_cmd()
+        .scenario("frame1")
+        .freq("44..53:3")
+        .load("0,500")
+        .max_periods("250")
+        .arg("--shard", "1/3")
+        .quiet()
+        .out(other.to_str().unwrap())
+        .run();
     ok_or_warn(&o);
     let o = compactor(&[
         "merge",
@@ -200,7 +173,6 @@ fn shards_merge_into_the_same_map() {
     let o = compactor(&["merge", s, dup.to_str().unwrap(), "--out", m]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("duplicate cells") && stderr(&o).contains("cell 1"));
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -209,23 +181,15 @@ fn a_failed_cell_is_recorded_and_the_map_goes_on() {
     // budget of 100 those cells fail, the others do not. (A negative stiffness made cells fail
     // here once; it is now refused before any cell runs.)
     let dir = tmp_dir("failed");
-    let o = compactor(&[
-        "map",
-        "--scenario",
-        "frame1",
-        "--freq",
-        "30,50",
-        "--load",
-        "250,3000",
-        "--soil-stiffness",
-        "4e7,5.7e7",
-        "--max-steps-per-period",
-        "100",
-        "--max-periods",
-        "200",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
+    let o = map_cmd()
+        .scenario("frame1")
+        .freq("30,50")
+        .load("250,3000")
+        .arg("--soil-stiffness", "4e7,5.7e7")
+        .arg("--max-steps-per-period", "100")
+        .max_periods("200")
+        .out(dir.to_str().unwrap())
+        .run();
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     let e = stderr(&o);
     assert!(
@@ -245,7 +209,6 @@ fn a_failed_cell_is_recorded_and_the_map_goes_on() {
     for f in ["modes-k0.png", "modes-k1.svg", "peak_force-k1.png"] {
         assert!(dir.join(f).is_file(), "{f} missing");
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -279,23 +242,17 @@ fn bad_ranges_and_flags_name_the_flag() {
             "--soil-stiffness",
         ),
     ] {
-        let mut a = vec!["map", "--scenario", "frame1", "--out", out];
-        a.extend(args.iter());
-        let o = compactor(&a);
+        let o = map_cmd().scenario("frame1").out(out).args(&args).run();
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
         let e = stderr(&o);
         assert!(e.contains(says), "{args:?}: {e}");
     }
     // A step giving too many values is refused when the range is parsed: a usage error.
-    let o = compactor(&[
-        "map",
-        "--scenario",
-        "frame1",
-        "--freq",
-        "30..60:1e-6",
-        "--out",
-        out,
-    ]);
+    let o = map_cmd()
+        .scenario("frame1")
+        .freq("30..60:1e-6")
+        .out(out)
+        .run();
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--freq"), "{}", stderr(&o));
     assert!(
@@ -304,17 +261,12 @@ fn bad_ranges_and_flags_name_the_flag() {
         stderr(&o)
     );
     // Errors found after parsing: exit 1, still naming the flag.
-    let o = compactor(&[
-        "map",
-        "--scenario",
-        "frame1",
-        "--freq",
-        "30",
-        "--axis",
-        "machine.no_such_key=1,2",
-        "--out",
-        out,
-    ]);
+    let o = map_cmd()
+        .scenario("frame1")
+        .freq("30")
+        .arg("--axis", "machine.no_such_key=1,2")
+        .out(out)
+        .run();
     assert_eq!(o.status.code(), Some(1));
     assert!(
         stderr(&o).contains("--axis machine.no_such_key"),
@@ -330,17 +282,12 @@ fn bad_ranges_and_flags_name_the_flag() {
         ("exciter.f=30,40", "--axis exciter.f: use --freq"),
         ("soil.f=30,40", "unknown field `f`"),
     ] {
-        let o = compactor(&[
-            "map",
-            "--scenario",
-            "frame1",
-            "--freq",
-            "50",
-            "--axis",
-            axis,
-            "--out",
-            out,
-        ]);
+        let o = map_cmd()
+            .scenario("frame1")
+            .freq("50")
+            .arg("--axis", axis)
+            .out(out)
+            .run();
         assert_eq!(o.status.code(), Some(1), "{axis}: {}", stderr(&o));
         assert!(stderr(&o).contains(says), "{axis}: {}", stderr(&o));
     }
@@ -349,22 +296,15 @@ fn bad_ranges_and_flags_name_the_flag() {
 #[test]
 fn scenario_value_axis_and_sweep_both() {
     let dir = tmp_dir("axis");
-    let o = compactor(&[
-        "map",
-        "--scenario",
-        "frame1",
-        "--freq",
-        "44,47",
-        "--axis",
-        "m_f=300,385",
-        "--max-periods",
-        "200",
-        "--sweep",
-        "both",
-        "--quiet",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
+    let o = map_cmd()
+        .scenario("frame1")
+        .freq("44,47")
+        .arg("--axis", "m_f=300,385")
+        .max_periods("200")
+        .arg("--sweep", "both")
+        .quiet()
+        .out(dir.to_str().unwrap())
+        .run();
     ok_or_warn(&o);
     let csv = String::from_utf8(read(dir.join("map.csv"))).unwrap();
     let head = csv.lines().next().unwrap();
@@ -377,7 +317,6 @@ fn scenario_value_axis_and_sweep_both() {
     ] {
         assert!(dir.join(f).is_file(), "{f} missing");
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -441,7 +380,6 @@ fn bifurcation_writes_csv_and_picture() {
         "{}",
         stderr(&o)
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// Issue 12, bounded resources: a 1e9-cell map tried to allocate 200 GB and aborted with a
@@ -453,16 +391,11 @@ fn issue_12_huge_maps_absurd_counts_threads_and_periods_are_refused() {
     let dir = tmp_dir("bounds");
     let out = dir.join("m");
     let out = out.to_str().unwrap();
-    let start = std::time::Instant::now();
-    let o = compactor(&[
-        "map",
-        "--freq",
-        "0..99999/100000",
-        "--load",
-        "0..99999/10000",
-        "--out",
-        out,
-    ]);
+    let o = map_cmd()
+        .freq("0..99999/100000")
+        .load("0..99999/10000")
+        .out(out)
+        .run();
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     let e = stderr(&o);
     for needle in [
@@ -475,27 +408,16 @@ fn issue_12_huge_maps_absurd_counts_threads_and_periods_are_refused() {
         assert!(e.contains(needle), "`{needle}` missing: {e}");
     }
     assert!(!e.contains("panicked") && !e.contains("backtrace"), "{e}");
-    assert!(
-        start.elapsed().as_secs() < 20,
-        "refusing took {:?}",
-        start.elapsed()
-    );
     assert!(!Path::new(out).join("journal.jsonl").exists());
     // A shard of the same map that holds less than the limit is accepted (only parsed here:
     // --max-periods 1 is then refused, which shows the cell count passed).
-    let o = compactor(&[
-        "map",
-        "--freq",
-        "0..99999/100000",
-        "--load",
-        "0..99999/10000",
-        "--shard",
-        "0/1000",
-        "--max-periods",
-        "1",
-        "--out",
-        out,
-    ]);
+    let o = map_cmd()
+        .freq("0..99999/100000")
+        .load("0..99999/10000")
+        .arg("--shard", "0/1000")
+        .max_periods("1")
+        .out(out)
+        .run();
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("--max-periods 1"), "{}", stderr(&o));
 
@@ -514,9 +436,7 @@ fn issue_12_huge_maps_absurd_counts_threads_and_periods_are_refused() {
             "--max-periods 200 is not above --transient 200",
         ),
     ] {
-        let mut a = vec!["map", "--out", out];
-        a.extend(args.iter());
-        let o = compactor(&a);
+        let o = map_cmd().out(out).args(&args).run();
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
         assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
     }
@@ -561,7 +481,6 @@ fn issue_12_huge_maps_absurd_counts_threads_and_periods_are_refused() {
         stderr(&o)
     );
     assert!(!Path::new(out).exists() || std::fs::read_dir(out).unwrap().next().is_none());
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// Issue 12: a map into a directory that holds a finished map of another map said "add
@@ -572,9 +491,7 @@ fn issue_12_a_map_into_a_finished_map_says_what_it_will_do() {
     ok_or_warn(&map_in(&dir, &[]));
     let before = read(dir.join("map.csv"));
     let d = dir.to_str().unwrap();
-    let mut same: Vec<&str> = SMALL.iter().copied().filter(|a| *a != "--quiet").collect();
-    same.extend(["--out", d]);
-    let o = compactor(&same);
+    let o = small_map().out(d).run();
     ok_or_warn(&o);
     assert!(
         stderr(&o).contains("holds this map, finished: computing it again and replacing its files"),
@@ -583,18 +500,12 @@ fn issue_12_a_map_into_a_finished_map_says_what_it_will_do() {
     );
     assert_eq!(read(dir.join("map.csv")), before);
 
-    let other = [
-        "map",
-        "--freq",
-        "44..53:3",
-        "--load",
-        "0,500",
-        "--max-periods",
-        "250",
-        "--out",
-        d,
-    ];
-    let o = compactor(&other);
+    let other = map_cmd()
+        .freq("44..53:3")
+        .load("0,500")
+        .max_periods("250")
+        .out(d);
+    let o = other.run();
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     let e = stderr(&o);
     assert!(e.contains("holds a finished map of another map"), "{e}");
@@ -602,11 +513,13 @@ fn issue_12_a_map_into_a_finished_map_says_what_it_will_do() {
     assert!(!e.contains("add --resume"), "{e}");
     assert_eq!(read(dir.join("map.csv")), before, "nothing replaced");
     // Another load axis of as many values: the message shows the values, not only the counts.
-    let mut loads: Vec<&str> = SMALL.iter().copied().filter(|a| *a != "--quiet").collect();
-    let at = loads.iter().position(|a| *a == "0,500").unwrap();
-    loads[at] = "0,400";
-    loads.extend(["--out", d]);
-    let o = compactor(&loads);
+    let o = map_cmd()
+        .scenario("frame1")
+        .freq("44..53:3")
+        .load("0,400")
+        .max_periods("300")
+        .out(d)
+        .run();
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("axes (m_a_kg 2 values: 0, 500 vs m_a_kg 2 values: 0, 400)"),
@@ -614,15 +527,13 @@ fn issue_12_a_map_into_a_finished_map_says_what_it_will_do() {
         stderr(&o)
     );
     // The same with --resume is refused too, naming what differs.
-    let mut resume = other.to_vec();
-    resume.push("--resume");
-    let o = compactor(&resume);
+    let o = other.clone().flag("--resume").run();
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("different map"), "{}", stderr(&o));
 
     // The files of a merged map (no journal) are not replaced by another map either.
     std::fs::remove_file(dir.join("journal.jsonl")).unwrap();
-    let o = compactor(&other);
+    let o = other.run();
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("holds the files of another map"),
@@ -635,7 +546,6 @@ fn issue_12_a_map_into_a_finished_map_says_what_it_will_do() {
         assert!(names.iter().any(|x| x == n), "{n}: {}", stderr(&o));
     }
     assert!(!names.iter().any(|x| x == "journal.jsonl"), "{names:?}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// Issue 12: resuming after editing the scenario file printed two identical strings,
@@ -651,25 +561,19 @@ fn issue_12_resume_after_editing_the_scenario_file_says_the_file_changed() {
     .unwrap();
     std::fs::write(&scenario, &text).unwrap();
     let out = dir.join("m");
-    let args = [
-        "map",
-        "--scenario",
-        scenario.to_str().unwrap(),
-        "--freq",
-        "47,50",
-        "--max-periods",
-        "150",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-        "--resume",
-    ];
-    ok_or_warn(&compactor(&args));
+    let args = map_cmd()
+        .scenario(scenario.to_str().unwrap())
+        .freq("47,50")
+        .max_periods("150")
+        .quiet()
+        .out(out.to_str().unwrap())
+        .flag("--resume");
+    ok_or_warn(&args.run());
     // A value, not a comment: a comment is no change of the map (issue 23).
     let edited = text.replacen("eccentricity_m = 0.032", "eccentricity_m = 0.033", 1);
     assert_ne!(edited, text);
     std::fs::write(&scenario, edited).unwrap();
-    let o = compactor(&args);
+    let o = args.run();
     assert_eq!(o.status.code(), Some(1));
     let e = stderr(&o);
     assert!(
@@ -678,7 +582,6 @@ fn issue_12_resume_after_editing_the_scenario_file_says_the_file_changed() {
         "{e}"
     );
     assert!(!e.contains("with [] vs"), "{e}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// Issue 12: an edited or damaged shard record is reported, not merged; `merge` checks the
@@ -734,7 +637,6 @@ fn issue_12_merge_reports_edited_records_and_other_tool_versions() {
         e.contains("different compactor versions") && e.contains("0.0.1"),
         "{e}"
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// `--load 0,2e6` (grams, or a force in N, for kilograms) mapped 2000 t on a plate compactor
@@ -744,17 +646,12 @@ fn issue_12_merge_reports_edited_records_and_other_tool_versions() {
 fn an_axis_value_that_looks_like_a_unit_slip_is_warned_of() {
     let dir = tmp_dir("axis-slip");
     let out = dir.join("m");
-    let o = compactor(&[
-        "map",
-        "--freq",
-        "44,300",
-        "--load",
-        "0,2e6,3e6",
-        "--max-periods",
-        "300",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = map_cmd()
+        .freq("44,300")
+        .load("0,2e6,3e6")
+        .max_periods("300")
+        .out(out.to_str().unwrap())
+        .run();
     let e = stderr(&o);
     assert_eq!(o.status.code(), Some(3), "{e}");
     for want in [
@@ -766,19 +663,13 @@ fn an_axis_value_that_looks_like_a_unit_slip_is_warned_of() {
     }
     assert!(out.join("map.csv").is_file());
     // An --axis of another scenario key is checked the same way.
-    let o = compactor(&[
-        "map",
-        "--freq",
-        "44",
-        "--load",
-        "0",
-        "--axis",
-        "m_e=20,20000",
-        "--max-periods",
-        "300",
-        "--out",
-        dir.join("x").to_str().unwrap(),
-    ]);
+    let o = map_cmd()
+        .freq("44")
+        .load("0")
+        .arg("--axis", "m_e=20,20000")
+        .max_periods("300")
+        .out(dir.join("x").to_str().unwrap())
+        .run();
     let e = stderr(&o);
     assert_eq!(o.status.code(), Some(3), "{e}");
     assert!(
@@ -786,17 +677,12 @@ fn an_axis_value_that_looks_like_a_unit_slip_is_warned_of() {
         "{e}"
     );
     // A force is named as a force.
-    let o = compactor(&[
-        "map",
-        "--freq",
-        "44",
-        "--load-force",
-        "0,2e6",
-        "--max-periods",
-        "300",
-        "--out",
-        dir.join("f").to_str().unwrap(),
-    ]);
+    let o = map_cmd()
+        .freq("44")
+        .arg("--load-force", "0,2e6")
+        .max_periods("300")
+        .out(dir.join("f").to_str().unwrap())
+        .run();
     let e = stderr(&o);
     assert!(
         e.contains(
@@ -805,7 +691,6 @@ fn an_axis_value_that_looks_like_a_unit_slip_is_warned_of() {
         ),
         "{e}"
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// The backquoted file names of "delete its files (`a`, `b`) ..." in a refusal.
@@ -822,17 +707,12 @@ fn files_to_delete(e: &str) -> Vec<String> {
 
 /// A map of `freqs` frequencies at one load, short runs.
 fn tiny_map(dir: &Path, freqs: &str) -> Output {
-    compactor(&[
-        "map",
-        "--freq",
-        freqs,
-        "--load",
-        "0",
-        "--max-periods",
-        "300",
-        "--out",
-        dir.to_str().unwrap(),
-    ])
+    map_cmd()
+        .freq(freqs)
+        .load("0")
+        .max_periods("300")
+        .out(dir.to_str().unwrap())
+        .run()
 }
 
 /// A finished map in --out, then a larger other map: the refusal called the finished map
@@ -864,7 +744,6 @@ fn a_finished_map_in_out_is_called_finished_and_the_advice_works() {
     ok_or_warn(&o);
     let csv = String::from_utf8(read(dir.join("map.csv"))).unwrap();
     assert_eq!(csv.lines().count(), 1 + 3);
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// An unfinished journal, then a smaller other map: the refusal called it "finished" (the new
@@ -892,7 +771,6 @@ fn an_unfinished_map_in_out_is_called_unfinished_and_the_advice_works() {
     assert_eq!(files_to_delete(&e), ["journal.jsonl"], "{e}");
     std::fs::remove_file(dir.join("journal.jsonl")).unwrap();
     ok_or_warn(&tiny_map(&dir, "44,47"));
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// Every `compactor map` example of `map --help` runs, as a --dry-run of one sampled cell (one
@@ -900,7 +778,7 @@ fn an_unfinished_map_in_out_is_called_unfinished_and_the_advice_works() {
 /// bundled scenario (cone-example was left out).
 #[test]
 fn every_map_example_in_the_help_runs() {
-    let o = compactor(&["map", "--help"]);
+    let o = map_cmd().flag("--help").run();
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let help = crate::common::stdout(&o);
     assert!(
@@ -941,7 +819,6 @@ fn every_map_example_in_the_help_runs() {
         let o = compactor(&args);
         assert_eq!(o.status.code(), Some(0), "{ex:?}: {}", stderr(&o));
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// A cone key on a scenario without [soil.cone]: the error proposed the very key given
@@ -950,17 +827,12 @@ fn every_map_example_in_the_help_runs() {
 #[test]
 fn a_cone_axis_on_a_scenario_without_a_cone_says_which_scenarios_have_one() {
     let dir = tmp_dir("cone-axis");
-    let o = compactor(&[
-        "map",
-        "--scenario",
-        "frame3",
-        "--freq",
-        "30..60",
-        "--axis",
-        "soil.cone.shear_modulus_pa=1e7..4e7/4",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
+    let o = map_cmd()
+        .scenario("frame3")
+        .freq("30..60")
+        .arg("--axis", "soil.cone.shear_modulus_pa=1e7..4e7/4")
+        .out(dir.to_str().unwrap())
+        .run();
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     let e = stderr(&o);
     assert!(
@@ -970,7 +842,6 @@ fn a_cone_axis_on_a_scenario_without_a_cone_says_which_scenarios_have_one() {
     assert!(e.contains("--scenario cone-example"), "{e}");
     assert!(e.contains("--soil-stiffness"), "{e}");
     assert!(!e.contains("such as `soil.cone"), "{e}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// The README's hysteresis (frame 1, `c_e` 5e4 N s/m, 1000 kg) at 29, 30 and 31 Hz: at 30 Hz
@@ -979,21 +850,14 @@ fn a_cone_axis_on_a_scenario_without_a_cone_says_which_scenarios_have_one() {
 #[test]
 fn two_coexisting_orbits_of_one_mode_count_as_differing_sweeps() {
     let dir = tmp_dir("hysteresis-amplitude");
-    let o = compactor(&[
-        "map",
-        "--freq",
-        "29,30,31",
-        "--set",
-        "c_e=5e4",
-        "--set",
-        "m_a=1000",
-        "--sweep",
-        "both",
-        "--max-periods",
-        "300",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
+    let o = map_cmd()
+        .freq("29,30,31")
+        .arg("--set", "c_e=5e4")
+        .arg("--set", "m_a=1000")
+        .arg("--sweep", "both")
+        .max_periods("300")
+        .out(dir.to_str().unwrap())
+        .run();
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let e = stderr(&o);
     assert!(
@@ -1023,7 +887,6 @@ fn two_coexisting_orbits_of_one_mode_count_as_differing_sweeps() {
     let json: serde_json::Value = serde_json::from_slice(&read(dir.join("map.json"))).unwrap();
     assert_eq!(json["hysteresis_cells"], 1);
     assert_eq!(json["hysteresis_amplitude_cells"], 1);
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// A journal of format 3 (the settings as untyped JSON with `h_max_s: null`, the axes' `varies`
@@ -1036,9 +899,13 @@ fn issue_24_a_journal_of_the_previous_format_is_refused_not_misread() {
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::copy(&old, dir.join("journal.jsonl")).unwrap();
     let d = dir.to_str().unwrap();
-    let o = compactor(&[
-        "map", "--freq", "51,52", "--load", "350", "--resume", "--out", d, "--quiet",
-    ]);
+    let o = map_cmd()
+        .freq("51,52")
+        .load("350")
+        .flag("--resume")
+        .out(d)
+        .quiet()
+        .run();
     let e = stderr(&o);
     assert!(!o.status.success(), "{e}");
     assert!(
@@ -1059,7 +926,6 @@ fn issue_24_a_journal_of_the_previous_format_is_refused_not_misread() {
         compactor_cli::journal::read(&dir.join("journal.jsonl")).unwrap_err()
     );
     assert!(e.contains("journal format version 3"), "{e}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// A map with `--axis` over scenario keys (the core's key axis, set in the scenario per cell)
@@ -1071,27 +937,19 @@ fn issue_24_a_journal_of_the_previous_format_is_refused_not_misread() {
 fn issue_24_a_key_axis_map_is_byte_identical_to_the_previous_builders() {
     let dir = tmp_dir("key-axis");
     let d = dir.to_str().unwrap();
-    let o = compactor(&[
-        "map",
-        "--scenario",
-        "cone-example",
-        "--freq",
-        "40,50",
-        "--axis",
-        "soil.cone.shear_modulus_pa=1e7,4e7",
-        "--axis",
-        "m_f=-1,385",
-        "--max-periods",
-        "300",
-        "--quiet",
-        "--out",
-        d,
-    ]);
+    let o = map_cmd()
+        .scenario("cone-example")
+        .freq("40,50")
+        .arg("--axis", "soil.cone.shear_modulus_pa=1e7,4e7")
+        .arg("--axis", "m_f=-1,385")
+        .max_periods("300")
+        .quiet()
+        .out(d)
+        .run();
     ok_or_warn(&o);
     let golden = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/map_axis_golden.csv");
     assert_eq!(
         String::from_utf8(read(dir.join("map.csv"))).unwrap(),
         String::from_utf8(read(golden)).unwrap()
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }

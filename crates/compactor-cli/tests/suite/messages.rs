@@ -1,11 +1,9 @@
 //! Issue 23, messages and names: what the commands say is grammatical and names what exists
 //! (a flag the command has, the unit the inputs use).
 
-use std::path::PathBuf;
+use crate::common::{compactor, map_cmd, s, stderr};
 
-use crate::common::{compactor, s, stderr};
-
-fn tmp_dir(tag: &str) -> PathBuf {
+fn tmp_dir(tag: &str) -> crate::common::Scratch {
     crate::common::tmp_dir_in("messages", tag)
 }
 
@@ -42,7 +40,6 @@ fn issue_23_the_step_budget_advice_names_a_flag_simulate_has() {
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("step budget of 200 steps"), "{err}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// "1 samples" and "merged 1 shard files": a count of one reads singular.
@@ -67,23 +64,17 @@ fn issue_23_counts_of_one_are_singular() {
     assert!(err.contains("0.5..0.5001: 1 sample in the window"), "{err}");
 
     let map = dir.join("map");
-    let o = compactor(&[
-        "map",
-        "--scenario",
-        "frame1",
-        "--freq",
-        "50,51",
-        "--shard",
-        "0/1",
-        "--out",
-        s(&map),
-    ]);
+    let o = map_cmd()
+        .scenario("frame1")
+        .freq("50,51")
+        .arg("--shard", "0/1")
+        .out(s(&map))
+        .run();
     assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
     let o = compactor(&["merge", s(&map), "--out", s(&map)]);
     let err = stderr(&o);
     assert!(matches!(o.status.code(), Some(0 | 3)), "{err}");
     assert!(err.contains("merged 1 shard file into"), "{err}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// `bifurcation` said "give --out to keep both" when --out was given, and "1 sweep(s)" and
@@ -120,7 +111,6 @@ fn issue_23_bifurcation_says_what_fits_what_was_given() {
         err.contains("2 frequencies x 1 sweep and 0 continued branches in"),
         "{err}"
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// summary.json gave `exciter.phase_rad` where every input gives degrees.
@@ -145,5 +135,4 @@ fn issue_23_summary_json_gives_the_phase_in_degrees() {
     assert!(exciter.get("phase_rad").is_none(), "{exciter}");
     let deg = exciter["phase_deg"].as_f64().unwrap();
     assert!((deg - 37.0).abs() < 1e-9, "{exciter}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -2,12 +2,12 @@
 //! figures the summary promises; an infeasible request still writes them and exits 1; bad
 //! ranges name the flag.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Output;
 
 use crate::common::{compactor, s};
 
-fn tmp_dir(tag: &str) -> PathBuf {
+fn tmp_dir(tag: &str) -> crate::common::Scratch {
     crate::common::tmp_dir_in("opt", tag)
 }
 
@@ -100,7 +100,6 @@ fn tiny_optimisation_writes_the_point_the_evaluated_points_and_the_picture() {
     assert_eq!(&png[1..4], b"PNG");
     let svg = std::fs::read_to_string(dir.join("optimize.svg")).unwrap();
     assert!(svg.contains("optimum") && svg.contains("settlement rate [mm/s]"));
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -117,7 +116,6 @@ fn no_feasible_point_writes_the_files_and_exits_1() {
     for f in ["optimum.json", "evaluated.csv", "optimize.png"] {
         assert!(dir.join(f).exists(), "{f}");
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -139,7 +137,6 @@ fn bad_limits_name_the_flag() {
         assert_ne!(o.status.code(), Some(0), "{extra:?}");
         assert!(stderr.contains(says), "{extra:?}: {stderr}");
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -156,7 +153,6 @@ fn zero_margin_is_allowed_and_terminates() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("optimum.json")).unwrap()).unwrap();
     // No margin probes: only the lattice points (3 frequencies) were classified.
     assert_eq!(doc["evaluations"], 3);
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// A lattice up to 2e6 kg (grams for kilograms) searched it with exit status 0; its end is
@@ -176,5 +172,4 @@ fn a_lattice_end_that_looks_like_a_unit_slip_is_warned_of() {
     );
     assert!(!stderr.contains("--freq"), "{stderr}");
     assert!(dir.join("optimum.json").exists());
-    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -2,11 +2,10 @@
 //! the run it comes from, checked on the files' text (CSV headers and rows, SVG elements).
 
 use std::fs::read_to_string;
-use std::path::PathBuf;
 
-use crate::common::{compactor, s, stderr};
+use crate::common::{compactor, map_cmd, s, stderr};
 
-fn tmp_dir(tag: &str) -> PathBuf {
+fn tmp_dir(tag: &str) -> crate::common::Scratch {
     crate::common::tmp_dir_in("pictures", tag)
 }
 
@@ -89,20 +88,14 @@ fn cell_rects(page: &str) -> Vec<(f64, f64)> {
 #[test]
 fn a_one_row_map_counts_at_the_top_and_labels_its_row() {
     let dir = tmp_dir("one-row");
-    let o = compactor(&[
-        "map",
-        "--scenario",
-        "frame1",
-        "--freq",
-        "30..60:1",
-        "--load",
-        "350",
-        "--max-periods",
-        "300",
-        "--quiet",
-        "--out",
-        s(&dir),
-    ]);
+    let o = map_cmd()
+        .scenario("frame1")
+        .freq("30..60:1")
+        .load("350")
+        .max_periods("300")
+        .quiet()
+        .out(s(&dir))
+        .run();
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let doc: serde_json::Value =
         serde_json::from_str(&read_to_string(dir.join("map.json")).unwrap()).unwrap();

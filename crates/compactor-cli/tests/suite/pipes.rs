@@ -2,12 +2,11 @@
 //! timeseries.csv on stdout, byte for byte the file a normal run writes, with nothing else on
 //! stdout (messages on stderr) and the table not also left in --out.
 
-use std::path::PathBuf;
 use std::process::Output;
 
-use crate::common::{compactor, s};
+use crate::common::{compactor, s, small_map};
 
-fn tmp_dir(tag: &str) -> PathBuf {
+fn tmp_dir(tag: &str) -> crate::common::Scratch {
     crate::common::tmp_dir_in("pipes", tag)
 }
 
@@ -24,23 +23,8 @@ fn ok(o: &Output) {
 fn issue_14_map_csv_to_stdout_is_the_file_and_nothing_else() {
     let dir = tmp_dir("map");
     let (a, b) = (dir.join("a"), dir.join("b"));
-    let map = [
-        "map",
-        "--scenario",
-        "frame1",
-        "--freq",
-        "44..53:3",
-        "--load",
-        "0,500",
-        "--max-periods",
-        "300",
-    ];
-    let mut args = map.to_vec();
-    args.extend(["--out", s(&a)]);
-    ok(&compactor(&args));
-    let mut args = map.to_vec();
-    args.extend(["--out", s(&b), "--csv", "-"]);
-    let o = compactor(&args);
+    ok(&small_map().out(s(&a)).run());
+    let o = small_map().out(s(&b)).arg("--csv", "-").run();
     ok(&o);
     assert_eq!(o.stdout, std::fs::read(a.join("map.csv")).unwrap());
     assert!(
@@ -61,17 +45,17 @@ fn issue_14_map_csv_to_stdout_is_the_file_and_nothing_else() {
     assert!(err.contains("map.csv to stdout"), "{err}");
     // A path works as well; a shard has no table to give.
     let c = dir.join("c.csv");
-    let mut args = map.to_vec();
-    args.extend(["--out", s(&b), "--csv", s(&c), "--quiet"]);
-    ok(&compactor(&args));
+    ok(&small_map()
+        .args(&["--out", s(&b), "--csv", s(&c), "--quiet"])
+        .run());
     assert_eq!(
         std::fs::read(&c).unwrap(),
         std::fs::read(a.join("map.csv")).unwrap()
     );
-    let mut args = map.to_vec();
-    args.extend(["--out", s(&b), "--csv", "-", "--shard", "0/2"]);
-    assert_eq!(compactor(&args).status.code(), Some(2));
-    std::fs::remove_dir_all(&dir).unwrap();
+    let o = small_map()
+        .args(&["--out", s(&b), "--csv", "-", "--shard", "0/2"])
+        .run();
+    assert_eq!(o.status.code(), Some(2));
 }
 
 #[test]
@@ -111,5 +95,4 @@ fn issue_14_forces_and_timeseries_to_stdout_are_the_files() {
     assert!(!sb.join("timeseries.csv").exists() && sb.join("summary.json").is_file());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("rows to stdout"), "{err}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -265,7 +265,6 @@ fn check_page(page: &str) {
             missing.join("\n")
         );
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

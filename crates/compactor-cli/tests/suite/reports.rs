@@ -4,13 +4,13 @@
 //! relative paths, so the reports hold no machine-specific text. After an intended change:
 //! `INSTA_UPDATE=always cargo test -p compactor-cli --test suite reports::`, then review the diff.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use crate::common::{run_in, stderr, stdout};
 
 /// A 2 s synthetic DAQ recording of frame 1 at 51 Hz with 250 kg (double jump) and its
 /// layout, in a fresh directory.
-fn recording(tag: &str) -> PathBuf {
+fn recording(tag: &str) -> crate::common::Scratch {
     let dir = crate::common::tmp_dir_in("reports", tag);
     let o = run(
         &dir,
@@ -45,7 +45,6 @@ fn field_inspect_report() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
     insta::assert_snapshot!("field_inspect", stdout(&o));
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -60,7 +59,6 @@ fn field_forces_report() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
     insta::assert_snapshot!("field_forces", stdout(&o));
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -85,5 +83,4 @@ fn compare_report() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
     insta::assert_snapshot!("compare", stdout(&o));
-    std::fs::remove_dir_all(&dir).unwrap();
 }

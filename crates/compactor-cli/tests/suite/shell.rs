@@ -17,7 +17,8 @@ fn issue_14_completions_know_the_commands_and_flags_of_every_shell() {
     }
     // The bash script is one bash accepts and registers.
     let o = compactor(&["completions", "bash"]);
-    let script = std::env::temp_dir().join(format!("compactor-compl-{}.bash", std::process::id()));
+    let scratch = crate::common::tmp_dir_in("compl", "");
+    let script = scratch.join("compactor.bash");
     std::fs::write(&script, &o.stdout).unwrap();
     if let Ok(b) = Command::new("bash")
         .arg("-c")
@@ -35,7 +36,6 @@ fn issue_14_completions_know_the_commands_and_flags_of_every_shell() {
         );
         assert!(said.contains("compactor"), "{said}");
     }
-    let _ = std::fs::remove_file(script);
     let o = compactor(&["completions", "tcsh"]);
     assert_eq!(
         o.status.code(),
@@ -46,8 +46,8 @@ fn issue_14_completions_know_the_commands_and_flags_of_every_shell() {
 
 #[test]
 fn issue_14_man_writes_a_page_per_command() {
-    let dir = std::env::temp_dir().join(format!("compactor-man-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let scratch = crate::common::tmp_dir_in("man", "");
+    let dir = scratch.join("d");
     let o = compactor(&["man", "--out", dir.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{o:?}");
     let names = names(&dir);
@@ -65,5 +65,4 @@ fn issue_14_man_writes_a_page_per_command() {
         map.contains(".TH") && map.contains("\\-\\-freq"),
         "{map:.300}"
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }

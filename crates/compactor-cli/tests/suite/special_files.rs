@@ -3,30 +3,24 @@
 //! file it names gets the table, and a directory where a file belongs (or a device where a
 //! directory belongs) is an error that names it before any cell is computed.
 
-use std::path::PathBuf;
 use std::process::Output;
 
-use crate::common::{compactor, names, s, text};
+use crate::common::{compactor, map_cmd, names, s, text};
 
-fn tmp_dir(tag: &str) -> PathBuf {
+fn tmp_dir(tag: &str) -> crate::common::Scratch {
     crate::common::tmp_dir_in("special", tag)
 }
 
-/// The smallest map: one cell of the bundled frame 1.
-const MAP: [&str; 7] = [
-    "map",
-    "--scenario",
-    "frame1",
-    "--freq",
-    "50",
-    "--max-periods",
-    "300",
-];
-
+/// The smallest map, one cell of the bundled frame 1, into `out` with its table at `csv`.
 fn map(out: &std::path::Path, csv: &str) -> Output {
-    let mut args = MAP.to_vec();
-    args.extend(["--quiet", "--out", s(out), "--csv", csv]);
-    compactor(&args)
+    map_cmd()
+        .scenario("frame1")
+        .freq("50")
+        .max_periods("300")
+        .quiet()
+        .out(s(out))
+        .arg("--csv", csv)
+        .run()
 }
 
 #[cfg(unix)]
@@ -51,7 +45,6 @@ fn map_csv_to_a_symlink_keeps_the_link_and_fills_its_target() {
         ["map.csv"],
         "no temporary file left"
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[cfg(unix)]
@@ -76,7 +69,6 @@ fn map_csv_to_dev_null_writes_into_it() {
     assert!(null.file_type().is_char_device(), "/dev/null: {null:?}");
     // The map's other files are in --out as always.
     assert!(dir.join("b/map.json").is_file() && !dir.join("b/map.csv").exists());
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -85,18 +77,13 @@ fn a_directory_as_csv_fails_before_the_map() {
     std::fs::create_dir(dir.join("tables")).unwrap();
     let tables = dir.join("tables");
     // It fails before the first cell: no journal.
-    let o = compactor(&[
-        "map",
-        "--scenario",
-        "frame1",
-        "--freq",
-        "40..60:2",
-        "--quiet",
-        "--out",
-        s(&dir.join("out")),
-        "--csv",
-        s(&tables),
-    ]);
+    let o = map_cmd()
+        .scenario("frame1")
+        .freq("40..60:2")
+        .quiet()
+        .out(s(&dir.join("out")))
+        .arg("--csv", s(&tables))
+        .run();
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     let err = text(&o);
     assert!(
@@ -105,23 +92,18 @@ fn a_directory_as_csv_fails_before_the_map() {
     );
     assert!(!dir.join("out/journal.jsonl").exists(), "the map ran");
     assert!(tables.is_dir());
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[cfg(unix)]
 #[test]
 fn a_device_as_out_directory_is_an_error_that_names_it() {
     use std::os::unix::fs::FileTypeExt;
-    let o = compactor(&[
-        "map",
-        "--scenario",
-        "frame1",
-        "--freq",
-        "50",
-        "--quiet",
-        "--out",
-        "/dev/null",
-    ]);
+    let o = map_cmd()
+        .scenario("frame1")
+        .freq("50")
+        .quiet()
+        .out("/dev/null")
+        .run();
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     let err = text(&o);
     assert!(
@@ -160,5 +142,4 @@ fn synth_to_a_device_fails_before_the_simulation() {
         "{err}"
     );
     assert_eq!(names(&dir), ["rec.csv"]);
-    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -3,12 +3,12 @@
 //! when the reader has closed the pipe; none panics, and none says it wrote what it did not.
 
 use std::fs::OpenOptions;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Output, Stdio};
 
-use crate::common::{command, s, stderr};
+use crate::common::{command, map_cmd, s, stderr};
 
-fn tmp_dir(tag: &str) -> PathBuf {
+fn tmp_dir(tag: &str) -> crate::common::Scratch {
     crate::common::tmp_dir_in("stdout-sinks", tag)
 }
 
@@ -107,21 +107,15 @@ fn issue_23_simulate_map_and_optimize() {
     args.extend(["--csv", "-"]);
     write_errors_are_handled(&args);
 
-    let map = [
-        "map",
-        "--scenario",
-        "frame1",
-        "--freq",
-        "44,50",
-        "--max-periods",
-        "300",
-        "--out",
-        s(&out),
-    ];
-    let mut args = map.to_vec();
+    let map = map_cmd()
+        .scenario("frame1")
+        .freq("44,50")
+        .max_periods("300")
+        .out(s(&out));
+    let mut args = map.to_args();
     args.extend(["--csv", "-"]);
     write_errors_are_handled(&args);
-    let mut args = map.to_vec();
+    let mut args = map.to_args();
     args.extend(["--dry-run", "--sample", "1"]);
     write_errors_are_handled(&args);
 
@@ -140,7 +134,6 @@ fn issue_23_simulate_map_and_optimize() {
         "--out",
         s(&dir.join("opt")),
     ]);
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -192,7 +185,6 @@ fn issue_23_field_commands_compare_fit_and_synth() {
         s(&synth),
         "--force",
     ]);
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// "wrote 20313 rows to stdout" came before the `/dev/full` error and after `| head -1`: what
@@ -243,5 +235,4 @@ fn issue_23_wrote_is_said_only_after_the_table_is_written() {
     let o = run_into(Sink::OneLine, &args);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(!stderr(&o).contains("rows to stdout"), "{}", stderr(&o));
-    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -4,8 +4,8 @@ use crate::common::compactor;
 
 #[test]
 fn synth_then_field_forces_round_trip_in_both_formats() {
-    let dir = std::env::temp_dir().join(format!("compactor-synth-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let scratch = crate::common::tmp_dir_in("synth", "");
+    let dir = scratch.join("d");
     for (fmt, ext) in [("csv", "csv"), ("mcap", "mcap")] {
         // One stem per format: synth keeps the CSV's layout from the MCAP's of the same stem.
         let rec = dir.join(format!("f3-{ext}.{ext}"));
@@ -80,13 +80,12 @@ fn synth_then_field_forces_round_trip_in_both_formats() {
     ]);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("--seconds 0"));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn a_forces_window_keeps_the_whole_timeline_unless_asked_to_read_the_window_only() {
-    let dir = std::env::temp_dir().join(format!("compactor-readwin-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let scratch = crate::common::tmp_dir_in("readwin", "");
+    let dir = scratch.join("d");
     let rec = dir.join("f3.csv");
     let o = compactor(&[
         "synth",
@@ -132,7 +131,6 @@ fn a_forces_window_keeps_the_whole_timeline_unless_asked_to_read_the_window_only
     let (n, note) = windows("window");
     assert_eq!(n, 3);
     assert!(note.contains("reading only the window"), "{note}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// `compactor synth` of frame 1 (51 Hz, 250 kg) into `dir`; returns the recording and its layout.
@@ -150,7 +148,8 @@ fn synth_into(dir: &std::path::Path, format: &str, seconds: &str) -> (String, St
 fn issue_12_truncated_recordings_are_read_to_their_last_complete_record_with_a_warning() {
     // Before: an MCAP cut short (a logger without power) could not be read at all; a CSV cut
     // mid-row failed on its last row.
-    let dir = std::env::temp_dir().join(format!("compactor-torn-{}", std::process::id()));
+    let scratch = crate::common::tmp_dir_in("torn", "");
+    let dir = scratch.join("d");
     for format in ["mcap", "csv"] {
         let (rec, layout) = synth_into(&dir, format, "3");
         let bytes = std::fs::read(&rec).unwrap();
@@ -197,14 +196,14 @@ fn issue_12_truncated_recordings_are_read_to_their_last_complete_record_with_a_w
             "{text}"
         );
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn issue_12_a_5000_g_sample_is_flagged_and_a_destructive_lowpass_refused() {
     // Before: a single 5,000 g sample passed `inspect` as healthy and made a peak F_b of
     // thousands of kN in `forces`; --lowpass 0.001 was accepted.
-    let dir = std::env::temp_dir().join(format!("compactor-spike-{}", std::process::id()));
+    let scratch = crate::common::tmp_dir_in("spike", "");
+    let dir = scratch.join("d");
     let (rec, layout) = synth_into(&dir, "csv", "3");
     let text = std::fs::read_to_string(&rec).unwrap();
     let mut lines: Vec<String> = text.split("\r\n").map(str::to_string).collect();
@@ -276,7 +275,6 @@ fn issue_12_a_5000_g_sample_is_flagged_and_a_destructive_lowpass_refused() {
         "{err}"
     );
     assert_eq!(forces(&rec, &["--lowpass", "500"]).status.code(), Some(0));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Issue 12: `field orbit --connectors 100000000` grew memory at 650 MB/s; it is refused
@@ -304,7 +302,8 @@ fn issue_12_absurd_connector_counts_are_refused() {
 fn issue_23_an_mcap_without_its_last_byte_is_named_by_inspect_and_forces() {
     // Before: a log missing its last byte (a copy cut short in its closing magic) was read by
     // every command without a word, exit 0.
-    let dir = std::env::temp_dir().join(format!("compactor-magic-{}", std::process::id()));
+    let scratch = crate::common::tmp_dir_in("magic", "");
+    let dir = scratch.join("d");
     let (rec, layout) = synth_into(&dir, "mcap", "1.5");
     let bytes = std::fs::read(&rec).unwrap();
     let cut = format!("{rec}.cut.mcap");
@@ -334,14 +333,14 @@ fn issue_23_an_mcap_without_its_last_byte_is_named_by_inspect_and_forces() {
         assert!(err.contains(&want), "{args:?}: {err}");
         assert!(!err.contains("cover only what was read"), "{err}");
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn issue_23_a_utf16_csv_is_named_by_inspect_and_forces() {
     // Before: `field inspect` of a UTF-16 export listed its columns with raw NUL bytes, and
     // `field forces` failed on a column "missing" from a header full of NULs.
-    let dir = std::env::temp_dir().join(format!("compactor-utf16-{}", std::process::id()));
+    let scratch = crate::common::tmp_dir_in("utf16", "");
+    let dir = scratch.join("d");
     let (rec, layout) = synth_into(&dir, "csv", "0.5");
     let text = std::fs::read_to_string(&rec).unwrap();
     let wide = format!("{rec}.utf16.csv");
@@ -380,5 +379,4 @@ fn issue_23_a_utf16_csv_is_named_by_inspect_and_forces() {
         );
         assert!(!all.contains('\0'), "{args:?}: {all:?}");
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -11,11 +11,8 @@ fn under_a_terminal(args: &str) -> Option<(i32, String)> {
     let script = ["/usr/bin/script", "/bin/script"]
         .into_iter()
         .find(|p| std::path::Path::new(p).is_file())?;
-    let log = std::env::temp_dir().join(format!(
-        "compactor-tty-{}-{}.log",
-        std::process::id(),
-        args.len()
-    ));
+    let scratch = crate::common::tmp_dir_in("tty-log", "");
+    let log = scratch.join("typescript.log");
     let cmd = format!("{} {args}", crate::common::bin());
     let mut child = Command::new(script)
         .args(["-q", "-e", "-c", &cmd])
@@ -37,14 +34,13 @@ fn under_a_terminal(args: &str) -> Option<(i32, String)> {
         std::thread::sleep(Duration::from_millis(50));
     };
     let text = std::fs::read_to_string(&log).unwrap_or_default();
-    let _ = std::fs::remove_file(&log);
     Some((status.code().unwrap_or(-1), text))
 }
 
 #[test]
 fn issue_14_map_and_synth_finish_with_their_bars_on_a_terminal() {
-    let dir = std::env::temp_dir().join(format!("compactor-tty-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let scratch = crate::common::tmp_dir_in("tty", "");
+    let dir = scratch.join("d");
     let d = dir.display();
     let map = format!(
         "map --freq 44..53:1 --load 0..1000:250 --max-periods 300 --threads 2 --out {d}/map"
@@ -67,14 +63,13 @@ fn issue_14_map_and_synth_finish_with_their_bars_on_a_terminal() {
         text.contains("periods simulated"),
         "the bar was drawn: {text}"
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// Issue 23: a bifurcation diagram of many frequencies ran with no sign of progress.
 #[test]
 fn issue_23_bifurcation_shows_its_sweeps_progress_on_a_terminal() {
-    let dir = std::env::temp_dir().join(format!("compactor-tty-bif-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let scratch = crate::common::tmp_dir_in("tty-bif", "");
+    let dir = scratch.join("d");
     let args = format!(
         "bifurcation --scenario frame3 --freq 30..40:0.25 --transient 400 --samples 8 \
          --no-continuation --out {}",
@@ -85,5 +80,4 @@ fn issue_23_bifurcation_shows_its_sweeps_progress_on_a_terminal() {
     };
     assert_eq!(code, 0, "{text}");
     assert!(text.contains("/82 frequencies"), "no bar drawn: {text}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -6,16 +6,16 @@
 //! The maps are one or two cells of short runs; the one long map, the first writer of the lock
 //! tests, is killed as soon as the second run has been refused.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Output, Stdio};
 use std::time::{Duration, Instant};
 
 use compactor_cli::journal;
 use compactor_cli::lock::{Holder, WriterLock};
 
-use crate::common::{command, compactor, run_in, s, stderr};
+use crate::common::{command, compactor, map_cmd, run_in, s, stderr, MapCmd};
 
-fn tmp_dir(tag: &str) -> PathBuf {
+fn tmp_dir(tag: &str) -> crate::common::Scratch {
     crate::common::tmp_dir_in("writers", tag)
 }
 
@@ -34,24 +34,21 @@ fn read(p: impl AsRef<Path>) -> Vec<u8> {
 
 /// A map of 31 000 cells on one thread: still running long after the tests below are done
 /// with it (they kill it).
-const LONG: [&str; 9] = [
-    "map",
-    "--freq",
-    "20..70:0.05",
-    "--load",
-    "0..3000:100",
-    "--threads",
-    "1",
-    "--quiet",
-    "--resume",
-];
+fn long() -> MapCmd {
+    map_cmd()
+        .freq("20..70:0.05")
+        .load("0..3000:100")
+        .arg("--threads", "1")
+        .quiet()
+        .flag("--resume")
+}
 
 /// Starts the long map with `extra` into `dir` and waits until it holds the lock of its journal
 /// `name` (its holder written in the lock file) and has written the journal's header, at most
 /// two minutes.
 fn start_long(dir: &Path, extra: &[&str], name: &str) -> Child {
     let mut child = command()
-        .args(LONG)
+        .args(long().to_args())
         .args(extra)
         .args(["--out", s(dir)])
         .stdout(Stdio::null())
@@ -94,9 +91,7 @@ fn issue_23_a_second_writer_of_a_map_is_refused_naming_the_first() {
     let dir = tmp_dir("second");
     let first = start_long(&dir, &[], "journal.jsonl");
     let pid = first.id();
-    let mut args: Vec<&str> = LONG.to_vec();
-    args.extend(["--out", s(&dir)]);
-    let second = compactor(&args);
+    let second = long().out(s(&dir)).run();
     let merge = compactor(&["merge", "--partial", s(&dir), "--out", s(&dir)]);
     // The journal as the first run wrote it: every complete line reads.
     let journal = journal::read(&dir.join("journal.jsonl"));
@@ -128,7 +123,6 @@ fn issue_23_a_second_writer_of_a_map_is_refused_naming_the_first() {
     let next = WriterLock::acquire(&dir, "journal.jsonl", "the map").unwrap();
     assert!(next.unsupported().is_none());
     drop(next);
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// Issue 23: the same with one shard resumed twice (a requeued task beside its orphan); the
@@ -138,9 +132,7 @@ fn issue_23_one_shard_resumed_twice_is_refused() {
     let dir = tmp_dir("shard");
     let first = start_long(&dir, &["--shard", "0/2"], "shard-0-of-2.jsonl");
     let pid = first.id();
-    let mut args: Vec<&str> = LONG.to_vec();
-    args.extend(["--shard", "0/2", "--out", s(&dir)]);
-    let second = compactor(&args);
+    let second = long().arg("--shard", "0/2").out(s(&dir)).run();
     let other = WriterLock::acquire(&dir, "shard-1-of-2.jsonl", "shard 1").map(drop);
     stop(first);
     assert_eq!(second.status.code(), Some(2), "{}", stderr(&second));
@@ -151,27 +143,19 @@ fn issue_23_one_shard_resumed_twice_is_refused() {
         "{e}"
     );
     other.unwrap();
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// A map of `freqs` at one load, short runs, of `scenario`.
 fn tiny(scenario: &str, freqs: &str, dir: &Path, extra: &[&str]) -> Output {
-    let mut args = vec![
-        "map",
-        "--scenario",
-        scenario,
-        "--freq",
-        freqs,
-        "--load",
-        "0",
-        "--max-periods",
-        "150",
-        "--quiet",
-        "--out",
-        s(dir),
-    ];
-    args.extend(extra);
-    compactor(&args)
+    map_cmd()
+        .scenario(scenario)
+        .freq(freqs)
+        .load("0")
+        .max_periods("150")
+        .quiet()
+        .out(s(dir))
+        .args(extra)
+        .run()
 }
 
 /// Issue 23: a valid line copied from another map's journal (frame 2's cell into frame 1's)
@@ -196,7 +180,6 @@ fn issue_23_a_line_of_another_maps_journal_is_refused_on_resume() {
         "{e}"
     );
     assert_eq!(read(one.join("map.csv")), before, "nothing replaced");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// Issue 23: `--resume` refused `./sc/x.toml` for a journal made with `sc/x.toml` (and the
@@ -210,20 +193,14 @@ fn issue_23_resume_compares_what_the_scenario_means_not_how_it_is_spelled() {
     let file = dir.join("sc/x.toml");
     std::fs::write(&file, &text).unwrap();
     let map = |spec: &str| {
-        let args = [
-            "map",
-            "--scenario",
-            spec,
-            "--freq",
-            "47,50",
-            "--max-periods",
-            "150",
-            "--quiet",
-            "--out",
-            "m",
-            "--resume",
-        ];
-        run_in(Some(&dir), None, &args)
+        let args = map_cmd()
+            .scenario(spec)
+            .freq("47,50")
+            .max_periods("150")
+            .quiet()
+            .out("m")
+            .flag("--resume");
+        run_in(Some(&dir), None, &args.to_args())
     };
     ok_or_warn(&map("sc/x.toml"));
     let csv = read(dir.join("m/map.csv"));
@@ -246,7 +223,6 @@ fn issue_23_resume_compares_what_the_scenario_means_not_how_it_is_spelled() {
             && e.contains("machine.frame_mass_kg 385.0 vs 400.0"),
         "{e}"
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// Issue 23: `merge --out` over another finished map replaced its files without the refusal
@@ -294,7 +270,6 @@ fn issue_23_merge_refuses_another_maps_files_as_map_does() {
         "{}",
         stderr(&o)
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// Issue 23: `--shard K/N` took any N, and a merge of a shard of `N = 10^7` listed every
@@ -335,14 +310,17 @@ fn issue_23_shard_counts_are_bounded_at_map_and_merge() {
         "{e}"
     );
     assert!(e.len() < 2000, "{} bytes", e.len());
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// Issue 23: `--sample 0` was refused with words about shards; "merged 1 shard files" and
 /// the like.
 #[test]
 fn issue_23_sample_and_counts_are_said_in_their_own_words() {
-    let o = compactor(&["map", "--freq", "47", "--dry-run", "--sample", "0"]);
+    let o = map_cmd()
+        .freq("47")
+        .flag("--dry-run")
+        .arg("--sample", "0")
+        .run();
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let e = stderr(&o);
     assert!(
@@ -351,18 +329,13 @@ fn issue_23_sample_and_counts_are_said_in_their_own_words() {
     );
     assert!(!e.contains("shards"), "{e}");
 
-    let o = compactor(&[
-        "map",
-        "--freq",
-        "47",
-        "--load",
-        "0",
-        "--max-periods",
-        "150",
-        "--dry-run",
-        "--sample",
-        "1",
-    ]);
+    let o = map_cmd()
+        .freq("47")
+        .load("0")
+        .max_periods("150")
+        .flag("--dry-run")
+        .arg("--sample", "1")
+        .run();
     ok_or_warn(&o);
     let out = crate::common::stdout(&o);
     assert!(
@@ -379,18 +352,13 @@ fn issue_23_sample_and_counts_are_said_in_their_own_words() {
     let e = stderr(&o);
     assert!(e.contains("merged 1 shard file into"), "{e}");
     let o = tiny("frame1", "47", &dir.join("one"), &[]);
-    let o2 = compactor(&[
-        "map",
-        "--freq",
-        "47",
-        "--load",
-        "0",
-        "--max-periods",
-        "150",
-        "--resume",
-        "--out",
-        s(&dir.join("one")),
-    ]);
+    let o2 = map_cmd()
+        .freq("47")
+        .load("0")
+        .max_periods("150")
+        .flag("--resume")
+        .out(s(&dir.join("one")))
+        .run();
     ok_or_warn(&o);
     ok_or_warn(&o2);
     assert!(
@@ -398,5 +366,4 @@ fn issue_23_sample_and_counts_are_said_in_their_own_words() {
         "{}",
         stderr(&o2)
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }

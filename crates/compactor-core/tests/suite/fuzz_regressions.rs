@@ -1,9 +1,7 @@
-//! Every crash the `scenario_toml` fuzz target (`fuzz/fuzz_targets/scenario_toml.rs`,
-//! `fuzz/run.sh`) found, kept as a regression test: each input in `tests/data/fuzz/` is split as
-//! the target splits it (TOML text before the first NUL byte, one `key=value` override a line
-//! after it) and must be refused with an error, not a panic.
-
-use std::path::PathBuf;
+//! The `scenario_toml` fuzz target's code (`fuzz/fuzz_targets/scenario_toml.rs`, `fuzz/run.sh`)
+//! on its seeds. A crash the fuzzer finds is kept here as a test named after the case: its input
+//! through [`run`] (TOML text before the first NUL byte, one `key=value` override a line after
+//! it), which must be refused with an error, not a panic.
 
 use compactor_core::model::PlateModel;
 use compactor_core::{Scenario, ScenarioError};
@@ -28,21 +26,6 @@ fn run(data: &[u8]) -> Result<Scenario, ScenarioError> {
     s.params.validate().unwrap();
     let _ = PlateModel::new(&s.params).equilibrium();
     Ok(s)
-}
-
-#[test]
-fn every_kept_reproducer_is_an_error_not_a_panic() {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/fuzz");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.file_name().is_some_and(|n| n != ".gitkeep"))
-        .collect();
-    files.sort();
-    for p in files {
-        let e = run(&std::fs::read(&p).unwrap()).unwrap_err();
-        println!("{}: {e}", p.display());
-    }
 }
 
 #[test]

@@ -144,20 +144,13 @@ fn a_window_given_is_classified_and_checked() {
     assert!(e.to_string().contains("window 5..6 s"), "{e}");
 }
 
-fn samples() -> Option<std::path::PathBuf> {
-    let dir = repo_root().join("../shared/field-samples");
-    dir.join("lane2_pass1.csv").exists().then_some(dir)
-}
-
 /// The lane-2 samples window by window (the note of issue 27 reports these): pass 1 at 51 Hz
 /// jumps (a large RMV, CMV not meaningful), at 35 Hz it loses contact once a period (every value
 /// meaningful after the set-point change has settled); pass 2 at 54 Hz.
 #[test]
+#[ignore = "needs ../shared/field-samples (.ci/run runs it with --ignored)"]
 fn lane2_samples_window_by_window() {
-    let Some(dir) = samples() else {
-        println!("skipped: no ../shared/field-samples beside the workspace root");
-        return;
-    };
+    let dir = crate::samples::samples();
     for (file, layout) in [
         ("lane2_pass1.csv", "lane2_pass1.toml"),
         ("lane2_pass2.mcap", "lane2_pass2.toml"),

@@ -333,10 +333,13 @@ fn issue_12_a_5000_g_sample_is_flagged_and_left_out_of_the_plane_fit() {
     );
 
     // inspect's streaming survey counts the same.
-    let path = std::env::temp_dir().join(format!("damaged-spike-{}.csv", std::process::id()));
+    let scratch = tempfile::Builder::new()
+        .prefix("damaged-spike-")
+        .tempdir()
+        .unwrap();
+    let path = scratch.path().join("spike.csv");
     std::fs::write(&path, &bad).unwrap();
     let sv = field_io::survey(&path, &layout).unwrap();
-    let _ = std::fs::remove_file(&path);
     let s = sv.signals.iter().find(|s| s.name == "BP_VL.up").unwrap();
     assert_eq!((s.beyond_bound, s.spikes), (1, 0));
     assert!((s.first_implausible_s - 1.5).abs() < 1e-9);
@@ -500,8 +503,11 @@ fn issue_23_a_utf16_csv_is_named_as_such_by_the_reader_and_inspect() {
     let mut text = Vec::new();
     write_csv_to(&rec, &mut text).unwrap();
     let text = String::from_utf8(text).unwrap();
-    let dir = std::env::temp_dir().join(format!("damaged-utf16-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let scratch = tempfile::Builder::new()
+        .prefix("damaged-utf16-")
+        .tempdir()
+        .unwrap();
+    let dir = scratch.path();
     for (le, bom, evidence) in [
         (true, true, "a UTF-16 LE byte-order mark"),
         (false, true, "a UTF-16 BE byte-order mark"),
@@ -532,5 +538,4 @@ fn issue_23_a_utf16_csv_is_named_as_such_by_the_reader_and_inspect() {
             );
         }
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -5,20 +5,19 @@
 //! sensor noise, offsets, sensitivities, quantisation, the unknown ring offset (calibrated) and the
 //! load cell's noise and bandwidth.
 
-use std::path::PathBuf;
-
 use compactor_core::Scenario;
 use field_io::synth::{synthesize_scenario, write_csv, write_mcap, SensorModel, SynthRecording};
 use field_io::{open, ForceOptions, Forces, Layout, Recording};
 
 use crate::common::csv_layout;
 
-/// A fresh folder under the system temp dir for this test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("field-io-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// A fresh folder under the system temp dir for this test, removed when it is dropped (also
+/// when the test fails).
+fn scratch(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("field-io-{name}-"))
+        .tempdir()
+        .unwrap()
 }
 
 fn frame1_recording(model: &SensorModel, seconds: f64) -> SynthRecording {
@@ -121,7 +120,8 @@ fn check(label: &str, fig: &Figures, synth: &SynthRecording) {
 fn csv_round_trip_recovers_soil_force_frequency_and_angle() {
     let synth = frame1_recording(&SensorModel::daq(), 1.5);
     assert_eq!(synth.clipped_samples, 0);
-    let dir = scratch("roundtrip-csv");
+    let scratch = scratch("roundtrip-csv");
+    let dir = scratch.path();
     let w = write_csv(&synth, dir.join("synth.csv")).unwrap();
     assert_eq!(w.layout, dir.join("synth.toml"));
     let layout = Layout::from_file(&w.layout).unwrap();
@@ -146,13 +146,13 @@ fn csv_round_trip_recovers_soil_force_frequency_and_angle() {
         .collect();
     names.sort();
     assert_eq!(names, ["synth.csv", "synth.toml"]);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn mcap_round_trip_recovers_soil_force_frequency_and_angle() {
     let synth = frame1_recording(&SensorModel::ros2_logger(), 1.5);
-    let dir = scratch("roundtrip-mcap");
+    let scratch = scratch("roundtrip-mcap");
+    let dir = scratch.path();
     let w = write_mcap(&synth, dir.join("synth.mcap")).unwrap();
     let layout = Layout::from_file(&w.layout).unwrap();
     let rec = open(&w.recording, &layout).unwrap();
@@ -167,7 +167,6 @@ fn mcap_round_trip_recovers_soil_force_frequency_and_angle() {
     );
     let forces = rec.forces(&ForceOptions::default()).unwrap();
     check("MCAP", &compare(&rec, &forces, &synth), &synth);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

@@ -1,5 +1,5 @@
-//! End-to-end on the two lane-2 field samples, where `../shared/field-samples` exists beside the
-//! workspace root (CI has it there); skipped with a message otherwise.
+//! End-to-end on the two lane-2 field samples in `../shared/field-samples` beside the workspace
+//! root: ignored by a plain `cargo test`, run by `.ci/run` (which has them there) with `--ignored`.
 
 use std::path::PathBuf;
 
@@ -7,9 +7,15 @@ use field_io::{open, ForceOptions, Layout, OrbitOptions};
 
 use crate::common::repo_root;
 
-fn samples() -> Option<PathBuf> {
+/// The samples' folder; a missing one fails the test, naming it.
+pub(crate) fn samples() -> PathBuf {
     let dir = repo_root().join("../shared/field-samples");
-    dir.join("lane2_pass1.csv").exists().then_some(dir)
+    assert!(
+        dir.join("lane2_pass1.csv").exists(),
+        "{}: no lane2_pass1.csv; these tests need the field samples there",
+        dir.display()
+    );
+    dir
 }
 
 fn window_stats(t: &[f64], v: &[f64], t0: f64, t1: f64) -> (f64, f64, f64) {
@@ -26,11 +32,9 @@ fn window_stats(t: &[f64], v: &[f64], t0: f64, t1: f64) -> (f64, f64, f64) {
 }
 
 #[test]
+#[ignore = "needs ../shared/field-samples (.ci/run runs it with --ignored)"]
 fn lane2_samples_end_to_end() {
-    let Some(dir) = samples() else {
-        println!("skipped: no ../shared/field-samples beside the workspace root");
-        return;
-    };
+    let dir = samples();
     let mut offsets = Vec::new();
     for (file, layout, windows) in [
         (

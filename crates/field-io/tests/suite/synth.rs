@@ -215,9 +215,11 @@ fn writers_refuse_what_they_cannot_write_and_leave_nothing_behind() {
     );
     let e = layout_path_for("x.toml".as_ref()).unwrap_err().to_string();
     assert!(e.contains("a recording path not ending in .toml"), "{e}");
-    let dir = std::env::temp_dir().join(format!("field-io-synth-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let scratch = tempfile::Builder::new()
+        .prefix("field-io-synth-")
+        .tempdir()
+        .unwrap();
+    let dir = scratch.path();
     let e = write_csv(&rec, dir.join("x.csv")).unwrap_err().to_string();
     assert!(e.contains("load_cell.rate_hz"), "{e}");
     let missing = dir.join("no/such/dir/x.csv");
@@ -232,7 +234,7 @@ fn writers_refuse_what_they_cannot_write_and_leave_nothing_behind() {
         0,
         "nothing left behind"
     );
-    let _ = std::fs::remove_dir_all(&dir);
+    drop(scratch);
     let e = synthesize(
         &Scenario::bundled("frame1").unwrap().params,
         0.0,
