@@ -1,5 +1,5 @@
 //! The rocking model's cost against the vertical model's: one steady-state excitation period of
-//! each, in the same run (issue 26: a rocking period at most 2.5 times a vertical one).
+//! each, in the same run (a rocking period should cost at most 2.5 times a vertical one).
 //!
 //! `cargo bench -p compactor-benches --bench rocking`
 //!

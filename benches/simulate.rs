@@ -4,7 +4,7 @@
 //!
 //! `cargo bench -p compactor-benches --bench simulate`
 //!
-//! The `period` group is the figure of issue 10: `period/simulation/<case>` is one steady-state
+//! The `period` group: `period/simulation/<case>` is one steady-state
 //! excitation period of a real [`Simulation`] as a map cell runs it (events, dense output, the
 //! period clock, no recording observer); `period/bare_dopri5/<case>` is a bare Dormand–Prince
 //! loop over the same model right-hand side for the same number of step attempts (accepted and
@@ -15,12 +15,8 @@
 //! feeding it back. `period/bare_dopri5_adaptive/<case>` is the bare loop made adaptive with
 //! Hairer's PI controller: the error accepts or rejects the step and the PI factor sets the next
 //! one (a rejected step retries as `Dopri5` does, `err^(-1/5)`, at most 10x shorter).
-//! Each step of an adaptive loop waits for the previous step's error norm, `ln` and `exp`; but a
-//! controller fed with the error of the step before (no wait; an experiment, not kept) gained
-//! only about a tenth of the difference between the two loops (0.2 to 0.3 of 2.7 to 2.9 us per
-//! period, 2026-12-22): about half of it is the work that a fixed step saves (the replay, below),
-//! most of the rest the `ln` and `exp` themselves. The bare loops call the model's
-//! `rhs` at every stage (a sine each), as the issue's bare loop did, while the simulation shares
+//! The bare loops call the model's
+//! `rhs` at every stage (a sine each), as a textbook loop does, while the simulation shares
 //! the exciter's sine between its stages (docs/model.md section 8); the set-up also prints the
 //! fixed-step and the adaptive loop with that sharing, the like-for-like figures.
 //! `period/bare_dopri5_replay/<case>` takes the simulation's own steps: the bare loop (shared

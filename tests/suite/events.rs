@@ -370,7 +370,7 @@ impl compactor_core::ode::System<8> for AlwaysSampled {
     }
 }
 
-/// Issue 10: the interior event samples are skipped only where the chord bound proves no event
+/// The interior event samples are skipped only where the chord bound proves no event
 /// function can reach zero, so the run is the same to the bit as with every interior sampled:
 /// same events at the same instants, same final state (plastic soil with flights, continuous
 /// contact with valleys, elastic soil).

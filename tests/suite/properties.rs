@@ -1,10 +1,10 @@
-//! Issue 12: property tests over random valid operating points (proptest). On every step and at
+//! Property tests over random valid operating points (proptest). On every step and at
 //! every event of a run the model's invariants hold: the soil never pulls (`F_b >= 0` to the
 //! event tolerance), the plastic settlement never goes back (`z_p` never decreases), the soil
 //! phase agrees with the force (no force in flight; loading only while the force does not fall,
 //! to the peak event's dead band), and the per-period minimum force `PeriodStats` reports is the
-//! smallest force the run passed through. proptest was added for this: it shrinks a failing
-//! operating point to a small one, which hand-written loops cannot.
+//! smallest force the run passed through. proptest shrinks a failing operating point to a small
+//! one, which hand-written loops cannot.
 
 use compactor_core::model::{EventKind, Phase, PlateState};
 use compactor_core::params::ModelParams;

@@ -594,8 +594,8 @@ impl Recording {
 mod tests {
     use super::*;
 
-    /// Audit: a 6 s recording's end, 5.9997 s, was printed as `6.000`, inside a window 0..6
-    /// that the message refused.
+    /// A span is printed inside the samples it names (an end at 5.9997 s as `5.9996`, not
+    /// `6.000`), so a message never shows a window that the check it reports would accept.
     #[test]
     fn spans_are_rounded_inwards() {
         assert_eq!(span_inside(0.0, 5.9996875), "0.0000..5.9996");

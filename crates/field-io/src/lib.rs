@@ -2,7 +2,7 @@
 //!
 //! Field recordings of vibratory plate compactors (CSV exports from a DAQ, MCAP logs from a ROS 2
 //! logger) into [`compactor_core::TimeSeries`], and the processing to exciter force, soil contact
-//! force and plate orbits (issue 4; formulas in `docs/field-io.md`).
+//! force and plate orbits (formulas in `docs/field-io.md`).
 //!
 //! ## Brief overview
 //!

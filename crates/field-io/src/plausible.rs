@@ -1,4 +1,4 @@
-//! Implausible accelerometer samples (issue 12): values no sensor of the layout or no plate can
+//! Implausible accelerometer samples: values no sensor of the layout or no plate can
 //! produce, and single-sample spikes. `field inspect` counts them, `field forces` warns and leaves
 //! them out of the plane fit (as gaps, like clipped samples); the bounds are documented in
 //! `docs/field-io.md` ("Implausible samples").
@@ -345,7 +345,8 @@ impl std::fmt::Display for TimeScale {
 mod time_scale_tests {
     use super::*;
 
-    /// Audit: time values in ms labelled as s gave 3.2 Hz sampling and passed inspection.
+    /// Times in ms labelled as s (3.2 Hz sampling) are told, with the factor that makes them
+    /// plausible.
     #[test]
     fn ms_read_as_s_is_told_with_its_factor() {
         assert_eq!(time_scale(3200.0, Some(51.0), true), None);

@@ -635,8 +635,8 @@ pub const LOAD_CELL: &str = "load_cell";
 mod tests {
     use super::*;
 
-    /// Audit: with 300 rows (94 ms) cut out of a CSV recording, `field forces` mentioned only
-    /// the pulses missing in it; the gap itself was known to `inspect` alone.
+    /// Gaps in the time axis are the recording's (so every command reports them, not only
+    /// `inspect`): once for the signals sharing one, and only where it overlaps the axis.
     #[test]
     fn time_gaps_are_found_once_for_signals_sharing_them_and_only_over_the_axis() {
         let ms = 1_000_000i64;

@@ -499,8 +499,8 @@ mod tests {
         assert_eq!(l.load_cell.as_ref().unwrap().unit, Some(Unit::Kilonewton));
     }
 
-    /// Audit: a layout naming `scenario = "frame1"` (m_a 350 kg) without a load cell and without
-    /// `machine.added_mass_kg` computed F_b with m_a = 0 and said nothing.
+    /// Without a load cell and without `machine.added_mass_kg`, F_b is computed with m_a = 0: a
+    /// note says so, with the scenario's own m_a and the key to set.
     #[test]
     fn default_hold_down_without_a_load_cell_is_noted_with_the_key_to_set() {
         let cut = CSV_LAYOUT.find("[load_cell]").unwrap();
@@ -593,7 +593,6 @@ mod tests {
 
     #[test]
     fn issue_12_one_column_for_two_sensors_is_an_error_naming_both() {
-        // Before: accepted; both sensors read the same column and the plane fit was wrong.
         let e = err(&CSV_LAYOUT.replace("{ column = \"B_Z\" }", "{ column = \"A_Z\" }"));
         assert_eq!(
             e,

@@ -128,7 +128,7 @@ impl Torn {
 /// Not `mcap::MessageStream`, `mcap::read::LinearReader` nor `mcap::Summary::read`: on corrupt
 /// input the crate's record readers run without a record length limit, and a huge record length
 /// overflows (or underflows) their arithmetic (a panic with overflow checks, a slice-index panic
-/// without; found by `fuzz/fuzz_targets/mcap.rs`); and they refuse a truncated file outright.
+/// without); and they refuse a truncated file outright.
 /// Here the records are cut with checked lengths (at most [`MAX_RECORD_BYTES`], else an error),
 /// those it uses ([`USED_OPCODES`]) parsed by `mcap::parse_record`; chunks are decompressed with a size bound
 /// ([`MAX_CHUNK_BYTES`]) and their records' CRC-32 compared with the chunk's `uncompressed_crc`
@@ -213,8 +213,7 @@ pub(crate) fn walk_messages(
         }
         if !USED_OPCODES.contains(&opcode) || (data_ended && opcode != FOOTER) {
             // Attachments, indexes, statistics, summary offsets, data end, the summary: not
-            // needed, and not parsed (mcap's attachment parser panics on a short body:
-            // fuzz_regressions.rs).
+            // needed, and not parsed (mcap's attachment parser panics on a short body).
             continue;
         }
         let record = ::mcap::parse_record(opcode, body).map_err(|e| {

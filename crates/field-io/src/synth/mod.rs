@@ -1,6 +1,6 @@
 //! Synthetic field recordings: the core simulator seen through a model of the WBB 530's sensors,
-//! written as a DAQ CSV export or a ROS 2 MCAP log together with the matching layout file (issue 4,
-//! `compactor synth`). For tests, demos and the readers' fuzz seeds.
+//! written as a DAQ CSV export or a ROS 2 MCAP log together with the matching layout file
+//! (`compactor synth`). For tests, demos and the readers' fuzz seeds.
 //!
 //! [`synthesize`] runs [`compactor_core::simulate::Simulation`] from the static equilibrium,
 //! drops [`SensorModel::settle_s`] of start-up transient and samples the plate and frame motion on
