@@ -140,7 +140,7 @@ fn csv_round_trip_recovers_soil_force_frequency_and_angle() {
     );
     check("CSV", &compare(&rec, &forces, &synth), &synth);
     // Nothing but the two files is left behind (the temporary files were renamed).
-    let mut names: Vec<String> = std::fs::read_dir(&dir)
+    let mut names: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
         .collect();

@@ -230,7 +230,7 @@ fn writers_refuse_what_they_cannot_write_and_leave_nothing_behind() {
         "{e}"
     );
     assert_eq!(
-        std::fs::read_dir(&dir).unwrap().count(),
+        std::fs::read_dir(dir).unwrap().count(),
         0,
         "nothing left behind"
     );
