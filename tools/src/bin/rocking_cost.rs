@@ -101,7 +101,7 @@ fn count<M: HybridModel<N>, const N: usize>(name: &str, model: M, y0: [f64; N], 
         calls: &calls,
     };
     let mut solver = Dopri5::new(tol).expect("tolerances");
-    solver.reset(&sys, 0.0, y0, false).expect("start");
+    solver.reset(&sys, 0.0, y0).expect("start");
     let trace = std::env::var("TRACE").is_ok();
     let run = |from: u64, to: u64, sys: &mut Counted<M>, solver: &mut Dopri5<N>| {
         for k in from..to {
