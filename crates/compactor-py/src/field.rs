@@ -494,7 +494,7 @@ pub fn fit<'py>(
     };
     warn_replaced(py, "fit", &overrides, &s.params, &w, &opts.compare)?;
     let start = s.params;
-    let (r, w) = without_gil(py, move || (fit_window(&start, &w, &opts), w))?;
+    let (r, w) = without_gil(py, move || (fit_window(&start, &w, &opts, ()), w))?;
     let r = r.map_err(|e| errors::simulation("fitting the model to the window", &e))?;
     let d = to_python(py, &r)?.cast_into::<PyDict>()?;
     d.set_item("comparison", comparison_dict(py, &r.comparison, &w)?)?;
