@@ -3,12 +3,12 @@
 
 /// The largest `|x|`, rad, for which [`sin_cos_small`] is accurate to an ulp or two: the first
 /// neglected terms, `x¹³/13!` and `x¹⁴/14!`, are below `2.5e-18` there.
-pub const SMALL_ANGLE_MAX_RAD: f64 = 0.25;
+pub(crate) const SMALL_ANGLE_MAX_RAD: f64 = 0.25;
 
 /// `(sin x, cos x)` for `|x| <= SMALL_ANGLE_MAX_RAD`, rad, by the series to `x¹¹` and `x¹²`: a
 /// dozen multiply-adds, no range reduction, no table.
 #[inline]
-pub fn sin_cos_small(x: f64) -> (f64, f64) {
+pub(crate) fn sin_cos_small(x: f64) -> (f64, f64) {
     debug_assert!(x.abs() <= SMALL_ANGLE_MAX_RAD);
     // 1/n! with the series' signs.
     const S3: f64 = -1.0 / 6.0;

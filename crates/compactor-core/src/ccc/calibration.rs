@@ -160,7 +160,7 @@ pub struct CalibrationPoint {
 }
 
 mod slopes {
-    pub fn serialize<S: serde::Serializer>(v: &[f64; 4], s: S) -> Result<S::Ok, S::Error> {
+    pub(super) fn serialize<S: serde::Serializer>(v: &[f64; 4], s: S) -> Result<S::Ok, S::Error> {
         use serde::ser::SerializeSeq;
         let mut seq = s.serialize_seq(Some(4))?;
         for x in v {
@@ -426,7 +426,7 @@ fn locate(
 /// both required in the point's mode `mode` (else `None`: the difference would straddle a mode
 /// change), their central difference per N/m. Used by `optimize`'s `require_meaningful`.
 #[allow(clippy::too_many_arguments)]
-pub fn stiffness_slope(
+pub(crate) fn stiffness_slope(
     params: &ModelParams,
     mode: Mode,
     q: Quantity,

@@ -24,12 +24,12 @@ pub(crate) struct Harmonics {
 
 impl Harmonics {
     /// Amplitude of the component at `j f / 2` (`j >= 1`).
-    pub fn amplitude(&self, j: usize) -> f64 {
+    pub(super) fn amplitude(&self, j: usize) -> f64 {
         self.cos[j - 1].hypot(self.sin[j - 1])
     }
 
     /// The component at `j f / 2` as a phasor `X` with `x = Re(X e^{i j φ / 2})`: `(re, im)`.
-    pub fn phasor(&self, j: usize) -> (f64, f64) {
+    pub(super) fn phasor(&self, j: usize) -> (f64, f64) {
         (self.cos[j - 1], -self.sin[j - 1])
     }
 }

@@ -595,7 +595,7 @@ pub fn compare(
 
 /// [`compare`] with the parameters as given (frequency, load and all): no measured inputs are
 /// applied. The fit's final comparison uses it.
-pub fn compare_params(
+pub(crate) fn compare_params(
     params: &ModelParams,
     w: &FieldWindow,
     opts: &CompareOptions,

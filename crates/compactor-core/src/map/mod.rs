@@ -474,7 +474,6 @@ mod tests {
         let spec = small_map();
         assert_eq!(spec.num_cells(), 6);
         assert_eq!(spec.coords(4), vec![40.0, 2000.0]);
-        assert_eq!(spec.num_lines(), 2);
     }
 
     #[test]

@@ -100,17 +100,6 @@ pub fn compare_sweeps(up: &Classification, down: &Classification) -> SweepDiffer
 }
 
 impl<B: CellBuilder> MapSpec<B> {
-    /// Number of lines along the first axis (one per combination of the other axes).
-    pub fn num_lines(&self) -> usize {
-        self.num_cells()
-            / self
-                .axes
-                .first()
-                .map(|a| a.values.len())
-                .unwrap_or(1)
-                .max(1)
-    }
-
     /// Sweeps line `line` along the first axis in direction `dir`: the first cell starts from
     /// the default initial state, every next one from the end state of the one before.
     pub(crate) fn run_line(

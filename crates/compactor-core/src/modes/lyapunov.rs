@@ -158,7 +158,7 @@ pub(super) fn lyapunov_sampled(
 }
 
 /// Blocks of each `lyapunov_periods` of the averaging window, for the error estimate.
-pub const LYAPUNOV_BLOCKS: usize = 10;
+pub(crate) const LYAPUNOV_BLOCKS: usize = 10;
 
 fn scaled_distance(
     a: &[f64; SECTION_LEN],

@@ -36,11 +36,9 @@ mod verdict;
 pub use classify::{classify, classify_run, ClassifyError};
 pub use decision::{Decision, NoOrbit, OrbitFacts};
 pub use force_signal::{classify_force_signal, ForceSignalClass};
-pub use lyapunov::{lyapunov, LyapunovEstimate, LYAPUNOV_BLOCKS};
+pub use lyapunov::{lyapunov, LyapunovEstimate};
 pub use options::{ClassifyOptions, OptionsError};
-pub use orbit_search::LONG_PERIOD_FACTOR;
 pub(crate) use period::quiet_offset;
-pub use period::{detect_period, period_residual, DIVISOR_MARGIN};
 pub use result::Classification;
 
 use serde::{Deserialize, Serialize};

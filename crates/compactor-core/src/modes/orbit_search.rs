@@ -464,7 +464,7 @@ pub(super) fn is_complex(m: &Multiplier) -> bool {
 const LONG_PERIOD_ATTEMPTS: usize = 3;
 
 /// Periods up to this multiple of `p_max` are looked for in the Lyapunov window.
-pub const LONG_PERIOD_FACTOR: usize = 8;
+pub(crate) const LONG_PERIOD_FACTOR: usize = 8;
 
 #[cfg(test)]
 mod tests {

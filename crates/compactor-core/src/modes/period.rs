@@ -7,7 +7,7 @@ use crate::simulate::EventRecord;
 /// How far `samples` are from period `p`: the largest span of a residue class mod `p` over the
 /// last `opts.window(p)` samples, relative to the component scale (`NaN` counts as infinite).
 /// `None` when there are too few samples.
-pub fn period_residual<const K: usize>(
+pub(crate) fn period_residual<const K: usize>(
     samples: &[[f64; K]],
     scale: &[f64; K],
     p: usize,
@@ -47,7 +47,7 @@ pub fn period_residual<const K: usize>(
 /// converging onto period `d` (a decaying oscillation whose phase nearly returns after `p`
 /// periods passes the test at `p` first): then no period is reported yet. `None` when no `p`
 /// passes, the answer is not yet clear, or there are too few samples for the `p` that could.
-pub fn detect_period<const K: usize>(
+pub(crate) fn detect_period<const K: usize>(
     samples: &[[f64; K]],
     scale: &[f64; K],
     opts: &ClassifyOptions,
@@ -68,7 +68,7 @@ pub fn detect_period<const K: usize>(
 }
 
 /// A proper divisor of a detected period must miss by more than this many tolerances.
-pub const DIVISOR_MARGIN: f64 = 100.0;
+pub(crate) const DIVISOR_MARGIN: f64 = 100.0;
 
 /// The offset into a period, as a fraction, farthest from every event of `events`.
 pub(crate) fn quiet_offset(events: &[EventRecord], period_s: f64) -> f64 {

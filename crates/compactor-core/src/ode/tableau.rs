@@ -72,17 +72,17 @@ pub const E6: f64 = 22.0 / 525.0;
 pub const E7: f64 = -1.0 / 40.0;
 
 /// Dense-output weights (Hairer's `d1..d7`).
-pub const D1: f64 = -12715105075.0 / 11282082432.0;
+pub(crate) const D1: f64 = -12715105075.0 / 11282082432.0;
 /// Dense-output weight `d3` of stage 3 (Hairer's `contd5`).
-pub const D3: f64 = 87487479700.0 / 32700410799.0;
+pub(crate) const D3: f64 = 87487479700.0 / 32700410799.0;
 /// Dense-output weight `d4` of stage 4 (Hairer's `contd5`).
-pub const D4: f64 = -10690763975.0 / 1880347072.0;
+pub(crate) const D4: f64 = -10690763975.0 / 1880347072.0;
 /// Dense-output weight `d5` of stage 5 (Hairer's `contd5`).
-pub const D5: f64 = 701980252875.0 / 199316789632.0;
+pub(crate) const D5: f64 = 701980252875.0 / 199316789632.0;
 /// Dense-output weight `d6` of stage 6 (Hairer's `contd5`).
-pub const D6: f64 = -1453857185.0 / 822651844.0;
+pub(crate) const D6: f64 = -1453857185.0 / 822651844.0;
 /// Dense-output weight `d7` of stage 7 (Hairer's `contd5`).
-pub const D7: f64 = 69997945.0 / 29380423.0;
+pub(crate) const D7: f64 = 69997945.0 / 29380423.0;
 
 #[cfg(test)]
 mod tests {

@@ -221,7 +221,7 @@ impl OptimizeSpec {
     /// True when a classification passes conditions 1 and 2 (safe mode, finite criterion,
     /// power limit, and a mode in which [`require_meaningful`](Self::require_meaningful) is
     /// meaningful); the margin and the value's rise are checked separately.
-    pub fn admissible(&self, c: &Classification) -> bool {
+    pub(crate) fn admissible(&self, c: &Classification) -> bool {
         self.safe_modes.contains(&c.mode)
             && self
                 .require_meaningful
@@ -234,7 +234,7 @@ impl OptimizeSpec {
     }
 
     /// The frequency offsets of the margin probes, Hz.
-    pub fn margin_offsets_hz(&self) -> [f64; 4] {
+    pub(crate) fn margin_offsets_hz(&self) -> [f64; 4] {
         let m = self.margin_hz;
         [-m, -0.5 * m, 0.5 * m, m]
     }

@@ -40,9 +40,6 @@ use crate::simulate::{SimError, Simulation};
 
 pub use crate::model::vertical::{expand, free_coords, reduce, Reduced, REDUCED_LEN};
 
-/// Names of the vertical model's reduced coordinates.
-pub const REDUCED_NAMES: [&str; REDUCED_LEN] = ["z1-z_p", "v1", "z2-z_p", "v2", "z_e", "F_L"];
-
 /// Settings of [`shoot`]. See [`Default`] for the values.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct ShootingOptions {

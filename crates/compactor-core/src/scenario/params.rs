@@ -12,11 +12,11 @@ pub const GRAVITY_M_S2: f64 = 9.81;
 
 /// Most steps per exciter period the fastest time scale of the parameters may call for before
 /// [`ModelParams::validate`] refuses them (see `check_time_scales`).
-pub const MAX_STEPS_PER_PERIOD_ESTIMATE: f64 = 1e6;
+pub(crate) const MAX_STEPS_PER_PERIOD_ESTIMATE: f64 = 1e6;
 
 /// The largest hold-down mass `m_a`, kg, that [`ModelParams::suspect_units`] takes for a
 /// hold-down mass and not a unit slip (about 130 times the heaviest that is mapped).
-pub const SUSPECT_ADDED_MASS_KG: f64 = 1e5;
+pub(crate) const SUSPECT_ADDED_MASS_KG: f64 = 1e5;
 
 /// That bound in words, as the hints say it.
 pub const HOLD_DOWN_BOUND: &str = "a hold-down mass up to 100 000 kg";
@@ -197,11 +197,11 @@ pub struct Exciter {
 mod degrees {
     use serde::{Deserialize, Deserializer, Serializer};
 
-    pub fn serialize<S: Serializer>(rad: &f64, s: S) -> Result<S::Ok, S::Error> {
+    pub(super) fn serialize<S: Serializer>(rad: &f64, s: S) -> Result<S::Ok, S::Error> {
         s.serialize_f64(rad.to_degrees())
     }
 
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    pub(super) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
         f64::deserialize(d).map(f64::to_radians)
     }
 }

@@ -22,7 +22,8 @@ mod stroboscope;
 
 pub use observers::{EventLog, ForceSampler, GridSampler, Observer, Recorder};
 pub use period_stats::{PeriodFigures, PeriodStats, PeriodTotals};
-pub use stroboscope::{section_of, Stroboscope, SECTION_LEN, SECTION_NAMES};
+pub(crate) use stroboscope::section_of;
+pub use stroboscope::{Stroboscope, SECTION_LEN, SECTION_NAMES};
 
 use serde::Serialize;
 use thiserror::Error;
@@ -119,7 +120,7 @@ impl<M: HybridModel<N>, const N: usize> StepView<'_, M, N> {
 
     /// The time derivative of the raw state at `t` in the step, from the dense output (whose
     /// extremes between the step's ends it locates: the interpolant is C¹).
-    pub fn raw_rate_at(&self, t: f64) -> [f64; N] {
+    pub(crate) fn raw_rate_at(&self, t: f64) -> [f64; N] {
         let mut d = [0.0; N];
         self.solver.interpolate_rate(t, &mut d);
         d
@@ -144,15 +145,9 @@ impl StepView<'_> {
         self.event_index.map(EventKind::from_index)
     }
 
-    /// The soil force at the end of the step, N (cheap: no derived quantities).
-    pub fn end_force_n(&self) -> f64 {
-        let y = self.raw_at(self.t_end_s);
-        self.model.soil_force_in_phase(self.phase, &y)
-    }
-
     /// Section components ([`SECTION_NAMES`]) and `z2 - z_p` at `t` in the step, from the raw
     /// state (cheap: no exciter force).
-    pub fn section_at(&self, t: f64) -> ([f64; SECTION_LEN], f64) {
+    pub(crate) fn section_at(&self, t: f64) -> ([f64; SECTION_LEN], f64) {
         self.model.section_in(self.phase, &self.raw_at(t))
     }
 }

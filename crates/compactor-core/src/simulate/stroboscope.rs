@@ -18,7 +18,7 @@ pub struct Stroboscope {
 }
 
 /// The section components of a state.
-pub fn section_of(s: &PlateState) -> [f64; SECTION_LEN] {
+pub(crate) fn section_of(s: &PlateState) -> [f64; SECTION_LEN] {
     [
         s.z1_m - s.z2_m,
         s.v1_m_s,

@@ -232,7 +232,7 @@ fn reduce_angle(a: f64) -> f64 {
 
 /// The attractor that the machine reaches from rest at `params` (its frequency), as a solved
 /// orbit, when it is periodic.
-pub fn start_from_rest(
+pub(crate) fn start_from_rest(
     params: &ModelParams,
     tol: Tolerances,
     classify: &ClassifyOptions,
@@ -383,7 +383,7 @@ fn section_time(angle_rad: f64, params: &ModelParams) -> f64 {
 
 /// The orbit of `from` continued to `freq_hz` by Newton from `from`'s state at the same
 /// exciter angle.
-pub fn solve_at(
+pub(crate) fn solve_at(
     from: &Solved,
     freq_hz: f64,
     tol: Tolerances,
