@@ -8,23 +8,23 @@ use crate::context::{describe_error, Context, UsageError};
 use crate::stdout::CheckedStdout;
 
 /// Exit statuses of `compactor`.
-pub mod exit {
+pub(crate) mod exit {
     /// Success; also when stdout was closed before all output was written (`| head`).
-    pub const SUCCESS: u8 = 0;
+    pub(crate) const SUCCESS: u8 = 0;
     /// An error, printed on stderr.
-    pub const FAILURE: u8 = 1;
+    pub(crate) const FAILURE: u8 = 1;
     /// A usage error: an unknown flag or a value that does not parse (clap's own code).
-    pub const USAGE: u8 = 2;
+    pub(crate) const USAGE: u8 = 2;
     /// Finished and wrote its results, but with warnings (printed on stderr), such as map cells
     /// left unresolved or failed.
-    pub const WARNINGS: u8 = 3;
+    pub(crate) const WARNINGS: u8 = 3;
 }
 
 /// Runs `cli` with results to `out` and diagnostics to `err`; returns the exit status.
 ///
 /// A reader that closed `out` early ends the run with success and no message, whatever the
 /// command made of the failed write; any other write error on `out` is the run's error.
-pub fn run<W: Write>(cli: Cli, out: &mut CheckedStdout<W>, err: &mut dyn Write) -> u8 {
+pub(crate) fn run<W: Write>(cli: Cli, out: &mut CheckedStdout<W>, err: &mut dyn Write) -> u8 {
     let mut ctx = Context::new(out, err, cli.global.clone());
     let result = crate::commands::dispatch(&cli.command, &mut ctx).and_then(|()| {
         ctx.out.flush()?;
@@ -40,7 +40,7 @@ pub fn run<W: Write>(cli: Cli, out: &mut CheckedStdout<W>, err: &mut dyn Write) 
 /// What `--help`, `--version` and a usage error end with: clap's text printed (help on stdout,
 /// errors on stderr) and its status, or, when stdout cannot take the help, an error naming
 /// stdout and status 1 (0 when the reader closed the pipe).
-pub fn parse_error(e: &clap::Error, err: &mut dyn Write) -> u8 {
+pub(crate) fn parse_error(e: &clap::Error, err: &mut dyn Write) -> u8 {
     let printed = e.print().and_then(|()| {
         if e.use_stderr() {
             Ok(())
@@ -68,7 +68,7 @@ pub fn parse_error(e: &clap::Error, err: &mut dyn Write) -> u8 {
 ///
 /// A broken pipe on stdout is success: the reader has seen all it wanted. A [`UsageError`]
 /// anywhere in the chain gives [`exit::USAGE`].
-pub fn finish(result: anyhow::Result<()>, warnings: usize, err: &mut dyn Write) -> u8 {
+pub(crate) fn finish(result: anyhow::Result<()>, warnings: usize, err: &mut dyn Write) -> u8 {
     match result {
         Ok(()) if warnings > 0 => exit::WARNINGS,
         Ok(()) => exit::SUCCESS,
@@ -85,7 +85,7 @@ pub fn finish(result: anyhow::Result<()>, warnings: usize, err: &mut dyn Write) 
 }
 
 /// True when `err` was caused by writing to a closed pipe.
-pub fn is_broken_pipe(err: &anyhow::Error) -> bool {
+pub(crate) fn is_broken_pipe(err: &anyhow::Error) -> bool {
     err.chain().any(|cause| {
         cause
             .downcast_ref::<io::Error>()

@@ -7,7 +7,7 @@ use crate::numfmt::num;
 
 /// One value: `CMV 70.4`, `CMV 70.4 (not meaningful in double jump)`, or with another reason
 /// `k_B 1.4 MN/m (not meaningful: 6 whole periods (expected at least 8))`.
-pub fn value_text(label: &str, v: &Value, scale: f64, unit: &str) -> String {
+pub(crate) fn value_text(label: &str, v: &Value, scale: f64, unit: &str) -> String {
     let number = if v.value.is_finite() {
         num((v.value / scale * 1e3).round() / 1e3)
     } else {
@@ -21,7 +21,7 @@ pub fn value_text(label: &str, v: &Value, scale: f64, unit: &str) -> String {
 }
 
 /// The four values of `v`, comma-separated, `k_B` in MN/m and Omega in J per period.
-pub fn values_line(v: &CccValues) -> String {
+pub(crate) fn values_line(v: &CccValues) -> String {
     [
         value_text("CMV", &v.cmv, 1.0, ""),
         value_text("RMV", &v.rmv, 1.0, ""),

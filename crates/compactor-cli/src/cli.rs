@@ -1,7 +1,7 @@
 //! The command line: clap derive types, parsed once in `main` and handed to
-//! [`commands::dispatch`](crate::commands::dispatch).
+//! `commands::dispatch`.
 //!
-//! To add a command: a variant in [`Command`] holding its `Args` struct (defined next to its
+//! To add a command: a variant in `Command` holding its `Args` struct (defined next to its
 //! handler in `commands/<name>.rs`), a match arm in `commands::dispatch`, an `after_help`
 //! example, and a `--help` case in `tests/suite/cli.rs`.
 
@@ -38,15 +38,15 @@ Exit status:
 pub struct Cli {
     /// Options every command takes.
     #[command(flatten)]
-    pub global: GlobalArgs,
+    pub(crate) global: GlobalArgs,
     /// The command to run.
     #[command(subcommand)]
-    pub command: Command,
+    pub(crate) command: Command,
 }
 
 /// The commands. One variant per command; its handler lives in `commands/<name>.rs`.
 #[derive(Debug, Subcommand)]
-pub enum Command {
+pub(crate) enum Command {
     /// List the bundled scenarios, or show one scenario's parameters in full.
     #[command(after_help = crate::commands::scenarios::AFTER_HELP)]
     Scenarios(ScenariosArgs),

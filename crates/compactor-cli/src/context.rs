@@ -10,11 +10,11 @@ use clap::Args;
 
 /// Options that apply to every command.
 #[derive(Debug, Clone, Default, Args)]
-pub struct GlobalArgs {
+pub(crate) struct GlobalArgs {
     /// Print no notes or warnings on stderr (errors are still printed; the exit status still
     /// says whether there were warnings).
     #[arg(long, short, global = true)]
-    pub quiet: bool,
+    pub(crate) quiet: bool,
 }
 
 /// What a handler gets: where results and diagnostics go, and the global options.
@@ -22,9 +22,9 @@ pub struct GlobalArgs {
 /// Results (tables, listings, `-` outputs) go to [`out`](Self::out); notes and warnings to
 /// stderr through [`note`](Self::note) and [`warn`](Self::warn). A warning turns the exit
 /// status into [`exit::WARNINGS`](crate::app::exit::WARNINGS).
-pub struct Context<'a> {
+pub(crate) struct Context<'a> {
     /// Results: stdout in the binary, a buffer in tests.
-    pub out: &'a mut dyn Write,
+    pub(crate) out: &'a mut dyn Write,
     err: &'a mut dyn Write,
     global: GlobalArgs,
     warnings: usize,
@@ -32,7 +32,7 @@ pub struct Context<'a> {
 
 impl<'a> Context<'a> {
     /// A context writing results to `out` and diagnostics to `err`.
-    pub fn new(out: &'a mut dyn Write, err: &'a mut dyn Write, global: GlobalArgs) -> Self {
+    pub(crate) fn new(out: &'a mut dyn Write, err: &'a mut dyn Write, global: GlobalArgs) -> Self {
         Self {
             out,
             err,
@@ -42,12 +42,12 @@ impl<'a> Context<'a> {
     }
 
     /// The global options.
-    pub fn global(&self) -> &GlobalArgs {
+    pub(crate) fn global(&self) -> &GlobalArgs {
         &self.global
     }
 
     /// A note on stderr (`note: ...`), suppressed by `--quiet`.
-    pub fn note(&mut self, message: impl Display) {
+    pub(crate) fn note(&mut self, message: impl Display) {
         if !self.global.quiet {
             // A diagnostic that cannot be written is not worth failing the run for.
             let _ = writeln!(self.err, "note: {message}");
@@ -56,7 +56,7 @@ impl<'a> Context<'a> {
 
     /// A plain line on stderr (no prefix), such as `scenario: frame1 (bundled, ...)`;
     /// suppressed by `--quiet`.
-    pub fn info(&mut self, message: impl Display) {
+    pub(crate) fn info(&mut self, message: impl Display) {
         if !self.global.quiet {
             let _ = writeln!(self.err, "{message}");
         }
@@ -64,7 +64,7 @@ impl<'a> Context<'a> {
 
     /// A warning on stderr (`warning: ...`); the run then exits with
     /// [`exit::WARNINGS`](crate::app::exit::WARNINGS).
-    pub fn warn(&mut self, message: impl Display) {
+    pub(crate) fn warn(&mut self, message: impl Display) {
         self.warnings += 1;
         if !self.global.quiet {
             let _ = writeln!(self.err, "warning: {message}");
@@ -72,7 +72,7 @@ impl<'a> Context<'a> {
     }
 
     /// Number of warnings so far.
-    pub fn warnings(&self) -> usize {
+    pub(crate) fn warnings(&self) -> usize {
         self.warnings
     }
 }
@@ -80,15 +80,8 @@ impl<'a> Context<'a> {
 /// A usage error found after parsing (two flags that contradict each other, say): printed as
 /// any error, but the exit status is [`exit::USAGE`](crate::app::exit::USAGE), as for clap's own
 /// usage errors.
-///
-/// ```
-/// use compactor_cli::app::{finish, exit};
-/// use compactor_cli::context::UsageError;
-/// let e = anyhow::Error::new(UsageError("--max-periods 50 is not above --transient 100".into()));
-/// assert_eq!(finish(Err(e), 0, &mut Vec::new()), exit::USAGE);
-/// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct UsageError(pub String);
+pub(crate) struct UsageError(pub String);
 
 impl Display for UsageError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -98,7 +91,7 @@ impl Display for UsageError {
 
 impl std::error::Error for UsageError {}
 
-/// Returns early with a [`UsageError`] (exit status 2).
+/// Returns early with a `UsageError` (exit status 2).
 #[macro_export]
 macro_rules! usage_bail {
     ($($arg:tt)*) => {
@@ -111,7 +104,7 @@ macro_rules! usage_bail {
 /// `Display` includes its `source` would otherwise be printed twice (`X = 0: expected > 0:
 /// X = 0: expected > 0`, or `f.toml:3: X = 0: expected > 0 (the override ...): X = 0: ...`).
 /// A cause that only happens to occur inside a word or a quotation is still printed.
-pub fn describe_error(e: &anyhow::Error) -> String {
+pub(crate) fn describe_error(e: &anyhow::Error) -> String {
     let mut text = String::new();
     for cause in e.chain() {
         let part = cause.to_string();
@@ -182,5 +175,19 @@ mod tests {
         ctx.note("hidden");
         assert_eq!(ctx.warnings(), 1);
         assert!(err.is_empty());
+    }
+}
+
+#[cfg(test)]
+mod examples {
+    /// The example that was in the docs.
+    #[test]
+    fn example_of_usageerror() {
+        use crate::app::{exit, finish};
+        use crate::context::UsageError;
+        let e = anyhow::Error::new(UsageError(
+            "--max-periods 50 is not above --transient 100".into(),
+        ));
+        assert_eq!(finish(Err(e), 0, &mut Vec::new()), exit::USAGE);
     }
 }

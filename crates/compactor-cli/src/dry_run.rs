@@ -8,15 +8,6 @@
 //! finite-population correction: a sample of every cell has no error). Cell costs are skewed
 //! (a period-180 orbit or a torus can cost a hundred cheap cells), so the report gives the
 //! spread of the sample too and says that rare slow cells may be missed.
-//!
-//! ```
-//! use compactor_cli::dry_run::{estimate, sample_cells};
-//! let e = estimate(&[1.0, 2.0, 3.0], 3);
-//! assert_eq!((e.total_s, e.std_error_s), (6.0, 0.0));
-//! let s = sample_cells(100, 5);
-//! assert_eq!(s.len(), 5);
-//! assert_eq!(s, sample_cells(100, 5));
-//! ```
 
 use std::fmt::Write as _;
 use std::time::Instant;
@@ -29,10 +20,10 @@ use crate::mapping::summary::describe_cell;
 use crate::numfmt::{num, plural};
 
 /// Cells classified by default to estimate the cost (`--sample`).
-pub const DEFAULT_SAMPLE: usize = 12;
+pub(crate) const DEFAULT_SAMPLE: usize = 12;
 
 /// `--sample N`: the number of cells to classify and time, at least 1.
-pub fn parse_sample(text: &str) -> Result<usize, String> {
+pub(crate) fn parse_sample(text: &str) -> Result<usize, String> {
     match text.trim().parse::<usize>() {
         Ok(n) if n >= 1 => Ok(n),
         _ => Err(format!(
@@ -45,20 +36,20 @@ pub fn parse_sample(text: &str) -> Result<usize, String> {
 
 /// The cost of a map estimated from a sample of its cells.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Estimate {
+pub(crate) struct Estimate {
     /// Estimated total compute time of all cells, s (one thread each).
-    pub total_s: f64,
+    pub(crate) total_s: f64,
     /// Standard error of `total_s`, s.
-    pub std_error_s: f64,
+    pub(crate) std_error_s: f64,
     /// Mean compute time of a sampled cell, s.
-    pub mean_s: f64,
+    pub(crate) mean_s: f64,
     /// Cheapest and dearest sampled cell, s.
-    pub range_s: (f64, f64),
+    pub(crate) range_s: (f64, f64),
 }
 
 /// The estimate of the total time of `population` cells from the sampled times `sample_s`
 /// (seconds, at least one).
-pub fn estimate(sample_s: &[f64], population: usize) -> Estimate {
+pub(crate) fn estimate(sample_s: &[f64], population: usize) -> Estimate {
     let n = sample_s.len().max(1) as f64;
     let big_n = population as f64;
     let mean = sample_s.iter().sum::<f64>() / n;
@@ -82,7 +73,7 @@ pub fn estimate(sample_s: &[f64], population: usize) -> Estimate {
 
 /// `n` distinct cell indices of `0..cells` (all of them when `n >= cells`), drawn with a fixed
 /// seed, in increasing order.
-pub fn sample_cells(cells: usize, n: usize) -> Vec<usize> {
+pub(crate) fn sample_cells(cells: usize, n: usize) -> Vec<usize> {
     if n >= cells {
         return (0..cells).collect();
     }
@@ -301,5 +292,19 @@ mod tests {
         assert_eq!(shard_sizes(279, 1, 1, 32), (8, 9, 0));
         assert_eq!(shard_sizes(4, 61, 2, 8), (0, 122, 4));
         assert_eq!(shard_sizes(64, 1, 1, 32), (2, 2, 0));
+    }
+}
+
+#[cfg(test)]
+mod examples {
+    /// The example that was in the docs.
+    #[test]
+    fn example_of_module_docs() {
+        use crate::dry_run::{estimate, sample_cells};
+        let e = estimate(&[1.0, 2.0, 3.0], 3);
+        assert_eq!((e.total_s, e.std_error_s), (6.0, 0.0));
+        let s = sample_cells(100, 5);
+        assert_eq!(s.len(), 5);
+        assert_eq!(s, sample_cells(100, 5));
     }
 }

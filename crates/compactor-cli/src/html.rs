@@ -13,10 +13,6 @@
 //!
 //! Maps above [`MAX_HTML_CELLS`] cells get a page with the inputs and counts only: a browser
 //! cannot draw millions of SVG cells, the PNG pictures show them.
-//!
-//! ```
-//! assert_eq!(compactor_cli::html::escape("a<b & \"c\""), "a&lt;b &amp; &quot;c&quot;");
-//! ```
 
 use std::fmt::Write as _;
 
@@ -30,10 +26,10 @@ use crate::numfmt::{num, plural};
 use crate::plot::{mode_color, Rgb};
 
 /// Largest map (cells over all directions) whose cells the page draws.
-pub const MAX_HTML_CELLS: usize = 250_000;
+pub(crate) const MAX_HTML_CELLS: usize = 250_000;
 
 /// `text` with `&`, `<`, `>`, `"` and `'` escaped for HTML text and attribute values.
-pub fn escape(text: &str) -> String {
+pub(crate) fn escape(text: &str) -> String {
     let mut s = String::with_capacity(text.len());
     for c in text.chars() {
         match c {
@@ -339,7 +335,7 @@ const SCRIPT: &str = r#"
 
 /// The bytes of `map.html` for `id` and its `cells` (missing cells drawn as not computed when
 /// `partial`), with the counts of `summary`.
-pub fn map_page(
+pub(crate) fn map_page(
     id: &MapIdentity,
     cells: &CellSet,
     summary: &Summary,
@@ -518,4 +514,16 @@ pub fn map_page(
         cells_document(id, cells)
     );
     s
+}
+
+#[cfg(test)]
+mod examples {
+    /// The example that was in the docs.
+    #[test]
+    fn example_of_module_docs() {
+        assert_eq!(
+            crate::html::escape("a<b & \"c\""),
+            "a&lt;b &amp; &quot;c&quot;"
+        );
+    }
 }

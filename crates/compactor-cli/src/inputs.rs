@@ -11,19 +11,6 @@
 //!
 //! A match is a [`UsageError`] (exit status 2) naming the output's flag and the input's role.
 //!
-//! ```
-//! use compactor_cli::inputs::Inputs;
-//! # let dir = std::env::temp_dir().join(format!("compactor-doc-inputs-{}", std::process::id()));
-//! # std::fs::create_dir_all(&dir).unwrap();
-//! let rec = dir.join("rec.csv");
-//! std::fs::write(&rec, "t;a\n").unwrap();
-//! let inputs = Inputs::new().file("the recording this command reads", rec.display(), &rec);
-//! let e = inputs.check_file("--csv", &dir.join(".").join("rec.csv")).unwrap_err();
-//! assert!(e.to_string().contains("is the recording this command reads"), "{e}");
-//! assert!(inputs.check_file("--csv", &dir.join("forces.csv")).is_ok());
-//! # std::fs::remove_dir_all(&dir).unwrap();
-//! ```
-//!
 //! [`OutputSet`]: crate::output::OutputSet
 //! [`UsageError`]: crate::context::UsageError
 
@@ -36,7 +23,7 @@ use crate::output::Target;
 
 /// The files a command reads, each with its role, for the check that no output replaces one.
 #[derive(Debug, Clone, Default)]
-pub struct Inputs {
+pub(crate) struct Inputs {
     files: Vec<Input>,
 }
 
@@ -122,7 +109,7 @@ fn absolute(path: &Path) -> PathBuf {
 
 impl Inputs {
     /// No inputs yet.
-    pub fn new() -> Self {
+    pub(crate) fn new() -> Self {
         Self::default()
     }
 
@@ -131,20 +118,20 @@ impl Inputs {
     /// ("the layout this command reads"). What is not a regular file (a directory, a device, a
     /// path where nothing is) is not recorded: nothing written can replace it, and reading it
     /// fails with its own error.
-    pub fn file(mut self, role: &str, given: impl Display, path: &Path) -> Self {
+    pub(crate) fn file(mut self, role: &str, given: impl Display, path: &Path) -> Self {
         self.add(role, given, path, false);
         self
     }
 
     /// As [`file`](Self::file), also when nothing is at `path` yet: a file the run creates and
     /// then reads again, as a map's journal.
-    pub fn kept(mut self, role: &str, given: impl Display, path: &Path) -> Self {
+    pub(crate) fn kept(mut self, role: &str, given: impl Display, path: &Path) -> Self {
         self.add(role, given, path, true);
         self
     }
 
     /// [`file`](Self::file) in place.
-    pub fn push(&mut self, role: &str, given: impl Display, path: &Path) {
+    pub(crate) fn push(&mut self, role: &str, given: impl Display, path: &Path) {
         self.add(role, given, path, false);
     }
 
@@ -159,7 +146,7 @@ impl Inputs {
     }
 
     /// With a recording (`REC`) and its `--layout`.
-    pub fn recording(self, recording: &Path, layout: &Path) -> Self {
+    pub(crate) fn recording(self, recording: &Path, layout: &Path) -> Self {
         self.file(
             "the recording this command reads",
             recording.display(),
@@ -173,7 +160,7 @@ impl Inputs {
     }
 
     /// With the scenario file `--scenario spec` reads; nothing for a bundled scenario.
-    pub fn scenario(self, spec: &str) -> Self {
+    pub(crate) fn scenario(self, spec: &str) -> Self {
         match crate::scenario_arg::scenario_file(spec) {
             Some(path) => self.file(
                 "the scenario this command reads",
@@ -190,14 +177,14 @@ impl Inputs {
     }
 
     /// Refuses `path` as the output `flag` (`--csv`) when it is one of the inputs.
-    pub fn check_file(&self, flag: &str, path: &Path) -> anyhow::Result<()> {
+    pub(crate) fn check_file(&self, flag: &str, path: &Path) -> anyhow::Result<()> {
         let what = format!("`{flag} {}`", path.display());
         self.check_written(&what, path, &format!("choose another {flag}"))
     }
 
     /// Refuses the file `path`, which the command writes and `what` names in the message
     /// (`` `--csv rec.csv` ``), when it is one of the inputs; `fix` says what to do instead.
-    pub fn check_written(&self, what: &str, path: &Path, fix: &str) -> anyhow::Result<()> {
+    pub(crate) fn check_written(&self, what: &str, path: &Path, fix: &str) -> anyhow::Result<()> {
         match self.find(path) {
             Some(i) => Err(anyhow::Error::new(UsageError(format!(
                 "{what} is {} (`{}`): writing there would replace it; {fix}",
@@ -208,7 +195,7 @@ impl Inputs {
     }
 
     /// [`check_file`](Self::check_file) for an optional `--csv PATH|-` (stdout replaces nothing).
-    pub fn check_target(&self, flag: &str, target: Option<&Target>) -> anyhow::Result<()> {
+    pub(crate) fn check_target(&self, flag: &str, target: Option<&Target>) -> anyhow::Result<()> {
         match target {
             Some(Target::File(path)) => self.check_file(flag, path),
             _ => Ok(()),
@@ -218,7 +205,7 @@ impl Inputs {
     /// Refuses the output directory `dir` of `flag` (`--out`) when a file the command may write
     /// there (a name for which `writes` is true: the files of its set and those it replaces or
     /// removes) is one of the inputs, under that name or, through a link, under another.
-    pub fn check_dir(
+    pub(crate) fn check_dir(
         &self,
         flag: &str,
         dir: &Path,
@@ -253,7 +240,8 @@ impl Inputs {
     }
 
     /// True when no input was recorded.
-    pub fn is_empty(&self) -> bool {
+    #[cfg(test)]
+    pub(crate) fn is_empty(&self) -> bool {
         self.files.is_empty()
     }
 }
@@ -262,7 +250,7 @@ impl Inputs {
 /// ([`Inputs::check_dir`]); an [`OutputSet`](crate::output::OutputSet) made from it
 /// ([`begin_checked`](crate::output::OutputSet::begin_checked)) checks again what it commits.
 #[derive(Debug, Clone)]
-pub struct CheckedDir {
+pub(crate) struct CheckedDir {
     flag: String,
     path: PathBuf,
     inputs: Inputs,
@@ -271,17 +259,17 @@ pub struct CheckedDir {
 
 impl CheckedDir {
     /// The directory.
-    pub fn path(&self) -> &Path {
+    pub(crate) fn path(&self) -> &Path {
         &self.path
     }
 
     /// True for the names the command said it may write.
-    pub fn declares(&self, name: &str) -> bool {
+    pub(crate) fn declares(&self, name: &str) -> bool {
         (self.writes)(name)
     }
 
     /// Refuses when the file `name` of the directory is one of the inputs.
-    pub fn check_names(&self, names: &[String]) -> anyhow::Result<()> {
+    pub(crate) fn check_names(&self, names: &[String]) -> anyhow::Result<()> {
         for name in names {
             let path = self.path.join(name);
             if let Some(i) = self.inputs.find(&path) {
@@ -394,5 +382,29 @@ mod tests {
             inputs.check_file("--csv", Path::new("/dev/null")).unwrap();
         }
         fs::remove_dir_all(&dir).unwrap();
+    }
+}
+
+#[cfg(test)]
+mod examples {
+    /// The example that was in the docs.
+    #[test]
+    fn example_of_module_docs() {
+        use crate::inputs::Inputs;
+        let dir = std::env::temp_dir().join(format!("compactor-doc-inputs-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let rec = dir.join("rec.csv");
+        std::fs::write(&rec, "t;a\n").unwrap();
+        let inputs = Inputs::new().file("the recording this command reads", rec.display(), &rec);
+        let e = inputs
+            .check_file("--csv", &dir.join(".").join("rec.csv"))
+            .unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("is the recording this command reads"),
+            "{e}"
+        );
+        assert!(inputs.check_file("--csv", &dir.join("forces.csv")).is_ok());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

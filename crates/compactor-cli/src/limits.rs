@@ -1,12 +1,6 @@
 //! Bounded resources: how many cells one map run may hold, how many worker threads a command
 //! may start. Every limit is checked before anything is allocated, and its message gives the
 //! count, the limit and the way round it.
-//!
-//! ```
-//! use compactor_cli::limits::{parse_threads, max_threads};
-//! assert_eq!(parse_threads("1"), Ok(1));
-//! assert!(parse_threads(&(max_threads() + 1).to_string()).unwrap_err().contains("at most"));
-//! ```
 
 use std::num::NonZeroUsize;
 
@@ -15,18 +9,18 @@ use compactor_core::ode::Tolerances;
 /// Most cells (over all sweep directions) one `compactor map` run or shard computes, and one
 /// `compactor merge` joins: the core's [`MAX_CELLS`](compactor_core::map::MAX_CELLS) (larger
 /// maps are split with `--shard`).
-pub const MAX_MAP_CELLS: usize = compactor_core::map::MAX_CELLS;
+pub(crate) const MAX_MAP_CELLS: usize = compactor_core::map::MAX_CELLS;
 
 /// `--threads` may ask for at most this many threads per core.
-pub const THREADS_PER_CORE: usize = 4;
+pub(crate) const THREADS_PER_CORE: usize = 4;
 
 /// The cores this process may use (1 when the platform cannot say).
-pub fn cores() -> usize {
+pub(crate) fn cores() -> usize {
     std::thread::available_parallelism().map_or(1, NonZeroUsize::get)
 }
 
 /// The largest `--threads`: [`THREADS_PER_CORE`] per core.
-pub fn max_threads() -> usize {
+pub(crate) fn max_threads() -> usize {
     THREADS_PER_CORE * cores()
 }
 
@@ -35,7 +29,7 @@ pub fn max_threads() -> usize {
 /// More threads than cores compute nothing faster, and each costs a stack; a count far above
 /// the cores is a typo (`--threads 100000` started 925 threads in 14 s and computed nothing), so
 /// it is refused with the machine's count rather than clamped silently.
-pub fn parse_threads(text: &str) -> Result<usize, String> {
+pub(crate) fn parse_threads(text: &str) -> Result<usize, String> {
     let n: usize = text
         .trim()
         .parse()
@@ -60,7 +54,7 @@ pub fn parse_threads(text: &str) -> Result<usize, String> {
 /// What a command with `--max-steps-per-period` adds to an error (`error`, as printed) whose
 /// run exhausted the integrator's step budget per exciter period: the flag that raises it.
 /// `None` for any other error.
-pub fn step_budget_advice(error: &str) -> Option<String> {
+pub(crate) fn step_budget_advice(error: &str) -> Option<String> {
     // The core's message names the setting so (SolverError::TooManyStepsPerPeriod).
     error.contains("(max_steps_per_period)").then(|| {
         format!(
@@ -71,7 +65,7 @@ pub fn step_budget_advice(error: &str) -> Option<String> {
 }
 
 /// A rayon pool of `threads` workers (`None`: one per core).
-pub fn worker_pool(threads: Option<usize>) -> anyhow::Result<rayon::ThreadPool> {
+pub(crate) fn worker_pool(threads: Option<usize>) -> anyhow::Result<rayon::ThreadPool> {
     use anyhow::Context as _;
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))
@@ -106,5 +100,18 @@ mod tests {
             step_budget_advice("step limit of 50 reached at t = 1 s"),
             None
         );
+    }
+}
+
+#[cfg(test)]
+mod examples {
+    /// The example that was in the docs.
+    #[test]
+    fn example_of_module_docs() {
+        use crate::limits::{max_threads, parse_threads};
+        assert_eq!(parse_threads("1"), Ok(1));
+        assert!(parse_threads(&(max_threads() + 1).to_string())
+            .unwrap_err()
+            .contains("at most"));
     }
 }

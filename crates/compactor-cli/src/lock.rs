@@ -26,13 +26,13 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Holder {
     /// The host name of the holder's machine.
-    pub host: String,
+    pub(crate) host: String,
     /// Its process ID (on that host).
     pub pid: u32,
     /// When it took the lock, seconds since 1970-01-01 UTC.
-    pub since_unix_s: u64,
+    pub(crate) since_unix_s: u64,
     /// Its command line.
-    pub command: String,
+    pub(crate) command: String,
 }
 
 impl Holder {
@@ -165,11 +165,6 @@ impl WriterLock {
     pub fn unsupported(&self) -> Option<&str> {
         self.unsupported.as_deref()
     }
-
-    /// The lock file.
-    pub fn path(&self) -> &Path {
-        &self.path
-    }
 }
 
 impl Drop for WriterLock {
@@ -198,7 +193,7 @@ pub fn host_name() -> String {
 }
 
 /// Seconds since 1970 as a UTC date and time, `2024-03-01 12:00:00 UTC`.
-pub fn utc(secs: u64) -> String {
+pub(crate) fn utc(secs: u64) -> String {
     let (days, rem) = ((secs / 86_400) as i64, secs % 86_400);
     // Days to a civil date (H. Hinnant's algorithm, proleptic Gregorian calendar).
     let z = days + 719_468;
@@ -227,7 +222,7 @@ mod sys {
     use std::path::Path;
 
     /// Why a lock was not taken.
-    pub enum Refused {
+    pub(crate) enum Refused {
         /// Another holder has it.
         Busy,
         /// The file system has no locks (NFS without a lock manager, say).
@@ -246,7 +241,7 @@ mod sys {
     }
 
     /// Takes the lock on `file` without waiting.
-    pub fn try_lock(file: &File) -> Result<(), Refused> {
+    pub(crate) fn try_lock(file: &File) -> Result<(), Refused> {
         let (fd, l) = (file.as_raw_fd(), whole_file());
         #[cfg(target_os = "linux")]
         {
@@ -284,7 +279,7 @@ mod sys {
     }
 
     /// Whether `file` is the file at `path` now.
-    pub fn same_file(file: &File, path: &Path) -> bool {
+    pub(crate) fn same_file(file: &File, path: &Path) -> bool {
         match (file.metadata(), std::fs::metadata(path)) {
             (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
             _ => false,
@@ -292,7 +287,7 @@ mod sys {
     }
 
     /// The host name, from `gethostname`.
-    pub fn host_name() -> Option<String> {
+    pub(crate) fn host_name() -> Option<String> {
         let mut buf = [0u8; 256];
         // SAFETY: the buffer is valid for its whole length; the name is cut at its first NUL.
         if unsafe { libc::gethostname(buf.as_mut_ptr().cast(), buf.len()) } != 0 {
@@ -310,7 +305,7 @@ mod sys {
     use std::path::Path;
 
     /// Why a lock was not taken.
-    pub enum Refused {
+    pub(crate) enum Refused {
         /// Another holder has it.
         Busy,
         /// The file system has no locks.
@@ -320,7 +315,7 @@ mod sys {
     }
 
     /// Takes the lock on `file` without waiting (`LockFileEx` on Windows).
-    pub fn try_lock(file: &File) -> Result<(), Refused> {
+    pub(crate) fn try_lock(file: &File) -> Result<(), Refused> {
         match file.try_lock() {
             Ok(()) => Ok(()),
             Err(TryLockError::WouldBlock) => Err(Refused::Busy),
@@ -332,12 +327,12 @@ mod sys {
     }
 
     /// Whether `file` is the file at `path` now (a file in use cannot be removed here).
-    pub fn same_file(_file: &File, path: &Path) -> bool {
+    pub(crate) fn same_file(_file: &File, path: &Path) -> bool {
         path.exists()
     }
 
     /// The host name, from the environment.
-    pub fn host_name() -> Option<String> {
+    pub(crate) fn host_name() -> Option<String> {
         std::env::var("COMPUTERNAME").ok()
     }
 }

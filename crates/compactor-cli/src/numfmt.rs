@@ -1,7 +1,7 @@
 //! Numbers for people: in listings and on plot axes.
 
 /// A number for people: up to 6 significant digits, scientific outside [1e-3, 1e6).
-pub fn num(v: f64) -> String {
+pub(crate) fn num(v: f64) -> String {
     if v == 0.0 || !v.is_finite() {
         return format!("{v}");
     }
@@ -24,15 +24,7 @@ pub fn num(v: f64) -> String {
 
 /// `n` and `noun`, the noun plural unless `n` is 1: "1 sample", "2 samples", "3 branches",
 /// "0 frequencies". For messages, so a count of one never reads "1 samples".
-///
-/// ```
-/// use compactor_cli::numfmt::plural;
-/// assert_eq!(plural(1, "shard file"), "1 shard file");
-/// assert_eq!(plural(2, "sweep"), "2 sweeps");
-/// assert_eq!(plural(3, "branch"), "3 branches");
-/// assert_eq!(plural(0, "frequency"), "0 frequencies");
-/// ```
-pub fn plural(n: usize, noun: &str) -> String {
+pub(crate) fn plural(n: usize, noun: &str) -> String {
     if n == 1 {
         return format!("1 {noun}");
     }
@@ -51,7 +43,7 @@ pub fn plural(n: usize, noun: &str) -> String {
 
 /// An axis tick label: [`num`], with values within `1e-9` of the axis span of zero shown as `0`
 /// (so float noise such as `5.55e-17` never reaches a label).
-pub fn tick(v: f64, span: f64) -> String {
+pub(crate) fn tick(v: f64, span: f64) -> String {
     if v.abs() <= 1e-9 * span.abs() {
         "0".into()
     } else {
@@ -62,7 +54,7 @@ pub fn tick(v: f64, span: f64) -> String {
 /// `100 m` % for a multiplier modulus `m < 1`, with the decimals that keep it below 100 (a
 /// multiplier of 0.9996 once read "shrinks to 100 % of itself"): `0.92` is `92`, `0.9996` is
 /// `99.96`; `99.9999` above that.
-pub fn percent_below_100(m: f64) -> String {
+pub(crate) fn percent_below_100(m: f64) -> String {
     let pct = 100.0 * m;
     (0..4)
         .map(|d| format!("{pct:.d$}"))
@@ -93,5 +85,18 @@ mod tests {
         assert_eq!(tick(500.0, 3000.0), "500");
         assert_eq!(tick(1.5e8, 1e8), "1.5e8");
         assert_eq!(tick(0.01, 0.08), "0.01");
+    }
+}
+
+#[cfg(test)]
+mod examples {
+    /// The example that was in the docs.
+    #[test]
+    fn example_of_plural() {
+        use crate::numfmt::plural;
+        assert_eq!(plural(1, "shard file"), "1 shard file");
+        assert_eq!(plural(2, "sweep"), "2 sweeps");
+        assert_eq!(plural(3, "branch"), "3 branches");
+        assert_eq!(plural(0, "frequency"), "0 frequencies");
     }
 }

@@ -7,20 +7,6 @@
 //! A single file given on the command line ([`Target`]) may also be a symbolic link, which is
 //! followed, or a device or FIFO such as `/dev/null`, which is written into (field-io's
 //! [`destination`] decides).
-//!
-//! ```
-//! use compactor_cli::output::OutputDir;
-//! # let dir = std::env::temp_dir().join(format!("compactor-doc-out-{}", std::process::id()));
-//! let out = OutputDir::create(&dir).unwrap();
-//! out.write_csv("events.csv", |w| {
-//!     w.write_record(["t_s", "kind"])?;
-//!     w.write_record(["0.0125", "liftoff"])?;
-//!     Ok(())
-//! })
-//! .unwrap();
-//! assert!(dir.join("events.csv").is_file());
-//! # std::fs::remove_dir_all(&dir).unwrap();
-//! ```
 
 use std::fmt;
 use std::fs;
@@ -38,7 +24,7 @@ use crate::inputs::CheckedDir;
 
 /// A directory that results are written into, each file atomically.
 #[derive(Debug, Clone)]
-pub struct OutputDir {
+pub(crate) struct OutputDir {
     path: PathBuf,
     /// Set for the stage of an [`OutputSet`]: what was written, and the injected failure.
     stage: Option<Arc<StageLog>>,
@@ -62,11 +48,11 @@ struct StageLog {
 /// Test hook: with `COMPACTOR_FAIL_AFTER_WRITES=N` in the environment, the file after the first
 /// `N` written into any [`OutputSet`] fails with an injected error, as a full disk would. The
 /// integration tests use it to show that a failed command leaves no partial set of files.
-pub const FAIL_AFTER_WRITES_ENV: &str = "COMPACTOR_FAIL_AFTER_WRITES";
+pub(crate) const FAIL_AFTER_WRITES_ENV: &str = "COMPACTOR_FAIL_AFTER_WRITES";
 
 impl OutputDir {
     /// Creates `path` (and its parents) if needed; the error names the directory.
-    pub fn create(path: impl Into<PathBuf>) -> anyhow::Result<Self> {
+    pub(crate) fn create(path: impl Into<PathBuf>) -> anyhow::Result<Self> {
         let path = path.into();
         if let Ok(m) = fs::metadata(&path) {
             if !m.is_dir() {
@@ -88,22 +74,22 @@ impl OutputDir {
     }
 
     /// The directory.
-    pub fn path(&self) -> &Path {
+    pub(crate) fn path(&self) -> &Path {
         &self.path
     }
 
     /// The path of file `name` in the directory.
-    pub fn join(&self, name: &str) -> PathBuf {
+    pub(crate) fn join(&self, name: &str) -> PathBuf {
         self.path.join(name)
     }
 
     /// Writes `name` atomically from `bytes`; returns its path.
-    pub fn write_bytes(&self, name: &str, bytes: &[u8]) -> anyhow::Result<PathBuf> {
+    pub(crate) fn write_bytes(&self, name: &str, bytes: &[u8]) -> anyhow::Result<PathBuf> {
         self.write_with(name, |w| Ok(w.write_all(bytes)?))
     }
 
     /// Writes `name` atomically through `write`; returns its path.
-    pub fn write_with<F>(&self, name: &str, write: F) -> anyhow::Result<PathBuf>
+    pub(crate) fn write_with<F>(&self, name: &str, write: F) -> anyhow::Result<PathBuf>
     where
         F: FnOnce(&mut dyn Write) -> anyhow::Result<()>,
     {
@@ -128,7 +114,8 @@ impl OutputDir {
     }
 
     /// Writes CSV file `name` atomically; `write` fills a [`csv::Writer`].
-    pub fn write_csv<F>(&self, name: &str, write: F) -> anyhow::Result<PathBuf>
+    #[cfg(test)]
+    pub(crate) fn write_csv<F>(&self, name: &str, write: F) -> anyhow::Result<PathBuf>
     where
         F: FnOnce(&mut csv::Writer<&mut dyn Write>) -> anyhow::Result<()>,
     {
@@ -137,7 +124,8 @@ impl OutputDir {
 
     /// Writes CSV file `name` atomically, one record per item of `rows` (serde: struct fields
     /// become the header).
-    pub fn write_csv_rows<T, I>(&self, name: &str, rows: I) -> anyhow::Result<PathBuf>
+    #[cfg(test)]
+    pub(crate) fn write_csv_rows<T, I>(&self, name: &str, rows: I) -> anyhow::Result<PathBuf>
     where
         T: Serialize,
         I: IntoIterator<Item = T>,
@@ -152,7 +140,7 @@ impl OutputDir {
     }
 
     /// Writes `value` as pretty JSON (with a final newline) to `name`, atomically.
-    pub fn write_json<T: Serialize + ?Sized>(
+    pub(crate) fn write_json<T: Serialize + ?Sized>(
         &self,
         name: &str,
         value: &T,
@@ -175,22 +163,10 @@ impl OutputDir {
 /// replaced as a directory entry, also a symbolic link (the link goes, not the file it names):
 /// the renames within the directory are what make the set all or nothing.
 ///
-/// ```
-/// use compactor_cli::output::OutputSet;
-/// # let dir = std::env::temp_dir().join(format!("compactor-doc-set-{}", std::process::id()));
-/// let set = OutputSet::begin(&dir).unwrap();
-/// set.dir().write_bytes("a.csv", b"x\n").unwrap();
-/// set.dir().write_json("a.json", &[1, 2]).unwrap();
-/// assert!(!dir.join("a.csv").exists(), "nothing is in place before the commit");
-/// let files = set.commit().unwrap();
-/// assert_eq!(files, [dir.join("a.csv"), dir.join("a.json")]);
-/// # std::fs::remove_dir_all(&dir).unwrap();
-/// ```
-///
 /// A command adopts it by writing through [`dir`](Self::dir) where it wrote through its
 /// [`OutputDir`], and calling [`commit`](Self::commit) after the last file.
 #[derive(Debug)]
-pub struct OutputSet {
+pub(crate) struct OutputSet {
     target: OutputDir,
     stage: OutputDir,
     /// The command's inputs, which the commit does not replace ([`begin_checked`](Self::begin_checked)).
@@ -199,7 +175,7 @@ pub struct OutputSet {
 
 impl OutputSet {
     /// Creates the target directory (and its parents) if needed, and an empty stage in it.
-    pub fn begin(target: impl Into<PathBuf>) -> anyhow::Result<Self> {
+    pub(crate) fn begin(target: impl Into<PathBuf>) -> anyhow::Result<Self> {
         let target = OutputDir::create(target)?;
         remove_stale_stages(target.path());
         static COUNTER: AtomicU64 = AtomicU64::new(0);
@@ -242,25 +218,25 @@ impl OutputSet {
     /// As [`begin`](Self::begin) into a directory checked against the command's inputs
     /// ([`Inputs::check_dir`](crate::inputs::Inputs::check_dir)); the commit checks the files
     /// it writes and retires once more, and replaces none of the inputs.
-    pub fn begin_checked(dir: &CheckedDir) -> anyhow::Result<Self> {
+    pub(crate) fn begin_checked(dir: &CheckedDir) -> anyhow::Result<Self> {
         let mut set = Self::begin(dir.path())?;
         set.checked = Some(dir.clone());
         Ok(set)
     }
 
     /// Where the files go until the commit: write every file of the set through it.
-    pub fn dir(&self) -> &OutputDir {
+    pub(crate) fn dir(&self) -> &OutputDir {
         &self.stage
     }
 
     /// The target directory.
-    pub fn path(&self) -> &Path {
+    pub(crate) fn path(&self) -> &Path {
         self.target.path()
     }
 
     /// Moves every staged file into the target, in writing order; returns their final paths.
     /// On error nothing of the set is in place and the files it would have replaced are back.
-    pub fn commit(self) -> anyhow::Result<Vec<PathBuf>> {
+    pub(crate) fn commit(self) -> anyhow::Result<Vec<PathBuf>> {
         Ok(self.commit_replacing(&[])?.0)
     }
 
@@ -274,7 +250,7 @@ impl OutputSet {
     /// Should putting a file back fail after a failed commit (the disk gone read-only midway),
     /// the files that could not be put back are kept in `DIR/.compactor-recovered-PID-N`, which
     /// the error names, instead of being deleted with the stage.
-    pub fn commit_replacing(
+    pub(crate) fn commit_replacing(
         self,
         earlier: &[String],
     ) -> anyhow::Result<(Vec<PathBuf>, Vec<String>)> {
@@ -416,14 +392,7 @@ impl Drop for OutputSet {
 /// `_` and single inner `.` are kept; anything else (`/`, `\\`, `:`, spaces, control
 /// characters), `..` and leading dots become `_`, so `../../etc` cannot make a default output path
 /// such as `runs/map-NAME` escape `runs/`. Empty names become `scenario`.
-///
-/// ```
-/// use compactor_cli::output::path_component;
-/// assert_eq!(path_component("frame1"), "frame1");
-/// assert_eq!(path_component("../../etc/x"), "______etc_x");
-/// assert_eq!(path_component("v1.2 fit"), "v1.2_fit");
-/// ```
-pub fn path_component(name: &str) -> String {
+pub(crate) fn path_component(name: &str) -> String {
     let mut s: String = name
         .chars()
         .map(|c| {
@@ -474,7 +443,7 @@ fn file_kind(t: fs::FileType) -> &'static str {
 
 /// Where a single output goes: a file, or stdout for `-`.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub enum Target {
+pub(crate) enum Target {
     /// Standard output (`-` on the command line).
     Stdout,
     /// A file, written atomically (through a symbolic link to the file it names); a device
@@ -506,7 +475,7 @@ impl fmt::Display for Target {
 impl Target {
     /// Checks, before a command's work, that this target can take a file: not a directory, and
     /// in a directory that exists. The error names the path.
-    pub fn check(&self) -> anyhow::Result<()> {
+    pub(crate) fn check(&self) -> anyhow::Result<()> {
         match self {
             Target::Stdout => Ok(()),
             Target::File(path) => destination(path).map(drop).map_err(anyhow::Error::new),
@@ -515,7 +484,7 @@ impl Target {
 
     /// Writes through `write` to stdout (`stdout` is the command's result stream, normally
     /// [`Context::out`](crate::context::Context::out)) or atomically to the file.
-    pub fn write_with<F>(&self, stdout: &mut dyn Write, write: F) -> anyhow::Result<()>
+    pub(crate) fn write_with<F>(&self, stdout: &mut dyn Write, write: F) -> anyhow::Result<()>
     where
         F: FnOnce(&mut dyn Write) -> anyhow::Result<()>,
     {
@@ -530,7 +499,8 @@ impl Target {
     }
 
     /// Writes CSV through `write` to this target.
-    pub fn write_csv<F>(&self, stdout: &mut dyn Write, write: F) -> anyhow::Result<()>
+    #[cfg(test)]
+    pub(crate) fn write_csv<F>(&self, stdout: &mut dyn Write, write: F) -> anyhow::Result<()>
     where
         F: FnOnce(&mut csv::Writer<&mut dyn Write>) -> anyhow::Result<()>,
     {
@@ -538,7 +508,8 @@ impl Target {
     }
 
     /// Writes `value` as pretty JSON to this target.
-    pub fn write_json<T: Serialize + ?Sized>(
+    #[cfg(test)]
+    pub(crate) fn write_json<T: Serialize + ?Sized>(
         &self,
         stdout: &mut dyn Write,
         value: &T,
@@ -547,6 +518,7 @@ impl Target {
     }
 }
 
+#[cfg(test)]
 fn csv_into<F>(w: &mut dyn Write, write: F) -> anyhow::Result<()>
 where
     F: FnOnce(&mut csv::Writer<&mut dyn Write>) -> anyhow::Result<()>,
@@ -568,7 +540,7 @@ fn json_into<T: Serialize + ?Sized>(w: &mut dyn Write, value: &T) -> anyhow::Res
 /// On any error (or a panic in `write`) the temporary file is removed and `path` is untouched.
 /// Errors name `path`. A symbolic link is followed, and a `path` that is not a regular file
 /// (`/dev/null`) is written into ([`destination`]).
-pub fn write_atomic<F>(path: &Path, write: F) -> anyhow::Result<()>
+pub(crate) fn write_atomic<F>(path: &Path, write: F) -> anyhow::Result<()>
 where
     F: FnOnce(&mut dyn Write) -> anyhow::Result<()>,
 {
@@ -595,7 +567,7 @@ where
 
 /// Checks `--csv` before the command's work ([`Target::check`]), so that a directory or a
 /// missing directory is said at once, not after a long map.
-pub fn check_table_target(target: Option<&Target>) -> anyhow::Result<()> {
+pub(crate) fn check_table_target(target: Option<&Target>) -> anyhow::Result<()> {
     match target {
         Some(t) => t.check().with_context(|| format!("--csv {t}")),
         None => Ok(()),
@@ -606,7 +578,7 @@ pub fn check_table_target(target: Option<&Target>) -> anyhow::Result<()> {
 /// (`--csv`): stdout for `-` (results only: the command's messages go to stderr), or a file,
 /// atomically. Called after the command's other files are in place, so a failure here leaves
 /// them whole; a reader that closes the pipe early ends the command with status 0.
-pub fn write_table(
+pub(crate) fn write_table(
     target: &Target,
     ctx: &mut crate::context::Context,
     what: &str,
@@ -986,5 +958,50 @@ mod tests {
         let e = format!("{:#}", write_atomic(&target, |_| Ok(())).unwrap_err());
         assert!(e.contains("no/such/dir"), "{e}");
         fs::remove_dir_all(&dir).unwrap();
+    }
+}
+
+#[cfg(test)]
+mod examples {
+    /// The example that was in the docs.
+    #[test]
+    fn example_of_module_docs() {
+        use crate::output::OutputDir;
+        let dir = std::env::temp_dir().join(format!("compactor-doc-out-{}", std::process::id()));
+        let out = OutputDir::create(&dir).unwrap();
+        out.write_csv("events.csv", |w| {
+            w.write_record(["t_s", "kind"])?;
+            w.write_record(["0.0125", "liftoff"])?;
+            Ok(())
+        })
+        .unwrap();
+        assert!(dir.join("events.csv").is_file());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// The example that was in the docs.
+    #[test]
+    fn example_of_outputset() {
+        use crate::output::OutputSet;
+        let dir = std::env::temp_dir().join(format!("compactor-doc-set-{}", std::process::id()));
+        let set = OutputSet::begin(&dir).unwrap();
+        set.dir().write_bytes("a.csv", b"x\n").unwrap();
+        set.dir().write_json("a.json", &[1, 2]).unwrap();
+        assert!(
+            !dir.join("a.csv").exists(),
+            "nothing is in place before the commit"
+        );
+        let files = set.commit().unwrap();
+        assert_eq!(files, [dir.join("a.csv"), dir.join("a.json")]);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// The example that was in the docs.
+    #[test]
+    fn example_of_path_component() {
+        use crate::output::path_component;
+        assert_eq!(path_component("frame1"), "frame1");
+        assert_eq!(path_component("../../etc/x"), "______etc_x");
+        assert_eq!(path_component("v1.2 fit"), "v1.2_fit");
     }
 }

@@ -7,7 +7,7 @@ use std::io::IsTerminal;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressFinish, ProgressStyle};
 
 /// A bar for `len` items (e.g. map cells); hidden when `quiet` or stderr is not a terminal.
-pub fn bar(len: u64, what: &str, quiet: bool) -> ProgressBar {
+pub(crate) fn bar(len: u64, what: &str, quiet: bool) -> ProgressBar {
     let target = if quiet || !std::io::stderr().is_terminal() {
         ProgressDrawTarget::hidden()
     } else {
@@ -33,7 +33,7 @@ fn target(quiet: bool) -> ProgressDrawTarget {
 
 /// A bar for `len` items with a message after it (e.g. the simulations of a fit so far, set
 /// with [`ProgressBar::set_message`]); hidden as [`bar`] is.
-pub fn bar_with_message(len: u64, what: &str, quiet: bool) -> ProgressBar {
+pub(crate) fn bar_with_message(len: u64, what: &str, quiet: bool) -> ProgressBar {
     // Cleared also when dropped on an error path, so the error is not printed after a bar.
     let bar = ProgressBar::with_draw_target(Some(len), target(quiet))
         .with_finish(ProgressFinish::AndClear);
@@ -48,7 +48,7 @@ pub fn bar_with_message(len: u64, what: &str, quiet: bool) -> ProgressBar {
 /// A spinner with the elapsed time and a message naming the stage (`reading rec.csv (280
 /// MB)`), for work whose length is not known beforehand; hidden as [`bar`] is. It ticks by
 /// itself until finished.
-pub fn spinner(message: &str, quiet: bool) -> ProgressBar {
+pub(crate) fn spinner(message: &str, quiet: bool) -> ProgressBar {
     let bar =
         ProgressBar::with_draw_target(None, target(quiet)).with_finish(ProgressFinish::AndClear);
     if let Ok(style) = ProgressStyle::with_template("{elapsed_precise} {spinner} {msg}") {

@@ -4,31 +4,24 @@
 //! Parsing ([`RangeSpec::from_str`], usable as a clap value parser) checks the syntax; turning a
 //! spec into values ([`RangeSpec::values`]) needs the flag's default resolution (a step for
 //! `--freq`, a count for `--soil-stiffness`), so `30..60` means something sensible on every flag.
-//!
-//! ```
-//! use compactor_cli::range::{RangeSpec, Resolution};
-//! let spec: RangeSpec = "30..32:0.5".parse().unwrap();
-//! assert_eq!(spec.values("--freq", Resolution::Step(1.0)).unwrap(), [30.0, 30.5, 31.0, 31.5, 32.0]);
-//! let spec: RangeSpec = "log:1e7..1e9/3".parse().unwrap();
-//! assert_eq!(spec.values("--soil-stiffness", Resolution::Count(5)).unwrap(), [1e7, 1e8, 1e9]);
-//! ```
 
 use std::fmt;
 use std::str::FromStr;
 
 /// The accepted forms, for error messages.
-pub const FORMS: &str = "accepted forms: `30..60` (the flag's default resolution), `30..60:0.5` \
+pub(crate) const FORMS: &str =
+    "accepted forms: `30..60` (the flag's default resolution), `30..60:0.5` \
      (a step; the end is included when it lands on it), `30..60/61` (a count), \
      `log:2.5e7..1.5e8/5` (log spacing, a count), `250` (one value), `35,51,54` (a list)";
 
 /// Most values one axis may have: the core's
 /// [`MAX_AXIS_VALUES`](compactor_core::map::MAX_AXIS_VALUES) (a typo such as a step of
 /// `0.0005` should not allocate a grid of billions of cells).
-pub const MAX_VALUES: usize = compactor_core::map::MAX_AXIS_VALUES;
+pub(crate) const MAX_VALUES: usize = compactor_core::map::MAX_AXIS_VALUES;
 
 /// A flag's resolution when a range gives neither a step nor a count.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Resolution {
+pub(crate) enum Resolution {
     /// Values `step` apart.
     Step(f64),
     /// This many values.
@@ -37,7 +30,7 @@ pub enum Resolution {
 
 /// A parsed range, before the flag's default resolution is applied.
 #[derive(Debug, Clone, PartialEq)]
-pub enum RangeSpec {
+pub(crate) enum RangeSpec {
     /// Explicit values (one value, or a comma list), sorted, without repeats.
     List(Vec<f64>),
     /// `start..end`, with a step, a count or neither.
@@ -62,7 +55,7 @@ pub enum RangeSpec {
 
 /// Why a range does not parse (without the flag: clap, or the caller, adds it).
 #[derive(Debug, Clone, PartialEq)]
-pub struct RangeError(pub String);
+pub(crate) struct RangeError(pub String);
 
 impl fmt::Display for RangeError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -197,14 +190,9 @@ fn tidy(v: f64) -> f64 {
 }
 
 impl RangeSpec {
-    /// A range of one value.
-    pub fn single(v: f64) -> Self {
-        RangeSpec::List(vec![v])
-    }
-
     /// The values, increasing; `flag` names the option in errors, `default` is its resolution
     /// for a bare `start..end`.
-    pub fn values(&self, flag: &str, default: Resolution) -> anyhow::Result<Vec<f64>> {
+    pub(crate) fn values(&self, flag: &str, default: Resolution) -> anyhow::Result<Vec<f64>> {
         // A usage error (exit status 2), as a range that does not parse is.
         let err = |m: String| {
             anyhow::Error::new(crate::context::UsageError(format!("{flag}: {m}; {FORMS}")))
@@ -295,11 +283,11 @@ impl RangeSpec {
 
 /// `KEY=RANGE` of `--axis`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct KeyRange {
+pub(crate) struct KeyRange {
     /// A scenario key (`soil.cone.shear_modulus_pa`) or paper symbol (`m_f`).
-    pub key: String,
+    pub(crate) key: String,
     /// Its values.
-    pub range: RangeSpec,
+    pub(crate) range: RangeSpec,
 }
 
 impl FromStr for KeyRange {
@@ -451,5 +439,25 @@ mod tests {
         assert_eq!(k.range, RangeSpec::List(vec![300.0, 400.0]));
         assert!("m_f".parse::<KeyRange>().unwrap_err().contains("KEY=RANGE"));
         assert!("=1".parse::<KeyRange>().unwrap_err().contains("empty"));
+    }
+}
+
+#[cfg(test)]
+mod examples {
+    /// The example that was in the docs.
+    #[test]
+    fn example_of_module_docs() {
+        use crate::range::{RangeSpec, Resolution};
+        let spec: RangeSpec = "30..32:0.5".parse().unwrap();
+        assert_eq!(
+            spec.values("--freq", Resolution::Step(1.0)).unwrap(),
+            [30.0, 30.5, 31.0, 31.5, 32.0]
+        );
+        let spec: RangeSpec = "log:1e7..1e9/3".parse().unwrap();
+        assert_eq!(
+            spec.values("--soil-stiffness", Resolution::Count(5))
+                .unwrap(),
+            [1e7, 1e8, 1e9]
+        );
     }
 }

@@ -21,47 +21,47 @@ use crate::scenario_arg::finite_f64;
 
 /// The measured window: recording, layout, window and how to reconstruct the forces.
 #[derive(Debug, Clone, Args)]
-pub struct MeasuredArgs {
+pub(crate) struct MeasuredArgs {
     /// The recording (.csv or .mcap).
     #[arg(value_name = "REC")]
-    pub recording: PathBuf,
+    pub(crate) recording: PathBuf,
     /// The sensor layout (TOML).
     #[arg(long, value_name = "L")]
-    pub layout: PathBuf,
+    pub(crate) layout: PathBuf,
     /// Time window FROM..TO in s of the recording, e.g. 12.0..12.3 (10 or more exciter periods:
     /// a shorter one is compared without its modes, with a warning).
     #[arg(long, value_name = "FROM..TO", value_parser = parse_window, allow_hyphen_values = true)]
-    pub window: (f64, f64),
+    pub(crate) window: (f64, f64),
     /// Ring offset in deg, overriding the layout and the calibration.
     #[arg(long = "offset-deg", value_name = "DEG", value_parser = finite_f64, allow_hyphen_values = true)]
-    pub offset_deg: Option<f64>,
+    pub(crate) offset_deg: Option<f64>,
     /// Simulate with the scenario's m_a instead of the measured load.
     #[arg(long = "scenario-load")]
-    pub scenario_load: bool,
+    pub(crate) scenario_load: bool,
 }
 
 /// A measured window with where it came from.
-pub struct Measured {
+pub(crate) struct Measured {
     /// The window.
-    pub window: FieldWindow,
+    pub(crate) window: FieldWindow,
     /// The layout.
-    pub layout: Layout,
+    pub(crate) layout: Layout,
     /// The recording's file name, for titles.
-    pub name: String,
+    pub(crate) name: String,
     /// Ring offset used, deg.
-    pub offset_deg: f64,
+    pub(crate) offset_deg: f64,
     /// True with a load cell.
-    pub has_load_cell: bool,
+    pub(crate) has_load_cell: bool,
     /// What to warn of: clipped and implausible samples, a truncated file, a window too short
     /// to classify.
-    pub warnings: Vec<String>,
+    pub(crate) warnings: Vec<String>,
     /// What the reconstruction assumed or bridged (notes to print): [`reading_notes`].
-    pub notes: Vec<String>,
+    pub(crate) notes: Vec<String>,
 }
 
 impl MeasuredArgs {
     /// Reads the recording, reconstructs its forces and cuts the window.
-    pub fn load(&self) -> anyhow::Result<Measured> {
+    pub(crate) fn load(&self) -> anyhow::Result<Measured> {
         let layout = load_layout(&self.layout)?;
         // Only the window and a second either side are read (memory bounded by the window); the
         // ring offset and the accelerometer offsets are calibrated over that stretch.
@@ -139,7 +139,7 @@ fn recording_span(rec: &Path, layout: &Layout) -> Option<(f64, f64)> {
 }
 
 /// The file name of a path, for messages.
-pub fn file_name(p: &Path) -> String {
+pub(crate) fn file_name(p: &Path) -> String {
     p.file_name().map_or_else(
         || p.display().to_string(),
         |n| n.to_string_lossy().into_owned(),
@@ -147,7 +147,7 @@ pub fn file_name(p: &Path) -> String {
 }
 
 /// Parses `FROM..TO` (seconds) into an increasing pair.
-pub fn parse_window(text: &str) -> Result<(f64, f64), String> {
+pub(crate) fn parse_window(text: &str) -> Result<(f64, f64), String> {
     let (a, b) = text
         .split_once("..")
         .ok_or_else(|| format!("`{text}`: expected FROM..TO in seconds, e.g. 12.0..12.3"))?;
@@ -168,7 +168,7 @@ pub fn parse_window(text: &str) -> Result<(f64, f64), String> {
 }
 
 /// Reads the sensor layout at `path`; the error names `--layout` and where the format is described.
-pub fn load_layout(path: &Path) -> anyhow::Result<Layout> {
+pub(crate) fn load_layout(path: &Path) -> anyhow::Result<Layout> {
     Layout::from_file(path).with_context(|| {
         format!(
             "--layout {}: not a usable sensor layout (see docs/field-io.md and layouts/*.toml)",
@@ -178,7 +178,7 @@ pub fn load_layout(path: &Path) -> anyhow::Result<Layout> {
 }
 
 /// Reads the recording, only `read`'s window (plus padding) when it has one.
-pub fn open_recording(
+pub(crate) fn open_recording(
     rec: &Path,
     layout: &Layout,
     layout_path: &Path,
@@ -200,12 +200,17 @@ pub fn open_recording(
 }
 
 /// What [`clip_warning`] says the forces make of a clipped sample.
-pub const CLIPS_IN_FORCES: &str = "the accelerations and F_b are wrong where every sensor clips";
+pub(crate) const CLIPS_IN_FORCES: &str =
+    "the accelerations and F_b are wrong where every sensor clips";
 
 /// The warnings on the samples of `recording` that a command uses: a truncated file, clipped
 /// and implausible samples, of the plate's sensors only when `plate_only` (`field orbit`);
 /// `clipped` says what the command makes of a clipped sample (e.g. [`CLIPS_IN_FORCES`]).
-pub fn reading_warnings(recording: &Recording, plate_only: bool, clipped: &str) -> Vec<String> {
+pub(crate) fn reading_warnings(
+    recording: &Recording,
+    plate_only: bool,
+    clipped: &str,
+) -> Vec<String> {
     let plate: Vec<&str> = recording
         .layout
         .accelerometers_on(field_io::layout::Part::Plate)
@@ -256,7 +261,7 @@ pub fn reading_warnings(recording: &Recording, plate_only: bool, clipped: &str) 
 
 /// Reads `rec` (as `read` says) and reconstructs its forces; also the warnings to print (a
 /// truncated file, clipped and implausible samples).
-pub fn reconstruct(
+pub(crate) fn reconstruct(
     rec: &Path,
     layout: &Layout,
     layout_path: &Path,
@@ -283,7 +288,7 @@ pub fn reconstruct(
 /// Notes on what the forces of `rec` rest on beyond its samples: the hold-down taken by default
 /// (no load cell, no `machine.added_mass_kg`: [`Layout::hold_down_note`]) and the gaps in the
 /// signals' times ([`gap_note`]).
-pub fn reading_notes(rec: &Recording) -> Vec<String> {
+pub(crate) fn reading_notes(rec: &Recording) -> Vec<String> {
     let mut notes: Vec<String> = rec.layout.hold_down_note().into_iter().collect();
     notes.extend(gap_note(rec, GAPS_IN_FORCES));
     notes
@@ -293,18 +298,20 @@ pub fn reading_notes(rec: &Recording) -> Vec<String> {
 const GAPS_LISTED: usize = 5;
 
 /// What [`gap_note`] says the forces (`field forces`, `compare`, `fit`) make of a gap.
-pub const GAPS_IN_FORCES: &str = "the signals are not bridged there (F_b and the accelerations \
+pub(crate) const GAPS_IN_FORCES: &str =
+    "the signals are not bridged there (F_b and the accelerations \
      are empty; exciter pulses across a gap are interpolated)";
 
 /// What [`gap_note`] says `field orbit` makes of a gap.
-pub const GAPS_IN_ORBITS: &str = "the displacements are empty there; for the integration the \
+pub(crate) const GAPS_IN_ORBITS: &str =
+    "the displacements are empty there; for the integration the \
      accelerations are bridged by a straight line, so the displacements beside a gap are less \
      certain than elsewhere";
 
 /// The gaps in the signals' times (`Recording::time_gaps`): how many, where, how long, in
 /// which signals, and `consequence` (what the command makes of a gap, e.g.
 /// [`GAPS_IN_FORCES`]); `None` without one.
-pub fn gap_note(rec: &Recording, consequence: &str) -> Option<String> {
+pub(crate) fn gap_note(rec: &Recording, consequence: &str) -> Option<String> {
     let gaps = &rec.time_gaps;
     if gaps.is_empty() {
         return None;
@@ -359,7 +366,7 @@ pub fn gap_note(rec: &Recording, consequence: &str) -> Option<String> {
 /// The warning for a recording that stops before its end (read up to its last complete record),
 /// or whose reading stopped at a damaged record; one whose data section was read in full (a cut
 /// or damaged summary, a cut closing magic) says so itself.
-pub fn truncation_warning(file: &str, t: &field_io::Truncation) -> String {
+pub(crate) fn truncation_warning(file: &str, t: &field_io::Truncation) -> String {
     if t.data_complete {
         format!("{file}: {t}")
     } else {
@@ -369,7 +376,7 @@ pub fn truncation_warning(file: &str, t: &field_io::Truncation) -> String {
 
 /// The warning for implausible samples (beyond the bound, single-sample spikes).
 #[allow(clippy::too_many_arguments)]
-pub fn implausible_warning(
+pub(crate) fn implausible_warning(
     file: &str,
     name: &str,
     source: &str,
@@ -407,7 +414,7 @@ pub fn implausible_warning(
 
 /// The warning for samples at a sensor's stated range; `consequence` is what the command
 /// makes of them (e.g. [`CLIPS_IN_FORCES`]).
-pub fn clip_warning(
+pub(crate) fn clip_warning(
     file: &str,
     (name, source): (&str, &str),
     samples: usize,

@@ -2,21 +2,6 @@
 //!
 //! Flatten [`ScenarioArgs`] into a command's `Args` and call [`ScenarioArgs::load`]:
 //!
-//! ```
-//! use clap::Parser;
-//! use compactor_cli::scenario_arg::ScenarioArgs;
-//!
-//! #[derive(Parser)]
-//! struct Simulate {
-//!     #[command(flatten)]
-//!     scenario: ScenarioArgs,
-//! }
-//!
-//! let args = Simulate::parse_from(["simulate", "--scenario", "frame1", "--freq", "54"]);
-//! let s = args.scenario.load().unwrap();
-//! assert_eq!(s.params.exciter.freq_hz, 54.0);
-//! ```
-//!
 //! Without `--scenario` a command takes [`DEFAULT_SCENARIO`] (frame 1 of Table 1), so
 //! `compactor map --freq 30..60` works as typed; [`scenario_line`] says on stderr which
 //! scenario was used.
@@ -38,30 +23,30 @@ use crate::context::Context;
 
 /// Scenario values changed from the command line; flatten into any command that loads a scenario.
 #[derive(Debug, Clone, Default, PartialEq, Args)]
-pub struct Overrides {
+pub(crate) struct Overrides {
     /// Override a scenario value, KEY=VALUE (repeatable). KEY is a dotted scenario key
     /// (`soil.cone.shear_modulus_pa`) or a paper symbol (k_e, c_e, k_p, m_a, f, m_f, ...; on a
     /// scenario whose soil comes from [soil.cone], k_e replaces the cone's value and c_e follows
     /// as √k_e unless given); VALUE is a TOML value (`1e8`, `inf`, `force`).
     #[arg(long = "set", value_name = "KEY=VALUE", help_heading = "Scenario")]
-    pub set: Vec<String>,
+    pub(crate) set: Vec<String>,
     /// Excitation frequency f in Hz (the same as `--set exciter.freq_hz=HZ`).
     #[arg(long, value_name = "HZ", value_parser = finite_f64, help_heading = "Scenario")]
-    pub freq: Option<f64>,
+    pub(crate) freq: Option<f64>,
     /// Static load m_a on the frame in kg (the same as `--set load.added_mass_kg=KG`).
     #[arg(long = "m-a", value_name = "KG", value_parser = finite_f64, help_heading = "Scenario")]
-    pub m_a: Option<f64>,
+    pub(crate) m_a: Option<f64>,
     /// The model to run: `vertical` (the paper's two masses) or `rocking` (plate and frame
     /// also pitch, two contact edges; `simulate` only so far). Default: the scenario's
     /// `model`, else vertical.
     #[arg(long, value_name = "MODEL", value_parser = ["vertical", "rocking"], help_heading = "Scenario")]
-    pub model: Option<String>,
+    pub(crate) model: Option<String>,
 }
 
 impl Overrides {
     /// All overrides as `key=value` strings: the `--set` ones in order, then the convenience
     /// flags (so `--freq` wins over a `--set f=...`).
-    pub fn to_strings(&self) -> Vec<String> {
+    pub(crate) fn to_strings(&self) -> Vec<String> {
         let mut all = self.set.clone();
         if let Some(f) = self.freq {
             all.push(format!("exciter.freq_hz={}", toml_float(f)));
@@ -73,18 +58,18 @@ impl Overrides {
     }
 
     /// True when nothing is overridden.
-    pub fn is_empty(&self) -> bool {
+    pub(crate) fn is_empty(&self) -> bool {
         self.set.is_empty() && self.freq.is_none() && self.m_a.is_none() && self.model.is_none()
     }
 }
 
 /// The scenario of every command that takes `--scenario`, when it is not given: frame 1 of
 /// Table 1 (the paper's double-jump frame).
-pub const DEFAULT_SCENARIO: &str = "frame1";
+pub(crate) const DEFAULT_SCENARIO: &str = "frame1";
 
 /// The help of every `--scenario NAME|PATH`: the bundled names come from the core's list
 /// ([`compactor_core::scenario::BUNDLED`]), so a new bundled scenario is in every help at once.
-pub fn scenario_help() -> String {
+pub(crate) fn scenario_help() -> String {
     format!(
         "A bundled scenario ({}; see `compactor scenarios`) or the path of a scenario TOML file \
          [default: {DEFAULT_SCENARIO}]",
@@ -94,38 +79,39 @@ pub fn scenario_help() -> String {
 
 /// `--scenario NAME|PATH` plus [`Overrides`].
 #[derive(Debug, Clone, PartialEq, Args)]
-pub struct ScenarioArgs {
+pub(crate) struct ScenarioArgs {
     #[arg(long, value_name = "NAME|PATH", help_heading = "Scenario", help = scenario_help())]
-    pub scenario: Option<String>,
+    pub(crate) scenario: Option<String>,
     /// Overrides applied on top of the scenario.
     #[command(flatten)]
-    pub overrides: Overrides,
+    pub(crate) overrides: Overrides,
 }
 
 impl ScenarioArgs {
     /// Reads, overrides and validates the scenario; errors name `--scenario`, the file and the key.
-    pub fn load(&self) -> anyhow::Result<Scenario> {
+    pub(crate) fn load(&self) -> anyhow::Result<Scenario> {
         load_scenario(self.spec(), &self.overrides)
     }
 
     /// As [`load`](Self::load), on either model (for the commands that run the rocking model).
-    pub fn load_any_model(&self) -> anyhow::Result<Scenario> {
+    pub(crate) fn load_any_model(&self) -> anyhow::Result<Scenario> {
         load_scenario_any_model(self.spec(), &self.overrides)
     }
 
     /// What `--scenario` said, or [`DEFAULT_SCENARIO`].
-    pub fn spec(&self) -> &str {
+    pub(crate) fn spec(&self) -> &str {
         spec_or_default(self.scenario.as_deref())
     }
 
     /// The line that says which scenario was used (see [`scenario_line`]).
-    pub fn line(&self, s: &Scenario) -> String {
+    #[cfg(test)]
+    pub(crate) fn line(&self, s: &Scenario) -> String {
         scenario_line(self.scenario.as_deref(), &s.name)
     }
 
     /// [`announce`]s the scenario `s` that [`load`](Self::load) gave; `replaced` are the keys
     /// the command sets itself.
-    pub fn announce(&self, ctx: &mut Context, s: &Scenario, replaced: &[&str]) {
+    pub(crate) fn announce(&self, ctx: &mut Context, s: &Scenario, replaced: &[&str]) {
         let overrides = self.overrides.to_strings();
         announce(ctx, self.scenario.as_deref(), s, &overrides, replaced);
     }
@@ -134,7 +120,7 @@ impl ScenarioArgs {
 /// The warning for a scenario whose parameters come from a fit that did not reproduce its
 /// recording (`fit_reproduced = false`, as `compactor fit` writes it), naming `--scenario`
 /// `spec`; `None` for any other scenario (a good fit's too).
-pub fn failed_fit_warning(spec: &str, s: &Scenario) -> Option<String> {
+pub(crate) fn failed_fit_warning(spec: &str, s: &Scenario) -> Option<String> {
     (s.fit_reproduced == Some(false)).then(|| {
         let verdict = if s.description.is_empty() {
             String::new()
@@ -157,7 +143,7 @@ pub fn failed_fit_warning(spec: &str, s: &Scenario) -> Option<String> {
 /// scenario. The run goes on with the value as given (a user may mean it) and exits with the
 /// warnings' status. The keys in `replaced` are left out: the command sets them itself (a
 /// map's axes, a measured frequency), and checks its own values where they are suspect.
-pub fn announce(
+pub(crate) fn announce(
     ctx: &mut Context,
     spec: Option<&str>,
     s: &Scenario,
@@ -178,25 +164,25 @@ pub fn announce(
 }
 
 /// How [`Warnings::of`] words the warnings of a scenario loaded from `spec` with `overrides`.
-pub struct Warnings<'a> {
+pub(crate) struct Warnings<'a> {
     /// What `--scenario` said (or the default).
-    pub spec: &'a str,
+    pub(crate) spec: &'a str,
     /// The overrides applied (`key=value`).
-    pub overrides: &'a [String],
+    pub(crate) overrides: &'a [String],
     /// Keys the command sets itself, not warned of.
-    pub replaced: &'a [&'a str],
+    pub(crate) replaced: &'a [&'a str],
     /// Name the scenario beside an override (`scenario frame1, the override m_e=20000`), for a
     /// listing of several scenarios.
-    pub name_scenario: bool,
+    pub(crate) name_scenario: bool,
     /// What the command does with a suspect value, ending each hint.
-    pub goes_on: &'a str,
+    pub(crate) goes_on: &'a str,
 }
 
 impl Warnings<'_> {
     /// The warnings of `s`: a failed fit ([`failed_fit_warning`]), then each value that looks
     /// like a unit slip ([`Scenario::suspect_units`]) but those in `replaced`, naming where it
     /// came from: the last override that set its key ([`override_setting`]), or `--scenario`.
-    pub fn of(&self, s: &Scenario) -> Vec<String> {
+    pub(crate) fn of(&self, s: &Scenario) -> Vec<String> {
         let mut out: Vec<String> = failed_fit_warning(self.spec, s).into_iter().collect();
         for hint in s.suspect_units() {
             if self.replaced.contains(&hint.field.as_str()) {
@@ -216,7 +202,7 @@ impl Warnings<'_> {
 }
 
 /// The last of the `overrides` (`key=value`, as applied) that set the scenario key `field`.
-pub fn override_setting<'a>(overrides: &'a [String], field: &str) -> Option<&'a String> {
+pub(crate) fn override_setting<'a>(overrides: &'a [String], field: &str) -> Option<&'a String> {
     overrides.iter().rev().find(|kv| {
         kv.split_once('=')
             .is_some_and(|(k, _)| resolve_key(k.trim()) == field)
@@ -224,7 +210,7 @@ pub fn override_setting<'a>(overrides: &'a [String], field: &str) -> Option<&'a 
 }
 
 /// `spec`, or [`DEFAULT_SCENARIO`] when `--scenario` was not given.
-pub fn spec_or_default(spec: Option<&str>) -> &str {
+pub(crate) fn spec_or_default(spec: Option<&str>) -> &str {
     spec.unwrap_or(DEFAULT_SCENARIO)
 }
 
@@ -232,7 +218,7 @@ pub fn spec_or_default(spec: Option<&str>) -> &str {
 /// `scenario: frame1 (bundled, Table 1 frame 1; the default, --scenario chooses another)`, or
 /// `scenario: mine (file ./mine.toml)`. `spec` is what `--scenario` said, `None` for the
 /// default; `name` is the scenario's name.
-pub fn scenario_line(spec: Option<&str>, name: &str) -> String {
+pub(crate) fn scenario_line(spec: Option<&str>, name: &str) -> String {
     let given = spec_or_default(spec);
     let origin = if matches!(given.parse(), Ok(Spec::Bundled(_))) {
         match given.strip_prefix("frame") {
@@ -255,7 +241,7 @@ pub fn scenario_line(spec: Option<&str>, name: &str) -> String {
 /// Resolves `spec` (a bundled name or a path) and applies `overrides`, for a command that runs
 /// the vertical model only: a scenario on the rocking model (its `model`, or `--model`) is
 /// refused, naming where the choice came from.
-pub fn load_scenario(spec: &str, overrides: &Overrides) -> anyhow::Result<Scenario> {
+pub(crate) fn load_scenario(spec: &str, overrides: &Overrides) -> anyhow::Result<Scenario> {
     let s = load_scenario_any_model(spec, overrides)?;
     if s.model == ModelKind::Rocking {
         let by = if overrides.model.is_some() {
@@ -272,7 +258,10 @@ pub fn load_scenario(spec: &str, overrides: &Overrides) -> anyhow::Result<Scenar
 }
 
 /// As [`load_scenario`], on either model: `--model` replaces the scenario's `model`.
-pub fn load_scenario_any_model(spec: &str, overrides: &Overrides) -> anyhow::Result<Scenario> {
+pub(crate) fn load_scenario_any_model(
+    spec: &str,
+    overrides: &Overrides,
+) -> anyhow::Result<Scenario> {
     let mut s = read_scenario(spec, overrides)?;
     if let Some(m) = overrides.model.as_deref().and_then(ModelKind::from_name) {
         s.model = m;
@@ -296,7 +285,7 @@ fn read_scenario(spec: &str, overrides: &Overrides) -> anyhow::Result<Scenario> 
 
 /// The file `--scenario spec` reads (as [`load_scenario`] resolves it); `None` for a bundled
 /// scenario.
-pub fn scenario_file(spec: &str) -> Option<&Path> {
+pub(crate) fn scenario_file(spec: &str) -> Option<&Path> {
     match spec.parse() {
         Ok(Spec::File(_)) => Some(Path::new(spec)),
         _ => None,
@@ -304,7 +293,7 @@ pub fn scenario_file(spec: &str) -> Option<&Path> {
 }
 
 /// The names of the bundled scenarios, in order.
-pub fn bundled_names() -> Vec<&'static str> {
+pub(crate) fn bundled_names() -> Vec<&'static str> {
     BUNDLED.iter().map(|(name, _)| *name).collect()
 }
 
@@ -324,7 +313,7 @@ fn scenario_error(e: compactor_core::ScenarioError, origin: &str) -> anyhow::Err
 }
 
 /// A clap value parser for a finite floating-point number.
-pub fn finite_f64(text: &str) -> Result<f64, String> {
+pub(crate) fn finite_f64(text: &str) -> Result<f64, String> {
     let v: f64 = text
         .trim()
         .parse()
@@ -339,7 +328,7 @@ pub fn finite_f64(text: &str) -> Result<f64, String> {
 /// A clap value parser for `--rtol`: a relative tolerance in the range the integrator honours
 /// ([`Tolerances::MIN_TOL`] to [`Tolerances::MAX_TOL`]; checked here, or every cell of a map
 /// failed with it).
-pub fn relative_tolerance(text: &str) -> Result<f64, String> {
+pub(crate) fn relative_tolerance(text: &str) -> Result<f64, String> {
     let expected = || {
         format!(
             "`{text}`: expected a relative tolerance from {:e} to {:e}, e.g. 1e-8",
@@ -506,5 +495,25 @@ mod tests {
         assert!(finite_f64("nan").is_err());
         assert!(finite_f64("abc").unwrap_err().contains("not a number"));
         assert_eq!(finite_f64("54").unwrap(), 54.0);
+    }
+}
+
+#[cfg(test)]
+mod examples {
+    /// The example that was in the docs.
+    #[test]
+    fn example_of_module_docs() {
+        use crate::scenario_arg::ScenarioArgs;
+        use clap::Parser;
+
+        #[derive(Parser)]
+        struct Simulate {
+            #[command(flatten)]
+            scenario: ScenarioArgs,
+        }
+
+        let args = Simulate::parse_from(["simulate", "--scenario", "frame1", "--freq", "54"]);
+        let s = args.scenario.load().unwrap();
+        assert_eq!(s.params.exciter.freq_hz, 54.0);
     }
 }

@@ -9,7 +9,7 @@ use std::io::Write;
 use compactor_core::TimeSeries;
 
 /// `name_unit` column headers: `F_b` in `N` -> `F_b_N`, `m/s^2` -> `m_s2`.
-pub fn column_name(name: &str, unit: &str) -> String {
+pub(crate) fn column_name(name: &str, unit: &str) -> String {
     let unit = unit.replace("/", "_").replace('^', "");
     if unit.is_empty() || unit == "-" {
         name.to_string()
@@ -23,22 +23,14 @@ pub fn column_name(name: &str, unit: &str) -> String {
 /// (the shortest text that reads back to the same bits); a value that is NaN or infinite is an
 /// empty field. The field strings are reused from row to row. Into bytes ([`Self::new`]) or
 /// straight into a file or stdout ([`Self::to_writer`]), so a long table is never held as text.
-///
-/// ```
-/// use compactor_cli::series_csv::SeriesCsvWriter;
-/// let mut w = SeriesCsvWriter::new(["t_s", "F_b_N", "phase"], 64).unwrap();
-/// w.row(0.0, [1.5], &["L"]).unwrap();
-/// w.row(0.25, [f64::NAN], &["F"]).unwrap();
-/// assert_eq!(w.finish().unwrap(), b"t_s,F_b_N,phase\n0.0,1.5,L\n0.25,,F\n");
-/// ```
-pub struct SeriesCsvWriter<W: Write = Vec<u8>> {
+pub(crate) struct SeriesCsvWriter<W: Write = Vec<u8>> {
     csv: csv::Writer<W>,
     fields: Vec<String>,
 }
 
 impl SeriesCsvWriter<Vec<u8>> {
     /// A table in memory with `header` (its time column first), `capacity` bytes reserved.
-    pub fn new<I>(header: I, capacity: usize) -> anyhow::Result<Self>
+    pub(crate) fn new<I>(header: I, capacity: usize) -> anyhow::Result<Self>
     where
         I: IntoIterator,
         I::Item: AsRef<[u8]>,
@@ -47,14 +39,14 @@ impl SeriesCsvWriter<Vec<u8>> {
     }
 
     /// The bytes of the table.
-    pub fn finish(self) -> anyhow::Result<Vec<u8>> {
+    pub(crate) fn finish(self) -> anyhow::Result<Vec<u8>> {
         self.csv.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
     }
 }
 
 impl<W: Write> SeriesCsvWriter<W> {
     /// A table written into `out` as its rows come, with `header` (its time column first).
-    pub fn to_writer<I>(header: I, out: W) -> anyhow::Result<Self>
+    pub(crate) fn to_writer<I>(header: I, out: W) -> anyhow::Result<Self>
     where
         I: IntoIterator,
         I::Item: AsRef<[u8]>,
@@ -78,7 +70,7 @@ impl<W: Write> SeriesCsvWriter<W> {
     }
 
     /// One row: the time `t_s`, the `values` (empty fields where not finite), then `text`.
-    pub fn row(
+    pub(crate) fn row(
         &mut self,
         t_s: f64,
         values: impl IntoIterator<Item = f64>,
@@ -99,14 +91,14 @@ impl<W: Write> SeriesCsvWriter<W> {
     }
 
     /// Writes out what is buffered: the end of a table written into a file or stdout.
-    pub fn flush(mut self) -> anyhow::Result<()> {
+    pub(crate) fn flush(mut self) -> anyhow::Result<()> {
         self.csv.flush()?;
         Ok(())
     }
 }
 
 /// A time series as CSV bytes: `t_s` and every channel as `name_unit` ([`column_name`]).
-pub fn series_csv(series: &TimeSeries) -> anyhow::Result<Vec<u8>> {
+pub(crate) fn series_csv(series: &TimeSeries) -> anyhow::Result<Vec<u8>> {
     let mut bytes = Vec::with_capacity(series.len() * 160);
     write_series_csv(series, &mut bytes)?;
     Ok(bytes)
@@ -114,7 +106,7 @@ pub fn series_csv(series: &TimeSeries) -> anyhow::Result<Vec<u8>> {
 
 /// [`series_csv`] written into `out` row by row (a whole recording's `forces.csv` is not held
 /// as text).
-pub fn write_series_csv(series: &TimeSeries, out: &mut dyn Write) -> anyhow::Result<()> {
+pub(crate) fn write_series_csv(series: &TimeSeries, out: &mut dyn Write) -> anyhow::Result<()> {
     let header = std::iter::once("t_s".to_string()).chain(
         series
             .channels()
@@ -136,5 +128,21 @@ mod tests {
     fn column_names_carry_units() {
         assert_eq!(column_name("z1_acc", "m/s^2"), "z1_acc_m_s2");
         assert_eq!(column_name("F_b", "N"), "F_b_N");
+    }
+}
+
+#[cfg(test)]
+mod examples {
+    /// The example that was in the docs.
+    #[test]
+    fn example_of_seriescsvwriter() {
+        use crate::series_csv::SeriesCsvWriter;
+        let mut w = SeriesCsvWriter::new(["t_s", "F_b_N", "phase"], 64).unwrap();
+        w.row(0.0, [1.5], &["L"]).unwrap();
+        w.row(0.25, [f64::NAN], &["F"]).unwrap();
+        assert_eq!(
+            w.finish().unwrap(),
+            b"t_s,F_b_N,phase\n0.0,1.5,L\n0.25,,F\n"
+        );
     }
 }

@@ -14,38 +14,25 @@
 //! resubmission of the failed tasks only (`--array=3,17`) recomputes shards 3 and 17, a
 //! 1-based array takes `--shard-offset -1`, and a map of more shards than one array may hold
 //! (Slurm's `MaxArraySize` is 1001 by default) is several arrays with offsets 0, 1000, ...
-//!
-//! ```
-//! use compactor_cli::shard::{parse_shard_arg, resolve, ShardArg};
-//! let env = |name: &str| match name {
-//!     "SLURM_ARRAY_TASK_ID" => Some("5".to_string()),
-//!     "SLURM_ARRAY_TASK_MIN" => Some("1".to_string()),
-//!     "SLURM_ARRAY_TASK_COUNT" => Some("32".to_string()),
-//!     _ => None,
-//! };
-//! assert_eq!(parse_shard_arg("auto"), Ok(ShardArg::Auto));
-//! let s = resolve(&ShardArg::Auto, None, None, &env).unwrap();
-//! assert_eq!((s.k, s.n), (4, 32));
-//! ```
 
 use anyhow::bail;
 
 /// Slurm's array task index.
-pub const SLURM_ID: &str = "SLURM_ARRAY_TASK_ID";
+pub(crate) const SLURM_ID: &str = "SLURM_ARRAY_TASK_ID";
 /// Slurm's number of tasks in the array.
-pub const SLURM_COUNT: &str = "SLURM_ARRAY_TASK_COUNT";
+pub(crate) const SLURM_COUNT: &str = "SLURM_ARRAY_TASK_COUNT";
 /// Slurm's lowest task index of the array.
-pub const SLURM_MIN: &str = "SLURM_ARRAY_TASK_MIN";
+pub(crate) const SLURM_MIN: &str = "SLURM_ARRAY_TASK_MIN";
 /// Slurm's step between task indices (`--array=0-62:2`).
-pub const SLURM_STEP: &str = "SLURM_ARRAY_TASK_STEP";
+pub(crate) const SLURM_STEP: &str = "SLURM_ARRAY_TASK_STEP";
 /// The completion index of a Kubernetes Indexed Job's pod.
-pub const K8S_INDEX: &str = "JOB_COMPLETION_INDEX";
+pub(crate) const K8S_INDEX: &str = "JOB_COMPLETION_INDEX";
 /// The array index of an AWS Batch array job's child.
-pub const AWS_INDEX: &str = "AWS_BATCH_JOB_ARRAY_INDEX";
+pub(crate) const AWS_INDEX: &str = "AWS_BATCH_JOB_ARRAY_INDEX";
 
 /// `--shard`: a fixed shard or `auto`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ShardArg {
+pub(crate) enum ShardArg {
     /// `K/N`: shard `K` (0-based) of `N`.
     Fixed(usize, usize),
     /// `auto`: from the batch engine's environment ([`resolve`]).
@@ -54,18 +41,18 @@ pub enum ShardArg {
 
 /// A shard and where it came from.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Shard {
+pub(crate) struct Shard {
     /// The shard, 0-based.
-    pub k: usize,
+    pub(crate) k: usize,
     /// The number of shards.
-    pub n: usize,
+    pub(crate) n: usize,
     /// How it was found, e.g. `SLURM_ARRAY_TASK_ID=4 - SLURM_ARRAY_TASK_MIN=1 of
     /// SLURM_ARRAY_TASK_COUNT=32`; empty for a `--shard K/N` given as such.
-    pub source: String,
+    pub(crate) source: String,
 }
 
 /// `K/N` with `0 <= K < N`.
-pub fn parse_shard(text: &str) -> Result<(usize, usize), String> {
+pub(crate) fn parse_shard(text: &str) -> Result<(usize, usize), String> {
     let bad = || {
         format!(
             "`{text}`: expected K/N with 0 <= K < N, e.g. `0/8` for the first of 8 shards \
@@ -83,7 +70,7 @@ pub fn parse_shard(text: &str) -> Result<(usize, usize), String> {
 }
 
 /// `--shard K/N` or `--shard auto`.
-pub fn parse_shard_arg(text: &str) -> Result<ShardArg, String> {
+pub(crate) fn parse_shard_arg(text: &str) -> Result<ShardArg, String> {
     if text.trim().eq_ignore_ascii_case("auto") {
         return Ok(ShardArg::Auto);
     }
@@ -91,7 +78,7 @@ pub fn parse_shard_arg(text: &str) -> Result<ShardArg, String> {
 }
 
 /// `--shards N`: at least 1.
-pub fn parse_shards(text: &str) -> Result<usize, String> {
+pub(crate) fn parse_shards(text: &str) -> Result<usize, String> {
     match text.trim().parse::<usize>() {
         Ok(n) if n >= 1 => Ok(n),
         _ => Err(format!(
@@ -104,7 +91,12 @@ pub fn parse_shards(text: &str) -> Result<usize, String> {
 /// Refuses `--shard K/N` with more shards than the map has `units` to share out (`unit`:
 /// the words for one and for several, cells or frequency lines): a shard beyond them would
 /// hold nothing, and `compactor merge` would look for every one of them.
-pub fn check_count(k: usize, n: usize, units: usize, unit: (&str, &str)) -> anyhow::Result<()> {
+pub(crate) fn check_count(
+    k: usize,
+    n: usize,
+    units: usize,
+    unit: (&str, &str),
+) -> anyhow::Result<()> {
     if n <= units {
         return Ok(());
     }
@@ -132,7 +124,7 @@ fn int_var(env: &dyn Fn(&str) -> Option<String>, name: &str) -> anyhow::Result<O
 /// Errors name the variables and flags involved and what was expected: no engine's variable
 /// set, more than one engine's, a value that is no number, an index outside `0..N`, a Slurm
 /// index that is not on the array's step, `--shards` or `--shard-offset` with `--shard K/N`.
-pub fn resolve(
+pub(crate) fn resolve(
     arg: &ShardArg,
     shards: Option<usize>,
     offset: Option<i64>,
@@ -267,7 +259,7 @@ fn slurm_position(env: &dyn Fn(&str) -> Option<String>, id: i64) -> anyhow::Resu
 }
 
 /// The process environment, for [`resolve`].
-pub fn process_env(name: &str) -> Option<String> {
+pub(crate) fn process_env(name: &str) -> Option<String> {
     std::env::var(name).ok()
 }
 
@@ -405,5 +397,23 @@ mod tests {
         assert_eq!((s.k, s.n), (1, 4));
         let e = resolve(&ShardArg::Fixed(1, 4), Some(4), None, &none).unwrap_err();
         assert!(e.to_string().contains("--shard auto"), "{e}");
+    }
+}
+
+#[cfg(test)]
+mod examples {
+    /// The example that was in the docs.
+    #[test]
+    fn example_of_module_docs() {
+        use crate::shard::{parse_shard_arg, resolve, ShardArg};
+        let env = |name: &str| match name {
+            "SLURM_ARRAY_TASK_ID" => Some("5".to_string()),
+            "SLURM_ARRAY_TASK_MIN" => Some("1".to_string()),
+            "SLURM_ARRAY_TASK_COUNT" => Some("32".to_string()),
+            _ => None,
+        };
+        assert_eq!(parse_shard_arg("auto"), Ok(ShardArg::Auto));
+        let s = resolve(&ShardArg::Auto, None, None, &env).unwrap();
+        assert_eq!((s.k, s.n), (4, 32));
     }
 }

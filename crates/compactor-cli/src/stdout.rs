@@ -5,21 +5,12 @@
 //! flush fails the same way, so a command that dropped an error still ends with it, and
 //! [`app::run`](crate::app::run) can tell a reader that closed the pipe (success, quietly) from
 //! a failed write (an error) whatever the command's error chain kept of it.
-//!
-//! ```
-//! use std::io::Write;
-//! use compactor_cli::stdout::CheckedStdout;
-//! let mut out = CheckedStdout::new(Vec::new());
-//! writeln!(out, "frame1").unwrap();
-//! assert!(out.failure().is_none());
-//! assert_eq!(out.into_inner(), b"frame1\n");
-//! ```
 
 use std::io::{self, Write};
 
 /// A writer for a command's results whose errors name stdout and stay (see the module docs).
 #[derive(Debug)]
-pub struct CheckedStdout<W: Write> {
+pub(crate) struct CheckedStdout<W: Write> {
     inner: W,
     /// The first failure: its kind and its message (naming stdout).
     failed: Option<(io::ErrorKind, String)>,
@@ -27,7 +18,7 @@ pub struct CheckedStdout<W: Write> {
 
 impl<W: Write> CheckedStdout<W> {
     /// Results written into `inner` (stdout behind a buffer, in the binary).
-    pub fn new(inner: W) -> Self {
+    pub(crate) fn new(inner: W) -> Self {
         Self {
             inner,
             failed: None,
@@ -35,17 +26,18 @@ impl<W: Write> CheckedStdout<W> {
     }
 
     /// The kind of the first write error, if there was one.
-    pub fn failure(&self) -> Option<io::ErrorKind> {
+    pub(crate) fn failure(&self) -> Option<io::ErrorKind> {
         self.failed.as_ref().map(|(kind, _)| *kind)
     }
 
     /// True when the reader closed the pipe before all results were written (`| head`).
-    pub fn reader_closed(&self) -> bool {
+    pub(crate) fn reader_closed(&self) -> bool {
         self.failure() == Some(io::ErrorKind::BrokenPipe)
     }
 
     /// The writer inside.
-    pub fn into_inner(self) -> W {
+    #[cfg(test)]
+    pub(crate) fn into_inner(self) -> W {
         self.inner
     }
 
@@ -126,5 +118,19 @@ mod tests {
         });
         assert!(out.write_all(b"x").is_err());
         assert!(out.reader_closed());
+    }
+}
+
+#[cfg(test)]
+mod examples {
+    /// The example that was in the docs.
+    #[test]
+    fn example_of_module_docs() {
+        use crate::stdout::CheckedStdout;
+        use std::io::Write;
+        let mut out = CheckedStdout::new(Vec::new());
+        writeln!(out, "frame1").unwrap();
+        assert!(out.failure().is_none());
+        assert_eq!(out.into_inner(), b"frame1\n");
     }
 }

@@ -25,10 +25,10 @@ use crate::range::{RangeSpec, Resolution};
 
 mod files;
 use crate::scenario_arg::{announce, finite_f64, load_scenario, spec_or_default, Overrides};
-pub use files::{bifurcation_csv, branches_csv, special_points_csv, Provenance};
+pub(crate) use files::{bifurcation_csv, branches_csv, special_points_csv, Provenance};
 
 /// Examples shown under `compactor bifurcation --help`.
-pub const AFTER_HELP: &str = "\
+pub(crate) const AFTER_HELP: &str = "\
 Examples:
   compactor bifurcation --scenario frame1 --freq 20..70 --m-a 250
   compactor bifurcation --scenario frame1 --freq 45..60:0.05 --m-a 250 --quantity v1
@@ -55,7 +55,7 @@ jumps to another motion, and back at another frequency (hysteresis); a Neimark-S
 
 /// What the picture shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Quantity {
+pub(crate) enum Quantity {
     /// Largest soil force F_b of each sampled period.
     PeakForce,
     /// Plate velocity z1' at each period boundary (the Poincaré section).
@@ -64,7 +64,7 @@ pub enum Quantity {
 
 /// Which sweeps to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Sweeps {
+pub(crate) enum Sweeps {
     /// Increasing frequency.
     Up,
     /// Decreasing frequency.
@@ -75,43 +75,43 @@ pub enum Sweeps {
 
 /// Arguments of `compactor bifurcation`.
 #[derive(Debug, Clone, Args)]
-pub struct BifurcationArgs {
+pub(crate) struct BifurcationArgs {
     #[arg(
         long,
         value_name = "NAME|PATH",
         help_heading = "Scenario",
         help = crate::scenario_arg::scenario_help()
     )]
-    pub scenario: Option<String>,
+    pub(crate) scenario: Option<String>,
     /// Override a scenario value, KEY=VALUE (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE", help_heading = "Scenario")]
-    pub set: Vec<String>,
+    pub(crate) set: Vec<String>,
     /// Static load m_a in kg (default: the scenario's).
     #[arg(long = "m-a", value_name = "KG", value_parser = finite_f64, help_heading = "Scenario")]
-    pub m_a: Option<f64>,
+    pub(crate) m_a: Option<f64>,
     /// Frequencies in Hz (a range, default step 0.25; see `compactor map --help`).
     #[arg(long, value_name = "RANGE", allow_hyphen_values = true)]
-    pub freq: RangeSpec,
+    pub(crate) freq: RangeSpec,
     /// Sweep direction(s).
     #[arg(long, value_enum, default_value_t = Sweeps::Both)]
-    pub sweep: Sweeps,
+    pub(crate) sweep: Sweeps,
     /// The quantity drawn (the CSV has both).
     #[arg(long, value_enum, default_value_t = Quantity::PeakForce)]
-    pub quantity: Quantity,
+    pub(crate) quantity: Quantity,
     /// Periods run at each frequency before sampling (at most 100000).
     #[arg(long, value_name = "N", default_value_t = 200)]
-    pub transient: u64,
+    pub(crate) transient: u64,
     /// Periods sampled at each frequency (1 to 10000).
     #[arg(long, value_name = "N", default_value_t = 32, value_parser = clap::value_parser!(u64).range(1..))]
-    pub samples: u64,
+    pub(crate) samples: u64,
     /// Skip the continuation of periodic orbits (sweeps only, as before issue 11).
     #[arg(long)]
-    pub no_continuation: bool,
+    pub(crate) no_continuation: bool,
     #[command(flatten)]
     pub(crate) tol: ToleranceArgs,
     /// Output directory (default runs/bifurcation-SCENARIO).
     #[arg(long, value_name = "DIR")]
-    pub out: Option<PathBuf>,
+    pub(crate) out: Option<PathBuf>,
 }
 
 /// The files `bifurcation` writes into `--out`.
@@ -284,7 +284,7 @@ fn spec_error(e: &BifurcationSpecError) -> String {
 }
 
 /// Runs `compactor bifurcation`.
-pub fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
+pub(crate) fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let start = Instant::now();
     let overrides = Overrides {
         set: args.set.clone(),

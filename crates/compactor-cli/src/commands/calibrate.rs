@@ -23,7 +23,7 @@ use crate::plot::{mode_color, Figure, LinePlot, Panel, Rgb, Series, Strip, PALET
 use crate::scenario_arg::ScenarioArgs;
 
 /// Examples shown under `compactor calibrate --help`.
-pub const AFTER_HELP: &str = "\
+pub(crate) const AFTER_HELP: &str = "\
 Examples:
   compactor calibrate --scenario frame1
   compactor calibrate --scenario frame3 --m-a 1000 --freq 35 --k-e 0.5..3 --points 41
@@ -46,25 +46,25 @@ and the k_e ranges where each value is usable.";
 
 /// Arguments of `compactor calibrate`.
 #[derive(Debug, Clone, Args)]
-pub struct CalibrateArgs {
+pub(crate) struct CalibrateArgs {
     /// The scenario: its operating point (f, m_a, e) and soil.
     #[command(flatten)]
-    pub scenario: ScenarioArgs,
+    pub(crate) scenario: ScenarioArgs,
     /// The range of k_e as factors of the scenario's, LO..HI with LO <= 1 <= HI.
     #[arg(long = "k-e", value_name = "LO..HI", default_value = "0.5..3")]
-    pub k_e: String,
+    pub(crate) k_e: String,
     /// Points along the curve (log-spaced; the scenario's k_e is added when it is not one).
     #[arg(long, value_name = "N", default_value_t = 25)]
-    pub points: usize,
+    pub(crate) points: usize,
     /// Relative width of k_e to which each mode change is located.
     #[arg(long, value_name = "REL", default_value_t = 1e-3)]
-    pub width: f64,
+    pub(crate) width: f64,
     /// Worker threads (default: one per core; at most 4 per core).
     #[arg(long, value_name = "N", value_parser = parse_threads)]
-    pub threads: Option<usize>,
+    pub(crate) threads: Option<usize>,
     /// Output directory (default runs/calibrate-SCENARIO).
     #[arg(long, value_name = "DIR")]
-    pub out: Option<PathBuf>,
+    pub(crate) out: Option<PathBuf>,
 }
 
 /// The files `calibrate` writes into `--out`.
@@ -107,7 +107,7 @@ fn sign(s: f64) -> &'static str {
 }
 
 /// The bytes of `calibration.csv`.
-pub fn calibration_csv(cal: &Calibration) -> Vec<u8> {
+pub(crate) fn calibration_csv(cal: &Calibration) -> Vec<u8> {
     let mut s = String::from("k_e_n_per_m,scenario,mode,period");
     for q in ["cmv", "rmv", "k_b_n_per_m", "omega_j"] {
         let short = q.split('_').next().unwrap_or(q);
@@ -213,7 +213,10 @@ fn nearest_words(cal: &Calibration) -> String {
 }
 
 /// `calibration.png` and `.svg` as bytes.
-pub fn render_calibration(name: &str, cal: &Calibration) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
+pub(crate) fn render_calibration(
+    name: &str,
+    cal: &Calibration,
+) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
     let x: Vec<f64> = cal.points.iter().map(|p| p.k_e_n_per_m / 1e6).collect();
     let panels = [
         (Quantity::Cmv, "CMV [-]", "CMV", 1.0, PALETTE[0]),
@@ -289,7 +292,7 @@ pub fn render_calibration(name: &str, cal: &Calibration) -> anyhow::Result<Vec<(
 }
 
 /// The report: the changes, the nearest one, and where each value is usable.
-pub fn report(name: &str, cal: &Calibration) -> String {
+pub(crate) fn report(name: &str, cal: &Calibration) -> String {
     let mut s = String::new();
     let mn = |k: f64| num((k / 1e6 * 1e4).round() / 1e4);
     let (first, last) = (&cal.points[0], &cal.points[cal.points.len() - 1]);
@@ -363,7 +366,7 @@ pub fn report(name: &str, cal: &Calibration) -> String {
 }
 
 /// Runs `compactor calibrate`.
-pub fn run(args: &CalibrateArgs, ctx: &mut Context) -> anyhow::Result<()> {
+pub(crate) fn run(args: &CalibrateArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let start = Instant::now();
     let factors = parse_factors(&args.k_e)?;
     if !(3..=MAX_POINTS).contains(&args.points) {

@@ -25,7 +25,7 @@ use crate::recording_arg::{Measured, MeasuredArgs};
 use crate::scenario_arg::{override_setting, Overrides, ScenarioArgs};
 
 /// Examples shown under `compactor compare --help`.
-pub const AFTER_HELP: &str = "\
+pub(crate) const AFTER_HELP: &str = "\
 Examples:
   compactor synth --scenario frame1 --m-a 250 --seconds 6 --format csv --out runs/demo/rec.csv
   compactor compare runs/demo/rec.csv --layout runs/demo/rec.toml --window 5.0..5.3 --scenario frame1 --out runs/demo/compare
@@ -41,21 +41,21 @@ agree, peak F_b error, impact-time offset (ms), RMS error of F_b over the window
 
 /// Arguments of `compactor compare`.
 #[derive(Debug, Clone, Args)]
-pub struct CompareArgs {
+pub(crate) struct CompareArgs {
     /// The measurement.
     #[command(flatten)]
-    pub measured: MeasuredArgs,
+    pub(crate) measured: MeasuredArgs,
     /// The model.
     #[command(flatten)]
-    pub scenario: ScenarioArgs,
+    pub(crate) scenario: ScenarioArgs,
     /// Output directory (created if needed).
     #[arg(long, value_name = "DIR")]
-    pub out: PathBuf,
+    pub(crate) out: PathBuf,
 }
 
 /// The scenario keys a comparison takes from the measurement: the exciter frequency, and the
 /// load unless `--scenario-load`.
-pub fn measured_keys(m: &MeasuredArgs) -> Vec<&'static str> {
+pub(crate) fn measured_keys(m: &MeasuredArgs) -> Vec<&'static str> {
     let mut keys = vec!["exciter.freq_hz"];
     if !m.scenario_load {
         keys.push("load.added_mass_kg");
@@ -64,7 +64,7 @@ pub fn measured_keys(m: &MeasuredArgs) -> Vec<&'static str> {
 }
 
 /// Options from the arguments.
-pub fn compare_options(m: &MeasuredArgs) -> CompareOptions {
+pub(crate) fn compare_options(m: &MeasuredArgs) -> CompareOptions {
     CompareOptions {
         measured_load: !m.scenario_load,
         ..CompareOptions::default()
@@ -85,7 +85,7 @@ fn given_override(o: &Overrides, flag: (&str, Option<f64>, &str), key: &str) -> 
 /// (`--freq`, `--set f=...`: the model always runs at the window's measured mean, whatever it
 /// is given), and warns once of a load (`--m-a`, `--set m_a=...`) that the measured hold-down
 /// replaces, naming `--scenario-load`, which keeps it. `command` names the command.
-pub fn check_replaced_inputs(
+pub(crate) fn check_replaced_inputs(
     ctx: &mut Context,
     command: &str,
     a: &ScenarioArgs,
@@ -129,7 +129,7 @@ pub fn check_replaced_inputs(
 /// Warns about clipped sensors, and when the scenario's machine is not the layout's (the forces
 /// were reconstructed with the layout's masses and eccentric); notes what the reconstruction
 /// assumed (a default hold-down, gaps).
-pub fn warn_inputs(ctx: &mut Context, s: &Scenario, m: &Measured) {
+pub(crate) fn warn_inputs(ctx: &mut Context, s: &Scenario, m: &Measured) {
     for n in &m.notes {
         ctx.note(n);
     }
@@ -146,7 +146,7 @@ pub fn warn_inputs(ctx: &mut Context, s: &Scenario, m: &Measured) {
 }
 
 /// Runs `compactor compare`.
-pub fn run(args: &CompareArgs, ctx: &mut Context) -> anyhow::Result<()> {
+pub(crate) fn run(args: &CompareArgs, ctx: &mut Context) -> anyhow::Result<()> {
     // Before anything is read: no output may replace the recording, its layout or the scenario.
     let out_dir = inputs::Inputs::new()
         .recording(&args.measured.recording, &args.measured.layout)
@@ -269,7 +269,7 @@ fn load_source(a: &MeasuredArgs, m: &Measured) -> &'static str {
 }
 
 /// `<stem>.csv`, `<stem>.png` and `<stem>.svg`: the overlay of model and measurement.
-pub fn render_comparison(
+pub(crate) fn render_comparison(
     stem: &str,
     w: &FieldWindow,
     c: &Comparison,
@@ -341,7 +341,7 @@ pub fn render_comparison(
 }
 
 /// The human summary of a comparison.
-pub fn comparison_report(m: &Measured, c: &Comparison, window: (f64, f64)) -> String {
+pub(crate) fn comparison_report(m: &Measured, c: &Comparison, window: (f64, f64)) -> String {
     let mut s = String::new();
     let p = &c.params;
     let periods = m.window.duration_s() * p.exciter.freq_hz;
@@ -435,7 +435,7 @@ pub fn comparison_report(m: &Measured, c: &Comparison, window: (f64, f64)) -> St
 /// The fitted scenario as TOML that `--scenario` reads back: the machine and load of `p`, the
 /// soil as direct values; `reproduced` is written as `fit_reproduced` (whether the fit
 /// reproduced its window: the commands that load a `false` one warn).
-pub fn scenario_toml(
+pub(crate) fn scenario_toml(
     p: &ModelParams,
     name: &str,
     description: &str,

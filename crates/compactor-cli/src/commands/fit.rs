@@ -22,7 +22,7 @@ use crate::recording_arg::{file_name, Measured, MeasuredArgs};
 use crate::scenario_arg::{finite_f64, ScenarioArgs};
 
 /// Examples shown under `compactor fit --help`.
-pub const AFTER_HELP: &str = "\
+pub(crate) const AFTER_HELP: &str = "\
 Examples:
   compactor fit runs/demo/rec.csv --layout runs/demo/rec.toml --window 5.0..5.4 --scenario frame1 --out runs/demo/fit
   compactor fit rec.csv --layout rec.toml --window 5.0..5.4 --scenario frame1 --params k_e,c_e,k_p,phase --set k_e=6e7 --out fit
@@ -38,29 +38,29 @@ the window (other mode, or RMS error above --reproduced-rms): the report says wh
 
 /// Arguments of `compactor fit`.
 #[derive(Debug, Clone, Args)]
-pub struct FitArgs {
+pub(crate) struct FitArgs {
     /// The measurement.
     #[command(flatten)]
-    pub measured: MeasuredArgs,
+    pub(crate) measured: MeasuredArgs,
     /// The start: a scenario and overrides.
     #[command(flatten)]
-    pub scenario: ScenarioArgs,
+    pub(crate) scenario: ScenarioArgs,
     /// Output directory (created if needed).
     #[arg(long, value_name = "DIR")]
-    pub out: PathBuf,
+    pub(crate) out: PathBuf,
     /// Parameters to fit, comma separated: k_e, c_e, k_p, m_a, phase (the exciter-angle offset).
     #[arg(long, value_name = "LIST", default_value = "k_e,c_e,k_p")]
-    pub params: String,
+    pub(crate) params: String,
     /// Starts: the scenario's values and this many minus one spread around them.
     #[arg(long, value_name = "N", default_value_t = 4)]
-    pub starts: usize,
+    pub(crate) starts: usize,
     /// Stiffness and damping stay within this factor of their start, either side.
     #[arg(long = "bound-factor", value_name = "X", default_value_t = 5.0, value_parser = finite_f64)]
-    pub bound_factor: f64,
+    pub(crate) bound_factor: f64,
     /// The fit reproduces the window when the modes agree and the RMS error of F_b is below
     /// this share of the measured peak.
     #[arg(long = "reproduced-rms", value_name = "SHARE", default_value_t = 0.10, value_parser = finite_f64)]
-    pub reproduced_rms: f64,
+    pub(crate) reproduced_rms: f64,
 }
 
 /// The `compactor fit` command that makes the same fit, for the fitted scenario's `source`:
@@ -69,7 +69,7 @@ pub struct FitArgs {
 /// `--params` are always written; `--starts`, `--bound-factor` and `--reproduced-rms` only
 /// when not at their defaults; `--out` never (the line makes the fit, where is the user's
 /// choice: add `--out DIR` to run it).
-pub fn command_line(args: &FitArgs) -> String {
+pub(crate) fn command_line(args: &FitArgs) -> String {
     let m = &args.measured;
     let recording = m.recording.display().to_string();
     // A relative path starting with `-` would be read as an option.
@@ -128,7 +128,7 @@ fn shell_word(text: &str) -> String {
 }
 
 /// Parses `--params`.
-pub fn parse_params(list: &str) -> anyhow::Result<Vec<FitParam>> {
+pub(crate) fn parse_params(list: &str) -> anyhow::Result<Vec<FitParam>> {
     let mut out = Vec::new();
     for name in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
         let Some(p) = FitParam::from_name(name) else {
@@ -146,7 +146,7 @@ pub fn parse_params(list: &str) -> anyhow::Result<Vec<FitParam>> {
 }
 
 /// Runs `compactor fit`.
-pub fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
+pub(crate) fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let params = parse_params(&args.params)?;
     if args.starts == 0 || args.starts > 64 {
         bail!("--starts {}: expected 1 to 64", args.starts);

@@ -81,7 +81,7 @@ fn boundaries_help() -> String {
 
 /// Arguments of `compactor map`.
 #[derive(Debug, Clone, Args)]
-pub struct MapArgs {
+pub(crate) struct MapArgs {
     #[arg(
         long,
         value_name = "NAME|PATH",

@@ -22,7 +22,7 @@ use crate::numfmt::plural;
 use crate::output::{path_component, OutputDir, OutputSet};
 
 /// Examples shown under `compactor merge --help`.
-pub const AFTER_HELP: &str = "\
+pub(crate) const AFTER_HELP: &str = "\
 Examples:
   compactor merge big --out big                       every shard-*-of-*.jsonl in big/
   compactor merge node*/shard-*.jsonl --out map       shard files from several machines
@@ -38,28 +38,28 @@ marks every file as partial. Exit status 3 when some cells are unresolved or fai
 
 /// Arguments of `compactor merge`.
 #[derive(Debug, Clone, Args)]
-pub struct MergeArgs {
+pub(crate) struct MergeArgs {
     /// Shard files (`shard-K-of-N.jsonl`) or directories holding them.
     #[arg(value_name = "SHARD|DIR", required = true)]
-    pub inputs: Vec<PathBuf>,
+    pub(crate) inputs: Vec<PathBuf>,
     /// Output directory (default runs/map-SCENARIO).
     #[arg(long, value_name = "DIR")]
-    pub out: Option<PathBuf>,
+    pub(crate) out: Option<PathBuf>,
     /// Preview an unfinished map: write the cells there are, the missing ones as "not
     /// computed" (map.json says `"partial": true`). A directory without shard files gives its
     /// `journal.jsonl` (a single run in progress).
     #[arg(long)]
-    pub partial: bool,
+    pub(crate) partial: bool,
     /// Find every mode change between neighbouring cells of different modes along the
     /// frequency axis, each to 0.01 Hz, as `compactor map --boundaries` does for the same map
     /// (the same boundaries.csv): writes boundaries.csv and modes-boundaries.png/.svg. Computes, reading
     /// the map's scenario again; needs every cell (not with --partial) and a map without
     /// --sweep.
     #[arg(long)]
-    pub boundaries: bool,
+    pub(crate) boundaries: bool,
     /// With --boundaries: worker threads (default: one per core; at most 4 per core).
     #[arg(long, value_name = "N", value_parser = parse_threads, requires = "boundaries")]
-    pub threads: Option<usize>,
+    pub(crate) threads: Option<usize>,
 }
 
 fn is_shard_name(name: &str) -> bool {
@@ -105,7 +105,7 @@ fn shard_files(inputs: &[PathBuf], partial: bool) -> anyhow::Result<Vec<PathBuf>
 }
 
 /// Runs `compactor merge`.
-pub fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
+pub(crate) fn run(args: &MergeArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let start = Instant::now();
     if args.boundaries && args.partial {
         crate::usage_bail!(

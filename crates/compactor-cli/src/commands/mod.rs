@@ -3,27 +3,27 @@
 //! A handler is `fn run(args: &XArgs, ctx: &mut Context) -> anyhow::Result<()>`: results to
 //! `ctx.out`, diagnostics through `ctx.note`/`ctx.warn` (a warning makes the exit status 3).
 
-pub mod bifurcation;
-pub mod calibrate;
-pub mod compare;
-pub mod field;
-pub mod fit;
-pub mod map;
-pub mod merge;
-pub mod optimize;
-pub mod scenarios;
-pub mod shell;
-pub mod simulate;
+pub(crate) mod bifurcation;
+pub(crate) mod calibrate;
+pub(crate) mod compare;
+pub(crate) mod field;
+pub(crate) mod fit;
+pub(crate) mod map;
+pub(crate) mod merge;
+pub(crate) mod optimize;
+pub(crate) mod scenarios;
+pub(crate) mod shell;
+pub(crate) mod simulate;
 mod simulate_files;
-pub mod simulate_rocking;
+pub(crate) mod simulate_rocking;
 mod simulate_summary;
-pub mod synth;
+pub(crate) mod synth;
 
 use crate::cli::Command;
 use crate::context::Context;
 
 /// Runs the handler of `command`.
-pub fn dispatch(command: &Command, ctx: &mut Context) -> anyhow::Result<()> {
+pub(crate) fn dispatch(command: &Command, ctx: &mut Context) -> anyhow::Result<()> {
     match command {
         Command::Scenarios(args) => scenarios::run(args, ctx),
         Command::Simulate(args) => simulate::run(args, ctx),

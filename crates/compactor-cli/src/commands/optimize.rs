@@ -33,7 +33,7 @@ use crate::range::{RangeSpec, Resolution, MAX_VALUES};
 use crate::scenario_arg::{announce, finite_f64, load_scenario, spec_or_default, Overrides};
 
 /// Examples shown under `compactor optimize --help`.
-pub const AFTER_HELP: &str = "\
+pub(crate) const AFTER_HELP: &str = "\
 Feasible: the mode is one of --safe, the drive power is at most --max-power-kw, and the mode is the
 same at f ± margin and f ± margin/2 (same load; a probe beyond --freq moves to the range's end).
 Search: a coarse pass on every --coarse-th lattice point of both axes (their margins checked too,
@@ -54,7 +54,7 @@ cells grey, the optimum and the next best marked). Exit status 1 when no point i
 
 /// What is maximised.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum CriterionArg {
+pub(crate) enum CriterionArg {
     /// Plastic settlement per second (mm/s).
     Settlement,
     /// Energy into the soil per second (kW).
@@ -72,17 +72,17 @@ impl From<CriterionArg> for Criterion {
 
 /// Arguments of `compactor optimize`.
 #[derive(Debug, Clone, Args)]
-pub struct OptimizeArgs {
+pub(crate) struct OptimizeArgs {
     #[arg(
         long,
         value_name = "NAME|PATH",
         help_heading = "Scenario",
         help = crate::scenario_arg::scenario_help()
     )]
-    pub scenario: Option<String>,
+    pub(crate) scenario: Option<String>,
     /// Override a scenario value, KEY=VALUE (repeatable), as in `compactor scenarios --set`.
     #[arg(long = "set", value_name = "KEY=VALUE", help_heading = "Scenario")]
-    pub set: Vec<String>,
+    pub(crate) set: Vec<String>,
 
     /// The machine's frequency range in Hz, START..END (a step may follow: 30..60:0.5).
     #[arg(
@@ -91,10 +91,10 @@ pub struct OptimizeArgs {
         allow_hyphen_values = true,
         help_heading = "Limits"
     )]
-    pub freq: RangeSpec,
+    pub(crate) freq: RangeSpec,
     /// Frequency lattice step in Hz (default 0.5).
     #[arg(long, value_name = "HZ", value_parser = finite_f64, help_heading = "Limits")]
-    pub freq_step: Option<f64>,
+    pub(crate) freq_step: Option<f64>,
     /// The static load range m_a in kg, START..END, up to the largest load (a step may follow).
     #[arg(
         long = "m-a",
@@ -103,53 +103,53 @@ pub struct OptimizeArgs {
         allow_hyphen_values = true,
         help_heading = "Limits"
     )]
-    pub m_a: RangeSpec,
+    pub(crate) m_a: RangeSpec,
     /// Load lattice step in kg (default 50).
     #[arg(long, value_name = "KG", value_parser = finite_f64, help_heading = "Limits")]
-    pub m_a_step: Option<f64>,
+    pub(crate) m_a_step: Option<f64>,
     /// Largest mean drive power in kW (the exciter's work on the plate per second), e.g. the
     /// hydraulic motor's limit. Default: no limit.
     #[arg(long, value_name = "KW", value_parser = finite_f64, help_heading = "Limits")]
-    pub max_power_kw: Option<f64>,
+    pub(crate) max_power_kw: Option<f64>,
 
     /// What to maximise.
     #[arg(long, value_enum, default_value_t = CriterionArg::Settlement, help_heading = "Goal")]
-    pub criterion: CriterionArg,
+    pub(crate) criterion: CriterionArg,
     /// Safe modes, comma-separated: continuous, plc (periodic loss of contact), double-jump,
     /// period2, period-n, chaotic.
     #[arg(long, value_name = "MODES", value_delimiter = ',', value_parser = parse_mode, default_value = "continuous,plc", help_heading = "Goal")]
-    pub safe: Vec<Mode>,
+    pub(crate) safe: Vec<Mode>,
     /// Required distance to the nearest mode change along frequency, Hz.
     #[arg(long, value_name = "HZ", value_parser = finite_f64, default_value_t = 1.0, help_heading = "Goal")]
-    pub margin_hz: f64,
+    pub(crate) margin_hz: f64,
     /// Require a compaction value (cmv, rmv, k_b, omega) to be meaningful at the chosen point:
     /// its mode one in which the value can be trusted (docs/ccc.md) and the value rising with
     /// soil stiffness there (k_e ± 5 %, the soil scaled as `map --k-e` scales it).
     #[arg(long, value_name = "VALUE", value_parser = parse_quantity, help_heading = "Goal")]
-    pub require_meaningful: Option<Quantity>,
+    pub(crate) require_meaningful: Option<Quantity>,
 
     /// Coarse pass on every N-th lattice point of each axis.
     #[arg(long, value_name = "N", default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..), help_heading = "Search")]
-    pub coarse: u32,
+    pub(crate) coarse: u32,
     /// Check margins only where the search needs them: fewer classifications, but the picture's
     /// safe cells away from the optimum are then not checked for their margin.
     #[arg(long, help_heading = "Search")]
-    pub quick: bool,
+    pub(crate) quick: bool,
     /// Hill climbs from the N best feasible coarse points.
     #[arg(long, value_name = "N", default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..), help_heading = "Search")]
-    pub starts: u32,
+    pub(crate) starts: u32,
     /// Worker threads (default: one per core; at most 4 per core).
     #[arg(long, value_name = "N", value_parser = parse_threads, help_heading = "Search")]
-    pub threads: Option<usize>,
+    pub(crate) threads: Option<usize>,
     /// Output directory (default runs/optimize-SCENARIO).
     #[arg(long, value_name = "DIR", help_heading = "Search")]
-    pub out: Option<PathBuf>,
+    pub(crate) out: Option<PathBuf>,
     #[command(flatten)]
     pub(crate) accuracy: AccuracyArgs,
 }
 
 /// A mode of `--safe`: the short names, or any mode's file name (`periodic_loss_of_contact`).
-pub fn parse_mode(text: &str) -> Result<Mode, String> {
+pub(crate) fn parse_mode(text: &str) -> Result<Mode, String> {
     let t = text.trim();
     let m = match t {
         "continuous" | "cc" => Some(Mode::ContinuousContact),
@@ -168,7 +168,7 @@ pub fn parse_mode(text: &str) -> Result<Mode, String> {
 }
 
 /// A value of `--require-meaningful`: its name in tables (`cmv`, `rmv`, `k_b`, `omega`).
-pub fn parse_quantity(text: &str) -> Result<Quantity, String> {
+pub(crate) fn parse_quantity(text: &str) -> Result<Quantity, String> {
     let t = text.trim().to_ascii_lowercase().replace('-', "_");
     Quantity::ALL
         .into_iter()
@@ -216,7 +216,7 @@ fn lattice(
 }
 
 /// The spec from the arguments (scenario, limits, goal, search settings).
-pub fn spec_from_args(args: &OptimizeArgs) -> anyhow::Result<(Scenario, OptimizeSpec)> {
+pub(crate) fn spec_from_args(args: &OptimizeArgs) -> anyhow::Result<(Scenario, OptimizeSpec)> {
     let overrides = Overrides {
         set: args.set.clone(),
         ..Overrides::default()
@@ -318,7 +318,7 @@ fn candidate_json(c: &Candidate) -> Value {
 }
 
 /// The document of `optimum.json`.
-pub fn optimum_json(
+pub(crate) fn optimum_json(
     scenario: &str,
     spec: &OptimizeSpec,
     r: &OptimizeResult,
@@ -349,7 +349,7 @@ pub fn optimum_json(
 }
 
 /// The bytes of `evaluated.csv`: one row per classified point, by load then frequency.
-pub fn evaluated_csv(spec: &OptimizeSpec, r: &OptimizeResult) -> anyhow::Result<Vec<u8>> {
+pub(crate) fn evaluated_csv(spec: &OptimizeSpec, r: &OptimizeResult) -> anyhow::Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record([
         "freq_hz",
@@ -405,7 +405,7 @@ const MASKS: [(Verdict, u32, &str); 4] = [
 ];
 
 /// The picture: the criterion over the coarse cells, infeasible ones grey, markers on top.
-pub fn optimize_figure(scenario: &str, spec: &OptimizeSpec, r: &OptimizeResult) -> ValueMap {
+pub(crate) fn optimize_figure(scenario: &str, spec: &OptimizeSpec, r: &OptimizeResult) -> ValueMap {
     let ci = spec.freq_hz.coarse_indices(spec.coarse_every);
     let cj = spec.load_kg.coarse_indices(spec.coarse_every);
     let x: Vec<f64> = ci.iter().map(|&i| spec.freq_hz.value(i)).collect();
@@ -515,7 +515,7 @@ fn round3(v: f64) -> f64 {
 }
 
 /// Runs `compactor optimize`.
-pub fn run(args: &OptimizeArgs, ctx: &mut Context) -> anyhow::Result<()> {
+pub(crate) fn run(args: &OptimizeArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let start = Instant::now();
     let (scenario, spec) = spec_from_args(args)?;
     let name = scenario.name.clone();

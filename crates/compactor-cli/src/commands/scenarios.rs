@@ -11,7 +11,7 @@ use crate::numfmt::num;
 use crate::scenario_arg::{bundled_names, load_scenario_any_model, Overrides, Warnings};
 
 /// Examples shown under `compactor scenarios --help`.
-pub const AFTER_HELP: &str = "\
+pub(crate) const AFTER_HELP: &str = "\
 Examples:
   compactor scenarios                                  names and descriptions
   compactor scenarios --verbose                        every parameter of every bundled scenario
@@ -21,23 +21,23 @@ Examples:
 
 /// Arguments of `compactor scenarios`.
 #[derive(Debug, Clone, Args)]
-pub struct ScenariosArgs {
+pub(crate) struct ScenariosArgs {
     /// Show every parameter, including the soil's k_e and c_e derived from the cone model.
     #[arg(long, short)]
-    pub verbose: bool,
+    pub(crate) verbose: bool,
     /// Show only this scenario (a bundled name or a TOML path); implies --verbose.
     #[arg(long, value_name = "NAME|PATH", help_heading = "Scenario")]
-    pub scenario: Option<String>,
+    pub(crate) scenario: Option<String>,
     /// Print JSON (one array of scenarios) instead of text.
     #[arg(long)]
-    pub json: bool,
+    pub(crate) json: bool,
     /// Overrides applied to every scenario shown.
     #[command(flatten)]
-    pub overrides: Overrides,
+    pub(crate) overrides: Overrides,
 }
 
 /// Runs `compactor scenarios`.
-pub fn run(args: &ScenariosArgs, ctx: &mut Context) -> anyhow::Result<()> {
+pub(crate) fn run(args: &ScenariosArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let scenarios = selected(args, ctx)?;
     let verbose = args.verbose || args.scenario.is_some() || !args.overrides.is_empty();
     let overrides = args.overrides.to_strings();
@@ -112,7 +112,7 @@ fn selected(args: &ScenariosArgs, ctx: &mut Context) -> anyhow::Result<Vec<(Stri
 }
 
 /// One line per scenario: name and description.
-pub fn list(scenarios: &[Scenario]) -> String {
+pub(crate) fn list(scenarios: &[Scenario]) -> String {
     let width = scenarios.iter().map(|s| s.name.len()).max().unwrap_or(0);
     scenarios
         .iter()
@@ -121,7 +121,7 @@ pub fn list(scenarios: &[Scenario]) -> String {
 }
 
 /// Every parameter of `s`, with units, derived values and paper symbols.
-pub fn describe(s: &Scenario) -> String {
+pub(crate) fn describe(s: &Scenario) -> String {
     let p = &s.params;
     let mut t = Table::default();
     t.head(&format!("{}: {}", s.name, s.description));

@@ -13,7 +13,7 @@ use crate::context::Context;
 use crate::output::OutputSet;
 
 /// Examples shown under `compactor completions --help`.
-pub const COMPLETIONS_HELP: &str = "\
+pub(crate) const COMPLETIONS_HELP: &str = "\
 Examples:
   compactor completions bash > ~/.local/share/bash-completion/completions/compactor
   compactor completions zsh > ~/.zfunc/_compactor       (with fpath+=~/.zfunc before compinit)
@@ -23,7 +23,7 @@ Examples:
 Writes the completion script on stdout; open a new shell to use it.";
 
 /// Examples shown under `compactor man --help`.
-pub const MAN_HELP: &str = "\
+pub(crate) const MAN_HELP: &str = "\
 Examples:
   compactor man --out ~/.local/share/man/man1        then: man compactor-map
   sudo compactor man --out /usr/local/share/man/man1
@@ -33,22 +33,22 @@ all or none.";
 
 /// Arguments of `compactor completions`.
 #[derive(Debug, Clone, Args)]
-pub struct CompletionsArgs {
+pub(crate) struct CompletionsArgs {
     /// The shell: bash, zsh, fish, powershell (or elvish).
     #[arg(value_name = "SHELL", value_enum)]
-    pub shell: Shell,
+    pub(crate) shell: Shell,
 }
 
 /// Arguments of `compactor man`.
 #[derive(Debug, Clone, Args)]
-pub struct ManArgs {
+pub(crate) struct ManArgs {
     /// Directory for the pages (created if needed), e.g. ~/.local/share/man/man1.
     #[arg(long, value_name = "DIR")]
-    pub out: PathBuf,
+    pub(crate) out: PathBuf,
 }
 
 /// Runs `compactor completions`.
-pub fn completions(args: &CompletionsArgs, ctx: &mut Context) -> anyhow::Result<()> {
+pub(crate) fn completions(args: &CompletionsArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let mut cmd = Cli::command();
     // Into memory first: clap_complete panics on a write error (a full disk, a closed pipe),
     // and the results stream reports one as an error.
@@ -59,7 +59,7 @@ pub fn completions(args: &CompletionsArgs, ctx: &mut Context) -> anyhow::Result<
 }
 
 /// The man pages: (file name, roff bytes) for `compactor` and every command below it.
-pub fn man_pages() -> anyhow::Result<Vec<(String, Vec<u8>)>> {
+pub(crate) fn man_pages() -> anyhow::Result<Vec<(String, Vec<u8>)>> {
     let mut cmd = Cli::command();
     cmd.build();
     let mut pages = Vec::new();
@@ -110,7 +110,7 @@ fn where_man_finds(out: &Path) -> String {
 }
 
 /// Runs `compactor man`.
-pub fn man(args: &ManArgs, ctx: &mut Context) -> anyhow::Result<()> {
+pub(crate) fn man(args: &ManArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let pages = man_pages()?;
     let set = OutputSet::begin(&args.out)?;
     for (name, bytes) in &pages {

@@ -29,7 +29,7 @@ use crate::plot::{LinePlot, Panel, Series, PALETTE};
 use crate::scenario_arg::{finite_f64, ScenarioArgs};
 
 /// Examples shown under `compactor simulate --help`.
-pub const AFTER_HELP: &str = "\
+pub(crate) const AFTER_HELP: &str = "\
 Examples:
   compactor simulate --scenario frame1 --m-a 250 --periods 200 --out runs/f1
   compactor simulate --scenario cone-example --freq 54 --set soil.cone.shear_modulus_pa=4e7 --out runs/cone-54
@@ -45,20 +45,20 @@ Writes into --out (each file atomically; nothing when the run fails):
 
 /// Default number of recorded periods when `--record-last` is not given (100 000 rows at the
 /// default `--dt`): longer runs record only their end.
-pub const DEFAULT_RECORD_CAP_PERIODS: u64 = 1000;
+pub(crate) const DEFAULT_RECORD_CAP_PERIODS: u64 = 1000;
 
 /// Most rows `timeseries.csv` may get; more is an error naming `--dt` and `--record-last`.
-pub const MAX_ROWS: f64 = 5.0e6;
+pub(crate) const MAX_ROWS: f64 = 5.0e6;
 
 /// Periods per chunk of the run (progress and bounded memory for the per-period figures).
 const CHUNK_PERIODS: u64 = 500;
 
 /// Arguments of `compactor simulate`.
 #[derive(Debug, Clone, Args)]
-pub struct SimulateArgs {
+pub(crate) struct SimulateArgs {
     /// The scenario and its overrides.
     #[command(flatten)]
-    pub scenario: ScenarioArgs,
+    pub(crate) scenario: ScenarioArgs,
     /// Number of exciter periods to simulate (default 200).
     #[arg(
         long,
@@ -66,27 +66,27 @@ pub struct SimulateArgs {
         conflicts_with = "seconds",
         help_heading = "Run"
     )]
-    pub periods: Option<u64>,
+    pub(crate) periods: Option<u64>,
     /// Simulated time in seconds, instead of --periods.
     #[arg(long, value_name = "T", value_parser = finite_f64, allow_hyphen_values = true, help_heading = "Run")]
-    pub seconds: Option<f64>,
+    pub(crate) seconds: Option<f64>,
     /// Output interval of timeseries.csv in seconds (default: the exciter period / 100).
     #[arg(long, value_name = "S", value_parser = finite_f64, allow_hyphen_values = true, help_heading = "Run")]
-    pub dt: Option<f64>,
+    pub(crate) dt: Option<f64>,
     /// Record only the last N periods in timeseries.csv and events.csv (default: all, but at
     /// most 1000).
     #[arg(long = "record-last", value_name = "N", help_heading = "Run")]
-    pub record_last: Option<u64>,
+    pub(crate) record_last: Option<u64>,
     /// Relative tolerance of the integrator (default 1e-8).
     #[arg(long, value_name = "TOL", value_parser = finite_f64, allow_hyphen_values = true, help_heading = "Run")]
-    pub rtol: Option<f64>,
+    pub(crate) rtol: Option<f64>,
     /// Give up after this many integrator steps (default 50 000 000).
     #[arg(long = "max-steps", value_name = "N", help_heading = "Run")]
-    pub max_steps: Option<u64>,
+    pub(crate) max_steps: Option<u64>,
     /// Most step attempts of the integrator in one exciter period (default 100000): a run that
     /// needs more fails at once with a message, instead of running for minutes.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(100..), help_heading = "Run")]
-    pub max_steps_per_period: Option<u64>,
+    pub(crate) max_steps_per_period: Option<u64>,
     /// Number of last periods whose figures summary.json lists.
     #[arg(
         long = "summary-periods",
@@ -94,38 +94,38 @@ pub struct SimulateArgs {
         default_value_t = 10,
         help_heading = "Output"
     )]
-    pub summary_periods: usize,
+    pub(crate) summary_periods: usize,
     /// Output directory (created if needed).
     #[arg(long, value_name = "DIR", help_heading = "Output")]
-    pub out: PathBuf,
+    pub(crate) out: PathBuf,
     /// Where timeseries.csv goes instead of --out: `-` for stdout (only the table goes there;
     /// the summary moves to stderr), or a path. Never the scenario: refused (exit status 2).
     #[arg(long, value_name = "PATH|-")]
-    pub csv: Option<crate::output::Target>,
+    pub(crate) csv: Option<crate::output::Target>,
 }
 
 /// What to run, validated.
 #[derive(Debug, Clone)]
-pub struct Plan {
+pub(crate) struct Plan {
     /// The scenario with overrides applied.
-    pub scenario: Scenario,
+    pub(crate) scenario: Scenario,
     /// Whole periods to run.
-    pub periods: u64,
+    pub(crate) periods: u64,
     /// End time, s (`periods * T`, or `--seconds`).
-    pub t_end_s: f64,
+    pub(crate) t_end_s: f64,
     /// Output interval, s.
-    pub dt_s: f64,
+    pub(crate) dt_s: f64,
     /// Start of the recorded span, s.
-    pub record_from_s: f64,
+    pub(crate) record_from_s: f64,
     /// True when the default cap shortened the recorded span.
-    pub record_capped: bool,
+    pub(crate) record_capped: bool,
     /// Integration settings.
-    pub tolerances: Tolerances,
+    pub(crate) tolerances: Tolerances,
 }
 
 impl Plan {
     /// Validates `args`; every error names the flag and the fix.
-    pub fn new(args: &SimulateArgs) -> anyhow::Result<Self> {
+    pub(crate) fn new(args: &SimulateArgs) -> anyhow::Result<Self> {
         let scenario = args.scenario.load_any_model()?;
         let period_s = scenario.params.exciter.period_s();
         let (periods, t_end_s) = match (args.periods, args.seconds) {
@@ -208,30 +208,30 @@ impl Plan {
 
 /// What a run produced, before any formatting.
 #[derive(Debug, Clone)]
-pub struct RunResult {
+pub(crate) struct RunResult {
     /// The recorded samples (from `record_from_s`).
-    pub rows: Vec<PlateState>,
+    pub(crate) rows: Vec<PlateState>,
     /// The events in the recorded span.
-    pub events: Vec<EventRecord>,
+    pub(crate) events: Vec<EventRecord>,
     /// Figures of the last periods (at most `--summary-periods`).
-    pub last_periods: Vec<PeriodFigures>,
+    pub(crate) last_periods: Vec<PeriodFigures>,
     /// Largest `F_b` of any period of the run, N.
-    pub peak_force_run_n: f64,
+    pub(crate) peak_force_run_n: f64,
     /// Work and event counts.
-    pub counts: RunCounts,
+    pub(crate) counts: RunCounts,
     /// The tolerances in force (with the period cap on the step).
-    pub tolerances: Tolerances,
+    pub(crate) tolerances: Tolerances,
     /// Wall time of the integration, s.
-    pub wall_s: f64,
+    pub(crate) wall_s: f64,
     /// The steady state the machine reaches from rest (the map's classification of this point:
     /// mode, period, leading Floquet multiplier, Newton iterations, ...).
-    pub steady_state: Classification,
+    pub(crate) steady_state: Classification,
     /// The compaction values of that steady state (`None` when its run failed).
-    pub compaction_values: Option<CccValues>,
+    pub(crate) compaction_values: Option<CccValues>,
 }
 
 /// Runs `plan`; `progress` is told the periods done so far.
-pub fn run_plan(
+pub(crate) fn run_plan(
     plan: &Plan,
     keep_periods: usize,
     mut progress: impl FnMut(u64),
@@ -293,12 +293,15 @@ pub fn run_plan(
 }
 
 use super::simulate_files::simulation_files;
-pub use super::simulate_files::{events_csv, timeseries_csv, EVENTS_HEADER, TIMESERIES_HEADER};
+pub(crate) use super::simulate_files::{events_csv, timeseries_csv};
 
-pub use super::simulate_summary::{Counts, LastSummary, RunInfo, Summary};
+pub(crate) use super::simulate_summary::{Counts, LastSummary, RunInfo, Summary};
 
 /// The forces figure: F_b and F_ex in kN over the last four periods of the recording.
-pub fn forces_figure_data(rows: &[PlateState], period_s: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+pub(crate) fn forces_figure_data(
+    rows: &[PlateState],
+    period_s: f64,
+) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let t_last = rows.last().map_or(0.0, |r| r.t_s);
     let from = t_last - 4.0 * period_s * (1.0 + 1e-9);
     let sel: Vec<&PlateState> = rows.iter().filter(|r| r.t_s >= from).collect();
@@ -310,7 +313,7 @@ pub fn forces_figure_data(rows: &[PlateState], period_s: f64) -> (Vec<f64>, Vec<
 }
 
 /// Every output file of a run as `(name, bytes)`, in writing order; no I/O.
-pub fn render(
+pub(crate) fn render(
     args: &SimulateArgs,
     plan: &Plan,
     r: &RunResult,
@@ -391,7 +394,7 @@ fn steady_line(c: &Classification) -> String {
 }
 
 /// The short human summary printed on stdout.
-pub fn human_summary(plan: &Plan, r: &RunResult, out_dir: &str) -> String {
+pub(crate) fn human_summary(plan: &Plan, r: &RunResult, out_dir: &str) -> String {
     let c = &r.counts;
     let last = LastSummary::of(r);
     let p = &plan.scenario.params;
@@ -445,7 +448,7 @@ fn writes_besides_table(name: &str) -> bool {
 }
 
 /// Runs `compactor simulate`.
-pub fn run(args: &SimulateArgs, ctx: &mut Context) -> anyhow::Result<()> {
+pub(crate) fn run(args: &SimulateArgs, ctx: &mut Context) -> anyhow::Result<()> {
     // No output may replace the scenario file.
     let inputs = Inputs::new().scenario(args.scenario.spec());
     inputs.check_target("--csv", args.csv.as_ref())?;

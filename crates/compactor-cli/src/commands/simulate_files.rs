@@ -10,7 +10,7 @@ use crate::plot::{Figure, LinePlot};
 use crate::series_csv::SeriesCsvWriter;
 
 /// The header of `timeseries.csv`.
-pub const TIMESERIES_HEADER: [&str; 13] = [
+pub(crate) const TIMESERIES_HEADER: [&str; 13] = [
     "t_s",
     "z1_m",
     "z2_m",
@@ -27,7 +27,7 @@ pub const TIMESERIES_HEADER: [&str; 13] = [
 ];
 
 /// The header of `events.csv`.
-pub const EVENTS_HEADER: [&str; 6] = [
+pub(crate) const EVENTS_HEADER: [&str; 6] = [
     "t_s",
     "kind",
     "from",
@@ -37,7 +37,7 @@ pub const EVENTS_HEADER: [&str; 6] = [
 ];
 
 /// `timeseries.csv` as bytes, through the CLI's one time-series writer.
-pub fn timeseries_csv(rows: &[PlateState]) -> anyhow::Result<Vec<u8>> {
+pub(crate) fn timeseries_csv(rows: &[PlateState]) -> anyhow::Result<Vec<u8>> {
     let mut w = SeriesCsvWriter::new(TIMESERIES_HEADER, rows.len() * 200)?;
     for r in rows {
         let values = [
@@ -60,7 +60,7 @@ pub fn timeseries_csv(rows: &[PlateState]) -> anyhow::Result<Vec<u8>> {
 }
 
 /// `events.csv` as bytes.
-pub fn events_csv(events: &[EventRecord]) -> anyhow::Result<Vec<u8>> {
+pub(crate) fn events_csv(events: &[EventRecord]) -> anyhow::Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(EVENTS_HEADER)?;
     for e in events {

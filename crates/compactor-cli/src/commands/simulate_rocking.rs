@@ -32,21 +32,24 @@ const CHUNK_PERIODS: u64 = 500;
 
 /// What a rocking run produced.
 #[derive(Debug, Clone)]
-pub struct RockingResult {
+pub(crate) struct RockingResult {
     /// The recorded samples (from `record_from_s`).
-    pub rows: Vec<RockingState>,
+    pub(crate) rows: Vec<RockingState>,
     /// The edge events in the recorded span.
-    pub events: Vec<EdgeEvent>,
+    pub(crate) events: Vec<EdgeEvent>,
     /// Work and event counts (each edge's transitions counted).
-    pub counts: RunCounts,
+    pub(crate) counts: RunCounts,
     /// The tolerances in force.
-    pub tolerances: Tolerances,
+    pub(crate) tolerances: Tolerances,
     /// Wall time of the integration, s.
-    pub wall_s: f64,
+    pub(crate) wall_s: f64,
 }
 
 /// Runs `plan` on the rocking model; `progress` is told the periods done so far.
-pub fn run_plan(plan: &Plan, mut progress: impl FnMut(u64)) -> anyhow::Result<RockingResult> {
+pub(crate) fn run_plan(
+    plan: &Plan,
+    mut progress: impl FnMut(u64),
+) -> anyhow::Result<RockingResult> {
     let start = Instant::now();
     let what = || format!("simulating `{}` on the rocking model", plan.scenario.name);
     let geometry = plan.scenario.rocking.geometry;
@@ -78,7 +81,7 @@ pub fn run_plan(plan: &Plan, mut progress: impl FnMut(u64)) -> anyhow::Result<Ro
 }
 
 /// The header of the rocking model's `timeseries.csv`.
-pub const TIMESERIES_HEADER: [&str; 26] = [
+pub(crate) const TIMESERIES_HEADER: [&str; 26] = [
     "t_s",
     "z1_m",
     "pitch1_rad",
@@ -108,7 +111,7 @@ pub const TIMESERIES_HEADER: [&str; 26] = [
 ];
 
 /// `timeseries.csv` as bytes.
-pub fn timeseries_csv(rows: &[RockingState]) -> anyhow::Result<Vec<u8>> {
+pub(crate) fn timeseries_csv(rows: &[RockingState]) -> anyhow::Result<Vec<u8>> {
     let mut w = SeriesCsvWriter::new(TIMESERIES_HEADER, rows.len() * 400)?;
     for r in rows {
         let (f, b) = (&r.front, &r.rear);
@@ -148,7 +151,7 @@ pub fn timeseries_csv(rows: &[RockingState]) -> anyhow::Result<Vec<u8>> {
 }
 
 /// The header of the rocking model's `events.csv`.
-pub const EVENTS_HEADER: [&str; 8] = [
+pub(crate) const EVENTS_HEADER: [&str; 8] = [
     "t_s",
     "edge",
     "kind",
@@ -161,7 +164,7 @@ pub const EVENTS_HEADER: [&str; 8] = [
 
 /// `events.csv` as bytes: one row per edge that switched (`located` false for an edge that
 /// crossed with the located one in the same reset).
-pub fn events_csv(events: &[EdgeEvent]) -> anyhow::Result<Vec<u8>> {
+pub(crate) fn events_csv(events: &[EdgeEvent]) -> anyhow::Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(EVENTS_HEADER)?;
     for e in events {
@@ -181,40 +184,40 @@ pub fn events_csv(events: &[EdgeEvent]) -> anyhow::Result<Vec<u8>> {
 
 /// One geometry value in `summary.json`.
 #[derive(Debug, Serialize)]
-pub struct GeometryValue {
+pub(crate) struct GeometryValue {
     /// Its key in the `[rocking]` table.
-    pub key: &'static str,
+    pub(crate) key: &'static str,
     /// Its value as the table writes it.
-    pub value: String,
+    pub(crate) value: String,
     /// `scenario` or `assumed`.
-    pub source: ValueSource,
+    pub(crate) source: ValueSource,
 }
 
 /// The rocking model's `summary.json`.
 #[derive(Debug, Serialize)]
-pub struct RockingSummary<'a> {
+pub(crate) struct RockingSummary<'a> {
     /// `rocking`.
-    pub model: &'static str,
+    pub(crate) model: &'static str,
     /// The `--scenario` argument as given.
-    pub scenario_arg: &'a str,
+    pub(crate) scenario_arg: &'a str,
     /// The overrides applied, as `key=value`.
-    pub overrides: Vec<String>,
+    pub(crate) overrides: Vec<String>,
     /// Scenario name, description, source and the model parameters.
-    pub scenario: &'a Scenario,
+    pub(crate) scenario: &'a Scenario,
     /// The geometry, each value with where it came from.
-    pub geometry: Vec<GeometryValue>,
+    pub(crate) geometry: Vec<GeometryValue>,
     /// What the assumed values are.
-    pub assumed: &'static str,
+    pub(crate) assumed: &'static str,
     /// Integration settings in force.
-    pub tolerances: Tolerances,
+    pub(crate) tolerances: Tolerances,
     /// What was run and recorded.
-    pub run: RunInfo,
+    pub(crate) run: RunInfo,
     /// Work and event counts (each edge's transitions).
-    pub counts: Counts,
+    pub(crate) counts: Counts,
     /// Events in the recorded span per edge and kind.
-    pub recorded_events_by_edge: std::collections::BTreeMap<String, u64>,
+    pub(crate) recorded_events_by_edge: std::collections::BTreeMap<String, u64>,
     /// Wall time of the integration, s.
-    pub wall_time_s: f64,
+    pub(crate) wall_time_s: f64,
 }
 
 /// The force figure's series over the last four periods: time, F_b front, F_b rear, F_ex, kN.
@@ -233,7 +236,7 @@ fn forces_figure_data(rows: &[RockingState], period_s: f64) -> ForceSeries {
 }
 
 /// Every output file of a rocking run as `(name, bytes)`, in writing order; no I/O.
-pub fn render(
+pub(crate) fn render(
     args: &SimulateArgs,
     plan: &Plan,
     r: &RockingResult,
@@ -289,7 +292,7 @@ pub fn render(
 }
 
 /// The short report on stdout.
-pub fn human_summary(plan: &Plan, r: &RockingResult, out_dir: &str) -> String {
+pub(crate) fn human_summary(plan: &Plan, r: &RockingResult, out_dir: &str) -> String {
     let c = &r.counts;
     let p = &plan.scenario.params;
     let spec = &plan.scenario.rocking;
@@ -352,7 +355,7 @@ pub fn human_summary(plan: &Plan, r: &RockingResult, out_dir: &str) -> String {
 /// `compactor simulate` on the rocking model, from the validated `plan` into the checked
 /// `--out` directory: the vertical run's flow (directory first, nothing written unless the run
 /// and every rendering succeeded, `--csv` for the table).
-pub fn run(
+pub(crate) fn run(
     args: &SimulateArgs,
     plan: &Plan,
     out_dir: &CheckedDir,

@@ -13,64 +13,64 @@ use super::simulate::RunResult;
 
 /// `summary.json`.
 #[derive(Debug, Serialize)]
-pub struct Summary<'a> {
+pub(crate) struct Summary<'a> {
     /// The `--scenario` argument as given.
-    pub scenario_arg: &'a str,
+    pub(crate) scenario_arg: &'a str,
     /// The overrides applied, as `key=value`.
-    pub overrides: Vec<String>,
+    pub(crate) overrides: Vec<String>,
     /// Scenario name, description, source, cone soil and all model parameters.
-    pub scenario: &'a Scenario,
+    pub(crate) scenario: &'a Scenario,
     /// Integration settings in force.
-    pub tolerances: Tolerances,
+    pub(crate) tolerances: Tolerances,
     /// What was run and recorded.
-    pub run: RunInfo,
+    pub(crate) run: RunInfo,
     /// Work and event counts.
-    pub counts: Counts,
+    pub(crate) counts: Counts,
     /// Wall time of the integration, s.
-    pub wall_time_s: f64,
+    pub(crate) wall_time_s: f64,
     /// Figures over the last periods.
-    pub last_periods_summary: LastSummary,
+    pub(crate) last_periods_summary: LastSummary,
     /// Per-period figures of the last periods, oldest first.
-    pub last_periods: &'a [PeriodFigures],
+    pub(crate) last_periods: &'a [PeriodFigures],
     /// The steady state reached from rest, classified as a map cell is.
-    pub steady_state: &'a Classification,
+    pub(crate) steady_state: &'a Classification,
     /// The compaction values of that steady state, each with why it is not meaningful
     /// (`null` when its run failed).
-    pub compaction_values: Option<&'a CccValues>,
+    pub(crate) compaction_values: Option<&'a CccValues>,
 }
 
 /// What was run.
 #[derive(Debug, Serialize)]
-pub struct RunInfo {
+pub(crate) struct RunInfo {
     /// Exciter period, s.
-    pub period_s: f64,
+    pub(crate) period_s: f64,
     /// Simulated time, s.
-    pub t_end_s: f64,
+    pub(crate) t_end_s: f64,
     /// Completed periods.
-    pub periods: u64,
+    pub(crate) periods: u64,
     /// Output interval of timeseries.csv, s.
-    pub output_interval_s: f64,
+    pub(crate) output_interval_s: f64,
     /// Start of the recorded span, s.
-    pub recorded_from_s: f64,
+    pub(crate) recorded_from_s: f64,
     /// Rows in timeseries.csv.
-    pub timeseries_rows: usize,
+    pub(crate) timeseries_rows: usize,
     /// Rows in events.csv.
-    pub events_rows: usize,
+    pub(crate) events_rows: usize,
 }
 
 /// Counts, with events per kind.
 #[derive(Debug, Serialize)]
-pub struct Counts {
+pub(crate) struct Counts {
     /// Accepted steps.
-    pub steps: u64,
+    pub(crate) steps: u64,
     /// Rejected steps.
-    pub rejected_steps: u64,
+    pub(crate) rejected_steps: u64,
     /// Right-hand-side evaluations.
-    pub rhs_evals: u64,
+    pub(crate) rhs_evals: u64,
     /// All events.
-    pub events: u64,
+    pub(crate) events: u64,
     /// Events per kind (`force_peak`, `force_valley`, `lift_off`, `touchdown`).
-    pub events_by_kind: std::collections::BTreeMap<&'static str, u64>,
+    pub(crate) events_by_kind: std::collections::BTreeMap<&'static str, u64>,
 }
 
 impl From<&RunCounts> for Counts {
@@ -99,17 +99,17 @@ impl From<&RunCounts> for Counts {
 
 /// Figures over the last periods of the run.
 #[derive(Debug, Clone, Copy, Serialize)]
-pub struct LastSummary {
+pub(crate) struct LastSummary {
     /// Number of periods these figures cover.
-    pub periods: usize,
+    pub(crate) periods: usize,
     /// Largest `F_b`, N.
-    pub peak_force_n: f64,
+    pub(crate) peak_force_n: f64,
     /// Largest `F_b` of the whole run, N.
-    pub peak_force_run_n: f64,
+    pub(crate) peak_force_run_n: f64,
     /// Share of the time in contact (L or U).
-    pub contact_fraction: f64,
+    pub(crate) contact_fraction: f64,
     /// Touchdowns per period.
-    pub touchdowns_per_period: f64,
+    pub(crate) touchdowns_per_period: f64,
 }
 
 impl LastSummary {

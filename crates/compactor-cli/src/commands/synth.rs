@@ -20,7 +20,7 @@ use crate::inputs::Inputs;
 use crate::scenario_arg::{finite_f64, ScenarioArgs};
 
 /// Examples and what is written, for `--help`.
-pub const AFTER_HELP: &str = "\
+pub(crate) const AFTER_HELP: &str = "\
 Examples:
   compactor synth --scenario frame1 --m-a 250 --seconds 10 --format csv --out runs/rec/f1.csv
   compactor synth --scenario frame3 --m-a 1500 --seconds 4 --format mcap --out runs/rec/f3.mcap
@@ -49,7 +49,7 @@ fn own_layout(layout: &Path, recording: &Path) -> bool {
 
 /// Recording format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum SynthFormat {
+pub(crate) enum SynthFormat {
     /// DAQ-style CSV export.
     Csv,
     /// ROS 2-style MCAP log.
@@ -58,35 +58,35 @@ pub enum SynthFormat {
 
 /// `compactor synth` options.
 #[derive(Debug, Clone, Args)]
-pub struct SynthArgs {
+pub(crate) struct SynthArgs {
     #[command(flatten)]
-    pub scenario: ScenarioArgs,
+    pub(crate) scenario: ScenarioArgs,
     /// Length of the recording, s (after the settling time the model drops).
     #[arg(long, default_value_t = 10.0, value_parser = finite_f64)]
-    pub seconds: f64,
+    pub(crate) seconds: f64,
     /// File format.
     #[arg(long, value_enum, default_value_t = SynthFormat::Csv)]
-    pub format: SynthFormat,
+    pub(crate) format: SynthFormat,
     /// The recording's path (the layout goes beside it as .toml).
     #[arg(long)]
-    pub out: PathBuf,
+    pub(crate) out: PathBuf,
     /// Seed of the sensor noise (the same seed gives the same bytes).
     #[arg(long, default_value_t = 1)]
-    pub seed: u64,
+    pub(crate) seed: u64,
     /// Proximity ring offset, degrees (the unknown of the real rig; the layout says "auto").
     #[arg(long, value_parser = finite_f64)]
-    pub ring_offset_deg: Option<f64>,
+    pub(crate) ring_offset_deg: Option<f64>,
     /// Perfect sensors: no noise, offsets, quantisation or clipping.
     #[arg(long)]
-    pub ideal: bool,
+    pub(crate) ideal: bool,
     /// Replace an existing recording at --out, and a layout beside it that synth did not write
     /// for it (one written by hand, or another recording's).
     #[arg(long)]
-    pub force: bool,
+    pub(crate) force: bool,
 }
 
 /// Runs `compactor synth`.
-pub fn run(args: &SynthArgs, ctx: &mut Context) -> anyhow::Result<()> {
+pub(crate) fn run(args: &SynthArgs, ctx: &mut Context) -> anyhow::Result<()> {
     if !(args.seconds > 0.0 && args.seconds <= 3600.0) {
         bail!(
             "--seconds {}: expected a length in (0, 3600] s, e.g. --seconds 10",

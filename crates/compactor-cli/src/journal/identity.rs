@@ -21,42 +21,42 @@ pub struct MapIdentity {
     /// `compactor` version that computed the cells.
     pub tool_version: String,
     /// The scenario.
-    pub scenario: ScenarioInfo,
+    pub(crate) scenario: ScenarioInfo,
     /// The axes, first fastest.
-    pub axes: Vec<AxisInfo>,
+    pub(crate) axes: Vec<AxisInfo>,
     /// `none`, `up`, `down` or `both`.
-    pub sweep: SweepMode,
+    pub(crate) sweep: SweepMode,
     /// Integrator tolerances.
-    pub tolerances: Tolerances,
+    pub(crate) tolerances: Tolerances,
     /// Classification options.
-    pub classify: ClassifyOptions,
+    pub(crate) classify: ClassifyOptions,
 }
 
 /// The scenario of a map.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ScenarioInfo {
+pub(crate) struct ScenarioInfo {
     /// Its name, e.g. `frame1`.
-    pub name: String,
+    pub(crate) name: String,
     /// What `--scenario` said (a bundled name or a path): where `merge --boundaries` reads it
     /// again. Not part of the fingerprint.
-    pub spec: String,
+    pub(crate) spec: String,
     /// One line on what it is (not part of the fingerprint).
-    pub description: String,
+    pub(crate) description: String,
     /// Where its numbers come from (not part of the fingerprint).
-    pub source: String,
+    pub(crate) source: String,
     /// `--set` overrides, in order, as given (their effect is in `values`).
-    pub overrides: Vec<String>,
+    pub(crate) overrides: Vec<String>,
     /// Every value of the scenario as parsed and resolved, `--set` applied
     /// ([`scenario_values`]): what the fingerprint takes of the scenario.
-    pub values: BTreeMap<String, serde_json::Value>,
+    pub(crate) values: BTreeMap<String, serde_json::Value>,
 }
 
 /// The values of a parsed scenario by dotted key (`machine.frame_mass_kg`,
 /// `soil.cone.shear_modulus_pa`, `exciter.phase_rad`), as its serialisation gives them: every
 /// value the model reads (a cone's properties too, not only the `k_e` they give), none of the
 /// prose (`description`, `source`, notes) and nothing of how the file was written.
-pub fn scenario_values(s: &Scenario) -> BTreeMap<String, serde_json::Value> {
+pub(crate) fn scenario_values(s: &Scenario) -> BTreeMap<String, serde_json::Value> {
     fn flatten(prefix: &str, v: serde_json::Value, out: &mut BTreeMap<String, serde_json::Value>) {
         match v {
             serde_json::Value::Object(m) => {
@@ -113,23 +113,23 @@ fn value_differences(
 /// One axis of a map.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct AxisInfo {
+pub(crate) struct AxisInfo {
     /// Column name in `map.csv`, e.g. `freq_hz`.
-    pub name: String,
+    pub(crate) name: String,
     /// Unit symbol.
-    pub unit: String,
+    pub(crate) unit: String,
     /// Axis label on pictures, e.g. `f [Hz]`.
-    pub label: String,
+    pub(crate) label: String,
     /// What it varies: a standard quantity or a scenario key (the core's [`AxisParam`]).
-    pub param: AxisParam,
+    pub(crate) param: AxisParam,
     /// The values, increasing.
-    pub values: Vec<f64>,
+    pub(crate) values: Vec<f64>,
 }
 
 /// Continuation along the frequency axis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
-pub enum SweepMode {
+pub(crate) enum SweepMode {
     /// Every cell from rest (the default).
     None,
     /// Upwards in frequency, each cell from its neighbour's end state.
@@ -142,7 +142,7 @@ pub enum SweepMode {
 
 impl SweepMode {
     /// The directions run.
-    pub fn directions(self) -> Vec<Option<Sweep>> {
+    pub(crate) fn directions(self) -> Vec<Option<Sweep>> {
         match self {
             SweepMode::None => vec![None],
             SweepMode::Up => vec![Some(Sweep::Up)],
@@ -154,13 +154,13 @@ impl SweepMode {
 
 impl MapIdentity {
     /// Number of cells per direction.
-    pub fn num_cells(&self) -> usize {
+    pub(crate) fn num_cells(&self) -> usize {
         self.axes.iter().map(|a| a.values.len()).product()
     }
 
     /// [`num_cells`](Self::num_cells), refusing a count that overflows or has an empty axis
     /// (a damaged or hand-made header).
-    pub fn checked_num_cells(&self) -> anyhow::Result<usize> {
+    pub(crate) fn checked_num_cells(&self) -> anyhow::Result<usize> {
         self.axes
             .iter()
             .try_fold(1usize, |n, a| n.checked_mul(a.values.len()))
@@ -169,7 +169,7 @@ impl MapIdentity {
     }
 
     /// Coordinates of cell `index`, first axis fastest.
-    pub fn coords(&self, mut index: usize) -> Vec<f64> {
+    pub(crate) fn coords(&self, mut index: usize) -> Vec<f64> {
         self.axes
             .iter()
             .map(|a| {
@@ -211,7 +211,7 @@ impl MapIdentity {
     }
 
     /// What differs between `self` and `other`, in words (empty when nothing does).
-    pub fn differences(&self, other: &MapIdentity) -> Vec<String> {
+    pub(crate) fn differences(&self, other: &MapIdentity) -> Vec<String> {
         let mut d = Vec::new();
         if self.tool_version != other.tool_version {
             d.push(format!(

@@ -33,18 +33,19 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 mod identity;
 
-pub use identity::{scenario_values, AxisInfo, MapIdentity, ScenarioInfo, SweepMode};
+pub use identity::MapIdentity;
+pub(crate) use identity::{scenario_values, AxisInfo, ScenarioInfo, SweepMode};
 
 /// The `format` of a journal header.
-pub const FORMAT: &str = "compactor-map-journal";
+pub(crate) const FORMAT: &str = "compactor-map-journal";
 /// The journal format version (2: every line carries a `check`; 3: a cell's check covers the
 /// header's fingerprint, and the fingerprint is of the scenario's values, not its text; 4: the
 /// identity is the typed plan, its axes the core's `AxisParam` and its settings with the
 /// infinities written as `"inf"`, where 3 wrote `null`).
-pub const FORMAT_VERSION: u32 = 4;
+pub(crate) const FORMAT_VERSION: u32 = 4;
 
 /// FNV-1a, 64 bit: a hash that is the same on every platform and Rust version.
-pub fn fnv1a(bytes: &[u8]) -> u64 {
+pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
     fnv1a_parts(&[bytes])
 }
 
@@ -73,9 +74,9 @@ fn check_of(tie: &str, plain: &str) -> String {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MapHeader {
     /// Always [`FORMAT`].
-    pub format: String,
+    pub(crate) format: String,
     /// Always [`FORMAT_VERSION`].
-    pub format_version: u32,
+    pub(crate) format_version: u32,
     /// [`MapIdentity::fingerprint`] of `identity`.
     pub fingerprint: String,
     /// `(K, N)` for a shard file, `None` for a whole map.
@@ -84,12 +85,12 @@ pub struct MapHeader {
     pub identity: MapIdentity,
     /// FNV-1a 64 of the header's JSON without this field, hex (see `with_check`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub check: Option<String>,
+    pub(crate) check: Option<String>,
 }
 
 impl MapHeader {
     /// A header for `identity` (and a shard, if any).
-    pub fn new(identity: MapIdentity, shard: Option<(usize, usize)>) -> Self {
+    pub(crate) fn new(identity: MapIdentity, shard: Option<(usize, usize)>) -> Self {
         Self {
             format: FORMAT.into(),
             format_version: FORMAT_VERSION,
@@ -103,7 +104,7 @@ impl MapHeader {
     /// True when this file may hold `cell`: every cell for a whole map; for shard `K/N`, the
     /// cells `compactor map --shard K/N` computes (every N-th cell from K, or every N-th
     /// frequency line with a sweep).
-    pub fn holds(&self, cell: usize) -> bool {
+    pub(crate) fn holds(&self, cell: usize) -> bool {
         let Some((k, n)) = self.shard else {
             return true;
         };
@@ -121,7 +122,7 @@ impl MapHeader {
 
     /// The cells this file holds when finished, per direction: every cell for a whole map; a
     /// shard's every N-th cell (whole lines along frequency for sweeps).
-    pub fn target_cells(&self) -> Vec<usize> {
+    pub(crate) fn target_cells(&self) -> Vec<usize> {
         let id = &self.identity;
         let n = id.num_cells();
         let (k, of) = self.shard.unwrap_or((0, 1));
@@ -189,14 +190,9 @@ impl MapHeader {
 
 /// A float as JSON: a number, `null` for NaN, `"inf"` / `"-inf"`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Float(pub f64);
+pub(crate) struct Float(pub f64);
 
-impl Float {
-    /// No value (`NaN`, written as `null`).
-    pub fn nan() -> Self {
-        Float(f64::NAN)
-    }
-}
+impl Float {}
 
 impl Serialize for Float {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
@@ -237,7 +233,7 @@ impl<'de> Deserialize<'de> for Float {
 }
 
 /// Name of a sweep direction as written in files.
-pub fn sweep_name(s: Option<Sweep>) -> &'static str {
+pub(crate) fn sweep_name(s: Option<Sweep>) -> &'static str {
     match s {
         None => "none",
         Some(Sweep::Up) => "up",
@@ -250,21 +246,21 @@ pub fn sweep_name(s: Option<Sweep>) -> &'static str {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CellRecord {
     /// Cell index (first axis fastest).
-    pub cell: usize,
+    pub(crate) cell: usize,
     /// Sweep direction: `up`, `down`, or absent for independent cells.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sweep: Option<String>,
+    pub(crate) sweep: Option<String>,
     /// The cell's classification.
     #[serde(flatten)]
-    pub class: Classification,
+    pub(crate) class: Classification,
     /// FNV-1a 64 of the header's fingerprint and the record's JSON without this field, hex.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub check: Option<String>,
+    pub(crate) check: Option<String>,
 }
 
 impl CellRecord {
     /// The record of cell `cell` of direction `sweep`.
-    pub fn new(cell: usize, sweep: Option<Sweep>, c: &Classification) -> Self {
+    pub(crate) fn new(cell: usize, sweep: Option<Sweep>, c: &Classification) -> Self {
         Self {
             cell,
             sweep: sweep.map(|s| sweep_name(Some(s)).to_string()),
@@ -280,7 +276,7 @@ impl CellRecord {
     }
 
     /// The direction, parsed.
-    pub fn direction(&self) -> anyhow::Result<Option<Sweep>> {
+    pub(crate) fn direction(&self) -> anyhow::Result<Option<Sweep>> {
         match self.sweep.as_deref() {
             None => Ok(None),
             Some("up") => Ok(Some(Sweep::Up)),
@@ -290,16 +286,16 @@ impl CellRecord {
     }
 
     /// Back to the core's type.
-    pub fn classification(&self) -> anyhow::Result<Classification> {
+    pub(crate) fn classification(&self) -> anyhow::Result<Classification> {
         Ok(self.class.clone())
     }
 }
 
 /// Cells of a map keyed by (direction, cell index).
-pub type CellSet = BTreeMap<(u8, usize), Classification>;
+pub(crate) type CellSet = BTreeMap<(u8, usize), Classification>;
 
 /// The key of a cell in a [`CellSet`]: directions in the order up/none, down.
-pub fn key(sweep: Option<Sweep>, cell: usize) -> (u8, usize) {
+pub(crate) fn key(sweep: Option<Sweep>, cell: usize) -> (u8, usize) {
     (u8::from(sweep == Some(Sweep::Down)), cell)
 }
 
@@ -307,7 +303,7 @@ pub fn key(sweep: Option<Sweep>, cell: usize) -> (u8, usize) {
 #[derive(Debug)]
 pub struct JournalFile {
     /// Where it was read from.
-    pub path: PathBuf,
+    pub(crate) path: PathBuf,
     /// Its header.
     pub header: MapHeader,
     /// Its cells (a cell written twice, identically, is one cell).
@@ -333,7 +329,7 @@ pub fn read(path: &Path) -> anyhow::Result<JournalFile> {
 }
 
 /// [`read`] on a journal held in memory; `path` names it in errors and becomes
-/// [`JournalFile::path`]. Nothing is read from or written to disk (the fuzz target
+/// `JournalFile::path`. Nothing is read from or written to disk (the fuzz target
 /// `fuzz/fuzz_targets/journal.rs` calls it).
 pub fn parse_bytes(bytes: &[u8], path: &Path) -> anyhow::Result<JournalFile> {
     read_from(&|| Ok(Box::new(bytes)), path)
@@ -540,7 +536,7 @@ fn sweep_name_of(mode: SweepMode) -> &'static str {
 /// A journal open for appending; shareable between threads. Its writer holds the map's
 /// [`crate::lock::WriterLock`] (`compactor map` takes it before the journal is read or
 /// created), so no other process writes into the file.
-pub struct JournalWriter {
+pub(crate) struct JournalWriter {
     path: PathBuf,
     /// The header's fingerprint, which every cell's check covers.
     fingerprint: String,
@@ -550,7 +546,7 @@ pub struct JournalWriter {
 
 impl JournalWriter {
     /// Starts a new journal at `path` (replacing any file there) with `header`.
-    pub fn create(path: &Path, header: &MapHeader) -> anyhow::Result<Self> {
+    pub(crate) fn create(path: &Path, header: &MapHeader) -> anyhow::Result<Self> {
         let mut file = File::create(path)
             .with_context(|| format!("cannot create the journal `{}`", path.display()))?;
         let mut line = header.to_line()?;
@@ -561,7 +557,7 @@ impl JournalWriter {
     }
 
     /// Continues the journal `j` (already read): cuts a torn last line, then appends.
-    pub fn append_to(j: &JournalFile) -> anyhow::Result<Self> {
+    pub(crate) fn append_to(j: &JournalFile) -> anyhow::Result<Self> {
         let mut file = OpenOptions::new()
             .write(true)
             .open(&j.path)
@@ -583,7 +579,7 @@ impl JournalWriter {
 
     /// Appends one cell (one `write` of one line; the OS has it when this returns). An I/O
     /// error is kept for [`finish`](Self::finish), not raised: the map goes on.
-    pub fn append(&self, record: &CellRecord) {
+    pub(crate) fn append(&self, record: &CellRecord) {
         let mut line = match record.to_line(&self.fingerprint) {
             Ok(l) => l,
             Err(e) => {
@@ -608,7 +604,7 @@ impl JournalWriter {
     }
 
     /// Syncs the file and reports the first write error, if any.
-    pub fn finish(self) -> anyhow::Result<()> {
+    pub(crate) fn finish(self) -> anyhow::Result<()> {
         let what = || format!("writing the journal `{}`", self.path.display());
         if let Some(e) = self.error.into_inner().ok().flatten() {
             return Err(e).with_context(what);

@@ -12,11 +12,11 @@ use crate::journal::{self, key, CellSet, JournalFile, JournalWriter, MapHeader, 
 use crate::lock::WriterLock;
 
 /// The journal of a whole map in its directory; its lock guards the map's files too.
-pub const JOURNAL: &str = "journal.jsonl";
+pub(crate) const JOURNAL: &str = "journal.jsonl";
 
 /// Takes the lock of the journal `name` in `dir` (for a whole map, [`JOURNAL`]: the map's
 /// files too), warning when the file system has none.
-pub fn lock(ctx: &mut Context, dir: &Path, name: &str) -> anyhow::Result<WriterLock> {
+pub(crate) fn lock(ctx: &mut Context, dir: &Path, name: &str) -> anyhow::Result<WriterLock> {
     let what = if name == JOURNAL {
         format!("the map in `{}`", dir.display())
     } else {
@@ -89,7 +89,7 @@ fn other_map(j: &JournalFile, jpath: &Path, header: &MapHeader) -> anyhow::Resul
 /// whose run computes `targets` cells; returns the finished cells and the writer. The caller
 /// holds the journal's lock. Without `--resume` a journal is replaced only when nothing is
 /// lost: it is empty, or it is this very map, finished (and then a note says so).
-pub fn open_journal(
+pub(crate) fn open_journal(
     ctx: &mut Context,
     jpath: &Path,
     header: &MapHeader,
@@ -157,7 +157,11 @@ pub fn open_journal(
 /// `compactor merge --out DIR`: refuses `dir` when it holds another map's journal or files,
 /// with the words of `compactor map` into that directory; the files of this map (its journal
 /// or an earlier merge) are replaced, and a note says so.
-pub fn check_merge_target(ctx: &mut Context, dir: &Path, id: &MapIdentity) -> anyhow::Result<()> {
+pub(crate) fn check_merge_target(
+    ctx: &mut Context,
+    dir: &Path,
+    id: &MapIdentity,
+) -> anyhow::Result<()> {
     let jpath = dir.join(JOURNAL);
     if !jpath.exists() {
         return check_finished_files(ctx, dir, id, "replacing them with the merged map");
@@ -181,7 +185,7 @@ pub fn check_merge_target(ctx: &mut Context, dir: &Path, id: &MapIdentity) -> an
 /// Without a journal, the files of a finished map in `dir` (after `compactor merge` into it)
 /// are replaced only by the same map (`doing` says how, in the note); another map is refused
 /// before any cell is computed or written.
-pub fn check_finished_files(
+pub(crate) fn check_finished_files(
     ctx: &mut Context,
     dir: &Path,
     id: &MapIdentity,

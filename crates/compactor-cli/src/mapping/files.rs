@@ -6,7 +6,6 @@
 //! map, byte for byte in `map.csv`, as one computed in a single run. Run facts that differ
 //! between runs (wall time, threads) go only into `map.json`.
 
-use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use compactor_core::map::{compare_sweeps, AxisParam, Sweep, SweepDifference};
@@ -24,59 +23,46 @@ use crate::plot::{
 mod boundaries;
 mod columns;
 
-pub use boundaries::{boundaries_csv, write_boundaries};
+pub(crate) use boundaries::write_boundaries;
 
 /// Facts of the run that produced the cells, for `map.json` and the summary.
 #[derive(Debug, Clone, Default)]
-pub struct RunInfo {
+pub(crate) struct RunInfo {
     /// Seconds from start to the final files.
-    pub wall_time_s: f64,
+    pub(crate) wall_time_s: f64,
     /// Worker threads (none for a merge).
-    pub threads: Option<usize>,
+    pub(crate) threads: Option<usize>,
     /// Cells computed in this run (the rest came from a journal or from shards).
-    pub computed: usize,
+    pub(crate) computed: usize,
     /// Shard files joined (merge only).
-    pub merged_from: Vec<String>,
+    pub(crate) merged_from: Vec<String>,
 }
 
 /// What the files say, for the summary on stderr.
 #[derive(Debug, Clone, Default)]
-pub struct Summary {
+pub(crate) struct Summary {
     /// Per direction (`none`, `up`, `down`): cells per mode, in [`Mode::ALL`] order.
-    pub counts: Vec<(&'static str, Vec<(Mode, usize)>)>,
+    pub(crate) counts: Vec<(&'static str, Vec<(Mode, usize)>)>,
     /// Unresolved cells over all directions.
-    pub unresolved: usize,
+    pub(crate) unresolved: usize,
     /// Failed cells over all directions, with the first error.
-    pub failed: usize,
+    pub(crate) failed: usize,
     /// The error of the first failed cell.
-    pub first_error: Option<(usize, String)>,
+    pub(crate) first_error: Option<(usize, String)>,
     /// Cells where up and down differ (`--sweep both`), in any way ([`compare_sweeps`]).
-    pub hysteresis: Option<usize>,
+    pub(crate) hysteresis: Option<usize>,
     /// Of those, the cells of the same mode and period whose orbits differ in amplitude
     /// ([`SweepDifference::Amplitude`]).
-    pub hysteresis_amplitude: usize,
+    pub(crate) hysteresis_amplitude: usize,
     /// Cells not computed yet (a partial map, [`write_partial_outputs`]), over all directions.
-    pub not_computed: usize,
+    pub(crate) not_computed: usize,
     /// Files written.
-    pub files: Vec<PathBuf>,
-}
-
-/// Cells of the map that `cells` lacks, as (direction, index).
-pub fn missing(id: &MapIdentity, cells: &CellSet) -> Vec<(Option<Sweep>, usize)> {
-    let mut v = Vec::new();
-    for dir in id.sweep.directions() {
-        for i in 0..id.num_cells() {
-            if !cells.contains_key(&key(dir, i)) {
-                v.push((dir, i));
-            }
-        }
-    }
-    v
+    pub(crate) files: Vec<PathBuf>,
 }
 
 /// A float for `map.csv`: the shortest text that reads back to the same bits (plain decimals
 /// between 1e-4 and 1e15, scientific outside), empty for NaN.
-pub fn csv_float(v: f64) -> String {
+pub(crate) fn csv_float(v: f64) -> String {
     if v.is_nan() {
         return String::new();
     }
@@ -93,7 +79,7 @@ pub fn csv_float(v: f64) -> String {
 
 /// The columns of `map.csv` after the coordinates (and the sweep): the figures, then the cell
 /// index.
-pub fn figure_columns() -> impl Iterator<Item = &'static str> {
+pub(crate) fn figure_columns() -> impl Iterator<Item = &'static str> {
     columns::NAMES.into_iter().chain(["cell"])
 }
 
@@ -103,12 +89,12 @@ fn figure_fields(c: &Classification, cell: usize) -> Vec<String> {
 
 /// The bytes of `map.csv`: a header, then one row per cell in cell order (for `--sweep both`
 /// all up rows, then all down rows).
-pub fn map_csv(id: &MapIdentity, cells: &CellSet) -> anyhow::Result<Vec<u8>> {
+pub(crate) fn map_csv(id: &MapIdentity, cells: &CellSet) -> anyhow::Result<Vec<u8>> {
     map_csv_as(id, cells, false)
 }
 
 /// The `mode` of a cell of a partial map that is not computed yet.
-pub const NOT_COMPUTED: &str = "not_computed";
+pub(crate) const NOT_COMPUTED: &str = "not_computed";
 
 /// [`map_csv`]; with `partial`, a cell missing from `cells` is a row with its coordinates, `mode`
 /// [`NOT_COMPUTED`], no figures and its cell index.
@@ -217,28 +203,18 @@ fn title(id: &MapIdentity, what: &str, dir: Option<Sweep>, slice: &Slice) -> Str
     t
 }
 
-/// Writes every file of a finished map into `out`; `cells` must be complete.
-pub fn write_outputs(
-    out: &OutputDir,
-    id: &MapIdentity,
-    cells: &CellSet,
-    info: &RunInfo,
-) -> anyhow::Result<Summary> {
-    write_outputs_with(out, id, cells, info, &FileOptions::default())
-}
-
 /// Which of a map's files [`write_outputs_with`] writes, and how.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FileOptions<'b> {
+pub(crate) struct FileOptions<'b> {
     /// Missing cells are "not computed" ([`write_partial_outputs`]); default false.
-    pub partial: bool,
+    pub(crate) partial: bool,
     /// `map.csv` goes into the directory; false when `--csv` sends it elsewhere (map.json
     /// then does not list it). Default true.
-    pub csv: bool,
+    pub(crate) csv: bool,
     /// The refined boundaries (`--boundaries` of `map` and `merge`): written by
     /// [`write_boundaries`] before `map.json`, which lists their files. Not with `partial` (a
     /// boundary needs both its cells). Default none.
-    pub boundaries: Option<&'b [compactor_core::boundaries::Boundary]>,
+    pub(crate) boundaries: Option<&'b [compactor_core::boundaries::Boundary]>,
 }
 
 impl Default for FileOptions<'_> {
@@ -255,27 +231,10 @@ impl Default for FileOptions<'_> {
 const NOT_COMPUTED_CODE: u8 = 200;
 
 /// The colour of a cell not computed yet: a dark grey, apart from unresolved's light grey.
-pub const NOT_COMPUTED_COLOR: Rgb = Rgb::hex(0x707070);
-
-/// The files of an unfinished map (`compactor merge --partial`): the same files as
-/// [`write_outputs`], with the cells missing from `cells` as `not_computed` rows in `map.csv`,
-/// drawn as "not computed" in the pictures, counted in `map.json` (`"partial": true`,
-/// `"not_computed"`), and every title saying `PARTIAL`.
-pub fn write_partial_outputs(
-    out: &OutputDir,
-    id: &MapIdentity,
-    cells: &CellSet,
-    info: &RunInfo,
-) -> anyhow::Result<Summary> {
-    let opts = FileOptions {
-        partial: true,
-        ..FileOptions::default()
-    };
-    write_outputs_with(out, id, cells, info, &opts)
-}
+pub(crate) const NOT_COMPUTED_COLOR: Rgb = Rgb::hex(0x707070);
 
 /// [`write_outputs`] with the choices of `opts`.
-pub fn write_outputs_with(
+pub(crate) fn write_outputs_with(
     out: &OutputDir,
     id: &MapIdentity,
     cells: &CellSet,
@@ -529,7 +488,7 @@ pub fn write_outputs_with(
 }
 
 /// The summary lines for stderr: counts per mode (non-zero ones), per direction.
-pub fn describe_counts(summary: &Summary) -> Vec<String> {
+pub(crate) fn describe_counts(summary: &Summary) -> Vec<String> {
     summary
         .counts
         .iter()
@@ -547,17 +506,6 @@ pub fn describe_counts(summary: &Summary) -> Vec<String> {
             }
         })
         .collect()
-}
-
-/// Cells per mode as a map, for tests and scripts.
-pub fn counts_map(summary: &Summary) -> BTreeMap<String, usize> {
-    let mut m = BTreeMap::new();
-    for (_, c) in &summary.counts {
-        for (mode, n) in c {
-            *m.entry(mode.name().to_string()).or_insert(0) += n;
-        }
-    }
-    m
 }
 
 /// The mode picture's cell of a classification (`p` written in period-n cells), or the "not
@@ -578,17 +526,7 @@ fn mode_cell(c: Option<&Classification>) -> CategoryCell {
 /// `modes-down`, `peak_force`, `peak_force-up`, `peak_force-down`, `hysteresis` or
 /// `modes-boundaries`, followed by the map's slice tags (`-k<i>`, `-x<j>-<i>`), as `.png` or
 /// `.svg`? Nothing else: not a journal, not `modes-1.png` or `peak_force-20261218.svg`.
-///
-/// ```
-/// use compactor_cli::mapping::files::is_map_file;
-/// assert!(is_map_file("boundaries.csv") && is_map_file("modes-boundaries-k3.svg"));
-/// assert!(is_map_file("peak_force-up-x0-2.png") && is_map_file("hysteresis-k1-x1-0.png"));
-/// for other in ["journal.jsonl", "modes-mine.png", "modes-1.png", "peak_force-20261218.svg",
-///               "modes-up-up.png", "hysteresis-up.png", "modes-x12.png", "notes.csv"] {
-///     assert!(!is_map_file(other), "{other}");
-/// }
-/// ```
-pub fn is_map_file(name: &str) -> bool {
+pub(crate) fn is_map_file(name: &str) -> bool {
     if matches!(name, "map.csv" | "map.json" | "map.html" | "boundaries.csv") {
         return true;
     }
@@ -642,7 +580,7 @@ pub fn is_map_file(name: &str) -> bool {
 /// ([`crate::output::OutputSet::commit_replacing`]): a run without `--boundaries` after one with
 /// them leaves no `boundaries.csv` that describes the earlier run. Only these: a file that no map
 /// of ours listed is never touched.
-pub fn earlier_map_files(dir: &std::path::Path) -> Vec<String> {
+pub(crate) fn earlier_map_files(dir: &std::path::Path) -> Vec<String> {
     let Ok(bytes) = std::fs::read(dir.join("map.json")) else {
         return Vec::new();
     };
@@ -673,5 +611,28 @@ mod tests {
         assert_eq!(csv_float(0.0), "0");
         let v = 1.0 / 3.0;
         assert_eq!(csv_float(v).parse::<f64>().unwrap().to_bits(), v.to_bits());
+    }
+}
+
+#[cfg(test)]
+mod examples {
+    /// The example that was in the docs.
+    #[test]
+    fn example_of_is_map_file() {
+        use crate::mapping::files::is_map_file;
+        assert!(is_map_file("boundaries.csv") && is_map_file("modes-boundaries-k3.svg"));
+        assert!(is_map_file("peak_force-up-x0-2.png") && is_map_file("hysteresis-k1-x1-0.png"));
+        for other in [
+            "journal.jsonl",
+            "modes-mine.png",
+            "modes-1.png",
+            "peak_force-20261218.svg",
+            "modes-up-up.png",
+            "hysteresis-up.png",
+            "modes-x12.png",
+            "notes.csv",
+        ] {
+            assert!(!is_map_file(other), "{other}");
+        }
     }
 }

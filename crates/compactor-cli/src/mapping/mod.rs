@@ -5,10 +5,10 @@
 //! ([`summary`]) and the unit-slip hints of its axes ([`hints`]). The journal itself is
 //! [`crate::journal`].
 
-pub mod dir;
-pub mod files;
-pub mod hints;
-pub mod plan;
-pub mod refine;
-pub mod run;
-pub mod summary;
+pub(crate) mod dir;
+pub(crate) mod files;
+pub(crate) mod hints;
+pub(crate) mod plan;
+pub(crate) mod refine;
+pub(crate) mod run;
+pub(crate) mod summary;

@@ -14,7 +14,7 @@ use crate::journal::{key, CellSet, MapIdentity, SweepMode};
 /// cells that may hold more: the one path of `compactor map
 /// --boundaries` and `compactor merge --boundaries`, so both give the same `boundaries.csv`.
 /// `cells` is the whole map without sweeps.
-pub fn refine_boundaries(
+pub(crate) fn refine_boundaries(
     ctx: &mut Context,
     pool: &rayon::ThreadPool,
     spec: &MapSpec<ScenarioBuilder>,

@@ -14,18 +14,18 @@ use compactor_core::modes::Mode;
 
 /// One category of a [`CategoryMap`].
 #[derive(Debug, Clone, PartialEq)]
-pub struct Category {
+pub(crate) struct Category {
     /// The code cells refer to (see [`CategoryCell::category`]).
-    pub code: u8,
+    pub(crate) code: u8,
     /// Name in the legend.
-    pub label: String,
+    pub(crate) label: String,
     /// Fill colour.
-    pub color: Rgb,
+    pub(crate) color: Rgb,
 }
 
 /// The colour of `mode` in a mode map: the Okabe–Ito palette (colour-blind friendly) plus
 /// yellow, grey and black.
-pub fn mode_color(mode: Mode) -> Rgb {
+pub(crate) fn mode_color(mode: Mode) -> Rgb {
     match mode {
         Mode::ContinuousContact => Rgb::hex(0x56B4E9),
         Mode::PeriodicLossOfContact => Rgb::hex(0x009E73),
@@ -41,7 +41,7 @@ pub fn mode_color(mode: Mode) -> Rgb {
 
 /// The cell code of `mode` in a [`CategoryMap`] whose categories are [`mode_categories`]: its
 /// position in the core's [`Mode::ALL`].
-pub fn mode_code(mode: Mode) -> u8 {
+pub(crate) fn mode_code(mode: Mode) -> u8 {
     Mode::ALL
         .iter()
         .position(|m| *m == mode)
@@ -49,7 +49,7 @@ pub fn mode_code(mode: Mode) -> u8 {
 }
 
 /// The mode categories in code order, for [`CategoryMap::categories`].
-pub fn mode_categories() -> Vec<Category> {
+pub(crate) fn mode_categories() -> Vec<Category> {
     Mode::ALL
         .iter()
         .map(|&m| Category {
@@ -62,16 +62,16 @@ pub fn mode_categories() -> Vec<Category> {
 
 /// One cell: its category code and an optional short text (e.g. `"3"` for period 3).
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
-pub struct CategoryCell {
+pub(crate) struct CategoryCell {
     /// A [`Category::code`] of the map.
-    pub category: u8,
+    pub(crate) category: u8,
     /// Written in the cell when it fits.
-    pub text: Option<String>,
+    pub(crate) text: Option<String>,
 }
 
 impl CategoryCell {
     /// A cell of `category` with no text.
-    pub fn new(category: u8) -> Self {
+    pub(crate) fn new(category: u8) -> Self {
         Self {
             category,
             text: None,
@@ -79,7 +79,7 @@ impl CategoryCell {
     }
 
     /// The same cell with a text.
-    pub fn text(mut self, text: impl Into<String>) -> Self {
+    pub(crate) fn text(mut self, text: impl Into<String>) -> Self {
         self.text = Some(text.into());
         self
     }
@@ -88,40 +88,40 @@ impl CategoryCell {
 /// How one kind of segment is drawn: a line in `color` on a halo of its contrast colour,
 /// solid or dashed (dash and gap in pixels).
 #[derive(Debug, Clone, PartialEq)]
-pub struct SegmentKind {
+pub(crate) struct SegmentKind {
     /// Name in the legend, e.g. `period doubling`.
-    pub label: String,
+    pub(crate) label: String,
     /// The line's colour.
-    pub color: Rgb,
+    pub(crate) color: Rgb,
     /// Dash and gap lengths in pixels; `None` for a solid line.
-    pub dash: Option<(u32, u32)>,
+    pub(crate) dash: Option<(u32, u32)>,
 }
 
 /// A categorical heat map: x across, y up, one colour per category, legend on the right.
 #[derive(Debug, Clone)]
-pub struct CategoryMap {
+pub(crate) struct CategoryMap {
     /// Title on top, if any.
-    pub title: Option<String>,
+    pub(crate) title: Option<String>,
     /// The grid: cell centres and axis labels.
-    pub axes: GridAxes,
+    pub(crate) axes: GridAxes,
     /// The categories, in legend order.
-    pub categories: Vec<Category>,
+    pub(crate) categories: Vec<Category>,
     /// One cell per grid point, row by row from the bottom ([`GridAxes::index`]).
-    pub cells: Vec<CategoryCell>,
+    pub(crate) cells: Vec<CategoryCell>,
     /// Line segments in data coordinates drawn over the cells (refined mode boundaries), each
     /// with its position in [`CategoryMap::segment_kinds`].
-    pub segments: Vec<([(f64, f64); 2], usize)>,
+    pub(crate) segments: Vec<([(f64, f64); 2], usize)>,
     /// How each kind of segment is drawn and named in the legend.
-    pub segment_kinds: Vec<SegmentKind>,
+    pub(crate) segment_kinds: Vec<SegmentKind>,
     /// Legend shows only the categories that occur (default: all, so maps compare).
-    pub legend_only_present: bool,
+    pub(crate) legend_only_present: bool,
     /// Width and height in pixels; default 1150 × 720.
-    pub size: Option<(u32, u32)>,
+    pub(crate) size: Option<(u32, u32)>,
 }
 
 impl CategoryMap {
     /// A map with the given axes, categories and cells.
-    pub fn new(axes: GridAxes, categories: Vec<Category>, cells: Vec<CategoryCell>) -> Self {
+    pub(crate) fn new(axes: GridAxes, categories: Vec<Category>, cells: Vec<CategoryCell>) -> Self {
         Self {
             title: None,
             axes,
@@ -135,14 +135,14 @@ impl CategoryMap {
     }
 
     /// Sets the title.
-    pub fn title(mut self, title: impl Into<String>) -> Self {
+    pub(crate) fn title(mut self, title: impl Into<String>) -> Self {
         self.title = Some(title.into());
         self
     }
 
     /// Draws `segments` (data coordinates) over the cells, each in the style of its kind (a
     /// position in `kinds`), and lists the kinds that occur under the legend.
-    pub fn segments(
+    pub(crate) fn segments(
         mut self,
         segments: Vec<([(f64, f64); 2], usize)>,
         kinds: Vec<SegmentKind>,
@@ -153,13 +153,13 @@ impl CategoryMap {
     }
 
     /// Lists only the categories that occur in the legend.
-    pub fn legend_only_present(mut self) -> Self {
+    pub(crate) fn legend_only_present(mut self) -> Self {
         self.legend_only_present = true;
         self
     }
 
     /// Sets the size in pixels.
-    pub fn size(mut self, width: u32, height: u32) -> Self {
+    pub(crate) fn size(mut self, width: u32, height: u32) -> Self {
         self.size = Some((width, height));
         self
     }
@@ -186,7 +186,7 @@ impl CategoryMap {
     }
 
     /// The legend's entries: every category, or those that occur.
-    pub fn legend_entries(&self) -> Vec<(Rgb, String)> {
+    pub(crate) fn legend_entries(&self) -> Vec<(Rgb, String)> {
         self.categories
             .iter()
             .filter(|c| {

@@ -47,20 +47,20 @@ pub(crate) fn padded_range<'a>(values: impl IntoIterator<Item = &'a f64>, pad: f
 
 /// The axes of a grid of cells: cell centres along x (across) and y (up), and their labels.
 #[derive(Debug, Clone, PartialEq)]
-pub struct GridAxes {
+pub(crate) struct GridAxes {
     /// Cell centres along x, strictly increasing (e.g. frequency in Hz).
-    pub x: Vec<f64>,
+    pub(crate) x: Vec<f64>,
     /// Cell centres along y, strictly increasing (e.g. load in kg).
-    pub y: Vec<f64>,
+    pub(crate) y: Vec<f64>,
     /// x axis label with unit, e.g. `f [Hz]`.
-    pub x_label: String,
+    pub(crate) x_label: String,
     /// y axis label with unit, e.g. `m_a [kg]`.
-    pub y_label: String,
+    pub(crate) y_label: String,
 }
 
 impl GridAxes {
     /// Axes from cell centres and labels.
-    pub fn new(
+    pub(crate) fn new(
         x: Vec<f64>,
         x_label: impl Into<String>,
         y: Vec<f64>,
@@ -75,13 +75,14 @@ impl GridAxes {
     }
 
     /// Number of cells, `x.len() * y.len()`.
-    pub fn cell_count(&self) -> usize {
+    pub(crate) fn cell_count(&self) -> usize {
         self.x.len() * self.y.len()
     }
 
     /// Index of cell (`ix`, `iy`) in a cell vector: row by row from the bottom,
     /// `iy * x.len() + ix`.
-    pub fn index(&self, ix: usize, iy: usize) -> usize {
+    #[cfg(test)]
+    pub(crate) fn index(&self, ix: usize, iy: usize) -> usize {
         iy * self.x.len() + ix
     }
 

@@ -14,10 +14,10 @@ use super::markers::{draw_markers, Marker};
 use super::{Figure, GridAxes, Rgb, FONT};
 
 /// Colour of cells without a value (`NaN`).
-pub const NO_VALUE: Rgb = Rgb::hex(0xE0E0E0);
+pub(crate) const NO_VALUE: Rgb = Rgb::hex(0xE0E0E0);
 
 /// Viridis at `s` in [0, 1] (clamped), interpolated from nine samples of matplotlib's table.
-pub fn viridis(s: f64) -> Rgb {
+pub(crate) fn viridis(s: f64) -> Rgb {
     const ANCHORS: [(u8, u8, u8); 9] = [
         (68, 1, 84),
         (71, 44, 122),
@@ -44,31 +44,31 @@ pub fn viridis(s: f64) -> Rgb {
 
 /// A continuous heat map: x across, y up, colour by value, colour bar on the right.
 #[derive(Debug, Clone)]
-pub struct ValueMap {
+pub(crate) struct ValueMap {
     /// Title on top, if any.
-    pub title: Option<String>,
+    pub(crate) title: Option<String>,
     /// The grid: cell centres and axis labels.
-    pub axes: GridAxes,
+    pub(crate) axes: GridAxes,
     /// One value per cell, row by row from the bottom ([`GridAxes::index`]); `NaN` = no value.
-    pub values: Vec<f64>,
+    pub(crate) values: Vec<f64>,
     /// Colour bar label with unit, e.g. `peak F_b [kN]`.
-    pub value_label: String,
+    pub(crate) value_label: String,
     /// Colour range; default: the finite values' min and max. Values outside are clamped.
-    pub range: Option<(f64, f64)>,
+    pub(crate) range: Option<(f64, f64)>,
     /// Width and height in pixels; default 1150 × 720.
-    pub size: Option<(u32, u32)>,
+    pub(crate) size: Option<(u32, u32)>,
     /// Named flat colours for masked cells (legend entries under the colour bar).
-    pub masks: Vec<(Rgb, String)>,
+    pub(crate) masks: Vec<(Rgb, String)>,
     /// Per cell: the index into [`masks`](Self::masks) to draw it with instead of its value;
     /// empty = no cell masked.
-    pub mask_of: Vec<Option<usize>>,
+    pub(crate) mask_of: Vec<Option<usize>>,
     /// Points drawn on top of the cells.
-    pub markers: Vec<Marker>,
+    pub(crate) markers: Vec<Marker>,
 }
 
 impl ValueMap {
     /// A map with the given axes, values and value label.
-    pub fn new(axes: GridAxes, values: Vec<f64>, value_label: impl Into<String>) -> Self {
+    pub(crate) fn new(axes: GridAxes, values: Vec<f64>, value_label: impl Into<String>) -> Self {
         Self {
             title: None,
             axes,
@@ -83,14 +83,14 @@ impl ValueMap {
     }
 
     /// Draws cell `i` in `masks[mask_of[i]]` instead of its value where `mask_of[i]` is set.
-    pub fn masked(mut self, masks: Vec<(Rgb, String)>, mask_of: Vec<Option<usize>>) -> Self {
+    pub(crate) fn masked(mut self, masks: Vec<(Rgb, String)>, mask_of: Vec<Option<usize>>) -> Self {
         self.masks = masks;
         self.mask_of = mask_of;
         self
     }
 
     /// Draws `markers` on top.
-    pub fn markers(mut self, markers: Vec<Marker>) -> Self {
+    pub(crate) fn markers(mut self, markers: Vec<Marker>) -> Self {
         self.markers = markers;
         self
     }
@@ -101,13 +101,13 @@ impl ValueMap {
     }
 
     /// Sets the title.
-    pub fn title(mut self, title: impl Into<String>) -> Self {
+    pub(crate) fn title(mut self, title: impl Into<String>) -> Self {
         self.title = Some(title.into());
         self
     }
 
     /// Fixes the colour range (to compare several maps).
-    pub fn range(mut self, lo: f64, hi: f64) -> Self {
+    pub(crate) fn range(mut self, lo: f64, hi: f64) -> Self {
         self.range = Some((lo, hi));
         self
     }

@@ -18,24 +18,24 @@ use super::{Figure, Rgb, FONT, PALETTE};
 
 /// One named line: `y` over `x` (same length; `NaN` in `y` leaves a gap).
 #[derive(Debug, Clone)]
-pub struct Series<'a> {
+pub(crate) struct Series<'a> {
     /// Legend entry, e.g. `F_b`.
-    pub name: String,
+    pub(crate) name: String,
     /// x values (time in s), increasing.
-    pub x: &'a [f64],
+    pub(crate) x: &'a [f64],
     /// y values, one per x.
-    pub y: &'a [f64],
+    pub(crate) y: &'a [f64],
     /// Line colour; `None` takes the next colour of [`PALETTE`].
-    pub color: Option<Rgb>,
+    pub(crate) color: Option<Rgb>,
     /// Drawn as an envelope, each column's extremes are taken over at least this x span (e.g.
     /// one period of an oscillation), so a column narrower than the period still spans its
     /// whole swing and the band is uniform instead of a moire; `None` for the column alone.
-    pub envelope_span: Option<f64>,
+    pub(crate) envelope_span: Option<f64>,
 }
 
 impl<'a> Series<'a> {
     /// A series with the palette's colour for its position.
-    pub fn new(name: impl Into<String>, x: &'a [f64], y: &'a [f64]) -> Self {
+    pub(crate) fn new(name: impl Into<String>, x: &'a [f64], y: &'a [f64]) -> Self {
         Self {
             name: name.into(),
             x,
@@ -46,13 +46,13 @@ impl<'a> Series<'a> {
     }
 
     /// The same series in `color`.
-    pub fn color(mut self, color: Rgb) -> Self {
+    pub(crate) fn color(mut self, color: Rgb) -> Self {
         self.color = Some(color);
         self
     }
 
     /// The same series with each envelope column taken over at least `span` in x units.
-    pub fn envelope_span(mut self, span: f64) -> Self {
+    pub(crate) fn envelope_span(mut self, span: f64) -> Self {
         self.envelope_span = Some(span).filter(|s| s.is_finite() && *s > 0.0);
         self
     }
@@ -60,16 +60,16 @@ impl<'a> Series<'a> {
 
 /// One panel: a y axis (label with unit) and its series.
 #[derive(Debug, Clone)]
-pub struct Panel<'a> {
+pub(crate) struct Panel<'a> {
     /// y axis label with unit, e.g. `force [kN]`.
-    pub y_label: String,
+    pub(crate) y_label: String,
     /// The lines, drawn in order, listed in the legend.
-    pub series: Vec<Series<'a>>,
+    pub(crate) series: Vec<Series<'a>>,
 }
 
 impl<'a> Panel<'a> {
     /// An empty panel with a y label.
-    pub fn new(y_label: impl Into<String>) -> Self {
+    pub(crate) fn new(y_label: impl Into<String>) -> Self {
         Self {
             y_label: y_label.into(),
             series: Vec::new(),
@@ -77,7 +77,7 @@ impl<'a> Panel<'a> {
     }
 
     /// Adds a series.
-    pub fn series(mut self, s: Series<'a>) -> Self {
+    pub(crate) fn series(mut self, s: Series<'a>) -> Self {
         self.series.push(s);
         self
     }
@@ -86,26 +86,26 @@ impl<'a> Panel<'a> {
 /// Coloured intervals along the x axis under the panels, e.g. the mode of each 0.5 s window of
 /// a recording, with a legend of the colours that occur.
 #[derive(Debug, Clone, Default)]
-pub struct Strip {
+pub(crate) struct Strip {
     /// Name written left of the strip, e.g. `mode`.
-    pub label: String,
+    pub(crate) label: String,
     /// Intervals `(from, to, colour)` in x units, drawn in order (clipped to the x range).
-    pub intervals: Vec<(f64, f64, Rgb)>,
+    pub(crate) intervals: Vec<(f64, f64, Rgb)>,
     /// Legend entries `(colour, name)`, written under the strip.
-    pub legend: Vec<(Rgb, String)>,
+    pub(crate) legend: Vec<(Rgb, String)>,
 }
 
 /// Where a panel's plot area lies in the picture and what it maps, for checks of a rendering.
 #[derive(Debug, Clone, PartialEq)]
-pub struct PanelGeometry {
+pub(crate) struct PanelGeometry {
     /// Pixel columns of the plot area, `[left, right)`.
-    pub x_px: std::ops::Range<i32>,
+    pub(crate) x_px: std::ops::Range<i32>,
     /// Pixel rows of the plot area, `[top, bottom)`.
-    pub y_px: std::ops::Range<i32>,
+    pub(crate) y_px: std::ops::Range<i32>,
     /// x range drawn, `(min, max)` at the left and right edge.
-    pub x: (f64, f64),
+    pub(crate) x: (f64, f64),
     /// y range drawn, `(min, max)` at the bottom and top edge.
-    pub y: (f64, f64),
+    pub(crate) y: (f64, f64),
 }
 
 /// Height of the [`Strip`] area in pixels (the strip, its label and its legend).
@@ -113,22 +113,22 @@ const STRIP_PX: u32 = 74;
 
 /// Panels stacked top to bottom over one x range; the x label under the bottom panel.
 #[derive(Debug, Clone)]
-pub struct LinePlot<'a> {
+pub(crate) struct LinePlot<'a> {
     /// Title on top, if any.
-    pub title: Option<String>,
+    pub(crate) title: Option<String>,
     /// x axis label with unit, e.g. `t [s]`.
-    pub x_label: String,
+    pub(crate) x_label: String,
     /// The panels, top first.
-    pub panels: Vec<Panel<'a>>,
+    pub(crate) panels: Vec<Panel<'a>>,
     /// Coloured intervals under the panels, if any.
-    pub strip: Option<Strip>,
+    pub(crate) strip: Option<Strip>,
     /// Width and height in pixels; default 1000 × (110 + 300 per panel), plus the strip.
-    pub size: Option<(u32, u32)>,
+    pub(crate) size: Option<(u32, u32)>,
 }
 
 impl<'a> LinePlot<'a> {
     /// An empty plot with an x label.
-    pub fn new(x_label: impl Into<String>) -> Self {
+    pub(crate) fn new(x_label: impl Into<String>) -> Self {
         Self {
             title: None,
             x_label: x_label.into(),
@@ -139,25 +139,25 @@ impl<'a> LinePlot<'a> {
     }
 
     /// Adds a strip of coloured intervals under the panels.
-    pub fn strip(mut self, strip: Strip) -> Self {
+    pub(crate) fn strip(mut self, strip: Strip) -> Self {
         self.strip = Some(strip);
         self
     }
 
     /// Sets the title.
-    pub fn title(mut self, title: impl Into<String>) -> Self {
+    pub(crate) fn title(mut self, title: impl Into<String>) -> Self {
         self.title = Some(title.into());
         self
     }
 
     /// Adds a panel below the others.
-    pub fn panel(mut self, p: Panel<'a>) -> Self {
+    pub(crate) fn panel(mut self, p: Panel<'a>) -> Self {
         self.panels.push(p);
         self
     }
 
     /// Sets the size in pixels.
-    pub fn size(mut self, width: u32, height: u32) -> Self {
+    pub(crate) fn size(mut self, width: u32, height: u32) -> Self {
         self.size = Some((width, height));
         self
     }
@@ -341,7 +341,7 @@ impl<'a> LinePlot<'a> {
     }
 
     /// Draws the figure on `root`; returns the geometry of each panel's plot area.
-    pub fn draw_with_geometry<DB: DrawingBackend>(
+    pub(crate) fn draw_with_geometry<DB: DrawingBackend>(
         &self,
         root: &DrawingArea<DB, Shift>,
     ) -> anyhow::Result<Vec<PanelGeometry>> {
@@ -373,7 +373,8 @@ impl<'a> LinePlot<'a> {
     }
 
     /// The PNG of the figure and the geometry of its panels (for checks of what was drawn).
-    pub fn render_png_with_geometry(&self) -> anyhow::Result<(Vec<u8>, Vec<PanelGeometry>)> {
+    #[cfg(test)]
+    pub(crate) fn render_png_with_geometry(&self) -> anyhow::Result<(Vec<u8>, Vec<PanelGeometry>)> {
         super::register_fonts();
         let (w, h) = self.size();
         let mut rgb = vec![0u8; w as usize * h as usize * 3];

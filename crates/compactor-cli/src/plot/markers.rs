@@ -9,7 +9,7 @@ use super::{Rgb, FONT};
 
 /// How a marker is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum MarkerShape {
+pub(crate) enum MarkerShape {
     /// A filled star-like cross in a ring: the point that matters most.
     Star,
     /// An open circle.
@@ -18,22 +18,28 @@ pub enum MarkerShape {
 
 /// A point in data coordinates with a shape, a colour and a short label beside it.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Marker {
+pub(crate) struct Marker {
     /// x in data units (e.g. Hz).
-    pub x: f64,
+    pub(crate) x: f64,
     /// y in data units (e.g. kg).
-    pub y: f64,
+    pub(crate) y: f64,
     /// The shape.
-    pub shape: MarkerShape,
+    pub(crate) shape: MarkerShape,
     /// Its colour (drawn with a contrasting outline).
-    pub color: Rgb,
+    pub(crate) color: Rgb,
     /// Text to the upper right, e.g. `1` or `optimum`.
-    pub label: String,
+    pub(crate) label: String,
 }
 
 impl Marker {
     /// A marker at (`x`, `y`).
-    pub fn new(x: f64, y: f64, shape: MarkerShape, color: Rgb, label: impl Into<String>) -> Self {
+    pub(crate) fn new(
+        x: f64,
+        y: f64,
+        shape: MarkerShape,
+        color: Rgb,
+        label: impl Into<String>,
+    ) -> Self {
         Self {
             x,
             y,

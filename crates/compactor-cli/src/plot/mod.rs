@@ -13,22 +13,6 @@
 //! Every figure implements [`Figure`]: [`Figure::render`] gives the file's bytes (no I/O),
 //! [`Figure::save`] picks PNG or SVG from the extension and writes atomically
 //! ([`crate::output::write_atomic`]), [`Figure::save_in`] writes `STEM.png` and `STEM.svg`.
-//!
-//! ```no_run
-//! use compactor_cli::plot::{Figure, LinePlot, Panel, Series};
-//! let t = [0.0, 0.01, 0.02, 0.03];
-//! let f_b = [0.0, 12.0, 30.0, 4.0];
-//! let f_ex = [10.0, -5.0, -10.0, 5.0];
-//! LinePlot::new("t [s]")
-//!     .title("frame1, m_a = 250 kg")
-//!     .panel(
-//!         Panel::new("force [kN]")
-//!             .series(Series::new("F_b", &t, &f_b))
-//!             .series(Series::new("F_ex", &t, &f_ex)),
-//!     )
-//!     .save(std::path::Path::new("forces.png"))
-//!     .unwrap();
-//! ```
 
 mod categorical;
 mod common;
@@ -38,33 +22,39 @@ mod markers;
 mod scatter;
 mod xy;
 
-use std::path::{Path, PathBuf};
+#[cfg(test)]
+use std::path::Path;
+use std::path::PathBuf;
 use std::sync::Once;
 
-use anyhow::{bail, Context as _};
+#[cfg(test)]
+use anyhow::bail;
+use anyhow::Context as _;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-pub use categorical::{
+pub(crate) use categorical::{
     mode_categories, mode_code, mode_color, Category, CategoryCell, CategoryMap, SegmentKind,
 };
-pub use common::GridAxes;
-pub use continuous::{viridis, ValueMap};
-pub use lines::{LinePlot, Panel, PanelGeometry, Series, Strip};
-pub use markers::{Marker, MarkerShape};
-pub use scatter::{BranchLine, PointSet, Scatter};
-pub use xy::{Curve, XyPlot};
+pub(crate) use common::GridAxes;
+pub(crate) use continuous::ValueMap;
+pub(crate) use lines::{LinePlot, Panel, Series, Strip};
+pub(crate) use markers::{Marker, MarkerShape};
+pub(crate) use scatter::{BranchLine, PointSet, Scatter};
+pub(crate) use xy::{Curve, XyPlot};
 
-use crate::output::{write_atomic, OutputDir};
+#[cfg(test)]
+use crate::output::write_atomic;
+use crate::output::OutputDir;
 
 /// The font family every figure draws with; registered by [`register_fonts`].
-pub const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 
 static FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
 /// Registers the bundled font for the one face the figures use (family [`FONT`], normal style;
 /// plotters falls back to it for other styles). Idempotent; [`Figure::render`] calls it too.
-pub fn register_fonts() {
+pub(crate) fn register_fonts() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // The font is compiled in and known good; a failure here is a build defect.
@@ -76,11 +66,11 @@ pub fn register_fonts() {
 
 /// A colour, 8 bits per channel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Rgb(pub u8, pub u8, pub u8);
+pub(crate) struct Rgb(pub u8, pub u8, pub u8);
 
 impl Rgb {
     /// From `0xRRGGBB`.
-    pub const fn hex(v: u32) -> Self {
+    pub(crate) const fn hex(v: u32) -> Self {
         Rgb((v >> 16) as u8, (v >> 8) as u8, v as u8)
     }
 
@@ -89,7 +79,7 @@ impl Rgb {
     }
 
     /// Black or white, whichever reads better on this colour.
-    pub fn contrast(self) -> Rgb {
+    pub(crate) fn contrast(self) -> Rgb {
         let lum = 0.2126 * self.0 as f64 + 0.7152 * self.1 as f64 + 0.0722 * self.2 as f64;
         if lum > 128.0 {
             Rgb(0, 0, 0)
@@ -102,7 +92,7 @@ impl Rgb {
 /// Okabe–Ito colours (distinguishable with the common colour-vision deficiencies), in the
 /// order lines and point sets take them: blue, vermillion, bluish green, orange, reddish purple,
 /// sky blue, black, yellow.
-pub const PALETTE: [Rgb; 8] = [
+pub(crate) const PALETTE: [Rgb; 8] = [
     Rgb::hex(0x0072B2),
     Rgb::hex(0xD55E00),
     Rgb::hex(0x009E73),
@@ -115,7 +105,7 @@ pub const PALETTE: [Rgb; 8] = [
 
 /// File format of a figure.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Format {
+pub(crate) enum Format {
     /// PNG raster.
     Png,
     /// SVG vector graphics (text stays text).
@@ -124,7 +114,8 @@ pub enum Format {
 
 impl Format {
     /// The format named by `path`'s extension (`.png` or `.svg`).
-    pub fn from_path(path: &Path) -> anyhow::Result<Self> {
+    #[cfg(test)]
+    pub(crate) fn from_path(path: &Path) -> anyhow::Result<Self> {
         match path.extension().and_then(|e| e.to_str()) {
             Some(e) if e.eq_ignore_ascii_case("png") => Ok(Format::Png),
             Some(e) if e.eq_ignore_ascii_case("svg") => Ok(Format::Svg),
@@ -136,7 +127,7 @@ impl Format {
     }
 
     /// The file extension, without the dot.
-    pub fn extension(self) -> &'static str {
+    pub(crate) fn extension(self) -> &'static str {
         match self {
             Format::Png => "png",
             Format::Svg => "svg",
@@ -145,7 +136,7 @@ impl Format {
 }
 
 /// A figure that can draw itself on any plotters backend.
-pub trait Figure {
+pub(crate) trait Figure {
     /// Size in pixels (width, height).
     fn size(&self) -> (u32, u32);
 
@@ -179,6 +170,7 @@ pub trait Figure {
     }
 
     /// Writes the figure to `path` (format from the extension), atomically.
+    #[cfg(test)]
     fn save(&self, path: &Path) -> anyhow::Result<()> {
         let format = Format::from_path(path)?;
         let bytes = self
@@ -231,7 +223,7 @@ pub(crate) mod test_util {
     use super::*;
 
     /// Decodes a PNG and returns (width, height, RGB pixels).
-    pub fn decode(png: &[u8]) -> (u32, u32, Vec<[u8; 3]>) {
+    pub(crate) fn decode(png: &[u8]) -> (u32, u32, Vec<[u8; 3]>) {
         let img = image::load_from_memory_with_format(png, image::ImageFormat::Png)
             .expect("a valid PNG")
             .to_rgb8();
@@ -240,7 +232,7 @@ pub(crate) mod test_util {
     }
 
     /// Checks a PNG rendering: right size, more than one colour, and these colours present.
-    pub fn check_png<F: Figure>(fig: &F, must_contain: &[Rgb]) {
+    pub(crate) fn check_png<F: Figure>(fig: &F, must_contain: &[Rgb]) {
         let png = fig.render(Format::Png).unwrap();
         assert_eq!(&png[1..4], b"PNG");
         let (w, h, px) = decode(&png);
@@ -256,7 +248,7 @@ pub(crate) mod test_util {
     }
 
     /// Checks an SVG rendering contains each text.
-    pub fn check_svg<F: Figure>(fig: &F, texts: &[&str]) {
+    pub(crate) fn check_svg<F: Figure>(fig: &F, texts: &[&str]) {
         let svg = String::from_utf8(fig.render(Format::Svg).unwrap()).unwrap();
         assert!(svg.starts_with("<svg"), "{}", &svg[..svg.len().min(80)]);
         for t in texts {
@@ -368,6 +360,27 @@ mod gallery {
             .set(PointSet::new("sweep up", &f, &up))
             .set(PointSet::new("sweep down", &f, &down))
             .save_in(&out, "bifurcation")
+            .unwrap();
+    }
+}
+
+#[cfg(test)]
+mod examples {
+    /// The example that was in the docs.
+    #[test]
+    fn example_of_module_docs() {
+        use crate::plot::{Figure, LinePlot, Panel, Series};
+        let t = [0.0, 0.01, 0.02, 0.03];
+        let f_b = [0.0, 12.0, 30.0, 4.0];
+        let f_ex = [10.0, -5.0, -10.0, 5.0];
+        LinePlot::new("t [s]")
+            .title("frame1, m_a = 250 kg")
+            .panel(
+                Panel::new("force [kN]")
+                    .series(Series::new("F_b", &t, &f_b))
+                    .series(Series::new("F_ex", &t, &f_ex)),
+            )
+            .render(crate::plot::Format::Png)
             .unwrap();
     }
 }

@@ -19,35 +19,35 @@ const DASH: (u32, u32) = (10, 7);
 
 /// A line through its points in order (a `NaN` y breaks it), solid or dashed.
 #[derive(Debug, Clone)]
-pub struct BranchLine {
+pub(crate) struct BranchLine {
     /// Legend entry; curves with the same name share one legend line (only the first is listed).
-    pub name: String,
+    pub(crate) name: String,
     /// x values.
-    pub x: Vec<f64>,
+    pub(crate) x: Vec<f64>,
     /// y values, one per x.
-    pub y: Vec<f64>,
+    pub(crate) y: Vec<f64>,
     /// Colour.
-    pub color: Rgb,
+    pub(crate) color: Rgb,
     /// Dashed (an unstable branch) rather than solid.
-    pub dashed: bool,
+    pub(crate) dashed: bool,
 }
 
 /// One set of points with its legend name.
 #[derive(Debug, Clone)]
-pub struct PointSet<'a> {
+pub(crate) struct PointSet<'a> {
     /// Legend entry, e.g. `sweep up`.
-    pub name: String,
+    pub(crate) name: String,
     /// x values.
-    pub x: &'a [f64],
+    pub(crate) x: &'a [f64],
     /// y values, one per x; points with a non-finite coordinate are skipped.
-    pub y: &'a [f64],
+    pub(crate) y: &'a [f64],
     /// Colour; `None` takes [`PALETTE`] by position (blue, then vermillion).
-    pub color: Option<Rgb>,
+    pub(crate) color: Option<Rgb>,
 }
 
 impl<'a> PointSet<'a> {
     /// A point set in the palette's colour for its position.
-    pub fn new(name: impl Into<String>, x: &'a [f64], y: &'a [f64]) -> Self {
+    pub(crate) fn new(name: impl Into<String>, x: &'a [f64], y: &'a [f64]) -> Self {
         Self {
             name: name.into(),
             x,
@@ -57,7 +57,7 @@ impl<'a> PointSet<'a> {
     }
 
     /// The same set in `color`.
-    pub fn color(mut self, color: Rgb) -> Self {
+    pub(crate) fn color(mut self, color: Rgb) -> Self {
         self.color = Some(color);
         self
     }
@@ -65,32 +65,32 @@ impl<'a> PointSet<'a> {
 
 /// A scatter plot of one or more point sets, drawn in order (later sets on top).
 #[derive(Debug, Clone)]
-pub struct Scatter<'a> {
+pub(crate) struct Scatter<'a> {
     /// Title on top, if any.
-    pub title: Option<String>,
+    pub(crate) title: Option<String>,
     /// x axis label with unit, e.g. `f [Hz]`.
-    pub x_label: String,
+    pub(crate) x_label: String,
     /// y axis label with unit, e.g. `peak F_b [kN]`.
-    pub y_label: String,
+    pub(crate) y_label: String,
     /// The point sets.
-    pub sets: Vec<PointSet<'a>>,
+    pub(crate) sets: Vec<PointSet<'a>>,
     /// Lines, drawn over the point sets.
-    pub lines: Vec<BranchLine>,
+    pub(crate) lines: Vec<BranchLine>,
     /// Markers, drawn last.
-    pub markers: Vec<Marker>,
+    pub(crate) markers: Vec<Marker>,
     /// What the markers' labels mean, as (code, meaning) pairs, listed under the legend.
-    pub key: Vec<(String, String)>,
+    pub(crate) key: Vec<(String, String)>,
     /// A horizontal reference line at this y (e.g. |μ| = 1), if any.
-    pub reference_y: Option<f64>,
+    pub(crate) reference_y: Option<f64>,
     /// Marker radius in pixels; default 2 (small, for thousands of points).
-    pub point_radius: u32,
+    pub(crate) point_radius: u32,
     /// Width and height in pixels; default 1100 × 700.
-    pub size: Option<(u32, u32)>,
+    pub(crate) size: Option<(u32, u32)>,
 }
 
 impl<'a> Scatter<'a> {
     /// An empty scatter plot with axis labels.
-    pub fn new(x_label: impl Into<String>, y_label: impl Into<String>) -> Self {
+    pub(crate) fn new(x_label: impl Into<String>, y_label: impl Into<String>) -> Self {
         Self {
             title: None,
             x_label: x_label.into(),
@@ -106,37 +106,37 @@ impl<'a> Scatter<'a> {
     }
 
     /// Sets the title.
-    pub fn title(mut self, title: impl Into<String>) -> Self {
+    pub(crate) fn title(mut self, title: impl Into<String>) -> Self {
         self.title = Some(title.into());
         self
     }
 
     /// Adds a point set.
-    pub fn set(mut self, s: PointSet<'a>) -> Self {
+    pub(crate) fn set(mut self, s: PointSet<'a>) -> Self {
         self.sets.push(s);
         self
     }
 
     /// Adds a line.
-    pub fn line(mut self, c: BranchLine) -> Self {
+    pub(crate) fn line(mut self, c: BranchLine) -> Self {
         self.lines.push(c);
         self
     }
 
     /// Adds markers.
-    pub fn markers(mut self, m: Vec<Marker>) -> Self {
+    pub(crate) fn markers(mut self, m: Vec<Marker>) -> Self {
         self.markers.extend(m);
         self
     }
 
     /// Adds a key entry: what a marker label `code` means.
-    pub fn key(mut self, code: impl Into<String>, meaning: impl Into<String>) -> Self {
+    pub(crate) fn key(mut self, code: impl Into<String>, meaning: impl Into<String>) -> Self {
         self.key.push((code.into(), meaning.into()));
         self
     }
 
     /// Draws a horizontal reference line at `y`.
-    pub fn reference(mut self, y: f64) -> Self {
+    pub(crate) fn reference(mut self, y: f64) -> Self {
         self.reference_y = Some(y);
         self
     }

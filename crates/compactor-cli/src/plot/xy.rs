@@ -9,20 +9,20 @@ use super::{Figure, Rgb, PALETTE};
 
 /// One named curve through the points `(x[i], y[i])` in order (`NaN` leaves a gap).
 #[derive(Debug, Clone)]
-pub struct Curve {
+pub(crate) struct Curve {
     /// Legend entry.
-    pub name: String,
+    pub(crate) name: String,
     /// x values.
-    pub x: Vec<f64>,
+    pub(crate) x: Vec<f64>,
     /// y values, one per x.
-    pub y: Vec<f64>,
+    pub(crate) y: Vec<f64>,
     /// Colour; `None` takes [`PALETTE`] by position.
-    pub color: Option<Rgb>,
+    pub(crate) color: Option<Rgb>,
 }
 
 impl Curve {
     /// A curve in the palette's colour for its position.
-    pub fn new(name: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
+    pub(crate) fn new(name: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
         Self {
             name: name.into(),
             x,
@@ -32,7 +32,7 @@ impl Curve {
     }
 
     /// The same curve in `color`.
-    pub fn color(mut self, color: Rgb) -> Self {
+    pub(crate) fn color(mut self, color: Rgb) -> Self {
         self.color = Some(color);
         self
     }
@@ -40,25 +40,25 @@ impl Curve {
 
 /// Curves over one pair of axes, with connector polylines drawn thin and grey underneath.
 #[derive(Debug, Clone)]
-pub struct XyPlot {
+pub(crate) struct XyPlot {
     /// Title on top, if any.
-    pub title: Option<String>,
+    pub(crate) title: Option<String>,
     /// x axis label with unit.
-    pub x_label: String,
+    pub(crate) x_label: String,
     /// y axis label with unit.
-    pub y_label: String,
+    pub(crate) y_label: String,
     /// The curves, drawn in order, listed in the legend.
-    pub curves: Vec<Curve>,
+    pub(crate) curves: Vec<Curve>,
     /// Thin grey polylines (each a list of points), e.g. joining the front, centre and rear
     /// positions at one instant.
-    pub connectors: Vec<Vec<(f64, f64)>>,
+    pub(crate) connectors: Vec<Vec<(f64, f64)>>,
     /// Width and height in pixels; default 1000 × 750.
-    pub size: Option<(u32, u32)>,
+    pub(crate) size: Option<(u32, u32)>,
 }
 
 impl XyPlot {
     /// An empty plot with axis labels.
-    pub fn new(x_label: impl Into<String>, y_label: impl Into<String>) -> Self {
+    pub(crate) fn new(x_label: impl Into<String>, y_label: impl Into<String>) -> Self {
         Self {
             title: None,
             x_label: x_label.into(),
@@ -70,19 +70,19 @@ impl XyPlot {
     }
 
     /// Sets the title.
-    pub fn title(mut self, title: impl Into<String>) -> Self {
+    pub(crate) fn title(mut self, title: impl Into<String>) -> Self {
         self.title = Some(title.into());
         self
     }
 
     /// Adds a curve.
-    pub fn curve(mut self, c: Curve) -> Self {
+    pub(crate) fn curve(mut self, c: Curve) -> Self {
         self.curves.push(c);
         self
     }
 
     /// Adds a connector polyline.
-    pub fn connector(mut self, points: Vec<(f64, f64)>) -> Self {
+    pub(crate) fn connector(mut self, points: Vec<(f64, f64)>) -> Self {
         self.connectors.push(points);
         self
     }

@@ -10,16 +10,16 @@ use crate::mapping::files::csv_float;
 /// What a diagram was computed for: the scenario's name and the overrides as given
 /// (`key=value`, space-separated; empty for none).
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Provenance {
+pub(crate) struct Provenance {
     /// The scenario's name, e.g. `frame1`.
-    pub scenario: String,
+    pub(crate) scenario: String,
     /// Every override, e.g. `c_e=5e4 m_a=1000`.
-    pub overrides: String,
+    pub(crate) overrides: String,
 }
 
 impl Provenance {
     /// The scenario and the overrides as the command line gave them.
-    pub fn new(scenario: &str, overrides: &[String]) -> Self {
+    pub(crate) fn new(scenario: &str, overrides: &[String]) -> Self {
         Self {
             scenario: scenario.to_string(),
             overrides: overrides.join(" "),
@@ -28,7 +28,7 @@ impl Provenance {
 
     /// The title's prefix: `frame1, c_e=5e4, m_a=1000`, or `frame1, m_a = 350 kg` when the
     /// load is not among the overrides (a diagram always says its load).
-    pub fn title(&self, added_mass_kg: f64) -> String {
+    pub(crate) fn title(&self, added_mass_kg: f64) -> String {
         let mut parts = vec![self.scenario.clone()];
         let sets_load = self.overrides.split_whitespace().any(|o| {
             o.split_once('=').is_some_and(|(k, _)| {
@@ -56,7 +56,10 @@ impl Provenance {
 }
 
 /// The bytes of `bifurcation.csv`.
-pub fn bifurcation_csv(points: &[BifurcationPoint], tag: &Provenance) -> anyhow::Result<Vec<u8>> {
+pub(crate) fn bifurcation_csv(
+    points: &[BifurcationPoint],
+    tag: &Provenance,
+) -> anyhow::Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(tag.header(&[
         "freq_hz",
@@ -101,7 +104,10 @@ pub fn bifurcation_csv(points: &[BifurcationPoint], tag: &Provenance) -> anyhow:
 }
 
 /// The bytes of `branches.csv`: one row per branch point and orbit sample.
-pub fn branches_csv(branches: &[(Sweep, Branch)], tag: &Provenance) -> anyhow::Result<Vec<u8>> {
+pub(crate) fn branches_csv(
+    branches: &[(Sweep, Branch)],
+    tag: &Provenance,
+) -> anyhow::Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(tag.header(&[
         "branch",
@@ -142,7 +148,7 @@ pub fn branches_csv(branches: &[(Sweep, Branch)], tag: &Provenance) -> anyhow::R
 }
 
 /// The bytes of `special_points.csv`.
-pub fn special_points_csv(
+pub(crate) fn special_points_csv(
     branches: &[(Sweep, Branch)],
     tag: &Provenance,
 ) -> anyhow::Result<Vec<u8>> {

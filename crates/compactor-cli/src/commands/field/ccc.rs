@@ -13,12 +13,12 @@ use crate::numfmt::num;
 use crate::plot::{Figure, LinePlot, Panel, Rgb, Series, PALETTE};
 
 /// The header of `ccc.csv`.
-pub const CCC_HEADER: &str = "source,t_start_s,t_end_s,freq_hz,mode,period,periods,\
+pub(crate) const CCC_HEADER: &str = "source,t_start_s,t_end_s,freq_hz,mode,period,periods,\
 clipped_samples,cmv,cmv_flag,rmv,rmv_flag,k_b_mn_m,k_b_flag,omega_j,omega_flag,a_half_m_s2,\
 a_1_m_s2,a_2_m_s2,z_1_m,force_lead_deg";
 
 /// The values of every window of `timeline`, and of `window` (the span of the data shown).
-pub fn compaction_values(
+pub(crate) fn compaction_values(
     rec: &Recording,
     forces: &Forces,
     timeline: &[ModeWindow],
@@ -80,7 +80,7 @@ fn row(source: &str, w: &CccWindow) -> String {
 }
 
 /// `ccc.csv` as text.
-pub fn ccc_csv(per: &[CccWindow], window: Option<&CccWindow>) -> String {
+pub(crate) fn ccc_csv(per: &[CccWindow], window: Option<&CccWindow>) -> String {
     let mut csv = format!("{CCC_HEADER}\n");
     for w in per {
         csv += &row("timeline", w);
@@ -98,7 +98,7 @@ fn tint(c: Rgb) -> Rgb {
 }
 
 /// `ccc.csv`, and `ccc.png`/`.svg` when there are windows, as bytes.
-pub fn render_ccc(
+pub(crate) fn render_ccc(
     name: &str,
     per: &[CccWindow],
     window: Option<&CccWindow>,
@@ -166,7 +166,11 @@ pub fn render_ccc(
 
 /// The report's lines on the compaction values: a count per value over the timeline, and the
 /// values of `--window`; `files` are the ones written.
-pub fn ccc_report(per: &[CccWindow], window: Option<&CccWindow>, files: &[String]) -> String {
+pub(crate) fn ccc_report(
+    per: &[CccWindow],
+    window: Option<&CccWindow>,
+    files: &[String],
+) -> String {
     let mut s = String::new();
     let count = |q: Quantity| {
         per.iter()

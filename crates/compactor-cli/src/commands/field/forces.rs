@@ -41,35 +41,35 @@ Clipped and implausible samples are left out of the plane fit; a truncated file 
 its last complete record. Each gives a warning and exit status 3. Formulas: docs/field-io.md.";
 
 #[derive(Debug, Clone, Args)]
-pub struct ForcesArgs {
+pub(crate) struct ForcesArgs {
     /// The recording (.csv or .mcap).
     #[arg(value_name = "REC")]
-    pub recording: PathBuf,
+    pub(crate) recording: PathBuf,
     /// The sensor layout (TOML).
     #[arg(long, value_name = "L")]
-    pub layout: PathBuf,
+    pub(crate) layout: PathBuf,
     /// Output directory (created if needed).
     #[arg(long, value_name = "DIR")]
-    pub out: PathBuf,
+    pub(crate) out: PathBuf,
     /// Time window FROM..TO in s, e.g. 12.0..12.3 (default: the whole recording).
     #[arg(long, value_name = "FROM..TO", value_parser = parse_window, allow_hyphen_values = true)]
-    pub window: Option<(f64, f64)>,
+    pub(crate) window: Option<(f64, f64)>,
     /// Ring offset in deg, overriding the layout and the calibration.
     #[arg(long = "offset-deg", value_name = "DEG", value_parser = finite_f64, allow_hyphen_values = true)]
-    pub offset_deg: Option<f64>,
+    pub(crate) offset_deg: Option<f64>,
     /// Zero-phase low-pass of the forces and accelerations, Hz (default: full bandwidth); at
     /// least 10 Hz, twice the measured exciter frequency and below half the sample rate.
     #[arg(long, value_name = "HZ", value_parser = lowpass_hz, allow_hyphen_values = true)]
-    pub lowpass: Option<f64>,
+    pub(crate) lowpass: Option<f64>,
     /// Where forces.csv goes instead of --out: `-` for stdout (only the table goes there; the
     /// report moves to stderr), or a path.
     #[arg(long, value_name = "PATH|-")]
-    pub csv: Option<crate::output::Target>,
+    pub(crate) csv: Option<crate::output::Target>,
     /// With --window, what to read: `all` (the timeline and the calibrations cover the whole
     /// recording), `window` (the window and 1 s either side: memory bounded by the window), or
     /// `auto` (all up to 512 MB, else window).
     #[arg(long, value_name = "WHAT", default_value = "auto", value_parser = ["auto", "all", "window"])]
-    pub read: String,
+    pub(crate) read: String,
 }
 
 /// Files above this size are read by window under `--read auto`, bytes; without a window, a
@@ -78,7 +78,7 @@ const READ_ALL_UP_TO_BYTES: u64 = 512 << 20;
 
 /// Replaces the 512 MB above which `--read auto` does not read a file whole (bytes): the tests
 /// cannot write files that large.
-pub const READ_ALL_UP_TO_ENV: &str = "COMPACTOR_READ_ALL_UP_TO_BYTES";
+pub(crate) const READ_ALL_UP_TO_ENV: &str = "COMPACTOR_READ_ALL_UP_TO_BYTES";
 
 /// A whole read of a file above this size says first how much memory it will take, bytes
 /// (`--read all` says it for any file).
@@ -143,10 +143,10 @@ fn check_whole_read(
 
 /// `--lowpass` below this is refused before anything is read, Hz (plate exciters run at 25 Hz
 /// and more; the corner must also be twice the measured frequency, checked after reading).
-pub const LOWPASS_FLOOR_HZ: f64 = 10.0;
+pub(crate) const LOWPASS_FLOOR_HZ: f64 = 10.0;
 
 /// Parses `--lowpass`: a corner frequency of at least [`LOWPASS_FLOOR_HZ`].
-pub fn lowpass_hz(text: &str) -> Result<f64, String> {
+pub(crate) fn lowpass_hz(text: &str) -> Result<f64, String> {
     let v = finite_f64(text)?;
     if v < LOWPASS_FLOOR_HZ {
         return Err(format!(
@@ -179,7 +179,7 @@ fn writes_besides_table(name: &str) -> bool {
 }
 
 /// Runs `compactor field forces`.
-pub fn run(args: &ForcesArgs, ctx: &mut Context) -> anyhow::Result<()> {
+pub(crate) fn run(args: &ForcesArgs, ctx: &mut Context) -> anyhow::Result<()> {
     // Before anything is read: no output may replace the recording or its layout.
     let inputs = Inputs::new().recording(&args.recording, &args.layout);
     inputs.check_target("--csv", args.csv.as_ref())?;
@@ -360,7 +360,7 @@ fn file_name(origin: &str) -> String {
 }
 
 /// modes.csv and the mode strip (modes.png, modes.svg) as bytes.
-pub fn render_timeline(
+pub(crate) fn render_timeline(
     timeline: &[field_io::ModeWindow],
 ) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
     use crate::plot::{
@@ -420,7 +420,7 @@ pub fn render_timeline(
 /// its mode's colour, and a legend of the modes that occur (unresolved windows are
 /// "irregular", as in modes.png). With `until`, the stretch after the last window up to it
 /// (shorter than a window, so not classified) is drawn too, so the strip spans the picture.
-pub fn timeline_strip(timeline: &[field_io::ModeWindow], until: Option<f64>) -> Strip {
+pub(crate) fn timeline_strip(timeline: &[field_io::ModeWindow], until: Option<f64>) -> Strip {
     use compactor_core::modes::Mode;
     let label = |m: Mode| {
         if m == Mode::Unresolved {
@@ -472,7 +472,7 @@ fn freq_in_title(freq: &[f64]) -> Option<String> {
 /// per-pixel envelopes over the window's samples, with the mode timeline under them; `origin`
 /// is the recording's file, `windowed` says that `w` is a `--window` of it (the title gives
 /// its span).
-pub fn render_forces(
+pub(crate) fn render_forces(
     origin: &str,
     w: &TimeSeries,
     windowed: bool,
@@ -526,7 +526,7 @@ pub fn render_forces(
 }
 
 /// Calibration, pulses and the window's figures, for stdout.
-pub fn forces_report(f: &Forces, w: &TimeSeries, out: &Path) -> String {
+pub(crate) fn forces_report(f: &Forces, w: &TimeSeries, out: &Path) -> String {
     let e = &f.exciter;
     let mut s = String::new();
     match &e.calibration {

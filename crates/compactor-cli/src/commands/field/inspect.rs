@@ -34,21 +34,21 @@ the layout does not fit, a sensor clips at its range, a sample is implausible (b
 
 /// Arguments of `compactor field inspect`.
 #[derive(Debug, Clone, Args)]
-pub struct InspectArgs {
+pub(crate) struct InspectArgs {
     /// The recording (.csv or .mcap).
     #[arg(value_name = "REC")]
-    pub recording: PathBuf,
+    pub(crate) recording: PathBuf,
     /// The sensor layout (TOML); without it only the raw columns or topics are listed.
     #[arg(long, value_name = "L")]
-    pub layout: Option<PathBuf>,
+    pub(crate) layout: Option<PathBuf>,
 }
 
 /// Seconds of the recording (from its start) read for the exciter check of `inspect`: the
 /// rest of the report comes from one streaming pass, and this bounds the memory of the check.
-pub const INSPECT_EXCITER_S: f64 = 5.0;
+pub(crate) const INSPECT_EXCITER_S: f64 = 5.0;
 
 /// Runs `compactor field inspect`.
-pub fn run(args: &InspectArgs, ctx: &mut Context) -> anyhow::Result<()> {
+pub(crate) fn run(args: &InspectArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let rec_path = &args.recording;
     let Some(layout_path) = &args.layout else {
         let (text, warnings) = listing(rec_path)?;
@@ -145,7 +145,7 @@ fn time_scale(
 
 /// The `inspect` report of a recording surveyed with its layout; `exciter` is the angle track of
 /// the first [`INSPECT_EXCITER_S`] s (with that stretch's time axis).
-pub fn inspect_report(
+pub(crate) fn inspect_report(
     sv: &field_io::Survey,
     layout: &Layout,
     layout_path: &Path,

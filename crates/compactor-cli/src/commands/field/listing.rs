@@ -13,7 +13,7 @@ use crate::recording_arg::truncation_warning;
 
 /// What a file holds without a layout: CSV columns (and a units row) or MCAP topics, with their
 /// rates, duration and gaps, from one streaming pass.
-pub fn raw_listing(path: &Path) -> anyhow::Result<String> {
+pub(crate) fn raw_listing(path: &Path) -> anyhow::Result<String> {
     listing(path).map(|(text, _)| text)
 }
 

@@ -29,22 +29,18 @@ use field_io::PulseEventKind;
 use crate::context::Context;
 use crate::numfmt::{num, plural};
 
-pub mod ccc;
-pub mod forces;
-pub mod inspect;
+pub(crate) mod ccc;
+pub(crate) mod forces;
+pub(crate) mod inspect;
 mod listing;
-pub mod orbit;
+pub(crate) mod orbit;
 
-pub use forces::{
-    forces_report, lowpass_hz, render_forces, render_timeline, timeline_strip, ForcesArgs,
-    LOWPASS_FLOOR_HZ,
-};
-pub use inspect::{inspect_report, InspectArgs, INSPECT_EXCITER_S};
-pub use listing::raw_listing;
-pub use orbit::{render_orbit, OrbitArgs};
+pub(crate) use forces::ForcesArgs;
+pub(crate) use inspect::InspectArgs;
+pub(crate) use orbit::OrbitArgs;
 
 /// Examples shown under `compactor field --help`.
-pub const AFTER_HELP: &str = "\
+pub(crate) const AFTER_HELP: &str = "\
 Examples:
   compactor field inspect lane2_pass1.csv                       raw columns, no layout needed
   compactor field inspect lane2_pass1.csv --layout layouts/lane2_pass1.toml
@@ -56,15 +52,15 @@ layouts/*.toml.";
 
 /// Arguments of `compactor field`.
 #[derive(Debug, Clone, Args)]
-pub struct FieldArgs {
+pub(crate) struct FieldArgs {
     /// What to do with the recording.
     #[command(subcommand)]
-    pub command: FieldCommand,
+    pub(crate) command: FieldCommand,
 }
 
 /// The `field` subcommands.
 #[derive(Debug, Clone, Subcommand)]
-pub enum FieldCommand {
+pub(crate) enum FieldCommand {
     /// Channels or topics, rates, duration, gaps, clipping, and whether the layout fits.
     #[command(after_help = inspect::INSPECT_HELP)]
     Inspect(InspectArgs),
@@ -77,7 +73,7 @@ pub enum FieldCommand {
 }
 
 /// Runs `compactor field ...`.
-pub fn run(args: &FieldArgs, ctx: &mut Context) -> anyhow::Result<()> {
+pub(crate) fn run(args: &FieldArgs, ctx: &mut Context) -> anyhow::Result<()> {
     match &args.command {
         FieldCommand::Inspect(a) => inspect::run(a, ctx),
         FieldCommand::Forces(a) => forces::run(a, ctx),

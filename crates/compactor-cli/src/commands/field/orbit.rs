@@ -35,38 +35,38 @@ the window and max(--pad, 1 s) on each side are read from the file.";
 
 /// Arguments of `compactor field orbit`.
 #[derive(Debug, Clone, Args)]
-pub struct OrbitArgs {
+pub(crate) struct OrbitArgs {
     /// The recording (.csv or .mcap).
     #[arg(value_name = "REC")]
-    pub recording: PathBuf,
+    pub(crate) recording: PathBuf,
     /// The sensor layout (TOML); the plate sensors need their `longitudinal` axis.
     #[arg(long, value_name = "L")]
-    pub layout: PathBuf,
+    pub(crate) layout: PathBuf,
     /// Time window FROM..TO in s, e.g. 2.0..2.06 (a few exciter periods).
     #[arg(long, value_name = "FROM..TO", value_parser = parse_window, allow_hyphen_values = true)]
-    pub window: (f64, f64),
+    pub(crate) window: (f64, f64),
     /// Output directory (created if needed).
     #[arg(long, value_name = "DIR")]
-    pub out: PathBuf,
+    pub(crate) out: PathBuf,
     /// Exaggerate the rotation in the plot: front and rear are drawn at centre + K (point -
     /// centre). 1 draws them as measured.
     #[arg(long, value_name = "K", default_value_t = 1.0, value_parser = finite_f64, allow_hyphen_values = true)]
-    pub inflate: f64,
+    pub(crate) inflate: f64,
     /// High-pass corner of the double integration, Hz (default: a quarter of the lowest exciter
     /// frequency in the window).
     #[arg(long, value_name = "HZ", value_parser = finite_f64, allow_hyphen_values = true)]
-    pub highpass: Option<f64>,
+    pub(crate) highpass: Option<f64>,
     /// Seconds added on each side of the window for the filters to settle.
     #[arg(long, value_name = "S", default_value_t = 0.5, value_parser = finite_f64, allow_hyphen_values = true)]
-    pub pad: f64,
+    pub(crate) pad: f64,
     /// Number of grey lines joining rear, centre and front at one instant (0 to 1000: more
     /// than a picture can show is refused, it would only cost memory).
     #[arg(long, value_name = "N", default_value_t = 12, value_parser = clap::value_parser!(u64).range(0..=1000))]
-    pub connectors: u64,
+    pub(crate) connectors: u64,
 }
 
 /// Runs `compactor field orbit`.
-pub fn run(args: &OrbitArgs, ctx: &mut Context) -> anyhow::Result<()> {
+pub(crate) fn run(args: &OrbitArgs, ctx: &mut Context) -> anyhow::Result<()> {
     if args.inflate.is_nan() || args.inflate <= 0.0 {
         bail!(
             "--inflate {}: expected a factor > 0 (1 draws the orbits as measured)",
@@ -191,7 +191,7 @@ pub fn run(args: &OrbitArgs, ctx: &mut Context) -> anyhow::Result<()> {
 }
 
 /// orbit.csv, orbit.png and orbit.svg as bytes; `window` is the window used, for the title.
-pub fn render_orbit(
+pub(crate) fn render_orbit(
     rec: &Recording,
     w: &TimeSeries,
     args: &OrbitArgs,

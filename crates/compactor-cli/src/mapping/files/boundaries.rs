@@ -10,7 +10,7 @@ use crate::plot::{CategoryMap, Figure};
 /// The bytes of `boundaries.csv`: one row per label change, with the lower cell's coordinates
 /// (every axis), the refined first-axis location, the labels on its two sides, and whether
 /// every change between the two cells was found (`resolved`, with a `note` on why not).
-pub fn boundaries_csv(
+pub(crate) fn boundaries_csv(
     id: &MapIdentity,
     boundaries: &[compactor_core::boundaries::Boundary],
 ) -> anyhow::Result<Vec<u8>> {
@@ -92,7 +92,7 @@ fn segment_kinds() -> Vec<crate::plot::SegmentKind> {
 /// Writes `boundaries.csv` and, per slice, `modes-boundaries{slice}.png/.svg`: the mode picture
 /// with each refined boundary drawn as a line at its location across its row. For a map
 /// without sweeps (`cells` complete).
-pub fn write_boundaries(
+pub(crate) fn write_boundaries(
     out: &OutputDir,
     id: &MapIdentity,
     cells: &CellSet,
