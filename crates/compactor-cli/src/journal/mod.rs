@@ -41,8 +41,9 @@ pub(crate) const FORMAT: &str = "compactor-map-journal";
 /// The journal format version (2: every line carries a `check`; 3: a cell's check covers the
 /// header's fingerprint, and the fingerprint is of the scenario's values, not its text; 4: the
 /// identity is the typed plan, its axes the core's `AxisParam` and its settings with the
-/// infinities written as `"inf"`, where 3 wrote `null`).
-pub(crate) const FORMAT_VERSION: u32 = 4;
+/// infinities written as `"inf"`, where 3 wrote `null`; 5: the classification options carry the
+/// chaos horizon, so a map of 4 would mix labels of two classifiers).
+pub(crate) const FORMAT_VERSION: u32 = 5;
 
 /// FNV-1a, 64 bit: a hash that is the same on every platform and Rust version.
 pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
