@@ -100,19 +100,11 @@ pub(super) fn exponent_evidence(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::modes::tests_common::linear_contact;
-    use crate::modes::transient::run_transient;
-    use crate::ode::Tolerances;
+    use crate::modes::tests_common::linear_contact_after_transient;
 
     #[test]
     fn a_stable_linear_cell_has_a_negative_exponent_and_its_orbit_in_the_window() {
-        let mut sim = Simulation::new(&linear_contact(), Tolerances::default()).unwrap();
-        let opts = ClassifyOptions {
-            max_shooting_attempts: 0,
-            ..ClassifyOptions::default()
-        };
-        let mut st = Stepping::new(&sim, &opts);
-        assert!(run_transient(&mut sim, &mut st, &opts).unwrap().is_none());
+        let (mut sim, mut st, opts) = linear_contact_after_transient();
         match exponent_evidence(&mut sim, &mut st, None, &opts).unwrap() {
             Evidence::LongPeriod(orbit, Some(e)) => {
                 assert_eq!(orbit.period, 1);

@@ -172,19 +172,11 @@ fn early_chaos(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::modes::tests_common::linear_contact;
-    use crate::modes::transient::run_transient;
-    use crate::ode::Tolerances;
+    use crate::modes::tests_common::linear_contact_after_transient;
 
     #[test]
     fn without_newton_time_stepping_confirms_the_linear_cells_period_one() {
-        let mut sim = Simulation::new(&linear_contact(), Tolerances::default()).unwrap();
-        let opts = ClassifyOptions {
-            max_shooting_attempts: 0,
-            ..ClassifyOptions::default()
-        };
-        let mut st = Stepping::new(&sim, &opts);
-        assert!(run_transient(&mut sim, &mut st, &opts).unwrap().is_none());
+        let (mut sim, mut st, opts) = linear_contact_after_transient();
         let stepped = step_until_period(&mut sim, &mut st, &opts).unwrap();
         assert!(
             matches!(stepped, Stepped::Period(1)),

@@ -1,6 +1,11 @@
 //! Cells the stages' unit tests share.
 
+use super::stepping::Stepping;
+use super::transient::run_transient;
+use super::ClassifyOptions;
+use crate::ode::Tolerances;
 use crate::scenario::params::ModelParams;
+use crate::simulate::Simulation;
 use crate::{Exciter, Load, LoadMode, Machine, Soil};
 
 /// Continuous contact on elastic (linear) soil: a heavy load at 30 Hz, a period-1 orbit with
@@ -22,4 +27,17 @@ pub(super) fn linear_contact() -> ModelParams {
             phase_rad: 0.0,
         },
     }
+}
+
+/// [`linear_contact`] after its transient run without Newton (no shooting attempts), which must
+/// end with no orbit: where the stages after the transient start.
+pub(super) fn linear_contact_after_transient() -> (Simulation, Stepping, ClassifyOptions) {
+    let mut sim = Simulation::new(&linear_contact(), Tolerances::default()).unwrap();
+    let opts = ClassifyOptions {
+        max_shooting_attempts: 0,
+        ..ClassifyOptions::default()
+    };
+    let mut st = Stepping::new(&sim, &opts);
+    assert!(run_transient(&mut sim, &mut st, &opts).unwrap().is_none());
+    (sim, st, opts)
 }

@@ -31,7 +31,7 @@ pub(super) fn run_transient(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::modes::tests_common::linear_contact;
+    use crate::modes::tests_common::{linear_contact, linear_contact_after_transient};
     use crate::ode::Tolerances;
 
     #[test]
@@ -52,13 +52,7 @@ mod tests {
 
     #[test]
     fn without_newton_the_transient_ends_with_nothing_and_its_records_dropped() {
-        let mut sim = Simulation::new(&linear_contact(), Tolerances::default()).unwrap();
-        let opts = ClassifyOptions {
-            max_shooting_attempts: 0,
-            ..ClassifyOptions::default()
-        };
-        let mut st = Stepping::new(&sim, &opts);
-        assert!(run_transient(&mut sim, &mut st, &opts).unwrap().is_none());
+        let (_, st, opts) = linear_contact_after_transient();
         assert_eq!(st.run, opts.transient_periods.min(opts.max_periods));
         assert!(st.strobe.samples.is_empty() && st.log.events.is_empty());
         assert!(
