@@ -196,15 +196,9 @@ pub(crate) trait Figure {
 
     /// Writes `STEM.png` and `STEM.svg` into `out`; returns their paths.
     fn save_in(&self, out: &OutputDir, stem: &str) -> anyhow::Result<Vec<PathBuf>> {
-        [Format::Png, Format::Svg]
+        self.rendered(stem)?
             .into_iter()
-            .map(|format| {
-                let name = format!("{stem}.{}", format.extension());
-                let bytes = self
-                    .render(format)
-                    .with_context(|| format!("drawing `{name}`"))?;
-                out.write_bytes(&name, &bytes)
-            })
+            .map(|(name, bytes)| out.write_bytes(&name, &bytes))
             .collect()
     }
 }
