@@ -17,7 +17,7 @@
 use std::fmt::Write as _;
 
 use compactor_core::map::Sweep;
-use compactor_core::modes::{Classification, Mode};
+use compactor_core::modes::{Mode, SteadyState};
 use serde_json::json;
 
 use crate::journal::{key, sweep_name, CellSet, MapIdentity};
@@ -68,7 +68,7 @@ fn cell_at(id: &MapIdentity, i: usize) -> String {
 }
 
 /// One cell's figures for the page: what the info panel shows.
-fn cell_json(id: &MapIdentity, i: usize, c: Option<&Classification>) -> serde_json::Value {
+fn cell_json(id: &MapIdentity, i: usize, c: Option<&SteadyState>) -> serde_json::Value {
     let at = cell_at(id, i);
     let Some(c) = c else {
         return json!({ "at": at, "mode": "not computed" });

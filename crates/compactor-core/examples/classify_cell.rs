@@ -3,7 +3,7 @@
 //!
 //! `cargo run --release -p compactor-core --example classify_cell -- [m_a_kg]`
 
-use compactor_core::modes::{classify, Classification, ClassifyOptions};
+use compactor_core::modes::{classify, ClassifyOptions, SteadyState};
 use compactor_core::ode::Tolerances;
 use compactor_core::Scenario;
 
@@ -25,7 +25,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
 /// What the example prints: the mode, its period and touchdowns as a user reads them ("period
 /// 1", or "no period" where none repeats), the peak force and the leading multiplier.
-fn report(freq_hz: f64, m_a_kg: f64, c: &Classification) -> String {
+fn report(freq_hz: f64, m_a_kg: f64, c: &SteadyState) -> String {
     let period = match c.period {
         Some(p) => format!("period {p}"),
         None => "no period".to_string(),

@@ -20,7 +20,7 @@
 //! | [`ode`] | [`ode::System`], [`ode::Dopri5`], [`ode::Tolerances`] | the integrator (step-size control, dense output, event location) and the trait a hybrid system implements |
 //! | [`simulate`] | [`simulate::Simulation`], [`simulate::Observer`], [`simulate::Recorder`], [`simulate::PeriodStats`], [`simulate::Stroboscope`] | runs and what they record |
 //! | [`orbits`] ([`shooting`], [`continuation`]) | [`shooting::shoot`], [`shooting::PeriodicOrbit`], [`continuation::continue_branch`] | periodic orbits by Newton's method on the stroboscopic map, Floquet multipliers; orbits continued in frequency, their bifurcations |
-//! | [`modes`] | [`modes::Mode`], [`modes::classify`], [`modes::Classification`] | operating modes of a steady state or a force signal |
+//! | [`modes`] | [`modes::Mode`], [`modes::classify`], [`modes::SteadyState`] | operating modes of a steady state or a force signal |
 //! | [`map`] ([`boundaries`]) | [`map::MapSpec`], [`map::CellBuilder`], [`map::BifurcationSpec`], [`boundaries::locate_change`] | grids of cells in parallel, sweeps with continuation, mode boundaries refined |
 //! | [`field`] ([`compare`], [`fit`]) | [`compare::FieldWindow`], [`compare::compare`], [`fit::fit`] | the model against a measured window; soil parameters from it |
 //! | [`optimize`] | [`optimize::OptimizeSpec`], [`optimize::optimize`], [`optimize::OptimizeResult`] | the best safe operating point (frequency, load) by a coarse pass and hill climbs |

@@ -1,7 +1,7 @@
 //! Rust values into Python ones: signals and table columns as NumPy arrays, the result types
 //! that persist themselves (serde) as dicts with their own field names.
 
-use compactor_core::modes::Classification;
+use compactor_core::modes::SteadyState;
 use compactor_core::TimeSeries;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
@@ -60,7 +60,7 @@ pub fn series<'py>(
     Ok((values, units))
 }
 
-/// One figure of a [`Classification`], as the columns of `map.csv` hold it.
+/// One figure of a [`SteadyState`], as the columns of `map.csv` hold it.
 #[derive(Clone, Copy)]
 enum Figure<'a> {
     /// A number (NaN: no value).
@@ -103,7 +103,7 @@ pub const FIGURES: [&str; 25] = [
 ];
 
 /// The figures of `c`, in the order of [`FIGURES`].
-fn figure_list(c: &Classification) -> [Figure<'_>; 25] {
+fn figure_list(c: &SteadyState) -> [Figure<'_>; 25] {
     use Figure::{Count, Float, OptFloat, Text};
     [
         Text(c.mode.name()),
@@ -149,7 +149,7 @@ fn figure<'py>(py: Python<'py>, f: Figure<'_>) -> PyResult<Bound<'py, PyAny>> {
 /// [`Figure`] variants, so the Python half knows which columns are integers without a list.
 pub fn figure_kinds(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
-    let c = Classification::failed(String::new());
+    let c = SteadyState::failed(String::new());
     for (name, f) in FIGURES.iter().zip(figure_list(&c)) {
         let kind = match f {
             Figure::Text(_) => "text",
@@ -164,7 +164,7 @@ pub fn figure_kinds(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 
 /// The figures of a classification as a dict, keys and order of
 /// [`FIGURES`] (the columns of `map.csv`).
-pub fn figures<'py>(py: Python<'py>, c: &Classification) -> PyResult<Bound<'py, PyDict>> {
+pub fn figures<'py>(py: Python<'py>, c: &SteadyState) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     for (name, f) in FIGURES.iter().zip(figure_list(c)) {
         d.set_item(*name, figure(py, f)?)?;
@@ -177,7 +177,7 @@ pub fn figures<'py>(py: Python<'py>, c: &Classification) -> PyResult<Bound<'py, 
 /// texts.
 pub fn figure_columns<'py>(
     py: Python<'py>,
-    cells: &[&Classification],
+    cells: &[&SteadyState],
     out: &Bound<'py, PyDict>,
 ) -> PyResult<()> {
     for (j, name) in FIGURES.iter().enumerate() {

@@ -157,6 +157,6 @@ pub fn classify<'py>(
     let opts = classify_options(max_periods, transient, p_max)?;
     let params = s.params;
     let c = without_gil(py, move || classify_params(&params, tol, &opts))?
-        .unwrap_or_else(compactor_core::modes::Classification::from);
+        .unwrap_or_else(compactor_core::modes::SteadyState::from);
     convert::figures(py, &c)
 }

@@ -22,7 +22,7 @@ fn main() {
             Tolerances::default(),
             &ClassifyOptions::default(),
         )
-        .unwrap_or_else(compactor_core::modes::Classification::from);
+        .unwrap_or_else(compactor_core::modes::SteadyState::from);
         println!(
             "{name} f={} m_a={m_a:>6}: {:<26} p={:?} td={:?} peak={:.0} meanpk={:.0} contact={:.3} lyap={:?} periods={} steps={} {:?} chaotic_transient={:?} {:.1} ms {}",
             s.params.exciter.freq_hz, c.mode.name(), c.period, c.touchdowns, c.peak_force_n, c.mean_peak_force_n,

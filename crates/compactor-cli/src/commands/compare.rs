@@ -211,7 +211,7 @@ struct CompareJson<'a> {
     window_s: (f64, f64),
     scenario: &'a str,
     inputs: Inputs,
-    sim_mode: &'a compactor_core::modes::Classification,
+    sim_mode: &'a compactor_core::modes::SteadyState,
     field_mode: &'a compactor_core::modes::ForceSignalClass,
     /// `null` when the window is too short to classify the measured mode.
     modes_equal: Option<bool>,

@@ -13,7 +13,7 @@ use anyhow::{bail, Context as _};
 use clap::Args;
 use compactor_core::ccc::{classify_with_values, CccOptions, CccValues, SteadyOptions};
 use compactor_core::model::PlateState;
-use compactor_core::modes::{Classification, ClassifyOptions};
+use compactor_core::modes::{ClassifyOptions, SteadyState};
 use compactor_core::ode::Tolerances;
 use compactor_core::series::finite_range;
 use compactor_core::simulate::{
@@ -225,7 +225,7 @@ pub(crate) struct RunResult {
     pub(crate) wall_s: f64,
     /// The steady state the machine reaches from rest (the map's classification of this point:
     /// mode, period, leading Floquet multiplier, Newton iterations, ...).
-    pub(crate) steady_state: Classification,
+    pub(crate) steady_state: SteadyState,
     /// The compaction values of that steady state (`None` when its run failed).
     pub(crate) compaction_values: Option<CccValues>,
 }
@@ -367,7 +367,7 @@ pub(super) fn forces_title(name: &str, p: &compactor_core::ModelParams) -> Strin
 }
 
 /// One line on the steady state: mode, period, and what the leading multiplier means.
-fn steady_line(c: &Classification) -> String {
+fn steady_line(c: &SteadyState) -> String {
     let period = c
         .period
         .map(|p| format!(", period {p}"))

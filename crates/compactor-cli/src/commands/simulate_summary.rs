@@ -3,7 +3,7 @@
 
 use compactor_core::ccc::CccValues;
 use compactor_core::model::EventKind;
-use compactor_core::modes::Classification;
+use compactor_core::modes::SteadyState;
 use compactor_core::ode::Tolerances;
 use compactor_core::simulate::{PeriodFigures, PeriodTotals, RunCounts};
 use compactor_core::Scenario;
@@ -33,7 +33,7 @@ pub(crate) struct Summary<'a> {
     /// Per-period figures of the last periods, oldest first.
     pub(crate) last_periods: &'a [PeriodFigures],
     /// The steady state reached from rest, classified as a map cell is.
-    pub(crate) steady_state: &'a Classification,
+    pub(crate) steady_state: &'a SteadyState,
     /// The compaction values of that steady state, each with why it is not meaningful
     /// (`null` when its run failed).
     pub(crate) compaction_values: Option<&'a CccValues>,

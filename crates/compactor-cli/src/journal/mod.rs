@@ -28,7 +28,7 @@ use std::sync::Mutex;
 
 use anyhow::{bail, Context as _};
 use compactor_core::map::{shard_cells, Sweep};
-use compactor_core::modes::Classification;
+use compactor_core::modes::SteadyState;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 mod identity;
@@ -242,7 +242,7 @@ pub(crate) fn sweep_name(s: Option<Sweep>) -> &'static str {
     }
 }
 
-/// One finished cell: a journal line. The figures are the core's [`Classification`], which
+/// One finished cell: a journal line. The figures are the core's [`SteadyState`], which
 /// persists itself (NaN and infinities included), so a new figure needs no edit here.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CellRecord {
@@ -253,7 +253,7 @@ pub struct CellRecord {
     pub(crate) sweep: Option<String>,
     /// The cell's classification.
     #[serde(flatten)]
-    pub(crate) class: Classification,
+    pub(crate) class: SteadyState,
     /// FNV-1a 64 of the header's fingerprint and the record's JSON without this field, hex.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub(crate) check: Option<String>,
@@ -261,7 +261,7 @@ pub struct CellRecord {
 
 impl CellRecord {
     /// The record of cell `cell` of direction `sweep`.
-    pub(crate) fn new(cell: usize, sweep: Option<Sweep>, c: &Classification) -> Self {
+    pub(crate) fn new(cell: usize, sweep: Option<Sweep>, c: &SteadyState) -> Self {
         Self {
             cell,
             sweep: sweep.map(|s| sweep_name(Some(s)).to_string()),
@@ -287,13 +287,13 @@ impl CellRecord {
     }
 
     /// Back to the core's type.
-    pub(crate) fn classification(&self) -> anyhow::Result<Classification> {
+    pub(crate) fn classification(&self) -> anyhow::Result<SteadyState> {
         Ok(self.class.clone())
     }
 }
 
 /// Cells of a map keyed by (direction, cell index).
-pub(crate) type CellSet = BTreeMap<(u8, usize), Classification>;
+pub(crate) type CellSet = BTreeMap<(u8, usize), SteadyState>;
 
 /// The key of a cell in a [`CellSet`]: directions in the order up/none, down.
 pub(crate) fn key(sweep: Option<Sweep>, cell: usize) -> (u8, usize) {
@@ -401,7 +401,7 @@ fn read_from<'a>(
 }
 
 /// Whether two records of one cell say the same (as their lines would be written).
-fn same_figures(a: &Classification, b: &Classification) -> bool {
+fn same_figures(a: &SteadyState, b: &SteadyState) -> bool {
     match (serde_json::to_string(a), serde_json::to_string(b)) {
         (Ok(x), Ok(y)) => x == y,
         _ => false,
@@ -497,7 +497,7 @@ fn read_record(
     line: &[u8],
     header: &MapHeader,
     ncells: usize,
-) -> anyhow::Result<((u8, usize), Classification)> {
+) -> anyhow::Result<((u8, usize), SteadyState)> {
     let mut r: CellRecord = serde_json::from_slice(line)?;
     verify(&mut r, |r| r.check.take(), &header.fingerprint).map_err(|e| {
         anyhow::anyhow!(
@@ -648,7 +648,7 @@ mod tests {
 
     #[test]
     fn records_round_trip_including_failed_cells() {
-        let failed = Classification::failed("soil.stiffness_n_per_m must be > 0".into());
+        let failed = SteadyState::failed("soil.stiffness_n_per_m must be > 0".into());
         let r = CellRecord::new(7, Some(Sweep::Down), &failed);
         let s = serde_json::to_string(&r).unwrap();
         let back: CellRecord = serde_json::from_str(&s).unwrap();
@@ -671,7 +671,7 @@ mod tests {
     fn write_journal(path: &Path, header: &MapHeader, cells: &[usize]) {
         let w = JournalWriter::create(path, header).unwrap();
         for &i in cells {
-            let mut c = Classification::failed("x".into());
+            let mut c = SteadyState::failed("x".into());
             c.periods_run = 100 + i as u64;
             w.append(&CellRecord::new(i, None, &c));
         }
@@ -763,7 +763,7 @@ mod tests {
         let j = read(&path).unwrap();
         assert_eq!(j.cells.len(), 3, "an identical line is one cell");
 
-        let mut c = Classification::failed("x".into());
+        let mut c = SteadyState::failed("x".into());
         c.periods_run = 555;
         let other = CellRecord::new(1, None, &c)
             .to_line(&header.fingerprint)

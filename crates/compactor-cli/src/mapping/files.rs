@@ -9,7 +9,7 @@
 use std::path::PathBuf;
 
 use compactor_core::map::{compare_sweeps, AxisParam, Sweep, SweepDifference};
-use compactor_core::modes::{Classification, Mode};
+use compactor_core::modes::{Mode, SteadyState};
 use compactor_core::series::finite_range;
 use serde_json::json;
 
@@ -83,7 +83,7 @@ pub(crate) fn figure_columns() -> impl Iterator<Item = &'static str> {
     columns::NAMES.into_iter().chain(["cell"])
 }
 
-fn figure_fields(c: &Classification, cell: usize) -> Vec<String> {
+fn figure_fields(c: &SteadyState, cell: usize) -> Vec<String> {
     columns::fields(c).chain([cell.to_string()]).collect()
 }
 
@@ -510,7 +510,7 @@ pub(crate) fn describe_counts(summary: &Summary) -> Vec<String> {
 
 /// The mode picture's cell of a classification (`p` written in period-n cells), or the "not
 /// computed" cell of a partial map.
-fn mode_cell(c: Option<&Classification>) -> CategoryCell {
+fn mode_cell(c: Option<&SteadyState>) -> CategoryCell {
     let Some(c) = c else {
         return CategoryCell::new(NOT_COMPUTED_CODE);
     };

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{compute, CccOptions, CccValues, Window};
-use crate::modes::{classify_run, Classification, ClassifyOptions};
+use crate::modes::{classify_run, ClassifyOptions, SteadyState};
 use crate::ode::Tolerances;
 use crate::scenario::params::ModelParams;
 use crate::simulate::{GridSampler, SimError, Simulation};
@@ -34,7 +34,7 @@ impl Default for SteadyOptions {
 /// [`classify_run`] leaves it), classified as `c`; `sim` is run on by the periods sampled.
 pub fn steady_state_values(
     sim: &mut Simulation,
-    c: &Classification,
+    c: &SteadyState,
     steady: &SteadyOptions,
     opts: &CccOptions,
 ) -> Result<CccValues, SimError> {
@@ -69,10 +69,10 @@ pub fn classify_with_values(
     classify: &ClassifyOptions,
     steady: &SteadyOptions,
     opts: &CccOptions,
-) -> (Classification, Result<Option<CccValues>, SimError>) {
+) -> (SteadyState, Result<Option<CccValues>, SimError>) {
     let mut sim = match Simulation::new(params, tol) {
         Ok(s) => s,
-        Err(e) => return (Classification::failed(e.to_string()), Err(e)),
+        Err(e) => return (SteadyState::failed(e.to_string()), Err(e)),
     };
     let c = match classify_run(&mut sim, classify) {
         Ok(c) => c,

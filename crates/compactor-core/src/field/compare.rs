@@ -26,7 +26,7 @@ use serde::Serialize;
 use thiserror::Error;
 
 use crate::modes::{
-    classify_force_signal, classify_run, Classification, ClassifyOptions, ForceSignalClass, Mode,
+    classify_force_signal, classify_run, ClassifyOptions, ForceSignalClass, Mode, SteadyState,
 };
 use crate::ode::Tolerances;
 use crate::scenario::params::{ModelParams, GRAVITY_M_S2};
@@ -555,7 +555,7 @@ pub fn modes_agree(sim: Mode, field: Mode) -> bool {
 }
 
 /// [`modes_agree`], and for period-n the same period.
-fn same_motion(sim: &Classification, field: &ForceSignalClass) -> bool {
+fn same_motion(sim: &SteadyState, field: &ForceSignalClass) -> bool {
     modes_agree(sim.mode, field.mode) && (sim.mode != Mode::PeriodN || sim.period == field.period)
 }
 
@@ -565,7 +565,7 @@ pub struct Comparison {
     /// The parameters simulated (measured frequency and load applied).
     pub params: ModelParams,
     /// The simulation's steady state.
-    pub sim: Classification,
+    pub sim: SteadyState,
     /// The measurement's mode over the window.
     pub field: ForceSignalClass,
     /// Whether the two modes say the same ([`modes_agree`]; period-n also needs the same

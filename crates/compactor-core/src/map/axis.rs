@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 #[cfg(doc)]
-use crate::modes::Classification;
+use crate::modes::SteadyState;
 use crate::scenario::cone::scale_damping;
 #[cfg(doc)]
 use crate::scenario::params::HOLD_DOWN_BOUND;
@@ -81,7 +81,7 @@ pub trait CellBuilder: Sync {
 }
 
 /// Why a map cell has no parameters ([`CellBuilder::params`]). The map goes on: the message is
-/// the failed cell's `error` ([`Classification::failed`]), word for word the inner error's.
+/// the failed cell's `error` ([`SteadyState::failed`]), word for word the inner error's.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
 pub enum CellError {

@@ -22,7 +22,7 @@
 use serde::Serialize;
 
 use crate::map::{CellBuilder, CellResult, MapSpec};
-use crate::modes::{classify, Classification, ClassifyOptions, Mode};
+use crate::modes::{classify, ClassifyOptions, Mode, SteadyState};
 use crate::ode::Tolerances;
 use crate::orbits::continuation::{
     continue_branch, start_from_rest, ContinuationOptions, SpecialKind,
@@ -243,18 +243,18 @@ pub fn locate_change(
     params_at: &dyn Fn(f64) -> Option<ModelParams>,
     tol: Tolerances,
     classify_opts: &ClassifyOptions,
-    same: &Classification,
+    same: &SteadyState,
     x_same: f64,
     x_diff: f64,
-    is_same: &dyn Fn(&Classification) -> bool,
+    is_same: &dyn Fn(&SteadyState) -> bool,
     first_is_freq: bool,
     opts: &BoundaryOptions,
 ) -> Located {
     let mut evaluations = 0;
-    let mut label_at = |x: f64| -> Option<Classification> {
+    let mut label_at = |x: f64| -> Option<SteadyState> {
         let p = params_at(x)?;
         evaluations += 1;
-        Some(classify(&p, tol, classify_opts).unwrap_or_else(Classification::from))
+        Some(classify(&p, tol, classify_opts).unwrap_or_else(SteadyState::from))
     };
     // By the continued orbit, where the side we know is periodic.
     if first_is_freq && same.mode.is_periodic() {

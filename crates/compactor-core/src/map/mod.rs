@@ -21,7 +21,7 @@ pub use sweep::{compare_sweeps, Sweep, SweepDifference, SWEEP_FIGURE_REL_TOL};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::modes::{classify, Classification, ClassifyOptions, OptionsError};
+use crate::modes::{classify, ClassifyOptions, OptionsError, SteadyState};
 use crate::ode::{SolverError, Tolerances};
 #[cfg(doc)]
 use crate::scenario::params::ModelParams;
@@ -35,7 +35,7 @@ pub struct CellResult {
     /// Coordinates, one per axis.
     pub coords: Vec<f64>,
     /// Verdict and figures.
-    pub class: Classification,
+    pub class: SteadyState,
 }
 
 /// Most cells one map run (or one shard of a map) computes: a cell's classification and its
@@ -129,8 +129,8 @@ impl<B: CellBuilder> MapSpec<B> {
     pub fn run_cell(&self, index: usize) -> CellResult {
         let coords = self.coords(index);
         let class = match self.builder.params(&coords) {
-            Ok(p) => classify(&p, self.tol, &self.opts).unwrap_or_else(Classification::from),
-            Err(e) => Classification::failed(e.to_string()),
+            Ok(p) => classify(&p, self.tol, &self.opts).unwrap_or_else(SteadyState::from),
+            Err(e) => SteadyState::failed(e.to_string()),
         };
         CellResult {
             index,

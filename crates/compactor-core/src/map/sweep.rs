@@ -7,7 +7,7 @@ use serde::Serialize;
 use super::{in_order, CellBuilder, CellResult, MapSpec};
 #[cfg(doc)]
 use crate::modes::ClassifyOptions;
-use crate::modes::{classify_run, Classification};
+use crate::modes::{classify_run, SteadyState};
 use crate::simulate::Simulation;
 use crate::Progress;
 
@@ -63,8 +63,8 @@ pub const SWEEP_FIGURE_REL_TOL: f64 = 0.01;
 ///
 /// ```
 /// use compactor_core::map::{compare_sweeps, SweepDifference};
-/// use compactor_core::modes::{Classification, Mode};
-/// let mut low = Classification::failed(String::new());
+/// use compactor_core::modes::{SteadyState, Mode};
+/// let mut low = SteadyState::failed(String::new());
 /// (low.mode, low.period, low.error) = (Mode::PeriodicLossOfContact, Some(1), None);
 /// (low.peak_force_n, low.plate_p2p_m) = (65e3, 4e-3);
 /// let mut high = low.clone();
@@ -75,7 +75,7 @@ pub const SWEEP_FIGURE_REL_TOL: f64 = 0.01;
 /// high.period = Some(2);
 /// assert_eq!(compare_sweeps(&low, &high), SweepDifference::Period);
 /// ```
-pub fn compare_sweeps(up: &Classification, down: &Classification) -> SweepDifference {
+pub fn compare_sweeps(up: &SteadyState, down: &SteadyState) -> SweepDifference {
     if up.mode != down.mode {
         return SweepDifference::Mode;
     }
@@ -122,7 +122,7 @@ impl<B: CellBuilder> MapSpec<B> {
             let class = match self.builder.params(&coords) {
                 Err(e) => {
                     prev = None;
-                    Classification::failed(e.to_string())
+                    SteadyState::failed(e.to_string())
                 }
                 Ok(p) => {
                     let sim = match prev.take() {
@@ -138,9 +138,9 @@ impl<B: CellBuilder> MapSpec<B> {
                             if c.is_ok() {
                                 prev = Some(sim);
                             }
-                            c.unwrap_or_else(Classification::from)
+                            c.unwrap_or_else(SteadyState::from)
                         }
-                        Err(e) => Classification::failed(e.to_string()),
+                        Err(e) => SteadyState::failed(e.to_string()),
                     }
                 }
             };

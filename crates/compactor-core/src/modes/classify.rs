@@ -10,7 +10,7 @@ use super::orbit_search::is_complex;
 use super::stepping::{step_until_period, Stepped, Stepping};
 use super::transient::run_transient;
 use super::verdict::{verdict, Weighed};
-use super::{Classification, ClassifyOptions, Mode, StopReason};
+use super::{ClassifyOptions, Mode, SteadyState, StopReason};
 use crate::ode::Tolerances;
 use crate::scenario::params::ModelParams;
 use crate::simulate::{SimError, Simulation};
@@ -20,7 +20,7 @@ pub fn classify(
     params: &ModelParams,
     tol: Tolerances,
     opts: &ClassifyOptions,
-) -> Result<Classification, ClassifyError> {
+) -> Result<SteadyState, ClassifyError> {
     let mut sim = Simulation::new(params, tol).map_err(|error| ClassifyError {
         error,
         periods_run: 0,
@@ -36,7 +36,7 @@ pub fn classify(
 pub fn classify_run(
     sim: &mut Simulation,
     opts: &ClassifyOptions,
-) -> Result<Classification, ClassifyError> {
+) -> Result<SteadyState, ClassifyError> {
     classify_inner(sim, opts).map_err(|error| {
         let counts = sim.counts();
         ClassifyError {
@@ -66,10 +66,7 @@ pub struct ClassifyError {
 /// The stages in turn: the transient (the orbit search alone), time stepping (orbit search and
 /// period test), for a run without a period the exponent and the verdict, and for a chaotic one
 /// the watch up to the horizon.
-fn classify_inner(
-    sim: &mut Simulation,
-    opts: &ClassifyOptions,
-) -> Result<Classification, SimError> {
+fn classify_inner(sim: &mut Simulation, opts: &ClassifyOptions) -> Result<SteadyState, SimError> {
     let mut st = Stepping::new(sim, opts);
     let stepped = match run_transient(sim, &mut st, opts)? {
         Some(reached) => Stepped::Orbit(Box::new(reached)),
@@ -120,12 +117,12 @@ fn classify_inner(
 /// the exponent to report.
 fn settle(
     evidence: Evidence,
-    mut c: Classification,
+    mut c: SteadyState,
     sim: &mut Simulation,
     st: &Stepping,
     periods: u64,
     opts: &ClassifyOptions,
-) -> Result<(Classification, Decision, Option<LyapunovEstimate>), SimError> {
+) -> Result<(SteadyState, Decision, Option<LyapunovEstimate>), SimError> {
     Ok(match evidence {
         Evidence::LongPeriod(orbit, exponent) => {
             let c = orbit_classification(sim, &orbit, &st.search, st.start)?;
@@ -212,7 +209,7 @@ mod tests {
         let e = classify(&p, Tolerances::default(), &opts()).unwrap_err();
         assert!(matches!(e.error, SimError::Invalid(_)), "{e:?}");
         assert_eq!((e.periods_run, e.steps, e.events), (0, 0, 0));
-        let failed = Classification::from(e.clone());
+        let failed = SteadyState::from(e.clone());
         assert_eq!(failed.mode, Mode::Failed);
         assert_eq!(failed.error, Some(e.to_string()));
     }

@@ -4,7 +4,7 @@
 use super::extremes::{Extremes, Ranges};
 use super::orbit_search::OrbitSearch;
 use super::stepping::Stepping;
-use super::{Classification, ClassifyOptions, Mode, StopReason};
+use super::{ClassifyOptions, Mode, SteadyState, StopReason};
 use crate::model::EventKind;
 use crate::orbits::shooting::PeriodicOrbit;
 use crate::simulate::{
@@ -46,7 +46,7 @@ pub(super) fn figures(
     events: &[EventRecord],
     t_from: f64,
     ranges: &Ranges,
-) -> Classification {
+) -> SteadyState {
     let peaks: Vec<f64> = events
         .iter()
         .filter(|e| e.t_s >= t_from && e.kind == EventKind::ForcePeak)
@@ -59,7 +59,7 @@ pub(super) fn figures(
     } else {
         peaks.iter().sum::<f64>() / peaks.len() as f64
     };
-    Classification {
+    SteadyState {
         peak_force_n: totals.peak_force_n,
         mean_peak_force_n: mean_peak,
         min_force_n: totals.min_force_n,
@@ -70,7 +70,7 @@ pub(super) fn figures(
         soil_power_w: totals.soil_energy_j / total_s,
         soil_energy_per_period_j: totals.soil_energy_j / figs.len().max(1) as f64,
         exciter_power_w: totals.exciter_energy_j / total_s,
-        ..Classification::empty(Mode::Unresolved, StopReason::PeriodConfirmed)
+        ..SteadyState::empty(Mode::Unresolved, StopReason::PeriodConfirmed)
     }
 }
 
@@ -81,7 +81,7 @@ pub(super) fn window_classification(
     st: &Stepping,
     p: Option<usize>,
     opts: &ClassifyOptions,
-) -> Classification {
+) -> SteadyState {
     let window = p.map_or(opts.chunk_periods.max(1) as usize, |p| {
         opts.window(p).div_ceil(p) * p
     });
@@ -114,7 +114,7 @@ pub(super) fn orbit_classification(
     orbit: &PeriodicOrbit,
     search: &OrbitSearch,
     start: RunCounts,
-) -> Result<Classification, SimError> {
+) -> Result<SteadyState, SimError> {
     let next = (sim.t_s() / sim.period_s()).floor() + 1.0;
     sim.run_until(next * sim.period_s(), &mut ())?;
     let p = orbit.period as usize;
@@ -145,7 +145,7 @@ pub(super) fn orbit_classification(
 
 /// The run's cost since `start` into `c`: periods (Newton's trial runs included), steps, events.
 pub(super) fn set_counts(
-    c: &mut Classification,
+    c: &mut SteadyState,
     sim: &Simulation,
     search: &OrbitSearch,
     start: RunCounts,

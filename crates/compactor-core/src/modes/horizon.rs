@@ -7,7 +7,7 @@ use super::figures::orbit_classification;
 use super::lyapunov::LyapunovEstimate;
 use super::orbit_search::{long_period_orbit, LONG_PERIOD_FACTOR};
 use super::stepping::Stepping;
-use super::{Classification, ClassifyOptions};
+use super::{ClassifyOptions, SteadyState};
 use crate::orbits::shooting::PeriodicOrbit;
 use crate::simulate::{SimError, Simulation, Stroboscope, SECTION_LEN};
 
@@ -31,7 +31,7 @@ impl Settled {
         sim: &mut Simulation,
         st: &Stepping,
         e: LyapunovEstimate,
-    ) -> Result<Classification, SimError> {
+    ) -> Result<SteadyState, SimError> {
         let mut c = orbit_classification(sim, &self.orbit, &st.search, st.start)?;
         let transient_periods = u32::try_from(self.transient_periods).unwrap_or(u32::MAX);
         c.chaotic_transient_periods = Some(transient_periods);

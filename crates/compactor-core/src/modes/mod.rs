@@ -9,7 +9,7 @@
 //! `max_periods` gets a largest Lyapunov exponent (Benettin), and only a positive one makes it
 //! [`Mode::Chaotic`]: chaos is what stays chaotic up to `chaos_horizon_periods`, and a run that
 //! settles onto a stable orbit before it is labelled by the orbit, its chaotic transient's length
-//! in [`Classification::chaotic_transient_periods`].
+//! in [`SteadyState::chaotic_transient_periods`].
 //!
 //! [`classify_force_signal`] applies the same period test to a sampled soil force alone, for
 //! measured recordings.
@@ -42,7 +42,7 @@ pub use force_signal::{classify_force_signal, ForceSignalClass};
 pub use lyapunov::{lyapunov, LyapunovEstimate};
 pub use options::{ClassifyOptions, OptionsError};
 pub(crate) use period::quiet_offset;
-pub use result::Classification;
+pub use result::SteadyState;
 
 use serde::{Deserialize, Serialize};
 

@@ -25,7 +25,7 @@ pub struct ClassifyOptions {
     /// exponent's own window (`lyapunov_periods`, growing up to `lyapunov_max_periods` while
     /// inconclusive, for the run and again for its partner) and Newton's attempts
     /// (`max_shooting_periods`)
-    /// come on top; [`Classification::periods_run`](super::Classification::periods_run) says
+    /// come on top; [`SteadyState::periods_run`](super::SteadyState::periods_run) says
     /// what a cell took.
     pub max_periods: u64,
     /// Largest period looked for. Default 32.

@@ -1,4 +1,4 @@
-//! [`Classification`]: the figures and verdict of one steady state (a front end lays them out as
+//! [`SteadyState`]: the figures and verdict of one steady state (a front end lays them out as
 //! table columns of its own).
 
 use serde::{Deserialize, Serialize};
@@ -8,7 +8,7 @@ use crate::orbits::shooting::PeriodicOrbit;
 
 /// Figures and verdict of one steady state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Classification {
+pub struct SteadyState {
     /// The mode.
     pub mode: Mode,
     /// Period in exciter periods, when one was confirmed.
@@ -89,7 +89,7 @@ pub struct Classification {
     pub error: Option<String>,
 }
 
-impl Classification {
+impl SteadyState {
     /// A failed cell with its error.
     pub fn failed(error: String) -> Self {
         Self {
@@ -146,7 +146,7 @@ impl Classification {
     }
 }
 
-impl From<super::ClassifyError> for Classification {
+impl From<super::ClassifyError> for SteadyState {
     fn from(e: super::ClassifyError) -> Self {
         Self::failed_by(&e)
     }

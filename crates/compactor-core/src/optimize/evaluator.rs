@@ -8,7 +8,7 @@ use super::{BoundaryDistance, OptimizeSpec};
 use crate::ccc::calibration::stiffness_slope;
 use crate::ccc::{classify_with_values, CccOptions, SteadyOptions};
 use crate::map::boundaries::{locate_change, BoundaryOptions};
-use crate::modes::{classify, Classification};
+use crate::modes::{classify, SteadyState};
 
 /// Cache key of a point: frequency in µHz (so probes that coincide with lattice points share the
 /// entry) and the load index.
@@ -20,7 +20,7 @@ pub(super) fn key(f_hz: f64, j: usize) -> Key {
 
 pub(super) struct Evaluator<'a> {
     pub(super) spec: &'a OptimizeSpec,
-    pub(super) cache: Mutex<BTreeMap<Key, (f64, Classification)>>,
+    pub(super) cache: Mutex<BTreeMap<Key, (f64, SteadyState)>>,
     /// Classifications run outside the cache (the boundary location).
     pub(super) extra: std::sync::atomic::AtomicUsize,
 }
@@ -40,33 +40,34 @@ impl Evaluator<'_> {
         let one = |&(f, j): &(f64, usize)| {
             let p = self.spec.params_at(f, self.spec.load_kg.value(j));
             let c = match p.validate() {
-                Ok(()) => classify(&p, self.spec.tol, &self.spec.opts)
-                    .unwrap_or_else(Classification::from),
-                Err(e) => Classification::failed(e.to_string()),
+                Ok(()) => {
+                    classify(&p, self.spec.tol, &self.spec.opts).unwrap_or_else(SteadyState::from)
+                }
+                Err(e) => SteadyState::failed(e.to_string()),
             };
             (key(f, j), (f, c))
         };
         #[cfg(feature = "parallel")]
-        let done: Vec<(Key, (f64, Classification))> = {
+        let done: Vec<(Key, (f64, SteadyState))> = {
             use rayon::prelude::*;
             todo.par_iter().map(one).collect()
         };
         #[cfg(not(feature = "parallel"))]
-        let done: Vec<(Key, (f64, Classification))> = todo.iter().map(one).collect();
+        let done: Vec<(Key, (f64, SteadyState))> = todo.iter().map(one).collect();
         self.cache
             .lock()
             .expect("no panic while holding the cache")
             .extend(done);
     }
 
-    pub(super) fn get(&self, f_hz: f64, j: usize) -> Classification {
+    pub(super) fn get(&self, f_hz: f64, j: usize) -> SteadyState {
         self.ensure(&[(f_hz, j)]);
         self.cache.lock().expect("no panic while holding the cache")[&key(f_hz, j)]
             .1
             .clone()
     }
 
-    pub(super) fn lattice(&self, i: usize, j: usize) -> Classification {
+    pub(super) fn lattice(&self, i: usize, j: usize) -> SteadyState {
         self.get(self.spec.freq_hz.value(i), j)
     }
 
@@ -197,7 +198,7 @@ impl Evaluator<'_> {
             &self.get(f0 + dir * same, j),
             f0 + dir * same,
             f0 + dir * diff,
-            &|c: &Classification| c.mode == mode,
+            &|c: &SteadyState| c.mode == mode,
             true,
             &opts,
         );

@@ -7,7 +7,7 @@
 //!
 //! 1. its mode is one of [`OptimizeSpec::safe_modes`] (continuous contact and periodic loss of
 //!    contact by default) and its criterion is a finite number;
-//! 2. its drive power ([`Classification::exciter_power_w`]) is at most
+//! 2. its drive power ([`SteadyState::exciter_power_w`]) is at most
 //!    [`OptimizeSpec::max_power_w`], if a limit is given;
 //! 3. the mode is the same at `f ± margin` and `f ± margin/2` (same load). A probe beyond the
 //!    frequency range is **moved to the range's end**: the machine cannot be driven further, but a
@@ -53,7 +53,7 @@ use std::sync::Mutex;
 use serde::Serialize;
 
 use crate::ccc::{meaningful_in, Quantity};
-use crate::modes::{Classification, ClassifyOptions, Mode};
+use crate::modes::{ClassifyOptions, Mode, SteadyState};
 use crate::names::stable_names;
 use crate::ode::Tolerances;
 use crate::scenario::params::ModelParams;
@@ -117,15 +117,15 @@ impl LatticeAxis {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Criterion {
-    /// Plastic settlement per second, m/s ([`Classification::settlement_rate_m_s`]).
+    /// Plastic settlement per second, m/s ([`SteadyState::settlement_rate_m_s`]).
     SettlementRate,
-    /// Energy into the soil per second, W ([`Classification::soil_power_w`]).
+    /// Energy into the soil per second, W ([`SteadyState::soil_power_w`]).
     SoilPower,
 }
 
 impl Criterion {
     /// The criterion's value of a classification (m/s or W).
-    pub fn value(self, c: &Classification) -> f64 {
+    pub fn value(self, c: &SteadyState) -> f64 {
         match self {
             Criterion::SettlementRate => c.settlement_rate_m_s,
             Criterion::SoilPower => c.soil_power_w,
@@ -221,7 +221,7 @@ impl OptimizeSpec {
     /// True when a classification passes conditions 1 and 2 (safe mode, finite criterion,
     /// power limit, and a mode in which [`require_meaningful`](Self::require_meaningful) is
     /// meaningful); the margin and the value's rise are checked separately.
-    pub(crate) fn admissible(&self, c: &Classification) -> bool {
+    pub(crate) fn admissible(&self, c: &SteadyState) -> bool {
         self.safe_modes.contains(&c.mode)
             && self
                 .require_meaningful
@@ -313,7 +313,7 @@ pub struct Candidate {
     /// The criterion's value (m/s or W).
     pub value: f64,
     /// Its steady state.
-    pub class: Classification,
+    pub class: SteadyState,
     /// Distances to the nearest mode change (for the optimum only).
     pub boundaries: Option<Boundaries>,
 }
@@ -330,7 +330,7 @@ pub struct Evaluated {
     /// True for a point of the coarse pass.
     pub coarse: bool,
     /// Its steady state.
-    pub class: Classification,
+    pub class: SteadyState,
     /// Its feasibility as far as it was checked.
     pub verdict: Verdict,
 }

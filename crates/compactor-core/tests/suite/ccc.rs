@@ -9,7 +9,7 @@ use std::f64::consts::{PI, TAU};
 use compactor_core::ccc::{
     classify_with_values, compute, CccOptions, CccValues, Invalid, SteadyOptions, Window,
 };
-use compactor_core::modes::{classify_run, Classification, ClassifyOptions, Mode};
+use compactor_core::modes::{classify_run, ClassifyOptions, Mode, SteadyState};
 use compactor_core::ode::Tolerances;
 use compactor_core::params::ModelParams;
 use compactor_core::simulate::{GridSampler, Simulation};
@@ -20,7 +20,7 @@ fn scenario(name: &str, overrides: &[&str]) -> ModelParams {
     Scenario::bundled_with_overrides(name, &o).unwrap().params
 }
 
-fn steady(p: &ModelParams) -> (Classification, CccValues) {
+fn steady(p: &ModelParams) -> (SteadyState, CccValues) {
     let (c, v) = classify_with_values(
         p,
         Tolerances::default(),

@@ -10,11 +10,11 @@
 //! range as well as at the defaults, so a change of physics that moves a boundary by more than
 //! 10 kg into the range fails here.
 
-use compactor_core::modes::{classify, Classification, ClassifyOptions, Mode};
+use compactor_core::modes::{classify, ClassifyOptions, Mode, SteadyState};
 use compactor_core::ode::Tolerances;
 use compactor_core::Scenario;
 
-fn at(name: &str, m_a: Option<f64>, extra: &[&str]) -> Classification {
+fn at(name: &str, m_a: Option<f64>, extra: &[&str]) -> SteadyState {
     let mut o: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
     if let Some(m_a) = m_a {
         o.push(format!("m_a={m_a}"));

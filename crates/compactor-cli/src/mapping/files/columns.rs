@@ -1,7 +1,7 @@
-//! The figure columns of `map.csv`: every field of a [`Classification`], named as the field
+//! The figure columns of `map.csv`: every field of a [`SteadyState`], named as the field
 //! (units in the name), in one list with the code that writes each.
 
-use compactor_core::modes::Classification;
+use compactor_core::modes::SteadyState;
 
 use super::csv_float;
 
@@ -18,7 +18,7 @@ enum Field<'a> {
 }
 
 /// The figures of `c`, named, in column order: a new figure is one line here.
-fn named(c: &Classification) -> [(&'static str, Field<'_>); COLUMNS] {
+fn named(c: &SteadyState) -> [(&'static str, Field<'_>); COLUMNS] {
     use Field::{Count, Float, OptFloat, Text};
     [
         ("mode", Text(c.mode.name())),
@@ -91,7 +91,7 @@ pub(super) const NAMES: [&str; COLUMNS] = [
 ];
 
 /// The figures of `c` as `map.csv`'s fields.
-pub(super) fn fields(c: &Classification) -> impl Iterator<Item = String> + '_ {
+pub(super) fn fields(c: &SteadyState) -> impl Iterator<Item = String> + '_ {
     named(c).into_iter().map(|(_, f)| match f {
         Field::Float(v) => csv_float(v),
         Field::OptFloat(v) => v.map(csv_float).unwrap_or_default(),
@@ -106,7 +106,7 @@ mod tests {
 
     #[test]
     fn the_columns_are_the_classifications_fields_by_name_and_in_order() {
-        let c = Classification::failed("x".into());
+        let c = SteadyState::failed("x".into());
         let named: Vec<&str> = named(&c).iter().map(|(n, _)| *n).collect();
         assert_eq!(named, NAMES);
         // The serde names of the type, in declaration order (serde_json's map sorts them).

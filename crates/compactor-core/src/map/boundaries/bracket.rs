@@ -11,7 +11,7 @@
 
 use serde::Serialize;
 
-use crate::modes::{classify, Classification, ClassifyOptions, Mode};
+use crate::modes::{classify, ClassifyOptions, Mode, SteadyState};
 use crate::ode::Tolerances;
 use crate::orbits::continuation::{
     continue_branch, start_from_rest, ContinuationOptions, SpecialKind,
@@ -23,7 +23,7 @@ use super::{BoundaryKind, BoundaryOptions, Method};
 /// A mode with its period: what the map's cells are compared by.
 pub(super) type Label = (Mode, Option<u32>);
 
-fn label(c: &Classification) -> Label {
+fn label(c: &SteadyState) -> Label {
     (c.mode, c.period)
 }
 
@@ -99,7 +99,7 @@ pub(super) struct Resolved {
 /// A classified point of the bracket.
 struct Probe {
     x: f64,
-    class: Classification,
+    class: SteadyState,
 }
 
 /// A stretch of a continued orbit: `label`'s orbit exists from `lo` to `hi`.
@@ -142,8 +142,8 @@ pub(super) fn resolve(
     params_at: &dyn Fn(f64) -> Option<ModelParams>,
     tol: Tolerances,
     classify_opts: &ClassifyOptions,
-    a: (f64, &Classification),
-    b: (f64, &Classification),
+    a: (f64, &SteadyState),
+    b: (f64, &SteadyState),
     first_is_freq: bool,
     opts: &BoundaryOptions,
 ) -> Resolved {
@@ -270,7 +270,7 @@ impl Bracket<'_> {
             return None;
         };
         self.evaluations += 1;
-        let class = classify(&p, self.tol, self.classify_opts).unwrap_or_else(Classification::from);
+        let class = classify(&p, self.tol, self.classify_opts).unwrap_or_else(SteadyState::from);
         let i = self.probes.partition_point(|p| p.x < x);
         self.probes.insert(i, Probe { x, class });
         Some(i)
@@ -412,7 +412,7 @@ impl Bracket<'_> {
             };
         }
         let s = self.stretch_of(at);
-        let on_branch = |c: &Classification| c.mode.is_periodic() && c.period == Some(period);
+        let on_branch = |c: &SteadyState| c.mode.is_periodic() && c.period == Some(period);
         if self.differs(s)
             && (on_branch(&self.probes[s].class) || on_branch(&self.probes[s + 1].class))
         {

@@ -30,7 +30,7 @@ mod fold;
 pub use attractors::follow_attractors;
 
 use crate::model::EventKind;
-use crate::modes::{classify_run, quiet_offset, Classification, ClassifyOptions};
+use crate::modes::{classify_run, quiet_offset, ClassifyOptions, SteadyState};
 use crate::names::stable_names;
 use crate::ode::Tolerances;
 use crate::orbits::shooting::{
@@ -255,7 +255,7 @@ fn attractor_of(
 ) -> Result<Solved, ContinuationError> {
     let params = *sim.model().params();
     let f = params.exciter.freq_hz;
-    let c = classify_run(sim, classify).unwrap_or_else(Classification::from);
+    let c = classify_run(sim, classify).unwrap_or_else(SteadyState::from);
     let period = match c.period {
         Some(p) if c.mode.is_periodic() => p,
         _ => {
