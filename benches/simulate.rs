@@ -489,7 +489,7 @@ fn small_map(c: &mut Criterion) {
         let start = std::time::Instant::now();
         let out = spec.run(&cells, ());
         best = best.min(start.elapsed().as_secs_f64());
-        periods = out.iter().map(|r| r.class.periods_run).sum::<u64>();
+        periods = out.iter().map(|r| r.outcome.row().periods_run).sum::<u64>();
     }
     eprintln!(
         "map/frame1/6x2: fastest of 8 runs {:.1} ms, {periods} periods in all cells",

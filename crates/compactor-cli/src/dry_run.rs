@@ -183,7 +183,7 @@ pub(crate) fn report(
                 (
                     i,
                     t.elapsed().as_secs_f64(),
-                    r.class.mode.label().to_string(),
+                    r.outcome.mode().label().to_string(),
                 )
             })
             .collect()

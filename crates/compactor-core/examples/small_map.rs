@@ -47,10 +47,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let line = &results[row * freq_hz.len()..(row + 1) * freq_hz.len()];
         println!(
             "{m_a:>17}  {}",
-            join(line, |c| format!("{:>5}", code(c.class.mode)))
+            join(line, |c| format!("{:>5}", code(c.outcome.mode())))
         );
     }
-    let mut seen: Vec<Mode> = results.iter().map(|c| c.class.mode).collect();
+    let mut seen: Vec<Mode> = results.iter().map(|c| c.outcome.mode()).collect();
     seen.sort_by_key(|&m| code(m));
     seen.dedup();
     let legend: Vec<String> = seen

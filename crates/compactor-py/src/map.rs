@@ -222,7 +222,8 @@ pub fn classify_map<'py>(
             floats(py, results.iter().map(|r| r.coords[j]).collect()),
         )?;
     }
-    let classes: Vec<_> = results.iter().map(|r| &r.class).collect();
+    let rows: Vec<_> = results.iter().map(|r| r.outcome.row()).collect();
+    let classes: Vec<_> = rows.iter().collect();
     convert::figure_columns(py, &classes, &columns)?;
     columns.set_item(
         "cell",

@@ -110,7 +110,9 @@ fn main() {
                     let t0 = thread_cpu_ns();
                     let r = spec.run_cell(i);
                     let ns = thread_cpu_ns() - t0;
-                    rows.lock().expect("lock").push((i, r.class, ns));
+                    rows.lock()
+                        .expect("lock")
+                        .push((i, r.outcome.into_row(), ns));
                 }
             });
         }

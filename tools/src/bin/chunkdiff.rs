@@ -45,19 +45,20 @@ fn main() {
     let cells: Vec<usize> = (0..a.num_cells()).collect();
     let ra = a.run(&cells, ());
     let rb = b.run(&cells, ());
-    for (x, y) in ra.iter().zip(&rb) {
-        if x.class.mode != y.class.mode || x.class.period != y.class.period {
+    for (rx, ry) in ra.iter().zip(&rb) {
+        let (x, y) = (rx.outcome.row(), ry.outcome.row());
+        if x.mode != y.mode || x.period != y.period {
             println!(
                 "{:?}: chunk50 {} p={:?} td={:?} n={} | chunk25 {} p={:?} td={:?} n={}",
-                x.coords,
-                x.class.mode.name(),
-                x.class.period,
-                x.class.touchdowns,
-                x.class.periods_run,
-                y.class.mode.name(),
-                y.class.period,
-                y.class.touchdowns,
-                y.class.periods_run
+                rx.coords,
+                x.mode.name(),
+                x.period,
+                x.touchdowns,
+                x.periods_run,
+                y.mode.name(),
+                y.period,
+                y.touchdowns,
+                y.periods_run
             );
         }
     }

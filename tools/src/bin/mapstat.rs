@@ -62,9 +62,9 @@ fn main() {
     let t0 = Instant::now();
     let _ = spec.run(&cells, |r: &compactor_core::map::CellResult| {
         let mut m = times.lock().expect("lock");
-        let e = m.entry(r.class.mode.name()).or_insert((0, 0, 0.0));
+        let e = m.entry(r.outcome.mode().name()).or_insert((0, 0, 0.0));
         e.0 += 1;
-        e.1 += r.class.periods_run;
+        e.1 += r.outcome.row().periods_run;
     });
     let wall = t0.elapsed().as_secs_f64();
     let total_periods: u64 = times.lock().expect("lock").values().map(|v| v.1).sum();

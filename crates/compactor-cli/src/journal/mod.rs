@@ -261,11 +261,11 @@ pub struct CellRecord {
 
 impl CellRecord {
     /// The record of cell `cell` of direction `sweep`.
-    pub(crate) fn new(cell: usize, sweep: Option<Sweep>, c: &SteadyState) -> Self {
+    pub(crate) fn new(cell: usize, sweep: Option<Sweep>, class: SteadyState) -> Self {
         Self {
             cell,
             sweep: sweep.map(|s| sweep_name(Some(s)).to_string()),
-            class: c.clone(),
+            class,
             check: None,
         }
     }
@@ -649,7 +649,7 @@ mod tests {
     #[test]
     fn records_round_trip_including_failed_cells() {
         let failed = SteadyState::failed("soil.stiffness_n_per_m must be > 0".into());
-        let r = CellRecord::new(7, Some(Sweep::Down), &failed);
+        let r = CellRecord::new(7, Some(Sweep::Down), failed.clone());
         let s = serde_json::to_string(&r).unwrap();
         let back: CellRecord = serde_json::from_str(&s).unwrap();
         let c = back.classification().unwrap();
@@ -673,7 +673,7 @@ mod tests {
         for &i in cells {
             let mut c = SteadyState::failed("x".into());
             c.periods_run = 100 + i as u64;
-            w.append(&CellRecord::new(i, None, &c));
+            w.append(&CellRecord::new(i, None, c.clone()));
         }
         w.finish().unwrap();
     }
@@ -765,7 +765,7 @@ mod tests {
 
         let mut c = SteadyState::failed("x".into());
         c.periods_run = 555;
-        let other = CellRecord::new(1, None, &c)
+        let other = CellRecord::new(1, None, c.clone())
             .to_line(&header.fingerprint)
             .unwrap();
         std::fs::write(&path, format!("{text}{other}\n")).unwrap();

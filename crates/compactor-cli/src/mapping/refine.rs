@@ -4,7 +4,7 @@
 use std::time::Instant;
 
 use anyhow::bail;
-use compactor_core::map::{AxisParam, MapSpec, ScenarioBuilder};
+use compactor_core::map::{AxisParam, CellOutcome, MapSpec, ScenarioBuilder};
 
 use crate::context::Context;
 use crate::journal::{key, CellSet, MapIdentity, SweepMode};
@@ -26,14 +26,16 @@ pub(crate) fn refine_boundaries(
         bail!("boundaries are refined only on a map without sweeps (this one has --sweep)");
     }
     let started = Instant::now();
+    // A failed cell has no label to change, so the refinement leaves it out as `changes` would.
     let results: Vec<compactor_core::map::CellResult> = (0..id.num_cells())
         .filter_map(|i| {
             cells
                 .get(&key(None, i))
+                .filter(|c| c.mode != compactor_core::modes::Mode::Failed)
                 .map(|c| compactor_core::map::CellResult {
                     index: i,
                     coords: spec.coords(i),
-                    class: c.clone(),
+                    outcome: CellOutcome::Classified(c.clone()),
                 })
         })
         .collect();

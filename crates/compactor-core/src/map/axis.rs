@@ -80,8 +80,9 @@ pub trait CellBuilder: Sync {
     fn params(&self, coords: &[f64]) -> Result<ModelParams, CellError>;
 }
 
-/// Why a map cell has no parameters ([`CellBuilder::params`]). The map goes on: the message is
-/// the failed cell's `error` ([`SteadyState::failed`]), word for word the inner error's.
+/// Why a map cell has no parameters ([`CellBuilder::params`]). The map goes on: the cell is a
+/// [`CellFailure::Params`](super::CellFailure::Params), its row's `error` word for word the
+/// inner error's.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
 pub enum CellError {

@@ -162,37 +162,40 @@ impl Default for BoundaryOptions {
     }
 }
 
-/// `results` by cell index (`None` for a cell not among them).
+/// The classified cells of `results` by cell index, with their steady states (`None` for a
+/// cell not among them or failed: a failed cell has no label to change).
 fn by_index<'r, B: CellBuilder>(
     spec: &MapSpec<B>,
     results: &'r [CellResult],
-) -> Vec<Option<&'r CellResult>> {
+) -> Vec<Option<Classified<'r>>> {
     let mut out = vec![None; spec.num_cells()];
     for r in results {
-        if r.index < out.len() {
-            out[r.index] = Some(r);
+        if let (Some(slot), Some(s)) = (out.get_mut(r.index), r.outcome.steady_state()) {
+            *slot = Some((r, s));
         }
     }
     out
 }
 
+/// A classified cell and its steady state.
+type Classified<'r> = (&'r CellResult, &'r SteadyState);
+
 /// The neighbouring pairs of `results` (a whole map, any order) whose labels differ along the
-/// first axis: `(lower cell, upper cell)` indices.
+/// first axis, failed cells aside: `(lower cell, upper cell)` indices.
 pub fn changes<B: CellBuilder>(spec: &MapSpec<B>, results: &[CellResult]) -> Vec<(usize, usize)> {
     let Some(first) = spec.axes.first() else {
         return Vec::new();
     };
     let nf = first.values.len();
     let by_index = by_index(spec, results);
-    let label = |r: &CellResult| (r.class.mode, r.class.period);
+    let label = |s: &SteadyState| (s.mode, s.period);
     let mut out = Vec::new();
     for i in 0..spec.num_cells() {
         if i % nf + 1 >= nf {
             continue;
         }
-        if let (Some(a), Some(b)) = (by_index[i], by_index[i + 1]) {
-            if label(a) != label(b) && a.class.mode != Mode::Failed && b.class.mode != Mode::Failed
-            {
+        if let (Some((_, a)), Some((_, b))) = (by_index[i], by_index[i + 1]) {
+            if label(a) != label(b) {
                 out.push((i, i + 1));
             }
         }
@@ -335,18 +338,18 @@ pub struct Located {
 
 fn refine_pair<B: CellBuilder>(
     spec: &MapSpec<B>,
-    a: &CellResult,
-    b: &CellResult,
+    a: Classified<'_>,
+    b: Classified<'_>,
     first_is_freq: bool,
     opts: &BoundaryOptions,
 ) -> Vec<Boundary> {
     let params_at = |x: f64| {
-        let mut c = a.coords.clone();
+        let mut c = a.0.coords.clone();
         c[0] = x;
         spec.builder.params(&c).ok()
     };
     // The bracket runs up the axis, whichever way the axis's values run.
-    let (lo, hi) = if a.coords[0] <= b.coords[0] {
+    let (lo, hi) = if a.0.coords[0] <= b.0.coords[0] {
         (a, b)
     } else {
         (b, a)
@@ -355,8 +358,8 @@ fn refine_pair<B: CellBuilder>(
         &params_at,
         spec.tol,
         &spec.opts,
-        (lo.coords[0], &lo.class),
-        (hi.coords[0], &hi.class),
+        (lo.0.coords[0], lo.1),
+        (hi.0.coords[0], hi.1),
         first_is_freq,
         opts,
     );
@@ -364,8 +367,8 @@ fn refine_pair<B: CellBuilder>(
     r.changes
         .into_iter()
         .map(|c| Boundary {
-            cell: a.index,
-            coords: a.coords.clone(),
+            cell: a.0.index,
+            coords: a.0.coords.clone(),
             at: c.at,
             bracket: c.bracket,
             below: c.below.0,

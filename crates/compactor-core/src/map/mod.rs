@@ -10,18 +10,20 @@
 mod axis;
 mod bifurcation;
 pub mod boundaries;
+mod outcome;
 mod sweep;
 
 pub use axis::{
     Axis, AxisError, AxisParam, CellBuilder, CellError, ScenarioBuilder, StandardBuilder,
 };
 pub use bifurcation::{BifurcationPoint, BifurcationSpec, BifurcationSpecError};
+pub use outcome::{CellFailure, CellOutcome};
 pub use sweep::{compare_sweeps, Sweep, SweepDifference, SWEEP_FIGURE_REL_TOL};
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::modes::{classify, ClassifyOptions, OptionsError, SteadyState};
+use crate::modes::{classify, ClassifyOptions, OptionsError};
 use crate::ode::{SolverError, Tolerances};
 #[cfg(doc)]
 use crate::scenario::params::ModelParams;
@@ -34,8 +36,8 @@ pub struct CellResult {
     pub index: usize,
     /// Coordinates, one per axis.
     pub coords: Vec<f64>,
-    /// Verdict and figures.
-    pub class: SteadyState,
+    /// Verdict and figures, or why there are none.
+    pub outcome: CellOutcome,
 }
 
 /// Most cells one map run (or one shard of a map) computes: a cell's classification and its
@@ -128,14 +130,14 @@ impl<B: CellBuilder> MapSpec<B> {
     /// Classifies cell `index` from the default initial state.
     pub fn run_cell(&self, index: usize) -> CellResult {
         let coords = self.coords(index);
-        let class = match self.builder.params(&coords) {
-            Ok(p) => classify(&p, self.tol, &self.opts).unwrap_or_else(SteadyState::from),
-            Err(e) => SteadyState::failed(e.to_string()),
+        let outcome = match self.builder.params(&coords) {
+            Ok(p) => classify(&p, self.tol, &self.opts).into(),
+            Err(e) => CellOutcome::Failed(e.into()),
         };
         CellResult {
             index,
             coords,
-            class,
+            outcome,
         }
     }
 
@@ -173,6 +175,8 @@ pub fn shard_cells(num_cells: usize, k: usize, n: usize) -> Vec<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::modes::{Mode, StopReason};
+    use crate::simulate::SimError;
     use crate::Scenario;
 
     fn small_map() -> MapSpec<StandardBuilder> {
@@ -351,7 +355,7 @@ mod tests {
         let d: Vec<SweepDifference> = up
             .iter()
             .zip(&down)
-            .map(|(a, b)| compare_sweeps(&a.class, &b.class))
+            .map(|(a, b)| compare_sweeps(&a.outcome.row(), &b.outcome.row()))
             .collect();
         assert_eq!(
             d,
@@ -362,7 +366,7 @@ mod tests {
             ],
             "up {up:#?}\ndown {down:#?}"
         );
-        let (a, b) = (&up[1].class, &down[1].class);
+        let (a, b) = (up[1].outcome.row(), down[1].outcome.row());
         assert_eq!((a.mode, a.period), (b.mode, b.period));
         assert!(b.peak_force_n > 1.5 * a.peak_force_n, "{a:?} {b:?}");
     }
@@ -467,6 +471,62 @@ mod tests {
             plain.params(&[5.6e7]),
             Err(CellError::KeyWithoutScenario { .. })
         ));
+    }
+
+    /// A cell without parameters and a cell whose run fails are typed failures; their rows
+    /// read as a failed cell always did: mode `failed`, the failure's message as `error`, the
+    /// run's cost; the other cells are classified. The same in a sweep.
+    #[test]
+    fn a_failed_cell_is_a_typed_failure_and_its_row_keeps_the_message() {
+        let mut spec = small_map();
+        spec.builder.params = vec![AxisParam::FreqHz, AxisParam::SoilStiffness];
+        spec.axes[1].values = vec![-1.0, 5e7];
+        // Some frequencies on this soil need more step attempts a period than 85, some fewer.
+        spec.tol.max_steps_per_period = 85;
+        let cells: Vec<usize> = (0..spec.num_cells()).collect();
+        for dir in [None, Some(Sweep::Up)] {
+            let out = match dir {
+                None => spec.run(&cells, ()),
+                Some(d) => spec.run_sweep(&[0, 1], d, ()),
+            };
+            for r in &out[..3] {
+                let f = r.outcome.failure();
+                assert!(
+                    matches!(f, Some(CellFailure::Params(CellError::Param(p))) if p.field == "soil.stiffness_n_per_m"),
+                    "{r:?}"
+                );
+                let row = r.outcome.row();
+                assert_eq!((row.mode, row.stop), (Mode::Failed, StopReason::Error));
+                assert_eq!(row.error, f.map(|f| f.to_string()));
+                assert_eq!((row.periods_run, row.steps), (0, 0));
+            }
+            let (mut failed, mut classified) = (0, 0);
+            for r in &out[3..] {
+                let Some(f) = r.outcome.failure() else {
+                    classified += 1;
+                    assert_eq!(r.outcome.mode(), r.outcome.row().mode);
+                    continue;
+                };
+                let CellFailure::Run(e) = f else {
+                    panic!("{r:?}");
+                };
+                failed += 1;
+                assert!(
+                    matches!(
+                        e.error,
+                        SimError::Solver(SolverError::TooManyStepsPerPeriod { .. })
+                    ),
+                    "{e:?}"
+                );
+                let row = r.outcome.row();
+                assert_eq!(
+                    (row.mode, row.error.clone()),
+                    (Mode::Failed, Some(e.to_string()))
+                );
+                assert!(row.steps > 0 && row.steps == e.steps, "{row:?}");
+            }
+            assert!(failed > 0 && classified > 0, "{out:#?}");
+        }
     }
 
     #[test]

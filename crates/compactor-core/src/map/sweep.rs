@@ -4,10 +4,10 @@
 
 use serde::Serialize;
 
-use super::{in_order, CellBuilder, CellResult, MapSpec};
+use super::{in_order, CellBuilder, CellOutcome, CellResult, MapSpec};
 #[cfg(doc)]
 use crate::modes::ClassifyOptions;
-use crate::modes::{classify_run, SteadyState};
+use crate::modes::{classify_run, ClassifyError, SteadyState};
 use crate::simulate::Simulation;
 use crate::Progress;
 
@@ -119,10 +119,10 @@ impl<B: CellBuilder> MapSpec<B> {
         for j in order {
             let index = line * n + j;
             let coords = self.coords(index);
-            let class = match self.builder.params(&coords) {
+            let outcome = match self.builder.params(&coords) {
                 Err(e) => {
                     prev = None;
-                    SteadyState::failed(e.to_string())
+                    CellOutcome::Failed(e.into())
                 }
                 Ok(p) => {
                     let sim = match prev.take() {
@@ -138,16 +138,16 @@ impl<B: CellBuilder> MapSpec<B> {
                             if c.is_ok() {
                                 prev = Some(sim);
                             }
-                            c.unwrap_or_else(SteadyState::from)
+                            c.into()
                         }
-                        Err(e) => SteadyState::failed(e.to_string()),
+                        Err(e) => CellOutcome::Failed(ClassifyError::before_run(e).into()),
                     }
                 }
             };
             let r = CellResult {
                 index,
                 coords,
-                class,
+                outcome,
             };
             progress.tell(&r);
             out.push(r);

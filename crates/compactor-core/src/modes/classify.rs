@@ -21,12 +21,7 @@ pub fn classify(
     tol: Tolerances,
     opts: &ClassifyOptions,
 ) -> Result<SteadyState, ClassifyError> {
-    let mut sim = Simulation::new(params, tol).map_err(|error| ClassifyError {
-        error,
-        periods_run: 0,
-        steps: 0,
-        events: 0,
-    })?;
+    let mut sim = Simulation::new(params, tol).map_err(ClassifyError::before_run)?;
     classify_run(&mut sim, opts)
 }
 
@@ -61,6 +56,18 @@ pub struct ClassifyError {
     pub steps: u64,
     /// Events located.
     pub events: u64,
+}
+
+impl ClassifyError {
+    /// A run that failed before it started (its simulation could not be set up): nothing run.
+    pub fn before_run(error: SimError) -> Self {
+        Self {
+            error,
+            periods_run: 0,
+            steps: 0,
+            events: 0,
+        }
+    }
 }
 
 /// The stages in turn: the transient (the orbit search alone), time stepping (orbit search and

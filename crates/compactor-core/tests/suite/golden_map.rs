@@ -43,7 +43,7 @@ fn rows() -> Vec<String> {
     spec.run(&cells, ())
         .iter()
         .map(|r| {
-            let c = &r.class;
+            let c = &r.outcome.row();
             format!(
                 "{},{},{},{},{},{:.6e},{:.6e},{:.6e},{:.6e}",
                 r.coords[0],

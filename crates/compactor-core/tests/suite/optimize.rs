@@ -8,8 +8,8 @@
 //! lie in the frequency range. With a margin of 1 Hz on a 0.5 Hz lattice the probes are lattice
 //! points, so the map alone decides. Nothing here is tuned: the map says where the best cell is.
 
-use compactor_core::map::{Axis, AxisParam, CellResult, MapSpec, StandardBuilder};
-use compactor_core::modes::{ClassifyOptions, Mode};
+use compactor_core::map::{Axis, AxisParam, MapSpec, StandardBuilder};
+use compactor_core::modes::{ClassifyOptions, Mode, SteadyState};
 use compactor_core::optimize::{optimize, LatticeAxis, OptimizeResult, OptimizeSpec, Verdict};
 use compactor_core::Scenario;
 
@@ -31,7 +31,13 @@ fn spec() -> OptimizeSpec {
     s
 }
 
-fn brute_force(spec: &OptimizeSpec) -> Vec<CellResult> {
+/// A cell of the brute-force map as the optimiser reports one: its index and its row.
+struct Cell {
+    index: usize,
+    class: SteadyState,
+}
+
+fn brute_force(spec: &OptimizeSpec) -> Vec<Cell> {
     let map = MapSpec {
         axes: vec![
             Axis {
@@ -54,10 +60,16 @@ fn brute_force(spec: &OptimizeSpec) -> Vec<CellResult> {
     };
     let cells: Vec<usize> = (0..map.num_cells()).collect();
     map.run(&cells, ())
+        .into_iter()
+        .map(|r| Cell {
+            index: r.index,
+            class: r.outcome.into_row(),
+        })
+        .collect()
 }
 
 /// Feasibility of every cell of the brute-force map, by the definition (not by the optimiser).
-fn feasible_cells(spec: &OptimizeSpec, cells: &[CellResult]) -> Vec<bool> {
+fn feasible_cells(spec: &OptimizeSpec, cells: &[Cell]) -> Vec<bool> {
     let nf = spec.freq_hz.len();
     let steps = (spec.margin_hz / spec.freq_hz.step).round() as i64;
     assert!(
@@ -84,7 +96,7 @@ fn feasible_cells(spec: &OptimizeSpec, cells: &[CellResult]) -> Vec<bool> {
 }
 
 /// The best feasible cell: (index, value).
-fn best_cell(spec: &OptimizeSpec, cells: &[CellResult], ok: &[bool]) -> (usize, f64) {
+fn best_cell(spec: &OptimizeSpec, cells: &[Cell], ok: &[bool]) -> (usize, f64) {
     cells
         .iter()
         .zip(ok)
