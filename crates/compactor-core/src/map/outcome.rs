@@ -9,6 +9,9 @@ use super::CellError;
 use crate::modes::{ClassifyError, Mode, SteadyState};
 
 /// What one map cell came to.
+// Nearly every cell is classified: boxing its steady state would cost an allocation per cell
+// to save bytes only on the rare failure.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum CellOutcome {
     /// The run reached a steady state, labelled and measured.

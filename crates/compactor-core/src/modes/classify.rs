@@ -84,7 +84,9 @@ fn classify_inner(sim: &mut Simulation, opts: &ClassifyOptions) -> Result<Steady
         Stepped::Orbit(reached) => {
             let (orbit, on) = *reached;
             *sim = on;
-            return orbit_classification(sim, &orbit, &st.search, st.start);
+            let mut c = orbit_classification(sim, &orbit, &st.search, st.start)?;
+            c.set_decision(Decision::OrbitReached);
+            return Ok(c);
         }
         Stepped::Period(p) => (Some(p), None),
         Stepped::Chaotic(e) => (None, Some(e)),
@@ -93,11 +95,10 @@ fn classify_inner(sim: &mut Simulation, opts: &ClassifyOptions) -> Result<Steady
     let mut c = window_classification(&st, p, opts);
     if let Some(p) = p {
         let no_orbit = NoOrbit::of(&st.search);
-        c.note = Decision::PeriodConfirmed {
+        c.set_decision(Decision::PeriodConfirmed {
             period: p as u32,
             no_orbit,
-        }
-        .note();
+        });
         set_counts(&mut c, sim, &st.search, st.start);
         return Ok(c);
     }
@@ -115,7 +116,7 @@ fn classify_inner(sim: &mut Simulation, opts: &ClassifyOptions) -> Result<Steady
     }
     c.lyapunov_per_s = exponent.map(|e| e.per_s);
     c.lyapunov_error_per_s = exponent.map(|e| e.error_per_s);
-    c.note = decision.note();
+    c.set_decision(decision);
     Ok(c)
 }
 
@@ -207,6 +208,16 @@ mod tests {
         assert!(c.min_force_n > 0.0 && c.contact_fraction == 1.0);
         assert!(c.periods_run < 2000, "stopped early: {}", c.periods_run);
         assert_eq!(c.settlement_rate_m_s, 0.0);
+        assert_eq!(
+            (&c.decision, &c.note),
+            (&Some(Decision::OrbitReached), &None)
+        );
+        // What a table or journal keeps of the decision is the note, under its name.
+        let json = serde_json::to_value(&c).unwrap();
+        assert_eq!(json["note"], serde_json::Value::Null);
+        assert!(json.get("decision").is_none(), "{json}");
+        let back: SteadyState = serde_json::from_value(json).unwrap();
+        assert_eq!((back.decision, back.note), (None, None));
     }
 
     #[test]
@@ -219,5 +230,6 @@ mod tests {
         let failed = SteadyState::from(e.clone());
         assert_eq!(failed.mode, Mode::Failed);
         assert_eq!(failed.error, Some(e.to_string()));
+        assert_eq!((failed.decision, failed.note), (None, None));
     }
 }

@@ -346,4 +346,23 @@ mod tests {
         );
         assert_eq!(Decision::OrbitReached.note(), None);
     }
+
+    /// A decision stored on a steady state is written as its note, word for word, and read
+    /// back as the note alone.
+    #[test]
+    fn a_stored_decision_is_serialised_as_its_note() {
+        use crate::modes::{Mode, SteadyState, StopReason};
+        let d = Decision::ChaoticByExponent {
+            p_max: 24,
+            exponent: e(1.23456, 0.1),
+        };
+        let mut c = SteadyState::empty(Mode::Chaotic, StopReason::MaxPeriods);
+        c.set_decision(d.clone());
+        assert_eq!(c.decision.as_ref(), Some(&d));
+        assert_eq!(c.note.as_deref(), Some(d.to_string().as_str()));
+        let json = serde_json::to_value(&c).unwrap();
+        assert_eq!(json["note"], d.to_string());
+        let back: SteadyState = serde_json::from_value(json).unwrap();
+        assert_eq!((back.note, back.decision), (c.note, None));
+    }
 }

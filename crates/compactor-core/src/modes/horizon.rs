@@ -35,12 +35,11 @@ impl Settled {
         let mut c = orbit_classification(sim, &self.orbit, &st.search, st.start)?;
         let transient_periods = u32::try_from(self.transient_periods).unwrap_or(u32::MAX);
         c.chaotic_transient_periods = Some(transient_periods);
-        c.note = Decision::SettledAfterChaos {
+        c.set_decision(Decision::SettledAfterChaos {
             period: self.orbit.period,
             transient_periods,
             exponent: e,
-        }
-        .note();
+        });
         Ok(c)
     }
 }

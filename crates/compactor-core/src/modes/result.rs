@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Mode, StopReason};
+use super::{Decision, Mode, StopReason};
 use crate::orbits::shooting::PeriodicOrbit;
 
 /// Figures and verdict of one steady state.
@@ -83,8 +83,13 @@ pub struct SteadyState {
     /// Why it stopped.
     pub stop: StopReason,
     /// How the label was decided, where it was not by a converged orbit (why a cell is
-    /// unresolved, the exponent of a chaotic one).
+    /// unresolved, the exponent of a chaotic one): the text of `decision`, which is what a
+    /// table or journal keeps of it.
     pub note: Option<String>,
+    /// How the label was decided, as data (`None` for a failed cell, and for one read back
+    /// from a table, which keeps the `note` only). Set with [`SteadyState::set_decision`].
+    #[serde(skip)]
+    pub decision: Option<Decision>,
     /// The error of a failed run.
     pub error: Option<String>,
 }
@@ -135,8 +140,15 @@ impl SteadyState {
             events: 0,
             stop,
             note: None,
+            decision: None,
             error: None,
         }
+    }
+
+    /// Records how the label was decided: the decision, and its text as the note.
+    pub fn set_decision(&mut self, d: Decision) {
+        self.note = d.note();
+        self.decision = Some(d);
     }
 
     pub(super) fn set_multiplier(&mut self, orbit: &PeriodicOrbit) {

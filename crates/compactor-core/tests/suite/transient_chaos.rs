@@ -3,7 +3,7 @@
 //! orbit, with the chaotic transient's length; a run still chaotic at the horizon stays chaotic.
 
 use compactor_core::map::{AxisParam, CellBuilder, StandardBuilder};
-use compactor_core::modes::{classify, ClassifyOptions, Mode};
+use compactor_core::modes::{classify, ClassifyOptions, Decision, Mode, SteadyState};
 use compactor_core::ode::Tolerances;
 use compactor_core::Scenario;
 
@@ -20,6 +20,12 @@ fn frame1(f_hz: f64, m_a_kg: f64, k_e: f64) -> compactor_core::params::ModelPara
     }
     .params(&[f_hz, m_a_kg, k_e])
     .expect("the cell's parameters")
+}
+
+/// The cell's note is the text of its decision.
+fn note_is_the_decision(c: &SteadyState) {
+    let d = c.decision.as_ref().expect("a decision");
+    assert_eq!(c.note.as_deref(), Some(d.to_string().as_str()), "{d:?}");
 }
 
 /// Where the 62 Hz, 400 kg run's samples follow its double jump to `loose_tol` (about 1250
@@ -48,6 +54,12 @@ fn frame1_at_62_hz_and_400_kg_is_a_double_jump_after_a_chaotic_transient() {
         note.contains(&format!("after a chaotic transient of {transient} periods")),
         "{note}"
     );
+    assert!(
+        matches!(c.decision, Some(Decision::SettledAfterChaos { period: 2, transient_periods, .. }) if transient_periods == transient),
+        "{:?}",
+        c.decision
+    );
+    note_is_the_decision(&c);
     assert!(c.multiplier_modulus.is_some_and(|m| m < 1.0), "{c:?}");
     // Without the watch up to the horizon the transient is taken for the attractor.
     let short = ClassifyOptions {
@@ -57,6 +69,12 @@ fn frame1_at_62_hz_and_400_kg_is_a_double_jump_after_a_chaotic_transient() {
     let c = classify(&p, Tolerances::default(), &short).expect("the run classifies");
     assert_eq!(c.mode, Mode::Chaotic, "{:?}", c.note);
     assert_eq!(c.chaotic_transient_periods, None);
+    assert!(
+        matches!(c.decision, Some(Decision::ChaoticByExponent { .. })),
+        "{:?}",
+        c.decision
+    );
+    note_is_the_decision(&c);
 }
 
 /// Frame 1 at 62 Hz without load on the first map's second-softest soil stays chaotic up to
@@ -69,6 +87,12 @@ fn a_cell_chaotic_to_the_horizon_stays_chaotic() {
         .expect("the run classifies");
     assert_eq!(c.mode, Mode::Chaotic, "{:?}", c.note);
     assert_eq!(c.chaotic_transient_periods, None);
+    assert!(
+        matches!(c.decision, Some(Decision::ChaoticByExponent { .. })),
+        "{:?}",
+        c.decision
+    );
+    note_is_the_decision(&c);
     assert!(c.lyapunov_per_s.is_some_and(|l| l > 0.0), "{c:?}");
     assert!(
         c.periods_run >= opts.chaos_horizon_periods,
