@@ -42,7 +42,7 @@ use compactor_core::map::{Axis, AxisParam, MapSpec, StandardBuilder};
 use compactor_core::model::{Phase, PlateModel, State, STATE_LEN};
 use compactor_core::modes::ClassifyOptions;
 use compactor_core::ode::tableau::*;
-use compactor_core::ode::{Dopri5, System, Tolerances};
+use compactor_core::ode::{Dopri5, SpeedHooks, System, Tolerances};
 use compactor_core::simulate::{Observer, Simulation, StepView};
 use compactor_core::Scenario;
 use criterion::{criterion_group, criterion_main, Criterion};

@@ -6,7 +6,7 @@
 //! equations alone.
 
 use compactor_core::model::{idx, PlateModel, State, STATE_LEN};
-use compactor_core::ode::{EventAction, System, Tolerances};
+use compactor_core::ode::{EventAction, SpeedHooks, System, Tolerances};
 use compactor_core::{Exciter, Load, LoadMode, Machine, ModelParams, Soil, GRAVITY_M_S2};
 
 /// `g`, m/s² (MODEL.md).
@@ -231,27 +231,34 @@ impl System<ENERGY_LEN> for EnergyModel {
         d[eidx::D_E] = p.soil.damping_ns_per_m * ds[idx::ZE] * ds[idx::ZE];
         d[eidx::W_P] = f_b * ds[idx::ZP];
     }
+
     fn num_events(&self) -> usize {
         self.model.num_events()
     }
+
     fn active_events(&self) -> u32 {
         self.model.active_events()
     }
+
     fn events(&self, t: f64, y: &[f64; ENERGY_LEN], g: &mut [f64]) {
         self.model.events(t, &head(y), g)
     }
+
     fn on_event(&mut self, event: usize, t: f64, y: &mut [f64; ENERGY_LEN]) -> EventAction {
         let mut s = head(y);
         let a = self.model.on_event(event, t, &mut s);
         y[..STATE_LEN].copy_from_slice(&s);
         a
     }
+
     fn scale(&self) -> [f64; ENERGY_LEN] {
         let mut sc = [1e2; ENERGY_LEN];
         sc[..STATE_LEN].copy_from_slice(&self.model.scale());
         sc
     }
 }
+
+impl SpeedHooks<ENERGY_LEN> for EnergyModel {}
 
 /// Compares two numbers: `|a - b| <= rtol * max(|a|, |b|) + atol`.
 pub fn close(a: f64, b: f64, rtol: f64, atol: f64) -> bool {

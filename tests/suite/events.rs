@@ -341,9 +341,33 @@ impl compactor_core::ode::System<8> for AlwaysSampled {
     fn rhs(&self, t: f64, y: &[f64; 8], d: &mut [f64; 8]) {
         self.0.rhs(t, y, d)
     }
+
+    fn num_events(&self) -> usize {
+        self.0.num_events()
+    }
+
+    fn active_events(&self) -> u32 {
+        self.0.active_events()
+    }
+
+    fn events(&self, t: f64, y: &[f64; 8], g: &mut [f64]) {
+        self.0.events(t, y, g)
+    }
+
+    fn on_event(&mut self, i: usize, t: f64, y: &mut [f64; 8]) -> compactor_core::ode::EventAction {
+        self.0.on_event(i, t, y)
+    }
+
+    fn scale(&self) -> [f64; 8] {
+        self.0.scale()
+    }
+}
+
+impl compactor_core::ode::SpeedHooks<8> for AlwaysSampled {
     fn forcing(&self, t: f64) -> compactor_core::ode::Forcing {
         self.0.forcing(t)
     }
+
     fn forcings_after<const K: usize>(
         &self,
         t: f64,
@@ -354,6 +378,7 @@ impl compactor_core::ode::System<8> for AlwaysSampled {
     {
         self.0.forcings_after(t, offsets_s, out)
     }
+
     fn rhs_forced(
         &self,
         t: f64,
@@ -362,21 +387,6 @@ impl compactor_core::ode::System<8> for AlwaysSampled {
         d: &mut [f64; 8],
     ) {
         self.0.rhs_forced(t, forcing, y, d)
-    }
-    fn num_events(&self) -> usize {
-        self.0.num_events()
-    }
-    fn active_events(&self) -> u32 {
-        self.0.active_events()
-    }
-    fn events(&self, t: f64, y: &[f64; 8], g: &mut [f64]) {
-        self.0.events(t, y, g)
-    }
-    fn on_event(&mut self, i: usize, t: f64, y: &mut [f64; 8]) -> compactor_core::ode::EventAction {
-        self.0.on_event(i, t, y)
-    }
-    fn scale(&self) -> [f64; 8] {
-        self.0.scale()
     }
 }
 

@@ -13,7 +13,9 @@ use std::cell::Cell;
 
 use compactor_core::model::rocking::{RockingGeometry, RockingModel};
 use compactor_core::model::{HybridModel, PlateModel};
-use compactor_core::ode::{Dopri5, EventAction, Forcing, StepResult, System, Tolerances};
+use compactor_core::ode::{
+    Dopri5, EventAction, Forcing, SpeedHooks, StepResult, System, Tolerances,
+};
 use compactor_core::Scenario;
 
 /// Calls of each of the model's functions the integrator makes.
@@ -45,46 +47,59 @@ impl<const N: usize, S: System<N>> System<N> for Counted<'_, S> {
         bump(&self.calls.rhs);
         self.inner.rhs(t, y, d)
     }
-    fn forcing(&self, t: f64) -> Forcing {
-        bump(&self.calls.forcing);
-        self.inner.forcing(t)
-    }
-    fn forcings_after<const K: usize>(&self, t: f64, o: &[f64; K], out: &mut [Forcing; K]) {
-        bump(&self.calls.forcings_after);
-        self.inner.forcings_after(t, o, out)
-    }
-    fn rhs_forced(&self, t: f64, u: Forcing, y: &[f64; N], d: &mut [f64; N]) {
-        bump(&self.calls.rhs_forced);
-        self.inner.rhs_forced(t, u, y, d)
-    }
+
     fn num_events(&self) -> usize {
         self.inner.num_events()
     }
+
     fn active_events(&self) -> u32 {
         self.inner.active_events()
     }
+
     fn events(&self, t: f64, y: &[f64; N], g: &mut [f64]) {
         bump(&self.calls.events);
         self.inner.events(t, y, g)
     }
-    fn event(&self, i: usize, t: f64, y: &[f64; N]) -> f64 {
-        bump(&self.calls.event);
-        self.inner.event(i, t, y)
-    }
-    fn events_with_rate(&self, t: f64, y: &[f64; N], d: &[f64; N], g: &mut [f64]) {
-        bump(&self.calls.events_with_rate);
-        self.inner.events_with_rate(t, y, d, g)
-    }
-    fn event_chord_slack(&self, i: usize, dev: &[f64; N], h: f64) -> Option<f64> {
-        bump(&self.calls.chord_slack);
-        self.inner.event_chord_slack(i, dev, h)
-    }
+
     fn on_event(&mut self, e: usize, t: f64, y: &mut [f64; N]) -> EventAction {
         bump(&self.calls.resets);
         self.inner.on_event(e, t, y)
     }
+
     fn scale(&self) -> [f64; N] {
         self.inner.scale()
+    }
+}
+
+impl<const N: usize, S: SpeedHooks<N>> SpeedHooks<N> for Counted<'_, S> {
+    fn forcing(&self, t: f64) -> Forcing {
+        bump(&self.calls.forcing);
+        self.inner.forcing(t)
+    }
+
+    fn forcings_after<const K: usize>(&self, t: f64, o: &[f64; K], out: &mut [Forcing; K]) {
+        bump(&self.calls.forcings_after);
+        self.inner.forcings_after(t, o, out)
+    }
+
+    fn rhs_forced(&self, t: f64, u: Forcing, y: &[f64; N], d: &mut [f64; N]) {
+        bump(&self.calls.rhs_forced);
+        self.inner.rhs_forced(t, u, y, d)
+    }
+
+    fn event(&self, i: usize, t: f64, y: &[f64; N]) -> f64 {
+        bump(&self.calls.event);
+        self.inner.event(i, t, y)
+    }
+
+    fn events_with_rate(&self, t: f64, y: &[f64; N], d: &[f64; N], g: &mut [f64]) {
+        bump(&self.calls.events_with_rate);
+        self.inner.events_with_rate(t, y, d, g)
+    }
+
+    fn event_chord_slack(&self, i: usize, dev: &[f64; N], h: f64) -> Option<f64> {
+        bump(&self.calls.chord_slack);
+        self.inner.event_chord_slack(i, dev, h)
     }
 }
 

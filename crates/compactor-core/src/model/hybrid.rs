@@ -13,7 +13,7 @@ use std::fmt::Debug;
 use serde::Serialize;
 
 use super::EventKind;
-use crate::ode::System;
+use crate::ode::SpeedHooks;
 
 /// A column of a recorded time series: name, unit and the value of an observation.
 pub type Column<O> = (&'static str, &'static str, fn(&O) -> f64);
@@ -34,9 +34,9 @@ pub trait Transition: Copy + Debug + Serialize {
     fn kind(&self) -> EventKind;
 }
 
-/// A hybrid plate–soil model with an `N`-component state: a [`System`] the integrator runs,
-/// plus what the run, its observers and the shooting need.
-pub trait HybridModel<const N: usize>: System<N> + Clone + Debug {
+/// A hybrid plate–soil model with an `N`-component state: a system (with its
+/// [`SpeedHooks`]) the integrator runs, plus what the run, its observers and the shooting need.
+pub trait HybridModel<const N: usize>: SpeedHooks<N> + Clone + Debug {
     /// The soil phase(s) the model is in between events.
     type Phase: Copy + PartialEq + Debug + Serialize;
     /// A state with its derived quantities.

@@ -30,7 +30,7 @@ use serde::Serialize;
 
 use crate::angle::{sin_cos_small, SMALL_ANGLE_MAX_RAD};
 use crate::names::stable_names;
-use crate::ode::{EventAction, Forcing, System};
+use crate::ode::{EventAction, Forcing, SpeedHooks, System};
 use crate::scenario::params::{ModelParams, GRAVITY_M_S2};
 
 mod section;
@@ -405,6 +405,76 @@ impl System<STATE_LEN> for PlateModel {
         self.rhs_forced(t, [self.exciter_force_n(t), 0.0], y, d)
     }
 
+    fn num_events(&self) -> usize {
+        4
+    }
+
+    fn active_events(&self) -> u32 {
+        match self.phase {
+            Phase::Loading => 1 << 0,
+            Phase::Unloading if self.plastic => (1 << 1) | (1 << 2),
+            Phase::Unloading => 1 << 2,
+            Phase::Flight => 1 << 3,
+        }
+    }
+
+    #[inline]
+    fn events(&self, t: f64, y: &State, g: &mut [f64]) {
+        g[..4].fill(0.0);
+        match self.phase {
+            Phase::Loading => {
+                // c_e z_p' = c_e F_b' / k_p, less the dead band.
+                g[0] = self.c_e * y[idx::V1] + self.k_e * y[idx::ZE] - y[idx::FL]
+                    + self.rate_deadband_n_s * self.c_e / self.k_p;
+            }
+            Phase::Unloading => {
+                let f_b = self.k_e * y[idx::ZE] + self.c_e * y[idx::V1];
+                if self.plastic {
+                    let a1 = self.plate_accel(self.buffer_force_n(y), self.exciter_force_n(t), f_b);
+                    g[1] = self.rate_deadband_n_s - (self.k_e * y[idx::V1] + self.c_e * a1);
+                }
+                g[2] = f_b;
+            }
+            Phase::Flight => g[3] = Self::gap_m(y),
+        }
+    }
+
+    fn on_event(&mut self, event: usize, _t: f64, y: &mut State) -> EventAction {
+        match EventKind::from_index(event) {
+            // F_b = F_L = c_e z1' + k_e z_e at the peak: continuous into U.
+            EventKind::ForcePeak => self.phase = Phase::Unloading,
+            // Re-arm the plastic spring at the present force; same expression as the peak
+            // function's, so that function starts at exactly zero.
+            EventKind::ForceValley => {
+                y[idx::FL] = self.c_e * y[idx::V1] + self.k_e * y[idx::ZE];
+                self.phase = Phase::Loading;
+            }
+            // The surface leaves with the plate: the gap starts at exactly zero.
+            EventKind::LiftOff => {
+                y[idx::ZE] = y[idx::Z1] - y[idx::ZP];
+                self.phase = Phase::Flight;
+            }
+            // Contact again: close the (1e-12 s) gap; F_b = 0 continuous through the series
+            // spring, or the Kelvin–Voigt impact jump for elastic soil.
+            EventKind::Touchdown => {
+                y[idx::ZE] = y[idx::Z1] - y[idx::ZP];
+                if self.plastic {
+                    y[idx::FL] = 0.0;
+                    self.phase = Phase::Loading;
+                } else {
+                    self.phase = Phase::Unloading;
+                }
+            }
+        }
+        EventAction::Continue
+    }
+
+    fn scale(&self) -> State {
+        self.scale
+    }
+}
+
+impl SpeedHooks<STATE_LEN> for PlateModel {
     /// The exciter force `F_ex(t)`, N: the model's only dependence on time (its quadrature is
     /// not needed).
     #[inline]
@@ -459,40 +529,6 @@ impl System<STATE_LEN> for PlateModel {
         d[idx::WSOIL] = f_b * v1;
     }
 
-    fn num_events(&self) -> usize {
-        4
-    }
-
-    fn active_events(&self) -> u32 {
-        match self.phase {
-            Phase::Loading => 1 << 0,
-            Phase::Unloading if self.plastic => (1 << 1) | (1 << 2),
-            Phase::Unloading => 1 << 2,
-            Phase::Flight => 1 << 3,
-        }
-    }
-
-    #[inline]
-    fn events(&self, t: f64, y: &State, g: &mut [f64]) {
-        g[..4].fill(0.0);
-        match self.phase {
-            Phase::Loading => {
-                // c_e z_p' = c_e F_b' / k_p, less the dead band.
-                g[0] = self.c_e * y[idx::V1] + self.k_e * y[idx::ZE] - y[idx::FL]
-                    + self.rate_deadband_n_s * self.c_e / self.k_p;
-            }
-            Phase::Unloading => {
-                let f_b = self.k_e * y[idx::ZE] + self.c_e * y[idx::V1];
-                if self.plastic {
-                    let a1 = self.plate_accel(self.buffer_force_n(y), self.exciter_force_n(t), f_b);
-                    g[1] = self.rate_deadband_n_s - (self.k_e * y[idx::V1] + self.c_e * a1);
-                }
-                g[2] = f_b;
-            }
-            Phase::Flight => g[3] = Self::gap_m(y),
-        }
-    }
-
     /// The valley's `F_b'` needs `z1''`, which `dydt[V1]` already holds (computed by the same
     /// expression as in [`events`](Self::events), so bit for bit the same): no second sine.
     #[inline]
@@ -531,40 +567,6 @@ impl System<STATE_LEN> for PlateModel {
             EventKind::Touchdown => dev[idx::ZE] + dev[idx::Z1] + dev[idx::ZP],
         };
         Some(slack)
-    }
-
-    fn on_event(&mut self, event: usize, _t: f64, y: &mut State) -> EventAction {
-        match EventKind::from_index(event) {
-            // F_b = F_L = c_e z1' + k_e z_e at the peak: continuous into U.
-            EventKind::ForcePeak => self.phase = Phase::Unloading,
-            // Re-arm the plastic spring at the present force; same expression as the peak
-            // function's, so that function starts at exactly zero.
-            EventKind::ForceValley => {
-                y[idx::FL] = self.c_e * y[idx::V1] + self.k_e * y[idx::ZE];
-                self.phase = Phase::Loading;
-            }
-            // The surface leaves with the plate: the gap starts at exactly zero.
-            EventKind::LiftOff => {
-                y[idx::ZE] = y[idx::Z1] - y[idx::ZP];
-                self.phase = Phase::Flight;
-            }
-            // Contact again: close the (1e-12 s) gap; F_b = 0 continuous through the series
-            // spring, or the Kelvin–Voigt impact jump for elastic soil.
-            EventKind::Touchdown => {
-                y[idx::ZE] = y[idx::Z1] - y[idx::ZP];
-                if self.plastic {
-                    y[idx::FL] = 0.0;
-                    self.phase = Phase::Loading;
-                } else {
-                    self.phase = Phase::Unloading;
-                }
-            }
-        }
-        EventAction::Continue
-    }
-
-    fn scale(&self) -> State {
-        self.scale
     }
 }
 

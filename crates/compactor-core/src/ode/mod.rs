@@ -6,5 +6,5 @@ pub mod tableau;
 mod tolerances;
 
 pub use dopri5::{Dopri5, SolverError, Stats, StepResult};
-pub use system::{EventAction, Forcing, System, MAX_EVENTS, MAX_EVENT_SAMPLES};
+pub use system::{EventAction, Forcing, SpeedHooks, System, MAX_EVENTS, MAX_EVENT_SAMPLES};
 pub use tolerances::Tolerances;

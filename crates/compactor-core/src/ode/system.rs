@@ -21,7 +21,8 @@ pub enum EventAction {
     Stop,
 }
 
-/// A first-order system `y' = f(t, y)` of fixed size `N`, possibly hybrid.
+/// A first-order system `y' = f(t, y)` of fixed size `N`, possibly hybrid. The integrator
+/// takes a [`SpeedHooks`] system: a system without hooks adds `impl SpeedHooks<N> for S {}`.
 ///
 /// Event functions follow one convention: **event `i` fires when `g[i]` falls through zero**
 /// (from `> 0` to `<= 0`). Negate a function to catch a rising crossing. An event is armed only
@@ -31,6 +32,37 @@ pub trait System<const N: usize> {
     /// `dy/dt` at `(t, y)`, written into `dydt`. Must not allocate.
     fn rhs(&self, t: f64, y: &[f64; N], dydt: &mut [f64; N]);
 
+    /// Number of event slots (`<= MAX_EVENTS`). Default: none.
+    fn num_events(&self) -> usize {
+        0
+    }
+
+    /// Bit mask of the events that are active now (bit `i` for event `i`).
+    /// Queried after every reset and every event. Default: all slots.
+    fn active_events(&self) -> u32 {
+        (1u32 << self.num_events()) - 1
+    }
+
+    /// Event functions at `(t, y)`, written into `g[..num_events()]`; inactive slots are ignored.
+    fn events(&self, _t: f64, _y: &[f64; N], _g: &mut [f64]) {}
+
+    /// The discrete transition at a located event: may change the state and the phase.
+    fn on_event(&mut self, _event: usize, _t: f64, _y: &mut [f64; N]) -> EventAction {
+        EventAction::Continue
+    }
+
+    /// Typical magnitude of each component: the absolute tolerance is `atol * scale[i]`.
+    fn scale(&self) -> [f64; N] {
+        [1.0; N]
+    }
+}
+
+/// What a [`System`] may tell the integrator to save work, each hook with a default that is
+/// exact: the forcing apart from the state, one event function alone, the events at the end of
+/// a step from the derivative the solver has, and how far a function can bend between the
+/// ends of a step. A system needs none of them to be integrated correctly:
+/// `impl SpeedHooks<N> for S {}` takes every default.
+pub trait SpeedHooks<const N: usize>: System<N> {
     /// The part of the right-hand side that depends on time alone, for a system whose `rhs(t,
     /// y)` is [`rhs_forced`](Self::rhs_forced)`(t, forcing(t), y)`: an external excitation,
     /// whose `sin` can cost as much as the rest of `rhs`. Default zero (no forcing).
@@ -58,20 +90,6 @@ pub trait System<const N: usize> {
     fn rhs_forced(&self, t: f64, _forcing: Forcing, y: &[f64; N], dydt: &mut [f64; N]) {
         self.rhs(t, y, dydt)
     }
-
-    /// Number of event slots (`<= MAX_EVENTS`). Default: none.
-    fn num_events(&self) -> usize {
-        0
-    }
-
-    /// Bit mask of the events that are active now (bit `i` for event `i`).
-    /// Queried after every reset and every event. Default: all slots.
-    fn active_events(&self) -> u32 {
-        (1u32 << self.num_events()) - 1
-    }
-
-    /// Event functions at `(t, y)`, written into `g[..num_events()]`; inactive slots are ignored.
-    fn events(&self, _t: f64, _y: &[f64; N], _g: &mut [f64]) {}
 
     /// Event function `i` alone at `(t, y)`: exactly what [`events`](Self::events) writes into
     /// `g[i]`. The location of one event's zero needs no other function; a system whose
@@ -101,15 +119,5 @@ pub trait System<const N: usize> {
     /// sample.
     fn event_chord_slack(&self, _i: usize, _dev: &[f64; N], _h_s: f64) -> Option<f64> {
         None
-    }
-
-    /// The discrete transition at a located event: may change the state and the phase.
-    fn on_event(&mut self, _event: usize, _t: f64, _y: &mut [f64; N]) -> EventAction {
-        EventAction::Continue
-    }
-
-    /// Typical magnitude of each component: the absolute tolerance is `atol * scale[i]`.
-    fn scale(&self) -> [f64; N] {
-        [1.0; N]
     }
 }

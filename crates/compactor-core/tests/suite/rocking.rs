@@ -9,7 +9,7 @@ use compactor_core::model::rocking::{
     idx, Edge, EdgeEvent, RockingGeometry, RockingModel, RockingRun, RockingState, STATE_LEN,
 };
 use compactor_core::model::{EventKind, Phase, PlateState};
-use compactor_core::ode::{System, Tolerances};
+use compactor_core::ode::{SpeedHooks, System, Tolerances};
 use compactor_core::params::ModelParams;
 use compactor_core::simulate::{EventRecord, Observer, Simulation, StepView};
 use compactor_core::Scenario;
@@ -640,15 +640,19 @@ impl System<20> for EnergyRocking {
         d[D_E] = de;
         d[W_P] = wp;
     }
+
     fn num_events(&self) -> usize {
         self.model.num_events()
     }
+
     fn active_events(&self) -> u32 {
         self.model.active_events()
     }
+
     fn events(&self, t: f64, y: &[f64; 20], g: &mut [f64]) {
         self.model.events(t, &head(y), g)
     }
+
     fn on_event(
         &mut self,
         event: usize,
@@ -660,12 +664,15 @@ impl System<20> for EnergyRocking {
         y[..16].copy_from_slice(&s);
         a
     }
+
     fn scale(&self) -> [f64; 20] {
         let mut sc = [1e2; 20];
         sc[..16].copy_from_slice(&self.model.scale());
         sc
     }
 }
+
+impl SpeedHooks<20> for EnergyRocking {}
 
 /// Per period, relative to `W_ex` and worst over `n` periods from rest: the balance's residual
 /// `W_ex - (ΔE + D_r + D_e + W_p)`, the same without the plate's pitch kinetic energy, and the

@@ -6,7 +6,7 @@ use super::idx::*;
 use super::{Edge, RockingModel, State, ValleySlack, EVENTS_PER_EDGE, STATE_LEN};
 use crate::angle::{sin_cos_small, SMALL_ANGLE_MAX_RAD};
 use crate::model::{EventKind, Phase};
-use crate::ode::{EventAction, Forcing, System, MAX_EVENTS};
+use crate::ode::{EventAction, Forcing, SpeedHooks, System, MAX_EVENTS};
 
 /// The phases in their order as numbers (`Phase as usize`).
 const PHASES: [Phase; 3] = [Phase::Loading, Phase::Unloading, Phase::Flight];
@@ -215,6 +215,50 @@ impl System<STATE_LEN> for RockingModel {
         self.rhs_forced(t, self.exciter_forcing(t), y, d)
     }
 
+    fn num_events(&self) -> usize {
+        2 * EVENTS_PER_EDGE
+    }
+
+    fn active_events(&self) -> u32 {
+        edge_mask(self.phases[0], self.plastic)
+            | edge_mask(self.phases[1], self.plastic) << EVENTS_PER_EDGE
+    }
+
+    #[inline]
+    fn events(&self, t: f64, y: &State, g: &mut [f64]) {
+        self.reported_events(y, || self.exciter_edge_accelerations(t, y), g)
+    }
+
+    /// The located edge's reset; and the other edge's, when its event of the same kind is
+    /// active and its function at or below zero at this instant: it crossed with the located
+    /// one (to within the location tolerance), and left unarmed at a non-positive value it
+    /// would never fire. Only the same kind: an edge that has just switched on its own starts
+    /// its new phase's function at zero (after a lift-off the gap grows from zero with zero
+    /// rate), which is no crossing.
+    fn on_event(&mut self, event: usize, t: f64, y: &mut State) -> EventAction {
+        let (edge, kind) = Edge::of_slot(event);
+        let mut g = [0.0; MAX_EVENTS];
+        self.events_with(y, || self.exciter_edge_accelerations(t, y), &mut g);
+        let other = edge.other();
+        let slot = other.slot(kind);
+        let twin = (self.active_events() & (1 << slot) != 0 && g[slot] <= 0.0).then_some(kind);
+        self.switched = [None; 2];
+        self.reset(edge.index(), kind, y);
+        self.switched[edge.index()] = Some(kind);
+        if let Some(k) = twin {
+            self.reset(other.index(), k, y);
+            self.switched[other.index()] = Some(k);
+        }
+        self.update_valley_slack();
+        EventAction::Continue
+    }
+
+    fn scale(&self) -> State {
+        self.scale
+    }
+}
+
+impl SpeedHooks<STATE_LEN> for RockingModel {
     /// The exciter force `F_ex(t)`, N, and its quadrature `m_e e θ² cos(θt + φ0)` for the
     /// horizontal force (0 when the exciter has no height: then it is not needed).
     #[inline]
@@ -281,20 +325,6 @@ impl System<STATE_LEN> for RockingModel {
         d[REAR + V2] = a_frame[1];
     }
 
-    fn num_events(&self) -> usize {
-        2 * EVENTS_PER_EDGE
-    }
-
-    fn active_events(&self) -> u32 {
-        edge_mask(self.phases[0], self.plastic)
-            | edge_mask(self.phases[1], self.plastic) << EVENTS_PER_EDGE
-    }
-
-    #[inline]
-    fn events(&self, t: f64, y: &State, g: &mut [f64]) {
-        self.reported_events(y, || self.exciter_edge_accelerations(t, y), g)
-    }
-
     /// One function, as [`events`](Self::events) reports it: only a valley needs the exciter
     /// and the accelerations, so locating a touchdown, lift-off or peak computes neither.
     #[inline]
@@ -335,33 +365,5 @@ impl System<STATE_LEN> for RockingModel {
             EventKind::Touchdown => dev[b + ZE] + dev[b + Z1] + dev[b + ZP],
         };
         Some(slack)
-    }
-
-    /// The located edge's reset; and the other edge's, when its event of the same kind is
-    /// active and its function at or below zero at this instant: it crossed with the located
-    /// one (to within the location tolerance), and left unarmed at a non-positive value it
-    /// would never fire. Only the same kind: an edge that has just switched on its own starts
-    /// its new phase's function at zero (after a lift-off the gap grows from zero with zero
-    /// rate), which is no crossing.
-    fn on_event(&mut self, event: usize, t: f64, y: &mut State) -> EventAction {
-        let (edge, kind) = Edge::of_slot(event);
-        let mut g = [0.0; MAX_EVENTS];
-        self.events_with(y, || self.exciter_edge_accelerations(t, y), &mut g);
-        let other = edge.other();
-        let slot = other.slot(kind);
-        let twin = (self.active_events() & (1 << slot) != 0 && g[slot] <= 0.0).then_some(kind);
-        self.switched = [None; 2];
-        self.reset(edge.index(), kind, y);
-        self.switched[edge.index()] = Some(kind);
-        if let Some(k) = twin {
-            self.reset(other.index(), k, y);
-            self.switched[other.index()] = Some(k);
-        }
-        self.update_valley_slack();
-        EventAction::Continue
-    }
-
-    fn scale(&self) -> State {
-        self.scale
     }
 }

@@ -3,11 +3,11 @@
 //! (PI control).
 
 use super::{Dopri5, SolverError, StepResult, LN_ERR_FLOOR};
-use crate::ode::system::System;
+use crate::ode::system::SpeedHooks;
 
 impl<const N: usize> Dopri5<N> {
     /// One accepted step towards `t_stop` (never past it), with event location.
-    pub fn step<S: System<N>>(
+    pub fn step<S: SpeedHooks<N>>(
         &mut self,
         sys: &mut S,
         t_stop: f64,
@@ -78,7 +78,7 @@ impl<const N: usize> Dopri5<N> {
         }
     }
 
-    pub(super) fn initial_step<S: System<N>>(&mut self, sys: &S) -> f64 {
+    pub(super) fn initial_step<S: SpeedHooks<N>>(&mut self, sys: &S) -> f64 {
         let d0 = self.norm(&self.y, &self.y);
         let d1 = self.norm(&self.f, &self.y);
         let h0 = if d0 < 1e-5 || d1 < 1e-5 {

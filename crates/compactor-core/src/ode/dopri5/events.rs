@@ -3,7 +3,7 @@
 //! minimum), refined by Illinois on the dense output.
 
 use super::Dopri5;
-use crate::ode::system::{System, MAX_EVENTS, MAX_EVENT_SAMPLES};
+use crate::ode::system::{SpeedHooks, MAX_EVENTS, MAX_EVENT_SAMPLES};
 
 impl<const N: usize> Dopri5<N> {
     /// The earliest event in `[t_old, t_end]`. Updates `g_prev` to the values at `t_end` when
@@ -21,7 +21,7 @@ impl<const N: usize> Dopri5<N> {
     /// is armed from there. So a function that starts at exactly zero after a reset and moves
     /// away never fires at the reset, while one that rises and falls back within the first
     /// interval (a short flight) is still caught.
-    pub(super) fn find_event<S: System<N>>(
+    pub(super) fn find_event<S: SpeedHooks<N>>(
         &mut self,
         sys: &S,
         t_old: f64,
@@ -185,7 +185,12 @@ impl<const N: usize> Dopri5<N> {
     /// ([`System::event_chord_slack`]). When both ends of every active function are above twice
     /// that slack (a margin for rounding), the function is positive on the whole step. A system
     /// that gives no slack is always searched in full.
-    fn no_event_possible<S: System<N>>(&self, sys: &S, h: f64, g_end: &[f64; MAX_EVENTS]) -> bool {
+    fn no_event_possible<S: SpeedHooks<N>>(
+        &self,
+        sys: &S,
+        h: f64,
+        g_end: &[f64; MAX_EVENTS],
+    ) -> bool {
         let r = &self.rcont;
         let mut dev = [0.0; N];
         for i in 0..N {
@@ -200,7 +205,13 @@ impl<const N: usize> Dopri5<N> {
     }
 
     /// Golden-section search for the minimum of event function `i` on `[a, b]` (dense output).
-    fn minimize<S: System<N>>(&mut self, sys: &S, i: usize, mut a: f64, mut b: f64) -> (f64, f64) {
+    fn minimize<S: SpeedHooks<N>>(
+        &mut self,
+        sys: &S,
+        i: usize,
+        mut a: f64,
+        mut b: f64,
+    ) -> (f64, f64) {
         const R: f64 = 0.618_033_988_749_894_8;
         let mut y = [0.0; N];
         let mut eval = |s: &mut Self, t: f64| {
@@ -239,7 +250,7 @@ impl<const N: usize> Dopri5<N> {
     /// Illinois (modified regula falsi) on the dense output: `g_i(a) > 0 >= g_i(b)`. Stops at
     /// a bracket of `event_time_tol_s`, or of two adjacent floats where the clock cannot
     /// resolve the tolerance.
-    fn locate<S: System<N>>(
+    fn locate<S: SpeedHooks<N>>(
         &mut self,
         sys: &S,
         i: usize,

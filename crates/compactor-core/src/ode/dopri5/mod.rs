@@ -17,7 +17,7 @@ use super::tolerances::Tolerances;
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::ode::system::{EventAction, System, MAX_EVENTS};
+use crate::ode::system::{EventAction, SpeedHooks, MAX_EVENTS};
 use crate::ode::tableau::*;
 
 /// `ln 1e-4`: the floor of the previous error in the PI controller (Hairer's `facold`).
@@ -219,7 +219,7 @@ impl<const N: usize> Dopri5<N> {
 
     /// Starts from `(t0, y0)`: evaluates the derivative, chooses an initial step (Hairer's
     /// `hinit`) and arms the system's events.
-    pub fn reset<S: System<N>>(
+    pub fn reset<S: SpeedHooks<N>>(
         &mut self,
         sys: &S,
         t0: f64,
@@ -228,7 +228,7 @@ impl<const N: usize> Dopri5<N> {
         self.start(sys, t0, y0, FirstStep::Choose)
     }
 
-    fn start<S: System<N>>(
+    fn start<S: SpeedHooks<N>>(
         &mut self,
         sys: &S,
         t0: f64,
@@ -260,12 +260,12 @@ impl<const N: usize> Dopri5<N> {
 
     /// Replaces the state at the current time (after an external change such as a
     /// renormalisation) and restarts without FSAL, keeping the step size.
-    pub fn set_state<S: System<N>>(&mut self, sys: &S, y: [f64; N]) -> Result<(), SolverError> {
+    pub fn set_state<S: SpeedHooks<N>>(&mut self, sys: &S, y: [f64; N]) -> Result<(), SolverError> {
         let t = self.t;
         self.start(sys, t, y, FirstStep::Keep)
     }
 
-    fn rearm<S: System<N>>(&mut self, sys: &S) {
+    fn rearm<S: SpeedHooks<N>>(&mut self, sys: &S) {
         self.num_events = sys.num_events();
         self.active = sys.active_events();
         if self.num_events > 0 {
@@ -303,7 +303,7 @@ impl<const N: usize> Dopri5<N> {
 
     /// Computes stages for a step of `h` from the current state; returns the squared error norm
     /// (the mean of the squared scaled errors).
-    fn attempt<S: System<N>>(&mut self, sys: &S, h: f64) -> f64 {
+    fn attempt<S: SpeedHooks<N>>(&mut self, sys: &S, h: f64) -> f64 {
         let t = self.t;
         let y = self.y;
         let k1 = self.f;
@@ -355,7 +355,7 @@ impl<const N: usize> Dopri5<N> {
     }
 
     /// Builds the dense output for the accepted trial step, looks for events, and commits.
-    fn accept<S: System<N>>(
+    fn accept<S: SpeedHooks<N>>(
         &mut self,
         sys: &mut S,
         h: f64,

@@ -2,6 +2,7 @@
 //! the errors that name their time.
 
 use super::*;
+use crate::ode::system::System;
 
 /// Harmonic oscillator x'' = -x.
 struct Oscillator;
@@ -12,7 +13,9 @@ impl System<2> for Oscillator {
     }
 }
 
-fn run_to<S: System<N>, const N: usize>(
+impl SpeedHooks<2> for Oscillator {}
+
+fn run_to<S: SpeedHooks<N>, const N: usize>(
     s: &mut Dopri5<N>,
     sys: &mut S,
     t_stop: f64,
@@ -144,18 +147,23 @@ impl System<2> for Ball {
         d[0] = y[1];
         d[1] = -G;
     }
+
     fn num_events(&self) -> usize {
         1
     }
+
     fn events(&self, _t: f64, y: &[f64; 2], g: &mut [f64]) {
         g[0] = y[0];
     }
+
     fn on_event(&mut self, _i: usize, _t: f64, y: &mut [f64; 2]) -> EventAction {
         y[0] = 0.0;
         y[1] *= -self.restitution;
         EventAction::Continue
     }
 }
+
+impl SpeedHooks<2> for Ball {}
 
 #[test]
 fn bouncing_ball_event_times_match_closed_form() {
@@ -177,11 +185,11 @@ fn bouncing_ball_event_times_match_closed_form() {
     }
 }
 
-/// The trait's generic method (`forcings_after`) is kept off trait objects: a system can
-/// still be handed around as `&dyn System<N>`.
+/// The hooks' generic method (`forcings_after`) is kept off trait objects: a system can
+/// still be handed around as `&dyn SpeedHooks<N>`.
 #[test]
 fn a_system_can_be_a_trait_object() {
-    let s: &dyn System<2> = &Oscillator;
+    let s: &dyn SpeedHooks<2> = &Oscillator;
     let mut d = [0.0; 2];
     s.rhs_forced(0.0, s.forcing(0.0), &[1.0, 0.0], &mut d);
     assert_eq!(d, [0.0, -1.0]);
@@ -195,6 +203,8 @@ impl System<2> for Overflowing {
         *d = [1.0, 1e308];
     }
 }
+
+impl SpeedHooks<2> for Overflowing {}
 
 #[test]
 fn a_state_that_overflows_is_an_error_naming_its_component() {
@@ -234,17 +244,22 @@ impl System<2> for CountingBall {
     fn rhs(&self, t: f64, y: &[f64; 2], d: &mut [f64; 2]) {
         self.ball.rhs(t, y, d);
     }
+
     fn num_events(&self) -> usize {
         1
     }
+
     fn events(&self, t: f64, y: &[f64; 2], g: &mut [f64]) {
         self.evaluations.set(self.evaluations.get() + 1);
         self.ball.events(t, y, g);
     }
+
     fn on_event(&mut self, i: usize, t: f64, y: &mut [f64; 2]) -> EventAction {
         self.ball.on_event(i, t, y)
     }
 }
+
+impl SpeedHooks<2> for CountingBall {}
 
 /// Late in a long run the clock's resolution (an ulp of 3.6e-12 s at 3e4 s) is coarser than
 /// the 1e-12 s event tolerance: the root search stops at adjacent floats instead of
@@ -328,16 +343,21 @@ impl<F: Fn(f64, &mut [f64])> System<1> for Clock<F> {
     fn rhs(&self, _t: f64, _y: &[f64; 1], d: &mut [f64; 1]) {
         d[0] = 0.0;
     }
+
     fn num_events(&self) -> usize {
         self.n
     }
+
     fn events(&self, t: f64, _y: &[f64; 1], g: &mut [f64]) {
         (self.g)(t, g)
     }
+
     fn on_event(&mut self, _i: usize, _t: f64, _y: &mut [f64; 1]) -> EventAction {
         EventAction::Stop
     }
 }
+
+impl<F: Fn(f64, &mut [f64])> SpeedHooks<1> for Clock<F> {}
 
 fn big_steps(samples: usize) -> Dopri5<1> {
     Dopri5::new(Tolerances {
@@ -405,6 +425,8 @@ impl System<1> for Blowup {
         d[0] = y[0] * y[0];
     }
 }
+
+impl SpeedHooks<1> for Blowup {}
 
 #[test]
 fn finite_time_blowup_is_an_error_carrying_its_time() {
