@@ -1,8 +1,9 @@
 //! [`HybridModel`]: what the run ([`crate::simulate::Simulation`]) and the shooting
 //! ([`crate::orbits::shooting`]) need of a plate–soil model, so that both are written once and
-//! monomorphised for each model: its fixed-size state (the `N` of [`System`]), its phases,
-//! events and resets (the [`System`] part), what observers see of an instant and of an event,
-//! and the reduced coordinates of its stroboscopic section with the ones Newton may vary.
+//! monomorphised for each model: its fixed-size state (the `N` of
+//! [`System`](crate::ode::System)), its phases, events and resets (the `System` part), what
+//! observers see of an instant and of an event, and the reduced coordinates of its
+//! stroboscopic section with the ones Newton may vary.
 //!
 //! Nothing outside a model names its state indices: every access to a component goes through
 //! this trait, so the vertical model ([`super::PlateModel`], `N = 8`) and the rocking plate

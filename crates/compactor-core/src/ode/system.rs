@@ -84,14 +84,14 @@ pub trait SpeedHooks<const N: usize>: System<N> {
         }
     }
 
-    /// [`rhs`](Self::rhs) with the forcing at `t` given (from [`forcing`](Self::forcing) or
+    /// [`rhs`](System::rhs) with the forcing at `t` given (from [`forcing`](Self::forcing) or
     /// [`forcings_after`](Self::forcings_after)); with `forcing == self.forcing(t)` it must give
     /// exactly what `rhs` gives. Default: `rhs`, the forcing unused.
     fn rhs_forced(&self, t: f64, _forcing: Forcing, y: &[f64; N], dydt: &mut [f64; N]) {
         self.rhs(t, y, dydt)
     }
 
-    /// Event function `i` alone at `(t, y)`: exactly what [`events`](Self::events) writes into
+    /// Event function `i` alone at `(t, y)`: exactly what [`events`](System::events) writes into
     /// `g[i]`. The location of one event's zero needs no other function; a system whose
     /// functions differ in cost (one needs the forcing, the others not) computes only this one.
     /// Default: `events`, and its value `i`.
@@ -101,7 +101,7 @@ pub trait SpeedHooks<const N: usize>: System<N> {
         g[i]
     }
 
-    /// [`events`](Self::events) at a point where the solver already has `dydt = f(t, y)` (the
+    /// [`events`](System::events) at a point where the solver already has `dydt = f(t, y)` (the
     /// end of an accepted step, FSAL): a system whose event functions involve the derivative may
     /// take it from there instead of computing it again. Must give exactly what `events` gives.
     /// Default: `events`.
