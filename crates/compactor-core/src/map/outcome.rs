@@ -55,9 +55,8 @@ impl CellOutcome {
         self.steady_state().map_or(Mode::Failed, |s| s.mode)
     }
 
-    /// The cell as a table row: the steady state itself, or for a failure the row of
-    /// [`SteadyState::failed_by`] (mode `failed`, the failure's message as `error`, what the
-    /// run cost).
+    /// The cell as a table row: the steady state itself, or for a failure a row with mode
+    /// `failed`, the failure's message as `error` and what the run cost.
     pub fn row(&self) -> SteadyState {
         match self {
             CellOutcome::Classified(s) => s.clone(),

@@ -8,7 +8,5 @@ pub mod vertical;
 
 pub use hybrid::{Column, HybridModel, Observation, Transition};
 
-pub use vertical::{
-    idx, reduce_angle_rad, EventKind, Phase, PlateModel, PlateState, State, RATE_DEADBAND,
-    REDUCED_LEN, STATE_LEN,
-};
+pub use vertical::{idx, EventKind, Phase, PlateModel, PlateState, State, REDUCED_LEN, STATE_LEN};
+pub(crate) use vertical::{reduce_angle_rad, RATE_DEADBAND};

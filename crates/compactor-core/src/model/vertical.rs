@@ -62,7 +62,7 @@ pub mod idx {
 /// `+δ`, a peak when it falls through `-δ`. That moves an event by `δ / F_b''`, about 1e-13 s,
 /// and keeps round-off (a residual of a few ulp of the weight at rest drives a motion of
 /// 1e-23 m whose force rate changes sign) from firing events that no physics asks for.
-pub const RATE_DEADBAND: f64 = 1e-9;
+pub(crate) const RATE_DEADBAND: f64 = 1e-9;
 
 /// Size of the model's state vector.
 pub const STATE_LEN: usize = 8;
@@ -129,7 +129,7 @@ impl EventKind {
     ];
 
     /// The kind of event slot `i`.
-    pub fn from_index(i: usize) -> EventKind {
+    pub(crate) fn from_index(i: usize) -> EventKind {
         Self::ALL[i]
     }
 }
@@ -182,7 +182,7 @@ pub struct PlateState {
 /// `φ` reduced to `[0, 2π)`, rad: `rem_euclid` is exact for any finite angle (1e300 degrees
 /// included), and a result that rounds up to `2π` is `0` (so `sin` is exactly 0 there, not
 /// `-2.4e-16`).
-pub fn reduce_angle_rad(phi: f64) -> f64 {
+pub(crate) fn reduce_angle_rad(phi: f64) -> f64 {
     let r = phi.rem_euclid(std::f64::consts::TAU);
     if r >= std::f64::consts::TAU {
         0.0
@@ -267,11 +267,6 @@ impl PlateModel {
         self.phase = phase;
     }
 
-    /// True unless the soil is purely elastic.
-    pub fn is_plastic(&self) -> bool {
-        self.plastic
-    }
-
     /// Exciter force `F_ex = m_e e θ² sin(θt + φ0)`, N (upward).
     #[inline]
     pub fn exciter_force_n(&self, t: f64) -> f64 {
@@ -328,7 +323,7 @@ impl PlateModel {
 
     /// Soil force `F_b`, N, of raw state `y` as if in `phase`.
     #[inline]
-    pub fn soil_force_in_phase(&self, phase: Phase, y: &State) -> f64 {
+    pub(crate) fn soil_force_in_phase(&self, phase: Phase, y: &State) -> f64 {
         Self::soil_force_in(phase, self.k_e, self.c_e, y)
     }
 
@@ -369,7 +364,7 @@ impl PlateModel {
 
     /// All derived quantities at `(t, y)` as if in `phase` (for points inside a step that
     /// ended in an event, whose phase the model has already left).
-    pub fn observe_in(&self, phase: Phase, t: f64, y: &State) -> PlateState {
+    pub(crate) fn observe_in(&self, phase: Phase, t: f64, y: &State) -> PlateState {
         let f_ex = self.exciter_force_n(t);
         let f_r = self.buffer_force_n(y);
         let f_b = Self::soil_force_in(phase, self.k_e, self.c_e, y);

@@ -60,7 +60,7 @@ pub struct ClassifyError {
 
 impl ClassifyError {
     /// A run that failed before it started (its simulation could not be set up): nothing run.
-    pub fn before_run(error: SimError) -> Self {
+    pub(crate) fn before_run(error: SimError) -> Self {
         Self {
             error,
             periods_run: 0,

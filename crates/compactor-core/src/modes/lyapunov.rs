@@ -32,20 +32,20 @@ impl LyapunovEstimate {
     }
 
     /// Positive beyond `lyapunov_sigmas` standard errors and above the threshold.
-    pub fn is_positive(&self, opts: &ClassifyOptions) -> bool {
+    pub(crate) fn is_positive(&self, opts: &ClassifyOptions) -> bool {
         self.per_s > opts.lyapunov_threshold_per_s
             && self.per_s > opts.lyapunov_sigmas * self.error_per_s
     }
 
     /// Zero within `lyapunov_sigmas` errors, the error itself within `lyapunov_zero_per_s`.
-    pub fn is_zero(&self, opts: &ClassifyOptions) -> bool {
+    pub(crate) fn is_zero(&self, opts: &ClassifyOptions) -> bool {
         self.per_s.abs() <= opts.lyapunov_sigmas * self.error_per_s
             && self.error_per_s <= opts.lyapunov_zero_per_s
     }
 
     /// Negative beyond `lyapunov_sigmas` errors (the run converges: a period above `p_max`, or
     /// a transient longer than the run).
-    pub fn is_negative(&self, opts: &ClassifyOptions) -> bool {
+    pub(crate) fn is_negative(&self, opts: &ClassifyOptions) -> bool {
         self.per_s < -opts.lyapunov_sigmas * self.error_per_s
     }
 

@@ -87,7 +87,7 @@ pub struct SteadyState {
     /// table or journal keeps of it.
     pub note: Option<String>,
     /// How the label was decided, as data (`None` for a failed cell, and for one read back
-    /// from a table, which keeps the `note` only). Set with [`SteadyState::set_decision`].
+    /// from a table, which keeps the `note` only).
     #[serde(skip)]
     pub decision: Option<Decision>,
     /// The error of a failed run.
@@ -104,7 +104,7 @@ impl SteadyState {
     }
 
     /// The failed cell of a table: its error's message and what the run cost.
-    pub fn failed_by(e: &super::ClassifyError) -> Self {
+    pub(crate) fn failed_by(e: &super::ClassifyError) -> Self {
         Self {
             periods_run: e.periods_run,
             steps: e.steps,
@@ -146,7 +146,7 @@ impl SteadyState {
     }
 
     /// Records how the label was decided: the decision, and its text as the note.
-    pub fn set_decision(&mut self, d: Decision) {
+    pub(crate) fn set_decision(&mut self, d: Decision) {
         self.note = d.note();
         self.decision = Some(d);
     }

@@ -21,7 +21,7 @@ pub enum ModelKind {
 
 impl ModelKind {
     /// True for the vertical model.
-    pub fn is_vertical(&self) -> bool {
+    pub(crate) fn is_vertical(&self) -> bool {
         *self == ModelKind::Vertical
     }
 }
@@ -96,7 +96,7 @@ impl RockingSpec {
     }
 
     /// True when no value came from the scenario.
-    pub fn all_assumed(&self) -> bool {
+    pub(crate) fn all_assumed(&self) -> bool {
         self.sources.iter().all(|s| *s == ValueSource::Assumed)
     }
 }

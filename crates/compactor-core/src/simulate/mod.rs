@@ -108,7 +108,7 @@ impl<M: HybridModel<N>, const N: usize> StepView<'_, M, N> {
     /// `∫ P_ex dt` over the step, J, by 3-point Gauss–Legendre quadrature on the dense output
     /// (exact for polynomials of degree 5; the dense output is a quartic and `F_ex` a sine
     /// over about T/50).
-    pub fn exciter_work_j(&self) -> f64 {
+    pub(crate) fn exciter_work_j(&self) -> f64 {
         let h = self.t_end_s - self.t_start_s;
         let mid = self.t_start_s + 0.5 * h;
         let off = 0.5 * h * GL3_NODE;
@@ -226,7 +226,7 @@ impl Simulation {
 impl<M: HybridModel<N>, const N: usize> Simulation<M, N> {
     /// A run of `model` (built from validated parameters) from raw state `y0` in `phase` at
     /// `t0_s`. The step is capped at `T/8` unless `tol.h_max_s` is smaller.
-    pub fn of_model(
+    pub(crate) fn of_model(
         mut model: M,
         tol: Tolerances,
         t0_s: f64,

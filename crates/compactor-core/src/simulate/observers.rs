@@ -231,7 +231,7 @@ impl ForceSampler {
     }
 
     /// The instants, s, as given.
-    pub fn times_s(&self) -> &[f64] {
+    pub(crate) fn times_s(&self) -> &[f64] {
         &self.times_s
     }
 

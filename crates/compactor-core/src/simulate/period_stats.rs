@@ -97,7 +97,7 @@ impl PeriodTotals {
     }
 
     /// Mean of the per-period peak forces, N.
-    pub fn mean_period_peak_n(figs: &[PeriodFigures]) -> f64 {
+    pub(crate) fn mean_period_peak_n(figs: &[PeriodFigures]) -> f64 {
         figs.iter().map(|f| f.peak_force_n).sum::<f64>() / figs.len().max(1) as f64
     }
 }

@@ -52,7 +52,7 @@ use crate::params::{ModelParams, GRAVITY_M_S2};
 /// Indices into the state vector: a side's base plus an offset (the vertical model's layout).
 pub mod idx {
     /// Components per side.
-    pub const SIDE_LEN: usize = 8;
+    pub(crate) const SIDE_LEN: usize = 8;
     /// Base of the front half (`x > 0`).
     pub const FRONT: usize = 0;
     /// Base of the rear half (`x < 0`).
@@ -86,7 +86,7 @@ pub type State = [f64; STATE_LEN];
 type ValleySlack = ([State; 2], [f64; 2]);
 
 /// Event slots per edge.
-pub const EVENTS_PER_EDGE: usize = 4;
+pub(crate) const EVENTS_PER_EDGE: usize = 4;
 
 /// A contact edge of the plate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
@@ -141,7 +141,7 @@ impl Edge {
     }
 
     /// The edge and event kind of slot `i` (`< 8`).
-    pub fn of_slot(i: usize) -> (Edge, EventKind) {
+    pub(crate) fn of_slot(i: usize) -> (Edge, EventKind) {
         let edge = if i < EVENTS_PER_EDGE {
             Edge::Front
         } else {
@@ -292,11 +292,6 @@ impl RockingModel {
         self.update_valley_slack();
     }
 
-    /// True unless the soil is purely elastic.
-    pub fn is_plastic(&self) -> bool {
-        self.plastic
-    }
-
     /// What the last reset did to each edge (front, rear): the located event's edge, and the
     /// other edge when its own event function was at or below zero at that instant (it crossed
     /// with it, as both edges do when nothing excites pitch).
@@ -312,7 +307,7 @@ impl RockingModel {
 
     /// Horizontal exciter force `F_h = s m_e e θ² cos(θt + φ0)`, N (forward).
     #[inline]
-    pub fn horizontal_force_n(&self, t: f64) -> f64 {
+    pub(crate) fn horizontal_force_n(&self, t: f64) -> f64 {
         self.horizontal_amp_n * (self.omega_rad_s * t + self.phase0_rad).cos()
     }
 
@@ -415,7 +410,7 @@ impl RockingModel {
 
     /// Soil force on `edge`, N, of raw state `y` as if in `phase`.
     #[inline]
-    pub fn soil_force_in_phase(&self, edge: Edge, phase: Phase, y: &State) -> f64 {
+    pub(crate) fn soil_force_in_phase(&self, edge: Edge, phase: Phase, y: &State) -> f64 {
         let b = edge.base();
         match phase {
             Phase::Loading => y[b + idx::FL],
@@ -471,7 +466,7 @@ impl RockingModel {
 
     /// All derived quantities at `(t, y)` as if in `phases` (for points inside a step that
     /// ended in an event, whose phases the model has already left).
-    pub fn observe_in(&self, phases: [Phase; 2], t: f64, y: &State) -> RockingState {
+    pub(crate) fn observe_in(&self, phases: [Phase; 2], t: f64, y: &State) -> RockingState {
         use idx::*;
         // One sin_cos where the stages take one; the vertical model's sine when centred.
         let (f_ex, f_h) = if self.exciter_above_m == 0.0 {

@@ -53,7 +53,7 @@ pub fn free_coords(phase: Phase) -> &'static [usize] {
 impl PlateModel {
     /// The section components of [`crate::simulate::SECTION_NAMES`] and `z2 - z_p` of raw
     /// state `y` in `phase` (cheap: no exciter force).
-    pub fn section_in(&self, phase: Phase, y: &State) -> ([f64; 6], f64) {
+    pub(crate) fn section_in(&self, phase: Phase, y: &State) -> ([f64; 6], f64) {
         let f_b = self.soil_force_in_phase(phase, y);
         (
             [

@@ -30,7 +30,7 @@ impl<const N: usize> Dopri5<N> {
     /// FSAL stage), so the interpolant is C¹ from one accepted step to the next; not across an
     /// event's reset or a [`set_state`](Self::set_state), and at an event inside a step it is
     /// the polynomial's rate there, not the right-hand side of the located state.
-    pub fn interpolate_rate(&self, t: f64, out: &mut [f64; N]) {
+    pub(crate) fn interpolate_rate(&self, t: f64, out: &mut [f64; N]) {
         let Some((th, th1)) = self.dense_theta(t) else {
             *out = self.f;
             return;
