@@ -42,7 +42,7 @@ use compactor_core::map::{Axis, AxisParam, MapSpec, StandardBuilder};
 use compactor_core::model::{Phase, PlateModel, State, STATE_LEN};
 use compactor_core::modes::ClassifyOptions;
 use compactor_core::ode::tableau::*;
-use compactor_core::ode::{Dopri5, System, Tolerances};
+use compactor_core::ode::{Dopri5, SpeedHooks, System, Tolerances};
 use compactor_core::simulate::{Observer, Simulation, StepView};
 use compactor_core::Scenario;
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -489,7 +489,7 @@ fn small_map(c: &mut Criterion) {
         let start = std::time::Instant::now();
         let out = spec.run(&cells, ());
         best = best.min(start.elapsed().as_secs_f64());
-        periods = out.iter().map(|r| r.class.periods_run).sum::<u64>();
+        periods = out.iter().map(|r| r.outcome.row().periods_run).sum::<u64>();
     }
     eprintln!(
         "map/frame1/6x2: fastest of 8 runs {:.1} ms, {periods} periods in all cells",

@@ -1,8 +1,9 @@
 //! [`HybridModel`]: what the run ([`crate::simulate::Simulation`]) and the shooting
 //! ([`crate::orbits::shooting`]) need of a plate–soil model, so that both are written once and
-//! monomorphised for each model: its fixed-size state (the `N` of [`System`]), its phases,
-//! events and resets (the [`System`] part), what observers see of an instant and of an event,
-//! and the reduced coordinates of its stroboscopic section with the ones Newton may vary.
+//! monomorphised for each model: its fixed-size state (the `N` of
+//! [`System`](crate::ode::System)), its phases, events and resets (the `System` part), what
+//! observers see of an instant and of an event, and the reduced coordinates of its
+//! stroboscopic section with the ones Newton may vary.
 //!
 //! Nothing outside a model names its state indices: every access to a component goes through
 //! this trait, so the vertical model ([`super::PlateModel`], `N = 8`) and the rocking plate
@@ -13,7 +14,7 @@ use std::fmt::Debug;
 use serde::Serialize;
 
 use super::EventKind;
-use crate::ode::System;
+use crate::ode::SpeedHooks;
 
 /// A column of a recorded time series: name, unit and the value of an observation.
 pub type Column<O> = (&'static str, &'static str, fn(&O) -> f64);
@@ -34,9 +35,9 @@ pub trait Transition: Copy + Debug + Serialize {
     fn kind(&self) -> EventKind;
 }
 
-/// A hybrid plate–soil model with an `N`-component state: a [`System`] the integrator runs,
-/// plus what the run, its observers and the shooting need.
-pub trait HybridModel<const N: usize>: System<N> + Clone + Debug {
+/// A hybrid plate–soil model with an `N`-component state: a system (with its
+/// [`SpeedHooks`]) the integrator runs, plus what the run, its observers and the shooting need.
+pub trait HybridModel<const N: usize>: SpeedHooks<N> + Clone + Debug {
     /// The soil phase(s) the model is in between events.
     type Phase: Copy + PartialEq + Debug + Serialize;
     /// A state with its derived quantities.

@@ -10,7 +10,7 @@ use super::orbit_search::is_complex;
 use super::stepping::{step_until_period, Stepped, Stepping};
 use super::transient::run_transient;
 use super::verdict::{verdict, Weighed};
-use super::{Classification, ClassifyOptions, Mode, StopReason};
+use super::{ClassifyOptions, Mode, SteadyState, StopReason};
 use crate::ode::Tolerances;
 use crate::scenario::params::ModelParams;
 use crate::simulate::{SimError, Simulation};
@@ -20,13 +20,8 @@ pub fn classify(
     params: &ModelParams,
     tol: Tolerances,
     opts: &ClassifyOptions,
-) -> Result<Classification, ClassifyError> {
-    let mut sim = Simulation::new(params, tol).map_err(|error| ClassifyError {
-        error,
-        periods_run: 0,
-        steps: 0,
-        events: 0,
-    })?;
+) -> Result<SteadyState, ClassifyError> {
+    let mut sim = Simulation::new(params, tol).map_err(ClassifyError::before_run)?;
     classify_run(&mut sim, opts)
 }
 
@@ -36,7 +31,7 @@ pub fn classify(
 pub fn classify_run(
     sim: &mut Simulation,
     opts: &ClassifyOptions,
-) -> Result<Classification, ClassifyError> {
+) -> Result<SteadyState, ClassifyError> {
     classify_inner(sim, opts).map_err(|error| {
         let counts = sim.counts();
         ClassifyError {
@@ -63,13 +58,22 @@ pub struct ClassifyError {
     pub events: u64,
 }
 
+impl ClassifyError {
+    /// A run that failed before it started (its simulation could not be set up): nothing run.
+    pub(crate) fn before_run(error: SimError) -> Self {
+        Self {
+            error,
+            periods_run: 0,
+            steps: 0,
+            events: 0,
+        }
+    }
+}
+
 /// The stages in turn: the transient (the orbit search alone), time stepping (orbit search and
 /// period test), for a run without a period the exponent and the verdict, and for a chaotic one
 /// the watch up to the horizon.
-fn classify_inner(
-    sim: &mut Simulation,
-    opts: &ClassifyOptions,
-) -> Result<Classification, SimError> {
+fn classify_inner(sim: &mut Simulation, opts: &ClassifyOptions) -> Result<SteadyState, SimError> {
     let mut st = Stepping::new(sim, opts);
     let stepped = match run_transient(sim, &mut st, opts)? {
         Some(reached) => Stepped::Orbit(Box::new(reached)),
@@ -80,7 +84,9 @@ fn classify_inner(
         Stepped::Orbit(reached) => {
             let (orbit, on) = *reached;
             *sim = on;
-            return orbit_classification(sim, &orbit, &st.search, st.start);
+            let mut c = orbit_classification(sim, &orbit, &st.search, st.start)?;
+            c.set_decision(Decision::OrbitReached);
+            return Ok(c);
         }
         Stepped::Period(p) => (Some(p), None),
         Stepped::Chaotic(e) => (None, Some(e)),
@@ -89,11 +95,10 @@ fn classify_inner(
     let mut c = window_classification(&st, p, opts);
     if let Some(p) = p {
         let no_orbit = NoOrbit::of(&st.search);
-        c.note = Decision::PeriodConfirmed {
+        c.set_decision(Decision::PeriodConfirmed {
             period: p as u32,
             no_orbit,
-        }
-        .note();
+        });
         set_counts(&mut c, sim, &st.search, st.start);
         return Ok(c);
     }
@@ -111,7 +116,7 @@ fn classify_inner(
     }
     c.lyapunov_per_s = exponent.map(|e| e.per_s);
     c.lyapunov_error_per_s = exponent.map(|e| e.error_per_s);
-    c.note = decision.note();
+    c.set_decision(decision);
     Ok(c)
 }
 
@@ -120,12 +125,12 @@ fn classify_inner(
 /// the exponent to report.
 fn settle(
     evidence: Evidence,
-    mut c: Classification,
+    mut c: SteadyState,
     sim: &mut Simulation,
     st: &Stepping,
     periods: u64,
     opts: &ClassifyOptions,
-) -> Result<(Classification, Decision, Option<LyapunovEstimate>), SimError> {
+) -> Result<(SteadyState, Decision, Option<LyapunovEstimate>), SimError> {
     Ok(match evidence {
         Evidence::LongPeriod(orbit, exponent) => {
             let c = orbit_classification(sim, &orbit, &st.search, st.start)?;
@@ -203,6 +208,16 @@ mod tests {
         assert!(c.min_force_n > 0.0 && c.contact_fraction == 1.0);
         assert!(c.periods_run < 2000, "stopped early: {}", c.periods_run);
         assert_eq!(c.settlement_rate_m_s, 0.0);
+        assert_eq!(
+            (&c.decision, &c.note),
+            (&Some(Decision::OrbitReached), &None)
+        );
+        // What a table or journal keeps of the decision is the note, under its name.
+        let json = serde_json::to_value(&c).unwrap();
+        assert_eq!(json["note"], serde_json::Value::Null);
+        assert!(json.get("decision").is_none(), "{json}");
+        let back: SteadyState = serde_json::from_value(json).unwrap();
+        assert_eq!((back.decision, back.note), (None, None));
     }
 
     #[test]
@@ -212,8 +227,9 @@ mod tests {
         let e = classify(&p, Tolerances::default(), &opts()).unwrap_err();
         assert!(matches!(e.error, SimError::Invalid(_)), "{e:?}");
         assert_eq!((e.periods_run, e.steps, e.events), (0, 0, 0));
-        let failed = Classification::from(e.clone());
+        let failed = SteadyState::from(e.clone());
         assert_eq!(failed.mode, Mode::Failed);
         assert_eq!(failed.error, Some(e.to_string()));
+        assert_eq!((failed.decision, failed.note), (None, None));
     }
 }

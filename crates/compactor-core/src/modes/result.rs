@@ -1,14 +1,14 @@
-//! [`Classification`]: the figures and verdict of one steady state (a front end lays them out as
+//! [`SteadyState`]: the figures and verdict of one steady state (a front end lays them out as
 //! table columns of its own).
 
 use serde::{Deserialize, Serialize};
 
-use super::{Mode, StopReason};
+use super::{Decision, Mode, StopReason};
 use crate::orbits::shooting::PeriodicOrbit;
 
 /// Figures and verdict of one steady state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Classification {
+pub struct SteadyState {
     /// The mode.
     pub mode: Mode,
     /// Period in exciter periods, when one was confirmed.
@@ -83,13 +83,18 @@ pub struct Classification {
     /// Why it stopped.
     pub stop: StopReason,
     /// How the label was decided, where it was not by a converged orbit (why a cell is
-    /// unresolved, the exponent of a chaotic one).
+    /// unresolved, the exponent of a chaotic one): the text of `decision`, which is what a
+    /// table or journal keeps of it.
     pub note: Option<String>,
+    /// How the label was decided, as data (`None` for a failed cell, and for one read back
+    /// from a table, which keeps the `note` only).
+    #[serde(skip)]
+    pub decision: Option<Decision>,
     /// The error of a failed run.
     pub error: Option<String>,
 }
 
-impl Classification {
+impl SteadyState {
     /// A failed cell with its error.
     pub fn failed(error: String) -> Self {
         Self {
@@ -99,7 +104,7 @@ impl Classification {
     }
 
     /// The failed cell of a table: its error's message and what the run cost.
-    pub fn failed_by(e: &super::ClassifyError) -> Self {
+    pub(crate) fn failed_by(e: &super::ClassifyError) -> Self {
         Self {
             periods_run: e.periods_run,
             steps: e.steps,
@@ -135,8 +140,15 @@ impl Classification {
             events: 0,
             stop,
             note: None,
+            decision: None,
             error: None,
         }
+    }
+
+    /// Records how the label was decided: the decision, and its text as the note.
+    pub(crate) fn set_decision(&mut self, d: Decision) {
+        self.note = d.note();
+        self.decision = Some(d);
     }
 
     pub(super) fn set_multiplier(&mut self, orbit: &PeriodicOrbit) {
@@ -146,7 +158,7 @@ impl Classification {
     }
 }
 
-impl From<super::ClassifyError> for Classification {
+impl From<super::ClassifyError> for SteadyState {
     fn from(e: super::ClassifyError) -> Self {
         Self::failed_by(&e)
     }
