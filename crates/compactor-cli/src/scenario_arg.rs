@@ -1,6 +1,7 @@
 //! `--scenario NAME|PATH` with overrides, as reusable clap arguments.
 //!
-//! Flatten [`ScenarioArgs`] into a command's `Args` and call [`ScenarioArgs::load`]:
+//! Flatten [`ScenarioArgs`] (and [`PointArgs`] where a command runs one operating point) into a
+//! command's `Args` and call [`ScenarioArgs::resolve`].
 //!
 //! Without `--scenario` a command takes [`DEFAULT_SCENARIO`] (frame 1 of Table 1), so
 //! `compactor map --freq 30..60` works as typed; [`scenario_line`] says on stderr which
@@ -21,7 +22,9 @@ use field_io::scenario::LoadError;
 
 use crate::context::Context;
 
-/// Scenario values changed from the command line; flatten into any command that loads a scenario.
+/// Scenario values changed from the command line, besides the operating point ([`PointArgs`]):
+/// `--set` and `--model`. Part of [`ScenarioArgs`]; `compactor scenarios` flattens it beside its
+/// own `--scenario`.
 #[derive(Debug, Clone, Default, PartialEq, Args)]
 pub(crate) struct Overrides {
     /// Override a scenario value, KEY=VALUE (repeatable). KEY is a dotted scenario key
@@ -30,12 +33,6 @@ pub(crate) struct Overrides {
     /// as √k_e unless given); VALUE is a TOML value (`1e8`, `inf`, `force`).
     #[arg(long = "set", value_name = "KEY=VALUE", help_heading = "Scenario")]
     pub(crate) set: Vec<String>,
-    /// Excitation frequency f in Hz (the same as `--set exciter.freq_hz=HZ`).
-    #[arg(long, value_name = "HZ", value_parser = finite_f64, help_heading = "Scenario")]
-    pub(crate) freq: Option<f64>,
-    /// Static load m_a on the frame in kg (the same as `--set load.added_mass_kg=KG`).
-    #[arg(long = "m-a", value_name = "KG", value_parser = finite_f64, help_heading = "Scenario")]
-    pub(crate) m_a: Option<f64>,
     /// The model to run: `vertical` (the paper's two masses) or `rocking` (plate and frame
     /// also pitch, two contact edges; `simulate` only so far). Default: the scenario's
     /// `model`, else vertical.
@@ -43,23 +40,43 @@ pub(crate) struct Overrides {
     pub(crate) model: Option<String>,
 }
 
+/// The operating point as flags, for the commands that run one point (a map's or an optimum's
+/// frequency and load are axes, their own flags).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Args)]
+pub(crate) struct PointArgs {
+    /// Excitation frequency f in Hz (the same as `--set exciter.freq_hz=HZ`).
+    #[arg(long, value_name = "HZ", value_parser = finite_f64, help_heading = "Scenario")]
+    pub(crate) freq: Option<f64>,
+    /// Static load m_a on the frame in kg (the same as `--set load.added_mass_kg=KG`).
+    #[arg(long = "m-a", value_name = "KG", value_parser = finite_f64, help_heading = "Scenario")]
+    pub(crate) m_a: Option<f64>,
+}
+
+impl PointArgs {
+    /// No operating point given: the scenario's frequency and load.
+    pub(crate) const NONE: PointArgs = PointArgs {
+        freq: None,
+        m_a: None,
+    };
+}
+
 impl Overrides {
-    /// All overrides as `key=value` strings: the `--set` ones in order, then the convenience
+    /// All overrides as `key=value` strings: the `--set` ones in order, then the `point`'s
     /// flags (so `--freq` wins over a `--set f=...`).
-    pub(crate) fn to_strings(&self) -> Vec<String> {
+    pub(crate) fn to_strings(&self, point: &PointArgs) -> Vec<String> {
         let mut all = self.set.clone();
-        if let Some(f) = self.freq {
+        if let Some(f) = point.freq {
             all.push(format!("exciter.freq_hz={}", toml_float(f)));
         }
-        if let Some(m) = self.m_a {
+        if let Some(m) = point.m_a {
             all.push(format!("load.added_mass_kg={}", toml_float(m)));
         }
         all
     }
 
-    /// True when nothing is overridden.
-    pub(crate) fn is_empty(&self) -> bool {
-        self.set.is_empty() && self.freq.is_none() && self.m_a.is_none() && self.model.is_none()
+    /// True when nothing is overridden (`point` included).
+    pub(crate) fn is_empty(&self, point: &PointArgs) -> bool {
+        self.set.is_empty() && self.model.is_none() && *point == PointArgs::NONE
     }
 }
 
@@ -77,8 +94,9 @@ pub(crate) fn scenario_help() -> String {
     )
 }
 
-/// `--scenario NAME|PATH` plus [`Overrides`].
-#[derive(Debug, Clone, PartialEq, Args)]
+/// The model's flags of every command that runs one: `--scenario NAME|PATH`, `--set` and
+/// `--model` ([`Overrides`]); a command that runs one operating point adds [`PointArgs`].
+#[derive(Debug, Clone, Default, PartialEq, Args)]
 pub(crate) struct ScenarioArgs {
     #[arg(long, value_name = "NAME|PATH", help_heading = "Scenario", help = scenario_help())]
     pub(crate) scenario: Option<String>,
@@ -88,19 +106,27 @@ pub(crate) struct ScenarioArgs {
 }
 
 impl ScenarioArgs {
-    /// Reads, overrides and validates the scenario; errors name `--scenario`, the file and the key.
-    pub(crate) fn load(&self) -> anyhow::Result<Scenario> {
-        load_scenario(self.spec(), &self.overrides)
+    /// The scenario the flags give at `point`: read, overridden and validated, for a command
+    /// that runs the vertical model only (a rocking one is refused, naming where the choice
+    /// came from); errors name `--scenario`, the file and the key.
+    pub(crate) fn resolve(&self, point: &PointArgs) -> anyhow::Result<Scenario> {
+        load_scenario(self.spec(), &self.overrides, point)
     }
 
-    /// As [`load`](Self::load), on either model (for the commands that run the rocking model).
-    pub(crate) fn load_any_model(&self) -> anyhow::Result<Scenario> {
-        load_scenario_any_model(self.spec(), &self.overrides)
+    /// As [`resolve`](Self::resolve), on either model (for the commands that run the rocking
+    /// model).
+    pub(crate) fn resolve_any_model(&self, point: &PointArgs) -> anyhow::Result<Scenario> {
+        load_scenario_any_model(self.spec(), &self.overrides, point)
     }
 
     /// What `--scenario` said, or [`DEFAULT_SCENARIO`].
     pub(crate) fn spec(&self) -> &str {
         spec_or_default(self.scenario.as_deref())
+    }
+
+    /// The overrides at `point` as `key=value` strings, as applied ([`Overrides::to_strings`]).
+    pub(crate) fn override_strings(&self, point: &PointArgs) -> Vec<String> {
+        self.overrides.to_strings(point)
     }
 
     /// The line that says which scenario was used (see [`scenario_line`]).
@@ -109,10 +135,16 @@ impl ScenarioArgs {
         scenario_line(self.scenario.as_deref(), &s.name)
     }
 
-    /// [`announce`]s the scenario `s` that [`load`](Self::load) gave; `replaced` are the keys
-    /// the command sets itself.
-    pub(crate) fn announce(&self, ctx: &mut Context, s: &Scenario, replaced: &[&str]) {
-        let overrides = self.overrides.to_strings();
+    /// [`announce`]s the scenario `s` that [`resolve`](Self::resolve) gave at `point`;
+    /// `replaced` are the keys the command sets itself.
+    pub(crate) fn announce(
+        &self,
+        ctx: &mut Context,
+        point: &PointArgs,
+        s: &Scenario,
+        replaced: &[&str],
+    ) {
+        let overrides = self.override_strings(point);
         announce(ctx, self.scenario.as_deref(), s, &overrides, replaced);
     }
 }
@@ -241,8 +273,12 @@ pub(crate) fn scenario_line(spec: Option<&str>, name: &str) -> String {
 /// Resolves `spec` (a bundled name or a path) and applies `overrides`, for a command that runs
 /// the vertical model only: a scenario on the rocking model (its `model`, or `--model`) is
 /// refused, naming where the choice came from.
-pub(crate) fn load_scenario(spec: &str, overrides: &Overrides) -> anyhow::Result<Scenario> {
-    let s = load_scenario_any_model(spec, overrides)?;
+pub(crate) fn load_scenario(
+    spec: &str,
+    overrides: &Overrides,
+    point: &PointArgs,
+) -> anyhow::Result<Scenario> {
+    let s = load_scenario_any_model(spec, overrides, point)?;
     if s.model == ModelKind::Rocking {
         let by = if overrides.model.is_some() {
             "--model rocking".to_string()
@@ -261,8 +297,9 @@ pub(crate) fn load_scenario(spec: &str, overrides: &Overrides) -> anyhow::Result
 pub(crate) fn load_scenario_any_model(
     spec: &str,
     overrides: &Overrides,
+    point: &PointArgs,
 ) -> anyhow::Result<Scenario> {
-    let mut s = read_scenario(spec, overrides)?;
+    let mut s = read_scenario(spec, &overrides.to_strings(point))?;
     if let Some(m) = overrides
         .model
         .as_deref()
@@ -273,13 +310,12 @@ pub(crate) fn load_scenario_any_model(
     Ok(s)
 }
 
-/// Resolves `spec` (a bundled name or a path: [`Spec`]) and applies `overrides`.
-fn read_scenario(spec: &str, overrides: &Overrides) -> anyhow::Result<Scenario> {
+/// Resolves `spec` (a bundled name or a path: [`Spec`]) and applies `list` (`key=value`).
+fn read_scenario(spec: &str, list: &[String]) -> anyhow::Result<Scenario> {
     let parsed: Spec = spec
         .parse()
         .with_context(|| format!("--scenario {spec:?}"))?;
-    let list = overrides.to_strings();
-    field_io::scenario::load_with(&parsed, &list).map_err(|e| match e {
+    field_io::scenario::load_with(&parsed, list).map_err(|e| match e {
         LoadError::Scenario(e) => scenario_error(e, &parsed.origin()),
         // The loader's message begins with the path already.
         e @ LoadError::Read { .. } => anyhow::anyhow!("--scenario {e}"),
@@ -383,10 +419,12 @@ mod tests {
     #[test]
     fn bundled_name_with_convenience_flags_and_set() {
         let mut a = args("frame1");
-        a.overrides.freq = Some(54.0);
-        a.overrides.m_a = Some(250.0);
+        let point = PointArgs {
+            freq: Some(54.0),
+            m_a: Some(250.0),
+        };
         a.overrides.set = vec!["k_p=inf".into(), "f=40".into()];
-        let s = a.load().unwrap();
+        let s = a.resolve(&point).unwrap();
         assert_eq!(s.params.exciter.freq_hz, 54.0, "--freq applies after --set");
         assert_eq!(s.params.load.added_mass_kg, 250.0);
         assert_eq!(s.params.soil.plastic_stiffness_n_per_m, None);
@@ -394,7 +432,10 @@ mod tests {
 
     #[test]
     fn unknown_name_lists_the_bundled_ones() {
-        let e = format!("{:#}", args("frame9").load().unwrap_err());
+        let e = format!(
+            "{:#}",
+            args("frame9").resolve(&PointArgs::NONE).unwrap_err()
+        );
         assert!(e.contains("--scenario frame9"), "{e}");
         assert!(e.contains("frame1, frame2, frame3"), "{e}");
     }
@@ -407,15 +448,27 @@ mod tests {
             .unwrap()
             .replace("frame2", "mine");
         std::fs::write(&path, text).unwrap();
-        let s = args(path.to_str().unwrap()).load().unwrap();
+        let s = args(path.to_str().unwrap())
+            .resolve(&PointArgs::NONE)
+            .unwrap();
         assert_eq!(s.name, "mine");
 
         let missing = dir.join("nope.toml");
-        let e = format!("{:#}", args(missing.to_str().unwrap()).load().unwrap_err());
+        let e = format!(
+            "{:#}",
+            args(missing.to_str().unwrap())
+                .resolve(&PointArgs::NONE)
+                .unwrap_err()
+        );
         assert!(e.contains("nope.toml") && e.contains("cannot read"), "{e}");
 
         std::fs::write(&path, "name = \"x\"\n[machine]\nframe_mass_kg = -1\n").unwrap();
-        let e = format!("{:#}", args(path.to_str().unwrap()).load().unwrap_err());
+        let e = format!(
+            "{:#}",
+            args(path.to_str().unwrap())
+                .resolve(&PointArgs::NONE)
+                .unwrap_err()
+        );
         assert!(e.contains("mine.toml"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
@@ -424,13 +477,13 @@ mod tests {
     fn bad_override_names_itself() {
         let mut a = args("frame1");
         a.overrides.set = vec!["exciter.freq_hz".into()];
-        let e = format!("{:#}", a.load().unwrap_err());
+        let e = format!("{:#}", a.resolve(&PointArgs::NONE).unwrap_err());
         assert!(
             e.contains("exciter.freq_hz") && e.contains("KEY=VALUE"),
             "{e}"
         );
         a.overrides.set = vec!["exciter.freq_hz=0".into()];
-        let e = crate::context::describe_error(&a.load().unwrap_err());
+        let e = crate::context::describe_error(&a.resolve(&PointArgs::NONE).unwrap_err());
         assert_eq!(
             e,
             "frame1: exciter.freq_hz = 0: expected a finite value > 0 (the override \
@@ -444,13 +497,13 @@ mod tests {
             scenario: None,
             overrides: Overrides::default(),
         };
-        let s = a.load().unwrap();
+        let s = a.resolve(&PointArgs::NONE).unwrap();
         assert_eq!(s.name, "frame1");
         assert_eq!(
             a.line(&s),
             "scenario: frame1 (bundled, Table 1 frame 1; the default, --scenario chooses another)"
         );
-        let s = args("frame3").load().unwrap();
+        let s = args("frame3").resolve(&PointArgs::NONE).unwrap();
         assert_eq!(
             args("frame3").line(&s),
             "scenario: frame3 (bundled, Table 1 frame 3)"
@@ -465,7 +518,7 @@ mod tests {
     fn issue_12_a_nan_phase_is_named_by_the_files_key() {
         let mut a = args("frame1");
         a.overrides.set = vec!["exciter.phase_deg=nan".into()];
-        let e = format!("{:#}", a.load().unwrap_err());
+        let e = format!("{:#}", a.resolve(&PointArgs::NONE).unwrap_err());
         assert!(e.contains("exciter.phase_deg = NaN"), "{e}");
         assert!(!e.contains("phase_rad"), "{e}");
     }
@@ -473,26 +526,36 @@ mod tests {
     #[test]
     fn direct_soil_override_on_a_cone_scenario_replaces_the_cones_value() {
         // As --set's help says: k_e replaces the cone's, c_e follows as sqrt(k_e).
-        let base = args("cone-example").load().unwrap().params.soil;
+        let base = args("cone-example")
+            .resolve(&PointArgs::NONE)
+            .unwrap()
+            .params
+            .soil;
         let mut a = args("cone-example");
         a.overrides.set = vec!["soil.k_e=1e8".into()];
-        let soil = a.load().unwrap().params.soil;
+        let soil = a.resolve(&PointArgs::NONE).unwrap().params.soil;
         assert_eq!(soil.stiffness_n_per_m, 1e8);
         let c = base.damping_ns_per_m * (1e8 / base.stiffness_n_per_m).sqrt();
         assert!((soil.damping_ns_per_m / c - 1.0).abs() < 1e-12);
         a.overrides.set = vec!["soil.cone.shear_modulus_pa=5.6e7".into()];
-        let doubled = a.load().unwrap().params.soil.stiffness_n_per_m;
+        let doubled = a
+            .resolve(&PointArgs::NONE)
+            .unwrap()
+            .params
+            .soil
+            .stiffness_n_per_m;
         assert!((doubled / base.stiffness_n_per_m - 2.0).abs() < 1e-12);
     }
 
     #[test]
     fn float_text_round_trips_through_toml() {
         for v in [54.0, 1e20, 0.1, 3.5, 2.5e-7] {
-            let o = Overrides {
+            let point = PointArgs {
                 m_a: Some(v),
-                ..Overrides::default()
+                ..PointArgs::NONE
             };
-            let s = Scenario::bundled_with_overrides("frame1", &o.to_strings()).unwrap();
+            let strings = Overrides::default().to_strings(&point);
+            let s = Scenario::bundled_with_overrides("frame1", &strings).unwrap();
             assert_eq!(s.params.load.added_mass_kg, v);
         }
         assert_eq!(toml_float(f64::INFINITY), "inf");
@@ -507,17 +570,19 @@ mod examples {
     /// The example that was in the docs.
     #[test]
     fn example_of_module_docs() {
-        use crate::scenario_arg::ScenarioArgs;
+        use crate::scenario_arg::{PointArgs, ScenarioArgs};
         use clap::Parser;
 
         #[derive(Parser)]
         struct Simulate {
             #[command(flatten)]
             scenario: ScenarioArgs,
+            #[command(flatten)]
+            point: PointArgs,
         }
 
         let args = Simulate::parse_from(["simulate", "--scenario", "frame1", "--freq", "54"]);
-        let s = args.scenario.load().unwrap();
+        let s = args.scenario.resolve(&args.point).unwrap();
         assert_eq!(s.params.exciter.freq_hz, 54.0);
     }
 }

@@ -24,7 +24,7 @@ use crate::plot::{BranchLine, Figure, Marker, MarkerShape, PointSet, Rgb, Scatte
 use crate::range::{RangeSpec, Resolution};
 
 mod files;
-use crate::scenario_arg::{announce, finite_f64, load_scenario, spec_or_default, Overrides};
+use crate::scenario_arg::{finite_f64, PointArgs, ScenarioArgs};
 pub(crate) use files::{bifurcation_csv, branches_csv, special_points_csv, Provenance};
 
 /// Examples shown under `compactor bifurcation --help`.
@@ -76,16 +76,9 @@ pub(crate) enum Sweeps {
 /// Arguments of `compactor bifurcation`.
 #[derive(Debug, Clone, Args)]
 pub(crate) struct BifurcationArgs {
-    #[arg(
-        long,
-        value_name = "NAME|PATH",
-        help_heading = "Scenario",
-        help = crate::scenario_arg::scenario_help()
-    )]
-    pub(crate) scenario: Option<String>,
-    /// Override a scenario value, KEY=VALUE (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE", help_heading = "Scenario")]
-    pub(crate) set: Vec<String>,
+    /// The scenario and its overrides.
+    #[command(flatten)]
+    pub(crate) scenario: ScenarioArgs,
     /// Static load m_a in kg (default: the scenario's).
     #[arg(long = "m-a", value_name = "KG", value_parser = finite_f64, help_heading = "Scenario")]
     pub(crate) m_a: Option<f64>,
@@ -286,21 +279,13 @@ fn spec_error(e: &BifurcationSpecError) -> String {
 /// Runs `compactor bifurcation`.
 pub(crate) fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let start = Instant::now();
-    let overrides = Overrides {
-        set: args.set.clone(),
-        m_a: args.m_a,
+    let point = PointArgs {
         freq: None,
-        model: None,
+        m_a: args.m_a,
     };
-    let scenario = load_scenario(spec_or_default(args.scenario.as_deref()), &overrides)?;
+    let scenario = args.scenario.resolve(&point)?;
     let replaced = ["exciter.freq_hz"];
-    announce(
-        ctx,
-        args.scenario.as_deref(),
-        &scenario,
-        &overrides.to_strings(),
-        &replaced,
-    );
+    args.scenario.announce(ctx, &point, &scenario, &replaced);
     let freqs = args.freq.values("--freq", Resolution::Step(0.25))?;
     let goes_on = "the diagram is computed with the values as given";
     let p = compactor_core::map::AxisParam::FreqHz;
@@ -343,7 +328,7 @@ pub(crate) fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<(
     });
     // Before the sweeps: no file of the diagram may replace the scenario file.
     let out_dir = Inputs::new()
-        .scenario(spec_or_default(args.scenario.as_deref()))
+        .scenario(args.scenario.spec())
         .check_dir("--out", &out_path, writes)?;
     let base = scenario.params;
     let quiet = ctx.global().quiet;
@@ -413,7 +398,7 @@ pub(crate) fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<(
     }
     let set = OutputSet::begin_checked(&out_dir)?;
     let out = set.dir();
-    let tag = Provenance::new(&scenario.name, &overrides.to_strings());
+    let tag = Provenance::new(&scenario.name, &args.scenario.override_strings(&point));
     out.write_bytes("bifurcation.csv", &bifurcation_csv(&points, &tag)?)?;
     if !args.no_continuation {
         out.write_bytes("branches.csv", &branches_csv(&branches, &tag)?)?;

@@ -20,7 +20,7 @@ use crate::mapping::files::csv_float;
 use crate::numfmt::num;
 use crate::output::{path_component, OutputSet};
 use crate::plot::{mode_color, Figure, LinePlot, Panel, Rgb, Series, Strip, PALETTE};
-use crate::scenario_arg::ScenarioArgs;
+use crate::scenario_arg::{PointArgs, ScenarioArgs};
 
 /// Examples shown under `compactor calibrate --help`.
 pub(crate) const AFTER_HELP: &str = "\
@@ -50,6 +50,9 @@ pub(crate) struct CalibrateArgs {
     /// The scenario: its operating point (f, m_a, e) and soil.
     #[command(flatten)]
     pub(crate) scenario: ScenarioArgs,
+    /// The operating point, when not the scenario's.
+    #[command(flatten)]
+    pub(crate) point: PointArgs,
     /// The range of k_e as factors of the scenario's, LO..HI with LO <= 1 <= HI.
     #[arg(long = "k-e", value_name = "LO..HI", default_value = "0.5..3")]
     pub(crate) k_e: String,
@@ -378,8 +381,8 @@ pub(crate) fn run(args: &CalibrateArgs, ctx: &mut Context) -> anyhow::Result<()>
             args.width
         );
     }
-    let scenario = args.scenario.load()?;
-    args.scenario.announce(ctx, &scenario, &[]);
+    let scenario = args.scenario.resolve(&args.point)?;
+    args.scenario.announce(ctx, &args.point, &scenario, &[]);
     let mut spec = CalibrationSpec::new(scenario.params);
     spec.factors = factors;
     spec.points = args.points;

@@ -22,7 +22,7 @@ use crate::numfmt::{num, plural};
 use crate::output::OutputSet;
 use crate::plot::{Figure, LinePlot, Panel, Series, PALETTE};
 use crate::recording_arg::{Measured, MeasuredArgs};
-use crate::scenario_arg::{override_setting, Overrides, ScenarioArgs};
+use crate::scenario_arg::{override_setting, Overrides, PointArgs, ScenarioArgs};
 
 /// Examples shown under `compactor compare --help`.
 pub(crate) const AFTER_HELP: &str = "\
@@ -48,6 +48,9 @@ pub(crate) struct CompareArgs {
     /// The model.
     #[command(flatten)]
     pub(crate) scenario: ScenarioArgs,
+    /// The operating point, when not the scenario's.
+    #[command(flatten)]
+    pub(crate) point: PointArgs,
     /// Output directory (created if needed).
     #[arg(long, value_name = "DIR")]
     pub(crate) out: PathBuf,
@@ -84,18 +87,20 @@ fn given_override(o: &Overrides, flag: (&str, Option<f64>, &str), key: &str) -> 
 /// The inputs the user gave that the recording's measured ones replace: refuses a frequency
 /// (`--freq`, `--set f=...`: the model always runs at the window's measured mean, whatever it
 /// is given), and warns once of a load (`--m-a`, `--set m_a=...`) that the measured hold-down
-/// replaces, naming `--scenario-load`, which keeps it. `command` names the command.
+/// replaces, naming `--scenario-load`, which keeps it. `command` names the command; `given` are
+/// the model's flags.
 pub(crate) fn check_replaced_inputs(
     ctx: &mut Context,
     command: &str,
-    a: &ScenarioArgs,
+    given: (&ScenarioArgs, &PointArgs),
     m: &MeasuredArgs,
     measured: &Measured,
     s: &Scenario,
 ) -> anyhow::Result<()> {
+    let (a, point) = given;
     let o = &a.overrides;
     let used = model_params(&s.params, &measured.window, &compare_options(m));
-    if let Some(given) = given_override(o, ("--freq", o.freq, "Hz"), "exciter.freq_hz") {
+    if let Some(given) = given_override(o, ("--freq", point.freq, "Hz"), "exciter.freq_hz") {
         bail!(
             "{given}: `{command}` always runs the model at the recording's exciter frequency \
              (here {} Hz, the mean over --window {}..{} s), so a frequency given cannot take \
@@ -110,7 +115,7 @@ pub(crate) fn check_replaced_inputs(
     let replaced = !m.scenario_load && measured.window.hold_down_n.is_some();
     if let (true, Some(given)) = (
         replaced,
-        given_override(o, ("--m-a", o.m_a, "kg"), "load.added_mass_kg"),
+        given_override(o, ("--m-a", point.m_a, "kg"), "load.added_mass_kg"),
     ) {
         let from = if measured.has_load_cell {
             "the load cell's mean over the window"
@@ -165,10 +170,11 @@ pub(crate) fn run(args: &CompareArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let m = args.measured.load();
     reading.finish_and_clear();
     let m = m?;
-    let s = args.scenario.load()?;
+    let s = args.scenario.resolve(&args.point)?;
     args.scenario
-        .announce(ctx, &s, &measured_keys(&args.measured));
-    check_replaced_inputs(ctx, "compare", &args.scenario, &args.measured, &m, &s)?;
+        .announce(ctx, &args.point, &s, &measured_keys(&args.measured));
+    let given = (&args.scenario, &args.point);
+    check_replaced_inputs(ctx, "compare", given, &args.measured, &m, &s)?;
     warn_inputs(ctx, &s, &m);
     let set = OutputSet::begin_checked(&out_dir)?;
     let out = set.dir();

@@ -19,7 +19,7 @@ use crate::inputs::Inputs;
 use crate::numfmt::{num, plural};
 use crate::output::OutputSet;
 use crate::recording_arg::{file_name, Measured, MeasuredArgs};
-use crate::scenario_arg::{finite_f64, ScenarioArgs};
+use crate::scenario_arg::{finite_f64, PointArgs, ScenarioArgs};
 
 /// Examples shown under `compactor fit --help`.
 pub(crate) const AFTER_HELP: &str = "\
@@ -45,6 +45,9 @@ pub(crate) struct FitArgs {
     /// The start: a scenario and overrides.
     #[command(flatten)]
     pub(crate) scenario: ScenarioArgs,
+    /// The operating point, when not the scenario's.
+    #[command(flatten)]
+    pub(crate) point: PointArgs,
     /// Output directory (created if needed).
     #[arg(long, value_name = "DIR")]
     pub(crate) out: PathBuf,
@@ -95,7 +98,7 @@ pub(crate) fn command_line(args: &FitArgs) -> String {
     }
     words.push("--scenario".into());
     words.push(shell_word(args.scenario.spec()));
-    for kv in args.scenario.overrides.to_strings() {
+    for kv in args.scenario.override_strings(&args.point) {
         words.push("--set".into());
         words.push(shell_word(&kv));
     }
@@ -181,13 +184,15 @@ pub(crate) fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let m = args.measured.load();
     reading.finish_and_clear();
     let m = m?;
-    let s = args.scenario.load()?;
+    let s = args.scenario.resolve(&args.point)?;
     args.scenario.announce(
         ctx,
+        &args.point,
         &s,
         &crate::commands::compare::measured_keys(&args.measured),
     );
-    check_replaced_inputs(ctx, "fit", &args.scenario, &args.measured, &m, &s)?;
+    let given = (&args.scenario, &args.point);
+    check_replaced_inputs(ctx, "fit", given, &args.measured, &m, &s)?;
     warn_inputs(ctx, &s, &m);
     let set = OutputSet::begin_checked(&out_dir)?;
     let out = set.dir();

@@ -18,6 +18,7 @@ use crate::limits::{parse_threads, worker_pool};
 use crate::mapping::hints::warn_of_axes;
 use crate::mapping::run::{MapOutput, MapPlan, RunPolicy};
 use crate::range::{KeyRange, RangeSpec};
+use crate::scenario_arg::ScenarioArgs;
 use crate::shard::{parse_shard_arg, parse_shards, ShardArg};
 
 mod axes;
@@ -82,17 +83,9 @@ fn boundaries_help() -> String {
 /// Arguments of `compactor map`.
 #[derive(Debug, Clone, Args)]
 pub(crate) struct MapArgs {
-    #[arg(
-        long,
-        value_name = "NAME|PATH",
-        help_heading = "Scenario",
-        help = crate::scenario_arg::scenario_help()
-    )]
-    pub(crate) scenario: Option<String>,
-    /// Override a scenario value for every cell, KEY=VALUE (repeatable), as in `compactor
-    /// scenarios --set`.
-    #[arg(long = "set", value_name = "KEY=VALUE", help_heading = "Scenario")]
-    pub(crate) set: Vec<String>,
+    /// The scenario of every cell, with its overrides.
+    #[command(flatten)]
+    pub(crate) scenario: ScenarioArgs,
 
     #[arg(
         long,
@@ -254,7 +247,7 @@ pub(crate) fn run(args: &MapArgs, ctx: &mut Context) -> anyhow::Result<()> {
     warn_of_axes(
         ctx,
         &plan.setup,
-        args.scenario.as_deref(),
+        args.scenario.scenario.as_deref(),
         args.load.is_some(),
     );
     let Some(sample) = plan.policy.dry_run else {

@@ -30,7 +30,7 @@ use crate::numfmt::num;
 use crate::output::{path_component, OutputSet};
 use crate::plot::{Figure, GridAxes, Marker, MarkerShape, Rgb, ValueMap, PALETTE};
 use crate::range::{RangeSpec, Resolution, MAX_VALUES};
-use crate::scenario_arg::{announce, finite_f64, load_scenario, spec_or_default, Overrides};
+use crate::scenario_arg::{finite_f64, PointArgs, ScenarioArgs};
 
 /// Examples shown under `compactor optimize --help`.
 pub(crate) const AFTER_HELP: &str = "\
@@ -73,16 +73,9 @@ impl From<CriterionArg> for Criterion {
 /// Arguments of `compactor optimize`.
 #[derive(Debug, Clone, Args)]
 pub(crate) struct OptimizeArgs {
-    #[arg(
-        long,
-        value_name = "NAME|PATH",
-        help_heading = "Scenario",
-        help = crate::scenario_arg::scenario_help()
-    )]
-    pub(crate) scenario: Option<String>,
-    /// Override a scenario value, KEY=VALUE (repeatable), as in `compactor scenarios --set`.
-    #[arg(long = "set", value_name = "KEY=VALUE", help_heading = "Scenario")]
-    pub(crate) set: Vec<String>,
+    /// The scenario and its overrides.
+    #[command(flatten)]
+    pub(crate) scenario: ScenarioArgs,
 
     /// The machine's frequency range in Hz, START..END (a step may follow: 30..60:0.5).
     #[arg(
@@ -215,11 +208,7 @@ fn lattice(
 
 /// The spec from the arguments (scenario, limits, goal, search settings).
 pub(crate) fn spec_from_args(args: &OptimizeArgs) -> anyhow::Result<(Scenario, OptimizeSpec)> {
-    let overrides = Overrides {
-        set: args.set.clone(),
-        ..Overrides::default()
-    };
-    let scenario = load_scenario(spec_or_default(args.scenario.as_deref()), &overrides)?;
+    let scenario = args.scenario.resolve(&PointArgs::NONE)?;
     let freq = lattice("--freq", &args.freq, "--freq-step", args.freq_step, 0.5)?;
     let load = lattice("--m-a", &args.m_a, "--m-a-step", args.m_a_step, 50.0)?;
     if freq.lo <= 0.0 {
@@ -518,13 +507,8 @@ pub(crate) fn run(args: &OptimizeArgs, ctx: &mut Context) -> anyhow::Result<()> 
     let (scenario, spec) = spec_from_args(args)?;
     let name = scenario.name.clone();
     let replaced = ["exciter.freq_hz", "load.added_mass_kg"];
-    announce(
-        ctx,
-        args.scenario.as_deref(),
-        &scenario,
-        &args.set,
-        &replaced,
-    );
+    args.scenario
+        .announce(ctx, &PointArgs::NONE, &scenario, &replaced);
     // The lattice, as a map's axis values are checked.
     for (flag, p, axis) in [
         ("--freq", AxisParam::FreqHz, &spec.freq_hz),
@@ -540,14 +524,15 @@ pub(crate) fn run(args: &OptimizeArgs, ctx: &mut Context) -> anyhow::Result<()> 
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("runs/optimize-{}", path_component(&name))));
     // No file of the search may replace the scenario file.
-    let out_dir = Inputs::new()
-        .scenario(spec_or_default(args.scenario.as_deref()))
-        .check_dir("--out", &out_path, |n| {
-            matches!(
-                n,
-                "evaluated.csv" | "optimize.png" | "optimize.svg" | "optimum.json"
-            )
-        })?;
+    let out_dir =
+        Inputs::new()
+            .scenario(args.scenario.spec())
+            .check_dir("--out", &out_path, |n| {
+                matches!(
+                    n,
+                    "evaluated.csv" | "optimize.png" | "optimize.svg" | "optimum.json"
+                )
+            })?;
     // Created first, so a bad --out fails before the search; the files are staged.
     let set = OutputSet::begin_checked(&out_dir)?;
     let pool = worker_pool(args.threads)?;

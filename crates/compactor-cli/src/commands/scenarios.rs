@@ -8,7 +8,7 @@ use compactor_core::Scenario;
 
 use crate::context::Context;
 use crate::numfmt::num;
-use crate::scenario_arg::{bundled_names, load_scenario_any_model, Overrides, Warnings};
+use crate::scenario_arg::{bundled_names, load_scenario_any_model, Overrides, PointArgs, Warnings};
 
 /// Examples shown under `compactor scenarios --help`.
 pub(crate) const AFTER_HELP: &str = "\
@@ -34,13 +34,16 @@ pub(crate) struct ScenariosArgs {
     /// Overrides applied to every scenario shown.
     #[command(flatten)]
     pub(crate) overrides: Overrides,
+    /// The operating point, when not the scenarios'.
+    #[command(flatten)]
+    pub(crate) point: PointArgs,
 }
 
 /// Runs `compactor scenarios`.
 pub(crate) fn run(args: &ScenariosArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let scenarios = selected(args, ctx)?;
-    let verbose = args.verbose || args.scenario.is_some() || !args.overrides.is_empty();
-    let overrides = args.overrides.to_strings();
+    let verbose = args.verbose || args.scenario.is_some() || !args.overrides.is_empty(&args.point);
+    let overrides = args.overrides.to_strings(&args.point);
     for (spec, s) in &scenarios {
         // Worded as the other commands word them, with the scenario named beside an override
         // (a listing shows several); a bundled scenario never comes from a failed fit.
@@ -80,13 +83,13 @@ fn selected(args: &ScenariosArgs, ctx: &mut Context) -> anyhow::Result<Vec<(Stri
     match &args.scenario {
         Some(spec) => Ok(vec![(
             spec.clone(),
-            load_scenario_any_model(spec, &args.overrides)?,
+            load_scenario_any_model(spec, &args.overrides, &args.point)?,
         )]),
         None => {
             let mut shown = Vec::new();
             let mut refused = Vec::new();
             for name in bundled_names() {
-                match load_scenario_any_model(name, &args.overrides) {
+                match load_scenario_any_model(name, &args.overrides, &args.point) {
                     Ok(s) => shown.push((name.to_string(), s)),
                     // No --scenario was given: the message without that context, and the
                     // name once.

@@ -26,7 +26,7 @@ use crate::inputs::Inputs;
 use crate::numfmt::{num, percent_below_100, plural};
 use crate::output::OutputSet;
 use crate::plot::{LinePlot, Panel, Series, PALETTE};
-use crate::scenario_arg::{finite_f64, ScenarioArgs};
+use crate::scenario_arg::{finite_f64, PointArgs, ScenarioArgs};
 
 /// Examples shown under `compactor simulate --help`.
 pub(crate) const AFTER_HELP: &str = "\
@@ -59,6 +59,9 @@ pub(crate) struct SimulateArgs {
     /// The scenario and its overrides.
     #[command(flatten)]
     pub(crate) scenario: ScenarioArgs,
+    /// The operating point, when not the scenario's.
+    #[command(flatten)]
+    pub(crate) point: PointArgs,
     /// Number of exciter periods to simulate (default 200).
     #[arg(
         long,
@@ -126,7 +129,7 @@ pub(crate) struct Plan {
 impl Plan {
     /// Validates `args`; every error names the flag and the fix.
     pub(crate) fn new(args: &SimulateArgs) -> anyhow::Result<Self> {
-        let scenario = args.scenario.load_any_model()?;
+        let scenario = args.scenario.resolve_any_model(&args.point)?;
         let period_s = scenario.params.exciter.period_s();
         let (periods, t_end_s) = match (args.periods, args.seconds) {
             (Some(_), Some(_)) => bail!("give --periods or --seconds, not both"),
@@ -321,7 +324,7 @@ pub(crate) fn render(
     let p = &plan.scenario.params;
     let summary = Summary {
         scenario_arg: args.scenario.spec(),
-        overrides: args.scenario.overrides.to_strings(),
+        overrides: args.scenario.override_strings(&args.point),
         scenario: &plan.scenario,
         tolerances: r.tolerances,
         run: RunInfo {
@@ -462,7 +465,8 @@ pub(crate) fn run(args: &SimulateArgs, ctx: &mut Context) -> anyhow::Result<()> 
     if plan.scenario.model == compactor_core::scenario::rocking::ModelKind::Rocking {
         return super::simulate_rocking::run(args, &plan, &out_dir, ctx);
     }
-    args.scenario.announce(ctx, &plan.scenario, &[]);
+    args.scenario
+        .announce(ctx, &args.point, &plan.scenario, &[]);
     // Create the directory first, so a bad --out (or --csv) fails before a long run; files
     // come after.
     let set = OutputSet::begin_checked(&out_dir)?;

@@ -249,7 +249,7 @@ pub(crate) fn render(
     let summary = RockingSummary {
         model: "rocking",
         scenario_arg: args.scenario.spec(),
-        overrides: args.scenario.overrides.to_strings(),
+        overrides: args.scenario.override_strings(&args.point),
         scenario: &plan.scenario,
         geometry: plan
             .scenario
@@ -359,7 +359,8 @@ pub(crate) fn run(
     out_dir: &CheckedDir,
     ctx: &mut Context,
 ) -> anyhow::Result<()> {
-    args.scenario.announce(ctx, &plan.scenario, &[]);
+    args.scenario
+        .announce(ctx, &args.point, &plan.scenario, &[]);
     let set = OutputSet::begin_checked(out_dir)?;
     crate::output::check_table_target(args.csv.as_ref())?;
     if plan.record_capped {

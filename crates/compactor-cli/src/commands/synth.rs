@@ -17,7 +17,7 @@ use field_io::synth::{
 
 use crate::context::Context;
 use crate::inputs::Inputs;
-use crate::scenario_arg::{finite_f64, ScenarioArgs};
+use crate::scenario_arg::{finite_f64, PointArgs, ScenarioArgs};
 
 /// Examples and what is written, for `--help`.
 pub(crate) const AFTER_HELP: &str = "\
@@ -59,8 +59,12 @@ pub(crate) enum SynthFormat {
 /// `compactor synth` options.
 #[derive(Debug, Clone, Args)]
 pub(crate) struct SynthArgs {
+    /// The scenario and its overrides.
     #[command(flatten)]
     pub(crate) scenario: ScenarioArgs,
+    /// The operating point, when not the scenario's.
+    #[command(flatten)]
+    pub(crate) point: PointArgs,
     /// Length of the recording, s (after the settling time the model drops).
     #[arg(long, default_value_t = 10.0, value_parser = finite_f64)]
     pub(crate) seconds: f64,
@@ -134,8 +138,8 @@ pub(crate) fn run(args: &SynthArgs, ctx: &mut Context) -> anyhow::Result<()> {
             layout.display()
         );
     }
-    let scenario = args.scenario.load()?;
-    args.scenario.announce(ctx, &scenario, &[]);
+    let scenario = args.scenario.resolve(&args.point)?;
+    args.scenario.announce(ctx, &args.point, &scenario, &[]);
     let mut model = match args.format {
         SynthFormat::Csv => SensorModel::daq(),
         SynthFormat::Mcap => SensorModel::ros2_logger(),

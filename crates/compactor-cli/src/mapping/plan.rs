@@ -12,7 +12,7 @@ use compactor_core::{ModelParams, Scenario, ScenarioError};
 use super::hints::axis_flag;
 use crate::journal::{scenario_values, AxisInfo, MapIdentity, ScenarioInfo, SweepMode};
 use crate::limits::MAX_MAP_CELLS;
-use crate::scenario_arg::{load_scenario, Overrides};
+use crate::scenario_arg::{load_scenario, Overrides, PointArgs};
 
 /// A map's cells: its identity and its spec.
 pub(crate) struct MapSetup {
@@ -53,9 +53,9 @@ pub(crate) fn axis(
 pub(crate) fn read_scenario(spec: &str, set: &[String]) -> anyhow::Result<Scenario> {
     let overrides = Overrides {
         set: set.to_vec(),
-        ..Overrides::default()
+        model: None,
     };
-    load_scenario(spec, &overrides)
+    load_scenario(spec, &overrides, &PointArgs::NONE)
 }
 
 /// Refuses a grid given on the command line that no run can compute: too many cells for the

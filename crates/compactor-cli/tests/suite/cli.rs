@@ -454,3 +454,30 @@ fn a_likely_unit_slip_is_warned_of_and_run_as_given() {
     );
     assert!(stderr(&o).contains(&want), "{}", stderr(&o));
 }
+
+/// Every command that runs the vertical model takes the shared scenario flags, `--model`
+/// among them, and refuses `--model rocking` in the same words before it writes anything.
+#[test]
+fn every_vertical_model_command_refuses_model_rocking_alike() {
+    let dir = tmp_dir("model-rocking");
+    let out = dir.as_ref().join("out");
+    let out = out.to_str().unwrap();
+    let commands: [&[&str]; 4] = [
+        &["map", "--freq", "40..50:5"],
+        &["bifurcation", "--freq", "40..50:5"],
+        &["optimize", "--freq", "40..50", "--m-a", "0..500"],
+        &["calibrate"],
+    ];
+    for command in commands {
+        let mut a = command.to_vec();
+        a.extend(["--scenario", "frame1", "--model", "rocking", "--out", out]);
+        let o = compactor(&a);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{a:?}: {err}");
+        assert!(
+            err.contains("--model rocking: the rocking model runs in simulate only so far"),
+            "{a:?}: {err}"
+        );
+        assert!(!std::path::Path::new(out).exists(), "{a:?} wrote {out}");
+    }
+}

@@ -4,15 +4,14 @@ use anyhow::bail;
 use compactor_core::map::AxisParam;
 
 use super::{MapArgs, AXIS_VALUES, FORCE_STEP_N, FREQ_STEP_HZ, LOAD_STEP_KG};
-use crate::mapping::plan::{axis, check_extra_axis, check_grid, read_scenario, Grid, MapSetup};
+use crate::mapping::plan::{axis, check_extra_axis, check_grid, Grid, MapSetup};
 use crate::range::Resolution;
-use crate::scenario_arg::spec_or_default;
+use crate::scenario_arg::PointArgs;
 
 /// Reads the scenario and builds the map's cells from the flags; `shard` is the shard the run
 /// computes (its cell limit).
 pub(super) fn setup(args: &MapArgs, shard: Option<(usize, usize)>) -> anyhow::Result<MapSetup> {
-    let spec_arg = spec_or_default(args.scenario.as_deref());
-    let scenario = read_scenario(spec_arg, &args.set)?;
+    let scenario = args.scenario.resolve(&PointArgs::NONE)?;
     let base = &scenario.params;
 
     let mut axes = vec![axis(
@@ -65,5 +64,6 @@ pub(super) fn setup(args: &MapArgs, shard: Option<(usize, usize)>) -> anyhow::Re
         opts: args.accuracy.classify.options()?,
     };
     check_grid(base, &grid, shard, args.load.is_some())?;
-    Ok(MapSetup::new(spec_arg, &args.set, scenario, grid))
+    let set = &args.scenario.overrides.set;
+    Ok(MapSetup::new(args.scenario.spec(), set, scenario, grid))
 }
