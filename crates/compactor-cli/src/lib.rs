@@ -41,6 +41,7 @@ pub mod cli;
 pub(crate) mod commands;
 pub(crate) mod context;
 pub(crate) mod dry_run;
+pub(crate) mod export;
 pub(crate) mod html;
 pub(crate) mod inputs;
 pub mod journal;

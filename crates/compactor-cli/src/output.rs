@@ -18,8 +18,10 @@ use std::sync::{Arc, Mutex};
 
 use anyhow::{anyhow, bail, Context as _};
 use field_io::atomic::{destination, sync_parent, AtomicFile};
+#[cfg(test)]
 use serde::Serialize;
 
+use crate::export::Exported;
 use crate::inputs::CheckedDir;
 
 /// A directory that results are written into, each file atomically.
@@ -88,6 +90,15 @@ impl OutputDir {
         self.write_with(name, |w| Ok(w.write_all(bytes)?))
     }
 
+    /// Writes each of `files` (an exporter's, [`crate::export`]) atomically, in order; returns
+    /// their paths.
+    pub(crate) fn write_files(&self, files: &[Exported]) -> anyhow::Result<Vec<PathBuf>> {
+        files
+            .iter()
+            .map(|(name, bytes)| self.write_bytes(name, bytes))
+            .collect()
+    }
+
     /// Writes `name` atomically through `write`; returns its path.
     pub(crate) fn write_with<F>(&self, name: &str, write: F) -> anyhow::Result<PathBuf>
     where
@@ -140,6 +151,7 @@ impl OutputDir {
     }
 
     /// Writes `value` as pretty JSON (with a final newline) to `name`, atomically.
+    #[cfg(test)]
     pub(crate) fn write_json<T: Serialize + ?Sized>(
         &self,
         name: &str,
@@ -529,6 +541,7 @@ where
     Ok(())
 }
 
+#[cfg(test)]
 fn json_into<T: Serialize + ?Sized>(w: &mut dyn Write, value: &T) -> anyhow::Result<()> {
     serde_json::to_writer_pretty(&mut *w, value)?;
     w.write_all(b"\n")?;

@@ -15,6 +15,7 @@ use compactor_core::modes::ClassifyOptions;
 
 use crate::accuracy_arg::ToleranceArgs;
 use crate::context::Context;
+use crate::export;
 use crate::inputs::Inputs;
 use crate::limits::MAX_MAP_CELLS;
 use crate::mapping::hints::axis_unit_hint;
@@ -396,13 +397,15 @@ pub(crate) fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<(
             out_path.display()
         ));
     }
-    let set = OutputSet::begin_checked(&out_dir)?;
-    let out = set.dir();
     let tag = Provenance::new(&scenario.name, &args.scenario.override_strings(&point));
-    out.write_bytes("bifurcation.csv", &bifurcation_csv(&points, &tag)?)?;
+    let mut files = vec![export::file(
+        "bifurcation.csv",
+        bifurcation_csv(&points, &tag)?,
+    )];
     if !args.no_continuation {
-        out.write_bytes("branches.csv", &branches_csv(&branches, &tag)?)?;
-        out.write_bytes("special_points.csv", &special_points_csv(&branches, &tag)?)?;
+        files.push(export::file("branches.csv", branches_csv(&branches, &tag)?));
+        let special = special_points_csv(&branches, &tag)?;
+        files.push(export::file("special_points.csv", special));
     }
 
     let (label, scale) = match args.quantity {
@@ -456,8 +459,8 @@ pub(crate) fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<(
             })
         }));
     }
-    fig.save_in(out, "bifurcation")
-        .context("drawing the bifurcation diagram")?;
+    let figure = fig.rendered("bifurcation");
+    files.extend(figure.context("drawing the bifurcation diagram")?);
     if !branches.is_empty() {
         let mut m = Scatter::new("f [Hz]", "leading multiplier |μ|")
             .title(format!(
@@ -467,9 +470,13 @@ pub(crate) fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<(
         m = branch_lines(m, &branches, |p, k| (k == 0).then(|| p.leading.modulus()));
         m = special_key(m, &branches);
         m = m.markers(special_markers(&branches, |_, _| None));
-        m.save_in(out, "multipliers")
-            .context("drawing the multipliers")?;
+        files.extend(
+            m.rendered("multipliers")
+                .context("drawing the multipliers")?,
+        );
     }
+    let set = OutputSet::begin_checked(&out_dir)?;
+    set.dir().write_files(&files)?;
     let out = set.path().to_path_buf();
     set.commit()?;
 

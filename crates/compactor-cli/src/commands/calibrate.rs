@@ -14,6 +14,7 @@ use compactor_core::ccc::{calibrate, CalibrationSpec, Quantity};
 use compactor_core::modes::Mode;
 
 use crate::context::Context;
+use crate::export;
 use crate::inputs::Inputs;
 use crate::limits::{parse_threads, worker_pool};
 use crate::mapping::files::csv_float;
@@ -406,13 +407,10 @@ pub(crate) fn run(args: &CalibrateArgs, ctx: &mut Context) -> anyhow::Result<()>
     let running = crate::progress::spinner("computing the calibration curve", ctx.global().quiet);
     let cal = pool.install(|| calibrate(&spec))?;
     running.finish_and_clear();
-    let files = render_calibration(&scenario.name, &cal)?;
+    let mut files = vec![export::file("calibration.csv", calibration_csv(&cal))];
+    files.extend(render_calibration(&scenario.name, &cal)?);
     let set = OutputSet::begin_checked(&out_dir)?;
-    let out = set.dir();
-    out.write_bytes("calibration.csv", &calibration_csv(&cal))?;
-    for (n, bytes) in &files {
-        out.write_bytes(n, bytes)?;
-    }
+    set.dir().write_files(&files)?;
     let out = set.path().to_path_buf();
     set.commit()?;
     write!(ctx.out, "{}", report(&scenario.name, &cal))?;

@@ -17,6 +17,7 @@ use compactor_core::{ModelParams, Scenario, GRAVITY_M_S2};
 use serde::Serialize;
 
 use crate::context::Context;
+use crate::export;
 use crate::inputs;
 use crate::numfmt::{num, plural};
 use crate::output::OutputSet;
@@ -190,13 +191,10 @@ pub(crate) fn run(args: &CompareArgs, ctx: &mut Context) -> anyhow::Result<()> {
         num(args.measured.window.0),
         num(args.measured.window.1)
     );
-    for (name, bytes) in render_comparison("compare", &m.window, &c, &title)? {
-        out.write_bytes(&name, &bytes)?;
-    }
-    out.write_json(
-        "compare.json",
-        &CompareJson::new(&args.measured, &s, &m, &c),
-    )?;
+    let mut files = render_comparison("compare", &m.window, &c, &title)?;
+    let json = CompareJson::new(&args.measured, &s, &m, &c);
+    files.push(export::json("compare.json", &json)?);
+    out.write_files(&files)?;
     let out = set.path().to_path_buf();
     set.commit()?;
     let report = comparison_report(&m, &c, args.measured.window);

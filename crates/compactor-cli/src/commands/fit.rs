@@ -15,6 +15,7 @@ use crate::commands::compare::{
     warn_inputs,
 };
 use crate::context::Context;
+use crate::export;
 use crate::inputs::Inputs;
 use crate::numfmt::{num, plural};
 use crate::output::OutputSet;
@@ -218,9 +219,7 @@ pub(crate) fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
         num(a),
         num(b)
     );
-    for (name, bytes) in render_comparison("fit", &m.window, &r.comparison, &title)? {
-        out.write_bytes(&name, &bytes)?;
-    }
+    let mut files = render_comparison("fit", &m.window, &r.comparison, &title)?;
     // A failed fit's scenario says so in its name too, which every scenario line shows.
     let name = if r.reproduced {
         format!("{}-fit", s.name)
@@ -245,16 +244,15 @@ pub(crate) fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
     } else {
         toml
     };
-    out.write_bytes("fitted.toml", toml.as_bytes())?;
-    out.write_json(
-        "fit.json",
-        &FitJson {
-            recording: args.measured.recording.display().to_string(),
-            window_s: args.measured.window,
-            start_scenario: &s.name,
-            result: &r,
-        },
-    )?;
+    files.push(export::file("fitted.toml", toml));
+    let json = FitJson {
+        recording: args.measured.recording.display().to_string(),
+        window_s: args.measured.window,
+        start_scenario: &s.name,
+        result: &r,
+    };
+    files.push(export::json("fit.json", &json)?);
+    out.write_files(&files)?;
     let out = set.path().to_path_buf();
     set.commit()?;
     ctx.out.write_all(fit_report(&m, &r).as_bytes())?;

@@ -21,6 +21,7 @@ use serde_json::{json, Value};
 
 use crate::accuracy_arg::AccuracyArgs;
 use crate::context::Context;
+use crate::export;
 use crate::inputs::Inputs;
 use crate::journal::Float;
 use crate::limits::{parse_threads, worker_pool};
@@ -545,15 +546,12 @@ pub(crate) fn run(args: &OptimizeArgs, ctx: &mut Context) -> anyhow::Result<()> 
     running.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
 
-    set.dir()
-        .write_bytes("evaluated.csv", &evaluated_csv(&spec, &r)?)?;
-    optimize_figure(&name, &spec, &r)
-        .save_in(set.dir(), "optimize")
-        .context("drawing optimize.png")?;
-    set.dir().write_json(
-        "optimum.json",
-        &optimum_json(&name, &spec, &r, wall, threads),
-    )?;
+    let mut files = vec![export::file("evaluated.csv", evaluated_csv(&spec, &r)?)];
+    let figure = optimize_figure(&name, &spec, &r).rendered("optimize");
+    files.extend(figure.context("drawing optimize.png")?);
+    let json = optimum_json(&name, &spec, &r, wall, threads);
+    files.push(export::json("optimum.json", &json)?);
+    set.dir().write_files(&files)?;
     let out = set.path().to_path_buf();
     set.commit()?;
 

@@ -113,9 +113,7 @@ fn where_man_finds(out: &Path) -> String {
 pub(crate) fn man(args: &ManArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let pages = man_pages()?;
     let set = OutputSet::begin(&args.out)?;
-    for (name, bytes) in &pages {
-        set.dir().write_bytes(name, bytes)?;
-    }
+    set.dir().write_files(&pages)?;
     let files = set.commit()?;
     ctx.note(format!(
         "wrote {} man pages in {} (compactor.1, compactor-map.1, ...); {}",

@@ -497,9 +497,7 @@ pub(crate) fn run(args: &SimulateArgs, ctx: &mut Context) -> anyhow::Result<()> 
             .map(|i| files.remove(i).1),
         None => None,
     };
-    for (name, bytes) in &files {
-        set.dir().write_bytes(name, bytes)?;
-    }
+    set.dir().write_files(&files)?;
     let out = set.path().display().to_string();
     set.commit()?;
     let summary = human_summary(&plan, &result, &out);

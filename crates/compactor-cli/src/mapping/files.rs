@@ -483,7 +483,9 @@ pub(crate) fn write_outputs_with(
         },
         "files": files,
     });
-    summary.files.push(out.write_json("map.json", &doc)?);
+    summary
+        .files
+        .extend(out.write_files(&[crate::export::json("map.json", &doc)?])?);
     Ok(summary)
 }
 

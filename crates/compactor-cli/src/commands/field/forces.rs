@@ -293,9 +293,7 @@ pub(crate) fn run(args: &ForcesArgs, ctx: &mut Context) -> anyhow::Result<()> {
         out.dir()
             .write_with("forces.csv", |o| write_series_csv(&w, o))?;
     }
-    for (name, bytes) in &files {
-        out.dir().write_bytes(name, bytes)?;
-    }
+    out.dir().write_files(&files)?;
     let report = forces_report(&f, &w, out.path());
     let dir = out.path().to_path_buf();
     out.commit()?;

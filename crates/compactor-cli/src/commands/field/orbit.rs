@@ -161,9 +161,7 @@ pub(crate) fn run(args: &OrbitArgs, ctx: &mut Context) -> anyhow::Result<()> {
     // the picture's title name.
     let used = span_of(&w);
     let files = render_orbit(&rec, &w, args, used)?;
-    for (name, bytes) in &files {
-        out.dir().write_bytes(name, bytes)?;
-    }
+    out.dir().write_files(&files)?;
     let mut s = String::new();
     for p in ["front", "centre", "rear"] {
         let p2p = |c: &str| {
