@@ -1,8 +1,8 @@
-//! Issue 4, "files of a few GB streamed with bounded memory": a windowed read holds the window,
-//! not the file. Proven with a counting global allocator (the pattern of the workspace's
+//! Files of a few GB are streamed with bounded memory: a windowed read holds the window, not
+//! the file. Proven with a counting global allocator (the pattern of the workspace's
 //! `tests/alloc.rs`): the peak of live heap bytes while reading a 128 000-row DAQ export (40 s at
-//! 3200 Hz, 15 used columns) in full, and with a window of 1 % of it; and (issue 23) the peak of
-//! the forces of a whole recording, against the file's size.
+//! 3200 Hz, 15 used columns) in full, and with a window of 1 % of it; and the peak of the forces
+//! of a whole recording, against the file's size.
 //!
 //! A binary of its own (a `#[global_allocator]` replaces the allocator of the whole binary); the
 //! allocations are counted per thread, so its tests may run side by side.

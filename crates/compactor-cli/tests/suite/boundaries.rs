@@ -1,5 +1,6 @@
-//! Issue 11 as a user meets it: `compactor bifurcation` continues the orbits and marks their
-//! period doublings, and `compactor map --boundaries` puts the map's boundary at the same place.
+//! Bifurcations and boundaries as a user meets them: `compactor bifurcation` continues the
+//! orbits and marks their period doublings, and `compactor map --boundaries` puts the map's
+//! boundary at the same place.
 
 use std::path::{Path, PathBuf};
 
@@ -171,11 +172,11 @@ const BOUNDARY_FILES: [&str; 3] = [
     "modes-boundaries.svg",
 ];
 
-/// Issue 11: a map computed in shards got no boundaries (`map --boundaries` refuses `--shard`,
-/// a shard holding only every N-th cell). `compactor merge --boundaries` refines them on the
-/// merged map through the code of `map --boundaries`: the same `boundaries.csv`, byte for byte,
-/// and `map.json` lists the boundary files from both commands. `--partial` is refused (a
-/// boundary needs both its cells), writing nothing.
+/// `compactor merge --boundaries` refines the boundaries of a map computed in shards (which
+/// `map --boundaries` refuses: a shard holds only every N-th cell) through the code of `map
+/// --boundaries`: the same `boundaries.csv`, byte for byte, and `map.json` lists the boundary
+/// files from both commands. `--partial` is refused (a boundary needs both its cells), writing
+/// nothing.
 #[test]
 fn a_merged_map_gets_the_boundaries_of_the_single_run() {
     let dir = tmp_dir("merge");
@@ -429,16 +430,15 @@ fn near(a: &Change, b: &Change, h: f64) -> bool {
         && b.bracket[0] <= a.bracket[1] + h + 1e-9
 }
 
-/// Issue 23: a bracket of neighbouring cells can hold several mode changes, and
-/// `boundaries.csv` listed one per pair of cells. Frame 1 at 0 kg, cells 0.5 Hz apart: from
-/// 51.5 Hz (double jump) to 52 Hz (period 10) the motion passes through chaos and a torus, from
-/// 65 to 65.5 Hz chaos gives way to the double jump twice, from 65.5 to 66 Hz a period doubling
-/// is followed by chaos, and from 57.25 to 57.75 Hz period 5 doubles twice before chaos. Every
-/// bracket lists more than one change, chained from the lower cell's label to the upper one's,
-/// and each change's two sides, classified again, are the labels it names. A bracket said to
-/// be resolved lists exactly the changes an independent scan of the classifier at 0.01 Hz
-/// shows (the same labels, brackets within one spacing); one that is not says why, in the file
-/// and on stderr.
+/// Every mode change inside a bracket of neighbouring cells is listed, not one per pair. Frame 1
+/// at 0 kg, cells 0.5 Hz apart: from 51.5 Hz (double jump) to 52 Hz (period 10) the motion
+/// passes through chaos and a torus, from 65 to 65.5 Hz chaos gives way to the double jump
+/// twice, from 65.5 to 66 Hz a period doubling is followed by chaos, and from 57.25 to 57.75 Hz
+/// period 5 doubles twice before chaos. Every bracket lists more than one change, chained from
+/// the lower cell's label to the upper one's, and each change's two sides, classified again,
+/// are the labels it names. A bracket said to be resolved lists exactly the changes an
+/// independent scan of the classifier at 0.01 Hz shows (the same labels, brackets within one
+/// spacing); one that is not says why, in the file and on stderr.
 #[test]
 fn every_change_inside_a_bracket_is_listed_as_a_fine_scan_shows_it() {
     let dir = tmp_dir("inside");

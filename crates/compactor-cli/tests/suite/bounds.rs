@@ -1,5 +1,5 @@
-//! Issue 23, numeric bounds: values the computation cannot honour or would run for days on are
-//! refused before any work, with the flag or key, the value and the accepted range named.
+//! Numeric bounds: values the computation cannot honour or would run for days on are refused
+//! before any work, with the flag or key, the value and the accepted range named.
 
 use crate::common::{compactor, s, stderr};
 

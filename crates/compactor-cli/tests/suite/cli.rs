@@ -285,9 +285,8 @@ fn closed_stdout_is_not_an_error() {
     assert!(stderr(&o).is_empty(), "{}", stderr(&o));
 }
 
-/// Issue 9: `compactor map --freq 30..60`, as the README tells users to start, stopped with
-/// "the following required arguments were not provided: --scenario". Every command that takes
-/// `--scenario` now defaults to frame 1 and says so on one stderr line (not under --quiet).
+/// Every command that takes `--scenario` defaults to frame 1 (`compactor map --freq 30..60`
+/// runs as the README starts) and says so on one stderr line, not under --quiet.
 #[test]
 fn issue_9_scenario_defaults_to_frame1_and_is_named() {
     let dir = tmp_dir("default-scenario");
@@ -346,8 +345,8 @@ fn issue_9_scenario_defaults_to_frame1_and_is_named() {
     );
 }
 
-/// Issue 12: "frame1: exciter.freq_hz = 0: expected ...: exciter.freq_hz = 0: expected ..." —
-/// the core's error includes its source in its message and anyhow printed the source again.
+/// A parameter error is printed once (the core's error holds its source in its message, so the
+/// source is not printed again after it).
 #[test]
 fn issue_12_a_parameter_error_is_printed_once() {
     let o = compactor(&[
@@ -362,7 +361,8 @@ fn issue_12_a_parameter_error_is_printed_once() {
     assert_eq!(e.matches("exciter.freq_hz = 0").count(), 1, "{e}");
 }
 
-/// Issue 12: a NaN phase was reported as `exciter.phase_rad`, a key no scenario file has.
+/// A NaN phase is named by the scenario file's key, `exciter.phase_deg`, not by the internal
+/// `exciter.phase_rad`.
 #[test]
 fn issue_12_a_nan_phase_is_named_phase_deg() {
     let dir = tmp_dir("nan-phase");

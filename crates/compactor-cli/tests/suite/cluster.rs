@@ -1,5 +1,5 @@
-//! Issue 14, cluster arrays and previews: `compactor map --shard auto` under the array variables
-//! of Slurm, Kubernetes and AWS Batch, `compactor merge --partial`, `compactor map --dry-run`.
+//! Cluster arrays and previews: `compactor map --shard auto` under the array variables of
+//! Slurm, Kubernetes and AWS Batch, `compactor merge --partial`, `compactor map --dry-run`.
 //!
 //! The maps are small (8 cells, short runs) so the file runs in seconds.
 

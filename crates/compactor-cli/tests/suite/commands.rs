@@ -516,9 +516,10 @@ fn field_inspect_lists_columns_and_gives_the_layouts_verdict() {
     assert!(text.contains("F_Z [g]"), "{text}");
 }
 
-/// Issue 4: clipping judged against the sensor's range given in the layout (`range_g`), not only
-/// from flat runs in the data: the synthetic plate sensor P1 reaches 1.51 g, so a ±1.5 g sensor
-/// has clipped wherever it read 1.4925 g or more (sin ψ >= 0.966: 8.4 % of the samples).
+/// Clipping is judged against the sensor's range in the layout (`range_g`), not only from flat
+/// runs in the data: the synthetic plate sensor P1 reaches 1.51 g, so a ±1.5 g sensor has
+/// clipped wherever it read 1.4925 g or more (sin ψ >= 0.966: 8.4 % of the samples), and
+/// `field inspect` and `field forces` both warn of it.
 #[test]
 fn field_inspect_and_forces_warn_of_samples_at_the_sensor_range() {
     let dir = tmp_dir("range");

@@ -373,11 +373,10 @@ fn a_scenario_from_a_failed_fit_is_marked_and_every_command_warns() {
     }
 }
 
-/// Issue 23: `compare` on a 2.6-period window (its help asks 10 or more) reported the modes
-/// "DIFFERENT" with exit 0: from so few periods the measured mode cannot be classified (a
-/// period must repeat over 6 or more). The figures of agreement still mean what they say, so
-/// the comparison is made, the modes are not compared ("too short to classify", `modes_equal`
-/// null in compare.json), and a warning names the window, its periods and the minimum (exit 3).
+/// `compare` on a window too short to classify (2.6 periods; a period must repeat over 6 or
+/// more) still compares the figures of agreement but not the modes ("too short to classify",
+/// `modes_equal` null in compare.json), and a warning names the window, its periods and the
+/// minimum (exit 3), rather than calling the modes "DIFFERENT" with exit 0.
 #[test]
 fn a_window_too_short_to_classify_is_compared_without_its_modes() {
     let scratch = crate::common::tmp_dir_in("cmpfit-short", "");

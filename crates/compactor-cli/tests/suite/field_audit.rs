@@ -1,6 +1,6 @@
 //! The field-data audit: what `field forces`, `field inspect`, `field orbit`, `compare` and `fit` say about a
 //! default hold-down, gaps in the time column, a time column in the wrong unit and a window
-//! outside the recording. Each test opens with what went wrong.
+//! outside the recording. Each test says in its first sentence what it checks.
 
 use std::path::{Path, PathBuf};
 
@@ -46,10 +46,9 @@ fn forces(rec: &Path, layout: &Path, out: &Path, extra: &[&str]) -> std::process
     compactor(&args)
 }
 
-/// Audit 1: a layout naming `scenario = "frame1"` (whose m_a is 350 kg) without a load cell
-/// and without `machine.added_mass_kg` computed F_b with a hold-down of 0 kg, exit 0, and said
-/// nothing (mean F_b 6.87 kN instead of 9.36 kN). The layout reference documents the default
-/// 0; it is now noted, with the value, the scenario's m_a and the key to set.
+/// A default hold-down is noted: a layout naming `scenario = "frame1"` (whose m_a is 350 kg)
+/// without a load cell and without `machine.added_mass_kg` computes F_b with the documented
+/// default of 0 kg, and says so with the value, the scenario's m_a and the key to set.
 #[test]
 fn a_default_hold_down_is_noted_with_its_value_and_the_key_to_set() {
     let dir = tmp_dir_in("audit", "hold-down");
@@ -98,9 +97,9 @@ fn a_default_hold_down_is_noted_with_its_value_and_the_key_to_set() {
     assert!(stderr(&o).contains(&want), "{}", text(&o));
 }
 
-/// Audit 2: with 300 rows (94 ms) cut out of a recording, `field forces` exited 0 and mentioned
-/// only `19 missing from Ini_1 (interpolated)`; only `inspect` showed the time gap. F_b was
-/// rightly left empty there.
+/// A gap in the time column (300 rows, 94 ms, cut out of a recording) is noted by `field
+/// forces` with where it is and how long, as `inspect` shows it, not only as samples missing
+/// from one signal; F_b stays empty over the gap.
 #[test]
 fn a_gap_in_the_time_column_is_noted_with_where_and_how_long() {
     let dir = tmp_dir_in("audit", "gap");
@@ -190,9 +189,9 @@ fn times_in_ms(rec: &Path, dir: &Path) -> PathBuf {
     ms
 }
 
-/// Audit 3: a time column in ms labelled as s (3000 "s", sampling 3.2 Hz, an exciter at
-/// 1.37 Hz) passed `inspect` with "every signal of the layout found" and exit 0; `forces` then
-/// failed on the ring-offset calibration without a word about the time axis.
+/// A time column in ms labelled as s (3000 "s", sampling 3.2 Hz, an exciter at 1.37 Hz) is
+/// called implausible, with the factor that would make it plausible, by `inspect` (a warning,
+/// exit 3), by `forces` before its ring-offset calibration fails, and by `field orbit`.
 #[test]
 fn a_time_column_in_ms_read_as_s_is_called_implausible_with_the_factor() {
     let dir = tmp_dir_in("audit", "ms");
@@ -271,9 +270,9 @@ fn a_time_column_in_ms_read_as_s_is_called_implausible_with_the_factor() {
     );
 }
 
-/// Audit 4: on a 6 s recording, `compare --window -1..0.5` said "inside the recording's
-/// 0.000..1.500 s" (the padded read, not the recording) and `--window 0..6` "inside the
-/// recording's 0.000..6.000 s" while its last sample is at 5.9997 s.
+/// A window outside the recording is refused naming the recording's own first and last
+/// sample (on a 6 s recording, 0 and 5.9997 s), not the padded read's span nor a rounded
+/// end.
 #[test]
 fn window_errors_give_the_recordings_own_first_and_last_sample() {
     let dir = tmp_dir_in("audit", "window");
@@ -306,8 +305,8 @@ fn window_errors_give_the_recordings_own_first_and_last_sample() {
     }
 }
 
-/// Audit 5: `field orbit` integrated a clipped acceleration into a displacement, exit 0, and
-/// said nothing; `field forces` of the same file warned. It warns now with the same words.
+/// `field orbit` of a recording with a clipped acceleration warns of the clipped samples in the
+/// same words as `field forces` of the same file.
 #[test]
 fn field_orbit_warns_of_clipped_samples_as_field_forces_does() {
     let dir = tmp_dir_in("audit", "orbit-clip");
@@ -494,11 +493,10 @@ fn a_window_past_the_end_is_clipped_with_a_warning_by_field_forces_and_orbit() {
     );
 }
 
-/// Issue 23: `field orbit --window 5.9..6.5` of a 6 s recording reported the window as asked
-/// (`window t = 5.9..6.5 s`), and its clip warning gave the stretch read around the window
-/// (`the recording's t = 5.4 .. 5.99969 s`) as the recording's span; `field forces --read
-/// window` the same. A windowed read knows only the end it reached: the warning names that
-/// end, and the report the window used.
+/// A windowed read knows only the end it reached: `field orbit --window 5.9..6.5` of a 6 s
+/// recording (and `field forces --read window`) reports the window used, clipped to the
+/// recording, and its clip warning names that end, not the stretch read around the window as
+/// the recording's span.
 #[test]
 fn a_clipped_window_of_a_windowed_read_names_only_the_end_it_reached() {
     let dir = tmp_dir_in("audit", "clip-read");
@@ -541,11 +539,10 @@ fn a_clipped_window_of_a_windowed_read_names_only_the_end_it_reached() {
     assert_eq!(t.matches(warning).count(), 1, "{t}");
 }
 
-/// Issue 23: `field forces` without `--window` of a 1.45 GB export held 5 GB and said
-/// nothing before it ran out of memory. Above the size `--read auto` reads whole (512 MB; the
-/// test lowers it through COMPACTOR_READ_ALL_UP_TO_BYTES) it is refused before reading, with
-/// the memory a whole read needs and the flags that help; `--read all` reads it, saying so
-/// first; `--read window` without a window is refused.
+/// A whole read of a recording above the size `--read auto` reads whole (512 MB; lowered here
+/// through COMPACTOR_READ_ALL_UP_TO_BYTES) is refused before reading, with the memory it needs
+/// and the flags that help; `--read all` reads it, saying so first; `--read window` without a
+/// window is refused.
 #[test]
 fn a_whole_read_of_a_large_recording_is_refused_with_its_memory_or_announced() {
     let dir = tmp_dir_in("audit", "whole-read");

@@ -1,6 +1,6 @@
-//! Issue 12, "Files: nothing half-written, nothing overwritten, nothing outside": a command's
-//! files appear together or not at all, an existing recording is not replaced without
-//! `--force`, and a scenario's name cannot make a default path escape `runs/`.
+//! Files: nothing half-written, nothing overwritten, nothing outside. A command's files appear
+//! together or not at all, an existing recording is not replaced without `--force`, and a
+//! scenario's name cannot make a default path escape `runs/`.
 //!
 //! Failures are injected with `COMPACTOR_FAIL_AFTER_WRITES=N` (the file after the first N
 //! fails, as on a full disk).

@@ -1,7 +1,7 @@
-//! Issue 14, the map page: `map.html` opened in a real headless Chromium (the Debian package
-//! `chromium`; `.ci/run` installs it). The page's script must run without an error, wire up
-//! every cell of `map.csv` with its coordinates and figures, and select the cell named in the
-//! URL (`#cell=0:I`) as a hover or tap does.
+//! The map page: `map.html` opened in a real headless Chromium (the Debian package `chromium`;
+//! `.ci/run` installs it). The page's script must run without an error, wire up every cell of
+//! `map.csv` with its coordinates and figures, and select the cell named in the URL
+//! (`#cell=0:I`) as a hover or tap does.
 //!
 //! Ignored by a plain `cargo test` (it needs Chromium); `.ci/run` runs it with `--ignored`, where a
 //! missing Chromium is a failure. `COMPACTOR_CHROMIUM=PATH` picks another binary.

@@ -382,10 +382,9 @@ fn bifurcation_writes_csv_and_picture() {
     );
 }
 
-/// Issue 12, bounded resources: a 1e9-cell map tried to allocate 200 GB and aborted with a
-/// backtrace; `30..60/1e12` was accepted by the parser; `--threads 100000` started 925 threads
-/// and computed nothing; `--max-periods` not above `--transient` labelled every cell chaotic
-/// with infinite forces and exit status 0. All are refused now, before any cell is allocated.
+/// Bounded resources: a 1e9-cell map, a range like `30..60/1e12`, `--threads 100000` and
+/// `--max-periods` not above `--transient` are each refused before any cell is allocated, with
+/// the flag and the accepted range.
 #[test]
 fn issue_12_huge_maps_absurd_counts_threads_and_periods_are_refused() {
     let dir = tmp_dir("bounds");
@@ -483,8 +482,9 @@ fn issue_12_huge_maps_absurd_counts_threads_and_periods_are_refused() {
     assert!(!Path::new(out).exists() || std::fs::read_dir(out).unwrap().next().is_none());
 }
 
-/// Issue 12: a map into a directory that holds a finished map of another map said "add
-/// --resume", which was then refused; a second run of the same map said nothing of replacing.
+/// A second run of a finished map says it computes it again and replaces its files; a map into
+/// a directory that holds another map's finished files is refused naming what differs (the
+/// classification options, the axes), not with "add --resume", and replaces nothing.
 #[test]
 fn issue_12_a_map_into_a_finished_map_says_what_it_will_do() {
     let dir = tmp_dir("finished");
@@ -548,9 +548,8 @@ fn issue_12_a_map_into_a_finished_map_says_what_it_will_do() {
     assert!(!names.iter().any(|x| x == "journal.jsonl"), "{names:?}");
 }
 
-/// Issue 12: resuming after editing the scenario file printed two identical strings,
-/// "scenario (`s.toml` with [] vs `s.toml` with [])", as the difference; the edited value is
-/// named now.
+/// Resuming after editing the scenario file names the edited value as the difference (not two
+/// identical descriptions of the file).
 #[test]
 fn issue_12_resume_after_editing_the_scenario_file_says_the_file_changed() {
     let dir = tmp_dir("edited");
@@ -584,8 +583,8 @@ fn issue_12_resume_after_editing_the_scenario_file_says_the_file_changed() {
     assert!(!e.contains("with [] vs"), "{e}");
 }
 
-/// Issue 12: an edited or damaged shard record is reported, not merged; `merge` checks the
-/// tool version of every shard.
+/// An edited or damaged shard record is reported, not merged, and `merge` checks the tool
+/// version of every shard.
 #[test]
 fn issue_12_merge_reports_edited_records_and_other_tool_versions() {
     use compactor_cli::journal::{CellRecord, MapHeader};

@@ -1,5 +1,5 @@
-//! Issue 23, messages and names: what the commands say is grammatical and names what exists
-//! (a flag the command has, the unit the inputs use).
+//! Messages and names: what the commands say is grammatical and names what exists (a flag the
+//! command has, the unit the inputs use).
 
 use crate::common::{compactor, map_cmd, s, stderr};
 

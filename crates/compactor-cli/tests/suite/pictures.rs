@@ -1,5 +1,5 @@
-//! Issue 25, the pictures as a site engineer reads them: what each file and picture says about
-//! the run it comes from, checked on the files' text (CSV headers and rows, SVG elements).
+//! The pictures as a site engineer reads them: what each file and picture says about the run
+//! it comes from, checked on the files' text (CSV headers and rows, SVG elements).
 
 use std::fs::read_to_string;
 

@@ -1,4 +1,4 @@
-//! Issue 14, `-` as the output of a command's main table: `--csv -` puts map.csv, forces.csv or
+//! `-` as the output of a command's main table: `--csv -` puts map.csv, forces.csv or
 //! timeseries.csv on stdout, byte for byte the file a normal run writes, with nothing else on
 //! stdout (messages on stderr) and the table not also left in --out.
 

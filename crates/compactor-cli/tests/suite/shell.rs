@@ -1,4 +1,4 @@
-//! Issue 14, shell conventions: completions for each shell, man pages per command.
+//! Shell conventions: completions for each shell, man pages per command.
 
 use std::process::Command;
 

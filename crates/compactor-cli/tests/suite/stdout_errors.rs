@@ -1,6 +1,6 @@
-//! Issue 23, write errors on stdout: every command that writes results to stdout reports a
-//! full disk (`/dev/full`) as an error naming stdout, exit 1, and ends quietly with status 0
-//! when the reader has closed the pipe; none panics, and none says it wrote what it did not.
+//! Write errors on stdout: every command that writes results to stdout reports a full disk
+//! (`/dev/full`) as an error naming stdout, exit 1, and ends quietly with status 0 when the
+//! reader has closed the pipe; none panics, and none says it wrote what it did not.
 
 use std::fs::OpenOptions;
 use std::path::Path;

@@ -277,8 +277,8 @@ fn issue_12_a_5000_g_sample_is_flagged_and_a_destructive_lowpass_refused() {
     assert_eq!(forces(&rec, &["--lowpass", "500"]).status.code(), Some(0));
 }
 
-/// Issue 12: `field orbit --connectors 100000000` grew memory at 650 MB/s; it is refused
-/// before anything is read, naming the range.
+/// `field orbit --connectors` beyond its range (100000000) is refused before anything is
+/// read, naming the range.
 #[test]
 fn issue_12_absurd_connector_counts_are_refused() {
     let o = compactor(&[

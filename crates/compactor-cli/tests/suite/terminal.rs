@@ -65,7 +65,7 @@ fn issue_14_map_and_synth_finish_with_their_bars_on_a_terminal() {
     );
 }
 
-/// Issue 23: a bifurcation diagram of many frequencies ran with no sign of progress.
+/// A bifurcation diagram shows the progress of its sweeps on a terminal.
 #[test]
 fn issue_23_bifurcation_shows_its_sweeps_progress_on_a_terminal() {
     let scratch = crate::common::tmp_dir_in("tty-bif", "");

@@ -1,7 +1,6 @@
-//! Issue 23: one writer per map (a second run into a running map's journal is refused, naming
-//! the first), journal lines bound to their map, `merge` bounded and refusing another map's
-//! files as `map` does, `--resume` by what the map means, and the words of map, merge and the
-//! dry run.
+//! One writer per map (a second run into a running map's journal is refused, naming the
+//! first), journal lines bound to their map, `merge` bounded and refusing another map's files as
+//! `map` does, `--resume` by what the map means, and the words of map, merge and the dry run.
 //!
 //! The maps are one or two cells of short runs; the one long map, the first writer of the lock
 //! tests, is killed as soon as the second run has been refused.
@@ -82,10 +81,9 @@ fn stop(mut child: Child) {
     let _ = child.wait();
 }
 
-/// Issue 23: two runs of one map into one --out both exited 0, leaving a journal with broken
-/// lines. The second is refused now, exit status 2, naming the first (its PID and host), and
-/// the journal stays the first's; a merge into that directory is refused too. Killed, the
-/// first leaves no lock behind.
+/// A second run of one map into one --out is refused with exit status 2, naming the first (its
+/// PID and host), and the journal stays the first's; a merge into that directory is refused
+/// too; killed, the first leaves no lock behind.
 #[test]
 fn issue_23_a_second_writer_of_a_map_is_refused_naming_the_first() {
     let dir = tmp_dir("second");
@@ -125,8 +123,8 @@ fn issue_23_a_second_writer_of_a_map_is_refused_naming_the_first() {
     drop(next);
 }
 
-/// Issue 23: the same with one shard resumed twice (a requeued task beside its orphan); the
-/// other shards of the directory are other locks.
+/// One shard resumed twice (a requeued task beside its orphan) is refused as a second writer;
+/// the other shards of the directory are other locks.
 #[test]
 fn issue_23_one_shard_resumed_twice_is_refused() {
     let dir = tmp_dir("shard");
@@ -158,8 +156,8 @@ fn tiny(scenario: &str, freqs: &str, dir: &Path, extra: &[&str]) -> Output {
         .run()
 }
 
-/// Issue 23: a valid line copied from another map's journal (frame 2's cell into frame 1's)
-/// resumed silently, and frame 1's map.csv then showed frame 2's figures.
+/// A valid line copied from another map's journal (frame 2's cell into frame 1's) is refused
+/// on resume, so frame 1's map.csv never shows frame 2's figures.
 #[test]
 fn issue_23_a_line_of_another_maps_journal_is_refused_on_resume() {
     let dir = tmp_dir("copied");
@@ -182,8 +180,9 @@ fn issue_23_a_line_of_another_maps_journal_is_refused_on_resume() {
     assert_eq!(read(one.join("map.csv")), before, "nothing replaced");
 }
 
-/// Issue 23: `--resume` refused `./sc/x.toml` for a journal made with `sc/x.toml` (and the
-/// absolute path), and a comment edited in the file; a value edited is still refused, named.
+/// `--resume` accepts `./sc/x.toml` (and the absolute path) for a journal made with
+/// `sc/x.toml`, and a scenario file whose comment alone was edited; an edited value is refused,
+/// named.
 #[test]
 fn issue_23_resume_compares_what_the_scenario_means_not_how_it_is_spelled() {
     let dir = tmp_dir("spelling");
@@ -225,8 +224,8 @@ fn issue_23_resume_compares_what_the_scenario_means_not_how_it_is_spelled() {
     );
 }
 
-/// Issue 23: `merge --out` over another finished map replaced its files without the refusal
-/// `map` gives, leaving one map's journal beside another's map.csv.
+/// `merge --out` over another finished map is refused as `map` refuses it, so no directory
+/// holds one map's journal beside another's map.csv.
 #[test]
 fn issue_23_merge_refuses_another_maps_files_as_map_does() {
     let dir = tmp_dir("merge-over");
@@ -272,9 +271,9 @@ fn issue_23_merge_refuses_another_maps_files_as_map_does() {
     );
 }
 
-/// Issue 23: `--shard K/N` took any N, and a merge of a shard of `N = 10^7` listed every
-/// missing shard (a 179 MB message). N above the cell count is refused at `map`; `merge`
-/// names the first few missing shards and counts the others.
+/// Shard counts are bounded: `--shard K/N` with N above the cell count is refused at `map`,
+/// and a merge that misses shards names the first few and counts the others (not one line per
+/// missing shard of `N = 10^7`).
 #[test]
 fn issue_23_shard_counts_are_bounded_at_map_and_merge() {
     let dir = tmp_dir("bounded");
@@ -312,8 +311,8 @@ fn issue_23_shard_counts_are_bounded_at_map_and_merge() {
     assert!(e.len() < 2000, "{} bytes", e.len());
 }
 
-/// Issue 23: `--sample 0` was refused with words about shards; "merged 1 shard files" and
-/// the like.
+/// `--sample 0` is refused in words about the sample, not about shards, and counts are said
+/// with their plural ("merged 1 shard file").
 #[test]
 fn issue_23_sample_and_counts_are_said_in_their_own_words() {
     let o = map_cmd()

@@ -1,4 +1,4 @@
-//! Issue 23: the label changes inside a wide bracket of neighbouring cells.
+//! The label changes inside a wide bracket of neighbouring cells.
 
 use compactor_core::boundaries::{refine, Boundary, BoundaryKind, BoundaryOptions, Incomplete};
 use compactor_core::continuation::SpecialKind;

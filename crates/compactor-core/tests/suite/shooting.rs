@@ -376,8 +376,8 @@ fn linear_multipliers(p: &ModelParams) -> Vec<Complex<f64>> {
     v
 }
 
-/// Issue 11: the linear continuous-contact branch, continued from 20 to 70 Hz, has no special
-/// point, and its leading multiplier follows the closed form at every point.
+/// The linear continuous-contact branch, continued from 20 to 70 Hz, has no special point, and
+/// its leading multiplier follows the closed form at every point.
 #[test]
 fn the_linear_branch_has_no_bifurcation_and_follows_the_closed_form() {
     use compactor_core::continuation::{follow_attractors, BranchEnd, ContinuationOptions};
@@ -410,9 +410,9 @@ fn the_linear_branch_has_no_bifurcation_and_follows_the_closed_form() {
     }
 }
 
-/// Issue 11: frame 1 at 350 kg doubles its period between the map cells at 47 Hz (periodic
-/// loss of contact) and 47.5 Hz (period 2). The continuation places the period doubling inside
-/// that interval, with its multiplier at -1, and the classifier agrees on both sides of it.
+/// Frame 1 at 350 kg doubles its period between the map cells at 47 Hz (periodic loss of
+/// contact) and 47.5 Hz (period 2): the continuation places the period doubling inside that
+/// interval, with its multiplier at -1, and the classifier agrees on both sides of it.
 #[test]
 fn the_period_doubling_lies_between_the_map_cells_where_the_label_changes() {
     use compactor_core::continuation::{
@@ -529,13 +529,14 @@ fn a_cell_at_a_period_doubling_is_labelled_by_its_orbit_and_says_so() {
     assert!((pd.freq_hz - 60.0).abs() < 0.01, "{}", pd.freq_hz);
 }
 
-/// Issue 11: frame 1 on a lightly damped soil (c_e = 5e4 N s/m instead of Table 1's 2.3e5) at
-/// 1000 kg has a hysteresis near 30 Hz. Sweeping up, the machine stays on the low period-1 branch
-/// to 30.5 Hz and jumps onto the high one (60 % more peak force) at 30.75; sweeping down it stays
-/// high to 29.25 Hz and drops at 29.0. Continued from 26 Hz up (and from 34 Hz down), the
-/// period-1 branch is one S: it turns at a fold inside the up sweep's jump, runs back unstable
-/// (a real multiplier above +1) and turns again at a fold inside the down sweep's jump. Both
-/// continuations put the two folds at the same frequencies.
+/// The two folds of a hysteresis lie inside the jumps of the up and down sweeps. Frame 1 on a
+/// lightly damped soil (c_e = 5e4 N s/m instead of Table 1's 2.3e5) at 1000 kg: sweeping up,
+/// the machine stays on the low period-1 branch to 30.5 Hz and jumps onto the high one (60 %
+/// more peak force) at 30.75; sweeping down it stays high to 29.25 Hz and drops at 29.0.
+/// Continued from 26 Hz up (and from 34 Hz down), the period-1 branch is one S: it turns at a
+/// fold inside the up sweep's jump, runs back unstable (a real multiplier above +1) and turns
+/// again at a fold inside the down sweep's jump; both continuations put the two folds at the
+/// same frequencies.
 #[test]
 fn the_ends_of_a_hysteresis_lie_inside_the_jumps_of_the_sweeps() {
     use compactor_core::continuation::{follow_attractors, ContinuationOptions, SpecialKind};
@@ -634,21 +635,14 @@ fn the_ends_of_a_hysteresis_lie_inside_the_jumps_of_the_sweeps() {
     );
 }
 
-/// Issue 11: every special point of frame 1's branches at 350 kg, 40..70 Hz, is located to
-/// 0.01 Hz (its bracket), and the continuations up from 40 Hz and down from 70 Hz put each of
-/// the period-2 branch's points (a grazing, two Neimark–Sacker points) and the period doubling
-/// it is born at at the same frequency: to 0.01 Hz, the Neimark–Sacker points to 0.025 Hz.
-/// Near the grazing, Newton from one side of a bracket can fail where it succeeds
-/// from the other; the bisection once stopped there with a bracket of 0.125 Hz, and the two
-/// directions disagreed by 0.08 Hz. A Neimark–Sacker point is where a complex pair's modulus
-/// crosses 1, here at 0.0135 per Hz (60.6 Hz), and the finite-difference multipliers carry a
-/// noise of about 1e-4 (1.2e-4 at most between rtol 1e-8 and 0.9e-8 over 60 cells of frame 1):
-/// the bisection's last midpoints place the crossing within 1e-4 / 0.0135 = 0.0074 Hz of the
-/// true one on either side, and each side's bracket of 0.01 Hz adds up to 0.005 Hz, so the
-/// two directions may differ by up to about 0.025 Hz
-/// (60.624 Hz up and 60.641 Hz down, while both branches' own samples cross at 60.625 to
-/// 60.628 Hz; within 0.01 Hz of each other while the orbit search started after 40 periods,
-/// which only moved the last bits of the branches' start orbits).
+/// Every special point of frame 1's branches at 350 kg, 40..70 Hz, is located to 0.01 Hz (its
+/// bracket), and the continuations up from 40 Hz and down from 70 Hz put each of the period-2
+/// branch's points (a grazing, two Neimark–Sacker points) and the period doubling it is born at
+/// at the same frequency: to 0.01 Hz, the Neimark–Sacker points to 0.025 Hz. That tolerance is
+/// the noise's: a Neimark–Sacker point is where a complex pair's modulus crosses 1, here at
+/// 0.0135 per Hz, and the finite-difference multipliers carry a noise of about 1e-4, so the
+/// bisection places the crossing within 1e-4 / 0.0135 = 0.0074 Hz of the true one on either
+/// side, and each side's bracket of 0.01 Hz adds up to 0.005 Hz.
 #[test]
 fn special_points_are_located_to_a_hundredth_of_a_hertz_from_either_side() {
     use compactor_core::continuation::{follow_attractors, ContinuationOptions, SpecialKind};

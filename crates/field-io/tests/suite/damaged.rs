@@ -1,6 +1,6 @@
-//! Issue 12, "Damaged recordings": what the readers do with a file that is damaged (a flipped
-//! bit in an MCAP chunk), cut short (a logger that lost power: an MCAP without its summary and
-//! with a torn last chunk, a CSV cut mid-row), or that holds implausible samples.
+//! Damaged recordings: what the readers do with a file that is damaged (a flipped bit in an
+//! MCAP chunk), cut short (a logger that lost power: an MCAP without its summary and with a torn
+//! last chunk, a CSV cut mid-row), or that holds implausible samples.
 
 use std::io::Cursor;
 
