@@ -14,7 +14,6 @@ use compactor_core::map::AxisParam;
 use compactor_core::modes::Mode;
 use compactor_core::optimize::{
     optimize, BoundaryDistance, Candidate, Criterion, LatticeAxis, OptimizeResult, OptimizeSpec,
-    Verdict,
 };
 use compactor_core::Scenario;
 use serde_json::{json, Value};
@@ -29,7 +28,8 @@ use crate::mapping::files::csv_float;
 use crate::mapping::hints::axis_unit_hint;
 use crate::numfmt::num;
 use crate::output::{path_component, OutputSet};
-use crate::plot::{Figure, GridAxes, Marker, MarkerShape, Rgb, ValueMap, PALETTE};
+use crate::plot::optimize::{criterion_display, optimize_figure};
+use crate::plot::Figure;
 use crate::range::{RangeSpec, Resolution, MAX_VALUES};
 use crate::scenario_arg::{finite_f64, PointArgs, ScenarioArgs};
 
@@ -266,14 +266,6 @@ fn meaningful_modes(q: Quantity) -> String {
     .join(", ")
 }
 
-/// The criterion in display units: (value, label with unit).
-fn display(c: Criterion, v: f64) -> (f64, &'static str) {
-    match c {
-        Criterion::SettlementRate => (v * 1e3, "settlement rate [mm/s]"),
-        Criterion::SoilPower => (v / 1e3, "soil power [kW]"),
-    }
-}
-
 fn boundary_json(b: &BoundaryDistance) -> Value {
     json!({
         "distance_hz": b.distance_hz.map(Float),
@@ -380,95 +372,6 @@ pub(crate) fn evaluated_csv(spec: &OptimizeSpec, r: &OptimizeResult) -> anyhow::
     w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
 }
 
-/// Grey shades of the infeasible cells, in legend order.
-const MASKS: [(Verdict, u32, &str); 4] = [
-    (Verdict::UnsafeMode, 0xB4B4B4, "unsafe mode"),
-    (Verdict::OverPower, 0x6E6E6E, "over power limit"),
-    (Verdict::NoMargin, 0xDCDCDC, "too near a mode change"),
-    (
-        Verdict::NotMeaningful,
-        0x8C7B8C,
-        "value not meaningful (--require-meaningful)",
-    ),
-];
-
-/// The picture: the criterion over the coarse cells, infeasible ones grey, markers on top.
-pub(crate) fn optimize_figure(scenario: &str, spec: &OptimizeSpec, r: &OptimizeResult) -> ValueMap {
-    let ci = spec.freq_hz.coarse_indices(spec.coarse_every);
-    let cj = spec.load_kg.coarse_indices(spec.coarse_every);
-    let x: Vec<f64> = ci.iter().map(|&i| spec.freq_hz.value(i)).collect();
-    let y: Vec<f64> = cj.iter().map(|&j| spec.load_kg.value(j)).collect();
-    let (_, label) = display(spec.criterion, 0.0);
-    let mut values = vec![f64::NAN; x.len() * y.len()];
-    let mut verdicts = vec![None; x.len() * y.len()];
-    for e in r.evaluated.iter().filter(|e| e.coarse) {
-        let Some((i, j)) = e.index else { continue };
-        let (Ok(a), Ok(b)) = (ci.binary_search(&i), cj.binary_search(&j)) else {
-            continue;
-        };
-        values[b * x.len() + a] = display(spec.criterion, spec.criterion.value(&e.class)).0;
-        verdicts[b * x.len() + a] = Some(e.verdict);
-    }
-    let used: Vec<&(Verdict, u32, &str)> = MASKS
-        .iter()
-        .filter(|(v, _, _)| verdicts.contains(&Some(*v)))
-        .collect();
-    let masks = used
-        .iter()
-        .map(|(_, c, l)| (Rgb::hex(*c), l.to_string()))
-        .collect();
-    let mask_of = verdicts
-        .iter()
-        .map(|v| v.and_then(|v| used.iter().position(|(u, _, _)| *u == v)))
-        .collect();
-    // Colour range over the safe cells only, so an unsafe outlier does not wash out the rest.
-    let safe: Vec<f64> = values
-        .iter()
-        .zip(&verdicts)
-        .filter(|(_, v)| matches!(v, Some(Verdict::Feasible | Verdict::MarginUnchecked)))
-        .map(|(x, _)| *x)
-        .filter(|x| x.is_finite())
-        .collect();
-    let mut markers = Vec::new();
-    for (k, n) in r.next.iter().enumerate().rev() {
-        markers.push(Marker::new(
-            n.freq_hz,
-            n.load_kg,
-            MarkerShape::Circle,
-            PALETTE[0],
-            (k + 2).to_string(),
-        ));
-    }
-    if let Some(b) = &r.best {
-        markers.push(Marker::new(
-            b.freq_hz,
-            b.load_kg,
-            MarkerShape::Star,
-            PALETTE[1],
-            "optimum",
-        ));
-    }
-    let axes = GridAxes::new(x, "f [Hz]", y, "m_a [kg]");
-    let mut fig = ValueMap::new(axes, values, label)
-        .title(format!(
-            "{scenario}: {} where feasible{}",
-            label.split(" [").next().unwrap_or(label),
-            if spec.coarse_margins {
-                ""
-            } else {
-                " (--quick: margins checked near the marks only)"
-            }
-        ))
-        .masked(masks, mask_of)
-        .markers(markers);
-    let lo = safe.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = safe.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    if lo < hi {
-        fig = fig.range(lo, hi);
-    }
-    fig
-}
-
 fn boundary_words(b: &BoundaryDistance, side: &str) -> String {
     match (b.distance_hz, b.beyond) {
         (Some(d), Some(m)) => format!("{} Hz {side} (to {})", num(round2(d)), m.label()),
@@ -481,7 +384,7 @@ fn round2(v: f64) -> f64 {
 }
 
 fn point_words(spec: &OptimizeSpec, c: &Candidate) -> String {
-    let (v, label) = display(spec.criterion, c.value);
+    let (v, label) = criterion_display(spec.criterion, c.value);
     format!(
         "f = {} Hz, m_a = {} kg: {} {} {}, drive power {} kW, {}",
         num(c.freq_hz),

@@ -19,6 +19,7 @@ mod common;
 mod continuous;
 mod lines;
 mod markers;
+pub(crate) mod optimize;
 mod scatter;
 mod xy;
 
