@@ -15,6 +15,7 @@ use compactor_core::modes::ClassifyOptions;
 
 use crate::accuracy_arg::ToleranceArgs;
 use crate::context::Context;
+use crate::export;
 use crate::inputs::Inputs;
 use crate::limits::MAX_MAP_CELLS;
 use crate::mapping::hints::axis_unit_hint;
@@ -24,7 +25,7 @@ use crate::plot::{BranchLine, Figure, Marker, MarkerShape, PointSet, Rgb, Scatte
 use crate::range::{RangeSpec, Resolution};
 
 mod files;
-use crate::scenario_arg::{announce, finite_f64, load_scenario, spec_or_default, Overrides};
+use crate::scenario_arg::{finite_f64, PointArgs, ScenarioArgs};
 pub(crate) use files::{bifurcation_csv, branches_csv, special_points_csv, Provenance};
 
 /// Examples shown under `compactor bifurcation --help`.
@@ -76,16 +77,9 @@ pub(crate) enum Sweeps {
 /// Arguments of `compactor bifurcation`.
 #[derive(Debug, Clone, Args)]
 pub(crate) struct BifurcationArgs {
-    #[arg(
-        long,
-        value_name = "NAME|PATH",
-        help_heading = "Scenario",
-        help = crate::scenario_arg::scenario_help()
-    )]
-    pub(crate) scenario: Option<String>,
-    /// Override a scenario value, KEY=VALUE (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE", help_heading = "Scenario")]
-    pub(crate) set: Vec<String>,
+    /// The scenario and its overrides.
+    #[command(flatten)]
+    pub(crate) scenario: ScenarioArgs,
     /// Static load m_a in kg (default: the scenario's).
     #[arg(long = "m-a", value_name = "KG", value_parser = finite_f64, help_heading = "Scenario")]
     pub(crate) m_a: Option<f64>,
@@ -286,21 +280,13 @@ fn spec_error(e: &BifurcationSpecError) -> String {
 /// Runs `compactor bifurcation`.
 pub(crate) fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let start = Instant::now();
-    let overrides = Overrides {
-        set: args.set.clone(),
-        m_a: args.m_a,
+    let point = PointArgs {
         freq: None,
-        model: None,
+        m_a: args.m_a,
     };
-    let scenario = load_scenario(spec_or_default(args.scenario.as_deref()), &overrides)?;
+    let scenario = args.scenario.resolve(&point)?;
     let replaced = ["exciter.freq_hz"];
-    announce(
-        ctx,
-        args.scenario.as_deref(),
-        &scenario,
-        &overrides.to_strings(),
-        &replaced,
-    );
+    args.scenario.announce(ctx, &point, &scenario, &replaced);
     let freqs = args.freq.values("--freq", Resolution::Step(0.25))?;
     let goes_on = "the diagram is computed with the values as given";
     let p = compactor_core::map::AxisParam::FreqHz;
@@ -343,7 +329,7 @@ pub(crate) fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<(
     });
     // Before the sweeps: no file of the diagram may replace the scenario file.
     let out_dir = Inputs::new()
-        .scenario(spec_or_default(args.scenario.as_deref()))
+        .scenario(args.scenario.spec())
         .check_dir("--out", &out_path, writes)?;
     let base = scenario.params;
     let quiet = ctx.global().quiet;
@@ -411,13 +397,15 @@ pub(crate) fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<(
             out_path.display()
         ));
     }
-    let set = OutputSet::begin_checked(&out_dir)?;
-    let out = set.dir();
-    let tag = Provenance::new(&scenario.name, &overrides.to_strings());
-    out.write_bytes("bifurcation.csv", &bifurcation_csv(&points, &tag)?)?;
+    let tag = Provenance::new(&scenario.name, &args.scenario.override_strings(&point));
+    let mut files = vec![export::file(
+        "bifurcation.csv",
+        bifurcation_csv(&points, &tag)?,
+    )];
     if !args.no_continuation {
-        out.write_bytes("branches.csv", &branches_csv(&branches, &tag)?)?;
-        out.write_bytes("special_points.csv", &special_points_csv(&branches, &tag)?)?;
+        files.push(export::file("branches.csv", branches_csv(&branches, &tag)?));
+        let special = special_points_csv(&branches, &tag)?;
+        files.push(export::file("special_points.csv", special));
     }
 
     let (label, scale) = match args.quantity {
@@ -471,8 +459,8 @@ pub(crate) fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<(
             })
         }));
     }
-    fig.save_in(out, "bifurcation")
-        .context("drawing the bifurcation diagram")?;
+    let figure = fig.rendered("bifurcation");
+    files.extend(figure.context("drawing the bifurcation diagram")?);
     if !branches.is_empty() {
         let mut m = Scatter::new("f [Hz]", "leading multiplier |μ|")
             .title(format!(
@@ -482,9 +470,13 @@ pub(crate) fn run(args: &BifurcationArgs, ctx: &mut Context) -> anyhow::Result<(
         m = branch_lines(m, &branches, |p, k| (k == 0).then(|| p.leading.modulus()));
         m = special_key(m, &branches);
         m = m.markers(special_markers(&branches, |_, _| None));
-        m.save_in(out, "multipliers")
-            .context("drawing the multipliers")?;
+        files.extend(
+            m.rendered("multipliers")
+                .context("drawing the multipliers")?,
+        );
     }
+    let set = OutputSet::begin_checked(&out_dir)?;
+    set.dir().write_files(&files)?;
     let out = set.path().to_path_buf();
     set.commit()?;
 

@@ -14,13 +14,14 @@ use compactor_core::ccc::{calibrate, CalibrationSpec, Quantity};
 use compactor_core::modes::Mode;
 
 use crate::context::Context;
+use crate::export;
 use crate::inputs::Inputs;
 use crate::limits::{parse_threads, worker_pool};
 use crate::mapping::files::csv_float;
 use crate::numfmt::num;
 use crate::output::{path_component, OutputSet};
 use crate::plot::{mode_color, Figure, LinePlot, Panel, Rgb, Series, Strip, PALETTE};
-use crate::scenario_arg::ScenarioArgs;
+use crate::scenario_arg::{PointArgs, ScenarioArgs};
 
 /// Examples shown under `compactor calibrate --help`.
 pub(crate) const AFTER_HELP: &str = "\
@@ -50,6 +51,9 @@ pub(crate) struct CalibrateArgs {
     /// The scenario: its operating point (f, m_a, e) and soil.
     #[command(flatten)]
     pub(crate) scenario: ScenarioArgs,
+    /// The operating point, when not the scenario's.
+    #[command(flatten)]
+    pub(crate) point: PointArgs,
     /// The range of k_e as factors of the scenario's, LO..HI with LO <= 1 <= HI.
     #[arg(long = "k-e", value_name = "LO..HI", default_value = "0.5..3")]
     pub(crate) k_e: String,
@@ -378,8 +382,8 @@ pub(crate) fn run(args: &CalibrateArgs, ctx: &mut Context) -> anyhow::Result<()>
             args.width
         );
     }
-    let scenario = args.scenario.load()?;
-    args.scenario.announce(ctx, &scenario, &[]);
+    let scenario = args.scenario.resolve(&args.point)?;
+    args.scenario.announce(ctx, &args.point, &scenario, &[]);
     let mut spec = CalibrationSpec::new(scenario.params);
     spec.factors = factors;
     spec.points = args.points;
@@ -403,13 +407,10 @@ pub(crate) fn run(args: &CalibrateArgs, ctx: &mut Context) -> anyhow::Result<()>
     let running = crate::progress::spinner("computing the calibration curve", ctx.global().quiet);
     let cal = pool.install(|| calibrate(&spec))?;
     running.finish_and_clear();
-    let files = render_calibration(&scenario.name, &cal)?;
+    let mut files = vec![export::file("calibration.csv", calibration_csv(&cal))];
+    files.extend(render_calibration(&scenario.name, &cal)?);
     let set = OutputSet::begin_checked(&out_dir)?;
-    let out = set.dir();
-    out.write_bytes("calibration.csv", &calibration_csv(&cal))?;
-    for (n, bytes) in &files {
-        out.write_bytes(n, bytes)?;
-    }
+    set.dir().write_files(&files)?;
     let out = set.path().to_path_buf();
     set.commit()?;
     write!(ctx.out, "{}", report(&scenario.name, &cal))?;

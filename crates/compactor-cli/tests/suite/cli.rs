@@ -285,9 +285,8 @@ fn closed_stdout_is_not_an_error() {
     assert!(stderr(&o).is_empty(), "{}", stderr(&o));
 }
 
-/// Issue 9: `compactor map --freq 30..60`, as the README tells users to start, stopped with
-/// "the following required arguments were not provided: --scenario". Every command that takes
-/// `--scenario` now defaults to frame 1 and says so on one stderr line (not under --quiet).
+/// Every command that takes `--scenario` defaults to frame 1 (`compactor map --freq 30..60`
+/// runs as the README starts) and says so on one stderr line, not under --quiet.
 #[test]
 fn issue_9_scenario_defaults_to_frame1_and_is_named() {
     let dir = tmp_dir("default-scenario");
@@ -346,8 +345,8 @@ fn issue_9_scenario_defaults_to_frame1_and_is_named() {
     );
 }
 
-/// Issue 12: "frame1: exciter.freq_hz = 0: expected ...: exciter.freq_hz = 0: expected ..." —
-/// the core's error includes its source in its message and anyhow printed the source again.
+/// A parameter error is printed once (the core's error holds its source in its message, so the
+/// source is not printed again after it).
 #[test]
 fn issue_12_a_parameter_error_is_printed_once() {
     let o = compactor(&[
@@ -362,7 +361,8 @@ fn issue_12_a_parameter_error_is_printed_once() {
     assert_eq!(e.matches("exciter.freq_hz = 0").count(), 1, "{e}");
 }
 
-/// Issue 12: a NaN phase was reported as `exciter.phase_rad`, a key no scenario file has.
+/// A NaN phase is named by the scenario file's key, `exciter.phase_deg`, not by the internal
+/// `exciter.phase_rad`.
 #[test]
 fn issue_12_a_nan_phase_is_named_phase_deg() {
     let dir = tmp_dir("nan-phase");
@@ -453,4 +453,31 @@ fn a_likely_unit_slip_is_warned_of_and_run_as_given() {
         file.display()
     );
     assert!(stderr(&o).contains(&want), "{}", stderr(&o));
+}
+
+/// Every command that runs the vertical model takes the shared scenario flags, `--model`
+/// among them, and refuses `--model rocking` in the same words before it writes anything.
+#[test]
+fn every_vertical_model_command_refuses_model_rocking_alike() {
+    let dir = tmp_dir("model-rocking");
+    let out = dir.as_ref().join("out");
+    let out = out.to_str().unwrap();
+    let commands: [&[&str]; 4] = [
+        &["map", "--freq", "40..50:5"],
+        &["bifurcation", "--freq", "40..50:5"],
+        &["optimize", "--freq", "40..50", "--m-a", "0..500"],
+        &["calibrate"],
+    ];
+    for command in commands {
+        let mut a = command.to_vec();
+        a.extend(["--scenario", "frame1", "--model", "rocking", "--out", out]);
+        let o = compactor(&a);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{a:?}: {err}");
+        assert!(
+            err.contains("--model rocking: the rocking model runs in simulate only so far"),
+            "{a:?}: {err}"
+        );
+        assert!(!std::path::Path::new(out).exists(), "{a:?} wrote {out}");
+    }
 }
