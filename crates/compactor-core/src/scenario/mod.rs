@@ -449,7 +449,7 @@ fn at_line(line: &Option<usize>) -> String {
 /// assert_eq!(line_of(text, "machine.frame_mass_kg"), None);
 /// assert_eq!(line_of("soil.k = 1", "soil.k"), Some(1));
 /// ```
-pub(crate) fn line_of(text: &str, key: &str) -> Option<usize> {
+pub fn line_of(text: &str, key: &str) -> Option<usize> {
     let doc = toml_edit::ImDocument::parse(text).ok()?;
     let mut item = doc.as_item();
     let mut span = None;
