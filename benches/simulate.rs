@@ -1,6 +1,6 @@
 //! Benchmarks: one 200-period frame-1 run, one integrator step, the bare right-hand side, the
-//! cost of one period against a bare Dormand–Prince loop, and a small mode map. Names follow
-//! `group/case/size`.
+//! cost of one period against a bare Dormand–Prince loop, a small mode map and one chaotic map
+//! cell (`classify/...`). Names follow `group/case/size`.
 //!
 //! `cargo bench -p compactor-benches --bench simulate`
 //!
@@ -38,9 +38,9 @@
 
 use std::hint::black_box;
 
-use compactor_core::map::{Axis, AxisParam, MapSpec, StandardBuilder};
+use compactor_core::map::{Axis, AxisParam, CellBuilder, MapSpec, StandardBuilder};
 use compactor_core::model::{Phase, PlateModel, State, STATE_LEN};
-use compactor_core::modes::ClassifyOptions;
+use compactor_core::modes::{classify, ClassifyOptions};
 use compactor_core::ode::tableau::*;
 use compactor_core::ode::{Dopri5, System, Tolerances};
 use compactor_core::simulate::{Observer, Simulation, StepView};
@@ -501,5 +501,29 @@ fn small_map(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, run, kernels, period, small_map);
+/// One chaotic cell of the first map, classified from rest: frame 1 at 62 Hz without load on
+/// the map's second-softest soil, chaotic up to the horizon (the transient-chaos test's cell).
+/// Its stages (orbit search, the early exponent, the watch to the horizon) are what the map's
+/// chaotic cells cost.
+fn chaotic_cell(c: &mut Criterion) {
+    let p = StandardBuilder {
+        base: frame1(0.0),
+        params: vec![
+            AxisParam::FreqHz,
+            AxisParam::AddedMassKg,
+            AxisParam::SoilStiffness,
+        ],
+    }
+    .params(&[62.0, 0.0, 5.625e7])
+    .expect("the cell's parameters");
+    let opts = ClassifyOptions::default();
+    let mut g = c.benchmark_group("classify");
+    g.sample_size(10);
+    g.bench_function("frame1_62hz_0kg_5.625e7/chaotic", |b| {
+        b.iter(|| black_box(classify(&p, Tolerances::default(), &opts).expect("classifies")))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, run, kernels, period, small_map, chaotic_cell);
 criterion_main!(benches);
