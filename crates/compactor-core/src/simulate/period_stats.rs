@@ -3,8 +3,12 @@
 
 use serde::Serialize;
 
-use super::{section_of, EventRecord, Observer, StepView, SECTION_LEN};
-use crate::model::{EventKind, Phase, PlateState};
+use super::{
+    section_of, EventRecord, Observer, StepView, GL3_MIDDLE_WEIGHT, GL3_NODE, GL3_OUTER_WEIGHT,
+    SECTION_LEN,
+};
+use crate::model::{idx, EventKind, Phase, PlateState};
+use crate::ode::System;
 use crate::series::finite_range;
 
 /// Figures of one excitation period.
@@ -172,6 +176,22 @@ impl PeriodStats {
     }
 }
 
+/// [`StepView::exciter_work_j`] (the same 3-point Gauss–Legendre quadrature of `P_ex = -F_ex
+/// z1'`) with the exciter force at the three nodes from one `sin_cos` at the middle node, by the
+/// model's angle addition ([`System::forcings_after`]): within a few ulp of the force at each
+/// node, for two sines less a step (this observer watches every step of a map cell's search).
+fn exciter_work_j(step: &StepView<'_>) -> f64 {
+    let h = step.t_end_s - step.t_start_s;
+    let mid = step.t_start_s + 0.5 * h;
+    let off = 0.5 * h * GL3_NODE;
+    let mut f = [[0.0; 2]; 3];
+    step.model().forcings_after(mid, &[-off, 0.0, off], &mut f);
+    let power = |k: usize, t: f64| -f[k][0] * step.raw_at(t)[idx::V1];
+    0.5 * h
+        * (GL3_OUTER_WEIGHT * (power(0, mid - off) + power(2, mid + off))
+            + GL3_MIDDLE_WEIGHT * power(1, mid))
+}
+
 impl Observer for PeriodStats {
     fn on_step(&mut self, step: &StepView<'_>) {
         let Some(acc) = self.cur.as_mut() else {
@@ -185,7 +205,7 @@ impl Observer for PeriodStats {
         } else {
             acc.contact += dt;
         }
-        acc.w_ex += step.exciter_work_j();
+        acc.w_ex += exciter_work_j(step);
         let n = self.samples_per_step;
         for j in 1..=n {
             let t = step.t_start_s + dt * j as f64 / (n + 1) as f64;
@@ -238,5 +258,60 @@ impl Observer for PeriodStats {
             });
         }
         self.cur = Some(Acc::new(state));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ode::Tolerances;
+    use crate::simulate::Simulation;
+    use crate::Scenario;
+
+    /// Sums, over every step, the work by the shared-sine quadrature and by the direct one.
+    #[derive(Default)]
+    struct BothWorks {
+        shared: f64,
+        direct: f64,
+        /// The steps' differences and sizes, in absolute value.
+        apart: f64,
+        size: f64,
+        steps: u64,
+    }
+
+    impl Observer for BothWorks {
+        fn on_step(&mut self, step: &StepView<'_>) {
+            let (a, b) = (exciter_work_j(step), step.exciter_work_j());
+            self.apart += (a - b).abs();
+            self.size += b.abs();
+            self.shared += a;
+            self.direct += b;
+            self.steps += 1;
+        }
+    }
+
+    /// Frame 1 with lift-off (steps of every phase and length, events among them): the steps'
+    /// works by one `sin_cos` agree with the direct sines' to rounding, and so does their sum.
+    #[test]
+    fn the_exciter_work_by_one_sine_a_step_is_the_direct_quadratures() {
+        let mut p = Scenario::bundled("frame1").expect("bundled").params;
+        p.exciter.freq_hz = 40.0;
+        p.load.added_mass_kg = 250.0;
+        let mut sim = Simulation::new(&p, Tolerances::default()).expect("valid");
+        let mut both = BothWorks::default();
+        sim.run_periods(20, &mut both).expect("runs");
+        assert!(both.steps > 500, "{}", both.steps);
+        assert!(
+            both.apart <= 1e-13 * both.size,
+            "{:e} of {:e}",
+            both.apart,
+            both.size
+        );
+        assert!(
+            (both.shared - both.direct).abs() <= 1e-12 * both.direct.abs(),
+            "{} {}",
+            both.shared,
+            both.direct
+        );
     }
 }
