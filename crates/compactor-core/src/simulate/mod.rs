@@ -107,7 +107,8 @@ impl<M: HybridModel<N>, const N: usize> StepView<'_, M, N> {
 
     /// `∫ P_ex dt` over the step, J, by 3-point Gauss–Legendre quadrature on the dense output
     /// (exact for polynomials of degree 5; the dense output is a quartic and `F_ex` a sine
-    /// over about T/50).
+    /// over about T/50). The reference the observers' cheaper quadrature is tested against.
+    #[cfg(test)]
     pub(crate) fn exciter_work_j(&self) -> f64 {
         let h = self.t_end_s - self.t_start_s;
         let mid = self.t_start_s + 0.5 * h;

@@ -8,7 +8,7 @@ use super::{
     SECTION_LEN,
 };
 use crate::model::{idx, EventKind, Phase, PlateState};
-use crate::ode::System;
+use crate::ode::SpeedHooks;
 use crate::series::finite_range;
 
 /// Figures of one excitation period.
@@ -178,7 +178,7 @@ impl PeriodStats {
 
 /// [`StepView::exciter_work_j`] (the same 3-point Gauss–Legendre quadrature of `P_ex = -F_ex
 /// z1'`) with the exciter force at the three nodes from one `sin_cos` at the middle node, by the
-/// model's angle addition ([`System::forcings_after`]): within a few ulp of the force at each
+/// model's angle addition ([`SpeedHooks::forcings_after`]): within a few ulp of the force at each
 /// node, for two sines less a step (this observer watches every step of a map cell's search).
 fn exciter_work_j(step: &StepView<'_>) -> f64 {
     let h = step.t_end_s - step.t_start_s;
