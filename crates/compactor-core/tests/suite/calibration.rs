@@ -197,3 +197,60 @@ fn require_meaningful_moves_the_optimum_out_of_double_jump() {
         .iter()
         .any(|e| e.verdict == compactor_core::optimize::Verdict::NotMeaningful));
 }
+
+/// Omega is meaningful in periodic loss of contact, but there it falls as the soil stiffens (a
+/// stiffer soil gives way less under each blow, so the contact force does less work on it: the
+/// calibration curve of frame 1 at 40 and 45 Hz falls over the whole range). With only that
+/// mode safe, requiring Omega refuses the free optimum although its mode suits Omega: the
+/// refusal is the slope's, checked here from the values at `k_e (1 ± h)`.
+#[test]
+fn require_meaningful_refuses_a_meaningful_value_that_falls_with_stiffness() {
+    let base = scenario("frame1", &[]);
+    let mut spec = OptimizeSpec::new(
+        base,
+        LatticeAxis::new(40.0, 46.0, 1.0),
+        LatticeAxis::new(200.0, 400.0, 100.0),
+    );
+    spec.criterion = Criterion::SoilPower;
+    spec.safe_modes = vec![Mode::PeriodicLossOfContact];
+    spec.margin_hz = 0.5;
+    spec.coarse_every = 2;
+    let free = optimize(&spec).best.expect("a feasible point");
+    assert_eq!(free.class.mode, Mode::PeriodicLossOfContact);
+    assert!(compactor_core::ccc::meaningful_in(
+        Quantity::Omega,
+        free.class.mode
+    ));
+    let p = spec.params_at(free.freq_hz, free.load_kg);
+    let omega = |f: f64| {
+        let mut q = p;
+        AxisParam::SoilStiffness.apply(&p, &mut q, f * p.soil.stiffness_n_per_m);
+        let (c, v) = classify_with_values(
+            &q,
+            Tolerances::default(),
+            &ClassifyOptions::default(),
+            &SteadyOptions::default(),
+            &CccOptions::default(),
+        );
+        (c.mode, v.unwrap().unwrap().omega_j)
+    };
+    let (ml, lo) = omega(1.0 - spec.stiffness_step);
+    let (mh, hi) = omega(1.0 + spec.stiffness_step);
+    assert!(lo.is_meaningful() && hi.is_meaningful() && ml == mh);
+    assert!(hi.value < lo.value, "Omega {} .. {}", lo.value, hi.value);
+
+    spec.require_meaningful = Some(Quantity::Omega);
+    let r = optimize(&spec);
+    if let Some(b) = &r.best {
+        assert_ne!((b.freq_hz, b.load_kg), (free.freq_hz, free.load_kg));
+    }
+    let at_free = r
+        .evaluated
+        .iter()
+        .find(|e| (e.freq_hz, e.load_kg) == (free.freq_hz, free.load_kg))
+        .expect("the free optimum is evaluated");
+    assert_eq!(
+        at_free.verdict,
+        compactor_core::optimize::Verdict::NotMeaningful
+    );
+}
