@@ -16,11 +16,12 @@
 
 use std::fmt::Write as _;
 
+use compactor_core::ccc::{CccValues, Value};
 use compactor_core::map::Sweep;
-use compactor_core::modes::{Classification, Mode};
+use compactor_core::modes::Mode;
 use serde_json::json;
 
-use crate::journal::{key, sweep_name, CellSet, MapIdentity};
+use crate::journal::{key, sweep_name, CellSet, MapCell, MapIdentity};
 use crate::mapping::files::{Summary, NOT_COMPUTED_COLOR};
 use crate::numfmt::{num, plural};
 use crate::plot::{mode_color, Rgb};
@@ -68,11 +69,12 @@ fn cell_at(id: &MapIdentity, i: usize) -> String {
 }
 
 /// One cell's figures for the page: what the info panel shows.
-fn cell_json(id: &MapIdentity, i: usize, c: Option<&Classification>) -> serde_json::Value {
+fn cell_json(id: &MapIdentity, i: usize, cell: Option<&MapCell>) -> serde_json::Value {
     let at = cell_at(id, i);
-    let Some(c) = c else {
+    let Some(cell) = cell else {
         return json!({ "at": at, "mode": "not computed" });
     };
+    let c = &cell.class;
     let finite = |v: f64| v.is_finite().then_some(v);
     json!({
         "at": at,
@@ -86,6 +88,24 @@ fn cell_json(id: &MapIdentity, i: usize, c: Option<&Classification>) -> serde_js
         "lyapunov_per_s": c.lyapunov_per_s.and_then(finite),
         "note": c.note,
         "error": c.error,
+        "ccc": cell.compaction.map(|v| compaction_json(&v)),
+    })
+}
+
+/// A cell's compaction values for the page: per value its number (`null` when there is none)
+/// and its flag (`null` when meaningful, else why not, as `map.csv` writes it).
+fn compaction_json(v: &CccValues) -> serde_json::Value {
+    let one = |x: &Value| {
+        json!({
+            "v": x.value.is_finite().then_some(x.value),
+            "flag": x.invalid.map(|i| i.name()),
+        })
+    };
+    json!({
+        "cmv": one(&v.cmv),
+        "rmv": one(&v.rmv),
+        "k_b_n_per_m": one(&v.k_b_n_per_m),
+        "omega_j": one(&v.omega_j),
     })
 }
 
@@ -179,7 +199,7 @@ fn slice_svg(
         for ix in 0..nx {
             let i = first + iy * nx + ix;
             let c = cells.get(&key(dir, i));
-            let fill = c.map_or(NOT_COMPUTED_COLOR, |c| mode_color(c.mode));
+            let fill = c.map_or(NOT_COMPUTED_COLOR, |c| mode_color(c.class.mode));
             // Whole-pixel edges shared by neighbours: each cell ends where the next begins, so
             // no seam of background shows between columns or rows.
             let (px, py) = (edge(left, cw, ix), edge(top, ch, ny - 1 - iy));
@@ -192,8 +212,8 @@ fn slice_svg(
             );
             let (px, py) = (px as f64, py as f64);
             if let Some(c) = c {
-                if c.mode == Mode::PeriodN && cw >= 14.0 && ch >= 12.0 {
-                    if let Some(p) = c.period {
+                if c.class.mode == Mode::PeriodN && cw >= 14.0 && ch >= 12.0 {
+                    if let Some(p) = c.class.period {
                         let _ = write!(
                             s,
                             "<text x=\"{:.1}\" y=\"{:.1}\" class=\"p\">{p}</text>",
@@ -261,7 +281,7 @@ svg .p{text-anchor:middle;fill:#fff;font-size:11px;pointer-events:none}
 
 /// The page's script: tooltips, the info panel, `#cell=D:I`. Text goes in with `textContent`
 /// only, so nothing in a note can become markup.
-const SCRIPT: &str = r#"
+const SCRIPT: &str = r##"
 (function () {
   "use strict";
   var data = JSON.parse(document.getElementById("cells-data").textContent);
@@ -299,6 +319,15 @@ const SCRIPT: &str = r#"
       out.push("Lyapunov exponent " + fmt(c.lyapunov_per_s, 3) +
         " 1/s (above 0: nearby motions drift apart, chaos)");
     }
+    if (c.ccc) {
+      var names = [["cmv", "CMV", 1, ""], ["rmv", "RMV", 1, ""],
+        ["k_b_n_per_m", "k_B", 1e-6, " MN/m"], ["omega_j", "Omega", 1, " J per period"]];
+      for (var n = 0; n < names.length; n++) {
+        var x = c.ccc[names[n][0]];
+        var val = x.v === null ? "-" : fmt(x.v * names[n][2], 4) + names[n][3];
+        out.push(names[n][1] + ": " + val + (x.flag ? " (not meaningful: " + x.flag + ")" : ""));
+      }
+    }
     if (c.note) { out.push("note: " + c.note); }
     if (c.error) { out.push("error: " + c.error); }
     return out;
@@ -327,11 +356,47 @@ const SCRIPT: &str = r#"
     r.addEventListener("click", function (e) { show(e.currentTarget); });
     r.addEventListener("focus", function (e) { show(e.currentTarget); });
   }
+  // Colour by: the mode (as drawn), or a figure on a blue-to-yellow scale over the map's own
+  // range, grey where the figure is not meaningful or absent.
+  function figure(c, by) {
+    if (by === "peak_force") { return c.peak_force_kn === undefined ? null : c.peak_force_kn; }
+    if (!c.ccc || !c.ccc[by] || c.ccc[by].flag) { return null; }
+    return c.ccc[by].v;
+  }
+  function shade(f) {
+    var a = [68, 1, 84], b = [33, 145, 140], y = [253, 231, 37];
+    var p = f < 0.5 ? a : b, q = f < 0.5 ? b : y, g = f < 0.5 ? 2 * f : 2 * f - 1;
+    var ch = function (k) { return Math.round(p[k] + g * (q[k] - p[k])); };
+    return "rgb(" + ch(0) + "," + ch(1) + "," + ch(2) + ")";
+  }
+  function colourBy(by) {
+    var lo = Infinity, hi = -Infinity, k, r, v;
+    for (k = 0; k < rects.length; k++) {
+      r = rects[k];
+      v = figure(data.directions[r.getAttribute("data-d")].cells[r.getAttribute("data-i")], by);
+      if (v !== null && isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+    }
+    for (k = 0; k < rects.length; k++) {
+      r = rects[k];
+      if (!r.hasAttribute("data-mode-fill")) { r.setAttribute("data-mode-fill", r.getAttribute("fill")); }
+      if (by === "mode") { r.setAttribute("fill", r.getAttribute("data-mode-fill")); continue; }
+      v = figure(data.directions[r.getAttribute("data-d")].cells[r.getAttribute("data-i")], by);
+      r.setAttribute("fill", v === null || !isFinite(v) ? "#bdbdbd" :
+        shade(hi > lo ? (v - lo) / (hi - lo) : 0.5));
+    }
+    var scale = document.getElementById("scale");
+    scale.textContent = by === "mode" ? "" : (lo <= hi ? "from " + fmt(lo, 4) + " (dark blue) to " +
+      fmt(hi, 4) + " (yellow); grey: not meaningful in the cell's mode, or no value" :
+      "no cell has a meaningful value; grey: not meaningful, or no value");
+    document.body.setAttribute("data-colour", by);
+  }
+  var select = document.getElementById("colour-by");
+  if (select) { select.addEventListener("change", function () { colourBy(select.value); }); }
   var m = /cell=(\d+):(\d+)/.exec(window.location.hash);
   if (m && byKey[m[1] + ":" + m[2]]) { show(byKey[m[1] + ":" + m[2]]); }
   document.body.setAttribute("data-ready", String(rects.length));
 })();
-"#;
+"##;
 
 /// The bytes of `map.html` for `id` and its `cells` (missing cells drawn as not computed when
 /// `partial`), with the counts of `summary`.
@@ -487,6 +552,10 @@ pub(crate) fn map_page(
     s.push_str(
         "<h2>Maps</h2>\n<p>Hover over, tap or tab to a cell for its figures; \
          <code>map.html#cell=0:I</code> opens with cell I selected.</p>\n\
+         <p><label>Colour by <select id=\"colour-by\"><option value=\"mode\">operating mode\
+         </option><option value=\"peak_force\">largest soil force [kN]</option><option \
+         value=\"cmv\">CMV</option><option value=\"rmv\">RMV</option></select></label> \
+         <span id=\"scale\"></span></p>\n\
          <div id=\"info\" role=\"status\" aria-live=\"polite\">no cell selected</div>\n",
     );
     for (first, fixed) in slices {

@@ -27,6 +27,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 use anyhow::{bail, Context as _};
+use compactor_core::ccc::CccValues;
 use compactor_core::map::{shard_cells, Sweep};
 use compactor_core::modes::Classification;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
@@ -42,8 +43,9 @@ pub(crate) const FORMAT: &str = "compactor-map-journal";
 /// header's fingerprint, and the fingerprint is of the scenario's values, not its text; 4: the
 /// identity is the typed plan, its axes the core's `AxisParam` and its settings with the
 /// infinities written as `"inf"`, where 3 wrote `null`; 5: the classification options carry the
-/// chaos horizon, so a map of 4 would mix labels of two classifiers).
-pub(crate) const FORMAT_VERSION: u32 = 5;
+/// chaos horizon, so a map of 4 would mix labels of two classifiers; 6: a cell carries its
+/// compaction values, which a cell of 5 lacks, so a resumed map of 5 would write empty ones).
+pub(crate) const FORMAT_VERSION: u32 = 6;
 
 /// FNV-1a, 64 bit: a hash that is the same on every platform and Rust version.
 pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
@@ -254,6 +256,9 @@ pub struct CellRecord {
     /// The cell's classification.
     #[serde(flatten)]
     pub(crate) class: Classification,
+    /// Its compaction values (the core's `CccValues`), absent when it has none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) compaction: Option<CccValues>,
     /// FNV-1a 64 of the header's fingerprint and the record's JSON without this field, hex.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub(crate) check: Option<String>,
@@ -261,11 +266,12 @@ pub struct CellRecord {
 
 impl CellRecord {
     /// The record of cell `cell` of direction `sweep`.
-    pub(crate) fn new(cell: usize, sweep: Option<Sweep>, c: &Classification) -> Self {
+    pub(crate) fn new(cell: usize, sweep: Option<Sweep>, c: &MapCell) -> Self {
         Self {
             cell,
             sweep: sweep.map(|s| sweep_name(Some(s)).to_string()),
-            class: c.clone(),
+            class: c.class.clone(),
+            compaction: c.compaction,
             check: None,
         }
     }
@@ -286,14 +292,46 @@ impl CellRecord {
         }
     }
 
-    /// Back to the core's type.
-    pub(crate) fn classification(&self) -> anyhow::Result<Classification> {
-        Ok(self.class.clone())
+    /// Back to the core's types.
+    pub(crate) fn map_cell(&self) -> MapCell {
+        MapCell {
+            class: self.class.clone(),
+            compaction: self.compaction,
+        }
+    }
+}
+
+/// What a map holds of one cell: the core's `CellResult` without its coordinates, which the
+/// map's identity gives.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapCell {
+    /// Verdict and figures.
+    pub(crate) class: Classification,
+    /// The compaction values of its steady state, if it has them.
+    pub(crate) compaction: Option<CccValues>,
+}
+
+impl From<Classification> for MapCell {
+    /// A cell without compaction values.
+    fn from(class: Classification) -> Self {
+        Self {
+            class,
+            compaction: None,
+        }
+    }
+}
+
+impl From<compactor_core::map::CellResult> for MapCell {
+    fn from(r: compactor_core::map::CellResult) -> Self {
+        Self {
+            class: r.class,
+            compaction: r.compaction,
+        }
     }
 }
 
 /// Cells of a map keyed by (direction, cell index).
-pub(crate) type CellSet = BTreeMap<(u8, usize), Classification>;
+pub(crate) type CellSet = BTreeMap<(u8, usize), MapCell>;
 
 /// The key of a cell in a [`CellSet`]: directions in the order up/none, down.
 pub(crate) fn key(sweep: Option<Sweep>, cell: usize) -> (u8, usize) {
@@ -401,8 +439,9 @@ fn read_from<'a>(
 }
 
 /// Whether two records of one cell say the same (as their lines would be written).
-fn same_figures(a: &Classification, b: &Classification) -> bool {
-    match (serde_json::to_string(a), serde_json::to_string(b)) {
+fn same_figures(a: &MapCell, b: &MapCell) -> bool {
+    let text = |c: &MapCell| serde_json::to_string(&(&c.class, &c.compaction));
+    match (text(a), text(b)) {
         (Ok(x), Ok(y)) => x == y,
         _ => false,
     }
@@ -497,7 +536,7 @@ fn read_record(
     line: &[u8],
     header: &MapHeader,
     ncells: usize,
-) -> anyhow::Result<((u8, usize), Classification)> {
+) -> anyhow::Result<((u8, usize), MapCell)> {
     let mut r: CellRecord = serde_json::from_slice(line)?;
     verify(&mut r, |r| r.check.take(), &header.fingerprint).map_err(|e| {
         anyhow::anyhow!(
@@ -521,7 +560,7 @@ fn read_record(
         let (k, n) = header.shard.unwrap_or((0, 1));
         bail!("cell {} is not one of shard {k}/{n}'s cells", r.cell);
     }
-    Ok((key(dir, r.cell), r.classification()?))
+    Ok((key(dir, r.cell), r.map_cell()))
 }
 
 /// `--sweep`'s word for `mode`.
@@ -649,10 +688,10 @@ mod tests {
     #[test]
     fn records_round_trip_including_failed_cells() {
         let failed = Classification::failed("soil.stiffness_n_per_m must be > 0".into());
-        let r = CellRecord::new(7, Some(Sweep::Down), &failed);
+        let r = CellRecord::new(7, Some(Sweep::Down), &failed.clone().into());
         let s = serde_json::to_string(&r).unwrap();
         let back: CellRecord = serde_json::from_str(&s).unwrap();
-        let c = back.classification().unwrap();
+        let c = back.map_cell().class;
         assert_eq!(c.mode, compactor_core::modes::Mode::Failed);
         assert_eq!(c.error, failed.error);
         assert!(c.peak_force_n.is_nan());
@@ -673,7 +712,7 @@ mod tests {
         for &i in cells {
             let mut c = Classification::failed("x".into());
             c.periods_run = 100 + i as u64;
-            w.append(&CellRecord::new(i, None, &c));
+            w.append(&CellRecord::new(i, None, &c.into()));
         }
         w.finish().unwrap();
     }
@@ -687,7 +726,7 @@ mod tests {
         write_journal(&path, &header, &[0, 1, 2]);
         let j = read(&path).unwrap();
         assert_eq!((j.cells.len(), j.torn_tail), (3, false));
-        assert_eq!(j.cells[&key(None, 2)].periods_run, 102);
+        assert_eq!(j.cells[&key(None, 2)].class.periods_run, 102);
 
         let text = std::fs::read_to_string(&path).unwrap();
         let edit = |from: &str, to: &str| {
@@ -765,7 +804,7 @@ mod tests {
 
         let mut c = Classification::failed("x".into());
         c.periods_run = 555;
-        let other = CellRecord::new(1, None, &c)
+        let other = CellRecord::new(1, None, &c.into())
             .to_line(&header.fingerprint)
             .unwrap();
         std::fs::write(&path, format!("{text}{other}\n")).unwrap();

@@ -9,11 +9,11 @@
 use std::path::PathBuf;
 
 use compactor_core::map::{compare_sweeps, AxisParam, Sweep, SweepDifference};
-use compactor_core::modes::{Classification, Mode};
+use compactor_core::modes::Mode;
 use compactor_core::series::finite_range;
 use serde_json::json;
 
-use crate::journal::{key, sweep_name, CellSet, MapIdentity, SweepMode};
+use crate::journal::{key, sweep_name, CellSet, MapCell, MapIdentity, SweepMode};
 use crate::numfmt::num;
 use crate::output::OutputDir;
 use crate::plot::{
@@ -22,6 +22,7 @@ use crate::plot::{
 
 mod boundaries;
 mod columns;
+mod compaction;
 
 pub(crate) use boundaries::write_boundaries;
 
@@ -80,11 +81,17 @@ pub(crate) fn csv_float(v: f64) -> String {
 /// The columns of `map.csv` after the coordinates (and the sweep): the figures, then the cell
 /// index.
 pub(crate) fn figure_columns() -> impl Iterator<Item = &'static str> {
-    columns::NAMES.into_iter().chain(["cell"])
+    columns::NAMES
+        .into_iter()
+        .chain(columns::COMPACTION_NAMES)
+        .chain(["cell"])
 }
 
-fn figure_fields(c: &Classification, cell: usize) -> Vec<String> {
-    columns::fields(c).chain([cell.to_string()]).collect()
+fn figure_fields(c: &MapCell, cell: usize) -> Vec<String> {
+    columns::fields(&c.class)
+        .chain(columns::compaction_fields(c.compaction.as_ref()))
+        .chain([cell.to_string()])
+        .collect()
 }
 
 /// The bytes of `map.csv`: a header, then one row per cell in cell order (for `--sweep both`
@@ -263,15 +270,15 @@ pub(crate) fn write_outputs_with(
                 summary.not_computed += 1;
                 continue;
             };
-            if let Some(e) = counts.iter_mut().find(|(m, _)| *m == c.mode) {
+            if let Some(e) = counts.iter_mut().find(|(m, _)| *m == c.class.mode) {
                 e.1 += 1;
             }
-            match c.mode {
+            match c.class.mode {
                 Mode::Unresolved => summary.unresolved += 1,
                 Mode::Failed => {
                     summary.failed += 1;
                     if summary.first_error.is_none() {
-                        summary.first_error = Some((i, c.error.clone().unwrap_or_default()));
+                        summary.first_error = Some((i, c.class.error.clone().unwrap_or_default()));
                     }
                 }
                 _ => {}
@@ -283,7 +290,7 @@ pub(crate) fn write_outputs_with(
     // Pictures.
     let axes = grid_axes(id);
     let per = axes.cell_count();
-    let all_kn: Vec<f64> = cells.values().map(|c| c.peak_force_n / 1e3).collect();
+    let all_kn: Vec<f64> = cells.values().map(|c| c.class.peak_force_n / 1e3).collect();
     let (lo, hi) = finite_range(&all_kn);
     let dirs = id.sweep.directions();
     let computed = cells.len();
@@ -306,6 +313,7 @@ pub(crate) fn write_outputs_with(
             color: NOT_COMPUTED_COLOR,
         });
     }
+    let range_of = |slice: &Slice| slice.first..slice.first + per;
     for slice in slices(id) {
         for &dir in &dirs {
             let tag = if dirs.len() > 1 {
@@ -331,7 +339,7 @@ pub(crate) fn write_outputs_with(
                 .map(|i| {
                     cells
                         .get(&key(dir, i))
-                        .map_or(f64::NAN, |c| c.peak_force_n / 1e3)
+                        .map_or(f64::NAN, |c| c.class.peak_force_n / 1e3)
                 })
                 .collect();
             let mut vmap = ValueMap::new(axes.clone(), values, "peak F_b [kN]").title(title(
@@ -351,6 +359,14 @@ pub(crate) fn write_outputs_with(
             summary
                 .files
                 .extend(vmap.save_in(out, &format!("peak_force{tag}{}", slice.suffix))?);
+            let of_slice: Vec<_> = range_of(&slice).map(|i| cells.get(&key(dir, i))).collect();
+            for pic in &compaction::PICTURES {
+                let map = compaction::value_map(pic, axes.clone(), &of_slice, cells, partial)
+                    .title(title(pic.what, dir, &slice));
+                summary
+                    .files
+                    .extend(map.save_in(out, &format!("{}{tag}{}", pic.stem, slice.suffix))?);
+            }
         }
         if id.sweep == SweepMode::Both {
             let (up, down) = (Some(Sweep::Up), Some(Sweep::Down));
@@ -361,7 +377,7 @@ pub(crate) fn write_outputs_with(
                     else {
                         return CategoryCell::new(NOT_COMPUTED_CODE);
                     };
-                    let d = compare_sweeps(a, b);
+                    let d = compare_sweeps(&a.class, &b.class);
                     differ += usize::from(d != SweepDifference::Same);
                     amplitude_only += usize::from(d == SweepDifference::Amplitude);
                     CategoryCell::new(match d {
@@ -510,12 +526,12 @@ pub(crate) fn describe_counts(summary: &Summary) -> Vec<String> {
 
 /// The mode picture's cell of a classification (`p` written in period-n cells), or the "not
 /// computed" cell of a partial map.
-fn mode_cell(c: Option<&Classification>) -> CategoryCell {
+fn mode_cell(c: Option<&MapCell>) -> CategoryCell {
     let Some(c) = c else {
         return CategoryCell::new(NOT_COMPUTED_CODE);
     };
-    let cell = CategoryCell::new(mode_code(c.mode));
-    match (c.mode, c.period) {
+    let cell = CategoryCell::new(mode_code(c.class.mode));
+    match (c.class.mode, c.class.period) {
         (Mode::PeriodN, Some(p)) => cell.text(p.to_string()),
         _ => cell,
     }
@@ -523,8 +539,9 @@ fn mode_cell(c: Option<&Classification>) -> CategoryCell {
 
 /// Is `name` one of the names a map's output set can write ([`write_outputs_with`]):
 /// `map.csv`, `map.json`, `map.html`, `boundaries.csv`, or a picture `modes`, `modes-up`,
-/// `modes-down`, `peak_force`, `peak_force-up`, `peak_force-down`, `hysteresis` or
-/// `modes-boundaries`, followed by the map's slice tags (`-k<i>`, `-x<j>-<i>`), as `.png` or
+/// `modes-down`, `peak_force`, `peak_force-up`, `peak_force-down`, `hysteresis`,
+/// `modes-boundaries`, or a compaction value's `cmv`, `rmv`, `k_b`, `omega` (with `-up`,
+/// `-down`), followed by the map's slice tags (`-k<i>`, `-x<j>-<i>`), as `.png` or
 /// `.svg`? Nothing else: not a journal, not `modes-1.png` or `peak_force-20261218.svg`.
 pub(crate) fn is_map_file(name: &str) -> bool {
     if matches!(name, "map.csv" | "map.json" | "map.html" | "boundaries.csv") {
@@ -536,7 +553,7 @@ pub(crate) fn is_map_file(name: &str) -> bool {
     else {
         return false;
     };
-    const PICTURES: [&str; 8] = [
+    const PICTURES: [&str; 20] = [
         "modes-boundaries",
         "modes-up",
         "modes-down",
@@ -545,6 +562,18 @@ pub(crate) fn is_map_file(name: &str) -> bool {
         "peak_force-down",
         "peak_force",
         "hysteresis",
+        "cmv-up",
+        "cmv-down",
+        "cmv",
+        "rmv-up",
+        "rmv-down",
+        "rmv",
+        "k_b-up",
+        "k_b-down",
+        "k_b",
+        "omega-up",
+        "omega-down",
+        "omega",
     ];
     let digits = |d: &str| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit());
     PICTURES.iter().any(|base| {

@@ -33,7 +33,8 @@ pub(crate) fn refine_boundaries(
                 .map(|c| compactor_core::map::CellResult {
                     index: i,
                     coords: spec.coords(i),
-                    class: c.clone(),
+                    class: c.class.clone(),
+                    compaction: c.compaction,
                 })
         })
         .collect();

@@ -180,7 +180,7 @@ pub(crate) fn run(plan: &MapPlan, start: Instant, ctx: &mut Context) -> anyhow::
     let spec = &setup.spec;
     let run_dir = |dir: Option<Sweep>, list: &[usize]| {
         let done = |r: &compactor_core::map::CellResult| {
-            writer.append(&CellRecord::new(r.index, dir, &r.class));
+            writer.append(&CellRecord::new(r.index, dir, &r.clone().into()));
             bar.inc(1);
         };
         let results = match dir {
@@ -199,7 +199,7 @@ pub(crate) fn run(plan: &MapPlan, start: Instant, ctx: &mut Context) -> anyhow::
     bar.finish_and_clear();
     for (dir, rs) in results {
         for r in rs {
-            cells.insert(key(dir, r.index), r.class);
+            cells.insert(key(dir, r.index), r.into());
         }
     }
     // The journal's state is reported after the map's files, when it is known whether they

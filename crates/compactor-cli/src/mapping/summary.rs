@@ -35,15 +35,15 @@ pub(crate) fn shard_summary(id: &MapIdentity, cells: &CellSet) -> Summary {
             if *d != key(dir, 0).0 {
                 continue;
             }
-            if let Some(e) = counts.iter_mut().find(|(m, _)| *m == c.mode) {
+            if let Some(e) = counts.iter_mut().find(|(m, _)| *m == c.class.mode) {
                 e.1 += 1;
             }
-            match c.mode {
+            match c.class.mode {
                 compactor_core::modes::Mode::Unresolved => s.unresolved += 1,
                 compactor_core::modes::Mode::Failed => {
                     s.failed += 1;
                     if s.first_error.is_none() {
-                        s.first_error = Some((*i, c.error.clone().unwrap_or_default()));
+                        s.first_error = Some((*i, c.class.error.clone().unwrap_or_default()));
                     }
                 }
                 _ => {}

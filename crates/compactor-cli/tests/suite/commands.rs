@@ -643,6 +643,10 @@ fn field_forces_writes_the_compaction_values() {
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     assert_eq!(header.len(), 21, "{header:?}");
+    assert!(
+        header.contains(&"k_b_n_per_m"),
+        "k_B in SI, as map.csv: {header:?}"
+    );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(
         rows.len(),

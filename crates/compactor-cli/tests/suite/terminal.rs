@@ -54,7 +54,7 @@ fn issue_14_map_and_synth_finish_with_their_bars_on_a_terminal() {
         return;
     };
     assert!(matches!(code, 0 | 3), "{code}: {text}");
-    assert!(text.contains("wrote 7 files"), "{text}");
+    assert!(text.contains("wrote 15 files"), "{text}");
     assert!(dir.join("map/map.csv").is_file());
     let synth = format!("synth --seconds 3 --out {d}/rec.csv");
     let (code, text) = under_a_terminal(&synth).unwrap();

@@ -49,7 +49,8 @@ use crate::modes::Mode;
 use crate::names::stable_names;
 
 pub use calibration::{calibrate, Calibration, CalibrationError, CalibrationSpec};
-pub use steady::{classify_with_values, steady_state_values, SteadyOptions};
+pub(crate) use steady::sweep_values;
+pub use steady::{classify_with_values, map_values, steady_state_values, SteadyOptions};
 
 /// The constant `C` of CMV and RMV (Geodynamik's, as the literature gives it: 300).
 pub const CMV_CONSTANT: f64 = 300.0;
@@ -415,6 +416,17 @@ const HARMONIC_RATE_FRACTION: f64 = 0.45;
 
 /// The values of one window (see the module docs).
 pub fn compute(w: &Window<'_>, opts: &CccOptions) -> Result<CccValues, CccError> {
+    compute_with(w, opts, true)
+}
+
+/// [`compute`]; without `fit_trend`, the displacement is taken as it is, free of a trend (a
+/// model's whole cycle with the settlement over it taken out: a trend column, not orthogonal to
+/// the harmonics over few periods, would only take up what lies above the highest harmonic).
+pub(crate) fn compute_with(
+    w: &Window<'_>,
+    opts: &CccOptions,
+    fit_trend: bool,
+) -> Result<CccValues, CccError> {
     let t = w.time_s;
     let n = t.len();
     for (channel, v) in [
@@ -476,7 +488,7 @@ pub fn compute(w: &Window<'_>, opts: &CccOptions) -> Result<CccValues, CccError>
     let Some(fit) = harmonics::fit(
         t,
         &channels,
-        &[false, true, false],
+        &[false, fit_trend, false],
         t0,
         t_end,
         f,

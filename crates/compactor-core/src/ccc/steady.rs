@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{compute, CccOptions, CccValues, Window};
+use super::{compute_with, CccOptions, CccValues, Window};
 use crate::modes::{classify_run, Classification, ClassifyOptions};
 use crate::ode::Tolerances;
 use crate::scenario::params::ModelParams;
@@ -19,6 +19,11 @@ pub struct SteadyOptions {
     /// `(2π/256)²/6 = 1e-4` of the loop integral, and harmonics up to 8 f are far below the
     /// grid's Nyquist frequency.
     pub samples_per_period: u32,
+    /// A periodic steady state (the classification has a period `p`) is sampled over one cycle
+    /// only, `p` periods rounded up to a multiple of 2 (for `f/2`): the orbit repeats, so more
+    /// periods give the same components, and [`CccOptions::min_periods`] (a guard against a
+    /// recording's noise) does not apply to the cycle. Default false; [`SteadyOptions::map`].
+    pub one_cycle: bool,
 }
 
 impl Default for SteadyOptions {
@@ -26,12 +31,25 @@ impl Default for SteadyOptions {
         Self {
             periods: 16,
             samples_per_period: 256,
+            one_cycle: false,
+        }
+    }
+}
+
+impl SteadyOptions {
+    /// A map cell's: one cycle of a periodic cell, [`Default`]'s 16 periods of any other
+    /// (`docs/ccc.md`, "On a map"), so the values add little to a map's cost.
+    pub fn map() -> Self {
+        Self {
+            one_cycle: true,
+            ..Self::default()
         }
     }
 }
 
 /// The values of the steady state `sim` stands in (on a period boundary, as
-/// [`classify_run`] leaves it), classified as `c`; `sim` is run on by the periods sampled.
+/// [`classify_run`] leaves it), classified as `c`; `sim` is run on by the periods sampled (and
+/// one more, or with [`SteadyOptions::one_cycle`] half a sample, to reach the last grid point).
 pub fn steady_state_values(
     sim: &mut Simulation,
     c: &Classification,
@@ -40,13 +58,31 @@ pub fn steady_state_values(
 ) -> Result<CccValues, SimError> {
     let freq = sim.model().params().exciter.freq_hz;
     let unit = super::cycle_unit(c.period);
-    let periods = steady.periods.max(1).div_ceil(unit) * unit;
+    let one_cycle = steady.one_cycle && c.period.is_some();
+    let periods = if one_cycle {
+        unit
+    } else {
+        steady.periods.max(1).div_ceil(unit) * unit
+    };
+    let opts = &CccOptions {
+        min_periods: if one_cycle {
+            opts.min_periods.min(periods)
+        } else {
+            opts.min_periods
+        },
+        ..*opts
+    };
     let per = u64::from(steady.samples_per_period.max(4));
     let rate = per as f64 * freq;
     let first = (sim.t_s() * rate).round() as u64;
-    // One period more than sampled, so that the grid point on the last boundary is reached.
     let mut grid = GridSampler::new(rate, first, first + u64::from(periods) * per);
-    sim.run_periods(u64::from(periods) + 1, &mut grid)?;
+    if one_cycle {
+        // Half a sample past the cycle's end: its last grid point, on a period boundary.
+        sim.run_until(grid.end_s(), &mut grid)?;
+    } else {
+        // One period more than sampled, so that the grid point on the last boundary is reached.
+        sim.run_periods(u64::from(periods) + 1, &mut grid)?;
+    }
     let rows = grid.into_rows();
     let col = |f: fn(&crate::model::PlateState) -> f64| rows.iter().map(f).collect::<Vec<f64>>();
     let (t, a, z, fb) = (
@@ -55,14 +91,35 @@ pub fn steady_state_values(
         col(|r| r.z1_m),
         col(|r| r.soil_force_n),
     );
+    let (z, fit_trend) = if one_cycle {
+        (cycle_detrended(&t, &z), false)
+    } else {
+        (z, true)
+    };
     let window = Window::model(&t, &a, &z, &fb, freq, c.mode, c.period);
     // The grid's rate is far above 2f and its times increase: compute cannot refuse them.
-    Ok(compute(&window, opts).expect("a simulated grid is a valid window"))
+    Ok(compute_with(&window, opts, fit_trend).expect("a simulated grid is a valid window"))
+}
+
+/// The displacement of one whole cycle of a periodic orbit without its settlement: the orbit
+/// repeats but for the plastic settlement, so the settlement is exactly the difference of the
+/// cycle's ends, spread linearly (the grid's first and last samples lie on the cycle's ends).
+fn cycle_detrended(t: &[f64], z: &[f64]) -> Vec<f64> {
+    let (Some(&t0), Some(&t1), Some(&z0), Some(&z1)) = (t.first(), t.last(), z.first(), z.last())
+    else {
+        return z.to_vec();
+    };
+    let rate = if t1 > t0 { (z1 - z0) / (t1 - t0) } else { 0.0 };
+    t.iter()
+        .zip(z)
+        .map(|(&t, &z)| z - rate * (t - t0))
+        .collect()
 }
 
 /// Classifies the steady state of `params` as [`crate::modes::classify`] does, and computes its
 /// compaction values; `None` for a failed run, or when sampling the steady state fails (the
-/// classification, or the error, says why).
+/// classification, or the error, says why). A map cell is this with [`SteadyOptions::map`]
+/// ([`crate::map::MapSpec::run_cell`]).
 pub fn classify_with_values(
     params: &ModelParams,
     tol: Tolerances,
@@ -80,4 +137,29 @@ pub fn classify_with_values(
     };
     let values = steady_state_values(&mut sim, &c, steady, opts).map(Some);
     (c, values)
+}
+
+/// A map cell: its classification and its values, [`classify_with_values`] with
+/// [`SteadyOptions::map`] and the default [`CccOptions`]; the values `None` for a failed cell or
+/// when sampling its steady state failed (the classification stands).
+pub fn map_values(
+    params: &ModelParams,
+    tol: Tolerances,
+    classify: &ClassifyOptions,
+) -> (Classification, Option<CccValues>) {
+    let (c, v) = classify_with_values(
+        params,
+        tol,
+        classify,
+        &SteadyOptions::map(),
+        &CccOptions::default(),
+    );
+    (c, v.ok().flatten())
+}
+
+/// A swept map cell's values ([`map_values`]' options), sampled on a copy of `sim`, so the next
+/// cell starts where the classification ended, as it did before the values.
+pub(crate) fn sweep_values(sim: &Simulation, c: &Classification) -> Option<CccValues> {
+    let steady = SteadyOptions::map();
+    steady_state_values(&mut sim.clone(), c, &steady, &CccOptions::default()).ok()
 }

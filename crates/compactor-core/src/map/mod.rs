@@ -21,7 +21,8 @@ pub use sweep::{compare_sweeps, Sweep, SweepDifference, SWEEP_FIGURE_REL_TOL};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::modes::{classify, Classification, ClassifyOptions, OptionsError};
+use crate::ccc::CccValues;
+use crate::modes::{Classification, ClassifyOptions, OptionsError};
 use crate::ode::{SolverError, Tolerances};
 #[cfg(doc)]
 use crate::scenario::params::ModelParams;
@@ -36,6 +37,9 @@ pub struct CellResult {
     pub coords: Vec<f64>,
     /// Verdict and figures.
     pub class: Classification,
+    /// The compaction values of the cell's steady state ([`crate::ccc::map_values`]); `None`
+    /// for a failed cell, or when sampling its steady state failed.
+    pub compaction: Option<CccValues>,
 }
 
 /// Most cells one map run (or one shard of a map) computes: a cell's classification and its
@@ -125,17 +129,18 @@ impl<B: CellBuilder> MapSpec<B> {
             .collect()
     }
 
-    /// Classifies cell `index` from the default initial state.
+    /// Classifies cell `index` from the default initial state, with its compaction values.
     pub fn run_cell(&self, index: usize) -> CellResult {
         let coords = self.coords(index);
-        let class = match self.builder.params(&coords) {
-            Ok(p) => classify(&p, self.tol, &self.opts).unwrap_or_else(Classification::from),
-            Err(e) => Classification::failed(e.to_string()),
+        let (class, compaction) = match self.builder.params(&coords) {
+            Ok(p) => crate::ccc::map_values(&p, self.tol, &self.opts),
+            Err(e) => (Classification::failed(e.to_string()), None),
         };
         CellResult {
             index,
             coords,
             class,
+            compaction,
         }
     }
 

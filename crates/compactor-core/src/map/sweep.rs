@@ -119,6 +119,7 @@ impl<B: CellBuilder> MapSpec<B> {
         for j in order {
             let index = line * n + j;
             let coords = self.coords(index);
+            let mut compaction = None;
             let class = match self.builder.params(&coords) {
                 Err(e) => {
                     prev = None;
@@ -135,7 +136,8 @@ impl<B: CellBuilder> MapSpec<B> {
                     match sim {
                         Ok(mut sim) => {
                             let c = classify_run(&mut sim, &self.opts);
-                            if c.is_ok() {
+                            if let Ok(c) = &c {
+                                compaction = crate::ccc::sweep_values(&sim, c);
                                 prev = Some(sim);
                             }
                             c.unwrap_or_else(Classification::from)
@@ -148,6 +150,7 @@ impl<B: CellBuilder> MapSpec<B> {
                 index,
                 coords,
                 class,
+                compaction,
             };
             progress.tell(&r);
             out.push(r);

@@ -6,6 +6,7 @@
 mod boundaries;
 mod calibration;
 mod ccc;
+mod ccc_map;
 mod force_signal;
 mod fuzz_regressions;
 mod golden_map;

@@ -14,7 +14,7 @@ use crate::plot::{Figure, LinePlot, Panel, Rgb, Series, PALETTE};
 
 /// The header of `ccc.csv`.
 pub(crate) const CCC_HEADER: &str = "source,t_start_s,t_end_s,freq_hz,mode,period,periods,\
-clipped_samples,cmv,cmv_flag,rmv,rmv_flag,k_b_mn_m,k_b_flag,omega_j,omega_flag,a_half_m_s2,\
+clipped_samples,cmv,cmv_flag,rmv,rmv_flag,k_b_n_per_m,k_b_flag,omega_j,omega_flag,a_half_m_s2,\
 a_1_m_s2,a_2_m_s2,z_1_m,force_lead_deg";
 
 /// The values of every window of `timeline`, and of `window` (the span of the data shown).
@@ -67,7 +67,7 @@ fn row(source: &str, w: &CccWindow) -> String {
         flag(&v.cmv),
         cell(v.rmv.value, 4),
         flag(&v.rmv),
-        cell(v.k_b_n_per_m.value / 1e6, 4),
+        cell(v.k_b_n_per_m.value, 0),
         flag(&v.k_b_n_per_m),
         cell(v.omega_j.value, 3),
         flag(&v.omega_j),

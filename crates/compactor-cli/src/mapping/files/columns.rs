@@ -1,6 +1,8 @@
 //! The figure columns of `map.csv`: every field of a [`Classification`], named as the field
-//! (units in the name), in one list with the code that writes each.
+//! (units in the name), in one list with the code that writes each; then the cell's compaction
+//! values, each with its flag (`docs/ccc.md`).
 
+use compactor_core::ccc::{CccValues, Quantity, Value};
 use compactor_core::modes::Classification;
 
 use super::csv_float;
@@ -100,6 +102,35 @@ pub(super) fn fields(c: &Classification) -> impl Iterator<Item = String> + '_ {
     })
 }
 
+/// The compaction-value columns: each value and its flag, the flag empty when the value is
+/// meaningful, else the reason's name as `ccc.csv` writes it ([`compactor_core::ccc::Invalid::name`]).
+pub(super) const COMPACTION_NAMES: [&str; 8] = [
+    "cmv",
+    "cmv_flag",
+    "rmv",
+    "rmv_flag",
+    "k_b_n_per_m",
+    "k_b_flag",
+    "omega_j",
+    "omega_flag",
+];
+
+/// The flag of a value: empty when it is meaningful, else why not.
+pub(crate) fn flag(v: &Value) -> &'static str {
+    v.invalid.map_or("", |i| i.name())
+}
+
+/// The compaction columns of a cell; all empty for a cell without values (a failed one).
+pub(super) fn compaction_fields(v: Option<&CccValues>) -> impl Iterator<Item = String> + '_ {
+    Quantity::ALL.into_iter().flat_map(move |q| match v {
+        Some(v) => {
+            let x = v.get(q);
+            [csv_float(x.value), flag(x).to_string()]
+        }
+        None => [String::new(), String::new()],
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -122,5 +153,18 @@ mod tests {
         at.dedup();
         assert_eq!(at.len(), COLUMNS);
         assert_eq!(json.matches("\":").count(), COLUMNS, "{json}");
+    }
+
+    /// The value columns are the core's quantities in order, each followed by its flag, and a
+    /// cell without values has them all empty.
+    #[test]
+    fn the_compaction_columns_are_each_value_and_its_flag() {
+        for (i, q) in Quantity::ALL.into_iter().enumerate() {
+            let name = COMPACTION_NAMES[2 * i];
+            assert!(name.starts_with(&q.to_string()), "{name} for {q:?}");
+            assert_eq!(COMPACTION_NAMES[2 * i + 1], format!("{q}_flag"));
+        }
+        assert!(compaction_fields(None).all(|f| f.is_empty()));
+        assert_eq!(compaction_fields(None).count(), COMPACTION_NAMES.len());
     }
 }
