@@ -129,9 +129,105 @@ pub(crate) fn fit(
     })
 }
 
+/// [`fit`] without a trend on `n` uniform samples from `t0_s` that span whole cycles of `f/2`
+/// (the `n` from the sample rate): the columns are then orthogonal on the samples, so the fit
+/// is the DFT at `j f / 2`, computed directly (the powers of `e^{iφ}` by recurrence) at a tenth
+/// of the normal equations' cost. `None` when a sample is not finite, or there are fewer than
+/// four samples per fitted component (the caller then fits).
+pub(crate) fn uniform_cycle(
+    time_s: &[f64],
+    channels: &[&[f64]],
+    t0_s: f64,
+    t_end_s: f64,
+    freq_hz: f64,
+    half_harmonics: usize,
+) -> Option<Fit> {
+    let n_all = time_s.len();
+    if n_all < 2 {
+        return None;
+    }
+    let rate = (n_all - 1) as f64 / (time_s[n_all - 1] - time_s[0]);
+    let lo = time_s.partition_point(|&t| t < t0_s);
+    let n = ((t_end_s - t0_s) * rate).round() as usize;
+    if n < 4 * half_harmonics.max(1) || lo + n > n_all {
+        return None;
+    }
+    let w = std::f64::consts::PI * freq_hz;
+    let jn = half_harmonics;
+    let mut sums: Vec<(f64, Vec<f64>, Vec<f64>)> =
+        vec![(0.0, vec![0.0; jn], vec![0.0; jn]); channels.len()];
+    for i in lo..lo + n {
+        if channels.iter().any(|c| !c[i].is_finite()) {
+            return None;
+        }
+        let (s1, c1) = (w * (time_s[i] - t0_s)).sin_cos();
+        let (mut c, mut s) = (1.0, 0.0);
+        for j in 0..jn {
+            (c, s) = (c * c1 - s * s1, s * c1 + c * s1);
+            for (k, ch) in channels.iter().enumerate() {
+                sums[k].1[j] += ch[i] * c;
+                sums[k].2[j] += ch[i] * s;
+            }
+        }
+        for (k, ch) in channels.iter().enumerate() {
+            sums[k].0 += ch[i];
+        }
+    }
+    let scale = 2.0 / n as f64;
+    let out = sums
+        .into_iter()
+        .map(|(mean, cos, sin)| Harmonics {
+            mean: mean / n as f64,
+            trend_per_s: 0.0,
+            cos: cos.into_iter().map(|v| v * scale).collect(),
+            sin: sin.into_iter().map(|v| v * scale).collect(),
+        })
+        .collect();
+    Some(Fit {
+        channels: out,
+        used: n,
+        skipped: 0,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// On a model's grid (256 samples per period over two periods, the end point included as
+    /// the grid has it), the direct DFT gives the normal equations' fit to rounding, for a
+    /// signal with components far above the fitted ones too (a corner, as at a touchdown).
+    #[test]
+    fn the_direct_dft_of_a_uniform_cycle_is_the_fit() {
+        let f = 47.0;
+        let rate = 256.0 * f;
+        let first = 123_456_u64;
+        let t: Vec<f64> = (first..=first + 512).map(|k| k as f64 / rate).collect();
+        let w = std::f64::consts::TAU * f;
+        let x: Vec<f64> = t
+            .iter()
+            .map(|&ti| {
+                let p = w * (ti - t[0]);
+                1.5 + 3.0 * (0.5 * p + 0.4).sin() + 40.0 * (p - 1.1).cos() + (p.sin()).abs()
+            })
+            .collect();
+        let (t0, t_end) = (t[0], t[0] + 2.0 / f);
+        let a = fit(&t, &[&x], &[false], t0, t_end, f, 16).unwrap();
+        let b = uniform_cycle(&t, &[&x], t0, t_end, f, 16).unwrap();
+        assert_eq!((a.used, b.used), (512, 512));
+        let (a, b) = (&a.channels[0], &b.channels[0]);
+        assert!((a.mean - b.mean).abs() < 1e-12, "{} {}", a.mean, b.mean);
+        for j in 1..=16 {
+            assert!((a.amplitude(j) - b.amplitude(j)).abs() < 1e-11, "j = {j}");
+            let (pa, pb) = (a.phasor(j), b.phasor(j));
+            assert!(
+                (pa.0 - pb.0).abs() < 1e-11 && (pa.1 - pb.1).abs() < 1e-11,
+                "j = {j}"
+            );
+        }
+        // Too few samples for the harmonics: refused, the caller fits.
+        assert!(uniform_cycle(&t, &[&x], t0, t0 + 10.0 / rate, f, 16).is_none());
+    }
 
     /// A sum of known components at 3200 Hz of a 51 Hz exciter (62.7 samples per period, so no
     /// period is a whole number of samples) comes back to rounding, gaps and all.

@@ -419,9 +419,10 @@ pub fn compute(w: &Window<'_>, opts: &CccOptions) -> Result<CccValues, CccError>
     compute_with(w, opts, true)
 }
 
-/// [`compute`]; without `fit_trend`, the displacement is taken as it is, free of a trend (a
-/// model's whole cycle with the settlement over it taken out: a trend column, not orthogonal to
-/// the harmonics over few periods, would only take up what lies above the highest harmonic).
+/// [`compute`]; without `fit_trend`, the displacement is taken as it is, free of a trend, and
+/// the window is a model's uniform grid over whole cycles (the settlement over them taken out:
+/// a trend column, not orthogonal to the harmonics over few periods, would only take up what
+/// lies above the highest harmonic), whose fit is the DFT computed directly.
 pub(crate) fn compute_with(
     w: &Window<'_>,
     opts: &CccOptions,
@@ -485,15 +486,22 @@ pub(crate) fn compute_with(
     }
     let (t0, t_end) = (t[0], t[0] + periods as f64 / f);
     let channels = [w.accel_m_s2, w.displacement_m, w.contact_force_n];
-    let Some(fit) = harmonics::fit(
-        t,
-        &channels,
-        &[false, fit_trend, false],
-        t0,
-        t_end,
-        f,
-        half_harmonics,
-    ) else {
+    let direct = if fit_trend {
+        None
+    } else {
+        harmonics::uniform_cycle(t, &channels, t0, t_end, f, half_harmonics)
+    };
+    let Some(fit) = direct.or_else(|| {
+        harmonics::fit(
+            t,
+            &channels,
+            &[false, fit_trend, false],
+            t0,
+            t_end,
+            f,
+            half_harmonics,
+        )
+    }) else {
         return Ok(CccValues::empty(
             f,
             periods,

@@ -37,8 +37,9 @@ impl Default for SteadyOptions {
 }
 
 impl SteadyOptions {
-    /// A map cell's: one cycle of a periodic cell, [`Default`]'s 16 periods of any other
-    /// (`docs/ccc.md`, "On a map"), so the values add little to a map's cost.
+    /// A map cell's: one cycle of a periodic cell, [`Default`]'s 16 periods of any other, at
+    /// [`Default`]'s 256 samples per period (`docs/ccc.md`, "On a map": fewer samples cost
+    /// Omega more than the trapezoid rule's estimate, the contact force having corners).
     pub fn map() -> Self {
         Self {
             one_cycle: true,
