@@ -1,6 +1,7 @@
 //! Rust values into Python ones: signals and table columns as NumPy arrays, the result types
 //! that persist themselves (serde) as dicts with their own field names.
 
+use compactor_core::ccc::{CccValues, Quantity};
 use compactor_core::modes::Classification;
 use compactor_core::TimeSeries;
 use numpy::{PyArray1, PyArrayMethods};
@@ -159,7 +160,48 @@ pub fn figure_kinds(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
         };
         d.set_item(*name, kind)?;
     }
+    for (j, name) in COMPACTION.iter().enumerate() {
+        d.set_item(*name, if j % 2 == 0 { "float" } else { "text" })?;
+    }
     Ok(d)
+}
+
+/// The compaction-value columns after [`FIGURES`], as `map.csv` names them: each value (N/m, J
+/// per period in the names) and its flag (empty when the value is meaningful, else why not).
+pub const COMPACTION: [&str; 8] = [
+    "cmv",
+    "cmv_flag",
+    "rmv",
+    "rmv_flag",
+    "k_b_n_per_m",
+    "k_b_flag",
+    "omega_j",
+    "omega_flag",
+];
+
+/// One column per [`COMPACTION`] name over many cells: float64 (NaN for a cell without values)
+/// and object arrays of str (empty: meaningful, or no values).
+pub fn compaction_columns<'py>(
+    py: Python<'py>,
+    cells: &[Option<&CccValues>],
+    out: &Bound<'py, PyDict>,
+) -> PyResult<()> {
+    for (k, q) in Quantity::ALL.into_iter().enumerate() {
+        let values = cells
+            .iter()
+            .map(|v| v.map_or(f64::NAN, |v| v.get(q).value))
+            .collect();
+        out.set_item(COMPACTION[2 * k], floats(py, values))?;
+        let flags = cells
+            .iter()
+            .map(|v| {
+                v.and_then(|v| v.get(q).invalid)
+                    .map_or(String::new(), |i| i.name().to_string())
+            })
+            .collect();
+        out.set_item(COMPACTION[2 * k + 1], texts(py, flags))?;
+    }
+    Ok(())
 }
 
 /// The figures of a classification as a dict, keys and order of

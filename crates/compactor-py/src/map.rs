@@ -224,6 +224,8 @@ pub fn classify_map<'py>(
     }
     let classes: Vec<_> = results.iter().map(|r| &r.class).collect();
     convert::figure_columns(py, &classes, &columns)?;
+    let values: Vec<_> = results.iter().map(|r| r.compaction.as_ref()).collect();
+    convert::compaction_columns(py, &values, &columns)?;
     columns.set_item(
         "cell",
         numpy::PyArray1::from_vec(py, results.iter().map(|r| r.index as i64).collect()),

@@ -89,3 +89,16 @@ def test_the_golden_map_csv_is_still_the_clis(case, tmp_path):
         modes = [row["mode"] for row in csv.DictReader(f)]
     assert doc["counts"] == {mode: modes.count(mode) for mode in compactor.MODES}
     assert doc["counts_by_sweep"] is None
+
+
+def test_a_maps_cells_carry_their_compaction_values():
+    """Frame 1 at 46 Hz is periodic loss of contact, at 51 Hz double jump (docs/ccc.md, "On a
+    map"): CMV is meaningful in the first (flag ``None``) and flagged ``mode`` in the second,
+    where RMV, the f/2 share, is large; k_B in N/m and Omega in J per period, as the names say."""
+    m = compactor.classify_map("frame1", {"freq_hz": [46, 51]}, threads=1)
+    c = m.columns
+    assert list(c["mode"]) == ["periodic_loss_of_contact", "double_jump"]
+    assert c["cmv_flag"][0] is None and c["cmv_flag"][1] == "mode"
+    assert c["rmv_flag"][1] is None and c["rmv"][1] > 90 and c["rmv"][0] < 1
+    assert c["k_b_flag"][0] is None and 1e6 < c["k_b_n_per_m"][0] < 1e8
+    assert c["omega_flag"][1] is None and 10 < c["omega_j"][1] < 1000

@@ -258,8 +258,11 @@ class MapResult:
     columns : dict of str to numpy.ndarray
         One value per cell: the axes' coordinates, the figures of ``FIGURES`` (texts as object
         arrays with ``None`` for none, counts as int64 masked arrays masked where absent,
-        numbers as float64 with NaN where absent) and ``cell`` (the flat index); the columns of
-        the CLI's ``map.csv``.
+        numbers as float64 with NaN where absent), the compaction values ``cmv``, ``rmv``,
+        ``k_b_n_per_m``, ``omega_j`` (float64, NaN for a cell without values) each with its flag
+        ``cmv_flag`` ... ``omega_flag`` (``None`` when the value is meaningful, else why not:
+        ``"mode"``, ...; docs/ccc.md) and ``cell`` (the flat index); the columns of the CLI's
+        ``map.csv``.
     counts : dict of str to int
         Cells per mode, every mode of ``MODES``.
     threads : int
