@@ -31,11 +31,12 @@ pub(crate) fn refine_boundaries(
         .filter_map(|i| {
             cells
                 .get(&key(None, i))
-                .filter(|c| c.mode != compactor_core::modes::Mode::Failed)
+                .filter(|c| c.class.mode != compactor_core::modes::Mode::Failed)
                 .map(|c| compactor_core::map::CellResult {
                     index: i,
                     coords: spec.coords(i),
-                    outcome: CellOutcome::Classified(c.clone()),
+                    outcome: CellOutcome::Classified(c.class.clone()),
+                    compaction: c.compaction,
                 })
         })
         .collect();

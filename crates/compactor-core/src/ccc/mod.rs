@@ -49,7 +49,8 @@ use crate::modes::Mode;
 use crate::names::stable_names;
 
 pub use calibration::{calibrate, Calibration, CalibrationError, CalibrationSpec};
-pub use steady::{classify_with_values, steady_state_values, SteadyOptions};
+pub(crate) use steady::sweep_values;
+pub use steady::{classify_with_values, map_values, steady_state_values, SteadyOptions};
 
 /// The constant `C` of CMV and RMV (Geodynamik's, as the literature gives it: 300).
 pub const CMV_CONSTANT: f64 = 300.0;
@@ -415,6 +416,18 @@ const HARMONIC_RATE_FRACTION: f64 = 0.45;
 
 /// The values of one window (see the module docs).
 pub fn compute(w: &Window<'_>, opts: &CccOptions) -> Result<CccValues, CccError> {
+    compute_with(w, opts, true)
+}
+
+/// [`compute`]; without `fit_trend`, the displacement is taken as it is, free of a trend, and
+/// the window is a model's uniform grid over whole cycles (the settlement over them taken out:
+/// a trend column, not orthogonal to the harmonics over few periods, would only take up what
+/// lies above the highest harmonic), whose fit is the DFT computed directly.
+pub(crate) fn compute_with(
+    w: &Window<'_>,
+    opts: &CccOptions,
+    fit_trend: bool,
+) -> Result<CccValues, CccError> {
     let t = w.time_s;
     let n = t.len();
     for (channel, v) in [
@@ -473,15 +486,22 @@ pub fn compute(w: &Window<'_>, opts: &CccOptions) -> Result<CccValues, CccError>
     }
     let (t0, t_end) = (t[0], t[0] + periods as f64 / f);
     let channels = [w.accel_m_s2, w.displacement_m, w.contact_force_n];
-    let Some(fit) = harmonics::fit(
-        t,
-        &channels,
-        &[false, true, false],
-        t0,
-        t_end,
-        f,
-        half_harmonics,
-    ) else {
+    let direct = if fit_trend {
+        None
+    } else {
+        harmonics::uniform_cycle(t, &channels, t0, t_end, f, half_harmonics)
+    };
+    let Some(fit) = direct.or_else(|| {
+        harmonics::fit(
+            t,
+            &channels,
+            &[false, fit_trend, false],
+            t0,
+            t_end,
+            f,
+            half_harmonics,
+        )
+    }) else {
         return Ok(CccValues::empty(
             f,
             periods,

@@ -23,7 +23,8 @@ pub use sweep::{compare_sweeps, Sweep, SweepDifference, SWEEP_FIGURE_REL_TOL};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::modes::{classify, ClassifyOptions, OptionsError};
+use crate::ccc::CccValues;
+use crate::modes::{ClassifyOptions, OptionsError};
 use crate::ode::{SolverError, Tolerances};
 #[cfg(doc)]
 use crate::scenario::params::ModelParams;
@@ -38,6 +39,9 @@ pub struct CellResult {
     pub coords: Vec<f64>,
     /// Verdict and figures, or why there are none.
     pub outcome: CellOutcome,
+    /// The compaction values of the cell's steady state ([`crate::ccc::map_values`]); `None`
+    /// for a failed cell, or when sampling its steady state failed.
+    pub compaction: Option<CccValues>,
 }
 
 /// Most cells one map run (or one shard of a map) computes: a cell's classification and its
@@ -127,17 +131,21 @@ impl<B: CellBuilder> MapSpec<B> {
             .collect()
     }
 
-    /// Classifies cell `index` from the default initial state.
+    /// Classifies cell `index` from the default initial state, with its compaction values.
     pub fn run_cell(&self, index: usize) -> CellResult {
         let coords = self.coords(index);
-        let outcome = match self.builder.params(&coords) {
-            Ok(p) => classify(&p, self.tol, &self.opts).into(),
-            Err(e) => CellOutcome::Failed(e.into()),
+        let (outcome, compaction) = match self.builder.params(&coords) {
+            Ok(p) => {
+                let (c, values) = crate::ccc::map_values(&p, self.tol, &self.opts);
+                (c.into(), values)
+            }
+            Err(e) => (CellOutcome::Failed(e.into()), None),
         };
         CellResult {
             index,
             coords,
             outcome,
+            compaction,
         }
     }
 

@@ -119,6 +119,7 @@ impl<B: CellBuilder> MapSpec<B> {
         for j in order {
             let index = line * n + j;
             let coords = self.coords(index);
+            let mut compaction = None;
             let outcome = match self.builder.params(&coords) {
                 Err(e) => {
                     prev = None;
@@ -135,7 +136,8 @@ impl<B: CellBuilder> MapSpec<B> {
                     match sim {
                         Ok(mut sim) => {
                             let c = classify_run(&mut sim, &self.opts);
-                            if c.is_ok() {
+                            if let Ok(c) = &c {
+                                compaction = crate::ccc::sweep_values(&sim, c);
                                 prev = Some(sim);
                             }
                             c.into()
@@ -148,6 +150,7 @@ impl<B: CellBuilder> MapSpec<B> {
                 index,
                 coords,
                 outcome,
+                compaction,
             };
             progress.tell(&r);
             out.push(r);
