@@ -104,7 +104,10 @@ class SteadyState:
     @classmethod
     def _from_native(cls, figures: Mapping[str, Any]) -> "SteadyState":
         values: Dict[str, Any] = {}
-        for name, kind in _compactor.FIGURE_KINDS.items():
+        # FIGURE_KINDS also gives the kinds of a map's compaction-value columns, which a
+        # steady state does not carry: its figures are FIGURES.
+        for name in _compactor.FIGURES:
+            kind = _compactor.FIGURE_KINDS[name]
             v = figures[name]
             if kind == "text":
                 values[name] = text(v)
