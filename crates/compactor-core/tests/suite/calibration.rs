@@ -6,7 +6,8 @@
 
 use compactor_core::ccc::calibration::CalibrationPoint;
 use compactor_core::ccc::{
-    calibrate, classify_with_values, CalibrationSpec, CccOptions, Quantity, SteadyOptions,
+    calibrate, classify_with_values, CalibrationSpec, CccOptions, CccValues, Quantity,
+    SteadyOptions,
 };
 use compactor_core::map::AxisParam;
 use compactor_core::modes::{classify, ClassifyOptions, Mode};
@@ -22,6 +23,21 @@ fn scenario(name: &str, overrides: &[&str]) -> ModelParams {
 
 fn mode_at(spec: &CalibrationSpec, k: f64) -> Mode {
     classify(&spec.params_at(k), spec.tol, &spec.classify).map_or(Mode::Failed, |c| c.mode)
+}
+
+/// The mode and the values of `p` with its soil stiffness times `factor`, sampled as
+/// `simulate` samples (the default steady and CCC options).
+fn values_at_stiffness(p: &ModelParams, factor: f64) -> (Mode, CccValues) {
+    let mut q = *p;
+    AxisParam::SoilStiffness.apply(p, &mut q, factor * p.soil.stiffness_n_per_m);
+    let (c, v) = classify_with_values(
+        &q,
+        Tolerances::default(),
+        &ClassifyOptions::default(),
+        &SteadyOptions::default(),
+        &CccOptions::default(),
+    );
+    (c.mode, v.unwrap().unwrap())
 }
 
 /// On a purely elastic linear soil in continuous contact the contact force is `k_e z + c_e z'`:
@@ -176,16 +192,8 @@ fn require_meaningful_moves_the_optimum_out_of_double_jump() {
     assert_eq!(best.class.mode, Mode::PeriodicLossOfContact);
     let p = spec.params_at(best.freq_hz, best.load_kg);
     let values = |f: f64| {
-        let mut q = p;
-        AxisParam::SoilStiffness.apply(&p, &mut q, f * p.soil.stiffness_n_per_m);
-        let (c, v) = classify_with_values(
-            &q,
-            Tolerances::default(),
-            &ClassifyOptions::default(),
-            &SteadyOptions::default(),
-            &CccOptions::default(),
-        );
-        (c.mode, v.unwrap().unwrap().cmv)
+        let (mode, v) = values_at_stiffness(&p, f);
+        (mode, v.cmv)
     };
     let (m, here) = values(1.0);
     assert!(m == Mode::PeriodicLossOfContact && here.is_meaningful());
@@ -223,16 +231,8 @@ fn require_meaningful_refuses_a_meaningful_value_that_falls_with_stiffness() {
     ));
     let p = spec.params_at(free.freq_hz, free.load_kg);
     let omega = |f: f64| {
-        let mut q = p;
-        AxisParam::SoilStiffness.apply(&p, &mut q, f * p.soil.stiffness_n_per_m);
-        let (c, v) = classify_with_values(
-            &q,
-            Tolerances::default(),
-            &ClassifyOptions::default(),
-            &SteadyOptions::default(),
-            &CccOptions::default(),
-        );
-        (c.mode, v.unwrap().unwrap().omega_j)
+        let (mode, v) = values_at_stiffness(&p, f);
+        (mode, v.omega_j)
     };
     let (ml, lo) = omega(1.0 - spec.stiffness_step);
     let (mh, hi) = omega(1.0 + spec.stiffness_step);
