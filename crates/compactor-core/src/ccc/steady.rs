@@ -59,7 +59,9 @@ pub fn steady_state_values(
 ) -> Result<CccValues, SimError> {
     let freq = sim.model().params().exciter.freq_hz;
     let unit = super::cycle_unit(c.period);
-    let one_cycle = steady.one_cycle && c.period.is_some();
+    // One cycle only where the unit is whole periods of the orbit: a period the unit does not
+    // cover (above 64) is sampled as a cell without a period is.
+    let one_cycle = steady.one_cycle && c.period.is_some_and(|p| unit % p == 0);
     let periods = if one_cycle {
         unit
     } else {

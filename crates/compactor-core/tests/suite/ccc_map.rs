@@ -3,10 +3,13 @@
 //! across frame 1's period doubling into double jump, RMV jumps from its floor and CMV leaves
 //! the falling trend of periodic loss of contact.
 
-use compactor_core::ccc::{classify_with_values, CccOptions, Quantity, SteadyOptions};
+use compactor_core::ccc::{
+    classify_with_values, steady_state_values, CccOptions, Quantity, SteadyOptions,
+};
 use compactor_core::map::{Axis, AxisParam, CellBuilder, MapSpec, StandardBuilder, Sweep};
-use compactor_core::modes::{ClassifyOptions, Mode};
+use compactor_core::modes::{classify_run, ClassifyOptions, Mode};
 use compactor_core::ode::Tolerances;
+use compactor_core::simulate::Simulation;
 use compactor_core::Scenario;
 
 fn frame1_line(freqs: &[f64]) -> MapSpec<StandardBuilder> {
@@ -134,4 +137,31 @@ fn across_the_double_jump_boundary_rmv_jumps_and_cmv_leaves_its_trend() {
         doubled.windows(2).any(|w| w[1].2 > w[0].2 + 1.0),
         "CMV rises somewhere with frequency once doubled: {doubled:?}"
     );
+}
+
+/// A period the one-cycle rule does not cover (above 64, as the orbit search allows up to 256)
+/// is not sampled over two periods as if they were its cycle: it gets the 16 periods of any
+/// cell without a cycle, with its settlement fitted and its `min_periods` guard kept.
+#[test]
+fn a_period_longer_than_the_one_cycle_rule_covers_is_sampled_over_16_periods() {
+    let p = Scenario::bundled("frame1").unwrap().params;
+    let p = compactor_core::params::ModelParams {
+        exciter: compactor_core::params::Exciter {
+            freq_hz: 46.0,
+            ..p.exciter
+        },
+        ..p
+    };
+    let mut sim = Simulation::new(&p, Tolerances::default()).unwrap();
+    let mut c = classify_run(&mut sim, &ClassifyOptions::default()).unwrap();
+    assert_eq!(c.period, Some(1));
+    let ccc = CccOptions::default();
+    let short = steady_state_values(&mut sim.clone(), &c, &SteadyOptions::map(), &ccc).unwrap();
+    assert_eq!(
+        short.periods, 2,
+        "period 1: one cycle, rounded up to 2 periods"
+    );
+    c.period = Some(180);
+    let long = steady_state_values(&mut sim, &c, &SteadyOptions::map(), &ccc).unwrap();
+    assert_eq!(long.periods, SteadyOptions::default().periods);
 }
