@@ -61,7 +61,7 @@ pub fn steady_state_values(
     let unit = super::cycle_unit(c.period);
     // One cycle only where the unit is whole periods of the orbit: a period the unit does not
     // cover (above 64) is sampled as a cell without a period is.
-    let one_cycle = steady.one_cycle && c.period.is_some_and(|p| unit % p == 0);
+    let one_cycle = steady.one_cycle && c.period.is_some_and(|p| unit.is_multiple_of(p));
     let periods = if one_cycle {
         unit
     } else {
