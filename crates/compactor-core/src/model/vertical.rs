@@ -273,6 +273,14 @@ impl PlateModel {
         self.exciter_amp_n * (self.omega_rad_s * t + self.phase0_rad).sin()
     }
 
+    /// The exciter's power on the plate, W, for an exciter force `f_ex_n` already computed
+    /// (`-F_ex z1'`, z downward): observers that take the force from a cheaper form than
+    /// [`exciter_force_n`](Self::exciter_force_n) do not name the state's indices.
+    #[inline]
+    pub(crate) fn exciter_power_with_force_w(&self, f_ex_n: f64, y: &State) -> f64 {
+        -f_ex_n * y[idx::V1]
+    }
+
     /// Static equilibrium in contact, at rest (MODEL.md's default initial state), and the
     /// phase it starts in: L if the soil force grows from t = 0, else U.
     ///

@@ -7,7 +7,7 @@ use super::{
     section_of, EventRecord, Observer, StepView, GL3_MIDDLE_WEIGHT, GL3_NODE, GL3_OUTER_WEIGHT,
     SECTION_LEN,
 };
-use crate::model::{idx, EventKind, Phase, PlateState};
+use crate::model::{EventKind, Phase, PlateState};
 use crate::ode::SpeedHooks;
 use crate::series::finite_range;
 
@@ -186,7 +186,8 @@ fn exciter_work_j(step: &StepView<'_>) -> f64 {
     let off = 0.5 * h * GL3_NODE;
     let mut f = [[0.0; 2]; 3];
     step.model().forcings_after(mid, &[-off, 0.0, off], &mut f);
-    let power = |k: usize, t: f64| -f[k][0] * step.raw_at(t)[idx::V1];
+    let model = step.model();
+    let power = |k: usize, t: f64| model.exciter_power_with_force_w(f[k][0], &step.raw_at(t));
     0.5 * h
         * (GL3_OUTER_WEIGHT * (power(0, mid - off) + power(2, mid + off))
             + GL3_MIDDLE_WEIGHT * power(1, mid))

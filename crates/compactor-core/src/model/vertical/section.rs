@@ -137,7 +137,7 @@ impl HybridModel<STATE_LEN> for PlateModel {
     }
 
     fn exciter_power_w(&self, t: f64, y: &State) -> f64 {
-        -self.exciter_force_n(t) * y[idx::V1]
+        self.exciter_power_with_force_w(self.exciter_force_n(t), y)
     }
 
     fn reduce(&self, y: &State) -> Reduced {
