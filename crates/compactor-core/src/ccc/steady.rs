@@ -165,7 +165,7 @@ pub fn map_values(
 }
 
 /// A swept map cell's values ([`map_values`]' options), sampled on a copy of `sim`, so the next
-/// cell starts where the classification ended, as it did before the values.
+/// cell starts where the classification ended (the values never move a sweep).
 pub(crate) fn sweep_values(sim: &Simulation, c: &SteadyState) -> Option<CccValues> {
     let steady = SteadyOptions::map();
     steady_state_values(&mut sim.clone(), c, &steady, &CccOptions::default()).ok()

@@ -93,7 +93,7 @@ impl From<Result<SteadyState, ClassifyError>> for CellOutcome {
     }
 }
 
-/// Serialised as its row, so that serialised cells read as they did when a failure was a row.
+/// Serialised as its row: one shape for every cell, classified or failed, as tables write it.
 impl Serialize for CellOutcome {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         match self {
