@@ -67,6 +67,12 @@ fn frame1_at_62_hz_and_400_kg_is_a_double_jump_after_a_chaotic_transient() {
         ..opts
     };
     let c = classify(&p, Tolerances::default(), &short).expect("the run classifies");
+    chaotic_by_its_exponent(&c);
+}
+
+/// `c` is labelled chaotic, by a positive exponent, with no transient reported, and its note
+/// is that decision's.
+fn chaotic_by_its_exponent(c: &SteadyState) {
     assert_eq!(c.mode, Mode::Chaotic, "{:?}", c.note);
     assert_eq!(c.chaotic_transient_periods, None);
     assert!(
@@ -74,7 +80,7 @@ fn frame1_at_62_hz_and_400_kg_is_a_double_jump_after_a_chaotic_transient() {
         "{:?}",
         c.decision
     );
-    note_is_the_decision(&c);
+    note_is_the_decision(c);
 }
 
 /// Frame 1 at 62 Hz without load on the first map's second-softest soil stays chaotic up to
@@ -85,14 +91,7 @@ fn a_cell_chaotic_to_the_horizon_stays_chaotic() {
     let opts = ClassifyOptions::default();
     let c = classify(&frame1(62.0, 0.0, 5.625e7), Tolerances::default(), &opts)
         .expect("the run classifies");
-    assert_eq!(c.mode, Mode::Chaotic, "{:?}", c.note);
-    assert_eq!(c.chaotic_transient_periods, None);
-    assert!(
-        matches!(c.decision, Some(Decision::ChaoticByExponent { .. })),
-        "{:?}",
-        c.decision
-    );
-    note_is_the_decision(&c);
+    chaotic_by_its_exponent(&c);
     assert!(c.lyapunov_per_s.is_some_and(|l| l > 0.0), "{c:?}");
     assert!(
         c.periods_run >= opts.chaos_horizon_periods,
