@@ -159,21 +159,27 @@ fn bad_settings_are_refused_naming_them() {
     );
 }
 
+/// Frame 1's optimisation under soil power over `freq_lo_hz..=freq_hi_hz` (1 Hz) and 200 to
+/// 400 kg, with `safe` the safe modes, a 0.5 Hz margin and a coarse pass over every second point.
+fn frame1_soil_power(freq_lo_hz: f64, freq_hi_hz: f64, safe: &[Mode]) -> OptimizeSpec {
+    let mut spec = OptimizeSpec::new(
+        scenario("frame1", &[]),
+        LatticeAxis::new(freq_lo_hz, freq_hi_hz, 1.0),
+        LatticeAxis::new(200.0, 400.0, 100.0),
+    );
+    spec.criterion = Criterion::SoilPower;
+    spec.safe_modes = safe.to_vec();
+    spec.margin_hz = 0.5;
+    spec.coarse_every = 2;
+    spec
+}
+
 /// Frame 1 under soil power, with double jump allowed: the unconstrained optimum is in double
 /// jump, where CMV is not meaningful. Requiring CMV moves the choice to a point whose mode CMV is
 /// made for and where CMV rises with stiffness, checked here from the values at `k_e (1 ± h)`.
 #[test]
 fn require_meaningful_moves_the_optimum_out_of_double_jump() {
-    let base = scenario("frame1", &[]);
-    let mut spec = OptimizeSpec::new(
-        base,
-        LatticeAxis::new(44.0, 56.0, 1.0),
-        LatticeAxis::new(200.0, 400.0, 100.0),
-    );
-    spec.criterion = Criterion::SoilPower;
-    spec.safe_modes = vec![Mode::PeriodicLossOfContact, Mode::DoubleJump];
-    spec.margin_hz = 0.5;
-    spec.coarse_every = 2;
+    let mut spec = frame1_soil_power(44.0, 56.0, &[Mode::PeriodicLossOfContact, Mode::DoubleJump]);
     let free = optimize(&spec).best.expect("a feasible point");
     println!(
         "free: {} Hz {} kg {:?}",
@@ -213,16 +219,7 @@ fn require_meaningful_moves_the_optimum_out_of_double_jump() {
 /// refusal is the slope's, checked here from the values at `k_e (1 ± h)`.
 #[test]
 fn require_meaningful_refuses_a_meaningful_value_that_falls_with_stiffness() {
-    let base = scenario("frame1", &[]);
-    let mut spec = OptimizeSpec::new(
-        base,
-        LatticeAxis::new(40.0, 46.0, 1.0),
-        LatticeAxis::new(200.0, 400.0, 100.0),
-    );
-    spec.criterion = Criterion::SoilPower;
-    spec.safe_modes = vec![Mode::PeriodicLossOfContact];
-    spec.margin_hz = 0.5;
-    spec.coarse_every = 2;
+    let mut spec = frame1_soil_power(40.0, 46.0, &[Mode::PeriodicLossOfContact]);
     let free = optimize(&spec).best.expect("a feasible point");
     assert_eq!(free.class.mode, Mode::PeriodicLossOfContact);
     assert!(compactor_core::ccc::meaningful_in(
