@@ -14,7 +14,8 @@ use std::fmt::Debug;
 use serde::Serialize;
 
 use super::EventKind;
-use crate::ode::SpeedHooks;
+use crate::ode::{Forcing, SpeedHooks};
+use crate::params::ModelParams;
 
 /// A column of a recorded time series: name, unit and the value of an observation.
 pub type Column<O> = (&'static str, &'static str, fn(&O) -> f64);
@@ -25,6 +26,10 @@ pub trait Observation: Copy + Debug {
     fn t_s(&self) -> f64;
     /// The channels of a recorded time series, in their order.
     fn columns() -> Vec<Column<Self>>;
+    /// The plastic settlement of the plate as a whole, m (a mean over contact points).
+    fn settlement_m(&self) -> f64;
+    /// Work done on the soil since t = 0, J (all contact points).
+    fn soil_work_j(&self) -> f64;
 }
 
 /// One transition as observers see it.
@@ -33,6 +38,24 @@ pub trait Transition: Copy + Debug + Serialize {
     fn t_s(&self) -> f64;
     /// Which of the four transitions.
     fn kind(&self) -> EventKind;
+    /// The plate's soil force at a force peak the plate's figures count, N: `None` for other
+    /// transitions, and for a contact point that peaked with another in one reset (counted
+    /// once).
+    fn plate_peak_n(&self) -> Option<f64>;
+    /// True for a touchdown of the plate as a whole: from flight (every contact point off the
+    /// soil) into contact, counted once when several points touch down together.
+    fn plate_touchdown(&self) -> bool;
+}
+
+/// A fixed-size vector of section components (an array of `f64`).
+pub trait Components:
+    Copy + Debug + Default + PartialEq + AsRef<[f64]> + AsMut<[f64]> + Send + Sync
+{
+}
+
+impl<T: Copy + Debug + Default + PartialEq + AsRef<[f64]> + AsMut<[f64]> + Send + Sync> Components
+    for T
+{
 }
 
 /// A hybrid plate–soil model with an `N`-component state: a system (with its
@@ -90,4 +113,61 @@ pub trait HybridModel<const N: usize>: SpeedHooks<N> + Clone + Debug {
     fn constrain(u: &mut Self::Reduced, phase: Self::Phase);
     /// The section coordinates Newton may vary in `phase`, in increasing order.
     fn free_coords(phase: Self::Phase) -> Vec<usize>;
+
+    // What the classifier ([`crate::modes`]) needs of a model besides the run and the shooting.
+
+    /// The model's parameters.
+    fn params(&self) -> &ModelParams;
+    /// True when the plate as a whole is in contact in `phase` (any contact point is).
+    fn in_contact(phase: Self::Phase) -> bool;
+    /// The exciter's mechanical power on the plate, W, for the forcing at that instant already
+    /// computed ([`SpeedHooks::forcing`] or its angle addition).
+    fn exciter_power_with_forcing_w(&self, forcing: Forcing, y: &[f64; N]) -> f64;
+    /// The soil force of the plate as a whole at an event's instant `before` it, for the
+    /// per-period extremes: a contact point that lifts off at this reset (in flight `after`)
+    /// counts as its root, zero.
+    fn event_force_n(before: &Self::Observed, after: &Self::Observed) -> f64;
+
+    // The stroboscopic section the classifier reads: components relative to the soil
+    // (periodic in a steady state), their scales, and the plate's amplitudes it reports.
+
+    /// The components of a stroboscopic sample (the period test, the Lyapunov exponent and the
+    /// torus test read them).
+    type Section: Components;
+    /// Quantities linear in the state whose cycle ranges are the amplitudes reported
+    /// (component 0 the plate's heave and 1 the frame's, relative to the plastic surface),
+    /// besides those that scale the section's coordinates.
+    type Tracked: Components;
+
+    /// The section components and the tracked quantities of raw state `y` in `phase` (cheap:
+    /// no exciter force).
+    fn section_in(&self, phase: Self::Phase, y: &[f64; N]) -> (Self::Section, Self::Tracked);
+    /// The same of an observation.
+    fn observed_section(o: &Self::Observed) -> (Self::Section, Self::Tracked);
+    /// The tracked quantities of a raw state (linear in it, so that of a rate is their rate).
+    fn tracked(&self, y: &[f64; N]) -> Self::Tracked;
+    /// The plate's soil force, N, of a section sample.
+    fn section_force_n(s: &Self::Section) -> f64;
+    /// Floors of the section's scales, so that a component that does not move cannot make a
+    /// test impossible.
+    fn section_floor(&self) -> Self::Section;
+    /// Scales of the reduced coordinates (Newton's), from the section's scales `section` (at
+    /// least their floors `floor`) and the cycle ranges of the tracked quantities.
+    fn reduced_scale(
+        section: &Self::Section,
+        tracked: &Self::Tracked,
+        floor: &Self::Section,
+    ) -> Self::Reduced;
+    /// Scales of the section components for the near recurrences that start Newton, from the
+    /// reduced coordinates' scales.
+    fn recurrence_scale(reduced: &Self::Reduced) -> Self::Section;
+    /// Displaces `y` by `size` of the plate velocity's scale in `scale` (the direction a
+    /// Lyapunov partner starts in).
+    fn kick(y: &mut [f64; N], size: f64, scale: &Self::Section);
+    /// Scales the plate's velocity (at each contact point) by `1 + rel`: a start just off an
+    /// orbit.
+    fn nudge(y: &mut [f64; N], rel: f64);
+    /// The raw state of section coordinates `u` in `phase`, with the plastic surface and the
+    /// soil work of raw state `like` (a run standing at the section, set onto an orbit).
+    fn expand_like(&self, u: &Self::Reduced, phase: Self::Phase, like: &[f64; N]) -> [f64; N];
 }

@@ -11,6 +11,7 @@ use super::stepping::{step_until_period, Stepped, Stepping};
 use super::transient::run_transient;
 use super::verdict::{verdict, Weighed};
 use super::{ClassifyOptions, Mode, SteadyState, StopReason};
+use crate::model::HybridModel;
 use crate::ode::Tolerances;
 use crate::scenario::params::ModelParams;
 use crate::simulate::{SimError, Simulation};
@@ -28,8 +29,8 @@ pub fn classify(
 /// Classifies the steady state reached by continuing `sim` (which must stand on a period
 /// boundary). On return `sim` stands at the end of the classified stretch, so a sweep can start
 /// its next cell from there.
-pub fn classify_run(
-    sim: &mut Simulation,
+pub fn classify_run<M: HybridModel<N>, const N: usize>(
+    sim: &mut Simulation<M, N>,
     opts: &ClassifyOptions,
 ) -> Result<SteadyState, ClassifyError> {
     classify_inner(sim, opts).map_err(|error| {
@@ -73,7 +74,10 @@ impl ClassifyError {
 /// The stages in turn: the transient (the orbit search alone), time stepping (orbit search and
 /// period test), for a run without a period the exponent and the verdict, and for a chaotic one
 /// the watch up to the horizon.
-fn classify_inner(sim: &mut Simulation, opts: &ClassifyOptions) -> Result<SteadyState, SimError> {
+fn classify_inner<M: HybridModel<N>, const N: usize>(
+    sim: &mut Simulation<M, N>,
+    opts: &ClassifyOptions,
+) -> Result<SteadyState, SimError> {
     let mut st = Stepping::new(sim, opts);
     let stepped = match run_transient(sim, &mut st, opts)? {
         Some(reached) => Stepped::Orbit(Box::new(reached)),
@@ -123,11 +127,11 @@ fn classify_inner(sim: &mut Simulation, opts: &ClassifyOptions) -> Result<Steady
 /// The label of a run without a period from the exponent stage's evidence: a long or marginal
 /// orbit's figures, or the window's figures `c` with the verdict's mode; with the decision and
 /// the exponent to report.
-fn settle(
-    evidence: Evidence,
+fn settle<M: HybridModel<N>, const N: usize>(
+    evidence: Evidence<M, N>,
     mut c: SteadyState,
-    sim: &mut Simulation,
-    st: &Stepping,
+    sim: &mut Simulation<M, N>,
+    st: &Stepping<M, N>,
     periods: u64,
     opts: &ClassifyOptions,
 ) -> Result<(SteadyState, Decision, Option<LyapunovEstimate>), SimError> {

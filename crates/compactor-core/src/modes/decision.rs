@@ -4,6 +4,7 @@ use std::fmt;
 
 use super::orbit_search::OrbitSearch;
 use super::LyapunovEstimate;
+use crate::model::HybridModel;
 use crate::orbits::shooting::PeriodicOrbit;
 
 /// How the classifier decided a cell's label: the evidence, with the figures the note cites.
@@ -113,7 +114,7 @@ pub struct OrbitFacts {
 }
 
 impl OrbitFacts {
-    pub(super) fn of(o: &PeriodicOrbit) -> Self {
+    pub(super) fn of<P, R, J>(o: &PeriodicOrbit<P, R, J>) -> Self {
         let mu = o.leading();
         Self {
             period: o.period,
@@ -138,7 +139,7 @@ pub enum NoOrbit {
 }
 
 impl NoOrbit {
-    pub(super) fn of(search: &OrbitSearch) -> Self {
+    pub(super) fn of<M: HybridModel<N>, const N: usize>(search: &OrbitSearch<M, N>) -> Self {
         if let Some(o) = &search.elsewhere {
             return NoOrbit::Elsewhere(OrbitFacts::of(o));
         }

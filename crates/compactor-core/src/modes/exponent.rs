@@ -8,16 +8,21 @@ use super::orbit_search::{long_period_orbit, OrbitSearch, LONG_PERIOD_FACTOR};
 use super::stepping::Stepping;
 use super::torus::torus_curve;
 use super::ClassifyOptions;
-use crate::orbits::shooting::PeriodicOrbit;
-use crate::simulate::{SimError, Simulation, Stroboscope, SECTION_LEN};
+use crate::model::{HybridModel, PlateModel, STATE_LEN};
+use crate::orbits::shooting::OrbitOf;
+use crate::simulate::{SimError, Simulation, Stroboscope};
 
 /// What the exponent stage found.
-pub(super) enum Evidence {
+pub(super) enum Evidence<M: HybridModel<N> = PlateModel, const N: usize = STATE_LEN> {
     /// A stable orbit the run converged to (it stands on it), before the exponent's window
     /// (`None`) or during it (the exponent).
-    LongPeriod(PeriodicOrbit, Option<LyapunovEstimate>),
+    LongPeriod(OrbitOf<M, N>, Option<LyapunovEstimate>),
     /// A barely stable orbit the run creeps along, and the run standing on it.
-    Marginal(PeriodicOrbit, Box<Simulation>, Option<LyapunovEstimate>),
+    Marginal(
+        OrbitOf<M, N>,
+        Box<Simulation<M, N>>,
+        Option<LyapunovEstimate>,
+    ),
     /// The exponent (where computed) and the closed curve of the stroboscopic points (its
     /// thickness and largest gap) with the number of points tested.
     Exponent(Option<LyapunovEstimate>, Option<(f64, f64)>, usize),
@@ -25,17 +30,17 @@ pub(super) enum Evidence {
 
 /// Gathers the evidence for a run without a period; `early` is the exponent of a run stopped
 /// as clearly chaotic.
-pub(super) fn exponent_evidence(
-    sim: &mut Simulation,
-    st: &mut Stepping,
+pub(super) fn exponent_evidence<M: HybridModel<N>, const N: usize>(
+    sim: &mut Simulation<M, N>,
+    st: &mut Stepping<M, N>,
     early: Option<LyapunovEstimate>,
     opts: &ClassifyOptions,
-) -> Result<Evidence, SimError> {
+) -> Result<Evidence<M, N>, SimError> {
     let (scale, ranges, floor) = (st.scale, st.ranges, st.floor);
     let search = &mut st.search;
     // A period above p_max in the time-stepping samples themselves.
     if early.is_none() {
-        let tail: Vec<[f64; SECTION_LEN]> = st.strobe.samples.iter().map(|s| s.1).collect();
+        let tail: Vec<M::Section> = st.strobe.samples.iter().map(|s| s.1).collect();
         if let Some(o) = long_period_orbit(sim, &tail, &scale, &ranges, &floor, opts, search)? {
             return Ok(Evidence::LongPeriod(o, None));
         }
@@ -63,7 +68,7 @@ pub(super) fn exponent_evidence(
     if long.is_none() && curve.is_none() && est.is_some_and(|e| !e.is_positive(opts)) {
         let keep = 2 * LONG_PERIOD_FACTOR * opts.p_max + 1;
         let mut more = 0;
-        let mut recent: Vec<[f64; SECTION_LEN]> = Vec::new();
+        let mut recent: Vec<M::Section> = Vec::new();
         while long.is_none() && curve.is_none() && more < opts.lyapunov_max_periods {
             let mut s = Stroboscope::default();
             sim.run_periods(1000, &mut s)?;
@@ -85,7 +90,7 @@ pub(super) fn exponent_evidence(
         let recent = st.log.events.len().saturating_sub(64);
         search.look_inside(
             sim,
-            &reduced_scale(&ranges, &floor),
+            &reduced_scale::<M, N>(&ranges, &floor),
             &st.log.events[recent..],
             opts,
         )?;

@@ -1,23 +1,15 @@
 //! The figures of a classified steady state: over the last window of the time stepping, or over
 //! one turn of a verified orbit.
 
-use super::extremes::{Extremes, Ranges};
+use super::extremes::{Extremes, RangesOf};
 use super::orbit_search::OrbitSearch;
 use super::stepping::Stepping;
 use super::{ClassifyOptions, Mode, SteadyState, StopReason};
-use crate::model::EventKind;
-use crate::orbits::shooting::PeriodicOrbit;
+use crate::model::{HybridModel, Transition};
+use crate::orbits::shooting::OrbitOf;
 use crate::simulate::{
-    EventLog, EventRecord, PeriodFigures, PeriodStats, PeriodTotals, RunCounts, SimError,
-    Simulation, SECTION_LEN,
+    EventLog, PeriodFigures, PeriodStats, PeriodTotals, RunCounts, SimError, Simulation,
 };
-
-/// Floors of the component scales, so a component that does not move (the gap in continuous
-/// contact) cannot make the test impossible: `[m, m/s, m/s, N, m, m]`, the force floor
-/// relative to the static weight.
-pub(super) fn scale_floor(static_weight_n: f64) -> [f64; SECTION_LEN] {
-    [1e-7, 1e-5, 1e-5, 1e-6 * static_weight_n, 1e-7, 1e-7]
-}
 
 /// The mode of a steady state with period `p`, smallest force `min_force_n`, `touchdowns` over
 /// the window and `touchdowns_per_period` per `p` periods.
@@ -41,16 +33,16 @@ pub(super) fn periodic_mode(
 
 /// The steady-state figures over `figs` (whole periods), with the force peaks of `events` from
 /// `t_from` and the amplitudes of `ranges`. Mode and period are left to the caller.
-pub(super) fn figures(
+pub(super) fn figures<M: HybridModel<N>, const N: usize>(
     figs: &[PeriodFigures],
-    events: &[EventRecord],
+    events: &[M::Event],
     t_from: f64,
-    ranges: &Ranges,
+    ranges: &RangesOf<M, N>,
 ) -> SteadyState {
     let peaks: Vec<f64> = events
         .iter()
-        .filter(|e| e.t_s >= t_from && e.kind == EventKind::ForcePeak)
-        .map(|e| e.force_before_n)
+        .filter(|e| e.t_s() >= t_from)
+        .filter_map(|e| e.plate_peak_n())
         .collect();
     let totals = PeriodTotals::of(figs);
     let total_s = totals.duration_s;
@@ -64,8 +56,8 @@ pub(super) fn figures(
         mean_peak_force_n: mean_peak,
         min_force_n: totals.min_force_n,
         contact_fraction: totals.contact_fraction(),
-        plate_p2p_m: ranges.span(4),
-        frame_p2p_m: ranges.span(SECTION_LEN),
+        plate_p2p_m: ranges.tracked_span(0),
+        frame_p2p_m: ranges.tracked_span(1),
         settlement_rate_m_s: totals.plastic_settlement_m / total_s,
         soil_power_w: totals.soil_energy_j / total_s,
         soil_energy_per_period_j: totals.soil_energy_j / figs.len().max(1) as f64,
@@ -77,8 +69,8 @@ pub(super) fn figures(
 /// The figures over the last window of the time stepping: the last `window(p)` periods rounded
 /// up to whole `p` (mode, period and touchdowns per period then set), or without a period the
 /// last chunk (touchdowns per period on average, stopped at `max_periods`).
-pub(super) fn window_classification(
-    st: &Stepping,
+pub(super) fn window_classification<M: HybridModel<N>, const N: usize>(
+    st: &Stepping<M, N>,
     p: Option<usize>,
     opts: &ClassifyOptions,
 ) -> SteadyState {
@@ -88,7 +80,7 @@ pub(super) fn window_classification(
     let figs = st.periods.periods();
     let figs = &figs[figs.len().saturating_sub(window)..];
     let t_from = figs.first().map(|f| f.t_start_s).unwrap_or(0.0);
-    let mut c = figures(figs, &st.log.events, t_from, &st.ranges);
+    let mut c = figures::<M, N>(figs, &st.log.events, t_from, &st.ranges);
     c.newton_iterations = st.search.iterations;
     let totals = PeriodTotals::of(figs);
     match p {
@@ -109,10 +101,10 @@ pub(super) fn window_classification(
 
 /// The figures of a stable, verified orbit: `sim` stands on it at its section; it runs to the
 /// next period boundary and then `p` periods, and stands there (on the orbit) on return.
-pub(super) fn orbit_classification(
-    sim: &mut Simulation,
-    orbit: &PeriodicOrbit,
-    search: &OrbitSearch,
+pub(super) fn orbit_classification<M: HybridModel<N>, const N: usize>(
+    sim: &mut Simulation<M, N>,
+    orbit: &OrbitOf<M, N>,
+    search: &OrbitSearch<M, N>,
     start: RunCounts,
 ) -> Result<SteadyState, SimError> {
     let next = (sim.t_s() / sim.period_s()).floor() + 1.0;
@@ -120,15 +112,15 @@ pub(super) fn orbit_classification(
     let p = orbit.period as usize;
     let mut periods = PeriodStats::default();
     let mut log = EventLog::default();
-    let mut ranges = Ranges::default();
-    let mut extremes = Extremes::default();
+    let mut ranges = RangesOf::<M, N>::default();
+    let mut extremes = Extremes::<M::Tracked>::default();
     sim.run_periods(
         p as u64,
         &mut (&mut periods, &mut log, &mut ranges, &mut extremes),
     )?;
     let figs = periods.periods();
     let t_from = figs.first().map(|f| f.t_start_s).unwrap_or(0.0);
-    let mut c = figures(figs, &log.events, t_from, &ranges);
+    let mut c = figures::<M, N>(figs, &log.events, t_from, &ranges);
     // The orbit's own amplitudes, crests between the steps included.
     c.plate_p2p_m = extremes.span(0);
     c.frame_p2p_m = extremes.span(1);
@@ -144,10 +136,10 @@ pub(super) fn orbit_classification(
 }
 
 /// The run's cost since `start` into `c`: periods (Newton's trial runs included), steps, events.
-pub(super) fn set_counts(
+pub(super) fn set_counts<M: HybridModel<N>, const N: usize>(
     c: &mut SteadyState,
-    sim: &Simulation,
-    search: &OrbitSearch,
+    sim: &Simulation<M, N>,
+    search: &OrbitSearch<M, N>,
     start: RunCounts,
 ) {
     let counts = sim.counts();

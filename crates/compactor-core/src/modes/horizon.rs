@@ -8,8 +8,9 @@ use super::lyapunov::LyapunovEstimate;
 use super::orbit_search::{long_period_orbit, LONG_PERIOD_FACTOR};
 use super::stepping::Stepping;
 use super::{ClassifyOptions, SteadyState};
-use crate::orbits::shooting::PeriodicOrbit;
-use crate::simulate::{SimError, Simulation, Stroboscope, SECTION_LEN};
+use crate::model::{HybridModel, PlateModel, STATE_LEN};
+use crate::orbits::shooting::OrbitOf;
+use crate::simulate::{SimError, Simulation, Stroboscope};
 
 /// Periods run between two looks for a settled orbit: a look costs far less than its block
 /// (the recurrence of the last samples; Newton only where they recur), and the transient's end
@@ -18,18 +19,18 @@ const WATCH_BLOCK: u64 = 250;
 
 /// A chaotic run that settled before the horizon: the stable orbit (the run stands on it) and
 /// the periods of the run before its samples followed the orbit.
-pub(super) struct Settled {
-    pub(super) orbit: PeriodicOrbit,
+pub(super) struct Settled<M: HybridModel<N> = PlateModel, const N: usize = STATE_LEN> {
+    pub(super) orbit: OrbitOf<M, N>,
     pub(super) transient_periods: u64,
 }
 
-impl Settled {
+impl<M: HybridModel<N>, const N: usize> Settled<M, N> {
     /// The orbit's figures, with the transient's length and, in the note, the exponent `e`
     /// the chaotic stretch had.
     pub(super) fn classification(
         self,
-        sim: &mut Simulation,
-        st: &Stepping,
+        sim: &mut Simulation<M, N>,
+        st: &Stepping<M, N>,
         e: LyapunovEstimate,
     ) -> Result<SteadyState, SimError> {
         let mut c = orbit_classification(sim, &self.orbit, &st.search, st.start)?;
@@ -48,15 +49,15 @@ impl Settled {
 /// period (up to `LONG_PERIOD_FACTOR p_max`) with which the last samples recur to
 /// `loose_tol / 100` of the scale, and closes it by Newton. Chaos does not recur that closely,
 /// so Newton runs only once a run has settled.
-pub(super) fn watch_to_horizon(
-    sim: &mut Simulation,
-    st: &mut Stepping,
+pub(super) fn watch_to_horizon<M: HybridModel<N>, const N: usize>(
+    sim: &mut Simulation<M, N>,
+    st: &mut Stepping<M, N>,
     opts: &ClassifyOptions,
-) -> Result<Option<Settled>, SimError> {
+) -> Result<Option<Settled<M, N>>, SimError> {
     let run0 = sim.counts().periods - st.start.periods;
     let horizon = opts.chaos_horizon_periods;
     let keep = 2 * LONG_PERIOD_FACTOR * opts.p_max + 1;
-    let mut watched: Vec<[f64; SECTION_LEN]> = Vec::new();
+    let mut watched: Vec<M::Section> = Vec::new();
     let (scale, ranges, floor) = (st.scale, st.ranges, st.floor);
     while run0 + (watched.len() as u64) < horizon {
         let n = WATCH_BLOCK.min(horizon - run0 - watched.len() as u64);
@@ -80,20 +81,19 @@ pub(super) fn watch_to_horizon(
 /// The index of the first sample from which every later one lies within `tol` of the scale of
 /// the settled cycle (the last `p` samples) in its residue class mod `p`: where the transient
 /// ended, seen from the end.
-pub(super) fn follows_from(
-    samples: &[[f64; SECTION_LEN]],
-    p: usize,
-    scale: &[f64; SECTION_LEN],
-    tol: f64,
-) -> usize {
+pub(super) fn follows_from<S: AsRef<[f64]>>(samples: &[S], p: usize, scale: &S, tol: f64) -> usize {
     let n = samples.len();
+    let scale = scale.as_ref();
     if p == 0 || n < p {
         return n;
     }
     let off = |k: usize| {
-        let cycle = &samples[n - p + (k + p - n % p) % p];
-        (0..SECTION_LEN).any(|i| {
-            let d = ((samples[k][i] - cycle[i]) / scale[i]).abs();
+        let (x, cycle) = (
+            samples[k].as_ref(),
+            samples[n - p + (k + p - n % p) % p].as_ref(),
+        );
+        (0..scale.len()).any(|i| {
+            let d = ((x[i] - cycle[i]) / scale[i]).abs();
             d.is_nan() || d > tol
         })
     };
@@ -104,6 +104,7 @@ pub(super) fn follows_from(
 mod tests {
     use super::*;
     use crate::modes::orbit_search::recurring_periods;
+    use crate::simulate::SECTION_LEN;
 
     /// A deterministic irregular sequence (the logistic map at r = 4, chaotic) for 600 samples,
     /// then a period-3 cycle approached geometrically (factor 0.8 a sample) from where the

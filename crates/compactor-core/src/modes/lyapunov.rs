@@ -5,8 +5,8 @@ use serde::Serialize;
 
 use super::torus::torus_curve;
 use super::ClassifyOptions;
-use crate::model::{State, STATE_LEN};
-use crate::simulate::{section_of, SimError, Simulation, SECTION_LEN};
+use crate::model::HybridModel;
+use crate::simulate::{SimError, Simulation};
 
 /// A largest Lyapunov exponent with its statistical error.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -67,26 +67,26 @@ impl LyapunovEstimate {
 /// closed curve of the stroboscopic points also keeps it growing while the exponent is positive
 /// beyond `lyapunov_sigmas` errors but not one more, and ends it once the exponent is not
 /// positive beyond them.)
-pub fn lyapunov(
-    sim: &mut Simulation,
-    scale: &[f64; SECTION_LEN],
+pub fn lyapunov<M: HybridModel<N>, const N: usize>(
+    sim: &mut Simulation<M, N>,
+    scale: &M::Section,
     opts: &ClassifyOptions,
 ) -> Result<LyapunovEstimate, SimError> {
     lyapunov_sampled(sim, scale, opts, &mut Vec::new())
 }
 
 /// As [`lyapunov`], keeping the reference run's stroboscopic samples in `samples`.
-pub(super) fn lyapunov_sampled(
-    sim: &mut Simulation,
-    scale: &[f64; SECTION_LEN],
+pub(super) fn lyapunov_sampled<M: HybridModel<N>, const N: usize>(
+    sim: &mut Simulation<M, N>,
+    scale: &M::Section,
     opts: &ClassifyOptions,
-    samples: &mut Vec<[f64; SECTION_LEN]>,
+    samples: &mut Vec<M::Section>,
 ) -> Result<LyapunovEstimate, SimError> {
     let d0 = opts.lyapunov_d0;
     let mut partner = sim.clone();
     let (mut y, phase) = partner.raw_state();
     // Displace the plate velocity by d0 of its scale.
-    y[crate::model::idx::V1] += d0 * scale[1];
+    M::kick(&mut y, d0, scale);
     partner.set_state(y, phase)?;
     let round = opts.lyapunov_periods.max(LYAPUNOV_BLOCKS as u64);
     let per_block = round / LYAPUNOV_BLOCKS as u64;
@@ -101,9 +101,9 @@ pub(super) fn lyapunov_sampled(
         sim.run_periods(1, &mut ())?;
         partner.run_periods(1, &mut ())?;
         run += 1;
-        let a = section_of(&sim.state());
+        let a = M::observed_section(&sim.state()).0;
         samples.push(a);
-        let b = section_of(&partner.state());
+        let b = M::observed_section(&partner.state()).0;
         let d = scaled_distance(&a, &b, scale);
         let (ya, pa) = sim.raw_state();
         let (yb, pb) = partner.raw_state();
@@ -113,15 +113,15 @@ pub(super) fn lyapunov_sampled(
             block += growth;
             counted += 1;
             let s = d0 / d;
-            let mut y = [0.0; STATE_LEN];
-            for i in 0..STATE_LEN {
+            let mut y = [0.0; N];
+            for i in 0..N {
                 y[i] = ya[i] + s * (yb[i] - ya[i]);
             }
             partner.set_state(y, pa)?;
         } else if d == 0.0 {
             // The partner fell onto the reference: restart it.
-            let mut y: State = ya;
-            y[crate::model::idx::V1] += d0 * scale[1];
+            let mut y = ya;
+            M::kick(&mut y, d0, scale);
             partner.set_state(y, pa)?;
         }
         if run.is_multiple_of(per_block) {
@@ -160,13 +160,10 @@ pub(super) fn lyapunov_sampled(
 /// Blocks of each `lyapunov_periods` of the averaging window, for the error estimate.
 pub(crate) const LYAPUNOV_BLOCKS: usize = 10;
 
-fn scaled_distance(
-    a: &[f64; SECTION_LEN],
-    b: &[f64; SECTION_LEN],
-    scale: &[f64; SECTION_LEN],
-) -> f64 {
+fn scaled_distance<S: AsRef<[f64]>>(a: &S, b: &S, scale: &S) -> f64 {
+    let (a, b, scale) = (a.as_ref(), b.as_ref(), scale.as_ref());
     let mut s = 0.0;
-    for i in 0..SECTION_LEN {
+    for i in 0..scale.len() {
         let r = (a[i] - b[i]) / scale[i];
         s += r * r;
     }

@@ -2,61 +2,66 @@
 //! stroboscopic samples nearly recur, and the test that the run from rest goes to the orbit
 //! found (it follows the orbit's linearisation).
 
-use super::extremes::{reduced_scale, Ranges};
+use super::extremes::{reduced_scale, RangesOf};
 use super::period::quiet_offset;
+use super::stepping::Reached;
 use super::ClassifyOptions;
-use crate::orbits::shooting::{minimal_period, shoot, Multiplier, PeriodicOrbit, Reduced, Section};
-use crate::simulate::{EventRecord, SimError, Simulation, SECTION_LEN};
+use crate::model::{HybridModel, PlateModel, STATE_LEN};
+use crate::orbits::shooting::{minimal_period_of, shoot_model, Multiplier, OrbitOf, Section};
+use crate::simulate::{SimError, Simulation};
 
 /// The state of the orbit search of one cell: what was tried and what it cost.
-#[derive(Debug, Default)]
-pub(super) struct OrbitSearch {
+#[derive(Debug)]
+pub(super) struct OrbitSearch<M: HybridModel<N> = PlateModel, const N: usize = STATE_LEN> {
     attempts: u32,
     pub(super) iterations: u32,
     pub(super) periods_integrated: u64,
     /// The loose residual at the last attempt of each period.
     tried: Vec<(usize, f64)>,
     /// The most telling unstable orbit found (see [`note_unstable`](Self::note_unstable)).
-    pub(super) unstable: Option<PeriodicOrbit>,
+    pub(super) unstable: Option<OrbitOf<M, N>>,
     /// A stable orbit the run has not gone to (yet: it is checked again at the next chunks;
     /// for good: a coexisting attractor).
-    pub(super) elsewhere: Option<PeriodicOrbit>,
+    pub(super) elsewhere: Option<OrbitOf<M, N>>,
     /// A barely stable orbit near which the run creeps (see [`look_inside`](Self::look_inside)),
     /// with the run standing at its section.
-    pub(super) marginal: Option<(PeriodicOrbit, Simulation)>,
+    pub(super) marginal: Option<(OrbitOf<M, N>, Simulation<M, N>)>,
     /// How often `elsewhere` was checked again without a new search.
     pending_checks: u32,
     last_error: Option<String>,
 }
 
-impl OrbitSearch {
+impl<M: HybridModel<N>, const N: usize> Default for OrbitSearch<M, N> {
+    fn default() -> Self {
+        Self {
+            attempts: 0,
+            iterations: 0,
+            periods_integrated: 0,
+            tried: Vec::new(),
+            unstable: None,
+            elsewhere: None,
+            marginal: None,
+            pending_checks: 0,
+            last_error: None,
+        }
+    }
+}
+
+impl<M: HybridModel<N>, const N: usize> OrbitSearch<M, N> {
     /// Tries Newton on the periods whose samples nearly recur; returns the orbit and a run
     /// standing on it at its section when a stable one is found that the run goes to.
     pub(super) fn seek(
         &mut self,
-        sim: &Simulation,
-        samples: &[[f64; SECTION_LEN]],
-        scale: &Reduced,
-        chunk_events: &[EventRecord],
+        sim: &Simulation<M, N>,
+        samples: &[M::Section],
+        scale: &M::Reduced,
+        chunk_events: &[M::Event],
         opts: &ClassifyOptions,
-    ) -> Result<Option<(PeriodicOrbit, Simulation)>, SimError> {
+    ) -> Result<Option<Reached<M, N>>, SimError> {
         if opts.max_shooting_attempts == 0 {
             return Ok(None);
         }
-        let section_scale = {
-            let mut s = [0.0; SECTION_LEN];
-            for (i, v) in s.iter_mut().enumerate() {
-                *v = match i {
-                    0 => scale[0].max(scale[2]),
-                    1 => scale[1],
-                    2 => scale[3],
-                    3 => scale[5],
-                    4 => scale[0],
-                    _ => scale[4],
-                };
-            }
-            s
-        };
+        let section_scale = M::recurrence_scale(scale);
         let period_s = sim.period_s();
         // A stable orbit found before, that the run had not reached yet: has it now? (At the
         // same point of the orbit: a period-p orbit's sections are p periods apart.)
@@ -95,24 +100,10 @@ impl OrbitSearch {
             let mut probe = sim.clone();
             probe.run_until(sim.t_s() + offset * period_s, &mut ())?;
             let section = Section::of(&probe);
-            let result = shoot(
-                sim.model().params(),
-                *sim.tolerances(),
-                &section,
-                p as u32,
-                scale,
-                &opts.shooting,
-            )
-            .and_then(|o| {
-                minimal_period(
-                    sim.model().params(),
-                    *sim.tolerances(),
-                    o,
-                    scale,
-                    &opts.shooting,
-                )
-            })
-            .counted(&mut self.periods_integrated);
+            let (model, tol) = (sim.model(), *sim.tolerances());
+            let result = shoot_model(model, tol, &section, p as u32, scale, &opts.shooting)
+                .and_then(|o| minimal_period_of(model, tol, o, scale, &opts.shooting))
+                .counted(&mut self.periods_integrated);
             let orbit = match result {
                 Ok(o) => o,
                 Err(e) => {
@@ -137,8 +128,8 @@ impl OrbitSearch {
     /// complex leading pair (a torus is born from it) before one with a real multiplier, and
     /// of those the shortest period (a long near recurrence closed by Newton is rarely the
     /// orbit the motion turns around).
-    fn note_unstable(&mut self, orbit: PeriodicOrbit) {
-        let rank = |o: &PeriodicOrbit| (!is_complex(&o.leading()), o.period);
+    fn note_unstable(&mut self, orbit: OrbitOf<M, N>) {
+        let rank = |o: &OrbitOf<M, N>| (!is_complex(&o.leading()), o.period);
         if self
             .unstable
             .as_ref()
@@ -154,9 +145,9 @@ impl OrbitSearch {
     /// run did not go to them).
     pub(super) fn look_inside(
         &mut self,
-        sim: &Simulation,
-        scale: &Reduced,
-        events: &[EventRecord],
+        sim: &Simulation<M, N>,
+        scale: &M::Reduced,
+        events: &[M::Event],
         opts: &ClassifyOptions,
     ) -> Result<(), SimError> {
         if self
@@ -172,8 +163,8 @@ impl OrbitSearch {
         probe.run_until(sim.t_s() + offset * period_s, &mut ())?;
         let section = Section::of(&probe);
         for p in 1..=2u32 {
-            let result = shoot(
-                sim.model().params(),
+            let result = shoot_model(
+                sim.model(),
                 *sim.tolerances(),
                 &section,
                 p,
@@ -205,13 +196,12 @@ impl OrbitSearch {
     /// `probe`, which stands at a section time of `orbit`, set exactly onto it (with its own
     /// plastic displacement and soil work).
     pub(super) fn stand_on(
-        mut probe: Simulation,
-        orbit: PeriodicOrbit,
-    ) -> Result<(PeriodicOrbit, Simulation), SimError> {
+        mut probe: Simulation<M, N>,
+        orbit: OrbitOf<M, N>,
+    ) -> Result<Reached<M, N>, SimError> {
         let (y, _) = probe.raw_state();
-        let zp = y[crate::model::idx::ZP];
-        let w = y[crate::model::idx::WSOIL];
-        probe.set_state(orbit.raw_state(zp, w), orbit.phase)?;
+        let on = probe.model().expand_like(&orbit.state, orbit.phase, &y);
+        probe.set_state(on, orbit.phase)?;
         Ok((orbit, probe))
     }
 
@@ -225,11 +215,12 @@ impl OrbitSearch {
 /// scale, smallest `p` first, with that residual. Periods 1 and 2 are candidates up to ten times
 /// `loose_tol`: a slowly decaying transient that turns (a complex multiplier) can recur better
 /// after many periods than after one or two, and Newton's basin is wide.
-pub(super) fn near_recurrences(
-    samples: &[[f64; SECTION_LEN]],
-    scale: &[f64; SECTION_LEN],
+pub(super) fn near_recurrences<S: AsRef<[f64]>>(
+    samples: &[S],
+    scale: &S,
     opts: &ClassifyOptions,
 ) -> Vec<(usize, f64)> {
+    let scale = scale.as_ref();
     let n = samples.len();
     let mut out = Vec::new();
     for p in 1..=opts.p_max {
@@ -238,8 +229,9 @@ pub(super) fn near_recurrences(
         }
         let mut r: f64 = 0.0;
         for k in [n - 1, n - 2] {
-            for i in 0..SECTION_LEN {
-                let d = ((samples[k][i] - samples[k - p][i]) / scale[i]).abs();
+            let (a, b) = (samples[k].as_ref(), samples[k - p].as_ref());
+            for i in 0..scale.len() {
+                let d = ((a[i] - b[i]) / scale[i]).abs();
                 r = if d.is_nan() { f64::INFINITY } else { r.max(d) };
             }
         }
@@ -274,17 +266,19 @@ pub(super) fn near_recurrences(
 ///
 /// An orbit without its matrix is not judged (the orbit search closes its orbits with
 /// [`crate::orbits::shooting::shoot`], which keeps it).
-fn goes_to(
-    probe: &mut Simulation,
-    orbit: &PeriodicOrbit,
-    scale: &Reduced,
+fn goes_to<M: HybridModel<N>, const N: usize>(
+    probe: &mut Simulation<M, N>,
+    orbit: &OrbitOf<M, N>,
+    scale: &M::Reduced,
     opts: &ClassifyOptions,
 ) -> Result<bool, SimError> {
     const AT_ORBIT: f64 = 1e-6;
     let Some(jac) = &orbit.jacobian else {
         return Ok(false);
     };
-    let free = crate::orbits::shooting::free_coords(orbit.phase);
+    let jac = jac.as_ref();
+    let free = &M::free_coords(orbit.phase)[..];
+    let sc = scale.as_ref();
     let Some(mut e) = deviation(probe, orbit) else {
         return Ok(false);
     };
@@ -313,9 +307,11 @@ fn goes_to(
             return Ok(true);
         }
         let mut off: f64 = 0.0;
+        let (ev, nv) = (e.as_ref(), next.as_ref());
         for &i in free {
-            let predicted: f64 = free.iter().map(|&k| jac[i][k] * e[k]).sum();
-            off = nan_max(off, ((next[i] - predicted) / scale[i]).abs());
+            let row = jac[i].as_ref();
+            let predicted: f64 = free.iter().map(|&k| row[k] * ev[k]).sum();
+            off = nan_max(off, ((nv[i] - predicted) / sc[i]).abs());
         }
         if off > LINEAR_PREDICTION_TOL * scaled_size(&e, free, scale) || d > 10.0 * opts.loose_tol {
             return Ok(false);
@@ -335,19 +331,19 @@ const LINEAR_PREDICTION_TOL: f64 = 0.1;
 /// `samples` repeat to `loose_tol / 100` of the scale (a run that converged late, or to a period
 /// above `p_max`), as a stable orbit closed by Newton from where `sim` stands (`sim` must stand
 /// at the end of `samples`).
-pub(super) fn long_period_orbit(
-    sim: &mut Simulation,
-    samples: &[[f64; SECTION_LEN]],
-    scale: &[f64; SECTION_LEN],
-    ranges: &Ranges,
-    floor: &[f64; SECTION_LEN],
+pub(super) fn long_period_orbit<M: HybridModel<N>, const N: usize>(
+    sim: &mut Simulation<M, N>,
+    samples: &[M::Section],
+    scale: &M::Section,
+    ranges: &RangesOf<M, N>,
+    floor: &M::Section,
     opts: &ClassifyOptions,
-    search: &mut OrbitSearch,
-) -> Result<Option<PeriodicOrbit>, SimError> {
+    search: &mut OrbitSearch<M, N>,
+) -> Result<Option<OrbitOf<M, N>>, SimError> {
     let tol = opts.loose_tol / 100.0;
     let candidates = recurring_periods(samples, scale, tol, LONG_PERIOD_FACTOR * opts.p_max);
-    let rscale = reduced_scale(ranges, floor);
-    let params = *sim.model().params();
+    let rscale = reduced_scale::<M, N>(ranges, floor);
+    let model = sim.model().clone();
     let tol_ = *sim.tolerances();
     let mut tried: Vec<u32> = Vec::new();
     for p in candidates {
@@ -357,8 +353,8 @@ pub(super) fn long_period_orbit(
         let mut probe = sim.clone();
         probe.run_until(sim.t_s() + 0.5 * sim.period_s(), &mut ())?;
         let section = Section::of(&probe);
-        let orbit = shoot(&params, tol_, &section, p as u32, &rscale, &opts.shooting)
-            .and_then(|o| minimal_period(&params, tol_, o, &rscale, &opts.shooting))
+        let orbit = shoot_model(&model, tol_, &section, p as u32, &rscale, &opts.shooting)
+            .and_then(|o| minimal_period_of(&model, tol_, o, &rscale, &opts.shooting))
             .counted(&mut search.periods_integrated);
         tried.push(p as u32);
         match orbit {
@@ -380,13 +376,14 @@ pub(super) fn long_period_orbit(
 
 /// The periods `p <= max_p` (with more than `2 p` samples) with which the last `p` stroboscopic
 /// `samples` recur to `tol` of the scale, in the order Newton should try them.
-pub(super) fn recurring_periods(
-    samples: &[[f64; SECTION_LEN]],
-    scale: &[f64; SECTION_LEN],
+pub(super) fn recurring_periods<S: AsRef<[f64]>>(
+    samples: &[S],
+    scale: &S,
     tol: f64,
     max_p: usize,
 ) -> Vec<usize> {
     let n = samples.len();
+    let scale = scale.as_ref();
     // Every period whose last `p` samples recur, with the worst recurrence of those samples.
     // Near the end of a period-doubling cascade the attractor's half period recurs nearly as well
     // as the period itself (a period-64 orbit recurs at 32 to 1e-3 of the amplitude, at 64 to the
@@ -398,8 +395,9 @@ pub(super) fn recurring_periods(
     let residual = |p: usize| {
         let mut worst = 0.0f64;
         for k in n - p..n {
-            for i in 0..SECTION_LEN {
-                let d = ((samples[k][i] - samples[k - p][i]) / scale[i]).abs();
+            let (a, b) = (samples[k].as_ref(), samples[k - p].as_ref());
+            for i in 0..scale.len() {
+                let d = ((a[i] - b[i]) / scale[i]).abs();
                 worst = worst.max(d);
                 if worst >= tol {
                     return None;
@@ -434,30 +432,38 @@ const MARGINAL_EXCESS: f64 = 1e-3;
 
 /// The largest scaled distance, in the orbit's free coordinates, between `sim`'s state and the
 /// orbit (infinite in another phase).
-fn orbit_distance(sim: &Simulation, orbit: &PeriodicOrbit, scale: &Reduced) -> f64 {
+fn orbit_distance<M: HybridModel<N>, const N: usize>(
+    sim: &Simulation<M, N>,
+    orbit: &OrbitOf<M, N>,
+    scale: &M::Reduced,
+) -> f64 {
     deviation(sim, orbit).map_or(f64::INFINITY, |e| {
-        scaled_size(&e, crate::orbits::shooting::free_coords(orbit.phase), scale)
+        scaled_size(&e, &M::free_coords(orbit.phase), scale)
     })
 }
 
 /// The run's deviation from the orbit in reduced coordinates, on the orbit's free coordinates
 /// (zero on the others); `None` in another soil phase.
-fn deviation(sim: &Simulation, orbit: &PeriodicOrbit) -> Option<Reduced> {
+fn deviation<M: HybridModel<N>, const N: usize>(
+    sim: &Simulation<M, N>,
+    orbit: &OrbitOf<M, N>,
+) -> Option<M::Reduced> {
     let (y, phase) = sim.raw_state();
     if phase != orbit.phase {
         return None;
     }
-    let u = crate::orbits::shooting::reduce(&y);
-    let mut e = [0.0; crate::orbits::shooting::REDUCED_LEN];
-    for &i in crate::orbits::shooting::free_coords(orbit.phase) {
-        e[i] = u[i] - orbit.state[i];
+    let u = sim.model().reduce(&y);
+    let mut e = M::Reduced::default();
+    for i in M::free_coords(orbit.phase) {
+        e.as_mut()[i] = u.as_ref()[i] - orbit.state.as_ref()[i];
     }
     Some(e)
 }
 
 /// The largest component of `e` on `free`, each relative to its scale; a NaN counts as
 /// infinitely far.
-fn scaled_size(e: &Reduced, free: &[usize], scale: &Reduced) -> f64 {
+fn scaled_size<R: AsRef<[f64]>>(e: &R, free: &[usize], scale: &R) -> f64 {
+    let (e, scale) = (e.as_ref(), scale.as_ref());
     free.iter()
         .map(|&i| (e[i] / scale[i]).abs())
         .fold(0.0, nan_max)
@@ -497,12 +503,12 @@ mod tests {
         let opts = ClassifyOptions::default();
         let (mut strobe, mut ranges, mut log) = (
             Stroboscope::default(),
-            Ranges::default(),
+            RangesOf::<PlateModel, STATE_LEN>::default(),
             crate::simulate::EventLog::default(),
         );
         sim.run_periods(200, &mut (&mut strobe, &mut ranges, &mut log))
             .unwrap();
-        let floor = crate::modes::figures::scale_floor(sim.model().params().total_weight_n());
+        let floor = sim.model().section_floor();
         let samples: Vec<_> = strobe.samples.iter().map(|s| s.1).collect();
         let scale = section_scale(&ranges, &floor);
         assert_eq!(
@@ -516,7 +522,7 @@ mod tests {
             .seek(
                 &sim,
                 &samples,
-                &reduced_scale(&ranges, &floor),
+                &reduced_scale::<PlateModel, STATE_LEN>(&ranges, &floor),
                 &log.events,
                 &opts,
             )

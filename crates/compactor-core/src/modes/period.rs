@@ -2,14 +2,14 @@
 //! run or a signal so that no impact straddles the cut ([`quiet_offset`]).
 
 use super::ClassifyOptions;
-use crate::simulate::EventRecord;
+use crate::model::Transition;
 
 /// How far `samples` are from period `p`: the largest span of a residue class mod `p` over the
 /// last `opts.window(p)` samples, relative to the component scale (`NaN` counts as infinite).
 /// `None` when there are too few samples.
-pub(crate) fn period_residual<const K: usize>(
-    samples: &[[f64; K]],
-    scale: &[f64; K],
+pub(crate) fn period_residual<S: AsRef<[f64]>>(
+    samples: &[S],
+    scale: &S,
     p: usize,
     opts: &ClassifyOptions,
 ) -> Option<f64> {
@@ -19,14 +19,15 @@ pub(crate) fn period_residual<const K: usize>(
         return None;
     }
     let win = &samples[n - w..];
+    let scale = scale.as_ref();
     let mut worst: f64 = 0.0;
     for c in 0..p {
-        for i in 0..K {
+        for i in 0..scale.len() {
             let mut lo = f64::INFINITY;
             let mut hi = f64::NEG_INFINITY;
             for x in win.iter().skip(c).step_by(p) {
-                lo = lo.min(x[i]);
-                hi = hi.max(x[i]);
+                lo = lo.min(x.as_ref()[i]);
+                hi = hi.max(x.as_ref()[i]);
             }
             let r = (hi - lo) / scale[i];
             // NaN (a gap or a blown-up run) never passes.
@@ -47,9 +48,9 @@ pub(crate) fn period_residual<const K: usize>(
 /// converging onto period `d` (a decaying oscillation whose phase nearly returns after `p`
 /// periods passes the test at `p` first): then no period is reported yet. `None` when no `p`
 /// passes, the answer is not yet clear, or there are too few samples for the `p` that could.
-pub(crate) fn detect_period<const K: usize>(
-    samples: &[[f64; K]],
-    scale: &[f64; K],
+pub(crate) fn detect_period<S: AsRef<[f64]>>(
+    samples: &[S],
+    scale: &S,
     opts: &ClassifyOptions,
 ) -> Option<usize> {
     let mut residual = vec![f64::NAN; opts.p_max + 1];
@@ -71,11 +72,11 @@ pub(crate) fn detect_period<const K: usize>(
 pub(crate) const DIVISOR_MARGIN: f64 = 100.0;
 
 /// The offset into a period, as a fraction, farthest from every event of `events`.
-pub(crate) fn quiet_offset(events: &[EventRecord], period_s: f64) -> f64 {
+pub(crate) fn quiet_offset<E: Transition>(events: &[E], period_s: f64) -> f64 {
     const BINS: usize = 64;
     let mut hist = [0usize; BINS];
     for e in events {
-        let phase = (e.t_s / period_s).rem_euclid(1.0);
+        let phase = (e.t_s() / period_s).rem_euclid(1.0);
         hist[((phase * BINS as f64) as usize).min(BINS - 1)] += 1;
     }
     quietest_phase(&hist)

@@ -151,7 +151,7 @@ impl SteadyState {
         self.decision = Some(d);
     }
 
-    pub(super) fn set_multiplier(&mut self, orbit: &PeriodicOrbit) {
+    pub(super) fn set_multiplier<P, R, J>(&mut self, orbit: &PeriodicOrbit<P, R, J>) {
         let mu = orbit.leading();
         self.multiplier_modulus = Some(mu.modulus());
         self.multiplier_arg_deg = Some(mu.arg_rad().to_degrees());

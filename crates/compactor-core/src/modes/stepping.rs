@@ -1,31 +1,29 @@
 //! The time-stepping stage: chunks of periods after the transient, each looked at by the orbit
 //! search, then by the period test; clear chaos may stop it early.
 
-use super::extremes::{reduced_scale, section_scale, Ranges};
-use super::figures::scale_floor;
+use super::extremes::{reduced_scale, section_scale, RangesOf};
 use super::lyapunov::{lyapunov_sampled, LyapunovEstimate};
 use super::orbit_search::{near_recurrences, OrbitSearch, LONG_PERIOD_FACTOR};
 use super::period::detect_period;
 use super::ClassifyOptions;
-use crate::orbits::shooting::PeriodicOrbit;
-use crate::simulate::{
-    EventLog, PeriodStats, RunCounts, SimError, Simulation, Stroboscope, SECTION_LEN,
-};
+use crate::model::{HybridModel, PlateModel, STATE_LEN};
+use crate::orbits::shooting::OrbitOf;
+use crate::simulate::{EventLog, PeriodStats, RunCounts, SimError, Simulation, Stroboscope};
 
 /// What one cell's run has recorded so far, shared by the stages up to the exponent.
-pub(super) struct Stepping {
+pub(super) struct Stepping<M: HybridModel<N> = PlateModel, const N: usize = STATE_LEN> {
     /// The stroboscopic samples, the last `keep_long` kept.
-    pub(super) strobe: Stroboscope,
+    pub(super) strobe: Stroboscope<M::Section>,
     /// Per-period figures; the last ones are the steady-state window.
     pub(super) periods: PeriodStats,
-    pub(super) log: EventLog,
+    pub(super) log: EventLog<M::Event>,
     /// The amplitudes over the last chunk.
-    pub(super) ranges: Ranges,
-    pub(super) search: OrbitSearch,
+    pub(super) ranges: RangesOf<M, N>,
+    pub(super) search: OrbitSearch<M, N>,
     /// The last `keep` samples and the section scale after the last chunk.
-    pub(super) samples: Vec<[f64; SECTION_LEN]>,
-    pub(super) scale: [f64; SECTION_LEN],
-    pub(super) floor: [f64; SECTION_LEN],
+    pub(super) samples: Vec<M::Section>,
+    pub(super) scale: M::Section,
+    pub(super) floor: M::Section,
     /// Periods run since the start of the cell.
     pub(super) run: u64,
     pub(super) start: RunCounts,
@@ -35,20 +33,21 @@ pub(super) struct Stepping {
 }
 
 /// A stable orbit that the run goes to, and the run standing on it at its section.
-pub(super) type Reached = (PeriodicOrbit, Simulation);
+pub(super) type Reached<M = PlateModel, const N: usize = STATE_LEN> =
+    (OrbitOf<M, N>, Simulation<M, N>);
 
-impl Stepping {
-    pub(super) fn new(sim: &Simulation, opts: &ClassifyOptions) -> Self {
+impl<M: HybridModel<N>, const N: usize> Stepping<M, N> {
+    pub(super) fn new(sim: &Simulation<M, N>, opts: &ClassifyOptions) -> Self {
         let keep = opts.window(opts.p_max) + opts.p_max;
-        let floor = scale_floor(sim.model().params().total_weight_n());
+        let floor = sim.model().section_floor();
         Self {
             strobe: Stroboscope::default(),
             periods: PeriodStats::default(),
             log: EventLog::default(),
-            ranges: Ranges::default(),
+            ranges: RangesOf::<M, N>::default(),
             search: OrbitSearch::default(),
             samples: Vec::new(),
-            scale: section_scale(&Ranges::default(), &floor),
+            scale: section_scale(&RangesOf::<M, N>::default(), &floor),
             floor,
             run: 0,
             start: sim.counts(),
@@ -63,13 +62,13 @@ impl Stepping {
     /// lets the orbit search look at it.
     pub(super) fn chunk(
         &mut self,
-        sim: &mut Simulation,
+        sim: &mut Simulation<M, N>,
         opts: &ClassifyOptions,
         limit: u64,
-    ) -> Result<Option<Reached>, SimError> {
+    ) -> Result<Option<Reached<M, N>>, SimError> {
         let n = self.chunk.max(1).min(limit - self.run);
         self.chunk = opts.chunk_periods;
-        let mut chunk_ranges = Ranges::default();
+        let mut chunk_ranges = RangesOf::<M, N>::default();
         let events_before = self.log.events.len();
         sim.run_periods(
             n,
@@ -93,7 +92,7 @@ impl Stepping {
         self.search.seek(
             sim,
             &self.samples,
-            &reduced_scale(&self.ranges, &self.floor),
+            &reduced_scale::<M, N>(&self.ranges, &self.floor),
             &self.log.events[events_before..],
             opts,
         )
@@ -101,9 +100,9 @@ impl Stepping {
 }
 
 /// How the time stepping ended.
-pub(super) enum Stepped {
+pub(super) enum Stepped<M: HybridModel<N> = PlateModel, const N: usize = STATE_LEN> {
     /// The orbit search found an orbit the run goes to.
-    Orbit(Box<Reached>),
+    Orbit(Box<Reached<M, N>>),
     /// The period test confirmed period `p` (two consecutive chunks agree).
     Period(usize),
     /// Clearly chaotic early: the run stands at the end of the exponent's window.
@@ -114,11 +113,11 @@ pub(super) enum Stepped {
 
 /// Steps in chunks up to `max_periods`: the orbit search and the period test look at every
 /// chunk, and once, after `early_chaos_periods`, clear chaos may end the run.
-pub(super) fn step_until_period(
-    sim: &mut Simulation,
-    st: &mut Stepping,
+pub(super) fn step_until_period<M: HybridModel<N>, const N: usize>(
+    sim: &mut Simulation<M, N>,
+    st: &mut Stepping<M, N>,
     opts: &ClassifyOptions,
-) -> Result<Stepped, SimError> {
+) -> Result<Stepped<M, N>, SimError> {
     let mut candidate = None;
     let mut early_tried = false;
     while st.run < opts.max_periods {
@@ -143,9 +142,9 @@ pub(super) fn step_until_period(
 /// Clear chaos need not wait for the maximum: once, without any near recurrence or orbit in
 /// view, an exponent positive beyond three errors over the next window decides (on a copy: a
 /// run that is not clearly chaotic goes on).
-fn early_chaos(
-    sim: &mut Simulation,
-    st: &Stepping,
+fn early_chaos<M: HybridModel<N>, const N: usize>(
+    sim: &mut Simulation<M, N>,
+    st: &Stepping<M, N>,
     opts: &ClassifyOptions,
     tried: &mut bool,
 ) -> Result<Option<LyapunovEstimate>, SimError> {

@@ -1,15 +1,10 @@
 //! The torus test: do the stroboscopic points lie on a thin closed curve?
 
-use crate::simulate::SECTION_LEN;
-
 /// [`closed_curve`] on every `q`-th sample, `q` up to 16: a torus around a period-`q` orbit
 /// visits `q` curves in turn.
-pub(super) fn torus_curve(
-    samples: &[[f64; SECTION_LEN]],
-    scale: &[f64; SECTION_LEN],
-) -> Option<(f64, f64)> {
+pub(super) fn torus_curve<S: AsRef<[f64]> + Copy>(samples: &[S], scale: &S) -> Option<(f64, f64)> {
     (1..=16).find_map(|q| {
-        let every: Vec<[f64; SECTION_LEN]> = samples.iter().step_by(q).copied().collect();
+        let every: Vec<S> = samples.iter().step_by(q).copied().collect();
         closed_curve(&every, scale)
     })
 }
@@ -21,25 +16,26 @@ pub(super) fn torus_curve(
 /// spacings) and fill every angle (no gap above
 /// 0.3 rad). Returns `(median jump / median radius, largest gap in rad)` when they do. A chaotic
 /// cloud fails the first test; a periodic orbit (a few points) the second.
-fn closed_curve(samples: &[[f64; SECTION_LEN]], scale: &[f64; SECTION_LEN]) -> Option<(f64, f64)> {
-    use nalgebra::{SMatrix, SVector};
+fn closed_curve<S: AsRef<[f64]>>(samples: &[S], scale: &S) -> Option<(f64, f64)> {
+    use nalgebra::{DMatrix, DVector};
     let last = &samples[samples.len().saturating_sub(1500)..];
     if last.len() < 150 {
         return None;
     }
+    let (scale, k) = (scale.as_ref(), scale.as_ref().len());
     let n = last.len() as f64;
-    let pts: Vec<SVector<f64, SECTION_LEN>> = last
+    let pts: Vec<DVector<f64>> = last
         .iter()
-        .map(|x| SVector::from_fn(|i, _| x[i] / scale[i]))
+        .map(|x| DVector::from_fn(k, |i, _| x.as_ref()[i] / scale[i]))
         .collect();
-    let mean = pts.iter().sum::<SVector<f64, SECTION_LEN>>() / n;
-    let mut cov = SMatrix::<f64, SECTION_LEN, SECTION_LEN>::zeros();
+    let mean = pts.iter().fold(DVector::zeros(k), |acc, p| acc + p) / n;
+    let mut cov = DMatrix::<f64>::zeros(k, k);
     for p in &pts {
-        let d = p - mean;
-        cov += d * d.transpose();
+        let d = p - &mean;
+        cov += &d * d.transpose();
     }
     let eig = (cov / n).symmetric_eigen();
-    let mut order: Vec<usize> = (0..SECTION_LEN).collect();
+    let mut order: Vec<usize> = (0..k).collect();
     order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
     let (u, v) = (
         eig.eigenvectors.column(order[0]),
@@ -48,7 +44,7 @@ fn closed_curve(samples: &[[f64; SECTION_LEN]], scale: &[f64; SECTION_LEN]) -> O
     let mut polar: Vec<(f64, f64)> = pts
         .iter()
         .map(|p| {
-            let d = p - mean;
+            let d = p - &mean;
             let (a, b) = (d.dot(&u), d.dot(&v));
             (b.atan2(a), a.hypot(b))
         })

@@ -2,17 +2,18 @@
 
 use super::stepping::{Reached, Stepping};
 use super::ClassifyOptions;
+use crate::model::HybridModel;
 use crate::simulate::{EventLog, PeriodStats, SimError, Simulation, Stroboscope};
 
 /// Runs the transient (`transient_periods`, at most `max_periods`): `search_after_periods`
 /// unobserved, then chunks the orbit search looks at. Returns the orbit when the search finds
 /// one the run goes to; otherwise what the transient recorded is dropped, its last chunk's
 /// amplitudes and the search's state kept.
-pub(super) fn run_transient(
-    sim: &mut Simulation,
-    st: &mut Stepping,
+pub(super) fn run_transient<M: HybridModel<N>, const N: usize>(
+    sim: &mut Simulation<M, N>,
+    st: &mut Stepping<M, N>,
     opts: &ClassifyOptions,
-) -> Result<Option<Reached>, SimError> {
+) -> Result<Option<Reached<M, N>>, SimError> {
     let transient = opts.transient_periods.min(opts.max_periods);
     let search_after = opts.search_after_periods.min(transient);
     sim.run_periods(search_after, &mut ())?;

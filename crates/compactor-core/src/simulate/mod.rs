@@ -22,7 +22,6 @@ mod stroboscope;
 
 pub use observers::{EventLog, ForceSampler, GridSampler, Observer, Recorder};
 pub use period_stats::{PeriodFigures, PeriodStats, PeriodTotals};
-pub(crate) use stroboscope::section_of;
 pub use stroboscope::{Stroboscope, SECTION_LEN, SECTION_NAMES};
 
 use serde::Serialize;
@@ -68,6 +67,14 @@ impl Transition for EventRecord {
 
     fn kind(&self) -> EventKind {
         self.kind
+    }
+
+    fn plate_peak_n(&self) -> Option<f64> {
+        (self.kind == EventKind::ForcePeak).then_some(self.force_before_n)
+    }
+
+    fn plate_touchdown(&self) -> bool {
+        self.kind == EventKind::Touchdown
     }
 }
 
@@ -127,6 +134,13 @@ impl<M: HybridModel<N>, const N: usize> StepView<'_, M, N> {
         d
     }
 
+    /// The model's section components and tracked quantities at `t` in the step, from the raw
+    /// state (cheap: no exciter force).
+    #[inline]
+    pub(crate) fn section_at(&self, t: f64) -> (M::Section, M::Tracked) {
+        self.model.section_in(self.phase, &self.raw_at(t))
+    }
+
     /// The raw state vector at `t` in the step.
     pub fn raw_at(&self, t: f64) -> [f64; N] {
         match self.end {
@@ -144,12 +158,6 @@ impl StepView<'_> {
     /// The vertical model's event that ends the step, if one does.
     pub fn event(&self) -> Option<EventKind> {
         self.event_index.map(EventKind::from_index)
-    }
-
-    /// Section components ([`SECTION_NAMES`]) and `z2 - z_p` at `t` in the step, from the raw
-    /// state (cheap: no exciter force).
-    pub(crate) fn section_at(&self, t: f64) -> ([f64; SECTION_LEN], f64) {
-        self.model.section_in(self.phase, &self.raw_at(t))
     }
 }
 

@@ -246,15 +246,15 @@ impl ForceSampler {
     }
 }
 
-impl Observer for ForceSampler {
-    fn on_step(&mut self, step: &StepView<'_>) {
+impl<M: HybridModel<N>, const N: usize> Observer<M, N> for ForceSampler {
+    fn on_step(&mut self, step: &StepView<'_, M, N>) {
         while let Some(&i) = self.order.get(self.next) {
             let t = self.times_s[i];
             if t > step.t_end_s {
                 break;
             }
             if t >= step.t_start_s {
-                self.force_n[i] = step.section_at(t).0[3];
+                self.force_n[i] = M::section_force_n(&step.section_at(t).0);
             }
             self.next += 1;
         }

@@ -3,12 +3,8 @@
 
 use serde::Serialize;
 
-use super::{
-    section_of, EventRecord, Observer, StepView, GL3_MIDDLE_WEIGHT, GL3_NODE, GL3_OUTER_WEIGHT,
-    SECTION_LEN,
-};
-use crate::model::{EventKind, Phase, PlateState};
-use crate::ode::SpeedHooks;
+use super::{Observer, StepView, GL3_MIDDLE_WEIGHT, GL3_NODE, GL3_OUTER_WEIGHT};
+use crate::model::{HybridModel, Observation, Transition};
 use crate::series::finite_range;
 
 /// Figures of one excitation period.
@@ -133,34 +129,44 @@ struct Acc {
 }
 
 impl Acc {
-    fn new(s: &PlateState) -> Self {
+    fn new<M: HybridModel<N>, const N: usize>(s: &M::Observed) -> Self {
         let mut a = Acc {
-            t_start: s.t_s,
+            t_start: s.t_s(),
             peak: f64::NEG_INFINITY,
             min: f64::INFINITY,
             contact: 0.0,
             flight: 0.0,
             touchdowns: 0,
-            z_p0: s.z_p_m,
-            w0: s.soil_work_j,
+            z_p0: s.settlement_m(),
+            w0: s.soil_work_j(),
             w_ex: 0.0,
             plate: (f64::INFINITY, f64::NEG_INFINITY),
             frame: (f64::INFINITY, f64::NEG_INFINITY),
         };
-        a.sample(s);
+        let (x, tracked) = M::observed_section(s);
+        a.sample(M::section_force_n(&x), tracked.as_ref());
         a
     }
 
-    fn sample(&mut self, s: &PlateState) {
-        self.sample_section((section_of(s), s.z2_m - s.z_p_m));
-    }
-
-    fn sample_section(&mut self, (x, frame): ([f64; SECTION_LEN], f64)) {
-        let f_b = x[3];
+    /// A sample of the plate's soil force and its tracked quantities (the plate's and the
+    /// frame's heave first).
+    #[inline]
+    fn sample(&mut self, f_b: f64, tracked: &[f64]) {
+        let (plate, frame) = (tracked[0], tracked[1]);
         self.peak = self.peak.max(f_b);
         self.min = self.min.min(f_b);
-        self.plate = (self.plate.0.min(x[4]), self.plate.1.max(x[4]));
+        self.plate = (self.plate.0.min(plate), self.plate.1.max(plate));
         self.frame = (self.frame.0.min(frame), self.frame.1.max(frame));
+    }
+
+    #[inline]
+    fn sample_step<M: HybridModel<N>, const N: usize>(
+        &mut self,
+        step: &StepView<'_, M, N>,
+        t: f64,
+    ) {
+        let (x, tracked) = step.section_at(t);
+        self.sample(M::section_force_n(&x), tracked.as_ref());
     }
 }
 
@@ -178,66 +184,60 @@ impl PeriodStats {
 
 /// [`StepView::exciter_work_j`] (the same 3-point Gauss–Legendre quadrature of `P_ex = -F_ex
 /// z1'`) with the exciter force at the three nodes from one `sin_cos` at the middle node, by the
-/// model's angle addition ([`SpeedHooks::forcings_after`]): within a few ulp of the force at each
+/// model's angle addition ([`SpeedHooks::forcings_after`](crate::ode::SpeedHooks::forcings_after)): within a few ulp of the force at each
 /// node, for two sines less a step (this observer watches every step of a map cell's search).
-fn exciter_work_j(step: &StepView<'_>) -> f64 {
+fn exciter_work_j<M: HybridModel<N>, const N: usize>(step: &StepView<'_, M, N>) -> f64 {
     let h = step.t_end_s - step.t_start_s;
     let mid = step.t_start_s + 0.5 * h;
     let off = 0.5 * h * GL3_NODE;
     let mut f = [[0.0; 2]; 3];
     step.model().forcings_after(mid, &[-off, 0.0, off], &mut f);
     let model = step.model();
-    let power = |k: usize, t: f64| model.exciter_power_with_force_w(f[k][0], &step.raw_at(t));
+    let power = |k: usize, t: f64| model.exciter_power_with_forcing_w(f[k], &step.raw_at(t));
     0.5 * h
         * (GL3_OUTER_WEIGHT * (power(0, mid - off) + power(2, mid + off))
             + GL3_MIDDLE_WEIGHT * power(1, mid))
 }
 
-impl Observer for PeriodStats {
-    fn on_step(&mut self, step: &StepView<'_>) {
+impl<M: HybridModel<N>, const N: usize> Observer<M, N> for PeriodStats {
+    fn on_step(&mut self, step: &StepView<'_, M, N>) {
         let Some(acc) = self.cur.as_mut() else {
             let s = step.state_at(step.t_start_s);
-            self.cur = Some(Acc::new(&s));
+            self.cur = Some(Acc::new::<M, N>(&s));
             return self.on_step(step);
         };
         let dt = step.t_end_s - step.t_start_s;
-        if step.phase == Phase::Flight {
-            acc.flight += dt;
-        } else {
+        if M::in_contact(step.phase) {
             acc.contact += dt;
+        } else {
+            acc.flight += dt;
         }
         acc.w_ex += exciter_work_j(step);
         let n = self.samples_per_step;
         for j in 1..=n {
             let t = step.t_start_s + dt * j as f64 / (n + 1) as f64;
-            acc.sample_section(step.section_at(t));
+            acc.sample_step(step, t);
         }
         // A step that ends in an event is sampled there by `on_event` (a lift-off's located
         // instant has F_b a sliver below zero, which is the root, not tension).
         if step.event_index.is_none() {
-            acc.sample_section(step.section_at(step.t_end_s));
+            acc.sample_step(step, step.t_end_s);
         }
     }
 
-    fn on_event(&mut self, e: &EventRecord, before: &PlateState, after: &PlateState) {
+    fn on_event(&mut self, e: &M::Event, before: &M::Observed, after: &M::Observed) {
         if let Some(acc) = self.cur.as_mut() {
-            if e.kind == EventKind::LiftOff {
-                // The lift-off is the root of F_b; its located instant lies at or just after
-                // it (F_b a sliver below zero, within the location tolerance): it counts as 0.
-                let mut at_root = *before;
-                at_root.soil_force_n = 0.0;
-                acc.sample(&at_root);
-            } else {
-                acc.sample(before);
-            }
-            acc.sample(after);
-            if e.kind == EventKind::Touchdown {
+            let (_, tracked) = M::observed_section(before);
+            acc.sample(M::event_force_n(before, after), tracked.as_ref());
+            let (x, tracked) = M::observed_section(after);
+            acc.sample(M::section_force_n(&x), tracked.as_ref());
+            if e.plate_touchdown() {
                 acc.touchdowns += 1;
             }
         }
     }
 
-    fn on_period(&mut self, index: u64, state: &PlateState) {
+    fn on_period(&mut self, index: u64, state: &M::Observed) {
         if let Some(acc) = self.cur.take() {
             self.periods.push(PeriodFigures {
                 index,
@@ -251,14 +251,14 @@ impl Observer for PeriodStats {
                 contact_time_s: acc.contact,
                 flight_time_s: acc.flight,
                 touchdowns: acc.touchdowns,
-                plastic_settlement_m: state.z_p_m - acc.z_p0,
-                soil_energy_j: state.soil_work_j - acc.w0,
+                plastic_settlement_m: state.settlement_m() - acc.z_p0,
+                soil_energy_j: state.soil_work_j() - acc.w0,
                 exciter_energy_j: acc.w_ex,
                 plate_p2p_m: acc.plate.1 - acc.plate.0,
                 frame_p2p_m: acc.frame.1 - acc.frame.0,
             });
         }
-        self.cur = Some(Acc::new(state));
+        self.cur = Some(Acc::new::<M, N>(state));
     }
 }
 

@@ -1,36 +1,34 @@
 //! The stroboscopic (Poincaré) section: the relative state once per exciter period.
 
 use super::Observer;
-use crate::model::PlateState;
+use crate::model::HybridModel;
 
-/// Number of components of a stroboscopic sample.
+/// Number of components of the vertical model's stroboscopic sample.
 pub const SECTION_LEN: usize = 6;
 
-/// Names of the stroboscopic sample's components.
+/// Names of the vertical model's stroboscopic sample's components (the rocking model's are
+/// these per edge).
 pub const SECTION_NAMES: [&str; SECTION_LEN] = ["z1-z2", "v1", "v2", "F_b", "z1-z_p", "z_e"];
 
-/// The relative state once per period, at `t_k = k T` (the Poincaré section). Components:
-/// [`SECTION_NAMES`]; absolute positions drift with settlement and are left out.
-#[derive(Debug, Clone, Default)]
-pub struct Stroboscope {
+/// The relative state once per period, at `t_k = k T` (the Poincaré section). Components: the
+/// model's section ([`SECTION_NAMES`] for the vertical model); absolute positions drift with
+/// settlement and are left out.
+#[derive(Debug, Clone)]
+pub struct Stroboscope<S = [f64; SECTION_LEN]> {
     /// `(period index, sample)` for every boundary passed.
-    pub samples: Vec<(u64, [f64; SECTION_LEN])>,
+    pub samples: Vec<(u64, S)>,
 }
 
-/// The section components of a state.
-pub(crate) fn section_of(s: &PlateState) -> [f64; SECTION_LEN] {
-    [
-        s.z1_m - s.z2_m,
-        s.v1_m_s,
-        s.v2_m_s,
-        s.soil_force_n,
-        s.z1_m - s.z_p_m,
-        s.z_e_m,
-    ]
+impl<S> Default for Stroboscope<S> {
+    fn default() -> Self {
+        Self {
+            samples: Vec::new(),
+        }
+    }
 }
 
-impl Observer for Stroboscope {
-    fn on_period(&mut self, index: u64, state: &PlateState) {
-        self.samples.push((index + 1, section_of(state)));
+impl<M: HybridModel<N>, const N: usize> Observer<M, N> for Stroboscope<M::Section> {
+    fn on_period(&mut self, index: u64, state: &M::Observed) {
+        self.samples.push((index + 1, M::observed_section(state).0));
     }
 }

@@ -35,7 +35,7 @@ mod state;
 mod system;
 
 pub use geometry::{RockingGeometry, RotationSense};
-pub use run::{EdgeEvent, Reduced, RockingRun, ROCKING_REDUCED_LEN};
+pub use run::{EdgeEvent, Reduced, RockingRun, Tracked, ROCKING_REDUCED_LEN, ROCKING_SECTION_LEN};
 pub use state::{EdgeState, RockingState};
 
 use std::cell::Cell;
@@ -499,6 +499,8 @@ impl RockingModel {
                 z_p_m: y[b + ZP],
                 force_n: f_b[i],
                 buffer_force_n: f_r[i],
+                frame_z_m: y[b + Z2],
+                frame_v_m_s: y[b + V2],
                 soil_work_j: y[b + WSOIL],
                 phase: phases[i],
             }

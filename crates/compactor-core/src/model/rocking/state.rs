@@ -25,6 +25,10 @@ pub struct EdgeState {
     pub force_n: f64,
     /// Buffer force at this side's buffer point, N.
     pub buffer_force_n: f64,
+    /// Frame displacement at this side's buffer point `z2 ± a_r φ2`, m (down).
+    pub frame_z_m: f64,
+    /// Its velocity, m/s.
+    pub frame_v_m_s: f64,
     /// Work done on the soil at this edge since t = 0, J.
     pub soil_work_j: f64,
     /// The edge's soil phase.

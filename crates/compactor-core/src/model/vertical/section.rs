@@ -3,7 +3,9 @@
 
 use super::{idx, EventKind, Phase, PlateModel, PlateState, State, STATE_LEN};
 use crate::model::hybrid::{Column, HybridModel, Observation};
-use crate::simulate::EventRecord;
+use crate::ode::Forcing;
+use crate::params::ModelParams;
+use crate::simulate::{EventRecord, SECTION_LEN};
 
 /// Length of the vertical model's section coordinates.
 pub const REDUCED_LEN: usize = 6;
@@ -50,23 +52,19 @@ pub fn free_coords(phase: Phase) -> &'static [usize] {
     }
 }
 
-impl PlateModel {
-    /// The section components of [`crate::simulate::SECTION_NAMES`] and `z2 - z_p` of raw
-    /// state `y` in `phase` (cheap: no exciter force).
-    pub(crate) fn section_in(&self, phase: Phase, y: &State) -> ([f64; 6], f64) {
-        let f_b = self.soil_force_in_phase(phase, y);
-        (
-            [
-                y[idx::Z1] - y[idx::Z2],
-                y[idx::V1],
-                y[idx::V2],
-                f_b,
-                y[idx::Z1] - y[idx::ZP],
-                y[idx::ZE],
-            ],
-            y[idx::Z2] - y[idx::ZP],
-        )
-    }
+/// The vertical model's tracked quantities: `[z1 - z_p, z2 - z_p]`, m.
+type Tracked = [f64; 2];
+
+/// The section components of [`crate::simulate::SECTION_NAMES`] of an observation.
+pub(crate) fn section_of(s: &PlateState) -> [f64; SECTION_LEN] {
+    [
+        s.z1_m - s.z2_m,
+        s.v1_m_s,
+        s.v2_m_s,
+        s.soil_force_n,
+        s.z1_m - s.z_p_m,
+        s.z_e_m,
+    ]
 }
 
 impl Observation for PlateState {
@@ -92,6 +90,14 @@ impl Observation for PlateState {
             ("phase", "-", |r| r.phase.number()),
         ]
     }
+
+    fn settlement_m(&self) -> f64 {
+        self.z_p_m
+    }
+
+    fn soil_work_j(&self) -> f64 {
+        self.soil_work_j
+    }
 }
 
 impl HybridModel<STATE_LEN> for PlateModel {
@@ -100,6 +106,8 @@ impl HybridModel<STATE_LEN> for PlateModel {
     type Event = EventRecord;
     type Reduced = Reduced;
     type Jacobian = [Reduced; REDUCED_LEN];
+    type Section = [f64; SECTION_LEN];
+    type Tracked = Tracked;
 
     fn period_s(&self) -> f64 {
         self.params.exciter.period_s()
@@ -156,5 +164,88 @@ impl HybridModel<STATE_LEN> for PlateModel {
 
     fn free_coords(phase: Phase) -> Vec<usize> {
         free_coords(phase).to_vec()
+    }
+
+    fn params(&self) -> &ModelParams {
+        &self.params
+    }
+
+    fn in_contact(phase: Phase) -> bool {
+        phase.in_contact()
+    }
+
+    #[inline]
+    fn exciter_power_with_forcing_w(&self, [f_ex, _]: Forcing, y: &State) -> f64 {
+        self.exciter_power_with_force_w(f_ex, y)
+    }
+
+    fn event_force_n(before: &PlateState, after: &PlateState) -> f64 {
+        // The lift-off is the root of F_b; its located instant lies at or just after it (F_b a
+        // sliver below zero, within the location tolerance): it counts as 0.
+        if before.phase != Phase::Flight && after.phase == Phase::Flight {
+            0.0
+        } else {
+            before.soil_force_n
+        }
+    }
+
+    #[inline]
+    fn section_in(&self, phase: Phase, y: &State) -> ([f64; SECTION_LEN], Tracked) {
+        let f_b = self.soil_force_in_phase(phase, y);
+        (
+            [
+                y[idx::Z1] - y[idx::Z2],
+                y[idx::V1],
+                y[idx::V2],
+                f_b,
+                y[idx::Z1] - y[idx::ZP],
+                y[idx::ZE],
+            ],
+            self.tracked(y),
+        )
+    }
+
+    fn observed_section(s: &PlateState) -> ([f64; SECTION_LEN], Tracked) {
+        (section_of(s), [s.z1_m - s.z_p_m, s.z2_m - s.z_p_m])
+    }
+
+    #[inline]
+    fn tracked(&self, y: &State) -> Tracked {
+        [y[idx::Z1] - y[idx::ZP], y[idx::Z2] - y[idx::ZP]]
+    }
+
+    #[inline]
+    fn section_force_n(s: &[f64; SECTION_LEN]) -> f64 {
+        s[3]
+    }
+
+    /// `[m, m/s, m/s, N, m, m]`, the force floor relative to the static weight.
+    fn section_floor(&self) -> [f64; SECTION_LEN] {
+        let w = self.params.total_weight_n();
+        [1e-7, 1e-5, 1e-5, 1e-6 * w, 1e-7, 1e-7]
+    }
+
+    fn reduced_scale(
+        s: &[f64; SECTION_LEN],
+        tracked: &Tracked,
+        floor: &[f64; SECTION_LEN],
+    ) -> Reduced {
+        [s[4], s[1], tracked[1].max(floor[0]), s[2], s[5], s[3]]
+    }
+
+    fn recurrence_scale(r: &Reduced) -> [f64; SECTION_LEN] {
+        [r[0].max(r[2]), r[1], r[3], r[5], r[0], r[4]]
+    }
+
+    fn kick(y: &mut State, size: f64, scale: &[f64; SECTION_LEN]) {
+        y[idx::V1] += size * scale[1];
+    }
+
+    fn nudge(y: &mut State, rel: f64) {
+        y[idx::V1] *= 1.0 + rel;
+    }
+
+    fn expand_like(&self, u: &Reduced, phase: Phase, like: &State) -> State {
+        expand(u, phase, like[idx::ZP], like[idx::WSOIL])
     }
 }

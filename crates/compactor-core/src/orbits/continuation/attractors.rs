@@ -5,6 +5,7 @@ use super::{
     attractor_of, continue_branch, reduce_angle, section_time, solve_at, start_from_rest,
     with_freq, Branch, BranchEnd, ContinuationError, ContinuationOptions, Solved,
 };
+use crate::model::{HybridModel, PlateModel};
 use crate::modes::ClassifyOptions;
 use crate::ode::Tolerances;
 use crate::scenario::params::ModelParams;
@@ -89,7 +90,7 @@ fn attractor_beyond(
     })?;
     let params = with_freq(&start.params, f_hz);
     let mut y = on.orbit.raw_state(0.0, 0.0);
-    y[1] *= 1.0 + 1e-4;
+    PlateModel::nudge(&mut y, 1e-4);
     let t0 = section_time(
         on.angle_rad - reduce_angle(params.exciter.phase_rad),
         &params,

@@ -23,7 +23,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::{finish, section_time, with_freq, ContinuationOptions, Solved};
-use crate::model::Phase;
+use crate::model::{HybridModel, Phase, PlateModel};
 use crate::ode::Tolerances;
 use crate::orbits::shooting::{free_coords, multipliers, return_map, PeriodicOrbit, Reduced};
 use crate::scenario::params::ModelParams;
@@ -121,9 +121,7 @@ impl Stretch<'_> {
         for (col, &j) in free.iter().enumerate() {
             let mut up = *u;
             up[j] += h * self.scale[j];
-            if self.phase.in_contact() {
-                up[4] = up[0];
-            }
+            PlateModel::constrain(&mut up, self.phase);
             let pp = self.eval(&up, f_hz)?;
             for (row, &i) in free.iter().enumerate() {
                 a[(row, col)] = (pp[i] - pu[i]) / self.scale[i] / h;
@@ -168,9 +166,7 @@ impl Stretch<'_> {
             for (k, &i) in free.iter().enumerate() {
                 u[i] = z[k] * self.scale[i];
             }
-            if self.phase.in_contact() {
-                u[4] = u[0];
-            }
+            PlateModel::constrain(&mut u, self.phase);
             (u, z[d] * self.sigma_hz)
         };
         for _ in 0..MAX_ITERATIONS {
