@@ -442,7 +442,11 @@ pub(crate) fn map_page(
         let _ = write!(t, "<th>{}</th>", escape(&head));
     }
     t.push_str("</tr>\n");
-    for (j, m) in Mode::ALL.iter().enumerate() {
+    let modes: Vec<Mode> = summary.counts.first().map_or_else(
+        || Mode::of_model(false).collect(),
+        |(_, c)| c.iter().map(|e| e.0).collect(),
+    );
+    for (j, m) in modes.iter().enumerate() {
         let _ = write!(
             t,
             "<tr><td><span class=\"sw\" style=\"background:{}\"></span>{}</td>",

@@ -34,7 +34,7 @@ pub(crate) struct Overrides {
     #[arg(long = "set", value_name = "KEY=VALUE", help_heading = "Scenario")]
     pub(crate) set: Vec<String>,
     /// The model to run: `vertical` (the paper's two masses) or `rocking` (plate and frame
-    /// also pitch, two contact edges; `simulate` only so far). Default: the scenario's
+    /// also pitch, two contact edges; `simulate` and `map` only so far). Default: the scenario's
     /// `model`, else vertical.
     #[arg(long, value_name = "MODEL", value_parser = ["vertical", "rocking"], help_heading = "Scenario")]
     pub(crate) model: Option<String>,
@@ -286,8 +286,9 @@ pub(crate) fn load_scenario(
             format!("--scenario {spec}: model = \"rocking\"")
         };
         anyhow::bail!(
-            "{by}: the rocking model runs in simulate only so far (its classifier, maps and \
-             field comparison come later); use `compactor simulate`, or --model vertical here"
+            "{by}: the rocking model runs in simulate and map only so far (its bifurcation, \
+             optimisation and field comparison come later); use `compactor simulate` or \
+             `compactor map`, or --model vertical here"
         );
     }
     Ok(s)

@@ -52,6 +52,17 @@ pub(crate) struct ScenarioInfo {
     pub(crate) values: BTreeMap<String, serde_json::Value>,
 }
 
+impl ScenarioInfo {
+    /// The model the map ran: `vertical` or `rocking` (its values hold `model` only for the
+    /// rocking model, so a vertical journal reads as it always did).
+    pub(crate) fn model(&self) -> &str {
+        self.values
+            .get("model")
+            .and_then(|v| v.as_str())
+            .unwrap_or("vertical")
+    }
+}
+
 /// The values of a parsed scenario by dotted key (`machine.frame_mass_kg`,
 /// `soil.cone.shear_modulus_pa`, `exciter.phase_rad`), as its serialisation gives them: every
 /// value the model reads (a cone's properties too, not only the `k_e` they give), none of the
@@ -223,7 +234,20 @@ impl MapIdentity {
         if a.name != b.name {
             d.push(format!("scenario `{}` vs `{}`", a.name, b.name));
         }
-        let changed = value_differences(&a.values, &b.values);
+        if a.model() != b.model() {
+            d.push(format!(
+                "model {} vs {} (a journal holds the cells of one model: give the --model, or \
+                 the scenario's `model`, it was computed with)",
+                a.model(),
+                b.model()
+            ));
+        }
+        let unmodelled = |v: &BTreeMap<String, serde_json::Value>| {
+            let mut v = v.clone();
+            v.remove("model");
+            v
+        };
+        let changed = value_differences(&unmodelled(&a.values), &unmodelled(&b.values));
         if !changed.is_empty() {
             if a.spec == b.spec && a.overrides == b.overrides {
                 // Same --scenario and --set, other values: the file was edited.

@@ -78,18 +78,26 @@ pub(crate) fn csv_float(v: f64) -> String {
     }
 }
 
-/// The columns of `map.csv` after the coordinates (and the sweep): the figures, then the cell
-/// index.
-pub(crate) fn figure_columns() -> impl Iterator<Item = &'static str> {
+/// The columns of `map.csv` after the coordinates (and the sweep): the figures, the
+/// per-edge figures of a map on the rocking model (`edges`), then the cell index.
+pub(crate) fn figure_columns(edges: bool) -> impl Iterator<Item = &'static str> {
+    let edge_names: &[&'static str] = if edges { &columns::EDGE_NAMES } else { &[] };
     columns::NAMES
         .into_iter()
         .chain(columns::COMPACTION_NAMES)
+        .chain(edge_names.iter().copied())
         .chain(["cell"])
 }
 
-fn figure_fields(c: &MapCell, cell: usize) -> Vec<String> {
+fn figure_fields(c: &MapCell, cell: usize, edges: bool) -> Vec<String> {
+    let edge_fields = if edges {
+        columns::edge_fields(c.class.edges.as_ref())
+    } else {
+        Vec::new()
+    };
     columns::fields(&c.class)
         .chain(columns::compaction_fields(c.compaction.as_ref()))
+        .chain(edge_fields)
         .chain([cell.to_string()])
         .collect()
 }
@@ -107,12 +115,13 @@ pub(crate) const NOT_COMPUTED: &str = "not_computed";
 /// [`NOT_COMPUTED`], no figures and its cell index.
 fn map_csv_as(id: &MapIdentity, cells: &CellSet, partial: bool) -> anyhow::Result<Vec<u8>> {
     let sweeping = id.sweep != SweepMode::None;
+    let edges = id.scenario.model() == "rocking";
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut head: Vec<String> = id.axes.iter().map(|a| a.name.clone()).collect();
     if sweeping {
         head.push("sweep".into());
     }
-    head.extend(figure_columns().map(str::to_string));
+    head.extend(figure_columns(edges).map(str::to_string));
     w.write_record(&head)?;
     for dir in id.sweep.directions() {
         for i in 0..id.num_cells() {
@@ -125,9 +134,9 @@ fn map_csv_as(id: &MapIdentity, cells: &CellSet, partial: bool) -> anyhow::Resul
                 row.push(sweep_name(dir).into());
             }
             match c {
-                Some(c) => row.extend(figure_fields(c, i)),
+                Some(c) => row.extend(figure_fields(c, i, edges)),
                 None => {
-                    let n = figure_columns().count();
+                    let n = figure_columns(edges).count();
                     row.push(NOT_COMPUTED.into());
                     row.extend((2..n).map(|_| String::new()));
                     row.push(i.to_string());
@@ -263,8 +272,9 @@ pub(crate) fn write_outputs_with(
     }
 
     // Counts per direction.
+    let edges = id.scenario.model() == "rocking";
     for dir in id.sweep.directions() {
-        let mut counts: Vec<(Mode, usize)> = Mode::ALL.iter().map(|m| (*m, 0)).collect();
+        let mut counts: Vec<(Mode, usize)> = Mode::of_model(edges).map(|m| (m, 0)).collect();
         for i in 0..id.num_cells() {
             let Some(c) = cells.get(&key(dir, i)) else {
                 summary.not_computed += 1;
@@ -305,7 +315,7 @@ pub(crate) fn write_outputs_with(
             t
         }
     };
-    let mut categories = crate::plot::mode_categories();
+    let mut categories = crate::plot::mode_categories_of(id.scenario.model() == "rocking");
     if partial {
         categories.push(Category {
             code: NOT_COMPUTED_CODE,
@@ -450,7 +460,8 @@ pub(crate) fn write_outputs_with(
             .collect::<serde_json::Map<_, _>>()
             .into()
     };
-    let mut total_counts: Vec<(Mode, usize)> = Mode::ALL.iter().map(|m| (*m, 0)).collect();
+    let rocking = id.scenario.model() == "rocking";
+    let mut total_counts: Vec<(Mode, usize)> = Mode::of_model(rocking).map(|m| (m, 0)).collect();
     for (_, c) in &summary.counts {
         for (m, n) in c {
             if let Some(e) = total_counts.iter_mut().find(|(t, _)| t == m) {

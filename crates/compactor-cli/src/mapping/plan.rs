@@ -12,7 +12,7 @@ use compactor_core::{ModelParams, Scenario, ScenarioError};
 use super::hints::axis_flag;
 use crate::journal::{scenario_values, AxisInfo, MapIdentity, ScenarioInfo, SweepMode};
 use crate::limits::MAX_MAP_CELLS;
-use crate::scenario_arg::{load_scenario, Overrides, PointArgs};
+use crate::scenario_arg::{load_scenario_any_model, Overrides, PointArgs};
 
 /// A map's cells: its identity and its spec.
 pub(crate) struct MapSetup {
@@ -49,13 +49,14 @@ pub(crate) fn axis(
     }
 }
 
-/// Reads `--scenario SPEC` with the `--set` overrides `set`.
-pub(crate) fn read_scenario(spec: &str, set: &[String]) -> anyhow::Result<Scenario> {
+/// Reads the scenario of a map's identity again: its `--scenario` and `--set`, on the model
+/// the map ran (its values record it).
+fn read_identity_scenario(sc: &ScenarioInfo) -> anyhow::Result<Scenario> {
     let overrides = Overrides {
-        set: set.to_vec(),
-        model: None,
+        set: sc.overrides.clone(),
+        model: Some(sc.model().to_string()),
     };
-    load_scenario(spec, &overrides, &PointArgs::NONE)
+    load_scenario_any_model(&sc.spec, &overrides, &PointArgs::NONE)
 }
 
 /// Refuses a grid given on the command line that no run can compute: too many cells for the
@@ -80,7 +81,7 @@ impl MapSetup {
     /// change), or a header this version cannot rebuild, is refused with what differs.
     pub(crate) fn from_identity(id: &MapIdentity) -> anyhow::Result<Self> {
         let sc = &id.scenario;
-        let scenario = read_scenario(&sc.spec, &sc.overrides).with_context(|| {
+        let scenario = read_identity_scenario(sc).with_context(|| {
             format!(
                 "the map's scenario `{}` (the shards' --scenario, read again to refine the \
                  boundaries; a path is relative to where `compactor map` ran)",

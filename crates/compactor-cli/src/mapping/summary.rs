@@ -26,10 +26,10 @@ pub(crate) fn note_retired(ctx: &mut Context, dir: &Path, retired: &[String]) {
 pub(crate) fn shard_summary(id: &MapIdentity, cells: &CellSet) -> Summary {
     let mut s = Summary::default();
     for dir in id.sweep.directions() {
+        let rocking = id.scenario.model() == "rocking";
         let mut counts: Vec<(compactor_core::modes::Mode, usize)> =
-            compactor_core::modes::Mode::ALL
-                .iter()
-                .map(|m| (*m, 0))
+            compactor_core::modes::Mode::of_model(rocking)
+                .map(|m| (m, 0))
                 .collect();
         for ((d, i), c) in cells {
             if *d != key(dir, 0).0 {

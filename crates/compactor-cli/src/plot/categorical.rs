@@ -35,6 +35,7 @@ pub(crate) fn mode_color(mode: Mode) -> Rgb {
         Mode::Chaotic => Rgb::hex(0xD55E00),
         Mode::QuasiPeriodic => Rgb::hex(0xF0E442),
         Mode::Unresolved => Rgb::hex(0xC8C8C8),
+        Mode::Rocking => Rgb::hex(0x8C564B),
         _ => Rgb::hex(0x000000),
     }
 }
@@ -48,11 +49,15 @@ pub(crate) fn mode_code(mode: Mode) -> u8 {
         .unwrap_or(Mode::ALL.len() - 1) as u8
 }
 
-/// The mode categories in code order, for [`CategoryMap::categories`].
+/// The mode categories of the vertical model in code order, for [`CategoryMap::categories`].
 pub(crate) fn mode_categories() -> Vec<Category> {
-    Mode::ALL
-        .iter()
-        .map(|&m| Category {
+    mode_categories_of(false)
+}
+
+/// The mode categories of a map on the vertical or (`rocking`) the rocking model.
+pub(crate) fn mode_categories_of(rocking: bool) -> Vec<Category> {
+    Mode::of_model(rocking)
+        .map(|m| Category {
             code: mode_code(m),
             label: m.label().to_string(),
             color: mode_color(m),
@@ -440,7 +445,7 @@ mod tests {
             .collect();
         CategoryMap::new(
             GridAxes::new(x, "f [Hz]", y, "m_a [kg]"),
-            mode_categories(),
+            mode_categories_of(true),
             cells,
         )
         .title("frame1: operating modes")

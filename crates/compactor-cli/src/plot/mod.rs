@@ -35,7 +35,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 pub(crate) use categorical::{
-    mode_categories, mode_code, mode_color, Category, CategoryCell, CategoryMap, SegmentKind,
+    mode_categories, mode_categories_of, mode_code, mode_color, Category, CategoryCell,
+    CategoryMap, SegmentKind,
 };
 pub(crate) use common::GridAxes;
 pub(crate) use continuous::ValueMap;
@@ -336,7 +337,7 @@ mod gallery {
             })
             .collect();
         let axes = GridAxes::new(x.clone(), "f [Hz]", y.clone(), "m_a [kg]");
-        CategoryMap::new(axes.clone(), mode_categories(), cells)
+        CategoryMap::new(axes.clone(), crate::plot::mode_categories_of(true), cells)
             .title("frame1: operating modes, k_e = 4.08e7 N/m")
             .save_in(&out, "modes")
             .unwrap();

@@ -462,8 +462,7 @@ fn every_vertical_model_command_refuses_model_rocking_alike() {
     let dir = tmp_dir("model-rocking");
     let out = dir.as_ref().join("out");
     let out = out.to_str().unwrap();
-    let commands: [&[&str]; 4] = [
-        &["map", "--freq", "40..50:5"],
+    let commands: [&[&str]; 3] = [
         &["bifurcation", "--freq", "40..50:5"],
         &["optimize", "--freq", "40..50", "--m-a", "0..500"],
         &["calibrate"],
@@ -475,7 +474,7 @@ fn every_vertical_model_command_refuses_model_rocking_alike() {
         let err = stderr(&o);
         assert_eq!(o.status.code(), Some(1), "{a:?}: {err}");
         assert!(
-            err.contains("--model rocking: the rocking model runs in simulate only so far"),
+            err.contains("--model rocking: the rocking model runs in simulate and map only so far"),
             "{a:?}: {err}"
         );
         assert!(!std::path::Path::new(out).exists(), "{a:?} wrote {out}");

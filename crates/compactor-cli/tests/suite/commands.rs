@@ -113,7 +113,8 @@ fn simulate_rocking_centred_is_the_vertical_model_through_the_cli() {
 }
 
 /// The commands that do not run the rocking model yet refuse it, in words that say so and
-/// what to do; `scenarios --verbose` shows its geometry and where each value came from.
+/// what to do (`map --boundaries`, which continues vertical orbits, among them); `scenarios
+/// --verbose` shows its geometry and where each value came from.
 #[test]
 fn other_commands_refuse_the_rocking_model_and_scenarios_shows_its_geometry() {
     let dir = tmp_dir("rocking-refused");
@@ -126,11 +127,19 @@ fn other_commands_refuse_the_rocking_model_and_scenarios_shows_its_geometry() {
     let o = map_cmd()
         .scenario(s(&file))
         .freq("34,35")
+        .flag("--boundaries")
         .out(s(&dir.join("m")))
         .run();
     assert_ne!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(
-        stderr(&o).contains("model = \"rocking\": the rocking model runs in simulate only so far"),
+        stderr(&o).contains("--boundaries: the boundaries are refined on the vertical model only"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.join("m").exists());
+    let o = compactor(&["bifurcation", "--scenario", s(&file), "--freq", "34,35"]);
+    assert!(
+        stderr(&o).contains("model = \"rocking\": the rocking model runs in simulate and map only"),
         "{}",
         stderr(&o)
     );
@@ -947,4 +956,69 @@ fn field_commands_on_the_lane2_sample() {
     let peak = fb.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
     assert!((100e3..250e3).contains(&peak), "peak F_b {peak} N");
     assert!(names(&dir).contains(&"forces.png".to_string()));
+}
+
+/// `map --model rocking` runs the rocking model: `map.csv` gains the per-edge columns (a vertical
+/// map's has none), 1 and 2 threads write the same bytes, and a journal resumes only the model
+/// it was computed with, saying so.
+#[test]
+fn a_rocking_map_has_edge_columns_and_its_journal_resumes_only_its_model() {
+    let dir = tmp_dir("rocking-map");
+    let map = |model: &str, threads: &str, out: &str| {
+        map_cmd()
+            .scenario("frame3")
+            .freq("35")
+            .args(&["--model", model, "--threads", threads])
+            .out(s(&dir.join(out)))
+            .run()
+    };
+    let csv = |out: &str| std::fs::read_to_string(dir.join(out).join("map.csv")).unwrap();
+    let o = map("rocking", "1", "r1");
+    assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
+    let o = map("rocking", "2", "r2");
+    assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
+    assert_eq!(csv("r1"), csv("r2"));
+    let o = map("vertical", "1", "v");
+    assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
+    let (rocking, vertical) = (csv("r1"), csv("v"));
+    let head = |t: &str| t.lines().next().unwrap().to_string();
+    let edges = ",front_touchdowns,rear_touchdowns,front_peak_force_n,rear_peak_force_n,\
+                 plate_pitch_p2p_rad,frame_pitch_p2p_rad,both_contact_fraction,double_impact,cell";
+    assert!(head(&rocking).ends_with(edges), "{rocking}");
+    assert!(!head(&vertical).contains("front_touchdowns"), "{vertical}");
+    assert_eq!(
+        head(&rocking).replace(edges, ",cell"),
+        head(&vertical),
+        "the same columns besides the edges'"
+    );
+    // The default geometry tilts the plate: its pitch is in the row.
+    let row: Vec<String> = rocking
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(String::from)
+        .collect();
+    let col = |name: &str| head(&rocking).split(',').position(|c| c == name).unwrap();
+    let pitch: f64 = row[col("plate_pitch_p2p_rad")].parse().unwrap();
+    assert!(pitch > 0.0, "{rocking}");
+    for (journal, other) in [("r1", "vertical"), ("v", "rocking")] {
+        let o = map_cmd()
+            .scenario("frame3")
+            .freq("35")
+            .args(&["--model", other, "--resume"])
+            .out(s(&dir.join(journal)))
+            .run();
+        assert_ne!(o.status.code(), Some(0), "{}", stderr(&o));
+        let mine = if other == "vertical" {
+            "rocking"
+        } else {
+            "vertical"
+        };
+        assert!(
+            stderr(&o).contains(&format!("model {mine} vs {other}")),
+            "{}",
+            stderr(&o)
+        );
+    }
 }

@@ -152,6 +152,7 @@ fn every_mode_has_its_table_row() {
         (QuasiPeriodic, [false, false, false, false]),
         (Unresolved, [false, false, false, false]),
         (Failed, [false, false, false, false]),
+        (Rocking, [false, false, false, false]),
     ];
     assert_eq!(rows.len(), Mode::ALL.len());
     for (mode, want) in rows {

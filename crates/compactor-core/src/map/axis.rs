@@ -5,12 +5,14 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::model::rocking::RockingGeometry;
 #[cfg(doc)]
 use crate::modes::SteadyState;
 use crate::scenario::cone::scale_damping;
 #[cfg(doc)]
 use crate::scenario::params::HOLD_DOWN_BOUND;
 use crate::scenario::params::{ModelParams, ParamError, GRAVITY_M_S2};
+use crate::scenario::rocking::ModelKind;
 use crate::scenario::{resolve_key, Scenario, ScenarioError};
 
 /// One axis of a map.
@@ -78,6 +80,12 @@ impl Axis {
 pub trait CellBuilder: Sync {
     /// The parameters of the cell at `coords`, or why there are none.
     fn params(&self, coords: &[f64]) -> Result<ModelParams, CellError>;
+
+    /// The parameters of the cell at `coords` and, where its cells run the rocking model, its
+    /// geometry (`None`, the default: the vertical model).
+    fn cell(&self, coords: &[f64]) -> Result<(ModelParams, Option<RockingGeometry>), CellError> {
+        Ok((self.params(coords)?, None))
+    }
 }
 
 /// Why a map cell has no parameters ([`CellBuilder::params`]). The map goes on: the cell is a
@@ -332,9 +340,16 @@ impl ScenarioBuilder {
 
 impl CellBuilder for ScenarioBuilder {
     fn params(&self, coords: &[f64]) -> Result<ModelParams, CellError> {
-        match self.keyed(coords)? {
-            Some(s) => standard_params(&s.params, &self.params, coords),
-            None => standard_params(&self.scenario.params, &self.params, coords),
-        }
+        Ok(self.cell(coords)?.0)
+    }
+
+    /// The scenario's model: the rocking plate's geometry (an axis may set one of its keys)
+    /// where the scenario runs the rocking model.
+    fn cell(&self, coords: &[f64]) -> Result<(ModelParams, Option<RockingGeometry>), CellError> {
+        let keyed = self.keyed(coords)?;
+        let s = keyed.as_ref().unwrap_or(&self.scenario);
+        let params = standard_params(&s.params, &self.params, coords)?;
+        let geometry = (s.model == ModelKind::Rocking).then_some(s.rocking.geometry);
+        Ok((params, geometry))
     }
 }

@@ -134,8 +134,12 @@ impl<B: CellBuilder> MapSpec<B> {
     /// Classifies cell `index` from the default initial state, with its compaction values.
     pub fn run_cell(&self, index: usize) -> CellResult {
         let coords = self.coords(index);
-        let (outcome, compaction) = match self.builder.params(&coords) {
-            Ok(p) => {
+        let (outcome, compaction) = match self.builder.cell(&coords) {
+            Ok((p, Some(geometry))) => {
+                let c = crate::modes::classify_rocking(&p, &geometry, self.tol, &self.opts);
+                (c.into(), None)
+            }
+            Ok((p, None)) => {
                 let (c, values) = crate::ccc::map_values(&p, self.tol, &self.opts);
                 (c.into(), values)
             }

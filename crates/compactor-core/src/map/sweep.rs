@@ -5,6 +5,7 @@
 use serde::Serialize;
 
 use super::{in_order, CellBuilder, CellOutcome, CellResult, MapSpec};
+use crate::model::rocking::RockingRun;
 #[cfg(doc)]
 use crate::modes::ClassifyOptions;
 use crate::modes::{classify_run, ClassifyError, SteadyState};
@@ -115,17 +116,37 @@ impl<B: CellBuilder> MapSpec<B> {
             order.reverse();
         }
         let mut prev: Option<Simulation> = None;
+        let mut prev_rocking: Option<RockingRun> = None;
         let mut out = Vec::with_capacity(n);
         for j in order {
             let index = line * n + j;
             let coords = self.coords(index);
             let mut compaction = None;
-            let outcome = match self.builder.params(&coords) {
+            let outcome = match self.builder.cell(&coords) {
                 Err(e) => {
-                    prev = None;
+                    (prev, prev_rocking) = (None, None);
                     CellOutcome::Failed(e.into())
                 }
-                Ok(p) => {
+                Ok((p, Some(g))) => {
+                    let sim = match prev_rocking.take() {
+                        Some(old) => {
+                            let (y, phases) = old.raw_state();
+                            Simulation::rocking_with_state(&p, &g, self.tol, 0.0, y, phases)
+                        }
+                        None => Simulation::rocking(&p, &g, self.tol),
+                    };
+                    match sim {
+                        Ok(mut sim) => {
+                            let c = classify_run(&mut sim, &self.opts);
+                            if c.is_ok() {
+                                prev_rocking = Some(sim);
+                            }
+                            c.into()
+                        }
+                        Err(e) => CellOutcome::Failed(ClassifyError::before_run(e).into()),
+                    }
+                }
+                Ok((p, None)) => {
                     let sim = match prev.take() {
                         Some(old) => {
                             let (y, phase) = old.raw_state();

@@ -14,6 +14,7 @@ use std::fmt::Debug;
 use serde::Serialize;
 
 use super::EventKind;
+use crate::modes::EdgeFigures;
 use crate::ode::{Forcing, SpeedHooks};
 use crate::params::ModelParams;
 
@@ -45,6 +46,23 @@ pub trait Transition: Copy + Debug + Serialize {
     /// True for a touchdown of the plate as a whole: from flight (every contact point off the
     /// soil) into contact, counted once when several points touch down together.
     fn plate_touchdown(&self) -> bool;
+}
+
+/// A stretch of a classified run, as [`HybridModel::edge_figures`] reads it.
+#[derive(Debug, Clone, Copy)]
+pub struct Stretch<'a, E, S, T> {
+    /// The events of the run (those before `t_from_s` are ignored).
+    pub events: &'a [E],
+    /// Start of the stretch, s.
+    pub t_from_s: f64,
+    /// Its exciter periods.
+    pub periods: usize,
+    /// The steady state's period, where one was found.
+    pub period: Option<usize>,
+    /// The largest value of each section component over the stretch.
+    pub section_hi: &'a S,
+    /// The range of each tracked quantity over the stretch.
+    pub tracked_span: &'a T,
 }
 
 /// A fixed-size vector of section components (an array of `f64`).
@@ -170,4 +188,16 @@ pub trait HybridModel<const N: usize>: SpeedHooks<N> + Clone + Debug {
     /// The raw state of section coordinates `u` in `phase`, with the plastic surface and the
     /// soil work of raw state `like` (a run standing at the section, set onto an orbit).
     fn expand_like(&self, u: &Self::Reduced, phase: Self::Phase, like: &[f64; N]) -> [f64; N];
+
+    /// The figures per contact edge of a stretch of `periods` exciter periods from `t_from_s`
+    /// of a steady state with period `p` (`None`: none found), from its `events` and the
+    /// largest section components `section_hi` and the tracked quantities' ranges over it;
+    /// `None` for a model with one contact point.
+    fn edge_figures(
+        &self,
+        stretch: &Stretch<'_, Self::Event, Self::Section, Self::Tracked>,
+    ) -> Option<EdgeFigures> {
+        let _ = stretch;
+        None
+    }
 }

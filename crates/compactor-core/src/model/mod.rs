@@ -6,7 +6,7 @@ pub mod hybrid;
 pub mod rocking;
 pub mod vertical;
 
-pub use hybrid::{Column, HybridModel, Observation, Transition};
+pub use hybrid::{Column, Components, HybridModel, Observation, Stretch, Transition};
 
 pub use vertical::{idx, EventKind, Phase, PlateModel, PlateState, State, REDUCED_LEN, STATE_LEN};
 pub(crate) use vertical::{reduce_angle_rad, RATE_DEADBAND};

@@ -11,6 +11,7 @@ use super::stepping::{step_until_period, Stepped, Stepping};
 use super::transient::run_transient;
 use super::verdict::{verdict, Weighed};
 use super::{ClassifyOptions, Mode, SteadyState, StopReason};
+use crate::model::rocking::RockingGeometry;
 use crate::model::HybridModel;
 use crate::ode::Tolerances;
 use crate::scenario::params::ModelParams;
@@ -23,6 +24,18 @@ pub fn classify(
     opts: &ClassifyOptions,
 ) -> Result<SteadyState, ClassifyError> {
     let mut sim = Simulation::new(params, tol).map_err(ClassifyError::before_run)?;
+    classify_run(&mut sim, opts)
+}
+
+/// Classifies the steady state of the rocking plate with `params` and `geometry` from its
+/// static equilibrium, as [`classify`] the vertical model's.
+pub fn classify_rocking(
+    params: &ModelParams,
+    geometry: &RockingGeometry,
+    tol: Tolerances,
+    opts: &ClassifyOptions,
+) -> Result<SteadyState, ClassifyError> {
+    let mut sim = Simulation::rocking(params, geometry, tol).map_err(ClassifyError::before_run)?;
     classify_run(&mut sim, opts)
 }
 
@@ -96,7 +109,7 @@ fn classify_inner<M: HybridModel<N>, const N: usize>(
         Stepped::Chaotic(e) => (None, Some(e)),
         Stepped::MaxPeriods => (None, None),
     };
-    let mut c = window_classification(&st, p, opts);
+    let mut c = window_classification(sim.model(), &st, p, opts);
     if let Some(p) = p {
         let no_orbit = NoOrbit::of(&st.search);
         c.set_decision(Decision::PeriodConfirmed {

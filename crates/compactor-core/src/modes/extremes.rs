@@ -55,6 +55,11 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>, T: AsRef<[f64]> + AsMut<[f64]>> Ranges<S, T
         (self.hi.as_ref()[i] - self.lo.as_ref()[i]).max(0.0)
     }
 
+    /// The largest value of each section component.
+    pub(super) fn section_hi(&self) -> &S {
+        &self.hi
+    }
+
     /// The range of tracked quantity `k`.
     pub(super) fn tracked_span(&self, k: usize) -> f64 {
         (self.tracked_hi.as_ref()[k] - self.tracked_lo.as_ref()[k]).max(0.0)

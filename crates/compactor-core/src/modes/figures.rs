@@ -5,7 +5,7 @@ use super::extremes::{Extremes, RangesOf};
 use super::orbit_search::OrbitSearch;
 use super::stepping::Stepping;
 use super::{ClassifyOptions, Mode, SteadyState, StopReason};
-use crate::model::{HybridModel, Transition};
+use crate::model::{HybridModel, Stretch, Transition};
 use crate::orbits::shooting::OrbitOf;
 use crate::simulate::{
     EventLog, PeriodFigures, PeriodStats, PeriodTotals, RunCounts, SimError, Simulation,
@@ -28,6 +28,30 @@ pub(super) fn periodic_mode(
             2 => Mode::Period2Alternating,
             _ => Mode::PeriodN,
         }
+    }
+}
+
+/// The figures per edge of `model` over the stretch `figs` (from `t_from`), and a periodic
+/// steady state's label `rocking` where its edges alternate.
+fn set_edges<M: HybridModel<N>, const N: usize>(
+    c: &mut SteadyState,
+    model: &M,
+    figs: &[PeriodFigures],
+    events: &[M::Event],
+    t_from: f64,
+    ranges: &RangesOf<M, N>,
+) {
+    let stretch = Stretch {
+        events,
+        t_from_s: t_from,
+        periods: figs.len(),
+        period: c.period.map(|p| p as usize),
+        section_hi: ranges.section_hi(),
+        tracked_span: &ranges.tracked_spans(),
+    };
+    c.edges = model.edge_figures(&stretch);
+    if c.mode.is_periodic() && c.edges.is_some_and(|e| e.rocking()) {
+        c.mode = Mode::Rocking;
     }
 }
 
@@ -70,6 +94,7 @@ pub(super) fn figures<M: HybridModel<N>, const N: usize>(
 /// up to whole `p` (mode, period and touchdowns per period then set), or without a period the
 /// last chunk (touchdowns per period on average, stopped at `max_periods`).
 pub(super) fn window_classification<M: HybridModel<N>, const N: usize>(
+    model: &M,
     st: &Stepping<M, N>,
     p: Option<usize>,
     opts: &ClassifyOptions,
@@ -96,6 +121,7 @@ pub(super) fn window_classification<M: HybridModel<N>, const N: usize>(
             c.stop = StopReason::MaxPeriods;
         }
     }
+    set_edges(&mut c, model, figs, &st.log.events, t_from, &st.ranges);
     c
 }
 
@@ -129,6 +155,7 @@ pub(super) fn orbit_classification<M: HybridModel<N>, const N: usize>(
     c.period = Some(orbit.period);
     c.touchdowns = Some(td);
     c.stop = StopReason::OrbitConverged;
+    set_edges(&mut c, sim.model(), figs, &log.events, t_from, &ranges);
     c.set_multiplier(orbit);
     c.newton_iterations = search.iterations;
     set_counts(&mut c, sim, search, start);

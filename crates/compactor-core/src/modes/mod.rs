@@ -36,13 +36,13 @@ mod torus;
 mod transient;
 mod verdict;
 
-pub use classify::{classify, classify_run, ClassifyError};
+pub use classify::{classify, classify_rocking, classify_run, ClassifyError};
 pub use decision::{Decision, NoOrbit, OrbitFacts};
 pub use force_signal::{classify_force_signal, ForceSignalClass};
 pub use lyapunov::{lyapunov, LyapunovEstimate};
 pub use options::{ClassifyOptions, OptionsError};
 pub(crate) use period::quiet_offset;
-pub use result::SteadyState;
+pub use result::{EdgeFigures, SteadyState};
 
 use serde::{Deserialize, Serialize};
 
@@ -63,6 +63,9 @@ pub enum Mode {
     Period2Alternating,
     /// Period `p >= 3`.
     PeriodN,
+    /// A periodic orbit of the rocking plate whose edges alternate: each touches down, and
+    /// one carries while the other flies ([`EdgeFigures::rocking`]); its period in `period`.
+    Rocking,
     /// No period up to `p_max` and a positive largest Lyapunov exponent.
     Chaotic,
     /// No stable orbit, an unstable one whose leading multipliers are a complex pair outside
@@ -76,8 +79,9 @@ pub enum Mode {
 }
 
 impl Mode {
-    /// All modes, in legend order.
-    pub const ALL: [Mode; 9] = [
+    /// All modes, in legend order; the rocking plate's own label last (a vertical map's
+    /// legend and counts leave it out: [`Mode::of_model`]).
+    pub const ALL: [Mode; 10] = [
         Mode::ContinuousContact,
         Mode::PeriodicLossOfContact,
         Mode::DoubleJump,
@@ -87,7 +91,16 @@ impl Mode {
         Mode::QuasiPeriodic,
         Mode::Unresolved,
         Mode::Failed,
+        Mode::Rocking,
     ];
+
+    /// The modes a map of one model can show, in [`Mode::ALL`]'s order: all of them on the
+    /// rocking model, all but [`Mode::Rocking`] on the vertical one.
+    pub fn of_model(rocking: bool) -> impl Iterator<Item = Mode> {
+        Mode::ALL
+            .into_iter()
+            .filter(move |m| rocking || *m != Mode::Rocking)
+    }
 
     /// Snake-case name as written in files (as `Display` writes it), for tables that need a
     /// `&'static str`.
@@ -103,6 +116,7 @@ impl Mode {
             Mode::DoubleJump => "double jump",
             Mode::Period2Alternating => "period-2 alternating",
             Mode::PeriodN => "period-n",
+            Mode::Rocking => "rocking",
             Mode::Chaotic => "chaotic",
             Mode::QuasiPeriodic => "quasi-periodic",
             Mode::Unresolved => "unresolved",
@@ -111,7 +125,7 @@ impl Mode {
     }
 
     /// True for the labels that are periodic orbits: continuous contact, periodic loss of
-    /// contact, double jump, period-2 alternating, period-n.
+    /// contact, double jump, period-2 alternating, period-n, rocking.
     pub fn is_periodic(self) -> bool {
         matches!(
             self,
@@ -120,6 +134,7 @@ impl Mode {
                 | Mode::DoubleJump
                 | Mode::Period2Alternating
                 | Mode::PeriodN
+                | Mode::Rocking
         )
     }
 }
@@ -163,6 +178,7 @@ stable_names!(Mode, "mode", {
     DoubleJump => "double_jump",
     Period2Alternating => "period2_alternating",
     PeriodN => "period_n",
+    Rocking => "rocking",
     Chaotic => "chaotic",
     QuasiPeriodic => "quasi_periodic",
     Unresolved => "unresolved",

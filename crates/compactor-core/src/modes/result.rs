@@ -6,6 +6,50 @@ use serde::{Deserialize, Serialize};
 use super::{Decision, Mode, StopReason};
 use crate::orbits::shooting::PeriodicOrbit;
 
+/// The figures per contact edge of a model with two (the rocking plate), over the same
+/// stretch as the plate's: touchdowns and peak force per edge, the pitch amplitudes, and the
+/// evidence of the labels **rocking** and **double impact** (docs/model.md, "Modes per edge").
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EdgeFigures {
+    /// Touchdowns of the front edge per `period` exciter periods (per one period without a
+    /// period).
+    pub front_touchdowns: u32,
+    /// Touchdowns of the rear edge, counted as `front_touchdowns`.
+    pub rear_touchdowns: u32,
+    /// Largest soil force on the front edge, N.
+    #[serde(with = "crate::serde_float")]
+    pub front_peak_force_n: f64,
+    /// Largest soil force on the rear edge, N.
+    #[serde(with = "crate::serde_float")]
+    pub rear_peak_force_n: f64,
+    /// Peak-to-peak of the plate's pitch, rad.
+    #[serde(with = "crate::serde_float")]
+    pub plate_pitch_p2p_rad: f64,
+    /// Peak-to-peak of the frame's pitch, rad.
+    #[serde(with = "crate::serde_float")]
+    pub frame_pitch_p2p_rad: f64,
+    /// Share of the time with both edges in contact (the plate flat on the soil).
+    #[serde(with = "crate::serde_float")]
+    pub both_contact_fraction: f64,
+    /// Both edges strike within one contact of the plate, one after the other.
+    pub double_impact: bool,
+}
+
+impl EdgeFigures {
+    /// The plate is never flat on the soil beyond this share of the time for its edges to
+    /// alternate: a handover where one edge lands just before the other leaves is still one
+    /// edge carrying at a time.
+    pub const ROCKING_MAX_BOTH_CONTACT: f64 = 0.01;
+
+    /// The edges alternate: each touches down, and (but for handovers) one carries while the
+    /// other flies.
+    pub fn rocking(&self) -> bool {
+        self.front_touchdowns > 0
+            && self.rear_touchdowns > 0
+            && self.both_contact_fraction <= Self::ROCKING_MAX_BOTH_CONTACT
+    }
+}
+
 /// Figures and verdict of one steady state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SteadyState {
@@ -92,6 +136,10 @@ pub struct SteadyState {
     pub decision: Option<Decision>,
     /// The error of a failed run.
     pub error: Option<String>,
+    /// Per contact edge, for a model with two (the rocking plate); `None` for the vertical
+    /// model (and then not written).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub edges: Option<EdgeFigures>,
 }
 
 impl SteadyState {
@@ -142,6 +190,16 @@ impl SteadyState {
             note: None,
             decision: None,
             error: None,
+            edges: None,
+        }
+    }
+
+    /// The label: the mode's, with the qualifier **double impact** where both edges strike
+    /// within one contact (for example "period-2 alternating, double impact").
+    pub fn label(&self) -> String {
+        match self.edges {
+            Some(e) if e.double_impact => format!("{}, double impact", self.mode.label()),
+            _ => self.mode.label().to_string(),
         }
     }
 

@@ -13,6 +13,7 @@ mod golden_map;
 mod optimize;
 mod paper;
 mod rocking;
+mod rocking_modes;
 mod shooting;
 mod table1;
 mod transient_chaos;

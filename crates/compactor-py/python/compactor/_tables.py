@@ -24,7 +24,7 @@ Params = Dict[str, Dict[str, Union[float, str, bool, None]]]
 
 MODE_COLORS: Dict[str, str] = {
     # The CLI's map palette, crates/compactor-cli/src/plot/categorical.rs (`mode_color`):
-    # Okabe-Ito colours, grey for unresolved, black for failed.
+    # Okabe-Ito colours, grey for unresolved, black for failed, brown for rocking.
     "continuous_contact": "#56B4E9",
     "periodic_loss_of_contact": "#009E73",
     "double_jump": "#E69F00",
@@ -34,6 +34,7 @@ MODE_COLORS: Dict[str, str] = {
     "quasi_periodic": "#F0E442",
     "unresolved": "#C8C8C8",
     "failed": "#000000",
+    "rocking": "#8C564B",
 }
 
 # The simulator's channels (compactor_core::simulate::Recorder) -> SI names.

@@ -2,6 +2,7 @@
 
 use anyhow::bail;
 use compactor_core::map::AxisParam;
+use compactor_core::scenario::rocking::ModelKind;
 
 use super::{MapArgs, AXIS_VALUES, FORCE_STEP_N, FREQ_STEP_HZ, LOAD_STEP_KG};
 use crate::mapping::plan::{axis, check_extra_axis, check_grid, Grid, MapSetup};
@@ -11,7 +12,13 @@ use crate::scenario_arg::PointArgs;
 /// Reads the scenario and builds the map's cells from the flags; `shard` is the shard the run
 /// computes (its cell limit).
 pub(super) fn setup(args: &MapArgs, shard: Option<(usize, usize)>) -> anyhow::Result<MapSetup> {
-    let scenario = args.scenario.resolve(&PointArgs::NONE)?;
+    let scenario = args.scenario.resolve_any_model(&PointArgs::NONE)?;
+    if scenario.model == ModelKind::Rocking && args.boundaries {
+        bail!(
+            "--boundaries: the boundaries are refined on the vertical model only so far (its \
+             continuation); map the rocking model without --boundaries, or use --model vertical"
+        );
+    }
     let base = &scenario.params;
 
     let mut axes = vec![axis(

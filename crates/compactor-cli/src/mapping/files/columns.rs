@@ -3,7 +3,7 @@
 //! values, each with its flag (`docs/ccc.md`).
 
 use compactor_core::ccc::{CccValues, Quantity, Value};
-use compactor_core::modes::SteadyState;
+use compactor_core::modes::{EdgeFigures, SteadyState};
 
 use super::csv_float;
 
@@ -114,6 +114,36 @@ pub(super) const COMPACTION_NAMES: [&str; 8] = [
     "omega_j",
     "omega_flag",
 ];
+
+/// The per-edge columns of a map on the rocking model ([`EdgeFigures`], `docs/model.md`), after
+/// the compaction values; a vertical map has none.
+pub(super) const EDGE_NAMES: [&str; 8] = [
+    "front_touchdowns",
+    "rear_touchdowns",
+    "front_peak_force_n",
+    "rear_peak_force_n",
+    "plate_pitch_p2p_rad",
+    "frame_pitch_p2p_rad",
+    "both_contact_fraction",
+    "double_impact",
+];
+
+/// The per-edge columns of a cell; all empty for a cell without them (a failed one).
+pub(super) fn edge_fields(e: Option<&EdgeFigures>) -> Vec<String> {
+    match e {
+        Some(e) => vec![
+            e.front_touchdowns.to_string(),
+            e.rear_touchdowns.to_string(),
+            csv_float(e.front_peak_force_n),
+            csv_float(e.rear_peak_force_n),
+            csv_float(e.plate_pitch_p2p_rad),
+            csv_float(e.frame_pitch_p2p_rad),
+            csv_float(e.both_contact_fraction),
+            e.double_impact.to_string(),
+        ],
+        None => vec![String::new(); EDGE_NAMES.len()],
+    }
+}
 
 /// The flag of a value: empty when it is meaningful, else why not.
 pub(crate) fn flag(v: &Value) -> &'static str {

@@ -29,6 +29,9 @@
 //! The geometry ([`RockingGeometry`]) is not in the source paper: its defaults are MODEL.md's,
 //! ours, and every output that uses them must say so ([`RockingGeometry::ASSUMED`]).
 
+mod figures;
+
+pub use figures::DOUBLE_IMPACT_MIN_LAG;
 mod geometry;
 mod run;
 mod state;

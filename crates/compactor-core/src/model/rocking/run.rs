@@ -8,8 +8,9 @@ use serde::Serialize;
 use super::idx::{self, FRONT, REAR, SIDE_LEN};
 use super::{Edge, RockingGeometry, RockingModel, RockingState, State, STATE_LEN};
 use crate::model::{
-    vertical, Column, EventKind, HybridModel, Observation, Phase, Transition, REDUCED_LEN,
+    vertical, Column, EventKind, HybridModel, Observation, Phase, Stretch, Transition, REDUCED_LEN,
 };
+use crate::modes::EdgeFigures;
 use crate::ode::{Forcing, Tolerances};
 use crate::params::ModelParams;
 use crate::simulate::SECTION_LEN;
@@ -417,6 +418,16 @@ impl HybridModel<STATE_LEN> for RockingModel {
     fn nudge(y: &mut State, rel: f64) {
         y[FRONT + idx::V1] *= 1.0 + rel;
         y[REAR + idx::V1] *= 1.0 + rel;
+    }
+
+    fn edge_figures(
+        &self,
+        stretch: &Stretch<'_, EdgeEvent, Self::Section, Tracked>,
+    ) -> Option<EdgeFigures> {
+        Some(super::figures::edge_figures(
+            stretch,
+            self.params().exciter.period_s(),
+        ))
     }
 
     fn expand_like(&self, u: &Reduced, phases: [Phase; 2], like: &State) -> State {
