@@ -3,6 +3,7 @@
 
 use serde::Serialize;
 
+use super::orbit_search::{recurring_periods, LONG_PERIOD_FACTOR};
 use super::torus::torus_curve;
 use super::ClassifyOptions;
 use crate::model::{State, STATE_LEN};
@@ -63,7 +64,9 @@ impl LyapunovEstimate {
 /// `lyapunov_periods / LYAPUNOV_BLOCKS` periods, and the error is the standard deviation of the
 /// block exponents over the square root of their number. While the answer is not clear (neither
 /// positive nor zero beyond the error, see [`LyapunovEstimate::is_conclusive`]) the window grows
-/// by `lyapunov_periods` at a time, up to `lyapunov_max_periods`. (Inside the classifier, a
+/// by `lyapunov_periods` at a time, up to `lyapunov_max_periods`, or until the run has
+/// converged onto a periodic orbit (its last samples recur to a hundredth of `loose_tol`, with a
+/// period up to 8 `p_max`). (Inside the classifier, a
 /// closed curve of the stroboscopic points also keeps it growing while the exponent is positive
 /// beyond `lyapunov_sigmas` errors but not one more, and ends it once the exponent is not
 /// positive beyond them.)
@@ -142,6 +145,10 @@ pub(super) fn lyapunov_sampled(
             } else {
                 est.is_conclusive(opts) || curve()
             };
+            // A run whose last samples recur as closely as the long-period test asks has
+            // converged onto a periodic orbit: more periods would only sharpen an exponent near
+            // zero (a multiplier near 1), while the orbit itself decides the label.
+            let decided = decided || converged(samples, scale, opts);
             if counted == 0 || decided || run + round > most {
                 return Ok(if counted == 0 {
                     LyapunovEstimate {
@@ -155,6 +162,17 @@ pub(super) fn lyapunov_sampled(
             }
         }
     }
+}
+
+/// The last samples recur to a hundredth of `loose_tol` with a period up to
+/// `LONG_PERIOD_FACTOR p_max`: what the long-period orbit search takes for a settled orbit.
+fn converged(
+    samples: &[[f64; SECTION_LEN]],
+    scale: &[f64; SECTION_LEN],
+    opts: &ClassifyOptions,
+) -> bool {
+    let max_p = LONG_PERIOD_FACTOR * opts.p_max;
+    !recurring_periods(samples, scale, opts.loose_tol / 100.0, max_p).is_empty()
 }
 
 /// Blocks of each `lyapunov_periods` of the averaging window, for the error estimate.

@@ -701,3 +701,35 @@ fn special_points_are_located_to_a_hundredth_of_a_hertz_from_either_side() {
         assert!((u.1 - d.1).abs() <= within, "{up:?} {down:?}");
     }
 }
+
+/// A cell of the first map (53.5 Hz, 200 kg, the soil scaled to k_e = 8.75e7 N/m) converges,
+/// during the Lyapunov window, onto a stable period-206 orbit whose multiplier keeps the
+/// exponent near zero: the window, which would grow to `lyapunov_max_periods` for a conclusive
+/// exponent, ends once the samples recur as the long-period test asks, and Newton closes that
+/// orbit there.
+#[test]
+fn a_run_that_converges_to_a_long_period_in_the_lyapunov_window_ends_the_window_there() {
+    use compactor_core::modes::Decision;
+    let r: f64 = 8.75e7 / 5.7e7;
+    let c_e = format!("c_e={}", 2.3e5 * r.sqrt());
+    let k_p = format!("k_p={}", 3.2e8 * r);
+    let p = scenario("frame1", &["f=53.5", "m_a=200", "k_e=8.75e7", &c_e, &k_p]);
+    let opts = ClassifyOptions::default();
+    let c = classify(&p, Tolerances::default(), &opts).expect("the run classifies");
+    assert_eq!(
+        (c.mode, c.period),
+        (Mode::PeriodN, Some(206)),
+        "{:?}",
+        c.note
+    );
+    assert!(c.multiplier_modulus.is_some_and(|m| m < 1.0), "{c:?}");
+    let Some(Decision::LongPeriodInWindow { exponent, .. }) = c.decision else {
+        panic!("{:?}", c.decision);
+    };
+    assert!(!exponent.is_conclusive(&opts), "{exponent:?}");
+    // Not the 19,800 periods of a window grown to its longest.
+    assert!(
+        2 * exponent.periods < opts.lyapunov_max_periods,
+        "the window ran on: {exponent:?}"
+    );
+}
