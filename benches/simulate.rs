@@ -1,6 +1,6 @@
 //! Benchmarks: one 200-period frame-1 run, one integrator step, the bare right-hand side, the
-//! cost of one period against a bare Dormand–Prince loop, a small mode map and one chaotic map
-//! cell (`classify/...`). Names follow `group/case/size`.
+//! cost of one period against a bare Dormand–Prince loop, a small mode map and three costly
+//! map cells (`classify/...`). Names follow `group/case/size`.
 //!
 //! `cargo bench -p compactor-benches --bench simulate`
 //!
@@ -501,27 +501,42 @@ fn small_map(c: &mut Criterion) {
     g.finish();
 }
 
-/// One chaotic cell of the first map, classified from rest: frame 1 at 62 Hz without load on
-/// the map's second-softest soil, chaotic up to the horizon (the transient-chaos test's cell).
-/// Its stages (orbit search, the early exponent, the watch to the horizon) are what the map's
-/// chaotic cells cost.
+/// The first map's costly cells, each classified from rest (frame 1 on the map's soil axis):
+/// at 62 Hz without load on the second-softest soil, chaotic up to the horizon (the
+/// transient-chaos test's cell; its stages, orbit search, the early exponent and the watch to
+/// the horizon, are what the map's chaotic cells cost); at 62 Hz and 400 kg on Table 1's soil,
+/// chaotic and then a double jump seen by the watch; at 53.5 Hz, 200 kg on 8.75e7 N/m, a
+/// period-206 orbit the run converges to during the Lyapunov window.
 fn chaotic_cell(c: &mut Criterion) {
-    let p = StandardBuilder {
+    let builder = StandardBuilder {
         base: frame1(0.0),
         params: vec![
             AxisParam::FreqHz,
             AxisParam::AddedMassKg,
             AxisParam::SoilStiffness,
         ],
-    }
-    .params(&[62.0, 0.0, 5.625e7])
-    .expect("the cell's parameters");
+    };
+    let table1_k_e = frame1(0.0).soil.stiffness_n_per_m;
+    let cells = [
+        ("frame1_62hz_0kg_5.625e7/chaotic", [62.0, 0.0, 5.625e7]),
+        (
+            "frame1_62hz_400kg/transient_chaos",
+            [62.0, 400.0, table1_k_e],
+        ),
+        (
+            "frame1_53.5hz_200kg_8.75e7/long_period",
+            [53.5, 200.0, 8.75e7],
+        ),
+    ];
     let opts = ClassifyOptions::default();
     let mut g = c.benchmark_group("classify");
     g.sample_size(10);
-    g.bench_function("frame1_62hz_0kg_5.625e7/chaotic", |b| {
-        b.iter(|| black_box(classify(&p, Tolerances::default(), &opts).expect("classifies")))
-    });
+    for (name, cell) in cells {
+        let p = builder.params(&cell).expect("the cell's parameters");
+        g.bench_function(name, |b| {
+            b.iter(|| black_box(classify(&p, Tolerances::default(), &opts).expect("classifies")))
+        });
+    }
     g.finish();
 }
 

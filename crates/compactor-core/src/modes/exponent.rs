@@ -3,7 +3,7 @@
 //! still converges, and a last look for a barely stable orbit.
 
 use super::extremes::reduced_scale;
-use super::lyapunov::{lyapunov_sampled, LyapunovEstimate};
+use super::lyapunov::{lyapunov_sampled, lyapunov_to_convergence, LyapunovEstimate};
 use super::orbit_search::{long_period_orbit, OrbitSearch, LONG_PERIOD_FACTOR};
 use super::stepping::Stepping;
 use super::torus::torus_curve;
@@ -41,12 +41,13 @@ pub(super) fn exponent_evidence(
         }
     }
     let mut strobe = Vec::new();
-    let est = if early.is_some() {
-        early
+    let (mut est, at_convergence) = if early.is_some() {
+        (early, false)
     } else if opts.lyapunov_periods > 0 {
-        Some(lyapunov_sampled(sim, &scale, opts, &mut strobe)?)
+        let (e, converged) = lyapunov_to_convergence(sim, &scale, opts, &mut strobe)?;
+        (Some(e), converged)
     } else {
-        None
+        (None, false)
     };
     let mut curve = torus_curve(&strobe, &scale);
     let mut points = strobe.len();
@@ -57,6 +58,23 @@ pub(super) fn exponent_evidence(
     } else {
         None
     };
+    // The window ended where the samples recurred but no stable orbit closes there (a torus
+    // can nearly close on itself): the exponent is the window's that goes on from here, as
+    // long as the rest of the longest window.
+    if let (true, None, Some(e)) = (at_convergence, &long, est) {
+        let rest = ClassifyOptions {
+            lyapunov_max_periods: opts.lyapunov_max_periods.saturating_sub(e.periods),
+            ..*opts
+        };
+        est = Some(lyapunov_sampled(sim, &scale, &rest, &mut strobe)?);
+        curve = torus_curve(&strobe, &scale);
+        points = strobe.len();
+        long = if est.is_some_and(|e| !e.is_positive(opts) || curve.is_some()) {
+            long_period_orbit(sim, &strobe, &scale, &ranges, &floor, opts, search)?
+        } else {
+            None
+        };
+    }
     // An exponent that is not positive and no curve: the run may still be converging
     // (slowly, near a fold or a torus point, or to a long period). Go on stepping, up
     // to the exponent's longest window, and look again every 1000 periods.

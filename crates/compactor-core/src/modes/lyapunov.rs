@@ -64,9 +64,7 @@ impl LyapunovEstimate {
 /// `lyapunov_periods / LYAPUNOV_BLOCKS` periods, and the error is the standard deviation of the
 /// block exponents over the square root of their number. While the answer is not clear (neither
 /// positive nor zero beyond the error, see [`LyapunovEstimate::is_conclusive`]) the window grows
-/// by `lyapunov_periods` at a time, up to `lyapunov_max_periods`, or until the run has
-/// converged onto a periodic orbit (its last samples recur to a hundredth of `loose_tol`, with a
-/// period up to 8 `p_max`). (Inside the classifier, a
+/// by `lyapunov_periods` at a time, up to `lyapunov_max_periods`. (Inside the classifier, a
 /// closed curve of the stroboscopic points also keeps it growing while the exponent is positive
 /// beyond `lyapunov_sigmas` errors but not one more, and ends it once the exponent is not
 /// positive beyond them.)
@@ -85,6 +83,32 @@ pub(super) fn lyapunov_sampled(
     opts: &ClassifyOptions,
     samples: &mut Vec<[f64; SECTION_LEN]>,
 ) -> Result<LyapunovEstimate, SimError> {
+    window(sim, scale, opts, samples, false).map(|(e, _)| e)
+}
+
+/// As [`lyapunov_sampled`], but the window also ends where the exponent is not positive and
+/// the run has converged onto a periodic orbit (its last samples recur to a hundredth of
+/// `loose_tol`, with a period up to `LONG_PERIOD_FACTOR p_max`): more periods would only
+/// sharpen an exponent near zero (a multiplier near 1), while the orbit decides the label.
+/// Says whether it ended so.
+pub(super) fn lyapunov_to_convergence(
+    sim: &mut Simulation,
+    scale: &[f64; SECTION_LEN],
+    opts: &ClassifyOptions,
+    samples: &mut Vec<[f64; SECTION_LEN]>,
+) -> Result<(LyapunovEstimate, bool), SimError> {
+    window(sim, scale, opts, samples, true)
+}
+
+/// Benettin's window, ending where [`lyapunov_sampled`] ends it or, with `at_convergence`,
+/// where [`lyapunov_to_convergence`] does (then `true` beside the estimate).
+fn window(
+    sim: &mut Simulation,
+    scale: &[f64; SECTION_LEN],
+    opts: &ClassifyOptions,
+    samples: &mut Vec<[f64; SECTION_LEN]>,
+    at_convergence: bool,
+) -> Result<(LyapunovEstimate, bool), SimError> {
     let d0 = opts.lyapunov_d0;
     let mut partner = sim.clone();
     let (mut y, phase) = partner.raw_state();
@@ -145,12 +169,13 @@ pub(super) fn lyapunov_sampled(
             } else {
                 est.is_conclusive(opts) || curve()
             };
-            // A run whose last samples recur as closely as the long-period test asks has
-            // converged onto a periodic orbit: more periods would only sharpen an exponent near
-            // zero (a multiplier near 1), while the orbit itself decides the label.
-            let decided = decided || converged(samples, scale, opts);
+            let converged = at_convergence
+                && !decided
+                && !est.is_positive(opts)
+                && converged(samples, scale, opts);
+            let decided = decided || converged;
             if counted == 0 || decided || run + round > most {
-                return Ok(if counted == 0 {
+                let est = if counted == 0 {
                     LyapunovEstimate {
                         per_s: f64::NAN,
                         error_per_s: f64::NAN,
@@ -158,7 +183,8 @@ pub(super) fn lyapunov_sampled(
                     }
                 } else {
                     est
-                });
+                };
+                return Ok((est, converged && counted > 0));
             }
         }
     }
