@@ -3,6 +3,7 @@
 
 use serde::Serialize;
 
+use super::orbit_search::{recurring_periods, LONG_PERIOD_FACTOR};
 use super::torus::torus_curve;
 use super::ClassifyOptions;
 use crate::model::HybridModel;
@@ -82,6 +83,32 @@ pub(super) fn lyapunov_sampled<M: HybridModel<N>, const N: usize>(
     opts: &ClassifyOptions,
     samples: &mut Vec<M::Section>,
 ) -> Result<LyapunovEstimate, SimError> {
+    window(sim, scale, opts, samples, false).map(|(e, _)| e)
+}
+
+/// As [`lyapunov_sampled`], but the window also ends where the exponent is not positive and
+/// the run has converged onto a periodic orbit (its last samples recur to a hundredth of
+/// `loose_tol`, with a period up to `LONG_PERIOD_FACTOR p_max`): more periods would only
+/// sharpen an exponent near zero (a multiplier near 1), while the orbit decides the label.
+/// Says whether it ended so.
+pub(super) fn lyapunov_to_convergence<M: HybridModel<N>, const N: usize>(
+    sim: &mut Simulation<M, N>,
+    scale: &M::Section,
+    opts: &ClassifyOptions,
+    samples: &mut Vec<M::Section>,
+) -> Result<(LyapunovEstimate, bool), SimError> {
+    window(sim, scale, opts, samples, true)
+}
+
+/// Benettin's window, ending where [`lyapunov_sampled`] ends it or, with `at_convergence`,
+/// where [`lyapunov_to_convergence`] does (then `true` beside the estimate).
+fn window<M: HybridModel<N>, const N: usize>(
+    sim: &mut Simulation<M, N>,
+    scale: &M::Section,
+    opts: &ClassifyOptions,
+    samples: &mut Vec<M::Section>,
+    at_convergence: bool,
+) -> Result<(LyapunovEstimate, bool), SimError> {
     let d0 = opts.lyapunov_d0;
     let mut partner = sim.clone();
     let (mut y, phase) = partner.raw_state();
@@ -142,8 +169,13 @@ pub(super) fn lyapunov_sampled<M: HybridModel<N>, const N: usize>(
             } else {
                 est.is_conclusive(opts) || curve()
             };
+            let converged = at_convergence
+                && !decided
+                && !est.is_positive(opts)
+                && converged(samples, scale, opts);
+            let decided = decided || converged;
             if counted == 0 || decided || run + round > most {
-                return Ok(if counted == 0 {
+                let est = if counted == 0 {
                     LyapunovEstimate {
                         per_s: f64::NAN,
                         error_per_s: f64::NAN,
@@ -151,10 +183,18 @@ pub(super) fn lyapunov_sampled<M: HybridModel<N>, const N: usize>(
                     }
                 } else {
                     est
-                });
+                };
+                return Ok((est, converged && counted > 0));
             }
         }
     }
+}
+
+/// The last samples recur to a hundredth of `loose_tol` with a period up to
+/// `LONG_PERIOD_FACTOR p_max`: what the long-period orbit search takes for a settled orbit.
+fn converged<S: AsRef<[f64]>>(samples: &[S], scale: &S, opts: &ClassifyOptions) -> bool {
+    let max_p = LONG_PERIOD_FACTOR * opts.p_max;
+    !recurring_periods(samples, scale, opts.loose_tol / 100.0, max_p).is_empty()
 }
 
 /// Blocks of each `lyapunov_periods` of the averaging window, for the error estimate.
