@@ -699,7 +699,7 @@ fn frame1_with(ov: &[&str]) -> ModelParams {
 /// motion, so there is no tension, settlement never reverses and events happen. The largest
 /// phase accepted (1e6 degrees) runs as well; beyond it the scenario is refused.
 #[test]
-fn issue_12_phase_a_multiple_of_a_turn_starts_without_tension() {
+fn phase_a_multiple_of_a_turn_starts_without_tension() {
     let refused = Scenario::bundled_with_overrides("frame1", &["phi0=1e300".to_string()]);
     assert!(refused.is_err(), "{refused:?}");
     for phi0 in ["360", "-360", "720", "1e6", "-1e6", "0", "180", "270"] {
@@ -749,7 +749,7 @@ fn issue_12_phase_a_multiple_of_a_turn_starts_without_tension() {
 /// A phase of a whole turn is the same run as phase 0, to the bit after reduction
 /// (asked: 1e-9 relative).
 #[test]
-fn issue_12_phase_360_degrees_is_the_run_of_phase_0() {
+fn phase_360_degrees_is_the_run_of_phase_0() {
     let run = |phi0: &str| {
         let p = frame1_with(&[&format!("phi0={phi0}")]);
         let mut sim = Simulation::new(&p, Default::default()).unwrap();
@@ -779,7 +779,7 @@ fn issue_12_phase_360_degrees_is_the_run_of_phase_0() {
 /// reported with that tension. (Starting in L while the force falls produces no tension: the
 /// peak event's dead band fires at once.)
 #[test]
-fn issue_12_min_force_reports_tension_when_there_is_some() {
+fn min_force_reports_tension_when_there_is_some() {
     let p = frame1_with(&["phi0=0"]);
     let model = compactor_core::model::PlateModel::new(&p);
     let (mut y0, _) = model.equilibrium();
@@ -801,7 +801,7 @@ fn issue_12_min_force_reports_tension_when_there_is_some() {
 
 /// A cell that cannot be integrated says so up front, naming the value.
 #[test]
-fn issue_12_absurd_time_scales_are_refused_naming_the_key() {
+fn absurd_time_scales_are_refused_naming_the_key() {
     for (ov, key) in [
         ("k_e=1e20", "soil.stiffness_n_per_m"),
         ("k_r=1e30", "machine.buffer_stiffness_n_per_m"),
@@ -853,7 +853,7 @@ fn time_scale_check_accepts_the_mapped_ranges() {
 
 /// The per-period step budget stops a run quickly with an error naming the setting.
 #[test]
-fn issue_12_step_budget_per_period_stops_the_run() {
+fn step_budget_per_period_stops_the_run() {
     let p = frame1_with(&["m_a=250"]);
     let tol = compactor_core::ode::Tolerances {
         max_steps_per_period: 20,

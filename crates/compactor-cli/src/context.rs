@@ -143,7 +143,7 @@ mod tests {
     }
 
     #[test]
-    fn issue_12_a_cause_already_in_the_message_is_printed_once() {
+    fn a_cause_already_in_the_message_is_printed_once() {
         // Before: "error: --scenario frame1: frame1: f = 0: expected > 0: f = 0: expected > 0".
         let inner = io::Error::other("exciter.freq_hz = 0: expected > 0");
         let e = anyhow::Error::new(Outer(inner)).context("--scenario frame1");

@@ -689,7 +689,7 @@ mod tests {
     /// may be another node's live stage: only this host's stages are cleaned (and one of an
     /// earlier version, named without a host, is left alone).
     #[test]
-    fn issue_23_only_this_hosts_stages_are_cleaned() {
+    fn only_this_hosts_stages_are_cleaned() {
         let dir = tmp_dir("hosts");
         let host = stage_host();
         let other = dir.join(format!(".compactor-stage-other-{host}-node-4294967295-0"));
@@ -833,7 +833,7 @@ mod tests {
     }
 
     #[test]
-    fn issue_12_a_set_appears_whole_or_not_at_all() {
+    fn a_set_appears_whole_or_not_at_all() {
         let dir = tmp_dir("set");
         let out = OutputDir::create(&dir).unwrap();
         out.write_bytes("a.csv", b"old a").unwrap();

@@ -418,7 +418,7 @@ mod tests {
     /// Issue 12: `30..60/1e12` must be refused when it is parsed, not after a grid of 1e12
     /// values has been asked for.
     #[test]
-    fn issue_12_absurd_counts_and_steps_are_refused_at_parse_time() {
+    fn absurd_counts_and_steps_are_refused_at_parse_time() {
         for text in [
             "30..60/1e12",
             "30..60/1000000000000",

@@ -492,7 +492,7 @@ mod tests {
     }
 
     #[test]
-    fn issue_9_no_scenario_means_frame1_and_the_line_says_so() {
+    fn no_scenario_means_frame1_and_the_line_says_so() {
         let a = ScenarioArgs {
             scenario: None,
             overrides: Overrides::default(),
@@ -515,7 +515,7 @@ mod tests {
     }
 
     #[test]
-    fn issue_12_a_nan_phase_is_named_by_the_files_key() {
+    fn a_nan_phase_is_named_by_the_files_key() {
         let mut a = args("frame1");
         a.overrides.set = vec!["exciter.phase_deg=nan".into()];
         let e = format!("{:#}", a.resolve(&PointArgs::NONE).unwrap_err());

@@ -173,7 +173,7 @@ fn a_windowed_csv_read_holds_the_window_not_the_file() {
 /// Whole-recording forces as `compactor field forces` without `--window` computes them (read,
 /// forces, mode timeline), in memory proportional to the file by a small stated factor.
 #[test]
-fn issue_23_the_forces_of_a_whole_recording_hold_less_than_twice_the_file() {
+fn the_forces_of_a_whole_recording_hold_less_than_twice_the_file() {
     // Before: `field forces` of a 1.45 GB export (1e7 rows) held 5 GB: the rows' times once
     // per column, each signal copied onto the common axis, the forces' intermediate signals.
     let rows = 64_000;

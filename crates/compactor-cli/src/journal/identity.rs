@@ -372,7 +372,7 @@ mod tests {
     /// (`scenario (`x` with [] vs `x` with [])`) as the difference; now the edited value is
     /// named, old and new.
     #[test]
-    fn issue_12_an_edited_scenario_file_is_named_as_the_difference() {
+    fn an_edited_scenario_file_is_named_as_the_difference() {
         let a = identity();
         let mut b = identity();
         b.scenario
@@ -392,7 +392,7 @@ mod tests {
     /// Issue 23: `--resume` refused `./sc/x.toml` for a journal of `sc/x.toml`, and a comment
     /// edited in the file. The spelling (path, `--set` text, prose) is not the map; a value is.
     #[test]
-    fn issue_23_the_fingerprint_is_what_the_map_means_not_how_it_was_spelled() {
+    fn the_fingerprint_is_what_the_map_means_not_how_it_was_spelled() {
         let a = identity();
         let mut b = identity();
         b.scenario.spec = "/abs/path/mine.toml".into();
@@ -415,7 +415,7 @@ mod tests {
     /// trip (a key axis, the default infinite `h_max_s`, an infinite option among it), with
     /// the same fingerprint; a header naming an axis quantity this version lacks is refused.
     #[test]
-    fn issue_24_the_identity_round_trips_through_json_typed() {
+    fn the_identity_round_trips_through_json_typed() {
         let mut a = identity();
         a.axes.push(AxisInfo {
             name: "m_f".into(),

@@ -720,7 +720,7 @@ mod tests {
     /// Issue 12: journal and shard records carry a checksum and the header's identity is
     /// checked against its content, so an edited or damaged record is reported, not merged.
     #[test]
-    fn issue_12_edited_records_and_headers_are_reported_with_their_line() {
+    fn edited_records_and_headers_are_reported_with_their_line() {
         let path = tmp("check");
         let header = MapHeader::new(identity(), None);
         write_journal(&path, &header, &[0, 1, 2]);
@@ -765,7 +765,7 @@ mod tests {
     /// Issue 23: a valid line of another map's journal (frame 2's cell in frame 1's journal)
     /// was read as this map's cell; its check now covers the header's fingerprint.
     #[test]
-    fn issue_23_a_line_copied_from_another_maps_journal_is_refused() {
+    fn a_line_copied_from_another_maps_journal_is_refused() {
         let (ours, theirs) = (tmp("ours"), tmp("theirs"));
         let header = MapHeader::new(identity(), None);
         let mut other = identity();
@@ -792,7 +792,7 @@ mod tests {
     /// Issue 23: with two different lines for one cell the first won without a word; they are
     /// refused now, naming both lines. The same line twice is one cell.
     #[test]
-    fn issue_23_two_different_lines_for_one_cell_are_refused_naming_both() {
+    fn two_different_lines_for_one_cell_are_refused_naming_both() {
         let path = tmp("twice");
         let header = MapHeader::new(identity(), None);
         write_journal(&path, &header, &[0, 1, 2]);

@@ -538,7 +538,7 @@ mod tests {
     }
 
     #[test]
-    fn issue_14_a_long_series_is_a_clipped_envelope_holding_every_columns_extremes() {
+    fn a_long_series_is_a_clipped_envelope_holding_every_columns_extremes() {
         // Before: a 6 s recording's strokes vanished between pixels and its spikes were drawn
         // above the frame, beyond any value in the data. Here 300 000 samples over 6 s of a
         // 45 Hz force with a narrow spike every 4001 samples and one single-sample spike.

@@ -10,7 +10,7 @@ fn tmp_dir(tag: &str) -> crate::common::Scratch {
 /// `--rtol 0.5` found folds where the default finds a period doubling; `--rtol 1e-20` passed
 /// without a word.
 #[test]
-fn issue_23_rtol_outside_the_honoured_range_is_refused() {
+fn rtol_outside_the_honoured_range_is_refused() {
     let dir = tmp_dir("rtol");
     let out = dir.join("out");
     for (cmd, freq, status) in [
@@ -43,7 +43,7 @@ fn issue_23_rtol_outside_the_honoured_range_is_refused() {
 
 /// `phase_deg = 1e300` was taken as some angle and `m_a = -0.0` as 0, both without a word.
 #[test]
-fn issue_23_a_huge_phase_is_refused_and_a_negative_zero_load_warned_of() {
+fn a_huge_phase_is_refused_and_a_negative_zero_load_warned_of() {
     let dir = tmp_dir("phase");
     let out = dir.join("out");
     let sim = [
@@ -74,7 +74,7 @@ fn issue_23_a_huge_phase_is_refused_and_a_negative_zero_load_warned_of() {
 
 /// `bifurcation --transient 1e9` had no bound, and 1e5 frequencies ran with no progress.
 #[test]
-fn issue_23_bifurcation_bounds_name_the_flag_and_the_limit() {
+fn bifurcation_bounds_name_the_flag_and_the_limit() {
     let dir = tmp_dir("bif");
     let out = dir.join("out");
     for (flags, want) in [

@@ -288,7 +288,7 @@ fn closed_stdout_is_not_an_error() {
 /// Every command that takes `--scenario` defaults to frame 1 (`compactor map --freq 30..60`
 /// runs as the README starts) and says so on one stderr line, not under --quiet.
 #[test]
-fn issue_9_scenario_defaults_to_frame1_and_is_named() {
+fn scenario_defaults_to_frame1_and_is_named() {
     let dir = tmp_dir("default-scenario");
     let map = dir.join("map");
     let o = map_cmd()
@@ -348,7 +348,7 @@ fn issue_9_scenario_defaults_to_frame1_and_is_named() {
 /// A parameter error is printed once (the core's error holds its source in its message, so the
 /// source is not printed again after it).
 #[test]
-fn issue_12_a_parameter_error_is_printed_once() {
+fn a_parameter_error_is_printed_once() {
     let o = compactor(&[
         "scenarios",
         "--scenario",
@@ -364,7 +364,7 @@ fn issue_12_a_parameter_error_is_printed_once() {
 /// A NaN phase is named by the scenario file's key, `exciter.phase_deg`, not by the internal
 /// `exciter.phase_rad`.
 #[test]
-fn issue_12_a_nan_phase_is_named_phase_deg() {
+fn a_nan_phase_is_named_phase_deg() {
     let dir = tmp_dir("nan-phase");
     let o = compactor(&[
         "simulate",

@@ -56,7 +56,7 @@ fn read(p: impl AsRef<Path>) -> Vec<u8> {
 }
 
 #[test]
-fn issue_14_shard_auto_under_each_engine_merges_into_the_single_run() {
+fn shard_auto_under_each_engine_merges_into_the_single_run() {
     let dir = tmp_dir("auto");
     let single = dir.join("single");
     ok_or_warn(&map_in(&single, &["--quiet"], &[]));
@@ -119,7 +119,7 @@ fn issue_14_shard_auto_under_each_engine_merges_into_the_single_run() {
 }
 
 #[test]
-fn issue_14_shard_auto_without_an_engine_names_the_variables_and_writes_nothing() {
+fn shard_auto_without_an_engine_names_the_variables_and_writes_nothing() {
     let dir = tmp_dir("noengine");
     let out = dir.join("m");
     let o = map_in(&out, &["--shard", "auto"], &[]);
@@ -150,7 +150,7 @@ fn issue_14_shard_auto_without_an_engine_names_the_variables_and_writes_nothing(
 }
 
 #[test]
-fn issue_14_dry_run_counts_cells_per_shard_times_a_sample_and_writes_nothing() {
+fn dry_run_counts_cells_per_shard_times_a_sample_and_writes_nothing() {
     let dir = tmp_dir("dry");
     let out = dir.join("m");
     // Every cell sampled: the estimate is the measured total, without an error bar.
@@ -207,7 +207,7 @@ fn issue_14_dry_run_counts_cells_per_shard_times_a_sample_and_writes_nothing() {
 }
 
 #[test]
-fn issue_14_merge_partial_previews_an_unfinished_map_marked_as_partial() {
+fn merge_partial_previews_an_unfinished_map_marked_as_partial() {
     let dir = tmp_dir("partial");
     let sh = dir.join("sh");
     ok_or_warn(&map_in(&sh, &["--shard", "0/3", "--quiet"], &[]));

@@ -35,7 +35,7 @@ fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
 /// A failed `simulate` left part of its set of files; now the previous run's files stay as
 /// they were, byte for byte, and nothing else (no stage, no temp file) is left.
 #[test]
-fn issue_12_a_failed_simulate_leaves_the_previous_set_untouched() {
+fn a_failed_simulate_leaves_the_previous_set_untouched() {
     let dir = tmp_dir("sim");
     let out = dir.join("f1");
     let sim = |periods: &str| {
@@ -88,7 +88,7 @@ fn issue_12_a_failed_simulate_leaves_the_previous_set_untouched() {
 /// The same for a map's final files (the journal is written as cells finish and stays), and
 /// the message that "the map's files are written" is not printed when they are not.
 #[test]
-fn issue_12_a_failed_map_write_leaves_no_map_files() {
+fn a_failed_map_write_leaves_no_map_files() {
     let dir = tmp_dir("map");
     let out = dir.join("m");
     let args = map_cmd().freq("47,50").max_periods("150").out(s(&out));
@@ -132,7 +132,7 @@ fn issue_12_a_failed_map_write_leaves_no_map_files() {
 
 /// `compactor synth --out rec.csv` silently replaced an existing recording and its layout.
 #[test]
-fn issue_12_synth_does_not_replace_a_recording_without_force() {
+fn synth_does_not_replace_a_recording_without_force() {
     let dir = tmp_dir("synth");
     let rec = dir.join("rec.csv");
     let args = ["synth", "--seconds", "0.2", "--quiet", "--out", s(&rec)];
@@ -160,7 +160,7 @@ fn issue_12_synth_does_not_replace_a_recording_without_force() {
 
 /// A scenario `name` containing `../` made the default output path escape `runs/`.
 #[test]
-fn issue_12_a_scenario_name_cannot_escape_runs() {
+fn a_scenario_name_cannot_escape_runs() {
     let dir = tmp_dir("escape");
     let work = dir.join("work");
     std::fs::create_dir_all(&work).unwrap();
@@ -198,7 +198,7 @@ fn issue_12_a_scenario_name_cannot_escape_runs() {
 
 /// `compare` and `fit` write several files too: a failure after the first leaves none.
 #[test]
-fn issue_12_a_failed_compare_leaves_no_files() {
+fn a_failed_compare_leaves_no_files() {
     let dir = tmp_dir("compare");
     let rec = dir.join("rec.csv");
     crate::common::synth_frame1(&rec, "csv", "1.5");
@@ -229,7 +229,7 @@ fn issue_12_a_failed_compare_leaves_no_files() {
 }
 
 #[test]
-fn issue_12_a_failed_field_forces_leaves_no_files() {
+fn a_failed_field_forces_leaves_no_files() {
     let dir = tmp_dir("forces");
     let rec = dir.join("rec.csv");
     let o = compactor(&[

@@ -35,7 +35,7 @@ fn refused(o: &Output, needles: &[&str], file: &Path, before: &[u8]) {
 }
 
 #[test]
-fn issue_23_field_forces_csv_never_replaces_the_recording_or_its_layout() {
+fn field_forces_csv_never_replaces_the_recording_or_its_layout() {
     // Before: `--csv rec.csv` replaced the recording just read with forces.csv, `--csv
     // rec.toml` the layout, both with exit status 0.
     let dir = tmp_dir("forces-csv");
@@ -68,7 +68,7 @@ fn issue_23_field_forces_csv_never_replaces_the_recording_or_its_layout() {
 }
 
 #[test]
-fn issue_23_one_file_is_one_input_however_it_is_spelled() {
+fn one_file_is_one_input_however_it_is_spelled() {
     // `./rec.csv`, `rec.csv`, the absolute path, a symbolic link and a hard link name one file.
     let dir = tmp_dir("spelling");
     let (rec, _) = recording(&dir);
@@ -102,7 +102,7 @@ fn issue_23_one_file_is_one_input_however_it_is_spelled() {
 }
 
 #[test]
-fn issue_23_field_forces_out_never_replaces_a_recording_named_forces_csv() {
+fn field_forces_out_never_replaces_a_recording_named_forces_csv() {
     // Before: `field forces d/forces.csv --out d` replaced the recording with its forces.
     let dir = tmp_dir("forces-name");
     let (rec, layout) = recording(&dir);
@@ -146,7 +146,7 @@ fn issue_23_field_forces_out_never_replaces_a_recording_named_forces_csv() {
 }
 
 #[test]
-fn issue_23_compare_out_never_replaces_a_recording_named_compare_csv() {
+fn compare_out_never_replaces_a_recording_named_compare_csv() {
     let dir = tmp_dir("compare-name");
     let (rec, layout) = recording(&dir);
     let named = dir.join("compare.csv");
@@ -169,7 +169,7 @@ fn issue_23_compare_out_never_replaces_a_recording_named_compare_csv() {
 }
 
 #[test]
-fn issue_23_field_orbit_out_never_replaces_a_recording_named_orbit_csv() {
+fn field_orbit_out_never_replaces_a_recording_named_orbit_csv() {
     let dir = tmp_dir("orbit-name");
     let (rec, layout) = recording(&dir);
     let named = dir.join("orbit.csv");
@@ -191,7 +191,7 @@ fn issue_23_field_orbit_out_never_replaces_a_recording_named_orbit_csv() {
 }
 
 #[test]
-fn issue_23_fit_out_never_replaces_a_layout_named_fitted_toml() {
+fn fit_out_never_replaces_a_layout_named_fitted_toml() {
     let dir = tmp_dir("fit-name");
     let (rec, layout) = recording(&dir);
     let named = dir.join("fitted.toml");
@@ -222,7 +222,7 @@ fn frame1_toml() -> Vec<u8> {
 }
 
 #[test]
-fn issue_23_map_csv_never_replaces_the_scenario() {
+fn map_csv_never_replaces_the_scenario() {
     // Before: `map --scenario sc/x.toml --csv sc/x.toml` wrote map.csv over the scenario.
     let dir = tmp_dir("map-scenario");
     let sc = dir.join("sc/x.toml");
@@ -245,7 +245,7 @@ fn issue_23_map_csv_never_replaces_the_scenario() {
 }
 
 #[test]
-fn issue_23_map_csv_never_replaces_the_maps_own_journal() {
+fn map_csv_never_replaces_the_maps_own_journal() {
     // Before: `map --csv DIR/journal.jsonl --out DIR` wrote map.csv over the journal, and the
     // next `--resume` failed on it.
     let dir = tmp_dir("map-journal");
@@ -287,7 +287,7 @@ fn issue_23_map_csv_never_replaces_the_maps_own_journal() {
 }
 
 #[test]
-fn issue_23_simulate_bifurcation_optimize_and_merge_never_replace_what_they_read() {
+fn simulate_bifurcation_optimize_and_merge_never_replace_what_they_read() {
     let dir = tmp_dir("others");
     let scenario = frame1_toml();
     // The scenario under a name the command writes into --out, or given to --csv.
@@ -361,7 +361,7 @@ fn issue_23_simulate_bifurcation_optimize_and_merge_never_replace_what_they_read
 }
 
 #[test]
-fn issue_23_synth_replaces_no_layout_it_did_not_write_without_force() {
+fn synth_replaces_no_layout_it_did_not_write_without_force() {
     // Before: `synth --format csv --out d/lane.csv` replaced d/lane.toml, the hand-written
     // layout of d/lane.mcap, with a note only.
     let dir = tmp_dir("synth");

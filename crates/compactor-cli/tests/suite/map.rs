@@ -386,7 +386,7 @@ fn bifurcation_writes_csv_and_picture() {
 /// `--max-periods` not above `--transient` are each refused before any cell is allocated, with
 /// the flag and the accepted range.
 #[test]
-fn issue_12_huge_maps_absurd_counts_threads_and_periods_are_refused() {
+fn huge_maps_absurd_counts_threads_and_periods_are_refused() {
     let dir = tmp_dir("bounds");
     let out = dir.join("m");
     let out = out.to_str().unwrap();
@@ -486,7 +486,7 @@ fn issue_12_huge_maps_absurd_counts_threads_and_periods_are_refused() {
 /// a directory that holds another map's finished files is refused naming what differs (the
 /// classification options, the axes), not with "add --resume", and replaces nothing.
 #[test]
-fn issue_12_a_map_into_a_finished_map_says_what_it_will_do() {
+fn a_map_into_a_finished_map_says_what_it_will_do() {
     let dir = tmp_dir("finished");
     ok_or_warn(&map_in(&dir, &[]));
     let before = read(dir.join("map.csv"));
@@ -551,7 +551,7 @@ fn issue_12_a_map_into_a_finished_map_says_what_it_will_do() {
 /// Resuming after editing the scenario file names the edited value as the difference (not two
 /// identical descriptions of the file).
 #[test]
-fn issue_12_resume_after_editing_the_scenario_file_says_the_file_changed() {
+fn resume_after_editing_the_scenario_file_says_the_file_changed() {
     let dir = tmp_dir("edited");
     let scenario = dir.join("s.toml");
     let text = std::fs::read_to_string(
@@ -586,7 +586,7 @@ fn issue_12_resume_after_editing_the_scenario_file_says_the_file_changed() {
 /// An edited or damaged shard record is reported, not merged, and `merge` checks the tool
 /// version of every shard.
 #[test]
-fn issue_12_merge_reports_edited_records_and_other_tool_versions() {
+fn merge_reports_edited_records_and_other_tool_versions() {
     use compactor_cli::journal::{CellRecord, MapHeader};
     let dir = tmp_dir("merge-check");
     let sharded = dir.join("sh");
@@ -892,7 +892,7 @@ fn two_coexisting_orbits_of_one_mode_count_as_differing_sweeps() {
 /// strings) is refused by `map --resume` with what it is and what to do, and nothing is
 /// written: never read back with another meaning.
 #[test]
-fn issue_24_a_journal_of_the_previous_format_is_refused_not_misread() {
+fn a_journal_of_the_previous_format_is_refused_not_misread() {
     let dir = tmp_dir("v3-journal");
     let old = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/journal/v3-tiny.jsonl");
     std::fs::create_dir_all(&dir).unwrap();
@@ -933,7 +933,7 @@ fn issue_24_a_journal_of_the_previous_format_is_refused_not_misread() {
 /// --scenario cone-example --freq 40,50 --axis soil.cone.shear_modulus_pa=1e7,4e7 --axis
 /// m_f=-1,385 --max-periods 300`).
 #[test]
-fn issue_24_a_key_axis_map_is_byte_identical_to_the_previous_builders() {
+fn a_key_axis_map_is_byte_identical_to_the_previous_builders() {
     let dir = tmp_dir("key-axis");
     let d = dir.to_str().unwrap();
     let o = map_cmd()

@@ -10,7 +10,7 @@ fn tmp_dir(tag: &str) -> crate::common::Scratch {
 /// `simulate --set f=3e-4` advised "raise max_steps_per_period", which simulate had no flag
 /// for.
 #[test]
-fn issue_23_the_step_budget_advice_names_a_flag_simulate_has() {
+fn the_step_budget_advice_names_a_flag_simulate_has() {
     let dir = tmp_dir("budget");
     let sim = [
         "simulate",
@@ -44,7 +44,7 @@ fn issue_23_the_step_budget_advice_names_a_flag_simulate_has() {
 
 /// "1 samples" and "merged 1 shard files": a count of one reads singular.
 #[test]
-fn issue_23_counts_of_one_are_singular() {
+fn counts_of_one_are_singular() {
     let dir = tmp_dir("plural");
     let rec = dir.join("rec.csv");
     let layout = crate::common::synth_frame1(&rec, "csv", "1");
@@ -80,7 +80,7 @@ fn issue_23_counts_of_one_are_singular() {
 /// `bifurcation` said "give --out to keep both" when --out was given, and "1 sweep(s)" and
 /// "0 continued branch(es)".
 #[test]
-fn issue_23_bifurcation_says_what_fits_what_was_given() {
+fn bifurcation_says_what_fits_what_was_given() {
     let dir = tmp_dir("bif");
     let out = dir.join("bif");
     let bif = [
@@ -115,7 +115,7 @@ fn issue_23_bifurcation_says_what_fits_what_was_given() {
 
 /// summary.json gave `exciter.phase_rad` where every input gives degrees.
 #[test]
-fn issue_23_summary_json_gives_the_phase_in_degrees() {
+fn summary_json_gives_the_phase_in_degrees() {
     let dir = tmp_dir("phase");
     let o = compactor(&[
         "simulate",

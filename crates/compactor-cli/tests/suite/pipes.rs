@@ -20,7 +20,7 @@ fn ok(o: &Output) {
 }
 
 #[test]
-fn issue_14_map_csv_to_stdout_is_the_file_and_nothing_else() {
+fn map_csv_to_stdout_is_the_file_and_nothing_else() {
     let dir = tmp_dir("map");
     let (a, b) = (dir.join("a"), dir.join("b"));
     ok(&small_map().out(s(&a)).run());
@@ -59,7 +59,7 @@ fn issue_14_map_csv_to_stdout_is_the_file_and_nothing_else() {
 }
 
 #[test]
-fn issue_14_forces_and_timeseries_to_stdout_are_the_files() {
+fn forces_and_timeseries_to_stdout_are_the_files() {
     let dir = tmp_dir("forces");
     let rec = dir.join("rec.csv");
     let layout = crate::common::synth_frame1(&rec, "csv", "1.5");

@@ -5,7 +5,7 @@ use std::process::Command;
 use crate::common::{compactor, names};
 
 #[test]
-fn issue_14_completions_know_the_commands_and_flags_of_every_shell() {
+fn completions_know_the_commands_and_flags_of_every_shell() {
     for shell in ["bash", "zsh", "fish", "powershell"] {
         let o = compactor(&["completions", shell]);
         assert_eq!(o.status.code(), Some(0), "{shell}: {o:?}");
@@ -45,7 +45,7 @@ fn issue_14_completions_know_the_commands_and_flags_of_every_shell() {
 }
 
 #[test]
-fn issue_14_man_writes_a_page_per_command() {
+fn man_writes_a_page_per_command() {
     let scratch = crate::common::tmp_dir_in("man", "");
     let dir = scratch.join("d");
     let o = compactor(&["man", "--out", dir.to_str().unwrap()]);

@@ -84,7 +84,7 @@ fn write_errors_are_handled(args: &[&str]) {
 }
 
 #[test]
-fn issue_23_listings_help_and_completions() {
+fn listings_help_and_completions_report_a_full_or_closed_stdout() {
     for shell in ["bash", "zsh", "fish", "powershell", "elvish"] {
         write_errors_are_handled(&["completions", shell]);
     }
@@ -97,7 +97,7 @@ fn issue_23_listings_help_and_completions() {
 }
 
 #[test]
-fn issue_23_simulate_map_and_optimize() {
+fn simulate_map_and_optimize_report_a_full_or_closed_stdout() {
     let dir = tmp_dir("sim");
     let out = dir.join("out");
     let sim = ["simulate", "--scenario", "frame1", "--periods", "20"];
@@ -137,7 +137,7 @@ fn issue_23_simulate_map_and_optimize() {
 }
 
 #[test]
-fn issue_23_field_commands_compare_fit_and_synth() {
+fn field_commands_compare_fit_and_synth_report_a_full_or_closed_stdout() {
     let dir = tmp_dir("field");
     let rec = dir.join("rec.csv");
     let layout = crate::common::synth_frame1(&rec, "csv", "1.5");
@@ -190,7 +190,7 @@ fn issue_23_field_commands_compare_fit_and_synth() {
 /// "wrote 20313 rows to stdout" came before the `/dev/full` error and after `| head -1`: what
 /// a command says it wrote to stdout, it says once the write succeeded.
 #[test]
-fn issue_23_wrote_is_said_only_after_the_table_is_written() {
+fn wrote_is_said_only_after_the_table_is_written() {
     if !Path::new("/dev/full").exists() {
         return;
     }

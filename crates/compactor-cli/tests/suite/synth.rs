@@ -145,7 +145,7 @@ fn synth_into(dir: &std::path::Path, format: &str, seconds: &str) -> (String, St
 }
 
 #[test]
-fn issue_12_truncated_recordings_are_read_to_their_last_complete_record_with_a_warning() {
+fn truncated_recordings_are_read_to_their_last_complete_record_with_a_warning() {
     // Before: an MCAP cut short (a logger without power) could not be read at all; a CSV cut
     // mid-row failed on its last row.
     let scratch = crate::common::tmp_dir_in("torn", "");
@@ -199,7 +199,7 @@ fn issue_12_truncated_recordings_are_read_to_their_last_complete_record_with_a_w
 }
 
 #[test]
-fn issue_12_a_5000_g_sample_is_flagged_and_a_destructive_lowpass_refused() {
+fn a_5000_g_sample_is_flagged_and_a_destructive_lowpass_refused() {
     // Before: a single 5,000 g sample passed `inspect` as healthy and made a peak F_b of
     // thousands of kN in `forces`; --lowpass 0.001 was accepted.
     let scratch = crate::common::tmp_dir_in("spike", "");
@@ -280,7 +280,7 @@ fn issue_12_a_5000_g_sample_is_flagged_and_a_destructive_lowpass_refused() {
 /// `field orbit --connectors` beyond its range (100000000) is refused before anything is
 /// read, naming the range.
 #[test]
-fn issue_12_absurd_connector_counts_are_refused() {
+fn absurd_connector_counts_are_refused() {
     let o = compactor(&[
         "field",
         "orbit",
@@ -299,7 +299,7 @@ fn issue_12_absurd_connector_counts_are_refused() {
 }
 
 #[test]
-fn issue_23_an_mcap_without_its_last_byte_is_named_by_inspect_and_forces() {
+fn an_mcap_without_its_last_byte_is_named_by_inspect_and_forces() {
     // Before: a log missing its last byte (a copy cut short in its closing magic) was read by
     // every command without a word, exit 0.
     let scratch = crate::common::tmp_dir_in("magic", "");
@@ -336,7 +336,7 @@ fn issue_23_an_mcap_without_its_last_byte_is_named_by_inspect_and_forces() {
 }
 
 #[test]
-fn issue_23_a_utf16_csv_is_named_by_inspect_and_forces() {
+fn a_utf16_csv_is_named_by_inspect_and_forces() {
     // Before: `field inspect` of a UTF-16 export listed its columns with raw NUL bytes, and
     // `field forces` failed on a column "missing" from a header full of NULs.
     let scratch = crate::common::tmp_dir_in("utf16", "");

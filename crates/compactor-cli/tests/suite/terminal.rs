@@ -38,7 +38,7 @@ fn under_a_terminal(args: &str) -> Option<(i32, String)> {
 }
 
 #[test]
-fn issue_14_map_and_synth_finish_with_their_bars_on_a_terminal() {
+fn map_and_synth_finish_with_their_bars_on_a_terminal() {
     let scratch = crate::common::tmp_dir_in("tty", "");
     let dir = scratch.join("d");
     let d = dir.display();
@@ -48,7 +48,7 @@ fn issue_14_map_and_synth_finish_with_their_bars_on_a_terminal() {
     let Some((code, text)) = under_a_terminal(&map) else {
         let _ = writeln!(
             std::io::stderr(),
-            "SKIPPED issue_14_map_and_synth_finish_with_their_bars_on_a_terminal: no `script` \
+            "SKIPPED map_and_synth_finish_with_their_bars_on_a_terminal: no `script` \
              (util-linux) to give the command a terminal"
         );
         return;
@@ -67,7 +67,7 @@ fn issue_14_map_and_synth_finish_with_their_bars_on_a_terminal() {
 
 /// A bifurcation diagram shows the progress of its sweeps on a terminal.
 #[test]
-fn issue_23_bifurcation_shows_its_sweeps_progress_on_a_terminal() {
+fn bifurcation_shows_its_sweeps_progress_on_a_terminal() {
     let scratch = crate::common::tmp_dir_in("tty-bif", "");
     let dir = scratch.join("d");
     let args = format!(

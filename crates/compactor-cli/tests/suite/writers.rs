@@ -85,7 +85,7 @@ fn stop(mut child: Child) {
 /// PID and host), and the journal stays the first's; a merge into that directory is refused
 /// too; killed, the first leaves no lock behind.
 #[test]
-fn issue_23_a_second_writer_of_a_map_is_refused_naming_the_first() {
+fn a_second_writer_of_a_map_is_refused_naming_the_first() {
     let dir = tmp_dir("second");
     let first = start_long(&dir, &[], "journal.jsonl");
     let pid = first.id();
@@ -126,7 +126,7 @@ fn issue_23_a_second_writer_of_a_map_is_refused_naming_the_first() {
 /// One shard resumed twice (a requeued task beside its orphan) is refused as a second writer;
 /// the other shards of the directory are other locks.
 #[test]
-fn issue_23_one_shard_resumed_twice_is_refused() {
+fn one_shard_resumed_twice_is_refused() {
     let dir = tmp_dir("shard");
     let first = start_long(&dir, &["--shard", "0/2"], "shard-0-of-2.jsonl");
     let pid = first.id();
@@ -159,7 +159,7 @@ fn tiny(scenario: &str, freqs: &str, dir: &Path, extra: &[&str]) -> Output {
 /// A valid line copied from another map's journal (frame 2's cell into frame 1's) is refused
 /// on resume, so frame 1's map.csv never shows frame 2's figures.
 #[test]
-fn issue_23_a_line_of_another_maps_journal_is_refused_on_resume() {
+fn a_line_of_another_maps_journal_is_refused_on_resume() {
     let dir = tmp_dir("copied");
     let (one, two) = (dir.join("one"), dir.join("two"));
     ok_or_warn(&tiny("frame1", "47,50", &one, &[]));
@@ -184,7 +184,7 @@ fn issue_23_a_line_of_another_maps_journal_is_refused_on_resume() {
 /// `sc/x.toml`, and a scenario file whose comment alone was edited; an edited value is refused,
 /// named.
 #[test]
-fn issue_23_resume_compares_what_the_scenario_means_not_how_it_is_spelled() {
+fn resume_compares_what_the_scenario_means_not_how_it_is_spelled() {
     let dir = tmp_dir("spelling");
     std::fs::create_dir_all(dir.join("sc")).unwrap();
     let frame1 = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/frame1.toml");
@@ -227,7 +227,7 @@ fn issue_23_resume_compares_what_the_scenario_means_not_how_it_is_spelled() {
 /// `merge --out` over another finished map is refused as `map` refuses it, so no directory
 /// holds one map's journal beside another's map.csv.
 #[test]
-fn issue_23_merge_refuses_another_maps_files_as_map_does() {
+fn merge_refuses_another_maps_files_as_map_does() {
     let dir = tmp_dir("merge-over");
     let (finished, sh) = (dir.join("finished"), dir.join("sh"));
     ok_or_warn(&tiny("frame1", "47,50", &finished, &[]));
@@ -275,7 +275,7 @@ fn issue_23_merge_refuses_another_maps_files_as_map_does() {
 /// and a merge that misses shards names the first few and counts the others (not one line per
 /// missing shard of `N = 10^7`).
 #[test]
-fn issue_23_shard_counts_are_bounded_at_map_and_merge() {
+fn shard_counts_are_bounded_at_map_and_merge() {
     let dir = tmp_dir("bounded");
     let o = tiny("frame1", "47,50", &dir, &["--shard", "0/10000000"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
@@ -314,7 +314,7 @@ fn issue_23_shard_counts_are_bounded_at_map_and_merge() {
 /// `--sample 0` is refused in words about the sample, not about shards, and counts are said
 /// with their plural ("merged 1 shard file").
 #[test]
-fn issue_23_sample_and_counts_are_said_in_their_own_words() {
+fn sample_and_counts_are_said_in_their_own_words() {
     let o = map_cmd()
         .freq("47")
         .flag("--dry-run")

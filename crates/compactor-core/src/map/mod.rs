@@ -276,7 +276,7 @@ mod tests {
 
     /// `bifurcation --transient 1000000000` had no bound, nor had 1e5 frequencies.
     #[test]
-    fn issue_23_a_bifurcation_spec_beyond_its_bounds_is_refused_before_any_run() {
+    fn a_bifurcation_spec_beyond_its_bounds_is_refused_before_any_run() {
         let base = Scenario::bundled("frame3").unwrap().params;
         let ok = BifurcationSpec {
             freqs_hz: vec![30.0; BifurcationSpec::MAX_FREQUENCIES],

@@ -130,7 +130,7 @@ mod tests {
     /// `--rtol 0.5` found folds where the default finds a period doubling, and `--rtol 1e-20`
     /// passed without a word (the absolute tolerance then did all the work).
     #[test]
-    fn issue_23_rtol_and_atol_outside_the_honoured_range_are_refused() {
+    fn rtol_and_atol_outside_the_honoured_range_are_refused() {
         for ok in [Tolerances::MIN_TOL, 1e-8, Tolerances::MAX_TOL] {
             assert!(with_rtol(ok).validate().is_ok(), "{ok}");
             assert!(Dopri5::<1>::new(with_rtol(ok)).is_ok(), "{ok}");

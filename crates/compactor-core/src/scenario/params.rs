@@ -611,7 +611,7 @@ mod tests {
     /// summary.json (and every JSON of the parameters) said `exciter.phase_rad` where every
     /// input gives degrees.
     #[test]
-    fn issue_23_the_phase_is_written_and_read_in_degrees() {
+    fn the_phase_is_written_and_read_in_degrees() {
         let mut p = frame1();
         p.exciter.phase_rad = f64::to_radians(37.0);
         let json = serde_json::to_value(p).unwrap();
@@ -627,7 +627,7 @@ mod tests {
 
     /// `phase_deg = 1e300` and `m_a = -0.0` passed without a word.
     #[test]
-    fn issue_23_a_phase_of_a_million_turns_is_refused_and_a_negative_zero_suspected() {
+    fn a_phase_of_a_million_turns_is_refused_and_a_negative_zero_suspected() {
         for ok in [0.0, -90.0, 720.0, MAX_PHASE_DEG, -MAX_PHASE_DEG] {
             let mut p = frame1();
             p.exciter.phase_rad = f64::to_radians(ok);

@@ -592,7 +592,7 @@ mod tests {
     }
 
     #[test]
-    fn issue_12_one_column_for_two_sensors_is_an_error_naming_both() {
+    fn one_column_for_two_sensors_is_an_error_naming_both() {
         let e = err(&CSV_LAYOUT.replace("{ column = \"B_Z\" }", "{ column = \"A_Z\" }"));
         assert_eq!(
             e,

@@ -64,7 +64,7 @@ fn read_mcap(b: &[u8], layout: &Layout, opts: &ReadOptions) -> Result<Recording,
 }
 
 #[test]
-fn issue_12_a_flipped_bit_in_an_mcap_chunk_is_a_crc_error_naming_file_offset_and_crcs() {
+fn a_flipped_bit_in_an_mcap_chunk_is_a_crc_error_naming_file_offset_and_crcs() {
     // Before: a one-bit flip inside a chunk was accepted (CRCs were not checked) and changed
     // the samples it hit, and through the offsets and the calibration every row of forces.csv.
     let rec = synth(1.0, &SensorModel::ros2_logger());
@@ -117,7 +117,7 @@ fn issue_12_a_flipped_bit_in_an_mcap_chunk_is_a_crc_error_naming_file_offset_and
 }
 
 #[test]
-fn issue_12_a_truncated_mcap_reads_to_its_last_complete_record_and_says_what_was_lost() {
+fn a_truncated_mcap_reads_to_its_last_complete_record_and_says_what_was_lost() {
     // Before: a file without its summary, even one byte short, was "truncated MCAP" and nothing
     // could be read.
     let rec = synth(2.0, &SensorModel::ros2_logger());
@@ -196,7 +196,7 @@ fn issue_12_a_truncated_mcap_reads_to_its_last_complete_record_and_says_what_was
 }
 
 #[test]
-fn issue_12_a_csv_cut_mid_row_reads_its_complete_rows_with_a_note() {
+fn a_csv_cut_mid_row_reads_its_complete_rows_with_a_note() {
     // Before: the torn last row was an error ("N fields, but column ... is field M"), or, cut
     // inside a number, silently a wrong value.
     let rec = synth(1.0, &SensorModel::daq());
@@ -239,7 +239,7 @@ fn issue_12_a_csv_cut_mid_row_reads_its_complete_rows_with_a_note() {
 }
 
 #[test]
-fn issue_12_a_layout_for_the_other_format_says_what_the_file_is() {
+fn a_layout_for_the_other_format_says_what_the_file_is() {
     // Before: a CSV layout given an MCAP file said "no column ... in the header row"; an MCAP
     // layout given a CSV export "does not start with the MCAP magic bytes".
     let rec = synth(0.2, &SensorModel::daq());
@@ -296,7 +296,7 @@ fn peak_kn(r: &Recording, opts: &field_io::ForceOptions) -> f64 {
 }
 
 #[test]
-fn issue_12_a_5000_g_sample_is_flagged_and_left_out_of_the_plane_fit() {
+fn a_5000_g_sample_is_flagged_and_left_out_of_the_plane_fit() {
     // Before: a single 5,000 g sample on one accelerometer passed inspect as healthy and made a
     // peak F_b of thousands of kN (3,518 kN on the lane-2 sample).
     let rec = synth(3.0, &SensorModel::daq());
@@ -354,7 +354,7 @@ fn issue_12_a_5000_g_sample_is_flagged_and_left_out_of_the_plane_fit() {
 }
 
 #[test]
-fn issue_12_a_lowpass_that_destroys_the_signal_is_refused() {
+fn a_lowpass_that_destroys_the_signal_is_refused() {
     let rec = synth(1.5, &SensorModel::daq());
     let layout = csv_layout(&rec, "rec.csv", "rec.toml");
     let mut text = Vec::new();
@@ -400,7 +400,7 @@ fn records(b: &[u8]) -> Vec<(u8, usize, u64)> {
 }
 
 #[test]
-fn issue_23_an_mcap_cut_in_its_closing_magic_is_truncated_with_every_record_read() {
+fn an_mcap_cut_in_its_closing_magic_is_truncated_with_every_record_read() {
     // Before: a log missing its last byte (or its whole closing magic) read without a word.
     let rec = synth(1.0, &SensorModel::ros2_logger());
     let layout = mcap_layout(&rec, "rec.mcap", "rec.toml");
@@ -438,7 +438,7 @@ fn issue_23_an_mcap_cut_in_its_closing_magic_is_truncated_with_every_record_read
 }
 
 #[test]
-fn issue_23_a_damaged_length_in_a_complete_mcap_is_named_as_damage_not_truncation() {
+fn a_damaged_length_in_a_complete_mcap_is_named_as_damage_not_truncation() {
     // Before: a chunk index in the summary whose length ran past the end was "truncated" though
     // every message had been read (and one over 2 GiB was an error); a chunk's damaged length
     // in the data section of a file that ends with its footer was "truncated" too.
@@ -495,7 +495,7 @@ fn utf16(text: &str, le: bool, bom: bool) -> Vec<u8> {
 }
 
 #[test]
-fn issue_23_a_utf16_csv_is_named_as_such_by_the_reader_and_inspect() {
+fn a_utf16_csv_is_named_as_such_by_the_reader_and_inspect() {
     // Before: a UTF-16 export (Excel's "Unicode text") failed on its first column with the
     // header's NUL bytes printed raw, and inspect listed columns full of NULs.
     let rec = synth(0.2, &SensorModel::daq());
