@@ -51,8 +51,9 @@ impl Marker {
 }
 
 /// Draws `markers` on `chart`, in order (later ones on top), then their labels, each on a
-/// white patch at the first of four places beside its marker that covers no marker and no
-/// label placed before it, so a label near another marker stays readable.
+/// white patch at the first place near its marker that stays inside the plot and covers no
+/// marker and no label placed before it; the later (more important) markers' labels are placed
+/// first. A label pushed away from its marker by a crowd gets a leader line to it.
 pub(crate) fn draw_markers<DB: DrawingBackend>(
     chart: &mut ChartContext<DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
     markers: &[Marker],
@@ -90,11 +91,27 @@ pub(crate) fn draw_markers<DB: DrawingBackend>(
         let (w, h) = area.estimate_text_size(&m.label, &text).map_err(plot_err)?;
         sizes.push((w as i32 + 4, h as i32 + 2));
     }
-    let offsets = place_labels(&centres, &sizes);
+    let (xs, ys) = area.get_pixel_range();
+    let bounds = (xs.start, ys.start, xs.end, ys.end);
+    // Placed from the last marker back: the optimum is drawn last and labelled first.
+    let rev = |v: &[(i32, i32)]| v.iter().rev().copied().collect::<Vec<_>>();
+    let mut offsets = place_labels(&rev(&centres), &rev(&sizes), bounds);
+    offsets.reverse();
     let area = chart.plotting_area();
     for ((m, (dx, dy)), (w, h)) in markers.iter().zip(offsets).zip(&sizes) {
         if m.label.is_empty() {
             continue;
+        }
+        // The box's nearest point to the marker: a box pushed beyond the ring of first places
+        // (corners at CLEAR_PX diagonally) is joined to its marker.
+        let (nx, ny) = (0.clamp(dx, dx + w), 0.clamp(dy, dy + h));
+        let d = f64::from(nx * nx + ny * ny).sqrt();
+        if d > 1.5 * f64::from(CLEAR_PX) {
+            let s = f64::from(CLEAR_PX) / d;
+            let from = ((f64::from(nx) * s) as i32, (f64::from(ny) * s) as i32);
+            let leader = EmptyElement::at((m.x, m.y))
+                + PathElement::new(vec![from, (nx, ny)], BLACK.stroke_width(1));
+            area.draw(&leader).map_err(plot_err)?;
         }
         let label = EmptyElement::at((m.x, m.y))
             + Rectangle::new([(dx, dy), (dx + w, dy + h)], WHITE.mix(0.85).filled())
@@ -107,25 +124,51 @@ pub(crate) fn draw_markers<DB: DrawingBackend>(
 /// Marker radius (with its outline) kept clear of labels, px.
 const CLEAR_PX: i32 = 12;
 
-/// The offset of each label's top-left corner from its marker's centre, px: the first of
-/// upper right, lower right, upper left and lower left whose box (`sizes`, px) overlaps no
-/// marker's disc and no box placed before it; upper right when none is free.
-fn place_labels(centres: &[(i32, i32)], sizes: &[(i32, i32)]) -> Vec<(i32, i32)> {
+/// How far out a label may be pushed from its marker's ring, px, in steps of [`STEP_PX`].
+const REACH_PX: i32 = 120;
+/// The step of the search outwards, px.
+const STEP_PX: i32 = 10;
+
+/// The offset of each label's top-left corner from its marker's centre, px: the first place
+/// whose box (`sizes`, px) lies inside `bounds` (left, top, right, bottom, px) and overlaps no
+/// marker's disc and no box placed before it. Tried in order: upper right, lower right, upper
+/// left, lower left of the marker's ring, then right, left, above, below, then all eight a step
+/// further out each time. When none is free, the first inside the bounds, else upper right.
+fn place_labels(
+    centres: &[(i32, i32)],
+    sizes: &[(i32, i32)],
+    bounds: (i32, i32, i32, i32),
+) -> Vec<(i32, i32)> {
     let overlaps = |a: (i32, i32, i32, i32), b: (i32, i32, i32, i32)| {
         a.0 < b.2 && b.0 < a.2 && a.1 < b.3 && b.1 < a.3
+    };
+    let inside = |b: (i32, i32, i32, i32)| {
+        bounds.0 <= b.0 && b.2 <= bounds.2 && bounds.1 <= b.1 && b.3 <= bounds.3
     };
     let mut placed: Vec<(i32, i32, i32, i32)> = Vec::new();
     let mut out = Vec::with_capacity(centres.len());
     for (&(x, y), &(w, h)) in centres.iter().zip(sizes) {
-        let candidates = [
-            (CLEAR_PX, -CLEAR_PX - h),
-            (CLEAR_PX, CLEAR_PX),
-            (-CLEAR_PX - w, -CLEAR_PX - h),
-            (-CLEAR_PX - w, CLEAR_PX),
-        ];
-        let free = |&(dx, dy): &(i32, i32)| {
-            let b = (x + dx, y + dy, x + dx + w, y + dy + h);
-            !placed.iter().any(|p| overlaps(*p, b))
+        let candidates: Vec<(i32, i32)> = (0..)
+            .map(|k| CLEAR_PX + k * STEP_PX)
+            .take_while(|&r| r <= CLEAR_PX + REACH_PX)
+            .flat_map(|r| {
+                [
+                    (r, -r - h),
+                    (r, r),
+                    (-r - w, -r - h),
+                    (-r - w, r),
+                    (r, -h / 2),
+                    (-r - w, -h / 2),
+                    (-w / 2, -r - h),
+                    (-w / 2, r),
+                ]
+            })
+            .collect();
+        let at = |(dx, dy): (i32, i32)| (x + dx, y + dy, x + dx + w, y + dy + h);
+        let free = |&c: &(i32, i32)| {
+            let b = at(c);
+            inside(b)
+                && !placed.iter().any(|p| overlaps(*p, b))
                 && !centres.iter().any(|&(cx, cy)| {
                     overlaps(
                         (cx - CLEAR_PX, cy - CLEAR_PX, cx + CLEAR_PX, cy + CLEAR_PX),
@@ -137,8 +180,9 @@ fn place_labels(centres: &[(i32, i32)], sizes: &[(i32, i32)]) -> Vec<(i32, i32)>
             .iter()
             .copied()
             .find(|c| free(c))
+            .or_else(|| candidates.iter().copied().find(|&c| inside(at(c))))
             .unwrap_or(candidates[0]);
-        placed.push((x + dx, y + dy, x + dx + w, y + dy + h));
+        placed.push(at((dx, dy)));
         out.push((dx, dy));
     }
     out
@@ -148,8 +192,15 @@ fn place_labels(centres: &[(i32, i32)], sizes: &[(i32, i32)]) -> Vec<(i32, i32)>
 mod tests {
     use super::*;
 
-    fn boxes(centres: &[(i32, i32)], sizes: &[(i32, i32)]) -> Vec<(i32, i32, i32, i32)> {
-        place_labels(centres, sizes)
+    /// A plot area far larger than the markers' neighbourhood.
+    const WIDE: (i32, i32, i32, i32) = (0, 0, 2000, 2000);
+
+    fn boxes(
+        centres: &[(i32, i32)],
+        sizes: &[(i32, i32)],
+        bounds: (i32, i32, i32, i32),
+    ) -> Vec<(i32, i32, i32, i32)> {
+        place_labels(centres, sizes, bounds)
             .iter()
             .zip(centres.iter().zip(sizes))
             .map(|(&(dx, dy), (&(x, y), &(w, h)))| (x + dx, y + dy, x + dx + w, y + dy + h))
@@ -162,8 +213,18 @@ mod tests {
     fn labels_of_crowded_markers_cover_no_marker_and_no_other_label() {
         let centres = [(375, 109), (336, 235), (389, 80), (389, 95)];
         let sizes = [(12, 16), (12, 16), (12, 16), (70, 16)];
-        let b = boxes(&centres, &sizes);
+        assert_clear(&centres, &boxes(&centres, &sizes, WIDE), WIDE);
+    }
+
+    /// Each label box inside `bounds`, over no marker's disc and over no other label.
+    fn assert_clear(
+        centres: &[(i32, i32)],
+        b: &[(i32, i32, i32, i32)],
+        bounds: (i32, i32, i32, i32),
+    ) {
         for (i, a) in b.iter().enumerate() {
+            let inside = bounds.0 <= a.0 && a.2 <= bounds.2 && bounds.1 <= a.1 && a.3 <= bounds.3;
+            assert!(inside, "label {i} {a:?} outside the plot {bounds:?}");
             for (j, c) in centres.iter().enumerate() {
                 let disc = (
                     c.0 - CLEAR_PX,
@@ -181,10 +242,22 @@ mod tests {
         }
     }
 
+    /// `optimize --scenario frame1 --freq 30..60 --m-a 0..2000` (no power limit): the optimum
+    /// and the next three sit in the plot's upper right corner, 13 px apart, where no label
+    /// fits beside its own marker; the labels went over the markers and out of the plot.
+    #[test]
+    fn labels_of_markers_crowded_in_a_corner_stay_inside_the_plot_and_off_the_markers() {
+        // The optimum, #2, #3, #4 (labelled in this order); the plot area of a 1150 px picture.
+        let centres = [(920, 67), (907, 67), (920, 81), (893, 67)];
+        let sizes = [(70, 16), (12, 16), (12, 16), (12, 16)];
+        let plot = (97, 38, 946, 651);
+        assert_clear(&centres, &boxes(&centres, &sizes, plot), plot);
+    }
+
     #[test]
     fn a_lone_label_sits_to_the_upper_right() {
         assert_eq!(
-            place_labels(&[(100, 100)], &[(20, 16)]),
+            place_labels(&[(100, 100)], &[(20, 16)], WIDE),
             [(CLEAR_PX, -CLEAR_PX - 16)]
         );
     }
