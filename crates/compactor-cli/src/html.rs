@@ -9,20 +9,22 @@
 //! focus. `map.html#cell=D:I` opens with cell `I` of direction `D` (0, or 1 for the down
 //! sweep) selected, a link to one cell. The page sets `data-ready` on `<body>` to the number of
 //! cells it wired up, and `data-script-error` if a script error happened, so a headless browser
-//! can check it ran (`crates/compactor-cli/tests/suite/html.rs`).
+//! can check it ran (`crates/compactor-cli/tests/suite/html.rs`). With `--boundaries` the refined boundaries are
+//! lines across their rows, as in `modes-boundaries.png`.
 //!
 //! Maps above [`MAX_HTML_CELLS`] cells get a page with the inputs and counts only: a browser
 //! cannot draw millions of SVG cells, the PNG pictures show them.
 
 use std::fmt::Write as _;
 
+use compactor_core::boundaries::Boundary;
 use compactor_core::ccc::{CccValues, Value};
 use compactor_core::map::Sweep;
 use compactor_core::modes::Mode;
 use serde_json::json;
 
 use crate::journal::{key, sweep_name, CellSet, MapCell, MapIdentity};
-use crate::mapping::files::{Summary, NOT_COMPUTED_COLOR};
+use crate::mapping::files::{kind_index, segment_kinds, Summary, NOT_COMPUTED_COLOR};
 use crate::numfmt::{num, plural};
 use crate::plot::{mode_color, Rgb};
 
@@ -169,15 +171,15 @@ fn edge(start: f64, size: f64, k: usize) -> i64 {
     (start + size * k as f64).round() as i64
 }
 
-/// The SVG of one slice of one direction: a rect per cell with `data-d` and `data-i`, axes
-/// with a few tick labels.
+/// The SVG of one slice of one direction: a rect per cell with `data-d` and `data-i`, the
+/// refined `boundaries` of the slice's rows over them, axes with a few tick labels.
 fn slice_svg(
     id: &MapIdentity,
     cells: &CellSet,
-    dir_index: usize,
-    dir: Option<Sweep>,
+    (dir_index, dir): (usize, Option<Sweep>),
     first: usize,
     caption: &str,
+    boundaries: &[Boundary],
 ) -> String {
     let x = &id.axes[0];
     let (ny, y_values, y_label) = match id.axes.get(1) {
@@ -189,6 +191,8 @@ fn slice_svg(
     let (left, top, bottom) = (78.0, 10.0, 54.0);
     let (w, h) = (left + cw * nx as f64 + 12.0, top + ch * ny as f64 + bottom);
     let mut s = String::new();
+    // The period numbers go in after the boundaries, so a line never covers one.
+    let mut numbers = String::new();
     let _ = write!(
         s,
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w:.0}\" height=\"{h:.0}\" \
@@ -215,7 +219,7 @@ fn slice_svg(
                 if c.class.mode == Mode::PeriodN && cw >= 14.0 && ch >= 12.0 {
                     if let Some(p) = c.class.period {
                         let _ = write!(
-                            s,
+                            numbers,
                             "<text x=\"{:.1}\" y=\"{:.1}\" class=\"p\">{p}</text>",
                             px + cw / 2.0,
                             py + ch / 2.0 + 4.0
@@ -225,6 +229,36 @@ fn slice_svg(
             }
         }
     }
+    let kinds = segment_kinds();
+    let per = nx * ny;
+    for b in boundaries
+        .iter()
+        .filter(|b| (first..first + per).contains(&b.cell))
+    {
+        let (ix, iy) = ((b.cell - first) % nx, (b.cell - first) / nx);
+        let Some(&above) = x.values.get(ix + 1) else {
+            continue;
+        };
+        // Between the centres of the two cells, in proportion to the refined location.
+        let below = x.values[ix];
+        let px = left + cw * (ix as f64 + 0.5 + (b.at - below) / (above - below));
+        let (y0, y1) = (edge(top, ch, ny - 1 - iy), edge(top, ch, ny - iy));
+        let k = &kinds[kind_index(b.kind)];
+        let dash = k.dash.map_or_else(String::new, |(on, off)| {
+            format!(" stroke-dasharray=\"{on} {off}\"")
+        });
+        let _ = write!(
+            s,
+            "<g class=\"bd\" data-cell=\"{}\" data-at=\"{}\"><line x1=\"{px:.1}\" y1=\"{y0}\" \
+             x2=\"{px:.1}\" y2=\"{y1}\" stroke=\"{}\" stroke-width=\"5\"/><line x1=\"{px:.1}\" \
+             y1=\"{y0}\" x2=\"{px:.1}\" y2=\"{y1}\" stroke=\"{}\" stroke-width=\"2\"{dash}/></g>",
+            b.cell,
+            b.at,
+            css(k.color.contrast()),
+            css(k.color),
+        );
+    }
+    s.push_str(&numbers);
     // Tick labels: about 8 along x, 6 along y.
     let base = top + ch * ny as f64;
     let step_x = nx.div_ceil(8).max(1);
@@ -275,7 +309,8 @@ td.n{text-align:right}.sw{display:inline-block;width:14px;height:14px;border:1px
 figure{margin:1em 0}figcaption{font-weight:bold;margin-bottom:4px}
 svg{max-width:100%;height:auto}svg .cell{cursor:pointer;shape-rendering:crispEdges}svg .cell:hover,svg .cell:focus,svg .cell.sel{stroke:#000;stroke-width:2}
 svg text{font-size:12px;fill:#222}svg .tx,svg .lx{text-anchor:middle}svg .ty{text-anchor:end}
-svg .p{text-anchor:middle;fill:#fff;font-size:11px;pointer-events:none}
+svg .p{text-anchor:middle;fill:#fff;font-size:11px;pointer-events:none}svg .bd{pointer-events:none}
+.kd{white-space:nowrap;margin-left:10px}.kd svg{vertical-align:middle;margin-right:4px}
 #info{position:sticky;top:0;background:#f7f7f7;border:1px solid #ccc;padding:8px 12px;min-height:3.2em;white-space:pre-line}
 ";
 
@@ -398,14 +433,43 @@ const SCRIPT: &str = r##"
 })();
 "##;
 
+/// The key to the boundary lines of the kinds in `boundaries`, in the page's words.
+fn boundary_key(boundaries: &[Boundary]) -> String {
+    let kinds = segment_kinds();
+    let mut s = String::from(
+        "<p id=\"boundary-key\">Lines across a row: where the mode changes between two cells, \
+         located to 0.01 Hz (<code>boundaries.csv</code>).",
+    );
+    for (i, k) in kinds.iter().enumerate() {
+        if !boundaries.iter().any(|b| kind_index(b.kind) == i) {
+            continue;
+        }
+        let dash = k.dash.map_or_else(String::new, |(on, off)| {
+            format!(" stroke-dasharray=\"{on} {off}\"")
+        });
+        let _ = write!(
+            s,
+            " <span class=\"kd\"><svg width=\"32\" height=\"14\" viewBox=\"0 0 32 14\" \
+             aria-hidden=\"true\"><rect width=\"32\" height=\"14\" fill=\"{}\"/><line x1=\"2\" \
+             y1=\"7\" x2=\"30\" y2=\"7\" stroke=\"{}\" stroke-width=\"2\"{dash}/></svg>{}</span>",
+            css(k.color.contrast()),
+            css(k.color),
+            escape(&k.label)
+        );
+    }
+    s.push_str("</p>\n");
+    s
+}
+
 /// The bytes of `map.html` for `id` and its `cells` (missing cells drawn as not computed when
-/// `partial`), with the counts of `summary`.
+/// `partial`), with the counts of `summary` and the refined `boundaries` when there are some.
 pub(crate) fn map_page(
     id: &MapIdentity,
     cells: &CellSet,
     summary: &Summary,
     partial: bool,
     slices: &[(usize, String)],
+    boundaries: Option<&[Boundary]>,
 ) -> String {
     let dirs = id.sweep.directions();
     let total = id.num_cells() * dirs.len();
@@ -531,10 +595,11 @@ pub(crate) fn map_page(
     ] {
         let _ = write!(t, "<h2>{heading}</h2>\n<table id=\"{table_id}\">");
         for (k, v) in entries {
+            // A dotted key may break after a dot, so the value beside it fits a phone's width.
             let _ = write!(
                 t,
                 "<tr><th>{}</th><td class=\"n\">{}</td></tr>",
-                escape(&k),
+                escape(&k).replace('.', ".<wbr>"),
                 escape(&v)
             );
         }
@@ -571,9 +636,19 @@ pub(crate) fn map_page(
                 s,
                 "<figure><figcaption>{}</figcaption>{}</figure>",
                 escape(&caption),
-                slice_svg(id, cells, d, dir, *first, &caption)
+                slice_svg(
+                    id,
+                    cells,
+                    (d, dir),
+                    *first,
+                    &caption,
+                    boundaries.unwrap_or_default()
+                )
             );
         }
+    }
+    if let Some(b) = boundaries.filter(|b| !b.is_empty()) {
+        s.push_str(&boundary_key(b));
     }
     s.push_str(&t);
     let _ = write!(

@@ -24,7 +24,7 @@ mod boundaries;
 mod columns;
 mod compaction;
 
-pub(crate) use boundaries::write_boundaries;
+pub(crate) use boundaries::{kind_index, segment_kinds, write_boundaries};
 
 /// Facts of the run that produced the cells, for `map.json` and the summary.
 #[derive(Debug, Clone, Default)]
@@ -433,7 +433,7 @@ pub(crate) fn write_outputs_with(
     // The page with every cell's figures.
     let page_slices: Vec<(usize, String)> =
         slices(id).into_iter().map(|s| (s.first, s.fixed)).collect();
-    let page = crate::html::map_page(id, cells, &summary, partial, &page_slices);
+    let page = crate::html::map_page(id, cells, &summary, partial, &page_slices, opts.boundaries);
     summary
         .files
         .push(out.write_bytes("map.html", page.as_bytes())?);

@@ -33,6 +33,16 @@ fn chromium() -> Option<PathBuf> {
 /// Chromium on `url`: the DOM after the page's scripts ran, and the browser's stderr (console
 /// messages included).
 fn dump_dom(browser: &Path, profile: &Path, url: &str) -> (String, String) {
+    dump_dom_at(browser, profile, url, (1280, 900))
+}
+
+/// [`dump_dom`] in a window of `size` (width, height) CSS pixels.
+fn dump_dom_at(
+    browser: &Path,
+    profile: &Path,
+    url: &str,
+    (width, height): (u32, u32),
+) -> (String, String) {
     let mut child = Command::new(browser)
         .args([
             "--headless",
@@ -44,9 +54,12 @@ fn dump_dom(browser: &Path, profile: &Path, url: &str) -> (String, String) {
             "--disable-component-update",
             "--disable-sync",
             "--enable-logging=stderr",
+            // The width test reads a frame holding the page (both files).
+            "--allow-file-access-from-files",
             "--v=0",
         ])
         .arg(format!("--user-data-dir={}", profile.display()))
+        .arg(format!("--window-size={width},{height}"))
         .args(["--dump-dom", url])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -98,13 +111,21 @@ fn number_after(text: &str, label: &str) -> Option<f64> {
         .ok()
 }
 
+/// The value of `<body>`'s attribute `name` in the dumped DOM.
+fn body_attr(dom: &str, name: &str) -> Option<String> {
+    let body = &dom[dom.find("<body")?..];
+    let body = &body[..body.find('>')?];
+    let at = body.find(&format!(" {name}=\""))? + name.len() + 3;
+    Some(body[at..at + body[at..].find('"')?].to_string())
+}
+
 fn close(a: f64, b: f64, rel: f64) -> bool {
     (a - b).abs() <= rel * b.abs().max(1e-12)
 }
 
 #[test]
 #[ignore = "needs chromium (the Debian package; .ci/run runs it with --ignored)"]
-fn issue_14_map_html_in_a_headless_chromium_shows_every_cell_with_its_figures() {
+fn map_html_in_a_headless_chromium_shows_every_cell_with_its_figures() {
     let browser = chromium().expect(
         "chromium not found: apt-get install chromium (.ci/run does), or COMPACTOR_CHROMIUM=PATH",
     );
@@ -217,4 +238,137 @@ fn issue_14_map_html_in_a_headless_chromium_shows_every_cell_with_its_figures() 
         rows[5][col("m_a_kg")]
     );
     assert!(info.contains(&expect), "{info}");
+}
+
+/// At a phone's width (390 px) and a desktop's (1280 px) nothing of the page lies beyond the
+/// window's right edge: the reader scrolls neither the page nor a table sideways to reach the
+/// map, the info panel or a value. The page is laid out in a frame of that width (a headless
+/// window is at least 500 px wide), whose parent lists what sticks out.
+#[test]
+#[ignore = "needs chromium (the Debian package; .ci/run runs it with --ignored)"]
+fn map_html_in_a_headless_chromium_fits_a_phone_and_a_desktop_without_sideways_scrolling() {
+    let browser = chromium().expect(
+        "chromium not found: apt-get install chromium (.ci/run does), or COMPACTOR_CHROMIUM=PATH",
+    );
+    let dir = tmp_dir("widths");
+    let out = dir.join("map");
+    let o = crate::common::small_map()
+        .quiet()
+        .out(out.to_str().unwrap())
+        .run();
+    assert!(matches!(o.status.code(), Some(0) | Some(3)), "{o:?}");
+    for width in [390, 1280] {
+        let frame = out.join(format!("frame-{width}.html"));
+        std::fs::write(
+            &frame,
+            format!(
+                "<!DOCTYPE html><html><body><iframe id=\"f\" src=\"map.html#cell=0:5\" \
+                 style=\"width:{width}px;height:2000px;border:0\"></iframe><script>\
+                 document.getElementById('f').addEventListener('load', function () {{\
+                 var d = this.contentDocument, out = [];\
+                 d.querySelectorAll('*').forEach(function (e) {{\
+                 var r = e.getBoundingClientRect();\
+                 if (r.right > {width} + 0.5) {{ out.push(e.tagName + ' ' + \
+                 (e.id || e.getAttribute('class') || '') + ' to ' + Math.round(r.right)); }} }});\
+                 document.body.setAttribute('data-page', String(d.documentElement.scrollWidth));\
+                 document.body.setAttribute('data-beyond', out.slice(0, 10).join('; '));\
+                 }});</script></body></html>"
+            ),
+        )
+        .unwrap();
+        let (dom, _) = dump_dom_at(
+            &browser,
+            &dir.join("profile"),
+            &format!("file://{}", frame.display()),
+            (width + 100, 900),
+        );
+        let page: u32 = body_attr(&dom, "data-page")
+            .unwrap_or_else(|| panic!("{width} px: the frame did not load: {dom}"))
+            .parse()
+            .unwrap();
+        assert!(page <= width, "at {width} px the page is {page} px wide");
+        let beyond = body_attr(&dom, "data-beyond").unwrap();
+        assert!(
+            beyond.is_empty(),
+            "at {width} px these stick out to the right: {beyond}"
+        );
+    }
+}
+
+/// `map --boundaries`: the page draws each refined boundary of `boundaries.csv` as a line
+/// across its row, between the centres of its two cells in proportion to where it lies, and
+/// keys the kinds of boundary it drew.
+#[test]
+fn map_html_draws_each_refined_boundary_between_its_two_cells() {
+    let dir = tmp_dir("boundaries");
+    let out = dir.join("map");
+    let o = crate::common::map_cmd()
+        .scenario("frame1")
+        .freq("46..48:1")
+        .load("350")
+        .flag("--boundaries")
+        .quiet()
+        .out(out.to_str().unwrap())
+        .run();
+    assert!(matches!(o.status.code(), Some(0) | Some(3)), "{o:?}");
+    let page = std::fs::read_to_string(out.join("map.html")).unwrap();
+    let csv = std::fs::read_to_string(out.join("boundaries.csv")).unwrap();
+    let mut r = csv::Reader::from_reader(csv.as_bytes());
+    let head = r.headers().unwrap().clone();
+    let col = |name: &str| head.iter().position(|h| h == name).unwrap();
+    let rows: Vec<csv::StringRecord> = r.records().map(Result::unwrap).collect();
+    assert!(
+        !rows.is_empty(),
+        "frame 1 doubles its period near 47 Hz: {csv}"
+    );
+    let lines: Vec<&str> = page.split("<g class=\"bd\"").skip(1).collect();
+    assert_eq!(
+        lines.len(),
+        rows.len(),
+        "one line per row of boundaries.csv"
+    );
+    // The cells' rects: x and width of each, in order of the axis (one row).
+    let rects: Vec<(f64, f64)> = page
+        .split("<rect class=\"cell\"")
+        .skip(1)
+        .map(|r| {
+            let num = |k: &str| -> f64 {
+                let at = r.find(&format!(" {k}=\"")).unwrap() + k.len() + 3;
+                r[at..at + r[at..].find('"').unwrap()].parse().unwrap()
+            };
+            (num("x"), num("width"))
+        })
+        .collect();
+    assert_eq!(rects.len(), 3);
+    let centre = |i: usize| rects[i].0 + rects[i].1 / 2.0;
+    for (row, line) in rows.iter().zip(&lines) {
+        let below: f64 = row[col("freq_hz_below")].parse().unwrap();
+        let above: f64 = row[col("freq_hz_above")].parse().unwrap();
+        let at: f64 = row[col("boundary_freq_hz")].parse().unwrap();
+        let i = (below - 46.0).round() as usize;
+        let x1 = line.find(" x1=\"").unwrap() + 5;
+        let x: f64 = line[x1..x1 + line[x1..].find('"').unwrap()]
+            .parse()
+            .unwrap();
+        let expect = centre(i) + (centre(i + 1) - centre(i)) * (at - below) / (above - below);
+        assert!(
+            (x - expect).abs() <= 0.1,
+            "the boundary at {at} Hz is drawn at x = {x}, not {expect}"
+        );
+    }
+    let key = &page[page
+        .find("id=\"boundary-key\"")
+        .expect("a key to the lines")..];
+    let key = &key[..key.find("</p>").unwrap()];
+    for row in &rows {
+        let kind = &row[col("kind")];
+        let words = match kind {
+            "period_doubling" => "period doubling",
+            "fold" => "fold",
+            "neimark_sacker" => "Neimark-Sacker",
+            "grazing" => "grazing",
+            _ => "other change",
+        };
+        assert!(key.contains(words), "the key names no {kind}: {key}");
+    }
 }

@@ -59,7 +59,7 @@ pub(crate) fn boundaries_csv(
 }
 
 /// The position of a boundary's kind in [`segment_kinds`].
-fn kind_index(kind: compactor_core::boundaries::BoundaryKind) -> usize {
+pub(crate) fn kind_index(kind: compactor_core::boundaries::BoundaryKind) -> usize {
     use compactor_core::boundaries::BoundaryKind;
     use compactor_core::continuation::SpecialKind;
     match kind {
@@ -74,7 +74,7 @@ fn kind_index(kind: compactor_core::boundaries::BoundaryKind) -> usize {
 /// How each kind of boundary is drawn in `modes-boundaries`: black for the bifurcations the
 /// continued orbit located (solid, long and short dashes), white for grazing and for a change
 /// found by bisection, so each reads on every mode colour and apart from the others.
-fn segment_kinds() -> Vec<crate::plot::SegmentKind> {
+pub(crate) fn segment_kinds() -> Vec<crate::plot::SegmentKind> {
     let kind = |label: &str, color: u32, dash| crate::plot::SegmentKind {
         label: label.to_string(),
         color: crate::plot::Rgb::hex(color),
