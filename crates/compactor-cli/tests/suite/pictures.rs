@@ -123,7 +123,7 @@ fn a_one_row_map_counts_at_the_top_and_labels_its_row() {
         assert_eq!(w[0].0 + w[0].1, w[1].0, "a seam between columns: {w:?}");
     }
     // The values the map was computed for, and the tolerances one per row, not as JSON.
-    let inputs = &page[page.find("<h2>Inputs</h2>").unwrap()..];
+    let inputs = &page[page.find("<h2>Inputs</h2>").unwrap()..].replace("<wbr>", "");
     assert!(inputs.contains("soil.stiffness_n_per_m") && inputs.contains("machine.frame_mass_kg"));
     let tol = &inputs[inputs.find("id=\"tolerances\"").unwrap()..];
     let tol = &tol[..tol.find("</table>").unwrap()];
