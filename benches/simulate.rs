@@ -41,11 +41,18 @@ use std::hint::black_box;
 use compactor_core::map::{Axis, AxisParam, CellBuilder, MapSpec, StandardBuilder};
 use compactor_core::model::{Phase, PlateModel, State, STATE_LEN};
 use compactor_core::modes::{classify, ClassifyOptions};
-use compactor_core::ode::tableau::*;
 use compactor_core::ode::{Dopri5, SpeedHooks, System, Tolerances};
 use compactor_core::simulate::{Observer, Simulation, StepView};
 use compactor_core::Scenario;
 use criterion::{criterion_group, criterion_main, Criterion};
+
+// The bare loops take the integrator's own coefficients: the file is compiled into the bench, as
+// the core keeps its tableau private (the bench uses some of them; the file's own test is the
+// core's to run).
+#[allow(dead_code, unused_imports)]
+#[path = "../crates/compactor-core/src/ode/tableau.rs"]
+mod tableau;
+use tableau::*;
 
 fn frame1(m_a: f64) -> compactor_core::ModelParams {
     Scenario::bundled_with_overrides("frame1", &[format!("m_a={m_a}")])

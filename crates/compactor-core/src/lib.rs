@@ -19,16 +19,17 @@
 //! | [`model::rocking`] | [`model::rocking::RockingModel`], [`model::rocking::RockingGeometry`], [`model::rocking::RockingRun`] | the plate that also pitches: two contact edges, each with its own phase and events |
 //! | [`ode`] | [`ode::System`], [`ode::Dopri5`], [`ode::Tolerances`] | the integrator (step-size control, dense output, event location) and the trait a hybrid system implements |
 //! | [`simulate`] | [`simulate::Simulation`], [`simulate::Observer`], [`simulate::Recorder`], [`simulate::PeriodStats`], [`simulate::Stroboscope`] | runs and what they record |
-//! | [`orbits`] ([`shooting`], [`continuation`]) | [`shooting::shoot`], [`shooting::PeriodicOrbit`], [`continuation::continue_branch`] | periodic orbits by Newton's method on the stroboscopic map, Floquet multipliers; orbits continued in frequency, their bifurcations |
+//! | `orbits` ([`shooting`], [`continuation`]) | [`shooting::shoot`], [`shooting::PeriodicOrbit`], [`continuation::follow_attractors`] | periodic orbits by Newton's method on the stroboscopic map, Floquet multipliers; orbits continued in frequency, their bifurcations |
 //! | [`modes`] | [`modes::Mode`], [`modes::classify`], [`modes::SteadyState`] | operating modes of a steady state or a force signal |
-//! | [`map`] ([`boundaries`]) | [`map::MapSpec`], [`map::CellBuilder`], [`map::BifurcationSpec`], [`boundaries::locate_change`] | grids of cells in parallel, sweeps with continuation, mode boundaries refined |
-//! | [`field`] ([`compare`], [`fit`]) | [`compare::FieldWindow`], [`compare::compare`], [`fit::fit`] | the model against a measured window; soil parameters from it |
+//! | [`map`] ([`boundaries`]) | [`map::MapSpec`], [`map::CellBuilder`], [`map::BifurcationSpec`], [`boundaries::refine`] | grids of cells in parallel, sweeps with continuation, mode boundaries refined |
+//! | `field` ([`compare`], [`fit`]) | [`compare::FieldWindow`], [`compare::compare`], [`fit::fit`] | the model against a measured window; soil parameters from it |
 //! | [`optimize`] | [`optimize::OptimizeSpec`], [`optimize::optimize`], [`optimize::OptimizeResult`] | the best safe operating point (frequency, load) by a coarse pass and hill climbs |
 //! | [`ccc`] | [`ccc::compute`], [`ccc::CccValues`], [`ccc::classify_with_values`] | compaction values CMV, RMV, `k_B`, Omega of a window or a steady state, each with why it is not meaningful |
 //! | [`series`] | [`TimeSeries`] | sampled signals, simulated or measured |
 //!
 //! The modules in parentheses live inside the folder before them and are re-exported at the
-//! root as well (`compactor_core::params`, `compactor_core::shooting`, ...).
+//! root as well (`compactor_core::params`, `compactor_core::shooting`, ...); `orbits` and `field`
+//! are folders only, their modules public at the root.
 //!
 //! ## Example
 //!
@@ -54,17 +55,17 @@
 mod angle;
 pub mod ccc;
 pub mod docs;
-pub mod field;
+mod field;
 pub mod map;
 pub mod model;
 pub mod modes;
 mod names;
 pub mod ode;
 pub mod optimize;
-pub mod orbits;
+mod orbits;
 mod progress;
 pub mod scenario;
-pub mod serde_float;
+mod serde_float;
 pub mod series;
 pub mod simulate;
 

@@ -6,7 +6,7 @@
 use serde::{Deserialize, Deserializer, Serializer};
 
 /// Writes `v`.
-pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+pub(crate) fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
     if v.is_nan() {
         s.serialize_none()
     } else {
@@ -15,7 +15,7 @@ pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
 }
 
 /// Reads a number, `null` (NaN), `"NaN"`, `"inf"` or `"-inf"`.
-pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+pub(crate) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     Ok(read(d)?.unwrap_or(f64::NAN))
 }
 
@@ -53,11 +53,11 @@ fn read<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
 }
 
 /// The same for `Option<f64>`: `None` is `null`, NaN the string `"NaN"`.
-pub mod option {
+pub(crate) mod option {
     use serde::{Deserializer, Serializer};
 
     /// Writes `v`.
-    pub fn serialize<S: Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
+    pub(crate) fn serialize<S: Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
         match v {
             None => s.serialize_none(),
             Some(v) => super::write(*v, s),
@@ -65,7 +65,7 @@ pub mod option {
     }
 
     /// Reads a number, `null` (`None`), `"NaN"`, `"inf"` or `"-inf"`.
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
+    pub(crate) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
         super::read(d)
     }
 }

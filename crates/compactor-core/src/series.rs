@@ -154,7 +154,7 @@ impl TimeSeries {
     }
 
     /// The channel called `name`.
-    pub fn channel(&self, name: &str) -> Option<&Channel> {
+    pub(crate) fn channel(&self, name: &str) -> Option<&Channel> {
         self.channels.iter().find(|c| c.name == name)
     }
 

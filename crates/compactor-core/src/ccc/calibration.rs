@@ -114,7 +114,7 @@ impl CalibrationSpec {
     }
 
     /// The curve's stiffnesses, N/m: log-spaced over the range, the base's `k_e` inserted.
-    pub fn stiffnesses(&self) -> Vec<f64> {
+    pub(crate) fn stiffnesses(&self) -> Vec<f64> {
         let k0 = self.base.soil.stiffness_n_per_m;
         let (a, b) = (self.factors.0.ln(), self.factors.1.ln());
         let n = self.points.max(2);

@@ -8,7 +8,7 @@
 //! plastic settlement, is fitted and left out), contact force `F_b` in N, compression positive.
 //!
 //! - `CMV = C A(2f) / A(f)`, `RMV = C A(f/2) / A(f)`: amplitudes of the acceleration's
-//!   components at twice, half and once the exciter frequency, `C` = [`CMV_CONSTANT`].
+//!   components at twice, half and once the exciter frequency, `C` = `CMV_CONSTANT`.
 //! - `k_B = Re(F(f) / Z(f))`, N/m: the contact force's fundamental in phase with the
 //!   displacement's.
 //! - `Omega = (1/n) ∮ F_b dz` over the `n` periods, J per exciter period: the work of the contact
@@ -49,16 +49,17 @@ use crate::modes::Mode;
 use crate::names::stable_names;
 
 pub use calibration::{calibrate, Calibration, CalibrationError, CalibrationSpec};
+pub(crate) use steady::map_values;
 pub(crate) use steady::sweep_values;
-pub use steady::{classify_with_values, map_values, steady_state_values, SteadyOptions};
+pub use steady::{classify_with_values, steady_state_values, SteadyOptions};
 
 /// The constant `C` of CMV and RMV (Geodynamik's, as the literature gives it: 300).
-pub const CMV_CONSTANT: f64 = 300.0;
+pub(crate) const CMV_CONSTANT: f64 = 300.0;
 
 /// Settings of [`compute`]. See [`Default`] for the values.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct CccOptions {
-    /// The constant `C` of CMV and RMV. Default [`CMV_CONSTANT`].
+    /// The constant `C` of CMV and RMV. Default `CMV_CONSTANT`.
     pub constant: f64,
     /// Whole exciter periods a window needs for its values to count. Default 8.
     pub min_periods: u32,

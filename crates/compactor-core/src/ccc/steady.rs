@@ -145,7 +145,7 @@ pub fn classify_with_values(
 /// A map cell: its classification ([`crate::modes::classify`]'s result, the failure typed) and
 /// its values with [`SteadyOptions::map`] and the default [`CccOptions`]; the values `None` for
 /// a failed cell or when sampling its steady state failed (the classification stands).
-pub fn map_values(
+pub(crate) fn map_values(
     params: &ModelParams,
     tol: Tolerances,
     classify: &ClassifyOptions,

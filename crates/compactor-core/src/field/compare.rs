@@ -144,7 +144,7 @@ impl FieldWindow {
     }
 
     /// Mean of the finite frequency samples, Hz (`NaN` for none).
-    pub fn mean_freq_hz(&self) -> f64 {
+    pub(crate) fn mean_freq_hz(&self) -> f64 {
         let (s, n) = self
             .freq_hz
             .iter()
@@ -170,7 +170,7 @@ impl FieldWindow {
     /// advance by `2π f Δt` (the mean of the two frequencies, or the window's mean where one is
     /// missing); the measured angle decides the rest, to within ±π of that. So gaps in the time
     /// axis and sparse samples unwrap right, as long as the frequency is known.
-    pub fn unwrapped_angle_rad(&self) -> Vec<f64> {
+    pub(crate) fn unwrapped_angle_rad(&self) -> Vec<f64> {
         let tau = std::f64::consts::TAU;
         let mean_f = self.mean_freq_hz();
         let mut out: Vec<f64> = Vec::with_capacity(self.angle_rad.len());
@@ -193,7 +193,7 @@ impl FieldWindow {
 
     /// Every `stride`-th sample (for cheaper residuals), the angle unwrapped at the full rate first;
     /// the hold-down force is kept.
-    pub fn decimated(&self, stride: usize) -> FieldWindow {
+    pub(crate) fn decimated(&self, stride: usize) -> FieldWindow {
         let s = stride.max(1);
         let pick = |v: &[f64]| v.iter().step_by(s).copied().collect::<Vec<_>>();
         FieldWindow {
@@ -459,7 +459,7 @@ fn median(v: &mut [f64]) -> Option<f64> {
 
 /// The figures of agreement of `aligned` with `w`; `period_s` bounds the impact matching and
 /// `exciter_amplitude_n` scales the exciter delta.
-pub fn agreement(
+pub(crate) fn agreement(
     w: &FieldWindow,
     aligned: &Aligned,
     period_s: f64,
@@ -524,7 +524,7 @@ pub fn agreement(
 
 /// The mode of the measured soil force over `w`, with the period of frequency `freq_hz` cut at
 /// the first wrap of the exciter angle through zero (as the field mode timeline does).
-pub fn field_mode(w: &FieldWindow, freq_hz: f64, opts: &CompareOptions) -> ForceSignalClass {
+pub(crate) fn field_mode(w: &FieldWindow, freq_hz: f64, opts: &CompareOptions) -> ForceSignalClass {
     let tau = std::f64::consts::TAU;
     let psi = w.unwrapped_angle_rad();
     // First instant where the phase passes a multiple of 2π.
@@ -549,7 +549,7 @@ pub fn field_mode(w: &FieldWindow, freq_hz: f64, opts: &CompareOptions) -> Force
 
 /// True when a simulated steady-state mode and a measured force-signal mode say the same: equal
 /// modes, or both without a period (a measurement is never "chaotic", only irregular).
-pub fn modes_agree(sim: Mode, field: Mode) -> bool {
+pub(crate) fn modes_agree(sim: Mode, field: Mode) -> bool {
     let aperiodic = |m: Mode| matches!(m, Mode::Chaotic | Mode::Unresolved);
     sim == field || (aperiodic(sim) && aperiodic(field))
 }
@@ -568,7 +568,7 @@ pub struct Comparison {
     pub sim: SteadyState,
     /// The measurement's mode over the window.
     pub field: ForceSignalClass,
-    /// Whether the two modes say the same ([`modes_agree`]; period-n also needs the same
+    /// Whether the two modes say the same (`modes_agree`; period-n also needs the same
     /// period); `None` when the window is shorter than [`MIN_CLASSIFIED_PERIODS`]: too short to
     /// classify the measured mode, so the modes are not compared.
     pub modes_equal: Option<bool>,

@@ -68,15 +68,15 @@ pub struct BifurcationSpecError {
 impl BifurcationSpec {
     /// Most frequencies: a 0.005 Hz grid over 50 Hz, finer than a map's boundaries are
     /// refined (0.01 Hz). Each costs its sweeps' periods and the continuation's Newton solves.
-    pub const MAX_FREQUENCIES: usize = 10_000;
+    pub(crate) const MAX_FREQUENCIES: usize = 10_000;
     /// Most periods before sampling at one frequency: 50 times the classifier's run from rest
     /// (2000 periods), about 3 s a frequency.
-    pub const MAX_TRANSIENT_PERIODS: u64 = 100_000;
+    pub(crate) const MAX_TRANSIENT_PERIODS: u64 = 100_000;
     /// Most periods sampled at one frequency: a period-n orbit shows with n samples, chaos with
     /// a few hundred.
-    pub const MAX_SAMPLE_PERIODS: u64 = 10_000;
+    pub(crate) const MAX_SAMPLE_PERIODS: u64 = 10_000;
     /// Most periods of one sweep (frequencies times the periods at each): about an hour.
-    pub const MAX_PERIODS_PER_SWEEP: u64 = 100_000_000;
+    pub(crate) const MAX_PERIODS_PER_SWEEP: u64 = 100_000_000;
 
     /// Checks the settings against the bounds above.
     pub fn validate(&self) -> Result<(), BifurcationSpecError> {

@@ -242,7 +242,7 @@ pub fn refine<B: CellBuilder>(
 /// outside the model's range). One change, not every one: the margins of [`crate::optimize`]
 /// (whose brackets are a margin's stride wide); [`refine`] looks for all of them.
 #[allow(clippy::too_many_arguments)]
-pub fn locate_change(
+pub(crate) fn locate_change(
     params_at: &dyn Fn(f64) -> Option<ModelParams>,
     tol: Tolerances,
     classify_opts: &ClassifyOptions,
@@ -321,7 +321,7 @@ pub fn locate_change(
 
 /// A located label change ([`locate_change`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Located {
+pub(crate) struct Located {
     /// Where, in the varied quantity's unit.
     pub at: f64,
     /// The final bracket, `[lower, upper]`.

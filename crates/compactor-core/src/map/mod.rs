@@ -39,7 +39,7 @@ pub struct CellResult {
     pub coords: Vec<f64>,
     /// Verdict and figures, or why there are none.
     pub outcome: CellOutcome,
-    /// The compaction values of the cell's steady state ([`crate::ccc::map_values`]); `None`
+    /// The compaction values of the cell's steady state (`crate::ccc::map_values`); `None`
     /// for a failed cell, or when sampling its steady state failed.
     pub compaction: Option<CccValues>,
 }

@@ -35,7 +35,7 @@ pub enum CellFailure {
 
 impl CellOutcome {
     /// The steady state, where the cell was classified.
-    pub fn steady_state(&self) -> Option<&SteadyState> {
+    pub(crate) fn steady_state(&self) -> Option<&SteadyState> {
         match self {
             CellOutcome::Classified(s) => Some(s),
             CellOutcome::Failed(_) => None,
@@ -76,7 +76,7 @@ impl CellOutcome {
 impl CellFailure {
     /// The failed row of a table: the message, and what the run cost (nothing where it never
     /// ran).
-    pub fn row(&self) -> SteadyState {
+    pub(crate) fn row(&self) -> SteadyState {
         match self {
             CellFailure::Params(e) => SteadyState::failed(e.to_string()),
             CellFailure::Run(e) => SteadyState::failed_by(e),

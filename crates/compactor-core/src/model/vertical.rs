@@ -35,7 +35,8 @@ use crate::scenario::params::{ModelParams, GRAVITY_M_S2};
 
 mod section;
 
-pub use section::{expand, free_coords, reduce, Reduced, REDUCED_LEN};
+pub(crate) use section::{expand, REDUCED_LEN};
+pub use section::{free_coords, reduce, Reduced};
 
 /// Indices into the state vector.
 pub mod idx {
@@ -97,7 +98,7 @@ impl Phase {
     }
 
     /// The phase as a number in a time series: 0 = L, 1 = U, 2 = F.
-    pub fn number(self) -> f64 {
+    pub(crate) fn number(self) -> f64 {
         match self {
             Phase::Loading => 0.0,
             Phase::Unloading => 1.0,
@@ -361,7 +362,7 @@ impl PlateModel {
 
     /// Gap `z0 - z1 = z_e - (z1 - z_p)`, m.
     #[inline]
-    pub fn gap_m(y: &State) -> f64 {
+    pub(crate) fn gap_m(y: &State) -> f64 {
         y[idx::ZE] - (y[idx::Z1] - y[idx::ZP])
     }
 

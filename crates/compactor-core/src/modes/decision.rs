@@ -262,7 +262,7 @@ impl fmt::Display for Decision {
 
 impl Decision {
     /// The note of a cell: `None` where the orbit was reached, else the text.
-    pub fn note(&self) -> Option<String> {
+    pub(crate) fn note(&self) -> Option<String> {
         match self {
             Decision::OrbitReached => None,
             d => Some(d.to_string()),

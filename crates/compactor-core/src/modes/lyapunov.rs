@@ -50,7 +50,7 @@ impl LyapunovEstimate {
     }
 
     /// Positive, zero or negative beyond the error.
-    pub fn is_conclusive(&self, opts: &ClassifyOptions) -> bool {
+    pub(crate) fn is_conclusive(&self, opts: &ClassifyOptions) -> bool {
         self.is_positive(opts) || self.is_zero(opts) || self.is_negative(opts)
     }
 }
@@ -62,7 +62,7 @@ impl LyapunovEstimate {
 /// The exponent comes with its standard error: the window is cut into blocks of
 /// `lyapunov_periods / LYAPUNOV_BLOCKS` periods, and the error is the standard deviation of the
 /// block exponents over the square root of their number. While the answer is not clear (neither
-/// positive nor zero beyond the error, see [`LyapunovEstimate::is_conclusive`]) the window grows
+/// positive nor zero beyond the error, see `LyapunovEstimate::is_conclusive`) the window grows
 /// by `lyapunov_periods` at a time, up to `lyapunov_max_periods`. (Inside the classifier, a
 /// closed curve of the stroboscopic points also keeps it growing while the exponent is positive
 /// beyond `lyapunov_sigmas` errors but not one more, and ends it once the exponent is not

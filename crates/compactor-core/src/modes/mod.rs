@@ -112,7 +112,7 @@ impl Mode {
 
     /// True for the labels that are periodic orbits: continuous contact, periodic loss of
     /// contact, double jump, period-2 alternating, period-n.
-    pub fn is_periodic(self) -> bool {
+    pub(crate) fn is_periodic(self) -> bool {
         matches!(
             self,
             Mode::ContinuousContact

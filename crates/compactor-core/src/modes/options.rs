@@ -126,7 +126,7 @@ pub struct OptionsError {
 impl ClassifyOptions {
     /// The largest period [`p_max`](Self::p_max) may ask for: the period test keeps a window of
     /// `repeats * p_max` samples per cell.
-    pub const MAX_P: usize = 1000;
+    pub(crate) const MAX_P: usize = 1000;
 
     /// Checks the settings a front end or a file can set wrongly: the error names the setting,
     /// its value and what it accepts.
@@ -187,7 +187,7 @@ impl ClassifyOptions {
     }
 
     /// Samples needed to test period `p`.
-    pub fn window(&self, p: usize) -> usize {
+    pub(crate) fn window(&self, p: usize) -> usize {
         (self.repeats * p).max(self.min_window)
     }
 }

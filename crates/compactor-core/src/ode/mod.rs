@@ -2,9 +2,9 @@
 
 mod dopri5;
 mod system;
-pub mod tableau;
+pub(crate) mod tableau;
 mod tolerances;
 
 pub use dopri5::{Dopri5, SolverError, Stats, StepResult};
-pub use system::{EventAction, Forcing, SpeedHooks, System, MAX_EVENTS, MAX_EVENT_SAMPLES};
+pub use system::{EventAction, Forcing, SpeedHooks, System, MAX_EVENTS};
 pub use tolerances::Tolerances;

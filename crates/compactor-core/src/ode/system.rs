@@ -4,7 +4,7 @@
 pub const MAX_EVENTS: usize = 8;
 
 /// Most interior event-check points per step (`Tolerances::event_samples`).
-pub const MAX_EVENT_SAMPLES: usize = 16;
+pub(crate) const MAX_EVENT_SAMPLES: usize = 16;
 
 /// The time-only forcing at an instant and its quadrature: for a sinusoid `A sin ψ(t)`,
 /// `[A sin ψ, A cos ψ]`, so that a system whose right-hand side needs both (the rocking plate's

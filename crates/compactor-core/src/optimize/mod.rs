@@ -16,7 +16,7 @@
 //!    there.
 //!    The reported boundary distances ([`Boundaries`]) are searched inside the range only too:
 //!    walked out in half-margin steps to the first other mode, then located inside that step as
-//!    `compactor map --boundaries` locates each change ([`crate::map::boundaries::locate_change`]:
+//!    `compactor map --boundaries` locates each change (`crate::map::boundaries::locate_change`:
 //!    the continued orbit's multiplier at a bifurcation, bisection otherwise), the first one
 //!    only.
 //! 4. with [`OptimizeSpec::require_meaningful`], the compaction value given is meaningful in the
@@ -165,7 +165,7 @@ pub struct OptimizeSpec {
     /// classifications (the probes); the answer is the same. Default false.
     pub coarse_margins: bool,
     /// Boundary distances are located to this width, Hz, as `compactor map --boundaries` locates
-    /// each change ([`crate::map::boundaries::locate_change`]). Default 0.05.
+    /// each change (`crate::map::boundaries::locate_change`). Default 0.05.
     pub boundary_resolution_hz: f64,
     /// ... and searched this many margins away from the optimum. Default 3.
     pub boundary_search_margins: f64,
@@ -206,7 +206,7 @@ impl OptimizeSpec {
     }
 
     /// Number of lattice points.
-    pub fn lattice_cells(&self) -> usize {
+    pub(crate) fn lattice_cells(&self) -> usize {
         self.freq_hz.len() * self.load_kg.len()
     }
 

@@ -25,7 +25,7 @@
 //! [`crate::modes::classify`]'s job.
 
 //!
-//! The shooting is written once for any [`HybridModel`] ([`shoot_model`], [`minimal_period_of`]):
+//! The shooting is written once for any [`HybridModel`] ([`shoot_model`], `minimal_period_of`):
 //! the model says what its section's coordinates are and which of them Newton may vary. The
 //! functions without `_model` are the vertical model's.
 
@@ -38,7 +38,8 @@ use crate::ode::Tolerances;
 use crate::scenario::params::ModelParams;
 use crate::simulate::{SimError, Simulation};
 
-pub use crate::model::vertical::{expand, free_coords, reduce, Reduced, REDUCED_LEN};
+pub(crate) use crate::model::vertical::{expand, REDUCED_LEN};
+pub use crate::model::vertical::{free_coords, reduce, Reduced};
 
 /// Settings of [`shoot`]. See [`Default`] for the values.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
@@ -129,7 +130,7 @@ impl Multiplier {
 
 /// A periodic orbit of the stroboscopic map and its stability: in the vertical model's phase
 /// `P` and coordinates `R` (with their square matrix `J`) unless given others
-/// ([`OrbitOf`] names a model's).
+/// (`OrbitOf` names a model's).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PeriodicOrbit<P = Phase, R = Reduced, J = [Reduced; REDUCED_LEN]> {
     /// Period in exciter periods.
@@ -159,7 +160,7 @@ pub struct PeriodicOrbit<P = Phase, R = Reduced, J = [Reduced; REDUCED_LEN]> {
 }
 
 /// The periodic orbit type of model `M`.
-pub type OrbitOf<M, const N: usize> = PeriodicOrbit<
+pub(crate) type OrbitOf<M, const N: usize> = PeriodicOrbit<
     <M as HybridModel<N>>::Phase,
     <M as HybridModel<N>>::Reduced,
     <M as HybridModel<N>>::Jacobian,
@@ -180,7 +181,7 @@ impl<P, R, J> PeriodicOrbit<P, R, J> {
 impl PeriodicOrbit {
     /// The raw state of the orbit at the section, with plastic displacement `z_p_m` and soil
     /// work `soil_work_j`.
-    pub fn raw_state(&self, z_p_m: f64, soil_work_j: f64) -> State {
+    pub(crate) fn raw_state(&self, z_p_m: f64, soil_work_j: f64) -> State {
         expand(&self.state, self.phase, z_p_m, soil_work_j)
     }
 }
@@ -262,13 +263,13 @@ pub struct Shot<T> {
 
 impl<T> Shot<T> {
     /// The orbit, its cost added to `periods_integrated`.
-    pub fn counted(self, periods_integrated: &mut u64) -> Result<T, ShootError> {
+    pub(crate) fn counted(self, periods_integrated: &mut u64) -> Result<T, ShootError> {
         *periods_integrated += self.periods_integrated;
         self.orbit
     }
 
     /// `then` of the orbit found (nothing more where there is none), the costs of both added.
-    pub fn and_then<U>(self, then: impl FnOnce(T) -> Shot<U>) -> Shot<U> {
+    pub(crate) fn and_then<U>(self, then: impl FnOnce(T) -> Shot<U>) -> Shot<U> {
         match self.orbit {
             Ok(o) => {
                 let next = then(o);
@@ -439,7 +440,7 @@ fn newton<M: HybridModel<N>, const N: usize>(
 /// is tried by running the orbit `d` periods; where it closes to `opts.divisor_tol` (not finer:
 /// the `p`-period map and `p/d` applications of the `d`-period one differ by the integration
 /// error), Newton is rerun for period `d` from there (for the multipliers of `P^d`).
-pub fn minimal_period(
+pub(crate) fn minimal_period(
     params: &ModelParams,
     tol: Tolerances,
     orbit: PeriodicOrbit,
@@ -454,7 +455,7 @@ pub fn minimal_period(
 }
 
 /// [`minimal_period`] for any model.
-pub fn minimal_period_of<M: HybridModel<N>, const N: usize>(
+pub(crate) fn minimal_period_of<M: HybridModel<N>, const N: usize>(
     model: &M,
     tol: Tolerances,
     orbit: OrbitOf<M, N>,

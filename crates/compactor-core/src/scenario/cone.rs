@@ -7,7 +7,7 @@
 //! - `c_e = ρ c A` with `c = c_p` for `ν < 1/3` and `c = 2 c_s` for `1/3 <= ν < 1/2`,
 //!   `c_s = sqrt(G/ρ)`, `c_p = c_s sqrt(2(1-ν)/(1-2ν))`.
 //!
-//! So `k_e ∝ G` and `c_e ∝ √G`: [`scale_damping`] keeps that relation when a map varies `k_e`.
+//! So `k_e ∝ G` and `c_e ∝ √G`: `scale_damping` keeps that relation when a map varies `k_e`.
 
 use serde::{Deserialize, Serialize};
 
@@ -15,7 +15,7 @@ use crate::scenario::params::{check, positive, ParamError};
 
 /// Shear moduli of granular soil lie well below this; a larger value is most likely a
 /// Young's modulus or a modulus in the wrong unit. Pa.
-pub const MAX_PLAUSIBLE_SHEAR_MODULUS_PA: f64 = 1.0e9;
+pub(crate) const MAX_PLAUSIBLE_SHEAR_MODULUS_PA: f64 = 1.0e9;
 
 /// Soil properties under a rigid plate.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -33,7 +33,7 @@ pub struct ConeSoil {
 
 /// Spring and dashpot from the cone model.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ConeStiffness {
+pub(crate) struct ConeStiffness {
     /// `k_e`, N/m.
     pub stiffness_n_per_m: f64,
     /// `c_e`, N s/m.
@@ -42,7 +42,7 @@ pub struct ConeStiffness {
 
 impl ConeSoil {
     /// Checks ranges, including the Young's-for-shear-modulus mistake by its magnitude.
-    pub fn validate(&self) -> Result<(), ParamError> {
+    pub(crate) fn validate(&self) -> Result<(), ParamError> {
         positive("soil.cone.shear_modulus_pa", self.shear_modulus_pa)?;
         check(
             "soil.cone.shear_modulus_pa",
@@ -94,7 +94,7 @@ impl ConeSoil {
     }
 
     /// `k_e` and `c_e`. Call [`validate`](Self::validate) first for meaningful numbers.
-    pub fn stiffness(&self) -> ConeStiffness {
+    pub(crate) fn stiffness(&self) -> ConeStiffness {
         let r0 = (self.plate_area_m2 / std::f64::consts::PI).sqrt();
         ConeStiffness {
             stiffness_n_per_m: 4.0 * self.shear_modulus_pa * r0 / (1.0 - self.poisson_ratio),
@@ -104,7 +104,7 @@ impl ConeSoil {
 }
 
 /// `c_e` for a new `k_e` under the cone model's `c_e ∝ √k_e` (same ν, ρ, A).
-pub fn scale_damping(damping_ns_per_m: f64, old_k_n_per_m: f64, new_k_n_per_m: f64) -> f64 {
+pub(crate) fn scale_damping(damping_ns_per_m: f64, old_k_n_per_m: f64, new_k_n_per_m: f64) -> f64 {
     damping_ns_per_m * (new_k_n_per_m / old_k_n_per_m).sqrt()
 }
 

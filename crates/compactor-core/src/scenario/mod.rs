@@ -258,7 +258,7 @@ impl Scenario {
 
     /// The TOML tree the scenario was read from, its overrides applied; `None` for one made
     /// from parameters.
-    pub fn table(&self) -> Option<&toml::Table> {
+    pub(crate) fn table(&self) -> Option<&toml::Table> {
         self.tree.as_ref().map(|t| &t.table)
     }
 

@@ -25,7 +25,7 @@ pub const HOLD_DOWN_BOUND: &str = "a hold-down mass up to 100 000 kg";
 /// [`ModelParams::validate`] accepts. Any angle is reduced modulo 360, but nobody means a
 /// phase of thousands of turns: a larger value is a slip, and from about 1e16 degrees on not
 /// even the whole degrees survive the reduction (`phase_deg = 1e300` was taken as some angle).
-pub const MAX_PHASE_DEG: f64 = 1e6;
+pub(crate) const MAX_PHASE_DEG: f64 = 1e6;
 
 /// A parameter outside its valid range.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -187,7 +187,7 @@ pub struct Exciter {
     /// Excitation frequency `f`, Hz (θ = 2πf).
     pub freq_hz: f64,
     /// Exciter phase `φ0` at t = 0, rad. Default 0. Any finite value up to
-    /// [`MAX_PHASE_DEG`] in magnitude; the model reduces it modulo 2π. Serialized as
+    /// `MAX_PHASE_DEG` in magnitude; the model reduces it modulo 2π. Serialized as
     /// `phase_deg`, in degrees, as every input gives it (scenario files, `--set phi0=`).
     #[serde(rename = "phase_deg", with = "degrees")]
     pub phase_rad: f64,

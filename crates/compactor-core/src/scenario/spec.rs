@@ -51,7 +51,7 @@ impl Spec {
     }
 
     /// The file a file spec names; `None` for a bundled scenario.
-    pub fn path(&self) -> Option<&Path> {
+    pub(crate) fn path(&self) -> Option<&Path> {
         match self {
             Spec::Bundled(_) => None,
             Spec::File(p) => Some(p),

@@ -94,7 +94,7 @@ impl<M: HybridModel<N>, const N: usize> StepView<'_, M, N> {
     }
 
     /// The model (parameters; its phase may already be the one after the step's event).
-    pub fn model(&self) -> &M {
+    pub(crate) fn model(&self) -> &M {
         self.model
     }
 
@@ -279,7 +279,7 @@ impl<M: HybridModel<N>, const N: usize> Simulation<M, N> {
     }
 
     /// Replaces the state (same time), e.g. for a renormalised Lyapunov partner.
-    pub fn set_state(&mut self, y: [f64; N], phase: M::Phase) -> Result<(), SimError> {
+    pub(crate) fn set_state(&mut self, y: [f64; N], phase: M::Phase) -> Result<(), SimError> {
         self.model.set_phase(phase);
         self.solver.set_state(&self.model, y)?;
         Ok(())

@@ -205,7 +205,7 @@ impl Observer for GridSampler {
 /// Samples the soil force `F_b` at given instants, from the dense output: for comparisons with a
 /// measurement whose sample times are not a uniform simulation grid.
 ///
-/// The instants may come in any order (they are visited sorted); [`ForceSampler::force_n`] answers
+/// The instants may come in any order (they are visited sorted); `ForceSampler::force_n` answers
 /// in the order given. Instants the run never reaches stay `NaN`; an instant on an event takes the
 /// force before the event (continuous there on plastic soil).
 #[derive(Debug, Clone)]
@@ -218,7 +218,7 @@ pub struct ForceSampler {
 
 impl ForceSampler {
     /// A sampler for `times_s`.
-    pub fn new(times_s: Vec<f64>) -> Self {
+    pub(crate) fn new(times_s: Vec<f64>) -> Self {
         let mut order: Vec<usize> = (0..times_s.len()).collect();
         order.sort_by(|&a, &b| times_s[a].total_cmp(&times_s[b]));
         let n = times_s.len();
@@ -236,7 +236,7 @@ impl ForceSampler {
     }
 
     /// `F_b` at each instant, N, in the order given (`NaN` where not reached).
-    pub fn force_n(&self) -> &[f64] {
+    pub(crate) fn force_n(&self) -> &[f64] {
         &self.force_n
     }
 

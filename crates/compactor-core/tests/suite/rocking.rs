@@ -14,6 +14,11 @@ use compactor_core::params::ModelParams;
 use compactor_core::simulate::{EventRecord, Observer, Simulation, StepView};
 use compactor_core::Scenario;
 
+// The integrator's stage nodes, from its own tableau file (the core keeps the tableau private).
+#[allow(dead_code)]
+#[path = "../../src/ode/tableau.rs"]
+mod tableau;
+
 fn scenario(name: &str, overrides: &[&str]) -> ModelParams {
     let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     Scenario::bundled_with_overrides(name, &o).unwrap().params
@@ -938,8 +943,8 @@ fn the_generic_shooting_closes_rocking_orbits_and_reduces_to_the_vertical_one() 
 #[test]
 fn one_event_function_and_the_stage_forcing_are_the_full_evaluations() {
     use compactor_core::model::rocking::RotationSense;
-    use compactor_core::ode::tableau::{C2, C3, C4, C5};
     use compactor_core::ode::MAX_EVENTS;
+    use tableau::{C2, C3, C4, C5};
     let reversed = RockingGeometry {
         sense: RotationSense::Reversed,
         ..RockingGeometry::default()

@@ -48,12 +48,12 @@ impl FitParam {
 
     /// Short name (`k_e`, `c_e`, `k_p`, `m_a`, `phase_offset`), as `Display` writes it; for
     /// the `&'static str` of [`Estimate::name`](super::Estimate).
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         self.stable_name()
     }
 
     /// Unit of the value.
-    pub fn unit(self) -> &'static str {
+    pub(crate) fn unit(self) -> &'static str {
         match self {
             FitParam::SoilStiffness | FitParam::PlasticStiffness => "N/m",
             FitParam::SoilDamping => "N s/m",

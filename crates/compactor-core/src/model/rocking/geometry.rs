@@ -83,7 +83,7 @@ impl RockingGeometry {
     }
 
     /// Checks every field; the error names it (`rocking.<field>`) and what was expected.
-    pub fn validate(&self) -> Result<(), ParamError> {
+    pub(crate) fn validate(&self) -> Result<(), ParamError> {
         positive("rocking.contact_length_m", self.contact_length_m)?;
         positive(
             "rocking.plate_pitch_inertia_kg_m2",

@@ -21,7 +21,7 @@
 //! in all. The integrator locates one event at a time; an edge whose own event of the same kind
 //! has its function at or below zero at that instant crossed with it, and the reset switches it
 //! too (see
-//! [`RockingModel::switched`]): otherwise its event, unarmed at a non-positive value, would be
+//! `RockingModel::switched`): otherwise its event, unarmed at a non-positive value, would be
 //! lost. While the rear half is the front half's numbers, the rear's functions are reported as
 //! the front's, kept positive, so that the front's event is located where the vertical model
 //! locates it and the rear switches with it (docs/model.md §10).
@@ -35,7 +35,7 @@ mod state;
 mod system;
 
 pub use geometry::{RockingGeometry, RotationSense};
-pub use run::{EdgeEvent, Reduced, RockingRun, ROCKING_REDUCED_LEN};
+pub use run::{EdgeEvent, Reduced, RockingRun};
 pub use state::{EdgeState, RockingState};
 
 use std::cell::Cell;
@@ -70,7 +70,7 @@ pub mod idx {
     /// The edge's plastic soil displacement `z_p`, m.
     pub const ZP: usize = 5;
     /// The edge's soil force while loading `F_L`, N (phase L only).
-    pub const FL: usize = 6;
+    pub(crate) const FL: usize = 6;
     /// Work done on the soil at the edge, `∫ F_b± z1±' dt`, J.
     pub const WSOIL: usize = 7;
 }
@@ -136,7 +136,7 @@ impl Edge {
     }
 
     /// The event slot of this edge's event `kind`.
-    pub fn slot(self, kind: EventKind) -> usize {
+    pub(crate) fn slot(self, kind: EventKind) -> usize {
         self.index() * EVENTS_PER_EDGE + kind as usize
     }
 
@@ -210,7 +210,7 @@ pub struct RockingModel {
 
 impl RockingModel {
     /// The model for validated parameters and geometry (see [`ModelParams::validate`],
-    /// [`RockingGeometry::validate`]), both edges in phase U.
+    /// `RockingGeometry::validate`), both edges in phase U.
     pub fn new(params: &ModelParams, geometry: &RockingGeometry) -> Self {
         let m = &params.machine;
         let kp = params.soil.plastic_stiffness_n_per_m;
@@ -282,7 +282,7 @@ impl RockingModel {
     }
 
     /// The phases of the front and rear edge.
-    pub fn phases(&self) -> [Phase; 2] {
+    pub(crate) fn phases(&self) -> [Phase; 2] {
         self.phases
     }
 
@@ -295,7 +295,7 @@ impl RockingModel {
     /// What the last reset did to each edge (front, rear): the located event's edge, and the
     /// other edge when its own event function was at or below zero at that instant (it crossed
     /// with it, as both edges do when nothing excites pitch).
-    pub fn switched(&self) -> [Option<EventKind>; 2] {
+    pub(crate) fn switched(&self) -> [Option<EventKind>; 2] {
         self.switched
     }
 
@@ -421,7 +421,7 @@ impl RockingModel {
 
     /// Gap `z0 - z1±` of `edge`, m.
     #[inline]
-    pub fn gap_m(edge: Edge, y: &State) -> f64 {
+    pub(crate) fn gap_m(edge: Edge, y: &State) -> f64 {
         let b = edge.base();
         y[b + idx::ZE] - (y[b + idx::Z1] - y[b + idx::ZP])
     }

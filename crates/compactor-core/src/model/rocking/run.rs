@@ -48,7 +48,7 @@ impl Transition for EdgeEvent {
 }
 
 /// Length of the rocking model's section coordinates: the vertical model's per edge.
-pub const ROCKING_REDUCED_LEN: usize = 2 * REDUCED_LEN;
+pub(crate) const ROCKING_REDUCED_LEN: usize = 2 * REDUCED_LEN;
 
 /// Section coordinates of the rocking model: per edge (front, then rear) `[z1± - z_p±, z1±',
 /// z2± - z_p(±a_r), z2±', z_e±, F_L±]`, the frame's buffer point taken relative to the plastic

@@ -6,7 +6,7 @@ use crate::model::hybrid::{Column, HybridModel, Observation};
 use crate::simulate::EventRecord;
 
 /// Length of the vertical model's section coordinates.
-pub const REDUCED_LEN: usize = 6;
+pub(crate) const REDUCED_LEN: usize = 6;
 
 /// The vertical model's section coordinates `[z1 - z_p (m), z1' (m/s), z2 - z_p (m), z2' (m/s),
 /// z_e (m), F_L (N)]`: the model is invariant under a common shift of `z1`, `z2` and `z_p`.
@@ -27,7 +27,7 @@ pub fn reduce(y: &State) -> Reduced {
 
 /// The raw state of section coordinates `u` in `phase`, with the plastic displacement `z_p_m`
 /// and the soil work `soil_work_j`. In contact `z_e = z1 - z_p` is enforced.
-pub fn expand(u: &Reduced, phase: Phase, z_p_m: f64, soil_work_j: f64) -> State {
+pub(crate) fn expand(u: &Reduced, phase: Phase, z_p_m: f64, soil_work_j: f64) -> State {
     let mut y = [0.0; STATE_LEN];
     y[idx::Z1] = u[0] + z_p_m;
     y[idx::V1] = u[1];

@@ -193,7 +193,7 @@ impl<const N: usize> Dopri5<N> {
     }
 
     /// The settings.
-    pub fn tolerances(&self) -> &Tolerances {
+    pub(crate) fn tolerances(&self) -> &Tolerances {
         &self.tol
     }
 

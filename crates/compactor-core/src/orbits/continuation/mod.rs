@@ -39,7 +39,7 @@ use crate::orbits::shooting::{
 use crate::scenario::params::ModelParams;
 use crate::simulate::{EventLog, PeriodStats, SimError, Simulation};
 
-/// Settings of [`continue_branch`] and [`follow_attractors`].
+/// Settings of `continue_branch` and [`follow_attractors`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ContinuationOptions {
     /// First and largest frequency step, Hz. Default 0.25.
@@ -177,7 +177,7 @@ pub struct Branch {
 
 /// A solved orbit, ready to be continued: the orbit at a section chosen away from its events.
 #[derive(Debug, Clone)]
-pub struct Solved {
+pub(crate) struct Solved {
     params: ModelParams,
     orbit: PeriodicOrbit,
     /// Exciter angle `θ t0 + φ0` of the section, rad in `[0, 2π)`.
@@ -187,13 +187,8 @@ pub struct Solved {
 }
 
 impl Solved {
-    /// The branch point.
-    pub fn point(&self) -> &BranchPoint {
-        &self.point
-    }
-
     /// The orbit (multipliers, state at the section).
-    pub fn orbit(&self) -> &PeriodicOrbit {
+    pub(crate) fn orbit(&self) -> &PeriodicOrbit {
         &self.orbit
     }
 }
@@ -437,7 +432,7 @@ fn signature(p: &BranchPoint) -> (bool, bool, u32) {
 }
 
 /// Continues `start` towards `to_hz` (up or down), with special points between neighbours.
-pub fn continue_branch(
+pub(crate) fn continue_branch(
     start: &Solved,
     to_hz: f64,
     tol: Tolerances,
