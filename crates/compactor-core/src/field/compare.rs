@@ -23,7 +23,6 @@
 //! classification: the residual that [`crate::field::fit`] minimises.
 
 use serde::Serialize;
-use thiserror::Error;
 
 use crate::modes::{
     classify_force_signal, classify_run, ClassifyOptions, ForceSignalClass, Mode, SteadyState,
@@ -32,6 +31,8 @@ use crate::ode::Tolerances;
 use crate::scenario::params::{ModelParams, GRAVITY_M_S2};
 use crate::series::finite_range;
 use crate::simulate::{ForceSampler, GridSampler, SimError, Simulation};
+
+pub use super::error::{CompareError, FitError, TrialFailure, WindowError};
 
 /// A stretch of a measurement, in SI units, on one time axis.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -50,37 +51,12 @@ pub struct FieldWindow {
     pub hold_down_n: Option<f64>,
 }
 
-/// Why a comparison could not be made.
-#[derive(Debug, Clone, PartialEq, Error)]
-#[non_exhaustive]
-pub enum CompareError {
-    /// The window is unusable; `why` says what was expected.
-    #[error("field window: {why}")]
-    Window {
-        /// What was wrong.
-        why: String,
-    },
-    /// The simulation failed.
-    #[error("simulation: {0}")]
-    Sim(#[from] SimError),
-    /// A fit could not start; `why` names the parameter and what was expected.
-    #[error("fit: {why}")]
-    Fit {
-        /// What was wrong.
-        why: String,
-    },
-}
-
 /// A measured window shorter than this many exciter periods is too short to classify: a
 /// period `p` of the measured force must repeat over `max(3 p, 6)` periods
 /// ([`classify_force_signal`]), so below 10 even a period 3 cannot show. The comparison's
 /// figures of agreement are made on any window of 2 periods or more; its modes are compared
 /// only from this length ([`Comparison::modes_equal`]).
 pub const MIN_CLASSIFIED_PERIODS: f64 = 10.0;
-
-fn window_err(why: impl Into<String>) -> CompareError {
-    CompareError::Window { why: why.into() }
-}
 
 impl FieldWindow {
     /// Checks lengths, order and finiteness; the error says which sample and what was expected.
@@ -93,51 +69,45 @@ impl FieldWindow {
             ("soil_force_n", self.soil_force_n.len()),
         ] {
             if len != n {
-                return Err(window_err(format!(
-                    "{name} has {len} samples, expected {n} (one per time sample)"
-                )));
+                return Err(WindowError::Length {
+                    channel: name,
+                    samples: len,
+                    expected: n,
+                }
+                .into());
             }
         }
         if n < 16 {
-            return Err(window_err(format!(
-                "{n} samples; expected at least 16 (a window of several exciter periods)"
-            )));
+            return Err(WindowError::TooFewSamples { samples: n }.into());
         }
         for i in 0..n {
             let t = self.time_s[i];
             if !t.is_finite() || (i > 0 && t <= self.time_s[i - 1]) {
-                return Err(window_err(format!(
-                    "time {t} s at sample {i} does not increase; expected strictly increasing times"
-                )));
+                return Err(WindowError::TimeNotIncreasing {
+                    index: i,
+                    time_s: t,
+                }
+                .into());
             }
             if !self.angle_rad[i].is_finite() {
-                return Err(window_err(format!(
-                    "no exciter angle at t = {t} s; expected the angle at every sample (a gap in the proximity pulses?)"
-                )));
+                return Err(WindowError::NoAngle { time_s: t }.into());
             }
         }
         let f = self.mean_freq_hz();
         if !(f.is_finite() && f > 0.0) {
-            return Err(window_err(format!(
-                "mean exciter frequency {f} Hz; expected a positive frequency"
-            )));
+            return Err(WindowError::Frequency { freq_hz: f }.into());
         }
         let periods = self.duration_s() * f;
         if periods < 2.0 {
-            return Err(window_err(format!(
-                "{periods:.2} exciter periods long; expected at least 2 (better 10 or more)"
-            )));
+            return Err(WindowError::TooShort { periods }.into());
         }
-        if self.soil_force_n.iter().filter(|v| v.is_finite()).count() < n / 2 {
-            return Err(window_err(
-                "more than half of the soil-force samples are missing; expected a measured F_b",
-            ));
+        let finite = self.soil_force_n.iter().filter(|v| v.is_finite()).count();
+        if finite < n / 2 {
+            return Err(WindowError::SoilForceMissing { finite, samples: n }.into());
         }
         if let Some(h) = self.hold_down_n {
             if !(h.is_finite() && h >= 0.0) {
-                return Err(window_err(format!(
-                    "hold-down force {h} N; expected a finite force >= 0 N"
-                )));
+                return Err(WindowError::HoldDown { hold_down_n: h }.into());
             }
         }
         Ok(())
@@ -604,9 +574,7 @@ pub(crate) fn compare_params(
     let mut params = *params;
     params.exciter.phase_rad = 0.0;
     let mut sim = Simulation::new(&params, opts.tol)?;
-    let class = classify_run(&mut sim, &opts.classify).map_err(|e| CompareError::Window {
-        why: format!("the simulation of the window's parameters failed: {e}"),
-    })?;
+    let class = classify_run(&mut sim, &opts.classify).map_err(WindowError::Classify)?;
     let aligned = sample_aligned(&mut sim, w, opts)?;
     let agreement = agreement(
         w,

@@ -3,5 +3,6 @@
 //! least-squares method of the private `lsq`.
 
 pub mod compare;
+mod error;
 pub mod fit;
 mod lsq;

@@ -35,7 +35,7 @@ use serde::Serialize;
 
 use crate::field::compare::{
     aligned_force, compare_params, model_params, CompareError, CompareOptions, Comparison,
-    FieldWindow,
+    FieldWindow, FitError, TrialFailure,
 };
 use crate::field::lsq::{minimize, LeastSquares, LmRun};
 use crate::scenario::params::ModelParams;
@@ -157,7 +157,7 @@ struct Problem<'a> {
     peak_n: f64,
     opts: &'a CompareOptions,
     /// The first failure of a residual evaluation, for the error when every start fails.
-    first_error: std::sync::Mutex<Option<String>>,
+    first_error: std::sync::Mutex<Option<TrialFailure>>,
     /// Told of every simulation and every finished start ([`fit`]'s `progress`).
     progress: &'a dyn Progress<FitProgress>,
     /// Simulations so far and starts finished, over all threads.
@@ -212,8 +212,8 @@ impl LeastSquares for Problem<'_> {
         };
         let run = p
             .validate()
-            .map_err(|e| e.to_string())
-            .and_then(|()| aligned_force(&p, self.w, &opts).map_err(|e| e.to_string()));
+            .map_err(TrialFailure::Params)
+            .and_then(|()| aligned_force(&p, self.w, &opts).map_err(TrialFailure::Compare));
         let a = match run {
             Ok(a) => a,
             Err(e) => {
@@ -269,8 +269,7 @@ pub fn fit(
     w.validate()?;
     check_options(opts)?;
     let base = model_params(start, w, &opts.compare);
-    base.validate()
-        .map_err(|e| fit_err(format!("start: {e}")))?;
+    base.validate().map_err(FitError::Start)?;
     let base_offset = opts.compare.phase_offset_rad;
     let which = &opts.params;
     let bounds = Bounds::around(&base, base_offset, opts)?;
@@ -278,9 +277,7 @@ pub fn fit(
     let wd = w.decimated(stride);
     let peak_n = finite_range(&wd.soil_force_n).1;
     if peak_n.is_nan() || peak_n <= 0.0 {
-        return Err(fit_err(
-            "the measured soil force never rises above 0 N in the window; expected contact".into(),
-        ));
+        return Err(FitError::NoContact.into());
     }
     let pb = Problem {
         base,
@@ -322,15 +319,11 @@ pub fn fit(
         ..
     } = &runs[best];
     if !cost_b.is_finite() {
-        let first = pb
-            .first_error
-            .lock()
-            .ok()
-            .and_then(|e| e.clone())
-            .unwrap_or_else(|| "the simulated force was not finite at the window's samples".into());
-        return Err(fit_err(format!(
-            "the simulation failed from every start; check the start parameters (first failure: {first})"
-        )));
+        let first = pb.first_error.lock().ok().and_then(|e| e.clone());
+        return Err(FitError::EveryStartFailed {
+            first: first.map(Box::new),
+        }
+        .into());
     }
     let spread = uncertainties(&pb, xb, n, &mut evaluations);
     let (fitted, offset) = pb.apply(xb);
@@ -355,27 +348,18 @@ pub fn fit(
     })
 }
 
-fn fit_err(why: String) -> CompareError {
-    CompareError::Fit { why }
-}
-
 /// Step 1: the options make a fit (parameters named once, a bound factor above 1).
 fn check_options(opts: &FitOptions) -> Result<(), CompareError> {
     if opts.params.is_empty() {
-        return Err(fit_err(
-            "no parameters to fit; expected some of k_e, c_e, k_p, m_a, phase_offset".into(),
-        ));
+        return Err(FitError::NoParameters.into());
     }
     for (i, p) in opts.params.iter().enumerate() {
         if opts.params[..i].contains(p) {
-            return Err(fit_err(format!("{p} is listed twice")));
+            return Err(FitError::ListedTwice(*p).into());
         }
     }
     if !(opts.bound_factor.is_finite() && opts.bound_factor > 1.0) {
-        return Err(fit_err(format!(
-            "bound factor {}; expected a number above 1",
-            opts.bound_factor
-        )));
+        return Err(FitError::BoundFactor(opts.bound_factor).into());
     }
     Ok(())
 }
@@ -404,9 +388,7 @@ impl Bounds {
             let v = fp.get(base, base_offset);
             match fp {
                 FitParam::PlasticStiffness if !v.is_finite() => {
-                    return Err(fit_err(
-                        "k_p is infinite (elastic soil) in the start; expected a finite k_p to start from, e.g. 2e8 N/m".into(),
-                    ))
+                    return Err(FitError::ElasticStart.into())
                 }
                 FitParam::AddedMass => {
                     b.lo.push(0.0);
