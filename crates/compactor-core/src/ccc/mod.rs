@@ -374,11 +374,27 @@ pub enum CccError {
         /// Samples of the time axis.
         expected: usize,
     },
-    /// The time axis is too short, not finite or not increasing.
-    #[error("compaction values: time axis: {why} (expected at least 2 finite, increasing times)")]
-    Time {
-        /// What is wrong.
-        why: String,
+    /// The time axis has fewer than two samples.
+    #[error(
+        "compaction values: time axis: {samples} samples (expected at least 2 finite, increasing \
+         times)"
+    )]
+    TooFewTimes {
+        /// The samples given.
+        samples: usize,
+    },
+    /// A time that is not finite or not after the one before.
+    #[error(
+        "compaction values: time axis: sample {index} at {time_s} s after {previous_s} s (expected \
+         at least 2 finite, increasing times)"
+    )]
+    TimeNotIncreasing {
+        /// The sample.
+        index: usize,
+        /// Its time, s.
+        time_s: f64,
+        /// The time of the sample before, s.
+        previous_s: f64,
     },
     /// The exciter frequency is not a positive finite number.
     #[error("compaction values: exciter frequency {freq_hz} Hz (expected a positive frequency)")]
@@ -445,14 +461,14 @@ pub(crate) fn compute_with(
         }
     }
     if n < 2 {
-        return Err(CccError::Time {
-            why: format!("{n} samples"),
-        });
+        return Err(CccError::TooFewTimes { samples: n });
     }
     let increasing = |i: usize| t[i].is_finite() && t[i].partial_cmp(&t[i - 1]) == Some(Greater);
     if let Some(i) = (1..n).find(|&i| !increasing(i)) {
-        return Err(CccError::Time {
-            why: format!("sample {i} at {} s after {} s", t[i], t[i - 1]),
+        return Err(CccError::TimeNotIncreasing {
+            index: i,
+            time_s: t[i],
+            previous_s: t[i - 1],
         });
     }
     let f = w.freq_hz;

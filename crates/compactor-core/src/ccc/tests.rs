@@ -267,11 +267,30 @@ fn bad_signals_are_errors_that_say_what_is_wrong() {
         e.to_string().contains("200 Hz sampling of a 51 Hz exciter"),
         "{e}"
     );
-    let t = vec![0.0, 1.0, 1.0];
+    let t = vec![0.0, 1.0, 0.5];
     let x = vec![0.0; 3];
     let w = Window::model(&t, &x, &x, &x, 51.0, Mode::ContinuousContact, None);
-    assert!(matches!(
+    assert_eq!(
         compute(&w, &CccOptions::default()),
-        Err(CccError::Time { .. })
-    ));
+        Err(CccError::TimeNotIncreasing {
+            index: 2,
+            time_s: 0.5,
+            previous_s: 1.0
+        })
+    );
+    let w = Window::model(
+        &t[..1],
+        &x[..1],
+        &x[..1],
+        &x[..1],
+        51.0,
+        Mode::ContinuousContact,
+        None,
+    );
+    let e = compute(&w, &CccOptions::default()).unwrap_err();
+    assert_eq!(e, CccError::TooFewTimes { samples: 1 });
+    assert_eq!(
+        e.to_string(),
+        "compaction values: time axis: 1 samples (expected at least 2 finite, increasing times)"
+    );
 }

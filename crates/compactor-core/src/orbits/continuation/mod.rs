@@ -26,6 +26,8 @@ use serde::Serialize;
 
 mod attractors;
 mod fold;
+#[cfg(test)]
+mod tests;
 
 pub use attractors::follow_attractors;
 
@@ -34,9 +36,9 @@ use crate::modes::{classify_run, quiet_offset, ClassifyOptions, SteadyState};
 use crate::names::stable_names;
 use crate::ode::Tolerances;
 use crate::orbits::shooting::{
-    minimal_period, shoot, Multiplier, PeriodicOrbit, Reduced, Section, ShootingOptions,
+    minimal_period, shoot, Multiplier, PeriodicOrbit, Reduced, Section, ShootError, ShootingOptions,
 };
-use crate::scenario::params::ModelParams;
+use crate::scenario::params::{ModelParams, ParamError};
 use crate::simulate::{EventLog, PeriodStats, SimError, Simulation};
 
 /// Settings of `continue_branch` and [`follow_attractors`].
@@ -148,7 +150,7 @@ pub enum BranchEnd {
         /// The last frequency solved, Hz.
         freq_hz: f64,
         /// Newton's last error.
-        reason: String,
+        reason: OrbitFailure,
     },
     /// `max_points` points.
     TooManyPoints,
@@ -211,8 +213,30 @@ pub enum ContinuationError {
         /// The start frequency, Hz.
         freq_hz: f64,
         /// What failed.
-        reason: String,
+        reason: OrbitFailure,
     },
+}
+
+/// Why no orbit was found at one frequency: its parameters, its run or Newton's method. Its
+/// `Display` (and its serialisation, a string) is the underlying error's.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum OrbitFailure {
+    /// The parameters at that frequency are out of range.
+    #[error(transparent)]
+    Params(#[from] ParamError),
+    /// The run on the orbit failed.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// Newton's method did not close the orbit.
+    #[error(transparent)]
+    Shoot(#[from] ShootError),
+}
+
+impl Serialize for OrbitFailure {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
 }
 
 fn with_freq(base: &ModelParams, freq_hz: f64) -> ModelParams {
@@ -236,7 +260,7 @@ pub(crate) fn start_from_rest(
     let f = params.exciter.freq_hz;
     let err = |e: SimError| ContinuationError::Start {
         freq_hz: f,
-        reason: e.to_string(),
+        reason: e.into(),
     };
     let mut sim = Simulation::new(params, tol).map_err(err)?;
     attractor_of(&mut sim, classify, opts)
@@ -260,12 +284,12 @@ fn attractor_of(
             })
         }
     };
-    let start = |e: String| ContinuationError::Start {
+    let start = |e: OrbitFailure| ContinuationError::Start {
         freq_hz: f,
         reason: e,
     };
     // On the orbit, at a period boundary: re-section at the quiet angle and close it by Newton.
-    let (section, scale) = quiet_section(sim, period).map_err(|e| start(e.to_string()))?;
+    let (section, scale) = quiet_section(sim, period).map_err(|e| start(e.into()))?;
     let orbit = shoot(
         &params,
         *sim.tolerances(),
@@ -275,8 +299,8 @@ fn attractor_of(
         &opts.shooting,
     )
     .orbit
-    .map_err(|e| start(e.to_string()))?;
-    finish(&params, *sim.tolerances(), orbit).map_err(|e| start(e.to_string()))
+    .map_err(|e| start(e.into()))?;
+    finish(&params, *sim.tolerances(), orbit).map_err(|e| start(e.into()))
 }
 
 /// Runs `sim` (on the orbit) to the next period boundary and `period` periods on; returns the
@@ -383,9 +407,9 @@ pub(crate) fn solve_at(
     freq_hz: f64,
     tol: Tolerances,
     opts: &ContinuationOptions,
-) -> Result<Solved, String> {
+) -> Result<Solved, OrbitFailure> {
     let params = with_freq(&from.params, freq_hz);
-    params.validate().map_err(|e| e.to_string())?;
+    params.validate()?;
     let phi0 = reduce_angle(params.exciter.phase_rad);
     let t0 = section_time(from.angle_rad - phi0, &params);
     let section = Section {
@@ -414,9 +438,8 @@ pub(crate) fn solve_at(
         };
         minimal_period(&params, tol, o, &from.scale, &strict)
     })
-    .orbit
-    .map_err(|e| e.to_string())?;
-    finish(&params, tol, orbit).map_err(|e| e.to_string())
+    .orbit?;
+    Ok(finish(&params, tol, orbit)?)
 }
 
 /// How closely, in the orbit's own scale, a period-`2p` orbit must close after `p` periods to
