@@ -61,7 +61,7 @@ pub fn synthesize_recording(
     let what = format!("synthesizing a recording of `{}`", s.name);
     let csv = format == "csv";
     let written = without_gil(py, move || {
-        let rec = synthesize_scenario(&s, seconds, &model)?;
+        let rec = synthesize_scenario(&s, seconds, &model, ())?;
         if csv {
             write_csv(&rec, &path)
         } else {

@@ -33,7 +33,7 @@ fn run(
         [rec, layout] => (cwd.join(rec), cwd.join(layout)),
         [] => {
             let s = Scenario::bundled_with_overrides("frame1", &["m_a=250".into()])?;
-            let rec = synthesize_scenario(&s, 3.0, &SensorModel::daq())?;
+            let rec = synthesize_scenario(&s, 3.0, &SensorModel::daq(), ())?;
             let dir = cwd.join(DEFAULT_DIR);
             std::fs::create_dir_all(&dir)?;
             let path = dir.join("rec.csv");

@@ -83,7 +83,7 @@ fn tiled_csv(
     rows: u64,
 ) -> (tempfile::TempDir, std::path::PathBuf, field_io::Layout, f64) {
     let s = Scenario::bundled_with_overrides("frame1", &["m_a=250".into()]).unwrap();
-    let tile = synthesize(&s.params, 2.0, &SensorModel::daq()).unwrap();
+    let tile = synthesize(&s.params, 2.0, &SensorModel::daq(), ()).unwrap();
     let mut text = Vec::new();
     write_csv_to(&tile, &mut text).unwrap();
     let rate = tile.sample_rate_hz();
@@ -211,7 +211,7 @@ fn issue_23_the_forces_of_a_whole_recording_hold_less_than_twice_the_file() {
 
     // An MCAP log (its messages counted from the start of the file, all of it here).
     let s = Scenario::bundled_with_overrides("frame1", &["m_a=250".into()]).unwrap();
-    let rec = synthesize(&s.params, 3.0, &SensorModel::ros2_logger()).unwrap();
+    let rec = synthesize(&s.params, 3.0, &SensorModel::ros2_logger(), ()).unwrap();
     let dir = tempfile::Builder::new()
         .prefix("field-io-memory-mcap-")
         .tempdir()

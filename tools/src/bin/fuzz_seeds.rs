@@ -39,7 +39,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ..SensorModel::daq()
     };
     // 0.05 s: 160 rows, about three turns of the exciter (enough for an angle track).
-    let rec = synthesize(&s.params, 0.05, &model)?;
+    let rec = synthesize(&s.params, 0.05, &model, ())?;
     std::fs::write(
         dir.join("layout_toml/synth_csv.toml"),
         csv_layout_toml(&rec, "seed.csv"),
@@ -62,7 +62,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         settle_s: 0.3,
         ..SensorModel::ros2_logger()
     };
-    let rec = synthesize(&s.params, 0.02, &ros)?;
+    let rec = synthesize(&s.params, 0.02, &ros, ())?;
     for (name, zstd, chunk) in [
         ("synth_plain.mcap", false, 16 * 1024),
         ("synth_zstd.mcap", true, 64 * 1024),

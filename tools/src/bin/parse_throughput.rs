@@ -41,7 +41,7 @@ fn report(what: &str, bytes: u64, seconds: f64) {
 
 fn frame1(seconds: f64, model: &SensorModel) -> SynthRecording {
     let s = Scenario::bundled_with_overrides("frame1", &["m_a=250".into()]).unwrap();
-    synthesize(&s.params, seconds, model).unwrap()
+    synthesize(&s.params, seconds, model, ()).unwrap()
 }
 
 fn main() {

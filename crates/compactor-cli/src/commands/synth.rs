@@ -11,8 +11,8 @@ use anyhow::{bail, Context as _};
 use clap::{Args, ValueEnum};
 use field_io::atomic::{destination, AtomicWriteError, Destination};
 use field_io::synth::{
-    is_own_layout, layout_path_for, synthesize_scenario_with_progress, write_csv, write_mcap,
-    SensorModel,
+    is_own_layout, layout_path_for, synthesize_scenario, write_csv, write_mcap, SensorModel,
+    SynthProgress,
 };
 
 use crate::context::Context;
@@ -158,9 +158,9 @@ pub(crate) fn run(args: &SynthArgs, ctx: &mut Context) -> anyhow::Result<()> {
     // The bar counts exciter periods of the simulation, settling included.
     let f = scenario.params.exciter.freq_hz;
     let bar = crate::progress::bar(1, "periods simulated", ctx.global().quiet);
-    let rec = synthesize_scenario_with_progress(&scenario, args.seconds, &model, &|(t, end)| {
-        bar.set_length((end * f).ceil() as u64);
-        bar.set_position((t * f).round() as u64);
+    let rec = synthesize_scenario(&scenario, args.seconds, &model, |p: &SynthProgress| {
+        bar.set_length((p.total_s * f).ceil() as u64);
+        bar.set_position((p.done_s * f).round() as u64);
     });
     bar.finish_and_clear();
     let rec = rec.with_context(|| format!("simulating `{}` for the recording", scenario.name))?;

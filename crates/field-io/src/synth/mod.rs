@@ -63,7 +63,7 @@
 //!
 //! let s = Scenario::bundled_with_overrides("frame1", &["m_a=250".into()]).unwrap();
 //! let model = SensorModel { settle_s: 0.2, ..SensorModel::daq() };
-//! let rec = synthesize(&s.params, 0.05, &model).unwrap();
+//! let rec = synthesize(&s.params, 0.05, &model, ()).unwrap();
 //! assert_eq!(rec.time_s.len(), 160); // 0.05 s at 3200 Hz
 //! let mut csv = Vec::new();
 //! field_io::synth::write_csv_to(&rec, &mut csv).unwrap();

@@ -5,7 +5,7 @@ use std::f64::consts::PI;
 use compactor_core::model::PlateState;
 use compactor_core::ode::Tolerances;
 use compactor_core::simulate::{GridSampler, Simulation};
-use compactor_core::{LoadMode, ModelParams, Scenario, GRAVITY_M_S2};
+use compactor_core::{LoadMode, ModelParams, Progress, Scenario, GRAVITY_M_S2};
 
 use crate::layout::Part;
 use crate::signal::{Biquad, Pass};
@@ -56,38 +56,40 @@ pub(super) fn wrap180(d: f64) -> f64 {
     (d + 180.0).rem_euclid(360.0) - 180.0
 }
 
-/// Simulates `params` for [`SensorModel::settle_s`] + `seconds` and records `seconds` of it
-/// through `model` (see the module docs).
-pub fn synthesize(
-    params: &ModelParams,
-    seconds: f64,
-    model: &SensorModel,
-) -> Result<SynthRecording, SynthError> {
-    synthesize_with_progress(params, seconds, model, &|_| {})
+/// How far a synthesis is, told once per exciter period of the simulation (where the time goes
+/// for a long recording).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SynthProgress {
+    /// Simulated seconds so far, settling included.
+    pub done_s: f64,
+    /// Simulated seconds in all, settling included.
+    pub total_s: f64,
 }
 
-/// Calls `progress` with the simulated time and the time to simulate, seconds, once per exciter
-/// period: the progress seam of [`synthesize_with_progress`] (a bar in the CLI).
+/// Tells `progress` the simulated time and the time to simulate once per exciter period.
 struct PeriodProgress<'a> {
     end_s: f64,
     period_s: f64,
-    progress: &'a dyn Fn((f64, f64)),
+    progress: &'a dyn Progress<SynthProgress>,
 }
 
 impl compactor_core::simulate::Observer for PeriodProgress<'_> {
     fn on_period(&mut self, index: u64, _state: &PlateState) {
-        (self.progress)(((index + 1) as f64 * self.period_s, self.end_s));
+        self.progress.tell(&SynthProgress {
+            done_s: (index + 1) as f64 * self.period_s,
+            total_s: self.end_s,
+        });
     }
 }
 
-/// [`synthesize`], calling `progress((done_s, total_s))` once per exciter period of the
-/// simulation (simulated seconds so far and in all, settling included), which is where the
-/// time goes for a long recording.
-pub fn synthesize_with_progress(
+/// Simulates `params` for [`SensorModel::settle_s`] + `seconds` and records `seconds` of it
+/// through `model` (see the module docs); `progress` is told how far the simulation is
+/// ([`SynthProgress`]; `()` tells nothing).
+pub fn synthesize(
     params: &ModelParams,
     seconds: f64,
     model: &SensorModel,
-    progress: &dyn Fn((f64, f64)),
+    progress: impl Progress<SynthProgress>,
 ) -> Result<SynthRecording, SynthError> {
     model.validate()?;
     let rate = model.sample_rate_hz;
@@ -113,7 +115,7 @@ pub fn synthesize_with_progress(
     let mut periods = PeriodProgress {
         end_s: grid.end_s(),
         period_s: 1.0 / params.exciter.freq_hz,
-        progress,
+        progress: &progress,
     };
     sim.run_until(grid.end_s(), &mut (&mut grid, &mut periods))?;
     let rows = grid.into_rows();
@@ -295,18 +297,9 @@ pub fn synthesize_scenario(
     scenario: &Scenario,
     seconds: f64,
     model: &SensorModel,
+    progress: impl Progress<SynthProgress>,
 ) -> Result<SynthRecording, SynthError> {
-    synthesize_scenario_with_progress(scenario, seconds, model, &|_| {})
-}
-
-/// [`synthesize_scenario`] with the progress seam of [`synthesize_with_progress`].
-pub fn synthesize_scenario_with_progress(
-    scenario: &Scenario,
-    seconds: f64,
-    model: &SensorModel,
-    progress: &dyn Fn((f64, f64)),
-) -> Result<SynthRecording, SynthError> {
-    let mut rec = synthesize_with_progress(&scenario.params, seconds, model, progress)?;
+    let mut rec = synthesize(&scenario.params, seconds, model, progress)?;
     rec.description = format!("{} ({})", rec.description, scenario.name);
     Ok(rec)
 }
@@ -319,10 +312,12 @@ mod tests {
     fn progress_counts_simulated_time_up_to_the_end_and_changes_nothing() {
         let params = Scenario::bundled("frame1").unwrap().params;
         let model = SensorModel::daq();
-        let seen = std::cell::RefCell::new(Vec::new());
-        let with =
-            synthesize_with_progress(&params, 0.2, &model, &|p| seen.borrow_mut().push(p)).unwrap();
-        let seen = seen.into_inner();
+        let seen = std::sync::Mutex::new(Vec::new());
+        let with = synthesize(&params, 0.2, &model, |p: &SynthProgress| {
+            seen.lock().unwrap().push((p.done_s, p.total_s))
+        })
+        .unwrap();
+        let seen = seen.into_inner().unwrap();
         let total = seen[0].1;
         // The end of the sampling grid: settling and the recording, to within a sample.
         assert!((total - (0.2 + model.settle_s)).abs() < 1e-3, "{total}");
@@ -332,7 +327,7 @@ mod tests {
             total - last < 1.0 / params.exciter.freq_hz + 1e-9,
             "{last} of {total}"
         );
-        let plain = synthesize(&params, 0.2, &model).unwrap();
+        let plain = synthesize(&params, 0.2, &model, ()).unwrap();
         assert_eq!(with.time_s, plain.time_s);
         assert_eq!(with.load_cell, plain.load_cell);
     }

@@ -37,7 +37,7 @@ fn synthetic(name: &str, overrides: &[&str], seconds: f64) -> Recording {
         settle_s: 3.0,
         ..SensorModel::daq()
     };
-    let syn = synthesize(&p, seconds, &model).unwrap();
+    let syn = synthesize(&p, seconds, &model, ()).unwrap();
     let mut bytes = Vec::new();
     write_csv_to(&syn, &mut bytes).unwrap();
     let layout = csv_layout(&syn, "syn.csv", "syn.toml");

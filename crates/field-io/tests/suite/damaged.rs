@@ -16,7 +16,7 @@ use crate::common::{csv_layout, mcap_layout};
 
 fn synth(seconds: f64, model: &SensorModel) -> SynthRecording {
     let s = Scenario::bundled_with_overrides("frame1", &["m_a=250".into()]).unwrap();
-    synthesize(&s.params, seconds, model).unwrap()
+    synthesize(&s.params, seconds, model, ()).unwrap()
 }
 
 /// An MCAP log of `rec` with small chunks (several per second), zstd or not.

@@ -20,7 +20,7 @@ fn fitted_within_five_per_cent(scenario: &str, m_a: f64, mode: Mode, starts: usi
 /// truth, damping `1 - off` times).
 fn fitted_from(scenario: &str, m_a: f64, mode: Mode, starts: usize, off: f64) {
     let s = Scenario::bundled_with_overrides(scenario, &[format!("m_a={m_a}")]).unwrap();
-    let synth = synthesize_scenario(&s, 5.0, &SensorModel::daq()).unwrap();
+    let synth = synthesize_scenario(&s, 5.0, &SensorModel::daq(), ()).unwrap();
     let mut bytes = Vec::new();
     write_csv_to(&synth, &mut bytes).unwrap();
     let layout = csv_layout(&synth, "synth.csv", "synth.toml");

@@ -22,7 +22,7 @@ fn scratch(name: &str) -> tempfile::TempDir {
 
 fn frame1_recording(model: &SensorModel, seconds: f64) -> SynthRecording {
     let s = Scenario::bundled_with_overrides("frame1", &["m_a=250".into()]).unwrap();
-    synthesize_scenario(&s, seconds, model).unwrap()
+    synthesize_scenario(&s, seconds, model, ()).unwrap()
 }
 
 #[derive(Debug)]

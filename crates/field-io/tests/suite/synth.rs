@@ -20,7 +20,7 @@ fn short(model: &SensorModel) -> SynthRecording {
         settle_s: 0.5,
         ..model.clone()
     };
-    synthesize(&s.params, 0.5, &model).unwrap()
+    synthesize(&s.params, 0.5, &model, ()).unwrap()
 }
 
 #[test]
@@ -239,6 +239,7 @@ fn writers_refuse_what_they_cannot_write_and_leave_nothing_behind() {
         &Scenario::bundled("frame1").unwrap().params,
         0.0,
         &SensorModel::daq(),
+        (),
     )
     .unwrap_err()
     .to_string();
