@@ -143,6 +143,16 @@ pub enum Part {
     Frame,
 }
 
+/// The name a layout file writes (`part = "plate"`), as serde reads it.
+impl std::fmt::Display for Part {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.pad(match self {
+            Part::Plate => "plate",
+            Part::Frame => "frame",
+        })
+    }
+}
+
 /// The sense of rotation of the unbalance in the layout's angle frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -481,6 +491,19 @@ fn plane_is_determined(plate: &[&Accelerometer]) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A part's `Display` is the name a layout file writes, and reads back as that part.
+    #[test]
+    fn a_part_displays_the_name_a_layout_reads() {
+        #[derive(Deserialize)]
+        struct P {
+            part: Part,
+        }
+        for part in [Part::Plate, Part::Frame] {
+            let p: P = toml::from_str(&format!("part = \"{part}\"")).unwrap();
+            assert_eq!(p.part, part);
+        }
+    }
 
     /// A full CSV layout (semicolons, decimal comma, a units row; three plate sensors, a frame
     /// sensor, one proximity sensor, a load cell), shared with the readers' integration tests.

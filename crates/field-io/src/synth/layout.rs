@@ -2,8 +2,6 @@
 
 use std::fmt::Write as _;
 
-use crate::layout::Part;
-
 use super::*;
 
 pub(super) fn toml_str(s: &str) -> String {
@@ -104,7 +102,7 @@ pub fn csv_layout_toml(rec: &SynthRecording, file: &str) -> String {
              vertical = {{ column = {}, unit = \"g\" }}\n\
              longitudinal = {{ column = {}, unit = \"g\" }}\n",
             toml_str(n),
-            part_name(a.part),
+            a.part,
             a.placement.x_m,
             a.placement.y_m,
             toml_str(&format!("{n}_Z")),
@@ -134,7 +132,7 @@ pub fn mcap_layout_toml(rec: &SynthRecording, file: &str) -> String {
              vertical = {{ topic = {topic}, field = \"linear_acceleration.z\", unit = \"m/s^2\" }}\n\
              longitudinal = {{ topic = {topic}, field = \"linear_acceleration.x\", unit = \"m/s^2\" }}\n",
             toml_str(&a.placement.name),
-            part_name(a.part),
+            a.part,
             a.placement.x_m,
             a.placement.y_m,
         );
@@ -149,11 +147,4 @@ pub fn mcap_layout_toml(rec: &SynthRecording, file: &str) -> String {
         );
     }
     t
-}
-
-pub(super) fn part_name(p: Part) -> &'static str {
-    match p {
-        Part::Plate => "plate",
-        Part::Frame => "frame",
-    }
 }
