@@ -8,7 +8,7 @@
 //! plastic settlement, is fitted and left out), contact force `F_b` in N, compression positive.
 //!
 //! - `CMV = C A(2f) / A(f)`, `RMV = C A(f/2) / A(f)`: amplitudes of the acceleration's
-//!   components at twice, half and once the exciter frequency, `C` = [`CMV_CONSTANT`].
+//!   components at twice, half and once the exciter frequency, `C` = `CMV_CONSTANT`.
 //! - `k_B = Re(F(f) / Z(f))`, N/m: the contact force's fundamental in phase with the
 //!   displacement's.
 //! - `Omega = (1/n) ∮ F_b dz` over the `n` periods, J per exciter period: the work of the contact
@@ -49,16 +49,17 @@ use crate::modes::Mode;
 use crate::names::stable_names;
 
 pub use calibration::{calibrate, Calibration, CalibrationError, CalibrationSpec};
+pub(crate) use steady::map_values;
 pub(crate) use steady::sweep_values;
-pub use steady::{classify_with_values, map_values, steady_state_values, SteadyOptions};
+pub use steady::{classify_with_values, steady_state_values, SteadyOptions};
 
 /// The constant `C` of CMV and RMV (Geodynamik's, as the literature gives it: 300).
-pub const CMV_CONSTANT: f64 = 300.0;
+pub(crate) const CMV_CONSTANT: f64 = 300.0;
 
 /// Settings of [`compute`]. See [`Default`] for the values.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct CccOptions {
-    /// The constant `C` of CMV and RMV. Default [`CMV_CONSTANT`].
+    /// The constant `C` of CMV and RMV. Default `CMV_CONSTANT`.
     pub constant: f64,
     /// Whole exciter periods a window needs for its values to count. Default 8.
     pub min_periods: u32,
@@ -373,11 +374,27 @@ pub enum CccError {
         /// Samples of the time axis.
         expected: usize,
     },
-    /// The time axis is too short, not finite or not increasing.
-    #[error("compaction values: time axis: {why} (expected at least 2 finite, increasing times)")]
-    Time {
-        /// What is wrong.
-        why: String,
+    /// The time axis has fewer than two samples.
+    #[error(
+        "compaction values: time axis: {samples} samples (expected at least 2 finite, increasing \
+         times)"
+    )]
+    TooFewTimes {
+        /// The samples given.
+        samples: usize,
+    },
+    /// A time that is not finite or not after the one before.
+    #[error(
+        "compaction values: time axis: sample {index} at {time_s} s after {previous_s} s (expected \
+         at least 2 finite, increasing times)"
+    )]
+    TimeNotIncreasing {
+        /// The sample.
+        index: usize,
+        /// Its time, s.
+        time_s: f64,
+        /// The time of the sample before, s.
+        previous_s: f64,
     },
     /// The exciter frequency is not a positive finite number.
     #[error("compaction values: exciter frequency {freq_hz} Hz (expected a positive frequency)")]
@@ -444,14 +461,14 @@ pub(crate) fn compute_with(
         }
     }
     if n < 2 {
-        return Err(CccError::Time {
-            why: format!("{n} samples"),
-        });
+        return Err(CccError::TooFewTimes { samples: n });
     }
     let increasing = |i: usize| t[i].is_finite() && t[i].partial_cmp(&t[i - 1]) == Some(Greater);
     if let Some(i) = (1..n).find(|&i| !increasing(i)) {
-        return Err(CccError::Time {
-            why: format!("sample {i} at {} s after {} s", t[i], t[i - 1]),
+        return Err(CccError::TimeNotIncreasing {
+            index: i,
+            time_s: t[i],
+            previous_s: t[i - 1],
         });
     }
     let f = w.freq_hz;

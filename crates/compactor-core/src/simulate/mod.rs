@@ -101,7 +101,7 @@ impl<M: HybridModel<N>, const N: usize> StepView<'_, M, N> {
     }
 
     /// The model (parameters; its phase may already be the one after the step's event).
-    pub fn model(&self) -> &M {
+    pub(crate) fn model(&self) -> &M {
         self.model
     }
 
