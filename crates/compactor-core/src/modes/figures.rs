@@ -50,7 +50,7 @@ fn set_edges<M: HybridModel<N>, const N: usize>(
         tracked_span: &ranges.tracked_spans(),
     };
     c.edges = model.edge_figures(&stretch);
-    if c.mode.is_periodic() && c.edges.is_some_and(|e| e.rocking()) {
+    if c.mode.is_periodic() && c.edges.is_some_and(|e| e.rocking(c.contact_fraction)) {
         c.mode = Mode::Rocking;
     }
 }

@@ -53,27 +53,37 @@ pub(super) fn edge_figures(
     // The edge that landed first in the plate's present contact, where it began from flight.
     let mut landed: Option<(Edge, f64)> = None;
     let mut double_impact = false;
-    for e in &events {
-        if contact[0] && contact[1] {
-            both_time += e.t_s - since;
-        }
-        since = e.t_s;
-        if e.kind == EventKind::Touchdown && e.located {
-            match landed {
-                Some((first, t)) if first != e.edge => {
-                    double_impact |= e.t_s - t >= DOUBLE_IMPACT_MIN_LAG * period_s;
+    // The stretch is whole periods of the orbit, so it is read as a cycle: the first pass
+    // times the flat contact and ends in the state the stretch starts from, the second finds
+    // the double impacts, a pair of strikes straddling the stretch's start included.
+    for pass in 0..2 {
+        let offset = pass as f64 * duration;
+        for e in &events {
+            let t = e.t_s + offset;
+            if pass == 0 {
+                if contact[0] && contact[1] {
+                    both_time += t - since;
                 }
-                _ if !contact[0] && !contact[1] => landed = Some((e.edge, e.t_s)),
-                _ => {}
+                since = t;
+            }
+            if e.kind == EventKind::Touchdown && e.located {
+                match landed {
+                    Some((first, t_first)) if first != e.edge => {
+                        double_impact |=
+                            pass == 1 && t - t_first >= DOUBLE_IMPACT_MIN_LAG * period_s;
+                    }
+                    _ if !contact[0] && !contact[1] => landed = Some((e.edge, t)),
+                    _ => {}
+                }
+            }
+            contact[e.edge.index()] = e.to.in_contact();
+            if !contact[0] && !contact[1] {
+                landed = None;
             }
         }
-        contact[e.edge.index()] = e.to.in_contact();
-        if !contact[0] && !contact[1] {
-            landed = None;
+        if pass == 0 && contact[0] && contact[1] {
+            both_time += t1 - since;
         }
-    }
-    if contact[0] && contact[1] {
-        both_time += t1 - since;
     }
     EdgeFigures {
         front_touchdowns: touchdowns(Edge::Front),
@@ -150,7 +160,9 @@ mod tests {
         let f = figures(&events, 2, 1);
         assert_eq!((f.front_touchdowns, f.rear_touchdowns), (1, 1), "{f:?}");
         assert!(f.both_contact_fraction < 1e-3, "{f:?}");
-        assert!(f.rocking() && !f.double_impact, "{f:?}");
+        assert!(f.rocking(1.0) && !f.double_impact, "{f:?}");
+        // The same touchdowns with the plate off the soil between them are not rocking.
+        assert!(!f.rocking(0.2), "{f:?}");
         // The same edges flat on the soil for a fifth of the period are not rocking.
         let mut flat = events.clone();
         for e in flat.iter_mut().filter(|e| e.kind == LiftOff) {
@@ -158,7 +170,22 @@ mod tests {
         }
         let f = figures(&flat, 2, 1);
         assert!((f.both_contact_fraction - 0.4).abs() < 1e-3, "{f:?}");
-        assert!(!f.rocking(), "{f:?}");
+        assert!(!f.rocking(1.0), "{f:?}");
+    }
+
+    /// The front lands from flight just before the period ends and the rear strikes just
+    /// after the next begins: the stretch is a cycle, so the pair is one double impact.
+    #[test]
+    fn a_double_impact_straddling_the_stretch_start_is_found() {
+        use {Edge::*, EventKind::*};
+        let events = [
+            ev(0.03, Rear, Touchdown, false, false),
+            ev(0.40, Front, LiftOff, false, false),
+            ev(0.42, Rear, LiftOff, false, false),
+            ev(0.98, Front, Touchdown, false, true),
+        ];
+        let f = figures(&events, 1, 1);
+        assert!(f.double_impact, "{f:?}");
     }
 
     /// The plate flies, lands on its front and then, still in contact, on its rear: a double
@@ -173,7 +200,7 @@ mod tests {
             ev(0.52, Rear, LiftOff, false, false),
         ];
         let f = figures(&events, 1, 1);
-        assert!(f.double_impact && !f.rocking(), "{f:?}");
+        assert!(f.double_impact && !f.rocking(0.42), "{f:?}");
         let together = [
             ev(0.1, Front, Touchdown, false, true),
             ev(0.1, Rear, Touchdown, true, true),
@@ -181,7 +208,7 @@ mod tests {
             ev(0.5, Rear, LiftOff, true, false),
         ];
         let f = figures(&together, 1, 1);
-        assert!(!f.double_impact && !f.rocking(), "{f:?}");
+        assert!(!f.double_impact && !f.rocking(0.4), "{f:?}");
         assert!((f.both_contact_fraction - 0.4).abs() < 1e-9, "{f:?}");
     }
 }

@@ -408,9 +408,10 @@ impl HybridModel<STATE_LEN> for RockingModel {
     }
 
     /// A heave of the plate: both edges' velocities by the same amount, so that a symmetric
-    /// run stays symmetric.
+    /// run stays symmetric, each by `size / sqrt 2` so that the partner starts `size` away in
+    /// the section's norm over both edges, as the vertical model's does.
     fn kick(y: &mut State, size: f64, scale: &[f64; ROCKING_SECTION_LEN]) {
-        let dv = size * scale[1];
+        let dv = size * scale[1] / std::f64::consts::SQRT_2;
         y[FRONT + idx::V1] += dv;
         y[REAR + idx::V1] += dv;
     }
