@@ -83,11 +83,13 @@ def test_the_golden_map_csv_is_still_the_clis(case, tmp_path):
     assert (out / "map.csv").read_text() == (GOLDEN / f"map_{case}.csv").read_text(), (
         f"the CLI's map.csv differs from tests/golden/map_{case}.csv: if the change is meant, "
         f"write it anew with `compactor {' '.join(cli_args(case, 'DIR'))}`")
-    # map.json counts every mode at its top level; per sweep direction only with --sweep.
+    # map.json counts every mode of the model at its top level (the vertical model's: all but
+    # rocking); per sweep direction only with --sweep.
     doc = json.loads((out / "map.json").read_text())
     with open(out / "map.csv", newline="") as f:
         modes = [row["mode"] for row in csv.DictReader(f)]
-    assert doc["counts"] == {mode: modes.count(mode) for mode in compactor.MODES}
+    vertical = [mode for mode in compactor.MODES if mode != "rocking"]
+    assert doc["counts"] == {mode: modes.count(mode) for mode in vertical}
     assert doc["counts_by_sweep"] is None
 
 
