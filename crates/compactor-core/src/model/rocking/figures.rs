@@ -50,8 +50,9 @@ pub(super) fn edge_figures(
     });
     let mut both_time = 0.0;
     let mut since = t0;
-    // The edge that landed first in the plate's present contact, where it began from flight.
-    let mut landed: Option<(Edge, f64)> = None;
+    // The edge that landed first in the plate's present contact (where it began from flight),
+    // when, and whether its blow has passed its peak.
+    let mut landed: Option<(Edge, f64, bool)> = None;
     let mut double_impact = false;
     // The stretch is whole periods of the orbit, so it is read as a cycle: the first pass
     // times the flat contact and ends in the state the stretch starts from, the second finds
@@ -66,15 +67,21 @@ pub(super) fn edge_figures(
                 }
                 since = t;
             }
-            if e.kind == EventKind::Touchdown && e.located {
-                match landed {
-                    Some((first, t_first)) if first != e.edge => {
-                        double_impact |=
-                            pass == 1 && t - t_first >= DOUBLE_IMPACT_MIN_LAG * period_s;
-                    }
-                    _ if !contact[0] && !contact[1] => landed = Some((e.edge, t)),
-                    _ => {}
+            match (e.kind, landed) {
+                // A second blow: the other edge strikes after the first edge's blow peaked.
+                (EventKind::Touchdown, Some((first, t_first, peaked)))
+                    if e.located && first != e.edge =>
+                {
+                    double_impact |=
+                        pass == 1 && peaked && t - t_first >= DOUBLE_IMPACT_MIN_LAG * period_s;
                 }
+                (EventKind::Touchdown, None) if e.located && !contact[0] && !contact[1] => {
+                    landed = Some((e.edge, t, false));
+                }
+                (EventKind::ForcePeak, Some((first, t_first, _))) if first == e.edge => {
+                    landed = Some((first, t_first, true));
+                }
+                _ => {}
             }
             contact[e.edge.index()] = e.to.in_contact();
             if !contact[0] && !contact[1] {
@@ -183,24 +190,32 @@ mod tests {
             ev(0.40, Front, LiftOff, false, false),
             ev(0.42, Rear, LiftOff, false, false),
             ev(0.98, Front, Touchdown, false, true),
+            ev(0.99, Front, ForcePeak, false, false),
         ];
         let f = figures(&events, 1, 1);
         assert!(f.double_impact, "{f:?}");
     }
 
-    /// The plate flies, lands on its front and then, still in contact, on its rear: a double
-    /// impact; both edges landing together (the rear crossing with the located front) is one.
+    /// The plate flies, lands on its front and then, its blow past its peak and still in
+    /// contact, on its rear: a double impact; both edges landing together (the rear crossing with the located front) is one.
     #[test]
     fn a_second_edge_striking_within_the_contact_is_a_double_impact() {
         use {Edge::*, EventKind::*};
         let events = [
             ev(0.1, Front, Touchdown, false, true),
+            ev(0.12, Front, ForcePeak, false, false),
             ev(0.15, Rear, Touchdown, false, false),
             ev(0.5, Front, LiftOff, false, false),
             ev(0.52, Rear, LiftOff, false, false),
         ];
         let f = figures(&events, 1, 1);
         assert!(f.double_impact && !f.rocking(0.42), "{f:?}");
+        // The rear landing while the front's blow still rises is one blow, landed unevenly.
+        let mut one_blow = events;
+        one_blow[1].t_s = 0.2 * T;
+        one_blow.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
+        let f = figures(&one_blow, 1, 1);
+        assert!(!f.double_impact, "{f:?}");
         let together = [
             ev(0.1, Front, Touchdown, false, true),
             ev(0.1, Rear, Touchdown, true, true),
