@@ -119,6 +119,22 @@ fn body_attr(dom: &str, name: &str) -> Option<String> {
     Some(body[at..at + body[at..].find('"')?].to_string())
 }
 
+/// The headless Chromium to drive, and the small map's page written into a fresh folder named
+/// after `what`: the browser, the folder (removed when dropped) and its `map/`.
+fn chromium_and_small_map(what: &str) -> (PathBuf, crate::common::Scratch, PathBuf) {
+    let browser = chromium().expect(
+        "chromium not found: apt-get install chromium (.ci/run does), or COMPACTOR_CHROMIUM=PATH",
+    );
+    let dir = tmp_dir(what);
+    let out = dir.join("map");
+    let o = crate::common::small_map()
+        .quiet()
+        .out(out.to_str().unwrap())
+        .run();
+    assert!(matches!(o.status.code(), Some(0) | Some(3)), "{o:?}");
+    (browser, dir, out)
+}
+
 fn close(a: f64, b: f64, rel: f64) -> bool {
     (a - b).abs() <= rel * b.abs().max(1e-12)
 }
@@ -126,16 +142,7 @@ fn close(a: f64, b: f64, rel: f64) -> bool {
 #[test]
 #[ignore = "needs chromium (the Debian package; .ci/run runs it with --ignored)"]
 fn map_html_in_a_headless_chromium_shows_every_cell_with_its_figures() {
-    let browser = chromium().expect(
-        "chromium not found: apt-get install chromium (.ci/run does), or COMPACTOR_CHROMIUM=PATH",
-    );
-    let dir = tmp_dir("page");
-    let out = dir.join("map");
-    let o = crate::common::small_map()
-        .quiet()
-        .out(out.to_str().unwrap())
-        .run();
-    assert!(matches!(o.status.code(), Some(0) | Some(3)), "{o:?}");
+    let (browser, dir, out) = chromium_and_small_map("page");
     let page = std::fs::read_to_string(out.join("map.html")).unwrap();
     // Self-contained: nothing to fetch (the one URL is the SVG namespace, never loaded).
     let urls = page.matches("http").count();
@@ -247,16 +254,7 @@ fn map_html_in_a_headless_chromium_shows_every_cell_with_its_figures() {
 #[test]
 #[ignore = "needs chromium (the Debian package; .ci/run runs it with --ignored)"]
 fn map_html_in_a_headless_chromium_fits_a_phone_and_a_desktop_without_sideways_scrolling() {
-    let browser = chromium().expect(
-        "chromium not found: apt-get install chromium (.ci/run does), or COMPACTOR_CHROMIUM=PATH",
-    );
-    let dir = tmp_dir("widths");
-    let out = dir.join("map");
-    let o = crate::common::small_map()
-        .quiet()
-        .out(out.to_str().unwrap())
-        .run();
-    assert!(matches!(o.status.code(), Some(0) | Some(3)), "{o:?}");
+    let (browser, dir, out) = chromium_and_small_map("widths");
     for width in [390, 1280] {
         let frame = out.join(format!("frame-{width}.html"));
         std::fs::write(
