@@ -121,6 +121,12 @@ fn a_centred_rocking_map_is_the_vertical_map() {
                 close(e.front_peak_force_n, e.rear_peak_force_n, REL),
                 "{at}: {e:?}"
             );
+            // Each edge is half the soil element: it carries half of the plate's peak.
+            assert!(
+                close(e.front_peak_force_n, 0.5 * v.peak_force_n, REL),
+                "{at}: {e:?} against the plate's {}",
+                v.peak_force_n
+            );
             modes.push(v.mode);
         }
         eprintln!("{name}: the figures within {worst:.1e} of the vertical model's");
