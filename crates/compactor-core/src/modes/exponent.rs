@@ -57,12 +57,20 @@ pub(super) fn exponent_evidence<M: HybridModel<N>, const N: usize>(
     let mut curve = torus_curve(&strobe, &scale);
     let mut points = strobe.len();
     // A period above p_max, to which the run converged during the exponent's window:
-    // confirmed by Newton like any other (its multipliers), and reported as such.
-    let mut long = if est.is_some_and(|e| !e.is_positive(opts) || curve.is_some()) {
-        long_period_orbit(sim, &strobe, &scale, &ranges, &floor, opts, search)?
-    } else {
-        None
+    // confirmed by Newton like any other (its multipliers), and reported as such. Looked for
+    // where the exponent is not positive or the samples close a curve.
+    let converged_to = |sim: &mut Simulation<M, N>,
+                        strobe: &[M::Section],
+                        est: Option<LyapunovEstimate>,
+                        curve: bool,
+                        search: &mut OrbitSearch<M, N>| {
+        if est.is_some_and(|e| !e.is_positive(opts) || curve) {
+            long_period_orbit(sim, strobe, &scale, &ranges, &floor, opts, search)
+        } else {
+            Ok(None)
+        }
     };
+    let mut long = converged_to(sim, &strobe, est, curve.is_some(), search)?;
     // The window ended where the samples recurred but no stable orbit closes there (a torus
     // can nearly close on itself): the exponent is the window's that goes on from here, as
     // long as the rest of the longest window.
@@ -74,11 +82,7 @@ pub(super) fn exponent_evidence<M: HybridModel<N>, const N: usize>(
         est = Some(lyapunov_sampled(sim, &scale, &rest, &mut strobe)?);
         curve = torus_curve(&strobe, &scale);
         points = strobe.len();
-        long = if est.is_some_and(|e| !e.is_positive(opts) || curve.is_some()) {
-            long_period_orbit(sim, &strobe, &scale, &ranges, &floor, opts, search)?
-        } else {
-            None
-        };
+        long = converged_to(sim, &strobe, est, curve.is_some(), search)?;
     }
     // An exponent that is not positive and no curve: the run may still be converging
     // (slowly, near a fold or a torus point, or to a long period). Go on stepping, up

@@ -727,7 +727,7 @@ fn a_run_that_converges_to_a_long_period_in_the_lyapunov_window_ends_the_window_
         panic!("{:?}", c.decision);
     };
     assert!(!exponent.is_conclusive(&opts), "{exponent:?}");
-    // Not the 19,800 periods of a window grown to its longest.
+    // Well short of a window grown to its longest.
     assert!(
         2 * exponent.periods < opts.lyapunov_max_periods,
         "the window ran on: {exponent:?}"
