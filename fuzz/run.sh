@@ -52,15 +52,18 @@ for f in scenarios/*.toml; do
 done
 cp crates/compactor-cli/tests/data/journal/*.jsonl "$fuzz_dir/seeds/journal/" || exit 2
 
-# Built once, before the runs (which would otherwise wait on each other's build lock).
-cargo fuzz build -s none --fuzz-dir "$fuzz_dir" --target-dir "$target_dir" || exit 2
+# Built once, before the runs (which would otherwise wait on each other's build lock). cargo-fuzz
+# compiles a release build as one codegen unit a crate (for ThinLTO's sake), so the large crates
+# compile on one core; 16 units use both. The runs pass the same flags, or they would rebuild.
+fuzz_flags=(-s none --codegen-units 16 --fuzz-dir "$fuzz_dir" --target-dir "$target_dir")
+cargo fuzz build "${fuzz_flags[@]}" || exit 2
 
 # One target, its output in its log; returns libFuzzer's exit status.
 run_target() {
   local t="$1"
   mkdir -p "$fuzz_dir/corpus/$t" "$fuzz_dir/artifacts/$t"
   echo "fuzz: $t for ${secs} s" >&2
-  cargo fuzz run -s none --fuzz-dir "$fuzz_dir" --target-dir "$target_dir" "$t" \
+  cargo fuzz run "${fuzz_flags[@]}" "$t" \
     "$fuzz_dir/corpus/$t" "$fuzz_dir/seeds/$t" -- \
     -max_total_time="$secs" -timeout=20 -rss_limit_mb=4096 -max_len=262144 \
     -print_final_stats=1 >"$fuzz_dir/artifacts/$t.log" 2>&1
