@@ -1,5 +1,5 @@
 //! Writing results: an output directory whose files appear atomically, a set of files that
-//! appear together or not at all ([`OutputSet`]), `-` for stdout, and CSV and JSON helpers on top.
+//! appear together or not at all ([`OutputSet`]), and `-` for stdout.
 //!
 //! Every file is written to a temporary file in the same directory (`.NAME.tmp-PID-N`), flushed,
 //! fsynced and then renamed over `NAME`. If the writer fails (or panics) the temporary file is
@@ -18,8 +18,6 @@ use std::sync::{Arc, Mutex};
 
 use anyhow::{anyhow, bail, Context as _};
 use field_io::atomic::{destination, sync_parent, AtomicFile};
-#[cfg(test)]
-use serde::Serialize;
 
 use crate::export::Exported;
 use crate::inputs::CheckedDir;
@@ -122,42 +120,6 @@ impl OutputDir {
         }
         write_atomic(&path, write)?;
         Ok(path)
-    }
-
-    /// Writes CSV file `name` atomically; `write` fills a [`csv::Writer`].
-    #[cfg(test)]
-    pub(crate) fn write_csv<F>(&self, name: &str, write: F) -> anyhow::Result<PathBuf>
-    where
-        F: FnOnce(&mut csv::Writer<&mut dyn Write>) -> anyhow::Result<()>,
-    {
-        self.write_with(name, |w| csv_into(w, write))
-    }
-
-    /// Writes CSV file `name` atomically, one record per item of `rows` (serde: struct fields
-    /// become the header).
-    #[cfg(test)]
-    pub(crate) fn write_csv_rows<T, I>(&self, name: &str, rows: I) -> anyhow::Result<PathBuf>
-    where
-        T: Serialize,
-        I: IntoIterator<Item = T>,
-    {
-        self.write_csv(name, |w| {
-            for (i, row) in rows.into_iter().enumerate() {
-                w.serialize(row)
-                    .with_context(|| format!("CSV record {}", i + 1))?;
-            }
-            Ok(())
-        })
-    }
-
-    /// Writes `value` as pretty JSON (with a final newline) to `name`, atomically.
-    #[cfg(test)]
-    pub(crate) fn write_json<T: Serialize + ?Sized>(
-        &self,
-        name: &str,
-        value: &T,
-    ) -> anyhow::Result<PathBuf> {
-        self.write_with(name, |w| json_into(w, value))
     }
 }
 
@@ -509,43 +471,6 @@ impl Target {
             Target::File(path) => write_atomic(path, write),
         }
     }
-
-    /// Writes CSV through `write` to this target.
-    #[cfg(test)]
-    pub(crate) fn write_csv<F>(&self, stdout: &mut dyn Write, write: F) -> anyhow::Result<()>
-    where
-        F: FnOnce(&mut csv::Writer<&mut dyn Write>) -> anyhow::Result<()>,
-    {
-        self.write_with(stdout, |w| csv_into(w, write))
-    }
-
-    /// Writes `value` as pretty JSON to this target.
-    #[cfg(test)]
-    pub(crate) fn write_json<T: Serialize + ?Sized>(
-        &self,
-        stdout: &mut dyn Write,
-        value: &T,
-    ) -> anyhow::Result<()> {
-        self.write_with(stdout, |w| json_into(w, value))
-    }
-}
-
-#[cfg(test)]
-fn csv_into<F>(w: &mut dyn Write, write: F) -> anyhow::Result<()>
-where
-    F: FnOnce(&mut csv::Writer<&mut dyn Write>) -> anyhow::Result<()>,
-{
-    let mut csv = csv::Writer::from_writer(w);
-    write(&mut csv)?;
-    csv.flush()?;
-    Ok(())
-}
-
-#[cfg(test)]
-fn json_into<T: Serialize + ?Sized>(w: &mut dyn Write, value: &T) -> anyhow::Result<()> {
-    serde_json::to_writer_pretty(&mut *w, value)?;
-    w.write_all(b"\n")?;
-    Ok(())
 }
 
 /// Writes `path` atomically: temp file in the same directory, `write`, flush, fsync, rename.
@@ -767,8 +692,8 @@ mod tests {
         let dir = tmp_dir("keep");
         let out = OutputDir::create(&dir).unwrap();
         out.write_bytes("map.csv", b"old").unwrap();
-        let _ = out.write_csv("map.csv", |w| {
-            w.write_record(["a", "b"])?;
+        let _ = out.write_with("map.csv", |w| {
+            w.write_all(b"a,b\n")?;
             bail!("cell 7 failed to serialise")
         });
         assert_eq!(fs::read(dir.join("map.csv")).unwrap(), b"old");
@@ -788,35 +713,6 @@ mod tests {
         });
         assert!(result.is_err());
         assert!(names(&dir).is_empty(), "left behind: {:?}", names(&dir));
-        fs::remove_dir_all(&dir).unwrap();
-    }
-
-    #[test]
-    fn csv_rows_and_json() {
-        #[derive(Serialize)]
-        struct Row {
-            t_s: f64,
-            kind: &'static str,
-        }
-        let dir = tmp_dir("csv");
-        let out = OutputDir::create(&dir).unwrap();
-        let rows = [
-            Row {
-                t_s: 0.5,
-                kind: "touchdown",
-            },
-            Row {
-                t_s: 0.75,
-                kind: "liftoff",
-            },
-        ];
-        let p = out.write_csv_rows("events.csv", rows).unwrap();
-        assert_eq!(
-            fs::read_to_string(p).unwrap(),
-            "t_s,kind\n0.5,touchdown\n0.75,liftoff\n"
-        );
-        let p = out.write_json("s.json", &[1, 2]).unwrap();
-        assert_eq!(fs::read_to_string(p).unwrap(), "[\n  1,\n  2\n]\n");
         fs::remove_dir_all(&dir).unwrap();
     }
 
@@ -954,13 +850,15 @@ mod tests {
         assert_eq!(target, Target::Stdout);
         let mut stdout = Vec::new();
         target
-            .write_csv(&mut stdout, |w| Ok(w.write_record(["a", "b"])?))
+            .write_with(&mut stdout, |w| Ok(w.write_all(b"a,b\n")?))
             .unwrap();
         assert_eq!(stdout, b"a,b\n");
         let dir = tmp_dir("target");
         let file: Target = dir.join("t.csv").to_str().unwrap().parse().unwrap();
-        file.write_json(&mut stdout, &"x").unwrap();
-        assert_eq!(fs::read_to_string(dir.join("t.csv")).unwrap(), "\"x\"\n");
+        file.write_with(&mut stdout, |w| Ok(w.write_all(b"x\n")?))
+            .unwrap();
+        assert_eq!(stdout, b"a,b\n", "a file target leaves stdout alone");
+        assert_eq!(fs::read_to_string(dir.join("t.csv")).unwrap(), "x\n");
         fs::remove_dir_all(&dir).unwrap();
     }
 
@@ -982,12 +880,8 @@ mod examples {
         use crate::output::OutputDir;
         let dir = std::env::temp_dir().join(format!("compactor-doc-out-{}", std::process::id()));
         let out = OutputDir::create(&dir).unwrap();
-        out.write_csv("events.csv", |w| {
-            w.write_record(["t_s", "kind"])?;
-            w.write_record(["0.0125", "liftoff"])?;
-            Ok(())
-        })
-        .unwrap();
+        out.write_bytes("events.csv", b"t_s,kind\n0.0125,liftoff\n")
+            .unwrap();
         assert!(dir.join("events.csv").is_file());
         std::fs::remove_dir_all(&dir).unwrap();
     }
@@ -999,7 +893,7 @@ mod examples {
         let dir = std::env::temp_dir().join(format!("compactor-doc-set-{}", std::process::id()));
         let set = OutputSet::begin(&dir).unwrap();
         set.dir().write_bytes("a.csv", b"x\n").unwrap();
-        set.dir().write_json("a.json", &[1, 2]).unwrap();
+        set.dir().write_bytes("a.json", b"[1, 2]\n").unwrap();
         assert!(
             !dir.join("a.csv").exists(),
             "nothing is in place before the commit"
