@@ -64,7 +64,7 @@ pub enum Mode {
     /// Period `p >= 3`.
     PeriodN,
     /// A periodic orbit of the rocking plate whose edges alternate: each touches down, and
-    /// one carries while the other flies ([`EdgeFigures::rocking`]); its period in `period`.
+    /// one carries while the other flies (`EdgeFigures::rocking`); its period in `period`.
     Rocking,
     /// No period up to `p_max` and a positive largest Lyapunov exponent.
     Chaotic,

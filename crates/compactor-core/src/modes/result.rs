@@ -39,15 +39,15 @@ impl EdgeFigures {
     /// The plate is never flat on the soil beyond this share of the time for its edges to
     /// alternate: a handover where one edge lands just before the other leaves is still one
     /// edge carrying at a time.
-    pub const ROCKING_MAX_BOTH_CONTACT: f64 = 0.01;
+    pub(crate) const ROCKING_MAX_BOTH_CONTACT: f64 = 0.01;
 
     /// The plate is off the soil with both edges beyond this share of the time at most for
     /// its edges to alternate: through the period one edge carries.
-    pub const ROCKING_MAX_FLIGHT: f64 = 0.01;
+    pub(crate) const ROCKING_MAX_FLIGHT: f64 = 0.01;
 
     /// The edges alternate: each touches down and, but for handovers, one carries while the
     /// other flies; `contact_fraction` is the plate's (either edge in contact).
-    pub fn rocking(&self, contact_fraction: f64) -> bool {
+    pub(crate) fn rocking(&self, contact_fraction: f64) -> bool {
         self.front_touchdowns > 0
             && self.rear_touchdowns > 0
             && contact_fraction >= 1.0 - Self::ROCKING_MAX_FLIGHT
