@@ -2,6 +2,7 @@
 //! that persist themselves (serde) as dicts with their own field names.
 
 use compactor_core::ccc::{CccValues, Quantity};
+use compactor_core::map::{CellError, CellOutcome};
 use compactor_core::modes::SteadyState;
 use compactor_core::TimeSeries;
 use numpy::{PyArray1, PyArrayMethods};
@@ -150,7 +151,9 @@ fn figure<'py>(py: Python<'py>, f: Figure<'_>) -> PyResult<Bound<'py, PyAny>> {
 /// [`Figure`] variants, so the Python half knows which columns are integers without a list.
 pub fn figure_kinds(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
-    let c = SteadyState::failed(String::new());
+    // Any row has every figure: a failed cell's, which needs no run.
+    let failure = CellError::KeyWithoutScenario { key: String::new() };
+    let c = CellOutcome::Failed(failure.into()).into_row();
     for (name, f) in FIGURES.iter().zip(figure_list(&c)) {
         let kind = match f {
             Figure::Text(_) => "text",

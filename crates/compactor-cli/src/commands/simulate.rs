@@ -269,19 +269,26 @@ pub(crate) fn run_plan(
         sim.run_until(plan.t_end_s, &mut obs).with_context(what)?;
         keep(&mut stats, &mut log);
     }
-    let (steady_state, values) = classify_with_values(
+    let classified = classify_with_values(
         &plan.scenario.params,
         plan.tolerances,
         &ClassifyOptions::default(),
         &SteadyOptions::default(),
         &CccOptions::default(),
     );
-    let compaction_values = values.with_context(|| {
-        format!(
-            "sampling the steady state of `{}` for its compaction values",
-            plan.scenario.name
-        )
-    })?;
+    // A failed classification is the summary's failed steady state, without values.
+    let (steady_state, compaction_values) = match classified {
+        Ok((c, values)) => {
+            let values = values.with_context(|| {
+                format!(
+                    "sampling the steady state of `{}` for its compaction values",
+                    plan.scenario.name
+                )
+            })?;
+            (c, Some(values))
+        }
+        Err(e) => (SteadyState::from(e), None),
+    };
     Ok(RunResult {
         rows: rec.rows().to_vec(),
         events: log.events,

@@ -661,6 +661,18 @@ impl JournalWriter {
 mod tests {
     use super::identity::test_identity as identity;
     use super::*;
+    use compactor_core::map::{CellError, CellOutcome};
+    use compactor_core::ParamError;
+
+    /// The table row of a cell whose parameters are out of range, as a map writes it.
+    fn failed_row(field: &str) -> SteadyState {
+        let e = ParamError {
+            field: field.into(),
+            value: -1.0,
+            expected: "a finite value > 0".into(),
+        };
+        CellOutcome::Failed(CellError::Param(e).into()).into_row()
+    }
 
     #[test]
     fn floats_round_trip_to_the_bit() {
@@ -687,7 +699,7 @@ mod tests {
 
     #[test]
     fn records_round_trip_including_failed_cells() {
-        let failed = SteadyState::failed("soil.stiffness_n_per_m must be > 0".into());
+        let failed = failed_row("soil.stiffness_n_per_m");
         let r = CellRecord::new(7, Some(Sweep::Down), &failed.clone().into());
         let s = serde_json::to_string(&r).unwrap();
         let back: CellRecord = serde_json::from_str(&s).unwrap();
@@ -710,7 +722,7 @@ mod tests {
     fn write_journal(path: &Path, header: &MapHeader, cells: &[usize]) {
         let w = JournalWriter::create(path, header).unwrap();
         for &i in cells {
-            let mut c = SteadyState::failed("x".into());
+            let mut c = failed_row("x");
             c.periods_run = 100 + i as u64;
             w.append(&CellRecord::new(i, None, &c.into()));
         }
@@ -802,7 +814,7 @@ mod tests {
         let j = read(&path).unwrap();
         assert_eq!(j.cells.len(), 3, "an identical line is one cell");
 
-        let mut c = SteadyState::failed("x".into());
+        let mut c = failed_row("x");
         c.periods_run = 555;
         let other = CellRecord::new(1, None, &c.into())
             .to_line(&header.fingerprint)

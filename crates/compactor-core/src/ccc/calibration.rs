@@ -316,23 +316,23 @@ pub fn calibrate(spec: &CalibrationSpec) -> Result<Calibration, CalibrationError
     let k0 = spec.base.soil.stiffness_n_per_m;
     let ks = spec.stiffnesses();
     let mut points = par_map(&ks, |&k| {
-        let (c, v) = classify_with_values(
+        let run = classify_with_values(
             &spec.params_at(k),
             spec.tol,
             &spec.classify,
             &spec.steady,
             &spec.ccc,
         );
-        let (values, error) = match v {
-            Ok(Some(v)) => (Some(v), None),
-            Ok(None) => (None, c.error.clone().or(Some("the run failed".into()))),
-            Err(e) => (None, Some(e.to_string())),
+        let (mode, period, values, error) = match run {
+            Ok((c, Ok(v))) => (c.mode, c.period, Some(v), None),
+            Ok((c, Err(e))) => (c.mode, c.period, None, Some(e.to_string())),
+            Err(e) => (Mode::Failed, None, None, Some(e.to_string())),
         };
         CalibrationPoint {
             k_e_n_per_m: k,
             scenario: k == k0,
-            mode: c.mode,
-            period: c.period,
+            mode,
+            period,
             values,
             error,
             slope: [f64::NAN; 4],
@@ -442,7 +442,7 @@ pub(crate) fn stiffness_slope(
         AxisParam::SoilStiffness.apply(params, &mut p, k * f);
         p.validate().ok()?;
         match classify_with_values(&p, tol, classify, steady, opts) {
-            (c, Ok(Some(v))) if c.mode == mode => Some(v.get(q).value),
+            Ok((c, Ok(v))) if c.mode == mode => Some(v.get(q).value),
             _ => None,
         }
     };

@@ -120,26 +120,20 @@ fn cycle_detrended(t: &[f64], z: &[f64]) -> Vec<f64> {
 }
 
 /// Classifies the steady state of `params` as [`crate::modes::classify`] does, and computes its
-/// compaction values; `None` for a failed run, or when sampling the steady state fails (the
-/// classification, or the error, says why). A map cell is this with [`SteadyOptions::map`]
-/// ([`crate::map::MapSpec::run_cell`]).
+/// compaction values: the classification's failure typed, as `classify`'s; the values' own
+/// error beside a classification that stands (sampling the steady state failed). A map cell is
+/// this with [`SteadyOptions::map`] ([`crate::map::MapSpec::run_cell`]).
 pub fn classify_with_values(
     params: &ModelParams,
     tol: Tolerances,
     classify: &ClassifyOptions,
     steady: &SteadyOptions,
     opts: &CccOptions,
-) -> (SteadyState, Result<Option<CccValues>, SimError>) {
-    let mut sim = match Simulation::new(params, tol) {
-        Ok(s) => s,
-        Err(e) => return (SteadyState::failed(e.to_string()), Err(e)),
-    };
-    let c = match classify_run(&mut sim, classify) {
-        Ok(c) => c,
-        Err(e) => return (e.into(), Ok(None)),
-    };
-    let values = steady_state_values(&mut sim, &c, steady, opts).map(Some);
-    (c, values)
+) -> Result<(SteadyState, Result<CccValues, SimError>), ClassifyError> {
+    let mut sim = Simulation::new(params, tol).map_err(ClassifyError::before_run)?;
+    let c = classify_run(&mut sim, classify)?;
+    let values = steady_state_values(&mut sim, &c, steady, opts);
+    Ok((c, values))
 }
 
 /// A map cell: its classification ([`crate::modes::classify`]'s result, the failure typed) and

@@ -64,17 +64,19 @@ pub const SWEEP_FIGURE_REL_TOL: f64 = 0.01;
 ///
 /// ```
 /// use compactor_core::map::{compare_sweeps, SweepDifference};
-/// use compactor_core::modes::{SteadyState, Mode};
-/// let mut low = SteadyState::failed(String::new());
-/// (low.mode, low.period, low.error) = (Mode::PeriodicLossOfContact, Some(1), None);
-/// (low.peak_force_n, low.plate_p2p_m) = (65e3, 4e-3);
+/// use compactor_core::modes::{classify, ClassifyOptions, Mode};
+/// use compactor_core::{ode::Tolerances, Scenario};
+/// let s = Scenario::bundled("frame3")?.with([("m_a", 1000.0)])?;
+/// let low = classify(&s.params, Tolerances::default(), &ClassifyOptions::default())?;
+/// assert_eq!((low.mode, low.period), (Mode::PeriodicLossOfContact, Some(1)));
 /// let mut high = low.clone();
 /// high.peak_force_n *= 1.0 + 1e-5;
 /// assert_eq!(compare_sweeps(&low, &high), SweepDifference::Same);
-/// high.peak_force_n = 112e3;
+/// high.peak_force_n = 2.0 * low.peak_force_n;
 /// assert_eq!(compare_sweeps(&low, &high), SweepDifference::Amplitude);
 /// high.period = Some(2);
 /// assert_eq!(compare_sweeps(&low, &high), SweepDifference::Period);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn compare_sweeps(up: &SteadyState, down: &SteadyState) -> SweepDifference {
     if up.mode != down.mode {

@@ -46,9 +46,10 @@ pub fn classify_run<M: HybridModel<N>, const N: usize>(
     sim: &mut Simulation<M, N>,
     opts: &ClassifyOptions,
 ) -> Result<SteadyState, ClassifyError> {
-    classify_inner(sim, opts).map_err(|error| {
+    classify_inner(sim, opts).map_err(|(stage, error)| {
         let counts = sim.counts();
         ClassifyError {
+            stage,
             error,
             periods_run: counts.periods,
             steps: counts.steps,
@@ -57,11 +58,35 @@ pub fn classify_run<M: HybridModel<N>, const N: usize>(
     })
 }
 
-/// A classification that could not finish: the run's error, and what the simulation had
-/// run until then (all of it, from its start).
+/// The stage of [`classify`] a run failed in, in the order they run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Stage {
+    /// Setting the run up (the parameters validated, the integrator started): nothing ran.
+    Setup,
+    /// The transient from rest, watched by the orbit search alone.
+    Transient,
+    /// Time stepping: the orbit search and the period test, chunk by chunk.
+    Stepping,
+    /// The figures of the periodic orbit the run reached, measured on a run along it.
+    OrbitFigures,
+    /// The largest Lyapunov exponent's window, for a run without a period.
+    Exponent,
+    /// The verdict on a run without a period: a long or marginal orbit's figures.
+    Verdict,
+    /// The watch of a chaotic run up to the horizon, and the orbit it settled onto.
+    Horizon,
+}
+
+/// A classification that could not finish: the stage it stopped in, the run's error (its
+/// cause and time: a parameter out of range, a step size underflow, a non-finite state, a step
+/// limit reached, ...), and what the simulation had run until then (all of it, from its start).
+/// Its `Display` is the run's error alone, the text a table writes as the cell's `error`.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{error}")]
 pub struct ClassifyError {
+    /// The stage the run failed in.
+    pub stage: Stage,
     /// Why the run failed.
     pub error: SimError,
     /// Exciter periods the simulation had run.
@@ -76,6 +101,7 @@ impl ClassifyError {
     /// A run that failed before it started (its simulation could not be set up): nothing run.
     pub(crate) fn before_run(error: SimError) -> Self {
         Self {
+            stage: Stage::Setup,
             error,
             periods_run: 0,
             steps: 0,
@@ -86,22 +112,24 @@ impl ClassifyError {
 
 /// The stages in turn: the transient (the orbit search alone), time stepping (orbit search and
 /// period test), for a run without a period the exponent and the verdict, and for a chaotic one
-/// the watch up to the horizon.
+/// the watch up to the horizon; an error with the stage it came from.
 fn classify_inner<M: HybridModel<N>, const N: usize>(
     sim: &mut Simulation<M, N>,
     opts: &ClassifyOptions,
-) -> Result<SteadyState, SimError> {
+) -> Result<SteadyState, (Stage, SimError)> {
+    let at = |stage: Stage| move |e: SimError| (stage, e);
     let mut st = Stepping::new(sim, opts);
-    let stepped = match run_transient(sim, &mut st, opts)? {
+    let stepped = match run_transient(sim, &mut st, opts).map_err(at(Stage::Transient))? {
         Some(reached) => Stepped::Orbit(Box::new(reached)),
-        None => step_until_period(sim, &mut st, opts)?,
+        None => step_until_period(sim, &mut st, opts).map_err(at(Stage::Stepping))?,
     };
     let periods = sim.counts().periods - st.start.periods;
     let (p, early) = match stepped {
         Stepped::Orbit(reached) => {
             let (orbit, on) = *reached;
             *sim = on;
-            let mut c = orbit_classification(sim, &orbit, &st.search, st.start)?;
+            let mut c = orbit_classification(sim, &orbit, &st.search, st.start)
+                .map_err(at(Stage::OrbitFigures))?;
             c.set_decision(Decision::OrbitReached);
             return Ok(c);
         }
@@ -122,12 +150,15 @@ fn classify_inner<M: HybridModel<N>, const N: usize>(
     if early.is_some() {
         c.stop = StopReason::ClearlyChaotic;
     }
-    let evidence = exponent_evidence(sim, &mut st, early, opts)?;
-    let (mut c, decision, exponent) = settle(evidence, c, sim, &st, periods, opts)?;
+    let evidence = exponent_evidence(sim, &mut st, early, opts).map_err(at(Stage::Exponent))?;
+    let (mut c, decision, exponent) =
+        settle(evidence, c, sim, &st, periods, opts).map_err(at(Stage::Verdict))?;
     // Chaos is what stays chaotic up to the horizon (the label is the attractor).
     if let Some(e) = exponent.filter(|_| c.mode == Mode::Chaotic) {
-        if let Some(settled) = watch_to_horizon(sim, &mut st, opts)? {
-            return settled.classification(sim, &st, e);
+        if let Some(settled) = watch_to_horizon(sim, &mut st, opts).map_err(at(Stage::Horizon))? {
+            return settled
+                .classification(sim, &st, e)
+                .map_err(at(Stage::Horizon));
         }
         set_counts(&mut c, sim, &st.search, st.start);
     }
@@ -211,6 +242,7 @@ fn settle<M: HybridModel<N>, const N: usize>(
 mod tests {
     use super::*;
     use crate::modes::tests_common::linear_contact;
+    use crate::ode::SolverError;
 
     fn opts() -> ClassifyOptions {
         ClassifyOptions::default()
@@ -243,10 +275,49 @@ mod tests {
         p.soil.stiffness_n_per_m = -1.0;
         let e = classify(&p, Tolerances::default(), &opts()).unwrap_err();
         assert!(matches!(e.error, SimError::Invalid(_)), "{e:?}");
+        assert_eq!(e.stage, Stage::Setup);
         assert_eq!((e.periods_run, e.steps, e.events), (0, 0, 0));
         let failed = SteadyState::from(e.clone());
         assert_eq!(failed.mode, Mode::Failed);
         assert_eq!(failed.error, Some(e.to_string()));
         assert_eq!((failed.decision, failed.note), (None, None));
+    }
+
+    #[test]
+    fn a_run_that_fails_says_in_which_stage_and_of_what() {
+        // Five step attempts per period: the first period of the run already fails.
+        let tol = Tolerances {
+            max_steps_per_period: 5,
+            ..Tolerances::default()
+        };
+        let e = classify(&linear_contact(), tol, &opts()).unwrap_err();
+        assert_eq!(e.stage, Stage::Transient, "{e:?}");
+        let budget = |e: &ClassifyError| {
+            matches!(
+                e.error,
+                SimError::Solver(SolverError::TooManyStepsPerPeriod {
+                    period_index: 0,
+                    max_steps_per_period: 5,
+                    ..
+                })
+            )
+        };
+        assert!(budget(&e), "{e:?}");
+        assert_eq!(e.periods_run, 0, "{e:?}");
+        // Without a transient the same budget fails in time stepping.
+        let no_transient = ClassifyOptions {
+            transient_periods: 0,
+            search_after_periods: 0,
+            ..opts()
+        };
+        let e = classify(&linear_contact(), tol, &no_transient).unwrap_err();
+        assert_eq!(e.stage, Stage::Stepping, "{e:?}");
+        assert!(budget(&e), "{e:?}");
+        // What a table writes of it is the run's error, its text as before the stage was kept.
+        assert_eq!(e.to_string(), e.error.to_string());
+        assert_eq!(
+            SteadyState::from(e.clone()).error,
+            Some(e.error.to_string())
+        );
     }
 }

@@ -36,7 +36,7 @@ mod torus;
 mod transient;
 mod verdict;
 
-pub use classify::{classify, classify_rocking, classify_run, ClassifyError};
+pub use classify::{classify, classify_rocking, classify_run, ClassifyError, Stage};
 pub use decision::{Decision, NoOrbit, OrbitFacts};
 pub use force_signal::{classify_force_signal, ForceSignalClass};
 pub use lyapunov::{lyapunov, LyapunovEstimate};

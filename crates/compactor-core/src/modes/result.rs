@@ -148,8 +148,9 @@ pub struct SteadyState {
 }
 
 impl SteadyState {
-    /// A failed cell with its error.
-    pub fn failed(error: String) -> Self {
+    /// The table row of a failed cell with its message; the failure itself is typed (a
+    /// [`ClassifyError`](super::ClassifyError), a map's `CellFailure`) and this its text.
+    pub(crate) fn failed(error: String) -> Self {
         Self {
             error: Some(error),
             ..Self::empty(Mode::Failed, StopReason::Error)

@@ -93,12 +93,16 @@ impl Evaluator<'_> {
         };
         let p = spec.params_at(spec.freq_hz.value(i), spec.load_kg.value(j));
         let (steady, ccc) = (SteadyOptions::default(), CccOptions::default());
-        let (c, v) = classify_with_values(&p, spec.tol, &spec.opts, &steady, &ccc);
-        let meaningful = matches!(v, Ok(Some(v)) if v.get(q).is_meaningful());
-        let slope = || {
+        // The mode of a point whose value is meaningful.
+        let mode = match classify_with_values(&p, spec.tol, &spec.opts, &steady, &ccc) {
+            Ok((c, Ok(v))) if v.get(q).is_meaningful() => Some(c.mode),
+            _ => None,
+        };
+        let meaningful = mode.is_some();
+        let slope = |mode| {
             stiffness_slope(
                 &p,
-                c.mode,
+                mode,
                 q,
                 spec.stiffness_step,
                 spec.tol,
@@ -107,7 +111,7 @@ impl Evaluator<'_> {
                 &ccc,
             )
         };
-        let rises = meaningful && slope().is_some_and(|d| d > 0.0);
+        let rises = mode.is_some_and(|m| slope(m).is_some_and(|d| d > 0.0));
         // The point's run, and the two probes when the value was meaningful (a failed first
         // probe skips the second: counted all the same, the count is an upper bound then).
         let runs = if meaningful { 3 } else { 1 };

@@ -36,8 +36,9 @@ fn values_at_stiffness(p: &ModelParams, factor: f64) -> (Mode, CccValues) {
         &ClassifyOptions::default(),
         &SteadyOptions::default(),
         &CccOptions::default(),
-    );
-    (c.mode, v.unwrap().unwrap())
+    )
+    .unwrap();
+    (c.mode, v.unwrap())
 }
 
 /// On a purely elastic linear soil in continuous contact the contact force is `k_e z + c_e z'`:

@@ -27,8 +27,9 @@ fn steady(p: &ModelParams) -> (SteadyState, CccValues) {
         &ClassifyOptions::default(),
         &SteadyOptions::default(),
         &CccOptions::default(),
-    );
-    (c, v.unwrap().unwrap())
+    )
+    .unwrap();
+    (c, v.unwrap())
 }
 
 /// The purely elastic soil under a heavy hold-down and a small eccentric (no flight).

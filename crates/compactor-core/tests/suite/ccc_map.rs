@@ -55,8 +55,9 @@ fn a_map_cells_values_are_classify_with_values_of_that_cell() {
         let v = r.compaction.expect("a periodic cell has values");
         let p = spec.builder.params(&r.coords).unwrap();
         let ccc = CccOptions::default();
-        let (c, w) = classify_with_values(&p, spec.tol, &spec.opts, &SteadyOptions::map(), &ccc);
-        let w = w.unwrap().unwrap();
+        let (c, w) =
+            classify_with_values(&p, spec.tol, &spec.opts, &SteadyOptions::map(), &ccc).unwrap();
+        let w = w.unwrap();
         assert_eq!(c, r.outcome.row());
         assert_eq!(v.periods, 2, "one cycle of period 1 or 2, a multiple of 2");
         for q in Quantity::ALL {
@@ -65,8 +66,9 @@ fn a_map_cells_values_are_classify_with_values_of_that_cell() {
             assert_eq!(a.invalid, b.invalid, "{q:?} at {:?}", r.coords);
         }
         let (_, long) =
-            classify_with_values(&p, spec.tol, &spec.opts, &SteadyOptions::default(), &ccc);
-        let long = long.unwrap().unwrap();
+            classify_with_values(&p, spec.tol, &spec.opts, &SteadyOptions::default(), &ccc)
+                .unwrap();
+        let long = long.unwrap();
         assert_eq!(long.periods, 16);
         assert!(
             rel(v.omega_j.value, long.omega_j.value) < 1e-5,

@@ -25,8 +25,9 @@ fn model_values(name: &str, overrides: &[&str]) -> (Mode, CccValues) {
         &ClassifyOptions::default(),
         &SteadyOptions::default(),
         &CccOptions::default(),
-    );
-    (c.mode, v.unwrap().unwrap())
+    )
+    .unwrap();
+    (c.mode, v.unwrap())
 }
 
 /// `seconds` of a synthetic DAQ recording of `name` with `overrides`, settled for 3 s, read back.

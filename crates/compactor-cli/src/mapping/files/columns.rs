@@ -164,10 +164,12 @@ pub(super) fn compaction_fields(v: Option<&CccValues>) -> impl Iterator<Item = S
 #[cfg(test)]
 mod tests {
     use super::*;
+    use compactor_core::map::{CellError, CellOutcome};
 
     #[test]
     fn the_columns_are_the_classifications_fields_by_name_and_in_order() {
-        let c = SteadyState::failed("x".into());
+        let failure = CellError::KeyWithoutScenario { key: "x".into() };
+        let c = CellOutcome::Failed(failure.into()).into_row();
         let named: Vec<&str> = named(&c).iter().map(|(n, _)| *n).collect();
         assert_eq!(named, NAMES);
         // The serde names of the type, in declaration order (serde_json's map sorts them).
