@@ -26,6 +26,8 @@
 //! starts at zero in exact arithmetic (after a valley, after lift-off); the integrator arms an
 //! event only once its function is strictly positive, so nothing fires twice.
 
+use std::cell::Cell;
+
 use serde::Serialize;
 
 use crate::angle::{sin_cos_small, SMALL_ANGLE_MAX_RAD};
@@ -192,7 +194,20 @@ pub(crate) fn reduce_angle_rad(phi: f64) -> f64 {
     }
 }
 
-/// The hybrid plate–soil system. Cheap to clone; holds the phase as its only mutable state.
+// Evaluations of the exciter angle's sine (and cosine) on this thread, counted in tests.
+#[cfg(test)]
+thread_local! {
+    static EXCITER_TRIG: Cell<u64> = const { Cell::new(0) };
+}
+
+#[inline(always)]
+fn count_exciter_trig() {
+    #[cfg(test)]
+    EXCITER_TRIG.with(|n| n.set(n.get() + 1));
+}
+
+/// The hybrid plate–soil system. Cheap to clone; holds the phase as its only mutable state
+/// (besides a cache of the exciter angle's `sin_cos`, a hint that never changes a value).
 #[derive(Debug, Clone)]
 pub struct PlateModel {
     params: ModelParams,
@@ -220,6 +235,9 @@ pub struct PlateModel {
     scale: State,
     /// A force rate this small, N/s, is taken as zero by the peak and valley events.
     rate_deadband_n_s: f64,
+    /// `[t, sin, cos]` of the exciter angle at the last step end ([`SpeedHooks::forcing`]),
+    /// where the next step's stages start from (`sin_cos` of the same angle: the same values).
+    last_sin_cos: Cell<[f64; 3]>,
 }
 
 impl PlateModel {
@@ -250,6 +268,7 @@ impl PlateModel {
             rate_deadband_n_s: RATE_DEADBAND
                 * (total + params.exciter_amplitude_n())
                 * params.exciter.omega_rad_s(),
+            last_sin_cos: Cell::new([f64::NAN; 3]),
         }
     }
 
@@ -271,6 +290,7 @@ impl PlateModel {
     /// Exciter force `F_ex = m_e e θ² sin(θt + φ0)`, N (upward).
     #[inline]
     pub fn exciter_force_n(&self, t: f64) -> f64 {
+        count_exciter_trig();
         self.exciter_amp_n * (self.omega_rad_s * t + self.phase0_rad).sin()
     }
 
@@ -480,10 +500,17 @@ impl System<STATE_LEN> for PlateModel {
 
 impl SpeedHooks<STATE_LEN> for PlateModel {
     /// The exciter force `F_ex(t)`, N: the model's only dependence on time (its quadrature is
-    /// not needed).
+    /// not needed). The solver asks for it at the end of each trial step, where the next step
+    /// starts, so the angle's `sin_cos` is kept for [`forcings_after`](Self::forcings_after):
+    /// one `sin_cos` a step instead of a `sin_cos` and a `sin`. Its sine is `sin`'s (the
+    /// compiler already joins a `sin` and a `cos` of one angle into this call), so the force is
+    /// [`exciter_force_n`](PlateModel::exciter_force_n)'s to the bit.
     #[inline]
     fn forcing(&self, t: f64) -> Forcing {
-        [self.exciter_force_n(t), 0.0]
+        count_exciter_trig();
+        let (s, c) = (self.omega_rad_s * t + self.phase0_rad).sin_cos();
+        self.last_sin_cos.set([t, s, c]);
+        [self.exciter_amp_n * s, 0.0]
     }
 
     /// `F_ex` at `t + dt` by angle addition from one `sin_cos` at `t` and the small angles
@@ -496,7 +523,13 @@ impl SpeedHooks<STATE_LEN> for PlateModel {
     where
         Self: Sized,
     {
-        let (s0, c0) = (self.omega_rad_s * t + self.phase0_rad).sin_cos();
+        let (s0, c0) = match self.last_sin_cos.get() {
+            [t_last, s, c] if t_last == t => (s, c),
+            _ => {
+                count_exciter_trig();
+                (self.omega_rad_s * t + self.phase0_rad).sin_cos()
+            }
+        };
         for (o, &dt) in out.iter_mut().zip(offsets_s) {
             let x = self.omega_rad_s * dt;
             o[0] = if x.abs() <= SMALL_ANGLE_MAX_RAD {
@@ -610,6 +643,44 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    /// The step end's forcing keeps its angle for the next step's stages: one `sin_cos` a step
+    /// (the stages of a step that starts where the last one ended take no sine of their own),
+    /// and the values are those without the kept angle, to the bit: the step end's force is
+    /// `exciter_force_n`'s, and the stages after it are those of a model that kept nothing.
+    #[test]
+    fn one_sine_a_step_and_the_forcing_unchanged_to_the_bit() {
+        let p = Scenario::bundled("frame1").unwrap().params;
+        let mut sim = crate::simulate::Simulation::new(&p, crate::ode::Tolerances::default())
+            .expect("the run starts");
+        let before = (EXCITER_TRIG.with(Cell::get), sim.counts().steps);
+        sim.run_periods(20, &mut ()).unwrap();
+        let calls = EXCITER_TRIG.with(Cell::get) - before.0;
+        let steps = sim.counts().steps - before.1;
+        assert!(
+            steps > 500 && (calls as f64) < 1.5 * steps as f64,
+            "{calls} sines for {steps} steps"
+        );
+
+        let m = PlateModel::new(&p);
+        let h = p.exciter.period_s() / 40.0;
+        let offsets = [C2 * h, C3 * h, C4 * h, C5 * h];
+        for k in 0..2000 {
+            let t = 0.37 * f64::from(k) * h;
+            let cold = m.clone();
+            cold.last_sin_cos.set([f64::NAN; 3]);
+            let (mut kept, mut fresh) = ([[0.0; 2]; 4], [[0.0; 2]; 4]);
+            let [f, _] = m.forcing(t);
+            assert_eq!(f.to_bits(), m.exciter_force_n(t).to_bits(), "t {t} s");
+            m.forcings_after(t, &offsets, &mut kept);
+            cold.forcings_after(t, &offsets, &mut fresh);
+            assert_eq!(kept, fresh, "t {t} s");
+            // A kept angle of another instant is not taken.
+            m.forcings_after(t + h, &offsets, &mut kept);
+            cold.forcings_after(t + h, &offsets, &mut fresh);
+            assert_eq!(kept, fresh, "t {t} s + h");
         }
     }
 

@@ -242,7 +242,10 @@ impl<const N: usize> Dopri5<N> {
         for i in 0..N {
             self.atol[i] = self.tol.atol * scale[i];
         }
-        sys.rhs(t0, &self.y, &mut self.f);
+        // Through the forcing hook (the same derivative, by `rhs_forced`'s contract), so a
+        // system that keeps the forcing's angle has it for the first step's stages.
+        let u = sys.forcing(t0);
+        sys.rhs_forced(t0, u, &self.y, &mut self.f);
         self.stats.num_rhs += 1;
         self.check_finite(t0)?;
         if first == FirstStep::Choose || self.h <= 0.0 {
