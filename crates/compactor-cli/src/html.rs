@@ -80,7 +80,7 @@ fn cell_json(id: &MapIdentity, i: usize, cell: Option<&MapCell>) -> serde_json::
     let finite = |v: f64| v.is_finite().then_some(v);
     json!({
         "at": at,
-        "mode": c.mode.label(),
+        "mode": c.label(),
         "period": c.period,
         "touchdowns": c.touchdowns,
         "peak_force_kn": finite(c.peak_force_n / 1e3),

@@ -9,7 +9,7 @@
 use std::path::PathBuf;
 
 use compactor_core::map::{compare_sweeps, AxisParam, Sweep, SweepDifference};
-use compactor_core::modes::Mode;
+use compactor_core::modes::{Mode, SteadyState};
 use compactor_core::series::finite_range;
 use serde_json::json;
 
@@ -44,6 +44,9 @@ pub(crate) struct RunInfo {
 pub(crate) struct Summary {
     /// Per direction (`none`, `up`, `down`): cells per mode, in [`Mode::ALL`] order.
     pub(crate) counts: Vec<(&'static str, Vec<(Mode, usize)>)>,
+    /// Per direction, as `counts`: of each mode's cells those with the qualifier double
+    /// impact (all zero but on the rocking model).
+    pub(crate) double_impacts: Vec<Vec<(Mode, usize)>>,
     /// Unresolved cells over all directions.
     pub(crate) unresolved: usize,
     /// Failed cells over all directions, with the first error.
@@ -275,14 +278,13 @@ pub(crate) fn write_outputs_with(
     let edges = id.scenario.model() == "rocking";
     for dir in id.sweep.directions() {
         let mut counts: Vec<(Mode, usize)> = Mode::of_model(edges).map(|m| (m, 0)).collect();
+        let mut doubles = counts.clone();
         for i in 0..id.num_cells() {
             let Some(c) = cells.get(&key(dir, i)) else {
                 summary.not_computed += 1;
                 continue;
             };
-            if let Some(e) = counts.iter_mut().find(|(m, _)| *m == c.class.mode) {
-                e.1 += 1;
-            }
+            count_cell(&mut counts, &mut doubles, &c.class);
             match c.class.mode {
                 Mode::Unresolved => summary.unresolved += 1,
                 Mode::Failed => {
@@ -295,6 +297,7 @@ pub(crate) fn write_outputs_with(
             }
         }
         summary.counts.push((sweep_name(dir), counts));
+        summary.double_impacts.push(doubles);
     }
 
     // Pictures.
@@ -483,7 +486,7 @@ pub(crate) fn write_outputs_with(
         .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
         .collect();
     let total = id.num_cells() * dirs.len();
-    let doc = json!({
+    let mut doc = json!({
         "tool": "compactor",
         "tool_version": id.tool_version,
         "fingerprint": id.fingerprint(),
@@ -510,10 +513,37 @@ pub(crate) fn write_outputs_with(
         },
         "files": files,
     });
+    if rocking {
+        let mut doubles: Vec<(Mode, usize)> = Mode::of_model(true).map(|m| (m, 0)).collect();
+        for c in &summary.double_impacts {
+            for (m, n) in c {
+                if let Some(e) = doubles.iter_mut().find(|(t, _)| t == m) {
+                    e.1 += n;
+                }
+            }
+        }
+        doc["double_impact_counts"] = per_mode(&doubles);
+    }
     summary
         .files
         .extend(out.write_files(&[crate::export::json("map.json", &doc)?])?);
     Ok(summary)
+}
+
+/// Counts `class` in its mode's entry of `counts`, and of `doubles` where it has the qualifier
+/// double impact.
+pub(crate) fn count_cell(
+    counts: &mut [(Mode, usize)],
+    doubles: &mut [(Mode, usize)],
+    class: &SteadyState,
+) {
+    let double = class.edges.is_some_and(|e| e.double_impact);
+    for (c, d) in counts.iter_mut().zip(doubles.iter_mut()) {
+        if c.0 == class.mode {
+            c.1 += 1;
+            d.1 += usize::from(double);
+        }
+    }
 }
 
 /// The summary lines for stderr: counts per mode (non-zero ones), per direction.
@@ -521,11 +551,23 @@ pub(crate) fn describe_counts(summary: &Summary) -> Vec<String> {
     summary
         .counts
         .iter()
-        .map(|(dir, c)| {
+        .enumerate()
+        .map(|(k, (dir, c))| {
+            let doubles = |j: usize| {
+                summary
+                    .double_impacts
+                    .get(k)
+                    .and_then(|d| d.get(j))
+                    .map_or(0, |e| e.1)
+            };
             let list = c
                 .iter()
-                .filter(|(_, n)| *n > 0)
-                .map(|(m, n)| format!("{} {n}", m.label()))
+                .enumerate()
+                .filter(|(_, (_, n))| *n > 0)
+                .map(|(j, (m, n))| match doubles(j) {
+                    0 => format!("{} {n}", m.label()),
+                    d => format!("{} {n} ({d} with double impact)", m.label()),
+                })
                 .collect::<Vec<_>>()
                 .join(", ");
             if *dir == "none" {

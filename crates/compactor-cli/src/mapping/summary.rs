@@ -31,13 +31,12 @@ pub(crate) fn shard_summary(id: &MapIdentity, cells: &CellSet) -> Summary {
             compactor_core::modes::Mode::of_model(rocking)
                 .map(|m| (m, 0))
                 .collect();
+        let mut doubles = counts.clone();
         for ((d, i), c) in cells {
             if *d != key(dir, 0).0 {
                 continue;
             }
-            if let Some(e) = counts.iter_mut().find(|(m, _)| *m == c.class.mode) {
-                e.1 += 1;
-            }
+            mapfiles::count_cell(&mut counts, &mut doubles, &c.class);
             match c.class.mode {
                 compactor_core::modes::Mode::Unresolved => s.unresolved += 1,
                 compactor_core::modes::Mode::Failed => {
@@ -50,6 +49,7 @@ pub(crate) fn shard_summary(id: &MapIdentity, cells: &CellSet) -> Summary {
             }
         }
         s.counts.push((journal::sweep_name(dir), counts));
+        s.double_impacts.push(doubles);
     }
     s
 }

@@ -983,7 +983,7 @@ fn a_rocking_map_has_edge_columns_and_its_journal_resumes_only_its_model() {
     let (rocking, vertical) = (csv("r1"), csv("v"));
     let head = |t: &str| t.lines().next().unwrap().to_string();
     let edges = ",front_touchdowns,rear_touchdowns,front_peak_force_n,rear_peak_force_n,\
-                 plate_pitch_p2p_rad,frame_pitch_p2p_rad,both_contact_fraction,double_impact,cell";
+                 plate_pitch_p2p_rad,frame_pitch_p2p_rad,both_contact_fraction,double_impact,dip_ratio,cell";
     assert!(head(&rocking).ends_with(edges), "{rocking}");
     assert!(!head(&vertical).contains("front_touchdowns"), "{vertical}");
     assert_eq!(
@@ -1021,4 +1021,42 @@ fn a_rocking_map_has_edge_columns_and_its_journal_resumes_only_its_model() {
             stderr(&o)
         );
     }
+}
+
+/// The qualifier double impact is shown where users read modes: the map's counts on stderr
+/// and in map.json, and the label in map.html's cell panel; a vertical map says nothing of it.
+/// Frame 3 at 35 Hz on the default geometry strikes front and rear with a deep dip between.
+#[test]
+fn a_rocking_map_shows_its_double_impacts_in_the_counts_and_the_page() {
+    let dir = tmp_dir("rocking-double");
+    let map = |model: &str, out: &str| {
+        map_cmd()
+            .scenario("frame3")
+            .freq("35")
+            .args(&["--model", model])
+            .out(s(&dir.join(out)))
+            .run()
+    };
+    let read = |out: &str, f: &str| std::fs::read_to_string(dir.join(out).join(f)).unwrap();
+    let o = map("rocking", "r");
+    assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("periodic loss of contact 1 (1 with double impact)"),
+        "{}",
+        stderr(&o)
+    );
+    let json: serde_json::Value = serde_json::from_str(&read("r", "map.json")).unwrap();
+    assert_eq!(
+        json["double_impact_counts"]["periodic_loss_of_contact"], 1,
+        "{json}"
+    );
+    assert!(
+        read("r", "map.html").contains("periodic loss of contact, double impact"),
+        "the cell's label in the page"
+    );
+    let o = map("vertical", "v");
+    assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("double impact"), "{}", stderr(&o));
+    assert!(!read("v", "map.json").contains("double_impact"));
+    assert!(!read("v", "map.html").contains("double impact"));
 }

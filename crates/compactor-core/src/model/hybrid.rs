@@ -63,6 +63,21 @@ pub struct Stretch<'a, E, S, T> {
     pub section_hi: &'a S,
     /// The range of each tracked quantity over the stretch.
     pub tracked_span: &'a T,
+    /// The local extrema of the plate's total soil force, in time order (empty unless the
+    /// model logs them, [`HybridModel::LOGS_FORCE_EXTREMA`]).
+    pub force_extrema: &'a [ForceExtremum],
+}
+
+/// A local extremum of the plate's total soil force (all contact points), as the classifier
+/// logs it for a model whose figures read the blows within one contact.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ForceExtremum {
+    /// Its time, s.
+    pub t_s: f64,
+    /// The force there, N.
+    pub force_n: f64,
+    /// True for a maximum, false for a minimum.
+    pub max: bool,
 }
 
 /// A fixed-size vector of section components (an array of `f64`).
@@ -200,4 +215,10 @@ pub trait HybridModel<const N: usize>: SpeedHooks<N> + Clone + Debug {
         let _ = stretch;
         None
     }
+
+    /// True for a model whose figures per edge read the plate's total soil force between
+    /// events (its blows within one contact, [`Stretch::force_extrema`]): the classifier then
+    /// logs the force's local extrema. A model with one contact point needs none, and its runs
+    /// skip the sampling.
+    const LOGS_FORCE_EXTREMA: bool = false;
 }

@@ -6,7 +6,9 @@ pub(crate) mod hybrid;
 pub mod rocking;
 pub(crate) mod vertical;
 
-pub use hybrid::{Column, Components, HybridModel, Observation, Stretch, Transition};
+pub use hybrid::{
+    Column, Components, ForceExtremum, HybridModel, Observation, Stretch, Transition,
+};
 
 pub use vertical::{idx, EventKind, Phase, PlateModel, PlateState, State, STATE_LEN};
 pub(crate) use vertical::{reduce_angle_rad, RATE_DEADBAND, REDUCED_LEN};

@@ -1,11 +1,12 @@
 //! The figures of a classified steady state: over the last window of the time stepping, or over
 //! one turn of a verified orbit.
 
+use super::blows::ForceExtremaLog;
 use super::extremes::{Extremes, RangesOf};
 use super::orbit_search::OrbitSearch;
 use super::stepping::Stepping;
 use super::{ClassifyOptions, Mode, SteadyState, StopReason};
-use crate::model::{HybridModel, Stretch, Transition};
+use crate::model::{ForceExtremum, HybridModel, Stretch, Transition};
 use crate::orbits::shooting::OrbitOf;
 use crate::simulate::{
     EventLog, PeriodFigures, PeriodStats, PeriodTotals, RunCounts, SimError, Simulation,
@@ -38,6 +39,7 @@ fn set_edges<M: HybridModel<N>, const N: usize>(
     model: &M,
     figs: &[PeriodFigures],
     events: &[M::Event],
+    force_extrema: &[ForceExtremum],
     t_from: f64,
     ranges: &RangesOf<M, N>,
 ) {
@@ -48,6 +50,7 @@ fn set_edges<M: HybridModel<N>, const N: usize>(
         period: c.period.map(|p| p as usize),
         section_hi: ranges.section_hi(),
         tracked_span: &ranges.tracked_spans(),
+        force_extrema,
     };
     c.edges = model.edge_figures(&stretch);
     if c.mode.is_periodic() && c.edges.is_some_and(|e| e.rocking(c.contact_fraction)) {
@@ -121,7 +124,15 @@ pub(super) fn window_classification<M: HybridModel<N>, const N: usize>(
             c.stop = StopReason::MaxPeriods;
         }
     }
-    set_edges(&mut c, model, figs, &st.log.events, t_from, &st.ranges);
+    set_edges(
+        &mut c,
+        model,
+        figs,
+        &st.log.events,
+        &st.blows.extrema,
+        t_from,
+        &st.ranges,
+    );
     c
 }
 
@@ -140,11 +151,19 @@ pub(super) fn orbit_classification<M: HybridModel<N>, const N: usize>(
     let mut log = EventLog::default();
     let mut ranges = RangesOf::<M, N>::default();
     let mut extremes = Extremes::<M::Tracked>::default();
+    let mut blows = ForceExtremaLog::default();
     sim.run_periods(
         p as u64,
-        &mut (&mut periods, &mut log, &mut ranges, &mut extremes),
+        &mut (
+            &mut periods,
+            &mut log,
+            &mut ranges,
+            &mut extremes,
+            &mut blows,
+        ),
     )?;
     let figs = periods.periods();
+    blows.close_cycle(p as f64 * sim.period_s());
     let t_from = figs.first().map(|f| f.t_start_s).unwrap_or(0.0);
     let mut c = figures::<M, N>(figs, &log.events, t_from, &ranges);
     // The orbit's own amplitudes, crests between the steps included.
@@ -155,7 +174,15 @@ pub(super) fn orbit_classification<M: HybridModel<N>, const N: usize>(
     c.period = Some(orbit.period);
     c.touchdowns = Some(td);
     c.stop = StopReason::OrbitConverged;
-    set_edges(&mut c, sim.model(), figs, &log.events, t_from, &ranges);
+    set_edges(
+        &mut c,
+        sim.model(),
+        figs,
+        &log.events,
+        &blows.extrema,
+        t_from,
+        &ranges,
+    );
     c.set_multiplier(orbit);
     c.newton_iterations = search.iterations;
     set_counts(&mut c, sim, search, start);

@@ -17,6 +17,7 @@
 // Component loops index several fixed-size arrays in step.
 #![allow(clippy::needless_range_loop)]
 
+mod blows;
 mod classify;
 mod decision;
 mod exponent;

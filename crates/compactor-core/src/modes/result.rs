@@ -31,8 +31,15 @@ pub struct EdgeFigures {
     /// Share of the time with both edges in contact (the plate flat on the soil).
     #[serde(with = "crate::serde_float")]
     pub both_contact_fraction: f64,
-    /// Both edges strike within one contact of the plate, one after the other.
+    /// Both edges strike within one contact of the plate, one after the other, with a dip of
+    /// the plate's total force between the two blows (`dip_ratio` at most
+    /// [`EdgeFigures::DOUBLE_IMPACT_MAX_DIP`]).
     pub double_impact: bool,
+    /// Where the other edge strikes within one contact after the first edge's blow has
+    /// peaked: the lowest total soil force between the two blows' crests over the smaller
+    /// crest, the deepest such dip of the stretch (`None`: no second blow).
+    #[serde(default)]
+    pub dip_ratio: Option<f64>,
 }
 
 impl EdgeFigures {
@@ -44,6 +51,10 @@ impl EdgeFigures {
     /// The plate is off the soil with both edges beyond this share of the time at most for
     /// its edges to alternate: through the period one edge carries.
     pub const ROCKING_MAX_FLIGHT: f64 = 0.01;
+
+    /// Two blows are a double impact when the plate's total soil force between their crests
+    /// falls to at most this share of the smaller crest (docs/model.md, "Modes per edge").
+    pub const DOUBLE_IMPACT_MAX_DIP: f64 = 2.0 / 3.0;
 
     /// The edges alternate: each touches down and, but for handovers, one carries while the
     /// other flies; `contact_fraction` is the plate's (either edge in contact).

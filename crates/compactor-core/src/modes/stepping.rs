@@ -1,6 +1,7 @@
 //! The time-stepping stage: chunks of periods after the transient, each looked at by the orbit
 //! search, then by the period test; clear chaos may stop it early.
 
+use super::blows::ForceExtremaLog;
 use super::extremes::{reduced_scale, section_scale, RangesOf};
 use super::lyapunov::{lyapunov_sampled, LyapunovEstimate};
 use super::orbit_search::{near_recurrences, OrbitSearch, LONG_PERIOD_FACTOR};
@@ -17,6 +18,8 @@ pub(super) struct Stepping<M: HybridModel<N> = PlateModel, const N: usize = STAT
     /// Per-period figures; the last ones are the steady-state window.
     pub(super) periods: PeriodStats,
     pub(super) log: EventLog<M::Event>,
+    /// The total soil force's turns (a model with two edges only).
+    pub(super) blows: ForceExtremaLog,
     /// The amplitudes over the last chunk.
     pub(super) ranges: RangesOf<M, N>,
     pub(super) search: OrbitSearch<M, N>,
@@ -44,6 +47,7 @@ impl<M: HybridModel<N>, const N: usize> Stepping<M, N> {
             strobe: Stroboscope::default(),
             periods: PeriodStats::default(),
             log: EventLog::default(),
+            blows: ForceExtremaLog::default(),
             ranges: RangesOf::<M, N>::default(),
             search: OrbitSearch::default(),
             samples: Vec::new(),
@@ -77,6 +81,7 @@ impl<M: HybridModel<N>, const N: usize> Stepping<M, N> {
                 &mut self.periods,
                 &mut self.log,
                 &mut chunk_ranges,
+                &mut self.blows,
             ),
         )?;
         self.run += n;

@@ -137,3 +137,113 @@ fn a_centred_rocking_map_is_the_vertical_map() {
         }
     }
 }
+
+/// The dip between the blows of the last periods of a run from rest, read off the total soil
+/// force sampled `n` times a period: the lowest force between the first blow's crest (before the
+/// second edge strikes) and the second's (the highest crest after it), over the smaller crest;
+/// `None` without a second strike after the first blow's crest within one contact.
+fn sampled_dip(scenario: &Scenario, periods: u64, n: u32) -> Option<f64> {
+    use compactor_core::model::rocking::EdgeEvent;
+    use compactor_core::model::EventKind;
+    use compactor_core::simulate::{EventLog, Recorder, Simulation};
+    let g = scenario.rocking.geometry;
+    let mut sim = Simulation::rocking(&scenario.params, &g, Tolerances::default()).unwrap();
+    let t = scenario.params.exciter.period_s();
+    sim.run_periods(periods - 2, &mut ()).unwrap();
+    // Two periods, so that a contact across the period boundary is seen whole.
+    let from = (periods - 2) as f64 * t;
+    let mut rec = Recorder::from_time(t / f64::from(n), from);
+    let mut log = EventLog::<EdgeEvent>::default();
+    sim.run_periods(2, &mut (&mut rec, &mut log)).unwrap();
+    let rows = rec.rows();
+    let force = |a: f64, b: f64| {
+        rows.iter()
+            .filter(move |r| r.t_s >= a && r.t_s <= b)
+            .map(|r| (r.t_s, r.soil_force_n))
+    };
+    let ev = &log.events;
+    // The plate's landings out of flight, each with its edge, then the other edge's strike
+    // after this edge's crest, before the plate flies again.
+    for (i, land) in ev.iter().enumerate() {
+        if !(land.kind == EventKind::Touchdown && land.plate_in_flight_before && land.located) {
+            continue;
+        }
+        let rest = &ev[i + 1..];
+        let flight = rest
+            .iter()
+            .position(|e| e.kind == EventKind::LiftOff && e.edge != land.edge)
+            .map(|k| rest[k].t_s);
+        let Some(peak) = rest
+            .iter()
+            .find(|e| e.edge == land.edge && e.kind == EventKind::ForcePeak)
+        else {
+            continue;
+        };
+        let Some(second) = rest
+            .iter()
+            .find(|e| e.edge != land.edge && e.kind == EventKind::Touchdown && e.t_s > peak.t_s)
+        else {
+            continue;
+        };
+        let Some(end) = flight.filter(|&f| f > second.t_s) else {
+            continue;
+        };
+        // The highest sample in `[a, b]` above both its neighbours: a crest of the force.
+        let crest = |a: f64, b: f64| {
+            let x: Vec<(f64, f64)> = force(a, b).collect();
+            x.windows(3)
+                .filter(|w| w[1].1 > w[0].1 && w[1].1 >= w[2].1)
+                .map(|w| w[1])
+                .fold(None, |m: Option<(f64, f64)>, c| match m {
+                    Some(m) if m.1 >= c.1 => Some(m),
+                    _ => Some(c),
+                })
+        };
+        let (Some(first), Some(later)) = (crest(land.t_s, second.t_s), crest(second.t_s, end))
+        else {
+            continue;
+        };
+        let dip = force(first.0, later.0)
+            .map(|x| x.1)
+            .fold(f64::INFINITY, f64::min);
+        return Some(dip / first.1.min(later.1));
+    }
+    None
+}
+
+/// On a run, the double impact is the dip of the plate's total force between its edges'
+/// blows: frame 3 at 35 Hz without load (the default sense) strikes front and rear with a deep
+/// dip between, frame 1 at 32 Hz under 1750 kg strikes with its rear after the front's crest but
+/// the total force only sags. The classifier's dip agrees with the one read off the force
+/// sampled densely over a run from rest, and only the first is a double impact.
+#[test]
+fn the_double_impact_is_a_dip_of_the_total_force_between_the_blows() {
+    for (name, f, m_a, deep) in [("frame3", 35.0, 0.0, true), ("frame1", 32.0, 1750.0, false)] {
+        let mut s = scenario(name, &[]);
+        s.model = ModelKind::Rocking;
+        let cell = &map(s.clone(), &[f], &[m_a])[0];
+        let r = cell.outcome.row();
+        let e = r.edges.expect("the rocking model's edge figures");
+        let mut point = s.clone();
+        point.params.exciter.freq_hz = f;
+        point.params.load.added_mass_kg = m_a;
+        let sampled = sampled_dip(&point, 400, 4000).expect("a second strike in the run");
+        let dip = e.dip_ratio.expect("a second strike in the classified cell");
+        assert!(
+            (dip - sampled).abs() < 2e-3,
+            "{name} {f} Hz {m_a} kg: dip {dip} vs sampled {sampled}"
+        );
+        assert_eq!(e.double_impact, deep, "{name}: {e:?}");
+        assert_eq!(
+            sampled <= compactor_core::modes::EdgeFigures::DOUBLE_IMPACT_MAX_DIP,
+            deep,
+            "{name}: sampled {sampled}"
+        );
+        assert_eq!(
+            r.label().ends_with(", double impact"),
+            deep,
+            "{}",
+            r.label()
+        );
+    }
+}

@@ -117,7 +117,7 @@ pub(super) const COMPACTION_NAMES: [&str; 8] = [
 
 /// The per-edge columns of a map on the rocking model ([`EdgeFigures`], `docs/model.md`), after
 /// the compaction values; a vertical map has none.
-pub(super) const EDGE_NAMES: [&str; 8] = [
+pub(super) const EDGE_NAMES: [&str; 9] = [
     "front_touchdowns",
     "rear_touchdowns",
     "front_peak_force_n",
@@ -126,6 +126,7 @@ pub(super) const EDGE_NAMES: [&str; 8] = [
     "frame_pitch_p2p_rad",
     "both_contact_fraction",
     "double_impact",
+    "dip_ratio",
 ];
 
 /// The per-edge columns of a cell; all empty for a cell without them (a failed one).
@@ -140,6 +141,7 @@ pub(super) fn edge_fields(e: Option<&EdgeFigures>) -> Vec<String> {
             csv_float(e.frame_pitch_p2p_rad),
             csv_float(e.both_contact_fraction),
             e.double_impact.to_string(),
+            e.dip_ratio.map_or(String::new(), csv_float),
         ],
         None => vec![String::new(); EDGE_NAMES.len()],
     }

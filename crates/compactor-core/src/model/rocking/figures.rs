@@ -4,7 +4,7 @@
 //! whether both edges strike within one contact (docs/model.md, "Modes per edge").
 
 use super::{Edge, EdgeEvent, Tracked, ROCKING_SECTION_LEN};
-use crate::model::{EventKind, Stretch};
+use crate::model::{EventKind, ForceExtremum, Stretch};
 use crate::modes::EdgeFigures;
 use crate::simulate::SECTION_LEN;
 
@@ -53,7 +53,10 @@ pub(super) fn edge_figures(
     // The edge that landed first in the plate's present contact (where it began from flight),
     // when, and whether its blow has passed its peak.
     let mut landed: Option<(Edge, f64, bool)> = None;
-    let mut double_impact = false;
+    // Second strikes (the first edge's landing, the second's) and the plate's flights, in the
+    // second pass.
+    let mut seconds: Vec<(f64, f64)> = Vec::new();
+    let mut flights: Vec<f64> = Vec::new();
     // The stretch is whole periods of the orbit, so it is read as a cycle: the first pass
     // times the flat contact and ends in the state the stretch starts from, the second finds
     // the double impacts, a pair of strikes straddling the stretch's start included.
@@ -69,11 +72,13 @@ pub(super) fn edge_figures(
             }
             match (e.kind, landed) {
                 // A second blow: the other edge strikes after the first edge's blow peaked.
-                (EventKind::Touchdown, Some((first, t_first, peaked)))
-                    if e.located && first != e.edge =>
+                (EventKind::Touchdown, Some((first, t_first, true)))
+                    if e.located
+                        && first != e.edge
+                        && pass == 1
+                        && t - t_first >= DOUBLE_IMPACT_MIN_LAG * period_s =>
                 {
-                    double_impact |=
-                        pass == 1 && peaked && t - t_first >= DOUBLE_IMPACT_MIN_LAG * period_s;
+                    seconds.push((t_first, t));
                 }
                 (EventKind::Touchdown, None) if e.located && !contact[0] && !contact[1] => {
                     landed = Some((e.edge, t, false));
@@ -86,12 +91,41 @@ pub(super) fn edge_figures(
             contact[e.edge.index()] = e.to.in_contact();
             if !contact[0] && !contact[1] {
                 landed = None;
+                if pass == 1 {
+                    flights.push(t);
+                }
             }
         }
         if pass == 0 && contact[0] && contact[1] {
             both_time += t1 - since;
         }
     }
+    // The total force's turns over the stretch, read as a cycle as the events are.
+    let base = stretch
+        .force_extrema
+        .iter()
+        .filter(|x| x.t_s >= t0 && x.t_s <= t1);
+    // Three turns: a contact that begins in the second may end in the third.
+    let cycled: Vec<ForceExtremum> = (0..3)
+        .flat_map(|k| {
+            base.clone().map(move |x| ForceExtremum {
+                t_s: x.t_s + k as f64 * duration,
+                ..*x
+            })
+        })
+        .collect();
+    let dip_ratio = seconds
+        .iter()
+        .filter_map(|&(t_first, t_second)| {
+            // The plate's next flight, in the next turn where the contact outlasts this one.
+            let next_turn = flights.iter().map(|f| f + duration);
+            let t_end = (flights.iter().copied().chain(next_turn))
+                .find(|&f| f > t_second)
+                .unwrap_or(t_second + duration);
+            dip_ratio(&cycled, t_first, t_second, t_end)
+        })
+        .min_by(f64::total_cmp);
+    let double_impact = dip_ratio.is_some_and(|r| r <= EdgeFigures::DOUBLE_IMPACT_MAX_DIP);
     EdgeFigures {
         front_touchdowns: touchdowns(Edge::Front),
         rear_touchdowns: touchdowns(Edge::Rear),
@@ -105,7 +139,31 @@ pub(super) fn edge_figures(
             f64::NAN
         },
         double_impact,
+        dip_ratio,
     }
+}
+
+/// The dip between the blows of a contact whose first edge landed at `t_first` and whose other
+/// edge struck at `t_second`, the plate in flight again at `t_end`: the lowest total force
+/// between the first blow's crest (the highest before `t_second`) and the second's (the
+/// highest after it), over the smaller crest. `None` where the total force does not rise again
+/// after the second strike: the second edge only slows the first blow's fall.
+fn dip_ratio(extrema: &[ForceExtremum], t_first: f64, t_second: f64, t_end: f64) -> Option<f64> {
+    let crest = |from: f64, to: f64, open: bool| {
+        extrema
+            .iter()
+            .filter(|x| x.max && x.t_s <= to && (x.t_s > from || (!open && x.t_s == from)))
+            .max_by(|a, b| a.force_n.total_cmp(&b.force_n))
+    };
+    let first = crest(t_first, t_second, false)?;
+    let second = crest(t_second, t_end, true)?;
+    let dip = extrema
+        .iter()
+        .filter(|x| !x.max && x.t_s > first.t_s && x.t_s < second.t_s)
+        .map(|x| x.force_n)
+        .min_by(f64::total_cmp)?;
+    let smaller = first.force_n.min(second.force_n);
+    (smaller > 0.0).then(|| dip / smaller)
 }
 
 #[cfg(test)]
@@ -137,7 +195,25 @@ mod tests {
         }
     }
 
-    fn figures(events: &[EdgeEvent], periods: usize, period: usize) -> EdgeFigures {
+    /// The total force's turns `(t, kN)` (a fraction of the period), crests and troughs in
+    /// turn from `first_max`.
+    fn turns(at: &[(f64, f64)], first_max: bool) -> Vec<ForceExtremum> {
+        at.iter()
+            .enumerate()
+            .map(|(i, &(t, f))| ForceExtremum {
+                t_s: t * T,
+                force_n: 1e3 * f,
+                max: (i % 2 == 0) == first_max,
+            })
+            .collect()
+    }
+
+    fn figures_with(
+        events: &[EdgeEvent],
+        extrema: &[ForceExtremum],
+        periods: usize,
+        period: usize,
+    ) -> EdgeFigures {
         let hi = [1.0; ROCKING_SECTION_LEN];
         let span = [0.0, 0.0, 1e-3, 1e-4, 0.0, 0.0];
         let stretch = Stretch {
@@ -147,8 +223,13 @@ mod tests {
             period: Some(period),
             section_hi: &hi,
             tracked_span: &span,
+            force_extrema: extrema,
         };
         edge_figures(&stretch, T)
+    }
+
+    fn figures(events: &[EdgeEvent], periods: usize, period: usize) -> EdgeFigures {
+        figures_with(events, &[], periods, period)
     }
 
     /// The front lands as the rear leaves and the other way round, every period: the edges
@@ -192,12 +273,38 @@ mod tests {
             ev(0.98, Front, Touchdown, false, true),
             ev(0.99, Front, ForcePeak, false, false),
         ];
-        let f = figures(&events, 1, 1);
+        // The front's blow crests at 50 kN, the total falls to 5 kN as the rear lands and
+        // crests again at 60 kN.
+        let extrema = turns(
+            &[(0.03, 5.0), (0.08, 60.0), (0.42, 0.0), (0.99, 50.0)],
+            false,
+        );
+        let f = figures_with(&events, &extrema, 1, 1);
         assert!(f.double_impact, "{f:?}");
+        assert!((f.dip_ratio.unwrap() - 0.1).abs() < 1e-12, "{f:?}");
+        // The rear lands from flight late in the period, the front strikes after the rear's
+        // crest and its blow crests in the next period: the contact outlasts the stretch.
+        let events = [
+            ev(0.008, Front, ForcePeak, false, false),
+            ev(0.146, Rear, LiftOff, false, false),
+            ev(0.147, Front, LiftOff, false, false),
+            ev(0.882, Rear, Touchdown, false, true),
+            ev(0.924, Rear, ForcePeak, false, false),
+            ev(0.966, Front, Touchdown, false, false),
+        ];
+        let extrema = turns(
+            &[(0.008, 143.0), (0.146, 0.0), (0.924, 64.0), (0.966, 22.4)],
+            true,
+        );
+        let f = figures_with(&events, &extrema, 1, 1);
+        assert!(f.double_impact, "{f:?}");
+        assert!((f.dip_ratio.unwrap() - 0.35).abs() < 1e-12, "{f:?}");
     }
 
     /// The plate flies, lands on its front and then, its blow past its peak and still in
-    /// contact, on its rear: a double impact; both edges landing together (the rear crossing with the located front) is one.
+    /// contact, on its rear, the total force falling to a fifth of the smaller crest between
+    /// the blows: a double impact. Both edges landing together (the rear crossing with the
+    /// located front) is one blow.
     #[test]
     fn a_second_edge_striking_within_the_contact_is_a_double_impact() {
         use {Edge::*, EventKind::*};
@@ -208,13 +315,18 @@ mod tests {
             ev(0.5, Front, LiftOff, false, false),
             ev(0.52, Rear, LiftOff, false, false),
         ];
-        let f = figures(&events, 1, 1);
+        let two_blows = turns(
+            &[(0.12, 50.0), (0.15, 10.0), (0.2, 80.0), (0.52, 0.0)],
+            true,
+        );
+        let f = figures_with(&events, &two_blows, 1, 1);
         assert!(f.double_impact && !f.rocking(0.42), "{f:?}");
+        assert!((f.dip_ratio.unwrap() - 0.2).abs() < 1e-12, "{f:?}");
         // The rear landing while the front's blow still rises is one blow, landed unevenly.
         let mut one_blow = events;
         one_blow[1].t_s = 0.2 * T;
         one_blow.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
-        let f = figures(&one_blow, 1, 1);
+        let f = figures_with(&one_blow, &two_blows, 1, 1);
         assert!(!f.double_impact, "{f:?}");
         let together = [
             ev(0.1, Front, Touchdown, false, true),
@@ -225,5 +337,30 @@ mod tests {
         let f = figures(&together, 1, 1);
         assert!(!f.double_impact && !f.rocking(0.4), "{f:?}");
         assert!((f.both_contact_fraction - 0.4).abs() < 1e-9, "{f:?}");
+    }
+
+    /// The same strikes, the rear landing after the front's crest, but the total force only
+    /// sags between the blows (to 0.9 of the smaller crest), or keeps falling after the rear
+    /// lands: one blow landed unevenly, not a double impact.
+    #[test]
+    fn a_second_strike_without_a_dip_of_the_total_force_is_one_blow() {
+        use {Edge::*, EventKind::*};
+        let events = [
+            ev(0.1, Front, Touchdown, false, true),
+            ev(0.12, Front, ForcePeak, false, false),
+            ev(0.15, Rear, Touchdown, false, false),
+            ev(0.5, Front, LiftOff, false, false),
+            ev(0.52, Rear, LiftOff, false, false),
+        ];
+        let sag = turns(
+            &[(0.12, 50.0), (0.15, 45.0), (0.2, 80.0), (0.52, 0.0)],
+            true,
+        );
+        let f = figures_with(&events, &sag, 1, 1);
+        assert!(!f.double_impact, "{f:?}");
+        assert!((f.dip_ratio.unwrap() - 0.9).abs() < 1e-12, "{f:?}");
+        let no_rise = turns(&[(0.12, 50.0), (0.52, 0.0)], true);
+        let f = figures_with(&events, &no_rise, 1, 1);
+        assert!(!f.double_impact && f.dip_ratio.is_none(), "{f:?}");
     }
 }

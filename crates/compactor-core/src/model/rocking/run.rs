@@ -431,6 +431,9 @@ impl HybridModel<STATE_LEN> for RockingModel {
         ))
     }
 
+    /// A double impact is a dip of the total force between the edges' blows.
+    const LOGS_FORCE_EXTREMA: bool = true;
+
     fn expand_like(&self, u: &Reduced, phases: [Phase; 2], like: &State) -> State {
         let surface = self.surface_at_buffers(like);
         let mut y = [0.0; STATE_LEN];
