@@ -6,6 +6,7 @@ use anyhow::{bail, Context as _};
 use compactor_core::map::{AxisParam, MapSpec, ScenarioBuilder};
 use compactor_core::modes::ClassifyOptions;
 use compactor_core::ode::Tolerances;
+use compactor_core::scenario::rocking::ModelKind;
 use compactor_core::scenario::{bundled_with_table, resolve_key};
 use compactor_core::{ModelParams, Scenario, ScenarioError};
 
@@ -268,10 +269,16 @@ pub(crate) fn check_extra_axis(
     if let Some((_, flag)) = covered.iter().find(|(k, _)| *k == full) {
         bail!("--axis {key}: use {flag} for this axis");
     }
+    if full.starts_with("rocking.") && scenario.model != ModelKind::Rocking {
+        bail!(
+            "--axis {key}: the rocking geometry is read by the rocking model only, and scenario              `{}` runs the vertical model (add --model rocking)",
+            scenario.origin()
+        );
+    }
     let with = |v: f64| scenario.with([(key, v)]);
     let (first, last) = (values[0], values[values.len() - 1]);
     if let (Ok(a), Ok(b)) = (with(first), with(last)) {
-        if first != last && a.params == b.params {
+        if first != last && a.params == b.params && a.rocking.geometry == b.rocking.geometry {
             bail!(
                 "--axis {key}: {first} and {last} give the same model, so `{key}` is not a \
                  scenario value the model reads (check the spelling; `compactor scenarios \

@@ -1060,3 +1060,52 @@ fn a_rocking_map_shows_its_double_impacts_in_the_counts_and_the_page() {
     assert!(!read("v", "map.json").contains("double_impact"));
     assert!(!read("v", "map.html").contains("double impact"));
 }
+
+/// An axis over the rocking geometry (`rocking.x_e`, `h_e`, the sense as its sign) works on a
+/// bundled scenario without a `[rocking]` table once it runs the rocking model: the geometry's
+/// defaults are the scenario's, and the axis sets one of them per cell. On the vertical model
+/// it is refused, naming the flag and what it takes.
+#[test]
+fn a_map_axis_over_the_rocking_geometry_varies_the_rocking_model() {
+    let dir = tmp_dir("rocking-axis");
+    let o = map_cmd()
+        .scenario("frame3")
+        .freq("35")
+        .args(&[
+            "--model",
+            "rocking",
+            "--axis",
+            "rocking.x_e=0,0.05",
+            "--axis",
+            "rocking.sense=-1,1",
+        ])
+        .out(s(&dir.join("m")))
+        .run();
+    assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(dir.join("m").join("map.csv")).unwrap();
+    let head: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|c| *c == name).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 4, "{csv}");
+    // Each geometry its own plate: the front's peak differs between every pair of cells.
+    let front: Vec<&str> = rows.iter().map(|r| r[col("front_peak_force_n")]).collect();
+    for i in 0..4 {
+        for j in i + 1..4 {
+            assert_ne!(front[i], front[j], "{csv}");
+        }
+    }
+    let o = map_cmd()
+        .scenario("frame3")
+        .freq("35")
+        .args(&["--axis", "rocking.x_e=0,0.05"])
+        .out(s(&dir.join("v")))
+        .run();
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--axis rocking.x_e")
+            && stderr(&o).contains("rocking model only")
+            && stderr(&o).contains("--model rocking"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -241,10 +241,12 @@ impl Scenario {
         };
         let mut table = tree.table.clone();
         let mut set_by = tree.set_by.clone();
+        let mut model_set = false;
         for (key, value) in overrides {
             let (key, value) = (key.as_ref(), value.into());
             let text = format!("{key}={value}");
             let full = apply_override(&mut table, key, &value, &text, &self.origin)?;
+            model_set |= full == "model";
             set_by.push((full, text));
         }
         let tree = Tree {
@@ -253,7 +255,13 @@ impl Scenario {
             file_gives_soil_directly: tree.file_gives_soil_directly,
             set_by,
         };
-        Self::build(tree, &self.origin)
+        // The model this one runs (set on it by `--model`, not in its tree) is kept unless an
+        // override sets it: a map axis over the rocking geometry keeps the rocking model.
+        let mut built = Self::build(tree, &self.origin)?;
+        if !model_set {
+            built.model = self.model;
+        }
+        Ok(built)
     }
 
     /// The TOML tree the scenario was read from, its overrides applied; `None` for one made

@@ -23,6 +23,8 @@ pub const ALIASES: &[(&str, &str)] = &[
     ("k_e", "soil.stiffness_n_per_m"),
     ("c_e", "soil.damping_ns_per_m"),
     ("k_p", "soil.plastic_stiffness_n_per_m"),
+    ("x_e", "rocking.exciter_ahead_m"),
+    ("h_e", "rocking.exciter_above_m"),
 ];
 
 /// The scenario key an override's `key` names: a paper symbol from [`ALIASES`] stands for its

@@ -6,15 +6,43 @@ use serde::{Deserialize, Serialize};
 use crate::params::{check, positive, ParamError};
 
 /// The exciter's sense of rotation, MODEL.md's `s`: the sign of the horizontal force
-/// `F_h = s m_e e θ² cos(θt + φ0)`.
+/// `F_h = s m_e e θ² cos(θt + φ0)`. Read as `"normal"` or `"reversed"`, or as `s` itself (`1`
+/// or `-1`), so that a map axis over numbers can vary it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "lowercase", try_from = "SenseText")]
 pub enum RotationSense {
     /// `s = +1`: frames 1 and 2.
     #[default]
     Normal,
     /// `s = -1`: reversed, as on site in frame 3.
     Reversed,
+}
+
+/// A sense of rotation as a scenario writes it: its name or its sign.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum SenseText {
+    Name(String),
+    Sign(f64),
+}
+
+impl TryFrom<SenseText> for RotationSense {
+    type Error = String;
+
+    fn try_from(v: SenseText) -> Result<Self, String> {
+        match v {
+            SenseText::Name(n) if n == "normal" => Ok(RotationSense::Normal),
+            SenseText::Name(n) if n == "reversed" => Ok(RotationSense::Reversed),
+            SenseText::Sign(1.0) => Ok(RotationSense::Normal),
+            SenseText::Sign(-1.0) => Ok(RotationSense::Reversed),
+            SenseText::Name(n) => Err(format!(
+                "unknown sense of rotation `{n}`, expected `normal` or `reversed` (or 1, -1)"
+            )),
+            SenseText::Sign(s) => Err(format!(
+                "sense of rotation {s}, expected 1 (normal) or -1 (reversed)"
+            )),
+        }
+    }
 }
 
 impl RotationSense {
