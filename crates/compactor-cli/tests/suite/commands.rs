@@ -983,7 +983,7 @@ fn a_rocking_map_has_edge_columns_and_its_journal_resumes_only_its_model() {
     let (rocking, vertical) = (csv("r1"), csv("v"));
     let head = |t: &str| t.lines().next().unwrap().to_string();
     let edges = ",front_touchdowns,rear_touchdowns,front_peak_force_n,rear_peak_force_n,\
-                 plate_pitch_p2p_rad,frame_pitch_p2p_rad,both_contact_fraction,double_impact,cell";
+                 plate_pitch_p2p_rad,frame_pitch_p2p_rad,both_contact_fraction,double_impact,dip_ratio,cell";
     assert!(head(&rocking).ends_with(edges), "{rocking}");
     assert!(!head(&vertical).contains("front_touchdowns"), "{vertical}");
     assert_eq!(
@@ -1021,4 +1021,91 @@ fn a_rocking_map_has_edge_columns_and_its_journal_resumes_only_its_model() {
             stderr(&o)
         );
     }
+}
+
+/// The qualifier double impact is shown where users read modes: the map's counts on stderr
+/// and in map.json, and the label in map.html's cell panel; a vertical map says nothing of it.
+/// Frame 3 at 35 Hz on the default geometry strikes front and rear with a deep dip between.
+#[test]
+fn a_rocking_map_shows_its_double_impacts_in_the_counts_and_the_page() {
+    let dir = tmp_dir("rocking-double");
+    let map = |model: &str, out: &str| {
+        map_cmd()
+            .scenario("frame3")
+            .freq("35")
+            .args(&["--model", model])
+            .out(s(&dir.join(out)))
+            .run()
+    };
+    let read = |out: &str, f: &str| std::fs::read_to_string(dir.join(out).join(f)).unwrap();
+    let o = map("rocking", "r");
+    assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("periodic loss of contact 1 (1 with double impact)"),
+        "{}",
+        stderr(&o)
+    );
+    let json: serde_json::Value = serde_json::from_str(&read("r", "map.json")).unwrap();
+    assert_eq!(
+        json["double_impact_counts"]["periodic_loss_of_contact"], 1,
+        "{json}"
+    );
+    assert!(
+        read("r", "map.html").contains("periodic loss of contact, double impact"),
+        "the cell's label in the page"
+    );
+    let o = map("vertical", "v");
+    assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("double impact"), "{}", stderr(&o));
+    assert!(!read("v", "map.json").contains("double_impact"));
+    assert!(!read("v", "map.html").contains("double impact"));
+}
+
+/// An axis over the rocking geometry (`rocking.x_e`, `h_e`, the sense as its sign) works on a
+/// bundled scenario without a `[rocking]` table once it runs the rocking model: the geometry's
+/// defaults are the scenario's, and the axis sets one of them per cell. On the vertical model
+/// it is refused, naming the flag and what it takes.
+#[test]
+fn a_map_axis_over_the_rocking_geometry_varies_the_rocking_model() {
+    let dir = tmp_dir("rocking-axis");
+    let o = map_cmd()
+        .scenario("frame3")
+        .freq("35")
+        .args(&[
+            "--model",
+            "rocking",
+            "--axis",
+            "rocking.x_e=0,0.05",
+            "--axis",
+            "rocking.sense=-1,1",
+        ])
+        .out(s(&dir.join("m")))
+        .run();
+    assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(dir.join("m").join("map.csv")).unwrap();
+    let head: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|c| *c == name).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 4, "{csv}");
+    // Each geometry its own plate: the front's peak differs between every pair of cells.
+    let front: Vec<&str> = rows.iter().map(|r| r[col("front_peak_force_n")]).collect();
+    for i in 0..4 {
+        for j in i + 1..4 {
+            assert_ne!(front[i], front[j], "{csv}");
+        }
+    }
+    let o = map_cmd()
+        .scenario("frame3")
+        .freq("35")
+        .args(&["--axis", "rocking.x_e=0,0.05"])
+        .out(s(&dir.join("v")))
+        .run();
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--axis rocking.x_e")
+            && stderr(&o).contains("rocking model only")
+            && stderr(&o).contains("--model rocking"),
+        "{}",
+        stderr(&o)
+    );
 }
