@@ -1002,6 +1002,12 @@ fn a_rocking_map_has_edge_columns_and_its_journal_resumes_only_its_model() {
     let col = |name: &str| head(&rocking).split(',').position(|c| c == name).unwrap();
     let pitch: f64 = row[col("plate_pitch_p2p_rad")].parse().unwrap();
     assert!(pitch > 0.0, "{rocking}");
+    // The compaction values are computed on the rocking model too (a centre sensor's).
+    let omega: f64 = row[col("omega_j")].parse().unwrap();
+    assert!(
+        omega > 0.0 && row[col("omega_flag")].is_empty(),
+        "{rocking}"
+    );
     for (journal, other) in [("r1", "vertical"), ("v", "rocking")] {
         let o = map_cmd()
             .scenario("frame3")

@@ -219,6 +219,9 @@ pub enum Invalid {
         /// The mode.
         mode: Mode,
     },
+    /// A model's steady state was classified, but the run that samples it failed (a map cell;
+    /// the classification stands), so there is no value.
+    SamplingFailed,
 }
 
 impl Invalid {
@@ -231,6 +234,7 @@ impl Invalid {
             Invalid::FrequencyNotConstant { .. } => "frequency_not_constant",
             Invalid::NoFundamental => "no_fundamental",
             Invalid::Mode { .. } => "mode",
+            Invalid::SamplingFailed => "sampling_failed",
         }
     }
 }
@@ -253,6 +257,7 @@ impl std::fmt::Display for Invalid {
             ),
             Invalid::NoFundamental => write!(f, "no fundamental to divide by"),
             Invalid::Mode { mode } => write!(f, "not meaningful in {}", mode.label()),
+            Invalid::SamplingFailed => write!(f, "the run sampling the steady state failed"),
         }
     }
 }

@@ -3,11 +3,13 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{compute_with, CccOptions, CccValues, Window};
+use super::{compute_with, CccOptions, CccValues, Invalid, Window};
+use crate::model::rocking::RockingGeometry;
+use crate::model::HybridModel;
 use crate::modes::{classify_run, ClassifyError, ClassifyOptions, SteadyState};
 use crate::ode::Tolerances;
 use crate::scenario::params::ModelParams;
-use crate::simulate::{GridSampler, SimError, Simulation};
+use crate::simulate::{Observer, SimError, Simulation, StepView};
 
 /// How the steady state is sampled. See [`Default`] for the values.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -51,8 +53,10 @@ impl SteadyOptions {
 /// The values of the steady state `sim` stands in (on a period boundary, as
 /// [`classify_run`] leaves it), classified as `c`; `sim` is run on by the periods sampled (and
 /// one more, or with [`SteadyOptions::one_cycle`] half a sample, to reach the last grid point).
-pub fn steady_state_values(
-    sim: &mut Simulation,
+/// The signals are those of a sensor on the plate's centre ([`HybridModel::centre_signals`]:
+/// on the rocking model its heave and the force of both edges).
+pub fn steady_state_values<M: HybridModel<N>, const N: usize>(
+    sim: &mut Simulation<M, N>,
     c: &SteadyState,
     steady: &SteadyOptions,
     opts: &CccOptions,
@@ -78,7 +82,7 @@ pub fn steady_state_values(
     let per = u64::from(steady.samples_per_period.max(4));
     let rate = per as f64 * freq;
     let first = (sim.t_s() * rate).round() as u64;
-    let mut grid = GridSampler::new(rate, first, first + u64::from(periods) * per);
+    let mut grid = CentreGrid::new(rate, first, first + u64::from(periods) * per);
     if one_cycle {
         // Half a sample past the cycle's end: its last grid point, on a period boundary.
         sim.run_until(grid.end_s(), &mut grid)?;
@@ -86,14 +90,7 @@ pub fn steady_state_values(
         // One period more than sampled, so that the grid point on the last boundary is reached.
         sim.run_periods(u64::from(periods) + 1, &mut grid)?;
     }
-    let rows = grid.into_rows();
-    let col = |f: fn(&crate::model::PlateState) -> f64| rows.iter().map(f).collect::<Vec<f64>>();
-    let (t, a, z, fb) = (
-        col(|r| r.t_s),
-        col(|r| r.a1_m_s2),
-        col(|r| r.z1_m),
-        col(|r| r.soil_force_n),
-    );
+    let CentreGrid { t, a, z, fb, .. } = grid;
     let (z, fit_trend) = if one_cycle {
         (cycle_detrended(&t, &z), false)
     } else {
@@ -102,6 +99,57 @@ pub fn steady_state_values(
     let window = Window::model(&t, &a, &z, &fb, freq, c.mode, c.period);
     // The grid's rate is far above 2f and its times increase: compute cannot refuse them.
     Ok(compute_with(&window, opts, fit_trend).expect("a simulated grid is a valid window"))
+}
+
+/// The centre sensor's signals ([`HybridModel::centre_signals`]) on the grid `k / rate_hz`,
+/// `k = first ..= last`, from the dense output: only the three channels the values read, so
+/// the sampling keeps no whole observations.
+struct CentreGrid {
+    rate_hz: f64,
+    next: u64,
+    last: u64,
+    t: Vec<f64>,
+    a: Vec<f64>,
+    z: Vec<f64>,
+    fb: Vec<f64>,
+}
+
+impl CentreGrid {
+    fn new(rate_hz: f64, first: u64, last: u64) -> Self {
+        let n = last.saturating_sub(first).saturating_add(1).min(1 << 24) as usize;
+        Self {
+            rate_hz,
+            next: first,
+            last,
+            t: Vec::with_capacity(n),
+            a: Vec::with_capacity(n),
+            z: Vec::with_capacity(n),
+            fb: Vec::with_capacity(n),
+        }
+    }
+
+    /// Where the run must end to reach the last grid point, s (half a sample past it).
+    fn end_s(&self) -> f64 {
+        (self.last as f64 + 0.5) / self.rate_hz
+    }
+}
+
+impl<M: HybridModel<N>, const N: usize> Observer<M, N> for CentreGrid {
+    fn on_step(&mut self, step: &StepView<'_, M, N>) {
+        while self.next <= self.last {
+            let t = self.next as f64 / self.rate_hz;
+            if t > step.t_end_s {
+                break;
+            }
+            let t = t.max(step.t_start_s);
+            let [a, z, fb] = M::centre_signals(&step.state_at(t));
+            self.t.push(t);
+            self.a.push(a);
+            self.z.push(z);
+            self.fb.push(fb);
+            self.next += 1;
+        }
+    }
 }
 
 /// The displacement of one whole cycle of a periodic orbit without its settlement: the orbit
@@ -143,30 +191,58 @@ pub fn classify_with_values(
 }
 
 /// A map cell: its classification ([`crate::modes::classify`]'s result, the failure typed) and
-/// its values with [`SteadyOptions::map`] and the default [`CccOptions`]; the values `None` for
-/// a failed cell or when sampling its steady state failed (the classification stands).
+/// its values ([`cell_values`]), or none for a failed cell; `geometry` for the rocking model.
 pub(crate) fn map_values(
     params: &ModelParams,
+    geometry: Option<&RockingGeometry>,
     tol: Tolerances,
     classify: &ClassifyOptions,
 ) -> (Result<SteadyState, ClassifyError>, Option<CccValues>) {
-    let mut sim = match Simulation::new(params, tol) {
+    match geometry {
+        None => classified_values(Simulation::new(params, tol), classify),
+        Some(g) => classified_values(Simulation::rocking(params, g, tol), classify),
+    }
+}
+
+fn classified_values<M: HybridModel<N>, const N: usize>(
+    sim: Result<Simulation<M, N>, SimError>,
+    classify: &ClassifyOptions,
+) -> (Result<SteadyState, ClassifyError>, Option<CccValues>) {
+    let mut sim = match sim {
         Ok(s) => s,
         Err(e) => return (Err(ClassifyError::before_run(e)), None),
     };
     match classify_run(&mut sim, classify) {
         Ok(c) => {
-            let steady = SteadyOptions::map();
-            let values = steady_state_values(&mut sim, &c, &steady, &CccOptions::default()).ok();
-            (Ok(c), values)
+            let values = cell_values(&mut sim, &c);
+            (Ok(c), Some(values))
         }
         Err(e) => (Err(e), None),
     }
 }
 
-/// A swept map cell's values ([`map_values`]' options), sampled on a copy of `sim`, so the next
-/// cell starts where the classification ended (the values never move a sweep).
-pub(crate) fn sweep_values(sim: &Simulation, c: &SteadyState) -> Option<CccValues> {
-    let steady = SteadyOptions::map();
-    steady_state_values(&mut sim.clone(), c, &steady, &CccOptions::default()).ok()
+/// A classified map cell's values, with [`SteadyOptions::map`] and the default [`CccOptions`];
+/// when sampling its steady state fails, every value is flagged [`Invalid::SamplingFailed`]
+/// (the classification stands), so a map never holds values that are empty without a reason.
+pub(crate) fn cell_values<M: HybridModel<N>, const N: usize>(
+    sim: &mut Simulation<M, N>,
+    c: &SteadyState,
+) -> CccValues {
+    let freq = sim.model().params().exciter.freq_hz;
+    let sampled = steady_state_values(sim, c, &SteadyOptions::map(), &CccOptions::default());
+    sampled_or_flagged(freq, sampled)
+}
+
+/// The values sampled, or values flagged [`Invalid::SamplingFailed`] when the sampling failed.
+fn sampled_or_flagged(freq_hz: f64, sampled: Result<CccValues, SimError>) -> CccValues {
+    sampled.unwrap_or_else(|_| CccValues::empty(freq_hz, 0, Invalid::SamplingFailed))
+}
+
+/// A swept map cell's values ([`cell_values`]), sampled on a copy of `sim`, so the next cell
+/// starts where the classification ended (the values never move a sweep).
+pub(crate) fn sweep_values<M: HybridModel<N>, const N: usize>(
+    sim: &Simulation<M, N>,
+    c: &SteadyState,
+) -> CccValues {
+    cell_values(&mut sim.clone(), c)
 }

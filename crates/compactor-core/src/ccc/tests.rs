@@ -295,3 +295,37 @@ fn bad_signals_are_errors_that_say_what_is_wrong() {
         "compaction values: time axis: 1 samples (expected at least 2 finite, increasing times)"
     );
 }
+
+/// A map cell whose classification stands but whose sampling run fails (here a step limit
+/// below the two periods sampled) has each of its four values flagged `sampling_failed`, not
+/// left empty without a reason; with the limit it was classified with, the same cell has values.
+#[test]
+fn a_failed_sampling_run_flags_every_value() {
+    use crate::modes::{classify_run, ClassifyOptions};
+    use crate::ode::Tolerances;
+    use crate::simulate::Simulation;
+
+    let mut p = crate::Scenario::bundled("frame1").unwrap().params;
+    p.exciter.freq_hz = 46.0;
+    let tol = Tolerances::default();
+    let mut sim = Simulation::new(&p, tol).unwrap();
+    let c = classify_run(&mut sim, &ClassifyOptions::default()).unwrap();
+    let (y, phase) = sim.raw_state();
+    let few_steps = Tolerances {
+        max_steps: 3,
+        ..tol
+    };
+    let mut short = Simulation::with_state(&p, few_steps, sim.t_s(), y, phase).unwrap();
+    let v = steady::cell_values(&mut short, &c);
+    for q in Quantity::ALL {
+        let x = v.get(q);
+        assert_eq!(x.invalid, Some(Invalid::SamplingFailed), "{q:?}: {v:?}");
+        assert!(x.value.is_nan(), "{q:?}: {v:?}");
+        assert_eq!(x.invalid.unwrap().name(), "sampling_failed");
+    }
+    let ok = steady::cell_values(&mut sim, &c);
+    assert!(
+        ok.omega_j.is_meaningful() && ok.k_b_n_per_m.value > 0.0,
+        "{ok:?}"
+    );
+}

@@ -39,8 +39,8 @@ pub struct CellResult {
     pub coords: Vec<f64>,
     /// Verdict and figures, or why there are none.
     pub outcome: CellOutcome,
-    /// The compaction values of the cell's steady state (`crate::ccc::map_values`); `None`
-    /// for a failed cell, or when sampling its steady state failed.
+    /// The compaction values of the cell's steady state (`crate::ccc::map_values`, flagged
+    /// `sampling_failed` when sampling it failed); `None` for a failed cell.
     pub compaction: Option<CccValues>,
 }
 
@@ -135,12 +135,9 @@ impl<B: CellBuilder> MapSpec<B> {
     pub fn run_cell(&self, index: usize) -> CellResult {
         let coords = self.coords(index);
         let (outcome, compaction) = match self.builder.cell(&coords) {
-            Ok((p, Some(geometry))) => {
-                let c = crate::modes::classify_rocking(&p, &geometry, self.tol, &self.opts);
-                (c.into(), None)
-            }
-            Ok((p, None)) => {
-                let (c, values) = crate::ccc::map_values(&p, self.tol, &self.opts);
+            Ok((p, geometry)) => {
+                let (c, values) =
+                    crate::ccc::map_values(&p, geometry.as_ref(), self.tol, &self.opts);
                 (c.into(), values)
             }
             Err(e) => (CellOutcome::Failed(e.into()), None),

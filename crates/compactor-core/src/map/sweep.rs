@@ -138,7 +138,8 @@ impl<B: CellBuilder> MapSpec<B> {
                     match sim {
                         Ok(mut sim) => {
                             let c = classify_run(&mut sim, &self.opts);
-                            if c.is_ok() {
+                            if let Ok(c) = &c {
+                                compaction = Some(crate::ccc::sweep_values(&sim, c));
                                 prev_rocking = Some(sim);
                             }
                             c.into()
@@ -158,7 +159,7 @@ impl<B: CellBuilder> MapSpec<B> {
                         Ok(mut sim) => {
                             let c = classify_run(&mut sim, &self.opts);
                             if let Ok(c) = &c {
-                                compaction = crate::ccc::sweep_values(&sim, c);
+                                compaction = Some(crate::ccc::sweep_values(&sim, c));
                                 prev = Some(sim);
                             }
                             c.into()

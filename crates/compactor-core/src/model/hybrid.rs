@@ -200,4 +200,10 @@ pub trait HybridModel<const N: usize>: SpeedHooks<N> + Clone + Debug {
         let _ = stretch;
         None
     }
+
+    /// What a site's sensors on the plate's centre read at an observation, for the compaction
+    /// values ([`crate::ccc`]): the plate's vertical acceleration, m/s², and displacement, m
+    /// (both down positive), and the soil's contact force under the whole plate, N
+    /// (compression positive).
+    fn centre_signals(o: &Self::Observed) -> [f64; 3];
 }

@@ -165,3 +165,71 @@ fn a_period_longer_than_the_one_cycle_rule_covers_is_sampled_over_16_periods() {
     let long = steady_state_values(&mut sim, &c, &SteadyOptions::map(), &ccc).unwrap();
     assert_eq!(long.periods, SteadyOptions::default().periods);
 }
+
+/// On the rocking model the values are those of a sensor on the plate's centre (its heave and
+/// the force of both edges): with the exciter on the plate's mass centre (`x_e = h_e = 0`) the
+/// plate does not pitch, and every cell's values and flags are the vertical model's, to 1e-8
+/// (what Newton leaves open, `rocking_modes.rs`; CMV and RMV on the scale of their constant).
+#[test]
+fn centred_rocking_values_are_the_vertical_values() {
+    use compactor_core::map::ScenarioBuilder;
+    use compactor_core::scenario::rocking::ModelKind;
+
+    let map = |scenario: Scenario| {
+        let spec = MapSpec {
+            axes: vec![
+                Axis {
+                    name: "freq_hz".into(),
+                    unit: "Hz".into(),
+                    values: vec![40.0, 51.0],
+                },
+                Axis {
+                    name: "m_a_kg".into(),
+                    unit: "kg".into(),
+                    values: vec![0.0, 1000.0],
+                },
+            ],
+            builder: ScenarioBuilder {
+                scenario,
+                params: vec![AxisParam::FreqHz, AxisParam::AddedMassKg],
+            },
+            tol: Tolerances::default(),
+            opts: ClassifyOptions::default(),
+        };
+        let cells: Vec<usize> = (0..spec.num_cells()).collect();
+        spec.run(&cells, ())
+    };
+    let vertical = map(Scenario::bundled("frame1").unwrap());
+    let mut centred = Scenario::bundled("frame1").unwrap();
+    centred.model = ModelKind::Rocking;
+    centred.rocking.geometry.exciter_ahead_m = 0.0;
+    centred.rocking.geometry.exciter_above_m = 0.0;
+    let rocking = map(centred);
+    let mut worst: f64 = 0.0;
+    let mut meaningful = 0;
+    for (v, r) in vertical.iter().zip(&rocking) {
+        let at = format!("{:?} {:?}", v.coords, v.outcome.mode());
+        let (a, b) = (
+            v.compaction.expect("vertical values"),
+            r.compaction.expect("rocking values"),
+        );
+        assert_eq!(a.periods, b.periods, "{at}");
+        for q in Quantity::ALL {
+            let (x, y) = (a.get(q), b.get(q));
+            assert_eq!(x.invalid, y.invalid, "{q:?} at {at}");
+            assert!(x.value.is_finite(), "{q:?} at {at}: {x:?}");
+            // CMV and RMV are ratios to the fundamental, times 300: one at their floor (RMV of a
+            // period-1 orbit) is rounding, so they are compared on the scale of that constant.
+            let floor = match q {
+                Quantity::Cmv | Quantity::Rmv => CccOptions::default().constant,
+                _ => 0.0,
+            };
+            let d = (y.value - x.value).abs() / x.value.abs().max(y.value.abs()).max(floor);
+            worst = worst.max(d);
+            assert!(d < 1e-8, "{q:?} at {at}: {x:?} vs {y:?}");
+            meaningful += usize::from(x.is_meaningful());
+        }
+    }
+    eprintln!("centred rocking values within {worst:.1e} of the vertical ones");
+    assert!(meaningful >= 8, "{meaningful} meaningful values");
+}

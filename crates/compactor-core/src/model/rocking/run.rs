@@ -445,6 +445,13 @@ impl HybridModel<STATE_LEN> for RockingModel {
         }
         y
     }
+
+    /// The heave at the plate's mass centre (its centre: the edges' arms are measured from
+    /// it) and the force of both edges together, which a centre sensor and the plate's
+    /// force reconstruction read; the pitch does not reach a centre sensor.
+    fn centre_signals(o: &RockingState) -> [f64; 3] {
+        [o.a1_m_s2, o.z1_m, o.soil_force_n]
+    }
 }
 
 impl RockingModel {

@@ -248,4 +248,8 @@ impl HybridModel<STATE_LEN> for PlateModel {
     fn expand_like(&self, u: &Reduced, phase: Phase, like: &State) -> State {
         expand(u, phase, like[idx::ZP], like[idx::WSOIL])
     }
+
+    fn centre_signals(o: &PlateState) -> [f64; 3] {
+        [o.a1_m_s2, o.z1_m, o.soil_force_n]
+    }
 }
