@@ -38,6 +38,7 @@
 
 use std::hint::black_box;
 
+use compactor_core::ccc::{classify_with_values, CccOptions, SteadyOptions};
 use compactor_core::map::{Axis, AxisParam, CellBuilder, MapSpec, StandardBuilder};
 use compactor_core::model::{Phase, PlateModel, State, STATE_LEN};
 use compactor_core::modes::{classify, ClassifyOptions};
@@ -547,5 +548,77 @@ fn chaotic_cell(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, run, kernels, period, small_map, chaotic_cell);
+/// What the compaction values add to a map cell: the cells of a small frame-1 map (30 to 60 Hz
+/// by 3, 0 to 2000 kg by 500), each classified with and without its values (the map's
+/// [`SteadyOptions::map`]) in interleaved rounds, the fastest of 5 each, serially, so that the
+/// ratio is robust to a shared machine. Printed: the added share over the periodic cells (those
+/// the classifier settles in under 500 periods; the chaotic ones run to the horizon and their
+/// values, 16 periods, are noise beside it), its median over those cells, and the share over
+/// all cells. `-- values/none` runs only the set-ups.
+fn values_cost(c: &mut Criterion) {
+    let builder = StandardBuilder {
+        base: frame1(0.0),
+        params: vec![AxisParam::FreqHz, AxisParam::AddedMassKg],
+    };
+    let cells: Vec<_> = (0..=10)
+        .flat_map(|i| (0..=4).map(move |j| [30.0 + 3.0 * i as f64, 500.0 * j as f64]))
+        .map(|cell| builder.params(&cell).expect("the cell's parameters"))
+        .collect();
+    let (tol, opts) = (Tolerances::default(), ClassifyOptions::default());
+    let (steady, ccc) = (SteadyOptions::map(), CccOptions::default());
+    let mut periodic = (0.0, 0.0);
+    let mut all = (0.0, 0.0);
+    let mut shares = Vec::new();
+    for p in &cells {
+        let (mut off, mut on) = (f64::INFINITY, f64::INFINITY);
+        let mut periods = 0;
+        for _ in 0..5 {
+            let start = std::time::Instant::now();
+            let c = black_box(classify(p, tol, &opts));
+            off = off.min(start.elapsed().as_secs_f64());
+            periods = c.map_or(u64::MAX, |c| c.periods_run);
+            let start = std::time::Instant::now();
+            let _ = black_box(classify_with_values(p, tol, &opts, &steady, &ccc));
+            on = on.min(start.elapsed().as_secs_f64());
+        }
+        all = (all.0 + off, all.1 + on);
+        if periods < 500 {
+            periodic = (periodic.0 + off, periodic.1 + on);
+            shares.push(on / off - 1.0);
+        }
+    }
+    shares.sort_by(f64::total_cmp);
+    eprintln!(
+        "values/frame1/11x5: {} cells, {} periodic: the values add {:.1} % to the periodic cells \
+         ({:.1} ms without, {:.1} ms with; median {:.1} %), {:.1} % to all ({:.1} ms without)",
+        cells.len(),
+        shares.len(),
+        100.0 * (periodic.1 / periodic.0 - 1.0),
+        periodic.0 * 1e3,
+        periodic.1 * 1e3,
+        100.0 * shares.get(shares.len() / 2).copied().unwrap_or(f64::NAN),
+        100.0 * (all.1 / all.0 - 1.0),
+        all.0 * 1e3
+    );
+    let mut g = c.benchmark_group("values");
+    g.sample_size(10);
+    let p = &cells[cells.len() / 2];
+    g.bench_function("frame1_45hz_1000kg/with", |b| {
+        b.iter(|| black_box(classify_with_values(p, tol, &opts, &steady, &ccc)))
+    });
+    g.bench_function("frame1_45hz_1000kg/without", |b| {
+        b.iter(|| black_box(classify(p, tol, &opts)))
+    });
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    run,
+    kernels,
+    period,
+    small_map,
+    chaotic_cell,
+    values_cost
+);
 criterion_main!(benches);

@@ -132,8 +132,10 @@ pub(crate) fn fit(
 /// [`fit`] without a trend on `n` uniform samples from `t0_s` that span whole cycles of `f/2`
 /// (the `n` from the sample rate): the columns are then orthogonal on the samples, so the fit
 /// is the DFT at `j f / 2`, computed directly (the powers of `e^{iφ}` by recurrence) at a tenth
-/// of the normal equations' cost. `None` when a sample is not finite, or there are fewer than
-/// four samples per fitted component (the caller then fits).
+/// of the normal equations' cost. Only the components up to `computed` (at most
+/// `half_harmonics`) are computed, the rest left zero: on orthogonal columns each is the same
+/// whether the others are computed or not. `None` when a sample is not finite, or there are
+/// fewer than four samples per fitted component (the caller then fits).
 pub(crate) fn uniform_cycle(
     time_s: &[f64],
     channels: &[&[f64]],
@@ -141,6 +143,7 @@ pub(crate) fn uniform_cycle(
     t_end_s: f64,
     freq_hz: f64,
     half_harmonics: usize,
+    computed: usize,
 ) -> Option<Fit> {
     let n_all = time_s.len();
     if n_all < 2 {
@@ -153,7 +156,7 @@ pub(crate) fn uniform_cycle(
         return None;
     }
     let w = std::f64::consts::PI * freq_hz;
-    let jn = half_harmonics;
+    let jn = computed.min(half_harmonics);
     let mut sums: Vec<(f64, Vec<f64>, Vec<f64>)> =
         vec![(0.0, vec![0.0; jn], vec![0.0; jn]); channels.len()];
     for i in lo..lo + n {
@@ -179,8 +182,8 @@ pub(crate) fn uniform_cycle(
         .map(|(mean, cos, sin)| Harmonics {
             mean: mean / n as f64,
             trend_per_s: 0.0,
-            cos: cos.into_iter().map(|v| v * scale).collect(),
-            sin: sin.into_iter().map(|v| v * scale).collect(),
+            cos: padded(cos, scale, half_harmonics),
+            sin: padded(sin, scale, half_harmonics),
         })
         .collect();
     Some(Fit {
@@ -188,6 +191,13 @@ pub(crate) fn uniform_cycle(
         used: n,
         skipped: 0,
     })
+}
+
+/// `v` scaled by `scale`, padded with zeros to `len`.
+fn padded(v: Vec<f64>, scale: f64, len: usize) -> Vec<f64> {
+    let mut out: Vec<f64> = v.into_iter().map(|x| x * scale).collect();
+    out.resize(len.max(out.len()), 0.0);
+    out
 }
 
 #[cfg(test)]
@@ -213,7 +223,17 @@ mod tests {
             .collect();
         let (t0, t_end) = (t[0], t[0] + 2.0 / f);
         let a = fit(&t, &[&x], &[false], t0, t_end, f, 16).unwrap();
-        let b = uniform_cycle(&t, &[&x], t0, t_end, f, 16).unwrap();
+        let b = uniform_cycle(&t, &[&x], t0, t_end, f, 16, 16).unwrap();
+        // Fewer components computed: the same ones, to the bit.
+        let few = uniform_cycle(&t, &[&x], t0, t_end, f, 16, 4).unwrap();
+        for j in 1..=4 {
+            assert_eq!(
+                few.channels[0].phasor(j),
+                b.channels[0].phasor(j),
+                "j = {j}"
+            );
+        }
+        assert_eq!(few.channels[0].amplitude(5), 0.0);
         assert_eq!((a.used, b.used), (512, 512));
         let (a, b) = (&a.channels[0], &b.channels[0]);
         assert!((a.mean - b.mean).abs() < 1e-12, "{} {}", a.mean, b.mean);
@@ -226,7 +246,7 @@ mod tests {
             );
         }
         // Too few samples for the harmonics: refused, the caller fits.
-        assert!(uniform_cycle(&t, &[&x], t0, t0 + 10.0 / rate, f, 16).is_none());
+        assert!(uniform_cycle(&t, &[&x], t0, t0 + 10.0 / rate, f, 16, 16).is_none());
     }
 
     /// A sum of known components at 3200 Hz of a 51 Hz exciter (62.7 samples per period, so no

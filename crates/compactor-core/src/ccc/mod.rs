@@ -432,6 +432,10 @@ pub(crate) fn cycle_unit(period: Option<u32>) -> u32 {
     }
 }
 
+/// The highest component the values read, in half multiples of `f` (`2f`, CMV's): the direct
+/// DFT computes no more, each of its components being independent of the others.
+const VALUES_READ: usize = 4;
+
 /// Harmonics up to this fraction of the sample rate are fitted (0.45: below the Nyquist
 /// frequency with room for an anti-aliasing filter's roll-off).
 const HARMONIC_RATE_FRACTION: f64 = 0.45;
@@ -511,7 +515,7 @@ pub(crate) fn compute_with(
     let direct = if fit_trend {
         None
     } else {
-        harmonics::uniform_cycle(t, &channels, t0, t_end, f, half_harmonics)
+        harmonics::uniform_cycle(t, &channels, t0, t_end, f, half_harmonics, VALUES_READ)
     };
     let Some(fit) = direct.or_else(|| {
         harmonics::fit(
