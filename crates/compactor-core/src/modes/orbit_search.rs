@@ -48,9 +48,8 @@ impl<M: HybridModel<N>, const N: usize> Default for OrbitSearch<M, N> {
 }
 
 impl<M: HybridModel<N>, const N: usize> OrbitSearch<M, N> {
-    /// Tries Newton on the periods whose samples nearly recur ([`newton_candidates`], `defer`
-    /// as there); returns the orbit and a run standing on it at its section when a stable one
-    /// is found that the run goes to.
+    /// Tries Newton on the periods whose samples nearly recur; returns the orbit and a run
+    /// standing on it at its section when a stable one is found that the run goes to.
     pub(super) fn seek(
         &mut self,
         sim: &Simulation<M, N>,
@@ -58,7 +57,6 @@ impl<M: HybridModel<N>, const N: usize> OrbitSearch<M, N> {
         scale: &M::Reduced,
         chunk_events: &[M::Event],
         opts: &ClassifyOptions,
-        defer: bool,
     ) -> Result<Option<Reached<M, N>>, SimError> {
         if opts.max_shooting_attempts == 0 {
             return Ok(None);
@@ -82,7 +80,7 @@ impl<M: HybridModel<N>, const N: usize> OrbitSearch<M, N> {
         }
         let offset = quiet_offset(chunk_events, period_s);
         let mut this_call = 0;
-        for (p, r) in newton_candidates(samples, &section_scale, opts, defer) {
+        for (p, r) in near_recurrences(samples, &section_scale, opts) {
             if self.attempts >= opts.max_shooting_attempts
                 || this_call >= 2
                 || self.periods_integrated >= opts.max_shooting_periods
@@ -245,30 +243,6 @@ pub(super) fn near_recurrences<S: AsRef<[f64]>>(
         if r < tol {
             out.push((p, r));
         }
-    }
-    out
-}
-
-/// The largest period Newton tries on a loose near recurrence before the early-chaos test
-/// (see [`newton_candidates`]).
-pub(super) const EARLY_P_MAX: usize = 4;
-
-/// The near recurrences Newton is tried on. With `defer` (before the early-chaos test has
-/// looked), a period above [`EARLY_P_MAX`] counts only where its samples recur to
-/// `loose_tol / 100`, as a settled run's do ([`long_period_orbit`]'s test): a chaotic run
-/// nearly recurs at `loose_tol` with some long period now and then, and Newton on each such
-/// period would spend the cell's shooting budget on orbits the run does not go to. A run that
-/// converges to a long period passes the tight test before the period test confirms it, and
-/// one that is not clearly chaotic gets the loose test back after the early-chaos test.
-pub(super) fn newton_candidates<S: AsRef<[f64]>>(
-    samples: &[S],
-    scale: &S,
-    opts: &ClassifyOptions,
-    defer: bool,
-) -> Vec<(usize, f64)> {
-    let mut out = near_recurrences(samples, scale, opts);
-    if defer {
-        out.retain(|&(p, r)| p <= EARLY_P_MAX || r <= opts.loose_tol / 100.0);
     }
     out
 }
@@ -551,7 +525,6 @@ mod tests {
                 &reduced_scale::<PlateModel, STATE_LEN>(&ranges, &floor),
                 &log.events,
                 &opts,
-                true,
             )
             .unwrap()
             .expect("the period-1 orbit");

@@ -4,7 +4,7 @@
 use super::blows::ForceExtremaLog;
 use super::extremes::{reduced_scale, section_scale, RangesOf};
 use super::lyapunov::{lyapunov_sampled, LyapunovEstimate};
-use super::orbit_search::{newton_candidates, OrbitSearch, LONG_PERIOD_FACTOR};
+use super::orbit_search::{near_recurrences, OrbitSearch, LONG_PERIOD_FACTOR};
 use super::period::detect_period;
 use super::ClassifyOptions;
 use crate::model::{HybridModel, PlateModel, STATE_LEN};
@@ -30,9 +30,6 @@ pub(super) struct Stepping<M: HybridModel<N> = PlateModel, const N: usize = STAT
     /// Periods run since the start of the cell.
     pub(super) run: u64,
     pub(super) start: RunCounts,
-    /// The early-chaos test is on and has not looked yet: the orbit search defers long
-    /// periods ([`newton_candidates`]).
-    early_pending: bool,
     chunk: u64,
     keep: usize,
     keep_long: usize,
@@ -58,8 +55,6 @@ impl<M: HybridModel<N>, const N: usize> Stepping<M, N> {
             floor,
             run: 0,
             start: sim.counts(),
-            early_pending: opts.lyapunov_periods > 0
-                && (1..opts.max_periods).contains(&opts.early_chaos_periods),
             chunk: opts.probe_periods,
             keep,
             // Enough for a period up to LONG_PERIOD_FACTOR p_max to show twice.
@@ -105,7 +100,6 @@ impl<M: HybridModel<N>, const N: usize> Stepping<M, N> {
             &reduced_scale::<M, N>(&self.ranges, &self.floor),
             &self.log.events[events_before..],
             opts,
-            self.early_pending,
         )
     }
 }
@@ -130,6 +124,7 @@ pub(super) fn step_until_period<M: HybridModel<N>, const N: usize>(
     opts: &ClassifyOptions,
 ) -> Result<Stepped<M, N>, SimError> {
     let mut candidate = None;
+    let mut early_tried = false;
     while st.run < opts.max_periods {
         if let Some(reached) = st.chunk(sim, opts, opts.max_periods)? {
             return Ok(Stepped::Orbit(Box::new(reached)));
@@ -140,8 +135,8 @@ pub(super) fn step_until_period<M: HybridModel<N>, const N: usize>(
             return Ok(Stepped::Period(p));
         }
         candidate = p;
-        if st.early_pending && st.run >= opts.early_chaos_periods {
-            if let Some(e) = early_chaos(sim, st, opts)? {
+        if !early_tried && opts.early_chaos_periods > 0 && st.run >= opts.early_chaos_periods {
+            if let Some(e) = early_chaos(sim, st, opts, &mut early_tried)? {
                 return Ok(Stepped::Chaotic(e));
             }
         }
@@ -149,20 +144,22 @@ pub(super) fn step_until_period<M: HybridModel<N>, const N: usize>(
     Ok(Stepped::MaxPeriods)
 }
 
-/// Clear chaos need not wait for the maximum: once, without any near recurrence Newton would
-/// try or orbit in view, an exponent positive beyond three errors over the next window decides
-/// (on a copy: a run that is not clearly chaotic goes on).
+/// Clear chaos need not wait for the maximum: once, without any near recurrence or orbit in
+/// view, an exponent positive beyond three errors over the next window decides (on a copy: a
+/// run that is not clearly chaotic goes on).
 fn early_chaos<M: HybridModel<N>, const N: usize>(
     sim: &mut Simulation<M, N>,
-    st: &mut Stepping<M, N>,
+    st: &Stepping<M, N>,
     opts: &ClassifyOptions,
+    tried: &mut bool,
 ) -> Result<Option<LyapunovEstimate>, SimError> {
-    if st.search.elsewhere.is_some()
-        || !newton_candidates(&st.samples, &st.scale, opts, true).is_empty()
+    if opts.lyapunov_periods == 0
+        || st.search.elsewhere.is_some()
+        || !near_recurrences(&st.samples, &st.scale, opts).is_empty()
     {
         return Ok(None);
     }
-    st.early_pending = false;
+    *tried = true;
     let mut probe = sim.clone();
     let window = ClassifyOptions {
         lyapunov_max_periods: opts.lyapunov_periods,
@@ -179,11 +176,7 @@ fn early_chaos<M: HybridModel<N>, const N: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::map::{AxisParam, CellBuilder, StandardBuilder};
     use crate::modes::tests_common::linear_contact_after_transient;
-    use crate::modes::transient::run_transient;
-    use crate::ode::Tolerances;
-    use crate::Scenario;
 
     #[test]
     fn without_newton_time_stepping_confirms_the_linear_cells_period_one() {
@@ -197,31 +190,5 @@ mod tests {
         // A few chunks after the transient: the period is proposed, then confirmed.
         let transient = opts.transient_periods.min(opts.max_periods);
         assert!(st.run > transient && st.run <= transient + 4 * opts.chunk_periods);
-    }
-
-    /// A chaotic run nearly recurs to `loose_tol` with some long period now and then; before
-    /// the early-chaos test has looked, Newton is not spent on those, only on periods up to
-    /// `EARLY_P_MAX` (and on a long one that recurs as a settled run's). Frame 1 at 62 Hz
-    /// without load on the first map's second-softest soil is clearly chaotic at the test.
-    #[test]
-    fn a_clearly_chaotic_run_spends_newton_on_no_loose_long_recurrence() {
-        let p = StandardBuilder {
-            base: Scenario::bundled("frame1").unwrap().params,
-            params: vec![
-                AxisParam::FreqHz,
-                AxisParam::AddedMassKg,
-                AxisParam::SoilStiffness,
-            ],
-        }
-        .params(&[62.0, 0.0, 5.625e7])
-        .unwrap();
-        let mut sim = Simulation::new(&p, Tolerances::default()).unwrap();
-        let opts = ClassifyOptions::default();
-        let mut st = Stepping::new(&sim, &opts);
-        assert!(run_transient(&mut sim, &mut st, &opts).unwrap().is_none());
-        let stepped = step_until_period(&mut sim, &mut st, &opts).unwrap();
-        assert!(matches!(stepped, Stepped::Chaotic(_)), "after {}", st.run);
-        let newton = st.search.periods_integrated;
-        assert!(newton <= 150, "Newton integrated {newton} periods");
     }
 }
