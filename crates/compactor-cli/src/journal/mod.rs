@@ -44,8 +44,11 @@ pub(crate) const FORMAT: &str = "compactor-map-journal";
 /// identity is the typed plan, its axes the core's `AxisParam` and its settings with the
 /// infinities written as `"inf"`, where 3 wrote `null`; 5: the classification options carry the
 /// chaos horizon, so a map of 4 would mix labels of two classifiers; 6: a cell carries its
-/// compaction values, which a cell of 5 lacks, so a resumed map of 5 would write empty ones).
-pub(crate) const FORMAT_VERSION: u32 = 6;
+/// compaction values, which a cell of 5 lacks, so a resumed map of 5 would write empty ones; 7: a
+/// rocking cell's double impact needs a dip of the total soil force (and carries `dip_ratio`), its
+/// cells carry compaction values, and a failed sampling run is flagged, so a resumed map of 6
+/// would mix two criteria).
+pub(crate) const FORMAT_VERSION: u32 = 7;
 
 /// FNV-1a, 64 bit: a hash that is the same on every platform and Rust version.
 pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {

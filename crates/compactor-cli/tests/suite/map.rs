@@ -909,7 +909,7 @@ fn a_journal_of_the_previous_format_is_refused_not_misread() {
     assert!(!o.status.success(), "{e}");
     assert!(
         e.contains("journal format version 3, of an earlier compactor")
-            && e.contains("this compactor reads version 6")
+            && e.contains("this compactor reads version 7")
             && e.contains("start it over"),
         "{e}"
     );
