@@ -405,7 +405,9 @@ impl<const N: usize> Dopri5<N> {
             // Restart without FSAL from the reset state, keeping the proposed step.
             self.t = t_event;
             self.y = y_event;
-            sys.rhs(t_event, &self.y, &mut self.f);
+            // Through the forcing hook, as at the start: the next step's stages read its angle.
+            let u = sys.forcing(t_event);
+            sys.rhs_forced(t_event, u, &self.y, &mut self.f);
             self.stats.num_rhs += 1;
             self.check_finite(t_event)?;
             // The new phase may move on a shorter time scale than the old one: cap the step by
