@@ -26,6 +26,7 @@ pub(super) fn run_transient<M: HybridModel<N>, const N: usize>(
     st.strobe = Stroboscope::default();
     st.periods = PeriodStats::default();
     st.log = EventLog::default();
+    st.blows = Default::default();
     Ok(None)
 }
 
