@@ -9,7 +9,7 @@ use crate::model::HybridModel;
 use crate::modes::{classify_run, ClassifyError, ClassifyOptions, SteadyState};
 use crate::ode::Tolerances;
 use crate::scenario::params::ModelParams;
-use crate::simulate::{Observer, SimError, Simulation, StepView};
+use crate::simulate::{Grid, Observer, SimError, Simulation, StepView};
 
 /// How the steady state is sampled. See [`Default`] for the values.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -105,9 +105,7 @@ pub fn steady_state_values<M: HybridModel<N>, const N: usize>(
 /// `k = first ..= last`, from the dense output: only the three channels the values read, so
 /// the sampling keeps no whole observations.
 struct CentreGrid {
-    rate_hz: f64,
-    next: u64,
-    last: u64,
+    grid: Grid,
     t: Vec<f64>,
     a: Vec<f64>,
     z: Vec<f64>,
@@ -116,11 +114,10 @@ struct CentreGrid {
 
 impl CentreGrid {
     fn new(rate_hz: f64, first: u64, last: u64) -> Self {
-        let n = last.saturating_sub(first).saturating_add(1).min(1 << 24) as usize;
+        let grid = Grid::new(rate_hz, first, last);
+        let n = grid.len_hint();
         Self {
-            rate_hz,
-            next: first,
-            last,
+            grid,
             t: Vec::with_capacity(n),
             a: Vec::with_capacity(n),
             z: Vec::with_capacity(n),
@@ -130,25 +127,20 @@ impl CentreGrid {
 
     /// Where the run must end to reach the last grid point, s (half a sample past it).
     fn end_s(&self) -> f64 {
-        (self.last as f64 + 0.5) / self.rate_hz
+        self.grid.end_s()
     }
 }
 
 impl<M: HybridModel<N>, const N: usize> Observer<M, N> for CentreGrid {
     fn on_step(&mut self, step: &StepView<'_, M, N>) {
-        while self.next <= self.last {
-            let t = self.next as f64 / self.rate_hz;
-            if t > step.t_end_s {
-                break;
-            }
-            let t = t.max(step.t_start_s);
-            let [a, z, fb] = M::centre_signals(&step.state_at(t));
-            self.t.push(t);
-            self.a.push(a);
-            self.z.push(z);
-            self.fb.push(fb);
-            self.next += 1;
-        }
+        let Self { grid, t, a, z, fb } = self;
+        grid.visit(step.t_start_s, step.t_end_s, |ti| {
+            let [ai, zi, fi] = M::centre_signals(&step.state_at(ti));
+            t.push(ti);
+            a.push(ai);
+            z.push(zi);
+            fb.push(fi);
+        });
     }
 }
 

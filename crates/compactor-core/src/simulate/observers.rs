@@ -149,33 +149,74 @@ impl<M: HybridModel<N>, const N: usize> Observer<M, N> for Recorder<M::Observed>
     }
 }
 
-/// Samples the run on the grid `k / rate_hz` for `k` in `first..=last`, from the dense output
-/// only (no event rows, unlike [`Recorder`]): a sensor's sampling, exact to the integrator's
-/// interpolation. `k / rate_hz` rather than `k * dt` keeps the grid free of accumulated rounding.
+/// The instants `k / rate_hz`, `k = first ..= last`, visited step by step: the clock of a
+/// sampling observer. `k / rate_hz` rather than `k * dt` keeps the grid free of accumulated
+/// rounding.
 #[derive(Debug, Clone)]
-pub struct GridSampler {
+pub(crate) struct Grid {
     rate_hz: f64,
     next: u64,
     last: u64,
+}
+
+impl Grid {
+    pub(crate) fn new(rate_hz: f64, first: u64, last: u64) -> Self {
+        Self {
+            rate_hz,
+            next: first,
+            last,
+        }
+    }
+
+    /// The number of instants, capped for a buffer's capacity.
+    pub(crate) fn len_hint(&self) -> usize {
+        self.last
+            .saturating_sub(self.next)
+            .saturating_add(1)
+            .min(1 << 24) as usize
+    }
+
+    /// Where the run must end to reach the last grid point, s (half a sample past it).
+    pub(crate) fn end_s(&self) -> f64 {
+        (self.last as f64 + 0.5) / self.rate_hz
+    }
+
+    /// Calls `f` at each instant not yet visited up to `t_end_s` (one before `t_start_s`, by
+    /// rounding, is taken at `t_start_s`).
+    pub(crate) fn visit(&mut self, t_start_s: f64, t_end_s: f64, mut f: impl FnMut(f64)) {
+        while self.next <= self.last {
+            let t = self.next as f64 / self.rate_hz;
+            if t > t_end_s {
+                break;
+            }
+            f(t.max(t_start_s));
+            self.next += 1;
+        }
+    }
+}
+
+/// Samples the run on the grid `k / rate_hz` for `k` in `first..=last`, from the dense output
+/// only (no event rows, unlike [`Recorder`]): a sensor's sampling, exact to the integrator's
+/// interpolation.
+#[derive(Debug, Clone)]
+pub struct GridSampler {
+    grid: Grid,
     rows: Vec<PlateState>,
 }
 
 impl GridSampler {
     /// Samples at `k / rate_hz`, `k = first ..= last`.
     pub fn new(rate_hz: f64, first: u64, last: u64) -> Self {
+        let grid = Grid::new(rate_hz, first, last);
         Self {
-            rate_hz,
-            next: first,
-            last,
-            rows: Vec::with_capacity(
-                last.saturating_sub(first).saturating_add(1).min(1 << 24) as usize
-            ),
+            rows: Vec::with_capacity(grid.len_hint()),
+            grid,
         }
     }
 
     /// Where the run must end to reach the last grid point, s (half a sample past it).
     pub fn end_s(&self) -> f64 {
-        (self.last as f64 + 0.5) / self.rate_hz
+        self.grid.end_s()
     }
 
     /// The samples so far, in time order.
@@ -191,14 +232,10 @@ impl GridSampler {
 
 impl Observer for GridSampler {
     fn on_step(&mut self, step: &StepView<'_>) {
-        while self.next <= self.last {
-            let t = self.next as f64 / self.rate_hz;
-            if t > step.t_end_s {
-                break;
-            }
-            self.rows.push(step.state_at(t.max(step.t_start_s)));
-            self.next += 1;
-        }
+        let rows = &mut self.rows;
+        self.grid.visit(step.t_start_s, step.t_end_s, |t| {
+            rows.push(step.state_at(t))
+        });
     }
 }
 
