@@ -254,6 +254,8 @@ mod tests {
             ("rocking.buffer_arm_m=-1", "rocking.buffer_arm_m", "> 0"),
             ("rocking.exciter_ahead_m=3", "rocking.exciter_ahead_m", "mm"),
             ("rocking.sense=backwards", "rocking.sense", "reversed"),
+            ("rocking.sense=2", "rocking.sense", "-1 (reversed)"),
+            ("rocking.sense=true", "rocking.sense", "`reversed`"),
             ("rocking.lever=1", "lever", "rocking"),
         ] {
             let e = with(&[o]).unwrap_err().to_string();

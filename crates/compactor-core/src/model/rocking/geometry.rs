@@ -24,6 +24,9 @@ pub enum RotationSense {
 enum SenseText {
     Name(String),
     Sign(f64),
+    /// Anything else (a boolean, a table), refused with the values expected rather than
+    /// serde's "did not match any variant".
+    Other(serde::de::IgnoredAny),
 }
 
 impl TryFrom<SenseText> for RotationSense {
@@ -41,6 +44,9 @@ impl TryFrom<SenseText> for RotationSense {
             SenseText::Sign(s) => Err(format!(
                 "sense of rotation {s}, expected 1 (normal) or -1 (reversed)"
             )),
+            SenseText::Other(_) => {
+                Err("sense of rotation: expected `normal` or `reversed` (or 1, -1)".to_string())
+            }
         }
     }
 }
