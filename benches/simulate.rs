@@ -554,8 +554,16 @@ fn chaotic_cell(c: &mut Criterion) {
 /// ratio is robust to a shared machine. Printed: the added share over the periodic cells (those
 /// the classifier settles in under 500 periods; the chaotic ones run to the horizon and their
 /// values, 16 periods, are noise beside it), its median over those cells, and the share over
-/// all cells. `-- values/none` runs only the set-ups.
+/// all cells. `-- values/none` runs only the set-ups; a filter that does not start with
+/// `values` skips the ratio (it runs outside criterion's filter).
 fn values_cost(c: &mut Criterion) {
+    let filters: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with('-'))
+        .collect();
+    if !filters.is_empty() && !filters.iter().any(|f| f.starts_with("values")) {
+        return;
+    }
     let builder = StandardBuilder {
         base: frame1(0.0),
         params: vec![AxisParam::FreqHz, AxisParam::AddedMassKg],
