@@ -271,7 +271,8 @@ pub(crate) fn check_extra_axis(
     }
     if full.starts_with("rocking.") && scenario.model != ModelKind::Rocking {
         bail!(
-            "--axis {key}: the rocking geometry is read by the rocking model only, and scenario              `{}` runs the vertical model (add --model rocking)",
+            "--axis {key}: the rocking geometry is read by the rocking model only, and scenario \
+             `{}` runs the vertical model (add --model rocking)",
             scenario.origin()
         );
     }

@@ -1091,7 +1091,11 @@ fn a_map_axis_over_the_rocking_geometry_varies_the_rocking_model() {
     let csv = std::fs::read_to_string(dir.join("m").join("map.csv")).unwrap();
     let head: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     let col = |name: &str| head.iter().position(|c| *c == name).unwrap();
-    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
     assert_eq!(rows.len(), 4, "{csv}");
     // Each geometry its own plate: the front's peak differs between every pair of cells.
     let front: Vec<&str> = rows.iter().map(|r| r[col("front_peak_force_n")]).collect();
