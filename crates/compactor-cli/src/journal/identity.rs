@@ -7,6 +7,7 @@ use anyhow::Context as _;
 use compactor_core::map::{AxisParam, Sweep};
 use compactor_core::modes::ClassifyOptions;
 use compactor_core::ode::Tolerances;
+use compactor_core::scenario::rocking::ModelKind;
 use compactor_core::Scenario;
 use serde::{Deserialize, Serialize};
 
@@ -94,7 +95,18 @@ pub(crate) fn scenario_values(s: &Scenario) -> BTreeMap<String, serde_json::Valu
             "name" | "description" | "source" => {}
             "params" => flatten("", v, &mut out),
             "cone" => flatten("soil.cone", v, &mut out),
+            // The geometry the rocking model ran, below; which values the file gave is how it
+            // was written.
+            "rocking" => {}
             _ => flatten(&k, v, &mut out),
+        }
+    }
+    // A rocking map records its whole geometry, the assumed values too (a scenario serialises
+    // its `[rocking]` table only when it gave a value), so a change of MODEL.md's defaults
+    // is a different map.
+    if s.model == ModelKind::Rocking {
+        if let Ok(g) = serde_json::to_value(s.rocking.geometry) {
+            flatten("rocking", g, &mut out);
         }
     }
     out
@@ -387,6 +399,8 @@ pub(crate) fn test_identity() -> MapIdentity {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use compactor_core::model::rocking::RockingGeometry;
+    use compactor_core::scenario::rocking::ValueSource;
 
     fn identity() -> MapIdentity {
         test_identity()
@@ -483,6 +497,36 @@ mod tests {
         assert_eq!(
             scenario_values(&edited)["machine.frame_mass_kg"],
             serde_json::json!(400.0)
+        );
+    }
+
+    /// A rocking scenario's values hold its whole geometry, assumed or given, by the same keys,
+    /// and nothing of which values the file gave; a vertical one's hold none of it.
+    #[test]
+    fn a_rocking_scenario_records_its_geometry_assumed_or_given() {
+        let mut assumed = Scenario::bundled("frame3").unwrap();
+        assumed.model = ModelKind::Rocking;
+        let v = scenario_values(&assumed);
+        let g = RockingGeometry::default();
+        assert_eq!(
+            v["rocking.exciter_ahead_m"],
+            serde_json::json!(g.exciter_ahead_m)
+        );
+        assert_eq!(v["rocking.sense"], serde_json::json!("normal"));
+        let given = assumed
+            .with([("rocking.exciter_ahead_m", g.exciter_ahead_m)])
+            .unwrap();
+        assert!(given.rocking.sources.contains(&ValueSource::Scenario));
+        assert_eq!(scenario_values(&given), v);
+        let moved = assumed.with([("rocking.exciter_ahead_m", 0.05)]).unwrap();
+        assert_eq!(
+            scenario_values(&moved)["rocking.exciter_ahead_m"],
+            serde_json::json!(0.05)
+        );
+        let vertical = scenario_values(&Scenario::bundled("frame3").unwrap());
+        assert!(
+            vertical.keys().all(|k| !k.starts_with("rocking")),
+            "{vertical:?}"
         );
     }
 
