@@ -9,6 +9,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context as _};
 use clap::{Args, ValueEnum};
+use compactor_core::model::rocking::RockingGeometry;
+use compactor_core::scenario::rocking::{ModelKind, ValueSource};
 use field_io::atomic::{destination, AtomicWriteError, Destination};
 use field_io::synth::{
     is_own_layout, layout_path_for, synthesize_scenario, write_csv, write_mcap, SensorModel,
@@ -24,6 +26,7 @@ pub(crate) const AFTER_HELP: &str = "\
 Examples:
   compactor synth --scenario frame1 --m-a 250 --seconds 10 --format csv --out runs/rec/f1.csv
   compactor synth --scenario frame3 --m-a 1500 --seconds 4 --format mcap --out runs/rec/f3.mcap
+  compactor synth --scenario frame1 --m-a 250 --model rocking --seconds 4 --out runs/rec/rock.csv
   compactor field forces runs/rec/f1.csv --layout runs/rec/f1.toml --out runs/rec/f1-forces
 
 Writes the recording (CSV like a DAQ export: semicolon, decimal comma, units row, values in g and V;
@@ -34,7 +37,8 @@ unless its first line says synth wrote it for this recording (a hand-written lay
 .mcap beside a new .csv, is kept). The scenario file it reads is never replaced, not even with
 --force (exit status 2). The sensor model follows the WBB 530 test
 rig: five ADXL375 accelerometers (noise, offset, sensitivity, 13-bit quantisation, +-200 g
-clipping), four proximity sensors with an unknown ring offset, a load cell on the hold-down.";
+clipping), four proximity sensors with an unknown ring offset, a load cell on the hold-down. With
+--model rocking each plate and frame sensor sees its body's heave and pitch at its position.";
 
 /// True when the file at `layout` begins with the line synth writes into the layout of the
 /// recording `recording` (only the start of the file is read).
@@ -138,8 +142,24 @@ pub(crate) fn run(args: &SynthArgs, ctx: &mut Context) -> anyhow::Result<()> {
             layout.display()
         );
     }
-    let scenario = args.scenario.resolve(&args.point)?;
+    let scenario = args.scenario.resolve_any_model(&args.point)?;
     args.scenario.announce(ctx, &args.point, &scenario, &[]);
+    if scenario.model == ModelKind::Rocking {
+        let assumed: Vec<&str> = scenario
+            .rocking
+            .values()
+            .into_iter()
+            .filter(|(_, _, source)| *source == ValueSource::Assumed)
+            .map(|(key, _, _)| key)
+            .collect();
+        if !assumed.is_empty() {
+            ctx.note(format!(
+                "rocking model: {} ({})",
+                RockingGeometry::ASSUMED,
+                assumed.join(", ")
+            ));
+        }
+    }
     let mut model = match args.format {
         SynthFormat::Csv => SensorModel::daq(),
         SynthFormat::Mcap => SensorModel::ros2_logger(),

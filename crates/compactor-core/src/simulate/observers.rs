@@ -152,15 +152,16 @@ impl<M: HybridModel<N>, const N: usize> Observer<M, N> for Recorder<M::Observed>
 /// Samples the run on the grid `k / rate_hz` for `k` in `first..=last`, from the dense output
 /// only (no event rows, unlike [`Recorder`]): a sensor's sampling, exact to the integrator's
 /// interpolation. `k / rate_hz` rather than `k * dt` keeps the grid free of accumulated rounding.
+/// `O` is the model's observation ([`PlateState`] for the vertical model).
 #[derive(Debug, Clone)]
-pub struct GridSampler {
+pub struct GridSampler<O = PlateState> {
     rate_hz: f64,
     next: u64,
     last: u64,
-    rows: Vec<PlateState>,
+    rows: Vec<O>,
 }
 
-impl GridSampler {
+impl<O> GridSampler<O> {
     /// Samples at `k / rate_hz`, `k = first ..= last`.
     pub fn new(rate_hz: f64, first: u64, last: u64) -> Self {
         Self {
@@ -179,18 +180,18 @@ impl GridSampler {
     }
 
     /// The samples so far, in time order.
-    pub fn rows(&self) -> &[PlateState] {
+    pub fn rows(&self) -> &[O] {
         &self.rows
     }
 
     /// The samples.
-    pub fn into_rows(self) -> Vec<PlateState> {
+    pub fn into_rows(self) -> Vec<O> {
         self.rows
     }
 }
 
-impl Observer for GridSampler {
-    fn on_step(&mut self, step: &StepView<'_>) {
+impl<M: HybridModel<N>, const N: usize> Observer<M, N> for GridSampler<M::Observed> {
+    fn on_step(&mut self, step: &StepView<'_, M, N>) {
         while self.next <= self.last {
             let t = self.next as f64 / self.rate_hz;
             if t > step.t_end_s {

@@ -16,11 +16,23 @@
 //! Every random draw comes from a seeded [`Pcg32`] ([`SensorModel::seed`]), one stream per sensor,
 //! so a recording is reproducible bit for bit.
 //!
-//! **Motion of each sensor.** The model is vertical only (MODEL.md, `z` down). With `G` the
-//! model's gravity (9.81 m/s²) the upward specific forces are `f1 = G − z1''` (plate) and
-//! `f2 = G − z2''` (frame). Choices and approximations:
+//! **Motion of each sensor.** [`synthesize`] runs the vertical model (MODEL.md, `z` down),
+//! [`synthesize_rocking`] the rocking plate ([`synthesize_scenario`] takes the scenario's
+//! `model`). With `G` the model's gravity (9.81 m/s²) the upward specific forces are
+//! `f1 = G − z1''` (plate) and `f2 = G − z2''` (frame). Choices and approximations:
 //!
-//! - Plate sensor k (at `x_k`, `y_k` from the exciter axis) reads vertically
+//! - On the rocking model a point at `x` ahead of a body's mass centre moves as `z + x φ`
+//!   (MODEL.md, pitch `φ` nose down positive), and a sensor's `x_k` is from the exciter axis,
+//!   which sits `x_e` ahead of the plate's mass centre. Plate sensor k reads vertically
+//!   `G − (z1'' + (x_e + x_k) φ1'')`, plus the roll of the sensor model (below; the model has
+//!   no roll): the reader's plane fit gives `−φ1''` as its pitch (front up) and
+//!   `G − z1'' − x_e φ1''` at the axis. The frame sensor reads `G − (z2'' + (x_e + x_k) φ2'')`
+//!   (the frame's mass centre above the plate's). [`SensorModel::pitch_per_m`] is not used.
+//!   The reader's `F_b` (eq. 5 with the axis's and the frame sensor's accelerations) then
+//!   differs from the model's by `(m_b + m_e) x_e φ1'' + m_f (x_e + x_f) φ2''`: it knows no
+//!   mass centres.
+//!
+//! - On the vertical model, plate sensor k (at `x_k`, `y_k` from the exciter axis) reads vertically
 //!   `f1 + (f1 − G)(p x_k + r y_k)`: an optional small pitch and roll whose accelerations are
 //!   proportional to the plate's dynamic vertical acceleration ([`SensorModel::pitch_per_m`],
 //!   default 0.3 /m: the front sensors swing 9 % more than the centre, the rear ones 8 % less, as

@@ -2,8 +2,10 @@
 
 use std::f64::consts::PI;
 
-use compactor_core::model::PlateState;
+use compactor_core::model::rocking::{RockingGeometry, RockingState};
+use compactor_core::model::{HybridModel, PlateState};
 use compactor_core::ode::Tolerances;
+use compactor_core::scenario::rocking::ModelKind;
 use compactor_core::simulate::{GridSampler, Simulation};
 use compactor_core::{LoadMode, ModelParams, Progress, Scenario, GRAVITY_M_S2};
 
@@ -73,12 +75,119 @@ struct PeriodProgress<'a> {
     progress: &'a dyn Progress<SynthProgress>,
 }
 
-impl compactor_core::simulate::Observer for PeriodProgress<'_> {
-    fn on_period(&mut self, index: u64, _state: &PlateState) {
+impl<M: HybridModel<N>, const N: usize> compactor_core::simulate::Observer<M, N>
+    for PeriodProgress<'_>
+{
+    fn on_period(&mut self, index: u64, _state: &M::Observed) {
         self.progress.tell(&SynthProgress {
             done_s: (index + 1) as f64 * self.period_s,
             total_s: self.end_s,
         });
+    }
+}
+
+/// The model's motion at one instant of the internal grid, as the sensors see it (`z` down,
+/// pitch nose down positive, MODEL.md): accelerations at the mass centres.
+#[derive(Debug, Clone, Copy)]
+struct Motion {
+    t_s: f64,
+    angle_rad: f64,
+    /// Plate heave, m/s².
+    a1: f64,
+    /// Plate pitch, rad/s².
+    alpha1: f64,
+    /// Frame heave, m/s².
+    a2: f64,
+    /// Frame pitch, rad/s².
+    alpha2: f64,
+}
+
+impl Motion {
+    fn vertical(r: &PlateState) -> Self {
+        Self {
+            t_s: r.t_s,
+            angle_rad: r.exciter_angle_rad,
+            a1: r.a1_m_s2,
+            alpha1: 0.0,
+            a2: r.a2_m_s2,
+            alpha2: 0.0,
+        }
+    }
+
+    fn rocking(r: &RockingState) -> Self {
+        Self {
+            t_s: r.t_s,
+            angle_rad: r.exciter_angle_rad,
+            a1: r.a1_m_s2,
+            alpha1: r.pitch_acc1_rad_s2,
+            a2: r.a2_m_s2,
+            alpha2: r.pitch_acc2_rad_s2,
+        }
+    }
+}
+
+/// The internal sampling grid of a recording: its rate, where the recording starts in it, and
+/// the filters' pre-roll.
+struct Grid {
+    n: usize,
+    m: u64,
+    r_int: f64,
+    lc_rate: Option<f64>,
+    first: u64,
+    pre: u64,
+    i0: u64,
+    last: u64,
+}
+
+impl Grid {
+    fn new(seconds: f64, model: &SensorModel) -> Result<Self, SynthError> {
+        model.validate()?;
+        let rate = model.sample_rate_hz;
+        if !(seconds.is_finite() && seconds * rate >= 2.0) {
+            return Err(invalid(
+                "seconds",
+                seconds,
+                "a duration of at least two samples",
+            ));
+        }
+        let lc_rate = model.load_cell.as_ref().map(|l| l.rate_hz.unwrap_or(rate));
+        let m = oversampling(rate, lc_rate)?;
+        let r_int = rate * m as f64;
+        let n = (seconds * rate).round() as usize;
+        let first = (model.settle_s * rate).round() as u64 * m; // the recording's first sample
+        let pre = ((0.05 * r_int).ceil() as u64).min(first); // filter pre-roll
+        Ok(Self {
+            n,
+            m,
+            r_int,
+            lc_rate,
+            first,
+            pre,
+            i0: first - pre,
+            last: first + (n as u64 - 1) * m,
+        })
+    }
+
+    /// A sampler of the whole grid.
+    fn sampler<O>(&self) -> GridSampler<O> {
+        GridSampler::new(self.r_int, self.i0, self.last)
+    }
+
+    /// Checks that the run sampled every grid point.
+    fn complete<O>(&self, rows: &[O], seconds: f64) -> Result<(), SynthError> {
+        if rows.len() as u64 != self.last - self.i0 + 1 {
+            return Err(invalid(
+                "seconds",
+                seconds,
+                "a run the simulator samples completely (internal error: samples missing)",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Row of recording sample `j` in the grid's samples.
+    fn at(&self, j: usize) -> usize {
+        (self.first - self.i0) as usize + j * self.m as usize
     }
 }
 
@@ -91,52 +200,90 @@ pub fn synthesize(
     model: &SensorModel,
     progress: impl Progress<SynthProgress>,
 ) -> Result<SynthRecording, SynthError> {
-    model.validate()?;
-    let rate = model.sample_rate_hz;
-    if !(seconds.is_finite() && seconds * rate >= 2.0) {
-        return Err(invalid(
-            "seconds",
-            seconds,
-            "a duration of at least two samples",
-        ));
-    }
-    let lc_rate = model.load_cell.as_ref().map(|l| l.rate_hz.unwrap_or(rate));
-    let m = oversampling(rate, lc_rate)?;
-    let r_int = rate * m as f64;
-    let n = (seconds * rate).round() as usize;
-    let k0 = (model.settle_s * rate).round() as u64;
-    let first = k0 * m; // internal index of the recording's first sample
-    let pre = ((0.05 * r_int).ceil() as u64).min(first); // filter pre-roll
-    let i0 = first - pre;
-    let last = first + (n as u64 - 1) * m;
-
+    let grid = Grid::new(seconds, model)?;
     let mut sim = Simulation::new(params, Tolerances::default())?;
-    let mut grid = GridSampler::new(r_int, i0, last);
+    let mut sampler = grid.sampler::<PlateState>();
     let mut periods = PeriodProgress {
-        end_s: grid.end_s(),
+        end_s: sampler.end_s(),
         period_s: 1.0 / params.exciter.freq_hz,
         progress: &progress,
     };
-    sim.run_until(grid.end_s(), &mut (&mut grid, &mut periods))?;
-    let rows = grid.into_rows();
-    if rows.len() as u64 != last - i0 + 1 {
-        return Err(invalid(
-            "seconds",
-            seconds,
-            "a run the simulator samples completely (internal error: samples missing)",
-        ));
-    }
-    let at = |j: usize| (first - i0) as usize + j * m as usize; // row of recording sample j
+    sim.run_until(sampler.end_s(), &mut (&mut sampler, &mut periods))?;
+    let rows = sampler.into_rows();
+    grid.complete(&rows, seconds)?;
+    let motion: Vec<Motion> = rows.iter().map(Motion::vertical).collect();
+    let truth = Truth::Vertical((0..grid.n).map(|j| rows[grid.at(j)]).collect());
+    sense(params, &grid, &motion, None, truth, model)
+}
 
-    // True specific forces at the internal rate.
+/// [`synthesize`] on the rocking model with `geometry` (MODEL.md's rocking plate): each plate
+/// and frame sensor sees its body's heave and pitch at its mounting position (see the module
+/// docs), the sensor model and everything else as [`synthesize`]'s.
+pub fn synthesize_rocking(
+    params: &ModelParams,
+    geometry: &RockingGeometry,
+    seconds: f64,
+    model: &SensorModel,
+    progress: impl Progress<SynthProgress>,
+) -> Result<SynthRecording, SynthError> {
+    let grid = Grid::new(seconds, model)?;
+    let mut sim = Simulation::rocking(params, geometry, Tolerances::default())?;
+    let mut sampler = grid.sampler::<RockingState>();
+    let mut periods = PeriodProgress {
+        end_s: sampler.end_s(),
+        period_s: 1.0 / params.exciter.freq_hz,
+        progress: &progress,
+    };
+    sim.run_until(sampler.end_s(), &mut (&mut sampler, &mut periods))?;
+    let rows = sampler.into_rows();
+    grid.complete(&rows, seconds)?;
+    let motion: Vec<Motion> = rows.iter().map(Motion::rocking).collect();
+    let truth = Truth::Rocking {
+        geometry: *geometry,
+        states: (0..grid.n).map(|j| rows[grid.at(j)]).collect(),
+    };
+    sense(params, &grid, &motion, Some(geometry), truth, model)
+}
+
+/// The sensors' outputs of the sampled `motion` (`geometry` for the rocking model: the sensors
+/// then see the model's pitch), with the simulated `truth` at the recording's samples.
+fn sense(
+    params: &ModelParams,
+    grid: &Grid,
+    rows: &[Motion],
+    geometry: Option<&RockingGeometry>,
+    truth: Truth,
+    model: &SensorModel,
+) -> Result<SynthRecording, SynthError> {
+    let Grid {
+        n,
+        r_int,
+        lc_rate,
+        first,
+        pre,
+        last,
+        ..
+    } = *grid;
+    let rate = model.sample_rate_hz;
+    let at = |j: usize| grid.at(j);
+
+    // True specific forces at the internal rate: the plate's at the exciter axis, `x_e` ahead
+    // of its mass centre on the rocking model (the sensors' positions are the axis's).
     let mach = &params.machine;
     let m_lower = mach.lower_mass_kg();
     let amp = params.exciter_amplitude_n();
-    let f1: Vec<f64> = rows.iter().map(|r| GRAVITY_M_S2 - r.a1_m_s2).collect();
-    let f2: Vec<f64> = rows.iter().map(|r| GRAVITY_M_S2 - r.a2_m_s2).collect();
+    let x_e = geometry.map_or(0.0, |g| g.exciter_ahead_m);
+    let f1: Vec<f64> = match geometry {
+        None => rows.iter().map(|r| GRAVITY_M_S2 - r.a1).collect(),
+        Some(_) => rows
+            .iter()
+            .map(|r| GRAVITY_M_S2 - (r.a1 + x_e * r.alpha1))
+            .collect(),
+    };
+    let f2: Vec<f64> = rows.iter().map(|r| GRAVITY_M_S2 - r.a2).collect();
     let ax: Vec<f64> = rows
         .iter()
-        .map(|r| amp * r.exciter_angle_rad.cos() / m_lower)
+        .map(|r| amp * r.angle_rad.cos() / m_lower)
         .collect();
     let zeros = vec![0.0; rows.len()];
 
@@ -153,13 +300,32 @@ pub fn synthesize(
         .collect();
     for (si, (place, part)) in sensors.iter().enumerate() {
         let mut rng = Pcg32::new(model.seed, 100 + si as u64);
-        let mut truth: [Vec<f64>; 3] = match part {
-            Part::Plate => {
+        let mut truth: [Vec<f64>; 3] = match (part, geometry) {
+            (Part::Plate, None) => {
                 let tilt = model.pitch_per_m * place.x_m + model.roll_per_m * place.y_m;
                 let z = f1.iter().map(|&f| f + (f - GRAVITY_M_S2) * tilt).collect();
                 [ax.clone(), zeros.clone(), z]
             }
-            Part::Frame => [zeros.clone(), zeros.clone(), f2.clone()],
+            // The model's pitch at the sensor's position; its roll is the sensor model's.
+            (Part::Plate, Some(_)) => {
+                let roll = model.roll_per_m * place.y_m;
+                let z = f1
+                    .iter()
+                    .zip(rows)
+                    .map(|(&f, r)| f - place.x_m * r.alpha1 + (f - GRAVITY_M_S2) * roll)
+                    .collect();
+                [ax.clone(), zeros.clone(), z]
+            }
+            (Part::Frame, None) => [zeros.clone(), zeros.clone(), f2.clone()],
+            (Part::Frame, Some(_)) => {
+                let x = x_e + place.x_m;
+                let z = f2
+                    .iter()
+                    .zip(rows)
+                    .map(|(&f, r)| f - x * r.alpha2)
+                    .collect();
+                [zeros.clone(), zeros.clone(), z]
+            }
         };
         if let Some(b) = a.bandwidth_hz {
             for axis in truth.iter_mut() {
@@ -218,7 +384,7 @@ pub fn synthesize(
         let centre = angle + p.ring_offset_deg;
         let volts = (0..n)
             .map(|j| {
-                let psi = rows[at(j)].exciter_angle_rad.to_degrees();
+                let psi = rows[at(j)].angle_rad.to_degrees();
                 let d = wrap180(psi - centre);
                 let bump = if d.abs() < 0.5 * width {
                     (PI * d / width).cos().powi(2)
@@ -240,10 +406,7 @@ pub fn synthesize(
     let load_cell = match (&model.load_cell, lc_rate) {
         (Some(lc), Some(lc_rate)) => {
             let mut rng = Pcg32::new(model.seed, 300);
-            let mut force: Vec<f64> = rows
-                .iter()
-                .map(|r| hold_down_n(params, r.a2_m_s2))
-                .collect();
+            let mut force: Vec<f64> = rows.iter().map(|r| hold_down_n(params, r.a2)).collect();
             butterworth_causal(&mut force, lc.bandwidth_hz, r_int);
             let q = (r_int / lc_rate).round() as u64;
             let mut time_s = Vec::new();
@@ -264,12 +427,18 @@ pub fn synthesize(
         _ => None,
     };
 
-    let truth: Vec<PlateState> = (0..n).map(|j| rows[at(j)]).collect();
-    let t0_sim_s = truth[0].t_s;
+    let t0_sim_s = rows[at(0)].t_s;
     let load = &params.load;
     Ok(SynthRecording {
         description: format!(
-            "synthetic: {:.1} Hz, m_a {:.0} kg ({}), {:.2} s after {:.2} s settling, seed {}",
+            "synthetic{}: {:.1} Hz, m_a {:.0} kg ({}), {:.2} s after {:.2} s settling, seed {}",
+            match geometry {
+                None => String::new(),
+                Some(g) => format!(
+                    " (rocking model, x_e {} m, h_e {} m)",
+                    g.exciter_ahead_m, g.exciter_above_m
+                ),
+            },
             params.exciter.freq_hz,
             load.added_mass_kg,
             match load.mode {
@@ -292,14 +461,24 @@ pub fn synthesize(
     })
 }
 
-/// [`synthesize`] for a scenario; the description names it.
+/// [`synthesize`] for a scenario, on its model ([`synthesize_rocking`] with its geometry for
+/// `model = "rocking"`); the description names it.
 pub fn synthesize_scenario(
     scenario: &Scenario,
     seconds: f64,
     model: &SensorModel,
     progress: impl Progress<SynthProgress>,
 ) -> Result<SynthRecording, SynthError> {
-    let mut rec = synthesize(&scenario.params, seconds, model, progress)?;
+    let mut rec = match scenario.model {
+        ModelKind::Vertical => synthesize(&scenario.params, seconds, model, progress)?,
+        ModelKind::Rocking => synthesize_rocking(
+            &scenario.params,
+            &scenario.rocking.geometry,
+            seconds,
+            model,
+            progress,
+        )?,
+    };
     rec.description = format!("{} ({})", rec.description, scenario.name);
     Ok(rec)
 }

@@ -13,6 +13,7 @@ mod fit;
 mod fuzz_regressions;
 mod independent_cdr;
 mod readers;
+mod rocking;
 mod roundtrip;
 mod samples;
 mod synth;

@@ -67,11 +67,11 @@ fn compare(rec: &Recording, forces: &Forces, synth: &SynthRecording) -> Figures 
     let f = synth.params.exciter.freq_hz;
     let peak = idx
         .iter()
-        .map(|&(_, j)| synth.truth[j].soil_force_n)
+        .map(|&(_, j)| synth.truth.soil_force_n(j))
         .fold(0.0, f64::max);
     let mse = idx
         .iter()
-        .map(|&(i, j)| (f_b[i] - synth.truth[j].soil_force_n).powi(2))
+        .map(|&(i, j)| (f_b[i] - synth.truth.soil_force_n(j)).powi(2))
         .sum::<f64>()
         / idx.len() as f64;
     let max_freq_err_hz = idx
@@ -81,7 +81,7 @@ fn compare(rec: &Recording, forces: &Forces, synth: &SynthRecording) -> Figures 
     let max_angle_err_deg = idx
         .iter()
         .map(|&(i, j)| {
-            let d = (angle[i] - synth.truth[j].exciter_angle_rad).to_degrees();
+            let d = (angle[i] - synth.truth.exciter_angle_rad(j)).to_degrees();
             ((d + 180.0).rem_euclid(360.0) - 180.0).abs()
         })
         .fold(0.0, f64::max);

@@ -8,7 +8,7 @@ use compactor_core::Scenario;
 use field_io::layout::Part;
 use field_io::synth::{
     csv_layout_toml, layout_path_for, mcap_layout_toml, synthesize, write_csv, write_csv_to,
-    write_mcap_to, SensorModel, SynthRecording,
+    write_mcap_to, SensorModel, SynthRecording, Truth,
 };
 use field_io::Layout;
 
@@ -63,8 +63,10 @@ fn signals_have_the_levels_the_samples_readme_describes() {
             Part::Plate => 0.3 * a.placement.x_m + 0.05 * a.placement.y_m,
             Part::Frame => 0.0,
         };
-        let a_mean = rec
-            .truth
+        let Truth::Vertical(states) = &rec.truth else {
+            panic!("a vertical recording")
+        };
+        let a_mean = states
             .iter()
             .map(|r| match a.part {
                 Part::Plate => r.a1_m_s2,
