@@ -117,6 +117,8 @@ mod tests {
                 FitParam::PlasticStiffness,
                 FitParam::AddedMass,
                 FitParam::PhaseOffset,
+                FitParam::ExciterAhead,
+                FitParam::ExciterAbove,
             ],
             false,
         );
@@ -174,7 +176,7 @@ mod tests {
         let e = "G".parse::<FitParam>().unwrap_err();
         assert_eq!(
             e.to_string(),
-            "unknown fit parameter `G`; expected one of k_e, c_e, k_p, m_a, phase_offset, phase"
+            "unknown fit parameter `G`; expected one of k_e, c_e, k_p, m_a, phase_offset, x_e, h_e, phase"
         );
     }
 }

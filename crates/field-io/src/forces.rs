@@ -37,7 +37,7 @@
 //! filled by chance crossings, not by a flat flight phase, gives about 0.58), or when `hypot(p, q)`
 //! is outside 0.8..1.25.
 
-use compactor_core::compare::FieldWindow;
+use compactor_core::compare::{FieldWindow, PitchWindow};
 use compactor_core::{TimeSeries, GRAVITY_M_S2};
 
 use crate::exciter::{track, AngleTrack, PulseEvent, Rotation};
@@ -181,6 +181,54 @@ impl Forces {
             exciter_force_n: ch("F_ex")?,
             soil_force_n: ch("F_b")?,
             hold_down_n: finite_mean(&f_lc[..n_load]),
+        })
+    }
+}
+
+impl Forces {
+    /// The plate's pitch and the vertical motion of its front and rear sensor rows over
+    /// `[t0_s, t1_s]`, on the samples of [`Forces::field_window`] for the same stretch: the pitch
+    /// (front up) of the plane fit, and its value `z1'' − x pitch` at each row's mean `x` (the
+    /// plate sensors of `layout` ahead of the exciter axis, and those behind it).
+    pub fn pitch_window(
+        &self,
+        t0_s: f64,
+        t1_s: f64,
+        layout: &crate::Layout,
+    ) -> Result<PitchWindow, Error> {
+        let s = self.series.window(t0_s, t1_s);
+        let origin = format!("window {t0_s}..{t1_s} s");
+        let row = |front: bool| {
+            let xs: Vec<f64> = layout
+                .accelerometers_on(Part::Plate)
+                .map(|a| a.x_m)
+                .filter(|&x| if front { x > 0.0 } else { x < 0.0 })
+                .collect();
+            (!xs.is_empty()).then(|| xs.iter().sum::<f64>() / xs.len() as f64)
+        };
+        let (Some(front_x_m), Some(rear_x_m)) = (row(true), row(false)) else {
+            return Err(Error::NoData {
+                origin,
+                why: "the layout has no plate sensor ahead of the exciter axis or none behind \
+                      it; expected front and rear sensors (x > 0 and x < 0) for the plate's \
+                      front and rear motion"
+                    .to_string(),
+            });
+        };
+        let ch = |name: &str| {
+            s.values(name).ok_or_else(|| Error::NoData {
+                origin: origin.clone(),
+                why: format!("no {name} channel"),
+            })
+        };
+        let (z1, pitch) = (ch("z1_acc")?, ch("pitch_acc")?);
+        let at = |x: f64| z1.iter().zip(pitch).map(|(z, p)| z - x * p).collect();
+        Ok(PitchWindow {
+            front_acc_m_s2: at(front_x_m),
+            rear_acc_m_s2: at(rear_x_m),
+            pitch_acc_rad_s2: pitch.to_vec(),
+            front_x_m,
+            rear_x_m,
         })
     }
 }

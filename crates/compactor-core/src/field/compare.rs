@@ -33,6 +33,9 @@ use crate::series::finite_range;
 use crate::simulate::{ForceSampler, GridSampler, SimError, Simulation};
 
 pub use super::error::{CompareError, FitError, TrialFailure, WindowError};
+pub use super::rocking::{
+    compare_rocking, AlignedPitch, PitchAgreement, PitchWindow, RockingComparison, SignalAgreement,
+};
 
 /// A stretch of a measurement, in SI units, on one time axis.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -281,19 +284,19 @@ pub struct Aligned {
     pub sse_n2: f64,
 }
 
-/// Aligns a run standing on a period boundary (`sim`) to `w` and samples it; `params` must have
-/// `exciter.phase_rad = 0`.
-fn sample_aligned(
-    sim: &mut Simulation,
+/// The simulated instants of `w`'s samples for a run standing on a period boundary at `t_now`
+/// (`params` with `exciter.phase_rad = 0`), for each of the [`CompareOptions::shifts`]
+/// alignments in turn, and the samples per alignment.
+pub(crate) fn aligned_times(
+    t_now: f64,
+    p: &ModelParams,
     w: &FieldWindow,
     opts: &CompareOptions,
-) -> Result<Aligned, CompareError> {
-    let p = *sim.model().params();
+) -> (Vec<f64>, usize) {
     let omega = p.exciter.omega_rad_s();
     let period = p.exciter.period_s();
     let tau = std::f64::consts::TAU;
     let psi = w.unwrapped_angle_rad();
-    let t_now = sim.t_s();
     // θ t_now ≡ 0 (mod 2π): the run stands on a period boundary.
     let tau0 = t_now + (psi[0] + opts.phase_offset_rad).rem_euclid(tau) / omega;
     let base: Vec<f64> = psi.iter().map(|x| tau0 + (x - psi[0]) / omega).collect();
@@ -303,10 +306,21 @@ fn sample_aligned(
     for k in 0..shifts {
         times.extend(base.iter().map(|t| t + k as f64 * period));
     }
-    let t_end = times.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let mut sampler = ForceSampler::new(times);
-    sim.run_until(t_end, &mut sampler)?;
-    let (times, force) = (sampler.times_s(), sampler.force_n());
+    (times, n)
+}
+
+/// Of the alignments sampled at `times` (`n` per alignment) with soil force `force`, the one
+/// with the smallest squared error against `w`.
+pub(crate) fn best_shift(
+    p: &ModelParams,
+    w: &FieldWindow,
+    times: &[f64],
+    force: &[f64],
+    n: usize,
+    opts: &CompareOptions,
+) -> Aligned {
+    let omega = p.exciter.omega_rad_s();
+    let shifts = opts.shifts.max(1);
     let mut best = (f64::INFINITY, 0usize);
     for k in 0..shifts {
         let sse = sse(&force[k * n..(k + 1) * n], &w.soil_force_n);
@@ -325,13 +339,35 @@ fn sample_aligned(
         .iter()
         .map(|t| amp * (omega * (sim_time_s[0] + (t - t0))).sin())
         .collect();
-    Ok(Aligned {
+    Aligned {
         soil_force_n: force[k * n..(k + 1) * n].to_vec(),
         sim_time_s,
         exciter_force_n,
         shift_periods: k,
         sse_n2,
-    })
+    }
+}
+
+/// Aligns a run standing on a period boundary (`sim`) to `w` and samples it; `params` must have
+/// `exciter.phase_rad = 0`.
+fn sample_aligned(
+    sim: &mut Simulation,
+    w: &FieldWindow,
+    opts: &CompareOptions,
+) -> Result<Aligned, CompareError> {
+    let p = *sim.model().params();
+    let (times, n) = aligned_times(sim.t_s(), &p, w, opts);
+    let t_end = times.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let mut sampler = ForceSampler::new(times);
+    sim.run_until(t_end, &mut sampler)?;
+    Ok(best_shift(
+        &p,
+        w,
+        sampler.times_s(),
+        sampler.force_n(),
+        n,
+        opts,
+    ))
 }
 
 /// Sum of squared differences over the samples where both are finite.
@@ -525,7 +561,7 @@ pub(crate) fn modes_agree(sim: Mode, field: Mode) -> bool {
 }
 
 /// [`modes_agree`], and for period-n the same period.
-fn same_motion(sim: &SteadyState, field: &ForceSignalClass) -> bool {
+pub(crate) fn same_motion(sim: &SteadyState, field: &ForceSignalClass) -> bool {
     modes_agree(sim.mode, field.mode) && (sim.mode != Mode::PeriodN || sim.period == field.period)
 }
 

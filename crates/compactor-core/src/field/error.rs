@@ -87,6 +87,29 @@ pub enum WindowError {
         /// The force given, N.
         hold_down_n: f64,
     },
+    /// The sensor rows' positions of a [`PitchWindow`](super::compare::PitchWindow) are not
+    /// finite.
+    #[error(
+        "front row at x = {front_x_m} m, rear row at x = {rear_x_m} m; expected the finite \
+         positions of the plate's front and rear sensors from the exciter axis"
+    )]
+    Rows {
+        /// The front row's position, m.
+        front_x_m: f64,
+        /// The rear row's position, m.
+        rear_x_m: f64,
+    },
+    /// More than half of the pitch samples are missing.
+    #[error(
+        "more than half of the pitch samples are missing ({finite} of {samples}); expected the \
+         plate's pitch from at least three plate sensors"
+    )]
+    PitchMissing {
+        /// The finite pitch samples.
+        finite: usize,
+        /// All samples.
+        samples: usize,
+    },
     /// The steady state of the window's parameters could not be classified.
     #[error("the simulation of the window's parameters failed: {0}")]
     Classify(ClassifyError),
@@ -97,7 +120,7 @@ pub enum WindowError {
 #[non_exhaustive]
 pub enum FitError {
     /// No parameter to fit.
-    #[error("no parameters to fit; expected some of k_e, c_e, k_p, m_a, phase_offset")]
+    #[error("no parameters to fit; expected some of k_e, c_e, k_p, m_a, phase_offset, x_e, h_e")]
     NoParameters,
     /// A parameter listed twice.
     #[error("{0} is listed twice")]
@@ -114,6 +137,18 @@ pub enum FitError {
          2e8 N/m"
     )]
     ElasticStart,
+    /// A lever arm is to be fitted on the vertical model, which has none.
+    #[error(
+        "{0} is a lever arm of the rocking model; expected a fit on the rocking model \
+         (`fit_rocking`, the CLI's --model rocking) to fit it: the vertical model has no pitch"
+    )]
+    NeedsRocking(FitParam),
+    /// The measured pitch is zero throughout (a fit on the rocking model needs it).
+    #[error(
+        "the measured pitch acceleration is zero throughout the window; expected the plate's \
+         pitch from its front and rear sensors to fit the rocking model"
+    )]
+    NoPitch,
     /// The measured soil force never rises above 0 N.
     #[error("the measured soil force never rises above 0 N in the window; expected contact")]
     NoContact,

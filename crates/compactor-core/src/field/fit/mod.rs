@@ -30,6 +30,8 @@ mod param;
 
 pub use param::FitParam;
 
+pub use crate::field::rocking::{fit_rocking, RockingFitResult};
+
 use nalgebra::DVector;
 use serde::Serialize;
 
@@ -38,6 +40,10 @@ use crate::field::compare::{
     FieldWindow, FitError, TrialFailure,
 };
 use crate::field::lsq::{minimize, LeastSquares, LmRun};
+use crate::field::rocking::{
+    aligned_rocking, compare_rocking_params, PitchWindow, RockingComparison,
+};
+use crate::model::rocking::RockingGeometry;
 use crate::scenario::params::ModelParams;
 use crate::series::finite_range;
 use crate::Progress;
@@ -149,6 +155,11 @@ pub struct FitResult {
 /// The problem: residuals of a parameter vector, with bounds.
 struct Problem<'a> {
     base: ModelParams,
+    /// The rocking model's geometry (unused on the vertical model).
+    geometry: RockingGeometry,
+    /// On the rocking model: the measured pitch (decimated as `w`) and its largest size, which
+    /// scales its residuals as the peak scales the soil force's.
+    pitch: Option<(&'a PitchWindow, f64)>,
     base_offset: f64,
     w: &'a FieldWindow,
     which: &'a [FitParam],
@@ -191,13 +202,14 @@ impl Problem<'_> {
 }
 
 impl Problem<'_> {
-    fn apply(&self, x: &[f64]) -> (ModelParams, f64) {
+    fn apply(&self, x: &[f64]) -> (ModelParams, RockingGeometry, f64) {
         let mut p = self.base;
+        let mut g = self.geometry;
         let mut off = self.base_offset;
         for (k, &fp) in self.which.iter().enumerate() {
-            fp.set(&mut p, &mut off, fp.value_of(x[k]));
+            fp.set(&mut p, &mut g, &mut off, fp.value_of(x[k]));
         }
-        (p, off)
+        (p, g, off)
     }
 }
 
@@ -205,16 +217,21 @@ impl LeastSquares for Problem<'_> {
     /// Residuals (`None` when the simulation fails).
     fn residuals(&self, x: &[f64]) -> Option<DVector<f64>> {
         self.tell(1, 0);
-        let (p, off) = self.apply(x);
+        let (p, g, off) = self.apply(x);
         let opts = CompareOptions {
             phase_offset_rad: off,
             ..*self.opts
         };
-        let run = p
-            .validate()
-            .map_err(TrialFailure::Params)
-            .and_then(|()| aligned_force(&p, self.w, &opts).map_err(TrialFailure::Compare));
-        let a = match run {
+        let run = p.validate().map_err(TrialFailure::Params).and_then(|()| {
+            match self.pitch {
+                None => aligned_force(&p, self.w, &opts).map(|a| (a, None)),
+                Some((pw, _)) => {
+                    aligned_rocking(&p, &g, self.w, pw, &opts).map(|(a, q)| (a, Some(q)))
+                }
+            }
+            .map_err(TrialFailure::Compare)
+        });
+        let (a, pitch) = match run {
             Ok(a) => a,
             Err(e) => {
                 if let Ok(mut first) = self.first_error.lock() {
@@ -223,13 +240,23 @@ impl LeastSquares for Problem<'_> {
                 return None;
             }
         };
-        let r: Vec<f64> = a
+        let mut r: Vec<f64> = a
             .soil_force_n
             .iter()
             .zip(&self.w.soil_force_n)
             .filter(|(_, f)| f.is_finite())
             .map(|(s, f)| (s - f) / self.peak_n)
             .collect();
+        // On the rocking model the pitch's residuals follow, scaled by its largest size.
+        if let (Some(q), Some((pw, scale))) = (pitch, self.pitch) {
+            r.extend(
+                q.pitch_acc_rad_s2
+                    .iter()
+                    .zip(&pw.pitch_acc_rad_s2)
+                    .filter(|(_, f)| f.is_finite())
+                    .map(|(s, f)| (s - f) / scale),
+            );
+        }
         r.iter()
             .all(|v| v.is_finite())
             .then(|| DVector::from_vec(r))
@@ -266,21 +293,58 @@ pub fn fit(
     opts: &FitOptions,
     progress: impl Progress<FitProgress>,
 ) -> Result<FitResult, CompareError> {
+    if let Some(p) = opts.params.iter().find(|p| p.is_geometry()) {
+        return Err(FitError::NeedsRocking(*p).into());
+    }
+    fit_model(start, None, w, opts, &progress).map(|(r, _)| r)
+}
+
+/// [`fit`] on the vertical model (`rocking` `None`), or on the rocking model with its start
+/// geometry and the measured pitch: then the pitch's residuals join the soil force's, and the
+/// final comparison is [`compare_rocking`](crate::compare::compare_rocking)'s.
+pub(crate) fn fit_model(
+    start: &ModelParams,
+    rocking: Option<(&RockingGeometry, &PitchWindow)>,
+    w: &FieldWindow,
+    opts: &FitOptions,
+    progress: &dyn Progress<FitProgress>,
+) -> Result<(FitResult, Option<RockingComparison>), CompareError> {
     w.validate()?;
+    if let Some((_, pw)) = rocking {
+        pw.validate(w.time_s.len())?;
+    }
     check_options(opts)?;
     let base = model_params(start, w, &opts.compare);
     base.validate().map_err(FitError::Start)?;
     let base_offset = opts.compare.phase_offset_rad;
     let which = &opts.params;
-    let bounds = Bounds::around(&base, base_offset, opts)?;
+    let geometry = rocking.map_or_else(RockingGeometry::default, |(g, _)| *g);
+    let bounds = Bounds::around(&base, &geometry, base_offset, opts)?;
     let stride = w.time_s.len().div_ceil(opts.max_samples.max(16));
     let wd = w.decimated(stride);
+    let pd = rocking.map(|(_, pw)| pw.decimated(stride));
+    let pitch = match &pd {
+        Some(pd) => {
+            let size = pd
+                .pitch_acc_rad_s2
+                .iter()
+                .filter(|v| v.is_finite())
+                .fold(0.0f64, |m, v| m.max(v.abs()));
+            if size == 0.0 {
+                return Err(FitError::NoPitch.into());
+            }
+            Some((pd, size))
+        }
+        None => None,
+    };
     let peak_n = finite_range(&wd.soil_force_n).1;
     if peak_n.is_nan() || peak_n <= 0.0 {
         return Err(FitError::NoContact.into());
     }
     let pb = Problem {
         base,
+        geometry,
+        pitch,
         base_offset,
         w: &wd,
         which,
@@ -289,7 +353,7 @@ pub fn fit(
         peak_n,
         opts: &opts.compare,
         first_error: std::sync::Mutex::new(None),
-        progress: &progress,
+        progress,
         evaluations: std::sync::atomic::AtomicUsize::new(0),
         starts_done: std::sync::atomic::AtomicUsize::new(0),
         starts: opts.starts.max(1),
@@ -307,7 +371,10 @@ pub fn fit(
     };
     #[cfg(not(feature = "parallel"))]
     let runs: Vec<_> = starts.iter().map(run).collect();
-    let n = pb.w.soil_force_n.iter().filter(|v| v.is_finite()).count();
+    let n = pb.w.soil_force_n.iter().filter(|v| v.is_finite()).count()
+        + pitch.map_or(0, |(pd, _)| {
+            pd.pitch_acc_rad_s2.iter().filter(|v| v.is_finite()).count()
+        });
     let outcomes = start_outcomes(which, &runs, &starts, n);
     let mut evaluations: usize = runs.iter().map(|r| r.evaluations).sum();
     let best = (0..runs.len())
@@ -326,14 +393,20 @@ pub fn fit(
         .into());
     }
     let spread = uncertainties(&pb, xb, n, &mut evaluations);
-    let (fitted, offset) = pb.apply(xb);
+    let (fitted, fitted_geometry, offset) = pb.apply(xb);
     let copts = CompareOptions {
         phase_offset_rad: offset,
         ..opts.compare
     };
-    let comparison = compare_params(&fitted, w, &copts)?;
+    let (comparison, rocking) = match rocking {
+        None => (compare_params(&fitted, w, &copts)?, None),
+        Some((_, pw)) => {
+            let rc = compare_rocking_params(&fitted, &fitted_geometry, w, pw, &copts)?;
+            (rc.comparison.clone(), Some(rc))
+        }
+    };
     let (reproduced, verdict) = verdict(&comparison, &spread.estimates, opts);
-    Ok(FitResult {
+    let result = FitResult {
         params: fitted,
         phase_offset_rad: offset,
         estimates: spread.estimates,
@@ -345,8 +418,12 @@ pub fn fit(
         comparison,
         reproduced,
         verdict,
-    })
+    };
+    Ok((result, rocking))
 }
+
+/// How far a lever arm may move from its start, m, either side.
+pub const LEVER_BOUND_M: f64 = 0.1;
 
 /// Step 1: the options make a fit (parameters named once, a bound factor above 1).
 fn check_options(opts: &FitOptions) -> Result<(), CompareError> {
@@ -376,6 +453,7 @@ impl Bounds {
     /// (at least +500 kg) for `m_a`, `phase_bound_rad` either side for the offset.
     fn around(
         base: &ModelParams,
+        geometry: &RockingGeometry,
         base_offset: f64,
         opts: &FitOptions,
     ) -> Result<Self, CompareError> {
@@ -385,8 +463,13 @@ impl Bounds {
             hi: Vec::new(),
         };
         for &fp in &opts.params {
-            let v = fp.get(base, base_offset);
+            let v = fp.get(base, geometry, base_offset);
             match fp {
+                // A lever arm within LEVER_BOUND_M of its start, inside the geometry's range.
+                FitParam::ExciterAhead | FitParam::ExciterAbove => {
+                    b.lo.push(fp.to_x((v - LEVER_BOUND_M).max(-0.99)));
+                    b.hi.push(fp.to_x((v + LEVER_BOUND_M).min(0.99)));
+                }
                 FitParam::PlasticStiffness if !v.is_finite() => {
                     return Err(FitError::ElasticStart.into())
                 }
@@ -516,7 +599,7 @@ fn uncertainties(pb: &Problem<'_>, xb: &[f64], n: usize, evaluations: &mut usize
                 param: fp,
                 name: fp.name(),
                 unit: fp.unit(),
-                start: fp.get(&pb.base, pb.base_offset),
+                start: fp.get(&pb.base, &pb.geometry, pb.base_offset),
                 value,
                 std_error,
                 at_bound: (xb[k] - pb.lo[k]).abs() < 1e-6 * span

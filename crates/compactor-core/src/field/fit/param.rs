@@ -3,6 +3,7 @@
 
 use serde::Serialize;
 
+use crate::model::rocking::RockingGeometry;
 use crate::names::stable_names;
 use crate::scenario::params::ModelParams;
 
@@ -20,6 +21,10 @@ pub enum FitParam {
     AddedMass,
     /// Offset added to the measured exciter angle, rad.
     PhaseOffset,
+    /// The exciter's lever arm ahead of the plate's mass centre `x_e`, m (rocking model only).
+    ExciterAhead,
+    /// The exciter's lever arm above the plate's mass centre `h_e`, m (rocking model only).
+    ExciterAbove,
 }
 
 // `FromStr` also takes `phase` for the offset.
@@ -29,6 +34,8 @@ stable_names!(FitParam, "fit parameter", {
     PlasticStiffness => "k_p",
     AddedMass => "m_a",
     PhaseOffset => "phase_offset" | "phase",
+    ExciterAhead => "x_e",
+    ExciterAbove => "h_e",
 });
 
 /// How a parameter is represented in the iteration.
@@ -46,8 +53,16 @@ impl FitParam {
         FitParam::PlasticStiffness,
     ];
 
-    /// Short name (`k_e`, `c_e`, `k_p`, `m_a`, `phase_offset`), as `Display` writes it; for
-    /// the `&'static str` of [`Estimate::name`](super::Estimate).
+    /// The exciter's two lever arms, fitted from the pitch on the rocking model.
+    pub const LEVER_ARMS: [FitParam; 2] = [FitParam::ExciterAhead, FitParam::ExciterAbove];
+
+    /// True for a parameter of the rocking model's geometry.
+    pub fn is_geometry(self) -> bool {
+        matches!(self, FitParam::ExciterAhead | FitParam::ExciterAbove)
+    }
+
+    /// Short name (`k_e`, `c_e`, `k_p`, `m_a`, `phase_offset`, `x_e`, `h_e`), as `Display`
+    /// writes it; for the `&'static str` of [`Estimate::name`](super::Estimate).
     pub(crate) fn name(self) -> &'static str {
         self.stable_name()
     }
@@ -59,6 +74,7 @@ impl FitParam {
             FitParam::SoilDamping => "N s/m",
             FitParam::AddedMass => "kg",
             FitParam::PhaseOffset => "rad",
+            FitParam::ExciterAhead | FitParam::ExciterAbove => "m",
         }
     }
 
@@ -69,11 +85,15 @@ impl FitParam {
             }
             FitParam::AddedMass => Scale::Linear(100.0),
             FitParam::PhaseOffset => Scale::Linear(1.0),
+            // Centimetres: a step of one is a large change of the pitch.
+            FitParam::ExciterAhead | FitParam::ExciterAbove => Scale::Linear(0.01),
         }
     }
 
-    pub(super) fn get(self, p: &ModelParams, offset_rad: f64) -> f64 {
+    pub(super) fn get(self, p: &ModelParams, g: &RockingGeometry, offset_rad: f64) -> f64 {
         match self {
+            FitParam::ExciterAhead => g.exciter_ahead_m,
+            FitParam::ExciterAbove => g.exciter_above_m,
             FitParam::SoilStiffness => p.soil.stiffness_n_per_m,
             FitParam::SoilDamping => p.soil.damping_ns_per_m,
             FitParam::PlasticStiffness => p.soil.plastic_stiffness_n_per_m.unwrap_or(f64::INFINITY),
@@ -82,8 +102,16 @@ impl FitParam {
         }
     }
 
-    pub(super) fn set(self, p: &mut ModelParams, offset_rad: &mut f64, v: f64) {
+    pub(super) fn set(
+        self,
+        p: &mut ModelParams,
+        g: &mut RockingGeometry,
+        offset_rad: &mut f64,
+        v: f64,
+    ) {
         match self {
+            FitParam::ExciterAhead => g.exciter_ahead_m = v,
+            FitParam::ExciterAbove => g.exciter_above_m = v,
             FitParam::SoilStiffness => p.soil.stiffness_n_per_m = v,
             FitParam::SoilDamping => p.soil.damping_ns_per_m = v,
             FitParam::PlasticStiffness => p.soil.plastic_stiffness_n_per_m = Some(v),
