@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
 use clap::Args;
-use compactor_core::compare::{FieldWindow, MIN_CLASSIFIED_PERIODS};
+use compactor_core::compare::{FieldWindow, PitchWindow, MIN_CLASSIFIED_PERIODS};
 use field_io::units::Unit;
 use field_io::{ForceOptions, Forces, Layout, ReadOptions, Recording, DEFAULT_PAD_S};
 
@@ -44,6 +44,9 @@ pub(crate) struct MeasuredArgs {
 pub(crate) struct Measured {
     /// The window.
     pub(crate) window: FieldWindow,
+    /// The plate's pitch and its front and rear rows over the window (the rocking model's
+    /// comparison), or why the layout cannot give them.
+    pub(crate) pitch: Result<PitchWindow, String>,
     /// The layout.
     pub(crate) layout: Layout,
     /// The recording's file name, for titles.
@@ -113,8 +116,12 @@ impl MeasuredArgs {
             ));
         }
         let name = file_name(&self.recording);
+        let pitch = forces
+            .pitch_window(a, b, &layout)
+            .map_err(|e| e.to_string());
         Ok(Measured {
             window,
+            pitch,
             has_load_cell: layout.load_cell.is_some(),
             layout,
             name,

@@ -34,8 +34,8 @@ pub(crate) struct Overrides {
     #[arg(long = "set", value_name = "KEY=VALUE", help_heading = "Scenario")]
     pub(crate) set: Vec<String>,
     /// The model to run: `vertical` (the paper's two masses) or `rocking` (plate and frame
-    /// also pitch, two contact edges; `simulate` and `map` only so far). Default: the scenario's
-    /// `model`, else vertical.
+    /// also pitch, two contact edges; `simulate`, `map`, `synth`, `compare` and `fit` only so
+    /// far). Default: the scenario's `model`, else vertical.
     #[arg(long, value_name = "MODEL", value_parser = ["vertical", "rocking"], help_heading = "Scenario")]
     pub(crate) model: Option<String>,
 }
@@ -286,9 +286,9 @@ pub(crate) fn load_scenario(
             format!("--scenario {spec}: model = \"rocking\"")
         };
         anyhow::bail!(
-            "{by}: the rocking model runs in simulate and map only so far (its bifurcation, \
-             optimisation and field comparison come later); use `compactor simulate` or \
-             `compactor map`, or --model vertical here"
+            "{by}: the rocking model runs in simulate, map, synth, compare and fit only so far \
+             (its bifurcation and optimisation come later); use one of those, or --model \
+             vertical here"
         );
     }
     Ok(s)

@@ -12,7 +12,12 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context as _};
 use clap::Args;
-use compactor_core::compare::{compare, model_params, CompareOptions, Comparison, FieldWindow};
+use compactor_core::compare::{
+    compare, compare_rocking, model_params, AlignedPitch, CompareOptions, Comparison, FieldWindow,
+    PitchAgreement, PitchWindow, RockingComparison,
+};
+use compactor_core::model::rocking::RockingGeometry;
+use compactor_core::scenario::rocking::ModelKind;
 use compactor_core::{ModelParams, Scenario, GRAVITY_M_S2};
 use serde::Serialize;
 
@@ -38,7 +43,11 @@ and is aligned to the measured exciter angle. Writes compare.csv (t_s, angle_rad
 F_ex_field_N, F_ex_sim_N, F_ex_delta_N, F_b_field_N, F_b_sim_N, F_b_delta_N), compare.json (inputs,
 modes, figures of agreement) and compare.png/svg (above: F_b of both; below: F_ex of both and
 their delta, which checks the frequency input). The report gives: mode of each and whether they
-agree, peak F_b error, impact-time offset (ms), RMS error of F_b over the window, correlation.";
+agree, peak F_b error, impact-time offset (ms), RMS error of F_b over the window, correlation.
+With --model rocking the plate's pitch acceleration (front up) and the vertical acceleration of
+its front and rear sensor rows are compared too: six more columns (pitch_acc_field_rad_s2,
+pitch_acc_sim_rad_s2, front_acc_field_m_s2, front_acc_sim_m_s2, rear_acc_field_m_s2,
+rear_acc_sim_m_s2), two more panels, and their agreement in the report and compare.json.";
 
 /// Arguments of `compactor compare`.
 #[derive(Debug, Clone, Args)]
@@ -171,9 +180,10 @@ pub(crate) fn run(args: &CompareArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let m = args.measured.load();
     reading.finish_and_clear();
     let m = m?;
-    let s = args.scenario.resolve(&args.point)?;
+    let s = args.scenario.resolve_any_model(&args.point)?;
     args.scenario
         .announce(ctx, &args.point, &s, &measured_keys(&args.measured));
+    let pitch = rocking_pitch(&s, &m, &args.measured)?;
     let given = (&args.scenario, &args.point);
     check_replaced_inputs(ctx, "compare", given, &args.measured, &m, &s)?;
     warn_inputs(ctx, &s, &m);
@@ -181,9 +191,14 @@ pub(crate) fn run(args: &CompareArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let out = set.dir();
     let opts = compare_options(&args.measured);
     let running = crate::progress::spinner("simulating the model to its steady state", quiet);
-    let c = compare(&s.params, &m.window, &opts);
+    let c = match pitch {
+        Some(pw) => compare_rocking(&s.params, &s.rocking.geometry, &m.window, pw, &opts)
+            .map(|rc| (rc.comparison.clone(), Some(rc))),
+        None => compare(&s.params, &m.window, &opts).map(|c| (c, None)),
+    };
     running.finish_and_clear();
-    let c = c.context("comparing model and measurement")?;
+    let (c, rc) = c.context("comparing model and measurement")?;
+    let beside = rc.as_ref().zip(pitch).map(|(rc, pw)| (pw, &rc.aligned));
     let title = format!(
         "{}: measured vs model ({}), t = {}..{} s",
         m.name,
@@ -191,13 +206,19 @@ pub(crate) fn run(args: &CompareArgs, ctx: &mut Context) -> anyhow::Result<()> {
         num(args.measured.window.0),
         num(args.measured.window.1)
     );
-    let mut files = render_comparison("compare", &m.window, &c, &title)?;
-    let json = CompareJson::new(&args.measured, &s, &m, &c);
+    let mut files = render_comparison("compare", &m.window, &c, beside, &title)?;
+    let mut json = CompareJson::new(&args.measured, &s, &m, &c);
+    if let (Some(rc), Some(pw)) = (&rc, pitch) {
+        json.rocking = Some(RockingJson::new(rc, &s, pw));
+    }
     files.push(export::json("compare.json", &json)?);
     out.write_files(&files)?;
     let out = set.path().to_path_buf();
     set.commit()?;
-    let report = comparison_report(&m, &c, args.measured.window);
+    let mut report = comparison_report(&m, &c, args.measured.window);
+    if let Some(rc) = &rc {
+        report.push_str(&pitch_report(&rc.agreement, &s));
+    }
     ctx.out.write_all(report.as_bytes())?;
     writeln!(
         ctx.out,
@@ -223,6 +244,94 @@ struct CompareJson<'a> {
     agreement: &'a compactor_core::compare::Agreement,
     alignment_shift_periods: usize,
     params: &'a ModelParams,
+    /// The rocking model's geometry and the pitch's agreement; absent on the vertical model.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    rocking: Option<RockingJson<'a>>,
+}
+
+/// What compare.json (and fit.json) add on the rocking model.
+#[derive(Serialize)]
+pub(crate) struct RockingJson<'a> {
+    geometry: &'a RockingGeometry,
+    /// The geometry's keys that are MODEL.md's defaults, not the scenario's.
+    assumed: Vec<&'static str>,
+    note: &'static str,
+    pitch: &'a PitchAgreement,
+    front_x_m: f64,
+    rear_x_m: f64,
+}
+
+impl<'a> RockingJson<'a> {
+    pub(crate) fn new(rc: &'a RockingComparison, s: &Scenario, pw: &PitchWindow) -> Self {
+        Self {
+            geometry: &rc.geometry,
+            assumed: assumed_keys(s),
+            note: RockingGeometry::ASSUMED,
+            pitch: &rc.agreement,
+            front_x_m: pw.front_x_m,
+            rear_x_m: pw.rear_x_m,
+        }
+    }
+}
+
+/// The rocking geometry's keys that are assumed (MODEL.md's defaults) in `s`.
+pub(crate) fn assumed_keys(s: &Scenario) -> Vec<&'static str> {
+    s.rocking
+        .values()
+        .into_iter()
+        .filter(|(_, _, source)| *source == compactor_core::scenario::rocking::ValueSource::Assumed)
+        .map(|(key, _, _)| key)
+        .collect()
+}
+
+/// The measured pitch for a comparison on the rocking model (`None` on the vertical one), or
+/// why the recording's layout cannot give it.
+pub(crate) fn rocking_pitch<'m>(
+    s: &Scenario,
+    m: &'m Measured,
+    a: &MeasuredArgs,
+) -> anyhow::Result<Option<&'m PitchWindow>> {
+    if s.model != ModelKind::Rocking {
+        return Ok(None);
+    }
+    match &m.pitch {
+        Ok(pw) => Ok(Some(pw)),
+        Err(e) => bail!(
+            "--model rocking: the layout {} gives no pitch to compare ({e})",
+            a.layout.display()
+        ),
+    }
+}
+
+/// The report's lines on the pitch and the rows.
+pub(crate) fn pitch_report(a: &PitchAgreement, s: &Scenario) -> String {
+    let mut out = String::new();
+    let line = |out: &mut String,
+                what: &str,
+                g: &compactor_core::compare::SignalAgreement,
+                unit| {
+        let _ = writeln!(
+            out,
+            "  {what}: RMS model {} {unit}, field {} {unit}, error {:.1} % of the field's, correlation {:.3}",
+            num((g.sim_rms * 100.0).round() / 100.0),
+            num((g.field_rms * 100.0).round() / 100.0),
+            100.0 * g.rms_error_rel,
+            g.correlation
+        );
+    };
+    line(&mut out, "pitch acceleration", &a.pitch, "rad/s^2");
+    line(&mut out, "front row z''", &a.front, "m/s^2");
+    line(&mut out, "rear row z''", &a.rear, "m/s^2");
+    let assumed = assumed_keys(s);
+    if !assumed.is_empty() {
+        let _ = writeln!(
+            out,
+            "  geometry: {} ({})",
+            RockingGeometry::ASSUMED,
+            assumed.join(", ")
+        );
+    }
+    out
 }
 
 /// What the simulation took from the recording.
@@ -250,6 +359,7 @@ impl<'a> CompareJson<'a> {
             agreement: &c.agreement,
             alignment_shift_periods: c.aligned.shift_periods,
             params: &c.params,
+            rocking: None,
         }
     }
 }
@@ -272,17 +382,23 @@ fn load_source(a: &MeasuredArgs, m: &Measured) -> &'static str {
     }
 }
 
-/// `<stem>.csv`, `<stem>.png` and `<stem>.svg`: the overlay of model and measurement.
+/// `<stem>.csv`, `<stem>.png` and `<stem>.svg`: the overlay of model and measurement; with
+/// `pitch` (the rocking model's) also the measured and simulated pitch and rows.
 pub(crate) fn render_comparison(
     stem: &str,
     w: &FieldWindow,
     c: &Comparison,
+    pitch: Option<(&PitchWindow, &AlignedPitch)>,
     title: &str,
 ) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
     let a = &c.aligned;
     let mut csv = String::from(
-        "t_s,angle_rad,sim_t_s,F_ex_field_N,F_ex_sim_N,F_ex_delta_N,F_b_field_N,F_b_sim_N,F_b_delta_N\n",
+        "t_s,angle_rad,sim_t_s,F_ex_field_N,F_ex_sim_N,F_ex_delta_N,F_b_field_N,F_b_sim_N,F_b_delta_N",
     );
+    if pitch.is_some() {
+        csv.push_str(",pitch_acc_field_rad_s2,pitch_acc_sim_rad_s2,front_acc_field_m_s2,front_acc_sim_m_s2,rear_acc_field_m_s2,rear_acc_sim_m_s2");
+    }
+    csv.push('\n');
     let cell = |v: f64| {
         if v.is_finite() {
             format!("{v}")
@@ -293,7 +409,7 @@ pub(crate) fn render_comparison(
     for i in 0..w.time_s.len() {
         let (fe, se) = (w.exciter_force_n[i], a.exciter_force_n[i]);
         let (fb, sb) = (w.soil_force_n[i], a.soil_force_n[i]);
-        let _ = writeln!(
+        let _ = write!(
             csv,
             "{},{},{},{},{},{},{},{},{}",
             w.time_s[i],
@@ -306,6 +422,19 @@ pub(crate) fn render_comparison(
             cell(sb),
             cell(sb - fb)
         );
+        if let Some((f, s)) = pitch {
+            let _ = write!(
+                csv,
+                ",{},{},{},{},{},{}",
+                cell(f.pitch_acc_rad_s2[i]),
+                cell(s.pitch_acc_rad_s2[i]),
+                cell(f.front_acc_m_s2[i]),
+                cell(s.front_acc_m_s2[i]),
+                cell(f.rear_acc_m_s2[i]),
+                cell(s.rear_acc_m_s2[i])
+            );
+        }
+        csv.push('\n');
     }
     let kn = |v: &[f64]| v.iter().map(|x| x / 1e3).collect::<Vec<f64>>();
     let t = &w.time_s;
@@ -313,7 +442,7 @@ pub(crate) fn render_comparison(
     let (fe, se) = (kn(&w.exciter_force_n), kn(&a.exciter_force_n));
     let de: Vec<f64> = se.iter().zip(&fe).map(|(s, f)| s - f).collect();
     let mode = |m: compactor_core::modes::Mode| m.label();
-    let fig = LinePlot::new("t [s]")
+    let mut fig = LinePlot::new("t [s]")
         .title(title.to_string())
         .panel(
             Panel::new("F_b [kN]")
@@ -339,6 +468,22 @@ pub(crate) fn render_comparison(
                 .series(Series::new("model - field", t, &de).color(PALETTE[2])),
         )
         .size(1200, 800);
+    if let Some((f, s)) = pitch {
+        fig = fig
+            .panel(
+                Panel::new("pitch acc. (front up) [rad/s^2]")
+                    .series(Series::new("field", t, &f.pitch_acc_rad_s2).color(PALETTE[0]))
+                    .series(Series::new("model", t, &s.pitch_acc_rad_s2).color(PALETTE[1])),
+            )
+            .panel(
+                Panel::new("z'' of the rows (down) [m/s^2]")
+                    .series(Series::new("field, front", t, &f.front_acc_m_s2).color(PALETTE[0]))
+                    .series(Series::new("model, front", t, &s.front_acc_m_s2).color(PALETTE[1]))
+                    .series(Series::new("field, rear", t, &f.rear_acc_m_s2).color(PALETTE[2]))
+                    .series(Series::new("model, rear", t, &s.rear_acc_m_s2).color(PALETTE[3])),
+            )
+            .size(1200, 1400);
+    }
     let mut files = vec![(format!("{stem}.csv"), csv.into_bytes())];
     files.extend(fig.rendered(stem)?);
     Ok(files)

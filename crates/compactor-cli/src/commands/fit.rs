@@ -7,12 +7,14 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context as _};
 use clap::Args;
-use compactor_core::fit::{fit, FitOptions, FitParam, FitProgress, FitResult};
+use compactor_core::fit::{fit, fit_rocking, FitOptions, FitParam, FitProgress, FitResult};
+use compactor_core::scenario::rocking::ValueSource;
+use compactor_core::Scenario;
 use serde::Serialize;
 
 use crate::commands::compare::{
-    check_replaced_inputs, compare_options, comparison_report, render_comparison, scenario_toml,
-    warn_inputs,
+    check_replaced_inputs, compare_options, comparison_report, pitch_report, render_comparison,
+    rocking_pitch, scenario_toml, warn_inputs, RockingJson,
 };
 use crate::context::Context;
 use crate::export;
@@ -35,7 +37,11 @@ command reads is replaced; fit_reproduced = false and a name ending in -fit-not-
 a fit that did not reproduce the window), fit.json (estimates with standard
 errors, their correlations, every start, the comparison of the fitted model), fit.csv and
 fit.png/svg (the overlay, as compare.png). Exit status 3 when the fitted model does not reproduce
-the window (other mode, or RMS error above --reproduced-rms): the report says which.";
+the window (other mode, or RMS error above --reproduced-rms): the report says which.
+With --model rocking the pitch joins the residual, --params may name the exciter's lever arms
+x_e and h_e (within 0.1 m of the start), fitted.toml gets model = \"rocking\" and the fitted
+lever arms, and the pitch and the rows are compared as in `compactor compare --model rocking`:
+  compactor fit rock.csv --layout rock.toml --window 2.0..2.3 --scenario frame1 --model rocking --params x_e,h_e,phase --out fit";
 
 /// Arguments of `compactor fit`.
 #[derive(Debug, Clone, Args)]
@@ -52,7 +58,8 @@ pub(crate) struct FitArgs {
     /// Output directory (created if needed).
     #[arg(long, value_name = "DIR")]
     pub(crate) out: PathBuf,
-    /// Parameters to fit, comma separated: k_e, c_e, k_p, m_a, phase (the exciter-angle offset).
+    /// Parameters to fit, comma separated: k_e, c_e, k_p, m_a, phase (the exciter-angle offset),
+    /// and on the rocking model x_e, h_e (the exciter's lever arms).
     #[arg(long, value_name = "LIST", default_value = "k_e,c_e,k_p")]
     pub(crate) params: String,
     /// Starts: the scenario's values and this many minus one spread around them.
@@ -138,7 +145,7 @@ pub(crate) fn parse_params(list: &str) -> anyhow::Result<Vec<FitParam>> {
         let Ok(p) = name.parse::<FitParam>() else {
             bail!(
                 "--params: unknown parameter `{name}`; expected a comma-separated list of \
-                 k_e, c_e, k_p, m_a, phase"
+                 k_e, c_e, k_p, m_a, phase, x_e, h_e"
             );
         };
         out.push(p);
@@ -185,7 +192,14 @@ pub(crate) fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
     let m = args.measured.load();
     reading.finish_and_clear();
     let m = m?;
-    let s = args.scenario.resolve(&args.point)?;
+    let s = args.scenario.resolve_any_model(&args.point)?;
+    let pitch = rocking_pitch(&s, &m, &args.measured)?;
+    if let (None, Some(p)) = (pitch, params.iter().find(|p| p.is_geometry())) {
+        bail!(
+            "--params {p}: a lever arm of the rocking model; add --model rocking to fit it (the \
+             vertical model has no pitch)"
+        );
+    }
     args.scenario.announce(
         ctx,
         &args.point,
@@ -206,12 +220,18 @@ pub(crate) fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
         ..FitOptions::default()
     };
     let bar = crate::progress::bar_with_message(opts.starts as u64, "starts", ctx.global().quiet);
-    let r = fit(&s.params, &m.window, &opts, |p: &FitProgress| {
+    let tell = |p: &FitProgress| {
         bar.set_position(p.starts_done as u64);
         bar.set_message(format!("{} simulations", p.evaluations));
-    });
+    };
+    let r = match pitch {
+        Some(pw) => fit_rocking(&s.params, &s.rocking.geometry, &m.window, pw, &opts, tell)
+            .map(|x| (x.fit, Some(x.comparison))),
+        None => fit(&s.params, &m.window, &opts, tell).map(|r| (r, None)),
+    };
     bar.finish_and_clear();
-    let r = r.context("fitting the model to the window")?;
+    let (r, rc) = r.context("fitting the model to the window")?;
+    let beside = rc.as_ref().zip(pitch).map(|(rc, pw)| (pw, &rc.aligned));
     let (a, b) = args.measured.window;
     let title = format!(
         "{}: measured vs fitted model, t = {}..{} s",
@@ -219,7 +239,7 @@ pub(crate) fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
         num(a),
         num(b)
     );
-    let mut files = render_comparison("fit", &m.window, &r.comparison, &title)?;
+    let mut files = render_comparison("fit", &m.window, &r.comparison, beside, &title)?;
     // A failed fit's scenario says so in its name too, which every scenario line shows.
     let name = if r.reproduced {
         format!("{}-fit", s.name)
@@ -244,12 +264,20 @@ pub(crate) fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
     } else {
         toml
     };
+    let toml = match &rc {
+        Some(rc) => rocking_toml(&toml, &s, &r, &rc.geometry),
+        None => toml,
+    };
     files.push(export::file("fitted.toml", toml));
     let json = FitJson {
         recording: args.measured.recording.display().to_string(),
         window_s: args.measured.window,
         start_scenario: &s.name,
         result: &r,
+        rocking: rc
+            .as_ref()
+            .zip(pitch)
+            .map(|(rc, pw)| RockingJson::new(rc, &s, pw)),
     };
     files.push(export::json("fit.json", &json)?);
     out.write_files(&files)?;
@@ -258,6 +286,10 @@ pub(crate) fn run(args: &FitArgs, ctx: &mut Context) -> anyhow::Result<()> {
     ctx.out.write_all(fit_report(&m, &r).as_bytes())?;
     ctx.out
         .write_all(comparison_report(&m, &r.comparison, args.measured.window).as_bytes())?;
+    if let Some(rc) = &rc {
+        ctx.out
+            .write_all(pitch_report(&rc.agreement, &s).as_bytes())?;
+    }
     writeln!(
         ctx.out,
         "wrote {0}/fitted.toml, {0}/fit.json, {0}/fit.csv, {0}/fit.png, {0}/fit.svg",
@@ -280,6 +312,42 @@ struct FitJson<'a> {
     window_s: (f64, f64),
     start_scenario: &'a str,
     result: &'a FitResult,
+    /// The rocking model's geometry and the pitch's agreement; absent on the vertical model.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    rocking: Option<RockingJson<'a>>,
+}
+
+/// The fitted scenario `toml` on the rocking model: `model = "rocking"` and a `[rocking]` table
+/// with the fitted lever arms and the start's own geometry values (the assumed ones stay
+/// assumed).
+fn rocking_toml(
+    toml: &str,
+    s: &Scenario,
+    r: &FitResult,
+    g: &compactor_core::model::rocking::RockingGeometry,
+) -> String {
+    let mut table = String::from("\n[rocking]\n");
+    for (key, text, source) in s.rocking.values() {
+        let fitted = |p: FitParam| r.estimates.iter().any(|e| e.param == p);
+        let fitted = match key {
+            "exciter_ahead_m" if fitted(FitParam::ExciterAhead) => Some(g.exciter_ahead_m),
+            "exciter_above_m" if fitted(FitParam::ExciterAbove) => Some(g.exciter_above_m),
+            _ => None,
+        };
+        match (fitted, source) {
+            (Some(v), _) => {
+                let _ = writeln!(table, "{key} = {v:?}");
+            }
+            (None, ValueSource::Scenario) if key == "sense" => {
+                let _ = writeln!(table, "{key} = {text:?}");
+            }
+            (None, ValueSource::Scenario) => {
+                let _ = writeln!(table, "{key} = {text}");
+            }
+            (None, ValueSource::Assumed) => {}
+        }
+    }
+    format!("model = \"rocking\"\n{toml}{table}")
 }
 
 fn fit_report(m: &Measured, r: &FitResult) -> String {

@@ -474,7 +474,7 @@ fn every_vertical_model_command_refuses_model_rocking_alike() {
         let err = stderr(&o);
         assert_eq!(o.status.code(), Some(1), "{a:?}: {err}");
         assert!(
-            err.contains("--model rocking: the rocking model runs in simulate and map only so far"),
+            err.contains("--model rocking: the rocking model runs in simulate, map, synth, compare and fit only so far"),
             "{a:?}: {err}"
         );
         assert!(!std::path::Path::new(out).exists(), "{a:?} wrote {out}");

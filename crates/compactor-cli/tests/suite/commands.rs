@@ -139,7 +139,7 @@ fn other_commands_refuse_the_rocking_model_and_scenarios_shows_its_geometry() {
     assert!(!dir.join("m").exists());
     let o = compactor(&["bifurcation", "--scenario", s(&file), "--freq", "34,35"]);
     assert!(
-        stderr(&o).contains("model = \"rocking\": the rocking model runs in simulate and map only"),
+        stderr(&o).contains("model = \"rocking\": the rocking model runs in simulate, map, synth, compare and fit only"),
         "{}",
         stderr(&o)
     );

@@ -27,6 +27,7 @@ mod pictures;
 mod pipes;
 mod readme;
 mod reports;
+mod rocking_field;
 mod shell;
 mod special_files;
 mod stdout_errors;
