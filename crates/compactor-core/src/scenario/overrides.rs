@@ -215,8 +215,8 @@ pub enum OverrideProblem {
     NotKeyValue,
     /// An undotted key that is neither a paper symbol nor a top-level text: a typo.
     #[error(
-        "no scenario key `{given}`: expected a paper symbol ({}) or a dotted key such as \
-         soil.stiffness_n_per_m{}",
+        "no scenario key `{given}`: expected a paper symbol ({}), `model`, or a dotted key such \
+         as soil.stiffness_n_per_m{}",
         symbols(),
         near.map(|(a, full)| format!("; did you mean {a} ({full})?")).unwrap_or_default()
     )]
@@ -302,11 +302,12 @@ pub(super) fn apply_override(
         problem: Box::new(problem),
     };
     let key = resolve_key(given);
-    // An undotted key is a paper symbol or one of the top-level texts: anything else is a typo
+    // An undotted key is a paper symbol or one of the top-level texts (`model` among them, so an
+    // override can choose the rocking model where the file says nothing): anything else is a typo
     // (`k_ee`), which serde would report as an unknown top-level table.
     if !key.contains('.')
         && !ALIASES.iter().any(|(a, _)| *a == key)
-        && !["name", "description", "source"].contains(&key)
+        && !["name", "description", "source", "model"].contains(&key)
         && table.get(key).is_none_or(|v| v.is_table())
     {
         let near = ALIASES

@@ -241,6 +241,23 @@ mod tests {
             .all(|s| *s == ValueSource::Scenario));
     }
 
+    /// `model` is an override like any key: a file that names no model runs the rocking one
+    /// with `model=rocking` (as Python's `{"model": "rocking"}` writes it), a geometry value
+    /// set after keeps it, and an unknown model is refused naming the ones there are.
+    #[test]
+    fn the_model_is_an_override() {
+        let frame3 = Scenario::bundled("frame3").unwrap();
+        let s = frame3.with([("model", "rocking")]).unwrap();
+        assert_eq!(s.model, ModelKind::Rocking);
+        assert_eq!(s.with([("x_e", 0.05)]).unwrap().model, ModelKind::Rocking);
+        assert_eq!(frame3.model, ModelKind::Vertical);
+        let e = frame3
+            .with([("model", "pitching")])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("model") && e.contains("rocking"), "{e}");
+    }
+
     /// A geometry out of range, an unknown key and an unknown model are errors that name the
     /// key and what was expected.
     #[test]
