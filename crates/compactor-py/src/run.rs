@@ -1,7 +1,8 @@
 //! `simulate` and `classify`: one operating point.
 
 use compactor_core::model::EventKind;
-use compactor_core::modes::classify as classify_params;
+use compactor_core::modes::{classify as classify_params, classify_rocking};
+use compactor_core::scenario::rocking::ModelKind;
 use compactor_core::simulate::{EventLog, PeriodStats, Recorder, Simulation};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -38,6 +39,16 @@ pub fn simulate<'py>(
     samples_per_step: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
     let s = scenario_arg(scenario)?;
+    if s.model == ModelKind::Rocking {
+        // Its time series has the edges' channels, which this function's result has no
+        // columns for: refused, never run as the vertical model.
+        return Err(PyValueError::new_err(format!(
+            "scenario `{}` runs the rocking model; simulate records the vertical model's time \
+             series only: run `compactor simulate --model rocking` for the rocking plate's, \
+             or classify and classify_map, which run either model",
+            s.name
+        )));
+    }
     if samples_per_step > MAX_SAMPLES_PER_STEP {
         return Err(PyValueError::new_err(format!(
             "samples_per_step = {samples_per_step}: expected 0 to {MAX_SAMPLES_PER_STEP} (default 0)"
@@ -155,8 +166,11 @@ pub fn classify<'py>(
     let s = scenario_arg(scenario)?;
     let tol = tolerances(rtol, max_steps_per_period)?;
     let opts = classify_options(max_periods, transient, p_max)?;
-    let params = s.params;
-    let c = without_gil(py, move || classify_params(&params, tol, &opts))?
-        .unwrap_or_else(compactor_core::modes::SteadyState::from);
+    // The scenario's model: the rocking plate's with its geometry where it says so.
+    let c = without_gil(py, move || match s.model {
+        ModelKind::Rocking => classify_rocking(&s.params, &s.rocking.geometry, tol, &opts),
+        ModelKind::Vertical => classify_params(&s.params, tol, &opts),
+    })?
+    .unwrap_or_else(compactor_core::modes::SteadyState::from);
     convert::figures(py, &c)
 }

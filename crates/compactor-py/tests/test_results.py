@@ -143,3 +143,21 @@ def test_mode_colours_are_the_clis(root):
     assert len(cli) >= 8, "the CLI's palette moved: update this test and MODE_COLORS"
     want = {m: cli.get(m, default) for m in compactor.MODES}
     assert {m: c[1:].upper() for m, c in compactor.MODE_COLORS.items()} == want
+
+
+def test_classify_runs_the_scenarios_model_and_simulate_refuses_the_rocking_one():
+    """A rocking scenario is classified on the rocking model, never silently on the vertical one:
+    with the exciter on the plate's mass centre (x_e = h_e = 0) the pitch stays zero and the cell
+    is the vertical model's, with the default lever arms the plate tilts and strikes harder at
+    one edge than the centred plate does on both (its total force differs). simulate, whose
+    result has no edge channels, refuses it."""
+    base = {"f": 35, "m_a": 1000}
+    vertical = compactor.classify(compactor.Scenario("frame3", base))
+    centred = compactor.classify(compactor.Scenario(
+        "frame3", {**base, "model": "rocking", "rocking.x_e": 0.0, "rocking.h_e": 0.0}))
+    tilted = compactor.classify(compactor.Scenario("frame3", {**base, "model": "rocking"}))
+    assert centred.mode == vertical.mode == tilted.mode == "periodic_loss_of_contact"
+    assert abs(centred.peak_force_n - vertical.peak_force_n) <= 1e-8 * vertical.peak_force_n
+    assert abs(tilted.peak_force_n - vertical.peak_force_n) > 1e-3 * vertical.peak_force_n
+    with pytest.raises(ValueError, match="rocking model"):
+        compactor.simulate(compactor.Scenario("frame3", {"model": "rocking"}), periods=2)

@@ -59,7 +59,8 @@ def simulate(
     SimulationError
         When the run fails (the step budget, a diverging state), saying when.
     ValueError
-        For an argument out of range, or more than 5e6 rows to record.
+        For an argument out of range, more than 5e6 rows to record, or a scenario on the rocking
+        model (its edges' channels are ``compactor simulate --model rocking``'s).
 
     Examples
     --------
@@ -83,7 +84,9 @@ def classify(
 ) -> SteadyState:
     """Classifies the steady state the machine reaches from rest (one cell of a map).
 
-    The settings are those of ``compactor map``.
+    The settings are those of ``compactor map``. The scenario's model runs: the vertical one, or
+    the rocking plate where the scenario says ``model = "rocking"`` (``{"model": "rocking"}`` as
+    an override).
 
     Parameters
     ----------
