@@ -208,6 +208,8 @@ fn count_exciter_trig() {
 
 /// The hybrid plate–soil system. Cheap to clone; holds the phase as its only mutable state
 /// (besides a cache of the exciter angle's `sin_cos`, a hint that never changes a value).
+/// That cache makes it `Send` but not `Sync`: give each thread its own clone, as the map does
+/// with each cell's model.
 #[derive(Debug, Clone)]
 pub struct PlateModel {
     params: ModelParams,

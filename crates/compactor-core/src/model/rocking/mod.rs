@@ -155,7 +155,8 @@ impl Edge {
 }
 
 /// The hybrid rocking plate–soil system. Cheap to clone; its phases (one per edge) are its only
-/// mutable state, besides the record of the last reset.
+/// mutable state, besides the record of the last reset and a cache of the exciter angle's
+/// `sin_cos` that makes it `Send` but not `Sync` (give each thread its own clone).
 #[derive(Debug, Clone)]
 pub struct RockingModel {
     params: ModelParams,
