@@ -376,8 +376,9 @@ pub(super) fn forces_title(name: &str, p: &compactor_core::ModelParams) -> Strin
     )
 }
 
-/// One line on the steady state: mode, period, and what the leading multiplier means.
-fn steady_line(c: &SteadyState) -> String {
+/// One line on the steady state: its label (with a rocking plate's double impact), period, and
+/// what the leading multiplier means.
+pub(crate) fn steady_line(c: &SteadyState) -> String {
     let period = c
         .period
         .map(|p| format!(", period {p}"))
@@ -399,7 +400,7 @@ fn steady_line(c: &SteadyState) -> String {
         .unwrap_or_default();
     format!(
         "  steady state from rest: {}{period}{mu}{note}\n",
-        c.mode.label()
+        c.label()
     )
 }
 

@@ -3,13 +3,16 @@
 //! heave and pitch of plate and frame and each edge's motion, force and phase in
 //! `timeseries.csv`, one row per edge that switched in `events.csv`, both edges' forces in the
 //! force plot. The geometry's assumed values (MODEL.md's defaults, not in the source paper) are
-//! named in `summary.json` and in the report. The steady state is not classified yet: the
-//! classifier runs on the vertical model only so far.
+//! named in `summary.json` and in the report. The steady state from rest is classified on the
+//! rocking model (its label, double impact among them) with its compaction values, as the
+//! vertical run's is.
 
 use std::time::Instant;
 
 use anyhow::Context as _;
+use compactor_core::ccc::{steady_state_values, CccOptions, CccValues, SteadyOptions};
 use compactor_core::model::rocking::{EdgeEvent, RockingGeometry, RockingRun, RockingState};
+use compactor_core::modes::{classify_run, ClassifyOptions, SteadyState};
 use compactor_core::ode::Tolerances;
 use compactor_core::scenario::rocking::{ValueSource, ROCKING_KEYS};
 use compactor_core::simulate::{EventLog, Recorder, RunCounts};
@@ -43,6 +46,11 @@ pub(crate) struct RockingResult {
     pub(crate) tolerances: Tolerances,
     /// Wall time of the integration, s.
     pub(crate) wall_s: f64,
+    /// The steady state the plate reaches from rest (a map cell's classification of this
+    /// point on the rocking model).
+    pub(crate) steady_state: SteadyState,
+    /// Its compaction values, a centre sensor's (`None` when its classification failed).
+    pub(crate) compaction_values: Option<CccValues>,
 }
 
 /// Runs `plan` on the rocking model; `progress` is told the periods done so far.
@@ -71,12 +79,37 @@ pub(crate) fn run_plan(
             .with_context(what)?;
         log.events.retain(|e| e.t_s >= plan.record_from_s);
     }
+    // The steady state from rest, as the vertical run classifies its own; a failed
+    // classification is the summary's failed steady state, without values.
+    let mut from_rest = RockingRun::rocking(&plan.scenario.params, &geometry, plan.tolerances)
+        .with_context(what)?;
+    let (steady_state, compaction_values) =
+        match classify_run(&mut from_rest, &ClassifyOptions::default()) {
+            Ok(c) => {
+                let values = steady_state_values(
+                    &mut from_rest,
+                    &c,
+                    &SteadyOptions::default(),
+                    &CccOptions::default(),
+                )
+                .with_context(|| {
+                    format!(
+                        "sampling the steady state of `{}` for its compaction values",
+                        plan.scenario.name
+                    )
+                })?;
+                (c, Some(values))
+            }
+            Err(e) => (SteadyState::from(e), None),
+        };
     Ok(RockingResult {
         rows: rec.rows().to_vec(),
         events: log.events,
         counts: sim.counts(),
         tolerances: *sim.tolerances(),
         wall_s: start.elapsed().as_secs_f64(),
+        steady_state,
+        compaction_values,
     })
 }
 
@@ -216,6 +249,10 @@ pub(crate) struct RockingSummary<'a> {
     pub(crate) counts: Counts,
     /// Events in the recorded span per edge and kind.
     pub(crate) recorded_events_by_edge: std::collections::BTreeMap<String, u64>,
+    /// The steady state from rest, with its figures per edge.
+    pub(crate) steady_state: &'a SteadyState,
+    /// Its compaction values, a centre sensor's.
+    pub(crate) compaction_values: Option<&'a CccValues>,
     /// Wall time of the integration, s.
     pub(crate) wall_time_s: f64,
 }
@@ -271,6 +308,8 @@ pub(crate) fn render(
         },
         counts: Counts::from(&r.counts),
         recorded_events_by_edge: by_edge,
+        steady_state: &r.steady_state,
+        compaction_values: r.compaction_values.as_ref(),
         wall_time_s: r.wall_s,
     };
     let (t, front, rear, fex) = forces_figure_data(&r.rows, p.exciter.period_s());
@@ -340,7 +379,14 @@ pub(crate) fn human_summary(plan: &Plan, r: &RockingResult, out_dir: &str) -> St
             num(range(|x| x.rear.force_n).1 / 1e3)
         );
     }
-    s += "  steady state: not classified (the classifier runs on the vertical model only so far)\n";
+    s += &super::simulate::steady_line(&r.steady_state);
+    if let Some(v) = &r.compaction_values {
+        s += &format!(
+            "  compaction values of the steady state ({} periods): {}\n",
+            v.periods,
+            crate::ccc_text::values_line(v)
+        );
+    }
     s += &format!(
         "  wall time {} s; wrote {} to {out_dir}/timeseries.csv, {}, summary.json, forces.png, forces.svg\n",
         num(r.wall_s),

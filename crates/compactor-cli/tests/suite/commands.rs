@@ -110,6 +110,26 @@ fn simulate_rocking_centred_is_the_vertical_model_through_the_cli() {
     assert_eq!(json["model"], "rocking");
     assert_eq!(json["geometry"][4]["source"], "scenario");
     assert_eq!(json["geometry"][0]["source"], "assumed");
+    // The steady state from rest is classified on the rocking model, and the centred plate's is
+    // the vertical one's: the same mode and period, the peak force to 1e-8, each edge half.
+    let vjson: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("v/summary.json")).unwrap())
+            .unwrap();
+    let (sv, sr) = (&vjson["steady_state"], &json["steady_state"]);
+    assert_eq!((&sr["mode"], &sr["period"]), (&sv["mode"], &sv["period"]));
+    let peak = |j: &serde_json::Value| j["peak_force_n"].as_f64().unwrap();
+    assert!(
+        (peak(sr) - peak(sv)).abs() <= 1e-8 * peak(sv),
+        "{sr} vs {sv}"
+    );
+    let front = sr["edges"]["front_peak_force_n"].as_f64().unwrap();
+    assert!((2.0 * front - peak(sv)).abs() <= 1e-8 * peak(sv), "{sr}");
+    let cmv = |j: &serde_json::Value| j["compaction_values"]["cmv"]["value"].as_f64();
+    let (cv, cr) = (cmv(&vjson).unwrap(), cmv(&json).unwrap());
+    assert!(
+        (cv - cr).abs() <= 1e-6 * cv.abs().max(1.0),
+        "CMV {cr} vs {cv}"
+    );
 }
 
 /// The commands that do not run the rocking model yet refuse it, in words that say so and
