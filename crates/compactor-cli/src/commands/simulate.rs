@@ -11,9 +11,9 @@ use std::time::Instant;
 
 use anyhow::{bail, Context as _};
 use clap::Args;
-use compactor_core::ccc::{classify_with_values, CccOptions, CccValues, SteadyOptions};
-use compactor_core::model::PlateState;
-use compactor_core::modes::{ClassifyOptions, SteadyState};
+use compactor_core::ccc::{steady_state_values, CccOptions, CccValues, SteadyOptions};
+use compactor_core::model::{HybridModel, PlateState};
+use compactor_core::modes::{classify_run, ClassifyOptions, SteadyState};
 use compactor_core::ode::Tolerances;
 use compactor_core::series::finite_range;
 use compactor_core::simulate::{
@@ -233,6 +233,29 @@ pub(crate) struct RunResult {
     pub(crate) compaction_values: Option<CccValues>,
 }
 
+/// The steady state the machine reaches from `sim`, standing at rest (the map's classification
+/// of this point on `sim`'s model), and its compaction values; a failed classification is the
+/// summary's failed steady state, without values.
+pub(crate) fn steady_state_from_rest<M: HybridModel<N>, const N: usize>(
+    sim: &mut Simulation<M, N>,
+    plan: &Plan,
+) -> anyhow::Result<(SteadyState, Option<CccValues>)> {
+    match classify_run(sim, &ClassifyOptions::default()) {
+        Ok(c) => {
+            let values =
+                steady_state_values(sim, &c, &SteadyOptions::default(), &CccOptions::default())
+                    .with_context(|| {
+                        format!(
+                            "sampling the steady state of `{}` for its compaction values",
+                            plan.scenario.name
+                        )
+                    })?;
+            Ok((c, Some(values)))
+        }
+        Err(e) => Ok((SteadyState::from(e), None)),
+    }
+}
+
 /// Runs `plan`; `progress` is told the periods done so far.
 pub(crate) fn run_plan(
     plan: &Plan,
@@ -269,26 +292,9 @@ pub(crate) fn run_plan(
         sim.run_until(plan.t_end_s, &mut obs).with_context(what)?;
         keep(&mut stats, &mut log);
     }
-    let classified = classify_with_values(
-        &plan.scenario.params,
-        plan.tolerances,
-        &ClassifyOptions::default(),
-        &SteadyOptions::default(),
-        &CccOptions::default(),
-    );
-    // A failed classification is the summary's failed steady state, without values.
-    let (steady_state, compaction_values) = match classified {
-        Ok((c, values)) => {
-            let values = values.with_context(|| {
-                format!(
-                    "sampling the steady state of `{}` for its compaction values",
-                    plan.scenario.name
-                )
-            })?;
-            (c, Some(values))
-        }
-        Err(e) => (SteadyState::from(e), None),
-    };
+    let mut from_rest =
+        Simulation::new(&plan.scenario.params, plan.tolerances).with_context(what)?;
+    let (steady_state, compaction_values) = steady_state_from_rest(&mut from_rest, plan)?;
     Ok(RunResult {
         rows: rec.rows().to_vec(),
         events: log.events,

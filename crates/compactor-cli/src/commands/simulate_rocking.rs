@@ -10,9 +10,9 @@
 use std::time::Instant;
 
 use anyhow::Context as _;
-use compactor_core::ccc::{steady_state_values, CccOptions, CccValues, SteadyOptions};
+use compactor_core::ccc::CccValues;
 use compactor_core::model::rocking::{EdgeEvent, RockingGeometry, RockingRun, RockingState};
-use compactor_core::modes::{classify_run, ClassifyOptions, SteadyState};
+use compactor_core::modes::SteadyState;
 use compactor_core::ode::Tolerances;
 use compactor_core::scenario::rocking::{ValueSource, ROCKING_KEYS};
 use compactor_core::simulate::{EventLog, Recorder, RunCounts};
@@ -79,29 +79,10 @@ pub(crate) fn run_plan(
             .with_context(what)?;
         log.events.retain(|e| e.t_s >= plan.record_from_s);
     }
-    // The steady state from rest, as the vertical run classifies its own; a failed
-    // classification is the summary's failed steady state, without values.
     let mut from_rest = RockingRun::rocking(&plan.scenario.params, &geometry, plan.tolerances)
         .with_context(what)?;
     let (steady_state, compaction_values) =
-        match classify_run(&mut from_rest, &ClassifyOptions::default()) {
-            Ok(c) => {
-                let values = steady_state_values(
-                    &mut from_rest,
-                    &c,
-                    &SteadyOptions::default(),
-                    &CccOptions::default(),
-                )
-                .with_context(|| {
-                    format!(
-                        "sampling the steady state of `{}` for its compaction values",
-                        plan.scenario.name
-                    )
-                })?;
-                (c, Some(values))
-            }
-            Err(e) => (SteadyState::from(e), None),
-        };
+        super::simulate::steady_state_from_rest(&mut from_rest, plan)?;
     Ok(RockingResult {
         rows: rec.rows().to_vec(),
         events: log.events,
