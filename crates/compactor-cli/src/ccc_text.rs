@@ -1,9 +1,25 @@
 //! Compaction values for people: one line of CMV, RMV, `k_B` and Omega, each with the reason
 //! when it is not meaningful (`field forces` and `simulate` print it).
 
-use compactor_core::ccc::{CccValues, Invalid, Value};
+use compactor_core::ccc::{CccValues, Invalid, Quantity, Value};
 
 use crate::numfmt::num;
+
+/// The compaction-value columns of every table (`map.csv`, `ccc.csv`): each value by its name
+/// with unit and its flag after it, in [`Quantity::ALL`]'s order.
+pub(crate) const COMPACTION_COLUMNS: [&str; 8] = {
+    let q = Quantity::ALL;
+    [
+        q[0].field_name(),
+        q[0].flag_name(),
+        q[1].field_name(),
+        q[1].flag_name(),
+        q[2].field_name(),
+        q[2].flag_name(),
+        q[3].field_name(),
+        q[3].flag_name(),
+    ]
+};
 
 /// One value: `CMV 70.4`, `CMV 70.4 (not meaningful in double jump)`, or with another reason
 /// `k_B 1.4 MN/m (not meaningful: 6 whole periods (expected at least 8))`.

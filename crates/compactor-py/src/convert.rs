@@ -163,38 +163,28 @@ pub fn figure_kinds(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
         };
         d.set_item(*name, kind)?;
     }
-    for (j, name) in COMPACTION.iter().enumerate() {
-        d.set_item(*name, if j % 2 == 0 { "float" } else { "text" })?;
+    for q in Quantity::ALL {
+        d.set_item(q.field_name(), "float")?;
+        d.set_item(q.flag_name(), "text")?;
     }
     Ok(d)
 }
 
-/// The compaction-value columns after [`FIGURES`], as `map.csv` names them: each value (N/m, J
-/// per period in the names) and its flag (empty when the value is meaningful, else why not).
-pub const COMPACTION: [&str; 8] = [
-    "cmv",
-    "cmv_flag",
-    "rmv",
-    "rmv_flag",
-    "k_b_n_per_m",
-    "k_b_flag",
-    "omega_j",
-    "omega_flag",
-];
-
-/// One column per [`COMPACTION`] name over many cells: float64 (NaN for a cell without values)
-/// and object arrays of str (empty: meaningful, or no values).
+/// The compaction-value columns after [`FIGURES`], as `map.csv` names them
+/// ([`Quantity::field_name`], [`Quantity::flag_name`]), over many cells: each value (N/m, J per
+/// period in the names) as float64 (NaN for a cell without values) and its flag as an object
+/// array of str (empty: meaningful, or no values; else why not).
 pub fn compaction_columns<'py>(
     py: Python<'py>,
     cells: &[Option<&CccValues>],
     out: &Bound<'py, PyDict>,
 ) -> PyResult<()> {
-    for (k, q) in Quantity::ALL.into_iter().enumerate() {
+    for q in Quantity::ALL {
         let values = cells
             .iter()
             .map(|v| v.map_or(f64::NAN, |v| v.get(q).value))
             .collect();
-        out.set_item(COMPACTION[2 * k], floats(py, values))?;
+        out.set_item(q.field_name(), floats(py, values))?;
         let flags = cells
             .iter()
             .map(|v| {
@@ -202,7 +192,7 @@ pub fn compaction_columns<'py>(
                     .map_or(String::new(), |i| i.name().to_string())
             })
             .collect();
-        out.set_item(COMPACTION[2 * k + 1], texts(py, flags))?;
+        out.set_item(q.flag_name(), texts(py, flags))?;
     }
     Ok(())
 }

@@ -149,6 +149,28 @@ pub enum Quantity {
 impl Quantity {
     /// All four, in table order.
     pub const ALL: [Quantity; 4] = [Quantity::Cmv, Quantity::Rmv, Quantity::KB, Quantity::Omega];
+
+    /// The value's name with its unit, as [`CccValues`] names its field: `cmv`, `rmv`,
+    /// `k_b_n_per_m`, `omega_j`.
+    pub const fn field_name(self) -> &'static str {
+        match self {
+            Quantity::Cmv => "cmv",
+            Quantity::Rmv => "rmv",
+            Quantity::KB => "k_b_n_per_m",
+            Quantity::Omega => "omega_j",
+        }
+    }
+
+    /// The name of the value's validity flag beside it: its name ([`Display`](std::fmt::Display))
+    /// and `_flag`.
+    pub const fn flag_name(self) -> &'static str {
+        match self {
+            Quantity::Cmv => "cmv_flag",
+            Quantity::Rmv => "rmv_flag",
+            Quantity::KB => "k_b_flag",
+            Quantity::Omega => "omega_flag",
+        }
+    }
 }
 
 // The names in tables.

@@ -329,3 +329,14 @@ fn a_failed_sampling_run_flags_every_value() {
         "{ok:?}"
     );
 }
+
+/// Each quantity's field name is the one its value serialises under in [`CccValues`] (what the
+/// tables name their columns by), and its flag's is its name with `_flag`.
+#[test]
+fn each_quantity_names_its_field_and_its_flag() {
+    let v = serde_json::to_value(CccValues::empty(50.0, 0, Invalid::SamplingFailed)).unwrap();
+    for q in Quantity::ALL {
+        assert!(v.get(q.field_name()).is_some(), "{q}: {v}");
+        assert_eq!(q.flag_name(), format!("{q}_flag"));
+    }
+}

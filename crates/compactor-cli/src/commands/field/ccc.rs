@@ -12,10 +12,15 @@ use super::forces::timeline_strip;
 use crate::numfmt::num;
 use crate::plot::{Figure, LinePlot, Panel, Rgb, Series, PALETTE};
 
-/// The header of `ccc.csv`.
-pub(crate) const CCC_HEADER: &str = "source,t_start_s,t_end_s,freq_hz,mode,period,periods,\
-clipped_samples,cmv,cmv_flag,rmv,rmv_flag,k_b_n_per_m,k_b_flag,omega_j,omega_flag,a_half_m_s2,\
-a_1_m_s2,a_2_m_s2,z_1_m,force_lead_deg";
+/// The header of `ccc.csv`: the window, the compaction values with their flags as every table
+/// names them ([`crate::ccc_text::COMPACTION_COLUMNS`]), and the harmonics they come from.
+fn ccc_header() -> String {
+    format!(
+        "source,t_start_s,t_end_s,freq_hz,mode,period,periods,clipped_samples,{},a_half_m_s2,\
+         a_1_m_s2,a_2_m_s2,z_1_m,force_lead_deg",
+        crate::ccc_text::COMPACTION_COLUMNS.join(",")
+    )
+}
 
 /// The values of every window of `timeline`, and of `window` (the span of the data shown).
 pub(crate) fn compaction_values(
@@ -81,7 +86,7 @@ fn row(source: &str, w: &CccWindow) -> String {
 
 /// `ccc.csv` as text.
 pub(crate) fn ccc_csv(per: &[CccWindow], window: Option<&CccWindow>) -> String {
-    let mut csv = format!("{CCC_HEADER}\n");
+    let mut csv = format!("{}\n", ccc_header());
     for w in per {
         csv += &row("timeline", w);
     }

@@ -104,16 +104,7 @@ pub(super) fn fields(c: &SteadyState) -> impl Iterator<Item = String> + '_ {
 
 /// The compaction-value columns: each value and its flag, the flag empty when the value is
 /// meaningful, else the reason's name as `ccc.csv` writes it ([`compactor_core::ccc::Invalid::name`]).
-pub(super) const COMPACTION_NAMES: [&str; 8] = [
-    "cmv",
-    "cmv_flag",
-    "rmv",
-    "rmv_flag",
-    "k_b_n_per_m",
-    "k_b_flag",
-    "omega_j",
-    "omega_flag",
-];
+pub(super) const COMPACTION_NAMES: [&str; 8] = crate::ccc_text::COMPACTION_COLUMNS;
 
 /// The per-edge columns of a map on the rocking model ([`EdgeFigures`], `docs/model.md`), after
 /// the compaction values; a vertical map has none.
