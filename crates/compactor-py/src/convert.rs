@@ -3,11 +3,11 @@
 
 use compactor_core::ccc::{CccValues, Quantity};
 use compactor_core::map::{CellError, CellOutcome};
-use compactor_core::modes::SteadyState;
+use compactor_core::modes::{EdgeFigures, SteadyState};
 use compactor_core::TimeSeries;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyFloat, PyList, PyString};
+use pyo3::types::{PyBool, PyDict, PyFloat, PyList, PyString};
 use serde::Serialize;
 
 use crate::errors::CompactorError;
@@ -167,7 +167,75 @@ pub fn figure_kinds(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
         d.set_item(q.field_name(), "float")?;
         d.set_item(q.flag_name(), "text")?;
     }
+    for (name, kind) in EDGE_KINDS {
+        d.set_item(name, kind)?;
+    }
     Ok(d)
+}
+
+/// The rocking model's per-edge columns ([`EdgeFigures`]'s fields, as `map.csv` names them) and
+/// their kinds.
+const EDGE_KINDS: [(&str, &str); 9] = [
+    ("front_touchdowns", "count"),
+    ("rear_touchdowns", "count"),
+    ("front_peak_force_n", "float"),
+    ("rear_peak_force_n", "float"),
+    ("plate_pitch_p2p_rad", "float"),
+    ("frame_pitch_p2p_rad", "float"),
+    ("both_contact_fraction", "float"),
+    ("double_impact", "bool"),
+    ("dip_ratio", "optional_float"),
+];
+
+/// The per-edge columns of a map on the rocking model, after the compaction values, in
+/// [`EDGE_KINDS`]' order: touchdowns as counts, the forces (N), pitches (rad) and shares as
+/// float64 (NaN: none), `double_impact` as an object array of bool (`None` for a failed cell,
+/// which has no figures per edge).
+pub fn edge_columns<'py>(
+    py: Python<'py>,
+    edges: &[Option<&EdgeFigures>],
+    out: &Bound<'py, PyDict>,
+) -> PyResult<()> {
+    let count = |f: fn(&EdgeFigures) -> u32| {
+        counts(
+            py,
+            edges.iter().map(|e| e.map(|e| u64::from(f(e)))).collect(),
+        )
+    };
+    let float = |f: fn(&EdgeFigures) -> Option<f64>| {
+        floats(
+            py,
+            edges
+                .iter()
+                .map(|e| e.and_then(f).unwrap_or(f64::NAN))
+                .collect(),
+        )
+    };
+    let flags: Vec<Py<PyAny>> = edges
+        .iter()
+        .map(|e| match e {
+            Some(e) => PyBool::new(py, e.double_impact)
+                .to_owned()
+                .into_any()
+                .unbind(),
+            None => py.None(),
+        })
+        .collect();
+    let columns = [
+        count(|e| e.front_touchdowns),
+        count(|e| e.rear_touchdowns),
+        float(|e| Some(e.front_peak_force_n)),
+        float(|e| Some(e.rear_peak_force_n)),
+        float(|e| Some(e.plate_pitch_p2p_rad)),
+        float(|e| Some(e.frame_pitch_p2p_rad)),
+        float(|e| Some(e.both_contact_fraction)),
+        PyArray1::from_vec(py, flags).into_any(),
+        float(|e| e.dip_ratio),
+    ];
+    for ((name, _), column) in EDGE_KINDS.iter().zip(columns) {
+        out.set_item(*name, column)?;
+    }
+    Ok(())
 }
 
 /// The compaction-value columns after [`FIGURES`], as `map.csv` names them

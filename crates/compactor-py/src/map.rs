@@ -8,6 +8,7 @@ use compactor_core::map::{Axis, AxisParam, MapSpec, ScenarioBuilder};
 use compactor_core::modes::Mode;
 use compactor_core::params::HOLD_DOWN_BOUND;
 use compactor_core::scenario::resolve_key;
+use compactor_core::scenario::rocking::ModelKind;
 use compactor_core::ModelParams;
 use pyo3::exceptions::{PyUserWarning, PyValueError};
 use pyo3::prelude::*;
@@ -227,6 +228,10 @@ pub fn classify_map<'py>(
     convert::figure_columns(py, &classes, &columns)?;
     let values: Vec<_> = results.iter().map(|r| r.compaction.as_ref()).collect();
     convert::compaction_columns(py, &values, &columns)?;
+    if spec.builder.scenario.model == ModelKind::Rocking {
+        let edges: Vec<_> = classes.iter().map(|c| c.edges.as_ref()).collect();
+        convert::edge_columns(py, &edges, &columns)?;
+    }
     columns.set_item(
         "cell",
         numpy::PyArray1::from_vec(py, results.iter().map(|r| r.index as i64).collect()),

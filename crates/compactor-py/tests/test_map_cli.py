@@ -26,7 +26,18 @@ CASES = {
     # the load as a force and a soil-stiffness axis (the third axis, k_p and c_e following).
     "force-soil": (["--freq", "51", "--load-force", "3000,6000", "--soil-stiffness", "4e7,8e7"],
                    {"k_e_n_per_m": [4e7, 8e7], "hold_down_n": [3000, 6000], "freq_hz": 51}),
+    # the rocking model (its per-edge columns after the compaction values): periodic loss of
+    # contact, period 2, chaos and a torus.
+    "rocking": (["--model", "rocking", "--freq", "40,51,55", "--load", "0,350"],
+                {"m_a_kg": [0, 350], "freq_hz": [40, 51, 55]}),
 }
+
+
+def scenario(case):
+    """The case's scenario for Python: frame 1, on the rocking model where the CLI's is."""
+    if "--model" in CASES[case][0]:
+        return compactor.Scenario("frame1", {"model": "rocking"})
+    return "frame1"
 
 
 def cli_args(case, out):
@@ -44,6 +55,8 @@ def same(text, value):
     """A `map.csv` field against the Python column's value (`None`, masked: an empty field)."""
     if value is None or value is np.ma.masked:
         return text == ""
+    if isinstance(value, bool):
+        return text == ("true" if value else "false")
     if isinstance(value, str):
         return text == value
     if isinstance(value, float) and math.isnan(value):
@@ -54,7 +67,7 @@ def same(text, value):
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_classify_map_equals_the_cli_map_csv(case):
     header, rows = read_map_csv(GOLDEN / f"map_{case}.csv")
-    m = compactor.classify_map("frame1", CASES[case][1], threads=1)
+    m = compactor.classify_map(scenario(case), CASES[case][1], threads=1)
     columns = m.columns
     assert sorted(columns) == sorted(header)
     # The figures in the CLI's order; the axes (first) in the order given.
@@ -88,8 +101,8 @@ def test_the_golden_map_csv_is_still_the_clis(case, tmp_path):
     doc = json.loads((out / "map.json").read_text())
     with open(out / "map.csv", newline="") as f:
         modes = [row["mode"] for row in csv.DictReader(f)]
-    vertical = [mode for mode in compactor.MODES if mode != "rocking"]
-    assert doc["counts"] == {mode: modes.count(mode) for mode in vertical}
+    of_model = [mode for mode in compactor.MODES if mode != "rocking" or case == "rocking"]
+    assert doc["counts"] == {mode: modes.count(mode) for mode in of_model}
     assert doc["counts_by_sweep"] is None
 
 

@@ -264,8 +264,10 @@ class MapResult:
         numbers as float64 with NaN where absent), the compaction values ``cmv``, ``rmv``,
         ``k_b_n_per_m``, ``omega_j`` (float64, NaN for a cell without values) each with its flag
         ``cmv_flag`` ... ``omega_flag`` (``None`` when the value is meaningful, else why not:
-        ``"mode"``, ...; docs/ccc.md) and ``cell`` (the flat index); the columns of the CLI's
-        ``map.csv``.
+        ``"mode"``, ...; docs/ccc.md), on the rocking model the figures per edge
+        (``front_touchdowns``, ``rear_touchdowns`` as counts, ``front_peak_force_n`` ...
+        ``both_contact_fraction`` and ``dip_ratio`` as float64, ``double_impact`` as bool or
+        ``None``), and ``cell`` (the flat index); the columns of the CLI's ``map.csv``.
     counts : dict of str to int
         Cells per mode, every mode of ``MODES``.
     threads : int
