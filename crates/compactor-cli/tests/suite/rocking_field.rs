@@ -10,6 +10,26 @@ fn json(path: &Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
 }
 
+/// `synth --scenario SCENARIO --m-a M_A --model rocking --seconds 3 --out REC`: what it said.
+fn synth_rocking(scenario: &str, m_a: &str, rec: &Path) -> String {
+    let o = compactor(&[
+        "synth",
+        "--scenario",
+        scenario,
+        "--m-a",
+        m_a,
+        "--model",
+        "rocking",
+        "--seconds",
+        "3",
+        "--out",
+        rec.to_str().unwrap(),
+    ]);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    t
+}
+
 /// `compare REC --layout L --window 2.0..2.3 --scenario frame1 --out OUT EXTRA...`, its JSON.
 fn compared(rec: &Path, out: &Path, extra: &[&str]) -> serde_json::Value {
     let layout = rec.with_extension("toml");
@@ -35,21 +55,7 @@ fn compared(rec: &Path, out: &Path, extra: &[&str]) -> serde_json::Value {
 fn compare_on_the_rocking_model_puts_the_pitch_and_the_rows_beside_the_models() {
     let scratch = crate::common::tmp_dir_in("rockcmp", "");
     let rec = scratch.join("rock.csv");
-    let o = compactor(&[
-        "synth",
-        "--scenario",
-        "frame1",
-        "--m-a",
-        "250",
-        "--model",
-        "rocking",
-        "--seconds",
-        "3",
-        "--out",
-        rec.to_str().unwrap(),
-    ]);
-    let t = text(&o);
-    assert!(o.status.success(), "{t}");
+    let t = synth_rocking("frame1", "250", &rec);
     assert!(t.contains("rocking geometry assumed"), "{t}");
 
     // The model that made the recording: pitch and rows agree to the sensors' floor (the
@@ -105,20 +111,7 @@ fn compare_on_the_rocking_model_puts_the_pitch_and_the_rows_beside_the_models() 
 fn fit_on_the_rocking_model_finds_the_lever_arms_from_the_pitch() {
     let scratch = crate::common::tmp_dir_in("rockfit", "");
     let rec = scratch.join("rock.csv");
-    let o = compactor(&[
-        "synth",
-        "--scenario",
-        "frame3",
-        "--m-a",
-        "1000",
-        "--model",
-        "rocking",
-        "--seconds",
-        "3",
-        "--out",
-        rec.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
+    synth_rocking("frame3", "1000", &rec);
     let layout = rec.with_extension("toml");
     let out = scratch.join("fit");
     let args = [
