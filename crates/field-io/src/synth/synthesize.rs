@@ -173,6 +173,26 @@ impl Grid {
         GridSampler::new(self.r_int, self.i0, self.last)
     }
 
+    /// Runs `sim` from rest through the grid's last point, `progress` told each period, and
+    /// returns its observations on the grid (every point, or an error).
+    fn run<M: HybridModel<N>, const N: usize>(
+        &self,
+        mut sim: Simulation<M, N>,
+        seconds: f64,
+        progress: &dyn Progress<SynthProgress>,
+    ) -> Result<Vec<M::Observed>, SynthError> {
+        let mut sampler = self.sampler::<M::Observed>();
+        let mut periods = PeriodProgress {
+            end_s: sampler.end_s(),
+            period_s: sim.period_s(),
+            progress,
+        };
+        sim.run_until(sampler.end_s(), &mut (&mut sampler, &mut periods))?;
+        let rows = sampler.into_rows();
+        self.complete(&rows, seconds)?;
+        Ok(rows)
+    }
+
     /// Checks that the run sampled every grid point.
     fn complete<O>(&self, rows: &[O], seconds: f64) -> Result<(), SynthError> {
         if rows.len() as u64 != self.last - self.i0 + 1 {
@@ -201,16 +221,8 @@ pub fn synthesize(
     progress: impl Progress<SynthProgress>,
 ) -> Result<SynthRecording, SynthError> {
     let grid = Grid::new(seconds, model)?;
-    let mut sim = Simulation::new(params, Tolerances::default())?;
-    let mut sampler = grid.sampler::<PlateState>();
-    let mut periods = PeriodProgress {
-        end_s: sampler.end_s(),
-        period_s: 1.0 / params.exciter.freq_hz,
-        progress: &progress,
-    };
-    sim.run_until(sampler.end_s(), &mut (&mut sampler, &mut periods))?;
-    let rows = sampler.into_rows();
-    grid.complete(&rows, seconds)?;
+    let sim = Simulation::new(params, Tolerances::default())?;
+    let rows: Vec<PlateState> = grid.run(sim, seconds, &progress)?;
     let motion: Vec<Motion> = rows.iter().map(Motion::vertical).collect();
     let truth = Truth::Vertical((0..grid.n).map(|j| rows[grid.at(j)]).collect());
     sense(params, &grid, &motion, None, truth, model)
@@ -227,16 +239,8 @@ pub fn synthesize_rocking(
     progress: impl Progress<SynthProgress>,
 ) -> Result<SynthRecording, SynthError> {
     let grid = Grid::new(seconds, model)?;
-    let mut sim = Simulation::rocking(params, geometry, Tolerances::default())?;
-    let mut sampler = grid.sampler::<RockingState>();
-    let mut periods = PeriodProgress {
-        end_s: sampler.end_s(),
-        period_s: 1.0 / params.exciter.freq_hz,
-        progress: &progress,
-    };
-    sim.run_until(sampler.end_s(), &mut (&mut sampler, &mut periods))?;
-    let rows = sampler.into_rows();
-    grid.complete(&rows, seconds)?;
+    let sim = Simulation::rocking(params, geometry, Tolerances::default())?;
+    let rows: Vec<RockingState> = grid.run(sim, seconds, &progress)?;
     let motion: Vec<Motion> = rows.iter().map(Motion::rocking).collect();
     let truth = Truth::Rocking {
         geometry: *geometry,
