@@ -147,8 +147,9 @@ fn figure<'py>(py: Python<'py>, f: Figure<'_>) -> PyResult<Bound<'py, PyAny>> {
     })
 }
 
-/// Figure name -> its kind (`text`, `count`, `float`, `optional_float`), from the
-/// [`Figure`] variants, so the Python half knows which columns are integers without a list.
+/// Column name -> its kind (`text`, `count`, `float`, `optional_float`, `bool`): the figures'
+/// from the [`Figure`] variants, the compaction values' and the rocking model's per-edge
+/// columns' ([`EDGE_KINDS`]), so the Python half knows which columns are integers.
 pub fn figure_kinds(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
     // Any row has every figure: a failed cell's, which needs no run.
@@ -184,7 +185,7 @@ const EDGE_KINDS: [(&str, &str); 9] = [
     ("frame_pitch_p2p_rad", "float"),
     ("both_contact_fraction", "float"),
     ("double_impact", "bool"),
-    ("dip_ratio", "optional_float"),
+    ("dip_ratio", "float"),
 ];
 
 /// The per-edge columns of a map on the rocking model, after the compaction values, in

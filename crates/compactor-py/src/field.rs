@@ -416,6 +416,7 @@ pub fn compare<'py>(
     scenario_load: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (s, overrides) = scenario_arg_with_overrides(scenario)?;
+    vertical_only(&s, "compare")?;
     let (w, _) = measured_window(py, recording, layout, window, offset_deg)?;
     let opts = CompareOptions {
         measured_load: !scenario_load,
@@ -429,6 +430,19 @@ pub fn compare<'py>(
     })?;
     let c = c.map_err(|e| errors::simulation("comparing the model with the window", &e))?;
     comparison_dict(py, &c, &w)
+}
+
+/// Refuses a scenario on the rocking model: `what` compares and fits the vertical model only
+/// here, and running it on a rocking scenario would answer for another model than asked.
+fn vertical_only(s: &compactor_core::Scenario, what: &str) -> PyResult<()> {
+    if s.model == compactor_core::scenario::rocking::ModelKind::Rocking {
+        return Err(PyValueError::new_err(format!(
+            "scenario `{}` runs the rocking model; {what} runs the vertical model only here: \
+             run `compactor {what} --model rocking` for the pitch and the lever arms",
+            s.name
+        )));
+    }
+    Ok(())
 }
 
 /// The native part of `compactor.fit` (documented there): the core's `FitResult` as a dict,
@@ -480,6 +494,7 @@ pub fn fit<'py>(
         )));
     }
     let (s, overrides) = scenario_arg_with_overrides(scenario)?;
+    vertical_only(&s, "fit")?;
     let (w, window) = measured_window(py, recording, layout, window, offset_deg)?;
     let opts = FitOptions {
         params: fitted,

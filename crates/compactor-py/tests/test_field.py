@@ -74,6 +74,17 @@ def test_compare_with_a_guessed_soil(synthetic):
     assert len(df) == n
 
 
+def test_compare_and_fit_refuse_a_rocking_scenario(synthetic):
+    """compare and fit run the vertical model here: a rocking scenario is refused, never
+    compared or fitted as the vertical model while the result says rocking."""
+    rec_path, layout = synthetic
+    rocking = compactor.Scenario("frame1", {"model": "rocking"})
+    with pytest.raises(ValueError, match="compactor compare --model rocking"):
+        compactor.compare(rec_path, layout, window=(5.0, 5.3), scenario=rocking)
+    with pytest.raises(ValueError, match="compactor fit --model rocking"):
+        compactor.fit(rec_path, layout, window=(5.0, 5.4), scenario=rocking)
+
+
 def test_fit_recovers_the_soil_of_the_recording(synthetic):
     rec_path, layout = synthetic
     r = compactor.fit(rec_path, layout, window=(5.0, 5.4),
