@@ -280,8 +280,14 @@ pub(crate) fn load_scenario(
 ) -> anyhow::Result<Scenario> {
     let s = load_scenario_any_model(spec, overrides, point)?;
     if s.model == ModelKind::Rocking {
+        let set_model = overrides
+            .set
+            .iter()
+            .find(|o| o.split_once('=').is_some_and(|(k, _)| k.trim() == "model"));
         let by = if overrides.model.is_some() {
             "--model rocking".to_string()
+        } else if let Some(o) = set_model {
+            format!("--set {o}")
         } else {
             format!("--scenario {spec}: model = \"rocking\"")
         };

@@ -122,8 +122,13 @@ fn simulate_rocking_centred_is_the_vertical_model_through_the_cli() {
         (peak(sr) - peak(sv)).abs() <= 1e-8 * peak(sv),
         "{sr} vs {sv}"
     );
-    let front = sr["edges"]["front_peak_force_n"].as_f64().unwrap();
-    assert!((2.0 * front - peak(sv)).abs() <= 1e-8 * peak(sv), "{sr}");
+    for edge in ["front_peak_force_n", "rear_peak_force_n"] {
+        let half = sr["edges"][edge].as_f64().unwrap();
+        assert!(
+            (2.0 * half - peak(sv)).abs() <= 1e-8 * peak(sv),
+            "{edge}: {sr}"
+        );
+    }
     let cmv = |j: &serde_json::Value| j["compaction_values"]["cmv"]["value"].as_f64();
     let (cv, cr) = (cmv(&vjson).unwrap(), cmv(&json).unwrap());
     assert!(
@@ -160,6 +165,22 @@ fn other_commands_refuse_the_rocking_model_and_scenarios_shows_its_geometry() {
     let o = compactor(&["bifurcation", "--scenario", s(&file), "--freq", "34,35"]);
     assert!(
         stderr(&o).contains("model = \"rocking\": the rocking model runs in simulate, map, synth, compare and fit only"),
+        "{}",
+        stderr(&o)
+    );
+    // Chosen by --set, the refusal names the --set, not the scenario file.
+    let o = compactor(&[
+        "bifurcation",
+        "--scenario",
+        "frame3",
+        "--set",
+        "model=rocking",
+        "--freq",
+        "34,35",
+    ]);
+    assert_ne!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--set model=rocking: the rocking model runs in"),
         "{}",
         stderr(&o)
     );
