@@ -334,9 +334,14 @@ fn a_failed_sampling_run_flags_every_value() {
 /// tables name their columns by), and its flag's is its name with `_flag`.
 #[test]
 fn each_quantity_names_its_field_and_its_flag() {
-    let v = serde_json::to_value(CccValues::empty(50.0, 0, Invalid::SamplingFailed)).unwrap();
+    let mut values = CccValues::empty(50.0, 0, Invalid::SamplingFailed);
+    // A value of its own each, so that two quantities swapped in the names would show.
+    (values.cmv.value, values.rmv.value) = (1.0, 2.0);
+    (values.k_b_n_per_m.value, values.omega_j.value) = (3.0, 4.0);
+    let v = serde_json::to_value(values).unwrap();
     for q in Quantity::ALL {
-        assert!(v.get(q.field_name()).is_some(), "{q}: {v}");
+        let own = serde_json::to_value(values.get(q)).unwrap();
+        assert_eq!(v[q.field_name()], own, "{q}: {v}");
         assert_eq!(q.flag_name(), format!("{q}_flag"));
     }
 }
