@@ -21,7 +21,7 @@ use crate::model::rocking::{RockingGeometry, RockingRun, RockingState};
 use crate::model::HybridModel;
 use crate::modes::classify_run;
 use crate::scenario::params::ModelParams;
-use crate::simulate::{Observer, SimError, StepView};
+use crate::simulate::{Instants, Observer, SimError, StepView};
 use crate::Progress;
 
 /// The measured pitch and the front and rear sensors' vertical motion over the samples of a
@@ -209,38 +209,26 @@ pub struct RockingComparison {
 /// Samples a run's full state at given instants from the dense output (any order; an instant
 /// the run never reaches stays `None`).
 struct StateSampler<O> {
-    times_s: Vec<f64>,
-    order: Vec<usize>,
+    at: Instants,
     rows: Vec<Option<O>>,
-    next: usize,
 }
 
 impl<O: Copy> StateSampler<O> {
     fn new(times_s: Vec<f64>) -> Self {
-        let mut order: Vec<usize> = (0..times_s.len()).collect();
-        order.sort_by(|&a, &b| times_s[a].total_cmp(&times_s[b]));
         let n = times_s.len();
         Self {
-            times_s,
-            order,
+            at: Instants::new(times_s),
             rows: vec![None; n],
-            next: 0,
         }
     }
 }
 
 impl<M: HybridModel<N>, const N: usize> Observer<M, N> for StateSampler<M::Observed> {
     fn on_step(&mut self, step: &StepView<'_, M, N>) {
-        while let Some(&i) = self.order.get(self.next) {
-            let t = self.times_s[i];
-            if t > step.t_end_s {
-                break;
-            }
-            if t >= step.t_start_s {
-                self.rows[i] = Some(step.state_at(t));
-            }
-            self.next += 1;
-        }
+        let rows = &mut self.rows;
+        self.at.visit(step.t_start_s, step.t_end_s, |i, t| {
+            rows[i] = Some(step.state_at(t))
+        });
     }
 }
 
@@ -261,7 +249,7 @@ fn sample_aligned_rocking(
         .iter()
         .map(|r| r.map_or(f64::NAN, |r| r.soil_force_n))
         .collect();
-    let aligned = best_shift(&p, w, &sampler.times_s, &force, n, opts);
+    let aligned = best_shift(&p, w, sampler.at.times_s(), &force, n, opts);
     let k = aligned.shift_periods;
     Ok((aligned, sampler.rows[k * n..(k + 1) * n].to_vec()))
 }

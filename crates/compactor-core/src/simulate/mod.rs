@@ -20,8 +20,8 @@ mod observers;
 mod period_stats;
 mod stroboscope;
 
-pub(crate) use observers::Grid;
 pub use observers::{EventLog, ForceSampler, GridSampler, Observer, Recorder};
+pub(crate) use observers::{Grid, Instants};
 pub use period_stats::{PeriodFigures, PeriodStats, PeriodTotals};
 pub use stroboscope::{Stroboscope, SECTION_LEN, SECTION_NAMES};
 

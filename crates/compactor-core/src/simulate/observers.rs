@@ -239,30 +239,22 @@ impl<M: HybridModel<N>, const N: usize> Observer<M, N> for GridSampler<M::Observ
     }
 }
 
-/// Samples the soil force `F_b` at given instants, from the dense output: for comparisons with a
-/// measurement whose sample times are not a uniform simulation grid.
-///
-/// The instants may come in any order (they are visited sorted); `ForceSampler::force_n` answers
-/// in the order given. Instants the run never reaches stay `NaN`; an instant on an event takes the
-/// force before the event (continuous there on plastic soil).
+/// Given instants in any order, visited sorted step by step: the clock of an observer that
+/// samples at a measurement's times.
 #[derive(Debug, Clone)]
-pub struct ForceSampler {
+pub(crate) struct Instants {
     times_s: Vec<f64>,
     order: Vec<usize>,
-    force_n: Vec<f64>,
     next: usize,
 }
 
-impl ForceSampler {
-    /// A sampler for `times_s`.
+impl Instants {
     pub(crate) fn new(times_s: Vec<f64>) -> Self {
         let mut order: Vec<usize> = (0..times_s.len()).collect();
         order.sort_by(|&a, &b| times_s[a].total_cmp(&times_s[b]));
-        let n = times_s.len();
         Self {
             times_s,
             order,
-            force_n: vec![f64::NAN; n],
             next: 0,
         }
     }
@@ -272,6 +264,54 @@ impl ForceSampler {
         &self.times_s
     }
 
+    /// True once every instant was visited.
+    pub(crate) fn done(&self) -> bool {
+        self.next == self.times_s.len()
+    }
+
+    /// Calls `f(i, t)` for each instant `t = times_s[i]` not yet visited up to `t_end_s`; one
+    /// before `t_start_s` (not reached by this run) is passed over.
+    pub(crate) fn visit(&mut self, t_start_s: f64, t_end_s: f64, mut f: impl FnMut(usize, f64)) {
+        while let Some(&i) = self.order.get(self.next) {
+            let t = self.times_s[i];
+            if t > t_end_s {
+                break;
+            }
+            if t >= t_start_s {
+                f(i, t);
+            }
+            self.next += 1;
+        }
+    }
+}
+
+/// Samples the soil force `F_b` at given instants, from the dense output: for comparisons with a
+/// measurement whose sample times are not a uniform simulation grid.
+///
+/// The instants may come in any order (they are visited sorted); `ForceSampler::force_n` answers
+/// in the order given. Instants the run never reaches stay `NaN`; an instant on an event takes the
+/// force before the event (continuous there on plastic soil).
+#[derive(Debug, Clone)]
+pub struct ForceSampler {
+    at: Instants,
+    force_n: Vec<f64>,
+}
+
+impl ForceSampler {
+    /// A sampler for `times_s`.
+    pub(crate) fn new(times_s: Vec<f64>) -> Self {
+        let n = times_s.len();
+        Self {
+            at: Instants::new(times_s),
+            force_n: vec![f64::NAN; n],
+        }
+    }
+
+    /// The instants, s, as given.
+    pub(crate) fn times_s(&self) -> &[f64] {
+        self.at.times_s()
+    }
+
     /// `F_b` at each instant, N, in the order given (`NaN` where not reached).
     pub(crate) fn force_n(&self) -> &[f64] {
         &self.force_n
@@ -279,22 +319,16 @@ impl ForceSampler {
 
     /// True once every instant was sampled.
     pub fn done(&self) -> bool {
-        self.next == self.times_s.len()
+        self.at.done()
     }
 }
 
 impl<M: HybridModel<N>, const N: usize> Observer<M, N> for ForceSampler {
     fn on_step(&mut self, step: &StepView<'_, M, N>) {
-        while let Some(&i) = self.order.get(self.next) {
-            let t = self.times_s[i];
-            if t > step.t_end_s {
-                break;
-            }
-            if t >= step.t_start_s {
-                self.force_n[i] = M::section_force_n(&step.section_at(t).0);
-            }
-            self.next += 1;
-        }
+        let force_n = &mut self.force_n;
+        self.at.visit(step.t_start_s, step.t_end_s, |i, t| {
+            force_n[i] = M::section_force_n(&step.section_at(t).0)
+        });
     }
 }
 
